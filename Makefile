@@ -1,0 +1,44 @@
+# The two README commands: `make demo` and `make test`. Everything else is setup they call.
+# Setup is idempotent: each step checks first and does nothing when already done.
+VENV   := .venv
+PY     := $(VENV)/bin/python
+FXC    := $(VENV)/bin/fxc
+APT_PKGS := libegl1 libgl1 libgl1-mesa-dri glslang-tools spirv-tools
+STAMP  := $(VENV)/.installed
+
+.PHONY: demo test setup apt venv naga bench clean
+
+setup: apt venv naga
+
+apt:
+	@missing=""; for p in $(APT_PKGS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then \
+	  echo "setup: installing apt packages:$$missing"; \
+	  SUDO=""; [ "$$(id -u)" = 0 ] || SUDO=sudo; \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $$missing >/dev/null; \
+	fi
+
+$(STAMP): pyproject.toml
+	@test -x $(PY) || python3 -m venv $(VENV)
+	@echo "setup: installing fxc (editable) into $(VENV)"
+	@$(PY) -m pip install -q --upgrade pip >/dev/null
+	@$(PY) -m pip install -q -e '.[dev]'
+	@touch $(STAMP)
+
+venv: $(STAMP)
+
+naga:
+	@command -v naga >/dev/null 2>&1 || test -x $$HOME/.cargo/bin/naga || { \
+	  echo "setup: cargo install naga-cli"; cargo install naga-cli --locked -q; }
+
+demo: setup
+	@PATH="$$HOME/.cargo/bin:$$PATH" $(FXC) demo samples -o out
+
+test: setup
+	@PATH="$$HOME/.cargo/bin:$$PATH" $(PY) -m pytest -n 2 tests
+
+bench: setup
+	@PATH="$$HOME/.cargo/bin:$$PATH" $(PY) benches/run.py
+
+clean:
+	rm -rf out .fxc-cache

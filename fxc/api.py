@@ -1,0 +1,100 @@
+"""The public entry points: ``fxc.load`` and ``fxc.compile_pass``.
+
+The pipeline (one direction, see DESIGN.md):
+    preprocess -> parse -> check -> effect model -> (lazily, per pass) lower -> emit
+Each stage adds to one ``Diagnostics`` sink; ``FxcError`` is raised when errors make the next
+stage meaningless. Nothing here prints; the CLI renders diagnostics.
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from typing import Any
+
+from .diagnostics import Diagnostics, FxcError
+from .effect import Effect
+
+
+@dataclass(slots=True)
+class Compilation:
+    """Everything the compiler knows about one loaded effect (kept behind ``Effect._compile``)."""
+    path: str
+    diagnostics: Diagnostics
+    module: Any = None          # ast.Module
+    checked: Any = None         # check.CheckedModule
+    effect: Effect | None = None
+    programs: dict[tuple[str, str, str], Any] = field(default_factory=dict)
+
+
+def read_source(source: str | os.PathLike, path: str | None) -> tuple[str, str]:
+    """``source`` is a path to a .fx file unless it contains a newline or ``path`` is given."""
+    if path is not None or (isinstance(source, str) and ("\n" in source or "{" in source)):
+        return str(source), path or "<input>"
+    p = os.fspath(source)
+    try:
+        with open(p, encoding="utf-8", errors="surrogateescape") as f:
+            return f.read(), p
+    except OSError as e:
+        d = Diagnostics()
+        d.error("E0001", f"cannot read '{p}': {e.strerror}")
+        raise FxcError(d) from None
+
+
+def front_end(source: str | os.PathLike, *, defines: dict[str, str] | None = None,
+              include_dirs: list[str] | tuple[str, ...] = (), path: str | None = None,
+              check: bool = True) -> Compilation:
+    """Preprocess, parse and (optionally) type-check; raises FxcError on errors."""
+    from . import parse, preprocess
+    text, path = read_source(source, path)
+    diags = Diagnostics()
+    pp = preprocess.preprocess(text, path, defines=defines or {}, include_dirs=list(include_dirs),
+                               diags=diags)
+    diags.source_map = pp.source_map
+    if diags.has_errors:
+        raise FxcError(diags)
+    module = parse.parse(pp, diags)
+    if diags.has_errors:
+        raise FxcError(diags)
+    comp = Compilation(path, diags, module=module)
+    if check:
+        from . import check as checker
+        comp.checked = checker.check(module, diags)
+        if diags.has_errors:
+            raise FxcError(diags)
+    return comp
+
+
+def load(source: str | os.PathLike, *, defines: dict[str, str] | None = None,
+         include_dirs: list[str] | tuple[str, ...] = (), path: str | None = None) -> Effect:
+    """Load an effect from a path (or from text, with ``path`` naming it) into an ``Effect``.
+
+    Raises ``FxcError`` (with every diagnostic) on errors; warnings are in
+    ``effect_diagnostics(effect)``.
+    """
+    comp = front_end(source, defines=defines, include_dirs=include_dirs, path=path)
+    from .effect_build import build_effect
+    effect = build_effect(comp.module, comp.diagnostics, checked=comp.checked)
+    if comp.diagnostics.has_errors:
+        raise FxcError(comp.diagnostics)
+    comp.effect = effect
+    effect._compile = lambda tech, pass_name, target="glsl330": compile_pass(comp, tech, pass_name, target)
+    effect._compilation = comp  # type: ignore[attr-defined]
+    return effect
+
+
+def compile_pass(comp: Compilation, technique: str, pass_name: str, target: str = "glsl330"):
+    """Lower and emit one pass (cached per target); raises FxcError on errors."""
+    key = (technique, pass_name, target)
+    if key not in comp.programs:
+        from .lower import lower_pass
+        diags = Diagnostics(source_map=comp.diagnostics.source_map)
+        program = lower_pass(comp, technique, pass_name, target, diags)
+        comp.diagnostics.extend(diags)
+        if diags.has_errors:
+            raise FxcError(diags)
+        comp.programs[key] = program
+    return comp.programs[key]
+
+
+def effect_diagnostics(effect: Effect) -> Diagnostics:
+    return effect._compilation.diagnostics  # type: ignore[attr-defined]

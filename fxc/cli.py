@@ -1,0 +1,132 @@
+"""``fxc`` command line: argument parsing and dispatch only.
+
+Each command lives in the module named for it (``cli_info``, ``cli_compile``, ``cli_render``,
+``conformance.cli``). Every command turns ``FxcError`` into rendered diagnostics and exit 1, and
+any other exception into an "internal error" message (never a traceback, unless FXC_DEBUG=1).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+from . import __version__
+from .diagnostics import FxcError
+
+EPILOG = """examples:
+  fxc check effect.fx                      parse and type-check, report diagnostics
+  fxc info effect.fx --json                the effect model (parameters, techniques, ...)
+  fxc compile effect.fx -t Main -T glsl330 -o build/   one file per pass and stage + manifest
+  fxc compile effect.fx -E PS -T ps_3_0    compile a single function, like fxc.exe
+  fxc render samples/phong.toml -o out/phong.png       render a scene headless
+  fxc render blur.fx --input photo.png -o blurred.png  run a post-process effect on an image
+  fxc conformance tests/conformance        run shader_test conformance files
+"""
+
+
+def _common(p: argparse.ArgumentParser) -> None:
+    p.add_argument("-D", dest="defines", action="append", default=[], metavar="NAME[=VALUE]",
+                   help="define a preprocessor macro")
+    p.add_argument("-I", dest="include_dirs", action="append", default=[], metavar="DIR",
+                   help="add an include search directory")
+    p.add_argument("--diagnostics-format", choices=["caret", "msvc", "json"], default="caret",
+                   help="how to print errors and warnings (default: caret)")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="fxc", description="Effect-file (.fx) compiler and runtime.",
+                                 epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--version", action="version", version=f"fxc {__version__}")
+    sub = ap.add_subparsers(dest="command", metavar="COMMAND")
+
+    p = sub.add_parser("check", help="parse and check an effect; exit 1 on errors")
+    p.add_argument("file")
+    p.add_argument("-W", dest="werror", action="store_true", help="treat warnings as errors")
+    _common(p)
+
+    p = sub.add_parser("info", help="print the effect model (rich table or --json)")
+    p.add_argument("file")
+    p.add_argument("--json", action="store_true", help="print the Effect as JSON")
+    p.add_argument("--registers", action="store_true", help="show the D3D constant register map")
+    _common(p)
+
+    p = sub.add_parser("compile", help="compile techniques/passes to GLSL, SPIR-V, WGSL, MSL")
+    p.add_argument("file")
+    p.add_argument("-t", "--technique", action="append", default=[], help="technique to compile")
+    p.add_argument("--all", action="store_true", help="compile every technique")
+    p.add_argument("-T", "--target", default="glsl330",
+                   help="glsl330|glsl450|essl300|spirv|wgsl|msl, or a profile (ps_3_0) with -E")
+    p.add_argument("-E", "--entry", help="compile a single function (needs a profile with -T)")
+    p.add_argument("-o", "--output", default=None, help="output folder (default: print)")
+    _common(p)
+
+    p = sub.add_parser("render", help="render a scene (.toml) or an effect (.fx) headless")
+    p.add_argument("input", help="scene .toml or effect .fx")
+    p.add_argument("-o", "--output", required=True, help="output image (.png, .exr, ...)")
+    p.add_argument("--size", help="WxH")
+    p.add_argument("--technique")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE")
+    p.add_argument("--input", dest="input_image", help="input image for post-process effects")
+    p.add_argument("--texture", action="append", default=[], metavar="NAME=FILE")
+    p.add_argument("--frames", type=int, default=1)
+    p.add_argument("--time", type=float, default=0.0)
+    p.add_argument("--gpu", action="store_true", help="require a GPU context")
+    p.add_argument("--cpu", action="store_true", help="force the CPU (llvmpipe)")
+    _common(p)
+
+    p = sub.add_parser("demo", help="compile and render every sample to an output folder")
+    p.add_argument("samples", nargs="?", default="samples")
+    p.add_argument("-o", "--output", default="out")
+    p.add_argument("--gpu", action="store_true")
+    p.add_argument("--cpu", action="store_true")
+
+    p = sub.add_parser("conformance", help="run .shader_test conformance files")
+    p.add_argument("paths", nargs="+")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--report-only", action="store_true", help="exit 0 even when tests fail")
+    p.add_argument("--sm", action="append", default=[], help="shader models to run (2.0, 3.0, 4.0)")
+    p.add_argument("--gpu", action="store_true")
+    p.add_argument("--cpu", action="store_true")
+    return ap
+
+
+def parse_defines(items: list[str]) -> dict[str, str]:
+    out: dict[str, str] = {}
+    for item in items:
+        name, _, value = item.partition("=")
+        out[name] = value if value else "1"
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = build_parser()
+    args = ap.parse_args(argv)
+    if args.command is None:
+        ap.print_help()
+        return 2
+    try:
+        if args.command in ("check", "info"):
+            from . import cli_info as mod
+        elif args.command == "compile":
+            from . import cli_compile as mod
+        elif args.command in ("render", "demo"):
+            from . import cli_render as mod
+        else:
+            from .conformance import cli as mod
+        return int(mod.run(args) or 0)
+    except FxcError as e:
+        fmt = getattr(args, "diagnostics_format", "caret")
+        print(e.diagnostics.render(fmt), file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        return 130
+    except Exception as e:  # an internal error: say so, never a bare traceback
+        if os.environ.get("FXC_DEBUG"):
+            raise
+        print(f"fxc: internal error: {type(e).__name__}: {e} (set FXC_DEBUG=1 for a traceback)",
+              file=sys.stderr)
+        return 3
+
+
+if __name__ == "__main__":
+    sys.exit(main())

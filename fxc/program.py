@@ -1,0 +1,100 @@
+"""A compiled pass: the per-stage shader code plus the reflection the runtime binds by.
+
+Input:  produced by lowering + a back end for one (technique, pass, target).
+Output: plain data; ``fxc compile`` writes it as the JSON manifest beside the shader files.
+
+Conventions every back end and the runtime share (one place, here):
+- Matrices: an HLSL ``floatRxC`` is a GLSL ``matRxC`` whose GLSL column i is HLSL row i. So
+  ``M[i]`` means the same in both, ``mul(v, M)`` becomes ``M * v``, ``mul(M, v)`` becomes
+  ``v * M``, and the runtime uploads a numpy matrix written in HLSL's row-vector convention
+  (translation in row 3) as its C-order float32 bytes. ``row_major``/``column_major`` change
+  only the D3D constant-register map (``UniformInfo.registers``), never the GLSL upload.
+- Images: every texture and render target is stored top row first (D3D order). The vertex
+  stage ends with ``fxc_d3d_position()``: it adds the D3D9 half-pixel offset
+  (``fxc_PixelAdjust.xy * w``; the runtime sets (1/W, -1/H) for SM2/SM3 passes and (0, 0) for
+  SM4), flips y (so row 0 is the top) and maps D3D depth [0, w] to GL's [-w, w]. With the y flip,
+  a triangle that D3D sees as clockwise is counter-clockwise to GL (front face = GL_CCW).
+- ``VPOS`` = ``gl_FragCoord.xy - 0.5`` (pixel index, from the top-left); ``SV_Position`` in a
+  pixel shader = ``gl_FragCoord`` (centres at .5).
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Any
+
+PIXEL_ADJUST_UNIFORM = "fxc_PixelAdjust"
+
+
+@dataclass(slots=True)
+class UniformInfo:
+    name: str                  # name in the emitted code
+    parameter: str             # effect parameter it comes from ('Light.pos' for struct members)
+    type: str                  # HLSL type: 'float', 'float4', 'float4x4', 'int2', 'bool', ...
+    array_size: int = 0
+    row_major: bool = False
+    # D3D SM1-3 constant registers (first register, count) as d3dcompiler allocates them.
+    registers: tuple[int, int] | None = None
+    register_set: str = "c"    # 'c' float4, 'i' int4, 'b' bool
+
+
+@dataclass(slots=True)
+class SamplerInfo:
+    name: str                  # sampler uniform name in the emitted code
+    sampler: str               # effect sampler (its states apply)
+    texture: str | None        # effect texture bound to it (None: set by the host)
+    kind: str = "2D"           # '1D', '2D', '3D', 'CUBE'
+    unit: int = 0
+    shadow: bool = False
+
+
+@dataclass(slots=True)
+class AttributeInfo:
+    name: str                  # vertex input name in the emitted code
+    semantic: str              # 'POSITION0', 'NORMAL0', 'TEXCOORD0', 'TANGENT0', 'BINORMAL0', 'COLOR0'
+    type: str                  # HLSL type, e.g. 'float4'
+    location: int = 0
+
+
+@dataclass(slots=True)
+class OutputInfo:
+    name: str
+    semantic: str              # 'COLOR0'..'COLOR3' (SV_Target0..3), 'DEPTH0'
+    type: str
+    location: int = 0
+
+
+@dataclass(slots=True)
+class StageSource:
+    stage: str                 # 'vertex' or 'fragment'
+    code: str
+    entry: str                 # HLSL entry function
+    profile: str               # 'vs_2_0', 'ps_3_0', 'vs_4_0', ...
+    # emitted line -> (file, line) of the .fx source, for mapping tool/driver errors back.
+    line_map: dict[int, tuple[str, int]] = field(default_factory=dict)
+
+
+@dataclass(slots=True)
+class Program:
+    technique: str
+    pass_name: str
+    target: str                                  # 'glsl330', 'glsl450', 'essl300', 'spirv', 'wgsl', 'msl'
+    vertex: StageSource | None = None
+    fragment: StageSource | None = None
+    uniforms: list[UniformInfo] = field(default_factory=list)
+    samplers: list[SamplerInfo] = field(default_factory=list)
+    attributes: list[AttributeInfo] = field(default_factory=list)
+    outputs: list[OutputInfo] = field(default_factory=list)
+    half_pixel: bool = True                      # D3D9 rasterisation rules (SM2/SM3 profiles)
+    functions: list[str] = field(default_factory=list)   # HLSL functions kept (dead code removed)
+
+    def to_json(self) -> dict:
+        def conv(o: Any) -> Any:
+            if dataclasses.is_dataclass(o):
+                return {f.name: conv(getattr(o, f.name)) for f in dataclasses.fields(o)}
+            if isinstance(o, (list, tuple)):
+                return [conv(x) for x in o]
+            if isinstance(o, dict):
+                return {str(k): conv(v) for k, v in o.items()}
+            return o
+        return conv(self)

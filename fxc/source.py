@@ -1,0 +1,101 @@
+"""Source positions shared by every stage.
+
+Input:  the preprocessor's expanded text and, for each token it emitted, where that token came
+        from (file, line, column, and the macro expansion it came through).
+Output: ``SourceMap.origin(offset)`` turns an offset in the expanded text back into an ``Origin``.
+
+Invariants:
+- A ``Span`` is two offsets into the *expanded* text (cheap to store on every AST node); it is
+  turned into file/line/column only when a diagnostic is shown (naga's approach).
+- Lines and columns are 1-based; columns count characters, tabs count as one.
+- ``SourceMap.files`` holds the text of every file read, so diagnostics can print the line.
+"""
+from __future__ import annotations
+
+import bisect
+from dataclasses import dataclass, field
+
+
+@dataclass(frozen=True, slots=True)
+class Origin:
+    """Where one character of expanded text was written by the user."""
+
+    file: str
+    line: int
+    col: int
+    # The macro invocation this token was produced by (outermost last), for "in expansion of" notes.
+    expanded_from: "Origin | None" = None
+    macro: str | None = None
+
+    def __str__(self) -> str:
+        return f"{self.file}:{self.line}:{self.col}"
+
+
+@dataclass(frozen=True, slots=True)
+class Span:
+    """Half-open range [start, end) of offsets into the expanded text."""
+
+    start: int
+    end: int
+
+    def join(self, other: "Span") -> "Span":
+        return Span(min(self.start, other.start), max(self.end, other.end))
+
+
+NO_SPAN = Span(0, 0)
+
+
+@dataclass(slots=True)
+class SourceMap:
+    """Maps offsets of the expanded text back to origins in the user's files.
+
+    ``add(offset, origin)`` records that the expanded text from ``offset`` on (until the next
+    recorded offset) was written at ``origin``; offsets are added in increasing order. Within a
+    run, the column advances with the offset, so a token need only be recorded once.
+    """
+
+    text: str = ""
+    files: dict[str, str] = field(default_factory=dict)
+    _offsets: list[int] = field(default_factory=list)
+    _origins: list[Origin] = field(default_factory=list)
+
+    def add(self, offset: int, origin: Origin) -> None:
+        if self._offsets and offset < self._offsets[-1]:
+            raise ValueError("SourceMap offsets must be added in increasing order")
+        if self._offsets and offset == self._offsets[-1]:
+            self._origins[-1] = origin
+            return
+        self._offsets.append(offset)
+        self._origins.append(origin)
+
+    def origin(self, offset: int) -> Origin:
+        if not self._offsets:
+            return Origin("<input>", 1, 1)
+        i = bisect.bisect_right(self._offsets, offset) - 1
+        if i < 0:
+            return self._origins[0]
+        base = self._origins[i]
+        delta = offset - self._offsets[i]
+        if delta == 0:
+            return base
+        # Columns advance within a recorded run unless the run spans a newline.
+        chunk = self.text[self._offsets[i]:offset]
+        nl = chunk.rfind("\n")
+        if nl < 0:
+            return Origin(base.file, base.line, base.col + delta, base.expanded_from, base.macro)
+        return Origin(base.file, base.line + chunk.count("\n"), len(chunk) - nl,
+                      base.expanded_from, base.macro)
+
+    def line_text(self, file: str, line: int) -> str | None:
+        text = self.files.get(file)
+        if text is None:
+            return None
+        lines = text.splitlines()
+        return lines[line - 1] if 0 < line <= len(lines) else None
+
+    @staticmethod
+    def identity(text: str, file: str = "<input>") -> "SourceMap":
+        """A map for text that was not preprocessed (each offset is its own origin)."""
+        sm = SourceMap(text=text, files={file: text})
+        sm.add(0, Origin(file, 1, 1))
+        return sm

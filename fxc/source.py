@@ -99,3 +99,20 @@ class SourceMap:
         sm = SourceMap(text=text, files={file: text})
         sm.add(0, Origin(file, 1, 1))
         return sm
+
+
+@dataclass(slots=True)
+class Preprocessed:
+    """The preprocessor's output and the parser's input.
+
+    ``text`` is the expanded source (comments removed, macros expanded, includes inlined, line
+    structure kept where possible); ``source_map`` maps its offsets back to user files;
+    ``pragmas`` are the ``#pragma`` directives the compiler acts on, as (name, rest-of-line,
+    offset in ``text`` where they took effect), e.g. ('pack_matrix', 'row_major', 1234);
+    ``includes`` lists every file read, the main file first.
+    """
+
+    text: str
+    source_map: SourceMap
+    pragmas: list[tuple[str, str, int]] = field(default_factory=list)
+    includes: list[str] = field(default_factory=list)

@@ -363,6 +363,7 @@ class Variable:
     annotations: tuple[Annotation, ...] = ()
     init: Expr | None = None
     interpolation: tuple[str, ...] = ()         # for struct fields / varyings
+    name_span: Span | None = field(default=None, compare=False)   # the declared name only
 
 
 @dataclass(frozen=True, slots=True)
@@ -399,6 +400,7 @@ class Param:
     array_dims: tuple[Expr | None, ...] = ()
     semantic: str | None = None
     default: Expr | None = None
+    name_span: Span | None = field(default=None, compare=False)   # the declared name only
 
 
 @dataclass(frozen=True, slots=True)

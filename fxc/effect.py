@@ -45,7 +45,11 @@ class Annotation:
 
 @dataclass(slots=True)
 class Parameter:
-    """A uniform the application can set (a non-static, non-object global)."""
+    """A uniform the application can set (a non-static, non-object global).
+
+    ``initial``: a scalar's initialiser is a number (``bool`` for bool types); vectors,
+    matrices (row by row as written, whatever the majority), arrays and structs give a flat
+    list; strings a ``str``; no (or a non-constant) initialiser gives None."""
     name: str
     type: str                  # HLSL type as resolved: 'float', 'float3', 'float4x4', 'MyStruct', 'string'
     semantic: str | None = None
@@ -76,6 +80,7 @@ class Texture:
     format: str | None = None              # D3DFMT name without prefix: 'A8R8G8B8', 'A16B16G16R16F', 'D24S8'
     mip_levels: int | None = None
     location: Location | None = None
+    used_by: list[str] = field(default_factory=list)   # 'Technique/Pass' names that sample it
 
     def annotation(self, name: str, default: Value = None) -> Value:
         return _annotation(self.annotations, name, default)
@@ -89,6 +94,7 @@ class Sampler:
     states: dict[str, Value] = field(default_factory=dict)   # canonical names: MinFilter, AddressU...
     annotations: list[Annotation] = field(default_factory=list)
     location: Location | None = None
+    used_by: list[str] = field(default_factory=list)   # 'Technique/Pass' names that sample it
 
 
 @dataclass(slots=True)

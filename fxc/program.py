@@ -19,6 +19,7 @@ Conventions every back end and the runtime share (one place, here):
 """
 from __future__ import annotations
 
+import base64
 import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
@@ -36,6 +37,9 @@ class UniformInfo:
     # D3D SM1-3 constant registers (first register, count) as d3dcompiler allocates them.
     registers: tuple[int, int] | None = None
     register_set: str = "c"    # 'c' float4, 'i' int4, 'b' bool
+    # First 32-bit component in the flat constant file (register*4 in SM1-3; cbuffer packing
+    # offset in SM4+), as shader_test ``uniform <offset>`` lines address it.
+    offset: int | None = None
 
 
 @dataclass(slots=True)
@@ -72,6 +76,8 @@ class StageSource:
     profile: str               # 'vs_2_0', 'ps_3_0', 'vs_4_0', ...
     # emitted line -> (file, line) of the .fx source, for mapping tool/driver errors back.
     line_map: dict[int, tuple[str, int]] = field(default_factory=dict)
+    # Target 'spirv': the SPIR-V module (``code`` then holds its spirv-dis disassembly).
+    binary: bytes | None = None
 
 
 @dataclass(slots=True)
@@ -94,6 +100,8 @@ class Program:
                 return {f.name: conv(getattr(o, f.name)) for f in dataclasses.fields(o)}
             if isinstance(o, (list, tuple)):
                 return [conv(x) for x in o]
+            if isinstance(o, bytes):  # a SPIR-V module: base64, so the manifest stays JSON
+                return base64.b64encode(o).decode("ascii")
             if isinstance(o, dict):
                 return {str(k): conv(v) for k, v in o.items()}
             return o

@@ -15,7 +15,7 @@ Output: PNG files next to this script (8-bit, top row first as D3D stores images
   bricks_normal.png  256x256 RGB   tangent-space normals from the height map, n*0.5+0.5;
                                    +x = +u (right), +y = +v (down the image, D3D texcoords)
 Invariants: running it twice gives byte-identical files; outputs are written atomically.
-Run: python samples/textures/make_textures.py
+Run: python samples/textures/make_textures.py [OUT_DIR]
 """
 from __future__ import annotations
 
@@ -29,22 +29,26 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 N = 256
 
 
-def write_png(name: str, img: np.ndarray) -> None:
-    """Write a float image in [0,1] (H, W, C) as an 8-bit PNG, atomically."""
+def write_png(name: str, img: np.ndarray, out_dir: str = HERE) -> None:
+    """Write a float image in [0,1] (H, W, C) as an 8-bit PNG into out_dir, atomically."""
     data = np.clip(np.rint(np.asarray(img, dtype=np.float64) * 255.0), 0, 255).astype(np.uint8)
     h, w, c = data.shape
-    fd, tmp = tempfile.mkstemp(suffix=".png", dir=HERE)
+    fd, tmp = tempfile.mkstemp(suffix=".png", dir=out_dir)
     os.close(fd)
     try:
         out = oiio.ImageOutput.create(tmp)
         if out is None:
             raise RuntimeError(oiio.geterror())
         spec = oiio.ImageSpec(w, h, c, oiio.UINT8)
+        # D3D textures are not premultiplied: store RGB as given even where alpha < 1
+        # (otherwise OIIO un-premultiplies on write and zeroes RGB where alpha == 0).
+        spec.attribute("oiio:UnassociatedAlpha", 1)
         # No timestamps or software tags: keeps the output byte-identical between runs.
         if not out.open(tmp, spec) or not out.write_image(data):
             raise RuntimeError(out.geterror())
         out.close()
-        os.replace(tmp, os.path.join(HERE, name))
+        os.chmod(tmp, 0o644)  # mkstemp creates 0600
+        os.replace(tmp, os.path.join(out_dir, name))
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
@@ -166,7 +170,8 @@ def brick_set() -> dict[str, np.ndarray]:
     }
 
 
-def main() -> None:
+def all_images() -> dict[str, np.ndarray]:
+    """Every sample texture by file name, as float arrays in [0,1] (H, W, C)."""
     images: dict[str, np.ndarray] = {
         "checker.png": checker(N, 32),
         "stripes_hf.png": checker(32, 1),
@@ -174,10 +179,15 @@ def main() -> None:
     }
     images.update(terrain_set())
     images.update(brick_set())
-    for name, img in images.items():
-        write_png(name, img)
+    return images
+
+
+def main(out_dir: str = HERE) -> None:
+    for name, img in all_images().items():
+        write_png(name, img, out_dir)
         print(f"wrote {name} {img.shape[1]}x{img.shape[0]}x{img.shape[2]}")
 
 
 if __name__ == "__main__":
-    main()
+    import sys
+    main(sys.argv[1] if len(sys.argv) > 1 else HERE)

@@ -1,0 +1,191 @@
+"""``fxc check FILE`` and ``fxc info FILE``.
+
+Input:  the parsed ``argparse`` namespace of ``fxc.cli`` (file, defines, include_dirs,
+        diagnostics_format; ``werror`` for check; ``json``/``registers`` for info).
+Output: diagnostics on stderr (in the chosen format); check prints
+        ``FILE: ok (N techniques, M passes, K warnings)`` on stdout; info prints rich tables, or
+        with ``--json`` exactly ``json.dumps(Effect.to_json(), indent=2)``.
+Exit status: 0 when the effect loads (and, with ``-W``, has no warnings), 1 otherwise.
+"""
+from __future__ import annotations
+
+import json
+import sys
+from typing import Any
+
+from .api import Compilation, compile_pass, front_end
+from .cli import parse_defines
+from .diagnostics import Diagnostics, FxcError, Severity
+from .effect import Effect
+
+
+def run(args: Any) -> int:
+    if args.command == "check":
+        return check(args)
+    return info(args)
+
+
+def _load(args: Any) -> tuple[Compilation | None, Effect | None, Diagnostics]:
+    from .effect_build import build_effect
+    try:
+        comp = front_end(args.file, defines=parse_defines(args.defines),
+                         include_dirs=args.include_dirs)
+    except FxcError as e:
+        return None, None, e.diagnostics
+    effect = build_effect(comp.module, comp.diagnostics, checked=comp.checked)
+    comp.effect = effect
+    effect._compile = lambda t, p, target="glsl330": compile_pass(comp, t, p, target)
+    effect._compilation = comp
+    return comp, effect, comp.diagnostics
+
+
+def _report(diags: Diagnostics, fmt: str, always: bool = False) -> None:
+    if diags.items or (always and fmt == "json"):
+        print(diags.render(fmt), file=sys.stderr)
+
+
+def _warnings(diags: Diagnostics) -> int:
+    return sum(d.severity is Severity.WARNING for d in diags.items)
+
+
+def check(args: Any) -> int:
+    _, effect, diags = _load(args)
+    fmt = args.diagnostics_format
+    _report(diags, fmt, always=True)
+    if effect is None or diags.has_errors:
+        return 1
+    nwarn = _warnings(diags)
+    if getattr(args, "werror", False) and nwarn:
+        print(f"{args.file}: {nwarn} warning(s) treated as errors (-W)", file=sys.stderr)
+        return 1
+    npasses = sum(len(t.passes) for t in effect.techniques)
+    print(f"{args.file}: ok ({len(effect.techniques)} techniques, {npasses} passes, "
+          f"{nwarn} warnings)")
+    return 0
+
+
+def info(args: Any) -> int:
+    _, effect, diags = _load(args)
+    _report(diags, args.diagnostics_format)
+    if effect is None or diags.has_errors:
+        return 1
+    if args.json:
+        print(json.dumps(effect.to_json(), indent=2))
+        return 0
+    _tables(effect)
+    if getattr(args, "registers", False):
+        _registers(effect)
+    return 0
+
+
+# --- rich tables ---------------------------------------------------------------------------------
+
+def _fmt(v: Any) -> str:
+    if v is None:
+        return ""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return f"{v:g}"
+    if isinstance(v, (list, tuple)):
+        return "{" + ", ".join(_fmt(x) for x in v) + "}"
+    if isinstance(v, str):
+        return v
+    return str(v)
+
+
+def _anns(anns: list) -> str:
+    return "\n".join(f"{a.name}={_fmt(a.value)}" for a in anns)
+
+
+def _script(cmds: list | None) -> str:
+    if cmds is None:
+        return ""
+    out = []
+    for c in cmds:
+        idx = str(c.index) if c.index and c.command == "RenderColorTarget" else ""
+        val = f"{c.value}{c.index}" if c.command == "Clear" and c.index else c.value
+        out.append(f"{c.command}{idx}={val};")
+    return " ".join(out)
+
+
+def _tables(e: Effect) -> None:
+    from rich.console import Console
+    from rich.table import Table
+    con = Console(width=max(120, Console().width))
+    con.print(f"[bold]{e.path}[/bold]  pack_matrix={e.pack_matrix}")
+    sg = e.standards_global
+    if sg is not None:
+        con.print(f"STANDARDSGLOBAL {_fmt(sg.version)}: class={sg.script_class} "
+                  f"order={sg.script_order} output={sg.script_output} script={_script(sg.script)}")
+    t = Table(title="Parameters")
+    for col in ("name", "type", "semantic", "annotations", "initial", "used by"):
+        t.add_column(col, overflow="fold")
+    for prm in e.parameters:
+        ty = prm.type + (f"[{prm.array_size}]" if prm.array_size else "") + (
+            " (row_major)" if prm.row_major else "")
+        t.add_row(prm.name, ty, prm.semantic or "", _anns(prm.annotations), _fmt(prm.initial),
+                  "\n".join(prm.used_by))
+    con.print(t)
+    if e.textures:
+        t = Table(title="Textures")
+        for col in ("name", "type", "semantic", "resource", "size", "format", "used by"):
+            t.add_column(col, overflow="fold")
+        for x in e.textures:
+            size = (f"{x.dimensions[0]}x{x.dimensions[1]}" if x.dimensions else
+                    f"ratio {_fmt(list(x.viewport_ratio))}" if x.viewport_ratio else "")
+            t.add_row(x.name, f"{x.type} ({x.resource_type})", x.semantic or "",
+                      x.resource_name or "", size, x.format or "", "\n".join(x.used_by))
+        con.print(t)
+    if e.samplers:
+        t = Table(title="Samplers")
+        for col in ("name", "type", "texture", "states", "used by"):
+            t.add_column(col, overflow="fold")
+        for s in e.samplers:
+            t.add_row(s.name, s.type, s.texture or "",
+                      "\n".join(f"{k}={_fmt(v)}" for k, v in s.states.items()),
+                      "\n".join(s.used_by))
+        con.print(t)
+    t = Table(title="Techniques")
+    for col in ("technique", "pass", "shaders", "states", "script"):
+        t.add_column(col, overflow="fold")
+    for tech in e.techniques:
+        head = tech.name + f" ({tech.kind}" + (f", group {tech.group}" if tech.group else "") + ")"
+        t.add_row(head, "", "", "", _script(tech.script))
+        for p in tech.passes:
+            shaders = "\n".join(
+                f"{st}: " + ("asm" if r.asm else "NULL" if r.entry is None else
+                             f"{r.profile} {r.entry}({', '.join(r.args)})")
+                for st, r in p.shaders.items())
+            sts = "\n".join(f"{s.name}{'' if s.index is None else f'[{s.index}]'}={_fmt(s.value)}"
+                            for s in p.states)
+            t.add_row("", p.name, shaders, sts, _script(p.script))
+    con.print(t)
+
+
+def _registers(e: Effect) -> None:
+    """The D3D constant-register map, from the compiled passes' reflection (when the compiler
+    can compile them; otherwise say why)."""
+    from rich.console import Console
+    from rich.table import Table
+    con = Console()
+    t = Table(title="Constant registers")
+    for col in ("pass", "parameter", "type", "registers"):
+        t.add_column(col, overflow="fold")
+    for tech in e.techniques:
+        for p in tech.passes:
+            try:
+                prog = e.compile(tech.name, p.name)
+            except FxcError as err:
+                con.print(f"{tech.name}/{p.name}: cannot compile ({err})")
+                continue
+            except Exception as err:  # the lowering may not exist yet
+                con.print(f"{tech.name}/{p.name}: register map not available ({err})")
+                continue
+            for u in prog.uniforms:
+                regs = "" if u.registers is None else (
+                    f"{u.register_set}{u.registers[0]}" + (
+                        f"..{u.register_set}{u.registers[0] + u.registers[1] - 1}"
+                        if u.registers[1] > 1 else ""))
+                t.add_row(f"{tech.name}/{p.name}", u.parameter, u.type, regs)
+    con.print(t)

@@ -1,0 +1,201 @@
+"""The moderngl side of the conformance runner: one draw of the shader_test "quad".
+
+Input:  compiled ``fxc.program.Program``s (vertex optional: the pixel program's default vertex
+        stage is used), the flat constant file, [sampler N]/[srv N] sections, a target size.
+Output: the RGBA32F target as a numpy array (rows top first, D3D order).
+Invariants:
+- The quad is vkd3d's single triangle (-2,-2) (-2,4) (4,-2) fed to the POSITION0 attribute as
+  float2 (GL fills z=0, w=1 as D3D does); culling, blending and depth are off.
+- Uniforms follow fxc.program: values in HLSL element order, matrices as the C-order bytes of the
+  HLSL matrix; ``fxc_PixelAdjust`` is (1/W, -1/H) for SM2/SM3 and (0, 0) for SM4.
+- [srv N] and [sampler N] bind to the program sampler whose unit is N (D3D9 stage N = s#N/t#N).
+  Texels are uploaded top row first (fxc's image convention, no flip). In SM2/SM3 missing
+  channels of R32F/G32R32F read 1 (D3D9), from SM4 they read 0 (and alpha 1).
+- Address and filter modes are set on a GL sampler object through libOpenGL (moderngl has no
+  mirror modes).
+"""
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+import struct
+from typing import Any
+
+import numpy as np
+
+from ..program import PIXEL_ADJUST_UNIFORM
+from . import registers
+from .parser import Sampler, Srv
+
+QUAD = np.array([-2.0, -2.0, -2.0, 4.0, 4.0, -2.0], dtype="f4")
+_GL_TEXTURE_MIN_FILTER, _GL_TEXTURE_MAG_FILTER = 0x2801, 0x2800
+_GL_WRAP = (0x2802, 0x2803, 0x8072)
+_GL_ADDRESS = {"wrap": 0x2901, "clamp": 0x812F, "border": 0x812D, "mirror": 0x8370,
+               "mirror_once": 0x8743}
+_GL_NEAREST, _GL_LINEAR = 0x2600, 0x2601
+_GL_MIN = {("point", "point"): 0x2700, ("linear", "point"): 0x2701,
+           ("point", "linear"): 0x2702, ("linear", "linear"): 0x2703}
+
+
+def _libgl() -> Any:
+    for name in ("OpenGL", "GL"):
+        path = ctypes.util.find_library(name)
+        if path:
+            lib = ctypes.CDLL(path)
+            lib.glSamplerParameteri.argtypes = [ctypes.c_uint, ctypes.c_uint, ctypes.c_int]
+            return lib
+    raise RuntimeError("libOpenGL/libGL not found")
+
+
+class GLBackend:
+    def __init__(self, gpu: bool = False) -> None:
+        import moderngl
+        self.moderngl = moderngl
+        if gpu:
+            self.ctx = moderngl.create_standalone_context(require=330)
+        else:
+            self.ctx = moderngl.create_standalone_context(backend="egl", require=330)
+        renderer = self.ctx.info.get("GL_RENDERER", "")
+        self.renderer = renderer
+        self.tags = frozenset({"llvmpipe"} if "llvmpipe" in renderer.lower() else set())
+        self.gl = _libgl()
+        self._programs: dict[tuple[str, str], Any] = {}
+        self._vbo = self.ctx.buffer(QUAD.tobytes())
+
+    # --- programs ------------------------------------------------------------------------
+    def _program(self, vcode: str, fcode: str):
+        from .runner import DrawFailed
+        key = (vcode, fcode)
+        if key not in self._programs:
+            try:
+                self._programs[key] = self.ctx.program(vertex_shader=vcode, fragment_shader=fcode)
+            except Exception as e:  # moderngl raises its own Error with the driver log
+                raise DrawFailed(f"GLSL did not compile/link: {e}") from None
+        return self._programs[key]
+
+    def draw(self, vs_prog, ps_prog, constants: registers.ConstantFile, sm: float,
+             samplers: dict[int, Sampler], srvs: dict[int, Srv], size: tuple[int, int],
+             previous: np.ndarray | None) -> np.ndarray:
+        from .runner import DrawFailed
+        vert = (vs_prog or ps_prog).vertex
+        if vert is None or ps_prog.fragment is None:
+            raise DrawFailed("the compiled program has no vertex or fragment stage")
+        prog = self._program(vert.code, ps_prog.fragment.code)
+        w, h = size
+        infos = list(ps_prog.uniforms) + (list(vs_prog.uniforms) if vs_prog else [])
+        starts = registers.cbuffer_offsets(infos) if sm >= 4 and any(
+            i.registers is None for i in infos) else {}
+        for info in infos:
+            if info.name in prog:
+                vals = registers.uniform_values(info, constants, sm, starts.get(info.name))
+                _write_uniform(prog[info.name], vals)
+        if PIXEL_ADJUST_UNIFORM in prog:
+            adj = (1.0 / w, -1.0 / h) if sm < 4 else (0.0, 0.0)
+            _write_uniform(prog[PIXEL_ADJUST_UNIFORM], list(adj) + [0.0, 0.0])
+        keep = self._bind_samplers(prog, ps_prog, vs_prog, samplers, srvs, sm)
+        color = self.ctx.texture((w, h), 4, dtype="f4")
+        fbo = self.ctx.framebuffer(color_attachments=[color])
+        try:
+            fbo.use()
+            self.ctx.viewport = (0, 0, w, h)
+            if previous is not None:
+                color.write(np.ascontiguousarray(previous, dtype="f4").tobytes())
+            else:
+                fbo.clear(0.0, 0.0, 0.0, 0.0)
+            self.ctx.disable(self.moderngl.BLEND | self.moderngl.DEPTH_TEST | self.moderngl.CULL_FACE)
+            attrs = (vs_prog or ps_prog).attributes
+            pos = [a.name for a in attrs if a.semantic.upper() in ("POSITION0", "POSITION",
+                                                                   "SV_POSITION0")]
+            content = [(self._vbo, "2f", pos[0])] if pos and pos[0] in prog else []
+            vao = self.ctx.vertex_array(prog, content)
+            vao.render(self.moderngl.TRIANGLES, vertices=3)
+            data = np.frombuffer(fbo.read(components=4, dtype="f4"), dtype=np.float32)
+            vao.release()
+        finally:
+            fbo.release()
+            color.release()
+            for obj in keep:
+                obj.release()
+        return data.reshape(h, w, 4).copy()
+
+    # --- textures ------------------------------------------------------------------------
+    def _bind_samplers(self, prog, ps_prog, vs_prog, samplers, srvs, sm) -> list:
+        keep: list = []
+        infos = list(ps_prog.samplers) + (list(vs_prog.samplers) if vs_prog else [])
+        for info in infos:
+            if info.name not in prog:
+                continue
+            unit = int(info.unit)
+            srv = srvs.get(unit)
+            tex = self._texture(srv, sm)
+            keep.append(tex)
+            prog[info.name].value = unit
+            tex.use(unit)
+            state = samplers.get(unit) or Sampler(0, unit)
+            smp = self.ctx.sampler()
+            keep.append(smp)
+            self._sampler_state(smp, state, srv.levels if srv else 1)
+            smp.use(unit)
+        return keep
+
+    def _texture(self, srv: Srv | None, sm: float):
+        from .runner import CannotRun
+        if srv is None:  # D3D: sampling an unbound texture returns 0
+            return self.ctx.texture((1, 1), 4, data=bytes(16), dtype="f4")
+        if srv.format.endswith(("sint", "uint", "int")):
+            raise CannotRun(f"integer texture format {srv.format} is not supported by the runner")
+        ch = srv.channels
+        data = np.asarray(srv.data, dtype=np.float32)
+        levels = []
+        pos = 0
+        for i in range(srv.levels):
+            lw, lh = max(srv.width >> i, 1), max(srv.height >> i, 1)
+            levels.append(((lw, lh), data[pos:pos + lw * lh * ch]))
+            pos += lw * lh * ch
+        tex = self.ctx.texture((srv.width, srv.height), ch, data=levels[0][1].tobytes(), dtype="f4")
+        if srv.levels > 1:
+            tex.build_mipmaps(0, srv.levels - 1)
+            for i, ((lw, lh), d) in enumerate(levels[1:], start=1):
+                tex.write(d.tobytes(), level=i)
+        if ch < 4:
+            fill = "1" if sm < 4 else "0"
+            tex.swizzle = ("RGBA"[:ch] + fill * (3 - ch) + "1" if ch < 4 else "RGBA")
+        return tex
+
+    def _sampler_state(self, smp, state: Sampler, levels: int) -> None:
+        mn, mg, mip = state.filter
+        glo = smp._glo
+        min_f = _GL_MIN[(mn, mip)] if levels > 1 else (_GL_LINEAR if mn == "linear" else _GL_NEAREST)
+        self.gl.glSamplerParameteri(glo, _GL_TEXTURE_MIN_FILTER, min_f)
+        self.gl.glSamplerParameteri(glo, _GL_TEXTURE_MAG_FILTER,
+                                    _GL_LINEAR if mg == "linear" else _GL_NEAREST)
+        for pname, mode in zip(_GL_WRAP, state.address):
+            self.gl.glSamplerParameteri(glo, pname, _GL_ADDRESS[mode])
+        # D3D's default border colour is transparent black (0, 0, 0, 0); so is GL's.
+
+
+def _write_uniform(u, values: list[float | int]) -> None:
+    """Encode values for the GL uniform ``u`` by its moderngl format ('4f', '16f', '1i', ...)."""
+    fmt = u.fmt
+    count = int("".join(ch for ch in fmt if ch.isdigit()) or 1)
+    kind = fmt[-1]
+    n = count * max(getattr(u, "array_length", 1), 1)
+    vals = list(values[:n]) + [0] * max(0, n - len(values))
+    if kind == "f":
+        data = struct.pack(f"<{n}f", *[float(v) for v in vals])
+    elif kind == "d":
+        data = struct.pack(f"<{n}d", *[float(v) for v in vals])
+    elif kind == "I":
+        data = struct.pack(f"<{n}I", *[_to_int(v) & 0xFFFFFFFF for v in vals])
+    else:  # 'i' and bools ('?' is not a moderngl uniform format; bools are ints)
+        data = struct.pack(f"<{n}i", *[_to_int(v) for v in vals])
+    u.write(data)
+
+
+def _to_int(v: float | int) -> int:
+    """HLSL float->int conversion truncates toward zero; NaN and out-of-range clamp."""
+    if isinstance(v, int):
+        return v
+    if v != v:
+        return 0
+    return int(max(min(v, 2147483647.0), -2147483648.0))

@@ -1,0 +1,161 @@
+"""The flat constant file of a shader_test and its mapping onto a program's uniforms.
+
+Input:  ``uniform <offset> <type> v...`` lines (32-bit words at component offsets: offset 4 is
+        c1.x) and the ``UniformInfo`` reflection of a compiled program.
+Output: per uniform, its HLSL-level values in HLSL element order (matrices row by row, array
+        elements one after another), ready to be encoded for the GL uniform.
+Invariants (d3dcompiler's SM1-3 constant table, fxc.program.UniformInfo.registers):
+- A uniform starts at register ``registers[0]``; scalars and vectors take one register per
+  array element, components from ``.x``.
+- A ``floatRxC`` takes C registers when column_major (the default): register c holds column c,
+  so element (r, c) is at component ``4*c + r``; row_major takes R registers, (r, c) at ``4*r + c``.
+- Words keep their bit patterns (as vkd3d uploads them): a float uniform reads the bits as
+  float32. In SM2/SM3 integer and bool uniforms live in float ``c`` registers (ints are emulated
+  with floats), so they read the word as a float; from SM4 they read the bits as int/uint; the
+  ``i`` and ``b`` register sets read int bits.
+- Words never written hold 0x7f7f7f7f (vkd3d fills with byte 127).
+- SM4 ``$Globals`` uses the cbuffer packing rules (``cbuffer_offsets``) unless the compiler
+  supplied registers.
+"""
+from __future__ import annotations
+
+import re
+import struct
+from dataclasses import dataclass, field
+
+FILL_WORD = 0x7F7F7F7F
+
+
+@dataclass(frozen=True, slots=True)
+class HlslType:
+    base: str        # 'float', 'int', 'uint', 'bool'
+    rows: int        # 1 for scalars and vectors
+    cols: int        # vector size (1 for scalars)
+    matrix: bool = False
+
+    @property
+    def count(self) -> int:
+        return self.rows * self.cols
+
+
+_BASES = {"float": "float", "half": "float", "double": "float", "min16float": "float",
+          "min10float": "float", "int": "int", "min16int": "int", "dword": "uint",
+          "uint": "uint", "min16uint": "uint", "bool": "bool"}
+
+
+def parse_type(t: str) -> HlslType:
+    """'float' 'float3' 'float4x4' 'half2x3' 'int2' 'bool' 'matrix' 'vector' -> HlslType."""
+    t = t.strip()
+    if t == "matrix":
+        return HlslType("float", 4, 4, True)
+    if t == "vector":
+        return HlslType("float", 1, 4)
+    m = re.fullmatch(r"([a-z0-9]+?)([1-4])?(?:x([1-4]))?", t)
+    if not m or m.group(1) not in _BASES:
+        raise ValueError(f"unsupported uniform type '{t}'")
+    base = _BASES[m.group(1)]
+    if m.group(3):
+        return HlslType(base, int(m.group(2)), int(m.group(3)), True)
+    return HlslType(base, 1, int(m.group(2) or 1))
+
+
+def element_offsets(t: HlslType, row_major: bool) -> list[int]:
+    """Component offsets (from the element's first register) in HLSL row-major element order."""
+    if not t.matrix:
+        return list(range(t.cols))
+    if row_major:
+        return [4 * r + c for r in range(t.rows) for c in range(t.cols)]
+    return [4 * c + r for r in range(t.rows) for c in range(t.cols)]
+
+
+def element_registers(t: HlslType, row_major: bool) -> int:
+    if not t.matrix:
+        return 1
+    return t.rows if row_major else t.cols
+
+
+@dataclass(slots=True)
+class ConstantFile:
+    """32-bit words by component offset; each remembers how it was written ('f', 'i', 'u')."""
+    words: dict[int, tuple[int, str]] = field(default_factory=dict)
+
+    def write(self, offset: int, words: list[tuple[int, str]]) -> None:
+        for i, w in enumerate(words):
+            self.words[offset + i] = w
+
+    def bits(self, offset: int) -> int:
+        return self.words.get(offset, (FILL_WORD, "f"))[0]
+
+
+def _as_float(bits: int) -> float:
+    return struct.unpack("<f", struct.pack("<I", bits & 0xFFFFFFFF))[0]
+
+
+def _as_int(bits: int) -> int:
+    return struct.unpack("<i", struct.pack("<I", bits & 0xFFFFFFFF))[0]
+
+
+def read_value(bits: int, base: str, sm: float, register_set: str = "c") -> float | int:
+    """One component as the shader sees it (see the module docstring)."""
+    if register_set == "b":
+        return int(bits != 0)
+    if register_set == "i":
+        return _as_int(bits)
+    if base == "float" or sm < 4:
+        f = _as_float(bits)
+        return f if base != "bool" else int(f != 0.0)
+    if base == "int":
+        return _as_int(bits)
+    if base == "uint":
+        return bits & 0xFFFFFFFF
+    return int(bits != 0)
+
+
+def uniform_offsets(info, sm: float, start: int | None = None) -> list[int]:
+    """Flat component offsets of every value of a uniform, in HLSL element order.
+
+    ``start`` is the first component (SM4 packing); otherwise ``4 * info.registers[0]``.
+    """
+    t = parse_type(info.type)
+    if start is None:
+        if info.registers is None:
+            raise ValueError(f"uniform '{info.parameter}' has no constant register")
+        start = 4 * info.registers[0]
+    per = element_offsets(t, info.row_major)
+    stride = 4 * element_registers(t, info.row_major)
+    out: list[int] = []
+    for e in range(max(info.array_size, 1)):
+        out += [start + e * stride + o for o in per]
+    return out
+
+
+def uniform_values(info, constants: ConstantFile, sm: float,
+                   start: int | None = None) -> list[float | int]:
+    """The values of one uniform read from the flat constant file."""
+    t = parse_type(info.type)
+    return [read_value(constants.bits(o), t.base, sm, info.register_set)
+            for o in uniform_offsets(info, sm, start)]
+
+
+def cbuffer_offsets(uniforms) -> dict[str, int]:
+    """SM4 ``$Globals`` packing (D3D10 packing rules), in the given order: component offsets.
+
+    Vectors do not straddle a 16-byte register; arrays, matrices and structs start a register;
+    every array element and matrix column (row when row_major) starts a register.
+    """
+    pos = 0
+    out: dict[str, int] = {}
+    for info in uniforms:
+        t = parse_type(info.type)
+        regs_like = t.matrix or info.array_size > 0
+        if regs_like or (pos % 4) + t.cols > 4:
+            pos = (pos + 3) // 4 * 4
+        out[info.name] = pos
+        if regs_like:
+            per_elem = 4 * element_registers(t, info.row_major)
+            last = (t.rows if not info.row_major else t.cols) if t.matrix else t.cols
+            n = max(info.array_size, 1)
+            pos += (n - 1) * per_elem + (per_elem - 4) + last
+        else:
+            pos += t.cols
+    return out

@@ -1,0 +1,780 @@
+"""Lowering: one pass (or one entry function) -> a ``Program`` holding only what it reaches.
+
+Input:  an ``api.Compilation`` (``module`` AST, ``checked`` side tables, optionally ``effect``),
+        a technique and pass name (``lower_pass``) or an entry name and profile
+        (``lower_entry``), a target and a ``Diagnostics`` sink.
+Output: ``program.Program``: per-stage GLSL (``fxc.emit.glsl``) plus reflection (uniforms with
+        their D3D constant registers, samplers with texture units, vertex attributes, outputs).
+
+Invariants (each one is tested):
+- Dead-code elimination: a stage holds only the functions its entry reaches (transitively),
+  the structs those use, the globals they read, the samplers they sample and the varyings of
+  its entry's signature. ``Program.functions`` lists the HLSL functions kept.
+- ``compile vs_2_0 VS(1.0, true)``: arguments bind, in order, to the entry's ``uniform``
+  parameters as constants; unbound uniform parameters become uniforms named after them.
+- Interface (fxc/program.py conventions): vertex inputs are attributes ``a_<SEMANTIC><n>``
+  (explicit locations in reflection order); varyings are ``v_<SEMANTIC><n>``, always ``vec4``
+  (``ivec4`` flat for integers) so stages link whatever sizes each side declares (missing
+  components read as (0, 0, 0, 1)); POSITION / SV_Position out -> ``gl_Position`` through
+  ``fxc_d3d_position``; pixel inputs VPOS -> ``gl_FragCoord.xy - 0.5``, SV_Position/POSITION ->
+  ``gl_FragCoord``, VFACE -> ``gl_FrontFacing ? 1 : -1``; outputs COLORn / SV_Targetn ->
+  ``layout(location=n) out vec4 o_COLORn``, DEPTH / SV_Depth -> ``gl_FragDepth`` (D3D depth
+  [0,1] is GL window depth [0,1] with the default glDepthRange, so the value is written as is).
+  A pixel input the pass's vertex stage does not write reads (0, 0, 0, 1) (D3D9 leaves it
+  undefined).
+- Registers (``UniformInfo.registers``), SM1-3: the used uniforms of a stage are allocated in
+  declaration order (then unbound uniform entry parameters), consecutive c# registers: scalars
+  and vectors 1, a column_major RxC matrix C (one per column), row_major R (one per row), arrays
+  one element after another, structs member by member; bool uniforms go to b# registers. Int
+  uniforms are kept in c# (d3dcompiler puts them in i# only as loop counters; not modelled).
+  SM4+: cbuffer packing (16-byte registers, no vector straddles a register, arrays and matrices
+  start a register per element/column), with ``offset`` the 32-bit component offset. When both
+  stages use a uniform, the vertex stage's registers are reported.
+- Samplers: units are assigned over the program in order of first use (vertex stage first);
+  an SM4 ``Texture2D.Sample(SamplerState, ...)`` becomes one combined sampler per
+  (texture, sampler) pair, named ``<texture>_<sampler>``; ``Load``/``GetDimensions`` use one named
+  after the texture (``SamplerInfo.sampler`` is then "").
+- Integers: SM4+ ints are GLSL ints. In SM2/SM3 D3D emulates ints with floats, so ``int i =
+  7/2`` is 3 (folded, or float division truncated on conversion); we use GLSL ints for those
+  profiles too, which truncate toward zero the same way for values below 2^24.
+"""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from typing import Any
+
+from . import ast
+from . import types as T
+from .check import CheckedModule, Const, FuncSym, VarSym, make_const
+from .diagnostics import CODES, Diagnostics, FxcError
+from .emit import glsl as G
+from .program import (PIXEL_ADJUST_UNIFORM, AttributeInfo, OutputInfo, Program, SamplerInfo,
+                      StageSource, UniformInfo)
+from .types import ArrayType, Numeric, ObjectType, StructType, Type
+
+CODES.update({
+    "E0501": "cannot lower this construct to the target",
+    "E0502": "pass or technique not found",
+    "E0503": "shader entry point not found",
+    "E0504": "invalid shader interface (semantics)",
+    "E0505": "bad compile arguments",
+    "W0501": "construct ignored by lowering",
+})
+
+
+# --------------------------------------------------------------------------------------------
+# The stage IR
+
+
+@dataclass(slots=True)
+class IOVar:
+    """One interface variable of a stage (attribute, varying, built-in or fragment output)."""
+    semantic: str                 # canonical: 'POSITION0', 'TEXCOORD1', 'COLOR0', 'DEPTH0', 'VPOS0'
+    glsl: str                     # the GLSL l/rvalue: 'a_POSITION0', 'v_TEXCOORD1', 'gl_Position'
+    type: Type                    # the HLSL type of the entry's view of it
+    decl_type: str | None         # GLSL type to declare ('vec4'), None for built-ins
+    path: tuple[Any, ...]         # (param index | 'ret', field names / row indices ...)
+    location: int = 0
+    flat: bool = False
+    missing: bool = False         # pixel input no vertex output provides: reads (0,0,0,1)
+
+
+@dataclass(slots=True)
+class SamplerBinding:
+    glsl: str                     # uniform name in the code
+    sampler: str                  # effect sampler name ('' for none)
+    texture: str | None
+    kind: str
+    shadow: bool = False
+    unit: int = 0
+
+
+@dataclass(slots=True)
+class EntryArg:
+    kind: str                     # 'const', 'uniform', 'in', 'out', 'inout'
+    param: VarSym
+    code: str = ""                # const: the GLSL constant; uniform: the uniform name
+
+
+@dataclass(slots=True)
+class StageIR:
+    stage: str
+    profile: str
+    entry: FuncSym
+    cm: CheckedModule
+    functions: list[FuncSym] = field(default_factory=list)
+    structs: list[StructType] = field(default_factory=list)
+    uniforms: list[VarSym] = field(default_factory=list)
+    param_uniforms: list[VarSym] = field(default_factory=list)
+    statics: list[VarSym] = field(default_factory=list)
+    samplers: list[SamplerBinding] = field(default_factory=list)
+    inputs: list[IOVar] = field(default_factory=list)
+    outputs: list[IOVar] = field(default_factory=list)
+    args: list[EntryArg] = field(default_factory=list)
+    names: dict[int, str] = field(default_factory=dict)
+    struct_names: dict[str, str] = field(default_factory=dict)
+    sampler_kinds: dict[int, str] = field(default_factory=dict)
+    combined: dict[tuple[str, str, bool], SamplerBinding] = field(default_factory=dict)
+    separate: bool = False
+
+    def field_name(self, name: str) -> str:
+        return G.safe_name(name)
+
+    def note_sampler_kind(self, arg: ast.Expr, kind: str, cm: CheckedModule) -> None:
+        return None
+
+    def param_sampler_type(self, p: VarSym) -> str:
+        kind = p.type.kind if isinstance(p.type, ObjectType) and p.type.kind else \
+            self.sampler_kinds.get(id(p), "2D")
+        return {"1D": "sampler1D", "2D": "sampler2D", "3D": "sampler3D",
+                "CUBE": "samplerCube"}[kind]
+
+    def combined_sampler(self, tex: ast.Expr, samp: ast.Expr | None, shadow: bool,
+                         w: Any) -> str:
+        tsym = self.cm.refs.get(id(tex)) if isinstance(tex, ast.Ident) else None
+        ssym = self.cm.refs.get(id(samp)) if isinstance(samp, ast.Ident) else None
+        if tsym is None or (samp is not None and ssym is None):
+            raise G.EmitError("texture objects and sampler states must be global variables "
+                              "here", tex.span)
+        key = (tsym.name, ssym.name if ssym else "", shadow)
+        b = self.combined.get(key)
+        if b is None:
+            raise G.EmitError(f"texture '{tsym.name}' was not collected", tex.span)
+        return b.glsl if not self.separate else _separate_use(b)
+
+
+def _separate_use(b: SamplerBinding) -> str:
+    kind = {"1D": "sampler1D", "2D": "sampler2D", "3D": "sampler3D", "CUBE": "samplerCube"}[b.kind]
+    if b.shadow:
+        kind += "Shadow"
+    return f"{kind}({b.glsl}_t, {b.glsl}_s)"
+
+
+# --------------------------------------------------------------------------------------------
+# Semantics
+
+
+def canonical_semantic(sem: str) -> str:
+    s = sem.upper()
+    m = re.match(r"^(.*?)(\d*)$", s)
+    assert m
+    base, idx = m.group(1), m.group(2) or "0"
+    if base == "SV_TARGET":
+        base = "COLOR"
+    if base == "SV_POSITION":
+        base = "POSITION"
+    if base == "SV_DEPTH":
+        base = "DEPTH"
+    return f"{base}{idx}"
+
+
+def _split_sem(sem: str) -> tuple[str, int]:
+    m = re.match(r"^(.*?)(\d+)$", sem)
+    assert m
+    return m.group(1), int(m.group(2))
+
+
+_VARYING_LOC = {"TEXCOORD": 0, "COLOR": 16, "NORMAL": 20, "TANGENT": 22, "BINORMAL": 24,
+                "POSITION": 26, "FOG": 28, "PSIZE": 29, "BLENDWEIGHT": 30, "BLENDINDICES": 31}
+
+
+def varying_location(sem: str) -> int:
+    base, idx = _split_sem(sem)
+    if base in _VARYING_LOC:
+        return _VARYING_LOC[base] + idx
+    return 32 + (sum(map(ord, base)) % 16) + idx
+
+
+def _stage_of(profile: str) -> str:
+    p = profile.lower()
+    if p.startswith("vs"):
+        return "vertex"
+    if p.startswith("ps"):
+        return "fragment"
+    return p.split("_")[0]
+
+
+def _sm(profile: str) -> int:
+    m = re.match(r"^[a-z]+_(\d)", profile.lower())
+    return int(m.group(1)) if m else 3
+
+
+# --------------------------------------------------------------------------------------------
+# Building a stage
+
+
+class _StageBuilder:
+    def __init__(self, cm: CheckedModule, entry: FuncSym, profile: str, diags: Diagnostics,
+                 bound: list[Any], options: G.GlslOptions, vs_outputs: set[str] | None):
+        self.cm = cm
+        self.d = diags
+        self.ir = StageIR(_stage_of(profile), profile, entry, cm, separate=options.separate_samplers)
+        self.bound = bound
+        self.options = options
+        self.vs_outputs = vs_outputs
+
+    def build(self) -> StageIR:
+        self.reach()
+        self.collect_structs()
+        self.collect_globals()
+        self.collect_samplers()
+        self.interface()
+        return self.ir
+
+    # --- reachability ---------------------------------------------------------------------
+    def reach(self) -> None:
+        order: list[FuncSym] = []
+        seen: set[int] = set()
+
+        def visit(f: FuncSym) -> None:
+            if id(f) in seen:
+                return
+            seen.add(id(f))
+            for g in f.callees:
+                visit(g)
+            order.append(f)
+        visit(self.ir.entry)
+        self.ir.functions = order
+        used: set[str] = set()
+        for f in order:
+            name = G.safe_name(f.name)
+            self.ir.names[id(f)] = name
+            used.add(name)
+
+    def _nodes(self) -> list[object]:
+        out: list[object] = []
+        for f in self.ir.functions:
+            out.extend(ast.walk(f.decl))
+        return out
+
+    def collect_structs(self) -> None:
+        wanted: set[str] = set()
+
+        def add(t: Type | None) -> None:
+            while isinstance(t, ArrayType):
+                t = t.elem
+            if isinstance(t, StructType) and t.name not in wanted:
+                wanted.add(t.name)
+                for f in t.fields:
+                    add(f.type)
+        for f in self.ir.functions:
+            add(f.ret)
+            for p in f.params:
+                add(p.type)
+            for n in ast.walk(f.decl):
+                add(self.cm.types.get(id(n)))
+                if isinstance(n, ast.Variable):
+                    s = self.cm.var_syms.get(id(n))
+                    if s is not None:
+                        add(s.type)
+        for g in self._used_globals():
+            add(g.type)
+        self.ir.structs = [s for n, s in self.cm.structs.items() if n in wanted]
+        for s in self.ir.structs:
+            self.ir.struct_names[s.name] = G.safe_name(s.name)
+
+    def _used_globals(self) -> list[VarSym]:
+        used: dict[int, VarSym] = {}
+        stack = [g for f in self.ir.functions for g in f.globals_used]
+        while stack:
+            g = stack.pop()
+            if id(g) in used:
+                continue
+            used[id(g)] = g
+            init = getattr(g.decl, "init", None)
+            if g.kind == "static" and init is not None and g.value is None:
+                for n in ast.walk(init):
+                    s = self.cm.refs.get(id(n))
+                    if s is not None and s.kind in ("global", "static"):
+                        stack.append(s)
+        return [g for g in self.cm.global_order if id(g) in used]
+
+    def collect_globals(self) -> None:
+        for g in self._used_globals():
+            if isinstance(g.type, ObjectType) or (isinstance(g.type, ArrayType)
+                                                  and isinstance(g.type.elem, ObjectType)):
+                continue
+            if g.kind == "static":
+                self.ir.statics.append(g)
+            else:
+                self.ir.uniforms.append(g)
+            self.ir.names[id(g)] = G.safe_name(g.name)
+
+    def collect_samplers(self) -> None:
+        nodes = self._nodes()
+        kinds: dict[int, str] = {}
+        for n in nodes:
+            if isinstance(n, ast.Call):
+                sig = self.cm.sigs.get(id(n))
+                if sig is not None and getattr(sig, "sampler_kind", None) and n.args:
+                    s = self.cm.refs.get(id(n.args[0]))
+                    if s is not None:
+                        kinds.setdefault(id(s), sig.sampler_kind)
+        self.ir.sampler_kinds = kinds
+        for g in self._used_globals():
+            t = g.type
+            if isinstance(t, ObjectType) and t.is_sampler:
+                kind = t.kind or kinds.get(id(g), "2D")
+                b = SamplerBinding(G.safe_name(g.name), g.name, _sampler_texture(g), kind)
+                self.ir.samplers.append(b)
+                self.ir.names[id(g)] = b.glsl if not self.ir.separate else _separate_use(b)
+        # SM4 texture objects: one combined sampler per (texture, sampler) pair used.
+        for n in nodes:
+            if not isinstance(n, ast.MethodCall):
+                continue
+            sig = self.cm.methods.get(id(n))
+            if sig is None:
+                continue
+            tsym = self.cm.refs.get(id(n.object)) if isinstance(n.object, ast.Ident) else None
+            if tsym is None:
+                self.d.error("E0501", "texture methods are supported on global textures only",
+                             n.span)
+                continue
+            ssym = None
+            if sig.needs_sampler:
+                ssym = self.cm.refs.get(id(n.args[0])) if isinstance(n.args[0], ast.Ident) else None
+                if ssym is None:
+                    self.d.error("E0501", "the sampler state must be a global variable", n.span)
+                    continue
+            key = (tsym.name, ssym.name if ssym else "", bool(sig.shadow))
+            if key in self.ir.combined:
+                continue
+            tt = tsym.type
+            kind = (tt.kind if isinstance(tt, ObjectType) and tt.kind in ("1D", "2D", "3D", "CUBE")
+                    else "2D")
+            name = G.safe_name(f"{tsym.name}_{ssym.name}" if ssym else tsym.name)
+            b = SamplerBinding(name, ssym.name if ssym else "", tsym.name, kind,
+                               shadow=bool(sig.shadow))
+            self.ir.combined[key] = b
+            self.ir.samplers.append(b)
+
+    # --- interface ------------------------------------------------------------------------
+    def interface(self) -> None:
+        entry = self.ir.entry
+        stage = self.ir.stage
+        bound = list(self.bound)
+        for i, p in enumerate(entry.params):
+            if "uniform" in p.qualifiers:
+                if bound:
+                    v = bound.pop(0)
+                    self.ir.args.append(EntryArg("const", p, self.const_arg(v, p)))
+                else:
+                    name = G.safe_name(p.name)
+                    self.ir.param_uniforms.append(p)
+                    self.ir.names[id(p)] = name
+                    self.ir.args.append(EntryArg("uniform", p, name))
+                continue
+            if isinstance(p.type, ObjectType):
+                self.d.error("E0504", f"entry parameter '{p.name}' of type '{p.type}' must be "
+                             "'uniform'", p.decl.span)
+                continue
+            direction = "inout" if "inout" in p.qualifiers else ("out" if "out" in p.qualifiers
+                                                                 else "in")
+            self.ir.args.append(EntryArg(direction, p))
+            if direction in ("in", "inout"):
+                self.io(p.type, p.semantic, (i,), "in", p.decl.span)
+            if direction in ("out", "inout"):
+                self.io(p.type, p.semantic, (i,), "out", p.decl.span)
+        if bound:
+            self.d.error("E0505", f"'{entry.name}' has fewer uniform parameters than the compile "
+                         "arguments given", entry.decl.span)
+        if not isinstance(entry.ret, T.VoidType):
+            self.io(entry.ret, entry.decl.semantic, ("ret",), "out", entry.decl.span)
+        if stage == "vertex" and not any(o.glsl == "gl_Position" for o in self.ir.outputs):
+            self.d.error("E0504", f"vertex shader '{entry.name}' does not write POSITION",
+                         entry.decl.name_span or entry.decl.span)
+
+    def const_arg(self, v: Any, p: VarSym) -> str:
+        try:
+            if isinstance(v, Const):
+                c = v
+            else:
+                vals = v if isinstance(v, list) else [v]
+                vals = [float(x) if not isinstance(x, bool) else x for x in vals]
+                import numpy as np
+                t = p.type
+                if isinstance(t, Numeric):
+                    if len(vals) == 1 and t.size > 1:
+                        vals = vals * t.size
+                    from .check import _np_dtype
+                    c = make_const(t, np.array(vals, dtype=np.float64).astype(_np_dtype(t.base)))
+                else:
+                    raise ValueError
+            return G.const_code(c, p.type)
+        except (ValueError, TypeError, G.EmitError):
+            self.d.error("E0505", f"compile argument for '{p.name}' ({p.type}) is not a constant "
+                         "of that type", p.decl.span)
+            return "0"
+
+    def io(self, t: Type, sem: str | None, path: tuple[Any, ...], direction: str,
+           span: Any) -> None:
+        if isinstance(t, StructType):
+            for f in t.fields:
+                self.io(f.type, f.semantic or sem and None, path + (f.name,), direction, span)
+            return
+        if sem is None:
+            self.d.error("E0504", f"entry '{self.ir.entry.name}': a {'parameter' if path[0] != 'ret' else 'return value'} "
+                         "has no semantic", span)
+            return
+        csem = canonical_semantic(sem)
+        if isinstance(t, Numeric) and t.is_matrix or isinstance(t, ArrayType):
+            base, idx = _split_sem(csem)
+            n = t.rows if isinstance(t, Numeric) else t.size
+            et = T.vec(t.base, t.cols) if isinstance(t, Numeric) else t.elem
+            for r in range(n):
+                self.io_one(et, f"{base}{idx + r}", path + (r,), direction, span)
+            return
+        self.io_one(t, csem, path, direction, span)
+
+    def io_one(self, t: Type, sem: str, path: tuple[Any, ...], direction: str, span: Any) -> None:
+        stage = self.ir.stage
+        base, idx = _split_sem(sem)
+        flat = isinstance(t, Numeric) and t.is_int
+        if stage == "vertex" and direction == "in":
+            if base in ("SV_VERTEXID", "SV_INSTANCEID"):
+                g = "gl_VertexID" if base == "SV_VERTEXID" else "gl_InstanceID"
+                self.ir.inputs.append(IOVar(sem, g, t, None, path))
+                return
+            n = t.size if isinstance(t, Numeric) else 4
+            decl = "float" if n == 1 else f"vec{n}"
+            loc = len([x for x in self.ir.inputs if x.decl_type])
+            self.ir.inputs.append(IOVar(sem, f"a_{sem}", t, decl, path, location=loc))
+            return
+        if stage == "vertex":
+            if base == "POSITION" and idx == 0:
+                self.ir.outputs.append(IOVar(sem, "gl_Position", t, None, path))
+                return
+            if base == "PSIZE":
+                self.ir.outputs.append(IOVar(sem, "gl_PointSize", t, None, path))
+                return
+            self.ir.outputs.append(IOVar(sem, f"v_{sem}", t, "ivec4" if flat else "vec4", path,
+                                         location=varying_location(sem), flat=flat))
+            return
+        if direction == "in":
+            if base == "VPOS":
+                self.ir.inputs.append(IOVar(sem, "(gl_FragCoord.xy - 0.5)", t, None, path))
+                return
+            if base == "POSITION" and idx == 0:
+                self.ir.inputs.append(IOVar(sem, "gl_FragCoord", t, None, path))
+                return
+            if base in ("VFACE", "SV_ISFRONTFACE"):
+                g = "(gl_FrontFacing ? 1.0 : -1.0)" if base == "VFACE" else "gl_FrontFacing"
+                self.ir.inputs.append(IOVar(sem, g, t, None, path))
+                return
+            if base == "SV_SAMPLEINDEX":
+                self.ir.inputs.append(IOVar(sem, "0", t, None, path))
+                return
+            missing = self.vs_outputs is not None and sem not in self.vs_outputs
+            self.ir.inputs.append(IOVar(sem, f"v_{sem}", t, "ivec4" if flat else "vec4", path,
+                                        location=varying_location(sem), flat=flat,
+                                        missing=missing))
+            return
+        if base == "COLOR":
+            n = t.size if isinstance(t, Numeric) else 4
+            self.ir.outputs.append(IOVar(sem, f"o_{sem}", t, "vec4", path, location=idx))
+            return
+        if base == "DEPTH":
+            self.ir.outputs.append(IOVar(sem, "gl_FragDepth", t, None, path))
+            return
+        self.d.error("E0504", f"unsupported pixel shader output semantic '{sem}'", span)
+
+
+def _sampler_texture(g: VarSym) -> str | None:
+    init = getattr(g.decl, "init", None)
+    if isinstance(init, ast.StateBlock):
+        for s in init.states:
+            if s.name.lower() == "texture":
+                v = s.value
+                while isinstance(v, ast.Unary) and v.op == "+":
+                    v = v.operand
+                if isinstance(v, ast.Ident):
+                    return v.name
+                if isinstance(v, ast.Comma) and v.exprs and isinstance(v.exprs[0], ast.Ident):
+                    return v.exprs[0].name
+    return None
+
+
+# --------------------------------------------------------------------------------------------
+# Registers
+
+
+def _regs_sm3(t: Type, row_major: bool) -> int:
+    if isinstance(t, Numeric):
+        if t.is_matrix:
+            return t.rows if row_major else t.cols
+        return 1
+    if isinstance(t, ArrayType):
+        return max(1, t.size) * _regs_sm3(t.elem, row_major)
+    if isinstance(t, StructType):
+        return sum(_regs_sm3(f.type, row_major) for f in t.fields)
+    return 0
+
+
+def _pack_sm4(t: Type, row_major: bool, offset: int) -> tuple[int, int]:
+    """(start offset, end offset) in components of ``t`` placed at ``offset`` (cbuffer rules)."""
+    def align(o: int) -> int:
+        return (o + 3) // 4 * 4
+    if isinstance(t, Numeric) and not t.is_matrix:
+        n = t.size
+        start = offset if (offset % 4) + n <= 4 else align(offset)
+        return start, start + n
+    if isinstance(t, Numeric):
+        vecs, n = (t.rows, t.cols) if row_major else (t.cols, t.rows)
+        start = align(offset)
+        return start, start + (vecs - 1) * 4 + n
+    if isinstance(t, ArrayType):
+        start = align(offset)
+        s, e = _pack_sm4(t.elem, row_major, start)
+        stride = align(e - s)
+        return start, start + stride * (max(1, t.size) - 1) + (e - s)
+    if isinstance(t, StructType):
+        start = align(offset)
+        o = start
+        for f in t.fields:
+            _, o = _pack_sm4(f.type, row_major, o)
+        return start, o
+    return offset, offset
+
+
+def allocate_registers(syms: list[VarSym], profile: str) -> dict[int, tuple[str, int, int, int]]:
+    """id(sym) -> (register set, first register, count, component offset)."""
+    out: dict[int, tuple[str, int, int, int]] = {}
+    if _sm(profile) >= 4:
+        off = 0
+        for s in syms:
+            start, end = _pack_sm4(s.type, s.row_major, off)
+            out[id(s)] = ("c", start // 4, (end - start + 3) // 4 or 1, start)
+            off = end
+        return out
+    c = b = 0
+    for s in syms:
+        t = s.type
+        base = t.elem if isinstance(t, ArrayType) else t
+        if isinstance(base, Numeric) and base.base == "bool" and base.size == 1:
+            n = t.size if isinstance(t, ArrayType) else 1
+            out[id(s)] = ("b", b, n, b * 4)
+            b += n
+            continue
+        n = _regs_sm3(t, s.row_major)
+        out[id(s)] = ("c", c, n, c * 4)
+        c += n
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# Programs
+
+
+def _find_pass(module: ast.Module, technique: str, pass_name: str,
+               effect: Any) -> tuple[ast.Technique, ast.Pass] | None:
+    techs: list[ast.Technique] = []
+    for item in module.items:
+        if isinstance(item, ast.Technique):
+            techs.append(item)
+        elif isinstance(item, ast.FxGroup):
+            techs.extend(item.techniques)
+    cand = [t for t in techs if t.name == technique]
+    if not cand and effect is not None:
+        names = [t.name for t in effect.techniques]
+        if technique in names and names.index(technique) < len(techs):
+            cand = [techs[names.index(technique)]]
+    for t in cand:
+        for i, p in enumerate(t.passes):
+            if p.name == pass_name or (p.name is None and pass_name in (f"p{i}", f"P{i}", str(i))):
+                return t, p
+        if effect is not None:
+            try:
+                et = effect.technique(technique)
+                names = [p.name for p in et.passes]
+                if pass_name in names and names.index(pass_name) < len(t.passes):
+                    return t, t.passes[names.index(pass_name)]
+            except KeyError:
+                pass
+    return None
+
+
+_STAGE_STATES = {"vertexshader": "vertex", "pixelshader": "fragment",
+                 "setvertexshader": "vertex", "setpixelshader": "fragment"}
+
+
+def _pass_shaders(cm: CheckedModule, p: ast.Pass,
+                  diags: Diagnostics) -> dict[str, tuple[ast.CompileExpr | None, Any]]:
+    out: dict[str, tuple[ast.CompileExpr | None, Any]] = {}
+    for s in p.states:
+        stage = _STAGE_STATES.get(s.name.lower())
+        if stage is None:
+            continue
+        v = s.value
+        if isinstance(v, ast.Ident):              # VertexShader vs = compile ...; ... = (vs)
+            g = cm.globals.get(v.name)
+            if g is not None and isinstance(getattr(g.decl, "init", None), ast.CompileExpr):
+                v = g.decl.init
+        if isinstance(v, ast.CompileExpr):
+            out[stage] = (v, s)
+        elif isinstance(v, ast.AsmBlock):
+            diags.error("E0501", "asm shaders are not supported", v.span)
+        else:
+            out[stage] = (None, s)                # NULL
+    return out
+
+
+def _eval_args(cm: CheckedModule, args: tuple[ast.Expr, ...], diags: Diagnostics) -> list[Any]:
+    from . import consteval
+
+    def lookup(name: str) -> Any:
+        g = cm.globals.get(name)
+        if g is not None and g.value is not None:
+            vals = list(g.value.values)
+            return vals[0] if len(vals) == 1 else vals
+        return None
+    out = []
+    for a in args:
+        try:
+            out.append(consteval.evaluate(a, lookup))
+        except Exception as e:  # NotConstant and anything odd in the argument text
+            diags.error("E0505", f"compile argument is not a constant: {e}", a.span)
+            out.append(0.0)
+    return out
+
+
+def _lower_stage(comp: Any, entry: FuncSym, profile: str, bound: list[Any], target: str,
+                 diags: Diagnostics, vs_outputs: set[str] | None) -> StageIR | None:
+    cm: CheckedModule = comp.checked
+    opts = G.options_for(target)
+    ir = _StageBuilder(cm, entry, profile, diags, bound, opts, vs_outputs).build()
+    return ir
+
+
+def _entry(cm: CheckedModule, name: str, span: Any, diags: Diagnostics) -> FuncSym | None:
+    fs = [f for f in cm.function(name) if f.decl.body is not None]
+    if not fs:
+        diags.error("E0503", f"shader entry point '{name}' is not defined", span)
+        return None
+    return fs[0]
+
+
+def _program(comp: Any, technique: str, pass_name: str, target: str,
+             stages: list[StageIR], diags: Diagnostics, half_pixel: bool) -> Program:
+    cm: CheckedModule = comp.checked
+    opts = G.options_for(target)
+    prog = Program(technique, pass_name, target, half_pixel=half_pixel)
+    unit = 0
+    seen_samplers: dict[str, SamplerBinding] = {}
+    for ir in stages:
+        for b in ir.samplers:
+            if b.glsl in seen_samplers:
+                b.unit = seen_samplers[b.glsl].unit
+                continue
+            b.unit = unit
+            unit += 1
+            seen_samplers[b.glsl] = b
+            prog.samplers.append(SamplerInfo(b.glsl, b.sampler, b.texture, b.kind, b.unit, b.shadow))
+    uniform_seen: set[str] = set()
+    for ir in stages:
+        regs = allocate_registers(ir.uniforms + ir.param_uniforms, ir.profile)
+        for s in ir.uniforms + ir.param_uniforms:
+            name = ir.names[id(s)]
+            if name in uniform_seen:
+                continue
+            uniform_seen.add(name)
+            rs, first, count, off = regs[id(s)]
+            t = s.type
+            arr = 0
+            if isinstance(t, ArrayType):
+                arr, t = t.size, t.elem
+            info = UniformInfo(name, s.name, str(t), arr, s.row_major, (first, count), rs)
+            if hasattr(info, "offset"):
+                info.offset = off  # type: ignore[attr-defined]
+            prog.uniforms.append(info)
+        for f in ir.functions:
+            if f.name not in prog.functions:
+                prog.functions.append(f.name)
+    for ir in stages:
+        try:
+            code, line_map = G.write_stage(ir, cm, opts, comp.module.source_map)
+        except G.EmitError as e:
+            diags.error("E0501", str(e), e.span)
+            continue
+        src = StageSource(ir.stage, code, ir.entry.name, ir.profile, line_map)
+        if ir.stage == "vertex":
+            prog.vertex = src
+            prog.attributes = [AttributeInfo(v.glsl, v.semantic, str(v.type), v.location)
+                               for v in ir.inputs if v.decl_type]
+        else:
+            prog.fragment = src
+            prog.outputs = [OutputInfo(v.glsl, v.semantic, str(v.type), v.location)
+                            for v in ir.outputs]
+    return prog
+
+
+def lower_pass(comp: Any, technique: str, pass_name: str, target: str,
+               diags: Diagnostics) -> Program:
+    """Lower one pass of ``comp`` for ``target`` (glsl330, glsl450, essl300; the other targets
+    get GLSL 450 that fxc.emit.targets converts)."""
+    cm: CheckedModule | None = comp.checked
+    if cm is None:
+        from .check import check
+        cm = comp.checked = check(comp.module, diags)
+    found = _find_pass(comp.module, technique, pass_name, comp.effect)
+    if found is None:
+        diags.error("E0502", f"no pass '{pass_name}' in technique '{technique}'")
+        raise FxcError(diags)
+    tech, p = found
+    shaders = _pass_shaders(cm, p, diags)
+    stages: list[StageIR] = []
+    vs_outputs: set[str] | None = None
+    half_pixel = True
+    for stage in ("vertex", "fragment"):
+        if stage not in shaders:
+            continue
+        ce, st = shaders[stage]
+        if ce is None:
+            continue
+        entry = _entry(cm, ce.entry, ce.span, diags)
+        if entry is None:
+            continue
+        if _sm(ce.profile) >= 4:
+            half_pixel = False
+        bound = _eval_args(cm, ce.args, diags)
+        ir = _lower_stage(comp, entry, ce.profile, bound, target, diags,
+                          vs_outputs if stage == "fragment" else None)
+        if ir is None:
+            continue
+        if stage == "vertex":
+            vs_outputs = {o.semantic for o in ir.outputs}
+        stages.append(ir)
+    if diags.has_errors:
+        raise FxcError(diags)
+    prog = _program(comp, technique, pass_name, target, stages, diags, half_pixel)
+    if diags.has_errors:
+        raise FxcError(diags)
+    return prog
+
+
+def lower_entry(comp: Any, entry: str, profile: str, target: str, diags: Diagnostics,
+                default_vs: bool = True) -> Program:
+    """Compile one function like ``fxc.exe -E entry -T profile``. For a pixel entry with
+    ``default_vs`` a pass-through vertex shader is added: attribute POSITION0 (vec4) goes to
+    gl_Position through fxc_d3d_position; every TEXCOORDn the pixel shader reads gets the D3D
+    texture coordinate of the position ((x+1)/2, (1-y)/2, 0, 1), so (0,0) is the top-left of a
+    full-screen triangle, and COLORn gets (0, 0, 0, 1)."""
+    cm: CheckedModule | None = comp.checked
+    if cm is None:
+        from .check import check
+        cm = comp.checked = check(comp.module, diags)
+    f = _entry(cm, entry, None, diags)
+    if f is None:
+        raise FxcError(diags)
+    ir = _lower_stage(comp, f, profile, [], target, diags, None)
+    if diags.has_errors or ir is None:
+        raise FxcError(diags)
+    prog = _program(comp, "", entry, target, [ir], diags, _sm(profile) < 4)
+    if diags.has_errors:
+        raise FxcError(diags)
+    if ir.stage == "fragment" and default_vs:
+        opts = G.options_for(target)
+        code = G.default_vertex_shader([v for v in ir.inputs if v.decl_type], opts)
+        prog.vertex = StageSource("vertex", code, "fxc_default_vs", "vs_" + profile[3:])
+        prog.attributes = [AttributeInfo("a_POSITION0", "POSITION0", "float4", 0)]
+    return prog

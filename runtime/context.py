@@ -1,0 +1,122 @@
+"""Headless OpenGL context creation (moderngl over EGL).
+
+Input:  a device preference: ``gpu=None`` (best available), ``True`` (a hardware renderer is
+        required) or ``False`` (force Mesa llvmpipe).
+Output: a ``GLContext`` holding a moderngl context (GL >= 3.3 core) and its renderer name.
+
+Invariants:
+- EGL first (works without a display); GLX is tried only when EGL cannot make a context.
+- ``gpu=False`` sets ``LIBGL_ALWAYS_SOFTWARE=1`` before the first context and then picks the
+  EGL device whose renderer is llvmpipe; ``gpu=True`` refuses a software renderer.
+- A failure names the system library that is missing and the Debian/Ubuntu packages to install.
+- ``shared_context`` keeps one context per preference for the process (tests share it).
+"""
+from __future__ import annotations
+
+import ctypes.util
+import glob
+import os
+from dataclasses import dataclass
+
+import moderngl
+
+from .errors import error
+
+SOFTWARE_NAMES = ("llvmpipe", "softpipe", "swrast", "lavapipe", "software")
+
+
+@dataclass(slots=True)
+class GLContext:
+    ctx: moderngl.Context
+    renderer: str
+    vendor: str
+    version: str
+    backend: str
+
+    @property
+    def software(self) -> bool:
+        return is_software(self.renderer)
+
+    def describe(self) -> str:
+        kind = "CPU" if self.software else "GPU"
+        return f"{self.renderer} ({kind}, OpenGL {self.version}, {self.backend})"
+
+
+def is_software(renderer: str) -> bool:
+    r = renderer.lower()
+    return any(n in r for n in SOFTWARE_NAMES)
+
+
+def _wrap(ctx: moderngl.Context, backend: str) -> GLContext:
+    info = ctx.info
+    return GLContext(ctx, str(info.get("GL_RENDERER", "?")), str(info.get("GL_VENDOR", "?")),
+                     str(info.get("GL_VERSION", "?")), backend)
+
+
+def _try_egl(device_index: int | None = None) -> moderngl.Context:
+    kwargs: dict = {"backend": "egl", "require": 330}
+    if device_index is not None:
+        kwargs["device_index"] = device_index
+    return moderngl.create_standalone_context(**kwargs)
+
+
+def missing_libraries() -> list[str]:
+    """System pieces a Mesa/EGL context needs that are not installed."""
+    missing = []
+    if not ctypes.util.find_library("EGL"):
+        missing.append("libEGL.so.1 (apt install libegl1)")
+    if not ctypes.util.find_library("GL") and not ctypes.util.find_library("OpenGL"):
+        missing.append("libGL.so.1 (apt install libgl1)")
+    dri = [p for d in ("/usr/lib/x86_64-linux-gnu/dri", "/usr/lib/aarch64-linux-gnu/dri",
+                       "/usr/lib64/dri", "/usr/lib/dri")
+           for p in glob.glob(os.path.join(d, "*swrast*")) + glob.glob(os.path.join(d, "libgallium*"))]
+    gallium = glob.glob("/usr/lib/*/libgallium*.so*")
+    if not dri and not gallium:
+        missing.append("Mesa DRI drivers (apt install libgl1-mesa-dri)")
+    return missing
+
+
+def create_context(gpu: bool | None = None) -> GLContext:
+    if gpu is False:
+        os.environ["LIBGL_ALWAYS_SOFTWARE"] = "1"
+    errors: list[str] = []
+    candidates: list[GLContext] = []
+    # Device 0 first; when a preference is not met, walk the other EGL devices.
+    for index in (None, 1, 2, 3, 4):
+        try:
+            c = _wrap(_try_egl(index), "egl")
+        except Exception as e:  # noqa: BLE001 - glcontext raises plain Exceptions
+            errors.append(f"egl{'' if index is None else f' device {index}'}: {e}")
+            if index is None:
+                continue
+            break
+        if gpu is None or (gpu is True) != c.software:
+            return c
+        candidates.append(c)
+    if not candidates:
+        try:
+            c = _wrap(moderngl.create_standalone_context(require=330), "glx")
+            if gpu is None or (gpu is True) != c.software:
+                return c
+            candidates.append(c)
+        except Exception as e:  # noqa: BLE001
+            errors.append(f"glx: {e}")
+    if candidates:
+        if gpu is True:
+            raise error("E0602", f"--gpu: no hardware OpenGL renderer found (only "
+                                 f"'{candidates[0].renderer}'); run without --gpu or install "
+                                 f"the GPU's EGL driver")
+        raise error("E0602", f"--cpu: no software renderer found (got "
+                             f"'{candidates[0].renderer}'); install libgl1-mesa-dri")
+    missing = missing_libraries()
+    hint = ("missing: " + ", ".join(missing)) if missing else "; ".join(errors[:3])
+    raise error("E0601", f"cannot create a headless OpenGL 3.3 context ({hint})")
+
+
+_SHARED: dict[bool | None, GLContext] = {}
+
+
+def shared_context(gpu: bool | None = None) -> GLContext:
+    if gpu not in _SHARED:
+        _SHARED[gpu] = create_context(gpu)
+    return _SHARED[gpu]

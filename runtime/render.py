@@ -1,0 +1,666 @@
+"""The high-level runtime: load effects, set parameters, run techniques, render scenes.
+
+Input:  ``fxc.effect.Effect`` objects (or .fx paths, loaded through ``fxc.api``), parameter
+        values, input images, ``scene.Scene`` descriptions.
+Output: float32 HxWx4 numpy images, **top row first**, and ``RenderStats``.
+
+Usage::
+
+    rt = Runtime()                      # gpu=None: best device; True: require GPU; False: CPU
+    fx = rt.load("blur.fx")
+    fx.set("Passes", 3)                 # by name, or "semantic:Diffuse"
+    img = fx.technique("Main").render(size=(256, 256), input=photo)
+
+Invariants:
+- One GL context per process and preference (``context.shared_context``).
+- Values bound to a uniform, in priority order: a value set by the host (``set``, scene
+  params, LoopGetIndex), the SAS semantic (semantics.py), the parameter's initial value, zeros.
+- ``fxc_PixelAdjust`` = (1/W, -1/H) of the bound target for half-pixel (SM2/SM3) programs,
+  (0, 0) otherwise (program.py).
+- Render states: D3D9 defaults at technique start; a pass's states persist into later passes
+  of the same technique (states.py).
+- ``ScriptExternal=color`` draws the host's content into the bound targets: the input image
+  (post-process effects) or the scene's objects, each with its own effect.
+"""
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import moderngl
+import numpy as np
+
+from . import gl
+from .context import GLContext, shared_context
+from .errors import Warnings, error
+from .formats import lookup
+from .geometry import Mesh, get_mesh
+from .gl import GL
+from .script import Interpreter, choose_technique
+from .semantics import Frame, Light, look_at_lh, perspective_fov_lh, semantic_value, shape, uniform_bytes
+from .states import RenderState, SamplerCache, as_bool, fragment_wrapper, sampler_states
+from .targets import Targets, make_color
+from .textures import GpuTexture, load_texture, resolve, to_rgba, upload_array
+from fxc.diagnostics import FxcError
+from fxc.effect import Effect, Location, Parameter, Pass, Technique
+from fxc.program import PIXEL_ADJUST_UNIFORM, Program
+
+
+@dataclass(slots=True)
+class RenderStats:
+    passes: int = 0
+    draws: int = 0
+    wall_ms: float = 0.0
+    gpu_ms: float | None = None
+    target_bytes: int = 0
+    technique: str = ""
+
+
+@dataclass(slots=True)
+class DrawItem:
+    mesh: Mesh
+    world: np.ndarray
+
+
+@dataclass(slots=True)
+class GLProgram:
+    program: Program
+    gl: moderngl.Program
+
+
+def default_frame(size: tuple[int, int]) -> Frame:
+    eye = (0.0, 0.0, -3.0)
+    return Frame(view=look_at_lh(eye, (0, 0, 0), (0, 1, 0)),
+                 projection=perspective_fov_lh(np.radians(45.0), size[0] / size[1], 0.1, 100.0),
+                 eye=eye, viewport=size, lights=[Light()])
+
+
+_COPY_VS = """#version 330 core
+const vec2 P[4] = vec2[4](vec2(-1.0, -1.0), vec2(1.0, -1.0), vec2(-1.0, 1.0), vec2(1.0, 1.0));
+void main() { gl_Position = vec4(P[gl_VertexID], 0.0, 1.0); }
+"""
+# Both images are stored top row first and GL row 0 is the top row, so no flip here.
+_COPY_FS = """#version 330 core
+uniform sampler2D src;
+uniform vec2 dst_size;
+layout(location = 0) out vec4 o;
+void main() { o = texture(src, gl_FragCoord.xy / dst_size); }
+"""
+
+
+class Runtime:
+    def __init__(self, gpu: bool | None = None, *, texture_fallback: bool = False,
+                 search_paths: list[str] | tuple[str, ...] = ()) -> None:
+        self.gl: GLContext = shared_context(gpu)
+        self.ctx = self.gl.ctx
+        self.warnings = Warnings()
+        self.samplers = SamplerCache(self.ctx, self.warnings)
+        self.texture_fallback = texture_fallback
+        self.search_paths = list(search_paths)
+        self._meshes: dict[tuple[str, str], Mesh] = {}
+        self._mesh_buffers: dict[int, dict[str, Any]] = {}
+        self._vaos: dict[tuple[int, int], moderngl.VertexArray] = {}
+        self._copy: moderngl.Program | None = None
+        self._empty_vao: moderngl.VertexArray | None = None
+        self._zero_vbos: dict[int, moderngl.Buffer] = {}
+
+    @property
+    def renderer(self) -> str:
+        return self.gl.describe()
+
+    # --- effects -------------------------------------------------------------------------
+    def load(self, source: str | os.PathLike | Effect, *, defines: dict[str, str] | None = None,
+             include_dirs: list[str] | tuple[str, ...] = (),
+             textures: dict[str, str] | None = None) -> "LoadedEffect":
+        if isinstance(source, Effect):
+            effect = source
+        else:
+            from fxc import api
+            effect = api.load(source, defines=defines, include_dirs=include_dirs)
+        return LoadedEffect(self, effect, textures or {})
+
+    # --- meshes --------------------------------------------------------------------------
+    def mesh(self, name: str, base_dir: str = ".") -> Mesh:
+        key = (name, base_dir if name.lower().endswith(".obj") else "")
+        if key not in self._meshes:
+            self._meshes[key] = get_mesh(name, base_dir)
+        return self._meshes[key]
+
+    def vao(self, prog: GLProgram, mesh: Mesh) -> moderngl.VertexArray:
+        key = (id(prog.gl), id(mesh))
+        vao = self._vaos.get(key)
+        if vao is None:
+            bufs = self._mesh_buffers.get(id(mesh))
+            if bufs is None:
+                bufs = {s: self.ctx.buffer(np.ascontiguousarray(a).tobytes())
+                        for s, a in mesh.attributes.items()}
+                bufs["__index__"] = self.ctx.buffer(np.ascontiguousarray(mesh.indices).tobytes())
+                self._mesh_buffers[id(mesh)] = bufs
+            content = []
+            for a in prog.program.attributes:
+                if prog.gl.get(a.name, None) is None:
+                    continue  # optimised out by the GLSL compiler
+                sem = a.semantic.upper()
+                sem = sem if sem[-1].isdigit() else sem + "0"
+                arr = mesh.attributes.get(sem)
+                if arr is None:
+                    self.warnings.warn("W0602", f"mesh '{mesh.name}' has no {sem} for vertex "
+                                                f"input '{a.name}': zeros bound")
+                    vbo = self._zero_vbo(mesh.vertex_count)
+                    content.append((vbo, "4f", a.name))
+                else:
+                    content.append((bufs[sem], f"{arr.shape[1]}f", a.name))
+            vao = self.ctx.vertex_array(prog.gl, content, bufs["__index__"], index_element_size=4)
+            self._vaos[key] = vao
+        return vao
+
+    def _zero_vbo(self, n: int) -> moderngl.Buffer:
+        if n not in self._zero_vbos:
+            self._zero_vbos[n] = self.ctx.buffer(np.zeros((n, 4), np.float32).tobytes())
+        return self._zero_vbos[n]
+
+    def blit(self, src: GpuTexture, dst_size: tuple[int, int]) -> None:
+        """Draw ``src`` stretched over the bound framebuffer (bilinear), no state but colour."""
+        if self._copy is None:
+            self._copy = self.ctx.program(vertex_shader=_COPY_VS, fragment_shader=_COPY_FS)
+            self._empty_vao = self.ctx.vertex_array(self._copy, [])
+        GL.glDisable(gl.BLEND)
+        GL.glDisable(gl.DEPTH_TEST)
+        GL.glDisable(gl.STENCIL_TEST)
+        GL.glDisable(gl.CULL_FACE)
+        GL.glPolygonMode(gl.FRONT_AND_BACK, gl.FILL)
+        GL.glColorMaski(0, 1, 1, 1, 1)
+        GL.glDepthMask(0)
+        smp = self.samplers.get({"MinFilter": "LINEAR", "MagFilter": "LINEAR",
+                                 "AddressU": "CLAMP", "AddressV": "CLAMP"}, False)
+        src.tex.use(0)
+        smp.use(0)
+        self._copy["src"].value = 0
+        self._copy["dst_size"].value = (float(dst_size[0]), float(dst_size[1]))
+        assert self._empty_vao is not None
+        self._empty_vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
+
+    # --- scenes --------------------------------------------------------------------------
+    def render_scene(self, scene: Any, *, size: tuple[int, int] | None = None,
+                     variant: str | None = None, time_s: float = 0.0,
+                     overrides: dict[str, Any] | None = None, input: np.ndarray | None = None,
+                     technique: str | None = None, textures: dict[str, str] | None = None,
+                     stats: RenderStats | None = None) -> np.ndarray:
+        from .scene import SceneRenderer, load_scene
+        if isinstance(scene, (str, os.PathLike)):
+            scene = load_scene(scene)
+        return SceneRenderer(self, scene).render(size=size, variant=variant, time_s=time_s,
+                                                 overrides=overrides or {}, input=input,
+                                                 technique=technique, textures=textures or {},
+                                                 stats=stats)
+
+
+class LoadedEffect:
+    """An Effect bound to a runtime: parameter values, textures and GL programs."""
+
+    def __init__(self, rt: Runtime, effect: Effect, texture_files: dict[str, str]) -> None:
+        self.rt = rt
+        self.effect = effect
+        self.base_dir = os.path.dirname(os.path.abspath(effect.path)) if effect.path else "."
+        self.values: dict[str, Any] = {}
+        self.texture_files = dict(texture_files)
+        self._programs: dict[tuple, GLProgram] = {}
+        self._files: dict[tuple[str, bool], GpuTexture] = {}
+        self._valid: dict[str, str | None] = {}
+
+    # --- parameters ----------------------------------------------------------------------
+    @property
+    def is_post(self) -> bool:
+        sg = self.effect.standards_global
+        return sg is not None and (sg.script_order.lower() == "postprocess"
+                                   or sg.script_class.lower() == "scene")
+
+    def find(self, name_or_semantic: str) -> list[Parameter]:
+        key = name_or_semantic
+        if key.lower().startswith("semantic:"):
+            return self.effect.by_semantic(key.split(":", 1)[1])
+        for p in self.effect.parameters:
+            if p.name == key:
+                return [p]
+        return [p for p in self.effect.parameters if p.name.lower() == key.lower()] \
+            or self.effect.by_semantic(key)
+
+    def set(self, name_or_semantic: str, value: Any, *, strict: bool = True) -> bool:
+        params = self.find(name_or_semantic)
+        if not params:
+            if strict:
+                names = ", ".join(p.name for p in self.effect.parameters) or "none"
+                raise error("E0614", f"no parameter or semantic '{name_or_semantic}' in "
+                                     f"{self.effect.path} (parameters: {names})")
+            return False
+        for p in params:
+            self.values[p.name] = _coerce(value, p)
+        return True
+
+    def get(self, name: str) -> Any:
+        p = self.find(name)
+        if not p:
+            raise error("E0614", f"no parameter '{name}'")
+        return self.value_of(p[0], None)
+
+    def value_of(self, p: Parameter, frame: Frame | None) -> Any:
+        if p.name in self.values:
+            return self.values[p.name]
+        if frame is not None:
+            v = semantic_value(p, frame)
+            if v is not None:
+                return v
+        return p.initial
+
+    # --- techniques ----------------------------------------------------------------------
+    def program(self, tech: str, pass_name: str) -> Program:
+        return self.effect.compile(tech, pass_name, "glsl330")
+
+    def why_invalid(self, t: Technique) -> str | None:
+        if t.name not in self._valid:
+            why = None
+            if not t.passes:
+                why = "it has no passes"
+            for p in t.passes:
+                try:
+                    prog = self.program(t.name, p.name)
+                    if prog.vertex is None or prog.fragment is None:
+                        why = f"pass '{p.name}' has no vertex or pixel shader"
+                except FxcError as e:
+                    why = f"pass '{p.name}' does not compile ({e})"
+                except Exception as e:  # noqa: BLE001 - a compiler bug must not stop selection
+                    why = f"pass '{p.name}' does not compile ({type(e).__name__}: {e})"
+                if why:
+                    break
+            self._valid[t.name] = why
+        return self._valid[t.name]
+
+    def choose(self, name: str | None = None) -> Technique:
+        return choose_technique(self.effect, name, self.why_invalid, self.rt.warnings)
+
+    def technique(self, name: str | None = None) -> "TechniqueRun":
+        return TechniqueRun(self, self.choose(name))
+
+    def gl_program(self, tech: Technique, p: Pass, frag_key: tuple) -> GLProgram:
+        key = (tech.name, p.name, frag_key)
+        if key not in self._programs:
+            prog = self.program(tech.name, p.name)
+            if prog.vertex is None or prog.fragment is None:
+                raise error("E0617", f"pass '{tech.name}/{p.name}' has no vertex or pixel shader "
+                                     f"(fixed-function passes are not supported)", p.location)
+            outs = [o.name for o in sorted(prog.outputs, key=lambda o: o.location)
+                    if o.semantic.upper().startswith("COLOR")]
+            fs = fragment_wrapper(prog.fragment.code, outs, frag_key)
+            try:
+                glp = self.rt.ctx.program(vertex_shader=prog.vertex.code, fragment_shader=fs)
+            except Exception as e:  # moderngl.Error carries the driver's log
+                raise error("E0611", f"pass '{tech.name}/{p.name}': the GL driver rejected the "
+                                     f"generated GLSL: {str(e).strip()[:2000]}", p.location) from None
+            self._programs[key] = GLProgram(prog, glp)
+        return self._programs[key]
+
+    # --- textures ------------------------------------------------------------------------
+    def file_texture(self, name: str, srgb: bool) -> GpuTexture | None:
+        """A texture from a file (override or ResourceName), or None if it has neither."""
+        key = (name, srgb)
+        if key not in self._files:
+            path = self.texture_files.get(name)
+            tex = None
+            try:
+                tex = self.effect.texture(name)
+            except KeyError:
+                pass
+            loc = tex.location if tex else None
+            if path is None:
+                if tex is None or not tex.resource_name:
+                    return None
+                wanted = tex.resource_name
+                path = resolve(wanted, self.base_dir, self.rt.search_paths)
+            else:
+                wanted = path
+                path = path if os.path.exists(path) else None
+            self._files[key] = load_texture(self.rt.ctx, name, path, srgb=srgb,
+                                            fallback=self.rt.texture_fallback,
+                                            warnings=self.rt.warnings, loc=loc, wanted=wanted)
+        return self._files[key]
+
+
+def _coerce(value: Any, p: Parameter) -> Any:
+    if isinstance(value, np.ndarray):
+        return value.astype(np.float64)
+    if isinstance(value, str) and p.type != "string":
+        parts = [x for x in value.replace(",", " ").split() if x]
+        low = [x.lower() for x in parts]
+        if low in (["true"], ["false"]):
+            return low == ["true"]
+        try:
+            nums = [float(x) for x in parts]
+        except ValueError:
+            raise error("E0614", f"parameter '{p.name}' ({p.type}): cannot parse {value!r}") from None
+        return nums[0] if len(nums) == 1 else nums
+    return value
+
+
+class TechniqueRun:
+    """``fx.technique(name)``: runs one technique into an image."""
+
+    def __init__(self, fx: LoadedEffect, technique: Technique) -> None:
+        self.fx = fx
+        self.technique_ = technique
+        self.stats = RenderStats(technique=technique.name)
+
+    @property
+    def name(self) -> str:
+        return self.technique_.name
+
+    def render(self, size: tuple[int, int] | None = None, input: np.ndarray | None = None, *,
+               mesh: str | Mesh | None = None, frame: Frame | None = None,
+               format: str = "A8R8G8B8", clear: tuple[float, float, float, float] = (0, 0, 0, 0),
+               time_s: float = 0.0) -> np.ndarray:
+        rt = self.fx.rt
+        if size is None:
+            size = (input.shape[1], input.shape[0]) if input is not None else (256, 256)
+        size = (int(size[0]), int(size[1]))
+        frame = frame or default_frame(size)
+        frame.time = time_s if time_s else frame.time
+        if isinstance(mesh, str) or mesh is None:
+            mesh = rt.mesh(mesh or ("quad" if self.fx.is_post else "sphere"))
+        targets = Targets(rt.ctx, size, rt.warnings)
+        back = make_color(rt.ctx, "<frame buffer>", size, lookup(format))
+        depth = targets.default_depth(size)
+        input_tex = upload_array(rt.ctx, "<input>", input) if input is not None else None
+        try:
+            fbo = targets.framebuffer((back,), depth)
+            GL.glBindFramebuffer(gl.FRAMEBUFFER, fbo)
+            GL.glViewport(0, 0, *size)
+            _clear_all(clear, 1.0, 0, 1)
+            external = None
+            if input_tex is not None:
+                def external(ex: "Execution", _loc: Location | None) -> None:
+                    ex.bind()
+                    rt.blit(input_tex, ex.viewport)
+            ex = Execution(self.fx, self.technique_, targets, back, depth, frame,
+                           [DrawItem(mesh, frame.world)], external, input_tex, self.stats)
+            ex.run_timed()
+            GL.glBindFramebuffer(gl.FRAMEBUFFER, fbo)
+            out = gl.read_rgba_f32(0, *size)
+            self.stats.target_bytes = targets.report()["total"] + back.nbytes
+            return out
+        finally:
+            targets.release()
+            back.release()
+            if input_tex is not None:
+                input_tex.release()
+
+
+def _clear_all(color: tuple[float, ...], depth: float, stencil: int, n: int) -> None:
+    GL.glColorMaski(0, 1, 1, 1, 1)
+    GL.glDepthMask(1)
+    GL.glStencilMaskSeparate(gl.FRONT_AND_BACK, 0xFF)
+    GL.glDisable(0x0C11)  # GL_SCISSOR_TEST
+    for i in range(n):
+        GL.glColorMaski(i, 1, 1, 1, 1)
+        gl.clear_color(i, tuple(float(c) for c in color))  # type: ignore[arg-type]
+    GL.glClearBufferfi(0x84F9, 0, float(depth), int(stencil))  # GL_DEPTH_STENCIL
+
+
+class Execution:
+    """Runs one technique (a ScriptHost for script.Interpreter) with GL."""
+
+    def __init__(self, fx: LoadedEffect, technique: Technique, targets: Targets,
+                 frame_color: GpuTexture, frame_depth: GpuTexture | None, frame: Frame,
+                 items: list[DrawItem], external: Callable[["Execution", Location | None], None] | None,
+                 input_tex: GpuTexture | None, stats: RenderStats,
+                 scene_items: list[DrawItem] | None = None) -> None:
+        self.fx = fx
+        self.rt = fx.rt
+        self.technique = technique
+        self.targets = targets
+        self.frame_color = frame_color
+        self.frame_depth = frame_depth
+        self.frame = frame
+        self.items = items
+        self.scene_items = scene_items or items
+        self.external_fn = external
+        self.input_tex = input_tex
+        self.stats = stats
+        self.colors: list[GpuTexture | None] = [frame_color, None, None, None]
+        self.depth: GpuTexture | None = frame_depth
+        self.depth_is_default = True
+        self.clear_values: dict[str, Any] = {"color": (0.0, 0.0, 0.0, 0.0), "depth": 1.0, "stencil": 0}
+        self.state = RenderState()
+        self.current: Pass | None = None
+
+    # --- running -------------------------------------------------------------------------
+    def run_timed(self) -> None:
+        t0 = time.perf_counter()
+        query = None
+        try:
+            query = self.rt.ctx.query(time=True)
+        except Exception:  # noqa: BLE001 - timer queries are optional
+            query = None
+        if query is not None:
+            with query:
+                self.run()
+            try:
+                self.stats.gpu_ms = query.elapsed / 1e6
+            except Exception:  # noqa: BLE001
+                self.stats.gpu_ms = None
+        else:
+            self.run()
+        GL.glFinish()
+        self.stats.wall_ms += (time.perf_counter() - t0) * 1000.0
+
+    def run(self) -> None:
+        Interpreter(self.fx.effect, self.technique, self, self.rt.warnings).run()
+
+    @property
+    def viewport(self) -> tuple[int, int]:
+        c = self.colors[0] or next((c for c in self.colors if c), None) or self.depth
+        return c.size if c is not None else self.frame_color.size
+
+    def bind(self) -> None:
+        depth = self.depth
+        if self.depth_is_default:
+            # The default depth buffer has the size of colour target 0 (one per size).
+            depth = self.frame_depth if (self.frame_depth and self.frame_depth.size == self.viewport) \
+                else self.targets.default_depth(self.viewport)
+        fbo = self.targets.framebuffer(tuple(self.colors), depth)
+        GL.glBindFramebuffer(gl.FRAMEBUFFER, fbo)
+        w, h = self.viewport
+        GL.glViewport(0, 0, w, h)
+        self._bound_depth = depth
+
+    # --- ScriptHost ----------------------------------------------------------------------
+    def begin_pass(self, p: Pass) -> None:
+        self.current = p
+        self.state.update(p.states, self.rt.warnings)
+        self.stats.passes += 1
+
+    def end_pass(self, p: Pass) -> None:
+        self.current = None
+
+    def _texture(self, name: str, loc: Location | None):
+        try:
+            return self.fx.effect.texture(name)
+        except KeyError:
+            names = ", ".join(t.name for t in self.fx.effect.textures) or "none"
+            raise error("E0606", f"no texture '{name}' for a render target (textures: {names})",
+                        loc) from None
+
+    def set_color_target(self, index: int, texture: str | None, loc: Location | None) -> None:
+        self._mark_mips()
+        if texture is None:
+            self.colors[index] = self.frame_color if index == 0 else None
+            return
+        self.colors[index] = self.targets.color_target(self._texture(texture, loc))
+
+    def set_depth_target(self, texture: str | None, loc: Location | None) -> None:
+        if texture is None:
+            self.depth, self.depth_is_default = self.frame_depth, True
+            return
+        self.depth, self.depth_is_default = self.targets.depth_target(self._texture(texture, loc)), False
+
+    def set_clear(self, what: str, param: str, loc: Location | None) -> None:
+        v = self.param_value(param, loc)
+        if what == "color":
+            c = shape(v if v is not None else 0.0, "float4")
+            self.clear_values["color"] = tuple(float(x) for x in c)
+        elif what == "depth":
+            self.clear_values["depth"] = float(shape(v if v is not None else 1.0, "float")[0])
+        else:
+            self.clear_values["stencil"] = int(shape(v if v is not None else 0, "float")[0])
+
+    def clear(self, what: str, index: int | None, loc: Location | None) -> None:
+        self.bind()
+        GL.glDisable(0x0C11)
+        if what == "color":
+            for i, c in enumerate(self.colors):
+                if c is not None and (index is None or index == i):
+                    GL.glColorMaski(i, 1, 1, 1, 1)
+                    gl.clear_color(i, self.clear_values["color"])
+        elif self._bound_depth is not None:
+            if what == "depth":
+                GL.glDepthMask(1)
+                gl.clear_depth(self.clear_values["depth"])
+            elif self._bound_depth.fmt.stencil:
+                GL.glStencilMaskSeparate(gl.FRONT_AND_BACK, 0xFF)
+                gl.clear_stencil(self.clear_values["stencil"])
+
+    def param_value(self, name: str, loc: Location | None) -> Any:
+        try:
+            p = self.fx.effect.parameter(name)
+        except KeyError:
+            raise error("E0607", f"no parameter '{name}'", loc) from None
+        return self.fx.value_of(p, self.frame)
+
+    def set_param(self, name: str, value: Any, loc: Location | None) -> None:
+        try:
+            self.fx.effect.parameter(name)
+        except KeyError:
+            raise error("E0607", f"no parameter '{name}'", loc) from None
+        self.fx.values[name] = value
+
+    def external(self, what: str, loc: Location | None) -> None:
+        if self.external_fn is None:
+            self.rt.warnings.warn("W0603", "ScriptExternal: the host has no scene or input image "
+                                           "to draw here", loc)
+            return
+        self.external_fn(self, loc)
+
+    def draw(self, what: str, loc: Location | None) -> None:
+        if self.current is None:
+            raise error("E0610", f"Draw={what} outside a pass", loc)
+        if what == "Buffer":
+            items = [DrawItem(self.rt.mesh("quad"), np.identity(4))]
+        elif what == "Scene":
+            items = self.scene_items
+        else:
+            items = self.items
+        for item in items:
+            self._draw_item(item, loc)
+
+    # --- drawing -------------------------------------------------------------------------
+    def _mark_mips(self) -> None:
+        for c in self.colors:
+            if c is not None and c.levels > 1:
+                c.mips_dirty = True
+
+    def _draw_item(self, item: DrawItem, loc: Location | None) -> None:
+        assert self.current is not None
+        prog = self.fx.gl_program(self.technique, self.current, self.state.fragment_key())
+        self.frame.world = item.world
+        self._bind_samplers(prog)
+        self.bind()
+        self._bind_uniforms(prog)
+        n = sum(1 for c in self.colors if c is not None)
+        self.state.apply(n, self._bound_depth is not None)
+        vao = self.rt.vao(prog, item.mesh)
+        vao.render(moderngl.TRIANGLES)
+        self.stats.draws += 1
+
+    def _bind_uniforms(self, prog: GLProgram) -> None:
+        g = prog.gl
+        adj = g.get(PIXEL_ADJUST_UNIFORM, None)
+        if adj is not None:
+            w, h = self.viewport
+            adj.value = (1.0 / w, -1.0 / h) if prog.program.half_pixel else (0.0, 0.0)
+        for u in prog.program.uniforms:
+            target = g.get(u.name, None)
+            if target is None or isinstance(target, moderngl.UniformBlock):
+                continue
+            value = self._uniform_value(u.parameter, u.type)
+            data = uniform_bytes(value if value is not None else 0.0, u.type, u.array_size)
+            nbytes = len(getattr(target, "read")()) if hasattr(target, "read") else len(data)
+            target.write(data[:nbytes].ljust(nbytes, b"\0"))
+
+    def _uniform_value(self, parameter: str, type_: str) -> Any:
+        name, _, member = parameter.partition(".")
+        try:
+            p = self.fx.effect.parameter(name)
+        except KeyError:
+            return None
+        v = self.fx.value_of(p, self.frame)
+        if member:
+            if isinstance(v, dict):
+                return v.get(member)
+            self.rt.warnings.warn("W0604", f"struct parameter '{parameter}' has no host value: zeros")
+            return None
+        if isinstance(v, str):
+            return None
+        return v
+
+    def _bind_samplers(self, prog: GLProgram) -> None:
+        for unit, s in enumerate(prog.program.samplers):
+            u = prog.gl.get(s.name, None)
+            if u is None:
+                continue
+            try:
+                es = self.fx.effect.sampler(s.sampler)
+                states, tex_name = es.states, s.texture or es.texture
+            except KeyError:
+                states, tex_name = {}, s.texture
+            srgb = as_bool(sampler_states(states).get("SRGBTexture", False))
+            tex = self._texture_for(tex_name, srgb)
+            if tex.mips_dirty:
+                tex.tex.build_mipmaps(0, tex.levels - 1)
+                tex.mips_dirty = False
+            u.value = unit
+            tex.tex.use(unit)
+            self.rt.samplers.get(states, tex.levels > 1).use(unit)
+
+    def _texture_for(self, name: str | None, srgb: bool) -> GpuTexture:
+        if name is not None:
+            if name in self.targets.color:
+                return self.targets.color[name]
+            if name in self.targets.depth:
+                return self.targets.depth[name]
+            f = self.fx.file_texture(name, srgb)
+            if f is not None:
+                return f
+            try:
+                t = self.fx.effect.texture(name)
+            except KeyError:
+                t = None
+            if t is not None and (t.render_target or t.dimensions or t.viewport_ratio):
+                fmt = lookup(t.format, t.location)
+                return self.targets.depth_target(t) if fmt.depth else self.targets.color_target(t)
+            if t is not None and t.depth_target:
+                return self.targets.depth_target(t)
+            if self.input_tex is not None:
+                return self.input_tex
+        loc = None
+        if name is not None:
+            try:
+                loc = self.fx.effect.texture(name).location
+            except KeyError:
+                pass
+        self.rt.warnings.warn("W0601", f"texture '{name}' has no image (no ResourceName, not a "
+                                       f"render target): using a magenta/black checker", loc)
+        f = self.fx._files.get(("<checker>", False))
+        if f is None:
+            f = load_texture(self.rt.ctx, "<checker>", None, fallback=True)
+            self.fx._files[("<checker>", False)] = f
+        return f

@@ -1,0 +1,177 @@
+"""Render targets, depth buffers and framebuffers for one render (FX Composer semantics).
+
+Input:  effect ``Texture`` entries used as targets (Dimensions, Width/Height, ViewportRatio,
+        Format, MipLevels, depth formats), the output size.
+Output: ``GpuTexture`` colour targets (moderngl textures), raw GL depth(-stencil) textures and
+        renderbuffers, GL framebuffer objects binding them; ``report()`` of bytes used.
+
+Invariants:
+- Sizes: ``Dimensions`` wins, else ``ViewportRatio`` of the output size rounded like FX Composer
+  (``max(1, int(size * ratio))``), else the output size. Limit: ``MAX_SIZE`` per side (E0605).
+- Targets are created lazily, when a script binds one or a compiled program samples one, so a
+  render allocates only what the executed technique reaches.
+- A colour target without ``RenderDepthStencilTarget`` uses the *default depth* buffer of its
+  size (D24S8), one per size, shared (D3D9 shares the auto depth-stencil surface).
+- Aliasing: targets are never aliased in this version; ``report`` gives the bytes so the cost
+  of that choice is visible.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import moderngl
+
+from . import gl
+from .errors import Warnings, error
+from .formats import DEFAULT_DEPTH, FormatInfo, lookup
+from .gl import GL
+from .textures import GpuTexture
+from fxc.effect import Texture
+
+MAX_SIZE = 16384
+
+
+def target_size(tex: Texture, output: tuple[int, int]) -> tuple[int, int]:
+    if tex.dimensions:
+        w, h = int(tex.dimensions[0]), int(tex.dimensions[1])
+    elif tex.viewport_ratio:
+        rx, ry = tex.viewport_ratio
+        w, h = max(1, int(output[0] * float(rx))), max(1, int(output[1] * float(ry))) 
+    else:
+        w, h = output
+    if not (0 < w <= MAX_SIZE and 0 < h <= MAX_SIZE):
+        raise error("E0605", f"render target '{tex.name}' size {w}x{h} is outside 1..{MAX_SIZE}",
+                    tex.location)
+    return (w, h)
+
+
+def mip_count(w: int, h: int) -> int:
+    return max(w, h).bit_length()
+
+
+def make_color(ctx: moderngl.Context, name: str, size: tuple[int, int], fmt: FormatInfo,
+               levels: int = 1) -> GpuTexture:
+    tex = ctx.texture(size, fmt.components, dtype=fmt.dtype)
+    tex.swizzle = fmt.swizzle
+    nbytes = size[0] * size[1] * fmt.bytes_per_texel
+    if levels > 1:
+        tex.build_mipmaps(0, levels - 1)
+        nbytes = int(nbytes * 4 / 3)
+    return GpuTexture(name, "2D", size, fmt, tex, levels, nbytes)
+
+
+def make_depth_texture(ctx: moderngl.Context, name: str, size: tuple[int, int],
+                       fmt: FormatInfo) -> GpuTexture:
+    glo = gl.gen("Textures")
+    GL.glBindTexture(gl.TEXTURE_2D, glo)
+    if fmt.stencil:
+        GL.glTexImage2D(gl.TEXTURE_2D, 0, gl.DEPTH24_STENCIL8, size[0], size[1], 0,
+                        gl.DEPTH_STENCIL, gl.UNSIGNED_INT_24_8, None)
+    elif fmt.name in ("D32F_LOCKABLE",):
+        GL.glTexImage2D(gl.TEXTURE_2D, 0, gl.DEPTH_COMPONENT32F, size[0], size[1], 0,
+                        gl.DEPTH_COMPONENT, gl.FLOAT, None)
+    elif fmt.bytes_per_texel == 2:
+        GL.glTexImage2D(gl.TEXTURE_2D, 0, gl.DEPTH_COMPONENT16, size[0], size[1], 0,
+                        gl.DEPTH_COMPONENT, gl.UNSIGNED_SHORT, None)
+    else:
+        GL.glTexImage2D(gl.TEXTURE_2D, 0, gl.DEPTH_COMPONENT24, size[0], size[1], 0,
+                        gl.DEPTH_COMPONENT, gl.FLOAT, None)
+    for p in (gl.TEXTURE_MIN_FILTER, gl.TEXTURE_MAG_FILTER):
+        GL.glTexParameteri(gl.TEXTURE_2D, p, gl.NEAREST)
+    GL.glBindTexture(gl.TEXTURE_2D, 0)
+    gl.check_error(f"creating depth target '{name}'")
+    ext = ctx.external_texture(glo, size, 1, 0, "f4")
+    return GpuTexture(name, "2D", size, fmt, ext, 1, size[0] * size[1] * fmt.bytes_per_texel,
+                      depth_glo=glo)
+
+
+@dataclass(slots=True)
+class Targets:
+    ctx: moderngl.Context
+    output: tuple[int, int]
+    warnings: Warnings
+    color: dict[str, GpuTexture] = field(default_factory=dict)
+    depth: dict[str, GpuTexture] = field(default_factory=dict)
+    _default_depth: dict[tuple[int, int], GpuTexture] = field(default_factory=dict)
+    _fbos: dict[tuple, int] = field(default_factory=dict)
+
+    def color_target(self, tex: Texture) -> GpuTexture:
+        if tex.name not in self.color:
+            fmt = lookup(tex.format, tex.location)
+            if fmt.depth:
+                raise error("E0606", f"texture '{tex.name}' has depth format {fmt.name}: it "
+                                     f"cannot be a colour target", tex.location)
+            if not fmt.render_target:
+                raise error("E0606", f"format {fmt.name} of '{tex.name}' cannot be rendered to",
+                            tex.location)
+            w, h = target_size(tex, self.output)
+            levels = 1
+            if tex.mip_levels is not None and tex.mip_levels != 1:
+                full = mip_count(w, h)
+                levels = full if tex.mip_levels == 0 else min(full, int(tex.mip_levels))
+            self.color[tex.name] = make_color(self.ctx, tex.name, (w, h), fmt, levels)
+        return self.color[tex.name]
+
+    def depth_target(self, tex: Texture) -> GpuTexture:
+        if tex.name not in self.depth:
+            fmt = lookup(tex.format, tex.location, default=DEFAULT_DEPTH)
+            if not fmt.depth:
+                raise error("E0606", f"texture '{tex.name}' (format {fmt.name}) is not a depth "
+                                     f"format; RenderDepthStencilTarget needs D24S8, D16, ...",
+                            tex.location)
+            self.depth[tex.name] = make_depth_texture(self.ctx, tex.name,
+                                                      target_size(tex, self.output), fmt)
+        return self.depth[tex.name]
+
+    def default_depth(self, size: tuple[int, int]) -> GpuTexture:
+        if size not in self._default_depth:
+            self._default_depth[size] = make_depth_texture(self.ctx, f"<depth {size[0]}x{size[1]}>",
+                                                           size, lookup(DEFAULT_DEPTH))
+        return self._default_depth[size]
+
+    def framebuffer(self, colors: tuple[GpuTexture | None, ...], depth: GpuTexture | None) -> int:
+        key = (tuple(id(c) if c else 0 for c in colors), id(depth) if depth else 0)
+        fbo = self._fbos.get(key)
+        if fbo is None:
+            fbo = gl.gen("Framebuffers")
+            GL.glBindFramebuffer(gl.FRAMEBUFFER, fbo)
+            bufs = []
+            for i, c in enumerate(colors):
+                if c is not None:
+                    GL.glFramebufferTexture2D(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0 + i,
+                                              gl.TEXTURE_2D, c.tex.glo, 0)
+                    bufs.append(i)
+            if depth is not None:
+                att = gl.DEPTH_STENCIL_ATTACHMENT if depth.fmt.stencil else gl.DEPTH_ATTACHMENT
+                GL.glFramebufferTexture2D(gl.FRAMEBUFFER, att, gl.TEXTURE_2D, depth.depth_glo, 0)
+            import ctypes
+            n = (max(bufs) + 1) if bufs else 0
+            arr = (ctypes.c_uint * max(1, n))(*[(gl.COLOR_ATTACHMENT0 + i) if i in bufs else 0
+                                                 for i in range(max(1, n))])
+            GL.glDrawBuffers(max(1, n) if bufs else 1, arr if bufs else (ctypes.c_uint * 1)(0))
+            status = GL.glCheckFramebufferStatus(gl.FRAMEBUFFER)
+            if status != gl.FRAMEBUFFER_COMPLETE:
+                names = ", ".join(c.name for c in colors if c) or "no colour"
+                raise error("E0605", f"framebuffer ({names}) is incomplete (GL status 0x{status:04x})")
+            self._fbos[key] = fbo
+        return fbo
+
+    def report(self) -> dict[str, int]:
+        out = {f"color:{k}": v.nbytes for k, v in self.color.items()}
+        out.update({f"depth:{k}": v.nbytes for k, v in self.depth.items()})
+        out.update({f"depth:{v.name}": v.nbytes for v in self._default_depth.values()})
+        out["total"] = sum(out.values())
+        return out
+
+    def release(self) -> None:
+        for fbo in self._fbos.values():
+            gl.delete("Framebuffers", fbo)
+        self._fbos.clear()
+        for t in [*self.color.values(), *self.depth.values(), *self._default_depth.values()]:
+            if t.depth_glo:
+                gl.delete("Textures", t.depth_glo)
+            else:
+                t.release()
+        self.color.clear()
+        self.depth.clear()
+        self._default_depth.clear()

@@ -1,0 +1,148 @@
+/*
+ * bloom.fx - bloom as a post-process (seed section 8.1, figures 22 and 31).
+ *
+ * 1. BrightPass: a threshold on the scene, written to a target 1/4 of the frame buffer size
+ *    (ViewportRatio 0.25): bright = saturate((c - BloomThreshold) / (1 - BloomThreshold)).
+ *    Each quarter-size texel samples the scene between four full-size texels (a 2x2 box
+ *    filter through bilinear filtering).
+ * 2. BlurH / BlurV: the 7-tap separable blur of blur.fx on the quarter-size targets.
+ * 3. Composite: SceneIntensity * scene + BloomIntensity * blurred bright parts (the quarter-size
+ *    map is magnified with bilinear filtering), written to the frame buffer.
+ */
+
+float Script : STANDARDSGLOBAL <
+    string UIWidget = "none";
+    string ScriptClass = "scene";
+    string ScriptOrder = "postprocess";
+    string ScriptOutput = "color";
+    string Script = "Technique=Bloom;";
+> = 0.8;
+
+#include "include/Quad.fxh"
+
+float4 ClearColor <
+    string UIWidget = "color";
+    string UIName = "Clear (Bg) Color";
+> = {0.0, 0.0, 0.0, 1.0};
+
+float ClearDepth < string UIWidget = "None"; > = 1.0;
+
+DECLARE_QUAD_TEX(ScnMap, ScnSamp, "A8R8G8B8")
+DECLARE_SIZED_QUAD_TEX(BloomMap1, Bloom1Samp, "A8R8G8B8", 0.25)
+DECLARE_SIZED_QUAD_TEX(BloomMap2, Bloom2Samp, "A8R8G8B8", 0.25)
+DECLARE_QUAD_DEPTH_BUFFER(DepthBuffer, "D24S8")
+
+float BloomThreshold <
+    string UIName = "Bright Threshold";
+    string UIWidget = "slider";
+    float UIMin = 0.0;
+    float UIMax = 0.99;
+    float UIStep = 0.01;
+> = 0.7;
+
+float BloomIntensity <
+    string UIName = "Bloom Intensity";
+    string UIWidget = "slider";
+    float UIMin = 0.0;
+    float UIMax = 4.0;
+    float UIStep = 0.05;
+> = 1.0;
+
+float SceneIntensity <
+    string UIName = "Scene Intensity";
+    string UIWidget = "slider";
+    float UIMin = 0.0;
+    float UIMax = 2.0;
+    float UIStep = 0.05;
+> = 0.8;
+
+static const float weights[7] = {0.05f, 0.1f, 0.2f, 0.3f, 0.2f, 0.1f, 0.05f};
+
+float4 BrightPassPS(QuadVertexOutput IN) : COLOR
+{
+    float3 c = tex2D(ScnSamp, IN.UV).rgb;
+    float3 bright = saturate((c - BloomThreshold) / (1.0 - BloomThreshold));
+    return float4(bright, 1.0);
+}
+
+// Dir is one texel of the quarter-size target along x or y.
+float4 BloomBlurPS(QuadVertexOutput IN, uniform sampler2D Src, uniform float2 Dir) : COLOR
+{
+    float2 texelStep = Dir / (ViewportPixelSize * 0.25);
+    float4 sum = 0;
+    for (int i = 0; i < 7; i++) {
+        sum += weights[i] * tex2D(Src, IN.UV + (i - 3) * texelStep);
+    }
+    return sum;
+}
+
+float4 CompositePS(QuadVertexOutput IN) : COLOR
+{
+    float4 scene = tex2D(ScnSamp, IN.UV);
+    float3 bloom = tex2D(Bloom1Samp, IN.UV).rgb;
+    return float4(SceneIntensity * scene.rgb + BloomIntensity * bloom, scene.a);
+}
+
+technique Bloom <
+    string Script =
+        "RenderColorTarget0=ScnMap;"
+        "RenderDepthStencilTarget=DepthBuffer;"
+        "ClearSetColor=ClearColor;"
+        "ClearSetDepth=ClearDepth;"
+        "Clear=Color;"
+        "Clear=Depth;"
+        "ScriptExternal=color;"
+        "Pass=BrightPass;"
+        "Pass=BlurH;"
+        "Pass=BlurV;"
+        "Pass=Composite;";
+> {
+    pass BrightPass <
+        string Script = "RenderColorTarget0=BloomMap1;"
+                        "RenderDepthStencilTarget=;"
+                        "Draw=Buffer;";
+    > {
+        ZEnable = false;
+        ZWriteEnable = false;
+        AlphaBlendEnable = false;
+        CullMode = None;
+        VertexShader = compile vs_2_0 ScaledQuadVS(0.25);
+        PixelShader = compile ps_2_0 BrightPassPS();
+    }
+    pass BlurH <
+        string Script = "RenderColorTarget0=BloomMap2;"
+                        "RenderDepthStencilTarget=;"
+                        "Draw=Buffer;";
+    > {
+        ZEnable = false;
+        ZWriteEnable = false;
+        AlphaBlendEnable = false;
+        CullMode = None;
+        VertexShader = compile vs_2_0 ScaledQuadVS(0.25);
+        PixelShader = compile ps_2_0 BloomBlurPS(Bloom1Samp, float2(1.0, 0.0));
+    }
+    pass BlurV <
+        string Script = "RenderColorTarget0=BloomMap1;"
+                        "RenderDepthStencilTarget=;"
+                        "Draw=Buffer;";
+    > {
+        ZEnable = false;
+        ZWriteEnable = false;
+        AlphaBlendEnable = false;
+        CullMode = None;
+        VertexShader = compile vs_2_0 ScaledQuadVS(0.25);
+        PixelShader = compile ps_2_0 BloomBlurPS(Bloom2Samp, float2(0.0, 1.0));
+    }
+    pass Composite <
+        string Script = "RenderColorTarget0=;"
+                        "RenderDepthStencilTarget=;"
+                        "Draw=Buffer;";
+    > {
+        ZEnable = false;
+        ZWriteEnable = false;
+        AlphaBlendEnable = false;
+        CullMode = None;
+        VertexShader = compile vs_2_0 ScreenQuadVS();
+        PixelShader = compile ps_2_0 CompositePS();
+    }
+}

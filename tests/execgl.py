@@ -1,0 +1,125 @@
+"""Execution-test helper: compile HLSL with fxc, draw one full-screen triangle on a headless
+moderngl (EGL, llvmpipe here) context into an RGBA32F target, read the pixels back.
+
+Input:  HLSL text (a pixel entry, or a technique/pass of an effect), uniform values by HLSL
+        parameter name (matrices in HLSL's row-vector convention, uploaded as C-order bytes
+        as fxc/program.py says), textures as numpy arrays (top row first).
+Output: ``numpy`` array (H, W, 4) float32, row 0 = the top of the D3D image.
+
+One GL context per test session (module-level, created on first use).
+"""
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from fxc import api
+from fxc.diagnostics import Diagnostics
+from fxc.lower import lower_entry, lower_pass
+from fxc.program import Program
+
+_CTX: Any = None
+
+
+def context() -> Any:
+    global _CTX
+    if _CTX is None:
+        import moderngl
+        _CTX = moderngl.create_standalone_context(backend="egl")
+    return _CTX
+
+
+def compile_entry(source: str, entry: str = "main", profile: str = "ps_3_0") -> Program:
+    comp = api.front_end(source, path="t.fx")
+    d = Diagnostics(source_map=comp.diagnostics.source_map)
+    return lower_entry(comp, entry, profile, "glsl330", d)
+
+
+def compile_pass(source: str, technique: str, pass_name: str) -> Program:
+    comp = api.front_end(source, path="t.fx")
+    d = Diagnostics(source_map=comp.diagnostics.source_map)
+    return lower_pass(comp, technique, pass_name, "glsl330", d)
+
+
+def _set_uniform(prog: Any, name: str, value: Any) -> None:
+    if name not in prog:
+        return
+    u = prog[name]
+    arr = np.asarray(value)
+    if arr.dtype == np.bool_ or isinstance(value, bool):
+        u.value = bool(value) if arr.size == 1 else tuple(bool(x) for x in arr.ravel())
+        return
+    kind = getattr(u, "fmt", "") or ""
+    if "i" in kind:
+        data = arr.astype(np.int32)
+    else:
+        data = arr.astype(np.float32)
+    u.write(np.ascontiguousarray(data).tobytes())
+
+
+def run(program: Program, size: tuple[int, int] = (4, 4), uniforms: dict[str, Any] | None = None,
+        textures: dict[str, np.ndarray] | None = None, clear: tuple[float, ...] = (0, 0, 0, 0),
+        filter: str = "nearest", positions: np.ndarray | None = None,
+        mipmaps: bool = False) -> np.ndarray:
+    """Draw ``program`` over the whole target; ``textures`` by effect sampler or texture name."""
+    import moderngl
+    ctx = context()
+    w, h = size
+    assert program.vertex is not None and program.fragment is not None
+    prog = ctx.program(vertex_shader=program.vertex.code, fragment_shader=program.fragment.code)
+    adjust = (1.0 / w, -1.0 / h, 0.0, 0.0) if program.half_pixel else (0.0, 0.0, 0.0, 0.0)
+    if "fxc_PixelAdjust" in prog:
+        prog["fxc_PixelAdjust"].value = adjust
+    by_param = {u.parameter: u for u in program.uniforms}
+    for k, v in (uniforms or {}).items():
+        u = by_param.get(k)
+        _set_uniform(prog, u.name if u else k, v)
+    texs = []
+    for s in program.samplers:
+        img = None
+        for key in (s.sampler, s.texture, s.name):
+            if textures and key in textures:
+                img = textures[key]
+        if img is None:
+            continue
+        img = np.ascontiguousarray(img, dtype=np.float32)
+        th, tw = img.shape[:2]
+        t = ctx.texture((tw, th), 4, img.tobytes(), dtype="f4")
+        if mipmaps:
+            t.build_mipmaps()
+            t.filter = (moderngl.NEAREST_MIPMAP_NEAREST, moderngl.NEAREST)
+        else:
+            t.filter = (moderngl.LINEAR, moderngl.LINEAR) if filter == "linear" else \
+                (moderngl.NEAREST, moderngl.NEAREST)
+        t.repeat_x = t.repeat_y = False
+        t.use(s.unit)
+        if s.name in prog:
+            prog[s.name].value = s.unit
+        texs.append(t)
+    if positions is None:
+        positions = np.array([[-1, -1, 0.5, 1], [3, -1, 0.5, 1], [-1, 3, 0.5, 1]], "f4")
+    vbo = ctx.buffer(np.ascontiguousarray(positions, dtype="f4").tobytes())
+    vao = ctx.vertex_array(prog, [(vbo, "4f", "a_POSITION0")])
+    fbo = ctx.framebuffer(color_attachments=[ctx.texture((w, h), 4, dtype="f4")])
+    fbo.use()
+    ctx.viewport = (0, 0, w, h)
+    ctx.disable(moderngl.CULL_FACE | moderngl.DEPTH_TEST | moderngl.BLEND)
+    fbo.clear(*clear)
+    vao.render(moderngl.TRIANGLES)
+    data = np.frombuffer(fbo.read(components=4, dtype="f4"), dtype=np.float32).reshape(h, w, 4)
+    for o in [vao, vbo, fbo, prog, *texs]:
+        o.release()
+    return data.copy()
+
+
+def run_ps(source: str, entry: str = "main", profile: str = "ps_3_0", **kw: Any) -> np.ndarray:
+    return run(compile_entry(source, entry, profile), **kw)
+
+
+def glslang_ok(code: str, stage: str) -> tuple[bool, str]:
+    """Validate GLSL with glslangValidator (stage 'vert' or 'frag')."""
+    import subprocess
+    r = subprocess.run(["glslangValidator", "--stdin", "-S", stage], input=code, text=True,
+                       capture_output=True)
+    return r.returncode == 0, r.stdout + r.stderr

@@ -1,0 +1,1 @@
+#define ONLY_B 3

@@ -16,7 +16,7 @@ from typing import Any
 from .api import Compilation, compile_pass, front_end
 from .cli import parse_defines
 from .diagnostics import Diagnostics, FxcError, Severity
-from .effect import Effect
+from .effect import Annotation, Effect, ScriptCommand
 
 
 def run(args: Any) -> int:
@@ -94,11 +94,11 @@ def _fmt(v: Any) -> str:
     return str(v)
 
 
-def _anns(anns: list) -> str:
+def _anns(anns: list[Annotation]) -> str:
     return "\n".join(f"{a.name}={_fmt(a.value)}" for a in anns)
 
 
-def _script(cmds: list | None) -> str:
+def _script(cmds: list[ScriptCommand] | None) -> str:
     if cmds is None:
         return ""
     out = []

@@ -63,6 +63,7 @@ CODES: dict[str, str] = {
     "E0207": "state setter call without an argument",
     "E0208": "too many syntax errors",
     "E0209": "technique or pass without a body",
+    "W0201": "missing ';' after the last annotation",
     # effect model (fxc/effect_build.py, fxc/states.py)
     "E0301": "unknown render, sampler or state-object state",
     "E0302": "bad state value",

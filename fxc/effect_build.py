@@ -12,7 +12,10 @@ What becomes what (D3DX's rules, "Effect Format (Direct3D 9)" / "(Direct3D 10)")
   ``row_major``/``column_major`` modifier, else the ``#pragma pack_matrix`` in force at the
   declaration, else False; it is only set for matrix and struct types. The ``STANDARDSGLOBAL``
   variable becomes ``Effect.standards_global``, not a parameter.
-- Textures: ``texture*``/``Texture*`` globals; samplers: ``sampler*``/``SamplerState`` globals.
+- Textures: ``texture*``/``Texture*`` globals (``resource_type`` from the ResourceType
+  annotation, else the texture type, else - for a plain ``texture`` - the type of the sampler
+  bound to it: samplerCUBE -> CUBE, sampler3D -> 3D); samplers: ``sampler*``/``SamplerState``
+  globals.
   A D3D9 sampler (``sampler2D s = sampler_state {...}``) lists D3D9 sampler states; D3D10
   fields written there (``Filter = MIN_MAG_MIP_LINEAR``, as NVIDIA's FX Composer shaders do)
   become their D3D9 equivalents (Min/Mag/MipFilter). A ``SamplerState`` keeps D3D10 names.
@@ -38,13 +41,13 @@ from __future__ import annotations
 
 import difflib
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Callable
 
 from . import ast, consteval, sas, states
 from .consteval import NotConstant
 from .diagnostics import Diagnostics
-from .effect import (Annotation, Effect, Location, Parameter, Pass, Sampler, ShaderRef,
-                     StandardsGlobal, State, Technique, Texture)
+from .effect import (Annotation, Effect, Location, Parameter, Pass, Sampler, ScriptCommand,
+                     ShaderRef, StandardsGlobal, State, Technique, Texture)
 from .source import NO_SPAN, Origin, Span
 
 TEXTURE_TYPES = {"texture", "texture1d", "texture2d", "texture3d", "texturecube",
@@ -164,6 +167,7 @@ class _Builder:
         self.effect.pack_matrix = self.pack_matrix_at(None)
         for var in self.global_order:
             self.global_var(var)
+        self.infer_resource_types()
         self.techniques()
         self.scripts()
         self.used_by()
@@ -319,7 +323,8 @@ class _Builder:
             tex.mip_levels = int(levels)
         return tex
 
-    def dimensions(self, var: ast.Variable, get) -> tuple[int, int] | None:
+    def dimensions(self, var: ast.Variable,
+                   get: Callable[..., Any]) -> tuple[int, int] | None:
         dims = get("Dimensions")
         if isinstance(dims, list) and len(dims) >= 2:
             return int(dims[0]), int(dims[1])
@@ -345,8 +350,8 @@ class _Builder:
         for sa in block.states:
             sdef = states.sampler_state(sa.name, tname)
             if sdef is None:
-                known = states.SAMPLER_STATES if tname.lower() not in (
-                    "samplerstate", "samplercomparisonstate") else states.OBJECT_STATES["samplerstate"]
+                d3d10 = tname.lower() in ("samplerstate", "samplercomparisonstate")
+                known = states.OBJECT_STATES["samplerstate"] if d3d10 else states.SAMPLER_STATES
                 self.unknown_state(sa, "sampler state", known)
                 continue
             if sdef.kind == "texture":
@@ -360,6 +365,19 @@ class _Builder:
             else:
                 smp.states.update(states.d3d9_sampler_states(sdef.name, v))
         return smp
+
+    def infer_resource_types(self) -> None:
+        """A plain ``texture`` without ResourceType takes its kind from the sampler bound to it
+        (``samplerCUBE s = sampler_state { Texture = <env>; }`` makes ``env`` a cube map), as
+        FX Composer did when loading the file named by ResourceName."""
+        for tex in self.effect.textures:
+            if tex.type.lower() != "texture" or tex.annotation("ResourceType") is not None:
+                continue
+            for smp in self.effect.samplers:
+                kind = RESOURCE_TYPE_OF.get(smp.type.lower())
+                if smp.texture == tex.name and kind is not None:
+                    tex.resource_type = kind
+                    break
 
     def texture_ref(self, sa: ast.StateAssign) -> str | None:
         e = sa.value
@@ -382,7 +400,8 @@ class _Builder:
         self.diags.error("E0307", "Sampler takes a sampler name: Sampler[0] = (s);", e.span)
         return None
 
-    def unknown_state(self, sa: ast.StateAssign, what: str, table: dict) -> None:
+    def unknown_state(self, sa: ast.StateAssign, what: str,
+                      table: dict[str, states.StateDef]) -> None:
         names = states.known_names(table)
         close = difflib.get_close_matches(sa.name, names, n=1, cutoff=0.6)
         if not close:
@@ -554,7 +573,8 @@ class _Builder:
                        "rasterizerstate": ()}[otype]
         for x, (nm, kind) in zip(sa.extra, extra_names):
             try:
-                v = states.convert(states.StateDef(nm, kind), consteval.evaluate(x, self.lookup_value))
+                raw = consteval.evaluate(x, self.lookup_value)
+                v = states.convert(states.StateDef(nm, kind), raw)
             except (NotConstant, states.StateValueError) as err:
                 self.diags.error("E0302", f"{sa.name}: {nm} is not a constant "
                                  f"{'float4' if kind == 'float4' else 'integer'} ({err})", x.span)
@@ -589,7 +609,7 @@ class _Builder:
             return ShaderRef(stage, profile, None, asm=True, location=self.loc(e.span))
         if isinstance(e, ast.Ident) and e.name.upper() == "NULL" or (
                 isinstance(e, ast.IntLit) and e.value == 0):
-            return ShaderRef(stage, "", None, location=self.loc(e.span))  # type: ignore[union-attr]
+            return ShaderRef(stage, "", None, location=self.loc(e.span))
         if isinstance(e, ast.Call) and e.name.lower() in ("constructgswithso",
                                                           "constructgswithso2"):
             return self.shader_ref(e.args[0], stage, state_name, seen) if e.args else None
@@ -635,7 +655,7 @@ class _Builder:
             self.diags.error("E0305", f"entry point '{e.entry}' is not a function of this "
                              f"effect{hint}", e.span)
             return None
-        args = [self.text(a.span).strip() for a in e.args]  # type: ignore[union-attr]
+        args = [self.text(a.span).strip() for a in e.args]
         ref = ShaderRef(stage, e.profile, e.entry, args, location=self.loc(e.span))
         self.pass_infos[-1].arg_exprs.extend(e.args)
         return ref
@@ -647,7 +667,7 @@ class _Builder:
                 return a
         return None
 
-    def parse_script(self, a: ast.Annotation, context: str) -> list | None:
+    def parse_script(self, a: ast.Annotation, context: str) -> list[ScriptCommand] | None:
         if not isinstance(a.value, ast.StringLit):
             self.diags.error("E0651", "Script must be a string", a.value.span)
             return None
@@ -746,7 +766,7 @@ class _Builder:
                 found.add(s.texture)
         return found
 
-    def follow_global(self, name: str, work: list) -> None:
+    def follow_global(self, name: str, work: list[tuple[object, frozenset[str]]]) -> None:
         """A static global's initialiser runs in the shader: follow what it reads."""
         var = self.globals[name]
         if var.init is not None and self.kind_of(var) == "value":

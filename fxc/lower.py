@@ -274,9 +274,20 @@ class _StageBuilder:
         for s in self.ir.structs:
             self.ir.struct_names[s.name] = G.safe_name(s.name)
 
+    def _bound_objects(self) -> list[VarSym]:
+        """Globals (samplers, textures) passed as compile arguments to uniform parameters."""
+        out = []
+        uparams = [p for p in self.ir.entry.params if "uniform" in p.qualifiers]
+        for p, (expr, _) in zip(uparams, self.bound):
+            if isinstance(p.type, ObjectType) and isinstance(expr, ast.Ident):
+                g = self.cm.globals.get(expr.name)
+                if g is not None:
+                    out.append(g)
+        return out
+
     def _used_globals(self) -> list[VarSym]:
         used: dict[int, VarSym] = {}
-        stack = [g for f in self.ir.functions for g in f.globals_used]
+        stack = [g for f in self.ir.functions for g in f.globals_used] + self._bound_objects()
         while stack:
             g = stack.pop()
             if id(g) in used:
@@ -357,7 +368,16 @@ class _StageBuilder:
         for i, p in enumerate(entry.params):
             if "uniform" in p.qualifiers:
                 if bound:
-                    v = bound.pop(0)
+                    expr, v = bound.pop(0)
+                    if isinstance(p.type, ObjectType):
+                        g = self.cm.globals.get(expr.name) if isinstance(expr, ast.Ident) else None
+                        if g is None or id(g) not in self.ir.names or \
+                                not isinstance(g.type, ObjectType):
+                            self.d.error("E0505", f"compile argument for '{p.name}' must name a "
+                                         f"global {p.type}", getattr(expr, "span", p.decl.span))
+                            continue
+                        self.ir.args.append(EntryArg("const", p, self.ir.names[id(g)]))
+                        continue
                     self.ir.args.append(EntryArg("const", p, self.const_arg(v, p)))
                 else:
                     name = G.safe_name(p.name)
@@ -628,13 +648,17 @@ def _eval_args(cm: CheckedModule, args: tuple[ast.Expr, ...], diags: Diagnostics
             vals = list(g.value.values)
             return vals[0] if len(vals) == 1 else vals
         return None
-    out = []
+    out: list[tuple[Any, Any]] = []
     for a in args:
+        if isinstance(a, ast.Ident) and a.name in cm.globals and \
+                isinstance(cm.globals[a.name].type, ObjectType):
+            out.append((a, None))
+            continue
         try:
-            out.append(consteval.evaluate(a, lookup))
+            out.append((a, consteval.evaluate(a, lookup)))
         except Exception as e:  # NotConstant and anything odd in the argument text
             diags.error("E0505", f"compile argument is not a constant: {e}", a.span)
-            out.append(0.0)
+            out.append((a, 0.0))
     return out
 
 

@@ -328,6 +328,12 @@ class _ToAst(Transformer):
             type_ = dataclasses.replace(type_, args=type_.args)
         return A.Annotation(self._sp(meta), type_, str(name), value)
 
+    def last_annotation(self, meta: Any, ch: list) -> A.Annotation:
+        a = self.annotation(meta, ch)
+        self.diags.warning("W0201", f"missing ';' after annotation '{a.name}'",
+                           Span(a.span.end, a.span.end))
+        return a
+
     def declarator(self, meta: Any, ch: list) -> _Declarator:
         name = ch[0]
         self._check_name(name)
@@ -902,6 +908,15 @@ def _expected_terminals(err: UnexpectedInput) -> set[str]:
         return set(getattr(err, "expected", ()) or ())
 
 
+_PREV_WORD = re.compile(r"\b([A-Za-z_]\w*)\s*$")
+_KEYWORD_HINT = {
+    "else": " without a matching 'if'",
+    "case": " outside a switch", "default": " outside a switch",
+    "technique": " (is a '}' missing before it?)", "technique10": " (is a '}' missing before it?)",
+    "technique11": " (is a '}' missing before it?)", "struct": " (is a '}' missing before it?)",
+    "pass": " outside a technique",
+}
+_COMPILE_HEAD = re.compile(r"\bcompile\s+(\w+)\s*$")
 _CAST_HEAD = re.compile(r"\(\s*([A-Za-z_]\w*)\s*$")
 
 
@@ -933,10 +948,18 @@ def _report(parser: Lark, text: str, err: UnexpectedInput, diags: Diagnostics,
     ctx = _context(text, pos)
     notes = _unclosed_note(diags, scan, pos) if ctx in ("code", "struct", "state") else ()
     code, msg = "E0204", f"unexpected {_describe_token(tok)}"
-    if tok.type == "EQUAL" and text[prev - 1:prev] == ">":
+    kw = _PREV_WORD.search(text, max(0, prev - 40), prev)
+    if kw is not None and kw.group(1) in RESERVED and tok.type in ("IDENT", "TYPENAME"):
+        # Contextual lexing read a keyword out of place as a name (`else` with no `if`,
+        # `technique` inside a function whose '}' is missing): blame the keyword.
+        word = kw.group(1)
+        span = Span(kw.start(1), kw.end(1))
+        msg = f"unexpected '{word}'" + _KEYWORD_HINT.get(word, "")
+    elif tok.type == "EQUAL" and text[prev - 1:prev] == ">":
         # `< string UIName = "x" > = 1;`: the '>' was read as an operator.
         code, msg, span = "E0202", "expected ';' after annotation value", Span(prev - 1, prev)
-    elif "SEMICOLON" in expected and tok.type != "SEMICOLON" and (
+    elif "SEMICOLON" in expected and tok.type != "SEMICOLON" and prev > 0 and \
+            text[prev - 1] not in ";{}" and (
             text.count("\n", prev, pos) > 0 or tok.type in ("RBRACE", "IDENT", "TYPENAME")):
         # A missing ';' is noticed at the next token; point just after the previous one.
         code, msg, span = "E0202", f"expected ';' after {_AFTER[ctx]}", Span(prev, prev)
@@ -952,6 +975,13 @@ def _report(parser: Lark, text: str, err: UnexpectedInput, diags: Diagnostics,
     elif ctx in ("pass", "state") and tok.type == "SEMICOLON" and text[prev - 1:prev] == "=":
         code, msg = "E0206", "bad state assignment: expected a value after '='"
     elif "RPAR" in expected and expected <= {"RPAR", "COMMA", "LSQB", "LPAR", "LESSTHAN", "DOT"}:
+        msg = f"expected ')' before {_describe_token(tok)}"
+        notes = _open_paren_note(text, pos, diags) + notes
+    elif (cm := _COMPILE_HEAD.search(text, max(0, pos - 80), pos)) is not None:
+        msg = (f"expected a function name after 'compile {cm.group(1)}', "
+               f"found {_describe_token(tok)}")
+    elif "RPAR" in expected and tok.type in ("LBRACE", "SEMICOLON", "RBRACE") and \
+            _open_paren_note(text, pos, diags):
         msg = f"expected ')' before {_describe_token(tok)}"
         notes = _open_paren_note(text, pos, diags) + notes
     elif "RPAR" in expected and _after_cast_type(text, pos):

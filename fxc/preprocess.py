@@ -42,7 +42,7 @@ _PUNCT = (r">>=|<<=|\.\.\.|->|\+\+|--|<<|>>|<=|>=|==|!=|&&|\|\||\+=|-=|\*=|/=|%=
           r"##|::|[-+*/%&|^~!=<>?:;,.(){}\[\]#]")
 # Each match is the whitespace and comments before a token (group 1), then the token.
 _TOKEN_RE = re.compile(
-    r"((?:[ \t\f\v\r]|\\\r?\n|//[^\n]*|/\*.*?\*/)*)(?:"
+    r"((?:[ \t\f\v\r\ufeff]|\\\r?\n|//[^\n]*|/\*.*?\*/)*)(?:"
     r"(?P<nl>\n)"
     r"|(?P<id>[A-Za-z_][A-Za-z0-9_]*)"
     r"|(?P<num>\.?[0-9](?:[eEpP][+-]|[0-9A-Za-z_.])*)"
@@ -145,7 +145,7 @@ class Macro:
 class Stream:
     """Tokens to read: a pushback stack (expansions, reversed) over a file's token list."""
 
-    __slots__ = ("stack", "toks", "i", "line_delta", "line_file", "from_file")
+    __slots__ = ("stack", "toks", "i", "line_delta", "line_file")
 
     def __init__(self, toks: list[Tok]) -> None:
         self.stack: list[Tok] = []
@@ -153,7 +153,6 @@ class Stream:
         self.i = 0
         self.line_delta: int | None = None  # set by #line
         self.line_file: str | None = None
-        self.from_file = False
 
     def raw(self, t: Tok) -> Tok:
         if self.line_delta is None:
@@ -162,12 +161,10 @@ class Stream:
 
     def next(self) -> Tok | None:
         if self.stack:
-            self.from_file = False
             return self.stack.pop()
         if self.i < len(self.toks):
             t = self.toks[self.i]
             self.i += 1
-            self.from_file = True
             return self.raw(t) if self.line_delta is not None else t
         return None
 
@@ -1008,7 +1005,10 @@ def preprocess(text: str, path: str, *, defines: dict[str, str], include_dirs: l
                ) -> Preprocessed:
     """Preprocess the effect ``text`` read from ``path`` (see the module docstring)."""
     pp = Preprocessor(defines, include_dirs, diags, read_file)
-    pp.run_file(text, path)
+    try:
+        pp.run_file(text, path)
+    except RecursionError:  # macro arguments nested hundreds deep
+        diags.error("E0116", "macro invocations nested too deeply", Origin(path, 1, 1))
     out = "".join(pp.parts)
     pp.sm.text = out
     return Preprocessed(out, pp.sm, pp.pragmas, pp.includes)

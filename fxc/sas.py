@@ -26,7 +26,7 @@ from dataclasses import dataclass
 from typing import Callable, Iterable
 
 from .diagnostics import Diagnostics
-from .effect import Location, ScriptCommand
+from .effect import Location, ScriptCommand, Texture
 from .source import Origin
 
 OriginAt = Callable[[int], "Origin | None"]
@@ -188,7 +188,7 @@ def technique_alternatives(value: str) -> list[str]:
 
 
 def check_references(cmds: list[ScriptCommand], diags: Diagnostics, *,
-                     pass_names: Iterable[str] = (), textures: dict | None = None,
+                     pass_names: Iterable[str] = (), textures: dict[str, Texture] | None = None,
                      parameters: Iterable[str] = (), techniques: Iterable[str] = ()) -> None:
     """Check the names a script uses. ``textures`` maps name -> ``effect.Texture``."""
     passes, params, techs = set(pass_names), set(parameters), set(techniques)

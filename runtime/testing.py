@@ -144,3 +144,17 @@ def technique(name: str, passes: list[Pass], script: str | None = None) -> Techn
 
 def pass_(name: str, script: str | None = None, **state_kw: Any) -> Pass:
     return Pass(name, script=cmds(script) if script is not None else None, states=states(**state_kw))
+
+
+def solid_quad_program(tech: str, pass_name: str, color_param: str = "Color",
+                       depth_param: str | None = None) -> Program:
+    """Draw=Buffer pass of one colour, at clip depth ``depth_param`` (D3D z in [0, 1])."""
+    z = depth_param or "0.0"
+    vs = ("#version 330 core\n" + D3D_POSITION + "in vec4 a_pos;\n"
+          + (f"uniform float {depth_param};\n" if depth_param else "")
+          + f"void main() {{ gl_Position = fxc_d3d_position(vec4(a_pos.xy, {z}, 1.0)); }}\n")
+    fs = (f"#version 330 core\nuniform vec4 {color_param};\nlayout(location = 0) out vec4 o_color;\n"
+          f"void main() {{ o_color = {color_param}; }}\n")
+    uniforms = [(color_param, "float4")] + ([(depth_param, "float")] if depth_param else [])
+    return program(tech, pass_name, vs, fs, uniforms=uniforms,
+                   attributes=[("a_pos", "POSITION0", "float4")], half_pixel=False)

@@ -385,3 +385,15 @@ def test_d3d10_filter_in_a_d3d9_sampler_becomes_d3d9_states():
 def test_each_effect_code(text, code):
     _, d = build(text)
     assert code in codes(d), d.render()
+
+
+def test_plain_texture_takes_its_kind_from_its_sampler():
+    e, d = build("texture env; texture vol; texture flat;\n"
+                 "texture tagged < string ResourceType = \"2D\"; >;\n"
+                 "samplerCUBE a = sampler_state { Texture = <env>; };\n"
+                 "sampler3D b = sampler_state { Texture = <vol>; };\n"
+                 "sampler2D c = sampler_state { Texture = <flat>; };\n"
+                 "samplerCUBE x = sampler_state { Texture = <tagged>; };")
+    assert d.items == []
+    assert [(t.name, t.resource_type) for t in e.textures] == [
+        ("env", "CUBE"), ("vol", "3D"), ("flat", "2D"), ("tagged", "2D")]

@@ -191,7 +191,11 @@ technique Main < string Script =
 
 
 def test_seed_postprocess_script_annotations_concatenate():
-    m = ok(SEED_POSTPROCESS)
+    m, diags = parse_src(SEED_POSTPROCESS)
+    # The seed leaves out the ';' after the last annotation: accepted with a warning each.
+    assert not diags.has_errors
+    assert [(d.code, d.origin.line) for d in diags.items] == [("W0201", 10), ("W0201", 13),
+                                                              ("W0201", 18)]
     script, tech = m.items
     assert script.semantic == "STANDARDSGLOBAL" and script.init.value == 0.8
     assert [(a.type.name, a.name, a.value.value) for a in script.annotations] == [
@@ -212,9 +216,9 @@ def test_nvidia_shader_library_style_effect():
     assert lamp.semantic == "Position"
     assert [(a.name, a.value.value) for a in lamp.annotations] == [
         ("Object", "PointLight0"), ("UIName", "Lamp 0 Position"), ("Space", "World")]
-    assert [(x.value, x.suffix) for x in lamp.init.items] == [(-0.5, "f"), (2.0, "f"),
-                                                               (1.25, "f")] or \
-        isinstance(lamp.init.items[0], A.Unary)
+    neg, two, x = lamp.init.items
+    assert strip(neg) == A.Unary(S0, "-", A.FloatLit(S0, 0.5, "0.5f", "f"))
+    assert (two.value, two.suffix, x.text) == (2.0, "f", "1.25f")
     ks = by["Ks"]
     assert {a.name: a.value.value for a in ks.annotations}["UIMax"] == 1.0
     sampler = by["ColorSampler"]

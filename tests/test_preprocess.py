@@ -484,3 +484,55 @@ def test_failed_paste_keeps_both_tokens():
     res, diags = run("#define C(a, b) a ## b\nC(+, /) C(x, 1)\n")
     assert [d.code for d in diags.errors] == ["E0115"]
     assert toks(res) == ["+", "/", "x1"]
+
+
+def test_guarded_mutual_includes_are_not_a_cycle():
+    files = {"a.fxh": '#ifndef A\n#define A\n#include "b.fxh"\nint a;\n#endif\n',
+             "b.fxh": '#ifndef B\n#define B\n#include "a.fxh"\nint b;\n#endif\n'}
+    res, diags = run('#include "a.fxh"\n', files)
+    assert not diags.items and toks(res) == ["int", "b", ";", "int", "a", ";"]
+
+
+def test_crlf_bom_and_tabs():
+    src = "\ufeff#define A 1\r\nfloat\tx = A;\r\n\tfloat y;\r\n"
+    res, diags = run(src)
+    assert not diags.items
+    assert toks(res) == ["float", "x", "=", "1", ";", "float", "y", ";"]
+    assert where(origin(res, "x")) == ("main.fx", 2, 7)  # a tab is one column
+    assert where(origin(res, "y")) == ("main.fx", 3, 8)
+
+
+def test_function_like_macro_name_used_as_plain_identifier():
+    # HLSL code often names a variable like a function-like macro; it must stay untouched.
+    res, _ = run("#define lerp(a, b, t) mix(a, b, t)\nfloat lerp = 1; lerp(x, y, 0.5);\n")
+    assert toks(res) == ["float", "lerp", "=", "1", ";", "mix", "(", "x", ",", "y", ",", "0.5",
+                         ")", ";"]
+
+
+FRAGMENTS = ["#define F(a, b) a ## b\n", "#define G(...) #__VA_ARGS__\n", "F(", "G(", ")", ",",
+             "(", "#if 1\n", "#if\n", "#else\n", "#elif 0\n", "#endif\n", "#include \"x\"\n",
+             '"str', "'c'", "/*", "*/", "//\n", "\\\n", "#line 9\n", "#pragma pack_matrix(\n",
+             "#error e\n", "x", "1.0f", "##", "#", "\n", " ", "#define\n", "#undef F\n",
+             "defined", "__LINE__", "#if 1/0\n", "#ifdef\n", "@", "F(1,2,3)", "#bogus\n"]
+
+
+def test_garbage_never_raises_and_map_stays_consistent():
+    import random
+    rng = random.Random(1234)
+    for _ in range(300):
+        src = "".join(rng.choice(FRAGMENTS) for _ in range(rng.randint(1, 40)))
+        res, diags = run(src, {"x": "F(q, r)\n"})
+        sm = res.source_map
+        assert sm.text == res.text
+        assert sm._offsets == sorted(set(sm._offsets))
+        for d in diags.items:
+            assert d.code in CODES and d.origin is not None
+        for o in sm._origins:
+            assert o.line >= 1 and o.col >= 1
+
+
+def test_deeply_nested_invocations_do_not_crash():
+    res, diags = run("#define F(x) (x)\n" + "F(" * 2000 + "1" + ")" * 2000 + "\n")
+    assert [d.code for d in diags.items] == ["E0116"]
+    res, diags = run("#define F(x) (x)\n" + "F(" * 50 + "1" + ")" * 50 + "\n")
+    assert not diags.items and toks(res) == ["("] * 50 + ["1"] + [")"] * 50

@@ -84,7 +84,7 @@ class GLBackend:
         w, h = size
         infos = list(ps_prog.uniforms) + (list(vs_prog.uniforms) if vs_prog else [])
         starts = registers.cbuffer_offsets(infos) if sm >= 4 and any(
-            i.registers is None for i in infos) else {}
+            i.registers is None and getattr(i, "offset", None) is None for i in infos) else {}
         for info in infos:
             if info.name in prog:
                 vals = registers.uniform_values(info, constants, sm, starts.get(info.name))
@@ -159,7 +159,7 @@ class GLBackend:
                 tex.write(d.tobytes(), level=i)
         if ch < 4:
             fill = "1" if sm < 4 else "0"
-            tex.swizzle = ("RGBA"[:ch] + fill * (3 - ch) + "1" if ch < 4 else "RGBA")
+            tex.swizzle = "RGBA"[:ch] + fill * (3 - ch) + "1"
         return tex
 
     def _sampler_state(self, smp, state: Sampler, levels: int) -> None:

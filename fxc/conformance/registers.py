@@ -14,8 +14,8 @@ Invariants (d3dcompiler's SM1-3 constant table, fxc.program.UniformInfo.register
   with floats), so they read the word as a float; from SM4 they read the bits as int/uint; the
   ``i`` and ``b`` register sets read int bits.
 - Words never written hold 0x7f7f7f7f (vkd3d fills with byte 127).
-- SM4 ``$Globals`` uses the cbuffer packing rules (``cbuffer_offsets``) unless the compiler
-  supplied registers.
+- ``UniformInfo.offset`` (the compiler's flat offset; SM4 cbuffer packing) wins over
+  ``registers``; ``cbuffer_offsets`` packs SM4 ``$Globals`` when the compiler gave neither.
 """
 from __future__ import annotations
 
@@ -114,9 +114,12 @@ def read_value(bits: int, base: str, sm: float, register_set: str = "c") -> floa
 def uniform_offsets(info, sm: float, start: int | None = None) -> list[int]:
     """Flat component offsets of every value of a uniform, in HLSL element order.
 
-    ``start`` is the first component (SM4 packing); otherwise ``4 * info.registers[0]``.
+    ``start`` is the first component if given, else ``info.offset`` (the compiler's flat
+    offset: SM4 cbuffer packing), else ``4 * info.registers[0]``.
     """
     t = parse_type(info.type)
+    if start is None:
+        start = getattr(info, "offset", None)
     if start is None:
         if info.registers is None:
             raise ValueError(f"uniform '{info.parameter}' has no constant register")

@@ -36,7 +36,9 @@ DEFAULT_MODELS = (2.0, 3.0)
 # Sections that change what a draw does: tests after them are skipped (we cannot honour them).
 _DRAW_SECTIONS = ("rtv", "dsv", "uav", "vb", "input layout", "compute shader", "hull shader",
                   "domain shader", "geometry shader")
-_POSITION_RE = re.compile(r"\b(vpos|sv_position|position\d*|ddx\w*|ddy\w*|fwidth)\b", re.I)
+# The default vertex stage feeds TEXCOORDn with the D3D texture coordinate of the position.
+_POSITION_RE = re.compile(r"\b(vpos|sv_position|position\d*|texcoord\d*|ddx\w*|ddy\w*|fwidth)\b",
+                          re.I)
 
 
 class CompileRejected(Exception):

@@ -144,7 +144,7 @@ def float_lit(v: float) -> str:
         return "uintBitsToFloat(0x7FC00000u)"
     if f in (float("inf"), float("-inf")):
         return "uintBitsToFloat(0x7F800000u)" if f > 0 else "uintBitsToFloat(0xFF800000u)"
-    r = repr(f)
+    r = str(np.float32(f))          # shortest text that round-trips in float32
     if "e" in r or "E" in r:
         mant, _, exp = r.partition("e")
         if "." not in mant:

@@ -247,13 +247,23 @@ def _lower_modf(ctx: LowerCtx, a: list[str], sig: Sig, ts: Sequence[Type]) -> st
     return f"fxc_modf({a[0]}, {a[1]})"
 
 
+_FREXP1 = ("float fxc_frexp1(float x, out float e) { if (x == 0.0) { e = 0.0; return 0.0; } "
+           "e = floor(log2(abs(x))) + 1.0; float m = x * exp2(-e); "
+           "if (abs(m) >= 1.0) { m *= 0.5; e += 1.0; } if (abs(m) < 0.5) { m *= 2.0; e -= 1.0; } "
+           "return m; }")
+
+
 def _lower_frexp(ctx: LowerCtx, a: list[str], sig: Sig, ts: Sequence[Type]) -> str:
+    # GLSL frexp needs 4.00; written out: x = m * 2^e with 0.5 <= |m| < 1 (C's frexp).
     t = sig.params[0]
     tn = _tname(t)
-    it = _tname(t.with_base("int")) if isinstance(t, Numeric) else "int"
-    ctx.helper(f"fxc_frexp:{tn}", f"{tn} fxc_frexp({tn} x, out {tn} e) {{ {it} ie; "
-               f"{tn} m = frexp(x, ie); e = {tn}(ie); return m; }}")
-    return f"fxc_frexp({a[0]}, {a[1]})"
+    ctx.helper("fxc_frexp1", _FREXP1)
+    if isinstance(t, Numeric) and t.size > 1:
+        ctx.helper(f"fxc_frexp:{tn}", f"{tn} fxc_frexp({tn} x, out {tn} e) {{ {tn} m; "
+                   f"for (int i = 0; i < {t.size}; ++i) {{ float ei; m[i] = fxc_frexp1(x[i], ei); "
+                   f"e[i] = ei; }} return m; }}")
+        return f"fxc_frexp({a[0]}, {a[1]})"
+    return f"fxc_frexp1({a[0]}, {a[1]})"
 
 
 def _resolve_lit(ts: Sequence[Type]) -> Sig | str:

@@ -958,8 +958,12 @@ def _report(parser: Lark, text: str, err: UnexpectedInput, diags: Diagnostics,
     elif tok.type == "EQUAL" and text[prev - 1:prev] == ">":
         # `< string UIName = "x" > = 1;`: the '>' was read as an operator.
         code, msg, span = "E0202", "expected ';' after annotation value", Span(prev - 1, prev)
-    elif "SEMICOLON" in expected and tok.type != "SEMICOLON" and prev > 0 and \
-            text[prev - 1] not in ";{}" and (
+    elif kw is not None and tok.type == "IDENT" and ctx == "code" and \
+            text[_prev_token_end(text, kw.start(1)) - 1:][:1] in (";", "{", "}"):
+        # `Foo x;` at the start of a statement: Foo is no type we know.
+        span = Span(kw.start(1), kw.end(1))
+        msg = f"unknown type name '{kw.group(1)}'"
+    elif "SEMICOLON" in expected and tok.type != "SEMICOLON" and "TYPENAME" not in expected and (
             text.count("\n", prev, pos) > 0 or tok.type in ("RBRACE", "IDENT", "TYPENAME")):
         # A missing ';' is noticed at the next token; point just after the previous one.
         code, msg, span = "E0202", f"expected ';' after {_AFTER[ctx]}", Span(prev, prev)
@@ -986,13 +990,13 @@ def _report(parser: Lark, text: str, err: UnexpectedInput, diags: Diagnostics,
         notes = _open_paren_note(text, pos, diags) + notes
     elif "RPAR" in expected and _after_cast_type(text, pos):
         msg = f"expected ')' after the type in a cast, found {_describe_token(tok)}"
-    elif ctx == "top" and "TECHNIQUE" in expected and "TYPENAME" in expected:
-        msg += ", expected a declaration"
     elif "TYPENAME" in expected and tok.type == "IDENT" and ctx != "code":
         if re.compile(r"\s*=").match(text, span.end):
             msg = f"missing type before '{tok.value}' (write e.g. 'string {tok.value} = ...')"
         else:
             msg = f"unknown type name '{tok.value}'"
+    elif ctx == "top" and "TECHNIQUE" in expected and "TYPENAME" in expected:
+        msg += ", expected a declaration"
     else:
         msg += _expected_suffix(parser, expected)
     diags.error(code, msg, span, notes=notes)

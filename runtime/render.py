@@ -586,7 +586,9 @@ class Execution:
         adj = g.get(PIXEL_ADJUST_UNIFORM, None)
         if adj is not None:
             w, h = self.viewport
-            adj.value = (1.0 / w, -1.0 / h) if prog.program.half_pixel else (0.0, 0.0)
+            v = (1.0 / w, -1.0 / h) if prog.program.half_pixel else (0.0, 0.0)
+            size = len(adj.read())      # vec2 or vec4 (.xy used), whatever the back end declared
+            adj.write(np.array(v, np.float32).tobytes()[:size].ljust(size, b"\0"))
         for u in prog.program.uniforms:
             target = g.get(u.name, None)
             if target is None or isinstance(target, moderngl.UniformBlock):

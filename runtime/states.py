@@ -198,8 +198,8 @@ CMP = {"NEVER": 0x0200, "LESS": 0x0201, "EQUAL": 0x0202, "LESSEQUAL": 0x0203,
        "GREATER": 0x0204, "NOTEQUAL": 0x0205, "GREATEREQUAL": 0x0206, "ALWAYS": 0x0207}
 STENCILOP = {"KEEP": 0x1E00, "ZERO": 0, "REPLACE": 0x1E01, "INCRSAT": 0x1E02,
              "DECRSAT": 0x1E03, "INVERT": 0x150A, "INCR": 0x8507, "DECR": 0x8508}
-_CMP_GLSL = {"NEVER": "false", "LESS": "a < r", "EQUAL": "a == r", "LESSEQUAL": "a <= r",
-             "GREATER": "a > r", "NOTEQUAL": "a != r", "GREATEREQUAL": "a >= r", "ALWAYS": "true"}
+_CMP_GLSL = {"LESS": "<", "EQUAL": "==", "LESSEQUAL": "<=", "GREATER": ">", "NOTEQUAL": "!=",
+             "GREATEREQUAL": ">="}
 
 
 def _mask(v: Any) -> int:

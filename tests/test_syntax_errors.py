@@ -74,6 +74,8 @@ CASES = [
     ("missing-initialiser", "float a = ;", 1, 11, "E0204", "expected an expression"),
     ("init-list-unclosed", "float a[2] = {1, 2;", 1, 19, "E0204", "expected ',' or '}'"),
     ("unknown-type", "Foo x;", 1, 1, "E0204", "unknown type name 'Foo'"),
+    ("unknown-type-local", "void f() {\n  Foo x = 1;\n}", 2, 3, "E0204",
+     "unknown type name 'Foo'"),
     ("else-without-if", "void f() { else x = 1; }", 1, 12, "E0204",
      "unexpected 'else' without a matching 'if'"),
     ("compile-without-entry", "technique T { pass P { VertexShader = compile vs_2_0 ; } }",

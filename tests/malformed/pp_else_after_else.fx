@@ -1,0 +1,7 @@
+#if 0
+float a;
+#else
+float b;
+  #else
+float c;
+#endif

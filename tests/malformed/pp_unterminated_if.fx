@@ -1,0 +1,3 @@
+float4 Color = {1, 0, 0, 1};
+#if 1
+float4 PS() : COLOR { return Color; }

@@ -1,0 +1,2 @@
+#define NAME "unterminated
+float4 Color = {1, 0, 0, 1};

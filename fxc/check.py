@@ -359,7 +359,8 @@ class Checker:
         if isinstance(t, ObjectType):
             kind = "global"
         mods = v.type.modifiers
-        row_major = "row_major" in mods or ("column_major" not in mods and self.cm.pack_row_major)
+        row_major = "row_major" in mods or ("column_major" not in mods
+                                            and self.pack_row_major_at(v.span.start))
         sym = VarSym(v.name, t, kind, v, const=const or (static and const), row_major=row_major,
                      semantic=v.semantic, buffer=buffer)
         if v.name in self.globals.names:
@@ -378,6 +379,14 @@ class Checker:
         self.cm.globals[v.name] = sym
         self.cm.global_order.append(sym)
         self.cm.var_syms[id(v)] = sym
+
+    def pack_row_major_at(self, offset: int) -> bool:
+        """Whether the ``#pragma pack_matrix`` in force at ``offset`` says row_major."""
+        row = False
+        for name, value, span in self.m.pragmas:
+            if name.lower() == "pack_matrix" and getattr(span, "start", 0) <= offset:
+                row = "row_major" in value.lower()
+        return row
 
     def _origin(self, span: Any) -> Any:
         sm = self.d.source_map

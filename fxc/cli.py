@@ -21,6 +21,8 @@ EPILOG = """examples:
   fxc render samples/phong.toml -o out/phong.png       render a scene headless
   fxc render blur.fx --input photo.png -o blurred.png  run a post-process effect on an image
   fxc conformance tests/conformance        run shader_test conformance files
+  fxc stability samples/phong.fx           source lines that give NaN/Inf on extreme inputs
+  fxc accuracy samples/phong.fx -t Lighting   GPU time next to the error against float64
 """
 
 
@@ -80,6 +82,26 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--gpu", action="store_true")
     p.add_argument("--cpu", action="store_true")
 
+    p = sub.add_parser("stability", help="find source lines that make NaN/Inf on extreme inputs")
+    p.add_argument("file")
+    p.add_argument("-t", "--technique", help="only this technique (default: all)")
+    p.add_argument("-p", "--pass", dest="pass_name", help="only this pass")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--strict", action="store_true", help="exit 1 when issues are found")
+    p.add_argument("--precision", choices=["float32", "float64"], default="float32")
+    _common(p)
+
+    p = sub.add_parser("accuracy", help="time a pass's pixel shader and compare with float64")
+    p.add_argument("file")
+    p.add_argument("-t", "--technique", required=True)
+    p.add_argument("-p", "--pass", dest="pass_name", help="pass (default: the first)")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--size", help="WxH probe pixels (default 128x128)")
+    p.add_argument("--reps", type=int, default=20, help="timed draws (median reported)")
+    p.add_argument("--gpu", action="store_true", help="require a GPU context")
+    p.add_argument("--cpu", action="store_true", help="force the CPU (llvmpipe)")
+    _common(p)
+
     p = sub.add_parser("conformance", help="run .shader_test conformance files")
     p.add_argument("paths", nargs="+")
     p.add_argument("--json", action="store_true")
@@ -111,6 +133,8 @@ def main(argv: list[str] | None = None) -> int:
             from . import cli_compile as mod
         elif args.command in ("render", "demo"):
             from . import cli_render as mod
+        elif args.command in ("stability", "accuracy"):
+            from . import cli_numerics as mod
         else:
             from .conformance import cli as mod
         return int(mod.run(args) or 0)

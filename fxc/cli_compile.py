@@ -46,31 +46,55 @@ def _safe_file_part(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]", "_", name) or "_"
 
 
-def _retarget(program: Program, target: str) -> dict[str, Any]:
-    """Stage outputs for non-GLSL targets through the back-ends helper (if present)."""
-    try:
-        from .emit import targets  # type: ignore[attr-defined]
-    except ImportError:
-        d = Diagnostics()
-        d.error("E0501", f"target '{target}' needs fxc.emit.targets, which is not available")
-        raise FxcError(d) from None
-    return targets.emit_target(program, target)  # type: ignore[no-any-return]
-
-
 def _stage_files(program: Program, target: str) -> list[tuple[str, str | bytes]]:
+    """``<tech>.<pass>.<vert|frag>.<ext>`` for each stage; SPIR-V writes the binary module."""
     base = f"{_safe_file_part(program.technique or 'entry')}.{_safe_file_part(program.pass_name)}"
     out: list[tuple[str, str | bytes]] = []
-    if target in GLSL_TARGETS:
-        for st, suffix in ((program.vertex, "vert"), (program.fragment, "frag")):
-            if st is not None:
-                out.append((f"{base}.{suffix}.{_EXT[target]}", st.code))
-        return out
-    res = _retarget(program, target)
-    for suffix in ("vert", "frag"):
-        code = res.get(suffix) if isinstance(res, dict) else None
-        if code is not None:
-            out.append((f"{base}.{suffix}.{_EXT.get(target, target)}", code))
+    for st, suffix in ((program.vertex, "vert"), (program.fragment, "frag")):
+        if st is None:
+            continue
+        binary = getattr(st, "binary", None)
+        data: str | bytes = binary if binary is not None and target == "spirv" else st.code
+        out.append((f"{base}.{suffix}.{_EXT.get(target, target)}", data))
     return out
+
+
+def _compile_all(args: Any, defines: dict[str, str], include_dirs: list[str],
+                 target: str) -> list[Program]:
+    effect = api.load(args.file, defines=defines, include_dirs=include_dirs)
+    names = [t.name for t in effect.techniques] if args.all or not args.technique \
+        else list(args.technique)
+    comp = effect._compilation
+    programs: list[Program] = []
+    for tname in names:
+        try:
+            tech = effect.technique(tname)
+        except KeyError:
+            d = Diagnostics()
+            d.error("E0502", f"no technique '{tname}' (have: "
+                    f"{', '.join(t.name for t in effect.techniques)})")
+            raise FxcError(d) from None
+        for p in tech.passes:
+            if target in GLSL_TARGETS:
+                programs.append(effect.compile(tname, p.name, target))
+                continue
+            try:
+                from .emit.targets import emit_target
+            except ImportError:
+                d = Diagnostics()
+                d.error("E0501", f"target '{target}' needs fxc.emit.targets (not available)")
+                raise FxcError(d) from None
+            d = Diagnostics(source_map=comp.diagnostics.source_map)
+            programs.append(emit_target(comp, tname, p.name, target, d))
+    return programs
+
+
+def _manifest_entry(p: Program) -> dict[str, Any]:
+    d = p.to_json()
+    for stage in ("vertex", "fragment"):
+        if isinstance(d.get(stage), dict) and isinstance(d[stage].get("binary"), bytes):
+            d[stage]["binary"] = f"<{len(d[stage]['binary'])} bytes>"
+    return d
 
 
 def run(args: Any) -> int:
@@ -91,25 +115,12 @@ def run(args: Any) -> int:
         programs.append(lower_entry(comp, args.entry, target, "glsl330", d))
         target_out = "glsl330"
     else:
-        effect = api.load(args.file, defines=defines, include_dirs=include_dirs)
-        names = [t.name for t in effect.techniques] if args.all or not args.technique \
-            else list(args.technique)
-        base_target = target if target in GLSL_TARGETS else "glsl450"
-        for tname in names:
-            try:
-                tech = effect.technique(tname)
-            except KeyError:
-                d = Diagnostics()
-                d.error("E0502", f"no technique '{tname}' (have: "
-                        f"{', '.join(t.name for t in effect.techniques)})")
-                raise FxcError(d) from None
-            for p in tech.passes:
-                programs.append(effect.compile(tname, p.name, base_target))
+        programs = _compile_all(args, defines, include_dirs, target)
         target_out = target
     files: list[tuple[str, str | bytes]] = []
     for prog in programs:
         files += _stage_files(prog, target_out)
-    manifest = json.dumps([p.to_json() for p in programs], indent=2)
+    manifest = json.dumps([_manifest_entry(p) for p in programs], indent=2)
     if args.output:
         for name, data in files:
             write_atomic(os.path.join(args.output, name), data)

@@ -10,6 +10,9 @@ Output: image files (PNG 8-bit, EXR float; written atomically, top row first), a
 sphere with the default camera and light, post effects (STANDARDSGLOBAL ScriptOrder=postprocess
 or ScriptClass=scene) on ``--input`` or samples/textures/test_image.png (a generated gradient if
 missing), with ``--size`` defaulting to the input's size.
+
+A texture file that cannot be found is an E0604 error; with ``FXC_TEXTURE_FALLBACK=1`` in the
+environment a magenta/black checker is used instead, with a W0601 warning.
 """
 from __future__ import annotations
 
@@ -114,7 +117,8 @@ def run(args: argparse.Namespace) -> int:
             write_image(target, img)
             gpu = f", GPU {stats.gpu_ms:.2f} ms" if stats.gpu_ms is not None else ""
             print(f"wrote {target} ({img.shape[1]}x{img.shape[0]}, technique {stats.technique}, "
-                  f"{stats.passes} passes, {stats.draws} draws, wall {stats.wall_ms:.1f} ms{gpu}; "
+                  f"{stats.passes} passes, {stats.draws} draws, targets "
+                  f"{stats.target_bytes / 1024:.0f} KiB, wall {stats.wall_ms:.1f} ms{gpu}; "
                   f"{rt.gl.renderer})")
     _print_warnings(rt, fmt)
     return 0
@@ -128,13 +132,15 @@ def run_demo(args: argparse.Namespace) -> int:
     from .runtime.scene import load_scene
     from .runtime.textures import write_image
 
-    console = Console()
+    # Not a terminal (CI logs, pipes): a fixed width so sample names are not cut.
+    console = Console() if sys.stdout.isatty() else Console(width=120)
     err = Console(stderr=True)
     rt = Runtime(gpu=_device(args))
     scenes = sorted(glob.glob(os.path.join(args.samples, "*.toml")))
     table = Table(title=f"fxc demo: {args.samples} ({rt.gl.describe()})")
-    for col in ("sample", "size", "technique", "passes", "draws", "render ms", "status"):
-        table.add_column(col, justify="right" if col in ("passes", "draws", "render ms") else "left")
+    numeric = ("passes", "draws", "targets KiB", "render ms")
+    for col in ("sample", "size", "technique", *numeric, "status"):
+        table.add_column(col, justify="right" if col in numeric else "left")
     ok = failed = 0
     total = time.perf_counter()
     for path in scenes:
@@ -144,7 +150,7 @@ def run_demo(args: argparse.Namespace) -> int:
             jobs = [(None, name)] + [(v.name, f"{name}_{v.name}") for v in scene.variants]
         except FxcError as e:
             failed += 1
-            table.add_row(name, "-", "-", "-", "-", "-", "[red]scene error[/red]")
+            table.add_row(name, "-", "-", "-", "-", "-", "-", "[red]scene error[/red]")
             err.print(e.diagnostics.render(), markup=False, highlight=False)
             continue
         for variant, label in jobs:
@@ -155,14 +161,15 @@ def run_demo(args: argparse.Namespace) -> int:
                 ok += 1
                 ms = f"{stats.gpu_ms:.1f}" if stats.gpu_ms is not None else f"{stats.wall_ms:.1f}"
                 table.add_row(label, f"{img.shape[1]}x{img.shape[0]}", stats.technique,
-                              str(stats.passes), str(stats.draws), ms, "[green]ok[/green]")
+                              str(stats.passes), str(stats.draws), f"{stats.target_bytes / 1024:.0f}",
+                              ms, "[green]ok[/green]")
             except FxcError as e:
                 failed += 1
-                table.add_row(label, "-", "-", "-", "-", "-", "[red]failed[/red]")
+                table.add_row(label, "-", "-", "-", "-", "-", "-", "[red]failed[/red]")
                 err.print(e.diagnostics.render(), markup=False, highlight=False)
             except Exception as e:  # noqa: BLE001 - one broken sample must not stop the demo
                 failed += 1
-                table.add_row(label, "-", "-", "-", "-", "-", "[red]internal error[/red]")
+                table.add_row(label, "-", "-", "-", "-", "-", "-", "[red]internal error[/red]")
                 err.print(f"{path}: internal error: {type(e).__name__}: {e}", markup=False,
                           highlight=False)
     console.print(table)

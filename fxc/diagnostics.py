@@ -169,9 +169,13 @@ class Diagnostics:
     def add(self, severity: Severity, code: str, message: str,
             where: Span | Origin | None = None, notes: tuple = ()) -> Diagnostic:
         origin, end_col = self._resolve(where)
-        if origin is not None and origin.expanded_from is not None:
-            notes = tuple(notes) + ((f"in expansion of macro '{origin.macro}'",
-                                     origin.expanded_from),)
+        # One note per macro invocation the text came through, innermost first (as gcc does),
+        # so the chain ends at the line the user wrote.
+        o, chain = origin, []
+        while o is not None and o.expanded_from is not None and len(chain) < 32:
+            chain.append((f"in expansion of macro '{o.macro}'", o.expanded_from))
+            o = o.expanded_from
+        notes = tuple(notes) + tuple(chain)
         d = Diagnostic(severity, code, message, origin, end_col, tuple(notes))
         self.items.append(d)
         return d
@@ -216,8 +220,10 @@ class Diagnostics:
             text = self.source_map.files.get(o.file)
         if text is None:
             return None
-        lines = text.splitlines()
-        return lines[o.line - 1] if 0 < o.line <= len(lines) else None
+        # Only '\n' ends a line, as in the preprocessor's line count: str.splitlines would also
+        # split at form feeds and other separators and show the wrong line.
+        lines = text.split("\n")
+        return lines[o.line - 1].rstrip("\r") if 0 < o.line <= len(lines) else None
 
     def render(self, style: str = "caret") -> str:
         """``caret`` (default), ``msvc`` (fxc.exe form) or ``json``."""
@@ -252,6 +258,7 @@ class Diagnostics:
         width = max(1, (end_col - o.col) if end_col else 1)
         # Keep tabs in the caret line so the caret lands under the right character.
         lead = "".join(c if c == "\t" else " " for c in line[: o.col - 1])
+        lead += " " * (o.col - 1 - len(lead))  # a column past the end of the line (EOF errors)
         return [f" {num} | {line}", f" {pad} | {lead}{'^' * width}"]
 
 

@@ -13,8 +13,8 @@ Where HLSL and GLSL disagree (each has an execution test in tests/test_exec_intr
 - ``atan2(y, x)`` -> ``atan(y, x)``; ``frac`` -> ``fract``; ``rsqrt`` -> ``inversesqrt``;
   ``lerp`` -> ``mix``; ``saturate`` -> ``clamp(x, 0, 1)`` (saturate(NaN): D3D10 defines 0;
   GLSL's clamp is min(max(x,0),1), which gives 0 on llvmpipe and IEEE-maxNum hardware).
-- ``round``: SM4+ compiles to ``round_ne`` (ties to even) -> ``roundEven``; SM2/SM3 fxc.exe
-  emits ``frc``-based ``floor(x + 0.5)`` (ties up), which we reproduce for those profiles.
+- ``round`` -> ``roundEven`` in every profile: the HLSL reference defines "halfway cases are
+  rounded to the nearest even" (SM4 ``round_ne``); we do not imitate any SM2/3 expansion.
 - ``pow(x, y)`` -> GLSL ``pow``: NaN for x < 0 as SM4 (``exp(log(x)*y)``); the SM2/3 ``pow``
   instruction uses ``abs(x)``, which we do not emulate (documented difference).
 - ``lit(nl, nh, m)`` = (1, max(nl,0), (nl<0 || nh<0) ? 0 : pow(nh,m), 1).
@@ -189,8 +189,6 @@ def _resolve_all_any(ts: Sequence[Type]) -> Sig | str:
 
 
 def _lower_round(ctx: LowerCtx, a: list[str], sig: Sig, ts: Sequence[Type]) -> str:
-    if ctx.profile[3:4] in ("1", "2", "3") and "_" in ctx.profile:
-        return f"floor({a[0]} + 0.5)"
     return f"roundEven({a[0]})"
 
 

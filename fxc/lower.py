@@ -13,7 +13,7 @@ Invariants (each one is tested):
 - ``compile vs_2_0 VS(1.0, true)``: arguments bind, in order, to the entry's ``uniform``
   parameters as constants; unbound uniform parameters become uniforms named after them.
 - Interface (fxc/program.py conventions): vertex inputs are attributes ``a_<SEMANTIC><n>``
-  (explicit locations in reflection order); varyings are ``v_<SEMANTIC><n>``, always ``vec4``
+  (explicit locations in reflection order; always float vectors, ints converted in main); varyings are ``v_<SEMANTIC><n>``, always ``vec4``
   (``ivec4`` flat for integers) so stages link whatever sizes each side declares (missing
   components read as (0, 0, 0, 1)); POSITION / SV_Position out -> ``gl_Position`` through
   ``fxc_d3d_position``; pixel inputs VPOS -> ``gl_FragCoord.xy - 0.5``, SV_Position/POSITION ->
@@ -117,6 +117,9 @@ class StageIR:
     sampler_kinds: dict[int, str] = field(default_factory=dict)
     combined: dict[tuple[str, str, bool], SamplerBinding] = field(default_factory=dict)
     separate: bool = False
+    # GLSL 450: the uniforms of the whole program (both stages declare the same block).
+    block_members: list[tuple[VarSym, str]] | None = None
+    block_decls: list[str] = field(default_factory=list)     # filled by the writer
 
     def field_name(self, name: str) -> str:
         return G.safe_name(name)
@@ -567,18 +570,28 @@ def allocate_registers(syms: list[VarSym], profile: str) -> dict[int, tuple[str,
             out[id(s)] = ("c", start // 4, (end - start + 3) // 4 or 1, start)
             off = end
         return out
-    c = b = 0
+    taken: dict[str, set[int]] = {"c": set(), "b": set()}
+    pending: list[tuple[VarSym, str, int]] = []
     for s in syms:
         t = s.type
         base = t.elem if isinstance(t, ArrayType) else t
-        if isinstance(base, Numeric) and base.base == "bool" and base.size == 1:
-            n = t.size if isinstance(t, ArrayType) else 1
-            out[id(s)] = ("b", b, n, b * 4)
-            b += n
-            continue
-        n = _regs_sm3(t, s.row_major)
-        out[id(s)] = ("c", c, n, c * 4)
-        c += n
+        is_bool = isinstance(base, Numeric) and base.base == "bool" and base.size == 1
+        rs = "b" if is_bool else "c"
+        n = (t.size if isinstance(t, ArrayType) else 1) if is_bool else _regs_sm3(t, s.row_major)
+        reg = getattr(s.decl, "register", None)
+        m = re.match(r"^\s*([cbi])(\d+)\s*$", reg or "")
+        if m and m.group(1) == rs:          # explicit ': register(c2)' is honoured first
+            first = int(m.group(2))
+            out[id(s)] = (rs, first, n, first * 4)
+            taken[rs].update(range(first, first + n))
+        else:
+            pending.append((s, rs, n))
+    for s, rs, n in pending:
+        first = 0
+        while any(r in taken[rs] for r in range(first, first + n)):
+            first += 1
+        out[id(s)] = (rs, first, n, first * 4)
+        taken[rs].update(range(first, first + n))
     return out
 
 
@@ -594,7 +607,8 @@ def _find_pass(module: ast.Module, technique: str, pass_name: str,
             techs.append(item)
         elif isinstance(item, ast.FxGroup):
             techs.extend(item.techniques)
-    cand = [t for t in techs if t.name == technique]
+    cand = [t for i, t in enumerate(techs)
+            if t.name == technique or (t.name is None and technique == f"technique{i}")]
     if not cand and effect is not None:
         names = [t.name for t in effect.techniques]
         if technique in names and names.index(technique) < len(techs):
@@ -703,17 +717,17 @@ def _program(comp: Any, technique: str, pass_name: str, target: str,
                 continue
             uniform_seen.add(name)
             rs, first, count, off = regs[id(s)]
-            t = s.type
-            arr = 0
-            if isinstance(t, ArrayType):
-                arr, t = t.size, t.elem
-            info = UniformInfo(name, s.name, str(t), arr, s.row_major, (first, count), rs)
-            if hasattr(info, "offset"):
-                info.offset = off  # type: ignore[attr-defined]
-            prog.uniforms.append(info)
+            prog.uniforms.extend(_uniform_infos(name, s.name, s.type, s.row_major, rs, first,
+                                                off, _sm(ir.profile)))
         for f in ir.functions:
             if f.name not in prog.functions:
                 prog.functions.append(f.name)
+    union: dict[str, VarSym] = {}
+    for ir in stages:
+        for s in ir.uniforms + ir.param_uniforms:
+            union.setdefault(ir.names[id(s)], s)
+    for ir in stages:
+        ir.block_members = [(s, n) for n, s in union.items()]
     for ir in stages:
         try:
             code, line_map = G.write_stage(ir, cm, opts, comp.module.source_map)
@@ -723,13 +737,45 @@ def _program(comp: Any, technique: str, pass_name: str, target: str,
         src = StageSource(ir.stage, code, ir.entry.name, ir.profile, line_map)
         if ir.stage == "vertex":
             prog.vertex = src
-            prog.attributes = [AttributeInfo(v.glsl, v.semantic, str(v.type), v.location)
+            # Attributes are declared as float vectors (D3D9 converts UBYTE4/SHORT vertex data
+            # to float); the reflection gives the declared type.
+            prog.attributes = [AttributeInfo(v.glsl, v.semantic,
+                                             "float" if v.decl_type == "float"
+                                             else f"float{(v.decl_type or 'vec4')[3:]}",
+                                             v.location)
                                for v in ir.inputs if v.decl_type]
         else:
             prog.fragment = src
             prog.outputs = [OutputInfo(v.glsl, v.semantic, str(v.type), v.location)
                             for v in ir.outputs]
     return prog
+
+
+def _uniform_infos(name: str, param: str, t: Type, row_major: bool, rs: str, first: int,
+                   off: int, sm: int) -> list[UniformInfo]:
+    """Reflection for one uniform; a struct is listed member by member (``L.dir``), as GL
+    introspection names them, with the registers each member occupies."""
+    if isinstance(t, StructType):
+        out: list[UniformInfo] = []
+        reg, o = first, off
+        for f in t.fields:
+            if sm >= 4:
+                start, end = _pack_sm4(f.type, row_major, o)
+                out += _uniform_infos(f"{name}.{G.safe_name(f.name)}", f"{param}.{f.name}", f.type,
+                                      row_major, rs, start // 4, start, sm)
+                o = end
+            else:
+                out += _uniform_infos(f"{name}.{G.safe_name(f.name)}", f"{param}.{f.name}", f.type,
+                                      row_major, rs, reg, reg * 4, sm)
+                reg += _regs_sm3(f.type, row_major)
+        return out
+    arr = 0
+    elem = t
+    if isinstance(t, ArrayType):
+        arr, elem = t.size, t.elem
+    count = _regs_sm3(t, row_major) if sm < 4 else (_pack_sm4(t, row_major, off)[1] - off + 3) // 4
+    return [UniformInfo(name, param, str(elem), arr, row_major, (first, max(1, count)), rs,
+                        offset=off)]
 
 
 def lower_pass(comp: Any, technique: str, pass_name: str, target: str,
@@ -773,6 +819,16 @@ def lower_pass(comp: Any, technique: str, pass_name: str, target: str,
     prog = _program(comp, technique, pass_name, target, stages, diags, half_pixel)
     if diags.has_errors:
         raise FxcError(diags)
+    if prog.vertex is None and prog.fragment is not None:
+        # VertexShader = NULL (or absent): D3D9's fixed-function vertex stage with identity
+        # transforms passes position and the vertex's own texcoords/colours through.
+        ps_ir = stages[-1]
+        ins = [v for v in ps_ir.inputs if v.decl_type and not v.flat]
+        code = G.default_vertex_shader(ins, G.options_for(target), from_attributes=True,
+                                       block=ps_ir.block_decls)
+        prog.vertex = StageSource("vertex", code, "fxc_default_vs", "vs_" + ps_ir.profile[3:])
+        prog.attributes = [AttributeInfo("a_POSITION0", "POSITION0", "float4", 0)] + [
+            AttributeInfo(f"a_{v.semantic}", v.semantic, "float4", i + 1) for i, v in enumerate(ins)]
     return prog
 
 
@@ -798,7 +854,8 @@ def lower_entry(comp: Any, entry: str, profile: str, target: str, diags: Diagnos
         raise FxcError(diags)
     if ir.stage == "fragment" and default_vs:
         opts = G.options_for(target)
-        code = G.default_vertex_shader([v for v in ir.inputs if v.decl_type], opts)
+        code = G.default_vertex_shader([v for v in ir.inputs if v.decl_type], opts,
+                                       block=ir.block_decls)
         prog.vertex = StageSource("vertex", code, "fxc_default_vs", "vs_" + profile[3:])
         prog.attributes = [AttributeInfo("a_POSITION0", "POSITION0", "float4", 0)]
     return prog

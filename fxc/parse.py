@@ -22,7 +22,8 @@ import threading
 from dataclasses import dataclass
 from typing import Any, Iterator
 
-from lark import Lark, Token, Transformer, v_args
+from lark import Lark, Token
+from lark.lexer import Lexer
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from . import ast as A
@@ -56,7 +57,7 @@ BlendState DepthStencilState RasterizerState DepthStencilView RenderTargetView
 # D3D9 effect object types are case-insensitive (`texture`, `Texture`, `sampler2D`, `VertexShader`).
 _CI_TYPES = frozenset("""
 texture texture1d texture2d texture3d texturecube sampler sampler1d sampler2d sampler3d
-samplercube vertexshader pixelshader
+samplercube vertexshader pixelshader stateblock
 """.split())
 
 _STRUCT_NAME = re.compile(r"\bstruct\s+([A-Za-z_]\w*)")
@@ -69,8 +70,14 @@ def is_builtin_type(name: str) -> bool:
             or _NUMERIC_TYPE.match(name) is not None)
 
 
+_COMMENT_OR_STRING = re.compile(r'//[^\n]*|/\*.*?\*/|"(?:\\.|[^"\\\n])*"', re.S)
+
+
 def prescan_type_names(text: str) -> frozenset[str]:
-    """Names declared by ``struct X`` or ``typedef ... X;`` anywhere in ``text``."""
+    """Names declared by ``struct X`` or ``typedef ... X;`` anywhere in ``text`` (comments
+    and strings do not count: text that skipped the preprocessor may still have them)."""
+    if "/" in text or '"' in text:
+        text = _COMMENT_OR_STRING.sub(" ", text)
     names = set(_STRUCT_NAME.findall(text))
     for m in _TYPEDEF.finditer(text):
         pos = m.end()
@@ -106,7 +113,98 @@ class _TypeNamePostLex:
 
 _lock = threading.Lock()
 _parser: Lark | None = None
-_postlex = _TypeNamePostLex()
+_postlex = _TypeNamePostLex()       # holds the per-parse user type names
+
+
+class _FxLexer(Lexer):
+    """A one-regex lexer that asks the LALR parser which terminals its state accepts, the way
+    lark's contextual lexer does, at a fraction of the cost:
+
+    - a keyword is a keyword only where the parser accepts it, otherwise a name;
+    - a name that is a built-in type or a pre-scanned struct/typedef name is a TYPENAME;
+    - '>>', '>=' and '>>=' are split where only '>' can follow (`>>` closing two template
+      lists, `>= 0.8` after an annotation list);
+    - `asm { ... }` is one ASM_BLOCK token where a shader value can start.
+    """
+
+    __future_interface__ = 1
+
+    def __init__(self, conf: Any) -> None:
+        words: dict[str, str] = {}
+        punct: dict[str, str] = {}
+        for t in conf.terminals:
+            if t.pattern.type == "str":
+                (words if t.pattern.value[:1].isalpha() or t.pattern.value[:1] == "_"
+                 else punct)[t.pattern.value] = t.name
+        self.words = words
+        self.punct = punct
+        self.ignore = set(conf.ignore)
+
+    def lex(self, lexer_state: Any, parser_state: Any) -> Iterator[Token]:
+        text = lexer_state.text.text if hasattr(lexer_state.text, "text") else lexer_state.text
+        words, punct = self.words, self.punct
+        user = _postlex.user_types
+        states = parser_state.parse_conf.states
+        state_stack = parser_state.state_stack
+        match = _MASTER.match
+        n = len(text)
+        pos = 0
+        while pos < n:
+            m = match(text, pos)
+            if m is None:
+                line = text.count("\n", 0, pos) + 1
+                col = pos - text.rfind("\n", 0, pos)
+                raise UnexpectedCharacters(text, pos, line, col, state=parser_state)
+            kind = m.lastgroup
+            end = m.end()
+            if kind == "WS" or kind == "COMMENT":
+                pos = end
+                continue
+            value = m.group()
+            if kind == "IDENT":
+                accepted = states[state_stack[-1]]
+                kw = words.get(value)
+                if kw is not None and kw in accepted:
+                    kind = kw
+                elif value == "asm" and "ASM_BLOCK" in accepted:
+                    am = _ASM.match(text, pos)
+                    if am is not None:
+                        kind, value, end = "ASM_BLOCK", am.group(), am.end()
+                    elif value in user or is_builtin_type(value):
+                        kind = "TYPENAME"
+                elif value in user or is_builtin_type(value):
+                    kind = "TYPENAME"
+            elif kind == "OP":
+                kind = punct[value]
+                if value[0] == ">" and len(value) > 1:
+                    accepted = states[state_stack[-1]]
+                    if kind not in accepted and "MORETHAN" in accepted:
+                        kind, value, end = "MORETHAN", ">", pos + 1
+            elif kind == "DIRECTIVE":
+                if pos == 0 or text[pos - 1] in " \t\n":   # a line left by no preprocessor
+                    pos = end
+                    continue
+                line = text.count("\n", 0, pos) + 1
+                raise UnexpectedCharacters(text, pos, line, pos - text.rfind("\n", 0, pos),
+                                           state=parser_state)
+            yield Token(kind, value, pos, None, None, None, None, end)
+            pos = end
+
+
+# One alternative per token class, most specific first (FLOAT before INT, as in the grammar).
+_MASTER = re.compile(r"""
+  (?P<WS>[ \t\r\n\f\v]+)
+| (?P<COMMENT>//[^\n]*|/\*.*?\*/)
+| (?P<FLOAT>(?:\d+\.\d*|\.\d+)(?:[eE][+-]?\d+)?[fFhHlL]?(?![A-Za-z_0-9])
+          |\d+[eE][+-]?\d+[fFhHlL]?(?![A-Za-z_0-9]))
+| (?P<INT>0[xX][0-9a-fA-F]+[uUlL]*|\d+[uUlL]*)
+| (?P<STRING>"(?:\\.|[^"\\\n])*")
+| (?P<IDENT>[A-Za-z_][A-Za-z0-9_]*)
+| (?P<OP>>>=|<<=|\+\+|--|&&|\|\||==|!=|<=|>=|<<|>>|\+=|-=|\*=|/=|%=|&=|\|=|\^=
+       |[-+*/%<>=!~&|^?:;,.(){}\[\]])
+| (?P<DIRECTIVE>\#[^\n]*)
+""", re.S | re.X)
+_ASM = re.compile(r"asm\s*\{[^}]*\}", re.I)
 
 
 def get_parser() -> Lark:
@@ -115,8 +213,10 @@ def get_parser() -> Lark:
     if _parser is None:
         with open(GRAMMAR_PATH, encoding="utf-8") as f:
             grammar = f.read()
-        _parser = Lark(grammar, parser="lalr", lexer="contextual", propagate_positions=True,
-                       maybe_placeholders=False, postlex=_postlex, cache=True)
+        parser = Lark(grammar, parser="lalr", lexer=_FxLexer, maybe_placeholders=False,
+                      cache=True)
+        _install_callbacks(parser)
+        _parser = parser
     return _parser
 
 
@@ -235,12 +335,38 @@ def _split_quals(quals: tuple[str, ...]) -> tuple[tuple[str, ...], list[str]]:
     return storage, mods
 
 
-@v_args(meta=True)
-class _ToAst(Transformer):
-    """One method per grammar rule (or alias); each returns an fxc.ast node or a helper."""
+# C operator precedence (higher binds tighter); every binary operator is left-associative.
+_PRECEDENCE = {"||": 1, "&&": 2, "|": 3, "^": 4, "&": 5, "==": 6, "!=": 6, "<": 7, ">": 7,
+               "<=": 7, ">=": 7, "<<": 8, ">>": 8, "+": 9, "-": 9, "*": 10, "/": 10, "%": 10}
+
+
+def _fold_binary(chain: list) -> Any:
+    """``[a, '+', b, '*', c]`` -> ``Binary(+, a, Binary(*, b, c))`` (operator precedence)."""
+    operands: list = [chain[0]]
+    ops: list[str] = []
+
+    def reduce() -> None:
+        right = operands.pop()
+        left = operands.pop()
+        operands.append(A.Binary(Span(left.span.start, right.span.end), ops.pop(), left, right))
+
+    for i in range(1, len(chain), 2):
+        op = str(chain[i])
+        prec = _PRECEDENCE[op]
+        while ops and _PRECEDENCE[ops[-1]] >= prec:
+            reduce()
+        ops.append(op)
+        operands.append(chain[i + 1])
+    while ops:
+        reduce()
+    return operands[0]
+
+
+class _ToAst:
+    """One method per grammar rule (or alias), called by the parser on each reduction with
+    the rule's span and its kept children; each returns an fxc.ast node or a helper."""
 
     def __init__(self, text: str, diags: Diagnostics) -> None:
-        super().__init__()
         self.text = text
         self.diags = diags
 
@@ -595,12 +721,10 @@ class _ToAst(Transformer):
         return A.Assign(self._sp(meta), ch[1], ch[0], ch[2])
 
     def conditional(self, meta: Any, ch: list) -> A.Conditional:
-        return A.Conditional(self._sp(meta), ch[0], ch[1], ch[2])
+        return A.Conditional(self._sp(meta), _fold_binary(ch[:-2]), ch[-2], ch[-1])
 
-    def _binary(self, meta: Any, ch: list) -> A.Binary:
-        return A.Binary(self._sp(meta), str(ch[1]), ch[0], ch[2])
-
-    lor = land = bor = bxor = band = eq = rel = shift = add = mul = _binary
+    def binary_chain(self, meta: Any, ch: list) -> A.Binary:
+        return _fold_binary(ch)
 
     def cast(self, meta: Any, ch: list) -> A.Cast:
         dims = tuple(d.size for d in ch[1:-1] if isinstance(d, _Dim))
@@ -1046,25 +1170,17 @@ def parse(pp: Preprocessed, diags: Diagnostics) -> A.Module:
     """Parse preprocessed FX text; syntax errors go to ``diags`` (never raised)."""
     if diags.source_map is None:
         diags.source_map = pp.source_map
-    text = pp.text
-    tree = _parse_tree(text, diags)
-    items: list = []
-    if tree is not None:
-        try:
-            items = _ToAst(text, diags).transform(tree)
-        except Exception as e:  # a bug here must still be a located message, not a traceback
-            cause = getattr(e, "orig_exc", e)
-            diags.error("E0000", f"internal parser error: {type(cause).__name__}: {cause}",
-                        Span(0, 0))
+    items = _parse_items(pp.text, diags)
     pragmas = tuple((name, rest, Span(off, off)) for name, rest, off in pp.pragmas)
     path = pp.includes[0] if pp.includes else next(iter(pp.source_map.files), "<input>")
     return A.Module(tuple(items), pp.source_map, pragmas, path)
 
 
-def _parse_tree(text: str, diags: Diagnostics) -> Any:
+def _parse_items(text: str, diags: Diagnostics) -> list:
     """Parse, reporting each error and blanking its top-level declaration until the rest
     parses. An error at the first token after a blanked region is a knock-on error (the
-    region ended too early, e.g. at a ';' inside an annotation) and is not reported."""
+    region ended too early, e.g. at a ';' inside an annotation) and is not reported.
+    Diagnostics of the AST builder (reserved names, ...) come from the last, good parse."""
     parser = get_parser()
     scan: _Scan | None = None
     work = text
@@ -1073,8 +1189,10 @@ def _parse_tree(text: str, diags: Diagnostics) -> Any:
     with _lock:
         _postlex.user_types = prescan_type_names(text)
         for _attempt in range(4 * MAX_ERRORS):
+            attempt = Diagnostics(source_map=diags.source_map)
+            _builder.ast = _ToAst(text, attempt)
             try:
-                return parser.parse(work)
+                items = parser.parse(work)
             except UnexpectedInput as err:
                 if scan is None:
                     scan = _scan(text)
@@ -1084,17 +1202,131 @@ def _parse_tree(text: str, diags: Diagnostics) -> Any:
                     if reported >= MAX_ERRORS:
                         diags.error("E0208", f"too many syntax errors; stopping after "
                                     f"{MAX_ERRORS}", Span(pos, pos))
-                        return None
+                        return []
                     _report(parser, work, err, diags, scan)
                     reported += 1
                 if pos >= len(work):
-                    return None
+                    return []
                 start, end = _enclosing_item(scan, pos, len(work))
                 if end <= pos:
                     end = len(work)
                 work = _blank(work, start, end)
                 last_end = end
-    return None
+                continue
+            except Exception as e:  # a bug must still be a located message, not a traceback
+                cause = getattr(e, "orig_exc", e)
+                diags.error("E0000", f"internal parser error: {type(cause).__name__}: {cause}",
+                            Span(0, 0))
+                return []
+            finally:
+                _builder.ast = None
+            diags.items.extend(attempt.items)
+            return items
+    return []
+
+
+# --------------------------------------------------------------------------------------------
+# Tree-less parsing: the LALR parser calls our builder on every reduction.
+#
+# lark would build a Tree per reduction (filtering punctuation, inlining `_rules` and
+# `?rules`, propagating positions) and a Transformer would walk it again; doing the same
+# work in one callback per rule is ~2x faster. Every value on the parser's stack is a Token
+# or a `_V` (a value with the offsets it covers), so spans include the filtered tokens.
+
+
+class _V:
+    __slots__ = ("value", "start", "end", "flat")
+
+    def __init__(self, value: Any, start: int, end: int, flat: bool = False) -> None:
+        self.value = value
+        self.start = start
+        self.end = end
+        self.flat = flat          # an inlined rule's children, spliced into the parent
+
+
+class _Meta:
+    __slots__ = ("start_pos", "end_pos", "empty")
+
+    def __init__(self, start: int, end: int) -> None:
+        self.start_pos = start
+        self.end_pos = end
+        self.empty = False
+
+
+class _Builder:
+    ast: "_ToAst | None" = None
+
+
+_builder = _Builder()
+
+
+def _make_callback(rule: Any) -> Any:
+    origin = rule.origin.name
+    name = rule.alias or origin
+    if name == "pass":
+        name = "pass_"
+    keep = tuple(rule.options.keep_all_tokens or not (sym.is_term and sym.filter_out)
+                 for sym in rule.expansion)
+    inline = origin.startswith("_") and not rule.alias
+    expand1 = bool(rule.options.expand1) and not rule.alias
+    if expand1 and len(rule.expansion) == 1 and not rule.expansion[0].is_term and \
+            not rule.expansion[0].name.startswith("_"):
+        # `?unary: postfix` and the like: the child's value (with its span) passes through.
+        return _first_child
+    method = getattr(_ToAst, name, None)
+    if not inline and method is None:
+        def method(_self: Any, _meta: Any, _vals: list) -> Any:
+            raise RuntimeError(f"grammar rule '{name}' has no builder method")
+
+    def callback(children: list) -> _V:
+        vals: list = []
+        for i, (c, k) in enumerate(zip(children, keep)):
+            if type(c) is _V:
+                if c.flat and i == 0:
+                    # Left-recursive `x*` helpers: grow the child's list in place instead of
+                    # copying it at every item (quadratic on long files).
+                    vals = c.value
+                    continue
+                if c.flat:
+                    vals.extend(c.value)
+                else:
+                    vals.append(c.value)
+            elif k:
+                vals.append(c)
+        if children:
+            first, last = children[0], children[-1]
+            start = first.start if type(first) is _V else first.start_pos
+            end = last.end if type(last) is _V else last.end_pos
+        else:
+            start = end = 0
+        if inline:
+            return _V(vals, start, end, True)
+        if expand1 and len(vals) == 1:
+            return _V(vals[0], start, end)
+        return _V(method(_builder.ast, _Meta(start, end), vals), start, end)
+
+    return callback
+
+
+def _first_child(children: list) -> Any:
+    return children[0]
+
+
+def _install_callbacks(parser: Lark) -> None:
+    inner = parser.parser.parser.parser          # ParsingFrontend -> LALR_Parser -> _Parser
+    start_cb = {}
+    for rule in list(inner.callbacks):
+        cb = _make_callback(rule)
+        if rule.origin.name == "start":
+            cb = _unwrap_start(cb)
+        start_cb[rule] = cb
+    inner.callbacks = start_cb
+
+
+def _unwrap_start(cb: Any) -> Any:
+    def start(children: list) -> list:
+        return cb(children).value
+    return start
 
 
 def _error_pos(err: UnexpectedInput, n: int) -> int:

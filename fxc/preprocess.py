@@ -32,7 +32,11 @@ from .source import Origin, Preprocessed, SourceMap
 
 
 MAX_INCLUDE_DEPTH = 64
-MAX_EXPANSION_STEPS = 1_000_000
+# Budgets that turn runaway expansion into E0116 within a few seconds. Steps count macro
+# invocations; tokens count what substitution produced (an argument doubled at each of a few
+# nesting levels grows exponentially with few invocations). Real effects stay far below both.
+MAX_EXPANSION_STEPS = 200_000
+MAX_EXPANSION_TOKENS = 500_000
 
 # Token kinds.
 ID, NUM, STR, CHR, PUNCT, OTHER, NL, VNL, BAD = (
@@ -221,6 +225,8 @@ class Preprocessor:
         self.include_stack: list[str] = []
         self.steps = 0
         self.max_steps = MAX_EXPANSION_STEPS
+        self.tokens = 0
+        self.max_tokens = MAX_EXPANSION_TOKENS
         self.runaway = False
         builtin = Origin("<built-in>", 1, 1)
         self.macros["FXC"] = Macro("FXC", None, False, [Tok(NUM, "1", "<built-in>", 1, 1)],
@@ -377,12 +383,14 @@ class Preprocessor:
                     return self.builtin(t)
                 return t
             self.steps += 1
-            if self.steps > self.max_steps or len(st.stack) > self.max_steps:
+            if (self.steps > self.max_steps or self.tokens > self.max_tokens
+                    or len(st.stack) > self.max_steps):
                 root = t.origin()
                 while root.expanded_from is not None:
                     root = root.expanded_from
                 self.diags.error("E0116", f"macro expansion runs away (more than "
-                                 f"{self.max_steps} steps); expansion stopped", root)
+                                 f"{self.max_steps} steps or {self.max_tokens} tokens); "
+                                 "expansion stopped", root)
                 self.runaway = True
                 st.stack.clear()
                 return t
@@ -532,6 +540,7 @@ class Preprocessor:
             i += 1
         if out:
             out[0].ws = name.ws
+        self.tokens += len(out)
         return out
 
     def paste(self, a: Tok, b: Tok) -> list[Tok]:
@@ -810,7 +819,8 @@ class Preprocessor:
         if len(self.include_stack) >= MAX_INCLUDE_DEPTH:
             msg = f"#include nested more than {MAX_INCLUDE_DEPTH} levels deep"
             if path in self.include_stack:
-                k = self.include_stack.index(path)
+                # The innermost repetition is the cycle itself (the stack repeats it ~64 times).
+                k = len(self.include_stack) - 1 - self.include_stack[::-1].index(path)
                 chain = " -> ".join(os.path.basename(p) for p in self.include_stack[k:] + [path])
                 msg += f"; include cycle: {chain}"
             self.diags.error("E0104", msg, args[0].origin())
@@ -1005,6 +1015,9 @@ def preprocess(text: str, path: str, *, defines: dict[str, str], include_dirs: l
                ) -> Preprocessed:
     """Preprocess the effect ``text`` read from ``path`` (see the module docstring)."""
     pp = Preprocessor(defines, include_dirs, diags, read_file)
+    # A UTF-8 byte-order mark is not a character of line 1 (editors do not count it), so
+    # columns on that line would be one too far; included files are decoded with utf-8-sig.
+    text = text.removeprefix("\ufeff")
     try:
         pp.run_file(text, path)
     except RecursionError:  # macro arguments nested hundreds deep

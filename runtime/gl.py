@@ -53,6 +53,7 @@ FLOAT = 0x1406
 UNSIGNED_BYTE = 0x1401
 RGBA = 0x1908
 TEXTURE_2D = 0x0DE1
+TEXTURE0 = 0x84C0
 TEXTURE_MIN_FILTER = 0x2801
 TEXTURE_MAG_FILTER = 0x2800
 TEXTURE_WRAP_S = 0x2802
@@ -110,6 +111,7 @@ _SIGS: dict[str, tuple[Any, ...]] = {
     "glGenTextures": (None, ctypes.c_int, ctypes.POINTER(ctypes.c_uint)),
     "glDeleteTextures": (None, ctypes.c_int, ctypes.POINTER(ctypes.c_uint)),
     "glBindTexture": (None, ctypes.c_uint, ctypes.c_uint),
+    "glActiveTexture": (None, ctypes.c_uint),
     "glTexImage2D": (None, ctypes.c_uint, ctypes.c_int, ctypes.c_int, ctypes.c_int, ctypes.c_int,
                      ctypes.c_int, ctypes.c_uint, ctypes.c_uint, ctypes.c_void_p),
     "glTexParameteri": (None, ctypes.c_uint, ctypes.c_uint, ctypes.c_int),

@@ -91,13 +91,15 @@ void main() { o = texture(src, gl_FragCoord.xy / dst_size); }
 
 
 class Runtime:
-    def __init__(self, gpu: bool | None = None, *, texture_fallback: bool = False,
+    def __init__(self, gpu: bool | None = None, *, texture_fallback: bool | None = None,
                  search_paths: list[str] | tuple[str, ...] = ()) -> None:
         self.gl: GLContext = shared_context(gpu)
         self.ctx = self.gl.ctx
         self.warnings = Warnings()
         self.samplers = SamplerCache(self.ctx, self.warnings)
-        self.texture_fallback = texture_fallback
+        # Missing texture files: E0604, or a checker + W0601 (FXC_TEXTURE_FALLBACK=1).
+        self.texture_fallback = (os.environ.get("FXC_TEXTURE_FALLBACK") == "1"
+                                 if texture_fallback is None else texture_fallback)
         self.search_paths = list(search_paths)
         self._meshes: dict[tuple[str, str], Mesh] = {}
         self._mesh_buffers: dict[int, dict[str, Any]] = {}
@@ -445,7 +447,7 @@ class Execution:
             with query:
                 self.run()
             try:
-                self.stats.gpu_ms = query.elapsed / 1e6
+                self.stats.gpu_ms = (self.stats.gpu_ms or 0.0) + query.elapsed / 1e6
             except Exception:  # noqa: BLE001
                 self.stats.gpu_ms = None
         else:
@@ -572,8 +574,8 @@ class Execution:
         assert self.current is not None
         prog = self.fx.gl_program(self.technique, self.current, self.state.fragment_key())
         self.frame.world = item.world
-        self._bind_samplers(prog)
         self.bind()
+        self._bind_samplers(prog)
         self._bind_uniforms(prog)
         n = sum(1 for c in self.colors if c is not None)
         self.state.apply(n, self._bound_depth is not None)

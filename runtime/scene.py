@@ -318,6 +318,9 @@ class SceneRenderer:
                 fx = prepare(p.effect, p.params, p.defines, p.textures)
                 tech = fx.choose(technique if technique and _has(fx, technique) else p.technique)
                 posts.append((fx, tech, p.params))
+            if technique and not any(_has(fx, technique) for fx, *_ in [*objects, *posts]):
+                raise error("E0612", f"--technique {technique}: no effect of the scene has a "
+                                     f"technique of that name", Location(sc.path, 1, 1))
             missing = set(loose) - used_loose
             if missing:
                 raise error("E0614", f"no effect in the scene has parameter(s) "

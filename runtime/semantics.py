@@ -14,6 +14,11 @@ Invariants:
   holds HLSL row i. ``row_major``/``column_major`` do not change the upload.
 - Semantic names are case-insensitive: ``WORLDVIEWPROJECTION``, ``WorldInverseTranspose``,
   ``ViewI``, ``WorldIT``, ``ViewInverse``, ``ProjectionT``, ...
+- Light semantics (Position, Direction, Diffuse, Specular, Ambient, Color) bind only with an
+  ``Object`` annotation naming a light (``PointLight0``: by name, else by its trailing index);
+  without one they are material values and keep the file's value. ``Space = "View"``
+  transforms positions/directions by View. ``LightPosition``/``LightDirection``/``LightColor``
+  bind to the first light.
 """
 from __future__ import annotations
 
@@ -175,6 +180,10 @@ def semantic_value(p: Parameter, f: Frame) -> np.ndarray | None:
     if s in ("cameraposition", "eyeposition", "viewposition", "eyepos"):
         return shape(np.array([*f.eye, 1.0]), p.type)
     obj = p.annotation("Object")
+    if s in LIGHT_SEMANTICS and obj is None and not s.startswith("light"):
+        # Without an Object annotation these are material tweakables in FX Composer
+        # (NVIDIA's ``SurfaceColor : DIFFUSE``): the file's / host's value applies.
+        return None
     if s in LIGHT_SEMANTICS:
         if isinstance(obj, str) and "camera" in obj.lower() and s == "position":
             return shape(np.array([*f.eye, 1.0]), p.type)

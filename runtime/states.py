@@ -61,7 +61,12 @@ def as_int(v: Any) -> int:
 def as_enum(v: Any) -> str:
     s = str(v).strip().upper()
     for prefix in ("D3DBLEND_", "D3DBLENDOP_", "D3DCMP_", "D3DCULL_", "D3DSTENCILOP_",
-                   "D3DFILL_", "D3DTEXF_", "D3DTADDRESS_", "D3DZB_"):
+                   "D3DFILL_", "D3DTEXF_", "D3DTADDRESS_", "D3DZB_",
+                   "D3D10_TEXTURE_ADDRESS_", "D3D11_TEXTURE_ADDRESS_", "D3D10_BLEND_OP_",
+                   "D3D11_BLEND_OP_", "D3D10_BLEND_", "D3D11_BLEND_", "D3D10_COMPARISON_",
+                   "D3D11_COMPARISON_", "D3D10_STENCIL_OP_", "D3D11_STENCIL_OP_", "D3D10_CULL_",
+                   "D3D11_CULL_", "D3D10_FILL_", "D3D11_FILL_", "D3D10_DEPTH_WRITE_MASK_",
+                   "D3D11_DEPTH_WRITE_MASK_"):
         if s.startswith(prefix):
             s = s[len(prefix):]
     return s
@@ -181,6 +186,7 @@ RENDER_DEFAULTS: dict[str, Any] = {
     "ColorWriteEnable": 0xF, "ColorWriteEnable1": 0xF, "ColorWriteEnable2": 0xF,
     "ColorWriteEnable3": 0xF, "SRGBWriteEnable": False,
     "DepthBias": 0.0, "SlopeScaleDepthBias": 0.0, "ScissorTestEnable": False,
+    "FrontCounterClockwise": False,        # D3D10 rasterizer state (FRONT/BACK culling)
 }
 # States with no effect on a shader-only pipeline (fixed-function T&L, fog, ...): accepted.
 _IGNORED = {"lighting", "fogenable", "specularenable", "normalizenormals", "shademode",
@@ -202,6 +208,29 @@ _CMP_GLSL = {"LESS": "<", "EQUAL": "==", "LESSEQUAL": "<=", "GREATER": ">", "NOT
              "GREATEREQUAL": ">="}
 
 
+def _e(v: Any) -> str:
+    """A render-state enum, D3D9 or D3D10 spelling (``SRC_ALPHA`` = ``SRCALPHA``)."""
+    return as_enum(v).replace("_", "")
+
+
+# D3D10/11 state-object members (as the effect model lists them in a pass) -> D3D9 states.
+# D3D10 blending always has separate alpha factors; CullMode FRONT/BACK is resolved in
+# ``apply`` with FrontCounterClockwise.
+_D3D10 = {"blendenable": "AlphaBlendEnable", "depthenable": "ZEnable",
+          "depthwritemask": "ZWriteEnable", "depthfunc": "ZFunc",
+          "stencilreadmask": "StencilMask", "rendertargetwritemask": "ColorWriteEnable",
+          "frontfacestencilfunc": "StencilFunc", "frontfacestencilpass": "StencilPass",
+          "frontfacestencilfail": "StencilFail", "frontfacestencildepthfail": "StencilZFail",
+          "backfacestencilfunc": "CCW_StencilFunc", "backfacestencilpass": "CCW_StencilPass",
+          "backfacestencilfail": "CCW_StencilFail", "backfacestencildepthfail": "CCW_StencilZFail",
+          "blendopalpha": "BlendOpAlpha", "srcblendalpha": "SrcBlendAlpha",
+          "destblendalpha": "DestBlendAlpha", "depthbias": "DepthBias",
+          "slopescaleddepthbias": "SlopeScaleDepthBias", "scissorenable": "ScissorTestEnable",
+          "frontcounterclockwise": "FrontCounterClockwise"}
+_D3D10_IGNORED = {"alphatocoverageenable", "samplemask", "depthclipenable", "multisampleenable",
+                  "antialiasedlineenable", "depthbiasclamp", "blendfactor_d3d10"}
+
+
 def _mask(v: Any) -> int:
     if isinstance(v, str) and not re.fullmatch(r"\s*(0x[0-9a-fA-F]+|\d+)\s*", v):
         bits = {"RED": 1, "GREEN": 2, "BLUE": 4, "ALPHA": 8}
@@ -218,6 +247,20 @@ class RenderState:
     def update(self, states: list[State], warnings: Warnings | None = None) -> None:
         for st in states:
             name = st.name
+            low = name.lower()
+            value = st.value
+            if low in _D3D10_IGNORED:
+                continue
+            if low in _D3D10:
+                name = _D3D10[low]
+                if low == "blendenable" and st.index:
+                    continue              # per-target blend enables beyond 0: not in GL 3.3 core
+                if low == "depthwritemask":
+                    value = _e(value) not in ("ZERO", "0", "FALSE")
+                if low in ("srcblendalpha", "destblendalpha", "blendopalpha"):
+                    self.values["SeparateAlphaBlendEnable"] = True
+                if low.startswith("backface"):
+                    self.values["TwoSidedStencilMode"] = True
             if st.index is not None and name == "ColorWriteEnable" and st.index:
                 name = f"ColorWriteEnable{st.index}"
             canon = next((k for k in RENDER_DEFAULTS if k.lower() == name.lower()), None)
@@ -227,7 +270,7 @@ class RenderState:
                     warnings.warn("W0604", f"render state '{st.name}' is not supported: ignored",
                                   st.location)
                 continue
-            self.values[canon] = st.value
+            self.values[canon] = value
 
     def copy(self) -> "RenderState":
         return RenderState(dict(self.values))
@@ -237,7 +280,7 @@ class RenderState:
 
     # --- emulated states (fragment wrapper key) --------------------------------------------
     def fragment_key(self) -> tuple[str, float, bool]:
-        func = as_enum(self.values["AlphaFunc"]) if as_bool(self.values["AlphaTestEnable"]) else "ALWAYS"
+        func = _e(self.values["AlphaFunc"]) if as_bool(self.values["AlphaTestEnable"]) else "ALWAYS"
         ref = (as_int(self.values["AlphaRef"]) & 0xFF) / 255.0
         return (func, ref if func != "ALWAYS" else 0.0, as_bool(self.values["SRGBWriteEnable"]))
 
@@ -246,17 +289,22 @@ class RenderState:
         v = self.values
         z = as_bool(v["ZEnable"]) and has_depth
         (GL.glEnable if z else GL.glDisable)(gl.DEPTH_TEST)
-        GL.glDepthFunc(CMP.get(as_enum(v["ZFunc"]), CMP["LESSEQUAL"]))
+        GL.glDepthFunc(CMP.get(_e(v["ZFunc"]), CMP["LESSEQUAL"]))
         GL.glDepthMask(1 if (as_bool(v["ZWriteEnable"]) and has_depth) else 0)
         self._apply_blend()
-        cull = as_enum(v["CullMode"])
+        cull = _e(v["CullMode"])
+        ccw_front = as_bool(v["FrontCounterClockwise"])
+        if cull == "BACK":      # D3D10: cull back faces; front is CW unless FrontCounterClockwise
+            cull = "CW" if ccw_front else "CCW"
+        elif cull == "FRONT":
+            cull = "CCW" if ccw_front else "CW"
         GL.glFrontFace(gl.CCW)
         if cull == "NONE":
             GL.glDisable(gl.CULL_FACE)
         else:
             GL.glEnable(gl.CULL_FACE)
             GL.glCullFace(gl.FRONT if cull == "CW" else gl.BACK)
-        fill = as_enum(v["FillMode"])
+        fill = _e(v["FillMode"])
         GL.glPolygonMode(gl.FRONT_AND_BACK, {"WIREFRAME": gl.LINE, "POINT": gl.POINT}.get(fill, gl.FILL))
         self._apply_stencil(has_depth)
         for i in range(max(1, n_color)):
@@ -269,15 +317,15 @@ class RenderState:
             GL.glDisable(gl.BLEND)
             return
         GL.glEnable(gl.BLEND)
-        src, dst = as_enum(v["SrcBlend"]), as_enum(v["DestBlend"])
+        src, dst = _e(v["SrcBlend"]), _e(v["DestBlend"])
         if src == "BOTHSRCALPHA":
             src, dst = "SRCALPHA", "INVSRCALPHA"
         elif src == "BOTHINVSRCALPHA":
             src, dst = "INVSRCALPHA", "SRCALPHA"
-        op = BLENDOP.get(as_enum(v["BlendOp"]), BLENDOP["ADD"])
+        op = BLENDOP.get(_e(v["BlendOp"]), BLENDOP["ADD"])
         if as_bool(v["SeparateAlphaBlendEnable"]):
-            sa, da = as_enum(v["SrcBlendAlpha"]), as_enum(v["DestBlendAlpha"])
-            opa = BLENDOP.get(as_enum(v["BlendOpAlpha"]), BLENDOP["ADD"])
+            sa, da = _e(v["SrcBlendAlpha"]), _e(v["DestBlendAlpha"])
+            opa = BLENDOP.get(_e(v["BlendOpAlpha"]), BLENDOP["ADD"])
         else:
             sa, da, opa = src, dst, op
         GL.glBlendFuncSeparate(BLEND.get(src, 1), BLEND.get(dst, 0), BLEND.get(sa, 1), BLEND.get(da, 0))
@@ -295,13 +343,13 @@ class RenderState:
         wmask = as_int(v["StencilWriteMask"]) & 0xFFFFFFFF
         # Front (GL CCW after the flip) = D3D clockwise = the ordinary D3D stencil states.
         def ops(prefix: str) -> tuple[int, int, int]:
-            return (STENCILOP.get(as_enum(v[prefix + "StencilFail"]), 0x1E00),
-                    STENCILOP.get(as_enum(v[prefix + "StencilZFail"]), 0x1E00),
-                    STENCILOP.get(as_enum(v[prefix + "StencilPass"]), 0x1E00))
+            return (STENCILOP.get(_e(v[prefix + "StencilFail"]), 0x1E00),
+                    STENCILOP.get(_e(v[prefix + "StencilZFail"]), 0x1E00),
+                    STENCILOP.get(_e(v[prefix + "StencilPass"]), 0x1E00))
         two = as_bool(v["TwoSidedStencilMode"])
-        GL.glStencilFuncSeparate(gl.FRONT, CMP.get(as_enum(v["StencilFunc"]), 0x0207), ref, mask)
+        GL.glStencilFuncSeparate(gl.FRONT, CMP.get(_e(v["StencilFunc"]), 0x0207), ref, mask)
         GL.glStencilOpSeparate(gl.FRONT, *ops(""))
-        back_func = as_enum(v["CCW_StencilFunc"] if two else v["StencilFunc"])
+        back_func = _e(v["CCW_StencilFunc"] if two else v["StencilFunc"])
         GL.glStencilFuncSeparate(gl.BACK, CMP.get(back_func, 0x0207), ref, mask)
         GL.glStencilOpSeparate(gl.BACK, *ops("CCW_" if two else ""))
         GL.glStencilMaskSeparate(gl.FRONT_AND_BACK, wmask)

@@ -63,6 +63,8 @@ def make_color(ctx: moderngl.Context, name: str, size: tuple[int, int], fmt: For
 def make_depth_texture(ctx: moderngl.Context, name: str, size: tuple[int, int],
                        fmt: FormatInfo) -> GpuTexture:
     glo = gl.gen("Textures")
+    # Bind on moderngl's scratch unit, never on a unit a sampler of the current draw uses.
+    GL.glActiveTexture(gl.TEXTURE0 + ctx.default_texture_unit)
     GL.glBindTexture(gl.TEXTURE_2D, glo)
     if fmt.stencil:
         GL.glTexImage2D(gl.TEXTURE_2D, 0, gl.DEPTH24_STENCIL8, size[0], size[1], 0,
@@ -175,3 +177,125 @@ class Targets:
         self.color.clear()
         self.depth.clear()
         self._default_depth.clear()
+
+
+# ---- aliasing -----------------------------------------------------------------------------------
+
+@dataclass(slots=True)
+class _Use:
+    first: int
+    last: int
+    first_is_write: bool
+
+
+def _trace(commands: list, technique, pass_reads, uses: dict[str, _Use], state: dict,
+           pos: list[int], span: tuple[int, int] | None) -> None:
+    """Walk a script in program order, recording each colour target's first/last access.
+    A loop's accesses all count at the loop's whole span (its body repeats)."""
+    from .script import Loop, structure
+
+    def touch(name: str | None, write: bool) -> None:
+        if not name:
+            return
+        a, b = span if span is not None else (pos[0], pos[0])
+        u = uses.get(name)
+        if u is None:
+            uses[name] = _Use(a, b, write)
+        else:
+            u.first, u.last = min(u.first, a), max(u.last, b)
+
+    for item in structure(commands) if commands and not isinstance(commands[0], Loop) and \
+            not isinstance(commands, _Block) else commands:
+        if isinstance(item, Loop):
+            start = pos[0]
+            count = _count_positions(item.body, technique)
+            _trace(_Block(item.body), technique, pass_reads, uses, state, pos,
+                   span if span is not None else (start, start + count))
+            continue
+        pos[0] += 1
+        cmd, value = item.command.lower(), item.value.strip()
+        if cmd.startswith("rendercolortarget"):
+            idx = item.index if cmd == "rendercolortarget" else int(cmd[-1])
+            state[idx] = value or None
+        elif cmd in ("clear", "scriptexternal") and (cmd != "clear" or value.lower().startswith("color")):
+            for n in list(state.values()):
+                touch(n, True)
+        elif cmd == "pass":
+            try:
+                p = technique.pass_(value)
+            except KeyError:
+                continue
+            _run_pass(p, technique, pass_reads, uses, state, pos, span, touch)
+        elif cmd == "draw":
+            pass  # handled by _run_pass
+
+
+class _Block(list):
+    """An already structured command list (loop body)."""
+
+
+def _count_positions(block: list, technique) -> int:
+    from .script import Loop
+    n = 0
+    for item in block:
+        if isinstance(item, Loop):
+            n += _count_positions(item.body, technique)
+        else:
+            n += 1
+            if item.command.lower() == "pass":
+                try:
+                    p = technique.pass_(item.value.strip())
+                    n += len(p.script or []) + 1
+                except KeyError:
+                    pass
+    return n
+
+
+def _run_pass(p, technique, pass_reads, uses, state, pos, span, touch) -> None:
+    cmds = p.script
+    reads = pass_reads(p)
+    if cmds is None:
+        pos[0] += 1
+        for r in reads:
+            touch(r, False)
+        for n in list(state.values()):
+            touch(n, True)
+        return
+    for c in cmds:
+        pos[0] += 1
+        cmd, value = c.command.lower(), c.value.strip()
+        if cmd.startswith("rendercolortarget"):
+            idx = c.index if cmd == "rendercolortarget" else int(cmd[-1])
+            state[idx] = value or None
+        elif cmd == "draw":
+            for r in reads:
+                touch(r, False)
+            for n in list(state.values()):
+                touch(n, True)
+        elif cmd == "clear" and value.lower().startswith("color"):
+            for n in list(state.values()):
+                touch(n, True)
+
+
+def plan_aliases(technique, pass_reads, key_of) -> dict[str, str]:
+    """Colour targets of one technique run that may share storage: same ``key_of(name)``
+    (size, format, levels) and disjoint lifetimes [first access, last access]. A target read
+    before it is written (its old contents matter) is never shared. Returns name -> the name
+    whose texture it uses (only for names that share)."""
+    uses: dict[str, _Use] = {}
+    if technique.script is None:
+        return {}
+    _trace(technique.script, technique, pass_reads, uses, {0: None}, [0], None)
+    cands = sorted((u.first, u.last, n) for n, u in uses.items() if u.first_is_write and key_of(n))
+    slots: list[tuple[object, int, str]] = []        # (key, last use, owner name)
+    out: dict[str, str] = {}
+    for first, last, name in cands:
+        key = key_of(name)
+        for i, (k, end, owner) in enumerate(slots):
+            if k == key and end < first:
+                out[name] = owner
+                slots[i] = (k, last, owner)
+                break
+        else:
+            slots.append((key, last, name))
+    return out

@@ -1,8 +1,8 @@
 /*
  * bloom.fx - bloom as a post-process (seed section 8.1, figures 22 and 31).
  *
- * 1. BrightPass: a threshold on the scene, written to a target 1/4 of the frame buffer size
- *    (ViewportRatio 0.25): bright = saturate((c - BloomThreshold) / (1 - BloomThreshold)).
+ * 1. BrightPass: a threshold on the scene's luminance Y, written to a target 1/4 of the frame
+ *    buffer size (ViewportRatio 0.25): bright = c * saturate((Y - BloomThreshold) / (1 - BloomThreshold)).
  *    Each quarter-size texel samples the scene between four full-size texels (a 2x2 box
  *    filter through bilinear filtering).
  * 2. BlurH / BlurV: the 7-tap separable blur of blur.fx on the quarter-size targets.
@@ -58,10 +58,13 @@ float SceneIntensity <
 
 static const float weights[7] = {0.05f, 0.1f, 0.2f, 0.3f, 0.2f, 0.1f, 0.05f};
 
+// Threshold on the luminance (the Y of YIQ), so that only bright spots bloom, not every
+// saturated colour; the colour of the bright spot is kept.
 float4 BrightPassPS(QuadVertexOutput IN) : COLOR
 {
     float3 c = tex2D(ScnSamp, IN.UV).rgb;
-    float3 bright = saturate((c - BloomThreshold) / (1.0 - BloomThreshold));
+    float luminance = dot(c, float3(0.299, 0.587, 0.114));
+    float3 bright = c * saturate((luminance - BloomThreshold) / (1.0 - BloomThreshold));
     return float4(bright, 1.0);
 }
 

@@ -35,10 +35,6 @@ def _run(expr: str, a, b=B, c=C, profile="ps_3_0", extra=""):
     return out[0, 0]
 
 
-def np_round_sm3(x):
-    return np.floor(x + f32(0.5))
-
-
 def frexp_m(x):
     m, e = np.frexp(x)
     return m
@@ -71,8 +67,8 @@ CASES = [
     ("floor", "floor(a)", A, B, C, lambda a, b, c: np.floor(a)),
     ("frac_negative", "frac(a)", A, B, C, lambda a, b, c: a - np.floor(a)),
     ("trunc", "trunc(a)", A, B, C, lambda a, b, c: np.trunc(a)),
-    ("round_sm3_ties_up", "round(a)", np.array([-2.5, -0.5, 0.5, 2.5], f32), B, C,
-     lambda a, b, c: np_round_sm3(a)),
+    ("round_ties_to_even", "round(a)", np.array([-2.5, -0.5, 0.5, 1.5], f32), B, C,
+     lambda a, b, c: np.rint(a)),
     ("clamp", "clamp(a, -1, 2)", A, B, C, lambda a, b, c: np.clip(a, -1, 2)),
     ("saturate", "saturate(a)", A, B, C, lambda a, b, c: np.clip(a, 0, 1)),
     ("cos", "cos(a)", A, B, C, lambda a, b, c: np.cos(a)),

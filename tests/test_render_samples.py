@@ -1,7 +1,8 @@
 """Rendered samples against independent numpy computations of what the seed's formulas give.
 
 Each test writes a small scene (64x64, SCENE.md format) that uses a sample effect, renders it
-with ``fxc render`` (``fxc.cli.main``), and compares pixels with numpy:
+with ``fxc.runtime.render.Runtime.render_scene`` (one Runtime, one GL context, for the module;
+one test checks ``fxc render`` writes the same image), and compares pixels with numpy:
 
 - phong.fx: the Phong formula at every pixel from the analytic sphere (ray-sphere hit for the
   pixel's D3D9 sample point, camera from LookAtLH + PerspectiveFovLH);
@@ -9,9 +10,14 @@ with ``fxc render`` (``fxc.cli.main``), and compares pixels with numpy:
 - greyscale.fx (YIQ Y, HSV max and mean) and brightness_contrast.fx, per pixel of the image;
 - blur.fx: the 2-D convolution with the outer product of the 7 weights, clamped addressing,
   8-bit between passes; repeated Passes times for technique Repeat;
-- bloom.fx: its pipeline (2x2 bilinear downsample to 1/4 size, threshold, blur, bilinear
+- bloom.fx: its pipeline (2x2 bilinear downsample to 1/4 size, luminance threshold, blur, bilinear
   upsample and weighted sum) in numpy;
-- cartoon.fx: tone levels from the analytic N.L and black edges around the silhouette.
+- texturing.fx: point sampling = the texel under the sample, linear = bilinear weights;
+- multitexture.fx: equation 6 on bilinearly sampled layers (straight alpha);
+- normalmap.fx / pom.fx: tangent-space Phong with the sampled normal map on a plane, and the
+  POM ray march in numpy;
+- cartoon.fx: tone levels from the analytic N.L and black edges around the silhouette;
+- every sample scene and variant renders; the NVIDIA-style effect (DX9 and DX10 techniques).
 
 D3D9 conventions used by the reference (DESIGN.md / fxc/program.py): pixel (i, j) of a W x H
 target is sampled at NDC (2i/W - 1, 1 - 2j/H) (pixel centres on integer window coordinates);
@@ -227,12 +233,26 @@ def test_phong_matches_analytic_sphere(tmp_path: Path) -> None:
     err = np.abs(img - ref)[inside]
     # Tolerance: the mesh is a 48x24 tessellation (interpolated normals and flat facets shift
     # the lit point slightly; the sharp highlight is most sensitive) plus 8-bit output:
-    # every interior pixel within 0.06, the mean error below 0.01.
-    assert err.max() < 0.06, err.max()
-    assert err.mean() < 0.01, err.mean()
+    # every interior pixel within 0.03, the mean error below 0.004 (measured on llvmpipe:
+    # 0.013 and 0.0012).
+    assert err.max() < 0.03, err.max()
+    assert err.mean() < 0.004, err.mean()
     # background keeps the clear colour (2 pixels clear of the silhouette)
     outside = closest > 1.0 + 2 * math.tan(math.radians(22.5)) * 2 / N * 3
     assert np.abs(img[outside]).max() < 1.5 * Q
+
+
+def test_material_semantics_without_object_keep_their_values(tmp_path: Path) -> None:
+    """``materialColor : Diffuse`` and ``ambientLightColor : Ambient`` carry no Object
+    annotation: in FX Composer they are material tweakables (NVIDIA's ``SurfaceColor : DIFFUSE``,
+    ``AmbiColor : Ambient``), so the file's initial values apply; only parameters with
+    ``Object = "PointLight0"`` (lightPosition, lightColor) take the scene light's values."""
+    scene = PHONG.split("[objects.params]")[0]          # no parameter overrides
+    img = render(tmp_path, scene)
+    ref, hit, closest = phong_reference()               # computed with the file's defaults
+    inside = interior(closest, 1.5)
+    # Tolerance as test_phong_matches_analytic_sphere.
+    assert np.abs(img - ref)[inside].max() < 0.03
 
 
 # ---- square wave ---------------------------------------------------------------------------
@@ -261,10 +281,10 @@ def test_squarewave_transitions(tmp_path: Path, freq: float) -> None:
     u = x / 3.0 + 0.5
     f = np.fmod(u * freq, 1.0)
     expected = (f <= 0.5).astype(np.float64)
-    # Skip columns within 0.6 pixel of a transition (where the interpolated u straddles it);
+    # Skip columns within 0.25 pixel of a transition (interpolation rounding of u);
     # elsewhere the colour is exactly 0 or 1 (tolerance 0.5/255) in every row.
     du = 2.0 * t / N / 1.0 * freq
-    edge = np.minimum(np.abs(f - 0.5), np.minimum(f, 1.0 - f)) < 0.6 * du
+    edge = np.minimum(np.abs(f - 0.5), np.minimum(f, 1.0 - f)) < 0.25 * du
     cols = ~edge
     assert cols.sum() > N * 0.6
     got = img[:, cols, :]
@@ -273,6 +293,251 @@ def test_squarewave_transitions(tmp_path: Path, freq: float) -> None:
     # and the number of black/white runs along a row is what freq predicts
     runs = 1 + np.count_nonzero(np.diff(img[N // 2, :, 0] > 0.5))
     assert runs == 1 + np.count_nonzero(np.diff(expected > 0.5))
+
+
+# ---- texturing: Point vs Linear (figure 10) -------------------------------------------------
+
+def plane_uv(scale: float = 1.5, eye_z: float = -3.0) -> tuple[np.ndarray, np.ndarray]:
+    """u, v at each pixel's sample point for the 2x2 plane at z=0 scaled by scale."""
+    t = math.tan(math.radians(22.5))
+    c = 2.0 * np.arange(N) / N - 1.0
+    x, y = np.meshgrid(-eye_z * t * c, -eye_z * t * -c)     # rows: y from +top to -bottom
+    size = 2.0 * scale
+    return x / size + 0.5, 0.5 - y / size
+
+
+@pytest.mark.parametrize("technique", ["PointFilter", "LinearFilter"])
+def test_texturing_filters(tmp_path: Path, technique: str) -> None:
+    img = render(tmp_path, f"""
+        [output]
+        size = [{N}, {N}]
+        [camera]
+        eye = [0.0, 0.0, -3.0]
+        at = [0.0, 0.0, 0.0]
+        up = [0.0, 1.0, 0.0]
+        fov_y = 45.0
+        [[objects]]
+        mesh = "plane"
+        effect = "{sample('texturing.fx')}"
+        technique = "{technique}"
+        scale = [1.5, 1.5, 1.0]
+        [objects.params]
+        uvScale = 0.25
+        [objects.textures]
+        tex1 = "{sample('textures/stripes_hf.png')}"
+        """, technique)
+    u, v = plane_uv()
+    u, v = u * 0.25, v * 0.25                       # std_VS: UV * uvScale
+    tx, ty = u * 32, v * 32                          # 32x32 texels, 1-texel checker
+    if technique == "PointFilter":
+        want = ((np.floor(tx) + np.floor(ty)) % 2)
+        # away from texel edges (0.05 texel) the colour is exactly black or white: 0.5/255
+        ok = (np.abs(tx - np.rint(tx)) > 0.05) & (np.abs(ty - np.rint(ty)) > 0.05)
+        assert ok.sum() > N * N * 0.7
+        assert np.abs(img[ok] - want[ok][:, None]).max() <= 0.5 * Q
+    else:
+        # bilinear with wrap addressing: weights from texel centres
+        x, y = tx - 0.5, ty - 0.5
+        fx, fy = x - np.floor(x), y - np.floor(y)
+        x0, y0 = np.floor(x), np.floor(y)
+        c00 = (x0 + y0) % 2
+        want = c00 * ((1 - fx) * (1 - fy) + fx * fy) + (1 - c00) * (fx * (1 - fy) + (1 - fx) * fy)
+        # Tolerance: 8-bit output and the GPU's 8-bit sub-texel weights: 3/255.
+        assert np.abs(img - want[..., None]).max() <= 3 * Q
+        assert ((img[..., 0] > 0.1) & (img[..., 0] < 0.9)).mean() > 0.5   # mostly greys
+
+
+# ---- multitexture, normal mapping, POM on a magnified plane ---------------------------------
+
+def bilinear_wrap(img: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """D3D bilinear sampling with wrap addressing (magnification: no mip levels involved)."""
+    h, w = img.shape[:2]
+    x, y = u * w - 0.5, v * h - 0.5
+    x0, y0 = np.floor(x).astype(int), np.floor(y).astype(int)
+    fx, fy = (x - x0)[..., None], (y - y0)[..., None]
+    def at(yy, xx):
+        return img[yy % h, xx % w]
+    return ((at(y0, x0) * (1 - fx) + at(y0, x0 + 1) * fx) * (1 - fy)
+            + (at(y0 + 1, x0) * (1 - fx) + at(y0 + 1, x0 + 1) * fx) * fy)
+
+
+def texture_file(name: str) -> np.ndarray:
+    return read_image(SAMPLES / "textures" / name)
+
+
+def lerp(a, b, t):
+    return a + (b - a) * t
+
+
+def test_multitexture_equation_6(tmp_path: Path) -> None:
+    # A plane 16 units wide seen from 3 units: ~40 texels over 64 pixels (magnified, so no
+    # mipmaps), moved so the view centre is uv (0.3, 0.7), where the road meets the blocked area.
+    img = render(tmp_path, f"""
+        [output]
+        size = [{N}, {N}]
+        [camera]
+        eye = [0.0, 0.0, -3.0]
+        at = [0.0, 0.0, 0.0]
+        up = [0.0, 1.0, 0.0]
+        fov_y = 45.0
+        [[objects]]
+        mesh = "plane"
+        effect = "{sample('multitexture.fx')}"
+        technique = "MultiTexture"
+        scale = [8.0, 8.0, 1.0]
+        translate = [3.2, 3.2, 0.0]
+        """)
+    t = math.tan(math.radians(22.5))
+    c = 2.0 * np.arange(N) / N - 1.0
+    x, y = np.meshgrid(3 * t * c, -3 * t * c)
+    u, v = (x - 3.2) / 16 + 0.5, 0.5 - (y - 3.2) / 16
+    t1 = bilinear_wrap(texture_file("terrain.png"), u, v)
+    t2 = bilinear_clamp(texture_file("road.png"), u, v)
+    t3 = bilinear_clamp(texture_file("blocked.png"), u, v)
+    # std_PS: lerp(texel1, texel2, texel2.a) then lerp(result, texel3, texel3.a), rgb
+    want = lerp(lerp(t1[..., :3], t2[..., :3], t2[..., 3:]), t3[..., :3], t3[..., 3:])
+    # all three layers are in view
+    assert (t2[..., 3] > 0.99).mean() > 0.05 and (t3[..., 3] > 0.99).mean() > 0.05
+    assert (np.maximum(t2[..., 3], t3[..., 3]) < 0.01).mean() > 0.05
+    # Tolerance: three 8-bit textures filtered with the GPU's 8-bit sub-texel weights, 8-bit
+    # output: 4/255 (straight alpha; a premultiplying loader would be off by far more).
+    assert np.abs(img - want).max() <= 4 * Q
+
+
+def tangent_phong(n, l, v, color, amb, kd, ks, shin):
+    """normalmap.fx/pom.fx phongShading(n, l, v, color) with light colour 1."""
+    n = unit(n)
+    r = 2 * np.sum(n * l, -1, keepdims=True) * n - l        # reflect(-l, n)
+    diff = np.clip(np.sum(n * l, -1, keepdims=True), 0, 1)
+    spec = np.clip(np.sum(v * r, -1, keepdims=True), 0, 1) ** shin
+    return np.clip(color * (amb + diff * kd) + spec * ks, 0, 1)
+
+
+LIGHT = np.array([0.5, 1.0, -2.0])
+
+
+def plane_tangent_vectors(scale: float):
+    """Hit points on the plane at z=0 and the tangent-space light and eye directions
+    (plane: T = +x, B = dP/dv = -y, N = -z, see runtime/geometry.py)."""
+    t = math.tan(math.radians(22.5))
+    c = 2.0 * np.arange(N) / N - 1.0
+    x, y = np.meshgrid(3 * t * c, -3 * t * c)
+    p = np.stack([x, y, np.zeros_like(x)], -1)
+    basis = np.array([[1.0, 0, 0], [0, -1.0, 0], [0, 0, -1.0]])   # rows T, B, N
+    eye_vec = (p - np.array([0, 0, -3.0])) @ basis.T              # surface - eye
+    light_vec = (LIGHT - p) @ basis.T
+    u, v = x / (2 * scale) + 0.5, 0.5 - y / (2 * scale)
+    return unit(eye_vec), unit(light_vec), u, v
+
+
+def normal_scene(effect: str, technique: str, extra: str = "") -> str:
+    # uniform scale: the seed's tangent basis transform (mul(tangentMap, (float3x3)matW)) is
+    # exact only for uniform scaling
+    return f"""
+        [output]
+        size = [{N}, {N}]
+        [camera]
+        eye = [0.0, 0.0, -3.0]
+        at = [0.0, 0.0, 0.0]
+        up = [0.0, 1.0, 0.0]
+        fov_y = 45.0
+        [[lights]]
+        name = "PointLight0"
+        position = [{LIGHT[0]}, {LIGHT[1]}, {LIGHT[2]}]
+        color = [1.0, 1.0, 1.0]
+        [[objects]]
+        mesh = "plane"
+        effect = "{sample(effect)}"
+        technique = "{technique}"
+        scale = [1.5, 1.5, 1.5]
+        [objects.params]
+        uvTile = [0.25, 0.25]
+        ambientLightColor = [0.15, 0.15, 0.15]
+        {extra}
+        """
+
+
+@pytest.mark.parametrize("technique", ["NormalMapping", "TextureOnly"])
+def test_normal_mapping_in_tangent_space(tmp_path: Path, technique: str) -> None:
+    img = render(tmp_path, normal_scene("normalmap.fx", technique), technique)
+    e, l, u, v = plane_tangent_vectors(1.5)
+    u, v = u * 0.25, v * 0.25                         # uvTile: 64 texels over the plane
+    color = bilinear_wrap(texture_file("bricks_diffuse.png")[..., :3], u, v)
+    if technique == "NormalMapping":
+        n = bilinear_wrap(texture_file("bricks_normal.png")[..., :3], u, v)
+        n[..., :2] = n[..., :2] * 2 - 1                # the seed expands only n.xy
+    else:
+        n = np.broadcast_to(np.array([0.0, 0.0, 1.0]), color.shape).copy()
+    want = tangent_phong(n, l, -e, color, 0.15, 0.9, 0.4, 24.0)
+    err = np.abs(img - want)
+    # Tolerance: 8-bit colour and normal maps bilinearly filtered (GPU 8-bit weights), the
+    # specular power 24 amplifying normal errors; 8-bit output: max 0.03, mean 0.003
+    # (measured on llvmpipe: 0.013 and 0.0013).
+    assert err.max() < 0.03, err.max()
+    assert err.mean() < 0.003, err.mean()
+
+
+def test_normal_map_changes_the_shading(tmp_path: Path) -> None:
+    a = render(tmp_path, normal_scene("normalmap.fx", "NormalMapping"), "a")
+    b = render(tmp_path, normal_scene("normalmap.fx", "TextureOnly"), "b")
+    assert np.abs(a - b).mean() > 0.01
+
+
+def test_pom_with_zero_height_is_normal_mapping(tmp_path: Path) -> None:
+    flat = render(tmp_path, normal_scene("pom.fx", "POM", "HeightScale = 0.0"), "flat")
+    e, l, u, v = plane_tangent_vectors(1.5)
+    u, v = u * 0.25, v * 0.25
+    color = bilinear_wrap(texture_file("bricks_diffuse.png")[..., :3], u, v)
+    n = bilinear_wrap(texture_file("bricks_normal.png")[..., :3], u, v) * 2 - 1
+    want = tangent_phong(n, l, -e, color, 0.15, 0.9, 0.3, 24.0)
+    # HeightScale 0: the ray march offsets nothing. Tolerance as for normal mapping.
+    err = np.abs(flat - want)
+    assert err.max() < 0.03 and err.mean() < 0.003, (err.max(), err.mean())
+
+
+def pom_reference(height_scale: float, steps: int) -> np.ndarray:
+    """pom.fx POMPS in numpy: march `steps` equal depth steps along the tangent-space view
+    ray, intersect the last two samples linearly, shade the displaced uv."""
+    e, l, u, v = plane_tangent_vectors(1.5)
+    uv0 = np.stack([u * 0.25, v * 0.25], -1)
+    hmap = texture_file("bricks_height.png")[..., :1]
+    def height(uv):
+        return bilinear_wrap(hmap, uv[..., 0], uv[..., 1])[..., 0]
+    offset = e[..., :2] / np.maximum(-e[..., 2:], 0.05) * height_scale
+    step = 1.0 / steps
+    prev_depth = np.zeros(u.shape)
+    prev_surface = 1.0 - height(uv0)
+    hit = np.ones(u.shape)
+    done = np.zeros(u.shape, bool)
+    ray = np.zeros(u.shape)
+    for _ in range(steps):
+        ray = ray + step
+        surface = 1.0 - height(uv0 + ray[..., None] * offset)
+        now = ~done & (ray >= surface)
+        before, after = prev_surface - prev_depth, ray - surface
+        hit = np.where(now, prev_depth + step * before / np.maximum(before + after, 1e-5), hit)
+        done |= now
+        prev_depth = np.where(done, prev_depth, ray)
+        prev_surface = np.where(done, prev_surface, surface)
+    uv = uv0 + hit[..., None] * offset
+    color = bilinear_wrap(texture_file("bricks_diffuse.png")[..., :3], uv[..., 0], uv[..., 1])
+    n = bilinear_wrap(texture_file("bricks_normal.png")[..., :3], uv[..., 0], uv[..., 1]) * 2 - 1
+    return tangent_phong(n, l, -e, color, 0.15, 0.9, 0.3, 24.0)
+
+
+def test_pom_ray_march(tmp_path: Path) -> None:
+    img = render(tmp_path, normal_scene("pom.fx", "POM", "HeightScale = 0.08\nNumSteps = 16"))
+    want = pom_reference(0.08, 16)
+    flat = pom_reference(0.0, 16)
+    err = np.abs(img - want).max(axis=-1)
+    # Tolerance: where a step's depth test flips on rounding, the hit moves by one step, so a
+    # few pixels may differ more: 99% of pixels within 0.03, mean below 0.004 (measured on
+    # llvmpipe: 100% and 0.002).
+    assert np.mean(err < 0.03) > 0.99, np.mean(err < 0.03)
+    assert err.mean() < 0.004, err.mean()
+    # the parallax is visible: the reference moves the bricks compared with HeightScale 0,
+    # and the render follows the reference, not the flat image
+    assert np.abs(want - flat).max(axis=-1).mean() > 3 * err.mean()
 
 
 # ---- radiometric post effects ----------------------------------------------------------------
@@ -385,7 +650,8 @@ def test_bloom_pipeline(tmp_path: Path, photo) -> None:
     c = (np.arange(m) + 0.5) / m
     uu, vv = np.meshgrid(c, c)
     small = bilinear_clamp(x, uu, vv)
-    bright = q8(np.clip((small - thr) / (1 - thr), 0, 1))
+    lum = small @ np.array([0.299, 0.587, 0.114])
+    bright = q8(small * np.clip((lum - thr) / (1 - thr), 0, 1)[..., None])
     blurred = q8(conv1d(q8(conv1d(bright, axis=1)), axis=0))
     # Composite at full size: pixel centres (i + 0.5) / N, bloom map magnified bilinearly.
     f = (np.arange(N) + 0.5) / N
@@ -454,3 +720,60 @@ def test_toon_levels_and_edges(tmp_path: Path, tones: int, shadow: float) -> Non
     far = closest > 1.0 + 3 * px
     assert np.abs(img[far] - np.array([0.2, 0.2, 0.25])).max() <= 1.0 * Q + 1e-6
     assert not black[interior(closest, 3.0)].any()
+
+
+# ---- every sample scene, and the NVIDIA-style effect ----------------------------------------
+
+def _scene_variants() -> list[tuple[str, str | None]]:
+    import tomllib
+    out: list[tuple[str, str | None]] = []
+    for p in sorted(SAMPLES.glob("*.toml")):
+        names = [v["name"] for v in tomllib.loads(p.read_text()).get("variants", [])]
+        out += [(p.name, n) for n in names] or [(p.name, None)]
+    return out
+
+
+@pytest.mark.parametrize("scene,variant", _scene_variants())
+def test_sample_scene_renders(scene: str, variant: str | None) -> None:
+    img = np.asarray(runtime().render_scene(str(SAMPLES / scene), size=(N, N), variant=variant),
+                     dtype=np.float64)[..., :3]
+    assert img.shape == (N, N, 3) and np.isfinite(img).all()
+    # something was drawn: the image is not one flat colour
+    assert img.reshape(-1, 3).std(axis=0).max() > 0.02
+
+
+def test_variants_differ() -> None:
+    """The variants of a scene give different images (freq, Passes, Tones... take effect)."""
+    for scene in ("squarewave.toml", "blur.toml", "cartoon.toml", "brightness_contrast.toml"):
+        import tomllib
+        names = [v["name"] for v in tomllib.loads((SAMPLES / scene).read_text())["variants"]]
+        imgs = [np.asarray(runtime().render_scene(str(SAMPLES / scene), size=(N, N), variant=n))
+                for n in names]
+        for a in range(len(imgs)):
+            for b in range(a + 1, len(imgs)):
+                assert np.abs(imgs[a] - imgs[b]).max() > 0.05, (scene, names[a], names[b])
+
+
+def test_nvidia_style_main_technique(tmp_path: Path, photo) -> None:
+    path, x = photo
+    nv = ROOT / "tests" / "fx" / "nvidia_style" / "post_tint.fx"
+    # (an absolute effect path: SAMPLES / absolute == absolute)
+    img = render(tmp_path, post_scene(path, nv.as_posix(), "Main",
+                                      "gDesat = 0.75\ngTintColor = [1.0, 0.8, 0.5]"))
+    grey = x @ np.array([0.299, 0.587, 0.114])
+    want = (x + (grey[..., None] - x) * 0.75) * np.array([1.0, 0.8, 0.5])
+    # Tolerance: 8-bit output, 1/255.
+    assert np.abs(img - want).max() <= 1.0 * Q + 1e-6
+
+
+@pytest.mark.parametrize("technique", ["Main", "Main10"])
+def test_nvidia_style_defaults(tmp_path: Path, photo, technique: str) -> None:
+    """Both the DX9 technique and the DX10 one (vs_4_0/ps_4_0, state objects, no half-pixel
+    offset: ScreenQuadVS2(float2(0, 0))) give the tint with the file's defaults."""
+    path, x = photo
+    nv = ROOT / "tests" / "fx" / "nvidia_style" / "post_tint.fx"
+    img = render(tmp_path, post_scene(path, nv.as_posix(), technique), technique)
+    grey = x @ np.array([0.299, 0.587, 0.114])
+    want = (x + (grey[..., None] - x) * 0.5) * np.array([1.0, 0.8, 0.5])
+    # Tolerance: 8-bit output, 1/255.
+    assert np.abs(img - want).max() <= 1.0 * Q + 1e-6

@@ -15,7 +15,7 @@ from fxc.runtime import testing as T
 
 @pytest.fixture(scope="module")
 def rt() -> Runtime:
-    return Runtime(gpu=False)
+    return Runtime()
 
 
 def _normals_fx(rt, **states):

@@ -17,7 +17,7 @@ R, G, B, W = (1, 0, 0, 1), (0, 1, 0, 1), (0, 0, 1, 1), (1, 1, 1, 1)
 
 @pytest.fixture(scope="module")
 def rt() -> Runtime:
-    return Runtime(gpu=False)
+    return Runtime()
 
 
 @pytest.fixture(scope="module")
@@ -153,3 +153,38 @@ def test_fillmode_wireframe_draws_fewer_pixels(rt):
         return (rt.load(eff).technique("Main").render(size=(64, 64))[..., 0] > 0.5).sum()
     solid, wire = run(), run(FillMode="WIREFRAME")
     assert 0 < wire < solid * 0.9
+
+
+def test_d3d10_state_objects_map_to_d3d9(rt):
+    from fxc.effect import State
+    blend = [State("BlendEnable", True, 0), State("SrcBlend", "SRC_ALPHA"),
+             State("DestBlend", "INV_SRC_ALPHA"), State("SrcBlendAlpha", "ONE"),
+             State("DestBlendAlpha", "ZERO"), State("SampleMask", 0xFFFFFFFF)]
+    eff = T.fake_effect(
+        parameters=[Parameter("C0", "float4", initial=[1, 0, 0, 1]), Parameter("C1", "float4", initial=[0, 1, 0, 0.25])],
+        techniques=[T.technique("Main", [T.pass_("p0", "Draw=Buffer;"), T.pass_("p1", "Draw=Buffer;")])],
+        programs={("Main", "p0"): T.solid_quad_program("Main", "p0", "C0"),
+                  ("Main", "p1"): T.solid_quad_program("Main", "p1", "C1")})
+    eff.techniques[0].passes[1].states = blend
+    img = rt.load(eff).technique("Main").render(size=(2, 2))
+    assert img[0, 0] == pytest.approx((0.75, 0.25, 0, 0.25), abs=TOL)   # separate alpha: ONE/ZERO
+    # DepthFunc/DepthEnable spelled the D3D10 way.
+    img = _two_pass(rt, {}, {"DepthFunc": "GREATER"}, R, G, 0.5, 0.7)
+    assert img[1, 1] == pytest.approx(G, abs=TOL)
+    img = _two_pass(rt, {}, {"DepthWriteMask": "ZERO", "DepthFunc": "ALWAYS"}, R, G, 0.5, 0.7)
+    assert img[1, 1] == pytest.approx(G, abs=TOL)
+
+
+@pytest.mark.parametrize("cull,fcc,front_visible", [("BACK", False, True), ("FRONT", False, False),
+                                                     ("BACK", True, False), ("NONE", False, True)])
+def test_d3d10_cull_mode_with_front_counter_clockwise(rt, cull, fcc, front_visible):
+    from fxc.effect import State
+    eff = T.fake_effect(
+        parameters=[Parameter("WorldViewProjection", "float4x4", semantic="WorldViewProjection"),
+                    Parameter("World", "float4x4", semantic="World")],
+        techniques=[T.technique("Main", [T.pass_("p")])],
+        programs={("Main", "p"): T.normal_program("Main", "p")})
+    eff.techniques[0].passes[0].states = [State("CullMode", cull), State("FrontCounterClockwise", fcc)]
+    img = rt.load(eff).technique().render(size=(16, 16))
+    nz = img[8, 8, 2] * 2 - 1
+    assert (nz < 0) == front_visible

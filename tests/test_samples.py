@@ -11,7 +11,6 @@ from __future__ import annotations
 import importlib.util
 import io
 import json
-import os
 import re
 import shutil
 import subprocess
@@ -496,3 +495,14 @@ def test_alpha_masks_and_normal_map() -> None:
     assert (n[..., 0][dhdu > 60] < -0.2).all() and (n[..., 0][dhdu < -60] > 0.2).all()
     dhdv = np.roll(h, -1, axis=0) - np.roll(h, 1, axis=0)
     assert (n[..., 1][dhdv > 60] < -0.2).all()
+
+
+def test_nvidia_style_fxcomposer_version_guards() -> None:
+    """An old FX Composer (FXCOMPOSER_VERSION < 180) sees no DX10 technique and no texel
+    offset: the #if guards of the effect and of include/Quad.fxh."""
+    e = fxc.load(str(NV / "post_tint.fx"), include_dirs=[str(NV)],
+                 defines={"FXCOMPOSER_VERSION": "170"}).to_json()
+    assert [(t["name"], t["kind"]) for t in e["techniques"]] == [("Main", "technique")]
+    assert param(e, "QuadTexelOffset")["initial"] == 0.0
+    # the STANDARDSGLOBAL fallback still names both; the runtime picks the valid one
+    assert e["standards_global"]["script"][0]["value"] == "Main?Main10"

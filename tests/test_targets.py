@@ -6,6 +6,7 @@ once fxc.lower and fxc.emit.glsl exist (skipped before, with the reason).
 """
 from __future__ import annotations
 
+import functools
 import importlib.util
 import json
 import pathlib
@@ -137,6 +138,13 @@ def _sample_passes() -> list[tuple[str, str, str]]:
     return out
 
 
+@functools.lru_cache(maxsize=None)
+def _loaded(sample: str):
+    """One Compilation per sample (each target's programs are cached in it by target)."""
+    import fxc.api as api
+    return api.load(ROOT / "samples" / sample)._compilation
+
+
 # (sample, target) pairs that cannot pass, each with its precise reason.
 XFAIL: dict[tuple[str, str], str] = {}
 
@@ -150,10 +158,8 @@ SAMPLE_PASSES = _sample_passes()
 def test_every_sample_pass_compiles_for_every_target(sample, technique, pass_name, target):
     if (sample, target) in XFAIL:
         pytest.xfail(XFAIL[(sample, target)])
-    import fxc.api as api
     assert technique, f"{sample} does not load"
-    effect = api.load(ROOT / "samples" / sample)
-    comp = effect._compilation
+    comp = _loaded(sample)
     d = Diagnostics(source_map=comp.diagnostics.source_map)
     try:
         p = targets.emit_target(comp, technique, pass_name, target, d)

@@ -71,7 +71,8 @@ def run(args) -> int:
         print(f"fxc conformance: no such file: {missing[0]}", file=sys.stderr)
         return 2
     from .gl import GLBackend
-    backend = GLBackend(gpu=bool(getattr(args, "gpu", False)))
+    # llvmpipe unless --gpu: CI results must not depend on the machine's GPU driver.
+    backend = GLBackend(gpu=True if getattr(args, "gpu", False) else False)
     runner = Runner(backend=backend, models=models)
     console = Console(stderr=bool(args.json))
     results = run_all(files, runner, progress=console.is_terminal and not args.json)

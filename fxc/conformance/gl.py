@@ -48,16 +48,18 @@ def _libgl() -> Any:
 
 
 class GLBackend:
-    def __init__(self, gpu: bool = False) -> None:
+    """``gpu=False`` (the default, deterministic CI results): Mesa llvmpipe; ``True``: a
+    hardware renderer or an error; ``None``: whatever EGL offers first. The context is the
+    runtime's shared one (fxc.runtime.context), so tests and the runtime share it."""
+
+    def __init__(self, gpu: bool | None = False) -> None:
         import moderngl
+        from ..runtime.context import shared_context
         self.moderngl = moderngl
-        if gpu:
-            self.ctx = moderngl.create_standalone_context(require=330)
-        else:
-            self.ctx = moderngl.create_standalone_context(backend="egl", require=330)
-        renderer = self.ctx.info.get("GL_RENDERER", "")
-        self.renderer = renderer
-        self.tags = frozenset({"llvmpipe"} if "llvmpipe" in renderer.lower() else set())
+        glc = shared_context(gpu)
+        self.ctx = glc.ctx
+        self.renderer = glc.describe()
+        self.tags = frozenset({"llvmpipe"} if "llvmpipe" in glc.renderer.lower() else set())
         self.gl = _libgl()
         self._programs: dict[tuple[str, str], Any] = {}
         self._vbo = self.ctx.buffer(QUAD.tobytes())
@@ -75,14 +77,23 @@ class GLBackend:
 
     def draw(self, vs_prog, ps_prog, constants: registers.ConstantFile, sm: float,
              samplers: dict[int, Sampler], srvs: dict[int, Srv], size: tuple[int, int],
-             previous: np.ndarray | None) -> np.ndarray:
+             previous: np.ndarray | None,
+             slots: dict[str, tuple[int, int]] | None = None) -> np.ndarray:
+        """Draw the quad; ``slots`` maps a program sampler to its (srv, sampler) indices."""
         from .runner import DrawFailed
         vert = (vs_prog or ps_prog).vertex
         if vert is None or ps_prog.fragment is None:
             raise DrawFailed("the compiled program has no vertex or fragment stage")
         prog = self._program(vert.code, ps_prog.fragment.code)
         w, h = size
-        infos = list(ps_prog.uniforms) + (list(vs_prog.uniforms) if vs_prog else [])
+        infos = []
+        for p in ([ps_prog, vs_prog] if vs_prog else [ps_prog]):
+            code = (p.fragment or p.vertex).code if (p.fragment or p.vertex) else ""
+            for info in p.uniforms:
+                if info.name not in prog and info.type in registers.glsl_structs(code):
+                    infos += registers.expand_struct(info, code, sm)
+                else:
+                    infos.append(info)
         starts = registers.cbuffer_offsets(infos) if sm >= 4 and any(
             i.registers is None and getattr(i, "offset", None) is None for i in infos) else {}
         for info in infos:
@@ -92,7 +103,7 @@ class GLBackend:
         if PIXEL_ADJUST_UNIFORM in prog:
             adj = (1.0 / w, -1.0 / h) if sm < 4 else (0.0, 0.0)
             _write_uniform(prog[PIXEL_ADJUST_UNIFORM], list(adj) + [0.0, 0.0])
-        keep = self._bind_samplers(prog, ps_prog, vs_prog, samplers, srvs, sm)
+        keep = self._bind_samplers(prog, ps_prog, vs_prog, samplers, srvs, sm, slots or {})
         color = self.ctx.texture((w, h), 4, dtype="f4")
         fbo = self.ctx.framebuffer(color_attachments=[color])
         try:
@@ -119,19 +130,20 @@ class GLBackend:
         return data.reshape(h, w, 4).copy()
 
     # --- textures ------------------------------------------------------------------------
-    def _bind_samplers(self, prog, ps_prog, vs_prog, samplers, srvs, sm) -> list:
+    def _bind_samplers(self, prog, ps_prog, vs_prog, samplers, srvs, sm, slots) -> list:
         keep: list = []
         infos = list(ps_prog.samplers) + (list(vs_prog.samplers) if vs_prog else [])
         for info in infos:
             if info.name not in prog:
                 continue
             unit = int(info.unit)
-            srv = srvs.get(unit)
+            srv_i, smp_i = slots.get(info.name, (unit, unit))
+            srv = srvs.get(srv_i)
             tex = self._texture(srv, sm)
             keep.append(tex)
             prog[info.name].value = unit
             tex.use(unit)
-            state = samplers.get(unit) or Sampler(0, unit)
+            state = samplers.get(smp_i) or Sampler(0, smp_i)
             smp = self.ctx.sampler()
             keep.append(smp)
             self._sampler_state(smp, state, srv.levels if srv else 1)

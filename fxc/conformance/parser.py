@@ -5,7 +5,8 @@ Output: ``ShaderTestFile``: its sections in order (``Require``, ``Shader``, ``Sa
         ``Test``, ``Unsupported``), every one with the 1-based line it starts on, every test
         directive with its line and qualifiers. Nothing is executed here.
 Invariants:
-- Sections start with ``[`` in column 0. A line starting with ``%`` is a comment everywhere; in
+- Sections start with ``[`` in column 0 (inside shader text only the format's own headers do:
+  ``[unroll]`` and ``[numthreads(...)]`` stay HLSL). A line starting with ``%`` is a comment everywhere; in
   non-shader sections a ``%`` also ends the line (HLSL uses ``%`` for modulo, so shader text
   keeps it). Comment and blank lines inside a shader become empty lines, so shader line ``k``
   is file line ``Shader.source_line + k - 1``.
@@ -428,13 +429,23 @@ class _Builder:
         return Probe(ln, text, quals, rect, kind, values, int(m.group(3) or 0), target)
 
 
+# Inside a shader, a line starting with '[' is an HLSL attribute ([unroll], [numthreads(...)])
+# unless it is one of the format's section headers.
+_KNOWN_HEADER = re.compile(
+    r"\[\s*(require|test|input layout|dsv|preproc(\s+fail)?|effect\b.*|"
+    r"(pixel|vertex|compute|hull|domain|geometry)\s+shader\b.*|(sampler|srv|rtv|uav|vb)\s+\d+)"
+    r"\s*\]\s*")
+_SOURCE_HEADER = re.compile(r"\[\s*(effect\b|preproc\b|(pixel|vertex|compute|hull|domain|geometry)\s+shader\b)")
+
+
 def parse_text(text: str, path: str = "<input>") -> ShaderTestFile:
     b = _Builder(path)
     header: str | None = None
     hline = 0
     body: list[tuple[int, str]] = []
     for i, raw in enumerate(text.splitlines(), start=1):
-        if raw.startswith("["):
+        in_source = header is not None and _SOURCE_HEADER.match(header) is not None
+        if raw.startswith("[") and (not in_source or _KNOWN_HEADER.fullmatch(raw)):
             if header is not None:
                 b.build(header, hline, body)
             header, hline, body = raw, i, []

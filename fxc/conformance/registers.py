@@ -162,3 +162,111 @@ def cbuffer_offsets(uniforms) -> dict[str, int]:
         else:
             pos += t.cols
     return out
+
+
+# --- struct uniforms -------------------------------------------------------------------------
+# fxc.program says struct members are reported one UniformInfo each ('Light.pos'); when a
+# compiler reports the whole struct instead, its members are read back from the emitted GLSL
+# struct declaration (GLSL ``matAxB`` is HLSL ``floatAxB`` by fxc.program's convention).
+
+@dataclass(frozen=True, slots=True)
+class Member:
+    name: str            # GLSL uniform name, e.g. 's.a' or 's.arr[0]' base 's.arr'
+    parameter: str
+    type: str            # HLSL type
+    array_size: int = 0
+    row_major: bool = False
+    registers: tuple[int, int] | None = None
+    register_set: str = "c"
+    offset: int | None = None
+
+
+_GLSL_TO_HLSL = {"float": "float", "int": "int", "uint": "uint", "bool": "bool"}
+
+
+def glsl_to_hlsl(t: str) -> str | None:
+    if t in _GLSL_TO_HLSL:
+        return _GLSL_TO_HLSL[t]
+    m = re.fullmatch(r"([iub]?)vec([234])", t)
+    if m:
+        return {"": "float", "i": "int", "u": "uint", "b": "bool"}[m.group(1)] + m.group(2)
+    m = re.fullmatch(r"mat([234])(?:x([234]))?", t)
+    if m:
+        return f"float{m.group(1)}x{m.group(2) or m.group(1)}"
+    return None
+
+
+def glsl_structs(code: str) -> dict[str, list[tuple[str, str, int]]]:
+    """struct name -> [(glsl type, member, array size)] from emitted GLSL."""
+    out: dict[str, list[tuple[str, str, int]]] = {}
+    for m in re.finditer(r"\bstruct\s+(\w+)\s*\{([^}]*)\}", code):
+        members = []
+        for mm in re.finditer(r"(\w+)\s+(\w+)\s*(?:\[\s*(\d+)\s*\])?\s*;", m.group(2)):
+            members.append((mm.group(1), mm.group(2), int(mm.group(3) or 0)))
+        out[m.group(1)] = members
+    return out
+
+
+def expand_struct(info, code: str, sm: float) -> list[Member]:
+    """The members of a struct-typed uniform at their SM1 registers (or SM4 packing)."""
+    structs = glsl_structs(code)
+    start = getattr(info, "offset", None)
+    if start is None:
+        start = 4 * (info.registers[0] if info.registers else 0)
+    out: list[Member] = []
+
+    def walk(prefix: str, sname: str, pos: int) -> int:
+        for gtype, name, n in structs[sname]:
+            full = f"{prefix}.{name}"
+            if gtype in structs:
+                pos = (pos + 3) // 4 * 4
+                for e in range(max(n, 1)):
+                    pos = walk(f"{full}[{e}]" if n else full, gtype, pos)
+                continue
+            htype = glsl_to_hlsl(gtype)
+            if htype is None:
+                raise ValueError(f"struct member type '{gtype}' not understood")
+            t = parse_type(htype)
+            if sm >= 4:
+                regs_like = t.matrix or n > 0
+                if regs_like or (pos % 4) + t.cols > 4:
+                    pos = (pos + 3) // 4 * 4
+            else:
+                pos = (pos + 3) // 4 * 4
+            out.append(Member(full, full, htype, n, False, None, info.register_set, pos))
+            if sm >= 4 and not (t.matrix or n > 0):
+                pos += t.cols
+            else:
+                per = 4 * element_registers(t, False)
+                last = t.rows if t.matrix else t.cols
+                pos += (max(n, 1) - 1) * per + (per - 4) + last
+        return pos
+
+    walk(info.name, info.type, start)
+    return out
+
+
+# --- sampler and texture registers ---------------------------------------------------------
+
+def _explicit_register(source: str, name: str | None, kind: str) -> int | None:
+    if not name:
+        return None
+    m = re.search(rf"\b{re.escape(name)}\s*(?:\[[^\]]*\])?\s*:\s*register\s*\(\s*{kind}(\d+)\s*\)",
+                  source, re.I)
+    return int(m.group(1)) if m else None
+
+
+def sampler_slots(info, source: str, sm: float) -> tuple[int, int]:
+    """(srv index, sampler index) a program sampler reads: [srv N] and [sampler N].
+
+    SM1-3: one sampler register s#N serves both; SM4: the texture's t#N and the SamplerState's
+    s#N. An explicit ``register(...)`` in the source wins; otherwise the compiler's unit (d3dcompiler
+    numbers implicit registers in order of use, as fxc's lowering numbers units).
+    """
+    unit = int(info.unit)
+    if sm < 4:
+        s = _explicit_register(source, info.sampler or info.name, "s")
+        return (unit, unit) if s is None else (s, s)
+    t = _explicit_register(source, info.texture, "t")
+    s = _explicit_register(source, info.sampler, "s")
+    return (unit if t is None else t, unit if s is None else s)

@@ -63,11 +63,11 @@ def render(console, results: list[CaseResult], show_passing: bool = False) -> No
         for ln in failure_lines(r):
             console.print(ln, markup=False, highlight=False)
     table = Table(title="conformance", show_lines=False)
-    table.add_column("file")
+    table.add_column("file", no_wrap=True)
     for name, style in (("passed", "green"), ("failed", "red"), ("errors", "magenta"),
                         ("skipped", "yellow")):
         table.add_column(name, justify="right", style=style)
-    table.add_column("skipped because")
+    table.add_column("skipped because", overflow="fold")
     summ = summarize(results)
     for name in sorted(summ):
         s = summ[name]

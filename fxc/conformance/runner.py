@@ -12,8 +12,10 @@ Invariants:
   it, so its tests are skipped; ``if(cond)`` lines run only when cond holds.
 - An exception inside one case never stops the run: it becomes an ``error`` result carrying the
   message. A file that does not parse is one ``error`` result.
-- Position-independent pixel shaders (no VPOS/SV_Position/derivatives, default vertex shader)
-  render to a 4x4 target and probe coordinates are scaled; otherwise the target is 640x480.
+- Position-independent pixel shaders (no VPOS/SV_Position/TEXCOORD/derivatives, default vertex
+  shader) render to a 4x4 target (every pixel alike) and probe coordinates are scaled; otherwise
+  the target is 640x480. A small target grows to full size when needed (its pixels spread out);
+  once full size it stays, so content carried between draws is never lost.
 """
 from __future__ import annotations
 
@@ -29,10 +31,10 @@ from .conditions import Env
 from .parser import (RT_HEIGHT, RT_WIDTH, DrawQuad, Other, Probe, Require, Sampler, Shader,
                      ShaderTestFile, ShaderTestSyntaxError, Srv, Test, Uniform, Unsupported,
                      parse_file)
-from .registers import ConstantFile
+from .registers import ConstantFile, sampler_slots
 
 SMALL = 4
-DEFAULT_MODELS = (2.0, 3.0)
+DEFAULT_MODELS = (2.0, 3.0, 4.0)   # SM4 support reaches our whole suite
 # Sections that change what a draw does: tests after them are skipped (we cannot honour them).
 _DRAW_SECTIONS = ("rtv", "dsv", "uav", "vb", "input layout", "compute shader", "hull shader",
                   "domain shader", "geometry shader")
@@ -221,7 +223,7 @@ class Runner:
         elif isinstance(sec, Srv):
             st.srvs[sec.index] = sec
         elif isinstance(sec, Unsupported):
-            if sec.name.startswith(_DRAW_SECTIONS) or sec.name.split()[0] in ("rtv", "dsv", "uav", "vb"):
+            if sec.name.startswith(_DRAW_SECTIONS):
                 st.blocked = sec.name
             elif st.skip is None:
                 out.append(CaseResult(f.path, sec.line, st.sm, "compile", "skip",
@@ -230,6 +232,11 @@ class Runner:
             out.append(self._test(f, sec, st))
 
     def _shader(self, f: ShaderTestFile, sec: Shader, st: _State, out: list[CaseResult]) -> None:
+        if sec.stage == "effect":   # standalone (fx_2_0 compile checks): not ours to run
+            if st.skip is None:
+                out.append(CaseResult(f.path, sec.line, st.sm, "compile", "skip",
+                                      "unsupported section [effect]"))
+            return
         if sec.stage not in ("pixel", "vertex"):
             st.blocked = f"{sec.stage} shader"
             return
@@ -332,11 +339,20 @@ class Runner:
         ps = st.stages["pixel"]
         vs = st.stages.get("vertex")
         exact = vs is not None or bool(_POSITION_RE.search(ps.section.source))
+        if st.image is not None and st.image.shape[:2] == (RT_HEIGHT, RT_WIDTH):
+            exact = True         # once full size, stay: the content may vary per pixel
         w, h = (RT_WIDTH, RT_HEIGHT) if exact else (SMALL, SMALL)
         if st.image is not None and st.image.shape[:2] != (h, w):
-            st.image = None      # a new target size: the old content is gone (cleared)
+            # small -> full: every pixel of a small target is alike, so spread it out
+            sh, sw = st.image.shape[:2]
+            st.image = st.image[(np.arange(h) * sh) // h][:, (np.arange(w) * sw) // w]
+        slots: dict[str, tuple[int, int]] = {}
+        for stage in (ps, vs):
+            if stage is not None:
+                for info in stage.program.samplers:
+                    slots.setdefault(info.name, sampler_slots(info, stage.section.source, st.sm))
         st.image = self.backend.draw(vs.program if vs else None, ps.program, st.constants, st.sm,
-                                     st.samplers, st.srvs, (w, h), st.image)
+                                     st.samplers, st.srvs, (w, h), st.image, slots)
         st.scale = (w / RT_WIDTH, h / RT_HEIGHT)
 
 

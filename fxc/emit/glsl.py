@@ -20,6 +20,7 @@ Invariants:
 """
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Sequence
 
@@ -28,8 +29,8 @@ import numpy as np
 from .. import ast
 from .. import intrinsics as I
 from .. import types as T
-from ..check import (CheckedModule, Const, FuncSym, VarSym, parse_matrix_swizzle,
-                     parse_swizzle)
+from ..check import (CheckedModule, Const, FuncSym, VarSym, convert_const,
+                     parse_matrix_swizzle, parse_swizzle)
 from ..types import ArrayType, ErrorType, Numeric, ObjectType, StructType, Type
 
 if TYPE_CHECKING:
@@ -129,6 +130,8 @@ def safe_name(name: str) -> str:
     out = name
     while "__" in out:
         out = out.replace("__", "_x")
+    if out.startswith("gl_"):
+        return "fx" + out
     if out in GLSL_RESERVED or out.startswith(_OUR_PREFIXES) or out != name:
         out = out + "_fx"
     return out
@@ -192,6 +195,12 @@ def _atomic(code: str) -> bool:
         elif depth == 0 and not (ch.isalnum() or ch in "_."):
             return False
     return True
+
+
+def split_sampler(code: str) -> str:
+    """``sampler2D(x_t, x_s)`` -> ``x_t, x_s`` (separate-sampler mode arguments)."""
+    m = re.match(r"^\w+\((\w+), (\w+)\)$", code)
+    return f"{m.group(1)}, {m.group(2)}" if m else code
 
 
 def paren(code: str) -> str:
@@ -347,7 +356,24 @@ class StageWriter:
     def expr_as(self, e: ast.Expr, dst: Type) -> str:
         if isinstance(e, ast.InitList):
             return self.init_list(e, dst)
+        c = self.literal(e)
+        if c is not None and isinstance(dst, Numeric) and not dst.is_matrix:
+            cc = convert_const(c, dst)
+            if cc is not None:
+                return const_code(cc, dst)
         return self.convert(self.expr(e), self.ty(e), dst)
+
+    def literal(self, e: ast.Expr) -> Const | None:
+        """The folded value of ``e`` (literals included), to write converted constants as
+        literals (``2`` -> ``2.0``) instead of constructor calls."""
+        if isinstance(e, ast.IntLit):
+            return Const(self.ty(e), (e.value,))
+        if isinstance(e, ast.FloatLit):
+            return Const(self.ty(e), (e.value,))
+        if isinstance(e, ast.BoolLit):
+            return Const(T.BOOL, (e.value,))
+        c = self.cm.consts.get(id(e))
+        return c if c is not None and isinstance(c.type, Numeric) else None
 
     def expr(self, e: ast.Expr) -> str:
         c = self.cm.consts.get(id(e))
@@ -402,10 +428,9 @@ class StageWriter:
 
     def operand(self, e: ast.Expr, common: Numeric) -> str:
         t = self.ty(e)
-        code = self.expr(e)
         if isinstance(t, Numeric) and t.size == 1 and common.size > 1 and not common.is_matrix:
-            return self.convert(code, t, Numeric(common.base))
-        return self.convert(code, t, common)
+            return self.expr_as(e, Numeric(common.base))
+        return self.expr_as(e, common)
 
     def x_Binary(self, e: ast.Binary) -> str:
         a, b = self.ty(e.left), self.ty(e.right)
@@ -516,6 +541,10 @@ class StageWriter:
         if isinstance(target, FuncSym):
             args = []
             for a, p in zip(e.args, target.params):
+                if isinstance(p.type, ObjectType) and p.type.is_sampler:
+                    args.append(split_sampler(self.expr(a)) if self.o.separate_samplers
+                                else self.expr(a))
+                    continue
                 args.append(self.expr(a) if p.is_out else self.expr_as(a, p.type))
             # Parameters with defaults that the call leaves out.
             for p in target.params[len(e.args):]:
@@ -637,6 +666,10 @@ class StageWriter:
                 for _ in range(t.size):
                     code, ct = comps[pos[0]]
                     pos[0] += 1
+                    if ct.base != t.base and re.fullmatch(r"-?\d+u?|true|false|-?[\d.e+-]+", code):
+                        code = scalar_lit(T.glsl_base(t.base), float(code.rstrip("u"))
+                                          if code not in ("true", "false") else code == "true")
+                        ct = Numeric(t.base)
                     vals.append(self.convert(code, ct, Numeric(t.base)))
                 return vals[0] if t.size == 1 else f"{T.glsl_name(t)}({', '.join(vals)})"
             if isinstance(t, ArrayType):
@@ -656,6 +689,11 @@ class StageWriter:
                 self._flatten(x, out)
             return
         t = self.ty(e)
+        c = self.literal(e)
+        if c is not None and isinstance(t, Numeric):
+            for v in c.values:                      # literals stay literals
+                out.append((scalar_lit(T.glsl_base(t.base), v), Numeric(t.base)))
+            return
         code = self.expr(e)
         if isinstance(t, Numeric):
             if t.size == 1:
@@ -801,7 +839,14 @@ class StageWriter:
             name = self.local_names.setdefault(id(p), safe_name(p.name))
             if isinstance(p.type, ObjectType) and p.type.is_sampler:
                 t = self.ir.param_sampler_type(p)
-                params.append(f"{t} {name}")
+                if self.o.separate_samplers:
+                    # Vulkan GLSL: combined samplers are built at the point of use, so a
+                    # sampler parameter travels as its texture and sampler halves.
+                    tt = t.replace("sampler", "texture")
+                    params.append(f"{tt} {name}_t, sampler {name}_s")
+                    self.local_names[id(p)] = f"{t}({name}_t, {name}_s)"
+                else:
+                    params.append(f"{t} {name}")
                 continue
             params.append(q + self.decl(p.type, name))
         self.line(f"{self.tname(f.ret)} {self.ir.names[id(f)]}({', '.join(params)})",
@@ -875,7 +920,8 @@ def _write_main(w: StageWriter, ir: "StageIR") -> None:
     call: list[str] = []
     for i, arg in enumerate(ir.args):
         if arg.kind in ("const", "uniform"):
-            call.append(arg.code)
+            obj = isinstance(arg.param.type, ObjectType)
+            call.append(split_sampler(arg.code) if obj and w.o.separate_samplers else arg.code)
             continue
         local = f"fxc_p{i}"
         names[i] = local
@@ -933,12 +979,12 @@ def write_stage(ir: "StageIR", cm: CheckedModule, options: GlslOptions,
             head.append(f"    {w.decl(f.type, ir.field_name(f.name))};")
         head.append("};")
     uniforms = [(s, ir.names[id(s)]) for s in ir.uniforms + ir.param_uniforms]
-    if ir.stage == "vertex":
-        pa = [f"vec4 {'fxc_PixelAdjust'}"]
-    else:
-        pa = []
+    ir.block_decls = [w.decl(s.type, n) for s, n in (ir.block_members or uniforms)]
+    pa = ["vec4 fxc_PixelAdjust"] if ir.stage == "vertex" or options.uniform_block else []
     if options.uniform_block:
-        members = [w.decl(s.type, n) for s, n in uniforms] + pa
+        # One block for the program: both stages must declare identical members.
+        both = ir.block_members if ir.block_members is not None else uniforms
+        members = [w.decl(s.type, n) for s, n in both] + pa
         if members:
             head.append("layout(std140, binding = 0) uniform fxc_Globals")
             head.append("{")
@@ -1008,11 +1054,20 @@ def write_stage(ir: "StageIR", cm: CheckedModule, options: GlslOptions,
     return "\n".join(lines) + "\n", line_map
 
 
-def default_vertex_shader(ps_inputs: Sequence[Any], options: GlslOptions) -> str:
-    """The pass-through vertex shader ``lower_entry`` pairs with a lone pixel shader."""
+def default_vertex_shader(ps_inputs: Sequence[Any], options: GlslOptions,
+                          from_attributes: bool = False, block: Sequence[str] = ()) -> str:
+    """The pass-through vertex shader paired with a lone pixel shader. ``from_attributes``
+    (a pass with ``VertexShader = NULL``: D3D9's fixed-function vertex stage with identity
+    transforms) passes each varying from the vertex attribute of the same semantic (attribute
+    locations 1, 2, ... in input order); otherwise TEXCOORDn is derived from the position."""
     out = [options.header, "// fxc: default vertex shader",
            "layout(location = 0) in vec4 a_POSITION0;"]
-    out.append("layout(std140, binding = 0) uniform fxc_Globals { vec4 fxc_PixelAdjust; };"
+    if from_attributes:
+        for i, v in enumerate(ps_inputs):
+            if not v.flat:
+                out.append(f"layout(location = {i + 1}) in vec4 a_{v.semantic};")
+    members = "".join(f"{m}; " for m in block)
+    out.append(f"layout(std140, binding = 0) uniform fxc_Globals {{ {members}vec4 fxc_PixelAdjust; }};"
                if options.uniform_block else "uniform vec4 fxc_PixelAdjust;")
     body = []
     for v in ps_inputs:
@@ -1021,6 +1076,8 @@ def default_vertex_shader(ps_inputs: Sequence[Any], options: GlslOptions) -> str
         base = v.semantic.rstrip("0123456789")
         if v.flat:
             val = "ivec4(0, 0, 0, 1)"
+        elif from_attributes:
+            val = f"a_{v.semantic}"
         elif base == "TEXCOORD":
             val = "vec4((a_POSITION0.x + 1.0) * 0.5, (1.0 - a_POSITION0.y) * 0.5, 0.0, 1.0)"
         else:

@@ -155,7 +155,7 @@ def brick_set() -> dict[str, np.ndarray]:
     col = np.floor(u * 4 + 0.5 * (row % 2))
     tint = 0.85 + 0.15 * np.sin(col * 12.9898 + row * 78.233) ** 2   # per-brick shade
     brick = rgb(0.62 * tint, 0.26 * tint, 0.18 * tint) * (0.85 + 0.3 * noise)[..., None]
-    mortar = rgb(0.72, 0.70, 0.66) * (0.9 + 0.1 * noise)[..., None]
+    mortar = np.array([0.72, 0.70, 0.66]) * (0.9 + 0.1 * noise)[..., None]
     diffuse = np.where((h > 0.02)[..., None], brick, mortar)
     # Normals from central differences (wrap addressing), height scale 'depth' in texels.
     depth = 6.0

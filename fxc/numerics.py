@@ -1,0 +1,668 @@
+"""Numerical analyses of an effect's shaders: stability on extreme inputs, accuracy against run time.
+
+Input:  an effect path (or text), a technique and pass (all of them for ``stability``).
+Output: ``StabilityReport`` (every source location where finite operands produced NaN/Inf, with
+        the inputs that triggered it) and ``AccuracyReport`` (GPU and wall time of the compiled
+        pixel shader next to its error against the float64 interpreter). Both are plain data
+        with ``to_json()``.
+
+Stability (``stability``): each pass's vertex and pixel entries run in the interpreter
+(``fxc.interp``, float32 by default: the GPU's precision) over a lane grid:
+- ``ORDINARY`` lanes: varyings uniform in [-1, 1] (COLORn in [0, 1]), uniforms at their
+  initial values (no initialiser: 0, square matrices identity), textures random in [0, 1];
+- for every input slot (each varying, each numeric uniform the entry reaches, each texture it
+  samples), ``ORDINARY`` lanes again with only that slot set to each value of ``EXTREMES``
+  (0 = a zero-length vector, -0, +/-1e-38, +/-1e38, +/-Inf, NaN, unit axes; textures: black,
+  white, mid-grey (a mid-grey normal map decodes to a zero vector)).
+An issue is a source expression whose operands were finite on some lane but whose value was
+NaN or Inf there (the interpreter's ``BadValue``); its triggers are the (slot, value) pairs of
+those lanes (``ordinary inputs`` when it also happens without any extreme value).
+
+Accuracy (``accuracy``), "probe" mode, chosen because it is exact: the pass's compiled GLSL
+fragment shader is rewritten so that each varying ``v_X`` is read with ``texelFetch`` from an
+RGBA32F texture at the pixel's own coordinate, instead of being interpolated. Every pixel of a
+WxH RGBA32F target then runs the shader on exactly the float32 input values we chose (uniform
+in [-1, 1]; textures random, sampled nearest with wrap on both sides), and the interpreter runs
+the entry on the same values in float64 (the reference) and float32 (to separate rounding from
+formula error). The full-screen triangle is drawn ``reps`` times; GPU time is the median of
+``ctx.query(time=True)`` (GL_TIME_ELAPSED), wall time the median of draw + ``ctx.finish()``.
+Errors are over every non-discarded pixel and every component of each COLORn output: max
+absolute, max relative (where |reference| > 1e-30) and max ULP, the distance in float32 steps
+between the GPU value and the float32-rounded reference.
+"""
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from . import ast
+from . import types as T
+from .check import CheckedModule, FuncSym, VarSym
+from .diagnostics import CODES, Diagnostics, FxcError
+from .interp import ImageSampler, InputSlot, Interpreter, InterpError, entry_inputs, \
+    sampler_texture
+from .types import Numeric, ObjectType
+
+CODES.update({
+    "E0560": "the reference interpreter cannot evaluate this shader",
+    "E0561": "accuracy check not available (no OpenGL context or the pass does not compile)",
+})
+
+ORDINARY = 8          # ordinary lanes (and lanes per extreme value)
+
+EXTREMES: list[tuple[str, float | None]] = [
+    ("0", 0.0), ("-0", -0.0), ("1e-38", 1e-38), ("-1e-38", -1e-38), ("1e38", 1e38),
+    ("-1e38", -1e38), ("+Inf", np.inf), ("-Inf", -np.inf), ("NaN", np.nan),
+    ("unit x", None), ("unit -z", None),
+]
+TEXTURE_EXTREMES: list[tuple[str, float]] = [("black", 0.0), ("white", 1.0), ("grey 0.5", 0.5)]
+
+
+# --------------------------------------------------------------------------------------------
+# Reports
+
+
+@dataclass(slots=True)
+class Trigger:
+    input: str            # 'IN.normal', 'uniform materialShininess', 'texture normalMap'
+    value: str            # '0', '1e38', 'NaN', 'ordinary inputs', ...
+    lanes: int
+
+
+@dataclass(slots=True)
+class Issue:
+    technique: str
+    pass_name: str
+    stage: str            # 'vertex' | 'pixel'
+    entry: str
+    function: str         # the function the expression is in
+    file: str
+    line: int
+    col: int
+    expression: str
+    kind: str             # 'NaN' | 'Inf'
+    lanes: int
+    triggers: list[Trigger] = field(default_factory=list)
+    also: list[str] = field(default_factory=list)     # other 'Tech/pass' with the same issue
+
+    @property
+    def where(self) -> str:
+        return f"{self.file}:{self.line}:{self.col}"
+
+    @property
+    def ordinary(self) -> bool:
+        return any(t.value == "ordinary inputs" for t in self.triggers)
+
+
+@dataclass(slots=True)
+class StabilityReport:
+    path: str
+    precision: str
+    issues: list[Issue] = field(default_factory=list)
+    checked: list[str] = field(default_factory=list)     # 'Tech/pass vertex LightingVS (N lanes)'
+    skipped: list[str] = field(default_factory=list)     # what could not be interpreted, and why
+    notes: list[str] = field(default_factory=list)
+
+    def to_json(self) -> dict:
+        d = asdict(self)
+        for i, iss in zip(d["issues"], self.issues):
+            i["where"] = iss.where
+        return d
+
+
+@dataclass(slots=True)
+class AccuracyReport:
+    path: str
+    technique: str
+    pass_name: str
+    entry: str
+    device: str
+    software: bool
+    size: tuple[int, int]
+    reps: int
+    gpu_time_ms: float | None          # median GL_TIME_ELAPSED per draw
+    wall_time_ms: float                # median draw + finish
+    lanes: int                         # pixels compared (not discarded, finite reference)
+    max_abs: float
+    max_rel: float
+    max_ulp: int
+    mean_ulp: float
+    f32_max_ulp: int                   # float32 interpreter vs float64: rounding alone
+    nonfinite_mismatch: int            # pixels where exactly one of GPU/reference is NaN/Inf
+    worst: dict[str, Any] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+
+    def to_json(self) -> dict:
+        return asdict(self)
+
+
+# --------------------------------------------------------------------------------------------
+# Shared helpers
+
+
+def _load(path: str, defines: dict[str, str] | None, include_dirs: tuple[str, ...]) -> Any:
+    from .api import load
+    return load(path, defines=defines, include_dirs=include_dirs)
+
+
+def _pass_entries(comp: Any, technique: str, pass_name: str
+                  ) -> list[tuple[str, FuncSym, str, list[Any]]]:
+    """(stage, entry, profile, bound compile-argument values) of a pass."""
+    from .lower import _eval_args, _find_pass, _pass_shaders
+    cm: CheckedModule = comp.checked
+    found = _find_pass(comp.module, technique, pass_name, comp.effect)
+    if found is None:
+        d = Diagnostics(source_map=comp.diagnostics.source_map)
+        d.error("E0502", f"no pass '{pass_name}' in technique '{technique}'")
+        raise FxcError(d)
+    d = Diagnostics(source_map=comp.diagnostics.source_map)
+    out = []
+    for stage, (ce, _st) in _pass_shaders(cm, found[1], d).items():
+        if ce is None or stage not in ("vertex", "fragment"):
+            continue
+        fs = [f for f in cm.function(ce.entry) if f.decl.body is not None]
+        if not fs:
+            continue
+        bound = []
+        for expr, v in _eval_args(cm, ce.args, d):
+            bound.append(expr.name if v is None and isinstance(expr, ast.Ident) else v)
+        out.append(("pixel" if stage == "fragment" else "vertex", fs[0], ce.profile, bound))
+    return out
+
+
+def reachable(f: FuncSym) -> tuple[list[VarSym], list[FuncSym]]:
+    """The globals ``f`` reads (transitively through its callees) and the functions it calls."""
+    seen: list[FuncSym] = []
+    glob: list[VarSym] = []
+
+    def visit(g: FuncSym) -> None:
+        if g in seen:
+            return
+        seen.append(g)
+        for v in g.globals_used:
+            if v not in glob:
+                glob.append(v)
+        for c in g.callees:
+            visit(c)
+    visit(f)
+    return glob, seen
+
+
+def uniform_values(effect: Any) -> dict[str, Any]:
+    """Effect parameter initial values by name (None when the parameter has none)."""
+    return {p.name: p.initial for p in effect.parameters
+            if not isinstance(p.initial, str)}
+
+
+# Host-set parameters (SAS semantics) that have no initialiser get a typical value.
+SEMANTIC_DEFAULTS = {"viewportpixelsize": [512.0, 512.0], "time": [1.0],
+                     "viewportsize": [512.0, 512.0]}
+
+
+def ordinary_uniform(interp: Interpreter, g: VarSym, values: dict[str, Any]) -> Any:
+    """The value of uniform ``g`` for ordinary lanes: ``values[g.name]`` (the effect's
+    initial value), else its initialiser, else a typical value for its semantic, else 1 in
+    every component (identity for square matrices)."""
+    t = g.type
+    if values.get(g.name) is not None:
+        return interp.constant(values[g.name], t)
+    init = getattr(g.decl, "init", None)
+    if init is not None and not isinstance(init, (ast.StateBlock, ast.CompileExpr)):
+        return interp._uniform_value(g)
+    sem = (g.semantic or "").lower()
+    if sem in SEMANTIC_DEFAULTS:
+        return interp.constant(SEMANTIC_DEFAULTS[sem], t)
+    if isinstance(t, Numeric) and t.is_matrix and t.rows == t.cols:
+        return interp.default_uniform(t)
+    return interp.constant([1.0], t)
+
+
+def _ordinary(slot: InputSlot, rng: np.random.Generator, n: int) -> np.ndarray:
+    k = slot.type.size
+    if slot.semantic.startswith("COLOR"):
+        return rng.uniform(0, 1, (n, k))
+    return rng.uniform(-1, 1, (n, k))
+
+
+def _extreme(name: str, value: float | None, k: int) -> np.ndarray:
+    if value is None:
+        v = np.zeros(k)
+        if name == "unit x":
+            v[0] = 1.0
+        else:
+            v[min(2, k - 1)] = -1.0
+        return v
+    return np.full(k, value)
+
+
+# --------------------------------------------------------------------------------------------
+# Stability
+
+
+@dataclass(slots=True)
+class _Slot:
+    label: str
+    kind: str                  # 'varying' | 'uniform' | 'texture'
+    size: int
+    varying: InputSlot | None = None
+    uniform: VarSym | None = None
+    texture: str | None = None
+
+
+class _StabilitySampler:
+    """Random textures in [0, 1] (8x8, nearest, wrap), with per-lane overrides."""
+
+    def __init__(self, n: int, rng: np.random.Generator) -> None:
+        self.rng = rng
+        self.images: dict[str, np.ndarray] = {}
+        self.overrides: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        self.inner = ImageSampler(filter="nearest")
+
+    def __call__(self, sampler: str, texture: str | None, kind: str, coord: np.ndarray,
+                 lod: np.ndarray | None) -> np.ndarray:
+        key = texture or sampler
+        if key not in self.images:
+            self.images[key] = self.rng.uniform(0, 1, (8, 8, 4))
+            self.inner.images[key] = self.images[key]
+        c = coord if kind in ("1D", "2D") else coord[:, :2]
+        out = self.inner(sampler, key, "2D", c, lod)
+        if key in self.overrides:
+            m, v = self.overrides[key]
+            out = np.where(m[:, None], v.astype(out.dtype), out)
+        return out
+
+
+def stability(source: str | os.PathLike, technique: str | None = None, pass_name: str | None = None,
+              *, precision: str = "float32", defines: dict[str, str] | None = None,
+              include_dirs: tuple[str, ...] = (), seed: int = 1) -> StabilityReport:
+    effect = _load(os.fspath(source), defines, include_dirs)
+    comp = effect._compilation
+    report = StabilityReport(comp.path, precision)
+    values = uniform_values(effect)
+    for tech in effect.techniques:
+        if technique is not None and tech.name != technique:
+            continue
+        for p in tech.passes:
+            if pass_name is not None and p.name != pass_name:
+                continue
+            for stage, f, profile, bound in _pass_entries(comp, tech.name, p.name):
+                tag = f"{tech.name}/{p.name} {stage} {f.name}"
+                try:
+                    _stability_entry(report, comp.checked, tech.name, p.name, stage, f, profile,
+                                     bound, values, precision, seed, tag)
+                except InterpError as e:
+                    report.skipped.append(f"{tag}: {e}")
+    report.issues = _merge(report.issues)
+    return report
+
+
+def _merge(issues: list[Issue]) -> list[Issue]:
+    """One issue per (location, stage, entry): passes that share an entry (and the same
+    include file) report it once, with the passes listed and lanes/triggers summed."""
+    out: dict[tuple[Any, ...], Issue] = {}
+    for i in issues:
+        key = (i.file, i.line, i.col, i.stage, i.entry)
+        m = out.get(key)
+        if m is None:
+            out[key] = i
+            continue
+        if i.kind == "NaN":
+            m.kind = "NaN"
+        tag = f"{i.technique}/{i.pass_name}"
+        if tag not in m.also:
+            m.also.append(tag)
+        m.lanes += i.lanes
+        trig = {(t.input, t.value): t for t in m.triggers}
+        for t in i.triggers:
+            if (t.input, t.value) in trig:
+                trig[(t.input, t.value)].lanes += t.lanes
+            else:
+                m.triggers.append(t)
+    return sorted(out.values(), key=lambda i: (i.file, i.line, i.col, i.stage))
+
+
+def _slots(cm: CheckedModule, f: FuncSym, bound: list[Any]) -> list[_Slot]:
+    slots = [_Slot(s.name, "varying", s.type.size, varying=s) for s in entry_inputs(f)]
+    glob, _ = reachable(f)
+    unbound = [p for p in f.params if "uniform" in p.qualifiers][len(bound):]
+    for g in glob + unbound:
+        if g.kind not in ("global", "param") or g.const:
+            continue
+        t = g.type
+        if isinstance(t, Numeric) and t.is_float:
+            slots.append(_Slot(f"uniform {g.name}", "uniform", t.size, uniform=g))
+        elif isinstance(t, ObjectType) and t.is_sampler:
+            tex = sampler_texture(g.decl) or g.name
+            slots.append(_Slot(f"texture {tex}", "texture", 4, texture=tex))
+        elif isinstance(t, ObjectType) and t.is_texture:
+            slots.append(_Slot(f"texture {g.name}", "texture", 4, texture=g.name))
+    return slots
+
+
+def _stability_entry(report: StabilityReport, cm: CheckedModule, tech: str, pass_name: str,
+                     stage: str, f: FuncSym, profile: str, bound: list[Any],
+                     values: dict[str, Any], precision: str, seed: int, tag: str) -> None:
+    rng = np.random.default_rng(seed)
+    slots = _slots(cm, f, bound)
+    groups: list[tuple[int, str]] = [(-1, "ordinary inputs")]
+    for si, s in enumerate(slots):
+        ex = TEXTURE_EXTREMES if s.kind == "texture" else EXTREMES
+        for name, _v in ex:
+            if name.startswith("unit") and s.size < 2:
+                continue
+            groups.append((si, name))
+    n = ORDINARY * len(groups)
+    lane_group = np.repeat(np.arange(len(groups)), ORDINARY)
+    # Ordinary values: the same ORDINARY lanes repeated for every group.
+    base: dict[int, np.ndarray] = {}
+    for si, s in enumerate(slots):
+        if s.kind == "varying":
+            assert s.varying is not None
+            base[si] = np.tile(_ordinary(s.varying, rng, ORDINARY), (len(groups), 1))
+    interp = Interpreter(cm, precision=precision, profile=profile)
+    interp.n = n
+    for si, s in enumerate(slots):
+        if s.kind == "uniform":
+            assert s.uniform is not None
+            interp._begin(n)
+            v = ordinary_uniform(interp, s.uniform, values)
+            base[si] = np.array(interp.flatten(v, s.uniform.type), dtype=np.float64)
+    sampler = _StabilitySampler(n, rng)
+    interp.sampler = sampler
+    for gi, (si, name) in enumerate(groups):
+        if si < 0:
+            continue
+        lanes = lane_group == gi
+        s = slots[si]
+        if s.kind == "texture":
+            assert s.texture is not None
+            val = dict(TEXTURE_EXTREMES)[name]
+            m, v = sampler.overrides.get(s.texture, (np.zeros(n, bool), np.zeros((n, 4))))
+            v = v.copy()
+            v[lanes] = val
+            sampler.overrides[s.texture] = (m | lanes, v)
+            continue
+        value = dict(EXTREMES)[name]
+        base[si][lanes] = _extreme(name, value, s.size)
+    inputs = {s.varying.semantic: base[si] for si, s in enumerate(slots)
+              if s.kind == "varying" and s.varying is not None}
+    uniforms = {s.uniform.name: base[si] for si, s in enumerate(slots) if s.kind == "uniform"
+                and s.uniform is not None}
+    interp.uniform_values = uniforms
+    with np.errstate(all="ignore"):
+        res = interp.run(f, inputs, n, bound=[_bound_value(b, p) for b, p in zip(
+            bound, [p for p in f.params if "uniform" in p.qualifiers])], profile=profile)
+    report.checked.append(f"{tag} ({n} lanes)")
+    report.notes.extend(f"{tag}: {x}" for x in res.notes)
+    for ev in res.events:
+        trig: dict[tuple[int, str], int] = {}
+        for gi in lane_group[ev.mask]:
+            key = groups[gi]
+            trig[key] = trig.get(key, 0) + 1
+        triggers = [Trigger("" if si < 0 else slots[si].label, name, c)
+                    for (si, name), c in sorted(trig.items(), key=lambda kv: (kv[0][0] >= 0,
+                                                                              -kv[1]))]
+        report.issues.append(Issue(tech, pass_name, stage, f.name, ev.function, ev.file, ev.line,
+                                   ev.col, ev.text, ev.kind, ev.lanes, triggers))
+
+
+def _bound_value(b: Any, p: VarSym) -> Any:
+    if isinstance(p.type, ObjectType):
+        return str(b)
+    return b
+
+
+# --------------------------------------------------------------------------------------------
+# Accuracy
+
+
+_PROBE_VS = """#version 330 core
+void main() {
+    vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
+    gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
+}
+"""
+
+
+def probe_fragment(code: str) -> tuple[str, list[tuple[str, str, bool]]]:
+    """Rewrite a fragment shader so every varying ``v_X`` is fetched from a texture
+    ``fxc_probe_X`` at the pixel's own coordinate. Returns the code and (varying, texture
+    uniform, integer) triples."""
+    import re
+    found: list[tuple[str, str, bool]] = []
+
+    def repl(m: re.Match[str]) -> str:
+        flat, gtype, name = bool(m.group(1)), m.group(2), m.group(3)
+        is_int = gtype.startswith("ivec") or gtype == "int"
+        tex = "fxc_probe_" + name[2:]
+        found.append((name, tex, is_int))
+        return f"uniform {'isampler2D' if is_int else 'sampler2D'} {tex};\n{gtype} {name};"
+    pat = re.compile(r"^(?:layout\s*\([^)]*\)\s*)?(flat\s+)?(?:smooth\s+|noperspective\s+)?"
+                     r"(?:centroid\s+)?in\s+(\w+)\s+(v_\w+)\s*;", re.M)
+    code = pat.sub(repl, code)
+    fetch = "".join(f"    {name} = {'ivec4' if i else 'vec4'}(texelFetch({tex}, "
+                    f"ivec2(gl_FragCoord.xy), 0));\n" for name, tex, i in found)
+    m = re.search(r"void\s+main\s*\(\s*(void)?\s*\)\s*\{\n?", code)
+    if m is None:
+        raise ValueError("no main() in the fragment shader")
+    code = code[:m.end()] + fetch + code[m.end():]
+    return code, found
+
+
+def _f32_ordered(x: np.ndarray) -> np.ndarray:
+    """float32 values as integers whose difference counts ULPs (sign-magnitude made monotonic)."""
+    i = np.asarray(x, np.float32).view(np.int32).astype(np.int64)
+    return np.where(i < 0, -(i & 0x7FFFFFFF), i)
+
+
+def ulp_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return np.abs(_f32_ordered(a) - _f32_ordered(b))
+
+
+def _set_uniform(prog: Any, name: str, flat: np.ndarray, type_name: str) -> None:
+    if name not in prog:
+        return
+    u = prog[name]
+    fmt = getattr(u, "fmt", "") or ""
+    if type_name.startswith("bool"):
+        vals = [bool(x) for x in flat]
+        u.value = vals[0] if len(vals) == 1 else tuple(vals)
+        return
+    dt = np.int32 if ("i" in fmt or type_name.startswith(("int", "uint"))) else np.float32
+    data = np.ascontiguousarray(flat.astype(dt))
+    need = u.array_length * u.dimension * 4 if hasattr(u, "dimension") else data.nbytes
+    raw = data.tobytes()
+    if len(raw) < need:
+        raw += bytes(need - len(raw))
+    u.write(raw[:need])
+
+
+def accuracy(source: str | os.PathLike, technique: str, pass_name: str | None = None, *,
+             size: tuple[int, int] = (128, 128), reps: int = 20, gpu: bool | None = None,
+             defines: dict[str, str] | None = None, include_dirs: tuple[str, ...] = (),
+             seed: int = 1) -> AccuracyReport:
+    """Time the pass's compiled pixel shader and compare it with the float64 interpreter."""
+    effect = _load(os.fspath(source), defines, include_dirs)
+    comp = effect._compilation
+    try:
+        tech = effect.technique(technique)
+    except KeyError:
+        d = Diagnostics(source_map=comp.diagnostics.source_map)
+        d.error("E0502", f"no technique '{technique}' (have: "
+                f"{', '.join(t.name for t in effect.techniques)})")
+        raise FxcError(d) from None
+    if pass_name is None:
+        pass_name = tech.passes[0].name
+    entries = [e for e in _pass_entries(comp, technique, pass_name) if e[0] == "pixel"]
+    if not entries:
+        d = Diagnostics(source_map=comp.diagnostics.source_map)
+        d.error("E0561", f"pass '{technique}/{pass_name}' has no pixel shader")
+        raise FxcError(d)
+    _stage, f, profile, bound = entries[0]
+    program = effect.compile(technique, pass_name)
+    assert program.fragment is not None
+    w, h = size
+    n = w * h
+    rng = np.random.default_rng(seed)
+    cm: CheckedModule = comp.checked
+
+    # Inputs: float32 values, pixel (x, y) is lane y*w + x (GL rows, bottom first).
+    slots = entry_inputs(f)
+    xs, ys = np.meshgrid(np.arange(w), np.arange(h))
+    px, py = xs.ravel().astype(np.float64), ys.ravel().astype(np.float64)
+    inputs: dict[str, np.ndarray] = {}
+    for s in slots:
+        base = s.semantic.rstrip("0123456789")
+        if base == "VPOS":
+            inputs[s.semantic] = np.stack([px, py], axis=1)
+        elif base == "POSITION":
+            inputs[s.semantic] = np.stack([px + 0.5, py + 0.5, np.full(n, 0.5), np.ones(n)], 1)
+        elif base == "VFACE":
+            inputs[s.semantic] = np.ones((n, 1))
+        else:
+            inputs[s.semantic] = _ordinary(s, rng, n).astype(np.float32).astype(np.float64)
+
+    # Uniforms: initial values; none -> the interpreter's default (0, identity matrices).
+    values = uniform_values(effect)
+    probe = Interpreter(cm)
+    probe._begin(1)
+    flat_uniforms: dict[str, tuple[np.ndarray, str]] = {}
+    for u in program.uniforms:
+        g = cm.globals.get(u.parameter)
+        if g is None or not isinstance(g.type, (Numeric, T.ArrayType)):
+            continue
+        v = ordinary_uniform(probe, g, values)
+        flat_uniforms[u.name] = (np.asarray(probe.flatten(v, g.type))[0].astype(np.float64),
+                                 u.type)
+        values[g.name] = flat_uniforms[u.name][0]
+    textures = {s.texture or s.sampler: rng.uniform(0, 1, (16, 16, 4)).astype(np.float32)
+                .astype(np.float64) for s in program.samplers}
+
+    from .runtime.context import shared_context
+    glc = shared_context(gpu)
+    ctx = glc.ctx
+    code, fetched = probe_fragment(program.fragment.code)
+    import moderngl
+    prog = ctx.program(vertex_shader=_PROBE_VS, fragment_shader=code)
+    for name, (flat, tname) in flat_uniforms.items():
+        _set_uniform(prog, name, flat, tname)
+    gl_objects: list[Any] = []
+    unit = 0
+    for s in program.samplers:
+        img = textures[s.texture or s.sampler]
+        t = ctx.texture((img.shape[1], img.shape[0]), 4, img.astype("f4").tobytes(), dtype="f4")
+        t.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        t.repeat_x = t.repeat_y = True
+        t.use(location=s.unit)
+        if s.name in prog:
+            prog[s.name].value = s.unit
+        gl_objects.append(t)
+        unit = max(unit, s.unit + 1)
+    by_varying = {f"v_{sem}": sem for sem in inputs}
+    for name, texname, is_int in fetched:
+        sem = by_varying.get(name)
+        data = np.zeros((n, 4), np.float64)
+        data[:, 3] = 1.0
+        if sem is not None:
+            a = inputs[sem]
+            data[:, :a.shape[1]] = a
+        if is_int:
+            t = ctx.texture((w, h), 4, data.astype("i4").tobytes(), dtype="i4")
+        else:
+            t = ctx.texture((w, h), 4, data.astype("f4").tobytes(), dtype="f4")
+        t.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        t.use(location=unit)
+        if texname in prog:
+            prog[texname].value = unit
+        unit += 1
+        gl_objects.append(t)
+    outs = sorted(program.outputs, key=lambda o: o.location)
+    colors = [o for o in outs if o.semantic.startswith("COLOR")]
+    attachments = [ctx.renderbuffer((w, h), 4, dtype="f4") for _ in colors] or \
+        [ctx.renderbuffer((w, h), 4, dtype="f4")]
+    depth = ctx.depth_renderbuffer((w, h))
+    fbo = ctx.framebuffer(attachments, depth)
+    gl_objects += attachments + [depth, fbo]
+    vao = ctx.vertex_array(prog, [])
+    fbo.use()
+    ctx.viewport = (0, 0, w, h)
+    ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
+    sentinel = -12345.0
+    gpu_times: list[float] = []
+    wall: list[float] = []
+    for i in range(reps + 2):
+        fbo.clear(sentinel, sentinel, sentinel, sentinel)
+        ctx.finish()
+        q = ctx.query(time=True)
+        t0 = time.perf_counter()
+        with q:
+            vao.render(moderngl.TRIANGLES, vertices=3)
+        ctx.finish()
+        t1 = time.perf_counter()
+        if i >= 2:                      # two warm-up draws (shader compile, first upload)
+            wall.append((t1 - t0) * 1e3)
+            if q.elapsed:
+                gpu_times.append(q.elapsed / 1e6)
+    gpu_out = {o.semantic: np.frombuffer(fbo.read(components=4, dtype="f4", attachment=i),
+                                         np.float32).reshape(n, 4)
+               for i, o in enumerate(colors)}
+    for o in gl_objects + [vao, prog]:
+        o.release()
+
+    # The reference (float64) and the float32 interpreter on the same inputs.
+    def interp_run(precision: str) -> Any:
+        it = Interpreter(cm, precision=precision, uniforms=values, profile=profile,
+                         sampler=ImageSampler(images=textures, filter="nearest"), track=False)
+        with np.errstate(all="ignore"):
+            return it.run(f, inputs, n, bound=[_bound_value(b, p) for b, p in zip(
+                bound, [p for p in f.params if "uniform" in p.qualifiers])], profile=profile)
+    ref = interp_run("float64")
+    r32 = interp_run("float32")
+
+    keep = ~ref.discarded
+    abs_max, rel_max, ulp_max, ulp_sum, count, f32_ulp, mismatch = 0.0, 0.0, 0, 0.0, 0, 0, 0
+    worst: dict[str, Any] = {}
+    for o in colors:
+        k = T.flat_size(T.parse_builtin(o.type) or T.vec("float", 4))
+        g = gpu_out[o.semantic][:, :k].astype(np.float64)
+        r = np.asarray(ref.outputs[o.semantic], np.float64)[:, :k]
+        r3 = np.asarray(r32.outputs[o.semantic], np.float64)[:, :k]
+        fin_r, fin_g = np.isfinite(r), np.isfinite(g)
+        mismatch += int((keep[:, None] & (fin_r != fin_g)).any(axis=1).sum())
+        ok = keep[:, None] & fin_r & fin_g
+        if not ok.any():
+            continue
+        err = np.abs(g - r)
+        ulp = ulp_distance(g, r.astype(np.float32))
+        ulp3 = ulp_distance(r3, r.astype(np.float32))
+        with np.errstate(all="ignore"):
+            rel = np.where(np.abs(r) > 1e-30, err / np.abs(r), 0.0)
+        abs_max = max(abs_max, float(err[ok].max()))
+        rel_max = max(rel_max, float(rel[ok].max()))
+        f32_ulp = max(f32_ulp, int(ulp3[ok & np.isfinite(r3)].max(initial=0)))
+        ulp_sum += float(ulp[ok].sum())
+        count += int(ok.sum())
+        u = np.where(ok, ulp, -1)
+        lane, comp_i = np.unravel_index(int(np.argmax(u)), u.shape)
+        if int(u[lane, comp_i]) >= ulp_max and (not worst or int(u[lane, comp_i]) > ulp_max
+                                                 or err[lane, comp_i] > worst.get("abs", 0)):
+            ulp_max = int(u[lane, comp_i])
+            worst = {"output": o.semantic, "component": "xyzw"[comp_i],
+                     "pixel": [int(px[lane]), int(py[lane])], "gpu": float(g[lane, comp_i]),
+                     "reference": float(r[lane, comp_i]), "abs": float(err[lane, comp_i]),
+                     "ulp": ulp_max,
+                     "inputs": {s.name: [float(x) for x in inputs[s.semantic][lane]]
+                                for s in slots}}
+    notes = []
+    if not gpu_times:
+        notes.append("GL_TIME_ELAPSED returned 0: GPU time not available on this context")
+    if int(ref.discarded.sum()):
+        notes.append(f"{int(ref.discarded.sum())} pixels discarded (not compared)")
+    return AccuracyReport(comp.path, technique, pass_name, f.name, glc.describe(), glc.software,
+                          (w, h), reps, float(np.median(gpu_times)) if gpu_times else None,
+                          float(np.median(wall)), int(keep.sum()), abs_max, rel_max, ulp_max,
+                          ulp_sum / max(count, 1), f32_ulp, mismatch, worst, notes)

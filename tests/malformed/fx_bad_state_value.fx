@@ -1,0 +1,7 @@
+float4 PS() : COLOR { return 1; }
+technique T {
+    pass P {
+        CullMode = Sideways;
+        PixelShader = compile ps_2_0 PS();
+    }
+}

@@ -1,0 +1,6 @@
+float4 VS(float4 p : POSITION) : POSITION { return p; }
+technique T {
+    pass P {
+        VertexShader = compile ps_2_0 VS();
+    }
+}

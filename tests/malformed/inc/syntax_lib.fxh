@@ -1,0 +1,3 @@
+float Helper(float x) {
+    return x * 2
+}

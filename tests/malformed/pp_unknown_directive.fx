@@ -1,0 +1,2 @@
+float a;
+#incldue "common.fxh"

@@ -1,0 +1,2 @@
+#define SQ(x) ((x) * (x))
+float a = SQ(2;

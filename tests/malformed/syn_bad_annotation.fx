@@ -1,0 +1,4 @@
+float Scale <
+    string UIName = "Scale";
+    float UIMin = ;
+> = 1.0;

@@ -1,0 +1,4 @@
+struct VSOut {
+    float4 pos : POSITION;
+    float2 uv : TEXCOORD0
+};

@@ -1,0 +1,273 @@
+"""Lowering: dead-code elimination, compile-argument binding, the stage interface (semantics,
+varyings, built-ins), D3D constant registers, samplers/units, and ``lower_entry``. Every GLSL
+program produced here is validated by glslangValidator."""
+from __future__ import annotations
+
+import pytest
+
+from fxc import api
+from fxc.diagnostics import Diagnostics, FxcError
+from fxc.lower import allocate_registers, canonical_semantic, lower_entry, lower_pass
+
+from execgl import context, glslang_ok
+
+
+def compile_pass(src: str, tech: str, pass_name: str = "P", target: str = "glsl330"):
+    comp = api.front_end(src, path="t.fx")
+    return lower_pass(comp, tech, pass_name, target, Diagnostics(source_map=comp.diagnostics.source_map))
+
+
+def assert_valid(prog) -> None:
+    for st, stage in ((prog.vertex, "vert"), (prog.fragment, "frag")):
+        if st is not None:
+            ok, log = glslang_ok(st.code, stage)
+            assert ok, log + st.code
+
+
+def twenty_techniques() -> str:
+    parts = ["float4x4 WVP;", "float unusedGlobal;", "float helperUnused(float x) { return x * unusedGlobal; }"]
+    for i in range(20):
+        parts.append(f"float4 Tint{i}; float Scale{i};")
+        parts.append(f"float4 helper{i}(float4 c) {{ return c * Tint{i}; }}")
+        parts.append(f"float4 deadHelper{i}(float4 c) {{ return c + Scale{i}; }}")
+        parts.append(f"float4 VS{i}(float4 p : POSITION) : POSITION {{ return mul(p, WVP) * Scale{i}; }}")
+        parts.append(f"float4 PS{i}() : COLOR {{ return helper{i}(float4(1, 1, 1, 1)); }}")
+        parts.append(f"technique T{i} {{ pass P {{ VertexShader = compile vs_2_0 VS{i}(); "
+                     f"PixelShader = compile ps_2_0 PS{i}(); }} }}")
+    return "\n".join(parts)
+
+
+def test_dead_code_elimination_over_twenty_techniques():
+    src = twenty_techniques()
+    prog = compile_pass(src, "T7")
+    assert prog.functions == ["VS7", "helper7", "PS7"]
+    assert sorted(u.parameter for u in prog.uniforms) == ["Scale7", "Tint7", "WVP"]
+    code = prog.vertex.code + prog.fragment.code
+    for i in range(20):
+        assert f"deadHelper{i}" not in code
+        if i != 7:
+            assert f"Tint{i}" not in code and f"helper{i}(" not in code and f"VS{i}" not in code
+    assert "unusedGlobal" not in code and "helperUnused" not in code
+    assert "Tint7" not in prog.vertex.code and "WVP" not in prog.fragment.code
+    assert_valid(prog)
+
+
+def test_compile_arguments_become_constants_and_unbound_uniform_parameters_uniforms():
+    src = """float4 VS(float4 p : POSITION, uniform float k) : POSITION { return p * k; }
+    float4 PS(uniform float3 tint, uniform float gain) : COLOR { return float4(tint * gain, 1); }
+    technique T { pass P { VertexShader = compile vs_2_0 VS(2.5); PixelShader = compile ps_2_0 PS(float3(1, 0.5, 0)); } }"""
+    prog = compile_pass(src, "T")
+    assert "VS(fxc_p0, 2.5)" in prog.vertex.code
+    assert "PS(vec3(1.0, 0.5, 0.0), gain)" in prog.fragment.code
+    assert [u.parameter for u in prog.uniforms] == ["gain"]
+    assert_valid(prog)
+
+
+def test_too_many_compile_arguments_is_an_error():
+    src = """float4 VS(float4 p : POSITION) : POSITION { return p; }
+    technique T { pass P { VertexShader = compile vs_2_0 VS(1); } }"""
+    with pytest.raises(FxcError) as e:
+        compile_pass(src, "T")
+    assert [d.code for d in e.value.diagnostics.errors] == ["E0505"]
+
+
+INTERFACE_FX = """
+struct VIn { float4 pos : POSITION; float3 n : NORMAL; float2 uv : TEXCOORD0; float4 col : COLOR0; };
+struct VOut { float4 pos : POSITION; float2 uv : TEXCOORD0; float3 n : TEXCOORD1; float4 col : COLOR0; };
+VOut VS(VIn i) { VOut o; o.pos = i.pos; o.uv = i.uv; o.n = i.n; o.col = i.col; return o; }
+struct POut { float4 c0 : COLOR0; float4 c1 : COLOR1; float d : DEPTH; };
+POut PS(float2 n : TEXCOORD1, float4 col : COLOR0, float4 extra : TEXCOORD5, float face : VFACE, float2 vpos : VPOS) {
+    POut o; o.c0 = float4(n, 0, 1) + col + extra; o.c1 = face; o.d = vpos.x; return o; }
+technique T { pass P { VertexShader = compile vs_3_0 VS(); PixelShader = compile ps_3_0 PS(); } }
+"""
+
+
+def test_interface_attributes_varyings_outputs_and_builtins():
+    prog = compile_pass(INTERFACE_FX, "T")
+    assert [(a.name, a.semantic, a.type, a.location) for a in prog.attributes] == [
+        ("a_POSITION0", "POSITION0", "float4", 0), ("a_NORMAL0", "NORMAL0", "float3", 1),
+        ("a_TEXCOORD0", "TEXCOORD0", "float2", 2), ("a_COLOR0", "COLOR0", "float4", 3)]
+    assert [(o.name, o.semantic, o.location) for o in prog.outputs] == [
+        ("o_COLOR0", "COLOR0", 0), ("o_COLOR1", "COLOR1", 1), ("gl_FragDepth", "DEPTH0", 0)]
+    v, f = prog.vertex.code, prog.fragment.code
+    assert "out vec4 v_TEXCOORD1;" in v and "in vec4 v_TEXCOORD1;" in f
+    assert "v_TEXCOORD1 = vec4(fxc_ret.n, 1.0);" in v
+    assert "fxc_p0 = v_TEXCOORD1.xy;" in f
+    assert "gl_Position = fxc_d3d_position(fxc_ret.pos);" in v
+    assert "v_TEXCOORD5" not in f and "vec4(0.0, 0.0, 0.0, 1.0)" in f     # not written by VS
+    assert "(gl_FrontFacing ? 1.0 : -1.0)" in f and "(gl_FragCoord.xy - 0.5)" in f
+    assert "gl_FragDepth = fxc_ret.d;" in f
+    assert_valid(prog)
+    context().program(vertex_shader=v, fragment_shader=f).release()    # the stages link
+
+
+def test_vertex_shader_without_position_is_an_error():
+    src = """float4 VS(float4 p : POSITION) : TEXCOORD0 { return p; }
+    technique T { pass P { VertexShader = compile vs_2_0 VS(); } }"""
+    with pytest.raises(FxcError) as e:
+        compile_pass(src, "T")
+    assert e.value.diagnostics.errors[0].code == "E0504"
+
+
+@pytest.mark.parametrize("sem,want", [("TEXCOORD", "TEXCOORD0"), ("texcoord3", "TEXCOORD3"),
+                                      ("SV_Target1", "COLOR1"), ("SV_Position", "POSITION0"),
+                                      ("Color", "COLOR0"), ("SV_Depth", "DEPTH0")])
+def test_canonical_semantics(sem, want):
+    assert canonical_semantic(sem) == want
+
+
+REG_FX = """
+float4 A; float4x4 Unused; float4x3 C; row_major float4x3 D; float E; float4 F[3]; bool Flag;
+int N; float3x4 G;
+float4 PS() : COLOR { float4 r = A + float4(mul(float4(1,1,1,1), C), 0) + float4(mul(float4(1,1,1,1), D), 0)
+    + E + F[2] + N + float4(mul(float3(1,1,1), G)); if (Flag) r = 0; return r; }
+"""
+
+
+def test_sm3_constant_registers_follow_declaration_order_and_majority():
+    comp = api.front_end(REG_FX, path="t.fx")
+    prog = lower_entry(comp, "PS", "ps_3_0", "glsl330", Diagnostics())
+    regs = {u.parameter: (u.register_set, u.registers) for u in prog.uniforms}
+    assert regs == {"A": ("c", (0, 1)), "C": ("c", (1, 3)), "D": ("c", (4, 4)),
+                    "E": ("c", (8, 1)), "F": ("c", (9, 3)), "Flag": ("b", (0, 1)),
+                    "N": ("c", (12, 1)), "G": ("c", (13, 4))}
+    assert "Unused" not in regs
+    assert {u.parameter: u.offset for u in prog.uniforms}["F"] == 36
+    assert_valid(prog)
+
+
+def test_sm4_cbuffer_packing_offsets():
+    src = """float a; float3 b; float2 c; float4x4 m; float d[2];
+    float4 main() : SV_Target { return a + float4(b, 1) + c.x + m[0] + d[1]; }"""
+    comp = api.front_end(src, path="t.fx")
+    prog = lower_entry(comp, "main", "ps_4_0", "glsl330", Diagnostics())
+    assert {u.parameter: u.offset for u in prog.uniforms} == {"a": 0, "b": 1, "c": 4, "m": 8, "d": 24}
+
+
+def test_samplers_units_texture_binding_and_kind_from_use():
+    src = """texture T0; texture T1;
+    sampler S0 = sampler_state { Texture = <T0>; };
+    sampler S1 = sampler_state { Texture = (T1); };
+    sampler SUnused = sampler_state { Texture = <T0>; };
+    float4 PS(float3 d : TEXCOORD0) : COLOR { return texCUBE(S1, d) + tex2D(S0, d.xy); }
+    float4 VS(float4 p : POSITION) : POSITION { return p; }
+    technique T { pass P { VertexShader = compile vs_2_0 VS(); PixelShader = compile ps_2_0 PS(); } }"""
+    prog = compile_pass(src, "T")
+    assert [(s.name, s.sampler, s.texture, s.kind, s.unit) for s in prog.samplers] == [
+        ("S0", "S0", "T0", "2D", 0), ("S1", "S1", "T1", "CUBE", 1)]
+    assert "uniform samplerCube S1;" in prog.fragment.code
+    assert "SUnused" not in prog.fragment.code
+    assert_valid(prog)
+
+
+def test_lower_entry_adds_default_vertex_shader_with_texcoords():
+    comp = api.front_end("float4 main(float2 uv : TEXCOORD0) : COLOR { return float4(uv, 0, 1); }",
+                         path="t.fx")
+    prog = lower_entry(comp, "main", "ps_2_0", "glsl330", Diagnostics())
+    assert prog.half_pixel and prog.attributes[0].name == "a_POSITION0"
+    assert "v_TEXCOORD0 = vec4((a_POSITION0.x + 1.0) * 0.5" in prog.vertex.code
+    assert_valid(prog)
+
+
+def test_reserved_glsl_names_are_renamed():
+    src = """struct output { float4 input : COLOR0; };
+    float4 mix(float4 sample) { return sample; }
+    output main(float4 filter : TEXCOORD0) { float active = 1; float common = 2; float partition = 3;
+        float smooth = 4; float gl_Thing = 5; float a__b = 6; output o; o.input = mix(filter) * active
+        * common * partition * smooth * gl_Thing * a__b; return o; }"""
+    comp = api.front_end(src, path="t.fx")
+    prog = lower_entry(comp, "main", "ps_3_0", "glsl330", Diagnostics())
+    code = prog.fragment.code
+    for name in ("input_fx", "output_fx", "mix_fx", "sample_fx", "filter_fx", "active_fx",
+                 "common_fx", "partition_fx", "smooth_fx", "fxgl_Thing", "a_xb_fx"):
+        assert name in code
+    assert_valid(prog)
+
+
+def test_line_map_points_back_to_fx_lines():
+    src = "float4 k;\n\nfloat4 main() : COLOR\n{\n    return k * 2;\n}\n"
+    comp = api.front_end(src, path="t.fx")
+    prog = lower_entry(comp, "main", "ps_3_0", "glsl330", Diagnostics())
+    lines = prog.fragment.code.splitlines()
+    (ret_line,) = [i + 1 for i, l in enumerate(lines) if "return (k * 2.0)" in l]
+    assert prog.fragment.line_map[ret_line] == ("t.fx", 5)
+
+
+def test_api_load_and_effect_compile():
+    effect = api.load(twenty_techniques(), path="t.fx")
+    prog = effect.compile("T3", "P")
+    assert prog.functions == ["VS3", "helper3", "PS3"]
+    assert effect.compile("T3", "P") is prog          # cached
+
+
+@pytest.mark.parametrize("target,opts", [("glsl450", ["-V"]), ("essl300", [])])
+def test_other_glsl_dialects_validate(target, opts):
+    import subprocess
+    for src_name in ("INTERFACE_FX",):
+        prog = compile_pass(globals()[src_name], "T", target=target)
+        for st, stage in ((prog.vertex, "vert"), (prog.fragment, "frag")):
+            out = ["-o", "/dev/null"] if opts else []
+            r = subprocess.run(["glslangValidator", *opts, "--stdin", "-S", stage, *out],
+                               input=st.code, text=True, capture_output=True)
+            assert r.returncode == 0, r.stdout + st.code
+
+
+def test_register_allocation_unit():
+    from fxc.check import VarSym
+    from fxc import types as T
+    syms = [VarSym("m", T.mat("float", 4, 4), "global"),
+            VarSym("r", T.mat("float", 3, 4), "global", row_major=True),
+            VarSym("s", T.StructType("S", (T.StructField("a", T.vec("float", 2)),
+                                           T.StructField("b", T.mat("float", 2, 2)))), "global")]
+    regs = allocate_registers(syms, "vs_3_0")
+    assert [regs[id(s)][1:3] for s in syms] == [(0, 4), (4, 3), (7, 3)]
+
+
+def test_explicit_register_is_honoured_and_others_fill_around_it():
+    src = """float4 a; float4 b : register(c1); float4x4 m;
+    float4 main() : COLOR { return a + b + m[0]; }"""
+    comp = api.front_end(src, path="t.fx")
+    prog = lower_entry(comp, "main", "ps_3_0", "glsl330", Diagnostics())
+    assert {u.parameter: u.registers for u in prog.uniforms} == {"a": (0, 1), "b": (1, 1), "m": (2, 4)}
+
+
+def test_unnamed_technique_and_pass_names():
+    src = """float4 VS(float4 p : POSITION) : POSITION { return p; }
+    float4 PS() : COLOR { return 1; }
+    technique { pass { VertexShader = compile vs_2_0 VS(); PixelShader = compile ps_2_0 PS(); } }"""
+    prog = compile_pass(src, "technique0", "p0")
+    assert prog.functions == ["VS", "PS"]
+
+
+def test_pass_without_vertex_shader_gets_a_pass_through_one():
+    src = """sampler2D s; float4 PS(float2 uv : TEXCOORD0, float4 c : COLOR0) : COLOR { return tex2D(s, uv) * c; }
+    technique T { pass P { VertexShader = NULL; PixelShader = compile ps_2_0 PS(); } }"""
+    prog = compile_pass(src, "T")
+    assert [(a.name, a.location) for a in prog.attributes] == [
+        ("a_POSITION0", 0), ("a_TEXCOORD0", 1), ("a_COLOR0", 2)]
+    assert "v_TEXCOORD0 = a_TEXCOORD0;" in prog.vertex.code
+    assert_valid(prog)
+    context().program(vertex_shader=prog.vertex.code, fragment_shader=prog.fragment.code).release()
+
+
+@pytest.mark.parametrize("entry_only", [False, True])
+def test_glsl450_stages_share_one_uniform_block_and_link(entry_only):
+    import subprocess, tempfile, os
+    if entry_only:
+        comp = api.front_end("float4 k; float4 main(float2 uv : TEXCOORD0) : COLOR { return k * uv.x; }",
+                             path="t.fx")
+        prog = lower_entry(comp, "main", "ps_3_0", "glsl450", Diagnostics())
+    else:
+        prog = compile_pass(INTERFACE_FX.replace("o.c0 = float4(n, 0, 1)", "o.c0 = K + float4(n, 0, 1)")
+                            .replace("struct VIn", "float4 K; float4 J;\nstruct VIn")
+                            .replace("o.pos = i.pos;", "o.pos = i.pos * J;"), "T", target="glsl450")
+    with tempfile.TemporaryDirectory() as d:
+        paths = []
+        for st, ext in ((prog.vertex, "vert"), (prog.fragment, "frag")):
+            p = os.path.join(d, f"s.{ext}")
+            with open(p, "w") as f:
+                f.write(st.code)
+            paths.append(p)
+        r = subprocess.run(["glslangValidator", "-V", "-l", *paths, "-o", os.path.join(d, "x.spv")],
+                           capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout

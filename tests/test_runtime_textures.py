@@ -1,0 +1,106 @@
+"""Image loading/writing through OpenImageIO: texels, orientation (top row first), channel
+expansion, sRGB decode, float formats, mip chains, missing files."""
+from __future__ import annotations
+
+import numpy as np
+import OpenImageIO as oiio
+import pytest
+
+from fxc.diagnostics import FxcError
+from fxc.runtime import Runtime
+from fxc.runtime import textures as TX
+from fxc.runtime.errors import Warnings
+
+
+def _oiio_write(path: str, pixels: np.ndarray, fmt=oiio.UINT8) -> None:
+    h, w, c = pixels.shape
+    out = oiio.ImageOutput.create(path)
+    spec = oiio.ImageSpec(w, h, c, fmt)
+    spec.attribute("oiio:UnassociatedAlpha", 1)
+    assert out.open(path, spec)
+    assert out.write_image(pixels)
+    out.close()
+
+
+def test_png_round_trip_top_row_first(tmp_path):
+    px = np.zeros((3, 2, 4), np.uint8)
+    px[0, 0] = (255, 0, 0, 255)        # top-left red
+    px[2, 1] = (0, 0, 255, 128)        # bottom-right blue, half alpha (not premultiplied)
+    p = str(tmp_path / "a.png")
+    _oiio_write(p, px)
+    img = TX.read_image(p)
+    a = img.faces[0][0]
+    assert img.size == (2, 3) and img.kind == "2D" and img.source_dtype == "uint8"
+    assert a[0, 0] == pytest.approx((1, 0, 0, 1))
+    assert a[2, 1] == pytest.approx((0, 0, 1, 128 / 255))
+
+
+def test_gray_and_rgb_expand_like_d3d9(tmp_path):
+    p = str(tmp_path / "g.png")
+    _oiio_write(p, np.full((1, 1, 1), 51, np.uint8))
+    assert TX.read_image(p).faces[0][0][0, 0] == pytest.approx((0.2, 0.2, 0.2, 1.0))
+    p3 = str(tmp_path / "c.tga")
+    _oiio_write(p3, np.array([[[10, 20, 30]]], np.uint8))
+    assert TX.read_image(p3).faces[0][0][0, 0] == pytest.approx((10 / 255, 20 / 255, 30 / 255, 1))
+
+
+def test_srgb_decode(tmp_path):
+    p = str(tmp_path / "s.png")
+    _oiio_write(p, np.array([[[128, 0, 255, 128]]], np.uint8))
+    a = TX.read_image(p, srgb=True).faces[0][0][0, 0]
+    c = 128 / 255
+    assert a[0] == pytest.approx(((c + 0.055) / 1.055) ** 2.4, abs=1e-6)
+    assert a[2] == pytest.approx(1.0) and a[3] == pytest.approx(c)   # alpha stays linear
+
+
+def test_exr_keeps_floats_and_writer_is_atomic(tmp_path):
+    a = np.array([[[2.5, -1.0, 0.25, 1.0], [0, 0, 0, 0]]], np.float32)
+    p = str(tmp_path / "f.exr")
+    TX.write_image(p, a)
+    img = TX.read_image(p)
+    assert img.source_dtype in ("half", "float")
+    assert img.faces[0][0] == pytest.approx(a)
+    assert [f.name for f in tmp_path.iterdir()] == ["f.exr"]     # no temp file left behind
+    p8 = str(tmp_path / "c.png")
+    TX.write_image(p8, np.array([[[1.5, 0.5, -1, 1]]], np.float32))
+    assert TX.read_image(p8).faces[0][0][0, 0] == pytest.approx((1, 128 / 255, 0, 1))
+
+
+def test_mip_chain_from_file(tmp_path):
+    # A mipmapped EXR made by OIIO's maketx (DDS mip chains load the same way: miplevels).
+    p = str(tmp_path / "m.exr")
+    a = np.zeros((4, 4, 4), np.float32)
+    a[:, :2] = 1.0
+    a[..., 3] = 1.0
+    buf = oiio.ImageBuf(oiio.ImageSpec(4, 4, 4, oiio.FLOAT))
+    buf.set_pixels(oiio.ROI(), a)
+    assert oiio.ImageBufAlgo.make_texture(oiio.MakeTxTexture, buf, p, oiio.ImageSpec())
+    img = TX.read_image(p)
+    assert [lvl.shape[:2] for lvl in img.faces[0]] == [(4, 4), (2, 2), (1, 1)]
+    assert img.faces[0][2][0, 0] == pytest.approx((0.5, 0.5, 0.5, 1.0))
+    rt = Runtime()
+    gt = TX.upload(rt.ctx, "m", img)
+    assert gt.levels == 3
+    lvl2 = np.frombuffer(gt.tex.read(level=2), np.float32)
+    assert list(lvl2) == [0.5, 0.5, 0.5, 1.0]
+
+
+def test_missing_file_error_or_checker_fallback():
+    rt = Runtime()
+    with pytest.raises(FxcError) as e:
+        TX.load_texture(rt.ctx, "tex1", None, wanted="nope.png")
+    assert "E0604" in str(e.value) and "nope.png" in str(e.value)
+    w = Warnings()
+    t = TX.load_texture(rt.ctx, "tex1", None, fallback=True, warnings=w, wanted="nope.png")
+    px = np.frombuffer(t.tex.read(), np.uint8).reshape(8, 8, 4)
+    assert tuple(px[0, 0]) == (255, 0, 255, 255) and tuple(px[0, 1]) == (0, 0, 0, 255)
+    assert w.diagnostics.items[0].code == "W0601"
+
+
+def test_resolve_relative_then_search_paths(tmp_path):
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    (tmp_path / "b" / "t.png").write_bytes(b"x")
+    assert TX.resolve("t.png", str(tmp_path / "a"), [str(tmp_path / "b")]) == str(tmp_path / "b" / "t.png")
+    assert TX.resolve("sub/t.png", str(tmp_path / "b")) is not None   # basename fallback
+    assert TX.resolve("none.png", str(tmp_path / "a")) is None

@@ -67,13 +67,15 @@ def generate(units: int) -> str:
     return HEADER + "".join(UNIT.format(i=i) for i in range(units))
 
 
-def timed(fn, repeats: int) -> float:
-    times = []
+def timed(fn, repeats: int) -> tuple[float, float]:
+    """Median wall and CPU seconds (CPU time is steadier on a shared machine)."""
+    wall, cpu = [], []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+        wall.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
+    return statistics.median(wall), statistics.median(cpu)
 
 
 def main() -> None:
@@ -106,13 +108,16 @@ def main() -> None:
 
     t_parse = timed(run_parse, repeats)
     t_both = timed(run_both, repeats)
+    t_pre = timed(lambda: pre.preprocess(text, "bench.fx", defines={}, include_dirs=[],
+                                         diags=Diagnostics()), repeats)
     print(f"## parse ({lines} lines, {len(text) // 1024} KiB, {units} techniques, "
           f"median of {repeats})\n")
-    print("| stage | time (ms) | lines/s |")
-    print("|---|---:|---:|")
-    print(f"| grammar load (cached tables) | {load * 1e3:.0f} | - |")
-    print(f"| parse | {t_parse * 1e3:.0f} | {lines / t_parse:,.0f} |")
-    print(f"| preprocess + parse | {t_both * 1e3:.0f} | {lines / t_both:,.0f} |")
+    print("| stage | wall (ms) | CPU (ms) | lines/s (CPU) |")
+    print("|---|---:|---:|---:|")
+    print(f"| grammar load (cached tables) | {load * 1e3:.0f} | - | - |")
+    for name, (wall, cpu) in (("preprocess", t_pre), ("parse", t_parse),
+                              ("preprocess + parse", t_both)):
+        print(f"| {name} | {wall * 1e3:.0f} | {cpu * 1e3:.0f} | {lines / cpu:,.0f} |")
 
 
 if __name__ == "__main__":

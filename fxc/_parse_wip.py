@@ -16,6 +16,7 @@ Invariants:
 from __future__ import annotations
 
 import dataclasses
+import gc
 import os
 import re
 import threading
@@ -24,6 +25,7 @@ from typing import Any, Iterator
 
 from lark import Lark, Token
 from lark.lexer import Lexer
+from lark.parsers.lalr_analysis import Shift
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from . import ast as A
@@ -113,6 +115,7 @@ class _TypeNamePostLex:
 
 _lock = threading.Lock()
 _parser: Lark | None = None
+_table: "_Table | None" = None
 _postlex = _TypeNamePostLex()       # holds the per-parse user type names
 
 
@@ -142,53 +145,55 @@ class _FxLexer(Lexer):
 
     def lex(self, lexer_state: Any, parser_state: Any) -> Iterator[Token]:
         text = lexer_state.text.text if hasattr(lexer_state.text, "text") else lexer_state.text
-        words, punct = self.words, self.punct
-        user = _postlex.user_types
-        states = parser_state.parse_conf.states
-        state_stack = parser_state.state_stack
-        match = _MASTER.match
-        n = len(text)
-        pos = 0
-        while pos < n:
-            m = match(text, pos)
-            if m is None:
-                line = text.count("\n", 0, pos) + 1
-                col = pos - text.rfind("\n", 0, pos)
-                raise UnexpectedCharacters(text, pos, line, col, state=parser_state)
-            kind = m.lastgroup
-            end = m.end()
-            if kind == "WS" or kind == "COMMENT":
+        return _lex(text, self.words, self.punct, parser_state.parse_conf.states,
+                    parser_state.state_stack)
+
+
+def _lex(text: str, words: dict[str, str], punct: dict[str, str], states: Any,
+         state_stack: list) -> Iterator[Token]:
+    """Tokens of ``text``; ``states[state_stack[-1]]`` is what the parser accepts now."""
+    user = _postlex.user_types
+    match = _MASTER.match
+    n = len(text)
+    pos = 0
+    while pos < n:
+        m = match(text, pos)
+        if m is None:
+            raise _bad_char(text, pos)
+        kind = m.lastgroup
+        end = m.end()
+        if kind == "WS" or kind == "COMMENT":
+            pos = end
+            continue
+        value = m.group()
+        if kind == "IDENT":
+            accepted = states[state_stack[-1]]
+            kw = words.get(value)
+            if kw is not None and kw in accepted:
+                kind = kw
+            elif value == "asm" and "ASM_BLOCK" in accepted and _ASM.match(text, pos):
+                am = _ASM.match(text, pos)
+                kind, value, end = "ASM_BLOCK", am.group(), am.end()
+            elif value in user or is_builtin_type(value):
+                kind = "TYPENAME"
+        elif kind == "OP":
+            kind = punct[value]
+            if value[0] == ">" and len(value) > 1:
+                accepted = states[state_stack[-1]]
+                if kind not in accepted and "MORETHAN" in accepted:
+                    kind, value, end = "MORETHAN", ">", pos + 1
+        elif kind == "DIRECTIVE":
+            if pos == 0 or text[pos - 1] in " \t\n":   # a line no preprocessor removed
                 pos = end
                 continue
-            value = m.group()
-            if kind == "IDENT":
-                accepted = states[state_stack[-1]]
-                kw = words.get(value)
-                if kw is not None and kw in accepted:
-                    kind = kw
-                elif value == "asm" and "ASM_BLOCK" in accepted:
-                    am = _ASM.match(text, pos)
-                    if am is not None:
-                        kind, value, end = "ASM_BLOCK", am.group(), am.end()
-                    elif value in user or is_builtin_type(value):
-                        kind = "TYPENAME"
-                elif value in user or is_builtin_type(value):
-                    kind = "TYPENAME"
-            elif kind == "OP":
-                kind = punct[value]
-                if value[0] == ">" and len(value) > 1:
-                    accepted = states[state_stack[-1]]
-                    if kind not in accepted and "MORETHAN" in accepted:
-                        kind, value, end = "MORETHAN", ">", pos + 1
-            elif kind == "DIRECTIVE":
-                if pos == 0 or text[pos - 1] in " \t\n":   # a line left by no preprocessor
-                    pos = end
-                    continue
-                line = text.count("\n", 0, pos) + 1
-                raise UnexpectedCharacters(text, pos, line, pos - text.rfind("\n", 0, pos),
-                                           state=parser_state)
-            yield Token(kind, value, pos, None, None, None, None, end)
-            pos = end
+            raise _bad_char(text, pos)
+        yield Token(kind, value, pos, None, None, None, None, end)
+        pos = end
+
+
+def _bad_char(text: str, pos: int) -> UnexpectedCharacters:
+    line = text.count("\n", 0, pos) + 1
+    return UnexpectedCharacters(text, pos, line, pos - text.rfind("\n", 0, pos))
 
 
 # One alternative per token class, most specific first (FLOAT before INT, as in the grammar).
@@ -216,6 +221,8 @@ def get_parser() -> Lark:
         parser = Lark(grammar, parser="lalr", lexer=_FxLexer, maybe_placeholders=False,
                       cache=True)
         _install_callbacks(parser)
+        global _table
+        _table = _Table(parser)
         _parser = parser
     return _parser
 
@@ -1182,6 +1189,20 @@ def _parse_items(text: str, diags: Diagnostics) -> list:
     region ended too early, e.g. at a ';' inside an annotation) and is not reported.
     Diagnostics of the AST builder (reserved names, ...) come from the last, good parse."""
     parser = get_parser()
+    table = _table
+    assert table is not None
+    # The AST is acyclic; the collector's passes over the young objects it allocates by the
+    # hundred thousand would cost a third of the parse time.
+    gc_was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        return _parse_items_locked(parser, table, text, diags)
+    finally:
+        if gc_was_enabled:
+            gc.enable()
+
+
+def _parse_items_locked(parser: Lark, table: "_Table", text: str, diags: Diagnostics) -> list:
     scan: _Scan | None = None
     work = text
     reported = 0
@@ -1192,7 +1213,7 @@ def _parse_items(text: str, diags: Diagnostics) -> list:
             attempt = Diagnostics(source_map=diags.source_map)
             _builder.ast = _ToAst(text, attempt)
             try:
-                items = parser.parse(work)
+                items = _run(table, work)
             except UnexpectedInput as err:
                 if scan is None:
                     scan = _scan(text)
@@ -1280,8 +1301,13 @@ def _make_callback(rule: Any) -> Any:
 
     def callback(children: list) -> _V:
         vals: list = []
-        for c, k in zip(children, keep):
+        for i, (c, k) in enumerate(zip(children, keep)):
             if type(c) is _V:
+                if c.flat and i == 0:
+                    # Left-recursive `x*` helpers: grow the child's list in place instead of
+                    # copying it at every item (quadratic on long files).
+                    vals = c.value
+                    continue
                 if c.flat:
                     vals.extend(c.value)
                 else:
@@ -1301,6 +1327,90 @@ def _make_callback(rule: Any) -> Any:
         return _V(method(_builder.ast, _Meta(start, end), vals), start, end)
 
     return callback
+
+
+class _Table:
+    """The LALR table in the shape the driver wants: per state, terminal/rule name ->
+    (True, next state) for a shift or (False, (callback, size, rule name)) for a reduce."""
+
+    def __init__(self, parser: Lark) -> None:
+        inner = parser.parser.parser.parser          # ParsingFrontend -> LALR_Parser -> _Parser
+        pt = inner.parse_table
+        self.start = pt.start_states["start"]
+        self.end = pt.end_states["start"]
+        callbacks = inner.callbacks
+        self.rows: dict = {}
+        for state, acts in pt.states.items():
+            row = {}
+            for sym, (action, arg) in acts.items():
+                if action is Shift:
+                    row[sym] = (True, arg)
+                else:
+                    row[sym] = (False, (callbacks[arg], len(arg.expansion), arg.origin.name))
+            self.rows[state] = row
+        lexer = parser.parser.lexer
+        self.words = lexer.lexer.words if hasattr(lexer, "lexer") else lexer.words
+        self.punct = lexer.lexer.punct if hasattr(lexer, "lexer") else lexer.punct
+
+
+class _State:
+    """What error reporting needs of a failed parse (the shape of lark's ParserState)."""
+
+    def __init__(self, rows: dict, position: Any) -> None:
+        self.parse_conf = self
+        self.states = rows
+        self.position = position
+
+
+def _run(table: _Table, text: str) -> list:
+    """The LALR(1) loop (lark's, without its per-token method calls): shift, or reduce
+    through our callbacks, until '$END' reduces to the start symbol."""
+    rows = table.rows
+    stack_s: list = [table.start]
+    stack_v: list = []
+    tok = None
+    for tok in _lex(text, table.words, table.punct, rows, stack_s):
+        kind = tok.type
+        while True:
+            act = rows[stack_s[-1]].get(kind)
+            if act is None:
+                raise _unexpected(rows, stack_s, tok)
+            if act[0]:
+                stack_s.append(act[1])
+                stack_v.append(tok)
+                break
+            cb, size, origin = act[1]
+            if size:
+                value = cb(stack_v[-size:])
+                del stack_s[-size:]
+                del stack_v[-size:]
+            else:
+                value = cb([])
+            stack_s.append(rows[stack_s[-1]][origin][1])
+            stack_v.append(value)
+    end_tok = Token("$END", "", len(text), None, None, None, None, len(text))
+    end = table.end
+    while True:
+        act = rows[stack_s[-1]].get("$END")
+        if act is None or act[0]:
+            raise _unexpected(rows, stack_s, end_tok)
+        cb, size, origin = act[1]
+        if size:
+            value = cb(stack_v[-size:])
+            del stack_s[-size:]
+            del stack_v[-size:]
+        else:
+            value = cb([])
+        stack_s.append(rows[stack_s[-1]][origin][1])
+        stack_v.append(value)
+        if stack_s[-1] == end:
+            return stack_v[-1]
+
+
+def _unexpected(rows: dict, stack_s: list, tok: Token) -> UnexpectedToken:
+    state = stack_s[-1]
+    expected = {s for s in rows[state] if s.isupper() or s == "$END"}
+    return UnexpectedToken(tok, expected, state=_State(rows, state))
 
 
 def _first_child(children: list) -> Any:

@@ -429,12 +429,12 @@ class Checker:
             return
         self.func = sym
         self.scope = _Scope(self.globals)
-        for p in params:
-            if p.name in self.scope.names:
-                self.d.error("E0403", f"redefinition of parameter '{p.name}'", p.decl.span)
-            self.scope.names[p.name] = p
-            if p.decl.default is not None:
-                self.expr(p.decl.default)
+        for ps_ in params:
+            if ps_.name in self.scope.names:
+                self.d.error("E0403", f"redefinition of parameter '{ps_.name}'", ps_.decl.span)
+            self.scope.names[ps_.name] = ps_
+            if ps_.decl.default is not None:
+                self.expr(ps_.decl.default)
         self.block(f.body, new_scope=False)
         if not isinstance(ret, (T.VoidType, ErrorType)) and not self.returns(f.body):
             self.d.error("E0409", f"'{f.name}': not all control paths return a value",
@@ -550,9 +550,9 @@ class Checker:
             self.switch_depth += 1
             self.scope = _Scope(self.scope)
             for c in s.cases:
-                for v in c.values:
-                    if v is not None:
-                        self.expr(v)
+                for cv in c.values:
+                    if cv is not None:
+                        self.expr(cv)
                 for x in c.body:
                     self.stmt(x)
             assert self.scope.parent is not None
@@ -673,9 +673,9 @@ class Checker:
         if isinstance(e, ast.Unary):
             return self.unary(e)
         if isinstance(e, ast.Postfix):
-            t = self.expr(e.operand)
+            ot = self.expr(e.operand)
             self.lvalue(e.operand, "increment/decrement")
-            return t
+            return ot
         if isinstance(e, ast.Binary):
             return self.binary(e)
         if isinstance(e, ast.Assign):
@@ -683,10 +683,10 @@ class Checker:
         if isinstance(e, ast.Conditional):
             return self.conditional(e)
         if isinstance(e, ast.Comma):
-            t: Type = ERROR
+            last: Type = ERROR
             for x in e.exprs:
-                t = self.expr(x, void_ok=True)
-            return t
+                last = self.expr(x, void_ok=True)
+            return last
         if isinstance(e, ast.Call):
             return self.call(e)
         if isinstance(e, ast.MethodCall):
@@ -839,9 +839,11 @@ class Checker:
     def call(self, e: ast.Call) -> Type:
         ts = [self.expr(a) for a in e.args]
         user = self.cm.functions.get(e.name)
-        if user:
-            return self.user_call(e, user, ts)
         intr = I.lookup(e.name)
+        if user and not (intr is not None and not self._user_match(user, ts)):
+            # A user function of an intrinsic's name overloads it; the intrinsic still
+            # answers calls no user overload takes.
+            return self.user_call(e, user, ts)
         if intr is not None:
             if any(isinstance(t, ErrorType) for t in ts):
                 return ERROR
@@ -869,6 +871,15 @@ class Checker:
         names = list(self.cm.functions) + list(I.TABLE)
         self.d.error("E0401", f"undeclared function '{e.name}'{_suggest(e.name, names)}", e.span)
         return ERROR
+
+    def _user_match(self, overloads: list[FuncSym], ts: list[Type]) -> bool:
+        for f in overloads:
+            required = sum(1 for p in f.params if p.decl.default is None
+                           and "uniform" not in p.qualifiers)
+            if required <= len(ts) <= len(f.params) and all(
+                    T.conversion(at, p.type) is not None for at, p in zip(ts, f.params)):
+                return True
+        return False
 
     def user_call(self, e: ast.Call, overloads: list[FuncSym], ts: list[Type]) -> Type:
         if any(isinstance(t, ErrorType) for t in ts):
@@ -1090,8 +1101,8 @@ class Checker:
         if isinstance(e, (ast.Constructor, ast.Cast)):
             args = e.args if isinstance(e, ast.Constructor) else (e.operand,)
             vals: list[Any] = []
-            for a in args:
-                c = self.fold(a)
+            for arg in args:
+                c = self.fold(arg)
                 if c is None:
                     return None
                 vals.extend(c.values)

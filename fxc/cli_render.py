@@ -13,6 +13,8 @@ missing), with ``--size`` defaulting to the input's size.
 
 A texture file that cannot be found is an E0604 error; with ``FXC_TEXTURE_FALLBACK=1`` in the
 environment a magenta/black checker is used instead, with a W0601 warning.
+``FXC_ALIAS_TARGETS=1`` lets colour targets with disjoint lifetimes share storage (the
+"targets KiB" figure shows the saving).
 """
 from __future__ import annotations
 
@@ -66,6 +68,12 @@ def _print_warnings(rt: Any, fmt: str) -> None:
         print(rt.warnings.diagnostics.render(fmt), file=sys.stderr)
 
 
+def _frame_format(out: str) -> str:
+    """Float outputs get a float frame buffer unless the scene names a format."""
+    ext = os.path.splitext(out)[1].lower()
+    return "A32B32G32R32F" if ext in (".exr", ".hdr", ".tif", ".tiff", ".pfm") else "A8R8G8B8"
+
+
 def _variant_path(out: str, variant: str) -> str:
     stem, ext = os.path.splitext(out)
     return f"{stem}_{variant}{ext or '.png'}"
@@ -112,7 +120,7 @@ def run(args: argparse.Namespace) -> int:
             t_s = float(args.time) + i / 30.0
             img = rt.render_scene(scene, size=size, variant=variant, time_s=t_s,
                                   overrides=overrides, input=inp, technique=args.technique,
-                                  textures=textures, stats=stats)
+                                  textures=textures, stats=stats, format=_frame_format(out))
             target = out if frames == 1 else _variant_path(out, f"{i:04d}")
             write_image(target, img)
             gpu = f", GPU {stats.gpu_ms:.2f} ms" if stats.gpu_ms is not None else ""

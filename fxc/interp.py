@@ -107,6 +107,13 @@ class InputSlot:
     name: str                 # readable: 'IN.normal'
 
 
+@dataclass(frozen=True, slots=True)
+class BoundGlobal:
+    """A compile argument that names a global (``compile vs_3_0 VS(WorldITXf)``): the uniform
+    parameter takes that global's value."""
+    name: str
+
+
 class InterpError(Exception):
     """A construct the interpreter does not evaluate (reported by callers, never a crash)."""
 
@@ -330,6 +337,15 @@ class Interpreter:
         self.n = 0
 
     # --- public -------------------------------------------------------------------------
+    @classmethod
+    def for_effect(cls, effect: Any, **kw: Any) -> "Interpreter":
+        """An interpreter over an ``Effect`` from ``fxc.load``: uniforms default to the effect's
+        parameter initial values (``uniforms=`` entries override them)."""
+        values = {p.name: p.initial for p in effect.parameters
+                  if p.initial is not None and not isinstance(p.initial, str)}
+        values.update(kw.pop("uniforms", None) or {})
+        return cls(effect._compilation.checked, uniforms=values, **kw)
+
     def default_sampler(self) -> ImageSampler:
         st = {}
         for g in self.cm.global_order:
@@ -357,7 +373,13 @@ class Interpreter:
         for i, p in enumerate(f.params):
             if "uniform" in p.qualifiers:
                 if bound:
-                    args.append(self.constant(bound.pop(0), p.type))
+                    b = bound.pop(0)
+                    g = self.cm.globals.get(b.name) if isinstance(b, BoundGlobal) else None
+                    if g is not None:
+                        v = self.statics[g] if g in self.statics else self._uniform_value(g)
+                        args.append(self.convert(v, g.type, p.type))
+                    else:
+                        args.append(self.constant(b, p.type))
                 else:
                     args.append(self._uniform_value(p))
             elif "out" in p.qualifiers and "inout" not in p.qualifiers:
@@ -464,7 +486,9 @@ class Interpreter:
 
     def constant(self, v: Any, t: Type) -> Any:
         """A value of type ``t`` from a Python/numpy value: a flat list (row by row, as
-        ``Parameter.initial``), a ``check.Const``, or a per-lane array (N, flat_size)."""
+        ``Parameter.initial``), a ``check.Const``, or a per-lane array: a 2-D numpy array of
+        shape exactly (N, flat_size) gives every lane its own value (stability sweeps use it);
+        any other shape is one value for all lanes (a single number splats)."""
         if isinstance(t, ObjectType):
             return ObjectRef(str(v), t)
         if hasattr(v, "values") and hasattr(v, "type"):      # check.Const
@@ -633,19 +657,19 @@ class Interpreter:
                 self.store(e.object, new, None)
                 return
             if isinstance(ot, Numeric):
-                new = np.array(cur)
+                arr = np.array(cur)
                 val = np.asarray(val).reshape(self.n, -1)
                 if ot.is_matrix:
                     from .check import parse_matrix_swizzle
                     comps = parse_matrix_swizzle(e.name, ot.rows, ot.cols) or ()
                     for j, (r, c) in enumerate(comps):
-                        new[:, r, c] = self._where(mask, val[:, j], cur[:, r, c])
+                        arr[:, r, c] = self._where(mask, val[:, j], cur[:, r, c])
                 else:
                     from .check import parse_swizzle
-                    idx = parse_swizzle(e.name, ot.size) or ()
-                    for j, i in enumerate(idx):
-                        new[:, i] = self._where(mask, val[:, j], cur[:, i])
-                self.store(e.object, new, None)
+                    comp_idx = parse_swizzle(e.name, ot.size) or ()
+                    for j, i in enumerate(comp_idx):
+                        arr[:, i] = self._where(mask, val[:, j], cur[:, i])
+                self.store(e.object, arr, None)
                 return
         if isinstance(e, ast.Index):
             ot = self.type_of(e.object)
@@ -660,16 +684,16 @@ class Interpreter:
                         new_l[k] = self.select(mk, val, cur[k])
                 self.store(e.object, new_l, None)
                 return
-            new = np.array(cur)
-            for k in range(new.shape[1]):
+            arr = np.array(cur)
+            for k in range(arr.shape[1]):
                 mk = m & (idx == k)
                 if mk.any():
-                    if new.ndim == 3:
-                        new[:, k, :] = np.where(mk[:, None], np.asarray(val).reshape(self.n, -1),
+                    if arr.ndim == 3:
+                        arr[:, k, :] = np.where(mk[:, None], np.asarray(val).reshape(self.n, -1),
                                                 cur[:, k, :])
                     else:
-                        new[:, k] = np.where(mk, np.asarray(val).reshape(self.n), cur[:, k])
-            self.store(e.object, new, None)
+                        arr[:, k] = np.where(mk, np.asarray(val).reshape(self.n), cur[:, k])
+            self.store(e.object, arr, None)
             return
         raise InterpError("assignment to an expression that is not an lvalue")
 
@@ -687,7 +711,7 @@ class Interpreter:
     # --- NaN/Inf tracking ----------------------------------------------------------------
     def _finite_lanes(self, v: Any) -> np.ndarray:
         if isinstance(v, np.ndarray) and v.dtype.kind == "f":
-            return np.isfinite(v.reshape(self.n, -1)).all(axis=1)
+            return np.asarray(np.isfinite(v.reshape(self.n, -1)).all(axis=1))
         if isinstance(v, StructValue):
             out = np.ones(self.n, bool)
             for x in v.values():
@@ -742,8 +766,10 @@ class Interpreter:
         saved_mask, saved_jumps = self.mask, self.jumps
         self.frames.append(frame)
         self.jumps = []
+        body = f.decl.body
+        assert body is not None
         try:
-            self.exec_block(f.decl.body.stmts)
+            self.exec_block(body.stmts)
         finally:
             self.frames.pop()
             self.jumps = saved_jumps
@@ -886,12 +912,7 @@ class Interpreter:
         return v[:, 0] != 0
 
     def ev(self, e: ast.Expr, track: bool = True) -> Any:
-        c = self.cm.consts.get(id(e))
-        t = self.type_of(e)
-        if c is not None and isinstance(t, Numeric) and not isinstance(e, (ast.Assign, ast.Postfix)) \
-                and not (isinstance(e, ast.Unary) and e.op in ("++", "--")):
-            if isinstance(e, (ast.IntLit, ast.FloatLit, ast.BoolLit)):
-                return self.constant(c.values, t)
+        # The checker's folded constants (cm.consts) are float32; the reference re-evaluates.
         fn = getattr(self, "ev_" + type(e).__name__, None)
         if fn is None:
             raise InterpError(f"expression {type(e).__name__} is not interpreted")
@@ -1113,19 +1134,15 @@ class Interpreter:
 
     def ev_Constructor(self, e: ast.Constructor) -> Any:
         t = self.type_of(e)
-        parts = [self.flatten(self.ev(a), self.type_of(a)) for a in e.args]
+        vals = [(self.ev(a), self.type_of(a)) for a in e.args]
+        # all-integer arguments stay exact (int64); anything else builds in the float dtype
+        ints = all(isinstance(at, Numeric) and at.base in ("int", "uint", "bool")
+                   for _, at in vals)
+        parts = [np.asarray(v).reshape(self.n, -1).astype(np.int64 if ints else self.f)
+                 for v, _ in vals]
         flat = np.concatenate(parts, axis=1)
         if flat.shape[1] == 1 and T.flat_size(t) > 1:
             flat = np.repeat(flat, T.flat_size(t), axis=1)
-        # keep ints exact: build from the args' own dtype when every part is integer
-        if all(isinstance(self.type_of(a), Numeric) and self.type_of(a).base in ("int", "uint",
-               "bool") for a in e.args):
-            ip = [np.asarray(self.ev(a, track=False)).reshape(self.n, -1).astype(np.int64)
-                  for a in e.args]
-            flat_i = np.concatenate(ip, axis=1)
-            if flat_i.shape[1] == 1 and T.flat_size(t) > 1:
-                flat_i = np.repeat(flat_i, T.flat_size(t), axis=1)
-            return self.unflatten(flat_i, t)
         return self.unflatten(flat, t)
 
     def ev_Cast(self, e: ast.Cast) -> Any:

@@ -570,8 +570,12 @@ _add("modf", (2,), _resolve_modf, _lower_modf)
 _add("frexp", (2,), lambda ts: (lambda r: r if isinstance(r, str) else
                                 Sig((r.params[0], r.params[0]), r.result, outs=(1,)))(cw(1)(ts[:1]))
      if len(ts) == 2 else "expects 2 arguments (x, out exp)", _lower_frexp)
-_add("lit", (3,), _resolve_lit, lambda ctx, a, sig, ts: (ctx.helper("fxc_lit", _LIT),
-                                                         f"fxc_lit({', '.join(a)})")[1])
+def _lower_lit(ctx: LowerCtx, a: list[str], sig: Sig, ts: Sequence[Type]) -> str:
+    ctx.helper("fxc_lit", _LIT)
+    return f"fxc_lit({', '.join(a)})"
+
+
+_add("lit", (3,), _resolve_lit, _lower_lit)
 _add("dot", (2,), _resolve_dot, _lower_dot)
 _add("cross", (2,), _resolve_cross, call("cross"))
 _add("length", (1,), _resolve_length, call("length"))

@@ -34,6 +34,8 @@ Invariants (each one is tested):
   an SM4 ``Texture2D.Sample(SamplerState, ...)`` becomes one combined sampler per
   (texture, sampler) pair, named ``<texture>_<sampler>``; ``Load``/``GetDimensions`` use one named
   after the texture (``SamplerInfo.sampler`` is then "").
+- Colours: vs_1_x/vs_2_x COLORn outputs are clamped to [0, 1] (D3D9 oD0/oD1); vs_3_0 and
+  later are not.
 - Integers: SM4+ ints are GLSL ints. In SM2/SM3 D3D emulates ints with floats, so ``int i =
   7/2`` is 3 (folded, or float division truncated on conversion); we use GLSL ints for those
   profiles too, which truncate toward zero the same way for values below 2^24.
@@ -78,6 +80,7 @@ class IOVar:
     location: int = 0
     flat: bool = False
     missing: bool = False         # pixel input no vertex output provides: reads (0,0,0,1)
+    interpolation: str = ""       # GLSL qualifier: 'flat', 'noperspective', 'centroid', ''
 
 
 @dataclass(slots=True)
@@ -239,11 +242,19 @@ class _StageBuilder:
             order.append(f)
         visit(self.ir.entry)
         self.ir.functions = order
-        used: set[str] = set()
+        # Overloads are mangled (f_o0, f_o1): HLSL types that GLSL spells alike (half/float,
+        # float1/float) would otherwise make them redefinitions.
+        count: dict[str, int] = {}
+        for f in order:
+            count[f.name] = count.get(f.name, 0) + 1
+        seen: dict[str, int] = {}
         for f in order:
             name = G.safe_name(f.name)
+            if count[f.name] > 1:
+                k = seen.get(f.name, 0)
+                seen[f.name] = k + 1
+                name = f"{name}_o{k}"
             self.ir.names[id(f)] = name
-            used.add(name)
 
     def _nodes(self) -> list[object]:
         out: list[object] = []
@@ -273,16 +284,17 @@ class _StageBuilder:
                         add(s.type)
         for g in self._used_globals():
             add(g.type)
-        self.ir.structs = [s for n, s in self.cm.structs.items() if n in wanted]
-        for s in self.ir.structs:
-            self.ir.struct_names[s.name] = G.safe_name(s.name)
+        self.ir.structs = [st for n, st in self.cm.structs.items() if n in wanted]
+        for st in self.ir.structs:
+            self.ir.struct_names[st.name] = G.safe_name(st.name)
 
     def _bound_objects(self) -> list[VarSym]:
-        """Globals (samplers, textures) passed as compile arguments to uniform parameters."""
+        """Globals passed by name as compile arguments to uniform parameters (samplers, and
+        parameters as in ``compile vs_3_0 std_VS(WorldITXf, WvpXf)``)."""
         out = []
         uparams = [p for p in self.ir.entry.params if "uniform" in p.qualifiers]
-        for p, (expr, _) in zip(uparams, self.bound):
-            if isinstance(p.type, ObjectType) and isinstance(expr, ast.Ident):
+        for p, (expr, value) in zip(uparams, self.bound):
+            if isinstance(expr, ast.Ident) and value is None:
                 g = self.cm.globals.get(expr.name)
                 if g is not None:
                     out.append(g)
@@ -372,14 +384,19 @@ class _StageBuilder:
             if "uniform" in p.qualifiers:
                 if bound:
                     expr, v = bound.pop(0)
-                    if isinstance(p.type, ObjectType):
+                    if v is None or isinstance(p.type, ObjectType):
                         g = self.cm.globals.get(expr.name) if isinstance(expr, ast.Ident) else None
                         if g is None or id(g) not in self.ir.names or \
-                                not isinstance(g.type, ObjectType):
-                            self.d.error("E0505", f"compile argument for '{p.name}' must name a "
-                                         f"global {p.type}", getattr(expr, "span", p.decl.span))
+                                T.conversion(g.type, p.type) is None:
+                            self.d.error("E0505", f"compile argument for '{p.name}' must be a "
+                                         f"constant or a global of type {p.type}",
+                                         getattr(expr, "span", p.decl.span))
                             continue
-                        self.ir.args.append(EntryArg("const", p, self.ir.names[id(g)]))
+                        code = self.ir.names[id(g)]
+                        if not isinstance(p.type, ObjectType):
+                            code = G.StageWriter(self.ir, self.cm, self.options).convert(
+                                code, g.type, p.type)
+                        self.ir.args.append(EntryArg("const", p, code))
                         continue
                     self.ir.args.append(EntryArg("const", p, self.const_arg(v, p)))
                 else:
@@ -396,9 +413,9 @@ class _StageBuilder:
                                                                  else "in")
             self.ir.args.append(EntryArg(direction, p))
             if direction in ("in", "inout"):
-                self.io(p.type, p.semantic, (i,), "in", p.decl.span)
+                self.io(p.type, p.semantic, (i,), "in", p.decl.span, p.qualifiers)
             if direction in ("out", "inout"):
-                self.io(p.type, p.semantic, (i,), "out", p.decl.span)
+                self.io(p.type, p.semantic, (i,), "out", p.decl.span, p.qualifiers)
         if bound:
             self.d.error("E0505", f"'{entry.name}' has fewer uniform parameters than the compile "
                          "arguments given", entry.decl.span)
@@ -431,11 +448,13 @@ class _StageBuilder:
             return "0"
 
     def io(self, t: Type, sem: str | None, path: tuple[Any, ...], direction: str,
-           span: Any) -> None:
+           span: Any, interp: tuple[str, ...] = ()) -> None:
         if isinstance(t, StructType):
             for f in t.fields:
-                self.io(f.type, f.semantic or sem and None, path + (f.name,), direction, span)
+                self.io(f.type, f.semantic, path + (f.name,), direction, span,
+                        tuple(f.interpolation))
             return
+        self.interp = _glsl_interpolation(interp)
         if sem is None:
             self.d.error("E0504", f"entry '{self.ir.entry.name}': a {'parameter' if path[0] != 'ret' else 'return value'} "
                          "has no semantic", span)
@@ -450,6 +469,8 @@ class _StageBuilder:
             return
         self.io_one(t, csem, path, direction, span)
 
+    interp: str = ""
+
     def io_one(self, t: Type, sem: str, path: tuple[Any, ...], direction: str, span: Any) -> None:
         stage = self.ir.stage
         base, idx = _split_sem(sem)
@@ -457,6 +478,8 @@ class _StageBuilder:
         if stage == "vertex" and direction == "in":
             if base in ("SV_VERTEXID", "SV_INSTANCEID"):
                 g = "gl_VertexID" if base == "SV_VERTEXID" else "gl_InstanceID"
+                if self.options.version >= 450:      # Vulkan GLSL spells them *Index
+                    g = "gl_VertexIndex" if base == "SV_VERTEXID" else "gl_InstanceIndex"
                 self.ir.inputs.append(IOVar(sem, g, t, None, path))
                 return
             n = t.size if isinstance(t, Numeric) else 4
@@ -472,7 +495,8 @@ class _StageBuilder:
                 self.ir.outputs.append(IOVar(sem, "gl_PointSize", t, None, path))
                 return
             self.ir.outputs.append(IOVar(sem, f"v_{sem}", t, "ivec4" if flat else "vec4", path,
-                                         location=varying_location(sem), flat=flat))
+                                         location=varying_location(sem), flat=flat,
+                                         interpolation=self.interp))
             return
         if direction == "in":
             if base == "VPOS":
@@ -491,7 +515,7 @@ class _StageBuilder:
             missing = self.vs_outputs is not None and sem not in self.vs_outputs
             self.ir.inputs.append(IOVar(sem, f"v_{sem}", t, "ivec4" if flat else "vec4", path,
                                         location=varying_location(sem), flat=flat,
-                                        missing=missing))
+                                        missing=missing, interpolation=self.interp))
             return
         if base == "COLOR":
             n = t.size if isinstance(t, Numeric) else 4
@@ -501,6 +525,20 @@ class _StageBuilder:
             self.ir.outputs.append(IOVar(sem, "gl_FragDepth", t, None, path))
             return
         self.d.error("E0504", f"unsupported pixel shader output semantic '{sem}'", span)
+
+
+def _glsl_interpolation(mods: tuple[str, ...]) -> str:
+    """HLSL interpolation modifiers -> one GLSL qualifier (D3D decides by the pixel input)."""
+    low = {m.lower() for m in mods}
+    if "nointerpolation" in low:
+        return "flat"
+    if "noperspective" in low:
+        return "noperspective"
+    if "centroid" in low:
+        return "centroid"
+    if "sample" in low:
+        return "sample"
+    return ""
 
 
 def _sampler_texture(g: VarSym) -> str | None:
@@ -632,12 +670,19 @@ _STAGE_STATES = {"vertexshader": "vertex", "pixelshader": "fragment",
                  "setvertexshader": "vertex", "setpixelshader": "fragment"}
 
 
+_OTHER_STAGES = {"geometryshader", "setgeometryshader", "hullshader", "sethullshader",
+                 "domainshader", "setdomainshader", "computeshader", "setcomputeshader"}
+
+
 def _pass_shaders(cm: CheckedModule, p: ast.Pass,
                   diags: Diagnostics) -> dict[str, tuple[ast.CompileExpr | None, Any]]:
     out: dict[str, tuple[ast.CompileExpr | None, Any]] = {}
     for s in p.states:
         stage = _STAGE_STATES.get(s.name.lower())
         if stage is None:
+            if s.name.lower() in _OTHER_STAGES and isinstance(s.value, ast.CompileExpr):
+                diags.error("E0501", f"{s.name}: only vertex and pixel shaders are supported "
+                            "(geometry, hull, domain and compute stages are not)", s.span)
             continue
         v = s.value
         if isinstance(v, ast.Ident):              # VertexShader vs = compile ...; ... = (vs)
@@ -664,9 +709,9 @@ def _eval_args(cm: CheckedModule, args: tuple[ast.Expr, ...], diags: Diagnostics
         return None
     out: list[tuple[Any, Any]] = []
     for a in args:
-        if isinstance(a, ast.Ident) and a.name in cm.globals and \
-                isinstance(cm.globals[a.name].type, ObjectType):
-            out.append((a, None))
+        g = cm.globals.get(a.name) if isinstance(a, ast.Ident) else None
+        if g is not None and (isinstance(g.type, ObjectType) or not g.const):
+            out.append((a, None))           # a global passed by name: bound as that global
             continue
         try:
             out.append((a, consteval.evaluate(a, lookup)))
@@ -769,8 +814,17 @@ def _uniform_infos(name: str, param: str, t: Type, row_major: bool, rs: str, fir
                                       row_major, rs, reg, reg * 4, sm)
                 reg += _regs_sm3(f.type, row_major)
         return out
+    if isinstance(t, ArrayType) and isinstance(t.elem, StructType):
+        out = []
+        per = _regs_sm3(t.elem, row_major)
+        for i in range(max(1, t.size)):          # lights[0].dir, lights[1].dir, ...
+            o = (off + i * ((_pack_sm4(t.elem, row_major, 0)[1] + 3) // 4 * 4)) if sm >= 4 \
+                else (first + i * per) * 4
+            out += _uniform_infos(f"{name}[{i}]", f"{param}[{i}]", t.elem, row_major, rs,
+                                  o // 4, o, sm)
+        return out
     arr = 0
-    elem = t
+    elem: Type = t
     if isinstance(t, ArrayType):
         arr, elem = t.size, t.elem
     count = _regs_sm3(t, row_major) if sm < 4 else (_pack_sm4(t, row_major, off)[1] - off + 3) // 4
@@ -814,6 +868,12 @@ def lower_pass(comp: Any, technique: str, pass_name: str, target: str,
         if stage == "vertex":
             vs_outputs = {o.semantic for o in ir.outputs}
         stages.append(ir)
+    if len(stages) == 2:
+        # D3D interpolates as the pixel shader's input declares; GLSL 330 wants both sides
+        # to say the same, so the vertex outputs take the pixel inputs' qualifiers.
+        ps_interp = {v.semantic: v.interpolation for v in stages[1].inputs}
+        for v in stages[0].outputs:
+            v.interpolation = ps_interp.get(v.semantic, v.interpolation)
     if diags.has_errors:
         raise FxcError(diags)
     prog = _program(comp, technique, pass_name, target, stages, diags, half_pixel)

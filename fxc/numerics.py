@@ -43,7 +43,7 @@ from . import ast
 from . import types as T
 from .check import CheckedModule, FuncSym, VarSym
 from .diagnostics import CODES, Diagnostics, FxcError
-from .interp import ImageSampler, InputSlot, Interpreter, InterpError, entry_inputs, \
+from .interp import BoundGlobal, ImageSampler, InputSlot, Interpreter, InterpError, entry_inputs, \
     sampler_texture
 from .types import Numeric, ObjectType
 
@@ -167,9 +167,13 @@ def _pass_entries(comp: Any, technique: str, pass_name: str
         fs = [f for f in cm.function(ce.entry) if f.decl.body is not None]
         if not fs:
             continue
-        bound = []
+        bound: list[Any] = []
         for expr, v in _eval_args(cm, ce.args, d):
-            bound.append(expr.name if v is None and isinstance(expr, ast.Ident) else v)
+            if isinstance(expr, ast.Ident) and expr.name in cm.globals:
+                g = cm.globals[expr.name]
+                bound.append(expr.name if isinstance(g.type, ObjectType) else BoundGlobal(g.name))
+            else:
+                bound.append(v)
         out.append(("pixel" if stage == "fragment" else "vertex", fs[0], ce.profile, bound))
     return out
 
@@ -296,6 +300,10 @@ def stability(source: str | os.PathLike, technique: str | None = None, pass_name
                                      bound, values, precision, seed, tag)
                 except InterpError as e:
                     report.skipped.append(f"{tag}: {e}")
+                except (ValueError, TypeError, IndexError, KeyError) as e:
+                    # An interpreter gap, not a property of the shader: report it, keep going.
+                    report.skipped.append(f"{tag}: internal interpreter error: "
+                                          f"{type(e).__name__}: {e}")
     report.issues = _merge(report.issues)
     return report
 
@@ -329,7 +337,9 @@ def _slots(cm: CheckedModule, f: FuncSym, bound: list[Any]) -> list[_Slot]:
     slots = [_Slot(s.name, "varying", s.type.size, varying=s) for s in entry_inputs(f)]
     glob, _ = reachable(f)
     unbound = [p for p in f.params if "uniform" in p.qualifiers][len(bound):]
-    for g in glob + unbound:
+    via_args = [cm.globals[b.name] for b in bound if isinstance(b, BoundGlobal)
+                and b.name in cm.globals]
+    for g in glob + [g for g in via_args if g not in glob] + unbound:
         if g.kind not in ("global", "param") or g.const:
             continue
         t = g.type
@@ -411,6 +421,8 @@ def _stability_entry(report: StabilityReport, cm: CheckedModule, tech: str, pass
 
 
 def _bound_value(b: Any, p: VarSym) -> Any:
+    if isinstance(b, BoundGlobal):
+        return b
     if isinstance(p.type, ObjectType):
         return str(b)
     return b
@@ -542,7 +554,7 @@ def accuracy(source: str | os.PathLike, technique: str, pass_name: str | None = 
     textures = {s.texture or s.sampler: rng.uniform(0, 1, (16, 16, 4)).astype(np.float32)
                 .astype(np.float64) for s in program.samplers}
 
-    from .runtime.context import shared_context
+    from .runtime.context import shared_context  # type: ignore[import-not-found]
     glc = shared_context(gpu)
     ctx = glc.ctx
     code, fetched = probe_fragment(program.fragment.code)
@@ -628,16 +640,16 @@ def accuracy(source: str | os.PathLike, technique: str, pass_name: str | None = 
     worst: dict[str, Any] = {}
     for o in colors:
         k = T.flat_size(T.parse_builtin(o.type) or T.vec("float", 4))
-        g = gpu_out[o.semantic][:, :k].astype(np.float64)
+        gv = gpu_out[o.semantic][:, :k].astype(np.float64)
         r = np.asarray(ref.outputs[o.semantic], np.float64)[:, :k]
         r3 = np.asarray(r32.outputs[o.semantic], np.float64)[:, :k]
-        fin_r, fin_g = np.isfinite(r), np.isfinite(g)
+        fin_r, fin_g = np.isfinite(r), np.isfinite(gv)
         mismatch += int((keep[:, None] & (fin_r != fin_g)).any(axis=1).sum())
         ok = keep[:, None] & fin_r & fin_g
         if not ok.any():
             continue
-        err = np.abs(g - r)
-        ulp = ulp_distance(g, r.astype(np.float32))
+        err = np.abs(gv - r)
+        ulp = ulp_distance(gv, r.astype(np.float32))
         ulp3 = ulp_distance(r3, r.astype(np.float32))
         with np.errstate(all="ignore"):
             rel = np.where(np.abs(r) > 1e-30, err / np.abs(r), 0.0)
@@ -652,7 +664,7 @@ def accuracy(source: str | os.PathLike, technique: str, pass_name: str | None = 
                                                  or err[lane, comp_i] > worst.get("abs", 0)):
             ulp_max = int(u[lane, comp_i])
             worst = {"output": o.semantic, "component": "xyzw"[comp_i],
-                     "pixel": [int(px[lane]), int(py[lane])], "gpu": float(g[lane, comp_i]),
+                     "pixel": [int(px[lane]), int(py[lane])], "gpu": float(gv[lane, comp_i]),
                      "reference": float(r[lane, comp_i]), "abs": float(err[lane, comp_i]),
                      "ulp": ulp_max,
                      "inputs": {s.name: [float(x) for x in inputs[s.semantic][lane]]

@@ -4,18 +4,24 @@ Input:  ``Preprocessed`` (the expanded text and its source map) and a ``Diagnost
 Output: a ``Module`` whose items are the top-level declarations in source order.
 
 Invariants:
-- The grammar is grammar/fx.lark (LALR(1), lark's contextual lexer), loaded once per process.
-- Every node's span is a pair of offsets into ``pp.text``.
-- No ``lark`` object escapes this module; no exception escapes ``parse``: syntax errors become
-  located E02xx diagnostics. After an error the offending top-level declaration is blanked out
-  (offsets kept) and the rest is parsed again, so one run reports one error per broken
-  declaration, up to ``MAX_ERRORS``.
+- The grammar is grammar/fx.lark (LALR(1)); lark compiles it (tables cached on disk) once per
+  process. Lexing and the LALR loop are ours, for speed: ``_lex`` is a single regex that asks
+  the parser's current state which terminals it accepts (what lark's contextual lexer does),
+  and ``_run`` drives lark's table, calling one ``_ToAst`` method per reduction. No lark
+  ``Tree`` is built and none escapes this module.
+- Every node's span is a pair of offsets into ``pp.text`` covering all of its tokens.
 - Type names are known before parsing: built-in types plus every ``struct``/``typedef`` name
   found by a pre-scan of the text (C's "lexer hack"), so ``(T)x`` parses as a cast.
+- No exception escapes ``parse``: syntax errors become located E02xx diagnostics. After an
+  error the offending top-level declaration is blanked out (offsets kept) and the text is
+  parsed again, so one run reports one error per broken declaration, up to ``MAX_ERRORS``.
+  Diagnostics of the AST builder (reserved names, W0201) come from the final, clean parse.
+- ``parse`` is thread-safe (one lock around the shared parser state).
 """
 from __future__ import annotations
 
 import dataclasses
+import gc
 import os
 import re
 import threading
@@ -24,6 +30,7 @@ from typing import Any, Iterator
 
 from lark import Lark, Token
 from lark.lexer import Lexer
+from lark.parsers.lalr_analysis import Shift
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from . import ast as A
@@ -95,25 +102,17 @@ def prescan_type_names(text: str) -> frozenset[str]:
     return frozenset(names)
 
 
-class _TypeNamePostLex:
-    """Turns IDENT tokens that name a type into TYPENAME (see the grammar's lexing notes)."""
-
-    always_accept = ("IDENT",)
+class _TypeNames:
+    """The struct/typedef names of the text being parsed (set under ``_lock``)."""
 
     def __init__(self) -> None:
         self.user_types: frozenset[str] = frozenset()
 
-    def process(self, stream: Iterator[Token]) -> Iterator[Token]:
-        user = self.user_types
-        for tok in stream:
-            if tok.type == "IDENT" and (tok.value in user or is_builtin_type(tok.value)):
-                tok.type = "TYPENAME"
-            yield tok
-
 
 _lock = threading.Lock()
 _parser: Lark | None = None
-_postlex = _TypeNamePostLex()       # holds the per-parse user type names
+_table: "_Table | None" = None
+_names = _TypeNames()
 
 
 class _FxLexer(Lexer):
@@ -142,53 +141,55 @@ class _FxLexer(Lexer):
 
     def lex(self, lexer_state: Any, parser_state: Any) -> Iterator[Token]:
         text = lexer_state.text.text if hasattr(lexer_state.text, "text") else lexer_state.text
-        words, punct = self.words, self.punct
-        user = _postlex.user_types
-        states = parser_state.parse_conf.states
-        state_stack = parser_state.state_stack
-        match = _MASTER.match
-        n = len(text)
-        pos = 0
-        while pos < n:
-            m = match(text, pos)
-            if m is None:
-                line = text.count("\n", 0, pos) + 1
-                col = pos - text.rfind("\n", 0, pos)
-                raise UnexpectedCharacters(text, pos, line, col, state=parser_state)
-            kind = m.lastgroup
-            end = m.end()
-            if kind == "WS" or kind == "COMMENT":
+        return _lex(text, self.words, self.punct, parser_state.parse_conf.states,
+                    parser_state.state_stack)
+
+
+def _lex(text: str, words: dict[str, str], punct: dict[str, str], states: Any,
+         state_stack: list) -> Iterator[Token]:
+    """Tokens of ``text``; ``states[state_stack[-1]]`` is what the parser accepts now."""
+    user = _names.user_types
+    match = _MASTER.match
+    n = len(text)
+    pos = 0
+    while pos < n:
+        m = match(text, pos)
+        if m is None:
+            raise _bad_char(text, pos)
+        kind = m.lastgroup
+        end = m.end()
+        if kind == "WS" or kind == "COMMENT":
+            pos = end
+            continue
+        value = m.group()
+        if kind == "IDENT":
+            accepted = states[state_stack[-1]]
+            kw = words.get(value)
+            if kw is not None and kw in accepted:
+                kind = kw
+            elif value == "asm" and "ASM_BLOCK" in accepted and _ASM.match(text, pos):
+                am = _ASM.match(text, pos)
+                kind, value, end = "ASM_BLOCK", am.group(), am.end()
+            elif value in user or is_builtin_type(value):
+                kind = "TYPENAME"
+        elif kind == "OP":
+            kind = punct[value]
+            if value[0] == ">" and len(value) > 1:
+                accepted = states[state_stack[-1]]
+                if kind not in accepted and "MORETHAN" in accepted:
+                    kind, value, end = "MORETHAN", ">", pos + 1
+        elif kind == "DIRECTIVE":
+            if pos == 0 or text[pos - 1] in " \t\n":   # a line no preprocessor removed
                 pos = end
                 continue
-            value = m.group()
-            if kind == "IDENT":
-                accepted = states[state_stack[-1]]
-                kw = words.get(value)
-                if kw is not None and kw in accepted:
-                    kind = kw
-                elif value == "asm" and "ASM_BLOCK" in accepted:
-                    am = _ASM.match(text, pos)
-                    if am is not None:
-                        kind, value, end = "ASM_BLOCK", am.group(), am.end()
-                    elif value in user or is_builtin_type(value):
-                        kind = "TYPENAME"
-                elif value in user or is_builtin_type(value):
-                    kind = "TYPENAME"
-            elif kind == "OP":
-                kind = punct[value]
-                if value[0] == ">" and len(value) > 1:
-                    accepted = states[state_stack[-1]]
-                    if kind not in accepted and "MORETHAN" in accepted:
-                        kind, value, end = "MORETHAN", ">", pos + 1
-            elif kind == "DIRECTIVE":
-                if pos == 0 or text[pos - 1] in " \t\n":   # a line left by no preprocessor
-                    pos = end
-                    continue
-                line = text.count("\n", 0, pos) + 1
-                raise UnexpectedCharacters(text, pos, line, pos - text.rfind("\n", 0, pos),
-                                           state=parser_state)
-            yield Token(kind, value, pos, None, None, None, None, end)
-            pos = end
+            raise _bad_char(text, pos)
+        yield Token(kind, value, pos, None, None, None, None, end)
+        pos = end
+
+
+def _bad_char(text: str, pos: int) -> UnexpectedCharacters:
+    line = text.count("\n", 0, pos) + 1
+    return UnexpectedCharacters(text, pos, line, pos - text.rfind("\n", 0, pos))
 
 
 # One alternative per token class, most specific first (FLOAT before INT, as in the grammar).
@@ -216,6 +217,8 @@ def get_parser() -> Lark:
         parser = Lark(grammar, parser="lalr", lexer=_FxLexer, maybe_placeholders=False,
                       cache=True)
         _install_callbacks(parser)
+        global _table
+        _table = _Table(parser)
         _parser = parser
     return _parser
 
@@ -1046,12 +1049,13 @@ _CAST_HEAD = re.compile(r"\(\s*([A-Za-z_]\w*)\s*$")
 
 def _after_cast_type(text: str, pos: int) -> bool:
     m = _CAST_HEAD.search(text, max(0, pos - 80), pos)
-    return m is not None and (is_builtin_type(m.group(1)) or m.group(1) in _postlex.user_types)
+    return m is not None and (is_builtin_type(m.group(1)) or m.group(1) in _names.user_types)
 
 
 def _report(parser: Lark, text: str, err: UnexpectedInput, diags: Diagnostics,
-            scan: _Scan) -> int:
-    """Turn one lark error into a diagnostic; return the offset it was found at."""
+            scan: _Scan) -> tuple[int, str]:
+    """Turn one parse error into a diagnostic; return the offset it is blamed on (the token,
+    or just after the previous token for a missing ';') and its code."""
     if isinstance(err, UnexpectedCharacters):
         pos = err.pos_in_stream if err.pos_in_stream is not None else 0
         ch = text[pos] if pos < len(text) else ""
@@ -1059,10 +1063,10 @@ def _report(parser: Lark, text: str, err: UnexpectedInput, diags: Diagnostics,
             diags.error("E0201", "unterminated string literal", Span(pos, pos + 1))
         else:
             diags.error("E0201", f"unexpected character '{ch}'", Span(pos, pos + 1))
-        return pos
+        return pos, "E0201"
     if isinstance(err, UnexpectedEOF) or (isinstance(err, UnexpectedToken)
                                           and err.token.type == "$END"):
-        return _report_eof(parser, text, err, diags, scan)
+        return _report_eof(parser, text, err, diags, scan), "E0203"
     assert isinstance(err, UnexpectedToken)
     tok = err.token
     pos = tok.start_pos if tok.start_pos is not None else 0
@@ -1124,7 +1128,7 @@ def _report(parser: Lark, text: str, err: UnexpectedInput, diags: Diagnostics,
     else:
         msg += _expected_suffix(parser, expected)
     diags.error(code, msg, span, notes=notes)
-    return pos
+    return min(pos, span.start), code
 
 
 def _report_eof(parser: Lark, text: str, err: UnexpectedInput, diags: Diagnostics,
@@ -1182,35 +1186,66 @@ def _parse_items(text: str, diags: Diagnostics) -> list:
     region ended too early, e.g. at a ';' inside an annotation) and is not reported.
     Diagnostics of the AST builder (reserved names, ...) come from the last, good parse."""
     parser = get_parser()
+    table = _table
+    assert table is not None
+    # The AST is acyclic; the collector's passes over the young objects it allocates by the
+    # hundred thousand would cost a third of the parse time.
+    gc_was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        return _parse_items_locked(parser, table, text, diags)
+    finally:
+        if gc_was_enabled:
+            gc.enable()
+
+
+def _parse_items_locked(parser: Lark, table: "_Table", text: str, diags: Diagnostics) -> list:
     scan: _Scan | None = None
     work = text
     reported = 0
     last_end = -1
     with _lock:
-        _postlex.user_types = prescan_type_names(text)
+        _names.user_types = prescan_type_names(text)
         for _attempt in range(4 * MAX_ERRORS):
             attempt = Diagnostics(source_map=diags.source_map)
             _builder.ast = _ToAst(text, attempt)
             try:
-                items = parser.parse(work)
+                items = _run(table, work)
             except UnexpectedInput as err:
                 if scan is None:
                     scan = _scan(text)
                 pos = _error_pos(err, len(work))
                 knock_on = last_end >= 0 and pos == _next_token_start(work, last_end)
+                blame = pos
                 if not knock_on:
                     if reported >= MAX_ERRORS:
                         diags.error("E0208", f"too many syntax errors; stopping after "
                                     f"{MAX_ERRORS}", Span(pos, pos))
                         return []
-                    _report(parser, work, err, diags, scan)
+                    blame, code = _report(parser, work, err, diags, scan)
                     reported += 1
+                    if code == "E0202" and blame < pos and work[blame:blame + 1].isspace():
+                        # Repair a missing ';' in place (offsets kept) instead of losing the
+                        # declaration: `float a = 1` + newline + `float b;` keeps both.
+                        work = work[:blame] + ";" + work[blame + 1:]
+                        last_end = blame + 1
+                        continue
                 if pos >= len(work):
                     return []
-                start, end = _enclosing_item(scan, pos, len(work))
-                if end <= pos:
-                    end = len(work)
-                work = _blank(work, start, end)
+                # Blank the declaration the error is blamed on: for a missing ';' that is the
+                # one before the token where the parser noticed it (`float4 C = {..}` + newline).
+                blanked = work
+                if blame < pos:
+                    start, end = _enclosing_item(scan, max(0, blame - 1), len(work))
+                    blanked = _blank(work, start, end)
+                if blanked == work:
+                    start, end = _enclosing_item(scan, pos, len(work))
+                    if end <= pos:
+                        end = len(work)
+                    blanked = _blank(work, start, end)
+                if blanked == work:
+                    return []
+                work = blanked
                 last_end = end
                 continue
             except Exception as e:  # a bug must still be a located message, not a traceback
@@ -1306,6 +1341,90 @@ def _make_callback(rule: Any) -> Any:
         return _V(method(_builder.ast, _Meta(start, end), vals), start, end)
 
     return callback
+
+
+class _Table:
+    """The LALR table in the shape the driver wants: per state, terminal/rule name ->
+    (True, next state) for a shift or (False, (callback, size, rule name)) for a reduce."""
+
+    def __init__(self, parser: Lark) -> None:
+        inner = parser.parser.parser.parser          # ParsingFrontend -> LALR_Parser -> _Parser
+        pt = inner.parse_table
+        self.start = pt.start_states["start"]
+        self.end = pt.end_states["start"]
+        callbacks = inner.callbacks
+        self.rows: dict = {}
+        for state, acts in pt.states.items():
+            row = {}
+            for sym, (action, arg) in acts.items():
+                if action is Shift:
+                    row[sym] = (True, arg)
+                else:
+                    row[sym] = (False, (callbacks[arg], len(arg.expansion), arg.origin.name))
+            self.rows[state] = row
+        lexer = parser.parser.lexer
+        self.words = lexer.lexer.words if hasattr(lexer, "lexer") else lexer.words
+        self.punct = lexer.lexer.punct if hasattr(lexer, "lexer") else lexer.punct
+
+
+class _State:
+    """What error reporting needs of a failed parse (the shape of lark's ParserState)."""
+
+    def __init__(self, rows: dict, position: Any) -> None:
+        self.parse_conf = self
+        self.states = rows
+        self.position = position
+
+
+def _run(table: _Table, text: str) -> list:
+    """The LALR(1) loop (lark's, without its per-token method calls): shift, or reduce
+    through our callbacks, until '$END' reduces to the start symbol."""
+    rows = table.rows
+    stack_s: list = [table.start]
+    stack_v: list = []
+    tok = None
+    for tok in _lex(text, table.words, table.punct, rows, stack_s):
+        kind = tok.type
+        while True:
+            act = rows[stack_s[-1]].get(kind)
+            if act is None:
+                raise _unexpected(rows, stack_s, tok)
+            if act[0]:
+                stack_s.append(act[1])
+                stack_v.append(tok)
+                break
+            cb, size, origin = act[1]
+            if size:
+                value = cb(stack_v[-size:])
+                del stack_s[-size:]
+                del stack_v[-size:]
+            else:
+                value = cb([])
+            stack_s.append(rows[stack_s[-1]][origin][1])
+            stack_v.append(value)
+    end_tok = Token("$END", "", len(text), None, None, None, None, len(text))
+    end = table.end
+    while True:
+        act = rows[stack_s[-1]].get("$END")
+        if act is None or act[0]:
+            raise _unexpected(rows, stack_s, end_tok)
+        cb, size, origin = act[1]
+        if size:
+            value = cb(stack_v[-size:])
+            del stack_s[-size:]
+            del stack_v[-size:]
+        else:
+            value = cb([])
+        stack_s.append(rows[stack_s[-1]][origin][1])
+        stack_v.append(value)
+        if stack_s[-1] == end:
+            return stack_v[-1]
+
+
+def _unexpected(rows: dict, stack_s: list, tok: Token) -> UnexpectedToken:
+    state = stack_s[-1]
+    expected = {s for s in rows[state] if s.isupper() or s == "$END"}
+    return UnexpectedToken(tok, expected, state=_State(rows, state))
 
 
 def _first_child(children: list) -> Any:

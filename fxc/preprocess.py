@@ -231,10 +231,19 @@ class Preprocessor:
         builtin = Origin("<built-in>", 1, 1)
         self.macros["FXC"] = Macro("FXC", None, False, [Tok(NUM, "1", "<built-in>", 1, 1)],
                                    builtin)
-        for name, value in defines.items():
-            file = "<command line>"
-            body = [t for t in lex(value if value is not None else "1", file) if t.kind != NL]
-            self.macros[name] = Macro(name, None, False, body, Origin(file, 1, 1))
+        # Each -D is line k of a pseudo-file "<command line>" holding "NAME=VALUE", so an error
+        # in a value shows that line with a caret like any other source line.
+        file = "<command line>"
+        shown: list[str] = []
+        for k, (name, value) in enumerate(defines.items(), start=1):
+            value = value if value is not None else "1"
+            shown.append(f"{name}={value}")
+            body = [t for t in lex(" " * (len(name) + 1) + value, file) if t.kind != NL]
+            for t in body:
+                t.line = k
+            self.macros[name] = Macro(name, None, False, body, Origin(file, k, 1))
+        if shown:
+            diags.files.setdefault(file, "\n".join(shown) + "\n")
 
     # --- output ------------------------------------------------------------------------------
 
@@ -782,6 +791,10 @@ class Preprocessor:
             where = args[0] if args else hash_tok
             self.diags.error("E0108", "#line expects a line number and an optional file name",
                              where.origin())
+            return
+        if not 0 < int(args[0].text) <= 2147483647:  # C99 6.10.4p3
+            self.diags.error("E0108", f"#line number {args[0].text} is out of range "
+                             "(1 to 2147483647)", args[0].origin())
             return
         # The line after the directive gets number N; lines keep counting from there.
         phys = st.toks[st.i].line if st.i < len(st.toks) else args[0].line

@@ -68,6 +68,12 @@ class DrawItem:
 class GLProgram:
     program: Program
     gl: moderngl.Program
+    sizes: dict[str, int] = field(default_factory=dict)    # uniform name -> bytes (cached)
+
+    def uniform_size(self, name: str, u: Any) -> int:
+        if name not in self.sizes:
+            self.sizes[name] = len(u.read())
+        return self.sizes[name]
 
 
 def default_frame(size: tuple[int, int]) -> Frame:
@@ -92,7 +98,8 @@ void main() { o = texture(src, gl_FragCoord.xy / dst_size); }
 
 class Runtime:
     def __init__(self, gpu: bool | None = None, *, texture_fallback: bool | None = None,
-                 search_paths: list[str] | tuple[str, ...] = ()) -> None:
+                 search_paths: list[str] | tuple[str, ...] = (),
+                 alias_targets: bool | None = None) -> None:
         self.gl: GLContext = shared_context(gpu)
         self.ctx = self.gl.ctx
         self.warnings = Warnings()
@@ -101,12 +108,16 @@ class Runtime:
         self.texture_fallback = (os.environ.get("FXC_TEXTURE_FALLBACK") == "1"
                                  if texture_fallback is None else texture_fallback)
         self.search_paths = list(search_paths)
+        # Share storage between colour targets with disjoint lifetimes (targets.py).
+        self.alias_targets = (os.environ.get("FXC_ALIAS_TARGETS") == "1"
+                              if alias_targets is None else alias_targets)
         self._meshes: dict[tuple[str, str], Mesh] = {}
         self._mesh_buffers: dict[int, dict[str, Any]] = {}
         self._vaos: dict[tuple[int, int], moderngl.VertexArray] = {}
         self._copy: moderngl.Program | None = None
         self._empty_vao: moderngl.VertexArray | None = None
         self._zero_vbos: dict[int, moderngl.Buffer] = {}
+        self._scene_effects: dict[tuple, LoadedEffect] = {}
 
     @property
     def renderer(self) -> str:
@@ -189,14 +200,16 @@ class Runtime:
                      variant: str | None = None, time_s: float = 0.0,
                      overrides: dict[str, Any] | None = None, input: np.ndarray | None = None,
                      technique: str | None = None, textures: dict[str, str] | None = None,
-                     stats: RenderStats | None = None) -> np.ndarray:
+                     stats: RenderStats | None = None, format: str | None = None) -> np.ndarray:
+        """Render a Scene (or a .toml path). ``format``: the frame buffer's D3DFMT when the
+        scene names none (default A8R8G8B8)."""
         from .scene import SceneRenderer, load_scene
         if isinstance(scene, (str, os.PathLike)):
             scene = load_scene(scene)
         return SceneRenderer(self, scene).render(size=size, variant=variant, time_s=time_s,
                                                  overrides=overrides or {}, input=input,
                                                  technique=technique, textures=textures or {},
-                                                 stats=stats)
+                                                 stats=stats, format=format)
 
 
 class LoadedEffect:
@@ -362,6 +375,7 @@ class TechniqueRun:
                format: str = "A8R8G8B8", clear: tuple[float, float, float, float] = (0, 0, 0, 0),
                time_s: float = 0.0) -> np.ndarray:
         rt = self.fx.rt
+        self.stats = RenderStats(technique=self.technique_.name)   # this render's numbers
         if size is None:
             size = (input.shape[1], input.shape[0]) if input is not None else (256, 256)
         size = (int(size[0]), int(size[1]))
@@ -434,6 +448,41 @@ class Execution:
         self.clear_values: dict[str, Any] = {"color": (0.0, 0.0, 0.0, 0.0), "depth": 1.0, "stencil": 0}
         self.state = RenderState()
         self.current: Pass | None = None
+        self._bound_depth: GpuTexture | None = None
+        if self.rt.alias_targets and not targets.color:
+            targets.aliases = self._plan_aliases()
+
+    def _plan_aliases(self) -> dict[str, str]:
+        from .targets import plan_aliases, target_size
+
+        def reads(p: Pass) -> list[str]:
+            try:
+                prog = self.fx.program(self.technique.name, p.name)
+            except Exception:  # noqa: BLE001 - a pass that does not compile fails later, located
+                return []
+            out = []
+            for s in prog.samplers:
+                name = s.texture
+                if name is None:
+                    try:
+                        name = self.fx.effect.sampler(s.sampler).texture
+                    except KeyError:
+                        name = None
+                if name:
+                    out.append(name)
+            return out
+
+        def key(name: str) -> tuple | None:
+            try:
+                t = self.fx.effect.texture(name)
+            except KeyError:
+                return None
+            fmt = lookup(t.format, t.location)
+            if fmt.depth or t.resource_name or (t.mip_levels not in (None, 1)):
+                return None
+            return (target_size(t, self.targets.output), fmt.name)
+
+        return plan_aliases(self.technique, reads, key)
 
     # --- running -------------------------------------------------------------------------
     def run_timed(self) -> None:
@@ -589,7 +638,7 @@ class Execution:
         if adj is not None:
             w, h = self.viewport
             v = (1.0 / w, -1.0 / h) if prog.program.half_pixel else (0.0, 0.0)
-            size = len(adj.read())      # vec2 or vec4 (.xy used), whatever the back end declared
+            size = prog.uniform_size(PIXEL_ADJUST_UNIFORM, adj)   # vec2 or vec4 (.xy used)
             adj.write(np.array(v, np.float32).tobytes()[:size].ljust(size, b"\0"))
         for u in prog.program.uniforms:
             target = g.get(u.name, None)
@@ -597,7 +646,7 @@ class Execution:
                 continue
             value = self._uniform_value(u.parameter, u.type)
             data = uniform_bytes(value if value is not None else 0.0, u.type, u.array_size)
-            nbytes = len(getattr(target, "read")()) if hasattr(target, "read") else len(data)
+            nbytes = prog.uniform_size(u.name, target)
             target.write(data[:nbytes].ljust(nbytes, b"\0"))
 
     def _uniform_value(self, parameter: str, type_: str) -> Any:

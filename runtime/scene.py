@@ -77,7 +77,7 @@ class Variant:
 class Scene:
     path: str
     size: tuple[int, int] = (256, 256)
-    format: str = "A8R8G8B8"
+    format: str | None = None              # None: A8R8G8B8 (or float for EXR output, CLI)
     clear: tuple[float, float, float, float] = (0.2, 0.2, 0.25, 1.0)
     camera: Camera = field(default_factory=Camera)
     lights: list[Light] = field(default_factory=list)
@@ -134,7 +134,8 @@ def parse_scene(data: dict, path: str) -> Scene:
     if "size" in out:
         w, h = _vec(out["size"], 2, "output.size", path)
         s.size = (int(w), int(h))
-    s.format = str(out.get("format", s.format))
+    if "format" in out:
+        s.format = str(out["format"])
     if "clear" in out:
         s.clear = _vec(out["clear"], 4, "output.clear", path)  # type: ignore[assignment]
     cam = _table(data, "camera", path)
@@ -239,10 +240,12 @@ class SceneRenderer:
     def __init__(self, rt: Any, scene: Scene) -> None:
         self.rt = rt
         self.scene = scene
-        self._effects: dict[tuple, Any] = {}
+        # Loaded effects live on the runtime, so frames and variants reuse compiled programs.
+        self._effects: dict[tuple, Any] = rt._scene_effects
 
     def effect(self, path: str, defines: dict[str, str], textures: dict[str, str]) -> Any:
-        key = (path, tuple(sorted(defines.items())), tuple(sorted(textures.items())))
+        key = (os.path.abspath(self.scene.rel(path)), tuple(sorted(defines.items())),
+               tuple(sorted(textures.items())), self.scene.base_dir)
         if key not in self._effects:
             tex = {k: self.scene.rel(v) for k, v in textures.items()}
             self._effects[key] = self.rt.load(self.scene.rel(path), defines=defines or None,
@@ -265,7 +268,8 @@ class SceneRenderer:
 
     def render(self, *, size: tuple[int, int] | None, variant: str | None, time_s: float,
                overrides: dict[str, Any], input: np.ndarray | None, technique: str | None,
-               textures: dict[str, str], stats: Any = None) -> np.ndarray:
+               textures: dict[str, str], stats: Any = None,
+               format: str | None = None) -> np.ndarray:
         from . import gl
         from .formats import lookup
         from .gl import GL
@@ -281,7 +285,7 @@ class SceneRenderer:
             size = (inp.shape[1], inp.shape[0]) if (inp is not None and sc.size_from_input) else sc.size
         size = (int(size[0]), int(size[1]))
         frame = sc.frame(size, time_s)
-        fmt = lookup(sc.format)
+        fmt = lookup(sc.format or format or "A8R8G8B8")
         shared = Targets(rt.ctx, size, rt.warnings)
         owned: list[Any] = []
         var_params: dict[str, Any] = {}

@@ -18,6 +18,10 @@ Invariants / decisions (D3D9 docs: "D3DRENDERSTATETYPE", "D3DSAMPLERSTATETYPE"):
   runtime emulates them by wrapping the fragment shader's ``main`` (``fragment_wrapper``):
   ``discard`` when the COLOR0 alpha fails the test, and linear -> sRGB encoding of the colour
   outputs. Exact, readback-free, one extra program per distinct (func, ref, srgb) combination.
+- D3D10/11 state-object members (``BlendEnable[0]``, ``SRC_ALPHA``, ``DepthEnable``,
+  ``DepthWriteMask = ZERO``, ``DepthFunc = LESS_EQUAL``, ``CullMode = BACK`` with
+  ``FrontCounterClockwise``, ``FrontFace*``/``BackFace*`` stencil, ``RenderTargetWriteMask``)
+  are mapped to the D3D9 states above; D3D10 blending always has separate alpha factors.
 - Sampler ``MipFilter`` other than NONE on a texture with one level uses no mip filtering (GL
   would treat the texture as incomplete and sample black; D3D samples level 0).
 """

@@ -12,11 +12,14 @@ Invariants:
   render allocates only what the executed technique reaches.
 - A colour target without ``RenderDepthStencilTarget`` uses the *default depth* buffer of its
   size (D24S8), one per size, shared (D3D9 shares the auto depth-stencil surface).
-- Aliasing: targets are never aliased in this version; ``report`` gives the bytes so the cost
-  of that choice is visible.
+- Aliasing (opt-in: ``Runtime(alias_targets=True)`` or ``FXC_ALIAS_TARGETS=1``): colour targets
+  of one technique run with the same size/format/levels and disjoint lifetimes share one
+  texture (``plan_aliases``); a target read before it is written is never shared. ``report``
+  counts shared storage once, so the saving is measured.
 """
 from __future__ import annotations
 
+import ctypes
 from dataclasses import dataclass, field
 
 import moderngl
@@ -96,8 +99,12 @@ class Targets:
     depth: dict[str, GpuTexture] = field(default_factory=dict)
     _default_depth: dict[tuple[int, int], GpuTexture] = field(default_factory=dict)
     _fbos: dict[tuple, int] = field(default_factory=dict)
+    aliases: dict[str, str] = field(default_factory=dict)     # name -> owner sharing storage
 
     def color_target(self, tex: Texture) -> GpuTexture:
+        owner = self.aliases.get(tex.name)
+        if owner is not None and owner in self.color and tex.name not in self.color:
+            self.color[tex.name] = self.color[owner]
         if tex.name not in self.color:
             fmt = lookup(tex.format, tex.location)
             if fmt.depth:
@@ -146,7 +153,6 @@ class Targets:
             if depth is not None:
                 att = gl.DEPTH_STENCIL_ATTACHMENT if depth.fmt.stencil else gl.DEPTH_ATTACHMENT
                 GL.glFramebufferTexture2D(gl.FRAMEBUFFER, att, gl.TEXTURE_2D, depth.depth_glo, 0)
-            import ctypes
             n = (max(bufs) + 1) if bufs else 0
             arr = (ctypes.c_uint * max(1, n))(*[(gl.COLOR_ATTACHMENT0 + i) if i in bufs else 0
                                                  for i in range(max(1, n))])
@@ -159,7 +165,11 @@ class Targets:
         return fbo
 
     def report(self) -> dict[str, int]:
-        out = {f"color:{k}": v.nbytes for k, v in self.color.items()}
+        seen: set[int] = set()
+        out: dict[str, int] = {}
+        for k, v in self.color.items():
+            out[f"color:{k}"] = 0 if id(v) in seen else v.nbytes     # aliased: counted once
+            seen.add(id(v))
         out.update({f"depth:{k}": v.nbytes for k, v in self.depth.items()})
         out.update({f"depth:{v.name}": v.nbytes for v in self._default_depth.values()})
         out["total"] = sum(out.values())
@@ -169,7 +179,9 @@ class Targets:
         for fbo in self._fbos.values():
             gl.delete("Framebuffers", fbo)
         self._fbos.clear()
-        for t in [*self.color.values(), *self.depth.values(), *self._default_depth.values()]:
+        unique = {id(t): t for t in [*self.color.values(), *self.depth.values(),
+                                     *self._default_depth.values()]}
+        for t in unique.values():
             if t.depth_glo:
                 gl.delete("Textures", t.depth_glo)
             else:
@@ -188,11 +200,11 @@ class _Use:
     first_is_write: bool
 
 
-def _trace(commands: list, technique, pass_reads, uses: dict[str, _Use], state: dict,
+def _trace(block: list, technique, pass_reads, uses: dict[str, _Use], state: dict,
            pos: list[int], span: tuple[int, int] | None) -> None:
-    """Walk a script in program order, recording each colour target's first/last access.
-    A loop's accesses all count at the loop's whole span (its body repeats)."""
-    from .script import Loop, structure
+    """Walk a structured script in program order, recording each colour target's first and
+    last access. Inside a loop every access counts at the loop's whole span (it repeats)."""
+    from .script import Loop
 
     def touch(name: str | None, write: bool) -> None:
         if not name:
@@ -204,20 +216,18 @@ def _trace(commands: list, technique, pass_reads, uses: dict[str, _Use], state: 
         else:
             u.first, u.last = min(u.first, a), max(u.last, b)
 
-    for item in structure(commands) if commands and not isinstance(commands[0], Loop) and \
-            not isinstance(commands, _Block) else commands:
+    for item in block:
         if isinstance(item, Loop):
             start = pos[0]
-            count = _count_positions(item.body, technique)
-            _trace(_Block(item.body), technique, pass_reads, uses, state, pos,
-                   span if span is not None else (start, start + count))
+            inner = span if span is not None else (start, start + _count_positions(item.body, technique))
+            _trace(item.body, technique, pass_reads, uses, state, pos, inner)
             continue
         pos[0] += 1
         cmd, value = item.command.lower(), item.value.strip()
         if cmd.startswith("rendercolortarget"):
             idx = item.index if cmd == "rendercolortarget" else int(cmd[-1])
             state[idx] = value or None
-        elif cmd in ("clear", "scriptexternal") and (cmd != "clear" or value.lower().startswith("color")):
+        elif cmd == "scriptexternal" or (cmd == "clear" and value.lower().startswith("color")):
             for n in list(state.values()):
                 touch(n, True)
         elif cmd == "pass":
@@ -225,13 +235,7 @@ def _trace(commands: list, technique, pass_reads, uses: dict[str, _Use], state: 
                 p = technique.pass_(value)
             except KeyError:
                 continue
-            _run_pass(p, technique, pass_reads, uses, state, pos, span, touch)
-        elif cmd == "draw":
-            pass  # handled by _run_pass
-
-
-class _Block(list):
-    """An already structured command list (loop body)."""
+            _run_pass(p, pass_reads, state, pos, touch)
 
 
 def _count_positions(block: list, technique) -> int:
@@ -251,7 +255,7 @@ def _count_positions(block: list, technique) -> int:
     return n
 
 
-def _run_pass(p, technique, pass_reads, uses, state, pos, span, touch) -> None:
+def _run_pass(p, pass_reads, state, pos, touch) -> None:
     cmds = p.script
     reads = pass_reads(p)
     if cmds is None:
@@ -282,10 +286,11 @@ def plan_aliases(technique, pass_reads, key_of) -> dict[str, str]:
     (size, format, levels) and disjoint lifetimes [first access, last access]. A target read
     before it is written (its old contents matter) is never shared. Returns name -> the name
     whose texture it uses (only for names that share)."""
+    from .script import structure
     uses: dict[str, _Use] = {}
     if technique.script is None:
         return {}
-    _trace(technique.script, technique, pass_reads, uses, {0: None}, [0], None)
+    _trace(structure(technique.script), technique, pass_reads, uses, {0: None}, [0], None)
     cands = sorted((u.first, u.last, n) for n, u in uses.items() if u.first_is_write and key_of(n))
     slots: list[tuple[object, int, str]] = []        # (key, last use, owner name)
     out: dict[str, str] = {}

@@ -161,19 +161,35 @@ def read_image(path: str, srgb: bool = False) -> Image:
     return Image(path, kind, faces, source)
 
 
+def _existing(path: str) -> str | None:
+    """``path`` if it exists, else a case-insensitive match (files written on Windows)."""
+    if os.path.exists(path):
+        return path
+    folder, base = os.path.split(path)
+    try:
+        for entry in os.listdir(folder or "."):
+            if entry.lower() == base.lower():
+                return os.path.join(folder, entry)
+    except OSError:
+        pass
+    return None
+
+
 def resolve(name: str, base_dir: str, search: list[str] | tuple[str, ...] = ()) -> str | None:
-    """ResourceName relative to the effect file's folder, then each search path."""
+    """ResourceName relative to the effect file's folder, then each search path; Windows
+    separators and letter case are tolerated, then the bare file name is tried."""
+    name = name.replace("\\", "/")
     if os.path.isabs(name):
-        return name if os.path.exists(name) else None
+        return _existing(name)
     for d in [base_dir, *search]:
-        p = os.path.join(d, name)
-        if os.path.exists(p):
+        p = _existing(os.path.join(d, name))
+        if p:
             return p
-    # FX Composer files often name a file by its basename only.
+    # FX Composer files often name a file by its basename only (or a path from another tree).
     base = os.path.basename(name)
     for d in [base_dir, *search]:
-        p = os.path.join(d, base)
-        if os.path.exists(p):
+        p = _existing(os.path.join(d, base))
+        if p:
             return p
     return None
 

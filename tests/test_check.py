@@ -168,3 +168,23 @@ def test_pack_matrix_pragma_applies_from_its_position():
                    "#pragma pack_matrix(column_major)\nfloat4x4 C;")
     g = comp.checked.globals
     assert (g["A"].row_major, g["B"].row_major, g["C"].row_major) == (False, True, False)
+
+
+def test_user_function_named_like_an_intrinsic_overloads_it():
+    comp = checked("float3 lerp(float3 a, float3 b, float3 t, float s) { return a; }\n"
+                   "float g(float a) { return lerp(a, a, 0.5); }")
+    cm = comp.checked
+    call = cm.function("g")[0].decl.body.stmts[0].value
+    from fxc import intrinsics
+    assert isinstance(cm.calls[id(call)], intrinsics.Intrinsic)
+
+
+def test_typedef_and_block_scope():
+    comp = checked("typedef float3 color3;\nfloat g() { color3 c = 1; return c.x; }")
+    assert comp.checked.typedefs["color3"] == T.vec("float", 3)
+    assert codes("float g() { { float inner = 1; } return inner; }") == [("E0401", 1, 41)]
+
+
+def test_shadowing_in_inner_scope_is_allowed():
+    comp = checked("float g(float x) { float y = x; { float y = 2; x += y; } return x + y; }")
+    assert not comp.diagnostics.items

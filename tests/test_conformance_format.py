@@ -117,7 +117,7 @@ probe all f32(0.25)
 probe (3, 4) f32(1, 2)
 probe (3, 4) f32(1, 2, 3, 4) 3
 probe (5, 6) r (0.5) 2
-dispatch 1 1 1
+todo(sm<4) dispatch 1 1 1
 
 [rtv 1]
 size (2d, 1, 1)
@@ -157,7 +157,8 @@ def test_parse_every_section():
     assert d[7].rect == (0, 0, 640, 480) and d[7].kind == "f32" and d[7].values == (0.25,)
     assert d[8].values == (1.0, 2.0) and d[9].ulps == 3
     assert d[10].kind == "f32" and d[10].ulps == 2              # old 'r' spelling
-    assert d[11].text == "dispatch 1 1 1" and d[11].line == FULL.splitlines().index("dispatch 1 1 1") + 1
+    assert d[11].text == "todo(sm<4) dispatch 1 1 1"
+    assert d[11].line == FULL.splitlines().index("todo(sm<4) dispatch 1 1 1") + 1
     assert rtv.name == "rtv 1"
 
 
@@ -171,7 +172,8 @@ def test_parse_every_section():
     ("[sampler 0]\nfilter bilinear\n", 2, "unknown sampler filter"),
     ("[sampler 0]\naddress clamp clamp\n", 2, "unknown sampler address"),
     ("[srv 0]\nsize (2d, 2, 2)\n1 2 3 4\n", 1, "has 4 values, its size needs 16"),
-    ("[srv 0]\nsize (3d, 2, 2, 2)\n", 2, "only 2d"),
+    ("[srv 0]\nsize (2darray, 2, 2, 2)\n", 2, "unsupported resource size"),
+    ("[srv 0]\nsize (cube, 1)\n1 2 3 4\n", 1, "has 4 values, its size needs 24"),
     ("[srv 0]\nsize (2d, 1, 1)\nformat r8g8b8a8 unorm\n", 3, "unknown format"),
     ("[require]\nshader model >= 3.0 banana\n", 2, "malformed shader model"),
     ("[pixel shader banana]\n", 1, "malformed shader header"),
@@ -188,6 +190,17 @@ def test_attributes_in_shaders_are_not_sections():
                    "[test]\ndraw quad\n", "x")
     assert [type(s) for s in f.sections] == [Shader, Block]
     assert "[unroll]" in f.sections[0].source
+
+
+def test_srv_dimensions_and_subresources():
+    f = parse_text("[srv 1]\nsize (cube, 1)\n" + "1.0 2.0 3.0 4.0\n" * 6 +
+                   "[srv 2]\nsize (3d, 2, 1, 2)\nformat r32-float\n1 2 3 4\n"
+                   "[srv 3]\nsize (2d, 2, 2)\nlevels 2\nformat r32-float\n1 2 3 4 5\n", "x")
+    cube, vol, mip = f.sections
+    assert (cube.dimension, cube.layers, len(cube.subresources())) == ("cube", 6, 6)
+    assert (vol.dimension, vol.level_size(0)) == ("3d", (2, 1, 2))
+    assert [(layer, level, t) for layer, level, t in mip.subresources()] == \
+        [(0, 0, (1, 2, 3, 4)), (0, 1, (5,))]
 
 
 def test_effect_and_unknown_sections_are_kept():
@@ -263,6 +276,22 @@ def test_struct_members_from_glsl():
     members = registers.expand_struct(info, code, 3.0)
     assert [(m.name, m.type, m.offset) for m in members] == \
         [("s.a", "float4", 4), ("s.b", "float", 8), ("s.m", "float2x2", 12)]
+    arr = registers.expand_struct(UniformInfo("l", "l", "S", array_size=2, registers=(0, 8)),
+                                  code, 3.0)
+    assert [(m.name, m.offset) for m in arr][3:5] == [("l[1].a", 16), ("l[1].b", 20)]
+
+
+def test_struct_member_majority_from_hlsl():
+    hlsl = ("struct A { row_major float2x2 r; float2x2 c; };\n#pragma pack_matrix(row_major)\n"
+            "struct B { float2x2 d; column_major float2x2 e; float4 v : COLOR0; };")
+    assert registers.hlsl_row_major_members(hlsl) == {
+        ("A", "r"): True, ("A", "c"): False, ("B", "d"): True, ("B", "e"): False,
+        ("B", "v"): True}
+    code = "struct A\n{\n    mat2 r;\n    mat2 c;\n};\nuniform A a;\n"
+    members = registers.expand_struct(UniformInfo("a", "a", "A", registers=(0, 4)), code, 3.0,
+                                      hlsl)
+    assert [(m.name, m.row_major, m.offset) for m in members] == [("a.r", True, 0), ("a.c", False, 8)]
+    assert registers.uniform_offsets(members[0], 3.0) == [0, 1, 4, 5]
 
 
 def test_sampler_slots_honour_explicit_registers():
@@ -407,7 +436,7 @@ if(sm<4) draw quad
 if(sm>=4) probe (0, 0) rgba (9, 9, 9, 9)
 probe (0, 0) rgba (2, 2, 2, 2)
 [test]
-dispatch 1 1 1
+todo(sm<4) dispatch 1 1 1
 [test]
 probe (0, 0) rgba (2, 2, 2, 2)
 probe uav 1 (0, 0) rgba (2, 2, 2, 2)

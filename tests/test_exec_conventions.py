@@ -231,3 +231,21 @@ def test_static_globals_initialised_and_writable():
     float4 main() : COLOR { add(K); return acc; }"""
     got = px(src, uniforms={"a": np.array([1, 2, 3, 4], f32)})[0, 0]
     np.testing.assert_array_equal(got, [3.5, 4, 6, 8])
+
+
+def test_tex2dgrad_picks_the_level_from_gradients():
+    src = """sampler2D s;
+    float4 main(float2 p : VPOS) : COLOR { float2 uv = (p + 0.5) / 2;
+        return tex2Dgrad(s, uv, float2(0.5, 0), float2(0, 0.5)); }"""
+    out = px(src, size=(2, 2), textures={"s": TEX}, mipmaps=True)
+    np.testing.assert_allclose(out, _mip1(TEX), rtol=1e-6)     # 2 texels per pixel -> level 1
+
+
+def test_vs2_colour_outputs_are_clamped_vs3_are_not():
+    fx = """struct V { float4 p : POSITION; float4 c : COLOR0; };
+    V VS(float4 p : POSITION) { V o; o.p = p; o.c = float4(2, -1, 0.5, 3); return o; }
+    float4 PS(float4 c : COLOR0) : COLOR { return c; }
+    technique T2 { pass P { VertexShader = compile vs_2_0 VS(); PixelShader = compile ps_2_0 PS(); } }
+    technique T3 { pass P { VertexShader = compile vs_3_0 VS(); PixelShader = compile ps_3_0 PS(); } }"""
+    np.testing.assert_array_equal(run(compile_pass(fx, "T2", "P"), size=(1, 1))[0, 0], [1, 0, 0.5, 1])
+    np.testing.assert_array_equal(run(compile_pass(fx, "T3", "P"), size=(1, 1))[0, 0], [2, -1, 0.5, 3])

@@ -102,6 +102,7 @@ CASES = [
     ("ldexp", "ldexp(a, b)", A, np.array([1, 2, 3, -1], f32), C, lambda a, b, c: a * np.exp2(b)),
     ("mad", "mad(a, b, c)", A, B, C, lambda a, b, c: a * b + c),
     ("rcp", "rcp(b)", A, B, C, lambda a, b, c: 1 / b),
+    ("mul_scalar", "mul(2, a) + mul(b, 0.5)", A, B, C, lambda a, b, c: 2 * a + b * f32(0.5)),
     ("isnan", "isnan(a / b) ? 1 : 0", np.array([0, 1, 0, -1], f32), np.array([0, 0, 1, 0], f32),
      C, lambda a, b, c: np.array([1, 0, 0, 0], f32)),
     ("isinf", "isinf(a / b) ? 1 : 0", np.array([0, 1, 0, -1], f32), np.array([0, 0, 1, 0], f32),
@@ -116,6 +117,7 @@ CASES = [
 
 SCALAR_CASES = [
     ("dot", "dot(a, b)", lambda a, b, c: np.dot(a, b)),
+    ("mul_vector_vector_is_dot", "mul(a, b)", lambda a, b, c: np.dot(a, b)),
     ("dot3", "dot(a.xyz, b.xyz)", lambda a, b, c: np.dot(a[:3], b[:3])),
     ("length", "length(a)", lambda a, b, c: np.linalg.norm(a)),
     ("distance", "distance(a, b)", lambda a, b, c: np.linalg.norm(a - b)),

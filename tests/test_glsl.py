@@ -141,3 +141,33 @@ def test_switch_for_and_statements_validate():
       return c; }"""
     b = body(frag(src))
     assert "int i = 0;" in b and "int j = 1;" in b and "switch (n)" in b
+
+
+def test_texture_forms_validate():
+    src = """sampler1D s1; sampler3D s3; samplerCUBE sc; sampler2D s2;
+    float4 main(float4 t : TEXCOORD0) : COLOR {
+        return tex1D(s1, t.x) + tex3D(s3, t.xyz) + texCUBE(sc, t.xyz) + texCUBElod(sc, t)
+             + tex2Dlod(s2, t) + tex2Dbias(s2, t) + tex2Dproj(s2, t) + tex2Dgrad(s2, t.xy, t.zw, t.wz)
+             + tex3Dlod(s3, t) + tex1Dproj(s1, t) + tex2D(s2, t.xy, t.zw, t.wz); }"""
+    code = frag(src)
+    for want in ("uniform sampler1D s1;", "uniform sampler3D s3;", "uniform samplerCube sc;",
+                 "textureLod(s2, (t).xy, (t).w)", "texture(s2, (t).xy, (t).w)",
+                 "textureProj(s2, t)", "textureGrad(s2, t.xy, t.zw, t.wz)"):
+        assert want in code
+
+
+def test_sm4_texture_methods_validate():
+    src = """Texture2D<float4> t; Texture2D<float> d; TextureCube c; Texture3D v;
+    SamplerState ss; SamplerComparisonState cmp;
+    float4 main(float4 p : SV_Position, float2 uv : TEXCOORD0) : SV_Target {
+        float w, h, levels; t.GetDimensions(0, w, h, levels);
+        return t.Sample(ss, uv) + t.SampleLevel(ss, uv, 1) + t.SampleBias(ss, uv, 0.5)
+             + t.SampleGrad(ss, uv, ddx(uv), ddy(uv)) + t.Sample(ss, uv, int2(1, 0))
+             + d.SampleCmp(cmp, uv, 0.5) + d.SampleCmpLevelZero(cmp, uv, 0.5)
+             + c.Sample(ss, p.xyz) + v.SampleLevel(ss, p.xyz, 0) + t.Load(int3(p.xy, 0)) + d.Load(int3(0, 0, 0)) + w; }"""
+    code = frag(src, profile="ps_4_0")
+    for want in ("uniform sampler2D t_ss;", "uniform sampler2DShadow d_cmp;", "uniform samplerCube c_ss;",
+                 "uniform sampler3D v_ss_fx;", "textureOffset(t_ss, uv, ivec2(1, 0))",
+                 "texture(d_cmp, vec3(uv, 0.5))", "textureLod(d_cmp, vec3(uv, 0.5), 0.0)",
+                 "texelFetch(t, (ivec3(p.xy, 0)).xy, (ivec3(p.xy, 0)).z)"):
+        assert want in code, want

@@ -271,3 +271,75 @@ def test_glsl450_stages_share_one_uniform_block_and_link(entry_only):
         r = subprocess.run(["glslangValidator", "-V", "-l", *paths, "-o", os.path.join(d, "x.spv")],
                            capture_output=True, text=True)
     assert r.returncode == 0, r.stdout
+
+
+def test_interpolation_modifiers_follow_the_pixel_shader():
+    src = """struct V { float4 p : POSITION; float4 a : TEXCOORD0; float4 b : TEXCOORD1; };
+    V VS(float4 p : POSITION) { V o; o.p = p; o.a = p; o.b = p; return o; }
+    struct P { nointerpolation float4 a : TEXCOORD0; noperspective float4 b : TEXCOORD1; };
+    float4 PS(P i) : COLOR { return i.a + i.b; }
+    technique T { pass P { VertexShader = compile vs_3_0 VS(); PixelShader = compile ps_3_0 PS(); } }"""
+    prog = compile_pass(src, "T")
+    for code, d in ((prog.vertex.code, "out"), (prog.fragment.code, "in")):
+        assert f"flat {d} vec4 v_TEXCOORD0;" in code and f"noperspective {d} vec4 v_TEXCOORD1;" in code
+    assert_valid(prog)
+    context().program(vertex_shader=prog.vertex.code, fragment_shader=prog.fragment.code).release()
+
+
+def test_geometry_shaders_are_reported_unsupported():
+    src = """float4 VS(float4 p : POSITION) : SV_Position { return p; }
+    float4 GS(float4 p : SV_Position) : SV_Position { return p; }
+    technique10 T { pass P { SetVertexShader(CompileShader(vs_4_0, VS()));
+        SetGeometryShader(CompileShader(gs_4_0, GS())); } }"""
+    with pytest.raises(FxcError) as e:
+        compile_pass(src, "T")
+    assert [d.code for d in e.value.diagnostics.errors] == ["E0501"]
+
+
+def test_overloads_reached_together_are_mangled():
+    src = """float f(half x) { return x * 2; }
+    float f(float x) { return x * 3; }
+    float4 main(float2 uv : TEXCOORD0) : COLOR { half h = uv.x; return f(h) + f(uv.y); }"""
+    comp = api.front_end(src, path="t.fx")
+    prog = lower_entry(comp, "main", "ps_3_0", "glsl330", Diagnostics())
+    assert "float f_o0(float x)" in prog.fragment.code and "float f_o1(float x)" in prog.fragment.code
+    assert_valid(prog)
+
+
+def test_unsupported_construct_is_a_located_lowering_error():
+    src = "float4x4 A, B;\nfloat4 main() : COLOR {\n  bool4x4 c = A < B; return 0; }"
+    comp = api.front_end(src, path="t.fx")
+    with pytest.raises(FxcError) as e:
+        lower_entry(comp, "main", "ps_3_0", "glsl330", Diagnostics(source_map=comp.diagnostics.source_map))
+    (d,) = e.value.diagnostics.errors
+    assert (d.code, d.origin.line, d.origin.col) == ("E0501", 3, 15)
+    assert "matrix comparisons" in d.message
+
+
+def test_compile_arguments_may_name_global_parameters():
+    src = """float4x4 WvpXf : WorldViewProjection; float4x4 WorldXf : World; float3 LampColor = {1, 0.5, 0};
+    float4 std_VS(float4 p : POSITION, uniform float4x4 wvp, uniform float4x4 w) : POSITION { return mul(mul(p, w), wvp); }
+    float4 PS(uniform float3 c, uniform float k) : COLOR { return float4(c * k, 1); }
+    technique Main { pass p0 { VertexShader = compile vs_3_0 std_VS(WvpXf, WorldXf);
+                               PixelShader = compile ps_3_0 PS(LampColor, 2); } }"""
+    prog = compile_pass(src, "Main", "p0")
+    assert "std_VS(fxc_p0, WvpXf, WorldXf)" in prog.vertex.code
+    assert "PS(LampColor, 2.0)" in prog.fragment.code
+    assert [u.parameter for u in prog.uniforms] == ["WvpXf", "WorldXf", "LampColor"]
+    assert_valid(prog)
+
+
+def test_struct_uniforms_are_reflected_member_by_member():
+    src = """struct Light { float3 dir; float4 color; }; Light L; Light lights[2];
+    float4 main() : COLOR { return float4(L.dir, 1) + L.color + lights[1].color; }"""
+    comp = api.front_end(src, path="t.fx")
+    prog = lower_entry(comp, "main", "ps_3_0", "glsl330", Diagnostics())
+    assert [(u.name, u.parameter, u.type, u.registers) for u in prog.uniforms] == [
+        ("L.dir", "L.dir", "float3", (0, 1)), ("L.color", "L.color", "float4", (1, 1)),
+        ("lights[0].dir", "lights[0].dir", "float3", (2, 1)),
+        ("lights[0].color", "lights[0].color", "float4", (3, 1)),
+        ("lights[1].dir", "lights[1].dir", "float3", (4, 1)),
+        ("lights[1].color", "lights[1].color", "float4", (5, 1))]
+    g = context().program(vertex_shader=prog.vertex.code, fragment_shader=prog.fragment.code)
+    assert "L.color" in g and "lights[1].color" in g
+    g.release()

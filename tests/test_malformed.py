@@ -13,6 +13,7 @@ from the compiler's output.
 """
 from __future__ import annotations
 
+import fnmatch
 import json
 import re
 import subprocess
@@ -36,9 +37,9 @@ HEAD_RE = re.compile(r"^(?P<file>.+?):(?P<line>\d+):(?P<col>\d+): "
 @dataclass(frozen=True)
 class Case:
     name: str            # file in tests/malformed/ (without .fx)
-    code: str
+    code: str            # or a pattern (E03??) where the stage has no code for it yet
     line: int
-    col: int
+    col: int | tuple[int, ...]    # a tuple: any of these columns is right
     words: tuple[str, ...] = ()   # the message must contain each of these
     width: int | None = None      # caret width, where the range is clearly one token
     notes: tuple[tuple[str, str, int, int], ...] = ()  # (words, file, line, col), in order
@@ -84,6 +85,7 @@ CASES = [
     Case("pp_macro_arg_count", "E0109", 3, 30, ("'MADD' takes 3 arguments, but 2 given",)),
     Case("pp_unterminated_macro_args", "E0110", 2, 11, ("unterminated argument list", "'SQ'")),
     Case("pp_unterminated_string", "E0102", 1, 14, ("missing terminating quote",)),
+    Case("pp_bad_line", "E0108", 1, 7, ("#line number 0 is out of range",), width=1),
     # --- syntax -----------------------------------------------------------------------------
     # A missing ';' is blamed just after the token it should follow.
     Case("syn_missing_semicolon_global", "E0202", 1, 28, ("expected ';' after declaration",)),
@@ -117,6 +119,10 @@ CASES = [
          notes=(("first defined here", "fx_duplicate_technique.fx", 2, 1),)),
     Case("fx_duplicate_pass", "E0304", 4, 5, ("pass 'P' is defined twice",),
          notes=(("first defined here", "fx_duplicate_pass.fx", 3, 5),)),
+    Case("fx_compile_wrong_args", "E0???", 4, 23, ("Tint",), xfail=(
+        "`compile ps_2_0 Tint(1.0, 2.0)` with one uniform parameter passes `fxc check`; only "
+        "`fxc compile` notices (fxc/lower.py E0505, located at the function 1:1, not at the "
+        "compile expression 4:23)")),
     Case("fx_state_index_range", "E0309", 4, 9, ("ColorWriteEnable",)),
     # Script errors point into the string literal, at the command.
     Case("fx_bad_script_command", "E0640", 2, 40, ("unknown script command 'Drawx'",)),
@@ -138,6 +144,14 @@ CASES = [
          notes=(("previous definition", "ty_redefinition.fx", 1, 1),)),
     Case("ty_constructor_arity", "E0412", 2, 12, ("needs 4 components, got 3",)),
     Case("ty_break_outside_loop", "E0414", 4, 9, ("'break' outside a loop",)),
+    # HLSL converts a matrix to a vector only when it is 1xN or Nx1 (fxc.exe: X3017).
+    # fxc.exe: X3504 array index out of bounds (a constant index into a vector or matrix).
+    Case("ty_index_out_of_bounds", "E04??", 3, (12, 14), ("out of", "7"), xfail=(
+        "fxc/check.py does not range-check a constant index into a vector: v[7] on a float4 "
+        "passes `fxc check`")),
+    Case("ty_matrix_to_vector", "E0416", 3, 16, ("'float4x4'", "'float4'"), width=5, xfail=(
+        "fxc/check.py accepts float4x4 -> float4 with only W0401 (truncation); fxc.exe says "
+        "X3017 cannot implicitly convert; lowering then fails with an unlocated E0501")),
     # --- errors from included files and macro bodies ----------------------------------------
     Case("inc_error_in_include", "E0404", 3, 12, ("intrinsic 'dot'",), file="inc/broken_lib.fxh"),
     Case("inc_syntax_error_in_include", "E0202", 2, 17, ("expected ';' after statement",),
@@ -191,12 +205,12 @@ def _param(c: Case):
 def test_there_are_at_least_40_cases_and_every_file_is_used():
     assert len(CASES) >= 40
     assert len({c.name for c in CASES}) == len(CASES)
-    used = {c.name for c in CASES} | {"fx_asm_shader_warning", "multi_errors",
+    used = {c.name for c in CASES} | set(ROBUST) | {"fx_asm_shader_warning", "multi_errors",
                                        "multi_errors_after_init_list", "multi_type_errors"}
     assert {p.stem for p in HERE.glob("*.fx")} == used
     import fxc.check, fxc.effect_build, fxc.sas  # noqa: F401  (stages merge their codes in)
     for c in CASES:
-        assert c.code in CODES, c.code
+        assert c.code in CODES or "?" in c.code, c.code
 
 
 @pytest.mark.parametrize("case", [_param(c) for c in CASES])
@@ -209,12 +223,15 @@ def test_malformed_gives_located_error(case: Case, capsys, monkeypatch):
     errs = [m for m in headers(err) if m["sev"] == "error"]
     assert len(errs) == case.errors, err
     first = errs[0]
-    assert (first["file"], int(first["line"]), int(first["col"]), first["code"]) == (
-        str(case.where), case.line, case.col, case.code), err
+    cols = case.col if isinstance(case.col, tuple) else (case.col,)
+    assert (first["file"], int(first["line"])) == (str(case.where), case.line), err
+    assert int(first["col"]) in cols, err
+    assert fnmatch.fnmatchcase(first["code"], case.code), err
+    col = int(first["col"])
     for w in case.words:
         assert w in first["msg"], (w, first["msg"])
     i = lines.index(first.group(0))
-    assert_caret(lines, i, case.where, case.line, case.col, case.width)
+    assert_caret(lines, i, case.where, case.line, col, case.width)
     # Notes follow the error, each with its own source line and caret.
     j = i + 3
     for words, fname, line, col in case.notes:
@@ -241,6 +258,56 @@ def test_asm_shader_is_a_warning_not_an_error(capsys):
     assert rc == 1 and "treated as errors" in err
 
 
+# Inputs that are odd rather than wrong (or wrong only in a value): each must give located
+# diagnostics (an error or a warning, whichever the stage decides) and never an internal error.
+ROBUST = {
+    "fx_bad_dimensions": "fxc/effect_build.py Builder.dimensions: int('wide') on the annotation "
+                         "Dimensions = {256, \"wide\"} raises ValueError (internal error, exit 3) "
+                         "instead of warning W0312",
+    "fx_bad_viewport_ratio": "fxc/effect_build.py Builder.texture: float('half') on "
+                             "ViewportRatio = {\"half\", 1} raises ValueError (internal error)",
+    "rb_big_int_literal": "fxc/check.py const_array/convert_const: an int literal beyond 64 bits "
+                          "raises OverflowError (internal error) instead of a located "
+                          "'literal too large' diagnostic",
+    "rb_long_expression": "fxc/check.py expr/binary (3 frames per operand) and fxc/emit/glsl.py "
+                          "expr/x_Binary (4 frames) recurse once per operand: a 400-term sum "
+                          "(~330 for check, ~250 for compile) hits RecursionError (internal error)",
+}
+
+
+@pytest.mark.parametrize("name", [
+    pytest.param(n, id=n, marks=[pytest.mark.xfail(reason=r, strict=True)] if r else [])
+    for n, r in ROBUST.items()])
+def test_odd_input_gives_located_diagnostics_not_an_internal_error(name: str, capsys):
+    path = main_file(name)
+    rc, out, err = run_check(capsys, path)
+    assert_clean(out, err)
+    assert rc in (0, 1), err
+    for ln in err.splitlines():
+        if "error[" in ln or "warning[" in ln:
+            assert HEAD_RE.match(ln) and ln.startswith(path + ":"), ln
+    if rc == 0:  # and it compiles, with located errors if any
+        rc = cli.main(["compile", "--all", path])
+        out, err = capsys.readouterr()
+        assert_clean(out, err)
+        assert rc in (0, 1), err
+        assert rc == 0 or headers(err), err
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "fxc/lower.py raises E0501 \"cannot convert 'float4x4' to 'float4'\" with no location "
+    "(and fxc/check.py let the conversion through, see ty_matrix_to_vector)"))
+def test_compile_reports_located_errors(capsys, tmp_path):
+    path = HERE / "ty_matrix_to_vector.fx"
+    rc = cli.main(["compile", "--all", str(path), "-o", str(tmp_path)])
+    out, err = capsys.readouterr()
+    assert_clean(out, err)
+    assert rc == 1
+    errs = [m for m in headers(err) if m["sev"] == "error"]
+    assert errs and (errs[0]["file"], int(errs[0]["line"]), int(errs[0]["col"])) == (
+        str(path), 3, 16), err
+
+
 def locations(err: str) -> list[tuple[str, int, int, str]]:
     return [(m["file"], int(m["line"]), int(m["col"]), m["code"])
             for m in headers(err) if m["sev"] == "error"]
@@ -256,13 +323,10 @@ def test_several_errors_in_one_file_are_all_reported(capsys):
                               (f, 5, 35, "E0201")]
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "fxc/parse.py recovery: after `float4 C = {1, 0, 0, 1}` with no ';', _enclosing_item ends "
-    "the first item at the initialiser's '}', so every later error counts as a knock-on of the "
-    "blanked region and only the first error is reported"))
 def test_errors_after_a_missing_semicolon_after_an_init_list_are_reported(capsys):
     rc, out, err = run_check(capsys, main_file("multi_errors_after_init_list"))
     assert_clean(out, err)
+    assert rc == 1
     f = main_file("multi_errors_after_init_list")
     assert locations(err) == [(f, 1, 24, "E0202"), (f, 3, 21, "E0201")]
 
@@ -344,6 +408,23 @@ def test_define_on_the_command_line_silences_the_error_directive(capsys):
     rc, out, err = run_check(capsys, "-D", "QUALITY=2", main_file("pp_error_directive"))
     assert "error[" not in err
     assert rc == 0, err
+
+
+def test_error_in_a_command_line_define_shows_the_define(capsys):
+    rc, out, err = run_check(capsys, "-D", "QUALITY=2", "-D", "GAIN=1 +",
+                             main_file("pp_error_directive"))
+    assert rc == 0, err  # GAIN is never used: no error
+    path = HERE / "inc" / "uses_gain.fx"
+    rc, out, err = run_check(capsys, "-D", "QUALITY=2", "-D", "GAIN=@", str(path))
+    assert rc == 1
+    assert_clean(out, err)
+    assert err.splitlines()[:6] == [
+        "<command line>:2:6: error[E0201]: unexpected character '@'",
+        " 2 | GAIN=@",
+        "   |      ^",
+        f"{path}:1:14: note: in expansion of macro 'GAIN'",
+        " 1 | float Gain = GAIN;",
+        "   |              ^"]
 
 
 def test_unreadable_file_is_an_error_without_location(capsys, tmp_path):

@@ -766,3 +766,53 @@ def test_prescan_finds_struct_and_typedef_names():
 def test_parser_is_reused_between_calls():
     from fxc.parse import get_parser
     assert get_parser() is get_parser()
+
+
+def test_prescan_ignores_comments_and_strings():
+    assert prescan_type_names('// struct foo\n/* typedef float bar; */\n'
+                              'string s = "struct baz"; struct Real { float a; };') == {"Real"}
+    # A variable named like a word in a comment still parses as a name.
+    v = ok("// struct foo is not a type\nfloat foo = (foo) * 2;").items[0]
+    assert strip(v.init) == A.Binary(S0, "*", I("foo"), N(2))
+
+
+def test_greater_equal_and_shift_split_where_only_a_closing_angle_fits():
+    v = one('float Script : STANDARDSGLOBAL < string ScriptClass = "scene"; >= 0.8;')
+    assert v.init.value == 0.8 and v.annotations[0].value.value == "scene"
+    b = one("Buffer<vector<float, 4>> buf;")
+    assert strip(b.type) == T("Buffer", T("float4"))
+    assert strip(expr("a >> b >= c")) == A.Binary(S0, ">=", A.Binary(S0, ">>", I("a"), I("b")),
+                                                  I("c"))
+
+
+def test_lexer_agrees_with_the_grammar_terminals():
+    """fxc.parse's lexer implements the grammar's FLOAT/INT/STRING/IDENT: same matches."""
+    import re as _re
+
+    from fxc.parse import _MASTER, get_parser
+    parser = get_parser()
+    samples = ["1.0.xxx", "1.xx", "1.h", ".5", "0x1Fu", "1e-3f", "2.", "017", "10u", "3.25L",
+               '"a\\"b" x', "_m00_m11", "float4x4", "1.f", "1.5e+2f"]
+    for text in samples:
+        ours = _MASTER.match(text)
+        theirs = None
+        for name in ("FLOAT", "INT", "STRING", "IDENT"):   # the grammar's priority order
+            m = _re.compile(parser.get_terminal(name).pattern.to_regexp()).match(text)
+            if m:
+                theirs = (name, m.group())
+                break
+        assert (ours.lastgroup, ours.group()) == theirs, text
+
+
+def test_empty_and_comment_only_input():
+    assert ok("").items == ()
+    assert ok("// nothing\n/* here */\n").items == ()
+
+
+def test_parse_is_thread_safe():
+    from concurrent.futures import ThreadPoolExecutor
+    srcs = [f"struct S{i} {{ float a; }};\nfloat4 f{i}() {{ return (S{i})0; }}" for i in range(8)]
+    with ThreadPoolExecutor(4) as pool:
+        results = list(pool.map(parse_src, srcs))
+    for i, (m, d) in enumerate(results):
+        assert not d.items and m.items[1].body.stmts[0].value.type.name == f"S{i}"

@@ -117,3 +117,55 @@ def test_obj_loader_mirrors_into_d3d_frame(tmp_path):
     with pytest.raises(Exception) as e:
         G.get_mesh("nonesuch")
     assert "E0615" in str(e.value)
+
+
+def test_missing_mesh_attribute_binds_zeros_with_a_warning(rt):
+    # The program asks for TEXCOORD5 (no built-in mesh has it): zeros + W0602, not a crash.
+    vs = ("#version 330 core\n" + T.D3D_POSITION +
+          "uniform mat4 WorldViewProjection;\nin vec4 a_pos;\nin vec4 a_t5;\nout vec4 v;\n"
+          "void main() { v = a_t5; gl_Position = fxc_d3d_position(WorldViewProjection * a_pos); }\n")
+    fs = ("#version 330 core\nin vec4 v;\nlayout(location = 0) out vec4 o_color;\n"
+          "void main() { o_color = v + vec4(0.0, 0.0, 0.0, 1.0); }\n")
+    prog = T.program("Main", "p", vs, fs, uniforms=[("WorldViewProjection", "float4x4")],
+                     attributes=[("a_pos", "POSITION0", "float4"), ("a_t5", "TEXCOORD5", "float4")])
+    eff = T.fake_effect(parameters=[Parameter("WorldViewProjection", "float4x4", semantic="WorldViewProjection")],
+                        techniques=[T.technique("Main", [T.pass_("p")])], programs={("Main", "p"): prog})
+    img = rt.load(eff).technique().render(size=(16, 16))
+    assert img[8, 8] == pytest.approx((0, 0, 0, 1))
+    assert any(d.code == "W0602" and "TEXCOORD5" in d.message for d in rt.warnings.diagnostics.items)
+
+
+def test_draw_scene_draws_every_object_with_its_world(rt):
+    from fxc.runtime.render import DrawItem, Execution, RenderStats
+    from fxc.runtime.semantics import world_matrix
+    from fxc.runtime.targets import Targets, make_color
+    from fxc.runtime.formats import lookup
+    from fxc.runtime.render import default_frame
+    from fxc.runtime import gl
+    from fxc.runtime.render import _clear_all
+    eff = T.fake_effect(
+        parameters=[Parameter("C0", "float4", initial=[1, 1, 1, 1]),
+                    Parameter("WorldViewProjection", "float4x4", semantic="WorldViewProjection")],
+        techniques=[T.technique("Main", [T.pass_("p", "Draw=Scene;")])],
+        programs={("Main", "p"): T.solid_program("Main", "p", "C0")})
+    fx = rt.load(eff)
+    size = (32, 16)
+    sphere = rt.mesh("sphere")
+    items = [DrawItem(sphere, world_matrix((-1.5, 0, 0), (0, 0, 0), (0.4, 0.4, 0.4))),
+             DrawItem(sphere, world_matrix((1.5, 0, 0), (0, 0, 0), (0.4, 0.4, 0.4)))]
+    targets = Targets(rt.ctx, size, rt.warnings)
+    back = make_color(rt.ctx, "fb", size, lookup("A8R8G8B8"))
+    try:
+        stats = RenderStats()
+        depth = targets.default_depth(size)
+        gl.GL.glBindFramebuffer(gl.FRAMEBUFFER, targets.framebuffer((back,), depth))
+        _clear_all((0, 0, 0, 0), 1.0, 0, 1)
+        Execution(fx, eff.techniques[0], targets, back, depth, default_frame(size),
+                  items[:1], None, None, stats, items).run()
+        gl.GL.glBindFramebuffer(gl.FRAMEBUFFER, targets.framebuffer((back,), None))
+        img = gl.read_rgba_f32(0, *size)
+    finally:
+        targets.release()
+        back.release()
+    assert stats.draws == 2
+    assert img[8, 6, 0] > 0.5 and img[8, 25, 0] > 0.5 and img[8, 16, 0] < 0.5

@@ -177,9 +177,7 @@ def test_render_bare_fx_set_and_errors(tmp_path):
     assert rc == 1 and "E0601" in se
 
 
-@needs_compiler
-def test_render_post_effect_on_input_image(tmp_path):
-    (tmp_path / "inv.fx").write_text("""
+FX_INVERT = """
         float Script : STANDARDSGLOBAL < string ScriptClass = "scene"; string ScriptOrder = "postprocess";
             string ScriptOutput = "color"; string Script = "Technique=Main;"; > = 0.8;
         texture Scn : RENDERCOLORTARGET < float2 ViewportRatio = {1.0, 1.0}; string Format = "A8R8G8B8"; >;
@@ -190,11 +188,16 @@ def test_render_post_effect_on_input_image(tmp_path):
         V VS(float3 p : POSITION, float2 uv : TEXCOORD0) {
             V o; o.p = float4(p, 1); o.uv = uv + 0.5 / ViewportPixelSize; return o; }
         float4 PS(V i) : COLOR { float4 c = tex2D(ScnSamp, i.uv); return float4(1 - c.rgb, 1); }
-        technique Main < string Script = "RenderColorTarget0=Scn;ClearSetColor=;Clear=Color;"
+        technique Main < string Script = "RenderColorTarget0=Scn;Clear=Color;"
             "ScriptExternal=color;RenderColorTarget0=;Pass=p0;"; > {
             pass p0 < string Script = "Draw=Buffer;"; > { ZEnable = false; CullMode = None;
                 VertexShader = compile vs_2_0 VS(); PixelShader = compile ps_2_0 PS(); } }
-        """.replace('ClearSetColor=;', ''))
+        """
+
+
+@needs_compiler
+def test_render_post_effect_on_input_image(tmp_path):
+    (tmp_path / "inv.fx").write_text(FX_INVERT)
     rng = np.random.default_rng(1)
     src = np.concatenate([rng.integers(0, 256, (6, 10, 3)) / 255.0, np.ones((6, 10, 1))], -1)
     inp = tmp_path / "in.png"
@@ -218,3 +221,30 @@ def test_demo_renders_every_sample(tmp_path):
     assert rc == 1                                   # one failed...
     assert (tmp_path / "out" / "ok.png").exists()    # ...the rest rendered
     assert "1 rendered, 1 failed" in so
+
+
+@needs_compiler
+def test_objects_then_post_chain(tmp_path):
+    (tmp_path / "solid.fx").write_text(FX_SOLID)
+    (tmp_path / "inv.fx").write_text(FX_INVERT)
+    p = write(tmp_path, """
+        [output]
+        size = [32, 32]
+        clear = [0.0, 0.0, 0.0, 1.0]
+        [[objects]]
+        mesh = "sphere"
+        effect = "solid.fx"
+        [[post]]
+        effect = "inv.fx"
+        [[post]]
+        effect = "inv.fx"
+        [[post]]
+        effect = "inv.fx"
+        """)
+    out = tmp_path / "o.png"
+    rc, so, se = fxc("render", str(p), "-o", str(out))
+    assert rc == 0, se
+    img = read_image(str(out)).faces[0][0]
+    # Three inversions of (orange sphere on black) = its inverse.
+    assert img[16, 16] == pytest.approx((0, 127 / 255, 1, 1), abs=0.006)
+    assert img[1, 1] == pytest.approx((1, 1, 1, 1), abs=0.006)

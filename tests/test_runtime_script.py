@@ -258,3 +258,48 @@ def test_time_and_viewport_semantics_reach_uniforms(rt):
     fx.effect.techniques[0].passes = [T.pass_("b", "Draw=Buffer;")]
     img = fx.technique("Main").render(size=(3, 2), format="A32B32G32R32F")
     assert img[0, 0][:2] == pytest.approx((3.0, 2.0))
+
+
+def _chain_effect(script: str):
+    """fill -> A; A*Scale -> B; B*Scale -> C; C*Scale -> frame buffer (all 8-bit targets)."""
+    texs = [Texture(n, "texture", render_target=True) for n in "ABC"]
+    samplers = [Sampler(f"S{n}", "sampler2D", texture=n) for n in "ABC"]
+    passes = [T.pass_("fill", "Draw=Buffer;", ZEnable=False)] + \
+        [T.pass_(f"copy{n}", "Draw=Buffer;", ZEnable=False) for n in "ABC"]
+    programs = {("Main", "fill"): T.solid_quad_program("Main", "fill", "Fill")}
+    programs.update({("Main", f"copy{n}"): T.quad_program("Main", f"copy{n}", f"S{n}", n, "Scale")
+                     for n in "ABC"})
+    return T.fake_effect(parameters=[Parameter("Fill", "float4", initial=[1, 1, 1, 1]),
+                                     Parameter("Scale", "float4", initial=[0.5, 0.5, 0.5, 1])],
+                         textures=texs, samplers=samplers,
+                         techniques=[T.technique("Main", passes, script)], programs=programs)
+
+
+CHAIN = ("RenderColorTarget0=A;Pass=fill;RenderColorTarget0=B;Pass=copyA;"
+         "RenderColorTarget0=C;Pass=copyB;RenderColorTarget0=;Pass=copyC;")
+
+
+def test_aliasing_shares_disjoint_targets_and_keeps_the_image():
+    from fxc.runtime.targets import plan_aliases
+    eff = _chain_effect(CHAIN)
+    reads = {f"copy{n}": [n] for n in "ABC"}
+    tech = eff.techniques[0]
+    plan = plan_aliases(tech, lambda p: reads.get(p.name, []), lambda n: ("same",))
+    assert plan == {"C": "A"}                       # A is dead once B is written; B overlaps both
+    # Inside a loop every use spans the loop: nothing is shared.
+    looped = _chain_effect("LoopByCount=2;" + CHAIN + "LoopEnd;")
+    assert plan_aliases(looped.techniques[0], lambda p: reads.get(p.name, []), lambda n: ("same",)) == {}
+    # A target read before it is written keeps its storage.
+    first_read = _chain_effect("RenderColorTarget0=B;Pass=copyA;RenderColorTarget0=C;Pass=copyB;"
+                               "RenderColorTarget0=A;Pass=fill;")
+    assert "A" not in plan_aliases(first_read.techniques[0], lambda p: reads.get(p.name, []),
+                                   lambda n: ("same",))
+    images, sizes = [], []
+    for alias in (False, True):
+        r = Runtime(alias_targets=alias)
+        run = r.load(_chain_effect(CHAIN)).technique("Main")
+        images.append(run.render(size=(8, 8)))
+        sizes.append(run.stats.target_bytes)
+    assert images[0] == pytest.approx(np.broadcast_to((0.125, 0.125, 0.125, 1), (8, 8, 4)), abs=TOL)
+    assert np.array_equal(images[0], images[1])
+    assert sizes[0] - sizes[1] == 8 * 8 * 4          # one A8R8G8B8 8x8 target saved

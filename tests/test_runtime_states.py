@@ -188,3 +188,28 @@ def test_d3d10_cull_mode_with_front_counter_clockwise(rt, cull, fcc, front_visib
     img = rt.load(eff).technique().render(size=(16, 16))
     nz = img[8, 8, 2] * 2 - 1
     assert (nz < 0) == front_visible
+
+
+def test_srgb_texture_sampler_state_decodes(rt, tmp_path):
+    p = tmp_path / "grey.png"
+    write_image(str(p), np.full((2, 2, 4), 128 / 255, np.float32))
+    lin = probe(rt, str(p), (0.5, 0.5), SRGBTexture=True)
+    c = 128 / 255
+    assert lin[0] == pytest.approx(((c + 0.055) / 1.055) ** 2.4, abs=1e-3)
+    assert probe(rt, str(p), (0.5, 0.5))[0] == pytest.approx(c, abs=1e-3)
+
+
+def test_max_mip_level_selects_smaller_level(rt, tmp_path):
+    import OpenImageIO as oiio
+    a = np.zeros((4, 4, 4), np.float32)
+    a[:, :2] = 1.0
+    a[..., 3] = 1.0
+    buf = oiio.ImageBuf(oiio.ImageSpec(4, 4, 4, oiio.FLOAT))
+    buf.set_pixels(oiio.ROI(), a)
+    path = str(tmp_path / "mips.exr")
+    assert oiio.ImageBufAlgo.make_texture(oiio.MakeTxTexture, buf, path, oiio.ImageSpec())
+    # textureLod(.., 0) reads level 0 unless D3DSAMP_MAXMIPLEVEL clamps the most detailed level.
+    assert probe(rt, path, (0.25, 0.5), MipFilter="POINT")[0] == pytest.approx(1.0)
+    assert probe(rt, path, (0.25, 0.5), MipFilter="POINT", MaxMipLevel=2)[0] == pytest.approx(0.5)
+    # MipFilter=NONE (the D3D9 default) never leaves level 0.
+    assert probe(rt, path, (0.25, 0.5), MaxMipLevel=2)[0] == pytest.approx(1.0)

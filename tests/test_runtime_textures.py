@@ -104,3 +104,66 @@ def test_resolve_relative_then_search_paths(tmp_path):
     assert TX.resolve("t.png", str(tmp_path / "a"), [str(tmp_path / "b")]) == str(tmp_path / "b" / "t.png")
     assert TX.resolve("sub/t.png", str(tmp_path / "b")) is not None   # basename fallback
     assert TX.resolve("none.png", str(tmp_path / "a")) is None
+    # Windows-authored effects: backslashes and letter case.
+    assert TX.resolve("b\\T.PNG", str(tmp_path)) == str(tmp_path / "b" / "t.png")
+
+
+def _write_dds_cube(path: str, faces: list[np.ndarray]) -> None:
+    """An uncompressed A8R8G8B8 DDS cube map (faces +X, -X, +Y, -Y, +Z, -Z), by hand."""
+    import struct
+    h, w = faces[0].shape[:2]
+    pf = struct.pack("<II4sIIIII", 32, 0x41, b"\0\0\0\0", 32, 0x00FF0000, 0x0000FF00, 0x000000FF,
+                     0xFF000000)
+    hdr = (struct.pack("<IIIIIII", 124, 0x100F, h, w, w * 4, 0, 1) + b"\0" * 44 + pf
+           + struct.pack("<IIIII", 0x1008, 0xFE00, 0, 0, 0))
+    with open(path, "wb") as f:
+        f.write(b"DDS " + hdr + b"".join(x[..., [2, 1, 0, 3]].tobytes() for x in faces))
+
+
+CUBE_COLOURS = [(255, 0, 0, 255), (0, 255, 0, 255), (0, 0, 255, 255), (255, 255, 0, 255),
+                (0, 255, 255, 255), (255, 0, 255, 255)]
+
+
+@pytest.fixture()
+def cube_dds(tmp_path) -> str:
+    faces = [np.tile(np.array(c, np.uint8), (2, 2, 1)) for c in CUBE_COLOURS]
+    faces[0][0, 1] = (10, 20, 30, 255)      # +X face, top-right texel
+    p = str(tmp_path / "cube.dds")
+    _write_dds_cube(p, faces)
+    return p
+
+
+def test_dds_cube_map_faces(cube_dds):
+    img = TX.read_image(cube_dds)
+    assert img.kind == "CUBE" and len(img.faces) == 6
+    for face, c in zip(img.faces, CUBE_COLOURS):
+        assert face[0][1, 0] == pytest.approx(np.array(c) / 255)
+    assert img.faces[0][0][0, 1] == pytest.approx(np.array((10, 20, 30, 255)) / 255)
+
+
+@pytest.mark.parametrize("direction,colour", [
+    ((1, 0, 0), CUBE_COLOURS[0]), ((-1, 0, 0), CUBE_COLOURS[1]), ((0, 1, 0), CUBE_COLOURS[2]),
+    ((0, -1, 0), CUBE_COLOURS[3]), ((0, 0, 1), CUBE_COLOURS[4]), ((0, 0, -1), CUBE_COLOURS[5]),
+    # D3D (and GL) +X face: u = -z, v = -y, so (1, 0.5, -0.5) is its top-right texel.
+    ((1, 0.5, -0.5), (10, 20, 30, 255)),
+])
+def test_texcube_sampling_matches_d3d_face_layout(cube_dds, direction, colour):
+    from fxc.effect import Parameter, Sampler, Texture
+    from fxc.runtime import testing as T
+    vs = ("#version 330 core\n" + T.D3D_POSITION + "in vec4 a_pos;\n"
+          "void main() { gl_Position = fxc_d3d_position(a_pos); }\n")
+    fs = ("#version 330 core\nuniform samplerCube s_cube;\nuniform vec3 Dir;\n"
+          "layout(location = 0) out vec4 o_color;\n"
+          "void main() { o_color = textureLod(s_cube, Dir, 0.0); }\n")
+    prog = T.program("Main", "p", vs, fs, uniforms=[("Dir", "float3")],
+                     samplers=[("s_cube", "Env", "EnvTex")],
+                     attributes=[("a_pos", "POSITION0", "float4")], half_pixel=False)
+    prog.samplers[0].kind = "CUBE"
+    eff = T.fake_effect(parameters=[Parameter("Dir", "float3", initial=list(direction))],
+                        textures=[Texture("EnvTex", "textureCUBE", resource_name=cube_dds,
+                                          resource_type="CUBE")],
+                        samplers=[Sampler("Env", "samplerCUBE", texture="EnvTex")],
+                        techniques=[T.technique("Main", [T.pass_("p", "Draw=Buffer;")])],
+                        programs={("Main", "p"): prog})
+    out = Runtime().load(eff).technique("Main").render(size=(2, 2))
+    assert out[0, 0] == pytest.approx(np.array(colour) / 255, abs=0.006)

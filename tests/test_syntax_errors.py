@@ -210,3 +210,17 @@ def test_cli_check_of_a_macro_expanded_error_points_into_the_user_file(tmp_path,
                         "#define DECL(x) float x\nDECL(a)\nfloat b;\n")
     assert rc == 1
     assert "error[E0202]" in err and "Traceback" not in err
+
+
+def test_missing_semicolon_after_init_list_does_not_hide_later_errors():
+    # The ';' is noticed at the next declaration; the broken one is the initialiser before it.
+    errs = errors_of("float4 C = {1, 0, 0, 1}\nfloat Scale = 2;\nfloat4 Bad = { 1, 2 @ };\n")
+    assert [(e.code, e.origin.line, e.origin.col) for e in errs] == [("E0202", 1, 24),
+                                                                    ("E0201", 3, 21)]
+
+
+def test_missing_semicolon_is_repaired_and_keeps_both_declarations():
+    diags = Diagnostics()
+    src = "float a = 1\nfloat b = 2;\nfloat c;\n"
+    m = parse(Preprocessed(src, SourceMap.identity(src, "k.fx")), diags)
+    assert [i.name for i in m.items] == ["a", "b", "c"] and len(diags.errors) == 1

@@ -167,3 +167,30 @@ def test_every_sample_pass_compiles_for_every_target(sample, technique, pass_nam
         pytest.fail(e.diagnostics.render())
     assert p.target == target
     assert p.vertex is not None or p.fragment is not None
+
+
+@pytest.mark.skipif(not TOOLS_OK or _pipeline_ready() is not None,
+                    reason=_pipeline_ready() or "tools missing")
+@pytest.mark.parametrize("target", ["glsl330", "spirv"])
+def test_compiled_program_error_maps_to_fx_line(target):
+    """A fault injected into one emitted line is reported at the .fx line it came from."""
+    import dataclasses
+
+    import fxc.api as api
+    comp = _loaded("phong.fx")
+    fx_lines = (ROOT / "samples" / "phong.fx").read_text().splitlines()
+    want = next(i for i, ln in enumerate(fx_lines, 1) if "float diffuseInt" in ln)
+    glsl = api.compile_pass(comp, "Lighting", "p0", targets.GLSL_SOURCE[target])
+    fs = glsl.fragment
+    emitted = next(n for n, (_, line) in fs.line_map.items() if line == want)
+    lines = fs.code.splitlines()
+    assert "diffuseInt" in lines[emitted - 1]
+    lines[emitted - 1] = lines[emitted - 1].replace("diffuseInt =", "diffuseInt = fxc_nope +")
+    broken = dataclasses.replace(glsl, fragment=dataclasses.replace(fs, code="\n".join(lines)))
+    d = Diagnostics(source_map=comp.diagnostics.source_map)
+    assert targets.finish(broken, target, d, file=comp.path) is None
+    first = d.errors[0]
+    assert first.message == "glslang: 'fxc_nope' : undeclared identifier"
+    assert first.origin is not None and first.origin.line == want
+    assert first.origin.file == fs.line_map[emitted][0]
+    assert fx_lines[want - 1] in d.render_one(first)     # the caret shows the .fx line

@@ -78,8 +78,10 @@ class GLBackend:
     def draw(self, vs_prog, ps_prog, constants: registers.ConstantFile, sm: float,
              samplers: dict[int, Sampler], srvs: dict[int, Srv], size: tuple[int, int],
              previous: np.ndarray | None,
-             slots: dict[str, tuple[int, int]] | None = None) -> np.ndarray:
-        """Draw the quad; ``slots`` maps a program sampler to its (srv, sampler) indices."""
+             slots: dict[str, tuple[int, int]] | None = None,
+             hlsl: tuple[str, ...] = ()) -> np.ndarray:
+        """Draw the quad; ``slots`` maps a program sampler to its (srv, sampler) indices;
+        ``hlsl`` is the shader source (for the majority of struct members)."""
         from .runner import DrawFailed
         vert = (vs_prog or ps_prog).vertex
         if vert is None or ps_prog.fragment is None:
@@ -91,7 +93,7 @@ class GLBackend:
             code = (p.fragment or p.vertex).code if (p.fragment or p.vertex) else ""
             for info in p.uniforms:
                 if info.name not in prog and info.type in registers.glsl_structs(code):
-                    infos += registers.expand_struct(info, code, sm)
+                    infos += registers.expand_struct(info, code, sm, "\n".join(hlsl))
                 else:
                     infos.append(info)
         starts = registers.cbuffer_offsets(infos) if sm >= 4 and any(
@@ -113,7 +115,9 @@ class GLBackend:
                 color.write(np.ascontiguousarray(previous, dtype="f4").tobytes())
             else:
                 fbo.clear(0.0, 0.0, 0.0, 0.0)
-            self.ctx.disable(self.moderngl.BLEND | self.moderngl.DEPTH_TEST | self.moderngl.CULL_FACE)
+            # the context is shared with the runtime: reset what a previous user may have left
+            self.ctx.enable_only(self.moderngl.NOTHING)
+            self.ctx.wireframe = False
             attrs = (vs_prog or ps_prog).attributes
             pos = [a.name for a in attrs if a.semantic.upper() in ("POSITION0", "POSITION",
                                                                    "SV_POSITION0")]
@@ -139,7 +143,7 @@ class GLBackend:
             unit = int(info.unit)
             srv_i, smp_i = slots.get(info.name, (unit, unit))
             srv = srvs.get(srv_i)
-            tex = self._texture(srv, sm)
+            tex = self._texture(srv, sm, info.kind)
             keep.append(tex)
             prog[info.name].value = unit
             tex.use(unit)
@@ -150,26 +154,38 @@ class GLBackend:
             smp.use(unit)
         return keep
 
-    def _texture(self, srv: Srv | None, sm: float):
+    def _texture(self, srv: Srv | None, sm: float, kind: str = "2D"):
+        """A moderngl texture of the sampler's kind ('1D' 2D srvs of height 1, '2D', '3D',
+        'CUBE') holding the srv's texels; an unbound slot samples zeros (D3D)."""
         from .runner import CannotRun
-        if srv is None:  # D3D: sampling an unbound texture returns 0
-            return self.ctx.texture((1, 1), 4, data=bytes(16), dtype="f4")
+        want = {"1D": "2d", "2D": "2d", "3D": "3d", "CUBE": "cube"}.get(kind.upper(), "2d")
+        if srv is None:
+            srv = Srv(0, 0, 1, 1, data=(0.0,) * (24 if want == "cube" else 4), dimension=want)
         if srv.format.endswith(("sint", "uint", "int")):
             raise CannotRun(f"integer texture format {srv.format} is not supported by the runner")
+        if srv.dimension != want or (kind.upper() == "1D" and srv.height != 1):
+            raise CannotRun(f"[srv {srv.index}] is {srv.dimension} {srv.width}x{srv.height} but "
+                            f"the shader samples it as {kind}")
         ch = srv.channels
-        data = np.asarray(srv.data, dtype=np.float32)
-        levels = []
-        pos = 0
-        for i in range(srv.levels):
-            lw, lh = max(srv.width >> i, 1), max(srv.height >> i, 1)
-            levels.append(((lw, lh), data[pos:pos + lw * lh * ch]))
-            pos += lw * lh * ch
-        tex = self.ctx.texture((srv.width, srv.height), ch, data=levels[0][1].tobytes(), dtype="f4")
+        subs = [(layer, level, np.asarray(t, dtype=np.float32).tobytes())
+                for layer, level, t in srv.subresources()]
+        if kind.upper() == "1D":
+            return _Texture1D(self.gl, srv, subs)
+        if want == "3d":
+            tex = self.ctx.texture3d(srv.level_size(0), ch, data=subs[0][2], dtype="f4")
+        elif want == "cube":
+            faces = b"".join(d for layer, level, d in subs if level == 0)
+            tex = self.ctx.texture_cube((srv.width, srv.width), ch, data=faces, dtype="f4")
+        else:
+            tex = self.ctx.texture((srv.width, srv.height), ch, data=subs[0][2], dtype="f4")
         if srv.levels > 1:
+            if want != "2d":   # moderngl writes no mip level of 3D and cube textures
+                tex.release()
+                raise CannotRun(f"[srv {srv.index}]: mip levels of {want} textures")
             tex.build_mipmaps(0, srv.levels - 1)
-            for i, ((lw, lh), d) in enumerate(levels[1:], start=1):
-                tex.write(d.tobytes(), level=i)
-        if ch < 4:
+            for layer, level, d in subs[1:]:
+                tex.write(d, level=level)
+        if ch < 4 and hasattr(tex, "swizzle"):
             fill = "1" if sm < 4 else "0"
             tex.swizzle = "RGBA"[:ch] + fill * (3 - ch) + "1"
         return tex
@@ -211,3 +227,32 @@ def _to_int(v: float | int) -> int:
     if v != v:
         return 0
     return int(max(min(v, 2147483647.0), -2147483648.0))
+
+
+class _Texture1D:
+    """moderngl has no 1D textures: a GL_TEXTURE_1D made through libOpenGL, with the
+    ``use``/``release`` a moderngl texture offers."""
+
+    _GL_TEXTURE_1D, _RGBA32F, _FLOAT = 0x0DE0, 0x8814, 0x1406
+    _FORMATS = {1: (0x822E, 0x1903), 2: (0x8230, 0x8227), 4: (0x8814, 0x1908)}  # R, RG, RGBA
+
+    def __init__(self, gl, srv: Srv, subs) -> None:
+        self.gl = gl
+        ident = ctypes.c_uint(0)
+        gl.glGenTextures(1, ctypes.byref(ident))
+        self.glo = ident.value
+        gl.glActiveTexture(0x84C0 + 31)      # a scratch unit, so no bound texture is disturbed
+        gl.glBindTexture(self._GL_TEXTURE_1D, self.glo)
+        internal, fmt = self._FORMATS[srv.channels]
+        for _, level, d in subs:
+            w = max(srv.width >> level, 1)
+            gl.glTexImage1D(self._GL_TEXTURE_1D, level, internal, w, 0, fmt, self._FLOAT, d)
+        gl.glTexParameteri(self._GL_TEXTURE_1D, 0x813D, srv.levels - 1)   # GL_TEXTURE_MAX_LEVEL
+        gl.glBindTexture(self._GL_TEXTURE_1D, 0)
+
+    def use(self, unit: int) -> None:
+        self.gl.glActiveTexture(0x84C0 + unit)
+        self.gl.glBindTexture(self._GL_TEXTURE_1D, self.glo)
+
+    def release(self) -> None:
+        self.gl.glDeleteTextures(1, ctypes.byref(ctypes.c_uint(self.glo)))

@@ -89,10 +89,32 @@ class Srv:
     format: str = "r32g32b32a32-float"
     levels: int = 1
     data: tuple[float | int, ...] = ()
+    dimension: str = "2d"           # '2d', '3d' or 'cube' (six faces +X -X +Y -Y +Z -Z)
+    depth: int = 1
 
     @property
     def channels(self) -> int:
         return FORMATS[self.format][0]
+
+    @property
+    def layers(self) -> int:
+        return 6 if self.dimension == "cube" else 1
+
+    def level_size(self, level: int) -> tuple[int, int, int]:
+        return (max(self.width >> level, 1), max(self.height >> level, 1),
+                max(self.depth >> level, 1) if self.dimension == "3d" else 1)
+
+    def subresources(self) -> list[tuple[int, int, tuple[float | int, ...]]]:
+        """(layer, level, texels) in D3D subresource order: layer-major, then mip level."""
+        out = []
+        pos = 0
+        for layer in range(self.layers):
+            for level in range(self.levels):
+                w, h, d = self.level_size(level)
+                n = w * h * d * self.channels
+                out.append((layer, level, self.data[pos:pos + n]))
+                pos += n
+        return out
 
 
 @dataclass(frozen=True, slots=True)
@@ -341,6 +363,7 @@ class _Builder:
 
     def _srv(self, hline: int, index: int, body: list[tuple[int, str]]) -> Srv:
         w = h = 0
+        dim, depth = "2d", 1
         fmt = "r32g32b32a32-float"
         levels = 1
         data: list[float | int] = []
@@ -349,10 +372,15 @@ class _Builder:
             if not text:
                 continue
             if text.startswith("size"):
-                m = re.fullmatch(r"size\s*\(\s*2d\s*,\s*(\d+)\s*,\s*(\d+)\s*\)", text)
-                if not m:
-                    raise self.err(ln, f"unsupported resource size '{text}' (only 2d)")
-                w, h = int(m.group(1)), int(m.group(2))
+                m = re.fullmatch(r"size\s*\(\s*(2d|3d|cube)\s*((?:,\s*\d+\s*)+)\)", text)
+                dims = [int(v) for v in m.group(2).split(",")[1:]] if m else []
+                want = {"2d": 2, "3d": 3, "cube": 1}
+                if not m or len(dims) != want[m.group(1)]:
+                    raise self.err(ln, f"unsupported resource size '{text}' "
+                                   "(2d, w, h | 3d, w, h, d | cube, w)")
+                dim = m.group(1)
+                w, h = dims[0], dims[1] if len(dims) > 1 else dims[0]
+                depth = dims[2] if dim == "3d" else 1
             elif text.startswith("format"):
                 name = "-".join(text[len("format"):].split())
                 if name not in FORMATS:
@@ -368,10 +396,12 @@ class _Builder:
                     raise self.err(ln, str(e)) from None
         if not w or not h:
             raise self.err(hline, "[srv] without 'size (2d, w, h)'")
-        need = sum(max(w >> i, 1) * max(h >> i, 1) for i in range(levels)) * FORMATS[fmt][0]
+        srv = Srv(hline, index, w, h, fmt, levels, tuple(data), dim, depth)
+        need = srv.layers * sum(
+            a * b * c for a, b, c in (srv.level_size(i) for i in range(levels))) * srv.channels
         if len(data) != need:
             raise self.err(hline, f"[srv {index}] has {len(data)} values, its size needs {need}")
-        return Srv(hline, index, w, h, fmt, levels, tuple(data))
+        return srv
 
     def _directive(self, ln: int, raw: str) -> Directive | None:
         text = _strip_comment(raw)

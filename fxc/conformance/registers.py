@@ -207,9 +207,28 @@ def glsl_structs(code: str) -> dict[str, list[tuple[str, str, int]]]:
     return out
 
 
-def expand_struct(info, code: str, sm: float) -> list[Member]:
+def hlsl_row_major_members(hlsl: str) -> dict[tuple[str, str], bool]:
+    """(struct, member) -> row_major, from the HLSL source: an explicit row_major/column_major,
+    else the ``#pragma pack_matrix`` in force where the struct is declared (column_major)."""
+    out: dict[tuple[str, str], bool] = {}
+    default = False
+    for m in re.finditer(r"#pragma\s+pack_matrix\s*\(\s*(row_major|column_major)\s*\)|"
+                         r"\bstruct\s+(\w+)\s*\{([^}]*)\}", hlsl):
+        if m.group(1):
+            default = m.group(1) == "row_major"
+            continue
+        for mm in re.finditer(r"((?:\w+\s+)*?)(\w+(?:<[^>]*>)?)\s+(\w+)\s*(?:\[[^\]]*\])?\s*"
+                              r"(?::\s*\w+\s*)?;", m.group(3)):
+            mods = mm.group(1).split()
+            out[(m.group(2), mm.group(3))] = ("row_major" in mods or
+                                              (default and "column_major" not in mods))
+    return out
+
+
+def expand_struct(info, code: str, sm: float, hlsl: str = "") -> list[Member]:
     """The members of a struct-typed uniform at their SM1 registers (or SM4 packing)."""
     structs = glsl_structs(code)
+    majors = hlsl_row_major_members(hlsl)
     start = getattr(info, "offset", None)
     if start is None:
         start = 4 * (info.registers[0] if info.registers else 0)
@@ -218,6 +237,7 @@ def expand_struct(info, code: str, sm: float) -> list[Member]:
     def walk(prefix: str, sname: str, pos: int) -> int:
         for gtype, name, n in structs[sname]:
             full = f"{prefix}.{name}"
+            row_major = majors.get((sname, name), False)
             if gtype in structs:
                 pos = (pos + 3) // 4 * 4
                 for e in range(max(n, 1)):
@@ -233,16 +253,19 @@ def expand_struct(info, code: str, sm: float) -> list[Member]:
                     pos = (pos + 3) // 4 * 4
             else:
                 pos = (pos + 3) // 4 * 4
-            out.append(Member(full, full, htype, n, False, None, info.register_set, pos))
+            out.append(Member(full, full, htype, n, row_major, None, info.register_set, pos))
             if sm >= 4 and not (t.matrix or n > 0):
                 pos += t.cols
             else:
-                per = 4 * element_registers(t, False)
-                last = t.rows if t.matrix else t.cols
+                per = 4 * element_registers(t, row_major)
+                last = (t.cols if row_major else t.rows) if t.matrix else t.cols
                 pos += (max(n, 1) - 1) * per + (per - 4) + last
         return pos
 
-    walk(info.name, info.type, start)
+    pos = start
+    n = getattr(info, "array_size", 0)
+    for e in range(max(n, 1)):     # an array of structs: element after element, each on a register
+        pos = walk(f"{info.name}[{e}]" if n else info.name, info.type, (pos + 3) // 4 * 4)
     return out
 
 

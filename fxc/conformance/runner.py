@@ -30,7 +30,7 @@ from . import ulp
 from .conditions import Env
 from .parser import (RT_HEIGHT, RT_WIDTH, DrawQuad, Other, Probe, Require, Sampler, Shader,
                      ShaderTestFile, ShaderTestSyntaxError, Srv, Test, Uniform, Unsupported,
-                     parse_file)
+                     parse_file, take_qualifiers)
 from .registers import ConstantFile, sampler_slots
 
 SMALL = 4
@@ -293,14 +293,14 @@ class Runner:
         live = [d for d in sec.directives if _if_ok(d.qualifiers, st.env)]
         for d in live:
             if isinstance(d, Other):
-                return result("skip", f"unsupported directive '{d.text.split()[0]}'")
+                word = take_qualifiers(d.text, ("todo", "bug", "if"))[1].split()[0]
+                return result("skip", f"unsupported directive '{word}'")
             if isinstance(d, Probe) and d.target != "rtv 0":
                 return result("skip", f"unsupported probe target '{d.target}'")
         draws = any(isinstance(d, DrawQuad) for d in live)
-        stages = {k: v for k, v in st.stages.items()}
+        stages = st.stages
         if draws:
-            ps = stages.get("pixel")
-            if ps is None:
+            if "pixel" not in stages:
                 return result("skip", "draw without a pixel shader")
             for s in stages.values():
                 s.used = True
@@ -352,7 +352,9 @@ class Runner:
                 for info in stage.program.samplers:
                     slots.setdefault(info.name, sampler_slots(info, stage.section.source, st.sm))
         st.image = self.backend.draw(vs.program if vs else None, ps.program, st.constants, st.sm,
-                                     st.samplers, st.srvs, (w, h), st.image, slots)
+                                     st.samplers, st.srvs, (w, h), st.image, slots,
+                                     tuple(shader_text(x.section, "", st.options)
+                                           for x in (ps, vs) if x is not None))
         st.scale = (w / RT_WIDTH, h / RT_HEIGHT)
 
 

@@ -604,7 +604,7 @@ class StageWriter:
             return self.convert(self.expr(e.args[0]), at, t)
         if t.size == 1:
             return self.expr_as(e.args[0], t)
-        parts = []
+        parts: list[str] = []
         for a in e.args:
             at = self.ty(a)
             code = self.expr(a)
@@ -700,11 +700,11 @@ class StageWriter:
                 out.append((code, Numeric(t.base)))
             elif t.is_matrix:
                 for r in range(t.rows):
-                    for c in range(t.cols):
-                        out.append((f"{paren(code)}[{r}][{c}]", Numeric(t.base)))
+                    for k in range(t.cols):
+                        out.append((f"{paren(code)}[{r}][{k}]", Numeric(t.base)))
             else:
-                for c in range(t.cols):
-                    out.append((f"{paren(code)}.{'xyzw'[c]}", Numeric(t.base)))
+                for k in range(t.cols):
+                    out.append((f"{paren(code)}.{'xyzw'[k]}", Numeric(t.base)))
             return
         raise EmitError(f"cannot flatten '{t}' in an initializer list", e.span)
 
@@ -887,7 +887,8 @@ def _pad4(code: str, t: Type, flat: bool = False) -> str:
 
 _BUILTIN_TYPES = {"gl_FragCoord": T.vec("float", 4), "(gl_FragCoord.xy - 0.5)": T.vec("float", 2),
                   "(gl_FrontFacing ? 1.0 : -1.0)": T.FLOAT, "gl_FrontFacing": T.BOOL,
-                  "gl_VertexID": T.INT, "gl_InstanceID": T.INT, "0": T.INT}
+                  "gl_VertexID": T.INT, "gl_InstanceID": T.INT, "gl_VertexIndex": T.INT,
+                  "gl_InstanceIndex": T.INT, "0": T.INT}
 
 
 def _widen(w: StageWriter, code: str, src: Numeric, dst: Type) -> str:
@@ -907,6 +908,16 @@ def _access(ir: "StageIR", path: tuple[Any, ...], i_names: dict[Any, str]) -> st
     return code
 
 
+def _static_literal(s: VarSym) -> str | None:
+    """The constant initialiser of a static global, or None (then main() initialises it)."""
+    if s.value is None or getattr(s.decl, "init", None) is None:
+        return None
+    try:
+        return const_code(s.value, s.type)
+    except EmitError:
+        return None
+
+
 def _write_main(w: StageWriter, ir: "StageIR") -> None:
     w.local_names = {}
     w.line("void main()")
@@ -914,7 +925,7 @@ def _write_main(w: StageWriter, ir: "StageIR") -> None:
     w.indent += 1
     for s in ir.statics:
         init = getattr(s.decl, "init", None)
-        if init is not None and s.value is None:
+        if init is not None and _static_literal(s) is None:
             w.line(f"{ir.names[id(s)]} = {w.expr_as(init, s.type)};", s.decl.span)
     names: dict[Any, str] = {}
     call: list[str] = []
@@ -953,14 +964,43 @@ def _write_main(w: StageWriter, ir: "StageIR") -> None:
         elif v.glsl in ("gl_FragDepth", "gl_PointSize"):
             w.line(f"{v.glsl} = {w.convert(val, v.type, T.FLOAT)};")
         else:
-            w.line(f"{v.glsl} = {_pad4(val, v.type, v.flat)};")
+            out = _pad4(val, v.type, v.flat)
+            if ir.stage == "vertex" and v.semantic.startswith("COLOR") and w._sm3() \
+                    and w.profile[3] in "12":
+                # vs_1_x/vs_2_x colour outputs (oD0/oD1) are clamped to [0, 1] (D3D9).
+                out = f"clamp({out}, 0.0, 1.0)"
+            w.line(f"{v.glsl} = {out};")
     w.indent -= 1
     w.line("}")
+
+
+def _interp(v: Any) -> str:
+    q = "flat" if v.flat else v.interpolation
+    if q == "sample" and not (v.flat):
+        q = "centroid"          # per-sample interpolation needs GLSL 4.00: closest is centroid
+    return f"{q} " if q else ""
 
 
 def _sampler_type(b: Any) -> str:
     t = {"1D": "sampler1D", "2D": "sampler2D", "3D": "sampler3D", "CUBE": "samplerCube"}[b.kind]
     return t + ("Shadow" if b.shadow else "")
+
+
+def _with_block_structs(structs: list[StructType], types: list[Type],
+                        cm: CheckedModule) -> list[StructType]:
+    """``structs`` plus those the shared uniform block needs, in declaration order."""
+    want = {st.name for st in structs}
+
+    def add(t: Type) -> None:
+        while isinstance(t, ArrayType):
+            t = t.elem
+        if isinstance(t, StructType) and t.name not in want:
+            want.add(t.name)
+            for f in t.fields:
+                add(f.type)
+    for t in types:
+        add(t)
+    return [st for n, st in cm.structs.items() if n in want]
 
 
 def write_stage(ir: "StageIR", cm: CheckedModule, options: GlslOptions,
@@ -972,11 +1012,16 @@ def write_stage(ir: "StageIR", cm: CheckedModule, options: GlslOptions,
     _write_main(w, ir)
     head: list[str] = [options.header,
                        f"// fxc: {ir.entry.name} ({ir.profile}), {ir.stage} stage"]
-    for s in ir.structs:
-        head.append(f"struct {ir.struct_names[s.name]}")
+    structs = list(ir.structs)
+    if options.uniform_block and ir.block_members:
+        structs = _with_block_structs(structs, [s.type for s, _ in ir.block_members], cm)
+        for st in structs:
+            ir.struct_names.setdefault(st.name, safe_name(st.name))
+    for st in structs:
+        head.append(f"struct {ir.struct_names[st.name]}")
         head.append("{")
-        for f in s.fields:
-            head.append(f"    {w.decl(f.type, ir.field_name(f.name))};")
+        for fld in st.fields:
+            head.append(f"    {w.decl(fld.type, ir.field_name(fld.name))};")
         head.append("};")
     uniforms = [(s, ir.names[id(s)]) for s in ir.uniforms + ir.param_uniforms]
     ir.block_decls = [w.decl(s.type, n) for s, n in (ir.block_members or uniforms)]
@@ -1001,7 +1046,7 @@ def write_stage(ir: "StageIR", cm: CheckedModule, options: GlslOptions,
             head.append(f"uniform {w.decl(s.type, n)}{init};")
         head += [f"uniform {m};" for m in pa]
     for b in ir.samplers:
-        st = _sampler_type(b)
+        stype = _sampler_type(b)
         if options.separate_samplers:
             tt = {"1D": "texture1D", "2D": "texture2D", "3D": "texture3D",
                   "CUBE": "textureCube"}[b.kind]
@@ -1009,9 +1054,9 @@ def write_stage(ir: "StageIR", cm: CheckedModule, options: GlslOptions,
             head.append(f"layout(binding = {2 + 2 * b.unit}) uniform "
                         f"{'samplerShadow' if b.shadow else 'sampler'} {b.glsl}_s;")
         elif options.version >= 420:
-            head.append(f"layout(binding = {b.unit}) uniform {st} {b.glsl};")
+            head.append(f"layout(binding = {b.unit}) uniform {stype} {b.glsl};")
         else:
-            head.append(f"uniform {st} {b.glsl};")
+            head.append(f"uniform {stype} {b.glsl};")
     loc450 = options.version >= 450
     for v in ir.inputs:
         if v.decl_type is None or v.missing:
@@ -1020,28 +1065,22 @@ def write_stage(ir: "StageIR", cm: CheckedModule, options: GlslOptions,
             head.append(f"layout(location = {v.location}) in {v.decl_type} {v.glsl};")
         else:
             lay = f"layout(location = {v.location}) " if loc450 else ""
-            head.append(f"{lay}{'flat ' if v.flat else ''}in {v.decl_type} {v.glsl};")
+            head.append(f"{lay}{_interp(v)}in {v.decl_type} {v.glsl};")
     for v in ir.outputs:
         if v.decl_type is None:
             continue
         if ir.stage == "vertex":
             lay = f"layout(location = {v.location}) " if loc450 else ""
-            head.append(f"{lay}{'flat ' if v.flat else ''}out {v.decl_type} {v.glsl};")
+            head.append(f"{lay}{_interp(v)}out {v.decl_type} {v.glsl};")
         else:
             head.append(f"layout(location = {v.location}) out {v.decl_type} {v.glsl};")
     for s in ir.statics:
         n = ir.names[id(s)]
-        init = getattr(s.decl, "init", None)
-        if s.value is not None and init is not None:
-            try:
-                lit = const_code(s.value, s.type)
-                head.append(f"{'const ' if s.const else ''}{w.decl(s.type, n)} = {lit};")
-                continue
-            except EmitError:
-                pass
-        head.append(f"{w.decl(s.type, n)};")
-        if s.value is not None and init is not None:
-            s.value = None  # initialised in main instead  # noqa: E501
+        lit = _static_literal(s)
+        if lit is not None:
+            head.append(f"{'const ' if s.const else ''}{w.decl(s.type, n)} = {lit};")
+        else:
+            head.append(f"{w.decl(s.type, n)};")
     if ir.stage == "vertex":
         w.helper("fxc_d3d_position", D3D_POSITION)
     for code in w.helpers.values():

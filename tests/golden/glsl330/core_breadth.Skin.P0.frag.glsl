@@ -1,0 +1,91 @@
+#version 330 core
+// fxc: PSMain (ps_3_0), fragment stage
+struct Light
+{
+    vec3 dir;
+    vec4 color;
+};
+struct VSOUT
+{
+    vec4 hpos;
+    vec2 uv;
+    vec3 n;
+    vec4 extra[2];
+};
+uniform bool UseTex = true;
+uniform int Mode = 1;
+uniform vec4 Tint = vec4(1.0, 0.5, 0.25, 1.0);
+uniform Light L;
+uniform sampler2D DiffSamp;
+in vec4 v_TEXCOORD0;
+in vec4 v_TEXCOORD1;
+in vec4 v_TEXCOORD2;
+in vec4 v_TEXCOORD3;
+layout(location = 0) out vec4 o_COLOR0;
+const float Weights[5] = float[5](0.1, 0.2, 0.4, 0.2, 0.1);
+const vec2 Offs[2] = vec2[2](vec2(1.0, 0.0), vec2(0.0, 1.0));
+int fxc_irem(int x, int y) { return x - y * (x / y); }
+
+vec3 shade(vec3 n, Light l)
+{
+    return (clamp(dot(n, -l.dir), 0.0, 1.0) * l.color.xyz);
+}
+
+vec4 PSMain(VSOUT IN, int passes)
+{
+    vec4 c = vec4(0.0, 0.0, 0.0, 0.0);
+    {
+        int i = 0;
+        int j = 2;
+        for (; (i < 5); (i++, j--))
+        {
+            c += (texture(DiffSamp, (IN.uv + ((Offs[fxc_irem(i, 2)] * float(j)) * 0.01))) * Weights[i]);
+        }
+    }
+    int k = 0;
+    while ((k < passes))
+    {
+        c.xyz *= 0.9;
+        k++;
+    }
+    do
+    {
+        c.w = 1.0;
+    }
+    while (false);
+    switch (Mode)
+    {
+        case 0:
+            c.x = 1.0;
+            break;
+        case 1:
+            c.y = 1.0;
+            break;
+        default:
+            break;
+    }
+    if (UseTex)
+    {
+        c *= Tint;
+    }
+    c.xyz += shade(IN.n, L);
+    c.xyz = pow(c.xyz, vec3((1.0 / 2.2)));
+    c.xyz = mix(c.xyz, IN.extra[1].xyz, vec3(0.5, 0.5, 0.5));
+    mat3 m = mat3(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0);
+    c.xyz = (m * c.xyz);
+    float r = float(((c.x > 0.5) ? 1 : 0));
+    c.x = r;
+    return c;
+}
+
+void main()
+{
+    VSOUT fxc_p0;
+    fxc_p0.hpos = gl_FragCoord;
+    fxc_p0.uv = v_TEXCOORD0.xy;
+    fxc_p0.n = v_TEXCOORD1.xyz;
+    fxc_p0.extra[0] = v_TEXCOORD2;
+    fxc_p0.extra[1] = v_TEXCOORD3;
+    vec4 fxc_ret = PSMain(fxc_p0, 2);
+    o_COLOR0 = fxc_ret;
+}

@@ -1,6 +1,7 @@
 """Compile time of whole effects: fxc cold and warm, side by side with glslang's HLSL front end.
 
-Per sample effect (samples/*.fx), medians over ``--repeats`` runs, all in one process and one run
+Per sample effect (samples/*.fx), medians over ``--repeats`` runs (``--tool-repeats`` for the
+columns that start tool processes), all in one process and one run
 so the ratios compare like with like on the same machine state:
 
 - ``load``: fxc front end + effect model (preprocess, parse, check, build), parser already built.
@@ -8,7 +9,9 @@ so the ratios compare like with like on the same machine state:
 - ``glsl330 warm``: the same passes from the on-disk compile cache (fxc/cache.py), i.e. read the
   file, hash, unpickle, check the includes' hashes.
 - ``spirv cold``: load + every pass to SPIR-V (GLSL 450 -> glslang -V -> spirv-val -> link check
-  -> spirv-dis), the tools run as subprocesses like fxc does.
+  -> spirv-dis), the tools run as subprocesses like fxc does; the per-process memo of tool runs
+  (fxc/tools/process.py) is cleared first, so only passes of the same effect that emit
+  identical code share a run.
 - ``glslang HLSL``: ``glslangValidator -D -e ENTRY -S vert|frag -V`` on a plain-HLSL copy of the
   effect (benches/hlsl_strip.py: FX constructs removed), once per distinct entry point the
   techniques compile; subprocess start-up included, as for fxc's own tool runs.
@@ -38,7 +41,7 @@ import hlsl_strip  # noqa: E402
 from fxc import api  # noqa: E402
 from fxc.cache import CompileCache, compile_cached  # noqa: E402
 from fxc.diagnostics import Diagnostics  # noqa: E402
-from fxc.tools import glslang  # noqa: E402
+from fxc.tools import glslang, process  # noqa: E402
 
 
 def median_ms(fn: Callable[[], object], repeats: int) -> float:
@@ -56,6 +59,7 @@ def passes_of(path: pathlib.Path) -> list[tuple[str, str]]:
 
 
 def compile_all(path: pathlib.Path, passes: list[tuple[str, str]], target: str) -> None:
+    process.clear_memo()    # cold: no tool run remembered from an earlier repeat
     effect = api.load(path)
     comp = effect._compilation  # type: ignore[attr-defined]
     for tech, pass_name in passes:
@@ -82,10 +86,15 @@ def glslang_entries(path: pathlib.Path) -> tuple[str, list[tuple[str, str]]]:
 
 
 def glslang_all(hlsl: str, entries: list[tuple[str, str]]) -> None:
+    process.clear_memo()
     for entry, stage in entries:
         d = Diagnostics()
         if glslang.compile_hlsl(hlsl, entry, stage, d) is None:
             raise RuntimeError(d.render())
+
+
+def ratio(a: float | None, b: float | None) -> str:
+    return f"{a / b:.2f}" if a is not None and b else "n/a"
 
 
 def fmt(ms: float | None) -> str:
@@ -111,7 +120,8 @@ def grammar_build_ms() -> float | None:
     return (time.perf_counter() - t) * 1000.0
 
 
-def bench(paths: list[pathlib.Path], repeats: int) -> tuple[list[list[str]], list[str]]:
+def bench(paths: list[pathlib.Path], repeats: int, tool_repeats: int
+          ) -> tuple[list[list[str]], list[str]]:
     rows: list[list[str]] = []
     notes: list[str] = []
     cache_dir = tempfile.TemporaryDirectory(prefix="fxc-bench-cache-")
@@ -132,12 +142,12 @@ def bench(paths: list[pathlib.Path], repeats: int) -> tuple[list[list[str]], lis
         if cold is not None:
             warm = try_ms(lambda: warm_all(path, passes, cache), repeats, errors,
                           f"{name} warm") if _fill(path, passes, cache, errors) else None
-        spirv = try_ms(lambda: compile_all(path, passes, "spirv"), repeats, errors,
+        spirv = try_ms(lambda: compile_all(path, passes, "spirv"), tool_repeats, errors,
                        f"{name} spirv")
-        ref = try_ms(lambda: glslang_all(hlsl, entries), repeats, errors, f"{name} glslang")
-        ratio = f"{spirv / ref:.2f}" if spirv is not None and ref else "n/a"
+        ref = try_ms(lambda: glslang_all(hlsl, entries), tool_repeats, errors,
+                     f"{name} glslang")
         rows.append([name, str(len(passes)), str(len(entries)), fmt(load), fmt(cold), fmt(warm),
-                     fmt(spirv), fmt(ref), ratio])
+                     fmt(spirv), fmt(ref), ratio(cold, ref), ratio(spirv, ref)])
         notes.extend(errors)
     cache_dir.cleanup()
     return rows, notes
@@ -165,7 +175,7 @@ def group_notes(notes: list[str]) -> dict[str, list[str]]:
 
 HEADERS = ["effect", "passes", "entry points", "fxc load ms", "fxc glsl330 cold ms",
            "fxc glsl330 warm ms (cache hit)", "fxc spirv cold ms", "glslang HLSL->SPIR-V ms",
-           "spirv cold / glslang"]
+           "glsl330 cold / glslang", "spirv cold / glslang"]
 
 
 def table(headers: list[str], rows: list[list[str]]) -> str:
@@ -177,17 +187,21 @@ def table(headers: list[str], rows: list[list[str]]) -> str:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("effects", nargs="*", help="effects to time (default: samples/*.fx)")
-    ap.add_argument("--repeats", type=int, default=5, help="runs per measurement (median)")
+    ap.add_argument("--repeats", type=int, default=5,
+                    help="runs per in-process measurement (median)")
+    ap.add_argument("--tool-repeats", type=int, default=3,
+                    help="runs per measurement that starts tool processes (median)")
     ap.add_argument("--quick", action="store_true", help="1 repeat, first 2 samples")
     args = ap.parse_args(argv)
     paths = [pathlib.Path(p) for p in args.effects] or sorted((ROOT / "samples").glob("*.fx"))
-    repeats = args.repeats
+    repeats, tool_repeats = args.repeats, args.tool_repeats
     if args.quick or os.environ.get("FXC_BENCH_QUICK"):
-        paths, repeats = paths[:2], 1
+        paths, repeats, tool_repeats = paths[:2], 1, 1
     start = time.perf_counter()
     grammar = grammar_build_ms()
-    rows, notes = bench(paths, repeats)
-    print(f"## bench_compile: whole-effect compile time (median of {repeats})\n")
+    rows, notes = bench(paths, repeats, tool_repeats)
+    print(f"## bench_compile: whole-effect compile time (median of {repeats} runs; "
+          f"{tool_repeats} for the columns that run tools)\n")
     print(table(HEADERS, rows))
     print(f"\ngrammar build (once per process): {fmt(grammar)} ms; "
           f"total bench time {time.perf_counter() - start:.1f} s")

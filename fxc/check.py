@@ -330,7 +330,9 @@ class Checker:
                              f.span)
             seen.add(f.name)
             ft = self.with_dims(self.typeref(f.type), f.array_dims)
-            fields.append(StructField(f.name, ft, f.semantic, f.interpolation))
+            mods = f.type.modifiers
+            rm = True if "row_major" in mods else (False if "column_major" in mods else None)
+            fields.append(StructField(f.name, ft, f.semantic, f.interpolation, rm))
         self.cm.structs[s.name] = StructType(s.name, tuple(fields))
 
     def typeref(self, ref: ast.TypeRef) -> Type:
@@ -609,7 +611,7 @@ class Checker:
             sym.type = t
         if v.init is not None:
             self.initializer(v.init, t)
-            if const:
+            if const or "static" in storage:
                 sym.value = self.fold_init(v.init, t)
         if v.name in self.scope.names:
             self.d.error("E0403", f"redefinition of '{v.name}'", v.span)

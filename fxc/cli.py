@@ -88,7 +88,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-p", "--pass", dest="pass_name", help="only this pass")
     p.add_argument("--json", action="store_true")
     p.add_argument("--strict", action="store_true", help="exit 1 when issues are found")
-    p.add_argument("--precision", choices=["float32", "float64"], default="float32")
+    p.add_argument("--precision", choices=["float32", "float64", "both"], default="float32",
+                   help="interpreter precision (float32: as the GPU computes)")
     _common(p)
 
     p = sub.add_parser("accuracy", help="time a pass's pixel shader and compare with float64")

@@ -60,7 +60,8 @@ def _print_stability(rep: numerics.StabilityReport) -> None:
         if len(i.triggers) > 4:
             trig += f", ... (+{len(i.triggers) - 4})"
         passes = f"{i.technique}/{i.pass_name}" + (f" (+{len(i.also)})" if i.also else "")
-        table.add_row(i.where, f"{passes} {i.stage}", i.expression, i.kind,
+        kind = i.kind if rep.precision != "both" else f"{i.kind} ({i.precision})"
+        table.add_row(i.where, f"{passes} {i.stage}", i.expression, kind,
                       trig, str(i.lanes))
     if rep.issues:
         con.print(table)

@@ -165,6 +165,7 @@ class Diagnostics:
     source_map: SourceMap | None = None
     items: list[Diagnostic] = field(default_factory=list)
     files: dict[str, str] = field(default_factory=dict)  # file text for caret lines
+    _seen: set = field(default_factory=set, repr=False, compare=False)
 
     def add(self, severity: Severity, code: str, message: str,
             where: Span | Origin | None = None, notes: tuple = ()) -> Diagnostic:
@@ -177,6 +178,14 @@ class Diagnostics:
             o = o.expanded_from
         notes = tuple(notes) + tuple(chain)
         d = Diagnostic(severity, code, message, origin, end_col, tuple(notes))
+        # The same message at the same place once: a macro argument used twice (or a name used
+        # twice in one expansion) would otherwise repeat an identical diagnostic.
+        try:
+            if d in self._seen:
+                return d
+            self._seen.add(d)
+        except TypeError:  # a note that is not hashable: keep it, unchecked
+            pass
         self.items.append(d)
         return d
 

@@ -110,6 +110,7 @@ def cw(n: int, keep_int: bool = False, result_bool: bool = False) -> Resolve:
         t = shape.with_base(_base_of(ts, keep_int))
         res = t.with_base("bool") if result_bool else t
         return Sig(tuple(t for _ in ts), res, truncates=trunc)
+    resolve.componentwise = True  # type: ignore[attr-defined]
     return resolve
 
 
@@ -588,6 +589,9 @@ _add("transpose", (1,), _resolve_transpose, call("transpose"))
 _add("determinant", (1,), _resolve_determinant, call("determinant"))
 _add("mul", (2,), _resolve_mul, _lower_mul)
 _add("noise", (1,), _resolve_noise, _lower_noise)
+# dst(a, b) = (1, a.y * b.y, a.z, b.w): the distance vector of the SM1 'dst' instruction.
+_add("dst", (2,), fixed((T.vec("float", 4), T.vec("float", 4)), T.vec("float", 4)),
+     lambda ctx, a, sig, ts: f"vec4(1.0, ({a[0]}).y * ({a[1]}).y, ({a[0]}).z, ({a[1]}).w)")
 _add("asfloat", (1,), _resolve_bits("float", "float"), _lower_bits("float"))
 _add("asint", (1,), _resolve_bits("float", "int"), _lower_bits("int"))
 _add("asuint", (1,), _resolve_bits("float", "uint"), _lower_bits("uint"))

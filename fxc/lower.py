@@ -34,6 +34,14 @@ Invariants (each one is tested):
   an SM4 ``Texture2D.Sample(SamplerState, ...)`` becomes one combined sampler per
   (texture, sampler) pair, named ``<texture>_<sampler>``; ``Load``/``GetDimensions`` use one named
   after the texture (``SamplerInfo.sampler`` is then "").
+- Profile limits d3dcompiler enforces are errors (E0506): no bitwise operators below SM4
+  (ints are floats), no tex*lod/tex*grad/ddx/ddy/VPOS/VFACE in ps_2_0, only tex*lod in a
+  vertex shader and none below vs_3_0.
+- Static locals become globals ``<function>_<name>_s`` (initialised once: they keep their
+  value between calls). A pass with ``VertexShader = NULL`` gets a pass-through vertex stage
+  (attributes POSITION0 and each varying the pixel shader reads, by semantic).
+- ``compile`` arguments may be constants or globals named by identifier (NVIDIA's
+  ``std_VS(WorldITXf, WvpXf)``): those bind the entry's uniform parameter to the global.
 - Colours: vs_1_x/vs_2_x COLORn outputs are clamped to [0, 1] (D3D9 oD0/oD1); vs_3_0 and
   later are not.
 - Integers: SM4+ ints are GLSL ints. In SM2/SM3 D3D emulates ints with floats, so ``int i =
@@ -47,6 +55,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from . import ast
+from . import intrinsics as I
 from . import types as T
 from .check import CheckedModule, Const, FuncSym, VarSym, make_const
 from .diagnostics import CODES, Diagnostics, FxcError
@@ -61,6 +70,7 @@ CODES.update({
     "E0503": "shader entry point not found",
     "E0504": "invalid shader interface (semantics)",
     "E0505": "bad compile arguments",
+    "E0506": "not supported by the shader profile",
     "W0501": "construct ignored by lowering",
 })
 
@@ -226,7 +236,59 @@ class _StageBuilder:
         self.collect_globals()
         self.collect_samplers()
         self.interface()
+        self.profile_check()
         return self.ir
+
+    def _dynamic(self, cond: ast.Expr) -> bool:
+        """Whether a loop condition reads a uniform, a parameter or a texture (cannot unroll)."""
+        for n in ast.walk(cond):
+            s = self.cm.refs.get(id(n)) if isinstance(n, ast.Ident) else None
+            if s is not None and (s.kind == "global" or s.kind == "param") and not s.const:
+                return True
+            if isinstance(n, (ast.Call, ast.MethodCall)) and \
+                    not isinstance(self.cm.calls.get(id(n)), I.Intrinsic):
+                return True
+        return False
+
+    # --- profile limits (what d3dcompiler rejects for the profile) -------------------------
+    def profile_check(self) -> None:
+        prof = self.ir.profile.lower()
+        sm = _sm(prof)
+        ps2 = self.ir.stage == "fragment" and (sm < 2 or prof in ("ps_2_0", "ps_2_b"))
+        vs = self.ir.stage == "vertex"
+        reported: set[str] = set()
+
+        def bad(what: str, span: Any) -> None:
+            if what not in reported:
+                reported.add(what)
+                self.d.error("E0506", f"{what} is not supported by {self.ir.profile}", span)
+        for n in self._nodes():
+            if ps2 and isinstance(n, (ast.For, ast.While, ast.DoWhile)) and n.cond is not None \
+                    and self._dynamic(n.cond):
+                # ps_2_0 has no flow control: loops must unroll, so their bound must be
+                # a compile-time constant (X3511).
+                bad("a loop whose bound is not a compile-time constant (ps_2_0 cannot "
+                    "unroll it)", n.span)
+            if sm < 4 and (isinstance(n, ast.Binary) and n.op in ("&", "|", "^", "<<", ">>")
+                           or isinstance(n, ast.Unary) and n.op == "~"
+                           or isinstance(n, ast.Assign) and n.op in ("&=", "|=", "^=", "<<=", ">>=")):
+                # SM2/SM3 have no integer instructions (ints are floats): X3535.
+                bad(f"bitwise operator '{n.op}' (needs shader model 4)", n.span)
+            if not isinstance(n, ast.Call) or not isinstance(self.cm.calls.get(id(n)), I.Intrinsic):
+                continue
+            name = n.name
+            lod = name.endswith(("lod", "grad")) or (name.startswith("tex") and len(n.args) == 4)
+            deriv = name in ("ddx", "ddy", "fwidth") or name.startswith(("ddx_", "ddy_"))
+            if ps2 and (lod or deriv):
+                bad(f"'{name}' (texldl/texldd/dsx/dsy need ps_3_0)", n.span)
+            if vs and sm < 4 and (deriv or (name.startswith("tex") and not name.endswith("lod"))):
+                bad(f"'{name}' in a vertex shader (only tex*lod can sample there)", n.span)
+            if vs and sm < 3 and name.startswith("tex"):
+                bad(f"'{name}' (vertex texture fetch needs vs_3_0)", n.span)
+        if ps2:
+            for v in self.ir.inputs:
+                if v.semantic.startswith(("VPOS", "VFACE")):
+                    bad(f"input semantic {v.semantic[:-1]} (needs ps_3_0)", self.ir.entry.decl.span)
 
     # --- reachability ---------------------------------------------------------------------
     def reach(self) -> None:
@@ -317,6 +379,15 @@ class _StageBuilder:
         return [g for g in self.cm.global_order if id(g) in used]
 
     def collect_globals(self) -> None:
+        # Static locals keep their value between calls: they live as globals
+        # ('<function>_<name>_s'), initialised once.
+        for f in self.ir.functions:
+            for n in ast.walk(f.decl):
+                if isinstance(n, ast.Variable) and "static" in n.storage:
+                    sym = self.cm.var_syms.get(id(n))
+                    if sym is not None:
+                        self.ir.statics.append(sym)
+                        self.ir.names[id(sym)] = G.safe_name(f"{f.name}_{sym.name}_s")
         for g in self._used_globals():
             if isinstance(g.type, ObjectType) or (isinstance(g.type, ArrayType)
                                                   and isinstance(g.type.elem, ObjectType)):
@@ -400,7 +471,11 @@ class _StageBuilder:
                         continue
                     self.ir.args.append(EntryArg("const", p, self.const_arg(v, p)))
                 else:
+                    # d3dcompiler calls it '$name'; a global of the same name keeps its own.
                     name = G.safe_name(p.name)
+                    taken = set(self.ir.names.values())
+                    while name in taken:
+                        name += "_p"
                     self.ir.param_uniforms.append(p)
                     self.ir.names[id(p)] = name
                     self.ir.args.append(EntryArg("uniform", p, name))
@@ -568,8 +643,12 @@ def _regs_sm3(t: Type, row_major: bool) -> int:
     if isinstance(t, ArrayType):
         return max(1, t.size) * _regs_sm3(t.elem, row_major)
     if isinstance(t, StructType):
-        return sum(_regs_sm3(f.type, row_major) for f in t.fields)
+        return sum(_regs_sm3(f.type, _field_major(f, row_major)) for f in t.fields)
     return 0
+
+
+def _field_major(f: Any, row_major: bool) -> bool:
+    return row_major if f.row_major is None else bool(f.row_major)
 
 
 def _pack_sm4(t: Type, row_major: bool, offset: int) -> tuple[int, int]:
@@ -593,7 +672,7 @@ def _pack_sm4(t: Type, row_major: bool, offset: int) -> tuple[int, int]:
         start = align(offset)
         o = start
         for f in t.fields:
-            _, o = _pack_sm4(f.type, row_major, o)
+            _, o = _pack_sm4(f.type, _field_major(f, row_major), o)
         return start, o
     return offset, offset
 
@@ -602,10 +681,27 @@ def allocate_registers(syms: list[VarSym], profile: str) -> dict[int, tuple[str,
     """id(sym) -> (register set, first register, count, component offset)."""
     out: dict[int, tuple[str, int, int, int]] = {}
     if _sm(profile) >= 4:
+        # $Globals cbuffer: explicit register(cN) / packoffset first, the rest packed around.
+        used: list[tuple[int, int]] = []
+        rest = []
+        for sym in syms:
+            m = re.match(r"^\s*c(\d+)\s*$", getattr(sym.decl, "register", None) or "")
+            if m:
+                start, end = _pack_sm4(sym.type, sym.row_major, int(m.group(1)) * 4)
+                out[id(sym)] = ("c", start // 4, (end - start + 3) // 4 or 1, start)
+                used.append((start, end))
+            else:
+                rest.append(sym)
         off = 0
-        for s in syms:
-            start, end = _pack_sm4(s.type, s.row_major, off)
-            out[id(s)] = ("c", start // 4, (end - start + 3) // 4 or 1, start)
+        for sym in rest:
+            while True:
+                start, end = _pack_sm4(sym.type, sym.row_major, off)
+                clash = [u for u in used if start < u[1] and u[0] < end]
+                if not clash:
+                    break
+                off = max(u[1] for u in clash)
+            out[id(sym)] = ("c", start // 4, (end - start + 3) // 4 or 1, start)
+            used.append((start, end))
             off = end
         return out
     taken: dict[str, set[int]] = {"c": set(), "b": set()}
@@ -804,15 +900,16 @@ def _uniform_infos(name: str, param: str, t: Type, row_major: bool, rs: str, fir
         out: list[UniformInfo] = []
         reg, o = first, off
         for f in t.fields:
+            fm = _field_major(f, row_major)
             if sm >= 4:
-                start, end = _pack_sm4(f.type, row_major, o)
+                start, end = _pack_sm4(f.type, fm, o)
                 out += _uniform_infos(f"{name}.{G.safe_name(f.name)}", f"{param}.{f.name}", f.type,
-                                      row_major, rs, start // 4, start, sm)
+                                      fm, rs, start // 4, start, sm)
                 o = end
             else:
                 out += _uniform_infos(f"{name}.{G.safe_name(f.name)}", f"{param}.{f.name}", f.type,
-                                      row_major, rs, reg, reg * 4, sm)
-                reg += _regs_sm3(f.type, row_major)
+                                      fm, rs, reg, reg * 4, sm)
+                reg += _regs_sm3(f.type, fm)
         return out
     if isinstance(t, ArrayType) and isinstance(t.elem, StructType):
         out = []

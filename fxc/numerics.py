@@ -88,6 +88,7 @@ class Issue:
     lanes: int
     triggers: list[Trigger] = field(default_factory=list)
     also: list[str] = field(default_factory=list)     # other 'Tech/pass' with the same issue
+    precision: str = "float32"                        # where it happens: float32/float64/both
 
     @property
     def where(self) -> str:
@@ -283,7 +284,32 @@ class _StabilitySampler:
 def stability(source: str | os.PathLike, technique: str | None = None, pass_name: str | None = None,
               *, precision: str = "float32", defines: dict[str, str] | None = None,
               include_dirs: tuple[str, ...] = (), seed: int = 1) -> StabilityReport:
+    """``precision``: 'float32' (the GPU's), 'float64', or 'both' (each issue then says in
+    which precisions it happens: 'float32' alone means overflow/underflow of float32, e.g.
+    ``length(v)`` of a 1e38 vector)."""
+    if precision not in ("float32", "float64", "both"):
+        raise ValueError("precision must be float32, float64 or both")
     effect = _load(os.fspath(source), defines, include_dirs)
+    if precision == "both":
+        r32 = _stability(effect, technique, pass_name, "float32", seed)
+        r64 = _stability(effect, technique, pass_name, "float64", seed)
+        keys64 = {_key(i) for i in r64.issues}
+        keys32 = {_key(i) for i in r32.issues}
+        for i in r32.issues:
+            i.precision = "both" if _key(i) in keys64 else "float32"
+        r32.issues += [i for i in r64.issues if _key(i) not in keys32]
+        r32.issues.sort(key=lambda i: (i.file, i.line, i.col, i.stage))
+        r32.precision = "both"
+        return r32
+    return _stability(effect, technique, pass_name, precision, seed)
+
+
+def _key(i: Issue) -> tuple[Any, ...]:
+    return (i.file, i.line, i.col, i.stage, i.entry)
+
+
+def _stability(effect: Any, technique: str | None, pass_name: str | None, precision: str,
+               seed: int) -> StabilityReport:
     comp = effect._compilation
     report = StabilityReport(comp.path, precision)
     values = uniform_values(effect)
@@ -313,7 +339,7 @@ def _merge(issues: list[Issue]) -> list[Issue]:
     include file) report it once, with the passes listed and lanes/triggers summed."""
     out: dict[tuple[Any, ...], Issue] = {}
     for i in issues:
-        key = (i.file, i.line, i.col, i.stage, i.entry)
+        key = _key(i)
         m = out.get(key)
         if m is None:
             out[key] = i
@@ -417,7 +443,8 @@ def _stability_entry(report: StabilityReport, cm: CheckedModule, tech: str, pass
                     for (si, name), c in sorted(trig.items(), key=lambda kv: (kv[0][0] >= 0,
                                                                               -kv[1]))]
         report.issues.append(Issue(tech, pass_name, stage, f.name, ev.function, ev.file, ev.line,
-                                   ev.col, ev.text, ev.kind, ev.lanes, triggers))
+                                   ev.col, ev.text, ev.kind, ev.lanes, triggers,
+                                   precision=precision))
 
 
 def _bound_value(b: Any, p: VarSym) -> Any:
@@ -574,6 +601,14 @@ def accuracy(source: str | os.PathLike, technique: str, pass_name: str | None = 
             prog[s.name].value = s.unit
         gl_objects.append(t)
         unit = max(unit, s.unit + 1)
+    # A varying the pass's vertex stage does not write is not an ``in`` of the fragment code
+    # (lowering gives it (0, 0, 0, 1)): the reference must read the same.
+    fetched_names = {name for name, _t, _i in fetched}
+    for s in slots:
+        base = s.semantic.rstrip("0123456789")
+        if base not in ("VPOS", "POSITION", "VFACE") and f"v_{s.semantic}" not in fetched_names:
+            k = s.type.size
+            inputs[s.semantic] = np.broadcast_to(np.array([0.0, 0.0, 0.0, 1.0])[:k], (n, k))
     by_varying = {f"v_{sem}": sem for sem in inputs}
     for name, texname, is_int in fetched:
         sem = by_varying.get(name)

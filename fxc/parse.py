@@ -156,7 +156,7 @@ def _lex(text: str, words: dict[str, str], punct: dict[str, str], states: Any,
         m = match(text, pos)
         if m is None:
             raise _bad_char(text, pos)
-        kind = m.lastgroup
+        kind: str = m.lastgroup or ""
         end = m.end()
         if kind == "WS" or kind == "COMMENT":
             pos = end
@@ -167,8 +167,8 @@ def _lex(text: str, words: dict[str, str], punct: dict[str, str], states: Any,
             kw = words.get(value)
             if kw is not None and kw in accepted:
                 kind = kw
-            elif value == "asm" and "ASM_BLOCK" in accepted and _ASM.match(text, pos):
-                am = _ASM.match(text, pos)
+            elif value == "asm" and "ASM_BLOCK" in accepted and \
+                    (am := _ASM.match(text, pos)) is not None:
                 kind, value, end = "ASM_BLOCK", am.group(), am.end()
             elif value in user or is_builtin_type(value):
                 kind = "TYPENAME"
@@ -208,18 +208,22 @@ _MASTER = re.compile(r"""
 _ASM = re.compile(r"asm\s*\{[^}]*\}", re.I)
 
 
+_build_lock = threading.Lock()
+
+
 def get_parser() -> Lark:
-    """The process-wide LALR parser (built on first use, ~1 s)."""
-    global _parser
-    if _parser is None:
-        with open(GRAMMAR_PATH, encoding="utf-8") as f:
-            grammar = f.read()
-        parser = Lark(grammar, parser="lalr", lexer=_FxLexer, maybe_placeholders=False,
-                      cache=True)
-        _install_callbacks(parser)
-        global _table
-        _table = _Table(parser)
-        _parser = parser
+    """The process-wide LALR parser: lark compiles the grammar on first use (~1 s, then its
+    tables come from lark's on-disk cache, ~0.1 s); our callbacks and driver table go on it."""
+    global _parser, _table
+    with _build_lock:
+        if _parser is None:
+            with open(GRAMMAR_PATH, encoding="utf-8") as f:
+                grammar = f.read()
+            parser = Lark(grammar, parser="lalr", lexer=_FxLexer, maybe_placeholders=False,
+                          cache=True)
+            _install_callbacks(parser)
+            _table = _Table(parser)
+            _parser = parser
     return _parser
 
 
@@ -298,7 +302,7 @@ _ESCAPES = {"n": "\n", "t": "\t", "r": "\r", "\\": "\\", '"': '"', "'": "'", "0"
 
 
 def _tok_span(t: Token) -> Span:
-    return Span(t.start_pos, t.end_pos)
+    return Span(t.start_pos or 0, t.end_pos or 0)
 
 
 def _unescape(body: str) -> str:
@@ -343,15 +347,17 @@ _PRECEDENCE = {"||": 1, "&&": 2, "|": 3, "^": 4, "&": 5, "==": 6, "!=": 6, "<": 
                "<=": 7, ">=": 7, "<<": 8, ">>": 8, "+": 9, "-": 9, "*": 10, "/": 10, "%": 10}
 
 
-def _fold_binary(chain: list) -> Any:
-    """``[a, '+', b, '*', c]`` -> ``Binary(+, a, Binary(*, b, c))`` (operator precedence)."""
+def _fold_binary(chain: list, paren: dict[int, Span]) -> Any:
+    """``[a, '+', b, '*', c]`` -> ``Binary(+, a, Binary(*, b, c))`` (operator precedence).
+    ``paren`` gives the span with its parentheses of an operand written ``(...)``."""
     operands: list = [chain[0]]
     ops: list[str] = []
 
     def reduce() -> None:
         right = operands.pop()
         left = operands.pop()
-        operands.append(A.Binary(Span(left.span.start, right.span.end), ops.pop(), left, right))
+        span = Span(paren.get(id(left), left.span).start, paren.get(id(right), right.span).end)
+        operands.append(A.Binary(span, ops.pop(), left, right))
 
     for i in range(1, len(chain), 2):
         op = str(chain[i])
@@ -372,6 +378,7 @@ class _ToAst:
     def __init__(self, text: str, diags: Diagnostics) -> None:
         self.text = text
         self.diags = diags
+        self.paren: dict[int, Span] = {}     # id(expr) -> span with its parentheses
 
     # -- helpers -----------------------------------------------------------------------
     @staticmethod
@@ -724,10 +731,15 @@ class _ToAst:
         return A.Assign(self._sp(meta), ch[1], ch[0], ch[2])
 
     def conditional(self, meta: Any, ch: list) -> A.Conditional:
-        return A.Conditional(self._sp(meta), _fold_binary(ch[:-2]), ch[-2], ch[-1])
+        return A.Conditional(self._sp(meta), _fold_binary(ch[:-2], self.paren), ch[-2], ch[-1])
 
     def binary_chain(self, meta: Any, ch: list) -> A.Binary:
-        return _fold_binary(ch)
+        return _fold_binary(ch, self.paren)
+
+    def paren_expr(self, meta: Any, ch: list) -> Any:
+        # `(e)` is `e` in the AST; remember the parentheses for the span of `(a + b) * c`.
+        self.paren[id(ch[0])] = self._sp(meta)
+        return ch[0]
 
     def cast(self, meta: Any, ch: list) -> A.Cast:
         dims = tuple(d.size for d in ch[1:-1] if isinstance(d, _Dim))
@@ -758,7 +770,7 @@ class _ToAst:
         return A.Member(self._sp(meta), ch[0], str(ch[1]))
 
     def method_call(self, meta: Any, ch: list) -> A.MethodCall:
-        args = ch[2].items if len(ch) > 2 else ()
+        args: tuple = ch[2].items if len(ch) > 2 else ()
         return A.MethodCall(self._sp(meta), ch[0], str(ch[1]), args)
 
     def args(self, meta: Any, ch: list) -> _Args:
@@ -788,7 +800,7 @@ class _ToAst:
 
     def call(self, meta: Any, ch: list) -> A.Call | A.CompileExpr:
         name = str(ch[0])
-        args = ch[1].items if len(ch) > 1 else ()
+        args: tuple = ch[1].items if len(ch) > 1 else ()
         span = self._sp(meta)
         # D3D10 `CompileShader(vs_4_0, VS(args))` is the same thing as `compile vs_4_0 VS(args)`.
         if (name == "CompileShader" and len(args) == 2 and isinstance(args[0], A.Ident)
@@ -797,11 +809,11 @@ class _ToAst:
         return A.Call(span, name, args)
 
     def constructor(self, meta: Any, ch: list) -> A.Constructor:
-        args = ch[1].items if len(ch) > 1 else ()
+        args: tuple = ch[1].items if len(ch) > 1 else ()
         return A.Constructor(self._sp(meta), ch[0], args)
 
     def compile_expr(self, meta: Any, ch: list) -> A.CompileExpr:
-        args = ch[2].items if len(ch) > 2 else ()
+        args: tuple = ch[2].items if len(ch) > 2 else ()
         return A.CompileExpr(self._sp(meta), str(ch[0]), str(ch[1]), args)
 
     def sampler_state(self, meta: Any, ch: list) -> A.StateBlock:
@@ -869,7 +881,7 @@ class _ToAst:
 
     def state_call(self, meta: Any, ch: list) -> A.StateAssign:
         name = ch[0]
-        args = ch[1].items if len(ch) > 1 else ()
+        args: tuple = ch[1].items if len(ch) > 1 else ()
         span = self._sp(meta)
         if not args:
             self.diags.error("E0207", f"'{name}' needs an argument (use NULL to unbind)",
@@ -995,8 +1007,10 @@ def _context(text: str, pos: int) -> str:
         return "state"
     if re.search(r"\b(struct|cbuffer|tbuffer)\b[^;{}()]*$", head):
         return "struct"
-    if re.search(r"[=,{]\s*$", head):
+    if re.search(r"=\s*$", head):
         return "init"
+    if re.search(r"[,{]\s*$", head):       # `{ {1, 2}, {` nests an initialiser; `{ {` a block
+        return "init" if _context(text, stack[-1]) == "init" else "code"
     return "code"
 
 
@@ -1028,6 +1042,8 @@ def _expected_terminals(err: UnexpectedInput) -> set[str]:
     """What the parser state accepts. (An error raised by the contextual lexer lists only the
     terminals its own lexer knew, with keywords folded into IDENT; the parse table is exact.)"""
     state = getattr(err, "state", None)
+    if state is None:
+        return set(getattr(err, "expected", ()) or ())
     try:
         # Terminal names are upper case; the table also holds goto entries (rule names).
         return {t for t in state.parse_conf.states[state.position] if t.isupper() or t == "$END"}
@@ -1123,6 +1139,8 @@ def _report(parser: Lark, text: str, err: UnexpectedInput, diags: Diagnostics,
             msg = f"missing type before '{tok.value}' (write e.g. 'string {tok.value} = ...')"
         else:
             msg = f"unknown type name '{tok.value}'"
+    elif ctx == "init" and {"COMMA", "RBRACE"} <= expected:
+        msg += " in initialiser list, expected ',' or '}'"
     elif ctx == "top" and "TECHNIQUE" in expected and "TYPENAME" in expected:
         msg += ", expected a declaration"
     else:
@@ -1308,7 +1326,7 @@ def _make_callback(rule: Any) -> Any:
             not rule.expansion[0].name.startswith("_"):
         # `?unary: postfix` and the like: the child's value (with its span) passes through.
         return _first_child
-    method = getattr(_ToAst, name, None)
+    method: Any = getattr(_ToAst, name, None)
     if not inline and method is None:
         def method(_self: Any, _meta: Any, _vals: list) -> Any:
             raise RuntimeError(f"grammar rule '{name}' has no builder method")

@@ -86,6 +86,7 @@ class StructField:
     type: "Type"
     semantic: str | None = None
     interpolation: tuple[str, ...] = ()
+    row_major: bool | None = None        # written majority; None: the variable's (or pragma's)
 
 
 @dataclass(frozen=True, slots=True)

@@ -534,6 +534,7 @@ def test_cli_exit_status_and_json(tmp_path, monkeypatch, capsys):
     assert main(["conformance", str(tmp_path), "--json", "--sm", "2.0,3.0"]) == 1
     out = json.loads(capsys.readouterr().out)
     assert out["models"] == [2.0, 3.0] and out["totals"]["fail"] == 2 and out["totals"]["pass"] == 2
+    assert "llvmpipe" in out["renderer"]
     assert main(["conformance", str(tmp_path), "--report-only"]) == 0
     assert main(["conformance", str(tmp_path / "missing.shader_test")]) == 2
 

@@ -4,12 +4,16 @@ Runs every file at shader models 2.0, 3.0 and 4.0 on moderngl (llvmpipe in CI) a
 any regression: a case that fails but is not listed in tests/conformance/EXPECTED_FAILURES.txt,
 or a listed case that now passes (so the list stays honest). Also checks the suite's own shape:
 at least 150 [test] blocks and every SM2/SM3 intrinsic exercised.
+
+``FXC_UPDATE_EXPECTED_FAILURES=1`` drops the cases that pass again from the list (new failures
+are never added automatically: each needs a reason written by a person).
 """
 from __future__ import annotations
 
 import glob
 import os
 import re
+import tempfile
 
 import pytest
 
@@ -19,6 +23,7 @@ from fxc.conformance.parser import parse_file
 from fxc.conformance.runner import Runner
 
 HERE = os.path.join(os.path.dirname(__file__), "conformance")
+LIST = os.path.join(HERE, "EXPECTED_FAILURES.txt")
 MODELS = (2.0, 3.0, 4.0)
 INTRINSICS = """abs acos all any asin atan atan2 ceil clamp clip cos cosh cross ddx ddy degrees
 determinant distance dot exp exp2 faceforward floor fmod frac frexp fwidth isfinite isinf isnan
@@ -29,7 +34,7 @@ tex2Dlod tex2Dbias tex2Dproj tex2Dgrad""".split()
 
 def expected_failures() -> dict[str, str]:
     out: dict[str, str] = {}
-    with open(os.path.join(HERE, "EXPECTED_FAILURES.txt"), encoding="utf-8") as f:
+    with open(LIST, encoding="utf-8") as f:
         for n, line in enumerate(f, start=1):
             line = line.strip()
             if not line or line.startswith("#"):
@@ -62,15 +67,29 @@ def test_suite_has_no_regressions(results):
     msg = []
     for r in unexpected:
         msg += report.failure_lines(r)
-    if fixed:
-        msg.append("now passing, remove from EXPECTED_FAILURES.txt: " + ", ".join(fixed))
+    if fixed and os.environ.get("FXC_UPDATE_EXPECTED_FAILURES"):
+        _drop(set(fixed))
+    elif fixed:
+        msg.append("now passing, remove from EXPECTED_FAILURES.txt (or rerun with "
+                   "FXC_UPDATE_EXPECTED_FAILURES=1): " + ", ".join(fixed))
     assert not msg, "\n".join(msg)
 
 
+def _drop(keys: set[str]) -> None:
+    with open(LIST, encoding="utf-8") as f:
+        lines = [ln for ln in f.read().splitlines() if ln.split(" ", 1)[0] not in keys]
+    fd, tmp = tempfile.mkstemp(dir=HERE, suffix=".tmp")
+    with os.fdopen(fd, "w", encoding="utf-8") as f:
+        f.write("\n".join(lines) + "\n")
+    os.replace(tmp, LIST)
+
+
 def test_every_case_ran(results):
-    # nothing skipped for a reason other than the shader-model requirements of the files
+    # nothing skipped for a reason other than the shader-model requirements of the files (or a
+    # [test] after a shader D3D rejects at that model, as vkd3d skips it)
     reasons = {r.reason for r in results if r.status == "skip"}
-    assert all(re.fullmatch(r"needs shader model (>=|<) [\d.]+", why) for why in reasons), reasons
+    ok = re.compile(r"needs shader model (>=|<) [\d.]+|shader expected to fail compilation")
+    assert all(ok.fullmatch(why) for why in reasons), reasons
     assert sum(r.status == "pass" for r in results) >= 600
 
 

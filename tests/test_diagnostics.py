@@ -118,6 +118,18 @@ def test_macro_expansion_chain_becomes_notes_innermost_first():
         "   | ^")
 
 
+def test_an_identical_diagnostic_is_kept_once():
+    # `#define TWICE(x) ADD(x, x)` with an undeclared x: both uses map to the same place.
+    d = sink()
+    first = d.error("E0401", "undeclared identifier 'Colour'", Origin("a.fx", 3, 9))
+    again = d.error("E0401", "undeclared identifier 'Colour'", Origin("a.fx", 3, 9))
+    d.error("E0401", "undeclared identifier 'Colour'", Origin("a.fx", 3, 10))
+    d.warning("E0401", "undeclared identifier 'Colour'", Origin("a.fx", 3, 9))
+    assert again == first
+    assert [(x.severity, x.origin.col) for x in d.items] == [
+        (Severity.ERROR, 9), (Severity.ERROR, 10), (Severity.WARNING, 9)]
+
+
 def test_msvc_style():
     d = sink()
     d.error("E0401", "undeclared identifier 'Colour'", Origin("a.fx", 3, 9),

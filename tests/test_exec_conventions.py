@@ -249,3 +249,35 @@ def test_vs2_colour_outputs_are_clamped_vs3_are_not():
     technique T3 { pass P { VertexShader = compile vs_3_0 VS(); PixelShader = compile ps_3_0 PS(); } }"""
     np.testing.assert_array_equal(run(compile_pass(fx, "T2", "P"), size=(1, 1))[0, 0], [1, 0, 0.5, 1])
     np.testing.assert_array_equal(run(compile_pass(fx, "T3", "P"), size=(1, 1))[0, 0], [2, -1, 0.5, 3])
+
+
+def test_static_local_keeps_its_value_between_calls():
+    src = """float counter() { static float n = 0; n += 1; return n; }
+    float4 main() : COLOR { float a = counter(); float b = counter(); return float4(a, b, counter(), 0); }"""
+    np.testing.assert_array_equal(px(src)[0, 0], [1, 2, 3, 0])
+
+
+def test_logical_operators_and_conditional_evaluate_every_operand():
+    # Before HLSL 2021, && || and ?: do not short-circuit.
+    src = """uniform float4 x; static float calls = 0;
+    bool side() { calls += 1; return true; }
+    float4 main() : COLOR { bool a = (x.x > 0) && side(); bool b = (x.x < 0) || side();
+        float c = (x.x > 0) ? (side() ? 10 : 0) : (side() ? 20 : 0); return float4(calls, a, b, c); }"""
+    got = px(src, uniforms={"x": np.array([-1, 0, 0, 0], f32)})[0, 0]
+    np.testing.assert_array_equal(got, [4, 0, 1, 20])
+
+
+def test_dst_intrinsic():
+    src = """uniform float4 a; uniform float4 b; float4 main() : COLOR { return dst(a, b); }"""
+    got = px(src, uniforms={"a": np.array([9, 2, 3, 9], f32), "b": np.array([9, 5, 9, 7], f32)})
+    np.testing.assert_array_equal(got[0, 0], [1, 10, 3, 7])
+
+
+def test_scalar_matrix_arithmetic_and_intrinsics_are_per_element():
+    src = """uniform float4 a;
+    float4 main() : COLOR { float2x2 m = a.x; float2x2 n = float2x2(a.x, a.y, a.z, a.w);
+        float2x2 r = (m + 1) * 2 - n / 2; float2x2 s = -abs(n); float2x2 f = floor(n / 3);
+        return float4(r[0], s[1].x, f[1].y); }"""
+    a = np.array([2, -4, 6, -8], f32)
+    got = px(src, uniforms={"a": a})[0, 0]
+    np.testing.assert_array_equal(got, [5, 8, -6, np.floor(-8 / 3)])

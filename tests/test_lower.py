@@ -343,3 +343,48 @@ def test_struct_uniforms_are_reflected_member_by_member():
     g = context().program(vertex_shader=prog.vertex.code, fragment_shader=prog.fragment.code)
     assert "L.color" in g and "lights[1].color" in g
     g.release()
+
+
+@pytest.mark.parametrize("profile,body,what", [
+    ("ps_2_0", "return tex2Dlod(s, float4(0.5, 0.5, 0, 0));", "tex2Dlod"),
+    ("ps_2_0", "return ddx(uv.x);", "ddx"),
+    ("ps_3_0", "int a = (int)uv.x; return a & 1;", "bitwise operator '&'"),
+])
+def test_profile_limits_are_errors(profile, body, what):
+    src = f"sampler s;\nfloat4 main(float2 uv : TEXCOORD0) : COLOR {{ {body} }}"
+    comp = api.front_end(src, path="t.fx")
+    with pytest.raises(FxcError) as e:
+        lower_entry(comp, "main", profile, "glsl330", Diagnostics(source_map=comp.diagnostics.source_map))
+    (d,) = e.value.diagnostics.errors
+    assert d.code == "E0506" and what in d.message and d.origin.line == 2
+
+
+def test_profile_limits_allow_the_same_code_in_higher_profiles():
+    src = "sampler s;\nfloat4 main(float2 uv : TEXCOORD0) : COLOR { int a = (int)uv.x; return tex2Dlod(s, float4(uv, 0, 0)) + ddx(uv.x) + (a & 1); }"
+    comp = api.front_end(src, path="t.fx")
+    lower_entry(comp, "main", "ps_4_0", "glsl330", Diagnostics())
+
+
+def test_struct_member_majority_and_sm4_explicit_register():
+    src = """struct S { row_major float2x2 r; float2x2 c; }; S s; float4 a; float4 b : register(c0);
+    float4 main() : SV_Target { return float4(s.r[0], s.c[0]) + a + b; }"""
+    comp = api.front_end(src, path="t.fx")
+    prog = lower_entry(comp, "main", "ps_4_0", "glsl330", Diagnostics())
+    info = {u.parameter: (u.row_major, u.offset) for u in prog.uniforms}
+    assert info == {"b": (False, 0), "s.r": (True, 4), "s.c": (False, 12), "a": (False, 20)}
+    prog3 = lower_entry(api.front_end(src.replace(" : register(c0)", ""), path="t.fx"), "main",
+                        "ps_3_0", "glsl330", Diagnostics())
+    assert {u.parameter: u.registers for u in prog3.uniforms} == {
+        "s.r": (0, 2), "s.c": (2, 2), "a": (4, 1), "b": (5, 1)}
+
+
+def test_unbound_uniform_parameter_does_not_clash_with_a_global():
+    src = """float k = 2; float4 main(uniform float k2, uniform float4 k3) : COLOR { return k; }
+    float4 other(uniform float k) : COLOR { return k; }"""
+    comp = api.front_end(src, path="t.fx")
+    prog = lower_entry(comp, "other", "ps_3_0", "glsl330", Diagnostics())
+    assert [u.name for u in prog.uniforms] == ["k"]
+    src2 = "float k;\nfloat4 f() { return k; }\nfloat4 main(uniform float k) : COLOR { return f() + k; }"
+    prog2 = lower_entry(api.front_end(src2, path="t.fx"), "main", "ps_3_0", "glsl330", Diagnostics())
+    assert sorted(u.name for u in prog2.uniforms) == ["k", "k_p"]
+    assert_valid(prog2)

@@ -115,6 +115,9 @@ CASES = [
     Case("fx_sampler_missing_texture", "E0307", 3, 15, ("'Texx' is not a texture",)),
     Case("fx_compile_missing_entry", "E0305", 4, 23, ("'PSMain'",)),
     Case("fx_profile_mismatch", "E0312", 4, 24, ("'ps_2_0'", "vertex shader")),
+    Case("fx_unknown_profile", "E03??", 4, (23, 31), ("ps_9_9",), xfail=(
+        "fxc/effect_build.py compile_ref accepts the unknown profile 'ps_9_9' (only the stage "
+        "prefix is checked, E0312); fxc.exe: X3000 unrecognized profile")),
     Case("fx_duplicate_technique", "E0303", 3, 1, ("technique 'T' is defined twice",),
          notes=(("first defined here", "fx_duplicate_technique.fx", 2, 1),)),
     Case("fx_duplicate_pass", "E0304", 4, 5, ("pass 'P' is defined twice",),
@@ -158,6 +161,11 @@ CASES = [
          file="inc/syntax_lib.fxh"),
     Case("macro_error_in_expansion", "E0401", 1, 28, ("'Gain'",), width=4,
          notes=(("in expansion of macro 'BRIGHTEN'", "macro_error_in_expansion.fx", 4, 12),)),
+    Case("fx_script_in_macro", "E0645", 2, 17, ("no pass named 'Nope'",),
+         notes=(("in expansion of macro 'SCRIPT'", "fx_script_in_macro.fx", 4, 31),), xfail=(
+             "fxc/sas.py: checks after parsing (E0643-E0646) locate a command by its "
+             "effect.Location (origin_of), which drops Origin.expanded_from, so the 'in "
+             "expansion of macro' note is lost (parse-time E0640 keeps it)")),
     Case("macro_state_in_expansion", "E0302", 1, 58, ("'Maybe'", "AlphaBlendEnable"), width=5,
          notes=(("in expansion of macro 'OPAQUE_STATES'", "macro_state_in_expansion.fx", 5, 9),)),
 ]
@@ -206,7 +214,8 @@ def test_there_are_at_least_40_cases_and_every_file_is_used():
     assert len(CASES) >= 40
     assert len({c.name for c in CASES}) == len(CASES)
     used = {c.name for c in CASES} | set(ROBUST) | {"fx_asm_shader_warning", "multi_errors",
-                                       "multi_errors_after_init_list", "multi_type_errors"}
+                                       "multi_errors_after_init_list", "multi_type_errors",
+                                       "multi_effect_errors"}
     assert {p.stem for p in HERE.glob("*.fx")} == used
     import fxc.check, fxc.effect_build, fxc.sas  # noqa: F401  (stages merge their codes in)
     for c in CASES:
@@ -232,15 +241,20 @@ def test_malformed_gives_located_error(case: Case, capsys, monkeypatch):
         assert w in first["msg"], (w, first["msg"])
     i = lines.index(first.group(0))
     assert_caret(lines, i, case.where, case.line, col, case.width)
-    # Notes follow the error, each with its own source line and caret.
-    j = i + 3
-    for words, fname, line, col in case.notes:
+    # The located notes follow the error, in order, each with its own source line and caret
+    # (notes without a location, like "passes: P", are one line and are skipped here).
+    located = []
+    for j in range(i + 3, len(lines)):
         m = HEAD_RE.match(lines[j])
-        assert m is not None and m["sev"] == "note", lines[j]
+        if m is not None and m["sev"] != "note":
+            break
+        if m is not None:
+            located.append((j, m))
+    assert len(located) == len(case.notes), err
+    for (j, m), (words, fname, line, col) in zip(located, case.notes):
         assert words in m["msg"], (words, m["msg"])
         assert (m["file"], int(m["line"]), int(m["col"])) == (str(HERE / fname), line, col)
         assert_caret(lines, j, HERE / fname, line, col)
-        j += 3
 
 
 def test_asm_shader_is_a_warning_not_an_error(capsys):
@@ -269,6 +283,10 @@ ROBUST = {
     "rb_big_int_literal": "fxc/check.py const_array/convert_const: an int literal beyond 64 bits "
                           "raises OverflowError (internal error) instead of a located "
                           "'literal too large' diagnostic",
+    "rb_int_literal_overflow": "`int a = 4294967296;` passes `fxc check` (no warning) and "
+                               "`fxc compile` dies: fxc/emit/glsl.py expr_as -> fxc/check.py "
+                               "convert_const/const_array raises OverflowError (int32 out of "
+                               "bounds): internal error",
     "rb_long_expression": "fxc/check.py expr/binary (3 frames per operand) and fxc/emit/glsl.py "
                           "expr/x_Binary (4 frames) recurse once per operand: a 400-term sum "
                           "(~330 for check, ~250 for compile) hits RecursionError (internal error)",
@@ -340,16 +358,34 @@ def test_several_type_errors_are_all_reported(capsys):
                               (f, 4, 21, "E0401")]
 
 
+def test_several_effect_model_errors_are_all_reported(capsys):
+    rc, out, err = run_check(capsys, main_file("multi_effect_errors"))
+    assert_clean(out, err)
+    assert rc == 1
+    f = main_file("multi_effect_errors")
+    # Script commands are checked after the passes, so order is by stage, not by line.
+    assert sorted(locations(err)) == [(f, 2, 51, "E0301"), (f, 4, 40, "E0645"),
+                                      (f, 6, 9, "E0301"), (f, 7, 20, "E0302"),
+                                      (f, 8, 23, "E0305")]
+
+
 JSON_CASES = ["pp_missing_include", "syn_missing_brace", "fx_bad_state_value",
               "ty_unknown_identifier", "inc_error_in_include", "macro_error_in_expansion",
-              "pp_macro_recursion", "multi_type_errors"]
+              "pp_macro_recursion", "multi_type_errors", "multi_effect_errors"]
 
 
 def expected_caret(capsys, name: str) -> list[dict]:
     """The caret run's errors and notes as (file, line, col) — what json and msvc must match."""
     _, _, err = run_check(capsys, main_file(name))
-    return [{"sev": m["sev"], "code": m["code"], "file": m["file"], "line": int(m["line"]),
-             "col": int(m["col"]), "msg": m["msg"]} for m in headers(err)]
+    out = []
+    for ln in err.splitlines():
+        if ln.startswith("note: "):  # a note without a location
+            out.append({"sev": "note", "code": None, "file": None, "line": None, "col": None,
+                        "msg": ln[len("note: "):]})
+        elif (m := HEAD_RE.match(ln)) is not None:
+            out.append({"sev": m["sev"], "code": m["code"], "file": m["file"],
+                        "line": int(m["line"]), "col": int(m["col"]), "msg": m["msg"]})
+    return out
 
 
 @pytest.mark.parametrize("name", JSON_CASES)
@@ -366,7 +402,7 @@ def test_json_format_has_the_same_locations(name: str, capsys):
         got.append({"sev": d["severity"], "code": d["code"], "file": loc["file"],
                     "line": loc["line"], "col": loc["column"], "msg": d["message"]})
         for n in d["notes"]:
-            nl = n["location"]
+            nl = n["location"] or {"file": None, "line": None, "column": None}
             got.append({"sev": "note", "code": None, "file": nl["file"], "line": nl["line"],
                         "col": nl["column"], "msg": n["message"]})
     assert got == want
@@ -389,6 +425,10 @@ def test_msvc_format_has_the_same_locations(name: str, capsys):
     assert_clean(out, err)
     got = []
     for ln in err.splitlines():
+        if ln.startswith("note: "):
+            got.append({"sev": "note", "code": None, "file": None, "line": None, "col": None,
+                        "msg": ln[len("note: "):]})
+            continue
         m = re.match(r"^(.+?)\((\d+),(\d+)\): (error|warning|note)(?: X(\d{4}))?: (.*)$", ln)
         assert m is not None, ln  # msvc style prints no source lines or carets
         code = None if m[5] is None else "E" + m[5]

@@ -152,3 +152,27 @@ def test_differential_gpu_agrees_with_float64_interpreter(gl_ok, technique):
         assert 0.05 < 1 - rep.lanes / (32 * 32) < 0.15
     else:
         assert rep.lanes == 32 * 32
+
+
+def test_accuracy_unwritten_varying_reads_0001_on_both_sides(gl_ok):
+    rep = numerics.accuracy(FX / "missing_varying.fx", "T", size=(16, 16), reps=2)
+    assert rep.max_abs == 0.0 and rep.lanes == 256
+    assert rep.worst["inputs"]["c"] == [0.0, 0.0, 0.0, 1.0]
+
+
+def test_stability_both_precisions_separates_float32_overflow_from_formula_issues():
+    safe = numerics.stability(FX / "safe.fx", precision="both")
+    assert [(i.expression, i.precision) for i in safe.issues] == [("length(v)", "float32")]
+    unsafe = numerics.stability(FX / "unsafe.fx", precision="both")
+    assert {i.precision for i in unsafe.issues} == {"both"}     # wrong in any precision
+
+
+def test_accuracy_cli_says_not_available_without_a_gl_context(monkeypatch, capsys):
+    import fxc.runtime.context as rc
+
+    def no_context(gpu=None):
+        raise RuntimeError("cannot create a headless OpenGL 3.3 context")
+    monkeypatch.setattr(rc, "shared_context", no_context)
+    assert cli.main(["accuracy", str(FX / "arith.fx"), "-t", "T"]) == 1
+    err = capsys.readouterr().err
+    assert "not available" in err and "OpenGL" in err

@@ -712,6 +712,14 @@ def test_spans_map_to_lines_and_columns():
     assert src[t.span.start:t.span.end].startswith("technique T {") and t.span.end == len(src) - 1
 
 
+def test_binary_spans_include_parenthesised_operands():
+    (stmt,) = body("x = (a + b) * (c);")
+    src = "void f() {\nx = (a + b) * (c);\n}"
+    mul = stmt.expr.value
+    assert src[mul.span.start:mul.span.end] == "(a + b) * (c)"
+    assert src[mul.left.span.start:mul.left.span.end] == "a + b"
+
+
 def test_spans_of_every_node_lie_inside_their_parent():
     m = ok((FX / "constructs.fx").read_text())
 
@@ -816,3 +824,36 @@ def test_parse_is_thread_safe():
         results = list(pool.map(parse_src, srcs))
     for i, (m, d) in enumerate(results):
         assert not d.items and m.items[1].body.stmts[0].value.type.name == f"S{i}"
+
+
+def test_stateblock_state_and_typedef_const():
+    sb, td = ok("stateblock sb = stateblock_state { ZEnable = false; CullMode = CW; };\n"
+                "typedef const float cf;").items
+    assert sb.type.name == "stateblock" and sb.init.keyword == "stateblock_state"
+    assert [(s.name, strip(s.value)) for s in sb.init.states] == [
+        ("ZEnable", A.BoolLit(S0, False)), ("CullMode", I("CW"))]
+    assert td.type.modifiers == ("const",)
+
+
+def test_left_over_directives_are_skipped_in_unpreprocessed_text():
+    m = ok('#include "x.fxh"\n  #pragma pack_matrix(row_major)\nfloat a;\n')
+    assert [i.name for i in m.items] == ["a"]
+    assert line_col(m, m.items[0].span.start) == (3, 1)
+
+
+def test_asm_is_a_block_only_where_a_shader_value_can_start():
+    t = one("technique T { pass P { PixelShader = asm { ps_2_0\n mov oC0, c0 }; } }")
+    asm = t.passes[0].states[0].value
+    assert isinstance(asm, A.AsmBlock) and asm.text.split() == ["ps_2_0", "mov", "oC0,", "c0"]
+    assert [v.name for v in ok("float asm_x, xasm;").items] == ["asm_x", "xasm"]
+
+
+def test_name_spans_of_variables_and_parameters():
+    src = "float  alpha : A, beta = 2;\nvoid f(in float gamma) {}"
+    a, b, f = ok(src).items
+    assert [src[v.name_span.start:v.name_span.end] for v in (a, b)] == ["alpha", "beta"]
+    assert src[a.span.start:a.span.end] == "float  alpha : A"
+    assert src[b.span.start:b.span.end] == "float  alpha : A, beta = 2"
+    g = f.params[0]
+    assert src[g.name_span.start:g.name_span.end] == "gamma"
+    assert src[g.span.start:g.span.end] == "in float gamma"

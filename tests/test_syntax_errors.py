@@ -73,6 +73,10 @@ CASES = [
     ("double-operator", "float a = 1 + * 2;", 1, 15, "E0204", "expected an expression"),
     ("missing-initialiser", "float a = ;", 1, 11, "E0204", "expected an expression"),
     ("init-list-unclosed", "float a[2] = {1, 2;", 1, 19, "E0204", "expected ',' or '}'"),
+    ("init-list-missing-comma", "float3 n[2] = { {1, 2 3}, {4, 5, 6} };", 1, 23, "E0204",
+     "unexpected number '3' in initialiser list, expected ',' or '}'"),
+    ("missing-semicolon-nested-block", "void f() {\n  { x = 1\n  }\n}", 2, 10, "E0202",
+     "expected ';' after statement"),
     ("unknown-type", "Foo x;", 1, 1, "E0204", "unknown type name 'Foo'"),
     ("unknown-type-local", "void f() {\n  Foo x = 1;\n}", 2, 3, "E0204",
      "unknown type name 'Foo'"),
@@ -224,3 +228,29 @@ def test_missing_semicolon_is_repaired_and_keeps_both_declarations():
     src = "float a = 1\nfloat b = 2;\nfloat c;\n"
     m = parse(Preprocessed(src, SourceMap.identity(src, "k.fx")), diags)
     assert [i.name for i in m.items] == ["a", "b", "c"] and len(diags.errors) == 1
+
+
+def test_mutated_effects_give_located_diagnostics_never_exceptions():
+    """Random edits of the fixture effects (fixed seed): every outcome is a parse with
+    located diagnostics, no exception and no internal error."""
+    import pathlib
+    import random
+
+    fx = sorted((pathlib.Path(__file__).parent / "fx").glob("*.fx"))
+    sources = [p.read_text() for p in fx]
+    rng = random.Random(1234)
+    pieces = list("{}()[];,.<>=+-*/!~?:\"#@") + [
+        "pass", "technique", "struct", "float4", "compile", "asm", "sampler_state", ">>=",
+        "1.0.", "0x", "\n", "return", "else", "}}", "{{"]
+    for _ in range(40):
+        s = rng.choice(sources)
+        for _ in range(rng.randint(1, 4)):
+            p = rng.randrange(len(s))
+            if rng.random() < 0.5:
+                s = s[:p] + s[p + rng.randint(1, 10):]
+            else:
+                s = s[:p] + rng.choice(pieces) + s[p:]
+        diags = Diagnostics()
+        parse(Preprocessed(s, SourceMap.identity(s, "m.fx")), diags)
+        assert all(d.origin is not None for d in diags.items)
+        assert not any(d.code == "E0000" for d in diags.items), diags.render()

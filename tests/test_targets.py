@@ -16,7 +16,7 @@ import pytest
 from fxc.diagnostics import Diagnostics, FxcError
 from fxc.emit import targets
 from fxc.program import Program, StageSource
-from fxc.tools import locate, spirv
+from fxc.tools import locate, naga, spirv
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 HERE = pathlib.Path(__file__).parent / "fx" / "tools"
@@ -166,7 +166,13 @@ def test_every_sample_pass_compiles_for_every_target(sample, technique, pass_nam
     except FxcError as e:
         pytest.fail(e.diagnostics.render())
     assert p.target == target
-    assert p.vertex is not None or p.fragment is not None
+    assert p.vertex is not None and p.fragment is not None
+    if target == "wgsl":     # naga's own WGSL front end must take what its writer wrote
+        for st in (p.vertex, p.fragment):
+            assert naga.validate_wgsl(st.code, d, what=f"{sample} {st.stage}"), d.render()
+    if target == "spirv":
+        assert spirv.interface(p.vertex.binary).stage == "vertex"
+        assert spirv.interface(p.fragment.binary).stage == "fragment"
 
 
 @pytest.mark.skipif(not TOOLS_OK or _pipeline_ready() is not None,

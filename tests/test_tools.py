@@ -300,3 +300,52 @@ def test_spirv_stages_in_one_run():
     assert mods is not None and sorted(mods) == ["fragment", "vertex"], d.render()
     assert spirv.interface(mods["vertex"]).stage == "vertex"
     assert spirv.interface(mods["fragment"]).stage == "fragment"
+
+
+def test_successful_runs_are_remembered_failures_are_not(tmp_path):
+    from fxc.tools import process
+    log = tmp_path / "calls"
+    ok = fake_tool(tmp_path, "ok", f'echo run >> "{log}"; cp in.txt out.txt')
+    bad = fake_tool(tmp_path, "bad", f'echo run >> "{log}"; echo nope; exit 1')
+    process.clear_memo()
+    d = Diagnostics()
+    runs = [process.run_tool(ok, [], d, inputs={"in.txt": "A"}, outputs=("out.txt",))
+            for _ in range(3)]
+    assert all(r is not None and r.outputs == {"out.txt": b"A"} for r in runs)
+    assert log.read_text().count("run") == 1               # one process for three calls
+    r = process.run_tool(ok, [], d, inputs={"in.txt": "B"}, outputs=("out.txt",))
+    assert r is not None and r.outputs == {"out.txt": b"B"}  # other input, other run
+    assert log.read_text().count("run") == 2
+    for _ in range(2):
+        r = process.run_tool(bad, [], d)
+        assert r is not None and r.returncode == 1 and "nope" in r.stdout
+    assert log.read_text().count("run") == 4                # failures run every time
+    process.clear_memo()
+    process.run_tool(ok, [], d, inputs={"in.txt": "A"}, outputs=("out.txt",))
+    assert log.read_text().count("run") == 5
+    assert not d.items
+
+
+@needs_tools
+def test_warnings_only_on_request():
+    code = ("#version 330 core\n#extension GL_fxc_nothing : warn\nout vec4 o;\n"
+            "void main() { o = vec4(1); }\n")
+    s = StageSource("fragment", code, "PS", "ps_2_0", line_map={2: (FX, 7)})
+    d = Diagnostics()
+    assert glslang.validate_stages([s], d, file=FX) and not d.items
+    assert glslang.validate_stages([s], d, file=FX, warnings=True)   # a warning is no failure
+    assert [(x.code, str(x.origin)) for x in d.items] == [("W0703", "effect.fx:7:1")]
+    assert d.items[0].message == ("glslang: '#extension' : extension not supported: "
+                                  "GL_fxc_nothing")
+
+
+@needs_tools
+def test_naga_wgsl_round_trip_check():
+    d = Diagnostics()
+    assert naga.validate_wgsl("@fragment fn main() -> @location(0) vec4<f32> "
+                              "{ return vec4<f32>(1.0); }\n", d) and not d.items
+    assert not naga.validate_wgsl("@fragment fn main() -> @location(0) vec4<f32> "
+                                  "{ return nope; }\n", d, what="T/P fragment")
+    assert [x.code for x in d.items] == ["E0705"]
+    assert d.items[0].message.startswith("naga (WGSL of T/P fragment): ")
+    assert "nope" in d.items[0].message

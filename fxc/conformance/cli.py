@@ -77,7 +77,7 @@ def run(args) -> int:
     console = Console(stderr=bool(args.json))
     results = run_all(files, runner, progress=console.is_terminal and not args.json)
     if args.json:
-        print(json.dumps(report.to_json(results, models), indent=1))
+        print(json.dumps(report.to_json(results, models, backend.renderer), indent=1))
     else:
         report.render(Console(), results)
         Console().print(f"renderer: {backend.renderer}; shader models "

@@ -80,11 +80,12 @@ def render(console, results: list[CaseResult], show_passing: bool = False) -> No
     console.print(table)
 
 
-def to_json(results: list[CaseResult], models: Iterable[float] = ()) -> dict:
+def to_json(results: list[CaseResult], models: Iterable[float] = (), renderer: str = "") -> dict:
     summ = summarize(results)
     t = totals(results)
     return {
         "models": list(models),
+        "renderer": renderer,
         "totals": {k: t[k] for k in STATUSES},
         "files": {name: {"counts": {k: s.counts[k] for k in STATUSES},
                          "skip_reasons": dict(s.skip_reasons)} for name, s in sorted(summ.items())},

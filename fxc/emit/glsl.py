@@ -17,6 +17,10 @@ Invariants:
 - Matrices follow fxc/program.py (HLSL floatRxC = GLSL matRxC, column i = row i): constructors
   and ``M[i]`` carry over; HLSL ``*`` on two matrices is ``matrixCompMult``.
 - Helpers (fmod, logic on bool vectors, lit, ...) are emitted only when used, once each.
+- HLSL before 2021 evaluates every operand of ``&&``, ``||`` and ``?:``: when an operand has side
+  effects (assignment, ++/--, a user call, an out argument) the operator is written as a helper
+  call (``fxc_and``, ``fxc_or``, ``fxc_sel``), whose arguments GLSL evaluates left to right;
+  otherwise the GLSL operator is used (same result).
 """
 from __future__ import annotations
 
@@ -428,7 +432,9 @@ class StageWriter:
 
     def operand(self, e: ast.Expr, common: Numeric) -> str:
         t = self.ty(e)
-        if isinstance(t, Numeric) and t.size == 1 and common.size > 1 and not common.is_matrix:
+        if isinstance(t, Numeric) and t.size == 1 and common.size > 1:
+            # GLSL applies a scalar to every component (matrices included: m * 2.0 is
+            # component-wise, while m * mat2(2.0) would be a matrix product).
             return self.expr_as(e, Numeric(common.base))
         return self.expr_as(e, common)
 
@@ -443,6 +449,12 @@ class StageWriter:
             bt = common.with_base("bool")
             x, y = self.expr_as(e.left, bt), self.expr_as(e.right, bt)
             if bt.size == 1:
+                if self.side_effects(e.right):
+                    # HLSL (before 2021) evaluates both operands: a call evaluates each
+                    # argument, left to right.
+                    fn = "fxc_and" if op == "&&" else "fxc_or"
+                    self.helper(f"{fn}:bool", f"bool {fn}(bool a, bool b) {{ return a {op} b; }}")
+                    return f"{fn}({x}, {y})"
                 return f"({x} {op} {y})"
             n = T.glsl_name(bt)
             fn = "fxc_and" if op == "&&" else "fxc_or"
@@ -531,7 +543,31 @@ class StageWriter:
                         f"{tn} fxc_select({bn} c, {tn} a, {tn} b) {{ return {tn}({comps}); }}")
             return f"fxc_select({cond}, {a}, {b})"
         cond = self.truth(self.expr(e.cond), ct)
-        return f"({cond} ? {self.expr_as(e.then, t)} : {self.expr_as(e.else_, t)})"
+        a, b = self.expr_as(e.then, t), self.expr_as(e.else_, t)
+        if (self.side_effects(e.then) or self.side_effects(e.else_)) \
+                and not isinstance(t, ArrayType):
+            tn = self.tname(t)                    # both branches are evaluated in HLSL
+            self.helper(f"fxc_sel:{tn}", f"{tn} fxc_sel(bool c, {tn} a, {tn} b) "
+                        "{ return c ? a : b; }")
+            return f"fxc_sel({cond}, {a}, {b})"
+        return f"({cond} ? {a} : {b})"
+
+    def side_effects(self, e: object) -> bool:
+        """Whether evaluating ``e`` may write something (assignments, ++/--, user calls,
+        intrinsics with out arguments)."""
+        for n in ast.walk(e):
+            if isinstance(n, (ast.Assign, ast.Postfix)):
+                return True
+            if isinstance(n, ast.Unary) and n.op in ("++", "--"):
+                return True
+            if isinstance(n, ast.Call):
+                target = self.cm.calls.get(id(n))
+                if isinstance(target, FuncSym):
+                    return True
+                sig = self.cm.sigs.get(id(n))
+                if sig is not None and sig.outs:
+                    return True
+        return False
 
     def x_Comma(self, e: ast.Comma) -> str:
         return "(" + ", ".join(self.expr(x) for x in e.exprs) + ")"
@@ -566,6 +602,15 @@ class StageWriter:
                     args.append(self.expr_as(a, pt))
             if sig.sampler_kind:
                 self.ir.note_sampler_kind(e.args[0], sig.sampler_kind, self.cm)
+            res = sig.result
+            if getattr(target.resolve, "componentwise", False) and isinstance(res, Numeric) \
+                    and res.is_matrix:
+                # GLSL's component-wise built-ins take no matrices: one call per row.
+                row = T.vec(res.base, res.cols)
+                rsig = I.Sig(tuple(row for _ in sig.params), row)
+                rows = [target.lower(self, [f"{paren(a)}[{i}]" for a in args], rsig, [row] * len(args))
+                        for i in range(res.rows)]
+                return f"{T.glsl_name(res)}({', '.join(rows)})"
             code = target.lower(self, args, sig, ts)
             if target.statement:
                 return "@stmt:" + code
@@ -740,6 +785,9 @@ class StageWriter:
 
     def s_DeclStmt(self, s: ast.DeclStmt) -> None:
         for v in s.vars:
+            sym = self.cm.var_syms.get(id(v))
+            if sym is not None and "static" in v.storage and id(sym) in self.ir.names:
+                continue                      # a static local: declared as a global
             self.line(self.local_decl(v) + ";", v.span)
 
     def local_decl(self, v: ast.Variable) -> str:

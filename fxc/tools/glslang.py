@@ -157,8 +157,8 @@ def _origin(where: tuple[str, int], text: str, diags: Diagnostics) -> Origin:
 
 
 def _run(stages: Sequence[StageSource], args: list[str], diags: Diagnostics, *, target: str,
-         file: str, files: Sequence[str], outputs: tuple[str, ...], timeout: float
-         ) -> tuple[bool, dict[str, bytes]]:
+         file: str, files: Sequence[str], outputs: tuple[str, ...], timeout: float,
+         warnings: bool = False) -> tuple[bool, dict[str, bytes]]:
     """One glslang run over every stage (one process per pass, not per stage)."""
     binary = require_tool(TOOL, diags)
     if binary is None:
@@ -173,7 +173,8 @@ def _run(stages: Sequence[StageSource], args: list[str], diags: Diagnostics, *, 
     if run is None:
         return False, {}
     n_errors = len(diags.errors)
-    report(parse_messages(run.text, list(inputs)), inputs, diags, target=target)
+    report(parse_messages(run.text, list(inputs)), inputs, diags, target=target,
+           warnings=warnings)
     if run.returncode != 0 and len(diags.errors) == n_errors:
         diags.error("E0703", f"glslang failed (exit {run.returncode}) on the emitted "
                     f"{' and '.join(s.stage for s in stages)} shader ({target}): "
@@ -183,13 +184,15 @@ def _run(stages: Sequence[StageSource], args: list[str], diags: Diagnostics, *, 
 
 def validate_stages(stages: Sequence[StageSource], diags: Diagnostics, *,
                     target: str = "glsl330", file: str = "<input>", files: Sequence[str] = (),
-                    timeout: float = DEFAULT_TIMEOUT_S) -> bool:
+                    timeout: float = DEFAULT_TIMEOUT_S, warnings: bool = False) -> bool:
     """Check GLSL as an OpenGL / OpenGL ES compiler would (the ``#version`` line decides);
     with both stages, also link them (``-l``: varyings must match by name and type, GL rules).
+    ``warnings=True`` reports glslang's warnings too (W0703; off by default: they are about
+    code the user did not write).
     """
     args = ["-l"] if len(stages) > 1 else []
     ok, _ = _run(stages, args, diags, target=target, file=file, files=files, outputs=(),
-                 timeout=timeout)
+                 timeout=timeout, warnings=warnings)
     return ok
 
 

@@ -42,3 +42,21 @@ def translate(spv: bytes, language: str, diags: Diagnostics, *, what: str = "mod
                             f"bug or a feature fxc does not support", None),))
         return None
     return run.outputs[out].decode("utf-8")
+
+
+def validate_wgsl(text: str, diags: Diagnostics, *, what: str = "module",
+                  timeout: float = DEFAULT_TIMEOUT_S) -> bool:
+    """Parse and validate WGSL with naga's own front end (a round-trip check of ``translate``)."""
+    binary = require_tool("naga", diags)
+    if binary is None:
+        return False
+    run = run_tool(binary, ["--input-kind", "wgsl", "in.wgsl"], diags,
+                   inputs={"in.wgsl": text}, timeout=timeout)
+    if run is None:
+        return False
+    if run.returncode != 0:
+        message = " ".join(ln.strip() for ln in run.text.splitlines() if ln.strip())
+        diags.error("E0705", f"naga (WGSL of {what}): {message or f'exit {run.returncode}'}",
+                    notes=(("back-end error: the WGSL naga wrote does not validate", None),))
+        return False
+    return True

@@ -165,14 +165,15 @@ class Diagnostics:
     source_map: SourceMap | None = None
     items: list[Diagnostic] = field(default_factory=list)
     files: dict[str, str] = field(default_factory=dict)  # file text for caret lines
-    _seen: set = field(default_factory=set, repr=False, compare=False)
+    _seen: set[Diagnostic] = field(default_factory=set, repr=False, compare=False)
 
     def add(self, severity: Severity, code: str, message: str,
             where: Span | Origin | None = None, notes: tuple = ()) -> Diagnostic:
         origin, end_col = self._resolve(where)
         # One note per macro invocation the text came through, innermost first (as gcc does),
         # so the chain ends at the line the user wrote.
-        o, chain = origin, []
+        o = origin
+        chain: list[tuple[str, Origin | None]] = []
         while o is not None and o.expanded_from is not None and len(chain) < 32:
             chain.append((f"in expansion of macro '{o.macro}'", o.expanded_from))
             o = o.expanded_from

@@ -49,6 +49,7 @@ class Sig:
 
 class LowerCtx(Protocol):
     profile: str
+    glsl_version: int                   # 330, 450, 300 (ES)
 
     def helper(self, key: str, code: str) -> None: ...
     def convert(self, code: str, src: Type, dst: Type) -> str: ...
@@ -728,7 +729,17 @@ def lower_method(ctx: LowerCtx, obj: ObjectType, method: str, sampler: str, a: l
             comp = f"{size}.{'xyz'[i]}" if dims > 1 else size
             parts.append(f"{outs[i]} = {ctx.convert(comp, INT, outs_t[i])};")
         if len(a) == dims + 2:
-            # textureQueryLevels needs GLSL 4.30; report one level (documented limitation).
-            parts.append(f"{outs[-1]} = {ctx.convert('1', INT, outs_t[-1])};")
+            # textureQueryLevels is core in GLSL 4.30; GLSL 330 uses ARB_texture_query_levels
+            # where the driver has it (Mesa does) and reports 1 level elsewhere.
+            st = {"1D": "sampler1D", "2D": "sampler2D", "3D": "sampler3D",
+                  "CUBE": "samplerCube"}.get(kind, "sampler2D")
+            if ctx.glsl_version >= 430:
+                parts.append(f"{outs[-1]} = "
+                             f"{ctx.convert(f'textureQueryLevels({sampler})', INT, outs_t[-1])};")
+                return " ".join(parts)
+            ctx.helper("#extension GL_ARB_texture_query_levels", "")
+            ctx.helper(f"fxc_levels:{st}", f"int fxc_levels({st} s)\n{{\n#if defined(GL_ARB_texture_query_levels) || __VERSION__ >= 430\n"
+                       "    return textureQueryLevels(s);\n#else\n    return 1;\n#endif\n}")
+            parts.append(f"{outs[-1]} = {ctx.convert(f'fxc_levels({sampler})', INT, outs_t[-1])};")
         return " ".join(parts)
     raise ValueError(method)

@@ -240,13 +240,16 @@ class _StageBuilder:
         return self.ir
 
     def _dynamic(self, cond: ast.Expr) -> bool:
-        """Whether a loop condition reads a uniform, a parameter or a texture (cannot unroll)."""
+        """Whether a loop condition reads a uniform or a varying (cannot unroll)."""
+        # d3dcompiler inlines every call, so a helper's parameter may be constant at each call
+        # site: only uniforms and the entry's non-constant parameters count as dynamic.
+        const_params = {id(a.param) for a in self.ir.args if a.kind == "const"}
+        entry_params = {id(p) for p in self.ir.entry.params}
         for n in ast.walk(cond):
             s = self.cm.refs.get(id(n)) if isinstance(n, ast.Ident) else None
-            if s is not None and (s.kind == "global" or s.kind == "param") and not s.const:
-                return True
-            if isinstance(n, (ast.Call, ast.MethodCall)) and \
-                    not isinstance(self.cm.calls.get(id(n)), I.Intrinsic):
+            if s is None or s.const:
+                continue
+            if s.kind == "global" or (id(s) in entry_params and id(s) not in const_params):
                 return True
         return False
 
@@ -686,7 +689,14 @@ def allocate_registers(syms: list[VarSym], profile: str) -> dict[int, tuple[str,
         rest = []
         for sym in syms:
             m = re.match(r"^\s*c(\d+)\s*$", getattr(sym.decl, "register", None) or "")
-            if m:
+            po = re.match(r"^\s*c(\d+)(?:\.([xyzw]))?\s*$", getattr(sym.decl, "packoffset", None) or "")
+            if po:                          # packoffset(c1.y): that register and component
+                start = int(po.group(1)) * 4 + "xyzw".index(po.group(2) or "x")
+                end = _pack_sm4(sym.type, sym.row_major, start)[1] if start % 4 == 0 \
+                    else start + T.flat_size(sym.type)
+                out[id(sym)] = ("c", start // 4, (end - start + 3) // 4 or 1, start)
+                used.append((start, end))
+            elif m:
                 start, end = _pack_sm4(sym.type, sym.row_major, int(m.group(1)) * 4)
                 out[id(sym)] = ("c", start // 4, (end - start + 3) // 4 or 1, start)
                 used.append((start, end))

@@ -16,8 +16,8 @@ Invariants:
   lexer of the output sees exactly the preprocessor's tokens.
 - Macro expansion follows C99 6.10.3 with Prosser's hide sets (a macro is not re-expanded inside
   its own expansion), arguments are fully expanded before substitution except next to ``#`` and
-  ``##``, and results are rescanned. A budget on expansion steps turns runaway expansion into an
-  error instead of a hang.
+  ``##``, and results are rescanned. Budgets on expansion steps and on the tokens expansion
+  produces turn runaway expansion into an error (E0116) within seconds instead of a hang.
 - Every problem is a located diagnostic (codes E01xx/W01xx); processing recovers and goes on.
 """
 from __future__ import annotations
@@ -223,6 +223,7 @@ class Preprocessor:
         self.includes: list[str] = []
         self.once: set[str] = set()
         self.include_stack: list[str] = []
+        self.include_sites: list[Origin] = []  # the #include that opened include_stack[i + 1]
         self.steps = 0
         self.max_steps = MAX_EXPANSION_STEPS
         self.tokens = 0
@@ -831,16 +832,27 @@ class Preprocessor:
             return
         if len(self.include_stack) >= MAX_INCLUDE_DEPTH:
             msg = f"#include nested more than {MAX_INCLUDE_DEPTH} levels deep"
+            notes: tuple[tuple[str, Origin], ...] = ()
             if path in self.include_stack:
                 # The innermost repetition is the cycle itself (the stack repeats it ~64 times).
                 k = len(self.include_stack) - 1 - self.include_stack[::-1].index(path)
-                chain = " -> ".join(os.path.basename(p) for p in self.include_stack[k:] + [path])
+                cycle = self.include_stack[k:]
+                chain = " -> ".join(os.path.basename(p) for p in cycle + [path])
                 msg += f"; include cycle: {chain}"
-            self.diags.error("E0104", msg, args[0].origin())
+                # Point back at the #include where the user's files first enter the cycle.
+                entry = next((i for i, p in enumerate(self.include_stack[1:]) if p in cycle),
+                             None)
+                if entry is not None and entry < len(self.include_sites):
+                    notes = (("the cycle is entered here", self.include_sites[entry]),)
+            self.diags.error("E0104", msg, args[0].origin(), notes=notes)
             return
         if self.prev is not None:
             self.newline()
-        self.run_file(text, path)
+        self.include_sites.append(args[0].origin())
+        try:
+            self.run_file(text, path)
+        finally:
+            self.include_sites.pop()
 
     def find_include(self, fname: str, dirs: list[str]) -> tuple[str, str] | None:
         cands = [fname] if os.path.isabs(fname) else [

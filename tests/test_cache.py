@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import os
+import pathlib
 
 from fxc.cache import CompileCache
 from fxc.program import Program, StageSource
@@ -61,3 +62,28 @@ def test_default_root_from_environment(monkeypatch, tmp_path):
     assert CompileCache.default().root == tmp_path / "here"
     monkeypatch.delenv("FXC_CACHE_DIR")
     assert os.fspath(CompileCache.default().root) == ".fxc-cache"
+
+
+def test_compile_cached_end_to_end(tmp_path):
+    import importlib.util
+    import shutil
+
+    import pytest
+
+    from fxc.cache import compile_cached
+    if importlib.util.find_spec("fxc.lower") is None:
+        pytest.skip("fxc.lower not written yet")
+    root = pathlib.Path(__file__).resolve().parents[1] / "samples"
+    shutil.copy(root / "blur.fx", tmp_path / "blur.fx")
+    shutil.copytree(root / "include", tmp_path / "include")
+    c = CompileCache(tmp_path / "cache")
+    fx = tmp_path / "blur.fx"
+    p1, hit1 = compile_cached(fx, "Main", "Blur_Horz", "glsl330", cache=c)
+    p2, hit2 = compile_cached(fx, "Main", "Blur_Horz", "glsl330", cache=c)
+    assert (hit1, hit2) == (False, True) and p1 == p2
+    assert p1.fragment is not None and "#version 330" in p1.fragment.code
+    # An edit to the included file (not the main file) must invalidate the entry.
+    inc = tmp_path / "include" / "Quad.fxh"
+    inc.write_text(inc.read_text().replace("= 0.5;", "= 0.25;"))
+    p3, hit3 = compile_cached(fx, "Main", "Blur_Horz", "glsl330", cache=c)
+    assert hit3 is False and p3.fragment is not None

@@ -456,9 +456,10 @@ draw quad
 
 
 def test_probe_before_draw_and_bad_files(backend, tmp_path):
-    res = run("[pixel shader]\n//GLSL: o = vec4(1);\n[test]\nprobe (0, 0) rgba (1, 1, 1, 1)\n",
-              backend)
+    res = run("[pixel shader]\n//GLSL: o = vec4(1);\n[test]\nprobe (0, 0) rgba (1, 1, 1, 1)\n"
+              "[test]\ndraw quad\nprobe (640, 0) rgba (1, 1, 1, 1)\n", backend)
     assert res[0].status == "error" and "probe before any draw" in res[0].reason
+    assert res[1].status == "error" and "outside the 640x480 target" in res[1].reason
     bad = tmp_path / "bad.shader_test"
     bad.write_text("[test]\nprobe (0) rgba (1, 1, 1, 1)\n")
     r = Runner(compile_fn=fake_compile, backend=backend).run_path(str(bad))

@@ -171,3 +171,10 @@ def test_sm4_texture_methods_validate():
                  "texture(d_cmp, vec3(uv, 0.5))", "textureLod(d_cmp, vec3(uv, 0.5), 0.0)",
                  "texelFetch(t, (ivec3(p.xy, 0)).xy, (ivec3(p.xy, 0)).z)"):
         assert want in code, want
+
+
+def test_get_dimensions_levels_uses_texture_query_levels():
+    src = """Texture2D t; float4 main() : SV_Target { uint w, h, n; t.GetDimensions(0, w, h, n); return float4(w, h, n, 0); }"""
+    code = frag(src, profile="ps_4_0")
+    assert code.splitlines()[1] == "#extension GL_ARB_texture_query_levels : enable"
+    assert "n = uint(fxc_levels(t));" in code and "return textureQueryLevels(s);" in code

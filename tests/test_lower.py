@@ -388,3 +388,11 @@ def test_unbound_uniform_parameter_does_not_clash_with_a_global():
     prog2 = lower_entry(api.front_end(src2, path="t.fx"), "main", "ps_3_0", "glsl330", Diagnostics())
     assert sorted(u.name for u in prog2.uniforms) == ["k", "k_p"]
     assert_valid(prog2)
+
+
+def test_packoffset_places_cbuffer_members():
+    src = """cbuffer constants { float x : packoffset(c1.y); float2 y : packoffset(c0.z); float z; };
+    float4 main() : SV_Target { return float4(x, y, z); }"""
+    comp = api.front_end(src, path="t.fx")
+    prog = lower_entry(comp, "main", "ps_4_0", "glsl330", Diagnostics())
+    assert {u.parameter: u.offset for u in prog.uniforms} == {"x": 5, "y": 2, "z": 0}

@@ -79,8 +79,9 @@ def run(args) -> int:
     if args.json:
         print(json.dumps(report.to_json(results, models, backend.renderer), indent=1))
     else:
-        report.render(Console(), results)
-        Console().print(f"renderer: {backend.renderer}; shader models "
-                        + ", ".join(f"{m:.1f}" for m in models), highlight=False)
+        out = Console() if console.is_terminal else Console(width=120)
+        report.render(out, results)
+        out.print(f"renderer: {backend.renderer}; shader models "
+                  + ", ".join(f"{m:.1f}" for m in models), highlight=False)
     bad = any(r.status in ("fail", "error") for r in results)
     return 0 if args.report_only or not bad else 1

@@ -71,7 +71,8 @@ def render(console, results: list[CaseResult], show_passing: bool = False) -> No
     summ = summarize(results)
     for name in sorted(summ):
         s = summ[name]
-        reasons = "; ".join(f"{n}x {why}" for why, n in s.skip_reasons.most_common(3))
+        reasons = "; ".join(f"{n}x {why.replace('needs shader model ', 'SM ')}"
+                            for why, n in s.skip_reasons.most_common(3))
         table.add_row(name.replace("\\", "/").rsplit("/", 1)[-1], str(s.counts["pass"]),
                       str(s.counts["fail"]), str(s.counts["error"]), str(s.counts["skip"]), reasons)
     t = totals(results)

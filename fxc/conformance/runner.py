@@ -373,6 +373,9 @@ def _probe(d: Probe, st: _State) -> ProbeFailure | None:
     assert img is not None
     sx, sy = st.scale
     l, t, r, b = d.rect
+    if not (0 <= l < r <= RT_WIDTH and 0 <= t < b <= RT_HEIGHT):
+        raise ValueError(f"line {d.line}: probe rectangle {d.rect} is outside the "
+                         f"{RT_WIDTH}x{RT_HEIGHT} target")
     h, w = img.shape[:2]
     x0, y0 = int(l * sx), int(t * sy)
     x1, y1 = max(int(np.ceil(r * sx)), x0 + 1), max(int(np.ceil(b * sy)), y0 + 1)

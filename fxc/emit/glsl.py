@@ -238,6 +238,10 @@ class StageWriter:
         self.local_names: dict[int, str] = {}
 
     # --- LowerCtx protocol for intrinsics ----------------------------------------------------
+    @property
+    def glsl_version(self) -> int:
+        return self.o.version
+
     def helper(self, key: str, code: str) -> None:
         if key not in self.helpers:
             self.helpers[key] = code
@@ -1058,8 +1062,11 @@ def write_stage(ir: "StageIR", cm: CheckedModule, options: GlslOptions,
     for f in ir.functions:
         w.function(f)
     _write_main(w, ir)
-    head: list[str] = [options.header,
-                       f"// fxc: {ir.entry.name} ({ir.profile}), {ir.stage} stage"]
+    head: list[str] = [options.header]
+    for key in w.helpers:
+        if key.startswith("#extension ") and not options.es and options.version < 430:
+            head.append(f"{key} : enable")
+    head.append(f"// fxc: {ir.entry.name} ({ir.profile}), {ir.stage} stage")
     structs = list(ir.structs)
     if options.uniform_block and ir.block_members:
         structs = _with_block_structs(structs, [s.type for s, _ in ir.block_members], cm)
@@ -1131,8 +1138,8 @@ def write_stage(ir: "StageIR", cm: CheckedModule, options: GlslOptions,
             head.append(f"{w.decl(s.type, n)};")
     if ir.stage == "vertex":
         w.helper("fxc_d3d_position", D3D_POSITION)
-    for code in w.helpers.values():
-        if code:
+    for key, code in w.helpers.items():
+        if code and not key.startswith("#"):
             head.append(code)
     head.append("")
     offset = sum(h.count("\n") + 1 for h in head)

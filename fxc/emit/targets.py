@@ -39,9 +39,18 @@ def emit_target(comp: Any, technique: str, pass_name: str, target: str, diags: D
                 *, validate: bool = True) -> Program:
     """Compile one pass of ``comp`` (an ``api.Compilation``) for ``target``.
 
-    ``validate=False`` skips the glslang check of the GLSL targets (SPIR-V and beyond always
-    run the tools, which is how they are made). Raises ``FxcError(diags)`` on any error.
+    ``target`` is one of ``TARGETS``. ``validate=False`` skips the glslang check of the GLSL
+    targets (SPIR-V and beyond always run the tools, which is how they are made). Raises
+    ``FxcError(diags)`` when this call added an error. Typical use (``fxc compile``)::
+
+        effect = fxc.api.load("blur.fx")
+        comp = effect._compilation
+        d = Diagnostics(source_map=comp.diagnostics.source_map)
+        prog = emit_target(comp, "Main", "Blur_Horz", "spirv", d)
+        prog.fragment.binary      # the SPIR-V module; prog.fragment.code: its disassembly
+        stage_files(prog, "Main.Blur_Horz")   # {'Main.Blur_Horz.frag.spv': b'...', ...}
     """
+    n_errors = len(diags.errors)
     if target not in TARGETS:
         diags.error("E0707", f"unknown target '{target}' (expected one of {', '.join(TARGETS)})")
         raise FxcError(diags)
@@ -51,7 +60,7 @@ def emit_target(comp: Any, technique: str, pass_name: str, target: str, diags: D
     if sm is not None and diags.source_map is None:
         diags.source_map = sm
     program = finish(glsl, target, diags, file=comp.path, files=files, validate=validate)
-    if program is None or diags.has_errors:
+    if program is None or len(diags.errors) > n_errors:
         raise FxcError(diags)
     return program
 

@@ -1,0 +1,3 @@
+float Weights[0];
+float4 PS() : COLOR { return 1; }
+technique T { pass P { PixelShader = compile ps_2_0 PS(); } }

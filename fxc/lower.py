@@ -17,7 +17,7 @@ Invariants (each one is tested):
   (``ivec4`` flat for integers) so stages link whatever sizes each side declares (missing
   components read as (0, 0, 0, 1)); POSITION / SV_Position out -> ``gl_Position`` through
   ``fxc_d3d_position``; pixel inputs VPOS -> ``gl_FragCoord.xy - 0.5``, SV_Position/POSITION ->
-  ``gl_FragCoord``, VFACE -> ``gl_FrontFacing ? 1 : -1``; outputs COLORn / SV_Targetn ->
+  ``gl_FragCoord`` with w = 1/gl_FragCoord.w (D3D gives the clip w, GL its reciprocal), VFACE -> ``gl_FrontFacing ? 1 : -1``; outputs COLORn / SV_Targetn ->
   ``layout(location=n) out vec4 o_COLORn``, DEPTH / SV_Depth -> ``gl_FragDepth`` (D3D depth
   [0,1] is GL window depth [0,1] with the default glDepthRange, so the value is written as is).
   A pixel input the pass's vertex stage does not write reads (0, 0, 0, 1) (D3D9 leaves it
@@ -581,7 +581,8 @@ class _StageBuilder:
                 self.ir.inputs.append(IOVar(sem, "(gl_FragCoord.xy - 0.5)", t, None, path))
                 return
             if base == "POSITION" and idx == 0:
-                self.ir.inputs.append(IOVar(sem, "gl_FragCoord", t, None, path))
+                # D3D's SV_Position.w is the clip w; GL's gl_FragCoord.w is 1/w.
+                self.ir.inputs.append(IOVar(sem, _FRAG_POSITION, t, None, path))
                 return
             if base in ("VFACE", "SV_ISFRONTFACE"):
                 g = "(gl_FrontFacing ? 1.0 : -1.0)" if base == "VFACE" else "gl_FrontFacing"
@@ -603,6 +604,9 @@ class _StageBuilder:
             self.ir.outputs.append(IOVar(sem, "gl_FragDepth", t, None, path))
             return
         self.d.error("E0504", f"unsupported pixel shader output semantic '{sem}'", span)
+
+
+_FRAG_POSITION = "vec4(gl_FragCoord.xyz, 1.0 / gl_FragCoord.w)"
 
 
 def _glsl_interpolation(mods: tuple[str, ...]) -> str:

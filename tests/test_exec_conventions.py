@@ -281,3 +281,21 @@ def test_scalar_matrix_arithmetic_and_intrinsics_are_per_element():
     a = np.array([2, -4, 6, -8], f32)
     got = px(src, uniforms={"a": a})[0, 0]
     np.testing.assert_array_equal(got, [5, 8, -6, np.floor(-8 / 3)])
+
+
+def test_two_dimensional_arrays_and_matrix_write_masks():
+    src = """uniform float4 x;
+    float4 main() : COLOR { float m[2][3] = {1, 2, 3, 4, 5, 6}; float2x2 w = 0; w._m00_m11 = x.xy;
+        int i = (int)x.z; m[i][2] = 10; return float4(m[1][0], m[i][2], w._m11, w._m01 + m[0][1]); }"""
+    got = px(src, uniforms={"x": np.array([7, 8, 1, 0], f32)})[0, 0]
+    np.testing.assert_array_equal(got, [4, 10, 8, 2])
+
+
+def test_sv_position_w_is_the_clip_w_and_z_the_depth():
+    fx = """struct V { float4 p : SV_Position; };
+    V VS(float4 p : POSITION) { V o; o.p = p * 2; return o; }
+    float4 PS(float4 p : SV_Position) : SV_Target { return float4(p.zw, 0, 1); }
+    technique10 T { pass P { SetVertexShader(CompileShader(vs_4_0, VS())); SetPixelShader(CompileShader(ps_4_0, PS())); } }"""
+    # positions have z = 0.5, w = 1; doubled: clip (x, y, 1, 2) -> depth z/w = 0.5, w = 2.
+    got = run(compile_pass(fx, "T", "P"), size=(1, 1))[0, 0]
+    np.testing.assert_allclose(got[:2], [0.5, 2.0], rtol=1e-6)

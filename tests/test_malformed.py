@@ -6,7 +6,12 @@ console script) exits 1; stderr holds ``file:line:col: error[CODE]: message`` wi
 and column, then the source line and a caret under that column; nothing says 'Traceback' or
 'internal error'. Errors from included files and from macro bodies name the right file and line
 and carry the "in expansion of macro" notes; several errors in one file are all reported; the
-``json`` and ``msvc`` diagnostics formats give the same locations.
+``json`` and ``msvc`` diagnostics formats give the same locations. ``ROBUST`` inputs are odd
+rather than wrong: whatever a stage decides, it must say it with located diagnostics, not crash.
+
+A case that fails because of a bug in another stage stays here as a strict xfail whose reason
+names the module and the cause; drop the mark when the stage is fixed (strict: an unexpected
+pass fails the run, so the marks cannot go stale).
 
 Each expected location was chosen by reading the source (where a user would look), not copied
 from the compiler's output.

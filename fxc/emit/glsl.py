@@ -188,6 +188,23 @@ def const_code(c: Const, t: Type | None = None) -> str:
     raise EmitError(f"cannot write a constant of type {t}")
 
 
+def _flat_array(t: ArrayType) -> tuple[Type, int]:
+    """The leaf element and total element count of a (possibly nested) array type."""
+    n = 1
+    cur: Type = t
+    while isinstance(cur, ArrayType):
+        n *= cur.size
+        cur = cur.elem
+    return cur, n
+
+
+def _is_nested_index(w: "StageWriter", e: ast.Index) -> bool:
+    """``e`` indexes the row of an array of arrays (``m[i]`` inside ``m[i][j]``)."""
+    o = e.object
+    return isinstance(o, ast.Index) and isinstance(w.ty(o.object), ArrayType) and \
+        isinstance(w.ty(o.object).elem, ArrayType)  # type: ignore[union-attr]
+
+
 def _atomic(code: str) -> bool:
     """Whether ``code`` can take a postfix (.x, [i]) without parentheses."""
     depth = 0
@@ -259,7 +276,8 @@ class StageWriter:
         if isinstance(t, T.VoidType):
             return "void"
         if isinstance(t, ArrayType):
-            return f"{self.tname(t.elem)}[{t.size}]"
+            leaf, n = _flat_array(t)
+            return f"{self.tname(leaf)}[{n}]"
         if isinstance(t, ObjectType) and t.is_sampler:
             kind = t.kind or "2D"
             return {"1D": "sampler1D", "2D": "sampler2D", "3D": "sampler3D",
@@ -268,11 +286,11 @@ class StageWriter:
 
     def decl(self, t: Type, name: str) -> str:
         """``vec4 name`` / ``float name[4]``."""
-        dims = ""
-        while isinstance(t, ArrayType):
-            dims += f"[{t.size}]"
-            t = t.elem
-        return f"{self.tname(t)} {name}{dims}"
+        if isinstance(t, ArrayType):
+            # Arrays of arrays need GLSL 4.30: they are stored flat, row by row.
+            leaf, n = _flat_array(t)
+            return f"{self.tname(leaf)} {name}[{n}]"
+        return f"{self.tname(t)} {name}"
 
     # --- conversions ------------------------------------------------------------------------
     def convert(self, code: str, src: Type, dst: Type) -> str:
@@ -693,12 +711,34 @@ class StageWriter:
         raise EmitError(f"member '{e.name}' of '{ot}'", e.span)
 
     def x_Index(self, e: ast.Index) -> str:
+        ot = self.ty(e.object)
+        if isinstance(ot, ArrayType) and (isinstance(ot.elem, ArrayType) or _is_nested_index(self, e)):
+            if isinstance(self.ty(e), ArrayType):
+                raise EmitError("a row of a multi-dimensional array cannot be used as a value "
+                                "(index it fully)", e.span)
+            base, lin = self.flat_index(e)
+            return f"{paren(base)}[{lin}]"
         obj = self.expr(e.object)
-        it = self.ty(e.index)
-        idx = self.expr(e.index)
+        return f"{paren(obj)}[{self.index_code(e.index)}]"
+
+    def index_code(self, ix: ast.Expr) -> str:
+        it = self.ty(ix)
+        idx = self.expr(ix)
         if isinstance(it, Numeric) and it.base not in ("int", "uint"):
             idx = f"int({idx})"
-        return f"{paren(obj)}[{idx}]"
+        return idx
+
+    def flat_index(self, e: ast.Index) -> tuple[str, str]:
+        """(flat array code, linear index) of ``a[i][j]...`` on a flattened array of arrays."""
+        ot = self.ty(e.object)
+        assert isinstance(ot, ArrayType)
+        stride = _flat_array(ot.elem)[1] if isinstance(ot.elem, ArrayType) else 1
+        idx = self.index_code(e.index)
+        term = f"{paren(idx)} * {stride}" if stride != 1 else paren(idx)
+        if isinstance(e.object, ast.Index) and isinstance(self.ty(e.object.object), ArrayType):
+            base, lin = self.flat_index(e.object)
+            return base, f"{lin} + {term}"
+        return self.expr(e.object), term
 
     def x_StringLit(self, e: ast.StringLit) -> str:
         raise EmitError("strings cannot be used in shader code", e.span)
@@ -722,8 +762,10 @@ class StageWriter:
                     vals.append(self.convert(code, ct, Numeric(t.base)))
                 return vals[0] if t.size == 1 else f"{T.glsl_name(t)}({', '.join(vals)})"
             if isinstance(t, ArrayType):
-                n = t.size or (len(comps) // max(1, T.flat_size(t.elem)))
-                return f"{self.tname(t.elem)}[{n}]({', '.join(build(t.elem) for _ in range(n))})"
+                leaf, n = _flat_array(t)
+                if n == 0:
+                    n = len(comps) // max(1, T.flat_size(leaf))
+                return f"{self.tname(leaf)}[{n}]({', '.join(build(leaf) for _ in range(n))})"
             if isinstance(t, StructType):
                 return f"{self.tname(t)}({', '.join(build(f.type) for f in t.fields)})"
             raise EmitError(f"cannot initialise '{t}' from a list", e.span)
@@ -808,6 +850,20 @@ class StageWriter:
         return d
 
     def s_ExprStmt(self, s: ast.ExprStmt) -> None:
+        e = s.expr
+        if isinstance(e, ast.Assign) and e.op == "=" and isinstance(e.target, ast.Member):
+            ot = self.ty(e.target.object)
+            comps = parse_matrix_swizzle(e.target.name, ot.rows, ot.cols) \
+                if isinstance(ot, Numeric) and ot.is_matrix else None
+            if comps and len(comps) > 1:
+                # A matrix write mask (m._m00_m11 = v): one element at a time via a temporary.
+                tt = self.ty(e.target)
+                tmp = self.tmp()
+                m = self.lvalue(e.target.object)
+                self.line(f"{{ {T.glsl_name(tt)} {tmp} = {self.expr_as(e.value, tt)}; " +
+                          " ".join(f"{paren(m)}[{r}][{c}] = {tmp}.{'xyzw'[i]};"
+                                   for i, (r, c) in enumerate(comps)) + " }", s.span)
+                return
         code = self.expr(s.expr)
         if code.startswith("@stmt:"):
             self.line(code[6:], s.span)
@@ -937,7 +993,8 @@ def _pad4(code: str, t: Type, flat: bool = False) -> str:
     return f"{v4}({code}, {tail})"
 
 
-_BUILTIN_TYPES = {"gl_FragCoord": T.vec("float", 4), "(gl_FragCoord.xy - 0.5)": T.vec("float", 2),
+_BUILTIN_TYPES = {"gl_FragCoord": T.vec("float", 4),
+                  "vec4(gl_FragCoord.xyz, 1.0 / gl_FragCoord.w)": T.vec("float", 4), "(gl_FragCoord.xy - 0.5)": T.vec("float", 2),
                   "(gl_FrontFacing ? 1.0 : -1.0)": T.FLOAT, "gl_FrontFacing": T.BOOL,
                   "gl_VertexID": T.INT, "gl_InstanceID": T.INT, "gl_VertexIndex": T.INT,
                   "gl_InstanceIndex": T.INT, "0": T.INT}

@@ -509,8 +509,7 @@ class Interpreter:
     def flatten(self, v: Any, t: Type) -> np.ndarray:
         """(N, flat_size) float array of a value (row by row, fields in order)."""
         if isinstance(t, Numeric):
-            return np.asarray(v, dtype=self.f if t.base != "double" else self.f).reshape(self.n, -1) \
-                if t.base != "bool" else np.asarray(v).reshape(self.n, -1).astype(self.f)
+            return np.asarray(v).reshape(self.n, -1).astype(self.f)
         if isinstance(t, StructType):
             parts = [self.flatten(v[f.name], f.type) for f in t.fields]
             return np.concatenate(parts, axis=1) if parts else np.zeros((self.n, 0), self.f)

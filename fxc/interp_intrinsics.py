@@ -255,7 +255,9 @@ def method(interp: "Interpreter", e: ast.MethodCall, sig: Any) -> Any:
         size_fn = getattr(interp.sampler, "size", None)
         w, h = size_fn(tex) if size_fn is not None else (1, 1)
         outs = [i for i in sig.outs]
-        vals = [w, h, 1][:len(outs)] if len(e.args) == len(outs) else [w, h, 1][:len(outs) - 1] + [1]
+        # (width, height[, depth]) or, with a mip argument first, (..., levels): one level.
+        dims = [w, h, 1]
+        vals = dims[:len(outs)] if len(e.args) == len(outs) else dims[:len(outs) - 1] + [1]
         for i, val in zip(outs, vals):
             at = interp.type_of(e.args[i])
             interp.store(e.args[i], interp.constant([val], at), interp.mask)

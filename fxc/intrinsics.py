@@ -49,7 +49,9 @@ class Sig:
 
 class LowerCtx(Protocol):
     profile: str
-    glsl_version: int                   # 330, 450, 300 (ES)
+
+    @property
+    def glsl_version(self) -> int: ...  # 330, 450, 300 (ES)
 
     def helper(self, key: str, code: str) -> None: ...
     def convert(self, code: str, src: Type, dst: Type) -> str: ...

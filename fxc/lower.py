@@ -37,6 +37,10 @@ Invariants (each one is tested):
 - Profile limits d3dcompiler enforces are errors (E0506): no bitwise operators below SM4
   (ints are floats), no tex*lod/tex*grad/ddx/ddy/VPOS/VFACE in ps_2_0, only tex*lod in a
   vertex shader and none below vs_3_0.
+- SM4 ``Texture*``/``SamplerState`` parameters: every call binds them to globals (d3dcompiler
+  inlines all calls), so each distinct binding gets its own copy of the function (``f``,
+  ``f_s1``, ...) without those parameters, and its methods use the combined sampler of the
+  bound pair. SM2/3 ``sampler2D`` parameters stay GLSL sampler parameters.
 - Static locals become globals ``<function>_<name>_s`` (initialised once: they keep their
   value between calls). A pass with ``VertexShader = NULL`` gets a pass-through vertex stage
   (attributes POSITION0 and each varying the pixel shader reads, by semantic).
@@ -110,6 +114,15 @@ class EntryArg:
     code: str = ""                # const: the GLSL constant; uniform: the uniform name
 
 
+@dataclass(eq=False, slots=True)
+class Spec:
+    """One emitted copy of a function: SM4 texture/sampler parameters bound to globals."""
+    func: FuncSym
+    binding: dict[int, VarSym]                   # id(param) -> global
+    name: str = ""
+    calls: dict[int, "Spec"] = field(default_factory=dict)    # id(ast.Call) -> callee copy
+
+
 @dataclass(slots=True)
 class StageIR:
     stage: str
@@ -133,6 +146,7 @@ class StageIR:
     # GLSL 450: the uniforms of the whole program (both stages declare the same block).
     block_members: list[tuple[VarSym, str]] | None = None
     block_decls: list[str] = field(default_factory=list)     # filled by the writer
+    specs: list[Spec] = field(default_factory=list)          # callee copies first
 
     def field_name(self, name: str) -> str:
         return G.safe_name(name)
@@ -148,8 +162,11 @@ class StageIR:
 
     def combined_sampler(self, tex: ast.Expr, samp: ast.Expr | None, shadow: bool,
                          w: Any) -> str:
+        binding = getattr(w, "binding", {})
         tsym = self.cm.refs.get(id(tex)) if isinstance(tex, ast.Ident) else None
         ssym = self.cm.refs.get(id(samp)) if isinstance(samp, ast.Ident) else None
+        tsym = binding.get(id(tsym), tsym) if tsym is not None else None
+        ssym = binding.get(id(ssym), ssym) if ssym is not None else None
         if tsym is None or (samp is not None and ssym is None):
             raise G.EmitError("texture objects and sampler states must be global variables "
                               "here", tex.span)
@@ -296,17 +313,27 @@ class _StageBuilder:
     # --- reachability ---------------------------------------------------------------------
     def reach(self) -> None:
         order: list[FuncSym] = []
-        seen: set[int] = set()
+        specs: dict[tuple[int, tuple[tuple[int, int], ...]], Spec] = {}
+        spec_order: list[Spec] = []
 
-        def visit(f: FuncSym) -> None:
-            if id(f) in seen:
-                return
-            seen.add(id(f))
-            for g in f.callees:
-                visit(g)
-            order.append(f)
-        visit(self.ir.entry)
+        def visit(f: FuncSym, binding: dict[int, VarSym]) -> Spec:
+            key = (id(f), tuple(sorted((k, id(v)) for k, v in binding.items())))
+            if key in specs:
+                return specs[key]
+            spec = Spec(f, binding)
+            specs[key] = spec
+            for n in ast.walk(f.decl):
+                g = self.cm.calls.get(id(n)) if isinstance(n, ast.Call) else None
+                if not isinstance(g, FuncSym):
+                    continue
+                spec.calls[id(n)] = visit(g, self._bind_objects(n, g, binding))
+            if f not in order:
+                order.append(f)
+            spec_order.append(spec)
+            return spec
+        visit(self.ir.entry, {})
         self.ir.functions = order
+        self.ir.specs = spec_order
         # Overloads are mangled (f_o0, f_o1): HLSL types that GLSL spells alike (half/float,
         # float1/float) would otherwise make them redefinitions.
         count: dict[str, int] = {}
@@ -320,6 +347,30 @@ class _StageBuilder:
                 seen[f.name] = k + 1
                 name = f"{name}_o{k}"
             self.ir.names[id(f)] = name
+        per: dict[int, int] = {}
+        for sp in spec_order:
+            k = per.get(id(sp.func), 0)
+            per[id(sp.func)] = k + 1
+            base = self.ir.names[id(sp.func)]
+            sp.name = base if k == 0 else f"{base}_s{k}"
+
+    def _bind_objects(self, call: ast.Call, g: FuncSym,
+                      binding: dict[int, VarSym]) -> dict[int, VarSym]:
+        """SM4 texture / sampler-state parameters of ``g`` bound to the globals this call
+        passes (GLSL cannot pass them separately: each binding gets its own copy of ``g``)."""
+        out: dict[int, VarSym] = {}
+        for a, p in zip(call.args, g.params):
+            t = p.type
+            if not (isinstance(t, ObjectType) and (t.is_texture or t.is_sampler_state)):
+                continue
+            sym = self.cm.refs.get(id(a)) if isinstance(a, ast.Ident) else None
+            if sym is not None and id(sym) in binding:
+                sym = binding[id(sym)]
+            if sym is None or sym.kind not in ("global", "static"):
+                self.d.error("E0501", f"argument for '{p.name}' must name a global {t}", a.span)
+                continue
+            out[id(p)] = sym
+        return out
 
     def _nodes(self) -> list[object]:
         out: list[object] = []
@@ -420,34 +471,39 @@ class _StageBuilder:
                 self.ir.samplers.append(b)
                 self.ir.names[id(g)] = b.glsl if not self.ir.separate else _separate_use(b)
         # SM4 texture objects: one combined sampler per (texture, sampler) pair used.
-        for n in nodes:
-            if not isinstance(n, ast.MethodCall):
-                continue
-            sig = self.cm.methods.get(id(n))
-            if sig is None:
-                continue
-            tsym = self.cm.refs.get(id(n.object)) if isinstance(n.object, ast.Ident) else None
-            if tsym is None:
-                self.d.error("E0501", "texture methods are supported on global textures only",
-                             n.span)
-                continue
-            ssym = None
-            if sig.needs_sampler:
-                ssym = self.cm.refs.get(id(n.args[0])) if isinstance(n.args[0], ast.Ident) else None
-                if ssym is None:
-                    self.d.error("E0501", "the sampler state must be a global variable", n.span)
-                    continue
-            key = (tsym.name, ssym.name if ssym else "", bool(sig.shadow))
-            if key in self.ir.combined:
-                continue
-            tt = tsym.type
-            kind = (tt.kind if isinstance(tt, ObjectType) and tt.kind in ("1D", "2D", "3D", "CUBE")
-                    else "2D")
-            name = G.safe_name(f"{tsym.name}_{ssym.name}" if ssym else tsym.name)
-            b = SamplerBinding(name, ssym.name if ssym else "", tsym.name, kind,
-                               shadow=bool(sig.shadow))
-            self.ir.combined[key] = b
-            self.ir.samplers.append(b)
+        for sp in self.ir.specs:
+            for n in ast.walk(sp.func.decl):
+                if isinstance(n, ast.MethodCall):
+                    self._combine(n, sp.binding)
+
+    def _combine(self, n: ast.MethodCall, binding: dict[int, VarSym]) -> None:
+        sig = self.cm.methods.get(id(n))
+        if sig is None:
+            return
+        tsym = self.cm.refs.get(id(n.object)) if isinstance(n.object, ast.Ident) else None
+        tsym = binding.get(id(tsym), tsym) if tsym is not None else None
+        if tsym is None or tsym.kind == "param":
+            self.d.error("E0501", "texture methods are supported on global textures (or "
+                         "parameters bound to them) only", n.span)
+            return
+        ssym = None
+        if sig.needs_sampler:
+            ssym = self.cm.refs.get(id(n.args[0])) if isinstance(n.args[0], ast.Ident) else None
+            ssym = binding.get(id(ssym), ssym) if ssym is not None else None
+            if ssym is None or ssym.kind == "param":
+                self.d.error("E0501", "the sampler state must be a global variable", n.span)
+                return
+        key = (tsym.name, ssym.name if ssym else "", bool(sig.shadow))
+        if key in self.ir.combined:
+            return
+        tt = tsym.type
+        kind = (tt.kind if isinstance(tt, ObjectType) and tt.kind in ("1D", "2D", "3D", "CUBE")
+                else "2D")
+        name = G.safe_name(f"{tsym.name}_{ssym.name}" if ssym else tsym.name)
+        b = SamplerBinding(name, ssym.name if ssym else "", tsym.name, kind,
+                           shadow=bool(sig.shadow))
+        self.ir.combined[key] = b
+        self.ir.samplers.append(b)
 
     # --- interface ------------------------------------------------------------------------
     def interface(self) -> None:

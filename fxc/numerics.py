@@ -1,4 +1,4 @@
-"""Numerical analyses of an effect's shaders: stability on extreme inputs, accuracy against run time.
+"""Numerical analyses of an effect's shaders: stability on extreme inputs, accuracy vs run time.
 
 Input:  an effect path (or text), a technique and pass (all of them for ``stability``).
 Output: ``StabilityReport`` (every source location where finite operands produced NaN/Inf, with
@@ -25,7 +25,9 @@ WxH RGBA32F target then runs the shader on exactly the float32 input values we c
 in [-1, 1]; textures random, sampled nearest with wrap on both sides), and the interpreter runs
 the entry on the same values in float64 (the reference) and float32 (to separate rounding from
 formula error). The full-screen triangle is drawn ``reps`` times; GPU time is the median of
-``ctx.query(time=True)`` (GL_TIME_ELAPSED), wall time the median of draw + ``ctx.finish()``.
+``ctx.query(time=True)`` (GL_TIME_ELAPSED), wall time the median of draw + ``ctx.finish()``;
+both include the probe's texel fetches and the RGBA32F writes (a full-screen pass's cost, not
+the ALU time alone).
 Errors are over every non-discarded pixel and every component of each COLORn output: max
 absolute, max relative (where |reference| > 1e-30) and max ULP, the distance in float32 steps
 between the GPU value and the float32-rounded reference.
@@ -305,7 +307,9 @@ def stability(source: str | os.PathLike, technique: str | None = None, pass_name
 
 
 def _key(i: Issue) -> tuple[Any, ...]:
-    return (i.file, i.line, i.col, i.stage, i.entry)
+    # One issue per source location and stage: a helper shared by several entries or passes
+    # is reported once (the others are listed in ``also``).
+    return (i.file, i.line, i.col, i.stage)
 
 
 def _stability(effect: Any, technique: str | None, pass_name: str | None, precision: str,
@@ -335,8 +339,8 @@ def _stability(effect: Any, technique: str | None, pass_name: str | None, precis
 
 
 def _merge(issues: list[Issue]) -> list[Issue]:
-    """One issue per (location, stage, entry): passes that share an entry (and the same
-    include file) report it once, with the passes listed and lanes/triggers summed."""
+    """One issue per (location, stage): passes and entries that share the code report it
+    once, with the others listed in ``also`` and lanes/triggers summed."""
     out: dict[tuple[Any, ...], Issue] = {}
     for i in issues:
         key = _key(i)
@@ -346,8 +350,8 @@ def _merge(issues: list[Issue]) -> list[Issue]:
             continue
         if i.kind == "NaN":
             m.kind = "NaN"
-        tag = f"{i.technique}/{i.pass_name}"
-        if tag not in m.also:
+        tag = f"{i.technique}/{i.pass_name}" + (f" {i.entry}" if i.entry != m.entry else "")
+        if tag not in m.also and tag != f"{m.technique}/{m.pass_name}":
             m.also.append(tag)
         m.lanes += i.lanes
         trig = {(t.input, t.value): t for t in m.triggers}

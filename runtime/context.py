@@ -9,7 +9,12 @@ Invariants:
 - ``gpu=False`` sets ``LIBGL_ALWAYS_SOFTWARE=1`` before the first context and then picks the
   EGL device whose renderer is llvmpipe; ``gpu=True`` refuses a software renderer.
 - A failure names the system library that is missing and the Debian/Ubuntu packages to install.
-- ``shared_context`` keeps one context per preference for the process (tests share it).
+- ``shared_context`` keeps one context per preference for the process (tests share it), and
+  reuses an existing context that meets a new preference (``None`` is met by any, ``False`` by a
+  software one), so one process normally holds one context.
+- Raw GL calls (gl.py) and moderngl's calls go to the *current* context, so every runtime entry
+  point calls ``GLContext.make_current`` first: another moderngl context made in the same
+  process (a test helper, a host application) must not receive the runtime's draws.
 """
 from __future__ import annotations
 
@@ -36,6 +41,11 @@ class GLContext:
     @property
     def software(self) -> bool:
         return is_software(self.renderer)
+
+    def make_current(self) -> None:
+        # moderngl's Context.__enter__ makes the context current (glcontext eglMakeCurrent);
+        # the matching __exit__ would restore the previous one, which we do not want here.
+        self.ctx.__enter__()
 
     def describe(self) -> str:
         kind = "CPU" if self.software else "GPU"
@@ -116,7 +126,15 @@ def create_context(gpu: bool | None = None) -> GLContext:
 _SHARED: dict[bool | None, GLContext] = {}
 
 
+def _meets(c: GLContext, gpu: bool | None) -> bool:
+    return gpu is None or (gpu is True) != c.software
+
+
 def shared_context(gpu: bool | None = None) -> GLContext:
+    """The process's context for this preference, made current."""
     if gpu not in _SHARED:
-        _SHARED[gpu] = create_context(gpu)
-    return _SHARED[gpu]
+        reuse = next((c for c in _SHARED.values() if _meets(c, gpu)), None)
+        _SHARED[gpu] = reuse if reuse is not None else create_context(gpu)
+    c = _SHARED[gpu]
+    c.make_current()
+    return c

@@ -123,6 +123,10 @@ class Runtime:
     def renderer(self) -> str:
         return self.gl.describe()
 
+    def make_current(self) -> None:
+        """Make this runtime's context current (another context may have been made since)."""
+        self.gl.make_current()
+
     # --- effects -------------------------------------------------------------------------
     def load(self, source: str | os.PathLike | Effect, *, defines: dict[str, str] | None = None,
              include_dirs: list[str] | tuple[str, ...] = (),
@@ -204,6 +208,7 @@ class Runtime:
         """Render a Scene (or a .toml path). ``format``: the frame buffer's D3DFMT when the
         scene names none (default A8R8G8B8)."""
         from .scene import SceneRenderer, load_scene
+        self.make_current()
         if isinstance(scene, (str, os.PathLike)):
             scene = load_scene(scene)
         return SceneRenderer(self, scene).render(size=size, variant=variant, time_s=time_s,
@@ -375,6 +380,7 @@ class TechniqueRun:
                format: str = "A8R8G8B8", clear: tuple[float, float, float, float] = (0, 0, 0, 0),
                time_s: float = 0.0) -> np.ndarray:
         rt = self.fx.rt
+        rt.make_current()
         self.stats = RenderStats(technique=self.technique_.name)   # this render's numbers
         if size is None:
             size = (input.shape[1], input.shape[0]) if input is not None else (256, 256)

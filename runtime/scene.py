@@ -279,6 +279,7 @@ class SceneRenderer:
 
         sc = self.scene
         rt = self.rt
+        rt.make_current()
         stats = stats if stats is not None else RenderStats()
         inp = self.input_array(input)
         if size is None:

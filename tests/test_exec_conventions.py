@@ -299,3 +299,17 @@ def test_sv_position_w_is_the_clip_w_and_z_the_depth():
     # positions have z = 0.5, w = 1; doubled: clip (x, y, 1, 2) -> depth z/w = 0.5, w = 2.
     got = run(compile_pass(fx, "T", "P"), size=(1, 1))[0, 0]
     np.testing.assert_allclose(got[:2], [0.5, 2.0], rtol=1e-6)
+
+
+def test_sm4_texture_and_sampler_parameters_are_bound_per_call():
+    src = """Texture2D a; Texture2D b; SamplerState ss;
+    float4 fetch(Texture2D t, SamplerState s, float2 uv) { return t.Sample(s, uv); }
+    float4 twice(Texture2D t, float2 uv) { return fetch(t, ss, uv) * 2; }
+    float4 main(float4 p : SV_Position) : SV_Target { float2 uv = p.xy / 4;
+        return fetch(a, ss, uv) + twice(b, uv) * 10; }"""
+    prog = compile_entry(src, "main", "ps_4_0")
+    assert sorted(s.name for s in prog.samplers) == ["a_ss_fx", "b_ss"]     # a_ is our prefix
+    code = prog.fragment.code
+    assert "vec4 fetch(vec2 uv)" in code and "vec4 fetch_s1(vec2 uv)" in code
+    out = run(prog, size=(4, 4), textures={"a": TEX, "b": TEX * 2})
+    np.testing.assert_allclose(out, TEX + TEX * 2 * 2 * 10)

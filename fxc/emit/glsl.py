@@ -597,8 +597,12 @@ class StageWriter:
     def x_Call(self, e: ast.Call) -> str:
         target = self.cm.calls.get(id(e))
         if isinstance(target, FuncSym):
+            callee = self.spec.calls.get(id(e)) if self.spec is not None else None
+            bound = callee.binding if callee is not None else {}
             args = []
             for a, p in zip(e.args, target.params):
+                if id(p) in bound:
+                    continue                  # bound to a global in the callee's copy
                 if isinstance(p.type, ObjectType) and p.type.is_sampler:
                     args.append(split_sampler(self.expr(a)) if self.o.separate_samplers
                                 else self.expr(a))
@@ -610,7 +614,8 @@ class StageWriter:
                 if d is None:
                     raise EmitError(f"missing argument '{p.name}'", e.span)
                 args.append(self.expr_as(d, p.type))
-            return f"{self.ir.names[id(target)]}({', '.join(args)})"
+            name = callee.name if callee is not None else self.ir.names[id(target)]
+            return f"{name}({', '.join(args)})"
         if isinstance(target, I.Intrinsic):
             sig = self.cm.sigs[id(e)]
             ts = [self.ty(a) for a in e.args]
@@ -938,11 +943,19 @@ class StageWriter:
     # --- functions ----------------------------------------------------------------------
     current_ret: Type = T.VOID
 
-    def function(self, f: FuncSym) -> None:
+    spec: Any = None
+    binding: dict[int, Any] = {}
+
+    def function(self, spec: Any) -> None:
+        f: FuncSym = spec.func
+        self.spec = spec
+        self.binding = spec.binding
         self.local_names = {}
         self.current_ret = f.ret
         params = []
         for p in f.params:
+            if id(p) in spec.binding:
+                continue
             q = "inout " if "inout" in p.qualifiers else ("out " if "out" in p.qualifiers else "")
             name = self.local_names.setdefault(id(p), safe_name(p.name))
             if isinstance(p.type, ObjectType) and p.type.is_sampler:
@@ -957,8 +970,7 @@ class StageWriter:
                     params.append(f"{t} {name}")
                 continue
             params.append(q + self.decl(p.type, name))
-        self.line(f"{self.tname(f.ret)} {self.ir.names[id(f)]}({', '.join(params)})",
-                  f.decl.span)
+        self.line(f"{self.tname(f.ret)} {spec.name}({', '.join(params)})", f.decl.span)
         assert f.decl.body is not None
         self.s_Block(f.decl.body)
         self.line("")
@@ -1116,8 +1128,10 @@ def write_stage(ir: "StageIR", cm: CheckedModule, options: GlslOptions,
                 source_map: Any = None) -> tuple[str, dict[int, tuple[str, int]]]:
     """GLSL source for one lowered stage, and its line map (1-based output line -> source)."""
     w = StageWriter(ir, cm, options, source_map)
-    for f in ir.functions:
-        w.function(f)
+    for sp in ir.specs:
+        w.function(sp)
+    w.spec = None
+    w.binding = {}
     _write_main(w, ir)
     head: list[str] = [options.header]
     for key in w.helpers:

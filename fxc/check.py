@@ -9,7 +9,9 @@ Output: a ``CheckedModule``: the module's symbols plus *side tables keyed by ``i
           with ``sigs[id(call)]`` the chosen signature (param types to convert the args to);
         - ``methods[id(mcall)]`` the ``intrinsics.MethodSig`` of a texture-object method call;
         - ``consts[id(expr)]``  folded values (``Const``) of constant expressions;
-        - ``var_syms[id(decl)]`` the ``VarSym`` of each ``ast.Variable``/``ast.Param``.
+        - ``var_syms[id(decl)]`` the ``VarSym`` of each ``ast.Variable``/``ast.Param``;
+        - ``func_syms[id(fn)]`` the ``FuncSym`` of each ``ast.Function`` (a prototype and its
+          definition share one).
         The AST is never mutated (naga's validator returns a ``ModuleInfo`` the same way).
 
 Invariants for later stages:
@@ -18,6 +20,12 @@ Invariants for later stages:
 - Constant folding follows HLSL in float32 (numpy ``float32``) and int32 arithmetic.
 - Recursion (which HLSL forbids) is reported with its cycle; ``FuncSym.callees`` is acyclic
   when no error was reported.
+- Compile expressions in techniques (``compile ps_2_0 PS(1, Tint)``) have their arguments
+  typed and counted against the entry's ``uniform`` parameters (E0424).
+- Integer literals beyond 32 bits wrap (W0402); constant indices are range-checked (E0423);
+  a matrix converts to a vector only when it is 1xN/Nx1 or has as many components (X3017).
+- User functions named like intrinsics overload them (the intrinsic answers the calls no user
+  overload takes).
 - Codes: E04xx (see ``CODES`` below, merged into ``diagnostics.CODES``), W0401 truncation.
 """
 from __future__ import annotations
@@ -58,6 +66,10 @@ CODES = {
     "E0419": "wrong return",
     "E0420": "cannot index this type",
     "E0421": "unknown method",
+    "E0422": "expression nested too deeply",
+    "E0423": "constant index out of bounds",
+    "E0424": "compile arguments do not match the entry's uniform parameters",
+    "W0402": "integer literal out of range (truncated to 32 bits)",
     "W0401": "implicit truncation of vector type",
 }
 _ALL_CODES.update(CODES)
@@ -213,6 +225,12 @@ def parse_matrix_swizzle(name: str, rows: int, cols: int) -> tuple[tuple[int, in
 # Constant folding (float32 / int32, as the HLSL compiler folds)
 
 
+def wrap_int(v: int, unsigned: bool) -> int:
+    """An integer literal as the 32-bit value HLSL keeps (two's complement wrap)."""
+    v &= 0xFFFFFFFF
+    return v if unsigned or v < 2**31 else v - 2**32
+
+
 def _np_dtype(base: str) -> Any:
     return {"bool": np.bool_, "int": np.int32, "uint": np.uint32, "half": np.float32,
             "float": np.float32, "double": np.float64}[base]
@@ -303,6 +321,13 @@ class Checker:
         return self.cm
 
     def decl(self, item: object) -> None:
+        try:
+            self._decl(item)
+        except RecursionError:
+            self.d.error("E0422", "expression nested too deeply to check",
+                         getattr(item, "name_span", None) or getattr(item, "span", None))
+
+    def _decl(self, item: object) -> None:
         if isinstance(item, ast.Struct):
             self.struct(item)
         elif isinstance(item, ast.Typedef):
@@ -316,8 +341,30 @@ class Checker:
                 self.global_var(v, buffer=item.name)
         elif isinstance(item, ast.Function):
             self.function(item)
-        # Techniques and groups are the effect model's; their compile expressions are bound
-        # by lowering.
+        elif isinstance(item, (ast.Technique, ast.FxGroup)):
+            # States are the effect model's; the compile expressions' arguments are checked
+            # here against the entry's uniform parameters (lowering binds them).
+            for n in ast.walk(item):
+                if isinstance(n, ast.CompileExpr):
+                    self.compile_args(n)
+
+    def compile_args(self, ce: ast.CompileExpr) -> None:
+        fs = [f for f in self.cm.functions.get(ce.entry, []) if f.decl.body is not None]
+        if not fs:
+            return                            # the effect model reports a missing entry
+        for a in ce.args:
+            self.expr(a)
+        uniform = [p for p in fs[0].params if "uniform" in p.qualifiers]
+        if len(ce.args) > len(uniform):
+            self.d.error("E0424", f"'{ce.entry}' has {len(uniform)} uniform parameter"
+                         f"{'s' if len(uniform) != 1 else ''} but the compile expression passes "
+                         f"{len(ce.args)} argument{'s' if len(ce.args) != 1 else ''}", ce.span,
+                         notes=((f"'{ce.entry}' is declared here",
+                                 self._origin(fs[0].decl.name_span or fs[0].decl.span)),))
+            return
+        for a, p in zip(ce.args, uniform):
+            self.coerce(a, self.cm.types.get(id(a), ERROR), p.type,
+                        f"compile argument for '{p.name}'")
 
     def struct(self, s: ast.Struct) -> None:
         if s.name in self.cm.structs:
@@ -370,6 +417,8 @@ class Checker:
             self.d.error("E0403", f"redefinition of '{v.name}'", v.span,
                          notes=(("previous definition is here",
                                  self._origin(prev.decl.span) if prev.decl is not None else None),))
+        if isinstance(v.init, ast.CompileExpr):
+            self.compile_args(v.init)
         if v.init is not None and not isinstance(v.init, (ast.StateBlock, ast.CompileExpr,
                                                           ast.AsmBlock)):
             if isinstance(t, ObjectType) and t.name == "string" or isinstance(v.init, ast.StringLit):
@@ -663,6 +712,9 @@ class Checker:
 
     def _expr(self, e: ast.Expr) -> Type:
         if isinstance(e, ast.IntLit):
+            if not -2**31 <= e.value < 2**32:
+                self.d.warning("W0402", f"integer literal {e.value} does not fit in 32 bits; "
+                               f"it is truncated to {wrap_int(e.value, False)}", e.span)
             return T.UINT if "u" in e.suffix.lower() else INT
         if isinstance(e, ast.FloatLit):
             return T.HALF if e.suffix.lower() == "h" else (T.DOUBLE if e.suffix.lower() == "l" else FLOAT)
@@ -1018,6 +1070,16 @@ class Checker:
             return ot
         if isinstance(it, Numeric) and it.size != 1:
             self.d.error("E0420", f"index must be a scalar, got '{it}'", e.index.span)
+        bound = (ot.size if isinstance(ot, ArrayType) and ot.size else
+                 (ot.rows if ot.is_matrix else ot.size) if isinstance(ot, Numeric) and ot.size > 1
+                 else None)
+        c = self.fold(e.index) if bound is not None else None
+        if c is not None and bound is not None and len(c.values) == 1 \
+                and not 0 <= float(c.values[0]) < bound:
+            # fxc.exe X3504: array index out of bounds.
+            self.d.error("E0423", f"index {c.values[0]} is out of bounds for '{ot}' (0 to "
+                         f"{bound - 1})", e.index.span)
+            return ERROR
         if isinstance(ot, ArrayType):
             return ot.elem
         if isinstance(ot, Numeric) and ot.is_matrix:
@@ -1071,7 +1133,8 @@ class Checker:
     def _fold(self, e: ast.Expr) -> Const | None:
         t = self.cm.types.get(id(e))
         if isinstance(e, ast.IntLit):
-            return Const(t or INT, (e.value,))
+            tt = t or INT
+            return Const(tt, (wrap_int(e.value, isinstance(tt, Numeric) and tt.base == "uint"),))
         if isinstance(e, ast.FloatLit):
             return Const(t or FLOAT, (float(np.float32(e.value)),))
         if isinstance(e, ast.BoolLit):
@@ -1195,4 +1258,8 @@ class _Abort(Exception):
 
 def check(module: ast.Module, diags: Diagnostics) -> CheckedModule:
     """Check ``module``; every problem goes to ``diags``; returns the side tables."""
+    import sys
+    # Expressions are checked recursively (about three frames per operand): long generated
+    # sums need more than Python's default depth (3.11 frames cost no C stack).
+    sys.setrecursionlimit(max(sys.getrecursionlimit(), 20000))
     return Checker(module, diags).run()

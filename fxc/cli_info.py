@@ -10,6 +10,7 @@ Exit status: 0 when the effect loads (and, with ``-W``, has no warnings), 1 othe
 from __future__ import annotations
 
 import json
+import re
 import sys
 from typing import Any
 
@@ -163,6 +164,15 @@ def _tables(e: Effect) -> None:
     con.print(t)
 
 
+def _stages(prog: Any, name: str) -> str:
+    """Which stages use a uniform: D3D9 vertex and pixel shaders have separate constant files,
+    so c0 of the vertex shader and c0 of the pixel shader are different registers."""
+    pat = re.compile(rf"\b{re.escape(name)}\b")
+    used = [tag for tag, st in (("vs", prog.vertex), ("ps", prog.fragment))
+            if st is not None and pat.search(st.code)]
+    return "+".join(used) or "-"
+
+
 def _registers(e: Effect) -> None:
     """The D3D constant-register map, from the compiled passes' reflection (when the compiler
     can compile them; otherwise say why)."""
@@ -170,7 +180,7 @@ def _registers(e: Effect) -> None:
     from rich.table import Table
     con = Console()
     t = Table(title="Constant registers")
-    for col in ("pass", "parameter", "type", "registers"):
+    for col in ("pass", "stage", "parameter", "type", "registers"):
         t.add_column(col, overflow="fold")
     for tech in e.techniques:
         for p in tech.passes:
@@ -187,5 +197,6 @@ def _registers(e: Effect) -> None:
                     f"{u.register_set}{u.registers[0]}" + (
                         f"..{u.register_set}{u.registers[0] + u.registers[1] - 1}"
                         if u.registers[1] > 1 else ""))
-                t.add_row(f"{tech.name}/{p.name}", u.parameter, u.type, regs)
+                t.add_row(f"{tech.name}/{p.name}", _stages(prog, u.name), u.parameter, u.type,
+                          regs)
     con.print(t)

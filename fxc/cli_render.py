@@ -84,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
         return run_demo(args)
     from .runtime.render import RenderStats, Runtime
     from .runtime.scene import default_scene, load_scene
-    from .runtime.textures import read_image, write_image
+    from .runtime.textures import check_output_path, read_image, write_image
     from . import cli as _cli
 
     fmt = getattr(args, "diagnostics_format", "caret")
@@ -111,9 +111,15 @@ def run(args: argparse.Namespace) -> int:
                 o.defines = dict(defines)
     if inp is not None and scene.post:
         scene.size_from_input = True if size is None and not path.lower().endswith(".toml") else scene.size_from_input
-    frames = max(1, int(args.frames))
+    if args.frames < 1:
+        d = Diagnostics()
+        d.error("E0605", f"--frames {args.frames}: expected 1 or more")
+        raise FxcError(d)
+    frames = args.frames
     jobs: list[tuple[str | None, str]] = [(None, args.output)]
     jobs += [(v.name, _variant_path(args.output, v.name)) for v in scene.variants]
+    for _, out in jobs:   # before rendering: a bad output path must not cost a render
+        check_output_path(out)
     for variant, out in jobs:
         for i in range(frames):
             stats = RenderStats()
@@ -138,7 +144,17 @@ def run_demo(args: argparse.Namespace) -> int:
 
     from .runtime.render import RenderStats, Runtime
     from .runtime.scene import load_scene
-    from .runtime.textures import write_image
+    from .runtime.textures import check_output_path, write_image
+
+    if not os.path.isdir(args.samples):
+        d = Diagnostics()
+        d.error("E0613", f"demo: '{args.samples}' is not a folder of scenes (*.toml)")
+        raise FxcError(d)
+    if not glob.glob(os.path.join(args.samples, "*.toml")):
+        d = Diagnostics()
+        d.error("E0613", f"demo: no scenes (*.toml) in '{args.samples}'")
+        raise FxcError(d)
+    check_output_path(os.path.join(args.output, "demo.png"))   # the folder, before any render
 
     # Not a terminal (CI logs, pipes): a fixed width so sample names are not cut.
     console = Console() if sys.stdout.isatty() else Console(width=120)

@@ -26,6 +26,9 @@ Where HLSL and GLSL disagree (each has an execution test in tests/test_exec_intr
 - ``noise(x)``: HLSL defines it only for texture-fill shaders (tx_1_0); we give a Perlin-style
   gradient noise in [-1, 1] (hash of the integer lattice, quintic fade) so effects that call it
   still compile; values do not match D3DX's table.
+- ``dst(a, b)`` = (1, a.y*b.y, a.z, b.w); ``D3DCOLORtoUBYTE4(c)`` = int4(c.zyxw * 255.001953).
+- Component-wise intrinsics on matrices are written one row at a time (GLSL's take none).
+- Not provided: countbits/reversebits/firstbit* (GLSL 4.00), f32tof16/f16tof32.
 - ``tex2Dlod(s, t)`` = ``textureLod(s, t.xy, t.w)``; ``tex2Dbias`` = ``texture(s, t.xy, t.w)``;
   ``tex2Dproj(s, t)`` = ``textureProj(s, t)`` (divides by t.w).
 """

@@ -43,7 +43,9 @@ Invariants (each one is tested):
   bound pair. SM2/3 ``sampler2D`` parameters stay GLSL sampler parameters.
 - Static locals become globals ``<function>_<name>_s`` (initialised once: they keep their
   value between calls). A pass with ``VertexShader = NULL`` gets a pass-through vertex stage
-  (attributes POSITION0 and each varying the pixel shader reads, by semantic).
+  (attributes POSITION0 and each varying the pixel shader reads, by semantic); one with
+  ``PixelShader = NULL`` outputs the vertex COLOR0 (or white), as D3D9's fixed-function
+  pixel stage does with default texture stage states.
 - ``compile`` arguments may be constants or globals named by identifier (NVIDIA's
   ``std_VS(WorldITXf, WvpXf)``): those bind the entry's uniform parameter to the global.
 - Colours: vs_1_x/vs_2_x COLORn outputs are clamped to [0, 1] (D3D9 oD0/oD1); vs_3_0 and
@@ -75,7 +77,6 @@ CODES.update({
     "E0504": "invalid shader interface (semantics)",
     "E0505": "bad compile arguments",
     "E0506": "not supported by the shader profile",
-    "W0501": "construct ignored by lowering",
 })
 
 
@@ -150,9 +151,6 @@ class StageIR:
 
     def field_name(self, name: str) -> str:
         return G.safe_name(name)
-
-    def note_sampler_kind(self, arg: ast.Expr, kind: str, cm: CheckedModule) -> None:
-        return None
 
     def param_sampler_type(self, p: VarSym) -> str:
         kind = p.type.kind if isinstance(p.type, ObjectType) and p.type.kind else \
@@ -740,8 +738,14 @@ def _pack_sm4(t: Type, row_major: bool, offset: int) -> tuple[int, int]:
     return offset, offset
 
 
-def allocate_registers(syms: list[VarSym], profile: str) -> dict[int, tuple[str, int, int, int]]:
-    """id(sym) -> (register set, first register, count, component offset)."""
+def allocate_registers(syms: list[VarSym], profile: str,
+                       used_elements: dict[int, int] | None = None
+                       ) -> dict[int, tuple[str, int, int, int]]:
+    """id(sym) -> (register set, first register, count, component offset).
+
+    ``used_elements``: for SM1-3, uniform arrays read only at constant indices take registers
+    up to the highest element read (d3dcompiler trims the unused tail)."""
+    used_elements = used_elements or {}
     out: dict[int, tuple[str, int, int, int]] = {}
     if _sm(profile) >= 4:
         # $Globals cbuffer: explicit register(cN) / packoffset first, the rest packed around.
@@ -781,6 +785,8 @@ def allocate_registers(syms: list[VarSym], profile: str) -> dict[int, tuple[str,
         base = t.elem if isinstance(t, ArrayType) else t
         is_bool = isinstance(base, Numeric) and base.base == "bool" and base.size == 1
         rs = "b" if is_bool else "c"
+        if isinstance(t, ArrayType) and id(s) in used_elements:
+            t = ArrayType(t.elem, min(t.size, used_elements[id(s)]))
         n = (t.size if isinstance(t, ArrayType) else 1) if is_bool else _regs_sm3(t, s.row_major)
         reg = getattr(s.decl, "register", None)
         m = re.match(r"^\s*([cbi])(\d+)\s*$", reg or "")
@@ -921,7 +927,8 @@ def _program(comp: Any, technique: str, pass_name: str, target: str,
             prog.samplers.append(SamplerInfo(b.glsl, b.sampler, b.texture, b.kind, b.unit, b.shadow))
     uniform_seen: set[str] = set()
     for ir in stages:
-        regs = allocate_registers(ir.uniforms + ir.param_uniforms, ir.profile)
+        regs = allocate_registers(ir.uniforms + ir.param_uniforms, ir.profile,
+                                  _used_elements(ir))
         for s in ir.uniforms + ir.param_uniforms:
             name = ir.names[id(s)]
             if name in uniform_seen:
@@ -929,7 +936,7 @@ def _program(comp: Any, technique: str, pass_name: str, target: str,
             uniform_seen.add(name)
             rs, first, count, off = regs[id(s)]
             prog.uniforms.extend(_uniform_infos(name, s.name, s.type, s.row_major, rs, first,
-                                                off, _sm(ir.profile)))
+                                                off, _sm(ir.profile), count))
         for f in ir.functions:
             if f.name not in prog.functions:
                 prog.functions.append(f.name)
@@ -944,6 +951,10 @@ def _program(comp: Any, technique: str, pass_name: str, target: str,
             code, line_map = G.write_stage(ir, cm, opts, comp.module.source_map)
         except G.EmitError as e:
             diags.error("E0501", str(e), e.span)
+            continue
+        except RecursionError:
+            diags.error("E0501", f"'{ir.entry.name}': an expression is nested too deeply to "
+                        "lower", ir.entry.decl.span)
             continue
         src = StageSource(ir.stage, code, ir.entry.name, ir.profile, line_map)
         if ir.stage == "vertex":
@@ -962,8 +973,38 @@ def _program(comp: Any, technique: str, pass_name: str, target: str,
     return prog
 
 
+def _used_elements(ir: StageIR) -> dict[int, int]:
+    """Uniform arrays the stage reads only as ``a[constant]``: id(sym) -> highest index + 1."""
+    cm = ir.cm
+    arrays = {id(s): s for s in ir.uniforms if isinstance(s.type, ArrayType)}
+    top: dict[int, int] = {}
+    dynamic: set[int] = set()
+    indexed: set[int] = set()
+    for f in ir.functions:
+        for n in ast.walk(f.decl):
+            if isinstance(n, ast.Index) and isinstance(n.object, ast.Ident):
+                s = cm.refs.get(id(n.object))
+                if s is None or id(s) not in arrays:
+                    continue
+                indexed.add(id(n.object))
+                c = cm.consts.get(id(n.index))
+                if c is None and isinstance(n.index, ast.IntLit):
+                    c = Const(T.INT, (n.index.value,))
+                if c is None or len(c.values) != 1:
+                    dynamic.add(id(s))
+                else:
+                    top[id(s)] = max(top.get(id(s), 0), int(c.values[0]) + 1)
+    for f in ir.functions:                    # used whole (passed, copied): every element
+        for n in ast.walk(f.decl):
+            if isinstance(n, ast.Ident) and id(n) not in indexed:
+                s = cm.refs.get(id(n))
+                if s is not None and id(s) in arrays:
+                    dynamic.add(id(s))
+    return {k: v for k, v in top.items() if k not in dynamic}
+
+
 def _uniform_infos(name: str, param: str, t: Type, row_major: bool, rs: str, first: int,
-                   off: int, sm: int) -> list[UniformInfo]:
+                   off: int, sm: int, allocated: int | None = None) -> list[UniformInfo]:
     """Reflection for one uniform; a struct is listed member by member (``L.dir``), as GL
     introspection names them, with the registers each member occupies."""
     if isinstance(t, StructType):
@@ -995,6 +1036,8 @@ def _uniform_infos(name: str, param: str, t: Type, row_major: bool, rs: str, fir
     if isinstance(t, ArrayType):
         arr, elem = t.size, t.elem
     count = _regs_sm3(t, row_major) if sm < 4 else (_pack_sm4(t, row_major, off)[1] - off + 3) // 4
+    if allocated is not None and sm < 4:
+        count = allocated
     return [UniformInfo(name, param, str(elem), arr, row_major, (first, max(1, count)), rs,
                         offset=off)]
 
@@ -1046,6 +1089,14 @@ def lower_pass(comp: Any, technique: str, pass_name: str, target: str,
     prog = _program(comp, technique, pass_name, target, stages, diags, half_pixel)
     if diags.has_errors:
         raise FxcError(diags)
+    if prog.fragment is None and prog.vertex is not None:
+        # PixelShader = NULL: D3D9's fixed-function pixel stage with default texture stage
+        # states outputs the interpolated diffuse colour (COLOR0), or white without one.
+        has_color = any(o.semantic == "COLOR0" for o in stages[0].outputs)
+        prog.fragment = StageSource("fragment", G.default_fragment_shader(has_color,
+                                                                          G.options_for(target)),
+                                    "fxc_default_ps", "ps_" + stages[0].profile[3:])
+        prog.outputs = [OutputInfo("o_COLOR0", "COLOR0", "float4", 0)]
     if prog.vertex is None and prog.fragment is not None:
         # VertexShader = NULL (or absent): D3D9's fixed-function vertex stage with identity
         # transforms passes position and the vertex's own texcoords/colours through.

@@ -37,6 +37,9 @@ MAX_INCLUDE_DEPTH = 64
 # nesting levels grows exponentially with few invocations). Real effects stay far below both.
 MAX_EXPANSION_STEPS = 200_000
 MAX_EXPANSION_TOKENS = 500_000
+# Macro invocations nested inside arguments (F(F(F(...)))): each level pre-expands its arguments
+# recursively, so the limit is ours, not Python's recursion limit (which other stages raise).
+MAX_ARG_NESTING = 200
 
 # Token kinds.
 ID, NUM, STR, CHR, PUNCT, OTHER, NL, VNL, BAD = (
@@ -228,6 +231,7 @@ class Preprocessor:
         self.max_steps = MAX_EXPANSION_STEPS
         self.tokens = 0
         self.max_tokens = MAX_EXPANSION_TOKENS
+        self.nesting = 0
         self.runaway = False
         builtin = Origin("<built-in>", 1, 1)
         self.macros["FXC"] = Macro("FXC", None, False, [Tok(NUM, "1", "<built-in>", 1, 1)],
@@ -433,14 +437,27 @@ class Preprocessor:
         macros = self.macros
         if not any(t.kind == ID and (t.text in macros or t.text in _BUILTINS) for t in toks):
             return toks
+        if self.nesting >= MAX_ARG_NESTING:
+            if not self.runaway:
+                root = toks[0].origin()
+                while root.expanded_from is not None:
+                    root = root.expanded_from
+                self.diags.error("E0116", f"macro invocations nested more than "
+                                 f"{MAX_ARG_NESTING} deep in arguments; expansion stopped", root)
+                self.runaway = True
+            return toks
         st = Stream([])
         st.push(toks)
         out: list[Tok] = []
-        while True:
-            t = self.next_expanded(st)
-            if t is None:
-                return out
-            out.append(t)
+        self.nesting += 1
+        try:
+            while True:
+                t = self.next_expanded(st)
+                if t is None:
+                    return out
+                out.append(t)
+        finally:
+            self.nesting -= 1
 
     def collect_args(self, st: Stream, name: Tok, m: Macro
                      ) -> tuple[dict[str, list[Tok]] | None, Tok, list[Tok]] | None:

@@ -269,9 +269,10 @@ def conversion(src: Type, dst: Type) -> Conversion | None:
         # Same component count between vector and matrix (float4 <-> float2x2) is allowed.
         if src.size == dst.size and (src.is_vector or dst.is_vector) and (src.is_matrix or dst.is_matrix):
             return Conversion(CONVERSION + bc)
-        if src.is_vector and dst.is_matrix and dst.size < src.size:
-            return Conversion(TRUNCATION + bc, truncates=True)
-        if src.is_matrix and dst.is_vector and dst.size < src.size:
+        # Otherwise a matrix and a vector convert only when the matrix is 1xN or Nx1 and the
+        # component count shrinks (fxc.exe X3017; vkd3d's implicit_compatible_data_types).
+        line = (lambda t: t.is_vector or t.rows == 1 or t.cols == 1)
+        if line(src) and line(dst) and dst.size < src.size:
             return Conversion(TRUNCATION + bc, truncates=True)
         return None
     if isinstance(src, ObjectType) and isinstance(dst, ObjectType):

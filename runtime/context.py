@@ -13,15 +13,20 @@ Invariants:
   reuses an existing context that meets a new preference (``None`` is met by any, ``False`` by a
   software one), so one process normally holds one context.
 - Raw GL calls (gl.py) and moderngl's calls go to the *current* context, so every runtime entry
-  point calls ``GLContext.make_current`` first: another moderngl context made in the same
-  process (a test helper, a host application) must not receive the runtime's draws.
+  point runs inside ``GLContext.active()``: it makes the context current and, when the
+  outermost entry point returns, makes the previously current one current again. Another
+  moderngl context in the process (a test helper, a host application) neither receives the
+  runtime's draws nor loses its place. ``shared_context`` makes its context current (for
+  callers that draw with it directly).
 """
 from __future__ import annotations
 
+import contextlib
 import ctypes.util
 import glob
 import os
 from dataclasses import dataclass
+from typing import Iterator
 
 import moderngl
 
@@ -37,19 +42,76 @@ class GLContext:
     vendor: str
     version: str
     backend: str
+    _depth: int = 0                # nesting of active(): only the outermost one switches
 
     @property
     def software(self) -> bool:
         return is_software(self.renderer)
 
     def make_current(self) -> None:
-        # moderngl's Context.__enter__ makes the context current (glcontext eglMakeCurrent);
-        # the matching __exit__ would restore the previous one, which we do not want here.
+        # moderngl's Context.__enter__ makes the context current (glcontext eglMakeCurrent)
+        # and remembers the previous one; without the matching __exit__ this one stays current.
         self.ctx.__enter__()
+
+    @contextlib.contextmanager
+    def active(self) -> Iterator[None]:
+        """Current for the duration; afterwards the context that was current before (a host's
+        or a test helper's) is current again. glcontext's ``__exit__`` does not restore it (it
+        makes no context current), so the previous EGL binding is saved and restored here.
+        With no previous context ours stays current."""
+        saved = _egl_current() if self._depth == 0 else None
+        if self._depth == 0:
+            self.ctx.__enter__()
+        self._depth += 1
+        try:
+            yield
+        finally:
+            self._depth -= 1
+            if self._depth == 0 and saved is not None:
+                _egl_restore(saved)
 
     def describe(self) -> str:
         kind = "CPU" if self.software else "GPU"
         return f"{self.renderer} ({kind}, OpenGL {self.version}, {self.backend})"
+
+
+_EGL_DRAW, _EGL_READ = 0x3059, 0x305A
+_egl_lib: ctypes.CDLL | None | bool = None
+
+
+def _egl() -> ctypes.CDLL | None:
+    global _egl_lib
+    if _egl_lib is None:
+        try:
+            lib = ctypes.CDLL("libEGL.so.1")
+            for name in ("eglGetCurrentContext", "eglGetCurrentDisplay"):
+                getattr(lib, name).restype = ctypes.c_void_p
+            lib.eglGetCurrentSurface.restype = ctypes.c_void_p
+            lib.eglGetCurrentSurface.argtypes = [ctypes.c_int]
+            lib.eglMakeCurrent.argtypes = [ctypes.c_void_p] * 4
+            lib.eglMakeCurrent.restype = ctypes.c_uint
+            _egl_lib = lib
+        except OSError:
+            _egl_lib = False
+    return _egl_lib or None
+
+
+def _egl_current() -> tuple[int, int, int, int] | None:
+    """(display, draw, read, context) of the current EGL binding, None when there is none."""
+    lib = _egl()
+    if lib is None:
+        return None
+    c = lib.eglGetCurrentContext()
+    if not c:
+        return None
+    return (lib.eglGetCurrentDisplay(), lib.eglGetCurrentSurface(_EGL_DRAW),
+            lib.eglGetCurrentSurface(_EGL_READ), c)
+
+
+def _egl_restore(saved: tuple[int, int, int, int]) -> None:
+    lib = _egl()
+    if lib is not None:
+        lib.eglMakeCurrent(*saved)
 
 
 def is_software(renderer: str) -> bool:
@@ -130,11 +192,13 @@ def _meets(c: GLContext, gpu: bool | None) -> bool:
     return gpu is None or (gpu is True) != c.software
 
 
-def shared_context(gpu: bool | None = None) -> GLContext:
-    """The process's context for this preference, made current."""
+def shared_context(gpu: bool | None = None, *, current: bool = True) -> GLContext:
+    """The process's context for this preference; made current unless ``current=False``
+    (callers that use ``GLContext.active()`` around their work)."""
     if gpu not in _SHARED:
         reuse = next((c for c in _SHARED.values() if _meets(c, gpu)), None)
         _SHARED[gpu] = reuse if reuse is not None else create_context(gpu)
     c = _SHARED[gpu]
-    c.make_current()
+    if current and c._depth == 0:
+        c.make_current()
     return c

@@ -208,6 +208,14 @@ def sampler_border(sampler_glo: int, rgba: tuple[float, float, float, float]) ->
     GL.glSamplerParameterfv(sampler_glo, TEXTURE_BORDER_COLOR, arr)
 
 
+def clear_errors() -> None:
+    """Drop errors left by earlier users of the context (glGetError reports the oldest
+    pending error), so that ``check_error`` after an operation names that operation."""
+    for _ in range(16):
+        if not GL.glGetError():
+            break
+
+
 def check_error(what: str) -> None:
     err = GL.glGetError()
     if err:

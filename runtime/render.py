@@ -100,7 +100,8 @@ class Runtime:
     def __init__(self, gpu: bool | None = None, *, texture_fallback: bool | None = None,
                  search_paths: list[str] | tuple[str, ...] = (),
                  alias_targets: bool | None = None) -> None:
-        self.gl: GLContext = shared_context(gpu)
+        # Not made current here: every entry point runs inside self.active() (context.py).
+        self.gl: GLContext = shared_context(gpu, current=False)
         self.ctx = self.gl.ctx
         self.warnings = Warnings()
         self.samplers = SamplerCache(self.ctx, self.warnings)
@@ -123,9 +124,10 @@ class Runtime:
     def renderer(self) -> str:
         return self.gl.describe()
 
-    def make_current(self) -> None:
-        """Make this runtime's context current (another context may have been made since)."""
-        self.gl.make_current()
+    def active(self) -> Any:
+        """``with rt.active():`` this runtime's context is current (another context may have
+        been made since); the previous one is current again afterwards (context.py)."""
+        return self.gl.active()
 
     # --- effects -------------------------------------------------------------------------
     def load(self, source: str | os.PathLike | Effect, *, defines: dict[str, str] | None = None,
@@ -208,7 +210,6 @@ class Runtime:
         """Render a Scene (or a .toml path). ``format``: the frame buffer's D3DFMT when the
         scene names none (default A8R8G8B8)."""
         from .scene import SceneRenderer, load_scene
-        self.make_current()
         if isinstance(scene, (str, os.PathLike)):
             scene = load_scene(scene)
         return SceneRenderer(self, scene).render(size=size, variant=variant, time_s=time_s,
@@ -379,8 +380,14 @@ class TechniqueRun:
                mesh: str | Mesh | None = None, frame: Frame | None = None,
                format: str = "A8R8G8B8", clear: tuple[float, float, float, float] = (0, 0, 0, 0),
                time_s: float = 0.0) -> np.ndarray:
+        with self.fx.rt.active():
+            return self._render(size, input, mesh=mesh, frame=frame, format=format, clear=clear,
+                                time_s=time_s)
+
+    def _render(self, size: tuple[int, int] | None, input: np.ndarray | None, *,
+                mesh: str | Mesh | None, frame: Frame | None, format: str,
+                clear: tuple[float, float, float, float], time_s: float) -> np.ndarray:
         rt = self.fx.rt
-        rt.make_current()
         self.stats = RenderStats(technique=self.technique_.name)   # this render's numbers
         if size is None:
             size = (input.shape[1], input.shape[0]) if input is not None else (256, 256)

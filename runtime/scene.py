@@ -270,6 +270,14 @@ class SceneRenderer:
                overrides: dict[str, Any], input: np.ndarray | None, technique: str | None,
                textures: dict[str, str], stats: Any = None,
                format: str | None = None) -> np.ndarray:
+        with self.rt.active():
+            return self._render(size=size, variant=variant, time_s=time_s, overrides=overrides,
+                                input=input, technique=technique, textures=textures,
+                                stats=stats, format=format)
+
+    def _render(self, *, size: tuple[int, int] | None, variant: str | None, time_s: float,
+                overrides: dict[str, Any], input: np.ndarray | None, technique: str | None,
+                textures: dict[str, str], stats: Any, format: str | None) -> np.ndarray:
         from . import gl
         from .formats import lookup
         from .gl import GL
@@ -279,7 +287,6 @@ class SceneRenderer:
 
         sc = self.scene
         rt = self.rt
-        rt.make_current()
         stats = stats if stats is not None else RenderStats()
         inp = self.input_array(input)
         if size is None:
@@ -323,13 +330,24 @@ class SceneRenderer:
                 fx = prepare(p.effect, p.params, p.defines, p.textures)
                 tech = fx.choose(technique if technique and _has(fx, technique) else p.technique)
                 posts.append((fx, tech, p.params))
-            if technique and not any(_has(fx, technique) for fx, *_ in [*objects, *posts]):
-                raise error("E0612", f"--technique {technique}: no effect of the scene has a "
-                                     f"technique of that name", Location(sc.path, 1, 1))
+            effects = [fx for fx, *_ in [*objects, *posts]]
+            # Command-line mistakes: no location (a caret on line 1 of the file would point at
+            # nothing); the message names the file and what it does have.
+            if technique and not any(_has(fx, technique) for fx in effects):
+                have = _names(t.name for fx in effects for t in fx.effect.techniques)
+                raise error("E0612", f"--technique {technique}: no technique of that name in "
+                                     f"{sc.path} (techniques: {have})")
             missing = set(loose) - used_loose
             if missing:
-                raise error("E0614", f"no effect in the scene has parameter(s) "
-                                     f"{', '.join(sorted(missing))}", Location(sc.path, 1, 1))
+                have = _names(p.name for fx in effects for p in fx.effect.parameters)
+                raise error("E0614", f"no parameter {', '.join(map(repr, sorted(missing)))} in "
+                                     f"{sc.path} (parameters: {have})")
+            unknown = [n for n in textures
+                       if not any(t.name == n for fx in effects for t in fx.effect.textures)]
+            if unknown:
+                have = _names(t.name for fx in effects for t in fx.effect.textures)
+                raise error("E0604", f"--texture {', '.join(map(repr, sorted(unknown)))}: no "
+                                     f"texture of that name in {sc.path} (textures: {have})")
             scene_items = [it for _, _, it, _ in objects]
 
             def fresh_target(name: str) -> Any:
@@ -386,6 +404,11 @@ class SceneRenderer:
         GL.glBindFramebuffer(gl.FRAMEBUFFER, targets.framebuffer((color,), depth))
         GL.glViewport(0, 0, *color.size)
         _clear_all(clear, 1.0, 0, 1)
+
+
+def _names(names: Any) -> str:
+    seen = list(dict.fromkeys(names))
+    return ", ".join(seen) if seen else "none"
 
 
 def _has(fx: Any, technique: str) -> bool:

@@ -65,6 +65,7 @@ def make_color(ctx: moderngl.Context, name: str, size: tuple[int, int], fmt: For
 
 def make_depth_texture(ctx: moderngl.Context, name: str, size: tuple[int, int],
                        fmt: FormatInfo) -> GpuTexture:
+    gl.clear_errors()   # the context is shared (conformance, numerics): not our error
     glo = gl.gen("Textures")
     # Bind on moderngl's scratch unit, never on a unit a sampler of the current draw uses.
     GL.glActiveTexture(gl.TEXTURE0 + ctx.default_texture_unit)

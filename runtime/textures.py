@@ -259,18 +259,47 @@ def load_texture(ctx: moderngl.Context, name: str, path: str | None, *, srgb: bo
 
 # ---- writing ----------------------------------------------------------------------------------
 
+def check_output_path(path: str) -> str:
+    """Validate an output image path before any work is done; returns the file's format
+    extension (``.png`` when the name has none). Raises E0616 for an unknown format, a folder
+    that cannot be created or written, or a path that names a folder."""
+    ext = os.path.splitext(path)[1].lower() or ".png"
+    probe = oiio.ImageOutput.create("probe" + ext)
+    if probe is None:
+        oiio.geterror()   # clear OIIO's message: it names the probe, not the user's file
+        raise error("E0616", f"cannot write image '{path}': no image format for '{ext}' "
+                             f"(use .png, .exr, .tif, .jpg, .bmp, .tga, .hdr)")
+    if os.path.isdir(path):
+        raise error("E0616", f"cannot write image '{path}': it is a folder")
+    folder = os.path.dirname(os.path.abspath(path)) or "."
+    try:
+        os.makedirs(folder, exist_ok=True)
+    except (FileExistsError, NotADirectoryError):
+        raise error("E0616", f"cannot write image '{path}': a part of '{folder}' is a file, "
+                             f"not a folder") from None
+    except OSError as e:
+        raise error("E0616", f"cannot write image '{path}': cannot create folder "
+                             f"'{folder}': {e.strerror}") from None
+    if not os.access(folder, os.W_OK):
+        raise error("E0616", f"cannot write image '{path}': folder '{folder}' is not writable")
+    return ext
+
+
 def write_image(path: str, rgba: np.ndarray) -> None:
     """Write HxWx4 float32 (top row first). 8-bit formats are clamped and rounded; EXR/HDR/TIFF
-    keep floats. Atomic: a temp file in the same folder, then ``os.replace``."""
+    keep floats. Atomic: a temp file in the same folder, then ``os.replace``; on any failure
+    no file (whole or partial) is left at ``path`` or beside it. Errors are E0616."""
     a = np.ascontiguousarray(np.asarray(rgba, dtype=np.float32))
     if a.ndim == 2:
         a = a[..., None]
     h, w, c = a.shape
-    ext = os.path.splitext(path)[1].lower()
+    ext = check_output_path(path)
     is_float = ext in (".exr", ".hdr", ".tif", ".tiff", ".pfm")
     folder = os.path.dirname(os.path.abspath(path)) or "."
-    os.makedirs(folder, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=".fxc-", suffix=ext or ".png", dir=folder)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".fxc-", suffix=ext, dir=folder)
+    except OSError as e:
+        raise error("E0616", f"cannot write image '{path}': {e.strerror}") from None
     os.close(fd)
     try:
         if ext == ".hdr" and c == 4:
@@ -279,13 +308,29 @@ def write_image(path: str, rgba: np.ndarray) -> None:
         spec.attribute("oiio:UnassociatedAlpha", 1)   # our colour is not premultiplied
         out = oiio.ImageOutput.create(tmp)
         if out is None or not out.open(tmp, spec):
-            raise error("E0616", f"cannot write image '{path}': {oiio.geterror()}")
+            raise error("E0616", f"cannot write image '{path}': {_oiio_error(tmp, path)}")
         data = a if is_float else np.clip(np.rint(a * 255.0), 0, 255).astype(np.uint8)
         ok = out.write_image(np.ascontiguousarray(data))
         out.close()
         if not ok:
-            raise error("E0616", f"cannot write image '{path}': {oiio.geterror()}")
-        os.replace(tmp, path)
+            raise error("E0616", f"cannot write image '{path}': {_oiio_error(tmp, path)}")
+        try:
+            # mkstemp makes the file 0600; an image is an ordinary output file (0666 & ~umask).
+            os.chmod(tmp, 0o666 & ~_umask())
+            os.replace(tmp, path)
+        except OSError as e:
+            raise error("E0616", f"cannot write image '{path}': {e.strerror}") from None
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def _oiio_error(tmp: str, path: str) -> str:
+    """OIIO's last error, naming the user's file rather than our temp file."""
+    return (oiio.geterror() or "unknown error").replace(tmp, path)

@@ -188,3 +188,43 @@ def test_typedef_and_block_scope():
 def test_shadowing_in_inner_scope_is_allowed():
     comp = checked("float g(float x) { float y = x; { float y = 2; x += y; } return x + y; }")
     assert not comp.diagnostics.items
+
+
+def test_out_of_range_int_literal_warns_and_wraps():
+    d = diags("static const int a = 4294967297;\nfloat g() { return a; }")
+    assert [(x.code, x.origin.line) for x in d.items] == [("W0402", 1)]
+
+
+def test_long_generated_sum_checks_without_recursion_error():
+    src = "float g() { return " + " + ".join(["0.5"] * 600) + "; }"
+    assert not diags(src).items
+
+
+def test_compile_arguments_are_checked_against_uniform_parameters():
+    src = ("float4 Tint(uniform float k) : COLOR { return k; }\n"
+           "technique T { pass P { PixelShader = compile ps_2_0 Tint(1.0, 2.0); } }")
+    assert ("E0424", 2, 38) in codes(src)
+    ok = ("float4 Tint(uniform float k) : COLOR { return k; }\n"
+          "PixelShader ps = compile ps_2_0 Tint(2);\n"
+          "technique T { pass P { PixelShader = (ps); } }")
+    assert not [c for c in codes(ok) if c[0].startswith("E")]
+
+
+def test_constant_index_out_of_bounds_and_matrix_to_vector():
+    assert ("E0423", 1, 46) in codes("float g(float4 v) { float2x2 m = 0; return v[7]; }")
+    assert ("E0416", 1, 42) in codes("float4 g(float4x4 M) { float4 w = 0; w = M; return w; }")
+
+
+def test_absurdly_deep_expression_is_a_diagnostic_not_a_crash():
+    from fxc import ast
+    from fxc.check import check
+    from fxc.diagnostics import Diagnostics
+    from fxc.source import SourceMap, Span
+    sp = Span(0, 1)
+    e = ast.FloatLit(sp, 1.0, "1.0")
+    for _ in range(40000):
+        e = ast.Binary(sp, "+", e, ast.FloatLit(sp, 1.0, "1.0"))
+    f = ast.Function(sp, "g", ast.TypeRef(sp, "float"), (), ast.Block(sp, (ast.Return(sp, e),)))
+    d = Diagnostics(source_map=SourceMap.identity("x"))
+    check(ast.Module((f,), SourceMap.identity("x")), d)
+    assert [x.code for x in d.errors] == ["E0422"]

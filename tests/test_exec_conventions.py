@@ -313,3 +313,21 @@ def test_sm4_texture_and_sampler_parameters_are_bound_per_call():
     assert "vec4 fetch(vec2 uv)" in code and "vec4 fetch_s1(vec2 uv)" in code
     out = run(prog, size=(4, 4), textures={"a": TEX, "b": TEX * 2})
     np.testing.assert_allclose(out, TEX + TEX * 2 * 2 * 10)
+
+
+def test_out_arguments_convert_on_copy_out():
+    src = """uniform float4 a;
+    void split(float4 v, out float4 rgba, inout float alpha, out float n) { rgba = v; alpha += v.a; n = 2.7; }
+    float4 main() : COLOR { float3 c = 0; half al = 1; int n; split(a, c, al, n); return float4(c.xy, al, n); }"""
+    got = px(src, uniforms={"a": np.array([1, 2, 3, 4], f32)})[0, 0]
+    np.testing.assert_array_equal(got, [1, 2, 5, 2])
+
+
+def test_pass_without_pixel_shader_outputs_the_diffuse_colour():
+    fx = """struct V { float4 p : POSITION; float4 c : COLOR0; };
+    V VS(float4 p : POSITION) { V o; o.p = p; o.c = float4(0.25, 0.5, 0.75, 1); return o; }
+    float4 VS2(float4 p : POSITION) : POSITION { return p; }
+    technique T { pass P { VertexShader = compile vs_3_0 VS(); PixelShader = NULL; } }
+    technique U { pass P { VertexShader = compile vs_3_0 VS2(); } }"""
+    np.testing.assert_array_equal(run(compile_pass(fx, "T", "P"), size=(1, 1))[0, 0], [0.25, 0.5, 0.75, 1])
+    np.testing.assert_array_equal(run(compile_pass(fx, "U", "P"), size=(1, 1))[0, 0], [1, 1, 1, 1])

@@ -68,7 +68,7 @@ def test_too_many_compile_arguments_is_an_error():
     technique T { pass P { VertexShader = compile vs_2_0 VS(1); } }"""
     with pytest.raises(FxcError) as e:
         compile_pass(src, "T")
-    assert [d.code for d in e.value.diagnostics.errors] == ["E0505"]
+    assert [d.code for d in e.value.diagnostics.errors] == ["E0424"]     # found by the checker
 
 
 INTERFACE_FX = """
@@ -396,3 +396,28 @@ def test_packoffset_places_cbuffer_members():
     comp = api.front_end(src, path="t.fx")
     prog = lower_entry(comp, "main", "ps_4_0", "glsl330", Diagnostics())
     assert {u.parameter: u.offset for u in prog.uniforms} == {"x": 5, "y": 2, "z": 0}
+
+
+def test_unknown_pass_entry_and_non_constant_argument_errors():
+    src = """float4 VS(float4 p : POSITION) : POSITION { return p; }
+    float4 PS(uniform float k) : COLOR { return k; }
+    float f() { return 1; }
+    technique T { pass P { VertexShader = compile vs_2_0 VS(); PixelShader = compile ps_2_0 PS(f()); } }"""
+    comp = api.front_end(src, path="t.fx")
+    for tech, pname, code in (("T", "Nope", "E0502"), ("Nope", "P", "E0502"), ("T", "P", "E0505")):
+        with pytest.raises(FxcError) as e:
+            lower_pass(comp, tech, pname, "glsl330", Diagnostics(source_map=comp.diagnostics.source_map))
+        assert e.value.diagnostics.errors[0].code == code
+    with pytest.raises(FxcError) as e:
+        lower_entry(comp, "Missing", "ps_3_0", "glsl330", Diagnostics())
+    assert e.value.diagnostics.errors[0].code == "E0503"
+
+
+def test_sm3_arrays_read_at_constant_indices_take_registers_up_to_the_last_read():
+    src = """float4 arr[8]; float4 dyn[4]; float4 b; int i;
+    float4 main() : COLOR { return arr[0] + arr[2] + dyn[i] + b; }"""
+    comp = api.front_end(src, path="t.fx")
+    prog = lower_entry(comp, "main", "ps_3_0", "glsl330", Diagnostics())
+    assert {u.parameter: u.registers for u in prog.uniforms} == {
+        "arr": (0, 3), "dyn": (3, 4), "b": (7, 1), "i": (8, 1)}
+    assert "uniform vec4 arr[8];" in prog.fragment.code

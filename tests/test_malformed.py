@@ -83,6 +83,9 @@ CASES = [
          notes=(("in expansion of macro 'JOIN'", "pp_bad_paste.fx", 2, 7),)),
     # The runaway is reported at the invocation the user wrote, not somewhere inside it.
     Case("pp_macro_runaway", "E0116", 33, 11, ("runs away",)),
+    # F(F(F(...))) 300 deep: stopped at the 202nd F (the 201st nested argument list), by the
+    # preprocessor's own limit, whatever Python's recursion limit is (fxc/check.py raises it).
+    Case("pp_nested_too_deep", "E0116", 2, 413, ("nested more than 200 deep",), width=1),
     # Mutual recursion stops by the hide-set rule; the name left over is then unknown, and the
     # notes walk the invocation chain back to the line the user wrote.
     Case("pp_macro_recursion", "E0204", 2, 11, ("unknown type name 'A'",),
@@ -133,10 +136,8 @@ CASES = [
          notes=(("first defined here", "fx_duplicate_technique.fx", 2, 1),)),
     Case("fx_duplicate_pass", "E0304", 4, 5, ("pass 'P' is defined twice",),
          notes=(("first defined here", "fx_duplicate_pass.fx", 3, 5),)),
-    Case("fx_compile_wrong_args", "E0???", 4, 23, ("Tint",), xfail=(
-        "`compile ps_2_0 Tint(1.0, 2.0)` with one uniform parameter passes `fxc check`; only "
-        "`fxc compile` notices (fxc/lower.py E0505, located at the function 1:1, not at the "
-        "compile expression 4:23)")),
+    Case("fx_compile_wrong_args", "E0424", 4, 23, ("'Tint' has 1 uniform parameter", "2"),
+         notes=(("declared here", "fx_compile_wrong_args.fx", 1, 8),)),
     Case("fx_shader_not_compiled", "E0306", 4, 23, ("PixelShader takes",), width=1),
     Case("fx_sampler_not_state", "E0314", 2, 18, ("'Samp'", "sampler_state"), width=3),
     Case("fx_set_missing_blend_state", "E0310", 4, 23, ("BlendState",), width=7),
@@ -180,12 +181,8 @@ CASES = [
     Case("ty_break_outside_loop", "E0414", 4, 9, ("'break' outside a loop",)),
     # HLSL converts a matrix to a vector only when it is 1xN or Nx1 (fxc.exe: X3017).
     # fxc.exe: X3504 array index out of bounds (a constant index into a vector or matrix).
-    Case("ty_index_out_of_bounds", "E04??", 3, (12, 14), ("out of", "7"), xfail=(
-        "fxc/check.py does not range-check a constant index into a vector: v[7] on a float4 "
-        "passes `fxc check`")),
-    Case("ty_matrix_to_vector", "E0416", 3, 16, ("'float4x4'", "'float4'"), width=5, xfail=(
-        "fxc/check.py accepts float4x4 -> float4 with only W0401 (truncation); fxc.exe says "
-        "X3017 cannot implicitly convert; lowering then fails with an unlocated E0501")),
+    Case("ty_index_out_of_bounds", "E0423", 3, 14, ("out of bounds", "7"), width=1),
+    Case("ty_matrix_to_vector", "E0416", 3, 16, ("'float4x4'", "'float4'"), width=5),
     # --- errors from included files and macro bodies ----------------------------------------
     Case("inc_error_in_include", "E0404", 3, 12, ("intrinsic 'dot'",), file="inc/broken_lib.fxh"),
     Case("inc_syntax_error_in_include", "E0202", 2, 17, ("expected ';' after statement",),
@@ -301,6 +298,12 @@ def test_asm_shader_is_a_warning_not_an_error(capsys):
     # -W makes the warning fail the check.
     rc, out, err = run_check(capsys, "-W", str(path))
     assert rc == 1 and "treated as errors" in err
+    # JSON on stderr, the summary still on stdout.
+    rc, out, err = run_check(capsys, "--diagnostics-format", "json", str(path))
+    assert rc == 0 and "ok (1 techniques" in out
+    (d,) = json.loads(err)
+    assert (d["severity"], d["code"], d["location"]) == (
+        "warning", "W0580", {"file": str(path), "line": 3, "column": 23})
 
 
 # Inputs that are odd rather than wrong (or wrong only in a value): each must give located
@@ -311,16 +314,9 @@ ROBUST = {
                          "instead of warning W0312",
     "fx_bad_viewport_ratio": "fxc/effect_build.py Builder.texture: float('half') on "
                              "ViewportRatio = {\"half\", 1} raises ValueError (internal error)",
-    "rb_big_int_literal": "fxc/check.py const_array/convert_const: an int literal beyond 64 bits "
-                          "raises OverflowError (internal error) instead of a located "
-                          "'literal too large' diagnostic",
-    "rb_int_literal_overflow": "`int a = 4294967296;` passes `fxc check` (no warning) and "
-                               "`fxc compile` dies: fxc/emit/glsl.py expr_as -> fxc/check.py "
-                               "convert_const/const_array raises OverflowError (int32 out of "
-                               "bounds): internal error",
-    "rb_long_expression": "fxc/check.py expr/binary (3 frames per operand) and fxc/emit/glsl.py "
-                          "expr/x_Binary (4 frames) recurse once per operand: a 400-term sum "
-                          "(~330 for check, ~250 for compile) hits RecursionError (internal error)",
+    "rb_big_int_literal": None,
+    "rb_int_literal_overflow": None,
+    "rb_long_expression": None,
 }
 
 
@@ -343,9 +339,6 @@ def test_odd_input_gives_located_diagnostics_not_an_internal_error(name: str, ca
         assert rc == 0 or headers(err), err
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "fxc/lower.py raises E0501 \"cannot convert 'float4x4' to 'float4'\" with no location "
-    "(and fxc/check.py let the conversion through, see ty_matrix_to_vector)"))
 def test_compile_reports_located_errors(capsys, tmp_path):
     path = HERE / "ty_matrix_to_vector.fx"
     rc = cli.main(["compile", "--all", str(path), "-o", str(tmp_path)])

@@ -56,13 +56,15 @@ class GLBackend:
         import moderngl
         from ..runtime.context import shared_context
         self.moderngl = moderngl
-        glc = shared_context(gpu)
+        glc = shared_context(gpu, current=False)   # current only inside active()
+        self.glc = glc
         self.ctx = glc.ctx
         self.renderer = glc.describe()
         self.tags = frozenset({"llvmpipe"} if "llvmpipe" in glc.renderer.lower() else set())
         self.gl = _libgl()
         self._programs: dict[tuple[str, str], Any] = {}
-        self._vbo = self.ctx.buffer(QUAD.tobytes())
+        with glc.active():
+            self._vbo = self.ctx.buffer(QUAD.tobytes())
 
     # --- programs ------------------------------------------------------------------------
     def _program(self, vcode: str, fcode: str):
@@ -75,7 +77,13 @@ class GLBackend:
                 raise DrawFailed(f"GLSL did not compile/link: {e}") from None
         return self._programs[key]
 
-    def draw(self, vs_prog, ps_prog, constants: registers.ConstantFile, sm: float,
+    def draw(self, *args: Any, **kw: Any) -> np.ndarray:
+        """``_draw`` with this backend's context current (another context may have been made
+        current since, e.g. a test helper's or a host's; runtime/context.py)."""
+        with self.glc.active():
+            return self._draw(*args, **kw)
+
+    def _draw(self, vs_prog, ps_prog, constants: registers.ConstantFile, sm: float,
              samplers: dict[int, Sampler], srvs: dict[int, Srv], size: tuple[int, int],
              previous: np.ndarray | None,
              slots: dict[str, tuple[int, int]] | None = None,

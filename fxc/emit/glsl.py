@@ -17,6 +17,10 @@ Invariants:
 - Matrices follow fxc/program.py (HLSL floatRxC = GLSL matRxC, column i = row i): constructors
   and ``M[i]`` carry over; HLSL ``*`` on two matrices is ``matrixCompMult``.
 - Helpers (fmod, logic on bool vectors, lit, ...) are emitted only when used, once each.
+- Arrays of arrays (GLSL 4.30) are stored flat, row by row (``m[i][j]`` -> ``m[i*N + j]``);
+  matrix write masks (``m._m00_m11 = v``) are written element by element; an out/inout
+  argument whose type differs from the parameter's goes through a wrapper that converts on
+  copy-in/copy-out (``f_ow0``), as HLSL does.
 - HLSL before 2021 evaluates every operand of ``&&``, ``||`` and ``?:``: when an operand has side
   effects (assignment, ++/--, a user call, an out argument) the operator is written as a helper
   call (``fxc_and``, ``fxc_or``, ``fxc_sel``), whose arguments GLSL evaluates left to right;
@@ -34,7 +38,7 @@ from .. import ast
 from .. import intrinsics as I
 from .. import types as T
 from ..check import (CheckedModule, Const, FuncSym, VarSym, convert_const,
-                     parse_matrix_swizzle, parse_swizzle)
+                     parse_matrix_swizzle, parse_swizzle, wrap_int)
 from ..types import ArrayType, ErrorType, Numeric, ObjectType, StructType, Type
 
 if TYPE_CHECKING:
@@ -253,6 +257,7 @@ class StageWriter:
         self.indent = 0
         self.tmp_count = 0
         self.local_names: dict[int, str] = {}
+        self.prototypes: list[str] = []
 
     # --- LowerCtx protocol for intrinsics ----------------------------------------------------
     @property
@@ -380,6 +385,14 @@ class StageWriter:
         return self.cm.types.get(id(e), T.ERROR)
 
     def expr_as(self, e: ast.Expr, dst: Type) -> str:
+        try:
+            return self._expr_as(e, dst)
+        except EmitError as err:
+            if err.span is None:
+                err.span = getattr(e, "span", None)
+            raise
+
+    def _expr_as(self, e: ast.Expr, dst: Type) -> str:
         if isinstance(e, ast.InitList):
             return self.init_list(e, dst)
         c = self.literal(e)
@@ -393,7 +406,8 @@ class StageWriter:
         """The folded value of ``e`` (literals included), to write converted constants as
         literals (``2`` -> ``2.0``) instead of constructor calls."""
         if isinstance(e, ast.IntLit):
-            return Const(self.ty(e), (e.value,))
+            t = self.ty(e)
+            return Const(t, (wrap_int(e.value, isinstance(t, Numeric) and t.base == "uint"),))
         if isinstance(e, ast.FloatLit):
             return Const(self.ty(e), (e.value,))
         if isinstance(e, ast.BoolLit):
@@ -412,10 +426,16 @@ class StageWriter:
         m = getattr(self, "x_" + type(e).__name__, None)
         if m is None:
             raise EmitError(f"cannot lower {type(e).__name__} here", getattr(e, "span", None))
-        return m(e)
+        try:
+            return m(e)
+        except EmitError as err:
+            if err.span is None:              # locate at the innermost expression
+                err.span = getattr(e, "span", None)
+            raise
 
     def x_IntLit(self, e: ast.IntLit) -> str:
-        return scalar_lit("uint" if "u" in e.suffix.lower() else "int", e.value)
+        unsigned = "u" in e.suffix.lower()
+        return scalar_lit("uint" if unsigned else "int", wrap_int(e.value, unsigned))
 
     def x_FloatLit(self, e: ast.FloatLit) -> str:
         return float_lit(e.value)
@@ -513,6 +533,9 @@ class StageWriter:
         return len(p) > 3 and p[3] in "123"
 
     def x_Assign(self, e: ast.Assign) -> str:
+        return f"({self.assign_code(e)})"     # inside an expression: (y = f(x)) > 0
+
+    def assign_code(self, e: ast.Assign) -> str:
         tt = self.ty(e.target)
         target = self.lvalue(e.target)
         if e.op == "=":
@@ -600,6 +623,7 @@ class StageWriter:
             callee = self.spec.calls.get(id(e)) if self.spec is not None else None
             bound = callee.binding if callee is not None else {}
             args = []
+            mismatched: list[tuple[int, VarSym, Type]] = []
             for a, p in zip(e.args, target.params):
                 if id(p) in bound:
                     continue                  # bound to a global in the callee's copy
@@ -607,7 +631,14 @@ class StageWriter:
                     args.append(split_sampler(self.expr(a)) if self.o.separate_samplers
                                 else self.expr(a))
                     continue
-                args.append(self.expr(a) if p.is_out else self.expr_as(a, p.type))
+                if p.is_out:
+                    at = self.ty(a)
+                    if isinstance(at, Numeric) and isinstance(p.type, Numeric) and \
+                            T.glsl_name(at) != T.glsl_name(p.type):
+                        mismatched.append((len(args), p, at))
+                    args.append(self.lvalue(a))
+                else:
+                    args.append(self.expr_as(a, p.type))
             # Parameters with defaults that the call leaves out.
             for p in target.params[len(e.args):]:
                 d = p.decl.default
@@ -615,6 +646,8 @@ class StageWriter:
                     raise EmitError(f"missing argument '{p.name}'", e.span)
                 args.append(self.expr_as(d, p.type))
             name = callee.name if callee is not None else self.ir.names[id(target)]
+            if mismatched:
+                name = self.out_wrapper(name, target, bound, mismatched, len(args))
             return f"{name}({', '.join(args)})"
         if isinstance(target, I.Intrinsic):
             sig = self.cm.sigs[id(e)]
@@ -627,8 +660,6 @@ class StageWriter:
                     args.append(self.expr(a))
                 else:
                     args.append(self.expr_as(a, pt))
-            if sig.sampler_kind:
-                self.ir.note_sampler_kind(e.args[0], sig.sampler_kind, self.cm)
             res = sig.result
             if getattr(target.resolve, "componentwise", False) and isinstance(res, Numeric) \
                     and res.is_matrix:
@@ -643,6 +674,42 @@ class StageWriter:
                 return "@stmt:" + code
             return code
         raise EmitError(f"unresolved call '{e.name}'", e.span)
+
+    def out_wrapper(self, name: str, f: FuncSym, bound: dict[int, Any],
+                    mismatched: list[tuple[int, VarSym, Type]], nargs: int) -> str:
+        """A helper calling ``name`` whose out/inout arguments have the caller's types: HLSL
+        converts on copy-in/copy-out, GLSL wants the exact parameter type."""
+        params = [p for p in f.params if id(p) not in bound][:nargs]
+        which = {i: at for i, _, at in mismatched}
+        sig = [f"{'inout' if 'inout' in p.qualifiers else 'out'} {T.glsl_name(which[i])}"
+               if i in which else self.tname(p.type) for i, p in enumerate(params)]
+        key = f"fxc_ow:{name}:{','.join(sig)}"
+        if key in self.helpers:
+            return self.helpers[key].split(" ", 2)[1].split("(")[0]
+        wname = f"{name}_ow{sum(1 for k in self.helpers if k.startswith('fxc_ow:'))}"
+        decls, pre, post, call = [], [], [], []
+        for i, p in enumerate(params):
+            if isinstance(p.type, ObjectType):
+                decls.append(f"{self.tname(p.type)} a{i}")
+                call.append(f"a{i}")
+                continue
+            if i in which:
+                at = which[i]
+                decls.append(f"{sig[i]} a{i}")
+                pre.append(f"{self.tname(p.type)} t{i}" + (
+                    f" = {self.convert(f'a{i}', at, p.type)}" if "inout" in p.qualifiers else "")
+                    + ";")
+                post.append(f"a{i} = {self.convert(f't{i}', p.type, at)};")
+                call.append(f"t{i}")
+            else:
+                decls.append(f"{'in' if not p.is_out else 'inout'} {self.decl(p.type, f'a{i}')}")
+                call.append(f"a{i}")
+        ret = self.tname(f.ret)
+        invoke = f"{name}({', '.join(call)})"
+        body = " ".join(pre) + (f" {ret} r = {invoke}; " if ret != "void" else f" {invoke}; ") + \
+            " ".join(post) + (" return r;" if ret != "void" else "")
+        self.helper(key, f"{ret} {wname}({', '.join(decls)}) {{{body} }}")
+        return wname
 
     def x_MethodCall(self, e: ast.MethodCall) -> str:
         sig = self.cm.methods.get(id(e))
@@ -869,7 +936,7 @@ class StageWriter:
                           " ".join(f"{paren(m)}[{r}][{c}] = {tmp}.{'xyzw'[i]};"
                                    for i, (r, c) in enumerate(comps)) + " }", s.span)
                 return
-        code = self.expr(s.expr)
+        code = self.assign_code(e) if isinstance(e, ast.Assign) else self.expr(e)
         if code.startswith("@stmt:"):
             self.line(code[6:], s.span)
         else:
@@ -889,7 +956,8 @@ class StageWriter:
         if s.init is not None:
             self.stmt(s.init)
         cond = self.truth(self.expr(s.cond), self.ty(s.cond)) if s.cond is not None else ""
-        step = self.expr(s.step) if s.step is not None else ""
+        step = "" if s.step is None else (self.assign_code(s.step) if isinstance(s.step, ast.Assign)
+                                          else self.expr(s.step))
         self.line(f"for (; {cond}; {step})", s.span)
         self.block_body(s.body)
         self.indent -= 1
@@ -970,7 +1038,9 @@ class StageWriter:
                     params.append(f"{t} {name}")
                 continue
             params.append(q + self.decl(p.type, name))
-        self.line(f"{self.tname(f.ret)} {spec.name}({', '.join(params)})", f.decl.span)
+        header = f"{self.tname(f.ret)} {spec.name}({', '.join(params)})"
+        self.prototypes.append(header + ";")
+        self.line(header, f.decl.span)
         assert f.decl.body is not None
         self.s_Block(f.decl.body)
         self.line("")
@@ -1095,10 +1165,12 @@ def _write_main(w: StageWriter, ir: "StageIR") -> None:
     w.line("}")
 
 
-def _interp(v: Any) -> str:
+def _interp(v: Any, options: GlslOptions = GLSL330) -> str:
     q = "flat" if v.flat else v.interpolation
-    if q == "sample" and not (v.flat):
+    if q == "sample" and options.version < 400:
         q = "centroid"          # per-sample interpolation needs GLSL 4.00: closest is centroid
+    if q == "noperspective" and options.es:
+        q = ""                  # GLSL ES 3.00 has no noperspective
     return f"{q} " if q else ""
 
 
@@ -1191,13 +1263,13 @@ def write_stage(ir: "StageIR", cm: CheckedModule, options: GlslOptions,
             head.append(f"layout(location = {v.location}) in {v.decl_type} {v.glsl};")
         else:
             lay = f"layout(location = {v.location}) " if loc450 else ""
-            head.append(f"{lay}{_interp(v)}in {v.decl_type} {v.glsl};")
+            head.append(f"{lay}{_interp(v, options)}in {v.decl_type} {v.glsl};")
     for v in ir.outputs:
         if v.decl_type is None:
             continue
         if ir.stage == "vertex":
             lay = f"layout(location = {v.location}) " if loc450 else ""
-            head.append(f"{lay}{_interp(v)}out {v.decl_type} {v.glsl};")
+            head.append(f"{lay}{_interp(v, options)}out {v.decl_type} {v.glsl};")
         else:
             head.append(f"layout(location = {v.location}) out {v.decl_type} {v.glsl};")
     for s in ir.statics:
@@ -1209,6 +1281,8 @@ def write_stage(ir: "StageIR", cm: CheckedModule, options: GlslOptions,
             head.append(f"{w.decl(s.type, n)};")
     if ir.stage == "vertex":
         w.helper("fxc_d3d_position", D3D_POSITION)
+    if any(k.startswith("fxc_ow:") for k in w.helpers):
+        head += w.prototypes          # out-argument wrappers call user functions
     for key, code in w.helpers.items():
         if code and not key.startswith("#"):
             head.append(code)
@@ -1253,5 +1327,20 @@ def default_vertex_shader(ps_inputs: Sequence[Any], options: GlslOptions,
     out.append("{")
     out += body
     out.append("    gl_Position = fxc_d3d_position(a_POSITION0);")
+    out.append("}")
+    return "\n".join(out) + "\n"
+
+
+def default_fragment_shader(has_color: bool, options: GlslOptions) -> str:
+    """The pixel stage of a pass with ``PixelShader = NULL`` (D3D9 fixed function: the
+    diffuse colour, COLOR0, when the vertex shader writes one; else white)."""
+    out = [options.header, "// fxc: default pixel shader"]
+    lay = "layout(location = 16) " if options.version >= 450 else ""
+    if has_color:
+        out.append(f"{lay}in vec4 v_COLOR0;")
+    out.append("layout(location = 0) out vec4 o_COLOR0;")
+    out.append("void main()")
+    out.append("{")
+    out.append(f"    o_COLOR0 = {'v_COLOR0' if has_color else 'vec4(1.0)'};")
     out.append("}")
     return "\n".join(out) + "\n"

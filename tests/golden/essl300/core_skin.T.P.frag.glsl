@@ -45,7 +45,7 @@ vec4 PS(VO i)
     split(c, m, k);
     float a;
     float b;
-    a = b = 0.0;
+    a = (b = 0.0);
     ivec3 ip = ivec3(c.xyz);
     if ((ip.x != 0))
     {

@@ -1,0 +1,213 @@
+"""The product as a newcomer uses it: the CLI on good and bad input, the README's Python API.
+
+Each test pins a bug found by trying the product (QA): bad input gets a clear E-code message,
+exit 1, no traceback and no file left behind; outputs are ordinary files; the runtime keeps
+rendering correctly when its process holds another GL context.
+"""
+from __future__ import annotations
+
+import io
+import os
+import stat
+from contextlib import redirect_stderr, redirect_stdout
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fxc.cli import main as fxc_main
+from fxc.diagnostics import FxcError
+
+ROOT = Path(__file__).resolve().parents[1]
+SAMPLES = ROOT / "samples"
+
+CONSTANT_FX = """
+float4x4 matWVP : WorldViewProjection;
+float4 tint = {0.25, 0.5, 0.75, 1.0};
+float4 VS(float4 p : POSITION) : POSITION { return mul(p, matWVP); }
+float4 PS() : COLOR { return tint; }
+technique Main { pass p0 { VertexShader = compile vs_2_0 VS(); PixelShader = compile ps_2_0 PS(); } }
+"""
+
+
+def run_cli(*argv: str) -> tuple[int, str, str]:
+    out, err = io.StringIO(), io.StringIO()
+    with redirect_stdout(out), redirect_stderr(err):
+        rc = fxc_main([str(a) for a in argv])
+    return rc, out.getvalue(), err.getvalue()
+
+
+@pytest.fixture
+def constant_fx(tmp_path: Path) -> Path:
+    p = tmp_path / "constant.fx"
+    p.write_text(CONSTANT_FX)
+    return p
+
+
+def assert_clean_error(rc: int, err: str, code: str) -> None:
+    assert rc == 1, err
+    assert f"error[{code}]" in err, err
+    assert "Traceback" not in err and "internal error" not in err, err
+
+
+# --- the GL context ------------------------------------------------------------------------
+
+def test_render_is_right_after_another_context_is_made(constant_fx: Path) -> None:
+    """A second moderngl context in the process (a test helper, a host app) used to receive
+    the runtime's raw GL calls: the next render came back black. Expected: the constant
+    colour 'tint' at the sphere's centre (8-bit frame buffer: 1/255 tolerance)."""
+    import moderngl
+
+    from fxc.runtime import Runtime
+    rt = Runtime()
+    fx = rt.load(constant_fx)
+    before = fx.technique("Main").render(size=(16, 16))
+    other = moderngl.create_standalone_context(backend="egl")
+    try:
+        after = fx.technique("Main").render(size=(16, 16))
+        # ... and the host's context is current again afterwards: its own clear lands in its
+        # own framebuffer (1, 0, 0, 1), not in the runtime's context.
+        fbo = other.framebuffer(color_attachments=[other.texture((2, 2), 4, dtype="f4")])
+        fbo.use()
+        fbo.clear(1.0, 0.0, 0.0, 1.0)
+        host = np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32).reshape(2, 2, 4)
+    finally:
+        other.release()
+    assert np.array_equal(host, np.tile([1.0, 0.0, 0.0, 1.0], (2, 2, 1)))
+    want = np.array([0.25, 0.5, 0.75, 1.0])
+    assert np.allclose(before[8, 8], want, atol=1 / 255)
+    assert np.allclose(after[8, 8], want, atol=1 / 255)
+    assert np.array_equal(before, after)
+
+
+# --- writing images ------------------------------------------------------------------------
+
+def _only(folder: Path) -> list[str]:
+    return sorted(p.name for p in folder.iterdir())
+
+
+def test_unknown_image_extension_is_refused_before_rendering(tmp_path: Path, constant_fx: Path) -> None:
+    rc, _, err = run_cli("render", constant_fx, "-o", tmp_path / "x.xyz", "--size", "8x8")
+    assert_clean_error(rc, err, "E0616")
+    assert "'.xyz'" in err and ".fxc-" not in err       # names the user's file, not a temp file
+    assert _only(tmp_path) == ["constant.fx"]
+
+
+@pytest.mark.parametrize("where", ["under_a_file", "a_folder"])
+def test_unwritable_output_is_an_error_not_a_crash(tmp_path: Path, constant_fx: Path,
+                                                   where: str) -> None:
+    (tmp_path / "afile").write_text("x")
+    (tmp_path / "adir").mkdir()
+    out = tmp_path / ("afile/x.png" if where == "under_a_file" else "adir")
+    rc, stdout, err = run_cli("render", constant_fx, "-o", out, "--size", "8x8")
+    assert_clean_error(rc, err, "E0616")
+    assert "wrote" not in stdout                          # checked before rendering
+    assert _only(tmp_path) == ["adir", "afile", "constant.fx"]
+    assert _only(tmp_path / "adir") == []
+
+
+def test_write_image_errors_leave_nothing(tmp_path: Path) -> None:
+    from fxc.runtime.textures import write_image
+    (tmp_path / "afile").write_text("x")
+    with pytest.raises(FxcError) as e:
+        write_image(str(tmp_path / "afile" / "x.png"), np.zeros((2, 2, 4), np.float32))
+    assert "E0616" in str(e.value)
+    with pytest.raises(FxcError):
+        write_image(str(tmp_path / "x.nope"), np.zeros((2, 2, 4), np.float32))
+    assert _only(tmp_path) == ["afile"]
+
+
+def test_images_are_ordinary_files(tmp_path: Path) -> None:
+    """mkstemp makes 0600 files: an image written for others (a build, a web page) could not
+    be read by them. Expected: 0666 & ~umask."""
+    from fxc.runtime.textures import write_image
+    old = os.umask(0o022)
+    try:
+        write_image(str(tmp_path / "x.png"), np.ones((2, 2, 4), np.float32))
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE((tmp_path / "x.png").stat().st_mode) == 0o644
+
+
+# --- command-line mistakes -----------------------------------------------------------------
+
+def test_unknown_technique_names_the_ones_there_are(tmp_path: Path, constant_fx: Path) -> None:
+    rc, _, err = run_cli("render", constant_fx, "-o", tmp_path / "x.png", "--technique", "Nope")
+    assert_clean_error(rc, err, "E0612")
+    assert "techniques: Main" in err
+    assert ":1:1:" not in err          # a command-line mistake has no place in the file
+
+
+def test_unknown_parameter_names_the_ones_there_are(tmp_path: Path, constant_fx: Path) -> None:
+    rc, _, err = run_cli("render", constant_fx, "-o", tmp_path / "x.png", "--set", "nope=1")
+    assert_clean_error(rc, err, "E0614")
+    assert "'nope'" in err and "tint" in err and ":1:1:" not in err
+
+
+def test_unknown_texture_name_is_an_error(tmp_path: Path, constant_fx: Path) -> None:
+    """--texture with a name no effect has used to be ignored silently."""
+    img = tmp_path / "t.png"
+    from fxc.runtime.textures import write_image
+    write_image(str(img), np.ones((2, 2, 4), np.float32))
+    rc, _, err = run_cli("render", constant_fx, "-o", tmp_path / "x.png", "--texture", f"foo={img}")
+    assert_clean_error(rc, err, "E0604")
+    assert "'foo'" in err
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_frames_zero_is_refused(tmp_path: Path, constant_fx: Path) -> None:
+    rc, _, err = run_cli("render", constant_fx, "-o", tmp_path / "x.png", "--frames", "0")
+    assert_clean_error(rc, err, "E0605")
+
+
+@pytest.mark.parametrize("size", ["0x0", "abc", "10x", "99999x2"])
+def test_bad_size(tmp_path: Path, constant_fx: Path, size: str) -> None:
+    rc, _, err = run_cli("render", constant_fx, "-o", tmp_path / "x.png", "--size", size)
+    assert_clean_error(rc, err, "E0605")
+
+
+def test_demo_of_a_missing_folder(tmp_path: Path) -> None:
+    rc, _, err = run_cli("demo", tmp_path / "nope", "-o", tmp_path / "out")
+    assert_clean_error(rc, err, "E0613")
+    assert not (tmp_path / "out").exists()
+
+
+def test_demo_into_an_unwritable_place_fails_before_rendering(tmp_path: Path) -> None:
+    (tmp_path / "afile").write_text("x")
+    rc, stdout, err = run_cli("demo", SAMPLES, "-o", tmp_path / "afile")
+    assert_clean_error(rc, err, "E0616")
+    assert "rendered" not in stdout
+
+
+# --- fxc info --registers ------------------------------------------------------------------
+
+def test_register_map_says_which_stage(capsys: pytest.CaptureFixture[str]) -> None:
+    """D3D9 vertex and pixel shaders have separate constant files: bloom's BrightPass has
+    ViewportPixelSize in vs c0 and BloomThreshold in ps c0; without a stage column the map
+    read as two parameters in one register."""
+    rc = fxc_main(["info", str(SAMPLES / "bloom.fx"), "--registers"])
+    out = capsys.readouterr().out
+    assert rc == 0
+    rows = [[c.strip() for c in line.split("│")[1:-1]] for line in out.splitlines()
+            if line.startswith("│") and "Bloom/BrightPass" in line]
+    got = {(r[1], r[2], r[4]) for r in rows if len(r) == 5}
+    assert ("ps", "BloomThreshold", "c0") in got
+    assert ("vs", "ViewportPixelSize", "c0") in got
+
+
+# --- README -------------------------------------------------------------------------------
+
+def test_readme_python_example_runs_verbatim(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The README's Python block, run from the repository root as written; the sphere's centre
+    must be the lit material colour (red dominant), the corner the clear colour (0)."""
+    text = (ROOT / "README.md").read_text()
+    block = text.split("```python\n", 1)[1].split("```", 1)[0]
+    monkeypatch.chdir(ROOT)
+    scope: dict = {}
+    exec(compile(block, "README.md", "exec"), scope)
+    image = scope["image"]
+    assert image.shape == (256, 256, 4) and image.dtype == np.float32
+    centre = image[128, 128]
+    assert centre[0] > 2 * centre[1] and centre[3] == 1.0
+    assert np.all(image[0, 0] == 0)
+    assert scope["program"].fragment.code.startswith("#version 330")

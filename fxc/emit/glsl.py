@@ -454,6 +454,9 @@ class StageWriter:
         if n is not None:
             return n
         if sym.kind in ("global", "static"):
+            if isinstance(sym.type, ArrayType) and isinstance(sym.type.elem, ObjectType):
+                raise EmitError(f"arrays of samplers or textures ('{sym.name}') are not "
+                                "supported", getattr(e, "span", None))
             raise EmitError(f"'{sym.name}' is not available in this stage", getattr(e, "span", None))
         return self.local_names.setdefault(id(sym), safe_name(sym.name))
 

@@ -7,8 +7,10 @@ any other exception into an "internal error" message (never a traceback, unless 
 from __future__ import annotations
 
 import argparse
+import importlib
 import os
 import sys
+from typing import Any
 
 from . import __version__
 from .diagnostics import FxcError
@@ -121,6 +123,20 @@ def parse_defines(items: list[str]) -> dict[str, str]:
     return out
 
 
+# Each command's module, imported only when that command runs (start-up stays fast).
+COMMAND_MODULES = {
+    "check": "fxc.cli_info", "info": "fxc.cli_info",
+    "compile": "fxc.cli_compile",
+    "render": "fxc.cli_render", "demo": "fxc.cli_render",
+    "stability": "fxc.cli_numerics", "accuracy": "fxc.cli_numerics",
+    "conformance": "fxc.conformance.cli",
+}
+
+
+def _command_module(command: str) -> Any:
+    return importlib.import_module(COMMAND_MODULES[command])
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = build_parser()
     args = ap.parse_args(argv)
@@ -128,17 +144,7 @@ def main(argv: list[str] | None = None) -> int:
         ap.print_help()
         return 2
     try:
-        if args.command in ("check", "info"):
-            from . import cli_info as mod
-        elif args.command == "compile":
-            from . import cli_compile as mod
-        elif args.command in ("render", "demo"):
-            from . import cli_render as mod
-        elif args.command in ("stability", "accuracy"):
-            from . import cli_numerics as mod
-        else:
-            from .conformance import cli as mod
-        return int(mod.run(args) or 0)
+        return int(_command_module(args.command).run(args) or 0)
     except FxcError as e:
         fmt = getattr(args, "diagnostics_format", "caret")
         print(e.diagnostics.render(fmt), file=sys.stderr)

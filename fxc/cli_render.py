@@ -104,11 +104,23 @@ def run(args: argparse.Namespace) -> int:
     if path.lower().endswith(".toml"):
         scene = load_scene(path)
     else:
+        from .cli_info import not_an_effect
+        why = not_an_effect(path)
+        if why:
+            d = Diagnostics()
+            d.error("E0001", why)
+            raise FxcError(d)
         fx = rt.load(path, defines=defines, include_dirs=args.include_dirs)
         scene = default_scene(path, fx.is_post, args.input_image)
         if defines:
             for o in [*scene.objects, *scene.post]:
                 o.defines = dict(defines)
+    if inp is not None and not scene.post and not scene.input_image:
+        # An object effect draws its meshes: the image would be dropped without a word.
+        d = Diagnostics()
+        d.error("E0604", f"--input: {path} has no post-process effect to read an input image "
+                         f"(STANDARDSGLOBAL ScriptOrder=\"postprocess\" or a [[post]] chain)")
+        raise FxcError(d)
     if inp is not None and scene.post:
         scene.size_from_input = True if size is None and not path.lower().endswith(".toml") else scene.size_from_input
     if args.frames < 1:

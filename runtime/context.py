@@ -76,12 +76,14 @@ class GLContext:
 
 
 _EGL_DRAW, _EGL_READ = 0x3059, 0x305A
-_egl_lib: ctypes.CDLL | None | bool = None
+_egl_lib: ctypes.CDLL | None = None
+_egl_tried = False
 
 
 def _egl() -> ctypes.CDLL | None:
-    global _egl_lib
-    if _egl_lib is None:
+    global _egl_lib, _egl_tried
+    if not _egl_tried:
+        _egl_tried = True
         try:
             lib = ctypes.CDLL("libEGL.so.1")
             for name in ("eglGetCurrentContext", "eglGetCurrentDisplay"):
@@ -92,8 +94,8 @@ def _egl() -> ctypes.CDLL | None:
             lib.eglMakeCurrent.restype = ctypes.c_uint
             _egl_lib = lib
         except OSError:
-            _egl_lib = False
-    return _egl_lib or None
+            _egl_lib = None
+    return _egl_lib
 
 
 def _egl_current() -> tuple[int, int, int, int] | None:

@@ -109,18 +109,69 @@ class Scene:
 
 # ---- loading ----------------------------------------------------------------------------------
 
+def _key_loc(path: str, what: str) -> Location:
+    """Where ``what`` ('output.size', 'objects[1].rotate', 'lights') is written in the scene
+    file: tomllib keeps no positions, so the text is searched (the key's first line after its
+    table header; the table header itself for a whole table); line 1 when not found."""
+    import re
+    raw = what.split(".")
+    m = re.search(r"\[(\d+)\]$", raw[0])
+    index = int(m.group(1)) if m else 0          # objects[2]: the third [[objects]] header
+    parts = [re.sub(r"\[\d+\]$", "", x) for x in raw]
+    key, table = parts[-1], parts[0] if len(parts) > 1 else None
+    try:
+        with open(path, encoding="utf-8", errors="replace") as f:
+            lines = f.read().splitlines()
+    except OSError:
+        return Location(path, 1, 1)
+    in_table = table is None
+    for i, line in enumerate(lines, 1):
+        t = line.strip()
+        if t.startswith("["):
+            name = t.strip("[]").strip()
+            if table is None and name == key:
+                return Location(path, i, line.index("[") + 1)
+            if table is not None and name == table:
+                index -= 1
+            in_table = table is not None and index < 0 and (
+                name == table or name.startswith(table + "."))
+            if in_table and name == table and index < -1:
+                break                                  # past the wanted entry
+            continue
+        if in_table and re.match(rf"{re.escape(key)}\s*=", t):
+            return Location(path, i, line.index(key) + 1)
+    return Location(path, 1, 1)
+
+
 def _vec(v: Any, n: int, what: str, path: str) -> tuple[float, ...]:
-    if isinstance(v, (int, float)):
+    if isinstance(v, (int, float)) and not isinstance(v, bool):
         return tuple([float(v)] * n)
-    if not isinstance(v, list) or len(v) != n or not all(isinstance(x, (int, float)) for x in v):
-        raise error("E0613", f"{what}: expected a list of {n} numbers, got {v!r}", Location(path, 1, 1))
+    if not isinstance(v, list) or len(v) != n or not all(
+            isinstance(x, (int, float)) and not isinstance(x, bool) for x in v):
+        raise error("E0613", f"{what}: expected a list of {n} numbers, got {v!r}",
+                    _key_loc(path, what))
     return tuple(float(x) for x in v)
+
+
+def _num(v: Any, what: str, path: str, ok: Any, rule: str) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not ok(float(v)):
+        raise error("E0613", f"{what}: expected {rule}, got {v!r}", _key_loc(path, what))
+    return float(v)
+
+
+def _tables(data: dict, key: str, path: str) -> list[dict]:
+    """An array of tables (``[[objects]]``)."""
+    v = data.get(key, [])
+    if not isinstance(v, list) or not all(isinstance(x, dict) for x in v):
+        raise error("E0613", f"'{key}' must be an array of tables ([[{key}]])",
+                    _key_loc(path, key))
+    return v
 
 
 def _table(d: dict, key: str, path: str) -> dict:
     v = d.get(key, {})
     if not isinstance(v, dict):
-        raise error("E0613", f"'{key}' must be a table", Location(path, 1, 1))
+        raise error("E0613", f"'{key}' must be a table", _key_loc(path, key))
     return v
 
 
@@ -133,6 +184,9 @@ def parse_scene(data: dict, path: str) -> Scene:
     out = _table(data, "output", path)
     if "size" in out:
         w, h = _vec(out["size"], 2, "output.size", path)
+        if w != int(w) or h != int(h) or not (1 <= w <= 16384 and 1 <= h <= 16384):
+            raise error("E0613", f"output.size: expected [W, H] with whole numbers 1..16384, "
+                                 f"got {out['size']!r}", _key_loc(path, "output.size"))
         s.size = (int(w), int(h))
     if "format" in out:
         s.format = str(out["format"])
@@ -143,19 +197,25 @@ def parse_scene(data: dict, path: str) -> Scene:
     for k in ("eye", "at", "up"):
         if k in cam:
             setattr(c, k, _vec(cam[k], 3, f"camera.{k}", path))
-    for k in ("fov_y", "near", "far"):
-        if k in cam:
-            setattr(c, k, float(cam[k]))
+    if "fov_y" in cam:
+        c.fov_y = _num(cam["fov_y"], "camera.fov_y", path, lambda x: 0 < x < 180,
+                       "degrees between 0 and 180")
+    if "near" in cam:
+        c.near = _num(cam["near"], "camera.near", path, lambda x: x > 0, "a number > 0")
+    if "far" in cam:
+        c.far = _num(cam["far"], "camera.far", path, lambda x: x > c.near,
+                     f"a number > near ({c.near:g})")
     s.camera = c
-    for i, ld in enumerate(data.get("lights", [])):
+    for i, ld in enumerate(_tables(data, "lights", path)):
         light = Light(name=str(ld.get("name", f"PointLight{i}")))
         for k in ("position", "direction", "color", "ambient", "specular"):
             if k in ld:
                 setattr(light, k, _vec(ld[k], 3, f"lights[{i}].{k}", path))
         s.lights.append(light)
-    for i, od in enumerate(data.get("objects", [])):
+    for i, od in enumerate(_tables(data, "objects", path)):
         if "mesh" not in od or "effect" not in od:
-            raise error("E0613", f"objects[{i}] needs 'mesh' and 'effect'", Location(path, 1, 1))
+            raise error("E0613", f"objects[{i}] needs 'mesh' and 'effect'",
+                        _key_loc(path, "objects"))
         o = SceneObject(str(od["mesh"]), str(od["effect"]), od.get("technique"))
         for k in ("translate", "rotate", "scale"):
             if k in od:
@@ -164,7 +224,7 @@ def parse_scene(data: dict, path: str) -> Scene:
         o.textures = _strs(_table(od, "textures", path))
         o.defines = _strs(_table(od, "defines", path))
         s.objects.append(o)
-    for i, pd in enumerate(data.get("post", [])):
+    for i, pd in enumerate(_tables(data, "post", path)):
         if "effect" not in pd:
             raise error("E0613", f"post[{i}] needs 'effect'", Location(path, 1, 1))
         s.post.append(PostEffect(str(pd["effect"]), pd.get("technique"),
@@ -174,7 +234,7 @@ def parse_scene(data: dict, path: str) -> Scene:
     inp = _table(data, "input", path)
     if "image" in inp:
         s.input_image = str(inp["image"])
-    for i, vd in enumerate(data.get("variants", [])):
+    for i, vd in enumerate(_tables(data, "variants", path)):
         if "name" not in vd:
             raise error("E0613", f"variants[{i}] needs 'name'", Location(path, 1, 1))
         s.variants.append(Variant(str(vd["name"]), dict(_table(vd, "params", path))))
@@ -330,7 +390,7 @@ class SceneRenderer:
                 fx = prepare(p.effect, p.params, p.defines, p.textures)
                 tech = fx.choose(technique if technique and _has(fx, technique) else p.technique)
                 posts.append((fx, tech, p.params))
-            effects = [fx for fx, *_ in [*objects, *posts]]
+            effects: list[Any] = [o[0] for o in objects] + [p[0] for p in posts]
             # Command-line mistakes: no location (a caret on line 1 of the file would point at
             # nothing); the message names the file and what it does have.
             if technique and not any(_has(fx, technique) for fx in effects):

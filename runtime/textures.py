@@ -162,14 +162,21 @@ def read_image(path: str, srgb: bool = False) -> Image:
 
 
 def _existing(path: str) -> str | None:
-    """``path`` if it exists, else a case-insensitive match (files written on Windows)."""
+    """``path`` if it exists, else a match ignoring letter case in every component below the
+    first folder that exists (effects written on Windows: 'Textures\\Bricks.PNG' for
+    textures/bricks.png)."""
     if os.path.exists(path):
         return path
     folder, base = os.path.split(path)
+    if not base or folder == path:
+        return None
+    parent = folder if (not folder or os.path.isdir(folder)) else _existing(folder)
+    if parent is None:
+        return None
     try:
-        for entry in os.listdir(folder or "."):
+        for entry in sorted(os.listdir(parent or ".")):
             if entry.lower() == base.lower():
-                return os.path.join(folder, entry)
+                return os.path.join(parent, entry)
     except OSError:
         pass
     return None

@@ -211,3 +211,113 @@ def test_readme_python_example_runs_verbatim(monkeypatch: pytest.MonkeyPatch) ->
     assert centre[0] > 2 * centre[1] and centre[3] == 1.0
     assert np.all(image[0, 0] == 0)
     assert scope["program"].fragment.code.startswith("#version 330")
+
+
+# --- inputs that are not effects -----------------------------------------------------------
+
+@pytest.mark.parametrize("command", ["check", "info", "render"])
+def test_a_scene_file_given_to_check_is_named_as_such(tmp_path: Path, command: str) -> None:
+    if command == "render":
+        # render takes scenes; the binary case is the one to test there
+        png = SAMPLES / "textures" / "test_image.png"
+        rc, _, err = run_cli("render", png, "-o", tmp_path / "x.png")
+        assert_clean_error(rc, err, "E0001")
+        assert "not a text file" in err and "\\udc" not in err
+        return
+    rc, _, err = run_cli(command, SAMPLES / "phong.toml")
+    assert_clean_error(rc, err, "E0001")
+    assert "scene file" in err and "fxc render" in err
+    assert "#Per" not in err                    # not read as preprocessor lines
+
+
+def test_binary_and_utf16_inputs(tmp_path: Path) -> None:
+    garbage = tmp_path / "g.fx"
+    garbage.write_bytes(b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR" + bytes(range(256)))
+    rc, _, err = run_cli("check", garbage)
+    assert_clean_error(rc, err, "E0001")
+    assert "binary" in err and "\\udc" not in err
+    u16 = tmp_path / "u.fx"
+    u16.write_bytes("float4 PS() : COLOR { return 1; }\n".encode("utf-16"))
+    rc, _, err = run_cli("check", u16)
+    assert_clean_error(rc, err, "E0001")
+    assert "UTF-16" in err
+
+
+def test_latin1_comments_are_still_read(tmp_path: Path) -> None:
+    """Legacy effects carry ANSI (cp1252) comments: they must not be taken for binary."""
+    p = tmp_path / "l.fx"
+    p.write_bytes(b"// ilumina\xe7\xe3o\nfloat4 PS() : COLOR { return 1; }\n"
+                  b"technique T { pass P { PixelShader = compile ps_2_0 PS(); } }\n")
+    rc, out, err = run_cli("check", p)
+    assert rc == 0, err
+    assert "ok (1 techniques" in out
+
+
+# --- scene files ---------------------------------------------------------------------------
+
+def _scene(tmp_path: Path, body: str) -> Path:
+    p = tmp_path / "s.toml"
+    p.write_text(body + f'\n[[objects]]\nmesh = "cube"\neffect = "{SAMPLES / "phong.fx"}"\n')
+    return p
+
+
+@pytest.mark.parametrize("body, line, words", [
+    ("[output]\nsize = [0, -1]", 2, "1..16384"),          # was ZeroDivisionError
+    ('[camera]\nfov_y = "wide"', 2, "between 0 and 180"),  # was ValueError
+    ("[camera]\nnear = 5.0\nfar = 1.0", 3, "> near"),
+    ("lights = 3", 1, "array of tables"),                   # was AttributeError
+])
+def test_bad_scene_values_are_located(tmp_path: Path, body: str, line: int, words: str) -> None:
+    p = _scene(tmp_path, body)
+    rc, _, err = run_cli("render", p, "-o", tmp_path / "x.png")
+    assert_clean_error(rc, err, "E0613")
+    assert f"s.toml:{line}:" in err and words in err
+
+
+def test_scene_error_points_at_the_right_object(tmp_path: Path) -> None:
+    fx = SAMPLES / "phong.fx"
+    p = tmp_path / "s.toml"
+    p.write_text(f'[[objects]]\nmesh = "cube"\neffect = "{fx}"\nrotate = [1, 2, 3]\n'
+                 f'[[objects]]\nmesh = "cube"\neffect = "{fx}"\nrotate = [1, 2]\n')
+    rc, _, err = run_cli("render", p, "-o", tmp_path / "x.png")
+    assert_clean_error(rc, err, "E0613")
+    assert "s.toml:8:1:" in err and "objects[1].rotate" in err
+
+
+def test_input_image_for_an_object_effect_is_an_error(tmp_path: Path, constant_fx: Path) -> None:
+    """--input on an effect that draws meshes used to be dropped without a word."""
+    rc, _, err = run_cli("render", constant_fx, "--input", SAMPLES / "textures" / "checker.png",
+                         "-o", tmp_path / "x.png")
+    assert_clean_error(rc, err, "E0604")
+    assert "post-process" in err and not (tmp_path / "x.png").exists()
+
+
+# --- fxc conformance -----------------------------------------------------------------------
+
+def test_conformance_on_nothing_to_run_is_an_error(tmp_path: Path) -> None:
+    """An empty folder or a non-shader_test file used to report '0 tests' and exit 0."""
+    (tmp_path / "empty").mkdir()
+    rc, _, err = run_cli("conformance", tmp_path / "empty")
+    assert rc == 2 and "no .shader_test files" in err
+    (tmp_path / "blank.shader_test").write_text("")
+    rc, out, _ = run_cli("conformance", tmp_path / "blank.shader_test")
+    assert rc == 1 and "not a shader_test file" in out
+
+
+def test_conformance_unknown_shader_model(tmp_path: Path) -> None:
+    rc, _, err = run_cli("conformance", "--sm", "9", ROOT / "tests" / "conformance")
+    assert rc == 2 and "unknown shader model '9'" in err
+
+
+# --- legacy (Windows-authored) content -----------------------------------------------------
+
+def test_resource_name_with_windows_separators_and_case(tmp_path: Path) -> None:
+    """'Textures\\\\Checker.PNG' written on Windows names textures/checker.png here: every
+    path component is matched ignoring case, not only the file name."""
+    from fxc.runtime.textures import resolve
+    (tmp_path / "textures").mkdir()
+    (tmp_path / "textures" / "checker.png").write_bytes(b"x")
+    got = resolve("Textures\\Checker.PNG", str(tmp_path))
+    assert got is not None and os.path.samefile(got, tmp_path / "textures" / "checker.png")
+    assert resolve("Textures\\Nope.png", str(tmp_path)) is None
+    assert resolve("Nope\\Checker.png", str(tmp_path / "nowhere")) is None

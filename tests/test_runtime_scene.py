@@ -72,7 +72,8 @@ def test_parse_full_scene(tmp_path):
 @pytest.mark.parametrize("text,needle,line", [
     ("[output\nsize = 1", "bad TOML", 1),
     ("[[objects]]\nmesh = 'sphere'\n", "needs 'mesh' and 'effect'", 1),
-    ("[output]\nsize = [1, 2, 3]\n[[post]]\neffect='a.fx'\n", "output.size", 1),
+    # located on the key's line (tomllib keeps no positions: scene._key_loc finds it)
+    ("[output]\nsize = [1, 2, 3]\n[[post]]\neffect='a.fx'\n", "output.size", 2),
     ("[output]\nsize = [8, 8]\n", "no objects", 1),
 ])
 def test_scene_errors(tmp_path, text, needle, line):

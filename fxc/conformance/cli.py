@@ -26,13 +26,21 @@ def collect(paths: list[str]) -> list[str]:
     return sorted(dict.fromkeys(out))
 
 
+# The D3D shader models a .shader_test can target (profiles vs/ps_2_0 .. 5_0).
+KNOWN_MODELS = (2.0, 3.0, 4.0, 4.1, 5.0)
+
+
 def models_from(values: list[str]) -> tuple[float, ...]:
     if not values:
         return DEFAULT_MODELS
     out = []
     for v in values:
         for part in v.split(","):
-            out.append(parse_model(part))
+            m = parse_model(part)
+            if m not in KNOWN_MODELS:
+                raise ConditionError(f"unknown shader model '{part.strip()}' (use "
+                                     + ", ".join(f"{k:.1f}" for k in KNOWN_MODELS) + ")")
+            out.append(m)
     return tuple(dict.fromkeys(out))
 
 
@@ -69,6 +77,10 @@ def run(args) -> int:
     missing = [f for f in files if not os.path.exists(f)]
     if missing:
         print(f"fxc conformance: no such file: {missing[0]}", file=sys.stderr)
+        return 2
+    if not files:
+        print(f"fxc conformance: no .shader_test files in {', '.join(args.paths)}",
+              file=sys.stderr)
         return 2
     from .gl import GLBackend
     # llvmpipe unless --gpu: CI results must not depend on the machine's GPU driver.

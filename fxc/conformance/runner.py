@@ -186,6 +186,10 @@ class Runner:
             return [CaseResult(path, e.line, 0.0, "file", "error", f"syntax: {e.message}")]
         except OSError as e:
             return [CaseResult(path, 0, 0.0, "file", "error", f"cannot read: {e.strerror}")]
+        if not f.sections:
+            # e.g. an .fx or an empty file passed by mistake: "0 tests, exit 0" would hide it.
+            return [CaseResult(path, 1, 0.0, "file", "error",
+                               "no shader or [test] sections: not a shader_test file")]
         return self.run_file(f)
 
     def run_file(self, f: ShaderTestFile) -> list[CaseResult]:

@@ -3,7 +3,7 @@
 VENV   := .venv
 PY     := $(VENV)/bin/python
 FXC    := $(VENV)/bin/fxc
-APT_PKGS := libegl1 libgl1 libgl1-mesa-dri glslang-tools spirv-tools
+APT_PKGS := python3-venv libegl1 libgl1 libgl1-mesa-dri glslang-tools spirv-tools
 STAMP  := $(VENV)/.installed
 
 .PHONY: demo test setup apt venv naga bench clean
@@ -27,9 +27,18 @@ $(STAMP): pyproject.toml
 
 venv: $(STAMP)
 
+# naga (WGSL/MSL) comes from cargo. Without a Rust toolchain the step warns instead of failing
+# `make demo`/`make test`: only the WGSL/MSL back ends need naga, and their tests skip.
 naga:
-	@command -v naga >/dev/null 2>&1 || test -x $$HOME/.cargo/bin/naga || { \
-	  echo "setup: cargo install naga-cli"; cargo install naga-cli --locked -q; }
+	@export PATH="$$HOME/.cargo/bin:$$PATH"; \
+	if ! command -v naga >/dev/null 2>&1; then \
+	  if command -v cargo >/dev/null 2>&1; then \
+	    echo "setup: cargo install naga-cli"; \
+	    cargo install naga-cli --locked -q || echo "setup: warning: cargo install naga-cli failed: WGSL/MSL targets unavailable"; \
+	  else \
+	    echo "setup: warning: no cargo (Rust) found: naga not installed, WGSL/MSL targets unavailable (install Rust, then 'make naga')"; \
+	  fi; \
+	fi
 
 demo: setup
 	@PATH="$$HOME/.cargo/bin:$$PATH" $(FXC) demo samples -o out

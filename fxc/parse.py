@@ -1107,6 +1107,12 @@ def _report(parser: Lark, text: str, err: UnexpectedInput, diags: Diagnostics,
         # `Foo x;` at the start of a statement: Foo is no type we know.
         span = Span(kw.start(1), kw.end(1))
         msg = f"unknown type name '{kw.group(1)}'"
+    elif "RPAR" in expected and tok.type != "RPAR" and text.count("\n", prev, pos) > 0 and \
+            _open_paren_note(text, pos, diags):
+        # `float4 x = foo(a` + newline: the ')' is missing, not a ';' (blaming the ';' first
+        # gave two errors at one place, the wrong one first).
+        msg, span = f"expected ')' before {_describe_token(tok)}", Span(prev, prev)
+        notes = _open_paren_note(text, pos, diags) + notes
     elif "SEMICOLON" in expected and tok.type != "SEMICOLON" and "TYPENAME" not in expected and (
             text.count("\n", prev, pos) > 0 or tok.type in ("RBRACE", "IDENT", "TYPENAME")):
         # A missing ';' is noticed at the next token; point just after the previous one.

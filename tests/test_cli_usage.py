@@ -321,3 +321,37 @@ def test_resource_name_with_windows_separators_and_case(tmp_path: Path) -> None:
     assert got is not None and os.path.samefile(got, tmp_path / "textures" / "checker.png")
     assert resolve("Textures\\Nope.png", str(tmp_path)) is None
     assert resolve("Nope\\Checker.png", str(tmp_path / "nowhere")) is None
+
+
+# --- samples show what samples/README.md says ----------------------------------------------
+
+@pytest.mark.parametrize("variant, freq", [("f1", 1), ("f5", 5), ("f15", 15)])
+def test_squarewave_sample_shows_freq_periods(variant: str, freq: int) -> None:
+    """Figure 13 shows 1, 5, 15, 30 periods; the scene's plane (scale 1.5) overflowed the view
+    and showed 4.1 of 5. Expected: 2*freq black/white runs along the middle row, white at the
+    left edge (u = 0: step(fmod(0, 1), 0.5) = 1), no background column at either edge."""
+    from fxc.runtime import Runtime
+    img = Runtime().render_scene(str(SAMPLES / "squarewave.toml"), size=(128, 128),
+                                 variant=variant)
+    row = img[64, :, 0] > 0.5
+    assert 1 + np.count_nonzero(np.diff(row)) == 2 * freq
+    assert row[0] and np.all(img[:, 0, :3] == 1.0)
+    edge = img[:, -1, :3]
+    assert np.all((edge == 0.0) | (edge == 1.0))           # plane, not the 0.2/0.25 clear
+
+
+def test_readme_error_example_is_what_fxc_prints(tmp_path: Path) -> None:
+    """The README's 'Errors look like this' block, reproduced: line 12 is `float4 x = foo(a`."""
+    text = (ROOT / "README.md").read_text()
+    block = text.split("Errors look like this", 1)[1].split("\n\n", 2)[1]
+    want = "\n".join(line[4:] for line in block.splitlines())
+    src = "".join(f"// line {i}\n" for i in range(1, 12)) + "    float4 x = foo(a\n    float y;\n"
+    (tmp_path / "effect.fx").write_text(src)
+    cwd = os.getcwd()
+    os.chdir(tmp_path)
+    try:
+        rc, _, err = run_cli("check", "effect.fx")
+    finally:
+        os.chdir(cwd)
+    assert rc == 1
+    assert err.strip() == want.strip()

@@ -254,3 +254,19 @@ def test_mutated_effects_give_located_diagnostics_never_exceptions():
         parse(Preprocessed(s, SourceMap.identity(s, "m.fx")), diags)
         assert all(d.origin is not None for d in diags.items)
         assert not any(d.code == "E0000" for d in diags.items), diags.render()
+
+
+@pytest.mark.parametrize("src, line, col, before", [
+    ("float4 x = foo(a\nfloat y;", 1, 17, "'float'"),
+    ("float4 PS() : COLOR {\n    float4 c = tex2D(s, uv\n    return c;\n}", 2, 27, "return"),
+])
+def test_missing_close_paren_at_end_of_line_is_one_error(src, line, col, before):
+    """QA: a call left open at the end of a line was blamed on a missing ';' first and then a
+    missing ')' at the same place: two errors, the wrong one first. Expected: one error,
+    "expected ')'", just after the last argument, with a note at the '('."""
+    errs = errors_of(src)
+    assert len(errs) == 1, [e.message for e in errs]
+    e = errs[0]
+    assert e.code == "E0204" and e.message.startswith("expected ')' before") and before in e.message
+    assert (e.origin.line, e.origin.col) == (line, col)
+    assert any("to match this '('" in n[0] for n in e.notes)

@@ -37,6 +37,11 @@ def _common(p: argparse.ArgumentParser) -> None:
                    help="how to print errors and warnings (default: caret)")
 
 
+def _device(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--gpu", action="store_true", help="require a GPU context (fail on llvmpipe)")
+    p.add_argument("--cpu", action="store_true", help="force the CPU (Mesa llvmpipe)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="fxc", description="Effect-file (.fx) compiler and runtime.",
                                  epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -67,22 +72,23 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("render", help="render a scene (.toml) or an effect (.fx) headless")
     p.add_argument("input", help="scene .toml or effect .fx")
     p.add_argument("-o", "--output", required=True, help="output image (.png, .exr, ...)")
-    p.add_argument("--size", help="WxH")
-    p.add_argument("--technique")
-    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE")
-    p.add_argument("--input", dest="input_image", help="input image for post-process effects")
-    p.add_argument("--texture", action="append", default=[], metavar="NAME=FILE")
-    p.add_argument("--frames", type=int, default=1)
-    p.add_argument("--time", type=float, default=0.0)
-    p.add_argument("--gpu", action="store_true", help="require a GPU context")
-    p.add_argument("--cpu", action="store_true", help="force the CPU (llvmpipe)")
+    p.add_argument("--size", help="output size WxH (default: the scene's, or the input image's)")
+    p.add_argument("--technique", help="technique to run (default: the effect's Script, else the first)")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="set a parameter by name or semantic (repeatable), e.g. --set freq=5")
+    p.add_argument("--input", dest="input_image",
+                   help="input image for post-process effects (what ScriptExternal=color provides)")
+    p.add_argument("--texture", action="append", default=[], metavar="NAME=FILE",
+                   help="load FILE for texture NAME instead of its ResourceName (repeatable)")
+    p.add_argument("--frames", type=int, default=1, help="frames to render (Time advances)")
+    p.add_argument("--time", type=float, default=0.0, help="value of the Time semantic, seconds")
+    _device(p)
     _common(p)
 
     p = sub.add_parser("demo", help="compile and render every sample to an output folder")
-    p.add_argument("samples", nargs="?", default="samples")
-    p.add_argument("-o", "--output", default="out")
-    p.add_argument("--gpu", action="store_true")
-    p.add_argument("--cpu", action="store_true")
+    p.add_argument("samples", nargs="?", default="samples", help="folder of *.toml scenes")
+    p.add_argument("-o", "--output", default="out", help="folder for the images (default: out)")
+    _device(p)
 
     p = sub.add_parser("stability", help="find source lines that make NaN/Inf on extreme inputs")
     p.add_argument("file")
@@ -101,8 +107,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true")
     p.add_argument("--size", help="WxH probe pixels (default 128x128)")
     p.add_argument("--reps", type=int, default=20, help="timed draws (median reported)")
-    p.add_argument("--gpu", action="store_true", help="require a GPU context")
-    p.add_argument("--cpu", action="store_true", help="force the CPU (llvmpipe)")
+    _device(p)
     _common(p)
 
     p = sub.add_parser("conformance", help="run .shader_test conformance files")
@@ -110,8 +115,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true")
     p.add_argument("--report-only", action="store_true", help="exit 0 even when tests fail")
     p.add_argument("--sm", action="append", default=[], help="shader models to run (2.0, 3.0, 4.0)")
-    p.add_argument("--gpu", action="store_true")
-    p.add_argument("--cpu", action="store_true")
+    _device(p)
     return ap
 
 
@@ -137,9 +141,32 @@ def _command_module(command: str) -> Any:
     return importlib.import_module(COMMAND_MODULES[command])
 
 
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null so Python's exit-time flush does not fail on a closed pipe."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
+
+
+def _size_values(argv: list[str]) -> list[str]:
+    """``--size -5x10`` would read as an option to argparse; join such values as --size=-5x10
+    so the command reports a bad size instead of an unknown option."""
+    out: list[str] = []
+    it = iter(argv)
+    for a in it:
+        if a == "--size":
+            nxt = next(it, None)
+            out.append(f"--size={nxt}" if nxt is not None else a)
+        else:
+            out.append(a)
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = build_parser()
-    args = ap.parse_args(argv)
+    args = ap.parse_args(_size_values(sys.argv[1:] if argv is None else argv))
     if args.command is None:
         ap.print_help()
         return 2
@@ -151,6 +178,9 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     except KeyboardInterrupt:
         return 130
+    except BrokenPipeError:  # `fxc ... | head`: the reader left; not an error of ours
+        _silence_stdout()
+        return 0
     except Exception as e:  # an internal error: say so, never a bare traceback
         if os.environ.get("FXC_DEBUG"):
             raise

@@ -188,13 +188,24 @@ def _tables(e: Effect) -> None:
     con.print(t)
 
 
-def _stages(prog: Any, name: str) -> str:
-    """Which stages use a uniform: D3D9 vertex and pixel shaders have separate constant files,
-    so c0 of the vertex shader and c0 of the pixel shader are different registers."""
-    pat = re.compile(rf"\b{re.escape(name)}\b")
+def _stage_rows(prog: Any, u: Any) -> list[tuple[str, tuple[int, int] | None]]:
+    """(stage tag, registers) for each stage that reads uniform ``u``: D3D9 vertex and pixel
+    shaders have separate constant files, so vs c0 and ps c0 are different registers and one
+    parameter can sit in different registers in each stage (``UniformInfo.stage_registers``)."""
+    tags = {"vertex": "vs", "pixel": "ps"}
+    if u.stage_registers:
+        return [(tags.get(st, st), u.stage_registers.get(st)) for st in u.stages]
+    # A Program built without per-stage reflection: find the stages by the name's use.
+    pat = re.compile(rf"\b{re.escape(u.name)}\b")
     used = [tag for tag, st in (("vs", prog.vertex), ("ps", prog.fragment))
             if st is not None and pat.search(st.code)]
-    return "+".join(used) or "-"
+    return [(tag, u.registers) for tag in used] or [("-", u.registers)]
+
+
+def _reg_text(rs: str, regs: tuple[int, int] | None) -> str:
+    if regs is None:
+        return ""
+    return f"{rs}{regs[0]}" + (f"..{rs}{regs[0] + regs[1] - 1}" if regs[1] > 1 else "")
 
 
 def _registers(e: Effect) -> None:
@@ -217,10 +228,7 @@ def _registers(e: Effect) -> None:
                 con.print(f"{tech.name}/{p.name}: register map not available ({err})")
                 continue
             for u in prog.uniforms:
-                regs = "" if u.registers is None else (
-                    f"{u.register_set}{u.registers[0]}" + (
-                        f"..{u.register_set}{u.registers[0] + u.registers[1] - 1}"
-                        if u.registers[1] > 1 else ""))
-                t.add_row(f"{tech.name}/{p.name}", _stages(prog, u.name), u.parameter, u.type,
-                          regs)
+                for tag, regs in _stage_rows(prog, u):   # one row per stage that reads it
+                    t.add_row(f"{tech.name}/{p.name}", tag, u.parameter, u.type,
+                              _reg_text(u.register_set, regs))
     con.print(t)

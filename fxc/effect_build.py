@@ -40,12 +40,13 @@ What becomes what (D3DX's rules, "Effect Format (Direct3D 9)" / "(Direct3D 10)")
 from __future__ import annotations
 
 import difflib
+import math
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
 from . import ast, consteval, sas, states
 from .consteval import NotConstant
-from .diagnostics import Diagnostics
+from .diagnostics import CODES, Diagnostics
 from .effect import (Annotation, Effect, Location, Parameter, Pass, Sampler, ScriptCommand,
                      ShaderRef, StandardsGlobal, State, Technique, Texture)
 from .source import NO_SPAN, Origin, Span
@@ -66,6 +67,26 @@ RESOURCE_TYPE_OF = {"texture1d": "1D", "texture1darray": "1D", "texture3d": "3D"
                     "texturecube": "CUBE", "texturecubearray": "CUBE", "rwtexture1d": "1D",
                     "rwtexture3d": "3D", "sampler1d": "1D", "sampler3d": "3D",
                     "samplercube": "CUBE"}
+
+# Shader profiles d3dcompiler knows ("Shader Models vs Shader Profiles"); fx_* profiles name
+# whole effects and cannot compile one shader (fxc.exe: X3000 unrecognized profile).
+_LEVEL9 = ("4_0_level_9_1", "4_0_level_9_3")
+SHADER_PROFILES: dict[str, tuple[str, ...]] = {
+    "vs": ("vs_1_1", "vs_2_0", "vs_2_a", "vs_2_sw", "vs_3_0", "vs_3_sw", "vs_4_0",
+           *(f"vs_{x}" for x in _LEVEL9), "vs_4_1", "vs_5_0"),
+    "ps": ("ps_1_1", "ps_1_2", "ps_1_3", "ps_1_4", "ps_2_0", "ps_2_a", "ps_2_b", "ps_2_sw",
+           "ps_3_0", "ps_3_sw", "ps_4_0", *(f"ps_{x}" for x in _LEVEL9), "ps_4_1", "ps_5_0"),
+    "gs": ("gs_4_0", "gs_4_1", "gs_5_0"),
+    "hs": ("hs_5_0",),
+    "ds": ("ds_5_0",),
+    "cs": ("cs_4_0", "cs_4_1", "cs_5_0"),
+}
+_ALL_PROFILES = {p for ps in SHADER_PROFILES.values() for p in ps}
+
+CODES.update({
+    "E0315": "unknown shader profile",
+    "W0313": "texture ViewportRatio/MipLevels annotation malformed",
+})
 
 _UNSET = object()
 
@@ -99,6 +120,8 @@ class _Builder:
         self.pass_infos: list[_PassInfo] = []
         self.object_states: dict[str, list[State]] = {}
         self._sg_script: ast.Annotation | None = None
+        # id(command list) -> the Origin of each command (see parse_script)
+        self.script_origins: dict[int, list[Origin | None]] = {}
 
     # --- helpers -----------------------------------------------------------------------------
     def origin(self, span: Span | None) -> Origin | None:
@@ -137,7 +160,7 @@ class _Builder:
             v = consteval.evaluate(var.init, self.lookup_value)
             tname, _ = self.resolve_type(var.type)
             v = consteval.shape_value(tname, v, self.array_size(var))
-        except NotConstant:
+        except (NotConstant, ValueError, OverflowError):   # int(inf), int(nan): no value
             v = None
         finally:
             self._evaluating.discard(name)
@@ -156,7 +179,7 @@ class _Builder:
                 continue
             try:
                 n *= int(consteval.evaluate(d, self.lookup_value))
-            except (NotConstant, TypeError, ValueError):
+            except (NotConstant, TypeError, ValueError, OverflowError):
                 self.diags.error("E0313", "array size is not a constant", d.span)
                 return 0
         return n
@@ -254,6 +277,10 @@ class _Builder:
                 self.diags.warning("W0311", f"initial value of '{var.name}' is not a constant "
                                    f"({e.reason}); the parameter starts at zero", var.init.span)
                 initial = None
+            except (ValueError, OverflowError):         # int(inf), int(nan)
+                self.diags.warning("W0311", f"initial value of '{var.name}' does not fit its "
+                                   f"type '{tname}'; the parameter starts at zero", var.init.span)
+                initial = None
         return Parameter(
             name=var.name, type=tname, semantic=var.semantic,
             annotations=self.annotations(var.annotations), initial=initial,
@@ -288,7 +315,12 @@ class _Builder:
         if tname.lower() == "string":
             v = v if isinstance(v, str) or v is None else str(v)
         elif v is not None and not isinstance(v, str):
-            v = consteval.shape_value(tname, v)
+            try:
+                v = consteval.shape_value(tname, v)
+            except (ValueError, OverflowError):          # int(inf), int(nan)
+                self.diags.warning("W0308", f"annotation '{a.name}' does not fit its type "
+                                   f"'{tname}'; it is ignored", a.value.span)
+                v = None
         return Annotation(a.name, tname, v)
 
     # --- textures and samplers ---------------------------------------------------------------
@@ -310,30 +342,39 @@ class _Builder:
         tex.depth_target = sem == "renderdepthstenciltarget"
         tex.dimensions = self.dimensions(var, get)
         ratio = get("ViewportRatio")
-        if isinstance(ratio, list) and len(ratio) >= 2:
+        if isinstance(ratio, list) and len(ratio) >= 2 and all(map(_finite, ratio[:2])):
             tex.viewport_ratio = (float(ratio[0]), float(ratio[1]))
-        elif isinstance(ratio, (int, float)) and not isinstance(ratio, bool):
+        elif _finite(ratio):
             tex.viewport_ratio = (float(ratio), float(ratio))
+        elif ratio is not None:
+            self.diags.warning("W0313", f"texture '{var.name}': ViewportRatio should be one or "
+                               "two numbers; the annotation is ignored",
+                               _ann_span(var, "ViewportRatio"))
         fmt = get("Format")
         if isinstance(fmt, str) and fmt.strip():
             f = fmt.strip().upper()
             tex.format = f[len("D3DFMT_"):] if f.startswith("D3DFMT_") else f
         levels = get("MipLevels", get("Levels"))
-        if isinstance(levels, (int, float)) and not isinstance(levels, bool):
+        if _finite(levels) and levels >= 0:
             tex.mip_levels = int(levels)
+        elif levels is not None:
+            self.diags.warning("W0313", f"texture '{var.name}': MipLevels should be a number "
+                               "(0: a full chain); the annotation is ignored",
+                               _ann_span(var, "MipLevels", "Levels"))
         return tex
 
     def dimensions(self, var: ast.Variable,
                    get: Callable[..., Any]) -> tuple[int, int] | None:
         dims = get("Dimensions")
-        if isinstance(dims, list) and len(dims) >= 2:
+        if isinstance(dims, list) and len(dims) >= 2 and all(map(_finite, dims[:2])):
             return int(dims[0]), int(dims[1])
         w, h = get("Width"), get("Height")
-        if isinstance(w, (int, float)) and isinstance(h, (int, float)):
+        if dims is None and _finite(w) and _finite(h):
             return int(w), int(h)
         if dims is not None or w is not None or h is not None:
             self.diags.warning("W0312", f"texture '{var.name}': Dimensions (or Width and "
-                               "Height) should give two numbers", var.span)
+                               "Height) should give two numbers; the size is ignored",
+                               _ann_span(var, "Dimensions", "Width", "Height"))
         return None
 
     def sampler(self, var: ast.Variable) -> Sampler:
@@ -470,7 +511,7 @@ class _Builder:
     def standards_global(self, var: ast.Variable) -> None:
         sg = StandardsGlobal()
         v = self.lookup_value(var.name)
-        if isinstance(v, (int, float)) and not isinstance(v, bool):
+        if _finite(v):
             sg.version = float(v)
         allowed = {"scriptclass": ("object", "scene", "sceneorobject"),
                    "scriptorder": ("standard", "preprocess", "postprocess")}
@@ -629,7 +670,7 @@ class _Builder:
                 try:
                     i = int(consteval.evaluate(e.index, self.lookup_value))
                     target = var.init.items[i]
-                except (NotConstant, TypeError, ValueError, IndexError):
+                except (NotConstant, TypeError, ValueError, OverflowError, IndexError):
                     self.diags.error("E0306", "shader array index must be a constant in range",
                                      e.index.span)
                     return None
@@ -646,7 +687,12 @@ class _Builder:
     def compile_ref(self, e: ast.CompileExpr, stage: str) -> ShaderRef | None:
         want = states.STAGE_PREFIX[stage]
         prof = e.profile.lower()
-        if not prof.startswith(want + "_") and prof not in ("fx_2_0", want):
+        if prof not in _ALL_PROFILES:
+            what = ("is an effect profile, not a shader profile" if prof.startswith("fx_")
+                    else "is not a shader profile")
+            self.diags.error("E0315", f"'{e.profile}' {what}; {stage} shader profiles: "
+                             f"{', '.join(SHADER_PROFILES[want])}", e.span)
+        elif not prof.startswith(want + "_"):
             self.diags.error("E0312", f"profile '{e.profile}' cannot compile a {stage} shader "
                              f"(expected {want}_*)", e.span)
         if e.entry not in self.functions:
@@ -668,10 +714,15 @@ class _Builder:
         return None
 
     def parse_script(self, a: ast.Annotation, context: str) -> list[ScriptCommand] | None:
+        """The commands; their full origins (macro chains) go to ``self.script_origins``."""
         if not isinstance(a.value, ast.StringLit):
             self.diags.error("E0651", "Script must be a string", a.value.span)
             return None
-        return sas.parse_script(a.value.value, self.diags, self.string_origins(a.value), context)
+        origins: list[Origin | None] = []
+        cmds = sas.parse_script(a.value.value, self.diags, self.string_origins(a.value),
+                                context, origins)
+        self.script_origins[id(cmds)] = origins
+        return cmds
 
     def string_origins(self, lit: ast.StringLit) -> sas.OriginAt:
         """Map character i of the literal's value to its place in the user's file, through the
@@ -704,21 +755,24 @@ class _Builder:
                 tech.script = self.parse_script(a, "technique")
                 if tech.script is not None:
                     sas.check_references(tech.script, self.diags, pass_names=pass_names,
-                                         textures=textures, parameters=params)
+                                         textures=textures, parameters=params,
+                                         origins=self.script_origins.get(id(tech.script)))
             for p_ast, p in zip(t_ast.passes, tech.passes):
                 a = self.find_script(p_ast.annotations)
                 if a is not None:
                     p.script = self.parse_script(a, "pass")
                     if p.script is not None:
                         sas.check_references(p.script, self.diags, textures=textures,
-                                             parameters=params)
+                                             parameters=params,
+                                             origins=self.script_origins.get(id(p.script)))
         sg = self.effect.standards_global
         if sg is not None and self._sg_script is not None:
             cmds = self.parse_script(self._sg_script, "global")
             if cmds is not None:
                 sg.script = cmds
                 sas.check_references(cmds, self.diags, textures=textures, parameters=params,
-                                     techniques=[t.name for t in self.effect.techniques])
+                                     techniques=[t.name for t in self.effect.techniques],
+                                     origins=self.script_origins.get(id(cmds)))
 
     # --- used_by -----------------------------------------------------------------------------
     def used_by(self) -> None:
@@ -786,6 +840,28 @@ def _locals(fn: ast.Function) -> set[str]:
             if isinstance(n, ast.Variable):
                 names.add(n.name)
     return names
+
+
+def _ann_span(var: ast.Variable, *names: str) -> Span:
+    """The value of the first annotation of ``var`` called one of ``names`` (where a warning
+    about it points), else the declaration."""
+    low = [n.lower() for n in names]
+    for n in low:
+        for a in var.annotations:
+            if a.name.lower() == n:
+                return a.value.span
+    return var.span
+
+
+def _finite(v: Any) -> bool:
+    """A number an annotation may give a size or ratio with (int() and float() of it cannot
+    raise): not a bool, a string or a list, and not inf/nan."""
+    if not isinstance(v, (int, float)) or isinstance(v, bool):
+        return False
+    try:
+        return math.isfinite(v)
+    except OverflowError:              # an int beyond float range
+        return False
 
 
 def _plain(v: Any) -> Any:

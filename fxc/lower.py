@@ -28,8 +28,9 @@ Invariants (each one is tested):
   one element after another, structs member by member; bool uniforms go to b# registers. Int
   uniforms are kept in c# (d3dcompiler puts them in i# only as loop counters; not modelled).
   SM4+: cbuffer packing (16-byte registers, no vector straddles a register, arrays and matrices
-  start a register per element/column), with ``offset`` the 32-bit component offset. When both
-  stages use a uniform, the vertex stage's registers are reported.
+  start a register per element/column), with ``offset`` the 32-bit component offset. Each stage
+  allocates its own (D3D9 vertex and pixel constant files are separate): ``stages`` and
+  ``stage_registers`` give every stage's; ``registers`` is the vertex stage's when both read it.
 - Samplers: units are assigned over the program in order of first use (vertex stage first);
   an SM4 ``Texture2D.Sample(SamplerState, ...)`` becomes one combined sampler per
   (texture, sampler) pair, named ``<texture>_<sampler>``; ``Load``/``GetDimensions`` use one named
@@ -925,18 +926,22 @@ def _program(comp: Any, technique: str, pass_name: str, target: str,
             unit += 1
             seen_samplers[b.glsl] = b
             prog.samplers.append(SamplerInfo(b.glsl, b.sampler, b.texture, b.kind, b.unit, b.shadow))
-    uniform_seen: set[str] = set()
+    by_name: dict[str, UniformInfo] = {}
     for ir in stages:
         regs = allocate_registers(ir.uniforms + ir.param_uniforms, ir.profile,
                                   _used_elements(ir))
+        stage_key = "vertex" if ir.stage == "vertex" else "pixel"
         for s in ir.uniforms + ir.param_uniforms:
-            name = ir.names[id(s)]
-            if name in uniform_seen:
-                continue
-            uniform_seen.add(name)
             rs, first, count, off = regs[id(s)]
-            prog.uniforms.extend(_uniform_infos(name, s.name, s.type, s.row_major, rs, first,
-                                                off, _sm(ir.profile), count))
+            for info in _uniform_infos(ir.names[id(s)], s.name, s.type, s.row_major, rs, first,
+                                       off, _sm(ir.profile), count):
+                # One entry per uniform; each stage that reads it adds its own registers.
+                kept = by_name.setdefault(info.name, info)
+                if kept is info:
+                    prog.uniforms.append(info)
+                if stage_key not in kept.stages and info.registers is not None:
+                    kept.stages.append(stage_key)
+                    kept.stage_registers[stage_key] = info.registers
         for f in ir.functions:
             if f.name not in prog.functions:
                 prog.functions.append(f.name)

@@ -586,83 +586,86 @@ def accuracy(source: str | os.PathLike, technique: str, pass_name: str | None = 
                 .astype(np.float64) for s in program.samplers}
 
     from .runtime.context import shared_context  # type: ignore[import-not-found]
-    glc = shared_context(gpu)
+    # moderngl draws into the *current* context: make ours current for the GL work and give
+    # the previously current one (a host's, a test helper's) back afterwards.
+    glc = shared_context(gpu, current=False)
     ctx = glc.ctx
-    code, fetched = probe_fragment(program.fragment.code)
-    import moderngl
-    prog = ctx.program(vertex_shader=_PROBE_VS, fragment_shader=code)
-    for name, (flat, tname) in flat_uniforms.items():
-        _set_uniform(prog, name, flat, tname)
-    gl_objects: list[Any] = []
-    unit = 0
-    for s in program.samplers:
-        img = textures[s.texture or s.sampler]
-        t = ctx.texture((img.shape[1], img.shape[0]), 4, img.astype("f4").tobytes(), dtype="f4")
-        t.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        t.repeat_x = t.repeat_y = True
-        t.use(location=s.unit)
-        if s.name in prog:
-            prog[s.name].value = s.unit
-        gl_objects.append(t)
-        unit = max(unit, s.unit + 1)
-    # A varying the pass's vertex stage does not write is not an ``in`` of the fragment code
-    # (lowering gives it (0, 0, 0, 1)): the reference must read the same.
-    fetched_names = {name for name, _t, _i in fetched}
-    for s in slots:
-        base = s.semantic.rstrip("0123456789")
-        if base not in ("VPOS", "POSITION", "VFACE") and f"v_{s.semantic}" not in fetched_names:
-            k = s.type.size
-            inputs[s.semantic] = np.broadcast_to(np.array([0.0, 0.0, 0.0, 1.0])[:k], (n, k))
-    by_varying = {f"v_{sem}": sem for sem in inputs}
-    for name, texname, is_int in fetched:
-        sem = by_varying.get(name)
-        data = np.zeros((n, 4), np.float64)
-        data[:, 3] = 1.0
-        if sem is not None:
-            a = inputs[sem]
-            data[:, :a.shape[1]] = a
-        if is_int:
-            t = ctx.texture((w, h), 4, data.astype("i4").tobytes(), dtype="i4")
-        else:
-            t = ctx.texture((w, h), 4, data.astype("f4").tobytes(), dtype="f4")
-        t.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        t.use(location=unit)
-        if texname in prog:
-            prog[texname].value = unit
-        unit += 1
-        gl_objects.append(t)
-    outs = sorted(program.outputs, key=lambda o: o.location)
-    colors = [o for o in outs if o.semantic.startswith("COLOR")]
-    attachments = [ctx.renderbuffer((w, h), 4, dtype="f4") for _ in colors] or \
-        [ctx.renderbuffer((w, h), 4, dtype="f4")]
-    depth = ctx.depth_renderbuffer((w, h))
-    fbo = ctx.framebuffer(attachments, depth)
-    gl_objects += attachments + [depth, fbo]
-    vao = ctx.vertex_array(prog, [])
-    fbo.use()
-    ctx.viewport = (0, 0, w, h)
-    ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
-    sentinel = -12345.0
-    gpu_times: list[float] = []
-    wall: list[float] = []
-    for i in range(reps + 2):
-        fbo.clear(sentinel, sentinel, sentinel, sentinel)
-        ctx.finish()
-        q = ctx.query(time=True)
-        t0 = time.perf_counter()
-        with q:
-            vao.render(moderngl.TRIANGLES, vertices=3)
-        ctx.finish()
-        t1 = time.perf_counter()
-        if i >= 2:                      # two warm-up draws (shader compile, first upload)
-            wall.append((t1 - t0) * 1e3)
-            if q.elapsed:
-                gpu_times.append(q.elapsed / 1e6)
-    gpu_out = {o.semantic: np.frombuffer(fbo.read(components=4, dtype="f4", attachment=i),
-                                         np.float32).reshape(n, 4)
-               for i, o in enumerate(colors)}
-    for o in gl_objects + [vao, prog]:
-        o.release()
+    with glc.active():
+        code, fetched = probe_fragment(program.fragment.code)
+        import moderngl
+        prog = ctx.program(vertex_shader=_PROBE_VS, fragment_shader=code)
+        for name, (flat, tname) in flat_uniforms.items():
+            _set_uniform(prog, name, flat, tname)
+        gl_objects: list[Any] = []
+        unit = 0
+        for s in program.samplers:
+            img = textures[s.texture or s.sampler]
+            t = ctx.texture((img.shape[1], img.shape[0]), 4, img.astype("f4").tobytes(), dtype="f4")
+            t.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            t.repeat_x = t.repeat_y = True
+            t.use(location=s.unit)
+            if s.name in prog:
+                prog[s.name].value = s.unit
+            gl_objects.append(t)
+            unit = max(unit, s.unit + 1)
+        # A varying the pass's vertex stage does not write is not an ``in`` of the fragment code
+        # (lowering gives it (0, 0, 0, 1)): the reference must read the same.
+        fetched_names = {name for name, _t, _i in fetched}
+        for s in slots:
+            base = s.semantic.rstrip("0123456789")
+            if base not in ("VPOS", "POSITION", "VFACE") and f"v_{s.semantic}" not in fetched_names:
+                k = s.type.size
+                inputs[s.semantic] = np.broadcast_to(np.array([0.0, 0.0, 0.0, 1.0])[:k], (n, k))
+        by_varying = {f"v_{sem}": sem for sem in inputs}
+        for name, texname, is_int in fetched:
+            sem = by_varying.get(name)
+            data = np.zeros((n, 4), np.float64)
+            data[:, 3] = 1.0
+            if sem is not None:
+                a = inputs[sem]
+                data[:, :a.shape[1]] = a
+            if is_int:
+                t = ctx.texture((w, h), 4, data.astype("i4").tobytes(), dtype="i4")
+            else:
+                t = ctx.texture((w, h), 4, data.astype("f4").tobytes(), dtype="f4")
+            t.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            t.use(location=unit)
+            if texname in prog:
+                prog[texname].value = unit
+            unit += 1
+            gl_objects.append(t)
+        outs = sorted(program.outputs, key=lambda o: o.location)
+        colors = [o for o in outs if o.semantic.startswith("COLOR")]
+        attachments = [ctx.renderbuffer((w, h), 4, dtype="f4") for _ in colors] or \
+            [ctx.renderbuffer((w, h), 4, dtype="f4")]
+        depth = ctx.depth_renderbuffer((w, h))
+        fbo = ctx.framebuffer(attachments, depth)
+        gl_objects += attachments + [depth, fbo]
+        vao = ctx.vertex_array(prog, [])
+        fbo.use()
+        ctx.viewport = (0, 0, w, h)
+        ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
+        sentinel = -12345.0
+        gpu_times: list[float] = []
+        wall: list[float] = []
+        for i in range(reps + 2):
+            fbo.clear(sentinel, sentinel, sentinel, sentinel)
+            ctx.finish()
+            q = ctx.query(time=True)
+            t0 = time.perf_counter()
+            with q:
+                vao.render(moderngl.TRIANGLES, vertices=3)
+            ctx.finish()
+            t1 = time.perf_counter()
+            if i >= 2:                      # two warm-up draws (shader compile, first upload)
+                wall.append((t1 - t0) * 1e3)
+                if q.elapsed:
+                    gpu_times.append(q.elapsed / 1e6)
+        gpu_out = {o.semantic: np.frombuffer(fbo.read(components=4, dtype="f4", attachment=i),
+                                             np.float32).reshape(n, 4)
+                   for i, o in enumerate(colors)}
+        for o in gl_objects + [vao, prog]:
+            o.release()
 
     # The reference (float64) and the float32 interpreter on the same inputs.
     def interp_run(precision: str) -> Any:

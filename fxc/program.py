@@ -40,6 +40,11 @@ class UniformInfo:
     # First 32-bit component in the flat constant file (register*4 in SM1-3; cbuffer packing
     # offset in SM4+), as shader_test ``uniform <offset>`` lines address it.
     offset: int | None = None
+    # The stages that read it ('vertex', 'pixel'), and each one's (first register, count):
+    # D3D9 vertex and pixel shaders have separate constant files, so one parameter can sit in
+    # vs c4 and ps c0. ``registers`` is the first listed stage's (the vertex stage's when both).
+    stages: list[str] = field(default_factory=list)
+    stage_registers: dict[str, tuple[int, int]] = field(default_factory=dict)
 
 
 @dataclass(slots=True)

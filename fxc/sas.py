@@ -64,14 +64,33 @@ def origin_of(cmd: ScriptCommand) -> Origin | None:
     return None if loc is None else Origin(loc.file, loc.line, loc.col)
 
 
+class _Out:
+    """The commands parsed so far and, beside each, the full ``Origin`` of its text:
+    ``ScriptCommand.location`` keeps only file:line:col, and diagnostics need the macro
+    expansion chain (``Origin.expanded_from``) for their 'in expansion of macro' notes."""
+
+    def __init__(self) -> None:
+        self.cmds: list[ScriptCommand] = []
+        self.origins: list[Origin | None] = []
+
+    def add(self, cmd: ScriptCommand, where: Origin | None) -> None:
+        self.cmds.append(cmd)
+        self.origins.append(where)
+
+
 def parse_script(text: str, diags: Diagnostics, origin_at: OriginAt | None = None,
-                 context: str = "technique") -> list[ScriptCommand]:
-    """Parse one Script string; see the module docstring."""
-    out: list[ScriptCommand] = []
+                 context: str = "technique",
+                 origins: list[Origin | None] | None = None) -> list[ScriptCommand]:
+    """Parse one Script string; see the module docstring. When ``origins`` is given, the
+    ``Origin`` of each returned command is appended to it (same order), for
+    ``check_references``."""
+    out = _Out()
     for seg in _segments(text):
         _parse_segment(seg, diags, origin_at, context, out)
-    _check_loops(out, diags)
-    return out
+    _check_loops(out.cmds, diags, out.origins)
+    if origins is not None:
+        origins.extend(out.origins)
+    return out.cmds
 
 
 def _segments(text: str) -> Iterable[_Seg]:
@@ -85,13 +104,13 @@ def _segments(text: str) -> Iterable[_Seg]:
 
 
 def _parse_segment(seg: _Seg, diags: Diagnostics, origin_at: OriginAt | None, context: str,
-                   out: list[ScriptCommand]) -> None:
+                   out: _Out) -> None:
     where = _origin(origin_at, seg.start)
     name, eq, value = seg.text.partition("=")
     name = name.strip()
     if not eq:
         if name.lower() == "loopend":
-            out.append(ScriptCommand("LoopEnd", "", 0, _loc(where)))
+            out.add(ScriptCommand("LoopEnd", "", 0, _loc(where)), where)
             return
         diags.error("E0641", f"script command '{name}' has no '=' (write '{name}=value;')", where)
         return
@@ -123,7 +142,7 @@ def _canonical(name: str) -> tuple[str, int] | None:
 
 
 def _emit(name: str, value: str, where: Origin | None, diags: Diagnostics, context: str,
-          out: list[ScriptCommand]) -> None:
+          out: _Out) -> None:
     canon = _canonical(name)
     if canon is None and name.lower() in ALIASES:
         real = ALIASES[name.lower()]
@@ -158,21 +177,33 @@ def _emit(name: str, value: str, where: Origin | None, diags: Diagnostics, conte
             diags.error("E0648", f"'Draw={value}': expected Geometry, Scene or Buffer", where)
             return
         value = DRAW_VALUES[value.lower()]
-    out.append(ScriptCommand(command, value, index, _loc(where)))
+    out.add(ScriptCommand(command, value, index, _loc(where)), where)
 
 
-def _check_loops(cmds: list[ScriptCommand], diags: Diagnostics) -> None:
-    open_: list[ScriptCommand] = []
-    for c in cmds:
+def _where(cmds: list[ScriptCommand], origins: list[Origin | None] | None,
+           i: int) -> Origin | None:
+    """The full origin of command i when known (macro notes), else its Location's."""
+    if origins is not None and i < len(origins) and origins[i] is not None:
+        return origins[i]
+    return origin_of(cmds[i])
+
+
+def _check_loops(cmds: list[ScriptCommand], diags: Diagnostics,
+                 origins: list[Origin | None] | None = None) -> None:
+    open_: list[int] = []
+    for i, c in enumerate(cmds):
         if c.command in LOOP_OPENERS:
-            open_.append(c)
+            open_.append(i)
         elif c.command == "LoopEnd":
             if not open_:
-                diags.error("E0643", "'LoopEnd' without a matching 'LoopByCount'", origin_of(c))
+                diags.error("E0643", "'LoopEnd' without a matching 'LoopByCount'",
+                            _where(cmds, origins, i))
             else:
                 open_.pop()
-    for c in open_:
-        diags.error("E0644", f"'{c.command}={c.value}' has no matching 'LoopEnd'", origin_of(c))
+    for i in open_:
+        c = cmds[i]
+        diags.error("E0644", f"'{c.command}={c.value}' has no matching 'LoopEnd'",
+                    _where(cmds, origins, i))
 
 
 # --- references --------------------------------------------------------------------------------
@@ -189,12 +220,14 @@ def technique_alternatives(value: str) -> list[str]:
 
 def check_references(cmds: list[ScriptCommand], diags: Diagnostics, *,
                      pass_names: Iterable[str] = (), textures: dict[str, Texture] | None = None,
-                     parameters: Iterable[str] = (), techniques: Iterable[str] = ()) -> None:
-    """Check the names a script uses. ``textures`` maps name -> ``effect.Texture``."""
+                     parameters: Iterable[str] = (), techniques: Iterable[str] = (),
+                     origins: list[Origin | None] | None = None) -> None:
+    """Check the names a script uses. ``textures`` maps name -> ``effect.Texture``;
+    ``origins`` (from ``parse_script``) locates each command with its macro expansion chain."""
     passes, params, techs = set(pass_names), set(parameters), set(techniques)
     texs = textures or {}
-    for c in cmds:
-        where = origin_of(c)
+    for i, c in enumerate(cmds):
+        where = _where(cmds, origins, i)
         v = c.value
         if c.command == "Pass" and v not in passes:
             diags.error("E0645", f"'Pass={v}': no pass named '{v}' in this technique", where,

@@ -6,7 +6,10 @@ Input:  HLSL text (a pixel entry, or a technique/pass of an effect), uniform val
         as fxc/program.py says), textures as numpy arrays (top row first).
 Output: ``numpy`` array (H, W, 4) float32, row 0 = the top of the D3D image.
 
-One GL context per test session (module-level, created on first use).
+The GL context is the runtime's shared one (``fxc.runtime.context.shared_context``: one per
+process, which the runtime tests use too). moderngl draws into whichever context is *current*,
+and other code (the runtime, a second context) changes that, so every use here runs inside
+``GLContext.active()``; ``context()`` makes it current for callers that use it directly.
 """
 from __future__ import annotations
 
@@ -19,15 +22,17 @@ from fxc.diagnostics import Diagnostics
 from fxc.lower import lower_entry, lower_pass
 from fxc.program import Program
 
-_CTX: Any = None
+def gl_context() -> Any:
+    """The shared ``GLContext`` (not made current: use ``with gl_context().active():``)."""
+    from fxc.runtime.context import shared_context
+    return shared_context(current=False)
 
 
 def context() -> Any:
-    global _CTX
-    if _CTX is None:
-        import moderngl
-        _CTX = moderngl.create_standalone_context(backend="egl")
-    return _CTX
+    """The shared moderngl context, made current (for a direct ``ctx.program(...)``)."""
+    glc = gl_context()
+    glc.make_current()
+    return glc.ctx
 
 
 def compile_entry(source: str, entry: str = "main", profile: str = "ps_3_0") -> Program:
@@ -63,8 +68,16 @@ def run(program: Program, size: tuple[int, int] = (4, 4), uniforms: dict[str, An
         filter: str = "nearest", positions: np.ndarray | None = None,
         mipmaps: bool = False) -> np.ndarray:
     """Draw ``program`` over the whole target; ``textures`` by effect sampler or texture name."""
+    glc = gl_context()
+    with glc.active():
+        return _run(glc.ctx, program, size, uniforms, textures, clear, filter, positions,
+                    mipmaps)
+
+
+def _run(ctx: Any, program: Program, size: tuple[int, int], uniforms: dict[str, Any] | None,
+         textures: dict[str, np.ndarray] | None, clear: tuple[float, ...], filter: str,
+         positions: np.ndarray | None, mipmaps: bool) -> np.ndarray:
     import moderngl
-    ctx = context()
     w, h = size
     assert program.vertex is not None and program.fragment is not None
     prog = ctx.program(vertex_shader=program.vertex.code, fragment_shader=program.fragment.code)

@@ -51,3 +51,110 @@ def test_unknown_technique_is_a_diagnostic(tmp_path, capsys):
     src.write_text(FX)
     assert main(["compile", str(src), "-t", "Nope"]) == 1
     assert "error[E0502]: no technique 'Nope' (have: A, B)" in capsys.readouterr().err
+
+
+# --- round 2: output files, output folders, odd input, GLSL validation ----------------------
+
+def test_output_files_get_the_usual_mode_not_mkstemps_0600(tmp_path):
+    src = tmp_path / "e.fx"
+    src.write_text(FX)
+    out = tmp_path / "out"
+    old = os.umask(0o022)
+    try:
+        assert main(["compile", str(src), "-t", "B", "-T", "spirv", "-o", str(out)]) == 0
+        assert main(["compile", str(src), "-t", "B", "-o", str(tmp_path / "g")]) == 0
+        os.umask(0o027)
+        assert main(["compile", str(src), "-t", "B", "-o", str(tmp_path / "h")]) == 0
+    finally:
+        os.umask(old)
+    for name in ("B.P.vert.spv", "B.P.frag.spv", "manifest.json"):
+        assert (out / name).stat().st_mode & 0o777 == 0o644, name
+    assert (tmp_path / "g" / "B.P.frag.glsl").stat().st_mode & 0o777 == 0o644
+    assert (tmp_path / "h" / "B.P.frag.glsl").stat().st_mode & 0o777 == 0o640   # umask honoured
+    assert not [p for p in out.iterdir() if p.name.startswith(".fxc-")]
+
+
+def test_unusable_output_folder_is_a_diagnostic_before_any_work(tmp_path, capsys):
+    src = tmp_path / "e.fx"
+    src.write_text(FX + "float4 Broken() : COLOR { return nope; }\n"
+                   "technique C { pass P { PixelShader = compile ps_2_0 Broken(); } }\n")
+    afile = tmp_path / "afile"
+    afile.write_text("x")
+    for out in (afile / "spv", afile, tmp_path / "afile" / "deeper" / "still"):
+        assert main(["compile", str(src), "--all", "-T", "spirv", "-o", str(out)]) == 1
+        err = capsys.readouterr().err
+        # The folder is refused first: the effect's own error (E0401) is never reached.
+        assert "error[E0507]" in err and str(afile) in err and "E0401" not in err, err
+        assert "internal error" not in err
+    assert afile.read_text() == "x"
+    if os.geteuid() == 0 or os.path.isdir("/proc/self"):
+        assert main(["compile", str(src), "--all", "-o", "/proc/fxc-test-out"]) == 1
+        err = capsys.readouterr().err
+        assert "error[E0507]" in err and "internal error" not in err, err
+
+
+def test_effect_without_techniques_says_so(tmp_path, capsys):
+    empty = tmp_path / "empty.fx"
+    empty.write_text("")
+    assert main(["compile", str(empty), "--all"]) == 1
+    cap = capsys.readouterr()
+    assert "error[E0502]" in cap.err and "no technique to compile" in cap.err
+    assert cap.out == ""
+    only_functions = tmp_path / "lib.fx"
+    only_functions.write_text("float4 PS() : COLOR { return 1; }\n")
+    assert main(["compile", str(only_functions), "-t", "Nope"]) == 1
+    assert "no technique to compile" in capsys.readouterr().err
+
+
+def test_unknown_technique_lists_the_ones_that_exist(tmp_path, capsys):
+    src = tmp_path / "e.fx"
+    src.write_text(FX)
+    assert main(["compile", str(src), "-t", "B", "-t", "Nope", "-o", str(tmp_path / "o")]) == 1
+    assert "no technique 'Nope' (have: A, B)" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
+
+
+def test_input_that_is_not_an_effect_gets_one_clear_error(tmp_path, capsys):
+    toml = tmp_path / "scene.toml"
+    toml.write_text('[effect]\nfile = "x.fx"\n')
+    binary = tmp_path / "image.fx"
+    binary.write_bytes(b"\x89PNG\r\n\x1a\n\0\0\0\rIHDR")
+    utf16 = tmp_path / "u16.fx"
+    utf16.write_bytes(FX.encode("utf-16"))
+    for path, words in ((toml, "scene file"), (binary, "binary"), (utf16, "UTF-16")):
+        assert main(["compile", str(path), "--all"]) == 1
+        err = capsys.readouterr().err
+        assert err.count("error[") == 1 and "error[E0001]" in err and words in err, err
+
+
+def test_glsl_targets_are_validated_and_errors_map_to_the_fx_line(tmp_path, capsys,
+                                                                  monkeypatch):
+    """A fake glslangValidator that rejects the fragment line reading Tint: the error must be
+    reported at the .fx line and column of Tint (line 3), as a back-end error."""
+    src = tmp_path / "e.fx"
+    src.write_text(FX)
+    fake = tmp_path / "glslangValidator"
+    for target in ("glsl330", "essl300", "glsl450"):
+        monkeypatch.setenv("FXC_GLSLANGVALIDATOR", str(tmp_path / "missing"))
+        out = tmp_path / target
+        assert main(["compile", str(src), "-t", "A", "-T", target, "-o", str(out)]) == 0
+        assert "warning[W0701]" in capsys.readouterr().err      # unchecked, but written
+        frag = (out / "A.P0.frag.glsl").read_text().splitlines()
+        n = next(i for i, ln in enumerate(frag, 1) if "return Tint" in ln)
+        fake.write_text("#!/bin/sh\necho fragment.frag\n"
+                        f"echo \"ERROR: 0:{n}: 'Tint' : rejected by the test\"\nexit 2\n")
+        fake.chmod(0o755)
+        monkeypatch.setenv("FXC_GLSLANGVALIDATOR", str(fake))
+        assert main(["compile", str(src), "-t", "A", "-T", target]) == 1, target
+        err = capsys.readouterr().err
+        assert f"{src}:3:30: error[E0703]: glslang: 'Tint' : rejected by the test" in err, err
+        assert "back-end error" in err
+
+
+def test_real_glslang_accepts_what_compile_writes(tmp_path, capsys):
+    src = tmp_path / "e.fx"
+    src.write_text(FX)
+    for target in ("glsl330", "essl300", "glsl450"):
+        assert main(["compile", str(src), "--all", "-T", target]) == 0, target
+        cap = capsys.readouterr()
+        assert "warning[" not in cap.err and "error[" not in cap.err, cap.err

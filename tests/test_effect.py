@@ -397,3 +397,72 @@ def test_plain_texture_takes_its_kind_from_its_sampler():
     assert d.items == []
     assert [(t.name, t.resource_type) for t in e.textures] == [
         ("env", "CUBE"), ("vol", "3D"), ("flat", "2D"), ("tagged", "2D")]
+
+
+# --- round 2: profiles, malformed texture annotations, macro notes ------------------------
+
+@pytest.mark.parametrize("profile,code,words", [
+    ("ps_9_9", "E0315", ("'ps_9_9' is not a shader profile", "ps_2_0", "ps_3_0", "ps_4_0")),
+    ("ps_3", "E0315", ("'ps_3'",)),
+    ("fx_2_0", "E0315", ("effect profile",)),
+    ("vs_2_0", "E0312", ("cannot compile a pixel shader",)),
+])
+def test_unknown_or_wrong_shader_profile_is_an_error(profile, code, words):
+    _, d = build(QUAD + f"technique T {{ pass P {{ PixelShader = compile {profile} PS(); }} }}")
+    assert codes(d) == [code]
+    for w in words:
+        assert w in d.items[0].message, d.items[0].message
+    assert where(d, code) == (4, 38)
+
+
+@pytest.mark.parametrize("profile", ["vs_1_1", "vs_2_a", "vs_3_0", "vs_4_0_level_9_1",
+                                     "vs_4_1", "vs_5_0", "VS_2_0"])
+def test_every_real_vertex_profile_is_accepted(profile):
+    _, d = build(QUAD + f"technique T {{ pass P {{ VertexShader = compile {profile} VS(); }} }}")
+    assert codes(d) == []
+
+
+@pytest.mark.parametrize("ann,code,name", [
+    ('int2 Dimensions = {256, "wide"};', "W0312", "Dimensions"),
+    ("int2 Dimensions = {1e999, 4};", "W0308", "Dimensions"),   # int(inf): does not fit
+    ('int Width = 12; string Height = "x";', "W0312", "Width"),
+    ('float2 ViewportRatio = {"half", 1};', "W0313", "ViewportRatio"),
+    ("float ViewportRatio = 1e999;", "W0313", "ViewportRatio"),
+    ('string MipLevels = "many";', "W0313", "MipLevels"),
+    ("float MipLevels = 1e999;", "W0313", "MipLevels"),
+])
+def test_malformed_texture_annotations_warn_and_are_ignored(ann, code, name):
+    text = f"texture Target : RENDERCOLORTARGET < {ann} >;\n"
+    e, d = build(text)
+    assert codes(d) == [code]
+    assert where(d, code) == (1, text.index(ann) + ann.index("=") + 3)   # at the value
+    tex = e.textures[0]
+    assert tex.dimensions is None and tex.viewport_ratio is None and tex.mip_levels in (None, 0)
+    assert name in d.items[0].message
+
+
+def test_well_formed_texture_annotations_still_read():
+    e, d = build("texture A < int2 Dimensions = {64, 32}; float MipLevels = 3; >;\n"
+                 "texture B < float2 ViewportRatio = {0.5, 0.25}; >;\n"
+                 "texture C < float ViewportRatio = 0.5; int Width = 8; int Height = 4; >;\n")
+    assert codes(d) == []
+    a, b, c = e.textures
+    assert (a.dimensions, a.mip_levels) == ((64, 32), 3)
+    assert b.viewport_ratio == (0.5, 0.25) and b.dimensions is None
+    assert c.viewport_ratio == (0.5, 0.5) and c.dimensions == (8, 4)
+
+
+def test_initial_values_that_do_not_fit_warn_not_crash():
+    e, d = build("int X = 1e999; int Y = -1e999; float Big < int2 Size = {1e999, 1}; > = 1;\n")
+    assert codes(d) == ["W0311", "W0311", "W0308"]
+    assert e.parameter("X").initial is None and e.parameter("Big").initial == 1.0
+
+
+def test_script_reference_error_inside_a_macro_notes_the_expansion():
+    e, d = build(QUAD + '#define SCRIPT "Pass=P;" \\\n    "Pass=Nope;"\n'
+                 "technique T < string Script = SCRIPT; > { pass P { } }\n")
+    (x,) = d.errors
+    assert x.code == "E0645" and (x.origin.line, x.origin.col) == (5, 6)
+    assert x.origin.expanded_from is not None
+    assert (x.origin.expanded_from.line, x.origin.expanded_from.col) == (6, 31)
+    assert "in expansion of macro 'SCRIPT'" in d.render("caret")

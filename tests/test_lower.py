@@ -421,3 +421,49 @@ def test_sm3_arrays_read_at_constant_indices_take_registers_up_to_the_last_read(
     assert {u.parameter: u.registers for u in prog.uniforms} == {
         "arr": (0, 3), "dyn": (3, 4), "b": (7, 1), "i": (8, 1)}
     assert "uniform vec4 arr[8];" in prog.fragment.code
+
+
+# --- per-stage registers (D3D9 vertex and pixel constant files are separate) ---------------
+
+STAGES_FX = """struct L { float3 dir; float4 col; };
+float4x4 WVP; float4 Tint; float Gain; L light;
+float4 VS(float4 p : POSITION) : POSITION { return mul(p, WVP) * Gain * light.col; }
+float4 PS() : COLOR { return Tint * Gain + light.col; }
+technique T { pass P { VertexShader = compile vs_2_0 VS(); PixelShader = compile ps_2_0 PS(); } }
+"""
+
+
+def test_each_stage_reports_its_own_registers():
+    """vs: WVP c0..c3, Gain c4, light.col c6 (light.dir c5); ps: Tint c0, Gain c1,
+    light.dir c2, light.col c3 (declaration order, each stage allocating only what it reads)."""
+    prog = compile_pass(STAGES_FX, "T")
+    by = {u.name: u for u in prog.uniforms}
+    assert [u.name for u in prog.uniforms].count("Gain") == 1          # one entry per uniform
+    assert (by["WVP"].stages, by["WVP"].stage_registers) == (["vertex"], {"vertex": (0, 4)})
+    assert (by["Tint"].stages, by["Tint"].stage_registers) == (["pixel"], {"pixel": (0, 1)})
+    g = by["Gain"]
+    assert g.stages == ["vertex", "pixel"]
+    assert g.stage_registers == {"vertex": (4, 1), "pixel": (1, 1)}
+    assert g.registers == (4, 1)                      # unchanged: the vertex stage's
+    col = by["light.col"]
+    assert col.stage_registers == {"vertex": (6, 1), "pixel": (3, 1)}
+    assert col.registers == (6, 1)
+    j = {u["name"]: u for u in prog.to_json()["uniforms"]}
+    assert j["Gain"]["stage_registers"] == {"vertex": [4, 1], "pixel": [1, 1]}
+
+
+def test_info_registers_shows_every_stage(capsys):
+    from pathlib import Path
+    import tempfile
+    from fxc.cli import main
+    with tempfile.TemporaryDirectory() as d:
+        path = Path(d) / "s.fx"
+        path.write_text(STAGES_FX)
+        assert main(["info", str(path), "--registers"]) == 0
+    out = capsys.readouterr().out
+    rows = {tuple(c.strip() for c in line.split("│")[1:-1]) for line in out.splitlines()
+            if line.startswith("│") and "T/P" in line}
+    assert ("T/P", "vs", "Gain", "float", "c4") in rows
+    assert ("T/P", "ps", "Gain", "float", "c1") in rows
+    assert ("T/P", "vs", "WVP", "float4x4", "c0..c3") in rows
+    assert not any(r[1] == "vs" and r[2] == "Tint" for r in rows)

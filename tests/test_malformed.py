@@ -129,9 +129,7 @@ CASES = [
     Case("fx_sampler_missing_texture", "E0307", 3, 15, ("'Texx' is not a texture",)),
     Case("fx_compile_missing_entry", "E0305", 4, 23, ("'PSMain'",)),
     Case("fx_profile_mismatch", "E0312", 4, 24, ("'ps_2_0'", "vertex shader")),
-    Case("fx_unknown_profile", "E03??", 4, (23, 31), ("ps_9_9",), xfail=(
-        "fxc/effect_build.py compile_ref accepts the unknown profile 'ps_9_9' (only the stage "
-        "prefix is checked, E0312); fxc.exe: X3000 unrecognized profile")),
+    Case("fx_unknown_profile", "E0315", 4, 23, ("'ps_9_9' is not a shader profile", "ps_3_0")),
     Case("fx_duplicate_technique", "E0303", 3, 1, ("technique 'T' is defined twice",),
          notes=(("first defined here", "fx_duplicate_technique.fx", 2, 1),)),
     Case("fx_duplicate_pass", "E0304", 4, 5, ("pass 'P' is defined twice",),
@@ -190,10 +188,7 @@ CASES = [
     Case("macro_error_in_expansion", "E0401", 1, 28, ("'Gain'",), width=4,
          notes=(("in expansion of macro 'BRIGHTEN'", "macro_error_in_expansion.fx", 4, 12),)),
     Case("fx_script_in_macro", "E0645", 2, 17, ("no pass named 'Nope'",),
-         notes=(("in expansion of macro 'SCRIPT'", "fx_script_in_macro.fx", 4, 31),), xfail=(
-             "fxc/sas.py: checks after parsing (E0643-E0646) locate a command by its "
-             "effect.Location (origin_of), which drops Origin.expanded_from, so the 'in "
-             "expansion of macro' note is lost (parse-time E0640 keeps it)")),
+         notes=(("in expansion of macro 'SCRIPT'", "fx_script_in_macro.fx", 4, 31),)),
     Case("macro_state_in_expansion", "E0302", 1, 58, ("'Maybe'", "AlphaBlendEnable"), width=5,
          notes=(("in expansion of macro 'OPAQUE_STATES'", "macro_state_in_expansion.fx", 5, 9),)),
 ]
@@ -308,16 +303,23 @@ def test_asm_shader_is_a_warning_not_an_error(capsys):
 
 # Inputs that are odd rather than wrong (or wrong only in a value): each must give located
 # diagnostics (an error or a warning, whichever the stage decides) and never an internal error.
-ROBUST = {
-    "fx_bad_dimensions": "fxc/effect_build.py Builder.dimensions: int('wide') on the annotation "
-                         "Dimensions = {256, \"wide\"} raises ValueError (internal error, exit 3) "
-                         "instead of warning W0312",
-    "fx_bad_viewport_ratio": "fxc/effect_build.py Builder.texture: float('half') on "
-                             "ViewportRatio = {\"half\", 1} raises ValueError (internal error)",
+ROBUST: dict[str, str | None] = {  # name -> xfail reason (None: passes)
+    "fx_bad_dimensions": None,
+    "fx_bad_viewport_ratio": None,
     "rb_big_int_literal": None,
     "rb_int_literal_overflow": None,
     "rb_long_expression": None,
 }
+
+
+def test_bad_render_target_size_annotations_are_located_warnings(capsys):
+    for name, code, col in (("fx_bad_dimensions", "W0312", 56),
+                            ("fx_bad_viewport_ratio", "W0313", 61)):
+        rc, out, err = run_check(capsys, main_file(name))
+        assert rc == 0, err
+        (m,) = headers(err)
+        assert (m["sev"], m["code"], int(m["line"]), int(m["col"])) == ("warning", code, 1, col)
+        assert_caret(err.splitlines(), 0, HERE / f"{name}.fx", 1, col)
 
 
 @pytest.mark.parametrize("name", [

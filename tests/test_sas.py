@@ -126,3 +126,33 @@ def test_technique_reference_needs_one_existing_alternative():
 def test_nvidia_technique_list_form():
     assert sas.technique_alternatives("Technique?Main:Main10") == ["Main", "Main10"]
     assert sas.technique_alternatives("Main") == ["Main"]
+
+
+# --- round 2: checks after parsing keep the full Origin (macro expansion chain) -------------
+
+def test_checks_after_parsing_keep_the_macro_expansion_chain():
+    """E0643/E0644 (loops) and E0645.. (references) run on parsed commands; they must locate
+    each command by its full Origin, whose ``expanded_from`` gives the 'in expansion of macro'
+    note, not by ScriptCommand.location (file:line:col only)."""
+    inv = Origin("s.fx", 9, 31)                     # where the macro was used
+
+    def at(i):
+        return Origin("s.fx", 1, i + 17, expanded_from=inv, macro="SCRIPT")
+
+    d = Diagnostics()
+    origins: list = []
+    cmds = sas.parse_script("LoopEnd;Pass=Nope;LoopByCount=n;", d, at, "technique", origins)
+    assert [c.command for c in cmds] == ["LoopEnd", "Pass", "LoopByCount"]
+    assert origins == [at(0), at(8), at(18)]
+    assert cmds[1].location is not None and cmds[1].location.col == 25     # unchanged
+    sas.check_references(cmds, d, pass_names=["P"], parameters=["n"], origins=origins)
+    assert codes(d) == ["E0643", "E0644", "E0645"]
+    for x in d.items:
+        assert x.origin.expanded_from == inv and x.origin.macro == "SCRIPT", x
+    assert [x.origin.col for x in d.items] == [17, 35, 25]
+
+
+def test_check_references_without_origins_still_uses_locations():
+    cmds, d = parse("Pass=Nope;")
+    sas.check_references(cmds, d, pass_names=["P"])
+    assert codes(d) == ["E0645"] and (d.items[0].origin.line, d.items[0].origin.col) == (1, 1)

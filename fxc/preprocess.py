@@ -880,7 +880,8 @@ class Preprocessor:
             if text is not None:
                 return p, text
         if self.read_file is None:
-            # FX files written on Windows often differ in case from the file on disk.
+            # FX files written on Windows often differ in case from the files on disk
+            # ('Include\\Quad.fxh' for include/quad.fxh); the exact spelling was tried first.
             for p in cands:
                 q = _case_insensitive(p)
                 if q is not None:
@@ -904,14 +905,41 @@ class Preprocessor:
 
 
 def _case_insensitive(path: str) -> str | None:
-    d, base = os.path.split(path)
-    try:
-        names = os.listdir(d or ".")
-    except OSError:
-        return None
-    for n in names:
-        if n.lower() == base.lower():
-            return os.path.join(d, n)
+    """The file ``path`` names when each component is matched ignoring letter case, or None.
+
+    At every level an exact match is tried before the others (sorted, so the choice does not
+    depend on the order the file system lists a folder in), and a folder that leads nowhere is
+    backed out of: with both ``Include/`` and ``include/`` on disk, the one holding the file wins.
+    ``path`` is normalised (no ``.``; ``..`` only at the start, where it names a real folder).
+    """
+    drive, rest = os.path.splitdrive(path)
+    root = drive + os.sep if os.path.isabs(path) else drive
+    parts = [c for c in rest.split(os.sep) if c]
+    return _match_components(root, parts)
+
+
+def _match_components(folder: str, parts: list[str]) -> str | None:
+    if not parts:
+        return folder if os.path.isfile(folder) else None
+    head, rest = parts[0], parts[1:]
+    exact = os.path.join(folder, head) if folder else head
+    tried: list[str] = []
+    if head in (os.curdir, os.pardir) or os.path.exists(exact):
+        tried.append(exact)
+    if head not in (os.curdir, os.pardir):
+        try:
+            names = sorted(os.listdir(folder or os.curdir))
+        except OSError:
+            names = []
+        low = head.lower()
+        tried += [os.path.join(folder, n) if folder else n
+                  for n in names if n != head and n.lower() == low]
+    for cand in tried:
+        if rest and not os.path.isdir(cand):
+            continue
+        found = _match_components(cand, rest)
+        if found is not None:
+            return found
     return None
 
 

@@ -158,3 +158,28 @@ def test_real_glslang_accepts_what_compile_writes(tmp_path, capsys):
         assert main(["compile", str(src), "--all", "-T", target]) == 0, target
         cap = capsys.readouterr()
         assert "warning[" not in cap.err and "error[" not in cap.err, cap.err
+
+
+def test_entry_mode_is_validated_too_and_skips_cleanly_without_glslang(tmp_path, capsys,
+                                                                      monkeypatch):
+    src = tmp_path / "e.fx"
+    src.write_text(FX)
+    monkeypatch.setenv("FXC_GLSLANGVALIDATOR", str(tmp_path / "missing"))
+    assert main(["compile", str(src), "-E", "PS", "-T", "ps_3_0"]) == 0
+    cap = capsys.readouterr()
+    assert "warning[W0701]" in cap.err and "vec4 PS()" in cap.out
+    fake = tmp_path / "glslangValidator"
+    fake.write_text("#!/bin/sh\necho fragment.frag\necho \"ERROR: 0:1: '' : rejected\"\nexit 2\n")
+    fake.chmod(0o755)
+    monkeypatch.setenv("FXC_GLSLANGVALIDATOR", str(fake))
+    assert main(["compile", str(src), "-E", "PS", "-T", "ps_3_0"]) == 1
+    err = capsys.readouterr().err
+    assert "error[E0703]" in err and "internal error" not in err, err
+
+
+def test_a_profile_without_minus_e_is_an_unknown_target(tmp_path, capsys):
+    src = tmp_path / "e.fx"
+    src.write_text(FX)
+    assert main(["compile", str(src), "-T", "ps_3_0"]) == 1
+    err = capsys.readouterr().err
+    assert "error[E0707]: unknown target 'ps_3_0'" in err and "-E" in err

@@ -170,7 +170,7 @@ def test_stability_both_precisions_separates_float32_overflow_from_formula_issue
 def test_accuracy_cli_says_not_available_without_a_gl_context(monkeypatch, capsys):
     import fxc.runtime.context as rc
 
-    def no_context(gpu=None):
+    def no_context(gpu=None, **kw):   # numerics calls shared_context(gpu, current=False)
         raise RuntimeError("cannot create a headless OpenGL 3.3 context")
     monkeypatch.setattr(rc, "shared_context", no_context)
     assert cli.main(["accuracy", str(FX / "arith.fx"), "-t", "T"]) == 1

@@ -30,9 +30,11 @@ Invariants for later stages:
 """
 from __future__ import annotations
 
+import contextlib
 import difflib
+import sys
 from dataclasses import dataclass, field
-from typing import Any, Iterable, Sequence
+from typing import Any, Iterable, Iterator, Sequence
 
 import numpy as np
 
@@ -69,6 +71,7 @@ CODES = {
     "E0422": "expression nested too deeply",
     "E0423": "constant index out of bounds",
     "E0424": "compile arguments do not match the entry's uniform parameters",
+    "E0425": "variable, parameter or struct member of type void",
     "W0402": "integer literal out of range (truncated to 32 bits)",
     "W0401": "implicit truncation of vector type",
 }
@@ -377,10 +380,22 @@ class Checker:
                              f.span)
             seen.add(f.name)
             ft = self.with_dims(self.typeref(f.type), f.array_dims)
+            ft = self.not_void(ft, "struct members", f.name, f.span)
             mods = f.type.modifiers
             rm = True if "row_major" in mods else (False if "column_major" in mods else None)
             fields.append(StructField(f.name, ft, f.semantic, f.interpolation, rm))
         self.cm.structs[s.name] = StructType(s.name, tuple(fields))
+
+    def not_void(self, t: Type, what: str, name: str, span: Any) -> Type:
+        """``t``, or ERROR (reported once, so uses of the name do not cascade) when it is void
+        or an array of void (fxc.exe: "void variables not allowed")."""
+        base = t
+        while isinstance(base, ArrayType):
+            base = base.elem
+        if not isinstance(base, T.VoidType):
+            return t
+        self.d.error("E0425", f"'{name}': void {what} not allowed", span)
+        return ERROR
 
     def typeref(self, ref: ast.TypeRef) -> Type:
         return _resolve_typeref(self.cm, ref, self.d)
@@ -401,6 +416,7 @@ class Checker:
 
     def global_var(self, v: ast.Variable, buffer: str | None = None) -> None:
         t = self.with_dims(self.typeref(v.type), v.array_dims)
+        t = self.not_void(t, "variables", v.name, v.name_span or v.span)
         storage = set(v.storage)
         const = "const" in storage or "const" in v.type.modifiers
         static = "static" in storage
@@ -449,6 +465,7 @@ class Checker:
         params = []
         for p in f.params:
             pt = self.with_dims(self.typeref(p.type), p.array_dims)
+            pt = self.not_void(pt, "parameters", p.name, p.name_span or p.span)
             quals = tuple(p.qualifiers)
             ps = VarSym(p.name, pt, "param", p, const="const" in quals, semantic=p.semantic,
                         qualifiers=quals,
@@ -649,6 +666,7 @@ class Checker:
 
     def local_var(self, v: ast.Variable) -> None:
         t = self.with_dims(self.typeref(v.type), v.array_dims)
+        t = self.not_void(t, "variables", v.name, v.name_span or v.span)
         storage = set(v.storage)
         const = "const" in storage or "const" in v.type.modifiers
         sym = VarSym(v.name, t, "local", v, const=const, semantic=v.semantic,
@@ -1256,10 +1274,30 @@ class _Abort(Exception):
     pass
 
 
+# Expressions are checked (and lowered, and emitted) recursively, about three frames per
+# operand: a long generated sum needs more than Python's default depth of 1000 (3.11 frames
+# cost no C stack). Deeper still is E0422 (here) or E0501 (lowering), not a crash.
+RECURSION_LIMIT = 20000
+
+
+@contextlib.contextmanager
+def deep_recursion(limit: int = RECURSION_LIMIT) -> Iterator[None]:
+    """Raise Python's recursion limit to at least ``limit`` inside the block; the previous
+    limit is restored on the way out (for lowering and emitting as well as checking)."""
+    old = sys.getrecursionlimit()
+    if old < limit:
+        sys.setrecursionlimit(limit)
+    try:
+        yield
+    finally:
+        sys.setrecursionlimit(old)
+
+
 def check(module: ast.Module, diags: Diagnostics) -> CheckedModule:
-    """Check ``module``; every problem goes to ``diags``; returns the side tables."""
-    import sys
-    # Expressions are checked recursively (about three frames per operand): long generated
-    # sums need more than Python's default depth (3.11 frames cost no C stack).
-    sys.setrecursionlimit(max(sys.getrecursionlimit(), 20000))
+    """Check ``module``; every problem goes to ``diags``; returns the side tables.
+
+    The recursion limit stays raised after the check (process-wide) because lowering and
+    emitting recurse over the same expressions and do not raise it themselves yet: once
+    ``lower.lower_pass`` runs inside ``deep_recursion()``, this can run inside it too."""
+    sys.setrecursionlimit(max(sys.getrecursionlimit(), RECURSION_LIMIT))
     return Checker(module, diags).run()

@@ -1,4 +1,4 @@
-"""One Diagnostic type for every stage, one table of codes, two renderings.
+r"""One Diagnostic type for every stage, one table of codes, two renderings.
 
 Every stage reports problems by adding ``Diagnostic`` objects to a ``Diagnostics`` sink and
 carries on where recovery is sensible; a stage that cannot continue raises ``FxcError`` carrying
@@ -10,11 +10,18 @@ the sink. The CLI renders them as
 
 or in fxc.exe style ``file(line,col): error X0101: message``, or as JSON. Nothing here ever
 shows a Python traceback: an unexpected exception is reported by the CLI as an internal error.
+
+Rendered text is always printable: a byte that was not UTF-8 (files are read with
+``errors='surrogateescape'``, so it arrives as U+DC80..U+DCFF) shows as ``\xNN``, a control
+character or a bidirectional-text control as ``\xNN``/``\uNNNN``, in messages, file names and
+source lines alike; the caret line pads by each character's displayed width (its escape, two
+columns for East Asian wide characters), so the caret stays under the column reported.
 """
 from __future__ import annotations
 
 import enum
 import json
+import unicodedata
 from dataclasses import dataclass, field
 
 from .source import Origin, SourceMap, Span
@@ -53,6 +60,7 @@ CODES: dict[str, str] = {
     "W0102": "unknown #pragma ignored",
     "W0103": "macro redefined",
     "W0104": "#pragma message",
+    "W0105": "extra tokens at end of a directive (ignored)",
     # syntax (grammar/fx.lark, fxc/parse.py)
     "E0201": "unexpected character or unterminated string literal",
     "E0202": "expected ';'",
@@ -152,9 +160,9 @@ class Diagnostic:
         return {
             "severity": self.severity.value,
             "code": self.code,
-            "message": self.message,
+            "message": printable(self.message),
             "location": loc(self.origin),
-            "notes": [{"message": m, "location": loc(o)} for m, o in self.notes],
+            "notes": [{"message": printable(m), "location": loc(o)} for m, o in self.notes],
         }
 
 
@@ -243,18 +251,21 @@ class Diagnostics:
 
     def render_one(self, d: Diagnostic, style: str = "caret") -> str:
         sev = d.severity.value
+        msg = printable(d.message)
         if style == "msvc":
-            head = f"{d.origin.file}({d.origin.line},{d.origin.col})" if d.origin else "fxc"
-            out = [f"{head}: {sev} X{d.code[1:]}: {d.message}"]
-            out += [f"{o.file}({o.line},{o.col}): note: {m}" if o else f"note: {m}"
-                    for m, o in d.notes]
+            head = (f"{printable(d.origin.file)}({d.origin.line},{d.origin.col})"
+                    if d.origin else "fxc")
+            out = [f"{head}: {sev} X{d.code[1:]}: {msg}"]
+            out += [f"{printable(o.file)}({o.line},{o.col}): note: {printable(m)}" if o
+                    else f"note: {printable(m)}" for m, o in d.notes]
             return "\n".join(out)
-        head = f"{d.origin}: " if d.origin else "fxc: "
-        out = [f"{head}{sev}[{d.code}]: {d.message}"]
+        head = f"{printable(str(d.origin))}: " if d.origin else "fxc: "
+        out = [f"{head}{sev}[{d.code}]: {msg}"]
         if d.origin is not None:
             out += self._caret(d.origin, d.end_col)
         for m, o in d.notes:
-            out.append(f"{o}: note: {m}" if o else f"note: {m}")
+            out.append(f"{printable(str(o))}: note: {printable(m)}" if o
+                       else f"note: {printable(m)}")
             if o is not None:
                 out += self._caret(o, None)
         return "\n".join(out)
@@ -265,11 +276,55 @@ class Diagnostics:
             return []
         num = str(o.line)
         pad = " " * len(num)
-        width = max(1, (end_col - o.col) if end_col else 1)
-        # Keep tabs in the caret line so the caret lands under the right character.
-        lead = "".join(c if c == "\t" else " " for c in line[: o.col - 1])
-        lead += " " * (o.col - 1 - len(lead))  # a column past the end of the line (EOF errors)
-        return [f" {num} | {line}", f" {pad} | {lead}{'^' * width}"]
+        shown = [_show(c, in_source=True) for c in line]
+        # Keep tabs in the caret line so the caret lands under the right character; every
+        # other character before the column is as many spaces as it is shown wide.
+        lead = "".join("\t" if c == "\t" else " " * _width(sh)
+                       for c, sh in zip(line, shown[: o.col - 1]))
+        lead += " " * (o.col - 1 - len(line[: o.col - 1]))  # past the end of the line (EOF)
+        under = shown[o.col - 1: (end_col - 1) if end_col else o.col]
+        width = max(1, sum(_width(sh) for sh in under) if under else
+                    ((end_col - o.col) if end_col else 1))
+        return [f" {num} | {''.join(shown)}", f" {pad} | {lead}{'^' * width}"]
+
+
+# Bidirectional-text controls reorder what a terminal shows ("Trojan Source",
+# CVE-2021-42574): escaped like control characters so the line reads as written.
+_BIDI = frozenset("\u061c\u200e\u200f\u202a\u202b\u202c\u202d\u202e"
+                  "\u2066\u2067\u2068\u2069")
+
+
+def _show(c: str, in_source: bool = False) -> str:
+    r"""How one character is shown: itself, or an escape (``\xNN`` for a byte that was not
+    UTF-8 and for C0/C1 controls, ``\uNNNN`` otherwise). A tab stays a tab in source lines,
+    tab and newline stay in messages (multi-line tool output)."""
+    o = ord(c)
+    if c == "\t" or (c == "\n" and not in_source):
+        return c
+    if 0xDC80 <= o <= 0xDCFF:  # surrogateescape's stand-in for the byte o - 0xDC00
+        return f"\\x{o - 0xDC00:02x}"
+    if o < 0x20 or 0x7F <= o < 0xA0:
+        return f"\\x{o:02x}"
+    if 0xD800 <= o <= 0xDFFF or c in _BIDI or c in "\u2028\u2029":
+        return f"\\u{o:04x}"
+    return c
+
+
+def _width(shown: str) -> int:
+    """Columns a terminal gives ``shown`` (one character or its escape)."""
+    if len(shown) != 1:
+        return len(shown)
+    if unicodedata.combining(shown) or unicodedata.category(shown) in ("Mn", "Me", "Cf"):
+        return 0
+    return 2 if unicodedata.east_asian_width(shown) in ("W", "F") else 1
+
+
+def printable(text: str) -> str:
+    """``text`` with every character a terminal would not show as written escaped (see the
+    module docstring); plain text comes back unchanged."""
+    if text.isprintable() and not any(c in _BIDI for c in text):
+        return text
+    return "".join(_show(c) for c in text)
 
 
 class FxcError(Exception):

@@ -528,18 +528,15 @@ def accuracy(source: str | os.PathLike, technique: str, pass_name: str | None = 
              size: tuple[int, int] = (128, 128), reps: int = 20, gpu: bool | None = None,
              defines: dict[str, str] | None = None, include_dirs: tuple[str, ...] = (),
              seed: int = 1) -> AccuracyReport:
-    """Time the pass's compiled pixel shader and compare it with the float64 interpreter."""
+    """Time the pass's compiled pixel shader and compare it with the float64 interpreter.
+
+    Steps: pick the pass's pixel entry; choose float32 inputs per pixel (varyings, uniforms,
+    textures); run the compiled GLSL on those exact inputs and time it (``_run_probe``); run
+    the interpreter in float64 (the reference) and float32 (rounding alone); compare.
+    """
     effect = _load(os.fspath(source), defines, include_dirs)
     comp = effect._compilation
-    try:
-        tech = effect.technique(technique)
-    except KeyError:
-        d = Diagnostics(source_map=comp.diagnostics.source_map)
-        d.error("E0502", f"no technique '{technique}' (have: "
-                f"{', '.join(t.name for t in effect.techniques)})")
-        raise FxcError(d) from None
-    if pass_name is None:
-        pass_name = tech.passes[0].name
+    pass_name = _pass_name(effect, comp, technique, pass_name)
     entries = [e for e in _pass_entries(comp, technique, pass_name) if e[0] == "pixel"]
     if not entries:
         d = Diagnostics(source_map=comp.diagnostics.source_map)
@@ -549,12 +546,64 @@ def accuracy(source: str | os.PathLike, technique: str, pass_name: str | None = 
     program = effect.compile(technique, pass_name)
     assert program.fragment is not None
     w, h = size
-    n = w * h
     rng = np.random.default_rng(seed)
     cm: CheckedModule = comp.checked
 
-    # Inputs: float32 values, pixel (x, y) is lane y*w + x (GL rows, bottom first).
     slots = entry_inputs(f)
+    px, py, inputs = _probe_inputs(slots, w, h, rng)
+    values = uniform_values(effect)
+    flat_uniforms = _probe_uniforms(cm, program, values)
+    textures = {s.texture or s.sampler: rng.uniform(0, 1, (16, 16, 4)).astype(np.float32)
+                .astype(np.float64) for s in program.samplers}
+
+    from .runtime.context import shared_context  # type: ignore[import-not-found]
+    glc = shared_context(gpu, current=False)
+    run = _run_probe(glc, program, slots, inputs, flat_uniforms, textures, (w, h), reps)
+
+    # The reference (float64) and the float32 interpreter on the same inputs.
+    uniform_params = [p for p in f.params if "uniform" in p.qualifiers]
+
+    def interp_run(precision: str) -> Any:
+        it = Interpreter(cm, precision=precision, uniforms=values, profile=profile,
+                         sampler=ImageSampler(images=textures, filter="nearest"), track=False)
+        with np.errstate(all="ignore"):
+            return it.run(f, inputs, w * h, bound=[_bound_value(b, p) for b, p in
+                                                    zip(bound, uniform_params)], profile=profile)
+    ref = interp_run("float64")
+    r32 = interp_run("float32")
+    cmp = _compare(run.colors, run.outputs, ref, r32, slots, inputs, px, py)
+
+    notes = []
+    if not run.gpu_ms:
+        notes.append("GL_TIME_ELAPSED returned 0: GPU time not available on this context")
+    if int(ref.discarded.sum()):
+        notes.append(f"{int(ref.discarded.sum())} pixels discarded (not compared)")
+    return AccuracyReport(comp.path, technique, pass_name, f.name, glc.describe(), glc.software,
+                          (w, h), reps, float(np.median(run.gpu_ms)) if run.gpu_ms else None,
+                          float(np.median(run.wall_ms)), int((~ref.discarded).sum()),
+                          cmp.abs_max, cmp.rel_max, cmp.ulp_max, cmp.ulp_sum / max(cmp.count, 1),
+                          cmp.f32_ulp, cmp.mismatch, cmp.worst, notes)
+
+
+def _pass_name(effect: Any, comp: Any, technique: str, pass_name: str | None) -> str:
+    """The named pass, or the technique's first; an unknown technique lists the known ones."""
+    try:
+        tech = effect.technique(technique)
+    except KeyError:
+        d = Diagnostics(source_map=comp.diagnostics.source_map)
+        d.error("E0502", f"no technique '{technique}' (have: "
+                f"{', '.join(t.name for t in effect.techniques)})")
+        raise FxcError(d) from None
+    return pass_name if pass_name is not None else tech.passes[0].name
+
+
+_BUILTIN_INPUTS = ("VPOS", "POSITION", "VFACE")
+
+
+def _probe_inputs(slots: list[InputSlot], w: int, h: int, rng: np.random.Generator
+                  ) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+    """Float32 input values per lane; pixel (x, y) is lane y*w + x (GL rows, bottom first)."""
+    n = w * h
     xs, ys = np.meshgrid(np.arange(w), np.arange(h))
     px, py = xs.ravel().astype(np.float64), ys.ravel().astype(np.float64)
     inputs: dict[str, np.ndarray] = {}
@@ -568,9 +617,13 @@ def accuracy(source: str | os.PathLike, technique: str, pass_name: str | None = 
             inputs[s.semantic] = np.ones((n, 1))
         else:
             inputs[s.semantic] = _ordinary(s, rng, n).astype(np.float32).astype(np.float64)
+    return px, py, inputs
 
-    # Uniforms: initial values; none -> the interpreter's default (0, identity matrices).
-    values = uniform_values(effect)
+
+def _probe_uniforms(cm: CheckedModule, program: Any, values: dict[str, Any]
+                    ) -> dict[str, tuple[np.ndarray, str]]:
+    """Flat values of the program's numeric uniforms (initial values, else ordinary ones);
+    ``values`` is updated so the interpreter reads the same numbers."""
     probe = Interpreter(cm)
     probe._begin(1)
     flat_uniforms: dict[str, tuple[np.ndarray, str]] = {}
@@ -582,38 +635,57 @@ def accuracy(source: str | os.PathLike, technique: str, pass_name: str | None = 
         flat_uniforms[u.name] = (np.asarray(probe.flatten(v, g.type))[0].astype(np.float64),
                                  u.type)
         values[g.name] = flat_uniforms[u.name][0]
-    textures = {s.texture or s.sampler: rng.uniform(0, 1, (16, 16, 4)).astype(np.float32)
-                .astype(np.float64) for s in program.samplers}
+    return flat_uniforms
 
-    from .runtime.context import shared_context  # type: ignore[import-not-found]
-    # moderngl draws into the *current* context: make ours current for the GL work and give
-    # the previously current one (a host's, a test helper's) back afterwards.
-    glc = shared_context(gpu, current=False)
+
+@dataclass(slots=True)
+class _ProbeRun:
+    colors: list[Any]                    # the program's COLORn outputs, by location
+    outputs: dict[str, np.ndarray]       # semantic -> (n, 4) float32 read back
+    gpu_ms: list[float]
+    wall_ms: list[float]
+
+
+def _run_probe(glc: Any, program: Any, slots: list[InputSlot], inputs: dict[str, np.ndarray],
+               flat_uniforms: dict[str, tuple[np.ndarray, str]],
+               textures: dict[str, np.ndarray], size: tuple[int, int], reps: int) -> _ProbeRun:
+    """Draw the probe version of the fragment shader ``reps`` times and read the outputs.
+
+    moderngl draws into the *current* context: ours is made current for the GL work and the
+    previously current one (a host's, a test helper's) is given back afterwards. A varying the
+    pass's vertex stage does not write is not an ``in`` of the fragment code (lowering gives it
+    (0, 0, 0, 1)), so ``inputs`` is set to the same for the reference.
+    """
+    import moderngl
+    w, h = size
+    n = w * h
     ctx = glc.ctx
     with glc.active():
         code, fetched = probe_fragment(program.fragment.code)
-        import moderngl
         prog = ctx.program(vertex_shader=_PROBE_VS, fragment_shader=code)
         for name, (flat, tname) in flat_uniforms.items():
             _set_uniform(prog, name, flat, tname)
         gl_objects: list[Any] = []
+
+        def texture(data: bytes, tsize: tuple[int, int], dtype: str, unit: int) -> Any:
+            t = ctx.texture(tsize, 4, data, dtype=dtype)
+            t.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            t.use(location=unit)
+            gl_objects.append(t)
+            return t
+
         unit = 0
         for s in program.samplers:
             img = textures[s.texture or s.sampler]
-            t = ctx.texture((img.shape[1], img.shape[0]), 4, img.astype("f4").tobytes(), dtype="f4")
-            t.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            t = texture(img.astype("f4").tobytes(), (img.shape[1], img.shape[0]), "f4", s.unit)
             t.repeat_x = t.repeat_y = True
-            t.use(location=s.unit)
             if s.name in prog:
                 prog[s.name].value = s.unit
-            gl_objects.append(t)
             unit = max(unit, s.unit + 1)
-        # A varying the pass's vertex stage does not write is not an ``in`` of the fragment code
-        # (lowering gives it (0, 0, 0, 1)): the reference must read the same.
         fetched_names = {name for name, _t, _i in fetched}
         for s in slots:
             base = s.semantic.rstrip("0123456789")
-            if base not in ("VPOS", "POSITION", "VFACE") and f"v_{s.semantic}" not in fetched_names:
+            if base not in _BUILTIN_INPUTS and f"v_{s.semantic}" not in fetched_names:
                 k = s.type.size
                 inputs[s.semantic] = np.broadcast_to(np.array([0.0, 0.0, 0.0, 1.0])[:k], (n, k))
         by_varying = {f"v_{sem}": sem for sem in inputs}
@@ -624,16 +696,11 @@ def accuracy(source: str | os.PathLike, technique: str, pass_name: str | None = 
             if sem is not None:
                 a = inputs[sem]
                 data[:, :a.shape[1]] = a
-            if is_int:
-                t = ctx.texture((w, h), 4, data.astype("i4").tobytes(), dtype="i4")
-            else:
-                t = ctx.texture((w, h), 4, data.astype("f4").tobytes(), dtype="f4")
-            t.filter = (moderngl.NEAREST, moderngl.NEAREST)
-            t.use(location=unit)
+            dtype = "i4" if is_int else "f4"
+            texture(data.astype(dtype).tobytes(), (w, h), dtype, unit)
             if texname in prog:
                 prog[texname].value = unit
             unit += 1
-            gl_objects.append(t)
         outs = sorted(program.outputs, key=lambda o: o.location)
         colors = [o for o in outs if o.semantic.startswith("COLOR")]
         attachments = [ctx.renderbuffer((w, h), 4, dtype="f4") for _ in colors] or \
@@ -645,48 +712,63 @@ def accuracy(source: str | os.PathLike, technique: str, pass_name: str | None = 
         fbo.use()
         ctx.viewport = (0, 0, w, h)
         ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
-        sentinel = -12345.0
-        gpu_times: list[float] = []
-        wall: list[float] = []
-        for i in range(reps + 2):
-            fbo.clear(sentinel, sentinel, sentinel, sentinel)
-            ctx.finish()
-            q = ctx.query(time=True)
-            t0 = time.perf_counter()
-            with q:
-                vao.render(moderngl.TRIANGLES, vertices=3)
-            ctx.finish()
-            t1 = time.perf_counter()
-            if i >= 2:                      # two warm-up draws (shader compile, first upload)
-                wall.append((t1 - t0) * 1e3)
-                if q.elapsed:
-                    gpu_times.append(q.elapsed / 1e6)
-        gpu_out = {o.semantic: np.frombuffer(fbo.read(components=4, dtype="f4", attachment=i),
+        gpu_ms, wall_ms = _timed_draws(ctx, fbo, vao, reps)
+        outputs = {o.semantic: np.frombuffer(fbo.read(components=4, dtype="f4", attachment=i),
                                              np.float32).reshape(n, 4)
                    for i, o in enumerate(colors)}
         for o in gl_objects + [vao, prog]:
             o.release()
+    return _ProbeRun(colors, outputs, gpu_ms, wall_ms)
 
-    # The reference (float64) and the float32 interpreter on the same inputs.
-    def interp_run(precision: str) -> Any:
-        it = Interpreter(cm, precision=precision, uniforms=values, profile=profile,
-                         sampler=ImageSampler(images=textures, filter="nearest"), track=False)
-        with np.errstate(all="ignore"):
-            return it.run(f, inputs, n, bound=[_bound_value(b, p) for b, p in zip(
-                bound, [p for p in f.params if "uniform" in p.qualifiers])], profile=profile)
-    ref = interp_run("float64")
-    r32 = interp_run("float32")
 
+def _timed_draws(ctx: Any, fbo: Any, vao: Any, reps: int) -> tuple[list[float], list[float]]:
+    """``reps`` timed draws after two warm-up draws (shader compile, first upload): GPU time
+    from GL_TIME_ELAPSED queries (empty when the context reports 0) and wall time, in ms."""
+    import moderngl
+    sentinel = -12345.0
+    gpu_ms: list[float] = []
+    wall_ms: list[float] = []
+    for i in range(reps + 2):
+        fbo.clear(sentinel, sentinel, sentinel, sentinel)
+        ctx.finish()
+        q = ctx.query(time=True)
+        t0 = time.perf_counter()
+        with q:
+            vao.render(moderngl.TRIANGLES, vertices=3)
+        ctx.finish()
+        t1 = time.perf_counter()
+        if i >= 2:
+            wall_ms.append((t1 - t0) * 1e3)
+            if q.elapsed:
+                gpu_ms.append(q.elapsed / 1e6)
+    return gpu_ms, wall_ms
+
+
+@dataclass(slots=True)
+class _Comparison:
+    abs_max: float = 0.0
+    rel_max: float = 0.0
+    ulp_max: int = 0
+    ulp_sum: float = 0.0
+    count: int = 0
+    f32_ulp: int = 0
+    mismatch: int = 0                    # lanes finite on one side, not on the other
+    worst: dict[str, Any] = field(default_factory=dict)
+
+
+def _compare(colors: list[Any], gpu_out: dict[str, np.ndarray], ref: Any, r32: Any,
+             slots: list[InputSlot], inputs: dict[str, np.ndarray], px: np.ndarray,
+             py: np.ndarray) -> _Comparison:
+    """GPU outputs against the float64 reference (and the float32 interpreter's own error)."""
+    c = _Comparison()
     keep = ~ref.discarded
-    abs_max, rel_max, ulp_max, ulp_sum, count, f32_ulp, mismatch = 0.0, 0.0, 0, 0.0, 0, 0, 0
-    worst: dict[str, Any] = {}
     for o in colors:
         k = T.flat_size(T.parse_builtin(o.type) or T.vec("float", 4))
         gv = gpu_out[o.semantic][:, :k].astype(np.float64)
         r = np.asarray(ref.outputs[o.semantic], np.float64)[:, :k]
         r3 = np.asarray(r32.outputs[o.semantic], np.float64)[:, :k]
         fin_r, fin_g = np.isfinite(r), np.isfinite(gv)
-        mismatch += int((keep[:, None] & (fin_r != fin_g)).any(axis=1).sum())
+        c.mismatch += int((keep[:, None] & (fin_r != fin_g)).any(axis=1).sum())
         ok = keep[:, None] & fin_r & fin_g
         if not ok.any():
             continue
@@ -695,28 +777,21 @@ def accuracy(source: str | os.PathLike, technique: str, pass_name: str | None = 
         ulp3 = ulp_distance(r3, r.astype(np.float32))
         with np.errstate(all="ignore"):
             rel = np.where(np.abs(r) > 1e-30, err / np.abs(r), 0.0)
-        abs_max = max(abs_max, float(err[ok].max()))
-        rel_max = max(rel_max, float(rel[ok].max()))
-        f32_ulp = max(f32_ulp, int(ulp3[ok & np.isfinite(r3)].max(initial=0)))
-        ulp_sum += float(ulp[ok].sum())
-        count += int(ok.sum())
+        c.abs_max = max(c.abs_max, float(err[ok].max()))
+        c.rel_max = max(c.rel_max, float(rel[ok].max()))
+        c.f32_ulp = max(c.f32_ulp, int(ulp3[ok & np.isfinite(r3)].max(initial=0)))
+        c.ulp_sum += float(ulp[ok].sum())
+        c.count += int(ok.sum())
         u = np.where(ok, ulp, -1)
         lane, comp_i = np.unravel_index(int(np.argmax(u)), u.shape)
-        if int(u[lane, comp_i]) >= ulp_max and (not worst or int(u[lane, comp_i]) > ulp_max
-                                                 or err[lane, comp_i] > worst.get("abs", 0)):
-            ulp_max = int(u[lane, comp_i])
-            worst = {"output": o.semantic, "component": "xyzw"[comp_i],
-                     "pixel": [int(px[lane]), int(py[lane])], "gpu": float(gv[lane, comp_i]),
-                     "reference": float(r[lane, comp_i]), "abs": float(err[lane, comp_i]),
-                     "ulp": ulp_max,
-                     "inputs": {s.name: [float(x) for x in inputs[s.semantic][lane]]
-                                for s in slots}}
-    notes = []
-    if not gpu_times:
-        notes.append("GL_TIME_ELAPSED returned 0: GPU time not available on this context")
-    if int(ref.discarded.sum()):
-        notes.append(f"{int(ref.discarded.sum())} pixels discarded (not compared)")
-    return AccuracyReport(comp.path, technique, pass_name, f.name, glc.describe(), glc.software,
-                          (w, h), reps, float(np.median(gpu_times)) if gpu_times else None,
-                          float(np.median(wall)), int(keep.sum()), abs_max, rel_max, ulp_max,
-                          ulp_sum / max(count, 1), f32_ulp, mismatch, worst, notes)
+        worst_ulp = int(u[lane, comp_i])
+        if worst_ulp >= c.ulp_max and (not c.worst or worst_ulp > c.ulp_max
+                                       or err[lane, comp_i] > c.worst.get("abs", 0)):
+            c.ulp_max = worst_ulp
+            c.worst = {"output": o.semantic, "component": "xyzw"[comp_i],
+                       "pixel": [int(px[lane]), int(py[lane])], "gpu": float(gv[lane, comp_i]),
+                       "reference": float(r[lane, comp_i]), "abs": float(err[lane, comp_i]),
+                       "ulp": worst_ulp,
+                       "inputs": {s.name: [float(x) for x in inputs[s.semantic][lane]]
+                                  for s in slots}}
+    return c

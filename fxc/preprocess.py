@@ -631,7 +631,8 @@ class Preprocessor:
 
     def conditional(self, d: str, hash_tok: Tok, name: Tok, args: list[Tok],
                     conds: list[_Cond]) -> None:
-        where = hash_tok.origin()
+        # Diagnostics about a conditional point at its name (E0105, E0106, E0107 alike).
+        where = name.origin()
         if d in ("if", "ifdef", "ifndef"):
             if conds and not conds[-1].active:
                 conds.append(_Cond(where, False, True))
@@ -646,14 +647,19 @@ class Preprocessor:
                     val = (args[0].text in self.macros or args[0].text in ("__LINE__",
                                                                           "__FILE__"))
                     val = val if d == "ifdef" else not val
+                    self.extra_tokens(d, args[1:])
             conds.append(_Cond(where, val, val))
             return
         if not conds:
             self.diags.error("E0105", f"#{d} without #if", name.origin())
             return
         c = conds[-1]
+        # As gcc does, extra tokens are reported only where the enclosing group is read.
+        outer_active = len(conds) < 2 or conds[-2].active
         if d == "endif":
             conds.pop()
+            if outer_active:
+                self.extra_tokens(d, args)
             return
         if c.else_seen:
             self.diags.error("E0107", f"#{d} after #else", name.origin())
@@ -663,6 +669,8 @@ class Preprocessor:
             c.else_seen = True
             c.active = not c.taken
             c.taken = True
+            if outer_active:
+                self.extra_tokens(d, args)
             return
         # elif
         if c.taken:
@@ -670,6 +678,13 @@ class Preprocessor:
             return
         val = self.eval_if(name, args)
         c.active = c.taken = val
+
+    def extra_tokens(self, d: str, extra: list[Tok]) -> None:
+        """Warn about tokens after a directive that takes none (more): ``#endif FOO`` is
+        common in old code (C89 forbids it; gcc and MSVC warn and ignore them)."""
+        if extra:
+            self.diags.warning("W0105", f"extra tokens at end of #{d} directive",
+                               extra[0].origin())
 
     def eval_if(self, name: Tok, args: list[Tok]) -> bool:
         if not args:
@@ -775,6 +790,7 @@ class Preprocessor:
         if not args or args[0].kind != ID:
             self.diags.error("E0108", "#undef expects a macro name", name.origin())
             return
+        self.extra_tokens("undef", args[1:])
         self.macros.pop(args[0].text, None)
 
     def d_error(self, name: Tok, args: list[Tok]) -> None:

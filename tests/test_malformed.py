@@ -73,7 +73,7 @@ CASES = [
          ("include cycle: cycle_b.fxh -> cycle_a.fxh -> cycle_b.fxh",), file="inc/cycle_a.fxh",
          notes=(("the cycle is entered here", "pp_include_cycle.fx", 2, 10),)),
     Case("pp_endif_without_if", "E0105", 3, 2, ("#endif without #if",)),
-    Case("pp_unterminated_if", "E0106", 2, 1, ("missing #endif",)),
+    Case("pp_unterminated_if", "E0106", 2, 2, ("missing #endif",)),  # the name, like E0105
     Case("pp_else_after_else", "E0107", 5, 4, ("#else after #else",)),
     Case("pp_bad_if_expr", "E0111", 2, 16, ("end of #if expression",)),
     Case("pp_div_zero", "E0112", 2, 7, ("division by zero",)),

@@ -388,7 +388,7 @@ def test_error_and_warning_directives():
     ('a\nstring s = "open;\nb\n', "E0102", 2, 12),
     ("a\n#endif\n", "E0105", 2, 2),
     ("#else\n", "E0105", 1, 2),
-    ("x\n  #if 1\ny\n", "E0106", 2, 3),
+    ("x\n  #if 1\ny\n", "E0106", 2, 4),  # at the directive name, as E0105/E0107
     ("#if 1\n#else\n#else\n#endif\n", "E0107", 3, 2),
     ("#if 1\n#else\n#elif 1\n#endif\n", "E0107", 3, 2),
     ("#define 3 x\n", "E0108", 1, 9),

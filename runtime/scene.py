@@ -391,23 +391,7 @@ class SceneRenderer:
                 tech = fx.choose(technique if technique and _has(fx, technique) else p.technique)
                 posts.append((fx, tech, p.params))
             effects: list[Any] = [o[0] for o in objects] + [p[0] for p in posts]
-            # Command-line mistakes: no location (a caret on line 1 of the file would point at
-            # nothing); the message names the file and what it does have.
-            if technique and not any(_has(fx, technique) for fx in effects):
-                have = _names(t.name for fx in effects for t in fx.effect.techniques)
-                raise error("E0612", f"--technique {technique}: no technique of that name in "
-                                     f"{sc.path} (techniques: {have})")
-            missing = set(loose) - used_loose
-            if missing:
-                have = _names(p.name for fx in effects for p in fx.effect.parameters)
-                raise error("E0614", f"no parameter {', '.join(map(repr, sorted(missing)))} in "
-                                     f"{sc.path} (parameters: {have})")
-            unknown = [n for n in textures
-                       if not any(t.name == n for fx in effects for t in fx.effect.textures)]
-            if unknown:
-                have = _names(t.name for fx in effects for t in fx.effect.textures)
-                raise error("E0604", f"--texture {', '.join(map(repr, sorted(unknown)))}: no "
-                                     f"texture of that name in {sc.path} (textures: {have})")
+            _check_overrides(sc.path, effects, technique, set(loose) - used_loose, textures)
             scene_items = [it for _, _, it, _ in objects]
 
             def fresh_target(name: str) -> Any:
@@ -464,6 +448,27 @@ class SceneRenderer:
         GL.glBindFramebuffer(gl.FRAMEBUFFER, targets.framebuffer((color,), depth))
         GL.glViewport(0, 0, *color.size)
         _clear_all(clear, 1.0, 0, 1)
+
+
+def _check_overrides(path: str, effects: list[Any], technique: str | None,
+                     missing_params: set[str], textures: dict[str, str]) -> None:
+    """Command-line mistakes (--technique, --set, --texture naming nothing): errors without a
+    location (a caret on line 1 of the file would point at nothing) that name the file and
+    what it does have."""
+    if technique and not any(_has(fx, technique) for fx in effects):
+        have = _names(t.name for fx in effects for t in fx.effect.techniques)
+        raise error("E0612", f"--technique {technique}: no technique of that name in "
+                             f"{path} (techniques: {have})")
+    if missing_params:
+        have = _names(p.name for fx in effects for p in fx.effect.parameters)
+        raise error("E0614", f"no parameter {', '.join(map(repr, sorted(missing_params)))} in "
+                             f"{path} (parameters: {have})")
+    unknown = [n for n in textures
+               if not any(t.name == n for fx in effects for t in fx.effect.textures)]
+    if unknown:
+        have = _names(t.name for fx in effects for t in fx.effect.textures)
+        raise error("E0604", f"--texture {', '.join(map(repr, sorted(unknown)))}: no "
+                             f"texture of that name in {path} (textures: {have})")
 
 
 def _names(names: Any) -> str:

@@ -24,6 +24,8 @@ Invariants for later stages:
   typed and counted against the entry's ``uniform`` parameters (E0424).
 - Integer literals beyond 32 bits wrap (W0402); constant indices are range-checked (E0423);
   a matrix converts to a vector only when it is 1xN/Nx1 or has as many components (X3017).
+- No variable, parameter or struct member has type void (E0425, reported once: its type
+  becomes ERROR so its uses do not cascade).
 - User functions named like intrinsics overload them (the intrinsic answers the calls no user
   overload takes).
 - Codes: E04xx (see ``CODES`` below, merged into ``diagnostics.CODES``), W0401 truncation.

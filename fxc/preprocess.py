@@ -18,7 +18,12 @@ Invariants:
   its own expansion), arguments are fully expanded before substitution except next to ``#`` and
   ``##``, and results are rescanned. Budgets on expansion steps and on the tokens expansion
   produces turn runaway expansion into an error (E0116) within seconds instead of a hang.
+- ``#include`` looks in the including file's folder, then each ``-I`` folder; where the exact
+  path does not exist, each path component is matched ignoring letter case (effects written
+  on Windows), an exact name winning, and the file is then known by its name on disk.
 - Every problem is a located diagnostic (codes E01xx/W01xx); processing recovers and goes on.
+  Diagnostics about a conditional point at the directive's name; tokens after a directive
+  that takes no more (``#endif FOO``) are a warning (W0105), as in gcc and MSVC.
 """
 from __future__ import annotations
 

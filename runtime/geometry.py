@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -238,8 +239,9 @@ def teapot(segments: int = 40) -> Mesh:
     return build("teapot", p, np.concatenate(ns), np.concatenate(uvs), np.concatenate(ids))
 
 
-BUILTIN = {"sphere": sphere, "torus": torus, "plane": plane, "cube": cube, "teapot": teapot,
-           "quad": quad}
+BUILTIN: dict[str, Callable[[], Mesh]] = {
+    "sphere": sphere, "torus": torus, "plane": plane, "cube": cube, "teapot": teapot,
+    "quad": quad}
 
 
 # ---- OBJ ------------------------------------------------------------------------------------
@@ -248,7 +250,10 @@ def load_obj(path: str) -> Mesh:
     """A small Wavefront OBJ reader: v / vt / vn / f (polygons fan-triangulated)."""
     vs, vts, vns = [], [], []
     keys: dict[tuple[int, int, int], int] = {}
-    out_p, out_t, out_n, tris = [], [], [], []
+    out_p: list[list[float]] = []
+    out_t: list[list[float]] = []
+    out_n: list[list[float] | None] = []  # None: the face vertex has no vn reference
+    tris: list[tuple[int, int, int]] = []
     try:
         with open(path, encoding="utf-8", errors="replace") as f:
             lines = f.read().splitlines()

@@ -70,10 +70,17 @@ class GLProgram:
     gl: moderngl.Program
     sizes: dict[str, int] = field(default_factory=dict)    # uniform name -> bytes (cached)
 
-    def uniform_size(self, name: str, u: Any) -> int:
+    def uniform_size(self, name: str, u: moderngl.Uniform) -> int:
         if name not in self.sizes:
             self.sizes[name] = len(u.read())
         return self.sizes[name]
+
+
+def _plain_uniform(member: object, name: str) -> moderngl.Uniform:
+    """Narrow a ``moderngl.Program`` member the GLSL declares as a plain (non-block) uniform:
+    moderngl types every lookup as Uniform | UniformBlock | Attribute | Varying."""
+    assert isinstance(member, moderngl.Uniform), f"'{name}' is not a plain uniform"
+    return member
 
 
 def default_frame(size: tuple[int, int]) -> Frame:
@@ -196,8 +203,9 @@ class Runtime:
                                  "AddressU": "CLAMP", "AddressV": "CLAMP"}, False)
         src.tex.use(0)
         smp.use(0)
-        self._copy["src"].value = 0
-        self._copy["dst_size"].value = (float(dst_size[0]), float(dst_size[1]))
+        _plain_uniform(self._copy["src"], "src").value = 0
+        _plain_uniform(self._copy["dst_size"], "dst_size").value = (float(dst_size[0]),
+                                                                     float(dst_size[1]))
         assert self._empty_vao is not None
         self._empty_vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
 
@@ -647,8 +655,9 @@ class Execution:
 
     def _bind_uniforms(self, prog: GLProgram) -> None:
         g = prog.gl
-        adj = g.get(PIXEL_ADJUST_UNIFORM, None)
-        if adj is not None:
+        member = g.get(PIXEL_ADJUST_UNIFORM, None)
+        if member is not None:
+            adj = _plain_uniform(member, PIXEL_ADJUST_UNIFORM)   # program.py: a vec2/vec4 uniform
             w, h = self.viewport
             v = (1.0 / w, -1.0 / h) if prog.program.half_pixel else (0.0, 0.0)
             size = prog.uniform_size(PIXEL_ADJUST_UNIFORM, adj)   # vec2 or vec4 (.xy used)
@@ -657,6 +666,8 @@ class Execution:
             target = g.get(u.name, None)
             if target is None or isinstance(target, moderngl.UniformBlock):
                 continue
+            # GLSL uniforms share one namespace with attributes/varyings: no other kind remains.
+            target = _plain_uniform(target, u.name)
             value = self._uniform_value(u.parameter, u.type)
             data = uniform_bytes(value if value is not None else 0.0, u.type, u.array_size)
             nbytes = prog.uniform_size(u.name, target)
@@ -680,9 +691,10 @@ class Execution:
 
     def _bind_samplers(self, prog: GLProgram) -> None:
         for unit, s in enumerate(prog.program.samplers):
-            u = prog.gl.get(s.name, None)
-            if u is None:
+            member = prog.gl.get(s.name, None)
+            if member is None:
                 continue
+            u = _plain_uniform(member, s.name)   # a sampler is an opaque plain uniform
             try:
                 es = self.fx.effect.sampler(s.sampler)
                 states, tex_name = es.states, s.texture or es.texture

@@ -63,9 +63,10 @@ def structure(cmds: list[ScriptCommand]) -> list[Any]:
         else:
             stack[-1][0].append(c)
     if len(stack) > 1:
-        loop = stack[-1][1]
-        raise error("E0609", f"LoopByCount={loop.count_param} has no LoopEnd",
-                    loop.loc if loop else None)
+        unclosed = stack[-1][1]
+        assert unclosed is not None  # only the root frame has no Loop
+        raise error("E0609", f"LoopByCount={unclosed.count_param} has no LoopEnd",
+                    unclosed.loc)
     return root
 
 

@@ -136,7 +136,7 @@ def matrix_for(semantic: str, f: Frame) -> np.ndarray | None:
     parts = {"world": [f.world], "view": [f.view], "projection": [f.projection],
              "worldview": [f.world, f.view], "viewprojection": [f.view, f.projection],
              "worldviewprojection": [f.world, f.view, f.projection]}[base]
-    out = np.identity(4)
+    out: np.ndarray = np.identity(4)  # inv() widens the dtype to floating[Any]
     for p in parts:
         out = out @ p
     if m.group(2):
@@ -237,7 +237,7 @@ def shape(value: Any, t: str) -> np.ndarray:
     a = np.asarray(value, np.float64)
     if r > 1:
         if a.ndim == 2:
-            out = np.zeros((r, c))
+            out: np.ndarray = np.zeros((r, c))  # 2-D here, 1-D below
             rr, cc = min(r, a.shape[0]), min(c, a.shape[1])
             out[:rr, :cc] = a[:rr, :cc]
             return out

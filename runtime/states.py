@@ -151,7 +151,9 @@ class SamplerCache:
 
     def _make(self, s: dict[str, Any], has_mips: bool) -> moderngl.Sampler:
         smp = self.ctx.sampler()
-        glo = smp._glo  # noqa: SLF001 - moderngl exposes no public name for it
+        # moderngl 5.13 exposes no public name for the GL sampler object; its stub wrongly
+        # declares a public ``Sampler.glo`` (absent at runtime) and no ``_glo``.
+        glo = smp._glo  # type: ignore[attr-defined]  # noqa: SLF001
         mip = _filter_word(s["MipFilter"]) if has_mips else "NONE"
         minf = _filter_word(s["MinFilter"])
         GL.glSamplerParameteri(glo, gl.TEXTURE_MIN_FILTER, _MIN_MIP[(minf if minf != "NONE" else "POINT", mip)])

@@ -10,6 +10,7 @@ The GLSL helpers reproduce what the compiler emits at the end of every vertex st
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 from .errors import error
@@ -25,10 +26,10 @@ vec4 fxc_d3d_position(vec4 p) {
 
 
 def program(tech: str, pass_name: str, vs: str, fs: str, *,
-            uniforms: list[tuple[str, str]] = (),  # type: ignore[assignment]
-            samplers: list[tuple[str, str, str | None]] = (),  # type: ignore[assignment]
-            attributes: list[tuple[str, str, str]] = (),  # type: ignore[assignment]
-            outputs: list[tuple[str, str]] = (("o_color", "COLOR0"),),
+            uniforms: Sequence[tuple[str, str]] = (),
+            samplers: Sequence[tuple[str, str, str | None]] = (),
+            attributes: Sequence[tuple[str, str, str]] = (),
+            outputs: Sequence[tuple[str, str]] = (("o_color", "COLOR0"),),
             half_pixel: bool = True) -> Program:
     return Program(
         tech, pass_name, "glsl330",

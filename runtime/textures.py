@@ -44,13 +44,17 @@ class Image:
         return (a.shape[-2], a.shape[-3])
 
 
+# What ``GpuTexture.tex`` holds: every kind shares use / build_mipmaps / read / release / glo.
+MglTexture = moderngl.Texture | moderngl.TextureCube | moderngl.Texture3D
+
+
 @dataclass(slots=True)
 class GpuTexture:
     name: str
     kind: str                                  # '2D', 'CUBE', '3D'
     size: tuple[int, int]
     fmt: FormatInfo
-    tex: object                                # moderngl Texture / TextureCube / Texture3D
+    tex: MglTexture
     levels: int = 1
     nbytes: int = 0
     depth_glo: int = 0                         # raw GL name of a depth(-stencil) texture
@@ -221,6 +225,7 @@ def upload(ctx: moderngl.Context, name: str, img: Image) -> GpuTexture:
     fmt = lookup(fmt_name)
     levels = len(img.faces[0])
     base = img.faces[0][0]
+    tex: MglTexture
     if img.kind == "CUBE":
         w = base.shape[1]
         tex = ctx.texture_cube((w, w), 4, b"".join(_encode(f[0], img.source_dtype) for f in img.faces),
@@ -232,13 +237,14 @@ def upload(ctx: moderngl.Context, name: str, img: Image) -> GpuTexture:
         nbytes = w * h * d * fmt.bytes_per_texel
     else:
         h, w = base.shape[:2]
-        tex = ctx.texture((w, h), 4, _encode(base, img.source_dtype), dtype=dtype)
+        tex2d = ctx.texture((w, h), 4, _encode(base, img.source_dtype), dtype=dtype)
         nbytes = w * h * fmt.bytes_per_texel
         if levels > 1:
-            tex.build_mipmaps(0, levels - 1)
+            tex2d.build_mipmaps(0, levels - 1)
             for i, lvl in enumerate(img.faces[0][1:], start=1):
-                tex.write(_encode(lvl, img.source_dtype), level=i)
+                tex2d.write(_encode(lvl, img.source_dtype), level=i)
             nbytes = int(nbytes * 4 / 3)
+        tex = tex2d
     h, w = base.shape[-3], base.shape[-2]
     return GpuTexture(name, img.kind, (w, h), fmt, tex, levels, nbytes)
 

@@ -228,3 +228,51 @@ def test_absurdly_deep_expression_is_a_diagnostic_not_a_crash():
     d = Diagnostics(source_map=SourceMap.identity("x"))
     check(ast.Module((f,), SourceMap.identity("x")), d)
     assert [x.code for x in d.errors] == ["E0422"]
+
+
+@pytest.mark.parametrize("src, line, col, what", [
+    ("void g;", 1, 6, "'g': void variables not allowed"),
+    ("float4 PS() : COLOR {\n    void v;\n    return 0;\n}", 2, 10, "'v': void variables"),
+    ("void a[2];", 1, 6, "'a': void variables"),
+    ("typedef void V;\nV tv;", 2, 3, "'tv': void variables"),
+    ("static const void s = 1;", 1, 19, "'s': void variables"),
+    ("cbuffer B { void m; };", 1, 18, "'m': void variables"),
+    ("struct S { float a; void m; };", 1, 21, "'m': void struct members not allowed"),
+    ("float f(void x) { return 1; }", 1, 14, "'x': void parameters not allowed"),
+])
+def test_void_variables_are_an_error_reported_once(src, line, col, what):
+    d = diags(src)
+    assert [(x.code, x.origin.line, x.origin.col) for x in d.items] == [("E0425", line, col)], \
+        d.render()
+    assert what in d.items[0].message
+
+
+def test_void_parameter_list_and_void_functions_are_fine():
+    assert not diags("float none(void);\nfloat none(void) { return 1; }\n"
+                     "void f() {}\nfloat g() { f(); return none(); }").items
+
+
+def test_a_void_variable_used_later_does_not_cascade():
+    d = diags("float g() { void v; v = 1; return v + 1; }")
+    assert [x.code for x in d.items] == ["E0425"], d.render()
+
+
+def test_deep_recursion_raises_the_limit_only_inside_the_block():
+    import sys
+    from fxc.check import RECURSION_LIMIT, deep_recursion
+    old = sys.getrecursionlimit()
+    try:
+        sys.setrecursionlimit(1500)
+        with deep_recursion():
+            assert sys.getrecursionlimit() == RECURSION_LIMIT
+        assert sys.getrecursionlimit() == 1500
+        with pytest.raises(ValueError), deep_recursion(3000):
+            assert sys.getrecursionlimit() == 3000
+            raise ValueError
+        assert sys.getrecursionlimit() == 1500      # restored on an exception too
+        sys.setrecursionlimit(50000)
+        with deep_recursion():                       # never lowers a higher limit
+            assert sys.getrecursionlimit() == 50000
+        assert sys.getrecursionlimit() == 50000
+    finally:
+        sys.setrecursionlimit(old)

@@ -287,3 +287,76 @@ def test_form_feed_in_a_file_keeps_lines_right(capsys, tmp_path):
     _, err = capsys.readouterr()
     assert err.splitlines() == [f"{p}:3:11: error[E0201]: unexpected character '@'",
                                 " 3 | float b = @;", "   |           ^"]
+
+
+# --- characters a terminal would not show as written ---------------------------------------
+
+def test_bytes_that_are_not_utf8_show_as_hex_with_the_caret_under_the_column():
+    # The file was read with errors='surrogateescape': the Latin-1 byte 0xE9 is U+DCE9.
+    raw = b'string s = "caf\xe9"; float x = @;\nfloat\xff y;\n'
+    text = raw.decode("utf-8", "surrogateescape")
+    d = sink(text)
+    d.error("E0201", "unexpected character '@'", Origin("a.fx", 1, text.index("@") + 1))
+    d.error("E0201", "unexpected character '\udcff'", Origin("a.fx", 2, 6))
+    assert d.render() == (
+        "a.fx:1:30: error[E0201]: unexpected character '@'\n"
+        ' 1 | string s = "caf\\xe9"; float x = @;\n'
+        "   |                                 ^\n"
+        "a.fx:2:6: error[E0201]: unexpected character '\\xff'\n"
+        " 2 | float\\xff y;\n"
+        "   |      ^^^^")
+    src_line, caret = d.render().splitlines()[1:3]
+    assert caret.index("^") == src_line.index("@")
+    d.render().encode("utf-8")  # no lone surrogate is left to print
+
+
+def test_a_caret_range_over_an_escaped_byte_covers_the_escape():
+    text = "float a\udce9b = 1;\n"
+    d = sink(text)
+    d.error("E0401", "bad name", Span(6, 9))
+    assert d.render().splitlines()[1:] == [" 1 | float a\\xe9b = 1;", "   |       ^^^^^^"]
+
+
+def test_control_characters_in_messages_and_lines_are_escaped_in_every_format():
+    text = "float a = \x00;\n"
+    d = sink(text)
+    d.error("E0201", "unexpected character '\x00'", Origin("a.fx", 1, 11),
+            notes=(("bell \x07 here", Origin("a.fx", 1, 1)),))
+    assert d.render().splitlines()[:3] == [
+        "a.fx:1:11: error[E0201]: unexpected character '\\x00'",
+        " 1 | float a = \\x00;",
+        "   |           ^^^^"]
+    assert "a.fx:1:1: note: bell \\x07 here" in d.render()
+    assert d.render("msvc").splitlines() == [
+        "a.fx(1,11): error X0201: unexpected character '\\x00'", "a.fx(1,1): note: bell \\x07 here"]
+    (j,) = json.loads(d.render("json"))
+    assert j["message"] == "unexpected character '\\x00'"
+    assert j["notes"][0]["message"] == "bell \\x07 here"
+    assert "\x00" not in d.render() and "\x07" not in d.render("msvc")
+
+
+def test_tabs_and_newlines_in_messages_are_kept_plain_text_is_unchanged():
+    d = Diagnostics()
+    msg = "glslang:\n\tERROR: 0:3: 'x' : undeclared identifier"
+    d.error("E0703", msg)
+    assert d.render() == "fxc: error[E0703]: " + msg
+    assert json.loads(d.render("json"))[0]["message"] == msg
+
+
+def test_bidi_controls_are_escaped_and_wide_characters_take_two_columns():
+    # A right-to-left override would reorder the shown line (CVE-2021-42574).
+    text = "float \u202eab = 1; // \u8272\u5f69 @\n"
+    d = sink(text)
+    d.error("E0201", "unexpected character '@'", Origin("a.fx", 1, text.index("@") + 1))
+    src_line, caret = d.render().splitlines()[1:]
+    assert src_line == " 1 | float \\u202eab = 1; // \u8272\u5f69 @"
+    # Each CJK character is two terminal columns wide (4 for the two, then the space).
+    assert caret == "   | " + " " * (len("float \\u202eab = 1; // ") + 4 + 1) + "^"
+
+
+def test_a_file_name_with_undecodable_bytes_is_printable():
+    name = b"caf\xe9.fx".decode("utf-8", "surrogateescape")
+    d = Diagnostics(files={name: "x\n"})
+    d.error("E0204", "bad", Origin(name, 1, 1))
+    assert d.render().splitlines()[0] == "caf\\xe9.fx:1:1: error[E0204]: bad"
+    assert d.render("msvc") == "caf\\xe9.fx(1,1): error X0204: bad"

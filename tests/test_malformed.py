@@ -95,6 +95,10 @@ CASES = [
     Case("pp_unterminated_macro_args", "E0110", 2, 11, ("unterminated argument list", "'SQ'")),
     Case("pp_unterminated_string", "E0102", 1, 14, ("missing terminating quote",)),
     Case("pp_bad_line", "E0108", 1, 7, ("#line number 0 is out of range",), width=1),
+    # 'INC\Broken_Lib.FXH' names inc/broken_lib.fxh (Windows content): found by ignoring case,
+    # so the error is the one inside it, under the name on disk.
+    Case("pp_include_wrong_case", "E0404", 3, 12, ("intrinsic 'dot'",),
+         file="inc/broken_lib.fxh"),
     # --- syntax -----------------------------------------------------------------------------
     # A missing ';' is blamed just after the token it should follow.
     Case("syn_missing_semicolon_global", "E0202", 1, 28, ("expected ';' after declaration",)),
@@ -181,6 +185,9 @@ CASES = [
     # fxc.exe: X3504 array index out of bounds (a constant index into a vector or matrix).
     Case("ty_index_out_of_bounds", "E0423", 3, 14, ("out of bounds", "7"), width=1),
     Case("ty_matrix_to_vector", "E0416", 3, 16, ("'float4x4'", "'float4'"), width=5),
+    # fxc.exe: "void variables not allowed"; the caret is under the name.
+    Case("ty_void_variable", "E0425", 3, 10, ("'nothing'", "void variables not allowed"),
+         width=7),
     # --- errors from included files and macro bodies ----------------------------------------
     Case("inc_error_in_include", "E0404", 3, 12, ("intrinsic 'dot'",), file="inc/broken_lib.fxh"),
     Case("inc_syntax_error_in_include", "E0202", 2, 17, ("expected ';' after statement",),
@@ -237,6 +244,7 @@ def test_there_are_at_least_40_cases_and_every_file_is_used():
     assert len(CASES) >= 40
     assert len({c.name for c in CASES}) == len(CASES)
     used = {c.name for c in CASES} | set(ROBUST) | {"fx_asm_shader_warning", "multi_errors",
+                                       "pp_extra_tokens", "syn_bad_utf8",
                                        "multi_errors_after_init_list", "multi_type_errors",
                                        "multi_effect_errors"}
     assert {p.stem for p in HERE.glob("*.fx")} == used
@@ -299,6 +307,49 @@ def test_asm_shader_is_a_warning_not_an_error(capsys):
     (d,) = json.loads(err)
     assert (d["severity"], d["code"], d["location"]) == (
         "warning", "W0580", {"file": str(path), "line": 3, "column": 23})
+
+
+def test_extra_tokens_after_conditional_directives_are_located_warnings(capsys):
+    # gcc: "extra tokens at end of #endif directive"; the tokens are ignored, the file is ok.
+    path = HERE / "pp_extra_tokens.fx"
+    rc, out, err = run_check(capsys, str(path))
+    assert_clean(out, err)
+    assert rc == 0, err
+    got = [(m["sev"], m["code"], int(m["line"]), int(m["col"]), m["msg"]) for m in headers(err)]
+    assert got == [
+        ("warning", "W0105", 2, 21, "extra tokens at end of #ifdef directive"),
+        ("warning", "W0105", 4, 7, "extra tokens at end of #else directive"),
+        ("warning", "W0105", 6, 8, "extra tokens at end of #endif directive")]
+    lines = err.splitlines()
+    for k, (_, _, line, col, _) in enumerate(got):
+        assert_caret(lines, 3 * k, path, line, col, width=1)
+    assert out.strip() == f"{path}: ok (1 techniques, 1 passes, 3 warnings)"
+
+
+def test_bytes_that_are_not_utf8_show_as_hex_escapes_with_the_caret_in_place(capsys):
+    """Line 1 holds é and è in Latin-1 inside a string, then an error; line 2 a stray 0xFF."""
+    path = HERE / "syn_bad_utf8.fx"
+    rc, out, err = run_check(capsys, str(path))
+    assert_clean(out, err)
+    assert rc == 1
+    assert "\\udc" not in err and not any(0xDC80 <= ord(c) <= 0xDCFF for c in err)
+    assert err.splitlines() == [
+        f"{path}:1:43: error[E0201]: unexpected character '@'",
+        ' 1 | string Label = "caf\\xe9 cr\\xe8me"; float Gain = @;',
+        "   | " + " " * 48 + "^",
+        f"{path}:2:35: error[E0201]: unexpected character '\\xff'",
+        " 2 | float4 PS() : COLOR { return Gain \\xff; }",
+        "   | " + " " * 34 + "^^^^"]
+    # Under the escapes the caret is below the '@' the column names (43 characters in).
+    src, caret = err.splitlines()[1:3]
+    assert caret.index("^") == src.index("@")
+    # JSON and msvc carry the same escaped message (JSON must stay valid UTF-8 text).
+    rc, out, err = run_check(capsys, "--diagnostics-format", "json", str(path))
+    err.encode("utf-8")
+    assert [d["message"] for d in json.loads(err)] == [
+        "unexpected character '@'", "unexpected character '\\xff'"]
+    rc, out, err = run_check(capsys, "--diagnostics-format", "msvc", str(path))
+    assert err.splitlines()[1] == f"{path}(2,35): error X0201: unexpected character '\\xff'"
 
 
 # Inputs that are odd rather than wrong (or wrong only in a value): each must give located

@@ -536,3 +536,89 @@ def test_deeply_nested_invocations_do_not_crash():
     assert [d.code for d in diags.items] == ["E0116"]
     res, diags = run("#define F(x) (x)\n" + "F(" * 50 + "1" + ")" * 50 + "\n")
     assert not diags.items and toks(res) == ["("] * 50 + ["1"] + [")"] * 50
+
+
+# --- include paths whose letter case differs from the disk (Windows content) --------------
+
+def disk(tmp_path, files: dict[str, str]) -> None:
+    for rel, text in files.items():
+        p = tmp_path / rel
+        p.parent.mkdir(parents=True, exist_ok=True)
+        p.write_text(text)
+
+
+def run_disk(tmp_path, src: str, include_dirs: list[str] | None = None
+             ) -> tuple[Preprocessed, Diagnostics]:
+    diags = Diagnostics()
+    res = preprocess(src, str(tmp_path / "main.fx"), defines={},
+                     include_dirs=include_dirs or [], diags=diags)
+    return res, diags
+
+
+def test_include_matches_every_path_component_ignoring_case(tmp_path):
+    disk(tmp_path, {"include/quad.fxh": "float quad;\n", "libs/Common/util.fxh": "float util;\n"})
+    res, diags = run_disk(tmp_path, '#include "Include\\Quad.fxh"\n#include <COMMON/Util.FXH>\n',
+                          include_dirs=[str(tmp_path / "LIBS")])
+    assert not diags.items, diags.render()
+    assert words(res) == "float quad ; float util ;"
+    # The file is known by its name on disk (origins, includes, caret lines).
+    quad, util = str(tmp_path / "include" / "quad.fxh"), str(tmp_path / "libs/Common/util.fxh")
+    assert res.includes[1:] == [quad, util]
+    assert where(origin(res, "quad")) == (quad, 1, 7)
+
+
+def test_an_exact_match_wins_and_a_folder_leading_nowhere_is_backed_out_of(tmp_path):
+    disk(tmp_path, {"Include/Quad.fxh": "float upper;\n", "include/quad.fxh": "float lower;\n",
+                    "Include/only_upper.fxh": "float u2;\n",
+                    "include/only_lower.fxh": "float l2;\n"})
+    res, diags = run_disk(tmp_path, '#include "include/quad.fxh"\n#include "Include/Quad.fxh"\n'
+                                    '#include "include/ONLY_UPPER.fxh"\n'
+                                    '#include "Include/only_lower.fxh"\n')
+    assert not diags.items, diags.render()
+    # Exact names first; then Include/ (exact) lacks only_lower.fxh, found in include/.
+    assert words(res) == "float lower ; float upper ; float u2 ; float l2 ;"
+
+
+def test_two_spellings_of_one_file_are_one_file_for_pragma_once(tmp_path):
+    disk(tmp_path, {"inc/once.fxh": "#pragma once\nfloat once;\n"})
+    res, diags = run_disk(tmp_path, '#include "inc/once.fxh"\n#include "INC\\ONCE.FXH"\n')
+    assert not diags.items and words(res) == "float once ;"
+
+
+def test_no_match_in_any_case_is_still_e0103(tmp_path):
+    disk(tmp_path, {"include/quad.fxh": "float quad;\n"})
+    res, diags = run_disk(tmp_path, 'x\n#include "Include/Quadd.fxh"\n')
+    assert [(d.code, d.origin.line, d.origin.col) for d in diags.items] == [("E0103", 2, 10)]
+
+
+# --- extra tokens after a directive --------------------------------------------------------
+
+def warnings_of(diags: Diagnostics) -> list[tuple[str, int, int, str]]:
+    return [(d.code, d.origin.line, d.origin.col, d.message) for d in diags.items]
+
+
+def test_extra_tokens_after_conditionals_warn_at_the_first_extra_token():
+    src = ("#define A\n#ifdef A B\nyes\n#else  C D\nno\n#endif A\n"
+           "#ifndef Z junk\nz\n#endif\n#undef A extra\n#ifdef A\nstill\n#endif\n")
+    res, diags = run(src)
+    assert warnings_of(diags) == [
+        ("W0105", 2, 10, "extra tokens at end of #ifdef directive"),
+        ("W0105", 4, 8, "extra tokens at end of #else directive"),
+        ("W0105", 6, 8, "extra tokens at end of #endif directive"),
+        ("W0105", 7, 11, "extra tokens at end of #ifndef directive"),
+        ("W0105", 10, 10, "extra tokens at end of #undef directive")]
+    assert all(d.severity is Severity.WARNING for d in diags.items) and "W0105" in CODES
+    assert toks(res) == ["yes", "z"]  # the extra tokens change nothing
+
+
+def test_extra_tokens_are_not_reported_in_skipped_groups_or_after_comments():
+    src = ("#if 0\n#ifdef A B\n#else C\n#endif D\n#endif\n"
+           "#ifdef A // a comment is not a token\n#else /* nor */\n#endif // this\n")
+    res, diags = run(src)
+    assert not diags.items, diags.render()
+
+
+def test_conditional_errors_all_point_at_the_directive_name():
+    _, diags = run("  #  endif\n#if 1\n#else\n  # else\n#endif\n  #  ifdef X\n")
+    assert [(d.code, d.origin.line, d.origin.col) for d in diags.errors] == [
+        ("E0105", 1, 6), ("E0107", 4, 5), ("E0106", 6, 6)]

@@ -1,3 +1,3 @@
-float4 Color = {1, 0, 0, 1}; // couleur éclatante
-float4 PS() : COLOR { return Color ÿþ; }
+string Label = "café crème"; float Gain = @;
+float4 PS() : COLOR { return Gain ÿ; }
 technique T { pass P { PixelShader = compile ps_2_0 PS(); } }

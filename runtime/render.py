@@ -352,7 +352,8 @@ class LoadedEffect:
                 path = path if os.path.exists(path) else None
             self._files[key] = load_texture(self.rt.ctx, name, path, srgb=srgb,
                                             fallback=self.rt.texture_fallback,
-                                            warnings=self.rt.warnings, loc=loc, wanted=wanted)
+                                            warnings=self.rt.warnings, loc=loc, wanted=wanted,
+                                            kind=tex.resource_type if tex else "")
         return self._files[key]
 
 

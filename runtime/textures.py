@@ -116,7 +116,10 @@ def _split_cross(a: np.ndarray) -> list[np.ndarray] | None:
     return None
 
 
-def read_image(path: str, srgb: bool = False) -> Image:
+def read_image(path: str, srgb: bool = False, kind_hint: str = "") -> Image:
+    """Read an image file; ``kind_hint='CUBE'`` (the effect declares a cube texture) makes a
+    plain 6x1 / 1x6 / 3x2 image a cube map even when the file carries no cube metadata (PNG,
+    TGA), as FX Composer users supplied environment maps."""
     # Keep alpha unassociated: textures hold exactly the stored values (OIIO would
     # premultiply PNG/TGA colour by alpha on read otherwise).
     config = oiio.ImageSpec()
@@ -129,7 +132,8 @@ def read_image(path: str, srgb: bool = False) -> Image:
         fmt = str(spec.format)
         source = "uint8" if fmt in ("uint8", "int8") else "uint16" if fmt in ("uint16", "int16") \
             else "half" if fmt == "half" else "float"
-        cube = "cube" in str(spec.get_string_attribute("textureformat", "")).lower()
+        cube = "cube" in str(spec.get_string_attribute("textureformat", "")).lower() \
+            or kind_hint.upper() == "CUBE"
         nsub = 0
         while inp.seek_subimage(nsub, 0):
             nsub += 1
@@ -257,7 +261,7 @@ def upload_array(ctx: moderngl.Context, name: str, rgba: np.ndarray) -> GpuTextu
 
 def load_texture(ctx: moderngl.Context, name: str, path: str | None, *, srgb: bool = False,
                  fallback: bool = False, warnings: Warnings | None = None,
-                 loc: Location | None = None, wanted: str = "") -> GpuTexture:
+                 loc: Location | None = None, wanted: str = "", kind: str = "") -> GpuTexture:
     if path is None or not os.path.exists(path):
         msg = f"texture '{name}': image file '{path or wanted}' not found"
         if not fallback:
@@ -266,7 +270,10 @@ def load_texture(ctx: moderngl.Context, name: str, path: str | None, *, srgb: bo
         if warnings is not None:
             warnings.warn("W0601", msg + "; using a magenta/black checker", loc)
         return upload(ctx, name, Image("<checker>", "2D", [[checker()]], "uint8"))
-    img = read_image(path, srgb=srgb)
+    img = read_image(path, srgb=srgb, kind_hint=kind)
+    if kind.upper() == "CUBE" and img.kind != "CUBE":
+        raise error("E0604", f"texture '{name}' is a cube texture but '{path}' is not a cube map "
+                             f"(give a cube DDS, or one image of 6x1, 1x6 or 3x2 square faces)", loc)
     return upload(ctx, name, img)
 
 

@@ -18,6 +18,7 @@ Fixtures: tests/codes/*.fx. Render sizes are tiny (16x16) and images 8-bit: tole
 from __future__ import annotations
 
 import ast
+import functools
 import importlib
 import os
 import pkgutil
@@ -71,6 +72,7 @@ def _is_table(node: ast.AST, parent: ast.AST | None) -> bool:
     return False
 
 
+@functools.cache      # the sources do not change during a test run
 def scan_sources() -> tuple[dict[str, list[str]], dict[str, list[str]]]:
     """(definitions, uses): code -> ['file:line', ...]."""
     defs: dict[str, list[str]] = {}
@@ -174,7 +176,8 @@ def codes_named_by_tests() -> set[str]:
 
 def test_every_raised_code_is_named_by_a_test_or_fixture():
     _defs, uses = scan_sources()
-    untested = {c: w for c, w in sorted(uses.items()) if c not in codes_named_by_tests()}
+    named = codes_named_by_tests()
+    untested = {c: w for c, w in sorted(uses.items()) if c not in named}
     assert not untested, f"codes no test or fixture under tests/ names (STYLE.md 8): {untested}"
 
 
@@ -279,21 +282,19 @@ def test_W0605_skipped_technique_and_W0604_ignored_render_state(rt):
     assert img[8, 8] == pytest.approx([0.25, 0.5, 0.75, 1.0], abs=TOL)
 
 
-def test_W0604_unsupported_sampler_address_mode(rt):
+def test_W0604_unsupported_sampler_address_mode(rt, tmp_path):
     from fxc.runtime import testing as T
     from fxc.runtime.textures import write_image
-    import tempfile
-    with tempfile.TemporaryDirectory() as tmp:
-        tex = os.path.join(tmp, "red.png")
-        write_image(tex, np.full((2, 2, 4), (1, 0, 0, 1), np.float32))
-        eff = T.fake_effect(
-            parameters=[Parameter("ProbeUV", "float2", initial=[1.25, 0.25])],
-            textures=[Texture("Tex", "texture")],
-            samplers=[Sampler("Samp", "sampler2D", texture="Tex", states={"AddressU": "SPIRAL"})],
-            techniques=[T.technique("Main", [T.pass_("p", "Draw=Buffer;")])],
-            programs={("Main", "p"): T.uv_probe_program("Main", "p")})
-        img = rt.load(eff, textures={"Tex": tex}).technique("Main").render(
-            size=(4, 4), format="A32B32G32R32F")
+    tex = str(tmp_path / "red.png")
+    write_image(tex, np.full((2, 2, 4), (1, 0, 0, 1), np.float32))
+    eff = T.fake_effect(
+        parameters=[Parameter("ProbeUV", "float2", initial=[1.25, 0.25])],
+        textures=[Texture("Tex", "texture")],
+        samplers=[Sampler("Samp", "sampler2D", texture="Tex", states={"AddressU": "SPIRAL"})],
+        techniques=[T.technique("Main", [T.pass_("p", "Draw=Buffer;")])],
+        programs={("Main", "p"): T.uv_probe_program("Main", "p")})
+    img = rt.load(eff, textures={"Tex": tex}).technique("Main").render(
+        size=(4, 4), format="A32B32G32R32F")
     (w,) = _warnings(rt, "W0604")
     assert w.message == "sampler AddressU=SPIRAL not supported: using WRAP"
     assert img[1, 1] == pytest.approx([1, 0, 0, 1], abs=TOL)   # WRAP of a uniform texture

@@ -30,7 +30,9 @@ What becomes what (D3DX's rules, "Effect Format (Direct3D 9)" / "(Direct3D 10)")
   and ``SampleMask`` (int) from SetBlendState's extra arguments and ``StencilRef`` (int) from
   SetDepthStencilState's; so a runtime reads D3D9 or D3D10 spellings by ``Technique.kind``.
 - A state value naming a parameter uses the parameter's initial value (warning W0302):
-  D3DX would re-evaluate it every time the pass begins; this runtime does not.
+  D3DX would re-evaluate it every time the pass begins; this runtime does not. The same holds
+  for a shader-array index (``VertexShader = (vsArray[iIndex]);``): W0302, element picked by
+  the parameter's initial value.
 - ``Effect.pack_matrix`` is the ``#pragma pack_matrix`` in force at the end of the file
   (``column_major`` without one); each parameter's ``row_major`` uses the one in force where
   it is declared.
@@ -667,13 +669,28 @@ class _Builder:
             var = self.globals.get(e.object.name)
             if var is not None and self.kind_of(var) == "shader" and isinstance(
                     var.init, ast.InitList):
+                used: list[str] = []
+
+                def lookup(name: str) -> Any:
+                    g = self.globals.get(name)
+                    if g is not None and self.kind_of(g) == "value" and \
+                            "static" not in {s.lower() for s in g.storage} and \
+                            "const" not in {s.lower() for s in g.storage} and name not in used:
+                        used.append(name)
+                    return self.lookup_value(name)
                 try:
-                    i = int(consteval.evaluate(e.index, self.lookup_value))
+                    i = int(consteval.evaluate(e.index, lookup))
                     target = var.init.items[i]
                 except (NotConstant, TypeError, ValueError, OverflowError, IndexError):
                     self.diags.error("E0306", "shader array index must be a constant in range",
                                      e.index.span)
                     return None
+                for p in used:
+                    # D3DX picks the element again at every BeginPass; fxc picks it once.
+                    self.diags.warning("W0302", f"{state_name} = {e.object.name}[...] uses "
+                                       f"parameter '{p}': its initial value picks element {i} "
+                                       "(not re-evaluated when the parameter changes)",
+                                       e.index.span)
         if target is not None:
             ref = self.shader_ref(target, stage, state_name, seen)
             if ref is not None:

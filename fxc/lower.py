@@ -47,6 +47,13 @@ Invariants (each one is tested):
   (attributes POSITION0 and each varying the pixel shader reads, by semantic); one with
   ``PixelShader = NULL`` outputs the vertex COLOR0 (or white), as D3D9's fixed-function
   pixel stage does with default texture stage states.
+- A pass's shader state is followed as the Effect model follows it (``_shader_value``): a
+  shader variable, ``CompileShader(...)``, or an element of a shader array
+  (``VertexShader = (vsArray[iIndex]);``). The index folds from constants and the parameter's
+  default when the effect is built; D3DX re-evaluates it at each ``BeginPass``, fxc does not
+  (setting ``iIndex`` later keeps the shader picked from the default).
+- ps_2_0 (and SM1) pixel shaders get at most 32 texture instructions after unrolling and
+  inlining (a lower bound is counted, so nothing D3D accepts is rejected): E0506.
 - ``compile`` arguments may be constants or globals named by identifier (NVIDIA's
   ``std_VS(WorldITXf, WvpXf)``): those bind the entry's uniform parameter to the global.
 - Colours: vs_1_x/vs_2_x COLORn outputs are clamped to [0, 1] (D3D9 oD0/oD1); vs_3_0 and
@@ -308,6 +315,82 @@ class _StageBuilder:
             for v in self.ir.inputs:
                 if v.semantic.startswith(("VPOS", "VFACE")):
                     bad(f"input semantic {v.semantic[:-1]} (needs ps_3_0)", self.ir.entry.decl.span)
+        if self.ir.stage == "fragment" and (prof == "ps_2_0" or sm < 2):
+            self._texture_slots_check()
+
+    # ps_2_0 has 32 texture instruction slots (D3D9 "ps_2_0" reference: texld/texldp/texldb
+    # count against 32, and ps_2_0 has no flow control, so loops unroll and inlined calls
+    # repeat). d3dcompiler rejects more (X5609). We count a lower bound, so content D3D accepts
+    # is never rejected: identical fetches count once (d3dcompiler merges them), a loop
+    # multiplies its body's fetches by its trip count only when init/cond/step fold and the
+    # fetch's coordinates mention a variable the loop assigns; otherwise the body counts once.
+    PS20_TEXTURE_SLOTS = 32
+
+    def _texture_slots_check(self) -> None:
+        fetches: dict[Any, int] = {}
+        where: dict[Any, Any] = {}      # the fetch node of each key, to locate the error
+
+        def key(n: Any) -> Any:
+            if isinstance(n, tuple):
+                return tuple(key(x) for x in n)
+            if not hasattr(n, "__dataclass_fields__"):
+                return n
+            return (type(n).__name__,) + tuple(key(getattr(n, f)) for f in n.__dataclass_fields__
+                                               if f != "span")
+
+        def assigned(body: Any) -> set[str]:
+            out: set[str] = set()
+            for m in ast.walk(body):
+                t = m.target if isinstance(m, ast.Assign) else m.operand \
+                    if isinstance(m, (ast.Postfix, ast.Unary)) and m.op in ("++", "--") else None
+                while isinstance(t, (ast.Index, ast.Member)):
+                    t = t.object
+                if isinstance(t, ast.Ident):
+                    out.add(t.name)
+                if isinstance(m, ast.Variable):
+                    out.add(m.name)
+            return out
+
+        def visit(n: Any, mult: int, loop_vars: set[str], depth: int) -> None:
+            if depth > 64:
+                return
+            if isinstance(n, ast.For):
+                trips = _trip_count(n)
+                inner = assigned(n) if trips else set()
+                for c in ast.children(n):
+                    visit(c, mult * (trips or 1) if c is n.body else mult, loop_vars | inner,
+                          depth)
+                return
+            if isinstance(n, ast.Call):
+                g = self.cm.calls.get(id(n))
+                if isinstance(g, I.Intrinsic) and n.name.startswith("tex") and \
+                        not n.name.endswith(("lod", "grad")):
+                    names = {m.name for m in ast.walk(n) if isinstance(m, ast.Ident)}
+                    k = key(n)
+                    times = mult if names & loop_vars else 1
+                    if times > fetches.get(k, 0):
+                        where[k] = n
+                    fetches[k] = max(fetches.get(k, 0), times)
+                elif isinstance(g, FuncSym) and g.decl is not None:
+                    # inside the callee, a parameter varies per iteration when its argument does
+                    inner = set()
+                    for a, prm in zip(n.args, g.decl.params):
+                        visit(a, mult, loop_vars, depth)
+                        if {m.name for m in ast.walk(a) if isinstance(m, ast.Ident)} & loop_vars:
+                            inner.add(prm.name)
+                    visit(g.decl.body, mult, inner, depth + 1)
+                    return
+            for c in ast.children(n):
+                visit(c, mult, loop_vars, depth)
+
+        visit(self.ir.entry.decl, 1, set(), 0)
+        total = sum(fetches.values())
+        if total > self.PS20_TEXTURE_SLOTS:
+            worst = max(fetches, key=lambda k: fetches[k])     # the fetch a loop repeats most
+            self.d.error("E0506", f"at least {total} texture instructions (after unrolling loops "
+                         f"and inlining calls); {self.ir.profile} allows "
+                         f"{self.PS20_TEXTURE_SLOTS} (use ps_2_a, ps_2_b or ps_3_0)",
+                         where[worst].span)
 
     # --- reachability ---------------------------------------------------------------------
     def reach(self) -> None:
@@ -857,11 +940,7 @@ def _pass_shaders(cm: CheckedModule, p: ast.Pass,
                 diags.error("E0501", f"{s.name}: only vertex and pixel shaders are supported "
                             "(geometry, hull, domain and compute stages are not)", s.span)
             continue
-        v = s.value
-        if isinstance(v, ast.Ident):              # VertexShader vs = compile ...; ... = (vs)
-            g = cm.globals.get(v.name)
-            if g is not None and isinstance(getattr(g.decl, "init", None), ast.CompileExpr):
-                v = g.decl.init
+        v = _shader_value(cm, s.value, set())
         if isinstance(v, ast.CompileExpr):
             out[stage] = (v, s)
         elif isinstance(v, ast.AsmBlock):
@@ -869,6 +948,91 @@ def _pass_shaders(cm: CheckedModule, p: ast.Pass,
         else:
             out[stage] = (None, s)                # NULL
     return out
+
+
+def _trip_count(loop: ast.For, cap: int = 1024) -> int | None:
+    """How many times ``for (int i = a; i <op> b; i += c)`` runs, when a, b, c are literal
+    constants and the body does not assign i; else None."""
+    from . import consteval
+    init = loop.init
+    var: str | None = None
+    start: Any = None
+    if isinstance(init, ast.DeclStmt) and len(init.vars) == 1 and init.vars[0].init is not None:
+        var, start = init.vars[0].name, init.vars[0].init
+    elif isinstance(init, ast.ExprStmt) and isinstance(init.expr, ast.Assign) and \
+            init.expr.op == "=" and isinstance(init.expr.target, ast.Ident):
+        var, start = init.expr.target.name, init.expr.value
+    c, st = loop.cond, loop.step
+    if var is None or not isinstance(c, ast.Binary) or not isinstance(c.left, ast.Ident) or \
+            c.left.name != var or c.op not in ("<", "<=", ">", ">=", "!="):
+        return None
+    if isinstance(st, (ast.Postfix, ast.Unary)) and st.op in ("++", "--") and \
+            isinstance(st.operand, ast.Ident) and st.operand.name == var:
+        step: Any = 1 if st.op == "++" else -1
+    elif isinstance(st, ast.Assign) and st.op in ("+=", "-=") and \
+            isinstance(st.target, ast.Ident) and st.target.name == var:
+        try:
+            step = consteval.evaluate(st.value)
+        except Exception:
+            return None
+        step = step if st.op == "+=" else -step
+    else:
+        return None
+    for m in ast.walk(loop.body):
+        t = m.target if isinstance(m, ast.Assign) else m.operand \
+            if isinstance(m, (ast.Postfix, ast.Unary)) and m.op in ("++", "--") else None
+        if isinstance(t, ast.Ident) and t.name == var:
+            return None
+    try:
+        i, end = float(consteval.evaluate(start)), float(consteval.evaluate(c.right))
+        step = float(step)
+    except Exception:
+        return None
+    if step == 0:
+        return None
+    ops = {"<": lambda a, b: a < b, "<=": lambda a, b: a <= b, ">": lambda a, b: a > b,
+           ">=": lambda a, b: a >= b, "!=": lambda a, b: a != b}
+    n = 0
+    while ops[c.op](i, end):
+        n += 1
+        i += step
+        if n > cap:
+            return None
+    return n
+
+
+def _shader_value(cm: CheckedModule, v: Any, seen: set[str]) -> Any:
+    """Follow a shader state's value to the ``compile`` expression it names, by the rules
+    effect_build uses for the Effect model: a shader variable (``VertexShader vs = compile
+    ...; VertexShader = (vs);``), an element of a shader array (``VertexShader = (vsArray[i]);``,
+    i folded from constants and parameter defaults, as the Effect model records it),
+    ``CompileShader(...)`` and ``ConstructGSWithSO(...)``. Anything else comes back as is."""
+    from . import consteval
+    if isinstance(v, ast.Call) and v.name.lower() in ("compileshader", "constructgswithso",
+                                                      "constructgswithso2") and v.args:
+        return _shader_value(cm, v.args[0], seen)
+    if isinstance(v, ast.Ident) and v.name not in seen:
+        g = cm.globals.get(v.name)
+        init = getattr(g.decl, "init", None) if g is not None else None
+        if init is not None:
+            return _shader_value(cm, init, seen | {v.name})
+    if isinstance(v, ast.Index) and isinstance(v.object, ast.Ident):
+        g = cm.globals.get(v.object.name)
+        init = getattr(g.decl, "init", None) if g is not None else None
+        if isinstance(init, ast.InitList):
+            def lookup(name: str) -> Any:
+                gv = cm.globals.get(name)
+                if gv is not None and gv.value is not None:
+                    vals = list(gv.value.values)
+                    return vals[0] if len(vals) == 1 else vals
+                gi = getattr(gv.decl, "init", None) if gv is not None else None
+                return consteval.evaluate(gi, lookup) if gi is not None else None
+            try:
+                i = int(consteval.evaluate(v.index, lookup))
+                return _shader_value(cm, init.items[i], seen)
+            except Exception:   # effect_build reports a non-constant or out-of-range index
+                return v
+    return v
 
 
 def _eval_args(cm: CheckedModule, args: tuple[ast.Expr, ...], diags: Diagnostics) -> list[Any]:

@@ -13,7 +13,7 @@ float QuadTexOffset = 0.5;
 
 float Script : STANDARDSGLOBAL <
     string UIWidget = "none";
-    string ScriptClass = "scene";
+    string ScriptClass = "sceneorobject";
     string ScriptOrder = "standard";
     string ScriptOutput = "color";
     string Script = "Technique=Glow;";

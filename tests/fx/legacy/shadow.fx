@@ -11,7 +11,7 @@
 
 float Script : STANDARDSGLOBAL <
     string UIWidget = "none";
-    string ScriptClass = "scene";
+    string ScriptClass = "sceneorobject";
     string ScriptOrder = "standard";
     string ScriptOutput = "color";
     string Script = "Technique=Technique?Shadowed:Unshadowed;";

@@ -34,7 +34,7 @@ from fxc.cli import main as fxc_main
 
 ROOT = Path(__file__).resolve().parent.parent
 LEGACY = ROOT / "tests" / "fx" / "legacy"
-EFFECTS = ["plastic", "shadow", "glow", "dxsdk", "dx10", "odd", "oldstyle", "loopcount"]
+EFFECTS = ["plastic", "shadow", "glow", "dxsdk", "dx10", "odd", "oldstyle", "loopcount", "post_halfres"]
 TOL = 1.5 / 255.0
 # -Z face of the test cube map: the centre of the default sphere reflects the view ray back
 # towards a camera looking down +Z, so it samples this face (D3D cube face order +X-X+Y-Y+Z-Z).
@@ -240,6 +240,27 @@ def test_render_loopbycount_additive(tmp_path: Path, n: int) -> None:
     want = np.minimum(2 * n * np.array([0.125, 0.0625, 0.25]), 1.0)
     assert np.abs(img[32, 32, :3] - want).max() <= TOL
     assert np.abs(img[0, 0, :3]).max() <= TOL                     # ClearColor
+
+
+def test_render_post_halfres_viewport_ratio(tmp_path: Path) -> None:
+    # D3D9: pixel i of a W-wide target samples the quad at u = i/W; Quad.fxh adds
+    # QuadTexOffset / VIEWPORTPIXELSIZE (the 8x8 frame's, also in the 4x4 half pass).
+    # Down (4x4): u = i/4 + 0.5/8 -> scene texel 2i (point). Up (8x8): u = (x+0.5)/8 -> half x//2.
+    y, x = np.mgrid[0:8, 0:8]
+    src = np.stack([x / 7.0, y / 7.0, (x * y % 3) / 2.0], -1).astype(np.float32)
+    path = tmp_path / "in8.png"
+    buf = oiio.ImageBuf(oiio.ImageSpec(8, 8, 3, oiio.UINT8))
+    buf.set_pixels(oiio.ROI(), src)
+    assert buf.write(str(path))
+    src = read(path)[..., :3]                                   # the 8-bit values stored
+    out = tmp_path / "out.png"
+    rc, _, err = fxc("render", str(LEGACY / "post_halfres.fx"), "--input", str(path),
+                     "-o", str(out))
+    assert rc == 0, err
+    img = read(out)
+    want = 1.0 - np.repeat(np.repeat(src[0::2, 0::2], 2, 0), 2, 1)
+    assert img.shape[:2] == (8, 8)
+    assert np.abs(img[..., :3] - want).max() <= TOL
 
 
 def test_render_plastic_is_lit(tmp_path: Path) -> None:

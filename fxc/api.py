@@ -72,14 +72,37 @@ def load(source: str | os.PathLike, *, defines: dict[str, str] | None = None,
     ``effect_diagnostics(effect)``.
     """
     comp = front_end(source, defines=defines, include_dirs=include_dirs, path=path)
-    from .effect_build import build_effect
-    effect = build_effect(comp.module, comp.diagnostics, checked=comp.checked)
+    effect = build(comp)
     if comp.diagnostics.has_errors:
         raise FxcError(comp.diagnostics)
+    return effect
+
+
+def build(comp: Compilation) -> Effect:
+    """Build the Effect model of a checked compilation and wire its lazy ``compile``; errors
+    are left in ``comp.diagnostics`` (``load`` raises on them, ``fxc check`` reports them)."""
+    from .effect_build import build_effect
+    effect = build_effect(comp.module, comp.diagnostics, checked=comp.checked)
     comp.effect = effect
     effect._compile = lambda tech, pass_name, target="glsl330": compile_pass(comp, tech, pass_name, target)
-    effect._compilation = comp  # type: ignore[attr-defined]
+    effect._compilation = comp
     return effect
+
+
+def compile_all(effect: Effect, target: str = "glsl330") -> int:
+    """Compile every pass that has HLSL shaders (asm passes were already warned about);
+    errors go to the compilation's diagnostics. Returns the number of passes compiled."""
+    compiled = 0
+    for tech in effect.techniques:
+        for p in tech.passes:
+            if any(s.asm for s in p.shaders.values()):
+                continue
+            try:
+                effect.compile(tech.name, p.name, target)
+                compiled += 1
+            except FxcError:
+                pass
+    return compiled
 
 
 def compile_pass(comp: Compilation, technique: str, pass_name: str, target: str = "glsl330"):
@@ -88,8 +111,10 @@ def compile_pass(comp: Compilation, technique: str, pass_name: str, target: str 
     if key not in comp.programs:
         from .lower import lower_pass
         diags = Diagnostics(source_map=comp.diagnostics.source_map)
-        program = lower_pass(comp, technique, pass_name, target, diags)
-        comp.diagnostics.extend(diags)
+        try:
+            program = lower_pass(comp, technique, pass_name, target, diags)
+        finally:  # lowering may raise FxcError itself: its diagnostics still belong to the effect
+            comp.diagnostics.extend(diags)
         if diags.has_errors:
             raise FxcError(diags)
         comp.programs[key] = program

@@ -14,7 +14,7 @@ import re
 import sys
 from typing import Any
 
-from .api import Compilation, compile_pass, front_end
+from .api import Compilation, build, compile_all, front_end
 from .cli import parse_defines
 from .diagnostics import Diagnostics, FxcError, Severity
 from .effect import Annotation, Effect, ScriptCommand
@@ -46,7 +46,6 @@ def not_an_effect(path: str) -> str | None:
 
 
 def _load(args: Any) -> tuple[Compilation | None, Effect | None, Diagnostics]:
-    from .effect_build import build_effect
     why = not_an_effect(args.file)
     if why:
         d = Diagnostics()
@@ -57,10 +56,7 @@ def _load(args: Any) -> tuple[Compilation | None, Effect | None, Diagnostics]:
                          include_dirs=args.include_dirs)
     except FxcError as e:
         return None, None, e.diagnostics
-    effect = build_effect(comp.module, comp.diagnostics, checked=comp.checked)
-    comp.effect = effect
-    effect._compile = lambda t, p, target="glsl330": compile_pass(comp, t, p, target)
-    effect._compilation = comp
+    effect = build(comp)
     return comp, effect, comp.diagnostics
 
 
@@ -74,7 +70,11 @@ def _warnings(diags: Diagnostics) -> int:
 
 
 def check(args: Any) -> int:
+    """Everything short of writing files: front end, effect model, and every pass lowered to
+    GLSL 330 (so errors only lowering finds, e.g. ps_2_0 limits, are reported too)."""
     _, effect, diags = _load(args)
+    if effect is not None and not diags.has_errors:
+        compile_all(effect)
     fmt = args.diagnostics_format
     _report(diags, fmt, always=True)
     if effect is None or diags.has_errors:

@@ -227,7 +227,12 @@ class Diagnostics:
         return [d for d in self.items if d.severity is Severity.ERROR]
 
     def extend(self, other: "Diagnostics") -> None:
-        self.items.extend(other.items)
+        """Append ``other``'s diagnostics, keeping one of each (two passes that share a broken
+        function report its error once)."""
+        for d in other.items:
+            if d not in self._seen:
+                self._seen.add(d)
+                self.items.append(d)
         self.files.update(other.files)
 
     # --- rendering -------------------------------------------------------------------------

@@ -71,3 +71,23 @@ def test_closed_pipe_is_not_an_error(tmp_path):
     err = p.stderr.read().decode() if p.stderr else ""
     assert p.wait(timeout=60) == 0
     assert "internal error" not in err and "Traceback" not in err
+
+
+def test_check_reports_errors_that_only_lowering_finds(tmp_path, capsys):
+    # ddx needs ps_3_0 (E0506 is raised while lowering the pass, not by the checker).
+    fx = tmp_path / "ddx.fx"
+    fx.write_text("float4 main(float2 uv : TEXCOORD0) : COLOR { return ddx(uv).xyxy; }\n"
+                  "technique T { pass P { PixelShader = compile ps_2_0 main(); } }\n")
+    assert cli.main(["check", str(fx)]) == 1
+    err = capsys.readouterr().err
+    assert f"{fx}:1:53: error[E0506]" in err and "ps_2_0" in err
+
+
+def test_an_error_in_a_shared_function_is_reported_once(tmp_path, capsys):
+    fx = tmp_path / "shared.fx"
+    fx.write_text("float4 f(float2 uv) { return ddx(uv).xyxy; }\n"
+                  "float4 main(float2 uv : TEXCOORD0) : COLOR { return f(uv); }\n"
+                  "technique A { pass P { PixelShader = compile ps_2_0 main(); } }\n"
+                  "technique B { pass P { PixelShader = compile ps_2_0 main(); } }\n")
+    assert cli.main(["check", str(fx)]) == 1
+    assert capsys.readouterr().err.count("error[E0506]") == 1

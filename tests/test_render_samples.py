@@ -47,6 +47,16 @@ from fxc.cli import main as fxc_main
 ROOT = Path(__file__).resolve().parent.parent
 SAMPLES = ROOT / "samples"
 N = 64                      # render size
+# The view most tests use: NxN output, camera 3 units in front of the origin looking at it.
+FRONT_VIEW = f"""
+[output]
+size = [{N}, {N}]
+[camera]
+eye = [0.0, 0.0, -3.0]
+at = [0.0, 0.0, 0.0]
+up = [0.0, 1.0, 0.0]
+fov_y = 45.0
+"""
 Q = 1.0 / 255.0             # one 8-bit step
 WEIGHTS = np.array([0.05, 0.1, 0.2, 0.3, 0.2, 0.1, 0.05])   # blur.fx / bloom.fx
 
@@ -260,13 +270,7 @@ def test_material_semantics_without_object_keep_their_values(tmp_path: Path) -> 
 @pytest.mark.parametrize("freq", [1.0, 5.0, 15.0])
 def test_squarewave_transitions(tmp_path: Path, freq: float) -> None:
     img = render(tmp_path, f"""
-        [output]
-        size = [{N}, {N}]
-        [camera]
-        eye = [0.0, 0.0, -3.0]
-        at = [0.0, 0.0, 0.0]
-        up = [0.0, 1.0, 0.0]
-        fov_y = 45.0
+        {FRONT_VIEW}
         [[objects]]
         mesh = "plane"
         effect = "{sample('squarewave.fx')}"
@@ -309,13 +313,7 @@ def plane_uv(scale: float = 1.5, eye_z: float = -3.0) -> tuple[np.ndarray, np.nd
 @pytest.mark.parametrize("technique", ["PointFilter", "LinearFilter"])
 def test_texturing_filters(tmp_path: Path, technique: str) -> None:
     img = render(tmp_path, f"""
-        [output]
-        size = [{N}, {N}]
-        [camera]
-        eye = [0.0, 0.0, -3.0]
-        at = [0.0, 0.0, 0.0]
-        up = [0.0, 1.0, 0.0]
-        fov_y = 45.0
+        {FRONT_VIEW}
         [[objects]]
         mesh = "plane"
         effect = "{sample('texturing.fx')}"
@@ -373,13 +371,7 @@ def test_multitexture_equation_6(tmp_path: Path) -> None:
     # A plane 16 units wide seen from 3 units: ~40 texels over 64 pixels (magnified, so no
     # mipmaps), moved so the view centre is uv (0.3, 0.7), where the road meets the blocked area.
     img = render(tmp_path, f"""
-        [output]
-        size = [{N}, {N}]
-        [camera]
-        eye = [0.0, 0.0, -3.0]
-        at = [0.0, 0.0, 0.0]
-        up = [0.0, 1.0, 0.0]
-        fov_y = 45.0
+        {FRONT_VIEW}
         [[objects]]
         mesh = "plane"
         effect = "{sample('multitexture.fx')}"
@@ -434,13 +426,7 @@ def normal_scene(effect: str, technique: str, extra: str = "") -> str:
     # uniform scale: the seed's tangent basis transform (mul(tangentMap, (float3x3)matW)) is
     # exact only for uniform scaling
     return f"""
-        [output]
-        size = [{N}, {N}]
-        [camera]
-        eye = [0.0, 0.0, -3.0]
-        at = [0.0, 0.0, 0.0]
-        up = [0.0, 1.0, 0.0]
-        fov_y = 45.0
+        {FRONT_VIEW}
         [[lights]]
         name = "PointLight0"
         position = [{LIGHT[0]}, {LIGHT[1]}, {LIGHT[2]}]

@@ -569,11 +569,23 @@ def accuracy(source: str | os.PathLike, technique: str, pass_name: str | None = 
         with np.errstate(all="ignore"):
             return it.run(f, inputs, w * h, bound=[_bound_value(b, p) for b, p in
                                                     zip(bound, uniform_params)], profile=profile)
-    ref = interp_run("float64")
-    r32 = interp_run("float32")
+    try:
+        ref = interp_run("float64")
+        r32 = interp_run("float32")
+    except InterpError as e:
+        d = Diagnostics(source_map=comp.diagnostics.source_map)
+        d.error("E0560", f"the reference interpreter cannot evaluate '{f.name}' "
+                f"({technique}/{pass_name}): {e}", f.decl.name_span or f.decl.span)
+        raise FxcError(d) from None
     cmp = _compare(run.colors, run.outputs, ref, r32, slots, inputs, px, py)
 
     notes = []
+    derivatives = sorted({i for g in reachable(f)[1] for i in g.intrinsics_used}
+                         & _DERIVATIVES)
+    if derivatives:
+        # Lanes are independent pixels, not 2x2 quads: the interpreter's derivatives are 0.
+        notes.append(f"uses {', '.join(derivatives)}: the reference takes derivatives as 0, so "
+                     "outputs that depend on them are not comparable")
     if not run.gpu_ms:
         notes.append("GL_TIME_ELAPSED returned 0: GPU time not available on this context")
     if int(ref.discarded.sum()):
@@ -598,6 +610,7 @@ def _pass_name(effect: Any, comp: Any, technique: str, pass_name: str | None) ->
 
 
 _BUILTIN_INPUTS = ("VPOS", "POSITION", "VFACE")
+_DERIVATIVES = {"ddx", "ddy", "fwidth", "ddx_coarse", "ddy_coarse", "ddx_fine", "ddy_fine"}
 
 
 def _probe_inputs(slots: list[InputSlot], w: int, h: int, rng: np.random.Generator

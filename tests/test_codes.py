@@ -43,11 +43,7 @@ TOL = 0.006
 
 # Codes defined in the table that no source raises yet, each with why (reported to the lead).
 # The catalogue test fails when this list is wrong either way, so it cannot go stale.
-KNOWN_DEAD: dict[str, str] = {
-    "E0560": "fxc/numerics.py defines it, but an InterpError (e.g. intrinsic 'dst' is not "
-             "interpreted) escapes accuracy() and fxc/cli_numerics.py prints it as the uncoded "
-             "'fxc accuracy: not available: InterpError: ...'; stability() lists it as skipped",
-}
+KNOWN_DEAD: dict[str, str] = {}
 
 
 # ---------------------------------------------------------------------------------------------

@@ -176,3 +176,22 @@ def test_accuracy_cli_says_not_available_without_a_gl_context(monkeypatch, capsy
     assert cli.main(["accuracy", str(FX / "arith.fx"), "-t", "T"]) == 1
     err = capsys.readouterr().err
     assert "not available" in err and "OpenGL" in err
+
+
+def test_accuracy_reports_what_the_interpreter_cannot_evaluate(tmp_path, capsys):
+    # dst() is compiled but not interpreted: a located E0560 at the entry's name, exit 1.
+    fx = tmp_path / "dst.fx"
+    fx.write_text("float4 PS(float4 a : TEXCOORD0) : COLOR { return dst(a, a); }\n"
+                  "technique T { pass P { PixelShader = compile ps_3_0 PS(); } }\n")
+    from fxc import cli
+    assert cli.main(["accuracy", str(fx), "-t", "T", "--size", "4x4"]) == 1
+    err = capsys.readouterr().err
+    assert f"{fx}:1:8: error[E0560]" in err and "'dst' is not interpreted" in err
+
+
+def test_accuracy_says_derivatives_are_not_comparable(tmp_path):
+    fx = tmp_path / "ddx.fx"
+    fx.write_text("float4 PD(float2 uv : TEXCOORD0) : COLOR { return ddx(uv).xyxy; }\n"
+                  "technique D { pass P { PixelShader = compile ps_3_0 PD(); } }\n")
+    rep = numerics.accuracy(fx, "D", size=(4, 4), reps=1)
+    assert any("ddx" in n and "not comparable" in n for n in rep.notes)

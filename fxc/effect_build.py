@@ -368,14 +368,17 @@ class _Builder:
     def dimensions(self, var: ast.Variable,
                    get: Callable[..., Any]) -> tuple[int, int] | None:
         dims = get("Dimensions")
-        if isinstance(dims, list) and len(dims) >= 2 and all(map(_finite, dims[:2])):
-            return int(dims[0]), int(dims[1])
         w, h = get("Width"), get("Height")
-        if dims is None and _finite(w) and _finite(h):
-            return int(w), int(h)
+        size: tuple[Any, Any] | None = None
+        if isinstance(dims, list) and len(dims) >= 2:
+            size = (dims[0], dims[1])
+        elif dims is None and (w is not None or h is not None):
+            size = (w, h)
+        if size is not None and all(_finite(x) and int(x) >= 1 for x in size):
+            return int(size[0]), int(size[1])
         if dims is not None or w is not None or h is not None:
             self.diags.warning("W0312", f"texture '{var.name}': Dimensions (or Width and "
-                               "Height) should give two numbers; the size is ignored",
+                               "Height) should give two positive numbers; the size is ignored",
                                _ann_span(var, "Dimensions", "Width", "Height"))
         return None
 

@@ -289,6 +289,11 @@ class _StageBuilder:
                 reported.add(what)
                 self.d.error("E0506", f"{what} is not supported by {self.ir.profile}", span)
         for n in self._nodes():
+            if vs and (isinstance(n, ast.Discard) or isinstance(n, ast.Call) and n.name == "clip"
+                       and isinstance(self.cm.calls.get(id(n)), I.Intrinsic)):
+                # Only pixels can be discarded (fxc.exe: X4532 / "discard ... pixel shader").
+                bad("'discard' / 'clip' in a vertex shader (only a pixel shader can discard)",
+                    n.span)
             if ps2 and isinstance(n, (ast.For, ast.While, ast.DoWhile)) and n.cond is not None \
                     and self._dynamic(n.cond):
                 # ps_2_0 has no flow control: loops must unroll, so their bound must be

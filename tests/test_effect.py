@@ -466,3 +466,11 @@ def test_script_reference_error_inside_a_macro_notes_the_expansion():
     assert x.origin.expanded_from is not None
     assert (x.origin.expanded_from.line, x.origin.expanded_from.col) == (6, 31)
     assert "in expansion of macro 'SCRIPT'" in d.render("caret")
+
+
+@pytest.mark.parametrize("ann", ["float2 Dimensions = {-5, 0};", "int Width = 0; int Height = 64;"])
+def test_non_positive_render_target_size_is_ignored_with_a_warning(ann):
+    fx = fxc.load(f"texture t : RenderColorTarget < {ann} >;\n", path="rt.fx")
+    assert fx.texture("t").dimensions is None
+    warnings = [d for d in fxc.api.effect_diagnostics(fx).items if d.code == "W0312"]
+    assert len(warnings) == 1 and "positive" in warnings[0].message

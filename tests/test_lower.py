@@ -467,3 +467,15 @@ def test_info_registers_shows_every_stage(capsys):
     assert ("T/P", "ps", "Gain", "float", "c1") in rows
     assert ("T/P", "vs", "WVP", "float4x4", "c0..c3") in rows
     assert not any(r[1] == "vs" and r[2] == "Tint" for r in rows)
+
+
+def test_discard_and_clip_in_a_vertex_shader_are_errors():
+    from fxc import FxcError, load
+    for body in ("discard; return p;", "clip(p.x); return p;"):
+        fx = load("float4 VS(float4 p : POSITION) : POSITION { " + body + " }\n"
+                  "technique T { pass P { VertexShader = compile vs_3_0 VS(); } }\n", path="vs.fx")
+        with pytest.raises(FxcError) as e:
+            fx.compile("T", "P")
+        d = e.value.diagnostics.errors[0]
+        assert d.code == "E0506" and "vertex shader" in d.message
+        assert (d.origin.line, d.origin.col) == (1, 45)

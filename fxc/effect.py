@@ -19,9 +19,10 @@ Invariants:
 """
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass, field
 from typing import Any, Callable
+
+from .plain import to_plain
 
 Value = Any  # bool | int | float | str | list[Value] | None
 
@@ -222,16 +223,7 @@ class Effect:
         return self._compile(technique, pass_name, target)
 
     def to_json(self) -> dict:
-        def conv(o: Any) -> Any:
-            if dataclasses.is_dataclass(o):
-                return {f.name: conv(getattr(o, f.name)) for f in dataclasses.fields(o)
-                        if not f.name.startswith("_")}
-            if isinstance(o, (list, tuple)):
-                return [conv(x) for x in o]
-            if isinstance(o, dict):
-                return {k: conv(v) for k, v in o.items()}
-            return o
-        return conv(self)
+        return to_plain(self)
 
 
 def _annotation(annotations: list[Annotation], name: str, default: Value) -> Value:

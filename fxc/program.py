@@ -19,10 +19,9 @@ Conventions every back end and the runtime share (one place, here):
 """
 from __future__ import annotations
 
-import base64
-import dataclasses
 from dataclasses import dataclass, field
-from typing import Any
+
+from .plain import to_plain
 
 PIXEL_ADJUST_UNIFORM = "fxc_PixelAdjust"
 
@@ -100,14 +99,4 @@ class Program:
     functions: list[str] = field(default_factory=list)   # HLSL functions kept (dead code removed)
 
     def to_json(self) -> dict:
-        def conv(o: Any) -> Any:
-            if dataclasses.is_dataclass(o):
-                return {f.name: conv(getattr(o, f.name)) for f in dataclasses.fields(o)}
-            if isinstance(o, (list, tuple)):
-                return [conv(x) for x in o]
-            if isinstance(o, bytes):  # a SPIR-V module: base64, so the manifest stays JSON
-                return base64.b64encode(o).decode("ascii")
-            if isinstance(o, dict):
-                return {str(k): conv(v) for k, v in o.items()}
-            return o
-        return conv(self)
+        return to_plain(self)

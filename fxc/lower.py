@@ -469,12 +469,7 @@ class _StageBuilder:
         wanted: set[str] = set()
 
         def add(t: Type | None) -> None:
-            while isinstance(t, ArrayType):
-                t = t.elem
-            if isinstance(t, StructType) and t.name not in wanted:
-                wanted.add(t.name)
-                for f in t.fields:
-                    add(f.type)
+            T.add_struct_closure(t, wanted)
         for f in self.ir.functions:
             add(f.ret)
             for p in f.params:

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
-from typing import Union
+from typing import Iterable, Union
 
 # Base ranks: the common type of a binary expression takes the higher rank (HLSL promotes
 # bool -> int -> uint -> half -> float -> double, as C does for the integer part).
@@ -286,6 +286,24 @@ def conversion(src: Type, dst: Type) -> Conversion | None:
             return Conversion(EXACT)
         return None
     return None
+
+
+def add_struct_closure(t: "Type | None", names: set[str]) -> None:
+    """Add to ``names`` the struct ``t`` is (through arrays) and every struct its fields use,
+    so a program declares each struct it needs, nested ones included."""
+    while isinstance(t, ArrayType):
+        t = t.elem
+    if isinstance(t, StructType) and t.name not in names:
+        names.add(t.name)
+        for f in t.fields:
+            add_struct_closure(f.type, names)
+
+
+def struct_closure(types: "Iterable[Type | None]") -> set[str]:
+    names: set[str] = set()
+    for t in types:
+        add_struct_closure(t, names)
+    return names
 
 
 def flat_size(t: Type) -> int:

@@ -1186,16 +1186,8 @@ def _with_block_structs(structs: list[StructType], types: list[Type],
                         cm: CheckedModule) -> list[StructType]:
     """``structs`` plus those the shared uniform block needs, in declaration order."""
     want = {st.name for st in structs}
-
-    def add(t: Type) -> None:
-        while isinstance(t, ArrayType):
-            t = t.elem
-        if isinstance(t, StructType) and t.name not in want:
-            want.add(t.name)
-            for f in t.fields:
-                add(f.type)
     for t in types:
-        add(t)
+        T.add_struct_closure(t, want)
     return [st for n, st in cm.structs.items() if n in want]
 
 

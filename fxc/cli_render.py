@@ -25,14 +25,13 @@ import sys
 import time
 from typing import Any
 
-from .diagnostics import Diagnostics, FxcError
+from .diagnostics import FxcError
+from .runtime.errors import error   # one located FxcError, as the runtime raises
 
 
 def _device(args: argparse.Namespace) -> bool | None:
     if getattr(args, "gpu", False) and getattr(args, "cpu", False):
-        d = Diagnostics()
-        d.error("E0601", "--gpu and --cpu exclude each other")
-        raise FxcError(d)
+        raise error("E0601", "--gpu and --cpu exclude each other")
     return True if getattr(args, "gpu", False) else False if getattr(args, "cpu", False) else None
 
 
@@ -45,9 +44,7 @@ def _size(text: str | None) -> tuple[int, int] | None:
     except ValueError:
         size = (0, 0)
     if size[0] <= 0 or size[1] <= 0 or max(size) > 16384:
-        d = Diagnostics()
-        d.error("E0605", f"--size {text!r}: expected WxH with 1..16384 per side")
-        raise FxcError(d)
+        raise error("E0605", f"--size {text!r}: expected WxH with 1..16384 per side")
     return size
 
 
@@ -56,9 +53,7 @@ def _pairs(items: list[str], what: str) -> dict[str, str]:
     for it in items:
         k, sep, v = it.partition("=")
         if not sep or not k.strip():
-            d = Diagnostics()
-            d.error("E0614", f"{what} {it!r}: expected NAME=VALUE")
-            raise FxcError(d)
+            raise error("E0614", f"{what} {it!r}: expected NAME=VALUE")
         out[k.strip()] = v.strip()
     return out
 
@@ -97,19 +92,16 @@ def run(args: argparse.Namespace) -> int:
     inp = None
     if args.input_image:
         if not os.path.exists(args.input_image):
-            d = Diagnostics()
-            d.error("E0604", f"--input image '{args.input_image}' not found")
-            raise FxcError(d)
+            raise error("E0604", f"--input image '{args.input_image}' not found")
         inp = read_image(args.input_image).faces[0][0]
-    if path.lower().endswith(".toml"):
+    is_scene = path.lower().endswith(".toml")
+    if is_scene:
         scene = load_scene(path)
     else:
         from .cli_info import not_an_effect
         why = not_an_effect(path)
         if why:
-            d = Diagnostics()
-            d.error("E0001", why)
-            raise FxcError(d)
+            raise error("E0001", why)
         fx = rt.load(path, defines=defines, include_dirs=args.include_dirs)
         scene = default_scene(path, fx.is_post, args.input_image)
         if defines:
@@ -117,16 +109,12 @@ def run(args: argparse.Namespace) -> int:
                 o.defines = dict(defines)
     if inp is not None and not scene.post and not scene.input_image:
         # An object effect draws its meshes: the image would be dropped without a word.
-        d = Diagnostics()
-        d.error("E0604", f"--input: {path} has no post-process effect to read an input image "
-                         f"(STANDARDSGLOBAL ScriptOrder=\"postprocess\" or a [[post]] chain)")
-        raise FxcError(d)
-    if inp is not None and scene.post:
-        scene.size_from_input = True if size is None and not path.lower().endswith(".toml") else scene.size_from_input
+        raise error("E0604", f"--input: {path} has no post-process effect to read an input image "
+                             f"(STANDARDSGLOBAL ScriptOrder=\"postprocess\" or a [[post]] chain)")
+    if inp is not None and scene.post and size is None and not is_scene:
+        scene.size_from_input = True
     if args.frames < 1:
-        d = Diagnostics()
-        d.error("E0605", f"--frames {args.frames}: expected 1 or more")
-        raise FxcError(d)
+        raise error("E0605", f"--frames {args.frames}: expected 1 or more")
     frames = args.frames
     jobs: list[tuple[str | None, str]] = [(None, args.output)]
     jobs += [(v.name, _variant_path(args.output, v.name)) for v in scene.variants]
@@ -159,13 +147,9 @@ def run_demo(args: argparse.Namespace) -> int:
     from .runtime.textures import check_output_path, write_image
 
     if not os.path.isdir(args.samples):
-        d = Diagnostics()
-        d.error("E0613", f"demo: '{args.samples}' is not a folder of scenes (*.toml)")
-        raise FxcError(d)
+        raise error("E0613", f"demo: '{args.samples}' is not a folder of scenes (*.toml)")
     if not glob.glob(os.path.join(args.samples, "*.toml")):
-        d = Diagnostics()
-        d.error("E0613", f"demo: no scenes (*.toml) in '{args.samples}'")
-        raise FxcError(d)
+        raise error("E0613", f"demo: no scenes (*.toml) in '{args.samples}'")
     check_output_path(os.path.join(args.output, "demo.png"))   # the folder, before any render
 
     # Not a terminal (CI logs, pipes): a fixed width so sample names are not cut.

@@ -44,7 +44,7 @@ from __future__ import annotations
 import difflib
 import math
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any, Callable, TypeGuard
 
 from . import ast, consteval, sas, states
 from .consteval import NotConstant
@@ -122,8 +122,6 @@ class _Builder:
         self.pass_infos: list[_PassInfo] = []
         self.object_states: dict[str, list[State]] = {}
         self._sg_script: ast.Annotation | None = None
-        # id(command list) -> the Origin of each command (see parse_script)
-        self.script_origins: dict[int, list[Origin | None]] = {}
 
     # --- helpers -----------------------------------------------------------------------------
     def origin(self, span: Span | None) -> Origin | None:
@@ -393,10 +391,10 @@ class _Builder:
             self.diags.error("E0314", f"sampler '{var.name}' must be initialised with "
                              "sampler_state { ... }", block.span)
             return smp
+        d3d10 = tname.lower() in ("samplerstate", "samplercomparisonstate")
         for sa in block.states:
             sdef = states.sampler_state(sa.name, tname)
             if sdef is None:
-                d3d10 = tname.lower() in ("samplerstate", "samplercomparisonstate")
                 known = states.OBJECT_STATES["samplerstate"] if d3d10 else states.SAMPLER_STATES
                 self.unknown_state(sa, "sampler state", known)
                 continue
@@ -406,7 +404,7 @@ class _Builder:
             v = self.state_value(sdef, sa)
             if v is _UNSET:
                 continue
-            if tname.lower() in ("samplerstate", "samplercomparisonstate"):
+            if d3d10:
                 smp.states[sdef.name] = v
             else:
                 smp.states.update(states.d3d9_sampler_states(sdef.name, v))
@@ -536,15 +534,19 @@ class _Builder:
         self._sg_script = self.find_script(var.annotations)
 
     # --- techniques ------------------------------------------------------------------------
-    def techniques(self) -> None:
+    def technique_items(self) -> list[tuple[ast.Technique, str | None]]:
+        """Every technique of the file in order, with its fxgroup's name (or None)."""
         items: list[tuple[ast.Technique, str | None]] = []
         for item in self.module.items:
             if isinstance(item, ast.Technique):
                 items.append((item, None))
             elif isinstance(item, ast.FxGroup):
                 items.extend((t, item.name) for t in item.techniques)
+        return items
+
+    def techniques(self) -> None:
         seen: dict[str, ast.Technique] = {}
-        for i, (t, group) in enumerate(items):
+        for i, (t, group) in enumerate(self.technique_items()):
             name = t.name or f"technique{i}"
             if name in seen:
                 self.diags.error("E0303", f"technique '{name}' is defined twice", t.span,
@@ -603,8 +605,7 @@ class _Builder:
 
     def object_setter(self, sa: ast.StateAssign, otype: str, out: Pass) -> None:
         e = sa.value
-        if isinstance(e, ast.Ident) and e.name.upper() == "NULL" or (
-                isinstance(e, ast.IntLit) and e.value == 0):
+        if _is_null(e):
             objs: list[State] = []
         elif isinstance(e, ast.Ident) and e.name in self.object_states and \
                 self.resolve_type(self.globals[e.name].type)[0].lower() == otype:
@@ -653,8 +654,7 @@ class _Builder:
             self.diags.warning("W0580", "asm shaders are not supported; this pass cannot be "
                                "compiled", e.span)
             return ShaderRef(stage, profile, None, asm=True, location=self.loc(e.span))
-        if isinstance(e, ast.Ident) and e.name.upper() == "NULL" or (
-                isinstance(e, ast.IntLit) and e.value == 0):
+        if _is_null(e):
             return ShaderRef(stage, "", None, location=self.loc(e.span))
         if isinstance(e, ast.Call) and e.name.lower() in ("constructgswithso",
                                                           "constructgswithso2"):
@@ -733,15 +733,16 @@ class _Builder:
                 return a
         return None
 
-    def parse_script(self, a: ast.Annotation, context: str) -> list[ScriptCommand] | None:
-        """The commands; their full origins (macro chains) go to ``self.script_origins``."""
+    def script(self, a: ast.Annotation, context: str, **names: Any) -> list[ScriptCommand] | None:
+        """Parse a Script annotation and check the names it uses (``names``: the keyword
+        arguments of ``sas.check_references``), each command located with its macro chain."""
         if not isinstance(a.value, ast.StringLit):
             self.diags.error("E0651", "Script must be a string", a.value.span)
             return None
         origins: list[Origin | None] = []
         cmds = sas.parse_script(a.value.value, self.diags, self.string_origins(a.value),
                                 context, origins)
-        self.script_origins[id(cmds)] = origins
+        sas.check_references(cmds, self.diags, origins=origins, **names)
         return cmds
 
     def string_origins(self, lit: ast.StringLit) -> sas.OriginAt:
@@ -762,37 +763,22 @@ class _Builder:
     def scripts(self) -> None:
         textures = {t.name: t for t in self.effect.textures}
         params = [p.name for p in self.effect.parameters]
-        items: list[ast.Technique] = []
-        for item in self.module.items:
-            if isinstance(item, ast.Technique):
-                items.append(item)
-            elif isinstance(item, ast.FxGroup):
-                items.extend(item.techniques)
-        for t_ast, tech in zip(items, self.effect.techniques):
+        for (t_ast, _), tech in zip(self.technique_items(), self.effect.techniques):
             pass_names = [p.name for p in tech.passes]
             a = self.find_script(t_ast.annotations)
             if a is not None:
-                tech.script = self.parse_script(a, "technique")
-                if tech.script is not None:
-                    sas.check_references(tech.script, self.diags, pass_names=pass_names,
-                                         textures=textures, parameters=params,
-                                         origins=self.script_origins.get(id(tech.script)))
+                tech.script = self.script(a, "technique", pass_names=pass_names,
+                                          textures=textures, parameters=params)
             for p_ast, p in zip(t_ast.passes, tech.passes):
                 a = self.find_script(p_ast.annotations)
                 if a is not None:
-                    p.script = self.parse_script(a, "pass")
-                    if p.script is not None:
-                        sas.check_references(p.script, self.diags, textures=textures,
-                                             parameters=params,
-                                             origins=self.script_origins.get(id(p.script)))
+                    p.script = self.script(a, "pass", textures=textures, parameters=params)
         sg = self.effect.standards_global
         if sg is not None and self._sg_script is not None:
-            cmds = self.parse_script(self._sg_script, "global")
+            cmds = self.script(self._sg_script, "global", textures=textures, parameters=params,
+                               techniques=[t.name for t in self.effect.techniques])
             if cmds is not None:
                 sg.script = cmds
-                sas.check_references(cmds, self.diags, textures=textures, parameters=params,
-                                     techniques=[t.name for t in self.effect.techniques],
-                                     origins=self.script_origins.get(id(cmds)))
 
     # --- used_by -----------------------------------------------------------------------------
     def used_by(self) -> None:
@@ -849,6 +835,12 @@ class _Builder:
 
 _OBJECT_NAMES = {"blendstate": "BlendState", "depthstencilstate": "DepthStencilState",
                  "rasterizerstate": "RasterizerState"}
+
+
+def _is_null(e: object) -> TypeGuard[ast.Ident | ast.IntLit]:
+    """``NULL`` (any case) or ``0``: no shader / no state object."""
+    return (isinstance(e, ast.Ident) and e.name.upper() == "NULL") or (
+        isinstance(e, ast.IntLit) and e.value == 0)
 
 
 def _locals(fn: ast.Function) -> set[str]:

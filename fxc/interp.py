@@ -46,6 +46,7 @@ import numpy as np
 from . import ast
 from . import types as T
 from .check import CheckedModule, FuncSym, VarSym
+from .lower import canonical_semantic, split_semantic  # one reading of a semantic
 from .types import ArrayType, Numeric, ObjectType, StructType, Type
 
 # --------------------------------------------------------------------------------------------
@@ -122,23 +123,6 @@ class InterpError(Exception):
 # Semantics of an entry's interface
 
 
-def canonical_semantic(sem: str) -> str:
-    import re
-    s = sem.upper()
-    m = re.match(r"^(.*?)(\d*)$", s)
-    assert m
-    base, idx = m.group(1), m.group(2) or "0"
-    base = {"SV_TARGET": "COLOR", "SV_POSITION": "POSITION", "SV_DEPTH": "DEPTH"}.get(base, base)
-    return f"{base}{idx}"
-
-
-def _split(sem: str) -> tuple[str, int]:
-    import re
-    m = re.match(r"^(.*?)(\d+)$", sem)
-    assert m
-    return m.group(1), int(m.group(2))
-
-
 def _io_slots(t: Type, sem: str | None, path: tuple[Any, ...], name: str) -> list[InputSlot]:
     if isinstance(t, StructType):
         out: list[InputSlot] = []
@@ -149,7 +133,7 @@ def _io_slots(t: Type, sem: str | None, path: tuple[Any, ...], name: str) -> lis
         return []
     csem = canonical_semantic(sem)
     if isinstance(t, Numeric) and t.is_matrix or isinstance(t, ArrayType):
-        base, idx = _split(csem)
+        base, idx = split_semantic(csem)
         n = t.rows if isinstance(t, Numeric) else t.size
         et = T.vec(t.base, t.cols) if isinstance(t, Numeric) else t.elem
         out = []
@@ -444,7 +428,7 @@ class Interpreter:
             return self.zero(t)
         csem = canonical_semantic(sem)
         if isinstance(t, Numeric) and t.is_matrix or isinstance(t, ArrayType):
-            base, idx = _split(csem)
+            base, idx = split_semantic(csem)
             nrow = t.rows if isinstance(t, Numeric) else t.size
             et = T.vec(t.base, t.cols) if isinstance(t, Numeric) else t.elem
             rows = [self._input_value(et, f"{base}{idx + r}", inputs) for r in range(nrow)]

@@ -199,16 +199,11 @@ def canonical_semantic(sem: str) -> str:
     m = re.match(r"^(.*?)(\d*)$", s)
     assert m
     base, idx = m.group(1), m.group(2) or "0"
-    if base == "SV_TARGET":
-        base = "COLOR"
-    if base == "SV_POSITION":
-        base = "POSITION"
-    if base == "SV_DEPTH":
-        base = "DEPTH"
+    base = {"SV_TARGET": "COLOR", "SV_POSITION": "POSITION", "SV_DEPTH": "DEPTH"}.get(base, base)
     return f"{base}{idx}"
 
 
-def _split_sem(sem: str) -> tuple[str, int]:
+def split_semantic(sem: str) -> tuple[str, int]:
     m = re.match(r"^(.*?)(\d+)$", sem)
     assert m
     return m.group(1), int(m.group(2))
@@ -219,7 +214,7 @@ _VARYING_LOC = {"TEXCOORD": 0, "COLOR": 16, "NORMAL": 20, "TANGENT": 22, "BINORM
 
 
 def varying_location(sem: str) -> int:
-    base, idx = _split_sem(sem)
+    base, idx = split_semantic(sem)
     if base in _VARYING_LOC:
         return _VARYING_LOC[base] + idx
     return 32 + (sum(map(ord, base)) % 16) + idx
@@ -677,7 +672,7 @@ class _StageBuilder:
             return
         csem = canonical_semantic(sem)
         if isinstance(t, Numeric) and t.is_matrix or isinstance(t, ArrayType):
-            base, idx = _split_sem(csem)
+            base, idx = split_semantic(csem)
             n = t.rows if isinstance(t, Numeric) else t.size
             et = T.vec(t.base, t.cols) if isinstance(t, Numeric) else t.elem
             for r in range(n):
@@ -689,7 +684,7 @@ class _StageBuilder:
 
     def io_one(self, t: Type, sem: str, path: tuple[Any, ...], direction: str, span: Any) -> None:
         stage = self.ir.stage
-        base, idx = _split_sem(sem)
+        base, idx = split_semantic(sem)
         flat = isinstance(t, Numeric) and t.is_int
         if stage == "vertex" and direction == "in":
             if base in ("SV_VERTEXID", "SV_INSTANCEID"):

@@ -44,6 +44,7 @@ import numpy as np
 from . import ast
 from . import types as T
 from .check import CheckedModule, FuncSym, VarSym
+from .conformance import ulp as _ulp
 from .diagnostics import CODES, Diagnostics, FxcError
 from .interp import BoundGlobal, ImageSampler, InputSlot, Interpreter, InterpError, entry_inputs, \
     sampler_texture
@@ -496,14 +497,10 @@ def probe_fragment(code: str) -> tuple[str, list[tuple[str, str, bool]]]:
     return code, found
 
 
-def _f32_ordered(x: np.ndarray) -> np.ndarray:
-    """float32 values as integers whose difference counts ULPs (sign-magnitude made monotonic)."""
-    i = np.asarray(x, np.float32).view(np.int32).astype(np.int64)
-    return np.where(i < 0, -(i & 0x7FFFFFFF), i)
-
-
 def ulp_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return np.abs(_f32_ordered(a) - _f32_ordered(b))
+    """Raw ULP distance on the conformance runner's monotonic float32 line (NaN not special-
+    cased: callers compare only lanes finite on both sides)."""
+    return np.abs(_ulp.ordered(a) - _ulp.ordered(b))
 
 
 def _set_uniform(prog: Any, name: str, flat: np.ndarray, type_name: str) -> None:

@@ -150,6 +150,10 @@ def missing_libraries() -> list[str]:
     return missing
 
 
+def _meets(c: GLContext, gpu: bool | None) -> bool:
+    return gpu is None or (gpu is True) != c.software
+
+
 def create_context(gpu: bool | None = None) -> GLContext:
     if gpu is False:
         os.environ["LIBGL_ALWAYS_SOFTWARE"] = "1"
@@ -164,13 +168,13 @@ def create_context(gpu: bool | None = None) -> GLContext:
             if index is None:
                 continue
             break
-        if gpu is None or (gpu is True) != c.software:
+        if _meets(c, gpu):
             return c
         candidates.append(c)
     if not candidates:
         try:
             c = _wrap(moderngl.create_standalone_context(require=330), "glx")
-            if gpu is None or (gpu is True) != c.software:
+            if _meets(c, gpu):
                 return c
             candidates.append(c)
         except Exception as e:  # noqa: BLE001
@@ -188,10 +192,6 @@ def create_context(gpu: bool | None = None) -> GLContext:
 
 
 _SHARED: dict[bool | None, GLContext] = {}
-
-
-def _meets(c: GLContext, gpu: bool | None) -> bool:
-    return gpu is None or (gpu is True) != c.software
 
 
 def shared_context(gpu: bool | None = None, *, current: bool = True) -> GLContext:

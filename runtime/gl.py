@@ -76,6 +76,11 @@ COLOR = 0x1800
 DEPTH = 0x1801
 STENCIL = 0x1802
 PACK_ALIGNMENT = 0x0D05
+# GL_TEXTURE_MIN_FILTER for a (min, mip) filter pair, mip "NONE" meaning no mip levels:
+# NEAREST, LINEAR, then {NEAREST,LINEAR}_MIPMAP_{NEAREST,LINEAR}.
+MIN_FILTER = {("POINT", "NONE"): 0x2600, ("LINEAR", "NONE"): 0x2601,
+              ("POINT", "POINT"): 0x2700, ("LINEAR", "POINT"): 0x2701,
+              ("POINT", "LINEAR"): 0x2702, ("LINEAR", "LINEAR"): 0x2703}
 
 _SIGS: dict[str, tuple[Any, ...]] = {
     "glGetError": (ctypes.c_uint,),
@@ -114,6 +119,8 @@ _SIGS: dict[str, tuple[Any, ...]] = {
     "glActiveTexture": (None, ctypes.c_uint),
     "glTexImage2D": (None, ctypes.c_uint, ctypes.c_int, ctypes.c_int, ctypes.c_int, ctypes.c_int,
                      ctypes.c_int, ctypes.c_uint, ctypes.c_uint, ctypes.c_void_p),
+    "glTexImage1D": (None, ctypes.c_uint, ctypes.c_int, ctypes.c_int, ctypes.c_int, ctypes.c_int,
+                     ctypes.c_uint, ctypes.c_uint, ctypes.c_void_p),
     "glTexParameteri": (None, ctypes.c_uint, ctypes.c_uint, ctypes.c_int),
     "glClearBufferfv": (None, ctypes.c_uint, ctypes.c_int, ctypes.POINTER(ctypes.c_float)),
     "glClearBufferiv": (None, ctypes.c_uint, ctypes.c_int, ctypes.POINTER(ctypes.c_int)),

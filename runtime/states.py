@@ -95,9 +95,6 @@ SAMPLER_DEFAULTS: dict[str, Any] = {
 _ADDRESS = {"WRAP": gl.REPEAT, "MIRROR": gl.MIRRORED_REPEAT, "CLAMP": gl.CLAMP_TO_EDGE,
             "BORDER": gl.CLAMP_TO_BORDER, "MIRRORONCE": gl.MIRROR_CLAMP_TO_EDGE,
             "MIRROR_ONCE": gl.MIRROR_CLAMP_TO_EDGE}
-_MIN_MIP = {("POINT", "NONE"): 0x2600, ("LINEAR", "NONE"): 0x2601,
-            ("POINT", "POINT"): 0x2700, ("LINEAR", "POINT"): 0x2701,
-            ("POINT", "LINEAR"): 0x2702, ("LINEAR", "LINEAR"): 0x2703}
 
 
 def _filter_word(v: Any) -> str:
@@ -156,7 +153,7 @@ class SamplerCache:
         glo = smp._glo  # type: ignore[attr-defined]  # noqa: SLF001
         mip = _filter_word(s["MipFilter"]) if has_mips else "NONE"
         minf = _filter_word(s["MinFilter"])
-        GL.glSamplerParameteri(glo, gl.TEXTURE_MIN_FILTER, _MIN_MIP[(minf if minf != "NONE" else "POINT", mip)])
+        GL.glSamplerParameteri(glo, gl.TEXTURE_MIN_FILTER, gl.MIN_FILTER[(minf if minf != "NONE" else "POINT", mip)])
         magf = _filter_word(s["MagFilter"])
         GL.glSamplerParameteri(glo, gl.TEXTURE_MAG_FILTER, gl.LINEAR if magf == "LINEAR" else gl.NEAREST)
         for key, pname in (("AddressU", gl.TEXTURE_WRAP_S), ("AddressV", gl.TEXTURE_WRAP_T),

@@ -17,34 +17,20 @@ Invariants:
 from __future__ import annotations
 
 import ctypes
-import ctypes.util
 import struct
 from typing import Any
 
 import numpy as np
 
 from ..program import PIXEL_ADJUST_UNIFORM
+from ..runtime import gl as rgl
 from . import registers
 from .parser import Sampler, Srv
 
 QUAD = np.array([-2.0, -2.0, -2.0, 4.0, 4.0, -2.0], dtype="f4")
-_GL_TEXTURE_MIN_FILTER, _GL_TEXTURE_MAG_FILTER = 0x2801, 0x2800
-_GL_WRAP = (0x2802, 0x2803, 0x8072)
-_GL_ADDRESS = {"wrap": 0x2901, "clamp": 0x812F, "border": 0x812D, "mirror": 0x8370,
-               "mirror_once": 0x8743}
-_GL_NEAREST, _GL_LINEAR = 0x2600, 0x2601
-_GL_MIN = {("point", "point"): 0x2700, ("linear", "point"): 0x2701,
-           ("point", "linear"): 0x2702, ("linear", "linear"): 0x2703}
-
-
-def _libgl() -> Any:
-    for name in ("OpenGL", "GL"):
-        path = ctypes.util.find_library(name)
-        if path:
-            lib = ctypes.CDLL(path)
-            lib.glSamplerParameteri.argtypes = [ctypes.c_uint, ctypes.c_uint, ctypes.c_int]
-            return lib
-    raise RuntimeError("libOpenGL/libGL not found")
+_GL_WRAP = (rgl.TEXTURE_WRAP_S, rgl.TEXTURE_WRAP_T, rgl.TEXTURE_WRAP_R)
+_GL_ADDRESS = {"wrap": rgl.REPEAT, "clamp": rgl.CLAMP_TO_EDGE, "border": rgl.CLAMP_TO_BORDER,
+               "mirror": rgl.MIRRORED_REPEAT, "mirror_once": rgl.MIRROR_CLAMP_TO_EDGE}
 
 
 class GLBackend:
@@ -61,7 +47,7 @@ class GLBackend:
         self.ctx = glc.ctx
         self.renderer = glc.describe()
         self.tags = frozenset({"llvmpipe"} if "llvmpipe" in glc.renderer.lower() else set())
-        self.gl = _libgl()
+        self.gl = rgl.GL     # the runtime's one libOpenGL, with typed signatures
         self._programs: dict[tuple[str, str], Any] = {}
         with glc.active():
             self._vbo = self.ctx.buffer(QUAD.tobytes())
@@ -201,10 +187,10 @@ class GLBackend:
     def _sampler_state(self, smp, state: Sampler, levels: int) -> None:
         mn, mg, mip = state.filter
         glo = smp._glo
-        min_f = _GL_MIN[(mn, mip)] if levels > 1 else (_GL_LINEAR if mn == "linear" else _GL_NEAREST)
-        self.gl.glSamplerParameteri(glo, _GL_TEXTURE_MIN_FILTER, min_f)
-        self.gl.glSamplerParameteri(glo, _GL_TEXTURE_MAG_FILTER,
-                                    _GL_LINEAR if mg == "linear" else _GL_NEAREST)
+        min_f = rgl.MIN_FILTER[(mn.upper(), mip.upper() if levels > 1 else "NONE")]
+        self.gl.glSamplerParameteri(glo, rgl.TEXTURE_MIN_FILTER, min_f)
+        self.gl.glSamplerParameteri(glo, rgl.TEXTURE_MAG_FILTER,
+                                    rgl.LINEAR if mg == "linear" else rgl.NEAREST)
         for pname, mode in zip(_GL_WRAP, state.address):
             self.gl.glSamplerParameteri(glo, pname, _GL_ADDRESS[mode])
         # D3D's default border colour is transparent black (0, 0, 0, 0); so is GL's.

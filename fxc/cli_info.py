@@ -224,9 +224,6 @@ def _registers(e: Effect) -> None:
             except FxcError as err:
                 con.print(f"{tech.name}/{p.name}: cannot compile ({err})")
                 continue
-            except Exception as err:  # the lowering may not exist yet
-                con.print(f"{tech.name}/{p.name}: register map not available ({err})")
-                continue
             for u in prog.uniforms:
                 for tag, regs in _stage_rows(prog, u):   # one row per stage that reads it
                     t.add_row(f"{tech.name}/{p.name}", tag, u.parameter, u.type,

@@ -77,10 +77,9 @@ def _print_stability(rep: numerics.StabilityReport) -> None:
 
 
 def _size(text: str | None) -> tuple[int, int]:
-    if not text:
-        return (128, 128)
-    w, _, h = text.lower().partition("x")
-    return int(w), int(h or w)
+    """--size WxH, checked as `fxc render` checks it (E0605); 128x128 probe pixels by default."""
+    from .cli_render import _size as render_size
+    return render_size(text) or (128, 128)
 
 
 def accuracy(args: Any) -> int:

@@ -195,3 +195,11 @@ def test_accuracy_says_derivatives_are_not_comparable(tmp_path):
                   "technique D { pass P { PixelShader = compile ps_3_0 PD(); } }\n")
     rep = numerics.accuracy(fx, "D", size=(4, 4), reps=1)
     assert any("ddx" in n and "not comparable" in n for n in rep.notes)
+
+
+@pytest.mark.parametrize("size", ["abc", "-5x10", "0x4", "99999x2"])
+def test_accuracy_rejects_a_bad_size_like_render_does(size, capsys):
+    assert cli.main(["accuracy", str(HERE.parent / "samples" / "phong.fx"), "-t", "Lighting",
+                     "--size", size]) == 1
+    err = capsys.readouterr().err
+    assert "error[E0605]" in err and "expected WxH" in err and "not available" not in err

@@ -112,7 +112,7 @@ _EFFECT_START = frozenset("""
     textureCUBE Texture1D Texture2D Texture3D TextureCube Texture2DArray Texture2DMS Buffer
     sampler sampler1D sampler2D sampler3D samplerCUBE sampler_state SamplerState
     SamplerComparisonState technique technique10 technique11 pass struct typedef static const
-    uniform extern shared volatile inline row_major column_major cbuffer tbuffer matrix vector
+    uniform extern export shared volatile inline row_major column_major cbuffer tbuffer matrix vector
     vertexshader pixelshader VertexShader PixelShader GeometryShader BlendState
     DepthStencilState RasterizerState in out inout snorm unorm precise groupshared nointerpolation
     fxgroup min16float min10float min16int min12int min16uint

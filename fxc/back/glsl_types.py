@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from fxc.back import glsl_matrix as M
+from fxc.back import glsl_flatten as F, glsl_matrix as M
 from fxc.back.glsl_names import _flat_array, EmitError, GlslOptions, paren, safe_name, scalar_lit
 from fxc.sema import types as T
 from fxc.sema.check import CheckedModule
@@ -94,7 +94,12 @@ class WriterBase:
         if isinstance(src, ObjectType) and isinstance(dst, ObjectType):
             return code
         if isinstance(src, ArrayType) and isinstance(dst, ArrayType):
-            return code
+            # Arrays are stored flat: arrays of the same leaf type are the same GLSL array
+            # whatever their HLSL shapes (float[3][2] and float[2][3] are both float[6]);
+            # other componentwise-equal arrays (float2[3] -> float[6]) are rebuilt.
+            if _flat_array(src)[0] == _flat_array(dst)[0] or not T.all_numeric(src):
+                return code
+            return f"{F.cast_helper(self, src, dst)}({code})"
         if isinstance(src, StructType) and isinstance(dst, StructType) and src.name == dst.name:
             return code
         reshaped = self._reshape(code, src, dst)

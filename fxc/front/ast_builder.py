@@ -174,6 +174,7 @@ class _ToAst:
         self.text = text
         self.diags = diags
         self.paren: dict[int, Span] = {}     # id(expr) -> span with its parentheses
+        self._nested: list[A.Struct] = []    # structs defined in fields, not yet placed
 
     # -- helpers -----------------------------------------------------------------------
     @staticmethod
@@ -195,7 +196,7 @@ class _ToAst:
                 items.extend(c)
             elif c is not None:
                 items.append(c)
-        return items
+        return items + self._hoisted([])
 
     # -- types -------------------------------------------------------------------------
     def type(self, meta: Any, ch: list) -> A.TypeRef:
@@ -325,7 +326,7 @@ class _ToAst:
     def var_decl(self, meta: Any, ch: list) -> list:
         prefix: _Prefix = ch[0]
         if prefix.struct is not None:            # `struct S {...} x;`: the struct, then x
-            return [prefix.struct, *self._variables(prefix, ch[1:])]
+            return self._hoisted([prefix.struct, *self._variables(prefix, ch[1:])])
         return self._variables(prefix, ch[1:])
 
     def decl_core(self, meta: Any, ch: list) -> A.DeclStmt:
@@ -357,13 +358,23 @@ class _ToAst:
         return A.Struct(self._sp(meta), name, tuple(fields), base)
 
     def struct_decl(self, meta: Any, ch: list) -> list:
-        return [ch[0]]
+        return self._hoisted([ch[0]])
+
+    def _hoisted(self, items: list) -> list:
+        """``items`` of a top-level declaration, after the structs defined in its fields."""
+        nested, self._nested = self._nested, []
+        return [*nested, *items]
 
     def field(self, meta: Any, ch: list) -> list[A.Field]:
         quals = [q.word for q in ch if isinstance(q, _Qual)]
         rest = [c for c in ch if not isinstance(c, _Qual)]
         interp = tuple(q for q in quals if q in _INTERP)
         mods = [q for q in quals if q not in _INTERP]
+        if isinstance(rest[0], A.Struct):
+            # Reductions are bottom-up: this struct is complete before the one holding it, so
+            # it is declared first (``_hoisted``) and the field names it.
+            self._nested.append(rest[0])
+            rest[0] = A.TypeRef(rest[0].span, rest[0].name)
         type_ = _with_mods(rest[0], mods)
         out = []
         for name, decl_span, dims, sem in rest[1:]:
@@ -391,8 +402,9 @@ class _ToAst:
         name = ch[1]
         self._check_name(name)
         if st.name.startswith("__anon_struct_"):
-            return [dataclasses.replace(st, name=str(name), span=self._sp(meta))]
-        return [st, A.Typedef(self._sp(meta), str(name), A.TypeRef(st.span, st.name))]
+            return self._hoisted([dataclasses.replace(st, name=str(name), span=self._sp(meta))])
+        return self._hoisted([st, A.Typedef(self._sp(meta), str(name),
+                                            A.TypeRef(st.span, st.name))])
 
     def cbuffer(self, meta: Any, ch: list) -> list:
         kind, name = str(ch[0]), ch[1]

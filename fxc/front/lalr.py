@@ -81,11 +81,13 @@ def _save_table(parser: Lark, table: "_Table", key: str) -> None:
     rules: list[tuple] = []
     for rule in inner.callbacks:
         index[rule] = len(rules)
-        rules.append((rule.origin.name, rule.alias, bool(rule.options.keep_all_tokens),
-                      bool(rule.options.expand1),
-                      tuple((s.name, bool(s.is_term), bool(getattr(s, "filter_out", False)))
+        # str(): a grammar lark has just compiled (no lark cache yet) names rules and
+        # symbols with lark Tokens, which marshal refuses; plain strings load the same.
+        rules.append((str(rule.origin.name), None if rule.alias is None else str(rule.alias),
+                      bool(rule.options.keep_all_tokens), bool(rule.options.expand1),
+                      tuple((str(s.name), bool(s.is_term), bool(getattr(s, "filter_out", False)))
                             for s in rule.expansion)))
-    rows = {state: {sym: (True, arg) if action is Shift else (False, index[arg])
+    rows = {state: {str(sym): (True, arg) if action is Shift else (False, index[arg])
                     for sym, (action, arg) in acts.items()}
             for state, acts in inner.parse_table.states.items()}
     data = marshal.dumps({"start": table.start, "end": table.end, "rows": rows,

@@ -46,22 +46,11 @@ def component_rank(src: str, dst: str, int_literal: bool = False) -> int:
     return CLASS
 
 
-def _bases(t: Type) -> list[str]:
-    """The component types of ``t`` in order (numeric, arrays and structs of them)."""
-    if isinstance(t, Numeric):
-        return [t.base] * t.size
-    if isinstance(t, T.ArrayType):
-        return _bases(t.elem) * max(t.size, 1)
-    if isinstance(t, T.StructType):
-        return [b for f in t.fields for b in _bases(f.type)]
-    return []
-
-
 def argument_rank(src: Type, dst: Type, int_literal: bool = False) -> tuple[int, int, int]:
     """(truncates, component-type rank, splats) of converting one argument ``src`` to ``dst``."""
     if src == dst:
         return (0, SAME, 0)
-    a, b = _bases(src), _bases(dst)
+    a, b = T.component_bases(src), T.component_bases(dst)
     if not a or not b:
         return (0, SAME, 0)             # objects: types.conversion already said they match
     trunc = int(len(b) < len(a))

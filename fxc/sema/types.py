@@ -291,8 +291,26 @@ def conversion(src: Type, dst: Type) -> Conversion | None:
     if isinstance(src, ArrayType) and isinstance(dst, ArrayType):
         if src.elem == dst.elem and (dst.size in (0, src.size)):
             return Conversion(EXACT)
+        # Two arrays of the same components in the same order convert whatever their shapes
+        # (float[3][2] -> float[2][3] or float[6]; float2[3] -> float[6]): D3D compares array
+        # types componentwise. Another component type (int[2] -> float[2]) or count is refused.
+        if dst.size and src.size and all_numeric(src) and \
+                component_bases(src) == component_bases(dst):
+            return Conversion(CONVERSION)
         return None
     return None
+
+
+def component_bases(t: Type) -> list[str]:
+    """The component types of ``t`` in HLSL order (numeric, arrays and structs of them);
+    empty for objects."""
+    if isinstance(t, Numeric):
+        return [t.base] * t.size
+    if isinstance(t, ArrayType):
+        return component_bases(t.elem) * max(t.size, 1)
+    if isinstance(t, StructType):
+        return [b for f in t.fields for b in component_bases(f.type)]
+    return []
 
 
 def add_struct_closure(t: "Type | None", names: set[str]) -> None:

@@ -55,3 +55,19 @@ def test_torn_or_foreign_table_is_rebuilt(monkeypatch, tmp_path):
         table = L.get_table()
         assert L._parser is not None and table.rows           # rebuilt through Lark
         assert len(path.read_bytes()) > 1000                   # and saved whole again
+
+
+def test_table_is_saved_when_lark_compiles_the_grammar_itself(monkeypatch, tmp_path):
+    # Without lark's own cache, lark names rules and symbols with Tokens (str subclasses that
+    # marshal refuses): saving must still work, and the saved table must load.
+    import tempfile
+    lark_tmp = tmp_path / "lark"
+    lark_tmp.mkdir()
+    monkeypatch.setattr(tempfile, "gettempdir", lambda: str(lark_tmp))
+    fresh(monkeypatch, tmp_path)
+    built = module_of(SAMPLE)
+    assert list(lark_tmp.iterdir())                       # lark compiled and cached it here
+    [path] = list(tmp_path.glob("parser-*.marshal"))
+    fresh(monkeypatch, tmp_path)
+    assert L._load_table(path.name[len("parser-"):-len(".marshal")]) is not None
+    assert module_of(SAMPLE).items == built.items

@@ -151,6 +151,16 @@ def test_no_conversion_widening_vectors():
     assert T.conversion(T.vec("float", 2), T.vec("float", 3)) is None
 
 
+def test_arrays_convert_when_their_components_match():
+    arr = T.ArrayType
+    f32, f6 = arr(arr(T.FLOAT, 2), 3), arr(T.FLOAT, 6)
+    assert T.conversion(f32, arr(arr(T.FLOAT, 3), 2)) is not None      # float[3][2] -> [2][3]
+    assert T.conversion(arr(T.vec("float", 2), 3), f6) is not None      # float2[3] -> float[6]
+    assert T.conversion(arr(T.INT, 6), f6) is None                     # another component type
+    assert T.conversion(arr(T.FLOAT, 3), arr(T.FLOAT, 2)) is None      # another count
+    assert T.conversion(T.vec("float", 4), arr(T.FLOAT, 4)) is None    # a vector is no array
+
+
 def test_global_majority_and_pragma_pack_matrix():
     comp = checked("#pragma pack_matrix(row_major)\nfloat4x4 A;\ncolumn_major float4x4 B;")
     g = comp.checked.globals

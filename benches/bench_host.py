@@ -299,13 +299,15 @@ def main(argv: list[str]) -> int:
     quick = os.environ.get("FXC_BENCH_QUICK") == "1"
     ap.add_argument("--frames", type=int, default=3 if quick else 10)
     ap.add_argument("--sizes", default="640x360" if quick else "1920x1080,3840x2160")
+    ap.add_argument("--no-restore", action="store_true",
+                    help="Runtime(ctx, restore_state=False): no glGet, no restore of host state")
     args = ap.parse_args(argv)
     ctx = moderngl.create_standalone_context(backend="egl", require=330)
     with ctx:
-        rt = Runtime(ctx=ctx)
+        rt = Runtime(ctx=ctx, restore_state=not args.no_restore)
         print(f"## bench_host: the runtime in a host context vs hand-written moderngl\n\n"
               f"device: {rt.renderer}; {args.frames} frames per row (medians), after 2 warm-up "
-              f"frames\n")
+              f"frames; restore_state={not args.no_restore}\n")
         print("| workload | size | GPU ms fxc | GPU ms hand | GPU ratio | wall ms fxc | "
               "wall ms hand | wall ratio | calls ms fxc/hand | draws fxc/hand | clears fxc/hand | "
               "state changes fxc/hand | glGet/frame | uniform uploads/frame | "

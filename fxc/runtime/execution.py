@@ -28,7 +28,7 @@ from fxc.runtime.geometry import Mesh
 from fxc.runtime.gl import GL
 from fxc.runtime.glstate import SCISSOR_TEST, GLState
 from fxc.runtime.script import Interpreter
-from fxc.runtime.semantics import Frame, shape, type_shape, uniform_bytes
+from fxc.runtime.semantics import Frame, frame_key, shape, type_shape, uniform_bytes
 from fxc.runtime.states import RenderState, as_bool, sampler_states
 from fxc.runtime.targets import Targets
 from fxc.runtime.textures import GpuTexture, load_texture
@@ -145,6 +145,7 @@ class Execution:
         self.frame_color = frame_color
         self.frame_depth = frame_depth
         self.frame = frame
+        self.frame_key = frame_key(frame)     # once per run: semantic values are cached by it
         self.items = items
         self.scene_items = scene_items or items
         self.external_fn = external
@@ -217,8 +218,13 @@ class Execution:
         c = self.colors[0] or next((c for c in self.colors if c), None) or self.depth
         return c.size if c is not None else self.frame_color.size
 
-    def bind(self) -> int:
-        """Bind the current targets (and set the viewport); returns the GL framebuffer."""
+    def bind(self, needs_depth: bool = True) -> int:
+        """Bind the current targets (and set the viewport); returns the GL framebuffer.
+
+        ``needs_depth=False`` (a draw whose states neither test nor write depth or stencil):
+        the runtime's default depth buffer is left off the framebuffer, as hand-written code
+        would; nothing can observe it, and a depth attachment costs bandwidth on some drivers.
+        A depth target the script names stays attached."""
         st = self.rt.state
         host_fbo = self.frame_color.extra.get("fbo")
         if host_fbo is not None and self.colors[0] is self.frame_color \
@@ -232,7 +238,9 @@ class Execution:
                                      "moderngl.Texture, or a framebuffer whose attachment 0 is "
                                      "a texture)")
             depth = self.depth
-            if self.depth_is_default:
+            if self.depth_is_default and not needs_depth:
+                depth = None
+            elif self.depth_is_default:
                 # The default depth buffer has the size of colour target 0 (one per size).
                 depth = self.frame_depth if (self.frame_depth and self.frame_depth.size == self.viewport
                                              and "fbo" not in self.frame_color.extra) \
@@ -312,7 +320,7 @@ class Execution:
             p = self.fx.effect.parameter(name)
         except KeyError:
             raise error("E0607", f"no parameter '{name}'", loc) from None
-        return self.fx.value_of(p, self.frame)
+        return self.fx.value_of(p, self.frame, self.frame_key)
 
     def set_param(self, name: str, value: Any, loc: Location | None) -> None:
         try:
@@ -349,11 +357,13 @@ class Execution:
     def _draw_item(self, item: DrawItem, loc: Location | None) -> None:
         assert self.current is not None
         prog = self.fx.gl_program(self.technique, self.current, self.state.fragment_key())
-        self.frame.world = item.world
+        if item.world is not self.frame.world:
+            self.frame.world = item.world
+            self.frame_key = frame_key(self.frame)   # this object's World* values differ
         # Samplers first: sampling a target not rendered yet allocates (and clears) it through
         # a framebuffer of its own, which would leave the pass's framebuffer unbound.
         self._bind_samplers(prog)
-        self.bind()
+        self.bind(self.state.uses_depth())
         self._bind_uniforms(prog)
         n = sum(1 for c in self.colors if c is not None)
         st = self.rt.state
@@ -409,7 +419,7 @@ class Execution:
             p = self.fx.effect.parameter(root)
         except KeyError:
             return None
-        v = self.fx.value_of(p, self.frame)
+        v = self.fx.value_of(p, self.frame, self.frame_key)
         if not isinstance(v, list):
             return None
         _, r, c = type_shape(u.type)
@@ -422,7 +432,7 @@ class Execution:
             p = self.fx.effect.parameter(name)
         except KeyError:
             return None
-        v = self.fx.value_of(p, self.frame)
+        v = self.fx.value_of(p, self.frame, self.frame_key)
         if member:
             if isinstance(v, dict):
                 return v.get(member)

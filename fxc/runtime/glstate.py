@@ -22,6 +22,12 @@ Invariants:
   (``ctx.default_texture_unit``) and the ``GL_ARRAY_BUFFER`` / ``GL_ELEMENT_ARRAY_BUFFER``
   bindings, which moderngl itself changes when it *creates* textures, buffers and vertex
   arrays (the first frame, a resize); moderngl hosts rebind those on every use anyway.
+- ``restore=False`` (``Runtime(ctx=..., restore_state=False)``): no ``glGet`` at all and no
+  restore. Each session starts with every piece of state unknown, so the first request for it
+  is issued for real; the host finds the state the last pass left (documented in the README:
+  framebuffer, viewport, program, vertex array, texture units and samplers, blend / depth /
+  cull / stencil / scissor state, colour masks, active unit). For hosts that set their own
+  state before each draw anyway: glGet stalls a threaded GL driver, a redundant set does not.
 - moderngl calls that bind behind the tracker's back (texture creation / ``build_mipmaps``,
   ``vao.render``) are followed by ``forget(...)`` so the next request is issued for real.
 """
@@ -126,6 +132,7 @@ class GLState:
     _saved: dict[Any, Any] = field(default_factory=dict)
     _order: list[Any] = field(default_factory=list)
     active: bool = False
+    restore: bool = True          # read the host's state first and put it back at end()
 
     # --- session ------------------------------------------------------------------------
     def begin(self) -> None:
@@ -182,18 +189,21 @@ class GLState:
     # --- generic ------------------------------------------------------------------------
     def note(self, key: Any) -> None:
         """Record the host's value of ``key`` before something outside us changes it."""
+        if not self.restore:
+            self._cur[key] = _UNKNOWN
+            return
         if key not in self._saved:
             self._saved[key] = self._query(key)
             self._order.append(key)
         self._cur[key] = _UNKNOWN
 
     def set(self, key: Any, value: Any) -> bool:
-        if key not in self._saved:
+        if self.restore and key not in self._saved:
             v = self._query(key)
             self._saved[key] = v
             self._cur[key] = v
             self._order.append(key)
-        if self._cur[key] == value:
+        if self._cur.get(key, _UNKNOWN) == value:
             return False
         self._set_raw(key, value)
         self._cur[key] = value

@@ -54,7 +54,8 @@ from fxc.runtime.formats import FORMATS, FormatInfo, lookup
 from fxc.runtime.geometry import Mesh, get_mesh
 from fxc.runtime.glstate import Counters, GLState
 from fxc.runtime.script import choose_technique
-from fxc.runtime.semantics import Frame, Light, look_at_lh, perspective_fov_lh, semantic_value
+from fxc.runtime.semantics import (Frame, Light, SemanticCache, frame_key, look_at_lh,
+                                   perspective_fov_lh)
 from fxc.runtime.states import SamplerCache, fragment_wrapper
 from fxc.runtime.targets import Targets
 from fxc.runtime.textures import (GpuTexture, Image, load_texture, resolve, to_rgba, upload,
@@ -65,11 +66,21 @@ from fxc.limits import DEFAULT as DEFAULT_LIMITS, Limits, path_allowed
 from fxc.program import Program
 
 
+_IDENTITY = np.identity(4)
+_EYE = (0.0, 0.0, -3.0)
+_DEFAULT_VIEW = look_at_lh(_EYE, (0, 0, 0), (0, 1, 0))
+_DEFAULT_PROJECTIONS: dict[tuple[int, int], np.ndarray] = {}
+
+
 def default_frame(size: tuple[int, int]) -> Frame:
-    eye = (0.0, 0.0, -3.0)
-    return Frame(view=look_at_lh(eye, (0, 0, 0), (0, 1, 0)),
-                 projection=perspective_fov_lh(np.radians(45.0), size[0] / size[1], 0.1, 100.0),
-                 eye=eye, viewport=size, lights=[Light()])
+    """The camera FX Composer starts with. Its matrices are made once per size and shared
+    (nothing writes into a Frame's arrays), so a frame costs no matrix arithmetic."""
+    projection = _DEFAULT_PROJECTIONS.get(size)
+    if projection is None:
+        projection = perspective_fov_lh(np.radians(45.0), size[0] / size[1], 0.1, 100.0)
+        _DEFAULT_PROJECTIONS[size] = projection
+    return Frame(world=_IDENTITY, view=_DEFAULT_VIEW, projection=projection, eye=_EYE,
+                 viewport=size, lights=[Light()])
 
 
 _COPY_VS = """#version 330 core
@@ -102,14 +113,17 @@ class Runtime:
     def __init__(self, gpu: bool | None = None, *, ctx: moderngl.Context | None = None,
                  texture_fallback: bool | None = None,
                  search_paths: list[str] | tuple[str, ...] = (),
-                 alias_targets: bool | None = None, limits: Limits = DEFAULT_LIMITS) -> None:
+                 alias_targets: bool | None = None, limits: Limits = DEFAULT_LIMITS,
+                 restore_state: bool = True) -> None:
         # ctx: a host's context, used while it is current and never switched (context.py).
         # Otherwise not made current here: every entry point runs inside self.active().
         self.gl: GLContext = host_context(ctx) if ctx is not None \
             else shared_context(gpu, current=False)
         self.ctx = self.gl.ctx
         self.warnings = Warnings()
-        self.state = GLState()
+        # restore_state=False: no glGet and no restore; the host finds the state the last
+        # pass left (glstate.py lists it). For hosts that set their own state before drawing.
+        self.state = GLState(restore=restore_state)
         self.counters: Counters = self.state.counters
         self.samplers = SamplerCache(self.ctx, self.warnings, self.counters)
         # The runtime's frame buffers, input textures and their depth buffers (one per size).
@@ -339,6 +353,7 @@ class LoadedEffect:
         self.effect = effect
         self.base_dir = os.path.dirname(os.path.abspath(effect.path)) if effect.path else "."
         self.values: dict[str, Any] = {}
+        self.semantics = SemanticCache()
         self.texture_files = dict(texture_files)
         self._programs: dict[tuple, GLProgram] = {}
         self._files: dict[tuple[str, bool], GpuTexture] = {}
@@ -445,11 +460,13 @@ class LoadedEffect:
             raise error("E0614", f"no parameter '{name}'")
         return self.value_of(p[0], None)
 
-    def value_of(self, p: Parameter, frame: Frame | None) -> Any:
+    def value_of(self, p: Parameter, frame: Frame | None, key: tuple | None = None) -> Any:
+        """The value a parameter has in ``frame``: the host's, else its semantic's, else the
+        file's. ``key``: ``frame_key(frame)``, computed once per frame by the caller."""
         if p.name in self.values:
             return self.values[p.name]
         if frame is not None:
-            v = semantic_value(p, frame)
+            v = self.semantics.value(p, frame, key if key is not None else frame_key(frame))
             if v is not None:
                 return v
         return p.initial

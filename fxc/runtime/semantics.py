@@ -209,6 +209,43 @@ def semantic_value(p: Parameter, f: Frame) -> np.ndarray | None:
     return None
 
 
+_TIME_SEMANTICS = ("time", "time0_x", "elapsedtime", "frametime", "timeelapsed")
+
+
+def frame_key(f: Frame) -> tuple:
+    """What a frame's non-time semantic values depend on, as bytes and tuples: two frames with
+    equal keys bind the same matrices, eye, viewport and lights (however the host built them)."""
+    return (f.world.tobytes(), f.view.tobytes(), f.projection.tobytes(), tuple(f.eye),
+            tuple(f.viewport),
+            tuple((x.name, x.position, x.direction, x.color, x.ambient, x.specular)
+                  for x in f.lights))
+
+
+class SemanticCache:
+    """Semantic values of one effect's parameters, kept while the frame's inputs are unchanged.
+
+    A steady frame (same camera, objects and lights) gets back the very objects of the frame
+    before, so the uniform upload recognises them without converting (execution._same) and the
+    matrices are not recomputed: per frame this costs one ``frame_key`` and a dict lookup per
+    parameter instead of products, inverses and reshapes."""
+
+    def __init__(self) -> None:
+        self._values: dict[str, tuple[Any, np.ndarray | None]] = {}
+        self.computed = 0             # values computed (not found): a count for tests
+
+    def value(self, p: Parameter, f: Frame, key: tuple) -> np.ndarray | None:
+        if not p.semantic:
+            return None
+        k = (f.time, f.elapsed) if p.semantic.lower() in _TIME_SEMANTICS else key
+        hit = self._values.get(p.name)
+        if hit is not None and hit[0] == k:
+            return hit[1]
+        v = semantic_value(p, f)
+        self.computed += 1
+        self._values[p.name] = (k, v)
+        return v
+
+
 # ---- HLSL types and upload ----------------------------------------------------------------------
 
 _TYPE = re.compile(r"^(float|half|double|int|uint|bool|min16float|min10float|dword)(\d)?(?:x(\d))?$")

@@ -292,6 +292,12 @@ class RenderState:
         ref = (as_int(self.values["AlphaRef"]) & 0xFF) / 255.0
         return (func, ref if func != "ALWAYS" else 0.0, as_bool(self.values["SRGBWriteEnable"]))
 
+    def uses_depth(self) -> bool:
+        """The pass reads or writes the depth-stencil buffer (D3D9: ZEnable gates the depth
+        test and writes; StencilEnable the stencil)."""
+        v = self.values
+        return as_bool(v["ZEnable"]) or as_bool(v["StencilEnable"])
+
     # --- GL ---------------------------------------------------------------------------------
     def apply(self, n_color: int, has_depth: bool, st: GLState) -> None:
         """Set the GL state of these D3D9 states through ``st`` (only what differs)."""

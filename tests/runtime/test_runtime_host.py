@@ -221,9 +221,10 @@ def test_targets_keep_their_contents_and_a_resize_reallocates_only_viewport_size
     assert fx.target("Acc") is acc                           # fixed size: kept, with contents
     assert np.abs(read(big) - 0.5).max() <= F32
     assert fx.target("Frame").size == (16, 12)
-    # Frame (ViewportRatio 0.5), its default depth buffer and the depth buffer of the new
-    # destination size; nothing else.
-    assert d.textures_allocated == 3, d
+    # Frame (ViewportRatio 0.5) and the depth buffer of the new destination size; nothing
+    # else. Frame gets no default depth buffer: ZEnable = false (set by pass Add, kept by the
+    # later passes as D3D9 device state is) makes it unobservable, so it is not attached.
+    assert d.textures_allocated == 2, d
 
 
 def test_time_and_elapsed_time_come_from_the_host_clock(host):
@@ -305,3 +306,75 @@ def test_the_runtimes_own_context_is_left_as_found_too():
             G.GL.glActiveTexture(0x84C0 + unit)
             assert gl_get(G.SAMPLER_BINDING)[0] == 0, unit
         G.GL.glActiveTexture(0x84C0)
+
+
+def test_steady_frames_reuse_semantic_values_and_a_changed_world_recomputes_them(host):
+    """The per-frame matrices (World, WorldView, WorldViewProjection, ...) are computed once
+    while the frame's inputs stay equal, and again as soon as they change, even when the host
+    mutates its array in place (the cache compares bytes, not objects)."""
+    from fxc.runtime.semantics import Frame, Light, look_at_lh, perspective_fov_lh
+    ctx = host
+    rt = Runtime(ctx=ctx)
+    fx = rt.load(ROOT / "samples" / "phong.fx")
+    tech = fx.technique("Lighting")
+    color = ctx.texture((32, 32), 4, dtype="f4")
+    fbo = ctx.framebuffer([color], ctx.depth_texture((32, 32)))
+    world = np.identity(4)
+    frame = Frame(world=world, view=look_at_lh((0.0, 0.0, -3.0), (0, 0, 0), (0, 1, 0)),
+                  projection=perspective_fov_lh(np.radians(45.0), 1.0, 0.1, 100.0),
+                  eye=(0.0, 0.0, -3.0), lights=[Light()])
+    tech.render_to(fbo, mesh="teapot", frame=frame, clear=(0, 0, 0, 1))
+    first = read(color).copy()
+    assert fx.semantics.computed > 0
+    uploads = rt.counters.uniform_uploads
+    n = fx.semantics.computed
+    for _ in range(2):
+        tech.render_to(fbo, mesh="teapot", frame=frame, clear=(0, 0, 0, 1))
+    assert fx.semantics.computed == n                     # nothing recomputed
+    assert rt.counters.uniform_uploads == uploads         # nothing re-uploaded
+    assert np.array_equal(read(color), first)
+    world[3, :3] = (0.5, 0.0, 0.0)                         # in place: move the object right
+    tech.render_to(fbo, mesh="teapot", frame=frame, clear=(0, 0, 0, 1))
+    assert fx.semantics.computed > n
+    assert rt.counters.uniform_uploads > uploads
+    moved = read(color)
+    cols = lambda img: np.nonzero(img[..., :3].sum(axis=(0, 2)) > 0)[0]   # noqa: E731
+    assert cols(moved).mean() > cols(first).mean()         # the teapot moved right
+
+
+def test_restore_state_off_reads_no_gl_state_and_renders_the_same(host):
+    """``Runtime(ctx=..., restore_state=False)``: no glGet, no restore; the host finds the
+    state the last pass left (here: blending off, the runtime's framebuffer unbound only if
+    the host rebinds its own) and sets its own before drawing."""
+    ctx = host
+    rt = Runtime(ctx=ctx, restore_state=False)
+    fx = rt.load(FX / "tint.fx")
+    fx.set_texture("Overlay", np.zeros((1, 1, 4), np.float32))
+    tech = fx.technique()
+    scene = np.random.default_rng(5).random((16, 16, 4)).astype(np.float32)
+    scene_tex = ctx.texture((16, 16), 4, scene.tobytes(), dtype="f4")
+    out = ctx.texture((16, 16), 4, dtype="f4")
+    mine = ctx.texture((8, 8), 4, dtype="f4")
+    fbo = ctx.framebuffer([mine])
+    prog, vao = host_triangle(ctx)
+    fbo.use()
+    fbo.clear(0.0, 0.0, 0.0, 0.0)
+    for frame in range(3):
+        # The host's draw, with its state set first (additive blend, a 4x4 viewport).
+        fbo.use()
+        ctx.viewport = (0, 0, 4, 4)
+        ctx.enable(moderngl.BLEND)
+        ctx.blend_func = moderngl.ONE, moderngl.ONE
+        prog["color"].value = (0.125, 0.0, 0.25, 0.0)
+        vao.render()
+        before = rt.counters.snapshot()
+        tech.render_to(out, input=scene_tex)
+        d = rt.counters.since(before)
+        assert d.queries == 0 and d.restores == 0, d
+        assert d.state_changes > 0                       # it set what it needs, unread
+        assert np.abs(read(out) - tint(scene)).max() <= F32, frame
+        assert not G.GL.glIsEnabled(0x0BE2)               # left: the passes' blending (off)
+    got = read(mine)
+    want = np.zeros((8, 8, 4), np.float32)
+    want[:4, :4] = (0.375, 0.0, 0.75, 0.0)                # three additive host draws, exact
+    assert np.array_equal(got, want)

@@ -21,6 +21,7 @@ from fxc.back.glsl_names import (_flat_array, const_code, EmitError, float_lit, 
                                  scalar_lit)
 from fxc.back.glsl_types import WriterBase
 from fxc.front import ast
+from fxc.sema import methods as TM
 from fxc.sema import types as T
 from fxc.sema.check import FuncSym, VarSym, parse_matrix_swizzle
 from fxc.sema.consteval import Const, convert_const, wrap_int
@@ -110,6 +111,7 @@ class ExprWriter(WriterBase):
         return self.var_name(sym, e)
 
     def var_name(self, sym: VarSym, e: Any = None) -> str:
+        sym = self.binding.get(id(sym), sym)     # an object copy: the global it holds
         n = self.ir.written.get(id(sym)) or self.ir.names.get(id(sym))
         if n is not None:
             return n
@@ -344,6 +346,8 @@ class ExprWriter(WriterBase):
 
     def x_Member(self, e: ast.Member) -> str:
         ot = self.ty(e.object)
+        if isinstance(ot, ObjectType) and e.name == "Length":
+            return TM.lower_length(ot, self.ir.combined_sampler(e.object, None, False, self))
         obj = self.expr(e.object)
         if isinstance(ot, StructType):
             return f"{paren(obj)}.{self.ir.field_name(e.name)}"

@@ -57,6 +57,8 @@ class StmtWriter(CallWriter):
             sym = self.cm.var_syms.get(id(v))
             if sym is not None and "static" in v.storage and id(sym) in self.ir.names:
                 continue                      # a static local: declared as a global
+            if sym is not None and isinstance(sym.type, ObjectType):
+                continue                      # an object copy: its uses name the global
             self.line(self.local_decl(v) + ";", v.span)
 
     def local_decl(self, v: ast.Variable) -> str:
@@ -74,6 +76,8 @@ class StmtWriter(CallWriter):
 
     def s_ExprStmt(self, s: ast.ExprStmt) -> None:
         e = s.expr
+        if isinstance(e, ast.Assign) and isinstance(self.ty(e.target), ObjectType):
+            return                            # an object copy (fxc.ir.objects): nothing to run
         if isinstance(e, ast.Assign) and e.op == "=" and L.is_scatter_target(e.target):
             self.line(L.assign(self, e.target, e.value), s.span)   # (float2)p = v;
             return

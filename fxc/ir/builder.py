@@ -19,14 +19,20 @@ from typing import Any
 from fxc.front import ast
 from fxc.sema import types as T
 from fxc.sema.check import CheckedModule, FuncSym, VarSym
+from fxc.sema.methods import MethodSig
 from fxc.diagnostics import Diagnostics
 from fxc.limits import DEFAULT as DEFAULT_LIMITS, Limits
 from fxc.back import glsl as G
 from fxc.sema.types import ArrayType, ObjectType, Type
 from fxc.sema.preshader import DERIVED
+from fxc.ir import objects as O
 from fxc.ir.stage import SamplerBinding, Spec, StageIR, _separate_use, _stage_of
 from fxc.ir.profile import ProfileChecks
 from fxc.ir.interface import InterfaceBuilder
+
+
+# A texture property (``t.Length``) reads the texture alone, like ``Load``.
+_PROPERTY = MethodSig((), T.VOID, needs_sampler=False)
 
 
 class _StageBuilder(ProfileChecks, InterfaceBuilder):
@@ -58,10 +64,17 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
         specs: dict[tuple[int, tuple[tuple[int, int], ...]], Spec] = {}
         spec_order: list[Spec] = []
 
+        # Object copies (`Texture2D t = tex;`, a static texture assigned a uniform one) stand
+        # for the global they hold: bound like parameters (fxc.ir.objects).
+        statics = O.static_aliases(self.cm, [f for fs in self.cm.functions.values() for f in fs
+                                               if f.decl.body is not None])
+
         def visit(f: FuncSym, binding: dict[int, VarSym]) -> Spec:
             key = (id(f), tuple(sorted((k, id(v)) for k, v in binding.items())))
             if key in specs:
                 return specs[key]
+            binding = {**statics, **binding}
+            binding.update(O.local_aliases(self.cm, f, binding))
             spec = Spec(f, binding)
             specs[key] = spec
             if f.decl.body is None:
@@ -201,7 +214,7 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
             for n in ast.walk(f.decl):
                 if isinstance(n, ast.Variable) and "static" in n.storage:
                     sym = self.cm.var_syms.get(id(n))
-                    if sym is not None:
+                    if sym is not None and not isinstance(sym.type, ObjectType):
                         self.ir.statics.append(sym)
                         self.ir.names[id(sym)] = G.safe_name(f"{f.name}_{sym.name}_s")
         for g in self._used_globals():
@@ -266,11 +279,12 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
         # SM4 texture objects: one combined sampler per (texture, sampler) pair used.
         for sp in self.ir.specs:
             for n in ast.walk(sp.func.decl):
-                if isinstance(n, ast.MethodCall):
+                if isinstance(n, ast.MethodCall) or (isinstance(n, ast.Member) and isinstance(
+                        self.cm.types.get(id(n.object)), ObjectType)):
                     self._combine(n, sp.binding)
 
-    def _combine(self, n: ast.MethodCall, binding: dict[int, VarSym]) -> None:
-        sig = self.cm.methods.get(id(n))
+    def _combine(self, n: ast.MethodCall | ast.Member, binding: dict[int, VarSym]) -> None:
+        sig = self.cm.methods.get(id(n)) if isinstance(n, ast.MethodCall) else _PROPERTY
         if sig is None:
             return
         tsym = self.cm.refs.get(id(n.object)) if isinstance(n.object, ast.Ident) else None
@@ -280,7 +294,7 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
                          "parameters bound to them) only", n.span)
             return
         ssym = None
-        if sig.needs_sampler:
+        if sig.needs_sampler and isinstance(n, ast.MethodCall):
             ssym = self.cm.refs.get(id(n.args[0])) if isinstance(n.args[0], ast.Ident) else None
             ssym = binding.get(id(ssym), ssym) if ssym is not None else None
             if ssym is None or ssym.kind == "param":

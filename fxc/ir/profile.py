@@ -21,7 +21,7 @@ from fxc.sema import intrinsics as I
 from fxc.sema.check import CheckedModule, FuncSym
 from fxc.diagnostics import Diagnostics
 from fxc.limits import Limits, limit_hint
-from fxc.sema.types import Numeric
+from fxc.sema.types import Numeric, ObjectType
 from fxc.ir.stage import StageIR, _sm
 
 
@@ -167,6 +167,9 @@ class ProfileChecks:
                            or isinstance(n, ast.Assign) and n.op in ("&=", "|=", "^=", "<<=", ">>=")):
                 # SM2/SM3 have no integer instructions (ints are floats): X3535.
                 bad(f"bitwise operator '{n.op}' (needs shader model 4)", n.span)
+            if sm < 4 and isinstance(n, ast.Member) and n.name == "Length" and isinstance(
+                    self.cm.types.get(id(n.object)), ObjectType):
+                bad("the texture property '.Length' (needs shader model 4)", n.span)
             if sm >= 4 and isinstance(n, ast.Assign) and self._base_changing_view(n.target):
                 # `(int2)f = ...` on a float: a cast target views the same components, which
                 # SM4 allows only without a base change (SM2/3 ints are floats anyway).

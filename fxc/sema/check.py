@@ -691,7 +691,7 @@ class Checker:
             for item in init.items:
                 it = self.init_items(item)
                 n += it
-            want = T.flat_size(t)
+            want = T.component_count(t)
             if want and n != want and not (isinstance(t, ArrayType) and t.size == 0):
                 self.d.error("E0412", f"initializer has {n} components, '{t}' needs {want}",
                              init.span)
@@ -704,7 +704,9 @@ class Checker:
         if isinstance(item, ast.InitList):
             return sum(self.init_items(x) for x in item.items)
         t = self.expr(item)
-        return T.flat_size(t) if not isinstance(t, ErrorType) else 0
+        # An object (a texture, a compiled shader) is one component of a list: D3D accepts
+        # `float2 p = {5, CompileShader(...)}` and gives p no default value.
+        return T.component_count(t) if not isinstance(t, ErrorType) else 0
 
     def coerce(self, e: ast.Expr, src: Type, dst: Type, what: str) -> None:
         if isinstance(src, ErrorType) or isinstance(dst, ErrorType):
@@ -868,6 +870,9 @@ class Checker:
                              f"'{sym.buffer}': constant buffers are read-only (declare it "
                              "'static' to write it)", e.span)
                 return False
+            if sym.kind == "global" and isinstance(sym.type, ObjectType) and \
+                    "static" in getattr(sym.decl, "storage", ()):
+                return True       # `static Texture2D t; t = real;`: bound by assignment
             if sym.kind == "global" and not self.d3d9_effect:
                 self.d.error("E0407", f"{what} to uniform '{sym.name}': global variables are "
                              "read-only (declare it 'static' to write it)", e.span)
@@ -1102,6 +1107,10 @@ class Checker:
                              "not mixed, within the vector's size)", e.span)
                 return ERROR
             return T.Numeric(ot.base) if len(idx) == 1 else T.vec(ot.base, len(idx))
+        if isinstance(ot, ObjectType) and e.name == "Length":
+            n = M.length_size(ot)
+            if n:
+                return T.UINT if n == 1 else T.vec("uint", n)
         self.d.error("E0415", f"type '{ot}' has no member '{e.name}'", e.span)
         return ERROR
 

@@ -89,6 +89,26 @@ def resolve_method(obj: ObjectType, method: str, ts: Sequence[Type]) -> MethodSi
     return f"unknown method '{method}' of '{obj}'"
 
 
+def length_size(obj: ObjectType) -> int:
+    """Components of the SM4 ``Length`` property of texture ``obj`` (its size in texels:
+    width, height, depth or array layers, as uint), 0 where it has none (cube textures)."""
+    if not obj.is_texture:
+        return 0
+    return {"1D": 1, "2D": 2, "2DMS": 2, "1DARRAY": 2, "2DARRAY": 3, "2DMSARRAY": 3,
+            "3D": 3}.get(obj.kind or "", 0)
+
+
+def lower_length(obj: ObjectType, sampler: str) -> str:
+    """GLSL of ``obj.Length`` for the combined sampler ``sampler``."""
+    n = length_size(obj)
+    size = f"textureSize({sampler}, 0)"
+    if obj.kind in ("2DARRAY", "2DMSARRAY"):
+        # Array and multisampled textures are bound as plain 2D samplers (one layer, one
+        # sample): the layer count is 1.
+        return f"uvec3({size}, 1u)"
+    return f"uint({size})" if n == 1 else f"uvec{n}({size})"
+
+
 def lower_method(ctx: LowerCtx, obj: ObjectType, method: str, sampler: str, a: list[str],
                  sig: MethodSig, ts: Sequence[Type]) -> str:
     """GLSL for a texture method; ``sampler`` is the combined GLSL sampler expression and

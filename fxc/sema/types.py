@@ -108,7 +108,8 @@ class StructType:
 SAMPLER_KINDS = {"sampler": None, "sampler1d": "1D", "sampler2d": "2D", "sampler3d": "3D",
                  "samplercube": "CUBE", "sampler_state": None}
 TEXTURE_KINDS = {"texture": None, "texture1d": "1D", "texture2d": "2D", "texture3d": "3D",
-                 "texturecube": "CUBE", "texture2dms": "2DMS", "texture1darray": "1DARRAY",
+                 "texturecube": "CUBE", "texture2dms": "2DMS", "texture2dmsarray": "2DMSARRAY",
+                 "texture1darray": "1DARRAY",
                  "texture2darray": "2DARRAY", "texturecubearray": "CUBEARRAY"}
 STATE_OBJECTS = {"samplerstate", "samplercomparisonstate", "blendstate", "depthstencilstate",
                  "rasterizerstate", "vertexshader", "pixelshader", "geometryshader",
@@ -340,6 +341,18 @@ def flat_size(t: Type) -> int:
     if isinstance(t, StructType):
         return sum(flat_size(f.type) for f in t.fields)
     return 0
+
+
+def component_count(t: Type) -> int:
+    """Components of ``t`` in an initialiser list: ``flat_size``, with each object (a texture,
+    a sampler, a compiled shader, also as a struct field) counting as one, as D3D counts."""
+    if isinstance(t, ObjectType):
+        return 1
+    if isinstance(t, ArrayType):
+        return component_count(t.elem) * t.size
+    if isinstance(t, StructType):
+        return sum(component_count(f.type) for f in t.fields)
+    return flat_size(t)
 
 
 def all_numeric(t: Type) -> bool:

@@ -280,3 +280,15 @@ def test_deep_recursion_raises_the_limit_only_inside_the_block():
         assert sys.getrecursionlimit() == 50000
     finally:
         sys.setrecursionlimit(old)
+
+
+def test_an_object_in_an_initializer_list_is_one_component():
+    # D3D counts a compiled shader in a numeric list as one component: `float2 p = {5, <shader>}`
+    # compiles, and p gets no default value.
+    src = ("float4 fun() : COLOR { return 0; }\n"
+           "float2 p = {5, CompileShader(ps_2_0, fun())};\n"
+           "float4 main() : COLOR { return p.xyxy; }\n")
+    d = diags(src)
+    assert not d.has_errors, d.render("caret")
+    assert checked(src).checked.globals["p"].value is None
+    assert "E0412" in [x.code for x in diags(src.replace("{5, ", "{")).items]

@@ -1,0 +1,101 @@
+"""Which global resource each sampler or texture variable holds.
+
+Input:  the checked module, the functions a stage reaches, and for one function copy its
+        parameter binding (``Spec.binding``: id(param) -> the global passed).
+Output: aliases, ``id(VarSym) -> VarSym``: an object-typed local, static local or static global
+        that holds a global sampler, texture or sampler state, mapped to that global. The
+        builder adds them to each ``Spec.binding``, so the texture/sampler pairing, the
+        parameter binding of callees and the GLSL writer all see the global.
+
+Why: GLSL has no sampler or texture values (no locals of those types, no assignments), while
+HLSL lets code copy objects (``Texture2D t = tex;``, ``static Texture2D s; s = tex;``,
+``Texture2D u = c ? tex : tex;``). D3D's compiler needs every object use to resolve to one
+resource at compile time; fxc follows the copies instead of emitting them.
+
+Invariants: a variable given the same global wherever it is written (declaration or ``=``)
+stands for that global; one given different globals, or a value that does not resolve (a
+non-constant choice between two textures), gets no alias, and its uses are refused where a
+global is needed (E0501), as before.
+"""
+from __future__ import annotations
+
+from typing import Iterable
+
+from fxc.front import ast
+from fxc.sema.check import CheckedModule, FuncSym, VarSym
+from fxc.sema.types import ObjectType
+
+_CONFLICT = object()
+
+
+def _is_object(sym: VarSym) -> bool:
+    return isinstance(sym.type, ObjectType)
+
+
+def _is_static_object(sym: VarSym) -> bool:
+    return _is_object(sym) and "static" in getattr(sym.decl, "storage", ())
+
+
+def resolve(cm: CheckedModule, e: object, binding: dict[int, VarSym]) -> VarSym | None:
+    """The global resource object expression ``e`` stands for, or None."""
+    if isinstance(e, ast.Ident):
+        sym = cm.refs.get(id(e))
+        if sym is None:
+            return None
+        sym = binding.get(id(sym), sym)
+        if sym.kind == "global" and not _is_static_object(sym):
+            return sym
+        return None
+    if isinstance(e, ast.Conditional):
+        a = resolve(cm, e.then, binding)
+        return a if a is not None and a is resolve(cm, e.else_, binding) else None
+    return None
+
+
+def _writes(cm: CheckedModule, root: object) -> Iterable[tuple[VarSym, object]]:
+    """(object variable, value) for each declaration with an initialiser and each ``=`` under
+    ``root``, in source order."""
+    for n in ast.walk(root):
+        if isinstance(n, ast.Variable) and n.init is not None:
+            sym = cm.var_syms.get(id(n))
+            if sym is not None and _is_object(sym):
+                yield sym, n.init
+        elif isinstance(n, ast.Assign) and n.op == "=" and isinstance(n.target, ast.Ident):
+            sym = cm.refs.get(id(n.target))
+            if sym is not None and _is_object(sym):
+                yield sym, n.value
+
+
+def _record(out: dict[int, object], sym: VarSym, g: VarSym | None) -> None:
+    prev = out.get(id(sym))
+    if g is None or (prev is not None and prev is not g):
+        out[id(sym)] = _CONFLICT
+    else:
+        out[id(sym)] = g
+
+
+def static_aliases(cm: CheckedModule, functions: Iterable[FuncSym]) -> dict[int, VarSym]:
+    """Static object globals (and static object locals) given a global by the functions."""
+    out: dict[int, object] = {}
+    for f in functions:
+        for sym, value in _writes(cm, f.decl):
+            if _is_static_object(sym) or (sym.kind == "local" and "static" in sym.qualifiers):
+                _record(out, sym, resolve(cm, value, {}))
+    return {k: v for k, v in out.items() if isinstance(v, VarSym)}
+
+
+def local_aliases(cm: CheckedModule, f: FuncSym, binding: dict[int, VarSym]) -> dict[int, VarSym]:
+    """Object locals of ``f`` given a global, with ``binding`` for its parameters (and the
+    static aliases); a local copied from another local follows it (source order)."""
+    out: dict[int, object] = {}
+    known = dict(binding)
+    for sym, value in _writes(cm, f.decl):
+        if sym.kind != "local" or "static" in sym.qualifiers:
+            continue
+        _record(out, sym, resolve(cm, value, known))
+        g = out[id(sym)]
+        if isinstance(g, VarSym):
+            known[id(sym)] = g
+        else:
+            known.pop(id(sym), None)
+    return {k: v for k, v in out.items() if isinstance(v, VarSym)}

@@ -8,11 +8,12 @@ Output: ``StabilityReport`` (every source location where finite operands produce
 
 Stability (``stability``): each pass's vertex and pixel entries run in the interpreter
 (``fxc.analysis.interp``, float32 by default: the GPU's precision) over a lane grid:
-- ``ORDINARY`` lanes: varyings uniform in [-1, 1] (COLORn in [0, 1]), uniforms at their
+- ``ORDINARY_FIRST`` lanes: varyings uniform in [-1, 1] (COLORn in [0, 1]), uniforms at their
   initial values (no initialiser: 0, square matrices identity), textures random in [0, 1];
 - for every input slot (each varying, each numeric uniform the entry reaches, each texture it
   samples), ``ORDINARY`` lanes again with only that slot set to each value of ``EXTREMES``
-  (0 = a zero-length vector, -0, +/-1e-38, +/-1e38, +/-Inf, NaN, unit axes; textures: black,
+  (0 = a zero-length vector, -0, +/-1e-38, +/-1e38, +/-Inf, NaN, unit axes, near-equal
+  components 0.7, 0.7+1e-6, ...; textures: black,
   white, mid-grey (a mid-grey normal map decodes to a zero vector)).
 An issue is a source expression whose operands were finite on some lane but whose value was
 NaN or Inf there (the interpreter's ``BadValue``); its triggers are the (slot, value) pairs of
@@ -50,6 +51,7 @@ from fxc.front import ast
 from fxc.sema import types as T
 from fxc.sema.check import CheckedModule, FuncSym, VarSym
 from fxc.analysis import precision as _prec
+from fxc.analysis import stable_forms as _forms
 from fxc.analysis import ulp as _ulp
 from fxc.diagnostics import CODES, Diagnostics, FxcError
 from fxc.analysis.interp import (BoundGlobal, ImageSampler, InputSlot, Interpreter, InterpError,
@@ -66,8 +68,15 @@ ORDINARY = 8          # ordinary lanes (and lanes per extreme value)
 EXTREMES: list[tuple[str, float | None]] = [
     ("0", 0.0), ("-0", -0.0), ("1e-38", 1e-38), ("-1e-38", -1e-38), ("1e38", 1e38),
     ("-1e38", -1e38), ("1e-3", 1e-3), ("+Inf", np.inf), ("-Inf", -np.inf), ("NaN", np.nan),
-    ("unit x", None), ("unit -z", None),
+    ("unit x", None), ("unit -z", None), ("near-equal", None),
 ]
+# 'near-equal': components 0.7, 0.7 + 1e-6, 0.7 + 2e-6, ... (float32-rounded): close values with
+# full significands, the inputs on which ``a*a - b*b`` of two components cancels (17 bits).
+NEAR_EQUAL = (0.7, 1e-6)
+# The ordinary group has more lanes than the others (whose ordinary slots reuse its first
+# ORDINARY lanes): rounding effects that only some inputs show (a dot of unit vectors that
+# rounds above 1) need many distinct inputs.
+ORDINARY_FIRST = 64
 TEXTURE_EXTREMES: list[tuple[str, float]] = [("black", 0.0), ("white", 1.0), ("grey 0.5", 0.5)]
 
 
@@ -126,6 +135,8 @@ class Loss:
     float32: list[float] = field(default_factory=list)
     float64: list[float] = field(default_factory=list)
     suggestion: str | None = None
+    kind: str = "rounding"       # the worst lane's: 'rounding' | 'collapse' | 'Inf' | 'NaN'
+    kinds: list[str] = field(default_factory=list)   # every lane's kind (stable_forms)
     also: list[str] = field(default_factory=list)
 
     @property
@@ -273,6 +284,8 @@ def _ordinary(slot: InputSlot, rng: np.random.Generator, n: int) -> np.ndarray:
 
 def _extreme(name: str, value: float | None, k: int) -> np.ndarray:
     if value is None:
+        if name == "near-equal":
+            return NEAR_EQUAL[0] + NEAR_EQUAL[1] * np.arange(k)
         v = np.zeros(k)
         if name == "unit x":
             v[0] = 1.0
@@ -453,17 +466,20 @@ def _stability_entry(report: StabilityReport, effect: Any, tech: str, pass_name:
     for si, s in enumerate(slots):
         ex = TEXTURE_EXTREMES if s.kind == "texture" else EXTREMES
         for name, _v in ex:
-            if name.startswith("unit") and s.size < 2:
+            if (name.startswith("unit") or name == "near-equal") and s.size < 2:
                 continue
             groups.append((si, name))
-    n = ORDINARY * len(groups)
-    lane_group = np.repeat(np.arange(len(groups)), ORDINARY)
-    # Ordinary values: the same ORDINARY lanes repeated for every group.
+    sizes = [ORDINARY_FIRST] + [ORDINARY] * (len(groups) - 1)
+    n = sum(sizes)
+    lane_group = np.repeat(np.arange(len(groups)), sizes)
+    # Ordinary values: the ordinary group's own lanes, then its first ORDINARY lanes repeated
+    # for every other group.
     base: dict[int, np.ndarray] = {}
     for si, s in enumerate(slots):
         if s.kind == "varying":
             assert s.varying is not None
-            base[si] = np.tile(_ordinary(s.varying, rng, ORDINARY), (len(groups), 1))
+            o = _ordinary(s.varying, rng, ORDINARY_FIRST)
+            base[si] = np.concatenate([o, np.tile(o[:ORDINARY], (len(groups) - 1, 1))])
     interp = Interpreter(cm, precision=precision, profile=profile, effect=effect)
     interp.n = n
     for si, s in enumerate(slots):
@@ -547,7 +563,11 @@ def _losses(report: StabilityReport, effect: Any, where: tuple[str, str, str, Fu
         return " ".join(sm.text[e.span.start:e.span.end].split())
 
     for fd in _prec.attribute(recs[0], recs[1], bits, cm):
-        lane = int(np.argmax(np.where(fd.lanes, fd.bits, -1.0)))
+        kinds = {int(i): _prec.kind_of(fd.float32[i], fd.float64[i])
+                 for i in np.flatnonzero(fd.lanes)}
+        # the worst lane: most bits lost, a NaN/Inf before a rounding loss of as many bits
+        lane = max(kinds, key=lambda i: (fd.bits[i], -_forms.SEVERITY.index(kinds[i]), -i))
+        kind = kinds[lane]
         si, name = groups[lane_group[lane]]
         o = sm.origin(fd.expr.span.start)
         report.losses.append(Loss(
@@ -557,7 +577,8 @@ def _losses(report: StabilityReport, effect: Any, where: tuple[str, str, str, Fu
             {s.label: [float(x) for x in f32(base[i][lane])] for i, s in enumerate(slots)
              if i in base and base[i].ndim == 2},
             [float(x) for x in fd.float32[lane]], [float(x) for x in fd.float64[lane]],
-            _prec.suggest(fd.expr, text, overflow=not fd.float32[lane].any())))
+            _forms.suggest_all(fd.expr, text, list(kinds.values())), kind,
+            sorted(set(kinds.values()), key=_forms.SEVERITY.index)))
 
 
 def _bound_value(b: Any, p: VarSym) -> Any:

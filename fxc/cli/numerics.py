@@ -66,7 +66,8 @@ def _print_losses(rep: numerics.StabilityReport) -> None:
         passes = f"{x.technique}/{x.pass_name}" + (f" (+{len(x.also)})" if x.also else "")
         vals = ", ".join(f"{v:.6g}" for v in x.float32) + " / " + \
             ", ".join(f"{v:.6g}" for v in x.float64)
-        table.add_row(x.where, f"{passes} {x.stage}", x.expression, f"{x.bits:.1f}",
+        bits = f"{x.bits:.1f}" + (f" ({x.kind})" if x.kind != "rounding" else "")
+        table.add_row(x.where, f"{passes} {x.stage}", x.expression, bits,
                       _trigger_text(x.trigger), vals, x.suggestion or "")
     con.print(table)
     con.print(f"{len(rep.losses)} precision loss(es)")

@@ -222,7 +222,7 @@ def test_precision_loss_reports_the_cancellation_not_its_stable_rewrite():
     assert loss.bits == pytest.approx(expect, abs=0.05) and loss.bits > 12
     assert loss.float32 == [pytest.approx(float(f32))] and loss.float64 == [pytest.approx(f64)]
     assert loss.inputs["uv"][0] == pytest.approx(1e-3)
-    assert loss.suggestion == "2 * sin((x) / 2) * sin((x) / 2)"
+    assert loss.suggestion == "2 * sin(x / 2) * sin(x / 2)"
     # A higher threshold than the loss reports nothing; bits=None does not run the check.
     assert numerics.stability(FX / "cancel.fx", bits=20).losses == []
     off = numerics.stability(FX / "cancel.fx", bits=None)
@@ -241,7 +241,7 @@ def test_precision_loss_cli_table_json_and_strict(capsys):
     assert loss["where"].endswith("cancel.fx:6:17") and loss["expression"] == "1 - cos(x)"
     assert loss["bits"] == pytest.approx(19.6, abs=0.05)
     assert loss["trigger"]["value"] == "1e-3"
-    assert loss["suggestion"] == "2 * sin((x) / 2) * sin((x) / 2)"
+    assert loss["suggestion"] == "2 * sin(x / 2) * sin(x / 2)"
     assert cli.main(["stability", str(FX / "cancel.fx"), "--strict"]) == 1
     capsys.readouterr()
     assert cli.main(["stability", str(FX / "cancel.fx"), "--strict", "--bits", "0"]) == 0

@@ -129,9 +129,9 @@ def suggest(e: Any, text: Text, kind: str = "rounding") -> str | None:
     if not isinstance(e, ast.Call) or not e.args:
         return None
     if e.name in ("acos", "asin") and kind in ("rounding", "collapse"):
-        a = e.args[0]
-        if isinstance(a, ast.Call) and a.name == "dot" and len(a.args) == 2:
-            x, y = text(a.args[0]), text(a.args[1])
+        arg = e.args[0]
+        if isinstance(arg, ast.Call) and arg.name == "dot" and len(arg.args) == 2:
+            x, y = text(arg.args[0]), text(arg.args[1])
             angle = f"2 * atan2(length({x} - {y}), length({x} + {y}))"
             return angle if e.name == "acos" else f"{_PI_2} - {angle}"
         return ANGLE if e.name == "acos" else f"{_PI_2} - (the acos form: {ANGLE})"

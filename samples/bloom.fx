@@ -8,6 +8,10 @@
  * 2. BlurH / BlurV: the 7-tap separable blur of blur.fx on the quarter-size targets.
  * 3. Composite: SceneIntensity * scene + BloomIntensity * blurred bright parts (the quarter-size
  *    map is magnified with bilinear filtering), written to the frame buffer.
+ *
+ * Two macros make the cost/accuracy trade-off explicit (`fxc tradeoff`; their defaults are the
+ * seed's values): BLOOM_SCALE, the bloom targets' size as a fraction of the frame buffer (0.25),
+ * and BLOOM_TAPS, the blur's taps (7; 5 and 3 keep the middle of the kernel, renormalised).
  */
 
 float Script : STANDARDSGLOBAL <
@@ -28,8 +32,15 @@ float4 ClearColor <
 float ClearDepth < string UIWidget = "None"; > = 1.0;
 
 DECLARE_QUAD_TEX(ScnMap, ScnSamp, "A8R8G8B8")
-DECLARE_SIZED_QUAD_TEX(BloomMap1, Bloom1Samp, "A8R8G8B8", 0.25)
-DECLARE_SIZED_QUAD_TEX(BloomMap2, Bloom2Samp, "A8R8G8B8", 0.25)
+#ifndef BLOOM_SCALE
+#define BLOOM_SCALE 0.25
+#endif
+#ifndef BLOOM_TAPS
+#define BLOOM_TAPS 7
+#endif
+
+DECLARE_SIZED_QUAD_TEX(BloomMap1, Bloom1Samp, "A8R8G8B8", BLOOM_SCALE)
+DECLARE_SIZED_QUAD_TEX(BloomMap2, Bloom2Samp, "A8R8G8B8", BLOOM_SCALE)
 DECLARE_QUAD_DEPTH_BUFFER(DepthBuffer, "D24S8")
 
 float BloomThreshold <
@@ -56,7 +67,15 @@ float SceneIntensity <
     float UIStep = 0.05;
 > = 0.8;
 
+#if BLOOM_TAPS == 7
 static const float weights[7] = {0.05f, 0.1f, 0.2f, 0.3f, 0.2f, 0.1f, 0.05f};
+#elif BLOOM_TAPS == 5
+static const float weights[5] = {0.1f / 0.9f, 0.2f / 0.9f, 0.3f / 0.9f, 0.2f / 0.9f, 0.1f / 0.9f};
+#elif BLOOM_TAPS == 3
+static const float weights[3] = {0.2f / 0.7f, 0.3f / 0.7f, 0.2f / 0.7f};
+#else
+#error BLOOM_TAPS must be 3, 5 or 7
+#endif
 
 // Threshold on the luminance (the Y of YIQ), so that only bright spots bloom, not every
 // saturated colour; the colour of the bright spot is kept.
@@ -71,10 +90,10 @@ float4 BrightPassPS(QuadVertexOutput IN) : COLOR
 // Dir is one texel of the quarter-size target along x or y.
 float4 BloomBlurPS(QuadVertexOutput IN, uniform sampler2D Src, uniform float2 Dir) : COLOR
 {
-    float2 texelStep = Dir / (ViewportPixelSize * 0.25);
+    float2 texelStep = Dir / (ViewportPixelSize * BLOOM_SCALE);
     float4 sum = 0;
-    for (int i = 0; i < 7; i++) {
-        sum += weights[i] * tex2D(Src, IN.UV + (i - 3) * texelStep);
+    for (int i = 0; i < BLOOM_TAPS; i++) {
+        sum += weights[i] * tex2D(Src, IN.UV + (i - BLOOM_TAPS / 2) * texelStep);
     }
     return sum;
 }
@@ -109,7 +128,7 @@ technique Bloom <
         ZWriteEnable = false;
         AlphaBlendEnable = false;
         CullMode = None;
-        VertexShader = compile vs_2_0 ScaledQuadVS(0.25);
+        VertexShader = compile vs_2_0 ScaledQuadVS(BLOOM_SCALE);
         PixelShader = compile ps_2_0 BrightPassPS();
     }
     pass BlurH <
@@ -121,7 +140,7 @@ technique Bloom <
         ZWriteEnable = false;
         AlphaBlendEnable = false;
         CullMode = None;
-        VertexShader = compile vs_2_0 ScaledQuadVS(0.25);
+        VertexShader = compile vs_2_0 ScaledQuadVS(BLOOM_SCALE);
         PixelShader = compile ps_2_0 BloomBlurPS(Bloom1Samp, float2(1.0, 0.0));
     }
     pass BlurV <
@@ -133,7 +152,7 @@ technique Bloom <
         ZWriteEnable = false;
         AlphaBlendEnable = false;
         CullMode = None;
-        VertexShader = compile vs_2_0 ScaledQuadVS(0.25);
+        VertexShader = compile vs_2_0 ScaledQuadVS(BLOOM_SCALE);
         PixelShader = compile ps_2_0 BloomBlurPS(Bloom2Samp, float2(0.0, 1.0));
     }
     pass Composite <

@@ -28,6 +28,8 @@ EPILOG = """examples:
   fxc conformance tests/conformance        run shader_test conformance files
   fxc stability samples/phong.fx           source lines that give NaN/Inf on extreme inputs
   fxc accuracy samples/phong.fx -t Lighting   GPU time next to the error against float64
+  fxc tradeoff samples/blur.fx -t Repeat --vary Passes=1,2,4,8 --plot blur.png
+                                           error against GPU time over variants
 """
 
 
@@ -165,6 +167,29 @@ def build_parser() -> argparse.ArgumentParser:
     _device(p)
     _common(p)
 
+    p = sub.add_parser("tradeoff", help="error against GPU time over variants of a technique",
+                       description="Render every combination of the --vary values, time each "
+                       "on the GPU (median of --reps timer queries) and compare it with the "
+                       "float64 image of the most accurate variant.")
+    p.add_argument("file", help="effect .fx (post-process on --input, or an object effect) or "
+                                "scene .toml")
+    p.add_argument("-t", "--technique", help="technique (default: the effect's Script choice)")
+    p.add_argument("--vary", action="append", default=[], metavar="NAME=v1,v2,...",
+                   help="a parameter, a -D macro, TARGET.ViewportRatio, TARGET.Format or "
+                        "precision=float|half, with its values (repeatable: every combination)")
+    p.add_argument("--best", action="append", default=[], metavar="NAME=VALUE",
+                   help="the most accurate value of a varied name (default: float, the "
+                        "largest number, the widest format)")
+    p.add_argument("--reps", type=int, default=7, help="timed renders per variant (median)")
+    p.add_argument("--size", help="output size WxH (default: the input's, or the scene's)")
+    p.add_argument("--input", dest="input_image", help="input image for a post-process effect")
+    p.add_argument("--metric", choices=["rms", "max"], default="rms",
+                   help="error for the sort's ties, the Pareto front and the plot (default rms)")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--plot", metavar="FILE.png", help="write error against time as a PNG")
+    _device(p)
+    _common(p)
+
     p = sub.add_parser("conformance", help="run .shader_test conformance files")
     p.add_argument("paths", nargs="+")
     p.add_argument("--json", action="store_true")
@@ -185,7 +210,7 @@ COMMAND_MODULES = {
     "compile": "fxc.cli.compile", "cache": "fxc.cli.cache",
     "render": "fxc.cli.render", "demo": "fxc.cli.demo",
     "stability": "fxc.cli.numerics", "accuracy": "fxc.cli.numerics",
-    "conformance": "fxc.cli.conformance",
+    "conformance": "fxc.cli.conformance", "tradeoff": "fxc.cli.tradeoff",
 }
 
 

@@ -150,6 +150,9 @@ class Runtime:
         self._copy_last: dict[str, Any] = {}
         self._scene_effects: dict[tuple, LoadedEffect] = {}
         self._scene_clock: dict[str, float] = {}
+        # Edits applied to every Effect this runtime loads from a file, before any of its
+        # targets exist (``fxc tradeoff`` changes a render target's ViewportRatio or Format).
+        self.effect_edits: list[Callable[[Effect], None]] = []
 
     @property
     def renderer(self) -> str:
@@ -252,6 +255,8 @@ class Runtime:
             from fxc import api
             effect = api.load(source, defines=defines, include_dirs=include_dirs,
                               limits=self.limits)
+            for edit in self.effect_edits:
+                edit(effect)
         return LoadedEffect(self, effect, textures or {})
 
     # --- meshes --------------------------------------------------------------------------

@@ -1,0 +1,321 @@
+"""``fxc tradeoff``: error against GPU time over the variants of a technique.
+
+Input:  an effect (.fx: a post-process effect on an input image, or an object effect on the
+        default sphere) or a scene (.toml), the ``--vary`` axes (``fxc.analysis.variants``),
+        the number of timed renders per variant, the output size, a device preference.
+Output: ``TradeoffReport``: one ``Row`` per variant (its settings, the median and every sample
+        of its GPU time, its error against the reference image: max abs, RMS, PSNR, worst
+        pixel) sorted by time, the Pareto front marked; ``to_json()``.
+
+Invariants:
+- Every variant renders in a fresh ``Runtime`` on the one shared GL context (its effects are
+  compiled with the variant's macros and render-target edits; parameters are set as
+  ``fxc render --set`` sets them), once untimed (programs link, drivers compile lazily), then
+  ``reps`` times. A render's time is the sum of its GPU timer queries (``GL_TIME_ELAPSED``,
+  one per technique run: ``Runtime.timer_query``); the reported time is the median of the
+  ``reps`` renders. Wall-clock time is never used; a device without timer queries is an error
+  (E0576).
+- The output is read from a float frame buffer (A32B32G32R32F unless the scene names a format),
+  so the final 8-bit write does not hide or add error; render targets keep their declared
+  formats.
+- The reference image is the float64 evaluation of the most accurate variant
+  (``variants.best_index``) by ``fxc.analysis.reference`` where it can run the technique (a
+  single post-process effect); otherwise (object effects, scenes, or no reference module) it is
+  that variant's own GPU image, and ``reference`` says "gpu" so the report never passes one for
+  the other.
+- Errors are over every channel of every pixel; PSNR is against a peak of 1.0.
+"""
+from __future__ import annotations
+
+import dataclasses
+import os
+import statistics
+from dataclasses import dataclass, field
+from typing import Any, Callable, Sequence
+
+import numpy as np
+
+from fxc.analysis.variants import (Axis, Variant, best_index, expand, param_value, pareto_front,
+                                   parse_vary, vary_error)
+from fxc.diagnostics import Diagnostics, FxcError
+from fxc.effect.model import Effect
+from fxc.limits import DEFAULT as DEFAULT_LIMITS, Limits
+
+METRICS = ("rms", "max")
+
+
+def _fail(message: str) -> FxcError:
+    d = Diagnostics()
+    d.error("E0576", message)
+    return FxcError(d)
+
+
+@dataclass(slots=True)
+class Row:
+    label: str
+    settings: dict[str, str]
+    time_ms: float                       # median of the samples
+    samples_ms: list[float]
+    queries: int                         # timer queries read for the samples (one per run of
+                                         # a technique: several in a scene)
+    max_abs: float
+    rms: float
+    psnr: float
+    worst: dict[str, Any]                # pixel (x, y from the top-left), channel, gpu, reference
+    best: bool = False                   # the most accurate variant (the reference's)
+    pareto: bool = False
+
+    def error(self, metric: str) -> float:
+        return self.rms if metric == "rms" else self.max_abs
+
+    def to_json(self) -> dict[str, Any]:
+        d = dataclasses.asdict(self)
+        d["psnr"] = None if not np.isfinite(self.psnr) else self.psnr
+        return d
+
+
+@dataclass(slots=True)
+class TradeoffReport:
+    path: str
+    technique: str
+    size: tuple[int, int]
+    device: str
+    reps: int
+    metric: str
+    reference: str                       # 'float64' | 'gpu'
+    best: str                            # label of the most accurate variant
+    axes: list[dict[str, Any]]
+    rows: list[Row] = field(default_factory=list)    # sorted by time
+    notes: list[str] = field(default_factory=list)
+
+    def to_json(self) -> dict[str, Any]:
+        return {"path": self.path, "technique": self.technique, "size": list(self.size),
+                "device": self.device, "reps": self.reps, "metric": self.metric,
+                "reference": self.reference, "best": self.best, "axes": self.axes,
+                "variants": [r.to_json() for r in self.rows], "notes": self.notes}
+
+
+@dataclass(slots=True)
+class Subject:
+    """What is varied: the scene that renders it and the one effect the axes apply to."""
+    scene: Any                           # fxc.runtime.scene.Scene
+    effect_path: str                     # absolute path of the varied effect
+    effect: Effect                       # loaded with the base defines (axes resolve on it)
+    technique: str | None
+    input: np.ndarray | None
+    post_only: bool                      # one post-process effect on an input image
+
+
+def load_subject(path: str, technique: str | None, *, defines: dict[str, str] | None = None,
+                 include_dirs: Sequence[str] = (), input_image: str | None = None,
+                 limits: Limits = DEFAULT_LIMITS) -> Subject:
+    from fxc import api
+    from fxc.runtime.scene import PostEffect, default_scene, load_scene
+    defines = dict(defines or {})
+    if path.lower().endswith(".toml"):
+        scene = load_scene(path)
+        entries: list[Any] = [*scene.post, *scene.objects]
+        if not entries:
+            raise _fail(f"{path}: the scene has no effect to vary")
+        loaded = []
+        for e in entries:
+            eff = api.load(scene.rel(e.effect), defines={**e.defines, **defines} or None,
+                           include_dirs=[scene.rel(d) for d in scene.include_dirs]
+                           + list(include_dirs), limits=limits)
+            loaded.append((e, eff))
+        pick = next(((e, eff) for e, eff in loaded
+                     if technique is None or any(t.name == technique for t in eff.techniques)),
+                    None)
+        if pick is None:
+            raise _fail(f"{path}: no effect of the scene has a technique '{technique}'")
+        entry, effect = pick
+        effect_path = os.path.abspath(scene.rel(entry.effect))
+        for e, _ in loaded:
+            if os.path.abspath(scene.rel(e.effect)) == effect_path:
+                e.defines = {**e.defines, **defines}
+    else:
+        effect = api.load(path, defines=defines or None, include_dirs=list(include_dirs),
+                          limits=limits)
+        sg = effect.standards_global
+        is_post = sg is not None and (sg.script_order.lower() == "postprocess"
+                                      or sg.script_class.lower() == "scene")
+        scene = default_scene(path, is_post, input_image)
+        every: list[Any] = [*scene.post, *scene.objects]
+        for e in every:
+            e.defines = dict(defines)
+        effect_path = os.path.abspath(path)
+        if input_image is not None and not is_post:
+            raise _fail(f"--input: {path} is not a post-process effect")
+    if technique is not None and not any(t.name == technique for t in effect.techniques):
+        names = ", ".join(t.name for t in effect.techniques)
+        raise _fail(f"{effect.path}: no technique '{technique}' (techniques: {names})")
+    scene.include_dirs = [os.path.abspath(d) for d in [*scene.include_dirs, *include_dirs]]
+    image = _input_image(scene)
+    post_only = (not scene.objects and len(scene.post) == 1 and image is not None
+                 and isinstance(scene.post[0], PostEffect))
+    return Subject(scene, effect_path, effect, technique, image, post_only)
+
+
+def _input_image(scene: Any) -> np.ndarray | None:
+    """The scene's input image as SceneRenderer reads it (one array for every variant and the
+    reference alike)."""
+    from fxc.runtime.scene import gradient
+    from fxc.runtime.textures import read_image
+    if scene.input_image is None:
+        return None
+    if scene.input_image == "<gradient>":
+        return gradient()
+    p = scene.rel(scene.input_image)
+    if not os.path.exists(p):
+        raise _fail(f"input image '{p}' not found")
+    return np.asarray(read_image(p).faces[0][0], dtype=np.float32)
+
+
+def variant_scene(subject: Subject, v: Variant) -> Any:
+    """A copy of the subject's scene whose entries for the varied effect carry ``v``'s macros."""
+    sc = subject.scene
+    out = dataclasses.replace(sc, objects=[dataclasses.replace(o) for o in sc.objects],
+                              post=[dataclasses.replace(p) for p in sc.post])
+    for e in [*out.objects, *out.post]:
+        if os.path.abspath(sc.rel(e.effect)) == subject.effect_path:
+            e.defines = {**e.defines, **v.defines}
+    return out
+
+
+RuntimeFactory = Callable[[], Any]
+
+
+def render_variant(subject: Subject, v: Variant, *, reps: int, size: tuple[int, int] | None,
+                   make_runtime: RuntimeFactory) -> tuple[np.ndarray, list[float], str]:
+    """One untimed render, then ``reps`` timed ones: (the last image, the GPU time of each
+    timed render in ms, the device's description)."""
+    from fxc.runtime.render import RenderStats
+    if v.precision != "float":
+        raise _fail("precision=half is not rendered yet: the GPU path has no mediump build "
+                    "of a technique")
+    rt = make_runtime()
+    rt.effect_edits.append(v.apply_targets)
+    scene = variant_scene(subject, v)
+    fmt = "A32B32G32R32F"
+    kw: dict[str, Any] = dict(size=size, overrides=dict(v.params), input=subject.input,
+                              technique=subject.technique, format=fmt)
+    img = rt.render_scene(scene, **kw)                  # links, compiles, allocates
+    times: list[float] = []
+    for _ in range(reps):
+        stats = RenderStats()
+        img = rt.render_scene(scene, stats=stats, **kw)
+        if stats.gpu_ms is None:
+            raise _fail(f"{rt.renderer}: no GPU timer queries (GL_TIME_ELAPSED): the trade-off "
+                        f"needs them (wall-clock time is not used)")
+        times.append(float(stats.gpu_ms))
+    return img, times, rt.renderer
+
+
+def compare_images(img: np.ndarray, ref: np.ndarray) -> tuple[float, float, float, dict[str, Any]]:
+    """(max abs, RMS, PSNR, worst pixel) of ``img`` against ``ref`` (HxWx4, top row first)."""
+    a = np.asarray(img, dtype=np.float64)
+    b = np.asarray(ref, dtype=np.float64)
+    if a.shape != b.shape:
+        raise _fail(f"a variant's image is {a.shape[1]}x{a.shape[0]}, the reference "
+                    f"{b.shape[1]}x{b.shape[0]}")
+    d = np.abs(a - b)
+    d = np.where(np.isnan(d), np.inf, d)
+    i = int(np.argmax(d))
+    y, x, c = np.unravel_index(i, d.shape)
+    max_abs = float(d.flat[i])
+    rms = float(np.sqrt(np.mean(np.square(d)))) if np.isfinite(max_abs) else float("inf")
+    psnr = float("inf") if rms == 0 else (20.0 * np.log10(1.0 / rms) if np.isfinite(rms)
+                                          else float("-inf"))
+    worst = {"pixel": [int(x), int(y)], "channel": "rgba"[int(c)], "gpu": float(a[y, x, c]),
+             "reference": float(b[y, x, c])}
+    return max_abs, rms, psnr, worst
+
+
+def reference_image(subject: Subject, v: Variant, size: tuple[int, int], *,
+                    defines: dict[str, str], include_dirs: Sequence[str],
+                    limits: Limits) -> np.ndarray | None:
+    """The float64 image of variant ``v`` (fxc.analysis.reference), or None where the
+    reference cannot run this subject (module docstring)."""
+    if not subject.post_only:
+        return None
+    try:
+        from fxc.analysis import reference   # type: ignore[attr-defined]
+    except ImportError:
+        return None
+    from fxc import api
+    post = subject.scene.post[0]
+    effect = api.load(subject.effect_path, defines={**post.defines, **defines, **v.defines}
+                      or None, include_dirs=list(subject.scene.include_dirs) + list(include_dirs),
+                      limits=limits)
+    v.apply_targets(effect)
+    params: dict[str, Any] = {k: val for k, val in post.params.items()}
+    params.update({k: param_value(effect, k, val) for k, val in v.params.items()})
+    tech = subject.technique or post.technique
+    ref = reference.reference_technique(effect, tech, size=size, params=params,
+                                        input=subject.input)
+    return np.asarray(ref.image, dtype=np.float64)
+
+
+def tradeoff(path: str, vary: Sequence[str], *, technique: str | None = None, reps: int = 7,
+             size: tuple[int, int] | None = None, gpu: bool | None = None,
+             defines: dict[str, str] | None = None, include_dirs: Sequence[str] = (),
+             input_image: str | None = None, best: dict[str, str] | None = None,
+             metric: str = "rms", limits: Limits = DEFAULT_LIMITS,
+             make_runtime: RuntimeFactory | None = None,
+             keep_images: dict[str, np.ndarray] | None = None) -> TradeoffReport:
+    """Render and time every combination of ``vary`` (module docstring). ``keep_images``:
+    filled with label -> GPU image (tests, plots of the images)."""
+    if reps < 1:
+        raise vary_error(f"--reps {reps}: expected 1 or more")
+    if metric not in METRICS:
+        raise vary_error(f"--metric {metric}: expected one of {', '.join(METRICS)}")
+    if not vary:
+        raise vary_error("tradeoff: give at least one --vary NAME=v1,v2,...")
+    subject = load_subject(path, technique, defines=defines, include_dirs=include_dirs,
+                           input_image=input_image, limits=limits)
+    axes: list[Axis] = [parse_vary(t, subject.effect) for t in vary]
+    variants = expand(axes)
+    ib = best_index(axes, variants, best)
+    if make_runtime is None:
+        from fxc.runtime.render import Runtime
+
+        def make_runtime() -> Any:
+            return Runtime(gpu=gpu, limits=limits)
+    measured = []
+    device = ""
+    for v in variants:
+        try:
+            img, times, device = render_variant(subject, v, reps=reps, size=size,
+                                                make_runtime=make_runtime)
+        except FxcError as e:
+            raise FxcError(e.diagnostics) from None
+        measured.append((v, img, times))
+        if keep_images is not None:
+            keep_images[v.label] = img
+    best_img = measured[ib][1]
+    out_size = (int(best_img.shape[1]), int(best_img.shape[0]))
+    ref = reference_image(subject, variants[ib], out_size, defines=defines or {},
+                          include_dirs=include_dirs, limits=limits)
+    kind = "float64" if ref is not None else "gpu"
+    notes = []
+    if ref is None:
+        ref = best_img
+        notes.append("no float64 reference for this subject (object effect or scene, or the "
+                     "reference module is missing): errors are against the GPU image of the "
+                     "most accurate variant")
+    rows = []
+    for i, (v, img, times) in enumerate(measured):
+        mx, rms, psnr, worst = compare_images(img, ref)
+        runs = len(subject.scene.objects) + len(subject.scene.post)   # one query per run
+        rows.append(Row(v.label, dict(v.settings), statistics.median(times), times,
+                        len(times) * runs,
+                        mx, rms, psnr, worst, best=i == ib))
+    front = pareto_front([(r.time_ms, r.error(metric)) for r in rows])
+    for i in front:
+        rows[i].pareto = True
+    rows.sort(key=lambda r: (r.time_ms, r.error(metric)))
+    tech = technique or (subject.scene.post[0].technique if subject.scene.post else None) or ""
+    return TradeoffReport(path, tech, out_size, device, reps, metric, kind, variants[ib].label,
+                          [{"name": a.name, "kind": a.kind, "values": list(a.values),
+                            "best": dict(variants[ib].settings)[a.name]} for a in axes],
+                          rows, notes)

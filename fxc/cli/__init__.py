@@ -141,6 +141,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--isolate", action=argparse.BooleanOptionalAction, default=True,
                    help="render each scene in a worker process, so a driver crash (SIGFPE, "
                         "SIGSEGV) fails that scene only (default: on)")
+    p.add_argument("--tradeoffs", action=argparse.BooleanOptionalAction, default=True,
+                   help="also write the seed's trade-off plots (bloom, blur, parallax: "
+                        "tradeoff_*.png and .json; default: on)")
+    p.add_argument("--tradeoff-reps", type=int, default=5, metavar="N",
+                   help="timed renders per trade-off variant (default 5)")
     _device(p)
     _policy(p)
 

@@ -4,7 +4,10 @@ alone.
 Input:  the argparse namespace of ``fxc demo`` (samples folder, output folder, device,
         ``--isolate``, ``--limit``/``--allow-path``).
 Output: ``<output>/<scene>[_<variant>].png``, a rich table on stdout, diagnostics on stderr;
-        exit 1 when any sample failed (the others are still rendered), else 0.
+        then (``--tradeoffs``, the default) the seed's trade-offs (``TRADEOFFS``: bloom target
+        size x taps, blur rounds, parallax steps; those whose file is in the samples folder):
+        ``<output>/tradeoff_<name>.png`` (error against GPU time) and ``.json``, one table
+        row each; exit 1 when any sample or trade-off failed (the others still run), else 0.
 
 Invariants:
 - With ``--isolate`` (the default) each scene renders in its own worker process
@@ -16,6 +19,8 @@ Invariants:
   internal error, or crashed; every row is printed whatever happened to the others.
 - ``FXC_WORKER_PYTHON`` names the interpreter for workers (default: this one); tests point it
   at a wrapper that crashes on purpose.
+- Each trade-off runs as ``python -m fxc tradeoff ... --json --plot`` in its own process (a
+  driver crash fails that row only), whatever ``--isolate`` says.
 """
 from __future__ import annotations
 
@@ -63,6 +68,47 @@ def render_scene_jobs(rt: Any, path: str, output: str) -> list[dict[str, Any]]:
         except Exception as e:  # noqa: BLE001 - one broken sample must not stop the demo
             rows.append(_row(label, "internal error",
                              f"{path}: internal error: {type(e).__name__}: {e}"))
+    return rows
+
+
+# The seed's trade-offs: (name, file in the samples folder, technique, --vary items).
+TRADEOFFS: list[tuple[str, str, str, list[str]]] = [
+    ("bloom", "bloom.fx", "Bloom", ["BLOOM_SCALE=0.5,0.25,0.125", "BLOOM_TAPS=3,5,7"]),
+    ("blur", "blur.fx", "Repeat", ["Passes=1,2,3,4,5,6,7,8"]),
+    ("pom", "pom.toml", "POM", ["NumSteps=4,8,16,32,64"]),
+]
+
+
+def run_tradeoffs(args: argparse.Namespace) -> list[dict[str, Any]]:
+    """Each trade-off of ``TRADEOFFS`` whose file is in the samples folder: one record each
+    (name, status, message, variants, front, json/plot paths)."""
+    python = os.environ.get("FXC_WORKER_PYTHON") or sys.executable
+    rows = []
+    for name, file, tech, vary in TRADEOFFS:
+        path = os.path.join(args.samples, file)
+        if not os.path.exists(path):
+            continue
+        plot = os.path.join(args.output, f"tradeoff_{name}.png")
+        cmd = [python, "-m", "fxc", "tradeoff", path, "-t", tech, "--reps",
+               str(args.tradeoff_reps), "--json", "--plot", plot, *_worker_args(args)]
+        for v in vary:
+            cmd += ["--vary", v]
+        proc = subprocess.run(cmd, capture_output=True, text=True, errors="replace")
+        label = f"tradeoff_{name}"
+        if proc.returncode < 0:
+            rows.append(_row(label, f"crashed ({_signal_name(proc.returncode)})",
+                             f"{path}: the trade-off process was killed"))
+            continue
+        try:
+            data = json.loads(proc.stdout)
+        except ValueError:
+            rows.append(_row(label, "failed", proc.stderr.strip()[-2000:]))
+            continue
+        with open(os.path.join(args.output, f"{label}.json"), "w", encoding="utf-8") as f:
+            json.dump(data, f, indent=2)
+        front = [v["label"] for v in data["variants"] if v["pareto"]]
+        rows.append(_row(label, "ok", variants=len(data["variants"]), front=front,
+                         reference=data["reference"], plot=plot))
     return rows
 
 
@@ -155,6 +201,23 @@ def run(args: argparse.Namespace) -> int:
                               f"[red]{r['status']}[/red]")
                 err.print(r["message"], markup=False, highlight=False)
     console.print(table)
+    if args.tradeoffs:
+        os.makedirs(args.output, exist_ok=True)
+        trows = run_tradeoffs(args)
+        if trows:
+            tt = Table(title=f"trade-offs: error against GPU time (median of "
+                             f"{args.tradeoff_reps} timer queries) -> {args.output}/tradeoff_*.png")
+            for col in ("trade-off", "variants", "reference", "Pareto front", "status"):
+                tt.add_column(col, overflow="fold")
+            for r in trows:
+                if r["status"] == "ok":
+                    tt.add_row(r["label"], str(r["variants"]), r["reference"],
+                               "; ".join(r["front"]), "[green]ok[/green]")
+                else:
+                    failed += 1
+                    tt.add_row(r["label"], "-", "-", "-", f"[red]{r['status']}[/red]")
+                    err.print(r["message"], markup=False, highlight=False)
+            console.print(tt)
     if rt is not None and rt.warnings.diagnostics.items:
         warnings.append(rt.warnings.diagnostics.render())
     for w in warnings:

@@ -186,15 +186,19 @@ RuntimeFactory = Callable[[], Any]
 
 
 def render_variant(subject: Subject, v: Variant, *, reps: int, size: tuple[int, int] | None,
-                   make_runtime: RuntimeFactory) -> tuple[np.ndarray, list[float], str]:
+                   make_runtime: RuntimeFactory, essl: bool = False
+                   ) -> tuple[np.ndarray, list[float], str]:
     """One untimed render, then ``reps`` timed ones: (the last image, the GPU time of each
-    timed render in ms, the device's description)."""
+    timed render in ms, the device's description). ``essl``: compile the passes as GLSL ES
+    3.00 (highp, or mediump for ``precision=half``) instead of GLSL 3.30."""
     from fxc.runtime.render import RenderStats
-    if v.precision != "float":
-        raise _fail("precision=half is not rendered yet: the GPU path has no mediump build "
-                    "of a technique")
     rt = make_runtime()
     rt.effect_edits.append(v.apply_targets)
+    if essl or v.precision == "half":
+        from fxc.back.glsl_names import with_default_float_precision
+        rt.program_target = "essl300"
+        prec = "mediump" if v.precision == "half" else "highp"
+        rt.shader_edits.append(lambda _stage, code: with_default_float_precision(code, prec))
     scene = variant_scene(subject, v)
     fmt = "A32B32G32R32F"
     kw: dict[str, Any] = dict(size=size, overrides=dict(v.params), input=subject.input,
@@ -256,6 +260,16 @@ def reference_image(subject: Subject, v: Variant, size: tuple[int, int], *,
     return np.asarray(ref.image, dtype=np.float64)
 
 
+def _half_twins(measured: Sequence[tuple[Variant, np.ndarray, list[float]]]
+                ) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(half image, float image) of each half variant whose other settings a float one has."""
+    def key(v: Variant) -> tuple:
+        return tuple(kv for kv in v.settings if kv[0] != "precision")
+    floats = {key(v): img for v, img, _ in measured if v.precision == "float"}
+    return [(img, floats[key(v)]) for v, img, _ in measured
+            if v.precision == "half" and key(v) in floats]
+
+
 def tradeoff(path: str, vary: Sequence[str], *, technique: str | None = None, reps: int = 7,
              size: tuple[int, int] | None = None, gpu: bool | None = None,
              defines: dict[str, str] | None = None, include_dirs: Sequence[str] = (),
@@ -283,10 +297,13 @@ def tradeoff(path: str, vary: Sequence[str], *, technique: str | None = None, re
             return Runtime(gpu=gpu, limits=limits)
     measured = []
     device = ""
+    # With precision varied, float variants run GLSL ES too (highp), so that the precision is
+    # the only difference between a float variant and its half twin.
+    essl = any(a.kind == "precision" for a in axes)
     for v in variants:
         try:
             img, times, device = render_variant(subject, v, reps=reps, size=size,
-                                                make_runtime=make_runtime)
+                                                make_runtime=make_runtime, essl=essl)
         except FxcError as e:
             raise FxcError(e.diagnostics) from None
         measured.append((v, img, times))
@@ -314,6 +331,14 @@ def tradeoff(path: str, vary: Sequence[str], *, technique: str | None = None, re
     for i in front:
         rows[i].pareto = True
     rows.sort(key=lambda r: (r.time_ms, r.error(metric)))
+    if essl:
+        notes.append("precision: passes compiled as GLSL ES 3.00, float = highp, half = mediump "
+                     "(the default precision of both stages)")
+        twins = _half_twins(measured)
+        if twins and all(np.array_equal(a, b) for a, b in twins):
+            notes.append(f"{device}: every half variant rendered the same image as its float "
+                         f"twin: this device computes mediump as float32, so half's error here "
+                         f"is float's (the fp16 cost shows only on GPUs with fp16 ALUs)")
     tech = technique or (subject.scene.post[0].technique if subject.scene.post else None) or ""
     return TradeoffReport(path, tech, out_size, device, reps, metric, kind, variants[ib].label,
                           [{"name": a.name, "kind": a.kind, "values": list(a.values),

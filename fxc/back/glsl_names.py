@@ -38,6 +38,15 @@ class GlslOptions:
         return f"#version {self.version} core" if self.version < 450 else f"#version {self.version}"
 
 
+def with_default_float_precision(code: str, precision: str) -> str:
+    """A GLSL ES stage of this writer with another default float precision ("mediump": the
+    ``precision=half`` variants of ``fxc tradeoff``); desktop GLSL is returned unchanged. Both
+    stages of a program must be given the same one (a uniform both declare must agree)."""
+    if precision not in ("lowp", "mediump", "highp"):
+        raise ValueError(f"not a GLSL precision: {precision!r}")
+    return code.replace("\nprecision highp float;\n", f"\nprecision {precision} float;\n", 1)
+
+
 GLSL330 = GlslOptions()
 GLSL450 = GlslOptions(450, separate_samplers=True)
 ESSL300 = GlslOptions(300, es=True)

@@ -97,7 +97,7 @@ def build_figure(rep: TradeoffReport) -> Any:
     if len(front) > 1:
         ax.plot([p[1] for p in front], [p[2] for p in front], color="tab:red", linewidth=1,
                 zorder=2, label="Pareto front")
-        ax.legend(loc="upper right")
+        ax.legend(loc="best", fontsize=8)
     for label, x, y, _ in pts:
         ax.annotate(label, (x, y), textcoords="offset points", xytext=(5, 4), fontsize=7)
     device = rep.device.split(" (")[0]

@@ -153,6 +153,11 @@ class Runtime:
         # Edits applied to every Effect this runtime loads from a file, before any of its
         # targets exist (``fxc tradeoff`` changes a render target's ViewportRatio or Format).
         self.effect_edits: list[Callable[[Effect], None]] = []
+        # The GLSL dialect passes are compiled to (essl300 links on desktop GL too), and edits
+        # of each stage's code before it links, as (stage, code) -> code ("vertex"/"fragment"):
+        # ``fxc tradeoff``'s precision=half runs essl300 with mediump as the default precision.
+        self.program_target = "glsl330"
+        self.shader_edits: list[Callable[[str, str], str]] = []
 
     @property
     def renderer(self) -> str:
@@ -478,7 +483,7 @@ class LoadedEffect:
 
     # --- techniques ----------------------------------------------------------------------
     def program(self, tech: str, pass_name: str) -> Program:
-        return self.effect.compile(tech, pass_name, "glsl330")
+        return self.effect.compile(tech, pass_name, self.rt.program_target)
 
     def why_invalid(self, t: Technique) -> str | None:
         if t.name not in self._valid:
@@ -515,10 +520,13 @@ class LoadedEffect:
             outs = [o.name for o in sorted(prog.outputs, key=lambda o: o.location)
                     if o.semantic.upper().startswith("COLOR")]
             fs = fragment_wrapper(prog.fragment.code, outs, frag_key)
+            vs = prog.vertex.code
+            for edit in self.rt.shader_edits:
+                vs, fs = edit("vertex", vs), edit("fragment", fs)
             try:
                 self.rt.counters.programs_linked += 1
                 self.rt.state.note("program")
-                glp = self.rt.ctx.program(vertex_shader=prog.vertex.code, fragment_shader=fs)
+                glp = self.rt.ctx.program(vertex_shader=vs, fragment_shader=fs)
             except Exception as e:  # moderngl.Error carries the driver's log
                 raise error("E0611", f"pass '{tech.name}/{p.name}': the GL driver rejected the "
                                      f"generated GLSL: {str(e).strip()[:2000]}", p.location) from None

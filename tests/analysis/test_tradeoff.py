@@ -310,3 +310,29 @@ def test_the_compile_path_does_not_load_matplotlib(tmp_path):
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout.split()
     assert out[out.index("RESULT") + 1:] == ["False", "0"]
+
+
+def test_half_precision_links_mediump_glsl_es(monkeypatch):
+    """precision=half: every pass of the half variant links as GLSL ES 3.00 whose default float
+    precision is mediump in both stages; its float twin links the same code with highp."""
+    needs.gl_context()
+    import moderngl
+    linked: list[tuple[str, str]] = []
+    real_program = moderngl.Context.program
+
+    def program(self, *a, **kw):
+        linked.append((kw["vertex_shader"], kw["fragment_shader"]))
+        return real_program(self, *a, **kw)
+    monkeypatch.setattr(moderngl.Context, "program", program)
+    rep = T.tradeoff(str(BLUR), ["precision=float|half"], technique="Main", reps=1,
+                     size=(16, 16))
+    assert rep.best == "precision=float"
+    assert {r.label for r in rep.rows} == {"precision=float", "precision=half"}
+    # The effect's passes (the runtime's own blit program of the input image aside).
+    shaders = [s for vs, fs in linked if "o_COLOR0" in fs for s in (vs, fs)]
+    assert shaders and all(s.startswith("#version 300 es\n") for s in shaders)
+    mediump = [s for s in shaders if "\nprecision mediump float;\n" in s]
+    highp = [s for s in shaders if "\nprecision highp float;\n" in s]
+    # Main has 3 passes: 3 programs per variant, 2 stages each.
+    assert len(mediump) == len(highp) == 6
+    assert any("precision" in n and "GLSL ES" in n for n in rep.notes)

@@ -17,6 +17,9 @@ Value model (every value holds all N lanes):
 - structs are ``StructValue`` (a dict of field values), arrays Python lists of element values,
   samplers/textures ``ObjectRef`` naming the global they are.
 Values are never mutated in place: a store builds the new value and merges it with a lane mask.
+Conversions are the checker's record (``cm.implicit``: the type each operand, argument or
+value is used as; ``cm.op_types``: the type an operator computes in), the same record the GLSL
+writer reads, so the two cannot disagree about where a conversion goes.
 
 Control flow is executed for all lanes at once with lane masks (SIMT, like a GPU): ``if`` runs
 both branches under complementary masks, ``?:`` evaluates both operands (each under its own
@@ -527,8 +530,7 @@ class Interpreter:
                 flat = np.concatenate([flat, np.zeros((self.n, T.flat_size(t) - flat.shape[1]),
                                                       self.f)], axis=1)
             return self.unflatten(flat, t)
-        v = self.ev(init)
-        return self.convert(v, self.type_of(init), t)
+        return self.value(init)
 
     def _init_flat(self, e: ast.Expr, out: list[np.ndarray]) -> None:
         if isinstance(e, ast.InitList):
@@ -540,6 +542,14 @@ class Interpreter:
     # --- conversions --------------------------------------------------------------------
     def type_of(self, e: object) -> Type:
         return self.cm.types.get(id(e), T.ERROR)
+
+    def target(self, e: object) -> Type:
+        """The type the checker converts ``e``'s value to where it is used (``cm.implicit``)."""
+        return self.cm.target_of(e)
+
+    def value(self, e: ast.Expr) -> Any:
+        """``e`` evaluated and converted as the checker recorded."""
+        return self.convert(self.ev(e), self.type_of(e), self.target(e))
 
     def _cast_base(self, a: np.ndarray, base: str) -> np.ndarray:
         """A conversion by ``fxc.sema.rules.convert`` (ints held as int64 lanes, floats at the
@@ -793,7 +803,7 @@ class Interpreter:
         elif isinstance(s, ast.Return):
             fr = self.frames[-1]
             if s.value is not None:
-                v = self.convert(self.ev(s.value), self.type_of(s.value), fr.func.ret)
+                v = self.value(s.value)
                 fr.ret = self.select(self.mask, v, fr.ret)
             fr.returned |= self.mask
             self.mask = np.zeros(self.n, bool)
@@ -939,12 +949,9 @@ class Interpreter:
             self.store(e.operand, new.astype(old.dtype), self.mask)
             self._track(e, new, [old])
             return new
-        v = self.ev(e.operand)
-        ot = self.type_of(e.operand)
         if e.op == "!":
-            return np.asarray(v) == 0
-        if isinstance(t, Numeric):
-            v = self.convert(v, ot, t)
+            return np.asarray(self.ev(e.operand)) == 0
+        v = self.value(e.operand)
         if isinstance(t, Numeric) and t.base in R.INT_BASES and e.op in ("-", "~"):
             return R.unary(e.op, R.convert(v, t.base), t.base).astype(np.int64)
         return R.unary(e.op, np.asarray(v), t.base if isinstance(t, Numeric) else "float")
@@ -980,46 +987,29 @@ class Interpreter:
             b = self.ev(e.right)
             self.mask = saved
             assert isinstance(ta, Numeric) and isinstance(tb, Numeric)
-            common, _ = T.common_type(ta, tb)
-            assert common is not None
-            ab = self.convert(la, ta.with_base("bool"), common.with_base("bool"))
-            bb = self.convert(np.asarray(b) != 0, tb.with_base("bool"), common.with_base("bool"))
+            ab = self.convert(la, ta.with_base("bool"), self.target(e.left))
+            bb = self.convert(np.asarray(b) != 0, tb.with_base("bool"), self.target(e.right))
             return (ab & bb) if e.op == "&&" else (ab | bb)
-        a = self.ev(e.left)
-        b = self.ev(e.right)
-        if not isinstance(ta, Numeric) or not isinstance(tb, Numeric):
+        work = self.cm.op_types.get(id(e))      # the checker's operand type
+        if work is None:
             raise InterpError(f"operator '{e.op}' on non-numeric operands")
-        common, _ = T.common_type(ta, tb)
-        assert common is not None
-        if e.op in ("<", ">", "<=", ">=", "==", "!="):
-            work = common
-        else:
-            rt = self.type_of(e)
-            work = rt if isinstance(rt, Numeric) else common
-        if work.base == "bool" and e.op in ("&", "|", "^"):
-            work = work.with_base("int")
-        ca, cb = self.convert(a, ta, work), self.convert(b, tb, work)
+        ca, cb = self.value(e.left), self.value(e.right)
         r = self.binop(e.op, ca, cb, work)
         self._track(e, r, [ca, cb])
         return r
 
     def ev_Assign(self, e: ast.Assign) -> Any:
-        tt, tv = self.type_of(e.target), self.type_of(e.value)
-        v = self.ev(e.value)
+        tt = self.type_of(e.target)
+        v = self.value(e.value)
         if e.op == "=":
-            new = self.convert(v, tv, tt)
+            new = v
         else:
             old = self.ev(e.target, track=False)
-            op = e.op[:-1]
-            assert isinstance(tt, Numeric) and isinstance(tv, Numeric)
-            common, _ = T.common_type(tt, tv)
-            assert common is not None
-            if common.base == "bool":
-                common = common.with_base("int")
-            ca, cb = self.convert(old, tt, common), self.convert(v, tv, common)
-            r = self.binop(op, ca, cb, common)
-            self._track(e, r, [ca, cb])
-            new = self.convert(r, common, tt)
+            work = self.cm.op_types[id(e)]      # a op= b: a op b at the checker's type
+            ca = self.convert(old, tt, work)
+            r = self.binop(e.op[:-1], ca, v, work)
+            self._track(e, r, [ca, v])
+            new = self.convert(r, work, tt)
         self.store(e.target, new, self.mask)
         return new
 
@@ -1035,9 +1025,9 @@ class Interpreter:
             cv = cv[:, :1]
             lane_any, lane_none = cv[:, 0], ~cv[:, 0]
         self.mask = saved & lane_any
-        a = self.convert(self.ev(e.then), self.type_of(e.then), t)
+        a = self.value(e.then)
         self.mask = saved & lane_none
-        b = self.convert(self.ev(e.else_), self.type_of(e.else_), t)
+        b = self.value(e.else_)
         self.mask = saved
         if isinstance(t, Numeric):
             a, b = np.asarray(a), np.asarray(b)
@@ -1138,10 +1128,9 @@ class Interpreter:
                 if "out" in p.qualifiers and "inout" not in p.qualifiers:
                     args.append(self.zero(p.type))
                 else:
-                    args.append(self.convert(self.ev(a), self.type_of(a), p.type))
+                    args.append(self.value(a))
             elif p.decl.default is not None:
-                args.append(self.convert(self.ev(p.decl.default), self.type_of(p.decl.default),
-                                         p.type))
+                args.append(self.value(p.decl.default))
             else:
                 args.append(self._uniform_value(p))
         mask = self.mask

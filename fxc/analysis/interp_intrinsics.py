@@ -59,10 +59,7 @@ def call(interp: "Interpreter", e: ast.Call, intr: Any, sig: Any) -> Any:
         if i in sig.outs:
             args.append(None)
             continue
-        v = interp.ev(a)
-        if isinstance(pt, Numeric):
-            v = interp.convert(v, interp.type_of(a), pt)
-        args.append(v)
+        args.append(interp.value(a) if isinstance(pt, Numeric) else interp.ev(a))
     nums = [a for a in args if isinstance(a, np.ndarray)]
     res = sig.result
     with np.errstate(all="ignore"):
@@ -113,11 +110,8 @@ def method(interp: "Interpreter", e: ast.MethodCall, sig: Any) -> Any:
         if i in sig.outs:
             args.append(None)
             continue
-        v = interp.ev(a)
         pt = sig.params[i] if i < len(sig.params) else None
-        if isinstance(pt, Numeric):
-            v = interp.convert(v, interp.type_of(a), pt)
-        args.append(v)
+        args.append(interp.value(a) if isinstance(pt, Numeric) else interp.ev(a))
     m = e.method
     tex = obj.name
     res = sig.result

@@ -129,13 +129,13 @@ def _write_main(w: StageWriter, ir: "StageIR") -> None:
     for s in ir.statics:
         init = getattr(s.decl, "init", None)
         if init is not None and _static_literal(s) is None:
-            w.line(f"{ir.names[id(s)]} = {w.expr_as(init, s.type)};", s.decl.span)
+            w.line(f"{ir.names[id(s)]} = {w.value(init)};", s.decl.span)
     names: dict[Any, str] = {}
     call: list[str] = []
     for i, arg in enumerate(ir.args):
         if arg.kind == "derived" and arg.expr is not None:
             # a preshader: the compile argument computed from this draw's uniforms
-            call.append(w.expr_as(arg.expr, arg.param.type))
+            call.append(w.value(arg.expr))
             continue
         if arg.kind in ("const", "uniform"):
             obj = isinstance(arg.param.type, ObjectType)

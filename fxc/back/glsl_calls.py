@@ -47,13 +47,13 @@ class CallWriter(ExprWriter):
                         mismatched.append((len(args), p, at))
                     args.append(self.lvalue(a))
                 else:
-                    args.append(self.expr_as(a, p.type))
+                    args.append(self.value(a))
             # Parameters with defaults that the call leaves out.
             for p in target.params[len(e.args):]:
                 d = p.decl.default
                 if d is None:
                     raise EmitError(f"missing argument '{p.name}'", e.span)
-                args.append(self.expr_as(d, p.type))
+                args.append(self.value(d))
             name = callee.name if callee is not None else self.ir.names[id(target)]
             if mismatched:
                 name = self.out_wrapper(name, target, bound, mismatched, len(args))
@@ -68,7 +68,7 @@ class CallWriter(ExprWriter):
                 elif isinstance(pt, ObjectType):
                     args.append(self.expr(a))
                 else:
-                    args.append(self.expr_as(a, pt))
+                    args.append(self.value(a))
             res = sig.result
             if getattr(target.resolve, "componentwise", False) and isinstance(res, Numeric) \
                     and T.glsl_is_mat(res):
@@ -137,7 +137,7 @@ class CallWriter(ExprWriter):
             if idx in sig.outs:
                 args.append(self.lvalue(a))
             else:
-                args.append(self.expr_as(a, pt))
+                args.append(self.value(a))
         code = TM.lower_method(self, ot, e.method, sampler, args, sig, rest_ts)
         if isinstance(sig.result, T.VoidType):
             return "@stmt:" + code

@@ -1,11 +1,15 @@
 """The GLSL writer's expressions: HLSL expression AST -> GLSL expression code (fxc/back/glsl.py).
 
-Input:  checked expressions (types in ``cm.types``) inside a ``WriterBase``.
+Input:  checked expressions inside a ``WriterBase``: their types (``cm.types``) and the
+        checker's record of every implicit conversion (``cm.implicit``: the type each operand,
+        argument or value is used as; ``cm.op_types``: the type an operator computes in).
 Output: ``ExprWriter``: ``expr``/``expr_as`` and one ``x_<Node>`` method per expression node
         (calls in glsl_calls), lvalues, indexing (arrays of arrays stored flat) and initializer
         lists.
 Invariants: the code returned has the checker's type of the node (``expr_as``: the requested
-type); operands with side effects keep HLSL's evaluate-everything order for ``&&``, ``||`` and
+type; ``value``: the type the checker recorded for its use); conversions are the checker's
+record, never re-derived here (GLSL spelling only: a scalar operand of a vector operator stays
+a scalar, GLSL applies it to every component); operands with side effects keep HLSL's evaluate-everything order for ``&&``, ``||`` and
 ``?:`` (helper calls ``fxc_and``/``fxc_or``/``fxc_sel``).
 """
 from __future__ import annotations
@@ -44,6 +48,14 @@ class ExprWriter(WriterBase):
 
     def ty(self, e: object) -> Type:
         return self.cm.types.get(id(e), T.ERROR)
+
+    def target(self, e: object) -> Type:
+        """The type the checker converts ``e``'s value to where it is used."""
+        return self.cm.target_of(e)
+
+    def value(self, e: ast.Expr) -> str:
+        """``e`` converted as the checker recorded (``cm.implicit``)."""
+        return self.expr_as(e, self.target(e))
 
     def expr_as(self, e: ast.Expr, dst: Type) -> str:
         try:
@@ -131,30 +143,29 @@ class ExprWriter(WriterBase):
             assert isinstance(ot, Numeric)
             b = self.bvec(self.expr(e.operand), ot)
             return f"!{paren(b)}" if ot.size == 1 else f"not({b})"
-        code = self.expr_as(e.operand, t)
+        code = self.value(e.operand)
         return f"{e.op}{paren(code)}" if e.op != "+" else code
 
     def x_Postfix(self, e: ast.Postfix) -> str:
         return f"{self.expr(e.operand)}{e.op}"
 
-    def operand(self, e: ast.Expr, common: Numeric) -> str:
-        t = self.ty(e)
-        if isinstance(t, Numeric) and t.size == 1 and common.size > 1:
+    def operand(self, e: ast.Expr) -> str:
+        t, dst = self.ty(e), self.target(e)
+        if isinstance(t, Numeric) and isinstance(dst, Numeric) and t.size == 1 and dst.size > 1:
             # GLSL applies a scalar to every component (matrices included: m * 2.0 is
             # component-wise, while m * mat2(2.0) would be a matrix product).
-            return self.expr_as(e, Numeric(common.base))
-        return self.expr_as(e, common)
+            return self.expr_as(e, Numeric(dst.base))
+        return self.expr_as(e, dst)
 
     def x_Binary(self, e: ast.Binary) -> str:
         a, b = self.ty(e.left), self.ty(e.right)
-        if not isinstance(a, Numeric) or not isinstance(b, Numeric):
+        common = self.cm.op_types.get(id(e))      # the checker's operand type
+        if not isinstance(a, Numeric) or not isinstance(b, Numeric) or common is None:
             raise EmitError("invalid operands", e.span)
-        common, _ = T.common_type(a, b)
-        assert common is not None
         op = e.op
         if op in ("&&", "||"):
-            bt = common.with_base("bool")
-            x, y = self.expr_as(e.left, bt), self.expr_as(e.right, bt)
+            bt = common
+            x, y = self.value(e.left), self.value(e.right)
             if bt.size == 1:
                 if self.side_effects(e.right):
                     # HLSL (before 2021) evaluates both operands: a call evaluates each
@@ -168,14 +179,11 @@ class ExprWriter(WriterBase):
             comps = ", ".join(f"a.{c} {op} b.{c}" for c in "xyzw"[:bt.size])
             self.helper(f"{fn}:{n}", f"{n} {fn}({n} a, {n} b) {{ return {n}({comps}); }}")
             return f"{fn}({x}, {y})"
-        if common.base == "bool" and op not in ("==", "!="):
-            common = common.with_base("int")
         if op in ("/", "%") and common.is_int and not T.glsl_is_mat(common):
-            return self.int_div(op, common, self.expr_as(e.left, common),
-                                self.expr_as(e.right, common))
+            return self.int_div(op, common, self.value(e.left), self.value(e.right))
         if op in _CMP_FN or op == "%":
             # Component-wise functions need both operands at the full common type.
-            x, y = self.expr_as(e.left, common), self.expr_as(e.right, common)
+            x, y = self.value(e.left), self.value(e.right)
             if op == "%":
                 tn = T.glsl_name(common)
                 if common.is_float:
@@ -191,7 +199,7 @@ class ExprWriter(WriterBase):
             if T.glsl_is_mat(common):
                 raise EmitError("matrix comparisons are not supported", e.span)
             return f"{_CMP_FN[op]}({x}, {y})"
-        x, y = self.operand(e.left, common), self.operand(e.right, common)
+        x, y = self.operand(e.left), self.operand(e.right)
         if op == "*" and a.is_matrix and b.is_matrix and T.glsl_is_mat(common):
             return f"matrixCompMult({x}, {y})"
         return f"({x} {op} {y})"
@@ -218,26 +226,38 @@ class ExprWriter(WriterBase):
         tt = self.ty(e.target)
         target = self.lvalue(e.target)
         if e.op == "=":
-            return f"{target} = {self.expr_as(e.value, tt)}"
+            return f"{target} = {self.value(e.value)}"
         op = e.op[:-1]
         vt = self.ty(e.value)
-        if not isinstance(tt, Numeric) or not isinstance(vt, Numeric):
+        work = self.cm.op_types.get(id(e))        # a op= b computes a op b at this type
+        if not isinstance(tt, Numeric) or not isinstance(vt, Numeric) or work is None:
             raise EmitError("invalid compound assignment", e.span)
-        rhs_t = Numeric(tt.base) if vt.size == 1 and not tt.is_matrix else tt
+        # The value at the operator's type (a scalar stays a scalar: GLSL splats it).
+        rhs_t = Numeric(work.base) if vt.size == 1 and not work.is_matrix else work
         v = self.expr_as(e.value, rhs_t)
-        if op in ("/", "%") and tt.is_int and not T.glsl_is_mat(tt):
-            return f"{target} = {self.int_div(op, tt, target, self.convert(v, rhs_t, tt))}"
-        if op == "%":
-            tn = T.glsl_name(tt)
-            if tt.is_float:
+        full = self.convert(v, rhs_t, work)       # for the component-wise helpers
+        same = T.glsl_name(work) == T.glsl_name(tt)
+        lhs = target if same else self.convert(target, tt, work)
+        if op in ("/", "%") and work.is_int and not T.glsl_is_mat(work):
+            r = self.int_div(op, work, lhs, full)
+        elif op == "%":
+            tn = T.glsl_name(work)
+            if work.is_float:
                 self.helper(f"fxc_fmod:{tn}",
                             f"{tn} fxc_fmod({tn} x, {tn} y) {{ return x - y * trunc(x / y); }}")
-                return f"{target} = fxc_fmod({target}, {self.convert(v, rhs_t, tt)})"
-            self.helper(f"fxc_irem:{tn}", f"{tn} fxc_irem({tn} x, {tn} y) {{ return x - y * (x / y); }}")
-            return f"{target} = fxc_irem({target}, {self.convert(v, rhs_t, tt)})"
-        if op == "*" and T.glsl_is_mat(tt) and vt.is_matrix:
-            return f"{target} = matrixCompMult({target}, {v})"
-        return f"{target} {e.op} {v}"
+                r = f"fxc_fmod({lhs}, {full})"
+            else:
+                self.helper(f"fxc_irem:{tn}",
+                            f"{tn} fxc_irem({tn} x, {tn} y) {{ return x - y * (x / y); }}")
+                r = f"fxc_irem({lhs}, {full})"
+        elif op == "*" and T.glsl_is_mat(work) and vt.is_matrix:
+            r = f"matrixCompMult({lhs}, {v})"
+        elif same:
+            return f"{target} {e.op} {v}"
+        else:
+            r = f"({lhs} {op} {v})"
+        # The result converts back to the target's type (int i; i += 1.5: i = int(i + 1.5)).
+        return f"{target} = {r if same else self.convert(r, work, tt)}"
 
     def lvalue(self, e: ast.Expr) -> str:
         if isinstance(e, ast.Member):
@@ -262,10 +282,10 @@ class ExprWriter(WriterBase):
             self.helper(f"fxc_msel:{tn}", f"{tn} fxc_msel({tn} c, {tn} a, {tn} b) {{ for (int i "
                         f"= 0; i < {t.rows}; ++i) a[i] = mix(b[i], a[i], notEqual(c[i], "
                         f"vec{t.cols}(0.0))); return a; }}")
-            return f"fxc_msel({self.expr(e.cond)}, {self.expr_as(e.then, t)}, " \
-                   f"{self.expr_as(e.else_, t)})"
+            return f"fxc_msel({self.expr(e.cond)}, {self.value(e.then)}, " \
+                   f"{self.value(e.else_)})"
         if isinstance(ct, Numeric) and ct.size > 1 and isinstance(t, Numeric) and t.size > 1:
-            a, b = self.expr_as(e.then, t), self.expr_as(e.else_, t)
+            a, b = self.value(e.then), self.value(e.else_)
             cond = self.bvec(self.expr(e.cond), ct)
             if ct.size != t.size:
                 cond = f"{paren(cond)}.{'xyzw'[:t.size]}"
@@ -278,7 +298,7 @@ class ExprWriter(WriterBase):
                         f"{tn} fxc_select({bn} c, {tn} a, {tn} b) {{ return {tn}({comps}); }}")
             return f"fxc_select({cond}, {a}, {b})"
         cond = self.truth(self.expr(e.cond), ct)
-        a, b = self.expr_as(e.then, t), self.expr_as(e.else_, t)
+        a, b = self.value(e.then), self.value(e.else_)
         if (self.side_effects(e.then) or self.side_effects(e.else_)) \
                 and not isinstance(t, ArrayType):
             tn = self.tname(t)                    # both branches are evaluated in HLSL
@@ -387,11 +407,7 @@ class ExprWriter(WriterBase):
         return f"{paren(obj)}[{self.index_code(e.index)}]"
 
     def index_code(self, ix: ast.Expr) -> str:
-        it = self.ty(ix)
-        idx = self.expr(ix)
-        if isinstance(it, Numeric) and it.base not in ("int", "uint"):
-            idx = f"int({idx})"
-        return idx
+        return self.convert(self.expr(ix), self.ty(ix), self.target(ix))
 
     def flat_index(self, e: ast.Index) -> tuple[str, str]:
         """(flat array code, linear index) of ``a[i][j]...`` on a flattened array of arrays."""

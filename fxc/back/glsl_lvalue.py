@@ -61,4 +61,4 @@ def assign(w: "ExprWriter", target: ast.Expr, value: ast.Expr) -> str:
     src = F.leaves(w, tmp, tt)
     writes = " ".join(f"{code} = {w.convert(v, vt, Numeric(ct.base))};"
                       for (code, ct), (v, vt) in zip(dst, src))
-    return f"{{ {w.decl(tt, tmp)} = {w.expr_as(value, tt)}; {writes} }}"
+    return f"{{ {w.decl(tt, tmp)} = {w.value(value)}; {writes} }}"

@@ -71,7 +71,7 @@ class StmtWriter(CallWriter):
             except EmitError:
                 pass
         if v.init is not None:
-            return f"{d} = {self.expr_as(v.init, sym.type)}"
+            return f"{d} = {self.value(v.init)}"
         return d
 
     def s_ExprStmt(self, s: ast.ExprStmt) -> None:
@@ -91,7 +91,7 @@ class StmtWriter(CallWriter):
                 tt = self.ty(e.target)
                 tmp = self.tmp()
                 m = self.lvalue(e.target.object)
-                self.line(f"{{ {T.glsl_name(tt)} {tmp} = {self.expr_as(e.value, tt)}; " +
+                self.line(f"{{ {T.glsl_name(tt)} {tmp} = {self.value(e.value)}; " +
                           " ".join(f"{M.elem(paren(m), ot, r, c)} = {tmp}.{'xyzw'[i]};"
                                    for i, (r, c) in enumerate(comps)) + " }", s.span)
                 return
@@ -133,7 +133,7 @@ class StmtWriter(CallWriter):
 
     def s_Switch(self, s: ast.Switch) -> None:
         t = self.ty(s.expr)
-        self.line(f"switch ({self.convert(self.expr(s.expr), t, T.INT)})", s.span)
+        self.line(f"switch ({self.convert(self.expr(s.expr), t, self.target(s.expr))})", s.span)
         self.line("{")
         self.indent += 1
         for c in s.cases:
@@ -141,7 +141,7 @@ class StmtWriter(CallWriter):
                 if v is None:
                     self.line("default:", c.span)
                 else:
-                    self.line(f"case {self.expr_as(v, T.INT)}:", c.span)
+                    self.line(f"case {self.value(v)}:", c.span)
             self.indent += 1
             for x in c.body:
                 self.stmt(x)
@@ -153,7 +153,7 @@ class StmtWriter(CallWriter):
         if s.value is None:
             self.line("return;", s.span)
             return
-        self.line(f"return {self.expr_as(s.value, self.current_ret)};", s.span)
+        self.line(f"return {self.value(s.value)};", s.span)
 
     def s_Break(self, s: ast.Break) -> None:
         self.line("break;", s.span)
@@ -173,7 +173,6 @@ class StmtWriter(CallWriter):
         self.spec = spec
         self.binding = spec.binding
         self.local_names = {}
-        self.current_ret = f.ret
         params = []
         for p in f.params:
             if id(p) in spec.binding:

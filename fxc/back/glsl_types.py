@@ -214,7 +214,5 @@ class WriterBase:
         return f"{T.glsl_name(t)}(0)"
 
     # --- the function being written (set by StmtWriter.function, read by calls) ---------
-    current_ret: Type = T.VOID
-
     spec: Any = None
     binding: dict[int, Any] = {}

@@ -11,7 +11,19 @@ Output: a ``CheckedModule``: the module's symbols plus *side tables keyed by ``i
         - ``consts[id(expr)]``  folded values (``Const``) of constant expressions;
         - ``var_syms[id(decl)]`` the ``VarSym`` of each ``ast.Variable``/``ast.Param``;
         - ``func_syms[id(fn)]`` the ``FuncSym`` of each ``ast.Function`` (a prototype and its
-          definition share one).
+          definition share one);
+        - ``implicit[id(expr)]`` the type an expression's value is implicitly converted to
+          where it is used: operands of binary operators and of ``-``/``~``/``!``, the value
+          of an assignment, initializer, return or compile argument, call arguments of ``in``
+          parameters (the parameter's type; defaults too; out/inout arguments are lvalues
+          converted on copy-in/out), conditions (scalar bool; ``?:``: bool of
+          the condition's shape), the branches of ``?:``, array indices and switch values
+          (int). It holds the *exact* target (a splat to ``float3`` is ``float3``, a
+          truncation to ``float2`` is ``float2``), equal to the expression's own type where
+          nothing changes; an expression in no converting context has no entry;
+        - ``op_types[id(node)]`` the type a ``Binary`` or compound ``Assign`` computes in
+          (``rules.operand_type``; the result of a compound assignment converts back to the
+          target's type).
         The AST is never mutated (naga's validator returns a ``ModuleInfo`` the same way).
 
 Invariants for later stages:
@@ -46,6 +58,7 @@ from fxc.sema import intrinsics as I
 from fxc.sema import methods as M
 from fxc.sema import overload as Overload
 from fxc.sema import restrictions as R
+from fxc.sema import rules as Rules
 from fxc.sema import types as T
 from fxc.diagnostics import CODES as _ALL_CODES
 from fxc.diagnostics import Diagnostics
@@ -149,10 +162,17 @@ class CheckedModule:
     consts: dict[int, Const] = field(default_factory=dict)
     var_syms: dict[int, VarSym] = field(default_factory=dict)
     func_syms: dict[int, FuncSym] = field(default_factory=dict)
+    implicit: dict[int, Type] = field(default_factory=dict)
+    op_types: dict[int, Numeric] = field(default_factory=dict)
     pack_row_major: bool = False
 
     def type_of(self, expr: object) -> Type:
         return self.types.get(id(expr), ERROR)
+
+    def target_of(self, expr: object) -> Type:
+        """The type ``expr``'s value is used as (``implicit``), else its own type."""
+        t = self.implicit.get(id(expr))
+        return t if t is not None else self.types.get(id(expr), ERROR)
 
     def function(self, name: str) -> list[FuncSym]:
         return self.functions.get(name, [])
@@ -498,6 +518,7 @@ class Checker:
             self.scope.names[ps_.name] = ps_
             if ps_.decl.default is not None:
                 self.expr(ps_.decl.default)
+                self.cm.implicit[id(ps_.decl.default)] = ps_.type
         self.block(f.body, new_scope=False)
         if not isinstance(ret, (T.VoidType, ErrorType)) and not self.returns(f.body):
             self.d.error("E0409", f"'{f.name}': not all control paths return a value",
@@ -613,12 +634,14 @@ class Checker:
             t = self.expr(s.expr)
             if isinstance(t, Numeric) and not t.size == 1:
                 self.d.error("E0417", f"switch needs a scalar, got '{t}'", s.expr.span)
+            self.cm.implicit[id(s.expr)] = INT
             self.switch_depth += 1
             self.scope = _Scope(self.scope)
             for c in s.cases:
                 for cv in c.values:
                     if cv is not None:
                         self.expr(cv)
+                        self.cm.implicit[id(cv)] = INT
                 for x in c.body:
                     self.stmt(x)
             assert self.scope.parent is not None
@@ -645,6 +668,8 @@ class Checker:
         t = self.expr(e)
         if isinstance(t, (ObjectType, StructType, ArrayType)):
             self.d.error("E0416", f"cannot use '{t}' as a condition", e.span)
+        elif isinstance(t, Numeric):
+            self.cm.implicit[id(e)] = BOOL
 
     def ret(self, s: ast.Return) -> None:
         assert self.func is not None
@@ -717,9 +742,11 @@ class Checker:
         c = T.conversion(src, dst)
         if c is None:
             self.d.error("E0416", f"cannot convert from '{src}' to '{dst}' ({what})", e.span)
-        elif c.truncates:
+            return
+        if c.truncates:
             self.d.warning("W0401", f"implicit truncation of vector type ('{src}' to '{dst}')",
                            e.span)
+        self.cm.implicit[id(e)] = dst
 
     # --- expressions ----------------------------------------------------------------------
     def expr(self, e: ast.Expr, void_ok: bool = False) -> Type:
@@ -806,13 +833,15 @@ class Checker:
             self.lvalue(e.operand, "increment/decrement")
             return t
         if e.op == "!":
+            self.cm.implicit[id(e.operand)] = t.with_base("bool")
             return t.with_base("bool")
         if e.op == "~":
             if not t.is_int and t.base != "bool":
                 self.d.error("E0417", f"operator '~' needs an integer operand, got '{t}'", e.span)
                 return ERROR
-            return t.with_base("int") if t.base == "bool" else t
-        return t.with_base("int") if t.base == "bool" else t
+        r = t.with_base("int") if t.base == "bool" else t
+        self.cm.implicit[id(e.operand)] = r
+        return r
 
     def binary(self, e: ast.Binary) -> Type:
         a = self.expr(e.left)
@@ -830,17 +859,17 @@ class Checker:
         if trunc:
             self.d.warning("W0401", f"implicit truncation of vector type ('{a}' {e.op} '{b}')",
                            e.span)
+        if e.op in _BITS and common.is_float:
+            self.d.error("E0417", f"operator '{e.op}' needs integer operands, got '{a}' and '{b}'",
+                         e.span)
+            return ERROR
+        work = Rules.operand_type(e.op, common)
+        self.cm.op_types[id(e)] = work
+        self.cm.implicit[id(e.left)] = work
+        self.cm.implicit[id(e.right)] = work
         if e.op in _CMP or e.op in _LOGIC:
             return common.with_base("bool")
-        if e.op in _BITS:
-            if common.is_float:
-                self.d.error("E0417", f"operator '{e.op}' needs integer operands, got '{a}' and '{b}'",
-                             e.span)
-                return ERROR
-            return common.with_base("int") if common.base == "bool" else common
-        if common.base == "bool":
-            return common.with_base("int")
-        return common
+        return work
 
     def assign(self, e: ast.Assign) -> Type:
         t = self.expr(e.target)
@@ -852,6 +881,11 @@ class Checker:
             c, _ = T.common_type(t, v)
             if c is None:
                 self.d.error("E0417", f"operator '{e.op}': incompatible types '{t}' and '{v}'", e.span)
+            else:
+                # a op= b is a = a op b: both sides at the operator's type, back to a's type.
+                work = Rules.operand_type(e.op[:-1], c)
+                self.cm.op_types[id(e)] = work
+                self.cm.implicit[id(e.value)] = work
         elif not isinstance(t, ErrorType) and not isinstance(v, ErrorType):
             self.d.error("E0417", f"operator '{e.op}' cannot be applied to '{t}'", e.span)
         return t
@@ -929,10 +963,16 @@ class Checker:
                 return ERROR
             if not R.conditional_shape(self.d, c, common, e.cond.span):
                 return ERROR
-            if isinstance(c, Numeric) and c.size > 1 and common.size == 1:
-                return c.with_base(common.base)
-            return common
+            r = c.with_base(common.base) if isinstance(c, Numeric) and c.size > 1 and \
+                common.size == 1 else common
+            if isinstance(c, Numeric):
+                self.cm.implicit[id(e.cond)] = c.with_base("bool") if c.size > 1 else BOOL
+            self.cm.implicit[id(e.then)] = r
+            self.cm.implicit[id(e.else_)] = r
+            return r
         if a == b:
+            if isinstance(c, Numeric):
+                self.cm.implicit[id(e.cond)] = BOOL
             return a
         self.d.error("E0417", f"'?:' operands '{a}' and '{b}' are incompatible", e.span)
         return ERROR
@@ -964,6 +1004,9 @@ class Checker:
                         isinstance(pt, Numeric) and at.size > pt.size:
                     self.d.warning("W0401", f"implicit truncation of vector type ('{at}' to "
                                    f"'{pt}') in 'mul'", a.span)
+            for i, (a, pt) in enumerate(zip(e.args, r.params)):
+                if i not in r.outs and not isinstance(pt, ObjectType):
+                    self.cm.implicit[id(a)] = pt
             self.cm.calls[id(e)] = intr
             self.cm.sigs[id(e)] = r
             if self.func is not None:
@@ -1026,6 +1069,8 @@ class Checker:
                 if c is not None and c.truncates:
                     self.d.warning("W0401", f"implicit truncation of vector type ('{at}' to "
                                    f"'{p.type}') in argument '{p.name}'", a.span)
+                if not isinstance(p.type, ObjectType):
+                    self.cm.implicit[id(a)] = p.type
         self.cm.calls[id(e)] = f
         if self.func is not None and f not in self.func.callees:
             self.func.callees.append(f)
@@ -1045,6 +1090,9 @@ class Checker:
             return ERROR
         for i in r.outs:
             self.lvalue(e.args[i], f"out argument {i + 1} of '{e.method}'")
+        for i, (a, pt) in enumerate(zip(e.args, r.params)):
+            if i not in r.outs and not isinstance(pt, ObjectType):
+                self.cm.implicit[id(a)] = pt
         self.cm.methods[id(e)] = r
         return r.result
 
@@ -1121,6 +1169,8 @@ class Checker:
             return ot
         if isinstance(it, Numeric) and it.size != 1:
             self.d.error("E0420", f"index must be a scalar, got '{it}'", e.index.span)
+        elif isinstance(it, Numeric):
+            self.cm.implicit[id(e.index)] = it if it.base in ("int", "uint") else INT
         bound = (ot.size if isinstance(ot, ArrayType) and ot.size else
                  (ot.rows if ot.is_matrix else ot.size) if isinstance(ot, Numeric) and ot.size > 1
                  else None)

@@ -25,12 +25,20 @@ expression evaluated at run time follow one definition. Rules (D3D10 "Integer In
 - ``%`` on floats is C's ``fmod`` (truncated); float division by zero is IEEE (inf/NaN).
 - Operand base: arithmetic and bitwise operators on bools work in int (``true + true == 2``);
   comparisons, ``==``/``!=`` and ``&&``/``||`` keep the common base (``operand_base``).
+- Operand type (``operand_type``): both operands of a binary operator, and the two sides of a
+  compound assignment, are converted to the common type of the operands (``types.common_type``:
+  scalars splat, the longer vector truncates) at the operand base; ``&&``/``||`` convert to
+  bool. The checker records it once per operator (``CheckedModule.op_types``) and per operand
+  (``CheckedModule.implicit``); the writers and the interpreter read the record.
 """
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from fxc.sema.types import Numeric
 
 FLOAT_BASES = ("half", "float", "double")
 INT_BASES = ("int", "uint")
@@ -81,6 +89,14 @@ def operand_base(op: str, common: str) -> str:
     if common == "bool" and op not in ("&&", "||", "==", "!="):
         return "int"
     return common
+
+
+def operand_type(op: str, common: "Numeric") -> "Numeric":
+    """The type both operands of binary ``op`` are converted to and ``op`` computes in, from
+    the operands' common type (``&&``/``||``: bool of that shape; else ``operand_base``)."""
+    if op in ("&&", "||"):
+        return common.with_base("bool")
+    return common.with_base(operand_base(op, common.base))
 
 
 def unary(op: str, a: np.ndarray, base: str) -> np.ndarray:

@@ -44,7 +44,7 @@ addressing from the sampler's states; an unknown texture samples as (0.5, 0.5, 0
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Protocol, Sequence
+from typing import Any, Callable, Protocol, Sequence
 
 import numpy as np
 
@@ -266,7 +266,7 @@ class Interpreter:
     def __init__(self, checked: CheckedModule, *, precision: str = "float64",
                  uniforms: dict[str, Any] | None = None, sampler: Sampler | None = None,
                  iteration_cap: int = 1024, profile: str = "ps_3_0",
-                 track: bool = True, effect: Any = None) -> None:
+                 track: bool = True, effect: Any = None, half: bool = False) -> None:
         if precision not in ("float64", "float32"):
             raise ValueError("precision must be 'float64' or 'float32'")
         self.cm = checked
@@ -278,6 +278,9 @@ class Interpreter:
             effect = build_effect(checked.module, Diagnostics(), checked=checked)
         self.samplers: dict[str, Any] = {smp.name: smp for smp in effect.samplers}
         self.f = np.float64 if precision == "float64" else np.float32
+        # ``half=True``: values of half types (half, min16float, min10float) are fp16, rounded
+        # after every operation (D3D9's _pp, ESSL mediump at 16 bits); else they are ``self.f``
+        self.h = np.float16 if half else self.f
         self.uniform_values = dict(uniforms or {})
         self.sampler = sampler if sampler is not None else self.default_sampler()
         self.cap = iteration_cap
@@ -287,6 +290,9 @@ class Interpreter:
         self.n = 0
         # id(expr) -> its values, when set to a dict (off by default: it copies every value).
         self.record: dict[int, Recorded] | None = None
+        # Called after each loop iteration as hook(loop, k, lanes that ran it, False) and once
+        # when the loop ends as hook(loop, k, lanes that entered it, True) (fxc.analysis.iterations)
+        self.loop_hook: Callable[[Any, int, np.ndarray, bool], None] | None = None
 
     # --- public -------------------------------------------------------------------------
     @classmethod
@@ -447,6 +453,8 @@ class Interpreter:
 
     # --- constants and value construction ----------------------------------------------
     def dtype(self, base: str) -> Any:
+        if base == "half":
+            return self.h
         if base in ("int", "uint"):
             return np.int64
         if base == "bool":
@@ -554,7 +562,7 @@ class Interpreter:
     def _cast_base(self, a: np.ndarray, base: str) -> np.ndarray:
         """A conversion by ``fxc.sema.rules.convert`` (ints held as int64 lanes, floats at the
         interpreter's precision)."""
-        r = R.convert(a, base, self.f)
+        r = R.convert(a, base, self.h if base == "half" else self.f)
         return r.astype(np.int64) if base in R.INT_BASES else r
 
     def convert(self, v: Any, src: Type, dst: Type) -> Any:
@@ -845,6 +853,7 @@ class Interpreter:
                 self.notes.append(f"loop_capped: a loop at {self.sm.origin(s.span.start)} ran "
                                   f"{self.cap} iterations on {int(self.mask.sum())} lanes")
                 break
+            ran = self.mask
             self.exec(s.body)
             self.mask = (self.mask | j.continued) & ~j.broken
             self.mask = self._alive(self.mask)
@@ -852,6 +861,10 @@ class Interpreter:
             if isinstance(s, ast.For) and s.step is not None and self.mask.any():
                 self.ev(s.step)
             it += 1
+            if self.loop_hook is not None:
+                self.loop_hook(s, it, ran, False)
+        if self.loop_hook is not None:
+            self.loop_hook(s, it, entry, True)
         self.jumps.pop()
         self.mask = self._alive(entry)
         outer = next((x for x in reversed(self.jumps) if x.is_loop), None)

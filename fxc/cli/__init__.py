@@ -160,6 +160,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--bits", type=float, default=12.0, metavar="N",
                    help="also report where float32 loses more than N bits against float64 "
                         "(default 12; 0: do not check)")
+    p.add_argument("--iterations", action="store_true",
+                   help="report each loop's float32 error against float64 per iteration")
+    p.add_argument("--set", dest="set_uniforms", action="append", default=[],
+                   metavar="NAME=V[,V...]", help="a uniform's value for --iterations "
+                   "(a loop with a uniform trip count: --set NumSteps=64)")
+    p.add_argument("--half-tol", type=float, default=0.01, metavar="T",
+                   help="report where fp16 evaluation of half code moves a value more than T "
+                        "(relative) from float32 (default 0.01; 0: do not check)")
     _common(p)
 
     p = sub.add_parser("accuracy", help="time a pass's pixel shader and compare with float64")

@@ -19,7 +19,7 @@ import json
 import sys
 from typing import Any
 
-from fxc.analysis import numerics
+from fxc.analysis import halfprec, iterations, numerics
 from fxc.cli.options import parse_defines
 from fxc.diagnostics import FxcError
 
@@ -36,16 +36,107 @@ def _console() -> Any:
 
 
 def stability(args: Any) -> int:
+    defines, dirs = parse_defines(args.defines), tuple(args.include_dirs)
     rep = numerics.stability(args.file, args.technique, args.pass_name,
-                             precision=args.precision, defines=parse_defines(args.defines),
-                             include_dirs=tuple(args.include_dirs),
+                             precision=args.precision, defines=defines, include_dirs=dirs,
                              bits=args.bits if args.bits and args.bits > 0 else None)
+    loops = None
+    if getattr(args, "iterations", False):
+        loops = iterations.iterations(args.file, args.technique, args.pass_name,
+                                      uniforms=_set_values(getattr(args, "set_uniforms", [])),
+                                      defines=defines, include_dirs=dirs)
+    half = None
+    tol = getattr(args, "half_tol", 0.0)
+    if tol and tol > 0:
+        half = halfprec.half_changes(args.file, args.technique, args.pass_name, tol=tol,
+                                     defines=defines, include_dirs=dirs)
     if args.json:
-        print(json.dumps(rep.to_json(), indent=2))
+        d = rep.to_json()
+        if loops is not None:
+            d["loops"] = loops.to_json()["loops"]
+        if half is not None:
+            d["half"] = half.to_json()
+        print(json.dumps(d, indent=2))
     else:
         _print_stability(rep)
         _print_losses(rep)
-    return 1 if args.strict and (rep.issues or rep.losses) else 0
+        if loops is not None:
+            _print_loops(loops)
+        if half is not None and half.uses_half:
+            _print_half(half)
+    found = rep.issues or rep.losses or (half is not None and half.changes)
+    return 1 if args.strict and found else 0
+
+
+def _set_values(items: list[str]) -> dict[str, list[float]]:
+    """``--set NAME=V[,V...]`` -> {NAME: [V, ...]}; a bad item is a usage error (exit 2)."""
+    out: dict[str, list[float]] = {}
+    for item in items:
+        name, eq, vals = item.partition("=")
+        try:
+            if not eq or not name:
+                raise ValueError
+            out[name.strip()] = [float(v) for v in vals.split(",")]
+        except ValueError:
+            print(f"fxc stability: --set expects NAME=V[,V...], got '{item}'", file=sys.stderr)
+            raise SystemExit(2) from None
+    return out
+
+
+def _sampled(n: int) -> list[int]:
+    """Iterations to show in the table: 1, 2, 4, 8, ... and the last."""
+    ks, k = [], 1
+    while k < n:
+        ks.append(k)
+        k *= 2
+    return ks + [n] if n else ks
+
+
+def _print_loops(rep: iterations.IterationReport) -> None:
+    from rich.table import Table
+    con = _console()
+    if not rep.loops:
+        con.print(f"{rep.path}: no loops run")
+        return
+    table = Table(title=f"error against the iteration count in {rep.path} (float32 vs float64, "
+                        "loop-carried variables, max over lanes)")
+    table.add_column("location", no_wrap=True)
+    for col in ("loop", "variable", "iterations", "bits lost at iteration k",
+                "max abs err (last)"):
+        table.add_column(col, overflow="fold")
+    for x in rep.loops:
+        for var, pts in x.series.items():
+            by_k = {p.k: p for p in pts}
+            cells = [f"{k}: {by_k[k].max_bits:.1f}" for k in _sampled(x.iterations) if k in by_k]
+            table.add_row(x.where, x.text, var, str(x.iterations), "  ".join(cells),
+                          f"{pts[-1].max_abs:.3g}" if pts else "")
+    con.print(table)
+    for s in rep.skipped:
+        con.print(f"  [yellow]skipped[/yellow] {s}")
+
+
+def _print_half(rep: halfprec.HalfReport) -> None:
+    from rich.table import Table
+    con = _console()
+    if not rep.changes:
+        con.print(f"{rep.path}: fp16 evaluation of half code stays within {rep.tol:g} of float32")
+        return
+    table = Table(title=f"half precision in {rep.path} (fp16 moves the value more than "
+                        f"{rep.tol:g} from float32)")
+    table.add_column("location", no_wrap=True)
+    for col in ("pass / stage", "expression", "rel. error", "input (worst lane)",
+                "fp16 / float32"):
+        table.add_column(col, overflow="fold")
+    for x in rep.changes:
+        ins = "; ".join(f"{k} = ({', '.join(f'{v:.6g}' for v in vs)})"
+                        for k, vs in x.inputs.items())
+        vals = ", ".join(f"{v:.6g}" for v in x.half) + " / " + \
+            ", ".join(f"{v:.6g}" for v in x.float32)
+        err = f"{x.rel_error:.3g}" + (f" ({x.kind})" if x.kind != "rounding" else "")
+        table.add_row(x.where, f"{x.technique}/{x.pass_name} {x.stage}", x.expression, err,
+                      ins, vals)
+    con.print(table)
+    con.print(f"{len(rep.changes)} half-precision change(s)")
 
 
 def _print_losses(rep: numerics.StabilityReport) -> None:

@@ -11,7 +11,7 @@ Invariants:
 - Every variant renders in a fresh ``Runtime`` on the one shared GL context (its effects are
   compiled with the variant's macros and render-target edits; parameters are set as
   ``fxc render --set`` sets them), once untimed (programs link, drivers compile lazily), then
-  ``reps`` times. A render's time is the sum of its GPU timer queries (``GL_TIME_ELAPSED``,
+  ``reps`` times, the variants in turn (round robin: a change of load hits all alike). A render's time is the sum of its GPU timer queries (``GL_TIME_ELAPSED``,
   one per technique run: ``Runtime.timer_query``); the reported time is the median of the
   ``reps`` renders. Wall-clock time is never used; a device without timer queries is an error
   (E0576).
@@ -19,10 +19,11 @@ Invariants:
   so the final 8-bit write does not hide or add error; render targets keep their declared
   formats.
 - The reference image is the float64 evaluation of the most accurate variant
-  (``variants.best_index``) by ``fxc.analysis.reference`` where it can run the technique (a
-  single post-process effect); otherwise (object effects, scenes, or no reference module) it is
-  that variant's own GPU image, and ``reference`` says "gpu" so the report never passes one for
-  the other.
+  (``variants.best_index``) by ``fxc.analysis.reference`` (ideal targets: each target's range,
+  no rounding; the same frame-buffer format and clear colour as the GPU run) where the subject
+  is one post-process effect on an input image; otherwise (object effects and scenes: the
+  reference has no derivatives, which e.g. pom.fx's tex2Dgrad needs) it is that variant's own
+  GPU image, and ``reference`` says "gpu" so the report never passes one for the other.
 - Errors are over every channel of every pixel; PSNR is against a peak of 1.0.
 """
 from __future__ import annotations
@@ -42,6 +43,7 @@ from fxc.effect.model import Effect
 from fxc.limits import DEFAULT as DEFAULT_LIMITS, Limits
 
 METRICS = ("rms", "max")
+FRAME_FORMAT = "A32B32G32R32F"     # the output is read unquantised (module docstring)
 
 
 def _fail(message: str) -> FxcError:
@@ -185,34 +187,39 @@ def variant_scene(subject: Subject, v: Variant) -> Any:
 RuntimeFactory = Callable[[], Any]
 
 
-def render_variant(subject: Subject, v: Variant, *, reps: int, size: tuple[int, int] | None,
-                   make_runtime: RuntimeFactory, essl: bool = False
-                   ) -> tuple[np.ndarray, list[float], str]:
-    """One untimed render, then ``reps`` timed ones: (the last image, the GPU time of each
-    timed render in ms, the device's description). ``essl``: compile the passes as GLSL ES
-    3.00 (highp, or mediump for ``precision=half``) instead of GLSL 3.30."""
-    from fxc.runtime.render import RenderStats
-    rt = make_runtime()
-    rt.effect_edits.append(v.apply_targets)
-    if essl or v.precision == "half":
-        from fxc.back.glsl_names import with_default_float_precision
-        rt.program_target = "essl300"
-        prec = "mediump" if v.precision == "half" else "highp"
-        rt.shader_edits.append(lambda _stage, code: with_default_float_precision(code, prec))
-    scene = variant_scene(subject, v)
-    fmt = "A32B32G32R32F"
-    kw: dict[str, Any] = dict(size=size, overrides=dict(v.params), input=subject.input,
-                              technique=subject.technique, format=fmt)
-    img = rt.render_scene(scene, **kw)                  # links, compiles, allocates
-    times: list[float] = []
-    for _ in range(reps):
+class VariantRun:
+    """One variant's runtime and scene: ``__init__`` renders once untimed (programs link,
+    drivers compile lazily, targets are allocated), ``timed()`` renders once more and returns
+    that render's GPU time in ms (the sum of its timer queries). ``image``: the last render.
+    ``essl``: compile the passes as GLSL ES 3.00 (highp, or mediump for ``precision=half``)
+    instead of GLSL 3.30."""
+
+    def __init__(self, subject: Subject, v: Variant, *, size: tuple[int, int] | None,
+                 make_runtime: RuntimeFactory, essl: bool = False) -> None:
+        rt = make_runtime()
+        rt.effect_edits.append(v.apply_targets)
+        if essl or v.precision == "half":
+            from fxc.back.glsl_names import with_default_float_precision
+            rt.program_target = "essl300"
+            prec = "mediump" if v.precision == "half" else "highp"
+            rt.shader_edits.append(lambda _stage, code: with_default_float_precision(code, prec))
+        self.rt = rt
+        self.variant = v
+        self.scene = variant_scene(subject, v)
+        self.kw: dict[str, Any] = dict(size=size, overrides=dict(v.params), input=subject.input,
+                                       technique=subject.technique, format=FRAME_FORMAT)
+        self.image: np.ndarray = rt.render_scene(self.scene, **self.kw)
+        self.times: list[float] = []
+
+    def timed(self) -> float:
+        from fxc.runtime.render import RenderStats
         stats = RenderStats()
-        img = rt.render_scene(scene, stats=stats, **kw)
+        self.image = self.rt.render_scene(self.scene, stats=stats, **self.kw)
         if stats.gpu_ms is None:
-            raise _fail(f"{rt.renderer}: no GPU timer queries (GL_TIME_ELAPSED): the trade-off "
-                        f"needs them (wall-clock time is not used)")
-        times.append(float(stats.gpu_ms))
-    return img, times, rt.renderer
+            raise _fail(f"{self.rt.renderer}: no GPU timer queries (GL_TIME_ELAPSED): the "
+                        f"trade-off needs them (wall-clock time is not used)")
+        self.times.append(float(stats.gpu_ms))
+        return self.times[-1]
 
 
 def compare_images(img: np.ndarray, ref: np.ndarray) -> tuple[float, float, float, dict[str, Any]]:
@@ -236,28 +243,47 @@ def compare_images(img: np.ndarray, ref: np.ndarray) -> tuple[float, float, floa
 
 
 def reference_image(subject: Subject, v: Variant, size: tuple[int, int], *,
-                    defines: dict[str, str], include_dirs: Sequence[str],
-                    limits: Limits) -> np.ndarray | None:
-    """The float64 image of variant ``v`` (fxc.analysis.reference), or None where the
-    reference cannot run this subject (module docstring)."""
+                    limits: Limits) -> tuple[Any, str]:
+    """The float64 ``TechniqueReference`` of variant ``v`` (fxc.analysis.reference) and "", or
+    None and why not: object effects and scenes (the reference does not model derivatives,
+    which object effects such as pom.fx's tex2Dgrad rely on)."""
     if not subject.post_only:
-        return None
+        return None, ("an object effect or a scene: the float64 reference does not model "
+                      "derivatives")
     try:
-        from fxc.analysis import reference   # type: ignore[attr-defined]
+        from fxc.analysis import reference  # type: ignore[attr-defined]
     except ImportError:
-        return None
+        return None, "this build has no float64 reference of whole techniques"
     from fxc import api
     post = subject.scene.post[0]
-    effect = api.load(subject.effect_path, defines={**post.defines, **defines, **v.defines}
-                      or None, include_dirs=list(subject.scene.include_dirs) + list(include_dirs),
-                      limits=limits)
+    effect = api.load(subject.effect_path, defines={**post.defines, **v.defines} or None,
+                      include_dirs=list(subject.scene.include_dirs), limits=limits)
     v.apply_targets(effect)
-    params: dict[str, Any] = {k: val for k, val in post.params.items()}
+    params: dict[str, Any] = dict(post.params)
     params.update({k: param_value(effect, k, val) for k, val in v.params.items()})
     tech = subject.technique or post.technique
+    c = subject.scene.clear
     ref = reference.reference_technique(effect, tech, size=size, params=params,
-                                        input=subject.input)
-    return np.asarray(ref.image, dtype=np.float64)
+                                        input=subject.input,
+                                        clear=(float(c[0]), float(c[1]), float(c[2]),
+                                               float(c[3])),
+                                        back_format=FRAME_FORMAT)
+    return ref, ""
+
+
+def compare_reference(img: np.ndarray, ref: Any) -> tuple[float, float, float, dict[str, Any]]:
+    """(max abs, RMS, PSNR, worst pixel) against a float64 reference, by the reference's own
+    ``compare`` (pixels of uncertain coverage left out)."""
+    from fxc.analysis.reference import compare  # type: ignore[import-not-found]
+    c = compare(img, ref)
+    w = c.worst
+    worst: dict[str, Any] = {}
+    if w:
+        diff = [abs(g - r) for g, r in zip(w["gpu"], w["reference"])]
+        ch = int(np.argmax(diff))
+        worst = {"pixel": [w["x"], w["y"]], "channel": "rgba"[ch], "gpu": w["gpu"][ch],
+                 "reference": w["reference"][ch]}
+    return float(c.max_abs), float(c.rmse), float(c.psnr), worst
 
 
 def _half_twins(measured: Sequence[tuple[Variant, np.ndarray, list[float]]]
@@ -296,36 +322,38 @@ def tradeoff(path: str, vary: Sequence[str], *, technique: str | None = None, re
         def make_runtime() -> Any:
             return Runtime(gpu=gpu, limits=limits)
     measured = []
-    device = ""
     # With precision varied, float variants run GLSL ES too (highp), so that the precision is
     # the only difference between a float variant and its half twin.
     essl = any(a.kind == "precision" for a in axes)
-    for v in variants:
-        try:
-            img, times, device = render_variant(subject, v, reps=reps, size=size,
-                                                make_runtime=make_runtime, essl=essl)
-        except FxcError as e:
-            raise FxcError(e.diagnostics) from None
-        measured.append((v, img, times))
+    runs = [VariantRun(subject, v, size=size, make_runtime=make_runtime, essl=essl)
+            for v in variants]
+    # Round robin: every variant's k-th render runs next to the others' k-th, so a change of
+    # the machine's load during the run (llvmpipe shares the CPU) falls on all of them alike.
+    for _ in range(reps):
+        for r in runs:
+            r.timed()
+    device = runs[0].rt.renderer if runs else ""
+    for r in runs:
+        measured.append((r.variant, r.image, r.times))
         if keep_images is not None:
-            keep_images[v.label] = img
+            keep_images[r.variant.label] = r.image
     best_img = measured[ib][1]
     out_size = (int(best_img.shape[1]), int(best_img.shape[0]))
-    ref = reference_image(subject, variants[ib], out_size, defines=defines or {},
-                          include_dirs=include_dirs, limits=limits)
+    ref, why = reference_image(subject, variants[ib], out_size, limits=limits)
     kind = "float64" if ref is not None else "gpu"
     notes = []
     if ref is None:
-        ref = best_img
-        notes.append("no float64 reference for this subject (object effect or scene, or the "
-                     "reference module is missing): errors are against the GPU image of the "
-                     "most accurate variant")
+        notes.append(f"no float64 reference ({why}): errors are against the GPU image of the "
+                     f"most accurate variant")
+    else:
+        notes += [f"reference: {n}" for n in ref.notes]
     rows = []
     for i, (v, img, times) in enumerate(measured):
-        mx, rms, psnr, worst = compare_images(img, ref)
-        runs = len(subject.scene.objects) + len(subject.scene.post)   # one query per run
+        mx, rms, psnr, worst = compare_images(img, best_img) if ref is None else \
+            compare_reference(img, ref)
+        per_render = len(subject.scene.objects) + len(subject.scene.post)   # one query each
         rows.append(Row(v.label, dict(v.settings), statistics.median(times), times,
-                        len(times) * runs,
+                        len(times) * per_render,
                         mx, rms, psnr, worst, best=i == ib))
     front = pareto_front([(r.time_ms, r.error(metric)) for r in rows])
     for i in front:

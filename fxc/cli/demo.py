@@ -71,11 +71,14 @@ def render_scene_jobs(rt: Any, path: str, output: str) -> list[dict[str, Any]]:
     return rows
 
 
-# The seed's trade-offs: (name, file in the samples folder, technique, --vary items).
-TRADEOFFS: list[tuple[str, str, str, list[str]]] = [
-    ("bloom", "bloom.fx", "Bloom", ["BLOOM_SCALE=0.5,0.25,0.125", "BLOOM_TAPS=3,5,7"]),
-    ("blur", "blur.fx", "Repeat", ["Passes=1,2,3,4,5,6,7,8"]),
-    ("pom", "pom.toml", "POM", ["NumSteps=4,8,16,32,64"]),
+# The seed's trade-offs: (name, file in the samples folder, technique, --vary items, --size).
+# The post effects run at 128x128: their float64 reference (numpy, every pass and tap) costs
+# seconds per pass at that size, minutes at 256x256; the scene keeps its own size.
+TRADEOFFS: list[tuple[str, str, str, list[str], str | None]] = [
+    ("bloom", "bloom.fx", "Bloom", ["BLOOM_SCALE=0.5,0.25,0.125", "BLOOM_TAPS=3,5,7"],
+     "128x128"),
+    ("blur", "blur.fx", "Repeat", ["Passes=1,2,3,4,5,6,7,8"], "128x128"),
+    ("pom", "pom.toml", "POM", ["NumSteps=4,8,16,32,64"], None),
 ]
 
 
@@ -84,7 +87,7 @@ def run_tradeoffs(args: argparse.Namespace) -> list[dict[str, Any]]:
     (name, status, message, variants, front, json/plot paths)."""
     python = os.environ.get("FXC_WORKER_PYTHON") or sys.executable
     rows = []
-    for name, file, tech, vary in TRADEOFFS:
+    for name, file, tech, vary, size in TRADEOFFS:
         path = os.path.join(args.samples, file)
         if not os.path.exists(path):
             continue
@@ -93,6 +96,8 @@ def run_tradeoffs(args: argparse.Namespace) -> list[dict[str, Any]]:
                str(args.tradeoff_reps), "--json", "--plot", plot, *_worker_args(args)]
         for v in vary:
             cmd += ["--vary", v]
+        if size:
+            cmd += ["--size", size]
         proc = subprocess.run(cmd, capture_output=True, text=True, errors="replace")
         label = f"tradeoff_{name}"
         if proc.returncode < 0:

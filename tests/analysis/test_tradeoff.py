@@ -336,3 +336,33 @@ def test_half_precision_links_mediump_glsl_es(monkeypatch):
     # Main has 3 passes: 3 programs per variant, 2 stages each.
     assert len(mediump) == len(highp) == 6
     assert any("precision" in n and "GLSL ES" in n for n in rep.notes)
+
+
+def test_demo_writes_the_tradeoff_plots(tmp_path, monkeypatch, capsys):
+    """``fxc demo`` runs each trade-off of TRADEOFFS whose file is in the samples folder (here
+    a small one) in its own process and writes its plot and JSON."""
+    needs.gl_context()
+    import shutil
+    from fxc.cli import demo
+    samples = tmp_path / "samples"
+    shutil.copytree(SAMPLES / "include", samples / "include")
+    (samples / "textures").mkdir()
+    shutil.copy(SAMPLES / "textures" / "test_image.png", samples / "textures")
+    shutil.copy(BLUR, samples / "blur.fx")
+    (samples / "blur.toml").write_text('[output]\nsize = [16, 16]\n[input]\nimage = '
+                                       '"textures/test_image.png"\n[[post]]\neffect = "blur.fx"\n')
+    monkeypatch.setattr(demo, "TRADEOFFS", [
+        ("blur", "blur.fx", "Repeat", ["Passes=1,2"], "16x16"),
+        ("absent", "nothere.fx", "Main", ["X=1,2"], None)])      # not in the folder: not run
+    out = tmp_path / "out"
+    rc = cli.main(["demo", str(samples), "-o", str(out), "--tradeoff-reps", "2"])
+    text = capsys.readouterr().out
+    assert rc == 0, text
+    data = json.loads((out / "tradeoff_blur.json").read_text())
+    assert [v["label"] for v in sorted(data["variants"], key=lambda v: v["label"])] == \
+        ["Passes=1", "Passes=2"]
+    assert data["best"] == "Passes=2" and data["size"] == [16, 16]
+    assert all(len(v["samples_ms"]) == 2 for v in data["variants"])
+    assert (out / "tradeoff_blur.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert not (out / "tradeoff_absent.png").exists()
+    assert "tradeoff_blur" in text and "tradeoff_absent" not in text

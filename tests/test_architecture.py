@@ -17,12 +17,13 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 PKG = ROOT / "fxc"
 
 # What each layer may import, besides itself. The order is the pipeline's; "contracts" are the
-# plain-data modules every stage shares.
+# plain-data modules every stage shares (and fxc.lazy, the on-first-use import every layer may
+# use).
 CONTRACTS = {"fxc", "fxc.source", "fxc.diagnostics", "fxc.limits", "fxc.plain", "fxc.program",
-             "fxc.effect", "fxc.effect.model"}
+             "fxc.effect", "fxc.effect.model", "fxc.lazy"}
 LAYERS: dict[str, set[str]] = {
-    "fxc.front": {"fxc.source", "fxc.diagnostics", "fxc.limits"},
-    "fxc.sema": {"fxc.source", "fxc.diagnostics", "fxc.limits", "fxc.front"},
+    "fxc.front": {"fxc.source", "fxc.diagnostics", "fxc.limits", "fxc.lazy"},
+    "fxc.sema": {"fxc.source", "fxc.diagnostics", "fxc.limits", "fxc.lazy", "fxc.front"},
     "fxc.effect": CONTRACTS | {"fxc.front", "fxc.sema"},
     "fxc.ir": CONTRACTS | {"fxc.front", "fxc.sema", "fxc.effect", "fxc.back"},
     "fxc.back": CONTRACTS | {"fxc.sema", "fxc.front.ast"},

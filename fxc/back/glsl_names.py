@@ -12,8 +12,7 @@ import re
 from dataclasses import dataclass
 from typing import Any
 
-import numpy as np
-
+from fxc.sema import scalar as S
 from fxc.sema import types as T
 from fxc.sema.consteval import Const
 from fxc.sema.types import ArrayType, Numeric, Type
@@ -133,12 +132,12 @@ def safe_name(name: str) -> str:
 
 
 def float_lit(v: float) -> str:
-    f = float(np.float32(v))
+    f = S.f32(v)
     if f != f:
         return "uintBitsToFloat(0x7FC00000u)"
     if f in (float("inf"), float("-inf")):
         return "uintBitsToFloat(0x7F800000u)" if f > 0 else "uintBitsToFloat(0xFF800000u)"
-    r = str(np.float32(f))          # shortest text that round-trips in float32
+    r = S.f32_str(f)                # shortest text that round-trips in float32 (numpy's)
     if "e" in r or "E" in r:
         mant, _, exp = r.partition("e")
         if "." not in mant:

@@ -27,18 +27,26 @@ Invariants:
 """
 from __future__ import annotations
 
+import contextlib
+import math
 import re
+import sys
 from dataclasses import dataclass
-from typing import Any, Callable
-
-import numpy as np
+from typing import TYPE_CHECKING, Any, Callable
 
 from fxc.front import ast
+from fxc.lazy import lazy
 from fxc.sema import intrinsics as I
 from fxc.sema import rules as R
+from fxc.sema import scalar as S
 from fxc.sema import types as T
 from fxc.sema.rules import wrap_int
 from fxc.sema.types import BOOL, DOUBLE, FLOAT, INT, UINT, Numeric, Type
+
+if TYPE_CHECKING:
+    import numpy as np
+else:
+    np = lazy("numpy")  # imported on first use (fxc/lazy.py)
 
 __all__ = ["Const", "NotConstant", "Sym", "Folder", "evaluate", "const_of", "convert_const",
            "make_const",
@@ -68,6 +76,15 @@ class NotConstant(Exception):
         self.reason = reason
 
 
+def _quiet() -> Any:
+    """numpy's floating-point warnings off while folding, once numpy is in use: the common
+    folds (``fxc.sema.scalar``) do not import it, and the numpy paths (``rules``, intrinsic
+    references) silence their own."""
+    if "numpy" in sys.modules:
+        return np.errstate(all="ignore")
+    return contextlib.nullcontext()
+
+
 # --------------------------------------------------------------------------------------------
 # Constants as numpy arrays
 
@@ -87,9 +104,28 @@ def make_const(t: Type, arr: np.ndarray) -> Const:
 
 def convert_const(c: Const, dst: Type) -> Const | None:
     """``c`` converted to ``dst``: a scalar splats, vectors and matrices truncate, the base
-    converts by ``rules.convert``; None when the shapes do not convert."""
+    converts by ``rules.convert`` (``fxc.sema.scalar``, its numpy-free twin); None when the
+    shapes do not convert."""
     if not isinstance(dst, Numeric) or not isinstance(c.type, Numeric):
         return None
+    src, vals = c.type.base, c.values
+    if len(vals) == 1 and dst.size > 1:
+        vals = vals * dst.size
+    elif c.type.is_matrix and dst.is_matrix:
+        cols = c.type.cols
+        if len(vals) != c.type.rows * cols:
+            return _convert_const_np(c, dst)            # numpy's reshape error, as before
+        vals = tuple(vals[r * cols + k] for r in range(min(dst.rows, c.type.rows))
+                     for k in range(min(dst.cols, cols)))
+    elif len(vals) >= dst.size:
+        vals = vals[:dst.size]
+    else:
+        return None
+    return Const(dst, tuple(S.convert(v, src, dst.base) for v in vals))
+
+
+def _convert_const_np(c: Const, dst: Numeric) -> Const | None:
+    assert isinstance(c.type, Numeric)
     arr = const_array(c)
     if arr.size == 1 and dst.size > 1:
         arr = np.repeat(arr, dst.size)
@@ -126,8 +162,12 @@ def fold_call(row: I.Intrinsic, sig: I.Sig, args: list[Const]) -> Const | None:
 
 
 def unary_const(op: str, c: Const, t: Numeric) -> Const:
-    return make_const(t, R.convert(R.unary(op, const_array(c), c.type.base
-                                           if isinstance(c.type, Numeric) else "float"), t.base))
+    base = c.type.base if isinstance(c.type, Numeric) else "float"
+    out: list[Any] = []
+    for v in c.values:
+        r, rbase = S.unary(op, v, base)
+        out.append(S.convert(r, rbase, t.base))
+    return Const(t, tuple(out))
 
 
 def binary_const(op: str, ca: Const, cb: Const, t: Numeric) -> Const | None:
@@ -148,14 +188,18 @@ def binary_const(op: str, ca: Const, cb: Const, t: Numeric) -> Const | None:
 
 def construct_const(t: Numeric, parts: list[Const]) -> Const:
     """``floatN(a, b, ...)``: the components of the parts in order, each converted to the base."""
-    vals: list[Any] = []
-    for c in parts:
-        vals.extend(R.convert(const_array(c), t.base).ravel().tolist())
+    vals = _converted(parts, t.base)
     if len(vals) == 1 and t.size > 1:
         vals = vals * t.size
     if len(vals) != t.size:
         raise ValueError(f"'{t}' needs {t.size} components, got {len(vals)}")
-    return make_const(t, R.convert(np.array(vals), t.base))
+    return Const(t, tuple(vals))
+
+
+def _converted(parts: list[Const], base: str) -> list[Any]:
+    """The components of ``parts`` in order, each converted to ``base``."""
+    return [S.convert(v, c.type.base if isinstance(c.type, Numeric) else "float", base)
+            for c in parts for v in c.values]
 
 
 def flat_const(t: Type, parts: list[Const]) -> Const | None:
@@ -164,12 +208,10 @@ def flat_const(t: Type, parts: list[Const]) -> Const | None:
         t.elem.base if isinstance(t, T.ArrayType) and isinstance(t.elem, Numeric) else None)
     if base is None:
         return None
-    vals: list[Any] = []
-    for c in parts:
-        vals.extend(R.convert(const_array(c), base).ravel().tolist())
+    vals = _converted(parts, base)
     if isinstance(t, Numeric) and len(vals) != t.size:
         return None
-    return make_const(t, np.array(vals, dtype=np_dtype(base)))
+    return Const(t, tuple(vals))
 
 
 # --------------------------------------------------------------------------------------------
@@ -194,7 +236,7 @@ class Folder:
         if id(e) in self.cache:
             return self.cache[id(e)]
         try:
-            with np.errstate(all="ignore"):
+            with _quiet():
                 c = self._fold(e)
         except (R.DivisionByZero, ValueError, TypeError, IndexError, OverflowError):
             c = None
@@ -229,7 +271,7 @@ class Folder:
             return Const(tt, (wrap_int(e.value, isinstance(tt, Numeric) and tt.base == "uint"),))
         if isinstance(e, ast.FloatLit):
             tt = t or FLOAT
-            return Const(tt, (float(R.convert(np.float64(e.value), tt.base
+            return Const(tt, (float(S.convert(e.value, "double", tt.base
                                               if isinstance(tt, Numeric) else "float")),))
         if isinstance(e, ast.BoolLit):
             return Const(BOOL, (e.value,))
@@ -303,7 +345,7 @@ def _from_python(v: Any) -> Any:
     if isinstance(v, int):
         return Const(UINT if v >= 2**31 else INT, (wrap_int(v, v >= 2**31),))
     if isinstance(v, float):
-        return Const(FLOAT, (float(np.float32(v)),))
+        return Const(FLOAT, (S.f32(v),))
     if isinstance(v, list):
         items = [_from_python(x) for x in v]
         if not items or not all(isinstance(x, Const) for x in items):
@@ -311,7 +353,9 @@ def _from_python(v: Any) -> Any:
         base = "bool"
         for x in items:
             base = T.common_base(base, x.type.base)
-        vals = [R.convert(const_array(x), base).item() for x in items]
+        vals = [S.convert(x.values[0], x.type.base, base) if len(x.values) == 1
+                and isinstance(x.type, Numeric) else R.convert(const_array(x), base).item()
+                for x in items]
         return Const(Numeric(base, 1, len(vals), "vector"), tuple(vals))
     raise NotConstant(None, "not a number")
 
@@ -357,11 +401,11 @@ def _py(x: Any, base: str) -> Any:
 
 def f32_plain(x: float) -> float:
     """A float32 value as the shortest decimal that reads back as it (0.1, not 0.100000001)."""
-    f = np.float32(x)
-    if not np.isfinite(f):
-        return float(f)
-    s = float(str(f))
-    return s if np.float32(s) == f else float(f)
+    f = S.f32(x)
+    if not math.isfinite(f):
+        return f
+    s = float(S.f32_str(f))
+    return s if S.f32(s) == f else f
 
 
 def _num(v: Any, e: object) -> Const:
@@ -378,7 +422,7 @@ class _Eval:
 
     def eval(self, e: object) -> Any:
         try:
-            with np.errstate(all="ignore"):
+            with _quiet():
                 return self._eval(e)
         except R.DivisionByZero as err:
             raise NotConstant(e, str(err)) from None
@@ -389,7 +433,7 @@ class _Eval:
             return Const(UINT if u else INT, (wrap_int(e.value, u),))
         if isinstance(e, ast.FloatLit):
             t = DOUBLE if e.suffix.lower() == "l" else FLOAT
-            return Const(t, (float(R.convert(np.float64(e.value), t.base)),))
+            return Const(t, (float(S.convert(e.value, "double", t.base)),))
         if isinstance(e, ast.BoolLit):
             return Const(BOOL, (e.value,))
         if isinstance(e, ast.StringLit):
@@ -537,10 +581,13 @@ def to_base(base: str, v: Any) -> Any:
     if isinstance(v, (Sym, str, list)) or v is None:
         return v
     b = _BASE.get(base, base)
-    if b in R.INT_BASES and isinstance(v, float) and not np.isfinite(v):
+    if b in R.INT_BASES and isinstance(v, float) and not math.isfinite(v):
         raise ValueError(f"{v} does not fit '{base}'")
     src = "bool" if isinstance(v, bool) else ("float" if isinstance(v, float) else "int")
-    arr = np.array(v, dtype=np.float64 if src == "float" else np.int64)
+    if src == "float" or -2**53 <= v <= 2**53:      # exact as float64 and int64: no numpy
+        return _py(S.convert(v if src == "float" else int(v),
+                             "double" if src == "float" else "int", b), b)
+    arr = np.array(v, dtype=np.int64)
     return _py(R.convert(arr, b).item(), b)
 
 

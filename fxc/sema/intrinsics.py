@@ -48,12 +48,16 @@ Texture-object methods (``tex.Sample(...)``) are in ``fxc.sema.methods``.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Callable, Protocol, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Protocol, Sequence
 
-import numpy as np
-
+from fxc.lazy import lazy
 from fxc.sema import types as T
 from fxc.sema.types import FLOAT, INT, Numeric, ObjectType, Type
+
+if TYPE_CHECKING:
+    import numpy as np
+else:
+    np = lazy("numpy")  # imported on first use (fxc/lazy.py)
 
 
 @dataclass(frozen=True, slots=True)
@@ -693,6 +697,12 @@ def _all_any(fn: str) -> Ref:
     return ref
 
 
+def _np(name: str) -> Callable[..., Any]:
+    """numpy's function ``name``, looked up at the call: the table is built at import without
+    importing numpy (fxc/lazy.py), which only folding and the interpreter need."""
+    return lambda *a: getattr(np, name)(*a)
+
+
 def r1(f: Callable[[np.ndarray], np.ndarray]) -> Ref:
     return lambda a, sig, profile: f(a[0])
 
@@ -723,27 +733,28 @@ def _add(name: str, arity: tuple[int, ...], resolve: Resolve, lower: Lower,
 
 
 _UNARY_ROWS: list[tuple[str, str, Callable[[np.ndarray], np.ndarray]]] = [
-        ("acos", "acos", np.arccos), ("asin", "asin", np.arcsin), ("atan", "atan", np.arctan),
-        ("ceil", "ceil", np.ceil), ("cos", "cos", np.cos), ("cosh", "cosh", np.cosh),
-        ("degrees", "degrees", np.degrees), ("exp", "exp", np.exp), ("exp2", "exp2", np.exp2),
-        ("floor", "floor", np.floor), ("frac", "fract", _fract), ("log", "log", np.log),
-        ("log2", "log2", np.log2), ("radians", "radians", np.radians),
-        ("rsqrt", "inversesqrt", lambda x: 1 / np.sqrt(x)), ("sin", "sin", np.sin),
-        ("sinh", "sinh", np.sinh), ("sqrt", "sqrt", np.sqrt), ("tan", "tan", np.tan),
-        ("tanh", "tanh", np.tanh), ("trunc", "trunc", np.trunc)]
+        ("acos", "acos", _np("arccos")), ("asin", "asin", _np("arcsin")),
+        ("atan", "atan", _np("arctan")), ("ceil", "ceil", _np("ceil")), ("cos", "cos", _np("cos")),
+        ("cosh", "cosh", _np("cosh")), ("degrees", "degrees", _np("degrees")),
+        ("exp", "exp", _np("exp")), ("exp2", "exp2", _np("exp2")), ("floor", "floor", _np("floor")),
+        ("frac", "fract", _fract), ("log", "log", _np("log")), ("log2", "log2", _np("log2")),
+        ("radians", "radians", _np("radians")),
+        ("rsqrt", "inversesqrt", lambda x: 1 / np.sqrt(x)), ("sin", "sin", _np("sin")),
+        ("sinh", "sinh", _np("sinh")), ("sqrt", "sqrt", _np("sqrt")), ("tan", "tan", _np("tan")),
+        ("tanh", "tanh", _np("tanh")), ("trunc", "trunc", _np("trunc"))]
 for _n, _g, _f in _UNARY_ROWS:
     _add(_n, (1,), cw(1), call(_g), r1(_f))
 for _n, _g in [("ddx", "dFdx"), ("ddy", "dFdy"), ("ddx_coarse", "dFdx"), ("ddy_coarse", "dFdy"),
                ("ddx_fine", "dFdx"), ("ddy_fine", "dFdy"), ("fwidth", "fwidth")]:
     _add(_n, (1,), cw(1), call(_g), _derivative, fold=False)
-_add("abs", (1,), cw(1, keep_int=True), call("abs"), r1(np.abs))
-_add("sign", (1,), cw(1, keep_int=True), call("sign"), r1(np.sign))
+_add("abs", (1,), cw(1, keep_int=True), call("abs"), r1(_np("abs")))
+_add("sign", (1,), cw(1, keep_int=True), call("sign"), r1(_np("sign")))
 # IEEE minNum/maxNum (D3D10): a NaN operand loses.
-_add("min", (2,), cw(2, keep_int=True), call("min"), r2(np.fmin))
-_add("max", (2,), cw(2, keep_int=True), call("max"), r2(np.fmax))
+_add("min", (2,), cw(2, keep_int=True), call("min"), r2(_np("fmin")))
+_add("max", (2,), cw(2, keep_int=True), call("max"), r2(_np("fmax")))
 _add("clamp", (3,), cw(3, keep_int=True), call("clamp"),
      r3(lambda x, a, b: np.fmin(np.fmax(x, a), b)))
-_add("atan2", (2,), cw(2), call("atan"), r2(np.arctan2))
+_add("atan2", (2,), cw(2), call("atan"), r2(_np("arctan2")))
 _add("pow", (2,), cw(2), call("pow"), r2(_pow))
 _add("step", (2,), cw(2), call("step"), r2(lambda a, x: (x >= a).astype(x.dtype)))
 _add("lerp", (3,), cw(3), call("mix"), r3(lambda a, b, s: a + s * (b - a)))
@@ -754,17 +765,17 @@ _add("fmod", (2,), cw(2), helper_call(
     r2(lambda x, y: x - y * np.trunc(x / y)))
 _add("log10", (1,), cw(1), helper_call(
     "fxc_log10", "{T} fxc_log10({T} x) {{ return log2(x) * 0.30102999566398120; }}"),
-    r1(np.log10))
+    r1(_np("log10")))
 _add("rcp", (1,), cw(1), lambda ctx, a, sig, ts: f"(1.0 / {a[0]})", r1(lambda x: 1 / x))
 _add("mad", (3,), cw(3, keep_int=True), lambda ctx, a, sig, ts: f"({a[0]} * {a[1]} + {a[2]})",
      r3(lambda a, b, c: a * b + c))
 _add("ldexp", (2,), cw(2), lambda ctx, a, sig, ts: f"({a[0]} * exp2({a[1]}))",
      r2(lambda x, e: x * np.exp2(e)))
-_add("round", (1,), cw(1), _lower_round, r1(np.rint))      # ties to even, as roundEven
+_add("round", (1,), cw(1), _lower_round, r1(_np("rint")))  # ties to even, as roundEven
 _add("saturate", (1,), cw(1), _lower_saturate, r1(_saturate))
-_add("isnan", (1,), _resolve_float_to_bool, call("isnan"), r1(np.isnan))
-_add("isinf", (1,), _resolve_float_to_bool, call("isinf"), r1(np.isinf))
-_add("isfinite", (1,), _resolve_float_to_bool, _lower_isfinite, r1(np.isfinite))
+_add("isnan", (1,), _resolve_float_to_bool, call("isnan"), r1(_np("isnan")))
+_add("isinf", (1,), _resolve_float_to_bool, call("isinf"), r1(_np("isinf")))
+_add("isfinite", (1,), _resolve_float_to_bool, _lower_isfinite, r1(_np("isfinite")))
 _add("all", (1,), _resolve_all_any, _lower_all_any("all"), _all_any("all"))
 _add("any", (1,), _resolve_all_any, _lower_all_any("any"), _all_any("any"))
 # clip discards the pixel: the interpreter applies it to its lane mask (no value, no fold).

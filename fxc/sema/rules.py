@@ -35,7 +35,12 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
+from fxc.lazy import lazy
+
+if TYPE_CHECKING:
+    import numpy as np
+else:
+    np = lazy("numpy")  # imported on first use (fxc/lazy.py)
 
 if TYPE_CHECKING:
     from fxc.sema.types import Numeric
@@ -49,8 +54,11 @@ class DivisionByZero(ArithmeticError):
     """An integer ``/`` or ``%`` by zero while folding."""
 
 
-def dtype(base: str, float_dtype: Any = np.float32) -> Any:
-    """The numpy dtype of an HLSL base; ``half`` and ``float`` use ``float_dtype``."""
+def dtype(base: str, float_dtype: Any = None) -> Any:
+    """The numpy dtype of an HLSL base; ``half`` and ``float`` use ``float_dtype`` (default
+    float32; None, so that defining this does not import numpy)."""
+    if float_dtype is None:
+        float_dtype = np.float32
     if base == "bool":
         return np.bool_
     if base == "int":
@@ -68,7 +76,7 @@ def wrap_int(v: int, unsigned: bool) -> int:
     return v if unsigned or v < 2**31 else v - 2**32
 
 
-def convert(a: Any, dst: str, float_dtype: Any = np.float32) -> np.ndarray:
+def convert(a: Any, dst: str, float_dtype: Any = None) -> np.ndarray:
     """``a`` converted to base ``dst`` (see the module docstring for the rules)."""
     a = np.asarray(a)
     with np.errstate(all="ignore"):

@@ -9,12 +9,14 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from fxc.diagnostics import Diagnostics, FxcError
-from fxc.effect.model import Effect
 from fxc.limits import DEFAULT as DEFAULT_LIMITS, Limits, limit_hint, looks_like_effect
 from fxc.source import Origin
+
+if TYPE_CHECKING:   # annotations only: a cache hit reads sources through here without the model
+    from fxc.effect.model import Effect
 
 
 @dataclass(slots=True)

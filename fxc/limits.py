@@ -119,6 +119,26 @@ _EFFECT_START = frozenset("""
 """.split())
 
 
+def not_an_effect(path: str) -> str | None:
+    """Why ``path`` is plainly not an .fx effect (a scene file, binary data), else None: such
+    input would otherwise get a stream of preprocessor errors quoting binary bytes. (Here,
+    beside ``looks_like_effect``, so ``fxc compile`` checks it before importing a stage.)"""
+    if path.lower().endswith(".toml"):
+        return (f"'{path}' is a scene file (TOML), not an effect: render it with "
+                f"'fxc render {path} -o out.png'")
+    try:
+        with open(path, "rb") as f:
+            head = f.read(4096)
+    except OSError:
+        return None                    # the front end reports unreadable files (E0001)
+    if head[:2] in (b"\xff\xfe", b"\xfe\xff"):
+        return (f"'{path}' is UTF-16 text; effects are read as UTF-8 or ANSI (as by fxc.exe): "
+                f"convert it, e.g. 'iconv -f UTF-16 -t UTF-8'")
+    if b"\0" in head:
+        return f"'{path}' is not a text file (binary data), not an .fx effect"
+    return None
+
+
 def looks_like_effect(text: str) -> bool:
     """Whether ``text`` could be HLSL effect source (an include or main file): empty or only
     comments, or its first token is a preprocessor line, a type or a declaration keyword."""

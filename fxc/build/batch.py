@@ -17,8 +17,6 @@ Invariants:
 from __future__ import annotations
 
 import os
-import pickle
-import signal
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
@@ -55,6 +53,7 @@ def _warm_up() -> None:
 
 
 def _child(conn: "Connection", path: str, opts: JobOptions) -> None:
+    import pickle
     try:
         result = compile_one(path, opts)
         conn.send_bytes(pickle.dumps(result, protocol=pickle.HIGHEST_PROTOCOL))
@@ -63,6 +62,7 @@ def _child(conn: "Connection", path: str, opts: JobOptions) -> None:
 
 
 def _died(path: str, exitcode: int | None) -> JobResult:
+    import signal
     if exitcode is not None and exitcode < 0:
         try:
             what = f"was killed by {signal.Signals(-exitcode).name}"
@@ -90,6 +90,7 @@ def run(paths: list[str], opts: JobOptions, *, jobs: int = 1, isolate: bool = Fa
             done(i, compile_one(p, opts))
         return [r for r in results if r is not None]
     import multiprocessing        # only here: its import costs more than a cache hit
+    import pickle
     from multiprocessing.connection import Connection, wait
     _warm_up()
     methods = multiprocessing.get_all_start_methods()

@@ -196,7 +196,7 @@ def unpack_diagnostics(data: list[Any], files: list[str]) -> list[Any]:
 def _not_an_effect(path: str) -> Diagnostics | None:
     """E0001 for input that is plainly not an effect (a scene, binary, UTF-16); None for one
     to compile."""
-    from fxc.cli.info import not_an_effect
+    from fxc.limits import not_an_effect
     why = not_an_effect(path)
     return _error("E0001", why) if why else None
 

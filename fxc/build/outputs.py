@@ -19,7 +19,6 @@ from __future__ import annotations
 import json
 import os
 import re
-import tempfile
 
 MANIFEST = "manifest.json"
 
@@ -32,6 +31,7 @@ def _umask() -> int:
 
 def write_atomic(path: str, data: str | bytes) -> None:
     """Write ``path`` through a temp file in its folder and ``os.replace``."""
+    import tempfile   # only when writing: an unchanged output (a cache hit's) needs none
     folder = os.path.dirname(os.path.abspath(path))
     os.makedirs(folder, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=folder, prefix=".fxc-", suffix=".tmp")

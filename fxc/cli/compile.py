@@ -19,9 +19,9 @@ same output folder (E0508), a target that does not exist (E0707), ``-E`` without
 """
 from __future__ import annotations
 
+import itertools
 import os
 import sys
-import tempfile
 from typing import Any
 
 from fxc.diagnostics import CODES, Diagnostics, FxcError
@@ -52,13 +52,25 @@ def check_output_dir(out: str) -> None:
         raise _fail("E0507", f"cannot create output folder '{out}': '{probe}' is a file, "
                              "not a folder")
     try:
-        fd, tmp = tempfile.mkstemp(dir=probe, prefix=".fxc-probe-")
-        os.close(fd)
-        os.unlink(tmp)
+        _probe(probe)
     except OSError as e:
         what = "write to output folder" if probe == path else "create output folder"
         raise _fail("E0507", f"cannot {what} '{out}': {e.strerror or e} (in '{probe}')") \
             from None
+
+
+def _probe(folder: str) -> None:
+    """Create and remove a file in ``folder`` (OSError when that fails). os.open with O_EXCL,
+    not tempfile: its import costs a cache hit several milliseconds."""
+    for n in itertools.count():
+        tmp = os.path.join(folder, f".fxc-probe-{os.getpid()}-{n}")
+        try:
+            fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+        except FileExistsError:
+            continue
+        os.close(fd)
+        os.unlink(tmp)
+        return
 
 
 def expand_inputs(inputs: list[str]) -> list[tuple[str, str]]:

@@ -18,31 +18,13 @@ from fxc.api import Compilation, build, compile_all, front_end
 from fxc.cli.options import limits_of, parse_defines
 from fxc.diagnostics import Diagnostics, FxcError, Severity
 from fxc.effect.model import Annotation, Effect, ScriptCommand
+from fxc.limits import not_an_effect  # noqa: F401  (also fxc.cli.render's)
 
 
 def run(args: Any) -> int:
     if args.command == "check":
         return check(args)
     return info(args)
-
-
-def not_an_effect(path: str) -> str | None:
-    """Why ``path`` is plainly not an .fx effect (a scene file, binary data), else None: such
-    input would otherwise get a stream of preprocessor errors quoting binary bytes."""
-    if path.lower().endswith(".toml"):
-        return (f"'{path}' is a scene file (TOML), not an effect: render it with "
-                f"'fxc render {path} -o out.png'")
-    try:
-        with open(path, "rb") as f:
-            head = f.read(4096)
-    except OSError:
-        return None                    # the front end reports unreadable files (E0001)
-    if head[:2] in (b"\xff\xfe", b"\xfe\xff"):
-        return (f"'{path}' is UTF-16 text; effects are read as UTF-8 or ANSI (as by fxc.exe): "
-                f"convert it, e.g. 'iconv -f UTF-16 -t UTF-8'")
-    if b"\0" in head:
-        return f"'{path}' is not a text file (binary data), not an .fx effect"
-    return None
 
 
 def _load(args: Any) -> tuple[Compilation | None, Effect | None, Diagnostics]:

@@ -1,0 +1,106 @@
+"""What ``fxc compile`` does before it answers, counted (never timed): the modules a process
+imports and the glslangValidator processes it starts (issue 12's start-up goals).
+
+Each case runs the command in a fresh interpreter and lists ``sys.modules`` at the end, so an
+eager import anywhere on the path (a module-level ``import numpy``, a table that reads
+``np.sin`` at import) fails here by name.
+"""
+from __future__ import annotations
+
+import json
+import os
+import pathlib
+import stat
+import subprocess
+import sys
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+PHONG = str(ROOT / "samples" / "phong.fx")
+BLOOM = str(ROOT / "samples" / "bloom.fx")
+
+# Never needed to compile: the runtime's and the terminal's libraries, the worker machinery.
+NEVER = {"numpy", "moderngl", "glcontext", "OpenImageIO", "rich", "multiprocessing",
+         "concurrent.futures.process", "fxc.runtime", "fxc.analysis"}
+# Not needed to answer from the cache: the compiler after the preprocessor.
+NOT_ON_A_HIT = NEVER | {"lark", "fxc.front.parse", "fxc.front.ast", "fxc.sema.check",
+                        "fxc.effect.model", "fxc.effect.build", "fxc.ir.lower", "fxc.back.glsl",
+                        "fxc.back.targets", "threading", "tempfile", "pickle"}
+
+_PROBE = ("import json, sys\n"
+          "from fxc.cli import main\n"
+          "rc = main(sys.argv[1:])\n"
+          "print(json.dumps({'rc': rc, 'modules': sorted(sys.modules)}))\n")
+
+
+def _modules(args: list[str], env: dict[str, str]) -> set[str]:
+    r = subprocess.run([sys.executable, "-c", _PROBE, *args], env=env, capture_output=True,
+                       text=True, timeout=300)
+    out = json.loads(r.stdout.strip().splitlines()[-1])
+    assert out["rc"] == 0, r.stderr
+    return set(out["modules"])
+
+
+def _loaded(modules: set[str], names: set[str]) -> list[str]:
+    return sorted(m for m in modules if m in names or any(m.startswith(n + ".") for n in names))
+
+
+@pytest.fixture
+def env(tmp_path: pathlib.Path) -> dict[str, str]:
+    return dict(os.environ, FXC_CACHE_DIR=str(tmp_path / "cache"))
+
+
+@pytest.mark.tools("glslangValidator")
+@pytest.mark.parametrize("target", ["glsl330", "spirv"])
+def test_a_compile_imports_no_numpy_runtime_or_terminal_library(tmp_path, env, target):
+    mods = _modules(["compile", PHONG, "--all", "-T", target, "-o", str(tmp_path / "o"), "-q",
+                     "--no-cache"], env)
+    assert "fxc.sema.check" in mods and "fxc.back.glsl" in mods      # it did compile
+    assert _loaded(mods, NEVER) == []
+
+
+@pytest.mark.tools("glslangValidator")
+def test_a_cache_hit_answers_without_the_compiler(tmp_path, env):
+    args = ["compile", PHONG, "--all", "-T", "spirv", "-o", str(tmp_path / "o"), "-q"]
+    first = _modules(args, env)
+    assert "fxc.sema.check" in first                                   # the miss compiled
+    hit = _modules(args, env)
+    assert "fxc.cache" in hit and "fxc.front.preprocess" in hit         # the key was made
+    assert _loaded(hit, NOT_ON_A_HIT) == []
+    assert (tmp_path / "o" / "manifest.json").is_file()
+
+
+@pytest.mark.tools("glslangValidator")
+def test_check_and_a_batch_need_no_numpy_either(tmp_path, env):
+    assert _loaded(_modules(["check", PHONG], env), NEVER) == []
+    mods = _modules(["compile", PHONG, BLOOM, "--all", "-o", str(tmp_path / "b"), "-q",
+                     "--no-cache"], env)
+    assert _loaded(mods, NEVER) == []
+
+
+def _counting_glslang(tmp_path: pathlib.Path) -> tuple[pathlib.Path, pathlib.Path]:
+    import shutil
+    real = shutil.which("glslangValidator")
+    assert real is not None
+    log = tmp_path / "launches.log"
+    shim = tmp_path / "glslangValidator"
+    shim.write_text(f"#!/bin/sh\necho launch >> '{log}'\nexec '{real}' \"$@\"\n")
+    shim.chmod(shim.stat().st_mode | stat.S_IEXEC)
+    return shim, log
+
+
+@pytest.mark.tools("glslangValidator")
+@pytest.mark.parametrize("target", ["glsl330", "spirv"])
+def test_one_glslang_process_per_pass_and_none_on_a_hit(tmp_path, env, target):
+    shim, log = _counting_glslang(tmp_path)
+    env = dict(env, FXC_GLSLANGVALIDATOR=str(shim))
+    out = tmp_path / "o"
+    args = ["compile", BLOOM, "--all", "-T", target, "-o", str(out), "-q"]
+    _modules(args, env)
+    passes = len(json.loads((out / "manifest.json").read_text())["programs"])
+    assert passes >= 3
+    assert log.read_text().count("launch") == passes   # both stages in one run, each pass once
+    log.unlink()
+    _modules(args, env)
+    assert not log.exists()                              # a hit runs no tool

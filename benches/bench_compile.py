@@ -17,7 +17,14 @@ Then one process compiles every sample cold (``fxc compile samples/ -T T -o DIR 
 timed whole, divided by the entry points it compiled (goal <= 3.2 ms per entry point).
 
 Goals (issue 12): small effect to GLSL 330 well under 0.3 s; spirv/glslang <= 0.5; batch cold
-<= 3.2 ms per entry point; cache hit <= 80 ms. Each is printed with its measured value.
+<= 3.2 ms per entry point; cache hit <= 80 ms. Each is printed with its measured value, with
+the bare interpreter's start-up (``python -c pass``, and ``-S``: without site, i.e. without the
+editable install's import finder, which a pip-installed fxc does not have) for scale, and the
+load average before and after (the numbers mean little on a loaded machine).
+
+The child processes run with bytecode caching on (``PYTHONDONTWRITEBYTECODE`` removed, the
+first warm-up run writes the .pyc files), as an installed package has them: without .pyc every
+process recompiles every module it imports, which more than doubles a compile's start-up.
 
 Usage: python benches/bench_compile.py [--repeats N] [--quick] [samples/x.fx ...]
 """
@@ -122,7 +129,9 @@ def main(argv: list[str] | None = None) -> int:
         paths, repeats = paths[:2], 1
     work = tempfile.mkdtemp(prefix="fxc-bench-")
     env = dict(os.environ, FXC_CACHE_DIR=os.path.join(work, "cache"))
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
     start = time.perf_counter()
+    load_before = os.getloadavg()
     rows, ratios, hits, glsl_small = [], [], [], []
     try:
         # the parser table is built once (like any first run after an install), not timed
@@ -148,6 +157,8 @@ def main(argv: list[str] | None = None) -> int:
                          f"{spirv[0]:.0f} / {spirv[1]:.0f}", f"{hit[0]:.0f} / {hit[1]:.0f}",
                          f"{ref[0]:.0f} / {ref[1]:.0f}",
                          f"{spirv[0] / ref[0]:.2f} / {spirv[1] / ref[1]:.2f}"])
+        bare = timed([sys.executable, "-c", "pass"], repeats, env)
+        no_site = timed([sys.executable, "-S", "-c", "pass"], repeats, env)
         batch = []
         for target in ("glsl330", "spirv"):
             bout = pathlib.Path(work) / f"batch-{target}"
@@ -158,9 +169,10 @@ def main(argv: list[str] | None = None) -> int:
             batch.append((target, ms, n))
     finally:
         shutil.rmtree(work, ignore_errors=True)
-    load = os.getloadavg()[0]
+    load = os.getloadavg()
     print(f"## bench_compile: whole processes, wall / CPU ms (medians of {repeats} runs; "
-          f"load average {load:.1f} on {os.cpu_count()} cores)\n")
+          f"load average {load_before[0]:.1f} before, {load[0]:.1f} after (5 min: "
+          f"{load[1]:.1f}) on {os.cpu_count()} cores)\n")
     print(table(["effect", "entry points", "fxc glsl330", "fxc spirv", "fxc spirv cache hit",
                  "glslang HLSL->SPIR-V", "spirv / glslang"], rows))
     print()
@@ -177,6 +189,9 @@ def main(argv: list[str] | None = None) -> int:
     print(f"- cache hit: wall {min(h[0] for h in hits):.0f} .. {max(h[0] for h in hits):.0f} ms,"
           f" CPU {min(h[1] for h in hits):.0f} .. {max(h[1] for h in hits):.0f} ms "
           "(goal <= 80)")
+    print(f"- for scale, the bare interpreter: `python -c pass` {bare[0]:.0f} / {bare[1]:.0f} ms, "
+          f"`python -S -c pass` (no site, no editable-install finder) {no_site[0]:.0f} / "
+          f"{no_site[1]:.0f} ms")
     print(f"\ntotal bench time {time.perf_counter() - start:.1f} s")
     return 0
 

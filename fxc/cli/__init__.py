@@ -62,7 +62,17 @@ def _device(p: argparse.ArgumentParser) -> None:
     p.add_argument("--cpu", action="store_true", help="force the CPU (Mesa llvmpipe)")
 
 
-def build_parser() -> argparse.ArgumentParser:
+class _Unused:
+    """Stands in for a command's parser that this run does not need (``build_parser(only=)``)."""
+
+    def add_argument(self, *args: Any, **kwargs: Any) -> None:
+        pass
+
+
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The whole command line, or with ``only`` just that command's parser: argparse makes a
+    help formatter (and asks the terminal its size) for every option it adds, which cost a
+    cache hit more than reading its entry."""
     ap = argparse.ArgumentParser(prog="fxc", description="Effect-file (.fx) compiler and runtime.",
                                  epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--version", action="version", version=f"fxc {__version__}")
@@ -70,18 +80,21 @@ def build_parser() -> argparse.ArgumentParser:
                     help="print the folder of the CMake module (FxcEffects.cmake) and exit")
     sub = ap.add_subparsers(dest="command", metavar="COMMAND")
 
-    p = sub.add_parser("check", help="parse and check an effect; exit 1 on errors")
+    def add(name: str, **kwargs: Any) -> Any:
+        return sub.add_parser(name, **kwargs) if only in (None, name) else _Unused()
+
+    p = add("check", help="parse and check an effect; exit 1 on errors")
     p.add_argument("file")
     p.add_argument("-W", dest="werror", action="store_true", help="treat warnings as errors")
     _common(p)
 
-    p = sub.add_parser("info", help="print the effect model (rich table or --json)")
+    p = add("info", help="print the effect model (rich table or --json)")
     p.add_argument("file")
     p.add_argument("--json", action="store_true", help="print the Effect as JSON")
     p.add_argument("--registers", action="store_true", help="show the D3D constant register map")
     _common(p)
 
-    p = sub.add_parser("compile", help="compile effects to GLSL, SPIR-V, WGSL, MSL (+ manifest)",
+    p = add("compile", help="compile effects to GLSL, SPIR-V, WGSL, MSL (+ manifest)",
                        description="Compile effects (files, or folders of *.fx) to shader files "
                        "and a manifest. fxc.exe spellings are accepted too: /T /E /Fo /Fh /Vn "
                        "/D /I /nologo /O0-3 (/Zi is ignored with a note).")
@@ -111,12 +124,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-cache", action="store_true", help="do not read or write the cache")
     _common(p)
 
-    p = sub.add_parser("cache", help="show or empty the compile cache")
+    p = add("cache", help="show or empty the compile cache")
     p.add_argument("action", choices=["stats", "clean"])
     p.add_argument("--cache-dir", help="cache folder (default: $FXC_CACHE_DIR or the user "
                    "cache folder)")
 
-    p = sub.add_parser("render", help="render a scene (.toml) or an effect (.fx) headless")
+    p = add("render", help="render a scene (.toml) or an effect (.fx) headless")
     p.add_argument("input", help="scene .toml or effect .fx")
     p.add_argument("-o", "--output", required=True, help="output image (.png, .exr, ...)")
     p.add_argument("--size", help="output size WxH (default: the scene's, or the input image's)")
@@ -135,7 +148,7 @@ def build_parser() -> argparse.ArgumentParser:
     _device(p)
     _common(p)
 
-    p = sub.add_parser("demo", help="compile and render every sample to an output folder")
+    p = add("demo", help="compile and render every sample to an output folder")
     p.add_argument("samples", nargs="?", default="samples", help="folder of *.toml scenes")
     p.add_argument("-o", "--output", default="out", help="folder for the images (default: out)")
     p.add_argument("--isolate", action=argparse.BooleanOptionalAction, default=True,
@@ -149,7 +162,7 @@ def build_parser() -> argparse.ArgumentParser:
     _device(p)
     _policy(p)
 
-    p = sub.add_parser("stability", help="find source lines that make NaN/Inf on extreme inputs")
+    p = add("stability", help="find source lines that make NaN/Inf on extreme inputs")
     p.add_argument("file")
     p.add_argument("-t", "--technique", help="only this technique (default: all)")
     p.add_argument("-p", "--pass", dest="pass_name", help="only this pass")
@@ -170,7 +183,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "(relative) from float32 (default 0.01; 0: do not check)")
     _common(p)
 
-    p = sub.add_parser("accuracy", help="time a pass's pixel shader and compare with float64")
+    p = add("accuracy", help="time a pass's pixel shader and compare with float64")
     p.add_argument("file")
     p.add_argument("-t", "--technique", required=True)
     p.add_argument("-p", "--pass", dest="pass_name", help="pass (default: the first)")
@@ -180,7 +193,7 @@ def build_parser() -> argparse.ArgumentParser:
     _device(p)
     _common(p)
 
-    p = sub.add_parser("tradeoff", help="error against GPU time over variants of a technique",
+    p = add("tradeoff", help="error against GPU time over variants of a technique",
                        description="Render every combination of the --vary values, time each "
                        "on the GPU (median of --reps timer queries) and compare it with the "
                        "float64 image of the most accurate variant.")
@@ -203,7 +216,7 @@ def build_parser() -> argparse.ArgumentParser:
     _device(p)
     _common(p)
 
-    p = sub.add_parser("conformance", help="run .shader_test conformance files")
+    p = add("conformance", help="run .shader_test conformance files")
     p.add_argument("paths", nargs="+")
     p.add_argument("--json", action="store_true")
     p.add_argument("--report-only", action="store_true", help="exit 0 even when tests fail")
@@ -255,8 +268,8 @@ def _size_values(argv: list[str]) -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = build_parser()
     argv = list(sys.argv[1:] if argv is None else argv)
+    ap = build_parser(argv[0] if argv and argv[0] in COMMAND_MODULES else None)
     notes: list[str] = []
     if argv[:1] == ["compile"]:
         from fxc.cli.fxcexe import translate

@@ -7,6 +7,7 @@ eager import anywhere on the path (a module-level ``import numpy``, a table that
 """
 from __future__ import annotations
 
+import argparse
 import json
 import os
 import pathlib
@@ -104,3 +105,18 @@ def test_one_glslang_process_per_pass_and_none_on_a_hit(tmp_path, env, target):
     log.unlink()
     _modules(args, env)
     assert not log.exists()                              # a hit runs no tool
+
+
+def _sub(ap: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:
+    action = next(a for a in ap._actions if isinstance(a, argparse._SubParsersAction))
+    return dict(action.choices)
+
+
+@pytest.mark.parametrize("command", sorted(__import__("fxc.cli").cli.COMMAND_MODULES))
+def test_a_command_builds_only_its_own_parser_with_the_same_options(command, monkeypatch):
+    from fxc.cli import COMMAND_MODULES, build_parser
+    monkeypatch.setenv("COLUMNS", "100")
+    full, one = _sub(build_parser()), _sub(build_parser(command))
+    assert list(one) == [command]                        # the work: one parser, not all
+    assert sorted(full) == sorted(COMMAND_MODULES) and len(full) >= 9
+    assert one[command].format_help() == full[command].format_help()

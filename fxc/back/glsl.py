@@ -1,7 +1,9 @@
 """The GLSL writer: one lowered stage (``fxc.ir.lower.StageIR``) -> GLSL source text.
 
-Input:  a ``StageIR`` (what the entry point reaches, with names already chosen) and the
-        checker's side tables; ``GlslOptions`` pick the dialect.
+Input:  a ``StageIR`` (what the entry point reaches: functions and globals already named,
+        interface variables, samplers and entry arguments by semantics, spelled here by the
+        namer, fxc/back/glsl_namer.py) and the checker's side tables (types, and every
+        implicit conversion: ``cm.implicit``/``cm.op_types``); ``GlslOptions`` pick the dialect.
 Output: ``(code, line_map)``: the GLSL text and, for each emitted line that comes from a
         statement, the (file, line) of the .fx source (``StageSource.line_map``).
 
@@ -32,6 +34,7 @@ from typing import TYPE_CHECKING, Any, Sequence
 
 from fxc.back import glsl_flatten as F
 from fxc.back import glsl_matrix as M
+from fxc.back import glsl_namer as N
 # The dialect options, names and literals live in glsl_names; they are re-exported here, the
 # writer's public entry (fxc.ir.lower and the tests import them from fxc.back.glsl).
 from fxc.back.glsl_names import (const_code, EmitError, ESSL300, float_lit, GLSL330, GLSL450,
@@ -84,13 +87,6 @@ def _pad4(code: str, t: Type, flat: bool = False) -> str:
     return f"{v4}({code}, {tail})"
 
 
-_BUILTIN_TYPES = {"gl_FragCoord": T.vec("float", 4),
-                  "vec4(gl_FragCoord.xyz, 1.0 / gl_FragCoord.w)": T.vec("float", 4), "(gl_FragCoord.xy - 0.5)": T.vec("float", 2),
-                  "(gl_FrontFacing ? 1.0 : -1.0)": T.FLOAT, "gl_FrontFacing": T.BOOL,
-                  "gl_VertexID": T.INT, "gl_InstanceID": T.INT, "gl_VertexIndex": T.INT,
-                  "gl_InstanceIndex": T.INT, "0": T.INT}
-
-
 def _widen(w: StageWriter, code: str, src: Numeric, dst: Type) -> str:
     if isinstance(dst, Numeric) and dst.is_vector and src.size < dst.size and not src.is_matrix:
         pad = ["0.0"] * (dst.size - src.size)
@@ -104,7 +100,7 @@ def _widen(w: StageWriter, code: str, src: Numeric, dst: Type) -> str:
 def _access(ir: "StageIR", path: tuple[Any, ...], i_names: dict[Any, str]) -> str:
     code = i_names[path[0]]
     for p in path[1:]:
-        code += f"[{p}]" if isinstance(p, int) else f".{ir.field_name(p)}"
+        code += f"[{p}]" if isinstance(p, int) else f".{safe_name(p)}"
     return code
 
 
@@ -139,7 +135,8 @@ def _write_main(w: StageWriter, ir: "StageIR") -> None:
             continue
         if arg.kind in ("const", "uniform"):
             obj = isinstance(arg.param.type, ObjectType)
-            call.append(split_sampler(arg.code) if obj and w.o.separate_samplers else arg.code)
+            code = _arg_code(w, ir, arg)
+            call.append(split_sampler(code) if obj and w.o.separate_samplers else code)
             continue
         local = f"fxc_p{i}"
         names[i] = local
@@ -150,13 +147,14 @@ def _write_main(w: StageWriter, ir: "StageIR") -> None:
             continue
         if v.missing:
             src_code, src_t = "vec4(0.0, 0.0, 0.0, 1.0)", T.vec("float", 4)
-        elif v.decl_type is None:
-            src_code, src_t = v.glsl, _BUILTIN_TYPES[v.glsl]
-        elif v.decl_type.startswith("ivec"):
-            src_code, src_t = v.glsl, T.vec("int", 4)
+        elif v.kind == "builtin":
+            src_code, src_t = N.io_name(v, w.o.version), N.builtin_type(v)
+        elif v.flat:
+            src_code, src_t = N.io_name(v, w.o.version), T.vec("int", 4)
         else:
-            n = int(v.decl_type[3:]) if v.decl_type.startswith("vec") else 1
-            src_code, src_t = v.glsl, (T.vec("float", n) if n > 1 else T.FLOAT)
+            decl = N.io_decl_type(v) or "vec4"
+            n = int(decl[3:]) if decl.startswith("vec") else 1
+            src_code, src_t = N.io_name(v, w.o.version), (T.vec("float", n) if n > 1 else T.FLOAT)
         w.line(f"{_access(ir, v.path, names)} = {_widen(w, src_code, src_t, v.type)};")
     entry = ir.names[id(ir.entry)]
     if isinstance(ir.entry.ret, T.VoidType):
@@ -166,17 +164,18 @@ def _write_main(w: StageWriter, ir: "StageIR") -> None:
         w.line(f"{w.decl(ir.entry.ret, 'fxc_ret')} = {entry}({', '.join(call)});")
     for v in ir.outputs:
         val = _access(ir, v.path, names)
-        if v.glsl == "gl_Position":
+        name = N.io_name(v, w.o.version)
+        if v.builtin == "position":
             w.line(f"gl_Position = fxc_d3d_position({_pad4(val, v.type)});")
-        elif v.glsl in ("gl_FragDepth", "gl_PointSize"):
-            w.line(f"{v.glsl} = {w.convert(val, v.type, T.FLOAT)};")
+        elif v.builtin in ("depth", "point_size"):
+            w.line(f"{name} = {w.convert(val, v.type, T.FLOAT)};")
         else:
             out = _pad4(val, v.type, v.flat)
             if ir.stage == "vertex" and v.semantic.startswith("COLOR") and w._sm3() \
                     and w.profile[3] in "12":
                 # vs_1_x/vs_2_x colour outputs (oD0/oD1) are clamped to [0, 1] (D3D9).
                 out = f"clamp({out}, 0.0, 1.0)"
-            w.line(f"{v.glsl} = {out};")
+            w.line(f"{name} = {out};")
     w.indent -= 1
     w.line("}")
 
@@ -190,9 +189,17 @@ def _interp(v: Any, options: GlslOptions = GLSL330) -> str:
     return f"{q} " if q else ""
 
 
-def _sampler_type(b: Any) -> str:
-    t = {"1D": "sampler1D", "2D": "sampler2D", "3D": "sampler3D", "CUBE": "samplerCube"}[b.kind]
-    return t + ("Shadow" if b.shadow else "")
+def _arg_code(w: StageWriter, ir: "StageIR", arg: Any) -> str:
+    """A bound entry argument: the uniform, the global a compile argument names (converted
+    to the parameter's type), or the folded constant."""
+    if arg.kind == "uniform":
+        return ir.names[id(arg.param)]
+    if arg.source is not None:
+        code = ir.names[id(arg.source)]
+        if isinstance(arg.param.type, ObjectType):
+            return code
+        return w.convert(code, arg.source.type, arg.param.type)
+    return const_code(arg.value, arg.param.type) if arg.value is not None else "0"
 
 
 def _with_block_structs(structs: list[StructType], types: list[Type],
@@ -227,7 +234,7 @@ def write_stage(ir: "StageIR", cm: CheckedModule, options: GlslOptions,
         head.append(f"struct {ir.struct_names[st.name]}")
         head.append("{")
         for fld in st.fields:
-            head.append(f"    {w.decl(fld.type, ir.field_name(fld.name))};")
+            head.append(f"    {w.decl(fld.type, safe_name(fld.name))};")
         head.append("};")
     uniforms = [(s, ir.names[id(s)]) for s in ir.uniforms + ir.param_uniforms]
     ir.block_decls = [w.decl(s.type, n) for s, n in (ir.block_members or uniforms)]
@@ -252,34 +259,37 @@ def write_stage(ir: "StageIR", cm: CheckedModule, options: GlslOptions,
             head.append(f"uniform {w.decl(s.type, n)}{init};")
         head += [f"uniform {m};" for m in pa]
     for b in ir.samplers:
-        stype = _sampler_type(b)
+        stype = N.sampler_type(b.kind, b.shadow)
+        bn = N.sampler_name(b)
         if options.separate_samplers:
             tt = {"1D": "texture1D", "2D": "texture2D", "3D": "texture3D",
                   "CUBE": "textureCube"}[b.kind]
-            head.append(f"layout(binding = {1 + 2 * b.unit}) uniform {tt} {b.glsl}_t;")
+            head.append(f"layout(binding = {1 + 2 * b.unit}) uniform {tt} {bn}_t;")
             head.append(f"layout(binding = {2 + 2 * b.unit}) uniform "
-                        f"{'samplerShadow' if b.shadow else 'sampler'} {b.glsl}_s;")
+                        f"{'samplerShadow' if b.shadow else 'sampler'} {bn}_s;")
         elif options.version >= 420:
-            head.append(f"layout(binding = {b.unit}) uniform {stype} {b.glsl};")
+            head.append(f"layout(binding = {b.unit}) uniform {stype} {bn};")
         else:
-            head.append(f"uniform {stype} {b.glsl};")
+            head.append(f"uniform {stype} {bn};")
     loc450 = options.version >= 450
     for v in ir.inputs:
-        if v.decl_type is None or v.missing:
+        if v.kind == "builtin" or v.missing:
             continue
+        decl, name = N.io_decl_type(v), N.io_name(v, options.version)
         if ir.stage == "vertex":
-            head.append(f"layout(location = {v.location}) in {v.decl_type} {v.glsl};")
+            head.append(f"layout(location = {v.location}) in {decl} {name};")
         else:
             lay = f"layout(location = {v.location}) " if loc450 else ""
-            head.append(f"{lay}{_interp(v, options)}in {v.decl_type} {v.glsl};")
+            head.append(f"{lay}{_interp(v, options)}in {decl} {name};")
     for v in ir.outputs:
-        if v.decl_type is None:
+        if v.kind == "builtin":
             continue
+        decl, name = N.io_decl_type(v), N.io_name(v, options.version)
         if ir.stage == "vertex":
             lay = f"layout(location = {v.location}) " if loc450 else ""
-            head.append(f"{lay}{_interp(v, options)}out {v.decl_type} {v.glsl};")
+            head.append(f"{lay}{_interp(v, options)}out {decl} {name};")
         else:
-            head.append(f"layout(location = {v.location}) out {v.decl_type} {v.glsl};")
+            head.append(f"layout(location = {v.location}) out {decl} {name};")
     for s in ir.uniforms:
         if id(s) in ir.written:
             head.append(f"{w.decl(s.type, ir.written[id(s)])};")
@@ -325,7 +335,8 @@ def default_vertex_shader(ps_inputs: Sequence[Any], options: GlslOptions,
     body = []
     for v in ps_inputs:
         lay = f"layout(location = {v.location}) " if options.version >= 450 else ""
-        out.append(f"{lay}{'flat ' if v.flat else ''}out {v.decl_type} {v.glsl};")
+        name = N.io_name(v, options.version)
+        out.append(f"{lay}{'flat ' if v.flat else ''}out {N.io_decl_type(v)} {name};")
         base = v.semantic.rstrip("0123456789")
         if v.flat:
             val = "ivec4(0, 0, 0, 1)"
@@ -335,7 +346,7 @@ def default_vertex_shader(ps_inputs: Sequence[Any], options: GlslOptions,
             val = "vec4((a_POSITION0.x + 1.0) * 0.5, (1.0 - a_POSITION0.y) * 0.5, 0.0, 1.0)"
         else:
             val = "vec4(0.0, 0.0, 0.0, 1.0)"
-        body.append(f"    {v.glsl} = {val};")
+        body.append(f"    {name} = {val};")
     out.append(D3D_POSITION)
     out.append("void main()")
     out.append("{")

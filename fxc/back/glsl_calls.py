@@ -129,8 +129,8 @@ class CallWriter(ExprWriter):
         rest_args = e.args[1:] if sig.needs_sampler else e.args
         rest_params = sig.params[1:] if sig.needs_sampler else sig.params
         rest_ts = ts[1:] if sig.needs_sampler else ts
-        sampler = self.ir.combined_sampler(e.object, e.args[0] if sig.needs_sampler else None,
-                                           sig.shadow, self)
+        sampler = self.combined_sampler(e.object, e.args[0] if sig.needs_sampler else None,
+                                        sig.shadow)
         args = []
         for i, (a, pt) in enumerate(zip(rest_args, rest_params)):
             idx = i + (1 if sig.needs_sampler else 0)

@@ -367,10 +367,10 @@ class ExprWriter(WriterBase):
     def x_Member(self, e: ast.Member) -> str:
         ot = self.ty(e.object)
         if isinstance(ot, ObjectType) and e.name == "Length":
-            return TM.lower_length(ot, self.ir.combined_sampler(e.object, None, False, self))
+            return TM.lower_length(ot, self.combined_sampler(e.object, None, False))
         obj = self.expr(e.object)
         if isinstance(ot, StructType):
-            return f"{paren(obj)}.{self.ir.field_name(e.name)}"
+            return f"{paren(obj)}.{safe_name(e.name)}"
         if isinstance(ot, Numeric):
             if ot.is_matrix:
                 comps = parse_matrix_swizzle(e.name, ot.rows, ot.cols) or ()

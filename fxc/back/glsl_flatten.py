@@ -21,6 +21,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Iterator
 
 from fxc.back import glsl_matrix as M
+from fxc.back.glsl_names import safe_name
 from fxc.sema import types as T
 from fxc.sema.types import ArrayType, Numeric, StructType, Type
 
@@ -64,7 +65,7 @@ def leaves(w: "WriterBase", code: str, t: Type) -> list[tuple[str, Numeric]]:
     if isinstance(t, StructType):
         out = []
         for f in t.fields:
-            out += leaves(w, f"{code}.{w.ir.field_name(f.name)}", f.type)
+            out += leaves(w, f"{code}.{safe_name(f.name)}", f.type)
         return out
     raise FlattenError(f"'{t}' has no numeric components")
 

@@ -180,7 +180,7 @@ class StmtWriter(CallWriter):
             q = "inout " if "inout" in p.qualifiers else ("out " if "out" in p.qualifiers else "")
             name = self.local_names.setdefault(id(p), safe_name(p.name))
             if isinstance(p.type, ObjectType) and p.type.is_sampler:
-                t = self.ir.param_sampler_type(p)
+                t = self.param_sampler_type(p)
                 if self.o.separate_samplers:
                     # Vulkan GLSL: combined samplers are built at the point of use, so a
                     # sampler parameter travels as its texture and sampler halves.

@@ -13,6 +13,8 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 from fxc.back import glsl_flatten as F, glsl_matrix as M
+from fxc.back import glsl_namer as N
+from fxc.front import ast
 from fxc.back.glsl_names import _flat_array, EmitError, GlslOptions, paren, safe_name, scalar_lit
 from fxc.sema import types as T
 from fxc.sema.check import CheckedModule
@@ -212,6 +214,31 @@ class WriterBase:
         if t.size == 1:
             return scalar_lit(T.glsl_base(t.base), 0)
         return f"{T.glsl_name(t)}(0)"
+
+    # --- samplers (the namer's spelling of the IR's sampler bindings) --------------------
+    def param_sampler_type(self, p: Any) -> str:
+        """The GLSL sampler type of a sampler parameter (its declared kind, else the kind
+        the stage samples it as)."""
+        kind = p.type.kind if isinstance(p.type, ObjectType) and p.type.kind else \
+            self.ir.sampler_kinds.get(id(p), "2D")
+        return N.sampler_type(kind)
+
+    def combined_sampler(self, tex: Any, samp: Any, shadow: bool) -> str:
+        """What a texture method samples through: the (texture, sampler state) pair the
+        builder collected (never a new one), bound through the function copy's binding."""
+        binding = self.binding
+        tsym = self.cm.refs.get(id(tex)) if isinstance(tex, ast.Ident) else None
+        ssym = self.cm.refs.get(id(samp)) if isinstance(samp, ast.Ident) else None
+        tsym = binding.get(id(tsym), tsym) if tsym is not None else None
+        ssym = binding.get(id(ssym), ssym) if ssym is not None else None
+        if tsym is None or (samp is not None and ssym is None):
+            raise EmitError("texture objects and sampler states must be global variables "
+                            "here", tex.span)
+        key = (tsym.name, ssym.name if ssym else "", shadow)
+        b = self.ir.combined.get(key)
+        if b is None:
+            raise EmitError(f"texture '{tsym.name}' was not collected", tex.span)
+        return N.sampler_use(b, self.ir.separate)
 
     # --- the function being written (set by StmtWriter.function, read by calls) ---------
     spec: Any = None

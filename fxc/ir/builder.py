@@ -26,7 +26,8 @@ from fxc.back import glsl as G
 from fxc.sema.types import ArrayType, ObjectType, Type
 from fxc.sema.preshader import DERIVED
 from fxc.ir import objects as O
-from fxc.ir.stage import SamplerBinding, Spec, StageIR, _separate_use, _stage_of
+from fxc.back import glsl_namer as N
+from fxc.ir.stage import SamplerBinding, Spec, StageIR, _stage_of
 from fxc.ir.profile import ProfileChecks
 from fxc.ir.interface import InterfaceBuilder
 
@@ -272,10 +273,9 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
             if isinstance(t, ObjectType) and t.is_sampler:
                 kind = t.kind or kinds.get(id(g), "2D")
                 smp = self.samplers.get(g.name)
-                b = SamplerBinding(G.safe_name(g.name), g.name,
-                                   smp.texture if smp is not None else None, kind)
+                b = SamplerBinding(g.name, smp.texture if smp is not None else None, kind)
                 self.ir.samplers.append(b)
-                self.ir.names[id(g)] = b.glsl if not self.ir.separate else _separate_use(b)
+                self.ir.names[id(g)] = N.sampler_use(b, self.ir.separate)
         # SM4 texture objects: one combined sampler per (texture, sampler) pair used.
         for sp in self.ir.specs:
             for n in ast.walk(sp.func.decl):
@@ -306,8 +306,7 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
         tt = tsym.type
         kind = (tt.kind if isinstance(tt, ObjectType) and tt.kind in ("1D", "2D", "3D", "CUBE")
                 else "2D")
-        name = G.safe_name(f"{tsym.name}_{ssym.name}" if ssym else tsym.name)
-        b = SamplerBinding(name, ssym.name if ssym else "", tsym.name, kind,
-                           shadow=bool(sig.shadow))
+        b = SamplerBinding(ssym.name if ssym else "", tsym.name, kind, shadow=bool(sig.shadow),
+                           pair=True)
         self.ir.combined[key] = b
         self.ir.samplers.append(b)

@@ -3,12 +3,12 @@
 Input:  a stage being built (``fxc.ir.builder._StageBuilder`` mixes ``InterfaceBuilder`` in):
         the entry's parameters and return semantics, the bound ``compile`` arguments, the
         GLSL options and (for a pixel stage of a pass) the semantics the vertex stage writes.
-Output: ``StageIR.inputs`` / ``outputs`` (``IOVar``: attributes ``a_<SEM>``, varyings
-        ``v_<SEM>``, built-ins, ``o_COLORn``) and ``StageIR.args`` (constants, uniforms, derived
+Output: ``StageIR.inputs`` / ``outputs`` (``IOVar`` by semantic and kind: attributes,
+        varyings, colour targets, built-ins; fxc/back/glsl_namer.py names them) and
+        ``StageIR.args`` (folded constants, globals passed by name, uniforms, derived
         arguments, in/out parameters); E0504 for a semantic the stage cannot have, E0505 for
         a bad compile argument.
-Invariants: the naming conventions of fxc/program.py (see ``fxc.ir.lower``'s docstring);
-        varyings are always ``vec4`` (``ivec4`` flat for ints), located by semantic alone.
+Invariants: varyings are located by semantic alone; no GLSL text is chosen here.
 """
 
 from __future__ import annotations
@@ -27,9 +27,6 @@ from fxc.sema.types import Numeric, ObjectType, Type
 from fxc.sema.preshader import DERIVED
 from fxc.ir.stage import EntryArg, IOVar, StageIR, varying_location
 from fxc.ir.passes import _const_array
-
-
-_FRAG_POSITION = "vec4(gl_FragCoord.xyz, 1.0 / gl_FragCoord.w)"
 
 
 def _glsl_interpolation(mods: tuple[str, ...]) -> str:
@@ -78,11 +75,7 @@ class InterfaceBuilder:
                                          f"constant or a global of type {p.type}",
                                          getattr(expr, "span", p.decl.span))
                             continue
-                        code = self.ir.names[id(g)]
-                        if not isinstance(p.type, ObjectType):
-                            code = G.StageWriter(self.ir, self.cm, self.options).convert(
-                                code, g.type, p.type)
-                        self.ir.args.append(EntryArg("const", p, code))
+                        self.ir.args.append(EntryArg("const", p, source=g))
                         continue
                     self.ir.args.append(EntryArg("const", p, self.const_arg(v, p)))
                 else:
@@ -93,7 +86,7 @@ class InterfaceBuilder:
                         name += "_p"
                     self.ir.param_uniforms.append(p)
                     self.ir.names[id(p)] = name
-                    self.ir.args.append(EntryArg("uniform", p, name))
+                    self.ir.args.append(EntryArg("uniform", p))
                 continue
             if isinstance(p.type, ObjectType):
                 self.d.error("E0504", f"entry parameter '{p.name}' of type '{p.type}' must be "
@@ -111,22 +104,23 @@ class InterfaceBuilder:
                          "arguments given", entry.decl.span)
         if not isinstance(entry.ret, T.VoidType):
             self.io(entry.ret, entry.decl.semantic, ("ret",), "out", entry.decl.span)
-        if stage == "vertex" and not any(o.glsl == "gl_Position" for o in self.ir.outputs):
+        if stage == "vertex" and not any(o.builtin == "position" for o in self.ir.outputs):
             self.d.error("E0504", f"vertex shader '{entry.name}' does not write POSITION",
                          entry.decl.name_span or entry.decl.span)
 
-    def const_arg(self, v: Any, p: VarSym) -> str:
+    def const_arg(self, v: Any, p: VarSym) -> Const | None:
         try:
             c = v if isinstance(v, Const) else const_of(v, p.type)
             if c is None:
                 c = _const_array(v, p.type)
             if c is None:
                 raise ValueError
-            return G.const_code(c, p.type)
+            G.const_code(c, p.type)       # a value GLSL can spell (else E0505 here, not later)
+            return c
         except (ValueError, TypeError, G.EmitError):
             self.d.error("E0505", f"compile argument for '{p.name}' ({p.type}) is not a constant "
                          "of that type", p.decl.span)
-            return "0"
+            return None
 
     def io(self, t: Type, sem: str | None, path: tuple[Any, ...], direction: str,
            span: Any, interp: tuple[str, ...] = ()) -> None:
@@ -147,52 +141,40 @@ class InterfaceBuilder:
         flat = isinstance(t, Numeric) and t.is_int
         if stage == "vertex" and direction == "in":
             if base in ("SV_VERTEXID", "SV_INSTANCEID"):
-                g = "gl_VertexID" if base == "SV_VERTEXID" else "gl_InstanceID"
-                if self.options.version >= 450:      # Vulkan GLSL spells them *Index
-                    g = "gl_VertexIndex" if base == "SV_VERTEXID" else "gl_InstanceIndex"
-                self.ir.inputs.append(IOVar(sem, g, t, None, path))
+                g = "vertex_id" if base == "SV_VERTEXID" else "instance_id"
+                self.ir.inputs.append(IOVar(sem, "builtin", t, path, g))
                 return
-            n = t.size if isinstance(t, Numeric) else 4
-            decl = "float" if n == 1 else f"vec{n}"
-            loc = len([x for x in self.ir.inputs if x.decl_type])
-            self.ir.inputs.append(IOVar(sem, f"a_{sem}", t, decl, path, location=loc))
+            loc = len([x for x in self.ir.inputs if x.kind == "attribute"])
+            self.ir.inputs.append(IOVar(sem, "attribute", t, path, location=loc))
             return
         if stage == "vertex":
             if base == "POSITION" and idx == 0:
-                self.ir.outputs.append(IOVar(sem, "gl_Position", t, None, path))
+                self.ir.outputs.append(IOVar(sem, "builtin", t, path, "position"))
                 return
             if base == "PSIZE":
-                self.ir.outputs.append(IOVar(sem, "gl_PointSize", t, None, path))
+                self.ir.outputs.append(IOVar(sem, "builtin", t, path, "point_size"))
                 return
-            self.ir.outputs.append(IOVar(sem, f"v_{sem}", t, "ivec4" if flat else "vec4", path,
+            self.ir.outputs.append(IOVar(sem, "varying", t, path,
                                          location=varying_location(sem), flat=flat,
                                          interpolation=self.interp))
             return
         if direction == "in":
-            if base == "VPOS":
-                self.ir.inputs.append(IOVar(sem, "(gl_FragCoord.xy - 0.5)", t, None, path))
-                return
+            builtin = {"VPOS": "vpos", "VFACE": "vface", "SV_ISFRONTFACE": "front_facing",
+                       "SV_SAMPLEINDEX": "sample_index"}.get(base)
             if base == "POSITION" and idx == 0:
-                # D3D's SV_Position.w is the clip w; GL's gl_FragCoord.w is 1/w.
-                self.ir.inputs.append(IOVar(sem, _FRAG_POSITION, t, None, path))
-                return
-            if base in ("VFACE", "SV_ISFRONTFACE"):
-                g = "(gl_FrontFacing ? 1.0 : -1.0)" if base == "VFACE" else "gl_FrontFacing"
-                self.ir.inputs.append(IOVar(sem, g, t, None, path))
-                return
-            if base == "SV_SAMPLEINDEX":
-                self.ir.inputs.append(IOVar(sem, "0", t, None, path))
+                builtin = "frag_position"
+            if builtin is not None:
+                self.ir.inputs.append(IOVar(sem, "builtin", t, path, builtin))
                 return
             missing = self.vs_outputs is not None and sem not in self.vs_outputs
-            self.ir.inputs.append(IOVar(sem, f"v_{sem}", t, "ivec4" if flat else "vec4", path,
+            self.ir.inputs.append(IOVar(sem, "varying", t, path,
                                         location=varying_location(sem), flat=flat,
                                         missing=missing, interpolation=self.interp))
             return
         if base == "COLOR":
-            n = t.size if isinstance(t, Numeric) else 4
-            self.ir.outputs.append(IOVar(sem, f"o_{sem}", t, "vec4", path, location=idx))
+            self.ir.outputs.append(IOVar(sem, "target", t, path, location=idx))
             return
         if base == "DEPTH":
-            self.ir.outputs.append(IOVar(sem, "gl_FragDepth", t, None, path))
+            self.ir.outputs.append(IOVar(sem, "builtin", t, path, "depth"))
             return
         self.d.error("E0504", f"unsupported pixel shader output semantic '{sem}'", span)

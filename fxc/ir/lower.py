@@ -73,6 +73,7 @@ from fxc.sema.check import CheckedModule, FuncSym, VarSym
 from fxc.diagnostics import CODES, Diagnostics, FxcError
 from fxc.limits import DEFAULT as DEFAULT_LIMITS
 from fxc.back import glsl as G
+from fxc.back import glsl_namer as N
 from fxc.program import AttributeInfo, OutputInfo, Program, SamplerInfo, StageSource, UniformInfo
 # The pieces of lowering, one concern each; their names stay importable from here.
 from fxc.ir.stage import (EntryArg, IOVar, SamplerBinding, Spec, StageIR,  # noqa: F401
@@ -133,13 +134,14 @@ def _program(comp: Any, technique: str, pass_name: str, target: str,
     seen_samplers: dict[str, SamplerBinding] = {}
     for ir in stages:
         for b in ir.samplers:
-            if b.glsl in seen_samplers:
-                b.unit = seen_samplers[b.glsl].unit
+            name = N.sampler_name(b)
+            if name in seen_samplers:
+                b.unit = seen_samplers[name].unit
                 continue
             b.unit = unit
             unit += 1
-            seen_samplers[b.glsl] = b
-            prog.samplers.append(SamplerInfo(b.glsl, b.sampler, b.texture, b.kind, b.unit, b.shadow))
+            seen_samplers[name] = b
+            prog.samplers.append(SamplerInfo(name, b.sampler, b.texture, b.kind, b.unit, b.shadow))
     by_name: dict[str, UniformInfo] = {}
     for ir in stages:
         regs = allocate_registers(ir.uniforms + ir.param_uniforms, ir.profile,
@@ -180,17 +182,22 @@ def _program(comp: Any, technique: str, pass_name: str, target: str,
             prog.vertex = src
             # Attributes are declared as float vectors (D3D9 converts UBYTE4/SHORT vertex data
             # to float); the reflection gives the declared type.
-            prog.attributes = [AttributeInfo(v.glsl, v.semantic,
-                                             "float" if v.decl_type == "float"
-                                             else f"float{(v.decl_type or 'vec4')[3:]}",
-                                             v.location)
-                               for v in ir.inputs if v.decl_type]
+            prog.attributes = [AttributeInfo(N.io_name(v, opts.version), v.semantic,
+                                             _attribute_type(v), v.location)
+                               for v in ir.inputs if v.kind == "attribute"]
         else:
             prog.fragment = src
-            prog.outputs = [OutputInfo(v.glsl, v.semantic, str(v.type), v.location)
-                            for v in ir.outputs]
+            prog.outputs = [OutputInfo(N.io_name(v, opts.version), v.semantic, str(v.type),
+                                       v.location) for v in ir.outputs]
     return prog
 
+
+
+def _attribute_type(v: IOVar) -> str:
+    """The reflected type of a vertex attribute: declared as a float vector (D3D9 converts
+    UBYTE4/SHORT vertex data to float)."""
+    decl = N.io_decl_type(v) or "vec4"
+    return "float" if decl == "float" else f"float{decl[3:]}"
 
 
 def lower_pass(comp: Any, technique: str, pass_name: str, target: str,
@@ -252,7 +259,7 @@ def lower_pass(comp: Any, technique: str, pass_name: str, target: str,
         # VertexShader = NULL (or absent): D3D9's fixed-function vertex stage with identity
         # transforms passes position and the vertex's own texcoords/colours through.
         ps_ir = stages[-1]
-        ins = [v for v in ps_ir.inputs if v.decl_type and not v.flat]
+        ins = [v for v in ps_ir.inputs if v.kind == "varying" and not v.flat]
         code = G.default_vertex_shader(ins, G.options_for(target), from_attributes=True,
                                        block=ps_ir.block_decls)
         prog.vertex = StageSource("vertex", code, "fxc_default_vs", "vs_" + ps_ir.profile[3:])
@@ -283,7 +290,7 @@ def lower_entry(comp: Any, entry: str, profile: str, target: str, diags: Diagnos
         raise FxcError(diags)
     if ir.stage == "fragment" and default_vs:
         opts = G.options_for(target)
-        code = G.default_vertex_shader([v for v in ir.inputs if v.decl_type], opts,
+        code = G.default_vertex_shader([v for v in ir.inputs if v.kind == "varying"], opts,
                                        block=ir.block_decls)
         prog.vertex = StageSource("vertex", code, "fxc_default_vs", "vs_" + profile[3:])
         prog.attributes = [AttributeInfo("a_POSITION0", "POSITION0", "float4", 0)]

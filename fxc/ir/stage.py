@@ -6,8 +6,15 @@ Output: ``StageIR`` (one stage: reached functions, structs, uniforms, samplers, 
         variables, entry arguments, function copies), ``IOVar``, ``SamplerBinding``,
         ``EntryArg``, ``Spec``; ``varying_location`` (semantic -> GLSL location),
         ``_stage_of`` (profile -> 'vertex' / 'fragment'), ``_sm`` (profile -> shader model).
-Invariants: the records hold no behaviour beyond naming (``combined_sampler`` looks up a
-        pair collected earlier, it never adds one); a varying's location depends only on its
+What the IR holds: the checked functions a stage reaches (their bodies stay the checked AST;
+        every implicit conversion in them is the checker's record, ``cm.implicit`` /
+        ``cm.op_types``, which the writers and the interpreter read), the globals, samplers
+        and interface variables by semantic, kind, type, location and register slot, and the
+        entry's arguments by value. The interface, sampler and argument records carry no GLSL
+        text: the namer (fxc/back/glsl_namer.py) spells them. Still GLSL-named here:
+        ``names`` / ``struct_names`` / ``written`` / ``Spec.name`` (identifiers of functions,
+        globals and structs, ``safe_name``'d and overload-mangled by ``fxc.ir.builder``).
+Invariants: the records hold no behaviour; a varying's location depends only on its
         semantic, so both stages of a pass agree without seeing each other.
 """
 
@@ -20,18 +27,22 @@ from typing import Any
 from fxc.front import ast
 from fxc.sema.semantics import split_semantic
 from fxc.sema.check import CheckedModule, FuncSym, VarSym
-from fxc.back import glsl as G
-from fxc.sema.types import ObjectType, StructType, Type
+from fxc.sema.consteval import Const
+from fxc.sema.types import StructType, Type
 
 
 @dataclass(slots=True)
 class IOVar:
-    """One interface variable of a stage (attribute, varying, built-in or fragment output)."""
+    """One interface variable of a stage (attribute, varying, built-in or colour target); its
+    GLSL name and declaration are the namer's (fxc/back/glsl_namer.py)."""
     semantic: str                 # canonical: 'POSITION0', 'TEXCOORD1', 'COLOR0', 'DEPTH0', 'VPOS0'
-    glsl: str                     # the GLSL l/rvalue: 'a_POSITION0', 'v_TEXCOORD1', 'gl_Position'
+    kind: str                     # 'attribute' (vertex input), 'varying' (vertex output or
+                                  # pixel input), 'target' (pixel colour output), 'builtin'
     type: Type                    # the HLSL type of the entry's view of it
-    decl_type: str | None         # GLSL type to declare ('vec4'), None for built-ins
     path: tuple[Any, ...]         # (param index | 'ret', field names / row indices ...)
+    builtin: str = ""             # kind 'builtin': 'vertex_id', 'instance_id', 'position',
+                                  # 'point_size', 'depth', 'frag_position', 'vpos', 'vface',
+                                  # 'front_facing', 'sample_index'
     location: int = 0
     flat: bool = False
     missing: bool = False         # pixel input no vertex output provides: reads (0,0,0,1)
@@ -40,19 +51,22 @@ class IOVar:
 
 @dataclass(slots=True)
 class SamplerBinding:
-    glsl: str                     # uniform name in the code
+    """A sampler the stage samples through: an effect sampler, or (``pair``) an SM4 texture
+    object with the sampler state a method call names."""
     sampler: str                  # effect sampler name ('' for none)
     texture: str | None
     kind: str
     shadow: bool = False
     unit: int = 0
+    pair: bool = False
 
 
 @dataclass(slots=True)
 class EntryArg:
     kind: str                     # 'const', 'uniform', 'derived', 'in', 'out', 'inout'
     param: VarSym
-    code: str = ""                # const: the GLSL constant; uniform: the uniform name
+    value: Const | None = None    # const: the folded compile argument
+    source: VarSym | None = None  # const: the global a compile argument names
     expr: ast.Expr | None = None  # derived: the compile argument, written into main()
 
 
@@ -92,38 +106,6 @@ class StageIR:
     # Parameters the shader writes (D3D9 allowed it, W0407): id(uniform) -> the name of its
     # per-invocation copy, a plain global that main() first sets from the uniform.
     written: dict[int, str] = field(default_factory=dict)
-
-    def field_name(self, name: str) -> str:
-        return G.safe_name(name)
-
-    def param_sampler_type(self, p: VarSym) -> str:
-        kind = p.type.kind if isinstance(p.type, ObjectType) and p.type.kind else \
-            self.sampler_kinds.get(id(p), "2D")
-        return {"1D": "sampler1D", "2D": "sampler2D", "3D": "sampler3D",
-                "CUBE": "samplerCube"}[kind]
-
-    def combined_sampler(self, tex: ast.Expr, samp: ast.Expr | None, shadow: bool,
-                         w: Any) -> str:
-        binding = getattr(w, "binding", {})
-        tsym = self.cm.refs.get(id(tex)) if isinstance(tex, ast.Ident) else None
-        ssym = self.cm.refs.get(id(samp)) if isinstance(samp, ast.Ident) else None
-        tsym = binding.get(id(tsym), tsym) if tsym is not None else None
-        ssym = binding.get(id(ssym), ssym) if ssym is not None else None
-        if tsym is None or (samp is not None and ssym is None):
-            raise G.EmitError("texture objects and sampler states must be global variables "
-                              "here", tex.span)
-        key = (tsym.name, ssym.name if ssym else "", shadow)
-        b = self.combined.get(key)
-        if b is None:
-            raise G.EmitError(f"texture '{tsym.name}' was not collected", tex.span)
-        return b.glsl if not self.separate else _separate_use(b)
-
-
-def _separate_use(b: SamplerBinding) -> str:
-    kind = {"1D": "sampler1D", "2D": "sampler2D", "3D": "sampler3D", "CUBE": "samplerCube"}[b.kind]
-    if b.shadow:
-        kind += "Shadow"
-    return f"{kind}({b.glsl}_t, {b.glsl}_s)"
 
 
 # --------------------------------------------------------------------------------------------

@@ -39,7 +39,7 @@ class Severity(enum.Enum):
 CODES: dict[str, str] = {
     "E0000": "internal compiler error",
     "E0001": "cannot read file",
-    # preprocessor (fxc/preprocess.py)
+    # preprocessor (fxc/front/preprocess.py and its pp_*.py modules)
     "E0101": "unterminated comment",
     "E0102": "unterminated string or character literal",
     "E0103": "include file not found",

@@ -107,6 +107,9 @@ class StageSource:
     line_map: dict[int, tuple[str, int]] = field(default_factory=dict)
     # Target 'spirv': the SPIR-V module (``code`` then holds its spirv-dis disassembly).
     binary: bytes | None = None
+    # Lowered for the accuracy probe (fxc.analysis.numerics): (varying, probe texture uniform,
+    # integer) of each varying the fragment code reads from a texture instead.
+    probes: list[tuple[str, str, bool]] = field(default_factory=list)
 
 
 @dataclass(slots=True)

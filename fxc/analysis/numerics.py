@@ -24,9 +24,10 @@ where float32 first loses more than ``bits`` bits against float64 on finite valu
 (``fxc.analysis.precision``), with the worst lane's trigger, inputs and values and a stable
 rewrite where a standard one exists.
 
-Accuracy (``accuracy``), "probe" mode, chosen because it is exact: the pass's compiled GLSL
-fragment shader is rewritten so that each varying ``v_X`` is read with ``texelFetch`` from an
-RGBA32F texture at the pixel's own coordinate, instead of being interpolated. Every pixel of a
+Accuracy (``accuracy``), "probe" mode, chosen because it is exact: the pass is lowered with
+the probe (``lower_pass(probe=True)``: the GLSL writer declares each varying ``v_X`` as a
+plain variable that main() first reads with ``texelFetch`` from an RGBA32F texture
+``fxc_probe_X`` at the pixel's own coordinate, instead of interpolating it). Every pixel of a
 WxH RGBA32F target then runs the shader on exactly the float32 input values we chose (uniform
 in [-1, 1]; textures random, sampled nearest with wrap on both sides), and the interpreter runs
 the entry on the same values in float64 (the reference) and float32 (to separate rounding from
@@ -199,26 +200,34 @@ def _load(path: str, defines: dict[str, str] | None, include_dirs: tuple[str, ..
     return load(path, defines=defines, include_dirs=include_dirs)
 
 
+def _probe_program(comp: Any, technique: str, pass_name: str) -> Any:
+    """The pass compiled for the accuracy probe: the fragment stage reads each varying from a
+    texture at its own pixel (``GlslOptions.probe_inputs``; ``StageSource.probes`` lists them)."""
+    from fxc.ir.lower import lower_pass
+    d = Diagnostics(source_map=comp.diagnostics.source_map)
+    return lower_pass(comp, technique, pass_name, "glsl330", d, probe=True)
+
+
 def _pass_entries(comp: Any, technique: str, pass_name: str
                   ) -> list[tuple[str, FuncSym, str, list[Any]]]:
     """(stage, entry, profile, bound compile-argument values) of a pass."""
-    from fxc.ir.lower import _eval_args, _find_pass, _pass_shaders
+    from fxc.ir.passes import eval_args, find_pass, pass_shaders
     cm: CheckedModule = comp.checked
-    found = _find_pass(comp.module, technique, pass_name, comp.effect)
+    found = find_pass(comp.module, technique, pass_name, comp.effect)
     if found is None:
         d = Diagnostics(source_map=comp.diagnostics.source_map)
         d.error("E0502", f"no pass '{pass_name}' in technique '{technique}'")
         raise FxcError(d)
     d = Diagnostics(source_map=comp.diagnostics.source_map)
     out = []
-    for stage, (ce, _st) in _pass_shaders(cm, found[1], d).items():
+    for stage, (ce, _st) in pass_shaders(cm, found[1], d).items():
         if ce is None or stage not in ("vertex", "fragment"):
             continue
         fs = [f for f in cm.function(ce.entry) if f.decl.body is not None]
         if not fs:
             continue
         bound: list[Any] = []
-        for expr, v in _eval_args(cm, ce.args, d):
+        for expr, v in eval_args(cm, ce.args, d):
             if isinstance(expr, ast.Ident) and expr.name in cm.globals:
                 g = cm.globals[expr.name]
                 bound.append(expr.name if isinstance(g.type, ObjectType) else BoundGlobal(g.name))
@@ -601,31 +610,6 @@ void main() {
 """
 
 
-def probe_fragment(code: str) -> tuple[str, list[tuple[str, str, bool]]]:
-    """Rewrite a fragment shader so every varying ``v_X`` is fetched from a texture
-    ``fxc_probe_X`` at the pixel's own coordinate. Returns the code and (varying, texture
-    uniform, integer) triples."""
-    import re
-    found: list[tuple[str, str, bool]] = []
-
-    def repl(m: re.Match[str]) -> str:
-        flat, gtype, name = bool(m.group(1)), m.group(2), m.group(3)
-        is_int = gtype.startswith("ivec") or gtype == "int"
-        tex = "fxc_probe_" + name[2:]
-        found.append((name, tex, is_int))
-        return f"uniform {'isampler2D' if is_int else 'sampler2D'} {tex};\n{gtype} {name};"
-    pat = re.compile(r"^(?:layout\s*\([^)]*\)\s*)?(flat\s+)?(?:smooth\s+|noperspective\s+)?"
-                     r"(?:centroid\s+)?in\s+(\w+)\s+(v_\w+)\s*;", re.M)
-    code = pat.sub(repl, code)
-    fetch = "".join(f"    {name} = {'ivec4' if i else 'vec4'}(texelFetch({tex}, "
-                    f"ivec2(gl_FragCoord.xy), 0));\n" for name, tex, i in found)
-    m = re.search(r"void\s+main\s*\(\s*(void)?\s*\)\s*\{\n?", code)
-    if m is None:
-        raise ValueError("no main() in the fragment shader")
-    code = code[:m.end()] + fetch + code[m.end():]
-    return code, found
-
-
 def ulp_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Raw ULP distance on the conformance runner's monotonic float32 line (NaN not special-
     cased: callers compare only lanes finite on both sides)."""
@@ -669,7 +653,7 @@ def accuracy(source: str | os.PathLike, technique: str, pass_name: str | None = 
         d.error("E0561", f"pass '{technique}/{pass_name}' has no pixel shader")
         raise FxcError(d)
     _stage, f, profile, bound = entries[0]
-    program = effect.compile(technique, pass_name)
+    program = _probe_program(comp, technique, pass_name)
     assert program.fragment is not None
     w, h = size
     rng = np.random.default_rng(seed)
@@ -801,7 +785,8 @@ def _run_probe(glc: Any, program: Any, slots: list[InputSlot], inputs: dict[str,
     n = w * h
     ctx = glc.ctx
     with glc.active():
-        code, fetched = probe_fragment(program.fragment.code)
+        # Lowered with the probe (lower_pass(probe=True)): the varyings come from textures.
+        code, fetched = program.fragment.code, program.fragment.probes
         prog = ctx.program(vertex_shader=_PROBE_VS, fragment_shader=code)
         for name, (flat, tname) in flat_uniforms.items():
             _set_uniform(prog, name, flat, tname)

@@ -119,6 +119,10 @@ def _write_main(w: StageWriter, ir: "StageIR") -> None:
     w.line("void main()")
     w.line("{")
     w.indent += 1
+    if w.o.probe_inputs and ir.stage == "fragment":
+        for name, tex, flat in N.probe_inputs(ir.inputs):
+            w.line(f"{name} = {'ivec4' if flat else 'vec4'}(texelFetch({tex}, "
+                   "ivec2(gl_FragCoord.xy), 0));")
     for s in ir.uniforms:
         if id(s) in ir.written:     # the per-invocation copy of a parameter the shader writes
             w.line(f"{ir.written[id(s)]} = {ir.names[id(s)]};")
@@ -278,6 +282,10 @@ def write_stage(ir: "StageIR", cm: CheckedModule, options: GlslOptions,
         decl, name = N.io_decl_type(v), N.io_name(v, options.version)
         if ir.stage == "vertex":
             head.append(f"layout(location = {v.location}) in {decl} {name};")
+        elif options.probe_inputs:     # the accuracy probe: set from its texture in main()
+            head.append(f"uniform {'isampler2D' if v.flat else 'sampler2D'} "
+                        f"{N.probe_texture(v)};")
+            head.append(f"{decl} {name};")
         else:
             lay = f"layout(location = {v.location}) " if loc450 else ""
             head.append(f"{lay}{_interp(v, options)}in {decl} {name};")

@@ -8,7 +8,7 @@ Output: ``io_name`` (the variable's GLSL l/rvalue), ``io_decl_type`` (the GLSL t
         declare, None for built-ins), ``builtin_type`` (the HLSL type a built-in reads as),
         ``sampler_name`` (the sampler uniform), ``sampler_use`` (the expression that samples
         it: the uniform, or Vulkan GLSL's ``sampler2D(t, s)`` built at the point of use),
-        ``sampler_type``.
+        ``sampler_type``, ``probe_texture`` (the accuracy probe's texture of a varying).
 Invariants: the naming conventions of fxc/program.py, which the runtime and the reflection
         (``Program.attributes``/``outputs``/``samplers``) rely on: attributes ``a_<SEM>``,
         varyings ``v_<SEM>`` (always ``vec4``, ``ivec4`` flat for ints), colour outputs
@@ -70,6 +70,18 @@ def sampler_name(b: Any) -> str:
     if b.pair:
         return safe_name(f"{b.texture}_{b.sampler}" if b.sampler else b.texture)
     return safe_name(b.sampler)
+
+
+def probe_texture(v: Any) -> str:
+    """The texture the accuracy probe feeds a varying from (``GlslOptions.probe_inputs``)."""
+    return "fxc_probe_" + v.semantic
+
+
+def probe_inputs(inputs: Any) -> list[tuple[str, str, bool]]:
+    """(varying, probe texture, integer) of each varying a probed fragment stage declares,
+    in declaration order (``StageSource.probes``)."""
+    return [(io_name(v, 330), probe_texture(v), v.flat) for v in inputs
+            if v.kind == "varying" and not v.missing]
 
 
 def sampler_type(kind: str, shadow: bool = False) -> str:

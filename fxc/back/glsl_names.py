@@ -23,6 +23,10 @@ class GlslOptions:
     version: int = 330
     es: bool = False
     separate_samplers: bool = False
+    # The accuracy probe (fxc.analysis.numerics): a fragment stage reads each varying from a
+    # texture ``fxc_probe_<SEM>`` at its own pixel (texelFetch at gl_FragCoord) instead of
+    # interpolating it, so the shader runs on exactly the inputs the reference is given.
+    probe_inputs: bool = False
 
     @property
     def uniform_block(self) -> bool:

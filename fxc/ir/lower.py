@@ -65,6 +65,7 @@ Invariants (each one is tested):
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any
 
 from fxc.sema import entry_restrictions
@@ -78,7 +79,7 @@ from fxc.program import AttributeInfo, OutputInfo, Program, SamplerInfo, StageSo
 # The pieces of lowering, one concern each; their names stay importable from here.
 from fxc.ir.stage import (EntryArg, IOVar, SamplerBinding, Spec, StageIR,  # noqa: F401
                           _sm, _stage_of, varying_location)
-from fxc.ir.passes import _entry, _eval_args, _find_pass, _pass_shaders  # noqa: F401
+from fxc.ir.passes import _entry, eval_args, find_pass, pass_shaders  # noqa: F401
 from fxc.ir.registers import _uniform_infos, _used_elements, allocate_registers  # noqa: F401
 from fxc.ir.builder import _StageBuilder
 
@@ -126,7 +127,8 @@ def _lower_stage(comp: Any, entry: FuncSym, profile: str, bound: list[Any], targ
 
 
 def _program(comp: Any, technique: str, pass_name: str, target: str,
-             stages: list[StageIR], diags: Diagnostics, half_pixel: bool) -> Program:
+             stages: list[StageIR], diags: Diagnostics, half_pixel: bool,
+             probe: bool = False) -> Program:
     cm: CheckedModule = comp.checked
     opts = G.options_for(target)
     prog = Program(technique, pass_name, target, half_pixel=half_pixel)
@@ -169,7 +171,8 @@ def _program(comp: Any, technique: str, pass_name: str, target: str,
         ir.block_members = [(s, n) for n, s in union.items()]
     for ir in stages:
         try:
-            code, line_map = G.write_stage(ir, cm, opts, comp.module.source_map)
+            wopts = replace(opts, probe_inputs=True) if probe and ir.stage == "fragment" else opts
+            code, line_map = G.write_stage(ir, cm, wopts, comp.module.source_map)
         except G.EmitError as e:
             diags.error("E0501", str(e), e.span)
             continue
@@ -178,6 +181,8 @@ def _program(comp: Any, technique: str, pass_name: str, target: str,
                         "lower", ir.entry.decl.span)
             continue
         src = StageSource(ir.stage, code, ir.entry.name, ir.profile, line_map)
+        if probe and ir.stage == "fragment":
+            src.probes = N.probe_inputs(ir.inputs)
         if ir.stage == "vertex":
             prog.vertex = src
             # Attributes are declared as float vectors (D3D9 converts UBYTE4/SHORT vertex data
@@ -201,19 +206,21 @@ def _attribute_type(v: IOVar) -> str:
 
 
 def lower_pass(comp: Any, technique: str, pass_name: str, target: str,
-               diags: Diagnostics) -> Program:
+               diags: Diagnostics, probe: bool = False) -> Program:
     """Lower one pass of ``comp`` for ``target`` (glsl330, glsl450, essl300; the other targets
-    get GLSL 450 that fxc.back.targets converts)."""
+    get GLSL 450 that fxc.back.targets converts). ``probe``: the fragment stage reads its
+    varyings from textures (``GlslOptions.probe_inputs``, listed in ``StageSource.probes``),
+    for the accuracy probe."""
     cm: CheckedModule | None = comp.checked
     if cm is None:
         from fxc.sema.check import check
         cm = comp.checked = check(comp.module, diags)
-    found = _find_pass(comp.module, technique, pass_name, comp.effect)
+    found = find_pass(comp.module, technique, pass_name, comp.effect)
     if found is None:
         diags.error("E0502", f"no pass '{pass_name}' in technique '{technique}'")
         raise FxcError(diags)
     tech, p = found
-    shaders = _pass_shaders(cm, p, diags)
+    shaders = pass_shaders(cm, p, diags)
     stages: list[StageIR] = []
     vs_outputs: set[str] | None = None
     half_pixel = True
@@ -228,7 +235,7 @@ def lower_pass(comp: Any, technique: str, pass_name: str, target: str,
             continue
         if _sm(ce.profile) >= 4:
             half_pixel = False
-        bound = _eval_args(cm, ce.args, diags)
+        bound = eval_args(cm, ce.args, diags)
         ir = _lower_stage(comp, entry, ce.profile, bound, target, diags,
                           vs_outputs if stage == "fragment" else None)
         if ir is None:
@@ -244,7 +251,7 @@ def lower_pass(comp: Any, technique: str, pass_name: str, target: str,
             v.interpolation = ps_interp.get(v.semantic, v.interpolation)
     if diags.has_errors:
         raise FxcError(diags)
-    prog = _program(comp, technique, pass_name, target, stages, diags, half_pixel)
+    prog = _program(comp, technique, pass_name, target, stages, diags, half_pixel, probe)
     if diags.has_errors:
         raise FxcError(diags)
     if prog.fragment is None and prog.vertex is not None:

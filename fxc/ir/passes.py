@@ -2,9 +2,9 @@
 
 Input:  the module AST, the checked module, the Effect model (for ``technique0``/``p0`` names
         and D3DX's index rules), a ``Diagnostics`` sink.
-Output: ``_find_pass`` -> (technique, pass) or None; ``_pass_shaders`` -> stage -> (the
+Output: ``find_pass`` -> (technique, pass) or None; ``pass_shaders`` -> stage -> (the
         ``compile`` expression or None for NULL, the state); ``_shader_value`` follows shader
-        variables, shader arrays and ``CompileShader``; ``_eval_args`` -> the bound ``compile``
+        variables, shader arrays and ``CompileShader``; ``eval_args`` -> the bound ``compile``
         arguments (constants, globals by name, derived preshader values); ``_entry`` -> the
         defined entry function; ``_const_array`` -> a flat list as a constant array.
 Invariants: a pass's shader is followed as the Effect model follows it (same folding of
@@ -26,7 +26,7 @@ from fxc.sema import preshader
 from fxc.sema.preshader import DERIVED
 
 
-def _find_pass(module: ast.Module, technique: str, pass_name: str,
+def find_pass(module: ast.Module, technique: str, pass_name: str,
                effect: Any) -> tuple[ast.Technique, ast.Pass] | None:
     techs: list[ast.Technique] = []
     for item in module.items:
@@ -63,7 +63,7 @@ _OTHER_STAGES = {"geometryshader", "setgeometryshader", "hullshader", "sethullsh
                  "domainshader", "setdomainshader", "computeshader", "setcomputeshader"}
 
 
-def _pass_shaders(cm: CheckedModule, p: ast.Pass,
+def pass_shaders(cm: CheckedModule, p: ast.Pass,
                   diags: Diagnostics) -> dict[str, tuple[ast.CompileExpr | None, Any]]:
     out: dict[str, tuple[ast.CompileExpr | None, Any]] = {}
     for s in p.states:
@@ -131,7 +131,7 @@ def _const_array(v: Any, t: Type) -> Const | None:
     return Const(t, tuple(x for c in parts if c is not None for x in c.values))
 
 
-def _eval_args(cm: CheckedModule, args: tuple[ast.Expr, ...], diags: Diagnostics) -> list[Any]:
+def eval_args(cm: CheckedModule, args: tuple[ast.Expr, ...], diags: Diagnostics) -> list[Any]:
     from fxc.sema import consteval
 
     def lookup(name: str) -> Any:

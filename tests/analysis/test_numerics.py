@@ -78,15 +78,31 @@ def test_stability_cli_exit_codes_and_json(capsys):
         {"4:16", "5:15", "6:15", "7:15"}
 
 
-def test_probe_fragment_rewrites_varyings_into_texel_fetches():
-    code = ("#version 330 core\nin vec4 v_TEXCOORD0;\nflat in ivec4 v_TEXCOORD1;\n"
-            "layout(location = 0) out vec4 o_COLOR0;\nvoid main()\n{\n"
-            "    o_COLOR0 = v_TEXCOORD0 + vec4(v_TEXCOORD1);\n}\n")
-    out, found = numerics.probe_fragment(code)
-    assert found == [("v_TEXCOORD0", "fxc_probe_TEXCOORD0", False),
-                     ("v_TEXCOORD1", "fxc_probe_TEXCOORD1", True)]
-    assert "in vec4 v_TEXCOORD0" not in out and "uniform isampler2D fxc_probe_TEXCOORD1;" in out
-    assert "v_TEXCOORD0 = vec4(texelFetch(fxc_probe_TEXCOORD0, ivec2(gl_FragCoord.xy), 0));" in out
+def test_probe_lowering_reads_varyings_from_texel_fetches():
+    # The accuracy probe is an option of lowering: the writer declares the varyings as plain
+    # variables set from their textures, and StageSource.probes lists them.
+    from fxc import api
+    from fxc.diagnostics import Diagnostics
+    from fxc.ir.lower import lower_pass
+    src = ("float4 VS(float4 p : POSITION, out float4 t : TEXCOORD0, out int4 k : TEXCOORD1)"
+           " : POSITION { t = p; k = int4(p); return p; }\n"
+           "float4 PS(float4 t : TEXCOORD0, nointerpolation int4 k : TEXCOORD1) : COLOR0"
+           " { return t + k; }\n"
+           "technique T { pass P { VertexShader = compile vs_4_0 VS(); "
+           "PixelShader = compile ps_4_0 PS(); } }\n")
+    comp = api.front_end(src, path="t.fx")
+    plain = lower_pass(comp, "T", "P", "glsl330", Diagnostics())
+    prog = lower_pass(comp, "T", "P", "glsl330", Diagnostics(), probe=True)
+    assert plain.fragment is not None and prog.fragment is not None
+    assert plain.fragment.probes == []
+    assert prog.fragment.probes == [("v_TEXCOORD0", "fxc_probe_TEXCOORD0", False),
+                                    ("v_TEXCOORD1", "fxc_probe_TEXCOORD1", True)]
+    out = prog.fragment.code
+    assert "in vec4 v_TEXCOORD0;" in plain.fragment.code and " in vec4 v_TEXCOORD0" not in out
+    assert "uniform isampler2D fxc_probe_TEXCOORD1;\nivec4 v_TEXCOORD1;" in out
+    assert "void main()\n{\n    v_TEXCOORD0 = vec4(texelFetch(fxc_probe_TEXCOORD0, " \
+        "ivec2(gl_FragCoord.xy), 0));" in out
+    assert prog.vertex is not None and prog.vertex.code == plain.vertex.code
 
 
 def test_ulp_distance_counts_float32_steps():

@@ -1,0 +1,203 @@
+"""Texture sampling in float64 with the rules the GPU path uses (the reference of ``reference.py``).
+
+Input:  a ``TexImage`` (mip levels of an RGBA float64 image, top row first, plus the format's
+        read swizzle), the effective D3D9 sampler states (``fxc.runtime.states.sampler_states``:
+        canonical names, D3D9 defaults filled in), coordinates (N, 2) and an optional LOD (N,).
+Output: (N, 4) float64 texels.
+
+Rules (OpenGL 3.3 core, section 3.8 "Texturing", as the runtime's sampler objects configure
+it, fxc/runtime/states.py):
+- Level of detail: the given ``lod`` (``tex2Dlod``, ``SampleLevel``), else 0 (the interpreter
+  has no derivatives); ``MipMapLodBias`` is added and the result clamped to
+  [``MaxMipLevel``, levels - 1]. lod > 0 minifies (``MinFilter``), otherwise ``MagFilter``.
+  ``MipFilter`` NONE samples the base level, POINT the nearest level (GL's ceil(lod + 1/2) - 1),
+  LINEAR blends the two nearest. With one level, mip filtering is off (as the runtime sets it).
+- POINT: texel floor(u W); LINEAR: the four texels around u W - 1/2, weights the fractions.
+  ANISOTROPIC and the other D3D9 filters filter as LINEAR (the runtime's mapping).
+- Addressing per axis: WRAP (repeat), MIRROR, CLAMP (to edge), BORDER (``BorderColor``),
+  MIRRORONCE; texel indices are addressed before they are read.
+- The format's swizzle applies after filtering: X8R8G8B8 reads alpha 1, R32F (r, 1, 1, 1), L8
+  (r, r, r, 1), like D3D9 and the runtime's texture swizzles.
+- Mip chains of render targets are rebuilt as the GPU does it (glGenerateMipmap on Mesa: each
+  level samples the one above bilinearly at its texel centres, a 2x2 box for even sizes).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from fxc.runtime.states import as_enum, as_int, color4
+
+
+@dataclass(slots=True)
+class TexImage:
+    levels: list[np.ndarray]                 # (H, W, 4) float64 each, top row first
+    swizzle: str = "RGBA"
+    name: str = ""
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def size(self) -> tuple[int, int]:
+        h, w = self.levels[0].shape[:2]
+        return (w, h)
+
+
+def next_level(img: np.ndarray) -> np.ndarray:
+    """One mip level down: bilinear at the new texel centres, clamped (a 2x2 box when even)."""
+    h, w = img.shape[:2]
+    nw, nh = max(1, w // 2), max(1, h // 2)
+    u = (np.arange(nw) + 0.5) / nw
+    v = (np.arange(nh) + 0.5) / nh
+    uu, vv = np.meshgrid(u, v)
+    out = _linear(img, uu.ravel(), vv.ravel(), "CLAMP", "CLAMP", None)
+    return out.reshape(nh, nw, img.shape[2])
+
+
+def mip_chain(base: np.ndarray, levels: int) -> list[np.ndarray]:
+    out = [base]
+    while len(out) < levels:
+        out.append(next_level(out[-1]))
+    return out
+
+
+def _address(i: np.ndarray, n: int, mode: str) -> tuple[np.ndarray, np.ndarray]:
+    """(index into [0, n), outside-for-BORDER mask)."""
+    i = np.clip(i, -2**40, 2**40).astype(np.int64)
+    outside = np.zeros(i.shape, bool)
+    if mode == "CLAMP":
+        return np.clip(i, 0, n - 1), outside
+    if mode == "BORDER":
+        outside = (i < 0) | (i >= n)
+        return np.clip(i, 0, n - 1), outside
+    if mode == "MIRROR":
+        p = np.mod(i, 2 * n)
+        return np.where(p < n, p, 2 * n - 1 - p), outside
+    if mode in ("MIRRORONCE", "MIRROR_ONCE"):
+        j = np.where(i < 0, -1 - i, i)
+        return np.clip(j, 0, n - 1), outside
+    return np.mod(i, n), outside
+
+
+def _read(img: np.ndarray, x: np.ndarray, y: np.ndarray, au: str, av: str,
+          border: np.ndarray | None) -> np.ndarray:
+    h, w = img.shape[:2]
+    xi, ox = _address(x, w, au)
+    yi, oy = _address(y, h, av)
+    out = img[yi, xi]
+    if border is not None:
+        out = np.where((ox | oy)[:, None], border[None, :], out)
+    return out
+
+
+def _nearest(img: np.ndarray, u: np.ndarray, v: np.ndarray, au: str, av: str,
+             border: np.ndarray | None) -> np.ndarray:
+    h, w = img.shape[:2]
+    return _read(img, np.floor(u * w), np.floor(v * h), au, av, border)
+
+
+def _linear(img: np.ndarray, u: np.ndarray, v: np.ndarray, au: str, av: str,
+            border: np.ndarray | None) -> np.ndarray:
+    h, w = img.shape[:2]
+    fx, fy = u * w - 0.5, v * h - 0.5
+    x0, y0 = np.floor(fx), np.floor(fy)
+    ax, ay = (fx - x0)[:, None], (fy - y0)[:, None]
+    a = _read(img, x0, y0, au, av, border)
+    b = _read(img, x0 + 1, y0, au, av, border)
+    c = _read(img, x0, y0 + 1, au, av, border)
+    d = _read(img, x0 + 1, y0 + 1, au, av, border)
+    return (a * (1 - ax) + b * ax) * (1 - ay) + (c * (1 - ax) + d * ax) * ay
+
+
+def _filter_word(v: Any) -> str:
+    s = as_enum(v)
+    if s in ("ANISOTROPIC", "PYRAMIDALQUAD", "GAUSSIANQUAD", "CONVOLUTIONMONO"):
+        return "LINEAR"
+    return s if s in ("POINT", "LINEAR", "NONE") else "POINT"
+
+
+_SWZ = {"R": 0, "G": 1, "B": 2, "A": 3}
+
+
+def swizzle(texels: np.ndarray, sw: str) -> np.ndarray:
+    if sw == "RGBA":
+        return texels
+    cols = []
+    for ch in sw:
+        if ch in _SWZ:
+            cols.append(texels[:, _SWZ[ch]])
+        else:
+            cols.append(np.full(texels.shape[0], float(ch)))
+    return np.stack(cols, axis=1)
+
+
+def sample(tex: TexImage, states: dict[str, Any], coord: np.ndarray,
+           lod: np.ndarray | None = None) -> np.ndarray:
+    """Texels (N, 4) of ``tex`` at ``coord`` (N, >=2) with effective sampler ``states``."""
+    n = coord.shape[0]
+    with np.errstate(all="ignore"):
+        u = np.nan_to_num(np.asarray(coord[:, 0], np.float64), nan=0.0, posinf=0.0, neginf=0.0)
+        v = np.nan_to_num(np.asarray(coord[:, 1], np.float64), nan=0.0, posinf=0.0,
+                          neginf=0.0) if coord.shape[1] > 1 else np.full(n, 0.5)
+    au, av = as_enum(states["AddressU"]), as_enum(states["AddressV"])
+    border = np.array(color4(states["BorderColor"]), np.float64) if "BORDER" in (au, av) else None
+    nlev = len(tex.levels)
+    l = np.zeros(n) if lod is None else np.nan_to_num(np.asarray(lod, np.float64).reshape(n))
+    l = l + float(states.get("MipMapLodBias") or 0.0)
+    l = np.clip(l, float(as_int(states["MaxMipLevel"])), max(nlev - 1, 0) if nlev > 1 else 1e9)
+    minf, magf = _filter_word(states["MinFilter"]), _filter_word(states["MagFilter"])
+    mip = _filter_word(states["MipFilter"]) if nlev > 1 else "NONE"
+    minf = "POINT" if minf == "NONE" else minf
+
+    def at(level: int, filt: str, idx: np.ndarray) -> np.ndarray:
+        img = tex.levels[level]
+        f = _linear if filt == "LINEAR" else _nearest
+        return f(img, u[idx], v[idx], au, av, border)
+
+    out = np.zeros((n, tex.levels[0].shape[2]))
+    mag = l <= 0
+    if mag.any():
+        out[mag] = at(0, magf, np.nonzero(mag)[0])
+    mn = ~mag
+    if mn.any():
+        idx = np.nonzero(mn)[0]
+        lm = l[idx]
+        if mip == "NONE":
+            out[idx] = at(0, minf, idx)
+        elif mip == "POINT":
+            lev = np.clip(np.ceil(lm + 0.5) - 1, 0, nlev - 1).astype(int)
+            for k in np.unique(lev):
+                sel = lev == k
+                out[idx[sel]] = at(int(k), minf, idx[sel])
+        else:
+            lo = np.clip(np.floor(lm), 0, nlev - 1).astype(int)
+            hi = np.clip(lo + 1, 0, nlev - 1)
+            fr = (lm - np.floor(lm))[:, None]
+            res = np.zeros((idx.size, out.shape[1]))
+            for k in np.unique(np.concatenate([lo, hi])):
+                sel_lo, sel_hi = lo == k, hi == k
+                if sel_lo.any():
+                    res[sel_lo] += at(int(k), minf, idx[sel_lo]) * (1 - fr[sel_lo])
+                if sel_hi.any():
+                    res[sel_hi] += at(int(k), minf, idx[sel_hi]) * fr[sel_hi]
+            out[idx] = res
+    return swizzle(out, tex.swizzle)
+
+
+def fetch(tex: TexImage, loc: np.ndarray) -> np.ndarray:
+    """``Texture2D.Load(int3(x, y, mip))``: texel (x, y) of level mip, 0 outside."""
+    n = loc.shape[0]
+    out = np.zeros((n, 4))
+    mipk = loc[:, 2].astype(np.int64) if loc.shape[1] > 2 else np.zeros(n, np.int64)
+    for k in np.unique(mipk):
+        sel = mipk == k
+        if not 0 <= k < len(tex.levels):
+            continue
+        img = tex.levels[int(k)]
+        x, y = loc[sel, 0].astype(np.int64), loc[sel, 1].astype(np.int64)
+        inside = (x >= 0) & (y >= 0) & (x < img.shape[1]) & (y < img.shape[0])
+        part = np.zeros((int(sel.sum()), 4))
+        part[inside] = img[y[inside], x[inside], :4]
+        out[sel] = part
+    return swizzle(out, tex.swizzle)

@@ -28,6 +28,7 @@ EPILOG = """examples:
   fxc conformance tests/conformance        run shader_test conformance files
   fxc stability samples/phong.fx           source lines that give NaN/Inf on extreme inputs
   fxc accuracy samples/phong.fx -t Lighting   GPU time next to the error against float64
+  fxc accuracy samples/bloom.fx -t Bloom --whole   the whole technique against float64
   fxc tradeoff samples/blur.fx -t Repeat --vary Passes=1,2,4,8 --plot blur.png
                                            error against GPU time over variants
 """
@@ -190,6 +191,17 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true")
     p.add_argument("--size", help="WxH probe pixels (default 128x128)")
     p.add_argument("--reps", type=int, default=20, help="timed draws (median reported)")
+    p.add_argument("--whole", action="store_true",
+                   help="the whole technique (every pass, its targets and formats) on the GPU "
+                        "path against the float64 reference, split into target-format and "
+                        "arithmetic error (size default 256x256)")
+    p.add_argument("--threshold", type=float, default=2.0 / 255.0,
+                   help="--whole: error above which a pass is reported (default 2/255)")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="--whole: a parameter value (repeatable)")
+    p.add_argument("--input", dest="input_image", help="--whole: the input image of a post "
+                   "effect (default: the samples' test image, else a gradient)")
+    p.add_argument("--frames", type=int, default=1, help="--whole: frames rendered first")
     _device(p)
     _common(p)
 

@@ -10,6 +10,10 @@ Output: a rich table on stdout (or, with ``--json``, the report's ``to_json()``)
         expression, bits lost, trigger and the worst input, float32 vs float64, suggested
         stable form); accuracy: time (GPU/wall) | max
         abs err | max rel err | max ulp | worst input.
+        ``--whole``: the technique's final image on the GPU path against the float64 reference
+        (fxc/analysis/whole.py): one row each for total error (ideal float64 targets), the
+        part the target formats cause (emulated vs ideal) and the part float32 arithmetic
+        adds (GPU vs emulated); then one row per pass and the first pass over --threshold.
 Exit status: stability 0 (it is a report), 1 with ``--strict`` when issues or losses were found;
 accuracy 0, or 1 when the check is not available (the reason is printed).
 """
@@ -204,6 +208,8 @@ def _size(text: str | None) -> tuple[int, int]:
 
 
 def accuracy(args: Any) -> int:
+    if getattr(args, "whole", False):
+        return whole(args)
     gpu = True if args.gpu else (False if args.cpu else None)
     try:
         rep = numerics.accuracy(args.file, args.technique, args.pass_name, size=_size(args.size),
@@ -238,6 +244,71 @@ def accuracy(args: Any) -> int:
     con.print(table)
     if rep.nonfinite_mismatch:
         con.print(f"  [yellow]{rep.nonfinite_mismatch} pixel(s) NaN/Inf on one side only[/yellow]")
+    for n in rep.notes:
+        con.print(f"  note: {n}")
+    return 0
+
+
+def _err(c: Any) -> tuple[str, str, str]:
+    w = c.worst
+    worst = ""
+    if w:
+        worst = (f"({w['x']}, {w['y']}): " + ", ".join(f"{v:.6g}" for v in w["gpu"]) + " vs "
+                 + ", ".join(f"{v:.6g}" for v in w["reference"]))
+    return f"{c.max_abs:.3g}", f"{c.psnr:.1f}", worst
+
+
+def whole(args: Any) -> int:
+    from fxc.analysis.whole import whole_accuracy
+    from fxc.cli.render import _pairs, _size as render_size
+    gpu = True if args.gpu else (False if args.cpu else None)
+    image = None
+    if args.input_image:
+        from fxc.runtime.textures import read_image
+        image = read_image(args.input_image).faces[0][0]
+    params = _pairs(args.set, "--set")
+    try:
+        rep = whole_accuracy(args.file, args.technique, size=render_size(args.size) or (256, 256),
+                             params=params, input=image, threshold=args.threshold, gpu=gpu,
+                             defines=parse_defines(args.defines),
+                             include_dirs=tuple(args.include_dirs), frames=args.frames)
+    except FxcError:
+        raise
+    except RuntimeError as e:  # no GL context
+        print(f"fxc accuracy: not available: {type(e).__name__}: {e}", file=sys.stderr)
+        return 1
+    if args.json:
+        print(json.dumps(rep.to_json(), indent=2))
+        return 0
+    from rich.table import Table
+    con = _console()
+    table = Table(title=f"{rep.path} technique {rep.technique} on {rep.device}, "
+                        f"{rep.size[0]}x{rep.size[1]}: final image against float64")
+    for col in ("error", "max abs", "PSNR dB", "pixels > threshold", "worst pixel (x, y): "
+                "GPU vs reference"):
+        table.add_column(col, overflow="fold")
+    for label, c in (("total (GPU vs ideal targets)", rep.total),
+                     ("target formats (emulated vs ideal)", rep.formats),
+                     ("float32 arithmetic (GPU vs emulated)", rep.arithmetic)):
+        m, p, w = _err(c)
+        table.add_row(label, m, p, str(c.over), w)
+    con.print(table)
+    ptab = Table(title="per pass (colour target 0 after the pass): max abs / PSNR dB")
+    for col in ("#", "pass", "target", "total", "formats", "arithmetic"):
+        ptab.add_column(col)
+    for row in rep.passes:
+        cells = []
+        for key in ("total", "formats", "arithmetic"):
+            r = row.get(key)
+            cells.append(f"{r['max_abs']:.3g} / {r['psnr']:.1f}" if r else "")
+        ptab.add_row(str(row["index"]), row["pass"], row["target"], *cells)
+    con.print(ptab)
+    t = f"{rep.threshold:.3g}"
+    con.print(f"first pass over {t}: {rep.first_pass_over or 'none'} (against ideal targets); "
+              f"{rep.first_pass_over_arithmetic or 'none'} (against emulated formats)")
+    if rep.total.excluded:
+        con.print(f"  {rep.total.excluded} pixel(s) on outline edges within rounding of a "
+                  f"sample left out")
     for n in rep.notes:
         con.print(f"  note: {n}")
     return 0

@@ -158,6 +158,10 @@ class Execution:
         self.state = RenderState()
         self.current: Pass | None = None
         self._bound_depth: GpuTexture | None = None
+        # When a list: each pass appends (pass name, its colour target 0 read back as float32
+        # RGBA, top row first) when it ends (``TechniqueRun.render(passes=...)``; a readback
+        # per pass, for analyses that compare pass by pass, never for frame loops).
+        self.capture: list[tuple[str, np.ndarray]] | None = None
         if self.rt.alias_targets and not targets.color:
             targets.aliases = self._plan_aliases()
 
@@ -260,6 +264,12 @@ class Execution:
 
     def end_pass(self, p: Pass) -> None:
         self.current = None
+        if self.capture is not None and self.colors[0] is not None:
+            self.bind()
+            w, h = self.viewport
+            self.rt.state.set("pack_alignment", 1)
+            self.rt.counters.readbacks += 1
+            self.capture.append((p.name, gl.read_rgba_f32(0, w, h)))
 
     def _texture(self, name: str, loc: Location | None):
         try:

@@ -616,12 +616,15 @@ class TechniqueRun:
     def render(self, size: tuple[int, int] | None = None, input: np.ndarray | None = None, *,
                mesh: str | Mesh | None = None, frame: Frame | None = None,
                format: str = "A8R8G8B8", clear: tuple[float, float, float, float] = (0, 0, 0, 0),
-               time_s: float = 0.0) -> np.ndarray:
+               time_s: float = 0.0, passes: list[tuple[str, np.ndarray]] | None = None
+               ) -> np.ndarray:
         """Offline: run into the runtime's frame buffer of ``size`` and read it back (float32
-        HxWx4, top row first). Render targets persist between calls like ``render_to``'s."""
+        HxWx4, top row first). Render targets persist between calls like ``render_to``'s.
+        ``passes``: a list that receives (pass name, colour target 0 after the pass) for every
+        pass run (one readback each; for pass-by-pass comparisons)."""
         with self.fx.rt.active():
             return self._render(size, input, mesh=mesh, frame=frame, format=format, clear=clear,
-                                time_s=time_s)
+                                time_s=time_s, passes=passes)
 
     def render_to(self, dest: moderngl.Framebuffer | moderngl.Texture, *,
                   input: moderngl.Texture | np.ndarray | None = None, scene: Scene | None = None,
@@ -702,7 +705,8 @@ class TechniqueRun:
 
     def _render(self, size: tuple[int, int] | None, input: np.ndarray | None, *,
                 mesh: str | Mesh | None, frame: Frame | None, format: str,
-                clear: tuple[float, float, float, float], time_s: float) -> np.ndarray:
+                clear: tuple[float, float, float, float], time_s: float,
+                passes: list[tuple[str, np.ndarray]] | None = None) -> np.ndarray:
         rt = self.fx.rt
         self.stats = RenderStats(technique=self.technique_.name)   # this render's numbers
         if size is None:
@@ -719,6 +723,7 @@ class TechniqueRun:
         clear_all(clear, 1.0, 0, 1, rt.state)
         ex = self._execution(size, back, depth, input_tex, None, mesh, frame,
                              frame.time if frame is not None else time_s)
+        ex.capture = passes
         ex.run_timed()
         rt.state.bind_framebuffer(fbo)
         rt.state.set("pack_alignment", 1)

@@ -1,0 +1,103 @@
+"""``fxc accuracy FILE -t TECH --whole``: a whole technique on the GPU path against its float64
+reference, with the error split into "target formats" and "float32 arithmetic".
+
+Input:  an effect path, a technique, parameter values, an input image (post effects; default
+        the samples' test image, else a gradient), the output size, the device preference.
+Output: ``WholeReport`` (plain data, ``to_json()``): the device, three comparisons of the final
+        image (``total``: GPU vs ideal float64 targets; ``formats``: emulated formats vs ideal,
+        the error the declared target formats cause by themselves; ``arithmetic``: GPU vs
+        emulated formats, what float32 arithmetic, filtering and rasterisation add), each with
+        max abs error, PSNR, worst pixel; and per pass the GPU's colour target 0 against both
+        references, with the first pass whose error exceeds the threshold.
+
+The GPU side is ``TechniqueRun.render(passes=...)`` (one readback per pass); the reference is
+``fxc.analysis.reference.reference_technique`` on the same ``LoadedEffect`` (same parameter
+values, texture files and frame), run twice (ideal, emulated).
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from fxc.analysis.reference import compare, reference_technique
+from fxc.analysis.refimage import Comparison
+
+
+@dataclass(slots=True)
+class WholeReport:
+    path: str
+    technique: str
+    device: str
+    size: tuple[int, int]
+    threshold: float
+    total: Comparison
+    formats: Comparison
+    arithmetic: Comparison
+    passes: list[dict[str, Any]] = field(default_factory=list)
+    first_pass_over: str | None = None            # against the ideal reference
+    first_pass_over_arithmetic: str | None = None  # against the emulated formats
+    notes: list[str] = field(default_factory=list)
+
+    def to_json(self) -> dict[str, Any]:
+        return {"path": self.path, "technique": self.technique, "device": self.device,
+                "size": list(self.size), "threshold": self.threshold,
+                "total": self.total.to_json(), "formats": self.formats.to_json(),
+                "arithmetic": self.arithmetic.to_json(), "passes": self.passes,
+                "first_pass_over": self.first_pass_over,
+                "first_pass_over_arithmetic": self.first_pass_over_arithmetic,
+                "notes": self.notes}
+
+
+def default_input(path: str, size: tuple[int, int]) -> np.ndarray:
+    """The image ``fxc render`` gives a post effect without ``--input``: the samples' test
+    image when one is found beside the effect, else the gradient."""
+    from fxc.runtime.scene import find_test_image, gradient
+    found = find_test_image(os.path.dirname(os.path.abspath(path)))
+    if found is not None:
+        from fxc.runtime.textures import read_image
+        return np.asarray(read_image(found).faces[0][0], np.float64)
+    return np.asarray(gradient(size), np.float64)
+
+
+def whole_accuracy(path: str, technique: str | None, *, size: tuple[int, int] = (256, 256),
+                   params: dict[str, Any] | None = None, input: np.ndarray | None = None,
+                   threshold: float = 2.0 / 255.0, gpu: bool | None = None,
+                   defines: dict[str, str] | None = None, include_dirs: tuple[str, ...] = (),
+                   frames: int = 1) -> WholeReport:
+    from fxc.runtime import Runtime
+    rt = Runtime(gpu)
+    fx = rt.load(path, defines=defines, include_dirs=include_dirs)
+    for k, v in (params or {}).items():
+        fx.set(k, v)
+    tech = fx.choose(technique)
+    if input is None and fx.is_post:
+        input = default_input(path, size)
+    run = fx.technique(tech.name)
+    gpu_passes: list[tuple[str, np.ndarray]] = []
+    for i in range(max(1, frames)):
+        gpu_passes.clear()
+        image = run.render(size=size, input=input, passes=gpu_passes)
+    ideal = reference_technique(fx, tech.name, size=size, input=input, frames=frames)
+    emu = reference_technique(fx, tech.name, size=size, input=input, frames=frames,
+                              emulate_formats=True)
+    total = compare(image, ideal, threshold, gpu_passes=gpu_passes)
+    arith = compare(image, emu, threshold, gpu_passes=gpu_passes)
+    formats = compare(emu.image, ideal, threshold, gpu_passes=emu.passes)
+    passes = []
+    for i, (name, _img) in enumerate(ideal.passes):
+        row: dict[str, Any] = {"index": i + 1, "pass": name,
+                               "target": ideal.pass_targets[i] if i < len(ideal.pass_targets)
+                               else ""}
+        for key, cmp in (("total", total), ("formats", formats), ("arithmetic", arith)):
+            if i < len(cmp.passes):
+                p = cmp.passes[i]
+                row[key] = {"max_abs": p["max_abs"], "psnr": p["psnr"]}
+        passes.append(row)
+    notes = list(dict.fromkeys(ideal.notes + ideal.warnings))
+    if len(gpu_passes) != len(ideal.passes):
+        notes.append(f"the GPU ran {len(gpu_passes)} passes, the reference {len(ideal.passes)}")
+    return WholeReport(path, tech.name, rt.renderer, size, threshold, total, formats, arith,
+                       passes, total.first_pass_over, arith.first_pass_over, notes)

@@ -62,27 +62,87 @@ def default_input(path: str, size: tuple[int, int]) -> np.ndarray:
     return np.asarray(gradient(size), np.float64)
 
 
-def whole_accuracy(path: str, technique: str | None, *, size: tuple[int, int] = (256, 256),
+@dataclass(slots=True)
+class _Setup:
+    effect: str
+    technique: str | None
+    params: dict[str, Any]
+    size: tuple[int, int] | None
+    input: np.ndarray | None = None
+    mesh: str | None = None
+    world: np.ndarray | None = None
+    scene: Any = None
+    notes: list[str] = field(default_factory=list)
+
+
+def _from_scene(path: str) -> _Setup:
+    """The first object (or, without objects, the first post effect) of a TOML scene, with
+    its technique, parameters, mesh, world, camera, lights, clear colour and input image."""
+    from fxc.runtime.scene import load_scene
+    sc = load_scene(path)
+    if sc.objects:
+        o = sc.objects[0]
+        s = _Setup(sc.rel(o.effect), o.technique, dict(o.params), sc.size, mesh=o.mesh,
+                   world=o.world, scene=sc)
+        if len(sc.objects) > 1 or sc.post:
+            s.notes.append(f"{path}: only the first object ({o.effect}) is compared")
+        return s
+    if not sc.post:
+        from fxc.runtime.errors import error
+        raise error("E0613", f"{path}: the scene has no object and no post effect")
+    p = sc.post[0]
+    s = _Setup(sc.rel(p.effect), p.technique, dict(p.params), sc.size, scene=sc)
+    if sc.input_image:
+        from fxc.runtime.textures import read_image
+        s.input = np.asarray(read_image(sc.rel(sc.input_image)).faces[0][0], np.float64)
+    if len(sc.post) > 1:
+        s.notes.append(f"{path}: only the first post effect ({p.effect}) is compared")
+    return s
+
+
+def whole_accuracy(path: str, technique: str | None, *, size: tuple[int, int] | None = None,
                    params: dict[str, Any] | None = None, input: np.ndarray | None = None,
                    threshold: float = 2.0 / 255.0, gpu: bool | None = None,
                    defines: dict[str, str] | None = None, include_dirs: tuple[str, ...] = (),
                    frames: int = 1) -> WholeReport:
+    """``path``: an effect, or a TOML scene (its first object or post effect, as the scene
+    sets it up: technique, parameters, mesh, camera, clear colour, input image)."""
     from fxc.runtime import Runtime
+    setup = _from_scene(path) if path.lower().endswith(".toml") else \
+        _Setup(path, None, {}, None)
+    size = size or setup.size or (256, 256)
     rt = Runtime(gpu)
-    fx = rt.load(path, defines=defines, include_dirs=include_dirs)
-    for k, v in (params or {}).items():
+    fx = rt.load(setup.effect, defines=defines, include_dirs=include_dirs)
+    for k, v in {**setup.params, **(params or {})}.items():
         fx.set(k, v)
-    tech = fx.choose(technique)
+    tech = fx.choose(technique or setup.technique)
+    input = input if input is not None else setup.input
     if input is None and fx.is_post:
-        input = default_input(path, size)
+        input = default_input(setup.effect, size)
+    sc = setup.scene
+
+    def frame() -> Any:
+        if sc is None:
+            return None
+        f = sc.frame(size)
+        if setup.world is not None:
+            f.world = setup.world
+        return f
+    mesh = rt.mesh(setup.mesh, sc.base_dir) if setup.mesh else None
+    clear: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
+    if sc is not None and setup.mesh:
+        clear = (float(sc.clear[0]), float(sc.clear[1]), float(sc.clear[2]), float(sc.clear[3]))
     run = fx.technique(tech.name)
     gpu_passes: list[tuple[str, np.ndarray]] = []
+    f_gpu = frame()
     for i in range(max(1, frames)):
         gpu_passes.clear()
-        image = run.render(size=size, input=input, passes=gpu_passes)
-    ideal = reference_technique(fx, tech.name, size=size, input=input, frames=frames)
-    emu = reference_technique(fx, tech.name, size=size, input=input, frames=frames,
-                              emulate_formats=True)
+        image = run.render(size=size, input=input, passes=gpu_passes, mesh=mesh, frame=f_gpu,
+                           clear=clear)
+    kw: dict[str, Any] = {"size": size, "input": input, "frames": frames, "mesh": mesh,
+                          "clear": clear}
+    ideal = reference_technique(fx, tech.name, frame=frame(), **kw)
+    emu = reference_technique(fx, tech.name, frame=frame(), emulate_formats=True, **kw)
     total = compare(image, ideal, threshold, gpu_passes=gpu_passes)
     arith = compare(image, emu, threshold, gpu_passes=gpu_passes)
     formats = compare(emu.image, ideal, threshold, gpu_passes=emu.passes)
@@ -96,8 +156,8 @@ def whole_accuracy(path: str, technique: str | None, *, size: tuple[int, int] = 
                 p = cmp.passes[i]
                 row[key] = {"max_abs": p["max_abs"], "psnr": p["psnr"]}
         passes.append(row)
-    notes = list(dict.fromkeys(ideal.notes + ideal.warnings))
+    notes = list(dict.fromkeys(setup.notes + ideal.notes + ideal.warnings))
     if len(gpu_passes) != len(ideal.passes):
         notes.append(f"the GPU ran {len(gpu_passes)} passes, the reference {len(ideal.passes)}")
-    return WholeReport(path, tech.name, rt.renderer, size, threshold, total, formats, arith,
+    return WholeReport(setup.effect, tech.name, rt.renderer, size, threshold, total, formats, arith,
                        passes, total.first_pass_over, arith.first_pass_over, notes)

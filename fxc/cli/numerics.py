@@ -268,7 +268,7 @@ def whole(args: Any) -> int:
         image = read_image(args.input_image).faces[0][0]
     params = _pairs(args.set, "--set")
     try:
-        rep = whole_accuracy(args.file, args.technique, size=render_size(args.size) or (256, 256),
+        rep = whole_accuracy(args.file, args.technique, size=render_size(args.size),
                              params=params, input=image, threshold=args.threshold, gpu=gpu,
                              defines=parse_defines(args.defines),
                              include_dirs=tuple(args.include_dirs), frames=args.frames)

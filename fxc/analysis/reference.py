@@ -22,7 +22,8 @@ Keyword extras: ``mesh`` (the object for ``Draw=Geometry``; default as the runti
 for post effects, else the sphere), ``frame`` (a ``fxc.runtime.semantics.Frame``: camera,
 world, lights; default the runtime's ``default_frame``), ``clear`` (the back buffer's clear
 colour, default (0, 0, 0, 0) as ``render``), ``back_format`` (the back buffer's D3DFMT,
-default A8R8G8B8 as ``render``), ``time``.
+default A8R8G8B8 as ``render``), ``time``, ``precision`` ("float64", or "float32" to run the
+shaders with float32 rounding: the interpreter's GPU-like leg, for experiments).
 
 What it runs, and which rules it shares with the GPU path (one place for each):
 - The technique script: the runtime's SAS interpreter (``fxc.runtime.script.Interpreter``)
@@ -185,7 +186,8 @@ class _Item:
 class _Run:
     def __init__(self, src: _Source, technique: Technique, size: tuple[int, int], frame: Frame,
                  items: list[_Item], input_image: np.ndarray | None, emulate: bool,
-                 back: _Target, warnings: Warnings, notes: list[str]) -> None:
+                 back: _Target, warnings: Warnings, notes: list[str],
+                 precision: str = "float64") -> None:
         self.src = src
         self.effect = src.effect
         self.technique = technique
@@ -211,7 +213,8 @@ class _Run:
         self.pass_uncertain: list[np.ndarray] = []
         self.pass_targets: list[str] = []
         self.entries: dict[str, Any] = {}
-        self.interp = Interpreter.for_effect(self.effect, sampler=self._sample)
+        self.interp = Interpreter.for_effect(self.effect, sampler=self._sample,
+                                             precision=precision)
         self._note_once: set[str] = set()
 
     # --- helpers ----------------------------------------------------------------------------
@@ -670,8 +673,8 @@ def reference_technique(effect: Any, technique: str | None, *, size: tuple[int, 
                         emulate_formats: bool = False, frames: int = 1,
                         mesh: str | Mesh | None = None, frame: Frame | None = None,
                         clear: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0),
-                        back_format: str = "A8R8G8B8", time: float = 0.0
-                        ) -> TechniqueReference:
+                        back_format: str = "A8R8G8B8", time: float = 0.0,
+                        precision: str = "float64") -> TechniqueReference:
     """Run ``technique`` of ``effect`` in float64 (see the module docstring)."""
     src = _source(effect)
     eff = src.effect
@@ -699,8 +702,10 @@ def reference_technique(effect: Any, technique: str | None, *, size: tuple[int, 
     fmt = lookup(back_format)
     back = _new_target("<frame buffer>", size, fmt)
     notes: list[str] = []
+    if precision not in ("float64", "float32"):
+        raise ValueError("precision must be 'float64' or 'float32'")
     run = _Run(src, tech, size, frame, [_Item(mesh, frame.world)], inp, emulate_formats, back,
-               warnings, notes)
+               warnings, notes, precision)
     for _ in range(max(1, int(frames))):
         run.passes, run.pass_uncertain, run.pass_targets = [], [], []
         back.data[...] = store(np.array(clear, np.float64), fmt, emulate_formats)[None, None, :]

@@ -103,11 +103,20 @@ def _linear(img: np.ndarray, u: np.ndarray, v: np.ndarray, au: str, av: str,
     fx, fy = u * w - 0.5, v * h - 0.5
     x0, y0 = np.floor(fx), np.floor(fy)
     ax, ay = (fx - x0)[:, None], (fy - y0)[:, None]
-    a = _read(img, x0, y0, au, av, border)
-    b = _read(img, x0 + 1, y0, au, av, border)
-    c = _read(img, x0, y0 + 1, au, av, border)
-    d = _read(img, x0 + 1, y0 + 1, au, av, border)
-    return (a * (1 - ax) + b * ax) * (1 - ay) + (c * (1 - ax) + d * ax) * ay
+    # Each axis is addressed once; the four texels are gathered from the flattened image.
+    xa, oxa = _address(x0, w, au)
+    xb, oxb = _address(x0 + 1, w, au)
+    ya, oya = _address(y0, h, av)
+    yb, oyb = _address(y0 + 1, h, av)
+    flat = img.reshape(-1, img.shape[2])
+    ra, rb = ya * w, yb * w
+
+    def g(row: np.ndarray, col: np.ndarray, out: np.ndarray) -> np.ndarray:
+        t = np.take(flat, row + col, axis=0)
+        return np.where(out[:, None], border[None, :], t) if border is not None else t
+    top = g(ra, xa, oya | oxa) * (1 - ax) + g(ra, xb, oya | oxb) * ax
+    bot = g(rb, xa, oyb | oxa) * (1 - ax) + g(rb, xb, oyb | oxb) * ax
+    return top * (1 - ay) + bot * ay
 
 
 def _filter_word(v: Any) -> str:
@@ -155,8 +164,11 @@ def sample(tex: TexImage, states: dict[str, Any], coord: np.ndarray,
         f = _linear if filt == "LINEAR" else _nearest
         return f(img, u[idx], v[idx], au, av, border)
 
-    out = np.zeros((n, tex.levels[0].shape[2]))
     mag = l <= 0
+    if mag.all():                  # the usual case (no LOD given): one read, no scatter
+        return swizzle(_linear(tex.levels[0], u, v, au, av, border) if magf == "LINEAR"
+                       else _nearest(tex.levels[0], u, v, au, av, border), tex.swizzle)
+    out = np.zeros((n, tex.levels[0].shape[2]))
     if mag.any():
         out[mag] = at(0, magf, np.nonzero(mag)[0])
     mn = ~mag

@@ -91,7 +91,7 @@ CODES: dict[str, str] = {
     "E0312": "shader profile does not match the stage",
     "E0313": "array size is not a constant",
     "E0314": "sampler initialiser is not sampler_state { }",
-    "W0301": "fixed-function state ignored by the runtime",
+    "W0301": "fixed-function state not supported or without effect in this pass",
     "W0302": "state value uses a parameter's initial value",
     "W0303": "unknown STANDARDSGLOBAL ScriptClass/ScriptOrder value",
     "W0304": "shader stage assigned twice in a pass",

@@ -20,6 +20,7 @@ Conventions every back end and the runtime share (one place, here):
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 from fxc.plain import to_plain
 
@@ -54,6 +55,9 @@ class SamplerInfo:
     kind: str = "2D"           # '1D', '2D', '3D', 'CUBE'
     unit: int = 0
     shadow: bool = False
+    # Sampler states that apply when ``sampler`` is no effect sampler: a fixed-function
+    # stage's texture (``Texture[0] = <t>; MinFilter[0] = Linear;``), canonical D3D9 names.
+    states: dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass(slots=True)

@@ -304,7 +304,7 @@ def test_E0617_fixed_function_pass_cannot_run(capsys, tmp_path):
     assert rc == 1
     assert capsys.readouterr().err == (
         f"{path}:24:5: error[E0617]: pass 'Fixed/P0' has no vertex or pixel shader "
-        "(fixed-function passes are not supported)\n"
+        "and sets no fixed-function state\n"
         " 24 |     pass P0\n"
         "    |     ^\n")
     assert not (tmp_path / "o.png").exists()

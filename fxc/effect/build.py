@@ -48,7 +48,7 @@ from typing import Any, Callable, TypeGuard
 
 from fxc.front import ast
 from fxc.sema import consteval, preshader
-from fxc.effect import sas, states
+from fxc.effect import fixed_function, sas, states
 from fxc.sema.consteval import NotConstant
 from fxc.diagnostics import CODES, Diagnostics
 from fxc.effect.model import (Annotation, Effect, Location, Parameter, Pass, Sampler,
@@ -126,6 +126,7 @@ class _Builder:
         self.effect = Effect(path=module.path)
         self.pass_infos: list[_PassInfo] = []
         self.object_states: dict[str, list[State]] = {}
+        self.state_spans: dict[int, Span] = {}     # id(pass State) -> its assignment
         self._sg_script: ast.Annotation | None = None
 
     # --- helpers -----------------------------------------------------------------------------
@@ -594,6 +595,10 @@ class _Builder:
                 self.object_setter(sa, states.OBJECT_SETTERS[key], out)
             else:
                 self.render_state(sa, out)
+        # What the generated fixed-function pipeline does not do, located at its state
+        for st, msg in fixed_function.plan(out).issues:
+            self.diags.warning("W0301", msg, self.state_spans.get(id(st), p.span)
+                               if st is not None else p.span)
         return out
 
     def render_state(self, sa: ast.StateAssign, out: Pass) -> None:
@@ -601,6 +606,15 @@ class _Builder:
         if sdef is None:
             table = {**states.RENDER_STATES, **states.SAMPLER_STATES}
             self.unknown_state(sa, "render state", table)
+            return
+        ref = self.parameter_ref(sa) if sdef.fixed_function and \
+            sdef.kind in states.PARAMETER_KINDS else None
+        if ref is not None:
+            # The generated fixed-function shader reads the parameter (fxc.effect.model.State)
+            st = State(sdef.name, self.parameter_initial(sdef, ref), sa.index,
+                       self.loc(sa.span), parameter=ref)
+            out.states.append(st)
+            self.state_spans[id(st)] = sa.span
             return
         if sdef.kind == "texture":
             value: Any = self.texture_ref(sa)
@@ -610,10 +624,30 @@ class _Builder:
             value = self.state_value(sdef, sa)
         if value is _UNSET or value is None:
             return
-        if sdef.fixed_function:
-            self.diags.warning("W0301", f"fixed-function state '{sdef.name}' is ignored by the "
-                               "runtime (shaders replace the fixed-function pipeline)", sa.span)
-        out.states.append(State(sdef.name, value, sa.index, self.loc(sa.span)))
+        st = State(sdef.name, value, sa.index, self.loc(sa.span))
+        out.states.append(st)
+        self.state_spans[id(st)] = sa.span
+
+    def parameter_ref(self, sa: ast.StateAssign) -> str | None:
+        """The parameter a fixed-function state's value names (``<World>``, ``(World)``,
+        ``World``), or None for any other value (folded as a constant)."""
+        e = sa.value
+        if not isinstance(e, ast.Ident):
+            return None
+        var = self.globals.get(e.name)
+        if var is None or self.kind_of(var) != "value" or \
+                {"static", "const"} & {s.lower() for s in var.storage}:
+            return None
+        return e.name
+
+    def parameter_initial(self, sdef: states.StateDef, name: str) -> Any:
+        v = self.lookup_value(name)
+        if v is None:
+            return None
+        try:
+            return states.convert(sdef, v)
+        except states.StateValueError:
+            return None
 
     def object_setter(self, sa: ast.StateAssign, otype: str, out: Pass) -> None:
         e = sa.value

@@ -117,6 +117,10 @@ class State:
     value: Value
     index: int | None = None               # BlendEnable[0]
     location: Location | None = None
+    # A fixed-function state whose value names a parameter (``WorldTransform[0] = <World>;``,
+    # ``LightDirection[0] = (gDir);``): its name. The generated fixed-function shader reads the
+    # parameter's current value (D3DX reads it at every BeginPass); ``value`` is its initial one.
+    parameter: str | None = None
 
 
 @dataclass(slots=True)

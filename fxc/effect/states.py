@@ -107,6 +107,27 @@ D3DDEGREETYPE = _enum("D3DDEGREETYPE", ("D3DDEGREE_",), {
     "LINEAR": 1, "QUADRATIC": 2, "CUBIC": 3, "QUINTIC": 5})
 D3DTEXTUREADDRESS = _enum("D3DTEXTUREADDRESS", ("D3DTADDRESS_",), {
     "WRAP": 1, "MIRROR": 2, "CLAMP": 3, "BORDER": 4, "MIRRORONCE": 5})
+# Texture stage states (D3DTEXTUREOP, D3DTA_*, D3DTSS_TCI_*, D3DTEXTURETRANSFORMFLAGS) and
+# lights (D3DLIGHTTYPE): the fixed-function pipeline fxc/ir/fixed_function.py generates.
+D3DTEXTUREOP = _enum("D3DTEXTUREOP", ("D3DTOP_",), {
+    "DISABLE": 1, "SELECTARG1": 2, "SELECTARG2": 3, "MODULATE": 4, "MODULATE2X": 5,
+    "MODULATE4X": 6, "ADD": 7, "ADDSIGNED": 8, "ADDSIGNED2X": 9, "SUBTRACT": 10, "ADDSMOOTH": 11,
+    "BLENDDIFFUSEALPHA": 12, "BLENDTEXTUREALPHA": 13, "BLENDFACTORALPHA": 14,
+    "BLENDTEXTUREALPHAPM": 15, "BLENDCURRENTALPHA": 16, "PREMODULATE": 17,
+    "MODULATEALPHA_ADDCOLOR": 18, "MODULATECOLOR_ADDALPHA": 19, "MODULATEINVALPHA_ADDCOLOR": 20,
+    "MODULATEINVCOLOR_ADDALPHA": 21, "BUMPENVMAP": 22, "BUMPENVMAPLUMINANCE": 23,
+    "DOTPRODUCT3": 24, "MULTIPLYADD": 25, "LERP": 26})
+D3DLIGHTTYPE = _enum("D3DLIGHTTYPE", ("D3DLIGHT_",), {"POINT": 1, "SPOT": 2, "DIRECTIONAL": 3})
+# D3DTA: one argument (low bits) and modifiers; the canonical value is "TEXTURE",
+# "TEXTURE|COMPLEMENT", "DIFFUSE|ALPHAREPLICATE", ...
+TEXARG_VALUES = {"DIFFUSE": 0, "CURRENT": 1, "TEXTURE": 2, "TFACTOR": 3, "SPECULAR": 4,
+                 "TEMP": 5, "CONSTANT": 6}
+TEXARG_MODIFIERS = {"COMPLEMENT": 0x10, "ALPHAREPLICATE": 0x20}
+TEXCOORDINDEX_FLAGS = {"PASSTHRU": 0, "CAMERASPACENORMAL": 0x10000,
+                       "CAMERASPACEPOSITION": 0x20000, "CAMERASPACEREFLECTIONVECTOR": 0x30000,
+                       "SPHEREMAP": 0x40000}
+TEXTURETRANSFORM_FLAGS = {"DISABLE": 0, "COUNT1": 1, "COUNT2": 2, "COUNT3": 3, "COUNT4": 4,
+                          "PROJECTED": 256}
 D3DTEXTUREFILTERTYPE = _enum("D3DTEXTUREFILTERTYPE", ("D3DTEXF_",), {
     "NONE": 0, "POINT": 1, "LINEAR": 2, "ANISOTROPIC": 3, "PYRAMIDALQUAD": 6,
     "GAUSSIANQUAD": 7, "CONVOLUTIONMONO": 8})
@@ -116,7 +137,7 @@ COLORWRITE_FLAGS = {"RED": 1, "GREEN": 2, "BLUE": 4, "ALPHA": 8}      # D3DCOLOR
 WRAP_FLAGS = {"U": 1, "V": 2, "W": 4, "COORD0": 1, "COORD1": 2, "COORD2": 4, "COORD3": 8}
 D3D10_COLORWRITE_FLAGS = {"RED": 1, "GREEN": 2, "BLUE": 4, "ALPHA": 8, "ALL": 15}
 MASK_PREFIXES = ("D3DCOLORWRITEENABLE_", "D3D10_COLOR_WRITE_ENABLE_", "D3D11_COLOR_WRITE_ENABLE_",
-                 "D3DWRAP_", "D3DWRAPCOORD_")
+                 "D3DWRAP_", "D3DWRAPCOORD_", "D3DTA_", "D3DTSS_TCI_", "D3DTTFF_")
 
 
 def _s(name: str, kind: str, enum: Enum | None = None, max_index: int = 0,
@@ -217,23 +238,40 @@ _RENDER: list[StateDef] = [
 ]
 
 # Fixed-function states of a D3D9 effect pass that are not D3DRENDERSTATETYPE members (texture
-# stage states, lights, materials, transforms, ...). D3DX accepts them; this runtime has no fixed
-# function pipeline, so they are kept as evaluated and reported as ignored.
-_FIXED_FUNCTION_INDEXED = [
-    "ColorOp", "ColorArg0", "ColorArg1", "ColorArg2", "AlphaOp", "AlphaArg0", "AlphaArg1",
-    "AlphaArg2", "ResultArg", "BumpEnvMat00", "BumpEnvMat01", "BumpEnvMat10", "BumpEnvMat11",
-    "TexCoordIndex", "BumpEnvLScale", "BumpEnvLOffset", "TextureTransformFlags", "Constant",
-    "LightType", "LightDiffuse", "LightSpecular", "LightAmbient", "LightPosition",
-    "LightDirection", "LightRange", "LightFalloff", "LightAttenuation0", "LightAttenuation1",
-    "LightAttenuation2", "LightTheta", "LightPhi", "LightEnable", "WorldTransform",
-    "TextureTransform", "ClipPlane", "VertexShaderConstant", "VertexShaderConstantF",
-    "VertexShaderConstantB", "VertexShaderConstantI", "VertexShaderConstant1",
-    "VertexShaderConstant2", "VertexShaderConstant3", "VertexShaderConstant4",
-    "PixelShaderConstant", "PixelShaderConstantF", "PixelShaderConstantB",
-    "PixelShaderConstantI", "PixelShaderConstant1", "PixelShaderConstant2",
-    "PixelShaderConstant3", "PixelShaderConstant4"]
-_FIXED_FUNCTION = ["MaterialDiffuse", "MaterialAmbient", "MaterialSpecular", "MaterialEmissive",
-                   "MaterialPower", "ViewTransform", "ProjectionTransform", "FVF"]
+# stage states, lights, materials, transforms, shader constants). Kinds: 'texop'/'texarg' the
+# stage operations and arguments; 'vector' 1-4 numbers; 'matrix' 16 numbers; 'constant' the
+# numbers of shader constant registers. A value naming a parameter (``<World>``, ``(gDir)``)
+# keeps the parameter's name in ``State.parameter`` (fxc.effect.build): the generated
+# fixed-function shader reads the parameter itself, as D3DX reads it at every BeginPass.
+_FIXED_FUNCTION_INDEXED: list[tuple[str, str, Enum | None]] = [
+    ("ColorOp", "enum", D3DTEXTUREOP), ("AlphaOp", "enum", D3DTEXTUREOP),
+    *[(n, "texarg", None) for n in ("ColorArg0", "ColorArg1", "ColorArg2", "AlphaArg0",
+                                     "AlphaArg1", "AlphaArg2", "ResultArg")],
+    *[(n, "float", None) for n in ("BumpEnvMat00", "BumpEnvMat01", "BumpEnvMat10",
+                                    "BumpEnvMat11", "BumpEnvLScale", "BumpEnvLOffset")],
+    ("TexCoordIndex", "texcoordindex", None), ("TextureTransformFlags", "ttff", None),
+    ("Constant", "color", None),
+    ("LightType", "enum", D3DLIGHTTYPE), ("LightDiffuse", "color", None),
+    ("LightSpecular", "color", None), ("LightAmbient", "color", None),
+    ("LightPosition", "vector", None), ("LightDirection", "vector", None),
+    *[(n, "float", None) for n in ("LightRange", "LightFalloff", "LightAttenuation0",
+                                    "LightAttenuation1", "LightAttenuation2", "LightTheta",
+                                    "LightPhi")],
+    ("LightEnable", "bool", None), ("WorldTransform", "matrix", None),
+    ("TextureTransform", "matrix", None), ("ClipPlane", "vector", None),
+    *[(n, "constant", None) for n in (
+        "VertexShaderConstant", "VertexShaderConstantF", "VertexShaderConstantB",
+        "VertexShaderConstantI", "VertexShaderConstant1", "VertexShaderConstant2",
+        "VertexShaderConstant3", "VertexShaderConstant4", "PixelShaderConstant",
+        "PixelShaderConstantF", "PixelShaderConstantB", "PixelShaderConstantI",
+        "PixelShaderConstant1", "PixelShaderConstant2", "PixelShaderConstant3",
+        "PixelShaderConstant4")]]
+_FIXED_FUNCTION: list[tuple[str, str]] = [
+    ("MaterialDiffuse", "color"), ("MaterialAmbient", "color"), ("MaterialSpecular", "color"),
+    ("MaterialEmissive", "color"), ("MaterialPower", "float"), ("ViewTransform", "matrix"),
+    ("ProjectionTransform", "matrix"), ("FVF", "int")]
+# Kinds whose value may name a parameter the generated shader reads.
+PARAMETER_KINDS = ("color", "vector", "matrix", "constant", "float")
 
 # --- D3D9 sampler states (D3DSAMPLERSTATETYPE) + the effect's Texture -------------------------
 _SAMPLER: list[StateDef] = [
@@ -351,8 +389,9 @@ def _table(defs: list[StateDef]) -> dict[str, StateDef]:
 RENDER_STATES = _table(_RENDER)
 SAMPLER_STATES = _table(_SAMPLER)
 FIXED_FUNCTION_STATES = _table(
-    [_s(n, "any", max_index=32, ff=True) for n in _FIXED_FUNCTION_INDEXED]
-    + [_s(n, "any", ff=True) for n in _FIXED_FUNCTION]
+    # 8 texture stages and D3D9's light indices (lights: any DWORD; 32 kept, as before)
+    [_s(n, k, e, max_index=32, ff=True) for n, k, e in _FIXED_FUNCTION_INDEXED]
+    + [_s(n, k, ff=True) for n, k in _FIXED_FUNCTION]
     # A D3D9 pass may bind textures and samplers to stages: Texture[0] = <t>; Sampler[0] = (s);
     + [_s("Texture", "texture", max_index=16), _s("Sampler", "sampler", max_index=16)])
 OBJECT_STATES: dict[str, dict[str, StateDef]] = {
@@ -435,12 +474,24 @@ def known_names(table: dict[str, StateDef]) -> list[str]:
 
 # --- values ------------------------------------------------------------------------------------
 
+_FLAG_KINDS: dict[str, dict[str, int]] = {
+    "texarg": {**TEXARG_VALUES, **TEXARG_MODIFIERS}, "texcoordindex": TEXCOORDINDEX_FLAGS,
+    "ttff": TEXTURETRANSFORM_FLAGS}
+
+
 def symbol_value(sdef: StateDef, name: str) -> Any:
     """What a bare identifier means in this state's value (None: not a symbol of the state).
     Masks give their flag's number so ``RED | GREEN`` folds to 3."""
     up = name.upper()
     if up in ("TRUE", "FALSE"):
         return up == "TRUE"
+    if sdef.kind in _FLAG_KINDS:
+        key = up
+        for p in MASK_PREFIXES:
+            if key.startswith(p):
+                key = key[len(p):]
+                break
+        return _FLAG_KINDS[sdef.kind].get(key)
     if sdef.kind == "mask":
         key = up
         for p in MASK_PREFIXES:
@@ -477,7 +528,11 @@ def convert(sdef: StateDef, value: Any) -> Any:
         if isinstance(value, (int, float)):
             return value != 0
         raise StateValueError(f"'{sdef.name}' takes TRUE or FALSE, not {_show(value)}")
-    if k in ("int", "mask"):
+    if k == "texarg":
+        return _convert_texarg(sdef, value)
+    if k in ("vector", "matrix", "constant"):
+        return _convert_numbers(sdef, value)
+    if k in ("int", "mask", "texcoordindex", "ttff"):
         # D3D9 render/sampler states and D3D10 masks are DWORDs: an HLSL int expression gives
         # its 32 bits (0xFFFFFFFF folds to the int -1, which is the DWORD 4294967295).
         if isinstance(value, bool):
@@ -498,6 +553,37 @@ def convert(sdef: StateDef, value: Any) -> Any:
             return value
         raise StateValueError(f"'{sdef.name}' takes a {k} name, not {_show(value)}")
     raise AssertionError(k)
+
+
+def _convert_texarg(sdef: StateDef, value: Any) -> str:
+    """A D3DTA value (``Texture``, ``Diffuse | Complement``, 2) as its canonical name."""
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise StateValueError(f"'{shown(value)}' is not a valid value for '{sdef.name}'; expected "
+                              f"one of {', '.join(TEXARG_VALUES)} (with | COMPLEMENT or "
+                              "| ALPHAREPLICATE)")
+    arg = value & 0xF
+    names = [n for n, v in TEXARG_VALUES.items() if v == arg]
+    if not names or value & ~0x3F:
+        raise StateValueError(f"{value:#x} is not a D3DTA value for '{sdef.name}'")
+    return "|".join(names + [n for n, v in TEXARG_MODIFIERS.items() if value & v])
+
+
+def _convert_numbers(sdef: StateDef, value: Any) -> list[float]:
+    """Vectors (1-4 numbers), matrices (16, row by row) and shader constants (any count)."""
+    flat = value if isinstance(value, list) else [value]
+    if not flat or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                           for v in flat):
+        raise StateValueError(f"'{sdef.name}' takes numbers or a parameter, not {shown(value)}")
+    want = {"vector": (1, 4), "matrix": (16, 16)}.get(sdef.kind)
+    if want and not want[0] <= len(flat) <= want[1]:
+        raise StateValueError(f"'{sdef.name}' takes {want[0]}"
+                              f"{'' if want[0] == want[1] else f'-{want[1]}'} numbers, "
+                              f"not {len(flat)}")
+    return [float(v) for v in flat]
+
+
+def shown(value: Any) -> str:
+    return _show(value)
 
 
 def _convert_enum(sdef: StateDef, value: Any) -> Any:

@@ -66,6 +66,7 @@ Invariants (each one is tested):
 from __future__ import annotations
 
 from dataclasses import replace
+from types import SimpleNamespace
 from typing import Any
 
 from fxc.sema import entry_restrictions
@@ -82,6 +83,8 @@ from fxc.ir.stage import (EntryArg, IOVar, SamplerBinding, Spec, StageIR,  # noq
 from fxc.ir.passes import _entry, eval_args, find_pass, pass_shaders  # noqa: F401
 from fxc.ir.registers import _uniform_infos, _used_elements, allocate_registers  # noqa: F401
 from fxc.ir.builder import _StageBuilder
+from fxc.ir import fixed_function as FF
+from fxc.effect.fixed_function import plan as plan_fixed_function
 
 
 
@@ -128,7 +131,7 @@ def _lower_stage(comp: Any, entry: FuncSym, profile: str, bound: list[Any], targ
 
 def _program(comp: Any, technique: str, pass_name: str, target: str,
              stages: list[StageIR], diags: Diagnostics, half_pixel: bool,
-             probe: bool = False) -> Program:
+             probe: bool = False, source_maps: dict[int, Any] | None = None) -> Program:
     cm: CheckedModule = comp.checked
     opts = G.options_for(target)
     prog = Program(technique, pass_name, target, half_pixel=half_pixel)
@@ -172,7 +175,9 @@ def _program(comp: Any, technique: str, pass_name: str, target: str,
     for ir in stages:
         try:
             wopts = replace(opts, probe_inputs=True) if probe and ir.stage == "fragment" else opts
-            code, line_map = G.write_stage(ir, cm, wopts, comp.module.source_map)
+            # a generated fixed-function stage has its own module (ir.cm) and source
+            code, line_map = G.write_stage(ir, ir.cm, wopts, (source_maps or {}).get(
+                id(ir), comp.module.source_map))
         except G.EmitError as e:
             diags.error("E0501", str(e), e.span)
             continue
@@ -221,25 +226,47 @@ def lower_pass(comp: Any, technique: str, pass_name: str, target: str,
         raise FxcError(diags)
     tech, p = found
     shaders = pass_shaders(cm, p, diags)
+    ff = _fixed_function_plan(comp, technique, pass_name)
     stages: list[StageIR] = []
+    source_maps: dict[int, Any] = {}
     vs_outputs: set[str] | None = None
     half_pixel = True
+    generated: Any = None
     for stage in ("vertex", "fragment"):
-        if stage not in shaders:
-            continue
-        ce, st = shaders[stage]
-        if ce is None:
-            continue
-        entry = _entry(cm, ce.entry, ce.span, diags)
-        if entry is None:
-            continue
-        if _sm(ce.profile) >= 4:
-            half_pixel = False
-        bound = eval_args(cm, ce.args, diags)
-        ir = _lower_stage(comp, entry, ce.profile, bound, target, diags,
-                          vs_outputs if stage == "fragment" else None)
-        if ir is None:
-            continue
+        if ff is not None and (ff.vertex if stage == "vertex" else ff.pixel):
+            # A fixed-function stage: the equivalent HLSL, lowered by the normal path
+            if generated is None:
+                ps_reads = _pixel_reads(comp, cm, shaders, target) if stage == "vertex" else None
+                generated = _fixed_function_module(comp, ff, p, f"{technique}/{pass_name}",
+                                                   ps_reads, vs_outputs, diags)
+                if generated is None:
+                    break
+            gen, gcomp = generated
+            gcm = gcomp.checked
+            name = FF.VS_ENTRY if stage == "vertex" else FF.PS_ENTRY
+            entry = _entry(gcm, name, None, diags)
+            profile = "vs_3_0" if stage == "vertex" else "ps_3_0"
+            ir = _lower_stage(gcomp, entry, profile, [], target, diags,
+                              vs_outputs if stage == "fragment" else None) if entry else None
+            if ir is None:
+                continue
+            source_maps[id(ir)] = gcomp.module.source_map
+        else:
+            if stage not in shaders:
+                continue
+            ce, st = shaders[stage]
+            if ce is None:
+                continue
+            entry = _entry(cm, ce.entry, ce.span, diags)
+            if entry is None:
+                continue
+            if _sm(ce.profile) >= 4:
+                half_pixel = False
+            bound = eval_args(cm, ce.args, diags)
+            ir = _lower_stage(comp, entry, ce.profile, bound, target, diags,
+                              vs_outputs if stage == "fragment" else None)
+            if ir is None:
+                continue
         if stage == "vertex":
             vs_outputs = {o.semantic for o in ir.outputs}
         stages.append(ir)
@@ -251,9 +278,13 @@ def lower_pass(comp: Any, technique: str, pass_name: str, target: str,
             v.interpolation = ps_interp.get(v.semantic, v.interpolation)
     if diags.has_errors:
         raise FxcError(diags)
-    prog = _program(comp, technique, pass_name, target, stages, diags, half_pixel, probe)
+    prog = _program(comp, technique, pass_name, target, stages, diags, half_pixel, probe,
+                    source_maps)
     if diags.has_errors:
         raise FxcError(diags)
+    if generated is not None:
+        for smp in prog.samplers:    # a stage's Texture[n]: the pass's MinFilter[n] ... apply
+            smp.states = dict(generated[0].sampler_states.get(smp.sampler, {}))
     if prog.fragment is None and prog.vertex is not None:
         # PixelShader = NULL: D3D9's fixed-function pixel stage with default texture stage
         # states outputs the interpolated diffuse colour (COLOR0), or white without one.
@@ -273,6 +304,50 @@ def lower_pass(comp: Any, technique: str, pass_name: str, target: str,
         prog.attributes = [AttributeInfo("a_POSITION0", "POSITION0", "float4", 0)] + [
             AttributeInfo(f"a_{v.semantic}", v.semantic, "float4", i + 1) for i, v in enumerate(ins)]
     return prog
+
+
+def _fixed_function_plan(comp: Any, technique: str, pass_name: str) -> Any:
+    """The pass's fixed-function configuration when it generates a stage, else None."""
+    effect = comp.effect
+    if effect is None:
+        return None
+    try:
+        mp = effect.technique(technique).pass_(pass_name)
+    except KeyError:
+        return None
+    ff = plan_fixed_function(mp)
+    return ff if ff.vertex or ff.pixel else None
+
+
+def _pixel_reads(comp: Any, cm: CheckedModule, shaders: dict[str, Any],
+                 target: str) -> list[str] | None:
+    """The inputs of the pass's HLSL pixel shader (what a generated vertex stage must write);
+    lowered once on the side, its diagnostics dropped (the real lowering reports them)."""
+    ce = shaders.get("fragment", (None, None))[0]
+    if ce is None:
+        return None
+    scratch = Diagnostics()
+    entry = _entry(cm, ce.entry, ce.span, scratch)
+    if entry is None:
+        return None
+    ir = _lower_stage(comp, entry, ce.profile, eval_args(cm, ce.args, scratch), target,
+                      scratch, None)
+    return [v.semantic for v in ir.inputs] if ir is not None else None
+
+
+def _fixed_function_module(comp: Any, ff: Any, p: Any, where: str, ps_reads: list[str] | None,
+                           vs_outputs: set[str] | None, diags: Diagnostics) -> Any:
+    """(Generated, a compilation-like record of its checked module), or None after E0501."""
+    gen = FF.generate(ff, comp.effect, ps_reads, vs_outputs)
+    module, gcm, errors = FF.compile_source(gen, where)
+    for msg in gen.problems:
+        diags.warning("W0301", f"fixed-function pass '{where}': {msg}", p.span)
+    if errors or gcm is None:
+        diags.error("E0501", f"fixed-function pass '{where}': the generated shader does not "
+                    f"compile (an fxc bug): {errors[0] if errors else 'no module'}", p.span)
+        return None
+    return gen, SimpleNamespace(checked=gcm, module=module, effect=None,
+                                limits=getattr(comp, "limits", DEFAULT_LIMITS))
 
 
 def lower_entry(comp: Any, entry: str, profile: str, target: str, diags: Diagnostics,

@@ -466,8 +466,8 @@ class Execution:
                 try:
                     es = self.fx.effect.sampler(s.sampler)
                     states, tex_name = es.states, s.texture or es.texture
-                except KeyError:
-                    states, tex_name = {}, s.texture
+                except KeyError:     # a fixed-function stage's texture: the pass's states
+                    states, tex_name = dict(s.states), s.texture
                 srgb = as_bool(sampler_states(states).get("SRGBTexture", False))
                 plan = (plain_uniform(member, s.name), states, tex_name, srgb, {})
                 prog.samplers[(unit, s.name)] = plan

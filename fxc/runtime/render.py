@@ -516,7 +516,7 @@ class LoadedEffect:
             prog = self.program(tech.name, p.name)
             if prog.vertex is None or prog.fragment is None:
                 raise error("E0617", f"pass '{tech.name}/{p.name}' has no vertex or pixel shader "
-                                     f"(fixed-function passes are not supported)", p.location)
+                                     f"and sets no fixed-function state", p.location)
             outs = [o.name for o in sorted(prog.outputs, key=lambda o: o.location)
                     if o.semantic.upper().startswith("COLOR")]
             fs = fragment_wrapper(prog.fragment.code, outs, frag_key)

@@ -202,6 +202,28 @@ _IGNORED = {"lighting", "fogenable", "specularenable", "normalizenormals", "shad
             "pointspriteenable", "pointscaleenable", "localviewer", "colorvertex", "texturefactor",
             "wrap0", "clipplaneenable", "vertexshader", "pixelshader", "geometryshader"}
 
+# Fixed-function states: compiled into the pass's generated shader (fxc/ir/fixed_function.py;
+# what it does not do was reported as W0301 when the effect was built), nothing to set here.
+_IGNORED |= {
+    "worldtransform", "viewtransform", "projectiontransform", "texturetransform", "lighttype",
+    "lightdiffuse", "lightspecular", "lightambient", "lightposition", "lightdirection",
+    "lightrange", "lightfalloff", "lightattenuation0", "lightattenuation1",
+    "lightattenuation2", "lighttheta", "lightphi", "lightenable", "materialdiffuse",
+    "materialambient", "materialspecular", "materialemissive", "materialpower", "ambient",
+    "diffusematerialsource", "specularmaterialsource", "ambientmaterialsource",
+    "emissivematerialsource", "fogvertexmode", "fogtablemode", "fogstart", "fogend",
+    "fogdensity", "fogcolor", "rangefogenable", "texcoordindex", "texturetransformflags",
+    "colorop", "colorarg0", "colorarg1", "colorarg2", "alphaop", "alphaarg0", "alphaarg1",
+    "alphaarg2", "resultarg", "constant", "fvf", "vertexblend", "indexedvertexblendenable",
+    "tweenfactor", "bumpenvmat00", "bumpenvmat01", "bumpenvmat10", "bumpenvmat11",
+    "bumpenvlscale", "bumpenvloffset", "clipplane", "vertexshaderconstant",
+    "vertexshaderconstantf", "vertexshaderconstantb", "vertexshaderconstanti",
+    "vertexshaderconstant1", "vertexshaderconstant2", "vertexshaderconstant3",
+    "vertexshaderconstant4", "pixelshaderconstant", "pixelshaderconstantf",
+    "pixelshaderconstantb", "pixelshaderconstanti", "pixelshaderconstant1",
+    "pixelshaderconstant2", "pixelshaderconstant3", "pixelshaderconstant4",
+    *(f"wrap{i}" for i in range(16))}
+
 BLEND = {"ZERO": 0, "ONE": 1, "SRCCOLOR": 0x0300, "INVSRCCOLOR": 0x0301, "SRCALPHA": 0x0302,
          "INVSRCALPHA": 0x0303, "DESTALPHA": 0x0304, "INVDESTALPHA": 0x0305,
          "DESTCOLOR": 0x0306, "INVDESTCOLOR": 0x0307, "SRCALPHASAT": 0x0308,

@@ -16,7 +16,8 @@ Invariants:
   ``ViewI``, ``WorldIT``, ``ViewInverse``, ``ProjectionT``, ...
 - Light semantics (Position, Direction, Diffuse, Specular, Ambient, Color) bind only with an
   ``Object`` annotation naming a light (``PointLight0``: by name, else by its trailing index);
-  without one they are material values and keep the file's value. ``Space = "View"``
+  without one (or with MikuMikuEffect's ``Object = "Geometry"``) they are material values and
+  keep the file's value. ``Space = "View"``
   transforms positions/directions by View. ``LightPosition``/``LightDirection``/``LightColor``
   bind to the first light.
 """
@@ -180,6 +181,10 @@ def semantic_value(p: Parameter, f: Frame) -> np.ndarray | None:
     if s in ("cameraposition", "eyeposition", "viewposition", "eyepos"):
         return shape(np.array([*f.eye, 1.0]), p.type)
     obj = p.annotation("Object")
+    if s in LIGHT_SEMANTICS and isinstance(obj, str) and obj.lower() == "geometry":
+        # MikuMikuEffect: Object = "Geometry" is the model's own material (MaterialDiffuse :
+        # DIFFUSE < string Object = "Geometry"; >), not a light: the file's / host's value.
+        return None
     if s in LIGHT_SEMANTICS and obj is None and not s.startswith("light"):
         # Without an Object annotation these are material tweakables in FX Composer
         # (NVIDIA's ``SurfaceColor : DIFFUSE``): the file's / host's value applies.

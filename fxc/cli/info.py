@@ -164,7 +164,8 @@ def _tables(e: Effect) -> None:
                 f"{st}: " + ("asm" if r.asm else "NULL" if r.entry is None else
                              f"{r.profile} {r.entry}({', '.join(_args(r))})")
                 for st, r in p.shaders.items())
-            sts = "\n".join(f"{s.name}{'' if s.index is None else f'[{s.index}]'}={_fmt(s.value)}"
+            sts = "\n".join(f"{s.name}{'' if s.index is None else f'[{s.index}]'}="
+                            + (f"<{s.parameter}>" if s.parameter else _fmt(s.value))
                             for s in p.states)
             t.add_row("", p.name, shaders, sts, _script(p.script))
     con.print(t)

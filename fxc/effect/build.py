@@ -37,7 +37,11 @@ What becomes what (D3DX's rules, "Effect Format (Direct3D 9)" / "(Direct3D 10)")
   (``column_major`` without one); each parameter's ``row_major`` uses the one in force where
   it is declared.
 - ``used_by`` lists 'Technique/Pass' for each parameter, texture and sampler that the pass's
-  shader entry points (and their compile arguments) reach through the call graph.
+  shader entry points (and their compile arguments) reach through the call graph, and those a
+  fixed-function pass's states name (``fxc.effect.fixed_function``: its generated stages read
+  them).
+- Fixed-function states naming a parameter keep its name in ``State.parameter``; what the
+  generated fixed-function pipeline does not do is W0301 at the state.
 """
 from __future__ import annotations
 
@@ -108,6 +112,7 @@ class _PassInfo:
     key: str
     entries: list[str] = field(default_factory=list)
     arg_exprs: list[object] = field(default_factory=list)
+    fixed_function: set[str] = field(default_factory=set)   # read by a generated stage
 
 
 class _Builder:
@@ -596,7 +601,11 @@ class _Builder:
             else:
                 self.render_state(sa, out)
         # What the generated fixed-function pipeline does not do, located at its state
-        for st, msg in fixed_function.plan(out).issues:
+        ff = fixed_function.plan(out)
+        if ff.vertex or ff.pixel:
+            info.fixed_function = {st.parameter for st in out.states if st.parameter} | {
+                str(st.value) for st in out.states if st.name in ("Texture", "Sampler")}
+        for st, msg in ff.issues:
             self.diags.warning("W0301", msg, self.state_spans.get(id(st), p.span)
                                if st is not None else p.span)
         return out
@@ -869,6 +878,7 @@ class _Builder:
                     self.follow_global(n.name, work)
                 elif isinstance(n, ast.Call):
                     work.extend((f, frozenset()) for f in self.functions.get(n.name, []))
+        found |= info.fixed_function
         # A sampler used means its texture is used.
         for s in self.effect.samplers:
             if s.name in found and s.texture:

@@ -106,6 +106,7 @@ def light(pos_v: np.ndarray, n_v: np.ndarray, lights: list[dict], material: dict
     ``lights``: dicts with type ('directional' | 'point' | 'spot'), diffuse, specular, ambient
     (RGB), direction / position (camera space), range, att (a0, a1, a2), theta, phi, falloff.
     ``material``: diffuse, ambient, specular, emissive (RGBA, per vertex or constant), power."""
+    material = {k: (v if k == "power" else np.asarray(v, float)) for k, v in material.items()}
     eye = _unit(-pos_v) if local_viewer else np.broadcast_to([0.0, 0.0, -1.0], pos_v.shape)
     amb = np.zeros(pos_v.shape[:-1] + (3,))
     dif = np.zeros_like(amb)

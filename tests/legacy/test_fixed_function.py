@@ -356,3 +356,42 @@ technique T { pass P {
     assert [ln for ln, _ in got] == [4, 5, 6]
     assert "vertex shader replaces" in got[0][1] and "pixel shader replaces" in got[1][1]
     assert "fog after an HLSL pixel shader" in got[2][1]
+
+
+def test_fixed_function_vertex_stage_feeds_an_hlsl_pixel_shader(tmp_path: Path) -> None:
+    """VertexShader = NULL with lighting states and an HLSL pixel shader: the generated vertex
+    stage writes what the pixel shader reads (its lit COLOR0 and TEXCOORD0)."""
+    path = tmp_path / "fvs.fx"
+    path.write_text("""float4x4 mWorld : WORLD; float4x4 mView : VIEW; float4x4 mProj : PROJECTION;
+float4 PS(float4 c : COLOR0, float4 t : TEXCOORD0) : COLOR { return float4(c.bgr, t.x); }
+technique T { pass P {
+    WorldTransform[0] = <mWorld>; ViewTransform = <mView>; ProjectionTransform = <mProj>;
+    CullMode = None; ZEnable = false;
+    Lighting = TRUE; NormalizeNormals = TRUE; Ambient = {0.1, 0.2, 0.3, 1.0};
+    MaterialDiffuse = {0.7, 0.5, 0.3, 0.25}; MaterialAmbient = {1, 1, 1, 1};
+    LightEnable[0] = TRUE; LightType[0] = Directional; LightDirection[0] = {0.2, 0.1, 1.0};
+    LightDiffuse[0] = {1, 1, 1, 1};
+    VertexShader = NULL; PixelShader = compile ps_2_0 PS();
+} }
+""")
+    assert warnings_of(path) == []
+    compiles(tmp_path, path)
+    frame = _frame()
+    mesh, m = _lit_mesh(frame)
+    j, i = np.mgrid[-1:H + 1, -1:W + 1]
+    mesh.attributes["TEXCOORD0"] = np.stack([(i + 0.5) / W, (j + 0.5) / H], -1).reshape(
+        -1, 2).astype(np.float32)
+    img = runtime().load(path).technique("T").render(size=(W, H), mesh=mesh, frame=frame,
+                                                     format="A32B32G32R32F")
+    wv = frame.world @ frame.view
+    n_v = m["normal"] @ R.normal_matrix(wv)
+    n_v /= np.linalg.norm(n_v, axis=-1, keepdims=True)
+    lights = [dict(type="directional", diffuse=(1, 1, 1),
+                   direction=np.array([0.2, 0.1, 1.0]) @ frame.view[:3, :3])]
+    material = dict(diffuse=(0.7, 0.5, 0.3, 0.25), ambient=(1, 1, 1, 1), specular=(0, 0, 0, 0),
+                    emissive=(0, 0, 0, 0), power=0.0)
+    diffuse, _ = R.light((m["pos"] @ wv)[..., :3], n_v, lights, material,
+                         np.array([0.1, 0.2, 0.3]), specular_enable=False)
+    u = np.broadcast_to(((np.arange(W) + 0.5) / W)[None, :, None], (H, W, 1))
+    want = np.concatenate([R.inner(diffuse)[..., 2::-1], u], -1)
+    assert np.abs(img - want).max() <= TOL_LIGHT

@@ -5,7 +5,7 @@ float Script : STANDARDSGLOBAL < string ScriptClass = "object"; string Script = 
 float4x4 matWorld : WORLD;
 float4x4 matView : VIEW;
 float4x4 matProj : PROJECTION;
-float4 gMaterial = {0.8, 0.4, 0.2, 1.0};
+float4 gMaterial = {0.6, 0.4, 0.2, 1.0};
 TECHNIQUE Asm
 {
     PASS P0

@@ -5,6 +5,7 @@
 float Script : STANDARDSGLOBAL < string ScriptClass = "scene"; string ScriptOrder = "postprocess";
     string ScriptOutput = "color"; string Script = "Technique=Chain;"; > = 0.8;
 float Slice = 0.3125;
+float2 ViewportSize : VIEWPORTPIXELSIZE;
 texture Coords < string function = "fill_coords"; int width = 8, height = 8, depth = 4; >;
 sampler3D CoordSamp = SAMPLER_STATE { Texture = <Coords>; MinFilter = Point; MagFilter = Point;
     MipFilter = None; AddressU = Clamp; AddressV = Clamp; AddressW = Clamp; };
@@ -14,7 +15,13 @@ texture SliceTex : RENDERCOLORTARGET < float2 ViewportRatio = {1, 1}; string For
 sampler2D SliceSamp = sampler_state { Texture = <SliceTex>; MinFilter = Point; MagFilter = Point; };
 float4 fill_coords(float3 p : POSITION) : COLOR { return float4(p, 1); }
 struct VOut { float4 pos : POSITION; float2 uv : TEXCOORD0; };
-VOut QuadVS(float3 p : POSITION, float2 uv : TEXCOORD0) { VOut o; o.pos = float4(p, 1); o.uv = uv; return o; }
+VOut QuadVS(float3 p : POSITION, float2 uv : TEXCOORD0)
+{
+    VOut o;
+    o.pos = float4(p, 1);
+    o.uv = uv + 0.5 / ViewportSize;          // D3D9: texel centres
+    return o;
+}
 float4 SlicePS(float2 uv : TEXCOORD0, uniform float z) : COLOR { return tex3D(CoordSamp, float3(uv, z)); }
 float4 MixPS(float2 uv : TEXCOORD0) : COLOR
 {

@@ -395,3 +395,77 @@ technique T { pass P {
     u = np.broadcast_to(((np.arange(W) + 0.5) / W)[None, :, None], (H, W, 1))
     want = np.concatenate([R.inner(diffuse)[..., 2::-1], u], -1)
     assert np.abs(img - want).max() <= TOL_LIGHT
+
+
+# ---- texture coordinates: TextureTransform, PROJECTED, camera-space generation -----------------
+
+def _matrix(rows: list[list[float]]) -> str:
+    return "{" + ", ".join(repr(float(x)) for r in rows for x in r) + "}"
+
+
+@pytest.mark.parametrize("case", ["mirror", "projected", "camera_position"])
+def test_texture_coordinate_transform_and_generation(tmp_path: Path, case: str) -> None:
+    """D3D9 pads 2D coordinates to (u, v, 1, 0) before TextureTransform (so row 2 translates),
+    PROJECTED divides by the last counted component, CAMERASPACEPOSITION generates the
+    camera-space position (identity transforms here: the clip position)."""
+    if case == "mirror":            # u' = 1 - u
+        states = (f"TextureTransformFlags[0] = Count2; TextureTransform[0] = "
+                  f"{_matrix([[-1, 0, 0, 0], [0, 1, 0, 0], [1, 0, 1, 0], [0, 0, 0, 1]])};")
+    elif case == "projected":       # (2u, 2v, 2) / 2
+        states = (f"TextureTransformFlags[0] = Count3 | Projected; TextureTransform[0] = "
+                  f"{_matrix([[2, 0, 0, 0], [0, 2, 0, 0], [0, 0, 2, 0], [0, 0, 0, 1]])};")
+    else:                           # texel centres from the clip position
+        states = (f"TexCoordIndex[0] = CameraSpacePosition; TextureTransformFlags[0] = Count2;"
+                  f" TextureTransform[0] = {_matrix([[0.5, 0, 0, 0], [0, -0.5, 0, 0], [0, 0, 1, 0], [0.5 + 0.5 / W, 0.5 + 0.5 / H, 0, 1]])};")
+    img, v = render_stages(tmp_path, f"""
+  ColorOp[0] = SelectArg1; ColorArg1[0] = Texture; AlphaOp[0] = SelectArg1; AlphaArg1[0] = Texture;
+  {states}
+  ColorOp[1] = Disable;""", case)
+    want = v["TEX"][:, ::-1] if case == "mirror" else v["TEX"]
+    assert np.abs(img - want).max() <= TOL_STAGES
+
+
+def test_material_sources_infinite_viewer_and_the_specular_argument(tmp_path: Path) -> None:
+    """SpecularMaterialSource = Color2 (the vertex's COLOR1), AmbientMaterialSource = Color1
+    (its COLOR0), LocalViewer = FALSE (V = (0, 0, -1)), and D3DTA_SPECULAR in a stage: stage 1
+    adds the specular colour, then SpecularEnable adds it once more."""
+    path = tmp_path / "sources.fx"
+    path.write_text("""float4x4 mWorld : WORLD; float4x4 mView : VIEW; float4x4 mProj : PROJECTION;
+technique T { pass P {
+    WorldTransform[0] = <mWorld>; ViewTransform = <mView>; ProjectionTransform = <mProj>;
+    CullMode = None; ZEnable = false;
+    Lighting = TRUE; NormalizeNormals = TRUE; SpecularEnable = TRUE; LocalViewer = FALSE;
+    Ambient = {0.3, 0.3, 0.3, 1.0};
+    SpecularMaterialSource = Color2; AmbientMaterialSource = Color1;
+    MaterialDiffuse = {0.4, 0.5, 0.6, 1.0}; MaterialPower = 6;
+    LightEnable[0] = TRUE; LightType[0] = Directional; LightDirection[0] = {-0.3, 0.2, 1.0};
+    LightDiffuse[0] = {0.7, 0.7, 0.7, 1}; LightSpecular[0] = {0.8, 0.6, 0.4, 1};
+    ColorOp[0] = SelectArg1; ColorArg1[0] = Diffuse; AlphaOp[0] = SelectArg1; AlphaArg1[0] = Diffuse;
+    ColorOp[1] = Add; ColorArg1[1] = Current; ColorArg2[1] = Specular;
+    AlphaOp[1] = SelectArg1; AlphaArg1[1] = Current;
+    VertexShader = NULL; PixelShader = NULL;
+} }
+""")
+    assert warnings_of(path) == []
+    compiles(tmp_path, path)
+    frame = _frame()
+    mesh, m = _lit_mesh(frame)
+    rng = np.random.default_rng(11)
+    spec_col = rng.random((H + 2, W + 2, 4))
+    mesh.attributes["COLOR1"] = spec_col.reshape(-1, 4).astype(np.float32)
+    img = runtime().load(path).technique("T").render(size=(W, H), mesh=mesh, frame=frame,
+                                                     format="A32B32G32R32F")
+    wv = frame.world @ frame.view
+    n_v = m["normal"] @ R.normal_matrix(wv)
+    n_v /= np.linalg.norm(n_v, axis=-1, keepdims=True)
+    lights = [dict(type="directional", diffuse=(0.7, 0.7, 0.7), specular=(0.8, 0.6, 0.4),
+                   direction=np.array([-0.3, 0.2, 1.0]) @ frame.view[:3, :3])]
+    material = dict(diffuse=(0.4, 0.5, 0.6, 1.0), ambient=m["color"], specular=spec_col,
+                    emissive=(0, 0, 0, 0), power=6.0)
+    diffuse, specular = R.light((m["pos"] @ wv)[..., :3], n_v, lights, material,
+                                np.array([0.3, 0.3, 0.3]), specular_enable=True,
+                                local_viewer=False)
+    stage1 = np.clip(diffuse[..., :3] + specular[..., :3], 0, 1)
+    want = np.concatenate([np.clip(stage1 + specular[..., :3], 0, 1), diffuse[..., 3:]], -1)
+    assert np.abs(img - R.inner(want)).max() <= TOL_LIGHT
+    assert np.ptp(R.inner(specular)[..., :3]) > 0.05        # the highlight varies

@@ -28,13 +28,12 @@ FIXED = Path(__file__).resolve().parents[1] / "fx" / "legacy" / "fixed"
 W = H = 8
 TOL_STAGES = 2e-5
 TOL_LIGHT = 2e-4
-_RT: list[Runtime] = []
 
 
 def runtime() -> Runtime:
-    if not _RT:
-        _RT.append(Runtime())
-    return _RT[0]
+    # One per test: a Runtime's record of the GL state it set is its own, and other tests'
+    # runtimes draw in the same process context between two of these tests.
+    return Runtime()
 
 
 def warnings_of(path: Path, *flags: str) -> list[str]:

@@ -237,8 +237,11 @@ def write_stage(ir: "StageIR", cm: CheckedModule, options: GlslOptions,
     for st in structs:
         head.append(f"struct {ir.struct_names[st.name]}")
         head.append("{")
-        for fld in st.fields:
+        kept = F.glsl_fields(st)
+        for fld in kept:
             head.append(f"    {w.decl(fld.type, safe_name(fld.name))};")
+        if not kept:
+            head.append("    int fxc_none;")       # objects only: GLSL has no empty struct
         head.append("};")
     uniforms = [(s, ir.names[id(s)]) for s in ir.uniforms + ir.param_uniforms]
     ir.block_decls = [w.decl(s.type, n) for s, n in (ir.block_members or uniforms)]

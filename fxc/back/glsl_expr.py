@@ -448,9 +448,15 @@ class ExprWriter(WriterBase):
                     n = len(comps) // max(1, T.flat_size(leaf))
                 return f"{self.tname(leaf)}[{n}]({', '.join(build(leaf) for _ in range(n))})"
             if isinstance(t, StructType):
-                return f"{self.tname(t)}({', '.join(build(f.type) for f in t.fields)})"
+                parts = []
+                for f in t.fields:
+                    if F.is_object(f.type):        # its slot is taken, nothing is stored
+                        pos[0] += T.component_count(f.type)
+                    else:
+                        parts.append(build(f.type))
+                return F.build_struct(self, t, parts)
             raise EmitError(f"cannot initialise '{t}' from a list", e.span)
-        if T.flat_size(dst) and T.flat_size(dst) != len(comps) and not (
+        if T.component_count(dst) and T.component_count(dst) != len(comps) and not (
                 isinstance(dst, ArrayType) and dst.size == 0):
             raise EmitError("initializer size mismatch", e.span)
         return build(dst)
@@ -461,6 +467,9 @@ class ExprWriter(WriterBase):
                 self._flatten(x, out)
             return
         t = self.ty(e)
+        if isinstance(t, ObjectType):
+            out.append(("", F.OBJECT))                # an object's slot (fxc.back.glsl_flatten)
+            return
         c = self.literal(e)
         if c is not None and isinstance(t, Numeric):
             for v in c.values:                      # literals stay literals

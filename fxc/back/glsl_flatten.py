@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING, Iterator
 from fxc.back import glsl_matrix as M
 from fxc.back.glsl_names import safe_name
 from fxc.sema import types as T
-from fxc.sema.types import ArrayType, Numeric, StructType, Type
+from fxc.sema.types import ArrayType, Numeric, ObjectType, StructField, StructType, Type
 
 if TYPE_CHECKING:
     from fxc.back.glsl_types import WriterBase
@@ -44,6 +44,36 @@ def _leaf_array(t: ArrayType) -> tuple[Type, int]:
 
 def is_aggregate(t: Type) -> bool:
     return isinstance(t, (ArrayType, StructType))
+
+
+# The component an object (a texture, a sampler: a struct field or list item of object type)
+# stands for. GLSL structs have no object fields: the slot is taken and dropped, so the numeric
+# components after it keep their places (D3D counts an object as one component).
+OBJECT = Numeric("object")
+
+
+def is_object(t: Type) -> bool:
+    """An object or an array of objects: not stored in GLSL values."""
+    while isinstance(t, ArrayType):
+        t = t.elem
+    return isinstance(t, ObjectType)
+
+
+def glsl_fields(t: StructType) -> list[StructField]:
+    """The fields of ``t`` a GLSL struct holds (objects are left out)."""
+    return [f for f in t.fields if not is_object(f.type)]
+
+
+def _skip_objects(t: Type, comps: Iterator[tuple[str, Numeric]]) -> None:
+    for _ in range(T.component_count(t)):
+        _, ct = next(comps)
+        if ct is not OBJECT:
+            raise FlattenError("a numeric component where the type holds an object")
+
+
+def build_struct(w: "WriterBase", t: StructType, parts: list[str]) -> str:
+    """``T(parts)``; a struct of objects only is GLSL's ``T(0)`` (one placeholder field)."""
+    return f"{w.tname(t)}({', '.join(parts) or '0'})"
 
 
 def leaves(w: "WriterBase", code: str, t: Type) -> list[tuple[str, Numeric]]:
@@ -67,6 +97,8 @@ def leaves(w: "WriterBase", code: str, t: Type) -> list[tuple[str, Numeric]]:
         for f in t.fields:
             out += leaves(w, f"{code}.{safe_name(f.name)}", f.type)
         return out
+    if isinstance(t, ObjectType):
+        return [("", OBJECT)]
     raise FlattenError(f"'{t}' has no numeric components")
 
 
@@ -82,7 +114,13 @@ def build(w: "WriterBase", t: Type, comps: Iterator[tuple[str, Numeric]]) -> str
         leaf, n = _leaf_array(t)
         return f"{w.tname(leaf)}[{n}]({', '.join(build(w, leaf, comps) for _ in range(n))})"
     if isinstance(t, StructType):
-        return f"{w.tname(t)}({', '.join(build(w, f.type, comps) for f in t.fields)})"
+        parts = []
+        for f in t.fields:
+            if is_object(f.type):
+                _skip_objects(f.type, comps)
+            else:
+                parts.append(build(w, f.type, comps))
+        return build_struct(w, t, parts)
     raise FlattenError(f"'{t}' cannot be built from components")
 
 
@@ -97,6 +135,8 @@ def _numeric_leaves(t: Type) -> list[Numeric]:
         return _numeric_leaves(leaf) * n
     if isinstance(t, StructType):
         return [x for f in t.fields for x in _numeric_leaves(f.type)]
+    if isinstance(t, ObjectType):
+        return [OBJECT]
     raise FlattenError(f"'{t}' has no numeric components")
 
 

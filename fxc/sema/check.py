@@ -1122,7 +1122,7 @@ class Checker:
         if T.all_numeric(t) and T.all_numeric(src):
             if T.explicit_cast(src, t):
                 return t
-        elif T.conversion(src, t) is not None:
+        elif T.conversion(src, t) is not None or T.object_cast(src, t):
             return t
         self.d.error("E0416", f"cannot cast from '{src}' to '{t}'", e.span)
         return ERROR

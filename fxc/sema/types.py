@@ -355,6 +355,31 @@ def component_count(t: Type) -> int:
     return flat_size(t)
 
 
+def object_cast(src: Type, dst: Type) -> bool:
+    """``(dst)src`` between structs/arrays that hold objects: componentwise (an object is one
+    component), the destination takes the first components of the source, and each object
+    lands on an object of the same type (numeric components convert as in any cast)."""
+    def slots(t: Type) -> list[str] | None:
+        if isinstance(t, Numeric):
+            return ["n"] * t.size
+        if isinstance(t, ObjectType):
+            return [t.name]
+        if isinstance(t, ArrayType) and t.size:
+            inner = slots(t.elem)
+            return None if inner is None else inner * t.size
+        if isinstance(t, StructType):
+            out: list[str] = []
+            for f in t.fields:
+                inner = slots(f.type)
+                if inner is None:
+                    return None
+                out += inner
+            return out
+        return None
+    a, b = slots(src), slots(dst)
+    return a is not None and b is not None and 0 < len(b) <= len(a) and a[:len(b)] == b
+
+
 def all_numeric(t: Type) -> bool:
     """Whether every leaf of ``t`` (through arrays and struct fields) is numeric, so it can be
     taken apart component by component (casts, constructors, initialiser lists)."""

@@ -907,7 +907,14 @@ class Interpreter:
         return v[:, 0] != 0
 
     def ev(self, e: ast.Expr, track: bool = True) -> Any:
-        # The checker's folded constants (cm.consts) are float32; the reference re-evaluates.
+        # The checker's folded float constants (cm.consts) are float32; the reference
+        # re-evaluates them. Folded integers are exact, and are what the compiled shader holds
+        # (d3dcompiler's folding differs from run-time arithmetic on overflow): taken as folded.
+        c = self.cm.consts.get(id(e))
+        if c is not None and not isinstance(e, ast.Ident):
+            t = self.type_of(e)
+            if isinstance(t, Numeric) and t.base in R.INT_BASES and not t.is_matrix:
+                return np.tile(np.array(c.values, np.int64), (self.n, 1))
         fn = getattr(self, "ev_" + type(e).__name__, None)
         if fn is None:
             raise InterpError(f"expression {type(e).__name__} is not interpreted")

@@ -279,23 +279,42 @@ def _explicit_register(source: str, name: str | None, kind: str) -> int | None:
     return int(m.group(1)) if m else None
 
 
-def implicit_registers(infos, code: str, sm: float) -> dict[str, tuple[int, int]]:
-    """Program sampler -> the (t#, s#) registers d3dcompiler gives it without ``register()``:
-    numbered in order of use (the compiler's units) over the samplers the code really reads,
-    so a SamplerState that is only combined with a texture (``t.Sample(s, ...)``) takes no
-    register of its own at SM1-3. SM1-3: one s#N serves both; SM4: textures and sampler
-    states are numbered apart (vkd3d's tests say so of d3dcompiler)."""
-    body = "\n".join(ln for ln in code.splitlines() if not ln.lstrip().startswith("uniform "))
-    used = [i for i in sorted(infos, key=lambda i: int(i.unit))
-            if re.search(rf"\b{re.escape(i.name)}\b", body)]
+def implicit_registers(infos, code: str, sm: float,
+                       source: str = "") -> dict[str, tuple[int, int]]:
+    """Program sampler -> the (t#, s#) registers d3dcompiler gives it without ``register()``,
+    over the samplers the code really reads (a SamplerState that is only combined with a
+    texture, ``t.Sample(s, ...)``, takes no register of its own at SM1-3).
+
+    SM1-3 (one s#N serves texture and sampler): the combinations ``t.Sample(s, ...)`` come
+    first, in the declaration order of their sampler (then of their texture), then the samplers
+    read by ``tex2D(s, ...)`` in declaration order. SM4 (textures and sampler states numbered
+    apart): a sampler read by ``tex2D(s, ...)`` gets a texture of its own, numbered before the
+    declared textures in the order the code first reads them. (vkd3d's tests say so of
+    d3dcompiler.) ``source``: the HLSL, for the declaration order (else the compiler's units).
+    """
+    lines = code.splitlines()
+    body = "\n".join(ln for ln in lines if not re.search(r"\buniform\b", ln))
+    first_read: dict[str, int] = {}
+    for i in infos:
+        m = re.search(rf"\b{re.escape(i.name)}\b", body)
+        if m:
+            first_read[i.name] = m.start()
+    used = [i for i in sorted(infos, key=lambda i: int(i.unit)) if i.name in first_read]
+
+    def declared(name: str | None) -> int:
+        m = re.search(rf"\b{re.escape(name)}\b", source) if name and source else None
+        return m.start() if m else len(source)
+
     out: dict[str, tuple[int, int]] = {}
     if sm < 4:
-        for n, info in enumerate(used):
+        combined = sorted((i for i in used if i.texture), key=lambda i: (
+            declared(i.sampler), declared(i.texture)))
+        plain = sorted((i for i in used if not i.texture), key=lambda i: declared(i.name))
+        for n, info in enumerate(combined + plain):
             out[info.name] = (n, n)
         return out
-    # A sampler used without a texture (tex2D(s, ...) at SM4) gets a texture of its own,
-    # numbered before the declared textures.
-    bare = [i.name for i in used if not i.texture]
+    bare = [i.name for i in sorted((i for i in used if not i.texture),
+                                   key=lambda i: first_read[i.name])]
     textures = list(dict.fromkeys(i.texture for i in used if i.texture))
     states = list(dict.fromkeys(i.sampler or i.name for i in used))
     for info in used:

@@ -421,7 +421,8 @@ class Runner:
             if stage is not None:
                 prog = stage.program
                 code = "\n".join(x.code for x in (prog.fragment, prog.vertex) if x is not None)
-                implicit = implicit_registers(prog.samplers, code, st.sm)
+                implicit = implicit_registers(prog.samplers, code, st.sm,
+                                              stage.section.source)
                 for info in prog.samplers:
                     slots.setdefault(info.name, sampler_slots(info, stage.section.source, st.sm,
                                                               implicit.get(info.name)))

@@ -81,7 +81,8 @@ from fxc.program import AttributeInfo, OutputInfo, Program, SamplerInfo, StageSo
 from fxc.ir.stage import (EntryArg, IOVar, SamplerBinding, Spec, StageIR,  # noqa: F401
                           _sm, _stage_of, varying_location)
 from fxc.ir.passes import _entry, eval_args, find_pass, pass_shaders  # noqa: F401
-from fxc.ir.registers import _uniform_infos, _used_elements, allocate_registers  # noqa: F401
+from fxc.ir.registers import (_uniform_infos, _used_elements, _value_bools,  # noqa: F401
+                              allocate_registers)
 from fxc.ir.builder import _StageBuilder
 from fxc.ir import fixed_function as FF
 from fxc.effect.fixed_function import plan as plan_fixed_function
@@ -148,9 +149,13 @@ def _program(comp: Any, technique: str, pass_name: str, target: str,
             seen_samplers[name] = b
             prog.samplers.append(SamplerInfo(name, b.sampler, b.texture, b.kind, b.unit, b.shadow))
     by_name: dict[str, UniformInfo] = {}
+    buffers: dict[str, list[VarSym]] = {}
+    for sym in cm.global_order:
+        if sym.buffer is not None and sym.kind == "global":
+            buffers.setdefault(sym.buffer, []).append(sym)
     for ir in stages:
         regs = allocate_registers(ir.uniforms + ir.param_uniforms, ir.profile,
-                                  _used_elements(ir))
+                                  _used_elements(ir), _value_bools(ir), buffers)
         stage_key = "vertex" if ir.stage == "vertex" else "pixel"
         for s in ir.uniforms + ir.param_uniforms:
             rs, first, count, off = regs[id(s)]

@@ -5,8 +5,11 @@ Input:  the uniforms a stage reads (``VarSym``s, declaration order then unbound 
 Output: ``allocate_registers`` -> id(sym) -> (register set, first, count, component offset);
         ``_uniform_infos`` -> ``UniformInfo`` rows (structs member by member);
         ``_used_elements`` -> the trimmed array lengths of a ``StageIR``.
-Invariants: SM1-3: explicit ``register(cN)``/``(bN)`` first, the rest in consecutive free
-        registers (bools in b#, everything else in c#); SM4+: cbuffer packing (16-byte
+Invariants: SM1-3 (d3dcompiler's order): explicit ``register(cN)``/``(bN)`` first, the rest
+        by decreasing register count (declaration order among equals: a ``float4x2`` declared
+        after a ``float2`` still takes c0-c1) in the first free registers; a bool that is only
+        ever a branch condition (``if (flag)``) takes a b# register, any other bool a c#
+        register like everything else (ints and bools are floats there); SM4+: cbuffer packing (16-byte
         registers, no vector straddles one, arrays/matrices start a register per
         element/column), explicit ``register``/``packoffset`` first.
 """
@@ -70,13 +73,19 @@ def _pack_sm4(t: Type, row_major: bool, offset: int) -> tuple[int, int]:
 
 
 def allocate_registers(syms: list[VarSym], profile: str,
-                       used_elements: dict[int, int] | None = None
+                       used_elements: dict[int, int] | None = None,
+                       value_bools: set[int] | None = None,
+                       buffers: dict[str, list[VarSym]] | None = None
                        ) -> dict[int, tuple[str, int, int, int]]:
     """id(sym) -> (register set, first register, count, component offset).
 
     ``used_elements``: for SM1-3, uniform arrays read only at constant indices take registers
-    up to the highest element read (d3dcompiler trims the unused tail)."""
+    up to the highest element read (d3dcompiler trims the unused tail). ``value_bools``: the
+    bool uniforms read as values (not only as branch conditions): c# registers at SM1-3.
+    ``buffers``: every member of each named cbuffer in declaration order; at SM4 a member the
+    stage does not read still takes its place in its buffer (only $Globals drops those)."""
     used_elements = used_elements or {}
+    value_bools = value_bools or set()
     out: dict[int, tuple[str, int, int, int]] = {}
     if _sm(profile) >= 4:
         # $Globals cbuffer: explicit register(cN) / packoffset first, the rest packed around.
@@ -97,8 +106,17 @@ def allocate_registers(syms: list[VarSym], profile: str,
                 used.append((start, end))
             else:
                 rest.append(sym)
-        off = 0
+        laid: list[VarSym] = []
+        seen: set[str] = set()
         for sym in rest:
+            if sym.buffer is not None and buffers and sym.buffer in buffers:
+                if sym.buffer not in seen:
+                    seen.add(sym.buffer)
+                    laid += [m for m in buffers[sym.buffer] if id(m) not in out]
+            else:
+                laid.append(sym)
+        off = 0
+        for sym in laid:
             while True:
                 start, end = _pack_sm4(sym.type, sym.row_major, off)
                 clash = [u for u in used if start < u[1] and u[0] < end]
@@ -114,7 +132,8 @@ def allocate_registers(syms: list[VarSym], profile: str,
     for s in syms:
         t = s.type
         base = t.elem if isinstance(t, ArrayType) else t
-        is_bool = isinstance(base, Numeric) and base.base == "bool" and base.size == 1
+        is_bool = isinstance(base, Numeric) and base.base == "bool" and base.size == 1 and \
+            id(s) not in value_bools
         rs = "b" if is_bool else "c"
         if isinstance(t, ArrayType) and id(s) in used_elements:
             t = ArrayType(t.elem, min(t.size, used_elements[id(s)]))
@@ -127,6 +146,7 @@ def allocate_registers(syms: list[VarSym], profile: str,
             taken[rs].update(range(first, first + n))
         else:
             pending.append((s, rs, n))
+    pending.sort(key=lambda p: -p[2])          # stable: declaration order among equals
     for s, rs, n in pending:
         first = 0
         while any(r in taken[rs] for r in range(first, first + n)):
@@ -135,6 +155,29 @@ def allocate_registers(syms: list[VarSym], profile: str,
         taken[rs].update(range(first, first + n))
     return out
 
+
+
+def _value_bools(ir: StageIR) -> set[int]:
+    """Bool uniforms the stage reads other than as the whole condition of an ``if`` or a
+    loop: id(sym). (D3D9 gives a bool that only steers branches a b# register.)"""
+    cm = ir.cm
+    bools = {id(s) for s in ir.uniforms + ir.param_uniforms if isinstance(s.type, Numeric)
+             and s.type.base == "bool" and s.type.size == 1}
+    conds: set[int] = set()
+    refs: list[ast.Ident] = []
+    for f in ir.functions:
+        for n in ast.walk(f.decl):
+            if isinstance(n, (ast.If, ast.While, ast.DoWhile, ast.For)) and \
+                    isinstance(getattr(n, "cond", None), ast.Ident):
+                conds.add(id(n.cond))
+            elif isinstance(n, ast.Ident):
+                refs.append(n)
+    out: set[int] = set()
+    for r in refs:
+        s = cm.refs.get(id(r))
+        if s is not None and id(s) in bools and id(r) not in conds:
+            out.add(id(s))
+    return out
 
 
 def _used_elements(ir: StageIR) -> dict[int, int]:

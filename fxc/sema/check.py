@@ -752,6 +752,10 @@ class Checker:
     def expr(self, e: ast.Expr, void_ok: bool = False) -> Type:
         t = self._expr(e)
         self.cm.types[id(e)] = t
+        if isinstance(t, Numeric) and t.base in ("int", "uint") and _literals_only(e):
+            # d3dcompiler folds integer expressions of literals while it parses, with its own
+            # overflow rule (fxc.sema.rules): the writer emits the folded value.
+            self.fold(e)
         if isinstance(t, T.VoidType) and not void_ok:
             self.d.error("E0413", "void value used in an expression", e.span)
             return ERROR
@@ -1239,3 +1243,19 @@ def check(module: ast.Module, diags: Diagnostics) -> CheckedModule:
     ``lower.lower_pass`` runs inside ``deep_recursion()``, this can run inside it too."""
     sys.setrecursionlimit(max(sys.getrecursionlimit(), RECURSION_LIMIT))
     return Checker(module, diags).run()
+
+
+def _literals_only(e: object) -> bool:
+    """``e`` is an operator or cast tree over number literals (``3000000000 + 3000000000``,
+    ``-2147483648``, ``(uint)-1``), not a lone literal."""
+    def leaf_ok(x: object) -> bool:
+        if isinstance(x, (ast.IntLit, ast.FloatLit, ast.BoolLit)):
+            return True
+        return _literals_only(x)
+    if isinstance(e, ast.Unary) and e.op in ("-", "+", "~", "!"):
+        return leaf_ok(e.operand)
+    if isinstance(e, ast.Binary):
+        return leaf_ok(e.left) and leaf_ok(e.right)
+    if isinstance(e, ast.Cast):
+        return leaf_ok(e.operand)
+    return False

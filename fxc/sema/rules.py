@@ -10,6 +10,11 @@ and the reference interpreter (``fxc.analysis.interp``), so a constant and the s
 expression evaluated at run time follow one definition. Rules (D3D10 "Integer Instructions",
 "ftoi"/"ftou", and fxc.exe's folding):
 - int and uint are 32 bits, two's complement: ``+ - * ~ <<`` wrap; ``-INT_MIN == INT_MIN``.
+  Folding (d3dcompiler's constant folder) differs for signed ``+ - *``: the exact result out
+  of the int range is INT_MIN (the compiler computes in double and converts as x86 does, an
+  out-of-range conversion giving 0x80000000), so ``3000000000 + 3000000000`` (two ints of
+  -1294967296) folds to -2147483648, not to the wrapped 1705032704; uint arithmetic wraps
+  (``3000000000u + 3000000000u == 1705032704``).
 - ``<<`` and ``>>`` use the low 5 bits of the shift count (``1 << 33 == 2``); ``>>`` is
   arithmetic on int, logical on uint.
 - ``/`` and ``%`` on integers truncate toward zero (``-7 / 2 == -3``, ``-7 % 2 == -1``).
@@ -151,12 +156,21 @@ def _int_divmod(op: str, a: np.ndarray, b: np.ndarray, fold: bool, sm4: bool) ->
     return (r & 0xFFFFFFFF).astype(np.uint32).astype(a.dtype)     # INT_MIN / -1 wraps back
 
 
+def _fold_signed(op: str, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Signed ``+ - *`` as d3dcompiler folds them: exact, INT_MIN when out of range."""
+    x, y = np.asarray(a).astype(np.int64), np.asarray(b).astype(np.int64)
+    r = x + y if op == "+" else (x - y if op == "-" else x * y)
+    return np.where((r < _INT_MIN) | (r > 2**31 - 1), _INT_MIN, r).astype(np.int32)
+
+
 def binary(op: str, a: np.ndarray, b: np.ndarray, base: str, *, fold: bool,
            sm4: bool = True) -> np.ndarray:
     """``a op b`` with both operands already of ``base`` (``operand_base``). ``fold``: a
     constant expression (integer division by zero raises ``DivisionByZero``); ``sm4``: the
     run-time integer division of D3D10 (else D3D9's float division, see the docstring)."""
     isint = base in INT_BASES
+    if fold and base == "int" and op in ("+", "-", "*"):
+        return _fold_signed(op, a, b)
     with np.errstate(all="ignore"):
         if op == "+":
             return a + b

@@ -308,9 +308,10 @@ def test_implicit_registers_count_only_what_the_code_reads():
     code = "uniform sampler2D s;\nuniform sampler2D t_s;\nvoid main() { texture(t_s, uv); }"
     assert registers.implicit_registers(infos, code, 3.0) == {"t_s": (0, 0)}
     assert registers.implicit_registers(infos, code, 4.0) == {"t_s": (0, 0)}
-    # both read: at SM4 the bare sampler's own texture comes before the declared texture
+    # both read: at SM1-3 the combination comes first; at SM4 the bare sampler's own texture
+    # comes before the declared texture
     both = code.replace("texture(t_s, uv);", "texture(t_s, uv) + texture(s, uv);")
-    assert registers.implicit_registers(infos, both, 3.0) == {"s": (0, 0), "t_s": (1, 1)}
+    assert registers.implicit_registers(infos, both, 3.0) == {"t_s": (0, 0), "s": (1, 1)}
     assert registers.implicit_registers(infos, both, 4.0) == {"s": (0, 0), "t_s": (1, 0)}
     # an explicit register still wins over the implicit numbering
     src = "Texture2D t : register(t2); SamplerState s;"

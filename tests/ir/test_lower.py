@@ -124,16 +124,38 @@ float4 PS() : COLOR { float4 r = A + float4(mul(float4(1,1,1,1), C), 0) + float4
 """
 
 
-def test_sm3_constant_registers_follow_declaration_order_and_majority():
+def test_sm3_constant_registers_by_size_then_declaration_order_and_majority():
+    # d3dcompiler (SM1-3) places the uniforms taking more registers first, declaration order
+    # among equals: D (row_major 4x3: 4 rows) and G (3x4: 4 columns), then C (4x3: 3 columns)
+    # and F (F[2] read: 3 elements), then the one-register A, E, N. Flag steers a branch only:
+    # a b# register.
     comp = api.front_end(REG_FX, path="t.fx")
     prog = lower_entry(comp, "PS", "ps_3_0", "glsl330", Diagnostics())
     regs = {u.parameter: (u.register_set, u.registers) for u in prog.uniforms}
-    assert regs == {"A": ("c", (0, 1)), "C": ("c", (1, 3)), "D": ("c", (4, 4)),
-                    "E": ("c", (8, 1)), "F": ("c", (9, 3)), "Flag": ("b", (0, 1)),
-                    "N": ("c", (12, 1)), "G": ("c", (13, 4))}
+    assert regs == {"D": ("c", (0, 4)), "G": ("c", (4, 4)), "C": ("c", (8, 3)),
+                    "F": ("c", (11, 3)), "A": ("c", (14, 1)), "E": ("c", (15, 1)),
+                    "N": ("c", (16, 1)), "Flag": ("b", (0, 1))}
     assert "Unused" not in regs
-    assert {u.parameter: u.offset for u in prog.uniforms}["F"] == 36
+    assert {u.parameter: u.offset for u in prog.uniforms}["F"] == 44
     assert_valid(prog)
+
+
+def test_sm3_bool_read_as_a_value_takes_a_float_register():
+    src = """float2 v; bool Flag; bool Steer;
+    float4 main() : COLOR { float4 r = float4(v, (float)Flag, 1); if (Steer) r = 0; return r; }"""
+    comp = api.front_end(src, path="t.fx")
+    prog = lower_entry(comp, "main", "ps_3_0", "glsl330", Diagnostics())
+    regs = {u.parameter: (u.register_set, u.registers) for u in prog.uniforms}
+    assert regs == {"v": ("c", (0, 1)), "Flag": ("c", (1, 1)), "Steer": ("b", (0, 1))}
+
+
+def test_sm4_named_cbuffer_keeps_unread_members():
+    # a named cbuffer's layout is its declaration; only $Globals drops what no shader reads
+    src = """cbuffer B { float2 skipped; float4 read; };
+    float4 main() : SV_Target { return read; }"""
+    comp = api.front_end(src, path="t.fx")
+    prog = lower_entry(comp, "main", "ps_4_0", "glsl330", Diagnostics())
+    assert {u.parameter: u.offset for u in prog.uniforms} == {"read": 4}
 
 
 def test_sm4_cbuffer_packing_offsets():
@@ -335,11 +357,12 @@ def test_struct_uniforms_are_reflected_member_by_member():
     comp = api.front_end(src, path="t.fx")
     prog = lower_entry(comp, "main", "ps_3_0", "glsl330", Diagnostics())
     assert [(u.name, u.parameter, u.type, u.registers) for u in prog.uniforms] == [
-        ("L.dir", "L.dir", "float3", (0, 1)), ("L.color", "L.color", "float4", (1, 1)),
-        ("lights[0].dir", "lights[0].dir", "float3", (2, 1)),
-        ("lights[0].color", "lights[0].color", "float4", (3, 1)),
-        ("lights[1].dir", "lights[1].dir", "float3", (4, 1)),
-        ("lights[1].color", "lights[1].color", "float4", (5, 1))]
+        # lights (4 registers) before L (2): SM1-3 places the larger uniform first
+        ("L.dir", "L.dir", "float3", (4, 1)), ("L.color", "L.color", "float4", (5, 1)),
+        ("lights[0].dir", "lights[0].dir", "float3", (0, 1)),
+        ("lights[0].color", "lights[0].color", "float4", (1, 1)),
+        ("lights[1].dir", "lights[1].dir", "float3", (2, 1)),
+        ("lights[1].color", "lights[1].color", "float4", (3, 1))]
     g = context().program(vertex_shader=prog.vertex.code, fragment_shader=prog.fragment.code)
     assert "L.color" in g and "lights[1].color" in g
     g.release()
@@ -419,7 +442,7 @@ def test_sm3_arrays_read_at_constant_indices_take_registers_up_to_the_last_read(
     comp = api.front_end(src, path="t.fx")
     prog = lower_entry(comp, "main", "ps_3_0", "glsl330", Diagnostics())
     assert {u.parameter: u.registers for u in prog.uniforms} == {
-        "arr": (0, 3), "dyn": (3, 4), "b": (7, 1), "i": (8, 1)}
+        "dyn": (0, 4), "arr": (4, 3), "b": (7, 1), "i": (8, 1)}     # larger first
     assert "uniform vec4 arr[8];" in prog.fragment.code
 
 
@@ -434,22 +457,23 @@ technique T { pass P { VertexShader = compile vs_2_0 VS(); PixelShader = compile
 
 
 def test_each_stage_reports_its_own_registers():
-    """vs: WVP c0..c3, Gain c4, light.col c6 (light.dir c5); ps: Tint c0, Gain c1,
-    light.dir c2, light.col c3 (declaration order, each stage allocating only what it reads)."""
+    """vs: WVP c0..c3, light.dir c4, light.col c5, Gain c6; ps: light.dir c0, light.col c1,
+    Tint c2, Gain c3 (larger uniforms first, then declaration order; each stage allocating
+    only what it reads)."""
     prog = compile_pass(STAGES_FX, "T")
     by = {u.name: u for u in prog.uniforms}
     assert [u.name for u in prog.uniforms].count("Gain") == 1          # one entry per uniform
     assert (by["WVP"].stages, by["WVP"].stage_registers) == (["vertex"], {"vertex": (0, 4)})
-    assert (by["Tint"].stages, by["Tint"].stage_registers) == (["pixel"], {"pixel": (0, 1)})
+    assert (by["Tint"].stages, by["Tint"].stage_registers) == (["pixel"], {"pixel": (2, 1)})
     g = by["Gain"]
     assert g.stages == ["vertex", "pixel"]
-    assert g.stage_registers == {"vertex": (4, 1), "pixel": (1, 1)}
-    assert g.registers == (4, 1)                      # unchanged: the vertex stage's
+    assert g.stage_registers == {"vertex": (6, 1), "pixel": (3, 1)}
+    assert g.registers == (6, 1)                      # unchanged: the vertex stage's
     col = by["light.col"]
-    assert col.stage_registers == {"vertex": (6, 1), "pixel": (3, 1)}
-    assert col.registers == (6, 1)
+    assert col.stage_registers == {"vertex": (5, 1), "pixel": (1, 1)}
+    assert col.registers == (5, 1)
     j = {u["name"]: u for u in prog.to_json()["uniforms"]}
-    assert j["Gain"]["stage_registers"] == {"vertex": [4, 1], "pixel": [1, 1]}
+    assert j["Gain"]["stage_registers"] == {"vertex": [6, 1], "pixel": [3, 1]}
 
 
 def test_info_registers_shows_every_stage(capsys):
@@ -463,8 +487,8 @@ def test_info_registers_shows_every_stage(capsys):
     out = capsys.readouterr().out
     rows = {tuple(c.strip() for c in line.split("│")[1:-1]) for line in out.splitlines()
             if line.startswith("│") and "T/P" in line}
-    assert ("T/P", "vs", "Gain", "float", "c4") in rows
-    assert ("T/P", "ps", "Gain", "float", "c1") in rows
+    assert ("T/P", "vs", "Gain", "float", "c6") in rows
+    assert ("T/P", "ps", "Gain", "float", "c3") in rows
     assert ("T/P", "vs", "WVP", "float4x4", "c0..c3") in rows
     assert not any(r[1] == "vs" and r[2] == "Tint" for r in rows)
 

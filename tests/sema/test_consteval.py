@@ -62,6 +62,13 @@ AGREE = [
     ("int", "-8 >> 33", -4),
     ("uint", "0xFFFFFFFFu >> 36", 0x0FFFFFFF),
     ("int", "2147483647 + 1", -2**31),
+    # d3dcompiler folds signed + - * exactly and an out-of-range result is INT_MIN (x86's
+    # conversion of a double that does not fit); uint arithmetic wraps
+    ("int", "3000000000 + 3000000000", -2**31),
+    ("int", "65536 * 65536", -2**31),
+    ("int", "-2000000000 - 2000000000", -2**31),
+    ("uint", "3000000000u + 3000000000u", 1705032704),
+    ("uint", "3000000000 + 3000000000", 2**31),
     ("int", "-2147483648 / -1", -2**31),
     ("int", "-7 / 2", -3),
     ("int", "-7 % 2", -1),

@@ -182,6 +182,11 @@ def binary_const(op: str, ca: Const, cb: Const, t: Numeric) -> Const | None:
     xa, xb = convert_const(ca, ctype), convert_const(cb, ctype)
     if xa is None or xb is None:
         return None
+    if ctype.is_scalar and isinstance(t, Numeric) and t.is_scalar:
+        # The common integer folds without numpy (the compile path does not import it).
+        r0 = S.int_fold(op, int(xa.values[0]), int(xb.values[0]), ctype.base)
+        if r0 is not None:
+            return Const(t, (S.convert(r0, ctype.base, t.base),))
     r = R.binary(op, const_array(xa), const_array(xb), ctype.base, fold=True)
     return make_const(t, R.convert(r, t.base))
 

@@ -54,6 +54,25 @@ def convert(v: bool | int | float, src: str, dst: str) -> bool | int | float:
     return f32(float(v))
 
 
+def int_fold(op: str, a: int, b: int, base: str) -> int | None:
+    """``a op b`` for folding, on int or uint scalars (``rules.binary(..., fold=True)``'s
+    rules): signed ``+ - *`` exact, INT_MIN out of range (d3dcompiler); uint wraps; ``/``
+    and ``%`` truncate toward zero (INT_MIN / -1 wraps back to INT_MIN). None for a zero
+    divisor and the operators this twin does not cover (the numpy path decides those)."""
+    if op not in ("+", "-", "*", "/", "%") or base not in ("int", "uint"):
+        return None
+    if op in ("/", "%"):
+        if b == 0:
+            return None
+        q = abs(a) // abs(b) * (1 if (a < 0) == (b < 0) else -1)
+        r = q if op == "/" else a - b * q
+        return r & 0xFFFFFFFF if base == "uint" else int(convert(r, "uint", "int"))
+    r = a + b if op == "+" else (a - b if op == "-" else a * b)
+    if base == "uint":
+        return r & 0xFFFFFFFF
+    return r if -2**31 <= r <= 2**31 - 1 else -2**31
+
+
 def unary(op: str, v: bool | int | float, base: str) -> tuple[bool | int | float, str]:
     """``op v`` on a value of ``base``: the result and its base (``rules.unary``'s rules:
     bool operands of ``-``/``~`` compute in int). TypeError for ``~`` on a float."""

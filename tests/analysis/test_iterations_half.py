@@ -52,7 +52,10 @@ def test_naive_sum_error_grows_with_k_and_the_compensated_sum_stays_flat():
                                            abs=0.01)
 
 
-def test_uniform_trip_count_and_pom_ray_march(capsys):
+def test_uniform_trip_count_and_pom_ray_march(capsys, monkeypatch):
+    # The text table wraps at the console width, and its first column holds the file's path:
+    # a fixed, wide console makes the checks below independent of where the checkout lives.
+    monkeypatch.setenv("COLUMNS", "250")
     rep = iterations.iterations(FX / "loops.fx", uniforms={"Steps": [16]})
     assert [x.iterations for x in rep.loops] == [16, 16]
     pom = iterations.iterations(SAMPLES / "pom.fx", uniforms={"NumSteps": [60]})

@@ -46,6 +46,23 @@ def test_convert_matches_rules(src: str, dst: str) -> None:
         assert _same(want, got), (src, dst, v, want, got)
 
 
+@pytest.mark.parametrize("base", ["int", "uint"])
+@pytest.mark.parametrize("op", ["+", "-", "*", "/", "%"])
+def test_int_fold_matches_rules(base: str, op: str) -> None:
+    """The numpy-free integer fold gives rules.binary(fold=True)'s answer: signed exact or
+    INT_MIN out of range, unsigned wrapping, division truncating (a zero divisor is left to
+    the numpy path, which raises)."""
+    vals = _values(base)
+    for a in vals:
+        for b in vals:
+            if op in ("/", "%") and b == 0:
+                assert S.int_fold(op, int(a), int(b), base) is None
+                continue
+            want = R.binary(op, np.array(a, dtype=R.dtype(base)), np.array(b, dtype=R.dtype(base)),
+                            base, fold=True).item()
+            assert S.int_fold(op, int(a), int(b), base) == want, (op, base, a, b)
+
+
 @pytest.mark.parametrize("base", BASES)
 @pytest.mark.parametrize("op", ["-", "+", "!", "~"])
 def test_unary_matches_rules(base: str, op: str) -> None:

@@ -348,6 +348,11 @@ def _resolve_refract(ts: Sequence[Type]) -> Sig | str:
         return r
     if isinstance(ts[2], Numeric) and ts[2].is_matrix:    # eta is a scalar (fxc.exe refuses a
         return "eta must be a scalar, not a matrix"       # 1x4 or 4x1 matrix as well)
+    if all(isinstance(t, Numeric) and t.base == "half" for t in ts):
+        # all three half (eta too): the half overload, whose result is half (it picks a
+        # user overload taking half4); any float argument makes the float one
+        vh = r[0].with_base("half")
+        return Sig((vh, vh, T.HALF), vh, truncates=r[1])
     return Sig((r[0], r[0], FLOAT), r[0], truncates=r[1])
 
 

@@ -77,7 +77,7 @@ from fxc.runtime.errors import Warnings, error
 from fxc.runtime.formats import DEFAULT_DEPTH, FormatInfo, lookup
 from fxc.runtime.geometry import Mesh, get_mesh
 from fxc.runtime.script import Interpreter as ScriptInterpreter, choose_technique
-from fxc.runtime.semantics import Frame, semantic_value
+from fxc.runtime.semantics import Frame, clear_value, semantic_value
 from fxc.runtime.states import RenderState, as_bool, as_int, sampler_states
 from fxc.runtime.targets import mip_count, target_size
 from fxc.runtime.textures import checker, read_image, to_rgba
@@ -323,15 +323,8 @@ class _Run:
         self.depth_name = tex.name
 
     def set_clear(self, what: str, param: str, loc: Location | None) -> None:
-        from fxc.runtime.semantics import shape
-        v = self.param_value(param, loc)
-        if what == "color":
-            c = shape(v if v is not None else 0.0, "float4")
-            self.clear_values["color"] = tuple(float(x) for x in c)
-        elif what == "depth":
-            self.clear_values["depth"] = float(shape(v if v is not None else 1.0, "float")[0])
-        else:
-            self.clear_values["stencil"] = int(shape(v if v is not None else 0, "float")[0])
+        key, value = clear_value(what, self.param_value(param, loc))
+        self.clear_values[key] = value
 
     def clear(self, what: str, index: int | None, loc: Location | None) -> None:
         if what == "color":

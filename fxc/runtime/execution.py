@@ -28,7 +28,7 @@ from fxc.runtime.geometry import Mesh
 from fxc.runtime.gl import GL
 from fxc.runtime.glstate import SCISSOR_TEST, GLState
 from fxc.runtime.script import Interpreter
-from fxc.runtime.semantics import Frame, frame_key, shape, type_shape, uniform_bytes
+from fxc.runtime.semantics import Frame, clear_value, frame_key, type_shape, uniform_bytes
 from fxc.runtime.states import RenderState, as_bool, sampler_states
 from fxc.runtime.targets import Targets
 from fxc.runtime.textures import GpuTexture, load_texture
@@ -293,14 +293,8 @@ class Execution:
         self.depth, self.depth_is_default = self.targets.depth_target(self._texture(texture, loc)), False
 
     def set_clear(self, what: str, param: str, loc: Location | None) -> None:
-        v = self.param_value(param, loc)
-        if what == "color":
-            c = shape(v if v is not None else 0.0, "float4")
-            self.clear_values["color"] = tuple(float(x) for x in c)
-        elif what == "depth":
-            self.clear_values["depth"] = float(shape(v if v is not None else 1.0, "float")[0])
-        else:
-            self.clear_values["stencil"] = int(shape(v if v is not None else 0, "float")[0])
+        key, value = clear_value(what, self.param_value(param, loc))
+        self.clear_values[key] = value
 
     def clear(self, what: str, index: int | None, loc: Location | None) -> None:
         self.bind()

@@ -163,6 +163,10 @@ LIGHT_SEMANTICS = ("position", "direction", "diffuse", "specular", "ambient", "c
                    "lightcolor", "lightposition", "lightdirection")
 
 
+TIME_SEMANTICS = ("time", "time0_x")
+ELAPSED_SEMANTICS = ("elapsedtime", "frametime", "timeelapsed")
+
+
 def semantic_value(p: Parameter, f: Frame) -> np.ndarray | None:
     """The value a SAS semantic binds, shaped to ``p.type``; None if the semantic is not one
     the runtime knows (the parameter keeps its initial / user value)."""
@@ -172,9 +176,9 @@ def semantic_value(p: Parameter, f: Frame) -> np.ndarray | None:
     m = matrix_for(s, f)
     if m is not None:
         return shape(m, p.type)
-    if s in ("time", "time0_x"):
+    if s in TIME_SEMANTICS:
         return shape(np.array([f.time]), p.type)
-    if s in ("elapsedtime", "frametime", "timeelapsed"):
+    if s in ELAPSED_SEMANTICS:
         return shape(np.array([f.elapsed]), p.type)
     if s in ("viewportpixelsize", "viewportsize", "rendertargetdimensions", "screensize"):
         return shape(np.array(f.viewport, np.float64), p.type)
@@ -214,8 +218,6 @@ def semantic_value(p: Parameter, f: Frame) -> np.ndarray | None:
     return None
 
 
-_TIME_SEMANTICS = ("time", "time0_x", "elapsedtime", "frametime", "timeelapsed")
-
 
 def frame_key(f: Frame) -> tuple:
     """What a frame's non-time semantic values depend on, as bytes and tuples: two frames with
@@ -241,7 +243,8 @@ class SemanticCache:
     def value(self, p: Parameter, f: Frame, key: tuple) -> np.ndarray | None:
         if not p.semantic:
             return None
-        k = (f.time, f.elapsed) if p.semantic.lower() in _TIME_SEMANTICS else key
+        s = p.semantic.lower()
+        k = (f.time, f.elapsed) if s in TIME_SEMANTICS or s in ELAPSED_SEMANTICS else key
         hit = self._values.get(p.name)
         if hit is not None and hit[0] == k:
             return hit[1]
@@ -249,6 +252,17 @@ class SemanticCache:
         self.computed += 1
         self._values[p.name] = (k, v)
         return v
+
+
+def clear_value(what: str, v: Any) -> tuple[str, Any]:
+    """A ``ClearSetColor`` / ``ClearSetDepth`` / ``ClearSetStencil`` parameter value as the
+    clear value it sets: ('color', 4 floats) | ('depth', float) | ('stencil', int); a missing
+    value clears to D3D's defaults (0, 1.0, 0)."""
+    if what == "color":
+        return "color", tuple(float(x) for x in shape(v if v is not None else 0.0, "float4"))
+    if what == "depth":
+        return "depth", float(shape(v if v is not None else 1.0, "float")[0])
+    return "stencil", int(shape(v if v is not None else 0, "float")[0])
 
 
 # ---- HLSL types and upload ----------------------------------------------------------------------

@@ -51,6 +51,27 @@ def host_triangle(ctx: moderngl.Context) -> tuple[moderngl.Program, moderngl.Ver
     return prog, ctx.vertex_array(prog, [(vbo, "2f", "p")])
 
 
+def tint_effect(ctx: moderngl.Context, rt: Runtime, seed: int):
+    """tests/fx/host/tint.fx loaded into ``rt`` with a black Overlay, a random 16x16 float
+    scene texture and a 16x16 float destination: (technique, scene, scene texture, out)."""
+    fx = rt.load(FX / "tint.fx")
+    fx.set_texture("Overlay", np.zeros((1, 1, 4), np.float32))
+    scene = np.random.default_rng(seed).random((16, 16, 4)).astype(np.float32)
+    scene_tex = ctx.texture((16, 16), 4, scene.tobytes(), dtype="f4")
+    return fx.technique(), scene, scene_tex, ctx.texture((16, 16), 4, dtype="f4")
+
+
+def host_target(ctx: moderngl.Context):
+    """The host's own 8x8 float target, cleared and bound, and its triangle:
+    (texture, framebuffer, program, vertex array)."""
+    mine = ctx.texture((8, 8), 4, dtype="f4")
+    fbo = ctx.framebuffer([mine])
+    prog, vao = host_triangle(ctx)
+    fbo.use()
+    fbo.clear(0.0, 0.0, 0.0, 0.0)
+    return mine, fbo, prog, vao
+
+
 def gl_get(pname: int, n: int = 1) -> tuple[int, ...]:
     return G._ints(pname, n)
 
@@ -68,19 +89,10 @@ def test_host_draws_interleaved_with_effect_draws_keep_the_host_state(host):
     ctx = host
     before_current = _egl_current()
     rt = Runtime(ctx=ctx)
-    fx = rt.load(FX / "tint.fx")
-    fx.set_texture("Overlay", np.zeros((1, 1, 4), np.float32))
-    tech = fx.technique()
-    scene = np.random.default_rng(3).random((16, 16, 4)).astype(np.float32)
-    scene_tex = ctx.texture((16, 16), 4, scene.tobytes(), dtype="f4")
-    out = ctx.texture((16, 16), 4, dtype="f4")
+    tech, scene, scene_tex, out = tint_effect(ctx, rt, 3)
     # The host's own frame: a target, a partial viewport, additive blending, its program, a
     # texture and a sampler object on unit 0, unit 3 active.
-    mine = ctx.texture((8, 8), 4, dtype="f4")
-    fbo = ctx.framebuffer([mine])
-    prog, vao = host_triangle(ctx)
-    fbo.use()
-    fbo.clear(0.0, 0.0, 0.0, 0.0)
+    mine, fbo, prog, vao = host_target(ctx)
     ctx.viewport = (0, 0, 4, 4)
     ctx.enable(moderngl.BLEND)
     ctx.blend_func = moderngl.ONE, moderngl.ONE
@@ -344,21 +356,11 @@ def test_steady_frames_reuse_semantic_values_and_a_changed_world_recomputes_them
 
 def test_restore_state_off_reads_no_gl_state_and_renders_the_same(host):
     """``Runtime(ctx=..., restore_state=False)``: no glGet, no restore; the host finds the
-    state the last pass left (here: blending off, the runtime's framebuffer unbound only if
-    the host rebinds its own) and sets its own before drawing."""
+    state the last pass left (here: blending off) and sets its own before drawing."""
     ctx = host
     rt = Runtime(ctx=ctx, restore_state=False)
-    fx = rt.load(FX / "tint.fx")
-    fx.set_texture("Overlay", np.zeros((1, 1, 4), np.float32))
-    tech = fx.technique()
-    scene = np.random.default_rng(5).random((16, 16, 4)).astype(np.float32)
-    scene_tex = ctx.texture((16, 16), 4, scene.tobytes(), dtype="f4")
-    out = ctx.texture((16, 16), 4, dtype="f4")
-    mine = ctx.texture((8, 8), 4, dtype="f4")
-    fbo = ctx.framebuffer([mine])
-    prog, vao = host_triangle(ctx)
-    fbo.use()
-    fbo.clear(0.0, 0.0, 0.0, 0.0)
+    tech, scene, scene_tex, out = tint_effect(ctx, rt, 5)
+    mine, fbo, prog, vao = host_target(ctx)
     for frame in range(3):
         # The host's draw, with its state set first (additive blend, a 4x4 viewport).
         fbo.use()

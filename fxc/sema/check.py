@@ -490,7 +490,8 @@ class Checker:
         sym = FuncSym(f.name, f, tuple(params), ret)
         overloads = self.cm.functions.setdefault(f.name, [])
         for o in overloads:
-            if [p.type for p in o.params] == [p.type for p in params]:
+            if [T.signature_key(p.type) for p in o.params] == \
+                    [T.signature_key(p.type) for p in params]:
                 if o.decl.body is not None and f.body is not None:
                     self.d.error("E0403", f"redefinition of function '{f.name}'",
                                  f.name_span or f.span,

@@ -14,6 +14,13 @@ checked against fxc.exe by the vkd3d project and restated here in our words):
   class (half -> float -> double); a change of sign between int and uint; a narrowing within
   the float class (double -> float -> half); a change of class (bool, int, float). An
   unsuffixed integer literal is as close to ``uint`` as to ``int``.
+- The minimum-precision types (SM4+) are types of their own here, each computing as its full
+  type: ``min10float`` < ``min16float`` < ``half`` in the float ladder, ``min12int`` <
+  ``min16int`` < ``int`` and ``min16uint`` < ``uint``. Towards more precision is a promotion,
+  towards less a narrowing, and a change of sign that also loses precision is a narrowing: so
+  an ``int`` goes to ``f(uint)`` rather than to ``f(min16int)``, a ``min16int`` to
+  ``f(min16int)`` before ``f(int)``, and a ``float`` finds ``f(min16float)`` and
+  ``f(min10float)`` equally far (ambiguous).
 - A candidate's key is (number of truncated arguments, sum of the component-type ranks, number
   of splatted arguments), compared in that order: any truncation loses to none, whatever the
   other arguments cost, and a splat is the cheapest change.
@@ -30,7 +37,10 @@ from fxc.sema import types as T
 from fxc.sema.types import Numeric, Type
 
 SAME, PROMOTE, SIGN, NARROW, CLASS = 0, 1, 2, 3, 4
-_FLOAT_RANK = {"half": 0, "float": 1, "double": 2}
+_FLOAT_RANK = {"min10float": -2, "min16float": -1, "half": 0, "float": 1, "double": 2}
+# Integer types: (signed, precision level).
+_INT_RANK = {"min12int": (True, 0), "min16int": (True, 1), "int": (True, 2),
+             "min16uint": (False, 1), "uint": (False, 2)}
 
 Key = tuple[int, int, int]
 
@@ -41,16 +51,21 @@ def component_rank(src: str, dst: str, int_literal: bool = False) -> int:
         return SAME
     if src in _FLOAT_RANK and dst in _FLOAT_RANK:
         return PROMOTE if _FLOAT_RANK[dst] > _FLOAT_RANK[src] else NARROW
-    if {src, dst} == {"int", "uint"}:
-        return SAME if int_literal else SIGN
+    if src in _INT_RANK and dst in _INT_RANK:
+        (ss, sp), (ds, dp) = _INT_RANK[src], _INT_RANK[dst]
+        if dp < sp:
+            return NARROW
+        if ss == ds:
+            return PROMOTE
+        return SAME if int_literal and dp == sp else SIGN
     return CLASS
 
 
 def argument_rank(src: Type, dst: Type, int_literal: bool = False) -> tuple[int, int, int]:
     """(truncates, component-type rank, splats) of converting one argument ``src`` to ``dst``."""
-    if src == dst:
+    a, b = T.component_spellings(src), T.component_spellings(dst)
+    if src == dst and a == b:
         return (0, SAME, 0)
-    a, b = T.component_bases(src), T.component_bases(dst)
     if not a or not b:
         return (0, SAME, 0)             # objects: types.conversion already said they match
     trunc = int(len(b) < len(a))

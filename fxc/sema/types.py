@@ -7,10 +7,14 @@ Output: immutable ``Type`` values; ``conversion(src, dst)`` says whether an impl
 
 Invariants:
 - Every numeric type is a ``Numeric(base, rows, cols, shape)``: scalars are 1x1 'scalar',
-  vectors 1xN 'vector' (``float1`` is a vector of one), matrices RxC 'matrix'. ``half`` and
-  ``min16float``/``min10float`` are kept as their own base for messages but lower to GLSL
-  ``float`` (desktop precision; DESIGN.md); ``double`` lowers to ``double``; ``min16int`` etc.
-  to int/uint.
+  vectors 1xN 'vector' (``float1`` is a vector of one), matrices RxC 'matrix'. ``half`` is
+  its own base but lowers to GLSL ``float`` (desktop precision; DESIGN.md); ``double`` lowers
+  to ``double``. The minimum-precision types compute as their base (``min16float``,
+  ``min10float``: half; ``min16int``, ``min12int``: int; ``min16uint``: uint) and keep their
+  spelling in ``Numeric.minprec``, which equality and hashing ignore (they are the same type
+  for every conversion and operation) but which makes them types of their own in function
+  signatures (``signature_key``: ``f(min16int)`` and ``f(int)`` are two overloads) and in
+  overload ranking (``fxc.sema.overload``: ``int`` -> ``min16int`` narrows).
 - Matrices follow fxc/program.py: HLSL ``floatRxC`` is GLSL ``matRxC`` whose column i is HLSL
   row i.
 - Types compare by value (frozen dataclasses), so they can be dict keys.
@@ -18,7 +22,7 @@ Invariants:
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Iterable, Union
 
 # Base ranks: the common type of a binary expression takes the higher rank (HLSL promotes
@@ -34,6 +38,8 @@ class Numeric:
     rows: int = 1
     cols: int = 1
     shape: str = "scalar"    # 'scalar' | 'vector' | 'matrix'
+    # 'min16int' ... as written, '' for the others; not part of equality (see the docstring).
+    minprec: str = field(default="", compare=False)
 
     @property
     def is_scalar(self) -> bool:
@@ -60,15 +66,21 @@ class Numeric:
     def is_int(self) -> bool:
         return self.base in ("int", "uint")
 
+    @property
+    def spelled_base(self) -> str:
+        """The base as written: ``min16int`` for a minimum-precision type, else ``base``."""
+        return self.minprec or self.base
+
     def with_base(self, base: str) -> "Numeric":
         return Numeric(base, self.rows, self.cols, self.shape)
 
     def __str__(self) -> str:
+        b = self.spelled_base
         if self.shape == "scalar":
-            return self.base
+            return b
         if self.shape == "vector":
-            return f"{self.base}{self.cols}"
-        return f"{self.base}{self.rows}x{self.cols}"
+            return f"{b}{self.cols}"
+        return f"{b}{self.rows}x{self.cols}"
 
 
 @dataclass(frozen=True, slots=True)
@@ -202,11 +214,12 @@ def parse_builtin(name: str) -> Type | None:
     m = _NUM_RE.match(name)
     if m:
         base = BASE_ALIASES.get(m.group(1), m.group(1))
+        prec = m.group(1) if m.group(1).startswith("min") else ""
         if m.group(3):
-            return mat(base, int(m.group(2)), int(m.group(3)))
+            return Numeric(base, int(m.group(2)), int(m.group(3)), "matrix", prec)
         if m.group(2):
-            return vec(base, int(m.group(2)))
-        return Numeric(base)
+            return Numeric(base, 1, int(m.group(2)), "vector", prec)
+        return Numeric(base, minprec=prec)
     low = name.lower()
     if low in SAMPLER_KINDS:
         return ObjectType("sampler" if low == "sampler_state" else low, SAMPLER_KINDS[low],
@@ -312,6 +325,26 @@ def component_bases(t: Type) -> list[str]:
     if isinstance(t, StructType):
         return [b for f in t.fields for b in component_bases(f.type)]
     return []
+
+
+def component_spellings(t: Type) -> list[str]:
+    """``component_bases`` with minimum-precision types as written (``min16int``)."""
+    if isinstance(t, Numeric):
+        return [t.spelled_base] * t.size
+    if isinstance(t, ArrayType):
+        return component_spellings(t.elem) * max(t.size, 1)
+    if isinstance(t, StructType):
+        return [b for f in t.fields for b in component_spellings(f.type)]
+    return []
+
+
+def signature_key(t: Type) -> tuple[Type, str]:
+    """What makes two parameter types the same in a function signature: the type and its
+    minimum-precision spelling (``f(min16int)`` does not redefine ``f(int)``)."""
+    e = t
+    while isinstance(e, ArrayType):
+        e = e.elem
+    return (t, e.minprec if isinstance(e, Numeric) else "")
 
 
 def add_struct_closure(t: "Type | None", names: set[str]) -> None:

@@ -7,6 +7,7 @@ from __future__ import annotations
 import pytest
 
 from fxc import api
+from fxc.sema import types as T
 
 
 from diagnose import diags
@@ -181,6 +182,10 @@ def test_conditional_matrix_operands_must_nest():
     ("void f(float3 a) {}\nvoid f(float4 a) {}", "x"),             # two splats
     ("void f(float2x2 a) {}\nvoid f(float4 a) {}", "float4(x, x, x, x)"),  # same count
     ("void f(float4x3 a) {}\nvoid f(float2x2 a) {}", "(float4x4)x"),
+    # minimum precision: two narrowings of a float are equally far, however much they narrow
+    ("void f(min16float a) {}\nvoid f(min10float a) {}", "x"),
+    ("void f(min16float a) {}\nvoid f(min10float a) {}", "half(x)"),
+    ("void f(min16int a) {}\nvoid f(min12int a) {}", "int(x)"),
 ])
 def test_ambiguous_overloads(decls, arg):
     src = f"{decls}\nfloat4 main() : COLOR {{ float x = 1;\n  f({arg});\n  return 0; }}\n"
@@ -200,6 +205,14 @@ def test_ambiguous_overloads(decls, arg):
     ("float f(int a) { return 1; }\nfloat f(uint a) { return 2; }", "3u", 2),
     ("float f(float a, float b) { return 1; }\nfloat f(float3 a, float3 b) { return 2; }",
      "x, half3(x, x, x)", 2),                                     # a truncation loses
+    # minimum-precision types are their own types: a change of sign beats a narrowing to
+    # min16int/min16uint, an exact min16int match beats the promotion to int, and a narrowing
+    # within the integers beats a change of class.
+    ("float f(uint a) { return 1; }\nfloat f(min16int a) { return 2; }", "int(x)", 1),
+    ("float f(min16uint a) { return 1; }\nfloat f(int a) { return 2; }", "uint(x)", 2),
+    ("float f(min16int a) { return 1; }\nfloat f(int a) { return 2; }", "min16int(x)", 1),
+    ("float f(int a) { return 1; }\nfloat f(min16int a) { return 2; }", "min16int(x)", 2),
+    ("float f(min16int a) { return 1; }\nfloat f(float a) { return 2; }", "int(x)", 1),
 ])
 def test_overload_picks_the_best(decls, arg, picked):
     comp = api.front_end(f"{decls}\nfloat4 main() : COLOR {{ float x = 1; return f({arg}); }}\n",
@@ -208,6 +221,31 @@ def test_overload_picks_the_best(decls, arg, picked):
                 if getattr(c, "name", None) == "f")
     fs = comp.checked.functions["f"]
     assert call is fs[picked - 1]
+
+
+@pytest.mark.parametrize("a,b,redefined", [
+    ("min16int", "int", False), ("min12int", "min16int", False), ("min16uint", "uint", False),
+    ("min16float", "half", False), ("min16float", "min10float", False),
+    ("min16float2", "min16float2", True), ("dword", "uint", True),
+])
+def test_minimum_precision_types_are_distinct_in_signatures(a, b, redefined):
+    """``f(min16int)`` and ``f(int)`` are two overloads; a repeated spelling is a
+    redefinition (E0403 at the second definition)."""
+    src = (f"float f({a} x) {{ return 1; }}\nfloat f({b} x) {{ return 2; }}\n"
+           "float4 main() : COLOR { return 0; }\n")
+    if redefined:
+        only(src, "E0403", 2, 7)
+    else:
+        ok(src)
+
+
+def test_minimum_precision_types_compute_as_their_full_type():
+    comp = api.front_end("float4 main() : COLOR { min16int i = 3; min16float h = 0.5;\n"
+                         "  return i * h; }\n", path="t.fx")
+    ret = comp.checked.function("main")[0].decl.body.stmts[2].value
+    assert comp.checked.type_of(ret) == T.HALF
+    assert T.parse_builtin("min16int2") == T.vec("int", 2)
+    assert str(T.parse_builtin("min16int2")) == "min16int2"
 
 
 # --- swizzles, conversions, intrinsic arguments, template spellings ------------------------------

@@ -22,8 +22,10 @@ Keyword extras: ``mesh`` (the object for ``Draw=Geometry``; default as the runti
 for post effects, else the sphere), ``frame`` (a ``fxc.runtime.semantics.Frame``: camera,
 world, lights; default the runtime's ``default_frame``), ``clear`` (the back buffer's clear
 colour, default (0, 0, 0, 0) as ``render``), ``back_format`` (the back buffer's D3DFMT,
-default A8R8G8B8 as ``render``), ``time``, ``precision`` ("float64", or "float32" to run the
-shaders with float32 rounding: the interpreter's GPU-like leg, for experiments).
+default A8R8G8B8 as ``render``), ``time``, ``precision`` ("float64"; "float32" to run the
+shaders with float32 rounding: the interpreter's GPU-like leg, for experiments; "float16" to
+run them in real fp16, every float value rounded after each operation: ``fxc.analysis.fp16``,
+the reference side of ``fxc tradeoff``'s ``precision=half``).
 
 What it runs, and which rules it shares with the GPU path (one place for each):
 - The technique script: the runtime's SAS interpreter (``fxc.runtime.script.Interpreter``)
@@ -65,7 +67,7 @@ from typing import Any
 
 import numpy as np
 
-from fxc.analysis import raster, texsample
+from fxc.analysis import fp16, raster, texsample
 from fxc.analysis.interp import Interpreter, InterpError
 from fxc.analysis.numerics import _pass_entries
 from fxc.analysis.texsample import TexImage
@@ -213,8 +215,9 @@ class _Run:
         self.pass_uncertain: list[np.ndarray] = []
         self.pass_targets: list[str] = []
         self.entries: dict[str, Any] = {}
-        self.interp = Interpreter.for_effect(self.effect, sampler=self._sample,
-                                             precision=precision)
+        self.interp = fp16.interpreter(self.effect, sampler=self._sample) \
+            if precision == "float16" else \
+            Interpreter.for_effect(self.effect, sampler=self._sample, precision=precision)
         self._note_once: set[str] = set()
 
     # --- helpers ----------------------------------------------------------------------------
@@ -695,8 +698,8 @@ def reference_technique(effect: Any, technique: str | None, *, size: tuple[int, 
     fmt = lookup(back_format)
     back = _new_target("<frame buffer>", size, fmt)
     notes: list[str] = []
-    if precision not in ("float64", "float32"):
-        raise ValueError("precision must be 'float64' or 'float32'")
+    if precision not in ("float64", "float32", "float16"):
+        raise ValueError("precision must be 'float64', 'float32' or 'float16'")
     run = _Run(src, tech, size, frame, [_Item(mesh, frame.world)], inp, emulate_formats, back,
                warnings, notes, precision)
     for _ in range(max(1, int(frames))):

@@ -25,6 +25,12 @@ Invariants:
   reference has no derivatives, which e.g. pom.fx's tex2Dgrad needs) it is that variant's own
   GPU image, and ``reference`` says "gpu" so the report never passes one for the other.
 - Errors are over every channel of every pixel; PSNR is against a peak of 1.0.
+- With ``precision`` varied and a float64 reference, every variant also gets its own reference
+  image evaluated at its precision (float64 for ``float``, real fp16 for ``half``:
+  ``fxc.analysis.fp16``) compared with the most accurate variant's float64 image
+  (``Row.ref_max_abs``/``ref_rms``): the error of its settings and of fp16 arithmetic, without
+  the device's. It shows fp16's cost on devices that compute mediump as float32 (llvmpipe and
+  most desktop GPUs), where the GPU column cannot; it is 0 for the most accurate variant.
 """
 from __future__ import annotations
 
@@ -66,6 +72,10 @@ class Row:
     worst: dict[str, Any]                # pixel (x, y from the top-left), channel, gpu, reference
     best: bool = False                   # the most accurate variant (the reference's)
     pareto: bool = False
+    # The variant's own reference (float64, or fp16 for precision=half) against the best's
+    # float64 image (module docstring); None unless precision is varied.
+    ref_max_abs: float | None = None
+    ref_rms: float | None = None
 
     def error(self, metric: str) -> float:
         return self.rms if metric == "rms" else self.max_abs
@@ -243,10 +253,11 @@ def compare_images(img: np.ndarray, ref: np.ndarray) -> tuple[float, float, floa
 
 
 def reference_image(subject: Subject, v: Variant, size: tuple[int, int], *,
-                    limits: Limits) -> tuple[Any, str]:
+                    limits: Limits, precision: str = "float64") -> tuple[Any, str]:
     """The float64 ``TechniqueReference`` of variant ``v`` (fxc.analysis.reference) and "", or
     None and why not: object effects and scenes (the reference does not model derivatives,
-    which object effects such as pom.fx's tex2Dgrad rely on)."""
+    which object effects such as pom.fx's tex2Dgrad rely on). ``precision="float16"``: its
+    shaders evaluated in real fp16 instead (``fxc.analysis.fp16``)."""
     if not subject.post_only:
         return None, ("an object effect or a scene: the float64 reference does not model "
                       "derivatives")
@@ -267,7 +278,7 @@ def reference_image(subject: Subject, v: Variant, size: tuple[int, int], *,
                                         input=subject.input,
                                         clear=(float(c[0]), float(c[1]), float(c[2]),
                                                float(c[3])),
-                                        back_format=FRAME_FORMAT)
+                                        back_format=FRAME_FORMAT, precision=precision)
     return ref, ""
 
 
@@ -355,6 +366,12 @@ def tradeoff(path: str, vary: Sequence[str], *, technique: str | None = None, re
         rows.append(Row(v.label, dict(v.settings), statistics.median(times), times,
                         len(times) * per_render,
                         mx, rms, psnr, worst, best=i == ib))
+    if essl and ref is not None:
+        for i, (v, row) in enumerate(zip(variants, rows)):
+            own = ref if i == ib else reference_image(
+                subject, v, out_size, limits=limits,
+                precision="float16" if v.precision == "half" else "float64")[0]
+            row.ref_max_abs, row.ref_rms = compare_reference(own.image, ref)[:2]
     front = pareto_front([(r.time_ms, r.error(metric)) for r in rows])
     for i in front:
         rows[i].pareto = True
@@ -362,11 +379,16 @@ def tradeoff(path: str, vary: Sequence[str], *, technique: str | None = None, re
     if essl:
         notes.append("precision: passes compiled as GLSL ES 3.00, float = highp, half = mediump "
                      "(the default precision of both stages)")
+        if ref is not None:
+            notes.append("ref err: each variant's own reference (float64; real fp16 for "
+                         "precision=half, every float rounded after each operation) against "
+                         "the float64 image of the most accurate variant")
         twins = _half_twins(measured)
         if twins and all(np.array_equal(a, b) for a, b in twins):
             notes.append(f"{device}: every half variant rendered the same image as its float "
                          f"twin: this device computes mediump as float32, so half's error here "
-                         f"is float's (the fp16 cost shows only on GPUs with fp16 ALUs)")
+                         f"is float's (the fp16 cost shows only on GPUs with fp16 ALUs"
+                         + (", and in the ref columns" if ref is not None else "") + ")")
     tech = technique or (subject.scene.post[0].technique if subject.scene.post else None) or ""
     return TradeoffReport(path, tech, out_size, device, reps, metric, kind, variants[ib].label,
                           [{"name": a.name, "kind": a.kind, "values": list(a.values),

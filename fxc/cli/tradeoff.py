@@ -4,7 +4,9 @@ Input:  the argparse namespace of ``fxc tradeoff`` (file, technique, vary, best,
         input, metric, json, plot, device, -D/-I, limits).
 Output: a rich table on stdout, one row per variant sorted by GPU time (median of ``--reps``
         timer queries), its error against the most accurate variant's reference image (max
-        abs, RMS, PSNR, worst pixel), the Pareto front marked ``*``; or ``--json``;
+        abs, RMS, PSNR, worst pixel), the Pareto front marked ``*``, and with ``precision``
+        varied the reference-side error of each variant (``ref max``/``ref RMS``: its own
+        float64 or real-fp16 reference against the best's); or ``--json``;
         ``--plot FILE.png`` writes error against time, one labelled point per variant, the
         front joined by a line (matplotlib, Agg backend, imported only here).
 Exit status: 0, or 1 on errors (located diagnostics).
@@ -60,6 +62,10 @@ def print_table(rep: TradeoffReport) -> None:
     table.add_column("variant", overflow="fold")
     for col in ("GPU ms", "max abs err", "RMS err", "PSNR dB"):
         table.add_column(col, justify="right")
+    with_ref = any(r.ref_rms is not None for r in rep.rows)
+    if with_ref:
+        table.add_column("ref max", justify="right")
+        table.add_column("ref RMS", justify="right")
     table.add_column("worst pixel", overflow="fold")
     for r in rep.rows:
         w = r.worst
@@ -67,8 +73,10 @@ def print_table(rep: TradeoffReport) -> None:
                  f"{w['reference']:.5g}") if r.max_abs > 0 else ""
         psnr = "inf" if r.psnr == float("inf") else f"{r.psnr:.1f}"
         label = r.label + (" [dim](reference)[/dim]" if r.best else "")
+        ref_cols = [f"{r.ref_max_abs:.3g}" if r.ref_max_abs is not None else "",
+                    f"{r.ref_rms:.3g}" if r.ref_rms is not None else ""] if with_ref else []
         table.add_row("*" if r.pareto else "", label, f"{r.time_ms:.3f}", f"{r.max_abs:.3g}",
-                      f"{r.rms:.3g}", psnr, worst)
+                      f"{r.rms:.3g}", psnr, *ref_cols, worst)
     con.print(table)
     con.print(f"* = Pareto front (no other variant is both faster and more accurate, "
               f"by {rep.metric} error)")

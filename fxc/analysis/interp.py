@@ -663,8 +663,8 @@ class Interpreter:
                 return
         if isinstance(e, ast.Index):
             ot = self.type_of(e.object)
+            idx = self._index(e.index, ot)          # D3D: the index before the object
             cur = self.ev(e.object, track=False)
-            idx = self._index(e.index, ot)
             m = np.ones(self.n, bool) if mask is None else mask
             if isinstance(cur, list):
                 new_l = list(cur)
@@ -1085,8 +1085,9 @@ class Interpreter:
 
     def ev_Index(self, e: ast.Index) -> Any:
         ot = self.type_of(e.object)
-        v = self.ev(e.object)
+        # D3D evaluates the index first: `f()[f().x]` calls the index's f before the other.
         i = self._index(e.index, ot)
+        v = self.ev(e.object)
         if isinstance(v, list):
             if (i == i[0]).all():
                 return v[int(i[0])]

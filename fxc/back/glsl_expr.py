@@ -396,15 +396,45 @@ class ExprWriter(WriterBase):
                                 "(index it fully)", e.span)
             base, lin = self.flat_index(e)
             return f"{paren(base)}[{lin}]"
-        obj = self.expr(e.object)
         if isinstance(ot, Numeric) and ot.size == 1 and not ot.is_matrix:
-            return obj                          # float1 is a GLSL float: v[0] is v
+            return self.expr(e.object)          # float1 is a GLSL float: v[0] is v
+        if self._index_first(e):
+            # D3D evaluates the index before the object (`f()[f().x]` calls the index's f
+            # first); GLSL evaluates `a[i]` object first but a call's arguments left to right,
+            # so a helper taking (index, object) keeps D3D's order.
+            it = self.target(e.index)
+            body = self._element(ot, "v", "i")
+            key = f"fxc_ix:{self.tname(it)}:{self.decl(ot, 'v')}"
+            if key in self.helpers:
+                name = self.helpers[key].split(" ", 2)[1].split("(")[0]
+            else:
+                name = f"fxc_ix{sum(1 for x in self.helpers if x.startswith('fxc_ix:'))}"
+                self.helper(key, f"{self.tname(self.ty(e))} {name}({self.tname(it)} i, "
+                                 f"{self.decl(ot, 'v')}) {{ return {body}; }}")
+            return f"{name}({self.index_code(e.index)}, {self.expr(e.object)})"
+        obj = self.expr(e.object)
+        return self._element(ot, obj, self.index_code(e.index))
+
+    def _element(self, ot: Type, obj: str, idx: str) -> str:
+        """Element/row ``idx`` of the vector, matrix or array ``obj``."""
         if isinstance(ot, Numeric) and ot.is_matrix:
-            row = M.row(paren(obj), ot, self.index_code(e.index))
+            row = M.row(paren(obj), ot, idx)
             if T.glsl_is_mat(ot) and not ot.is_float:            # a mat stores floats
                 return f"{T.glsl_name(T.vec(ot.base, ot.cols))}({row})"
             return row
-        return f"{paren(obj)}[{self.index_code(e.index)}]"
+        return f"{paren(obj)}[{idx}]"
+
+    def _index_first(self, e: ast.Index) -> bool:
+        """Whether ``e.index`` must be evaluated before ``e.object`` by hand: one of them
+        writes something (so the order shows) and the object is more than a variable (a
+        variable's element is read after its index in GLSL too)."""
+        if isinstance(e.object, ast.Ident) or self.literal(e.index) is not None:
+            return False
+        if not (self.side_effects(e.index) or self.side_effects(e.object)):
+            return False
+        ot = self.ty(e.object)
+        return isinstance(ot, Numeric) or (isinstance(ot, ArrayType)
+                                           and not isinstance(ot.elem, ArrayType))
 
     def index_code(self, ix: ast.Expr) -> str:
         return self.convert(self.expr(ix), self.ty(ix), self.target(ix))

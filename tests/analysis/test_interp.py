@@ -356,3 +356,23 @@ def test_lvalues_arrays_of_structs_matrix_rows_and_integer_ops():
     bits = (7 << 2) | ((7 & 3) ^ 1)
     np.testing.assert_array_equal(out[:, 2], -3 * 100 + 1 + bits * 1000)
     np.testing.assert_allclose(out[:, 3], 1.0)
+
+
+def test_index_is_evaluated_before_the_object():
+    """D3D (SM2-SM4) evaluates ``a[i]``'s index before its object: in ``next()[next().x]``
+    the index's call comes first, so it reads the counter's first value (index 1) and the
+    object the second: (2.1, 2.2, 2.3, 2.4)[1]. The assignment in an index happens before
+    the array is read (``x[x[1] = 0] -> x[0]``)."""
+    src = """static float n = 0;
+    float4 next() { n += 1; return float4(0.1, 0.2, 0.3, 0.4) + n; }
+    float4 PS(float2 a : TEXCOORD0) : COLOR0
+    {
+        float x[2] = { a.x, a.y };
+        float r = next()[next().x];
+        return float4(r, x[x[1] = 0], n, 0);
+    }"""
+    a = u(N, 2)
+    out = color(src, {"TEXCOORD0": a})
+    np.testing.assert_allclose(out[:, 0], 2.2)
+    np.testing.assert_allclose(out[:, 1], a[:, 0])
+    np.testing.assert_allclose(out[:, 2], 2.0)

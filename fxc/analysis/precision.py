@@ -24,7 +24,8 @@ report. An operand that is NaN/Inf in one precision only taints what uses it (a 
 a domain (pow, sqrt, log, acos, asin): there a float32-only NaN from finite arguments is
 reported even when rounding upstream pushed the argument out of the domain (``pow`` of a tiny
 negative), because the clamp belongs at the call.
-Not reported at: plain names, swizzles and indexing (selections: their value was computed,
+Not reported at: ``acos``/``asin`` of an argument clamped into [-1, 1] (``clamp(c, -1, 1)``,
+``saturate``: the stable form itself, ``stable_forms.clamped_to_domain``), plain names, swizzles and indexing (selections: their value was computed,
 and reported, elsewhere; a swizzle of a vector's cancelled components is missed), calls of user
 functions (the loss is reported inside), and discontinuous functions (floor, step, texture
 sampling, ...: an operand rounding difference flips their result without any arithmetic
@@ -43,6 +44,7 @@ from fxc.analysis import stable_forms as _forms
 from fxc.analysis.interp import Recorded
 from fxc.front import ast
 from fxc.sema.check import CheckedModule, FuncSym
+from fxc.sema.consteval import NotConstant, evaluate
 
 SIGNIFICAND = 24
 FLT_MIN = float(np.finfo(np.float32).tiny)
@@ -99,11 +101,30 @@ def _children(e: Any) -> list[Any]:
     return out
 
 
+def _const(cm: CheckedModule, e: Any) -> float | None:
+    """``e``'s value where the checker folded it to one number (``-1``, ``1.0``), else None."""
+    c = cm.consts.get(id(e))
+    if c is None:        # the checker folds ints only: float literals by the one evaluator
+        try:
+            v = evaluate(e)
+        except NotConstant:
+            return None
+        return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else None
+    vals = set(c.values)
+    if len(vals) != 1:
+        return None
+    v = next(iter(vals))
+    # float constants are float32 (numpy) scalars, ints Python ints; a bool is not a bound
+    return None if isinstance(v, (bool, np.bool_)) else float(v)
+
+
 def _reportable(e: Any, cm: CheckedModule) -> bool:
     if isinstance(e, (ast.Ident, ast.MethodCall, ast.Member, ast.Index)):
         return False
     if isinstance(e, ast.Call):
         if isinstance(cm.calls.get(id(e)), FuncSym):
+            return False
+        if _forms.clamped_to_domain(e, lambda x: _const(cm, x)):
             return False
         return e.name not in DISCONTINUOUS and not e.name.startswith("tex")
     return True

@@ -21,7 +21,11 @@ Each row names the unstable shape, the rewrite, and why it is stable:
   (|v| > 1.8e19 or < 1e-19 in float32); dividing by the largest |component| first keeps the
   squares near 1;
 - ``acos``/``asin`` near +-1 are ill-conditioned: the angle between unit vectors a, b is
-  ``2*atan2(length(a-b), length(a+b))`` (Kahan), accurate for every angle;
+  ``2*atan2(length(a-b), length(a+b))`` (Kahan), accurate for every angle; suggested with the
+  clamp for an unclamped argument, while ``acos``/``asin`` of an argument clamped into [-1, 1]
+  (``clamp(x, -1, 1)``, ``saturate(x)``, ``min``/``max`` with constants:
+  ``clamped_to_domain``) is the table's stable form and is not reported (it returns the angle
+  of the rounded argument exactly as well as float32 can: the rounding came from upstream);
 - ``pow``/``sqrt``/``log`` of an argument that rounding made slightly negative (zero): clamp
   it to the domain; ``acos``/``asin`` of 1 + epsilon (a dot of unit vectors): clamp to [-1, 1];
 - ``exp``/``exp2`` overflow: clamp the argument to float32's range (88.72 / 128).
@@ -72,6 +76,48 @@ TABLE: dict[str, Row] = {r.name: r for r in (
 # 2^-12): for the angle between unit vectors a and b the standard accurate form is atan2's.
 ANGLE = "for an angle between unit vectors a, b: 2 * atan2(length(a - b), length(a + b))"
 SEVERITY = ("NaN", "Inf", "collapse", "rounding")
+
+
+Const = Callable[[Any], "float | None"]
+
+# The interval an argument already clamped to it cannot leave: acos/asin of such an argument is
+# the table's own stable form (their row), so it is never reported, whatever rounding the
+# argument carried in (that loss belongs to the expression that computed it).
+_DOMAIN_INTERVAL = {"acos": (-1.0, 1.0), "asin": (-1.0, 1.0)}
+_FULL = (float("-inf"), float("inf"))
+
+
+def bounds(e: Any, const: Const) -> tuple[float, float]:
+    """The interval ``e``'s value is clamped to by its own form: ``saturate(x)`` (0, 1),
+    ``clamp(x, lo, hi)`` with constant bounds, ``min``/``max`` with a constant (nested:
+    ``min(max(x, -1), 1)``); (-inf, inf) for anything else."""
+    if not isinstance(e, ast.Call):
+        return _FULL
+    if e.name == "saturate" and len(e.args) == 1:
+        return (0.0, 1.0)
+    if e.name == "clamp" and len(e.args) == 3:
+        lo, hi = const(e.args[1]), const(e.args[2])
+        inner = bounds(e.args[0], const)
+        return (max(inner[0], lo if lo is not None else -float("inf")),
+                min(inner[1], hi if hi is not None else float("inf")))
+    if e.name in ("min", "max") and len(e.args) == 2:
+        for x, b in ((e.args[0], e.args[1]), (e.args[1], e.args[0])):
+            c = const(b)
+            if c is None:
+                continue
+            lo, hi = bounds(x, const)
+            return (lo, min(hi, c)) if e.name == "min" else (max(lo, c), hi)
+    return _FULL
+
+
+def clamped_to_domain(e: Any, const: Const) -> bool:
+    """``acos``/``asin`` whose argument is clamped into [-1, 1] by its own form (``acos(clamp(c,
+    -1, 1))``, ``asin(saturate(c))``): the stable form of their row, not to be reported."""
+    if not isinstance(e, ast.Call) or e.name not in _DOMAIN_INTERVAL or len(e.args) != 1:
+        return False
+    lo, hi = bounds(e.args[0], const)
+    dlo, dhi = _DOMAIN_INTERVAL[e.name]
+    return dlo <= lo and hi <= dhi
 
 
 def domain(name: str) -> Row | None:

@@ -77,10 +77,10 @@ CASES = [
     ("pow.fx", "pow(d, 2.5)", _pow,
      "pow(max(d, 0), 2.5)  (or pow(abs(d), 2.5) for a signed base)", [8], "NaN"),
     ("acos.fx", "acos(c)", _acos_or_asin(np.arccos),
-     "acos(clamp(c, -1, 1)); " + stable_forms.ANGLE, [13], "NaN"),
+     "acos(clamp(c, -1, 1)); " + stable_forms.ANGLE, [11, 12, 13], "NaN"),
     ("acos.fx", "asin(c)", _acos_or_asin(np.arcsin),
-     "asin(clamp(c, -1, 1)); 1.5707963 - (the acos form: " + stable_forms.ANGLE + ")", [13],
-     "NaN"),
+     "asin(clamp(c, -1, 1)); 1.5707963 - (the acos form: " + stable_forms.ANGLE + ")",
+     [11, 12, 13], "NaN"),
     ("normalize.fx", "normalize(v)", _normalize_tiny,
      "normalize(v / m) with v = v, m = max(abs(v.x), max(abs(v.y), abs(v.z))) (m > 0)", [7, 8],
      "NaN"),
@@ -124,14 +124,52 @@ def test_only_the_unstable_form_is_reported(case, reports):
     assert not [x.where for x in rep.losses if x.line in stable_lines]
 
 
-def test_clamped_acos_is_nan_free_but_still_ill_conditioned(reports):
-    # acos(clamp(c, -1, 1)) no longer loses its value to NaN, but a 1-ulp rounding of c near 1
-    # still moves the angle by ~2^-12: reported as rounding/collapse with the atan2 form only.
-    rep = reports["acos.fx"]
-    clamped = {x.line: x for x in rep.losses if x.line in (11, 12)}
-    assert set(clamped) == {11, 12}
-    assert all("NaN" not in x.kinds for x in clamped.values())
-    assert clamped[11].suggestion == stable_forms.ANGLE
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
+def test_acos_asin_of_a_clamped_argument_are_not_reported():
+    """acos/asin with the argument clamped into [-1, 1] (clamp with int or float bounds,
+    saturate, nested min/max with constants) are the table's stable form: of the eight calls of
+    acos_clamp.fx, on the same NaN-producing dot of unit vectors, only the two unclamped ones
+    are reported."""
+    path = FX / "acos_clamp.fx"
+    rep = numerics.stability(path, bits=12)
+    lines = path.read_text().splitlines()
+    calls = {i for i, t in enumerate(lines, 1) if "acos(" in t or "asin(" in t}
+    assert len(calls) == 8
+    reported = {x.line: x for x in rep.losses if x.line in calls}
+    assert set(reported) == {9, 10}, [(x.where, x.expression) for x in rep.losses]
+    assert reported[9].expression == "acos(c)" and "NaN" in reported[9].kinds
+    assert reported[10].expression == "asin(c)" and "NaN" in reported[10].kinds
+    # the dot itself did round past 1 on the reported lane: float32's c is > 1, float64's is not
+    uv = np.asarray(reported[9].inputs["uv"], F64)
+    c32 = _acos_or_asin(lambda c: c)(uv.astype(F32), F32)
+    c64 = _acos_or_asin(lambda c: c)(uv, F64)
+    assert c32 > 1 >= c64
+
+
+def test_clamped_to_domain_reads_the_bounds():
+    from fxc.front import ast
+    from fxc.source import Span
+    sp = Span(0, 0)
+
+    def call(name: str, *args: ast.Expr) -> ast.Call:
+        return ast.Call(sp, name, tuple(args))
+
+    def num(v: float) -> ast.FloatLit:
+        return ast.FloatLit(sp, v, str(v))
+    x = ast.Ident(sp, "x")
+
+    def const(e: object) -> float | None:
+        return e.value if isinstance(e, ast.FloatLit) else None
+    ok = stable_forms.clamped_to_domain
+    assert ok(call("acos", call("clamp", x, num(-1), num(1))), const)
+    assert ok(call("asin", call("clamp", x, num(0), num(0.5))), const)
+    assert ok(call("acos", call("saturate", x)), const)
+    assert ok(call("acos", call("max", num(-1), call("min", x, num(1)))), const)
+    assert not ok(call("acos", x), const)
+    assert not ok(call("acos", call("clamp", x, num(-2), num(1))), const)
+    assert not ok(call("acos", call("min", x, num(1))), const)        # no lower bound
+    assert not ok(call("acos", call("clamp", x, x, num(1))), const)   # a bound not constant
+    assert not ok(call("cos", call("saturate", x)), const)
 
 
 def test_stable_forms_table_is_the_one_source():

@@ -1,6 +1,6 @@
 // acos/asin of a dot of unit vectors that rounds to 1 + 2^-23 in float32 (NaN: lines 9, 10).
-// Clamped (lines 11, 12) they are NaN-free but still ill-conditioned near 1 (a 1-ulp rounding
-// of c moves acos by 2^-12); the angle from atan2 (line 13) is accurate.
+// Clamped (lines 11, 12) they are the stable form (not reported: the rounding that brought c
+// past 1 is upstream); the angle from atan2 (line 13) is accurate for every angle.
 float4 PS(float4 uv : TEXCOORD0) : COLOR0
 {
     float3 a = normalize(uv.xyz);

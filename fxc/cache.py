@@ -22,23 +22,30 @@ Invariants:
 - Only compiles without an error are stored; their warnings are stored with them (file
   names as indices into the files read) and replayed, at the paths of the run that hits.
 - No pickle: nothing in an entry can run code when read.
+- Direct-mode records (fxc/build/direct.py: which result a compile of these files named,
+  and the include lookups to re-check) are files of the same format beside the entries,
+  ``<k>.fxcd``; ``stats`` counts them apart, ``clean`` removes them too.
+- A cache hit pays for little: no pathlib (``path`` makes one only when asked), no tempfile.
 """
 from __future__ import annotations
 
 import hashlib
 import json
 import os
-import pathlib
 from collections.abc import Iterable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    import pathlib
 
 from fxc import __version__
 
 SCHEMA = 2
 MAGIC = b"FXC-CACHE 2\n"
 SUFFIX = ".fxcc"
-_PACKAGE = pathlib.Path(__file__).resolve().parent
+DIRECT_SUFFIX = ".fxcd"
+_PACKAGE = os.path.dirname(os.path.abspath(__file__))
 _FINGERPRINT: str | None = None
 
 
@@ -48,16 +55,23 @@ def compiler_fingerprint() -> str:
     global _FINGERPRINT
     if _FINGERPRINT is None:
         h = hashlib.sha256(f"{__version__}/{SCHEMA}".encode())
-        for dirpath, dirnames, filenames in os.walk(_PACKAGE):
-            dirnames[:] = sorted(d for d in dirnames if d not in ("__pycache__", "runtime"))
-            for name in sorted(filenames):
-                if name.endswith((".py", ".lark")):
-                    p = os.path.join(dirpath, name)
-                    st = os.stat(p)
-                    rel = os.path.relpath(p, _PACKAGE)
-                    h.update(f"{rel}:{st.st_size}:{st.st_mtime_ns};".encode())
+        _hash_sources(_PACKAGE, "", h)
         _FINGERPRINT = h.hexdigest()
     return _FINGERPRINT
+
+
+def _hash_sources(folder: str, rel: str, h: Any) -> None:
+    """The sources below ``folder`` in name order, each as ``rel/name:size:mtime``. scandir,
+    not os.walk + relpath: this runs on every cache hit, over ~150 files."""
+    with os.scandir(folder) as it:
+        entries = sorted(it, key=lambda e: e.name)
+    for e in entries:
+        if e.is_dir(follow_symlinks=False):
+            if e.name not in ("__pycache__", "runtime"):
+                _hash_sources(e.path, f"{rel}{e.name}/", h)
+        elif e.name.endswith((".py", ".lark")):
+            st = e.stat()
+            h.update(f"{rel}{e.name}:{st.st_size}:{st.st_mtime_ns};".encode())
 
 
 def tool_fingerprint(names: Iterable[str]) -> str:
@@ -83,7 +97,8 @@ def make_key(*parts: str) -> str:
     return h.hexdigest()
 
 
-def default_root() -> pathlib.Path:
+def default_root() -> "pathlib.Path":
+    import pathlib
     from fxc.source import user_cache_dir
     return pathlib.Path(user_cache_dir())
 
@@ -100,21 +115,29 @@ class CacheStats:
     entries: int = 0
     bytes: int = 0
     temp_files: int = 0            # left by writers killed before their rename
+    direct: int = 0                # direct-mode records (their bytes are in ``bytes``)
 
 
 @dataclass(slots=True)
 class EffectCache:
-    root: pathlib.Path
+    root: "str | os.PathLike[str]"
 
     @staticmethod
     def default() -> "EffectCache":
-        return EffectCache(default_root())
+        from fxc.source import user_cache_dir
+        return EffectCache(user_cache_dir())
 
-    def path(self, key: str) -> pathlib.Path:
-        return self.root / key[:2] / f"{key}{SUFFIX}"
+    def path(self, key: str, direct: bool = False) -> "pathlib.Path":
+        import pathlib
+        return pathlib.Path(self._file(key, direct))
 
-    def get(self, key: str) -> Entry | None:
-        path = self.path(key)
+    def _file(self, key: str, direct: bool = False) -> str:
+        return os.path.join(os.fspath(self.root), key[:2],
+                            key + (DIRECT_SUFFIX if direct else SUFFIX))
+
+    def get(self, key: str, direct: bool = False) -> Entry | None:
+        """The entry (a direct-mode record with ``direct``) of ``key``, None on a miss."""
+        path = self._file(key, direct)
         try:
             with open(path, "rb") as f:
                 data = f.read()
@@ -128,13 +151,14 @@ class EffectCache:
                 pass
         return entry
 
-    def put(self, key: str, entry: Entry) -> None:
+    def put(self, key: str, entry: Entry, direct: bool = False) -> None:
         """Store ``entry`` (best effort: a cache that cannot be written is no error)."""
-        path = self.path(key)
+        path = self._file(key, direct)
         import tempfile
         try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".tmp-", suffix=SUFFIX)
+            folder = os.path.dirname(path)
+            os.makedirs(folder, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(dir=folder, prefix=".tmp-", suffix=SUFFIX)
         except OSError:
             return
         try:
@@ -164,20 +188,24 @@ class EffectCache:
         for e in self._walk():
             if e.name.startswith(".tmp-"):
                 st.temp_files += 1
-            elif e.name.endswith(SUFFIX):
-                st.entries += 1
+            elif e.name.endswith((SUFFIX, DIRECT_SUFFIX)):
+                if e.name.endswith(SUFFIX):
+                    st.entries += 1
+                else:
+                    st.direct += 1
                 st.bytes += e.stat(follow_symlinks=False).st_size
         return st
 
     def clean(self) -> int:
         """Remove every entry and leftover temp file; returns how many files were removed.
-        Only files this cache names (``*.fxcc``, ``.tmp-*``) in its two-letter folders."""
+        Only files this cache names (``*.fxcc``, ``*.fxcd``, ``.tmp-*``) in its two-letter
+        folders."""
         removed = 0
         for e in list(self._walk()):
-            if e.name.endswith(SUFFIX) or e.name.startswith(".tmp-"):
+            if e.name.endswith((SUFFIX, DIRECT_SUFFIX)) or e.name.startswith(".tmp-"):
                 if _unlink(e.path):
                     removed += 1
-        for d in list(os.scandir(self.root)) if self.root.is_dir() else []:
+        for d in list(os.scandir(self.root)) if os.path.isdir(self.root) else []:
             if d.is_dir(follow_symlinks=False) and len(d.name) == 2:
                 try:
                     os.rmdir(d.path)

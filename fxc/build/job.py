@@ -6,10 +6,13 @@ Output: ``JobResult``: output file name -> bytes (in write order), the path-free
         its programs, every file the compile read (for depfiles), the rendered diagnostics.
         Never raises ``FxcError``: a failed compile is ``ok=False`` with its diagnostics.
 
-Steps: preprocess once (its text is the cache key's main part) -> cache lookup -> on a miss:
-parse, check, build the effect, lower every pass (Python, one after the other), then run the
-external tools of all passes at once (threads: each waits on its own glslang/naga process),
-then store the result when the compile had no diagnostic at all.
+Steps: with the cache on, first the direct-mode lookup (fxc/build/direct.py: the main file's
+text and the include lookups an earlier compile recorded, re-checked; a hit needs no
+preprocessor); then preprocess once (its text is the cache key's main part) -> cache lookup ->
+on a miss: parse, check, build the effect, lower every pass (Python, one after the other), then
+run the external tools of all passes at once (threads: each waits on its own glslang/naga
+process), then store the result when the compile had no diagnostic at all, and the direct
+record when a hit could replay it exactly.
 
 Invariants:
 - Output names: ``<technique>.<pass>.<vert|frag>.<ext>``; with an entry point (``-E``)
@@ -104,41 +107,62 @@ def compile_effect(path: str, opts: JobOptions) -> JobResult:
     if why:
         return _fail(result, why, fmt)
     from fxc import api
-    from fxc.front import preprocess
     try:
         text, _ = api.read_source(path, None, opts.limits)
     except FxcError as e:
         return _fail(result, e.diagnostics, fmt)
+    cache: Any = None
+    key = dkey = ""
+    parts: list[str] = []
+    if opts.cache:
+        from fxc.build import direct
+        from fxc.cache import EffectCache, compiler_fingerprint, make_key, tool_fingerprint
+        cache = EffectCache(opts.cache_dir) if opts.cache_dir else EffectCache.default()
+        parts = [compiler_fingerprint(), tool_fingerprint(TOOLS[opts.target]), opts.target,
+                 repr(sorted(opts.defines.items())), repr(opts.techniques), str(opts.all),
+                 str(opts.entry), str(opts.profile), repr(opts.limits)]
+        # Direct mode (fxc/build/direct.py): the main file's text and the include lookups
+        # recorded by an earlier miss, re-checked, name the result without preprocessing.
+        dkey = direct.direct_key(make_key, path, text,
+                                 [*parts, repr(list(opts.include_dirs))])
+        found = direct.lookup(cache, dkey, opts.limits)
+        if found is not None:
+            hit = cache.get(found[0])
+            if hit is not None and not hit.meta.get("warnings"):
+                result.deps = found[1]
+                return _from_entry(result, hit)
     pdiags = Diagnostics()
+    from fxc.front import preprocess
+    recorder: Any = None
+    if cache is not None:
+        from fxc.build.pp_record import RecordingPreprocessor
+        recorder = RecordingPreprocessor(opts.defines, list(opts.include_dirs), pdiags, None,
+                                         opts.limits)
     pp = preprocess.preprocess(text, path, defines=opts.defines,
                                include_dirs=list(opts.include_dirs), diags=pdiags,
-                               limits=opts.limits)
+                               limits=opts.limits, handler=recorder)
     result.deps = list(dict.fromkeys(pp.includes or [path]))
     if pdiags.has_errors:
         pdiags.source_map = pp.source_map
         return _fail(result, pdiags, fmt)
-    cache, key = None, ""
-    if opts.cache:
-        from fxc.cache import EffectCache, compiler_fingerprint, make_key, tool_fingerprint
-        import pathlib
-        cache = EffectCache(pathlib.Path(opts.cache_dir)) if opts.cache_dir \
-            else EffectCache.default()
-        key = make_key(compiler_fingerprint(), tool_fingerprint(TOOLS[opts.target]),
-                       opts.target, repr(sorted(opts.defines.items())),
-                       repr(opts.techniques), str(opts.all), str(opts.entry),
-                       str(opts.profile), repr(opts.limits), repr(pp.pragmas), pp.text)
+
+    def remember() -> None:
+        """The direct entry for this compile, when a hit could replay it exactly."""
+        if recorder is not None and recorder.replayable and not pdiags.items \
+                and not result.diagnostics:
+            direct.record(cache, dkey, key, result.deps, recorder.roots, recorder.lookups)
+
+    if cache is not None:
+        key = make_key(*parts, repr(pp.pragmas), pp.text)
         hit = cache.get(key)
         if hit is not None:
-            result.ok, result.cached = True, True
-            result.files = hit.files
-            result.programs = list(hit.meta.get("programs", []))
-            result.entry_points = int(hit.meta.get("entry_points", 0))
-            result.single = hit.meta.get("single")
+            _from_entry(result, hit)
             warnings = unpack_diagnostics(hit.meta.get("warnings", []), result.deps)
             if warnings:
                 replay = Diagnostics(source_map=pp.source_map, items=warnings)
                 result.diagnostics = replay.render(fmt)
                 result.warnings = len(warnings)
+            remember()
             return result
     diags = Diagnostics()
     try:
@@ -156,6 +180,17 @@ def compile_effect(path: str, opts: JobOptions) -> JobResult:
             "programs": result.programs, "entry_points": result.entry_points,
             "single": result.single,
             "warnings": pack_diagnostics(diags.items, result.deps)}))
+        remember()
+    return result
+
+
+def _from_entry(result: JobResult, hit: Any) -> JobResult:
+    """``result`` filled from a cache entry (its warnings are the caller's)."""
+    result.ok, result.cached = True, True
+    result.files = hit.files
+    result.programs = list(hit.meta.get("programs", []))
+    result.entry_points = int(hit.meta.get("entry_points", 0))
+    result.single = hit.meta.get("single")
     return result
 
 

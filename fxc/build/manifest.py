@@ -25,7 +25,6 @@ import os
 from typing import TYPE_CHECKING, Any
 
 from fxc import __version__
-from fxc.plain import to_plain
 
 if TYPE_CHECKING:
     from fxc.program import Program, ResourceInfo
@@ -57,6 +56,7 @@ def _parameter_of(program: "Program", member: str) -> str | None:
 
 def program_entry(program: "Program", effect: Any, files: dict[str, str]) -> dict[str, Any]:
     """One program's manifest entry (see the module docstring)."""
+    from fxc.plain import to_plain      # here: a cache hit writes manifests without it
     target = program.target
     states: list[dict[str, Any]] = []
     sampler_states: dict[str, dict[str, Any]] = {}

@@ -70,19 +70,49 @@ class _Unused:
         pass
 
 
+class _Formatter(argparse.HelpFormatter):
+    """argparse's formatter, with the terminal width looked up as ``shutil.get_terminal_size``
+    does (``$COLUMNS``, else the terminal, else 80) but without importing shutil: its bz2 and
+    lzma imports cost a cache hit (argparse makes a formatter for every option it adds)."""
+
+    def __init__(self, prog: str, indent_increment: int = 2, max_help_position: int = 24,
+                 width: int | None = None) -> None:
+        super().__init__(prog, indent_increment, max_help_position,
+                         _columns() - 2 if width is None else width)
+
+
+class _RawFormatter(_Formatter, argparse.RawDescriptionHelpFormatter):
+    """The same for the top-level parser, whose epilog is laid out by hand."""
+
+
+def _columns() -> int:
+    try:
+        cols = int(os.environ.get("COLUMNS", "0"))
+    except ValueError:
+        cols = 0
+    if cols <= 0:
+        try:
+            cols = os.get_terminal_size(sys.__stdout__.fileno()).columns \
+                if sys.__stdout__ is not None else 0
+        except (AttributeError, ValueError, OSError):
+            cols = 0
+    return cols if cols > 0 else 80
+
+
 def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     """The whole command line, or with ``only`` just that command's parser: argparse makes a
     help formatter (and asks the terminal its size) for every option it adds, which cost a
     cache hit more than reading its entry."""
     ap = argparse.ArgumentParser(prog="fxc", description="Effect-file (.fx) compiler and runtime.",
-                                 epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+                                 epilog=EPILOG, formatter_class=_RawFormatter)
     ap.add_argument("--version", action="version", version=f"fxc {__version__}")
     ap.add_argument("--cmake-dir", action="store_true",
                     help="print the folder of the CMake module (FxcEffects.cmake) and exit")
     sub = ap.add_subparsers(dest="command", metavar="COMMAND")
 
     def add(name: str, **kwargs: Any) -> Any:
-        return sub.add_parser(name, **kwargs) if only in (None, name) else _Unused()
+        return sub.add_parser(name, formatter_class=_Formatter, **kwargs) \
+            if only in (None, name) else _Unused()
 
     p = add("check", help="parse and check an effect; exit 1 on errors")
     p.add_argument("file")

@@ -19,6 +19,8 @@ def run(args: Any) -> int:
     st = cache.stats()
     print(f"cache folder: {st.root}")
     print(f"entries:      {st.entries}")
+    print(f"direct mode:  {st.direct} record{'s' if st.direct != 1 else ''} (which entry a "
+          "compile of unchanged files names, without preprocessing)")
     print(f"size:         {st.bytes} bytes ({st.bytes / 1e6:.1f} MB)")
     print(f"temp files:   {st.temp_files} (left by interrupted writers; 'fxc cache clean' "
           "removes them)")

@@ -60,9 +60,15 @@ class Preprocessor(IncludeHandler):
 
 def preprocess(text: str, path: str, *, defines: dict[str, str], include_dirs: list[str],
                diags: Diagnostics, read_file: Callable[[str], str] | None = None,
-               limits: Limits = DEFAULT_LIMITS) -> Preprocessed:
-    """Preprocess the effect ``text`` read from ``path`` (see the module docstring)."""
-    pp = Preprocessor(defines, include_dirs, diags, read_file, limits)
+               limits: Limits = DEFAULT_LIMITS,
+               handler: "Preprocessor | None" = None) -> Preprocessed:
+    """Preprocess the effect ``text`` read from ``path`` (see the module docstring).
+
+    ``handler``: an unused ``Preprocessor`` (subclass) made with these same arguments, for a
+    caller that wants more of the run than ``Preprocessed`` (the compile cache's direct mode
+    records the include lookups: fxc/build/pp_record.py)."""
+    pp = handler if handler is not None else \
+        Preprocessor(defines, include_dirs, diags, read_file, limits)
     # Includes may come from the effect's own folder (and below), besides the -I folders.
     pp.roots.insert(0, os.path.dirname(path) if path and not path.startswith("<") else "")
     # A UTF-8 byte-order mark is not a character of line 1 (editors do not count it), so

@@ -170,7 +170,7 @@ def test_cli_hit_miss_and_invalidation(proj, monkeypatch):
 def test_cli_corrupt_entry_is_rebuilt(proj):
     assert compile_(proj) == 0
     c = EffectCache(proj / "cache")
-    [p] = [pathlib.Path(e.path) for e in c._walk()]
+    [p] = [pathlib.Path(e.path) for e in c._walk() if e.name.endswith(C.SUFFIX)]
     good = p.read_bytes()
     p.write_bytes(good[:-7])                                        # torn
     (proj / "out" / "T.P.frag.spv").unlink()
@@ -184,9 +184,10 @@ def test_cache_command_stats_and_clean(proj, capsys):
     capsys.readouterr()
     assert main(["cache", "stats", "--cache-dir", str(proj / "cache")]) == 0
     out = capsys.readouterr().out
-    assert "entries:      1" in out and str(proj / "cache") in out
+    assert "entries:      1" in out and "direct mode:  1 record" in out
+    assert str(proj / "cache") in out
     assert main(["cache", "clean", "--cache-dir", str(proj / "cache")]) == 0
-    assert "removed 1 file" in capsys.readouterr().out
+    assert "removed 2 files" in capsys.readouterr().out        # the entry and its record
     assert EffectCache(proj / "cache").stats().entries == 0
 
 

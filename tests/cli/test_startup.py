@@ -24,10 +24,11 @@ BLOOM = str(ROOT / "samples" / "bloom.fx")
 # Never needed to compile: the runtime's and the terminal's libraries, the worker machinery.
 NEVER = {"numpy", "moderngl", "glcontext", "OpenImageIO", "rich", "multiprocessing",
          "concurrent.futures.process", "fxc.runtime", "fxc.analysis"}
-# Not needed to answer from the cache: the compiler after the preprocessor.
-NOT_ON_A_HIT = NEVER | {"lark", "fxc.front.parse", "fxc.front.ast", "fxc.sema.check",
-                        "fxc.effect.model", "fxc.effect.build", "fxc.ir.lower", "fxc.back.glsl",
-                        "fxc.back.targets", "threading", "tempfile", "pickle"}
+# Not needed to answer from the cache (direct mode, fxc/build/direct.py): the compiler, the
+# preprocessor included, and libraries only a miss or a terminal needs.
+NOT_ON_A_HIT = NEVER | {"lark", "fxc.front", "fxc.sema", "fxc.effect", "fxc.ir", "fxc.back.glsl",
+                        "fxc.back.targets", "fxc.plain", "threading", "tempfile", "pickle",
+                        "shutil", "pathlib", "subprocess", "base64"}
 
 _PROBE = ("import json, sys\n"
           "from fxc.cli import main\n"
@@ -67,7 +68,7 @@ def test_a_cache_hit_answers_without_the_compiler(tmp_path, env):
     first = _modules(args, env)
     assert "fxc.sema.check" in first                                   # the miss compiled
     hit = _modules(args, env)
-    assert "fxc.cache" in hit and "fxc.front.preprocess" in hit         # the key was made
+    assert "fxc.cache" in hit and "fxc.build.direct" in hit             # the key was made
     assert _loaded(hit, NOT_ON_A_HIT) == []
     assert (tmp_path / "o" / "manifest.json").is_file()
 

@@ -13,14 +13,13 @@ Invariants:
 from __future__ import annotations
 
 import os
-import shutil
-from dataclasses import dataclass
+from typing import TYPE_CHECKING, NamedTuple
 
-from fxc.diagnostics import Diagnostics
+if TYPE_CHECKING:
+    from fxc.diagnostics import Diagnostics
 
 
-@dataclass(frozen=True, slots=True)
-class ToolInfo:
+class ToolInfo(NamedTuple):
     name: str       # binary name
     install: str    # how to get it, shown when it is missing
 
@@ -47,13 +46,28 @@ def find_tool(name: str) -> str | None:
     override = os.environ.get(env_var(name))
     if override:
         return override if _executable(override) else None
-    found = shutil.which(name)
+    found = _which(name)
     if found:
         return os.path.abspath(found)
     for d in EXTRA_DIRS:
         cand = os.path.join(os.path.expanduser(d), name)
         if _executable(cand):
             return cand
+    return None
+
+
+def _which(name: str) -> str | None:
+    """``shutil.which`` for a bare name on POSIX and Windows (PATHEXT), without importing
+    shutil: its archive modules (bz2, lzma) cost a cache hit, which looks tools up to key
+    on them."""
+    exts = [""]
+    if os.name == "nt":
+        exts = [""] + [e.lower() for e in os.environ.get("PATHEXT", ".EXE").split(os.pathsep)]
+    for d in os.get_exec_path():
+        for ext in exts:
+            cand = os.path.join(d or os.curdir, name + ext)
+            if _executable(cand):
+                return cand
     return None
 
 

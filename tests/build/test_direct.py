@@ -1,0 +1,152 @@
+"""The compile cache's direct mode (fxc/build/direct.py): a hit that runs no preprocessor, and
+every change that could alter the preprocessed text (an edited include or main file, a new
+file shadowing an include, a case-insensitive lookup, a warning to replay) is a miss or is
+never recorded. Counted: calls of the preprocessor and of the compiler, never time."""
+from __future__ import annotations
+
+import pathlib
+
+import pytest
+
+from fxc import cache as C
+from fxc.cache import EffectCache
+from fxc.cli import main
+
+FX = """float4 Tint;
+#include "lib.fxh"
+float4 PS() : COLOR { return Tint * K; }
+technique T { pass P { PixelShader = compile ps_2_0 PS(); } }
+"""
+
+pytestmark = pytest.mark.tools("glslangValidator")
+
+
+@pytest.fixture
+def counts(monkeypatch):
+    """How many times this process preprocessed and compiled (cold)."""
+    import fxc.build.job as J
+    from fxc.front import preprocess as P
+    got = {"pp": 0, "compile": 0}
+    real_pp, real_compile = P.preprocess, J._compile
+
+    def pp(*a, **k):
+        got["pp"] += 1
+        return real_pp(*a, **k)
+
+    def comp(*a):
+        got["compile"] += 1
+        return real_compile(*a)
+    monkeypatch.setattr(P, "preprocess", pp)
+    monkeypatch.setattr(J, "_compile", comp)
+    return got
+
+
+@pytest.fixture
+def proj(tmp_path):
+    (tmp_path / "inc").mkdir()
+    (tmp_path / "inc" / "lib.fxh").write_text("static const float K = 0.5;\n")
+    (tmp_path / "e.fx").write_text(FX)
+    return tmp_path
+
+
+def compile_(proj, *extra):
+    return main(["compile", str(proj / "e.fx"), "-T", "glsl330", "-o", str(proj / "out"), "-q",
+                 "-I", str(proj / "inc"), "--cache-dir", str(proj / "cache"),
+                 "-MD", *extra])
+
+
+def frag(proj) -> str:
+    return (proj / "out" / "T.P.frag.glsl").read_text()
+
+
+def test_a_hit_runs_no_preprocessor_and_writes_the_same_outputs(proj, counts):
+    assert compile_(proj) == 0 and counts == {"pp": 1, "compile": 1}
+    first, dep = frag(proj), (proj / "out" / "manifest.d").read_text()
+    assert str(proj / "inc" / "lib.fxh") in dep
+    st = EffectCache(proj / "cache").stats()
+    assert (st.entries, st.direct) == (1, 1)
+    (proj / "out" / "T.P.frag.glsl").unlink()
+    (proj / "out" / "manifest.d").unlink()
+    assert compile_(proj) == 0 and counts == {"pp": 1, "compile": 1}      # direct hit
+    assert frag(proj) == first
+    assert (proj / "out" / "manifest.d").read_text() == dep               # same depfile
+
+
+def test_an_edited_include_misses(proj, counts):
+    assert compile_(proj) == 0
+    (proj / "inc" / "lib.fxh").write_text("static const float K = 0.25;\n")
+    assert compile_(proj) == 0 and counts == {"pp": 2, "compile": 2}
+    assert "0.25" in frag(proj)
+    assert compile_(proj) == 0 and counts == {"pp": 2, "compile": 2}      # recorded anew
+
+
+def test_an_edited_main_file_misses(proj, counts):
+    assert compile_(proj) == 0
+    (proj / "e.fx").write_text(FX.replace("Tint * K", "Tint * K * 2.0"))
+    assert compile_(proj) == 0 and counts == {"pp": 2, "compile": 2}
+
+
+def test_a_new_file_that_shadows_an_include_misses(proj, counts):
+    # lib.fxh was found in the -I folder after looking in the effect's own folder; a lib.fxh
+    # created there now wins, so the old result must not be answered.
+    assert compile_(proj) == 0
+    (proj / "lib.fxh").write_text("static const float K = 0.125;\n")
+    assert compile_(proj) == 0 and counts == {"pp": 2, "compile": 2}
+    assert "0.125" in frag(proj)
+    assert str(proj / "lib.fxh") in (proj / "out" / "manifest.d").read_text()
+
+
+def test_back_to_an_earlier_state_is_a_preprocessed_hit(proj, counts):
+    assert compile_(proj) == 0
+    (proj / "inc" / "lib.fxh").write_text("static const float K = 0.25;\n")
+    assert compile_(proj) == 0
+    (proj / "inc" / "lib.fxh").write_text("static const float K = 0.5;\n")
+    # the direct record now names the 0.25 result and fails its check: preprocess, then the
+    # first result is still in the cache (no compile)
+    assert compile_(proj) == 0 and counts == {"pp": 3, "compile": 2}
+    assert "0.25" not in frag(proj)
+
+
+def test_a_torn_direct_record_is_a_miss_removed_and_rewritten(proj, counts):
+    assert compile_(proj) == 0
+    c = EffectCache(proj / "cache")
+    [rec] = [pathlib.Path(e.path) for e in c._walk() if e.name.endswith(C.DIRECT_SUFFIX)]
+    good = rec.read_bytes()
+    rec.write_bytes(good[:-5])
+    assert compile_(proj) == 0 and counts == {"pp": 2, "compile": 1}      # result still there
+    assert rec.read_bytes() == good
+
+
+def test_a_record_whose_result_was_removed_compiles_again(proj, counts):
+    assert compile_(proj) == 0
+    c = EffectCache(proj / "cache")
+    [res] = [pathlib.Path(e.path) for e in c._walk() if e.name.endswith(C.SUFFIX)]
+    res.unlink()
+    assert compile_(proj) == 0 and counts == {"pp": 2, "compile": 2}
+    assert res.exists()
+
+
+def test_compiles_with_warnings_or_case_insensitive_includes_are_never_recorded(proj, counts,
+                                                                              capsys):
+    (proj / "e.fx").write_text(FX + "#warning look\n")
+    assert compile_(proj) == 0 and compile_(proj) == 0
+    # the cold compile preprocesses twice (the front end redoes it to keep its warnings), the
+    # hit once: it is answered from the preprocessed key, and replays the warning
+    assert counts == {"pp": 3, "compile": 1}
+    assert capsys.readouterr().err.count("warning[W0101]") == 2
+    assert EffectCache(proj / "cache").stats().direct == 0
+    (proj / "e.fx").write_text(FX.replace('"lib.fxh"', '"LIB.fxh"'))
+    assert compile_(proj) == 0 and compile_(proj) == 0
+    assert counts == {"pp": 5, "compile": 2}
+    assert EffectCache(proj / "cache").stats().direct == 0
+
+
+def test_another_current_folder_or_spelling_is_not_a_direct_hit(proj, counts, monkeypatch):
+    assert compile_(proj) == 0
+    monkeypatch.chdir(proj)
+    assert main(["compile", "e.fx", "-T", "glsl330", "-o", "out", "-q", "-I", "inc",
+                 "--cache-dir", str(proj / "cache")]) == 0
+    assert counts == {"pp": 2, "compile": 1}              # the preprocessed key still hits
+    assert main(["compile", "e.fx", "-T", "glsl330", "-o", "out", "-q", "-I", "inc",
+                 "--cache-dir", str(proj / "cache")]) == 0
+    assert counts == {"pp": 2, "compile": 1}              # and now has its own record

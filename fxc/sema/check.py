@@ -937,10 +937,12 @@ class Checker:
         if isinstance(e, ast.Index):
             return self.lvalue(e.object, what)
         if isinstance(e, ast.Cast):
-            # `(float2)v = x` writes the components of v the cast keeps (fxc.back.glsl_lvalue).
+            # `(float2)v = x` writes the components of v the cast keeps (fxc.back.glsl_lvalue);
+            # a scalar viewed as more components (`(float3)(float)v`) is that one component
+            # each time, so the last of the value's components is the one that stays.
             st, dt = self.cm.types.get(id(e.operand)), self.cm.types.get(id(e))
             if st is not None and dt is not None and T.all_numeric(st) and T.all_numeric(dt) \
-                    and T.flat_size(dt) <= T.flat_size(st):
+                    and (T.flat_size(dt) <= T.flat_size(st) or T.flat_size(st) == 1):
                 return self.lvalue(e.operand, what)
         if isinstance(e, ast.Constructor):
             # `float4(a, b) = v` writes a's components, then b's.

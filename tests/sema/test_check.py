@@ -94,6 +94,21 @@ def test_out_argument_must_be_lvalue():
     assert [x.code for x in d.errors] == ["E0408"]
 
 
+@pytest.mark.parametrize("target,errors", [
+    ("(float2)p", []),                 # fewer components: the first ones
+    ("(float3)(float)p.y", []),        # a scalar viewed as three: the same component thrice
+    ("(int4)(float)p", []),
+    ("(float3)s", []),
+    ("(float3)p", ["E0416"]),          # no cast gives a float2 more components
+    ("(float2)(p + 1)", ["E0408"]),    # a cast of an rvalue
+    ("(float3)(s + 1)", ["E0408"]),
+])
+def test_cast_targets(target, errors):
+    d = diags(f"float g() {{ float2 p = 0; float s = 0; {target} = float4(1, 2, 3, 4); "
+              "return p.x + s; }")
+    assert [x.code for x in d.errors] == errors, d.render()
+
+
 def test_expression_types_side_table():
     comp = checked("float4x4 M;\nfloat3 g(float4 v) { return mul(v, M).xyz + 1.0.xxx; }")
     cm = comp.checked

@@ -41,7 +41,7 @@ from typing import Any
 import numpy as np
 
 from fxc.analysis import stable_forms as _forms
-from fxc.analysis.interp import Recorded
+from fxc.analysis.interp_track import Recorded
 from fxc.front import ast
 from fxc.sema.check import CheckedModule, FuncSym
 from fxc.sema.consteval import NotConstant, evaluate

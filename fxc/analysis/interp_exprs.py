@@ -1,0 +1,418 @@
+"""Expression evaluation of the interpreter: every expression of a checked function, all
+lanes at once, and stores to lvalues.
+
+Input:  checked expressions (``fxc.front.ast``) with the checker's record: ``cm.types`` (each
+        expression's type), ``cm.implicit`` (the type each operand, argument or value is used
+        as), ``cm.op_types`` (the type an operator computes in), ``cm.refs``/``cm.calls``/
+        ``cm.sigs``/``cm.methods`` (what names and calls resolve to), ``cm.consts`` (folds).
+Output: the expression's value (``fxc.analysis.interp_values``' model).
+
+Conversions are the checker's record, the same record the GLSL writer reads, so the two cannot
+disagree about where a conversion goes. ``?:`` evaluates both operands (each under its own
+mask) and selects; ``&&``/``||`` evaluate both sides (HLSL before 2021). Intrinsics and
+texture methods are ``fxc.analysis.interp_intrinsics``.
+Invariant: an expression evaluated under a mask changes variables only on the mask's lanes.
+"""
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, cast
+
+import numpy as np
+
+from fxc.analysis import interp_intrinsics as II
+from fxc.analysis.interp_intrinsics import InterpError
+from fxc.analysis.interp_track import Tracking
+from fxc.analysis.interp_values import StructValue
+from fxc.front import ast
+from fxc.sema import rules as R
+from fxc.sema import types as T
+from fxc.sema.check import FuncSym, VarSym, parse_matrix_swizzle, parse_swizzle
+from fxc.sema.types import ArrayType, Numeric, StructType, Type
+
+if TYPE_CHECKING:
+    from fxc.analysis.interp import Interpreter
+
+
+def _sm_major(profile: str) -> int:
+    """``ps_3_0`` -> 3 (4 when the profile does not say)."""
+    p = profile.lower()
+    return int(p[3]) if len(p) > 3 and p[3].isdigit() else 4
+
+
+class Expressions(Tracking):
+    """Expression evaluation (``ev``) and stores (``store``) over ``Tracking``."""
+    profile: str
+    statics: dict[VarSym, Any]               # static and const globals' values
+    uniforms: dict[VarSym, Any]              # uniforms read so far
+    discarded: np.ndarray                    # (N,) lanes that executed discard / clip
+
+    # Defined by the statements (fxc.analysis.interp_stmts) and the interpreter's setup.
+    def call_values(self, f: FuncSym, args: list[Any]) -> tuple[Any, dict[int, Any]]:
+        raise NotImplementedError
+
+    def _uniform_value(self, g: VarSym) -> Any:
+        raise NotImplementedError
+
+    def _whole(self) -> "Interpreter":
+        # The intrinsics read the interpreter's sampler and texture bindings too: this layer
+        # only ever runs as part of an Interpreter.
+        return cast("Interpreter", self)
+
+    # --- types and conversions at a use ------------------------------------------------
+    def type_of(self, e: object) -> Type:
+        return self.cm.types.get(id(e), T.ERROR)
+
+    def target(self, e: object) -> Type:
+        """The type the checker converts ``e``'s value to where it is used (``cm.implicit``)."""
+        return self.cm.target_of(e)
+
+    def value(self, e: ast.Expr) -> Any:
+        """``e`` evaluated and converted as the checker recorded."""
+        return self.convert(self.ev(e), self.type_of(e), self.target(e))
+
+    def init_value(self, init: ast.Expr, t: Type) -> Any:
+        if isinstance(init, ast.InitList):
+            parts: list[np.ndarray] = []
+            self._init_flat(init, parts)
+            flat = np.concatenate(parts, axis=1) if parts else np.zeros((self.n, 0), self.f)
+            if isinstance(t, ArrayType) and t.size == 0:
+                k = T.flat_size(t.elem)
+                t = ArrayType(t.elem, flat.shape[1] // max(k, 1))
+            if flat.shape[1] < T.flat_size(t):
+                flat = np.concatenate([flat, np.zeros((self.n, T.flat_size(t) - flat.shape[1]),
+                                                      self.f)], axis=1)
+            return self.unflatten(flat, t)
+        return self.value(init)
+
+    def _init_flat(self, e: ast.Expr, out: list[np.ndarray]) -> None:
+        if isinstance(e, ast.InitList):
+            for x in e.items:
+                self._init_flat(x, out)
+            return
+        out.append(self.flatten(self.ev(e), self.type_of(e)))
+
+    # --- variables and stores -----------------------------------------------------------
+    def _lookup_env(self, sym: VarSym) -> dict[VarSym, Any]:
+        fr = self.frames[-1] if self.frames else None
+        if fr is not None and sym in fr.env:
+            return fr.env
+        if sym in self.statics:
+            return self.statics
+        if sym.kind == "global":
+            if sym not in self.uniforms:
+                self.uniforms[sym] = self._uniform_value(sym)
+            return self.uniforms
+        if fr is not None:
+            return fr.env
+        return self.statics
+
+    def store(self, e: ast.Expr, val: Any, mask: np.ndarray | None) -> None:
+        if isinstance(e, ast.Ident):
+            sym = self.cm.refs.get(id(e))
+            if sym is None:
+                raise InterpError(f"unresolved name '{e.name}'")
+            env = self._lookup_env(sym)
+            old = env.get(sym)
+            env[sym] = val if old is None else self.select(mask, val, old)
+            return
+        if isinstance(e, ast.Member):
+            ot = self.type_of(e.object)
+            cur = self.ev(e.object, track=False)
+            if isinstance(ot, StructType):
+                new = StructValue(cur)
+                new[e.name] = self.select(mask, val, cur[e.name])
+                self.store(e.object, new, None)
+                return
+            if isinstance(ot, Numeric):
+                arr = np.array(cur)
+                val = np.asarray(val).reshape(self.n, -1)
+                if ot.is_matrix:
+                    comps = parse_matrix_swizzle(e.name, ot.rows, ot.cols) or ()
+                    for j, (r, c) in enumerate(comps):
+                        arr[:, r, c] = self._where(mask, val[:, j], cur[:, r, c])
+                else:
+                    comp_idx = parse_swizzle(e.name, ot.size) or ()
+                    for j, i in enumerate(comp_idx):
+                        arr[:, i] = self._where(mask, val[:, j], cur[:, i])
+                self.store(e.object, arr, None)
+                return
+        if isinstance(e, ast.Index):
+            ot = self.type_of(e.object)
+            idx = self._index(e.index, ot)          # D3D: the index before the object
+            cur = self.ev(e.object, track=False)
+            m = np.ones(self.n, bool) if mask is None else mask
+            if isinstance(cur, list):
+                new_l = list(cur)
+                for k in range(len(cur)):
+                    mk = m & (idx == k)
+                    if mk.any():
+                        new_l[k] = self.select(mk, val, cur[k])
+                self.store(e.object, new_l, None)
+                return
+            arr = np.array(cur)
+            for k in range(arr.shape[1]):
+                mk = m & (idx == k)
+                if mk.any():
+                    if arr.ndim == 3:
+                        arr[:, k, :] = np.where(mk[:, None], np.asarray(val).reshape(self.n, -1),
+                                                cur[:, k, :])
+                    else:
+                        arr[:, k] = np.where(mk, np.asarray(val).reshape(self.n), cur[:, k])
+            self.store(e.object, arr, None)
+            return
+        raise InterpError("assignment to an expression that is not an lvalue")
+
+    def _index(self, e: ast.Expr, ot: Type) -> np.ndarray:
+        v = self.ev(e)
+        i = self._cast_base(np.asarray(v).reshape(self.n, -1)[:, 0], "int")
+        size = ot.size if isinstance(ot, ArrayType) else (
+            ot.rows if isinstance(ot, Numeric) and ot.is_matrix else
+            (ot.size if isinstance(ot, Numeric) else 1))
+        return np.clip(i, 0, max(size - 1, 0))   # out-of-range reads clamp (not D3D's 0)
+
+    # --- expressions ----------------------------------------------------------------------
+    def truth(self, e: ast.Expr) -> np.ndarray:
+        v = np.asarray(self.ev(e)).reshape(self.n, -1)
+        return v[:, 0] != 0
+
+    def ev(self, e: ast.Expr, track: bool = True) -> Any:
+        # The checker's folded float constants (cm.consts) are float32; the reference
+        # re-evaluates them. Folded integers are exact, and are what the compiled shader holds
+        # (d3dcompiler's folding differs from run-time arithmetic on overflow): taken as folded.
+        c = self.cm.consts.get(id(e))
+        if c is not None and not isinstance(e, ast.Ident):
+            t = self.type_of(e)
+            if isinstance(t, Numeric) and t.base in R.INT_BASES and not t.is_matrix:
+                return np.tile(np.array(c.values, np.int64), (self.n, 1))
+        fn = getattr(self, "ev_" + type(e).__name__, None)
+        if fn is None:
+            raise InterpError(f"expression {type(e).__name__} is not interpreted")
+        saved = self.track
+        self.track = saved and track
+        try:
+            v = fn(e)
+            if self.record is not None:
+                self._record(e, v)
+            return v
+        finally:
+            self.track = saved
+
+    def ev_IntLit(self, e: ast.IntLit) -> Any:
+        return np.full((self.n, 1), e.value, np.int64)
+
+    def ev_FloatLit(self, e: ast.FloatLit) -> Any:
+        return np.full((self.n, 1), e.value, self.f)
+
+    def ev_BoolLit(self, e: ast.BoolLit) -> Any:
+        return np.full((self.n, 1), e.value, bool)
+
+    def ev_Ident(self, e: ast.Ident) -> Any:
+        sym = self.cm.refs.get(id(e))
+        if sym is None:
+            raise InterpError(f"unresolved name '{e.name}'")
+        env = self._lookup_env(sym)
+        if sym not in env:
+            env[sym] = self.zero(sym.type)
+        return env[sym]
+
+    def ev_Unary(self, e: ast.Unary) -> Any:
+        t = self.type_of(e)
+        if e.op in ("++", "--"):
+            old = self.ev(e.operand)
+            new = old + 1 if e.op == "++" else old - 1
+            self.store(e.operand, new.astype(old.dtype), self.mask)
+            self._track(e, new, [old])
+            return new
+        if e.op == "!":
+            return np.asarray(self.ev(e.operand)) == 0
+        v = self.value(e.operand)
+        if isinstance(t, Numeric) and t.base in R.INT_BASES and e.op in ("-", "~"):
+            return R.unary(e.op, R.convert(v, t.base), t.base).astype(np.int64)
+        return R.unary(e.op, np.asarray(v), t.base if isinstance(t, Numeric) else "float")
+
+    def ev_Postfix(self, e: ast.Postfix) -> Any:
+        old = self.ev(e.operand)
+        new = old + 1 if e.op == "++" else old - 1
+        self.store(e.operand, new.astype(old.dtype), self.mask)
+        self._track(e, new, [old])
+        return old
+
+    def binop(self, op: str, a: np.ndarray, b: np.ndarray, t: Numeric) -> np.ndarray:
+        """``a op b`` by ``fxc.sema.rules`` (the constant folder's rules): integers in 32 bits,
+        floats at the interpreter's precision; int lanes come back as int64."""
+        if t.base in R.INT_BASES:
+            r = R.binary(op, R.convert(a, t.base), R.convert(b, t.base), t.base, fold=False,
+                         sm4=_sm_major(self.profile) >= 4)
+            return r.astype(np.int64) if r.dtype != np.bool_ else r
+        try:
+            return R.binary(op, a, b, t.base, fold=False)
+        except ValueError:
+            raise InterpError(f"operator '{op}'") from None
+
+    def ev_Binary(self, e: ast.Binary) -> Any:
+        ta, tb = self.type_of(e.left), self.type_of(e.right)
+        if e.op in ("&&", "||"):
+            a = self.ev(e.left)
+            la = np.asarray(a).reshape(self.n, -1) != 0
+            saved = self.mask
+            # HLSL (before 2021) evaluates both sides; track the right one only where it
+            # decides the result, as a short-circuiting GPU compiler would run it.
+            self.mask = saved & (la[:, 0] if e.op == "&&" else ~la[:, 0])
+            b = self.ev(e.right)
+            self.mask = saved
+            assert isinstance(ta, Numeric) and isinstance(tb, Numeric)
+            ab = self.convert(la, ta.with_base("bool"), self.target(e.left))
+            bb = self.convert(np.asarray(b) != 0, tb.with_base("bool"), self.target(e.right))
+            return (ab & bb) if e.op == "&&" else (ab | bb)
+        work = self.cm.op_types.get(id(e))      # the checker's operand type
+        if work is None:
+            raise InterpError(f"operator '{e.op}' on non-numeric operands")
+        ca, cb = self.value(e.left), self.value(e.right)
+        r = self.binop(e.op, ca, cb, work)
+        self._track(e, r, [ca, cb])
+        return r
+
+    def ev_Assign(self, e: ast.Assign) -> Any:
+        tt = self.type_of(e.target)
+        v = self.value(e.value)
+        if e.op == "=":
+            new = v
+        else:
+            old = self.ev(e.target, track=False)
+            work = self.cm.op_types[id(e)]      # a op= b: a op b at the checker's type
+            ca = self.convert(old, tt, work)
+            r = self.binop(e.op[:-1], ca, v, work)
+            self._track(e, r, [ca, v])
+            new = self.convert(r, work, tt)
+        self.store(e.target, new, self.mask)
+        return new
+
+    def ev_Conditional(self, e: ast.Conditional) -> Any:
+        t = self.type_of(e)
+        ct = self.type_of(e.cond)
+        c = np.asarray(self.ev(e.cond))
+        saved = self.mask
+        cv = c.reshape(self.n, -1) != 0
+        if isinstance(t, Numeric) and cv.shape[1] > 1 and t.size == cv.shape[1]:
+            lane_any, lane_none = cv.any(axis=1), ~cv.all(axis=1)
+        else:
+            cv = cv[:, :1]
+            lane_any, lane_none = cv[:, 0], ~cv[:, 0]
+        self.mask = saved & lane_any
+        a = self.value(e.then)
+        self.mask = saved & lane_none
+        b = self.value(e.else_)
+        self.mask = saved
+        if isinstance(t, Numeric):
+            a, b = np.asarray(a), np.asarray(b)
+            m = cv.reshape((self.n,) + (cv.shape[1],) * 1) if cv.shape[1] > 1 else cv[:, 0]
+            if m.ndim == 1:
+                m = m.reshape((self.n,) + (1,) * (a.ndim - 1))
+            elif a.ndim == 3:
+                m = m.reshape(a.shape)
+            return np.where(m, a, b)
+        del ct
+        return self.select(cv[:, 0], a, b)
+
+    def ev_Comma(self, e: ast.Comma) -> Any:
+        v: Any = None
+        for x in e.exprs:
+            v = self.ev(x)
+        return v
+
+    def ev_Member(self, e: ast.Member) -> Any:
+        ot = self.type_of(e.object)
+        v = self.ev(e.object)
+        if isinstance(ot, StructType):
+            return v[e.name]
+        if isinstance(ot, Numeric):
+            a = np.asarray(v)
+            if ot.is_matrix:
+                comps = parse_matrix_swizzle(e.name, ot.rows, ot.cols)
+                assert comps is not None
+                return np.stack([a[:, r, c] for r, c in comps], axis=1)
+            idx = parse_swizzle(e.name, ot.size)
+            assert idx is not None
+            return a.reshape(self.n, -1)[:, list(idx)]
+        raise InterpError(f"member '.{e.name}' of '{ot}'")
+
+    def ev_Index(self, e: ast.Index) -> Any:
+        ot = self.type_of(e.object)
+        # D3D evaluates the index first: `f()[f().x]` calls the index's f before the other.
+        i = self._index(e.index, ot)
+        v = self.ev(e.object)
+        if isinstance(v, list):
+            if (i == i[0]).all():
+                return v[int(i[0])]
+            out = v[0]
+            for k in range(1, len(v)):
+                out = self.select(i == k, v[k], out)
+            return out
+        a = np.asarray(v)
+        if a.ndim == 3:
+            return a[np.arange(self.n), i, :]
+        return a[np.arange(self.n), i][:, None]
+
+    def ev_Constructor(self, e: ast.Constructor) -> Any:
+        t = self.type_of(e)
+        vals = [(self.ev(a), self.type_of(a)) for a in e.args]
+        # all-integer arguments stay exact (int64); anything else builds in the float dtype
+        ints = all(isinstance(at, Numeric) and at.base in ("int", "uint", "bool")
+                   for _, at in vals)
+        parts = [np.asarray(v).reshape(self.n, -1).astype(np.int64 if ints else self.f)
+                 for v, _ in vals]
+        flat = np.concatenate(parts, axis=1)
+        if flat.shape[1] == 1 and T.flat_size(t) > 1:
+            flat = np.repeat(flat, T.flat_size(t), axis=1)
+        return self.unflatten(flat, t)
+
+    def ev_Cast(self, e: ast.Cast) -> Any:
+        t = self.type_of(e)
+        st = self.type_of(e.operand)
+        v = self.ev(e.operand)
+        if isinstance(t, Numeric) and isinstance(st, Numeric):
+            if st.is_vector and t.is_matrix and not st.size == 1:
+                flat = np.asarray(v).reshape(self.n, -1)[:, :t.size]
+                return self.unflatten(self._cast_base(flat, t.base), t)
+            return self.convert(v, st, t)
+        return self.convert(v, st, t)
+
+    def ev_InitList(self, e: ast.InitList) -> Any:
+        return self.init_value(e, self.type_of(e))
+
+    def ev_StringLit(self, e: ast.StringLit) -> Any:
+        return None
+
+    def ev_Call(self, e: ast.Call) -> Any:
+        target = self.cm.calls.get(id(e))
+        if isinstance(target, FuncSym):
+            return self.user_call(e, target)
+        if target is None:
+            raise InterpError(f"unresolved call '{e.name}'")
+        return II.call(self._whole(), e, target, self.cm.sigs[id(e)])
+
+    def ev_MethodCall(self, e: ast.MethodCall) -> Any:
+        return II.method(self._whole(), e, self.cm.methods[id(e)])
+
+    def user_call(self, e: ast.Call, f: FuncSym) -> Any:
+        args = []
+        for i, p in enumerate(f.params):
+            if i < len(e.args):
+                a = e.args[i]
+                if "out" in p.qualifiers and "inout" not in p.qualifiers:
+                    args.append(self.zero(p.type))
+                else:
+                    args.append(self.value(a))
+            elif p.decl.default is not None:
+                args.append(self.value(p.decl.default))
+            else:
+                args.append(self._uniform_value(p))
+        mask = self.mask
+        ret, outs = self.call_values(f, args)
+        for i, v in outs.items():
+            if i < len(e.args):
+                a = e.args[i]
+                self.store(a, self.convert(v, f.params[i].type, self.type_of(a)),
+                           mask & ~self.discarded)
+        return ret
+

@@ -15,34 +15,27 @@ float16, rounded after each operation and intrinsic (D3D9 runs half code with th
 partial-precision modifier, ESSL as ``mediump``, both allowed to be fp16); ``float`` values
 stay float32, conversions between the two round at the conversion, as on such hardware. The
 float32 run is what desktop targets compute (``half`` is float there, DESIGN.md). Lanes are
-ordinary inputs (as ``fxc.analysis.iterations``), rounded to fp16-exact values where the
+ordinary inputs (``fxc.analysis.inputs.ordinary_run``, as ``fxc.analysis.iterations``), rounded to fp16-exact values where the
 varying is declared half.
 """
 from __future__ import annotations
 
 import math
 import os
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from fxc.analysis import iterations as IT
-from fxc.analysis import numerics as N
 from fxc.analysis import precision as P
-from fxc.analysis.interp import Interpreter, InterpError
+from fxc.analysis.inputs import each_entry, load, ordinary_run, uniform_values
+from fxc.analysis.interp import InterpError
+from fxc.analysis.report import Site, expression_text, located_json
 from fxc.sema.check import CheckedModule, FuncSym
 
 
 @dataclass(slots=True)
-class HalfChange:
-    technique: str
-    pass_name: str
-    stage: str
-    entry: str
-    file: str
-    line: int
-    col: int
+class HalfChange(Site):
     expression: str
     rel_error: float               # worst lane: |fp16 - float32| / |float32| (norm-wise)
     kind: str
@@ -50,10 +43,6 @@ class HalfChange:
     inputs: dict[str, list[float]] = field(default_factory=dict)
     half: list[float] = field(default_factory=list)
     float32: list[float] = field(default_factory=list)
-
-    @property
-    def where(self) -> str:
-        return f"{self.file}:{self.line}:{self.col}"
 
 
 @dataclass(slots=True)
@@ -65,10 +54,7 @@ class HalfReport:
     skipped: list[str] = field(default_factory=list)
 
     def to_json(self) -> dict:
-        d = asdict(self)
-        for j, x in zip(d["changes"], self.changes):
-            j["where"] = x.where
-        return d
+        return located_json(self, "changes")
 
 
 def half_changes(source: str | os.PathLike, technique: str | None = None,
@@ -78,7 +64,7 @@ def half_changes(source: str | os.PathLike, technique: str | None = None,
     """The expressions where fp16 evaluation of half code first exceeds ``tol`` (module doc)."""
     if not tol > 0:
         raise ValueError("the half tolerance must be > 0")
-    effect = N._load(os.fspath(source), defines, include_dirs)
+    effect = load(os.fspath(source), defines, include_dirs)
     comp = effect._compilation
     cm: CheckedModule = comp.checked
     rep = HalfReport(comp.path, tol)
@@ -86,24 +72,14 @@ def half_changes(source: str | os.PathLike, technique: str | None = None,
     if not rep.uses_half:
         return rep
     threshold = P.SIGNIFICAND + math.log2(tol)
-    values = N.uniform_values(effect)
-    seen: set[tuple[int, str]] = set()
-    for tech in effect.techniques:
-        if technique is not None and tech.name != technique:
-            continue
-        for p in tech.passes:
-            if pass_name is not None and p.name != pass_name:
-                continue
-            for stage, f, profile, bound in N._pass_entries(comp, tech.name, p.name):
-                if (id(f), stage) in seen:
-                    continue
-                seen.add((id(f), stage))
-                try:
-                    _entry(rep, effect, (tech.name, p.name, stage, f, profile), bound, values,
-                           threshold, lanes, seed)
-                except (InterpError, ValueError, TypeError, IndexError, KeyError) as e:
-                    rep.skipped.append(f"{tech.name}/{p.name} {stage} {f.name}: "
-                                       f"{type(e).__name__}: {e}")
+    values = uniform_values(effect)
+    for tech, pass_, stage, f, profile, bound in each_entry(effect, technique, pass_name,
+                                                             once=True):
+        try:
+            _entry(rep, effect, (tech, pass_, stage, f, profile), bound, values, threshold,
+                   lanes, seed)
+        except (InterpError, ValueError, TypeError, IndexError, KeyError) as e:
+            rep.skipped.append(f"{tech}/{pass_} {stage} {f.name}: {type(e).__name__}: {e}")
     rep.changes.sort(key=lambda x: (x.file, x.line, x.col, x.stage))
     return rep
 
@@ -113,27 +89,20 @@ def _entry(rep: HalfReport, effect: Any, where: tuple[str, str, str, FuncSym, st
            seed: int) -> None:
     tech, pass_name, stage, f, profile = where
     cm: CheckedModule = effect._compilation.checked
-    run = IT.ordinary_run(effect, f, profile, bound, values, n, seed)
+    run = ordinary_run(effect, f, profile, bound, values, n, seed)
     recs = []
     for half in (True, False):
-        it = Interpreter(cm, precision="float32", profile=profile, effect=effect, track=False,
-                         half=half)
-        it.uniform_values = run.uniforms
-        it.sampler = run.sampler
+        it = run.interpreter("float32", half=half)
         it.record = {}
-        with np.errstate(all="ignore"):
-            it.run(f, run.inputs, n, bound=run.bound, profile=profile)
+        run.run(it)
         recs.append(it.record)
     sm = cm.module.source_map
-
-    def text(e: Any) -> str:
-        return " ".join(sm.text[e.span.start:e.span.end].split())
 
     for fd in P.attribute(recs[0], recs[1], threshold, cm):
         lane = int(np.argmax(np.where(fd.lanes, fd.bits, -1.0)))
         o = sm.origin(fd.expr.span.start)
         rep.changes.append(HalfChange(
-            tech, pass_name, stage, f.name, o.file, o.line, o.col, text(fd.expr),
+            tech, pass_name, stage, f.name, o.file, o.line, o.col, expression_text(sm, fd.expr),
             float(2.0 ** (fd.bits[lane] - P.SIGNIFICAND)),
             P.kind_of(fd.float32[lane], fd.float64[lane]), int(fd.lanes.sum()),
             {k: [float(x) for x in v[lane]] for k, v in run.inputs.items()},

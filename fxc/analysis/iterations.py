@@ -23,14 +23,15 @@ recurrence (a compensated sum, a contraction).
 from __future__ import annotations
 
 import os
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from fxc.analysis import numerics as N
-from fxc.analysis.interp import Interpreter, InterpError, entry_inputs
+from fxc.analysis.inputs import each_entry, load, ordinary_run, uniform_values
+from fxc.analysis.interp import Interpreter, InterpError
 from fxc.analysis.precision import bits_lost
+from fxc.analysis.report import Site, located_json
 from fxc.front import ast
 from fxc.sema.check import CheckedModule, FuncSym, VarSym
 from fxc.sema.types import Numeric
@@ -45,23 +46,12 @@ class Point:
 
 
 @dataclass(slots=True)
-class LoopSeries:
-    technique: str
-    pass_name: str
-    stage: str
-    entry: str
-    file: str
-    line: int
-    col: int
+class LoopSeries(Site):
     text: str                                  # the loop header, as written
     iterations: int                            # most iterations any lane ran (float64)
     series: dict[str, list[Point]] = field(default_factory=dict)   # variable -> by k
     # variable -> the worst lane at the last iteration: its inputs, float32 and float64 values
     worst: dict[str, dict[str, Any]] = field(default_factory=dict)
-
-    @property
-    def where(self) -> str:
-        return f"{self.file}:{self.line}:{self.col}"
 
     def growth(self, var: str) -> float:
         """max_bits at the last iteration minus at the first (bits the loop accumulates)."""
@@ -76,10 +66,7 @@ class IterationReport:
     skipped: list[str] = field(default_factory=list)
 
     def to_json(self) -> dict:
-        d = asdict(self)
-        for j, x in zip(d["loops"], self.loops):
-            j["where"] = x.where
-        return d
+        return located_json(self, "loops")
 
 
 def carried(cm: CheckedModule, loop: ast.For | ast.While | ast.DoWhile) -> list[VarSym]:
@@ -160,62 +147,19 @@ def iterations(source: str | os.PathLike, technique: str | None = None,
                lanes: int = 256, seed: int = 1, defines: dict[str, str] | None = None,
                include_dirs: tuple[str, ...] = ()) -> IterationReport:
     """The per-iteration float32 error of every loop the selected passes run (module doc)."""
-    effect = N._load(os.fspath(source), defines, include_dirs)
-    comp = effect._compilation
-    rep = IterationReport(comp.path)
-    values = N.uniform_values(effect)
+    effect = load(os.fspath(source), defines, include_dirs)
+    rep = IterationReport(effect._compilation.path)
+    values = uniform_values(effect)
     values.update(uniforms or {})
-    seen: set[tuple[int, str]] = set()
-    for tech in effect.techniques:
-        if technique is not None and tech.name != technique:
-            continue
-        for p in tech.passes:
-            if pass_name is not None and p.name != pass_name:
-                continue
-            for stage, f, profile, bound in N._pass_entries(comp, tech.name, p.name):
-                if (id(f), stage) in seen:
-                    continue
-                seen.add((id(f), stage))
-                try:
-                    rep.loops += _entry(effect, tech.name, p.name, stage, f, profile, bound,
-                                        values, lanes, seed)
-                except (InterpError, ValueError, TypeError, IndexError, KeyError) as e:
-                    rep.skipped.append(f"{tech.name}/{p.name} {stage} {f.name}: "
-                                       f"{type(e).__name__}: {e}")
+    for tech, pass_, stage, f, profile, bound in each_entry(effect, technique, pass_name,
+                                                             once=True):
+        try:
+            rep.loops += _entry(effect, tech, pass_, stage, f, profile, bound, values, lanes,
+                                seed)
+        except (InterpError, ValueError, TypeError, IndexError, KeyError) as e:
+            rep.skipped.append(f"{tech}/{pass_} {stage} {f.name}: {type(e).__name__}: {e}")
     rep.loops.sort(key=lambda x: (x.file, x.line, x.col))
     return rep
-
-
-@dataclass(slots=True)
-class OrdinaryRun:
-    """Ordinary float32-exact inputs of one entry, for two runs of the interpreter."""
-    inputs: dict[str, np.ndarray]
-    uniforms: dict[str, Any]
-    sampler: Any
-    bound: list[Any]
-
-
-def ordinary_run(effect: Any, f: FuncSym, profile: str, bound: list[Any],
-                 values: dict[str, Any], n: int, seed: int) -> OrdinaryRun:
-    """``n`` lanes of ordinary inputs (module doc), rounded to float32."""
-    cm: CheckedModule = effect._compilation.checked
-    rng = np.random.default_rng(seed)
-
-    def f32(a: np.ndarray) -> np.ndarray:
-        return np.asarray(a, np.float64).astype(np.float32).astype(np.float64)
-
-    inputs = {s.semantic: f32(N._ordinary(s, rng, n)) for s in entry_inputs(f)}
-    probe = Interpreter(cm, profile=profile, effect=effect)
-    probe._begin(n)
-    unis: dict[str, Any] = {}
-    glob, _ = N.reachable(f)
-    for g in glob:
-        if g.kind == "global" and not g.const and isinstance(g.type, Numeric):
-            unis[g.name] = f32(np.asarray(probe.flatten(N.ordinary_uniform(probe, g, values),
-                                                        g.type)))
-    bound_values = [N._bound_value(b, p) for b, p in
-                    zip(bound, [p for p in f.params if "uniform" in p.qualifiers])]
-    return OrdinaryRun(inputs, unis, N._StabilitySampler(n, rng), bound_values)
 
 
 def _entry(effect: Any, tech: str, pass_name: str, stage: str, f: FuncSym, profile: str,
@@ -224,13 +168,10 @@ def _entry(effect: Any, tech: str, pass_name: str, stage: str, f: FuncSym, profi
     run = ordinary_run(effect, f, profile, bound, values, n, seed)
     recs: list[_Recorder] = []
     for prec in ("float32", "float64"):
-        it = Interpreter(cm, precision=prec, profile=profile, effect=effect, track=False)
-        it.uniform_values = run.uniforms
-        it.sampler = run.sampler
+        it = run.interpreter(prec)
         rec = _Recorder(it)
         it.loop_hook = rec
-        with np.errstate(all="ignore"):
-            it.run(f, run.inputs, n, bound=run.bound, profile=profile)
+        run.run(it)
         recs.append(rec)
     r32, r64 = recs
     sm = cm.module.source_map

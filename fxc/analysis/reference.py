@@ -69,7 +69,7 @@ import numpy as np
 
 from fxc.analysis import fp16, raster, texsample
 from fxc.analysis.interp import Interpreter, InterpError
-from fxc.analysis.numerics import _pass_entries
+from fxc.analysis.inputs import pass_entries
 from fxc.analysis.texsample import TexImage
 from fxc.analysis.outmerge import CMP, blend, enum, readback, srgb_encode, store, unorm_bits
 from fxc.analysis.refimage import Comparison, TechniqueReference, compare
@@ -488,7 +488,7 @@ class _Run:
         if hit is None:
             comp = self.effect._compilation
             stages = {s: (f, prof, bound) for s, f, prof, bound in
-                      _pass_entries(comp, self.technique.name, p.name)}
+                      pass_entries(comp, self.technique.name, p.name)}
             prog = self.effect.compile(self.technique.name, p.name, "glsl330")
             hit = self.entries[key] = (stages, bool(prog.half_pixel))
         return hit

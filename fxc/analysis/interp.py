@@ -28,7 +28,7 @@ as on GPUs), ``lerp(a, b, s) = a + s*(b - a)``, ``saturate`` maps NaN to 0, ``st
 (SM4) or up (SM2/SM3, ``floor(x+0.5)``), ``reflect``/``refract``/``faceforward`` as documented,
 ``rsqrt(x) = 1/sqrt(x)``, ``rcp(x) = 1/x``, ``normalize(v) = v / length(v)``.
 Not modelled: derivatives (``ddx``/``ddy``/``fwidth`` are 0: lanes are not quads), mip levels
-(textures are sampled at level 0). ``noise`` is fxc's GLSL noise (fxc/sema/intrinsics.py ``_noise``).
+(textures are sampled at level 0). ``noise`` is fxc's GLSL noise (``fxc.sema.intrinsic_refs.noise``).
 Invariant: a missing input reads (0, 0, 0, 1) and a uniform without a value 0 (identity for
 square matrices), as lowering gives them.
 """

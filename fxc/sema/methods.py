@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from typing import Sequence
 
 from fxc.sema import types as T
-from fxc.sema.intrinsics import LowerCtx
+from fxc.sema.intrinsic_glsl import LowerCtx
 from fxc.sema.types import FLOAT, INT, Numeric, ObjectType, Type
 
 

@@ -27,8 +27,10 @@ from fxc.runtime.formats import lookup
 from fxc.runtime.geometry import Mesh
 from fxc.runtime.gl import GL
 from fxc.runtime.glstate import SCISSOR_TEST, GLState
+from fxc.runtime.plan import MAX_PLANS, FramePlan, Recorder, call
 from fxc.runtime.script import Interpreter
-from fxc.runtime.semantics import Frame, clear_value, frame_key, type_shape, uniform_bytes
+from fxc.runtime.semantics import (ELAPSED_SEMANTICS, TIME_SEMANTICS, Frame, clear_value,
+                                   frame_key, type_shape, uniform_bytes)
 from fxc.runtime.states import RenderState, as_bool, sampler_states
 from fxc.runtime.targets import Targets
 from fxc.runtime.textures import GpuTexture, load_texture
@@ -68,6 +70,11 @@ class GLProgram:
     # value is the same immutable object (or an equal list) as last time.
     converted: dict[str, tuple[Any, bytes]] = field(default_factory=dict)
     samplers: dict[tuple, tuple] = field(default_factory=dict)   # sampler binding plan
+    # The upload (plan.py op) that last wrote every uniform, and what its values depended on:
+    # the same op with the same inputs skips the whole upload.
+    owner: object = None
+    owner_key: tuple | None = None
+    uses_time: bool | None = None       # some uniform has a Time/ElapsedTime semantic
 
     def write(self, name: str, u: moderngl.Uniform, data: bytes, st: GLState) -> None:
         """Write a uniform's bytes unless the program already holds exactly these (moderngl
@@ -164,6 +171,7 @@ class Execution:
         self.capture: list[tuple[str, np.ndarray]] | None = None
         if self.rt.alias_targets and not targets.color:
             targets.aliases = self._plan_aliases()
+        self.recorder: Recorder | None = None     # recording a frame plan (plan.py)
 
     def _plan_aliases(self) -> dict[str, str]:
         from fxc.runtime.targets import plan_aliases, target_size
@@ -198,24 +206,61 @@ class Execution:
         return plan_aliases(self.technique, reads, key)
 
     # --- running -------------------------------------------------------------------------
-    def run_timed(self) -> None:
+    def run_timed(self, planned: bool = False) -> None:
         t0 = time.perf_counter()
         query = self.rt.timer_query()
+        run = self.run_planned if planned else self.run
         if query is not None:
             with query:
-                self.run()
+                run()
             try:
                 self.stats.gpu_ms = (self.stats.gpu_ms or 0.0) + query.elapsed / 1e6
             except Exception:  # noqa: BLE001
                 self.stats.gpu_ms = None
         else:
-            self.run()
+            run()
         GL.glFinish()
         self.stats.wall_ms += (time.perf_counter() - t0) * 1000.0
 
     def run(self) -> None:
-        Interpreter(self.fx.effect, self.technique, self, self.rt.warnings,
-                    limits=self.rt.limits).run()
+        interp = Interpreter(self.fx.effect, self.technique, self, self.rt.warnings,
+                             limits=self.rt.limits)
+        try:
+            interp.run()
+        finally:
+            self.rt.counters.script_commands += interp.commands_run
+
+    def plan_key(self) -> tuple:
+        """What a frame plan of this run is recorded for (plan.py): the objects it resolved."""
+        def ident(t: GpuTexture | None) -> int:
+            return id(t) if t is not None else 0
+        return (self.technique.name, self.targets.output, self.targets.generation,
+                ident(self.frame_color), ident(self.frame_depth), ident(self.input_tex),
+                self.external_fn is None, tuple(id(i.mesh) for i in self.items),
+                tuple(id(i.mesh) for i in self.scene_items), self.fx.textures_version)
+
+    def run_planned(self) -> None:
+        """Run as a replay of this key's frame plan where it is valid, else interpret the
+        script and record the plan (plan.py). Per-pass captures are always interpreted."""
+        if self.capture is not None:
+            self.run()
+            return
+        plans: dict[tuple, FramePlan] = self.fx.plans
+        key = self.plan_key()
+        plan = plans.get(key)
+        if plan is not None and plan.valid(self):
+            plan.replay(self)
+            return
+        rec = self.recorder = self.rt.state.recorder = Recorder()
+        try:
+            self.run()
+        finally:
+            self.recorder = self.rt.state.recorder = None
+        plans.pop(key, None)
+        if len(plans) >= MAX_PLANS:
+            del plans[next(iter(plans))]
+        plans[key] = rec.finish()
+        self.rt.counters.plans_recorded += 1
 
     @property
     def viewport(self) -> tuple[int, int]:
@@ -261,6 +306,8 @@ class Execution:
         self.current = p
         self.state.update(p.states, self.rt.warnings)
         self.stats.passes += 1
+        if self.recorder is not None:
+            self.recorder.passes += 1
 
     def end_pass(self, p: Pass) -> None:
         self.current = None
@@ -283,14 +330,20 @@ class Execution:
         self._mark_mips()
         if texture is None:
             self.colors[index] = self.frame_color if index == 0 else None
-            return
-        self.colors[index] = self.targets.color_target(self._texture(texture, loc))
+        else:
+            self.colors[index] = self.targets.color_target(self._texture(texture, loc))
+        if self.recorder is not None:
+            # Replayed so that an external op (ScriptExternal) binds the same targets.
+            self.recorder.op(_op_color, index, self.colors[index])
 
     def set_depth_target(self, texture: str | None, loc: Location | None) -> None:
         if texture is None:
             self.depth, self.depth_is_default = self.frame_depth, True
-            return
-        self.depth, self.depth_is_default = self.targets.depth_target(self._texture(texture, loc)), False
+        else:
+            self.depth = self.targets.depth_target(self._texture(texture, loc))
+            self.depth_is_default = False
+        if self.recorder is not None:
+            self.recorder.op(_op_depth, self.depth, self.depth_is_default)
 
     def set_clear(self, what: str, param: str, loc: Location | None) -> None:
         key, value = clear_value(what, self.param_value(param, loc))
@@ -299,32 +352,52 @@ class Execution:
     def clear(self, what: str, index: int | None, loc: Location | None) -> None:
         self.bind()
         st = self.rt.state
+        rec = self.recorder
         st.enable(SCISSOR_TEST, False)
         if what == "color":
             for i, c in enumerate(self.colors):
                 if c is not None and (index is None or index == i):
                     st.color_mask(i, 1, 1, 1, 1)
-                    gl.clear_color(i, self.clear_values["color"])
+                    value = self.clear_values["color"]
+                    gl.clear_color(i, value)
                     st.counters.clears += 1
                     self.stats.clears += 1
+                    if rec is not None:
+                        rec.op(call, gl.clear_color, i, value)
+                        rec.clears += 1
         elif self._bound_depth is not None:
+            fn: Callable[[Any], None]
             if what == "depth":
                 st.set("depth_mask", 1)
-                gl.clear_depth(self.clear_values["depth"])
+                fn, value = gl.clear_depth, self.clear_values["depth"]
             elif self._bound_depth.fmt.stencil:
                 st.set("stencil_mask", (0xFFFFFFFF, 0xFFFFFFFF))
-                gl.clear_stencil(self.clear_values["stencil"])
+                fn, value = gl.clear_stencil, self.clear_values["stencil"]
             else:
                 return
+            fn(value)
+            masked = int(self._bound_depth.fmt.stencil)
+            st.counters.masked_clears += masked
             st.counters.clears += 1
             self.stats.clears += 1
+            if rec is not None:
+                rec.op(call, fn, value)
+                rec.clears += 1
+                rec.masked_clears += masked
 
     def param_value(self, name: str, loc: Location | None) -> Any:
         try:
             p = self.fx.effect.parameter(name)
         except KeyError:
             raise error("E0607", f"no parameter '{name}'", loc) from None
-        return self.fx.value_of(p, self.frame, self.frame_key)
+        v = self.fx.value_of(p, self.frame, self.frame_key)
+        if self.recorder is not None:
+            self.recorder.read(name, v)
+        return v
+
+    def read_param(self, name: str) -> Any:
+        """A parameter's value in this frame (a plan's validity check: the name exists)."""
+        return self.fx.value_of(self.fx.effect.parameter(name), self.frame, self.frame_key)
 
     def set_param(self, name: str, value: Any, loc: Location | None) -> None:
         try:
@@ -332,33 +405,45 @@ class Execution:
         except KeyError:
             raise error("E0607", f"no parameter '{name}'", loc) from None
         self.fx.values[name] = value
+        if self.recorder is not None:
+            self.recorder.written.add(name)
+            self.recorder.op(_op_param, name, value)
 
     def external(self, what: str, loc: Location | None) -> None:
         if self.external_fn is None:
             self.rt.warnings.warn("W0603", "ScriptExternal: the host has no scene or input image "
                                            "to draw here", loc)
             return
-        self.external_fn(self, loc)
+        if self.recorder is None:
+            self.external_fn(self, loc)
+            return
+        with self.recorder.opaque():
+            self.external_fn(self, loc)
+        self.recorder.op(_op_external, loc)
 
     def draw(self, what: str, loc: Location | None) -> None:
         if self.current is None:
             raise error("E0610", f"Draw={what} outside a pass", loc)
         if what == "Buffer":
             items = [DrawItem(self.rt.mesh("quad"), np.identity(4))]
+            source = ""
         elif what == "Scene":
-            items = self.scene_items
+            items, source = self.scene_items, "scene_items"
         else:
-            items = self.items
-        for item in items:
-            self._draw_item(item, loc)
+            items, source = self.items, "items"
+        for i, item in enumerate(items):
+            self._draw_item(item, loc, source, i)
 
     # --- drawing -------------------------------------------------------------------------
     def _mark_mips(self) -> None:  # noqa: D401 - a render into a mip-mapped target
-        for c in self.colors:
-            if c is not None and c.levels > 1:
-                c.mips_dirty = True
+        marked = tuple(c for c in self.colors if c is not None and c.levels > 1)
+        for c in marked:
+            c.mips_dirty = True
+        if marked and self.recorder is not None:
+            self.recorder.op(_op_mark_mips, marked)
 
-    def _draw_item(self, item: DrawItem, loc: Location | None) -> None:
+    def _draw_item(self, item: DrawItem, loc: Location | None, source: str = "",
+                   index: int = 0) -> None:
         assert self.current is not None
         prog = self.fx.gl_program(self.technique, self.current, self.state.fragment_key())
         if item.world is not self.frame.world:
@@ -368,17 +453,53 @@ class Execution:
         # a framebuffer of its own, which would leave the pass's framebuffer unbound.
         self._bind_samplers(prog)
         self.bind(self.state.uses_depth())
-        self._bind_uniforms(prog)
+        rec = self.recorder
+        viewport = self.viewport
+        if rec is None:
+            self.upload(prog, viewport, None)
+        else:
+            # Replayed with the replaying frame's item (source, index) or this constant world
+            # (Draw=Buffer's quad); its bytes once, for the frame key.
+            slot = object()
+            world = None if source else item.world
+            with rec.opaque():
+                self.upload(prog, viewport, slot)
+            rec.op(_op_upload, prog, viewport, source, index, world,
+                   world.tobytes() if world is not None else b"", slot)
         n = sum(1 for c in self.colors if c is not None)
         st = self.rt.state
         self.state.apply(n, self._bound_depth is not None, st)
         vao = self.rt.vao(prog, item.mesh)
-        vao.render(moderngl.TRIANGLES)
-        st.forget_draw()
+        if rec is None:
+            _draw(self, vao)
+        else:
+            with rec.opaque():
+                _draw(self, vao)
+            rec.op(_draw, vao)
+            rec.draws += 1
         st.counters.draws += 1
         self.stats.draws += 1
 
-    def _bind_uniforms(self, prog: GLProgram) -> None:
+    def upload(self, prog: GLProgram, viewport: tuple[int, int], slot: object | None) -> None:
+        """Write the program's uniforms for a draw into a target of ``viewport``. ``slot``: the
+        plan op doing it (plan.py); when that op wrote them last and nothing they depend on
+        changed (the host's values, the frame's matrices/eye/lights/viewport, its time if a
+        uniform reads it), nothing is evaluated. Values that are lists (a host may change one in
+        place) are always evaluated."""
+        key = None
+        if slot is not None:
+            values = self.fx.values
+            if values.immutable():
+                if prog.uses_time is None:
+                    prog.uses_time = _uses_time(self.fx, prog)
+                key = (values.version, self.frame_key,
+                       (self.frame.time, self.frame.elapsed) if prog.uses_time else None)
+                if prog.owner is slot and prog.owner_key == key:
+                    return
+        self._bind_uniforms(prog, viewport)
+        prog.owner, prog.owner_key = (slot, key) if key is not None else (None, None)
+
+    def _bind_uniforms(self, prog: GLProgram, viewport: tuple[int, int]) -> None:
         g = prog.gl
         counters = self.rt.state
         member = g.get(PIXEL_ADJUST_UNIFORM, None)
@@ -386,7 +507,7 @@ class Execution:
             adj = plain_uniform(member, PIXEL_ADJUST_UNIFORM)   # program.py: a vec2/vec4 uniform
             size = prog.uniform_size(PIXEL_ADJUST_UNIFORM, adj)   # vec2 or vec4 (.xy used)
             prog.write(PIXEL_ADJUST_UNIFORM, adj,
-                       pixel_adjust(prog.program, self.viewport, size), counters)
+                       pixel_adjust(prog.program, viewport, size), counters)
         if prog.plan is None:
             prog.plan = []
             cursor: dict[str, int] = {}      # struct parameter -> components its members used
@@ -469,11 +590,17 @@ class Execution:
             if u is None:
                 continue
             tex = self._texture_for(tex_name, srgb)
-            if tex.mips_dirty:
-                st.scratch()
-                tex.tex.build_mipmaps(0, tex.levels - 1)
-                tex.mips_dirty = False
-            prog.write(s.name, u, _UNIT_BYTES[unit], st)
+            rec = self.recorder
+            if rec is None:
+                _build_mips(self, tex)
+                prog.write(s.name, u, _UNIT_BYTES[unit], st)
+            else:
+                with rec.opaque():
+                    _build_mips(self, tex)
+                    # The unit never changes for a program: written once, never replayed.
+                    prog.write(s.name, u, _UNIT_BYTES[unit], st)
+                if tex.levels > 1:
+                    rec.op(_build_mips, tex)
             st.bind_texture(unit, _TARGET[tex.kind], tex.tex.glo)
             mips = tex.levels > 1
             glo = objects.get(mips)
@@ -518,6 +645,67 @@ class Execution:
             f = load_texture(self.rt.ctx, "<checker>", None, fallback=True)
             self.fx._files[("<checker>", False)] = f
         return f
+
+
+# ---- frame plan ops (plan.py): fn(ex, *args) ----------------------------------------------
+
+def _op_color(ex: Execution, index: int, tex: GpuTexture | None) -> None:
+    ex.colors[index] = tex
+
+
+def _op_depth(ex: Execution, tex: GpuTexture | None, is_default: bool) -> None:
+    ex.depth, ex.depth_is_default = tex, is_default
+
+
+def _op_param(ex: Execution, name: str, value: Any) -> None:
+    ex.fx.values[name] = value
+
+
+def _op_external(ex: Execution, loc: Location | None) -> None:
+    assert ex.external_fn is not None        # the plan key says whether there is one
+    ex.external_fn(ex, loc)
+
+
+def _op_mark_mips(ex: Execution, textures: tuple[GpuTexture, ...]) -> None:
+    for t in textures:
+        t.mips_dirty = True
+
+
+def _build_mips(ex: Execution, tex: GpuTexture) -> None:
+    if tex.mips_dirty:
+        ex.rt.state.scratch()
+        tex.tex.build_mipmaps(0, tex.levels - 1)
+        tex.mips_dirty = False
+
+
+def _op_upload(ex: Execution, prog: GLProgram, viewport: tuple[int, int], source: str,
+               index: int, world: np.ndarray | None, world_bytes: bytes, slot: object) -> None:
+    if source:
+        w = getattr(ex, source)[index].world
+        if w is not ex.frame.world:
+            ex.frame.world = w
+            ex.frame_key = frame_key(ex.frame)
+    elif world is not ex.frame.world:
+        assert world is not None
+        ex.frame.world = world
+        ex.frame_key = (world_bytes, *ex.frame_key[1:])    # frame_key's first item: World
+    ex.upload(prog, viewport, slot)
+
+
+def _draw(ex: Execution, vao: moderngl.VertexArray) -> None:
+    vao.render(moderngl.TRIANGLES)
+    ex.rt.state.forget_draw()
+
+
+def _uses_time(fx: LoadedEffect, prog: GLProgram) -> bool:
+    for u in prog.program.uniforms:
+        try:
+            p = fx.effect.parameter(_struct_root(u.parameter) or u.parameter.split("[", 1)[0])
+        except KeyError:
+            continue
+        if p.semantic and p.semantic.lower() in (*TIME_SEMANTICS, *ELAPSED_SEMANTICS):
+            return True
+    return False
 
 
 def _struct_root(parameter: str) -> str:

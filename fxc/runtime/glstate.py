@@ -72,6 +72,11 @@ class Counters:
     """Work the runtime did, for tests and the benchmark (counts, never times)."""
     draws: int = 0
     clears: int = 0
+    # Clears of one plane of a packed depth-stencil buffer (Clear=Depth or Clear=Stencil alone):
+    # the driver must keep the other plane, a read-modify-write of the buffer instead of a write.
+    masked_clears: int = 0
+    script_commands: int = 0        # SAS script commands interpreted (0 on a replayed frame)
+    plans_recorded: int = 0         # frame plans recorded (plan.py)
     state_changes: int = 0          # GL state calls made (not counting end-of-session restores)
     restores: int = 0               # GL state calls made by ``end()``
     queries: int = 0                # glGet calls (first use of a piece of state in a session)
@@ -133,6 +138,9 @@ class GLState:
     _order: list[Any] = field(default_factory=list)
     active: bool = False
     restore: bool = True          # read the host's state first and put it back at end()
+    # A plan.Recorder while a frame plan is recorded: told every request and every piece of
+    # state that becomes unknown (notes, forgets), so that it keeps the requests a replay needs.
+    recorder: Any = None
 
     # --- session ------------------------------------------------------------------------
     def begin(self) -> None:
@@ -165,12 +173,16 @@ class GLState:
     def forget(self, *keys: Any) -> None:
         """moderngl changed these behind our back: the next request is issued for real."""
         for k in keys:
+            if self.recorder is not None:
+                self.recorder.forget(k)
             if k in self._cur:
                 self._cur[k] = _UNKNOWN
 
     def forget_all(self) -> None:
         """After a host callback (``scene=``): any state may have changed; the host's values
         saved at the start of the session are kept for ``end()``."""
+        if self.recorder is not None:
+            self.recorder.forget_all()
         for k in self._cur:
             self._cur[k] = _UNKNOWN
         for k in ("fbo", "viewport", "program", "vao", "active_texture"):
@@ -189,6 +201,8 @@ class GLState:
     # --- generic ------------------------------------------------------------------------
     def note(self, key: Any) -> None:
         """Record the host's value of ``key`` before something outside us changes it."""
+        if self.recorder is not None:
+            self.recorder.forget(key)
         if not self.restore:
             self._cur[key] = _UNKNOWN
             return
@@ -198,6 +212,16 @@ class GLState:
         self._cur[key] = _UNKNOWN
 
     def set(self, key: Any, value: Any) -> bool:
+        rec = self.recorder
+        if rec is not None:
+            rec.request(key, value)
+            # Requests made on the way (the active unit of a texture bind) are not the
+            # caller's: the recorder treats what they change as unknown (plan.py).
+            self.recorder = None
+            try:
+                return self.set(key, value)
+            finally:
+                self.recorder = rec
         if self.restore and key not in self._saved:
             v = self._query(key)
             self._saved[key] = v

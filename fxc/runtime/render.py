@@ -53,10 +53,11 @@ from fxc.runtime.errors import Warnings, error
 from fxc.runtime.formats import FORMATS, FormatInfo, lookup
 from fxc.runtime.geometry import Mesh, get_mesh
 from fxc.runtime.glstate import Counters, GLState
+from fxc.runtime.plan import FramePlan, Values
 from fxc.runtime.script import choose_technique
 from fxc.runtime.semantics import (Frame, Light, SemanticCache, frame_key, look_at_lh,
                                    perspective_fov_lh)
-from fxc.runtime.states import SamplerCache, fragment_wrapper
+from fxc.runtime.states import SamplerCache, fragment_wrapper, uses_stencil
 from fxc.runtime.targets import Targets
 from fxc.runtime.textures import (GpuTexture, Image, load_texture, resolve, to_rgba, upload,
                                   upload_array)
@@ -362,7 +363,10 @@ class LoadedEffect:
         self.rt = rt
         self.effect = effect
         self.base_dir = os.path.dirname(os.path.abspath(effect.path)) if effect.path else "."
-        self.values: dict[str, Any] = {}
+        self.values = Values()             # versioned: uploads skip when nothing changed
+        # Frame plans of this effect's techniques (plan.py), by Execution.plan_key.
+        self.plans: dict[tuple, FramePlan] = {}
+        self.textures_version = 0          # bumped by set_texture: plans resolve textures
         self.semantics = SemanticCache()
         self.texture_files = dict(texture_files)
         self._programs: dict[tuple, GLProgram] = {}
@@ -379,7 +383,8 @@ class LoadedEffect:
         between frames; a new size reallocates only the viewport-dependent ones."""
         if self._targets is None:
             self._targets = Targets(self.rt.ctx, size, self.rt.warnings, state=self.rt.state,
-                                    limits=self.rt.limits)
+                                    limits=self.rt.limits,
+                                    stencil=uses_stencil(self.effect.techniques))
         else:
             self._targets.resize(size)
         return self._targets
@@ -420,6 +425,7 @@ class LoadedEffect:
                                  f"(textures: {names})") from None
         for k in [k for k in self._files if k[0] == name]:
             del self._files[k]
+        self.textures_version += 1
         if isinstance(value, (moderngl.Texture, moderngl.TextureCube, moderngl.Texture3D)):
             self._host_textures[name] = self.rt.wrap_texture(value, name)
         elif isinstance(value, np.ndarray):
@@ -583,7 +589,9 @@ class LoadedEffect:
 
 def _coerce(value: Any, p: Parameter) -> Any:
     if isinstance(value, np.ndarray):
-        return value.astype(np.float64)
+        v = value.astype(np.float64)       # a copy, read-only: changed only through set()
+        v.flags.writeable = False
+        return v
     if isinstance(value, str) and p.type != "string":
         parts = [x for x in value.replace(",", " ").split() if x]
         low = [x.lower() for x in parts]
@@ -667,9 +675,9 @@ class TechniqueRun:
             ex.bind()
             clear_all(clear, 1.0, 0, 1, rt.state, ex._bound_depth is not None)
         if timed:
-            ex.run_timed()
+            ex.run_timed(planned=True)
         else:
-            ex.run()
+            ex.run_planned()
         return self.stats
 
     def _execution(self, size: tuple[int, int], color: GpuTexture, depth: GpuTexture | None,
@@ -724,7 +732,7 @@ class TechniqueRun:
         ex = self._execution(size, back, depth, input_tex, None, mesh, frame,
                              frame.time if frame is not None else time_s)
         ex.capture = passes
-        ex.run_timed()
+        ex.run_timed(planned=True)
         rt.state.bind_framebuffer(fbo)
         rt.state.set("pack_alignment", 1)
         rt.counters.readbacks += 1

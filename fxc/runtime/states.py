@@ -395,6 +395,20 @@ class RenderState:
         st.set("stencil_mask", (wmask, wmask))
 
 
+def uses_stencil(techniques: list[Any]) -> bool:
+    """Some pass of these techniques (``Effect.techniques``) enables the stencil test: its
+    render states, accumulated over the technique's passes as D3DX does, have StencilEnable
+    (D3D10: ``StencilEnable`` of a depth-stencil state) true. Without one, the stencil plane of
+    the effect's depth-stencil targets can never be read (targets.py allocates none)."""
+    for t in techniques:
+        rs = RenderState()
+        for p in t.passes:
+            rs.update(p.states)
+            if as_bool(rs.values["StencilEnable"]):
+                return True
+    return False
+
+
 # ---- fragment wrapper for the emulated states -------------------------------------------------
 
 _MAIN = re.compile(r"\bvoid\s+main\s*\(\s*(void)?\s*\)")

@@ -14,6 +14,10 @@ Invariants:
   render allocates only what the executed technique reaches.
 - A colour target without ``RenderDepthStencilTarget`` uses the *default depth* buffer of its
   size (D24S8), one per size, shared (D3D9 shares the auto depth-stencil surface).
+- ``stencil=False`` (the effect never enables the stencil test, ``states.uses_stencil``): the
+  effect's depth-stencil targets get no stencil plane (D24S8 -> D24X8, D15S1 -> D16). Nothing
+  can read that plane, and keeping it would turn every ``Clear=Depth`` into a masked clear that
+  must preserve it (a read-modify-write of the whole buffer instead of a write).
 - Persistence (FX Composer semantics): a ``Targets`` lives as long as its effect
   (``LoadedEffect.targets``); targets keep their contents from frame to frame. ``resize`` to a
   new output size releases only what depends on it (``ViewportRatio`` or no size: the output
@@ -35,7 +39,7 @@ import moderngl
 
 from fxc.runtime import gl
 from fxc.runtime.errors import Warnings, error
-from fxc.runtime.formats import DEFAULT_DEPTH, FormatInfo, lookup
+from fxc.runtime.formats import DEFAULT_DEPTH, FORMATS, FormatInfo, lookup
 from fxc.runtime.gl import GL
 from fxc.runtime.glstate import Counters, GLState
 from fxc.runtime.textures import GpuTexture
@@ -144,6 +148,14 @@ class Targets:
     state: GLState | None = None
     _sized: set[str] = field(default_factory=set)               # names with a fixed size
     _surfaces: dict[object, GpuTexture] = field(default_factory=dict)
+    stencil: bool = True                 # False: no pass can read a stencil plane (docstring)
+    generation: int = 0                  # bumped when a target or framebuffer is released
+
+    def depth_format(self, fmt: FormatInfo) -> FormatInfo:
+        """The format a depth-stencil target of ``fmt`` is allocated with (module docstring)."""
+        if fmt.stencil and not self.stencil:
+            return FORMATS["D16" if fmt.bytes_per_texel == 2 else "D24X8"]
+        return fmt
 
     @property
     def counters(self) -> Counters:
@@ -177,6 +189,7 @@ class Targets:
 
     def _release(self, textures: list[GpuTexture]) -> None:
         """Release textures and every framebuffer that has one attached (ids may be reused)."""
+        self.generation += 1
         gone = {id(t) for t in textures}
         for key in [k for k in self._fbos if gone & ({*k[0], k[1]} - {0})]:
             gl.delete("Framebuffers", self._fbos.pop(key)[0])
@@ -232,6 +245,7 @@ class Targets:
                             tex.location)
             size = target_size(tex, self.output, self.limits)
             self.reserve(tex.name, size[0] * size[1] * fmt.bytes_per_texel, tex.location)
+            fmt = self.depth_format(fmt)
             self.depth[tex.name] = make_depth_texture(self.ctx, tex.name, size, fmt,
                                                       self.state)
             if tex.dimensions:
@@ -241,13 +255,16 @@ class Targets:
     def default_depth(self, size: tuple[int, int]) -> GpuTexture:
         if size not in self._default_depth:
             self._default_depth[size] = make_depth_texture(self.ctx, f"<depth {size[0]}x{size[1]}>",
-                                                           size, lookup(DEFAULT_DEPTH), self.state)
+                                                           size,
+                                                           self.depth_format(lookup(DEFAULT_DEPTH)),
+                                                           self.state)
         return self._default_depth[size]
 
     def framebuffer(self, colors: tuple[GpuTexture | None, ...], depth: GpuTexture | None) -> int:
         key = (tuple(id(c) if c else 0 for c in colors), id(depth) if depth else 0)
         hit = self._fbos.get(key)
         if hit is not None and any(t is not None and t.released for t in hit[1]):
+            self.generation += 1
             gl.delete("Framebuffers", hit[0])
             del self._fbos[key]
             hit = None
@@ -291,6 +308,7 @@ class Targets:
         return out
 
     def release(self) -> None:
+        self.generation += 1
         for fbo, _ in self._fbos.values():
             gl.delete("Framebuffers", fbo)
         self._fbos.clear()

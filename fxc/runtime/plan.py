@@ -1,0 +1,233 @@
+"""Frame plans: one interpreted run of a technique recorded as the GL work it did, replayed on
+later frames instead of interpreting the SAS script again.
+
+Input:  an ``Execution`` run (execution.py) with a ``Recorder`` attached to it and to the
+        runtime's ``GLState``; on later frames, an ``Execution`` of the same key.
+Output: a ``FramePlan``: the resolved sequence of state requests (framebuffer, viewport, texture
+        units, sampler objects, enables, masks...), clears, uniform uploads, external content
+        and draws, each with its GL objects looked up; ``replay(ex)`` issues exactly that.
+
+Invariants:
+- A plan is kept per key (``Execution.plan_key``: technique, output size, destination and input
+  objects, meshes, the targets' generation, the host texture bindings) and is valid while the
+  values the script read (LoopByCount counts, ClearSet* values) are unchanged; otherwise the
+  frame is interpreted and recorded again. Parameters only uniforms read never invalidate a
+  plan: uniform uploads are evaluated at replay (``Execution.upload``), skipped as a whole
+  when nothing they depend on changed.
+- State requests go through ``GLState`` on replay as on the recorded frame (set only where the
+  current value differs, the host's values saved for the restore); the recorder drops only the
+  requests that the frame's own earlier requests make no-ops whatever the host's state (the same
+  key asked for the same value with nothing in between that could change it).
+- Work the GL state tracker cannot see (moderngl binding a program for a uniform write or a draw,
+  a host scene callback, mipmap builds) runs inside ops that do it again on replay
+  (``Recorder.opaque``); what it changes is unknown to the recorder afterwards, so the next
+  request for it is kept. Allocations (first frame only) are never replayed.
+- Counters a replay adds are the recorded frame's: draws, clears, masked clears; its stats
+  (passes, draws, clears) too. ``script_commands`` stays 0 on a replayed frame.
+"""
+from __future__ import annotations
+
+import contextlib
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Callable, Iterator
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from fxc.runtime.execution import Execution
+
+Op = tuple[Callable[..., None], tuple[Any, ...]]
+MAX_PLANS = 16              # plans kept per effect (a host alternating inputs or sizes)
+
+
+class _Unknown:
+    def __repr__(self) -> str:
+        return "<unknown>"
+
+
+UNKNOWN = _Unknown()
+
+
+def same_value(a: Any, b: Any) -> bool:
+    """Two parameter values are the same for a plan (numbers, tuples, lists, arrays)."""
+    if a is b:
+        return True
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        return isinstance(a, np.ndarray) and isinstance(b, np.ndarray) and a.shape == b.shape \
+            and bool(np.array_equal(a, b))
+    try:
+        return type(a) is type(b) and bool(a == b)
+    except Exception:  # noqa: BLE001 - incomparable values are different
+        return False
+
+
+class Values(dict):
+    """A LoadedEffect's host-set parameter values: a dict whose ``version`` changes with every
+    change made through it, so that an upload can tell "nothing changed" without comparing.
+    Lists and dicts may be changed in place by the host, so with one of them in it the dict is
+    not ``immutable()`` and uploads compare values instead (execution._same); numpy arrays are
+    stored read-only (render._coerce)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.version = 0
+        self._checked = -1
+        self._immutable = True
+
+    def __setitem__(self, key: str, value: Any) -> None:
+        super().__setitem__(key, value)
+        self.version += 1
+
+    def __delitem__(self, key: str) -> None:
+        super().__delitem__(key)
+        self.version += 1
+
+    def clear(self) -> None:
+        super().clear()
+        self.version += 1
+
+    def pop(self, *args: Any) -> Any:
+        self.version += 1
+        return super().pop(*args)
+
+    def popitem(self) -> tuple[Any, Any]:
+        self.version += 1
+        return super().popitem()
+
+    def setdefault(self, key: str, default: Any = None) -> Any:
+        self.version += 1
+        return super().setdefault(key, default)
+
+    def update(self, *args: Any, **kw: Any) -> None:
+        super().update(*args, **kw)
+        self.version += 1
+
+    def __ior__(self, other: Any) -> "Values":  # type: ignore[override,misc]
+        self.update(other)
+        return self
+
+    def immutable(self) -> bool:
+        if self._checked != self.version:
+            self._immutable = not any(isinstance(v, (list, dict)) or
+                                      (isinstance(v, np.ndarray) and v.flags.writeable)
+                                      for v in self.values())
+            self._checked = self.version
+        return self._immutable
+
+
+@dataclass(slots=True)
+class FramePlan:
+    ops: list[Op]
+    reads: list[tuple[str, Any]]            # parameters the script read, and their values
+    draws: int = 0
+    clears: int = 0
+    masked_clears: int = 0
+    passes: int = 0
+    replays: int = 0
+
+    def valid(self, ex: "Execution") -> bool:
+        for name, value in self.reads:
+            if not same_value(ex.read_param(name), value):
+                return False
+        return True
+
+    def replay(self, ex: "Execution") -> None:
+        for fn, args in self.ops:
+            fn(ex, *args)
+        c = ex.rt.counters
+        c.draws += self.draws
+        c.clears += self.clears
+        c.masked_clears += self.masked_clears
+        s = ex.stats
+        s.passes += self.passes
+        s.draws += self.draws
+        s.clears += self.clears
+        self.replays += 1
+
+
+@dataclass(slots=True)
+class Recorder:
+    """Collects a FramePlan while a frame is interpreted (GLState.recorder, Execution.recorder)."""
+    ops: list[Op] = field(default_factory=list)
+    reads: list[tuple[str, Any]] = field(default_factory=list)
+    written: set[str] = field(default_factory=set)
+    # key -> the value the frame last asked for (UNKNOWN / absent: could be anything)
+    known: dict[Any, Any] = field(default_factory=dict)
+    opaque_depth: int = 0
+    draws: int = 0
+    clears: int = 0
+    masked_clears: int = 0
+    passes: int = 0
+
+    # --- from GLState ----------------------------------------------------------------------
+    def request(self, key: Any, value: Any) -> None:
+        """A state request (GLState.set); texture and sampler requests may switch the active
+        unit on the way (GLState._set_raw / _query), so that is unknown afterwards."""
+        if self.opaque_depth == 0 and self.known.get(key, UNKNOWN) != value:
+            self.ops.append(_state_op(key, value))
+        self.known[key] = value
+        if isinstance(key, tuple) and key[0] in ("tex", "smp"):
+            self.known["active_texture"] = UNKNOWN
+
+    def forget(self, key: Any) -> None:
+        self.known[key] = UNKNOWN
+
+    def forget_all(self) -> None:
+        self.known.clear()
+
+    # --- from Execution --------------------------------------------------------------------
+    def op(self, fn: Callable[..., None], *args: Any) -> None:
+        self.ops.append((fn, args))
+
+    @contextlib.contextmanager
+    def opaque(self) -> Iterator[None]:
+        """Work replayed as one op: its state requests are tracked, not recorded."""
+        self.opaque_depth += 1
+        try:
+            yield
+        finally:
+            self.opaque_depth -= 1
+
+    def read(self, name: str, value: Any) -> None:
+        if name not in self.written:
+            self.reads.append((name, value))
+
+    def finish(self) -> FramePlan:
+        return FramePlan(self.ops, self.reads, self.draws, self.clears, self.masked_clears,
+                         self.passes)
+
+
+# ---- ops: each is fn(ex, *args) ------------------------------------------------------------
+
+def _set(ex: "Execution", key: Any, value: Any) -> None:
+    ex.rt.state.set(key, value)
+
+
+def _fbo(ex: "Execution", glo: int) -> None:
+    ex.rt.state.bind_framebuffer(glo)
+
+
+def _tex(ex: "Execution", unit: int, target: int, glo: int) -> None:
+    ex.rt.state.bind_texture(unit, target, glo)
+
+
+def _smp(ex: "Execution", unit: int, glo: int) -> None:
+    ex.rt.state.bind_sampler(unit, glo)
+
+
+def _state_op(key: Any, value: Any) -> Op:
+    if key == "fbo" and value[0] == value[1]:
+        return (_fbo, (value[0],))
+    if isinstance(key, tuple) and key[0] == "tex":
+        return (_tex, (key[1], key[2], value))
+    if isinstance(key, tuple) and key[0] == "smp":
+        return (_smp, (key[1], value))
+    return (_set, (key, value))
+
+
+def call(ex: "Execution", fn: Callable[..., None], *args: Any) -> None:
+    """An op that is a plain call (a GL clear)."""
+    fn(*args)
+
+
+__all__ = ["FramePlan", "Recorder", "Values", "same_value", "call", "MAX_PLANS", "UNKNOWN"]

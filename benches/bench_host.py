@@ -3,9 +3,11 @@
 Two workloads, each at 1920x1080 and 3840x2160, drawn into a host texture every frame:
 - **bloom**: ``samples/bloom.fx`` through ``tech.render_to(dest, input=scene_texture)``, and a
   hand-written moderngl bloom with the same passes, taps, formats and clears: the scene copied
-  into ScnMap (A8R8G8B8, cleared with its D24 depth buffer first, as the technique's script
-  does), bright pass into a quarter-size RGBA8 target, 7-tap horizontal and vertical blurs
-  between two quarter-size targets, composite into the destination; bilinear clamped samplers.
+  into ScnMap (A8R8G8B8, cleared with its depth buffer first, as the technique's script does;
+  DEPTH24 on both sides: the effect's D24S8 gets no stencil plane, no pass uses stencil),
+  bright pass into a quarter-size RGBA8 target, 7-tap horizontal and vertical blurs between two
+  quarter-size targets (two programs, the texel step computed per pixel from the viewport size,
+  as the effect's BloomBlurPS), composite into the destination; bilinear clamped samplers.
 - **phong**: ``samples/phong.fx`` on the Utah teapot (``render_to(fbo, mesh="teapot")``) and a
   hand-written per-pixel Phong with the same vertex and pixel formulas, the same mesh buffers,
   depth test, clear and back-face culling.
@@ -13,8 +15,9 @@ Two workloads, each at 1920x1080 and 3840x2160, drawn into a host texture every 
 Per frame: GPU time (a GL_TIME_ELAPSED query around the frame), wall time (the frame's calls
 plus ``glFinish``) and the time of the calls alone (Python plus the driver's command building:
 what a GPU-bound frame hides and a fast GPU exposes), medians over the frames after two warm-up frames; the runtime's counters
-(draws, clears, GL state changes, glGet queries) next to the hand-written code's own count of
-the same calls. Prints a Markdown table (benches/README.md has one).
+(draws, clears, GL state changes, glGet queries, SAS script commands interpreted, masked
+depth-stencil clears) next to the hand-written code's own count of the same calls. Prints a
+Markdown table (benches/README.md has one).
 
     .venv/bin/python benches/bench_host.py [--frames N] [--sizes 1920x1080,3840x2160]
 """
@@ -58,10 +61,13 @@ void main() {
     float y = dot(c, vec3(0.299, 0.587, 0.114));
     o = vec4(c * clamp((y - threshold) / (1.0 - threshold), 0.0, 1.0), 1.0);
 }"""
+# As bloom.fx's BloomBlurPS: the step from the viewport size per pixel, the direction a
+# constant of each of the two programs (the effect compiles BlurH and BlurV separately).
 BLUR_FS = """#version 330
-uniform sampler2D src; uniform vec2 step_; in vec2 uv; out vec4 o;
+uniform sampler2D src; uniform vec2 vps; in vec2 uv; out vec4 o;
 const float w[7] = float[7](0.05, 0.1, 0.2, 0.3, 0.2, 0.1, 0.05);
 void main() {
+    vec2 step_ = vec2(DIR) / (vps * 0.25);
     vec4 s = vec4(0.0);
     for (int i = 0; i < 7; i++) s += w[i] * texture(src, uv + float(i - 3) * step_);
     o = s;
@@ -145,23 +151,26 @@ class HandBloom:
         self.ctx, self.size, self.q, self.scene = ctx, size, q, scene
         self.count = Count()
         self.scn = ctx.texture(size, 4)
-        # The effect's DepthBuffer is D24S8; moderngl makes (and attaches) only DEPTH24
-        # depth textures, so the hand-written one clears a depth buffer without stencil.
+        # DEPTH24, as the runtime allocates the effect's D24S8 DepthBuffer: no pass of
+        # bloom.fx enables stencil, so it gets no stencil plane (fxc/runtime/targets.py).
         self.depth = ctx.depth_texture(size)
         self.b1, self.b2 = ctx.texture(q, 4), ctx.texture(q, 4)
         self.f_scn = ctx.framebuffer([self.scn], self.depth)
         self.f_b1, self.f_b2 = ctx.framebuffer([self.b1]), ctx.framebuffer([self.b2])
         self.f_dest = ctx.framebuffer([dest])
         prog = lambda fs: ctx.program(vertex_shader=QUAD_VS, fragment_shader=fs)  # noqa: E731
-        self.copy, self.bright, self.blur, self.comp = (prog(COPY_FS), prog(BRIGHT_FS),
-                                                        prog(BLUR_FS), prog(COMPOSITE_FS))
-        self.vaos = {p: ctx.vertex_array(p, []) for p in (self.copy, self.bright, self.blur,
-                                                           self.comp)}
+        self.copy, self.bright, self.comp = prog(COPY_FS), prog(BRIGHT_FS), prog(COMPOSITE_FS)
+        self.blur_h = prog(BLUR_FS.replace("DIR", "1.0, 0.0"))
+        self.blur_v = prog(BLUR_FS.replace("DIR", "0.0, 1.0"))
+        self.vaos = {p: ctx.vertex_array(p, []) for p in (self.copy, self.bright, self.blur_h,
+                                                           self.blur_v, self.comp)}
         self.smp = ctx.sampler(filter=(moderngl.LINEAR, moderngl.LINEAR), repeat_x=False,
                                repeat_y=False)
         self.bright["threshold"].value = 0.7
         self.comp["scene_k"].value, self.comp["bloom_k"].value = 0.8, 1.0
         self.comp["scn"].value, self.comp["bloom"].value = 0, 1
+        for b in (self.blur_h, self.blur_v):
+            b["vps"].value = (float(w), float(h))
 
     def _pass(self, fbo: moderngl.Framebuffer, prog: moderngl.Program,
               texs: list[moderngl.Texture]) -> None:
@@ -185,10 +194,8 @@ class HandBloom:
         c.clears += 2
         self._pass(self.f_scn, self.copy, [self.scene])    # ScriptExternal: the host's scene
         self._pass(self.f_b1, self.bright, [self.scn])
-        self.blur["step_"].value = (1.0 / self.q[0], 0.0)
-        self._pass(self.f_b2, self.blur, [self.b1])
-        self.blur["step_"].value = (0.0, 1.0 / self.q[1])
-        self._pass(self.f_b1, self.blur, [self.b2])
+        self._pass(self.f_b2, self.blur_h, [self.b1])
+        self._pass(self.f_b1, self.blur_v, [self.b2])
         self._pass(self.f_dest, self.comp, [self.scn, self.b1])
 
 
@@ -289,7 +296,8 @@ def row(name: str, size: tuple[int, int], rt: Result, hand: Result, counts: dict
     return (f"| {name} | {size[0]}x{size[1]} | {g_rt:.2f} | {g_h:.2f} | {g_rt / g_h:.3f} | "
             f"{w_rt:.2f} | {w_h:.2f} | {w_rt / w_h:.3f} | {i_rt:.2f} / {i_h:.2f} | "
             f"{counts['draws']} / {hc.draws // n} | "
-            f"{counts['clears']} / {hc.clears // n} | {counts['state_changes']} / "
+            f"{counts['clears']} ({counts['masked_clears']} masked) / {hc.clears // n} | "
+            f"{counts['script_commands']} | {counts['state_changes']} / "
             f"{hc.state_changes // n} | {counts['queries']} | {counts['uniform_uploads']} | "
             f"{counts['textures_allocated']} | {diff} |")
 
@@ -310,9 +318,9 @@ def main(argv: list[str]) -> int:
               f"frames; restore_state={not args.no_restore}\n")
         print("| workload | size | GPU ms fxc | GPU ms hand | GPU ratio | wall ms fxc | "
               "wall ms hand | wall ratio | calls ms fxc/hand | draws fxc/hand | clears fxc/hand | "
-              "state changes fxc/hand | glGet/frame | uniform uploads/frame | "
+              "script cmds/frame | state changes fxc/hand | glGet/frame | uniform uploads/frame | "
               "allocations/frame | max |diff| (8-bit) |")
-        print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+        print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
         for s in args.sizes.split(","):
             w, _, h = s.partition("x")
             for r in run_size(ctx, rt, (int(w), int(h)), args.frames):

@@ -259,7 +259,9 @@ class Execution:
         plans.pop(key, None)
         if len(plans) >= MAX_PLANS:
             del plans[next(iter(plans))]
-        plans[key] = rec.finish()
+        plan = plans[key] = rec.finish()
+        plan.keep = (self.frame_color, self.frame_depth, self.input_tex,
+                     *(i.mesh for i in self.items), *(i.mesh for i in self.scene_items))
         self.rt.counters.plans_recorded += 1
 
     @property
@@ -484,15 +486,14 @@ class Execution:
         """Write the program's uniforms for a draw into a target of ``viewport``. ``slot``: the
         plan op doing it (plan.py); when that op wrote them last and nothing they depend on
         changed (the host's values, the frame's matrices/eye/lights/viewport, its time if a
-        uniform reads it), nothing is evaluated. Values that are lists (a host may change one in
-        place) are always evaluated."""
+        uniform reads it), nothing is evaluated; where plan.Values.state cannot tell, all is."""
         key = None
         if slot is not None:
-            values = self.fx.values
-            if values.immutable():
+            values = self.fx.values.state()
+            if values is not None:
                 if prog.uses_time is None:
                     prog.uses_time = _uses_time(self.fx, prog)
-                key = (values.version, self.frame_key,
+                key = (values, self.frame_key,
                        (self.frame.time, self.frame.elapsed) if prog.uses_time else None)
                 if prog.owner is slot and prog.owner_key == key:
                     return

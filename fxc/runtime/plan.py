@@ -64,15 +64,17 @@ def same_value(a: Any, b: Any) -> bool:
 class Values(dict):
     """A LoadedEffect's host-set parameter values: a dict whose ``version`` changes with every
     change made through it, so that an upload can tell "nothing changed" without comparing.
-    Lists and dicts may be changed in place by the host, so with one of them in it the dict is
-    not ``immutable()`` and uploads compare values instead (execution._same); numpy arrays are
-    stored read-only (render._coerce)."""
+    A host may change a list it set in place, so ``state()`` adds a copy of each list of
+    numbers; a dict, a nested list or a writable array cannot be summed up that way (None:
+    uploads evaluate everything). numpy arrays set through ``set`` are stored read-only
+    (render._coerce)."""
 
     def __init__(self) -> None:
         super().__init__()
         self.version = 0
         self._checked = -1
         self._immutable = True
+        self._lists: list[tuple[str, list]] = []
 
     def __setitem__(self, key: str, value: Any) -> None:
         super().__setitem__(key, value)
@@ -106,13 +108,24 @@ class Values(dict):
         self.update(other)
         return self
 
-    def immutable(self) -> bool:
+    def state(self) -> tuple | None:
+        """What the uniform values taken from here depend on: (version, copies of the lists),
+        or None when some value could change unseen (see the class docstring)."""
         if self._checked != self.version:
-            self._immutable = not any(isinstance(v, (list, dict)) or
-                                      (isinstance(v, np.ndarray) and v.flags.writeable)
-                                      for v in self.values())
+            self._lists = []
+            self._immutable = True
+            for k, v in self.items():
+                if isinstance(v, list) and all(isinstance(x, (int, float)) for x in v):
+                    self._lists.append((k, v))
+                elif isinstance(v, (list, dict)) or (isinstance(v, np.ndarray)
+                                                     and v.flags.writeable):
+                    self._immutable = False
             self._checked = self.version
-        return self._immutable
+        if not self._immutable:
+            return None
+        if not self._lists:
+            return (self.version,)
+        return (self.version, *(tuple(v) for _, v in self._lists))
 
 
 @dataclass(slots=True)
@@ -124,6 +137,9 @@ class FramePlan:
     masked_clears: int = 0
     passes: int = 0
     replays: int = 0
+    # The objects the plan's key names by id (destination, input, meshes): held, so that no
+    # other object can take one of their ids while the plan exists.
+    keep: tuple = ()
 
     def valid(self, ex: "Execution") -> bool:
         for name, value in self.reads:

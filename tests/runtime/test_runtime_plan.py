@@ -224,3 +224,26 @@ def test_an_effect_that_uses_stencil_keeps_the_plane_and_its_depth_clear_keeps_s
         want = np.broadcast_to(np.array([0.25, 0.5, 0.75, 1.0], np.float32), (8, 8, 4))
         assert np.array_equal(read(out), want)
     assert fx._targets is not None and fx._targets.depth["DS"].fmt.stencil
+
+
+def test_a_list_the_host_changes_in_place_is_uploaded_on_a_replayed_frame(host):
+    """fx.set keeps a list as given; a host that changes it in place between frames gets the
+    new value drawn (the upload's key holds a copy of each list), and an unchanged list
+    uploads nothing."""
+    ctx = host
+    rt = Runtime(ctx=ctx)
+    fx, tech, scene, scene_tex, out = tint_setup(ctx, rt)
+    gain = [1.0, 1.0, 1.0, 1.0]
+    fx.set("Gain", gain)
+    for _ in range(2):
+        tech.render_to(out, input=scene_tex)
+    before = rt.counters.snapshot()
+    tech.render_to(out, input=scene_tex)
+    assert rt.counters.since(before).uniform_uploads == 0
+    gain[0] = 0.5                                       # in place, no set()
+    before = rt.counters.snapshot()
+    tech.render_to(out, input=scene_tex)
+    d = rt.counters.since(before)
+    assert d.uniform_uploads == 1 and d.plans_recorded == 0
+    want = scene * np.array([0.5, 1.0, 1.0, 1.0], np.float32) + OFFSET
+    assert np.abs(read(out) - want).max() <= F32

@@ -63,7 +63,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -670,8 +670,12 @@ def reference_technique(effect: Any, technique: str | None, *, size: tuple[int, 
                         mesh: str | Mesh | None = None, frame: Frame | None = None,
                         clear: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0),
                         back_format: str = "A8R8G8B8", time: float = 0.0,
-                        precision: str = "float64") -> TechniqueReference:
-    """Run ``technique`` of ``effect`` in float64 (see the module docstring)."""
+                        precision: str = "float64",
+                        on_frame: Callable[[int, TechniqueReference], None] | None = None
+                        ) -> TechniqueReference:
+    """Run ``technique`` of ``effect`` in float64 (see the module docstring). ``on_frame``:
+    called after each of the ``frames`` with its number (1-based) and the reference as it
+    stands then (its own copies: the error of a feedback effect frame by frame)."""
     src = _source(effect)
     eff = src.effect
     for k, val in (params or {}).items():
@@ -702,7 +706,7 @@ def reference_technique(effect: Any, technique: str | None, *, size: tuple[int, 
         raise ValueError("precision must be 'float64', 'float32' or 'float16'")
     run = _Run(src, tech, size, frame, [_Item(mesh, frame.world)], inp, emulate_formats, back,
                warnings, notes, precision)
-    for _ in range(max(1, int(frames))):
+    for frame_no in range(1, max(1, int(frames)) + 1):
         run.passes, run.pass_uncertain, run.pass_targets = [], [], []
         back.data[...] = store(np.array(clear, np.float64), fmt, emulate_formats)[None, None, :]
         back.uncertain = np.zeros(back.data.shape[:2], bool)
@@ -712,7 +716,13 @@ def reference_technique(effect: Any, technique: str | None, *, size: tuple[int, 
         d = run.bound_depth()
         d.data[...] = 1.0
         ScriptInterpreter(eff, tech, run, warnings).run()
+        if on_frame is not None:
+            on_frame(frame_no, _snapshot(run, back, fmt, emulate_formats))
+    return _snapshot(run, back, fmt, emulate_formats)
+
+
+def _snapshot(run: _Run, back: _Target, fmt: FormatInfo, emulate: bool) -> TechniqueReference:
     assert back.uncertain is not None
-    return TechniqueReference(readback(back.data, fmt), run.passes, tech.name, size,
-                              emulate_formats, back.uncertain.copy(), run.pass_uncertain,
-                              run.pass_targets, notes, warnings.messages)
+    return TechniqueReference(readback(back.data, fmt), list(run.passes), run.technique.name,
+                              run.size, emulate, back.uncertain.copy(), list(run.pass_uncertain),
+                              list(run.pass_targets), list(run.notes), list(run.warnings.messages))

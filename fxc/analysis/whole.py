@@ -100,18 +100,45 @@ def _from_scene(path: str) -> _Setup:
     return s
 
 
-def whole_accuracy(path: str, technique: str | None, *, size: tuple[int, int] | None = None,
-                   params: dict[str, Any] | None = None, input: np.ndarray | None = None,
-                   threshold: float = 2.0 / 255.0, gpu: bool | None = None,
-                   defines: dict[str, str] | None = None, include_dirs: tuple[str, ...] = (),
-                   frames: int = 1) -> WholeReport:
+@dataclass(slots=True)
+class Prepared:
+    """A technique loaded on the GPU path with what its reference needs (one setup for
+    ``whole_accuracy`` and ``fxc.analysis.rounds``)."""
+    rt: Any                                   # fxc.runtime.Runtime
+    fx: Any                                   # its LoadedEffect, parameter values set
+    technique: str
+    size: tuple[int, int]
+    input: np.ndarray | None
+    mesh: Any
+    clear: tuple[float, float, float, float]
+    setup: _Setup
+
+    def frame(self) -> Any:
+        """A fresh frame (camera, world, lights) as the scene sets it up; None: the default."""
+        sc = self.setup.scene
+        if sc is None:
+            return None
+        f = sc.frame(self.size)
+        if self.setup.world is not None:
+            f.world = self.setup.world
+        return f
+
+    def ref_kw(self) -> dict[str, Any]:
+        return {"size": self.size, "input": self.input, "mesh": self.mesh, "clear": self.clear}
+
+
+def prepare(path: str, technique: str | None, *, size: tuple[int, int] | None = None,
+            params: dict[str, Any] | None = None, input: np.ndarray | None = None,
+            gpu: bool | None = None, defines: dict[str, str] | None = None,
+            include_dirs: tuple[str, ...] = (), rt: Any = None) -> Prepared:
     """``path``: an effect, or a TOML scene (its first object or post effect, as the scene
-    sets it up: technique, parameters, mesh, camera, clear colour, input image)."""
+    sets it up: technique, parameters, mesh, camera, clear colour, input image). ``rt``: a
+    ``Runtime`` to load it in (default a new one on ``gpu``'s device)."""
     from fxc.runtime import Runtime
     setup = _from_scene(path) if path.lower().endswith(".toml") else \
         _Setup(path, None, {}, None)
     size = size or setup.size or (256, 256)
-    rt = Runtime(gpu)
+    rt = rt if rt is not None else Runtime(gpu)
     fx = rt.load(setup.effect, defines=defines, include_dirs=include_dirs)
     for k, v in {**setup.params, **(params or {})}.items():
         fx.set(k, v)
@@ -120,29 +147,17 @@ def whole_accuracy(path: str, technique: str | None, *, size: tuple[int, int] | 
     if input is None and fx.is_post:
         input = default_input(setup.effect, size)
     sc = setup.scene
-
-    def frame() -> Any:
-        if sc is None:
-            return None
-        f = sc.frame(size)
-        if setup.world is not None:
-            f.world = setup.world
-        return f
     mesh = rt.mesh(setup.mesh, sc.base_dir) if setup.mesh else None
     clear: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
     if sc is not None and setup.mesh:
         clear = (float(sc.clear[0]), float(sc.clear[1]), float(sc.clear[2]), float(sc.clear[3]))
-    run = fx.technique(tech.name)
-    gpu_passes: list[tuple[str, np.ndarray]] = []
-    f_gpu = frame()
-    for i in range(max(1, frames)):
-        gpu_passes.clear()
-        image = run.render(size=size, input=input, passes=gpu_passes, mesh=mesh, frame=f_gpu,
-                           clear=clear)
-    kw: dict[str, Any] = {"size": size, "input": input, "frames": frames, "mesh": mesh,
-                          "clear": clear}
-    ideal = reference_technique(fx, tech.name, frame=frame(), **kw)
-    emu = reference_technique(fx, tech.name, frame=frame(), emulate_formats=True, **kw)
+    return Prepared(rt, fx, tech.name, size, input, mesh, clear, setup)
+
+
+def report(pr: Prepared, image: np.ndarray, gpu_passes: list[tuple[str, np.ndarray]],
+           ideal: Any, emu: Any, threshold: float) -> WholeReport:
+    """The three comparisons and the per-pass table of one GPU image and its two references
+    (ideal targets, emulated formats)."""
     total = compare(image, ideal, threshold, gpu_passes=gpu_passes)
     arith = compare(image, emu, threshold, gpu_passes=gpu_passes)
     formats = compare(emu.image, ideal, threshold, gpu_passes=emu.passes)
@@ -156,8 +171,31 @@ def whole_accuracy(path: str, technique: str | None, *, size: tuple[int, int] | 
                 p = cmp.passes[i]
                 row[key] = {"max_abs": p["max_abs"], "psnr": p["psnr"]}
         passes.append(row)
-    notes = list(dict.fromkeys(setup.notes + ideal.notes + ideal.warnings))
+    notes = list(dict.fromkeys(pr.setup.notes + ideal.notes + ideal.warnings))
     if len(gpu_passes) != len(ideal.passes):
         notes.append(f"the GPU ran {len(gpu_passes)} passes, the reference {len(ideal.passes)}")
-    return WholeReport(setup.effect, tech.name, rt.renderer, size, threshold, total, formats, arith,
-                       passes, total.first_pass_over, arith.first_pass_over, notes)
+    return WholeReport(pr.setup.effect, pr.technique, pr.rt.renderer, pr.size, threshold, total,
+                       formats, arith, passes, total.first_pass_over, arith.first_pass_over,
+                       notes)
+
+
+def whole_accuracy(path: str, technique: str | None, *, size: tuple[int, int] | None = None,
+                   params: dict[str, Any] | None = None, input: np.ndarray | None = None,
+                   threshold: float = 2.0 / 255.0, gpu: bool | None = None,
+                   defines: dict[str, str] | None = None, include_dirs: tuple[str, ...] = (),
+                   frames: int = 1) -> WholeReport:
+    """``path``: an effect, or a TOML scene (its first object or post effect, as the scene
+    sets it up: technique, parameters, mesh, camera, clear colour, input image)."""
+    pr = prepare(path, technique, size=size, params=params, input=input, gpu=gpu,
+                 defines=defines, include_dirs=include_dirs)
+    run = pr.fx.technique(pr.technique)
+    gpu_passes: list[tuple[str, np.ndarray]] = []
+    f_gpu = pr.frame()
+    for _ in range(max(1, frames)):
+        gpu_passes.clear()
+        image = run.render(size=pr.size, input=pr.input, passes=gpu_passes, mesh=pr.mesh,
+                           frame=f_gpu, clear=pr.clear)
+    kw = {**pr.ref_kw(), "frames": frames}
+    ideal = reference_technique(pr.fx, pr.technique, frame=pr.frame(), **kw)
+    emu = reference_technique(pr.fx, pr.technique, frame=pr.frame(), emulate_formats=True, **kw)
+    return report(pr, image, gpu_passes, ideal, emu, threshold)

@@ -232,6 +232,12 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     p.add_argument("--input", dest="input_image", help="--whole: the input image of a post "
                    "effect (default: the samples' test image, else a gradient)")
     p.add_argument("--frames", type=int, default=1, help="--whole: frames rendered first")
+    p.add_argument("--rounds", type=int, metavar="N",
+                   help="--whole per round count 1..N: the script's LoopByCount parameter set "
+                        "to 1..N, or frames 1..N of one run (feedback targets); implies --whole")
+    p.add_argument("--rounds-of", dest="rounds_of", metavar="frames|PARAM",
+                   help="--rounds: what a round is (default: the script's one LoopByCount "
+                        "parameter, else frames)")
     _device(p)
     _common(p)
 

@@ -14,6 +14,8 @@ Output: a rich table on stdout (or, with ``--json``, the report's ``to_json()``)
         (fxc/analysis/whole.py): one row each for total error (ideal float64 targets), the
         part the target formats cause (emulated vs ideal) and the part float32 arithmetic
         adds (GPU vs emulated); then one row per pass and the first pass over --threshold.
+        ``--rounds N`` (fxc/analysis/rounds.py): the same three errors, one row per round
+        count 1..N (a LoopByCount parameter, or frames), and the first round over --threshold.
 Exit status: stability 0 (it is a report), 1 with ``--strict`` when issues or losses were found;
 accuracy 0, or 1 when the check is not available (the reason is printed).
 """
@@ -208,6 +210,8 @@ def _size(text: str | None) -> tuple[int, int]:
 
 
 def accuracy(args: Any) -> int:
+    if getattr(args, "rounds", None) is not None:
+        return rounds(args)
     if getattr(args, "whole", False):
         return whole(args)
     gpu = True if args.gpu else (False if args.cpu else None)
@@ -258,15 +262,60 @@ def _err(c: Any) -> tuple[str, str, str]:
     return f"{c.max_abs:.3g}", f"{c.psnr:.1f}", worst
 
 
-def whole(args: Any) -> int:
-    from fxc.analysis.whole import whole_accuracy
-    from fxc.cli.render import _pairs, _size as render_size
+def _whole_inputs(args: Any) -> tuple[bool | None, Any, dict[str, Any]]:
+    """--gpu/--cpu, --input and --set of ``accuracy --whole`` and ``--rounds``."""
+    from fxc.cli.render import _pairs
     gpu = True if args.gpu else (False if args.cpu else None)
     image = None
     if args.input_image:
         from fxc.runtime.textures import read_image
         image = read_image(args.input_image).faces[0][0]
-    params = _pairs(args.set, "--set")
+    return gpu, image, _pairs(args.set, "--set")
+
+
+def rounds(args: Any) -> int:
+    from fxc.analysis.rounds import rounds_accuracy
+    from fxc.cli.render import _size as render_size
+    gpu, image, params = _whole_inputs(args)
+    try:
+        rep = rounds_accuracy(args.file, args.technique, args.rounds, by=args.rounds_of,
+                              size=render_size(args.size), params=params, input=image,
+                              threshold=args.threshold, gpu=gpu,
+                              defines=parse_defines(args.defines),
+                              include_dirs=tuple(args.include_dirs))
+    except FxcError:
+        raise
+    except RuntimeError as e:  # no GL context
+        print(f"fxc accuracy: not available: {type(e).__name__}: {e}", file=sys.stderr)
+        return 1
+    if args.json:
+        print(json.dumps(rep.to_json(), indent=2))
+        return 0
+    from rich.table import Table
+    con = _console()
+    what = "frames" if rep.by == "frames" else f"LoopByCount={rep.by}"
+    table = Table(title=f"{rep.path} technique {rep.technique} on {rep.device}, "
+                        f"{rep.size[0]}x{rep.size[1]}: final image against float64 per round "
+                        f"({what}): max abs / PSNR dB")
+    for col in ("round", "total (GPU vs ideal)", "target formats (emulated vs ideal)",
+                "float32 arithmetic (GPU vs emulated)", "worst pixel (total)"):
+        table.add_column(col, overflow="fold")
+    for r in rep.rounds:
+        cells = [f"{_err(c)[0]} / {_err(c)[1]}" for c in (r.total, r.formats, r.arithmetic)]
+        w = r.total.worst
+        table.add_row(str(r.k), *cells, f"({w['x']}, {w['y']})" if w else "")
+    con.print(table)
+    over = rep.first_round_over
+    con.print(f"first round over {rep.threshold:.3g}: {over if over is not None else 'none'}")
+    for n in rep.notes:
+        con.print(f"  note: {n}")
+    return 0
+
+
+def whole(args: Any) -> int:
+    from fxc.analysis.whole import whole_accuracy
+    from fxc.cli.render import _size as render_size
+    gpu, image, params = _whole_inputs(args)
     try:
         rep = whole_accuracy(args.file, args.technique, size=render_size(args.size),
                              params=params, input=image, threshold=args.threshold, gpu=gpu,

@@ -88,7 +88,7 @@ def test_a_half_float_policy_is_the_whole_shader():
     assert it.dtype("int") is np.int64
 
 
-def test_tradeoff_half_variant_shows_the_fp16_error_and_float_shows_none(planted):
+def test_tradeoff_half_variant_shows_the_fp16_error_and_float_shows_none(planted, capsys):
     needs.gl_context()
     rep = T.tradeoff(str(planted), ["precision=float,half"], technique="T", reps=1,
                      size=(SIZE, SIZE))
@@ -105,3 +105,10 @@ def test_tradeoff_half_variant_shows_the_fp16_error_and_float_shows_none(planted
     assert by["float"].ref_max_abs == 0 and by["float"].ref_rms == 0
     assert by["float"].max_abs < 1e-6
     assert any(n.startswith("ref err:") for n in rep.notes)
+    # the table shows the two columns, the half row with its fp16 error
+    from fxc.cli.tradeoff import print_table
+    print_table(rep)
+    out = capsys.readouterr().out
+    assert "ref max" in out and "ref RMS" in out
+    half_line = next(line for line in out.splitlines() if "precision=half" in line)
+    assert f"{by['half'].ref_max_abs:.3g}" in half_line

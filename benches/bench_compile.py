@@ -56,18 +56,29 @@ def _cpu() -> float:
     return (ru.ru_utime + ru.ru_stime) * 1000.0
 
 
-def timed(cmd: list[str], repeats: int, env: dict[str, str]) -> tuple[float, float]:
+def timed(cmd: list[str], repeats: int, env: dict[str, str],
+          cwd: str | None = None) -> tuple[float, float]:
     """(median wall ms, median CPU ms of the process and its tools) of ``repeats`` runs of
     ``cmd``; a failing run is an error. CPU time is what a loaded machine inflates least."""
-    walls, cpus = [], []
+    return timed_ab([(cmd, env, cwd)], repeats)[0]
+
+
+def timed_ab(runs: list[tuple[list[str], dict[str, str], str | None]], repeats: int
+             ) -> list[tuple[float, float]]:
+    """``timed`` of several commands, their runs interleaved (a b a b ...) so that the load of
+    the moment falls on each alike: how ``--baseline`` compares two trees."""
+    walls: list[list[float]] = [[] for _ in runs]
+    cpus: list[list[float]] = [[] for _ in runs]
     for _ in range(repeats):
-        t, c = time.perf_counter(), _cpu()
-        r = subprocess.run(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-        walls.append((time.perf_counter() - t) * 1000.0)
-        cpus.append(_cpu() - c)
-        if r.returncode != 0:
-            raise RuntimeError(f"{' '.join(cmd)} failed: {r.stderr.decode()[-400:]}")
-    return statistics.median(walls), statistics.median(cpus)
+        for i, (cmd, env, cwd) in enumerate(runs):
+            t, c = time.perf_counter(), _cpu()
+            r = subprocess.run(cmd, env=env, cwd=cwd, stdout=subprocess.DEVNULL,
+                               stderr=subprocess.PIPE)
+            walls[i].append((time.perf_counter() - t) * 1000.0)
+            cpus[i].append(_cpu() - c)
+            if r.returncode != 0:
+                raise RuntimeError(f"{' '.join(cmd)} failed: {r.stderr.decode()[-400:]}")
+    return [(statistics.median(w), statistics.median(c)) for w, c in zip(walls, cpus)]
 
 
 def glslang_entries(path: pathlib.Path) -> tuple[str, list[tuple[str, str]]]:
@@ -122,6 +133,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("effects", nargs="*", help="effects to time (default: samples/*.fx)")
     ap.add_argument("--repeats", type=int, default=5, help="processes per measurement")
     ap.add_argument("--quick", action="store_true", help="1 repeat, first 2 samples")
+    ap.add_argument("--baseline", metavar="TREE",
+                    help="also time the fxc of TREE (a checkout of an earlier commit), each run "
+                    "interleaved with this tree's: the 'before' columns")
+    ap.add_argument("--baseline-python", metavar="PY",
+                    help="the interpreter for --baseline (default: TREE/.venv/bin/python); "
+                    "`python -m fxc` run in TREE imports TREE's fxc")
     args = ap.parse_args(argv)
     paths = [pathlib.Path(p) for p in args.effects] or sorted((ROOT / "samples").glob("*.fx"))
     repeats = args.repeats
@@ -133,20 +150,43 @@ def main(argv: list[str] | None = None) -> int:
     start = time.perf_counter()
     load_before = os.getloadavg()
     rows, ratios, hits, glsl_small = [], [], [], []
+    before: list[tuple[str, float, float, float]] = []     # effect, CPU ms glsl, spirv, hit
+    base: tuple[list[str], dict[str, str], str] | None = None
+    if args.baseline:
+        tree = os.path.abspath(args.baseline)
+        py = args.baseline_python or os.path.join(tree, ".venv", "bin", "python")
+        base = ([py, "-m", "fxc"], dict(env, FXC_CACHE_DIR=os.path.join(work, "cache-base")),
+                tree)
+
+    def ab(fxc_args: list[str], n: int) -> tuple[tuple[float, float], tuple[float, float]]:
+        """(this tree, the baseline ((0, 0) without one)) of ``fxc fxc_args``."""
+        runs = [([*FXC, *fxc_args], env, None)]
+        if base is not None:
+            runs.append(([*base[0], *[a.replace(work, work + "/base") for a in fxc_args]],
+                         base[1], base[2]))
+        got = timed_ab(runs, n)
+        return got[0], (got[1] if base is not None else (0.0, 0.0))
+
     try:
         # the parser table is built once (like any first run after an install), not timed
-        subprocess.run([*FXC, "compile", str(paths[0]), "--all", "-o",
-                        os.path.join(work, "warm"), "-q"], env=env, check=True)
+        warm = ["compile", str(paths[0]), "--all", "-o", os.path.join(work, "warm"), "-q"]
+        subprocess.run([*FXC, *warm], env=env, check=True)
+        if base is not None:
+            subprocess.run([*base[0], *warm[:-2], os.path.join(work, "base", "warm"), "-q"],
+                           env=base[1], cwd=base[2], check=True)
         for path in paths:
             out = os.path.join(work, path.stem)
-            glsl = timed([*FXC, "compile", str(path), "--all", "-T", "glsl330", "-o",
-                          out + ".glsl", "-q", "--no-cache"], repeats, env)
-            spirv = timed([*FXC, "compile", str(path), "--all", "-T", "spirv", "-o",
-                           out + ".spv", "-q", "--no-cache"], repeats, env)
-            subprocess.run([*FXC, "compile", str(path), "--all", "-T", "spirv", "-o",
-                            out + ".hit", "-q"], env=env, check=True)       # fill the cache
-            hit = timed([*FXC, "compile", str(path), "--all", "-T", "spirv", "-o",
-                         out + ".hit", "-q"], repeats, env)
+            glsl, b_glsl = ab(["compile", str(path), "--all", "-T", "glsl330", "-o",
+                               out + ".glsl", "-q", "--no-cache"], repeats)
+            spirv, b_spirv = ab(["compile", str(path), "--all", "-T", "spirv", "-o",
+                                 out + ".spv", "-q", "--no-cache"], repeats)
+            fill = ["compile", str(path), "--all", "-T", "spirv", "-o", out + ".hit", "-q"]
+            subprocess.run([*FXC, *fill], env=env, check=True)       # fill the cache
+            if base is not None:
+                subprocess.run([*base[0], *[a.replace(work, work + "/base") for a in fill]],
+                               env=base[1], cwd=base[2], check=True)
+            hit, b_hit = ab(fill, repeats)
+            before.append((path.name, b_glsl[1], b_spirv[1], b_hit[1]))
             cmds = glslang_cmds(path, work)
             ref = timed_all(cmds, repeats)
             eps = entry_points(pathlib.Path(out + ".spv"))
@@ -163,10 +203,10 @@ def main(argv: list[str] | None = None) -> int:
         for target in ("glsl330", "spirv"):
             bout = pathlib.Path(work) / f"batch-{target}"
             files = [str(p) for p in paths]
-            ms = timed([*FXC, "compile", *files, "-T", target, "--all", "-o", str(bout),
-                        "-q", "--no-cache"], max(1, repeats // 2), env)
+            ms, b_ms = ab(["compile", *files, "-T", target, "--all", "-o", str(bout), "-q",
+                           "--no-cache"], max(1, repeats // 2))
             n = entry_points(bout)
-            batch.append((target, ms, n))
+            batch.append((target, ms, n, b_ms))
     finally:
         shutil.rmtree(work, ignore_errors=True)
     load = os.getloadavg()
@@ -176,10 +216,11 @@ def main(argv: list[str] | None = None) -> int:
     print(table(["effect", "entry points", "fxc glsl330", "fxc spirv", "fxc spirv cache hit",
                  "glslang HLSL->SPIR-V", "spirv / glslang"], rows))
     print()
-    for target, (wall, cpu), n in batch:
+    for target, (wall, cpu), n, (_, b_cpu) in batch:
         print(f"- batch cold, one process, {len(paths)} effects -> {target}: {wall:.0f} / "
               f"{cpu:.0f} ms for {n} entry points = {wall / max(n, 1):.1f} / "
-              f"{cpu / max(n, 1):.1f} ms per entry point (goal <= 3.2)")
+              f"{cpu / max(n, 1):.1f} ms per entry point (goal <= 3.2)"
+              + (f"; baseline {b_cpu / max(n, 1):.1f} ms CPU per entry point" if base else ""))
     eps, (wall, cpu), name = min(glsl_small)
     print(f"- smallest effect ({name}, {eps} entry points) to glsl330: {wall:.0f} / {cpu:.0f} ms"
           " whole process (goal well under 300)")
@@ -192,6 +233,15 @@ def main(argv: list[str] | None = None) -> int:
     print(f"- for scale, the bare interpreter: `python -c pass` {bare[0]:.0f} / {bare[1]:.0f} ms, "
           f"`python -S -c pass` (no site, no editable-install finder) {no_site[0]:.0f} / "
           f"{no_site[1]:.0f} ms")
+    if base is not None:
+        print(f"\n### before / after, CPU ms (baseline: {args.baseline}, each run interleaved "
+              "with this tree's)\n")
+        brows = []
+        for (name, bg, bs, bh), row, h in zip(before, rows, hits):
+            g, sp = (float(row[2].split(" / ")[1]), float(row[3].split(" / ")[1]))
+            brows.append([name, f"{bg:.0f} -> {g:.0f}", f"{bs:.0f} -> {sp:.0f}",
+                          f"{bh:.0f} -> {h[1]:.0f}"])
+        print(table(["effect", "glsl330", "spirv", "spirv cache hit"], brows))
     print(f"\ntotal bench time {time.perf_counter() - start:.1f} s")
     return 0
 

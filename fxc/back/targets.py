@@ -13,7 +13,8 @@ How each target is made (the GLSL writer, fxc/emit/glsl.py, is reached through
   a std140 block, separate ``texture2D`` + ``sampler``), checked by compiling it with
   ``glslangValidator -V``; it is what the next three targets start from.
 - ``spirv``: ``glslangValidator -V --spirv-val --spirv-dis`` of the glsl450 code (one process
-  per pass compiles, validates with SPIRV-Tools and disassembles), then the
+  per pass compiles, validates with SPIRV-Tools and disassembles; read as GLSL 4.40 where that
+  holds, which halves glslang's start-up: fxc/back/tools/glslang.py ``_as_440``), then the
   vertex-outputs/fragment-inputs location check; ``StageSource.binary`` holds the module and
   ``code`` its disassembly. ``Program.resources`` is read back from the modules (set, binding,
   block layout), for glsl450 (when validated), spirv, wgsl and msl alike.

@@ -348,3 +348,74 @@ def test_naga_wgsl_round_trip_check():
     assert [x.code for x in d.items] == ["E0705"]
     assert d.items[0].message.startswith("naga (WGSL of T/P fragment): ")
     assert "nope" in d.items[0].message
+
+
+# --- SPIR-V from GLSL 4.50 compiled as 4.40 (glslang._as_440) --------------------------------
+
+def _spy_runs(monkeypatch) -> list[str]:
+    """The #version line of each glslang -V run compile_spirv_checked makes."""
+    runs: list[str] = []
+    real = glslang._run_spirv
+
+    def spy(stages, *a, **k):
+        runs.append(stages[0].code.splitlines()[0])
+        return real(stages, *a, **k)
+    monkeypatch.setattr(glslang, "_run_spirv", spy)
+    return runs
+
+
+def _checked(code: str, d: Diagnostics):
+    s = StageSource("fragment", code, "main", "ps_3_0", {11: (FX, 34)})
+    d.files[FX] = FX_TEXT
+    return glslang.compile_spirv_checked([s], d, file=FX, what="Main/P0")
+
+
+@pytest.mark.tools("glslangValidator", "spirv-val", "spirv-dis")
+def test_plain_450_code_is_compiled_once_as_440(monkeypatch):
+    runs = _spy_runs(monkeypatch)
+    d = Diagnostics()
+    got = _checked((HERE / "vk.frag").read_text(), d)
+    assert got is not None and not d.items, d.render()
+    assert runs == ["#version 440"]
+    assert "OpSource GLSL 440" in got["fragment"][1]
+    assert spirv.interface(got["fragment"][0]).inputs == {0: "vec2"}
+
+
+@pytest.mark.tools("glslangValidator", "spirv-val", "spirv-dis")
+def test_450_only_functions_are_compiled_as_written(monkeypatch):
+    runs = _spy_runs(monkeypatch)
+    code = (HERE / "vk.frag").read_text().replace("* Tint;", "* Tint + dFdxFine(v_TEXCOORD0).x;")
+    d = Diagnostics()
+    got = _checked(code, d)
+    assert got is not None and not d.items, d.render()
+    assert runs == ["#version 450"]                     # named: 4.40 not even tried
+    assert "OpSource GLSL 450" in got["fragment"][1]
+
+
+@pytest.mark.tools("glslangValidator", "spirv-val", "spirv-dis")
+def test_what_440_refuses_is_compiled_again_as_450(monkeypatch):
+    # mix() of booleans is GLSL 4.50 (no name gives it away): 4.40 fails, 4.50 compiles it
+    runs = _spy_runs(monkeypatch)
+    code = (HERE / "vk.frag").read_text().replace(
+        "* Tint;", "* Tint;\n    bvec2 b = mix(bvec2(true), bvec2(false), bvec2(true, false));"
+        "\n    if (b.x) out_COLOR0.x = 0.0;")
+    d = Diagnostics()
+    got = _checked(code, d)
+    assert got is not None and not d.items, d.render()
+    assert runs == ["#version 440", "#version 450"]
+    assert "OpSource GLSL 450" in got["fragment"][1]
+
+
+@pytest.mark.tools("glslangValidator", "spirv-val", "spirv-dis")
+def test_an_error_is_reported_once_at_the_fx_line_from_the_450_run(monkeypatch):
+    runs = _spy_runs(monkeypatch)
+    code = (HERE / "vk.frag").read_text().splitlines()
+    assert code[10].startswith("    out_COLOR0 =")
+    code[10] = "    out_COLOR0 = vec4(foo);"          # emitted line 11 -> effect.fx:34
+    d = Diagnostics()
+    assert _checked("\n".join(code) + "\n", d) is None
+    assert runs == ["#version 440", "#version 450"]
+    errs = [x for x in d.items if x.code == "E0703"]
+    assert len(errs) == 1 and "'foo' : undeclared identifier" in errs[0].message
+    assert (errs[0].origin.file, errs[0].origin.line) == (FX, 34)
+    assert "(spirv)" in errs[0].notes[0][0]

@@ -16,6 +16,7 @@ Invariants:
 """
 from __future__ import annotations
 
+import dataclasses
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -268,8 +269,19 @@ def compile_spirv_checked(stages: Sequence[StageSource], diags: Diagnostics, *,
     args = ["-V", "--target-env", "vulkan1.0", "--spirv-val"] + (["--spirv-dis"] if disassemble
                                                                  else [])
     n_errors = len(diags.errors)
-    ok, got = _run_spirv(stages, args, diags, file=file, files=files,
-                         outputs=tuple(outs.values()), timeout=timeout, what=what)
+    ok = False
+    got: tuple[str, dict[str, bytes]] = ("", {})
+    fast = _as_440(stages)
+    if fast is not None:
+        # The same code as GLSL 4.40 first (see _as_440); any trouble and it is compiled as
+        # written, whose messages are the ones reported.
+        trial = Diagnostics(source_map=diags.source_map)
+        ok, got = _run_spirv(fast, args, trial, file=file, files=files,
+                             outputs=tuple(outs.values()), timeout=timeout, what=what)
+        ok = ok and not trial.items and all(o in got[1] for o in outs.values())
+    if not ok:
+        ok, got = _run_spirv(stages, args, diags, file=file, files=files,
+                             outputs=tuple(outs.values()), timeout=timeout, what=what)
     if not ok:
         return None
     if any(o not in got[1] for o in outs.values()):
@@ -283,6 +295,32 @@ def compile_spirv_checked(stages: Sequence[StageSource], diags: Diagnostics, *,
         return None
     return {st.stage: (got[1][outs[st.stage]], texts[i] if disassemble else "")
             for i, st in enumerate(stages)}
+
+
+# What GLSL 4.50 has that 4.40 lacks (GLSL 4.50 spec, "changes from 4.40"): with one of these
+# names in the code, 4.40 is not tried.
+_ONLY_450 = re.compile(r"\b(?:dFd[xy](?:Fine|Coarse)|fwidth(?:Fine|Coarse)|textureSamples"
+                       r"|imageSamples|gl_CullDistance\w*|gl_HelperInvocation"
+                       r"|memoryBarrierByRegion)\b")
+_V450 = "#version 450\n"
+
+
+def _as_440(stages: Sequence[StageSource]) -> list[StageSource] | None:
+    """The stages with ``#version 450`` read as ``#version 440``, or None where that cannot
+    hold. Why: glslang declares every built-in of a version before it compiles, and for 4.50
+    that includes the built-ins of dozens of extensions, which made -V cost ~190 ms of CPU per
+    process against ~90 ms for 4.40 (glslang 12), most of a SPIR-V compile. Why it is safe:
+    4.50 only added to 4.40 (the derivative-control and sample-count functions, cull
+    distances, helper invocations, mix of bools, by-region barriers), so code that compiles
+    as 4.40 means the same as 4.50; code that does not is compiled again as written. What
+    differs in the module: ``OpSource GLSL 440``, and a vertex shader's ``gl_PerVertex``
+    block has no ``gl_CullDistance`` member (4.50 declares it; nothing here writes it)."""
+    out = []
+    for st in stages:
+        if not st.code.startswith(_V450) or _ONLY_450.search(st.code):
+            return None
+        out.append(dataclasses.replace(st, code="#version 440\n" + st.code[len(_V450):]))
+    return out
 
 
 def _run_spirv(stages: Sequence[StageSource], args: list[str], diags: Diagnostics, *,

@@ -16,8 +16,9 @@ Per frame: GPU time (a GL_TIME_ELAPSED query around the frame), wall time (the f
 plus ``glFinish``) and the time of the calls alone (Python plus the driver's command building:
 what a GPU-bound frame hides and a fast GPU exposes), medians over the frames after two warm-up frames; the runtime's counters
 (draws, clears, GL state changes, glGet queries, SAS script commands interpreted, masked
-depth-stencil clears) next to the hand-written code's own count of the same calls. Prints a
-Markdown table (benches/README.md has one).
+depth-stencil clears) next to the hand-written code's own count of the same calls, and the GPU's
+own count of the work of one frame of each (fragment and vertex shader invocations, pipeline
+statistics queries). Prints a Markdown table (benches/README.md has one).
 
     .venv/bin/python benches/bench_host.py [--frames N] [--sizes 1920x1080,3840x2160]
 """
@@ -39,18 +40,22 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from fxc.runtime import Runtime  # noqa: E402
+from fxc.runtime.gl import pipeline_statistics  # noqa: E402
 from fxc.runtime.geometry import get_mesh  # noqa: E402
 from fxc.runtime.semantics import look_at_lh, perspective_fov_lh  # noqa: E402
 
 QUAD_VS = """#version 330
 const vec2 P[4] = vec2[4](vec2(-1.0, -1.0), vec2(1.0, -1.0), vec2(-1.0, 1.0), vec2(1.0, 1.0));
+uniform vec2 px;     // one pixel of the target in clip units / 2: (1/W, 1/H); 0 for the copy
 out vec2 uv;
 void main() {
-    // GL pixel centres sit at (i + 0.5) / W: the texel centres the effect reaches with D3D9's
-    // half-pixel rule plus QuadTexelOffset. GL row 0 = the D3D top row, as the runtime stores.
+    // As the effect's vs_2_0 quads: the quad moved by D3D9's half pixel (fxc_PixelAdjust),
+    // and the UV moved back by half a texel (QuadTexelOffset), so that GL pixel centres
+    // (i + 0.5) / W sample texel centres. The runtime's copy into ScnMap has no shift (px 0).
+    // GL row 0 = the D3D top row, as the runtime stores.
     vec2 p = P[gl_VertexID];
-    uv = p * 0.5 + 0.5;
-    gl_Position = vec4(p, 0.0, 1.0);
+    uv = p * 0.5 + 0.5 + 0.5 * px;
+    gl_Position = vec4(p + px, 0.0, 1.0);
 }"""
 COPY_FS = """#version 330
 uniform sampler2D src; in vec2 uv; out vec4 o; void main() { o = texture(src, uv); }"""
@@ -171,6 +176,10 @@ class HandBloom:
         self.comp["scn"].value, self.comp["bloom"].value = 0, 1
         for b in (self.blur_h, self.blur_v):
             b["vps"].value = (float(w), float(h))
+        self.copy["px"].value = (0.0, 0.0)
+        for p in (self.bright, self.blur_h, self.blur_v):
+            p["px"].value = (1.0 / q[0], 1.0 / q[1])
+        self.comp["px"].value = (1.0 / w, 1.0 / h)
 
     def _pass(self, fbo: moderngl.Framebuffer, prog: moderngl.Program,
               texs: list[moderngl.Texture]) -> None:
@@ -265,7 +274,9 @@ def run_size(ctx: moderngl.Context, rt: Runtime, size: tuple[int, int], frames: 
     n = frames + 2
     diff = np.abs(np.frombuffer(dest.read(), np.uint8).astype(int)
                   - np.frombuffer(dest_rt.read(), np.uint8).astype(int)).max()
-    rows.append(row("bloom", size, r_rt, r_hand, per_frame(c0, c1, n), h0, n, int(diff)))
+    hand.count = Count()                           # the counted frame is not a timed one
+    work = gpu_work(lambda: tech.render_to(dest_rt, input=scene), hand.frame)
+    rows.append(row("bloom", size, r_rt, r_hand, per_frame(c0, c1, n), h0, n, int(diff), work))
     # --- phong ---
     color = ctx.texture(size, 4)
     fbo = ctx.framebuffer([color], ctx.depth_texture(size))
@@ -284,12 +295,27 @@ def run_size(ctx: moderngl.Context, rt: Runtime, size: tuple[int, int], frames: 
     c1 = rt.counters.as_dict()
     diff = np.abs(np.frombuffer(color.read(), np.uint8).astype(int)
                   - np.frombuffer(color_rt.read(), np.uint8).astype(int)).max()
-    rows.append(row("phong (teapot)", size, r_rt, r_hand, per_frame(c0, c1, n), h0, n, int(diff)))
+    hp.count = Count()
+    work = gpu_work(lambda: ph.render_to(fbo_rt, mesh="teapot", clear=(0.2, 0.2, 0.25, 1.0)),
+                    hp.frame)
+    rows.append(row("phong (teapot)", size, r_rt, r_hand, per_frame(c0, c1, n), h0, n, int(diff),
+                    work))
     return rows
 
 
+def gpu_work(*fns: Callable[[], None]) -> str:
+    """One more frame of each, counted by pipeline statistics queries: "fragment shader
+    invocations fxc/hand, vertex shader invocations fxc/hand", or "n/a" without the extension."""
+    try:
+        a, b = (pipeline_statistics(f) for f in fns)
+    except Exception:  # noqa: BLE001 - GL_ARB_pipeline_statistics_query is optional
+        return "n/a"
+    return (f"{a['fragment_shader_invocations']} / {b['fragment_shader_invocations']}; "
+            f"{a['vertex_shader_invocations']} / {b['vertex_shader_invocations']}")
+
+
 def row(name: str, size: tuple[int, int], rt: Result, hand: Result, counts: dict[str, int],
-        hc: Count, n: int, diff: int) -> str:
+        hc: Count, n: int, diff: int, work: str) -> str:
     g_rt, g_h = statistics.median(rt.gpu_ms), statistics.median(hand.gpu_ms)
     w_rt, w_h = statistics.median(rt.wall_ms), statistics.median(hand.wall_ms)
     i_rt, i_h = statistics.median(rt.issue_ms), statistics.median(hand.issue_ms)
@@ -299,7 +325,7 @@ def row(name: str, size: tuple[int, int], rt: Result, hand: Result, counts: dict
             f"{counts['clears']} ({counts['masked_clears']} masked) / {hc.clears // n} | "
             f"{counts['script_commands']} | {counts['state_changes']} / "
             f"{hc.state_changes // n} | {counts['queries']} | {counts['uniform_uploads']} | "
-            f"{counts['textures_allocated']} | {diff} |")
+            f"{counts['textures_allocated']} | {work} | {diff} |")
 
 
 def main(argv: list[str]) -> int:
@@ -319,8 +345,8 @@ def main(argv: list[str]) -> int:
         print("| workload | size | GPU ms fxc | GPU ms hand | GPU ratio | wall ms fxc | "
               "wall ms hand | wall ratio | calls ms fxc/hand | draws fxc/hand | clears fxc/hand | "
               "script cmds/frame | state changes fxc/hand | glGet/frame | uniform uploads/frame | "
-              "allocations/frame | max |diff| (8-bit) |")
-        print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+              "allocations/frame | fragments; vertices fxc/hand | max |diff| (8-bit) |")
+        print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
         for s in args.sizes.split(","):
             w, _, h = s.partition("x")
             for r in run_size(ctx, rt, (int(w), int(h)), args.frames):

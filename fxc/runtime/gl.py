@@ -133,7 +133,18 @@ _SIGS: dict[str, tuple[Any, ...]] = {
     "glSamplerParameterf": (None, ctypes.c_uint, ctypes.c_uint, ctypes.c_float),
     "glSamplerParameterfv": (None, ctypes.c_uint, ctypes.c_uint, ctypes.POINTER(ctypes.c_float)),
     "glFinish": (None,),
+    "glGenQueries": (None, ctypes.c_int, ctypes.POINTER(ctypes.c_uint)),
+    "glDeleteQueries": (None, ctypes.c_int, ctypes.POINTER(ctypes.c_uint)),
+    "glBeginQuery": (None, ctypes.c_uint, ctypes.c_uint),
+    "glEndQuery": (None, ctypes.c_uint),
+    "glGetQueryObjectui64v": (None, ctypes.c_uint, ctypes.c_uint, ctypes.POINTER(ctypes.c_uint64)),
 }
+
+# GL_ARB_pipeline_statistics_query targets: what the GPU did, as counts.
+PIPELINE_STATISTICS = {"vertex_shader_invocations": 0x82F0, "primitives_submitted": 0x82EF,
+                       "clipping_output_primitives": 0x82F7,
+                       "fragment_shader_invocations": 0x82F4}
+QUERY_RESULT = 0x8866
 
 
 class _GL:
@@ -208,6 +219,30 @@ def read_rgba_f32(attachment: int, width: int, height: int) -> np.ndarray:
     GL.glPixelStorei(PACK_ALIGNMENT, 1)
     GL.glReadPixels(0, 0, width, height, RGBA, FLOAT, out.ctypes.data_as(ctypes.c_void_p))
     return out
+
+
+def pipeline_statistics(fn: Any) -> dict[str, int]:
+    """Run ``fn()`` inside one GL_ARB_pipeline_statistics_query per ``PIPELINE_STATISTICS``
+    target (they may be active together) and return the counts; waits for the results (for
+    benchmarks and tests that compare the GPU work of two ways of drawing the same thing)."""
+    ids = (ctypes.c_uint * len(PIPELINE_STATISTICS))()
+    GL.glGenQueries(len(ids), ids)
+    try:
+        for i, target in enumerate(PIPELINE_STATISTICS.values()):
+            GL.glBeginQuery(target, ids[i])
+        try:
+            fn()
+        finally:
+            for target in PIPELINE_STATISTICS.values():
+                GL.glEndQuery(target)
+        out = {}
+        for i, name in enumerate(PIPELINE_STATISTICS):
+            v = ctypes.c_uint64(0)
+            GL.glGetQueryObjectui64v(ids[i], QUERY_RESULT, ctypes.byref(v))
+            out[name] = int(v.value)
+        return out
+    finally:
+        GL.glDeleteQueries(len(ids), ids)
 
 
 def sampler_border(sampler_glo: int, rgba: tuple[float, float, float, float]) -> None:

@@ -247,3 +247,24 @@ def test_a_list_the_host_changes_in_place_is_uploaded_on_a_replayed_frame(host):
     assert d.uniform_uploads == 1 and d.plans_recorded == 0
     want = scene * np.array([0.5, 1.0, 1.0, 1.0], np.float32) + OFFSET
     assert np.abs(read(out) - want).max() <= F32
+
+
+def test_a_replayed_frame_makes_the_gpu_do_what_the_interpreted_frame_did(host):
+    """The GPU's own counts (pipeline statistics queries: vertex and fragment shader
+    invocations, primitives) of bloom's recording frame and of a replayed frame are equal, and
+    the fragments cover its passes: two full-size quads (the copy into ScnMap, the composite)
+    and three quarter-size ones."""
+    from fxc.runtime.gl import pipeline_statistics
+    ctx = host
+    rt = Runtime(ctx=ctx)
+    tech = rt.load(ROOT / "samples" / "bloom.fx").technique("Bloom")
+    scene, out = ctx.texture((64, 32), 4), ctx.texture((64, 32), 4)
+    recorded = pipeline_statistics(lambda: tech.render_to(out, input=scene))
+    assert rt.counters.plans_recorded == 1
+    replayed = pipeline_statistics(lambda: tech.render_to(out, input=scene))
+    assert rt.counters.plans_recorded == 1 and rt.counters.script_commands == 23  # 11 + 3 a pass, once
+    assert replayed == recorded
+    assert replayed["vertex_shader_invocations"] >= 5 * 4
+    # Every pixel of every pass shaded (the driver shades blocks along the quads' diagonal
+    # twice: more, by an amount that is the driver's).
+    assert replayed["fragment_shader_invocations"] >= 2 * 64 * 32 + 3 * 16 * 8

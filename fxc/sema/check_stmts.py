@@ -1,0 +1,171 @@
+"""The checker's statements: blocks and scopes, control flow, locals and their initializers.
+
+Input:  the statements of a function body.
+Output: local ``VarSym``s (``cm.var_syms``), the conversions of conditions (scalar bool),
+        switch values (int), return values and initializers (``cm.implicit``).
+Invariant: ``break``/``continue`` only inside a loop (or switch); every scope opened is closed.
+"""
+from __future__ import annotations
+
+from fxc.front import ast
+from fxc.sema import restrictions as R
+from fxc.sema import types as T
+from fxc.sema.check_calls import CallChecker
+from fxc.sema.symbols import Scope, VarSym
+from fxc.sema.types import (BOOL, INT, ArrayType, ErrorType, Numeric, ObjectType, StructType,
+                            Type)
+
+
+class StmtChecker(CallChecker):
+    """Statements (the third layer of ``fxc.sema.check.Checker``)."""
+
+    def block(self, b: ast.Block, new_scope: bool = True) -> None:
+        if new_scope:
+            self.scope = Scope(self.scope)
+        for s in b.stmts:
+            self.stmt(s)
+        if new_scope:
+            assert self.scope.parent is not None
+            self.scope = self.scope.parent
+
+    def stmt(self, s: object) -> None:
+        attrs = getattr(s, "attributes", ())
+        if attrs:
+            R.attributes(self.d, attrs)
+        if isinstance(s, ast.Block):
+            self.block(s)
+        elif isinstance(s, ast.DeclStmt):
+            for v in s.vars:
+                self.local_var(v)
+        elif isinstance(s, ast.ExprStmt):
+            self.expr(s.expr, void_ok=True)
+        elif isinstance(s, ast.If):
+            self.condition(s.cond)
+            self.sub_stmt(s.then)
+            if s.else_ is not None:
+                self.sub_stmt(s.else_)
+        elif isinstance(s, ast.For):
+            self.scope = Scope(self.scope)
+            if s.init is not None:
+                self.stmt(s.init)
+            if s.cond is not None:
+                self.condition(s.cond)
+            if s.step is not None:
+                self.expr(s.step, void_ok=True)
+            self.loop_depth += 1
+            self.sub_stmt(s.body)
+            self.loop_depth -= 1
+            assert self.scope.parent is not None
+            self.scope = self.scope.parent
+        elif isinstance(s, ast.While):
+            self.condition(s.cond)
+            self.loop_depth += 1
+            self.sub_stmt(s.body)
+            self.loop_depth -= 1
+        elif isinstance(s, ast.DoWhile):
+            self.loop_depth += 1
+            self.sub_stmt(s.body)
+            self.loop_depth -= 1
+            self.condition(s.cond)
+        elif isinstance(s, ast.Switch):
+            t = self.expr(s.expr)
+            if isinstance(t, Numeric) and not t.size == 1:
+                self.d.error("E0417", f"switch needs a scalar, got '{t}'", s.expr.span)
+            self.cm.implicit[id(s.expr)] = INT
+            self.switch_depth += 1
+            self.scope = Scope(self.scope)
+            for c in s.cases:
+                for cv in c.values:
+                    if cv is not None:
+                        self.expr(cv)
+                        self.cm.implicit[id(cv)] = INT
+                for x in c.body:
+                    self.stmt(x)
+            assert self.scope.parent is not None
+            self.scope = self.scope.parent
+            self.switch_depth -= 1
+        elif isinstance(s, ast.Return):
+            self.ret(s)
+        elif isinstance(s, ast.Break):
+            if self.loop_depth == 0 and self.switch_depth == 0:
+                self.d.error("E0414", "'break' outside a loop or switch", s.span)
+        elif isinstance(s, ast.Continue):
+            if self.loop_depth == 0:
+                self.d.error("E0414", "'continue' outside a loop", s.span)
+        elif isinstance(s, (ast.Discard, ast.Empty)):
+            pass
+
+    def sub_stmt(self, s: object) -> None:
+        self.scope = Scope(self.scope)
+        self.stmt(s)
+        assert self.scope.parent is not None
+        self.scope = self.scope.parent
+
+    def condition(self, e: ast.Expr) -> None:
+        t = self.expr(e)
+        if isinstance(t, (ObjectType, StructType, ArrayType)):
+            self.d.error("E0416", f"cannot use '{t}' as a condition", e.span)
+        elif isinstance(t, Numeric):
+            self.cm.implicit[id(e)] = BOOL
+
+    def ret(self, s: ast.Return) -> None:
+        assert self.func is not None
+        rt = self.func.ret
+        if s.value is None:
+            if not isinstance(rt, (T.VoidType, ErrorType)):
+                self.d.error("E0419", f"'{self.func.name}' must return a value of type '{rt}'",
+                             s.span)
+            return
+        t = self.expr(s.value)
+        if isinstance(rt, T.VoidType):
+            if not isinstance(t, T.VoidType):
+                self.d.error("E0419", f"void function '{self.func.name}' cannot return a value",
+                             s.value.span)
+            return
+        self.coerce(s.value, t, rt, "return value")
+
+    def local_var(self, v: ast.Variable) -> None:
+        t = self.typeref(v.type)
+        maj = self.majority(v.type, t, f"'{v.name}'")
+        t = self.with_dims(t, v.array_dims)
+        t = self.not_void(t, "variables", v.name, v.name_span or v.span)
+        storage = set(v.storage)
+        const = "const" in storage or "const" in v.type.modifiers
+        sym = VarSym(v.name, t, "local", v, const=const, semantic=v.semantic,
+                     row_major=maj == "row_major")
+        if "static" in storage:
+            sym.qualifiers = ("static",)
+        if isinstance(t, ArrayType) and t.size == 0 and isinstance(v.init, ast.InitList):
+            t = ArrayType(t.elem, len(v.init.items))
+            sym.type = t
+        if v.init is not None:
+            self.initializer(v.init, t)
+            if const or "static" in storage:
+                sym.value = self.fold_init(v.init, t)
+        if v.name in self.scope.names:
+            self.d.error("E0403", f"redefinition of '{v.name}'", v.span)
+        self.scope.names[v.name] = sym
+        self.cm.var_syms[id(v)] = sym
+
+    def initializer(self, init: ast.Expr, t: Type) -> None:
+        if isinstance(init, ast.InitList):
+            n = 0
+            for item in init.items:
+                it = self.init_items(item)
+                n += it
+            want = T.component_count(t)
+            if want and n != want and not (isinstance(t, ArrayType) and t.size == 0):
+                self.d.error("E0412", f"initializer has {n} components, '{t}' needs {want}",
+                             init.span)
+            self.cm.types[id(init)] = t
+            return
+        et = self.expr(init)
+        self.coerce(init, et, t, "initializer")
+
+    def init_items(self, item: ast.Expr) -> int:
+        if isinstance(item, ast.InitList):
+            return sum(self.init_items(x) for x in item.items)
+        t = self.expr(item)
+        # An object (a texture, a compiled shader) is one component of a list: D3D accepts
+        # `float2 p = {5, CompileShader(...)}` and gives p no default value.
+        return T.component_count(t) if not isinstance(t, ErrorType) else 0

@@ -1,0 +1,194 @@
+"""The checker's symbols and its output record: variables, functions, the checked module, and
+the resolution of type names.
+
+Input:  filled in by the checker (``fxc.sema.check``); ``resolve_typeref`` reads an
+        ``ast.TypeRef`` against a module's structs and typedefs.
+Output: ``VarSym``, ``FuncSym``, ``CheckedModule`` (the side tables keyed by ``id(node)``,
+        described in ``fxc.sema.check``), ``Scope`` (nested name lookup), matrix swizzles.
+Invariant: symbols compare by identity; the AST they point to is never mutated.
+"""
+from __future__ import annotations
+
+import difflib
+from dataclasses import dataclass, field
+from typing import Any, Iterable
+
+from fxc.diagnostics import Diagnostics
+from fxc.front import ast
+from fxc.sema import types as T
+from fxc.sema.consteval import Const
+from fxc.sema.types import ERROR, Numeric, ObjectType, StructField, StructType, Type
+
+
+@dataclass(eq=False, slots=True)
+class VarSym:
+    """A global, local or parameter. ``kind``: 'global' (uniform parameter), 'static' (static
+    global), 'local', 'param'. Compared by identity."""
+    name: str
+    type: Type
+    kind: str
+    decl: Any = None                     # ast.Variable / ast.Param / None (built-ins)
+    const: bool = False
+    row_major: bool = False
+    semantic: str | None = None
+    qualifiers: tuple[str, ...] = ()     # params: in/out/inout/uniform
+    value: "Const | None" = None         # folded initialiser (const/static const)
+    buffer: str | None = None            # cbuffer name
+
+    @property
+    def is_uniform(self) -> bool:
+        return self.kind == "global"
+
+    @property
+    def is_out(self) -> bool:
+        return "out" in self.qualifiers or "inout" in self.qualifiers
+
+
+@dataclass(eq=False, slots=True)
+class FuncSym:
+    name: str
+    decl: ast.Function
+    params: tuple[VarSym, ...]
+    ret: Type
+    callees: list["FuncSym"] = field(default_factory=list)
+    globals_used: list[VarSym] = field(default_factory=list)
+    intrinsics_used: set[str] = field(default_factory=set)
+
+    def signature(self) -> str:
+        ps = ", ".join(f"{'out ' if 'out' in p.qualifiers else ''}"
+                       f"{'inout ' if 'inout' in p.qualifiers else ''}{p.type} {p.name}"
+                       for p in self.params)
+        return f"{self.ret} {self.name}({ps})"
+
+
+@dataclass(slots=True)
+class CheckedModule:
+    module: ast.Module
+    globals: dict[str, VarSym] = field(default_factory=dict)
+    global_order: list[VarSym] = field(default_factory=list)
+    functions: dict[str, list[FuncSym]] = field(default_factory=dict)
+    structs: dict[str, StructType] = field(default_factory=dict)
+    typedefs: dict[str, Type] = field(default_factory=dict)
+    typedef_majority: dict[str, str] = field(default_factory=dict)   # typedef -> row/column_major
+    types: dict[int, Type] = field(default_factory=dict)
+    refs: dict[int, VarSym] = field(default_factory=dict)
+    calls: dict[int, Any] = field(default_factory=dict)
+    sigs: dict[int, Any] = field(default_factory=dict)
+    methods: dict[int, Any] = field(default_factory=dict)
+    consts: dict[int, Const] = field(default_factory=dict)
+    var_syms: dict[int, VarSym] = field(default_factory=dict)
+    func_syms: dict[int, FuncSym] = field(default_factory=dict)
+    implicit: dict[int, Type] = field(default_factory=dict)
+    op_types: dict[int, Numeric] = field(default_factory=dict)
+    pack_row_major: bool = False
+
+    def type_of(self, expr: object) -> Type:
+        return self.types.get(id(expr), ERROR)
+
+    def target_of(self, expr: object) -> Type:
+        """The type ``expr``'s value is used as (``implicit``), else its own type."""
+        t = self.implicit.get(id(expr))
+        return t if t is not None else self.types.get(id(expr), ERROR)
+
+    def function(self, name: str) -> list[FuncSym]:
+        return self.functions.get(name, [])
+
+    def resolve_type(self, ref: ast.TypeRef, diags: Diagnostics | None = None) -> Type:
+        return resolve_typeref(self, ref, diags)
+
+# --------------------------------------------------------------------------------------------
+# Type resolution
+
+
+def resolve_typeref(cm: CheckedModule, ref: ast.TypeRef, diags: Diagnostics | None) -> Type:
+    name = ref.name
+    t = T.parse_builtin(name)
+    if isinstance(t, ObjectType) and t.is_texture and ref.args:
+        arg = ref.args[0]
+        elem = resolve_typeref(cm, arg, diags) if isinstance(arg, ast.TypeRef) else None
+        return ObjectType(t.name, t.kind, elem, t.spelled)
+    if t is not None:
+        return t
+    if name in cm.typedefs:
+        return cm.typedefs[name]
+    if name in cm.structs:
+        return cm.structs[name]
+    if name.startswith("struct ") and name[7:] in cm.structs:
+        return cm.structs[name[7:]]
+    if diags is not None:
+        known = list(cm.structs) + list(cm.typedefs)
+        diags.error("E0402", f"unknown type '{name}'{suggest(name, known)}", ref.span)
+    return ERROR
+
+
+def inherit(base: list[StructField], own: list[StructField]) -> list[StructField]:
+    """A derived struct's fields: the base's first (HLSL struct inheritance), a base field that
+    a field of the derived struct shadows renamed out of the way (still stored, never found
+    by name: ``StructType.field`` finds the derived one)."""
+    names = {f.name for f in base} | {f.name for f in own}
+    out = []
+    for f in base:
+        if any(g.name == f.name for g in own):
+            hidden = f"{f.name}_base"
+            while hidden in names:
+                hidden += "_"
+            names.add(hidden)
+            f = StructField(hidden, f.type, f.semantic, f.interpolation, f.row_major)
+        out.append(f)
+    return out + own
+
+
+def suggest(name: str, candidates: Iterable[str]) -> str:
+    m = difflib.get_close_matches(name, list(candidates), n=1, cutoff=0.6)
+    return f"; did you mean '{m[0]}'?" if m else ""
+
+
+def parse_matrix_swizzle(name: str, rows: int, cols: int) -> tuple[tuple[int, int], ...] | None:
+    """``_m00_m11`` (zero-based) or ``_11_22`` (one-based) -> (row, col) pairs. One swizzle
+    uses one form: ``_11_m00`` is invalid (HLSL "Per-component math": a matrix swizzle is
+    either zero-based or one-based)."""
+    import re
+    if not name.startswith("_"):
+        return None
+    parts = name.split("_")[1:]
+    if len({p.startswith("m") for p in parts}) > 1:
+        return None
+    out: list[tuple[int, int]] = []
+    for p in parts:
+        m0 = re.fullmatch(r"m([0-3])([0-3])", p)
+        m1 = re.fullmatch(r"([1-4])([1-4])", p)
+        if m0:
+            r, c = int(m0.group(1)), int(m0.group(2))
+        elif m1:
+            r, c = int(m1.group(1)) - 1, int(m1.group(2)) - 1
+        else:
+            return None
+        if r >= rows or c >= cols:
+            return None
+        out.append((r, c))
+    return tuple(out) if 1 <= len(out) <= 4 else None
+
+# --------------------------------------------------------------------------------------------
+# Scopes
+
+
+class Scope:
+    def __init__(self, parent: "Scope | None" = None):
+        self.parent = parent
+        self.names: dict[str, VarSym] = {}
+
+    def lookup(self, name: str) -> VarSym | None:
+        s: Scope | None = self
+        while s is not None:
+            if name in s.names:
+                return s.names[name]
+            s = s.parent
+        return None
+
+    def all_names(self) -> list[str]:
+        out: list[str] = []
+        s: Scope | None = self
+        while s is not None:
+            out.extend(s.names)
+            s = s.parent
+        return out

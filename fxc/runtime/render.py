@@ -23,6 +23,10 @@ Invariants:
 - Per-effect state persists from frame to frame: render targets (``LoadedEffect.targets``,
   contents kept, FX Composer semantics), GL programs, vertex arrays, sampler objects, uniform
   values (written when they change). ``rt.counters`` counts the work (glstate.Counters).
+- ``render_to`` and ``render`` interpret a technique's script on the first frame of a key and
+  replay the recorded frame plan afterwards (plan.py; ``Execution.plan_key``): recorded again
+  when a value the script reads, the size, the destination/input objects, the meshes or a
+  ``set_texture`` binding change. Scenes (scene.py) and per-pass captures are interpreted.
 - Values bound to a uniform, in priority order: a value set by the host (``set``, scene
   params, LoopGetIndex), the SAS semantic (semantics.py), the parameter's initial value, zeros.
 - ``fxc_PixelAdjust`` = (1/W, -1/H) of the bound target for half-pixel (SM2/SM3) programs,

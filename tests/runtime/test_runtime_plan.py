@@ -268,3 +268,40 @@ def test_a_replayed_frame_makes_the_gpu_do_what_the_interpreted_frame_did(host):
     # Every pixel of every pass shaded (the driver shades blocks along the quads' diagonal
     # twice: more, by an amount that is the driver's).
     assert replayed["fragment_shader_invocations"] >= 2 * 64 * 32 + 3 * 16 * 8
+
+
+def test_a_replayed_frame_calls_this_frames_scene_callback_into_the_same_target(host):
+    """render_to(fbo, scene=fn) with a new callback each frame: the replay calls the frame's
+    own callback, with ScnMap bound (its size), and the effect's formula applies to what it
+    drew; the host's framebuffer (moderngl's record of it too) is as before."""
+    ctx = host
+    rt = Runtime(ctx=ctx)
+    fx = rt.load(FX / "host" / "tint.fx")
+    fx.set_texture("Overlay", np.zeros((1, 1, 4), np.float32))
+    prog = ctx.program(vertex_shader="""#version 330
+        in vec2 p; void main() { gl_Position = vec4(p, 0.0, 1.0); }""",
+                       fragment_shader="""#version 330
+        uniform vec4 color; out vec4 o; void main() { o = color; }""")
+    vbo = ctx.buffer(np.array([-1, -1, 3, -1, -1, 3], np.float32).tobytes())
+    vao = ctx.vertex_array(prog, [(vbo, "2f", "p")])
+    dest = ctx.texture((12, 8), 4, dtype="f4")
+    dest_fbo = ctx.framebuffer([dest])
+    tech = fx.technique()
+    for k, color in enumerate([(0.5, 1.0, 0.25, 1.0), (0.25, 0.5, 1.0, 0.5), (1.0, 0.0, 0.5, 1.0)]):
+        seen: list[tuple[int, int]] = []
+
+        def draw_scene(target: moderngl.Framebuffer, color=color, seen=seen) -> None:
+            seen.append(target.size)
+            target.clear(0.0, 0.0, 0.0, 0.0)
+            ctx.disable(moderngl.BLEND)
+            prog["color"].value = color
+            vao.render()
+
+        before_fbo = ctx.fbo
+        before = rt.counters.snapshot()
+        tech.render_to(dest_fbo, scene=draw_scene)
+        d = rt.counters.since(before)
+        assert seen == [(12, 8)] and ctx.fbo is before_fbo
+        assert d.plans_recorded == (1 if k == 0 else 0) and (d.script_commands == 0) == (k > 0)
+        want = np.broadcast_to(np.float32(color), (8, 12, 4)) * GAIN + OFFSET
+        assert np.abs(read(dest) - want).max() <= F32, k

@@ -6,6 +6,8 @@ Input:  checked expressions (``fxc.front.ast``) with the checker's record: ``cm.
         as), ``cm.op_types`` (the type an operator computes in), ``cm.refs``/``cm.calls``/
         ``cm.sigs``/``cm.methods`` (what names and calls resolve to), ``cm.consts`` (folds).
 Output: the expression's value (``fxc.analysis.interp_values``' model).
+Stores to casts and constructors (``(float2)p = v``, ``float4(a, b) = v``) write the
+components ``types.view_positions`` designates, the GLSL writer's rule.
 
 Conversions are the checker's record, the same record the GLSL writer reads, so the two cannot
 disagree about where a conversion goes. ``?:`` evaluates both operands (each under its own
@@ -31,6 +33,12 @@ from fxc.sema.types import ArrayType, Numeric, StructType, Type
 
 if TYPE_CHECKING:
     from fxc.analysis.interp import Interpreter
+
+
+def _is_view(e: ast.Expr) -> bool:
+    """A cast or constructor used as an lvalue, or a swizzle of one."""
+    return isinstance(e, (ast.Cast, ast.Constructor)) or (
+        isinstance(e, ast.Member) and _is_view(e.object))
 
 
 def _sm_major(profile: str) -> int:
@@ -107,6 +115,9 @@ class Expressions(Tracking):
         return self.statics
 
     def store(self, e: ast.Expr, val: Any, mask: np.ndarray | None) -> None:
+        if _is_view(e):
+            self._store_view(e, val, mask)
+            return
         if isinstance(e, ast.Ident):
             sym = self.cm.refs.get(id(e))
             if sym is None:
@@ -161,6 +172,48 @@ class Expressions(Tracking):
             self.store(e.object, arr, None)
             return
         raise InterpError("assignment to an expression that is not an lvalue")
+
+    def _view_leaves(self, e: ast.Expr) -> list[tuple[ast.Expr, int]]:
+        """The components a cast/constructor target designates, in componentwise order, each
+        as (the plain lvalue holding it, its index among that lvalue's components): the rule
+        of ``types.view_positions``, as the GLSL writer (fxc.back.glsl_lvalue) applies it."""
+        if isinstance(e, ast.Cast):
+            inner = self._view_leaves(e.operand)
+            return [inner[i] for i in T.view_positions(self.type_of(e.operand), self.type_of(e))]
+        if isinstance(e, ast.Constructor):
+            return [x for a in e.args for x in self._view_leaves(a)]
+        ot = self.type_of(e.object) if isinstance(e, ast.Member) else None
+        if isinstance(e, ast.Member) and isinstance(ot, Numeric) and _is_view(e.object):
+            inner = self._view_leaves(e.object)
+            if ot.is_matrix:
+                return [inner[r * ot.cols + c]
+                        for r, c in parse_matrix_swizzle(e.name, ot.rows, ot.cols) or ()]
+            return [inner[i] for i in parse_swizzle(e.name, ot.size) or ()]
+        if isinstance(e, ast.Member) and isinstance(ot, StructType) and _is_view(e.object):
+            inner = self._view_leaves(e.object)
+            at = 0
+            for f in ot.fields:
+                if f.name == e.name:
+                    return inner[at:at + T.flat_size(f.type)]
+                at += T.flat_size(f.type)
+        if _is_view(e):
+            raise InterpError("assignment to a view that is not a numeric component")
+        return [(e, k) for k in range(T.flat_size(self.type_of(e)))]
+
+    def _store_view(self, e: ast.Expr, val: Any, mask: np.ndarray | None) -> None:
+        """``(float2)p = v``, ``float4(a, b) = v``: each component of the value, in order,
+        into the component it lands in, converted to that component's type (a later write to
+        the same component wins). Values go through the working float dtype."""
+        src = self.flatten(val, self.type_of(e))
+        groups: dict[int, tuple[ast.Expr, list[tuple[int, int]]]] = {}
+        for j, (leaf, k) in enumerate(self._view_leaves(e)):
+            groups.setdefault(id(leaf), (leaf, []))[1].append((j, k))
+        for leaf, writes in groups.values():
+            lt = self.type_of(leaf)
+            cur = self.flatten(self.ev(leaf, track=False), lt)
+            for j, k in writes:
+                cur[:, k] = src[:, j]
+            self.store(leaf, self.unflatten(cur, lt), mask)
 
     def _index(self, e: ast.Expr, ot: Type) -> np.ndarray:
         v = self.ev(e)

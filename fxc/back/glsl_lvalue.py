@@ -7,10 +7,8 @@ Output: one GLSL statement: the value converted to the target's type in a tempor
         assignment per scalar component into the variable components it designates.
 
 Invariants (HLSL): a cast target designates components of its operand in componentwise order
-(``fxc.back.glsl_flatten``): the first ``flat_size(T)`` components, or, when both the cast
-type and the operand are matrices, the upper-left ``T.rows x T.cols`` elements; a scalar
-operand, every component (``(float3)(float)v = w`` writes w.x, w.y, then w.z into v.x: the
-last stays); casts nest;
+(``fxc.back.glsl_flatten``) as ``types.view_positions`` says (the first ``flat_size(T)``, the
+upper-left block of a matrix, a scalar's one component repeated); casts nest;
 a constructor designates its arguments' components one after another; a swizzle picks the
 components it names. Each value component is converted to the base of the component it lands
 in (in SM2/SM3 an ``(int2)`` view of a float does not truncate: ints are floats there).
@@ -38,12 +36,7 @@ def targets(w: "ExprWriter", e: ast.Expr) -> list[tuple[str, Numeric]]:
     """The writable scalar components ``e`` designates, in componentwise order."""
     if isinstance(e, ast.Cast):
         inner = targets(w, e.operand)
-        st, dt = w.ty(e.operand), w.ty(e)
-        if isinstance(st, Numeric) and st.is_matrix and isinstance(dt, Numeric) and dt.is_matrix:
-            return [inner[r * st.cols + c] for r in range(dt.rows) for c in range(dt.cols)]
-        if len(inner) == 1:                 # a scalar seen as N components: each is it
-            return inner * T.flat_size(dt)
-        return inner[:T.flat_size(dt)]
+        return [inner[i] for i in T.view_positions(w.ty(e.operand), w.ty(e))]
     if isinstance(e, ast.Constructor):
         return [x for a in e.args for x in targets(w, a)]
     if isinstance(e, ast.Member):

@@ -376,6 +376,20 @@ def flat_size(t: Type) -> int:
     return 0
 
 
+def view_positions(operand: Type, cast: Type) -> list[int]:
+    """The components of a cast lvalue ``(cast)x`` (``(float2)p = v``) as indices into x's
+    components in componentwise order: the first ``flat_size(cast)``; the upper-left block
+    when both are matrices; x's one component once per component of the view when x is a
+    scalar (``(float3)(float)p = v`` writes v.x, v.y, then v.z into p.x). The GLSL writer
+    (fxc.back.glsl_lvalue) and the interpreter both use this."""
+    if isinstance(operand, Numeric) and operand.is_matrix and isinstance(cast, Numeric) \
+            and cast.is_matrix:
+        return [r * operand.cols + c for r in range(cast.rows) for c in range(cast.cols)]
+    if flat_size(operand) == 1:
+        return [0] * flat_size(cast)
+    return list(range(flat_size(cast)))
+
+
 def component_count(t: Type) -> int:
     """Components of ``t`` in an initialiser list: ``flat_size``, with each object (a texture,
     a sampler, a compiled shader, also as a struct field) counting as one, as D3D counts."""

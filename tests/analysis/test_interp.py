@@ -376,3 +376,29 @@ def test_index_is_evaluated_before_the_object():
     np.testing.assert_allclose(out[:, 0], 2.2)
     np.testing.assert_allclose(out[:, 1], a[:, 0])
     np.testing.assert_allclose(out[:, 2], 2.0)
+
+
+def test_assignments_to_casts_and_constructors():
+    """A cast or constructor target writes the value's components, in order, into the
+    components it designates (HLSL: the first components of the operand; a matrix view keeps
+    the upper-left block; a scalar viewed as N components takes each in turn, so the last
+    stays; a constructor's arguments one after another; a swizzle picks components)."""
+    src = """float4 PS(float4 v : TEXCOORD0, float4 w : TEXCOORD1) : COLOR0
+    {
+        float4 p = {-1, -2, -3, -4};
+        (float2)p = v.zw;
+        (float)p.w = v.x;
+        float3x3 m = 0;
+        (float2x2)m = float2x2(v);
+        ((float3x2)m)._m21_m20 = w.zw;
+        float a = 0, b = 0, s = 0;
+        float2(a, b) = w.yx;
+        (float3)s = v.yxz;
+        return p + float4(m[0][1] + m._m21 * 10, m[1][0] + m._m20 * 10, a - b * 100, s * 1000);
+    }"""
+    v, w = u(N, 4), u(N, 4)
+    out = color(src, {"TEXCOORD0": v, "TEXCOORD1": w})
+    p = np.stack([v[:, 2], v[:, 3], np.full(N, -3.0), v[:, 0]], axis=1)
+    want = p + np.stack([v[:, 1] + w[:, 2] * 10, v[:, 2] + w[:, 3] * 10,
+                         w[:, 1] - w[:, 0] * 100, v[:, 2] * 1000], axis=1)
+    np.testing.assert_allclose(out, want, rtol=1e-12)

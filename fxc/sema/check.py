@@ -88,6 +88,7 @@ CODES = {
     "E0423": "constant index out of bounds",
     "E0424": "compile arguments do not match the entry's uniform parameters",
     "E0425": "variable, parameter or struct member of type void",
+    "E0426": "the condition of an if/for/while/do statement must be a scalar",
     "W0402": "integer literal out of range (truncated to 32 bits)",
     "W0401": "implicit truncation of vector type",
     "W0407": "write to a parameter: a per-invocation copy (D3D9 compatibility)",

@@ -3,7 +3,8 @@
 Input:  the statements of a function body.
 Output: local ``VarSym``s (``cm.var_syms``), the conversions of conditions (scalar bool),
         switch values (int), return values and initializers (``cm.implicit``).
-Invariant: ``break``/``continue`` only inside a loop (or switch); every scope opened is closed.
+Invariant: ``break``/``continue`` only inside a loop (or switch); every scope opened is closed;
+the condition of an if/for/while/do is a scalar (E0426).
 """
 from __future__ import annotations
 
@@ -40,7 +41,7 @@ class StmtChecker(CallChecker):
         elif isinstance(s, ast.ExprStmt):
             self.expr(s.expr, void_ok=True)
         elif isinstance(s, ast.If):
-            self.condition(s.cond)
+            self.condition(s.cond, "if")
             self.sub_stmt(s.then)
             if s.else_ is not None:
                 self.sub_stmt(s.else_)
@@ -49,7 +50,7 @@ class StmtChecker(CallChecker):
             if s.init is not None:
                 self.stmt(s.init)
             if s.cond is not None:
-                self.condition(s.cond)
+                self.condition(s.cond, "for")
             if s.step is not None:
                 self.expr(s.step, void_ok=True)
             self.loop_depth += 1
@@ -58,7 +59,7 @@ class StmtChecker(CallChecker):
             assert self.scope.parent is not None
             self.scope = self.scope.parent
         elif isinstance(s, ast.While):
-            self.condition(s.cond)
+            self.condition(s.cond, "while")
             self.loop_depth += 1
             self.sub_stmt(s.body)
             self.loop_depth -= 1
@@ -66,7 +67,7 @@ class StmtChecker(CallChecker):
             self.loop_depth += 1
             self.sub_stmt(s.body)
             self.loop_depth -= 1
-            self.condition(s.cond)
+            self.condition(s.cond, "do-while")
         elif isinstance(s, ast.Switch):
             t = self.expr(s.expr)
             if isinstance(t, Numeric) and not t.size == 1:
@@ -101,11 +102,18 @@ class StmtChecker(CallChecker):
         assert self.scope.parent is not None
         self.scope = self.scope.parent
 
-    def condition(self, e: ast.Expr) -> None:
+    def condition(self, e: ast.Expr, statement: str) -> None:
+        """The condition of an if/for/while/do statement: a scalar, used as bool. D3D's compiler
+        refuses a vector or matrix there (X3019 "if statement conditional expressions must
+        evaluate to a scalar"; only ``?:`` takes one, componentwise), so neither the GLSL
+        writer nor the interpreter has to give a vector condition a meaning."""
         t = self.expr(e)
         if isinstance(t, (ObjectType, StructType, ArrayType)):
             self.d.error("E0416", f"cannot use '{t}' as a condition", e.span)
         elif isinstance(t, Numeric):
+            if t.size > 1:
+                self.d.error("E0426", f"{statement} statement conditional expressions must "
+                             f"evaluate to a scalar, not '{t}'", e.span)
             self.cm.implicit[id(e)] = BOOL
 
     def ret(self, s: ast.Return) -> None:

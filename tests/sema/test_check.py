@@ -266,6 +266,30 @@ def test_void_variables_are_an_error_reported_once(src, line, col, what):
     assert what in d.items[0].message
 
 
+@pytest.mark.parametrize("src, col, what", [
+    ("float g(float2 v) { if (v) return 1; return 0; }", 25, "if"),
+    ("float g(float2 v) { float r = 0; for (; v; v -= 1) r += 1; return r; }", 41, "for"),
+    ("float g(float3 v) { while (v > 0) v -= 1; return v.x; }", 28, "while"),
+    ("float g(int2 v) { do { v -= 1; } while (v); return v.x; }", 41, "do-while"),
+    ("float g(float2x2 m) { if (m) return 1; return 0; }", 27, "if"),
+])
+def test_a_vector_or_matrix_condition_is_an_error(src, col, what):
+    # D3D's compiler (X3019): "if statement conditional expressions must evaluate to a
+    # scalar", for loops alike; only ?: takes a vector condition.
+    d = diags(src)
+    assert [(x.code, x.origin.line, x.origin.col) for x in d.items] == [("E0426", 1, col)], \
+        d.render()
+    assert d.items[0].message.startswith(f"{what} statement conditional expressions must "
+                                         "evaluate to a scalar")
+
+
+def test_scalar_conditions_of_every_kind_are_fine():
+    assert not diags("float g(float1 a, float4 v, int i, bool b, float1x1 m) {\n"
+                     "  if (a) return 1; if (v.x) return 2; if (any(v)) return 3;\n"
+                     "  while (i) i--; for (; b; ) b = false; if (m) return 4;\n"
+                     "  float4 s = v > 0 ? 1 : 0; return s.x; }").items
+
+
 def test_void_parameter_list_and_void_functions_are_fine():
     assert not diags("float none(void);\nfloat none(void) { return 1; }\n"
                      "void f() {}\nfloat g() { f(); return none(); }").items

@@ -79,6 +79,11 @@ AGREE = [
      (2.0, 2.5, 3.0, -1.0)),
     ("bool b = u.x; int n = b + b; float2 t = u.zw; t += u; "        # float4 -> float2
      "return float4(n, t, (u.y ? 1 : 2.5) + (u.x && u.w));", (1.0, 0.0, 0.25, 4.0)),
+    # conditions are scalars used as bool (a vector one is E0426): float1, a component, any()
+    ("float1 c = u.x; float r = 0; if (c) r = 1; if (any(u.yz)) r += 2; if (u.w) r += 4;"
+     "int k = 0; while (u.y - k > 0) k++; return float4(r, k, 0, 1);", (0.0, 2.5, 0.0, -1.0)),
+    ("float1 c = u.x; float r = 0; if (c) r = 1; if (any(u.yz)) r += 2; if (u.w) r += 4;"
+     "int k = 0; while (u.y - k > 0) k++; return float4(r, k, 0, 1);", (-0.0, 0.0, 0.0, 0.5)),
 ]
 
 

@@ -47,6 +47,7 @@ from fxc.runtime.semantics import look_at_lh, perspective_fov_lh  # noqa: E402
 QUAD_VS = """#version 330
 const vec2 P[4] = vec2[4](vec2(-1.0, -1.0), vec2(1.0, -1.0), vec2(-1.0, 1.0), vec2(1.0, 1.0));
 uniform vec2 px;     // one pixel of the target in clip units / 2: (1/W, 1/H); 0 for the copy
+uniform vec2 half_texel;   // QuadTexelOffset / (ViewportPixelSize * scale), as the effect's VS
 out vec2 uv;
 void main() {
     // As the effect's vs_2_0 quads: the quad moved by D3D9's half pixel (fxc_PixelAdjust),
@@ -54,7 +55,7 @@ void main() {
     // (i + 0.5) / W sample texel centres. The runtime's copy into ScnMap has no shift (px 0).
     // GL row 0 = the D3D top row, as the runtime stores.
     vec2 p = P[gl_VertexID];
-    uv = p * 0.5 + 0.5 + 0.5 * px;
+    uv = p * 0.5 + 0.5 + half_texel;
     gl_Position = vec4(p + px, 0.0, 1.0);
 }"""
 COPY_FS = """#version 330
@@ -176,10 +177,12 @@ class HandBloom:
         self.comp["scn"].value, self.comp["bloom"].value = 0, 1
         for b in (self.blur_h, self.blur_v):
             b["vps"].value = (float(w), float(h))
-        self.copy["px"].value = (0.0, 0.0)
+        self.copy["px"].value = self.copy["half_texel"].value = (0.0, 0.0)
         for p in (self.bright, self.blur_h, self.blur_v):
             p["px"].value = (1.0 / q[0], 1.0 / q[1])
+            p["half_texel"].value = (0.5 / (w * 0.25), 0.5 / (h * 0.25))   # ScaledQuadVS
         self.comp["px"].value = (1.0 / w, 1.0 / h)
+        self.comp["half_texel"].value = (0.5 / w, 0.5 / h)                 # ScreenQuadVS
 
     def _pass(self, fbo: moderngl.Framebuffer, prog: moderngl.Program,
               texs: list[moderngl.Texture]) -> None:
@@ -275,7 +278,7 @@ def run_size(ctx: moderngl.Context, rt: Runtime, size: tuple[int, int], frames: 
     diff = np.abs(np.frombuffer(dest.read(), np.uint8).astype(int)
                   - np.frombuffer(dest_rt.read(), np.uint8).astype(int)).max()
     hand.count = Count()                           # the counted frame is not a timed one
-    work = gpu_work(lambda: tech.render_to(dest_rt, input=scene), hand.frame)
+    work = gpu_work(ctx, lambda: tech.render_to(dest_rt, input=scene), hand.frame)
     rows.append(row("bloom", size, r_rt, r_hand, per_frame(c0, c1, n), h0, n, int(diff), work))
     # --- phong ---
     color = ctx.texture(size, 4)
@@ -296,19 +299,22 @@ def run_size(ctx: moderngl.Context, rt: Runtime, size: tuple[int, int], frames: 
     diff = np.abs(np.frombuffer(color.read(), np.uint8).astype(int)
                   - np.frombuffer(color_rt.read(), np.uint8).astype(int)).max()
     hp.count = Count()
-    work = gpu_work(lambda: ph.render_to(fbo_rt, mesh="teapot", clear=(0.2, 0.2, 0.25, 1.0)),
+    work = gpu_work(ctx, lambda: ph.render_to(fbo_rt, mesh="teapot", clear=(0.2, 0.2, 0.25, 1.0)),
                     hp.frame)
     rows.append(row("phong (teapot)", size, r_rt, r_hand, per_frame(c0, c1, n), h0, n, int(diff),
                     work))
     return rows
 
 
-def gpu_work(*fns: Callable[[], None]) -> str:
+def gpu_work(ctx: moderngl.Context, *fns: Callable[[], None]) -> str:
     """One more frame of each, counted by pipeline statistics queries: "fragment shader
-    invocations fxc/hand, vertex shader invocations fxc/hand", or "n/a" without the extension."""
+    invocations fxc/hand, vertex shader invocations fxc/hand", or "n/a" without the extension
+    (core in GL 4.6)."""
+    if "GL_ARB_pipeline_statistics_query" not in ctx.extensions and ctx.version_code < 460:
+        return "n/a"
     try:
         a, b = (pipeline_statistics(f) for f in fns)
-    except Exception:  # noqa: BLE001 - GL_ARB_pipeline_statistics_query is optional
+    except Exception:  # noqa: BLE001 - a driver without the queries' entry points
         return "n/a"
     return (f"{a['fragment_shader_invocations']} / {b['fragment_shader_invocations']}; "
             f"{a['vertex_shader_invocations']} / {b['vertex_shader_invocations']}")

@@ -55,6 +55,7 @@ class SamplerInfo:
     kind: str = "2D"           # '1D', '2D', '3D', 'CUBE'
     unit: int = 0
     shadow: bool = False
+    pair: bool = False         # an SM4 texture object paired with a sampler state (t.Sample(s))
     # Sampler states that apply when ``sampler`` is no effect sampler: a fixed-function
     # stage's texture (``Texture[0] = <t>; MinFilter[0] = Linear;``), canonical D3D9 names.
     states: dict[str, Any] = field(default_factory=dict)

@@ -6,7 +6,8 @@ Input:  the IR's semantic records, read by attribute (``fxc.back`` does not impo
         GLSL version.
 Output: ``io_name`` (the variable's GLSL l/rvalue), ``io_decl_type`` (the GLSL type to
         declare, None for built-ins), ``builtin_type`` (the HLSL type a built-in reads as),
-        ``sampler_name`` (the sampler uniform), ``sampler_use`` (the expression that samples
+        ``sampler_name`` (the sampler uniform; an element ``s[i]`` of a sampler array is
+        ``s_i``), ``sampler_use`` (the expression that samples
         it: the uniform, or Vulkan GLSL's ``sampler2D(t, s)`` built at the point of use),
         ``sampler_type``, ``probe_texture`` (the accuracy probe's texture of a varying).
 Invariants: the naming conventions of fxc/program.py, which the runtime and the reflection
@@ -67,9 +68,11 @@ def builtin_type(v: Any) -> Numeric:
 def sampler_name(b: Any) -> str:
     """The sampler uniform of a binding: the effect sampler's name, or ``texture_sampler``
     for an SM4 (texture, sampler state) pair."""
+    # An element of a sampler array, ``s[1]``, is a sampler of its own: ``s_1``.
+    smp = b.sampler.replace("[", "_").replace("]", "")
     if b.pair:
-        return safe_name(f"{b.texture}_{b.sampler}" if b.sampler else b.texture)
-    return safe_name(b.sampler)
+        return safe_name(f"{b.texture}_{smp}" if smp else b.texture)
+    return safe_name(smp)
 
 
 def probe_texture(v: Any) -> str:

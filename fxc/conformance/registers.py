@@ -279,42 +279,65 @@ def _explicit_register(source: str, name: str | None, kind: str) -> int | None:
     return int(m.group(1)) if m else None
 
 
-def implicit_registers(infos, code: str, sm: float,
-                       source: str = "") -> dict[str, tuple[int, int]]:
+def _positions(source: str, name: str) -> list[int]:
+    """Offsets of the whole-word occurrences of ``name`` in ``source``; for an array element
+    ``a[i]``, of ``a [ i ]``."""
+    m = re.fullmatch(r"(\w+)\[(\d+)\]", name)
+    pat = rf"\b{m.group(1)}\s*\[\s*{m.group(2)}\s*\]" if m else rf"\b{re.escape(name)}\b"
+    return [x.start() for x in re.finditer(pat, source)]
+
+
+def _declared_at(source: str, name: str) -> tuple[int, int]:
+    """Where ``name`` is declared (its first occurrence; an element: its array's, then its
+    index), for ordering; (0, 0) without source."""
+    m = re.fullmatch(r"(\w+)\[(\d+)\]", name)
+    base, idx = (m.group(1), int(m.group(2))) if m else (name, 0)
+    pos = _positions(source, base)
+    return (pos[0] if pos else 0, idx)
+
+
+def _first_use(source: str, name: str) -> int:
+    """Where ``name`` is first read: its first occurrence after the declaration (an element:
+    its first ``a[i]``)."""
+    pos = _positions(source, name)
+    if re.fullmatch(r"\w+\[\d+\]", name):
+        return pos[0] if pos else 0
+    return pos[1] if len(pos) > 1 else (pos[0] if pos else 0)
+
+
+def implicit_registers(infos, code: str, sm: float, source: str = "") -> dict[str, tuple[int, int]]:
     """Program sampler -> the (t#, s#) registers d3dcompiler gives it without ``register()``,
-    over the samplers the code really reads (a SamplerState that is only combined with a
-    texture, ``t.Sample(s, ...)``, takes no register of its own at SM1-3).
-
-    SM1-3 (one s#N serves texture and sampler): the combinations ``t.Sample(s, ...)`` come
-    first, in the declaration order of their sampler (then of their texture), then the samplers
-    read by ``tex2D(s, ...)`` in declaration order. SM4 (textures and sampler states numbered
-    apart): a sampler read by ``tex2D(s, ...)`` gets a texture of its own, numbered before the
-    declared textures in the order the code first reads them. (vkd3d's tests say so of
-    d3dcompiler.) ``source``: the HLSL, for the declaration order (else the compiler's units).
-    """
-    lines = code.splitlines()
-    body = "\n".join(ln for ln in lines if not re.search(r"\buniform\b", ln))
-    first_read: dict[str, int] = {}
-    for i in infos:
-        m = re.search(rf"\b{re.escape(i.name)}\b", body)
-        if m:
-            first_read[i.name] = m.start()
-    used = [i for i in sorted(infos, key=lambda i: int(i.unit)) if i.name in first_read]
-
-    def declared(name: str | None) -> int:
-        m = re.search(rf"\b{re.escape(name)}\b", source) if name and source else None
-        return m.start() if m else len(source)
-
+    over the samplers the code really reads (a SamplerState only combined with a texture,
+    ``t.Sample(s, ...)``, takes no register of its own at SM1-3). ``source`` is the HLSL, for
+    the orders below (without it, the compiler's unit order stands in).
+    SM1-3: one s#N serves both; the samplers that texture objects are combined into come first
+    (in the order their sampler states are declared), then the samplers read by tex2D & co.,
+    in declaration order (array elements after one another).
+    SM4: textures and sampler states are numbered apart; a sampler read without a texture
+    (``tex2D(s, ...)``) gets a texture of its own, numbered before the declared textures, in
+    the order the code first reads them. (vkd3d's tests say so of d3dcompiler.)"""
+    body = "\n".join(ln for ln in code.splitlines() if not re.search(r"\buniform\b", ln))
+    used = [i for i in sorted(infos, key=lambda i: int(i.unit))
+            if re.search(rf"\b{re.escape(i.name)}\b", body)]
     out: dict[str, tuple[int, int]] = {}
     if sm < 4:
-        combined = sorted((i for i in used if i.texture), key=lambda i: (
-            declared(i.sampler), declared(i.texture)))
-        plain = sorted((i for i in used if not i.texture), key=lambda i: declared(i.name))
+        combined = sorted((i for i in used if getattr(i, "pair", False)),
+                          key=lambda i: (_declared_at(source, i.sampler),
+                                         _declared_at(source, i.texture or "")))
+        plain = sorted((i for i in used if not getattr(i, "pair", False)),
+                       key=lambda i: _declared_at(source, i.sampler or i.name))
         for n, info in enumerate(combined + plain):
             out[info.name] = (n, n)
         return out
-    bare = [i.name for i in sorted((i for i in used if not i.texture),
-                                   key=lambda i: first_read[i.name])]
+    # An array's elements stay together, in index order, where the array is first read.
+    loose = [i for i in used if not i.texture]
+    group: dict[str, int] = {}
+    for i in loose:
+        base = re.sub(r"\[\d+\]$", "", i.sampler or i.name)
+        use = _first_use(source, i.sampler or i.name)
+        group[base] = min(group.get(base, use), use)
+    bare = [i.name for i in sorted(loose, key=lambda i: (
+        group[re.sub(r"\[\d+\]$", "", i.sampler or i.name)], _declared_at(source, i.sampler or i.name)))]
     textures = list(dict.fromkeys(i.texture for i in used if i.texture))
     states = list(dict.fromkeys(i.sampler or i.name for i in used))
     for info in used:

@@ -27,7 +27,7 @@ from fxc.sema.types import ArrayType, ObjectType, Type
 from fxc.sema.preshader import DERIVED
 from fxc.ir import objects as O
 from fxc.back import glsl_namer as N
-from fxc.ir.stage import SamplerBinding, Spec, StageIR, _stage_of
+from fxc.ir.stage import SamplerBinding, Spec, StageIR, _sm, _stage_of
 from fxc.ir.profile import ProfileChecks
 from fxc.ir.interface import InterfaceBuilder
 
@@ -260,16 +260,25 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
     def collect_samplers(self) -> None:
         nodes = self._nodes()
         kinds: dict[int, str] = {}
+        elements: dict[int, dict[int, str]] = {}       # id(array) -> index -> kind used
         for n in nodes:
+            el = O.element(self.cm, n)
+            if el is not None:
+                elements.setdefault(id(el[0]), {}).setdefault(el[1], "")
             if isinstance(n, ast.Call):
                 sig = self.cm.sigs.get(id(n))
                 if sig is not None and getattr(sig, "sampler_kind", None) and n.args:
                     s = self.cm.refs.get(id(n.args[0]))
                     if s is not None:
                         kinds.setdefault(id(s), sig.sampler_kind)
+                    el = O.element(self.cm, n.args[0])
+                    if el is not None:
+                        elements.setdefault(id(el[0]), {})[el[1]] = sig.sampler_kind
         self.ir.sampler_kinds = kinds
         for g in self._used_globals():
             t = g.type
+            if isinstance(t, ArrayType) and isinstance(t.elem, ObjectType) and t.elem.is_sampler:
+                self._sampler_array(g, t.elem, elements.get(id(g), {}))
             if isinstance(t, ObjectType) and t.is_sampler:
                 kind = t.kind or kinds.get(id(g), "2D")
                 smp = self.samplers.get(g.name)
@@ -282,6 +291,23 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
                 if isinstance(n, ast.MethodCall) or (isinstance(n, ast.Member) and isinstance(
                         self.cm.types.get(id(n.object)), ObjectType)):
                     self._combine(n, sp.binding)
+
+    def _sampler_array(self, g: VarSym, elem: ObjectType, used: dict[int, str]) -> None:
+        """One GLSL sampler per element of sampler array ``g`` that the code indexes, of the
+        dimension it is sampled with. SM 4 binds one texture type to the whole array: its
+        elements may not be sampled with different dimensions (1D and 2D count as one)."""
+        kinds = {i: elem.kind or k or "2D" for i, k in used.items()}
+        if _sm(self.ir.profile) >= 4 and len({"2D" if k == "1D" else k
+                                              for k in kinds.values()}) > 1:
+            self.d.error("E0506", f"the elements of sampler array '{g.name}' are sampled with "
+                         f"different dimensions ({', '.join(sorted(set(kinds.values())))}), "
+                         f"which {self.ir.profile} does not support", g.decl.span)
+        smp = self.samplers.get(g.name)
+        for i in sorted(kinds):
+            b = SamplerBinding(f"{g.name}[{i}]", smp.texture if smp is not None else None,
+                               kinds[i])
+            self.ir.samplers.append(b)
+            self.ir.elements[(id(g), i)] = N.sampler_use(b, self.ir.separate)
 
     def _combine(self, n: ast.MethodCall | ast.Member, binding: dict[int, VarSym]) -> None:
         sig = self.cm.methods.get(id(n)) if isinstance(n, ast.MethodCall) else _PROPERTY

@@ -147,7 +147,8 @@ def _program(comp: Any, technique: str, pass_name: str, target: str,
             b.unit = unit
             unit += 1
             seen_samplers[name] = b
-            prog.samplers.append(SamplerInfo(name, b.sampler, b.texture, b.kind, b.unit, b.shadow))
+            prog.samplers.append(SamplerInfo(name, b.sampler, b.texture, b.kind, b.unit, b.shadow,
+                                            b.pair))
     by_name: dict[str, UniformInfo] = {}
     buffers: dict[str, list[VarSym]] = {}
     for sym in cm.global_order:

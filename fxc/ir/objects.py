@@ -23,7 +23,7 @@ from typing import Iterable
 
 from fxc.front import ast
 from fxc.sema.check import CheckedModule, FuncSym, VarSym
-from fxc.sema.types import ObjectType
+from fxc.sema.types import ArrayType, ObjectType
 
 _CONFLICT = object()
 
@@ -99,3 +99,20 @@ def local_aliases(cm: CheckedModule, f: FuncSym, binding: dict[int, VarSym]) -> 
         else:
             known.pop(id(sym), None)
     return {k: v for k, v in out.items() if isinstance(v, VarSym)}
+
+
+def element(cm: CheckedModule, e: object) -> tuple[VarSym, int] | None:
+    """``(array, i)`` for ``arr[i]`` on a global array of samplers or textures with an index the
+    checker folded to a constant; None otherwise (D3D needs constant indices into them)."""
+    if not isinstance(e, ast.Index) or not isinstance(e.object, ast.Ident):
+        return None
+    sym = cm.refs.get(id(e.object))
+    t = sym.type if sym is not None else None
+    if sym is None or sym.kind != "global" or not isinstance(t, ArrayType) or \
+            not isinstance(t.elem, ObjectType):
+        return None
+    c = cm.consts.get(id(e.index))
+    if c is None or len(c.values) != 1:
+        return None
+    i = int(c.values[0])
+    return (sym, i) if 0 <= i < t.size else None

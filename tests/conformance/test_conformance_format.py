@@ -308,14 +308,33 @@ def test_implicit_registers_count_only_what_the_code_reads():
     code = "uniform sampler2D s;\nuniform sampler2D t_s;\nvoid main() { texture(t_s, uv); }"
     assert registers.implicit_registers(infos, code, 3.0) == {"t_s": (0, 0)}
     assert registers.implicit_registers(infos, code, 4.0) == {"t_s": (0, 0)}
-    # both read: at SM1-3 the combination comes first; at SM4 the bare sampler's own texture
-    # comes before the declared texture
+    # both read: at SM1-3 the combined sampler comes before the plain one; at SM4 the bare
+    # sampler's own texture comes before the declared texture
+    infos[1].pair = True
     both = code.replace("texture(t_s, uv);", "texture(t_s, uv) + texture(s, uv);")
     assert registers.implicit_registers(infos, both, 3.0) == {"t_s": (0, 0), "s": (1, 1)}
     assert registers.implicit_registers(infos, both, 4.0) == {"s": (0, 0), "t_s": (1, 0)}
     # an explicit register still wins over the implicit numbering
     src = "Texture2D t : register(t2); SamplerState s;"
     assert registers.sampler_slots(infos[1], src, 4.0, (0, 0)) == (2, 0)
+
+
+def test_implicit_registers_follow_declaration_and_first_use():
+    # d3dcompiler: at SM1-3 plain samplers are numbered in declaration order (whatever order
+    # the code reads them in), combined ones first in the order of their sampler states; at
+    # SM4 a sampler read without a texture gets its texture in the order the code first reads it.
+    src = ("sampler a; sampler b; sampler c[2]; Texture2D t;\n"
+           "float4 main() : sv_target { return tex2D(c[1], 0) + tex2D(b, 0) + tex2D(a, 0)"
+           " + t.Sample(b, 0) + t.Sample(a, 0); }")
+    infos = [SamplerInfo("a", "a", None, unit=0), SamplerInfo("b", "b", None, unit=1),
+             SamplerInfo("c_1", "c[1]", None, unit=2),
+             SamplerInfo("t_b", "b", "t", unit=3, pair=True),
+             SamplerInfo("t_a", "a", "t", unit=4, pair=True)]
+    code = "void main() { " + " + ".join(f"texture({i.name}, uv)" for i in infos) + "; }"
+    sm3 = registers.implicit_registers(infos, code, 3.0, src)
+    assert sm3 == {"t_a": (0, 0), "t_b": (1, 1), "a": (2, 2), "b": (3, 3), "c_1": (4, 4)}
+    sm4 = registers.implicit_registers(infos, code, 4.0, src)
+    assert {k: v[0] for k, v in sm4.items()} == {"c_1": 0, "b": 1, "a": 2, "t_b": 3, "t_a": 3}
 
 
 # --- the runner with a fake compiler ---------------------------------------------------------

@@ -22,6 +22,7 @@ from __future__ import annotations
 import re
 import struct
 from dataclasses import dataclass, field
+from typing import Any
 
 FILL_WORD = 0x7F7F7F7F
 
@@ -305,28 +306,71 @@ def _first_use(source: str, name: str) -> int:
     return pos[1] if len(pos) > 1 else (pos[0] if pos else 0)
 
 
+_ELEMENT = re.compile(r"(\w+)\[(\d+)\]")
+
+
+def _number(names: list[str]) -> dict[str, int]:
+    """Consecutive registers for ``names`` in order; the elements of an array ``a[i]`` take a
+    block of their own (through the highest index used) at the place of the first one, so
+    ``a[i]`` is the block's start + i."""
+    top: dict[str, int] = {}
+    for n in names:
+        m = _ELEMENT.fullmatch(n)
+        if m:
+            top[m.group(1)] = max(top.get(m.group(1), 0), int(m.group(2)))
+    out: dict[str, int] = {}
+    start: dict[str, int] = {}
+    nxt = 0
+    for n in names:
+        m = _ELEMENT.fullmatch(n)
+        if m:
+            if m.group(1) not in start:
+                start[m.group(1)] = nxt
+                nxt += top[m.group(1)] + 1
+            out[n] = start[m.group(1)] + int(m.group(2))
+        else:
+            out[n] = nxt
+            nxt += 1
+    return out
+
+
 def implicit_registers(infos, code: str, sm: float, source: str = "") -> dict[str, tuple[int, int]]:
     """Program sampler -> the (t#, s#) registers d3dcompiler gives it without ``register()``,
     over the samplers the code really reads (a SamplerState only combined with a texture,
     ``t.Sample(s, ...)``, takes no register of its own at SM1-3). ``source`` is the HLSL, for
     the orders below (without it, the compiler's unit order stands in).
-    SM1-3: one s#N serves both; the samplers that texture objects are combined into come first
-    (in the order their sampler states are declared), then the samplers read by tex2D & co.,
-    in declaration order (array elements after one another).
+    SM1-3: one s#N serves both. Arrays come before single samplers; within each, the samplers
+    that texture objects are combined into come first (in the order their sampler states are
+    declared), then the samplers read by tex2D & co. in declaration order; an array takes a
+    block through its highest element read.
     SM4: textures and sampler states are numbered apart; a sampler read without a texture
     (``tex2D(s, ...)``) gets a texture of its own, numbered before the declared textures, in
-    the order the code first reads them. (vkd3d's tests say so of d3dcompiler.)"""
+    the order the code first reads it (an array: a block, where it is first read).
+    (vkd3d's tests say so of d3dcompiler.)"""
     body = "\n".join(ln for ln in code.splitlines() if not re.search(r"\buniform\b", ln))
     used = [i for i in sorted(infos, key=lambda i: int(i.unit))
             if re.search(rf"\b{re.escape(i.name)}\b", body)]
     out: dict[str, tuple[int, int]] = {}
     if sm < 4:
-        combined = sorted((i for i in used if getattr(i, "pair", False)),
-                          key=lambda i: (_declared_at(source, i.sampler),
-                                         _declared_at(source, i.texture or "")))
-        plain = sorted((i for i in used if not getattr(i, "pair", False)),
-                       key=lambda i: _declared_at(source, i.sampler or i.name))
-        for n, info in enumerate(combined + plain):
+        def combined(i: Any) -> bool:
+            return bool(getattr(i, "pair", False))
+
+        def key(i: Any) -> str:          # what the register is numbered by
+            return f"{i.texture}|{i.sampler}" if combined(i) else (i.sampler or i.name)
+
+        def array(i: Any) -> bool:
+            return bool(_ELEMENT.fullmatch(i.texture or "" if combined(i) else key(i)))
+        comb = sorted((i for i in used if combined(i)),
+                      key=lambda i: (_declared_at(source, i.sampler),
+                                     _declared_at(source, i.texture or "")))
+        plain = sorted((i for i in used if not combined(i)),
+                       key=lambda i: _declared_at(source, key(i)))
+        order = [i for g in (comb, plain) for i in g if array(i)] + \
+            [i for g in (comb, plain) for i in g if not array(i)]
+        regs = _number([key(i) if not combined(i) or not array(i) else i.texture
+                        for i in order])
+        for info in order:
+            n = regs[key(info) if not combined(info) or not array(info) else info.texture]
             out[info.name] = (n, n)
         return out
     # An array's elements stay together, in index order, where the array is first read.
@@ -336,12 +380,14 @@ def implicit_registers(infos, code: str, sm: float, source: str = "") -> dict[st
         base = re.sub(r"\[\d+\]$", "", i.sampler or i.name)
         use = _first_use(source, i.sampler or i.name)
         group[base] = min(group.get(base, use), use)
-    bare = [i.name for i in sorted(loose, key=lambda i: (
-        group[re.sub(r"\[\d+\]$", "", i.sampler or i.name)], _declared_at(source, i.sampler or i.name)))]
+    loose.sort(key=lambda i: (group[re.sub(r"\[\d+\]$", "", i.sampler or i.name)],
+                              _declared_at(source, i.sampler or i.name)))
+    bare = _number([i.sampler or i.name for i in loose])
+    nbare = max(bare.values(), default=-1) + 1
     textures = list(dict.fromkeys(i.texture for i in used if i.texture))
     states = list(dict.fromkeys(i.sampler or i.name for i in used))
     for info in used:
-        t = len(bare) + textures.index(info.texture) if info.texture else bare.index(info.name)
+        t = nbare + textures.index(info.texture) if info.texture else bare[info.sampler or info.name]
         out[info.name] = (t, states.index(info.sampler or info.name))
     return out
 

@@ -319,20 +319,19 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
             self.d.error("E0501", "texture methods are supported on global textures (or "
                          "parameters bound to them) only", n.span)
             return
-        ssym = None
+        sname = ""
         if sig.needs_sampler and isinstance(n, ast.MethodCall):
-            ssym = self.cm.refs.get(id(n.args[0])) if isinstance(n.args[0], ast.Ident) else None
-            ssym = binding.get(id(ssym), ssym) if ssym is not None else None
-            if ssym is None or ssym.kind == "param":
-                self.d.error("E0501", "the sampler state must be a global variable", n.span)
+            sname = O.state_name(self.cm, n.args[0], binding) or ""
+            if not sname:
+                self.d.error("E0501", "the sampler state must be a global variable (or a "
+                             "constant element of a global sampler array)", n.span)
                 return
-        key = (tsym.name, ssym.name if ssym else "", bool(sig.shadow))
+        key = (tsym.name, sname, bool(sig.shadow))
         if key in self.ir.combined:
             return
         tt = tsym.type
         kind = (tt.kind if isinstance(tt, ObjectType) and tt.kind in ("1D", "2D", "3D", "CUBE")
                 else "2D")
-        b = SamplerBinding(ssym.name if ssym else "", tsym.name, kind, shadow=bool(sig.shadow),
-                           pair=True)
+        b = SamplerBinding(sname, tsym.name, kind, shadow=bool(sig.shadow), pair=True)
         self.ir.combined[key] = b
         self.ir.samplers.append(b)

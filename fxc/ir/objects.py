@@ -101,6 +101,17 @@ def local_aliases(cm: CheckedModule, f: FuncSym, binding: dict[int, VarSym]) -> 
     return {k: v for k, v in out.items() if isinstance(v, VarSym)}
 
 
+def state_name(cm: CheckedModule, e: object, binding: dict[int, VarSym]) -> str | None:
+    """The name a sampler state expression is combined under: a global's name, ``a[i]`` for a
+    constant element of a global sampler array, None when it names no global."""
+    el = element(cm, e)
+    if el is not None:
+        return f"{el[0].name}[{el[1]}]"
+    sym = cm.refs.get(id(e)) if isinstance(e, ast.Ident) else None
+    sym = binding.get(id(sym), sym) if sym is not None else None
+    return sym.name if sym is not None and sym.kind != "param" else None
+
+
 def element(cm: CheckedModule, e: object) -> tuple[VarSym, int] | None:
     """``(array, i)`` for ``arr[i]`` on a global array of samplers or textures with an index the
     checker folded to a constant; None otherwise (D3D needs constant indices into them)."""

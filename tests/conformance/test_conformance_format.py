@@ -320,9 +320,10 @@ def test_implicit_registers_count_only_what_the_code_reads():
 
 
 def test_implicit_registers_follow_declaration_and_first_use():
-    # d3dcompiler: at SM1-3 plain samplers are numbered in declaration order (whatever order
-    # the code reads them in), combined ones first in the order of their sampler states; at
-    # SM4 a sampler read without a texture gets its texture in the order the code first reads it.
+    # d3dcompiler: at SM1-3 arrays come first (a block through the highest element read: c[1]
+    # is s1), then combined samplers in the order of their sampler states, then plain samplers
+    # in declaration order (whatever order the code reads them in); at SM4 a sampler read
+    # without a texture gets its texture in the order the code first reads it (c: t0-t1).
     src = ("sampler a; sampler b; sampler c[2]; Texture2D t;\n"
            "float4 main() : sv_target { return tex2D(c[1], 0) + tex2D(b, 0) + tex2D(a, 0)"
            " + t.Sample(b, 0) + t.Sample(a, 0); }")
@@ -332,9 +333,9 @@ def test_implicit_registers_follow_declaration_and_first_use():
              SamplerInfo("t_a", "a", "t", unit=4, pair=True)]
     code = "void main() { " + " + ".join(f"texture({i.name}, uv)" for i in infos) + "; }"
     sm3 = registers.implicit_registers(infos, code, 3.0, src)
-    assert sm3 == {"t_a": (0, 0), "t_b": (1, 1), "a": (2, 2), "b": (3, 3), "c_1": (4, 4)}
+    assert sm3 == {"c_1": (1, 1), "t_a": (2, 2), "t_b": (3, 3), "a": (4, 4), "b": (5, 5)}
     sm4 = registers.implicit_registers(infos, code, 4.0, src)
-    assert {k: v[0] for k, v in sm4.items()} == {"c_1": 0, "b": 1, "a": 2, "t_b": 3, "t_a": 3}
+    assert {k: v[0] for k, v in sm4.items()} == {"c_1": 1, "b": 2, "a": 3, "t_b": 4, "t_a": 4}
 
 
 # --- the runner with a fake compiler ---------------------------------------------------------

@@ -391,14 +391,12 @@ class ExprWriter(WriterBase):
     def x_Index(self, e: ast.Index) -> str:
         ot = self.ty(e.object)
         if isinstance(ot, ArrayType) and isinstance(ot.elem, ObjectType):
-            # An element of a global sampler array is a GLSL sampler of its own.
-            sym = self.cm.refs.get(id(e.object)) if isinstance(e.object, ast.Ident) else None
-            c = self.cm.consts.get(id(e.index))
-            name = self.ir.elements.get((id(sym), int(c.values[0]))) \
-                if sym is not None and c is not None and len(c.values) == 1 else None
+            # An element of a global sampler array is a GLSL sampler of its own (the builder
+            # resolved the element: fxc.ir.objects.element).
+            name = self.ir.elements.get(self.ir.element_at.get(id(e), ""))
             if name is None:
-                raise EmitError(f"'{sym.name if sym else ot}': an element of a sampler or "
-                                "texture array needs a constant index here", e.span)
+                raise EmitError(f"'{ot}': an element of a sampler or texture array needs a "
+                                "constant index here", e.span)
             return name
         if isinstance(ot, ArrayType) and (isinstance(ot.elem, ArrayType) or _is_nested_index(self, e)):
             if isinstance(self.ty(e), ArrayType):

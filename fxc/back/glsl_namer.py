@@ -68,11 +68,15 @@ def builtin_type(v: Any) -> Numeric:
 def sampler_name(b: Any) -> str:
     """The sampler uniform of a binding: the effect sampler's name, or ``texture_sampler``
     for an SM4 (texture, sampler state) pair."""
-    # An element of a sampler array, ``s[1]``, is a sampler of its own: ``s_1``.
-    smp = b.sampler.replace("[", "_").replace("]", "")
+    # An element of a sampler or texture array, ``s[1]``, is one of its own: ``s_1``.
+    smp = _flat(b.sampler)
     if b.pair:
-        return safe_name(f"{b.texture}_{smp}" if smp else b.texture)
+        return safe_name(f"{_flat(b.texture)}_{smp}" if smp else _flat(b.texture))
     return safe_name(smp)
+
+
+def _flat(name: str) -> str:
+    return name.replace("][", "_").replace("[", "_").replace("]", "")
 
 
 def probe_texture(v: Any) -> str:

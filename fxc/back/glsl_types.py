@@ -226,19 +226,24 @@ class WriterBase:
     def combined_sampler(self, tex: Any, samp: Any, shadow: bool) -> str:
         """What a texture method samples through: the (texture, sampler state) pair the
         builder collected (never a new one), bound through the function copy's binding."""
-        binding = self.binding
-        tsym = self.cm.refs.get(id(tex)) if isinstance(tex, ast.Ident) else None
-        ssym = self.cm.refs.get(id(samp)) if isinstance(samp, ast.Ident) else None
-        tsym = binding.get(id(tsym), tsym) if tsym is not None else None
-        ssym = binding.get(id(ssym), ssym) if ssym is not None else None
-        if tsym is None or (samp is not None and ssym is None):
+        tname = self._resource(tex)
+        sname = self._resource(samp) if samp is not None else ""
+        if tname is None or sname is None:
             raise EmitError("texture objects and sampler states must be global variables "
                             "here", tex.span)
-        key = (tsym.name, ssym.name if ssym else "", shadow)
-        b = self.ir.combined.get(key)
+        b = self.ir.combined.get((tname, sname, shadow))
         if b is None:
-            raise EmitError(f"texture '{tsym.name}' was not collected", tex.span)
+            raise EmitError(f"texture '{tname}' was not collected", tex.span)
         return N.sampler_use(b, self.ir.separate)
+
+    def _resource(self, e: Any) -> str | None:
+        """The global resource an object expression names, as the builder keyed it: a
+        global through the copy's binding, or a constant array element (``ir.element_at``)."""
+        if id(e) in self.ir.element_at:
+            return self.ir.element_at[id(e)]
+        sym = self.cm.refs.get(id(e)) if isinstance(e, ast.Ident) else None
+        sym = self.binding.get(id(sym), sym) if sym is not None else None
+        return sym.name if sym is not None else None
 
     # --- the function being written (set by StmtWriter.function, read by calls) ---------
     spec: Any = None

@@ -272,27 +272,62 @@ def expand_struct(info, code: str, sm: float, hlsl: str = "") -> list[Member]:
 
 # --- sampler and texture registers ---------------------------------------------------------
 
+_ELEMENT = re.compile(r"(\w+)((?:\[\d+\])+)")
+
+
+def _element(source: str, name: str | None) -> tuple[str, int] | None:
+    """``(array, flat index)`` for an element name ``a[i]`` / ``a[i][j]`` (row-major over the
+    array's declared sizes, as D3D lays arrays of objects on consecutive registers); None for
+    a plain name."""
+    m = _ELEMENT.fullmatch(name or "")
+    if not m:
+        return None
+    idx = [int(x) for x in re.findall(r"\d+", m.group(2))]
+    d = re.search(rf"\b{m.group(1)}\s*((?:\[\s*\d+\s*\]\s*)+)", source)
+    dims = [int(x) for x in re.findall(r"\d+", d.group(1))] if d else []
+    if len(dims) != len(idx):
+        dims = [i + 1 for i in idx]
+    flat = 0
+    for i, n in zip(idx, dims):
+        flat = flat * n + i
+    return m.group(1), flat
+
+
+def _base(name: str) -> str:
+    """The array an element name belongs to (the name itself for a plain name)."""
+    m = _ELEMENT.fullmatch(name)
+    return m.group(1) if m else name
+
+
 def _explicit_register(source: str, name: str | None, kind: str) -> int | None:
+    """The register ``register(<kind>N)`` gives ``name`` in the source; an element of an
+    array declared with one: N + its flat index."""
     if not name:
         return None
-    m = re.search(rf"\b{re.escape(name)}\s*(?:\[[^\]]*\])?\s*:\s*register\s*\(\s*{kind}(\d+)\s*\)",
+    el = _element(source, name)
+    base = el[0] if el else name
+    m = re.search(rf"\b{re.escape(base)}\s*(?:\[[^\]]*\]\s*)*:\s*register\s*\(\s*{kind}(\d+)\s*\)",
                   source, re.I)
-    return int(m.group(1)) if m else None
+    return int(m.group(1)) + (el[1] if el else 0) if m else None
 
 
 def _positions(source: str, name: str) -> list[int]:
     """Offsets of the whole-word occurrences of ``name`` in ``source``; for an array element
-    ``a[i]``, of ``a [ i ]``."""
-    m = re.fullmatch(r"(\w+)\[(\d+)\]", name)
-    pat = rf"\b{m.group(1)}\s*\[\s*{m.group(2)}\s*\]" if m else rf"\b{re.escape(name)}\b"
+    ``a[i][j]``, of ``a [ i ] [ j ]``."""
+    m = _ELEMENT.fullmatch(name)
+    if m:
+        pat = rf"\b{m.group(1)}" + "".join(rf"\s*\[\s*{i}\s*\]"
+                                           for i in re.findall(r"\d+", m.group(2)))
+    else:
+        pat = rf"\b{re.escape(name)}\b"
     return [x.start() for x in re.finditer(pat, source)]
 
 
 def _declared_at(source: str, name: str) -> tuple[int, int]:
     """Where ``name`` is declared (its first occurrence; an element: its array's, then its
-    index), for ordering; (0, 0) without source."""
-    m = re.fullmatch(r"(\w+)\[(\d+)\]", name)
-    base, idx = (m.group(1), int(m.group(2))) if m else (name, 0)
+    flat index), for ordering; (0, 0) without source."""
+    el = _element(source, name)
+    base, idx = el if el else (name, 0)
     pos = _positions(source, base)
     return (pos[0] if pos else 0, idx)
 
@@ -301,34 +336,31 @@ def _first_use(source: str, name: str) -> int:
     """Where ``name`` is first read: its first occurrence after the declaration (an element:
     its first ``a[i]``)."""
     pos = _positions(source, name)
-    if re.fullmatch(r"\w+\[\d+\]", name):
+    if _ELEMENT.fullmatch(name):
         return pos[0] if pos else 0
     return pos[1] if len(pos) > 1 else (pos[0] if pos else 0)
 
 
-_ELEMENT = re.compile(r"(\w+)\[(\d+)\]")
-
-
-def _number(names: list[str]) -> dict[str, int]:
+def _number(names: list[str], source: str = "") -> dict[str, int]:
     """Consecutive registers for ``names`` in order; the elements of an array ``a[i]`` take a
-    block of their own (through the highest index used) at the place of the first one, so
-    ``a[i]`` is the block's start + i."""
+    block of their own (through the highest flat index used) at the place of the first one,
+    so ``a[i]`` is the block's start + its flat index."""
     top: dict[str, int] = {}
     for n in names:
-        m = _ELEMENT.fullmatch(n)
-        if m:
-            top[m.group(1)] = max(top.get(m.group(1), 0), int(m.group(2)))
+        el = _element(source, n)
+        if el:
+            top[el[0]] = max(top.get(el[0], 0), el[1])
     out: dict[str, int] = {}
     start: dict[str, int] = {}
     nxt = 0
     for n in names:
-        m = _ELEMENT.fullmatch(n)
-        if m:
-            if m.group(1) not in start:
-                start[m.group(1)] = nxt
-                nxt += top[m.group(1)] + 1
-            out[n] = start[m.group(1)] + int(m.group(2))
-        else:
+        el = _element(source, n)
+        if el:
+            if el[0] not in start:
+                start[el[0]] = nxt
+                nxt += top[el[0]] + 1
+            out[n] = start[el[0]] + el[1]
+        elif n not in out:
             out[n] = nxt
             nxt += 1
     return out
@@ -368,7 +400,7 @@ def implicit_registers(infos, code: str, sm: float, source: str = "") -> dict[st
         order = [i for g in (comb, plain) for i in g if array(i)] + \
             [i for g in (comb, plain) for i in g if not array(i)]
         regs = _number([key(i) if not combined(i) or not array(i) else i.texture
-                        for i in order])
+                        for i in order], source)
         for info in order:
             n = regs[key(info) if not combined(info) or not array(info) else info.texture]
             out[info.name] = (n, n)
@@ -377,18 +409,19 @@ def implicit_registers(infos, code: str, sm: float, source: str = "") -> dict[st
     loose = [i for i in used if not i.texture]
     group: dict[str, int] = {}
     for i in loose:
-        base = re.sub(r"\[\d+\]$", "", i.sampler or i.name)
+        base = _base(i.sampler or i.name)
         use = _first_use(source, i.sampler or i.name)
         group[base] = min(group.get(base, use), use)
-    loose.sort(key=lambda i: (group[re.sub(r"\[\d+\]$", "", i.sampler or i.name)],
+    loose.sort(key=lambda i: (group[_base(i.sampler or i.name)],
                               _declared_at(source, i.sampler or i.name)))
-    bare = _number([i.sampler or i.name for i in loose])
+    bare = _number([i.sampler or i.name for i in loose], source)
     nbare = max(bare.values(), default=-1) + 1
-    textures = list(dict.fromkeys(i.texture for i in used if i.texture))
-    states = list(dict.fromkeys(i.sampler or i.name for i in used))
+    # Declared textures (an array: a block) after them, in the order the code reads them.
+    textures = _number(list(dict.fromkeys(i.texture for i in used if i.texture)), source)
+    states = _number(list(dict.fromkeys(i.sampler or i.name for i in used)), source)
     for info in used:
-        t = nbare + textures.index(info.texture) if info.texture else bare[info.sampler or info.name]
-        out[info.name] = (t, states.index(info.sampler or info.name))
+        t = nbare + textures[info.texture] if info.texture else bare[info.sampler or info.name]
+        out[info.name] = (t, states[info.sampler or info.name])
     return out
 
 

@@ -36,6 +36,15 @@ from fxc.ir.interface import InterfaceBuilder
 _PROPERTY = MethodSig((), T.VOID, needs_sampler=False)
 
 
+def _object_elem(t: Type) -> ObjectType | None:
+    """The object type of an array (of arrays ...) of objects; None for anything else."""
+    if not isinstance(t, ArrayType):
+        return None
+    while isinstance(t, ArrayType):
+        t = t.elem
+    return t if isinstance(t, ObjectType) else None
+
+
 class _StageBuilder(ProfileChecks, InterfaceBuilder):
     def __init__(self, cm: CheckedModule, entry: FuncSym, profile: str, diags: Diagnostics,
                  bound: list[Any], options: G.GlslOptions, vs_outputs: set[str] | None,
@@ -219,8 +228,7 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
                         self.ir.statics.append(sym)
                         self.ir.names[id(sym)] = G.safe_name(f"{f.name}_{sym.name}_s")
         for g in self._used_globals():
-            if isinstance(g.type, ObjectType) or (isinstance(g.type, ArrayType)
-                                                  and isinstance(g.type.elem, ObjectType)):
+            if isinstance(g.type, ObjectType) or _object_elem(g.type) is not None:
                 continue
             if g.kind == "static":
                 self.ir.statics.append(g)
@@ -260,10 +268,12 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
     def collect_samplers(self) -> None:
         nodes = self._nodes()
         kinds: dict[int, str] = {}
-        elements: dict[int, dict[int, str]] = {}       # id(array) -> index -> kind used
+        # id(sampler array) -> the elements the code names -> the kind each is sampled as
+        elements: dict[int, dict[tuple[int, ...], str]] = {}
         for n in nodes:
             el = O.element(self.cm, n)
             if el is not None:
+                self.ir.element_at[id(n)] = O.element_name(*el)
                 elements.setdefault(id(el[0]), {}).setdefault(el[1], "")
             if isinstance(n, ast.Call):
                 sig = self.cm.sigs.get(id(n))
@@ -277,8 +287,9 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
         self.ir.sampler_kinds = kinds
         for g in self._used_globals():
             t = g.type
-            if isinstance(t, ArrayType) and isinstance(t.elem, ObjectType) and t.elem.is_sampler:
-                self._sampler_array(g, t.elem, elements.get(id(g), {}))
+            elem = _object_elem(t)
+            if elem is not None and elem.is_sampler:
+                self._sampler_array(g, elem, elements.get(id(g), {}))
             if isinstance(t, ObjectType) and t.is_sampler:
                 kind = t.kind or kinds.get(id(g), "2D")
                 smp = self.samplers.get(g.name)
@@ -292,7 +303,8 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
                         self.cm.types.get(id(n.object)), ObjectType)):
                     self._combine(n, sp.binding)
 
-    def _sampler_array(self, g: VarSym, elem: ObjectType, used: dict[int, str]) -> None:
+    def _sampler_array(self, g: VarSym, elem: ObjectType,
+                       used: dict[tuple[int, ...], str]) -> None:
         """One GLSL sampler per element of sampler array ``g`` that the code indexes, of the
         dimension it is sampled with. SM 4 binds one texture type to the whole array: its
         elements may not be sampled with different dimensions (1D and 2D count as one)."""
@@ -304,34 +316,33 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
                          f"which {self.ir.profile} does not support", g.decl.span)
         smp = self.samplers.get(g.name)
         for i in sorted(kinds):
-            b = SamplerBinding(f"{g.name}[{i}]", smp.texture if smp is not None else None,
-                               kinds[i])
+            name = O.element_name(g, i)
+            b = SamplerBinding(name, smp.texture if smp is not None else None, kinds[i])
             self.ir.samplers.append(b)
-            self.ir.elements[(id(g), i)] = N.sampler_use(b, self.ir.separate)
+            self.ir.elements[name] = N.sampler_use(b, self.ir.separate)
 
     def _combine(self, n: ast.MethodCall | ast.Member, binding: dict[int, VarSym]) -> None:
         sig = self.cm.methods.get(id(n)) if isinstance(n, ast.MethodCall) else _PROPERTY
         if sig is None:
             return
-        tsym = self.cm.refs.get(id(n.object)) if isinstance(n.object, ast.Ident) else None
-        tsym = binding.get(id(tsym), tsym) if tsym is not None else None
-        if tsym is None or tsym.kind == "param":
+        tname = O.resource_name(self.cm, n.object, binding)
+        if tname is None:
             self.d.error("E0501", "texture methods are supported on global textures (or "
                          "parameters bound to them) only", n.span)
             return
         sname = ""
         if sig.needs_sampler and isinstance(n, ast.MethodCall):
-            sname = O.state_name(self.cm, n.args[0], binding) or ""
+            sname = O.resource_name(self.cm, n.args[0], binding) or ""
             if not sname:
                 self.d.error("E0501", "the sampler state must be a global variable (or a "
                              "constant element of a global sampler array)", n.span)
                 return
-        key = (tsym.name, sname, bool(sig.shadow))
+        key = (tname, sname, bool(sig.shadow))
         if key in self.ir.combined:
             return
-        tt = tsym.type
+        tt = self.cm.types.get(id(n.object))
         kind = (tt.kind if isinstance(tt, ObjectType) and tt.kind in ("1D", "2D", "3D", "CUBE")
                 else "2D")
-        b = SamplerBinding(sname, tsym.name, kind, shadow=bool(sig.shadow), pair=True)
+        b = SamplerBinding(sname, tname, kind, shadow=bool(sig.shadow), pair=True)
         self.ir.combined[key] = b
         self.ir.samplers.append(b)

@@ -77,6 +77,10 @@ def _record(out: dict[int, object], sym: VarSym, g: VarSym | None) -> None:
 def static_aliases(cm: CheckedModule, functions: Iterable[FuncSym]) -> dict[int, VarSym]:
     """Static object globals (and static object locals) given a global by the functions."""
     out: dict[int, object] = {}
+    for g in cm.global_order:          # static Texture2D t = tex; at global scope
+        init = getattr(g.decl, "init", None)
+        if _is_static_object(g) and init is not None:
+            _record(out, g, resolve(cm, init, {}))
     for f in functions:
         for sym, value in _writes(cm, f.decl):
             if _is_static_object(sym) or (sym.kind == "local" and "static" in sym.qualifiers):
@@ -101,29 +105,47 @@ def local_aliases(cm: CheckedModule, f: FuncSym, binding: dict[int, VarSym]) -> 
     return {k: v for k, v in out.items() if isinstance(v, VarSym)}
 
 
-def state_name(cm: CheckedModule, e: object, binding: dict[int, VarSym]) -> str | None:
-    """The name a sampler state expression is combined under: a global's name, ``a[i]`` for a
-    constant element of a global sampler array, None when it names no global."""
+def resource_name(cm: CheckedModule, e: object, binding: dict[int, VarSym]) -> str | None:
+    """The name of the global resource (sampler, sampler state or texture) expression ``e``
+    stands for: a global's name, ``a[i]`` (``a[i][j]`` ...) for a constant element of a global
+    array of them; None when it names none (D3D resolves every object use at compile time)."""
     el = element(cm, e)
     if el is not None:
-        return f"{el[0].name}[{el[1]}]"
+        return element_name(*el)
+    g = resolve(cm, e, binding)
+    if g is not None:
+        return g.name
+    # A static object no code gives a resource is still a name: D3D accepts it where the
+    # result is unused (dead code, an unused sample), and GLSL samples an unbound unit there.
     sym = cm.refs.get(id(e)) if isinstance(e, ast.Ident) else None
     sym = binding.get(id(sym), sym) if sym is not None else None
     return sym.name if sym is not None and sym.kind != "param" else None
 
 
-def element(cm: CheckedModule, e: object) -> tuple[VarSym, int] | None:
-    """``(array, i)`` for ``arr[i]`` on a global array of samplers or textures with an index the
-    checker folded to a constant; None otherwise (D3D needs constant indices into them)."""
-    if not isinstance(e, ast.Index) or not isinstance(e.object, ast.Ident):
+def element_name(sym: VarSym, idx: tuple[int, ...]) -> str:
+    """The HLSL spelling of an element of an object array: ``a[1]``, ``t[0][1]``."""
+    return sym.name + "".join(f"[{i}]" for i in idx)
+
+
+def element(cm: CheckedModule, e: object) -> tuple[VarSym, tuple[int, ...]] | None:
+    """``(array, (i, ...))`` for ``arr[i]`` (``arr[i][j]`` ...) down to one object of a global
+    array of samplers or textures, with indices the checker folded to in-range constants;
+    None otherwise (D3D needs constant indices into them)."""
+    idx: list[int] = []
+    while isinstance(e, ast.Index):
+        c = cm.consts.get(id(e.index))
+        if c is None or len(c.values) != 1:
+            return None
+        idx.append(int(c.values[0]))
+        e = e.object
+    if not idx or not isinstance(e, ast.Ident):
         return None
-    sym = cm.refs.get(id(e.object))
-    t = sym.type if sym is not None else None
-    if sym is None or sym.kind != "global" or not isinstance(t, ArrayType) or \
-            not isinstance(t.elem, ObjectType):
+    sym = cm.refs.get(id(e))
+    if sym is None or sym.kind != "global":
         return None
-    c = cm.consts.get(id(e.index))
-    if c is None or len(c.values) != 1:
-        return None
-    i = int(c.values[0])
-    return (sym, i) if 0 <= i < t.size else None
+    t = sym.type
+    for i in reversed(idx):
+        if not isinstance(t, ArrayType) or not 0 <= i < t.size:
+            return None
+        t = t.elem
+    return (sym, tuple(reversed(idx))) if isinstance(t, ObjectType) else None

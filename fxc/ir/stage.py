@@ -97,9 +97,12 @@ class StageIR:
     names: dict[int, str] = field(default_factory=dict)
     struct_names: dict[str, str] = field(default_factory=dict)
     sampler_kinds: dict[int, str] = field(default_factory=dict)
-    # Elements of global sampler arrays: (id(array), index) -> the GLSL sampler of that element
-    # (each is its own sampler, so elements may differ in dimension at SM 2/3).
-    elements: dict[tuple[int, int], str] = field(default_factory=dict)
+    # Constant elements of global sampler/texture arrays: id(ast.Index) -> the element's HLSL
+    # name (``s[1]``, ``t[0][1]``); each element is a resource of its own.
+    element_at: dict[int, str] = field(default_factory=dict)
+    # Sampler array elements: HLSL name -> the GLSL sampler of that element (each is its own
+    # sampler, so elements may differ in dimension at SM 2/3).
+    elements: dict[str, str] = field(default_factory=dict)
     combined: dict[tuple[str, str, bool], SamplerBinding] = field(default_factory=dict)
     separate: bool = False
     # GLSL 450: the uniforms of the whole program (both stages declare the same block).

@@ -120,10 +120,14 @@ class DeclChecker(StmtChecker):
                                                           ast.AsmBlock)):
             if isinstance(t, ObjectType) and t.name == "string" or isinstance(v.init, ast.StringLit):
                 self.expr(v.init)
+            elif isinstance(t, ObjectType) and static and isinstance(v.init, ast.Ident):
+                # static Texture2D t = tex;  resolved so the copy can stand for tex
+                # (fxc.ir.objects.static_aliases)
+                self.expr(v.init)
             elif not isinstance(t, ObjectType):
                 self.initializer(v.init, t)
                 sym.value = self.fold_init(v.init, t)
-            if kind == "global":
+            if kind == "global" and not static:    # a static object's copy is no uniform
                 R.uniform_initializer(self.d, v, self.cm.refs, self.cm.calls,
                                       lambda c: isinstance(c, FuncSym))
         self.globals.names[v.name] = sym

@@ -96,12 +96,7 @@ class DeclChecker(StmtChecker):
         self.cm.structs[s.name] = StructType(s.name, tuple(inherit(inherited, fields)))
 
     def global_var(self, v: ast.Variable, buffer: str | None = None) -> None:
-        t = self.typeref(v.type)
-        maj = self.majority(v.type, t, f"'{v.name}'")
-        t = self.with_dims(t, v.array_dims)
-        t = self.not_void(t, "variables", v.name, v.name_span or v.span)
-        storage = set(v.storage)
-        const = "const" in storage or "const" in v.type.modifiers
+        t, maj, storage, const = self.variable_type(v)
         static = "static" in storage
         kind = "static" if static else "global"
         if isinstance(t, ObjectType):

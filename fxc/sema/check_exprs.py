@@ -87,6 +87,17 @@ class ExprChecker:
     def _origin(self, span: Any) -> Any:
         sm = self.d.source_map
         return sm.origin(span.start) if sm is not None and span is not None else None
+    def variable_type(self, v: ast.Variable) -> tuple[Type, str | None, set[str], bool]:
+        """A global or local variable's declared type (with its array dimensions; ERROR for
+        void), the row/column_major written on it, its storage classes and whether it is
+        const (``const`` as a storage class or a type modifier)."""
+        t = self.typeref(v.type)
+        maj = self.majority(v.type, t, f"'{v.name}'")
+        t = self.with_dims(t, v.array_dims)
+        t = self.not_void(t, "variables", v.name, v.name_span or v.span)
+        storage = set(v.storage)
+        return t, maj, storage, "const" in storage or "const" in v.type.modifiers
+
     # --- conversions at a use -----------------------------------------------------------
     def coerce(self, e: ast.Expr, src: Type, dst: Type, what: str) -> None:
         if isinstance(src, ErrorType) or isinstance(dst, ErrorType):

@@ -133,12 +133,7 @@ class StmtChecker(CallChecker):
         self.coerce(s.value, t, rt, "return value")
 
     def local_var(self, v: ast.Variable) -> None:
-        t = self.typeref(v.type)
-        maj = self.majority(v.type, t, f"'{v.name}'")
-        t = self.with_dims(t, v.array_dims)
-        t = self.not_void(t, "variables", v.name, v.name_span or v.span)
-        storage = set(v.storage)
-        const = "const" in storage or "const" in v.type.modifiers
+        t, maj, storage, const = self.variable_type(v)
         sym = VarSym(v.name, t, "local", v, const=const, semantic=v.semantic,
                      row_major=maj == "row_major")
         if "static" in storage:

@@ -151,6 +151,10 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
             t = p.type
             if not (isinstance(t, ObjectType) and (t.is_texture or t.is_sampler_state)):
                 continue
+            el = O.element(self.cm, a)
+            if el is not None:           # f(t[1]): the element is a texture of its own
+                out[id(p)] = O.element_sym(self.cm, *el)
+                continue
             sym = self.cm.refs.get(id(a)) if isinstance(a, ast.Ident) else None
             if sym is not None and id(sym) in binding:
                 sym = binding[id(sym)]
@@ -284,6 +288,22 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
                     el = O.element(self.cm, n.args[0])
                     if el is not None:
                         elements.setdefault(id(el[0]), {})[el[1]] = sig.sampler_kind
+        # Elements sampled through a copy or a parameter (sampler s = arr[1]; tex3D(s, ...)).
+        owner = {id(v): k for k, v in self.cm.object_elements.items()}
+        for sp in self.ir.specs:
+            for n in ast.walk(sp.func.decl):
+                sig = self.cm.sigs.get(id(n)) if isinstance(n, ast.Call) else None
+                if sig is not None and getattr(sig, "sampler_kind", None) and n.args:
+                    g = O.resolve(self.cm, n.args[0], sp.binding)
+                    k = owner.get(id(g)) if g is not None else None
+                    if k is not None:
+                        elements.setdefault(k[0], {})[k[1]] = sig.sampler_kind
+                # f(s[0]) with f sampling its sampler parameter x as 3D: s[0] is 3D
+                fn = self.cm.calls.get(id(n)) if isinstance(n, ast.Call) else None
+                for a, p in zip(n.args, fn.params) if isinstance(fn, FuncSym) else ():
+                    el = O.element(self.cm, a)
+                    if el is not None and id(p) in kinds:
+                        elements.setdefault(id(el[0]), {})[el[1]] = kinds[id(p)]
         self.ir.sampler_kinds = kinds
         for g in self._used_globals():
             t = g.type
@@ -320,6 +340,7 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
             b = SamplerBinding(name, smp.texture if smp is not None else None, kinds[i])
             self.ir.samplers.append(b)
             self.ir.elements[name] = N.sampler_use(b, self.ir.separate)
+            self.ir.names[id(O.element_sym(self.cm, g, i))] = self.ir.elements[name]
 
     def _combine(self, n: ast.MethodCall | ast.Member, binding: dict[int, VarSym]) -> None:
         sig = self.cm.methods.get(id(n)) if isinstance(n, ast.MethodCall) else _PROPERTY

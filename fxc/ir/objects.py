@@ -37,7 +37,11 @@ def _is_static_object(sym: VarSym) -> bool:
 
 
 def resolve(cm: CheckedModule, e: object, binding: dict[int, VarSym]) -> VarSym | None:
-    """The global resource object expression ``e`` stands for, or None."""
+    """The global resource object expression ``e`` stands for, or None (a constant element of
+    a global object array: its ``element_sym``)."""
+    el = element(cm, e)
+    if el is not None:
+        return element_sym(cm, *el)
     if isinstance(e, ast.Ident):
         sym = cm.refs.get(id(e))
         if sym is None:
@@ -120,6 +124,22 @@ def resource_name(cm: CheckedModule, e: object, binding: dict[int, VarSym]) -> s
     sym = cm.refs.get(id(e)) if isinstance(e, ast.Ident) else None
     sym = binding.get(id(sym), sym) if sym is not None else None
     return sym.name if sym is not None and sym.kind != "param" else None
+
+
+def element_sym(cm: CheckedModule, arr: VarSym, idx: tuple[int, ...]) -> VarSym:
+    """The symbol standing for element ``idx`` of global object array ``arr``: a global of the
+    element type named ``arr[i]``, one per element (``cm.object_elements``), so a local copy
+    (``sampler s = arr[1];``) or a parameter bound to it resolves like a plain global."""
+    key = (id(arr), idx)
+    sym = cm.object_elements.get(key)
+    if sym is None:
+        t = arr.type
+        for _ in idx:
+            assert isinstance(t, ArrayType)
+            t = t.elem
+        sym = VarSym(element_name(arr, idx), t, "global", arr.decl)
+        cm.object_elements[key] = sym
+    return sym
 
 
 def element_name(sym: VarSym, idx: tuple[int, ...]) -> str:

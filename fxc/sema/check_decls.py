@@ -115,7 +115,8 @@ class DeclChecker(StmtChecker):
                                                           ast.AsmBlock)):
             if isinstance(t, ObjectType) and t.name == "string" or isinstance(v.init, ast.StringLit):
                 self.expr(v.init)
-            elif isinstance(t, ObjectType) and static and isinstance(v.init, ast.Ident):
+            elif isinstance(t, ObjectType) and static and isinstance(v.init, (ast.Ident,
+                                                                             ast.Index)):
                 # static Texture2D t = tex;  resolved so the copy can stand for tex
                 # (fxc.ir.objects.static_aliases)
                 self.expr(v.init)

@@ -152,3 +152,26 @@ float4 main() : SV_Target
     prog, d = _lower(src, profile)
     assert prog is not None, d.items
     assert [(i.texture, i.sampler) for i in prog.samplers if i.pair] == [("real", "sam")]
+
+
+def test_copies_and_arguments_of_elements_resolve_to_the_element() -> None:
+    # sampler here = s[1]; and f(s[0]) resolve to the element's own symbol (one per element)
+    src = """sampler s[2];
+float4 f(sampler x) { return tex3D(x, float3(0, 0, 0)); }
+float4 main() : COLOR
+{
+    sampler here = s[1];
+    return tex2D(here, float2(0, 0)) + f(s[0]);
+}
+"""
+    comp, cm = _checked(src)
+    a, b = _indexes(comp)
+    s = cm.globals["s"]
+    assert O.resolve(cm, a, {}) is O.element_sym(cm, s, (1,))
+    assert O.resolve(cm, b, {}) is O.element_sym(cm, s, (0,))
+    assert O.element_sym(cm, s, (0,)) is not O.element_sym(cm, s, (1,))
+    prog, d = _lower(src, "ps_3_0")
+    assert prog is not None, d.items
+    # the element read through the copy is 2D, the one read through the parameter 3D
+    assert {i.sampler: i.kind for i in prog.samplers} == {"s[0]": "3D", "s[1]": "2D"}
+    assert "texture(s_1, " in prog.fragment.code and "f(s_0)" in prog.fragment.code

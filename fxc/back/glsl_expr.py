@@ -68,12 +68,32 @@ class ExprWriter(WriterBase):
     def _expr_as(self, e: ast.Expr, dst: Type) -> str:
         if isinstance(e, ast.InitList):
             return self.init_list(e, dst)
+        f = self.folded(e, dst)
+        if f is not None:
+            return f
         c = self.literal(e)
         if c is not None and isinstance(dst, Numeric) and not dst.is_matrix:
             cc = convert_const(c, dst)
             if cc is not None:
                 return const_code(cc, dst)
         return self.convert(self.expr(e), self.ty(e), dst)
+
+    def folded(self, e: ast.Expr, dst: Type) -> str | None:
+        """SM 2/3: the value constant propagation folded for the integer expression ``e``
+        (``StageIR.folded``), written as ``dst``; None when there is none or ``dst`` cannot
+        hold it (an int of 3e9). A variable is replaced only where it converts to float (never
+        an lvalue there)."""
+        c = getattr(self.ir, "folded", {}).get(id(e))
+        if c is None or not isinstance(dst, Numeric) or dst.is_matrix:
+            return None
+        if isinstance(e, ast.Ident) and dst.base not in ("float", "half", "double"):
+            return None
+        if dst.base in ("int", "uint"):
+            lo, hi = (0, 2**32 - 1) if dst.base == "uint" else (-2**31, 2**31 - 1)
+            if not all(float(v).is_integer() and lo <= v <= hi for v in c.values):
+                return None
+        cc = convert_const(c, dst)
+        return None if cc is None else const_code(cc, dst)
 
     def literal(self, e: ast.Expr) -> Const | None:
         """The folded value of ``e`` (literals included), to write converted constants as
@@ -89,8 +109,12 @@ class ExprWriter(WriterBase):
         return c if c is not None and isinstance(c.type, Numeric) else None
 
     def expr(self, e: ast.Expr) -> str:
-        c = self.cm.consts.get(id(e))
         t = self.ty(e)
+        if not isinstance(e, ast.Ident):
+            f = self.folded(e, t)
+            if f is not None:
+                return f
+        c = self.cm.consts.get(id(e))
         if c is not None and isinstance(t, Numeric) and not isinstance(e, ast.Ident):
             try:
                 return const_code(c, t)
@@ -340,7 +364,9 @@ class ExprWriter(WriterBase):
         parts: list[str] = []
         for a in e.args:
             at = self.ty(a)
-            code = self.expr(a)
+            f = self.folded(a, at.with_base(t.base)) if isinstance(at, Numeric) and \
+                not at.is_matrix and t.is_float else None
+            code = f if f is not None else self.expr(a)
             if F.is_aggregate(at):                # arrays/structs give their components
                 parts.extend(c for c, _ in F.leaves(self, paren(code), at))
             elif isinstance(at, Numeric) and at.is_matrix:   # flatten row by row
@@ -352,6 +378,10 @@ class ExprWriter(WriterBase):
     def x_Cast(self, e: ast.Cast) -> str:
         t = self.ty(e)
         st = self.ty(e.operand)
+        if isinstance(t, Numeric) and t.is_float:
+            f = self.folded(e.operand, t)        # SM 2/3: an integer folded beyond int range
+            if f is not None:
+                return f
         code = self.expr(e.operand)
         if (F.is_aggregate(t) or F.is_aggregate(st)) and t != st and not (
                 isinstance(st, Numeric) and st.size == 1):

@@ -120,12 +120,14 @@ def _lower_stage(comp: Any, entry: FuncSym, profile: str, bound: list[Any], targ
     # What D3D refuses in the code this stage compiles, at this profile (division by a
     # constant zero, calls of undefined functions, static samplers ...): reported once, here.
     errors = len(diags.errors)
-    entry_restrictions.check_entry(cm, entry, profile, diags)
+    folded = entry_restrictions.check_entry(cm, entry, profile, diags)
     if len(diags.errors) > errors:
         return None
     opts = G.options_for(target)
     ir = _StageBuilder(cm, entry, profile, diags, bound, opts, vs_outputs,
                        effect_samplers(comp), getattr(comp, "limits", DEFAULT_LIMITS)).build()
+    if ir is not None:
+        ir.folded = folded
     return ir
 
 

@@ -112,6 +112,10 @@ class StageIR:
     # Parameters the shader writes (D3D9 allowed it, W0407): id(uniform) -> the name of its
     # per-invocation copy, a plain global that main() first sets from the uniform.
     written: dict[int, str] = field(default_factory=dict)
+    # SM 2/3: integer expressions folded after constant propagation (id(expr) -> Const of
+    # float64 numbers; fxc.sema.entry_restrictions / consteval.LegacyFolder): the writer emits
+    # these values, since integers are floats there and D3D folds them exactly.
+    folded: dict[int, Any] = field(default_factory=dict)
 
 
 # --------------------------------------------------------------------------------------------

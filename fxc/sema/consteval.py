@@ -16,6 +16,9 @@ Invariants:
   ``fxc.sema.rules`` (operators and conversions) and the ``ref`` of the intrinsic's row in
   ``fxc.sema.intrinsics.TABLE``, evaluated in float32 (double stays float64). So ``int K = 1
   << 33;`` is 2 everywhere, and ``7 / 2`` is 3.
+- ``LegacyFolder`` is the same folder for a shader compiled at SM1-3, where integers are
+  floats (its docstring has the rules); the per-entry constant propagation
+  (``fxc.sema.entry_restrictions``) uses it there, and the GLSL writer emits its values.
 - ``evaluate`` types what it folds the way the checker does: integer literals are int (uint
   with a ``u`` suffix, wrapped to 32 bits), float literals float (double with ``l``), mixed
   operands take the common base (bool < int < uint < half < float < double). Its floats are
@@ -48,8 +51,8 @@ if TYPE_CHECKING:
 else:
     np = lazy("numpy")  # imported on first use (fxc/lazy.py)
 
-__all__ = ["Const", "NotConstant", "Sym", "Folder", "evaluate", "const_of", "convert_const",
-           "make_const",
+__all__ = ["Const", "NotConstant", "Sym", "Folder", "LegacyFolder", "legacy_value", "evaluate",
+           "const_of", "convert_const", "make_const",
            "const_array", "wrap_int", "np_dtype", "type_shape", "shape_value", "to_base"]
 
 
@@ -320,6 +323,156 @@ class Folder:
                 return None
             return fold_call(target[0], target[1], args)  # type: ignore[arg-type]
         return None
+
+
+# --------------------------------------------------------------------------------------------
+# SM1-3: integers are floats (the folder a shader compiled for ps_2_0/ps_3_0 uses)
+
+
+def legacy_value(c: Const) -> Const:
+    """A constant as SM1-3 holds an integer: its numbers as float64 (``double``), so a value
+    out of the int range or with a fraction (``3000000000``, ``-INT_MIN``) survives."""
+    t = c.type
+    if not isinstance(t, Numeric) or t.base == "double":
+        return c
+    return Const(t.with_base("double"), tuple(float(v) for v in c.values))
+
+
+def _legacy_int(c: Const, t: Numeric) -> Const | None:
+    """``c`` converted to the integer type ``t`` at SM1-3: a float truncates toward zero (no
+    saturation: there is no integer register to saturate into), an integer or bool keeps its
+    value; the result stays a float64 ``legacy_value`` of ``t``'s shape."""
+    src = c.type
+    if not isinstance(src, Numeric):
+        return None
+    # Plain Python, no numpy: this runs on the compile path of every SM1-3 shader.
+    vals = [float(v) for v in c.values]
+    if src.base in R.FLOAT_BASES:
+        vals = [_trunc(x if src.base == "double" else S.f32(x)) for x in vals]
+    if len(vals) == 1 and t.size > 1:
+        vals = vals * t.size
+    elif src.is_matrix and t.is_matrix:
+        vals = [vals[r * src.cols + k] for r in range(t.rows) for k in range(t.cols)]
+    elif len(vals) >= t.size:
+        vals = vals[:t.size]
+    else:
+        return None
+    return Const(t.with_base("double"), tuple(vals))
+
+
+def _trunc(x: float) -> float:
+    """``x`` truncated toward zero as a float (inf and nan stay what they are)."""
+    return x if math.isinf(x) or math.isnan(x) else float(math.trunc(x))
+
+
+class LegacyFolder(Folder):
+    """The folder of a shader compiled for SM1-3, where integers are floats (d3dcompiler after
+    it has propagated constants; vkd3d's tests say so of it):
+
+    - an ``int``/``uint`` value is a float64 number (``legacy_value``): ``int x = 3000000000u``
+      is 3e9, ``-x`` of x = INT_MIN is +2147483648, a hex literal is unsigned
+      (``0xfffffffe`` is 4294967294);
+    - ``+ - *`` are exact, ``/`` is ``trunc(a / b)`` and ``%`` is C's ``fmod``, all in float64
+      (``16782201 / 999 == 16799`` although 16782201 is not a float32);
+    - negation is float32 arithmetic (``-16782201 == -16782200``);
+    - conversions to int truncate toward zero without saturating; int <-> uint keep the value;
+    - expressions of literals only are the checker's folds (``early``: int32 rules, the same
+      at every model).
+    Integer division or remainder by zero does not fold (the caller reports it)."""
+
+    def __init__(self, type_of: Callable[[object], Type | None],
+                 value_of: Callable[[ast.Ident], Const | None],
+                 call_of: Callable[[ast.Call], tuple[Any, Any] | None],
+                 cache: dict[int, Const], early: dict[int, Const], source: str = ""):
+        super().__init__(type_of, value_of, call_of, cache)
+        self.early = early
+        self.source = source
+
+    def to_int(self, c: Const, t: Numeric) -> Const | None:
+        """``c`` converted to the integer type ``t`` by the SM1-3 rule (``_legacy_int``)."""
+        return _legacy_int(c, t)
+
+    def _unsigned_text(self, e: ast.IntLit) -> bool:
+        """A hex or octal literal: its 32 bits read as an unsigned value (``0xfffffffe``)."""
+        head = self.source[e.span.start:e.span.start + 2].lower()
+        return head.startswith("0") and head != "0" and len(head) == 2 and head[1] in "x01234567"
+
+    def _fold(self, e: ast.Expr) -> Const | None:
+        t = self.type_of(e)
+        if not isinstance(t, Numeric) or t.base not in R.INT_BASES:
+            return self._as_float_parent(e, t)
+        if id(e) in self.early:
+            return legacy_value(self.early[id(e)])
+        if isinstance(e, ast.IntLit):
+            unsigned = t.base == "uint" or self._unsigned_text(e)
+            return Const(t.with_base("double"), (float(wrap_int(e.value, unsigned)),))
+        if isinstance(e, ast.Ident):
+            v = self.value_of(e)
+            return None if v is None else _legacy_int(v, t)
+        if isinstance(e, ast.Unary) and e.op in ("-", "+"):
+            c = self.fold(e.operand)
+            c = None if c is None else _legacy_int(c, t)
+            if c is None or e.op == "+":
+                return c
+            return Const(c.type, tuple(-S.f32(v) for v in c.values))
+        if isinstance(e, ast.Binary) and e.op in ("+", "-", "*", "/", "%"):
+            ca, cb = self.fold(e.left), self.fold(e.right)
+            if ca is None or cb is None:
+                return None
+            xa, xb = _legacy_int(ca, t), _legacy_int(cb, t)
+            if xa is None or xb is None:
+                return None
+            pairs = list(zip(xa.values, xb.values))
+            if e.op in ("/", "%") and any(b == 0 for _, b in pairs):
+                return None
+            op = {"+": lambda a, b: a + b, "-": lambda a, b: a - b, "*": lambda a, b: a * b,
+                  "/": lambda a, b: _trunc(a / b), "%": math.fmod}[e.op]
+            return Const(t.with_base("double"), tuple(float(op(a, b)) for a, b in pairs))
+        if isinstance(e, ast.Cast):
+            c = self.fold(e.operand)
+            return None if c is None else _legacy_int(c, t)
+        if isinstance(e, ast.Constructor):
+            vals: list[float] = []
+            for arg in e.args:
+                c = self.fold(arg)
+                if c is None:
+                    return None
+                at = c.type
+                n = at.size if isinstance(at, Numeric) else 0
+                ci = _legacy_int(c, T.vec(t.base, n) if n > 1 else T.Numeric(t.base))
+                if ci is None:
+                    return None
+                vals.extend(ci.values)
+            if len(vals) == 1 and t.size > 1:
+                vals = vals * t.size
+            return Const(t.with_base("double"), tuple(vals)) if len(vals) == t.size else None
+        if isinstance(e, ast.Member):
+            return super()._fold(e)
+        if isinstance(e, ast.Conditional):
+            c = self.fold(e.cond)
+            if c is None or len(c.values) != 1:
+                return None
+            v = self.fold(e.then if c.values[0] else e.else_)
+            return None if v is None else _legacy_int(v, t)
+        return None
+
+    def _as_float_parent(self, e: ast.Expr, t: Type | None) -> Const | None:
+        """A node that is not an integer: the ordinary rules (a conversion of an integer to
+        float rounds its value to float32); an operator's integer operand is read as float32
+        first, as the shader holds it."""
+        if not isinstance(e, ast.Binary) or not isinstance(t, Numeric):
+            return super()._fold(e)
+        ca, cb = self.fold(e.left), self.fold(e.right)
+        if ca is None or cb is None:
+            return None
+        return binary_const(e.op, self._f32(ca, e.left), self._f32(cb, e.right), t)
+
+    def _f32(self, c: Const, e: ast.Expr) -> Const:
+        t = self.type_of(e)
+        if isinstance(t, Numeric) and t.base in R.INT_BASES and isinstance(c.type, Numeric) \
+                and c.type.base == "double":
+            return Const(t.with_base("float"), tuple(S.f32(v) for v in c.values))
+        return c
 
 
 # --------------------------------------------------------------------------------------------

@@ -3,7 +3,10 @@
 Input:  a ``CheckedModule`` (the checker's output), the entry ``FuncSym`` a pass or ``-E``
         compiles, its profile (``ps_2_0``, ``vs_3_0``, ``ps_4_0`` ...) and the ``Diagnostics``
         sink. Lowering calls ``check_entry`` once per stage before it builds anything.
-Output: located errors (codes E0451-E0454); nothing else changes. (A call of a function that
+Output: located errors (codes E0451-E0454); ``check_entry`` returns, at SM 2/3, the integer
+        values the propagation folded (id(expr) -> ``Const`` of float64 numbers, see
+        ``consteval.LegacyFolder``): the GLSL writer emits them, as d3dcompiler's code holds
+        its folded constants (integers are floats there, and D3D folds them exactly). (A call of a function that
         is declared but never defined is lowering's E0515, found as it walks the same calls.)
 
 Why here and not in the checker: an effect holds functions for several profiles, and D3D
@@ -39,7 +42,7 @@ from fxc.diagnostics import Diagnostics
 from fxc.front import ast
 from fxc.sema import types as T
 from fxc.sema.check import CheckedModule, FuncSym, VarSym
-from fxc.sema.consteval import Const, Folder, convert_const
+from fxc.sema.consteval import Const, Folder, LegacyFolder, convert_const, legacy_value
 from fxc.sema.types import Numeric, ObjectType
 
 CODES = {
@@ -74,16 +77,21 @@ def reachable(entry: FuncSym) -> list[FuncSym]:
     return out
 
 
-def check_entry(cm: CheckedModule, entry: FuncSym, profile: str, diags: Diagnostics) -> None:
+def check_entry(cm: CheckedModule, entry: FuncSym, profile: str,
+                diags: Diagnostics) -> dict[int, Const]:
     """Report, into ``diags``, what D3D refuses in the code ``entry`` compiles to at
-    ``profile``."""
+    ``profile``; return the SM 2/3 integer values folded on the way (empty from SM 4)."""
     sm = shader_model(profile)
     written = _written_statics(cm)
+    values: dict[int, Const] = {}
     for f in reachable(entry):
         body = f.decl.body
         if body is None:
             continue
-        _Propagate(cm, diags, sm, written, f).run(body)
+        p = _Propagate(cm, diags, sm, written, f)
+        p.run(body)
+        values.update(p.values)
+    return values
 
 
 # --------------------------------------------------------------------------------------------
@@ -141,10 +149,10 @@ def _written_statics(cm: CheckedModule) -> set[int]:
 # Constant propagation through one body
 
 
-def _folder(cm: CheckedModule, env: dict[int, Const]) -> Folder:
-    """The one constant folder (``fxc.sema.consteval``), reading the propagated values for
-    names; its cache is its own (the values hold at one point of one function only) and is
-    cleared whenever ``env`` changes."""
+def _folder(cm: CheckedModule, env: dict[int, Const], sm: float) -> Folder:
+    """The one constant folder (``fxc.sema.consteval``; at SM 2/3 its ``LegacyFolder``),
+    reading the propagated values for names; its cache is its own (the values hold at one
+    point of one function only) and is cleared whenever ``env`` changes."""
     def value_of(e: ast.Ident) -> Const | None:
         sym = cm.refs.get(id(e))
         if sym is None:
@@ -157,6 +165,9 @@ def _folder(cm: CheckedModule, env: dict[int, Const]) -> Folder:
         target, sig = cm.calls.get(id(e)), cm.sigs.get(id(e))
         return None if target is None or sig is None else (target, sig)
 
+    if sm < 4:
+        return LegacyFolder(lambda e: cm.types.get(id(e)), value_of, call_of, {}, cm.consts,
+                            cm.module.source_map.text)
     return Folder(lambda e: cm.types.get(id(e)), value_of, call_of, {})
 
 
@@ -168,7 +179,8 @@ class _Propagate:
         self.sm = sm
         self.f = f
         self.env: dict[int, Const] = {}
-        self.folder = _folder(cm, self.env)
+        self.folder = _folder(cm, self.env, sm)
+        self.values: dict[int, Const] = {}          # SM 2/3: folded integer expressions
         self.used = _read_locals(cm, f.decl.body)
         # Objects: whether a sampler or texture variable holds a real (uniform) resource:
         # True, False (a static never given one), absent (not known here).
@@ -184,7 +196,8 @@ class _Propagate:
                 if value is None and sym.decl is not None and sym.decl.init is None:
                     value = Const(sym.type, tuple([0] * sym.type.size))
                 if value is not None:
-                    self.env[id(sym)] = value
+                    self.env[id(sym)] = legacy_value(value) if sm < 4 and \
+                        sym.type.base in ("int", "uint") else value
 
     # --- values ---------------------------------------------------------------------------
     def fold(self, e: ast.Expr) -> Const | None:
@@ -195,7 +208,10 @@ class _Propagate:
         if sym is None:
             return
         if value is not None and isinstance(sym.type, Numeric):
-            value = convert_const(value, sym.type)
+            if isinstance(self.folder, LegacyFolder) and sym.type.base in ("int", "uint"):
+                value = self.folder.to_int(value, sym.type)
+            else:
+                value = convert_const(value, sym.type)
         if value is None:
             self.env.pop(id(sym), None)
         else:
@@ -360,6 +376,8 @@ class _Propagate:
             if isinstance(child, (ast.TypeRef, ast.StateBlock, ast.CompileExpr)):
                 continue
             self.expr(child, dead)
+        if not dead:
+            self.record(e)
         if isinstance(e, ast.Binary) and e.op in ("/", "%"):
             self.division(e, e.left, e.right, self.cm.types.get(id(e)), e.op)
         elif isinstance(e, (ast.Call, ast.MethodCall)):
@@ -367,6 +385,17 @@ class _Propagate:
             for i in _out_args(self.cm, e):
                 r = _root(e.args[i])
                 self.set(self.cm.refs.get(id(r)) if r is not None else None, None)
+
+    def record(self, e: object) -> None:
+        """SM 2/3: keep the folded value of an integer expression (not a call: the writer
+        keeps calls, which may have effects) for the GLSL writer."""
+        if self.sm >= 4 or isinstance(e, (ast.Call, ast.MethodCall, ast.Assign)):
+            return
+        t = self.cm.types.get(id(e))
+        if isinstance(t, Numeric) and t.base in ("int", "uint") and not t.is_matrix:
+            c = self.fold(e)         # type: ignore[arg-type]
+            if c is not None:
+                self.values[id(e)] = c
 
     def division(self, e: ast.Expr, left: ast.Expr, right: ast.Expr, t: Any, op: str) -> None:
         if not isinstance(t, Numeric):

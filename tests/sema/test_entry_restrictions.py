@@ -149,3 +149,37 @@ def test_entry_restrictions_apply_per_pass_of_an_effect():
 def test_hex_literals_beyond_int_are_unsigned_for_uint():
     assert compile_errors("float4 main() : COLOR { uint u = 0xfffffffe; return u; }\n",
                           "ps_2_0") == []
+
+
+def _folded_at(src: str, profile: str) -> dict[str, tuple]:
+    """The integer values check_entry folds for the entry 'main', by the local they are
+    assigned to (``int name = <expr>;``)."""
+    from fxc.front import ast
+    from fxc.sema.entry_restrictions import check_entry
+    comp = api.front_end(src, path="t.fx", check=True)
+    cm = comp.checked
+    entry = cm.functions["main"][0]
+    values = check_entry(cm, entry, profile, Diagnostics())
+    out = {}
+    for n in ast.walk(entry.decl):
+        if isinstance(n, ast.Variable) and n.init is not None and id(n.init) in values:
+            out[n.name] = values[id(n.init)].values
+    return out
+
+
+def test_sm3_integers_fold_as_floats_after_propagation():
+    # SM1-3: exact + - * / %, float32 negation, no int range (consteval.LegacyFolder)
+    src = """float4 main() : COLOR {
+        int a = 16777221; int b = 3; int m = -2147483648;
+        int q = a / b; int n = -a; int nq = n / b; int r = n % 10; int p = -m;
+        int s = m * 2; int w = 3000000000u;
+        return float4(q, nq, r, p + s + w); }"""
+    got = _folded_at(src, "ps_3_0")
+    assert got["q"] == (5592407.0,)
+    assert got["n"] == (-16777220.0,)          # float32 negation
+    assert got["nq"] == (-5592406.0,)          # trunc(-16777220 / 3)
+    assert got["r"] == (0.0,)
+    assert got["p"] == (2147483648.0,)         # beyond the int range: a float there
+    assert got["s"] == (-4294967296.0,)
+    assert got["w"] == (3000000000.0,)
+    assert _folded_at(src, "ps_4_0") == {}     # SM4 keeps the GPU's 32-bit integers

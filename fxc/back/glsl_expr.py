@@ -81,10 +81,15 @@ class ExprWriter(WriterBase):
     def folded(self, e: ast.Expr, dst: Type) -> str | None:
         """SM 2/3: the value constant propagation folded for the integer expression ``e``
         (``StageIR.folded``), written as ``dst``; None when there is none or ``dst`` cannot
-        hold it (an int of 3e9). A variable is replaced only where it converts to float (never
-        an lvalue there)."""
+        hold it (an int of 3e9), or when the checker's constant of ``e`` has the same value:
+        then the ordinary writer's text stands (``float4(p, 1)`` stays ``vec4(p, 1)``), so
+        only the values the SM 2/3 rules change are written differently. A variable is
+        replaced only where it converts to float (never an lvalue there)."""
         c = getattr(self.ir, "folded", {}).get(id(e))
         if c is None or not isinstance(dst, Numeric) or dst.is_matrix:
+            return None
+        same = None if isinstance(e, ast.Ident) else self.literal(e)
+        if same is not None and tuple(float(v) for v in same.values) == tuple(c.values):
             return None
         if isinstance(e, ast.Ident) and dst.base not in ("float", "half", "double"):
             return None

@@ -6,8 +6,9 @@ Input:  a ``CheckedModule`` (the checker's output), the entry ``FuncSym`` a pass
 Output: located errors (codes E0451-E0454); ``check_entry`` returns, at SM 2/3, the integer
         values the propagation folded (id(expr) -> ``Const`` of float64 numbers, see
         ``consteval.LegacyFolder``): the GLSL writer emits them, as d3dcompiler's code holds
-        its folded constants (integers are floats there, and D3D folds them exactly). (A call of a function that
-        is declared but never defined is lowering's E0515, found as it walks the same calls.)
+        its folded constants (integers are floats there, and D3D folds them exactly). (A
+        call of a function that is declared but never defined is lowering's E0515, found as
+        it walks the same calls.)
 
 Why here and not in the checker: an effect holds functions for several profiles, and D3D
 reports these problems only for the code a shader really compiles (a function no pass uses

@@ -179,3 +179,28 @@ def test_get_dimensions_levels_uses_texture_query_levels():
     code = frag(src, profile="ps_4_0")
     assert code.splitlines()[1] == "#extension GL_ARB_texture_query_levels : enable"
     assert "n = uint(fxc_levels(t));" in code and "return textureQueryLevels(s);" in code
+
+
+@pytest.mark.parametrize("profile,glsl", [
+    # SM 2/3 folds integers as floats (StageIR.folded); a value the ordinary fold agrees with
+    # keeps the ordinary text (the int literal a float constructor converts) ...
+    ("ps_3_0", "vec4(u.xyz, 1)"),
+    ("ps_4_0", "vec4(u.xyz, 1)"),
+])
+def test_a_folded_integer_the_checker_agrees_with_is_written_as_before(profile, glsl):
+    src = "float4 u;\nfloat4 main() : COLOR { float4 r = float4(u.xyz, 1); return r; }"
+    assert glsl in body(frag(src, profile))
+
+
+@pytest.mark.parametrize("profile,value", [
+    # ... and a value only the SM 2/3 rule gives is written as a float literal where a float
+    # uses it: 3000000000u kept as 3e9 (no int register to wrap into), -INT_MIN as +2^31;
+    # SM 4 keeps the 32-bit integer (int(3000000000u) = -1294967296, -INT_MIN = INT_MIN).
+    ("ps_3_0", ("vec4(u.xy, 3.0e+09, 2.1474836e+09)",)),
+    ("ps_4_0", ("int x = -1294967296;", "vec4(u.xy, x, -m)")),
+])
+def test_a_folded_integer_beyond_int_is_a_float_literal_at_sm3(profile, value):
+    src = ("float4 u;\nfloat4 main() : COLOR { int x = 3000000000u; int m = -2147483648;\n"
+           "  float4 r = float4(u.xy, x, -m); return r; }")
+    code = body(frag(src, profile))
+    assert all(v in code for v in value), code

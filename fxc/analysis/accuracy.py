@@ -33,12 +33,13 @@ import numpy as np
 
 from fxc.analysis import ulp as _ulp
 from fxc.analysis.inputs import (bound_values, load, ordinary, ordinary_uniform, pass_entries,
-                                 reachable, uniform_values)
+                                 uniform_values)
 from fxc.analysis.interp import ImageSampler, InputSlot, Interpreter, InterpError, entry_inputs
 from fxc.analysis.report import AccuracyReport
 from fxc.diagnostics import CODES, Diagnostics, FxcError
 from fxc.sema import types as T
 from fxc.sema.check import CheckedModule
+from fxc.sema.reach import reachable
 from fxc.sema.types import Numeric
 
 CODES.update({
@@ -139,7 +140,7 @@ def accuracy(source: str | os.PathLike, technique: str, pass_name: str | None = 
     cmp = _compare(run.colors, run.outputs, ref, r32, slots, inputs, px, py)
 
     notes = []
-    derivatives = sorted({i for g in reachable(f)[1] for i in g.intrinsics_used}
+    derivatives = sorted({i for g in reachable(f).functions for i in g.intrinsics_used}
                          & _DERIVATIVES)
     if derivatives:
         # Lanes are independent pixels, not 2x2 quads: the interpreter's derivatives are 0.

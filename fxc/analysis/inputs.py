@@ -24,6 +24,7 @@ from fxc.analysis.interp import BoundGlobal, ImageSampler, InputSlot, Interprete
 from fxc.diagnostics import CODES, Diagnostics, FxcError
 from fxc.front import ast
 from fxc.sema.check import CheckedModule, FuncSym, VarSym
+from fxc.sema.reach import reachable
 from fxc.sema.types import Numeric, ObjectType
 
 CODES.update({
@@ -59,30 +60,29 @@ def load(path: str, defines: dict[str, str] | None, include_dirs: tuple[str, ...
 
 def pass_entries(comp: Any, technique: str, pass_name: str
                  ) -> list[tuple[str, FuncSym, str, list[Any]]]:
-    """(stage, entry, profile, bound compile-argument values) of a pass."""
-    from fxc.ir.passes import eval_args, find_pass, pass_shaders
+    """(stage, entry, profile, bound compile-argument values) of a pass: its binding in the
+    Effect model (fxc.effect.binding), the arguments as the interpreter takes them (a global
+    named by identifier: its name for an object, else ``BoundGlobal``)."""
+    from fxc.effect.binding import find_binding
     cm: CheckedModule = comp.checked
-    found = find_pass(comp.module, technique, pass_name, comp.effect)
-    if found is None:
+    pb = find_binding(comp.effect, technique, pass_name)
+    if pb is None:
         d = Diagnostics(source_map=comp.diagnostics.source_map)
         d.error("E0502", f"no pass '{pass_name}' in technique '{technique}'")
         raise FxcError(d)
-    d = Diagnostics(source_map=comp.diagnostics.source_map)
     out = []
-    for stage, (ce, _st) in pass_shaders(cm, found[1], d).items():
-        if ce is None or stage not in ("vertex", "fragment"):
-            continue
-        fs = [f for f in cm.function(ce.entry) if f.decl.body is not None]
-        if not fs:
+    for stage, sb in pb.stages.items():
+        ce = sb.compile
+        if ce is None or sb.entry is None:
             continue
         bound: list[Any] = []
-        for expr, v in eval_args(cm, ce.args, d):
+        for expr, v in sb.args:
             if isinstance(expr, ast.Ident) and expr.name in cm.globals:
                 g = cm.globals[expr.name]
                 bound.append(expr.name if isinstance(g.type, ObjectType) else BoundGlobal(g.name))
             else:
                 bound.append(v)
-        out.append(("pixel" if stage == "fragment" else "vertex", fs[0], ce.profile, bound))
+        out.append((stage, sb.entry, ce.profile, bound))
     return out
 
 
@@ -105,24 +105,6 @@ def each_entry(effect: Any, technique: str | None, pass_name: str | None, *,
                         continue
                     seen.add((id(f), stage))
                 yield tech.name, p.name, stage, f, profile, bound
-
-
-def reachable(f: FuncSym) -> tuple[list[VarSym], list[FuncSym]]:
-    """The globals ``f`` reads (transitively through its callees) and the functions it calls."""
-    seen: list[FuncSym] = []
-    glob: list[VarSym] = []
-
-    def visit(g: FuncSym) -> None:
-        if g in seen:
-            return
-        seen.append(g)
-        for v in g.globals_used:
-            if v not in glob:
-                glob.append(v)
-        for c in g.callees:
-            visit(c)
-    visit(f)
-    return glob, seen
 
 
 def bound_value(b: Any, p: VarSym) -> Any:
@@ -210,7 +192,7 @@ class Slot:
 def input_slots(cm: CheckedModule, f: FuncSym, bound: list[Any],
            texture_of: dict[str, str | None]) -> list[Slot]:
     slots = [Slot(s.name, "varying", s.type.size, varying=s) for s in entry_inputs(f)]
-    glob, _ = reachable(f)
+    glob = reachable(f).globals
     unbound = [p for p in f.params if "uniform" in p.qualifiers][len(bound):]
     via_args = [cm.globals[b.name] for b in bound if isinstance(b, BoundGlobal)
                 and b.name in cm.globals]
@@ -293,7 +275,7 @@ def ordinary_run(effect: Any, f: FuncSym, profile: str, bound: list[Any],
     probe = Interpreter(cm, profile=profile, effect=effect)
     probe._begin(n)
     unis: dict[str, Any] = {}
-    glob, _ = reachable(f)
+    glob = reachable(f).globals
     for g in glob:
         if g.kind == "global" and not g.const and isinstance(g.type, Numeric):
             unis[g.name] = f32(np.asarray(probe.flatten(ordinary_uniform(probe, g, values),

@@ -53,6 +53,7 @@ from typing import Any, Callable, TypeGuard
 from fxc.front import ast
 from fxc.sema import consteval, preshader
 from fxc.effect import fixed_function, sas, states
+from fxc.effect.binding import Binder, is_null
 from fxc.sema.consteval import NotConstant
 from fxc.diagnostics import CODES, Diagnostics
 from fxc.effect.model import (Annotation, Effect, Location, Parameter, Pass, Sampler,
@@ -77,21 +78,6 @@ RESOURCE_TYPE_OF = {"texture1d": "1D", "texture1darray": "1D", "texture3d": "3D"
                     "rwtexture3d": "3D", "sampler1d": "1D", "sampler3d": "3D",
                     "samplercube": "CUBE"}
 
-# Shader profiles d3dcompiler knows ("Shader Models vs Shader Profiles"); fx_* profiles name
-# whole effects and cannot compile one shader (fxc.exe: X3000 unrecognized profile).
-_LEVEL9 = ("4_0_level_9_1", "4_0_level_9_3")
-SHADER_PROFILES: dict[str, tuple[str, ...]] = {
-    "vs": ("vs_1_1", "vs_2_0", "vs_2_a", "vs_2_sw", "vs_3_0", "vs_3_sw", "vs_4_0",
-           *(f"vs_{x}" for x in _LEVEL9), "vs_4_1", "vs_5_0"),
-    "ps": ("ps_1_1", "ps_1_2", "ps_1_3", "ps_1_4", "ps_2_0", "ps_2_a", "ps_2_b", "ps_2_sw",
-           "ps_3_0", "ps_3_sw", "ps_4_0", *(f"ps_{x}" for x in _LEVEL9), "ps_4_1", "ps_5_0"),
-    "gs": ("gs_4_0", "gs_4_1", "gs_5_0"),
-    "hs": ("hs_5_0",),
-    "ds": ("ds_5_0",),
-    "cs": ("cs_4_0", "cs_4_1", "cs_5_0"),
-}
-_ALL_PROFILES = {p for ps in SHADER_PROFILES.values() for p in ps}
-
 CODES.update({
     "E0315": "unknown shader profile",
     "E0316": "texture size is not positive",
@@ -104,15 +90,6 @@ _UNSET = object()
 def build_effect(module: ast.Module, diags: Diagnostics, checked: Any = None) -> Effect:
     """Build the Effect of ``module``; see the module docstring."""
     return _Builder(module, diags, checked).build()
-
-
-@dataclass(slots=True)
-class _PassInfo:
-    """What a built pass's programs start from (for ``used_by``)."""
-    key: str
-    entries: list[str] = field(default_factory=list)
-    arg_exprs: list[object] = field(default_factory=list)
-    fixed_function: set[str] = field(default_factory=set)   # read by a generated stage
 
 
 class _Builder:
@@ -129,7 +106,7 @@ class _Builder:
         self.values: dict[str, Any] = {}           # folded initial values of globals
         self._evaluating: set[str] = set()
         self.effect = Effect(path=module.path)
-        self.pass_infos: list[_PassInfo] = []
+        self.binder = Binder(self)
         self.object_states: dict[str, list[State]] = {}
         self.state_spans: dict[int, Span] = {}     # id(pass State) -> its assignment
         self._sg_script: ast.Annotation | None = None
@@ -204,7 +181,7 @@ class _Builder:
         self.infer_resource_types()
         self.techniques()
         self.scripts()
-        self.used_by()
+        self.binder.used_by()
         return self.effect
 
     def collect(self) -> None:
@@ -584,18 +561,17 @@ class _Builder:
                                  f"'{name}'", p.span,
                                  notes=(("first defined here", self.origin(seen[pname].span)),))
             seen.setdefault(pname, p)
-            tech.passes.append(self.pass_(p, pname, name, t.kind))
+            tech.passes.append(self.pass_(p, pname, name, i))
         return tech
 
-    def pass_(self, p: ast.Pass, name: str, tech: str, kind: str) -> Pass:
+    def pass_(self, p: ast.Pass, name: str, tech: str, index: int) -> Pass:
         anns = [a for a in p.annotations if a.name.lower() != "script"]
         out = Pass(name=name, annotations=self.annotations(tuple(anns)), location=self.loc(p.span))
-        info = _PassInfo(f"{tech}/{name}")
-        self.pass_infos.append(info)
+        info = self.binder.begin(p, tech, name, index, out)
         for sa in p.states:
             key = sa.name.lower()
             if key in states.SHADER_STATES:
-                self.shader_state(sa, states.SHADER_STATES[key], out, info)
+                self.binder.shader_state(sa, states.SHADER_STATES[key], out, info)
             elif key in states.OBJECT_SETTERS:
                 self.object_setter(sa, states.OBJECT_SETTERS[key], out)
             else:
@@ -660,7 +636,7 @@ class _Builder:
 
     def object_setter(self, sa: ast.StateAssign, otype: str, out: Pass) -> None:
         e = sa.value
-        if _is_null(e):
+        if is_null(e):
             objs: list[State] = []
         elif isinstance(e, ast.Ident) and e.name in self.object_states and \
                 self.resolve_type(self.globals[e.name].type)[0].lower() == otype:
@@ -682,107 +658,6 @@ class _Builder:
                                  f"{'float4' if kind == 'float4' else 'integer'} ({err})", x.span)
                 continue
             out.states.append(State(nm, v, None, self.loc(x.span)))
-
-    # --- shaders -----------------------------------------------------------------------------
-    def shader_state(self, sa: ast.StateAssign, stage: str, out: Pass, info: _PassInfo) -> None:
-        if sa.index is not None:
-            self.diags.error("E0309", f"'{sa.name}' takes no index", sa.span)
-        ref = self.shader_ref(sa.value, stage, sa.name, set())
-        if ref is None:
-            return
-        if ref.location is None:
-            ref.location = self.loc(sa.value.span)
-        if stage in out.shaders:
-            self.diags.warning("W0304", f"{stage} shader set twice in this pass; the last wins",
-                               sa.span)
-        out.shaders[stage] = ref
-        if ref.entry is not None:
-            info.entries.append(ref.entry)
-
-    def shader_ref(self, e: object, stage: str, state_name: str,
-                   seen: set[str]) -> ShaderRef | None:
-        if isinstance(e, ast.CompileExpr):
-            return self.compile_ref(e, stage)
-        if isinstance(e, ast.AsmBlock):
-            words = e.text.split()
-            profile = words[0].replace(".", "_").lower() if words else ""
-            self.diags.warning("W0580", "asm shaders are not supported; this pass cannot be "
-                               "compiled", e.span)
-            return ShaderRef(stage, profile, None, asm=True, location=self.loc(e.span))
-        if _is_null(e):
-            return ShaderRef(stage, "", None, location=self.loc(e.span))
-        if isinstance(e, ast.Call) and e.name.lower() in ("constructgswithso",
-                                                          "constructgswithso2"):
-            return self.shader_ref(e.args[0], stage, state_name, seen) if e.args else None
-        target: object | None = None
-        if isinstance(e, ast.Ident):
-            var = self.globals.get(e.name)
-            if var is not None and self.kind_of(var) == "shader" and e.name not in seen:
-                seen.add(e.name)
-                target = var.init
-                if target is None:
-                    self.diags.error("E0306", f"shader variable '{e.name}' has no value", e.span)
-                    return None
-        elif isinstance(e, ast.Index) and isinstance(e.object, ast.Ident):
-            var = self.globals.get(e.object.name)
-            if var is not None and self.kind_of(var) == "shader" and isinstance(
-                    var.init, ast.InitList):
-                used: list[str] = []
-
-                def lookup(name: str) -> Any:
-                    g = self.globals.get(name)
-                    if g is not None and self.kind_of(g) == "value" and \
-                            "static" not in {s.lower() for s in g.storage} and \
-                            "const" not in {s.lower() for s in g.storage} and name not in used:
-                        used.append(name)
-                    return self.lookup_value(name)
-                try:
-                    i = int(consteval.evaluate(e.index, lookup))
-                    target = var.init.items[i]
-                except (NotConstant, TypeError, ValueError, OverflowError, IndexError):
-                    self.diags.error("E0306", "shader array index must be a constant in range",
-                                     e.index.span)
-                    return None
-                for p in used:
-                    # D3DX picks the element again at every BeginPass; fxc picks it once.
-                    self.diags.warning("W0302", f"{state_name} = {e.object.name}[...] uses "
-                                       f"parameter '{p}': its initial value picks element {i} "
-                                       "(not re-evaluated when the parameter changes)",
-                                       e.index.span)
-        if target is not None:
-            ref = self.shader_ref(target, stage, state_name, seen)
-            if ref is not None:
-                ref.location = self.loc(getattr(target, "span", NO_SPAN))
-            return ref
-        self.diags.error("E0306", f"{state_name} takes 'compile <profile> Entry(...)', "
-                         "CompileShader(...), NULL or a shader variable",
-                         getattr(e, "span", None))
-        return None
-
-    def compile_ref(self, e: ast.CompileExpr, stage: str) -> ShaderRef | None:
-        want = states.STAGE_PREFIX[stage]
-        prof = e.profile.lower()
-        if prof not in _ALL_PROFILES:
-            what = ("is an effect profile, not a shader profile" if prof.startswith("fx_")
-                    else "is not a shader profile")
-            self.diags.error("E0315", f"'{e.profile}' {what}; {stage} shader profiles: "
-                             f"{', '.join(SHADER_PROFILES[want])}", e.span)
-        elif not prof.startswith(want + "_"):
-            self.diags.error("E0312", f"profile '{e.profile}' cannot compile a {stage} shader "
-                             f"(expected {want}_*)", e.span)
-        if e.entry not in self.functions:
-            close = difflib.get_close_matches(e.entry, list(self.functions), n=1)
-            hint = f"; did you mean '{close[0]}'?" if close else ""
-            self.diags.error("E0305", f"entry point '{e.entry}' is not a function of this "
-                             f"effect{hint}", e.span)
-            return None
-        args = [self.text(a.span).strip() for a in e.args]
-        ref = ShaderRef(stage, e.profile, e.entry, args, location=self.loc(e.span))
-        if self.checked is not None:
-            ref.derived = [i for i, a in enumerate(e.args)
-                           if preshader.is_derived(self.checked, a)]
-        self.pass_infos[-1].arg_exprs.extend(e.args)
-        return ref
 
     # --- SAS scripts -------------------------------------------------------------------------
     def find_script(self, anns: tuple[ast.Annotation, ...]) -> ast.Annotation | None:
@@ -838,79 +713,8 @@ class _Builder:
             if cmds is not None:
                 sg.script = cmds
 
-    # --- used_by -----------------------------------------------------------------------------
-    def used_by(self) -> None:
-        users: dict[str, list[str]] = {}
-        for info in self.pass_infos:
-            for g in sorted(self.reached(info)):
-                users.setdefault(g, []).append(info.key)
-        for p in self.effect.parameters:
-            p.used_by = users.get(p.name, [])
-        for s in self.effect.samplers:
-            s.used_by = users.get(s.name, [])
-        for t in self.effect.textures:
-            t.used_by = users.get(t.name, [])
-
-    def reached(self, info: _PassInfo) -> set[str]:
-        """Globals reached from a pass's entry points and compile arguments."""
-        found: set[str] = set()
-        funcs_done: set[int] = set()
-        work: list[tuple[object, frozenset[str]]] = [(x, frozenset()) for x in info.arg_exprs]
-        for name in info.entries:
-            work.extend((f, frozenset()) for f in self.functions.get(name, []))
-        while work:
-            node, local = work.pop()
-            if isinstance(node, ast.Function):
-                if id(node) in funcs_done:
-                    continue
-                funcs_done.add(id(node))
-                local = frozenset(_locals(node))
-                for p in node.params:
-                    if p.default is not None:
-                        work.append((p.default, local))
-                if node.body is None:
-                    continue
-                node = node.body
-            for n in ast.walk(node):
-                if isinstance(n, ast.Ident) and n.name not in local and n.name in self.globals \
-                        and n.name not in found:
-                    found.add(n.name)
-                    self.follow_global(n.name, work)
-                elif isinstance(n, ast.Call):
-                    work.extend((f, frozenset()) for f in self.functions.get(n.name, []))
-        found |= info.fixed_function
-        # A sampler used means its texture is used.
-        for s in self.effect.samplers:
-            if s.name in found and s.texture:
-                found.add(s.texture)
-        return found
-
-    def follow_global(self, name: str, work: list[tuple[object, frozenset[str]]]) -> None:
-        """A static global's initialiser runs in the shader: follow what it reads."""
-        var = self.globals[name]
-        if var.init is not None and self.kind_of(var) == "value":
-            work.append((var.init, frozenset()))
-
-
 _OBJECT_NAMES = {"blendstate": "BlendState", "depthstencilstate": "DepthStencilState",
                  "rasterizerstate": "RasterizerState"}
-
-
-def _is_null(e: object) -> TypeGuard[ast.Ident | ast.IntLit]:
-    """``NULL`` (any case) or ``0``: no shader / no state object."""
-    return (isinstance(e, ast.Ident) and e.name.upper() == "NULL") or (
-        isinstance(e, ast.IntLit) and e.value == 0)
-
-
-def _locals(fn: ast.Function) -> set[str]:
-    """Names a function declares (parameters and locals): they shadow globals. Scopes are
-    flattened, which is exact unless a block-local shadows a global used elsewhere."""
-    names = {p.name for p in fn.params}
-    if fn.body is not None:
-        for n in ast.walk(fn.body):
-            if isinstance(n, ast.Variable):
-                names.add(n.name)
-    return names
 
 
 def _ann_span(var: ast.Variable, *names: str) -> Span:

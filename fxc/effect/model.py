@@ -20,9 +20,12 @@ Invariants:
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Any, Callable
 
 from fxc.plain import to_plain
+
+if TYPE_CHECKING:   # the binding refers to the checked module: not part of the plain data
+    from fxc.effect.binding import PassBinding
 
 Value = Any  # bool | int | float | str | list[Value] | None
 
@@ -146,6 +149,9 @@ class Pass:
     states: list[State] = field(default_factory=list)
     shaders: dict[str, ShaderRef] = field(default_factory=dict)   # by stage
     location: Location | None = None
+    # Set by the builder: what the pass compiles, resolved once (fxc.effect.binding). Not
+    # part of the data (not serialised); lowering and the analyses read it.
+    _binding: PassBinding | None = field(default=None, repr=False, compare=False)
 
     def state(self, name: str, default: Value = None) -> Value:
         for s in self.states:

@@ -47,11 +47,12 @@ Invariants (each one is tested):
   (attributes POSITION0 and each varying the pixel shader reads, by semantic); one with
   ``PixelShader = NULL`` outputs the vertex COLOR0 (or white), as D3D9's fixed-function
   pixel stage does with default texture stage states.
-- A pass's shader state is followed as the Effect model follows it (``_shader_value``): a
-  shader variable, ``CompileShader(...)``, or an element of a shader array
-  (``VertexShader = (vsArray[iIndex]);``). The index folds from constants and the parameter's
-  default when the effect is built; D3DX re-evaluates it at each ``BeginPass``, fxc does not
-  (setting ``iIndex`` later keeps the shader picked from the default).
+- A pass's shaders are the Effect model's binding of it (``fxc.effect.binding``: the shader
+  state followed through shader variables, ``CompileShader(...)`` and shader arrays, the entry
+  and the bound ``compile`` arguments, resolved once when the Effect is built); lowering only
+  reports what compiling finds (E0501, E0503, E0505). A shader-array index
+  (``VertexShader = (vsArray[iIndex]);``) folds from constants and the parameter's default
+  when the effect is built; D3DX re-evaluates it at each ``BeginPass``, fxc does not.
 - ps_2_0 (and SM1) pixel shaders get at most 32 texture instructions after unrolling and
   inlining (a lower bound is counted, so nothing D3D accepts is rejected): E0506.
 - ``compile`` arguments may be constants or globals named by identifier (NVIDIA's
@@ -80,7 +81,8 @@ from fxc.program import AttributeInfo, OutputInfo, Program, SamplerInfo, StageSo
 # The pieces of lowering, one concern each; their names stay importable from here.
 from fxc.ir.stage import (EntryArg, IOVar, SamplerBinding, Spec, StageIR,  # noqa: F401
                           _sm, _stage_of, varying_location)
-from fxc.ir.passes import _entry, eval_args, find_pass, pass_shaders  # noqa: F401
+from fxc.ir.passes import _entry, model, report_binding
+from fxc.effect.binding import StageBinding, find_binding
 from fxc.ir.registers import (_uniform_infos, _used_elements, _value_bools,  # noqa: F401
                               allocate_registers)
 from fxc.ir.builder import _StageBuilder
@@ -102,20 +104,10 @@ CODES.update({
 
 
 
-def effect_samplers(comp: Any) -> dict[str, Any]:
-    """The Effect's samplers by name: the one resolution of ``Texture = <t>`` and the sampler
-    states (fxc.effect.build). ``lower_entry`` may run on a front end alone: the model is then
-    built here with its diagnostics dropped (``load`` reports them)."""
-    effect = comp.effect
-    if effect is None:
-        from fxc.effect.build import build_effect
-        effect = build_effect(comp.module, Diagnostics(), checked=comp.checked)
-    return {smp.name: smp for smp in effect.samplers}
-
-
-
-def _lower_stage(comp: Any, entry: FuncSym, profile: str, bound: list[Any], target: str,
-                 diags: Diagnostics, vs_outputs: set[str] | None) -> StageIR | None:
+def _lower_stage(comp: Any, effect: Any, entry: FuncSym, profile: str, bound: list[Any],
+                 target: str, diags: Diagnostics, vs_outputs: set[str] | None) -> StageIR | None:
+    """``effect``: the model whose samplers say which texture each samples (``Texture = <t>``,
+    resolved once by fxc.effect.build)."""
     cm: CheckedModule = comp.checked
     # What D3D refuses in the code this stage compiles, at this profile (division by a
     # constant zero, calls of undefined functions, static samplers ...): reported once, here.
@@ -125,7 +117,8 @@ def _lower_stage(comp: Any, entry: FuncSym, profile: str, bound: list[Any], targ
         return None
     opts = G.options_for(target)
     ir = _StageBuilder(cm, entry, profile, diags, bound, opts, vs_outputs,
-                       effect_samplers(comp), getattr(comp, "limits", DEFAULT_LIMITS)).build()
+                       {smp.name: smp for smp in effect.samplers},
+                       getattr(comp, "limits", DEFAULT_LIMITS)).build()
     if ir is not None:
         ir.folded = folded
     return ir
@@ -228,12 +221,13 @@ def lower_pass(comp: Any, technique: str, pass_name: str, target: str,
     if cm is None:
         from fxc.sema.check import check
         cm = comp.checked = check(comp.module, diags)
-    found = find_pass(comp.module, technique, pass_name, comp.effect)
-    if found is None:
+    effect = model(comp)
+    pb = find_binding(effect, technique, pass_name)
+    if pb is None:
         diags.error("E0502", f"no pass '{pass_name}' in technique '{technique}'")
         raise FxcError(diags)
-    tech, p = found
-    shaders = pass_shaders(cm, p, diags)
+    p = pb.node
+    shaders = report_binding(pb, diags)
     ff = _fixed_function_plan(comp, technique, pass_name)
     stages: list[StageIR] = []
     source_maps: dict[int, Any] = {}
@@ -244,7 +238,8 @@ def lower_pass(comp: Any, technique: str, pass_name: str, target: str,
         if ff is not None and (ff.vertex if stage == "vertex" else ff.pixel):
             # A fixed-function stage: the equivalent HLSL, lowered by the normal path
             if generated is None:
-                ps_reads = _pixel_reads(comp, cm, shaders, target) if stage == "vertex" else None
+                ps_reads = _pixel_reads(comp, effect, cm, shaders.get("pixel"), target) \
+                    if stage == "vertex" else None
                 generated = _fixed_function_module(comp, ff, p, f"{technique}/{pass_name}",
                                                    ps_reads, vs_outputs, diags)
                 if generated is None:
@@ -254,24 +249,24 @@ def lower_pass(comp: Any, technique: str, pass_name: str, target: str,
             name = FF.VS_ENTRY if stage == "vertex" else FF.PS_ENTRY
             entry = _entry(gcm, name, None, diags)
             profile = "vs_3_0" if stage == "vertex" else "ps_3_0"
-            ir = _lower_stage(gcomp, entry, profile, [], target, diags,
+            ir = _lower_stage(gcomp, model(gcomp), entry, profile, [], target, diags,
                               vs_outputs if stage == "fragment" else None) if entry else None
             if ir is None:
                 continue
             source_maps[id(ir)] = gcomp.module.source_map
         else:
-            if stage not in shaders:
+            sb = shaders.get("vertex" if stage == "vertex" else "pixel")
+            ce = sb.compile if sb is not None else None
+            if sb is None or ce is None:
                 continue
-            ce, st = shaders[stage]
-            if ce is None:
-                continue
-            entry = _entry(cm, ce.entry, ce.span, diags)
+            entry = _stage_entry(sb, diags)
             if entry is None:
                 continue
             if _sm(ce.profile) >= 4:
                 half_pixel = False
-            bound = eval_args(cm, ce.args, diags)
-            ir = _lower_stage(comp, entry, ce.profile, bound, target, diags,
+            for span, msg in sb.arg_errors:
+                diags.error("E0505", msg, span)
+            ir = _lower_stage(comp, effect, entry, ce.profile, list(sb.args), target, diags,
                               vs_outputs if stage == "fragment" else None)
             if ir is None:
                 continue
@@ -327,19 +322,23 @@ def _fixed_function_plan(comp: Any, technique: str, pass_name: str) -> Any:
     return ff if ff.vertex or ff.pixel else None
 
 
-def _pixel_reads(comp: Any, cm: CheckedModule, shaders: dict[str, Any],
+def _stage_entry(sb: StageBinding, diags: Diagnostics) -> FuncSym | None:
+    """The binding's entry function; E0503 when the named function has no definition."""
+    ce = sb.compile
+    if sb.entry is None and ce is not None:
+        diags.error("E0503", f"shader entry point '{ce.entry}' is not defined", ce.span)
+    return sb.entry
+
+
+def _pixel_reads(comp: Any, effect: Any, cm: CheckedModule, sb: StageBinding | None,
                  target: str) -> list[str] | None:
     """The inputs of the pass's HLSL pixel shader (what a generated vertex stage must write);
     lowered once on the side, its diagnostics dropped (the real lowering reports them)."""
-    ce = shaders.get("fragment", (None, None))[0]
-    if ce is None:
+    ce = sb.compile if sb is not None else None
+    if sb is None or ce is None or sb.entry is None:
         return None
     scratch = Diagnostics()
-    entry = _entry(cm, ce.entry, ce.span, scratch)
-    if entry is None:
-        return None
-    ir = _lower_stage(comp, entry, ce.profile, eval_args(cm, ce.args, scratch), target,
-                      scratch, None)
+    ir = _lower_stage(comp, effect, sb.entry, ce.profile, list(sb.args), target, scratch, None)
     return [v.semantic for v in ir.inputs] if ir is not None else None
 
 
@@ -372,7 +371,7 @@ def lower_entry(comp: Any, entry: str, profile: str, target: str, diags: Diagnos
     f = _entry(cm, entry, None, diags)
     if f is None:
         raise FxcError(diags)
-    ir = _lower_stage(comp, f, profile, [], target, diags, None)
+    ir = _lower_stage(comp, model(comp), f, profile, [], target, diags, None)
     if diags.has_errors or ir is None:
         raise FxcError(diags)
     prog = _program(comp, "", entry, target, [ir], diags, _sm(profile) < 4)

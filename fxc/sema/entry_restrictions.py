@@ -45,6 +45,7 @@ from fxc.sema import types as T
 from fxc.sema.check import CheckedModule, FuncSym, VarSym
 from fxc.sema.consteval import Const, Folder, LegacyFolder, convert_const, legacy_value
 from fxc.sema.types import Numeric, ObjectType
+from fxc.sema.reach import reachable
 
 CODES = {
     "E0451": "integer division or remainder by a constant zero",
@@ -63,21 +64,6 @@ def shader_model(profile: str) -> float:
     return float(f"{m.group(1)}.{m.group(2) or 0}")
 
 
-def reachable(entry: FuncSym) -> list[FuncSym]:
-    """``entry`` and every function it calls, directly or not, in a stable order."""
-    out: list[FuncSym] = []
-    seen: set[int] = set()
-    stack = [entry]
-    while stack:
-        f = stack.pop()
-        if id(f) in seen:
-            continue
-        seen.add(id(f))
-        out.append(f)
-        stack.extend(reversed(f.callees))
-    return out
-
-
 def check_entry(cm: CheckedModule, entry: FuncSym, profile: str,
                 diags: Diagnostics) -> dict[int, Const]:
     """Report, into ``diags``, what D3D refuses in the code ``entry`` compiles to at
@@ -85,7 +71,7 @@ def check_entry(cm: CheckedModule, entry: FuncSym, profile: str,
     sm = shader_model(profile)
     written = _written_statics(cm)
     values: dict[int, Const] = {}
-    for f in reachable(entry):
+    for f in reachable(entry).functions:
         body = f.decl.body
         if body is None:
             continue

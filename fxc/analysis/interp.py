@@ -143,10 +143,10 @@ class Interpreter(Statements):
         return ImageSampler(states=st)
 
     def function(self, name: str) -> FuncSym:
-        fs = [f for f in self.cm.function(name) if f.decl.body is not None]
-        if not fs:
+        f = self.cm.entry(name)
+        if f is None:
             raise InterpError(f"no function '{name}' with a body")
-        return fs[0]
+        return f
 
     def run(self, entry: str | FuncSym, inputs: dict[str, Any], n: int,
             bound: Sequence[Any] = (), profile: str | None = None) -> Result:

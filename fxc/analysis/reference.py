@@ -461,19 +461,20 @@ class _Run:
             return TexImage(t.mips, t.fmt.swizzle, t.name)
         return TexImage([t.data], t.fmt.swizzle, t.name)
 
-    def _sampler_states(self, sampler: str) -> tuple[dict[str, Any], str | None, bool]:
+    def _sampler_states(self, sampler: str) -> tuple[dict[str, Any], bool]:
         try:
-            es = self.effect.sampler(sampler)
-            states, tex = es.states, es.texture
+            states = self.effect.sampler(sampler).states
         except KeyError:
-            states, tex = {}, None
+            states = {}
         st = sampler_states(states)
-        return st, tex, as_bool(st.get("SRGBTexture", False))
+        return st, as_bool(st.get("SRGBTexture", False))
 
     def _sample(self, sampler: str, texture: str | None, kind: str, coord: np.ndarray,
                 lod: np.ndarray | None) -> np.ndarray:
-        st, tex_name, srgb = self._sampler_states(sampler)
-        name = texture or tex_name
+        """``texture``: what the interpreter resolved (the model's ``Sampler.texture``, or the
+        texture object an SM4 method samples)."""
+        st, srgb = self._sampler_states(sampler)
+        name = texture
         if kind in ("3D", "CUBE"):
             self.note(f"sampler '{sampler}': {kind} sampling is not modelled (mid-grey)")
             return np.full((coord.shape[0], 4), 0.5)

@@ -18,7 +18,8 @@ Invariants (the one place each rule lives):
   defaults: W0302 when a parameter picks it), ``CompileShader(...)``/``ConstructGSWithSO(...)``;
   the last assignment of a stage wins (W0304). Problems are E0305/E0306/E0312/E0315/W0580 here;
   lowering reports what only compiling finds (E0501 asm and other stages, E0503, E0505).
-- The entry function is the first definition (with a body) of the named function.
+- The entry function is the checked module's ``CheckedModule.entry`` (the first definition,
+  with a body, of the named function).
 - ``compile`` arguments bind in order: a global named by identifier that is an object or not
   ``const`` binds as that global (value None); an expression of parameters is a preshader
   (value ``DERIVED``); anything else is folded by the one constant evaluator, and an argument
@@ -120,12 +121,6 @@ def find_binding(effect: Effect, technique: str, pass_name: str) -> PassBinding 
     return None
 
 
-def entry_function(cm: CheckedModule, name: str) -> FuncSym | None:
-    """The function a shader named ``name`` compiles: its first definition with a body."""
-    fs = [f for f in cm.function(name) if f.decl.body is not None]
-    return fs[0] if fs else None
-
-
 def bind_args(cm: CheckedModule, args: tuple[ast.Expr, ...]
               ) -> tuple[list[BoundArg], list[tuple[Span, str]]]:
     """The bound ``compile`` arguments (module docstring) and the E0505 messages."""
@@ -200,7 +195,7 @@ class Binder:
             sb = StageBinding(stage, sa, shader)
             ce = sb.compile
             if ce is not None and isinstance(b.checked, CheckedModule):
-                sb.entry = entry_function(b.checked, ce.entry)
+                sb.entry = b.checked.entry(ce.entry)
                 sb.args, sb.arg_errors = bind_args(b.checked, ce.args)
             pb.stages[stage] = sb
         if ref is None:

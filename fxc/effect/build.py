@@ -36,10 +36,12 @@ What becomes what (D3DX's rules, "Effect Format (Direct3D 9)" / "(Direct3D 10)")
 - ``Effect.pack_matrix`` is the ``#pragma pack_matrix`` in force at the end of the file
   (``column_major`` without one); each parameter's ``row_major`` uses the one in force where
   it is declared.
-- ``used_by`` lists 'Technique/Pass' for each parameter, texture and sampler that the pass's
-  shader entry points (and their compile arguments) reach through the call graph, and those a
-  fixed-function pass's states name (``fxc.effect.fixed_function``: its generated stages read
-  them).
+- Shader states and ``used_by`` are the pass bindings' (``fxc.effect.binding``: each pass's
+  shader per stage, entry, bound arguments and reached globals, resolved once and kept in
+  ``Pass._binding``). ``used_by`` lists 'Technique/Pass' for each parameter, texture and
+  sampler that the pass's shader entry points (and their compile arguments) reach through the
+  call graph, and those a fixed-function pass's states name (``fxc.effect.fixed_function``:
+  its generated stages read them).
 - Fixed-function states naming a parameter keep its name in ``State.parameter``; what the
   generated fixed-function pipeline does not do is W0301 at the state.
 """
@@ -47,19 +49,18 @@ from __future__ import annotations
 
 import difflib
 import math
-from dataclasses import dataclass, field
-from typing import Any, Callable, TypeGuard
+from typing import Any, Callable
 
 from fxc.front import ast
-from fxc.sema import consteval, preshader
+from fxc.sema import consteval
 from fxc.effect import fixed_function, sas, states
 from fxc.effect.binding import Binder, is_null
 from fxc.sema.consteval import NotConstant
 from fxc.diagnostics import CODES, Diagnostics
 from fxc.effect.model import (Annotation, Effect, Location, Parameter, Pass, Sampler,
-                              ScriptCommand, ShaderRef, StandardsGlobal, State, Technique,
+                              ScriptCommand, StandardsGlobal, State, Technique,
                               Texture)
-from fxc.source import NO_SPAN, Origin, Span
+from fxc.source import Origin, Span
 
 TEXTURE_TYPES = {"texture", "texture1d", "texture2d", "texture3d", "texturecube",
                  "texture1darray", "texture2darray", "texture2dms", "texture2dmsarray",

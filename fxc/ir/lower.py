@@ -81,7 +81,7 @@ from fxc.program import AttributeInfo, OutputInfo, Program, SamplerInfo, StageSo
 # The pieces of lowering, one concern each; their names stay importable from here.
 from fxc.ir.stage import (EntryArg, IOVar, SamplerBinding, Spec, StageIR,  # noqa: F401
                           _sm, _stage_of, varying_location)
-from fxc.ir.passes import _entry, model, report_binding
+from fxc.ir.passes import _entry, model, report_binding, stage_entry
 from fxc.effect.binding import StageBinding, find_binding
 from fxc.ir.registers import (_uniform_infos, _used_elements, _value_bools,  # noqa: F401
                               allocate_registers)
@@ -259,13 +259,11 @@ def lower_pass(comp: Any, technique: str, pass_name: str, target: str,
             ce = sb.compile if sb is not None else None
             if sb is None or ce is None:
                 continue
-            entry = _stage_entry(sb, diags)
+            entry = stage_entry(sb, diags)
             if entry is None:
                 continue
             if _sm(ce.profile) >= 4:
                 half_pixel = False
-            for span, msg in sb.arg_errors:
-                diags.error("E0505", msg, span)
             ir = _lower_stage(comp, effect, entry, ce.profile, list(sb.args), target, diags,
                               vs_outputs if stage == "fragment" else None)
             if ir is None:
@@ -320,14 +318,6 @@ def _fixed_function_plan(comp: Any, technique: str, pass_name: str) -> Any:
         return None
     ff = plan_fixed_function(mp)
     return ff if ff.vertex or ff.pixel else None
-
-
-def _stage_entry(sb: StageBinding, diags: Diagnostics) -> FuncSym | None:
-    """The binding's entry function; E0503 when the named function has no definition."""
-    ce = sb.compile
-    if sb.entry is None and ce is not None:
-        diags.error("E0503", f"shader entry point '{ce.entry}' is not defined", ce.span)
-    return sb.entry
 
 
 def _pixel_reads(comp: Any, effect: Any, cm: CheckedModule, sb: StageBinding | None,

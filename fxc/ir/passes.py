@@ -7,7 +7,8 @@ Output: ``model`` -> the Effect (built here, its diagnostics dropped, for a fron
         ``load`` reports them), whose ``PassBinding`` per pass (``fxc.effect.binding``: shader
         per stage, entry, bound arguments, resolved once when the Effect was built) lowering
         reads; ``report_binding`` -> the binding's problems that only compiling finds,
-        reported, and the stages to compile; ``_entry`` -> the entry function (E0503 when undefined);
+        reported, and the stages to compile; ``stage_entry`` / ``_entry`` -> a binding's entry /
+        a named entry function (E0503 when undefined);
         ``_const_array`` -> a flat list as a constant array.
 Invariants: nothing here follows shader states or binds arguments again: the binding's
         records are the one resolution. Geometry/hull/domain/compute stages and asm shaders
@@ -20,7 +21,7 @@ from typing import Any
 
 from fxc.diagnostics import Diagnostics
 from fxc.front import ast
-from fxc.effect.binding import PassBinding, StageBinding, entry_function
+from fxc.effect.binding import PassBinding, StageBinding
 from fxc.effect.model import Effect
 from fxc.sema import types as T
 from fxc.sema.check import CheckedModule, FuncSym
@@ -53,10 +54,28 @@ def report_binding(pb: PassBinding, diags: Diagnostics) -> dict[str, StageBindin
 
 
 def _entry(cm: CheckedModule, name: str, span: Any, diags: Diagnostics) -> FuncSym | None:
-    f = entry_function(cm, name)
+    """``-E name`` (and a generated fixed-function stage's entry); E0503 when undefined."""
+    f = cm.entry(name)
     if f is None:
-        diags.error("E0503", f"shader entry point '{name}' is not defined", span)
+        _undefined(name, span, diags)
     return f
+
+
+def stage_entry(sb: StageBinding, diags: Diagnostics) -> FuncSym | None:
+    """The binding's entry function; E0503 when the named function has no definition, else
+    E0505 for each ``compile`` argument that does not fold."""
+    ce = sb.compile
+    if sb.entry is None:
+        if ce is not None:
+            _undefined(ce.entry, ce.span, diags)
+        return None
+    for span, msg in sb.arg_errors:
+        diags.error("E0505", msg, span)
+    return sb.entry
+
+
+def _undefined(name: str, span: Any, diags: Diagnostics) -> None:
+    diags.error("E0503", f"shader entry point '{name}' is not defined", span)
 
 
 def _const_array(v: Any, t: Type) -> Const | None:

@@ -53,18 +53,18 @@ class DeclChecker(StmtChecker):
                     self.compile_args(n)
 
     def compile_args(self, ce: ast.CompileExpr) -> None:
-        fs = [f for f in self.cm.functions.get(ce.entry, []) if f.decl.body is not None]
-        if not fs:
+        entry = self.cm.entry(ce.entry)
+        if entry is None:
             return                            # the effect model reports a missing entry
         for a in ce.args:
             self.expr(a)
-        uniform = [p for p in fs[0].params if "uniform" in p.qualifiers]
+        uniform = [p for p in entry.params if "uniform" in p.qualifiers]
         if len(ce.args) > len(uniform):
             self.d.error("E0424", f"'{ce.entry}' has {len(uniform)} uniform parameter"
                          f"{'s' if len(uniform) != 1 else ''} but the compile expression passes "
                          f"{len(ce.args)} argument{'s' if len(ce.args) != 1 else ''}", ce.span,
                          notes=((f"'{ce.entry}' is declared here",
-                                 self._origin(fs[0].decl.name_span or fs[0].decl.span)),))
+                                 self._origin(entry.decl.name_span or entry.decl.span)),))
             return
         for a, p in zip(ce.args, uniform):
             self.coerce(a, self.cm.types.get(id(a), ERROR), p.type,

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-from fxc.sema.check import FuncSym, VarSym
+from fxc.sema.symbols import FuncSym, VarSym
 
 
 class Reach(NamedTuple):

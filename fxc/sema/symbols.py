@@ -96,6 +96,12 @@ class CheckedModule:
     def function(self, name: str) -> list[FuncSym]:
         return self.functions.get(name, [])
 
+    def entry(self, name: str) -> FuncSym | None:
+        """The function a shader named ``name`` compiles (``compile ps_2_0 name(...)``,
+        ``-E name``): its first definition with a body; None when there is none."""
+        fs = [f for f in self.functions.get(name, []) if f.decl.body is not None]
+        return fs[0] if fs else None
+
     def resolve_type(self, ref: ast.TypeRef, diags: Diagnostics | None = None) -> Type:
         return resolve_typeref(self, ref, diags)
 

@@ -125,7 +125,7 @@ def compile_all(effect: Effect, target: str = "glsl330") -> int:
     compiled = 0
     for tech in effect.techniques:
         for p in tech.passes:
-            if any(s.asm for s in p.shaders.values()):
+            if p.has_asm:
                 continue
             try:
                 effect.compile(tech.name, p.name, target)

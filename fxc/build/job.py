@@ -285,7 +285,7 @@ def _compile(path: str, opts: JobOptions, pp: Any) -> tuple[list[Program], Any, 
     jobs: list[tuple["Program | None", Diagnostics]] = []
     for tname in names:
         for p in effect.technique(tname).passes:
-            if opts.all and any(s.asm for s in p.shaders.values()):
+            if opts.all and p.has_asm:
                 continue      # asm shaders: W0580 said this pass cannot run; --all goes on
             d = Diagnostics(source_map=sm)
             try:

@@ -159,6 +159,11 @@ class Pass:
                 return s.value
         return default
 
+    @property
+    def has_asm(self) -> bool:
+        """A stage is an asm block: W0580 said the pass cannot be compiled."""
+        return any(r.asm for r in self.shaders.values())
+
 
 @dataclass(slots=True)
 class Technique:

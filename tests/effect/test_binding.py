@@ -60,6 +60,13 @@ def test_shader_variables_and_arrays_resolve_to_their_compile_expression(fx):
     assert "W0302" in [d.code for d in effect_diagnostics(fx).items]
 
 
+def test_the_binding_is_private_to_the_compiler(fx):
+    p = fx.technique("Main").pass_("A")
+    assert p._binding is find_binding(fx, "Main", "A")
+    assert set(fx.to_json()["techniques"][0]["passes"][0]) == {
+        "name", "annotations", "script", "states", "shaders", "location"}
+
+
 def test_null_stage_and_unnamed_pass_names(fx):
     p = find_binding(fx, "Main", "p2")
     assert p is not None and p.node.name is None and p.index == 2
@@ -102,6 +109,7 @@ def test_unsupported_stages_and_asm_are_recorded_for_lowering():
     assert [s.name for s in t.unsupported] == ["SetGeometryShader"] and list(t.stages) == ["vertex"]
     u = find_binding(fx, "U", "P")
     assert isinstance(u.stages["pixel"].shader, ast.AsmBlock) and u.stages["pixel"].compile is None
+    assert fx.technique("U").pass_("P").has_asm and not fx.technique("T").pass_("P").has_asm
     for tech in ("T", "U"):
         with pytest.raises(FxcError) as e:
             fx.compile(tech, "P")
@@ -109,7 +117,7 @@ def test_unsupported_stages_and_asm_are_recorded_for_lowering():
 
 
 def test_lowering_and_the_analyses_compile_what_the_binding_says(fx):
-    from fxc.analysis.numerics import _pass_entries
+    from fxc.analysis.inputs import pass_entries
     from fxc.analysis.interp import BoundGlobal
     b = find_binding(fx, "Main", "B")
     prog = fx.compile("Main", "B")
@@ -117,7 +125,7 @@ def test_lowering_and_the_analyses_compile_what_the_binding_says(fx):
     assert (prog.fragment.entry, prog.fragment.profile) == ("PS", "ps_3_0")
     # the sampler's texture in the program is the model's resolution of Texture = <Tex>
     assert [(s.sampler, s.texture) for s in prog.samplers] == [("Smp", "Tex")]
-    entries = _pass_entries(fx._compilation, "Main", "B")
+    entries = pass_entries(fx._compilation, "Main", "B")
     assert [(st, f, prof) for st, f, prof, _ in entries] == [
         ("vertex", b.stages["vertex"].entry, "vs_3_0"), ("pixel", b.stages["pixel"].entry, "ps_3_0")]
     assert entries[0][3] == [3.0, BoundGlobal("Tint")] and entries[1][3] == [0.5]

@@ -342,7 +342,7 @@ def run_all(text: str, path: str, stats: Stats, *, tools: bool = False) -> None:
         + (["spirv", "wgsl", "msl"] if tools else [])
     for tech in effect.techniques[:2]:
         for p in tech.passes[:2]:
-            if any(s.asm for s in p.shaders.values()):
+            if p.has_asm:
                 continue
             for target in targets:
                 if target in ("glsl330", "glsl450", "essl300"):

@@ -16,6 +16,9 @@ Invariants:
 - Shader programs are not part of the Effect: they are compiled lazily, per pass, by
   ``Effect.compile(technique, pass_name, target)`` (lowering keeps only what that pass reaches).
   The runtime calls that method and never sees an AST.
+- ``Pass._binding`` (private: not serialised, not compared) is the compiler's resolution of
+  the pass (``fxc.effect.binding``: shader per stage, entry, bound arguments, reached
+  globals), made once by the builder; lowering and the analyses read it, the runtime never.
 """
 from __future__ import annotations
 

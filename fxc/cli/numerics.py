@@ -273,24 +273,32 @@ def _whole_inputs(args: Any) -> tuple[bool | None, Any, dict[str, Any]]:
     return gpu, image, _pairs(args.set, "--set")
 
 
-def rounds(args: Any) -> int:
-    from fxc.analysis.rounds import rounds_accuracy
+def _whole_run(args: Any, run: Any) -> Any:
+    """Run ``accuracy --whole`` or ``--rounds`` (``run(**common options)``) with the options
+    both share; prints the JSON under --json. None (after a message) when there is no GL
+    context; FxcError (bad input) propagates to the located report."""
     from fxc.cli.render import _size as render_size
     gpu, image, params = _whole_inputs(args)
     try:
-        rep = rounds_accuracy(args.file, args.technique, args.rounds, by=args.rounds_of,
-                              size=render_size(args.size), params=params, input=image,
-                              threshold=args.threshold, gpu=gpu,
-                              defines=parse_defines(args.defines),
-                              include_dirs=tuple(args.include_dirs))
+        rep = run(size=render_size(args.size), params=params, input=image,
+                  threshold=args.threshold, gpu=gpu, defines=parse_defines(args.defines),
+                  include_dirs=tuple(args.include_dirs))
     except FxcError:
         raise
     except RuntimeError as e:  # no GL context
         print(f"fxc accuracy: not available: {type(e).__name__}: {e}", file=sys.stderr)
-        return 1
+        return None
     if args.json:
         print(json.dumps(rep.to_json(), indent=2))
-        return 0
+    return rep
+
+
+def rounds(args: Any) -> int:
+    from fxc.analysis.rounds import rounds_accuracy
+    rep = _whole_run(args, lambda **kw: rounds_accuracy(args.file, args.technique, args.rounds,
+                                                         by=args.rounds_of, **kw))
+    if rep is None or args.json:
+        return 1 if rep is None else 0
     from rich.table import Table
     con = _console()
     what = "frames" if rep.by == "frames" else f"LoopByCount={rep.by}"
@@ -314,21 +322,10 @@ def rounds(args: Any) -> int:
 
 def whole(args: Any) -> int:
     from fxc.analysis.whole import whole_accuracy
-    from fxc.cli.render import _size as render_size
-    gpu, image, params = _whole_inputs(args)
-    try:
-        rep = whole_accuracy(args.file, args.technique, size=render_size(args.size),
-                             params=params, input=image, threshold=args.threshold, gpu=gpu,
-                             defines=parse_defines(args.defines),
-                             include_dirs=tuple(args.include_dirs), frames=args.frames)
-    except FxcError:
-        raise
-    except RuntimeError as e:  # no GL context
-        print(f"fxc accuracy: not available: {type(e).__name__}: {e}", file=sys.stderr)
-        return 1
-    if args.json:
-        print(json.dumps(rep.to_json(), indent=2))
-        return 0
+    rep = _whole_run(args, lambda **kw: whole_accuracy(args.file, args.technique,
+                                                        frames=args.frames, **kw))
+    if rep is None or args.json:
+        return 1 if rep is None else 0
     from rich.table import Table
     con = _console()
     table = Table(title=f"{rep.path} technique {rep.technique} on {rep.device}, "

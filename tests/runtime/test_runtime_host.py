@@ -22,24 +22,11 @@ from fxc.runtime import Runtime
 from fxc.runtime import glstate as G
 from fxc.runtime.context import _egl_current
 from fxc.runtime.textures import read_image
+from hostgl import read
 
 FX = Path(__file__).parents[1] / "fx" / "host"
 ROOT = Path(__file__).parents[2]
 F32 = 1e-6          # float32 targets, values exactly representable or one rounding away
-
-
-@pytest.fixture()
-def host():
-    """A host's own context, current for the test (as a game's would be)."""
-    ctx = moderngl.create_standalone_context(backend="egl", require=330)
-    with ctx:
-        yield ctx
-    ctx.release()
-
-
-def read(tex: moderngl.Texture) -> np.ndarray:
-    w, h = tex.size
-    return np.frombuffer(tex.read(), np.float32).reshape(h, w, 4)   # row 0 = D3D top row
 
 
 def host_triangle(ctx: moderngl.Context) -> tuple[moderngl.Program, moderngl.VertexArray]:

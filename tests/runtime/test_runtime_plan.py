@@ -16,25 +16,13 @@ import pytest
 
 from fxc.runtime import Runtime
 from fxc.runtime.states import uses_stencil
+from hostgl import read
 
 FX = Path(__file__).parents[1] / "fx"
 ROOT = Path(__file__).parents[2]
 F32 = 1e-6          # float32 targets, values exactly representable or one rounding away
 GAIN = np.array([0.5, 0.25, 2.0, 1.0], np.float32)
 OFFSET = np.array([0.125, 0.0, 0.0, 0.0], np.float32)
-
-
-@pytest.fixture()
-def host():
-    ctx = moderngl.create_standalone_context(backend="egl", require=330)
-    with ctx:
-        yield ctx
-    ctx.release()
-
-
-def read(tex: moderngl.Texture) -> np.ndarray:
-    w, h = tex.size
-    return np.frombuffer(tex.read(), np.float32).reshape(h, w, 4)
 
 
 def tint_setup(ctx: moderngl.Context, rt: Runtime, restore: bool = True):

@@ -89,6 +89,18 @@ def plot_points(rep: TradeoffReport) -> list[tuple[str, float, float, bool]]:
     return [(r.label, r.time_ms, r.error(rep.metric), r.pareto) for r in rep.rows]
 
 
+def ref_points(rep: TradeoffReport) -> list[tuple[str, float, float]]:
+    """(label, GPU ms, reference-side error) of each variant that has one (``precision`` varied:
+    its own float64 or fp16 reference against the best's float64 image), drawn as hollow
+    markers so the plot splits the error of the arithmetic's precision from the GPU's."""
+    out = []
+    for r in rep.rows:
+        e = r.ref_rms if rep.metric == "rms" else r.ref_max_abs
+        if e is not None:
+            out.append((r.label, r.time_ms, e))
+    return out
+
+
 def build_figure(rep: TradeoffReport) -> Any:
     """The matplotlib Figure of error against time (Agg canvas; nothing is shown)."""
     import matplotlib
@@ -101,10 +113,15 @@ def build_figure(rep: TradeoffReport) -> Any:
     ys = [p[2] for p in pts]
     colors = ["tab:red" if p[3] else "tab:blue" for p in pts]
     ax.scatter(xs, ys, c=colors, zorder=3)
+    refs = ref_points(rep)
+    if refs:
+        ax.scatter([p[1] for p in refs], [p[2] for p in refs], facecolors="none",
+                   edgecolors="tab:gray", zorder=3, label="reference side (float64 / fp16)")
     front = sorted((p for p in pts if p[3]), key=lambda p: p[1])
     if len(front) > 1:
         ax.plot([p[1] for p in front], [p[2] for p in front], color="tab:red", linewidth=1,
                 zorder=2, label="Pareto front")
+    if len(front) > 1 or refs:
         ax.legend(loc="best", fontsize=8)
     for label, x, y, _ in pts:
         ax.annotate(label, (x, y), textcoords="offset points", xytext=(5, 4), fontsize=7)

@@ -366,3 +366,20 @@ def test_demo_writes_the_tradeoff_plots(tmp_path, monkeypatch, capsys):
     assert (out / "tradeoff_blur.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert not (out / "tradeoff_absent.png").exists()
     assert "tradeoff_blur" in text and "tradeoff_absent" not in text
+
+
+def test_plot_marks_the_reference_side_error_of_a_precision_trade_off():
+    """With precision varied, each variant's own reference (float64 or fp16) error is a hollow
+    marker at its time; without it the plot has only the GPU points."""
+    from fxc.cli import tradeoff as cli_tradeoff
+    rep = _report()
+    assert cli_tradeoff.ref_points(rep) == []
+    assert len(cli_tradeoff.build_figure(rep).axes[0].collections) == 1
+    rep.rows[0].ref_max_abs, rep.rows[0].ref_rms = 0.3, 0.05     # the "half" row
+    rep.rows[3].ref_max_abs, rep.rows[3].ref_rms = 0.0, 0.0      # the best (float) row
+    assert cli_tradeoff.ref_points(rep) == [("N=1", 1.0, 0.05), ("N=8", 5.0, 0.0)]
+    ax = cli_tradeoff.build_figure(rep).axes[0]
+    hollow = ax.collections[1].get_offsets()
+    assert [tuple(map(float, p)) for p in hollow] == [(1.0, 0.05), (5.0, 0.0)]
+    rep.metric = "max"
+    assert cli_tradeoff.ref_points(rep)[0] == ("N=1", 1.0, 0.3)

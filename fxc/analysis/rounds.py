@@ -37,17 +37,12 @@ import numpy as np
 from fxc.analysis.reference import reference_technique
 from fxc.analysis.refimage import Comparison, TechniqueReference
 from fxc.analysis.whole import Prepared, WholeReport, prepare, report
-from fxc.diagnostics import CODES, Diagnostics, FxcError
+from fxc.diagnostics import CODES
+from fxc.runtime.errors import error
 
 CODES.update({"E0577": "accuracy --rounds: bad round count or round parameter"})
 
 MAX_ROUNDS = 256
-
-
-def _fail(message: str) -> FxcError:
-    d = Diagnostics()
-    d.error("E0577", message)
-    return FxcError(d)
 
 
 @dataclass(slots=True)
@@ -107,7 +102,7 @@ def rounds_accuracy(path: str, technique: str | None, rounds: int, *, by: str | 
                     include_dirs: tuple[str, ...] = ()) -> RoundsReport:
     """The error per round count, rounds 1..``rounds`` (module docstring)."""
     if not 1 <= rounds <= MAX_ROUNDS:
-        raise _fail(f"--rounds {rounds}: expected 1 to {MAX_ROUNDS}")
+        raise error("E0577", f"--rounds {rounds}: expected 1 to {MAX_ROUNDS}")
     kw: dict[str, Any] = dict(size=size, input=input, gpu=gpu, defines=defines,
                               include_dirs=include_dirs)
     params = dict(params or {})
@@ -122,10 +117,10 @@ def rounds_accuracy(path: str, technique: str | None, rounds: int, *, by: str | 
                          f"(--rounds-of NAME picks one)")
     elif by != "frames" and by not in loops:
         known = ", ".join(loops) or "none"
-        raise _fail(f"--rounds-of {by}: the script of technique '{pr.technique}' has no "
+        raise error("E0577", f"--rounds-of {by}: the script of technique '{pr.technique}' has no "
                     f"LoopByCount={by} (its loop parameters: {known}; or 'frames')")
     if by != "frames" and by in params:
-        raise _fail(f"--rounds-of {by}: --set {by} is given too (the rounds set it)")
+        raise error("E0577", f"--rounds-of {by}: --set {by} is given too (the rounds set it)")
     out = RoundsReport(pr.setup.effect, pr.technique, pr.rt.renderer, pr.size, threshold, by,
                        notes=notes)
     if by == "frames":

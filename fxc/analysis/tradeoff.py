@@ -44,18 +44,12 @@ import numpy as np
 
 from fxc.analysis.variants import (Axis, Variant, best_index, expand, param_value, pareto_front,
                                    parse_vary, vary_error)
-from fxc.diagnostics import Diagnostics, FxcError
 from fxc.effect.model import Effect
 from fxc.limits import DEFAULT as DEFAULT_LIMITS, Limits
+from fxc.runtime.errors import error
 
 METRICS = ("rms", "max")
 FRAME_FORMAT = "A32B32G32R32F"     # the output is read unquantised (module docstring)
-
-
-def _fail(message: str) -> FxcError:
-    d = Diagnostics()
-    d.error("E0576", message)
-    return FxcError(d)
 
 
 @dataclass(slots=True)
@@ -128,7 +122,7 @@ def load_subject(path: str, technique: str | None, *, defines: dict[str, str] | 
         scene = load_scene(path)
         entries: list[Any] = [*scene.post, *scene.objects]
         if not entries:
-            raise _fail(f"{path}: the scene has no effect to vary")
+            raise error("E0576", f"{path}: the scene has no effect to vary")
         loaded = []
         for e in entries:
             eff = api.load(scene.rel(e.effect), defines={**e.defines, **defines} or None,
@@ -139,7 +133,7 @@ def load_subject(path: str, technique: str | None, *, defines: dict[str, str] | 
                      if technique is None or any(t.name == technique for t in eff.techniques)),
                     None)
         if pick is None:
-            raise _fail(f"{path}: no effect of the scene has a technique '{technique}'")
+            raise error("E0576", f"{path}: no effect of the scene has a technique '{technique}'")
         entry, effect = pick
         effect_path = os.path.abspath(scene.rel(entry.effect))
         for e, _ in loaded:
@@ -157,10 +151,10 @@ def load_subject(path: str, technique: str | None, *, defines: dict[str, str] | 
             e.defines = dict(defines)
         effect_path = os.path.abspath(path)
         if input_image is not None and not is_post:
-            raise _fail(f"--input: {path} is not a post-process effect")
+            raise error("E0576", f"--input: {path} is not a post-process effect")
     if technique is not None and not any(t.name == technique for t in effect.techniques):
         names = ", ".join(t.name for t in effect.techniques)
-        raise _fail(f"{effect.path}: no technique '{technique}' (techniques: {names})")
+        raise error("E0576", f"{effect.path}: no technique '{technique}' (techniques: {names})")
     scene.include_dirs = [os.path.abspath(d) for d in [*scene.include_dirs, *include_dirs]]
     image = _input_image(scene)
     post_only = (not scene.objects and len(scene.post) == 1 and image is not None
@@ -179,7 +173,7 @@ def _input_image(scene: Any) -> np.ndarray | None:
         return gradient()
     p = scene.rel(scene.input_image)
     if not os.path.exists(p):
-        raise _fail(f"input image '{p}' not found")
+        raise error("E0576", f"input image '{p}' not found")
     return np.asarray(read_image(p).faces[0][0], dtype=np.float32)
 
 
@@ -226,7 +220,7 @@ class VariantRun:
         stats = RenderStats()
         self.image = self.rt.render_scene(self.scene, stats=stats, **self.kw)
         if stats.gpu_ms is None:
-            raise _fail(f"{self.rt.renderer}: no GPU timer queries (GL_TIME_ELAPSED): the "
+            raise error("E0576", f"{self.rt.renderer}: no GPU timer queries (GL_TIME_ELAPSED): the "
                         f"trade-off needs them (wall-clock time is not used)")
         self.times.append(float(stats.gpu_ms))
         return self.times[-1]
@@ -237,7 +231,7 @@ def compare_images(img: np.ndarray, ref: np.ndarray) -> tuple[float, float, floa
     a = np.asarray(img, dtype=np.float64)
     b = np.asarray(ref, dtype=np.float64)
     if a.shape != b.shape:
-        raise _fail(f"a variant's image is {a.shape[1]}x{a.shape[0]}, the reference "
+        raise error("E0576", f"a variant's image is {a.shape[1]}x{a.shape[0]}, the reference "
                     f"{b.shape[1]}x{b.shape[0]}")
     d = np.abs(a - b)
     d = np.where(np.isnan(d), np.inf, d)

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import json
 import sys
-from typing import Any
+from typing import Any, Sequence
 
 from fxc.analysis import halfprec, iterations, numerics
 from fxc.cli.options import parse_defines
@@ -98,18 +98,30 @@ def _sampled(n: int) -> list[int]:
     return ks + [n] if n else ks
 
 
-def _print_loops(rep: iterations.IterationReport) -> None:
+def _located_table(title: str, columns: tuple[str, ...]) -> Any:
+    """A rich Table of source sites: the location column, then ``columns`` (folded)."""
     from rich.table import Table
+    table = Table(title=title)
+    table.add_column("location", no_wrap=True)
+    for col in columns:
+        table.add_column(col, overflow="fold")
+    return table
+
+
+def _pair(a: Sequence[float], b: Sequence[float]) -> str:
+    """Two lane values side by side: "a0, a1 / b0, b1"."""
+    return ", ".join(f"{v:.6g}" for v in a) + " / " + ", ".join(f"{v:.6g}" for v in b)
+
+
+def _print_loops(rep: iterations.IterationReport) -> None:
     con = _console()
     if not rep.loops:
         con.print(f"{rep.path}: no loops run")
         return
-    table = Table(title=f"error against the iteration count in {rep.path} (float32 vs float64, "
-                        "loop-carried variables, max over lanes)")
-    table.add_column("location", no_wrap=True)
-    for col in ("loop", "variable", "iterations", "bits lost at iteration k",
-                "max abs err (last)"):
-        table.add_column(col, overflow="fold")
+    table = _located_table(f"error against the iteration count in {rep.path} (float32 vs "
+                           "float64, loop-carried variables, max over lanes)",
+                           ("loop", "variable", "iterations", "bits lost at iteration k",
+                            "max abs err (last)"))
     for x in rep.loops:
         for var, pts in x.series.items():
             by_k = {p.k: p for p in pts}
@@ -122,22 +134,18 @@ def _print_loops(rep: iterations.IterationReport) -> None:
 
 
 def _print_half(rep: halfprec.HalfReport) -> None:
-    from rich.table import Table
     con = _console()
     if not rep.changes:
         con.print(f"{rep.path}: fp16 evaluation of half code stays within {rep.tol:g} of float32")
         return
-    table = Table(title=f"half precision in {rep.path} (fp16 moves the value more than "
-                        f"{rep.tol:g} from float32)")
-    table.add_column("location", no_wrap=True)
-    for col in ("pass / stage", "expression", "rel. error", "input (worst lane)",
-                "fp16 / float32"):
-        table.add_column(col, overflow="fold")
+    table = _located_table(f"half precision in {rep.path} (fp16 moves the value more than "
+                           f"{rep.tol:g} from float32)",
+                           ("pass / stage", "expression", "rel. error", "input (worst lane)",
+                            "fp16 / float32"))
     for x in rep.changes:
         ins = "; ".join(f"{k} = ({', '.join(f'{v:.6g}' for v in vs)})"
                         for k, vs in x.inputs.items())
-        vals = ", ".join(f"{v:.6g}" for v in x.half) + " / " + \
-            ", ".join(f"{v:.6g}" for v in x.float32)
+        vals = _pair(x.half, x.float32)
         err = f"{x.rel_error:.3g}" + (f" ({x.kind})" if x.kind != "rounding" else "")
         table.add_row(x.where, f"{x.technique}/{x.pass_name} {x.stage}", x.expression, err,
                       ins, vals)
@@ -148,21 +156,17 @@ def _print_half(rep: halfprec.HalfReport) -> None:
 def _print_losses(rep: numerics.StabilityReport) -> None:
     if rep.bits is None:
         return
-    from rich.table import Table
     con = _console()
     if not rep.losses:
         con.print(f"{rep.path}: float32 loses at most {rep.bits:g} bits against float64")
         return
-    table = Table(title=f"precision loss in {rep.path} (float32 loses > {rep.bits:g} of 24 bits "
-                        "against float64, finite values)")
-    table.add_column("location", no_wrap=True)
-    for col in ("pass / stage", "expression", "bits lost", "input (worst lane)",
-                "float32 / float64", "stable form"):
-        table.add_column(col, overflow="fold")
+    table = _located_table(f"precision loss in {rep.path} (float32 loses > {rep.bits:g} of 24 "
+                           "bits against float64, finite values)",
+                           ("pass / stage", "expression", "bits lost", "input (worst lane)",
+                            "float32 / float64", "stable form"))
     for x in rep.losses:
         passes = f"{x.technique}/{x.pass_name}" + (f" (+{len(x.also)})" if x.also else "")
-        vals = ", ".join(f"{v:.6g}" for v in x.float32) + " / " + \
-            ", ".join(f"{v:.6g}" for v in x.float64)
+        vals = _pair(x.float32, x.float64)
         bits = f"{x.bits:.1f}" + (f" ({x.kind})" if x.kind != "rounding" else "")
         table.add_row(x.where, f"{passes} {x.stage}", x.expression, bits,
                       _trigger_text(x.trigger), vals, x.suggestion or "")
@@ -175,13 +179,10 @@ def _trigger_text(t: numerics.Trigger) -> str:
 
 
 def _print_stability(rep: numerics.StabilityReport) -> None:
-    from rich.table import Table
     con = _console()
-    table = Table(title=f"stability of {rep.path} ({rep.precision}, NaN/Inf from finite "
-                        "operands)", show_lines=False)
-    table.add_column("location", no_wrap=True)
-    for col in ("pass / stage", "expression", "kind", "triggered by", "lanes"):
-        table.add_column(col, overflow="fold")
+    table = _located_table(f"stability of {rep.path} ({rep.precision}, NaN/Inf from finite "
+                           "operands)",
+                           ("pass / stage", "expression", "kind", "triggered by", "lanes"))
     for i in rep.issues:
         trig = ", ".join(_trigger_text(t) for t in i.triggers[:4])
         if len(i.triggers) > 4:

@@ -81,9 +81,12 @@ def test_mip_chain_from_file(tmp_path):
     assert [lvl.shape[:2] for lvl in img.faces[0]] == [(4, 4), (2, 2), (1, 1)]
     assert img.faces[0][2][0, 0] == pytest.approx((0.5, 0.5, 0.5, 1.0))
     rt = Runtime()
-    gt = TX.upload(rt.ctx, "m", img)
+    # rt.ctx is current only inside the runtime's entry points (another test's host context
+    # may be the current one now), so raw calls on it go inside rt.active().
+    with rt.active():
+        gt = TX.upload(rt.ctx, "m", img)
+        lvl2 = np.frombuffer(gt.tex.read(level=2), np.float32)
     assert gt.levels == 3
-    lvl2 = np.frombuffer(gt.tex.read(level=2), np.float32)
     assert list(lvl2) == [0.5, 0.5, 0.5, 1.0]
 
 
@@ -93,8 +96,9 @@ def test_missing_file_error_or_checker_fallback():
         TX.load_texture(rt.ctx, "tex1", None, wanted="nope.png")
     assert "E0604" in str(e.value) and "nope.png" in str(e.value)
     w = Warnings()
-    t = TX.load_texture(rt.ctx, "tex1", None, fallback=True, warnings=w, wanted="nope.png")
-    px = np.frombuffer(t.tex.read(), np.uint8).reshape(8, 8, 4)
+    with rt.active():           # raw calls on rt.ctx: see test_mip_chain_from_file
+        t = TX.load_texture(rt.ctx, "tex1", None, fallback=True, warnings=w, wanted="nope.png")
+        px = np.frombuffer(t.tex.read(), np.uint8).reshape(8, 8, 4)
     assert tuple(px[0, 0]) == (255, 0, 255, 255) and tuple(px[0, 1]) == (0, 0, 0, 255)
     assert w.diagnostics.items[0].code == "W0601"
 

@@ -236,8 +236,10 @@ class Execution:
             return id(t) if t is not None else 0
         return (self.technique.name, self.targets.output, self.targets.generation,
                 ident(self.frame_color), ident(self.frame_depth), ident(self.input_tex),
-                self.external_fn is None, tuple(id(i.mesh) for i in self.items),
-                tuple(id(i.mesh) for i in self.scene_items), self.fx.textures_version)
+                self.external_fn is None,
+                tuple(self.rt.mesh_slot(i.mesh).serial for i in self.items),
+                tuple(self.rt.mesh_slot(i.mesh).serial for i in self.scene_items),
+                self.fx.textures_version)
 
     def run_planned(self) -> None:
         """Run as a replay of this key's frame plan where it is valid, else interpret the
@@ -249,6 +251,7 @@ class Execution:
         key = self.plan_key()
         plan = plans.get(key)
         if plan is not None and plan.valid(self):
+            plans[key] = plans.pop(key)       # least recently used first (MAX_PLANS)
             plan.replay(self)
             return
         rec = self.recorder = self.rt.state.recorder = Recorder()
@@ -260,8 +263,7 @@ class Execution:
         if len(plans) >= MAX_PLANS:
             del plans[next(iter(plans))]
         plan = plans[key] = rec.finish()
-        plan.keep = (self.frame_color, self.frame_depth, self.input_tex,
-                     *(i.mesh for i in self.items), *(i.mesh for i in self.scene_items))
+        plan.keep = (self.frame_color, self.frame_depth, self.input_tex)
         self.rt.counters.plans_recorded += 1
 
     @property

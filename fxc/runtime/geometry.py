@@ -22,6 +22,7 @@ Invariants:
 """
 from __future__ import annotations
 
+import itertools
 import math
 import os
 from collections.abc import Callable
@@ -32,12 +33,28 @@ import numpy as np
 from fxc.runtime.errors import error
 
 
+_VERSIONS = itertools.count(1)
+
+
 @dataclass(slots=True)
 class Mesh:
+    """A mesh's arrays. The runtime keeps one set of GPU buffers per content: the identity of
+    the arrays (a new Mesh of the same arrays reuses them; new arrays are uploaded) and
+    ``version``. A host that writes into the arrays in place calls ``changed()``."""
     name: str
     attributes: dict[str, np.ndarray]            # semantic ('POSITION0', ...) -> (N, k) float32
     indices: np.ndarray                          # (M, 3) uint32
     extra: dict = field(default_factory=dict)
+    version: int = 0
+
+    def changed(self) -> None:
+        """The arrays were written in place: the next draw uploads them again."""
+        self.version = next(_VERSIONS)      # unique across meshes: never an older content's
+
+    def content_key(self) -> tuple:
+        """What the GPU copy of this mesh depends on (cheap: ids, no hashing of data)."""
+        return (self.version, id(self.indices),
+                *((s, id(a)) for s, a in self.attributes.items()))
 
     @property
     def vertex_count(self) -> int:

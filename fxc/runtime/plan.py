@@ -9,7 +9,11 @@ Output: a ``FramePlan``: the resolved sequence of state requests (framebuffer, v
 
 Invariants:
 - A plan is kept per key (``Execution.plan_key``: technique, output size, destination and input
-  objects, meshes, the targets' generation, the host texture bindings) and is valid while the
+  objects, the meshes' content slots (``Runtime.mesh_slot``: the arrays' identity and
+  ``Mesh.version``, not the Mesh object), the targets' generation, the host texture bindings),
+  at most ``MAX_PLANS`` (16) per effect, the least recently used dropped first (a host
+  alternating two viewports keeps both plans; a target set put aside for another size keeps
+  its generation, targets.py), and is valid while the
   values the script read (LoopByCount counts, ClearSet* values) are unchanged; otherwise the
   frame is interpreted and recorded again. Parameters only uniforms read never invalidate a
   plan: uniform uploads are evaluated at replay (``Execution.upload``), skipped as a whole
@@ -37,7 +41,7 @@ if TYPE_CHECKING:
     from fxc.runtime.execution import Execution
 
 Op = tuple[Callable[..., None], tuple[Any, ...]]
-MAX_PLANS = 16              # plans kept per effect (a host alternating inputs or sizes)
+MAX_PLANS = 16              # plans kept per effect, least recently used dropped first
 
 
 class _Unknown:

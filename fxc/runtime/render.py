@@ -147,7 +147,10 @@ class Runtime:
         self.alias_targets = (os.environ.get("FXC_ALIAS_TARGETS") == "1"
                               if alias_targets is None else alias_targets)
         self._meshes: dict[tuple[str, str], Mesh] = {}
-        self._mesh_buffers: dict[int, dict[str, Any]] = {}
+        # Meshes' GPU buffers by content (Mesh.content_key), least recently used first, at
+        # most MESH_SLOTS; vertex arrays by (program, slot serial).
+        self._mesh_slots: dict[tuple, _MeshSlot] = {}
+        self._mesh_serial = 0
         self._vaos: dict[tuple[int, int], moderngl.VertexArray] = {}
         self._copy: moderngl.Program | None = None
         self._empty_vao: moderngl.VertexArray | None = None
@@ -276,18 +279,48 @@ class Runtime:
             self._meshes[key] = get_mesh(name, base_dir)
         return self._meshes[key]
 
+    def mesh_slot(self, mesh: Mesh) -> "_MeshSlot":
+        """The GPU copy of ``mesh``'s content: the same slot for any Mesh of the same arrays and
+        version (a host passing a new Mesh object each frame uploads nothing), a new one
+        (uploaded at its first draw) when the arrays or the version change. The slot holds
+        the arrays, so their ids stay unique while it exists; a new slot releases the slots
+        that hold any of its arrays (written in place: their copies are stale) and, past
+        MESH_SLOTS, the least recently used one (buffers and vertex arrays)."""
+        key = mesh.content_key()
+        slots = self._mesh_slots
+        slot = slots.get(key)
+        if slot is not None:
+            slots[key] = slots.pop(key)         # least recently used first
+            return slot
+        arrays = (mesh.indices, *mesh.attributes.values())
+        ids = {id(a) for a in arrays}
+        for k in [k for k, s in slots.items() if ids & {id(a) for a in s.arrays}]:
+            self._drop_slot(k)
+        while len(slots) >= MESH_SLOTS:
+            self._drop_slot(next(iter(slots)))
+        self._mesh_serial += 1
+        slot = slots[key] = _MeshSlot(self._mesh_serial, arrays)
+        return slot
+
+    def _drop_slot(self, key: tuple) -> None:
+        slot = self._mesh_slots.pop(key)
+        for k in [k for k in self._vaos if k[1] == slot.serial]:
+            self._vaos.pop(k).release()
+        for b in slot.buffers.values():
+            b.release()
+
     def vao(self, prog: GLProgram, mesh: Mesh) -> moderngl.VertexArray:
-        key = (id(prog.gl), id(mesh))
+        slot = self.mesh_slot(mesh)
+        key = (id(prog.gl), slot.serial)
         vao = self._vaos.get(key)
         if vao is None:
             self.state.note("vao")          # moderngl binds the new vertex array
             self.counters.vertex_arrays_allocated += 1
-            bufs = self._mesh_buffers.get(id(mesh))
-            if bufs is None:
-                bufs = {s: self.ctx.buffer(np.ascontiguousarray(a).tobytes())
-                        for s, a in mesh.attributes.items()}
+            bufs = slot.buffers
+            if not bufs:
+                bufs.update({s: self.ctx.buffer(np.ascontiguousarray(a).tobytes())
+                             for s, a in mesh.attributes.items()})
                 bufs["__index__"] = self.ctx.buffer(np.ascontiguousarray(mesh.indices).tobytes())
-                self._mesh_buffers[id(mesh)] = bufs
                 self.counters.buffers_allocated += len(bufs)
             content = []
             for a in prog.program.attributes:
@@ -610,6 +643,18 @@ def _coerce(value: Any, p: Parameter) -> Any:
 
 
 Scene = Callable[[moderngl.Framebuffer], None]
+
+MESH_SLOTS = 32      # meshes whose GPU buffers a runtime keeps (Runtime.mesh_slot)
+
+
+class _MeshSlot:
+    """One mesh content's GPU buffers (semantic -> buffer, '__index__'), made at first draw."""
+    __slots__ = ("serial", "arrays", "buffers")
+
+    def __init__(self, serial: int, arrays: tuple) -> None:
+        self.serial = serial
+        self.arrays = arrays
+        self.buffers: dict[str, Any] = {}
 
 
 class TechniqueRun:

@@ -22,6 +22,11 @@ Invariants:
   (``LoadedEffect.targets``); targets keep their contents from frame to frame. ``resize`` to a
   new output size releases only what depends on it (``ViewportRatio`` or no size: the output
   size) and the framebuffers that reference what it released; fixed-size targets stay.
+  Except that the viewport-dependent targets of the last ``sizes_kept - 1`` other sizes
+  (default: 1) are put aside instead of released, with their framebuffers and contents, and
+  taken back when that size returns: a host alternating two sizes (two viewports) allocates
+  nothing after the first frame of each, each size keeping its own contents; a third size
+  releases the least recently used set. ``reserve`` counts the sets put aside.
 - ``surface(key, size, fmt)``: a named colour surface (the runtime's frame buffers) kept while
   its size and format stay the same.
 - Every allocation is counted in ``counters`` (glstate.py); GL binds go through ``state``.
@@ -150,6 +155,9 @@ class Targets:
     _surfaces: dict[object, GpuTexture] = field(default_factory=dict)
     stencil: bool = True                 # False: no pass can read a stencil plane (docstring)
     generation: int = 0                  # bumped when a target or framebuffer is released
+    sizes_kept: int = 2                  # output sizes whose targets are kept (docstring)
+    # output size -> (its colour, depth and default-depth targets), least recent first.
+    _aside: dict[tuple[int, int], tuple[dict, dict, dict]] = field(default_factory=dict)
 
     def depth_format(self, fmt: FormatInfo) -> FormatInfo:
         """The format a depth-stencil target of ``fmt`` is allocated with (module docstring)."""
@@ -162,19 +170,38 @@ class Targets:
         return self.state.counters if self.state is not None else Counters()
 
     def resize(self, output: tuple[int, int]) -> None:
-        """A new output size: release what depends on it, keep fixed-size targets."""
+        """A new output size: put aside (or release) what depends on it, keep fixed-size
+        targets, take back what was put aside for ``output`` (module docstring)."""
         if output == self.output:
             return
-        self.output = output
-        drop = [t for n, t in [*self.color.items(), *self.depth.items()] if n not in self._sized]
+        old, self.output = self.output, output
         keep_sizes = {t.size for n, t in [*self.color.items(), *self.depth.items()]
                       if n in self._sized}
-        drop += [t for s, t in self._default_depth.items() if s not in keep_sizes]
-        gone = {id(t) for t in drop}
-        self.color = {n: t for n, t in self.color.items() if id(t) not in gone}
-        self.depth = {n: t for n, t in self.depth.items() if id(t) not in gone}
-        self._default_depth = {s: t for s, t in self._default_depth.items() if id(t) not in gone}
-        self._release(drop)
+        color = {n: t for n, t in self.color.items() if n not in self._sized}
+        depth = {n: t for n, t in self.depth.items() if n not in self._sized}
+        default = {s: t for s, t in self._default_depth.items() if s not in keep_sizes}
+        self.color = {n: t for n, t in self.color.items() if n not in color}
+        self.depth = {n: t for n, t in self.depth.items() if n not in depth}
+        self._default_depth = {s: t for s, t in self._default_depth.items() if s not in default}
+        if self.sizes_kept > 1 and (color or depth or default):
+            self._aside.pop(old, None)
+            self._aside[old] = (color, depth, default)
+        else:
+            self._release([*color.values(), *depth.values(), *default.values()])
+        back = self._aside.pop(output, None)
+        if back is not None:
+            self.color.update(back[0])
+            self.depth.update(back[1])
+            self._default_depth.update(back[2])
+        while len(self._aside) > max(0, self.sizes_kept - 1):
+            c, d, dd = self._aside.pop(next(iter(self._aside)))
+            self._release([*c.values(), *d.values(), *dd.values()])
+
+    def aside_bytes(self) -> int:
+        """Bytes of the targets put aside for other output sizes (aliases counted once)."""
+        seen = {id(t): t for sets in self._aside.values() for part in sets
+                for t in part.values()}
+        return sum(t.nbytes for t in seen.values())
 
     def surface(self, key: object, size: tuple[int, int], fmt: FormatInfo) -> GpuTexture:
         t = self._surfaces.get(key)
@@ -204,7 +231,7 @@ class Targets:
 
     def reserve(self, name: str, nbytes: int, loc: object = None) -> None:
         """Refuse (E0605) a new target that would take all targets past ``target-memory``."""
-        used = self.report()["total"]
+        used = self.report()["total"] + self.aside_bytes()
         if used + nbytes > self.limits.target_memory:
             raise error("E0605", f"render target '{name}' ({nbytes} bytes) would take the render "
                                  f"targets of this render to {used + nbytes} bytes, more than "
@@ -312,8 +339,10 @@ class Targets:
         for fbo, _ in self._fbos.values():
             gl.delete("Framebuffers", fbo)
         self._fbos.clear()
+        aside = [t for sets in self._aside.values() for part in sets for t in part.values()]
+        self._aside.clear()
         self._release([*self.color.values(), *self.depth.values(),
-                       *self._default_depth.values(), *self._surfaces.values()])
+                       *self._default_depth.values(), *self._surfaces.values(), *aside])
         self.color.clear()
         self.depth.clear()
         self._default_depth.clear()

@@ -22,6 +22,7 @@ Invariants (what later stages may rely on):
 """
 from __future__ import annotations
 
+import re
 from collections.abc import Iterator
 from typing import Any
 
@@ -33,21 +34,56 @@ from fxc.source import SourceMap, Span  # noqa: F401  (re-exported: the nodes' s
 def children(node: object) -> tuple[object, ...]:
     """Every child node of ``node`` (generic walks and printing, pycparser-style)."""
     out: list[object] = []
-    for name in getattr(node, "__match_args__", ()):         # the fields in order
-        if name in ("span", "source_map"):
-            continue
-        v = getattr(node, name)
-        if isinstance(v, tuple):
-            out.extend(x for x in v if isinstance(x, Node))
-        elif isinstance(v, Node):
-            out.append(v)
+    _append_children(node, out)
     return tuple(out)
 
 
 def walk(node: object) -> Iterator[Any]:
     """Pre-order iteration over ``node`` and all its descendants."""
     stack = [node]
+    pop = stack.pop
+    kids: list[object] = []
     while stack:
-        n = stack.pop()
+        n = pop()
         yield n
-        stack.extend(reversed(children(n)))
+        _append_children(n, kids)
+        if kids:
+            kids.reverse()
+            stack.extend(kids)
+            kids.clear()
+
+
+# Per node class, the fields that can hold a child node: every field but the span and those
+# whose declared type (ast.cfg) is a plain value (str, int, tuple[str, ...], ...). The walks
+# above run over every tree several times per entry point, so they look a class up once
+# instead of reading every field of every node.
+_VALUE_TYPES = frozenset(("str", "int", "float", "bool", "None"))
+_CHILD_FIELDS: dict[type, tuple[str, ...]] = {}
+
+
+def _child_fields(cls: type) -> tuple[str, ...]:
+    names = []
+    hints = getattr(cls, "__annotations__", {}) if issubclass(cls, Node) else {}
+    for name in getattr(cls, "__match_args__", ()):         # the fields in order
+        if name in ("span", "source_map"):
+            continue
+        words = set(re.findall(r"[A-Za-z_][A-Za-z_0-9]*", str(hints.get(name, "?"))))
+        if words and words <= _VALUE_TYPES | {"tuple"}:
+            continue
+        names.append(name)
+    fields = tuple(names)
+    _CHILD_FIELDS[cls] = fields
+    return fields
+
+
+def _append_children(node: object, out: list[object]) -> None:
+    cls = type(node)
+    fields = _CHILD_FIELDS.get(cls)
+    if fields is None:
+        fields = _child_fields(cls)
+    for name in fields:
+        v = getattr(node, name)
+        if isinstance(v, tuple):
+            out.extend(x for x in v if isinstance(x, Node))
+        elif isinstance(v, Node):
+            out.append(v)

@@ -44,12 +44,13 @@ def compile_one(path: str, opts: JobOptions) -> JobResult:
 
 
 def _warm_up() -> None:
-    """Import the compiler and build the parser before forking, so no child pays for it."""
+    """Import the compiler and load (or build) the parser table before forking, so no child
+    pays for it."""
     from fxc.back import targets  # noqa: F401
     from fxc.front import parse
     from fxc.ir import lower  # noqa: F401
     from fxc.sema import check  # noqa: F401
-    parse.get_parser()
+    parse.get_table()
 
 
 def _child(conn: "Connection", path: str, opts: JobOptions) -> None:

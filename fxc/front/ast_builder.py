@@ -15,9 +15,8 @@ import re
 from dataclasses import dataclass
 from typing import Any
 
-from lark import Token
-
 from fxc.front import ast as A
+from fxc.front.tokens import Token
 from fxc.diagnostics import Diagnostics
 from fxc.source import Span
 

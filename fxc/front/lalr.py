@@ -1,50 +1,67 @@
-"""The LALR(1) driver: lark's parse table, built once (or loaded from a marshalled cache)
-and run by our own loop that calls one ``_ToAst`` method per reduction.
+"""The LALR(1) driver: lark's parse table, built once (then loaded from a marshalled cache
+file) and run by our own loop that calls one ``_ToAst`` method per reduction.
 
 Input:  the grammar (fx.lark, shipped in the package) and the preprocessed text (``_run``).
-Output: the list of top-level AST items; a syntax error raises lark's ``UnexpectedInput``
-        (``UnexpectedToken`` carries a ``_State`` so lark can describe what was expected).
+Output: the list of top-level AST items; a syntax error raises ``tokens.UnexpectedInput``
+        (``UnexpectedToken`` carries a ``_State`` so the report can say what was expected).
 Invariants:
 - One process-wide table and Lark object (``get_table``/``get_parser``, built under
-  ``_build_lock``); a torn or foreign cache file is rebuilt, never used.
+  ``_build_lock``). lark is imported only to build the table: a process that finds the
+  cached table parses, and reports syntax errors, without importing lark at all.
+- The cache file is named by a hash of the grammar text, the lark version, the table format
+  and the Python version, holds that key and a SHA-256 of its payload, and is written
+  atomically (temporary file + rename); a stale, torn or corrupt file is rebuilt, never used.
 - No lark ``Tree`` is built: every stack value is a ``Token`` or a ``_V`` (value + offsets),
   so each node's span covers all of its tokens, filtered punctuation included.
 - ``_builder.ast`` is the ``_ToAst`` of the parse in progress (set by ``fxc.front.parse``).
 """
 from __future__ import annotations
 
-import importlib.resources
 import os
 import threading
-from typing import Any
-
-from lark import Lark, Token
-from lark.parsers.lalr_analysis import Shift
-from lark.exceptions import UnexpectedToken
+from typing import TYPE_CHECKING, Any
 
 from fxc.front.ast_builder import _ToAst
-from fxc.front.lexer import _FxLexer, _lex
+from fxc.front.lexer import _lex
+from fxc.front.tokens import Token, UnexpectedToken
 
-# The grammar ships inside the package, next to this parser (importlib.resources finds it in a
-# wheel, an editable install or a zip alike).
-GRAMMAR_RESOURCE = importlib.resources.files("fxc.front").joinpath("fx.lark")
+if TYPE_CHECKING:
+    from lark import Lark
+
+# The grammar ships inside the package, next to this parser.
+GRAMMAR_FILE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "fx.lark")
+
+
+def grammar_text() -> str:
+    """fx.lark's text: read beside this module, or through importlib.resources where the
+    package is not plain files (a zip); importlib.resources costs ~5 ms of imports."""
+    try:
+        with open(GRAMMAR_FILE, encoding="utf-8") as f:
+            return f.read()
+    except OSError:
+        import importlib.resources
+        return importlib.resources.files("fxc.front").joinpath("fx.lark").read_text(
+            encoding="utf-8")
 
 
 _build_lock = threading.Lock()
-_parser: Lark | None = None
+_parser: "Lark | None" = None
 _table: "_Table | None" = None
 
 
-def get_parser() -> Lark:
-    """The process-wide LALR parser: lark compiles the grammar on first use (~1 s, then its
-    tables come from lark's on-disk cache, ~0.1 s); our callbacks and driver table go on it.
-    Parsing itself needs only ``get_table()``; the Lark object is for error messages."""
+def get_parser() -> "Lark":
+    """The process-wide lark LALR parser: lark compiles the grammar on first use (~1 s, then
+    its tables come from lark's on-disk cache, ~0.1 s); our callbacks go on it. Parsing needs
+    only ``get_table()``, which builds this once when no cached table fits."""
     global _parser, _table
     with _build_lock:
         if _parser is None:
-            grammar = GRAMMAR_RESOURCE.read_text(encoding="utf-8")
-            parser = Lark(grammar, parser="lalr", lexer=_FxLexer, maybe_placeholders=False,
-                          cache=True)
+            from lark import Lark
+
+            from fxc.front.lexer_lark import _FxLexer
+            grammar = grammar_text()
+            parser = Lark(grammar, parser="lalr", lexer=_FxLexer,
+                          maybe_placeholders=False, cache=True)
             _install_callbacks(parser)
             if _table is None:
                 _table = _Table(parser)
@@ -54,15 +71,35 @@ def get_parser() -> Lark:
 
 
 # The driver's table, marshalled in the user cache folder: loading it takes a few ms, where
-# building the Lark object (even from lark's own cache) takes ~0.15 s of every process.
-TABLE_FORMAT = 1
+# importing lark and building the Lark object (even from lark's own cache) takes ~0.15 s of
+# every process.
+TABLE_FORMAT = 2
+_MAGIC = b"fxc-lalr\n"
+
+
+def lark_version() -> str:
+    """The installed lark's version, read from its package source without importing it
+    (importing lark costs ~50 ms: it imports all of its parsers and their dependencies)."""
+    import importlib.util
+    import re
+    spec = importlib.util.find_spec("lark")
+    if spec is not None and spec.origin:
+        try:
+            with open(spec.origin, encoding="utf-8") as f:
+                m = re.search(r"^__version__\s*(?::\s*str\s*)?=\s*[\"']([^\"']+)[\"']",
+                              f.read(), re.M)
+            if m is not None:
+                return m.group(1)
+        except OSError:
+            pass
+    import lark
+    return str(lark.__version__)
 
 
 def _grammar_key(grammar: str) -> str:
     import hashlib
     import sys
-    import lark
-    h = hashlib.sha256(f"{TABLE_FORMAT}/{lark.__version__}/{sys.version}/".encode())
+    h = hashlib.sha256(f"{TABLE_FORMAT}/{lark_version()}/{sys.version}/".encode())
     h.update(grammar.encode("utf-8"))
     return h.hexdigest()[:32]
 
@@ -72,10 +109,12 @@ def _table_path(key: str) -> str:
     return os.path.join(user_cache_dir(), f"parser-{key}.marshal")
 
 
-def _save_table(parser: Lark, table: "_Table", key: str) -> None:
+def _save_table(parser: "Lark", table: "_Table", key: str) -> None:
     """Write the table (best effort: a read-only cache folder only costs the next process)."""
+    import hashlib
     import marshal
     import tempfile
+    from lark.parsers.lalr_analysis import Shift
     inner = parser.parser.parser.parser
     index: dict[Any, int] = {}
     rules: list[tuple] = []
@@ -90,15 +129,20 @@ def _save_table(parser: Lark, table: "_Table", key: str) -> None:
     rows = {state: {str(sym): (True, arg) if action is Shift else (False, index[arg])
                     for sym, (action, arg) in acts.items()}
             for state, acts in inner.parse_table.states.items()}
-    data = marshal.dumps({"start": table.start, "end": table.end, "rows": rows,
-                          "rules": rules, "words": table.words, "punct": table.punct})
+    payload = marshal.dumps({"key": key, "start": table.start, "end": table.end,
+                             "rows": rows, "rules": rules, "words": table.words,
+                             "punct": table.punct, "terms": table.terms})
     path = _table_path(key)
     try:
         os.makedirs(os.path.dirname(path), exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=os.path.dirname(path), prefix=".tmp-parser-")
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.replace(tmp, path)
+        try:
+            with os.fdopen(fd, "wb") as f:
+                f.write(_MAGIC + hashlib.sha256(payload).digest() + payload)
+            os.replace(tmp, path)
+        except BaseException:
+            os.unlink(tmp)
+            raise
     except OSError:
         pass
 
@@ -136,10 +180,17 @@ class _Rule:
 
 
 def _load_table(key: str) -> "_Table | None":
+    import hashlib
     import marshal
     try:
         with open(_table_path(key), "rb") as f:
-            data = marshal.loads(f.read())
+            blob = f.read()
+        digest, payload = blob[len(_MAGIC):len(_MAGIC) + 32], blob[len(_MAGIC) + 32:]
+        if not blob.startswith(_MAGIC) or hashlib.sha256(payload).digest() != digest:
+            return None      # torn, corrupt or not ours: rebuilt by get_parser()
+        data = marshal.loads(payload)
+        if data["key"] != key:
+            return None      # another grammar's table under this name: stale
         callbacks = []
         for spec in data["rules"]:
             rule = _Rule(spec)
@@ -151,10 +202,10 @@ def _load_table(key: str) -> "_Table | None":
         table.rows = {state: {sym: act if act[0] else (False, callbacks[act[1]])
                               for sym, act in acts.items()}
                       for state, acts in data["rows"].items()}
-        table.words, table.punct = data["words"], data["punct"]
+        table.words, table.punct, table.terms = data["words"], data["punct"], data["terms"]
         return table
     except (OSError, EOFError, ValueError, TypeError, KeyError, IndexError):
-        return None      # absent, torn or from another format: rebuilt by get_parser()
+        return None      # absent, or from another format: rebuilt by get_parser()
 
 
 def get_table() -> "_Table":
@@ -164,8 +215,7 @@ def get_table() -> "_Table":
     if _table is None:
         with _build_lock:
             if _table is None:
-                grammar = GRAMMAR_RESOURCE.read_text(encoding="utf-8")
-                _table = _load_table(_grammar_key(grammar))
+                _table = _load_table(_grammar_key(grammar_text()))
         if _table is None:
             get_parser()
     assert _table is not None
@@ -256,15 +306,25 @@ def _make_callback(rule: Any) -> Any:
 
 class _Table:
     """The LALR table in the shape the driver wants: per state, terminal/rule name ->
-    (True, next state) for a shift or (False, (callback, size, rule name)) for a reduce."""
+    (True, next state) for a shift or (False, (callback, size, rule name)) for a reduce;
+    the keyword and punctuation terminals by text, for the lexer; and each terminal's
+    pattern (kind 'str' or 're', text), for the syntax-error messages."""
 
-    def __init__(self, parser: Lark) -> None:
+    rows: dict
+    start: int
+    end: int
+    words: dict[str, str]
+    punct: dict[str, str]
+    terms: dict[str, tuple[str, str]]
+
+    def __init__(self, parser: "Lark") -> None:
+        from lark.parsers.lalr_analysis import Shift
         inner = parser.parser.parser.parser          # ParsingFrontend -> LALR_Parser -> _Parser
         pt = inner.parse_table
         self.start = pt.start_states["start"]
         self.end = pt.end_states["start"]
         callbacks = inner.callbacks
-        self.rows: dict = {}
+        self.rows = {}
         for state, acts in pt.states.items():
             row = {}
             for sym, (action, arg) in acts.items():
@@ -276,6 +336,8 @@ class _Table:
         lexer = parser.parser.lexer
         self.words = lexer.lexer.words if hasattr(lexer, "lexer") else lexer.words
         self.punct = lexer.lexer.punct if hasattr(lexer, "lexer") else lexer.punct
+        self.terms = {str(t.name): (str(t.pattern.type), str(t.pattern.value))
+                      for t in parser.terminals}
 
 
 class _State:
@@ -313,7 +375,7 @@ def _run(table: _Table, text: str) -> list:
                 value = cb([])
             stack_s.append(rows[stack_s[-1]][origin][1])
             stack_v.append(value)
-    end_tok = Token("$END", "", len(text), None, None, None, None, len(text))
+    end_tok = Token("$END", "", len(text), len(text))
     end = table.end
     while True:
         act = rows[stack_s[-1]].get("$END")
@@ -342,7 +404,7 @@ def _first_child(children: list) -> Any:
     return children[0]
 
 
-def _install_callbacks(parser: Lark) -> None:
+def _install_callbacks(parser: "Lark") -> None:
     inner = parser.parser.parser.parser          # ParsingFrontend -> LALR_Parser -> _Parser
     start_cb = {}
     for rule in list(inner.callbacks):

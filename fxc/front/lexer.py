@@ -1,53 +1,23 @@
 """The FX lexer: one master regex, driven by the LALR parser's current state.
 
-Input:  the preprocessed text, lark's keyword/punctuation terminal maps and the parser's state
-        stack (``_lex``), or lark's lexer configuration (``_FxLexer``, used when lark runs).
-Output: a stream of lark ``Token``s with offsets into the text; a bad character raises lark's
-        ``UnexpectedCharacters``.
+Input:  the preprocessed text, the grammar's keyword/punctuation terminal maps and the parser's
+        state stack (``_lex``; lark's lexer interface around it is ``lexer_lark._FxLexer``,
+        used only when lark builds the parse table).
+Output: a stream of ``fxc.front.tokens.Token``s with offsets into the text; a bad character
+        raises ``tokens.UnexpectedCharacters``.
 Invariants:
 - ``_MASTER`` implements the grammar's FLOAT/INT/STRING/IDENT terminals exactly (tested against
   lark's own regexps), most specific first.
 - A name is a TYPENAME iff it is a built-in type or in ``typenames._names.user_types``.
+- No lark at import: lark is imported only to build the table (fxc/front/lexer_lark.py).
 """
 from __future__ import annotations
 
 import re
 from typing import Any, Iterator
 
-from lark import Token
-from lark.lexer import Lexer
-from lark.exceptions import UnexpectedCharacters
-
+from fxc.front.tokens import Token, UnexpectedCharacters
 from fxc.front.typenames import _names, is_builtin_type
-
-class _FxLexer(Lexer):
-    """A one-regex lexer that asks the LALR parser which terminals its state accepts, the way
-    lark's contextual lexer does, at a fraction of the cost:
-
-    - a keyword is a keyword only where the parser accepts it, otherwise a name;
-    - a name that is a built-in type or a pre-scanned struct/typedef name is a TYPENAME;
-    - '>>', '>=' and '>>=' are split where only '>' can follow (`>>` closing two template
-      lists, `>= 0.8` after an annotation list);
-    - `asm { ... }` is one ASM_BLOCK token where a shader value can start.
-    """
-
-    __future_interface__ = 1
-
-    def __init__(self, conf: Any) -> None:
-        words: dict[str, str] = {}
-        punct: dict[str, str] = {}
-        for t in conf.terminals:
-            if t.pattern.type == "str":
-                (words if t.pattern.value[:1].isalpha() or t.pattern.value[:1] == "_"
-                 else punct)[t.pattern.value] = t.name
-        self.words = words
-        self.punct = punct
-        self.ignore = set(conf.ignore)
-
-    def lex(self, lexer_state: Any, parser_state: Any) -> Iterator[Token]:
-        text = lexer_state.text.text if hasattr(lexer_state.text, "text") else lexer_state.text
-        return _lex(text, self.words, self.punct, parser_state.parse_conf.states,
-                    parser_state.state_stack)
 
 
 def _lex(text: str, words: dict[str, str], punct: dict[str, str], states: Any,
@@ -90,13 +60,12 @@ def _lex(text: str, words: dict[str, str], punct: dict[str, str], states: Any,
                 pos = end
                 continue
             raise _bad_char(text, pos)
-        yield Token(kind, value, pos, None, None, None, None, end)
+        yield Token(kind, value, pos, end)
         pos = end
 
 
 def _bad_char(text: str, pos: int) -> UnexpectedCharacters:
-    line = text.count("\n", 0, pos) + 1
-    return UnexpectedCharacters(text, pos, line, pos - text.rfind("\n", 0, pos))
+    return UnexpectedCharacters(text, pos)
 
 
 # One alternative per token class, most specific first (FLOAT before INT, as in the grammar).

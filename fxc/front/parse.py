@@ -4,11 +4,12 @@ Input:  ``Preprocessed`` (the expanded text and its source map) and a ``Diagnost
 Output: a ``Module`` whose items are the top-level declarations in source order.
 
 Invariants:
-- The grammar is grammar/fx.lark (LALR(1)); lark compiles it (tables cached on disk) once per
-  process. Lexing and the LALR loop are ours, for speed: ``_lex`` is a single regex that asks
-  the parser's current state which terminals it accepts (what lark's contextual lexer does),
-  and ``_run`` drives lark's table, calling one ``_ToAst`` method per reduction. No lark
-  ``Tree`` is built and none escapes this module.
+- The grammar is fx.lark (LALR(1)); lark compiles it into a parse table once, which is
+  cached on disk (fxc/front/lalr.py), so a process that finds the table never imports lark.
+  Lexing and the LALR loop are ours, for speed: ``_lex`` is a single regex that asks the
+  parser's current state which terminals it accepts (what lark's contextual lexer does), and
+  ``_run`` drives the table, calling one ``_ToAst`` method per reduction. No lark ``Tree`` is
+  built and none escapes this module.
 - Every node's span is a pair of offsets into ``pp.text`` covering all of its tokens.
 - Type names are known before parsing: built-in types plus every ``struct``/``typedef`` name
   found by a pre-scan of the text (C's "lexer hack"), so ``(T)x`` parses as a cast.
@@ -27,22 +28,21 @@ from __future__ import annotations
 import gc
 import threading
 
-from lark.exceptions import UnexpectedInput
-
 from fxc.front import ast as A
 from fxc.front.ast_builder import RESERVED, _ToAst
-from fxc.front.lalr import GRAMMAR_RESOURCE, _Table, _builder, _run, get_parser, get_table
+from fxc.front.lalr import GRAMMAR_FILE, _Table, _builder, _run, get_parser, get_table
 from fxc.front.lexer import _MASTER
 from fxc.front.nesting import too_deep
 from fxc.front.syntax_errors import (_Scan, _blank, _enclosing_item, _error_pos,
                                      _next_token_start, _report, _scan)
+from fxc.front.tokens import UnexpectedInput
 from fxc.front.typenames import _names, is_builtin_type, prescan_type_names
 from fxc.diagnostics import Diagnostics
 from fxc.limits import DEFAULT as DEFAULT_LIMITS, Limits, limit_hint
 from fxc.source import Preprocessed, Span
 
 # Public names of the parser, importable from here as before the split.
-__all__ = ["GRAMMAR_RESOURCE", "MAX_ERRORS", "RESERVED", "get_parser", "get_table",
+__all__ = ["GRAMMAR_FILE", "MAX_ERRORS", "RESERVED", "get_parser", "get_table",
            "is_builtin_type", "parse", "prescan_type_names", "_MASTER"]
 
 MAX_ERRORS = 20
@@ -112,7 +112,7 @@ def _parse_items_locked(table: "_Table", text: str, diags: Diagnostics) -> list:
                         diags.error("E0208", f"too many syntax errors; stopping after "
                                     f"{MAX_ERRORS}", Span(pos, pos))
                         return []
-                    blame, code = _report(get_parser(), work, err, diags, scan)
+                    blame, code = _report(table.terms, work, err, diags, scan)
                     reported += 1
                     if code == "E0202" and blame < pos and work[blame:blame + 1].isspace():
                         # Repair a missing ';' in place (offsets kept) instead of losing the

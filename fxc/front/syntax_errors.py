@@ -1,8 +1,9 @@
-"""Syntax error reporting: lark's exceptions -> located E02xx diagnostics with a caret,
+"""Syntax error reporting: the driver's exceptions -> located E02xx diagnostics with a caret,
 what was expected in words, and a note on an unclosed brace or parenthesis.
 
 Input:  the text being parsed, the ``UnexpectedInput`` the driver raised, a structural
-        ``_Scan`` of the text and the Lark parser (for the expected terminals' names).
+        ``_Scan`` of the text and the table's terminal patterns (for the expected terminals'
+        names; ``_Table.terms``, so reporting needs no lark either).
 Output: one diagnostic in the ``Diagnostics`` sink, and the offset the error is blamed on
         (``_report``); helpers give the top-level declaration around an offset, to blank it.
 Invariants:
@@ -15,11 +16,9 @@ import re
 from dataclasses import dataclass
 from typing import Any
 
-from lark import Lark, Token
-from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
-
 from fxc.diagnostics import Diagnostics
 from fxc.front.ast_builder import RESERVED
+from fxc.front.tokens import Token, UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 from fxc.front.typenames import _names, is_builtin_type
 from fxc.source import Span
 
@@ -37,8 +36,9 @@ precise row_major column_major unorm snorm in out inout linear centroid nointerp
 noperspective sample point line triangle lineadj triangleadj""".split())
 
 
-def _describe_expected(parser: Lark, names: set[str]) -> list[str]:
-    """Human names for the terminals lark expected, grouped ('an expression', 'a type')."""
+def _describe_expected(terms: dict[str, tuple[str, str]], names: set[str]) -> list[str]:
+    """Human names for the terminals the parser expected, grouped ('an expression', 'a type');
+    ``terms``: each terminal's pattern kind ('str' or 're') and text."""
     if names & _EXPR_START:
         return ["an expression"]
     out: set[str] = set()
@@ -46,19 +46,17 @@ def _describe_expected(parser: Lark, names: set[str]) -> list[str]:
         if n in _TERMINAL_NAMES:
             out.add(_TERMINAL_NAMES[n])
             continue
-        try:
-            pat = parser.get_terminal(n).pattern
-        except KeyError:
-            continue
-        if pat.type == "str":
-            if "TYPENAME" in names and (pat.value in _QUALIFIER_WORDS or pat.value == "struct"):
+        kind, value = terms.get(n, ("", ""))
+        if kind == "str":
+            if "TYPENAME" in names and (value in _QUALIFIER_WORDS or value == "struct"):
                 continue                        # "a type" covers `static const float`
-            out.add(f"'{pat.value}'")
+            out.add(f"'{value}'")
     return sorted(out)
 
 
-def _expected_suffix(parser: Lark, names: set[str], limit: int = 4) -> str:
-    words = _describe_expected(parser, names)
+def _expected_suffix(terms: dict[str, tuple[str, str]], names: set[str],
+                     limit: int = 4) -> str:
+    words = _describe_expected(terms, names)
     if not words or len(words) > limit:
         return ""
     if len(words) == 1:
@@ -196,7 +194,7 @@ def _after_cast_type(text: str, pos: int) -> bool:
     return m is not None and (is_builtin_type(m.group(1)) or m.group(1) in _names.user_types)
 
 
-def _report(parser: Lark, text: str, err: UnexpectedInput, diags: Diagnostics,
+def _report(terms: dict[str, tuple[str, str]], text: str, err: UnexpectedInput, diags: Diagnostics,
             scan: _Scan) -> tuple[int, str]:
     """Turn one parse error into a diagnostic; return the offset it is blamed on (the token,
     or just after the previous token for a missing ';') and its code."""
@@ -208,9 +206,8 @@ def _report(parser: Lark, text: str, err: UnexpectedInput, diags: Diagnostics,
         else:
             diags.error("E0201", f"unexpected character '{ch}'", Span(pos, pos + 1))
         return pos, "E0201"
-    if isinstance(err, UnexpectedEOF) or (isinstance(err, UnexpectedToken)
-                                          and err.token.type == "$END"):
-        return _report_eof(parser, text, err, diags, scan), "E0203"
+    if isinstance(err, UnexpectedToken) and err.token.type == "$END":
+        return _report_eof(terms, text, err, diags, scan), "E0203"
     assert isinstance(err, UnexpectedToken)
     tok = err.token
     pos = tok.start_pos if tok.start_pos is not None else 0
@@ -278,12 +275,12 @@ def _report(parser: Lark, text: str, err: UnexpectedInput, diags: Diagnostics,
     elif ctx == "top" and "TECHNIQUE" in expected and "TYPENAME" in expected:
         msg += ", expected a declaration"
     else:
-        msg += _expected_suffix(parser, expected)
+        msg += _expected_suffix(terms, expected)
     diags.error(code, msg, span, notes=notes)
     return min(pos, span.start), code
 
 
-def _report_eof(parser: Lark, text: str, err: UnexpectedInput, diags: Diagnostics,
+def _report_eof(terms: dict[str, tuple[str, str]], text: str, err: UnexpectedInput, diags: Diagnostics,
                 scan: _Scan) -> int:
     end = _prev_token_end(text, len(text))
     if scan.unclosed:
@@ -292,7 +289,7 @@ def _report_eof(parser: Lark, text: str, err: UnexpectedInput, diags: Diagnostic
         return len(text)
     expected = _expected_terminals(err)
     notes = _open_paren_note(text, end, diags) if "RPAR" in expected else ()
-    msg = "unexpected end of file" + _expected_suffix(parser, expected)
+    msg = "unexpected end of file" + _expected_suffix(terms, expected)
     diags.error("E0203", msg, Span(end, end), notes=notes)
     return len(text)
 
@@ -323,8 +320,6 @@ def _error_pos(err: UnexpectedInput, n: int) -> int:
         if err.token.type == "$END":
             return n
         return err.token.start_pos if err.token.start_pos is not None else 0
-    if isinstance(err, UnexpectedEOF):
-        return n
     pos = getattr(err, "pos_in_stream", None)
     return pos if pos is not None else 0
 

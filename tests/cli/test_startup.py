@@ -62,6 +62,30 @@ def test_a_compile_imports_no_numpy_runtime_or_terminal_library(tmp_path, env, t
     assert _loaded(mods, NEVER) == []
 
 
+# Not needed once the parser's table is in the cache folder (fxc/front/lalr.py): lark (and
+# what it imports), importlib.resources (the grammar is read as a plain file).
+NOT_WITH_A_TABLE = {"lark", "importlib.resources", "pickle", "logging", "fxc.front.lexer_lark"}
+
+
+@pytest.mark.tools("glslangValidator")
+def test_a_compile_with_the_parser_table_cached_imports_no_lark(tmp_path, env):
+    args = ["compile", PHONG, "--all", "-T", "glsl330", "-o", str(tmp_path / "o"), "-q",
+            "--no-cache"]
+    first = _modules(args, env)                    # a fresh cache folder: lark builds the table
+    assert "lark" in first and list((tmp_path / "cache").glob("parser-*.marshal"))
+    again = _modules(args, env)
+    assert "fxc.front.lalr" in again and "fxc.sema.check" in again
+    assert _loaded(again, NOT_WITH_A_TABLE) == []
+    # a syntax error is reported from the table too
+    bad = tmp_path / "bad.fx"
+    bad.write_text("float4 x = ;\n")
+    r = subprocess.run([sys.executable, "-c", _PROBE, "check", str(bad)], env=env,
+                       capture_output=True, text=True, timeout=300)
+    out = json.loads(r.stdout.strip().splitlines()[-1])
+    assert out["rc"] == 1 and "E0204" in r.stderr
+    assert _loaded(set(out["modules"]), NOT_WITH_A_TABLE) == []
+
+
 @pytest.mark.tools("glslangValidator")
 def test_a_cache_hit_answers_without_the_compiler(tmp_path, env):
     args = ["compile", PHONG, "--all", "-T", "spirv", "-o", str(tmp_path / "o"), "-q"]

@@ -14,6 +14,7 @@ import pytest
 from fxc.front import ast as A
 from fxc.diagnostics import Diagnostics
 from fxc.front.parse import parse, prescan_type_names
+from fxc.front.tokens import Token
 from fxc.source import Preprocessed, SourceMap, Span
 
 FX = pathlib.Path(__file__).parents[1] / "fx"
@@ -749,9 +750,9 @@ def test_ast_holds_no_lark_objects_and_only_tuples():
         count += 1
         for f in dataclasses.fields(node):
             v = getattr(node, f.name)
-            assert not isinstance(v, (lark.Tree, lark.Token, list)), (node, f.name)
+            assert not isinstance(v, (lark.Tree, lark.Token, Token, list)), (node, f.name)
             if isinstance(v, tuple):
-                assert not any(isinstance(x, (lark.Tree, lark.Token, list)) for x in v)
+                assert not any(isinstance(x, (lark.Tree, lark.Token, Token, list)) for x in v)
             if isinstance(v, str):
                 assert type(v) is str
     assert count > 500

@@ -1,6 +1,7 @@
 """The marshalled parser table (fxc/front/lalr.py get_table): a process parses without
-building the Lark object, the loaded table gives the same AST as the built one, and a torn
-or foreign table file is rebuilt, never used."""
+building the Lark object (or importing lark: tests/cli/test_startup.py), the loaded table
+gives the same AST as the built one, and a stale, torn, corrupt or foreign table file is
+rebuilt, never used."""
 from __future__ import annotations
 
 import pathlib
@@ -37,24 +38,51 @@ def test_loaded_table_parses_like_the_built_one_without_lark(monkeypatch, tmp_pa
     loaded = module_of(SAMPLE)
     assert L._parser is None                      # no Lark object was needed
     assert loaded.items == built.items
-    # a syntax error still gets lark's expected-token message (the parser is built then)
+    # a syntax error gets its expected-token message from the table alone
     d = Diagnostics()
-    pp = preprocess.preprocess("float4 x = ;\n", "e.fx", defines={}, include_dirs=[], diags=d)
+    pp = preprocess.preprocess("technique T { pass P { } } technique\n", "e.fx", defines={},
+                               include_dirs=[], diags=d)
     P.parse(pp, d)
-    assert d.has_errors and "expected" in d.render("caret")
+    assert "unexpected end of file, expected '<', '{', a name or a type" in d.render("caret")
+    assert L._parser is None
 
 
 def test_torn_or_foreign_table_is_rebuilt(monkeypatch, tmp_path):
     fresh(monkeypatch, tmp_path)
     L.get_table()
     [path] = list(tmp_path.glob("parser-*.marshal"))
-    for bad in (path.read_bytes()[:100], b"", b"\x00garbage"):
+    whole = path.read_bytes()
+    flipped = bytearray(whole)
+    flipped[len(whole) // 2] ^= 0x01                         # one bit of one state number
+    for bad in (whole[:100], whole[:-1], b"", b"\x00garbage", bytes(flipped)):
         path.write_bytes(bad)
         fresh(monkeypatch, tmp_path)
         assert L._load_table(path.name[len("parser-"):-len(".marshal")]) is None
         table = L.get_table()
         assert L._parser is not None and table.rows           # rebuilt through Lark
-        assert len(path.read_bytes()) > 1000                   # and saved whole again
+        assert L._load_table(path.name[len("parser-"):-len(".marshal")]) is not None  # saved
+
+
+def test_stale_table_is_not_used(monkeypatch, tmp_path):
+    # Another grammar (or lark version) has another key, so another file name; a file whose
+    # name says this key but whose content was made for another is refused too.
+    fresh(monkeypatch, tmp_path)
+    key = L._grammar_key(L.grammar_text())
+    assert L._grammar_key(L.grammar_text() + "\n// edited\n") != key
+    monkeypatch.setattr(L, "lark_version", lambda: "0.0.0")
+    assert L._grammar_key(L.grammar_text()) != key
+    monkeypatch.undo()
+    fresh(monkeypatch, tmp_path)
+    L.get_table()
+    other = L._table_path("0" * 32)
+    pathlib.Path(L._table_path(key)).rename(other)
+    assert L._load_table("0" * 32) is None                    # the key inside is not '0...'
+    assert L._load_table(key) is None                          # absent
+
+
+def test_lark_version_is_read_without_importing_lark():
+    import lark
+    assert L.lark_version() == lark.__version__
 
 
 def test_table_is_saved_when_lark_compiles_the_grammar_itself(monkeypatch, tmp_path):

@@ -14,7 +14,6 @@ from typing import Any, Iterator
 from lark.lexer import Lexer
 
 from fxc.front.lexer import _lex
-from fxc.front.tokens import Token
 
 
 class _FxLexer(Lexer):
@@ -40,7 +39,8 @@ class _FxLexer(Lexer):
         self.punct = punct
         self.ignore = set(conf.ignore)
 
-    def lex(self, lexer_state: Any, parser_state: Any) -> Iterator[Token]:
+    def lex(self, lexer_state: Any, parser_state: Any) -> Iterator[Any]:
+        # Our Token, not lark's: lark only builds the table with this lexer, it never parses.
         text = lexer_state.text.text if hasattr(lexer_state.text, "text") \
             else lexer_state.text
         return _lex(text, self.words, self.punct, parser_state.parse_conf.states,

@@ -45,7 +45,9 @@ EXT = {"glsl330": "glsl", "glsl450": "glsl", "essl300": "glsl", "spirv": "spv",
 TOOLS = {"glsl330": ("glslangValidator",), "glsl450": ("glslangValidator",),
          "essl300": ("glslangValidator",), "spirv": ("glslangValidator",),
          "wgsl": ("glslangValidator", "naga"), "msl": ("glslangValidator", "naga")}
-PROFILE = re.compile(r"^(vs|ps)_\d_\d$")
+# what -T names when it is a shader profile (ps_3_0, ps_2_a, vs_4_0_level_9_1, cs_5_0, fx_2_0):
+# the entry's lowering says which of them fxc can compile (fxc/ir/lower.py)
+PROFILE = re.compile(r"^[a-z]{2}_\d_[0-9a-z_]+$")
 
 
 @dataclass(slots=True)

@@ -320,9 +320,11 @@ def main(argv: list[str] | None = None) -> int:
     ap = build_parser(argv[0] if argv and argv[0] in COMMAND_MODULES else None)
     notes: list[str] = []
     if argv[:1] == ["compile"]:
-        from fxc.cli.fxcexe import translate
-        rest, notes = translate(argv[1:])
+        from fxc.cli.fxcexe import translate, unknown_message
+        rest, notes, unknown = translate(argv[1:])
         argv = ["compile", *rest]
+        if unknown:
+            ap.error(unknown_message(unknown))
     args = ap.parse_args(_size_values(argv))
     args.fxc_exe_notes = notes
     if args.cmake_dir:

@@ -105,6 +105,10 @@ def _options(args: Any) -> Any:
     elif args.lang:
         raise _fail("E0509", "--lang goes with -E (the output language of one entry point); "
                              "use -T for techniques")
+    if target not in TARGETS and target.startswith("fx_"):
+        raise _fail("E0707", f"'{target}' is fxc.exe's effect profile; fxc compiles an effect "
+                             f"for a target: -T {' | '.join(TARGETS)} (with -t TECHNIQUE or "
+                             "--all, and -o DIR)")
     if target not in TARGETS:
         raise _fail("E0707", f"unknown target '{target}' (expected one of {', '.join(TARGETS)}"
                              "; a profile like ps_3_0 goes with -E)")

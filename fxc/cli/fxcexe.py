@@ -11,6 +11,11 @@ change nothing (fxc's output does not depend on an optimisation level); ``/Zi`` 
 with a note (no debug information is written). The same options with ``-`` (``-Fo``, ``-Zi``,
 ``-nologo``) are accepted too, as fxc.exe does.
 
+Any other ``/Name`` (letters and digits only, no file of that name) is an fxc.exe option fxc
+does not take (``/Zpr``, ``/WX``, ``/Gec``): it is returned as unknown, for a usage error that
+names it. Left as it was, argparse took it for an input and blamed the effect path instead
+("unrecognized arguments: x.fx").
+
 Invariants: an argument that names an existing file or folder is always a path (``/Data/x.fx``
 is not ``/D ata/x.fx``); only the exact option names above are rewritten.
 """
@@ -18,6 +23,7 @@ from __future__ import annotations
 
 import os
 import re
+from typing import NamedTuple
 
 # option -> (our spelling, how an attached value must look to count as this option)
 VALUED: dict[str, tuple[str, re.Pattern[str]]] = {
@@ -32,11 +38,36 @@ VALUED: dict[str, tuple[str, re.Pattern[str]]] = {
 QUIET = re.compile(r"^(?:nologo|O[0-3d])$")
 NOTED = {"Zi": "/Zi (debug information) is ignored: fxc writes no debug information"}
 _ORDER = sorted(VALUED, key=len, reverse=True)     # Fo/Fh/Vn before a one-letter option
+_OPTION_SHAPE = re.compile(r"^/[A-Za-z][A-Za-z0-9_]*$")   # a path has a '.' or a second '/'
+# what to do instead, for the fxc.exe options users reach for most
+HINTS = {
+    "zpr": "write '#pragma pack_matrix(row_major)' at the top of the effect",
+    "zpc": "matrices are column_major by default ('#pragma pack_matrix(column_major)')",
+    "wx": "fxc has no warnings-as-errors switch",
+    "gec": "fxc always accepts the D3D9 syntax (backwards compatibility)",
+}
 
 
-def translate(args: list[str]) -> tuple[list[str], list[str]]:
+class Translated(NamedTuple):
+    args: list[str]          # in our spelling
+    notes: list[str]         # options ignored, to print
+    unknown: list[str]       # fxc.exe options fxc does not take, as typed
+
+
+def unknown_message(unknown: list[str]) -> str:
+    """The usage error for fxc.exe options fxc does not take (argparse's error() prints it)."""
+    parts = []
+    for a in unknown:
+        hint = HINTS.get(a[1:].lower())
+        parts.append(f"'{a}'" + (f" ({hint})" if hint else ""))
+    return ("unrecognized fxc.exe option " + ", ".join(parts) + "; fxc takes /T /E /Fo /Fh "
+            "/Vn /D /I /nologo /O0-/O3 /Od and ignores /Zi")
+
+
+def translate(args: list[str]) -> Translated:
     out: list[str] = []
     notes: list[str] = []
+    unknown: list[str] = []
     i = 0
     while i < len(args):
         a = args[i]
@@ -69,5 +100,8 @@ def translate(args: list[str]) -> tuple[list[str], list[str]]:
                 out += [ours, body[len(name):]]
                 break
         else:
-            out.append(a)
-    return out, notes
+            if _OPTION_SHAPE.match(a):
+                unknown.append(a)
+            else:
+                out.append(a)
+    return Translated(out, notes, unknown)

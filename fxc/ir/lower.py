@@ -82,7 +82,7 @@ from fxc.program import AttributeInfo, OutputInfo, Program, SamplerInfo, StageSo
 from fxc.ir.stage import (EntryArg, IOVar, SamplerBinding, Spec, StageIR,  # noqa: F401
                           _sm, _stage_of, varying_location)
 from fxc.ir.passes import _entry, model, report_binding, stage_entry
-from fxc.effect.binding import StageBinding, find_binding
+from fxc.effect.binding import SHADER_PROFILES, StageBinding, find_binding
 from fxc.ir.registers import (_uniform_infos, _used_elements, _value_bools,  # noqa: F401
                               allocate_registers)
 from fxc.ir.builder import _StageBuilder
@@ -347,6 +347,25 @@ def _fixed_function_module(comp: Any, ff: Any, p: Any, where: str, ps_reads: lis
                                 limits=getattr(comp, "limits", DEFAULT_LIMITS))
 
 
+def _check_entry_profile(profile: str, diags: Diagnostics) -> None:
+    """E0315 unless ``profile`` is a vertex or pixel profile d3dcompiler knows: the profile of
+    ``-E`` comes from the command line, not through an effect's ``compile`` (binding.py checks
+    those), and without this ``ps_9_9`` compiled as if it were ps_3_0."""
+    p = profile.lower()
+    if p in SHADER_PROFILES["vs"] or p in SHADER_PROFILES["ps"]:
+        return
+    known = [q for qs in SHADER_PROFILES.values() for q in qs]
+    if p in known:
+        why = "fxc compiles vertex and pixel shaders only (vs_*, ps_*)"
+    elif p.startswith("fx_"):
+        why = "it is an effect profile, not a shader profile (compile the effect without -E)"
+    else:
+        why = ("it is not a shader profile; vertex: " + ", ".join(SHADER_PROFILES["vs"])
+               + "; pixel: " + ", ".join(SHADER_PROFILES["ps"]))
+    diags.error("E0315", f"cannot compile an entry point with profile '{profile}': {why}")
+    raise FxcError(diags)
+
+
 def lower_entry(comp: Any, entry: str, profile: str, target: str, diags: Diagnostics,
                 default_vs: bool = True) -> Program:
     """Compile one function like ``fxc.exe -E entry -T profile``. For a pixel entry with
@@ -354,6 +373,7 @@ def lower_entry(comp: Any, entry: str, profile: str, target: str, diags: Diagnos
     gl_Position through fxc_d3d_position; every TEXCOORDn the pixel shader reads gets the D3D
     texture coordinate of the position ((x+1)/2, (1-y)/2, 0, 1), so (0,0) is the top-left of a
     full-screen triangle, and COLORn gets (0, 0, 0, 1)."""
+    _check_entry_profile(profile, diags)
     cm: CheckedModule | None = comp.checked
     if cm is None:
         from fxc.sema.check import check

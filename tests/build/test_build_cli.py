@@ -263,3 +263,48 @@ def test_an_internal_error_fails_one_input_not_the_batch(proj, monkeypatch, caps
     err = capsys.readouterr().err
     assert "f.fx: error[E0000]: internal compiler error: RuntimeError: boom" in err
     assert (proj / "o" / "e" / "manifest.json").exists()
+
+
+# --- fxc.exe habits that must fail clearly --------------------------------------------------
+
+@pytest.mark.parametrize("profile, says", [
+    ("ps_9_9", "it is not a shader profile; vertex: vs_1_1"),
+    ("px_3_0", "it is not a shader profile"),
+    ("cs_5_0", "fxc compiles vertex and pixel shaders only"),
+    ("gs_4_0", "fxc compiles vertex and pixel shaders only"),
+    ("fx_2_0", "effect profile"),
+])
+def test_a_bad_entry_profile_is_e0315_before_any_output(proj, capsys, profile, says):
+    out = proj / "ps.glsl"
+    assert main(["compile", "/T", profile, "/E", "PS", "/Fo", str(out), str(proj / "e.fx")]) == 1
+    err = capsys.readouterr().err
+    assert "error[E0315]" in err and f"'{profile}'" in err and says in err, err
+    assert not out.exists()
+
+
+def test_real_profiles_beyond_x_y_compile_with_entry(proj):
+    """ps_2_a, ps_2_b and the level_9 profiles are d3dcompiler's; -T took only vs|ps_N_N."""
+    for profile in ("ps_2_a", "ps_2_b", "ps_4_0_level_9_3"):
+        out = proj / f"{profile}.glsl"
+        assert main(["compile", "-T", profile, "-E", "PS", "-o", str(out), "-q",
+                     str(proj / "e.fx")]) == 0, profile
+        assert f"// fxc: PS ({profile}), fragment stage" in out.read_text()
+
+
+def test_fx_profile_without_entry_says_how_to_compile_an_effect(proj, capsys):
+    assert main(["compile", "/T", "fx_2_0", str(proj / "e.fx")]) == 1
+    err = capsys.readouterr().err
+    assert "error[E0707]" in err and "effect profile" in err and "--all" in err
+
+
+def test_an_fxc_exe_option_fxc_does_not_take_is_named(proj, capsys):
+    """/Zpr used to be taken for an input, and argparse blamed the effect path instead."""
+    with pytest.raises(SystemExit) as exit_:
+        main(["compile", "/Zpr", "/WX", "/T", "ps_3_0", "/E", "PS", str(proj / "e.fx")])
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err
+    assert "unrecognized fxc.exe option '/Zpr' (write '#pragma pack_matrix(row_major)'" in err
+    assert "'/WX'" in err and "e.fx" not in err
+    from fxc.cli.fxcexe import translate
+    # a path is never an option: it has a '.' or a second '/', or it exists
+    assert translate(["/abs/dir/x.fx", "/x.fx"]) == (["/abs/dir/x.fx", "/x.fx"], [], [])

@@ -453,13 +453,21 @@ class LoadedEffect:
     def set_texture(self, name: str, value: Any) -> None:
         """Bind an effect texture to a host ``moderngl.Texture`` (used as is, never copied), a
         numpy array (HxWxC, top row first; uploaded now, written in place next time) or an
-        image path (loaded on first use)."""
+        image path (loaded on first use). Render targets are refused (E0604): the technique
+        draws them (``target(name)`` reads one)."""
         try:
             t = self.effect.texture(name)
         except KeyError:
             names = ", ".join(x.name for x in self.effect.textures) or "none"
             raise error("E0604", f"set_texture: no texture '{name}' in {self.effect.path} "
                                  f"(textures: {names})") from None
+        if t.render_target or t.depth_target:
+            # The passes write the runtime's target; a host texture here would only be read
+            # by the samplers, so they would see it and never what the passes drew.
+            kind = "RENDERCOLORTARGET" if t.render_target else "RENDERDEPTHSTENCILTARGET"
+            raise error("E0604", f"set_texture: '{name}' is a render target ({kind}) that the "
+                                 f"technique draws into; read it with fx.target('{name}'), or "
+                                 "give the scene with render_to(..., input=texture)", t.location)
         for k in [k for k in self._files if k[0] == name]:
             del self._files[k]
         self.textures_version += 1

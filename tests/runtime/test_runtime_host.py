@@ -169,6 +169,16 @@ def test_set_texture_accepts_host_textures_arrays_and_paths_and_targets_are_read
     with pytest.raises(FxcError) as e:
         fx.set_texture("NoSuch", ones)
     assert "E0604" in str(e.value)
+    # A render target is the technique's to write: a host texture bound to it was read by the
+    # passes' samplers while the draws went into the runtime's target, silently stale.
+    for target in ("ScnMap", "Small"):
+        with pytest.raises(FxcError) as e:
+            fx.set_texture(target, ones)
+        msg = str(e.value)
+        assert "E0604" in msg and f"'{target}' is a render target" in msg \
+            and f"fx.target('{target}')" in msg and "tint.fx:" in msg, msg
+    tech.render_to(out, input=scene)         # the refused call changed nothing
+    assert np.abs(read(out) - tint(scene, overlay=128 / 255)).max() <= 1e-5
 
 
 def test_frame_after_frame_allocates_nothing_and_uploads_only_changes(host):

@@ -8,6 +8,7 @@ import re
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -104,3 +105,42 @@ fxc_add_effects(TARGET shaders
     # the other include rebuilds only c.fx
     os.utime(src / "fx" / "include" / "other.fxh")
     assert compiled(ninja(build)) == {("c.fx", "glsl330"), ("c.fx", "spirv")}
+
+
+def readme_cmake() -> str:
+    text = (Path(__file__).parents[2] / "README.md").read_text()
+    return re.search(r"```cmake\n(.*?)```", text, re.S).group(1)
+
+
+def test_the_readme_cmake_lines_as_written(tmp_path):
+    """The README's CMakeLists lines (a project() of ours added after the first line, as any
+    project has one): with fxc on PATH they configure and build its two effects; without
+    it, configure stops naming FXC_EXECUTABLE (it used to fail later, 'include could not
+    find requested file: FxcEffects', with the real cause nowhere)."""
+    cmake, ninja_exe = tool("cmake"), tool("ninja")
+    lines = readme_cmake().split("\n", 1)
+    (tmp_path / "fx" / "include").mkdir(parents=True)
+    (tmp_path / "fx" / "include" / "common.fxh").write_text(COMMON.replace("SCALE", "QUALITY"))
+    for name in ("water", "sky"):
+        (tmp_path / "fx" / f"{name}.fx").write_text(USES)
+    (tmp_path / "CMakeLists.txt").write_text(lines[0] + "\nproject(t NONE)\n" + lines[1])
+    tools_only = os.pathsep.join({os.path.dirname(cmake), os.path.dirname(ninja_exe)})
+    if shutil.which("fxc", path=tools_only) is None:
+        r = subprocess.run([cmake, "-S", str(tmp_path), "-B", str(tmp_path / "nofxc"), "-G",
+                            "Ninja"], capture_output=True, text=True, timeout=600,
+                           env={**os.environ, "PATH": tools_only})
+        assert r.returncode != 0 and "FXC_EXECUTABLE" in r.stderr, r.stderr
+        assert "FxcEffects" not in r.stderr, r.stderr
+    path = os.path.dirname(fxc_executable()) + os.pathsep + tools_only
+    build = tmp_path / "build"
+    r = subprocess.run([cmake, "-S", str(tmp_path), "-B", str(build), "-G", "Ninja"],
+                       capture_output=True, text=True, timeout=600,
+                       env={**os.environ, "PATH": path})
+    assert r.returncode == 0, r.stdout + r.stderr
+    r = subprocess.run([ninja_exe, "-C", str(build), "-v"], capture_output=True, text=True,
+                       timeout=600, env={**os.environ, "PATH": path})
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert compiled(r.stdout) == {(f, t) for f in ("water.fx", "sky.fx")
+                                  for t in ("glsl330", "spirv")}
+    frag = build / "shaders" / "glsl330" / "water" / "T.P.frag.glsl"
+    assert frag.read_text().startswith("#version 330 core")

@@ -15,8 +15,8 @@ Two workloads, each at 1920x1080 and 3840x2160, drawn into a host texture every 
 Per frame: GPU time (a GL_TIME_ELAPSED query around the frame), wall time (the frame's calls
 plus ``glFinish``) and the time of the calls alone (Python plus the driver's command building:
 what a GPU-bound frame hides and a fast GPU exposes), medians over the frames after two warm-up frames; the runtime's counters
-(draws, clears, GL state changes, glGet queries, SAS script commands interpreted, masked
-depth-stencil clears) next to the hand-written code's own count of the same calls, and the GPU's
+(draws, clears, GL state changes, glGet calls, restores of the host's state, SAS script
+commands interpreted, masked depth-stencil clears) next to the hand-written code's own count of the same calls, and the GPU's
 own count of the work of one frame of each (fragment and vertex shader invocations, pipeline
 statistics queries). Prints a Markdown table (benches/README.md has one).
 
@@ -330,7 +330,8 @@ def row(name: str, size: tuple[int, int], rt: Result, hand: Result, counts: dict
             f"{counts['draws']} / {hc.draws // n} | "
             f"{counts['clears']} ({counts['masked_clears']} masked) / {hc.clears // n} | "
             f"{counts['script_commands']} | {counts['state_changes']} / "
-            f"{hc.state_changes // n} | {counts['queries']} | {counts['uniform_uploads']} | "
+            f"{hc.state_changes // n} | {counts.get('gl_gets', counts['queries'])} | "
+            f"{counts['restores']} | {counts['uniform_uploads']} | "
             f"{counts['textures_allocated']} | {work} | {diff} |")
 
 
@@ -350,9 +351,10 @@ def main(argv: list[str]) -> int:
               f"frames; restore_state={not args.no_restore}\n")
         print("| workload | size | GPU ms fxc | GPU ms hand | GPU ratio | wall ms fxc | "
               "wall ms hand | wall ratio | calls ms fxc/hand | draws fxc/hand | clears fxc/hand | "
-              "script cmds/frame | state changes fxc/hand | glGet/frame | uniform uploads/frame | "
+              "script cmds/frame | state changes fxc/hand | glGet/frame | restores/frame | "
+              "uniform uploads/frame | "
               "allocations/frame | fragments; vertices fxc/hand | max |diff| (8-bit) |")
-        print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+        print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
         for s in args.sizes.split(","):
             w, _, h = s.partition("x")
             for r in run_size(ctx, rt, (int(w), int(h)), args.frames):

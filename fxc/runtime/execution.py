@@ -99,17 +99,24 @@ def plain_uniform(member: object, name: str) -> moderngl.Uniform:
 
 
 def clear_all(color: tuple[float, ...], depth: float, stencil: int, n: int, st: GLState,
-              has_depth: bool = True) -> None:
-    """Clear colour buffers 0..n-1 and the depth-stencil buffer of the bound framebuffer."""
-    st.set("depth_mask", 1)
-    st.set("stencil_mask", (0xFFFFFFFF, 0xFFFFFFFF))
+              has_depth: bool = True, has_stencil: bool = True) -> None:
+    """Clear colour buffers 0..n-1 and the depth(-stencil) buffer of the bound framebuffer.
+    ``has_stencil=False`` (the depth buffer has no stencil plane): the stencil write mask is
+    neither read nor set, so the host's is not touched."""
+    if has_depth:
+        st.set("depth_mask", 1)
+        if has_stencil:
+            st.set("stencil_mask", (0xFFFFFFFF, 0xFFFFFFFF))
     st.enable(SCISSOR_TEST, False)
     for i in range(n):
         st.color_mask(i, 1, 1, 1, 1)
         gl.clear_color(i, tuple(float(c) for c in color))  # type: ignore[arg-type]
         st.counters.clears += 1
     if has_depth:
-        GL.glClearBufferfi(0x84F9, 0, float(depth), int(stencil))  # GL_DEPTH_STENCIL
+        if has_stencil:
+            GL.glClearBufferfi(0x84F9, 0, float(depth), int(stencil))  # GL_DEPTH_STENCIL
+        else:
+            gl.clear_depth(float(depth))
         st.counters.clears += 1
 
 

@@ -79,7 +79,8 @@ class Counters:
     plans_recorded: int = 0         # frame plans recorded (plan.py)
     state_changes: int = 0          # GL state calls made (not counting end-of-session restores)
     restores: int = 0               # GL state calls made by ``end()``
-    queries: int = 0                # glGet calls (first use of a piece of state in a session)
+    queries: int = 0                # pieces of host state read (first use in a session)
+    gl_gets: int = 0                # the glGet*/glIsEnabled calls those reads made
     uniform_uploads: int = 0        # uniform writes (values that changed)
     texture_uploads: int = 0        # texel uploads from host memory (images, arrays)
     texture_binds: int = 0
@@ -113,20 +114,27 @@ _GET = {"glGetIntegerv": (None, ctypes.c_uint, ctypes.POINTER(ctypes.c_int)),
 gl._SIGS.update(_GET)   # resolved lazily by gl.GL like the others
 
 
-def _ints(pname: int, n: int = 1) -> tuple[int, ...]:
-    arr = (ctypes.c_int * max(n, 4))()
-    GL.glGetIntegerv(pname, arr)
-    return tuple(int(arr[i]) & 0xFFFFFFFF if pname in _UNSIGNED else int(arr[i]) for i in range(n))
-
-
+_INTS = (ctypes.c_int * 4)()
+_FLOATS = (ctypes.c_float * 4)()
+_BOOLS = (ctypes.c_ubyte * 4)()
 _UNSIGNED = {STENCIL_VALUE_MASK, STENCIL_WRITEMASK, STENCIL_BACK_VALUE_MASK,
              STENCIL_BACK_WRITEMASK}
+# How many glGet calls reading each piece of state makes (the rest: one).
+_GETS = {"blend_func": 4, "blend_eq": 2, "stencil_front": 3, "stencil_back": 3,
+         "stencil_op_front": 3, "stencil_op_back": 3, "stencil_mask": 2, "fbo": 2}
+
+
+def _ints(pname: int, n: int = 1) -> tuple[int, ...]:
+    # One buffer for every read (GL writes at most 4 values for the pnames used here).
+    GL.glGetIntegerv(pname, _INTS)
+    if pname in _UNSIGNED:
+        return tuple(int(_INTS[i]) & 0xFFFFFFFF for i in range(n))
+    return (_INTS[0],) if n == 1 else tuple(_INTS[:n])
 
 
 def _floats(pname: int, n: int) -> tuple[float, ...]:
-    arr = (ctypes.c_float * n)()
-    GL.glGetFloatv(pname, arr)
-    return tuple(float(x) for x in arr)
+    GL.glGetFloatv(pname, _FLOATS)
+    return tuple(_FLOATS[:n])
 
 
 @dataclass(slots=True)
@@ -153,8 +161,12 @@ class GLState:
         """Put back every piece of state changed since ``begin`` (the host's values)."""
         # Units first (they need the active unit), the active unit last; the framebuffer
         # before the viewport has no dependency in GL, but keep a fixed, readable order.
-        keys = sorted(self._order, key=lambda k: (0 if isinstance(k, tuple) and k[0] in
-                                                  ("tex", "smp") else 1, str(k)))
+        order = tuple(self._order)
+        keys = _RESTORE_ORDER.get(order)
+        if keys is None:
+            keys = _RESTORE_ORDER[order] = sorted(order, key=_restore_rank)
+            if len(_RESTORE_ORDER) > 256:
+                _RESTORE_ORDER.pop(next(iter(_RESTORE_ORDER)))
         for k in keys:
             if k == "active_texture":
                 continue
@@ -235,22 +247,23 @@ class GLState:
         return True
 
     def _query(self, key: Any) -> Any:
-        self.counters.queries += 1
+        c = self.counters
+        c.queries += 1
         if isinstance(key, tuple):
             kind = key[0]
+            c.gl_gets += 1
             if kind == "cap":
                 return bool(GL.glIsEnabled(key[1]))
             if kind == "mask":
-                arr = (ctypes.c_ubyte * 4)()
-                GL.glGetBooleani_v(COLOR_WRITEMASK, key[1], arr)
-                return tuple(int(bool(x)) for x in arr)
+                GL.glGetBooleani_v(COLOR_WRITEMASK, key[1], _BOOLS)
+                return tuple(int(bool(x)) for x in _BOOLS)
             if kind in ("tex", "smp"):
                 self.set("active_texture", gl.TEXTURE0 + key[1])
                 if kind == "tex":
                     return _ints(TEXTURE_BINDING[key[2]])[0]
                 return _ints(SAMPLER_BINDING)[0]
-        q = _QUERIES[key]
-        return q()
+        c.gl_gets += _GETS.get(key, 1)
+        return _QUERIES[key]()
 
     def _set_raw(self, key: Any, v: Any) -> None:
         if isinstance(key, tuple):
@@ -296,6 +309,15 @@ class _Unknown:
 
 
 _UNKNOWN = _Unknown()
+
+
+def _restore_rank(k: Any) -> tuple[int, str]:
+    return (0 if isinstance(k, tuple) and k[0] in ("tex", "smp") else 1, str(k))
+
+
+# The order end() restores a session's keys in, by the order they were first touched (a
+# frame plan touches the same keys in the same order every frame: sorted once).
+_RESTORE_ORDER: dict[tuple, list] = {}
 
 
 def _stencil_mask(v: tuple[int, int]) -> None:

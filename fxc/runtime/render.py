@@ -730,7 +730,9 @@ class TechniqueRun:
         ex = self._execution(size, color, depth, input_tex, scene, mesh, frame, time)
         if clear is not None:
             ex.bind()
-            clear_all(clear, 1.0, 0, 1, rt.state, ex._bound_depth is not None)
+            bound = ex._bound_depth
+            clear_all(clear, 1.0, 0, 1, rt.state, bound is not None,
+                      bound is not None and bound.fmt.stencil)
         if timed:
             ex.run_timed(planned=True)
         else:

@@ -1,0 +1,84 @@
+"""What the save/restore promise costs a replayed frame (fxc/runtime/glstate.py), counted: the
+host's state is read once per frame for each piece the frame touches (``queries``; the
+glGet/glIsEnabled calls those make: ``gl_gets``), and put back only where the frame left it
+different (``restores``). With ``restore_state=False``: no read and no restore at all.
+
+Work is asserted as counts (never times); the host's state after the frame is read back with
+moderngl/GL and compared with what it set.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import moderngl
+import numpy as np
+import pytest
+
+from fxc.runtime import Runtime
+from fxc.runtime.glstate import DEPTH_FUNC, DRAW_FRAMEBUFFER_BINDING, _ints
+
+ROOT = Path(__file__).parents[2]
+# The pieces of state a replayed phong frame (render_to(fbo, mesh=..., clear=...)) touches:
+# framebuffer, viewport, depth mask (the clear), scissor test, colour mask 0, depth test and
+# function, blend, cull face enable / mode / front face, polygon mode, stencil test (the pass's
+# D3D9 states), program and vertex array (moderngl binds them to draw). The fbo's depth
+# texture has no stencil plane, so the stencil write mask is neither read nor set.
+TOUCHED = 15
+GETS = TOUCHED + 1                        # the framebuffer: draw and read bindings
+
+
+def _phong(ctx: moderngl.Context, restore: bool):
+    rt = Runtime(ctx=ctx, restore_state=restore)
+    tech = rt.load(ROOT / "samples" / "phong.fx").technique("Lighting")
+    color = ctx.texture((32, 32), 4)
+    fbo = ctx.framebuffer([color], ctx.depth_texture((32, 32)))
+
+    def frame():
+        before = rt.counters.snapshot()
+        tech.render_to(fbo, mesh="teapot", clear=(0.2, 0.2, 0.25, 1.0))
+        return rt.counters.since(before)
+    frame()
+    return rt, fbo, color, frame
+
+
+def test_a_replayed_frame_reads_each_piece_it_touches_once_and_restores_what_differs(host):
+    """A fresh host context (no depth test, no culling, depth func LESS, framebuffer 0,
+    viewport 0x0): the frame changes framebuffer, depth test, depth func and culling; it
+    restores those four, the viewport and the program and vertex array moderngl bound."""
+    ctx = host
+    rt, fbo, color, frame = _phong(ctx, True)
+    for _ in range(3):
+        d = frame()
+        assert (d.queries, d.gl_gets, d.state_changes, d.restores) == (TOUCHED, GETS, 5, 7)
+        assert d.script_commands == 0
+    assert _ints(DRAW_FRAMEBUFFER_BINDING)[0] == 0 and _ints(DEPTH_FUNC)[0] == 0x0201  # put back
+    img = np.frombuffer(color.read(), np.uint8).reshape(32, 32, 4)
+    assert (img[16, 16, :3] != (51, 51, 64)).any()                     # the teapot drew
+
+
+def test_state_the_host_already_has_is_neither_changed_nor_restored(host):
+    """The host binds the same framebuffer and enables what the pass enables (depth test
+    LEQUAL, back-face culling as the pass sets it): the frame reads the same pieces, changes
+    nothing, and restores only the program and vertex array (moderngl binds them to draw)."""
+    ctx = host
+    rt, fbo, color, frame = _phong(ctx, True)
+    fbo.use()
+    ctx.enable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+    ctx.depth_func = "<="
+    ctx.front_face = "ccw"
+    ctx.cull_face = "back"
+    for _ in range(2):
+        d = frame()
+        assert (d.queries, d.gl_gets) == (TOUCHED, GETS)
+        assert (d.state_changes, d.restores) == (0, 2), d
+    assert _ints(DRAW_FRAMEBUFFER_BINDING)[0] == fbo.glo and _ints(DEPTH_FUNC)[0] == 0x0203
+
+
+@pytest.mark.parametrize("frames", [1, 3])
+def test_restore_state_false_reads_and_restores_nothing(host, frames):
+    ctx = host
+    rt, fbo, color, frame = _phong(ctx, False)
+    for _ in range(frames):
+        d = frame()
+        assert (d.queries, d.gl_gets, d.restores) == (0, 0, 0)
+        assert d.draws == 1 and d.clears == 2

@@ -79,7 +79,8 @@ def pass_entries(comp: Any, technique: str, pass_name: str
         for expr, v in sb.args:
             if isinstance(expr, ast.Ident) and expr.name in cm.globals:
                 g = cm.globals[expr.name]
-                bound.append(expr.name if isinstance(g.type, ObjectType) else BoundGlobal(g.name))
+                bound.append(expr.name if isinstance(g.type, ObjectType) else
+                             BoundGlobal(g.name, cm.implicit.get(id(expr))))
             else:
                 bound.append(v)
         out.append((stage, sb.entry, ce.profile, bound))

@@ -47,6 +47,7 @@ from fxc.analysis.interp_values import ObjectRef
 from fxc.front import ast
 from fxc.sema import semantics as S
 from fxc.sema.check import CheckedModule, FuncSym, VarSym
+from fxc.sema.symbols import Convert
 from fxc.sema.types import Numeric, ObjectType, Type
 
 # What callers of the interpreter use, wherever it is defined.
@@ -66,8 +67,10 @@ class Result:
 @dataclass(frozen=True, slots=True)
 class BoundGlobal:
     """A compile argument that names a global (``compile vs_3_0 VS(WorldITXf)``): the uniform
-    parameter takes that global's value."""
+    parameter takes that global's value, converted as the checker recorded (``conv``, kind
+    'compile'; not part of equality)."""
     name: str
+    conv: Convert | None = field(default=None, compare=False)
 
 
 # --------------------------------------------------------------------------------------------
@@ -166,7 +169,8 @@ class Interpreter(Statements):
                     g = self.cm.globals.get(b.name) if isinstance(b, BoundGlobal) else None
                     if g is not None:
                         v = self.statics[g] if g in self.statics else self._uniform_value(g)
-                        args.append(self.convert(v, g.type, p.type))
+                        c = b.conv if isinstance(b, BoundGlobal) else None
+                        args.append(self.convert(v, c.src, c.dst) if c is not None else v)
                     else:
                         args.append(self.constant(b, p.type))
                 else:

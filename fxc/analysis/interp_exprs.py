@@ -225,8 +225,9 @@ class Expressions(Tracking):
 
     # --- expressions ----------------------------------------------------------------------
     def truth(self, e: ast.Expr) -> np.ndarray:
-        v = np.asarray(self.ev(e)).reshape(self.n, -1)
-        return v[:, 0] != 0
+        """A condition's lanes, converted to bool as the checker recorded (``cm.implicit``,
+        kind 'condition': a scalar bool)."""
+        return np.asarray(self.value(e)).reshape(self.n).astype(bool)
 
     def ev(self, e: ast.Expr, track: bool = True) -> Any:
         # The checker's folded float constants (cm.consts) are float32; the reference
@@ -465,7 +466,7 @@ class Expressions(Tracking):
         for i, v in outs.items():
             if i < len(e.args):
                 a = e.args[i]
-                self.store(a, self.convert(v, f.params[i].type, self.type_of(a)),
-                           mask & ~self.discarded)
+                back = self.cm.copy_back[id(a)]      # the checker's copy-out conversion
+                self.store(a, self.convert(v, back.src, back.dst), mask & ~self.discarded)
         return ret
 

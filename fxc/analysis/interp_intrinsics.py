@@ -85,8 +85,8 @@ def _apply(interp: "Interpreter", e: ast.Call, name: str, args: list[Any], sig: 
             r, outs = r
             for i, val in enumerate(outs):
                 if val is not None:
-                    interp.store(e.args[i], interp.convert(val, sig.params[0],
-                                                           interp.type_of(e.args[i])),
+                    back = interp.cm.copy_back[id(e.args[i])]   # the checker's copy-out
+                    interp.store(e.args[i], interp.convert(val, back.src, back.dst),
                                  interp.mask)
         return r
     if name == "clip":

@@ -200,9 +200,9 @@ def _arg_code(w: StageWriter, ir: "StageIR", arg: Any) -> str:
         return ir.names[id(arg.param)]
     if arg.source is not None:
         code = ir.names[id(arg.source)]
-        if isinstance(arg.param.type, ObjectType):
+        if isinstance(arg.param.type, ObjectType) or arg.conv is None:
             return code
-        return w.convert(code, arg.source.type, arg.param.type)
+        return w.convert(code, arg.conv.src, arg.conv.dst)    # the checker's 'compile' record
     return const_code(arg.value, arg.param.type) if arg.value is not None else "0"
 
 

@@ -19,8 +19,9 @@ from fxc.front import ast
 from fxc.sema import intrinsics as I
 from fxc.sema import methods as TM
 from fxc.sema import types as T
-from fxc.sema.check import FuncSym, VarSym
-from fxc.sema.types import Numeric, ObjectType, Type
+from fxc.sema.check import FuncSym
+from fxc.sema.symbols import Convert
+from fxc.sema.types import Numeric, ObjectType
 
 
 class CallWriter(ExprWriter):
@@ -32,7 +33,7 @@ class CallWriter(ExprWriter):
             callee = self.spec.calls.get(id(e)) if self.spec is not None else None
             bound = callee.binding if callee is not None else {}
             args = []
-            mismatched: list[tuple[int, VarSym, Type]] = []
+            mismatched: list[tuple[int, Convert, Convert | None]] = []
             for a, p in zip(e.args, target.params):
                 if id(p) in bound:
                     continue                  # bound to a global in the callee's copy
@@ -41,10 +42,10 @@ class CallWriter(ExprWriter):
                                 else self.expr(a))
                     continue
                 if p.is_out:
-                    at = self.ty(a)
-                    if isinstance(at, Numeric) and isinstance(p.type, Numeric) and \
-                            T.glsl_name(at) != T.glsl_name(p.type):
-                        mismatched.append((len(args), p, at))
+                    back = self.cm.copy_back[id(a)]     # the checker's copy-out (and -in)
+                    if isinstance(back.dst, Numeric) and isinstance(back.src, Numeric) and \
+                            T.glsl_name(back.dst) != T.glsl_name(back.src):
+                        mismatched.append((len(args), back, self.cm.implicit.get(id(a))))
                     args.append(self.lvalue(a))
                 else:
                     args.append(self.value(a))
@@ -85,12 +86,13 @@ class CallWriter(ExprWriter):
         raise EmitError(f"unresolved call '{e.name}'", e.span)
 
     def out_wrapper(self, name: str, f: FuncSym, bound: dict[int, Any],
-                    mismatched: list[tuple[int, VarSym, Type]], nargs: int) -> str:
+                    mismatched: list[tuple[int, Convert, Convert | None]], nargs: int) -> str:
         """A helper calling ``name`` whose out/inout arguments have the caller's types: HLSL
-        converts on copy-in/copy-out, GLSL wants the exact parameter type."""
+        converts on copy-in/copy-out (the checker's ``cm.implicit`` / ``cm.copy_back`` of the
+        argument), GLSL wants the exact parameter type."""
         params = [p for p in f.params if id(p) not in bound][:nargs]
-        which = {i: at for i, _, at in mismatched}
-        sig = [f"{'inout' if 'inout' in p.qualifiers else 'out'} {T.glsl_name(which[i])}"
+        which = {i: (back, into) for i, back, into in mismatched}
+        sig = [f"{'inout' if 'inout' in p.qualifiers else 'out'} {T.glsl_name(which[i][0].dst)}"
                if i in which else self.tname(p.type) for i, p in enumerate(params)]
         key = f"fxc_ow:{name}:{','.join(sig)}"
         if key in self.helpers:
@@ -103,12 +105,12 @@ class CallWriter(ExprWriter):
                 call.append(f"a{i}")
                 continue
             if i in which:
-                at = which[i]
+                back, into = which[i]
                 decls.append(f"{sig[i]} a{i}")
                 pre.append(f"{self.tname(p.type)} t{i}" + (
-                    f" = {self.convert(f'a{i}', at, p.type)}" if "inout" in p.qualifiers else "")
-                    + ";")
-                post.append(f"a{i} = {self.convert(f't{i}', p.type, at)};")
+                    f" = {self.convert(f'a{i}', into.src, into.dst)}" if into is not None
+                    else "") + ";")
+                post.append(f"a{i} = {self.convert(f't{i}', back.src, back.dst)};")
                 call.append(f"t{i}")
             else:
                 decls.append(f"{'in' if not p.is_out else 'inout'} {self.decl(p.type, f'a{i}')}")

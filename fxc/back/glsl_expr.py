@@ -53,6 +53,11 @@ class ExprWriter(WriterBase):
         """The type the checker converts ``e``'s value to where it is used."""
         return self.cm.target_of(e)
 
+    def condition(self, e: ast.Expr) -> str:
+        """A condition (if/for/while/do, scalar ``?:``) as the scalar bool the checker
+        recorded for it (``cm.implicit``, kind 'condition')."""
+        return self.truth(self.expr(e), self.cm.implicit[id(e)])
+
     def value(self, e: ast.Expr) -> str:
         """``e`` converted as the checker recorded (``cm.implicit``)."""
         return self.expr_as(e, self.target(e))
@@ -326,7 +331,7 @@ class ExprWriter(WriterBase):
             self.helper(f"fxc_select:{tn}",
                         f"{tn} fxc_select({bn} c, {tn} a, {tn} b) {{ return {tn}({comps}); }}")
             return f"fxc_select({cond}, {a}, {b})"
-        cond = self.truth(self.expr(e.cond), ct)
+        cond = self.condition(e.cond)
         a, b = self.value(e.then), self.value(e.else_)
         if (self.side_effects(e.then) or self.side_effects(e.else_)) \
                 and not isinstance(t, ArrayType):

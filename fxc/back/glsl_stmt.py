@@ -102,7 +102,7 @@ class StmtWriter(CallWriter):
             self.line(code + ";", s.span)
 
     def s_If(self, s: ast.If) -> None:
-        self.line(f"if ({self.truth(self.expr(s.cond), self.ty(s.cond))})", s.span)
+        self.line(f"if ({self.condition(s.cond)})", s.span)
         self.block_body(s.then)
         if s.else_ is not None:
             self.line("else")
@@ -114,7 +114,7 @@ class StmtWriter(CallWriter):
         self.indent += 1
         if s.init is not None:
             self.stmt(s.init)
-        cond = self.truth(self.expr(s.cond), self.ty(s.cond)) if s.cond is not None else ""
+        cond = self.condition(s.cond) if s.cond is not None else ""
         step = "" if s.step is None else (self.assign_code(s.step) if isinstance(s.step, ast.Assign)
                                           else self.expr(s.step))
         self.line(f"for (; {cond}; {step})", s.span)
@@ -123,13 +123,13 @@ class StmtWriter(CallWriter):
         self.line("}")
 
     def s_While(self, s: ast.While) -> None:
-        self.line(f"while ({self.truth(self.expr(s.cond), self.ty(s.cond))})", s.span)
+        self.line(f"while ({self.condition(s.cond)})", s.span)
         self.block_body(s.body)
 
     def s_DoWhile(self, s: ast.DoWhile) -> None:
         self.line("do", s.span)
         self.block_body(s.body)
-        self.line(f"while ({self.truth(self.expr(s.cond), self.ty(s.cond))});")
+        self.line(f"while ({self.condition(s.cond)});")
 
     def s_Switch(self, s: ast.Switch) -> None:
         t = self.ty(s.expr)

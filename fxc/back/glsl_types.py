@@ -18,6 +18,7 @@ from fxc.front import ast
 from fxc.back.glsl_names import _flat_array, EmitError, GlslOptions, paren, safe_name, scalar_lit
 from fxc.sema import types as T
 from fxc.sema.check import CheckedModule
+from fxc.sema.symbols import Convert
 from fxc.sema.types import ArrayType, ErrorType, Numeric, ObjectType, StructType, Type
 
 if TYPE_CHECKING:
@@ -193,15 +194,13 @@ class WriterBase:
             return self._convert_num(full, T.vec(src.base, src.size), dst)
         raise EmitError(f"cannot convert '{src}' to '{dst}'")
 
-    def truth(self, code: str, t: Type) -> str:
-        """A scalar GLSL bool for an HLSL condition."""
-        if isinstance(t, Numeric):
-            if t.base == "bool" and t.size == 1:
-                return code
-            if t.size == 1:
-                return f"({code} != {self.zero(Numeric(t.base))})"
-            return f"any({self.bvec(code, t)})"
-        return code
+    def truth(self, code: str, conv: Convert) -> str:
+        """``code`` converted to bool as the checker's condition record says (a numeric
+        scalar is spelled as a comparison with zero, what ``bool(x)`` means)."""
+        src, dst = conv.src, conv.dst
+        if isinstance(src, Numeric) and src.size == 1 and src.base != "bool" and dst == T.BOOL:
+            return f"({code} != {self.zero(Numeric(src.base))})"
+        return self.convert(code, src, dst)
 
     def bvec(self, code: str, t: Numeric) -> str:
         if t.base == "bool":

@@ -75,7 +75,8 @@ class InterfaceBuilder:
                                          f"constant or a global of type {p.type}",
                                          getattr(expr, "span", p.decl.span))
                             continue
-                        self.ir.args.append(EntryArg("const", p, source=g))
+                        self.ir.args.append(EntryArg("const", p, source=g,
+                                                     conv=self.cm.implicit.get(id(expr))))
                         continue
                     self.ir.args.append(EntryArg("const", p, self.const_arg(v, p)))
                 else:

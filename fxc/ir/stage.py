@@ -8,7 +8,8 @@ Output: ``StageIR`` (one stage: reached functions, structs, uniforms, samplers, 
         ``_stage_of`` (profile -> 'vertex' / 'fragment'), ``_sm`` (profile -> shader model).
 What the IR holds: the checked functions a stage reaches (their bodies stay the checked AST;
         every implicit conversion in them is the checker's record, ``cm.implicit`` /
-        ``cm.op_types``, which the writers and the interpreter read), the globals, samplers
+        ``cm.copy_back`` / ``cm.op_types``, which the writers and the interpreter read; a
+        compile argument naming a global carries its record in ``EntryArg.conv``), the globals, samplers
         and interface variables by semantic, kind, type, location and register slot, and the
         entry's arguments by value. The interface, sampler and argument records carry no GLSL
         text: the namer (fxc/back/glsl_namer.py) spells them. Still GLSL-named here:
@@ -27,6 +28,7 @@ from typing import Any
 from fxc.front import ast
 from fxc.sema.semantics import split_semantic
 from fxc.sema.check import CheckedModule, FuncSym, VarSym
+from fxc.sema.symbols import Convert
 from fxc.sema.consteval import Const
 from fxc.sema.types import StructType, Type
 
@@ -68,6 +70,8 @@ class EntryArg:
     value: Const | None = None    # const: the folded compile argument
     source: VarSym | None = None  # const: the global a compile argument names
     expr: ast.Expr | None = None  # derived: the compile argument, written into main()
+    conv: Convert | None = None   # const with a source: the checker's conversion of the
+                                  # compile argument to the parameter (kind 'compile')
 
 
 @dataclass(eq=False, slots=True)

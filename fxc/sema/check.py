@@ -12,15 +12,19 @@ Output: a ``CheckedModule``: the module's symbols plus *side tables keyed by ``i
         - ``var_syms[id(decl)]`` the ``VarSym`` of each ``ast.Variable``/``ast.Param``;
         - ``func_syms[id(fn)]`` the ``FuncSym`` of each ``ast.Function`` (a prototype and its
           definition share one);
-        - ``implicit[id(expr)]`` the type an expression's value is implicitly converted to
-          where it is used: operands of binary operators and of ``-``/``~``/``!``, the value
-          of an assignment, initializer, return or compile argument, call arguments of ``in``
-          parameters (the parameter's type; defaults too; out/inout arguments are lvalues
-          converted on copy-in/out), conditions (scalar bool; ``?:``: bool of
-          the condition's shape), the branches of ``?:``, array indices and switch values
-          (int). It holds the *exact* target (a splat to ``float3`` is ``float3``, a
-          truncation to ``float2`` is ``float2``), equal to the expression's own type where
-          nothing changes; an expression in no converting context has no entry;
+        - ``implicit[id(expr)]`` the conversion (``symbols.Convert``: source and destination
+          type, the rule's kind, the expression's span) of an expression's value where it is
+          used: operands of binary operators and of ``-``/``~``/``!``, the value of an
+          assignment, initializer, return or compile argument, call arguments of ``in``
+          parameters (the parameter's type; defaults too) and the copy-in of ``inout`` ones,
+          conditions (scalar bool; ``?:``: bool of the condition's shape), the branches of
+          ``?:``, array indices and switch values (int). Its ``dst`` is the *exact* target (a
+          splat to ``float3`` is ``float3``, a truncation to ``float2`` is ``float2``), equal
+          to the expression's own type where nothing changes; an expression in no converting
+          context has no entry. Every conversion is recorded here (through
+          ``ExprChecker.convert_at``) and only here: the writers and the interpreter apply it;
+        - ``copy_back[id(arg)]`` an out/inout argument's copy-out: the parameter's final value
+          (an intrinsic's out value: the type it computes at) converted to the argument's type;
         - ``op_types[id(node)]`` the type a ``Binary`` or compound ``Assign`` computes in
           (``rules.operand_type``; the result of a compound assignment converts back to the
           target's type).

@@ -17,7 +17,7 @@ from fxc.sema import methods as M
 from fxc.sema import overload as Overload
 from fxc.sema import types as T
 from fxc.sema.check_exprs import ExprChecker
-from fxc.sema.symbols import FuncSym, suggest
+from fxc.sema.symbols import Convert, FuncSym, suggest
 from fxc.sema.types import ERROR, ErrorType, Numeric, ObjectType, Type
 
 
@@ -42,6 +42,9 @@ class CallChecker(ExprChecker):
                 return ERROR
             for i in r.outs:
                 self.lvalue(e.args[i], f"out argument {i + 1} of '{e.name}'")
+                # The table computes every out value at the first parameter's type
+                # (sincos, modf, frexp); it is stored converted to the argument's type.
+                self.copy_back(e.args[i], r.params[0], ts[i])
             for a, at, pt in zip(e.args, ts, r.params):
                 if isinstance(pt, Numeric) and isinstance(at, Numeric) and \
                         at.size > pt.size > 0 and at.size > 1 and e.name not in ("mul",):
@@ -53,7 +56,7 @@ class CallChecker(ExprChecker):
                                    f"'{pt}') in 'mul'", a.span)
             for i, (a, pt) in enumerate(zip(e.args, r.params)):
                 if i not in r.outs and not isinstance(pt, ObjectType):
-                    self.cm.implicit[id(a)] = pt
+                    self.convert_at(a, pt, "argument")
             self.cm.calls[id(e)] = intr
             self.cm.sigs[id(e)] = r
             if self.func is not None:
@@ -62,6 +65,11 @@ class CallChecker(ExprChecker):
         names = list(self.cm.functions) + list(I.TABLE)
         self.d.error("E0401", f"undeclared function '{e.name}'{suggest(e.name, names)}", e.span)
         return ERROR
+
+    def copy_back(self, a: ast.Expr, param: Type, at: Type) -> None:
+        """Record that out/inout argument ``a`` receives the parameter's final value (of type
+        ``param``) converted to its own type ``at`` (``cm.copy_back``)."""
+        self.cm.copy_back[id(a)] = Convert(param, at, "copy-back", a.span)
 
     def _user_match(self, overloads: list[FuncSym], ts: list[Type]) -> bool:
         for f in overloads:
@@ -111,13 +119,17 @@ class CallChecker(ExprChecker):
         for a, at, p in zip(e.args, ts, f.params):
             if p.is_out:
                 self.lvalue(a, f"out argument '{p.name}' of '{e.name}'")
+                if not isinstance(p.type, ObjectType):
+                    if "inout" in p.qualifiers:           # copy-in: the argument's value
+                        self.convert_at(a, p.type, "argument")
+                    self.copy_back(a, p.type, at)
             else:
                 c = T.conversion(at, p.type)
                 if c is not None and c.truncates:
                     self.d.warning("W0401", f"implicit truncation of vector type ('{at}' to "
                                    f"'{p.type}') in argument '{p.name}'", a.span)
                 if not isinstance(p.type, ObjectType):
-                    self.cm.implicit[id(a)] = p.type
+                    self.convert_at(a, p.type, "argument")
         self.cm.calls[id(e)] = f
         if self.func is not None and f not in self.func.callees:
             self.func.callees.append(f)
@@ -139,6 +151,6 @@ class CallChecker(ExprChecker):
             self.lvalue(e.args[i], f"out argument {i + 1} of '{e.method}'")
         for i, (a, pt) in enumerate(zip(e.args, r.params)):
             if i not in r.outs and not isinstance(pt, ObjectType):
-                self.cm.implicit[id(a)] = pt
+                self.convert_at(a, pt, "argument")
         self.cm.methods[id(e)] = r
         return r.result

@@ -68,7 +68,7 @@ class DeclChecker(StmtChecker):
             return
         for a, p in zip(ce.args, uniform):
             self.coerce(a, self.cm.types.get(id(a), ERROR), p.type,
-                        f"compile argument for '{p.name}'")
+                        f"compile argument for '{p.name}'", "compile")
 
     def struct(self, s: ast.Struct) -> None:
         if s.name in self.cm.structs:
@@ -186,7 +186,7 @@ class DeclChecker(StmtChecker):
             self.scope.names[ps_.name] = ps_
             if ps_.decl.default is not None:
                 self.expr(ps_.decl.default)
-                self.cm.implicit[id(ps_.decl.default)] = ps_.type
+                self.convert_at(ps_.decl.default, ps_.type, "default")
         self.block(f.body, new_scope=False)
         if not isinstance(ret, (T.VoidType, ErrorType)) and not self.returns(f.body):
             self.d.error("E0409", f"'{f.name}': not all control paths return a value",

@@ -19,8 +19,8 @@ from fxc.sema import restrictions as R
 from fxc.sema import rules as Rules
 from fxc.sema import types as T
 from fxc.sema.consteval import Const, Folder, wrap_int
-from fxc.sema.symbols import (CheckedModule, FuncSym, Scope, parse_matrix_swizzle,
-                              resolve_typeref, suggest)
+from fxc.sema.symbols import (CONVERT_KINDS, CheckedModule, Convert, FuncSym, Scope,
+                              parse_matrix_swizzle, resolve_typeref, suggest)
 from fxc.sema.types import (BOOL, ERROR, FLOAT, INT, STRING, ArrayType, ErrorType, Numeric,
                             ObjectType, StructType, Type, parse_swizzle)
 
@@ -99,7 +99,15 @@ class ExprChecker:
         return t, maj, storage, "const" in storage or "const" in v.type.modifiers
 
     # --- conversions at a use -----------------------------------------------------------
-    def coerce(self, e: ast.Expr, src: Type, dst: Type, what: str) -> None:
+    def convert_at(self, e: ast.Expr, dst: Type, kind: str, src: Type | None = None) -> None:
+        """Record that ``e``'s value is used as ``dst`` (the one place a conversion is
+        decided; ``kind`` is one of ``symbols.CONVERT_KINDS``)."""
+        assert kind in CONVERT_KINDS, kind
+        if src is None:
+            src = self.cm.types.get(id(e), ERROR)
+        self.cm.implicit[id(e)] = Convert(src, dst, kind, getattr(e, "span", None))
+
+    def coerce(self, e: ast.Expr, src: Type, dst: Type, what: str, kind: str) -> None:
         if isinstance(src, ErrorType) or isinstance(dst, ErrorType):
             return
         if isinstance(src, T.VoidType):
@@ -112,7 +120,7 @@ class ExprChecker:
         if c.truncates:
             self.d.warning("W0401", f"implicit truncation of vector type ('{src}' to '{dst}')",
                            e.span)
-        self.cm.implicit[id(e)] = dst
+        self.convert_at(e, dst, kind, src)
     # --- expressions ----------------------------------------------------------------------
     def expr(self, e: ast.Expr, void_ok: bool = False) -> Type:
         t = self._expr(e)
@@ -202,14 +210,14 @@ class ExprChecker:
             self.lvalue(e.operand, "increment/decrement")
             return t
         if e.op == "!":
-            self.cm.implicit[id(e.operand)] = t.with_base("bool")
+            self.convert_at(e.operand, t.with_base("bool"), "operand")
             return t.with_base("bool")
         if e.op == "~":
             if not t.is_int and t.base != "bool":
                 self.d.error("E0417", f"operator '~' needs an integer operand, got '{t}'", e.span)
                 return ERROR
         r = t.with_base("int") if t.base == "bool" else t
-        self.cm.implicit[id(e.operand)] = r
+        self.convert_at(e.operand, r, "operand")
         return r
 
     def binary(self, e: ast.Binary) -> Type:
@@ -234,8 +242,8 @@ class ExprChecker:
             return ERROR
         work = Rules.operand_type(e.op, common)
         self.cm.op_types[id(e)] = work
-        self.cm.implicit[id(e.left)] = work
-        self.cm.implicit[id(e.right)] = work
+        self.convert_at(e.left, work, "operand")
+        self.convert_at(e.right, work, "operand")
         if e.op in _CMP or e.op in _LOGIC:
             return common.with_base("bool")
         return work
@@ -245,7 +253,7 @@ class ExprChecker:
         v = self.expr(e.value)
         self.lvalue(e.target, "assignment")
         if e.op == "=":
-            self.coerce(e.value, v, t, "assignment")
+            self.coerce(e.value, v, t, "assignment", "assignment")
         elif isinstance(t, Numeric) and isinstance(v, Numeric):
             c, _ = T.common_type(t, v)
             if c is None:
@@ -254,7 +262,7 @@ class ExprChecker:
                 # a op= b is a = a op b: both sides at the operator's type, back to a's type.
                 work = Rules.operand_type(e.op[:-1], c)
                 self.cm.op_types[id(e)] = work
-                self.cm.implicit[id(e.value)] = work
+                self.convert_at(e.value, work, "assignment")
         elif not isinstance(t, ErrorType) and not isinstance(v, ErrorType):
             self.d.error("E0417", f"operator '{e.op}' cannot be applied to '{t}'", e.span)
         return t
@@ -337,13 +345,14 @@ class ExprChecker:
             r = c.with_base(common.base) if isinstance(c, Numeric) and c.size > 1 and \
                 common.size == 1 else common
             if isinstance(c, Numeric):
-                self.cm.implicit[id(e.cond)] = c.with_base("bool") if c.size > 1 else BOOL
-            self.cm.implicit[id(e.then)] = r
-            self.cm.implicit[id(e.else_)] = r
+                self.convert_at(e.cond, c.with_base("bool") if c.size > 1 else BOOL,
+                                "condition")
+            self.convert_at(e.then, r, "select")
+            self.convert_at(e.else_, r, "select")
             return r
         if a == b:
             if isinstance(c, Numeric):
-                self.cm.implicit[id(e.cond)] = BOOL
+                self.convert_at(e.cond, BOOL, "condition")
             return a
         self.d.error("E0417", f"'?:' operands '{a}' and '{b}' are incompatible", e.span)
         return ERROR
@@ -422,7 +431,7 @@ class ExprChecker:
         if isinstance(it, Numeric) and it.size != 1:
             self.d.error("E0420", f"index must be a scalar, got '{it}'", e.index.span)
         elif isinstance(it, Numeric):
-            self.cm.implicit[id(e.index)] = it if it.base in ("int", "uint") else INT
+            self.convert_at(e.index, it if it.base in ("int", "uint") else INT, "index")
         bound = (ot.size if isinstance(ot, ArrayType) and ot.size else
                  (ot.rows if ot.is_matrix else ot.size) if isinstance(ot, Numeric) and ot.size > 1
                  else None)

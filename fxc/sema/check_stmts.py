@@ -72,14 +72,14 @@ class StmtChecker(CallChecker):
             t = self.expr(s.expr)
             if isinstance(t, Numeric) and not t.size == 1:
                 self.d.error("E0417", f"switch needs a scalar, got '{t}'", s.expr.span)
-            self.cm.implicit[id(s.expr)] = INT
+            self.convert_at(s.expr, INT, "switch")
             self.switch_depth += 1
             self.scope = Scope(self.scope)
             for c in s.cases:
                 for cv in c.values:
                     if cv is not None:
                         self.expr(cv)
-                        self.cm.implicit[id(cv)] = INT
+                        self.convert_at(cv, INT, "switch")
                 for x in c.body:
                     self.stmt(x)
             assert self.scope.parent is not None
@@ -114,7 +114,7 @@ class StmtChecker(CallChecker):
             if t.size > 1:
                 self.d.error("E0426", f"{statement} statement conditional expressions must "
                              f"evaluate to a scalar, not '{t}'", e.span)
-            self.cm.implicit[id(e)] = BOOL
+            self.convert_at(e, BOOL, "condition")
 
     def ret(self, s: ast.Return) -> None:
         assert self.func is not None
@@ -130,7 +130,7 @@ class StmtChecker(CallChecker):
                 self.d.error("E0419", f"void function '{self.func.name}' cannot return a value",
                              s.value.span)
             return
-        self.coerce(s.value, t, rt, "return value")
+        self.coerce(s.value, t, rt, "return value", "return")
 
     def local_var(self, v: ast.Variable) -> None:
         t, maj, storage, const = self.variable_type(v)
@@ -163,7 +163,7 @@ class StmtChecker(CallChecker):
             self.cm.types[id(init)] = t
             return
         et = self.expr(init)
-        self.coerce(init, et, t, "initializer")
+        self.coerce(init, et, t, "initializer", "initializer")
 
     def init_items(self, item: ast.Expr) -> int:
         if isinstance(item, ast.InitList):

@@ -61,6 +61,40 @@ class FuncSym:
         return f"{self.ret} {self.name}({ps})"
 
 
+@dataclass(frozen=True, slots=True)
+class Convert:
+    """One conversion the checker decided: the value of an expression (``CheckedModule.implicit``
+    keys it by the expression's id) of type ``src`` used as ``dst``. ``kind`` says which HLSL
+    rule put it there (``CONVERT_KINDS``); ``span`` is the converted expression's. Equal types
+    are recorded too (the use is still a converting context); ``changes`` says whether the
+    value changes type. The writers and the interpreter apply it; they never derive one."""
+    src: Type
+    dst: Type
+    kind: str
+    span: Any = None
+
+    @property
+    def changes(self) -> bool:
+        return self.src != self.dst
+
+
+# Where the checker converts a value (the ``kind`` of a ``Convert``).
+CONVERT_KINDS = (
+    "operand",       # of a binary operator or of unary -/~/!, at rules.operand_type
+    "assignment",    # the value of a = (to the target's type) or of a op= (to the op's type)
+    "initializer",   # a variable's initializer (an initializer list converts per component)
+    "return",        # a return value, to the function's return type
+    "argument",      # a call argument of an in parameter (user function, intrinsic, method)
+    "default",       # a parameter's default value
+    "compile",       # a compile expression's argument, to the entry's uniform parameter
+    "condition",     # if/for/while/do condition (scalar bool) and ?:'s (bool of its shape)
+    "select",        # the branches of ?:, to the result type
+    "index",         # an array/vector/matrix index (int)
+    "switch",        # a switch value and its case labels (int)
+    "copy-back",     # an out/inout argument: the parameter's final value to the argument's type
+)
+
+
 @dataclass(slots=True)
 class CheckedModule:
     module: ast.Module
@@ -81,7 +115,10 @@ class CheckedModule:
     consts: dict[int, Const] = field(default_factory=dict)
     var_syms: dict[int, VarSym] = field(default_factory=dict)
     func_syms: dict[int, FuncSym] = field(default_factory=dict)
-    implicit: dict[int, Type] = field(default_factory=dict)
+    implicit: dict[int, Convert] = field(default_factory=dict)
+    # out/inout arguments: id(argument) -> the conversion of the parameter's final value back
+    # to the argument's type (copy-in of an inout argument is ``implicit``).
+    copy_back: dict[int, Convert] = field(default_factory=dict)
     op_types: dict[int, Numeric] = field(default_factory=dict)
     pack_row_major: bool = False
 
@@ -90,8 +127,8 @@ class CheckedModule:
 
     def target_of(self, expr: object) -> Type:
         """The type ``expr``'s value is used as (``implicit``), else its own type."""
-        t = self.implicit.get(id(expr))
-        return t if t is not None else self.types.get(id(expr), ERROR)
+        c = self.implicit.get(id(expr))
+        return c.dst if c is not None else self.types.get(id(expr), ERROR)
 
     def function(self, name: str) -> list[FuncSym]:
         return self.functions.get(name, [])

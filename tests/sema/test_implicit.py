@@ -36,12 +36,12 @@ def test_binary_operands_record_the_common_type_with_the_splat_and_the_bool_rule
     add = next(n for n in bins if n.op == "+" and n is not badd)
     f4 = T.vec("float", 4)
     assert cm.op_types[id(mul)] == f4
-    assert cm.implicit[id(mul.right)] == f4            # int -> float4: the splat is recorded
+    assert cm.implicit[id(mul.right)].dst == f4            # int -> float4: the splat is recorded
     assert cm.op_types[id(badd)] == T.INT               # bool + bool computes in int
-    assert cm.implicit[id(badd.left)] == T.INT
-    assert cm.implicit[id(add.right)] == f4
+    assert cm.implicit[id(badd.left)].dst == T.INT
+    assert cm.implicit[id(add.right)].dst == f4
     ret = _nodes(cm, ast.Return)[0]
-    assert cm.implicit[id(ret.value)] == f4
+    assert cm.implicit[id(ret.value)].dst == f4
 
 
 def test_arguments_returns_initializers_conditions_and_indices_are_recorded():
@@ -50,25 +50,25 @@ def test_arguments_returns_initializers_conditions_and_indices_are_recorded():
         float h(int n) { float arr[3] = {1, 2, 3}; float3 v = 1; float4 w = float4(1, 2, 3, 4);
                          if (n) { v = w; } return g(w).x + arr[v.x] + (n ? 1 : 2.5); }""")
     call = next(c for c in _nodes(cm, ast.Call) if c.name == "g")
-    assert cm.implicit[id(call.args[0])] == T.vec("float", 2)     # truncation float4 -> float2
+    assert cm.implicit[id(call.args[0])].dst == T.vec("float", 2)     # truncation float4 -> float2
     cond = _nodes(cm, ast.If)[0].cond
-    assert cm.implicit[id(cond)] == T.BOOL
+    assert cm.implicit[id(cond)].dst == T.BOOL
     v_init = next(v for v in _nodes(cm, ast.Variable) if v.name == "v").init
-    assert cm.implicit[id(v_init)] == T.vec("float", 3)           # scalar splat on init
+    assert cm.implicit[id(v_init)].dst == T.vec("float", 3)           # scalar splat on init
     assign = _nodes(cm, ast.Assign)[0]
-    assert cm.implicit[id(assign.value)] == T.vec("float", 3)     # float4 -> float3
+    assert cm.implicit[id(assign.value)].dst == T.vec("float", 3)     # float4 -> float3
     index = _nodes(cm, ast.Index)[0]
-    assert cm.implicit[id(index.index)] == T.INT                  # float index -> int
+    assert cm.implicit[id(index.index)].dst == T.INT                  # float index -> int
     sel = _nodes(cm, ast.Conditional)[0]
-    assert cm.implicit[id(sel.cond)] == T.BOOL
-    assert cm.implicit[id(sel.then)] == T.FLOAT and cm.implicit[id(sel.else_)] == T.FLOAT
+    assert cm.implicit[id(sel.cond)].dst == T.BOOL
+    assert cm.implicit[id(sel.then)].dst == T.FLOAT and cm.implicit[id(sel.else_)].dst == T.FLOAT
 
 
 def test_compound_assignment_records_the_operator_type_not_the_target_type():
     cm = _checked("int f(int i) { i += 1.5; return i; }")
     a = _nodes(cm, ast.Assign)[0]
     assert cm.op_types[id(a)] == T.FLOAT
-    assert cm.implicit[id(a.value)] == T.FLOAT
+    assert cm.implicit[id(a.value)].dst == T.FLOAT
 
 
 AGREE = [

@@ -1,0 +1,182 @@
+"""Every implicit conversion is the checker's record (``CheckedModule.implicit`` /
+``copy_back``, one ``symbols.Convert`` each: source and destination type, the HLSL rule that
+put it there, the converted expression's position), and the two readers apply it without
+deriving one: the GLSL writer (run on llvmpipe through tests/execgl.py) and the float64
+interpreter.
+
+The expected lists are written from the HLSL rules (the operand type of an operator, the
+target of an assignment or initializer, the parameter of an argument, bool of a condition,
+int of an index or switch, the argument's own type for an out value), not read back from the
+checker. Tolerance GPU vs interpreter: exact for integers, rtol 1e-6 for floats.
+"""
+from __future__ import annotations
+
+import ast as pyast
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from execgl import compile_entry, run
+from fxc import api
+from fxc.analysis.interp import Interpreter
+from fxc.sema.symbols import CONVERT_KINDS
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _changes(src: str) -> list[tuple[int, int, str, str, str]]:
+    """(line, column, kind, from, to) of each recorded conversion that changes the type, in
+    source order (copy-backs included)."""
+    comp = api.front_end(src, path="t.fx")
+    assert not comp.diagnostics.errors, comp.diagnostics.errors
+    cm, sm = comp.checked, comp.diagnostics.source_map
+    out = []
+    for c in list(cm.implicit.values()) + list(cm.copy_back.values()):
+        assert c.kind in CONVERT_KINDS
+        if c.changes:
+            o = sm.origin(c.span.start)
+            out.append((o.line, o.col, c.kind, str(c.src), str(c.dst)))
+    return sorted(out)
+
+
+def test_operands_assignments_initializers_and_returns():
+    src = (
+        "float4 f(float4 v, int i, bool b)\n"              # line 1
+        "{\n"
+        "    float3 w = v;\n"                               # 3: float4 -> float3 (truncation)
+        "    float2 s = 1;\n"                               # 4: int -> float2 (splat)
+        "    int k = b + b;\n"                              # 5: bool operands of + are int
+        "    w = i;\n"                                      # 6: int -> float3
+        "    k += 1.5;\n"                                   # 7: a op= b computes in float
+        "    return v * i;\n"                               # 8: int operand -> float4
+        "}\n")
+    assert _changes(src) == [
+        (3, 16, "initializer", "float4", "float3"),
+        (4, 16, "initializer", "int", "float2"),
+        (5, 13, "operand", "bool", "int"),
+        (5, 17, "operand", "bool", "int"),
+        (6, 9, "assignment", "int", "float3"),
+        # 7: k += 1.5 computes k + 1.5 in float: the value 1.5 does not change type
+        (8, 16, "operand", "int", "float4"),
+    ]
+
+
+def test_arguments_conditions_indices_switches_and_selects():
+    src = (
+        "float2 g(float2 a, float d = 1) { return a * d; }\n"      # 1
+        "float h(float4 w, float x, uint u)\n"                     # 2
+        "{\n"
+        "    float arr[3] = {1, 2, 3};\n"                          # 4: per component: none here
+        "    if (x) { x = 2; }\n"                                  # 5: float -> bool; 2 -> float
+        "    while (u) { u = u - 1; }\n"                           # 6: uint -> bool; 1 int->uint
+        "    switch (u) { case 1: break; }\n"                      # 7: uint -> int
+        "    return g(w).x + arr[x] + (x ? 1 : 2.5) + sin(u);\n"   # 8
+        "}\n")
+    got = _changes(src)
+    assert got == [
+        (1, 30, "default", "int", "float"),               # a parameter's default value
+        (1, 46, "operand", "float", "float2"),            # a * d: the scalar splats
+        (5, 9, "condition", "float", "bool"),
+        (5, 18, "assignment", "int", "float"),
+        (6, 12, "condition", "uint", "bool"),
+        (6, 25, "operand", "int", "uint"),
+        (7, 13, "switch", "uint", "int"),
+        (8, 14, "argument", "float4", "float2"),          # truncation to the parameter
+        (8, 25, "index", "float", "int"),
+        (8, 31, "condition", "float", "bool"),
+        (8, 35, "select", "int", "float"),                # ?: branches at the common type
+        (8, 50, "argument", "uint", "float"),             # sin(uint) takes float
+    ]
+
+
+def test_out_and_inout_arguments_record_copy_in_and_copy_back():
+    src = (
+        "void f(inout float x, out float4 y) { x = x * 1.5; y = x; }\n"   # 1
+        "float4 main(float4 p : TEXCOORD0) : COLOR0\n"
+        "{\n"
+        "    int k = 3; float3 v = 0;\n"                                 # 4
+        "    f(k, v);\n"                                                 # 5
+        "    float s, c; sincos(p.x, s, c);\n"                           # 6
+        "    half h; modf(p.y, h);\n"                                    # 7
+        "    return v.x + k + s + h;\n"
+        "}\n")
+    got = [g for g in _changes(src) if g[0] in (5, 6, 7)]
+    assert got == [
+        (5, 7, "argument", "int", "float"),               # inout: copy-in at the parameter
+        (5, 7, "copy-back", "float", "int"),              # and its value back to the argument
+        (5, 10, "copy-back", "float4", "float3"),         # out float4 -> float3 argument
+        (7, 23, "copy-back", "float", "half"),            # modf computes at float
+    ]
+
+
+def _agree(body: str, u: tuple[float, ...], pre: str = "") -> None:
+    src = f"float4 u; {pre} float4 main() : COLOR0 {{ {body} }}"
+    prog = compile_entry(src, "main", "ps_4_0")
+    gpu = run(prog, size=(1, 1), uniforms={"u": np.array(u, np.float32)})[0, 0]
+    comp = api.front_end(src, path="t.fx")
+    it = Interpreter(comp.checked, uniforms={"u": np.array(u)}, profile="ps_4_0", track=False)
+    ref = it.run("main", {}, 1).outputs["COLOR0"][0]
+    np.testing.assert_allclose(gpu, ref, rtol=1e-6, atol=0)
+
+
+@pytest.mark.parametrize("u", [(3.0, -2.5, 0.0, 1.0), (-3.0, 0.75, 2.0, 0.0)])
+def test_writer_and_interpreter_apply_the_same_copy_in_and_copy_back(u):
+    # int k = -3: copy-in -3.0, x * 1.5 = -4.5, copy-back int(-4.5) = -4 (truncation);
+    # the out float3 lands in float4's first three components only where the argument has
+    # three (a float3 argument here: the record's type, not a guess).
+    _agree("int k = int(u.x); float3 v = 0; f(k, v, u.y); "
+           "return float4(k, v.x, v.z, v.y);", u,
+           pre="void f(inout float x, out float3 y, float z) { x = x * 1.5; y = float3(x, z, x + z); }")
+
+
+@pytest.mark.parametrize("u", [(0.0, 1.0, 0.0, 0.0), (2.0, 0.0, 0.0, 0.0)])
+def test_writer_and_interpreter_read_a_non_scalar_condition_the_same_way(u):
+    # a float2 condition of ?: over structs: the checker records bool of it (its first
+    # component, as for any vector -> scalar conversion); both readers apply that record.
+    _agree("S a, b; a.v = 1; b.v = 2; S r = u.xy ? a : b; return r.v;", u,
+           pre="struct S { float v; };")
+
+
+# --- no conversion logic of the moved kinds left in the readers ---------------------------
+
+READERS = sorted([*(ROOT / "fxc/back").glob("glsl*.py"),
+                  *(ROOT / "fxc/analysis").glob("interp*.py")])
+
+
+def _calls(path: Path, names: set[str]):
+    tree = pyast.parse(path.read_text())
+    for node in pyast.walk(tree):
+        if isinstance(node, pyast.Call) and isinstance(node.func, pyast.Attribute) \
+                and node.func.attr in names:
+            yield node
+
+
+def test_readers_take_argument_and_copy_back_types_from_the_record_not_from_parameters():
+    """No ``convert(...)``/``expr_as(...)`` in the writer or the interpreter takes its source or
+    destination from a parameter or a signature (``p.type``, ``f.params[i].type``,
+    ``sig.params[0]``): argument, copy-in and copy-back conversions are ``cm.implicit`` /
+    ``cm.copy_back``."""
+    bad = []
+    for path in READERS:
+        for call in _calls(path, {"convert", "expr_as"}):
+            for arg in call.args[1:]:
+                for n in pyast.walk(arg):
+                    if isinstance(n, pyast.Attribute) and (
+                            n.attr == "params" or (n.attr == "type" and isinstance(
+                                n.value, (pyast.Name, pyast.Subscript, pyast.Attribute))
+                                and "param" in pyast.unparse(n.value).lower() or
+                                pyast.unparse(n).startswith("p.type"))):
+                        bad.append(f"{path.name}:{call.lineno}: {pyast.unparse(call)}")
+    assert not bad, bad
+
+
+def test_readers_convert_conditions_from_the_record():
+    """The writer's and the interpreter's condition readers take the checker's record; neither
+    gives a vector condition a meaning of its own (the writer's old any() spelling)."""
+    for path in READERS:
+        tree = pyast.parse(path.read_text())
+        for fn in pyast.walk(tree):
+            if isinstance(fn, pyast.FunctionDef) and fn.name in ("truth", "condition"):
+                text = pyast.unparse(fn)
+                assert "any(" not in text and "[:, 0]" not in text, (path.name, fn.name)

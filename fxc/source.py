@@ -15,6 +15,8 @@ from __future__ import annotations
 import bisect
 from dataclasses import dataclass, field
 
+from fxc.codecache import user_cache_dir  # noqa: F401  (re-exported: where fxc caches)
+
 
 @dataclass(frozen=True, slots=True)
 class Origin:
@@ -119,23 +121,3 @@ class Preprocessed:
     # The work done, by the preprocessor's own counters (macro invocations expanded, tokens
     # substitution produced, source bytes read): tests bound work by these, never by a clock.
     work: dict[str, int] = field(default_factory=dict)
-
-
-def user_cache_dir() -> str:
-    """Where fxc keeps what it can rebuild (the compile cache, the parser's table):
-    ``$FXC_CACHE_DIR``, else the platform's user cache folder (``$XDG_CACHE_HOME/fxc``,
-    ``~/.cache/fxc``; ``%LOCALAPPDATA%\\fxc\\cache`` on Windows, ``~/Library/Caches/fxc`` on
-    macOS). Only a path: nothing is created here."""
-    import os
-    import sys
-    env = os.environ.get("FXC_CACHE_DIR")
-    if env:
-        return env
-    if sys.platform == "win32":
-        base = os.environ.get("LOCALAPPDATA") or os.path.expanduser("~\\AppData\\Local")
-        return os.path.join(base, "fxc", "cache")
-    if sys.platform == "darwin":
-        return os.path.join(os.path.expanduser("~"), "Library", "Caches", "fxc")
-    xdg = os.environ.get("XDG_CACHE_HOME")
-    base = xdg if xdg and os.path.isabs(xdg) else os.path.expanduser("~/.cache")
-    return os.path.join(base, "fxc")

@@ -13,7 +13,13 @@ import sys
 from typing import Any
 
 from fxc import __version__
-from fxc.diagnostics import FxcError
+from fxc import codecache
+
+# Before any module that declares a dataclass is imported (fxc.diagnostics is the first):
+# their generated methods then come compiled from the user cache folder (fxc/codecache.py).
+codecache.install()
+
+from fxc.diagnostics import FxcError  # noqa: E402
 
 EPILOG = """examples:
   fxc check effect.fx                      parse and type-check, report diagnostics
@@ -316,6 +322,13 @@ def _size_values(argv: list[str]) -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> int:
+    try:
+        return _main(argv)
+    finally:
+        codecache.save()
+
+
+def _main(argv: list[str] | None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     ap = build_parser(argv[0] if argv and argv[0] in COMMAND_MODULES else None)
     notes: list[str] = []

@@ -1,0 +1,140 @@
+"""A compiled-code cache for the methods ``dataclasses`` generates, for the ``fxc`` command.
+
+Input:  ``install()`` (fxc/cli/__init__.py calls it before importing any module that declares a
+        dataclass) and ``save()`` (at the end of a command).
+Output: ``dataclasses`` builds each class's ``__init__``, ``__repr__``, ``__eq__``, ... by
+        ``exec`` of generated source, and compiling that source was a quarter of a small
+        compile's instructions (callgrind: 860 M -> 642 M for samples/squarewave.fx to
+        glsl330, ~190 classes). Installed, that ``exec`` runs a code object compiled once and
+        kept in ``user_cache_dir()/dataclass-code-<python>.marshal``.
+Invariants:
+- The same behaviour: a code object is looked up by the exact source text ``dataclasses``
+  generated and compiled the way its ``exec`` compiles it (filename ``<string>``, no inherited
+  ``__future__`` flags); the class gets the same methods, bound to the same globals.
+- A file is used only when it is whole and ours: a magic line naming the Python build, a
+  SHA-256 of the payload, then the payload (the marshalled ``{source: code}``); a torn,
+  corrupt or foreign file is ignored (and replaced at the next save), never executed.
+- Writes are atomic (a temporary file renamed over the old one), best effort (a read-only
+  folder only costs the next process the compiles), and only when something was compiled;
+  the file keeps at most ``MAX_ENTRIES`` texts (past that, the ones this process used).
+- Only ``dataclasses``'s own ``exec`` is redirected, and only in a process that installed it
+  (the ``fxc`` command, not ``import fxc``). Without the file nothing changes but the time.
+
+Also here: ``user_cache_dir`` (re-exported by fxc.source), needed before any other fxc module.
+"""
+from __future__ import annotations
+
+import builtins
+import os
+import sys
+from typing import Any
+
+MAX_ENTRIES = 5000
+
+_cache: dict[str, Any] = {}        # source text -> code object (loaded, then compiled ones)
+_used: set[str] = set()
+_new = 0                           # compiled since the last save
+compiled = 0                       # compiled in this process (what the tests count)
+_installed = False
+
+
+def user_cache_dir() -> str:
+    """Where fxc keeps what it can rebuild (the compile cache, the parser's table, this
+    module's code): ``$FXC_CACHE_DIR``, else the platform's user cache folder
+    (``$XDG_CACHE_HOME/fxc``, ``~/.cache/fxc``; ``%LOCALAPPDATA%\\fxc\\cache`` on Windows,
+    ``~/Library/Caches/fxc`` on macOS). Only a path: nothing is created here."""
+    env = os.environ.get("FXC_CACHE_DIR")
+    if env:
+        return env
+    if sys.platform == "win32":
+        base = os.environ.get("LOCALAPPDATA") or os.path.expanduser("~\\AppData\\Local")
+        return os.path.join(base, "fxc", "cache")
+    if sys.platform == "darwin":
+        return os.path.join(os.path.expanduser("~"), "Library", "Caches", "fxc")
+    xdg = os.environ.get("XDG_CACHE_HOME")
+    base = xdg if xdg and os.path.isabs(xdg) else os.path.expanduser("~/.cache")
+    return os.path.join(base, "fxc")
+
+
+def _magic() -> bytes:
+    # Code objects are only valid for the interpreter build that marshalled them.
+    return f"fxc-dataclass-code {sys.implementation.cache_tag} {sys.version}\n".encode()
+
+
+def cache_path() -> str:
+    tag = sys.implementation.cache_tag or "python"
+    return os.path.join(user_cache_dir(), f"dataclass-code-{tag}.marshal")
+
+
+def _load() -> dict[str, Any]:
+    import hashlib
+    import marshal
+    try:
+        with open(cache_path(), "rb") as f:
+            blob = f.read()
+    except OSError:
+        return {}
+    magic = _magic()
+    digest, payload = blob[len(magic):len(magic) + 32], blob[len(magic) + 32:]
+    if not blob.startswith(magic) or hashlib.sha256(payload).digest() != digest:
+        return {}
+    try:
+        data = marshal.loads(payload)
+    except (EOFError, ValueError, TypeError):
+        return {}
+    if not isinstance(data, dict):
+        return {}
+    code_type = type(_load.__code__)
+    return {k: v for k, v in data.items() if isinstance(k, str) and type(v) is code_type}
+
+
+def _exec(source: Any, globals: Any = None, locals: Any = None) -> None:
+    """``exec`` as ``dataclasses`` calls it, with the compile looked up first."""
+    global _new, compiled
+    if type(source) is not str:
+        return builtins.exec(source, globals, locals)
+    code = _cache.get(source)
+    if code is None:
+        code = compile(source, "<string>", "exec", dont_inherit=True)
+        _cache[source] = code
+        _new += 1
+        compiled += 1
+    _used.add(source)
+    return builtins.exec(code, globals, locals)
+
+
+def install() -> None:
+    """Load the cache and point ``dataclasses``'s ``exec`` at it (once per process)."""
+    global _installed
+    if _installed:
+        return
+    import dataclasses
+    _cache.update(_load())
+    setattr(dataclasses, "exec", _exec)
+    _installed = True
+
+
+def save() -> None:
+    """Write the cache if this process compiled anything new (best effort, atomic)."""
+    global _new
+    if not _new:
+        return
+    import hashlib
+    import marshal
+    keep = _cache if len(_cache) <= MAX_ENTRIES else {k: _cache[k] for k in _used}
+    payload = marshal.dumps(keep)
+    path = cache_path()
+    tmp = f"{path}.{os.getpid()}.tmp"
+    try:
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
+        try:
+            with os.fdopen(fd, "wb") as f:
+                f.write(_magic() + hashlib.sha256(payload).digest() + payload)
+            os.replace(tmp, path)
+        except BaseException:
+            os.unlink(tmp)
+            raise
+    except OSError:
+        return
+    _new = 0

@@ -1,0 +1,129 @@
+"""fxc/codecache.py: dataclasses' generated methods compiled once and kept in the user cache
+folder. Classes built from the cache behave as those built without it; a torn, corrupt or
+foreign file is never executed; a second ``fxc`` process compiles nothing new."""
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+from fxc import codecache as C
+
+
+@pytest.fixture
+def cache(monkeypatch, tmp_path):
+    monkeypatch.setenv("FXC_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(C, "_cache", {})
+    monkeypatch.setattr(C, "_used", set())
+    monkeypatch.setattr(C, "_new", 0)
+    monkeypatch.setattr(dataclasses, "exec", C._exec, raising=False)
+    yield tmp_path
+
+
+def _declare() -> type:
+    @dataclasses.dataclass(frozen=True, slots=True)
+    class P:
+        x: int
+        tags: tuple[str, ...] = ()
+        seen: list[int] = dataclasses.field(default_factory=list, compare=False, repr=False)
+    return P
+
+
+def _behaviour(P: type) -> list[object]:
+    a, b = P(1, ("t",)), P(1, ("t",), [5])
+    try:
+        a.x = 2                                       # type: ignore[misc]
+        frozen = False
+    except dataclasses.FrozenInstanceError:
+        frozen = True
+    return [repr(a), a == b, hash(a) == hash(b), a == P(2), frozen, a.seen, b.seen,
+            P.__match_args__, [f.name for f in dataclasses.fields(P)],
+            dataclasses.replace(a, x=7).x, P.__slots__]
+
+
+def test_classes_from_the_cache_behave_and_compile_as_without_it(cache, monkeypatch):
+    plain = _declare()
+    with monkeypatch.context() as m:
+        m.delattr(dataclasses, "exec")                 # the real builtin exec
+        reference = _declare()
+    assert C._new > 0 and C._used
+    C.save()
+    assert C._new == 0 and C.cache_path().startswith(str(cache))
+    monkeypatch.setattr(C, "_cache", C._load())        # a new process: all from the file
+    assert len(C._cache) > 0
+    cached = _declare()
+    assert C._new == 0                                 # nothing compiled again
+    assert _behaviour(cached) == _behaviour(reference) == _behaviour(plain)
+    for name in ("__init__", "__eq__", "__hash__", "__setattr__", "__delattr__"):
+        got, want = getattr(cached, name).__code__, getattr(reference, name).__code__
+        assert (got.co_code, got.co_consts, got.co_names, got.co_filename) == \
+            (want.co_code, want.co_consts, want.co_names, want.co_filename), name
+    assert cached.__init__.__code__.co_filename == "<string>"
+
+
+def test_torn_corrupt_or_foreign_file_is_never_used(cache):
+    _declare()
+    C.save()
+    path = C.cache_path()
+    whole = open(path, "rb").read()
+    assert len(C._load()) == len(C._cache)
+    flipped = bytearray(whole)
+    flipped[-40] ^= 0x01                                # one bit inside a code object
+    foreign = whole.replace(b"fxc-dataclass-code", b"fxc-dataclass-cod3", 1)
+    for bad in (whole[:len(whole) // 2], b"", b"\x00garbage", bytes(flipped), foreign):
+        with open(path, "wb") as f:
+            f.write(bad)
+        assert C._load() == {}
+    _declare()                                          # compiles again, then saves whole
+    C._new = 1
+    C.save()
+    assert len(C._load()) == len(C._cache)
+
+
+def test_save_is_atomic_and_best_effort(cache, monkeypatch):
+    _declare()
+    monkeypatch.setenv("FXC_CACHE_DIR", str(cache / "file"))
+    (cache / "file").write_text("not a folder")
+    C.save()                                            # no exception: the next process pays
+    assert C._new > 0
+    monkeypatch.setenv("FXC_CACHE_DIR", str(cache))
+    C.save()
+    assert C._new == 0
+    assert [p.name for p in cache.iterdir() if p.name.endswith(".tmp")] == []
+
+
+_PROBE = ("import json, sys\n"
+          "from fxc import codecache\n"
+          "from fxc.cli import main\n"
+          "rc = main(sys.argv[1:])\n"
+          "print(json.dumps({'rc': rc, 'compiled': codecache.compiled,"
+          " 'used': len(codecache._used)}))\n")
+
+
+def test_a_second_fxc_process_compiles_no_dataclass_method(tmp_path):
+    env = dict(os.environ, FXC_CACHE_DIR=str(tmp_path))
+    phong = os.path.join(os.path.dirname(__file__), "..", "samples", "phong.fx")
+
+    def run() -> dict[str, int]:
+        r = subprocess.run([sys.executable, "-c", _PROBE, "check", phong], env=env,
+                           capture_output=True, text=True, timeout=300)
+        out: dict[str, int] = json.loads(r.stdout.strip().splitlines()[-1])
+        assert out["rc"] == 0, r.stderr
+        return out
+
+    first = run()
+    assert first["compiled"] == first["used"] > 100       # the checker's classes, compiled
+    mtime = os.stat(_path_in(tmp_path)).st_mtime_ns
+    second = run()
+    # (the first also built the parser table, through lark: a few classes more)
+    assert second["compiled"] == 0 and second["used"] > 100
+    assert os.stat(_path_in(tmp_path)).st_mtime_ns == mtime   # nothing new: not rewritten
+
+
+def _path_in(folder: object) -> str:
+    tag = sys.implementation.cache_tag or "python"
+    return os.path.join(str(folder), f"dataclass-code-{tag}.marshal")

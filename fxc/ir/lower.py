@@ -86,7 +86,6 @@ from fxc.effect.binding import SHADER_PROFILES, StageBinding, find_binding
 from fxc.ir.registers import (_uniform_infos, _used_elements, _value_bools,  # noqa: F401
                               allocate_registers)
 from fxc.ir.builder import _StageBuilder
-from fxc.ir import fixed_function as FF
 from fxc.effect.fixed_function import plan as plan_fixed_function
 
 
@@ -246,6 +245,7 @@ def lower_pass(comp: Any, technique: str, pass_name: str, target: str,
                     break
             gen, gcomp = generated
             gcm = gcomp.checked
+            from fxc.ir import fixed_function as FF   # only a fixed-function pass needs it
             name = FF.VS_ENTRY if stage == "vertex" else FF.PS_ENTRY
             entry = _entry(gcm, name, None, diags)
             profile = "vs_3_0" if stage == "vertex" else "ps_3_0"
@@ -335,6 +335,7 @@ def _pixel_reads(comp: Any, effect: Any, cm: CheckedModule, sb: StageBinding | N
 def _fixed_function_module(comp: Any, ff: Any, p: Any, where: str, ps_reads: list[str] | None,
                            vs_outputs: set[str] | None, diags: Diagnostics) -> Any:
     """(Generated, a compilation-like record of its checked module), or None after E0501."""
+    from fxc.ir import fixed_function as FF
     gen = FF.generate(ff, comp.effect, ps_reads, vs_outputs)
     module, gcm, errors = FF.compile_source(gen, where)
     for msg in gen.problems:

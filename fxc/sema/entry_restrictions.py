@@ -124,11 +124,14 @@ def _out_args(cm: CheckedModule, call: ast.Call | ast.MethodCall) -> list[int]:
 
 
 def _written_statics(cm: CheckedModule) -> set[int]:
+    if cm.written_statics is not None:
+        return cm.written_statics
     out: set[int] = set()
     for fs in cm.functions.values():
         for f in fs:
             if f.decl.body is not None:
                 out.update(id(cm.refs.get(id(r))) for r in _targets(cm, f.decl.body))
+    cm.written_statics = out
     return out
 
 

@@ -121,6 +121,9 @@ class CheckedModule:
     copy_back: dict[int, Convert] = field(default_factory=dict)
     op_types: dict[int, Numeric] = field(default_factory=dict)
     pack_row_major: bool = False
+    # The static variables some function body may write (ids of their symbols): the same for
+    # every entry point of the module, so made once by fxc.sema.entry_restrictions.
+    written_statics: set[int] | None = None
 
     def type_of(self, expr: object) -> Type:
         return self.types.get(id(expr), ERROR)

@@ -3,12 +3,12 @@
 VENV   := .venv
 PY     := $(VENV)/bin/python
 FXC    := $(VENV)/bin/fxc
-APT_PKGS := python3-venv libegl1 libgl1 libgl1-mesa-dri glslang-tools spirv-tools spirv-cross cmake ninja-build
+APT_PKGS := python3-venv libegl1 libgl1 libgl1-mesa-dri glslang-tools glslang-dev g++ spirv-tools spirv-cross cmake ninja-build
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test fuzz setup apt venv naga bench clean
+.PHONY: demo test fuzz setup apt venv naga glslanglib bench clean
 
-setup: apt venv naga
+setup: apt venv naga glslanglib
 
 apt:
 	@missing=""; for p in $(APT_PKGS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
@@ -26,6 +26,32 @@ $(STAMP): pyproject.toml
 	@touch $(STAMP)
 
 venv: $(STAMP)
+
+# glslang in process (fxc/back/tools/glslang_lib.py): one shared library linked from the PIC
+# static archives of glslang-dev (glslang's C API) and spirv-tools (validator, disassembler),
+# so SPIR-V needs no glslangValidator process per pass. Built into the venv (ignored by git),
+# and again only when missing or older than an archive it comes from (an apt upgrade).
+# Debian's libshaderc.so.1 cannot stand in: it does not load (undefined glslang symbols).
+GLSLANG_LIB := $(VENV)/lib/fxc/libfxcglslang.so
+GLSLANG_WHOLE := libglslang.a libSPIRV.a libglslang-default-resource-limits.a
+GLSLANG_REST := libMachineIndependent.a libGenericCodeGen.a libOSDependent.a libOGLCompiler.a
+SPVTOOLS_LIBS := libSPIRV-Tools-opt.a libSPIRV-Tools.a
+glslanglib: apt venv
+	@g=$$(dpkg -L glslang-dev 2>/dev/null | grep '/libglslang\.a$$' | head -n1); \
+	s=$$(dpkg -L spirv-tools 2>/dev/null | grep '/libSPIRV-Tools\.a$$' | head -n1); \
+	if [ -z "$$g" ] || [ -z "$$s" ]; then \
+	  echo "setup: warning: glslang-dev or spirv-tools archives not found: SPIR-V runs glslangValidator processes"; exit 0; fi; \
+	G=$$(dirname "$$g"); S=$$(dirname "$$s"); out=$(GLSLANG_LIB); stale=""; [ -f "$$out" ] || stale=1; \
+	whole=""; rest=""; \
+	for a in $(GLSLANG_WHOLE); do whole="$$whole $$G/$$a"; done; \
+	for a in $(GLSLANG_REST); do rest="$$rest $$G/$$a"; done; \
+	for a in $(SPVTOOLS_LIBS); do rest="$$rest $$S/$$a"; done; \
+	for a in $$whole $$rest; do [ "$$a" -nt "$$out" ] && stale=1; done; \
+	if [ -n "$$stale" ]; then \
+	  echo "setup: linking $$out (glslang in process)"; mkdir -p "$$(dirname "$$out")"; \
+	  g++ -shared -s -Wl,-z,defs -o "$$out.tmp" -Wl,--whole-archive $$whole -Wl,--no-whole-archive \
+	    $$rest -lpthread && mv -f "$$out.tmp" "$$out"; \
+	fi
 
 # naga (WGSL/MSL) comes from cargo. Without a Rust toolchain the step warns instead of failing
 # `make demo`/`make test`: only the WGSL/MSL back ends need naga, and their tests skip.

@@ -76,11 +76,14 @@ def _hash_sources(folder: str, rel: str, h: Any) -> None:
 
 def tool_fingerprint(names: Iterable[str]) -> str:
     """(name, path, size, mtime) of each external tool; 'none' for a missing one. A few stat
-    calls: running ``--version`` would cost more than a cache hit may take."""
-    from fxc.back.tools.locate import find_tool
+    calls: running ``--version`` would cost more than a cache hit may take. The name
+    ``libfxcglslang`` is the in-process glslang (fxc/back/tools/glslang_lib.py), found, not
+    loaded: a rebuilt or upgraded library invalidates what it made, as a new glslangValidator
+    does."""
+    from fxc.back.tools.locate import GLSLANG_LIB, find_glslang_lib, find_tool
     parts = []
     for name in names:
-        path = find_tool(name)
+        path = find_glslang_lib() if name == GLSLANG_LIB else find_tool(name)
         if path is None:
             parts.append(f"{name}=none")
             continue

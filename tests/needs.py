@@ -11,7 +11,7 @@ from typing import NoReturn
 
 import pytest
 
-from fxc.back.tools.locate import find_tool
+from fxc.back.tools.locate import GLSLANG_LIB, find_tool
 
 CI = os.environ.get("CI", "") not in ("", "0", "false")
 
@@ -33,11 +33,19 @@ def missing(what: str) -> NoReturn:
 
 
 def tools(*names: str) -> None:
-    """Go on only if every named tool is found (see ``missing``)."""
-    absent = [n for n in names if find_tool(n) is None]
+    """Go on only if every named tool is found (see ``missing``). ``libfxcglslang`` is glslang
+    in process (fxc/back/tools/glslang_lib.py): it must be there and load."""
+    absent = [n for n in names if not _found(n)]
     if absent:
-        missing(f"{', '.join(absent)} not found (make setup installs "
-                f"{'naga with cargo' if absent == ['naga'] else 'it'})")
+        missing(f"{', '.join(absent)} not found (make setup "
+                f"{'installs naga with cargo' if absent == ['naga'] else 'installs or builds it'})")
+
+
+def _found(name: str) -> bool:
+    if name == GLSLANG_LIB:
+        from fxc.back.tools import glslang_lib
+        return glslang_lib.load() is not None
+    return find_tool(name) is not None
 
 
 def gl_context() -> None:

@@ -42,9 +42,14 @@ TARGETS = ("glsl330", "glsl450", "essl300", "spirv", "wgsl", "msl")
 GLSL_TARGETS = ("glsl330", "glsl450", "essl300")
 EXT = {"glsl330": "glsl", "glsl450": "glsl", "essl300": "glsl", "spirv": "spv",
        "wgsl": "wgsl", "msl": "metal"}
-TOOLS = {"glsl330": ("glslangValidator",), "glsl450": ("glslangValidator",),
-         "essl300": ("glslangValidator",), "spirv": ("glslangValidator",),
-         "wgsl": ("glslangValidator", "naga"), "msl": ("glslangValidator", "naga")}
+# What each target's output depends on (the cache key): libfxcglslang is glslang in process,
+# which makes the SPIR-V where it is built (fxc/back/tools/glslang_lib.py).
+TOOLS = {"glsl330": ("glslangValidator",),
+         "glsl450": ("glslangValidator", "libfxcglslang"),
+         "essl300": ("glslangValidator",),
+         "spirv": ("glslangValidator", "libfxcglslang"),
+         "wgsl": ("glslangValidator", "libfxcglslang", "naga"),
+         "msl": ("glslangValidator", "libfxcglslang", "naga")}
 # what -T names when it is a shader profile (ps_3_0, ps_2_a, vs_4_0_level_9_1, cs_5_0, fx_2_0):
 # the entry's lowering says which of them fxc can compile (fxc/ir/lower.py)
 PROFILE = re.compile(r"^[a-z]{2}_\d_[0-9a-z_]+$")
@@ -239,10 +244,15 @@ def _not_an_effect(path: str) -> Diagnostics | None:
 
 
 def _validate(target: str, diags: Diagnostics) -> bool:
-    """False (after one W0701) when GLSL output cannot be validated for lack of glslang."""
+    """False (after one W0701) when GLSL output cannot be validated for lack of glslang
+    (GLSL 4.50 is validated by compiling it to SPIR-V, which glslang in process can do)."""
     from fxc.back.tools.locate import find_tool, missing_message
     if target not in GLSL_TARGETS or find_tool("glslangValidator") is not None:
         return True
+    if target == "glsl450":
+        from fxc.back.tools.glslang import in_process
+        if in_process() is not None:
+            return True
     diags.warning("W0701", missing_message("glslangValidator") + "; the GLSL is written "
                   "without validation")
     return False

@@ -69,6 +69,17 @@ def _device(p: argparse.ArgumentParser) -> None:
     p.add_argument("--cpu", action="store_true", help="force the CPU (Mesa llvmpipe)")
 
 
+class _Version(argparse.Action):
+    """``--version``: fxc's version, then which glslang makes SPIR-V here (in process, or
+    glslangValidator processes and why), looked up only when asked."""
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace,
+                 values: Any, option_string: str | None = None) -> None:
+        from fxc.back.tools.glslang import backend
+        print(f"fxc {__version__}\nSPIR-V: {backend()}")
+        parser.exit()
+
+
 class _Unused:
     """Stands in for a command's parser that this run does not need (``build_parser(only=)``)."""
 
@@ -111,7 +122,8 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     cache hit more than reading its entry."""
     ap = argparse.ArgumentParser(prog="fxc", description="Effect-file (.fx) compiler and runtime.",
                                  epilog=EPILOG, formatter_class=_RawFormatter)
-    ap.add_argument("--version", action="version", version=f"fxc {__version__}")
+    ap.add_argument("--version", action=_Version, nargs=0,
+                    help="show fxc's version and which glslang makes SPIR-V, and exit")
     ap.add_argument("--cmake-dir", action="store_true",
                     help="print the folder of the CMake module (FxcEffects.cmake) and exit")
     sub = ap.add_subparsers(dest="command", metavar="COMMAND")

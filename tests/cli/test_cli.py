@@ -24,7 +24,10 @@ def test_help_lists_examples_and_version(capsys):
     assert "fxc compile effect.fx -E PS -T ps_3_0" in out
     with pytest.raises(SystemExit):
         cli.main(["--version"])
-    assert capsys.readouterr().out.startswith("fxc ")
+    out = capsys.readouterr().out.splitlines()
+    assert out[0].startswith("fxc ")
+    from fxc.back.tools.glslang import backend
+    assert out[1] == f"SPIR-V: {backend()}"      # which glslang runs (glslang_lib or processes)
 
 
 def test_every_option_of_render_and_demo_is_explained(capsys):

@@ -28,7 +28,8 @@ NEVER = {"numpy", "moderngl", "glcontext", "OpenImageIO", "rich", "multiprocessi
 # preprocessor included, and libraries only a miss or a terminal needs.
 NOT_ON_A_HIT = NEVER | {"lark", "fxc.front", "fxc.sema", "fxc.effect", "fxc.ir", "fxc.back.glsl",
                         "fxc.back.targets", "fxc.plain", "threading", "tempfile", "pickle",
-                        "shutil", "pathlib", "subprocess", "base64"}
+                        "shutil", "pathlib", "subprocess", "base64", "ctypes",
+                        "fxc.back.tools.glslang_lib"}
 
 _PROBE = ("import json, sys\n"
           "from fxc.cli import main\n"
@@ -120,7 +121,7 @@ def _counting_glslang(tmp_path: pathlib.Path) -> tuple[pathlib.Path, pathlib.Pat
 @pytest.mark.parametrize("target", ["glsl330", "spirv"])
 def test_one_glslang_process_per_pass_and_none_on_a_hit(tmp_path, env, target):
     shim, log = _counting_glslang(tmp_path)
-    env = dict(env, FXC_GLSLANGVALIDATOR=str(shim))
+    env = dict(env, FXC_GLSLANGVALIDATOR=str(shim))     # named: this one runs, as a process
     out = tmp_path / "o"
     args = ["compile", BLOOM, "--all", "-T", target, "-o", str(out), "-q"]
     _modules(args, env)
@@ -130,6 +131,24 @@ def test_one_glslang_process_per_pass_and_none_on_a_hit(tmp_path, env, target):
     log.unlink()
     _modules(args, env)
     assert not log.exists()                              # a hit runs no tool
+
+
+@pytest.mark.tools("glslangValidator", "libfxcglslang")
+def test_spirv_with_glslang_in_process_starts_no_glslang_process(tmp_path, env):
+    """The counting glslangValidator first on PATH (found as any glslangValidator is): with the
+    library (fxc/back/tools/glslang_lib.py) a whole-process spirv compile of every pass of
+    bloom.fx starts none, and ``FXC_GLSLANG_LIB=none`` brings back one per pass."""
+    shim, log = _counting_glslang(tmp_path)
+    env = {k: v for k, v in env.items() if k not in ("FXC_GLSLANGVALIDATOR", "FXC_GLSLANG_LIB")}
+    env["PATH"] = f"{shim.parent}{os.pathsep}{env.get('PATH', '')}"
+    out = tmp_path / "o"
+    args = ["compile", BLOOM, "--all", "-T", "spirv", "-o", str(out), "-q", "--no-cache"]
+    mods = _modules(args, env)
+    assert "fxc.back.tools.glslang_lib" in mods
+    assert len(list(out.glob("*.spv"))) >= 6 and not log.exists()
+    _modules(args, dict(env, FXC_GLSLANG_LIB="none"))
+    passes = len(json.loads((out / "manifest.json").read_text())["programs"])
+    assert log.read_text().count("launch") == passes
 
 
 def _sub(ap: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:

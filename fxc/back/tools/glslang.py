@@ -13,19 +13,29 @@ Invariants:
 - Every glslang error is a back-end error (E0703): the checker accepted the effect, so the note
   says it means an fxc bug or an unsupported feature, and quotes the emitted line.
 - The tool runs in a private temp dir (``process.run_tool``); a missing binary is E0701.
+- Vulkan SPIR-V (``-V``, with or without ``--spirv-val``/``--spirv-dis``) is made in process
+  by glslang's own library where ``make setup`` built it (fxc/back/tools/glslang_lib.py: the
+  same modules, texts and messages, without a process per pass), unless
+  ``$FXC_GLSLANGVALIDATOR`` names a glslang to run; without the library, glslangValidator
+  runs. ``backend()`` says which. GLSL 330 / ES checks always run glslangValidator.
 """
 from __future__ import annotations
 
 import dataclasses
+import os
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from fxc.diagnostics import Diagnostics
 from fxc.program import StageSource
 from fxc.source import Origin
-from fxc.back.tools.locate import require_tool
-from fxc.back.tools.process import DEFAULT_TIMEOUT_S, run_tool
+from fxc.back.tools.locate import env_var, find_tool, require_tool
+from fxc.back.tools.process import DEFAULT_TIMEOUT_S, ToolRun, remember, run_tool
+
+if TYPE_CHECKING:
+    from fxc.back.tools import glslang_lib
 
 STAGE_EXT = {"vertex": "vert", "fragment": "frag"}
 TOOL = "glslangValidator"
@@ -157,20 +167,71 @@ def _origin(where: tuple[str, int], text: str, diags: Diagnostics) -> Origin:
     return Origin(file, line, col)
 
 
-def _run(stages: Sequence[StageSource], args: list[str], diags: Diagnostics, *, target: str,
-         file: str, files: Sequence[str], outputs: tuple[str, ...], timeout: float,
-         warnings: bool = False) -> tuple[bool, dict[str, bytes]]:
-    """One glslang run over every stage (one process per pass, not per stage)."""
-    binary = require_tool(TOOL, diags)
-    if binary is None:
-        return False, {}
+def _inputs(stages: Sequence[StageSource], file: str, files: Sequence[str]
+            ) -> dict[str, _Input]:
+    """glslang's input files of one run: ``vertex.vert`` / ``fragment.frag`` -> code + table."""
     inputs: dict[str, _Input] = {}
     for st in stages:
         code, table = line_table(st.code, st.line_map, file, files)
         inputs[f"{st.stage}.{STAGE_EXT[st.stage]}"] = _Input(st, code, table)
-    run = run_tool(binary, [*args, *inputs], diags,
-                   inputs={name: i.code for name, i in inputs.items()}, outputs=outputs,
-                   timeout=timeout)
+    return inputs
+
+
+# The glslangValidator arguments the in-process glslang (glslang_lib) stands in for: Vulkan
+# SPIR-V, with the validator and the disassembler or without.
+_VULKAN = ["-V", "--target-env", "vulkan1.0"]
+_LIB_FLAGS = ("--spirv-val", "--spirv-dis")
+
+
+def in_process() -> "glslang_lib.Library | None":
+    """The in-process glslang, unless ``$FXC_GLSLANGVALIDATOR`` names a binary: a glslang the
+    user chose is the one that runs. Imported late: ctypes is not needed for GLSL targets."""
+    if os.environ.get(env_var(TOOL)):
+        return None
+    from fxc.back.tools import glslang_lib
+    return glslang_lib.load()
+
+
+def backend() -> str:
+    """Which glslang makes SPIR-V in this process, in words (``fxc --version``)."""
+    lib = in_process()
+    if lib is not None:
+        return f"glslang 12 in process ({lib.path})"
+    binary = find_tool(TOOL)
+    if os.environ.get(env_var(TOOL)):
+        why = f"{env_var(TOOL)} is set"
+    else:
+        from fxc.back.tools import glslang_lib
+        why = glslang_lib.why_not() or "?"
+    return f"{binary or TOOL + ' (not found)'} processes ({why})"
+
+
+def _tool_run(args: list[str], inputs: dict[str, _Input], outputs: tuple[str, ...],
+              diags: Diagnostics, timeout: float) -> ToolRun | None:
+    """glslangValidator ``args`` on ``inputs``: in process where glslang_lib can do exactly
+    that (Vulkan SPIR-V), else in a process; successful runs are remembered either way."""
+    codes: dict[str, bytes | str] = {name: i.code for name, i in inputs.items()}
+    flags = args[len(_VULKAN):]
+    lib = in_process() if args[:len(_VULKAN)] == _VULKAN and \
+        all(f in _LIB_FLAGS for f in flags) else None
+    if lib is not None:
+        texts = {name: i.code for name, i in inputs.items()}
+        return remember(lib.path, [*args, *inputs], codes, outputs,
+                        lambda: lib.compile_vulkan(texts, validate="--spirv-val" in flags,
+                                                   disassemble="--spirv-dis" in flags))
+    binary = require_tool(TOOL, diags)
+    if binary is None:
+        return None
+    return run_tool(binary, [*args, *inputs], diags, inputs=codes, outputs=outputs,
+                    timeout=timeout)
+
+
+def _run(stages: Sequence[StageSource], args: list[str], diags: Diagnostics, *, target: str,
+         file: str, files: Sequence[str], outputs: tuple[str, ...], timeout: float,
+         warnings: bool = False) -> tuple[bool, dict[str, bytes]]:
+    """One glslang run over every stage (one process per pass, not per stage)."""
+    inputs = _inputs(stages, file, files)
+    run = _tool_run(args, inputs, outputs, diags, timeout)
     if run is None:
         return False, {}
     n_errors = len(diags.errors)
@@ -249,6 +310,7 @@ def compile_hlsl(source: str, entry: str, stage: str, diags: Diagnostics, *,
 
 
 _SPIRV_VAL_ERROR = re.compile(r"^error: (.*)$")
+_VAL_HEADER = "SPIRV-Tools Validation Errors"     # glslang's line before the validator's own
 
 
 def compile_spirv_checked(stages: Sequence[StageSource], diags: Diagnostics, *,
@@ -326,28 +388,23 @@ def _as_440(stages: Sequence[StageSource]) -> list[StageSource] | None:
 def _run_spirv(stages: Sequence[StageSource], args: list[str], diags: Diagnostics, *,
                file: str, files: Sequence[str], outputs: tuple[str, ...], timeout: float,
                what: str) -> tuple[bool, tuple[str, dict[str, bytes]]]:
-    binary = require_tool(TOOL, diags)
-    if binary is None:
-        return False, ("", {})
-    inputs: dict[str, _Input] = {}
-    for st in stages:
-        code, table = line_table(st.code, st.line_map, file, files)
-        inputs[f"{st.stage}.{STAGE_EXT[st.stage]}"] = _Input(st, code, table)
-    run = run_tool(binary, [*args, *inputs], diags,
-                   inputs={name: i.code for name, i in inputs.items()}, outputs=outputs,
-                   timeout=timeout)
+    inputs = _inputs(stages, file, files)
+    run = _tool_run(args, inputs, outputs, diags, timeout)
     if run is None:
         return False, ("", {})
     n_errors = len(diags.errors)
     report(parse_messages(run.text, list(inputs)), inputs, diags, target="spirv")
-    if run.returncode != 0 and len(diags.errors) == n_errors:
-        val = [m.group(1) for ln in run.text.splitlines()
-               if (m := _SPIRV_VAL_ERROR.match(ln.strip()))]
+    # The validator's messages, whatever the exit status: glslangValidator 12 prints them and
+    # still exits 0 (StandAlone.cpp only fails on compile or link errors).
+    val = [m.group(1) for ln in run.text.splitlines()
+           if (m := _SPIRV_VAL_ERROR.match(ln.strip())) and m.group(1) != _VAL_HEADER]
+    if len(diags.errors) == n_errors:
         for msg in val:
             diags.error("E0704", f"spirv-val ({what}): {msg}",
                         notes=(("back-end error: the SPIR-V made from fxc's Vulkan GLSL is "
                                 "invalid; this is an fxc bug or a feature fxc does not support",
                                 None),))
+    if run.returncode != 0 and len(diags.errors) == n_errors:
         if not val:
             diags.error("E0703", f"glslang failed (exit {run.returncode}) on the emitted "
                         f"{' and '.join(s.stage for s in stages)} shader (spirv): "

@@ -9,10 +9,15 @@ Invariants:
   ``FXC_NAGA``; a path to the binary), then ``PATH``, then ``~/.cargo/bin`` (where
   ``cargo install naga-cli`` puts naga without touching PATH), then ``/usr/local/bin``.
 - Nothing is cached: the search is a few ``stat`` calls, and tests change PATH.
+- The in-process glslang (``libfxcglslang.so``, fxc/back/tools/glslang_lib.py) is found here
+  too, by ``find_glslang_lib``, so that the compile cache can key on it without loading it:
+  ``$FXC_GLSLANG_LIB`` (a path; one that is not a file, e.g. ``none``, means "no library"),
+  else ``<sys.prefix>/lib/fxc/libfxcglslang.so``, where ``make setup`` builds it in the venv.
 """
 from __future__ import annotations
 
 import os
+import sys
 from typing import TYPE_CHECKING, NamedTuple
 
 if TYPE_CHECKING:
@@ -35,6 +40,9 @@ TOOLS: dict[str, ToolInfo] = {
 }
 
 EXTRA_DIRS = ("~/.cargo/bin", "/usr/local/bin")
+GLSLANG_LIB_ENV = "FXC_GLSLANG_LIB"
+GLSLANG_LIB_NAME = "libfxcglslang.so"
+GLSLANG_LIB = "libfxcglslang"     # its name where tools are listed (cache keys, test needs)
 
 
 def env_var(name: str) -> str:
@@ -88,3 +96,19 @@ def require_tool(name: str, diags: Diagnostics) -> str | None:
     if path is None:
         diags.error("E0701", missing_message(name))
     return path
+
+
+def glslang_lib_candidates() -> list[str]:
+    """Where the in-process glslang is looked for, in order."""
+    override = os.environ.get(GLSLANG_LIB_ENV)
+    if override is not None:
+        return [override]
+    return [os.path.join(sys.prefix, "lib", "fxc", GLSLANG_LIB_NAME)]
+
+
+def find_glslang_lib() -> str | None:
+    """Absolute path of the first candidate that is a file, or None."""
+    for path in glslang_lib_candidates():
+        if path and os.path.isfile(path):
+            return os.path.abspath(path)
+    return None

@@ -14,6 +14,9 @@ Invariants:
   requested outputs: passes that emit the same code (a shared vertex shader, one pass in two
   techniques) pay glslang's start-up (about 0.1 s for -V) once. Failed runs are not
   remembered, so their diagnostics are produced afresh. ``clear_memo()`` forgets everything.
+  ``remember`` is the same memo for a run made another way (glslang in process).
+- ``LAUNCHES`` counts the processes started per tool name (what tests count: a SPIR-V
+  compile with the in-process glslang starts no glslangValidator at all).
 """
 from __future__ import annotations
 
@@ -22,6 +25,7 @@ import os
 import shutil
 import subprocess
 import tempfile
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from fxc.diagnostics import Diagnostics
@@ -29,6 +33,7 @@ from fxc.diagnostics import Diagnostics
 DEFAULT_TIMEOUT_S = 60.0
 MEMO_ENTRIES = 512
 _MEMO: dict[str, "ToolRun"] = {}
+LAUNCHES: dict[str, int] = {}     # tool basename -> processes started in this process
 
 
 @dataclass(frozen=True, slots=True)
@@ -48,10 +53,19 @@ def run_tool(binary: str, args: list[str], diags: Diagnostics, *,
              inputs: dict[str, bytes | str] | None = None, outputs: tuple[str, ...] = (),
              timeout: float = DEFAULT_TIMEOUT_S) -> ToolRun | None:
     """Run ``binary args`` in a fresh temp dir holding ``inputs``; collect ``outputs``."""
-    key = _memo_key(binary, args, inputs or {}, outputs)
+    return remember(binary, args, inputs or {}, outputs,
+                    lambda: _run(binary, args, diags, inputs=inputs or {}, outputs=outputs,
+                                 timeout=timeout))
+
+
+def remember(binary: str, args: list[str], inputs: dict[str, bytes | str],
+             outputs: tuple[str, ...], make: Callable[[], ToolRun | None]) -> ToolRun | None:
+    """``make()``, or what it gave for the same (binary, args, inputs, outputs) before, if
+    that succeeded (exit 0). ``binary`` names what runs (a library's path will do)."""
+    key = _memo_key(binary, args, inputs, outputs)
     if key in _MEMO:
         return _MEMO[key]
-    run = _run(binary, args, diags, inputs=inputs or {}, outputs=outputs, timeout=timeout)
+    run = make()
     if run is not None and run.returncode == 0:
         if len(_MEMO) >= MEMO_ENTRIES:
             _MEMO.pop(next(iter(_MEMO)))      # oldest first
@@ -83,6 +97,7 @@ def _run(binary: str, args: list[str], diags: Diagnostics, *, inputs: dict[str, 
         for name, data in inputs.items():
             with open(os.path.join(tmp, name), "wb") as f:
                 f.write(data if isinstance(data, bytes) else data.encode("utf-8"))
+        LAUNCHES[tool] = LAUNCHES.get(tool, 0) + 1
         try:
             proc = subprocess.run([binary, *args], cwd=tmp, capture_output=True,
                                   timeout=timeout, stdin=subprocess.DEVNULL)

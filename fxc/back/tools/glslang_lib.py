@@ -1,0 +1,321 @@
+"""glslang in process: GLSL -> SPIR-V through glslang's own C interface, loaded with ctypes.
+
+Input:  the stages of one pass as (file name, code) pairs (``vertex.vert``, ``fragment.frag``:
+        glslangValidator's names, the extension gives the stage) and whether to validate and
+        disassemble the modules.
+Output: a ``process.ToolRun`` shaped like the one glslangValidator's
+        ``-V --target-env vulkan1.0 [--spirv-val] [--spirv-dis] FILES`` run gives: the
+        messages in its stdout (each file's name on a line of its own, then that shader's info
+        log; the program's link log; the SPIR-V builder's and validator's messages), the
+        disassemblies after them, exit status 0 or 2 (compile or link failed), and the
+        modules as the output files ``vert.spv`` / ``frag.spv``. So fxc/back/tools/glslang.py
+        reads both the same way and reports the same located diagnostics.
+
+The library: ``libfxcglslang.so``, which ``make setup`` links from the static archives of
+Debian's glslang-dev and spirv-tools packages (glslang 12's C API, glslang_c_interface.h, and
+SPIRV-Tools' validator and disassembler). Search order (``locate.find_glslang_lib``):
+``$FXC_GLSLANG_LIB`` (a path; a path that is not a file, e.g. ``FXC_GLSLANG_LIB=none``, turns
+the in-process compiler off), then ``<sys.prefix>/lib/fxc/libfxcglslang.so`` (the virtual
+environment ``make setup`` made). Without it (a pip install), glslang.py runs
+glslangValidator instead.
+
+Invariants:
+- Exactly what glslangValidator does for those options (glslang 12 StandAlone.cpp
+  ``CompileAndLinkShaderUnits``, ``-V`` implies ``-l``): every stage into ONE program, client
+  Vulkan 1.0 with input semantics version 100, SPIR-V 1.0, messages SpvRules|VulkanRules,
+  the default resource limits, ``link`` then ``mapIO``, then per stage ``GlslangToSpv`` with
+  the optimizer off (``-Os`` is not passed) and SPIRV-Tools' validator when asked; the
+  disassembly is ``spvBinaryToText`` with friendly names and indentation in the universal
+  1.2 environment, as glslang's ``SpirvToolsDisassemble`` prints it. So the modules and the
+  texts are byte-identical to the subprocess's (tests/back/test_glslang_lib.py checks every
+  sample pass). One difference the C API imposes: it parses glslang's own preprocessed text
+  (``glslang_shader_parse`` compiles what ``glslang_shader_preprocess`` kept), which keeps
+  every line where it was, so the line numbers of messages are the same.
+- Loaded lazily, once per process (``load``); ``glslang_initialize_process`` is called once
+  and never finalized. glslang keeps per-process state (the built-in symbol tables, made once
+  per version/profile/stage: the cost a glslangValidator process pays every time), so calls
+  are serialised by one lock; ctypes releases the GIL while glslang runs.
+- A library that cannot be loaded or lacks a symbol is "absent" (``load`` gives None and
+  ``why_not`` says why); nothing here raises into the compiler.
+"""
+from __future__ import annotations
+
+import ctypes
+import threading
+from typing import Any
+
+from fxc.back.tools.locate import (GLSLANG_LIB_NAME, find_glslang_lib,
+                                   glslang_lib_candidates)
+from fxc.back.tools.process import ToolRun
+
+# glslang_c_shader_types.h (glslang 12.0.0)
+_STAGE = {"vert": 0, "frag": 4}                      # GLSLANG_STAGE_VERTEX / _FRAGMENT
+_SOURCE_GLSL = 1                                     # GLSLANG_SOURCE_GLSL
+_CLIENT_VULKAN = 1                                   # GLSLANG_CLIENT_VULKAN
+_TARGET_VULKAN_1_0 = 1 << 22                         # GLSLANG_TARGET_VULKAN_1_0
+_TARGET_SPV = 1                                      # GLSLANG_TARGET_SPV
+_TARGET_SPV_1_0 = 1 << 16                            # GLSLANG_TARGET_SPV_1_0
+_NO_PROFILE = 1 << 0                                 # GLSLANG_NO_PROFILE
+_MSG_SPV_RULES = 1 << 3                              # GLSLANG_MSG_SPV_RULES_BIT
+_MSG_VULKAN_RULES = 1 << 4                           # GLSLANG_MSG_VULKAN_RULES_BIT
+# glslangValidator's ClientInputSemanticsVersion and its default #version (both 100).
+_SEMANTICS_VERSION = 100
+# libspirv.h
+_SPV_ENV_VULKAN_1_0 = 1
+_SPV_ENV_UNIVERSAL_1_2 = 10
+_TO_TEXT_INDENT = 1 << 3
+_TO_TEXT_FRIENDLY_NAMES = 1 << 6
+
+
+class _Input(ctypes.Structure):
+    """glslang_input_t of glslang 12.0.0 (no include callbacks yet: those came in 13)."""
+    _fields_ = [("language", ctypes.c_int), ("stage", ctypes.c_int), ("client", ctypes.c_int),
+                ("client_version", ctypes.c_int), ("target_language", ctypes.c_int),
+                ("target_language_version", ctypes.c_int), ("code", ctypes.c_char_p),
+                ("default_version", ctypes.c_int), ("default_profile", ctypes.c_int),
+                ("force_default_version_and_profile", ctypes.c_int),
+                ("forward_compatible", ctypes.c_int), ("messages", ctypes.c_int),
+                ("resource", ctypes.c_void_p)]
+
+
+class _SpvOptions(ctypes.Structure):
+    """glslang_spv_options_t (= glslang::SpvOptions, bools in this order)."""
+    _fields_ = [("generate_debug_info", ctypes.c_bool), ("strip_debug_info", ctypes.c_bool),
+                ("disable_optimizer", ctypes.c_bool), ("optimize_size", ctypes.c_bool),
+                ("disassemble", ctypes.c_bool), ("validate", ctypes.c_bool),
+                ("emit_nonsemantic_shader_debug_info", ctypes.c_bool),
+                ("emit_nonsemantic_shader_debug_source", ctypes.c_bool)]
+
+
+class _SpvText(ctypes.Structure):
+    _fields_ = [("str", ctypes.c_char_p), ("length", ctypes.c_size_t)]
+
+
+class _SpvBinary(ctypes.Structure):
+    """spv_const_binary_t"""
+    _fields_ = [("code", ctypes.POINTER(ctypes.c_uint32)), ("wordCount", ctypes.c_size_t)]
+
+
+class _SpvDiagnostic(ctypes.Structure):
+    """spv_diagnostic_t: spv_position_t (line, column, index), error, isTextSource."""
+    _fields_ = [("line", ctypes.c_size_t), ("column", ctypes.c_size_t),
+                ("index", ctypes.c_size_t), ("error", ctypes.c_char_p),
+                ("isTextSource", ctypes.c_bool)]
+
+
+_P = ctypes.c_void_p
+_SIGNATURES: dict[str, tuple[Any, list[Any]]] = {
+    "glslang_initialize_process": (ctypes.c_int, []),
+    "glslang_default_resource": (_P, []),
+    "glslang_shader_create": (_P, [ctypes.POINTER(_Input)]),
+    "glslang_shader_delete": (None, [_P]),
+    "glslang_shader_preprocess": (ctypes.c_int, [_P, ctypes.POINTER(_Input)]),
+    "glslang_shader_parse": (ctypes.c_int, [_P, ctypes.POINTER(_Input)]),
+    "glslang_shader_get_info_log": (ctypes.c_char_p, [_P]),
+    "glslang_shader_get_info_debug_log": (ctypes.c_char_p, [_P]),
+    "glslang_program_create": (_P, []),
+    "glslang_program_delete": (None, [_P]),
+    "glslang_program_add_shader": (None, [_P, _P]),
+    "glslang_program_link": (ctypes.c_int, [_P, ctypes.c_int]),
+    "glslang_program_map_io": (ctypes.c_int, [_P]),
+    "glslang_program_get_info_log": (ctypes.c_char_p, [_P]),
+    "glslang_program_get_info_debug_log": (ctypes.c_char_p, [_P]),
+    "glslang_program_SPIRV_generate_with_options": (None, [_P, ctypes.c_int,
+                                                           ctypes.POINTER(_SpvOptions)]),
+    "glslang_program_SPIRV_get_size": (ctypes.c_size_t, [_P]),
+    "glslang_program_SPIRV_get_ptr": (ctypes.POINTER(ctypes.c_uint32), [_P]),
+    "glslang_program_SPIRV_get_messages": (ctypes.c_char_p, [_P]),
+    "spvContextCreate": (_P, [ctypes.c_int]),
+    "spvContextDestroy": (None, [_P]),
+    "spvBinaryToText": (ctypes.c_int, [_P, ctypes.POINTER(ctypes.c_uint32), ctypes.c_size_t,
+                                       ctypes.c_uint32, ctypes.POINTER(ctypes.POINTER(_SpvText)),
+                                       ctypes.POINTER(ctypes.POINTER(_SpvDiagnostic))]),
+    "spvTextDestroy": (None, [ctypes.POINTER(_SpvText)]),
+    "spvValidatorOptionsCreate": (_P, []),
+    "spvValidatorOptionsDestroy": (None, [_P]),
+    "spvValidateWithOptions": (ctypes.c_int, [_P, _P, ctypes.POINTER(_SpvBinary),
+                                              ctypes.POINTER(ctypes.POINTER(_SpvDiagnostic))]),
+    "spvDiagnosticDestroy": (None, [ctypes.POINTER(_SpvDiagnostic)]),
+}
+
+_LOCK = threading.Lock()
+_LOADED: dict[str, "Library | None"] = {}
+_WHY: dict[str, str] = {}
+
+
+def load() -> "Library | None":
+    """The library ``locate.find_glslang_lib`` finds, loaded once (None when there is none or it
+    does not load: ``why_not`` tells why)."""
+    path = find_glslang_lib()
+    if path is None:
+        return None
+    if path not in _LOADED:
+        with _LOCK:
+            if path not in _LOADED:
+                try:
+                    _LOADED[path] = Library(path)
+                except (OSError, AttributeError) as e:
+                    _LOADED[path] = None
+                    _WHY[path] = f"{path} does not load: {e}"
+    return _LOADED[path]
+
+
+def why_not() -> str | None:
+    """Why the in-process compiler is not used (None when it is)."""
+    path = find_glslang_lib()
+    if path is None:
+        looked = ", ".join(c or repr(c) for c in glslang_lib_candidates())
+        return f"no {GLSLANG_LIB_NAME} (looked in {looked}; `make setup` builds it)"
+    if load() is None:
+        return _WHY.get(path, f"{path} does not load")
+    return None
+
+
+def describe() -> str:
+    """One line for ``fxc --version``: which glslang makes SPIR-V in this process."""
+    path = find_glslang_lib()
+    if path is not None and load() is not None:
+        return f"SPIR-V: glslang 12 in process ({path})"
+    return f"SPIR-V: glslangValidator processes ({why_not()})"
+
+
+class Library:
+    """The loaded ``libfxcglslang.so``: ctypes prototypes of the functions used."""
+
+    def __init__(self, path: str) -> None:
+        self.path = path
+        self._dll = ctypes.CDLL(path)
+        for name, (restype, argtypes) in _SIGNATURES.items():
+            fn = getattr(self._dll, name)     # AttributeError: not our library
+            fn.restype = restype
+            fn.argtypes = argtypes
+        if not self._dll.glslang_initialize_process():
+            raise OSError("glslang_initialize_process failed")
+        self._resource = self._dll.glslang_default_resource()
+
+    def compile_vulkan(self, inputs: dict[str, str], *, validate: bool, disassemble: bool
+                       ) -> ToolRun:
+        """``glslangValidator -V --target-env vulkan1.0 [--spirv-val] [--spirv-dis] NAMES``
+        on ``inputs`` (name -> code; the extension, vert or frag, gives the stage)."""
+        with _LOCK:
+            return self._compile(inputs, validate=validate, disassemble=disassemble)
+
+    def _compile(self, inputs: dict[str, str], *, validate: bool, disassemble: bool
+                 ) -> ToolRun:
+        dll = self._dll
+        out: list[str] = []
+        failed = False
+        shaders: list[tuple[int, Any, _Input, bytes]] = []
+        program = dll.glslang_program_create()
+        try:
+            for name, code in inputs.items():
+                stage = _STAGE[name.rsplit(".", 1)[1]]
+                text = code.encode("utf-8")
+                inp = _Input(_SOURCE_GLSL, stage, _CLIENT_VULKAN, _TARGET_VULKAN_1_0,
+                             _TARGET_SPV, _TARGET_SPV_1_0, text, _SEMANTICS_VERSION,
+                             _NO_PROFILE, 0, 0, _MSG_SPV_RULES | _MSG_VULKAN_RULES,
+                             self._resource)
+                shader = dll.glslang_shader_create(ctypes.byref(inp))
+                shaders.append((stage, shader, inp, text))   # text: kept alive with inp
+                ok = bool(dll.glslang_shader_preprocess(shader, ctypes.byref(inp))) and \
+                    bool(dll.glslang_shader_parse(shader, ctypes.byref(inp)))
+                failed = failed or not ok
+                dll.glslang_program_add_shader(program, shader)
+                out.append(name)
+                out += _logs(dll.glslang_shader_get_info_log(shader),
+                             dll.glslang_shader_get_info_debug_log(shader))
+            messages = _MSG_SPV_RULES | _MSG_VULKAN_RULES
+            if not dll.glslang_program_link(program, messages):
+                failed = True
+            if not dll.glslang_program_map_io(program):
+                failed = True
+            out += _logs(dll.glslang_program_get_info_log(program),
+                         dll.glslang_program_get_info_debug_log(program))
+            outputs: dict[str, bytes] = {}
+            texts: list[str] = []
+            if failed:
+                out.append("SPIR-V is not generated for failed compile or link")
+            else:
+                for stage in sorted(s[0] for s in shaders):
+                    words = self._generate(program, stage, out)
+                    if validate:
+                        out += self._validate(words)
+                    ext = "vert" if stage == _STAGE["vert"] else "frag"
+                    outputs[f"{ext}.spv"] = bytes(words)
+                    if disassemble:
+                        texts.append(self._disassemble(words))
+        finally:
+            dll.glslang_program_delete(program)      # the program before its shaders
+            for _, shader, _, _ in shaders:
+                dll.glslang_shader_delete(shader)
+        stdout = "\n".join(out) + ("\n" if out else "") + "".join(texts)
+        return ToolRun(2 if failed else 0, stdout, "", outputs)
+
+    def _generate(self, program: Any, stage: int, out: list[str]) -> Any:
+        """One stage's module (a uint32 array); the builder's messages go to ``out``.
+
+        The C API appends each stage's module to one vector of the program
+        (``glslang_program_s::spirv``), so the module is what the call added; for the same
+        reason glslang's own ``validate`` option cannot be used (the second stage would be
+        validated together with the first), and ``_validate`` does what it would.
+        """
+        dll = self._dll
+        before = dll.glslang_program_SPIRV_get_size(program)
+        dll.glslang_program_SPIRV_generate_with_options(program, stage,
+                                                        ctypes.byref(_SpvOptions()))
+        n = dll.glslang_program_SPIRV_get_size(program) - before
+        ptr = dll.glslang_program_SPIRV_get_ptr(program)
+        words = (ctypes.c_uint32 * n).from_buffer_copy(
+            ctypes.string_at(ctypes.addressof(ptr.contents) + 4 * before, 4 * n)) \
+            if n else (ctypes.c_uint32 * 0)()
+        msg = dll.glslang_program_SPIRV_get_messages(program)
+        if msg:
+            # glslangValidator printf()s logger.getAllMessages() as is
+            out.append(msg.decode("utf-8", "replace").rstrip("\n"))
+        return words
+
+    def _validate(self, words: Any) -> list[str]:
+        """glslang's SpirvToolsValidate for GLSL input: the Vulkan 1.0 environment (what
+        SPIR-V 1.0 for Vulkan 1.0 maps to), default validator options (no relaxed, scalar or
+        pre-legalization layouts: those are for HLSL and GL_EXT_scalar_block_layout), its two
+        ``error:`` lines on failure."""
+        dll = self._dll
+        ctx = dll.spvContextCreate(_SPV_ENV_VULKAN_1_0)
+        opts = dll.spvValidatorOptionsCreate()
+        diag = ctypes.POINTER(_SpvDiagnostic)()
+        binary = _SpvBinary(ctypes.cast(words, ctypes.POINTER(ctypes.c_uint32)), len(words))
+        try:
+            dll.spvValidateWithOptions(ctx, opts, ctypes.byref(binary), ctypes.byref(diag))
+            if not diag:
+                return []
+            error = (diag.contents.error or b"").decode("utf-8", "replace")
+            return ["error: SPIRV-Tools Validation Errors", f"error: {error}"]
+        finally:
+            if diag:
+                dll.spvDiagnosticDestroy(diag)
+            dll.spvValidatorOptionsDestroy(opts)
+            dll.spvContextDestroy(ctx)
+
+    def _disassemble(self, words: Any) -> str:
+        """glslang's SpirvToolsDisassemble: friendly names, indented, universal 1.2."""
+        dll = self._dll
+        ctx = dll.spvContextCreate(_SPV_ENV_UNIVERSAL_1_2)
+        text = ctypes.POINTER(_SpvText)()
+        diag = ctypes.POINTER(_SpvDiagnostic)()
+        try:
+            dll.spvBinaryToText(ctx, ctypes.cast(words, ctypes.POINTER(ctypes.c_uint32)),
+                                len(words), _TO_TEXT_FRIENDLY_NAMES | _TO_TEXT_INDENT,
+                                ctypes.byref(text), ctypes.byref(diag))
+            return ctypes.string_at(text.contents.str, text.contents.length).decode(
+                "utf-8", "replace") if text else ""
+        finally:
+            if text:
+                dll.spvTextDestroy(text)
+            if diag:
+                dll.spvDiagnosticDestroy(diag)
+            dll.spvContextDestroy(ctx)
+
+
+def _logs(*logs: bytes | None) -> list[str]:
+    """Non-empty logs, as glslangValidator's PutsIfNonEmpty prints them (one puts each)."""
+    return [s.decode("utf-8", "replace").rstrip("\n") for s in logs if s]

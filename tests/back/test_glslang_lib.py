@@ -1,0 +1,278 @@
+"""glslang in process (fxc/back/tools/glslang_lib.py) against the glslangValidator process it
+stands in for: the same SPIR-V bytes, disassemblies and located diagnostics, no process.
+
+Each comparison runs the two back ends on the same emitted GLSL: in process (the library that
+``make setup`` builds, which must be there: a missing library fails under CI=1, like a missing
+tool) and as a process (``FXC_GLSLANG_LIB=none``). Under CI the subprocess side needs
+glslangValidator, spirv-val and spirv-dis as usual.
+"""
+from __future__ import annotations
+
+import ctypes
+import functools
+import pathlib
+
+import pytest
+
+from fxc.diagnostics import Diagnostics
+from fxc.program import StageSource
+from fxc.back.tools import glslang, glslang_lib, locate, process, spirv
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+HERE = ROOT / "tests" / "fx" / "tools"
+FX = "effect.fx"
+FX_TEXT = "\n" * 33 + "    return foo * 2;\n"
+BOTH = pytest.mark.tools("libfxcglslang", "glslangValidator", "spirv-val", "spirv-dis")
+
+
+def _subprocess(monkeypatch: pytest.MonkeyPatch, on: bool) -> None:
+    """Run glslangValidator (on) or glslang in process (off) from now on."""
+    if on:
+        monkeypatch.setenv(locate.GLSLANG_LIB_ENV, "none")
+    else:
+        monkeypatch.delenv(locate.GLSLANG_LIB_ENV, raising=False)
+    monkeypatch.delenv("FXC_GLSLANGVALIDATOR", raising=False)
+    process.clear_memo()
+
+
+def _both(monkeypatch: pytest.MonkeyPatch, fn):  # type: ignore[no-untyped-def]
+    """(fn() in process, fn() through glslangValidator), the process launches counted."""
+    _subprocess(monkeypatch, False)
+    before = process.LAUNCHES.get("glslangValidator", 0)
+    inproc = fn()
+    assert process.LAUNCHES.get("glslangValidator", 0) == before     # not one process
+    _subprocess(monkeypatch, True)
+    sub = fn()
+    assert process.LAUNCHES.get("glslangValidator", 0) > before      # it did run the tool
+    _subprocess(monkeypatch, False)
+    return inproc, sub
+
+
+# --- every sample pass: the same modules and texts -------------------------------------------
+
+@functools.lru_cache(maxsize=None)
+def _glsl450(sample: str) -> list[tuple[str, list[StageSource], str, list[str]]]:
+    """(technique/pass, its Vulkan GLSL stages, effect path, files) of each pass of a sample."""
+    import fxc.api as api
+    effect = api.load(ROOT / "samples" / sample)
+    comp = effect._compilation
+    sm = comp.diagnostics.source_map
+    files = list(sm.files) if sm is not None else []
+    out = []
+    for t in effect.techniques:
+        for p in t.passes:
+            if p.has_asm:
+                continue
+            prog = api.compile_pass(comp, t.name, p.name, "glsl450")
+            stages = [s for s in (prog.vertex, prog.fragment) if s is not None]
+            out.append((f"{t.name}/{p.name}", stages, comp.path, files))
+    return out
+
+
+SAMPLES = sorted(p.name for p in (ROOT / "samples").glob("*.fx"))
+
+
+@BOTH
+@pytest.mark.parametrize("sample", SAMPLES)
+def test_every_sample_pass_gives_the_same_spirv_in_process(sample, monkeypatch):
+    passes = _glsl450(sample)
+    assert passes, sample
+
+    def compile_all() -> list[object]:
+        got = []
+        for what, stages, file, files in passes:
+            d = Diagnostics()
+            # the spirv target's call (as 4.40 where that holds), then the code as written
+            # (4.50), validated and disassembled, and the bare -V of compile_spirv_stages
+            checked = glslang.compile_spirv_checked(stages, d, file=file, files=files,
+                                                    what=what)
+            as_written = glslang._run_spirv(
+                stages, ["-V", "--target-env", "vulkan1.0", "--spirv-val", "--spirv-dis"], d,
+                file=file, files=files, outputs=("vert.spv", "frag.spv"), timeout=60,
+                what=what)
+            bare = glslang.compile_spirv_stages(stages, d, file=file, files=files)
+            assert not d.items, d.render()
+            got.append((checked, as_written, bare))
+        return got
+
+    inproc, sub = _both(monkeypatch, compile_all)
+    for (what, stages, _, _), a, b in zip(passes, inproc, sub):
+        assert a == b, f"{sample} {what}: in-process SPIR-V differs from glslangValidator's"
+        checked, as_written, _ = a
+        assert checked is not None and set(checked) == {s.stage for s in stages}
+        ok, (text, modules) = as_written
+        assert ok and text.count("; SPIR-V") == len(stages)
+        assert "OpSource GLSL 450" in text
+        for st in stages:
+            assert spirv.interface(checked[st.stage][0]).stage == st.stage
+
+
+@BOTH
+@pytest.mark.parametrize("names", [("vk.vert",), ("vk.frag",), ("vk.vert", "vk.frag"),
+                                   ("vk.vert", "vk_mismatch.frag"), ("combined.frag",)])
+def test_hand_written_stages_give_the_same_spirv(names, monkeypatch):
+    stages = [StageSource("vertex" if n.endswith(".vert") else "fragment",
+                          (HERE / n).read_text(), "main", "ps_3_0") for n in names]
+
+    def run() -> object:
+        d = Diagnostics()
+        got = glslang.compile_spirv_checked(stages, d, what="T/P")
+        return got, d.render()
+
+    inproc, sub = _both(monkeypatch, run)
+    assert inproc == sub and inproc[0] is not None
+
+
+# --- errors: the same located diagnostics ----------------------------------------------------
+
+def _broken(line11: str) -> StageSource:
+    code = (HERE / "vk.frag").read_text().splitlines()
+    assert code[10].startswith("    out_COLOR0 =")
+    code[10] = line11
+    return StageSource("fragment", "\n".join(code) + "\n", "main", "ps_3_0", {11: (FX, 34)})
+
+
+@BOTH
+@pytest.mark.parametrize("line11", ["    out_COLOR0 = vec4(foo);",
+                                    "    out_COLOR0 = vec4(1.0) +;",
+                                    "    out_COLOR0 = texture(DiffuseTexture, v_TEXCOORD0);"])
+def test_a_compile_error_is_the_same_located_diagnostic(line11, monkeypatch):
+    vs = StageSource("vertex", (HERE / "vk.vert").read_text(), "main", "vs_3_0")
+
+    def run() -> str:
+        d = Diagnostics(files={FX: FX_TEXT})
+        assert glslang.compile_spirv_checked([vs, _broken(line11)], d, file=FX,
+                                             what="Main/P0") is None
+        assert d.errors and all(x.code == "E0703" for x in d.errors)
+        return d.render()
+
+    inproc, sub = _both(monkeypatch, run)
+    assert inproc == sub
+    assert "effect.fx:34:" in inproc.splitlines()[0]
+    assert "Traceback" not in inproc
+
+
+@BOTH
+def test_the_quoted_identifier_gets_its_column_in_process(monkeypatch):
+    _subprocess(monkeypatch, False)
+    d = Diagnostics(files={FX: FX_TEXT})
+    assert glslang.compile_spirv_checked([_broken("    out_COLOR0 = vec4(foo);")], d,
+                                         file=FX) is None
+    assert d.render().splitlines()[0] == (
+        "effect.fx:34:12: error[E0703]: glslang: 'foo' : undeclared identifier")
+
+
+# --- the validator: invalid SPIR-V is E0704 on both roads ------------------------------------
+
+@pytest.mark.tools("libfxcglslang")
+def test_validator_lines_are_glslangs(monkeypatch):
+    lib = glslang_lib.load()
+    assert lib is not None
+    run = lib.compile_vulkan({"fragment.frag": (HERE / "vk.frag").read_text()},
+                             validate=True, disassemble=False)
+    words = run.outputs["frag.spv"]
+    arr = (ctypes.c_uint32 * (len(words) // 4)).from_buffer_copy(words)
+    assert lib._validate(arr) == []
+    arr[3] = 5                                       # id bound 5: far too small
+    got = lib._validate(arr)
+    assert got[0] == "error: SPIRV-Tools Validation Errors"
+    assert got[1].startswith("error: ") and "ID" in got[1] and "bound" in got[1]
+
+
+@pytest.mark.tools("libfxcglslang")
+def test_invalid_spirv_in_process_is_e0704(monkeypatch):
+    _subprocess(monkeypatch, False)
+    real = glslang_lib.Library._generate
+
+    def corrupt(self, program, stage, out):  # type: ignore[no-untyped-def]
+        words = real(self, program, stage, out)
+        words[3] = 5
+        return words
+    monkeypatch.setattr(glslang_lib.Library, "_generate", corrupt)
+    d = Diagnostics()
+    s = StageSource("fragment", (HERE / "vk.frag").read_text(), "main", "ps_3_0")
+    assert glslang.compile_spirv_checked([s], d, what="Main/P0") is None
+    assert [x.code for x in d.items] == ["E0704"]
+    assert d.items[0].message.startswith("spirv-val (Main/P0): ")
+    assert "bound" in d.items[0].message and "back-end error" in d.items[0].notes[0][0]
+
+
+def test_validator_errors_fail_even_when_glslangvalidator_exits_0(monkeypatch, tmp_path):
+    # glslangValidator 12 prints SPIRV-Tools' errors and exits 0 (only compile and link
+    # errors set its status): the messages decide, on the process road too.
+    fake = tmp_path / "glslangValidator"
+    fake.write_text("#!/bin/sh\ntouch frag.spv\necho 'error: SPIRV-Tools Validation Errors'\n"
+                    "echo 'error: Invalid SPIR-V: something'\nexit 0\n")
+    fake.chmod(0o755)
+    monkeypatch.setenv("FXC_GLSLANGVALIDATOR", str(fake))
+    process.clear_memo()
+    d = Diagnostics()
+    s = StageSource("fragment", (HERE / "vk.frag").read_text(), "main", "ps_3_0")
+    assert glslang.compile_spirv_checked([s], d, what="Main/P0") is None
+    assert [(x.code, x.message) for x in d.items] == [
+        ("E0704", "spirv-val (Main/P0): Invalid SPIR-V: something")]
+
+
+# --- choosing the road -------------------------------------------------------------------------
+
+def test_library_search_order(monkeypatch, tmp_path):
+    import sys
+    monkeypatch.delenv(locate.GLSLANG_LIB_ENV, raising=False)
+    assert locate.glslang_lib_candidates() == [
+        str(pathlib.Path(sys.prefix) / "lib" / "fxc" / "libfxcglslang.so")]
+    lib = tmp_path / "mine.so"
+    lib.write_bytes(b"")
+    monkeypatch.setenv(locate.GLSLANG_LIB_ENV, str(lib))
+    assert locate.find_glslang_lib() == str(lib)                  # the variable wins
+    monkeypatch.setenv(locate.GLSLANG_LIB_ENV, "none")
+    assert locate.find_glslang_lib() is None                      # and can turn it off
+
+
+def test_a_library_that_does_not_load_falls_back_to_the_process(monkeypatch, tmp_path):
+    bad = tmp_path / "libfxcglslang.so"
+    bad.write_bytes(b"not an ELF file")
+    monkeypatch.setenv(locate.GLSLANG_LIB_ENV, str(bad))
+    monkeypatch.delenv("FXC_GLSLANGVALIDATOR", raising=False)
+    assert glslang_lib.load() is None and glslang.in_process() is None
+    assert "does not load" in (glslang_lib.why_not() or "")
+    assert "processes" in glslang.backend() and "does not load" in glslang.backend()
+
+
+@pytest.mark.tools("libfxcglslang")
+def test_a_named_glslangvalidator_is_the_one_that_runs(monkeypatch, tmp_path):
+    monkeypatch.delenv(locate.GLSLANG_LIB_ENV, raising=False)
+    assert glslang.in_process() is not None
+    assert glslang.backend().startswith("glslang 12 in process (")
+    monkeypatch.setenv("FXC_GLSLANGVALIDATOR", str(tmp_path / "glslangValidator"))
+    assert glslang.in_process() is None
+    assert "FXC_GLSLANGVALIDATOR is set" in glslang.backend()
+
+
+@pytest.mark.tools("libfxcglslang")
+def test_spirv_compile_of_bloom_runs_no_glslang_process(monkeypatch, tmp_path):
+    from fxc.cli import main
+    _subprocess(monkeypatch, False)
+    before = dict(process.LAUNCHES)
+    out = tmp_path / "o"
+    assert main(["compile", str(ROOT / "samples" / "bloom.fx"), "--all", "-T", "spirv",
+                 "-o", str(out), "-q", "--no-cache"]) == 0
+    assert process.LAUNCHES == before                   # no tool process of any kind
+    spv = sorted(p.name for p in out.glob("*.spv"))
+    assert len(spv) >= 6 and all((out / n).read_bytes()[:4] == b"\x03\x02\x23\x07" for n in spv)
+
+
+@pytest.mark.tools("libfxcglslang")
+def test_the_cache_key_changes_with_the_library(monkeypatch, tmp_path):
+    import shutil
+    from fxc.cache import tool_fingerprint
+    monkeypatch.delenv(locate.GLSLANG_LIB_ENV, raising=False)
+    real = locate.find_glslang_lib()
+    assert real is not None
+    here = tool_fingerprint(["libfxcglslang"])
+    assert real in here
+    copy = tmp_path / "libfxcglslang.so"
+    shutil.copy(real, copy)
+    monkeypatch.setenv(locate.GLSLANG_LIB_ENV, str(copy))
+    assert tool_fingerprint(["libfxcglslang"]) not in (here, "libfxcglslang=none")
+    monkeypatch.setenv(locate.GLSLANG_LIB_ENV, "none")
+    assert tool_fingerprint(["libfxcglslang"]) == "libfxcglslang=none"

@@ -5,8 +5,9 @@ Per sample effect (samples/*.fx), the minimum and median over ``--repeats`` runs
 process (start-up, imports and tool processes included, as in a build):
 
 - ``glsl330``: ``fxc compile X --all -T glsl330 -o DIR --no-cache`` (GLSL checked by glslang).
-- ``spirv``: ``fxc compile X --all -T spirv -o DIR --no-cache`` (one glslang process per pass
-  compiles, validates and disassembles; the passes' tool runs go at once).
+- ``spirv``: ``fxc compile X --all -T spirv -o DIR --no-cache`` (glslang in process where
+  ``make setup`` built it, fxc/back/tools/glslang_lib.py, else one glslangValidator process
+  per pass; either compiles, validates and disassembles).
 - ``hit``: the same spirv command answered from the compile cache (a fresh cache filled once).
 - ``glslang``: ``glslangValidator -D -e ENTRY -S vert|frag -V`` once per distinct entry point
   the techniques compile, on a plain-HLSL copy of the effect (benches/hlsl_strip.py), one
@@ -26,7 +27,13 @@ The child processes run with bytecode caching on (``PYTHONDONTWRITEBYTECODE`` re
 first warm-up run writes the .pyc files), as an installed package has them: without .pyc every
 process recompiles every module it imports, which more than doubles a compile's start-up.
 
-Usage: python benches/bench_compile.py [--repeats N] [--quick] [samples/x.fx ...]
+``--baseline TREE`` adds the same commands run by an earlier checkout, interleaved with this
+tree's; ``--baseline-env NAME=VALUE`` runs the baseline with that variable set (with no TREE:
+this tree), e.g. ``--baseline-env FXC_GLSLANG_LIB=none`` for glslangValidator processes
+against glslang in process, side by side in one run.
+
+Usage: python benches/bench_compile.py [--repeats N] [--quick] [--baseline TREE]
+       [--baseline-env NAME=VALUE] [samples/x.fx ...]
 """
 from __future__ import annotations
 
@@ -139,6 +146,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--baseline-python", metavar="PY",
                     help="the interpreter for --baseline (default: TREE/.venv/bin/python); "
                     "`python -m fxc` run in TREE imports TREE's fxc")
+    ap.add_argument("--baseline-env", action="append", default=[], metavar="NAME=VALUE",
+                    help="run the baseline with NAME=VALUE in its environment (without "
+                    "--baseline: this tree is the baseline), e.g. FXC_GLSLANG_LIB=none")
     args = ap.parse_args(argv)
     paths = [pathlib.Path(p) for p in args.effects] or sorted((ROOT / "samples").glob("*.fx"))
     repeats = args.repeats
@@ -152,11 +162,13 @@ def main(argv: list[str] | None = None) -> int:
     rows, ratios, hits, glsl_small = [], [], [], []
     before: list[tuple[str, float, float, float]] = []     # effect, CPU ms glsl, spirv, hit
     base: tuple[list[str], dict[str, str], str] | None = None
-    if args.baseline:
-        tree = os.path.abspath(args.baseline)
-        py = args.baseline_python or os.path.join(tree, ".venv", "bin", "python")
-        base = ([py, "-m", "fxc"], dict(env, FXC_CACHE_DIR=os.path.join(work, "cache-base")),
-                tree)
+    if args.baseline or args.baseline_env:
+        tree = os.path.abspath(args.baseline or ROOT)
+        py = args.baseline_python or (os.path.join(tree, ".venv", "bin", "python")
+                                      if args.baseline else sys.executable)
+        extra = dict(item.split("=", 1) for item in args.baseline_env)
+        base = ([py, "-m", "fxc"],
+                dict(env, FXC_CACHE_DIR=os.path.join(work, "cache-base"), **extra), tree)
 
     def ab(fxc_args: list[str], n: int) -> tuple[tuple[float, float], tuple[float, float]]:
         """(this tree, the baseline ((0, 0) without one)) of ``fxc fxc_args``."""
@@ -234,7 +246,8 @@ def main(argv: list[str] | None = None) -> int:
           f"`python -S -c pass` (no site, no editable-install finder) {no_site[0]:.0f} / "
           f"{no_site[1]:.0f} ms")
     if base is not None:
-        print(f"\n### before / after, CPU ms (baseline: {args.baseline}, each run interleaved "
+        what = " ".join([args.baseline or "this tree", *args.baseline_env])
+        print(f"\n### before / after, CPU ms (baseline: {what}, each run interleaved "
               "with this tree's)\n")
         brows = []
         for (name, bg, bs, bh), row, h in zip(before, rows, hits):

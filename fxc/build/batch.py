@@ -43,14 +43,18 @@ def compile_one(path: str, opts: JobOptions) -> JobResult:
         return _internal(path, f"{type(e).__name__}: {e} (set FXC_DEBUG=1 for a traceback)")
 
 
-def _warm_up() -> None:
+def _warm_up(opts: JobOptions) -> None:
     """Import the compiler and load (or build) the parser table before forking, so no child
-    pays for it."""
-    from fxc.back import targets  # noqa: F401
+    pays for it; for SPIR-V, glslang in process and its built-in tables too (no thread: this
+    is before fork)."""
+    from fxc.back import targets
     from fxc.front import parse
     from fxc.ir import lower  # noqa: F401
     from fxc.sema import check  # noqa: F401
     parse.get_table()
+    if targets.GLSL_SOURCE.get(opts.target) == "glsl450":
+        from fxc.back.tools.glslang import warm_up
+        warm_up(background=False)
 
 
 def _child(conn: "Connection", path: str, opts: JobOptions) -> None:
@@ -93,7 +97,7 @@ def run(paths: list[str], opts: JobOptions, *, jobs: int = 1, isolate: bool = Fa
     import multiprocessing        # only here: its import costs more than a cache hit
     import pickle
     from multiprocessing.connection import Connection, wait
-    _warm_up()
+    _warm_up(opts)
     methods = multiprocessing.get_all_start_methods()
     ctx: Any = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
     pending = list(enumerate(paths))

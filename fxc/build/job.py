@@ -263,6 +263,10 @@ def _compile(path: str, opts: JobOptions, pp: Any) -> tuple[list[Program], Any, 
     FxcError with every error of every pass."""
     from fxc import api
     from fxc.back.targets import GLSL_SOURCE, finish
+    if GLSL_SOURCE.get(opts.target) == "glsl450":
+        # SPIR-V will be made: glslang in process builds its tables meanwhile (a thread)
+        from fxc.back.tools.glslang import warm_up
+        warm_up()
     comp = api.front_end(path, defines=opts.defines, include_dirs=opts.include_dirs,
                          preprocessed=pp, limits=opts.limits)
     sm = comp.diagnostics.source_map

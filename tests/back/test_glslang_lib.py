@@ -276,3 +276,46 @@ def test_the_cache_key_changes_with_the_library(monkeypatch, tmp_path):
     assert tool_fingerprint(["libfxcglslang"]) not in (here, "libfxcglslang=none")
     monkeypatch.setenv(locate.GLSLANG_LIB_ENV, "none")
     assert tool_fingerprint(["libfxcglslang"]) == "libfxcglslang=none"
+
+
+@pytest.mark.tools("libfxcglslang")
+def test_warmed_up_glslang_in_forked_workers_gives_the_same_files(monkeypatch, tmp_path):
+    """-j 2 warms glslang up before forking (fxc/build/batch.py): the children inherit the
+    library with its tables built and must write exactly what one process writes."""
+    from fxc.cli import main
+    _subprocess(monkeypatch, False)
+    fx = [str(ROOT / "samples" / n) for n in ("bloom.fx", "blur.fx")]
+    for jobs in ("1", "2"):
+        assert main(["compile", *fx, "--all", "-T", "spirv", "-o", str(tmp_path / jobs),
+                     "-q", "--no-cache", "-j", jobs]) == 0
+    one = {p.relative_to(tmp_path / "1"): p.read_bytes() for p in (tmp_path / "1").rglob("*")
+           if p.is_file()}
+    two = {p.relative_to(tmp_path / "2"): p.read_bytes() for p in (tmp_path / "2").rglob("*")
+           if p.is_file()}
+    assert one == two and sum(str(k).endswith(".spv") for k in one) >= 8
+
+
+@pytest.mark.tools("libfxcglslang")
+def test_warm_up_builds_once_and_changes_nothing(monkeypatch):
+    _subprocess(monkeypatch, False)
+    lib = glslang_lib.load()
+    assert lib is not None
+    calls: list[dict[str, str]] = []
+    real = glslang_lib.Library.compile_vulkan
+
+    def spy(self, inputs, **k):  # type: ignore[no-untyped-def]
+        calls.append(inputs)
+        return real(self, inputs, **k)
+    monkeypatch.setattr(glslang_lib.Library, "compile_vulkan", spy)
+    monkeypatch.setattr(glslang_lib, "_WARM_STARTED", False)
+    glslang_lib.warm_up(background=False)
+    glslang_lib.warm_up(background=False)
+    glslang_lib.warm_up()
+    assert calls == [glslang_lib._WARM_INPUTS]               # once per process
+    s = StageSource("fragment", (HERE / "vk.frag").read_text(), "main", "ps_3_0")
+    d = Diagnostics()
+    warm = glslang.compile_spirv_checked([s], d)
+    process.clear_memo()
+    monkeypatch.setenv(locate.GLSLANG_LIB_ENV, "none")
+    cold = glslang.compile_spirv_checked([s], d)             # glslangValidator's, a process
+    assert warm == cold and not d.items

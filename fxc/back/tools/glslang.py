@@ -192,6 +192,14 @@ def in_process() -> "glslang_lib.Library | None":
     return glslang_lib.load()
 
 
+def warm_up(*, background: bool = True) -> None:
+    """Start glslang in process on its built-in tables now (``glslang_lib.warm_up``), when
+    it is what will make the SPIR-V: for a compile that will need it, before the front end."""
+    if not os.environ.get(env_var(TOOL)):
+        from fxc.back.tools import glslang_lib
+        glslang_lib.warm_up(background=background)
+
+
 def backend() -> str:
     """Which glslang makes SPIR-V in this process, in words (``fxc --version``)."""
     lib = in_process()

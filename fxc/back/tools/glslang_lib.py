@@ -160,6 +160,38 @@ def load() -> "Library | None":
     return _LOADED[path]
 
 
+# The smallest shaders that make glslang build the built-in symbol tables the Vulkan GLSL of
+# the spirv target is compiled with (4.40 where glslang.py ``_as_440`` holds, core, SPIR-V 1.0
+# for Vulkan 1.0: the tables are kept per version, profile, target and stage).
+_WARM_INPUTS = {"vertex.vert": "#version 440\nvoid main() {}\n",
+                "fragment.frag": "#version 440\nvoid main() {}\n"}
+_WARM_STARTED = False
+
+
+def warm_up(*, background: bool = True) -> None:
+    """Load the library and build glslang's built-in symbol tables, once per process (a
+    forked child inherits them): the first compile otherwise pays ~0.2 s of CPU for them.
+    ``background``: in a thread of its own, so that the time overlaps the front end and
+    lowering (Python; ctypes lets go of the GIL while glslang works); not a daemon thread,
+    so the interpreter waits for it before it exits and glslang is never torn down while it
+    runs. Without ``background`` (before forking workers: no thread may be running then) it
+    is done now. Without a library it does nothing."""
+    global _WARM_STARTED
+    if _WARM_STARTED or find_glslang_lib() is None:
+        return
+    _WARM_STARTED = True
+    if background:
+        threading.Thread(target=_warm, name="fxc-glslang-warm-up").start()
+    else:
+        _warm()
+
+
+def _warm() -> None:
+    lib = load()
+    if lib is not None:
+        lib.compile_vulkan(_WARM_INPUTS, validate=False, disassemble=False)
+
+
 def why_not() -> str | None:
     """Why the in-process compiler is not used (None when it is)."""
     path = find_glslang_lib()

@@ -157,7 +157,9 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", default=None,
                    help="output folder; with -E, the output file (default: print)")
     p.add_argument("--Fh", help="with -E: write a C header with the output as a byte array")
-    p.add_argument("--Vn", help="variable name in the --Fh header (default g_<entry>)")
+    p.add_argument("--Vn", "--vn", dest="Vn",
+                   help="variable name in the --Fh header (default g_<entry>; --vn as "
+                        "glslangValidator spells it)")
     p.add_argument("-MD", action="store_true",
                    help="write a Make/Ninja depfile (to -MF, else named after the output)")
     p.add_argument("-MF", metavar="FILE", help="depfile path for -MD")

@@ -15,7 +15,8 @@ summary table at the end (stderr), every failure with its location.
 Errors found before any work (exit 1): input that is plainly not an effect (E0001, per input),
 an output folder that cannot be created or written (E0507), two inputs that would write the
 same output folder (E0508), a target that does not exist (E0707), ``-E`` without a profile
-(E0505), options that need one product on a compile with several (E0509).
+(E0505), options that need one product on a compile with several (E0509; ``-o x.spv``, a
+file name, for a compile that writes a folder, too).
 """
 from __future__ import annotations
 
@@ -31,6 +32,12 @@ CODES.update({
     "E0508": "two inputs would write the same output folder",
     "E0509": "an option needs a compile with one output file",
 })
+
+
+# Names a glslangValidator or fxc.exe user gives a single output file: as the folder of a
+# whole effect's outputs they are a mistake (a folder 'x.spv/' holding .spv files).
+SHADER_FILE_EXTS = frozenset((".spv", ".glsl", ".vert", ".frag", ".hlsl", ".h", ".bin",
+                              ".cso", ".fxo", ".o", ".metal", ".msl", ".wgsl"))
 
 
 def _fail(code: str, message: str) -> FxcError:
@@ -150,6 +157,11 @@ def run(args: Any) -> int:
     out = args.output
     as_file = single_product and out is not None and not os.path.isdir(out) \
         and not out.endswith(("/", os.sep))
+    if out is not None and not single_product and not os.path.isdir(out) \
+            and os.path.splitext(out)[1].lower() in SHADER_FILE_EXTS:
+        raise _fail("E0509", f"-o '{out}' names a file, but this compile writes one file per "
+                             "pass and stage and a manifest into a folder: give -o a folder, "
+                             "or compile one function with -E ENTRY -T PROFILE -o FILE")
     if (args.Fh or (out and as_file)) and not single_product:
         raise _fail("E0509", "--Fh (/Fh) and -o FILE (/Fo) need one product: one input "
                              "compiled with -E ENTRY")

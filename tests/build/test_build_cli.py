@@ -308,3 +308,28 @@ def test_an_fxc_exe_option_fxc_does_not_take_is_named(proj, capsys):
     from fxc.cli.fxcexe import translate
     # a path is never an option: it has a '.' or a second '/', or it exists
     assert translate(["/abs/dir/x.fx", "/x.fx"]) == (["/abs/dir/x.fx", "/x.fx"], [], [])
+
+
+def test_minus_o_with_a_shader_file_name_on_a_whole_effect_is_refused(proj, capsys):
+    """glslangValidator's habit: -o e.spv made a folder 'e.spv/' of .spv files."""
+    for name in ("e.spv", "e.glsl", "out.h"):
+        out = proj / name
+        assert main(["compile", str(proj / "e.fx"), "-T", "spirv", "-o", str(out)]) == 1
+        err = capsys.readouterr().err
+        assert "error[E0509]" in err and f"-o '{out}' names a file" in err and "-E ENTRY" in err
+        assert not out.exists()
+    # an existing folder of that name is the user's choice; -E writes the one file
+    (proj / "x.spv").mkdir()
+    assert main(["compile", str(proj / "e.fx"), "-T", "spirv", "-o", str(proj / "x.spv"),
+                 "-q"]) == 0
+    assert (proj / "x.spv" / "manifest.json").exists()
+    assert main(["compile", str(proj / "e.fx"), "-E", "PS", "-T", "ps_3_0", "--lang", "spirv",
+                 "-o", str(proj / "ps.spv"), "-q"]) == 0
+    assert (proj / "ps.spv").is_file()
+
+
+def test_glslang_spelling_of_the_header_variable(proj):
+    header = proj / "ps.h"
+    assert main(["compile", str(proj / "e.fx"), "-E", "PS", "-T", "ps_3_0", "--Fh", str(header),
+                 "--vn", "g_glslang_style", "-q"]) == 0
+    assert "const unsigned char g_glslang_style[] = {" in header.read_text()

@@ -144,3 +144,24 @@ def test_the_readme_cmake_lines_as_written(tmp_path):
                                   for t in ("glsl330", "spirv")}
     frag = build / "shaders" / "glsl330" / "water" / "T.P.frag.glsl"
     assert frag.read_text().startswith("#version 330 core")
+
+
+def test_two_sources_of_one_name_are_refused_at_configure(tmp_path):
+    """fx/a/sky.fx and fx/b/sky.fx would write one output folder: CMake's own error named
+    only '.../sky/manifest.json.rule'."""
+    for sub in ("a", "b"):
+        (tmp_path / "fx" / sub).mkdir(parents=True)
+        (tmp_path / "fx" / sub / "sky.fx").write_text(ALONE.replace('#include "other.fxh"\n',
+                                                                    "float K;\n"))
+    (tmp_path / "CMakeLists.txt").write_text(f"""cmake_minimum_required(VERSION 3.20)
+project(t NONE)
+list(APPEND CMAKE_MODULE_PATH "{cmake_dir()}")
+include(FxcEffects)
+fxc_add_effects(TARGET shaders SOURCES fx/a/sky.fx fx/b/sky.fx DEFINES SCALE=1)
+""")
+    r = subprocess.run([tool("cmake"), "-S", str(tmp_path), "-B", str(tmp_path / "build"), "-G",
+                        "Ninja", f"-DFXC_EXECUTABLE={fxc_executable()}"], capture_output=True,
+                       text=True, timeout=600)
+    err = " ".join(r.stderr.split())
+    assert r.returncode != 0 and "fx/a/sky.fx and fx/b/sky.fx would both write" in err, err
+    assert ".rule" not in err

@@ -69,9 +69,20 @@ function(fxc_add_effects)
   endif()
 
   set(manifests "")
+  set(seen_names "")
   foreach(src IN LISTS FXC_SOURCES)
     get_filename_component(abs_src "${src}" ABSOLUTE BASE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
     get_filename_component(name "${src}" NAME_WE)
+    # Outputs are named by the effect's file name: two sources of one name would write one
+    # folder (CMake's own error names only a '.rule' file, not the sources).
+    list(FIND seen_names "${name}" at)
+    if(NOT at EQUAL -1)
+      list(GET FXC_SOURCES ${at} first)
+      message(FATAL_ERROR "fxc_add_effects(${FXC_TARGET}): ${first} and ${src} would both "
+                          "write ${out_root}/<target>/${name}: rename one, or give each its "
+                          "own fxc_add_effects() with another OUTPUT_DIR")
+    endif()
+    list(APPEND seen_names "${name}")
     foreach(lang IN LISTS FXC_TARGETS)
       set(dir "${out_root}/${lang}/${name}")
       set(manifest "${dir}/manifest.json")

@@ -58,6 +58,11 @@ def test_the_render_loop_example_runs_as_written(host, monkeypatch):
     # bloom.fx: SceneIntensity * scene + BloomIntensity * bloom; a flat scene stays flat
     assert np.ptp(img[..., :3], axis=(0, 1)).max() <= 1e-2 and img[..., 2].min() > 0.5
     assert isinstance(ns["bloom"].target("BloomMap1"), moderngl.Texture)
+    # the teapots drawn last (the default camera, then the host's Frame) are on the scene
+    # texture: red-lit pixels (phong.fx's material) beside the clear colour
+    scene = np.frombuffer(ns["scene_tex"].read(), np.uint8).reshape(h, w, 4).astype(int)
+    lit = (scene[..., 0] > scene[..., 1] + 40) & (scene[..., 0] > scene[..., 2] + 40)
+    assert 0 < lit.sum() < w * h, lit.sum()
 
 
 def test_the_compile_only_example_renders_the_formula(host, monkeypatch, tmp_path):

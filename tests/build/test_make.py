@@ -37,6 +37,14 @@ def make(proj) -> set[str]:
     return set(re.findall(r"compile fx/(\w+)\.fx", r.stdout))
 
 
+def test_the_rules_are_the_readmes(tmp_path):
+    """RULES is the README's Make block as written, with fxc as $(FXC) (this venv's)."""
+    from pathlib import Path
+    text = (Path(__file__).parents[2] / "README.md").read_text()
+    block = re.search(r"```make\n(.*?)```", text, re.S).group(1)
+    assert block.replace("\tfxc compile", "\t$(FXC) compile") == RULES
+
+
 def test_readme_pattern_rule(tmp_path):
     (tmp_path / "fx" / "include").mkdir(parents=True)
     (tmp_path / "fx" / "include" / "one.fxh").write_text("float4 Tint;\n")

@@ -26,7 +26,7 @@ EPILOG = """examples:
   fxc info effect.fx --json                the effect model (parameters, techniques, ...)
   fxc compile effect.fx -t Main -T glsl330 -o build/   one file per pass and stage + manifest
   fxc compile effect.fx -E PS -T ps_3_0    compile a single function, like fxc.exe
-  fxc compile /T ps_3_0 /E PS /Fo ps.glsl effect.fx   the same, in fxc.exe spelling
+  fxc /T ps_3_0 /E PS /Fo ps.glsl effect.fx   the same, as fxc.exe (compile implied)
   fxc compile shaders/ -T spirv -o build/ -j 4        a folder of effects, 4 at a time
   fxc compile e.fx --all -o build/e -MD     ... and build/e/manifest.d for Make/Ninja
   fxc render samples/phong.toml -o out/phong.png       render a scene headless
@@ -335,6 +335,15 @@ def _size_values(argv: list[str]) -> list[str]:
     return out
 
 
+def _fxc_exe_first(arg: str) -> bool:
+    """Whether a command line starts the way fxc.exe's does, with an option (``/T``, ``-T``,
+    ``/nologo``, ``/?``) rather than a command: the top level takes only -h, --version and
+    --cmake-dir, so any other option there is compile's."""
+    if arg in ("-h", "--help", "--version", "--cmake-dir") or arg.startswith("--"):
+        return False
+    return len(arg) > 1 and arg[0] in "/-" and not os.path.exists(arg)
+
+
 def main(argv: list[str] | None = None) -> int:
     try:
         return _main(argv)
@@ -344,6 +353,8 @@ def main(argv: list[str] | None = None) -> int:
 
 def _main(argv: list[str] | None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] not in COMMAND_MODULES and _fxc_exe_first(argv[0]):
+        argv = ["compile", *argv]         # fxc.exe has no commands: `fxc /T ps_3_0 /E main x.fx`
     ap = build_parser(argv[0] if argv and argv[0] in COMMAND_MODULES else None)
     notes: list[str] = []
     if argv[:1] == ["compile"]:

@@ -9,7 +9,8 @@ Output: the same arguments in our spelling, and the notes to print (options igno
 ``/DFOO=1``) or the next argument. ``/nologo`` and ``/O0``-``/O3``/``/Od`` are accepted and
 change nothing (fxc's output does not depend on an optimisation level); ``/Zi`` is ignored
 with a note (no debug information is written). The same options with ``-`` (``-Fo``, ``-Zi``,
-``-nologo``) are accepted too, as fxc.exe does.
+``-nologo``) are accepted too, as fxc.exe does; ``/?`` is ``-h``. A command line that starts
+with an option is ``fxc compile``'s (``fxc /T ps_3_0 /E main x.fx``: fxc/cli/__init__.py).
 
 Any other ``/Name`` (letters and digits only, no file of that name) is an fxc.exe option fxc
 does not take (``/Zpr``, ``/WX``, ``/Gec``): it is returned as unknown, for a usage error that
@@ -76,6 +77,9 @@ def translate(args: list[str]) -> Translated:
             out.append(a)
             continue
         body = a[1:]
+        if body == "?":                  # fxc.exe's help
+            out.append("-h")
+            continue
         if QUIET.match(body):
             continue
         if body in NOTED:

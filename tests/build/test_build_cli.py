@@ -333,3 +333,21 @@ def test_glslang_spelling_of_the_header_variable(proj):
     assert main(["compile", str(proj / "e.fx"), "-E", "PS", "-T", "ps_3_0", "--Fh", str(header),
                  "--vn", "g_glslang_style", "-q"]) == 0
     assert "const unsigned char g_glslang_style[] = {" in header.read_text()
+
+
+def test_fxc_exe_command_lines_need_no_compile_command(proj, capsys):
+    """fxc.exe has no commands: `fxc /T ps_3_0 /E PS /Fo ps.glsl e.fx` was 'invalid choice'."""
+    for lead in (["/T", "ps_3_0"], ["-T", "ps_3_0"], ["/nologo", "/Tps_3_0"]):
+        out = proj / "ps.glsl"
+        assert main([*lead, "/E", "PS", "/Fo", str(out), str(proj / "e.fx")]) == 0, lead
+        assert out.read_text().startswith("#version 330 core")
+        out.unlink()
+    with pytest.raises(SystemExit) as exit_:
+        main(["/?"])                                    # fxc.exe's help: compile's
+    assert exit_.value.code == 0 and "usage: fxc compile" in capsys.readouterr().out
+    # the top level keeps its own options, and a first argument that exists is no option
+    with pytest.raises(SystemExit) as exit_:
+        main(["--version"])
+    assert exit_.value.code == 0 and capsys.readouterr().out.startswith("fxc ")
+    from fxc.cli import _fxc_exe_first
+    assert not _fxc_exe_first(str(proj / "e.fx")) and not _fxc_exe_first("-h")

@@ -246,12 +246,13 @@ class Execution:
                 self.external_fn is None,
                 tuple(self.rt.mesh_slot(i.mesh).serial for i in self.items),
                 tuple(self.rt.mesh_slot(i.mesh).serial for i in self.scene_items),
-                self.fx.textures_version)
+                self.fx.textures_version, self.capture is not None)
 
     def run_planned(self) -> None:
         """Run as a replay of this key's frame plan where it is valid, else interpret the
-        script and record the plan (plan.py). Per-pass captures are always interpreted."""
-        if self.capture is not None:
+        script and record the plan (plan.py). ``Runtime(plans=False)``: always interpreted
+        (the reference the plan tests compare replayed frames with)."""
+        if not self.rt.use_plans:
             self.run()
             return
         plans: dict[tuple, FramePlan] = self.fx.plans
@@ -324,10 +325,10 @@ class Execution:
         self.current = None
         if self.capture is not None and self.colors[0] is not None:
             self.bind()
-            w, h = self.viewport
             self.rt.state.set("pack_alignment", 1)
-            self.rt.counters.readbacks += 1
-            self.capture.append((p.name, gl.read_rgba_f32(0, w, h)))
+            _op_read_pass(self, p.name)
+            if self.recorder is not None:
+                self.recorder.op(_op_read_pass, p.name)
 
     def _texture(self, name: str, loc: Location | None):
         try:
@@ -674,6 +675,14 @@ def _op_param(ex: Execution, name: str, value: Any) -> None:
 def _op_external(ex: Execution, loc: Location | None) -> None:
     assert ex.external_fn is not None        # the plan key says whether there is one
     ex.external_fn(ex, loc)
+
+
+def _op_read_pass(ex: Execution, name: str) -> None:
+    """A pass's colour target 0 read back into ``ex.capture`` (bound by the ops before)."""
+    assert ex.capture is not None            # the plan key says whether there is a capture
+    w, h = ex.viewport
+    ex.rt.counters.readbacks += 1
+    ex.capture.append((name, gl.read_rgba_f32(0, w, h)))
 
 
 def _op_mark_mips(ex: Execution, textures: tuple[GpuTexture, ...]) -> None:

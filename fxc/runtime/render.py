@@ -26,7 +26,9 @@ Invariants:
 - ``render_to`` and ``render`` interpret a technique's script on the first frame of a key and
   replay the recorded frame plan afterwards (plan.py; ``Execution.plan_key``): recorded again
   when a value the script reads, the size, the destination/input objects, the meshes or a
-  ``set_texture`` binding change. Scenes (scene.py) and per-pass captures are interpreted.
+  ``set_texture`` binding change. Scenes (scene.py: each object's and post effect's
+  technique run) and per-pass captures (``render(passes=...)``) are replayed the same way.
+  ``Runtime(plans=False)`` interprets every frame.
 - Values bound to a uniform, in priority order: a value set by the host (``set``, scene
   params, LoopGetIndex), the SAS semantic (semantics.py), the parameter's initial value, zeros.
 - ``fxc_PixelAdjust`` = (1/W, -1/H) of the bound target for half-pixel (SM2/SM3) programs,
@@ -119,7 +121,7 @@ class Runtime:
                  texture_fallback: bool | None = None,
                  search_paths: list[str] | tuple[str, ...] = (),
                  alias_targets: bool | None = None, limits: Limits = DEFAULT_LIMITS,
-                 restore_state: bool = True) -> None:
+                 restore_state: bool = True, plans: bool = True) -> None:
         # ctx: a host's context, used while it is current and never switched (context.py).
         # Otherwise not made current here: every entry point runs inside self.active().
         self.gl: GLContext = host_context(ctx) if ctx is not None \
@@ -129,6 +131,9 @@ class Runtime:
         # restore_state=False: no glGet and no restore; the host finds the state the last
         # pass left (glstate.py lists it). For hosts that set their own state before drawing.
         self.state = GLState(restore=restore_state)
+        # plans=False: every frame interprets its scripts (no frame plan recorded or replayed;
+        # for comparing replayed frames with interpreted ones, plan.py).
+        self.use_plans = plans
         self.counters: Counters = self.state.counters
         self.samplers = SamplerCache(self.ctx, self.warnings, self.counters)
         # The runtime's frame buffers, input textures and their depth buffers (one per size).

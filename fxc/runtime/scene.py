@@ -15,6 +15,9 @@ Invariants:
 - Parameter overrides: object/post ``params`` are strict (unknown name -> E0614); variant and
   command-line values apply to every effect that has the parameter (an error only when none
   has it).
+- Each object's and post effect's technique run is a frame plan after its first frame
+  (plan.py): its script is interpreted once per (effect, technique, size, targets, mesh) and
+  replayed afterwards; parameters and camera only change uniforms.
 - Errors are E0613 diagnostics located in the scene file.
 """
 from __future__ import annotations
@@ -413,7 +416,7 @@ class SceneRenderer:
             targets = fx.targets(size)
             used.append(targets)
             Execution(fx, tech, targets, current, depth, frame, [item], None, None, stats,
-                      scene_items).run_timed()
+                      scene_items).run_timed(planned=True)
             stats.technique = stats.technique or tech.name
         if inp is not None and not objects:
             src = rt.array_texture(("<scene input>", sc.path), inp)
@@ -433,7 +436,7 @@ class SceneRenderer:
                 rt.blit(src, ex.viewport)
             Execution(fx, tech, targets, current, depth, frame,
                       [DrawItem(rt.mesh("quad"), np.identity(4))], external, prev, stats,
-                      scene_items).run_timed()
+                      scene_items).run_timed(planned=True)
             stats.technique = stats.technique or tech.name
         st.bind_framebuffer(shared.framebuffer((current,), None))
         st.set("pack_alignment", 1)

@@ -37,6 +37,11 @@ import moderngl
 import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
+# --tree DIR: measure another checkout's runtime (its fxc and samples) with this bench, e.g. a
+# `git worktree add --detach DIR COMMIT` of the commit before a change: before and after in
+# one table, same code measuring both. Read before fxc is imported.
+if "--tree" in sys.argv:
+    ROOT = pathlib.Path(sys.argv[sys.argv.index("--tree") + 1]).resolve()
 sys.path.insert(0, str(ROOT))
 
 from fxc.runtime import Runtime  # noqa: E402
@@ -330,7 +335,8 @@ def row(name: str, size: tuple[int, int], rt: Result, hand: Result, counts: dict
             f"{counts['draws']} / {hc.draws // n} | "
             f"{counts['clears']} ({counts['masked_clears']} masked) / {hc.clears // n} | "
             f"{counts['script_commands']} | {counts['state_changes']} / "
-            f"{hc.state_changes // n} | {counts.get('gl_gets', counts['queries'])} | "
+            f"{hc.state_changes // n} | "
+            f"{counts['gl_gets'] if 'gl_gets' in counts else str(counts['queries']) + ' reads'} | "
             f"{counts['restores']} | {counts['uniform_uploads']} | "
             f"{counts['textures_allocated']} | {work} | {diff} |")
 
@@ -340,6 +346,8 @@ def main(argv: list[str]) -> int:
     quick = os.environ.get("FXC_BENCH_QUICK") == "1"
     ap.add_argument("--frames", type=int, default=3 if quick else 10)
     ap.add_argument("--sizes", default="640x360" if quick else "1920x1080,3840x2160")
+    ap.add_argument("--tree", default=None,
+                    help="a checkout whose fxc runtime and samples to measure (default: this one)")
     ap.add_argument("--no-restore", action="store_true",
                     help="Runtime(ctx, restore_state=False): no glGet, no restore of host state")
     args = ap.parse_args(argv)
@@ -348,7 +356,7 @@ def main(argv: list[str]) -> int:
         rt = Runtime(ctx=ctx, restore_state=not args.no_restore)
         print(f"## bench_host: the runtime in a host context vs hand-written moderngl\n\n"
               f"device: {rt.renderer}; {args.frames} frames per row (medians), after 2 warm-up "
-              f"frames; restore_state={not args.no_restore}\n")
+              f"frames; restore_state={not args.no_restore}; tree {ROOT}\n")
         print("| workload | size | GPU ms fxc | GPU ms hand | GPU ratio | wall ms fxc | "
               "wall ms hand | wall ratio | calls ms fxc/hand | draws fxc/hand | clears fxc/hand | "
               "script cmds/frame | state changes fxc/hand | glGet/frame | restores/frame | "

@@ -241,11 +241,13 @@ class Execution:
         """What a frame plan of this run is recorded for (plan.py): the objects it resolved."""
         def ident(t: GpuTexture | None) -> int:
             return id(t) if t is not None else 0
+        slot = self.rt.mesh_slot
+        meshes = tuple([slot(i.mesh).serial for i in self.items])
+        scene = meshes if self.scene_items is self.items else \
+            tuple([slot(i.mesh).serial for i in self.scene_items])
         return (self.technique.name, self.targets.output, self.targets.generation,
                 ident(self.frame_color), ident(self.frame_depth), ident(self.input_tex),
-                self.external_fn is None,
-                tuple(self.rt.mesh_slot(i.mesh).serial for i in self.items),
-                tuple(self.rt.mesh_slot(i.mesh).serial for i in self.scene_items),
+                self.external_fn is None, meshes, scene,
                 self.fx.textures_version, self.capture is not None)
 
     def run_planned(self) -> None:

@@ -53,8 +53,7 @@ class Mesh:
 
     def content_key(self) -> tuple:
         """What the GPU copy of this mesh depends on (cheap: ids, no hashing of data)."""
-        return (self.version, id(self.indices),
-                *((s, id(a)) for s, a in self.attributes.items()))
+        return (self.version, id(self.indices), *self.attributes, *map(id, self.attributes.values()))
 
     @property
     def vertex_count(self) -> int:

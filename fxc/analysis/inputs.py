@@ -21,6 +21,7 @@ from typing import Any, Iterator
 import numpy as np
 
 from fxc.analysis.interp import BoundGlobal, ImageSampler, InputSlot, Interpreter, entry_inputs
+from fxc.analysis.interp_sampler import LodArg
 from fxc.diagnostics import CODES, Diagnostics, FxcError
 from fxc.front import ast
 from fxc.sema.check import CheckedModule, FuncSym, VarSym
@@ -221,7 +222,7 @@ class RandomTextures:
         self.inner = ImageSampler(filter="nearest")
 
     def __call__(self, sampler: str, texture: str | None, kind: str, coord: np.ndarray,
-                 lod: np.ndarray | None) -> np.ndarray:
+                 lod: LodArg) -> np.ndarray:
         key = texture or sampler
         if key not in self.images:
             # float32-exact, so the float32 and float64 runs of ``bits`` see the same texels

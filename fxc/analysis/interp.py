@@ -27,8 +27,14 @@ as on GPUs), ``lerp(a, b, s) = a + s*(b - a)``, ``saturate`` maps NaN to 0, ``st
 ``smoothstep`` clamps then ``t*t*(3-2t)``, ``lit`` as documented, ``round`` ties to even
 (SM4) or up (SM2/SM3, ``floor(x+0.5)``), ``reflect``/``refract``/``faceforward`` as documented,
 ``rsqrt(x) = 1/sqrt(x)``, ``rcp(x) = 1/x``, ``normalize(v) = v / length(v)``.
-Not modelled: derivatives (``ddx``/``ddy``/``fwidth`` are 0: lanes are not quads), mip levels
-(textures are sampled at level 0). ``noise`` is fxc's GLSL noise (``fxc.sema.intrinsic_refs.noise``).
+Derivatives: with ``run(..., quads=True)`` the lanes are 2x2 pixel quads (top-left, top-right,
+bottom-left, bottom-right: ``fxc.analysis.quad``) and ``ddx``/``ddy``/``fwidth`` are their
+differences (coarse for the plain and ``_coarse`` forms, per row/column for ``_fine``), and the
+implicit-level sampling forms pass the coordinate's quad derivatives to the sampler; the
+whole-technique reference runs pixel shaders so. Otherwise (the default: lanes are unrelated
+inputs) derivatives are 0 and the implicit level is 0. Not modelled: a lane that executed
+``discard``/``clip`` stops (a GPU keeps it running as a helper), so derivatives of values
+computed after it read that lane's last value. ``noise`` is fxc's GLSL noise (``fxc.sema.intrinsic_refs.noise``).
 Invariant: a missing input reads (0, 0, 0, 1) and a uniform without a value 0 (identity for
 square matrices), as lowering gives them.
 """
@@ -120,6 +126,7 @@ class Interpreter(Statements):
         self.track = track
         self.sm = checked.module.source_map
         self.n = 0
+        self.quads = False            # run(..., quads=True): lanes are 2x2 pixel quads
         self.record = None            # Tracking.record
         self.loop_hook = None         # Statements.loop_hook
 
@@ -152,13 +159,19 @@ class Interpreter(Statements):
         return f
 
     def run(self, entry: str | FuncSym, inputs: dict[str, Any], n: int,
-            bound: Sequence[Any] = (), profile: str | None = None) -> Result:
+            bound: Sequence[Any] = (), profile: str | None = None, *,
+            quads: bool = False) -> Result:
         """Evaluate ``entry`` over ``n`` lanes. ``inputs``: canonical semantic -> (N, k) (a
         missing input reads (0, 0, 0, 1), as lowering gives it); ``bound``: values of the
-        entry's ``uniform`` parameters in order (``compile ps_2_0 PS(1.0)``)."""
+        entry's ``uniform`` parameters in order (``compile ps_2_0 PS(1.0)``); ``quads``: the
+        lanes are 2x2 pixel quads, four consecutive lanes each (module docstring), so
+        derivatives have values."""
         f = self.function(entry) if isinstance(entry, str) else entry
         if profile:
             self.profile = profile
+        if quads and n % 4:
+            raise InterpError(f"quads: {n} lanes are not a whole number of 2x2 quads")
+        self.quads = quads
         self._begin(n)
         args = []
         bound = list(bound)

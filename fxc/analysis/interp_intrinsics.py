@@ -8,8 +8,11 @@ Output: the result value (shape per the module docstring of ``fxc.analysis.inter
 
 What each intrinsic computes is its row's ``ref`` in ``fxc.sema.intrinsics.TABLE`` (the same
 definition the constant folder and the GLSL lowering follow); this module adds what needs the
-interpreter's state: storing ``out`` arguments, ``clip`` (the lane mask) and texture sampling
-(the ``Sampler``).
+interpreter's state: storing ``out`` arguments, ``clip`` (the lane mask), the derivatives
+(``ddx``/``ddy``/``fwidth`` and their coarse/fine forms: ``fxc.analysis.quad`` when the lanes
+are 2x2 quads, ``Interpreter.run(..., quads=True)``; otherwise the table's 0) and texture
+sampling (the ``Sampler``, with a ``Lod`` saying what each form gives: explicit level, bias,
+explicit gradients, or the quad's coarse derivatives of the coordinate for the implicit forms).
 """
 from __future__ import annotations
 
@@ -17,6 +20,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from fxc.analysis import quad
+from fxc.analysis.interp_sampler import Lod
 from fxc.front import ast
 from fxc.sema import intrinsics as I
 from fxc.sema.types import Numeric, ObjectType
@@ -33,20 +38,39 @@ def _texture_of(interp: "Interpreter", ref: Any) -> str | None:
     return interp.texture_of(getattr(ref, "name", ""))
 
 
+def implicit_lod(interp: "Interpreter", coord: np.ndarray, bias: np.ndarray | None = None
+                 ) -> Lod | None:
+    """The ``Lod`` of an implicit-level sampling call at ``coord`` (N, k): the quad's coarse
+    derivatives of the coordinate (GPUs compute the level once per quad), or None (level 0)
+    where the lanes are not quads."""
+    if not interp.quads:
+        return None if bias is None else Lod(bias=bias)
+    c = np.asarray(coord, np.float64)
+    return Lod(bias=bias, ddx=quad.ddx(c), ddy=quad.ddy(c))
+
+
 def _tex(interp: "Interpreter", name: str, args: list[Any], kind: str) -> np.ndarray:
     s = args[0]
     coord = np.asarray(args[1])
     n = {"1D": 1, "2D": 2, "3D": 3, "CUBE": 3}[kind]
-    lod = None
+    lod: Lod | None
     form = name[len({"1D": "tex1D", "2D": "tex2D", "3D": "tex3D", "CUBE": "texCUBE"}[kind]):]
     if form == "proj":
         with np.errstate(all="ignore"):
             c = coord[:, :n] / coord[:, 3:4]
-    elif form in ("lod", "bias"):
+        lod = implicit_lod(interp, c)     # the derivatives of the projected coordinate (GL)
+    elif form == "lod":
         c = coord[:, :n]
-        lod = coord[:, 3] if form == "lod" else None
+        lod = Lod(level=np.asarray(coord[:, 3], np.float64))
+    elif form == "bias":
+        c = coord[:, :n]
+        lod = implicit_lod(interp, c, np.asarray(coord[:, 3], np.float64))
+    elif len(args) == 4:                  # tex2Dgrad(s, t, ddx, ddy), tex2D(s, t, ddx, ddy)
+        c = coord[:, :n]
+        lod = Lod(ddx=np.asarray(args[2], np.float64), ddy=np.asarray(args[3], np.float64))
     else:
         c = coord[:, :n]
+        lod = implicit_lod(interp, c)
     return np.asarray(interp.sampler(s.name, _texture_of(interp, s), kind, c, lod),
                       dtype=interp.f)
 
@@ -78,6 +102,8 @@ def call(interp: "Interpreter", e: ast.Call, intr: Any, sig: Any) -> Any:
 
 
 def _apply(interp: "Interpreter", e: ast.Call, name: str, args: list[Any], sig: Any) -> Any:
+    if interp.quads and (name in quad.DERIVATIVES or name == "fwidth"):
+        return quad.derivative(name, np.asarray(args[0]))
     row = I.TABLE.get(name)
     if row is not None and row.ref is not None:
         r = row.ref(args, sig, interp.profile)
@@ -118,7 +144,16 @@ def method(interp: "Interpreter", e: ast.MethodCall, sig: Any) -> Any:
     if m.startswith("Sample"):
         ss = args[0]
         coord = np.asarray(args[1])
-        lod = np.asarray(args[2])[:, 0] if m == "SampleLevel" else None
+        lod: Lod | None
+        if m == "SampleLevel":
+            lod = Lod(level=np.asarray(args[2], np.float64)[:, 0])
+        elif m == "SampleCmpLevelZero":
+            lod = Lod(level=np.zeros(interp.n))
+        elif m == "SampleGrad":
+            lod = Lod(ddx=np.asarray(args[2], np.float64), ddy=np.asarray(args[3], np.float64))
+        else:                              # Sample, SampleBias, SampleCmp
+            lod = implicit_lod(interp, coord, np.asarray(args[2], np.float64)[:, 0]
+                               if m == "SampleBias" else None)
         r = np.asarray(interp.sampler(ss.name, tex, kind if kind in ("1D", "2D", "3D", "CUBE")
                                       else "2D", coord, lod), dtype=interp.f)
         if m.startswith("SampleCmp"):

@@ -1,7 +1,12 @@
 """Texture sampling for the interpreter: the ``Sampler`` callback and its default.
 
-Input:  ``sampler(sampler_name, texture_name, kind, coord (N, k), lod (N,) | None)``.
+Input:  ``sampler(sampler_name, texture_name, kind, coord (N, k), lod)``; ``lod`` is ``None``
+        (level 0: the interpreter has no quads), a ``Lod`` (what the sampling form gives: an
+        explicit level, a bias, the coordinate's screen-space gradients), or an array (N,)
+        of explicit levels (older callers).
 Output: (N, 4) texel values.
+What the level of detail is made of a ``Lod`` is decided in one place,
+``fxc.analysis.texsample.level_of_detail`` (D3D's rule).
 ``ImageSampler`` is the default: nearest or bilinear on numpy images (top row first, as
 fxc/program.py stores them) with wrap/clamp/mirror addressing from the sampler's states; an
 unknown texture samples as (0.5, 0.5, 0.5, 1). Not modelled: mip levels (textures are sampled
@@ -16,9 +21,27 @@ from typing import Protocol
 import numpy as np
 
 
+@dataclass(frozen=True, slots=True)
+class Lod:
+    """What a sampling call says about its level of detail (per lane).
+
+    ``level``: explicit (``tex2Dlod``'s w, ``SampleLevel``); ``bias``: added to the computed
+    level (``tex2Dbias``'s w, ``SampleBias``); ``ddx``/``ddy`` (N, k): the coordinate's
+    gradients along screen x and y, explicit (``tex2Dgrad``, ``tex2D(s, uv, dx, dy)``,
+    ``SampleGrad``) or the interpreter's quad derivatives of the coordinate (implicit
+    ``tex2D``, ``Sample``); all None: level 0."""
+    level: np.ndarray | None = None
+    bias: np.ndarray | None = None
+    ddx: np.ndarray | None = None
+    ddy: np.ndarray | None = None
+
+
+LodArg = Lod | np.ndarray | None
+
+
 class Sampler(Protocol):
     def __call__(self, sampler: str, texture: str | None, kind: str, coord: np.ndarray,
-                 lod: np.ndarray | None) -> np.ndarray: ...
+                 lod: LodArg) -> np.ndarray: ...
 
 
 @dataclass(slots=True)
@@ -34,7 +57,7 @@ class ImageSampler:
     missing: tuple[float, ...] = (0.5, 0.5, 0.5, 1.0)
 
     def __call__(self, sampler: str, texture: str | None, kind: str, coord: np.ndarray,
-                 lod: np.ndarray | None) -> np.ndarray:
+                 lod: LodArg) -> np.ndarray:
         img = self.images.get(texture or "") if texture else None
         if img is None:
             img = self.images.get(sampler)

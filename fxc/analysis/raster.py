@@ -27,8 +27,15 @@ emulation):
   ``CW`` clockwise ones, ``NONE`` nothing.
 - Interpolation: screen-space barycentrics from the unsnapped positions, corrected for
   perspective (b_i / w_i renormalised); depth is interpolated linearly in screen space.
-Invariant: every fragment lies inside the target; each covered sample of a triangle appears
-once, and a sample on an edge shared by two triangles of a mesh belongs to exactly one.
+- Quads (``quads=True``, for derivatives): pixels are shaded in aligned 2x2 quads, as GPUs do;
+  every quad with a covered pixel of a triangle is emitted whole, its pixels in the order
+  top-left, top-right, bottom-left, bottom-right (``fxc.analysis.quad``), the uncovered ones
+  (outside the triangle, outside the target, or depth-clipped) marked ``helper``: they are
+  evaluated with the triangle's attributes extrapolated (the same barycentric formula outside
+  [0, 1]) so that ``ddx``/``ddy`` have values, and they write nothing.
+Invariant: every fragment that is not a helper lies inside the target; each covered sample of a
+triangle appears once, and a sample on an edge shared by two triangles of a mesh belongs to
+exactly one.
 """
 from __future__ import annotations
 
@@ -52,10 +59,25 @@ class Fragments:
     front: np.ndarray        # (F,) bool: the triangle is front-facing (clockwise on screen)
     uncertain: np.ndarray    # (F,) bool: the sample is within rounding of an edge
     dropped: int = 0         # triangles dropped for a vertex at w <= 0
+    helper: np.ndarray | None = None   # (F,) bool: a quad's uncovered pixel (quads=True only)
 
     @property
     def count(self) -> int:
         return int(self.x.shape[0])
+
+    def part(self, sl: slice) -> "Fragments":
+        """The fragments ``sl`` (a whole number of quads where they are quads)."""
+        return Fragments(self.x[sl], self.y[sl], self.tri[sl], self.bary[sl], self.depth[sl],
+                         self.inv_w[sl], self.front[sl], self.uncertain[sl], 0,
+                         None if self.helper is None else self.helper[sl])
+
+    def covered(self) -> "Fragments":
+        """The fragments without the helpers, in the same (primitive) order."""
+        if self.helper is None:
+            return self
+        k = ~self.helper
+        return Fragments(self.x[k], self.y[k], self.tri[k], self.bary[k], self.depth[k],
+                         self.inv_w[k], self.front[k], self.uncertain[k], self.dropped, None)
 
     def interpolate(self, values: np.ndarray, tris: np.ndarray) -> np.ndarray:
         """Per-vertex values (N, k) -> per-fragment (F, k)."""
@@ -96,7 +118,7 @@ def _shared_edges(XS: np.ndarray, YS: np.ndarray) -> np.ndarray:
 
 
 def rasterise(clip: np.ndarray, tris: np.ndarray, size: tuple[int, int], *, half_pixel: bool,
-              cull: str = "NONE") -> Fragments:
+              cull: str = "NONE", quads: bool = False) -> Fragments:
     clip = np.asarray(clip, np.float64)
     tris = np.asarray(tris, np.int64).reshape(-1, 3)
     w_, h_ = size
@@ -156,6 +178,9 @@ def rasterise(clip: np.ndarray, tris: np.ndarray, size: tuple[int, int], *, half
         near |= (np.abs(ef) <= UNCERTAIN_PX * np.maximum(length, 1e-300)) & movable
     k, px, py = k[inside], px[inside], py[inside]
     near = near[inside]
+    helper = None
+    if quads:
+        k, px, py, near, helper = _whole_quads(k, px, py, near)
     fx, fy = px + 0.5, py + 0.5
     # Barycentrics from the unsnapped positions (original vertex order).
     Xk, Yk = X[k], Y[k]
@@ -170,5 +195,37 @@ def rasterise(clip: np.ndarray, tris: np.ndarray, size: tuple[int, int], *, half
     bary = pw / fw[:, None]
     depth = np.einsum("fi,fi->f", lin, z[t[k]])
     clipped = (depth >= 0.0) & (depth <= 1.0)
+    if helper is not None:         # a clipped pixel of a quad stays, as a helper
+        helper = helper | ~clipped
+        return Fragments(px, py, ids[k], bary, depth, fw, front[k], near & ~helper, dropped,
+                         helper)
     return Fragments(px[clipped], py[clipped], ids[k][clipped], bary[clipped], depth[clipped],
                      fw[clipped], front[k][clipped], near[clipped], dropped)
+
+
+def _whole_quads(k: np.ndarray, px: np.ndarray, py: np.ndarray, near: np.ndarray
+                 ) -> tuple[np.ndarray, ...]:
+    """The covered samples (triangle k, pixel px, py; in primitive order) completed to whole
+    aligned 2x2 quads, four lanes each (TL, TR, BL, BR), the added ones marked helper; quads
+    in order of their triangle, then of their first covered pixel."""
+    qx, qy = px >> 1, py >> 1
+    lane = (px & 1) + 2 * (py & 1)
+    # One key per (triangle, quad); the order of first appearance keeps primitive order.
+    qw, qh = int(qx.max(initial=0)) + 1, int(qy.max(initial=0)) + 1
+    key = (k.astype(np.int64) * qh + qy) * qw + qx
+    _, first, inv = np.unique(key, return_index=True, return_inverse=True)
+    inv = inv.reshape(-1)
+    rank = np.empty(first.size, np.int64)
+    rank[np.argsort(first, kind="stable")] = np.arange(first.size)
+    slot = rank[inv] * 4 + lane                          # where each covered sample goes
+    nq = first.size
+    src = first[np.argsort(rank)]                         # a covered sample of each quad
+    kq, qxq, qyq = k[src], qx[src], qy[src]
+    k4 = np.repeat(kq, 4)
+    px4 = (np.repeat(qxq, 4) << 1) + np.tile([0, 1, 0, 1], nq)
+    py4 = (np.repeat(qyq, 4) << 1) + np.tile([0, 0, 1, 1], nq)
+    helper = np.ones(nq * 4, bool)
+    helper[slot] = False
+    near4 = np.zeros(nq * 4, bool)
+    near4[slot] = near
+    return k4, px4, py4, near4, helper

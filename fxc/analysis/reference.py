@@ -54,8 +54,14 @@ Formats: by default targets are ideal: float64 with the format's range (unorm ta
 the declared format (unorm8/unorm16 to the nearest step, fp16 and fp32 to nearest even) and
 the depth buffer to 24 bits, so GPU-vs-ideal error splits into "formats" (ideal vs emulated)
 and "float32 arithmetic" (emulated vs GPU).
-Not modelled: derivatives (``ddx``/``ddy`` are 0, LOD is 0 unless given), stencil, cube and
-volume textures (they read mid-grey, with a note), multisampling.
+- Derivatives: pixels are shaded in whole 2x2 quads (``raster.rasterise(quads=True)``: the
+  uncovered pixels of a quad run as helpers, attributes extrapolated, and write nothing);
+  ``ddx``/``ddy`` are the quad's differences (``fxc.analysis.quad``: coarse, as D3D defines
+  the plain forms; ``_fine`` per row/column), and the implicit texture level comes from the
+  coordinate's coarse derivatives by D3D's rule (``texsample.level_of_detail``).
+Not modelled: stencil, cube and volume textures (they read mid-grey, with a note),
+multisampling, anisotropic filtering (isotropic level, LINEAR filter), derivatives of values
+computed after a lane's ``discard``/``clip`` (the lane stops; a GPU keeps it as a helper).
 Errors: ``FxcError`` with a located diagnostic (E0560 for a shader the interpreter cannot run,
 the runtime's E06xx for script and target errors), never a traceback.
 """
@@ -69,6 +75,7 @@ import numpy as np
 
 from fxc.analysis import fp16, raster, texsample
 from fxc.analysis.interp import Interpreter, InterpError
+from fxc.analysis.interp_sampler import LodArg
 from fxc.analysis.inputs import pass_entries
 from fxc.analysis.texsample import TexImage
 from fxc.analysis.outmerge import CMP, blend, enum, readback, srgb_encode, store, unorm_bits
@@ -87,7 +94,7 @@ from fxc.source import Origin
 
 __all__ = ["reference_technique", "compare", "Comparison", "TechniqueReference"]
 
-CHUNK = 1 << 17          # pixel-shader lanes per interpreter run (bounds memory)
+CHUNK = 1 << 17          # pixel-shader lanes per interpreter run (bounds memory; 4 | CHUNK)
 
 
 # --------------------------------------------------------------------------------------------
@@ -470,7 +477,7 @@ class _Run:
         return st, as_bool(st.get("SRGBTexture", False))
 
     def _sample(self, sampler: str, texture: str | None, kind: str, coord: np.ndarray,
-                lod: np.ndarray | None) -> np.ndarray:
+                lod: LodArg) -> np.ndarray:
         """``texture``: what the interpreter resolved (the model's ``Sampler.texture``, or the
         texture object an SM4 method samples)."""
         st, srgb = self._sampler_states(sampler)
@@ -530,7 +537,9 @@ class _Run:
         if as_bool(v["StencilEnable"]):
             self.note("stencil is not modelled by the reference (StencilEnable ignored)")
         tris = np.asarray(mesh.indices, np.int64).reshape(-1, 3)
-        frags = raster.rasterise(pos, tris, self.viewport, half_pixel=half_pixel, cull=cull)
+        # Whole 2x2 quads (helpers included): ddx/ddy and the implicit texture level need them.
+        frags = raster.rasterise(pos, tris, self.viewport, half_pixel=half_pixel, cull=cull,
+                                 quads=True)
         if frags.dropped:
             self.note(f"{p.name}: {frags.dropped} triangles with a vertex behind the eye "
                       f"(w <= 0) were not drawn")
@@ -539,11 +548,9 @@ class _Run:
         pf, pprof, pbound = stages["pixel"]
         outs: dict[str, np.ndarray] = {}
         discarded = np.zeros(frags.count, bool)
-        for start in range(0, frags.count, CHUNK):
+        for start in range(0, frags.count, CHUNK):      # CHUNK: whole quads
             sl = slice(start, min(frags.count, start + CHUNK))
-            sub = raster.Fragments(frags.x[sl], frags.y[sl], frags.tri[sl], frags.bary[sl],
-                                   frags.depth[sl], frags.inv_w[sl], frags.front[sl],
-                                   frags.uncertain[sl])
+            sub = frags.part(sl)
             pin: dict[str, np.ndarray] = {}
             for sem, val in vres.outputs.items():
                 if sem in ("POSITION0", "PSIZE0"):
@@ -553,7 +560,7 @@ class _Run:
             pin["POSITION0"] = np.stack([sub.x + 0.5, sub.y + 0.5, sub.depth, sub.inv_w], 1)
             pin["VFACE0"] = np.where(sub.front, 1.0, -1.0)[:, None]
             try:
-                pres = self.interp.run(pf, pin, sub.count, pbound, pprof)
+                pres = self.interp.run(pf, pin, sub.count, pbound, pprof, quads=True)
             except InterpError as e:
                 raise _interp_error(e, self.technique.name, p, "pixel") from None
             for sem, val in pres.outputs.items():
@@ -561,7 +568,8 @@ class _Run:
                     sub.count, -1).shape[1])))[sl] = np.asarray(val, np.float64).reshape(
                         sub.count, -1)
             discarded[sl] = pres.discarded
-        self._merge(frags, outs, discarded)
+        keep = ~frags.helper if frags.helper is not None else np.ones(frags.count, bool)
+        self._merge(frags.covered(), {k: o[keep] for k, o in outs.items()}, discarded[keep])
 
     def _depth_store(self, z: np.ndarray, d: _Depth) -> np.ndarray:
         z = np.clip(z, 0.0, 1.0)

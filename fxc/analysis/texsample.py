@@ -7,11 +7,26 @@ Output: (N, 4) float64 texels.
 
 Rules (OpenGL 3.3 core, section 3.8 "Texturing", as the runtime's sampler objects configure
 it, fxc/runtime/states.py):
-- Level of detail: the given ``lod`` (``tex2Dlod``, ``SampleLevel``), else 0 (the interpreter
-  has no derivatives); ``MipMapLodBias`` is added and the result clamped to
-  [``MaxMipLevel``, levels - 1]. lod > 0 minifies (``MinFilter``), otherwise ``MagFilter``.
+- Level of detail (``level_of_detail``, the one place of this rule; every sampling intrinsic
+  and method reaches it through the interpreter's ``Lod``): an explicit level (``tex2Dlod``,
+  ``SampleLevel``) is taken as it is; otherwise the coordinate's screen-space gradients
+  (explicit: ``tex2Dgrad``, ``tex2D(s, uv, dx, dy)``, ``SampleGrad``; implicit: the quad's
+  coarse derivatives, ``fxc.analysis.quad``) are scaled to texels (u by the width, v by the
+  height of level 0) and lod = log2(max(|d/dx|, |d/dy|)), the larger gradient length (D3D10
+  functional spec 7.18.11 "LOD calculation", isotropic case; GL 3.3 eq. 3.18 with the exact
+  lengths); no gradients (the interpreter without quads): 0. A shader bias (``tex2Dbias``'s w,
+  ``SampleBias``) and the sampler's ``MipMapLodBias`` are added, and the result is clamped
+  below by ``MaxMipLevel`` (the runtime sets it as GL's TEXTURE_MIN_LOD) and above by the last
+  level. Anisotropy is ignored: ANISOTROPIC filters as LINEAR with the isotropic level (a GPU
+  with anisotropic filtering takes more taps along the major axis and a finer level: the
+  reference is the isotropic filter the effect asks for when anisotropy is 1).
+  lod > c minifies (``MinFilter``), otherwise ``MagFilter``, c = 0.5 where the magnification
+  filter is LINEAR and the minification POINT with mips, else 0 (GL 3.3 section 3.8.12).
   ``MipFilter`` NONE samples the base level, POINT the nearest level (GL's ceil(lod + 1/2) - 1),
   LINEAR blends the two nearest. With one level, mip filtering is off (as the runtime sets it).
+  The level is computed per lane (D3D's rule); GPUs that compute it once per quad (llvmpipe:
+  from the top-left pixel) agree wherever the gradients are the same across the quad, as
+  implicit ones always are.
 - POINT: texel floor(u W); LINEAR: the four texels around u W - 1/2, weights the fractions.
   ANISOTROPIC and the other D3D9 filters filter as LINEAR (the runtime's mapping).
 - Addressing per axis: WRAP (repeat), MIRROR, CLAMP (to edge), BORDER (``BorderColor``),
@@ -28,6 +43,7 @@ from typing import Any
 
 import numpy as np
 
+from fxc.analysis.interp_sampler import Lod, LodArg
 from fxc.runtime.states import as_enum, as_int, color4
 
 
@@ -141,9 +157,41 @@ def swizzle(texels: np.ndarray, sw: str) -> np.ndarray:
     return np.stack(cols, axis=1)
 
 
+def level_of_detail(size: tuple[int, int], levels: int, states: dict[str, Any], n: int,
+                    lod: LodArg) -> np.ndarray:
+    """The level of detail (N,) of a sampling call (module docstring): ``size`` (W, H) of
+    level 0, ``levels`` in the chain, the effective sampler ``states``; ``lod`` as the
+    interpreter passes it (``Lod``, an array of explicit levels, or None)."""
+    if lod is None:
+        base = np.zeros(n)
+    elif not isinstance(lod, Lod):
+        base = np.asarray(lod, np.float64).reshape(n)
+    else:
+        if lod.level is not None:
+            base = np.asarray(lod.level, np.float64).reshape(n)
+        elif lod.ddx is not None and lod.ddy is not None:
+            dx = np.asarray(lod.ddx, np.float64).reshape(n, -1)
+            dy = np.asarray(lod.ddy, np.float64).reshape(n, -1)
+            k = min(dx.shape[1], dy.shape[1], 2)
+            scale = np.array(size, np.float64)[:k]
+            with np.errstate(all="ignore"):
+                rho = np.maximum(np.sqrt(((dx[:, :k] * scale) ** 2).sum(1)),
+                                 np.sqrt(((dy[:, :k] * scale) ** 2).sum(1)))
+                base = np.log2(rho)             # 0 gradients: -inf, clamped below
+        else:
+            base = np.zeros(n)
+        if lod.bias is not None:
+            base = base + np.asarray(lod.bias, np.float64).reshape(n)
+    base = np.nan_to_num(base, nan=0.0, posinf=1e9, neginf=-1e9)
+    base = base + float(states.get("MipMapLodBias") or 0.0)
+    return np.clip(base, float(as_int(states["MaxMipLevel"])),
+                   max(levels - 1, 0) if levels > 1 else 1e9)
+
+
 def sample(tex: TexImage, states: dict[str, Any], coord: np.ndarray,
-           lod: np.ndarray | None = None) -> np.ndarray:
-    """Texels (N, 4) of ``tex`` at ``coord`` (N, >=2) with effective sampler ``states``."""
+           lod: LodArg = None) -> np.ndarray:
+    """Texels (N, 4) of ``tex`` at ``coord`` (N, >=2) with effective sampler ``states`` at the
+    level of detail ``level_of_detail`` gives ``lod``."""
     n = coord.shape[0]
     with np.errstate(all="ignore"):
         u = np.nan_to_num(np.asarray(coord[:, 0], np.float64), nan=0.0, posinf=0.0, neginf=0.0)
@@ -152,19 +200,18 @@ def sample(tex: TexImage, states: dict[str, Any], coord: np.ndarray,
     au, av = as_enum(states["AddressU"]), as_enum(states["AddressV"])
     border = np.array(color4(states["BorderColor"]), np.float64) if "BORDER" in (au, av) else None
     nlev = len(tex.levels)
-    l = np.zeros(n) if lod is None else np.nan_to_num(np.asarray(lod, np.float64).reshape(n))
-    l = l + float(states.get("MipMapLodBias") or 0.0)
-    l = np.clip(l, float(as_int(states["MaxMipLevel"])), max(nlev - 1, 0) if nlev > 1 else 1e9)
+    l = level_of_detail(tex.size, nlev, states, n, lod)
     minf, magf = _filter_word(states["MinFilter"]), _filter_word(states["MagFilter"])
     mip = _filter_word(states["MipFilter"]) if nlev > 1 else "NONE"
     minf = "POINT" if minf == "NONE" else minf
+    c = 0.5 if (magf == "LINEAR" and minf == "POINT" and mip != "NONE") else 0.0
 
     def at(level: int, filt: str, idx: np.ndarray) -> np.ndarray:
         img = tex.levels[level]
         f = _linear if filt == "LINEAR" else _nearest
         return f(img, u[idx], v[idx], au, av, border)
 
-    mag = l <= 0
+    mag = l <= c
     if mag.all():                  # the usual case (no LOD given): one read, no scatter
         return swizzle(_linear(tex.levels[0], u, v, au, av, border) if magf == "LINEAR"
                        else _nearest(tex.levels[0], u, v, au, av, border), tex.swizzle)

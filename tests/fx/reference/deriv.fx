@@ -1,0 +1,71 @@
+// Derivatives and texture levels of detail (tests/analysis/test_derivatives.py): one full-screen
+// pass whose pixel shader MODE picks what it writes. uv is (x + 0.5) / W at pixel x (the D3D9
+// half-pixel rule moves the quad by half a pixel; the vertex shader moves uv back to the centre).
+float Script : STANDARDSGLOBAL < string ScriptClass = "scene"; string ScriptOrder = "postprocess";
+    string ScriptOutput = "color"; string Script = "Technique=Main;"; > = 0.8;
+
+#ifndef MODE
+#define MODE 0
+#endif
+#ifndef MIPF
+#define MIPF Point
+#endif
+
+float2 ViewportPixelSize : VIEWPORTPIXELSIZE;
+float K = 1.0;                    // uv scale: minification by K where the texture is the viewport's size
+float2 Gx = {0.0, 0.0};           // tex2Dgrad's explicit gradients
+float2 Gy = {0.0, 0.0};
+float Bias = 0.0;                 // tex2Dbias's w
+float Level = 0.0;                // tex2Dlod's w
+
+texture MipTex < string ResourceName = "mips.exr"; >;
+sampler2D MipSamp = sampler_state { Texture = <MipTex>; AddressU = Wrap; AddressV = Wrap;
+    MinFilter = Point; MagFilter = Point; MipFilter = MIPF; };
+
+struct VOut { float4 pos : POSITION; float2 uv : TEXCOORD0; };
+
+VOut QuadVS(float4 pos : POSITION, float2 uv : TEXCOORD0)
+{
+    VOut o;
+    o.pos = pos;
+    o.uv = uv + 0.5 / ViewportPixelSize;
+    return o;
+}
+
+float4 MainPS(VOut i) : COLOR
+{
+    float2 f = i.uv * i.uv;
+    float p = i.uv.x * i.uv.y;
+#if MODE == 0
+    return float4(f, p, 1.0);
+#elif MODE == 1
+    return float4(ddx(f), ddy(f));
+#elif MODE == 2
+    return float4(ddx(p), ddy(p), ddx_fine(p), ddy_fine(p));
+#elif MODE == 3
+    return float4(fwidth(p), ddx_coarse(p), ddy_coarse(p), 1.0);
+#elif MODE == 4
+    return tex2D(MipSamp, i.uv * K);
+#elif MODE == 5
+    return tex2Dgrad(MipSamp, i.uv, Gx, Gy);
+#elif MODE == 6
+    return tex2Dbias(MipSamp, float4(i.uv * K, 0.0, Bias));
+#elif MODE == 7
+    return tex2Dlod(MipSamp, float4(i.uv, 0.0, Level));
+#else
+    // ddx of a texture read: the level changes across the frame (K * uv * uv minifies more
+    // to the right and down), and the derivatives see the texels.
+    float4 t = tex2D(MipSamp, K * f);
+    return float4(t.rg, ddx(t.r) * 8.0, ddy(f.y) * 16.0);
+#endif
+}
+
+technique Main
+{
+    pass P
+    {
+        ZEnable = false; CullMode = None;
+        VertexShader = compile vs_3_0 QuadVS();
+        PixelShader = compile ps_3_0 MainPS();
+    }
+}

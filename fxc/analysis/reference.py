@@ -680,12 +680,15 @@ def reference_technique(effect: Any, technique: str | None, *, size: tuple[int, 
                         clear: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0),
                         back_format: str = "A8R8G8B8", time: float = 0.0,
                         precision: str = "float64",
-                        on_frame: Callable[[int, TechniqueReference], None] | None = None
-                        ) -> TechniqueReference:
+                        on_frame: Callable[[int, TechniqueReference], None] | None = None,
+                        textures: dict[str, str] | None = None) -> TechniqueReference:
     """Run ``technique`` of ``effect`` in float64 (see the module docstring). ``on_frame``:
     called after each of the ``frames`` with its number (1-based) and the reference as it
-    stands then (its own copies: the error of a feedback effect frame by frame)."""
+    stands then (its own copies: the error of a feedback effect frame by frame).
+    ``textures``: image files by texture name, over the effect's (``--texture``, a scene's
+    ``[objects.textures]``)."""
     src = _source(effect)
+    src.texture_files.update(textures or {})
     eff = src.effect
     for k, val in (params or {}).items():
         found = _find(eff, k)

@@ -20,10 +20,12 @@ Invariants:
   formats.
 - The reference image is the float64 evaluation of the most accurate variant
   (``variants.best_index``) by ``fxc.analysis.reference`` (ideal targets: each target's range,
-  no rounding; the same frame-buffer format and clear colour as the GPU run) where the subject
-  is one post-process effect on an input image; otherwise (object effects and scenes: the
-  reference has no derivatives, which e.g. pom.fx's tex2Dgrad needs) it is that variant's own
-  GPU image, and ``reference`` says "gpu" so the report never passes one for the other.
+  no rounding; the same frame-buffer format and clear colour as the GPU run; derivatives and
+  texture levels of detail from 2x2 quads) where the subject is one post-process effect on an
+  input image, or a scene of one object (its mesh, world, camera, lights, textures, clear
+  colour: pom.toml); only a scene of several effects, which the reference does not compose,
+  is compared with that variant's own GPU image, and ``reference`` says "gpu" so the report
+  never passes one for the other.
 - Errors are over every channel of every pixel; PSNR is against a peak of 1.0.
 - With ``precision`` varied and a float64 reference, every variant also gets its own reference
   image evaluated at its precision (float64 for ``float``, real fp16 for ``half``:
@@ -249,37 +251,46 @@ def compare_images(img: np.ndarray, ref: np.ndarray) -> tuple[float, float, floa
 def reference_image(subject: Subject, v: Variant, size: tuple[int, int], *,
                     limits: Limits, precision: str = "float64") -> tuple[Any, str]:
     """The float64 ``TechniqueReference`` of variant ``v`` (fxc.analysis.reference) and "", or
-    None and why not: object effects and scenes (the reference does not model derivatives,
-    which object effects such as pom.fx's tex2Dgrad rely on). ``precision="float16"``: its
-    shaders evaluated in real fp16 instead (``fxc.analysis.fp16``)."""
-    if not subject.post_only:
-        return None, ("an object effect or a scene: the float64 reference does not model "
-                      "derivatives")
-    try:
-        from fxc.analysis import reference  # type: ignore[attr-defined]
-    except ImportError:
-        return None, "this build has no float64 reference of whole techniques"
+    None and why not (a scene of several effects). ``precision="float16"``: its shaders
+    evaluated in real fp16 instead (``fxc.analysis.fp16``)."""
+    sc = subject.scene
+    if subject.post_only:
+        entry: Any = sc.post[0]
+    elif len(sc.objects) == 1 and not sc.post:
+        entry = sc.objects[0]
+    else:
+        return None, ("a scene of several effects: the float64 reference runs one technique "
+                      "at a time")
     from fxc import api
-    post = subject.scene.post[0]
-    effect = api.load(subject.effect_path, defines={**post.defines, **v.defines} or None,
-                      include_dirs=list(subject.scene.include_dirs), limits=limits)
+    from fxc.analysis import reference
+    effect = api.load(subject.effect_path, defines={**entry.defines, **v.defines} or None,
+                      include_dirs=list(sc.include_dirs), limits=limits)
     v.apply_targets(effect)
-    params: dict[str, Any] = dict(post.params)
+    params: dict[str, Any] = dict(entry.params)
     params.update({k: param_value(effect, k, val) for k, val in v.params.items()})
-    tech = subject.technique or post.technique
-    c = subject.scene.clear
+    tech = subject.technique or entry.technique
+    c = sc.clear
+    kw: dict[str, Any] = {}
+    if not subject.post_only:            # the object as the scene draws it
+        from fxc.runtime.geometry import get_mesh
+        frame = sc.frame(size)
+        frame.world = entry.world
+        kw = {"mesh": get_mesh(entry.mesh, sc.base_dir), "frame": frame}
     ref = reference.reference_technique(effect, tech, size=size, params=params,
                                         input=subject.input,
                                         clear=(float(c[0]), float(c[1]), float(c[2]),
                                                float(c[3])),
-                                        back_format=FRAME_FORMAT, precision=precision)
+                                        back_format=sc.format or FRAME_FORMAT,
+                                        precision=precision,
+                                        textures={k: sc.rel(t) for k, t in
+                                                  entry.textures.items()}, **kw)
     return ref, ""
 
 
 def compare_reference(img: np.ndarray, ref: Any) -> tuple[float, float, float, dict[str, Any]]:
     """(max abs, RMS, PSNR, worst pixel) against a float64 reference, by the reference's own
     ``compare`` (pixels of uncertain coverage left out)."""
-    from fxc.analysis.reference import compare  # type: ignore[import-not-found]
+    from fxc.analysis.reference import compare
     c = compare(img, ref)
     w = c.worst
     worst: dict[str, Any] = {}

@@ -383,3 +383,33 @@ def test_plot_marks_the_reference_side_error_of_a_precision_trade_off():
     assert [tuple(map(float, p)) for p in hollow] == [(1.0, 0.05), (5.0, 0.0)]
     rep.metric = "max"
     assert cli_tradeoff.ref_points(rep)[0] == ("N=1", 1.0, 0.3)
+
+
+def test_an_object_scene_is_compared_with_its_float64_reference(tmp_path):
+    """pom.toml (one object: the parallax plane; tex2Dgrad with ddx/ddy of its uv) is compared
+    with the float64 reference of its most accurate variant like a post effect, not with its
+    own GPU image; more search steps never increase the error. The best variant's own error
+    is float32 arithmetic only: a step of the search taken one sample earlier or later in a
+    few pixels (max abs up to ~0.5 there), RMS under 0.01 (0.002 measured at 256x256)."""
+    needs.gl_context()
+    rep = T.tradeoff(str(SAMPLES / "pom.toml"), ["NumSteps=4,16,48"], technique="POM", reps=1,
+                     size=(96, 96))
+    assert rep.reference == "float64" and rep.best == "NumSteps=48"
+    assert not any("no float64 reference" in n for n in rep.notes)
+    by = {int(r.settings["NumSteps"]): r for r in rep.rows}
+    assert by[4].rms > by[16].rms > by[48].rms
+    assert 0 < by[48].rms < 0.01
+    # A scene of two effects is still compared with the best variant's GPU image (the
+    # reference runs one technique at a time), and says so.
+    two = tmp_path / "two.toml"
+    fx = (SAMPLES / "pom.fx").as_posix()
+    tex = {k: (SAMPLES / "textures" / f"bricks_{k}.png").as_posix()
+           for k in ("diffuse", "normal", "height")}
+    obj = (f'[[objects]]\nmesh = "plane"\neffect = "{fx}"\n[objects.textures]\n'
+           f'colorTexture = "{tex["diffuse"]}"\nnormalTexture = "{tex["normal"]}"\n'
+           f'heightTexture = "{tex["height"]}"\n')
+    two.write_text('[output]\nsize = [32, 32]\n' + obj + obj.replace('"plane"', '"sphere"'))
+    rep2 = T.tradeoff(str(two), ["NumSteps=4,8"], technique="POM", reps=1)
+    assert rep2.reference == "gpu"
+    assert any("several effects" in n for n in rep2.notes)
+    assert [r.max_abs for r in rep2.rows if r.best] == [0.0]

@@ -242,7 +242,7 @@ def test_a_library_that_does_not_load_falls_back_to_the_process(monkeypatch, tmp
 def test_a_named_glslangvalidator_is_the_one_that_runs(monkeypatch, tmp_path):
     monkeypatch.delenv(locate.GLSLANG_LIB_ENV, raising=False)
     assert glslang.in_process() is not None
-    assert glslang.backend().startswith("glslang 12 in process (")
+    assert glslang.backend().startswith("glslang in process (")
     monkeypatch.setenv("FXC_GLSLANGVALIDATOR", str(tmp_path / "glslangValidator"))
     assert glslang.in_process() is None
     assert "FXC_GLSLANGVALIDATOR is set" in glslang.backend()

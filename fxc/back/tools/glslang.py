@@ -204,7 +204,7 @@ def backend() -> str:
     """Which glslang makes SPIR-V in this process, in words (``fxc --version``)."""
     lib = in_process()
     if lib is not None:
-        return f"glslang 12 in process ({lib.path})"
+        return f"glslang in process ({lib.path})"
     binary = find_tool(TOOL)
     if os.environ.get(env_var(TOOL)):
         why = f"{env_var(TOOL)} is set"

@@ -68,23 +68,29 @@ _TO_TEXT_FRIENDLY_NAMES = 1 << 6
 
 
 class _Input(ctypes.Structure):
-    """glslang_input_t of glslang 12.0.0 (no include callbacks yet: those came in 13)."""
+    """glslang_input_t of glslang 12.0.0, then what later versions append (13: the include
+    callbacks and their context), always NULL: a newer library reads no garbage, and NULL
+    callbacks mean its default includer, which fxc's code (no #include) never calls."""
     _fields_ = [("language", ctypes.c_int), ("stage", ctypes.c_int), ("client", ctypes.c_int),
                 ("client_version", ctypes.c_int), ("target_language", ctypes.c_int),
                 ("target_language_version", ctypes.c_int), ("code", ctypes.c_char_p),
                 ("default_version", ctypes.c_int), ("default_profile", ctypes.c_int),
                 ("force_default_version_and_profile", ctypes.c_int),
                 ("forward_compatible", ctypes.c_int), ("messages", ctypes.c_int),
-                ("resource", ctypes.c_void_p)]
+                ("resource", ctypes.c_void_p),
+                ("include_system", ctypes.c_void_p), ("include_local", ctypes.c_void_p),
+                ("free_include_result", ctypes.c_void_p), ("callbacks_ctx", ctypes.c_void_p)]
 
 
 class _SpvOptions(ctypes.Structure):
-    """glslang_spv_options_t (= glslang::SpvOptions, bools in this order)."""
+    """glslang_spv_options_t (= glslang::SpvOptions, bools in this order), then zeroed room
+    for the options later versions append (compile_only, ...): all off, as here."""
     _fields_ = [("generate_debug_info", ctypes.c_bool), ("strip_debug_info", ctypes.c_bool),
                 ("disable_optimizer", ctypes.c_bool), ("optimize_size", ctypes.c_bool),
                 ("disassemble", ctypes.c_bool), ("validate", ctypes.c_bool),
                 ("emit_nonsemantic_shader_debug_info", ctypes.c_bool),
-                ("emit_nonsemantic_shader_debug_source", ctypes.c_bool)]
+                ("emit_nonsemantic_shader_debug_source", ctypes.c_bool),
+                ("later", ctypes.c_bool * 24)]
 
 
 class _SpvText(ctypes.Structure):
@@ -201,14 +207,6 @@ def why_not() -> str | None:
     if load() is None:
         return _WHY.get(path, f"{path} does not load")
     return None
-
-
-def describe() -> str:
-    """One line for ``fxc --version``: which glslang makes SPIR-V in this process."""
-    path = find_glslang_lib()
-    if path is not None and load() is not None:
-        return f"SPIR-V: glslang 12 in process ({path})"
-    return f"SPIR-V: glslangValidator processes ({why_not()})"
 
 
 class Library:

@@ -82,6 +82,15 @@ class Expressions(Tracking):
         if isinstance(init, ast.InitList):
             parts: list[np.ndarray] = []
             self._init_flat(init, parts)
+            slots = self.cm.init_lists.get(id(init))
+            if slots is not None:
+                # each component converted as the checker recorded for its slot
+                # (cm.init_lists), before the value is rebuilt; the columns are float64
+                # at most, which holds every int, uint and bool component exactly
+                cols = np.concatenate(parts, axis=1) if parts else np.zeros((self.n, 0))
+                parts = [self._cast_base(cols[:, k:k + 1], s.dst.base)
+                         if isinstance(s.dst, Numeric) else cols[:, k:k + 1]
+                         for k, s in enumerate(slots)]
             flat = np.concatenate(parts, axis=1) if parts else np.zeros((self.n, 0), self.f)
             if isinstance(t, ArrayType) and t.size == 0:
                 k = T.flat_size(t.elem)
@@ -97,7 +106,10 @@ class Expressions(Tracking):
             for x in e.items:
                 self._init_flat(x, out)
             return
-        out.append(self.flatten(self.ev(e), self.type_of(e)))
+        v, t = self.ev(e), self.type_of(e)
+        # a numeric item keeps its own dtype (ints exact) until its slot's conversion
+        out.append(np.asarray(v).reshape(self.n, -1) if isinstance(t, Numeric)
+                   else self.flatten(v, t))
 
     # --- variables and stores -----------------------------------------------------------
     def _lookup_env(self, sym: VarSym) -> dict[VarSym, Any]:
@@ -408,21 +420,25 @@ class Expressions(Tracking):
         return a[np.arange(self.n), i][:, None]
 
     def ev_Constructor(self, e: ast.Constructor) -> Any:
-        t = self.type_of(e)
-        vals = [(self.ev(a), self.type_of(a)) for a in e.args]
-        # all-integer arguments stay exact (int64); anything else builds in the float dtype
-        ints = all(isinstance(at, Numeric) and at.base in ("int", "uint", "bool")
-                   for _, at in vals)
-        parts = [np.asarray(v).reshape(self.n, -1).astype(np.int64 if ints else self.f)
-                 for v, _ in vals]
-        flat = np.concatenate(parts, axis=1)
-        if flat.shape[1] == 1 and T.flat_size(t) > 1:
-            flat = np.repeat(flat, T.flat_size(t), axis=1)
-        return self.unflatten(flat, t)
+        """``T(x)`` converts the whole value, ``T(a, b, ...)`` each numeric argument's
+        components to T's base (the checker's records, kind 'constructor'); arrays and
+        structs give their components in order."""
+        if len(e.args) == 1:
+            conv = self.cm.implicit[id(e.args[0])]
+            return self.convert(self.ev(e.args[0]), conv.src, conv.dst)
+        parts = []
+        for a in e.args:
+            v = self.ev(a)
+            rec = self.cm.implicit.get(id(a))
+            if rec is not None:
+                parts.append(np.asarray(self.convert(v, rec.src, rec.dst)).reshape(self.n, -1))
+            else:
+                parts.append(self.flatten(v, self.type_of(a)))
+        return self.unflatten(np.concatenate(parts, axis=1), self.type_of(e))
 
     def ev_Cast(self, e: ast.Cast) -> Any:
-        t = self.type_of(e)
-        st = self.type_of(e.operand)
+        conv = self.cm.implicit[id(e.operand)]    # the checker's record, kind 'cast'
+        st, t = conv.src, conv.dst
         v = self.ev(e.operand)
         if isinstance(t, Numeric) and isinstance(st, Numeric):
             if st.is_vector and t.is_matrix and not st.size == 1:

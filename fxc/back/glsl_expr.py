@@ -364,17 +364,19 @@ class ExprWriter(WriterBase):
         t = self.ty(e)
         if not isinstance(t, Numeric):
             raise EmitError("bad constructor", e.span)
-        if len(e.args) == 1:
-            at = self.ty(e.args[0])
-            if F.is_aggregate(at):                # float4(array of 4): its components
-                return f"{F.cast_helper(self, at, t)}({self.expr(e.args[0])})"
-            return self.convert(self.expr(e.args[0]), at, t)
-        if t.size == 1:
-            return self.expr_as(e.args[0], t)
+        if len(e.args) == 1:                      # the checker's record: the whole value
+            conv = self.cm.implicit[id(e.args[0])]
+            if F.is_aggregate(conv.src):          # float4(array of 4): its components
+                return f"{F.cast_helper(self, conv.src, conv.dst)}({self.expr(e.args[0])})"
+            return self.convert(self.expr(e.args[0]), conv.src, conv.dst)
         parts: list[str] = []
         for a in e.args:
+            # GLSL's constructor converts each component to the constructed base, as the
+            # checker's record says (kind 'constructor'); a folded SM 2/3 integer is written
+            # at that base.
             at = self.ty(a)
-            f = self.folded(a, at.with_base(t.base)) if isinstance(at, Numeric) and \
+            rec = self.cm.implicit.get(id(a))
+            f = self.folded(a, rec.dst) if rec is not None and isinstance(at, Numeric) and \
                 not at.is_matrix and t.is_float else None
             code = f if f is not None else self.expr(a)
             if F.is_aggregate(at):                # arrays/structs give their components
@@ -386,8 +388,8 @@ class ExprWriter(WriterBase):
         return f"{T.glsl_name(t)}({', '.join(parts)})"
 
     def x_Cast(self, e: ast.Cast) -> str:
-        t = self.ty(e)
-        st = self.ty(e.operand)
+        conv = self.cm.implicit[id(e.operand)]    # the checker's record, kind 'cast'
+        st, t = conv.src, conv.dst
         if isinstance(t, Numeric) and t.is_float:
             f = self.folded(e.operand, t)        # SM 2/3: an integer folded beyond int range
             if f is not None:
@@ -503,22 +505,28 @@ class ExprWriter(WriterBase):
         raise EmitError("strings cannot be used in shader code", e.span)
 
     def init_list(self, e: ast.InitList, dst: Type) -> str:
-        """``{a, b, c}`` for ``dst``: flatten to scalar components, rebuild ``dst``."""
+        """``{a, b, c}`` for ``dst``: flatten to scalar components, rebuild ``dst``, each
+        component converted as the checker recorded for its slot (``cm.init_lists``)."""
         comps: list[tuple[str, Numeric]] = []
         self._flatten(e, comps)
+        slots = self.cm.init_lists.get(id(e))
+        if slots is None or len(slots) != len(comps):
+            raise EmitError("initializer list without the checker's component record", e.span)
         pos = [0]
 
         def build(t: Type) -> str:
             if isinstance(t, Numeric):
                 vals = []
                 for _ in range(t.size):
-                    code, ct = comps[pos[0]]
+                    code, ct = comps[pos[0]]       # ct: the component as GLSL stores it
+                    cd = slots[pos[0]].dst
+                    assert isinstance(cd, Numeric)
                     pos[0] += 1
-                    if ct.base != t.base and re.fullmatch(r"-?\d+u?|true|false|-?[\d.e+-]+", code):
-                        code = scalar_lit(T.glsl_base(t.base), float(code.rstrip("u"))
+                    if ct.base != cd.base and re.fullmatch(r"-?\d+u?|true|false|-?[\d.e+-]+", code):
+                        code = scalar_lit(T.glsl_base(cd.base), float(code.rstrip("u"))
                                           if code not in ("true", "false") else code == "true")
-                        ct = Numeric(t.base)
-                    vals.append(self.convert(code, ct, Numeric(t.base)))
+                        ct = cd
+                    vals.append(self.convert(code, ct, cd))
                 return vals[0] if t.size == 1 else f"{T.glsl_name(t)}({', '.join(vals)})"
             if isinstance(t, ArrayType):
                 leaf, n = _flat_array(t)

@@ -373,6 +373,13 @@ class ExprChecker:
             n += T.flat_size(at)        # arrays and structs give all their components
         if n != t.size and not (n == 1 and len(ts) == 1):
             self.d.error("E0412", f"'{t}' constructor needs {t.size} components, got {n}", e.span)
+            return t
+        if len(ts) == 1:                  # float4(x), float4(m), float4(arr): the whole value
+            self.convert_at(e.args[0], t, "constructor", ts[0])
+            return t
+        for a, at in zip(e.args, ts):     # each component to the constructed base, in order
+            if isinstance(at, Numeric):
+                self.convert_at(a, at.with_base(t.base), "constructor", at)
         return t
 
     def cast(self, e: ast.Cast) -> Type:
@@ -382,8 +389,10 @@ class ExprChecker:
             return t
         if T.all_numeric(t) and T.all_numeric(src):
             if T.explicit_cast(src, t):
+                self.convert_at(e.operand, t, "cast", src)
                 return t
         elif T.conversion(src, t) is not None or T.object_cast(src, t):
+            self.convert_at(e.operand, t, "cast", src)
             return t
         self.d.error("E0416", f"cannot cast from '{src}' to '{t}'", e.span)
         return ERROR

@@ -12,9 +12,9 @@ from fxc.front import ast
 from fxc.sema import restrictions as R
 from fxc.sema import types as T
 from fxc.sema.check_calls import CallChecker
-from fxc.sema.symbols import Scope, VarSym
-from fxc.sema.types import (BOOL, INT, ArrayType, ErrorType, Numeric, ObjectType, StructType,
-                            Type)
+from fxc.sema.symbols import Convert, Scope, VarSym
+from fxc.sema.types import (BOOL, ERROR, INT, ArrayType, ErrorType, Numeric, ObjectType,
+                            StructType, Type)
 
 
 class StmtChecker(CallChecker):
@@ -160,10 +160,31 @@ class StmtChecker(CallChecker):
             if want and n != want and not (isinstance(t, ArrayType) and t.size == 0):
                 self.d.error("E0412", f"initializer has {n} components, '{t}' needs {want}",
                              init.span)
+            elif want == n:
+                self.init_list_conversions(init, t)
             self.cm.types[id(init)] = t
             return
         et = self.expr(init)
         self.coerce(init, et, t, "initializer", "initializer")
+
+    def init_list_conversions(self, init: ast.InitList, t: Type) -> None:
+        """Record the conversion of each component of a flattened initializer list to the
+        destination's component in the same slot (``cm.init_lists``)."""
+        srcs: list[tuple[ast.Expr, Type]] = []
+
+        def walk(e: ast.Expr) -> None:
+            if isinstance(e, ast.InitList):
+                for x in e.items:
+                    walk(x)
+                return
+            for c in T.component_types(self.cm.types.get(id(e), ERROR)):
+                srcs.append((e, c))
+
+        walk(init)
+        dsts = T.component_types(t)
+        if len(srcs) == len(dsts):
+            self.cm.init_lists[id(init)] = tuple(
+                Convert(s, d, "initializer", e.span) for (e, s), d in zip(srcs, dsts))
 
     def init_items(self, item: ast.Expr) -> int:
         if isinstance(item, ast.InitList):

@@ -82,11 +82,15 @@ class Convert:
 CONVERT_KINDS = (
     "operand",       # of a binary operator or of unary -/~/!, at rules.operand_type
     "assignment",    # the value of a = (to the target's type) or of a op= (to the op's type)
-    "initializer",   # a variable's initializer (an initializer list converts per component)
+    "initializer",   # a variable's initializer (an initializer list: per component slot,
+                     # ``CheckedModule.init_lists``)
     "return",        # a return value, to the function's return type
     "argument",      # a call argument of an in parameter (user function, intrinsic, method)
     "default",       # a parameter's default value
     "compile",       # a compile expression's argument, to the entry's uniform parameter
+    "cast",          # (T)x: the operand to T (explicit, by T.explicit_cast's rules)
+    "constructor",   # T(x): the argument to T; T(a, b, ...): each numeric argument's
+                     # components to T's base (arrays/structs give theirs unconverted)
     "condition",     # if/for/while/do condition (scalar bool) and ?:'s (bool of its shape)
     "select",        # the branches of ?:, to the result type
     "index",         # an array/vector/matrix index (int)
@@ -119,6 +123,10 @@ class CheckedModule:
     # out/inout arguments: id(argument) -> the conversion of the parameter's final value back
     # to the argument's type (copy-in of an inout argument is ``implicit``).
     copy_back: dict[int, Convert] = field(default_factory=dict)
+    # Initializer lists: id(ast.InitList) -> one conversion per component slot of the
+    # destination, in HLSL order (the list flattened: the slot's source component type -> the
+    # destination's; span: the item the component comes from).
+    init_lists: dict[int, tuple[Convert, ...]] = field(default_factory=dict)
     op_types: dict[int, Numeric] = field(default_factory=dict)
     pack_row_major: bool = False
     # The static variables some function body may write (ids of their symbols): the same for

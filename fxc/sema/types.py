@@ -327,6 +327,21 @@ def component_bases(t: Type) -> list[str]:
     return []
 
 
+def component_types(t: Type) -> list[Type]:
+    """The type of each component slot of ``t`` in an initializer list, in HLSL order: a
+    numeric component's scalar type, each object one slot of its own type
+    (``len(component_types(t)) == component_count(t)``)."""
+    if isinstance(t, Numeric):
+        return [Numeric(t.base)] * t.size
+    if isinstance(t, ArrayType):
+        return component_types(t.elem) * t.size
+    if isinstance(t, StructType):
+        return [c for f in t.fields for c in component_types(f.type)]
+    if isinstance(t, ObjectType):
+        return [t]
+    return []
+
+
 def component_spellings(t: Type) -> list[str]:
     """``component_bases`` with minimum-precision types as written (``min16int``)."""
     if isinstance(t, Numeric):

@@ -12,6 +12,7 @@ checker. Tolerance GPU vs interpreter: exact for integers, rtol 1e-6 for floats.
 from __future__ import annotations
 
 import ast as pyast
+import re
 from pathlib import Path
 
 import numpy as np
@@ -110,6 +111,60 @@ def test_out_and_inout_arguments_record_copy_in_and_copy_back():
     ]
 
 
+def test_casts_and_constructor_arguments():
+    src = (
+        "float4 f(float4 v, int i, bool b, float a[4])\n"        # 1
+        "{\n"
+        "    int3 k = (int3)v;\n"                                 # 3: cast float4 -> int3
+        "    float4 w = float4(i, b, v.xy);\n"                    # 4: components to float
+        "    float4 x = float4(i);\n"                             # 5: one argument: the whole
+        "    float4 y = float4(a);\n"                             # 6: an array's components
+        "    return w + x + y + k.x;\n"                           # 7
+        "}\n")
+    assert _changes(src) == [
+        (3, 20, "cast", "float4", "int3"),
+        (4, 23, "constructor", "int", "float"),
+        (4, 26, "constructor", "bool", "float"),
+        (5, 23, "constructor", "int", "float4"),
+        (6, 23, "constructor", "float[4]", "float4"),
+        (7, 24, "operand", "int", "float4"),
+    ]
+
+
+def _slots(src: str, name: str) -> list[tuple[int, int, str, str]]:
+    """(line, column, from, to) of each component slot of variable ``name``'s initializer
+    list (``cm.init_lists``)."""
+    comp = api.front_end(src, path="t.fx")
+    assert not comp.diagnostics.errors, comp.diagnostics.errors
+    cm, sm = comp.checked, comp.diagnostics.source_map
+    from fxc.front import ast
+    v = next(n for n in ast.walk(cm.module) if isinstance(n, ast.Variable) and n.name == name)
+    out = []
+    for c in cm.init_lists[id(v.init)]:
+        assert c.kind == "initializer"
+        o = sm.origin(c.span.start)
+        out.append((o.line, o.col, str(c.src), str(c.dst)))
+    return out
+
+
+def test_initializer_lists_convert_each_component_to_its_slot():
+    src = (
+        "struct S { int2 a; float b; bool c; };\n"                 # 1
+        "float4 f(float3 v, int i)\n"
+        "{\n"
+        "    S s = {v, {i}};\n"                                    # 4: nested lists flatten
+        "    float2x2 m = {1, i, 2.5, false};\n"                   # 5: a matrix row by row
+        "    return s.b + m._11;\n"
+        "}\n")
+    # v's three floats fill a.x, a.y (to int) and b; i fills c (int -> bool)
+    assert _slots(src, "s") == [
+        (4, 12, "float", "int"), (4, 12, "float", "int"), (4, 12, "float", "float"),
+        (4, 16, "int", "bool")]
+    assert _slots(src, "m") == [
+        (5, 19, "int", "float"), (5, 22, "int", "float"), (5, 25, "float", "float"),
+        (5, 30, "bool", "float")]
+
+
 def _agree(body: str, u: tuple[float, ...], pre: str = "") -> None:
     src = f"float4 u; {pre} float4 main() : COLOR0 {{ {body} }}"
     prog = compile_entry(src, "main", "ps_4_0")
@@ -136,6 +191,24 @@ def test_writer_and_interpreter_read_a_non_scalar_condition_the_same_way(u):
     # component, as for any vector -> scalar conversion); both readers apply that record.
     _agree("S a, b; a.v = 1; b.v = 2; S r = u.xy ? a : b; return r.v;", u,
            pre="struct S { float v; };")
+
+
+@pytest.mark.parametrize("u", [(2.75, -1.5, 0.0, 3.0), (-0.5, 7.25, 1.0, -2.0)])
+def test_writer_and_interpreter_apply_the_same_cast_and_constructor_records(u):
+    # int4(u) truncates toward zero; bool2(u.zw) is != 0; float4(arr) takes the array's
+    # components in order; (int2)u.xy then float2 of it: the cast's record, then the
+    # constructor's.
+    _agree("int4 k = int4(u); bool2 b = bool2(u.zw); float a[4] = {u.w, u.z, u.y, u.x};"
+           "float4 y = float4(a); float2 t = float2((int2)u.xy);"
+           "return float4(k.x + k.y, b.x + 2 * b.y, t.x - t.y, 0) + y;", u)
+
+
+@pytest.mark.parametrize("u", [(2.75, -1.5, 0.0, 3.0), (-0.5, 7.25, 1.0, -2.0)])
+def test_writer_and_interpreter_apply_the_same_initializer_list_records(u):
+    # {u.xyz, {u.w}} into (int2, float, bool): 2.75 -> 2, -1.5 -> -1, 0.0, 3.0 -> true
+    _agree("S s = {u.xyz, {u.w}}; int k[3] = {u.x, u.y, 7}; float2x2 m = {k[0], u.y, true, k[1]};"
+           "return float4(s.a.x * 10 + s.a.y, s.b + s.c, m._11 + m._12 * 3, m._21 - m._22 + k[2]);",
+           u, pre="struct S { int2 a; float b; bool c; };")
 
 
 # --- no conversion logic of the moved kinds left in the readers ---------------------------
@@ -169,6 +242,31 @@ def test_readers_take_argument_and_copy_back_types_from_the_record_not_from_para
                                 pyast.unparse(n).startswith("p.type"))):
                         bad.append(f"{path.name}:{call.lineno}: {pyast.unparse(call)}")
     assert not bad, bad
+
+
+def test_readers_take_casts_and_constructor_arguments_from_the_record():
+    """The writer's and the interpreter's casts and constructors read the checker's records
+    (``cm.implicit``), and neither derives a component type of its own (``with_base``)."""
+    seen = set()
+    for path in READERS:
+        tree = pyast.parse(path.read_text())
+        for fn in pyast.walk(tree):
+            if isinstance(fn, pyast.FunctionDef) and fn.name in (
+                    "x_Cast", "x_Constructor", "ev_Cast", "ev_Constructor"):
+                text = pyast.unparse(fn)
+                assert "cm.implicit" in text and ".with_base(" not in text, (path.name, fn.name)
+                seen.add(fn.name)
+    assert seen == {"x_Cast", "x_Constructor", "ev_Cast", "ev_Constructor"}
+
+
+def test_readers_take_initializer_list_components_from_the_record():
+    """Both readers of an initializer list read the checker's per-slot record."""
+    texts = {p.name: p.read_text() for p in READERS}
+    assert "cm.init_lists" in texts["glsl_expr.py"] and "cm.init_lists" in texts["interp_exprs.py"]
+    tree = pyast.parse(texts["glsl_expr.py"])
+    fn = next(n for n in pyast.walk(tree) if isinstance(n, pyast.FunctionDef)
+              and n.name == "init_list")
+    assert not re.search(r"\bt\.base", pyast.unparse(fn))   # no component type from the walk
 
 
 def test_readers_convert_conditions_from_the_record():

@@ -355,10 +355,9 @@ class Expressions(Tracking):
 
     def ev_Conditional(self, e: ast.Conditional) -> Any:
         t = self.type_of(e)
-        ct = self.type_of(e.cond)
-        c = np.asarray(self.ev(e.cond))
         saved = self.mask
-        cv = c.reshape(self.n, -1) != 0
+        # the condition as the checker recorded it: bool of its shape, or one bool
+        cv = np.asarray(self.value(e.cond)).reshape(self.n, -1).astype(bool)
         if isinstance(t, Numeric) and cv.shape[1] > 1 and t.size == cv.shape[1]:
             lane_any, lane_none = cv.any(axis=1), ~cv.all(axis=1)
         else:
@@ -377,7 +376,6 @@ class Expressions(Tracking):
             elif a.ndim == 3:
                 m = m.reshape(a.shape)
             return np.where(m, a, b)
-        del ct
         return self.select(cv[:, 0], a, b)
 
     def ev_Comma(self, e: ast.Comma) -> Any:
@@ -448,7 +446,8 @@ class Expressions(Tracking):
         return self.convert(v, st, t)
 
     def ev_InitList(self, e: ast.InitList) -> Any:
-        return self.init_value(e, self.type_of(e))
+        # a parameter's default {..} has no type of its own: it is built as its record's
+        return self.init_value(e, self.target(e))
 
     def ev_StringLit(self, e: ast.StringLit) -> Any:
         return None

@@ -320,7 +320,7 @@ class ExprWriter(WriterBase):
                    f"{self.value(e.else_)})"
         if isinstance(ct, Numeric) and ct.size > 1 and isinstance(t, Numeric) and t.size > 1:
             a, b = self.value(e.then), self.value(e.else_)
-            cond = self.bvec(self.expr(e.cond), ct)
+            cond = self.condition(e.cond)         # bool of the condition's shape
             if ct.size != t.size:
                 cond = f"{paren(cond)}.{'xyzw'[:t.size]}"
             tn = T.glsl_name(t)

@@ -195,11 +195,14 @@ class WriterBase:
         raise EmitError(f"cannot convert '{src}' to '{dst}'")
 
     def truth(self, code: str, conv: Convert) -> str:
-        """``code`` converted to bool as the checker's condition record says (a numeric
-        scalar is spelled as a comparison with zero, what ``bool(x)`` means)."""
+        """``code`` converted to bool as the checker's condition record says: a numeric
+        scalar or vector of the record's shape is spelled as a comparison with zero (what
+        ``bool(x)`` / ``bvec(v)`` mean), anything else (a vector used as one bool: its first
+        component) as the conversion."""
         src, dst = conv.src, conv.dst
-        if isinstance(src, Numeric) and src.size == 1 and src.base != "bool" and dst == T.BOOL:
-            return f"({code} != {self.zero(Numeric(src.base))})"
+        if isinstance(src, Numeric) and isinstance(dst, Numeric) and dst.base == "bool" \
+                and src.base != "bool" and not T.glsl_is_mat(src) and src.size == dst.size:
+            return self.bvec(code, src)
         return self.convert(code, src, dst)
 
     def bvec(self, code: str, t: Numeric) -> str:

@@ -187,6 +187,8 @@ class DeclChecker(StmtChecker):
             if ps_.decl.default is not None:
                 self.expr(ps_.decl.default)
                 self.convert_at(ps_.decl.default, ps_.type, "default")
+                if isinstance(ps_.decl.default, ast.InitList):   # = {1, 2, 3, 4}
+                    self.init_list_conversions(ps_.decl.default, ps_.type)
         self.block(f.body, new_scope=False)
         if not isinstance(ret, (T.VoidType, ErrorType)) and not self.returns(f.body):
             self.d.error("E0409", f"'{f.name}': not all control paths return a value",

@@ -203,12 +203,36 @@ def test_writer_and_interpreter_apply_the_same_cast_and_constructor_records(u):
            "return float4(k.x + k.y, b.x + 2 * b.y, t.x - t.y, 0) + y;", u)
 
 
+def test_a_parameter_default_initializer_list_is_recorded_per_component():
+    src = "float4 f(float4 b = {1, 2.5, true, 4}) { return b; }\n"
+    comp = api.front_end(src, path="t.fx")
+    cm = comp.checked
+    from fxc.front import ast
+    p = next(n for n in ast.walk(cm.module) if isinstance(n, ast.Param))
+    assert [(str(c.src), str(c.dst)) for c in cm.init_lists[id(p.default)]] == [
+        ("int", "float"), ("float", "float"), ("bool", "float"), ("int", "float")]
+
+
 @pytest.mark.parametrize("u", [(2.75, -1.5, 0.0, 3.0), (-0.5, 7.25, 1.0, -2.0)])
 def test_writer_and_interpreter_apply_the_same_initializer_list_records(u):
     # {u.xyz, {u.w}} into (int2, float, bool): 2.75 -> 2, -1.5 -> -1, 0.0, 3.0 -> true
     _agree("S s = {u.xyz, {u.w}}; int k[3] = {u.x, u.y, 7}; float2x2 m = {k[0], u.y, true, k[1]};"
            "return float4(s.a.x * 10 + s.a.y, s.b + s.c, m._11 + m._12 * 3, m._21 - m._22 + k[2]);",
            u, pre="struct S { int2 a; float b; bool c; };")
+
+
+def test_writer_and_interpreter_apply_a_default_initializer_list():
+    # the default's components convert to float4 (int, bool -> float) in both readers
+    _agree("return f() + f(u);", (0.5, -1.0, 2.0, 0.25),
+           pre="float4 f(float4 b = {1, 2.5, true, 4}) { return b * 2; }")
+
+
+@pytest.mark.parametrize("u", [(0.0, 1.0, 3.0, -2.0), (-0.5, 0.0, 0.25, 4.0)])
+def test_writer_and_interpreter_apply_the_same_vector_select_condition(u):
+    # a float2 condition of ?: over float2/int2 operands: bool2 of it (the record), per
+    # component; the int branch goes through the writer's fxc_select helper
+    _agree("float2 c = u.xy; float2 r = c ? u.zw : u.wz; int2 k = c ? int2(1, 2) : int2(3, 4);"
+           "return float4(r, k);", u)
 
 
 # --- no conversion logic of the moved kinds left in the readers ---------------------------

@@ -65,6 +65,8 @@ def test_a_compile_imports_no_numpy_runtime_or_terminal_library(tmp_path, env, t
 
 # Not needed once the parser's table is in the cache folder (fxc/front/lalr.py): lark (and
 # what it imports), importlib.resources (the grammar is read as a plain file).
+MAX_MODULES_COMPILE = 230     # a glsl330 compile with the parser table cached
+MAX_MODULES_HIT = 125         # a cache hit (114 at the last measurement)
 NOT_WITH_A_TABLE = {"lark", "importlib.resources", "pickle", "logging", "fxc.front.lexer_lark"}
 
 
@@ -77,6 +79,9 @@ def test_a_compile_with_the_parser_table_cached_imports_no_lark(tmp_path, env):
     again = _modules(args, env)
     assert "fxc.front.lalr" in again and "fxc.sema.check" in again
     assert _loaded(again, NOT_WITH_A_TABLE) == []
+    # The whole count (216 modules at the last measurement, 264 with lark; `python -c pass`
+    # has ~30): a new eager import on this path shows up here by number.
+    assert len(again) <= MAX_MODULES_COMPILE, len(again)
     # a syntax error is reported from the table too
     bad = tmp_path / "bad.fx"
     bad.write_text("float4 x = ;\n")
@@ -95,6 +100,7 @@ def test_a_cache_hit_answers_without_the_compiler(tmp_path, env):
     hit = _modules(args, env)
     assert "fxc.cache" in hit and "fxc.build.direct" in hit             # the key was made
     assert _loaded(hit, NOT_ON_A_HIT) == []
+    assert len(hit) <= MAX_MODULES_HIT, len(hit)
     assert (tmp_path / "o" / "manifest.json").is_file()
 
 

@@ -25,8 +25,8 @@ LAYERS: dict[str, set[str]] = {
     "fxc.front": {"fxc.source", "fxc.diagnostics", "fxc.limits", "fxc.lazy"},
     "fxc.sema": {"fxc.source", "fxc.diagnostics", "fxc.limits", "fxc.lazy", "fxc.front"},
     "fxc.effect": CONTRACTS | {"fxc.front", "fxc.sema"},
-    "fxc.ir": CONTRACTS | {"fxc.front", "fxc.sema", "fxc.effect", "fxc.back"},
-    "fxc.back": CONTRACTS | {"fxc.sema", "fxc.front.ast"},
+    "fxc.ir": CONTRACTS | {"fxc.front", "fxc.sema", "fxc.effect"},
+    "fxc.back": CONTRACTS | {"fxc.sema", "fxc.front.ast", "fxc.ir"},
     "fxc.runtime": CONTRACTS | {"fxc.api"},
 }
 FRONT_END = {"fxc.front.preprocess", "fxc.front.parse", "fxc.front.typenames", "fxc.front.lexer",
@@ -125,7 +125,7 @@ def allowed(mod: str, target: str) -> bool:
 
 def test_the_graph_sees_in_function_imports():
     g = graph()
-    assert "fxc.ir.lower" in g["fxc.api"], "api imports lowering inside a function"
+    assert "fxc.back.glsl_program" in g["fxc.api"], "api imports the back end inside a function"
     assert len(g) > 40
 
 
@@ -147,3 +147,94 @@ def test_back_ends_do_not_import_the_front_end():
 
 def test_a_cycle_is_found():
     assert cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+
+
+# --------------------------------------------------------------------------------------------
+# The stage IR holds no target names (issue 8): fxc/ir keeps source identities (symbols, HLSL
+# names, semantics, roles); the GLSL back end's namer spells them.
+
+NAMING_SOURCE = """
+struct input { float4 c : COLOR0; };
+float4 a_tint;
+float4 level;
+sampler2D s[2];
+Texture2D tex;
+SamplerState smp;
+
+float4 fract(float4 x) { return x * 2; }
+float f(float x) { return x; }
+float f(float2 x) { return x.x; }
+float counter() { static float n = 0; n += 1; return n; }
+float4 global_level() { return level; }
+
+float4 vs(float4 p : POSITION0) : POSITION0 { return p; }
+float4 ps(input i, uniform float4 level) : COLOR0
+{
+    a_tint += 1;
+    return fract(i.c) * a_tint * f(1.0) * f(float2(2, 3)) * counter() * level
+        * global_level() + tex2D(s[1], float2(0, 0));
+}
+float4 ps4(float4 c : COLOR0) : SV_Target { return tex.Sample(smp, c.xy); }
+technique T { pass P { VertexShader = compile vs_3_0 vs(); PixelShader = compile ps_3_0 ps(); } }
+technique T4 { pass P { VertexShader = compile vs_4_0 vs(); PixelShader = compile ps_4_0 ps4(); } }
+"""
+
+
+def _ir_strings(obj: object, out: set[str], seen: set[int]) -> None:
+    """Every string held by the IR's own records (fxc.ir.stage dataclasses and the containers
+    in them); the checker's symbols, types, constants and the AST they point at are source."""
+    import dataclasses
+    if isinstance(obj, str):
+        out.add(obj)
+        return
+    if id(obj) in seen:
+        return
+    seen.add(id(obj))
+    if isinstance(obj, dict):
+        for k, v in obj.items():
+            _ir_strings(k, out, seen)
+            _ir_strings(v, out, seen)
+    elif isinstance(obj, (list, tuple, set, frozenset)):
+        for v in obj:
+            _ir_strings(v, out, seen)
+    elif dataclasses.is_dataclass(obj) and type(obj).__module__ == "fxc.ir.stage":
+        for f in dataclasses.fields(obj):
+            _ir_strings(getattr(obj, f.name), out, seen)
+
+
+def test_the_stage_ir_holds_no_target_names():
+    import re
+    from fxc import api
+    from fxc.back import glsl_namer as N
+    from fxc.diagnostics import Diagnostics
+    from fxc.ir.lower import lower_pass_stages
+    comp = api.load(NAMING_SOURCE)._compilation
+    source_words = set(re.findall(r"[A-Za-z_]\w*", NAMING_SOURCE))
+    spelled: set[str] = set()
+    held: set[str] = set()
+    for tech in ("T", "T4"):
+        for ir in lower_pass_stages(comp, tech, "P", Diagnostics()).stages:
+            _ir_strings(ir, held, set())
+            for separate in (False, True):          # GLSL 330 / ES 300, and GLSL 450
+                names = N.name_stage(ir, separate)
+                spelled |= {*names.symbols.values(), *names.specs.values(),
+                            *names.written.values(), *names.elements.values()}
+            spelled |= {N.struct_name(st.name) for st in ir.structs}
+            spelled |= {N.sampler_name(b) for b in ir.samplers}
+            spelled |= {N.io_name(v, 330) for v in ir.inputs + ir.outputs}
+    target_only = spelled - source_words
+    # the namer respells every kind of name this source has (so the check below can fail)
+    assert {"fract_fx", "f_o0", "f_o1", "counter_n_s", "fxc_w_a_tint_fx", "a_tint_fx",
+            "input_fx", "level_p", "s_1", "tex_smp", "sampler2D(s_1_t, s_1_s)",
+            "v_COLOR0", "o_COLOR0"} <= target_only
+    assert not held & target_only, f"GLSL spellings in the stage IR: {sorted(held & target_only)}"
+    # and what the IR does hold is the source's own names
+    assert {"s[1]", "tex", "smp", "COLOR0"} <= held
+
+
+def test_the_ir_does_not_import_the_back_ends():
+    g = graph()
+    bad = {m: sorted(t for t in ts if t.startswith("fxc.back"))
+           for m, ts in g.items() if m.startswith("fxc.ir") and
+           any(t.startswith("fxc.back") for t in ts)}
+    assert not bad, bad

@@ -1,8 +1,10 @@
 """The GLSL writer: one lowered stage (``fxc.ir.lower.StageIR``) -> GLSL source text.
 
-Input:  a ``StageIR`` (what the entry point reaches: functions and globals already named,
-        interface variables, samplers and entry arguments by semantics, spelled here by the
-        namer, fxc/back/glsl_namer.py) and the checker's side tables (types, and every
+Input:  a ``StageIR`` (what the entry point reaches: functions, globals, interface
+        variables, samplers and entry arguments by their source identity), its names (the
+        namer's ``StageNames``, fxc/back/glsl_namer.py: the writer chooses no identifier of
+        its own beyond its fixed ``fxc_`` helpers and temporaries), the program's uniform
+        block members (GLSL 450) and the checker's side tables (types, and every
         implicit conversion: ``cm.implicit``/``cm.op_types``); ``GlslOptions`` pick the dialect.
 Output: ``(code, line_map)``: the GLSL text and, for each emitted line that comes from a
         statement, the (file, line) of the .fx source (``StageSource.line_map``).
@@ -41,12 +43,13 @@ from fxc.back.glsl_names import (const_code, EmitError, ESSL300, float_lit, GLSL
                                  GLSL_RESERVED, GlslOptions, options_for, paren, safe_name,
                                  scalar_lit, split_sampler)
 from fxc.back.glsl_stmt import StmtWriter
+from fxc.back.glsl_types import declaration, type_name  # noqa: F401  (re-exported)
 from fxc.sema import types as T
 from fxc.sema.check import CheckedModule, VarSym
 from fxc.sema.types import ArrayType, Numeric, ObjectType, StructType, Type
 
 if TYPE_CHECKING:
-    from fxc.ir.lower import StageIR
+    from fxc.ir.stage import StageIR
 
 
 # --------------------------------------------------------------------------------------------
@@ -54,8 +57,8 @@ if TYPE_CHECKING:
 
 
 class StageWriter(StmtWriter):
-    """Writes one stage. ``ir`` supplies names (``ir.names`` for VarSyms and FuncSyms,
-    ``ir.struct_names``) and the interface; this class knows GLSL."""
+    """Writes one stage. ``ir`` supplies what to write, ``names`` (the namer's) how each
+    function, global and sampler is spelled; this class knows GLSL."""
 
 
 # --------------------------------------------------------------------------------------------
@@ -100,7 +103,7 @@ def _widen(w: StageWriter, code: str, src: Numeric, dst: Type) -> str:
 def _access(ir: "StageIR", path: tuple[Any, ...], i_names: dict[Any, str]) -> str:
     code = i_names[path[0]]
     for p in path[1:]:
-        code += f"[{p}]" if isinstance(p, int) else f".{safe_name(p)}"
+        code += f"[{p}]" if isinstance(p, int) else f".{N.field_name(p)}"
     return code
 
 
@@ -124,12 +127,12 @@ def _write_main(w: StageWriter, ir: "StageIR") -> None:
             w.line(f"{name} = {'ivec4' if flat else 'vec4'}(texelFetch({tex}, "
                    "ivec2(gl_FragCoord.xy), 0));")
     for s in ir.uniforms:
-        if id(s) in ir.written:     # the per-invocation copy of a parameter the shader writes
-            w.line(f"{ir.written[id(s)]} = {ir.names[id(s)]};")
+        if id(s) in w.names.written:     # the per-invocation copy of a parameter the shader writes
+            w.line(f"{w.names.written[id(s)]} = {w.names.uniform(s)};")
     for s in ir.statics:
         init = getattr(s.decl, "init", None)
         if init is not None and _static_literal(s) is None:
-            w.line(f"{ir.names[id(s)]} = {w.value(init)};", s.decl.span)
+            w.line(f"{w.names.symbols[id(s)]} = {w.value(init)};", s.decl.span)
     names: dict[Any, str] = {}
     call: list[str] = []
     for i, arg in enumerate(ir.args):
@@ -160,7 +163,7 @@ def _write_main(w: StageWriter, ir: "StageIR") -> None:
             n = int(decl[3:]) if decl.startswith("vec") else 1
             src_code, src_t = N.io_name(v, w.o.version), (T.vec("float", n) if n > 1 else T.FLOAT)
         w.line(f"{_access(ir, v.path, names)} = {_widen(w, src_code, src_t, v.type)};")
-    entry = ir.names[id(ir.entry)]
+    entry = w.names.symbols[id(ir.entry)]
     if isinstance(ir.entry.ret, T.VoidType):
         w.line(f"{entry}({', '.join(call)});")
     else:
@@ -197,9 +200,9 @@ def _arg_code(w: StageWriter, ir: "StageIR", arg: Any) -> str:
     """A bound entry argument: the uniform, the global a compile argument names (converted
     to the parameter's type), or the folded constant."""
     if arg.kind == "uniform":
-        return ir.names[id(arg.param)]
+        return w.names.uniform(arg.param)
     if arg.source is not None:
-        code = ir.names[id(arg.source)]
+        code = w.names.symbols[id(arg.source)]
         if isinstance(arg.param.type, ObjectType) or arg.conv is None:
             return code
         return w.convert(code, arg.conv.src, arg.conv.dst)    # the checker's 'compile' record
@@ -215,10 +218,13 @@ def _with_block_structs(structs: list[StructType], types: list[Type],
     return [st for n, st in cm.structs.items() if n in want]
 
 
-def write_stage(ir: "StageIR", cm: CheckedModule, options: GlslOptions,
-                source_map: Any = None) -> tuple[str, dict[int, tuple[str, int]]]:
-    """GLSL source for one lowered stage, and its line map (1-based output line -> source)."""
-    w = StageWriter(ir, cm, options, source_map)
+def write_stage(ir: "StageIR", names: N.StageNames, cm: CheckedModule, options: GlslOptions,
+                source_map: Any = None, block: list[tuple[VarSym, str]] | None = None
+                ) -> tuple[str, dict[int, tuple[str, int]]]:
+    """GLSL source for one lowered stage, and its line map (1-based output line -> source).
+    ``block``: the (uniform, name) members of the program's uniform block, the same for every
+    stage (GLSL 450); None: the stage's own uniforms."""
+    w = StageWriter(ir, names, cm, options, source_map)
     for sp in ir.specs:
         w.function(sp)
     w.spec = None
@@ -230,25 +236,22 @@ def write_stage(ir: "StageIR", cm: CheckedModule, options: GlslOptions,
             head.append(f"{key} : enable")
     head.append(f"// fxc: {ir.entry.name} ({ir.profile}), {ir.stage} stage")
     structs = list(ir.structs)
-    if options.uniform_block and ir.block_members:
-        structs = _with_block_structs(structs, [s.type for s, _ in ir.block_members], cm)
-        for st in structs:
-            ir.struct_names.setdefault(st.name, safe_name(st.name))
+    if options.uniform_block and block:
+        structs = _with_block_structs(structs, [s.type for s, _ in block], cm)
     for st in structs:
-        head.append(f"struct {ir.struct_names[st.name]}")
+        head.append(f"struct {N.struct_name(st.name)}")
         head.append("{")
         kept = F.glsl_fields(st)
         for fld in kept:
-            head.append(f"    {w.decl(fld.type, safe_name(fld.name))};")
+            head.append(f"    {w.decl(fld.type, N.field_name(fld.name))};")
         if not kept:
             head.append("    int fxc_none;")       # objects only: GLSL has no empty struct
         head.append("};")
-    uniforms = [(s, ir.names[id(s)]) for s in ir.uniforms + ir.param_uniforms]
-    ir.block_decls = [w.decl(s.type, n) for s, n in (ir.block_members or uniforms)]
+    uniforms = [(s, w.names.uniform(s)) for s in ir.uniforms + ir.param_uniforms]
     pa = ["vec4 fxc_PixelAdjust"] if ir.stage == "vertex" or options.uniform_block else []
     if options.uniform_block:
         # One block for the program: both stages must declare identical members.
-        both = ir.block_members if ir.block_members is not None else uniforms
+        both = block if block is not None else uniforms
         members = [w.decl(s.type, n) for s, n in both] + pa
         if members:
             head.append("layout(std140, binding = 0) uniform fxc_Globals")
@@ -271,9 +274,10 @@ def write_stage(ir: "StageIR", cm: CheckedModule, options: GlslOptions,
         if options.separate_samplers:
             tt = {"1D": "texture1D", "2D": "texture2D", "3D": "texture3D",
                   "CUBE": "textureCube"}[b.kind]
-            head.append(f"layout(binding = {1 + 2 * b.unit}) uniform {tt} {bn}_t;")
+            tn, sn = N.separate_halves(bn)
+            head.append(f"layout(binding = {1 + 2 * b.unit}) uniform {tt} {tn};")
             head.append(f"layout(binding = {2 + 2 * b.unit}) uniform "
-                        f"{'samplerShadow' if b.shadow else 'sampler'} {bn}_s;")
+                        f"{'samplerShadow' if b.shadow else 'sampler'} {sn};")
         elif options.version >= 420:
             head.append(f"layout(binding = {b.unit}) uniform {stype} {bn};")
         else:
@@ -302,10 +306,10 @@ def write_stage(ir: "StageIR", cm: CheckedModule, options: GlslOptions,
         else:
             head.append(f"layout(location = {v.location}) out {decl} {name};")
     for s in ir.uniforms:
-        if id(s) in ir.written:
-            head.append(f"{w.decl(s.type, ir.written[id(s)])};")
+        if id(s) in w.names.written:
+            head.append(f"{w.decl(s.type, w.names.written[id(s)])};")
     for s in ir.statics:
-        n = ir.names[id(s)]
+        n = w.names.symbols[id(s)]
         lit = _static_literal(s)
         if lit is not None:
             head.append(f"{'const ' if s.const else ''}{w.decl(s.type, n)} = {lit};")

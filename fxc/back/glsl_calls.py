@@ -55,7 +55,8 @@ class CallWriter(ExprWriter):
                 if d is None:
                     raise EmitError(f"missing argument '{p.name}'", e.span)
                 args.append(self.value(d))
-            name = callee.name if callee is not None else self.ir.names[id(target)]
+            name = self.names.specs[id(callee)] if callee is not None else \
+                self.names.symbols[id(target)]
             if mismatched:
                 name = self.out_wrapper(name, target, bound, mismatched, len(args))
             return f"{name}({', '.join(args)})"

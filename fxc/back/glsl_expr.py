@@ -20,8 +20,9 @@ from typing import Any
 from fxc.back import glsl_flatten as F
 from fxc.back import glsl_lvalue as L
 from fxc.back import glsl_matrix as M
+from fxc.back import glsl_namer as N
 from fxc.back import intdiv
-from fxc.back.glsl_names import (_flat_array, const_code, EmitError, float_lit, paren, safe_name,
+from fxc.back.glsl_names import (_flat_array, const_code, EmitError, float_lit, paren,
                                  scalar_lit)
 from fxc.back.glsl_types import WriterBase
 from fxc.front import ast
@@ -158,7 +159,7 @@ class ExprWriter(WriterBase):
 
     def var_name(self, sym: VarSym, e: Any = None) -> str:
         sym = self.binding.get(id(sym), sym)     # an object copy: the global it holds
-        n = self.ir.written.get(id(sym)) or self.ir.names.get(id(sym))
+        n = self.names.var(sym)
         if n is not None:
             return n
         if sym.kind in ("global", "static"):
@@ -166,7 +167,7 @@ class ExprWriter(WriterBase):
                 raise EmitError(f"arrays of samplers or textures ('{sym.name}') are not "
                                 "supported", getattr(e, "span", None))
             raise EmitError(f"'{sym.name}' is not available in this stage", getattr(e, "span", None))
-        return self.local_names.setdefault(id(sym), safe_name(sym.name))
+        return self.local_names.setdefault(id(sym), N.local_name(sym.name))
 
     def x_Unary(self, e: ast.Unary) -> str:
         t = self.ty(e)
@@ -412,7 +413,7 @@ class ExprWriter(WriterBase):
             return TM.lower_length(ot, self.combined_sampler(e.object, None, False))
         obj = self.expr(e.object)
         if isinstance(ot, StructType):
-            return f"{paren(obj)}.{safe_name(e.name)}"
+            return f"{paren(obj)}.{N.field_name(e.name)}"
         if isinstance(ot, Numeric):
             if ot.is_matrix:
                 comps = parse_matrix_swizzle(e.name, ot.rows, ot.cols) or ()
@@ -435,7 +436,7 @@ class ExprWriter(WriterBase):
         if isinstance(ot, ArrayType) and isinstance(ot.elem, ObjectType):
             # An element of a global sampler array is a GLSL sampler of its own (the builder
             # resolved the element: fxc.ir.objects.element).
-            name = self.ir.elements.get(self.ir.element_at.get(id(e), ""))
+            name = self.names.elements.get(self.ir.element_at.get(id(e), ""))
             if name is None:
                 raise EmitError(f"'{ot}': an element of a sampler or texture array needs a "
                                 "constant index here", e.span)

@@ -21,7 +21,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Iterator
 
 from fxc.back import glsl_matrix as M
-from fxc.back.glsl_names import safe_name
+from fxc.back import glsl_namer as N
 from fxc.sema import types as T
 from fxc.sema.types import ArrayType, Numeric, ObjectType, StructField, StructType, Type
 
@@ -95,7 +95,7 @@ def leaves(w: "WriterBase", code: str, t: Type) -> list[tuple[str, Numeric]]:
     if isinstance(t, StructType):
         out = []
         for f in t.fields:
-            out += leaves(w, f"{code}.{safe_name(f.name)}", f.type)
+            out += leaves(w, f"{code}.{N.field_name(f.name)}", f.type)
         return out
     if isinstance(t, ObjectType):
         return [("", OBJECT)]

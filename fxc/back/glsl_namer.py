@@ -1,28 +1,42 @@
-"""The GLSL namer: the spelling in GLSL of the stage IR's interface records (fxc/ir/stage.py).
+"""The GLSL namer: every GLSL identifier the writer uses for what the stage IR holds by its
+source identity (fxc/ir/stage.py has no target names).
 
-Input:  the IR's semantic records, read by attribute (``fxc.back`` does not import ``fxc.ir``):
-        an interface variable (``semantic``, ``kind``, ``builtin``, ``type``, ``flat``), a
+Input:  a ``StageIR`` (``name_stage``: its functions, function copies, globals, static
+        locals, written parameters, unbound uniform parameters and samplers, held as the
+        checker's symbols and HLSL names), or one of its records, read by attribute: an
+        interface variable (``semantic``, ``kind``, ``builtin``, ``type``, ``flat``), a
         sampler binding (``sampler``, ``texture``, ``pair``, ``kind``, ``shadow``), and the
         GLSL version.
-Output: ``io_name`` (the variable's GLSL l/rvalue), ``io_decl_type`` (the GLSL type to
+Output: ``name_stage`` -> ``StageNames`` (the identifier of each function, copy, global and
+        written copy; a sampler's is the expression that samples it), ``struct_name``,
+        ``field_name``, ``local_name``; ``io_name`` (the variable's GLSL l/rvalue), ``io_decl_type`` (the GLSL type to
         declare, None for built-ins), ``builtin_type`` (the HLSL type a built-in reads as),
         ``sampler_name`` (the sampler uniform; an element ``s[i]`` of a sampler array is
         ``s_i``), ``sampler_use`` (the expression that samples
         it: the uniform, or Vulkan GLSL's ``sampler2D(t, s)`` built at the point of use),
         ``sampler_type``, ``probe_texture`` (the accuracy probe's texture of a varying).
 Invariants: the naming conventions of fxc/program.py, which the runtime and the reflection
-        (``Program.attributes``/``outputs``/``samplers``) rely on: attributes ``a_<SEM>``,
+        (``Program.attributes``/``outputs``/``samplers``/``uniforms``, written by
+        fxc/back/glsl_program.py from these names) rely on: attributes ``a_<SEM>``,
         varyings ``v_<SEM>`` (always ``vec4``, ``ivec4`` flat for ints), colour outputs
         ``o_<SEM>`` (``vec4``), sampler uniforms named after the effect sampler, an SM4
-        (texture, sampler state) pair ``<texture>_<sampler>``; every name is ``safe_name``'d.
+        (texture, sampler state) pair ``<texture>_<sampler>``, separate halves ``<name>_t`` /
+        ``<name>_s`` (``separate_halves``); overloads ``f_o0``, ``f_o1`` (HLSL types GLSL
+        spells alike would make them redefinitions), function copies ``f_s1``, static locals
+        ``<function>_<name>_s``, written parameters ``fxc_w_<name>``; every name is
+        ``safe_name``'d and a name is a pure function of the IR (the same IR, the same text).
 """
 from __future__ import annotations
 
-from typing import Any
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 from fxc.back.glsl_names import safe_name
 from fxc.sema import types as T
 from fxc.sema.types import Numeric
+
+if TYPE_CHECKING:
+    from fxc.ir.stage import StageIR
 
 # Built-in interface values: IR name -> GLSL (D3D's SV_Position.w is the clip w, GL's
 # gl_FragCoord.w is 1/w; VPOS is the pixel's corner, gl_FragCoord its centre).
@@ -101,4 +115,93 @@ def sampler_use(b: Any, separate: bool) -> str:
     name = sampler_name(b)
     if not separate:
         return name
-    return f"{sampler_type(b.kind, b.shadow)}({name}_t, {name}_s)"
+    tex, smp = separate_halves(name)
+    return f"{sampler_type(b.kind, b.shadow)}({tex}, {smp})"
+
+
+def separate_halves(name: str) -> tuple[str, str]:
+    """The texture and sampler uniforms a sampler named ``name`` is split into (Vulkan GLSL,
+    ``separate_samplers``)."""
+    return f"{name}_t", f"{name}_s"
+
+
+def struct_name(name: str) -> str:
+    return safe_name(name)
+
+
+def field_name(name: str) -> str:
+    """A struct member (GL introspection lists uniform struct members as ``u.<field>``)."""
+    return safe_name(name)
+
+
+def local_name(name: str) -> str:
+    """A local variable or parameter."""
+    return safe_name(name)
+
+
+@dataclass(slots=True)
+class StageNames:
+    """The GLSL identifiers of one stage's functions, copies and globals."""
+    symbols: dict[int, str] = field(default_factory=dict)   # id(FuncSym | VarSym) -> name
+    specs: dict[int, str] = field(default_factory=dict)     # id(Spec) -> its function's copy
+    written: dict[int, str] = field(default_factory=dict)   # id(uniform) -> per-invocation copy
+    elements: dict[str, str] = field(default_factory=dict)  # 's[1]' -> its sampler's use
+
+    def var(self, sym: Any) -> str | None:
+        """What code reads for ``sym`` (a written parameter: its copy); None for a local."""
+        return self.written.get(id(sym)) or self.symbols.get(id(sym))
+
+    def uniform(self, sym: Any) -> str:
+        """The declared uniform of a global or an unbound uniform entry parameter."""
+        return self.symbols[id(sym)]
+
+
+def name_stage(ir: "StageIR", separate: bool) -> StageNames:
+    """The names of everything ``ir`` declares; ``separate``: samplers are built from
+    texture and sampler halves at each use (``sampler_use``). A name that another one of the
+    stage already has gets a suffix (``_`` for a written copy, ``_p`` for an entry parameter:
+    d3dcompiler calls those ``$name``, and a global of the same name keeps its own)."""
+    out = StageNames()
+    names = out.symbols
+    count: dict[str, int] = {}
+    for f in ir.functions:
+        count[f.name] = count.get(f.name, 0) + 1
+    seen: dict[str, int] = {}
+    for f in ir.functions:
+        name = safe_name(f.name)
+        if count[f.name] > 1:
+            k = seen.get(f.name, 0)
+            seen[f.name] = k + 1
+            name = f"{name}_o{k}"
+        names[id(f)] = name
+    per: dict[int, int] = {}
+    for sp in ir.specs:
+        k = per.get(id(sp.func), 0)
+        per[id(sp.func)] = k + 1
+        base = names[id(sp.func)]
+        out.specs[id(sp)] = base if k == 0 else f"{base}_s{k}"
+    for s in ir.statics:
+        owner = ir.static_owner.get(id(s))
+        names[id(s)] = safe_name(f"{owner.name}_{s.name}_s" if owner is not None else s.name)
+    for g in ir.uniforms:
+        names[id(g)] = safe_name(g.name)
+    taken = set(names.values())
+    for g in ir.written:
+        name = safe_name(f"fxc_w_{g.name}")
+        while name in taken:
+            name += "_"
+        taken.add(name)
+        out.written[id(g)] = name
+    for b in ir.samplers:
+        if b.symbol is None:
+            continue
+        names[id(b.symbol)] = sampler_use(b, separate)
+        if b.element:
+            out.elements[b.sampler] = names[id(b.symbol)]
+    for p in ir.param_uniforms:
+        name = safe_name(p.name)
+        taken = set(names.values())
+        while name in taken:
+            name += "_p"
+        names[id(p)] = name
+    return out

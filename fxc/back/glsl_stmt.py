@@ -12,7 +12,8 @@ from typing import Any
 
 from fxc.back import glsl_lvalue as L
 from fxc.back import glsl_matrix as M
-from fxc.back.glsl_names import const_code, EmitError, paren, safe_name
+from fxc.back import glsl_namer as N
+from fxc.back.glsl_names import const_code, EmitError, paren
 from fxc.back.glsl_calls import CallWriter
 from fxc.front import ast
 from fxc.sema import types as T
@@ -55,7 +56,7 @@ class StmtWriter(CallWriter):
     def s_DeclStmt(self, s: ast.DeclStmt) -> None:
         for v in s.vars:
             sym = self.cm.var_syms.get(id(v))
-            if sym is not None and "static" in v.storage and id(sym) in self.ir.names:
+            if sym is not None and "static" in v.storage and id(sym) in self.names.symbols:
                 continue                      # a static local: declared as a global
             if sym is not None and isinstance(sym.type, ObjectType):
                 continue                      # an object copy: its uses name the global
@@ -63,7 +64,7 @@ class StmtWriter(CallWriter):
 
     def local_decl(self, v: ast.Variable) -> str:
         sym = self.cm.var_syms[id(v)]
-        name = self.local_names.setdefault(id(sym), safe_name(sym.name))
+        name = self.local_names.setdefault(id(sym), N.local_name(sym.name))
         d = self.decl(sym.type, name)
         if sym.const and sym.value is not None and isinstance(sym.type, (Numeric, ArrayType)):
             try:
@@ -178,7 +179,7 @@ class StmtWriter(CallWriter):
             if id(p) in spec.binding:
                 continue
             q = "inout " if "inout" in p.qualifiers else ("out " if "out" in p.qualifiers else "")
-            name = self.local_names.setdefault(id(p), safe_name(p.name))
+            name = self.local_names.setdefault(id(p), N.local_name(p.name))
             if isinstance(p.type, ObjectType) and p.type.is_sampler:
                 t = self.param_sampler_type(p)
                 if self.o.separate_samplers:
@@ -191,7 +192,7 @@ class StmtWriter(CallWriter):
                     params.append(f"{t} {name}")
                 continue
             params.append(q + self.decl(p.type, name))
-        header = f"{self.tname(f.ret)} {spec.name}({', '.join(params)})"
+        header = f"{self.tname(f.ret)} {self.names.specs[id(spec)]}({', '.join(params)})"
         self.prototypes.append(header + ";")
         self.line(header, f.decl.span)
         assert f.decl.body is not None

@@ -1,9 +1,11 @@
 """The GLSL writer's state and its type layer: GLSL type names and declarations, and every
 implicit HLSL conversion written out explicitly (fxc/back/glsl.py).
 
-Input:  a ``StageIR`` (names), the checker's side tables, ``GlslOptions``.
+Input:  a ``StageIR``, its names (``glsl_namer.StageNames``), the checker's side tables,
+        ``GlslOptions``.
 Output: ``WriterBase``: the per-stage state (body lines, helpers, temporaries, local names) and
-        ``tname``/``decl``/``convert``/``truth``/``bvec``/``zero``.
+        ``tname``/``decl``/``convert``/``truth``/``bvec``/``zero``; ``type_name`` /
+        ``declaration``, the same spellings without a writer.
 Invariants: a conversion returns code of exactly the destination type (``float3 x = 0`` ->
 ``vec3(0)``, truncation -> swizzle/constructor, int <-> float, bool contexts); helpers are
 registered once per key (``helper``).
@@ -15,23 +17,51 @@ from typing import TYPE_CHECKING, Any
 from fxc.back import glsl_flatten as F, glsl_matrix as M
 from fxc.back import glsl_namer as N
 from fxc.front import ast
-from fxc.back.glsl_names import _flat_array, EmitError, GlslOptions, paren, safe_name, scalar_lit
+from fxc.back.glsl_names import _flat_array, EmitError, GlslOptions, paren, scalar_lit
 from fxc.sema import types as T
 from fxc.sema.check import CheckedModule
 from fxc.sema.symbols import Convert
 from fxc.sema.types import ArrayType, ErrorType, Numeric, ObjectType, StructType, Type
 
 if TYPE_CHECKING:
-    from fxc.ir.lower import StageIR
+    from fxc.ir.stage import StageIR
+
+
+def type_name(t: Type) -> str:
+    """The GLSL spelling of an HLSL type (arrays of arrays flat: ``float[6]``)."""
+    if isinstance(t, Numeric):
+        return T.glsl_name(t)
+    if isinstance(t, StructType):
+        return N.struct_name(t.name)
+    if isinstance(t, T.VoidType):
+        return "void"
+    if isinstance(t, ArrayType):
+        leaf, n = _flat_array(t)
+        return f"{type_name(leaf)}[{n}]"
+    if isinstance(t, ObjectType) and t.is_sampler:
+        kind = t.kind or "2D"
+        return {"1D": "sampler1D", "2D": "sampler2D", "3D": "sampler3D",
+                "CUBE": "samplerCube"}[kind]
+    raise EmitError(f"type '{t}' cannot be used here in GLSL")
+
+
+def declaration(t: Type, name: str) -> str:
+    """``vec4 name`` / ``float name[4]``."""
+    if isinstance(t, ArrayType):
+        # Arrays of arrays need GLSL 4.30: they are stored flat, row by row.
+        leaf, n = _flat_array(t)
+        return f"{type_name(leaf)} {name}[{n}]"
+    return f"{type_name(t)} {name}"
 
 
 class WriterBase:
     """State of one stage being written and its types/conversions; the expression,
     call and statement layers build on it (glsl_expr, glsl_calls, glsl_stmt)."""
 
-    def __init__(self, ir: "StageIR", cm: CheckedModule, options: GlslOptions,
-                 source_map: Any = None):
+    def __init__(self, ir: "StageIR", names: N.StageNames, cm: CheckedModule,
+                 options: GlslOptions, source_map: Any = None):
         self.ir = ir
+        self.names = names
         self.cm = cm
         self.o = options
         self.sm = source_map
@@ -59,28 +89,11 @@ class WriterBase:
 
     # --- types ----------------------------------------------------------------------------
     def tname(self, t: Type) -> str:
-        if isinstance(t, Numeric):
-            return T.glsl_name(t)
-        if isinstance(t, StructType):
-            return self.ir.struct_names.get(t.name, safe_name(t.name))
-        if isinstance(t, T.VoidType):
-            return "void"
-        if isinstance(t, ArrayType):
-            leaf, n = _flat_array(t)
-            return f"{self.tname(leaf)}[{n}]"
-        if isinstance(t, ObjectType) and t.is_sampler:
-            kind = t.kind or "2D"
-            return {"1D": "sampler1D", "2D": "sampler2D", "3D": "sampler3D",
-                    "CUBE": "samplerCube"}[kind]
-        raise EmitError(f"type '{t}' cannot be used here in GLSL")
+        return type_name(t)
 
     def decl(self, t: Type, name: str) -> str:
         """``vec4 name`` / ``float name[4]``."""
-        if isinstance(t, ArrayType):
-            # Arrays of arrays need GLSL 4.30: they are stored flat, row by row.
-            leaf, n = _flat_array(t)
-            return f"{self.tname(leaf)} {name}[{n}]"
-        return f"{self.tname(t)} {name}"
+        return declaration(t, name)
 
     # --- conversions ------------------------------------------------------------------------
     def convert(self, code: str, src: Type, dst: Type) -> str:
@@ -236,7 +249,7 @@ class WriterBase:
         b = self.ir.combined.get((tname, sname, shadow))
         if b is None:
             raise EmitError(f"texture '{tname}' was not collected", tex.span)
-        return N.sampler_use(b, self.ir.separate)
+        return N.sampler_use(b, self.o.separate_samplers)
 
     def _resource(self, e: Any) -> str | None:
         """The global resource an object expression names, as the builder keyed it: a

@@ -49,7 +49,7 @@ def _warm_up(opts: JobOptions) -> None:
     is before fork)."""
     from fxc.back import targets
     from fxc.front import parse
-    from fxc.ir import lower  # noqa: F401
+    from fxc.back import glsl_program  # noqa: F401
     from fxc.sema import check  # noqa: F401
     parse.get_table()
     if targets.GLSL_SOURCE.get(opts.target) == "glsl450":

@@ -14,7 +14,8 @@ Per program, correct for its target:
 - glsl450 / spirv / wgsl / msl: ``uniform_block`` (name, set, binding, size and each member's
   std140 byte ``offset`` and ``size``), ``textures`` and ``samplers`` with separate set/binding
   (Vulkan and WebGPU bind them separately), all read back from the SPIR-V modules
-  (``Program.resources``). naga's MSL declares those resources without explicit Metal indices
+  (``Program.resources``), found by the names the GLSL writer declared (its namer's
+  ``separate_halves``). naga's MSL declares those resources without explicit Metal indices
   (``[[user(fakeN)]]``): the set/binding are the SPIR-V ones and ``note`` says so.
 - ``render_states``: the pass's states as written (canonical D3D names); each sampler carries
   its effect sampler's ``states`` (filters, address modes, ...).
@@ -25,6 +26,7 @@ import os
 from typing import TYPE_CHECKING, Any
 
 from fxc import __version__
+from fxc.back.glsl_namer import separate_halves
 
 if TYPE_CHECKING:
     from fxc.program import Program, ResourceInfo
@@ -98,14 +100,16 @@ def program_entry(program: "Program", effect: Any, files: dict[str, str]) -> dic
         out["textures"] = []
         out["samplers"] = []
         for s in program.samplers:
-            tex = _find(program.resources, f"{s.name}_t", "texture")
-            smp = _find(program.resources, f"{s.name}_s", "sampler")
+            # the halves the writer declared for the sampler (its namer's spelling)
+            tname, sname = separate_halves(s.name)
+            tex = _find(program.resources, tname, "texture")
+            smp = _find(program.resources, sname, "sampler")
             out["textures"].append({
-                "name": f"{s.name}_t", "texture": s.texture, "sampler": s.sampler,
+                "name": tname, "texture": s.texture, "sampler": s.sampler,
                 "dim": tex.dim if tex else s.kind,
                 "set": tex.set if tex else None, "binding": tex.binding if tex else None})
             out["samplers"].append({
-                "name": f"{s.name}_s", "sampler": s.sampler, "texture": s.texture,
+                "name": sname, "sampler": s.sampler, "texture": s.texture,
                 "shadow": s.shadow, "set": smp.set if smp else None,
                 "binding": smp.binding if smp else None,
                 "states": sampler_states.get(s.sampler, {})})

@@ -1,7 +1,7 @@
 """Building one stage: reachability (functions, function copies, structs, globals, samplers).
 
 Input:  the checked module, the entry ``FuncSym``, the profile, the bound ``compile``
-        arguments, the GLSL options, the vertex outputs (pixel stage of a pass), the Effect's
+        arguments, the vertex outputs (pixel stage of a pass), the Effect's
         samplers by name and the ``Limits``.
 Output: ``_StageBuilder(...).build()`` -> a ``StageIR`` holding only what the entry reaches:
         functions (callees first; SM4 texture/sampler parameters bound to globals give one
@@ -9,7 +9,8 @@ Output: ``_StageBuilder(...).build()`` -> a ``StageIR`` holding only what the en
         parameters and sampler bindings; then the interface (``fxc.ir.interface``) and the
         profile checks (``fxc.ir.profile``).
 Invariants: dead-code elimination (nothing unreached is kept); reached order is stable, so
-        the GLSL written from it is the same byte for byte on every run.
+        the GLSL written from it is the same byte for byte on every run; nothing is named for
+        a target here (the back end's namer spells what the IR holds).
 """
 
 from __future__ import annotations
@@ -22,11 +23,9 @@ from fxc.sema.check import CheckedModule, FuncSym, VarSym
 from fxc.sema.methods import MethodSig
 from fxc.diagnostics import Diagnostics
 from fxc.limits import DEFAULT as DEFAULT_LIMITS, Limits
-from fxc.back import glsl as G
 from fxc.sema.types import ArrayType, ObjectType, Type
 from fxc.sema.preshader import DERIVED
 from fxc.ir import objects as O
-from fxc.back import glsl_namer as N
 from fxc.ir.stage import SamplerBinding, Spec, StageIR, _sm, _stage_of
 from fxc.ir.profile import ProfileChecks
 from fxc.ir.interface import InterfaceBuilder
@@ -47,15 +46,14 @@ def _object_elem(t: Type) -> ObjectType | None:
 
 class _StageBuilder(ProfileChecks, InterfaceBuilder):
     def __init__(self, cm: CheckedModule, entry: FuncSym, profile: str, diags: Diagnostics,
-                 bound: list[Any], options: G.GlslOptions, vs_outputs: set[str] | None,
+                 bound: list[Any], vs_outputs: set[str] | None,
                  samplers: dict[str, Any], limits: Limits = DEFAULT_LIMITS):
         self.cm = cm
         self.samplers = samplers          # the Effect's, by name (sampler -> texture)
         self.limits = limits
         self.d = diags
-        self.ir = StageIR(_stage_of(profile), profile, entry, cm, separate=options.separate_samplers)
+        self.ir = StageIR(_stage_of(profile), profile, entry, cm)
         self.bound = bound
-        self.options = options
         self.vs_outputs = vs_outputs
 
     def build(self) -> StageIR:
@@ -122,25 +120,6 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
                     if isinstance(fn, FuncSym):
                         visit(fn, {})
         self.ir.specs = spec_order
-        # Overloads are mangled (f_o0, f_o1): HLSL types that GLSL spells alike (half/float,
-        # float1/float) would otherwise make them redefinitions.
-        count: dict[str, int] = {}
-        for f in order:
-            count[f.name] = count.get(f.name, 0) + 1
-        seen: dict[str, int] = {}
-        for f in order:
-            name = G.safe_name(f.name)
-            if count[f.name] > 1:
-                k = seen.get(f.name, 0)
-                seen[f.name] = k + 1
-                name = f"{name}_o{k}"
-            self.ir.names[id(f)] = name
-        per: dict[int, int] = {}
-        for sp in spec_order:
-            k = per.get(id(sp.func), 0)
-            per[id(sp.func)] = k + 1
-            base = self.ir.names[id(sp.func)]
-            sp.name = base if k == 0 else f"{base}_s{k}"
 
     def _bind_objects(self, call: ast.Call, g: FuncSym,
                       binding: dict[int, VarSym]) -> dict[int, VarSym]:
@@ -182,8 +161,6 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
         for g in self._used_globals():
             add(g.type)
         self.ir.structs = [st for n, st in self.cm.structs.items() if n in wanted]
-        for st in self.ir.structs:
-            self.ir.struct_names[st.name] = G.safe_name(st.name)
 
     def _bound_objects(self) -> list[VarSym]:
         """Globals passed by name as compile arguments to uniform parameters (samplers, and
@@ -222,15 +199,14 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
         return [g for g in self.cm.global_order if id(g) in used]
 
     def collect_globals(self) -> None:
-        # Static locals keep their value between calls: they live as globals
-        # ('<function>_<name>_s'), initialised once.
+        # Static locals keep their value between calls: they live as globals, initialised once.
         for f in self.ir.functions:
             for n in ast.walk(f.decl):
                 if isinstance(n, ast.Variable) and "static" in n.storage:
                     sym = self.cm.var_syms.get(id(n))
                     if sym is not None and not isinstance(sym.type, ObjectType):
                         self.ir.statics.append(sym)
-                        self.ir.names[id(sym)] = G.safe_name(f"{f.name}_{sym.name}_s")
+                        self.ir.static_owner[id(sym)] = f
         for g in self._used_globals():
             if isinstance(g.type, ObjectType) or _object_elem(g.type) is not None:
                 continue
@@ -238,12 +214,11 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
                 self.ir.statics.append(g)
             else:
                 self.ir.uniforms.append(g)
-            self.ir.names[id(g)] = G.safe_name(g.name)
 
     def collect_written(self) -> None:
         """Uniforms this stage writes: each gets a per-invocation copy (``StageIR.written``)."""
         uniforms = {id(g) for g in self.ir.uniforms}
-        taken = set(self.ir.names.values())
+        written: set[int] = set()
         for n in self._nodes():
             targets: list[ast.Expr] = []
             if isinstance(n, ast.Assign):
@@ -262,12 +237,9 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
                 while isinstance(t, (ast.Member, ast.Index)):
                     t = t.object
                 sym = self.cm.refs.get(id(t)) if isinstance(t, ast.Ident) else None
-                if sym is not None and id(sym) in uniforms and id(sym) not in self.ir.written:
-                    name = G.safe_name(f"fxc_w_{sym.name}")
-                    while name in taken:
-                        name += "_"
-                    taken.add(name)
-                    self.ir.written[id(sym)] = name
+                if sym is not None and id(sym) in uniforms and id(sym) not in written:
+                    written.add(id(sym))
+                    self.ir.written.append(sym)
 
     def collect_samplers(self) -> None:
         nodes = self._nodes()
@@ -313,9 +285,9 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
             if isinstance(t, ObjectType) and t.is_sampler:
                 kind = t.kind or kinds.get(id(g), "2D")
                 smp = self.samplers.get(g.name)
-                b = SamplerBinding(g.name, smp.texture if smp is not None else None, kind)
+                b = SamplerBinding(g.name, smp.texture if smp is not None else None, kind,
+                                   symbol=g)
                 self.ir.samplers.append(b)
-                self.ir.names[id(g)] = N.sampler_use(b, self.ir.separate)
         # SM4 texture objects: one combined sampler per (texture, sampler) pair used.
         for sp in self.ir.specs:
             for n in ast.walk(sp.func.decl):
@@ -325,7 +297,7 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
 
     def _sampler_array(self, g: VarSym, elem: ObjectType,
                        used: dict[tuple[int, ...], str]) -> None:
-        """One GLSL sampler per element of sampler array ``g`` that the code indexes, of the
+        """One sampler per element of sampler array ``g`` that the code indexes, of the
         dimension it is sampled with. SM 4 binds one texture type to the whole array: its
         elements may not be sampled with different dimensions (1D and 2D count as one)."""
         kinds = {i: elem.kind or k or "2D" for i, k in used.items()}
@@ -337,10 +309,9 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
         smp = self.samplers.get(g.name)
         for i in sorted(kinds):
             name = O.element_name(g, i)
-            b = SamplerBinding(name, smp.texture if smp is not None else None, kinds[i])
+            b = SamplerBinding(name, smp.texture if smp is not None else None, kinds[i],
+                               symbol=O.element_sym(self.cm, g, i), element=True)
             self.ir.samplers.append(b)
-            self.ir.elements[name] = N.sampler_use(b, self.ir.separate)
-            self.ir.names[id(O.element_sym(self.cm, g, i))] = self.ir.elements[name]
 
     def _combine(self, n: ast.MethodCall | ast.Member, binding: dict[int, VarSym]) -> None:
         sig = self.cm.methods.get(id(n)) if isinstance(n, ast.MethodCall) else _PROPERTY

@@ -1,14 +1,14 @@
 """Interface naming: an entry's signature -> the stage's inputs, outputs and entry arguments.
 
 Input:  a stage being built (``fxc.ir.builder._StageBuilder`` mixes ``InterfaceBuilder`` in):
-        the entry's parameters and return semantics, the bound ``compile`` arguments, the
-        GLSL options and (for a pixel stage of a pass) the semantics the vertex stage writes.
+        the entry's parameters and return semantics, the bound ``compile`` arguments and (for
+        a pixel stage of a pass) the semantics the vertex stage writes.
 Output: ``StageIR.inputs`` / ``outputs`` (``IOVar`` by semantic and kind: attributes,
-        varyings, colour targets, built-ins; fxc/back/glsl_namer.py names them) and
+        varyings, colour targets, built-ins; a back end's namer spells them) and
         ``StageIR.args`` (folded constants, globals passed by name, uniforms, derived
         arguments, in/out parameters); E0504 for a semantic the stage cannot have, E0505 for
         a bad compile argument.
-Invariants: varyings are located by semantic alone; no GLSL text is chosen here.
+Invariants: varyings are located by semantic alone; no target text is chosen here.
 """
 
 from __future__ import annotations
@@ -22,15 +22,15 @@ from fxc.sema.semantics import split_semantic
 from fxc.sema.check import CheckedModule, VarSym
 from fxc.sema.consteval import Const, const_of
 from fxc.diagnostics import Diagnostics
-from fxc.back import glsl as G
-from fxc.sema.types import Numeric, ObjectType, Type
+from fxc.sema.types import ArrayType, Numeric, ObjectType, Type
 from fxc.sema.preshader import DERIVED
 from fxc.ir.stage import EntryArg, IOVar, StageIR, varying_location
 from fxc.ir.passes import _const_array
 
 
-def _glsl_interpolation(mods: tuple[str, ...]) -> str:
-    """HLSL interpolation modifiers -> one GLSL qualifier (D3D decides by the pixel input)."""
+def _interpolation(mods: tuple[str, ...]) -> str:
+    """HLSL interpolation modifiers -> one mode (``IOVar.interpolation``; D3D decides by the
+    pixel input)."""
     low = {m.lower() for m in mods}
     if "nointerpolation" in low:
         return "flat"
@@ -43,6 +43,29 @@ def _glsl_interpolation(mods: tuple[str, ...]) -> str:
     return ""
 
 
+def _literal(c: Const, t: Type) -> bool:
+    """Whether constant ``c`` of type ``t`` is a literal value a shader can be given: numbers
+    of a numeric type or of an array of them (a compile argument is written as one)."""
+    if isinstance(t, ArrayType) and isinstance(t.elem, Numeric):
+        n = t.elem.size
+        return _numbers(c.values[:len(c.values) // n * n], t.elem)
+    return isinstance(t, Numeric) and _numbers(c.values, t)
+
+
+def _numbers(values: Any, t: Numeric) -> bool:
+    for v in values:
+        if t.base != "bool":
+            # ints are written as integers, the rest as float32 (ValueError/TypeError: no number)
+            int(v) if t.base in ("int", "uint") else float(v)
+    return True
+
+
+def _named(ir: StageIR, g: VarSym) -> bool:
+    """Whether a compile argument's global is one the stage holds (a uniform or static it
+    reads, or a sampler it samples); textures and whole object arrays are not."""
+    return any(g is s for s in ir.uniforms + ir.statics) or \
+        any(b.symbol is g and not b.element for b in ir.samplers)
+
 
 class InterfaceBuilder:
     """The interface step of ``_StageBuilder``."""
@@ -50,7 +73,6 @@ class InterfaceBuilder:
     d: Diagnostics
     ir: StageIR
     bound: list[Any]
-    options: G.GlslOptions
     vs_outputs: set[str] | None
 
     # --- interface ------------------------------------------------------------------------
@@ -69,7 +91,7 @@ class InterfaceBuilder:
                         continue
                     if v is None or isinstance(p.type, ObjectType):
                         g = self.cm.globals.get(expr.name) if isinstance(expr, ast.Ident) else None
-                        if g is None or id(g) not in self.ir.names or \
+                        if g is None or not _named(self.ir, g) or \
                                 T.conversion(g.type, p.type) is None:
                             self.d.error("E0505", f"compile argument for '{p.name}' must be a "
                                          f"constant or a global of type {p.type}",
@@ -80,13 +102,9 @@ class InterfaceBuilder:
                         continue
                     self.ir.args.append(EntryArg("const", p, self.const_arg(v, p)))
                 else:
-                    # d3dcompiler calls it '$name'; a global of the same name keeps its own.
-                    name = G.safe_name(p.name)
-                    taken = set(self.ir.names.values())
-                    while name in taken:
-                        name += "_p"
+                    # d3dcompiler calls it '$name'; a global of the same name keeps its own
+                    # (the namer tells them apart).
                     self.ir.param_uniforms.append(p)
-                    self.ir.names[id(p)] = name
                     self.ir.args.append(EntryArg("uniform", p))
                 continue
             if isinstance(p.type, ObjectType):
@@ -114,11 +132,10 @@ class InterfaceBuilder:
             c = v if isinstance(v, Const) else const_of(v, p.type)
             if c is None:
                 c = _const_array(v, p.type)
-            if c is None:
+            if c is None or not _literal(c, p.type):    # (E0505 here, not when written)
                 raise ValueError
-            G.const_code(c, p.type)       # a value GLSL can spell (else E0505 here, not later)
             return c
-        except (ValueError, TypeError, G.EmitError):
+        except (ValueError, TypeError):
             self.d.error("E0505", f"compile argument for '{p.name}' ({p.type}) is not a constant "
                          "of that type", p.decl.span)
             return None
@@ -131,7 +148,7 @@ class InterfaceBuilder:
                              f"{'parameter' if path[0] != 'ret' else 'return value'} "
                              "has no semantic", span)
                 continue
-            self.interp = _glsl_interpolation(slot.interpolation)
+            self.interp = _interpolation(slot.interpolation)
             self.io_one(slot.type, slot.semantic, slot.path, direction, span)
 
     interp: str = ""

@@ -3,7 +3,8 @@
 Input:  the uniforms a stage reads (``VarSym``s, declaration order then unbound uniform entry
         parameters) and its profile; for SM1-3 the highest constant index read of each array.
 Output: ``allocate_registers`` -> id(sym) -> (register set, first, count, component offset);
-        ``_uniform_infos`` -> ``UniformInfo`` rows (structs member by member);
+        ``_regs_sm3`` / ``_pack_sm4`` / ``_field_major``, the layout rules the reflection
+        (fxc/back/glsl_program.py) lists struct members by;
         ``_used_elements`` -> the trimmed array lengths of a ``StageIR``.
 Invariants: SM1-3 (d3dcompiler's order): explicit ``register(cN)``/``(bN)`` first, the rest
         by decreasing register count (declaration order among equals: a ``float4x2`` declared
@@ -23,8 +24,6 @@ from fxc.front import ast
 from fxc.sema import types as T
 from fxc.sema.check import VarSym
 from fxc.sema.consteval import Const
-from fxc.back import glsl as G
-from fxc.program import UniformInfo
 from fxc.sema.types import ArrayType, Numeric, StructType, Type
 from fxc.ir.stage import StageIR, _sm
 
@@ -208,42 +207,3 @@ def _used_elements(ir: StageIR) -> dict[int, int]:
                 if s is not None and id(s) in arrays:
                     dynamic.add(id(s))
     return {k: v for k, v in top.items() if k not in dynamic}
-
-
-def _uniform_infos(name: str, param: str, t: Type, row_major: bool, rs: str, first: int,
-                   off: int, sm: int, allocated: int | None = None) -> list[UniformInfo]:
-    """Reflection for one uniform; a struct is listed member by member (``L.dir``), as GL
-    introspection names them, with the registers each member occupies."""
-    if isinstance(t, StructType):
-        out: list[UniformInfo] = []
-        reg, o = first, off
-        for f in t.fields:
-            fm = _field_major(f, row_major)
-            if sm >= 4:
-                start, end = _pack_sm4(f.type, fm, o)
-                out += _uniform_infos(f"{name}.{G.safe_name(f.name)}", f"{param}.{f.name}", f.type,
-                                      fm, rs, start // 4, start, sm)
-                o = end
-            else:
-                out += _uniform_infos(f"{name}.{G.safe_name(f.name)}", f"{param}.{f.name}", f.type,
-                                      fm, rs, reg, reg * 4, sm)
-                reg += _regs_sm3(f.type, fm)
-        return out
-    if isinstance(t, ArrayType) and isinstance(t.elem, StructType):
-        out = []
-        per = _regs_sm3(t.elem, row_major)
-        for i in range(max(1, t.size)):          # lights[0].dir, lights[1].dir, ...
-            o = (off + i * ((_pack_sm4(t.elem, row_major, 0)[1] + 3) // 4 * 4)) if sm >= 4 \
-                else (first + i * per) * 4
-            out += _uniform_infos(f"{name}[{i}]", f"{param}[{i}]", t.elem, row_major, rs,
-                                  o // 4, o, sm)
-        return out
-    arr = 0
-    elem: Type = t
-    if isinstance(t, ArrayType):
-        arr, elem = t.size, t.elem
-    count = _regs_sm3(t, row_major) if sm < 4 else (_pack_sm4(t, row_major, off)[1] - off + 3) // 4
-    if allocated is not None and sm < 4:
-        count = allocated
-    return [UniformInfo(name, param, str(elem), arr, row_major, (first, max(1, count)), rs,
-                        offset=off)]

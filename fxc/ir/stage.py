@@ -11,12 +11,13 @@ What the IR holds: the checked functions a stage reaches (their bodies stay the 
         ``cm.copy_back`` / ``cm.op_types``, which the writers and the interpreter read; a
         compile argument naming a global carries its record in ``EntryArg.conv``), the globals, samplers
         and interface variables by semantic, kind, type, location and register slot, and the
-        entry's arguments by value. The interface, sampler and argument records carry no GLSL
-        text: the namer (fxc/back/glsl_namer.py) spells them. Still GLSL-named here:
-        ``names`` / ``struct_names`` / ``written`` / ``Spec.name`` (identifiers of functions,
-        globals and structs, ``safe_name``'d and overload-mangled by ``fxc.ir.builder``).
-Invariants: the records hold no behaviour; a varying's location depends only on its
-        semantic, so both stages of a pass agree without seeing each other.
+        entry's arguments by value. No target names: functions, globals, structs, samplers
+        and interface variables are held by their source identity (the checker's symbols,
+        HLSL names, semantics and roles); a back end spells them with its namer (GLSL:
+        fxc/back/glsl_namer.py ``name_stage``), so one IR can feed several writers.
+Invariants: the records hold no behaviour and no target spelling (tests/test_architecture.py
+        checks every string an IR holds); a varying's location depends only on its semantic,
+        so both stages of a pass agree without seeing each other.
 """
 
 from __future__ import annotations
@@ -35,8 +36,8 @@ from fxc.sema.types import StructType, Type
 
 @dataclass(slots=True)
 class IOVar:
-    """One interface variable of a stage (attribute, varying, built-in or colour target); its
-    GLSL name and declaration are the namer's (fxc/back/glsl_namer.py)."""
+    """One interface variable of a stage (attribute, varying, built-in or colour target), by
+    role and semantic; its name and declaration in a target are the namer's."""
     semantic: str                 # canonical: 'POSITION0', 'TEXCOORD1', 'COLOR0', 'DEPTH0', 'VPOS0'
     kind: str                     # 'attribute' (vertex input), 'varying' (vertex output or
                                   # pixel input), 'target' (pixel colour output), 'builtin'
@@ -48,19 +49,25 @@ class IOVar:
     location: int = 0
     flat: bool = False
     missing: bool = False         # pixel input no vertex output provides: reads (0,0,0,1)
-    interpolation: str = ""       # GLSL qualifier: 'flat', 'noperspective', 'centroid', ''
+    interpolation: str = ""       # mode: 'flat' (nointerpolation), 'noperspective',
+                                  # 'centroid', 'sample', '' (perspective-correct)
 
 
 @dataclass(slots=True)
 class SamplerBinding:
     """A sampler the stage samples through: an effect sampler, or (``pair``) an SM4 texture
-    object with the sampler state a method call names."""
+    object with the sampler state a method call names. Source names only: ``sampler`` and
+    ``texture`` as HLSL spells them (``s[1]`` for an element of a sampler array)."""
     sampler: str                  # effect sampler name ('' for none)
     texture: str | None
     kind: str
     shadow: bool = False
     unit: int = 0
     pair: bool = False
+    # The symbol the code names it by (a sampler global, or the ``fxc.ir.objects.element_sym``
+    # of a sampler-array element); None for a (texture, sampler state) pair.
+    symbol: VarSym | None = None
+    element: bool = False         # an element of a sampler array
 
 
 @dataclass(slots=True)
@@ -79,7 +86,6 @@ class Spec:
     """One emitted copy of a function: SM4 texture/sampler parameters bound to globals."""
     func: FuncSym
     binding: dict[int, VarSym]                   # id(param) -> global
-    name: str = ""
     calls: dict[int, "Spec"] = field(default_factory=dict)    # id(ast.Call) -> callee copy
 
 
@@ -98,24 +104,17 @@ class StageIR:
     inputs: list[IOVar] = field(default_factory=list)
     outputs: list[IOVar] = field(default_factory=list)
     args: list[EntryArg] = field(default_factory=list)
-    names: dict[int, str] = field(default_factory=dict)
-    struct_names: dict[str, str] = field(default_factory=dict)
+    # Static locals (kept as globals, in ``statics``): id(sym) -> the function declaring them.
+    static_owner: dict[int, FuncSym] = field(default_factory=dict)
     sampler_kinds: dict[int, str] = field(default_factory=dict)
     # Constant elements of global sampler/texture arrays: id(ast.Index) -> the element's HLSL
     # name (``s[1]``, ``t[0][1]``); each element is a resource of its own.
     element_at: dict[int, str] = field(default_factory=dict)
-    # Sampler array elements: HLSL name -> the GLSL sampler of that element (each is its own
-    # sampler, so elements may differ in dimension at SM 2/3).
-    elements: dict[str, str] = field(default_factory=dict)
     combined: dict[tuple[str, str, bool], SamplerBinding] = field(default_factory=dict)
-    separate: bool = False
-    # GLSL 450: the uniforms of the whole program (both stages declare the same block).
-    block_members: list[tuple[VarSym, str]] | None = None
-    block_decls: list[str] = field(default_factory=list)     # filled by the writer
     specs: list[Spec] = field(default_factory=list)          # callee copies first
-    # Parameters the shader writes (D3D9 allowed it, W0407): id(uniform) -> the name of its
-    # per-invocation copy, a plain global that main() first sets from the uniform.
-    written: dict[int, str] = field(default_factory=dict)
+    # Parameters the shader writes (D3D9 allowed it, W0407), in the order first written: each
+    # gets a per-invocation copy, a plain global that main() first sets from the uniform.
+    written: list[VarSym] = field(default_factory=list)
     # SM 2/3: integer expressions folded after constant propagation (id(expr) -> Const of
     # float64 numbers; fxc.sema.entry_restrictions / consteval.LegacyFolder): the writer emits
     # these values, since integers are floats there and D3D folds them exactly.

@@ -83,7 +83,7 @@ def test_probe_lowering_reads_varyings_from_texel_fetches():
     # variables set from their textures, and StageSource.probes lists them.
     from fxc import api
     from fxc.diagnostics import Diagnostics
-    from fxc.ir.lower import lower_pass
+    from fxc.back.glsl_program import lower_pass
     src = ("float4 VS(float4 p : POSITION, out float4 t : TEXCOORD0, out int4 k : TEXCOORD1)"
            " : POSITION { t = p; k = int4(p); return p; }\n"
            "float4 PS(float4 t : TEXCOORD0, nointerpolation int4 k : TEXCOORD1) : COLOR0"

@@ -9,7 +9,7 @@ import pytest
 
 from fxc import api
 from fxc.diagnostics import Diagnostics, FxcError
-from fxc.ir import lower
+from fxc.back import glsl_program as lower
 from fxc.sema.entry_restrictions import shader_model
 
 

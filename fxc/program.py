@@ -27,6 +27,13 @@ from fxc.plain import to_plain
 PIXEL_ADJUST_UNIFORM = "fxc_PixelAdjust"
 
 
+def separate_halves(sampler: str) -> tuple[str, str]:
+    """The texture and sampler uniforms the GLSL writer splits sampler ``sampler``
+    (``SamplerInfo.name``) into where samplers are separate (glsl450 and the targets made
+    from it): what ``Program.resources`` lists them as."""
+    return f"{sampler}_t", f"{sampler}_s"
+
+
 @dataclass(slots=True)
 class UniformInfo:
     name: str                  # name in the emitted code

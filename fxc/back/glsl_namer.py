@@ -21,7 +21,7 @@ Invariants: the naming conventions of fxc/program.py, which the runtime and the 
         varyings ``v_<SEM>`` (always ``vec4``, ``ivec4`` flat for ints), colour outputs
         ``o_<SEM>`` (``vec4``), sampler uniforms named after the effect sampler, an SM4
         (texture, sampler state) pair ``<texture>_<sampler>``, separate halves ``<name>_t`` /
-        ``<name>_s`` (``separate_halves``); overloads ``f_o0``, ``f_o1`` (HLSL types GLSL
+        ``<name>_s`` (``fxc.program.separate_halves``); overloads ``f_o0``, ``f_o1`` (HLSL types GLSL
         spells alike would make them redefinitions), function copies ``f_s1``, static locals
         ``<function>_<name>_s``, written parameters ``fxc_w_<name>``; every name is
         ``safe_name``'d and a name is a pure function of the IR (the same IR, the same text).
@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 from fxc.back.glsl_names import safe_name
+from fxc.program import separate_halves
 from fxc.sema import types as T
 from fxc.sema.types import Numeric
 
@@ -117,12 +118,6 @@ def sampler_use(b: Any, separate: bool) -> str:
         return name
     tex, smp = separate_halves(name)
     return f"{sampler_type(b.kind, b.shadow)}({tex}, {smp})"
-
-
-def separate_halves(name: str) -> tuple[str, str]:
-    """The texture and sampler uniforms a sampler named ``name`` is split into (Vulkan GLSL,
-    ``separate_samplers``)."""
-    return f"{name}_t", f"{name}_s"
 
 
 def struct_name(name: str) -> str:

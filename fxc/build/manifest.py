@@ -14,9 +14,10 @@ Per program, correct for its target:
 - glsl450 / spirv / wgsl / msl: ``uniform_block`` (name, set, binding, size and each member's
   std140 byte ``offset`` and ``size``), ``textures`` and ``samplers`` with separate set/binding
   (Vulkan and WebGPU bind them separately), all read back from the SPIR-V modules
-  (``Program.resources``), found by the names the GLSL writer declared (its namer's
-  ``separate_halves``). naga's MSL declares those resources without explicit Metal indices
-  (``[[user(fakeN)]]``): the set/binding are the SPIR-V ones and ``note`` says so.
+  (``Program.resources``), found by the names the GLSL writer declared
+  (``program.separate_halves``, which its namer spells them with). naga's MSL declares
+  those resources without explicit Metal indices (``[[user(fakeN)]]``): the set/binding are
+  the SPIR-V ones and ``note`` says so.
 - ``render_states``: the pass's states as written (canonical D3D names); each sampler carries
   its effect sampler's ``states`` (filters, address modes, ...).
 """
@@ -26,7 +27,6 @@ import os
 from typing import TYPE_CHECKING, Any
 
 from fxc import __version__
-from fxc.back.glsl_namer import separate_halves
 
 if TYPE_CHECKING:
     from fxc.program import Program, ResourceInfo
@@ -99,6 +99,8 @@ def program_entry(program: "Program", effect: Any, files: dict[str, str]) -> dic
                         for m in blocks[0].members]}
         out["textures"] = []
         out["samplers"] = []
+        # (imported here: a cache hit writes the manifest without loading the compiler)
+        from fxc.program import separate_halves
         for s in program.samplers:
             # the halves the writer declared for the sampler (its namer's spelling)
             tname, sname = separate_halves(s.name)

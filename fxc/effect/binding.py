@@ -24,10 +24,11 @@ Invariants (the one place each rule lives):
   ``const`` binds as that global (value None); an expression of parameters is a preshader
   (value ``DERIVED``); anything else is folded by the one constant evaluator, and an argument
   that does not fold gets 0.0 and an E0505 message (reported when the pass is lowered).
-- ``reached``: globals named in the entry functions, the functions they call (every overload
-  of a called name), parameter defaults, compile arguments and the initialisers of the value
-  globals those read; what a fixed-function pass's states name; and the texture of every
-  sampler reached.
+- ``reached``: the globals the pass's entries and compile arguments read, by the one walk
+  (``fxc.sema.reach.used_globals``: the functions they call as the checker resolved them,
+  parameter defaults and the initialisers of the value globals read; ``used_names``, every
+  overload of a called name, when the module was not checked); what a fixed-function pass's
+  states name; and the texture of every sampler reached.
 """
 from __future__ import annotations
 
@@ -39,7 +40,7 @@ from fxc.diagnostics import Diagnostics
 from fxc.effect import states
 from fxc.effect.model import Effect, Location, Pass, ShaderRef
 from fxc.front import ast
-from fxc.sema import consteval, preshader
+from fxc.sema import consteval, preshader, reach
 from fxc.sema.check import CheckedModule, FuncSym
 from fxc.sema.consteval import NotConstant
 from fxc.sema.preshader import DERIVED
@@ -321,50 +322,21 @@ class Binder:
             t.used_by = users.get(t.name, [])
 
     def reached(self, pb: PassBinding) -> set[str]:
-        """Globals reached from a pass's entry points and compile arguments."""
+        """Globals reached from a pass's entry points and compile arguments
+        (``fxc.sema.reach``: resolved when the checker ran, by name when it did not), what
+        its fixed-function stages read, and the texture of every sampler reached."""
         b = self.b
-        found: set[str] = set()
-        funcs_done: set[int] = set()
-        work: list[tuple[object, frozenset[str]]] = [(x, frozenset()) for x in pb.arg_exprs]
-        for name in pb.entries:
-            work.extend((f, frozenset()) for f in b.functions.get(name, []))
-        while work:
-            node, local = work.pop()
-            if isinstance(node, ast.Function):
-                if id(node) in funcs_done:
-                    continue
-                funcs_done.add(id(node))
-                local = frozenset(_locals(node))
-                for p in node.params:
-                    if p.default is not None:
-                        work.append((p.default, local))
-                if node.body is None:
-                    continue
-                node = node.body
-            for n in ast.walk(node):
-                if isinstance(n, ast.Ident) and n.name not in local and n.name in b.globals \
-                        and n.name not in found:
-                    found.add(n.name)
-                    # A static global's initialiser runs in the shader: follow what it reads.
-                    var = b.globals[n.name]
-                    if var.init is not None and b.kind_of(var) == "value":
-                        work.append((var.init, frozenset()))
-                elif isinstance(n, ast.Call):
-                    work.extend((f, frozenset()) for f in b.functions.get(n.name, []))
+        if isinstance(b.checked, CheckedModule):
+            cm = b.checked
+            entries = [f for f in map(cm.entry, pb.entries) if f is not None]
+            found = reach.used_globals(cm, entries, pb.arg_exprs)
+        else:
+            found = reach.used_names(b.globals, b.functions,
+                                     lambda var: b.kind_of(var) == "value", pb.entries,
+                                     pb.arg_exprs)
         found |= pb.fixed_function
         # A sampler used means its texture is used.
         for s in b.effect.samplers:
             if s.name in found and s.texture:
                 found.add(s.texture)
         return found
-
-
-def _locals(fn: ast.Function) -> set[str]:
-    """Names a function declares (parameters and locals): they shadow globals. Scopes are
-    flattened, which is exact unless a block-local shadows a global used elsewhere."""
-    names = {p.name for p in fn.params}
-    if fn.body is not None:
-        for n in ast.walk(fn.body):
-            if isinstance(n, ast.Variable):
-                names.add(n.name)
-    return names

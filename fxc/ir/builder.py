@@ -5,7 +5,8 @@ Input:  the checked module, the entry ``FuncSym``, the profile, the bound ``comp
         samplers by name and the ``Limits``.
 Output: ``_StageBuilder(...).build()`` -> a ``StageIR`` holding only what the entry reaches:
         functions (callees first; SM4 texture/sampler parameters bound to globals give one
-        ``Spec`` copy per binding), the structs and globals they use, statics, written
+        ``Spec`` copy per binding: ``fxc.sema.reach.Walk`` over (function, binding) pairs),
+        the structs and globals they use (``fxc.sema.reach.stage_globals``), statics, written
         parameters and sampler bindings; then the interface (``fxc.ir.interface``) and the
         profile checks (``fxc.ir.profile``).
 Invariants: dead-code elimination (nothing unreached is kept); reached order is stable, so
@@ -15,9 +16,11 @@ Invariants: dead-code elimination (nothing unreached is kept); reached order is 
 
 from __future__ import annotations
 
+from collections.abc import Hashable, Iterator
 from typing import Any
 
 from fxc.front import ast
+from fxc.sema import reach as R
 from fxc.sema import types as T
 from fxc.sema.check import CheckedModule, FuncSym, VarSym
 from fxc.sema.methods import MethodSig
@@ -30,6 +33,9 @@ from fxc.ir.stage import SamplerBinding, Spec, StageIR, _sm, _stage_of
 from fxc.ir.profile import ProfileChecks
 from fxc.ir.interface import InterfaceBuilder
 
+
+# A node of lowering's walk: a function and the globals its object parameters are bound to.
+Node = tuple[FuncSym, dict[int, VarSym]]
 
 # A texture property (``t.Length``) reads the texture alone, like ``Load``.
 _PROPERTY = MethodSig((), T.VOID, needs_sampler=False)
@@ -68,57 +74,62 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
 
     # --- reachability ---------------------------------------------------------------------
     def reach(self) -> None:
-        order: list[FuncSym] = []
-        specs: dict[tuple[int, tuple[tuple[int, int], ...]], Spec] = {}
-        spec_order: list[Spec] = []
+        """The functions the stage reaches, as copies per SM4 object binding (``Spec``),
+        callees first: the one walk of ``fxc.sema.reach`` over (function, binding) pairs
+        along the checker's resolved calls. Lowering walks again, rather than taking the
+        effect binding's function list, because the copies are its own: a function called
+        with two different textures is two GLSL functions, each calling its own callees."""
+        specs: dict[Hashable, Spec] = {}
+        edges: dict[Hashable, list[tuple[int, Hashable]]] = {}
+        def key(node: Node) -> Hashable:
+            f, binding = node
+            return (id(f), tuple(sorted((k, id(v)) for k, v in binding.items())))
 
         # Object copies (`Texture2D t = tex;`, a static texture assigned a uniform one) stand
         # for the global they hold: bound like parameters (fxc.ir.objects).
         statics = O.static_aliases(self.cm, [f for fs in self.cm.functions.values() for f in fs
                                                if f.decl.body is not None])
 
-        def visit(f: FuncSym, binding: dict[int, VarSym]) -> Spec:
-            key = (id(f), tuple(sorted((k, id(v)) for k, v in binding.items())))
-            if key in specs:
-                return specs[key]
+        def calls(node: Node) -> Iterator[Node]:
+            f, binding = node
+            k = key(node)
             binding = {**statics, **binding}
             binding.update(O.local_aliases(self.cm, f, binding))
-            spec = Spec(f, binding)
-            specs[key] = spec
+            specs[k] = Spec(f, binding)
+            out = edges[k] = []
             if f.decl.body is None:
                 # A prototype only: calling it from unreached code is fine, from here not.
                 self.d.error("E0515", f"function '{f.name}' is called but never defined",
                              f.decl.span)
-            for n in ast.walk(f.decl):
-                g = self.cm.calls.get(id(n)) if isinstance(n, ast.Call) else None
-                if not isinstance(g, FuncSym):
-                    continue
-                spec.calls[id(n)] = visit(g, self._bind_objects(n, g, binding))
-            if f not in order:
-                order.append(f)
-            spec_order.append(spec)
-            return spec
-        visit(self.ir.entry, {})
-        for n in (n for a in self._derived_args() for n in ast.walk(a)):
-            g = self.cm.calls.get(id(n)) if isinstance(n, ast.Call) else None
-            if isinstance(g, FuncSym):
-                visit(g, {})
-        self.ir.functions = order
+            for n, g in R.call_sites(self.cm, f.decl):
+                callee = (g, self._bind_objects(n, g, binding))
+                out.append((id(n), key(callee)))
+                yield callee
+
+        walk: R.Walk[Node] = R.Walk(calls, key, callees_first=True)
+
+        def functions() -> list[FuncSym]:
+            return list(dict.fromkeys(f for f, _ in walk.order))
+        walk.add((self.ir.entry, {}))
+        for a in self._derived_args():
+            for _, g in R.call_sites(self.cm, a):
+                walk.add((g, {}))
         # Static globals whose initialiser does not fold are assigned at the start of main():
         # the functions those initialisers call are reached too (until nothing new is found,
         # since such a function may read further statics).
         walked: set[int] = set()
         while True:
-            todo = [g for g in self._used_globals() if g.kind == "static" and g.value is None
-                    and getattr(g.decl, "init", None) is not None and id(g) not in walked]
+            todo = [g for g in self._used_globals(functions()) if id(g) not in walked]
+            walked.update(id(g) for g in todo)
+            for g in R.static_init_calls(self.cm, todo):
+                walk.add((g, {}))
             if not todo:
                 break
-            for g in todo:
-                walked.add(id(g))
-                for n in ast.walk(g.decl.init):
-                    fn = self.cm.calls.get(id(n)) if isinstance(n, ast.Call) else None
-                    if isinstance(fn, FuncSym):
-                        visit(fn, {})
+        order = functions()
+        self.ir.functions = order
+        spec_order = [specs[key(node)] for node in walk.order]
+        for k, sp in specs.items():
+            sp.calls = {call: specs[callee] for call, callee in edges[k]}
         self.ir.specs = spec_order
 
     def _bind_objects(self, call: ast.Call, g: FuncSym,
@@ -178,25 +189,10 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
         """Compile arguments that are expressions of uniforms (D3DX preshaders)."""
         return [expr for expr, value in self.bound if value is DERIVED]
 
-    def _used_globals(self) -> list[VarSym]:
-        used: dict[int, VarSym] = {}
-        stack = [g for f in self.ir.functions for g in f.globals_used] + self._bound_objects()
-        for n in (n for a in self._derived_args() for n in ast.walk(a)):
-            s = self.cm.refs.get(id(n)) if isinstance(n, ast.Ident) else None
-            if s is not None and s.kind in ("global", "static"):
-                stack.append(s)
-        while stack:
-            g = stack.pop()
-            if id(g) in used:
-                continue
-            used[id(g)] = g
-            init = getattr(g.decl, "init", None)
-            if g.kind == "static" and init is not None and g.value is None:
-                for n in ast.walk(init):
-                    s = self.cm.refs.get(id(n))
-                    if s is not None and s.kind in ("global", "static"):
-                        stack.append(s)
-        return [g for g in self.cm.global_order if id(g) in used]
+    def _used_globals(self, functions: list[FuncSym] | None = None) -> list[VarSym]:
+        """The globals the stage declares (``fxc.sema.reach.stage_globals``)."""
+        return R.stage_globals(self.cm, self.ir.functions if functions is None else functions,
+                               self._bound_objects(), self._derived_args())
 
     def collect_globals(self) -> None:
         # Static locals keep their value between calls: they live as globals, initialised once.

@@ -1,20 +1,84 @@
-"""What one entry function reaches in the checked module: the one call-graph walk.
+"""What one entry reaches: the one call-graph walk, with its variations as parameters.
 
-Input:  an entry ``FuncSym`` of a ``CheckedModule`` (its ``callees`` and ``globals_used``, the
-        checker's records of the calls and global reads each body makes).
-Output: ``reachable(entry)`` -> ``Reach``: the functions (``entry`` first, then callees in
-        depth-first pre-order, each once) and the globals they read (in the order met).
-Invariants: the order is stable (the checker's call order); ``callees`` is acyclic (the
-        checker reports recursion), so the walk ends. The profile rules
-        (``fxc.sema.entry_restrictions``), the effect's pass bindings (``fxc.effect.binding``)
-        and the numerical analyses read this walk; lowering's own walk (``fxc.ir.builder``)
-        also makes function copies per SM4 object binding and keeps callees first.
+Input:  roots (an entry ``FuncSym``, compile-argument expressions, initialisers) and how to go
+        from a node to the nodes it reaches: the checker's resolved calls (``FuncSym.callees``,
+        ``CheckedModule.calls``) when it ran, or every overload of a called name in the syntax
+        tree when it did not (an Effect built from a parse alone).
+Output:
+- ``Walk``: the depth-first walk itself, over any node type: each node once (by ``key``),
+  successors in the order given, the nodes listed either each before what it reaches
+  (``callees_first=False``: the entry first) or each after everything it reaches
+  (``callees_first=True``: what GLSL needs, a function defined before its callers). More roots
+  may be added after a walk (what a first walk finds can name new roots).
+- ``reachable(entry)`` -> ``Reach``: the functions (entry first, then callees in depth-first
+  pre-order) and the globals they read (in the order met). The profile rules
+  (``fxc.sema.entry_restrictions``) and the numerical analyses read it.
+- ``call_sites(cm, node)``: the resolved calls in a function or expression, in syntax order;
+  lowering's walk (``fxc.ir.builder``) runs ``Walk`` over (function, object binding) pairs
+  along them, callees first.
+- ``stage_globals(cm, functions, roots)``: the globals a stage's code declares: those its
+  functions and root expressions read, and those read by the initialisers of the statics
+  that do not fold (assigned at the start of main()), in declaration order.
+- ``used_globals(...)``: the names a pass's programs read, which is what the Effect's
+  ``used_by`` lists (``fxc.effect.binding``): the entries, the functions they call, parameter
+  defaults, compile arguments and the initialisers of every value global read (resolved
+  calls and scopes when the checker ran; every overload of a called name and flattened
+  function scopes when it did not).
+Invariants: every order is stable (the checker's call order, the syntax order), so what is
+        written from it is the same byte for byte on every run; ``callees`` is acyclic (the
+        checker reports recursion, E0410) and ``Walk`` meets each key once, so every walk ends.
 """
 from __future__ import annotations
 
-from typing import NamedTuple
+from collections.abc import Callable, Hashable, Iterable, Iterator, Mapping
+from typing import Generic, NamedTuple, TypeVar
 
-from fxc.sema.symbols import FuncSym, VarSym
+from fxc.front import ast
+from fxc.sema.symbols import CheckedModule, FuncSym, VarSym
+from fxc.sema.types import ArrayType, ObjectType
+
+N = TypeVar("N")
+
+
+class Walk(Generic[N]):
+    """Depth-first walk from roots along ``successors``, each node (by ``key``) once.
+
+    ``successors(node)`` is called once per node, when the walk first meets it, and iterated
+    lazily: a generator may record edges or report problems as the walk goes, in walk order.
+    ``order`` lists the nodes met: pre-order, or post-order with ``callees_first``."""
+
+    def __init__(self, successors: Callable[[N], Iterable[N]],
+                 key: Callable[[N], Hashable] = id, callees_first: bool = False):
+        self.successors = successors
+        self.key = key
+        self.callees_first = callees_first
+        self.order: list[N] = []
+        self._seen: set[Hashable] = set()
+
+    def add(self, root: N) -> None:
+        """Walk from ``root``, skipping what an earlier root already reached."""
+        if not self._enter(root):
+            return
+        stack: list[tuple[N, Iterator[N]]] = [(root, iter(self.successors(root)))]
+        while stack:
+            node, rest = stack[-1]
+            for nxt in rest:
+                if self._enter(nxt):
+                    stack.append((nxt, iter(self.successors(nxt))))
+                    break
+            else:
+                stack.pop()
+                if self.callees_first:
+                    self.order.append(node)
+
+    def _enter(self, node: N) -> bool:
+        k = self.key(node)
+        if k in self._seen:
+            return False
+        self._seen.add(k)
+        if not self.callees_first:
+            self.order.append(node)
+        return True
 
 
 class Reach(NamedTuple):
@@ -24,18 +88,142 @@ class Reach(NamedTuple):
 
 def reachable(entry: FuncSym) -> Reach:
     """``entry`` and every function it calls, directly or not, and the globals they read."""
-    funcs: list[FuncSym] = []
+    walk: Walk[FuncSym] = Walk(lambda f: f.callees)
+    walk.add(entry)
     glob: list[VarSym] = []
-    seen: set[int] = set()
-    stack = [entry]
-    while stack:
-        f = stack.pop()
-        if id(f) in seen:
-            continue
-        seen.add(id(f))
-        funcs.append(f)
+    for f in walk.order:
         for v in f.globals_used:
             if v not in glob:
                 glob.append(v)
-        stack.extend(reversed(f.callees))
-    return Reach(funcs, glob)
+    return Reach(walk.order, glob)
+
+
+def call_sites(cm: CheckedModule, node: object) -> Iterator[tuple[ast.Call, FuncSym]]:
+    """The calls of user functions in ``node`` (a function's whole declaration: parameter
+    defaults and body; or an expression), resolved by the checker, in syntax order."""
+    for n in ast.walk(node):
+        if isinstance(n, ast.Call):
+            f = cm.calls.get(id(n))
+            if isinstance(f, FuncSym):
+                yield n, f
+
+
+def _global_refs(cm: CheckedModule, node: object) -> Iterator[VarSym]:
+    for n in ast.walk(node):
+        s = cm.refs.get(id(n)) if isinstance(n, ast.Ident) else None
+        if s is not None and s.kind in ("global", "static"):
+            yield s
+
+
+def _runs_in_main(g: VarSym) -> ast.Expr | None:
+    """The initialiser of a static that does not fold: it is assigned at the start of main()."""
+    init = getattr(g.decl, "init", None)
+    return init if g.kind == "static" and g.value is None and init is not None else None
+
+
+def stage_globals(cm: CheckedModule, functions: Iterable[FuncSym], roots: Iterable[VarSym] = (),
+                  exprs: Iterable[ast.Expr] = ()) -> list[VarSym]:
+    """The globals a stage declares: those ``functions`` read, ``roots`` (globals bound by
+    name) and those ``exprs`` (preshader arguments) read, and, transitively, those read by
+    the initialiser of each such static that does not fold. In declaration order."""
+    start = [g for f in functions for g in f.globals_used] + list(roots)
+    start += [g for e in exprs for g in _global_refs(cm, e)]
+    walk: Walk[VarSym] = Walk(lambda g: _global_refs(cm, i) if (i := _runs_in_main(g)) is not None
+                              else ())
+    for g in start:
+        walk.add(g)
+    used = {id(g) for g in walk.order}
+    return [g for g in cm.global_order if id(g) in used]
+
+
+def static_init_calls(cm: CheckedModule, globals_: Iterable[VarSym]) -> Iterator[FuncSym]:
+    """The functions called by the initialisers, run at the start of main(), of the statics
+    in ``globals_`` that do not fold (their callees are reached too)."""
+    for g in globals_:
+        init = _runs_in_main(g)
+        if init is not None:
+            for _, f in call_sites(cm, init):
+                yield f
+
+
+def _is_value(t: object) -> bool:
+    """Not an object (texture, sampler, shader, state block), nor an array of them."""
+    while isinstance(t, ArrayType):
+        t = t.elem
+    return not isinstance(t, ObjectType)
+
+
+def used_globals(cm: CheckedModule, entries: Iterable[FuncSym],
+                 exprs: Iterable[ast.Expr]) -> set[str]:
+    """The globals ``entries`` and ``exprs`` (compile arguments) read, resolved by the
+    checker: through the functions they call, parameter defaults (checked in their function)
+    and the initialiser of every value global read."""
+    found: set[str] = set()
+
+    def reads(node: FuncSym | ast.Expr) -> Iterator[FuncSym | ast.Expr]:
+        if isinstance(node, FuncSym):
+            gs: Iterable[VarSym] = node.globals_used
+            calls: Iterable[FuncSym] = node.callees
+        else:
+            gs = _global_refs(cm, node)
+            calls = [f for _, f in call_sites(cm, node)]
+        for g in gs:
+            found.add(g.name)
+            init = getattr(g.decl, "init", None)
+            if init is not None and _is_value(g.type):
+                yield init
+        yield from calls
+
+    walk: Walk[FuncSym | ast.Expr] = Walk(reads)
+    for root in [*entries, *exprs]:
+        walk.add(root)
+    return found
+
+
+def used_names(globals_: Mapping[str, ast.Variable], functions: Mapping[str, list[ast.Function]],
+               is_value: Callable[[ast.Variable], bool], entries: Iterable[str],
+               exprs: Iterable[ast.Expr]) -> set[str]:
+    """``used_globals`` for a module the checker did not run on, from the syntax alone: every
+    overload of a called (or entry) name, and a function's parameters and locals shadow the
+    globals in all of its body (scopes flattened: exact unless a block-local shadows a global
+    used elsewhere in the function)."""
+    found: set[str] = set()
+    Node = tuple[object, frozenset[str]]
+
+    def reads(item: Node) -> Iterator[Node]:
+        node, local = item
+        if isinstance(node, ast.Function):
+            local = frozenset(_locals(node))
+            for p in node.params:
+                if p.default is not None:
+                    yield p.default, local
+            if node.body is None:
+                return
+            node = node.body
+        for n in ast.walk(node):
+            if isinstance(n, ast.Ident) and n.name not in local and n.name in globals_ \
+                    and n.name not in found:
+                found.add(n.name)
+                var = globals_[n.name]
+                if var.init is not None and is_value(var):
+                    yield var.init, frozenset()
+            elif isinstance(n, ast.Call):
+                yield from ((f, frozenset()) for f in functions.get(n.name, []))
+
+    walk: Walk[Node] = Walk(reads, key=lambda item: id(item[0]))
+    for e in exprs:
+        walk.add((e, frozenset()))
+    for name in entries:
+        for f in functions.get(name, []):
+            walk.add((f, frozenset()))
+    return found
+
+
+def _locals(fn: ast.Function) -> set[str]:
+    """Names a function declares (parameters and locals): they shadow globals."""
+    names = {p.name for p in fn.params}
+    if fn.body is not None:
+        for n in ast.walk(fn.body):
+            if isinstance(n, ast.Variable):
+                names.add(n.name)
+    return names

@@ -23,8 +23,7 @@ def stage(src: str, entry: str = "main", profile: str = "ps_3_0"):
     """One stage lowered the way ``fxc compile -E`` does, and its diagnostics."""
     comp = api.front_end(src, path="t.fx")
     d = Diagnostics()
-    ir = lower._lower_stage(comp, model(comp), comp.checked.entry(entry), profile, [],
-                            "glsl330", d, None)
+    ir = lower._lower_stage(comp, model(comp), comp.checked.entry(entry), profile, [], d, None)
     return ir, d
 
 

@@ -135,6 +135,19 @@ def run_ps(source: str, entry: str = "main", profile: str = "ps_3_0", **kw: Any)
     return run(compile_entry(source, entry, profile), **kw)
 
 
+def assert_gpu_matches_interpreter(source: str, u: tuple[float, ...], profile: str = "ps_4_0",
+                                   rtol: float = 1e-6) -> None:
+    """``main`` of ``source`` (reading ``float4 u``) drawn on GL and run by the float64
+    interpreter agree on one pixel: the writer and the interpreter read the same program."""
+    from fxc.analysis.interp import Interpreter
+    gpu = run(compile_entry(source, "main", profile), size=(1, 1),
+              uniforms={"u": np.array(u, np.float32)})[0, 0]
+    comp = api.front_end(source, path="t.fx")
+    it = Interpreter(comp.checked, uniforms={"u": np.array(u)}, profile=profile, track=False)
+    ref = it.run("main", {}, 1).outputs["COLOR0"][0]
+    np.testing.assert_allclose(gpu, ref, rtol=rtol, atol=0)
+
+
 def glslang_ok(code: str, stage: str) -> tuple[bool, str]:
     """Validate GLSL with glslangValidator (stage 'vert' or 'frag')."""
     import subprocess

@@ -98,14 +98,17 @@ def _covered(img: np.ndarray) -> tuple[bool, bool]:
     return bool(left.any()), bool(right.any())
 
 
-def test_a_new_mesh_object_of_the_same_arrays_uploads_nothing_and_changed_data_is_uploaded(
-        host, tmp_path):
-    ctx = host
+def _color_on_host(ctx, tmp_path):
+    """The one-colour effect in a host's context, and a 16x8 float texture to draw into."""
     path = tmp_path / "color.fx"
     path.write_text(COLOR_FX)
     rt = Runtime(ctx=ctx)
-    tech = rt.load(path).technique()
-    out = ctx.texture((16, 8), 4, dtype="f4")
+    return rt, rt.load(path).technique(), ctx.texture((16, 8), 4, dtype="f4")
+
+
+def test_a_new_mesh_object_of_the_same_arrays_uploads_nothing_and_changed_data_is_uploaded(
+        host, tmp_path):
+    rt, tech, out = _color_on_host(host, tmp_path)
     c = rt.counters
     pos = _rect(-1.0, 0.0)
 
@@ -135,12 +138,7 @@ def test_a_new_mesh_object_of_the_same_arrays_uploads_nothing_and_changed_data_i
 
 def test_mesh_buffers_are_bounded(host, tmp_path):
     """A host making new arrays every frame: at most MESH_SLOTS meshes' buffers are kept."""
-    ctx = host
-    path = tmp_path / "color.fx"
-    path.write_text(COLOR_FX)
-    rt = Runtime(ctx=ctx)
-    tech = rt.load(path).technique()
-    out = ctx.texture((16, 8), 4, dtype="f4")
+    rt, tech, out = _color_on_host(host, tmp_path)
     for i in range(MESH_SLOTS + 5):
         tech.render_to(out, mesh=Mesh("m", {"POSITION0": _rect(-1.0, 0.0)}, IDX.copy()),
                        clear=(0, 0, 0, 0))

@@ -15,12 +15,10 @@ import ast as pyast
 import re
 from pathlib import Path
 
-import numpy as np
 import pytest
 
-from execgl import compile_entry, run
+from execgl import assert_gpu_matches_interpreter
 from fxc import api
-from fxc.analysis.interp import Interpreter
 from fxc.sema.symbols import CONVERT_KINDS
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -166,13 +164,7 @@ def test_initializer_lists_convert_each_component_to_its_slot():
 
 
 def _agree(body: str, u: tuple[float, ...], pre: str = "") -> None:
-    src = f"float4 u; {pre} float4 main() : COLOR0 {{ {body} }}"
-    prog = compile_entry(src, "main", "ps_4_0")
-    gpu = run(prog, size=(1, 1), uniforms={"u": np.array(u, np.float32)})[0, 0]
-    comp = api.front_end(src, path="t.fx")
-    it = Interpreter(comp.checked, uniforms={"u": np.array(u)}, profile="ps_4_0", track=False)
-    ref = it.run("main", {}, 1).outputs["COLOR0"][0]
-    np.testing.assert_allclose(gpu, ref, rtol=1e-6, atol=0)
+    assert_gpu_matches_interpreter(f"float4 u; {pre} float4 main() : COLOR0 {{ {body} }}", u)
 
 
 @pytest.mark.parametrize("u", [(3.0, -2.5, 0.0, 1.0), (-3.0, 0.75, 2.0, 0.0)])

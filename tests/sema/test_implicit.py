@@ -8,12 +8,10 @@ of values that are exact in float64 here).
 """
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
-from execgl import compile_entry, run
+from execgl import assert_gpu_matches_interpreter
 from fxc import api
-from fxc.analysis.interp import Interpreter
 from fxc.front import ast
 from fxc.sema import types as T
 
@@ -89,10 +87,4 @@ AGREE = [
 
 @pytest.mark.parametrize("body,u", AGREE)
 def test_writer_and_interpreter_read_the_same_conversions(body: str, u: tuple[float, ...]):
-    src = f"float4 u; float4 main() : COLOR0 {{ {body} }}"
-    prog = compile_entry(src, "main", "ps_4_0")
-    gpu = run(prog, size=(1, 1), uniforms={"u": np.array(u, np.float32)})[0, 0]
-    comp = api.front_end(src, path="t.fx")
-    it = Interpreter(comp.checked, uniforms={"u": np.array(u)}, profile="ps_4_0", track=False)
-    ref = it.run("main", {}, 1).outputs["COLOR0"][0]
-    np.testing.assert_allclose(gpu, ref, rtol=1e-6, atol=0)
+    assert_gpu_matches_interpreter(f"float4 u; float4 main() : COLOR0 {{ {body} }}", u)

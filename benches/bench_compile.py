@@ -189,9 +189,9 @@ def main(argv: list[str] | None = None) -> int:
         for path in paths:
             out = os.path.join(work, path.stem)
             glsl, b_glsl = ab(["compile", str(path), "--all", "-T", "glsl330", "-o",
-                               out + ".glsl", "-q", "--no-cache"], repeats)
+                               out + "-glsl", "-q", "--no-cache"], repeats)
             spirv, b_spirv = ab(["compile", str(path), "--all", "-T", "spirv", "-o",
-                                 out + ".spv", "-q", "--no-cache"], repeats)
+                                 out + "-spv", "-q", "--no-cache"], repeats)
             fill = ["compile", str(path), "--all", "-T", "spirv", "-o", out + ".hit", "-q"]
             subprocess.run([*FXC, *fill], env=env, check=True)       # fill the cache
             if base is not None:

@@ -201,7 +201,7 @@ def main(argv: list[str] | None = None) -> int:
             before.append((path.name, b_glsl[1], b_spirv[1], b_hit[1]))
             cmds = glslang_cmds(path, work)
             ref = timed_all(cmds, repeats)
-            eps = entry_points(pathlib.Path(out + ".spv"))
+            eps = entry_points(pathlib.Path(out + "-spv"))
             ratios.append((spirv[0] / ref[0], spirv[1] / ref[1]))
             hits.append(hit)
             glsl_small.append((eps, glsl, path.name))

@@ -11,12 +11,18 @@ Invariants:
 - The same behaviour: a code object is looked up by the exact source text ``dataclasses``
   generated and compiled the way its ``exec`` compiles it (filename ``<string>``, no inherited
   ``__future__`` flags); the class gets the same methods, bound to the same globals.
+- Loaded by module, when needed: the file holds one marshalled chunk per module that declares
+  dataclasses (``dataclasses`` runs its ``exec`` with the module's globals, so ``__name__``
+  names it), and a chunk is unmarshalled only when that module builds its first class. A cache
+  hit, which imports a few modules, pays for those, not for the whole compiler's ~200 classes.
+- Stale code drops out: a module that had to compile something in this process keeps only
+  what it used (its classes are built when it is imported, so that is its current set);
+  chunks of modules this process did not import are written back untouched.
 - A file is used only when it is whole and ours: a magic line naming the Python build, a
-  SHA-256 of the payload, then the payload (the marshalled ``{source: code}``); a torn,
+  SHA-256 of the payload, then the payload (the marshalled ``{module: chunk}``); a torn,
   corrupt or foreign file is ignored (and replaced at the next save), never executed.
 - Writes are atomic (a temporary file renamed over the old one), best effort (a read-only
-  folder only costs the next process the compiles), and only when something was compiled;
-  the file keeps at most ``MAX_ENTRIES`` texts (past that, the ones this process used).
+  folder only costs the next process the compiles), and only when something was compiled.
 - Only ``dataclasses``'s own ``exec`` is redirected, and only in a process that installed it
   (the ``fxc`` command, not ``import fxc``). Without the file nothing changes but the time.
 
@@ -29,9 +35,11 @@ import os
 import sys
 from typing import Any
 
-MAX_ENTRIES = 5000
-
+_chunks: dict[str, bytes] = {}     # module -> its marshalled {source: code}, not yet loaded
 _cache: dict[str, Any] = {}        # source text -> code object (loaded, then compiled ones)
+_module_of: dict[str, str] = {}    # source text -> the module whose class it built
+_loaded: set[str] = set()          # modules whose chunk was looked at
+_dirty: set[str] = set()           # modules that compiled something in this process
 _used: set[str] = set()
 _new = 0                           # compiled since the last save
 compiled = 0                       # compiled in this process (what the tests count)
@@ -57,8 +65,9 @@ def user_cache_dir() -> str:
 
 
 def _magic() -> bytes:
-    # Code objects are only valid for the interpreter build that marshalled them.
-    return f"fxc-dataclass-code {sys.implementation.cache_tag} {sys.version}\n".encode()
+    # Code objects are only valid for the interpreter build that marshalled them; -2: the
+    # payload is chunked by module.
+    return f"fxc-dataclass-code-2 {sys.implementation.cache_tag} {sys.version}\n".encode()
 
 
 def cache_path() -> str:
@@ -66,7 +75,8 @@ def cache_path() -> str:
     return os.path.join(user_cache_dir(), f"dataclass-code-{tag}.marshal")
 
 
-def _load() -> dict[str, Any]:
+def _load() -> dict[str, bytes]:
+    """The file's chunks by module; {} for a missing, torn, corrupt or foreign file."""
     import hashlib
     import marshal
     try:
@@ -84,8 +94,31 @@ def _load() -> dict[str, Any]:
         return {}
     if not isinstance(data, dict):
         return {}
-    code_type = type(_load.__code__)
+    return {k: v for k, v in data.items() if isinstance(k, str) and type(v) is bytes}
+
+
+def _chunk(blob: bytes) -> dict[str, Any]:
+    """One module's {source: code}; {} if it does not unmarshal to that (the file's SHA-256
+    was right, so only a file written by another fxc could do this)."""
+    import marshal
+    try:
+        data = marshal.loads(blob)
+    except (EOFError, ValueError, TypeError):
+        return {}
+    if not isinstance(data, dict):
+        return {}
+    code_type = type(_chunk.__code__)
     return {k: v for k, v in data.items() if isinstance(k, str) and type(v) is code_type}
+
+
+def _load_module(module: str) -> None:
+    _loaded.add(module)
+    blob = _chunks.pop(module, None)
+    if blob is None:
+        return
+    for source, code in _chunk(blob).items():
+        _cache.setdefault(source, code)
+        _module_of.setdefault(source, module)
 
 
 def _exec(source: Any, globals: Any = None, locals: Any = None) -> None:
@@ -93,12 +126,19 @@ def _exec(source: Any, globals: Any = None, locals: Any = None) -> None:
     global _new, compiled
     if type(source) is not str:
         return builtins.exec(source, globals, locals)
+    module = globals.get("__name__", "") if type(globals) is dict else ""
+    if type(module) is not str:
+        module = ""
+    if module not in _loaded:
+        _load_module(module)
     code = _cache.get(source)
     if code is None:
         code = compile(source, "<string>", "exec", dont_inherit=True)
         _cache[source] = code
+        _dirty.add(module)
         _new += 1
         compiled += 1
+    _module_of.setdefault(source, module)
     _used.add(source)
     return builtins.exec(code, globals, locals)
 
@@ -109,7 +149,7 @@ def install() -> None:
     if _installed:
         return
     import dataclasses
-    _cache.update(_load())
+    _chunks.update(_load())
     setattr(dataclasses, "exec", _exec)
     _installed = True
 
@@ -121,8 +161,15 @@ def save() -> None:
         return
     import hashlib
     import marshal
-    keep = _cache if len(_cache) <= MAX_ENTRIES else {k: _cache[k] for k in _used}
-    payload = marshal.dumps(keep)
+    by_module: dict[str, dict[str, Any]] = {m: {} for m in _loaded}
+    for source, code in _cache.items():
+        module = _module_of.get(source, "")
+        if module in _dirty and source not in _used:
+            continue                    # an older version of a class this process rebuilt
+        by_module.setdefault(module, {})[source] = code
+    chunks = dict(_chunks)              # modules this process did not import: as they were
+    chunks.update({m: marshal.dumps(d) for m, d in by_module.items() if d})
+    payload = marshal.dumps(chunks)
     path = cache_path()
     tmp = f"{path}.{os.getpid()}.tmp"
     try:
@@ -138,3 +185,4 @@ def save() -> None:
     except OSError:
         return
     _new = 0
+    _dirty.clear()

@@ -8,6 +8,7 @@ import json
 import os
 import subprocess
 import sys
+import types
 
 import pytest
 
@@ -17,11 +18,31 @@ from fxc import codecache as C
 @pytest.fixture
 def cache(monkeypatch, tmp_path):
     monkeypatch.setenv("FXC_CACHE_DIR", str(tmp_path))
-    monkeypatch.setattr(C, "_cache", {})
-    monkeypatch.setattr(C, "_used", set())
+    _new_process(monkeypatch, {})
     monkeypatch.setattr(C, "_new", 0)
     monkeypatch.setattr(dataclasses, "exec", C._exec, raising=False)
     yield tmp_path
+
+
+def _new_process(monkeypatch, chunks) -> None:
+    """The module's state as a new process that installed ``chunks`` (the file's) has it."""
+    monkeypatch.setattr(C, "_chunks", dict(chunks))
+    for name, empty in (("_cache", {}), ("_module_of", {}), ("_loaded", set()),
+                        ("_dirty", set()), ("_used", set())):
+        monkeypatch.setattr(C, name, empty)
+
+
+def _entries() -> int:
+    """How many code objects the file holds, over all its chunks."""
+    return sum(len(C._chunk(b)) for b in C._load().values())
+
+
+def _declare_in(monkeypatch, module: str, fields: str) -> type:
+    """A dataclass declared at the top of a module named ``module``."""
+    mod = types.ModuleType(module)
+    monkeypatch.setitem(sys.modules, module, mod)
+    exec(f"import dataclasses\n@dataclasses.dataclass\nclass Q:\n{fields}", mod.__dict__)
+    return mod.Q
 
 
 def _declare() -> type:
@@ -53,8 +74,8 @@ def test_classes_from_the_cache_behave_and_compile_as_without_it(cache, monkeypa
     assert C._new > 0 and C._used
     C.save()
     assert C._new == 0 and C.cache_path().startswith(str(cache))
-    monkeypatch.setattr(C, "_cache", C._load())        # a new process: all from the file
-    assert len(C._cache) > 0
+    _new_process(monkeypatch, C._load())              # a new process: all from the file
+    assert _entries() > 0
     cached = _declare()
     assert C._new == 0                                 # nothing compiled again
     assert _behaviour(cached) == _behaviour(reference) == _behaviour(plain)
@@ -70,7 +91,7 @@ def test_torn_corrupt_or_foreign_file_is_never_used(cache):
     C.save()
     path = C.cache_path()
     whole = open(path, "rb").read()
-    assert len(C._load()) == len(C._cache)
+    assert _entries() == len(C._cache)
     flipped = bytearray(whole)
     flipped[-40] ^= 0x01                                # one bit inside a code object
     foreign = whole.replace(b"fxc-dataclass-code", b"fxc-dataclass-cod3", 1)
@@ -81,7 +102,32 @@ def test_torn_corrupt_or_foreign_file_is_never_used(cache):
     _declare()                                          # compiles again, then saves whole
     C._new = 1
     C.save()
-    assert len(C._load()) == len(C._cache)
+    assert _entries() == len(C._cache)
+
+
+def test_chunks_load_by_module_and_stale_code_drops_out(cache, monkeypatch):
+    _declare_in(monkeypatch, "fxc_t_a", "    x: int\n")
+    _declare_in(monkeypatch, "fxc_t_b", "    y: float\n")
+    C.save()
+    first = C._load()
+    assert {"fxc_t_a", "fxc_t_b"} <= set(first)
+    # A new process imports only module a, whose class changed: b's chunk stays unread.
+    _new_process(monkeypatch, first)
+    Q = _declare_in(monkeypatch, "fxc_t_a", "    x: int\n    z: str = 'k'\n")
+    assert "fxc_t_b" not in C._loaded and "fxc_t_b" in C._chunks
+    assert C._new > 0 and repr(Q(1)) == "Q(x=1, z='k')"
+    C.save()
+    second = C._load()
+    assert second["fxc_t_b"] == first["fxc_t_b"]       # written back untouched
+    a = C._chunk(second["fxc_t_a"])
+    assert a and all("z" in src for src in a if "__init__" in src)  # the old __init__ is gone
+    assert len(a) == len([s for s in C._used if C._module_of[s] == "fxc_t_a"])
+    # A third process: module a's class comes from its chunk, nothing compiled.
+    _new_process(monkeypatch, second)
+    before = C.compiled
+    assert repr(_declare_in(monkeypatch, "fxc_t_a", "    x: int\n    z: str = 'k'\n")(2)) == \
+        "Q(x=2, z='k')"
+    assert C.compiled == before and C._loaded == {"fxc_t_a"}
 
 
 def test_save_is_atomic_and_best_effort(cache, monkeypatch):

@@ -78,7 +78,6 @@ def cache_path() -> str:
 def _load() -> dict[str, bytes]:
     """The file's chunks by module; {} for a missing, torn, corrupt or foreign file."""
     import hashlib
-    import marshal
     try:
         with open(cache_path(), "rb") as f:
             blob = f.read()
@@ -88,18 +87,18 @@ def _load() -> dict[str, bytes]:
     digest, payload = blob[len(magic):len(magic) + 32], blob[len(magic) + 32:]
     if not blob.startswith(magic) or hashlib.sha256(payload).digest() != digest:
         return {}
-    try:
-        data = marshal.loads(payload)
-    except (EOFError, ValueError, TypeError):
-        return {}
-    if not isinstance(data, dict):
-        return {}
-    return {k: v for k, v in data.items() if isinstance(k, str) and type(v) is bytes}
+    return _str_keyed(payload, bytes)
 
 
 def _chunk(blob: bytes) -> dict[str, Any]:
     """One module's {source: code}; {} if it does not unmarshal to that (the file's SHA-256
     was right, so only a file written by another fxc could do this)."""
+    return _str_keyed(blob, type(_chunk.__code__))
+
+
+def _str_keyed(blob: bytes, value_type: type) -> dict[str, Any]:
+    """The marshalled dict in ``blob``, its str keys with values of exactly ``value_type``;
+    {} if ``blob`` is not a marshalled dict."""
     import marshal
     try:
         data = marshal.loads(blob)
@@ -107,8 +106,7 @@ def _chunk(blob: bytes) -> dict[str, Any]:
         return {}
     if not isinstance(data, dict):
         return {}
-    code_type = type(_chunk.__code__)
-    return {k: v for k, v in data.items() if isinstance(k, str) and type(v) is code_type}
+    return {k: v for k, v in data.items() if isinstance(k, str) and type(v) is value_type}
 
 
 def _load_module(module: str) -> None:

@@ -31,28 +31,28 @@ def _quads(v: np.ndarray) -> np.ndarray:
     return a.reshape((a.shape[0] // 4, 4) + a.shape[1:])
 
 
-def ddx(v: np.ndarray, fine: bool = False) -> np.ndarray:
+def _difference(v: np.ndarray, first: tuple[int, int], second: tuple[int, int],
+                fine: bool) -> np.ndarray:
+    """``first`` and ``second`` are the quad's two (from, to) lane pairs along the axis (the
+    top and bottom rows for x, the left and right columns for y). Coarse: every lane gets the
+    first pair's difference; fine: each pair's lanes get their own."""
     q = _quads(v)
     out = np.empty_like(q)
+    (a0, a1), (b0, b1) = first, second
     if fine:
-        top, bottom = q[:, TR] - q[:, TL], q[:, BR] - q[:, BL]
-        out[:, TL] = out[:, TR] = top
-        out[:, BL] = out[:, BR] = bottom
+        out[:, a0] = out[:, a1] = q[:, a1] - q[:, a0]
+        out[:, b0] = out[:, b1] = q[:, b1] - q[:, b0]
     else:
-        out[...] = (q[:, TR] - q[:, TL])[:, None]
+        out[...] = (q[:, a1] - q[:, a0])[:, None]
     return out.reshape(np.asarray(v).shape)
+
+
+def ddx(v: np.ndarray, fine: bool = False) -> np.ndarray:
+    return _difference(v, (TL, TR), (BL, BR), fine)
 
 
 def ddy(v: np.ndarray, fine: bool = False) -> np.ndarray:
-    q = _quads(v)
-    out = np.empty_like(q)
-    if fine:
-        left, right = q[:, BL] - q[:, TL], q[:, BR] - q[:, TR]
-        out[:, TL] = out[:, BL] = left
-        out[:, TR] = out[:, BR] = right
-    else:
-        out[...] = (q[:, BL] - q[:, TL])[:, None]
-    return out.reshape(np.asarray(v).shape)
+    return _difference(v, (TL, BL), (TR, BR), fine)
 
 
 DERIVATIVES = {"ddx": (ddx, False), "ddx_coarse": (ddx, False), "ddx_fine": (ddx, True),

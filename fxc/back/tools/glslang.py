@@ -178,7 +178,8 @@ def _inputs(stages: Sequence[StageSource], file: str, files: Sequence[str]
 
 
 # The glslangValidator arguments the in-process glslang (glslang_lib) stands in for: Vulkan
-# SPIR-V, with the validator and the disassembler or without.
+# SPIR-V, with the validator and the disassembler or without. The SPIR-V compiles below spell
+# their arguments with _VULKAN, so that they and _tool_run's test cannot drift apart.
 _VULKAN = ["-V", "--target-env", "vulkan1.0"]
 _LIB_FLAGS = ("--spirv-val", "--spirv-dis")
 
@@ -283,7 +284,7 @@ def compile_spirv_stages(stages: Sequence[StageSource], diags: Diagnostics, *,
     ``spirv.check_link`` checks on the modules.
     """
     outs = {st.stage: f"{STAGE_EXT[st.stage]}.spv" for st in stages}   # glslang's own names
-    ok, got = _run(stages, ["-V", "--target-env", "vulkan1.0"], diags, target="spirv",
+    ok, got = _run(stages, list(_VULKAN), diags, target="spirv",
                    file=file, files=files, outputs=tuple(outs.values()), timeout=timeout)
     if not ok:
         return None
@@ -336,8 +337,7 @@ def compile_spirv_checked(stages: Sequence[StageSource], diags: Diagnostics, *,
     (``error: line N: ...``) is E0704, as from spirv-val itself.
     """
     outs = {st.stage: f"{STAGE_EXT[st.stage]}.spv" for st in stages}
-    args = ["-V", "--target-env", "vulkan1.0", "--spirv-val"] + (["--spirv-dis"] if disassemble
-                                                                 else [])
+    args = [*_VULKAN, "--spirv-val"] + (["--spirv-dis"] if disassemble else [])
     n_errors = len(diags.errors)
     ok = False
     got: tuple[str, dict[str, bytes]] = ("", {})

@@ -161,7 +161,7 @@ def compile_pass(comp: Compilation, technique: str, pass_name: str, target: str 
     """Lower and emit one pass (cached per target); raises FxcError on errors."""
     key = (technique, pass_name, target)
     if key not in comp.programs:
-        from fxc.back.glsl_program import lower_pass
+        from fxc.back.glsl.program import lower_pass
         diags = Diagnostics(source_map=comp.diagnostics.source_map)
         try:
             program = lower_pass(comp, technique, pass_name, target, diags)

@@ -19,7 +19,7 @@ import numpy as np
 
 from fxc import api
 from fxc.diagnostics import Diagnostics
-from fxc.back.glsl_program import lower_entry, lower_pass
+from fxc.back.glsl.program import lower_entry, lower_pass
 from fxc.program import Program
 
 def gl_context() -> Any:

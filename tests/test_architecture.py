@@ -126,7 +126,7 @@ def allowed(mod: str, target: str) -> bool:
 
 def test_the_graph_sees_in_function_imports():
     g = graph()
-    assert "fxc.back.glsl_program" in g["fxc.api"], "api imports the back end inside a function"
+    assert "fxc.back.glsl.program" in g["fxc.api"], "api imports the back end inside a function"
     assert len(g) > 40
 
 
@@ -205,7 +205,7 @@ def _ir_strings(obj: object, out: set[str], seen: set[int]) -> None:
 
 def test_the_stage_ir_holds_no_target_names():
     from fxc import api
-    from fxc.back import glsl_namer as N
+    from fxc.back.glsl import namer as N
     from fxc.diagnostics import Diagnostics
     from fxc.ir.lower import lower_pass_stages
     comp = api.load(NAMING_SOURCE)._compilation
@@ -281,7 +281,7 @@ technique Units { pass P { VertexShader = compile vs_3_0 vs_b(); PixelShader = c
 
 def test_writing_a_program_leaves_its_ir_unchanged():
     from fxc import api
-    from fxc.back.glsl_program import write_program
+    from fxc.back.glsl.program import write_program
     from fxc.diagnostics import Diagnostics
     from fxc.ir.lower import lower_pass_stages
     comp = api.load(UNITS_SOURCE)._compilation

@@ -104,7 +104,7 @@ def import_everything() -> list[str]:
 def test_every_module_is_imported_and_scanned():
     names = import_everything()
     # The walk reaches the nested packages and the runtime (a regression guard on the walk).
-    for must in ("fxc.sema.check", "fxc.ir.lower", "fxc.analysis.numerics", "fxc.back.glsl",
+    for must in ("fxc.sema.check", "fxc.ir.lower", "fxc.analysis.numerics", "fxc.back.glsl.writer",
                  "fxc.runtime.render", "fxc.runtime.script", "fxc.back.tools"):
         assert any(n == must or n.startswith(must + ".") for n in names), must
     scanned = {str(p.relative_to(ROOT)) for p in _source_files()}

@@ -56,7 +56,7 @@ def _probe_program(comp: Any, technique: str, pass_name: str) -> Any:
     """The pass compiled for the accuracy probe: the fragment stage reads each varying from a
     texture at its own pixel (``GlslOptions.probe_inputs``; ``StageSource.probes`` lists them)
     and the vertex stage is one viewport-covering triangle."""
-    from fxc.back.glsl_program import lower_pass
+    from fxc.back.glsl.program import lower_pass
     d = Diagnostics(source_map=comp.diagnostics.source_map)
     return lower_pass(comp, technique, pass_name, "glsl330", d, probe=True)
 

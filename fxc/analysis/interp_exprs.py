@@ -203,7 +203,7 @@ class Expressions(Tracking):
     def _view_leaves(self, e: ast.Expr) -> list[tuple[ast.Expr, int]]:
         """The components a cast/constructor target designates, in componentwise order, each
         as (the plain lvalue holding it, its index among that lvalue's components): the rule
-        of ``types.view_positions``, as the GLSL writer (fxc.back.glsl_lvalue) applies it."""
+        of ``types.view_positions``, as the GLSL writer (fxc.back.glsl.lvalue) applies it."""
         if isinstance(e, ast.Cast):
             inner = self._view_leaves(e.operand)
             return [inner[i] for i in T.view_positions(self.type_of(e.operand), self.type_of(e))]

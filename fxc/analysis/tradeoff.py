@@ -205,7 +205,7 @@ class VariantRun:
         rt = make_runtime()
         rt.effect_edits.append(v.apply_targets)
         if essl or v.precision == "half":
-            from fxc.back.glsl_names import with_default_float_precision
+            from fxc.back.glsl.names import with_default_float_precision
             rt.program_target = "essl300"
             prec = "mediump" if v.precision == "half" else "highp"
             rt.shader_edits.append(lambda _stage, code: with_default_float_precision(code, prec))

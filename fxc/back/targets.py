@@ -5,7 +5,7 @@ Input:  a loaded ``Compilation`` (``fxc.api.front_end`` + effect) and (technique
 Output: a ``Program`` for the target: per-stage code plus the reflection of the GLSL program it
         came from. ``emit_target`` raises ``FxcError`` (carrying ``diags``) when any stage fails.
 
-How each target is made (the GLSL writer, fxc/back/glsl.py, is reached through
+How each target is made (the GLSL writer, fxc/back/glsl/writer.py, is reached through
 ``fxc.api.compile_pass(comp, technique, pass, glsl_target)``):
 - ``glsl330`` / ``essl300``: the writer's GLSL, checked and linked as ``glslangValidator -l``
   does (the ``#version`` line selects desktop or ES rules): in process where the library is

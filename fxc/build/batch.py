@@ -50,7 +50,7 @@ def _warm_up(opts: JobOptions) -> None:
     is before fork)."""
     from fxc.back import targets
     from fxc.front import parse
-    from fxc.back import glsl_program  # noqa: F401
+    from fxc.back.glsl import program  # noqa: F401
     from fxc.sema import check  # noqa: F401
     parse.get_table()
     if opts.target in targets.GLSL_SOURCE:

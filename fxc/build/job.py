@@ -326,7 +326,7 @@ def _compile(path: str, opts: JobOptions, pp: Any) -> tuple[list[Program], Any, 
     warn = Diagnostics(source_map=sm)
     validate = _validate(target, warn)
     if opts.entry:
-        from fxc.back.glsl_program import lower_entry
+        from fxc.back.glsl.program import lower_entry
         profile = opts.profile or ""
         d = Diagnostics(source_map=sm)
         glsl = lower_entry(comp, opts.entry, profile, GLSL_SOURCE[target], d, default_vs=False)

@@ -1,7 +1,7 @@
 """Runs parsed shader_test files: compile with fxc, draw on moderngl, probe with ULP compares.
 
 Input:  ``ShaderTestFile``s, the shader models to run (2.0, 3.0, 4.0), a ``CompileFn`` (by
-        default fxc's own: front end + ``fxc.back.glsl_program.lower_entry``) and a ``GLBackend``.
+        default fxc's own: front end + ``fxc.back.glsl.program.lower_entry``) and a ``GLBackend``.
 Output: one ``CaseResult`` per [test] block per shader model, plus one per shader section that
         must be rejected (``fail``) or that no [test] block uses (it must still compile).
 Invariants:
@@ -61,7 +61,7 @@ SectionHook = Callable[[float, int], None]
 # Sections not to run, (shader model, section index) -> the reason: the parent of a worker that
 # died in them. Each becomes one ``error`` result; the rest of the file runs as usual.
 Poison = dict[tuple[float, int], str]
-GL_REJECTED = "internal error in the GLSL writer (fxc.back.glsl): the GL driver rejects the " \
+GL_REJECTED = "internal error in the GLSL writer (fxc.back.glsl.writer): the GL driver rejects the " \
               "emitted shader: "
 
 
@@ -115,7 +115,7 @@ def fxc_compile(source: str, path: str, profile: str, options: tuple[str, ...]) 
     """Compile entry ``main`` with fxc for ``profile``; raise CompileRejected on errors."""
     from fxc import api
     from fxc.diagnostics import Diagnostics, FxcError
-    from fxc.back import glsl_program as lower
+    from fxc.back.glsl import program as lower
     try:
         comp = api.front_end(source, path=path, check=True)
         diags = Diagnostics(source_map=comp.diagnostics.source_map)

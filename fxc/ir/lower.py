@@ -6,7 +6,7 @@ Input:  an ``api.Compilation`` (``module`` AST, ``checked`` side tables, optiona
 Output: ``LoweredPass`` (the pass's ``StageIR``s, vertex first, and what the back end needs
         besides: source maps of generated stages, the half-pixel rule, fixed-function
         sampler states) or one ``StageIR``. Nothing here depends on the target: the GLSL
-        back end (fxc/back/glsl_program.py ``lower_pass`` / ``lower_entry``) names and writes
+        back end (fxc/back/glsl/program.py ``lower_pass`` / ``lower_entry``) names and writes
         them into a ``program.Program``.
 
 Invariants (each one is tested):

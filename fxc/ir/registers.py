@@ -4,7 +4,7 @@ Input:  the uniforms a stage reads (``VarSym``s, declaration order then unbound 
         parameters) and its profile; for SM1-3 the highest constant index read of each array.
 Output: ``allocate_registers`` -> id(sym) -> (register set, first, count, component offset);
         ``_regs_sm3`` / ``_pack_sm4`` / ``_field_major``, the layout rules the reflection
-        (fxc/back/glsl_program.py) lists struct members by;
+        (fxc/back/glsl/program.py) lists struct members by;
         ``_used_elements`` -> the trimmed array lengths of a ``StageIR``.
 Invariants: SM1-3 (d3dcompiler's order): explicit ``register(cN)``/``(bN)`` first, the rest
         by decreasing register count (declaration order among equals: a ``float4x2`` declared

@@ -1,7 +1,7 @@
 """The stage IR: the records one lowered stage is made of, and the small profile/semantic
 helpers every lowering module shares.
 
-Input:  nothing (pure data definitions; filled by ``fxc.ir.builder``, read by ``fxc.back.glsl``).
+Input:  nothing (pure data definitions; filled by ``fxc.ir.builder``, read by ``fxc.back.glsl.writer``).
 Output: ``StageIR`` (one stage: reached functions, structs, uniforms, samplers, interface
         variables, entry arguments, function copies), ``IOVar``, ``SamplerBinding``,
         ``EntryArg``, ``Spec``; ``_stage_of`` (profile -> 'vertex' / 'fragment'), ``_sm`` (profile -> shader model).
@@ -16,11 +16,11 @@ What the IR holds: the checked functions a stage reaches (their bodies stay the 
         value. No target names: functions, globals, structs, samplers
         and interface variables are held by their source identity (the checker's symbols,
         HLSL names, semantics and roles); a back end spells them with its namer (GLSL:
-        fxc/back/glsl_namer.py ``name_stage``), so one IR can feed several writers.
+        fxc/back/glsl/namer.py ``name_stage``), so one IR can feed several writers.
 Invariants: the records hold no behaviour and no target decision: no target spelling
         (tests/test_architecture.py checks every string an IR holds), no texture unit and no
         varying location (varyings link by semantic, as in D3D; a back end numbers them, GLSL:
-        ``glsl_namer.io_location``); a writer reads the IR and never changes it (a test
+        ``glsl.namer.io_location``); a writer reads the IR and never changes it (a test
         compares an IR before and after writing it).
 """
 

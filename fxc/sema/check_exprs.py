@@ -333,7 +333,7 @@ class ExprChecker:
         if isinstance(e, ast.Index):
             return self.lvalue(e.object, what)
         if isinstance(e, ast.Cast):
-            # `(float2)v = x` writes the components of v the cast keeps (fxc.back.glsl_lvalue);
+            # `(float2)v = x` writes the components of v the cast keeps (fxc.back.glsl.lvalue);
             # a scalar viewed as more components (`(float3)(float)v`) is that one component
             # each time, so the last of the value's components is the one that stays.
             st, dt = self.cm.types.get(id(e.operand)), self.cm.types.get(id(e))

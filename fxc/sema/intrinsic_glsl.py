@@ -109,7 +109,7 @@ def all_any(fn: str) -> Lower:
 _S = "(fxc_PixelAdjust.w != 0.0 ? -1.0 : 1.0)"
 # D3D's window y of the fragment (rows from the image's top): gl_FragCoord.y on a top-down
 # target (w = 0, the default), H - gl_FragCoord.y on a bottom-up one (w = H); exact in float.
-# VPOS and SV_Position read the same (fxc/back/glsl_namer.py).
+# VPOS and SV_Position read the same (fxc/back/glsl/namer.py).
 D3D_FRAG_Y = ("(fxc_PixelAdjust.w != 0.0 ? fxc_PixelAdjust.w - gl_FragCoord.y "
               ": gl_FragCoord.y)")
 _COARSE = ("{T} fxc_ddx({T} v) {{ return {X}(v) - " + _S + " * {Y}({X}(v)) * mod(floor("

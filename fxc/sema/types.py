@@ -396,7 +396,7 @@ def view_positions(operand: Type, cast: Type) -> list[int]:
     components in componentwise order: the first ``flat_size(cast)``; the upper-left block
     when both are matrices; x's one component once per component of the view when x is a
     scalar (``(float3)(float)p = v`` writes v.x, v.y, then v.z into p.x). The GLSL writer
-    (fxc.back.glsl_lvalue) and the interpreter both use this."""
+    (fxc.back.glsl.lvalue) and the interpreter both use this."""
     if isinstance(operand, Numeric) and operand.is_matrix and isinstance(cast, Numeric) \
             and cast.is_matrix:
         return [r * operand.cols + c for r in range(cast.rows) for c in range(cast.cols)]

@@ -84,7 +84,7 @@ def test_probe_lowering_reads_varyings_from_texel_fetches():
     # vertex stage is one viewport-covering triangle without attributes.
     from fxc import api
     from fxc.diagnostics import Diagnostics
-    from fxc.back.glsl_program import lower_pass
+    from fxc.back.glsl.program import lower_pass
     from fxc.program import ProbeInfo
     src = ("float4 VS(float4 p : POSITION, out float4 t : TEXCOORD0, out int4 k : TEXCOORD1)"
            " : POSITION { t = p; k = int4(p); return p; }\n"
@@ -158,7 +158,7 @@ def test_accuracy_cli_table(gl_ok, capsys):
 
 @pytest.mark.parametrize("technique", ["Intrinsics", "Vectors", "Matrices", "Control"])
 def test_differential_gpu_agrees_with_float64_interpreter(gl_ok, technique):
-    # The compiled GLSL (fxc/ir/lower.py + fxc/back/glsl.py) and the interpreter implement HLSL
+    # The compiled GLSL (fxc/ir/lower.py + fxc/back/glsl/writer.py) and the interpreter implement HLSL
     # independently; on O(1) values they must agree to float32 rounding (abs error < 5e-6).
     rep = numerics.accuracy(FX / "differential.fx", technique, size=(32, 32), reps=2)
     assert rep.nonfinite_mismatch == 0

@@ -36,7 +36,7 @@ NOT_IMPORTED_BY_A_HIT = {"dataclasses", "inspect", "typing", "hashlib", "_hashli
                          "collections", "functools", "warnings"}
 # Not needed to answer from the cache (direct mode, fxc/build/direct.py): the compiler, the
 # preprocessor included, and libraries only a miss or a terminal needs.
-NOT_ON_A_HIT = NEVER | {"lark", "fxc.front", "fxc.sema", "fxc.effect", "fxc.ir", "fxc.back.glsl",
+NOT_ON_A_HIT = NEVER | {"lark", "fxc.front", "fxc.sema", "fxc.effect", "fxc.ir", "fxc.back.glsl.writer",
                         "fxc.back.targets", "fxc.plain", "threading", "tempfile", "pickle",
                         "shutil", "pathlib", "subprocess", "base64", "ctypes",
                         "fxc.back.tools.glslang_lib", "fxc.source"} | NOT_IMPORTED_BY_A_HIT
@@ -72,7 +72,7 @@ def env(tmp_path: pathlib.Path) -> dict[str, str]:
 def test_a_compile_imports_no_numpy_runtime_or_terminal_library(tmp_path, env, target):
     mods = _modules(["compile", PHONG, "--all", "-T", target, "-o", str(tmp_path / "o"), "-q",
                      "--no-cache"], env)
-    assert "fxc.sema.check" in mods and "fxc.back.glsl" in mods      # it did compile
+    assert "fxc.sema.check" in mods and "fxc.back.glsl.writer" in mods      # it did compile
     assert _loaded(mods, NEVER) == []
 
 

@@ -133,7 +133,7 @@ def test_lowering_and_the_analyses_compile_what_the_binding_says(fx):
 
 def test_a_front_end_alone_gets_its_binding_from_a_model_built_on_the_side():
     from fxc import api
-    from fxc.back.glsl_program import lower_pass
+    from fxc.back.glsl.program import lower_pass
     comp = api.front_end(SRC, path="t.fx")
     assert comp.effect is None
     prog = lower_pass(comp, "Main", "A", "glsl330", Diagnostics())

@@ -6,7 +6,7 @@ import pytest
 
 from fxc import api
 from fxc.diagnostics import Diagnostics, FxcError
-from fxc.back.glsl_program import lower_entry
+from fxc.back.glsl.program import lower_entry
 
 PROTO_CALLED = """float4 helper();
 float4 main() : COLOR { return helper(); }

@@ -13,7 +13,7 @@ import numpy as np
 
 from execgl import run
 from fxc import api
-from fxc.back.glsl_program import lower_entry
+from fxc.back.glsl.program import lower_entry
 from fxc.diagnostics import Diagnostics
 from fxc.ir import interface
 from fxc.ir.lower import lower_entry_stage

@@ -7,7 +7,7 @@ import pytest
 
 from fxc import api
 from fxc.diagnostics import Diagnostics, FxcError
-from fxc.back.glsl_program import lower_entry, lower_pass
+from fxc.back.glsl.program import lower_entry, lower_pass
 from fxc.ir.lower import allocate_registers, canonical_semantic
 
 from execgl import context, glslang_ok

@@ -20,7 +20,7 @@ from execgl import run
 from fxc import api
 from fxc.analysis.interp import Interpreter
 from fxc.analysis.interp_sampler import ImageSampler
-from fxc.back.glsl_program import lower_entry
+from fxc.back.glsl.program import lower_entry
 from fxc.diagnostics import Diagnostics, FxcError
 from fxc.front import ast
 from fxc.sema import types as T

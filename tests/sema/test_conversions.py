@@ -233,7 +233,7 @@ def test_writer_and_interpreter_apply_the_same_vector_select_condition(u):
 
 # --- no conversion logic of the moved kinds left in the readers ---------------------------
 
-READERS = sorted([*(ROOT / "fxc/back").glob("glsl*.py"),
+READERS = sorted([*(ROOT / "fxc/back/glsl").glob("*.py"),
                   *(ROOT / "fxc/analysis").glob("interp*.py")])
 
 
@@ -282,8 +282,8 @@ def test_readers_take_casts_and_constructor_arguments_from_the_record():
 def test_readers_take_initializer_list_components_from_the_record():
     """Both readers of an initializer list read the checker's per-slot record."""
     texts = {p.name: p.read_text() for p in READERS}
-    assert "cm.init_lists" in texts["glsl_expr.py"] and "cm.init_lists" in texts["interp_exprs.py"]
-    tree = pyast.parse(texts["glsl_expr.py"])
+    assert "cm.init_lists" in texts["expr.py"] and "cm.init_lists" in texts["interp_exprs.py"]
+    tree = pyast.parse(texts["expr.py"])
     fn = next(n for n in pyast.walk(tree) if isinstance(n, pyast.FunctionDef)
               and n.name == "init_list")
     assert not re.search(r"\bt\.base", pyast.unparse(fn))   # no component type from the walk

@@ -9,7 +9,7 @@ import pytest
 
 from fxc import api
 from fxc.diagnostics import Diagnostics, FxcError
-from fxc.back import glsl_program as lower
+from fxc.back.glsl import program as lower
 from fxc.sema.entry_restrictions import shader_model
 
 

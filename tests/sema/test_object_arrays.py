@@ -17,7 +17,7 @@ from fxc import api
 from fxc.diagnostics import Diagnostics, FxcError
 from fxc.front import ast
 from fxc.sema import objects as O
-from fxc.back.glsl_program import lower_entry
+from fxc.back.glsl.program import lower_entry
 from fxc.program import Program
 
 

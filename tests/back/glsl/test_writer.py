@@ -9,8 +9,8 @@ import pytest
 from fxc import api
 from fxc.sema import types as T
 from fxc.diagnostics import Diagnostics
-from fxc.back.glsl import ESSL300, GLSL330, GLSL450, float_lit, options_for, safe_name
-from fxc.back.glsl_program import lower_entry
+from fxc.back.glsl.writer import ESSL300, GLSL330, GLSL450, float_lit, options_for, safe_name
+from fxc.back.glsl.program import lower_entry
 
 
 def frag(src: str, profile: str = "ps_3_0", target: str = "glsl330") -> str:

@@ -1,10 +1,10 @@
-"""The GLSL writer's expressions: HLSL expression AST -> GLSL expression code (fxc/back/glsl.py).
+"""The GLSL writer's expressions: HLSL expression AST -> GLSL expression code (fxc/back/glsl/writer.py).
 
 Input:  checked expressions inside a ``WriterBase``: their types (``cm.types``) and the
         checker's record of every implicit conversion (``cm.implicit``: the type each operand,
         argument or value is used as; ``cm.op_types``: the type an operator computes in).
 Output: ``ExprWriter``: ``expr``/``expr_as`` and one ``x_<Node>`` method per expression node
-        (calls in glsl_calls), lvalues, indexing (arrays of arrays stored flat) and initializer
+        (calls in calls.py), lvalues, indexing (arrays of arrays stored flat) and initializer
         lists.
 Invariants: the code returned has the checker's type of the node (``expr_as``: the requested
 type; ``value``: the type the checker recorded for its use); conversions are the checker's
@@ -17,14 +17,14 @@ from __future__ import annotations
 import re
 from typing import Any
 
-from fxc.back import glsl_flatten as F
-from fxc.back import glsl_lvalue as L
-from fxc.back import glsl_matrix as M
-from fxc.back import glsl_namer as N
+from fxc.back.glsl import flatten as F
+from fxc.back.glsl import lvalue as L
+from fxc.back.glsl import matrix as M
+from fxc.back.glsl import namer as N
 from fxc.back import intdiv
-from fxc.back.glsl_names import (_flat_array, const_code, EmitError, float_lit, paren,
+from fxc.back.glsl.names import (_flat_array, const_code, EmitError, float_lit, paren,
                                  scalar_lit)
-from fxc.back.glsl_types import WriterBase
+from fxc.back.glsl.types import WriterBase
 from fxc.front import ast
 from fxc.sema import methods as TM
 from fxc.sema import types as T
@@ -574,7 +574,7 @@ class ExprWriter(WriterBase):
             return
         t = self.ty(e)
         if isinstance(t, ObjectType):
-            out.append(("", F.OBJECT))                # an object's slot (fxc.back.glsl_flatten)
+            out.append(("", F.OBJECT))                # an object's slot (fxc.back.glsl.flatten)
             return
         c = self.literal(e)
         if c is not None and isinstance(t, Numeric):

@@ -20,7 +20,7 @@ Output: ``name_stage`` -> ``StageNames`` (the identifier of each function, copy,
         the IR holds no unit).
 Invariants: the naming conventions of fxc/program.py, which the runtime and the reflection
         (``Program.attributes``/``outputs``/``samplers``/``uniforms``, written by
-        fxc/back/glsl_program.py from these names) rely on: attributes ``a_<SEM>``,
+        fxc/back/glsl/program.py from these names) rely on: attributes ``a_<SEM>``,
         varyings ``v_<SEM>`` (always ``vec4``, ``ivec4`` flat for ints), colour outputs
         ``o_<SEM>`` (``vec4``), sampler uniforms named after the effect sampler, an SM4
         (texture, sampler state) pair ``<texture>_<sampler>``, separate halves ``<name>_t`` /
@@ -36,7 +36,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Sequence
 
-from fxc.back.glsl_names import safe_name
+from fxc.back.glsl.names import safe_name
 from fxc.program import ProbeInfo, separate_halves
 from fxc.sema import types as T
 from fxc.sema.intrinsic_glsl import D3D_FRAG_Y

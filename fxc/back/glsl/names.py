@@ -1,5 +1,5 @@
 """Dialect options, GLSL reserved words and names, literals and code-shape helpers of the
-GLSL writer (fxc/back/glsl.py).
+GLSL writer (fxc/back/glsl/writer.py).
 
 Input:  names chosen by the lowering, constant values (``Const``), GLSL code strings.
 Output: GLSL spellings: safe identifiers, literals, constants, parenthesised operands.

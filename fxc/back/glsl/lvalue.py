@@ -1,13 +1,13 @@
 """Assignments to casts and constructors: ``(float2)p = v``, ``(float2x3)m = a``,
 ``(float[2])arr = r``, ``float4(a, b) = v``.
 
-Input:  an ``ExprWriter`` (fxc/back/glsl_expr.py) and an assignment whose target is an
+Input:  an ``ExprWriter`` (fxc/back/glsl/expr.py) and an assignment whose target is an
         ``ast.Cast`` or ``ast.Constructor`` (the checker accepted it as an lvalue).
 Output: one GLSL statement: the value converted to the target's type in a temporary, then one
         assignment per scalar component into the variable components it designates.
 
 Invariants (HLSL): a cast target designates components of its operand in componentwise order
-(``fxc.back.glsl_flatten``) as ``types.view_positions`` says (the first ``flat_size(T)``, the
+(``fxc.back.glsl.flatten``) as ``types.view_positions`` says (the first ``flat_size(T)``, the
 upper-left block of a matrix, a scalar's one component repeated); casts nest;
 a constructor designates its arguments' components one after another; a swizzle picks the
 components it names. Each value component is converted as the checker recorded
@@ -18,14 +18,14 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from fxc.back import glsl_flatten as F
+from fxc.back.glsl import flatten as F
 from fxc.front import ast
 from fxc.sema import types as T
 from fxc.sema.check import parse_matrix_swizzle, parse_swizzle
 from fxc.sema.types import Numeric
 
 if TYPE_CHECKING:
-    from fxc.back.glsl_expr import ExprWriter
+    from fxc.back.glsl.expr import ExprWriter
 
 
 def is_scatter_target(e: ast.Expr) -> bool:

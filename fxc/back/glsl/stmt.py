@@ -1,4 +1,4 @@
-"""The GLSL writer's statements and functions: HLSL statements -> GLSL lines (fxc/back/glsl.py).
+"""The GLSL writer's statements and functions: HLSL statements -> GLSL lines (fxc/back/glsl/writer.py).
 
 Input:  checked statements and the lowered function specs (``StageIR``) inside a ``CallWriter``.
 Output: ``StmtWriter``: lines appended to ``body`` (indented), each statement's .fx line in
@@ -10,11 +10,11 @@ from __future__ import annotations
 
 from typing import Any
 
-from fxc.back import glsl_lvalue as L
-from fxc.back import glsl_matrix as M
-from fxc.back import glsl_namer as N
-from fxc.back.glsl_names import const_code, EmitError, paren
-from fxc.back.glsl_calls import CallWriter
+from fxc.back.glsl import lvalue as L
+from fxc.back.glsl import matrix as M
+from fxc.back.glsl import namer as N
+from fxc.back.glsl.names import const_code, EmitError, paren
+from fxc.back.glsl.calls import CallWriter
 from fxc.front import ast
 from fxc.sema import types as T
 from fxc.sema.check import FuncSym, parse_matrix_swizzle

@@ -1,5 +1,5 @@
 """The GLSL writer's calls: user function calls (with out/inout conversion wrappers),
-intrinsic calls and texture/object method calls (fxc/back/glsl.py).
+intrinsic calls and texture/object method calls (fxc/back/glsl/writer.py).
 
 Input:  ``ast.Call``/``ast.MethodCall`` nodes with the checker's resolved targets
         (``cm.calls``) inside an ``ExprWriter``.
@@ -13,8 +13,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from fxc.back.glsl_names import EmitError, paren, split_sampler
-from fxc.back.glsl_expr import ExprWriter
+from fxc.back.glsl.names import EmitError, paren, split_sampler
+from fxc.back.glsl.expr import ExprWriter
 from fxc.front import ast
 from fxc.sema import intrinsics as I
 from fxc.sema import methods as TM

@@ -4,9 +4,9 @@ into a ``program.Program`` (per-stage GLSL and the reflection the runtime binds 
 Input:  an ``api.Compilation``, a technique and pass name (``lower_pass``) or an entry name
         and profile (``lower_entry``), a GLSL target (glsl330, glsl450, essl300) and a
         ``Diagnostics`` sink; the IR comes from fxc/ir/lower.py.
-Output: ``Program``: the GLSL of each stage (fxc/back/glsl.py) and every name in its
+Output: ``Program``: the GLSL of each stage (fxc/back/glsl/writer.py) and every name in its
         reflection (uniforms with their D3D constant registers, samplers with texture units,
-        vertex attributes, outputs) as the namer (fxc/back/glsl_namer.py) gave them to the
+        vertex attributes, outputs) as the namer (fxc/back/glsl/namer.py) gave them to the
         writer: the runtime and the manifest read names from here, never from the IR.
 
 Invariants (each one is tested):
@@ -39,8 +39,8 @@ from fxc.program import AttributeInfo, OutputInfo, Program, SamplerInfo, StageSo
 from fxc.sema.check import CheckedModule, VarSym
 from fxc.sema import types as T
 from fxc.sema.types import ArrayType, StructType, Type
-from fxc.back import glsl as G
-from fxc.back import glsl_namer as N
+from fxc.back.glsl import writer as G
+from fxc.back.glsl import namer as N
 from fxc.ir import lower as L
 from fxc.ir import registers as R
 from fxc.ir.interface import interface_var

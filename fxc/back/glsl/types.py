@@ -1,7 +1,7 @@
 """The GLSL writer's state and its type layer: GLSL type names and declarations, and every
-implicit HLSL conversion written out explicitly (fxc/back/glsl.py).
+implicit HLSL conversion written out explicitly (fxc/back/glsl/writer.py).
 
-Input:  a ``StageIR``, its names (``glsl_namer.StageNames``), the checker's side tables,
+Input:  a ``StageIR``, its names (``glsl.namer.StageNames``), the checker's side tables,
         ``GlslOptions``.
 Output: ``WriterBase``: the per-stage state (body lines, helpers, temporaries, local names) and
         ``tname``/``decl``/``convert``/``truth``/``bvec``/``zero``; ``type_name`` /
@@ -14,10 +14,10 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from fxc.back import glsl_flatten as F, glsl_matrix as M
-from fxc.back import glsl_namer as N
+from fxc.back.glsl import flatten as F, matrix as M
+from fxc.back.glsl import namer as N
 from fxc.front import ast
-from fxc.back.glsl_names import _flat_array, EmitError, GlslOptions, paren, scalar_lit
+from fxc.back.glsl.names import _flat_array, EmitError, GlslOptions, paren, scalar_lit
 from fxc.sema import types as T
 from fxc.sema.check import CheckedModule
 from fxc.sema.symbols import Convert
@@ -56,7 +56,7 @@ def declaration(t: Type, name: str) -> str:
 
 class WriterBase:
     """State of one stage being written and its types/conversions; the expression,
-    call and statement layers build on it (glsl_expr, glsl_calls, glsl_stmt)."""
+    call and statement layers build on it (expr, calls, stmt)."""
 
     def __init__(self, ir: "StageIR", names: N.StageNames, cm: CheckedModule,
                  options: GlslOptions, source_map: Any = None):

@@ -11,7 +11,7 @@ import pytest
 
 from fxc import api
 
-HERE = pathlib.Path(__file__).parents[1]
+HERE = pathlib.Path(__file__).parents[2]
 INPUTS = sorted((HERE / "fx").glob("core_*.fx"))
 TARGETS = {"glsl330": [], "glsl450": ["-V", "-o", "/dev/null"], "essl300": []}
 

@@ -2,7 +2,7 @@
 
 Input:  a ``StageIR`` (what the entry point reaches: functions, globals, interface
         variables, samplers and entry arguments by their source identity), its names (the
-        namer's ``StageNames``, fxc/back/glsl_namer.py: the writer chooses no identifier of
+        namer's ``StageNames``, fxc/back/glsl/namer.py: the writer chooses no identifier of
         its own beyond its fixed ``fxc_`` helpers and temporaries), the program's uniform
         block members (GLSL 450) and the checker's side tables (types, and every
         implicit conversion: ``cm.implicit``/``cm.op_types``); ``GlslOptions`` pick the dialect.
@@ -34,16 +34,16 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any, Sequence
 
-from fxc.back import glsl_flatten as F
-from fxc.back import glsl_matrix as M
-from fxc.back import glsl_namer as N
-# The dialect options, names and literals live in glsl_names; they are re-exported here, the
-# writer's public entry (fxc.ir.lower and the tests import them from fxc.back.glsl).
-from fxc.back.glsl_names import (const_code, EmitError, ESSL300, float_lit, GLSL330, GLSL450,
+from fxc.back.glsl import flatten as F
+from fxc.back.glsl import matrix as M
+from fxc.back.glsl import namer as N
+# The dialect options, names and literals live in fxc.back.glsl.names; they are re-exported here, the
+# writer's public entry (fxc.ir.lower and the tests import them from fxc.back.glsl.writer).
+from fxc.back.glsl.names import (const_code, EmitError, ESSL300, float_lit, GLSL330, GLSL450,
                                  GLSL_RESERVED, GlslOptions, options_for, paren, safe_name,
                                  scalar_lit, split_sampler)
-from fxc.back.glsl_stmt import StmtWriter
-from fxc.back.glsl_types import declaration, type_name  # noqa: F401  (re-exported)
+from fxc.back.glsl.stmt import StmtWriter
+from fxc.back.glsl.types import declaration, type_name  # noqa: F401  (re-exported)
 from fxc.sema import types as T
 from fxc.sema.check import CheckedModule, VarSym
 from fxc.sema.types import ArrayType, Numeric, ObjectType, StructType, Type

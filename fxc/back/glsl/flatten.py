@@ -2,7 +2,7 @@
 vectors, matrices, arrays, structs) to its scalar components and rebuilding another type
 from them.
 
-Input:  a ``WriterBase`` (fxc/back/glsl_types.py: type and field names, helper
+Input:  a ``WriterBase`` (fxc/back/glsl/types.py: type and field names, helper
         registration), GLSL code of a value and its HLSL type.
 Output: the value's scalar components in HLSL order (``leaves``); a GLSL expression of a
         type built from components (``build``); the name of a helper function that performs a
@@ -20,13 +20,13 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Iterator, Sequence
 
-from fxc.back import glsl_matrix as M
-from fxc.back import glsl_namer as N
+from fxc.back.glsl import matrix as M
+from fxc.back.glsl import namer as N
 from fxc.sema import types as T
 from fxc.sema.types import ArrayType, Numeric, ObjectType, StructField, StructType, Type
 
 if TYPE_CHECKING:
-    from fxc.back.glsl_types import WriterBase
+    from fxc.back.glsl.types import WriterBase
     from fxc.sema.symbols import Convert
 
 

@@ -2,8 +2,9 @@
 
 Input:  an effect path as typed, the job's options and fingerprints (``direct_key``); on a
         miss, the preprocessor run that recorded every include lookup (``RecordingPreprocessor``).
-Output: ``lookup``: the main cache key (fxc/cache.py: the preprocessed text's key) and the files
-        the compile read (for the depfile), or None; ``record`` stores that answer.
+Output: ``lookup``: a ``Found`` (the main cache key, fxc/cache.py: the preprocessed text's key;
+        the files the compile read, for the depfile; the diagnostics it printed), or None;
+        ``record`` stores that answer.
 
 How it stays safe: the direct key holds everything the preprocessor's result depends on
 besides the included files: the compiler and tools, the options (defines, include folders,
@@ -21,8 +22,16 @@ now: the same policy answer and the same contents (None still unreadable), so
 
 Lookups this cannot replay are never recorded: an include found by the case-insensitive
 fallback (another spelling appearing could change the choice) or by base name (W0106, a
-warning), a compile with any diagnostic (their replay needs the preprocessed source map), a
-host's ``read_file``. Such compiles take the preprocessed key every time, as before.
+warning), a host's ``read_file``. Such compiles take the preprocessed key every time.
+
+Warnings are replayed as ccache replays a compiler's stderr: the record keeps the text the
+compile printed, per diagnostics format (``caret``, ``msvc``, ``json``), and the count; a hit
+prints it unchanged. That text is a function of what the direct key and the re-checked lookups
+pin down (the paths as typed, the current folder, every file's contents, the options), so it
+is what a compile would print now, with no source map or preprocessor run. A hit in a format
+the record lacks takes the preprocessed key (the main entry's packed warnings, rendered with
+the source map) and adds that format to the record. A compile with an error is never
+recorded (nor stored in the cache).
 
 A record is a file beside the results (fxc/cache.py, ``<key>.fxcd``: checksummed, written
 atomically, a torn one is a miss and removed, so the next compile preprocesses and rewrites it).
@@ -32,6 +41,7 @@ from __future__ import annotations
 import os
 
 from fxc.cache import sha256
+from fxc.record import Record
 
 TYPE_CHECKING = False  # typing.TYPE_CHECKING without importing typing (a cache hit)
 if TYPE_CHECKING:
@@ -78,8 +88,34 @@ def still_valid(meta: dict[str, Any], limits: Any) -> bool:
     return True
 
 
-def lookup(cache: Any, key: str, limits: Any) -> tuple[str, list[str]] | None:
-    """(main cache key, files read) when the direct entry ``key`` exists and still holds."""
+class Found(Record):
+    """A direct record that still holds: the main key, the files read, and the diagnostics the
+    recorded compile printed (format -> text; empty for a compile without any) with their
+    count."""
+
+    __slots__ = ("key", "deps", "diagnostics", "warnings")
+    key: str
+    deps: list[str]
+    diagnostics: dict[str, str]
+    warnings: int
+
+    def __init__(self, key: str, deps: list[str], diagnostics: dict[str, str],
+                 warnings: int) -> None:
+        self.key = key
+        self.deps = deps
+        self.diagnostics = diagnostics
+        self.warnings = warnings
+
+    def replay(self, fmt: str) -> str | None:
+        """The text to print in ``fmt``; None when the record cannot say (a compile with
+        warnings recorded in other formats only)."""
+        if not self.warnings:
+            return ""
+        return self.diagnostics.get(fmt)
+
+
+def lookup(cache: Any, key: str, limits: Any) -> Found | None:
+    """The direct entry ``key`` when it exists and still holds."""
     entry = cache.get(key, direct=True)
     if entry is None:
         return None
@@ -88,11 +124,26 @@ def lookup(cache: Any, key: str, limits: Any) -> tuple[str, list[str]] | None:
         return None
     if not still_valid(meta, limits):
         return None
-    return meta["key"], [str(d) for d in meta.get("deps", [])]
+    diags = meta.get("diagnostics", {})
+    count = meta.get("warnings", 0)
+    if not isinstance(diags, dict) or not isinstance(count, int) \
+            or not all(isinstance(v, str) for v in diags.values()):
+        return None
+    return Found(meta["key"], [str(d) for d in meta.get("deps", [])], diags, count)
 
 
 def record(cache: Any, key: str, main_key: str, deps: list[str], roots: list[str],
-           lookups: list[list[Any]]) -> None:
+           lookups: list[list[Any]], fmt: str = "caret", diagnostics: str = "",
+           warnings: int = 0, known: Found | None = None) -> None:
+    """Store the direct entry ``key``: the compile printed ``diagnostics`` (``warnings`` of
+    them, in format ``fmt``); the formats ``known`` already recorded for the same result are
+    kept."""
     from fxc.cache import Entry
+    texts: dict[str, str] = {}
+    if warnings:
+        if known is not None and known.key == main_key and known.warnings == warnings:
+            texts.update(known.diagnostics)
+        texts[fmt] = diagnostics
     cache.put(key, Entry({}, {"kind": DIRECT, "key": main_key, "deps": deps,
-                              "roots": list(roots), "lookups": lookups}), direct=True)
+                              "roots": list(roots), "lookups": lookups,
+                              "diagnostics": texts, "warnings": warnings}), direct=True)

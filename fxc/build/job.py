@@ -11,8 +11,9 @@ text and the include lookups an earlier compile recorded, re-checked; a hit need
 preprocessor); then preprocess once (its text is the cache key's main part) -> cache lookup ->
 on a miss: parse, check, build the effect, lower every pass (Python, one after the other), then
 run the external tools of all passes at once (threads: each waits on its own glslang/naga
-process), then store the result when the compile had no diagnostic at all, and the direct
-record when a hit could replay it exactly.
+process), then store the result when the compile had no error (its warnings with it), and the
+direct record when a hit could replay it exactly (with the warnings as printed: a hit prints them
+again, byte-identical, without the front end).
 
 Invariants:
 - Output names: ``<technique>.<pass>.<vert|frag>.<ext>``; with an entry point (``-E``)
@@ -168,6 +169,7 @@ def compile_effect(path: str, opts: JobOptions) -> JobResult:
     except FxcError as e:
         return _fail(result, e.diagnostics, fmt)
     cache: Any = None
+    found: Any = None
     key = dkey = ""
     parts: list[str] = []
     if opts.cache:
@@ -182,11 +184,16 @@ def compile_effect(path: str, opts: JobOptions) -> JobResult:
         dkey = direct.direct_key(make_key, path, text,
                                  [*parts, repr(list(opts.include_dirs))])
         found = direct.lookup(cache, dkey, opts.limits)
-        if found is not None:
-            hit = cache.get(found[0])
-            if hit is not None and not hit.meta.get("warnings"):
-                result.deps = found[1]
-                return _from_entry(result, hit)
+        printed = found.replay(fmt) if found is not None else None
+        if found is not None and printed is not None:
+            hit = cache.get(found.key)
+            # the record and the entry agree on how many warnings the compile gave (the
+            # text printed is the record's, as the compile printed it: direct.py)
+            if hit is not None and len(hit.meta.get("warnings", [])) == found.warnings:
+                result.deps = found.deps
+                _from_entry(result, hit)
+                result.diagnostics, result.warnings = printed, found.warnings
+                return result
     pdiags = Diagnostics()
     from fxc.front import preprocess
     recorder: Any = None
@@ -203,10 +210,11 @@ def compile_effect(path: str, opts: JobOptions) -> JobResult:
         return _fail(result, pdiags, fmt)
 
     def remember() -> None:
-        """The direct entry for this compile, when a hit could replay it exactly."""
-        if recorder is not None and recorder.replayable and not pdiags.items \
-                and not result.diagnostics:
-            direct.record(cache, dkey, key, result.deps, recorder.roots, recorder.lookups)
+        """The direct entry for this compile, when a hit could replay it exactly (its
+        warnings as printed, in this format)."""
+        if recorder is not None and recorder.replayable:
+            direct.record(cache, dkey, key, result.deps, recorder.roots, recorder.lookups,
+                          fmt, result.diagnostics, result.warnings, found)
 
     if cache is not None:
         key = make_key(*parts, repr(pp.pragmas), pp.text)

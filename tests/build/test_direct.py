@@ -1,7 +1,7 @@
 """The compile cache's direct mode (fxc/build/direct.py): a hit that runs no preprocessor, and
 every change that could alter the preprocessed text (an edited include or main file, a new
-file shadowing an include, a case-insensitive lookup, a warning to replay) is a miss or is
-never recorded. Counted: calls of the preprocessor and of the compiler, never time."""
+file shadowing an include, a case-insensitive lookup) is a miss or is never recorded; a
+compile's warnings are recorded and a hit prints them again, byte-identical. Counted: calls of the preprocessor and of the compiler, never time."""
 from __future__ import annotations
 
 import pathlib
@@ -126,19 +126,52 @@ def test_a_record_whose_result_was_removed_compiles_again(proj, counts):
     assert res.exists()
 
 
-def test_compiles_with_warnings_or_case_insensitive_includes_are_never_recorded(proj, counts,
-                                                                              capsys):
-    (proj / "e.fx").write_text(FX + "#warning look\n")
-    assert compile_(proj) == 0 and compile_(proj) == 0
-    # the cold compile preprocesses twice (the front end redoes it to keep its warnings), the
-    # hit once: it is answered from the preprocessed key, and replays the warning
-    assert counts == {"pp": 3, "compile": 1}
-    assert capsys.readouterr().err.count("warning[W0101]") == 2
-    assert EffectCache(proj / "cache").stats().direct == 0
+def test_case_insensitive_includes_are_never_recorded(proj, counts):
     (proj / "e.fx").write_text(FX.replace('"lib.fxh"', '"LIB.fxh"'))
     assert compile_(proj) == 0 and compile_(proj) == 0
-    assert counts == {"pp": 5, "compile": 2}
+    assert counts == {"pp": 2, "compile": 1}           # the hit preprocessed
     assert EffectCache(proj / "cache").stats().direct == 0
+
+
+# A preprocessor warning (W0101) and a checker warning (W0401, implicit truncation)
+WARNS = FX.replace("float4 PS() : COLOR { return Tint * K; }",
+                   "float4 PS() : COLOR { float3 c = Tint; return float4(c, K); }") \
+    + "#warning look\n"
+
+
+def test_a_compile_with_warnings_is_recorded_and_a_hit_prints_them_byte_identical(
+        proj, counts, capsys):
+    (proj / "e.fx").write_text(WARNS)
+    assert main(["compile", str(proj / "e.fx"), "-T", "glsl330", "-o", str(proj / "cold"),
+                 "-q", "-I", str(proj / "inc"), "--no-cache"]) == 0
+    cold = capsys.readouterr().err
+    assert "warning[W0101]" in cold and "warning[W0401]" in cold and "^" in cold
+    assert compile_(proj) == 0
+    assert capsys.readouterr().err == cold
+    n = dict(counts)
+    assert compile_(proj) == 0                          # the direct hit
+    assert counts == n                                  # no preprocessor, no compiler
+    assert capsys.readouterr().err == cold              # the same text, the same status
+    assert EffectCache(proj / "cache").stats().direct == 1
+    # Another format: the record lacks it, so the preprocessed key answers (rendered with the
+    # source map) and the record gains it; the caret text stays recorded.
+    assert main(["compile", str(proj / "e.fx"), "-T", "glsl330", "-o", str(proj / "cold"),
+                 "-q", "-I", str(proj / "inc"), "--no-cache",
+                 "--diagnostics-format", "msvc"]) == 0
+    msvc = capsys.readouterr().err
+    assert "warning X0401" in msvc
+    counts["pp"] = counts["compile"] = 0
+    for _ in range(2):
+        assert compile_(proj, "--diagnostics-format", "msvc") == 0
+        assert capsys.readouterr().err == msvc
+    assert counts == {"pp": 1, "compile": 0}            # the first preprocessed, then a hit
+    assert compile_(proj) == 0 and capsys.readouterr().err == cold
+    assert counts == {"pp": 1, "compile": 0}
+    # an edit that removes the warnings: the record's text is not replayed
+    (proj / "e.fx").write_text(FX)
+    assert compile_(proj) == 0 and capsys.readouterr().err == ""
+    assert compile_(proj) == 0 and capsys.readouterr().err == ""
+    assert counts == {"pp": 2, "compile": 1}
 
 
 def test_another_current_folder_or_spelling_is_not_a_direct_hit(proj, counts, monkeypatch):

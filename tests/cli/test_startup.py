@@ -20,6 +20,7 @@ import pytest
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 PHONG = str(ROOT / "samples" / "phong.fx")
 BLOOM = str(ROOT / "samples" / "bloom.fx")
+MULTITEXTURE = str(ROOT / "samples" / "multitexture.fx")
 
 # Never needed to compile: the runtime's and the terminal's libraries, the worker machinery.
 NEVER = {"numpy", "moderngl", "glcontext", "OpenImageIO", "rich", "multiprocessing",
@@ -116,6 +117,25 @@ def test_a_cache_hit_answers_without_the_compiler(tmp_path, env):
     assert _loaded(hit, NOT_ON_A_HIT) == []
     assert len(hit) <= MAX_MODULES_HIT, len(hit)
     assert (tmp_path / "o" / "manifest.json").is_file()
+
+
+@pytest.mark.tools("glslangValidator")
+def test_a_cache_hit_of_a_compile_with_warnings_replays_them_without_the_compiler(tmp_path, env):
+    """multitexture.fx gives two W0401 warnings: the hit prints exactly what the compile
+    printed (direct mode records it, fxc/build/direct.py) and imports no preprocessor."""
+    args = ["-c", _PROBE, "compile", MULTITEXTURE, "--all", "-T", "spirv", "-o",
+            str(tmp_path / "o"), "-q"]
+    runs = [subprocess.run([sys.executable, *args], env=env, capture_output=True, text=True,
+                           timeout=300) for _ in range(2)]
+    first, hit = (json.loads(r.stdout.strip().splitlines()[-1]) for r in runs)
+    assert first["rc"] == hit["rc"] == 0
+    assert runs[0].stderr.count("warning[W0401]") == 2 and " | " in runs[0].stderr
+    assert runs[1].stderr == runs[0].stderr
+    assert "fxc.sema.check" in first["modules"]
+    mods = set(hit["modules"])
+    assert "fxc.build.direct" in mods
+    assert _loaded(mods, NOT_ON_A_HIT) == []
+    assert len(mods) <= MAX_MODULES_HIT, len(mods)
 
 
 @pytest.mark.tools("glslangValidator")

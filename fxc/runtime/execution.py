@@ -32,6 +32,7 @@ from fxc.runtime.plan import MAX_PLANS, FramePlan, Recorder, call
 from fxc.runtime.script import Interpreter
 from fxc.runtime.semantics import (ELAPSED_SEMANTICS, TIME_SEMANTICS, Frame, clear_value,
                                    frame_key, type_shape, uniform_bytes)
+from fxc.runtime.semantics import frame_key as _frame_key   # __init__'s argument hides it
 from fxc.runtime.states import RenderState, as_bool, sampler_states
 from fxc.runtime.targets import Targets
 from fxc.runtime.textures import GpuTexture, load_texture
@@ -164,7 +165,7 @@ class Execution:
                  items: list[DrawItem], external: Callable[["Execution", Location | None], None] | None,
                  input_tex: GpuTexture | None, stats: RenderStats,
                  scene_items: list[DrawItem] | None = None, bottom_up: bool = False,
-                 input_bottom_up: bool = False) -> None:
+                 input_bottom_up: bool = False, frame_key: tuple | None = None) -> None:
         self.fx = fx
         self.rt = fx.rt
         self.technique = technique
@@ -172,7 +173,8 @@ class Execution:
         self.frame_color = frame_color
         self.frame_depth = frame_depth
         self.frame = frame
-        self.frame_key = frame_key(frame)     # once per run: semantic values are cached by it
+        # Once per run (semantic values are cached by it); given where the caller knows it.
+        self.frame_key = frame_key if frame_key is not None else _frame_key(frame)
         self.items = items
         self.scene_items = scene_items or items
         self.external_fn = external
@@ -198,6 +200,9 @@ class Execution:
         if self.rt.alias_targets and not targets.color:
             targets.aliases = self._plan_aliases()
         self.recorder: Recorder | None = None     # recording a frame plan (plan.py)
+        # render_to(clear=...): the destination's colour, cleared with its depth(-stencil)
+        # buffer before the script runs (part of the frame plan).
+        self.first_clear: tuple[float, float, float, float] | None = None
 
     def _plan_aliases(self) -> dict[str, str]:
         from fxc.runtime.targets import plan_aliases, target_size
@@ -249,6 +254,8 @@ class Execution:
         self.stats.wall_ms += (time.perf_counter() - t0) * 1000.0
 
     def run(self) -> None:
+        if self.first_clear is not None:
+            self.clear_destination()
         interp = Interpreter(self.fx.effect, self.technique, self, self.rt.warnings,
                              limits=self.rt.limits)
         try:
@@ -257,18 +264,19 @@ class Execution:
             self.rt.counters.script_commands += interp.commands_run
 
     def plan_key(self) -> tuple:
-        """What a frame plan of this run is recorded for (plan.py): the objects it resolved."""
-        def ident(t: GpuTexture | None) -> int:
-            return id(t) if t is not None else 0
+        """What a frame plan of this run is recorded for (plan.py): the objects it resolved
+        (by id; id(None) names none)."""
         slot = self.rt.mesh_slot
-        meshes = tuple([slot(i.mesh).serial for i in self.items])
-        scene = meshes if self.scene_items is self.items else \
+        items = self.items
+        meshes = (slot(items[0].mesh).serial,) if len(items) == 1 else \
+            tuple([slot(i.mesh).serial for i in items])
+        scene = meshes if self.scene_items is items else \
             tuple([slot(i.mesh).serial for i in self.scene_items])
         return (self.technique.name, self.targets.output, self.targets.generation,
-                ident(self.frame_color), ident(self.frame_depth), ident(self.input_tex),
+                id(self.frame_color), id(self.frame_depth), id(self.input_tex),
                 self.external_fn is None, meshes, scene,
                 self.fx.textures_version, self.capture is not None,
-                self.bottom_up, self.input_bottom_up)
+                self.bottom_up, self.input_bottom_up, self.first_clear is None)
 
     def run_planned(self) -> None:
         """Run as a replay of this key's frame plan where it is valid, else interpret the
@@ -292,9 +300,29 @@ class Execution:
         plans.pop(key, None)
         if len(plans) >= MAX_PLANS:
             del plans[next(iter(plans))]
-        plan = plans[key] = rec.finish()
+        plan = plans[key] = rec.finish(self.rt.state)
         plan.keep = (self.frame_color, self.frame_depth, self.input_tex)
         self.rt.counters.plans_recorded += 1
+
+    def clear_destination(self) -> None:
+        """``render_to(clear=...)``: colour target 0 of the destination to ``first_clear``,
+        its depth buffer to 1 and stencil to 0 (the masks opened as D3D's Clear does; the
+        stencil mask only where the depth buffer has a stencil plane)."""
+        assert self.first_clear is not None
+        self.bind()
+        bound = self._bound_depth
+        has_depth = bound is not None
+        has_stencil = bound is not None and bool(bound.fmt.stencil)
+        st = self.rt.state
+        if has_depth:
+            st.set("depth_mask", 1)
+            if has_stencil:
+                st.set("stencil_mask", (0xFFFFFFFF, 0xFFFFFFFF))
+        st.enable(SCISSOR_TEST, False)
+        st.color_mask(0, 1, 1, 1, 1)
+        _op_clear_destination(self, has_depth, has_stencil)
+        if self.recorder is not None:
+            self.recorder.op(_op_clear_destination, has_depth, has_stencil)
 
     @property
     def target_bottom_up(self) -> bool:
@@ -713,6 +741,21 @@ class Execution:
 
 
 # ---- frame plan ops (plan.py): fn(ex, *args) ----------------------------------------------
+
+def _op_clear_destination(ex: Execution, has_depth: bool, has_stencil: bool) -> None:
+    """The clears of ``clear_destination`` (counted in ``rt.counters``, as the host's clear,
+    not in the run's stats)."""
+    assert ex.first_clear is not None         # the plan key says whether there is a clear
+    c = ex.rt.counters
+    gl.clear_color(0, ex.first_clear)
+    c.clears += 1
+    if has_depth:
+        if has_stencil:
+            GL.glClearBufferfi(0x84F9, 0, 1.0, 0)     # GL_DEPTH_STENCIL
+        else:
+            gl.clear_depth(1.0)
+        c.clears += 1
+
 
 def _op_color(ex: Execution, index: int, tex: GpuTexture | None) -> None:
     ex.colors[index] = tex

@@ -37,6 +37,7 @@ Invariants:
 from __future__ import annotations
 
 import ctypes
+import functools
 from dataclasses import dataclass, field, fields
 from typing import Any, Callable
 
@@ -305,6 +306,44 @@ class GLState:
             return
         _SETTERS[key](v)
 
+    # --- replayed requests (plan.py) ----------------------------------------------------
+    def compile(self, key: Any, value: Any) -> Request:
+        """A request that a frame plan replays every frame, resolved once: how to read the
+        host's value and how to issue this very value (a GL call with its arguments bound),
+        so that ``replay`` does the work of ``set`` without its dispatch."""
+        count = _BIND_COUNTERS.get(key if isinstance(key, str) else key[0])
+        if isinstance(key, tuple) and key[0] in ("tex", "smp"):
+            # These switch the active unit on the way (a tracked request of its own).
+            return (key, value, None, None, 0, count)
+        return (key, value, _getter(key), _putter(key, value), _gets(key), count)
+
+    def replay(self, requests: tuple[Request, ...]) -> None:
+        """``set(key, value)`` for each compiled request, in order: the same reads of the
+        host's values (first use in the session), the same GL calls where the value differs,
+        the same counts."""
+        if self.recorder is not None:       # a replay inside a recording: keep it exact
+            for key, value, _g, _p, _n, count in requests:
+                if self.set(key, value) and count:
+                    setattr(self.counters, count, getattr(self.counters, count) + 1)
+            return
+        cur, saved, restore, c = self._cur, self._saved, self.restore, self.counters
+        for key, value, get, put, gets, count in requests:
+            if get is None or put is None:       # the unit keys (compile)
+                changed = self.set(key, value)
+            else:
+                if restore and key not in saved:
+                    c.queries += 1
+                    c.gl_gets += gets
+                    saved[key] = cur[key] = get()
+                    self._order.append(key)
+                changed = cur.get(key, _UNKNOWN) != value
+                if changed:
+                    put()
+                    cur[key] = value
+                    c.state_changes += 1
+            if changed and count:
+                setattr(c, count, getattr(c, count) + 1)
+
     # --- typed helpers ------------------------------------------------------------------
     def enable(self, cap: int, on: bool) -> None:
         self.set(("cap", cap), bool(on))
@@ -335,6 +374,47 @@ class GLState:
             self.counters.sampler_binds += 1
 
 
+# A compiled request (GLState.compile): key, value, read the host's value (None: through
+# ``set``), issue the value, glGet calls of the read, the Counters field a change adds to.
+Request = tuple[Any, Any, "Callable[[], Any] | None", "Callable[[], None] | None", int,
+                "str | None"]
+_BIND_COUNTERS = {"fbo": "framebuffer_binds", "read_fbo": "framebuffer_binds",
+                  "tex": "texture_binds", "smp": "sampler_binds"}
+
+
+def _gets(key: Any) -> int:
+    return 1 if isinstance(key, tuple) else _GETS.get(key, 1)
+
+
+def _getter(key: Any) -> Callable[[], Any]:
+    """Reads the current value of ``key`` as ``GLState._query`` does (not the unit keys)."""
+    if isinstance(key, tuple) and key[0] == "cap":
+        cap = key[1]
+        return lambda: bool(GL.glIsEnabled(cap))
+    if isinstance(key, tuple) and key[0] == "mask":
+        index = key[1]
+
+        def mask() -> tuple[int, ...]:
+            b = _BOOLS
+            GL.glGetBooleani_v(COLOR_WRITEMASK, index, b)
+            return (int(bool(b[0])), int(bool(b[1])), int(bool(b[2])), int(bool(b[3])))
+        return mask
+    return _QUERIES[key]
+
+
+def _putter(key: Any, v: Any) -> Callable[[], None]:
+    """Issues ``v`` for ``key`` as ``GLState._set_raw`` does (not the unit keys): a GL entry
+    point with its arguments bound, no Python frame where GL takes the value as it is."""
+    if isinstance(key, tuple) and key[0] == "cap":
+        return functools.partial(GL.glEnable if v else GL.glDisable, key[1])
+    if isinstance(key, tuple) and key[0] == "mask":
+        return functools.partial(GL.glColorMaski, key[1], *v)
+    direct = _DIRECT.get(key)
+    if direct is not None:
+        return functools.partial(direct[0](), *direct[1](v))
+    return functools.partial(_SETTERS[key], v)
+
+
 # GL's default of state that moderngl has no API for (so hosts rely on the default).
 HOST_DEFAULTS: dict[str, Any] = {"clip_control": (LOWER_LEFT, NEGATIVE_ONE_TO_ONE)}
 
@@ -361,33 +441,53 @@ def _stencil_mask(v: tuple[int, int]) -> None:
     GL.glStencilMaskSeparate(gl.BACK, v[1])
 
 
+def _int(pname: int) -> Callable[[], int]:
+    """A reader of one integer (one glGet call, no Python frame between it and GL)."""
+    buf = _INTS
+
+    def read() -> int:
+        GL.glGetIntegerv(pname, buf)
+        return buf[0]
+    return read
+
+
+def _ints_of(*pnames: int) -> Callable[[], tuple[int, ...]]:
+    """A reader of one integer from each of ``pnames`` (one glGet call each)."""
+    buf = _INTS
+
+    def read() -> tuple[int, ...]:
+        out = []
+        f = GL.glGetIntegerv
+        for p in pnames:
+            f(p, buf)
+            out.append(int(buf[0]) & 0xFFFFFFFF if p in _UNSIGNED else buf[0])
+        return tuple(out)
+    return read
+
+
 _QUERIES: dict[str, Callable[[], Any]] = {
-    "depth_func": lambda: _ints(DEPTH_FUNC)[0],
+    "depth_func": _int(DEPTH_FUNC),
     "depth_mask": lambda: int(bool(_ints(DEPTH_WRITEMASK)[0])),
-    "blend_func": lambda: (_ints(BLEND_SRC_RGB)[0], _ints(BLEND_DST_RGB)[0],
-                           _ints(BLEND_SRC_ALPHA)[0], _ints(BLEND_DST_ALPHA)[0]),
-    "blend_eq": lambda: (_ints(BLEND_EQUATION_RGB)[0], _ints(BLEND_EQUATION_ALPHA)[0]),
+    "blend_func": _ints_of(BLEND_SRC_RGB, BLEND_DST_RGB, BLEND_SRC_ALPHA, BLEND_DST_ALPHA),
+    "blend_eq": _ints_of(BLEND_EQUATION_RGB, BLEND_EQUATION_ALPHA),
     "blend_color": lambda: _floats(BLEND_COLOR, 4),
-    "cull_face": lambda: _ints(CULL_FACE_MODE)[0],
-    "front_face": lambda: _ints(FRONT_FACE)[0],
+    "cull_face": _int(CULL_FACE_MODE),
+    "front_face": _int(FRONT_FACE),
     "polygon_mode": lambda: _ints(POLYGON_MODE, 2)[0],
-    "stencil_front": lambda: (_ints(STENCIL_FUNC)[0], _ints(STENCIL_REF)[0],
-                              _ints(STENCIL_VALUE_MASK)[0]),
-    "stencil_back": lambda: (_ints(STENCIL_BACK_FUNC)[0], _ints(STENCIL_BACK_REF)[0],
-                             _ints(STENCIL_BACK_VALUE_MASK)[0]),
-    "stencil_op_front": lambda: (_ints(STENCIL_FAIL)[0], _ints(STENCIL_PASS_DEPTH_FAIL)[0],
-                                 _ints(STENCIL_PASS_DEPTH_PASS)[0]),
-    "stencil_op_back": lambda: (_ints(STENCIL_BACK_FAIL)[0], _ints(STENCIL_BACK_PASS_DEPTH_FAIL)[0],
-                                _ints(STENCIL_BACK_PASS_DEPTH_PASS)[0]),
-    "stencil_mask": lambda: (_ints(STENCIL_WRITEMASK)[0], _ints(STENCIL_BACK_WRITEMASK)[0]),
+    "stencil_front": _ints_of(STENCIL_FUNC, STENCIL_REF, STENCIL_VALUE_MASK),
+    "stencil_back": _ints_of(STENCIL_BACK_FUNC, STENCIL_BACK_REF, STENCIL_BACK_VALUE_MASK),
+    "stencil_op_front": _ints_of(STENCIL_FAIL, STENCIL_PASS_DEPTH_FAIL, STENCIL_PASS_DEPTH_PASS),
+    "stencil_op_back": _ints_of(STENCIL_BACK_FAIL, STENCIL_BACK_PASS_DEPTH_FAIL,
+                                STENCIL_BACK_PASS_DEPTH_PASS),
+    "stencil_mask": _ints_of(STENCIL_WRITEMASK, STENCIL_BACK_WRITEMASK),
     "viewport": lambda: _ints(VIEWPORT, 4),
-    "fbo": lambda: _ints(DRAW_FRAMEBUFFER_BINDING)[0],
-    "read_fbo": lambda: _ints(READ_FRAMEBUFFER_BINDING)[0],
-    "pack_alignment": lambda: _ints(gl.PACK_ALIGNMENT)[0],
-    "active_texture": lambda: _ints(ACTIVE_TEXTURE)[0],
-    "program": lambda: _ints(CURRENT_PROGRAM)[0],
-    "vao": lambda: _ints(VERTEX_ARRAY_BINDING)[0],
-    "clip_control": lambda: (_ints(CLIP_ORIGIN)[0], _ints(CLIP_DEPTH_MODE)[0]),
+    "fbo": _int(DRAW_FRAMEBUFFER_BINDING),
+    "read_fbo": _int(READ_FRAMEBUFFER_BINDING),
+    "pack_alignment": _int(gl.PACK_ALIGNMENT),
+    "active_texture": _int(ACTIVE_TEXTURE),
+    "program": _int(CURRENT_PROGRAM),
+    "vao": _int(VERTEX_ARRAY_BINDING),
+    "clip_control": _ints_of(CLIP_ORIGIN, CLIP_DEPTH_MODE),
 }
 
 _SETTERS: dict[str, Callable[[Any], None]] = {
@@ -412,4 +512,28 @@ _SETTERS: dict[str, Callable[[Any], None]] = {
     "program": lambda v: GL.glUseProgram(v),
     "vao": lambda v: GL.glBindVertexArray(v),
     "clip_control": lambda v: GL.glClipControl(*v),
+}
+
+# Setters whose GL call takes the value's items as its arguments: (entry point, arguments).
+_DIRECT: dict[str, tuple[Callable[[], Any], Callable[[Any], tuple]]] = {
+    "depth_func": (lambda: GL.glDepthFunc, lambda v: (v,)),
+    "depth_mask": (lambda: GL.glDepthMask, lambda v: (v,)),
+    "blend_func": (lambda: GL.glBlendFuncSeparate, tuple),
+    "blend_eq": (lambda: GL.glBlendEquationSeparate, tuple),
+    "blend_color": (lambda: GL.glBlendColor, tuple),
+    "cull_face": (lambda: GL.glCullFace, lambda v: (v,)),
+    "front_face": (lambda: GL.glFrontFace, lambda v: (v,)),
+    "polygon_mode": (lambda: GL.glPolygonMode, lambda v: (gl.FRONT_AND_BACK, v)),
+    "stencil_front": (lambda: GL.glStencilFuncSeparate, lambda v: (gl.FRONT, *v)),
+    "stencil_back": (lambda: GL.glStencilFuncSeparate, lambda v: (gl.BACK, *v)),
+    "stencil_op_front": (lambda: GL.glStencilOpSeparate, lambda v: (gl.FRONT, *v)),
+    "stencil_op_back": (lambda: GL.glStencilOpSeparate, lambda v: (gl.BACK, *v)),
+    "viewport": (lambda: GL.glViewport, tuple),
+    "fbo": (lambda: GL.glBindFramebuffer, lambda v: (gl.DRAW_FRAMEBUFFER, v)),
+    "read_fbo": (lambda: GL.glBindFramebuffer, lambda v: (gl.READ_FRAMEBUFFER, v)),
+    "pack_alignment": (lambda: GL.glPixelStorei, lambda v: (gl.PACK_ALIGNMENT, v)),
+    "active_texture": (lambda: GL.glActiveTexture, lambda v: (v,)),
+    "program": (lambda: GL.glUseProgram, lambda v: (v,)),
+    "vao": (lambda: GL.glBindVertexArray, lambda v: (v,)),
+    "clip_control": (lambda: GL.glClipControl, tuple),
 }

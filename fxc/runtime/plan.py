@@ -39,6 +39,7 @@ import numpy as np
 
 if TYPE_CHECKING:
     from fxc.runtime.execution import Execution
+    from fxc.runtime.glstate import GLState
 
 Op = tuple[Callable[..., None], tuple[Any, ...]]
 MAX_PLANS = 16              # plans kept per effect, least recently used dropped first
@@ -212,9 +213,30 @@ class Recorder:
         if name not in self.written:
             self.reads.append((name, value))
 
-    def finish(self) -> FramePlan:
-        return FramePlan(self.ops, self.reads, self.draws, self.clears, self.masked_clears,
+    def finish(self, state: "GLState | None" = None) -> FramePlan:
+        """The plan; with ``state``, each run of state requests between other ops becomes
+        one op of requests compiled by ``state`` (GLState.compile: replayed without the
+        per-request dispatch; the same reads, calls and counts)."""
+        ops = self.ops if state is None else _compiled(self.ops, state)
+        return FramePlan(ops, self.reads, self.draws, self.clears, self.masked_clears,
                          self.passes)
+
+
+def _compiled(ops: list[Op], state: "GLState") -> list[Op]:
+    out: list[Op] = []
+    run: list[Any] = []
+    for fn, args in ops:
+        pair = _REQUEST_OF.get(fn)
+        if pair is not None:
+            run.append(state.compile(*pair(args)))
+            continue
+        if run:
+            out.append((_requests, (tuple(run),)))
+            run = []
+        out.append((fn, args))
+    if run:
+        out.append((_requests, (tuple(run),)))
+    return out
 
 
 # ---- ops: each is fn(ex, *args) ------------------------------------------------------------
@@ -237,6 +259,20 @@ def _tex(ex: "Execution", unit: int, target: int, glo: int) -> None:
 
 def _smp(ex: "Execution", unit: int, glo: int) -> None:
     ex.rt.state.bind_sampler(unit, glo)
+
+
+def _requests(ex: "Execution", requests: tuple) -> None:
+    ex.rt.state.replay(requests)
+
+
+# The state ops and the (key, value) request each one makes (compiled by Recorder.finish).
+_REQUEST_OF: dict[Callable[..., None], Callable[[tuple], tuple[Any, Any]]] = {
+    _set: lambda a: (a[0], a[1]),
+    _fbo: lambda a: ("fbo", a[0]),
+    _read_fbo: lambda a: ("read_fbo", a[0]),
+    _tex: lambda a: (("tex", a[0], a[1]), a[2]),
+    _smp: lambda a: (("smp", a[0]), a[1]),
+}
 
 
 def _state_op(key: Any, value: Any) -> Op:

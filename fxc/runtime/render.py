@@ -50,7 +50,7 @@ from __future__ import annotations
 import contextlib
 import os
 import time as _time
-from typing import Any, Callable, Iterator
+from typing import Any, Callable
 
 import moderngl
 import numpy as np
@@ -160,6 +160,7 @@ class Runtime:
         self._empty_vao: moderngl.VertexArray | None = None
         self._zero_vbos: dict[int, moderngl.Buffer] = {}
         self._copy_last: dict[str, Any] = {}
+        self._copy_sampler = 0              # the blit's sampler object (made at first use)
         self._scene_effects: dict[tuple, LoadedEffect] = {}
         self._scene_clock: dict[str, float] = {}
         # Edits applied to every Effect this runtime loads from a file, before any of its
@@ -175,21 +176,12 @@ class Runtime:
     def renderer(self) -> str:
         return self.gl.describe()
 
-    @contextlib.contextmanager
-    def active(self) -> Iterator[None]:
+    def active(self) -> "_Active":
         """``with rt.active():`` this runtime's context is current (another context may have
         been made since; a host's context is never switched) and a GL state session is open:
         the GL state the runtime changes inside is put back as it was when the outermost
-        ``active`` returns (glstate.py)."""
-        with self.gl.active():
-            if self.state.active:
-                yield
-                return
-            self.state.begin()
-            try:
-                yield
-            finally:
-                self.state.end()
+        ``active`` returns (glstate.py). A plain object, not a generator: it runs every frame."""
+        return _Active(self)
 
     # --- host objects --------------------------------------------------------------------
     def wrap_texture(self, tex: Any, name: str = "<host texture>") -> GpuTexture:
@@ -389,10 +381,12 @@ class Runtime:
         st.set("polygon_mode", gl.FILL)
         st.color_mask(0, 1, 1, 1, 1)
         st.set("depth_mask", 0)
-        smp = self.samplers.get({"MinFilter": "LINEAR", "MagFilter": "LINEAR",
-                                 "AddressU": "CLAMP", "AddressV": "CLAMP"}, False)
+        if self._copy_sampler == 0:
+            smp = self.samplers.get({"MinFilter": "LINEAR", "MagFilter": "LINEAR",
+                                     "AddressU": "CLAMP", "AddressV": "CLAMP"}, False)
+            self._copy_sampler = smp._glo  # type: ignore[attr-defined]  # noqa: SLF001
         st.bind_texture(0, gl.TEXTURE_2D, src.tex.glo)
-        st.bind_sampler(0, smp._glo)  # type: ignore[attr-defined]  # noqa: SLF001
+        st.bind_sampler(0, self._copy_sampler)
         for name, value in (("src", 0), ("dst_size", (float(dst_size[0]), float(dst_size[1]))),
                             ("flip_y", 1.0 if flip else 0.0)):
             if self._copy_last.get(name) != value:
@@ -675,6 +669,43 @@ class LoadedEffect:
                                             warnings=self.rt.warnings, loc=loc, wanted=wanted,
                                             kind=tex.resource_type if tex else "")
         return self._files[key]
+
+
+class _Active:
+    """``Runtime.active()``: the context current (``GLContext.active``; nothing to do for a
+    host's) and, outermost, a GL state session begun and ended (``GLState.begin/end``)."""
+    __slots__ = ("rt", "context", "opened")
+
+    def __init__(self, rt: Runtime) -> None:
+        self.rt = rt
+        self.context: contextlib.AbstractContextManager[None] | None = None
+        self.opened = False
+
+    def __enter__(self) -> None:
+        rt = self.rt
+        if not rt.gl.host:
+            self.context = rt.gl.active()
+            self.context.__enter__()
+        try:
+            if not rt.state.active:
+                rt.state.begin()
+                self.opened = True
+        except BaseException:
+            self._leave(None, None, None)
+            raise
+
+    def __exit__(self, *exc: Any) -> None:
+        try:
+            if self.opened:
+                self.opened = False
+                self.rt.state.end()
+        finally:
+            self._leave(*exc)
+
+    def _leave(self, *exc: Any) -> None:
+        if self.context is not None:
+            context, self.context = self.context, None
+            context.__exit__(*exc)
 
 
 MESH_SLOTS = 32      # meshes whose GPU buffers a runtime keeps (Runtime.mesh_slot)

@@ -289,9 +289,10 @@ class Targets:
         return self._default_depth[size]
 
     def framebuffer(self, colors: tuple[GpuTexture | None, ...], depth: GpuTexture | None) -> int:
-        key = (tuple(id(c) if c else 0 for c in colors), id(depth) if depth else 0)
+        # Every frame binds through here: no generator (id(None) names "no attachment").
+        key = (tuple(map(id, colors)), id(depth))
         hit = self._fbos.get(key)
-        if hit is not None and any(t is not None and t.released for t in hit[1]):
+        if hit is not None and _any_released(hit[1]):
             self.generation += 1
             gl.delete("Framebuffers", hit[0])
             del self._fbos[key]
@@ -464,3 +465,10 @@ def plan_aliases(technique, pass_reads, key_of) -> dict[str, str]:
         else:
             slots.append((key, last, name))
     return out
+
+
+def _any_released(textures: tuple[GpuTexture | None, ...]) -> bool:
+    for t in textures:
+        if t is not None and t.released:
+            return True
+    return False

@@ -23,7 +23,7 @@ from fxc.runtime.execution import DrawItem, Execution, RenderStats, clear_all
 from fxc.runtime.errors import error
 from fxc.runtime.formats import lookup
 from fxc.runtime.geometry import Mesh
-from fxc.runtime.semantics import Frame, Light, look_at_lh, perspective_fov_lh
+from fxc.runtime.semantics import Frame, Light, frame_key, look_at_lh, perspective_fov_lh
 from fxc.runtime.textures import GpuTexture
 from fxc.effect.model import Location, Technique
 
@@ -38,6 +38,8 @@ _IDENTITY = np.identity(4)
 _EYE = (0.0, 0.0, -3.0)
 _DEFAULT_VIEW = look_at_lh(_EYE, (0, 0, 0), (0, 1, 0))
 _DEFAULT_PROJECTIONS: dict[tuple[int, int], np.ndarray] = {}
+# semantics.frame_key of default_frame(size): its matrices, eye and light never change.
+_DEFAULT_KEYS: dict[tuple[int, int], tuple] = {}
 
 
 def default_frame(size: tuple[int, int]) -> Frame:
@@ -134,11 +136,8 @@ class TechniqueRun:
             host_bottom_up = input_bottom_up and scene is not None
         ex = self._execution(size, color, depth, input_tex, scene, mesh, frame, time,
                              bottom_up, host_bottom_up)
-        if clear is not None:
-            ex.bind()
-            bound = ex._bound_depth
-            clear_all(clear, 1.0, 0, 1, rt.state, bound is not None,
-                      bound is not None and bound.fmt.stencil)
+        # Cleared first inside the frame's run, so the plan replays it (Execution.run).
+        ex.first_clear = clear
         if timed:
             ex.run_timed(planned=True)
         else:
@@ -150,7 +149,12 @@ class TechniqueRun:
                    frame: Frame | None, time: float | None, bottom_up: bool = False,
                    input_bottom_up: bool = False) -> Execution:
         rt = self.fx.rt
-        frame = frame or default_frame(size)
+        key = None
+        if frame is None:
+            frame = default_frame(size)
+            key = _DEFAULT_KEYS.get(size)
+            if key is None:
+                key = _DEFAULT_KEYS[size] = frame_key(frame)
         frame.viewport = size
         frame.time, frame.elapsed = self.fx.clock(time)
         if isinstance(mesh, str) or mesh is None:
@@ -180,7 +184,8 @@ class TechniqueRun:
                 rt.blit(input_tex, ex.viewport, ex.input_bottom_up != ex.target_bottom_up)
         return Execution(self.fx, self.technique_, self.fx.targets(size), color, depth, frame,
                          [DrawItem(mesh, frame.world)], external, input_tex, self.stats,
-                         bottom_up=bottom_up, input_bottom_up=input_bottom_up)
+                         bottom_up=bottom_up, input_bottom_up=input_bottom_up,
+                         frame_key=key)
 
     def _render(self, size: tuple[int, int] | None, input: np.ndarray | None, *,
                 mesh: str | Mesh | None, frame: Frame | None, format: str,

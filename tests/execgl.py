@@ -140,11 +140,12 @@ def assert_gpu_matches_interpreter(source: str, u: tuple[float, ...], profile: s
     """``main`` of ``source`` (reading ``float4 u``) drawn on GL and run by the float64
     interpreter agree on one pixel: the writer and the interpreter read the same program."""
     from fxc.analysis.interp import Interpreter
+    from fxc.analysis.stages import entry_stage
     gpu = run(compile_entry(source, "main", profile), size=(1, 1),
               uniforms={"u": np.array(u, np.float32)})[0, 0]
     comp = api.front_end(source, path="t.fx")
-    it = Interpreter(comp.checked, uniforms={"u": np.array(u)}, profile=profile, track=False)
-    ref = it.run("main", {}, 1).outputs["COLOR0"][0]
+    it = Interpreter(comp.checked, uniforms={"u": np.array(u)}, track=False)
+    ref = it.run(entry_stage(comp, "main", profile), {}, 1).outputs["COLOR0"][0]
     np.testing.assert_allclose(gpu, ref, rtol=rtol, atol=0)
 
 

@@ -366,3 +366,24 @@ def test_the_conformance_runner_uses_the_runtime_public_api_only():
     assert any(used.values()), "the runner draws through the runtime"
     bad = {m: [t for t in ts if t not in allowed_mods] for m, ts in used.items()}
     assert not any(bad.values()), f"runtime internals imported: {bad}"
+
+
+# The float64 interpreter runs the stage IR (issue 8): what a stage is (its interface and
+# the conversions at it, the functions it reaches and their copies, its arguments) is decided
+# once, by lowering (fxc/ir), and both the GLSL writer and fxc/analysis read that record. So
+# no analysis module may reach for the pieces lowering decides with: the interface flattening
+# (fxc.sema.semantics), reachability (fxc.sema.reach) or lowering's own builders.
+LOWERING_DECIDES = {"fxc.sema.semantics", "fxc.sema.reach", "fxc.ir.interface",
+                    "fxc.ir.builder", "fxc.sema.objects"}
+
+
+def test_the_analysis_derives_no_stage_fact_lowering_decides():
+    g = graph()
+    bad = sorted(f"{m} imports {t}" for m, ts in g.items() if m.startswith("fxc.analysis")
+                 for t in ts & LOWERING_DECIDES)
+    assert not bad, "\n".join(bad)
+    # and what it runs is a lowered stage: Interpreter.run's first argument is a StageIR
+    import inspect
+    from fxc.analysis.interp import Interpreter
+    first = list(inspect.signature(Interpreter.run).parameters.values())[1]
+    assert first.annotation in ("StageIR", "fxc.ir.stage.StageIR"), first

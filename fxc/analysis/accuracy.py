@@ -37,14 +37,14 @@ from typing import Any
 import numpy as np
 
 from fxc.analysis import ulp as _ulp
-from fxc.analysis.inputs import (bound_values, load, ordinary, ordinary_uniform, pass_entries,
-                                 uniform_values)
-from fxc.analysis.interp import ImageSampler, InputSlot, Interpreter, InterpError, entry_inputs
+from fxc.analysis.inputs import load, ordinary, ordinary_uniform, uniform_values
+from fxc.analysis.interp import ImageSampler, Interpreter, InterpError
 from fxc.analysis.report import AccuracyReport
+from fxc.analysis.stages import input_name, pass_stages
 from fxc.diagnostics import CODES, Diagnostics, FxcError
+from fxc.ir.stage import IOVar
 from fxc.sema import types as T
 from fxc.sema.check import CheckedModule
-from fxc.sema.reach import reachable
 from fxc.sema.types import Numeric
 
 CODES.update({
@@ -98,19 +98,23 @@ def accuracy(source: str | os.PathLike, technique: str, pass_name: str | None = 
     effect = load(os.fspath(source), defines, include_dirs)
     comp = effect._compilation
     pass_name = _pass_name(effect, comp, technique, pass_name)
-    entries = [e for e in pass_entries(comp, technique, pass_name) if e[0] == "pixel"]
-    if not entries:
+    # The pass lowered once more for the interpreter: the same StageIR the probe's GLSL is
+    # written from (fxc.ir.lower), so both run what lowering decided.
+    stages = [ir for st, ir in pass_stages(comp, technique, pass_name) if st == "pixel"]
+    if not stages:
         d = Diagnostics(source_map=comp.diagnostics.source_map)
         d.error("E0561", f"pass '{technique}/{pass_name}' has no pixel shader")
         raise FxcError(d)
-    _stage, f, profile, bound = entries[0]
+    ir = stages[0]
+    f = ir.entry
     program = _probe_program(comp, technique, pass_name)
     assert program.fragment is not None and program.vertex is not None
     w, h = size
     rng = np.random.default_rng(seed)
     cm: CheckedModule = comp.checked
 
-    slots = entry_inputs(f)
+    slots = [v for v in ir.inputs if isinstance(v.type, Numeric)]
+    names = {v.semantic: input_name(ir, v) for v in slots}
     px, py, inputs = _probe_inputs(slots, w, h, rng)
     values = uniform_values(effect)
     flat_uniforms = _probe_uniforms(effect, program, values)
@@ -127,13 +131,13 @@ def accuracy(source: str | os.PathLike, technique: str, pass_name: str | None = 
     order = _quad_order(w, h)
 
     def interp_run(precision: str) -> Any:
-        it = Interpreter(cm, precision=precision, uniforms=values, profile=profile, effect=effect,
+        it = Interpreter(cm, precision=precision, uniforms=values, effect=effect,
                          sampler=ImageSampler(images=textures, filter="nearest"), track=False)
         with np.errstate(all="ignore"):
             if order is None:
-                return it.run(f, inputs, w * h, bound=bound_values(f, bound), profile=profile)
-            res = it.run(f, {k: np.asarray(v)[order] for k, v in inputs.items()}, w * h,
-                         bound=bound_values(f, bound), profile=profile, quads=True)
+                return it.run(ir, inputs, w * h)
+            res = it.run(ir, {k: np.asarray(v)[order] for k, v in inputs.items()}, w * h,
+                         quads=True)
         back = np.empty_like(order)
         back[order] = np.arange(order.size)            # quad lane of each pixel
         res.outputs = {k: np.asarray(v)[back] for k, v in res.outputs.items()}
@@ -147,10 +151,10 @@ def accuracy(source: str | os.PathLike, technique: str, pass_name: str | None = 
         d.error("E0560", f"the reference interpreter cannot evaluate '{f.name}' "
                 f"({technique}/{pass_name}): {e}", f.decl.name_span or f.decl.span)
         raise FxcError(d) from None
-    cmp = _compare(run.colors, run.outputs, ref, r32, slots, inputs, px, py)
+    cmp = _compare(run.colors, run.outputs, ref, r32, names, inputs, px, py)
 
     notes = []
-    derivatives = sorted({i for g in reachable(f).functions for i in g.intrinsics_used}
+    derivatives = sorted({i for g in ir.functions for i in g.intrinsics_used}
                          & _DERIVATIVES)
     if derivatives and order is None:
         # Lanes are independent pixels, not 2x2 quads: the interpreter's derivatives are 0.
@@ -179,7 +183,6 @@ def _pass_name(effect: Any, comp: Any, technique: str, pass_name: str | None) ->
     return pass_name if pass_name is not None else tech.passes[0].name
 
 
-_BUILTIN_INPUTS = ("VPOS", "POSITION", "VFACE")
 _DERIVATIVES = {"ddx", "ddy", "fwidth", "ddx_coarse", "ddy_coarse", "ddx_fine", "ddy_fine"}
 
 
@@ -194,20 +197,19 @@ def _quad_order(w: int, h: int) -> np.ndarray | None:
     return ((2 * qy + k // 2) * w + 2 * qx + k % 2).ravel()
 
 
-def _probe_inputs(slots: list[InputSlot], w: int, h: int, rng: np.random.Generator
+def _probe_inputs(slots: list[IOVar], w: int, h: int, rng: np.random.Generator
                   ) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
     """Float32 input values per lane; pixel (x, y) is lane y*w + x (GL rows, bottom first)."""
     n = w * h
     xs, ys = np.meshgrid(np.arange(w), np.arange(h))
     px, py = xs.ravel().astype(np.float64), ys.ravel().astype(np.float64)
     inputs: dict[str, np.ndarray] = {}
-    for s in slots:
-        base = s.semantic.rstrip("0123456789")
-        if base == "VPOS":
+    for s in slots:          # the built-ins as the IR names them (IOVar.builtin)
+        if s.builtin == "vpos":
             inputs[s.semantic] = np.stack([px, py], axis=1)
-        elif base == "POSITION":
+        elif s.builtin == "frag_position":
             inputs[s.semantic] = np.stack([px + 0.5, py + 0.5, np.full(n, 0.5), np.ones(n)], 1)
-        elif base == "VFACE":
+        elif s.builtin == "vface":
             inputs[s.semantic] = np.ones((n, 1))
         else:
             inputs[s.semantic] = ordinary(s, rng, n).astype(np.float32).astype(np.float64)
@@ -241,15 +243,16 @@ class _ProbeRun:
     wall_ms: list[float]
 
 
-def _run_probe(glc: Any, program: Any, slots: list[InputSlot], inputs: dict[str, np.ndarray],
+def _run_probe(glc: Any, program: Any, slots: list[IOVar], inputs: dict[str, np.ndarray],
                flat_uniforms: dict[str, tuple[np.ndarray, str]],
                textures: dict[str, np.ndarray], size: tuple[int, int], reps: int) -> _ProbeRun:
     """Draw the probe version of the fragment shader ``reps`` times and read the outputs.
 
     moderngl draws into the *current* context: ours is made current for the GL work and the
     previously current one (a host's, a test helper's) is given back afterwards. A varying the
-    pass's vertex stage does not write is not an ``in`` of the fragment code (lowering gives it
-    (0, 0, 0, 1)), so ``inputs`` is set to the same for the reference.
+    pass's vertex stage does not write (``IOVar.missing``) is not an ``in`` of the fragment
+    code and the interpreter reads it as (0, 0, 0, 1) too; ``inputs`` is set to that for the
+    report.
     """
     import moderngl
     w, h = size
@@ -281,9 +284,8 @@ def _run_probe(glc: Any, program: Any, slots: list[InputSlot], inputs: dict[str,
                 prog[s.name].value = s.unit
             unit = max(unit, s.unit + 1)
         for s in slots:
-            base = s.semantic.rstrip("0123456789")
-            if base not in _BUILTIN_INPUTS and s.semantic not in fetched:
-                k = s.type.size
+            if s.missing:      # what the shader reads (the IR's record), for the report
+                k = T.flat_size(s.type)
                 inputs[s.semantic] = np.broadcast_to(np.array([0.0, 0.0, 0.0, 1.0])[:k], (n, k))
         for sem, probe in fetched.items():
             data = np.zeros((n, 4), np.float64)
@@ -352,7 +354,7 @@ class _Comparison:
 
 
 def _compare(colors: list[Any], gpu_out: dict[str, np.ndarray], ref: Any, r32: Any,
-             slots: list[InputSlot], inputs: dict[str, np.ndarray], px: np.ndarray,
+             names: dict[str, str], inputs: dict[str, np.ndarray], px: np.ndarray,
              py: np.ndarray) -> _Comparison:
     """GPU outputs against the float64 reference (and the float32 interpreter's own error)."""
     c = _Comparison()
@@ -387,7 +389,7 @@ def _compare(colors: list[Any], gpu_out: dict[str, np.ndarray], ref: Any, r32: A
                        "pixel": [int(px[lane]), int(py[lane])], "gpu": float(gv[lane, comp_i]),
                        "reference": float(r[lane, comp_i]), "abs": float(err[lane, comp_i]),
                        "ulp": worst_ulp,
-                       "inputs": {s.name: [float(x) for x in inputs[s.semantic][lane]]
-                                  for s in slots}}
+                       "inputs": {name: [float(x) for x in inputs[sem][lane]]
+                                  for sem, name in names.items()}}
     return c
 

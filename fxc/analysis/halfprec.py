@@ -31,7 +31,8 @@ from fxc.analysis import precision as P
 from fxc.analysis.inputs import each_entry, load, ordinary_run, uniform_values
 from fxc.analysis.interp import InterpError
 from fxc.analysis.report import Site, expression_text, located_json
-from fxc.sema.check import CheckedModule, FuncSym
+from fxc.ir.stage import StageIR
+from fxc.sema.check import CheckedModule
 
 
 @dataclass(slots=True)
@@ -73,23 +74,23 @@ def half_changes(source: str | os.PathLike, technique: str | None = None,
         return rep
     threshold = P.SIGNIFICAND + math.log2(tol)
     values = uniform_values(effect)
-    for tech, pass_, stage, f, profile, bound in each_entry(effect, technique, pass_name,
-                                                             once=True):
+    for tech, pass_, stage, ir in each_entry(effect, technique, pass_name, once=True,
+                                             problems=rep.skipped):
         try:
-            _entry(rep, effect, (tech, pass_, stage, f, profile), bound, values, threshold,
-                   lanes, seed)
+            _entry(rep, effect, (tech, pass_, stage), ir, values, threshold, lanes, seed)
         except (InterpError, ValueError, TypeError, IndexError, KeyError) as e:
-            rep.skipped.append(f"{tech}/{pass_} {stage} {f.name}: {type(e).__name__}: {e}")
+            rep.skipped.append(f"{tech}/{pass_} {stage} {ir.entry.name}: "
+                               f"{type(e).__name__}: {e}")
     rep.changes.sort(key=lambda x: (x.file, x.line, x.col, x.stage))
     return rep
 
 
-def _entry(rep: HalfReport, effect: Any, where: tuple[str, str, str, FuncSym, str],
-           bound: list[Any], values: dict[str, Any], threshold: float, n: int,
-           seed: int) -> None:
-    tech, pass_name, stage, f, profile = where
-    cm: CheckedModule = effect._compilation.checked
-    run = ordinary_run(effect, f, profile, bound, values, n, seed)
+def _entry(rep: HalfReport, effect: Any, where: tuple[str, str, str], ir: StageIR,
+           values: dict[str, Any], threshold: float, n: int, seed: int) -> None:
+    tech, pass_name, stage = where
+    f = ir.entry
+    cm: CheckedModule = ir.cm
+    run = ordinary_run(effect, ir, values, n, seed)
     recs = []
     for half in (True, False):
         it = run.interpreter("float32", half=half)

@@ -1,12 +1,13 @@
 """The inputs of the numerical analyses: which entries a pass runs, and the lanes they run on.
 
 Input:  a loaded effect (``fxc.api.load``), a technique and pass (or all of them), a seed.
-Output: the entries of the selected passes with their compile arguments (``each_entry``,
-        ``pass_entries``); per input slot (each varying, each numeric uniform the entry
-        reaches, each texture it samples) ordinary values and the ``EXTREMES``
-        (``input_slots``, ``ordinary``, ``extreme``, ``ordinary_uniform``); random textures
-        with per-lane overrides (``RandomTextures``); ``OrdinaryRun``: float32-exact ordinary
-        inputs of one entry and the interpreters that run on them.
+Output: the lowered stages of the selected passes (``each_entry``: ``StageIR``s, from
+        ``fxc.analysis.stages``); per input slot of a stage (each interface input, each float
+        uniform the stage holds, each texture it samples: what its IR lists) ordinary values
+        and the ``EXTREMES`` (``input_slots``, ``ordinary``, ``extreme``,
+        ``ordinary_uniform``); random textures with per-lane overrides (``RandomTextures``);
+        ``OrdinaryRun``: float32-exact ordinary inputs of one stage and the interpreters
+        that run on them.
 Used by ``fxc.analysis.stability``, ``accuracy``, ``iterations``, ``halfprec`` and
 ``reference``.
 Invariant: the same seed gives the same lanes (one ``numpy.random.Generator`` drawn in a fixed
@@ -20,13 +21,15 @@ from typing import Any, Iterator
 
 import numpy as np
 
-from fxc.analysis.interp import BoundGlobal, ImageSampler, InputSlot, Interpreter, entry_inputs
+from fxc.analysis.interp import ImageSampler, Interpreter
 from fxc.analysis.interp_sampler import LodArg
-from fxc.diagnostics import CODES, Diagnostics, FxcError
+from fxc.analysis.stages import input_name, pass_stages
+from fxc.diagnostics import CODES, FxcError
 from fxc.front import ast
-from fxc.sema.check import CheckedModule, FuncSym, VarSym
-from fxc.sema.reach import reachable
-from fxc.sema.types import Numeric, ObjectType
+from fxc.ir.stage import IOVar, StageIR
+from fxc.sema.check import FuncSym, VarSym
+from fxc.sema import types as T
+from fxc.sema.types import Numeric
 
 CODES.update({
     "E0560": "the reference interpreter cannot evaluate this shader",
@@ -59,40 +62,13 @@ def load(path: str, defines: dict[str, str] | None, include_dirs: tuple[str, ...
     return load(path, defines=defines, include_dirs=include_dirs)
 
 
-def pass_entries(comp: Any, technique: str, pass_name: str
-                 ) -> list[tuple[str, FuncSym, str, list[Any]]]:
-    """(stage, entry, profile, bound compile-argument values) of a pass: its binding in the
-    Effect model (fxc.effect.binding), the arguments as the interpreter takes them (a global
-    named by identifier: its name for an object, else ``BoundGlobal``)."""
-    from fxc.effect.binding import find_binding
-    cm: CheckedModule = comp.checked
-    pb = find_binding(comp.effect, technique, pass_name)
-    if pb is None:
-        d = Diagnostics(source_map=comp.diagnostics.source_map)
-        d.error("E0502", f"no pass '{pass_name}' in technique '{technique}'")
-        raise FxcError(d)
-    out = []
-    for stage, sb in pb.stages.items():
-        ce = sb.compile
-        if ce is None or sb.entry is None:
-            continue
-        bound: list[Any] = []
-        for expr, v in sb.args:
-            if isinstance(expr, ast.Ident) and expr.name in cm.globals:
-                g = cm.globals[expr.name]
-                bound.append(expr.name if isinstance(g.type, ObjectType) else
-                             BoundGlobal(g.name, cm.implicit.get(id(expr))))
-            else:
-                bound.append(v)
-        out.append((stage, sb.entry, ce.profile, bound))
-    return out
-
-
 def each_entry(effect: Any, technique: str | None, pass_name: str | None, *,
-               once: bool = False) -> Iterator[tuple[str, str, str, FuncSym, str, list[Any]]]:
-    """(technique, pass, stage, entry, profile, bound compile arguments) of every selected pass
-    (``None``: all of them), in the effect's order; ``once``: an entry a stage of several passes
-    runs is given the first time only."""
+               once: bool = False, problems: list[str] | None = None
+               ) -> Iterator[tuple[str, str, str, StageIR]]:
+    """(technique, pass, stage, its ``StageIR``) of every selected pass (``None``: all of
+    them), in the effect's order, each lowered once (``fxc.analysis.stages.pass_stages``);
+    ``once``: an entry a stage of several passes runs is given the first time only. A pass
+    that does not lower is left out, its first error appended to ``problems``."""
     comp = effect._compilation
     seen: set[tuple[int, str]] = set()
     for tech in effect.techniques:
@@ -101,26 +77,20 @@ def each_entry(effect: Any, technique: str | None, pass_name: str | None, *,
         for p in tech.passes:
             if pass_name is not None and p.name != pass_name:
                 continue
-            for stage, f, profile, bound in pass_entries(comp, tech.name, p.name):
+            try:
+                stages = pass_stages(comp, tech.name, p.name)
+            except FxcError as e:
+                if problems is not None:
+                    err = e.diagnostics.errors[0] if e.diagnostics.errors else None
+                    problems.append(f"{tech.name}/{p.name}: does not lower" + (
+                        f": {err.code} {err.message}" if err is not None else ""))
+                continue
+            for stage, ir in stages:
                 if once:
-                    if (id(f), stage) in seen:
+                    if (id(ir.entry), stage) in seen:
                         continue
-                    seen.add((id(f), stage))
-                yield tech.name, p.name, stage, f, profile, bound
-
-
-def bound_value(b: Any, p: VarSym) -> Any:
-    if isinstance(b, BoundGlobal):
-        return b
-    if isinstance(p.type, ObjectType):
-        return str(b)
-    return b
-
-
-def bound_values(f: FuncSym, bound: list[Any]) -> list[Any]:
-    """The interpreter's values of ``f``'s uniform parameters bound by compile arguments."""
-    return [bound_value(b, p) for b, p in zip(bound, [p for p in f.params
-                                                      if "uniform" in p.qualifiers])]
+                    seen.add((id(ir.entry), stage))
+                yield tech.name, p.name, stage, ir
 
 
 # --------------------------------------------------------------------------------------------
@@ -156,8 +126,8 @@ def ordinary_uniform(interp: Interpreter, g: VarSym, values: dict[str, Any]) -> 
     return interp.constant([1.0], t)
 
 
-def ordinary(slot: InputSlot, rng: np.random.Generator, n: int) -> np.ndarray:
-    k = slot.type.size
+def ordinary(slot: IOVar, rng: np.random.Generator, n: int) -> np.ndarray:
+    k = T.flat_size(slot.type)      # the entry's view (a numeric IOVar)
     if slot.semantic.startswith("COLOR"):
         return rng.uniform(0, 1, (n, k))
     return rng.uniform(-1, 1, (n, k))
@@ -186,29 +156,28 @@ class Slot:
     label: str
     kind: str                  # 'varying' | 'uniform' | 'texture'
     size: int
-    varying: InputSlot | None = None
+    varying: IOVar | None = None
     uniform: VarSym | None = None
     texture: str | None = None
 
 
-def input_slots(cm: CheckedModule, f: FuncSym, bound: list[Any],
-           texture_of: dict[str, str | None]) -> list[Slot]:
-    slots = [Slot(s.name, "varying", s.type.size, varying=s) for s in entry_inputs(f)]
-    glob = reachable(f).globals
-    unbound = [p for p in f.params if "uniform" in p.qualifiers][len(bound):]
-    via_args = [cm.globals[b.name] for b in bound if isinstance(b, BoundGlobal)
-                and b.name in cm.globals]
-    for g in glob + [g for g in via_args if g not in glob] + unbound:
-        if g.kind not in ("global", "param") or g.const:
-            continue
+def input_slots(ir: StageIR) -> list[Slot]:
+    """The inputs of a stage a sweep varies, as the IR holds them: each interface input (by
+    semantic; a ``missing`` one is listed too, though it reads (0, 0, 0, 1)), each float
+    uniform it holds (globals, then unbound uniform parameters), each texture it samples."""
+    slots = [Slot(input_name(ir, v), "varying", v.type.size, varying=v) for v in ir.inputs
+             if isinstance(v.type, Numeric)]
+    for g in ir.uniforms + ir.param_uniforms:
         t = g.type
-        if isinstance(t, Numeric) and t.is_float:
+        if not g.const and isinstance(t, Numeric) and t.is_float:
             slots.append(Slot(f"uniform {g.name}", "uniform", t.size, uniform=g))
-        elif isinstance(t, ObjectType) and t.is_sampler:
-            tex = texture_of.get(g.name) or g.name
-            slots.append(Slot(f"texture {tex}", "texture", 4, texture=tex))
-        elif isinstance(t, ObjectType) and t.is_texture:
-            slots.append(Slot(f"texture {g.name}", "texture", 4, texture=g.name))
+    seen: set[str] = set()
+    for b in ir.samplers:
+        tex = b.texture or b.sampler
+        if b.element or not tex or tex in seen:
+            continue
+        seen.add(tex)
+        slots.append(Slot(f"texture {tex}", "texture", 4, texture=tex))
     return slots
 
 
@@ -243,44 +212,44 @@ class RandomTextures:
 
 @dataclass(slots=True)
 class OrdinaryRun:
-    """Ordinary float32-exact inputs of one entry over ``n`` lanes (``ordinary_run``), and the
-    interpreters that run the entry on them."""
+    """Ordinary float32-exact inputs of one stage over ``n`` lanes (``ordinary_run``), and the
+    interpreters that run the stage on them."""
     effect: Any
-    entry: FuncSym
-    profile: str
+    stage: StageIR
     n: int
     inputs: dict[str, np.ndarray]
     uniforms: dict[str, Any]
     sampler: Any
-    bound: list[Any]
+
+    @property
+    def entry(self) -> FuncSym:
+        return self.stage.entry
 
     def interpreter(self, precision: str, *, half: bool = False) -> Interpreter:
         """An interpreter (no NaN/Inf events) that reads these uniforms and textures."""
         it = Interpreter(self.effect._compilation.checked, precision=precision,
-                         profile=self.profile, effect=self.effect, track=False, half=half)
+                         effect=self.effect, track=False, half=half)
         it.uniform_values = self.uniforms
         it.sampler = self.sampler
         return it
 
     def run(self, it: Interpreter) -> None:
         with np.errstate(all="ignore"):
-            it.run(self.entry, self.inputs, self.n, bound=self.bound, profile=self.profile)
+            it.run(self.stage, self.inputs, self.n)
 
 
-def ordinary_run(effect: Any, f: FuncSym, profile: str, bound: list[Any],
-                 values: dict[str, Any], n: int, seed: int) -> OrdinaryRun:
-    """``n`` lanes of ordinary inputs (varyings uniform in [-1, 1], COLORn in [0, 1]; uniforms
-    by ``ordinary_uniform``; random textures), rounded to float32."""
-    cm: CheckedModule = effect._compilation.checked
+def ordinary_run(effect: Any, ir: StageIR, values: dict[str, Any], n: int,
+                 seed: int) -> OrdinaryRun:
+    """``n`` lanes of ordinary inputs (varyings uniform in [-1, 1], COLORn in [0, 1]; the
+    stage's float uniforms by ``ordinary_uniform``; random textures), rounded to float32."""
     rng = np.random.default_rng(seed)
-    inputs = {s.semantic: f32(ordinary(s, rng, n)) for s in entry_inputs(f)}
-    probe = Interpreter(cm, profile=profile, effect=effect)
+    inputs = {v.semantic: f32(ordinary(v, rng, n)) for v in ir.inputs
+              if isinstance(v.type, Numeric)}
+    probe = Interpreter(ir.cm, effect=effect)
     probe._begin(n)
     unis: dict[str, Any] = {}
-    glob = reachable(f).globals
-    for g in glob:
-        if g.kind == "global" and not g.const and isinstance(g.type, Numeric):
+    for g in ir.uniforms:
+        if not g.const and isinstance(g.type, Numeric):
             unis[g.name] = f32(np.asarray(probe.flatten(ordinary_uniform(probe, g, values),
                                                         g.type)))
-    return OrdinaryRun(effect, f, profile, n, inputs, unis, RandomTextures(n, rng),
-                       bound_values(f, bound))
+    return OrdinaryRun(effect, ir, n, inputs, unis, RandomTextures(n, rng))

@@ -1,11 +1,23 @@
-"""A float64 reference interpreter of checked HLSL functions, vectorised over N lanes ("pixels").
+"""A float64 reference interpreter of lowered HLSL stages, vectorised over N lanes ("pixels").
 
-Input:  a ``check.CheckedModule`` (``fxc.api.front_end(...).checked``), an entry function, its
-        varying inputs by canonical semantic (``'TEXCOORD0'``, ``'NORMAL0'``, ``'POSITION0'``:
-        arrays of shape (N, k)), uniform values by parameter name, and a texture sampler.
-Output: ``Result``: the entry's outputs by canonical semantic (arrays (N, k)), the lanes that
-        executed ``discard``/``clip``, and ``BadValue`` events: the source location where a lane
-        FIRST became NaN or Inf from finite operands.
+Input:  a lowered stage, ``fxc.ir.stage.StageIR`` (``fxc.analysis.stages``: the records the
+        GLSL writer reads), the values of its interface registers by canonical semantic
+        (``'TEXCOORD0'``, ``'NORMAL0'``, ``'POSITION0'``: arrays of shape (N, k)), uniform
+        values by parameter name, and a texture sampler.
+Output: ``Result``: the stage's output registers by canonical semantic (arrays (N, k); the
+        entry's own values in ``views``), the lanes that executed ``discard``/``clip``, and
+        ``BadValue`` events: the source location where a lane FIRST became NaN or Inf from
+        finite operands.
+
+What the stage IR decides, the interpreter reads and never derives again: the entry and the
+functions it reaches (a call outside them is an ``InterpError``), the copy of each function per
+binding of its SM4 object parameters (``Spec``: a bound parameter is the global it names), the
+entry's arguments (``EntryArg``: folded compile arguments, globals named by a compile argument
+with the checker's 'compile' conversion, unbound uniform parameters, preshader expressions),
+the interface (``IOVar``: by semantic and path, the conversion between register and the entry's
+view in ``IOVar.conv``, a pixel input no vertex output writes ``missing``), the globals it
+holds (uniforms, statics and static locals: the latter initialised once per run, as main()
+does) and the texture each sampler samples (``SamplerBinding``).
 
 The interpreter is one class built in layers, one module a concern:
 - ``fxc.analysis.interp_values``: the value model (every value holds all N lanes; float types at
@@ -18,8 +30,7 @@ The interpreter is one class built in layers, one module a concern:
 - ``fxc.analysis.interp_intrinsics``: intrinsics and texture methods (each intrinsic's
   ``ref`` of ``fxc.sema.intrinsics.TABLE``);
 - ``fxc.analysis.interp_sampler``: texture sampling (``Sampler``, ``ImageSampler``);
-- this module: the entry's interface (inputs by semantic, uniforms, compile arguments) and
-  ``run``.
+- this module: ``run``: the stage's arguments and interface as its IR records them.
 
 HLSL definitions followed (D3D docs "HLSL intrinsic functions"): ``fmod`` truncates
 (``x - y*trunc(x/y)``), ``pow(x, y) = exp2(y*log2(x))`` (so pow(0, 0) and pow(-1, 2) are NaN,
@@ -36,8 +47,12 @@ inputs) derivatives are 0 and the implicit level is 0. A lane that executes ``di
 is marked ``discarded`` (its outputs are dropped); with quads it goes on running as a helper
 lane, as on a GPU (``Statements.discard``), so its neighbours' derivatives after the discard
 read the values it computes; otherwise it stops there. ``noise`` is fxc's GLSL noise (``fxc.sema.intrinsic_refs.noise``).
-Invariant: a missing input reads (0, 0, 0, 1) and a uniform without a value 0 (identity for
-square matrices), as lowering gives them.
+Invariants: a missing input (``IOVar.missing``) and a register's components the caller does not
+give read (0, 0, 0, 1); an output register's components its view does not write are
+(0, 0, 0, 1), as the GLSL writer writes them; a uniform without a value is 0 (identity for
+square matrices). No interface, argument or reachability fact is decided here
+(tests/test_architecture.py checks the imports; tests/analysis/test_stage_ir.py plants IR
+records and sees both the writer and the interpreter follow them).
 """
 from __future__ import annotations
 
@@ -52,47 +67,27 @@ from fxc.analysis.interp_stmts import Statements
 from fxc.analysis.interp_track import BadValue
 from fxc.analysis.interp_values import ObjectRef
 from fxc.front import ast
-from fxc.sema import semantics as S
-from fxc.sema.check import CheckedModule, FuncSym, VarSym
-from fxc.sema.symbols import Convert
+from fxc.ir.stage import EntryArg, IOVar, Spec, StageIR
+from fxc.sema import types as T
+from fxc.sema.check import CheckedModule, VarSym
 from fxc.sema.types import Numeric, ObjectType, Type
 
 # What callers of the interpreter use, wherever it is defined.
-__all__ = ["BadValue", "BoundGlobal", "ImageSampler", "InputSlot", "InterpError", "Interpreter",
-           "Result", "Sampler", "entry_inputs", "entry_outputs"]
+__all__ = ["BadValue", "ImageSampler", "InterpError", "Interpreter", "Result", "Sampler"]
 
 
 @dataclass(slots=True)
 class Result:
-    outputs: dict[str, np.ndarray]          # canonical semantic -> (N, k) (COLOR0, POSITION0, ...)
+    # canonical semantic -> (N, k): each output's register (COLOR0, POSITION0, ...: the
+    # entry's value converted as its IOVar.conv says, as the GLSL writer writes it)
+    outputs: dict[str, np.ndarray]
     ret: Any                                # the entry's raw return value
     discarded: np.ndarray                   # (N,) lanes that executed discard / clip
     events: list[BadValue]
     notes: list[str] = field(default_factory=list)
-
-
-@dataclass(frozen=True, slots=True)
-class BoundGlobal:
-    """A compile argument that names a global (``compile vs_3_0 VS(WorldITXf)``): the uniform
-    parameter takes that global's value, converted as the checker recorded (``conv``, kind
-    'compile'; not part of equality)."""
-    name: str
-    conv: Convert | None = field(default=None, compare=False)
-
-
-# --------------------------------------------------------------------------------------------
-# Semantics of an entry's interface (flattened by fxc.sema.semantics, the one reading)
-
-InputSlot = S.Varying
-
-
-def entry_inputs(f: FuncSym) -> list[S.Varying]:
-    """The varying inputs of ``f`` that carry values (numeric, with a semantic)."""
-    return S.varyings(S.entry_inputs(f))
-
-
-def entry_outputs(f: FuncSym) -> list[S.Varying]:
-    return S.varyings(S.entry_outputs(f))
+    # canonical semantic -> (N, k): each output as the entry computed it, before the IR's
+    # conversion to its register (``outputs``); a D3DX texture fill reads its colour so
+    views: dict[str, np.ndarray] = field(default_factory=dict)
 
 
 # --------------------------------------------------------------------------------------------
@@ -104,8 +99,8 @@ class Interpreter(Statements):
 
     def __init__(self, checked: CheckedModule, *, precision: str = "float64",
                  uniforms: dict[str, Any] | None = None, sampler: Sampler | None = None,
-                 iteration_cap: int = 1024, profile: str = "ps_3_0",
-                 track: bool = True, effect: Any = None, half: bool = False) -> None:
+                 iteration_cap: int = 1024, track: bool = True, effect: Any = None,
+                 half: bool = False) -> None:
         if precision not in ("float64", "float32"):
             raise ValueError("precision must be 'float64' or 'float32'")
         self.cm = checked
@@ -123,7 +118,12 @@ class Interpreter(Statements):
         self.uniform_values = dict(uniforms or {})
         self.sampler = sampler if sampler is not None else self.default_sampler()
         self.cap = iteration_cap
-        self.profile = profile
+        self.profile = "ps_3_0"       # the running stage's (StageIR.profile)
+        self.stage: StageIR | None = None
+        self.spec: Spec | None = None   # the function copy being run (StageIR.specs)
+        self.reached: set[int] = set()
+        self.held: set[int] = set()
+        self.textures: dict[str, str | None] = {}
         self.track = track
         self.sm = checked.module.source_map
         self.n = 0
@@ -142,8 +142,11 @@ class Interpreter(Statements):
         return cls(effect._compilation.checked, uniforms=values, effect=effect, **kw)
 
     def texture_of(self, sampler: str) -> str | None:
-        """The texture a sampler global samples (``Texture = <t>`` in its state block)."""
-        smp = self.samplers.get(sampler)
+        """The texture a sampler samples (``Texture = <t>`` in its state block), as the
+        stage's ``SamplerBinding`` says."""
+        if sampler in self.textures:
+            return self.textures[sampler]
+        smp = self.samplers.get(sampler)      # outside a stage (no binding for it)
         return smp.texture if smp is not None else None
 
     def default_sampler(self) -> ImageSampler:
@@ -153,59 +156,127 @@ class Interpreter(Statements):
               for name, smp in self.samplers.items()}
         return ImageSampler(states=st)
 
-    def function(self, name: str) -> FuncSym:
-        f = self.cm.entry(name)
-        if f is None:
-            raise InterpError(f"no function '{name}' with a body")
-        return f
-
-    def run(self, entry: str | FuncSym, inputs: dict[str, Any], n: int,
-            bound: Sequence[Any] = (), profile: str | None = None, *,
+    def run(self, stage: StageIR, inputs: dict[str, Any], n: int, *,
             quads: bool = False) -> Result:
-        """Evaluate ``entry`` over ``n`` lanes. ``inputs``: canonical semantic -> (N, k) (a
-        missing input reads (0, 0, 0, 1), as lowering gives it); ``bound``: values of the
-        entry's ``uniform`` parameters in order (``compile ps_2_0 PS(1.0)``); ``quads``: the
+        """Evaluate ``stage`` (a lowered ``StageIR``: ``fxc.analysis.stages``) over ``n``
+        lanes. ``inputs``: canonical semantic -> (N, k), the values of the stage's interface
+        registers (fewer components than the register read as (0, 0, 0, 1)); ``quads``: the
         lanes are 2x2 pixel quads, four consecutive lanes each (module docstring), so
-        derivatives have values."""
-        f = self.function(entry) if isinstance(entry, str) else entry
-        if profile:
-            self.profile = profile
+        derivatives have values. Everything else comes from the IR: the entry, its
+        arguments (``EntryArg``), the interface (``IOVar`` with its ``conv``), the
+        functions and their copies per object binding (``Spec``), the globals it holds and
+        the samplers it samples (``SamplerBinding``)."""
         if quads and n % 4:
             raise InterpError(f"quads: {n} lanes are not a whole number of 2x2 quads")
+        self._enter_stage(stage)
         self.quads = quads
         self._begin(n)
-        args = []
-        bound = list(bound)
-        for i, p in enumerate(f.params):
-            if "uniform" in p.qualifiers:
-                if bound:
-                    b = bound.pop(0)
-                    g = self.cm.globals.get(b.name) if isinstance(b, BoundGlobal) else None
-                    if g is not None:
-                        v = self.statics[g] if g in self.statics else self._uniform_value(g)
-                        c = b.conv if isinstance(b, BoundGlobal) else None
-                        args.append(self.convert(v, c.src, c.dst) if c is not None else v)
-                    else:
-                        args.append(self.constant(b, p.type))
-                else:
-                    args.append(self._uniform_value(p))
-            elif "out" in p.qualifiers and "inout" not in p.qualifiers:
-                args.append(self.zero(p.type))
-            else:
-                args.append(self._input_value(p.type, p.semantic, inputs))
-        ret, outs = self.call_values(f, args)
+        f = stage.entry
+        args: list[Any] = []
+        for arg in stage.args:
+            args.append(self._arg_value(arg))
+        for v in stage.inputs:
+            i = v.path[0]
+            args[i] = self._put(args[i], v.path[1:], self._register_in(v, inputs))
+        # the entry's own copy (unbound: the root of the stage's walk)
+        ret, outs = self.call_values(f, args, next((sp for sp in stage.specs if sp.func is f),
+                                                   None))
         outputs: dict[str, np.ndarray] = {}
-        for slot in entry_outputs(f):
-            v = ret if slot.path[0] == "ret" else outs[slot.path[0]]
-            for k in slot.path[1:]:
-                if not isinstance(k, int) or isinstance(v, list):
-                    v = v[k]
+        views: dict[str, np.ndarray] = {}
+        for v in stage.outputs:
+            val = ret if v.path[0] == "ret" else outs[v.path[0]]
+            for k in v.path[1:]:
+                if not isinstance(k, int) or isinstance(val, list):
+                    val = val[k]
                 else:      # a matrix row, or a 1xN matrix's column (semantics.flatten)
-                    a = np.asarray(v)
-                    v = a[:, 0, k] if a.ndim == 3 and a.shape[1] == 1 else a[:, k]
-            outputs[slot.semantic] = np.asarray(v).reshape(n, -1)
+                    a = np.asarray(val)
+                    val = a[:, 0, k] if a.ndim == 3 and a.shape[1] == 1 else a[:, k]
+            views[v.semantic] = np.asarray(val).reshape(n, -1)
+            outputs[v.semantic] = self._register_out(v, val)
         return Result(outputs, ret, self.discarded.copy(), list(self.events.values()),
-                      self.notes)
+                      self.notes, views)
+
+    # --- the stage --------------------------------------------------------------------------
+    def _enter_stage(self, stage: StageIR) -> None:
+        """Read what the IR decides once per run: the functions it reaches (a call outside
+        them is an interpreter error, never a silent guess), the function copies per object
+        binding, the globals it holds, the texture each sampler samples."""
+        self.stage = stage
+        self.cm = stage.cm
+        self.profile = stage.profile
+        self.sm = stage.cm.module.source_map
+        self.reached = {id(f) for f in stage.functions}
+        self.held = {id(g) for g in stage.uniforms + stage.param_uniforms + stage.statics}
+        self.textures = {b.sampler: b.texture for b in stage.samplers if not b.pair}
+
+    def _arg_value(self, arg: EntryArg) -> Any:
+        """An entry argument as the IR binds it (``EntryArg``): a folded compile argument, the
+        global one names (converted by the checker's 'compile' record, ``EntryArg.conv``), a
+        uniform parameter, a preshader expression of uniforms, or a varying parameter
+        (zero here: its interface variables are filled in by ``run``)."""
+        p = arg.param
+        if arg.kind == "const":
+            if arg.source is not None:
+                g = arg.source
+                if isinstance(p.type, ObjectType):
+                    return ObjectRef(g.name, p.type)
+                v = self.statics[g] if g in self.statics else self._uniform_value(g)
+                c = arg.conv
+                return self.convert(v, c.src, c.dst) if c is not None else v
+            if arg.value is None:
+                raise InterpError(f"compile argument for '{p.name}' has no value")
+            return self.constant(arg.value, p.type)
+        if arg.kind == "uniform":
+            return self._uniform_value(p)
+        if arg.kind == "derived":
+            assert arg.expr is not None
+            return self.value(arg.expr)
+        return self.zero(p.type)
+
+    def _register_in(self, v: IOVar, inputs: dict[str, Any]) -> Any:
+        """Input ``v``'s register (``IOVar.conv.src``: given by ``inputs``; a ``missing`` one
+        reads (0, 0, 0, 1), as the IR says) converted to the entry's view (``conv.dst``)."""
+        c = v.conv
+        assert c is not None and isinstance(c.src, Numeric), v
+        reg: Numeric = c.src
+        k = reg.size
+        raw = None if v.missing else inputs.get(v.semantic)
+        if raw is None:
+            arr = np.broadcast_to(_DEFAULT[:k], (self.n, k))
+        else:
+            a = np.asarray(raw, dtype=np.float64)
+            if a.ndim == 1:
+                a = a[:, None] if a.shape[0] == self.n else np.broadcast_to(a, (self.n, a.size))
+            if a.shape[1] < k:     # components the caller gives not: (0, 0, 0, 1)
+                fill = _DEFAULT[a.shape[1]:k]
+                a = np.concatenate([a, np.broadcast_to(fill, (self.n, fill.size))], axis=1)
+            arr = a[:, :k]
+        value = self._cast_base(np.array(arr), reg.base)
+        dst = c.dst
+        if isinstance(dst, Numeric) and dst.is_vector and not dst.is_matrix and k < dst.size:
+            # a register narrower than the view (a built-in): padded as D3D reads it
+            wide = T.vec(reg.base, dst.size)
+            value = self._cast_base(np.concatenate(
+                [value, np.broadcast_to(_DEFAULT[k:dst.size], (self.n, dst.size - k))], 1),
+                reg.base)
+            return self.convert(value, wide, dst)
+        return self.convert(value, reg, dst)
+
+    def _register_out(self, v: IOVar, val: Any) -> np.ndarray:
+        """Output ``v``'s view converted to its register (``IOVar.conv``, view -> register):
+        a 4-component register the view fills part of gets (0, 0, 0, 1) in the rest, as a
+        D3D register the shader writes part of (the GLSL writer's rule); a scalar register
+        (depth, point size) is the record's conversion."""
+        c = v.conv
+        assert c is not None, v
+        src, dst = c.src, c.dst
+        if isinstance(src, Numeric) and isinstance(dst, Numeric) and dst.is_vector \
+                and dst.size == 4 and src.size <= 4:
+            flat = np.asarray(val).reshape(self.n, -1).astype(np.float64)
+            k = flat.shape[1]
+            flat = np.concatenate([flat, np.broadcast_to(_DEFAULT[k:], (self.n, 4 - k))], 1)
+            return np.asarray(self._cast_base(flat, dst.base))
+        return np.asarray(self.convert(val, src, dst)).reshape(self.n, -1)
 
     # --- setup --------------------------------------------------------------------------
     def _begin(self, n: int) -> None:
@@ -220,13 +291,15 @@ class Interpreter(Statements):
         self.jumps = []
         self.statics = {}
         self.uniforms = {}
-        for g in self.cm.global_order:
-            if g.kind == "global" and not g.const:
-                continue      # uniforms are read lazily (_global)
+        stage = self.stage
+        if stage is None:
+            return
+        # The statics the stage holds (static globals and static locals, kept as globals
+        # and initialised once, as the stage's main() does), const uniforms at their
+        # initialisers, and the object globals the code names by value.
+        for g in stage.statics + [u for u in stage.uniforms if u.const]:
             init = getattr(g.decl, "init", None)
-            if isinstance(g.type, ObjectType):
-                self.statics[g] = ObjectRef(g.name, g.type)
-            elif init is not None and not isinstance(init, (ast.StateBlock, ast.CompileExpr)):
+            if init is not None and not isinstance(init, (ast.StateBlock, ast.CompileExpr)):
                 self.statics[g] = self.init_value(init, g.type)
             else:
                 self.statics[g] = self.zero(g.type)
@@ -248,31 +321,5 @@ class Interpreter(Statements):
             return np.broadcast_to(np.eye(t.rows, dtype=self.f), (self.n, t.rows, t.rows)).copy()
         return self.zero(t)
 
-    def _input_value(self, t: Type, sem: str | None, inputs: dict[str, Any]) -> Any:
-        """A varying parameter's value: zero, then each slot (``semantics.flatten``) from
-        ``inputs`` (missing inputs and components read as (0, 0, 0, 1))."""
-        value = self.zero(t)
-        for slot in S.flatten(t, sem, (), ""):
-            if slot.semantic is None or not isinstance(slot.type, Numeric):
-                continue
-            value = self._put(value, slot.path, self._slot_value(slot, inputs))
-        return value
 
-    def _slot_value(self, slot: S.IOSlot, inputs: dict[str, Any]) -> np.ndarray:
-        t = slot.type
-        assert isinstance(t, Numeric) and slot.semantic is not None
-        raw = inputs.get(slot.semantic)
-        k = t.size
-        if raw is None:
-            arr = np.broadcast_to(np.array([0, 0, 0, 1], np.float64)[:k], (self.n, k))
-        else:
-            a = np.asarray(raw, dtype=np.float64)
-            if a.ndim == 1:
-                a = a[:, None] if a.shape[0] == self.n else np.broadcast_to(a, (self.n, a.size))
-            if a.shape[1] < k:     # missing components read as (0, 0, 0, 1)
-                fill = np.array([0, 0, 0, 1], np.float64)[a.shape[1]:k]
-                a = np.concatenate([a, np.broadcast_to(fill, (self.n, fill.size))], axis=1)
-            arr = a[:, :k]
-        v = self._cast_base(np.array(arr), t.base)
-        return v.reshape(self.n, t.rows, t.cols) if t.is_matrix else v
-
+_DEFAULT = np.array([0.0, 0.0, 0.0, 1.0])     # what D3D reads for a register's unwritten part

@@ -29,7 +29,8 @@ from fxc.front import ast
 from fxc.sema import rules as R
 from fxc.sema import types as T
 from fxc.sema.check import FuncSym, VarSym, parse_matrix_swizzle, parse_swizzle
-from fxc.sema.types import ArrayType, Numeric, StructType, Type
+from fxc.sema.types import ArrayType, Numeric, ObjectType, StructType, Type
+from fxc.ir.stage import Spec, StageIR
 
 if TYPE_CHECKING:
     from fxc.analysis.interp import Interpreter
@@ -54,9 +55,13 @@ class Expressions(Tracking):
     uniforms: dict[VarSym, Any]              # uniforms read so far
     discarded: np.ndarray                    # (N,) lanes that executed discard / clip
     stopped: np.ndarray                      # (N,) of those, the lanes that stopped running
+    spec: Spec | None                        # the function copy being run (StageIR.specs)
+    stage: StageIR | None
+    held: set[int]                           # id() of the globals the stage holds
 
     # Defined by the statements (fxc.analysis.interp_stmts) and the interpreter's setup.
-    def call_values(self, f: FuncSym, args: list[Any]) -> tuple[Any, dict[int, Any]]:
+    def call_values(self, f: FuncSym, args: list[Any], spec: Spec | None = None
+                    ) -> tuple[Any, dict[int, Any]]:
         raise NotImplementedError
 
     def _uniform_value(self, g: VarSym) -> Any:
@@ -121,6 +126,9 @@ class Expressions(Tracking):
             return self.statics
         if sym.kind == "global":
             if sym not in self.uniforms:
+                if self.stage is not None and id(sym) not in self.held and \
+                        not isinstance(sym.type, ObjectType):
+                    raise InterpError(f"global '{sym.name}' is not one the stage holds")
                 self.uniforms[sym] = self._uniform_value(sym)
             return self.uniforms
         if fr is not None:
@@ -503,7 +511,9 @@ class Expressions(Tracking):
             else:
                 args.append(self._uniform_value(p))
         mask = self.mask
-        ret, outs = self.call_values(f, args)
+        # the callee's copy for this call site (StageIR.specs: its object bindings)
+        spec = self.spec.calls.get(id(e)) if self.spec is not None else None
+        ret, outs = self.call_values(f, args, spec)
         for i, v in outs.items():
             if i < len(e.args):
                 a = e.args[i]

@@ -22,9 +22,11 @@ import numpy as np
 
 from fxc.analysis.interp_exprs import Expressions
 from fxc.analysis.interp_intrinsics import InterpError
-from fxc.analysis.interp_values import Frame
+from fxc.analysis.interp_values import Frame, ObjectRef
 from fxc.front import ast
+from fxc.ir.stage import Spec, StageIR
 from fxc.sema.check import FuncSym
+from fxc.sema.types import ObjectType
 
 
 @dataclass(slots=True)
@@ -44,11 +46,18 @@ class Statements(Expressions):
     # Called after each loop iteration as hook(loop, k, lanes that ran it, False) and once
     # when the loop ends as hook(loop, k, lanes that entered it, True) (fxc.analysis.iterations)
     loop_hook: Callable[[Any, int, np.ndarray, bool], None] | None
+    stage: StageIR | None                    # the stage being run (fxc.analysis.interp)
+    reached: set[int]                        # id() of the functions it reaches
 
     # --- functions ----------------------------------------------------------------------
-    def call_values(self, f: FuncSym, args: list[Any]) -> tuple[Any, dict[int, Any]]:
+    def call_values(self, f: FuncSym, args: list[Any], spec: Spec | None = None
+                    ) -> tuple[Any, dict[int, Any]]:
         """Call ``f`` with argument values (already of the parameter types) under the current
-        mask; returns the return value and the final values of out/inout parameters."""
+        mask, as the function copy ``spec`` (``StageIR.specs``: its object parameters bound
+        to globals; the caller's copy says which); returns the return value and the final
+        values of out/inout parameters. ``f`` must be one the stage reaches."""
+        if self.stage is not None and id(f) not in self.reached:
+            raise InterpError(f"function '{f.name}' is not one the stage reaches")
         if f.decl.body is None:
             defs = [g for g in self.cm.function(f.name) if g.decl.body is not None
                     and [p.type for p in g.params] == [p.type for p in f.params]]
@@ -57,9 +66,15 @@ class Statements(Expressions):
             f = defs[0]
         frame = Frame(f, {p: a for p, a in zip(f.params, args)}, self.zero(f.ret),
                       np.zeros(self.n, bool))
-        saved_mask, saved_jumps = self.mask, self.jumps
+        if spec is not None:
+            for p in f.params:      # an object parameter of this copy: the global it is
+                g = spec.binding.get(id(p))
+                if g is not None and isinstance(p.type, ObjectType):
+                    frame.env[p] = ObjectRef(g.name, p.type)
+        saved_mask, saved_jumps, saved_spec = self.mask, self.jumps, self.spec
         self.frames.append(frame)
         self.jumps = []
+        self.spec = spec
         body = f.decl.body
         assert body is not None
         try:
@@ -67,6 +82,7 @@ class Statements(Expressions):
         finally:
             self.frames.pop()
             self.jumps = saved_jumps
+            self.spec = saved_spec
             self.mask = saved_mask & ~self.stopped
         outs = {i: frame.env[p] for i, p in enumerate(f.params) if p.is_out}
         return frame.ret, outs

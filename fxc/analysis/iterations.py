@@ -33,7 +33,8 @@ from fxc.analysis.interp import Interpreter, InterpError
 from fxc.analysis.precision import bits_lost
 from fxc.analysis.report import Site, located_json
 from fxc.front import ast
-from fxc.sema.check import CheckedModule, FuncSym, VarSym
+from fxc.ir.stage import StageIR
+from fxc.sema.check import CheckedModule, VarSym
 from fxc.sema.types import Numeric
 
 
@@ -151,21 +152,22 @@ def iterations(source: str | os.PathLike, technique: str | None = None,
     rep = IterationReport(effect._compilation.path)
     values = uniform_values(effect)
     values.update(uniforms or {})
-    for tech, pass_, stage, f, profile, bound in each_entry(effect, technique, pass_name,
-                                                             once=True):
+    for tech, pass_, stage, ir in each_entry(effect, technique, pass_name, once=True,
+                                             problems=rep.skipped):
         try:
-            rep.loops += _entry(effect, tech, pass_, stage, f, profile, bound, values, lanes,
-                                seed)
+            rep.loops += _entry(effect, tech, pass_, stage, ir, values, lanes, seed)
         except (InterpError, ValueError, TypeError, IndexError, KeyError) as e:
-            rep.skipped.append(f"{tech}/{pass_} {stage} {f.name}: {type(e).__name__}: {e}")
+            rep.skipped.append(f"{tech}/{pass_} {stage} {ir.entry.name}: "
+                               f"{type(e).__name__}: {e}")
     rep.loops.sort(key=lambda x: (x.file, x.line, x.col))
     return rep
 
 
-def _entry(effect: Any, tech: str, pass_name: str, stage: str, f: FuncSym, profile: str,
-           bound: list[Any], values: dict[str, Any], n: int, seed: int) -> list[LoopSeries]:
-    cm: CheckedModule = effect._compilation.checked
-    run = ordinary_run(effect, f, profile, bound, values, n, seed)
+def _entry(effect: Any, tech: str, pass_name: str, stage: str, ir: StageIR,
+           values: dict[str, Any], n: int, seed: int) -> list[LoopSeries]:
+    f = ir.entry
+    cm: CheckedModule = ir.cm
+    run = ordinary_run(effect, ir, values, n, seed)
     recs: list[_Recorder] = []
     for prec in ("float32", "float64"):
         it = run.interpreter(prec)

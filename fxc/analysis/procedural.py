@@ -97,6 +97,8 @@ def _cube_dirs(face: int, u: np.ndarray, v: np.ndarray) -> np.ndarray:
 def fill(effect: Effect, tex: Texture) -> Fill:
     """Run ``tex``'s fill function over its texels; see the module docstring."""
     from fxc.analysis.interp import Interpreter, InterpError
+    from fxc.analysis.stages import fill_stage
+    from fxc.diagnostics import FxcError
     name = fill_function(tex)
     if name is None:
         raise ProceduralError(f"texture '{tex.name}' names no fill function")
@@ -107,11 +109,16 @@ def fill(effect: Effect, tex: Texture) -> Fill:
         raise ProceduralError(f"texture '{tex.name}': {w}x{h}x{d} texels is more than a fill "
                               f"may compute ({MAX_TEXELS})")
     interp = Interpreter.for_effect(effect, precision="float32", track=False)
-    try:
-        f = interp.function(name)
-    except InterpError:
+    if effect._compilation.checked.entry(name) is None:
         raise ProceduralError(f"texture '{tex.name}': fill function '{name}' is not a function "
-                              "of this effect") from None
+                              "of this effect")
+    try:
+        stage = fill_stage(effect._compilation, name)
+    except FxcError as e:
+        err = e.diagnostics.errors[0] if e.diagnostics.errors else None
+        raise ProceduralError(f"texture '{tex.name}': fill function '{name}' cannot run: "
+                              f"{err.message if err is not None else 'it does not lower'}"
+                              ) from None
     pos: list[np.ndarray]
     shapes: list[tuple[int, ...]]
     xs = (np.arange(w, dtype=np.float32) + 0.5) / w
@@ -137,11 +144,11 @@ def fill(effect: Effect, tex: Texture) -> Fill:
         n = p.shape[0]
         inputs = {"POSITION0": p.astype(np.float32), "PSIZE0": np.tile(texel, (n, 1))}
         try:
-            res = interp.run(f, inputs, n, profile="tx_1_0")
+            res = interp.run(stage, inputs, n)
         except InterpError as e:
             raise ProceduralError(f"texture '{tex.name}': fill function '{name}' cannot run: "
                                   f"{e}") from None
-        out = _colour(res.outputs, res.ret, n)
+        out = _colour(res.views, res.ret, n)      # the entry's COLOR (D3DX splats a float)
         if out is None:
             raise ProceduralError(f"texture '{tex.name}': fill function '{name}' returns no "
                                   "COLOR value")

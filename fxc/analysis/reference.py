@@ -81,7 +81,7 @@ import numpy as np
 from fxc.analysis import fp16, raster, texsample
 from fxc.analysis.interp import Interpreter, InterpError
 from fxc.analysis.interp_sampler import LodArg
-from fxc.analysis.inputs import pass_entries
+from fxc.analysis.stages import hlsl_stages, lowered_pass
 from fxc.analysis.texsample import TexImage
 from fxc.analysis.outmerge import CMP, blend, enum, readback, srgb_encode, store, unorm_bits
 from fxc.analysis.refimage import Comparison, TechniqueReference, compare
@@ -499,11 +499,9 @@ class _Run:
         key = p.name
         hit = self.entries.get(key)
         if hit is None:
-            comp = self.effect._compilation
-            stages = {s: (f, prof, bound) for s, f, prof, bound in
-                      pass_entries(comp, self.technique.name, p.name)}
-            prog = self.effect.compile(self.technique.name, p.name, "glsl330")
-            hit = self.entries[key] = (stages, bool(prog.half_pixel))
+            # the pass's stages as lowering decides them, the records the GLSL writer reads
+            lp = lowered_pass(self.effect._compilation, self.technique.name, p.name)
+            hit = self.entries[key] = (dict(hlsl_stages(lp)), bool(lp.half_pixel))
         return hit
 
     def _draw_item(self, item: _Item, loc: Location | None) -> None:
@@ -515,12 +513,11 @@ class _Run:
                                  f"shader (fixed-function passes are not supported)", p.location)
         self.frame.world = item.world
         self.interp.uniform_values = self.uniforms()
-        vf, vprof, vbound = stages["vertex"]
         mesh = item.mesh
         nv = mesh.vertex_count
         vin = {k: np.asarray(a, np.float64) for k, a in mesh.attributes.items()}
         try:
-            vres = self.interp.run(vf, vin, nv, vbound, vprof)
+            vres = self.interp.run(stages["vertex"], vin, nv)
         except InterpError as e:
             raise _interp_error(e, self.technique.name, p, "vertex") from None
         pos = vres.outputs.get("POSITION0")
@@ -550,7 +547,6 @@ class _Run:
                       f"(w <= 0) were not drawn")
         if frags.count == 0:
             return
-        pf, pprof, pbound = stages["pixel"]
         outs: dict[str, np.ndarray] = {}
         discarded = np.zeros(frags.count, bool)
         for start in range(0, frags.count, CHUNK):      # CHUNK: whole quads
@@ -565,7 +561,7 @@ class _Run:
             pin["POSITION0"] = np.stack([sub.x + 0.5, sub.y + 0.5, sub.depth, sub.inv_w], 1)
             pin["VFACE0"] = np.where(sub.front, 1.0, -1.0)[:, None]
             try:
-                pres = self.interp.run(pf, pin, sub.count, pbound, pprof, quads=True)
+                pres = self.interp.run(stages["pixel"], pin, sub.count, quads=True)
             except InterpError as e:
                 raise _interp_error(e, self.technique.name, p, "pixel") from None
             for sem, val in pres.outputs.items():

@@ -36,12 +36,12 @@ import numpy as np
 from fxc.analysis import precision as _prec
 from fxc.analysis import stable_forms as _forms
 from fxc.analysis.inputs import (EXTREMES, ORDINARY, ORDINARY_FIRST, TEXTURE_EXTREMES,
-                                 OrdinaryRun, RandomTextures, Slot, bound_values, each_entry,
-                                 extreme, f32, input_slots, load, ordinary, ordinary_uniform,
-                                 uniform_values)
+                                 OrdinaryRun, RandomTextures, Slot, each_entry, extreme, f32,
+                                 input_slots, load, ordinary, ordinary_uniform, uniform_values)
 from fxc.analysis.interp import Interpreter, InterpError
 from fxc.analysis.report import Issue, Loss, StabilityReport, Trigger, expression_text
-from fxc.sema.check import CheckedModule, FuncSym
+from fxc.ir.stage import StageIR
+from fxc.sema.check import CheckedModule
 
 
 def stability(source: str | os.PathLike, technique: str | None = None, pass_name: str | None = None,
@@ -80,11 +80,12 @@ def _stability(effect: Any, technique: str | None, pass_name: str | None, precis
                seed: int, bits: float | None) -> StabilityReport:
     report = StabilityReport(effect._compilation.path, precision, bits=bits)
     values = uniform_values(effect)
-    for tech, pass_, stage, f, profile, bound in each_entry(effect, technique, pass_name):
-        tag = f"{tech}/{pass_} {stage} {f.name}"
+    for tech, pass_, stage, ir in each_entry(effect, technique, pass_name,
+                                             problems=report.skipped):
+        tag = f"{tech}/{pass_} {stage} {ir.entry.name}"
         try:
-            _stability_entry(report, effect, tech, pass_, stage, f, profile, bound, values,
-                             precision, seed, tag, bits)
+            _stability_entry(report, effect, tech, pass_, stage, ir, values, precision, seed,
+                             tag, bits)
         except InterpError as e:
             report.skipped.append(f"{tag}: {e}")
         except (ValueError, TypeError, IndexError, KeyError) as e:
@@ -138,12 +139,12 @@ def _merge(issues: list[Issue]) -> list[Issue]:
 
 
 def _stability_entry(report: StabilityReport, effect: Any, tech: str, pass_name: str,
-                     stage: str, f: FuncSym, profile: str, bound: list[Any],
-                     values: dict[str, Any], precision: str, seed: int, tag: str,
-                     bits: float | None = None) -> None:
+                     stage: str, ir: StageIR, values: dict[str, Any], precision: str,
+                     seed: int, tag: str, bits: float | None = None) -> None:
     rng = np.random.default_rng(seed)
-    cm: CheckedModule = effect._compilation.checked
-    slots = input_slots(cm, f, bound, {smp.name: smp.texture for smp in effect.samplers})
+    cm: CheckedModule = ir.cm
+    f = ir.entry
+    slots = input_slots(ir)
     groups: list[tuple[int, str]] = [(-1, "ordinary inputs")]
     for si, s in enumerate(slots):
         ex = TEXTURE_EXTREMES if s.kind == "texture" else EXTREMES
@@ -162,7 +163,7 @@ def _stability_entry(report: StabilityReport, effect: Any, tech: str, pass_name:
             assert s.varying is not None
             o = ordinary(s.varying, rng, ORDINARY_FIRST)
             base[si] = np.concatenate([o, np.tile(o[:ORDINARY], (len(groups) - 1, 1))])
-    interp = Interpreter(cm, precision=precision, profile=profile, effect=effect)
+    interp = Interpreter(cm, precision=precision, effect=effect)
     interp.n = n
     for si, s in enumerate(slots):
         if s.kind == "uniform":
@@ -192,12 +193,11 @@ def _stability_entry(report: StabilityReport, effect: Any, tech: str, pass_name:
     uniforms = {s.uniform.name: base[si] for si, s in enumerate(slots) if s.kind == "uniform"
                 and s.uniform is not None}
     interp.uniform_values = uniforms
-    bound_vals = bound_values(f, bound)
     with np.errstate(all="ignore"):
-        res = interp.run(f, inputs, n, bound=bound_vals, profile=profile)
+        res = interp.run(ir, inputs, n)
     if bits is not None:
-        run = OrdinaryRun(effect, f, profile, n, {k: f32(v) for k, v in inputs.items()},
-                          {k: f32(v) for k, v in uniforms.items()}, sampler, bound_vals)
+        run = OrdinaryRun(effect, ir, n, {k: f32(v) for k, v in inputs.items()},
+                          {k: f32(v) for k, v in uniforms.items()}, sampler)
         _losses(report, run, (tech, pass_name, stage), bits, slots, base, groups, lane_group)
     report.checked.append(f"{tag} ({n} lanes)")
     report.notes.extend(f"{tag}: {x}" for x in res.notes)
@@ -221,7 +221,7 @@ def _losses(report: StabilityReport, run: OrdinaryRun, where: tuple[str, str, st
     add a ``Loss`` per expression where float32 first loses more than ``bits`` bits."""
     tech, pass_name, stage = where
     f = run.entry
-    cm: CheckedModule = run.effect._compilation.checked
+    cm: CheckedModule = run.stage.cm
     recs = []
     for prec in ("float32", "float64"):
         it = run.interpreter(prec)

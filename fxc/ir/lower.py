@@ -282,3 +282,19 @@ def lower_entry_stage(comp: Any, entry: str, profile: str, diags: Diagnostics) -
     if diags.has_errors or ir is None:
         raise FxcError(diags)
     return ir
+
+
+def lower_fill_stage(comp: Any, entry: str, diags: Diagnostics) -> StageIR:
+    """The stage IR of a D3DX texture fill function (``texture t < string function = "f"; >``:
+    D3DXFillTexture runs it on the CPU per texel, profile ``tx_1_0``): its inputs POSITION
+    (the texel centre) and PSIZE (the texel size), its output COLOR. Raises ``FxcError``
+    after any error."""
+    cm = _checked(comp, diags)
+    f = cm.entry(entry)
+    if f is None:
+        diags.error("E0503", f"texture fill function '{entry}' is not defined")
+        raise FxcError(diags)
+    ir = _lower_stage(comp, model(comp), f, "tx_1_0", [], diags, None)
+    if diags.has_errors or ir is None:
+        raise FxcError(diags)
+    return ir

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from fxc import api
-from fxc.analysis.interp import ImageSampler, Interpreter, entry_inputs
+from fxc.analysis.interp import ImageSampler, Interpreter
+from fxc.analysis.stages import entry_stage, input_name, pass_stages
 
 RNG = np.random.default_rng(7)
 N = 64
@@ -14,8 +15,9 @@ N = 64
 
 def run(src: str, inputs: dict[str, np.ndarray], entry: str = "PS", n: int = N, **kw):
     comp = api.front_end(src, path="t.fx")
+    profile = kw.pop("profile", "ps_3_0")
     it = Interpreter(comp.checked, **kw)
-    return it.run(entry, inputs, n)
+    return it.run(entry_stage(comp, entry, profile), inputs, n)
 
 
 def color(src: str, inputs: dict[str, np.ndarray], **kw) -> np.ndarray:
@@ -42,7 +44,7 @@ def test_mul_row_vector_translation_in_row_3():
     p = u(N, 3)
     comp = api.front_end(src, path="t.fx")
     out = Interpreter(comp.checked, uniforms={"M": m.ravel().tolist()}).run(
-        "PS", {"TEXCOORD0": p}, N).outputs["COLOR0"]
+        entry_stage(comp, "PS", "ps_3_0"), {"TEXCOORD0": p}, N).outputs["COLOR0"]
     np.testing.assert_allclose(out[:, :3], p + [10, 20, 30])
     np.testing.assert_allclose(out[:, 3], 1.0)
 
@@ -55,7 +57,7 @@ def test_mul_matrix_vector_and_matrix_matrix():
     v = u(N, 3)
     comp = api.front_end(src, path="t.fx")
     out = Interpreter(comp.checked, uniforms={"A": a.ravel(), "B": b.ravel()}).run(
-        "PS", {"TEXCOORD0": v}, N).outputs["COLOR0"]
+        entry_stage(comp, "PS", "ps_3_0"), {"TEXCOORD0": v}, N).outputs["COLOR0"]
     np.testing.assert_allclose(out[:, :3], v @ a.T)          # column vector: A v
     np.testing.assert_allclose(out[:, 3], (v @ (a @ b).T)[:, 0])
 
@@ -104,8 +106,8 @@ def test_round_frac_and_profiles():
           "trunc(x.z), sign(x.w)); }"
     x = np.array([[2.5, -1.25, -1.7, -3.0], [-0.5, 2.75, 1.7, 0.0]])
     comp = api.front_end(src, path="t.fx")
-    sm3 = Interpreter(comp.checked, profile="ps_3_0").run("PS", {"TEXCOORD0": x}, 2)
-    sm4 = Interpreter(comp.checked, profile="ps_4_0").run("PS", {"TEXCOORD0": x}, 2)
+    sm3 = Interpreter(comp.checked).run(entry_stage(comp, "PS", "ps_3_0"), {"TEXCOORD0": x}, 2)
+    sm4 = Interpreter(comp.checked).run(entry_stage(comp, "PS", "ps_4_0"), {"TEXCOORD0": x}, 2)
     # round ties to even in every profile, as the emitted roundEven (it was floor(x + 0.5) at
     # SM2/3 here, so `fxc accuracy` counted the convention as error)
     np.testing.assert_array_equal(sm3.outputs["COLOR0"][:, 0], [2.0, -0.0])
@@ -126,7 +128,7 @@ def test_swizzles_read_write_and_matrix_swizzles():
     m = np.arange(9.0).reshape(3, 3)
     comp = api.front_end(src, path="t.fx")
     out = Interpreter(comp.checked, uniforms={"M": m.ravel()}).run(
-        "PS", {"TEXCOORD0": v}, N).outputs["COLOR0"]
+        entry_stage(comp, "PS", "ps_3_0"), {"TEXCOORD0": v}, N).outputs["COLOR0"]
     want = v[:, [3, 2, 1, 0]].copy()
     want[:, 0] = want[:, 2] = v[:, 1] * 2
     want[:, 3] += m[0, 1] + m[0, 1] + m[2, 1]          # _12 is one-based: row 0, col 1
@@ -257,7 +259,7 @@ def test_texture_sampling_nearest_bilinear_wrap_clamp():
     comp = api.front_end(src, path="t.fx")
     it = Interpreter(comp.checked)
     it.sampler.images["T"] = img
-    out = it.run("PS", {"TEXCOORD0": uv}, 4).outputs["COLOR0"]
+    out = it.run(entry_stage(comp, "PS", "ps_3_0"), {"TEXCOORD0": uv}, 4).outputs["COLOR0"]
     # texel centres: (0.125, 0.125) is texel (0, 0) exactly; u = 0.25 halfway to texel 1
     lin = np.stack([img[0, 0], (img[0, 0] + img[0, 1]) / 2, img[0, 3]], 0)
     near = np.stack([img[0, 0], img[0, 1], img[0, 2]], 0)   # wrap: 1.5 -> 0.5 -> texel 2
@@ -282,13 +284,15 @@ def test_entry_inputs_and_struct_outputs():
     VSOut VS(VSIn IN) { VSOut o; o.p = mul(IN.p, W); o.n = IN.n * 2; return o; }"""
     comp = api.front_end(src, path="t.fx")
     it = Interpreter(comp.checked)
-    f = it.function("VS")
-    assert [(s.semantic, s.name) for s in entry_inputs(f)] == [("POSITION0", "IN.p"),
-                                                                 ("NORMAL0", "IN.n")]
+    ir = entry_stage(comp, "VS", "vs_3_0")
+    assert [(v.semantic, input_name(ir, v)) for v in ir.inputs] == [("POSITION0", "IN.p"),
+                                                                    ("NORMAL0", "IN.n")]
     p, n = u(N, 4), u(N, 3)
-    res = it.run(f, {"POSITION0": p, "NORMAL0": n}, N)
+    res = it.run(ir, {"POSITION0": p, "NORMAL0": n}, N)
     np.testing.assert_allclose(res.outputs["POSITION0"], p)     # W without a value: identity
-    np.testing.assert_allclose(res.outputs["TEXCOORD1"], n * 2)
+    # the float3 view written into its float4 register (IOVar.conv): w reads 1, as D3D's
+    np.testing.assert_allclose(res.outputs["TEXCOORD1"], np.c_[n * 2, np.ones(N)])
+    np.testing.assert_allclose(res.views["TEXCOORD1"], n * 2)
 
 
 def test_static_globals_and_uniform_defaults():
@@ -319,11 +323,12 @@ def test_for_effect_uses_parameter_initial_values_and_overrides(tmp_path):
                   "technique T { pass P { PixelShader = compile ps_2_0 PS(); } }\n")
     eff = load(fx)
     c = u(N, 4, lo=0, hi=1)
-    out = Interpreter.for_effect(eff, uniforms={"Gain": 7.0}).run("PS", {"COLOR0": c}, N)
+    ps = dict(pass_stages(eff._compilation, "T", "P"))["pixel"]
+    out = Interpreter.for_effect(eff, uniforms={"Gain": 7.0}).run(ps, {"COLOR0": c}, N)
     np.testing.assert_allclose(out.outputs["COLOR0"][:, :3], c[:, :3] * [0.5, 0.25, 2.0])
     np.testing.assert_array_equal(out.outputs["COLOR0"][:, 3], 7.0)
     per_lane = np.arange(N, dtype=float)[:, None]          # (N, 1): one Gain per lane
-    out = Interpreter.for_effect(eff, uniforms={"Gain": per_lane}).run("PS", {"COLOR0": c}, N)
+    out = Interpreter.for_effect(eff, uniforms={"Gain": per_lane}).run(ps, {"COLOR0": c}, N)
     np.testing.assert_array_equal(out.outputs["COLOR0"][:, 3], np.arange(N))
 
 
@@ -349,7 +354,7 @@ def test_lvalues_arrays_of_structs_matrix_rows_and_integer_ops():
     x[:, 0] = u(6)
     x[:, 1:3] = u(6, 2)
     x[:, 3] = [0, 1, 2, 0, 1, 2]
-    out = color(src, {"TEXCOORD0": x}, n=6)
+    out = color(src, {"TEXCOORD0": x}, n=6, profile="ps_4_0")   # bitwise ops: SM4
     j = x[:, 3].astype(int)
     np.testing.assert_allclose(out[:, 0], 10 + x[:, 0] + (j + 1) % 3)   # other slots keep c = i
     np.testing.assert_allclose(out[:, 1], x[:, 1] + 1 + x[:, 1])         # m[1] = x.yz; _11 = 1

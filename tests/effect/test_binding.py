@@ -117,18 +117,20 @@ def test_unsupported_stages_and_asm_are_recorded_for_lowering():
 
 
 def test_lowering_and_the_analyses_compile_what_the_binding_says(fx):
-    from fxc.analysis.inputs import pass_entries
-    from fxc.analysis.interp import BoundGlobal
+    from fxc.analysis.stages import pass_stages
     b = find_binding(fx, "Main", "B")
     prog = fx.compile("Main", "B")
     assert (prog.vertex.entry, prog.vertex.profile) == ("VS", "vs_3_0")
     assert (prog.fragment.entry, prog.fragment.profile) == ("PS", "ps_3_0")
     # the sampler's texture in the program is the model's resolution of Texture = <Tex>
     assert [(s.sampler, s.texture) for s in prog.samplers] == [("Smp", "Tex")]
-    entries = pass_entries(fx._compilation, "Main", "B")
-    assert [(st, f, prof) for st, f, prof, _ in entries] == [
+    stages = pass_stages(fx._compilation, "Main", "B")     # what the interpreter runs
+    assert [(st, ir.entry, ir.profile) for st, ir in stages] == [
         ("vertex", b.stages["vertex"].entry, "vs_3_0"), ("pixel", b.stages["pixel"].entry, "ps_3_0")]
-    assert entries[0][3] == [3.0, BoundGlobal("Tint")] and entries[1][3] == [0.5]
+    vs, ps = stages[0][1].args, stages[1][1].args
+    assert [a.kind for a in vs] == ["in", "const", "const"] and vs[1].value.values == (3.0,)
+    assert vs[2].source is fx._compilation.checked.globals["Tint"]
+    assert [a.value.values for a in ps if a.kind == "const"] == [(0.5,)]
 
 
 def test_a_front_end_alone_gets_its_binding_from_a_model_built_on_the_side():

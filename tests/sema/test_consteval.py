@@ -87,6 +87,7 @@ AGREE = [
 def test_checker_effect_and_interpreter_fold_alike(ty, expr, want):
     from fxc import api
     from fxc.analysis.interp import Interpreter
+    from fxc.analysis.stages import entry_stage
     src = (f"{ty} P = {expr};\nstatic const {ty} S = {expr};\n"
            "float4 PS() : COLOR0 { return float4(P, S, 0, 1); }\n"
            "technique T { pass p { PixelShader = compile ps_4_0 PS(); } }\n")
@@ -100,7 +101,8 @@ def test_checker_effect_and_interpreter_fold_alike(ty, expr, want):
         assert np.float32(param.initial) == np.float32(want)
     else:
         assert param.initial == want
-    out = Interpreter(checked, profile="ps_4_0").run("PS", {}, 1).outputs["COLOR0"][0]
+    ps = entry_stage(effect._compilation, "PS", "ps_4_0")
+    out = Interpreter(checked).run(ps, {}, 1).outputs["COLOR0"][0]
     # the interpreter evaluates the static's initialiser itself (float64 for floats)
     if ty == "float":
         assert out[1] == pytest.approx(want, rel=1e-6)

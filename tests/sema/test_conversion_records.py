@@ -19,6 +19,7 @@ import pytest
 from execgl import run
 from fxc import api
 from fxc.analysis.interp import Interpreter
+from fxc.analysis.stages import entry_stage
 from fxc.analysis.interp_sampler import ImageSampler
 from fxc.back.glsl.program import lower_entry
 from fxc.diagnostics import Diagnostics, FxcError
@@ -50,9 +51,9 @@ def _both(src: str, u: tuple[float, ...], plant: Callable[[CheckedModule], None]
     prog = lower_entry(comp, "main", "ps_4_0", "glsl330", d)
     gpu = run(prog, size=(1, 1), uniforms={"u": np.array(u, np.float32)},
               textures=textures)[0, 0]
-    it = Interpreter(comp.checked, uniforms={"u": np.array(u)}, profile="ps_4_0", track=False,
+    it = Interpreter(comp.checked, uniforms={"u": np.array(u)}, track=False,
                      sampler=ImageSampler(images=dict(textures or {})))
-    ref = it.run("main", {}, 1).outputs["COLOR0"][0]
+    ref = it.run(entry_stage(comp, "main", "ps_4_0"), {}, 1).outputs["COLOR0"][0]
     assert prog.fragment is not None
     return gpu, ref, prog.fragment.code
 
@@ -206,11 +207,13 @@ def test_logical_operands_follow_their_records_in_the_interpreter():
     cm = comp.checked
     b = _nodes(cm, ast.Binary)[0]
     u = {"u": np.array([0.5, 1.0, 0, 0])}
-    ref = Interpreter(cm, uniforms=u, profile="ps_4_0", track=False).run("main", {}, 1)
+    ref = Interpreter(cm, uniforms=u, track=False).run(entry_stage(comp, "main", "ps_4_0"),
+                                                       {}, 1)
     assert ref.outputs["COLOR0"][0][0] == 1.0            # 0.5 && 1.0: true
     rec = cm.implicit[id(b.left)]
     cm.implicit[id(b.left)] = Convert(rec.src, INT, "operand", rec.span)   # 0.5 -> 0: false
-    ref = Interpreter(cm, uniforms=u, profile="ps_4_0", track=False).run("main", {}, 1)
+    ref = Interpreter(cm, uniforms=u, track=False).run(entry_stage(comp, "main", "ps_4_0"),
+                                                       {}, 1)
     assert ref.outputs["COLOR0"][0][0] == 2.0
 
 
@@ -265,6 +268,5 @@ def test_compound_assignment_reads_and_stores_by_its_records():
     d = Diagnostics(source_map=comp.diagnostics.source_map)
     prog = lower_entry(comp, "main", "ps_4_0", "glsl330", d)
     assert prog.fragment is not None and " = int((" in prog.fragment.code
-    it = Interpreter(cm, uniforms={"u": np.array([2.5, 0, 0, 0])}, profile="ps_4_0",
-                     track=False)
-    assert it.run("main", {}, 1).outputs["COLOR0"][0][0] == 2.0     # int(2.75)
+    it = Interpreter(cm, uniforms={"u": np.array([2.5, 0, 0, 0])}, track=False)
+    assert it.run(entry_stage(comp, "main", "ps_4_0"), {}, 1).outputs["COLOR0"][0][0] == 2.0

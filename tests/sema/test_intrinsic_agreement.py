@@ -23,6 +23,7 @@ import pytest
 from execgl import compile_entry, run
 from fxc import api
 from fxc.analysis.interp import Interpreter
+from fxc.analysis.stages import entry_stage
 from fxc.front import ast
 from fxc.sema import consteval
 from fxc.sema import intrinsics as I
@@ -178,9 +179,9 @@ def _chunked_src(src: str, n: int, chunk: int) -> str:
 
 def _interp(src: str, uniforms: dict[str, list[float]], profile: str) -> np.ndarray:
     comp = api.front_end(src, path="t.fx")
-    it = Interpreter(comp.checked, uniforms=uniforms, profile=profile, track=False)
+    it = Interpreter(comp.checked, uniforms=uniforms, track=False)
     with np.errstate(all="ignore"):
-        return it.run("PS", {}, 1).outputs["COLOR0"][0]
+        return it.run(entry_stage(comp, "PS", profile), {}, 1).outputs["COLOR0"][0]
 
 
 def _gpu(src: str, uniforms: dict[str, list[float]], profile: str, types: dict[str, str]

@@ -1,0 +1,141 @@
+"""The float64 interpreter runs the stage IR the GLSL writer writes (issue 8): one lowering
+decides what a stage means, and both readers follow it.
+
+"Follow" is shown by planting an IR record that differs from what lowering decided (a pixel
+input made ``missing``, an output register made integer, a compile argument's folded value
+changed) and checking that the GLSL written from that IR, drawn on llvmpipe, and the
+interpreter run on that IR both give the planted meaning, computed here with numpy. The
+planting wraps ``fxc.ir.lower``'s entry points, which both the writer (fxc/back/glsl/program.py)
+and the analyses (fxc/analysis/stages.py) call: they read the very same StageIR object.
+Tolerance: exact (the values are small dyadic numbers, exact in float32).
+"""
+from __future__ import annotations
+
+from typing import Any, Callable
+
+import numpy as np
+import pytest
+
+from execgl import run
+from fxc import api
+from fxc.analysis.interp import Interpreter
+from fxc.analysis.stages import entry_stage, pass_stages
+from fxc.back.glsl.program import lower_entry, lower_pass
+from fxc.diagnostics import Diagnostics
+from fxc.ir import lower as L
+from fxc.ir.stage import StageIR
+from fxc.sema import types as T
+from fxc.sema.consteval import Const
+from fxc.sema.symbols import Convert
+
+def _planted(monkeypatch: pytest.MonkeyPatch, plant: Callable[[StageIR], None]) -> list[StageIR]:
+    """Make ``fxc.ir.lower`` hand out stages changed by ``plant``; returns those it gave."""
+    given: list[StageIR] = []
+    entry, pass_ = L.lower_entry_stage, L.lower_pass_stages
+
+    def lower_entry_stage(*a: Any, **kw: Any) -> StageIR:
+        ir = entry(*a, **kw)
+        plant(ir)
+        given.append(ir)
+        return ir
+
+    def lower_pass_stages(*a: Any, **kw: Any) -> L.LoweredPass:
+        lp = pass_(*a, **kw)
+        for ir in lp.stages:
+            plant(ir)
+            given.append(ir)
+        return lp
+    monkeypatch.setattr(L, "lower_entry_stage", lower_entry_stage)
+    monkeypatch.setattr(L, "lower_pass_stages", lower_pass_stages)
+    return given
+
+
+def _entry_both(src: str, inputs: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray, str]:
+    """(GPU pixel, interpreter pixel, fragment GLSL) of ``main`` at ps_3_0."""
+    comp = api.front_end(src, path="t.fx")
+    prog = lower_entry(comp, "main", "ps_3_0", "glsl330",
+                       Diagnostics(source_map=comp.diagnostics.source_map))
+    gpu = run(prog, size=(1, 1))[0, 0]
+    res = Interpreter(comp.checked, track=False).run(entry_stage(comp, "main", "ps_3_0"),
+                                                     inputs, 1)
+    assert prog.fragment is not None
+    return gpu, res.outputs["COLOR0"][0], prog.fragment.code
+
+
+def test_an_output_conversion_is_applied_as_the_ir_says_by_both(monkeypatch):
+    src = "float4 main() : COLOR0 { return float4(1.75, -1.5, 0.25, 2.5); }\n"
+
+    def plant(ir: StageIR) -> None:
+        for v in ir.outputs:       # the entry's float4 written into an int4 register
+            assert v.conv is not None
+            v.conv = Convert(v.conv.src, T.vec("int", 4), "output")
+    _planted(monkeypatch, plant)
+    gpu, ref, code = _entry_both(src, {})
+    assert "out ivec4 o_COLOR0" in code and "ivec4(" in code
+    want = np.trunc([1.75, -1.5, 0.25, 2.5])                     # float -> int truncates
+    # the writer declares the register ivec4: the float target holds its integers' bits
+    np.testing.assert_array_equal(gpu.view(np.int32), want)
+    np.testing.assert_array_equal(ref, want)
+
+
+def test_an_input_conversion_is_applied_as_the_ir_says_by_both(monkeypatch):
+    src = "float4 main(float4 uv : TEXCOORD0) : COLOR0 { return uv; }\n"
+
+    def plant(ir: StageIR) -> None:
+        for v in ir.inputs:        # the register read as one scalar
+            assert v.conv is not None
+            v.conv = Convert(T.FLOAT, v.conv.dst, "input")
+    _planted(monkeypatch, plant)
+    comp = api.front_end(src, path="t.fx")
+    prog = lower_entry(comp, "main", "ps_3_0", "glsl330", Diagnostics())
+    # The writer declares the register a float and pads it into the float4 view with
+    # (0, 0, 0, 1), as D3D reads a narrower register; the interpreter does the same.
+    assert prog.fragment is not None
+    assert "in float v_TEXCOORD0;" in prog.fragment.code
+    assert "fxc_p0 = vec4(v_TEXCOORD0, 0.0, 0.0, 1.0);" in prog.fragment.code
+    ir = entry_stage(comp, "main", "ps_3_0")
+    res = Interpreter(comp.checked, track=False).run(ir, {"TEXCOORD0": [[0.75, 2, 3, 4]]}, 1)
+    np.testing.assert_array_equal(res.outputs["COLOR0"][0], [0.75, 0, 0, 1])
+
+
+PASS = """
+float4 VS(float4 p : POSITION, out float4 c : TEXCOORD0) : POSITION
+{ c = float4(0.5, 0.25, 0.125, 1); return p; }
+float4 PS(float4 c : TEXCOORD0, uniform float k) : COLOR0 { return c * k; }
+technique T { pass P { VertexShader = compile vs_3_0 VS(); PixelShader = compile ps_3_0 PS(2.0); } }
+"""
+
+
+def _pass_both(plant: Callable[[StageIR], None] | None, monkeypatch) -> tuple[np.ndarray, np.ndarray]:
+    if plant is not None:
+        _planted(monkeypatch, plant)
+    comp = api.front_end(PASS, path="t.fx")
+    prog = lower_pass(comp, "T", "P", "glsl330", Diagnostics(source_map=comp.diagnostics.source_map))
+    gpu = run(prog, size=(1, 1))[0, 0]
+    stages = dict(pass_stages(comp, "T", "P"))
+    it = Interpreter(comp.checked, track=False)
+    vs = it.run(stages["vertex"], {"POSITION0": [[0.0, 0.0, 0.5, 1.0]]}, 1)
+    ps = it.run(stages["pixel"], {"TEXCOORD0": vs.outputs["TEXCOORD0"]}, 1)
+    return gpu, ps.outputs["COLOR0"][0]
+
+
+def test_a_pass_runs_as_lowered_by_both(monkeypatch):
+    gpu, ref = _pass_both(None, monkeypatch)
+    want = np.array([0.5, 0.25, 0.125, 1]) * 2.0
+    np.testing.assert_array_equal(gpu, want)
+    np.testing.assert_array_equal(ref, want)
+
+
+def test_a_pass_follows_planted_compile_arguments_and_interface(monkeypatch):
+    def plant(ir: StageIR) -> None:
+        if ir.stage != "fragment":
+            return
+        for a in ir.args:          # compile ps_3_0 PS(2.0) read as PS(3.0)
+            if a.kind == "const":
+                a.value = Const(T.FLOAT, (3.0,))
+        for v in ir.inputs:        # and its TEXCOORD0 as if the vertex stage wrote none
+            v.missing = True
+    gpu, ref = _pass_both(plant, monkeypatch)
+    want = np.array([0.0, 0.0, 0.0, 1.0]) * 3.0
+    np.testing.assert_array_equal(gpu, want)
+    np.testing.assert_array_equal(ref, want)

@@ -1,13 +1,15 @@
 """Lowering: one pass (or one entry function) -> the stage IR of what it reaches.
 
 Input:  an ``api.Compilation`` (``module`` AST, ``checked`` side tables, optionally ``effect``),
-        a technique and pass name (``lower_pass_stages``) or an entry name and profile
-        (``lower_entry_stage``) and a ``Diagnostics`` sink.
+        a technique and pass name (``lower_pass_stages``), an entry name and profile
+        (``lower_entry_stage``) or a D3DX texture fill function (``lower_fill_stage``,
+        profile tx_1_0, run by fxc/analysis/procedural.py) and a ``Diagnostics`` sink.
 Output: ``LoweredPass`` (the pass's ``StageIR``s, vertex first, and what the back end needs
         besides: source maps of generated stages, the half-pixel rule, fixed-function
         sampler states) or one ``StageIR``. Nothing here depends on the target: the GLSL
         back end (fxc/back/glsl/program.py ``lower_pass`` / ``lower_entry``) names and writes
-        them into a ``program.Program``.
+        them into a ``program.Program``; the float64 interpreter (fxc/analysis/interp.py)
+        runs the same records.
 
 Invariants (each one is tested):
 - Dead-code elimination: a stage holds only the functions its entry reaches (transitively),

@@ -21,7 +21,8 @@ Invariants:
   what it used (its classes are built when it is imported, so that is its current set);
   chunks of modules this process did not import are written back untouched.
 - A file is used only when it is whole and ours: a magic line naming the Python build, a
-  SHA-256 of the payload, then the payload (the marshalled ``{module: chunk}``); a torn,
+  BLAKE2b-256 of the payload (CPython's own ``_blake2``: ``hashlib`` would load OpenSSL,
+  ~7 ms of every cold compile's start-up, where nothing else needs it), then the payload (the marshalled ``{module: chunk}``); a torn,
   corrupt or foreign file is ignored (and replaced at the next save), never executed.
 - Writes are atomic (a temporary file renamed over the old one), best effort (a read-only
   folder only costs the next process the compiles), and only when something was compiled.
@@ -71,18 +72,27 @@ def user_cache_dir() -> str:
 
 def _magic() -> bytes:
     # Code objects are only valid for the interpreter build that marshalled them; -2: the
-    # payload is chunked by module.
-    return f"fxc-dataclass-code-2 {sys.implementation.cache_tag} {sys.version}\n".encode()
+    # payload is chunked by module; -3: BLAKE2b checksum.
+    return f"fxc-dataclass-code-3 {sys.implementation.cache_tag} {sys.version}\n".encode()
 
 
 def cache_path() -> str:
+    # The format in the name too: fxc trees of other formats sharing the cache folder each
+    # keep their own file instead of replacing each other's at every save.
     tag = sys.implementation.cache_tag or "python"
-    return os.path.join(user_cache_dir(), f"dataclass-code-{tag}.marshal")
+    return os.path.join(user_cache_dir(), f"dataclass-code-3-{tag}.marshal")
+
+
+def _digest(payload: bytes) -> bytes:
+    try:
+        from _blake2 import blake2b
+    except ImportError:
+        from hashlib import blake2b
+    return blake2b(payload, digest_size=32).digest()
 
 
 def _load() -> dict[str, bytes]:
     """The file's chunks by module; {} for a missing, torn, corrupt or foreign file."""
-    import hashlib      # (a miss imports it anyway; it is 6x faster than _sha256 on this file)
     try:
         with open(cache_path(), "rb") as f:
             blob = f.read()
@@ -90,7 +100,7 @@ def _load() -> dict[str, bytes]:
         return {}
     magic = _magic()
     digest, payload = blob[len(magic):len(magic) + 32], blob[len(magic) + 32:]
-    if not blob.startswith(magic) or hashlib.sha256(payload).digest() != digest:
+    if not blob.startswith(magic) or _digest(payload) != digest:
         return {}
     return _str_keyed(payload, bytes)
 
@@ -220,7 +230,6 @@ def save() -> None:
     global _new
     if not _new:
         return
-    import hashlib
     import marshal
     by_module: dict[str, dict[str, Any]] = {m: {} for m in _loaded}
     for source, code in _cache.items():
@@ -238,7 +247,7 @@ def save() -> None:
         fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
         try:
             with os.fdopen(fd, "wb") as f:
-                f.write(_magic() + hashlib.sha256(payload).digest() + payload)
+                f.write(_magic() + _digest(payload) + payload)
             os.replace(tmp, path)
         except BaseException:
             os.unlink(tmp)

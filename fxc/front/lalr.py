@@ -73,35 +73,67 @@ def get_parser() -> "Lark":
 # The driver's table, marshalled in the user cache folder: loading it takes a few ms, where
 # importing lark and building the Lark object (even from lark's own cache) takes ~0.15 s of
 # every process.
-TABLE_FORMAT = 2
+TABLE_FORMAT = 3            # 3: BLAKE2b checksums (2: SHA-256), reduces by rule index
 _MAGIC = b"fxc-lalr\n"
 
 
 def lark_version() -> str:
     """The installed lark's version, read from its package source without importing it
-    (importing lark costs ~50 ms: it imports all of its parsers and their dependencies)."""
-    import importlib.util
-    import re
-    spec = importlib.util.find_spec("lark")
+    (importing lark costs ~50 ms: it imports all of its parsers and their dependencies).
+    Found by the path finder (``importlib.machinery``: no ``importlib.util`` with
+    contextlib, collections, functools) and read line by line (no ``re``, ~5 ms to compile
+    the pattern in every process)."""
+    import importlib.machinery
+    spec = importlib.machinery.PathFinder.find_spec("lark")
+    if spec is None:
+        import importlib.util
+        spec = importlib.util.find_spec("lark")
     if spec is not None and spec.origin:
         try:
             with open(spec.origin, encoding="utf-8") as f:
-                m = re.search(r"^__version__\s*(?::\s*str\s*)?=\s*[\"']([^\"']+)[\"']",
-                              f.read(), re.M)
-            if m is not None:
-                return m.group(1)
+                for line in f:
+                    version = _version_line(line)
+                    if version is not None:
+                        return version
         except OSError:
             pass
     import lark
     return str(lark.__version__)
 
 
+def _version_line(line: str) -> str | None:
+    """The string of ``__version__ = "1.2.3"`` (or ``__version__: str = '1.2.3'``), else None."""
+    if not line.startswith("__version__"):
+        return None
+    rest = line[len("__version__"):].lstrip()
+    if rest.startswith(":"):                       # an annotation: `: str`
+        rest = rest[1:].lstrip()
+        if not rest.startswith("str"):
+            return None
+        rest = rest[3:].lstrip()
+    if not rest.startswith("="):
+        return None
+    rest = rest[1:].strip()
+    if len(rest) < 3 or rest[0] not in "\"'":
+        return None
+    end = rest.find(rest[0], 1)
+    return rest[1:end] if end > 1 else None
+
+
+def _digest(data: bytes) -> bytes:
+    """The table file's checksum: BLAKE2b-256 from CPython's own ``_blake2`` (``hashlib``
+    loads OpenSSL, ~7 ms of a cold compile's start-up, for 200 kB)."""
+    try:
+        from _blake2 import blake2b
+    except ImportError:
+        from hashlib import blake2b
+    return blake2b(data, digest_size=32).digest()
+
+
 def _grammar_key(grammar: str) -> str:
-    import hashlib
     import sys
-    h = hashlib.sha256(f"{TABLE_FORMAT}/{lark_version()}/{sys.version}/".encode())
-    h.update(grammar.encode("utf-8"))
-    return h.hexdigest()[:32]
+    text = f"{TABLE_FORMAT}/{lark_version()}/{sys.version}/{grammar}"
+    return _digest(text.encode("utf-8")).hex()[:32]
 
 
 def _table_path(key: str) -> str:
@@ -111,7 +143,6 @@ def _table_path(key: str) -> str:
 
 def _save_table(parser: "Lark", table: "_Table", key: str) -> None:
     """Write the table (best effort: a read-only cache folder only costs the next process)."""
-    import hashlib
     import marshal
     import tempfile
     from lark.parsers.lalr_analysis import Shift
@@ -138,7 +169,7 @@ def _save_table(parser: "Lark", table: "_Table", key: str) -> None:
         fd, tmp = tempfile.mkstemp(dir=os.path.dirname(path), prefix=".tmp-parser-")
         try:
             with os.fdopen(fd, "wb") as f:
-                f.write(_MAGIC + hashlib.sha256(payload).digest() + payload)
+                f.write(_MAGIC + _digest(payload) + payload)
             os.replace(tmp, path)
         except BaseException:
             os.unlink(tmp)
@@ -180,13 +211,12 @@ class _Rule:
 
 
 def _load_table(key: str) -> "_Table | None":
-    import hashlib
     import marshal
     try:
         with open(_table_path(key), "rb") as f:
             blob = f.read()
         digest, payload = blob[len(_MAGIC):len(_MAGIC) + 32], blob[len(_MAGIC) + 32:]
-        if not blob.startswith(_MAGIC) or hashlib.sha256(payload).digest() != digest:
+        if not blob.startswith(_MAGIC) or _digest(payload) != digest:
             return None      # torn, corrupt or not ours: rebuilt by get_parser()
         data = marshal.loads(payload)
         if data["key"] != key:
@@ -199,9 +229,9 @@ def _load_table(key: str) -> "_Table | None":
                               len(spec[4]), spec[0]))
         table = _Table.__new__(_Table)
         table.start, table.end = data["start"], data["end"]
-        table.rows = {state: {sym: act if act[0] else (False, callbacks[act[1]])
-                              for sym, act in acts.items()}
-                      for state, acts in data["rows"].items()}
+        # The rows as marshalled (a reduce names its rule by index into ``reduces``): no
+        # pass over the ~13,000 actions to put the callbacks in.
+        table.rows, table.reduces = data["rows"], callbacks
         table.words, table.punct, table.terms = data["words"], data["punct"], data["terms"]
         return table
     except (OSError, EOFError, ValueError, TypeError, KeyError, IndexError):
@@ -306,11 +336,13 @@ def _make_callback(rule: Any) -> Any:
 
 class _Table:
     """The LALR table in the shape the driver wants: per state, terminal/rule name ->
-    (True, next state) for a shift or (False, (callback, size, rule name)) for a reduce;
-    the keyword and punctuation terminals by text, for the lexer; and each terminal's
-    pattern (kind 'str' or 're', text), for the syntax-error messages."""
+    (True, next state) for a shift or (False, rule index) for a reduce, ``reduces[index]``
+    being (callback, size, rule name) (the marshalled rows are used as they load); the
+    keyword and punctuation terminals by text, for the lexer; and each terminal's pattern
+    (kind 'str' or 're', text), for the syntax-error messages."""
 
     rows: dict
+    reduces: list[tuple[Any, int, str]]
     start: int
     end: int
     words: dict[str, str]
@@ -325,13 +357,18 @@ class _Table:
         self.end = pt.end_states["start"]
         callbacks = inner.callbacks
         self.rows = {}
+        self.reduces = []
+        index: dict[Any, int] = {}
         for state, acts in pt.states.items():
             row = {}
             for sym, (action, arg) in acts.items():
                 if action is Shift:
                     row[sym] = (True, arg)
-                else:
-                    row[sym] = (False, (callbacks[arg], len(arg.expansion), arg.origin.name))
+                    continue
+                if arg not in index:
+                    index[arg] = len(self.reduces)
+                    self.reduces.append((callbacks[arg], len(arg.expansion), arg.origin.name))
+                row[sym] = (False, index[arg])
             self.rows[state] = row
         lexer = parser.parser.lexer
         self.words = lexer.lexer.words if hasattr(lexer, "lexer") else lexer.words
@@ -353,6 +390,7 @@ def _run(table: _Table, text: str) -> list:
     """The LALR(1) loop (lark's, without its per-token method calls): shift, or reduce
     through our callbacks, until '$END' reduces to the start symbol."""
     rows = table.rows
+    reduces = table.reduces
     stack_s: list = [table.start]
     stack_v: list = []
     tok = None
@@ -366,7 +404,7 @@ def _run(table: _Table, text: str) -> list:
                 stack_s.append(act[1])
                 stack_v.append(tok)
                 break
-            cb, size, origin = act[1]
+            cb, size, origin = reduces[act[1]]
             if size:
                 value = cb(stack_v[-size:])
                 del stack_s[-size:]
@@ -381,7 +419,7 @@ def _run(table: _Table, text: str) -> list:
         act = rows[stack_s[-1]].get("$END")
         if act is None or act[0]:
             raise _unexpected(rows, stack_s, end_tok)
-        cb, size, origin = act[1]
+        cb, size, origin = reduces[act[1]]
         if size:
             value = cb(stack_v[-size:])
             del stack_s[-size:]

@@ -82,6 +82,12 @@ def test_a_compile_imports_no_numpy_runtime_or_terminal_library(tmp_path, env, t
 MAX_MODULES_COMPILE = 225     # a glsl330 compile with the parser table cached (216 now)
 MAX_MODULES_HIT = 65          # a cache hit (60 at the last measurement; 114 before issue 12's start-up work)
 NOT_WITH_A_TABLE = {"lark", "importlib.resources", "pickle", "logging", "fxc.front.lexer_lark"}
+# Not needed by a cold compile with glslang in process either: hashlib (OpenSSL; the parser
+# table, the dataclass code cache and the tool memo hash with CPython's _blake2), a thread
+# pool (concurrent.futures, with logging: glslang in process runs one call at a time),
+# importlib.util (lark's version is found by the path finder).
+NOT_IN_A_COLD_COMPILE = {"hashlib", "_hashlib", "concurrent.futures", "logging", "queue",
+                         "importlib.util"}
 
 
 @pytest.mark.tools("glslangValidator")
@@ -93,6 +99,7 @@ def test_a_compile_with_the_parser_table_cached_imports_no_lark(tmp_path, env):
     again = _modules(args, env)
     assert "fxc.front.lalr" in again and "fxc.sema.check" in again
     assert _loaded(again, NOT_WITH_A_TABLE) == []
+    assert _loaded(again, NOT_IN_A_COLD_COMPILE) == []
     # The whole count (216 modules at the last measurement, 264 with lark; `python -c pass`
     # has ~30): a new eager import on this path shows up here by number.
     assert len(again) <= MAX_MODULES_COMPILE, len(again)
@@ -185,6 +192,8 @@ def test_spirv_with_glslang_in_process_starts_no_glslang_process(tmp_path, env):
     args = ["compile", BLOOM, "--all", "-T", "spirv", "-o", str(out), "-q", "--no-cache"]
     mods = _modules(args, env)
     assert "fxc.back.tools.glslang_lib" in mods
+    # (the first run built the parser table through lark, which imports hashlib, logging...)
+    assert _loaded(_modules(args, env), NOT_IN_A_COLD_COMPILE) == []
     assert len(list(out.glob("*.spv"))) >= 6 and not log.exists()
     _modules(args, dict(env, FXC_GLSLANG_LIB="none"))
     passes = len(json.loads((out / "manifest.json").read_text())["programs"])

@@ -99,3 +99,12 @@ def test_table_is_saved_when_lark_compiles_the_grammar_itself(monkeypatch, tmp_p
     fresh(monkeypatch, tmp_path)
     assert L._load_table(path.name[len("parser-"):-len(".marshal")]) is not None
     assert module_of(SAMPLE).items == built.items
+
+
+def test_lark_version_line_spellings():
+    assert L._version_line('__version__ = "1.2.2"\n') == "1.2.2"
+    assert L._version_line("__version__: str = '1.1.9'\n") == "1.1.9"
+    assert L._version_line("__version__ : str='0.12.0'") == "0.12.0"
+    for other in ("__version_info__ = (1, 2)\n", "__version__ = VERSION\n", "# __version__ = '1'",
+                  '__version__ = ""\n', "__version__: int = 3\n"):
+        assert L._version_line(other) is None, other

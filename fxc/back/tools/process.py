@@ -10,7 +10,7 @@ Invariants:
   the tool runs with that folder as its working directory.
 - A tool's non-zero exit is not an error here: the caller reads the messages and decides.
 - The tools fxc runs are pure functions of their arguments and input files, so a successful
-  run (exit 0) is remembered per process, keyed by a SHA-256 of binary, arguments, inputs and
+  run (exit 0) is remembered per process, keyed by a BLAKE2b hash of binary, arguments, inputs and
   requested outputs: passes that emit the same code (a shared vertex shader, one pass in two
   techniques) pay glslang's start-up (about 0.1 s for -V) once. Failed runs are not
   remembered, so their diagnostics are produced afresh. ``clear_memo()`` forgets everything.
@@ -20,7 +20,6 @@ Invariants:
 """
 from __future__ import annotations
 
-import hashlib
 import os
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -76,7 +75,11 @@ def clear_memo() -> None:
 
 def _memo_key(binary: str, args: list[str], inputs: dict[str, bytes | str],
               outputs: tuple[str, ...]) -> str:
-    h = hashlib.sha256()
+    try:
+        from _blake2 import blake2b        # not hashlib: it loads OpenSSL (~7 ms)
+    except ImportError:
+        from hashlib import blake2b
+    h = blake2b(digest_size=32)
     for part in (binary, *args, "\0", *outputs, "\0"):
         h.update(part.encode("utf-8", "surrogateescape") + b"\0")
     for name in sorted(inputs):

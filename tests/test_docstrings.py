@@ -28,7 +28,7 @@ INVARIANTS_IN_PROSE = {
     "fxc/analysis/whole.py", "fxc/back/targets.py", "fxc/build/direct.py", "fxc/cli/cache.py",
     "fxc/cli/compile.py", "fxc/cli/conformance.py", "fxc/cli/info.py", "fxc/cli/numerics.py",
     "fxc/cli/render.py", "fxc/cli/tradeoff.py", "fxc/effect/build.py",
-    "fxc/ir/fixed_function.py", "fxc/runtime/execution.py", "fxc/runtime/host.py",
+    "fxc/ir/fixed_function.py", "fxc/runtime/host.py",
     "fxc/runtime/testing.py", "fxc/sema/entry_restrictions.py", "fxc/sema/methods.py",
 }
 

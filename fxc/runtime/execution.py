@@ -2,20 +2,24 @@
 
 Input:  a LoadedEffect (``fxc.runtime.render``), its Technique, the render targets and the frame
         buffer textures.
-Output: draws into those targets; counts in ``RenderStats``.
+Output: draws into those targets; counts in ``RenderStats``; a frame plan recorded on the first
+        frame of a key and replayed on later ones (``run_planned``, plan.py).
 
-GL state goes through the runtime's ``GLState`` (glstate.py): set only when it changes, restored
-for the host at the end of the session. Uniforms are written only when their bytes change
-(``GLProgram.last``); a sampler's texture/state lookup is computed once per program.
-
-``Execution`` owns no GL object beyond one technique run; ``fxc.runtime.render`` (the Runtime and
-its loaded effects) and ``fxc.runtime.scene`` (scenes of several objects) both build on it, so
-neither needs the other.
+Invariants:
+- GL state goes through the runtime's ``GLState`` (glstate.py): set only when it changes,
+  restored for the host at the end of the session.
+- Uniforms are written only when their bytes change (uniforms.GLProgram); a sampler's
+  texture/state lookup is computed once per program.
+- Whatever a replay must do again is recorded as an op of frame_ops.py at the point the
+  interpreted frame did it; the plan key (``plan_key``) names every object a plan resolved.
+- ``Execution`` owns no GL object beyond one technique run; ``fxc.runtime.render`` (the Runtime
+  and its loaded effects) and ``fxc.runtime.scene`` (scenes of several objects) both build on
+  it, so neither needs the other.
 """
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Callable
 
 import moderngl
@@ -24,20 +28,24 @@ import numpy as np
 from fxc.runtime import gl
 from fxc.runtime.errors import error
 from fxc.runtime.formats import lookup
+from fxc.runtime.frame_ops import (build_mips, op_clear_destination, op_color, op_depth,
+                                   op_draw, op_external, op_input_copy, op_input_refresh,
+                                   op_mark_mips, op_param, op_read_pass, op_upload)
 from fxc.runtime.geometry import Mesh
 from fxc.runtime.gl import GL
-from fxc.runtime.glstate import (LOWER_LEFT, NEGATIVE_ONE_TO_ONE, SCISSOR_TEST, UPPER_LEFT,
-                                  GLState)
+from fxc.runtime.glstate import LOWER_LEFT, NEGATIVE_ONE_TO_ONE, SCISSOR_TEST, UPPER_LEFT
 from fxc.runtime.plan import MAX_PLANS, FramePlan, Recorder, call
 from fxc.runtime.script import Interpreter
-from fxc.runtime.semantics import (ELAPSED_SEMANTICS, TIME_SEMANTICS, Frame, clear_value,
-                                   frame_key, type_shape, uniform_bytes)
+from fxc.runtime.semantics import Frame, clear_value, frame_key, type_shape, uniform_bytes
 from fxc.runtime.semantics import frame_key as _frame_key   # __init__'s argument hides it
 from fxc.runtime.states import RenderState, as_bool, sampler_states
 from fxc.runtime.targets import Targets
 from fxc.runtime.textures import GpuTexture, load_texture
+from fxc.runtime.uniforms import (BOTTOM_UP, BOTTOM_UP_CLIP, TOP_DOWN, UNIT_BYTES, GLProgram,
+                                  pixel_adjust, plain_uniform, reads_time, same_conversion,
+                                  struct_root)
 from fxc.effect.model import Location, Pass, Technique
-from fxc.program import PIXEL_ADJUST_UNIFORM, Program
+from fxc.program import PIXEL_ADJUST_UNIFORM
 
 if TYPE_CHECKING:
     from fxc.runtime.render import LoadedEffect
@@ -60,101 +68,7 @@ class DrawItem:
     world: np.ndarray
 
 
-@dataclass(slots=True)
-class GLProgram:
-    program: Program
-    gl: moderngl.Program
-    sizes: dict[str, int] = field(default_factory=dict)    # uniform name -> bytes (cached)
-    last: dict[str, bytes] = field(default_factory=dict)    # uniform name -> bytes written
-    # (uniform info, GL uniform, size) of each live uniform, built on the first draw.
-    plan: list[tuple[Any, moderngl.Uniform, int, str, int]] | None = None
-    # uniform name -> (the value last converted, its bytes): skips the conversion when the
-    # value is the same immutable object (or an equal list) as last time.
-    converted: dict[str, tuple[Any, bytes]] = field(default_factory=dict)
-    samplers: dict[tuple, tuple] = field(default_factory=dict)   # sampler binding plan
-    # The upload (plan.py op) that last wrote every uniform, and what its values depended on:
-    # the same op with the same inputs skips the whole upload.
-    owner: object = None
-    owner_key: tuple | None = None
-    uses_time: bool | None = None       # some uniform has a Time/ElapsedTime semantic
-
-    def write(self, name: str, u: moderngl.Uniform, data: bytes, st: GLState) -> None:
-        """Write a uniform's bytes unless the program already holds exactly these (moderngl
-        binds the program to write: the host's program is noted for the restore)."""
-        if self.last.get(name) != data:
-            st.note("program")
-            u.write(data)
-            self.last[name] = data
-            st.counters.uniform_uploads += 1
-
-    def uniform_size(self, name: str, u: moderngl.Uniform) -> int:
-        if name not in self.sizes:
-            self.sizes[name] = len(u.read())
-        return self.sizes[name]
-
-
-def plain_uniform(member: object, name: str) -> moderngl.Uniform:
-    """Narrow a ``moderngl.Program`` member the GLSL declares as a plain (non-block) uniform:
-    moderngl types every lookup as Uniform | UniformBlock | Attribute | Varying."""
-    assert isinstance(member, moderngl.Uniform), f"'{name}' is not a plain uniform"
-    return member
-
-
-def clear_all(color: tuple[float, ...], depth: float, stencil: int, n: int, st: GLState,
-              has_depth: bool = True, has_stencil: bool = True) -> None:
-    """Clear colour buffers 0..n-1 and the depth(-stencil) buffer of the bound framebuffer.
-    ``has_stencil=False`` (the depth buffer has no stencil plane): the stencil write mask is
-    neither read nor set, so the host's is not touched."""
-    if has_depth:
-        st.set("depth_mask", 1)
-        if has_stencil:
-            st.set("stencil_mask", (0xFFFFFFFF, 0xFFFFFFFF))
-    st.enable(SCISSOR_TEST, False)
-    for i in range(n):
-        st.color_mask(i, 1, 1, 1, 1)
-        gl.clear_color(i, tuple(float(c) for c in color))  # type: ignore[arg-type]
-        st.counters.clears += 1
-    if has_depth:
-        if has_stencil:
-            GL.glClearBufferfi(0x84F9, 0, float(depth), int(stencil))  # GL_DEPTH_STENCIL
-        else:
-            gl.clear_depth(float(depth))
-        st.counters.clears += 1
-
-
 _TARGET = {"2D": gl.TEXTURE_2D, "CUBE": 0x8513, "3D": 0x806F}   # GL_TEXTURE_CUBE_MAP, _3D
-_UNIT_BYTES = [np.int32(i).tobytes() for i in range(32)]
-
-
-def _same(cached: Any, value: Any) -> bool:
-    """``value`` converts to the bytes ``cached`` did: the same immutable object (numbers,
-    tuples, the runtime's own arrays, which nothing mutates), or a list equal to the stored
-    copy (a host may mutate its list)."""
-    if isinstance(value, list):
-        return isinstance(cached, tuple) and len(cached) == len(value) and \
-            all(a is b or a == b for a, b in zip(cached, value))
-    if isinstance(value, dict):
-        return False
-    return cached is value
-
-
-# How a draw maps D3D's image rows onto its target's GL rows (program.py, fxc_PixelAdjust.zw):
-TOP_DOWN = 0        # the target's GL row 0 is the image's top (the runtime's own targets)
-BOTTOM_UP_CLIP = 1  # row 0 is the bottom, drawn with glClipControl(GL_UPPER_LEFT) (GL 4.5)
-BOTTOM_UP = 2       # row 0 is the bottom, without clip control: the vertex stage keeps y
-
-
-def pixel_adjust(program: Program, size: tuple[int, int], nbytes: int = 8,
-                 orient: int = TOP_DOWN) -> bytes:
-    """The bytes of ``fxc_PixelAdjust`` for a target of ``size`` (program.py): xy = (1/W, -1/H)
-    for half-pixel (SM2/SM3) programs, (0, 0) otherwise; z = 1 where the vertex stage must not
-    flip y (``BOTTOM_UP``), w = H where the target's GL row 0 is the image's bottom (a window,
-    a host framebuffer presented as GL presents: ``BOTTOM_UP*``), else 0; padded or cut to
-    ``nbytes`` (vec2 or vec4)."""
-    w, h = size
-    v = (1.0 / w, -1.0 / h) if program.half_pixel else (0.0, 0.0)
-    zw = (1.0 if orient == BOTTOM_UP else 0.0, float(h) if orient != TOP_DOWN else 0.0)
-    return np.array(v + zw, np.float32).tobytes()[:nbytes].ljust(nbytes, b"\0")
 
 
 class Execution:
@@ -320,9 +234,9 @@ class Execution:
                 st.set("stencil_mask", (0xFFFFFFFF, 0xFFFFFFFF))
         st.enable(SCISSOR_TEST, False)
         st.color_mask(0, 1, 1, 1, 1)
-        _op_clear_destination(self, has_depth, has_stencil)
+        op_clear_destination(self, has_depth, has_stencil)
         if self.recorder is not None:
-            self.recorder.op(_op_clear_destination, has_depth, has_stencil)
+            self.recorder.op(op_clear_destination, has_depth, has_stencil)
 
     @property
     def target_bottom_up(self) -> bool:
@@ -381,9 +295,9 @@ class Execution:
         if self.capture is not None and self.colors[0] is not None:
             self.bind()
             self.rt.state.set("pack_alignment", 1)
-            _op_read_pass(self, p.name)
+            op_read_pass(self, p.name)
             if self.recorder is not None:
-                self.recorder.op(_op_read_pass, p.name)
+                self.recorder.op(op_read_pass, p.name)
 
     def _texture(self, name: str, loc: Location | None):
         try:
@@ -401,7 +315,7 @@ class Execution:
             self.colors[index] = self.targets.color_target(self._texture(texture, loc))
         if self.recorder is not None:
             # Replayed so that an external op (ScriptExternal) binds the same targets.
-            self.recorder.op(_op_color, index, self.colors[index])
+            self.recorder.op(op_color, index, self.colors[index])
 
     def set_depth_target(self, texture: str | None, loc: Location | None) -> None:
         if texture is None:
@@ -410,7 +324,7 @@ class Execution:
             self.depth = self.targets.depth_target(self._texture(texture, loc))
             self.depth_is_default = False
         if self.recorder is not None:
-            self.recorder.op(_op_depth, self.depth, self.depth_is_default)
+            self.recorder.op(op_depth, self.depth, self.depth_is_default)
 
     def set_clear(self, what: str, param: str, loc: Location | None) -> None:
         key, value = clear_value(what, self.param_value(param, loc))
@@ -474,7 +388,7 @@ class Execution:
         self.fx.values[name] = value
         if self.recorder is not None:
             self.recorder.written.add(name)
-            self.recorder.op(_op_param, name, value)
+            self.recorder.op(op_param, name, value)
 
     def external(self, what: str, loc: Location | None) -> None:
         if self.external_fn is None:
@@ -486,7 +400,7 @@ class Execution:
             return
         with self.recorder.opaque():
             self.external_fn(self, loc)
-        self.recorder.op(_op_external, loc)
+        self.recorder.op(op_external, loc)
 
     def draw(self, what: str, loc: Location | None) -> None:
         if self.current is None:
@@ -507,7 +421,7 @@ class Execution:
         for c in marked:
             c.mips_dirty = True
         if marked and self.recorder is not None:
-            self.recorder.op(_op_mark_mips, marked)
+            self.recorder.op(op_mark_mips, marked)
 
     def _draw_item(self, item: DrawItem, loc: Location | None, source: str = "",
                    index: int = 0) -> None:
@@ -544,7 +458,7 @@ class Execution:
             world = None if source else item.world
             with rec.opaque():
                 self.upload(prog, viewport, slot, orient)
-            rec.op(_op_upload, prog, viewport, source, index, world,
+            rec.op(op_upload, prog, viewport, source, index, world,
                    world.tobytes() if world is not None else b"", slot, orient)
         n = sum(1 for c in self.colors if c is not None)
         bound = self._bound_depth
@@ -552,11 +466,11 @@ class Execution:
                          bound is not None and bound.fmt.stencil)
         vao = self.rt.vao(prog, item.mesh)
         if rec is None:
-            _draw(self, vao)
+            op_draw(self, vao)
         else:
             with rec.opaque():
-                _draw(self, vao)
-            rec.op(_draw, vao)
+                op_draw(self, vao)
+            rec.op(op_draw, vao)
             rec.draws += 1
         st.counters.draws += 1
         self.stats.draws += 1
@@ -573,7 +487,7 @@ class Execution:
             values = self.fx.values.state()
             if values is not None:
                 if prog.uses_time is None:
-                    prog.uses_time = _uses_time(self.fx, prog)
+                    prog.uses_time = reads_time(self.fx, prog)
                 key = (values, self.frame_key,
                        (self.frame.time, self.frame.elapsed) if prog.uses_time else None)
                 if prog.owner is slot and prog.owner_key == key:
@@ -595,7 +509,7 @@ class Execution:
             prog.plan = []
             cursor: dict[str, int] = {}      # struct parameter -> components its members used
             for u in prog.program.uniforms:
-                member_of = _struct_root(u.parameter)
+                member_of = struct_root(u.parameter)
                 start = cursor.get(member_of, 0) if member_of else 0
                 if member_of:
                     _, r, c = type_shape(u.type)
@@ -614,7 +528,7 @@ class Execution:
                 # {{1, .5}, {2, .25}} -> waves[0].f, waves[0].a, waves[1].f, ...).
                 value = self._member_initial(member_of, start, u)
             hit = prog.converted.get(u.name)
-            if hit is not None and _same(hit[0], value):
+            if hit is not None and same_conversion(hit[0], value):
                 data = hit[1]
             else:
                 data = uniform_bytes(value if value is not None else 0.0, u.type,
@@ -675,15 +589,15 @@ class Execution:
             tex = self._texture_for(tex_name, srgb)
             rec = self.recorder
             if rec is None:
-                _build_mips(self, tex)
-                prog.write(s.name, u, _UNIT_BYTES[unit], st)
+                build_mips(self, tex)
+                prog.write(s.name, u, UNIT_BYTES[unit], st)
             else:
                 with rec.opaque():
-                    _build_mips(self, tex)
+                    build_mips(self, tex)
                     # The unit never changes for a program: written once, never replayed.
-                    prog.write(s.name, u, _UNIT_BYTES[unit], st)
+                    prog.write(s.name, u, UNIT_BYTES[unit], st)
                 if tex.levels > 1:
-                    rec.op(_build_mips, tex)
+                    rec.op(build_mips, tex)
             st.bind_texture(unit, _TARGET[tex.kind], tex.tex.glo)
             mips = tex.levels > 1
             glo = objects.get(mips)
@@ -719,10 +633,10 @@ class Execution:
                 # copy, made once a frame (one copy draw).
                 rec = self.recorder
                 if rec is None:
-                    return _op_input_copy(self)
+                    return op_input_copy(self)
                 with rec.opaque():
-                    copy = _op_input_copy(self)
-                rec.op(_op_input_refresh)
+                    copy = op_input_copy(self)
+                rec.op(op_input_refresh)
                 return copy
         loc = None
         if name is not None:
@@ -740,112 +654,3 @@ class Execution:
         return f
 
 
-# ---- frame plan ops (plan.py): fn(ex, *args) ----------------------------------------------
-
-def _op_clear_destination(ex: Execution, has_depth: bool, has_stencil: bool) -> None:
-    """The clears of ``clear_destination`` (counted in ``rt.counters``, as the host's clear,
-    not in the run's stats)."""
-    assert ex.first_clear is not None         # the plan key says whether there is a clear
-    c = ex.rt.counters
-    gl.clear_color(0, ex.first_clear)
-    c.clears += 1
-    if has_depth:
-        if has_stencil:
-            GL.glClearBufferfi(0x84F9, 0, 1.0, 0)     # GL_DEPTH_STENCIL
-        else:
-            gl.clear_depth(1.0)
-        c.clears += 1
-
-
-def _op_color(ex: Execution, index: int, tex: GpuTexture | None) -> None:
-    ex.colors[index] = tex
-
-
-def _op_depth(ex: Execution, tex: GpuTexture | None, is_default: bool) -> None:
-    ex.depth, ex.depth_is_default = tex, is_default
-
-
-def _op_param(ex: Execution, name: str, value: Any) -> None:
-    ex.fx.values[name] = value
-
-
-def _op_external(ex: Execution, loc: Location | None) -> None:
-    assert ex.external_fn is not None        # the plan key says whether there is one
-    ex.external_fn(ex, loc)
-
-
-def _op_read_pass(ex: Execution, name: str) -> None:
-    """A pass's colour target 0 read back into ``ex.capture`` (bound by the ops before)."""
-    assert ex.capture is not None            # the plan key says whether there is a capture
-    w, h = ex.viewport
-    ex.rt.state.bind_read_framebuffer(ex.bind())
-    ex.rt.counters.readbacks += 1
-    ex.capture.append((name, gl.read_rgba_f32(0, w, h)))
-
-
-def _op_input_copy(ex: Execution) -> GpuTexture:
-    """The bottom-up input texture turned top-down into a kept surface (once per frame)."""
-    src = ex.input_tex
-    assert src is not None                   # the plan key says whether there is an input
-    ft = ex.rt.frame_targets
-    copy = ft.surface(("<input top-down>", id(ex.fx)), src.size, src.fmt)
-    if not ex.input_copied:
-        ex.rt.state.bind_framebuffer(ft.framebuffer((copy,), None))
-        ex.rt.state.viewport(0, 0, *src.size)
-        ex.rt.blit(src, src.size, True)
-        ex.input_copied = True
-    return copy
-
-
-def _op_input_refresh(ex: Execution) -> None:
-    _op_input_copy(ex)
-
-
-def _op_mark_mips(ex: Execution, textures: tuple[GpuTexture, ...]) -> None:
-    for t in textures:
-        t.mips_dirty = True
-
-
-def _build_mips(ex: Execution, tex: GpuTexture) -> None:
-    if tex.mips_dirty:
-        ex.rt.state.scratch()
-        tex.tex.build_mipmaps(0, tex.levels - 1)
-        tex.mips_dirty = False
-
-
-def _op_upload(ex: Execution, prog: GLProgram, viewport: tuple[int, int], source: str,
-               index: int, world: np.ndarray | None, world_bytes: bytes, slot: object,
-               orient: int) -> None:
-    if source:
-        w = getattr(ex, source)[index].world
-        if w is not ex.frame.world:
-            ex.frame.world = w
-            ex.frame_key = frame_key(ex.frame)
-    elif world is not ex.frame.world:
-        assert world is not None
-        ex.frame.world = world
-        ex.frame_key = (world_bytes, *ex.frame_key[1:])    # frame_key's first item: World
-    ex.upload(prog, viewport, slot, orient)
-
-
-def _draw(ex: Execution, vao: moderngl.VertexArray) -> None:
-    vao.render(moderngl.TRIANGLES)
-    ex.rt.state.forget_draw()
-
-
-def _uses_time(fx: LoadedEffect, prog: GLProgram) -> bool:
-    for u in prog.program.uniforms:
-        try:
-            p = fx.effect.parameter(_struct_root(u.parameter) or u.parameter.split("[", 1)[0])
-        except KeyError:
-            continue
-        if p.semantic and p.semantic.lower() in (*TIME_SEMANTICS, *ELAPSED_SEMANTICS):
-            return True
-    return False
-
-
-def _struct_root(parameter: str) -> str:
-    """'waves' for 'waves[1].a' or 'L.dir'; '' for a plain parameter ('Wvp', 'arr')."""
-    if "." not in parameter:
-        return ""
-    return parameter.split(".", 1)[0].split("[", 1)[0]

@@ -41,8 +41,8 @@ from typing import Any
 import moderngl
 
 from fxc.runtime.errors import Warnings
-from fxc.runtime.execution import BOTTOM_UP, TOP_DOWN
-from fxc.runtime.execution import pixel_adjust as _pixel_adjust_bytes
+from fxc.runtime.uniforms import BOTTOM_UP, TOP_DOWN
+from fxc.runtime.uniforms import pixel_adjust as _pixel_adjust_bytes
 from fxc.runtime.glstate import GLState
 from fxc.runtime.semantics import uniform_bytes
 from fxc.runtime.states import RenderState, SamplerCache

@@ -33,7 +33,7 @@ Invariants:
   params, LoopGetIndex), the SAS semantic (semantics.py), the parameter's initial value, zeros.
 - ``fxc_PixelAdjust.xy`` = (1/W, -1/H) of the bound target for half-pixel (SM2/SM3)
   programs, (0, 0) otherwise; ``.zw`` the target's row order (program.py,
-  ``execution.pixel_adjust``).
+  ``uniforms.pixel_adjust``).
 - Row order: the runtime's own targets hold the image's top row at GL row 0; ``render_to``'s
   destination is bottom-up unless ``origin="upper-left"`` (drawn with glClipControl where the
   context has it), and the host's input / scene content is in ``input_origin`` order.
@@ -57,7 +57,8 @@ import numpy as np
 
 from fxc.runtime import gl
 from fxc.runtime.context import GLContext, host_context, shared_context
-from fxc.runtime.execution import Execution, GLProgram, RenderStats, plain_uniform
+from fxc.runtime.execution import Execution, RenderStats
+from fxc.runtime.uniforms import GLProgram, plain_uniform
 from fxc.runtime.errors import Warnings, error
 from fxc.runtime.formats import FORMATS, FormatInfo
 from fxc.runtime.geometry import Mesh, get_mesh
@@ -131,7 +132,7 @@ class Runtime:
         self.use_plans = plans
         self.counters: Counters = self.state.counters
         # glClipControl (GL 4.5, ARB_clip_control): how bottom-up destinations are drawn
-        # exactly (execution.BOTTOM_UP_CLIP); without it the vertex stage keeps y instead.
+        # exactly (uniforms.BOTTOM_UP_CLIP); without it the vertex stage keeps y instead.
         self.clip_control = self.ctx.version_code >= 450 or \
             "GL_ARB_clip_control" in self.ctx.extensions
         self.samplers = SamplerCache(self.ctx, self.warnings, self.counters)

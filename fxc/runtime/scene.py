@@ -530,7 +530,7 @@ class SceneRenderer:
 
     @staticmethod
     def _clear(rt: Any, color: Any, depth: Any, clear: tuple[float, ...]) -> None:
-        from fxc.runtime.execution import clear_all
+        from fxc.runtime.frame_ops import clear_all
         rt.state.bind_framebuffer(rt.frame_targets.framebuffer((color,), depth))
         rt.state.viewport(0, 0, *color.size)
         clear_all(clear, 1.0, 0, 1, rt.state)

@@ -232,7 +232,7 @@ class SemanticCache:
     """Semantic values of one effect's parameters, kept while the frame's inputs are unchanged.
 
     A steady frame (same camera, objects and lights) gets back the very objects of the frame
-    before, so the uniform upload recognises them without converting (execution._same) and the
+    before, so the uniform upload recognises them without converting (uniforms.same_conversion) and the
     matrices are not recomputed: per frame this costs one ``frame_key`` and a dict lookup per
     parameter instead of products, inverses and reshapes."""
 

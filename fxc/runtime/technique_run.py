@@ -19,7 +19,8 @@ import moderngl
 import numpy as np
 
 from fxc.runtime import gl
-from fxc.runtime.execution import DrawItem, Execution, RenderStats, clear_all
+from fxc.runtime.execution import DrawItem, Execution, RenderStats
+from fxc.runtime.frame_ops import clear_all
 from fxc.runtime.errors import error
 from fxc.runtime.formats import lookup
 from fxc.runtime.geometry import Mesh

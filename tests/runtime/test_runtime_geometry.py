@@ -136,7 +136,8 @@ def test_missing_mesh_attribute_binds_zeros_with_a_warning(rt):
 
 
 def test_draw_scene_draws_every_object_with_its_world(rt):
-    from fxc.runtime.execution import DrawItem, Execution, RenderStats, clear_all
+    from fxc.runtime.execution import DrawItem, Execution, RenderStats
+    from fxc.runtime.frame_ops import clear_all
     from fxc.runtime.semantics import world_matrix
     from fxc.runtime.targets import Targets, make_color
     from fxc.runtime.formats import lookup

@@ -52,8 +52,27 @@ class _Level:
         return 1 + self.chain + self.ternary + self.binary // BINARY_PER_LEVEL
 
 
+def depth_bound(text: str) -> int:
+    """An upper bound of every depth ``too_deep`` can reach in ``text``, from character counts
+    (C speed, no token loop): the levels are at most the open brackets, a level's else-if
+    chain at most the ``if``s, its ternaries at most the ``?``s, the prefix run at most the
+    ``+ - ! ~`` characters, and the binary operators (each holding one of ``+-*/%<>=&|^``) at
+    most those characters, 32 a level."""
+    c = text.count
+    binary = sum(c(ch) for ch in "+-*/%<>=&|^")
+    return (1 + c("(") + c("[") + c("{") + c("if") + c("?")
+            + c("+") + c("-") + c("!") + c("~") + binary // BINARY_PER_LEVEL + 1)
+
+
 def too_deep(text: str, limit: int) -> tuple[int, str] | None:
     """(offset, what) of the first token nesting deeper than ``limit``, or None."""
+    if depth_bound(text) <= limit:
+        return None           # every effect a person writes: no need to count tokens
+    return _count(text, limit)
+
+
+def _count(text: str, limit: int) -> tuple[int, str] | None:
+    """``too_deep`` by the tokens."""
     levels = [_Level()]
     total = 1             # sum of depth() over ``levels``, kept incrementally
     prefix_run = 0

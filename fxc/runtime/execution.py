@@ -30,7 +30,8 @@ from fxc.runtime.errors import error
 from fxc.runtime.formats import lookup
 from fxc.runtime.frame_ops import (build_mips, op_clear_destination, op_color, op_depth,
                                    op_draw, op_external, op_input_copy, op_input_refresh,
-                                   op_mark_mips, op_param, op_read_pass, op_upload)
+                                   op_mark_mips, op_param, op_read_pass, op_texture_copy,
+                                   op_texture_refresh, op_upload)
 from fxc.runtime.geometry import Mesh
 from fxc.runtime.gl import GL
 from fxc.runtime.glstate import LOWER_LEFT, NEGATIVE_ONE_TO_ONE, SCISSOR_TEST, UPPER_LEFT
@@ -100,6 +101,7 @@ class Execution:
         self.bottom_up = bottom_up
         self.input_bottom_up = input_bottom_up
         self.input_copied = False         # this frame's top-down copy of a bottom-up input made
+        self.textures_copied: set[str] = set()    # and of bottom-up set_texture textures
         self.colors: list[GpuTexture | None] = [frame_color, None, None, None]
         self.depth: GpuTexture | None = frame_depth
         self.depth_is_default = True
@@ -568,6 +570,9 @@ class Execution:
 
     def _bind_samplers(self, prog: GLProgram) -> None:
         st = self.rt.state
+        # Textures first, then the units: making a texture may draw (a top-down copy of a
+        # bottom-up host texture binds unit 0 to copy from), which must not undo a binding.
+        bound: list[tuple[int, GpuTexture, dict, dict]] = []
         for unit, s in enumerate(prog.program.samplers):
             plan = prog.samplers.get((unit, s.name))
             if plan is None:
@@ -598,6 +603,8 @@ class Execution:
                     prog.write(s.name, u, UNIT_BYTES[unit], st)
                 if tex.levels > 1:
                     rec.op(build_mips, tex)
+            bound.append((unit, tex, states, objects))
+        for unit, tex, states, objects in bound:
             st.bind_texture(unit, _TARGET[tex.kind], tex.tex.glo)
             mips = tex.levels > 1
             glo = objects.get(mips)
@@ -609,7 +616,17 @@ class Execution:
         if name is not None:
             h = self.fx.host_texture(name)
             if h is not None:
-                return h
+                if name not in self.fx.bottom_up_textures:
+                    return h
+                # set_texture(origin="lower-left"): the shaders read row 0 as the image's
+                # top, so they sample a top-down copy, made once a frame (one copy draw).
+                rec = self.recorder
+                if rec is None:
+                    return op_texture_copy(self, name)
+                with rec.opaque():
+                    copy = op_texture_copy(self, name)
+                rec.op(op_texture_refresh, name)
+                return copy
             if name in self.targets.color:
                 return self.targets.color[name]
             if name in self.targets.depth:

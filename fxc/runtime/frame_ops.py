@@ -117,6 +117,26 @@ def op_input_refresh(ex: Execution) -> None:
     op_input_copy(ex)
 
 
+def op_texture_copy(ex: Execution, name: str) -> GpuTexture:
+    """The bottom-up host texture bound to ``name`` (``set_texture(..., origin="lower-left")``)
+    turned top-down into a kept surface of its size and format, once per frame (level 0:
+    the copy has no mip chain)."""
+    src = ex.fx.host_texture(name)
+    assert src is not None                   # the plan key's textures_version says so
+    ft = ex.rt.frame_targets
+    copy = ft.surface(("<texture top-down>", id(ex.fx), name), src.size, src.fmt)
+    if name not in ex.textures_copied:
+        ex.rt.state.bind_framebuffer(ft.framebuffer((copy,), None))
+        ex.rt.state.viewport(0, 0, *src.size)
+        ex.rt.blit(src, src.size, True)
+        ex.textures_copied.add(name)
+    return copy
+
+
+def op_texture_refresh(ex: Execution, name: str) -> None:
+    op_texture_copy(ex, name)
+
+
 def op_mark_mips(ex: Execution, textures: tuple[GpuTexture, ...]) -> None:
     for t in textures:
         t.mips_dirty = True

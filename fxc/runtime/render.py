@@ -36,7 +36,9 @@ Invariants:
   ``uniforms.pixel_adjust``).
 - Row order: the runtime's own targets hold the image's top row at GL row 0; ``render_to``'s
   destination is bottom-up unless ``origin="upper-left"`` (drawn with glClipControl where the
-  context has it), and the host's input / scene content is in ``input_origin`` order.
+  context has it), and the host's input / scene content is in ``input_origin`` order; a 2D
+  host texture given to ``set_texture`` is in its ``origin`` order (lower-left by default:
+  sampled through a top-down copy made once a frame).
 - Render states: D3D9 defaults at technique start; a pass's states persist into later passes
   of the same technique (states.py).
 - Texture files an effect names (``ResourceName``) load only from inside the effect's folder
@@ -68,7 +70,7 @@ from fxc.runtime.script import choose_technique
 from fxc.runtime.semantics import Frame, SemanticCache, frame_key
 from fxc.runtime.states import SamplerCache, fragment_wrapper, uses_stencil
 from fxc.runtime.targets import Targets
-from fxc.runtime.technique_run import TechniqueRun
+from fxc.runtime.technique_run import ORIGINS, TechniqueRun
 from fxc.runtime.textures import (GpuTexture, Image, load_texture, resolve, to_rgba, upload,
                                   upload_array)
 from fxc.runtime.values import coerce
@@ -450,6 +452,9 @@ class LoadedEffect:
         self._files: dict[tuple[str, bool], GpuTexture] = {}
         self._valid: dict[str, str | None] = {}
         self._host_textures: dict[str, GpuTexture] = {}
+        # set_texture names whose host texture is bottom-up (origin="lower-left"): sampled
+        # through a top-down copy made once a frame (frame_ops.op_texture_copy).
+        self.bottom_up_textures: set[str] = set()
         self._targets: Targets | None = None
         self._t0 = _time.perf_counter()
         self._last_time: float | None = None
@@ -490,11 +495,21 @@ class LoadedEffect:
         self._last_time = now
         return now, dt
 
-    def set_texture(self, name: str, value: Any) -> None:
-        """Bind an effect texture to a host ``moderngl.Texture`` (used as is, never copied), a
-        numpy array (HxWxC, top row first; uploaded now, written in place next time) or an
-        image path (loaded on first use). Render targets are refused (E0604): the technique
-        draws them (``target(name)`` reads one)."""
+    def set_texture(self, name: str, value: Any, *, origin: str | None = None) -> None:
+        """Bind an effect texture to a host ``moderngl.Texture``, a numpy array (HxWxC, top
+        row first; uploaded now, written in place next time) or an image path (loaded on
+        first use). Render targets are refused (E0604): the technique draws them
+        (``target(name)`` reads one).
+
+        ``origin`` (a 2D host texture's row order, as ``render_to``'s): "lower-left" (the
+        default) means GL row 0 is the image's bottom, as a GL host renders and uploads
+        images; the effect then samples a top-down copy of it, made once a frame (level 0).
+        "upper-left": row 0 is the image's top (D3D's order), used as is, never copied.
+        Cube and 3D textures are used as they lie ("upper-left" only); arrays and paths are
+        images, top row first (no ``origin``)."""
+        if origin is not None and origin not in ORIGINS:
+            raise error("E0604", f"set_texture('{name}'): origin must be 'lower-left' or "
+                                 f"'upper-left', got {origin!r}")
         try:
             t = self.effect.texture(name)
         except KeyError:
@@ -508,11 +523,23 @@ class LoadedEffect:
             raise error("E0604", f"set_texture: '{name}' is a render target ({kind}) that the "
                                  f"technique draws into; read it with fx.target('{name}'), or "
                                  "give the scene with render_to(..., input=texture)", t.location)
+        is_host = isinstance(value, (moderngl.Texture, moderngl.TextureCube, moderngl.Texture3D))
+        if origin is not None and not is_host:
+            raise error("E0604", f"set_texture('{name}', origin=...): origin is a host "
+                                 f"texture's row order; a {type(value).__name__} is an image, "
+                                 "top row first", t.location)
+        if origin == "lower-left" and is_host and not isinstance(value, moderngl.Texture):
+            raise error("E0604", f"set_texture('{name}'): a {type(value).__name__} is used as "
+                                 "it lies; origin='lower-left' applies to 2D textures",
+                        t.location)
         for k in [k for k in self._files if k[0] == name]:
             del self._files[k]
         self.textures_version += 1
-        if isinstance(value, (moderngl.Texture, moderngl.TextureCube, moderngl.Texture3D)):
+        self.bottom_up_textures.discard(name)
+        if is_host:
             self._host_textures[name] = self.rt.wrap_texture(value, name)
+            if isinstance(value, moderngl.Texture) and (origin or "lower-left") == "lower-left":
+                self.bottom_up_textures.add(name)
         elif isinstance(value, np.ndarray):
             with self.rt.active():
                 self._host_textures[name] = self.rt.array_texture((id(self), name), value)

@@ -191,7 +191,9 @@ def test_frame_after_frame_allocates_nothing_and_uploads_only_changes(host):
     scene = np.random.default_rng(7).random((32, 32, 4)).astype(np.float32)
     scene_tex = ctx.texture((32, 32), 4, scene.tobytes(), dtype="f4")
     out = ctx.texture((32, 32), 4, dtype="f4")
-    fx.set_texture("Overlay", ctx.texture((1, 1), 4, np.zeros(4, np.float32).tobytes(), dtype="f4"))
+    # upper-left: used as it lies (a lower-left one is sampled through a copy, a draw a frame).
+    fx.set_texture("Overlay", ctx.texture((1, 1), 4, np.zeros(4, np.float32).tobytes(), dtype="f4"),
+                   origin="upper-left")
     tech.render_to(out, input=scene_tex)
     c = rt.counters
     frames = []

@@ -306,3 +306,87 @@ def test_coarse_derivatives_follow_the_images_quads(host, origin):
     top, left = r - r % 2, c - c % 2
     assert np.array_equal(got[..., 0], top) and np.array_equal(got[..., 1], left)
     assert np.array_equal(got[..., 2], top + left)
+
+
+# ---- set_texture(host texture, origin=...) --------------------------------------------------
+# tests/fx/host/tint.fx adds 0.0625 * Overlay (point-sampled at the scene's texel) to
+# Gain * scene + Offset, so each pixel shows which overlay texel it read.
+GAIN = np.array([0.5, 0.25, 2.0, 1.0], np.float32)
+OFFSET = np.array([0.125, 0.0, 0.0, 0.0], np.float32)
+F32 = 1e-6          # float32 texels and targets: one rounding of the sum
+
+
+def _tint(scene: np.ndarray, overlay: np.ndarray) -> np.ndarray:
+    return scene * GAIN + OFFSET + overlay * 0.0625
+
+
+def test_a_bottom_up_host_texture_is_sampled_upright(host):
+    """set_texture(tex) (origin "lower-left", the default) of a texture the host filled the
+    GL way (row 0 = the image's bottom) samples the image upright, through a top-down copy
+    made once a frame: frame after frame (the host's new texels are seen), one draw more per
+    frame than the same image given top-down with origin="upper-left", which is used as is."""
+    ctx = host
+    rt = Runtime(ctx=ctx)
+    fx = rt.load(FX / "tint.fx")
+    tech = fx.technique()
+    rng = np.random.default_rng(21)
+    scene = rng.random((16, 16, 4)).astype(np.float32)
+    image = rng.random((16, 16, 4)).astype(np.float32)          # top row first
+    out = ctx.texture((16, 16), 4, dtype="f4")
+    bottom_up = ctx.texture((16, 16), 4, np.ascontiguousarray(image[::-1]).tobytes(), dtype="f4")
+    top_down = ctx.texture((16, 16), 4, image.tobytes(), dtype="f4")
+    want = _tint(scene, image)
+
+    fx.set_texture("Overlay", bottom_up)
+    draws = []
+    for _ in range(3):
+        before = rt.counters.snapshot()
+        tech.render_to(out, input=scene, origin="upper-left")
+        draws.append(rt.counters.since(before).draws)
+        assert np.abs(read(out) - want).max() <= F32
+    assert rt.counters.plans_recorded == 1                      # replayed, copy included
+    later = rng.random((16, 16, 4)).astype(np.float32)
+    bottom_up.write(np.ascontiguousarray(later[::-1]).tobytes())    # the host draws anew
+    tech.render_to(out, input=scene, origin="upper-left")
+    assert np.abs(read(out) - _tint(scene, later)).max() <= F32
+
+    fx.set_texture("Overlay", top_down, origin="upper-left")
+    before = rt.counters.snapshot()
+    tech.render_to(out, input=scene, origin="upper-left")
+    assert rt.counters.since(before).draws == draws[-1] - 1      # no copy
+    assert np.abs(read(out) - want).max() <= F32
+    fx.set_texture("Overlay", bottom_up, origin="upper-left")   # as it lies: upside down
+    tech.render_to(out, input=scene, origin="upper-left")
+    assert np.abs(read(out) - _tint(scene, later[::-1])).max() <= F32
+
+
+def test_a_bottom_up_host_texture_next_to_other_samplers_keeps_their_units(host):
+    """The copy is drawn before the pass binds its units: ScnMap (unit 0 of TintPS) still
+    holds the scene when the Overlay on unit 1 needs its copy."""
+    ctx = host
+    rt = Runtime(ctx=ctx)
+    fx = rt.load(FX / "tint.fx")
+    rng = np.random.default_rng(22)
+    scene = rng.random((16, 16, 4)).astype(np.float32)
+    image = rng.random((16, 16, 4)).astype(np.float32)
+    fx.set_texture("Overlay", ctx.texture((16, 16), 4, np.ascontiguousarray(image[::-1]).tobytes(),
+                                          dtype="f4"))
+    out = ctx.texture((16, 16), 4, dtype="f4")
+    scene_tex = ctx.texture((16, 16), 4, np.ascontiguousarray(scene[::-1]).tobytes(), dtype="f4")
+    fx.technique().render_to(out, input=scene_tex)               # all lower-left: GL order
+    assert np.abs(read(out)[::-1] - _tint(scene, image)).max() <= F32
+
+
+def test_set_texture_origin_errors(host):
+    from fxc.diagnostics import FxcError
+    rt = Runtime(ctx=host)
+    fx = rt.load(FX / "tint.fx")
+    for value, kw, words in (
+            (host.texture((2, 2), 4), {"origin": "top"}, "origin must be"),
+            (np.zeros((2, 2, 4), np.float32), {"origin": "lower-left"}, "top row first"),
+            (host.texture_cube((2, 2), 4), {"origin": "lower-left"}, "applies to 2D textures")):
+        with pytest.raises(FxcError) as e:
+            fx.set_texture("Overlay", value, **kw)
+        assert "E0604" in str(e.value) and words in str(e.value), str(e.value)
+    fx.set_texture("Overlay", host.texture_cube((2, 2), 4))     # cube maps: as they lie
+    assert "Overlay" not in fx.bottom_up_textures

@@ -17,7 +17,8 @@ Invariants:
 - Path policy: a file named by an effect (``#include``, a texture's ``ResourceName``) is read
   only when it lies inside the effect's folder, an include/search folder or a folder the user
   allowed (``allowed_dirs``), after resolving ``..`` and symbolic links; ``allow_any_path``
-  turns the check off.
+  turns the check off. ``resolve_resource`` finds the file a ``ResourceName`` means (the
+  runtime loads it, ``fxc check`` warns when there is none).
 """
 from __future__ import annotations
 
@@ -131,6 +132,47 @@ def path_allowed(path: str, roots: list[str] | tuple[str, ...], limits: Limits) 
         if real == r or real.startswith(r.rstrip(os.sep) + os.sep):
             return True
     return False
+
+
+def _existing(path: str) -> str | None:
+    """``path`` if it exists, else a match ignoring letter case in every component below the
+    first folder that exists (effects written on Windows: 'Textures\\Bricks.PNG' for
+    textures/bricks.png)."""
+    if os.path.exists(path):
+        return path
+    folder, base = os.path.split(path)
+    if not base or folder == path:
+        return None
+    parent = folder if (not folder or os.path.isdir(folder)) else _existing(folder)
+    if parent is None:
+        return None
+    try:
+        for entry in sorted(os.listdir(parent or ".")):
+            if entry.lower() == base.lower():
+                return os.path.join(parent, entry)
+    except OSError:
+        pass
+    return None
+
+
+def resolve_resource(name: str, base_dir: str,
+                     search: list[str] | tuple[str, ...] = ()) -> str | None:
+    """ResourceName relative to the effect file's folder, then each search path; Windows
+    separators and letter case are tolerated, then the bare file name is tried."""
+    name = name.replace("\\", "/")
+    if os.path.isabs(name):
+        return _existing(name)
+    for d in [base_dir, *search]:
+        p = _existing(os.path.join(d, name))
+        if p:
+            return p
+    # FX Composer files often name a file by its basename only (or a path from another tree).
+    base = os.path.basename(name)
+    for d in [base_dir, *search]:
+        p = _existing(os.path.join(d, base))
+        if p:
+            return p
+    return None
 
 
 # Words that open an effect's top-level declarations or preprocessor lines; a file whose first

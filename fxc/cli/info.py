@@ -3,22 +3,24 @@
 Input:  the parsed ``argparse`` namespace of ``fxc.cli`` (file, defines, include_dirs,
         diagnostics_format; ``werror`` for check; ``json``/``registers`` for info).
 Output: diagnostics on stderr (in the chosen format); check prints
-        ``FILE: ok (N techniques, M passes, K warnings)`` on stdout; info prints rich tables, or
+        ``FILE: ok (N techniques, M passes, K warnings)`` (singular for 1) on stdout; info prints rich tables, or
         with ``--json`` exactly ``json.dumps(Effect.to_json(), indent=2)``.
 Exit status: 0 when the effect loads (and, with ``-W``, has no warnings), 1 otherwise.
 """
 from __future__ import annotations
 
 import json
+import os
 import re
 import sys
 from typing import Any
 
 from fxc.api import Compilation, build, compile_all, front_end
-from fxc.cli.options import limits_of, parse_defines
+from fxc.cli.options import counted, limits_of, parse_defines
 from fxc.diagnostics import Diagnostics, FxcError, Severity
 from fxc.effect.model import Annotation, Effect, ScriptCommand
 from fxc.limits import not_an_effect  # noqa: F401  (also fxc.cli.render's)
+from fxc.limits import path_allowed, resolve_resource
 
 
 def run(args: Any) -> int:
@@ -63,6 +65,7 @@ def check(args: Any) -> int:
     _, effect, diags = _load(args)
     if effect is not None and not diags.has_errors:
         compile_all(effect)
+        _texture_files(args, effect, diags)
     fmt = args.diagnostics_format
     _report(diags, fmt, always=True)
     if effect is None or diags.has_errors:
@@ -72,9 +75,35 @@ def check(args: Any) -> int:
         print(f"{args.file}: {nwarn} warning(s) treated as errors (-W)", file=sys.stderr)
         return 1
     npasses = sum(len(t.passes) for t in effect.techniques)
-    print(f"{args.file}: ok ({len(effect.techniques)} techniques, {npasses} passes, "
-          f"{nwarn} warnings)")
+    print(f"{args.file}: ok ({counted(len(effect.techniques), 'technique')}, "
+          f"{counted(npasses, 'pass')}, {counted(nwarn, 'warning')})")
     return 0
+
+
+def _texture_files(args: Any, effect: Effect, diags: Diagnostics) -> None:
+    """W0313 where a texture's ResourceName finds no file the runtime would load (it is
+    looked up as the runtime does: the effect's folder, then each -I folder, letter case and
+    Windows separators tolerated; outside those folders only with --allow-path): ``fxc render``
+    would stop there with E0604, so check says so, at the annotation."""
+    from fxc.source import Origin
+
+    base = os.path.dirname(os.path.abspath(args.file))
+    search = list(args.include_dirs or ())
+    limits = limits_of(args)
+    for tex in effect.textures:
+        if not tex.resource_name or tex.render_target or tex.depth_target:
+            continue
+        loc = tex.resource_location or tex.location
+        where = Origin(loc.file, loc.line, loc.col) if loc is not None else None
+        path = resolve_resource(tex.resource_name, base, search)
+        if path is None:
+            diags.warning("W0313", f"texture '{tex.name}': image file '{tex.resource_name}' "
+                                   f"not found in the effect's folder or the -I folders "
+                                   f"(fxc render needs --texture {tex.name}=FILE)", where)
+        elif not path_allowed(path, [base, *search], limits):
+            diags.warning("W0313", f"texture '{tex.name}': '{tex.resource_name}' is outside "
+                                   f"the effect's folder and the -I folders (fxc render "
+                                   f"needs --allow-path DIR)", where)
 
 
 def info(args: Any) -> int:

@@ -2,7 +2,8 @@
 
 Input:  argparse values: ``-D NAME[=VALUE]`` items, ``--limit NAME=N`` items, the path policy
         options.
-Output: a defines dict, a validated ``--limit`` item (argparse ``type=``), the ``Limits``.
+Output: a defines dict, a validated ``--limit`` item (argparse ``type=``), the ``Limits``;
+        ``counted`` spells a count in a message ("1 pass", "3 passes").
 Invariants: a bad ``--limit`` is a usage error (exit 2) before any work; ``-D NAME`` means
         NAME=1, as fxc.exe and the C preprocessor take it.
 """
@@ -39,3 +40,10 @@ def limits_of(args: object) -> "Limits":
     return DEFAULT.with_options(getattr(args, "limits", None) or (),
                                 getattr(args, "allow_paths", None) or (),
                                 bool(getattr(args, "allow_any_path", False)))
+
+
+def counted(n: int, noun: str) -> str:
+    """``n`` and ``noun`` in the plural unless n is 1: "1 technique", "2 passes"."""
+    if n == 1:
+        return f"1 {noun}"
+    return f"{n} {noun}" + ("es" if noun.endswith(("s", "sh", "ch", "x")) else "s")

@@ -28,7 +28,7 @@ import os
 import sys
 from typing import Any
 
-from fxc.cli.options import limits_of, parse_defines
+from fxc.cli.options import counted, limits_of, parse_defines
 from fxc.runtime.errors import error  # one located FxcError, as the runtime raises
 
 
@@ -110,7 +110,10 @@ def run(args: argparse.Namespace) -> int:
     missing = getattr(args, "missing_textures", None)
     rt = Runtime(gpu=_device(args),
                  texture_fallback=None if missing is None else missing == "checker",
-                 limits=limits_of(args))
+                 limits=limits_of(args),
+                 # ResourceName files are looked up in the -I folders too (README, "Untrusted
+                 # effects": the -I folders are the runtime's search paths)
+                 search_paths=[os.path.abspath(d) for d in args.include_dirs])
     size = _size(args.size)
     overrides: dict[str, Any] = dict(_pairs(args.set, "--set"))
     textures = {k: os.path.abspath(v) for k, v in _pairs(args.texture, "--texture").items()}
@@ -165,7 +168,7 @@ def run(args: argparse.Namespace) -> int:
             write_image(target, img)
             gpu = f", GPU {stats.gpu_ms:.2f} ms" if stats.gpu_ms is not None else ""
             print(f"wrote {target} ({img.shape[1]}x{img.shape[0]}, technique {stats.technique}, "
-                  f"{stats.passes} passes, {stats.draws} draws, targets "
+                  f"{counted(stats.passes, 'pass')}, {counted(stats.draws, 'draw')}, targets "
                   f"{stats.target_bytes / 1024:.0f} KiB, wall {stats.wall_ms:.1f} ms{gpu}; "
                   f"{rt.gl.renderer})")
     _print_warnings(rt, fmt)

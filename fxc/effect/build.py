@@ -320,6 +320,12 @@ class _Builder:
         get = tex.annotation
         res = get("ResourceName") or get("ResourceFile")
         tex.resource_name = res if isinstance(res, str) else None
+        if tex.resource_name is not None:
+            # the annotation `get` read: ResourceName before ResourceFile
+            written = sorted((a for a in var.annotations
+                              if a.name.lower() in ("resourcename", "resourcefile")),
+                             key=lambda a: a.name.lower() != "resourcename")
+            tex.resource_location = self.loc(written[0].value.span) if written else None
         rtype = get("ResourceType")
         if isinstance(rtype, str) and rtype.strip():
             tex.resource_type = rtype.strip().upper()

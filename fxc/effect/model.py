@@ -79,6 +79,7 @@ class Texture:
     semantic: str | None = None
     annotations: list[Annotation] = field(default_factory=list)
     resource_name: str | None = None       # ResourceName / ResourceFile annotation
+    resource_location: Location | None = None   # where that annotation's value is written
     resource_type: str = "2D"              # '1D', '2D', '3D', 'CUBE'
     render_target: bool = False            # semantic RenderColorTarget (or RENDERCOLORTARGET)
     depth_target: bool = False             # semantic RenderDepthStencilTarget

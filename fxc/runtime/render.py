@@ -662,7 +662,8 @@ class LoadedEffect:
                 tex = self.effect.texture(name)
             except KeyError:
                 pass
-            loc = tex.location if tex else None
+            # at the ResourceName annotation where there is one (what the error is about)
+            loc = (tex.resource_location or tex.location) if tex else None
             if path is None and tex is not None and not tex.resource_name:
                 # `string function = "fill_fn"`: filled by running that HLSL function over
                 # the texels, as D3DX texture shaders did (fxc/analysis/procedural.py)

@@ -28,6 +28,7 @@ import OpenImageIO as oiio
 from fxc.runtime.errors import Warnings, error
 from fxc.runtime.formats import FormatInfo, lookup
 from fxc.effect.model import Location
+from fxc.limits import resolve_resource as resolve  # noqa: F401  (the runtime's name for it)
 
 
 @dataclass(slots=True)
@@ -169,46 +170,6 @@ def read_image(path: str, srgb: bool = False, kind_hint: str = "") -> Image:
                  for f in faces]
         source = "half"
     return Image(path, kind, faces, source)
-
-
-def _existing(path: str) -> str | None:
-    """``path`` if it exists, else a match ignoring letter case in every component below the
-    first folder that exists (effects written on Windows: 'Textures\\Bricks.PNG' for
-    textures/bricks.png)."""
-    if os.path.exists(path):
-        return path
-    folder, base = os.path.split(path)
-    if not base or folder == path:
-        return None
-    parent = folder if (not folder or os.path.isdir(folder)) else _existing(folder)
-    if parent is None:
-        return None
-    try:
-        for entry in sorted(os.listdir(parent or ".")):
-            if entry.lower() == base.lower():
-                return os.path.join(parent, entry)
-    except OSError:
-        pass
-    return None
-
-
-def resolve(name: str, base_dir: str, search: list[str] | tuple[str, ...] = ()) -> str | None:
-    """ResourceName relative to the effect file's folder, then each search path; Windows
-    separators and letter case are tolerated, then the bare file name is tried."""
-    name = name.replace("\\", "/")
-    if os.path.isabs(name):
-        return _existing(name)
-    for d in [base_dir, *search]:
-        p = _existing(os.path.join(d, name))
-        if p:
-            return p
-    # FX Composer files often name a file by its basename only (or a path from another tree).
-    base = os.path.basename(name)
-    for d in [base_dir, *search]:
-        p = _existing(os.path.join(d, base))
-        if p:
-            return p
-    return None
 
 
 # ---- upload -----------------------------------------------------------------------------------

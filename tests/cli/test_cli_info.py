@@ -16,7 +16,7 @@ def run(capsys, *argv):
 def test_check_ok_counts_techniques_passes_warnings(capsys):
     rc, out, err = run(capsys, "check", str(FX / "blur.fx"))
     assert rc == 0
-    assert out.strip() == f"{FX / 'blur.fx'}: ok (1 techniques, 3 passes, 3 warnings)"
+    assert out.strip() == f"{FX / 'blur.fx'}: ok (1 technique, 3 passes, 3 warnings)"
     assert "warning[W0640]" in err and "blur.fx:51:6" in err
 
 
@@ -25,7 +25,7 @@ def test_check_werror_fails_on_warnings(capsys):
     assert rc == 1 and out == ""
     assert "treated as errors" in err
     rc, out, _ = run(capsys, "check", "-W", str(FX / "phong.fx"))
-    assert rc == 0 and "ok (1 techniques, 1 passes, 0 warnings)" in out
+    assert rc == 0 and "ok (1 technique, 1 pass, 0 warnings)" in out
 
 
 def test_check_error_exit_1_with_caret_and_msvc(capsys, tmp_path):
@@ -80,3 +80,52 @@ def test_info_tables(capsys):
 def test_info_missing_file(capsys):
     rc, out, err = run(capsys, "info", "/nonexistent/x.fx")
     assert rc == 1 and "E0001" in err
+
+
+_TEXTURED = """texture DiffuseTex <
+    string UIName = "Diffuse";
+    string ResourceName = "Textures\\\\Bricks.PNG";
+>;
+sampler2D Samp = sampler_state { Texture = <DiffuseTex>; };
+float4 PS(float2 uv : TEXCOORD0) : COLOR { return tex2D(Samp, uv); }
+technique Main { pass P0 { PixelShader = compile ps_3_0 PS(); } }
+"""
+
+
+def test_check_warns_at_the_resource_name_of_a_missing_texture(capsys, tmp_path):
+    fx = tmp_path / "tex.fx"
+    fx.write_text(_TEXTURED)
+    rc, out, err = run(capsys, "check", str(fx))
+    assert rc == 0 and out.strip() == f"{fx}: ok (1 technique, 1 pass, 1 warning)"
+    # located at the annotation's value (line 3, column 27), with a caret under it
+    assert f"{fx}:3:27: warning[W0313]: texture 'DiffuseTex': image file" in err
+    assert err.splitlines()[2] == "   |                           ^"
+    rc, _, _ = run(capsys, "check", "-W", str(fx))
+    assert rc == 1
+
+
+def test_check_finds_a_resource_name_as_the_runtime_does(capsys, tmp_path):
+    # Windows separators and letter case are tolerated, and -I folders are searched
+    fx = tmp_path / "tex.fx"
+    fx.write_text(_TEXTURED)
+    lib = tmp_path / "lib" / "textures"
+    lib.mkdir(parents=True)
+    (lib / "bricks.png").write_bytes(b"")
+    rc, out, err = run(capsys, "check", "-I", str(tmp_path / "lib"), str(fx))
+    assert rc == 0 and "W0313" not in err and "0 warnings" in out
+    (tmp_path / "textures").mkdir()
+    (tmp_path / "textures" / "bricks.png").write_bytes(b"")
+    rc, out, err = run(capsys, "check", str(fx))
+    assert rc == 0 and err == "" and "0 warnings" in out
+
+
+def test_check_warns_for_a_resource_name_outside_the_allowed_folders(capsys, tmp_path):
+    outside = tmp_path / "elsewhere.png"
+    outside.write_bytes(b"")
+    fx = tmp_path / "fx" / "tex.fx"
+    fx.parent.mkdir()
+    fx.write_text(_TEXTURED.replace("Textures\\\\Bricks.PNG", str(outside)))
+    rc, _, err = run(capsys, "check", str(fx))
+    assert rc == 0 and "W0313" in err and "--allow-path" in err
+    rc, _, err = run(capsys, "check", "--allow-path", str(tmp_path), str(fx))
+    assert rc == 0 and "W0313" not in err

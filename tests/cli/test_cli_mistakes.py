@@ -101,7 +101,7 @@ def test_check_takes_several_files(fx: Path, tmp_path: Path,
     bad.write_text("float4 main() : COLOR0 { return nope; }\n")
     assert main(["check", str(fx), str(fx)]) == 0
     out = capsys.readouterr().out
-    assert out.count(f"{fx}: ok (1 techniques, 1 passes, 0 warnings)") == 2
+    assert out.count(f"{fx}: ok (1 technique, 1 pass, 0 warnings)") == 2
     assert main(["check", str(bad), str(fx)]) == 1
     captured = capsys.readouterr()
     assert f"{bad}:1:33: error[E0401]: undeclared identifier 'nope'" in captured.err

@@ -212,3 +212,31 @@ def test_a_value_of_the_wrong_size_is_refused(proj: Path) -> None:
         fx.set("materialColor", good)
     fx.set("matW", np.identity(4))          # matrices are not checked
 
+
+
+def test_render_finds_a_resource_name_in_an_include_folder(tmp_path: Path) -> None:
+    """README ("Untrusted effects"): textures are read from the effect's folder and the -I
+    folders. `fxc render -I lib` ignored lib for ResourceName (E0604) while `fxc check -I lib`
+    and #include found files there. The texture's one texel must reach the image."""
+    import OpenImageIO as oiio
+    fx = tmp_path / "fx" / "tex.fx"
+    fx.parent.mkdir()
+    fx.write_text('float Script : STANDARDSGLOBAL < string ScriptOrder = "postprocess"; > = 0.8;\n'
+                  'texture T < string ResourceName = "one.png"; >;\n'
+                  'sampler2D S = sampler_state { Texture = <T>; };\n'
+                  'float4 PS(float2 uv : TEXCOORD0) : COLOR { return tex2D(S, uv); }\n'
+                  'technique Main { pass P0 { PixelShader = compile ps_3_0 PS(); } }\n')
+    lib = tmp_path / "lib"
+    lib.mkdir()
+    texel = np.array([[[51, 102, 204, 255]]], dtype=np.uint8)   # 0.2, 0.4, 0.8, 1.0
+    out = oiio.ImageOutput.create(str(lib / "one.png"))
+    out.open(str(lib / "one.png"), oiio.ImageSpec(1, 1, 4, "uint8"))
+    out.write_image(texel)
+    out.close()
+    rc, _, err = run("render", fx, "-o", tmp_path / "no.png")
+    assert rc == 1 and "E0604" in err and "tex.fx:2:35:" in err   # at the annotation
+    rc, _, err = run("render", fx, "-I", lib, "-o", tmp_path / "x.exr", "--size", "4x4")
+    assert rc == 0, err
+    img = oiio.ImageBuf(str(tmp_path / "x.exr")).get_pixels(oiio.FLOAT)
+    # a full-screen quad: every pixel samples the one texel; 8-bit -> float
+    assert np.allclose(img, texel[0, 0] / 255.0, atol=1e-6)

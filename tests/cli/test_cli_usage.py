@@ -250,7 +250,7 @@ def test_latin1_comments_are_still_read(tmp_path: Path) -> None:
                   b"technique T { pass P { PixelShader = compile ps_2_0 PS(); } }\n")
     rc, out, err = run_cli("check", p)
     assert rc == 0, err
-    assert "ok (1 techniques" in out
+    assert "ok (1 technique," in out
 
 
 # --- scene files ---------------------------------------------------------------------------

@@ -294,13 +294,13 @@ def test_asm_shader_is_a_warning_not_an_error(capsys):
     assert (w["sev"], w["code"], int(w["line"]), int(w["col"])) == ("warning", "W0580", 3, 23)
     assert "asm" in w["msg"]
     assert_caret(err.splitlines(), 0, path, 3, 23)
-    assert out.strip() == f"{path}: ok (1 techniques, 1 passes, 1 warnings)"
+    assert out.strip() == f"{path}: ok (1 technique, 1 pass, 1 warning)"
     # -W makes the warning fail the check.
     rc, out, err = run_check(capsys, "-W", str(path))
     assert rc == 1 and "treated as errors" in err
     # JSON on stderr, the summary still on stdout.
     rc, out, err = run_check(capsys, "--diagnostics-format", "json", str(path))
-    assert rc == 0 and "ok (1 techniques" in out
+    assert rc == 0 and "ok (1 technique," in out
     (d,) = json.loads(err)
     assert (d["severity"], d["code"], d["location"]) == (
         "warning", "W0580", {"file": str(path), "line": 3, "column": 23})
@@ -320,7 +320,7 @@ def test_extra_tokens_after_conditional_directives_are_located_warnings(capsys):
     lines = err.splitlines()
     for k, (_, _, line, col, _) in enumerate(got):
         assert_caret(lines, 3 * k, path, line, col, width=1)
-    assert out.strip() == f"{path}: ok (1 techniques, 1 passes, 3 warnings)"
+    assert out.strip() == f"{path}: ok (1 technique, 1 pass, 3 warnings)"
 
 
 def test_bytes_that_are_not_utf8_show_as_hex_escapes_with_the_caret_in_place(capsys):
@@ -488,7 +488,7 @@ def test_json_of_a_clean_file_is_an_empty_list(capsys, tmp_path):
                   "technique T { pass P { PixelShader = compile ps_2_0 PS(); } }\n")
     rc, out, err = run_check(capsys, "--diagnostics-format", "json", str(ok))
     assert rc == 0 and json.loads(err) == []
-    assert out.strip() == f"{ok}: ok (1 techniques, 1 passes, 0 warnings)"
+    assert out.strip() == f"{ok}: ok (1 technique, 1 pass, 0 warnings)"
 
 
 @pytest.mark.parametrize("name", JSON_CASES)

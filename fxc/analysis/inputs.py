@@ -133,6 +133,12 @@ def ordinary(slot: IOVar, rng: np.random.Generator, n: int) -> np.ndarray:
     return rng.uniform(-1, 1, (n, k))
 
 
+def extreme_name(name: str, k: int) -> str:
+    """The name an ``EXTREMES`` entry is shown by for a ``k``-component input: 'unit -z' sets
+    the last of x, y, z to -1, which for a float2 is y ('unit -y')."""
+    return "unit -y" if name == "unit -z" and k == 2 else name
+
+
 def extreme(name: str, value: float | None, k: int) -> np.ndarray:
     if value is None:
         if name == "near-equal":

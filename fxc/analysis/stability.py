@@ -36,12 +36,14 @@ import numpy as np
 from fxc.analysis import precision as _prec
 from fxc.analysis import stable_forms as _forms
 from fxc.analysis.inputs import (EXTREMES, ORDINARY, ORDINARY_FIRST, TEXTURE_EXTREMES,
-                                 OrdinaryRun, RandomTextures, Slot, each_entry, extreme, f32,
-                                 input_slots, load, ordinary, ordinary_uniform, uniform_values)
+                                 OrdinaryRun, RandomTextures, Slot, each_entry, extreme,
+                                 extreme_name, f32, input_slots, load, ordinary,
+                                 ordinary_uniform, uniform_values)
 from fxc.analysis.interp import Interpreter, InterpError
 from fxc.analysis.report import Issue, Loss, StabilityReport, Trigger, expression_text
 from fxc.ir.stage import StageIR
 from fxc.sema.check import CheckedModule
+from fxc.sema.types import Numeric
 
 
 def stability(source: str | os.PathLike, technique: str | None = None, pass_name: str | None = None,
@@ -151,7 +153,7 @@ def _stability_entry(report: StabilityReport, effect: Any, tech: str, pass_name:
         for name, _v in ex:
             if (name.startswith("unit") or name == "near-equal") and s.size < 2:
                 continue
-            groups.append((si, name))
+            groups.append((si, extreme_name(name, s.size)))
     sizes = [ORDINARY_FIRST] + [ORDINARY] * (len(groups) - 1)
     n = sum(sizes)
     lane_group = np.repeat(np.arange(len(groups)), sizes)
@@ -186,7 +188,7 @@ def _stability_entry(report: StabilityReport, effect: Any, tech: str, pass_name:
             v[lanes] = val
             sampler.overrides[s.texture] = (m | lanes, v)
             continue
-        value = dict(EXTREMES)[name]
+        value = dict(EXTREMES).get(name)      # None for the unit vectors ('unit -y' too)
         base[si][lanes] = extreme(name, value, s.size)
     inputs = {s.varying.semantic: base[si] for si, s in enumerate(slots)
               if s.kind == "varying" and s.varying is not None}
@@ -231,6 +233,10 @@ def _losses(report: StabilityReport, run: OrdinaryRun, where: tuple[str, str, st
     sm = cm.module.source_map
     text = functools.partial(expression_text, sm)
 
+    def size_of(e: Any) -> int | None:
+        t = cm.types.get(id(e))
+        return t.size if isinstance(t, Numeric) else None
+
     for fd in _prec.attribute(recs[0], recs[1], bits, cm):
         kinds = {int(i): _prec.kind_of(fd.float32[i], fd.float64[i])
                  for i in np.flatnonzero(fd.lanes)}
@@ -246,6 +252,6 @@ def _losses(report: StabilityReport, run: OrdinaryRun, where: tuple[str, str, st
             {s.label: [float(x) for x in f32(base[i][lane])] for i, s in enumerate(slots)
              if i in base and base[i].ndim == 2},
             [float(x) for x in fd.float32[lane]], [float(x) for x in fd.float64[lane]],
-            _forms.suggest_all(fd.expr, text, list(kinds.values())), kind,
+            _forms.suggest_all(fd.expr, text, list(kinds.values()), size_of), kind,
             sorted(set(kinds.values()), key=_forms.SEVERITY.index)))
 

@@ -39,8 +39,19 @@ from fxc.front import ast
 
 Text = Callable[[Any], str]
 
-# ``m`` in the scaled forms: the largest absolute component of the vector
-_MAX_ABS = "m = max(abs(v.x), max(abs(v.y), abs(v.z)))"
+# ``m`` in the scaled forms: the largest absolute component of the vector (``{m}`` in the
+# templates, spelt for the vector's size by ``max_abs``; a float3 where the size is unknown)
+_MAX_ABS = "{m}"
+
+
+def max_abs(size: int | None) -> str:
+    """``m = ...``: the largest absolute component of an n-component ``v`` in HLSL (only
+    components v has: ``v.z`` of a float2 does not compile)."""
+    comps = [f"abs(v.{c})" for c in "xyzw"[:max(1, min(size or 3, 4))]]
+    expr = comps[-1]
+    for c in reversed(comps[:-1]):
+        expr = f"max({c}, {expr})"
+    return "m = " + (expr if len(comps) > 1 else "abs(v)")
 
 
 @dataclass(frozen=True, slots=True)
@@ -151,18 +162,22 @@ def _paren(s: str) -> str:
 _PI_2 = "1.5707963"
 
 
-def suggest_all(e: Any, text: Text, kinds: list[str]) -> str | None:
+def suggest_all(e: Any, text: Text, kinds: list[str],
+                size_of: Callable[[Any], int | None] | None = None) -> str | None:
     """The stable forms for every kind of loss seen at ``e``, most severe first, joined."""
     out: list[str] = []
     for k in sorted(set(kinds), key=SEVERITY.index):
-        s = suggest(e, text, k)
+        s = suggest(e, text, k, size_of)
         if s is not None and s not in out:
             out.append(s)
     return "; ".join(out) or None
 
 
-def suggest(e: Any, text: Text, kind: str = "rounding") -> str | None:
-    """The standard stable form of ``e`` for a loss of ``kind`` (module doc), or None."""
+def suggest(e: Any, text: Text, kind: str = "rounding",
+            size_of: Callable[[Any], int | None] | None = None) -> str | None:
+    """The standard stable form of ``e`` for a loss of ``kind`` (module doc), or None;
+    ``size_of(expr)`` gives an argument's component count (the scaled forms name only the
+    components the vector has)."""
     if isinstance(e, ast.Binary) and e.op == "-":
         lt, rt = e.left, e.right
         if _is_one(lt) and isinstance(rt, ast.Call) and rt.name == "cos" and len(rt.args) == 1:
@@ -185,4 +200,5 @@ def suggest(e: Any, text: Text, kind: str = "rounding") -> str | None:
     if row is None or kind not in row.kinds:
         return None
     args = [text(a) for a in e.args]
-    return row.template.format(x=args[0], y=args[1] if len(args) > 1 else "")
+    size = size_of(e.args[0]) if size_of is not None else None
+    return row.template.format(x=args[0], y=args[1] if len(args) > 1 else "", m=max_abs(size))

@@ -72,7 +72,8 @@ def check(args: Any) -> int:
         return 1
     nwarn = _warnings(diags)
     if getattr(args, "werror", False) and nwarn:
-        print(f"{args.file}: {nwarn} warning(s) treated as errors (-W)", file=sys.stderr)
+        print(f"{args.file}: {counted(nwarn, 'warning')} treated as errors (-W)",
+              file=sys.stderr)
         return 1
     npasses = sum(len(t.passes) for t in effect.techniques)
     print(f"{args.file}: ok ({counted(len(effect.techniques), 'technique')}, "

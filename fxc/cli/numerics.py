@@ -26,7 +26,7 @@ import sys
 from typing import Any, Sequence
 
 from fxc.analysis import halfprec, iterations, numerics
-from fxc.cli.options import parse_defines
+from fxc.cli.options import counted, parse_defines
 from fxc.diagnostics import FxcError
 
 
@@ -150,7 +150,7 @@ def _print_half(rep: halfprec.HalfReport) -> None:
         table.add_row(x.where, f"{x.technique}/{x.pass_name} {x.stage}", x.expression, err,
                       ins, vals)
     con.print(table)
-    con.print(f"{len(rep.changes)} half-precision change(s)")
+    con.print(counted(len(rep.changes), 'half-precision change'))
 
 
 def _print_losses(rep: numerics.StabilityReport) -> None:
@@ -171,7 +171,7 @@ def _print_losses(rep: numerics.StabilityReport) -> None:
         table.add_row(x.where, f"{passes} {x.stage}", x.expression, bits,
                       _trigger_text(x.trigger), vals, x.suggestion or "")
     con.print(table)
-    con.print(f"{len(rep.losses)} precision loss(es)")
+    con.print(counted(len(rep.losses), 'precision loss'))
 
 
 def _trigger_text(t: numerics.Trigger) -> str:
@@ -201,7 +201,7 @@ def _print_stability(rep: numerics.StabilityReport) -> None:
         con.print(f"  [yellow]skipped[/yellow] {s}")
     for n in rep.notes:
         con.print(f"  note: {n}")
-    con.print(f"{len(rep.issues)} issue(s)")
+    con.print(counted(len(rep.issues), 'issue'))
 
 
 def _size(text: str | None) -> tuple[int, int]:
@@ -248,7 +248,8 @@ def accuracy(args: Any) -> int:
                   str(rep.f32_max_ulp), worst)
     con.print(table)
     if rep.nonfinite_mismatch:
-        con.print(f"  [yellow]{rep.nonfinite_mismatch} pixel(s) NaN/Inf on one side only[/yellow]")
+        con.print(f"  [yellow]{counted(rep.nonfinite_mismatch, 'pixel')} NaN/Inf on one side "
+                  f"only[/yellow]")
     for n in rep.notes:
         con.print(f"  note: {n}")
     return 0
@@ -354,7 +355,7 @@ def whole(args: Any) -> int:
     con.print(f"first pass over {t}: {rep.first_pass_over or 'none'} (against ideal targets); "
               f"{rep.first_pass_over_arithmetic or 'none'} (against emulated formats)")
     if rep.total.excluded:
-        con.print(f"  {rep.total.excluded} pixel(s) on outline edges within rounding of a "
+        con.print(f"  {counted(rep.total.excluded, 'pixel')} on outline edges within rounding of a "
                   f"sample left out")
     for n in rep.notes:
         con.print(f"  note: {n}")

@@ -201,3 +201,25 @@ def test_a_saturate_that_went_the_other_way_taints_what_uses_it():
     # the ray-march's `rayDepth - surface`, a cancellation of the accumulated rayDepth
     assert {x.expression for x in rep.losses if x.stage == "pixel"} == \
         {"normalize(IN.eyeVec)", "normalize(IN.lightVec)", "rayDepth - surface"}
+
+
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
+def test_extremes_and_stable_forms_name_only_components_a_vector_has(tmp_path):
+    """A float2 input's 'unit -z' extreme sets its y to -1: it is shown as 'unit -y' (it was
+    'unit -z', which a float2 does not have); the scaled normalize/length form spells m with
+    the components of the argument (a float2's m used abs(v.z), which does not compile)."""
+    fx = tmp_path / "n2.fx"
+    fx.write_text("float4 PS(float2 uv : TEXCOORD0, float4 c : COLOR0) : COLOR {\n"
+                  "    float2 d = normalize(uv + float2(0, 1));\n"
+                  "    return float4(d, length(c), 1);\n"
+                  "}\n"
+                  "technique Main { pass P0 { PixelShader = compile ps_3_0 PS(); } }\n")
+    rep = numerics.stability(fx)
+    nan = [i for i in rep.issues if i.line == 2]
+    assert nan and {t.value for t in nan[0].triggers} == {"unit -y"}
+    values = {t.value for i in rep.issues for t in i.triggers}
+    assert "unit -z" not in values
+    forms = {x.line: x.suggestion for x in rep.losses}
+    assert "m = max(abs(v.x), abs(v.y)) (m > 0)" in forms[2]
+    assert "m = max(abs(v.x), max(abs(v.y), max(abs(v.z), abs(v.w))))" in forms[3]
+    assert stable_forms.max_abs(1) == "m = abs(v)"

@@ -129,3 +129,23 @@ def test_check_warns_for_a_resource_name_outside_the_allowed_folders(capsys, tmp
     assert rc == 0 and "W0313" in err and "--allow-path" in err
     rc, _, err = run(capsys, "check", "--allow-path", str(tmp_path), str(fx))
     assert rc == 0 and "W0313" not in err
+
+
+def test_counts_are_spelt_singular_for_one(capsys, tmp_path):
+    """'1 techniques, 1 passes', '1 issue(s)': every count the commands print goes through
+    fxc.cli.options.counted."""
+    from fxc.cli.options import counted
+    assert [counted(n, w) for n, w in ((1, "pass"), (2, "pass"), (0, "technique"),
+                                       (1, "precision loss"), (3, "precision loss"))] == \
+        ["1 pass", "2 passes", "0 techniques", "1 precision loss", "3 precision losses"]
+    fx = tmp_path / "n.fx"
+    fx.write_text("float4 PS(float2 uv : TEXCOORD0) : COLOR {\n"
+                  "    return float4(normalize(uv + float2(0, 1)), 0, 1);\n}\n"
+                  "technique A { pass P0 { PixelShader = compile ps_3_0 PS(); } }\n"
+                  "technique B { pass P0 { PixelShader = compile ps_3_0 PS(); }\n"
+                  "              pass P1 { PixelShader = compile ps_3_0 PS(); } }\n")
+    rc, out, _ = run(capsys, "check", str(fx))
+    assert out.strip() == f"{fx}: ok (2 techniques, 3 passes, 0 warnings)"
+    rc, out, _ = run(capsys, "stability", str(fx))
+    lines = [x.strip() for x in out.splitlines()]
+    assert "1 issue" in lines and "1 precision loss" in lines and "(s)" not in out

@@ -102,11 +102,12 @@ def _main(argv: list[str] | None) -> int:
     args: Any = None
     if argv[:1] == ["compile"]:
         from fxc.cli.fxcexe import translate, unknown_message
-        rest, notes, unknown = translate(argv[1:])
+        rest, notes, unknown, missing = translate(argv[1:])
         argv = ["compile", *rest]
-        if unknown:
+        if unknown or missing:
             from fxc.cli.parser import command_parser
-            command_parser(build_parser("compile"), "compile").error(unknown_message(unknown))
+            command_parser(build_parser("compile"), "compile").error(
+                "; ".join(missing + ([unknown_message(unknown)] if unknown else [])))
         from fxc.cli.quick import parse_compile
         args = parse_compile(rest)          # the common lines, without argparse
     if args is None:

@@ -19,6 +19,10 @@ does not take (``/Zpr``, ``/WX``, ``/Gec``): it is returned as unknown, for a us
 names it. Left as it was, argparse took it for an input and blamed the effect path instead
 ("unrecognized arguments: x.fx").
 
+An option whose value is left out (``/T /E main x.fx``, ``/E main /T x.fx``, a last ``/E``) is
+a usage error that names it as typed and what its value is; the next option or the input is
+never taken for the value.
+
 Invariants: an argument that names an existing file or folder is always a path (``/Data/x.fx``
 is not ``/D ata/x.fx``); only the exact option names above are rewritten.
 """
@@ -55,9 +59,15 @@ HINTS = {
 
 
 # translate's answer: (our spelling of the arguments, the notes to print (options ignored),
-# the fxc.exe options fxc does not take, as typed). A plain tuple: typing.NamedTuple would
-# import typing, which a cache hit does not otherwise need.
-Translated = tuple[list[str], list[str], list[str]]
+# the fxc.exe options fxc does not take, as typed, the usage errors for options given without
+# their value). A plain tuple: typing.NamedTuple would import typing, which a cache hit does
+# not otherwise need.
+Translated = tuple[list[str], list[str], list[str], list[str]]
+# what each option's value is, for the message when it is missing
+_VALUE_OF = {"T": "a profile or target (/T ps_3_0)", "E": "an entry point (/E main)",
+             "Fo": "an output file (/Fo ps.bin)", "Fh": "a header file (/Fh ps.h)",
+             "Vn": "a variable name (/Vn g_ps)", "D": "a macro (/D NAME=1)",
+             "I": "an include folder (/I include)"}
 
 
 def _shape(name: str) -> re.Pattern[str]:
@@ -89,10 +99,25 @@ def unknown_message(unknown: list[str]) -> str:
             "/Vn /D /I /nologo /O0-/O3 /Od and ignores /Zi")
 
 
+def _not_a_value(name: str, value: str) -> str | None:
+    """Why ``value``, the argument after a detached ``/name``, is not its value (the value
+    was left out and the next option or the input was taken for it), else None: without
+    this ``/T /E main x.fx`` read '/E' as the target and blamed it, and ``/E main /T x.fx``
+    took the effect for the profile and then said the input was missing."""
+    if os.path.exists(value):
+        if name in ("T", "E", "Vn") and not _shape(name).match(value):
+            return f"'{value}' is a file"
+        return None
+    if value == "/?" or (len(value) > 1 and value[0] == "-") or _option_shape(value):
+        return f"'{value}' is the next option"
+    return None
+
+
 def translate(args: list[str]) -> Translated:
     out: list[str] = []
     notes: list[str] = []
     unknown: list[str] = []
+    missing: list[str] = []
     i = 0
     while i < len(args):
         a = args[i]
@@ -115,11 +140,12 @@ def translate(args: list[str]) -> Translated:
         for name in _ORDER:
             ours = VALUED[name][0]
             if body == name:
-                if i < len(args):
+                why = "it is the last argument" if i == len(args) else _not_a_value(name, args[i])
+                if why is None:
                     out += [ours, args[i]]
                     i += 1
-                else:
-                    out.append(ours)            # argparse reports the missing value
+                else:                           # the next argument is read on its own
+                    missing.append(f"{a} needs {_VALUE_OF[name]}: {why}")
                 break
             if a[0] == "/" and body.startswith(name) and _shape(name).match(body[len(name):]):
                 out += [ours, body[len(name):]]
@@ -132,4 +158,4 @@ def translate(args: list[str]) -> Translated:
                 unknown.append(a)
             else:
                 out.append(a)
-    return out, notes, unknown
+    return out, notes, unknown, missing

@@ -307,7 +307,7 @@ def test_an_fxc_exe_option_fxc_does_not_take_is_named(proj, capsys):
     assert "'/WX'" in err and "e.fx" not in err
     from fxc.cli.fxcexe import translate
     # a path is never an option: it has a '.' or a second '/', or it exists
-    assert translate(["/abs/dir/x.fx", "/x.fx"]) == (["/abs/dir/x.fx", "/x.fx"], [], [])
+    assert translate(["/abs/dir/x.fx", "/x.fx"]) == (["/abs/dir/x.fx", "/x.fx"], [], [], [])
 
 
 def test_minus_o_with_a_shader_file_name_on_a_whole_effect_is_refused(proj, capsys):

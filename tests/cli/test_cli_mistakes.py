@@ -106,3 +106,36 @@ def test_check_takes_several_files(fx: Path, tmp_path: Path,
     captured = capsys.readouterr()
     assert f"{bad}:1:33: error[E0401]: undeclared identifier 'nope'" in captured.err
     assert f"{fx}: ok" in captured.out
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["/T", "/E", "main", "{fx}"], "/T needs a profile or target (/T ps_3_0): '/E' is the next option"),
+    (["/E", "main", "/T", "{fx}"], "/T needs a profile or target (/T ps_3_0): '{fx}' is a file"),
+    (["/T", "ps_3_0", "{fx}", "/E"], "/E needs an entry point (/E main): it is the last argument"),
+    (["/T", "ps_3_0", "/E", "/Fo", "x.bin", "{fx}"],
+     "/E needs an entry point (/E main): '/Fo' is the next option"),
+    (["/T", "ps_3_0", "/E", "main", "{fx}", "/Fo"],
+     "/Fo needs an output file (/Fo ps.bin): it is the last argument"),
+])
+def test_an_fxc_exe_option_without_its_value_is_named(fx: Path, capsys: pytest.CaptureFixture[str],
+                                                       argv: list[str], message: str) -> None:
+    """`fxc /T /E main x.fx` said "unknown target '/E'" (exit 1): the missing /T value swallowed
+    /E; `/E main /T x.fx` took the effect for the profile, then said the input was missing."""
+    with pytest.raises(SystemExit) as exit_:
+        main([a.format(fx=fx) for a in argv])
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err
+    assert err.startswith("usage: fxc compile ")
+    assert err.rstrip().endswith("fxc compile: error: " + message.format(fx=fx)), err
+
+
+def test_an_fxc_exe_option_value_that_looks_like_a_path_is_still_a_value(
+        fx: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str],
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    # /Fo's value is a file (existing or not) and /I's a folder: only a missing value is refused
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "inc").mkdir()
+    (tmp_path / "ps.glsl").write_text("old")
+    rc = main(["/T", "ps_3_0", "/E", "main", "/I", "inc", "/Fo", "ps.glsl", str(fx)])
+    assert rc == 0, capsys.readouterr().err
+    assert "void main()" in (tmp_path / "ps.glsl").read_text()

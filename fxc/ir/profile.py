@@ -3,7 +3,7 @@
 Input:  a stage being built (``fxc.ir.builder._StageBuilder`` mixes ``ProfileChecks`` in): its
         ``StageIR`` (reached functions, entry arguments), the checked module, the ``Limits``.
 Output: diagnostics only: E0506 (bitwise operators below SM4, tex*lod/tex*grad/ddx/ddy/VPOS/
-        VFACE in ps_2_0, texture fetches in vertex shaders below vs_3_0, more than 32 texture
+        VFACE in ps_2_0, ddx_fine/ddy_fine/ddx_coarse/ddy_coarse below SM5, texture fetches in vertex shaders below vs_3_0, more than 32 texture
         instructions in ps_2_0, a loop ps_2_0 must unroll past ``loop-trips``) and W0506 (a
         loop past ``loop-trips`` elsewhere). ``_trip_count`` / ``_closed_trips``: the
         iteration count of a ``for`` loop with literal bounds, in closed form.
@@ -181,6 +181,11 @@ class ProfileChecks:
             deriv = name in ("ddx", "ddy", "fwidth") or name.startswith(("ddx_", "ddy_"))
             if ps2 and (lod or deriv):
                 bad(f"'{name}' (texldl/texldd/dsx/dsy need ps_3_0)", n.span)
+            elif sm < 5 and name in ("ddx_fine", "ddy_fine", "ddx_coarse", "ddy_coarse"):
+                # D3D has the fine and coarse forms from shader model 5 only (X3004 below it);
+                # ddx/ddy/fwidth are the SM2-4 spelling.
+                bad(f"'{name}' (needs shader model 5, e.g. ps_5_0; below it write "
+                    f"'{name.split('_')[0]}')", n.span)
             if vs and sm < 4 and (deriv or (name.startswith("tex") and not name.endswith("lod"))):
                 bad(f"'{name}' in a vertex shader (only tex*lod can sample there)", n.span)
             if vs and sm < 3 and name.startswith("tex"):

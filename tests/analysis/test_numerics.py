@@ -209,7 +209,8 @@ def test_accuracy_reports_what_the_interpreter_cannot_evaluate(tmp_path, capsys,
 
 
 def test_accuracy_compares_derivatives_in_quads(gl_ok, tmp_path):
-    # ddx/ddy/fwidth/ddx_fine of a product of random per-pixel inputs: the reference runs the
+    # ddx/ddy/fwidth/ddx_fine (ps_5_0: the fine form needs SM5) of a product of random
+    # per-pixel inputs: the reference runs the
     # probe's pixels as the GPU's 2x2 quads, so both take the same neighbours' differences
     # (coarse and fine differ by O(1) on such inputs, and a reference without quads has 0).
     # Tolerance: float32 rounding of differences of values in [-1, 1] plus the emitted coarse
@@ -217,7 +218,7 @@ def test_accuracy_compares_derivatives_in_quads(gl_ok, tmp_path):
     fx = tmp_path / "ddx.fx"
     fx.write_text("float4 PD(float2 uv : TEXCOORD0) : COLOR { float p = uv.x * uv.y;\n"
                   "    return float4(ddx(p), ddy(p), fwidth(p), ddx_fine(p)); }\n"
-                  "technique D { pass P { PixelShader = compile ps_3_0 PD(); } }\n")
+                  "technique D { pass P { PixelShader = compile ps_5_0 PD(); } }\n")
     rep = numerics.accuracy(fx, "D", size=(16, 12), reps=1)
     assert rep.lanes == 16 * 12 and rep.nonfinite_mismatch == 0
     assert rep.max_abs < 1e-6, rep.worst

@@ -497,6 +497,25 @@ def test_info_registers_shows_every_stage(capsys):
     assert not any(r[1] == "vs" and r[2] == "Tint" for r in rows)
 
 
+@pytest.mark.parametrize("name", ["ddx_fine", "ddy_fine", "ddx_coarse", "ddy_coarse"])
+def test_fine_and_coarse_derivatives_need_shader_model_5(name):
+    """D3D has ddx_fine/ddy_fine/ddx_coarse/ddy_coarse from SM5 only; they were accepted at
+    ps_3_0 and ps_4_0. The error is at the call, and names the form that exists there."""
+    src = f"float4 main(float2 uv : TEXCOORD0) : COLOR {{\n    return {name}(uv.x * uv.y); }}"
+    comp = api.front_end(src, path="t.fx")
+    for profile in ("ps_3_0", "ps_4_0", "ps_4_1", "ps_4_0_level_9_3"):
+        with pytest.raises(FxcError) as e:
+            lower_entry(comp, "main", profile, "glsl330",
+                        Diagnostics(source_map=comp.diagnostics.source_map))
+        (d,) = e.value.diagnostics.errors
+        assert d.code == "E0506" and (d.origin.line, d.origin.col) == (2, 12)
+        assert f"'{name}' (needs shader model 5" in d.message and f"write '{name[:3]}'" in d.message
+    for profile in ("ps_5_0",):
+        ir = lower_entry(comp, "main", profile, "glsl330",
+                         Diagnostics(source_map=comp.diagnostics.source_map))
+        assert ir is not None
+
+
 def test_discard_and_clip_in_a_vertex_shader_are_errors():
     from fxc import FxcError, load
     for body in ("discard; return p;", "clip(p.x); return p;"):

@@ -1,6 +1,6 @@
 // Derivatives and texture levels of detail (tests/analysis/test_derivatives.py): one full-screen
-// pass whose pixel shader MODE picks what it writes. uv is (x + 0.5) / W at pixel x (the D3D9
-// half-pixel rule moves the quad by half a pixel; the vertex shader moves uv back to the centre).
+// pass whose pixel shader MODE picks what it writes. uv is (x + 0.5) / W at pixel x (at SM3 the
+// D3D9 half-pixel rule moves the quad by half a pixel; the vertex shader moves uv back to the centre).
 float Script : STANDARDSGLOBAL < string ScriptClass = "scene"; string ScriptOrder = "postprocess";
     string ScriptOutput = "color"; string Script = "Technique=Main;"; > = 0.8;
 
@@ -9,6 +9,18 @@ float Script : STANDARDSGLOBAL < string ScriptClass = "scene"; string ScriptOrde
 #endif
 #ifndef MIPF
 #define MIPF Point
+#endif
+// ddx_fine/ddy_fine/ddx_coarse/ddy_coarse (MODE 2, 3) exist from shader model 5 only: those
+// modes compile the pass at SM5, which has no half-pixel offset (the quad covers the pixels'
+// centres as drawn), the others at SM3.
+#if MODE == 2 || MODE == 3
+#define SM5 1
+#define VS_PROFILE vs_5_0
+#define PS_PROFILE ps_5_0
+#else
+#define SM5 0
+#define VS_PROFILE vs_3_0
+#define PS_PROFILE ps_3_0
 #endif
 
 float2 ViewportPixelSize : VIEWPORTPIXELSIZE;
@@ -28,7 +40,11 @@ VOut QuadVS(float4 pos : POSITION, float2 uv : TEXCOORD0)
 {
     VOut o;
     o.pos = pos;
+#if SM5
+    o.uv = uv;
+#else
     o.uv = uv + 0.5 / ViewportPixelSize;
+#endif
     return o;
 }
 
@@ -75,7 +91,7 @@ technique Main
     pass P
     {
         ZEnable = false; CullMode = None;
-        VertexShader = compile vs_3_0 QuadVS();
-        PixelShader = compile ps_3_0 MainPS();
+        VertexShader = compile VS_PROFILE QuadVS();
+        PixelShader = compile PS_PROFILE MainPS();
     }
 }

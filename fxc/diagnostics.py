@@ -140,7 +140,7 @@ CODES: dict[str, str] = {
     "W0308": "annotation value is not a constant",
     "W0311": "parameter initialiser is not a constant",
     "W0312": "texture Dimensions/Width/Height malformed",
-    "W0313": "texture ResourceName names no file the runtime can load",
+    "W0314": "texture ResourceName names no file the runtime can load",
     "W0580": "asm shader not supported (pass cannot be compiled)",
     # SAS scripts, compile time (fxc/sas.py)
     "E0640": "unknown script command",

@@ -82,7 +82,7 @@ def check(args: Any) -> int:
 
 
 def _texture_files(args: Any, effect: Effect, diags: Diagnostics) -> None:
-    """W0313 where a texture's ResourceName finds no file the runtime would load (it is
+    """W0314 where a texture's ResourceName finds no file the runtime would load (it is
     looked up as the runtime does: the effect's folder, then each -I folder, letter case and
     Windows separators tolerated; outside those folders only with --allow-path): ``fxc render``
     would stop there with E0604, so check says so, at the annotation."""
@@ -98,11 +98,11 @@ def _texture_files(args: Any, effect: Effect, diags: Diagnostics) -> None:
         where = Origin(loc.file, loc.line, loc.col) if loc is not None else None
         path = resolve_resource(tex.resource_name, base, search)
         if path is None:
-            diags.warning("W0313", f"texture '{tex.name}': image file '{tex.resource_name}' "
+            diags.warning("W0314", f"texture '{tex.name}': image file '{tex.resource_name}' "
                                    f"not found in the effect's folder or the -I folders "
                                    f"(fxc render needs --texture {tex.name}=FILE)", where)
         elif not path_allowed(path, [base, *search], limits):
-            diags.warning("W0313", f"texture '{tex.name}': '{tex.resource_name}' is outside "
+            diags.warning("W0314", f"texture '{tex.name}': '{tex.resource_name}' is outside "
                                    f"the effect's folder and the -I folders (fxc render "
                                    f"needs --allow-path DIR)", where)
 

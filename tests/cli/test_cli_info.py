@@ -98,7 +98,7 @@ def test_check_warns_at_the_resource_name_of_a_missing_texture(capsys, tmp_path)
     rc, out, err = run(capsys, "check", str(fx))
     assert rc == 0 and out.strip() == f"{fx}: ok (1 technique, 1 pass, 1 warning)"
     # located at the annotation's value (line 3, column 27), with a caret under it
-    assert f"{fx}:3:27: warning[W0313]: texture 'DiffuseTex': image file" in err
+    assert f"{fx}:3:27: warning[W0314]: texture 'DiffuseTex': image file" in err
     assert err.splitlines()[2] == "   |                           ^"
     rc, _, _ = run(capsys, "check", "-W", str(fx))
     assert rc == 1
@@ -112,7 +112,7 @@ def test_check_finds_a_resource_name_as_the_runtime_does(capsys, tmp_path):
     lib.mkdir(parents=True)
     (lib / "bricks.png").write_bytes(b"")
     rc, out, err = run(capsys, "check", "-I", str(tmp_path / "lib"), str(fx))
-    assert rc == 0 and "W0313" not in err and "0 warnings" in out
+    assert rc == 0 and "W0314" not in err and "0 warnings" in out
     (tmp_path / "textures").mkdir()
     (tmp_path / "textures" / "bricks.png").write_bytes(b"")
     rc, out, err = run(capsys, "check", str(fx))
@@ -126,9 +126,9 @@ def test_check_warns_for_a_resource_name_outside_the_allowed_folders(capsys, tmp
     fx.parent.mkdir()
     fx.write_text(_TEXTURED.replace("Textures\\\\Bricks.PNG", str(outside)))
     rc, _, err = run(capsys, "check", str(fx))
-    assert rc == 0 and "W0313" in err and "--allow-path" in err
+    assert rc == 0 and "W0314" in err and "--allow-path" in err
     rc, _, err = run(capsys, "check", "--allow-path", str(tmp_path), str(fx))
-    assert rc == 0 and "W0313" not in err
+    assert rc == 0 and "W0314" not in err
 
 
 def test_counts_are_spelt_singular_for_one(capsys, tmp_path):

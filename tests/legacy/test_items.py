@@ -279,7 +279,9 @@ def test_item10_missing_textures_error_or_checker(tmp_path: Path) -> None:
     rc, _, err = fxc("render", str(path), "-o", str(out), "--size", "32x32",
                      "--missing-textures=error")
     assert rc == 1 and "E0604" in err
-    img = through(tmp_path, path, render_flags=("--missing-textures=checker",))
+    # check warns (W0314) where render would stop: the file is named, at the annotation
+    img = through(tmp_path, path, warnings=["W0314"],
+                  render_flags=("--missing-textures=checker",))
     rc, _, err = fxc("render", str(path), "-o", str(out), "--size", "32x32",
                      "--missing-textures=checker")
     assert rc == 0 and "W0601" in err and "no_such_file.dds" in err

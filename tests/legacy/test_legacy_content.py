@@ -75,7 +75,9 @@ def info(name: str) -> dict:
 # ---- every effect: check, compile ------------------------------------------------------------
 
 # The warnings each effect must give (and no others).
-EXPECTED_WARNINGS = {"dxsdk": ["W0302"]}
+# glow.fx names default_reflection.dds, which is not shipped (its tests give --texture): check
+# says render would need it (W0314).
+EXPECTED_WARNINGS = {"dxsdk": ["W0302"], "glow": ["W0314"]}
 
 
 @pytest.mark.parametrize("name", EFFECTS)
@@ -84,7 +86,7 @@ def test_checks_clean(name: str) -> None:
     assert rc == 0, err
     codes = [d["code"] for d in json.loads(err)] if err.strip() else []
     assert codes == EXPECTED_WARNINGS.get(name, []), err
-    assert f"{len(codes)} warnings" in out
+    assert f"{len(codes)} warning{'' if len(codes) == 1 else 's'})" in out
 
 
 def test_shader_array_index_from_parameter_warns() -> None:

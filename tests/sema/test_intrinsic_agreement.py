@@ -106,6 +106,9 @@ CASES: dict[str, list[Case]] = {
 GPU_RTOL = {"acos": 5e-4, "asin": 5e-4, "atan": 3e-4, "atan2": 3e-4}
 ROWS = sorted(n for n, r in I.TABLE.items() if r.ref is not None)
 PROFILES = ("ps_3_0", "ps_4_0")
+# D3D has these from shader model 5 only (below it they are E0506): run at ps_5_0
+SM5_ONLY = {"ddx_fine", "ddy_fine", "ddx_coarse", "ddy_coarse"}
+ROW_RUNS = [(n, p) for n in ROWS for p in (("ps_5_0",) if n in SM5_ONLY else PROFILES)]
 
 
 def _cases(name: str) -> list[Case]:
@@ -226,8 +229,7 @@ def _fold(name: str, case: Case) -> tuple[np.ndarray | None, np.ndarray | None]:
     return (np.array([float(x) for x in c.values]), np.array([float(x) for x in ev]))
 
 
-@pytest.mark.parametrize("profile", PROFILES)
-@pytest.mark.parametrize("name", ROWS)
+@pytest.mark.parametrize("name, profile", ROW_RUNS)
 def test_fold_interpreter_and_gpu_agree(name: str, profile: str) -> None:
     for case in _cases(name):
         ref = _outputs(name, case, profile, "interp")

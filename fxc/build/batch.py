@@ -82,8 +82,28 @@ def _died(path: str, exitcode: int | None) -> JobResult:
                                  "this file); the other inputs were compiled")
 
 
+# The cycle collector's young generation while a batch runs: a collection every this many
+# new container objects instead of CPython's 700. A compile builds tens of thousands of objects
+# that live until it ends (trees, types, records, IR) and few cycles, so the default spent
+# ~30-60 ms of a 450 ms batch of the samples traversing survivors (about 100 collections);
+# this many keeps a few (tests/build/test_batch_gc.py counts them). The old threshold is put
+# back when the batch ends (a host process compiling in process keeps its own).
+YOUNG_THRESHOLD = 50_000
+
+
 def run(paths: list[str], opts: JobOptions, *, jobs: int = 1, isolate: bool = False,
         on_result: Callable[[int, JobResult], None] | None = None) -> list[JobResult]:
+    import gc
+    before = gc.get_threshold()
+    gc.set_threshold(max(YOUNG_THRESHOLD, before[0]), *before[1:])
+    try:
+        return _run(paths, opts, jobs=jobs, isolate=isolate, on_result=on_result)
+    finally:
+        gc.set_threshold(*before)
+
+
+def _run(paths: list[str], opts: JobOptions, *, jobs: int, isolate: bool,
+         on_result: Callable[[int, JobResult], None] | None) -> list[JobResult]:
     results: list[JobResult | None] = [None] * len(paths)
 
     def done(i: int, r: JobResult) -> None:

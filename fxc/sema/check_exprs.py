@@ -5,8 +5,10 @@ Input:  expressions of a checked module (``fxc.front.ast``) under the current sc
 Output: ``cm.types`` (each expression's type), ``cm.refs`` (what a name is), ``cm.implicit``
         (the type a value converts to where it is used; ``coerce``), ``cm.op_types`` (the
         type an operator computes in, ``rules.operand_type``), ``cm.consts`` (folds).
-Invariant: an erroneous expression has type ``ERROR`` and was reported once; its users do not
-report it again.
+Invariants: an erroneous expression has type ``ERROR`` and was reported once; its users do not
+report it again. ``?:`` selects numeric values (its condition's shape checked by
+``restrictions.conditional_shape``) or objects of one type; struct and array operands are
+E0417 whatever the condition (fxc.exe's X3020), a vector condition over them E0448.
 """
 from __future__ import annotations
 
@@ -420,6 +422,13 @@ class ExprChecker:
                 self.d.error("E0448", f"the condition of '?:' is '{c}' but its operands are "
                              f"'{a}': a condition of more than one component selects per "
                              "component, so the operands must be numeric", e.cond.span)
+                return ERROR
+            if isinstance(a, (StructType, ArrayType)):
+                # fxc.exe (X3020 "type mismatch between conditional values", even for two
+                # values of one struct type and a scalar condition: DXC's -HV 2018 verify
+                # tests, checked against fxc.exe) selects numeric values and objects only
+                self.d.error("E0417", f"'?:' cannot select values of type '{a}': its operands "
+                             "must be numeric (scalar, vector or matrix) or objects", e.span)
                 return ERROR
             if isinstance(c, Numeric):
                 self.convert_at(e.cond, BOOL, "condition")

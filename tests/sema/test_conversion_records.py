@@ -131,10 +131,22 @@ def test_a_vector_condition_over_structs_or_arrays_is_an_error(operands):
     assert "t.fx:5:16" in text and "float2" in text, text
 
 
-def test_a_scalar_condition_over_structs_is_still_accepted():
-    _comp("struct S { float v; };\n"
-          "float4 main(float4 u : TEXCOORD0) : COLOR0 { S a, b; a.v = 1; b.v = 2;\n"
-          "    S r = u.x ? a : b; return r.v; }\n")
+@pytest.mark.parametrize("decl,use", [("S a, b; a.v = 1; b.v = 2;", "S r = u.x ? a : b; return r.v;"),
+                                      ("float a[2] = {1, 2};", "return (u.x ? a : a)[0];")])
+def test_a_scalar_condition_over_structs_or_arrays_is_an_error(decl, use):
+    # fxc.exe rejects these too (X3020 "type mismatch between conditional values", even for
+    # one struct type under a scalar condition: DXC's -HV 2018 verify tests, whose fxc-error
+    # annotations are checked against fxc.exe); ?: selects numeric values (and objects)
+    src = ("struct S { float v; };\n"
+           f"float4 main(float4 u : TEXCOORD0) : COLOR0 {{ {decl}\n"
+           f"    {use} }}\n")
+    with pytest.raises(FxcError) as exc:
+        api.front_end(src, path="t.fx")
+    errs = exc.value.diagnostics.errors
+    assert [e.code for e in errs] == ["E0417"], errs
+    text = exc.value.diagnostics.render("caret")
+    col = use.index("u.x") + 5
+    assert f"t.fx:3:{col}" in text and "must be numeric" in text, text
 
 
 # --- both readers follow a planted record ----------------------------------------------------

@@ -180,15 +180,6 @@ def test_writer_and_interpreter_apply_the_same_copy_in_and_copy_back(u):
            pre="void f(inout float x, out float3 y, float z) { x = x * 1.5; y = float3(x, z, x + z); }")
 
 
-@pytest.mark.parametrize("u", [(0.0, 1.0, 0.0, 0.0), (2.0, 0.0, 0.0, 0.0)])
-def test_writer_and_interpreter_read_a_scalar_condition_over_structs_the_same_way(u):
-    # a scalar condition of ?: over structs: the checker records bool of it; both readers
-    # apply that record (a float2 condition over structs is an error: D3D rejects it,
-    # tests/sema/test_conversion_records.py)
-    _agree("S a, b; a.v = 1; b.v = 2; S r = u.x ? a : b; return r.v;", u,
-           pre="struct S { float v; };")
-
-
 @pytest.mark.parametrize("u", [(2.75, -1.5, 0.0, 3.0), (-0.5, 7.25, 1.0, -2.0)])
 def test_writer_and_interpreter_apply_the_same_cast_and_constructor_records(u):
     # int4(u) truncates toward zero; bool2(u.zw) is != 0; float4(arr) takes the array's

@@ -15,9 +15,10 @@ binding of its SM4 object parameters (``Spec``: a bound parameter is the global 
 entry's arguments (``EntryArg``: folded compile arguments, globals named by a compile argument
 with the checker's 'compile' conversion, unbound uniform parameters, preshader expressions),
 the interface (``IOVar``: by semantic and path, the conversion between register and the entry's
-view in ``IOVar.conv``, a pixel input no vertex output writes ``missing``), the globals it
-holds (uniforms, statics and static locals: the latter initialised once per run, as main()
-does) and the texture each sampler samples (``SamplerBinding``).
+view in ``IOVar.conv``, a pixel input no vertex output writes ``missing``, a vs_1_x/vs_2_x
+colour register that saturates ``saturate``), the globals it holds (uniforms, statics and
+static locals: the latter initialised once per run, as main() does) and the texture each
+sampler samples (``SamplerBinding``).
 
 The interpreter is one class built in layers, one module a concern:
 - ``fxc.analysis.interp_values``: the value model (every value holds all N lanes; float types at
@@ -266,7 +267,8 @@ class Interpreter(Statements):
         """Output ``v``'s view converted to its register (``IOVar.conv``, view -> register):
         a 4-component register the view fills part of gets (0, 0, 0, 1) in the rest, as a
         D3D register the shader writes part of (the GLSL writer's rule); a scalar register
-        (depth, point size) is the record's conversion."""
+        (depth, point size) is the record's conversion; a saturating register
+        (``IOVar.saturate``) is clamped to [0, 1]."""
         c = v.conv
         assert c is not None, v
         src, dst = c.src, c.dst
@@ -275,8 +277,10 @@ class Interpreter(Statements):
             flat = np.asarray(val).reshape(self.n, -1).astype(np.float64)
             k = flat.shape[1]
             flat = np.concatenate([flat, np.broadcast_to(_DEFAULT[k:], (self.n, 4 - k))], 1)
-            return np.asarray(self._cast_base(flat, dst.base))
-        return np.asarray(self.convert(val, src, dst)).reshape(self.n, -1)
+            reg = np.asarray(self._cast_base(flat, dst.base))
+        else:
+            reg = np.asarray(self.convert(val, src, dst)).reshape(self.n, -1)
+        return np.clip(reg, 0, 1) if v.saturate else reg     # IOVar.saturate: oD0/oD1
 
     # --- setup --------------------------------------------------------------------------
     def _begin(self, n: int) -> None:

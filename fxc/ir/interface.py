@@ -9,7 +9,8 @@ Output: ``StageIR.inputs`` / ``outputs`` (``IOVar`` by semantic and kind: attrib
         arguments, in/out parameters); E0504 for a semantic the stage cannot have, E0505 for
         a bad compile argument. Each ``IOVar`` carries its conversion (``conv``: the type of
         its register, D3D's, to the entry's view for an input, back for an output), decided
-        here only (``interface_var``).
+        here only (``interface_var``), and whether its register saturates (``saturate``:
+        vs_1_x/vs_2_x COLORn).
 Invariants: varyings are identified by semantic alone (a back end numbers their locations);
         no target text is chosen here.
 """
@@ -28,7 +29,7 @@ from fxc.diagnostics import Diagnostics
 from fxc.sema.types import ArrayType, Numeric, ObjectType, Type
 from fxc.sema.preshader import DERIVED
 from fxc.sema.symbols import Convert
-from fxc.ir.stage import EntryArg, IOVar, StageIR
+from fxc.ir.stage import EntryArg, IOVar, StageIR, _sm
 from fxc.ir.passes import _const_array
 
 
@@ -211,8 +212,11 @@ class InterfaceBuilder:
             if base == "PSIZE":
                 self.ir.outputs.append(interface_var("out", sem, "builtin", t, path, "point_size"))
                 return
+            # vs_1_x / vs_2_x colour outputs are D3D9's oD0/oD1: clamped to [0, 1] as written
+            # (vs_3_0's o# registers are not)
+            clamp = base == "COLOR" and _sm(self.ir.profile) in (1, 2)
             self.ir.outputs.append(interface_var("out", sem, "varying", t, path, flat=flat,
-                                         interpolation=self.interp))
+                                                 interpolation=self.interp, saturate=clamp))
             return
         if direction == "in":
             builtin = {"VPOS": "vpos", "VFACE": "vface", "SV_ISFRONTFACE": "front_facing",

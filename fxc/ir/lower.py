@@ -55,8 +55,8 @@ Invariants (each one is tested):
   inlining (a lower bound is counted, so nothing D3D accepts is rejected): E0506.
 - ``compile`` arguments may be constants or globals named by identifier (NVIDIA's
   ``std_VS(WorldITXf, WvpXf)``): those bind the entry's uniform parameter to the global.
-- Colours: vs_1_x/vs_2_x COLORn outputs are clamped to [0, 1] (D3D9 oD0/oD1); vs_3_0 and
-  later are not.
+- Colours: vs_1_x/vs_2_x COLORn outputs are clamped to [0, 1] (D3D9 oD0/oD1;
+  ``IOVar.saturate``, which the writer and the interpreter read); vs_3_0 and later are not.
 - Integers: SM4+ ints are GLSL ints. In SM2/SM3 D3D emulates ints with floats, so ``int i =
   7/2`` is 3 (folded, or float division truncated on conversion); we use GLSL ints for those
   profiles too, which truncate toward zero the same way for values below 2^24.

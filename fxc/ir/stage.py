@@ -60,6 +60,9 @@ class IOVar:
     # register -> ``type``; 'output': ``type`` -> register), decided once by
     # ``fxc.ir.interface.interface_var``; the writers apply it.
     conv: Convert | None = None
+    # An output register that saturates to [0, 1] as it is written: vs_1_x / vs_2_x COLORn
+    # (D3D9's oD0/oD1 colour registers); decided by ``fxc.ir.interface`` only.
+    saturate: bool = False
 
 
 @dataclass(slots=True)

@@ -139,3 +139,34 @@ def test_a_pass_follows_planted_compile_arguments_and_interface(monkeypatch):
     want = np.array([0.0, 0.0, 0.0, 1.0]) * 3.0
     np.testing.assert_array_equal(gpu, want)
     np.testing.assert_array_equal(ref, want)
+
+
+COLOR_PASS = """
+float4 VS(float4 p : POSITION, out float4 c : COLOR0) : POSITION
+{ c = float4(2.5, -0.5, 0.25, 1.5); return p; }
+float4 PS(float4 c : COLOR0) : COLOR0 { return c; }
+technique T { pass P { VertexShader = compile {VS} VS(); PixelShader = compile ps_2_0 PS(); } }
+"""
+
+
+@pytest.mark.parametrize("profile,planted,clamped", [
+    ("vs_2_0", None, True), ("vs_3_0", None, False),     # D3D9 oD0 saturates, vs_3_0's o# not
+    ("vs_2_0", False, False), ("vs_3_0", True, True)])   # and both readers follow the record
+def test_colour_output_saturation_is_the_irs_record(profile, planted, clamped, monkeypatch):
+    if planted is not None:
+        def plant(ir: StageIR) -> None:
+            for v in ir.outputs:
+                if v.semantic == "COLOR0" and ir.stage == "vertex":
+                    v.saturate = planted
+        _planted(monkeypatch, plant)
+    comp = api.front_end(COLOR_PASS.replace("{VS}", profile), path="t.fx")
+    prog = lower_pass(comp, "T", "P", "glsl330", Diagnostics(source_map=comp.diagnostics.source_map))
+    gpu = run(prog, size=(1, 1))[0, 0]
+    stages = dict(pass_stages(comp, "T", "P"))
+    it = Interpreter(comp.checked, track=False)
+    vs = it.run(stages["vertex"], {"POSITION0": [[0.0, 0.0, 0.5, 1.0]]}, 1)
+    ps = it.run(stages["pixel"], {"COLOR0": vs.outputs["COLOR0"]}, 1)
+    c = np.array([2.5, -0.5, 0.25, 1.5])
+    want = np.clip(c, 0, 1) if clamped else c
+    np.testing.assert_array_equal(gpu, want)
+    np.testing.assert_array_equal(ps.outputs["COLOR0"][0], want)

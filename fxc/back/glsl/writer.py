@@ -185,9 +185,8 @@ def _write_main(w: StageWriter, ir: "StageIR") -> None:
             w.line(f"{name} = {w.convert(val, c.src, c.dst)};")
         else:
             out = _pad4(val, c.src, isinstance(c.dst, Numeric) and c.dst.is_int)
-            if ir.stage == "vertex" and v.semantic.startswith("COLOR") and w._sm3() \
-                    and w.profile[3] in "12":
-                # vs_1_x/vs_2_x colour outputs (oD0/oD1) are clamped to [0, 1] (D3D9).
+            if v.saturate:
+                # the IR's record: vs_1_x/vs_2_x colour outputs (oD0/oD1) clamp to [0, 1]
                 out = f"clamp({out}, 0.0, 1.0)"
             w.line(f"{name} = {out};")
     w.indent -= 1

@@ -30,7 +30,7 @@ from fxc.record import Frozen, Record
 
 TYPE_CHECKING = False
 if TYPE_CHECKING:
-    from typing import ClassVar
+    from typing import ClassVar, Iterable
 
     from fxc.source import Origin, SourceMap, Span
 
@@ -408,6 +408,15 @@ def printable(text: str) -> str:
     if text.isprintable() and not any(c in _BIDI for c in text):
         return text
     return "".join(_show(c) for c in text)
+
+
+def suggest(name: str, candidates: "Iterable[str]") -> str:
+    """The one "did you mean" hint: ``; did you mean 'x'?`` for the closest of
+    ``candidates`` (difflib's ratio >= 0.6), or "" (here, a contract, so the front end's
+    errors can give it too)."""
+    import difflib      # here: only a misspelt name needs it (~5 M instructions to import)
+    m = difflib.get_close_matches(name, list(candidates), n=1, cutoff=0.6)
+    return f"; did you mean '{m[0]}'?" if m else ""
 
 
 class FxcError(Exception):

@@ -16,10 +16,10 @@ import re
 from dataclasses import dataclass
 from typing import Any
 
-from fxc.diagnostics import Diagnostics
+from fxc.diagnostics import Diagnostics, suggest
 from fxc.front.ast_builder import RESERVED
 from fxc.front.tokens import Token, UnexpectedCharacters, UnexpectedInput, UnexpectedToken
-from fxc.front.typenames import _names, is_builtin_type
+from fxc.front.typenames import _names, is_builtin_type, type_name_candidates
 from fxc.source import Span
 
 # --------------------------------------------------------------------------------------------
@@ -231,7 +231,7 @@ def _report(terms: dict[str, tuple[str, str]], text: str, err: UnexpectedInput, 
             text[_prev_token_end(text, kw.start(1)) - 1:][:1] in (";", "{", "}"):
         # `Foo x;` at the start of a statement: Foo is no type we know.
         span = Span(kw.start(1), kw.end(1))
-        msg = f"unknown type name '{kw.group(1)}'"
+        msg = f"unknown type name '{kw.group(1)}'" + suggest(kw.group(1), type_name_candidates())
     elif "RPAR" in expected and tok.type != "RPAR" and text.count("\n", prev, pos) > 0 and \
             _open_paren_note(text, pos, diags):
         # `float4 x = foo(a` + newline: the ')' is missing, not a ';' (blaming the ';' first
@@ -269,7 +269,7 @@ def _report(terms: dict[str, tuple[str, str]], text: str, err: UnexpectedInput, 
         if re.compile(r"\s*=").match(text, span.end):
             msg = f"missing type before '{tok.value}' (write e.g. 'string {tok.value} = ...')"
         else:
-            msg = f"unknown type name '{tok.value}'"
+            msg = f"unknown type name '{tok.value}'" + suggest(tok.value, type_name_candidates())
     elif ctx == "init" and {"COMMA", "RBRACE"} <= expected:
         msg += " in initialiser list, expected ',' or '}'"
     elif ctx == "top" and "TECHNIQUE" in expected and "TYPENAME" in expected:

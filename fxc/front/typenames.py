@@ -43,6 +43,14 @@ _TYPEDEF = re.compile(r"\btypedef\b")
 _WORD = re.compile(r"[A-Za-z_]\w*")
 
 
+def type_name_candidates() -> list[str]:
+    """The type names a misspelt one is compared with for a 'did you mean' hint: the numeric
+    types of the common bases in every size, the object types, the user's types."""
+    sizes = ("", "2", "3", "4", "2x2", "3x3", "4x4", "3x4", "4x3")
+    numeric = [f"{b}{n}" for b in ("float", "half", "int", "uint", "bool", "double") for n in sizes]
+    return numeric + sorted(_OBJECT_TYPES) + sorted(_CI_TYPES) + sorted(_names.user_types)
+
+
 def is_builtin_type(name: str) -> bool:
     return (name in _OBJECT_TYPES or name.lower() in _CI_TYPES
             or _NUMERIC_TYPE.match(name) is not None)

@@ -12,6 +12,7 @@ name; out/inout arguments are lvalues.
 from __future__ import annotations
 
 from fxc.front import ast
+from fxc.front.typenames import type_name_candidates
 from fxc.sema import intrinsics as I
 from fxc.sema import methods as M
 from fxc.sema import overload as Overload
@@ -62,7 +63,9 @@ class CallChecker(ExprChecker):
             if self.func is not None:
                 self.func.intrinsics_used.add(e.name)
             return r.result
-        names = list(self.cm.functions) + list(I.TABLE)
+        # a type's name too: flaot4(1, 1, 1, 1) is a misspelt constructor
+        names = list(self.cm.functions) + list(I.TABLE) + type_name_candidates() + \
+            list(self.cm.structs)
         self.d.error("E0401", f"undeclared function '{e.name}'{suggest(e.name, names)}", e.span)
         return ERROR
 

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from typing import Any, Iterable
 
 from fxc.diagnostics import Diagnostics
+from fxc.diagnostics import suggest  # noqa: F401  (the one "did you mean" helper, re-exported)
 from fxc.front import ast
 from fxc.sema import types as T
 from fxc.sema.consteval import Const
@@ -207,10 +208,6 @@ def inherit(base: list[StructField], own: list[StructField]) -> list[StructField
     return out + own
 
 
-def suggest(name: str, candidates: Iterable[str]) -> str:
-    import difflib      # here: only a misspelt name needs it (~5 M instructions to import)
-    m = difflib.get_close_matches(name, list(candidates), n=1, cutoff=0.6)
-    return f"; did you mean '{m[0]}'?" if m else ""
 
 
 def parse_matrix_swizzle(name: str, rows: int, cols: int) -> tuple[tuple[int, int], ...] | None:

@@ -270,3 +270,20 @@ def test_missing_close_paren_at_end_of_line_is_one_error(src, line, col, before)
     assert e.code == "E0204" and e.message.startswith("expected ')' before") and before in e.message
     assert (e.origin.line, e.origin.col) == (line, col)
     assert any("to match this '('" in n[0] for n in e.notes)
+
+
+@pytest.mark.parametrize("src, name, hint", [
+    ("flaot4 Color = {1, 1, 1, 1};", "flaot4", "float4"),
+    ("float4 PS() : COLOR { flaot3 x = 1; return 1; }", "flaot3", "float3"),
+    ("struct Light { float3 p; };\nfloat4 PS() : COLOR { Ligth l; return 1; }", "Ligth", "Light"),
+    ("Textur2D t;", "Textur2D", "Texture2D"),
+])
+def test_a_misspelt_type_name_gets_a_did_you_mean(src: str, name: str, hint: str) -> None:
+    (e,) = errors_of(src)
+    assert e.code == "E0204"
+    assert e.message == f"unknown type name '{name}'; did you mean '{hint}'?"
+
+
+def test_an_unknown_type_name_far_from_any_gets_no_hint() -> None:
+    (e,) = errors_of("Zebra x;")
+    assert e.message == "unknown type name 'Zebra'"

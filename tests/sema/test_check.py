@@ -331,3 +331,14 @@ def test_an_object_in_an_initializer_list_is_one_component():
     assert not d.has_errors, d.render("caret")
     assert checked(src).checked.globals["p"].value is None
     assert "E0412" in [x.code for x in diags(src.replace("{5, ", "{")).items]
+
+
+def test_a_misspelt_constructor_is_suggested_as_the_type():
+    """flaot4(1, 1, 1, 1) suggested 'asfloat' (only functions were candidates)."""
+    (e,) = diags("float4 PS() : COLOR { return flaot4(1, 1, 1, 1); }").errors
+    assert e.code == "E0401" and e.message == "undeclared function 'flaot4'; did you mean 'float4'?"
+    (e,) = diags("struct Light { float3 p; };\n"
+                 "float4 PS() : COLOR { Light l = Ligth(1, 2, 3); return 1; }").errors
+    assert e.message.endswith("did you mean 'Light'?")
+    (e,) = diags("float4 PS() : COLOR { return saturat(1); }").errors
+    assert e.message.endswith("did you mean 'saturate'?")

@@ -141,6 +141,7 @@ CODES: dict[str, str] = {
     "W0311": "parameter initialiser is not a constant",
     "W0312": "texture Dimensions/Width/Height malformed",
     "W0314": "texture ResourceName names no file the runtime can load",
+    "W0315": "effect has no technique (nothing to compile or render)",
     "W0580": "asm shader not supported (pass cannot be compiled)",
     # SAS scripts, compile time (fxc/sas.py)
     "E0640": "unknown script command",

@@ -21,6 +21,7 @@ from fxc.diagnostics import Diagnostics, FxcError, Severity
 from fxc.effect.model import Annotation, Effect, ScriptCommand
 from fxc.limits import not_an_effect  # noqa: F401  (also fxc.cli.render's)
 from fxc.limits import path_allowed, resolve_resource
+from fxc.source import Origin
 
 
 def run(args: Any) -> int:
@@ -66,6 +67,12 @@ def check(args: Any) -> int:
     if effect is not None and not diags.has_errors:
         compile_all(effect)
         _texture_files(args, effect, diags)
+        if not effect.techniques:
+            # compile (E0502) and render (E0612) refuse it: check should not just say ok
+            diags.warning("W0315", f"'{args.file}' has no technique: fxc compile and fxc "
+                                   f"render need a 'technique Name {{ pass P {{ ... }} }}' "
+                                   f"block (compile one function with -E NAME -T ps_3_0)",
+                          Origin(args.file, 1, 1))
     fmt = args.diagnostics_format
     _report(diags, fmt, always=True)
     if effect is None or diags.has_errors:
@@ -86,8 +93,6 @@ def _texture_files(args: Any, effect: Effect, diags: Diagnostics) -> None:
     looked up as the runtime does: the effect's folder, then each -I folder, letter case and
     Windows separators tolerated; outside those folders only with --allow-path): ``fxc render``
     would stop there with E0604, so check says so, at the annotation."""
-    from fxc.source import Origin
-
     base = os.path.dirname(os.path.abspath(args.file))
     search = list(args.include_dirs or ())
     limits = limits_of(args)

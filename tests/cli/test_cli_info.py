@@ -149,3 +149,14 @@ def test_counts_are_spelt_singular_for_one(capsys, tmp_path):
     rc, out, _ = run(capsys, "stability", str(fx))
     lines = [x.strip() for x in out.splitlines()]
     assert "1 issue" in lines and "1 precision loss" in lines and "(s)" not in out
+
+
+def test_check_warns_for_an_effect_without_a_technique(capsys, tmp_path):
+    """`fxc check empty.fx` said 'ok' where compile (E0502) and render (E0612) refuse it."""
+    for text in ("", "float4 PS() : COLOR { return 1; }\n"):
+        fx = tmp_path / "e.fx"
+        fx.write_text(text)
+        rc, out, err = run(capsys, "check", str(fx))
+        assert rc == 0 and out.strip() == f"{fx}: ok (0 techniques, 0 passes, 1 warning)"
+        assert err.startswith(f"{fx}:1:1: warning[W0315]: '{fx}' has no technique")
+        assert run(capsys, "check", "-W", str(fx))[0] == 1

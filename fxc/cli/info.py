@@ -28,10 +28,17 @@ def run(args: Any) -> int:
     if args.command == "check":
         # `fxc check *.fx`, as glslangValidator and fxc's compile take many files: each is
         # checked and reported on its own; the status is 1 when any of them failed.
+        # A folder is every .fx below it, as `fxc compile DIR` takes it.
+        from fxc.cli.compile import expand_inputs
         rc = 0
-        for f in args.files:
-            args.file = f
-            rc = max(rc, check(args))
+        for item in args.files:
+            found = [f for f, _ in expand_inputs([item])]
+            if not found:
+                print(f"fxc: error[E0001]: no .fx effect in {item}", file=sys.stderr)
+                rc = 1
+            for f in found:
+                args.file = f
+                rc = max(rc, check(args))
         return rc
     return info(args)
 

@@ -160,3 +160,20 @@ def test_check_warns_for_an_effect_without_a_technique(capsys, tmp_path):
         assert rc == 0 and out.strip() == f"{fx}: ok (0 techniques, 0 passes, 1 warning)"
         assert err.startswith(f"{fx}:1:1: warning[W0315]: '{fx}' has no technique")
         assert run(capsys, "check", "-W", str(fx))[0] == 1
+
+
+def test_check_takes_a_folder_as_compile_does(capsys, tmp_path):
+    """`fxc check shaders/` said "cannot read: Is a directory" where `fxc compile shaders/`
+    compiles every .fx below it."""
+    good = "float4 PS() : COLOR { return 1; }\ntechnique T { pass P { PixelShader = compile ps_3_0 PS(); } }\n"
+    (tmp_path / "fx" / "sub").mkdir(parents=True)
+    (tmp_path / "fx" / "a.fx").write_text(good)
+    (tmp_path / "fx" / "sub" / "b.fx").write_text(good.replace("return 1;", "return x;"))
+    (tmp_path / "fx" / "notes.txt").write_text("not an effect")
+    rc, out, err = run(capsys, "check", str(tmp_path / "fx"))
+    assert rc == 1
+    assert out.strip() == f"{tmp_path / 'fx' / 'a.fx'}: ok (1 technique, 1 pass, 0 warnings)"
+    assert f"{tmp_path / 'fx' / 'sub' / 'b.fx'}:1:30: error[E0401]" in err
+    (tmp_path / "empty").mkdir()
+    rc, out, err = run(capsys, "check", str(tmp_path / "empty"))
+    assert rc == 1 and f"error[E0001]: no .fx effect in {tmp_path / 'empty'}" in err

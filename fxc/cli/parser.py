@@ -133,7 +133,8 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
             if only in (None, name) else _Unused()
 
     p = add("check", help="parse and check effects; exit 1 on errors")
-    p.add_argument("files", nargs="+", metavar="FILE_OR_DIR", help="effects; a folder is every .fx below it")
+    p.add_argument("files", nargs="+", metavar="FILE_OR_DIR",
+                   help="effects; a folder is every .fx below it")
     p.add_argument("-W", dest="werror", action="store_true", help="treat warnings as errors")
     _common(p)
 

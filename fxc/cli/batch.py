@@ -126,13 +126,20 @@ def _write_depfile(path: str, results: list[JobResult], dests: list[Destination]
     rules: list[str] = []
     for i, r in enumerate(results):
         d = dests[i] if dests else Destination()
+        deps = list(r.deps)
         if d.folder is not None:
             targets = [os.path.join(d.folder, MANIFEST)]
+            # The folder's shader files are prerequisites of its manifest (the target) too:
+            # deleting one makes the next build recompile it (Make and Ninja rebuild a target
+            # whose depfile prerequisite is missing; it was "no work to do"). The manifest is
+            # written or touched after them, so they never look newer than it.
+            w = written.get(i)
+            deps += [p for p in (w.paths if w is not None else []) if p not in targets]
         else:
             targets = [t for t in (d.file, d.header) if t]
         if not targets:
             continue
-        rules.append(depfile_text(targets, r.deps, phony=len(results) == 1))
+        rules.append(depfile_text(targets, deps, phony=len(results) == 1))
     if not rules:
         return
     try:

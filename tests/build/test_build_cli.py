@@ -44,15 +44,21 @@ def test_depfile_lists_the_effect_and_every_include(proj, monkeypatch):
     assert main(["compile", "e.fx", "--all", "-o", "out", "-MD", "-MF", "out.d", "-q"]) == 0
     targets, deps = parse_depfile((proj / "out.d").read_text())
     assert targets == [os.path.join("out", "manifest.json")]
-    assert deps == ["e.fx", os.path.join(".", "lib", "light.fxh")] or \
-        [os.path.normpath(d) for d in deps] == ["e.fx", os.path.join("lib", "light.fxh")]
+    # what the compile read, then the folder's shader files (a deleted one rebuilds)
+    outs = [os.path.join("out", f) for f in json.loads((proj / "out" / "manifest.json")
+                                                        .read_text())["files"]]
+    assert deps[2:] == outs and len(outs) == 2
+    assert deps[:2] == ["e.fx", os.path.join(".", "lib", "light.fxh")] or \
+        [os.path.normpath(d) for d in deps[:2]] == ["e.fx", os.path.join("lib", "light.fxh")]
     # -MP style: every dependency has an empty rule (a deleted include is no build error)
     assert f"\n\n{deps[1]}:" in (proj / "out.d").read_text()
     # --depfile is the same; -MD alone names the depfile after the output
     assert main(["compile", "e.fx", "--all", "-o", "o2", "--depfile", "o2.d", "-q"]) == 0
-    assert parse_depfile((proj / "o2.d").read_text())[1] == deps
+    assert parse_depfile((proj / "o2.d").read_text())[1] == \
+        deps[:2] + [o.replace("out", "o2", 1) for o in outs]
     assert main(["compile", "e.fx", "--all", "-o", "o3", "-MD", "-q"]) == 0
-    assert parse_depfile((proj / "o3" / "manifest.d").read_text())[1] == deps
+    assert parse_depfile((proj / "o3" / "manifest.d").read_text())[1] == \
+        deps[:2] + [o.replace("out", "o3", 1) for o in outs]
 
 
 def test_depfile_escaping_make_and_ninja_read():

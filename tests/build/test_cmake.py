@@ -105,6 +105,13 @@ fxc_add_effects(TARGET shaders
     # the other include rebuilds only c.fx
     os.utime(src / "fx" / "include" / "other.fxh")
     assert compiled(ninja(build)) == {("c.fx", "glsl330"), ("c.fx", "spirv")}
+    # a deleted shader file is made again, by its own command only (it was "no work to do")
+    lost = shaders / "spirv" / "b" / "T.P.frag.spv"
+    good = lost.read_bytes()
+    lost.unlink()
+    assert compiled(ninja(build)) == {("b.fx", "spirv")}
+    assert lost.read_bytes() == good
+    assert "no work to do" in ninja(build)
 
 
 def readme_cmake() -> str:

@@ -65,3 +65,8 @@ def test_readme_pattern_rule(tmp_path):
     assert make(tmp_path) == {"a"}
     assert make(tmp_path) == set()
     assert (tmp_path / "build" / "shaders" / "b" / "T.P.frag.spv").exists()
+    # a deleted shader file is made again, by its effect's rule only
+    (tmp_path / "build" / "shaders" / "b" / "T.P.frag.spv").unlink()
+    assert make(tmp_path) == {"b"}
+    assert (tmp_path / "build" / "shaders" / "b" / "T.P.frag.spv").exists()
+    assert make(tmp_path) == set()

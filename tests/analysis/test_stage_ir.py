@@ -170,3 +170,35 @@ def test_colour_output_saturation_is_the_irs_record(profile, planted, clamped, m
     want = np.clip(c, 0, 1) if clamped else c
     np.testing.assert_array_equal(gpu, want)
     np.testing.assert_array_equal(ps.outputs["COLOR0"][0], want)
+
+
+def test_a_static_local_keeps_its_value_between_calls_in_both():
+    # The IR holds static locals as statics (initialised once, as main() does): the second
+    # call sees the first call's increment, on the GPU and in the interpreter (which used to
+    # initialise the local again at every call).
+    src = ("float4 u;\nfloat count() { static float n = 0; n += u.x; return n; }\n"
+           "float4 main() : COLOR0 { count(); return float4(count(), u.x, 0, 1); }\n")
+    comp = api.front_end(src, path="t.fx")
+    prog = lower_entry(comp, "main", "ps_3_0", "glsl330", Diagnostics())
+    gpu = run(prog, size=(1, 1), uniforms={"u": np.array([1.5, 0, 0, 0], np.float32)})[0, 0]
+    it = Interpreter(comp.checked, uniforms={"u": np.array([1.5, 0, 0, 0])}, track=False)
+    ref = it.run(entry_stage(comp, "main", "ps_3_0"), {}, 1).outputs["COLOR0"][0]
+    np.testing.assert_array_equal(gpu, [3.0, 1.5, 0, 1])
+    np.testing.assert_array_equal(ref, [3.0, 1.5, 0, 1])
+
+
+def test_a_preshader_compile_argument_is_computed_from_the_uniforms_by_both():
+    # compile ps_2_0 PS(Gain * 2): the IR's 'derived' EntryArg (D3DX's preshader), which
+    # main() computes and the interpreter evaluates (it could not before: 'DERIVED' value)
+    src = ("float Gain = 0.75;\nfloat4 VS(float4 p : POSITION) : POSITION { return p; }\n"
+           "float4 PS(uniform float k) : COLOR0 { return float4(k, k * k, 0, 1); }\n"
+           "technique T { pass P { VertexShader = compile vs_2_0 VS();"
+           " PixelShader = compile ps_2_0 PS(Gain * 2); } }\n")
+    comp = api.front_end(src, path="t.fx")
+    prog = lower_pass(comp, "T", "P", "glsl330", Diagnostics())
+    gpu = run(prog, size=(1, 1), uniforms={"Gain": np.float32(0.75)})[0, 0]
+    ps = dict(pass_stages(comp, "T", "P"))["pixel"]
+    assert [a.kind for a in ps.args] == ["derived"]
+    ref = Interpreter(comp.checked, uniforms={"Gain": 0.75}, track=False).run(ps, {}, 1)
+    np.testing.assert_array_equal(gpu, [1.5, 2.25, 0, 1])
+    np.testing.assert_array_equal(ref.outputs["COLOR0"][0], [1.5, 2.25, 0, 1])

@@ -104,7 +104,9 @@ def _summary(items: list[tuple[str, str]], results: list[JobResult],
     table = Table(title="fxc compile", title_justify="left")
     for col in ("effect", "result", "entry points", "files written", "unchanged", "warnings",
                 "errors"):
-        table.add_column(col, justify="left" if col in ("effect", "result") else "right")
+        # the effect's path wraps rather than ending in '…': a failed row must say which
+        table.add_column(col, justify="left" if col in ("effect", "result") else "right",
+                         overflow="fold" if col == "effect" else "ellipsis")
     for i, r in enumerate(results):
         w = written.get(i)
         state = ("[red]FAILED[/red]" if not r.ok else "cached" if r.cached else "compiled")
@@ -115,8 +117,9 @@ def _summary(items: list[tuple[str, str]], results: list[JobResult],
     failed = sum(1 for r in results if not r.ok)
     Console(stderr=True, width=120 if not sys.stderr.isatty() else None,
             highlight=False).print(table)
+    names = [items[i][0] for i, r in enumerate(results) if not r.ok]
     print(f"fxc compile: {len(results) - failed} of {len(results)} effects compiled"
-          + (f", {failed} failed" if failed else ""), file=sys.stderr)
+          + (f", {failed} failed: {', '.join(names)}" if failed else ""), file=sys.stderr)
 
 
 def _write_depfile(path: str, results: list[JobResult], dests: list[Destination],

@@ -213,7 +213,11 @@ def test_batch_of_files_and_folders_with_failures(proj, capsys):
     assert main(["compile", str(proj / "e.fx"), str(proj / "more"), "-o", str(out)]) == 1
     cap = capsys.readouterr()
     assert "bad.fx:1:" in cap.err and "error[E" in cap.err          # located
-    assert "FAILED" in cap.err and "3 of 4 effects compiled, 1 failed" in cap.err
+    assert "FAILED" in cap.err
+    # the summary names the failed input in full (the table's column cut it to 'bad…')
+    assert f"3 of 4 effects compiled, 1 failed: {proj / 'more' / 'bad.fx'}\n" in cap.err
+    row = [x for x in cap.err.splitlines() if "FAILED" in x]
+    assert len(row) == 1 and "…" not in row[0]
     assert sorted(os.listdir(out)) == ["e", "one", "sub"]
     assert os.listdir(out / "sub") == ["two"]
     assert (out / "sub" / "two" / "manifest.json").exists()

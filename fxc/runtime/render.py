@@ -69,7 +69,7 @@ from fxc.runtime.plan import FramePlan, Values
 from fxc.runtime.script import choose_technique
 from fxc.runtime.semantics import Frame, SemanticCache, frame_key
 from fxc.runtime.states import SamplerCache, fragment_wrapper, uses_stencil
-from fxc.runtime.targets import Targets
+from fxc.runtime.targets import Targets, make_depth_texture
 from fxc.runtime.technique_run import ORIGINS, TechniqueRun
 from fxc.runtime.textures import (GpuTexture, Image, load_texture, resolve, to_rgba, upload,
                                   upload_array)
@@ -100,6 +100,17 @@ void main() {
 """
 
 
+# A depth texture copied (flip_y = 1: rows reversed) into the bound framebuffer's depth buffer.
+_DEPTH_FS = """#version 330 core
+uniform sampler2D src;
+uniform vec2 dst_size;
+uniform float flip_y;
+void main() {
+    vec2 p = gl_FragCoord.xy;
+    if (flip_y > 0.5) p.y = dst_size.y - p.y;
+    gl_FragDepth = texture(src, p / dst_size).r;
+}
+"""
 
 # moderngl texture (components, dtype) -> the D3D format that describes it.
 _HOST_FORMATS = {(4, "f1"): "A8R8G8B8", (4, "f2"): "A16B16G16R16F", (4, "f4"): "A32B32G32R32F",
@@ -164,6 +175,11 @@ class Runtime:
         self._zero_vbos: dict[int, moderngl.Buffer] = {}
         self._copy_last: dict[str, Any] = {}
         self._copy_sampler = 0              # the blit's sampler object (made at first use)
+        # flip_rows of depth: its program, vertex array, sampler and scratch depth textures.
+        self._depth_copy: moderngl.Program | None = None
+        self._depth_vao: moderngl.VertexArray | None = None
+        self._depth_sampler = 0
+        self._depth_scratch: dict[tuple, GpuTexture] = {}
         self._scene_effects: dict[tuple, LoadedEffect] = {}
         self._scene_clock: dict[str, float] = {}
         # Edits applied to every Effect this runtime loads from a file, before any of its
@@ -402,11 +418,14 @@ class Runtime:
         st.forget_draw()
         self.counters.draws += 1
 
-    def flip_rows(self, targets: list[GpuTexture]) -> None:
+    def flip_rows(self, targets: list[GpuTexture], depth: GpuTexture | None = None) -> None:
         """Reverse the rows of each colour target in place, through a scratch texture of its
-        size and format (two copies each; for ``scene=`` content drawn in the other order).
-        Leaves a framebuffer of the runtime's bound."""
+        size and format (two copies each; for ``scene=`` content drawn in the other order),
+        and those of ``depth`` (a depth texture of the runtime's; its stencil plane, if any,
+        is not copied). Leaves a framebuffer of the runtime's bound."""
         ft = self.frame_targets
+        if depth is not None and depth.depth_glo:
+            self._flip_depth(depth)
         for t in targets:
             if not isinstance(t.tex, moderngl.Texture):
                 raise error("E0605", "render_to(scene=...): the host's framebuffer has no colour "
@@ -417,6 +436,51 @@ class Runtime:
             self.blit(t, t.size, True)
             self.state.bind_framebuffer(ft.framebuffer((t,), None))
             self.blit(scratch, t.size, False)
+
+    def _flip_depth(self, depth: GpuTexture) -> None:
+        """``depth``'s rows reversed: copied flipped into a scratch depth texture of its size
+        and format, then back (gl_FragDepth from a texel fetch at the mirrored row: exact)."""
+        st, ft = self.state, self.frame_targets
+        if self._depth_copy is None:
+            st.note("vao")
+            st.note("program")
+            self._depth_copy = self.ctx.program(vertex_shader=_COPY_VS, fragment_shader=_DEPTH_FS)
+            self._depth_vao = self.ctx.vertex_array(self._depth_copy, [])
+            self.counters.programs_linked += 1
+            self.counters.vertex_arrays_allocated += 1
+            smp = self.samplers.get({"MinFilter": "POINT", "MagFilter": "POINT",
+                                     "AddressU": "CLAMP", "AddressV": "CLAMP"}, False)
+            self._depth_sampler = smp._glo  # type: ignore[attr-defined]  # noqa: SLF001
+        key = (depth.size, depth.fmt.name)
+        scratch = self._depth_scratch.get(key)
+        if scratch is None:
+            scratch = self._depth_scratch[key] = make_depth_texture(
+                self.ctx, "<depth flip>", depth.size, depth.fmt, st)
+        # Every fragment writes its depth: the test passes always, blending and culling off.
+        st.enable(gl.DEPTH_TEST, True)
+        st.set("depth_func", 0x0207)                    # GL_ALWAYS
+        st.set("depth_mask", 1)
+        for cap in (gl.BLEND, gl.STENCIL_TEST, gl.CULL_FACE):
+            st.enable(cap, False)
+        st.set("polygon_mode", gl.FILL)
+        size = (float(depth.size[0]), float(depth.size[1]))
+        if self._copy_last.get("<depth dst_size>") != size:
+            st.note("program")
+            plain_uniform(self._depth_copy["dst_size"], "dst_size").value = size
+            self._copy_last["<depth dst_size>"] = size
+            self.counters.uniform_uploads += 1
+        assert self._depth_vao is not None
+        for src, dst, flip in ((depth, scratch, 1.0), (scratch, depth, 0.0)):
+            st.note("program")
+            plain_uniform(self._depth_copy["flip_y"], "flip_y").value = flip
+            self.counters.uniform_uploads += 1
+            st.bind_framebuffer(ft.framebuffer((), dst))
+            st.viewport(0, 0, *depth.size)
+            st.bind_texture(0, gl.TEXTURE_2D, src.depth_glo)
+            st.bind_sampler(0, self._depth_sampler)
+            self._depth_vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
+            st.forget_draw()
+            self.counters.draws += 1
 
     # --- scenes --------------------------------------------------------------------------
     def render_scene(self, scene: Any, *, size: tuple[int, int] | None = None,

@@ -177,8 +177,9 @@ class TechniqueRun:
                     rt.ctx.mglo.fbo = prev_c
                     rt.state.forget_all()
                 if ex.input_bottom_up != ex.target_bottom_up:
-                    # The host drew in its own row order: turn the targets it drew into over.
-                    rt.flip_rows([c for c in ex.colors if c is not None])
+                    # The host drew in its own row order: turn the targets it drew into over,
+                    # the depth buffer with them (later passes test against it).
+                    rt.flip_rows([c for c in ex.colors if c is not None], ex._bound_depth)
         elif input_tex is not None:
             def external(ex: Execution, _loc: Location | None) -> None:
                 ex.bind()

@@ -390,3 +390,45 @@ def test_set_texture_origin_errors(host):
         assert "E0604" in str(e.value) and words in str(e.value), str(e.value)
     fx.set_texture("Overlay", host.texture_cube((2, 2), 4))     # cube maps: as they lie
     assert "Overlay" not in fx.bottom_up_textures
+
+
+# ---- scene= in a bottom-up frame: colour and depth turned over together ----------------------
+_QUAD_VS = """#version 330
+in vec2 p; uniform float z;
+void main() { gl_Position = vec4(p, z, 1.0); }"""
+_RED_FS = """#version 330
+out vec4 o; void main() { o = vec4(1.0, 0.0, 0.0, 1.0); }"""
+
+
+@pytest.mark.parametrize("input_origin", ["lower-left", "upper-left"])
+def test_a_scene_drawn_in_the_hosts_order_keeps_its_depth_under_its_colour(host, input_origin):
+    """The host's scene callback draws red over the top half of the image, in its own row
+    order, at window depth 0.2 (the rest cleared to 1 by the script); tests/fx/host/
+    scenedepth.fx then draws white at depth 0.5 with ZFunc=Less. The scene's colour is
+    turned over into the effect's top-down ScnMap where the orders differ, and its depth
+    with it, so white lands exactly where the scene left no depth: top half red, bottom half
+    white (numpy: the two halves), whichever order the host drew in."""
+    ctx = host
+    w, h = 8, 8
+    rt = Runtime(ctx=ctx)
+    tech = rt.load(FX / "scenedepth.fx").technique()
+    prog = ctx.program(vertex_shader=_QUAD_VS, fragment_shader=_RED_FS)
+    # The image's top half, in the host's rows: GL y in [0, 1] when bottom-up, [-1, 0] else.
+    y0, y1 = (0.0, 1.0) if input_origin == "lower-left" else (-1.0, 0.0)
+    quad = ctx.buffer(np.array([-1, y0, 1, y0, -1, y1, 1, y1], np.float32).tobytes())
+    vao = ctx.vertex_array(prog, [(quad, "2f", "p")])
+    prog["z"].value = -0.6                          # window depth 0.2
+
+    def scene(fbo: moderngl.Framebuffer) -> None:
+        ctx.enable(moderngl.DEPTH_TEST)
+        ctx.depth_func = "<"
+        vao.render(moderngl.TRIANGLE_STRIP)
+        ctx.disable(moderngl.DEPTH_TEST)
+
+    out = ctx.texture((w, h), 4, dtype="f4")
+    want = np.empty((h, w, 4), np.float32)
+    want[: h // 2] = (1.0, 0.0, 0.0, 1.0)
+    want[h // 2:] = (1.0, 1.0, 1.0, 1.0)
+    for _ in range(2):                              # recorded, then replayed
+        tech.render_to(out, scene=scene, origin="upper-left", input_origin=input_origin)
+        assert np.abs(read(out) - want).max() == 0

@@ -107,6 +107,11 @@ def run(args: argparse.Namespace) -> int:
     from fxc.runtime.textures import check_output_path, read_image, write_image
 
     fmt = getattr(args, "diagnostics_format", "caret")
+    textures = {k: os.path.abspath(v) for k, v in _pairs(args.texture, "--texture").items()}
+    for k, v in _pairs(args.texture, "--texture").items():
+        if not os.path.isfile(textures[k]):
+            # the user's own file: said as typed, not at the effect's ResourceName
+            raise error("E0604", f"--texture {k}={v}: no such file")
     missing = getattr(args, "missing_textures", None)
     rt = Runtime(gpu=_device(args),
                  texture_fallback=None if missing is None else missing == "checker",
@@ -116,7 +121,6 @@ def run(args: argparse.Namespace) -> int:
                  search_paths=[os.path.abspath(d) for d in args.include_dirs])
     size = _size(args.size)
     overrides: dict[str, Any] = dict(_pairs(args.set, "--set"))
-    textures = {k: os.path.abspath(v) for k, v in _pairs(args.texture, "--texture").items()}
     defines = parse_defines(args.defines)
     path = args.input
     inp = None

@@ -726,8 +726,7 @@ class LoadedEffect:
                 tex = self.effect.texture(name)
             except KeyError:
                 pass
-            # at the ResourceName annotation where there is one (what the error is about)
-            loc = (tex.resource_location or tex.location) if tex else None
+            loc = tex.location if tex else None
             if path is None and tex is not None and not tex.resource_name:
                 # `string function = "fill_fn"`: filled by running that HLSL function over
                 # the texels, as D3DX texture shaders did (fxc/analysis/procedural.py)
@@ -742,6 +741,8 @@ class LoadedEffect:
                 if tex is None or not tex.resource_name:
                     return None
                 wanted = tex.resource_name
+                # at the ResourceName annotation (what a missing-file error is about)
+                loc = tex.resource_location or tex.location
                 roots = [self.base_dir, *self.rt.search_paths]
                 path = resolve(wanted, self.base_dir, self.rt.search_paths)
                 if path is not None and not path_allowed(path, roots, self.rt.limits):

@@ -240,3 +240,18 @@ def test_render_finds_a_resource_name_in_an_include_folder(tmp_path: Path) -> No
     img = oiio.ImageBuf(str(tmp_path / "x.exr")).get_pixels(oiio.FLOAT)
     # a full-screen quad: every pixel samples the one texel; 8-bit -> float
     assert np.allclose(img, texel[0, 0] / 255.0, atol=1e-6)
+
+
+def test_a_missing_texture_file_given_with_texture_is_named_as_typed(tmp_path: Path) -> None:
+    """`--texture T=nothere.png` was reported at the effect's ResourceName annotation with the
+    hint "pass --texture NAME=FILE", which the user had done: the file is theirs."""
+    fx = tmp_path / "tex.fx"
+    fx.write_text('float Script : STANDARDSGLOBAL < string ScriptOrder = "postprocess"; > = 0.8;\n'
+                  'texture T < string ResourceName = "one.png"; >;\n'
+                  'sampler2D S = sampler_state { Texture = <T>; };\n'
+                  'float4 PS(float2 uv : TEXCOORD0) : COLOR { return tex2D(S, uv); }\n'
+                  'technique Main { pass P0 { PixelShader = compile ps_3_0 PS(); } }\n')
+    rc, out, err = run("render", fx, "--texture", "T=nothere.png", "-o", tmp_path / "x.png")
+    assert rc == 1 and out == ""
+    assert err.strip() == "fxc: error[E0604]: --texture T=nothere.png: no such file"
+    assert not (tmp_path / "x.png").exists()

@@ -31,6 +31,9 @@ Invariants:
   moderngl has no API for: put back at GL's default (``HOST_DEFAULTS``). For hosts that set
   their own state before each draw anyway: glGet stalls a threaded GL driver, a redundant
   set does not.
+- A frame plan's requests are compiled once (``compile``: the reader of the host's value and
+  the GL call with its arguments bound) and replayed by ``replay``: the same reads, GL calls
+  and counts, in the same order, as ``set`` of each (tests/runtime/test_runtime_replay_work.py).
 - moderngl calls that bind behind the tracker's back (texture creation / ``build_mipmaps``,
   ``vao.render``) are followed by ``forget(...)`` so the next request is issued for real.
 """

@@ -18,7 +18,8 @@ Invariants:
   frame is interpreted and recorded again. Parameters only uniforms read never invalidate a
   plan: uniform uploads are evaluated at replay (``Execution.upload``), skipped as a whole
   when nothing they depend on changed.
-- State requests go through ``GLState`` on replay as on the recorded frame (set only where the
+- State requests go through ``GLState`` on replay as on the recorded frame (each run of them
+  compiled into one op by ``Recorder.finish``, ``GLState.replay``; set only where the
   current value differs, the host's values saved for the restore); the recorder drops only the
   requests that the frame's own earlier requests make no-ops whatever the host's state (the same
   key asked for the same value with nothing in between that could change it).

@@ -7,8 +7,8 @@ makes. Counted here, never timed:
   The plan's state requests are compiled once (``GLState.compile``: the reader of the host's
   value and the GL call with its arguments bound) and replayed in one loop
   (``GLState.replay``), ``render_to(clear=...)`` is part of the plan, ``rt.active()`` is a
-  plain object. Before that work (session 6) phong's frame made 161 Python calls and
-  bloom's 340 (origin lower-left, restore_state=True); 119 and 283 with restore_state=False.
+  plain object. Before that work (session 6, 1547215) phong's frame made 160 Python calls and
+  bloom's 339 (origin lower-left, restore_state=True); 118 and 282 with restore_state=False.
 - **The same GL work** as before: every GL call the runtime makes through ctypes (name and
   arguments, in order) is the same on a replayed frame as on an interpreted one
   (``Runtime(plans=False)``), so the compiled replay changes how the calls are made, not which.

@@ -9,7 +9,8 @@ Input:  an effect's source (a path, or its text with ``path=``), defines, includ
         ``Limits``; for ``compile_pass``, a ``Compilation``, a technique, a pass and a target.
 Output: ``front_end`` -> ``Compilation`` (preprocessed, parsed and checked module with its
         diagnostics); ``load`` -> ``fxc.effect.Effect`` whose ``compile`` lowers a pass on
-        first use; ``compile_pass`` -> ``fxc.program.Program`` (kept per pass and target).
+        first use; ``compile_pass`` -> ``fxc.program.Program`` (kept per pass and target);
+        ``emit_target`` -> that pass for any target (SPIR-V, WGSL, MSL: fxc/back/targets.py).
 Invariants: this is the runtime's only door into the compiler (tests/test_architecture.py);
         each stage's modules are imported on first use, so a cache hit loads no compiler.
 """
@@ -26,6 +27,7 @@ if TYPE_CHECKING:   # annotations only: a cache hit reads sources through here w
     from typing import Any
 
     from fxc.effect.model import Effect
+    from fxc.program import Program
 
 
 class Compilation(Record):
@@ -171,6 +173,48 @@ def compile_pass(comp: Compilation, technique: str, pass_name: str, target: str 
             raise FxcError(diags)
         comp.programs[key] = program
     return comp.programs[key]
+
+
+def emit_target(comp: Any, technique: str, pass_name: str, target: str, diags: Diagnostics,
+                *, validate: bool = True) -> Program:
+    """Compile one pass of ``comp`` (an ``api.Compilation``) for ``target``.
+
+    ``target`` is one of ``fxc.back.targets.TARGETS``; the GLSL comes from ``compile_pass``
+    (cached in ``comp``) and ``fxc.back.targets.finish`` makes the target from it. ``validate=False`` skips the glslang check of the GLSL
+    targets (SPIR-V and beyond always run the tools, which is how they are made). Raises
+    ``FxcError(diags)`` when this call added an error. Typical use (``fxc compile``)::
+
+        effect = fxc.api.load("blur.fx")
+        comp = effect._compilation
+        d = Diagnostics(source_map=comp.diagnostics.source_map)
+        prog = emit_target(comp, "Main", "Blur_Horz", "spirv", d)
+        prog.fragment.binary      # the SPIR-V module; prog.fragment.code: its disassembly
+        fxc.back.targets.stage_files(prog, "Main.Blur_Horz")   # {'Main.Blur_Horz.frag.spv': b'...', ...}
+    """
+    from fxc.back.targets import GLSL_SOURCE, TARGETS, finish
+    n_errors = len(diags.errors)
+    if target not in TARGETS:
+        diags.error("E0707", f"unknown target '{target}' (expected one of {', '.join(TARGETS)})")
+        raise FxcError(diags)
+    glsl = _glsl_program(comp, technique, pass_name, GLSL_SOURCE[target], diags)
+    sm = comp.diagnostics.source_map
+    files = list(sm.files) if sm is not None else []
+    if sm is not None and diags.source_map is None:
+        diags.source_map = sm
+    program = finish(glsl, target, diags, file=comp.path, files=files, validate=validate)
+    if program is None or len(diags.errors) > n_errors:
+        raise FxcError(diags)
+    return program
+
+
+def _glsl_program(comp: Any, technique: str, pass_name: str, glsl_target: str,
+                  diags: Diagnostics) -> Program:
+    try:
+        return compile_pass(comp, technique, pass_name, glsl_target)
+    except FxcError as e:
+        if e.diagnostics is not diags:
+            diags.extend(e.diagnostics)
+        raise FxcError(diags) from None
 
 
 def effect_diagnostics(effect: Effect) -> Diagnostics:

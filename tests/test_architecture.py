@@ -29,6 +29,11 @@ LAYERS: dict[str, set[str]] = {
     "fxc.ir": CONTRACTS | {"fxc.front", "fxc.sema", "fxc.effect"},
     "fxc.back": CONTRACTS | {"fxc.sema", "fxc.front.ast", "fxc.ir"},
     "fxc.runtime": CONTRACTS | {"fxc.api"},
+    # the analyses run lowered stages (fxc/ir) and, on a GPU, the writer's programs through
+    # the runtime; the conformance runner draws with all of them
+    "fxc.analysis": CONTRACTS | {"fxc.api", "fxc.front", "fxc.sema", "fxc.ir", "fxc.back",
+                                 "fxc.runtime"},
+    "fxc.conformance": CONTRACTS | {"fxc.api", "fxc.back", "fxc.runtime", "fxc.analysis"},
 }
 FRONT_END = {"fxc.front.preprocess", "fxc.front.parse", "fxc.front.typenames", "fxc.front.lexer",
              "fxc.front.lalr", "fxc.front.ast_builder", "fxc.front.syntax_errors"}
@@ -120,8 +125,11 @@ def allowed(mod: str, target: str) -> bool:
     layer = layer_of(mod)
     if layer is None or layer_of(target) == layer:
         return True
-    # a package's __init__ re-export counts as its layer's contract (fxc.effect -> model)
-    return any(target == a or target.startswith(a + ".") for a in LAYERS[layer])
+    # a package's __init__ re-export counts as its layer's contract (fxc.effect -> model);
+    # the root package "fxc" is a contract by itself only, not everything below it (with
+    # ``startswith("fxc.")`` every import passed: the rule checked nothing past fxc.sema)
+    return any(target == a or (a != "fxc" and target.startswith(a + "."))
+               for a in LAYERS[layer])
 
 
 def test_the_graph_sees_in_function_imports():
@@ -138,6 +146,18 @@ def test_no_import_cycles():
 def test_each_layer_imports_only_the_layers_before_it():
     bad = [f"{m} imports {t}" for m, ts in graph().items() for t in sorted(ts) if not allowed(m, t)]
     assert not bad, "\n".join(bad)
+
+
+def test_the_layer_rule_can_fail():
+    # each layer's rule refuses a module of a later layer (the root contract "fxc" must not
+    # open every fxc.* import, as it once did)
+    later = {"fxc.front": "fxc.sema.check", "fxc.sema": "fxc.effect.build",
+             "fxc.effect": "fxc.ir.lower", "fxc.ir": "fxc.back.glsl.writer",
+             "fxc.back": "fxc.api", "fxc.runtime": "fxc.sema.symbols",
+             "fxc.analysis": "fxc.conformance.runner", "fxc.conformance": "fxc.cli.compile"}
+    assert set(later) == set(LAYERS)
+    assert [l for l, t in later.items() if allowed(l + ".m", t)] == []
+    assert allowed("fxc.runtime.m", "fxc.effect.model") and allowed("fxc.back.m", "fxc")
 
 
 def test_back_ends_do_not_import_the_front_end():

@@ -1,9 +1,10 @@
 """Every compile target of one pass: GLSL 330 / 450 / ES 300, SPIR-V, WGSL, MSL.
 
-Input:  a loaded ``Compilation`` (``fxc.api.front_end`` + effect) and (technique, pass, target),
-        or, for ``finish``, an already emitted GLSL ``Program``.
+Input:  an already emitted GLSL ``Program`` (of ``GLSL_SOURCE[target]``) and a target;
+        ``fxc.api.emit_target`` takes a loaded ``Compilation`` and a pass, compiles its GLSL
+        and calls ``finish`` (the back end does not reach back into the facade).
 Output: a ``Program`` for the target: per-stage code plus the reflection of the GLSL program it
-        came from. ``emit_target`` raises ``FxcError`` (carrying ``diags``) when any stage fails.
+        came from; ``finish`` gives None (with the tool's error in ``diags``) when a stage fails.
 
 How each target is made (the GLSL writer, fxc/back/glsl/writer.py, is reached through
 ``fxc.api.compile_pass(comp, technique, pass, glsl_target)``):
@@ -37,47 +38,6 @@ TARGETS = ("glsl330", "glsl450", "essl300", "spirv", "wgsl", "msl")
 # The GLSL each target starts from.
 GLSL_SOURCE = {"glsl330": "glsl330", "essl300": "essl300", "glsl450": "glsl450",
                "spirv": "glsl450", "wgsl": "glsl450", "msl": "glsl450"}
-
-
-def emit_target(comp: Any, technique: str, pass_name: str, target: str, diags: Diagnostics,
-                *, validate: bool = True) -> Program:
-    """Compile one pass of ``comp`` (an ``api.Compilation``) for ``target``.
-
-    ``target`` is one of ``TARGETS``. ``validate=False`` skips the glslang check of the GLSL
-    targets (SPIR-V and beyond always run the tools, which is how they are made). Raises
-    ``FxcError(diags)`` when this call added an error. Typical use (``fxc compile``)::
-
-        effect = fxc.api.load("blur.fx")
-        comp = effect._compilation
-        d = Diagnostics(source_map=comp.diagnostics.source_map)
-        prog = emit_target(comp, "Main", "Blur_Horz", "spirv", d)
-        prog.fragment.binary      # the SPIR-V module; prog.fragment.code: its disassembly
-        stage_files(prog, "Main.Blur_Horz")   # {'Main.Blur_Horz.frag.spv': b'...', ...}
-    """
-    n_errors = len(diags.errors)
-    if target not in TARGETS:
-        diags.error("E0707", f"unknown target '{target}' (expected one of {', '.join(TARGETS)})")
-        raise FxcError(diags)
-    glsl = _glsl_program(comp, technique, pass_name, GLSL_SOURCE[target], diags)
-    sm = comp.diagnostics.source_map
-    files = list(sm.files) if sm is not None else []
-    if sm is not None and diags.source_map is None:
-        diags.source_map = sm
-    program = finish(glsl, target, diags, file=comp.path, files=files, validate=validate)
-    if program is None or len(diags.errors) > n_errors:
-        raise FxcError(diags)
-    return program
-
-
-def _glsl_program(comp: Any, technique: str, pass_name: str, glsl_target: str,
-                  diags: Diagnostics) -> Program:
-    from fxc.api import compile_pass  # late: api imports the front end lazily too
-    try:
-        return compile_pass(comp, technique, pass_name, glsl_target)
-    except FxcError as e:
-        if e.diagnostics is not diags:
-            diags.extend(e.diagnostics)
-        raise FxcError(diags) from None
 
 
 def stages(program: Program) -> list[StageSource]:

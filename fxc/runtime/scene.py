@@ -29,11 +29,10 @@ from typing import Any
 
 import numpy as np
 
-from fxc.diagnostics import FxcError
+from fxc.diagnostics import FxcError, suggest
 from fxc.runtime.errors import error
 from fxc.runtime.semantics import Frame, Light, look_at_lh, perspective_fov_lh, world_matrix
 from fxc.effect.model import Location
-from fxc.sema.symbols import suggest
 
 
 @dataclass(slots=True)

@@ -13,6 +13,7 @@ import pathlib
 import needs
 import pytest
 
+import fxc.api as api
 from fxc.diagnostics import Diagnostics, FxcError
 from fxc.back import targets
 from fxc.program import Program, StageSource
@@ -108,7 +109,7 @@ def test_naga_refusal_stops_the_target():
 def test_unknown_target():
     d = Diagnostics()
     with pytest.raises(FxcError):
-        targets.emit_target(object(), "Main", "P0", "hlsl9", d)
+        api.emit_target(object(), "Main", "P0", "hlsl9", d)
     assert d.items[0].code == "E0707" and "glsl330" in d.items[0].message
 
 
@@ -152,7 +153,7 @@ def test_every_sample_pass_compiles_for_every_target(sample, technique, pass_nam
     comp = _loaded(sample)
     d = Diagnostics(source_map=comp.diagnostics.source_map)
     try:
-        p = targets.emit_target(comp, technique, pass_name, target, d)
+        p = api.emit_target(comp, technique, pass_name, target, d)
     except FxcError as e:
         pytest.fail(e.diagnostics.render())
     assert p.target == target

@@ -348,7 +348,7 @@ def run_all(text: str, path: str, stats: Stats, *, tools: bool = False) -> None:
                 if target in ("glsl330", "glsl450", "essl300"):
                     step(f"lower+{target}", lambda: effect.compile(tech.name, p.name, target))
                 else:
-                    from fxc.back.targets import emit_target
+                    from fxc.api import emit_target
                     from fxc.diagnostics import Diagnostics
                     d = Diagnostics(source_map=comp.diagnostics.source_map)
                     step(f"back end {target}",

@@ -21,15 +21,9 @@ EXEMPT = {"__init__.py", "__main__.py"}
 GENERATED = {"fxc/front/ast_nodes.py"}
 
 INVARIANTS_IN_PROSE = {
-    "fxc/analysis/halfprec.py", "fxc/analysis/interp_intrinsics.py",
-    "fxc/analysis/interp_sampler.py", "fxc/analysis/iterations.py", "fxc/analysis/numerics.py",
-    "fxc/analysis/outmerge.py", "fxc/analysis/precision.py", "fxc/analysis/quad.py",
-    "fxc/analysis/reference.py", "fxc/analysis/stable_forms.py", "fxc/analysis/texsample.py",
-    "fxc/analysis/whole.py", "fxc/back/targets.py", "fxc/build/direct.py", "fxc/cli/cache.py",
-    "fxc/cli/compile.py", "fxc/cli/conformance.py", "fxc/cli/info.py", "fxc/cli/numerics.py",
-    "fxc/cli/render.py", "fxc/cli/tradeoff.py", "fxc/effect/build.py",
-    "fxc/ir/fixed_function.py", "fxc/runtime/host.py",
-    "fxc/runtime/testing.py", "fxc/sema/entry_restrictions.py", "fxc/sema/methods.py",
+    "fxc/build/direct.py", "fxc/cli/cache.py", "fxc/cli/compile.py", "fxc/cli/conformance.py",
+    "fxc/cli/info.py", "fxc/cli/numerics.py", "fxc/cli/render.py", "fxc/cli/tradeoff.py",
+    "fxc/runtime/host.py", "fxc/runtime/testing.py",
 }
 
 

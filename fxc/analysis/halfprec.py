@@ -9,6 +9,9 @@ Output: ``HalfReport``: one ``HalfChange`` per source expression where evaluatin
         within ``tol`` (``fxc.analysis.precision.attribute`` with fp16 as the low precision and
         float32 as the reference), with the worst lane's input, both values and the kind
         ('rounding', 'collapse', 'Inf' for an fp16 overflow past 65504, 'NaN').
+Invariants: the fp16 and float32 runs are the same interpreter on the same lanes (only
+        ``half=True`` differs), so a change is fp16 rounding alone; each change is reported at
+        its origin only (its operands still within ``tol``).
 
 The fp16 run is the interpreter with ``half=True``: every value of a half type is a numpy
 float16, rounded after each operation and intrinsic (D3D9 runs half code with the ``_pp``

@@ -5,6 +5,9 @@ Input:  the interpreter, the ``ast.Call``/``ast.MethodCall``, and the signature 
         signature's parameter types before the function is applied.
 Output: the result value (shape per the module docstring of ``fxc.analysis.interp``); ``out``
         arguments are stored under the current lane mask.
+Invariants: what an intrinsic computes is its ``TABLE`` row's ``ref``, never a second definition
+        here; arguments are converted to the checker's chosen signature before it applies;
+        ``out`` stores and ``clip`` respect the lane mask.
 
 What each intrinsic computes is its row's ``ref`` in ``fxc.sema.intrinsics.TABLE`` (the same
 definition the constant folder and the GLSL lowering follow); this module adds what needs the

@@ -5,6 +5,9 @@ Input:  ``sampler(sampler_name, texture_name, kind, coord (N, k), lod)``; ``lod`
         explicit level, a bias, the coordinate's screen-space gradients), or an array (N,)
         of explicit levels (older callers).
 Output: (N, 4) texel values.
+Invariants: the level of detail is decided only by ``fxc.analysis.texsample.level_of_detail``; a
+        sampler answers (N, 4) for N lanes, whatever the texture (an unknown one is (0.5, 0.5,
+        0.5, 1)).
 What the level of detail is made of a ``Lod`` is decided in one place,
 ``fxc.analysis.texsample.level_of_detail`` (D3D's rule).
 ``ImageSampler`` is the default: nearest or bilinear on numpy images (top row first, as

@@ -9,6 +9,8 @@ Output: ``IterationReport``: one ``LoopSeries`` per loop statement an entry runs
         that ran iteration k in both precisions, the most float32 significand bits lost
         (``fxc.analysis.precision.bits_lost``) and the largest absolute error of the variable's
         value after iteration k against the float64 run on the same float32-exact inputs.
+Invariants: both runs start from the same float32-exact inputs; a lane is compared only at the
+        iterations both precisions ran; a lane's first run of a loop is the one recorded.
 
 Lanes: ``lanes`` ordinary inputs as ``fxc stability`` makes them (varyings uniform in [-1, 1],
 COLORn in [0, 1], uniforms at their initial values, random textures), rounded to float32 so

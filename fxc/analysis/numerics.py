@@ -4,6 +4,8 @@ against run time.
 Input:  an effect path (or text), a technique and pass (all of them for ``stability``).
 Output: ``StabilityReport`` and ``AccuracyReport`` (``fxc.analysis.report``, plain data with
         ``to_json()``).
+Invariants: no analysis is computed here: each is its own module, named below, and the commands
+        reach them through these names only.
 
 The analyses, one module each: ``fxc.analysis.stability`` (NaN/Inf from finite inputs, float32
 precision loss), ``fxc.analysis.accuracy`` (the compiled pixel shader on the GPU against the

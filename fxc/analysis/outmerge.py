@@ -3,6 +3,9 @@
 Input:  fragment colours (N, 4) float64, stored target values, D3D9 render states (the
         effective ``fxc.runtime.states.RenderState`` values), a ``FormatInfo``.
 Output: the values a target holds after the write.
+Invariants: the rules below are the runtime's (D3D9 blend factors and operations, GL's source
+        clamp), each written once here for the reference; a unorm target never holds a value
+        outside [0, 1].
 
 Rules: unorm formats clamp to [0, 1] (the format's meaning, also in the ideal mode) and, when
 emulated, round to their step; float formats keep the value or, emulated, round to fp16/fp32

@@ -8,6 +8,9 @@ Output: ``Finding`` per source expression that is the ORIGIN of a loss: on some 
         (sub-expressions) had lost more than N bits there. So ``1 - cos(x)`` is reported at the
         subtraction (cos(x) itself is accurate), and what the lost bits then flow into is not
         reported again. ``fxc.analysis.stable_forms`` gives the standard stable rewrite.
+Invariants: a loss is reported once, at its origin (no direct operand over N bits on that lane),
+        on each lane's first evaluation of the expression; both maps come from runs on the same
+        inputs.
 
 Bits lost on a lane: ``24 + log2(err / scale)`` clipped to [0, 24], with err the largest
 component difference and scale the largest |component| of the float64 value (norm-wise, so a

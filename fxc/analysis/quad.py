@@ -5,6 +5,8 @@ Input:  an array (N, ...) of one value per lane, N a multiple of 4, the lanes gr
         lanes 4q, 4q+1, 4q+2, 4q+3 are the quad's top-left, top-right, bottom-left and
         bottom-right pixels (x grows to the right, y downwards, D3D's screen orientation).
 Output: the same shape: the derivative at every lane.
+Invariants: N stays a multiple of 4 and lanes keep their quad order; every lane of a quad gets
+        the same coarse derivative (the forms below, the same the GLSL writer emits).
 
 Rules (D3D11.3 functional spec, "deriv_rtx_coarse / deriv_rtx_fine"; SM4's ``deriv_rtx``
 computes "a single x,y derivative pair for each 2x2 stamp"; D3D9's ``dsx``/``dsy`` leave the

@@ -4,6 +4,9 @@ Input:  an effect (a ``LoadedEffect``, an ``Effect`` or a path), a technique, a 
         values, the host input image and the keyword extras below.
 Output: ``reference_technique`` -> the float64 back buffer and each pass's colour target;
         ``compare`` -> the GPU image's error against it.
+Invariants: each rule shared with the GPU path is taken from its one place (the list below: the
+        runtime's script interpreter, target sizes, formats, states; the interpreter on the
+        lowered stages; ``raster``, ``texsample``, ``outmerge``), never written again here.
 
 Public API (kept stable; ``fxc tradeoff`` and ``fxc accuracy`` build on it)::
 

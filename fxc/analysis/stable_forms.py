@@ -8,6 +8,9 @@ Output: ``suggest`` -> the stable form as HLSL text, or None where no standard f
         the argument out of the domain (the rewrite belongs at the call);
         ``overflow_guard(name)``: an intrinsic whose float32 overflow has a standard guard
         (exp, exp2: the result does not fit float32, but a clamp of the argument is the fix).
+Invariants: this is the only table of rewrites (``fxc stability``'s suggestions and
+        ``fxc.analysis.precision``'s exemptions both read it); ``suggest`` builds its text from
+        the source's own sub-expressions, or gives None.
 
 Kinds (``fxc.analysis.precision.Finding.kind``): 'rounding' (both values finite, float32 lost
 bits), 'collapse' (float32 gave 0 where float64 did not: an intermediate over/underflowed, e.g.

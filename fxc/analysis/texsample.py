@@ -4,6 +4,8 @@ Input:  a ``TexImage`` (mip levels of an RGBA float64 image, top row first, plus
         read swizzle), the effective D3D9 sampler states (``fxc.runtime.states.sampler_states``:
         canonical names, D3D9 defaults filled in), coordinates (N, 2) and an optional LOD (N,).
 Output: (N, 4) float64 texels.
+Invariants: the level of detail is computed here only (``level_of_detail``); the rules below are
+        the ones the runtime's GL sampler objects are configured with (fxc/runtime/states.py).
 
 Rules (OpenGL 3.3 core, section 3.8 "Texturing", as the runtime's sampler objects configure
 it, fxc/runtime/states.py):

@@ -9,6 +9,9 @@ Output: ``WholeReport`` (plain data, ``to_json()``): the device, three compariso
         emulated formats, what float32 arithmetic, filtering and rasterisation add), each with
         max abs error, PSNR, worst pixel; and per pass the GPU's colour target 0 against both
         references, with the first pass whose error exceeds the threshold.
+Invariants: the GPU run and both references use the same ``LoadedEffect`` (parameter values,
+        texture files, frame), so the differences are the pipeline's alone; ``formats`` and
+        ``arithmetic`` split ``total`` through the emulated-formats run.
 
 The GPU side is ``TechniqueRun.render(passes=...)`` (one readback per pass); the reference is
 ``fxc.analysis.reference.reference_technique`` on the same ``LoadedEffect`` (same parameter

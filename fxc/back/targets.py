@@ -5,6 +5,9 @@ Input:  an already emitted GLSL ``Program`` (of ``GLSL_SOURCE[target]``) and a t
         and calls ``finish`` (the back end does not reach back into the facade).
 Output: a ``Program`` for the target: per-stage code plus the reflection of the GLSL program it
         came from; ``finish`` gives None (with the tool's error in ``diags``) when a stage fails.
+Invariants: every target past GLSL starts from the glsl450 program (``GLSL_SOURCE``); every tool
+        error is located at an .fx line; the back end never calls back into the facade
+        (tests/test_architecture.py).
 
 How each target is made (the GLSL writer, fxc/back/glsl/writer.py, is reached through
 ``fxc.api.compile_pass(comp, technique, pass, glsl_target)``):

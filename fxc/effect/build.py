@@ -3,6 +3,9 @@
 Input:  a parsed (and, when the checker has run, checked) ``ast.Module`` and the sink.
 Output: the ``Effect`` (see ``fxc.effect`` for its invariants); problems are E03xx/W03xx
         (declarations, states), E06xx/W06xx (SAS scripts) and W0580 (asm shaders).
+Invariants: each of D3DX's rules below is applied in one place, here; the ``Effect``'s own
+        invariants are ``fxc.effect``'s; an input problem is a located diagnostic, never an
+        exception.
 
 What becomes what (D3DX's rules, "Effect Format (Direct3D 9)" / "(Direct3D 10)"):
 - Parameters: every global (and cbuffer member) that is not ``static``, not ``groupshared``,

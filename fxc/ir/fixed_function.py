@@ -7,6 +7,9 @@ Output: ``generate(...)`` -> ``Generated``: one HLSL source with the parameters 
         declared under their own names (the runtime binds them as any uniform), the stage
         samplers, and the entries ``fxc_ff_VS`` / ``fxc_ff_PS``; ``lower_fixed_function``
         parses, checks and lowers it with the normal path into ``StageIR``s.
+Invariants: each D3D9 formula below is written once, here; the generated HLSL takes the normal
+        parse, check and lower path, so the writers and the interpreter see ordinary
+        ``StageIR``s.
 
 The formulas are the Direct3D 9 fixed-function pipeline's ("Mathematics of Lighting",
 "Texture Blending", "Fog Formulas", d3d9types.h), each written once here:

@@ -9,6 +9,9 @@ Output: located errors (codes E0451-E0454); ``check_entry`` returns, at SM 2/3, 
         its folded constants (integers are floats there, and D3D folds them exactly). (A
         call of a function that is declared but never defined is lowering's E0515, found as
         it walks the same calls.)
+Invariants: only code the entry reaches is checked, and only at the profiles each rule names (a
+        function no pass compiles is never reported); the folded values returned are the ones
+        D3D folds, exactly.
 
 Why here and not in the checker: an effect holds functions for several profiles, and D3D
 reports these problems only for the code a shader really compiles (a function no pass uses

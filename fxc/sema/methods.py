@@ -5,6 +5,9 @@ Input:  the object's ``ObjectType``, the method name and the argument types (``r
         later the combined GLSL sampler and the converted arguments (``lower_method``).
 Output: ``MethodSig`` / a GLSL expression or statements. The float64 interpreter evaluates the
         same methods in ``fxc.analysis.interp_intrinsics.method`` (sampling needs its images).
+Invariants: a method's signature is resolved here once, from its object's type; the checker
+        records that ``MethodSig`` and the GLSL writer and the interpreter both take it from the
+        record.
 """
 from __future__ import annotations
 

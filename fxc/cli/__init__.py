@@ -90,14 +90,23 @@ def _fxc_exe_first(arg: str) -> bool:
 def main(argv: list[str] | None = None) -> int:
     try:
         return _main(argv)
+    except BrokenPipeError:  # `fxc --version | head -1`: argparse's own printing, before a
+        _silence_stdout()    # command runs (a command's is caught in _main)
+        return 0
     finally:
         codecache.save()
 
 
 def _main(argv: list[str] | None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    if argv and argv[0] not in COMMAND_MODULES and _fxc_exe_first(argv[0]):
-        argv = ["compile", *argv]         # fxc.exe has no commands: `fxc /T ps_3_0 /E main x.fx`
+    if argv and argv[0] not in COMMAND_MODULES and (
+            _fxc_exe_first(argv[0]) or os.path.isfile(argv[0])
+            and any(_fxc_exe_first(a) for a in argv[1:] if a not in ("-h", "--help"))):
+        # fxc.exe has no commands: `fxc /T ps_3_0 /E main x.fx` (or `fxc x.fx /T ps_3_0 ...`)
+        argv = ["compile", *argv]
+    elif argv and argv[0] not in COMMAND_MODULES and not argv[0].startswith("-"):
+        from fxc.cli.parser import not_a_command
+        build_parser(None).error(not_a_command(argv[0], list(COMMAND_MODULES)))
     notes: list[str] = []
     args: Any = None
     if argv[:1] == ["compile"]:

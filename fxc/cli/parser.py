@@ -322,6 +322,24 @@ GLSLANG_HINTS = {
 }
 
 
+def not_a_command(arg: str, commands: list[str]) -> str:
+    """The usage error for ``fxc ARG ...`` where ARG is no command: a file (glslangValidator
+    validates ``glslangValidator x.frag``) says which command takes it; a misspelt command
+    gets a 'did you mean' (argparse listed the choices only)."""
+    import os
+
+    from fxc.diagnostics import suggest
+    if os.path.exists(arg) or arg.lower().endswith((".fx", ".fxh", ".toml")):
+        if arg.lower().endswith(".toml"):
+            return (f"'{arg}' is a scene file, not a command: render it with "
+                    f"'fxc render {arg} -o out.png'")
+        return (f"'{arg}' is a file, not a command: 'fxc check {arg}' checks it, "
+                f"'fxc compile {arg} -o DIR' compiles it (fxc.exe's options, as "
+                f"'fxc /T ps_3_0 /E main {arg}', imply compile)")
+    return (f"unknown command '{arg}'{suggest(arg, commands)} (commands: "
+            f"{', '.join(commands)})")
+
+
 def glslang_hint(extra: list[str]) -> str:
     """What to add to 'unrecognized arguments' when some of them are glslangValidator's."""
     said = [f"{a} -> {GLSLANG_HINTS[a]}" for a in dict.fromkeys(extra) if a in GLSLANG_HINTS]

@@ -139,3 +139,41 @@ def test_an_fxc_exe_option_value_that_looks_like_a_path_is_still_a_value(
     rc = main(["/T", "ps_3_0", "/E", "main", "/I", "inc", "/Fo", "ps.glsl", str(fx)])
     assert rc == 0, capsys.readouterr().err
     assert "void main()" in (tmp_path / "ps.glsl").read_text()
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["chek", "{fx}"], "fxc: error: unknown command 'chek'; did you mean 'check'? (commands: "),
+    (["{fx}"], "fxc: error: '{fx}' is a file, not a command: 'fxc check {fx}' checks it"),
+    (["scene.toml"], "fxc: error: 'scene.toml' is a scene file, not a command: render it with "
+                     "'fxc render scene.toml -o out.png'"),
+])
+def test_a_first_argument_that_is_no_command(fx: Path, capsys: pytest.CaptureFixture[str],
+                                             argv: list[str], message: str) -> None:
+    """`fxc chek x.fx` and `fxc x.fx` (glslangValidator validates `glslangValidator x.frag`)
+    got argparse's "invalid choice: 'x.fx' (choose from ...)"."""
+    with pytest.raises(SystemExit) as exit_:
+        main([a.format(fx=fx) for a in argv])
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err
+    assert err.startswith("usage: fxc ") and message.format(fx=fx) in err, err
+
+
+def test_fxc_exe_options_after_the_file_imply_compile(fx: Path, tmp_path: Path) -> None:
+    out = tmp_path / "ps.glsl"
+    assert main([str(fx), "/T", "ps_3_0", "/E", "main", "/Fo", str(out)]) == 0
+    assert out.read_text().startswith("#version 330")
+
+
+@pytest.mark.parametrize("argv", [["-h"], ["--version"], ["check", "-h"]])
+def test_a_reader_that_leaves_early_is_no_traceback(argv: list[str]) -> None:
+    """`fxc --version | head -0`: argparse's own printing met a closed pipe and Python printed
+    a BrokenPipeError traceback."""
+    import subprocess
+    import sys
+    p = subprocess.Popen([sys.executable, "-m", "fxc", *argv], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE)
+    assert p.stdout is not None and p.stderr is not None
+    p.stdout.close()                 # before the interpreter has started: its first write fails
+    err = p.stderr.read().decode()
+    p.wait(timeout=60)
+    assert "Traceback" not in err and "BrokenPipe" not in err, err

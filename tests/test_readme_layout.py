@@ -1,4 +1,4 @@
-"""README's "How it is built" table matches the tree (issue 8: a newcomer finds a module by
+"""README's "How it is built" table matches the tree, and the tests mirror the packages (issue 8: a newcomer finds a module by
 its name there, so a moved, renamed or new file must show in the table).
 
 Checked on README.md and fxc/: every path in a row's first column exists; every file or
@@ -73,3 +73,32 @@ def test_the_check_finds_a_stale_table(tmp_path):
         "row fxc/front/: names gone.py, which is not there", "row fxc/old.py: no such path",
         "folder fxc/ir/ has no row", "fxc/api.py is named by no row",
         "fxc/front/lexer.py is named by no row"]
+
+
+def unmirrored(root: pathlib.Path) -> list[str]:
+    """Each package under fxc/ (a folder with ``__init__.py``) without its tests: a folder of
+    the same path under tests/ (fxc/sema -> tests/sema), or, for a subpackage, a test module
+    named for it in its parent's tests folder (fxc/back/tools -> tests/back/test_tools.py)."""
+    out = []
+    for init in sorted((root / "fxc").rglob("__init__.py")):
+        rel = init.parent.relative_to(root / "fxc")
+        if not rel.parts or "__pycache__" in rel.parts:
+            continue
+        tests = root / "tests" / rel
+        if tests.is_dir() and any(tests.glob("test_*.py")):
+            continue
+        if len(rel.parts) > 1 and (tests.parent / f"test_{rel.name}.py").exists():
+            continue
+        out.append(f"fxc/{rel.as_posix()}")
+    return out
+
+
+def test_the_tests_mirror_the_packages(tmp_path):
+    assert unmirrored(ROOT) == []
+    # the check can fail
+    for pkg in ("fxc/ir", "fxc/back/tools", "fxc/back/glsl"):
+        (tmp_path / pkg).mkdir(parents=True)
+        (tmp_path / pkg / "__init__.py").write_text("")
+    (tmp_path / "tests" / "back").mkdir(parents=True)
+    (tmp_path / "tests" / "back" / "test_tools.py").write_text("")
+    assert unmirrored(tmp_path) == ["fxc/back/glsl", "fxc/ir"]

@@ -1,5 +1,6 @@
-"""README's "How it is built" table matches the tree, and the tests mirror the packages (issue 8: a newcomer finds a module by
-its name there, so a moved, renamed or new file must show in the table).
+"""README's "How it is built" table matches the tree, and the tests mirror the packages
+(issue 8: a newcomer finds a module by its name there, so a moved, renamed or new file must
+show in the table).
 
 Checked on README.md and fxc/: every path in a row's first column exists; every file or
 folder a row names in its second column (``name.py``, ``name.lark``, ``name.cfg``, ``sub/``)

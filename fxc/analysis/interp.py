@@ -105,8 +105,9 @@ class Interpreter(Statements):
         if precision not in ("float64", "float32"):
             raise ValueError("precision must be 'float64' or 'float32'")
         self.cm = checked
-        # sampler -> texture and sampler states: the Effect's (one resolution, fxc.effect.build);
-        # without one it is built from the checked module, its diagnostics dropped.
+        # sampler -> texture outside a stage: the Effect's (one resolution, fxc.effect.build);
+        # without one it is built from the checked module, its diagnostics dropped. Inside a
+        # stage both the texture and the sampler states come from its ``SamplerBinding``s.
         if effect is None:
             from fxc.diagnostics import Diagnostics
             from fxc.effect.build import build_effect
@@ -117,7 +118,9 @@ class Interpreter(Statements):
         # after every operation (D3D9's _pp, ESSL mediump at 16 bits); else they are ``self.f``
         self.h = np.float16 if half else self.f
         self.uniform_values = dict(uniforms or {})
-        self.sampler = sampler if sampler is not None else self.default_sampler()
+        # the default sampler takes each stage's sampler states as the stage is entered
+        self.own_sampler = sampler is None
+        self.sampler = sampler if sampler is not None else ImageSampler()
         self.cap = iteration_cap
         self.profile = "ps_3_0"       # the running stage's (StageIR.profile)
         self.stage: StageIR | None = None
@@ -150,12 +153,14 @@ class Interpreter(Statements):
         smp = self.samplers.get(sampler)      # outside a stage (no binding for it)
         return smp.texture if smp is not None else None
 
-    def default_sampler(self) -> ImageSampler:
-        """ImageSampler keyed by the Effect's sampler states (lower-case names, upper-case
-        values: ``minfilter: LINEAR``, ``addressu: CLAMP``)."""
-        st = {name: {k.lower(): str(v).upper() for k, v in smp.states.items()}
-              for name, smp in self.samplers.items()}
-        return ImageSampler(states=st)
+    @staticmethod
+    def sampler_states(stage: StageIR) -> dict[str, dict[str, str]]:
+        """The states ``ImageSampler`` samples ``stage``'s samplers with, from the IR
+        (``SamplerBinding.states``), keyed by the name a sampling call passes (the binding's
+        ``sampler``), lower-case names and upper-case values: ``minfilter: LINEAR``,
+        ``addressu: CLAMP``."""
+        return {b.sampler: {k.lower(): str(v).upper() for k, v in b.states.items()}
+                for b in stage.samplers}
 
     def run(self, stage: StageIR, inputs: dict[str, Any], n: int, *,
             quads: bool = False) -> Result:
@@ -201,7 +206,7 @@ class Interpreter(Statements):
     def _enter_stage(self, stage: StageIR) -> None:
         """Read what the IR decides once per run: the functions it reaches (a call outside
         them is an interpreter error, never a silent guess), the function copies per object
-        binding, the globals it holds, the texture each sampler samples."""
+        binding, the globals it holds, the texture each sampler samples and its states."""
         self.stage = stage
         self.cm = stage.cm
         self.profile = stage.profile
@@ -209,6 +214,8 @@ class Interpreter(Statements):
         self.reached = {id(f) for f in stage.functions}
         self.held = {id(g) for g in stage.uniforms + stage.param_uniforms + stage.statics}
         self.textures = {b.sampler: b.texture for b in stage.samplers if not b.pair}
+        if self.own_sampler and isinstance(self.sampler, ImageSampler):
+            self.sampler.states = self.sampler_states(stage)
 
     def _arg_value(self, arg: EntryArg) -> Any:
         """An entry argument as the IR binds it (``EntryArg``): a folded compile argument, the

@@ -46,12 +46,17 @@ def _object_elem(t: Type) -> ObjectType | None:
     return t if isinstance(t, ObjectType) else None
 
 
+def _states(smp: Any) -> dict[str, Any]:
+    """A copy of an Effect sampler's resolved states (``SamplerBinding.states``); {} for none."""
+    return dict(smp.states) if smp is not None else {}
+
+
 class _StageBuilder(ProfileChecks, InterfaceBuilder):
     def __init__(self, cm: CheckedModule, entry: FuncSym, profile: str, diags: Diagnostics,
                  bound: list[Any], vs_outputs: set[str] | None,
                  samplers: dict[str, Any], limits: Limits = DEFAULT_LIMITS):
         self.cm = cm
-        self.samplers = samplers          # the Effect's, by name (sampler -> texture)
+        self.samplers = samplers          # the Effect's, by name (texture, states)
         self.limits = limits
         self.d = diags
         self.ir = StageIR(_stage_of(profile), profile, entry, cm)
@@ -225,7 +230,7 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
                 kind = t.kind or kinds.get(id(g), "2D")
                 smp = self.samplers.get(g.name)
                 b = SamplerBinding(g.name, smp.texture if smp is not None else None, kind,
-                                   symbol=g)
+                                   symbol=g, states=_states(smp))
                 self.ir.samplers.append(b)
         # SM4 texture objects: one combined sampler per (texture, sampler) pair used.
         for sp in self.ir.specs:
@@ -249,7 +254,8 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
         for i in sorted(kinds):
             name = O.element_name(g, i)
             b = SamplerBinding(name, smp.texture if smp is not None else None, kinds[i],
-                               symbol=O.element_sym(self.cm, g, i), element=True)
+                               symbol=O.element_sym(self.cm, g, i), element=True,
+                               states=_states(smp))
             self.ir.samplers.append(b)
 
     def _combine(self, n: ast.MethodCall | ast.Member, binding: dict[int, VarSym]) -> None:
@@ -274,6 +280,9 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
         tt = self.cm.types.get(id(n.object))
         kind = (tt.kind if isinstance(tt, ObjectType) and tt.kind in ("1D", "2D", "3D", "CUBE")
                 else "2D")
-        b = SamplerBinding(sname, tname, kind, shadow=bool(sig.shadow), pair=True)
+        # the sampler state's own record (an element of a SamplerState array: its array's)
+        state = self.samplers.get(sname) or self.samplers.get(sname.partition("[")[0])
+        b = SamplerBinding(sname, tname, kind, shadow=bool(sig.shadow), pair=True,
+                           states=_states(state))
         self.ir.combined[key] = b
         self.ir.samplers.append(b)

@@ -79,6 +79,11 @@ class SamplerBinding:
     # of a sampler-array element); None for a (texture, sampler state) pair.
     symbol: VarSym | None = None
     element: bool = False         # an element of a sampler array
+    # The sampler state it samples with: the Effect's ``Sampler.states`` as fxc.effect.build
+    # resolves them (canonical D3D9 names: MinFilter, AddressU...; a SamplerState keeps its
+    # D3D10 names), of the sampler, of its array for an element, of the SamplerState for a
+    # pair; empty where the effect declares none. The interpreter samples with these.
+    states: dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass(slots=True)

@@ -202,3 +202,32 @@ def test_a_preshader_compile_argument_is_computed_from_the_uniforms_by_both():
     ref = Interpreter(comp.checked, uniforms={"Gain": 0.75}, track=False).run(ps, {}, 1)
     np.testing.assert_array_equal(gpu, [1.5, 2.25, 0, 1])
     np.testing.assert_array_equal(ref.outputs["COLOR0"][0], [1.5, 2.25, 0, 1])
+
+
+def test_the_interpreter_samples_with_the_irs_sampler_states():
+    # SamplerBinding.states: the sampler state a stage samples with is lowering's record (the
+    # Effect's resolution, copied into the IR), for an effect sampler and for an SM4
+    # (texture, SamplerState) pair; the interpreter reads it there, so a changed record
+    # changes what it samples (the Effect it was built from is not asked).
+    src = """texture T; sampler2D S = sampler_state { Texture = <T>; AddressU = CLAMP; };
+    Texture2D tex; SamplerState smp { AddressU = CLAMP; };
+    float4 PS3(float2 uv : TEXCOORD0) : COLOR0 { return tex2D(S, uv); }
+    float4 PS4(float2 uv : TEXCOORD0) : SV_Target { return tex.Sample(smp, uv); }"""
+    img = np.arange(4 * 4 * 4, dtype=float).reshape(4, 4, 4)
+    uv = np.array([[-0.3, 0.1], [0.6, 0.1]])
+    comp = api.front_end(src, path="t.fx")
+    effect = api.build(comp)
+    for entry, profile, sampler, texture in (("PS3", "ps_3_0", "S", "T"),
+                                              ("PS4", "ps_4_0", "smp", "tex")):
+        ir = entry_stage(comp, entry, profile)
+        [b] = ir.samplers
+        assert (b.sampler, b.texture) == (sampler, texture)
+        assert b.states == effect.sampler(sampler).states and b.states["AddressU"] == "CLAMP"
+        it = Interpreter(comp.checked, effect=effect)
+        it.sampler.images[texture] = img
+        out = it.run(ir, {"TEXCOORD0": uv}, 2).outputs["COLOR0"]
+        # point sampling, row 0; u = -0.3 -> texel -1.2: clamped to column 0, wrapped to 2
+        np.testing.assert_array_equal(out, [img[0, 0], img[0, 2]])
+        b.states["AddressU"] = "WRAP"
+        out = it.run(ir, {"TEXCOORD0": uv}, 2).outputs["COLOR0"]
+        np.testing.assert_array_equal(out, [img[0, 2], img[0, 2]])

@@ -135,8 +135,10 @@ def _write_depfile(path: str, results: list[JobResult], dests: list[Destination]
             # The folder's shader files are prerequisites of its manifest (the target) too:
             # deleting one makes the next build recompile it (Make and Ninja rebuild a target
             # whose depfile prerequisite is missing; it was "no work to do"). The manifest is
-            # written or touched after them, so they never look newer than it.
-            w = written.get(i)
+            # written or touched after them, so they never look newer than it. Only for one
+            # input: a batch's rules have no empty rules (-MP) to keep Make from failing on a
+            # prerequisite that is gone.
+            w = written.get(i) if len(results) == 1 else None
             deps += [p for p in (w.paths if w is not None else []) if p not in targets]
         else:
             targets = [t for t in (d.file, d.header) if t]

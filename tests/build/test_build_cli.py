@@ -361,3 +361,15 @@ def test_fxc_exe_command_lines_need_no_compile_command(proj, capsys):
     assert exit_.value.code == 0 and capsys.readouterr().out.startswith("fxc ")
     from fxc.cli import _fxc_exe_first
     assert not _fxc_exe_first(str(proj / "e.fx")) and not _fxc_exe_first("-h")
+
+
+def test_a_batch_depfile_lists_only_what_each_compile_read(proj, monkeypatch):
+    # one rule per effect, without -MP empty rules: listing the shader files there would make
+    # Make fail ("no rule to make target") once one is deleted
+    monkeypatch.chdir(proj)
+    (proj / "f.fx").write_text(FX)
+    assert main(["compile", "e.fx", "f.fx", "--all", "-o", "out", "--depfile", "b.d", "-q"]) == 0
+    rules = [parse_depfile(r) for r in (proj / "b.d").read_text().split("\n\n")]
+    assert [t for t, _ in rules] == [[os.path.join("out", n, "manifest.json")] for n in "ef"]
+    for (_, deps), name in zip(rules, ("e.fx", "f.fx")):
+        assert deps[0] == name and all(d.endswith("light.fxh") for d in deps[1:]), deps

@@ -131,7 +131,7 @@ def accuracy(source: str | os.PathLike, technique: str, pass_name: str | None = 
     order = _quad_order(w, h)
 
     def interp_run(precision: str) -> Any:
-        it = Interpreter(cm, precision=precision, uniforms=values, effect=effect,
+        it = Interpreter(cm, precision=precision, uniforms=values,
                          sampler=ImageSampler(images=textures, filter="nearest"), track=False)
         with np.errstate(all="ignore"):
             if order is None:
@@ -221,7 +221,7 @@ def _probe_uniforms(effect: Any, program: Any, values: dict[str, Any]
     """Flat values of the program's numeric uniforms (initial values, else ordinary ones);
     ``values`` is updated so the interpreter reads the same numbers."""
     cm: CheckedModule = effect._compilation.checked
-    probe = Interpreter(cm, effect=effect)
+    probe = Interpreter(cm)
     probe._begin(1)
     flat_uniforms: dict[str, tuple[np.ndarray, str]] = {}
     for u in program.uniforms:

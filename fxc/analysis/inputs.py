@@ -233,8 +233,8 @@ class OrdinaryRun:
 
     def interpreter(self, precision: str, *, half: bool = False) -> Interpreter:
         """An interpreter (no NaN/Inf events) that reads these uniforms and textures."""
-        it = Interpreter(self.effect._compilation.checked, precision=precision,
-                         effect=self.effect, track=False, half=half)
+        it = Interpreter(self.effect._compilation.checked, precision=precision, track=False,
+                         half=half)
         it.uniform_values = self.uniforms
         it.sampler = self.sampler
         return it
@@ -251,7 +251,7 @@ def ordinary_run(effect: Any, ir: StageIR, values: dict[str, Any], n: int,
     rng = np.random.default_rng(seed)
     inputs = {v.semantic: f32(ordinary(v, rng, n)) for v in ir.inputs
               if isinstance(v.type, Numeric)}
-    probe = Interpreter(ir.cm, effect=effect)
+    probe = Interpreter(ir.cm)
     probe._begin(n)
     unis: dict[str, Any] = {}
     for g in ir.uniforms:

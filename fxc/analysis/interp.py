@@ -100,19 +100,10 @@ class Interpreter(Statements):
 
     def __init__(self, checked: CheckedModule, *, precision: str = "float64",
                  uniforms: dict[str, Any] | None = None, sampler: Sampler | None = None,
-                 iteration_cap: int = 1024, track: bool = True, effect: Any = None,
-                 half: bool = False) -> None:
+                 iteration_cap: int = 1024, track: bool = True, half: bool = False) -> None:
         if precision not in ("float64", "float32"):
             raise ValueError("precision must be 'float64' or 'float32'")
         self.cm = checked
-        # sampler -> texture outside a stage: the Effect's (one resolution, fxc.effect.build);
-        # without one it is built from the checked module, its diagnostics dropped. Inside a
-        # stage both the texture and the sampler states come from its ``SamplerBinding``s.
-        if effect is None:
-            from fxc.diagnostics import Diagnostics
-            from fxc.effect.build import build_effect
-            effect = build_effect(checked.module, Diagnostics(), checked=checked)
-        self.samplers: dict[str, Any] = {smp.name: smp for smp in effect.samplers}
         self.f = np.float64 if precision == "float64" else np.float32
         # ``half=True``: values of half types (half, min16float, min10float) are fp16, rounded
         # after every operation (D3D9's _pp, ESSL mediump at 16 bits); else they are ``self.f``
@@ -143,15 +134,12 @@ class Interpreter(Statements):
         values = {p.name: p.initial for p in effect.parameters
                   if p.initial is not None and not isinstance(p.initial, str)}
         values.update(kw.pop("uniforms", None) or {})
-        return cls(effect._compilation.checked, uniforms=values, effect=effect, **kw)
+        return cls(effect._compilation.checked, uniforms=values, **kw)
 
     def texture_of(self, sampler: str) -> str | None:
         """The texture a sampler samples (``Texture = <t>`` in its state block), as the
-        stage's ``SamplerBinding`` says."""
-        if sampler in self.textures:
-            return self.textures[sampler]
-        smp = self.samplers.get(sampler)      # outside a stage (no binding for it)
-        return smp.texture if smp is not None else None
+        running stage's ``SamplerBinding`` says (None outside a stage or for no texture)."""
+        return self.textures.get(sampler)
 
     @staticmethod
     def sampler_states(stage: StageIR) -> dict[str, dict[str, str]]:

@@ -165,7 +165,7 @@ def _stability_entry(report: StabilityReport, effect: Any, tech: str, pass_name:
             assert s.varying is not None
             o = ordinary(s.varying, rng, ORDINARY_FIRST)
             base[si] = np.concatenate([o, np.tile(o[:ORDINARY], (len(groups) - 1, 1))])
-    interp = Interpreter(cm, precision=precision, effect=effect)
+    interp = Interpreter(cm, precision=precision)
     interp.n = n
     for si, s in enumerate(slots):
         if s.kind == "uniform":

@@ -223,7 +223,7 @@ def test_the_interpreter_samples_with_the_irs_sampler_states():
         [b] = ir.samplers
         assert (b.sampler, b.texture) == (sampler, texture)
         assert b.states == effect.sampler(sampler).states and b.states["AddressU"] == "CLAMP"
-        it = Interpreter(comp.checked, effect=effect)
+        it = Interpreter(comp.checked)
         it.sampler.images[texture] = img
         out = it.run(ir, {"TEXCOORD0": uv}, 2).outputs["COLOR0"]
         # point sampling, row 0; u = -0.3 -> texel -1.2: clamped to column 0, wrapped to 2

@@ -21,9 +21,7 @@ EXEMPT = {"__init__.py", "__main__.py"}
 GENERATED = {"fxc/front/ast_nodes.py"}
 
 INVARIANTS_IN_PROSE = {
-    "fxc/build/direct.py", "fxc/cli/cache.py", "fxc/cli/compile.py", "fxc/cli/conformance.py",
-    "fxc/cli/info.py", "fxc/cli/numerics.py", "fxc/cli/render.py", "fxc/cli/tradeoff.py",
-    "fxc/runtime/host.py", "fxc/runtime/testing.py",
+    "fxc/build/direct.py", "fxc/cli/compile.py", "fxc/runtime/host.py", "fxc/runtime/testing.py",
 }
 
 

@@ -2,6 +2,8 @@
 
 Input:  ``action`` ('stats' or 'clean'), ``--cache-dir``.
 Output: one line per figure on stdout; exit 0.
+Invariants: ``stats`` changes nothing; ``clean`` removes only the files the cache names
+        (``fxc.cache.EffectCache.clean``: entries, direct-mode records, leftover temp files).
 """
 from __future__ import annotations
 

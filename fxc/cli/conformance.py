@@ -5,6 +5,8 @@ Input:  argparse namespace from fxc.cli (paths, --json, --report-only, --sm, --g
 Output: a progress bar, failure details and a summary table on stdout (or JSON with --json);
         exit 1 when any case fails or errors (0 with --report-only), 2 for bad arguments or
         when no GL context can be made.
+Invariants: the verdicts and counts are the runner's (fxc/conformance); a case that kills its
+        worker is that case's error, never the end of the run (below).
 Files run in worker processes (fxc.conformance.isolate) unless --in-process: a case that kills
 its process (a GPU driver's signal) is reported as that case's error and the run goes on.
 """

@@ -6,6 +6,9 @@ Output: diagnostics on stderr (in the chosen format); check prints
         ``FILE: ok (N techniques, M passes, K warnings)`` (singular for 1) on stdout; info prints rich tables, or
         with ``--json`` exactly ``json.dumps(Effect.to_json(), indent=2)``.
 Exit status: 0 when the effect loads (and, with ``-W``, has no warnings), 1 otherwise.
+Invariants: nothing here decides what an effect means: both commands print what the facade
+        built (``fxc.api.front_end`` + ``build``), and ``--json`` is ``Effect.to_json()``
+        unchanged; errors are rendered diagnostics with exit 1, never a traceback.
 """
 from __future__ import annotations
 

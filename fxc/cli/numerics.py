@@ -18,6 +18,9 @@ Output: a rich table on stdout (or, with ``--json``, the report's ``to_json()``)
         count 1..N (a LoopByCount parameter, or frames), and the first round over --threshold.
 Exit status: stability 0 (it is a report), 1 with ``--strict`` when issues or losses were found;
 accuracy 0, or 1 when the check is not available (the reason is printed).
+Invariants: the figures are the analyses' own (``fxc.analysis.numerics``, ``halfprec``,
+        ``iterations``, ``whole``, ``rounds``); this module formats them, and ``--json`` is the
+        report's ``to_json()`` unchanged.
 """
 from __future__ import annotations
 

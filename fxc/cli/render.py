@@ -4,6 +4,8 @@ Input:  argparse namespaces built by fxc/cli.py.
 Output: image files (PNG 8-bit, EXR float; written atomically, top row first), a one-line
         summary per image on stdout, warnings/errors as diagnostics on stderr; exit status
         0 (ok), 1 (errors; ``demo``: any sample failed, the others are still rendered).
+Invariants: an image is written atomically and top row first, or not at all; a texture file that
+        cannot be found is an error unless the checker fallback is asked for (below).
 
 ``fxc render X.toml`` renders the scene (and each ``[[variants]]`` entry to
 ``<out stem>_<variant><ext>``); ``fxc render X.fx`` builds a default scene: object effects on a

@@ -10,6 +10,8 @@ Output: a rich table on stdout, one row per variant sorted by GPU time (median o
         ``--plot FILE.png`` writes error against time, one labelled point per variant, the
         front joined by a line (matplotlib, Agg backend, imported only here).
 Exit status: 0, or 1 on errors (located diagnostics).
+Invariants: variants, timings, errors and the Pareto front are ``fxc.analysis.tradeoff``'s; this
+        module formats them; matplotlib is imported only for ``--plot``.
 """
 from __future__ import annotations
 

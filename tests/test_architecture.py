@@ -407,3 +407,31 @@ def test_the_analysis_derives_no_stage_fact_lowering_decides():
     from fxc.analysis.interp import Interpreter
     first = list(inspect.signature(Interpreter.run).parameters.values())[1]
     assert first.annotation in ("StageIR", "fxc.ir.stage.StageIR"), first
+
+
+# --------------------------------------------------------------------------------------------
+# Files of one concern (issue 8, STYLE.md): about 800 lines as a rule of thumb; a module past
+# MAX_LINES is several concerns and must be split. fxc/front/ast_nodes.py is generated from
+# ast.cfg (tests/front/test_ast_gen.py keeps it current), one short class per node.
+MAX_LINES = 900
+GENERATED = {"fxc/front/ast_nodes.py"}
+
+
+def long_modules(pkg: pathlib.Path, limit: int = MAX_LINES) -> dict[str, int]:
+    out = {}
+    for p in sorted(pkg.rglob("*.py")):
+        rel = p.relative_to(pkg.parent).as_posix()
+        if "__pycache__" in p.parts or rel in GENERATED:
+            continue
+        n = p.read_text(encoding="utf-8").count("\n")
+        if n > limit:
+            out[rel] = n
+    return out
+
+
+def test_no_module_is_several_files_long(tmp_path):
+    assert long_modules(PKG) == {}
+    (tmp_path / "fxc" / "front").mkdir(parents=True)
+    (tmp_path / "fxc" / "big.py").write_text("x = 1\n" * (MAX_LINES + 1))
+    (tmp_path / "fxc" / "front" / "ast_nodes.py").write_text("x = 1\n" * (MAX_LINES + 1))
+    assert long_modules(tmp_path / "fxc") == {"fxc/big.py": MAX_LINES + 1}

@@ -45,6 +45,8 @@ def separate_halves(sampler: str) -> tuple[str, str]:
 
 @dataclass(slots=True)
 class UniformInfo:
+    """A uniform of the emitted code and the effect parameter it carries: type, D3D registers
+    and, where the target has one, its block offset."""
     name: str                  # name in the emitted code
     parameter: str             # effect parameter it comes from ('Light.pos' for struct members)
     type: str                  # HLSL type: 'float', 'float4', 'float4x4', 'int2', 'bool', ...
@@ -65,6 +67,8 @@ class UniformInfo:
 
 @dataclass(slots=True)
 class SamplerInfo:
+    """A sampler of the emitted code: its effect sampler and texture, texture unit and the
+    sampler states that apply."""
     name: str                  # sampler uniform name in the emitted code
     sampler: str               # effect sampler (its states apply)
     texture: str | None        # effect texture bound to it (None: set by the host)
@@ -79,6 +83,7 @@ class SamplerInfo:
 
 @dataclass(slots=True)
 class AttributeInfo:
+    """A vertex input of the emitted code: its D3D semantic, HLSL type and attribute location."""
     name: str                  # vertex input name in the emitted code
     semantic: str              # 'POSITION0', 'NORMAL0', 'TEXCOORD0', 'TANGENT0', 'BINORMAL0', 'COLOR0'
     type: str                  # HLSL type, e.g. 'float4'
@@ -87,6 +92,8 @@ class AttributeInfo:
 
 @dataclass(slots=True)
 class OutputInfo:
+    """A fragment output of the emitted code: its D3D semantic (COLORn, DEPTH0), type and
+    location."""
     name: str
     semantic: str              # 'COLOR0'..'COLOR3' (SV_Target0..3), 'DEPTH0'
     type: str
@@ -95,6 +102,7 @@ class OutputInfo:
 
 @dataclass(slots=True)
 class BlockMemberInfo:
+    """A member of the emitted uniform block: its GLSL type, std140 byte offset and size."""
     name: str                  # member name in the block (the emitted uniform's name)
     type: str                  # GLSL spelling: 'mat4', 'vec3', 'float[4]', 'struct Light'
     offset: int                # std140 byte offset, as the compiled module decorates it
@@ -130,6 +138,8 @@ class ProbeInfo:
 
 @dataclass(slots=True)
 class StageSource:
+    """One compiled stage of a pass: the emitted code (and binary, for SPIR-V), its entry and
+    profile, and the line map back to the .fx."""
     stage: str                 # 'vertex' or 'fragment'
     code: str
     entry: str                 # HLSL entry function
@@ -145,6 +155,8 @@ class StageSource:
 
 @dataclass(slots=True)
 class Program:
+    """One pass compiled for a target: both stages and the interface a host binds (uniforms,
+    samplers, attributes, outputs, resources)."""
     technique: str
     pass_name: str
     target: str                                  # 'glsl330', 'glsl450', 'essl300', 'spirv', 'wgsl', 'msl'

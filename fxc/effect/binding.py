@@ -88,6 +88,8 @@ class StageBinding:
 
 @dataclass(slots=True)
 class PassBinding:
+    """A pass as bound for compilation: its stages' entries and arguments, what they reach and
+    the states left unsupported."""
     technique: str
     name: str
     node: ast.Pass = field(repr=False)

@@ -38,12 +38,14 @@ from fxc.effect.model import Pass, State
 
 @dataclass(frozen=True, slots=True)
 class Value:
+    """A fixed-function state's value: numbers, or the effect parameter they are read from."""
     numbers: tuple[float, ...] = ()
     parameter: str | None = None
 
 
 @dataclass(slots=True)
 class Light:
+    """One fixed-function light (D3DLIGHT9), with D3D's defaults."""
     index: int
     type: str = "DIRECTIONAL"     # d3d9types.h's D3DLIGHT9 defaults: a white directional light
     diffuse: Value = Value((1.0, 1.0, 1.0, 0.0))
@@ -60,6 +62,8 @@ class Light:
 
 @dataclass(slots=True)
 class Stage:
+    """One texture stage of the fixed-function pipeline: its color and alpha operations, texture
+    coordinates and sampler."""
     index: int
     color_op: str = "DISABLE"
     color_args: tuple[str, str, str] = ("CURRENT", "TEXTURE", "CURRENT")    # arg0, arg1, arg2
@@ -94,6 +98,8 @@ def _args_of(op: str, args: tuple[str, str, str]) -> tuple[str, ...]:
 
 @dataclass(slots=True)
 class FixedFunction:
+    """The fixed-function states of a pass: transforms, lighting, fog and texture stages, and
+    what is not supported."""
     vertex: bool = False
     pixel: bool = False
     world: Value | None = None

@@ -35,6 +35,7 @@ Value = Any  # bool | int | float | str | list[Value] | None
 
 @dataclass(frozen=True, slots=True)
 class Location:
+    """A position in a source file (1-based line and column)."""
     file: str
     line: int
     col: int
@@ -45,6 +46,7 @@ class Location:
 
 @dataclass(slots=True)
 class Annotation:
+    """One ``< type name = value; >`` annotation of a parameter, technique or pass."""
     name: str
     type: str                  # 'string', 'float', 'float2', 'int', 'bool', ...
     value: Value               # str, number, bool or list of numbers
@@ -74,6 +76,8 @@ class Parameter:
 
 @dataclass(slots=True)
 class Texture:
+    """A texture parameter of the effect, with what its annotations and SAS semantics say about
+    it."""
     name: str
     type: str                  # 'texture', 'texture2D', 'textureCUBE', 'texture3D', 'Texture2D', ...
     semantic: str | None = None
@@ -96,6 +100,7 @@ class Texture:
 
 @dataclass(slots=True)
 class Sampler:
+    """A sampler of the effect: its texture and sampler states."""
     name: str
     type: str                  # 'sampler', 'sampler2D', 'samplerCUBE', 'SamplerState', ...
     texture: str | None = None             # bound texture (Texture = <tex>)
@@ -147,6 +152,7 @@ class ShaderRef:
 
 @dataclass(slots=True)
 class Pass:
+    """A pass of a technique: its render states, shaders and script."""
     name: str
     annotations: list[Annotation] = field(default_factory=list)
     script: list[ScriptCommand] | None = None      # None: the default pass script (Draw=Geometry)
@@ -171,6 +177,7 @@ class Pass:
 
 @dataclass(slots=True)
 class Technique:
+    """A technique of the effect: its passes, annotations and script."""
     name: str
     kind: str = "technique"    # 'technique', 'technique10', 'technique11'
     group: str | None = None   # fxgroup name
@@ -198,6 +205,7 @@ class StandardsGlobal:
 
 @dataclass(slots=True)
 class Effect:
+    """A whole effect file: parameters, textures, samplers and techniques."""
     path: str
     parameters: list[Parameter] = field(default_factory=list)
     textures: list[Texture] = field(default_factory=list)

@@ -49,6 +49,7 @@ _INDEXED = re.compile(r"^(rendercolortarget|color)([0-3])$", re.I)
 
 @dataclass(frozen=True, slots=True)
 class _Seg:
+    """A piece of a SAS script and its offset in the script."""
     text: str
     start: int          # offset of text[0] in the script
 

@@ -33,6 +33,8 @@ class StateValueError(ValueError):
 
 @dataclass(frozen=True, slots=True)
 class Enum:
+    """A D3D enumeration a state takes (``D3DCULL``, ...): its names, their numeric values and
+    the prefixes a value may be written with."""
     name: str                          # 'D3DCULL'
     values: dict[str, int]             # canonical upper-case name -> D3D numeric value
     prefixes: tuple[str, ...] = ()     # 'D3DCULL_' ...
@@ -66,6 +68,8 @@ class Enum:
 # (a sampler name), 'any' (fixed-function states the runtime ignores: kept as evaluated).
 @dataclass(frozen=True, slots=True)
 class StateDef:
+    """One render or sampler state the effect syntax accepts: its value kind, enumeration and
+    index range."""
     name: str
     kind: str
     enum: Enum | None = None

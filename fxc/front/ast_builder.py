@@ -37,11 +37,14 @@ packoffset cbuffer tbuffer asm row_major column_major fxgroup precise
 
 @dataclass(frozen=True, slots=True)
 class _Qual:
+    """A type qualifier word, while its declaration is being built."""
     word: str
 
 
 @dataclass(frozen=True, slots=True)
 class _Prefix:
+    """A declaration's qualifiers and type (and a struct defined in it), shared by its
+    declarators."""
     quals: tuple[str, ...]
     type: A.TypeRef
     span: Span
@@ -50,22 +53,27 @@ class _Prefix:
 
 @dataclass(frozen=True, slots=True)
 class _Sem:
+    """A ``: SEMANTIC``, ``: register(...)`` or ``: packoffset(...)`` suffix of a declarator."""
     kind: str        # 'semantic', 'register', 'packoffset'
     text: str
 
 
 @dataclass(frozen=True, slots=True)
 class _Dim:
+    """One ``[size]`` of a declarator."""
     size: Any
 
 
 @dataclass(frozen=True, slots=True)
 class _Annos:
+    """A declaration's ``< ... >`` annotation block."""
     items: tuple[A.Annotation, ...]
 
 
 @dataclass(frozen=True, slots=True)
 class _Declarator:
+    """One declarator of a declaration: name, array sizes, semantic, register, annotations and
+    initializer."""
     span: Span
     name: str
     name_span: Span
@@ -79,11 +87,14 @@ class _Declarator:
 
 @dataclass(frozen=True, slots=True)
 class _Args:
+    """A call's argument list."""
     items: tuple[Any, ...]
 
 
 @dataclass(frozen=True, slots=True)
 class _Wrap:
+    """A part of a statement (a ``for``'s condition or step, an index, a label), tagged until
+    its statement is built."""
     kind: str        # 'cond', 'step', 'index', 'label'
     value: Any
 

@@ -32,6 +32,8 @@ _QUIET_PRAGMAS = frozenset(("warning", "def", "once", "include_alias", "optimize
 
 @dataclass(slots=True)
 class _Cond:
+    """One open ``#if``/``#ifdef`` group: whether its current branch is copied, whether any
+    branch was taken yet, and whether ``#else`` was seen."""
     origin: Origin
     active: bool
     taken: bool

@@ -43,6 +43,8 @@ _BUILTINS = frozenset(("__LINE__", "__FILE__"))
 
 @dataclass(slots=True)
 class Macro:
+    """A ``#define``: object-like (``params`` None) or function-like, with the replacement
+    tokens and where it was defined."""
     name: str
     params: tuple[str, ...] | None  # None: object-like
     variadic: bool

@@ -88,6 +88,8 @@ class SamplerBinding:
 
 @dataclass(slots=True)
 class EntryArg:
+    """How one parameter of the entry function is supplied: a compile-time constant, a uniform,
+    a derived expression or a stage input/output."""
     kind: str                     # 'const', 'uniform', 'derived', 'in', 'out', 'inout'
     param: VarSym
     value: Const | None = None    # const: the folded compile argument
@@ -108,6 +110,8 @@ class Spec:
 
 @dataclass(slots=True)
 class StageIR:
+    """One stage lowered for emission: the reached functions and structs, uniforms, samplers,
+    inputs and outputs, and the entry's arguments."""
     stage: str
     profile: str
     entry: FuncSym

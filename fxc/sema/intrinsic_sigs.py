@@ -18,6 +18,8 @@ from fxc.sema.types import FLOAT, Numeric, ObjectType, Type
 
 @dataclass(frozen=True, slots=True)
 class Sig:
+    """An intrinsic overload resolved for its arguments: the parameter types they convert to,
+    the result and the out arguments."""
     params: tuple[Type, ...]            # what each argument converts to (out args: their own type)
     result: Type
     outs: tuple[int, ...] = ()          # indices of out arguments (must be lvalues)

@@ -73,6 +73,8 @@ __all__ = ["Intrinsic", "Lower", "LowerCtx", "Ref", "Resolve", "Sig", "TABLE", "
 
 @dataclass(frozen=True, slots=True)
 class Intrinsic:
+    """One row of the intrinsic table: name, arities, how a call resolves, lowers and folds, and
+    its reference implementation."""
     name: str
     arity: tuple[int, ...]
     resolve: Resolve

@@ -22,6 +22,8 @@ from fxc.sema.types import FLOAT, INT, Numeric, ObjectType, Type
 
 @dataclass(frozen=True, slots=True)
 class MethodSig:
+    """An object method resolved for its arguments (``Sample``, ``Load``, ...): parameter and
+    result types, out arguments, sampler needs."""
     params: tuple[Type, ...]
     result: Type
     outs: tuple[int, ...] = ()

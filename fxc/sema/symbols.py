@@ -46,6 +46,7 @@ class VarSym:
 
 @dataclass(eq=False, slots=True)
 class FuncSym:
+    """A checked function: its declaration, parameters, return type and what it calls and reads."""
     name: str
     decl: ast.Function
     params: tuple[VarSym, ...]
@@ -106,6 +107,8 @@ CONVERT_KINDS = (
 
 @dataclass(slots=True)
 class CheckedModule:
+    """The checker's result for a module: symbols, types and the facts about each expression
+    that lowering reads."""
     module: ast.Module
     globals: dict[str, VarSym] = field(default_factory=dict)
     global_order: list[VarSym] = field(default_factory=list)

@@ -34,6 +34,8 @@ BASE_ALIASES = {"min16float": "half", "min10float": "half", "min16int": "int", "
 
 @dataclass(frozen=True, slots=True)
 class Numeric:
+    """A scalar, vector or matrix type: base type, rows and columns, shape and min-precision
+    spelling."""
     base: str            # 'bool' 'int' 'uint' 'half' 'float' 'double'
     rows: int = 1
     cols: int = 1
@@ -85,6 +87,7 @@ class Numeric:
 
 @dataclass(frozen=True, slots=True)
 class ArrayType:
+    """An array of ``elem``; size 0 when unsized."""
     elem: "Type"
     size: int            # 0 = unsized
 
@@ -94,6 +97,7 @@ class ArrayType:
 
 @dataclass(frozen=True, slots=True)
 class StructField:
+    """A struct member: its type, semantic, interpolation modifiers and written majority."""
     name: str
     type: "Type"
     semantic: str | None = None
@@ -103,6 +107,7 @@ class StructField:
 
 @dataclass(frozen=True, slots=True)
 class StructType:
+    """A struct type, by name, with its fields in order."""
     name: str
     fields: tuple[StructField, ...]
 
@@ -156,6 +161,7 @@ class ObjectType:
 
 @dataclass(frozen=True, slots=True)
 class VoidType:
+    """The type of a function that returns nothing."""
     def __str__(self) -> str:
         return "void"
 
@@ -249,6 +255,7 @@ NONE = None
 
 @dataclass(frozen=True, slots=True)
 class Conversion:
+    """The cost of an implicit conversion (the costs above, summed) and whether it truncates."""
     cost: int
     truncates: bool = False
 

@@ -20,6 +20,7 @@ from fxc.sema.types import ArrayType, Numeric, Type
 
 @dataclass(frozen=True, slots=True)
 class GlslOptions:
+    """Which GLSL the writer emits: version, ES or desktop, separate samplers, probe inputs."""
     version: int = 330
     es: bool = False
     separate_samplers: bool = False

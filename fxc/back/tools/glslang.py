@@ -52,6 +52,8 @@ _QUOTED = re.compile(r"^'([A-Za-z_]\w*)'")
 
 @dataclass(frozen=True, slots=True)
 class ToolMessage:
+    """One glslang error or warning, its position mapped back to the input file and line it is
+    about."""
     severity: str          # 'ERROR' | 'WARNING'
     file: str | None       # input file it is about (None: the link step)
     line: int | None       # physical line of that file, 1-based
@@ -60,6 +62,7 @@ class ToolMessage:
 
 @dataclass(frozen=True, slots=True)
 class _Input:
+    """One stage as handed to glslang: the code it saw and its line table back to the .fx."""
     stage: StageSource
     code: str                                  # what glslang saw (``#line`` blanked)
     table: dict[int, tuple[str, int]]          # its physical line -> .fx (file, line)

@@ -34,6 +34,8 @@ LAUNCHES: dict[str, int] = {}     # tool basename -> processes started in this p
 
 @dataclass(frozen=True, slots=True)
 class ToolRun:
+    """What one run of an external tool returned: exit status, output text and the files it
+    wrote."""
     returncode: int
     stdout: str
     stderr: str

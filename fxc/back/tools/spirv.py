@@ -38,6 +38,7 @@ EXECUTION_MODELS = {0: "vertex", 4: "fragment", 5: "compute"}
 
 @dataclass(frozen=True, slots=True)
 class Interface:
+    """A SPIR-V module's stage inputs and outputs by location, read back from the binary."""
     stage: str                          # 'vertex' | 'fragment' (the first entry point's model)
     inputs: dict[int, str]              # location -> type ('vec2', 'float', 'ivec4', 'mat4', ...)
     outputs: dict[int, str]
@@ -185,6 +186,7 @@ _IMAGE_DIMS = {0: "1D", 1: "2D", 2: "3D", 3: "CUBE"}
 
 @dataclass(frozen=True, slots=True)
 class BlockMember:
+    """A member of a uniform block read back from SPIR-V: its type, Offset and size."""
     name: str
     type: str               # GLSL spelling: 'mat4', 'vec3', 'float[4]', 'struct Light'
     offset: int             # byte offset in the block (Offset decoration)
@@ -193,6 +195,8 @@ class BlockMember:
 
 @dataclass(frozen=True, slots=True)
 class Resource:
+    """A uniform block, texture or sampler read back from SPIR-V: its descriptor set and
+    binding, and for a block its size and members."""
     name: str               # the variable's name in the module (OpName)
     kind: str               # 'uniform_block' | 'texture' | 'sampler' | 'combined'
     set: int

@@ -410,10 +410,10 @@ def test_the_analysis_derives_no_stage_fact_lowering_decides():
 
 
 # --------------------------------------------------------------------------------------------
-# Files of one concern (issue 8, STYLE.md): about 800 lines as a rule of thumb; a module past
+# Files of one concern (issue 8, STYLE.md): about 800 lines at most; a module past
 # MAX_LINES is several concerns and must be split. fxc/front/ast_nodes.py is generated from
 # ast.cfg (tests/front/test_ast_gen.py keeps it current), one short class per node.
-MAX_LINES = 900
+MAX_LINES = 800
 GENERATED = {"fxc/front/ast_nodes.py"}
 
 

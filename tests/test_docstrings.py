@@ -20,9 +20,7 @@ PKG = ROOT / "fxc"
 EXEMPT = {"__init__.py", "__main__.py"}
 GENERATED = {"fxc/front/ast_nodes.py"}
 
-INVARIANTS_IN_PROSE = {
-    "fxc/build/direct.py", "fxc/cli/compile.py", "fxc/runtime/host.py", "fxc/runtime/testing.py",
-}
+INVARIANTS_IN_PROSE: set[str] = set()
 
 
 def checked_modules() -> dict[str, str]:

@@ -6,6 +6,15 @@ Output: ``lookup``: a ``Found`` (the main cache key, fxc/cache.py: the preproces
         the files the compile read, for the depfile; the diagnostics it printed), or None;
         ``record`` stores that answer.
 
+Invariants:
+- ``lookup`` answers only when the direct key matches and every recorded include lookup gives
+  the same answer now (``still_valid``); an entry of another kind or a malformed one is a
+  miss (None), never an error.
+- A hit replays the recorded diagnostics text unchanged, in the format asked for; a format
+  the record lacks gives no text (``Found.replay``: None) and the caller takes the
+  preprocessed key. ``record`` keeps the formats already recorded for the same main key
+  and warning count.
+
 How it stays safe: the direct key holds everything the preprocessor's result depends on
 besides the included files: the compiler and tools, the options (defines, include folders,
 limits and path policy, as typed), the current folder, the main file's path as typed and the

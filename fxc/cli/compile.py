@@ -13,6 +13,13 @@ Without ``-o`` the code is printed. Several inputs (or a folder): each effect go
 ``DIR/<its path below the folder named, without .fx>/``; a progress bar on a terminal, a
 summary table at the end (stderr), every failure with its location.
 
+Invariants:
+- The output paths depend on the inputs and options alone: a folder's effects in sorted order,
+  each at ``DIR/<its path below the folder, without .fx>/``; no two inputs share one (E0508).
+- Every error below is raised before any effect is compiled or any output written (the
+  per-input E0001 before that input's compile, in its job: fxc/build/job.py);
+  ``check_output_dir`` leaves nothing behind (its probe file is removed).
+
 Errors found before any work (exit 1): input that is plainly not an effect (E0001, per input),
 an output folder that cannot be created or written (E0507), two inputs that would write the
 same output folder (E0508), a target that does not exist (E0707), ``-E`` without a profile

@@ -21,7 +21,8 @@ from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:  # the real types for mypy; at run time the lazy __getattr__ below
     from fxc.runtime.context import shared_context
-    from fxc.runtime.render import LoadedEffect, Runtime
+    from fxc.runtime.loaded_effect import LoadedEffect
+    from fxc.runtime.render import Runtime
     from fxc.runtime.scene import load_scene
 
 __all__ = ["Runtime", "LoadedEffect", "load_scene", "shared_context", "gl"]

@@ -1,7 +1,7 @@
 """Running one technique with GL: the ScriptHost that the SAS interpreter drives.
 
-Input:  a LoadedEffect (``fxc.runtime.render``), its Technique, the render targets and the frame
-        buffer textures.
+Input:  a LoadedEffect (``fxc.runtime.loaded_effect``), its Technique, the render targets and
+        the frame buffer textures.
 Output: draws into those targets; counts in ``RenderStats``; a frame plan recorded on the first
         frame of a key and replayed on later ones (``run_planned``, plan.py).
 
@@ -49,7 +49,7 @@ from fxc.effect.model import Location, Pass, Technique
 from fxc.program import PIXEL_ADJUST_UNIFORM
 
 if TYPE_CHECKING:
-    from fxc.runtime.render import LoadedEffect
+    from fxc.runtime.loaded_effect import LoadedEffect
 
 
 @dataclass(slots=True)

@@ -16,7 +16,7 @@ Usage (one pass, per frame)::
     upload_uniforms(glprog, prog, {"BloomThreshold": 0.7}, target_size=(w, h))
     vao.render()
 
-Conventions (fxc/program.py says them once; these functions implement them):
+Invariants (the conventions fxc/program.py states once; these functions implement them):
 - Matrices: a value in HLSL's row-vector convention (translation in row 3) is uploaded as its
   C-order float32 bytes, whatever ``row_major``/``column_major`` says (that changes only the
   D3D register map).
@@ -32,7 +32,11 @@ Conventions (fxc/program.py says them once; these functions implement them):
   ``glFrontFace(GL_CCW)`` for an upper-left target (the y flip reverses the winding) and
   ``GL_CW`` for a lower-left one.
 - Render states accumulate over a technique's passes from the D3D9 defaults (D3DX does not
-  reset between passes): ``apply_pass_states`` of pass k applies passes 0..k's states.
+  reset between passes): ``apply_pass_states`` of pass k applies passes 0..k's states, and
+  leaves them set (nothing is put back: this is the host's draw).
+- ``origin`` is "upper-left" or "lower-left"; anything else raises ValueError.
+- Sampler objects are made once per (context, sampler state set) and reused; uniforms the
+  GLSL compiler removed are skipped, never an error.
 """
 from __future__ import annotations
 

@@ -51,7 +51,6 @@ from __future__ import annotations
 
 import contextlib
 import os
-import time as _time
 from typing import Any, Callable
 
 import moderngl
@@ -59,25 +58,18 @@ import numpy as np
 
 from fxc.runtime import gl
 from fxc.runtime.context import GLContext, host_context, shared_context
-from fxc.runtime.execution import Execution, RenderStats
+from fxc.runtime.execution import RenderStats
 from fxc.runtime.uniforms import GLProgram, plain_uniform
 from fxc.runtime.errors import Warnings, error
 from fxc.runtime.formats import FORMATS, FormatInfo
 from fxc.runtime.geometry import Mesh, get_mesh
 from fxc.runtime.glstate import Counters, GLState
-from fxc.runtime.plan import FramePlan, Values
-from fxc.runtime.script import choose_technique
-from fxc.runtime.semantics import Frame, SemanticCache, frame_key
-from fxc.runtime.states import SamplerCache, fragment_wrapper, uses_stencil
+from fxc.runtime.loaded_effect import LoadedEffect
+from fxc.runtime.states import SamplerCache
 from fxc.runtime.targets import Targets, make_depth_texture
-from fxc.runtime.technique_run import ORIGINS, TechniqueRun
-from fxc.runtime.textures import (GpuTexture, Image, load_texture, resolve, to_rgba, upload,
-                                  upload_array)
-from fxc.runtime.values import coerce
-from fxc.diagnostics import FxcError
-from fxc.effect.model import Effect, Parameter, Pass, Technique
-from fxc.limits import DEFAULT as DEFAULT_LIMITS, Limits, path_allowed
-from fxc.program import Program
+from fxc.runtime.textures import GpuTexture, to_rgba, upload_array
+from fxc.effect.model import Effect
+from fxc.limits import DEFAULT as DEFAULT_LIMITS, Limits
 
 
 _COPY_VS = """#version 330 core
@@ -497,272 +489,6 @@ class Runtime:
                                                  overrides=overrides or {}, input=input,
                                                  technique=technique, textures=textures or {},
                                                  stats=stats, format=format)
-
-
-class LoadedEffect:
-    """An Effect bound to a runtime: parameter values, textures and GL programs."""
-
-    def __init__(self, rt: Runtime, effect: Effect, texture_files: dict[str, str]) -> None:
-        self.rt = rt
-        self.effect = effect
-        self.base_dir = os.path.dirname(os.path.abspath(effect.path)) if effect.path else "."
-        self.values = Values()             # versioned: uploads skip when nothing changed
-        # Frame plans of this effect's techniques (plan.py), by Execution.plan_key.
-        self.plans: dict[tuple, FramePlan] = {}
-        self.textures_version = 0          # bumped by set_texture: plans resolve textures
-        self.semantics = SemanticCache()
-        self.texture_files = dict(texture_files)
-        self._programs: dict[tuple, GLProgram] = {}
-        self._files: dict[tuple[str, bool], GpuTexture] = {}
-        self._valid: dict[str, str | None] = {}
-        self._host_textures: dict[str, GpuTexture] = {}
-        # set_texture names whose host texture is bottom-up (origin="lower-left"): sampled
-        # through a top-down copy made once a frame (frame_ops.op_texture_copy).
-        self.bottom_up_textures: set[str] = set()
-        self._targets: Targets | None = None
-        self._t0 = _time.perf_counter()
-        self._last_time: float | None = None
-
-    # --- per-effect state kept from frame to frame -------------------------------------------
-    def targets(self, size: tuple[int, int]) -> Targets:
-        """The effect's render targets for an output of ``size``: allocated once, contents kept
-        between frames; a new size reallocates only the viewport-dependent ones."""
-        if self._targets is None:
-            self._targets = Targets(self.rt.ctx, size, self.rt.warnings, state=self.rt.state,
-                                    limits=self.rt.limits,
-                                    stencil=uses_stencil(self.effect.techniques))
-        else:
-            self._targets.resize(size)
-        return self._targets
-
-    def target(self, name: str) -> moderngl.Texture:
-        """A render target of the effect, readable by the host (allocated by a render)."""
-        try:
-            t = self.effect.texture(name)
-        except KeyError:
-            names = ", ".join(x.name for x in self.effect.textures) or "none"
-            raise error("E0606", f"no texture '{name}' in {self.effect.path} (textures: {names})") \
-                from None
-        got = None
-        if self._targets is not None:
-            got = self._targets.color.get(name) or self._targets.depth.get(name)
-        if got is None:
-            raise error("E0606", f"render target '{name}' has not been allocated yet: render a "
-                                 f"frame that uses it first", t.location)
-        return got.tex  # type: ignore[return-value]
-
-    def clock(self, t: float | None) -> tuple[float, float]:
-        """(Time, ElapsedTime) for a frame at host time ``t`` (seconds; None: the runtime's
-        monotonic clock since the effect was loaded). ElapsedTime is 0 on the first frame."""
-        now = (_time.perf_counter() - self._t0) if t is None else float(t)
-        dt = 0.0 if self._last_time is None else now - self._last_time
-        self._last_time = now
-        return now, dt
-
-    def set_texture(self, name: str, value: Any, *, origin: str | None = None) -> None:
-        """Bind an effect texture to a host ``moderngl.Texture``, a numpy array (HxWxC, top
-        row first; uploaded now, written in place next time) or an image path (loaded on
-        first use). Render targets are refused (E0604): the technique draws them
-        (``target(name)`` reads one).
-
-        ``origin`` (a 2D host texture's row order, as ``render_to``'s): "lower-left" (the
-        default) means GL row 0 is the image's bottom, as a GL host renders and uploads
-        images; the effect then samples a top-down copy of it, made once a frame (level 0).
-        "upper-left": row 0 is the image's top (D3D's order), used as is, never copied.
-        Cube and 3D textures are used as they lie ("upper-left" only); arrays and paths are
-        images, top row first (no ``origin``)."""
-        if origin is not None and origin not in ORIGINS:
-            raise error("E0604", f"set_texture('{name}'): origin must be 'lower-left' or "
-                                 f"'upper-left', got {origin!r}")
-        try:
-            t = self.effect.texture(name)
-        except KeyError:
-            names = ", ".join(x.name for x in self.effect.textures) or "none"
-            raise error("E0604", f"set_texture: no texture '{name}' in {self.effect.path} "
-                                 f"(textures: {names})") from None
-        if t.render_target or t.depth_target:
-            # The passes write the runtime's target; a host texture here would only be read
-            # by the samplers, so they would see it and never what the passes drew.
-            kind = "RENDERCOLORTARGET" if t.render_target else "RENDERDEPTHSTENCILTARGET"
-            raise error("E0604", f"set_texture: '{name}' is a render target ({kind}) that the "
-                                 f"technique draws into; read it with fx.target('{name}'), or "
-                                 "give the scene with render_to(..., input=texture)", t.location)
-        is_host = isinstance(value, (moderngl.Texture, moderngl.TextureCube, moderngl.Texture3D))
-        if origin is not None and not is_host:
-            raise error("E0604", f"set_texture('{name}', origin=...): origin is a host "
-                                 f"texture's row order; a {type(value).__name__} is an image, "
-                                 "top row first", t.location)
-        if origin == "lower-left" and is_host and not isinstance(value, moderngl.Texture):
-            raise error("E0604", f"set_texture('{name}'): a {type(value).__name__} is used as "
-                                 "it lies; origin='lower-left' applies to 2D textures",
-                        t.location)
-        for k in [k for k in self._files if k[0] == name]:
-            del self._files[k]
-        self.textures_version += 1
-        self.bottom_up_textures.discard(name)
-        if is_host:
-            self._host_textures[name] = self.rt.wrap_texture(value, name)
-            if isinstance(value, moderngl.Texture) and (origin or "lower-left") == "lower-left":
-                self.bottom_up_textures.add(name)
-        elif isinstance(value, np.ndarray):
-            with self.rt.active():
-                self._host_textures[name] = self.rt.array_texture((id(self), name), value)
-        elif isinstance(value, (str, os.PathLike)):
-            self._host_textures.pop(name, None)
-            self.texture_files[name] = os.fspath(value)
-        else:
-            raise error("E0604", f"set_texture('{name}'): expected a moderngl.Texture, a numpy "
-                                 f"array or an image path, got {type(value).__name__}", t.location)
-
-    def host_texture(self, name: str) -> GpuTexture | None:
-        return self._host_textures.get(name)
-
-    # --- parameters ----------------------------------------------------------------------
-    @property
-    def is_post(self) -> bool:
-        sg = self.effect.standards_global
-        return sg is not None and (sg.script_order.lower() == "postprocess"
-                                   or sg.script_class.lower() == "scene")
-
-    def find(self, name_or_semantic: str) -> list[Parameter]:
-        key = name_or_semantic
-        if key.lower().startswith("semantic:"):
-            return self.effect.by_semantic(key.split(":", 1)[1])
-        for p in self.effect.parameters:
-            if p.name == key:
-                return [p]
-        return [p for p in self.effect.parameters if p.name.lower() == key.lower()] \
-            or self.effect.by_semantic(key)
-
-    def set(self, name_or_semantic: str, value: Any, *, strict: bool = True) -> bool:
-        params = self.find(name_or_semantic)
-        if not params:
-            if strict:
-                names = ", ".join(p.name for p in self.effect.parameters) or "none"
-                raise error("E0614", f"no parameter or semantic '{name_or_semantic}' in "
-                                     f"{self.effect.path} (parameters: {names})")
-            return False
-        for p in params:
-            self.values[p.name] = coerce(value, p)
-        return True
-
-    def get(self, name: str) -> Any:
-        p = self.find(name)
-        if not p:
-            raise error("E0614", f"no parameter '{name}'")
-        return self.value_of(p[0], None)
-
-    def value_of(self, p: Parameter, frame: Frame | None, key: tuple | None = None) -> Any:
-        """The value a parameter has in ``frame``: the host's, else its semantic's, else the
-        file's. ``key``: ``frame_key(frame)``, computed once per frame by the caller."""
-        if p.name in self.values:
-            return self.values[p.name]
-        if frame is not None:
-            v = self.semantics.value(p, frame, key if key is not None else frame_key(frame))
-            if v is not None:
-                return v
-        return p.initial
-
-    # --- techniques ----------------------------------------------------------------------
-    def program(self, tech: str, pass_name: str) -> Program:
-        return self.effect.compile(tech, pass_name, self.rt.program_target)
-
-    def why_invalid(self, t: Technique) -> str | None:
-        if t.name not in self._valid:
-            why = None
-            if not t.passes:
-                why = "it has no passes"
-            for p in t.passes:
-                try:
-                    prog = self.program(t.name, p.name)
-                    if prog.vertex is None or prog.fragment is None:
-                        why = f"pass '{p.name}' has no vertex or pixel shader"
-                except FxcError as e:
-                    why = f"pass '{p.name}' does not compile ({e})"
-                except Exception as e:  # noqa: BLE001 - a compiler bug must not stop selection
-                    why = f"pass '{p.name}' does not compile ({type(e).__name__}: {e})"
-                if why:
-                    break
-            self._valid[t.name] = why
-        return self._valid[t.name]
-
-    def choose(self, name: str | None = None) -> Technique:
-        return choose_technique(self.effect, name, self.why_invalid, self.rt.warnings)
-
-    def technique(self, name: str | None = None) -> "TechniqueRun":
-        return TechniqueRun(self, self.choose(name))
-
-    def gl_program(self, tech: Technique, p: Pass, frag_key: tuple) -> GLProgram:
-        key = (tech.name, p.name, frag_key)
-        if key not in self._programs:
-            prog = self.program(tech.name, p.name)
-            if prog.vertex is None or prog.fragment is None:
-                raise error("E0617", f"pass '{tech.name}/{p.name}' has no vertex or pixel shader "
-                                     f"and sets no fixed-function state", p.location)
-            outs = [o.name for o in sorted(prog.outputs, key=lambda o: o.location)
-                    if o.semantic.upper().startswith("COLOR")]
-            fs = fragment_wrapper(prog.fragment.code, outs, frag_key)
-            vs = prog.vertex.code
-            for edit in self.rt.shader_edits:
-                vs, fs = edit("vertex", vs), edit("fragment", fs)
-            try:
-                self.rt.counters.programs_linked += 1
-                self.rt.state.note("program")
-                glp = self.rt.ctx.program(vertex_shader=vs, fragment_shader=fs)
-            except Exception as e:  # moderngl.Error carries the driver's log
-                raise error("E0611", f"pass '{tech.name}/{p.name}': the GL driver rejected the "
-                                     f"generated GLSL: {str(e).strip()[:2000]}", p.location) from None
-            self._programs[key] = GLProgram(prog, glp)
-        return self._programs[key]
-
-    # --- textures ------------------------------------------------------------------------
-    def file_texture(self, name: str, srgb: bool) -> GpuTexture | None:
-        """A texture from a file (override or ResourceName), or None if it has neither."""
-        key = (name, srgb)
-        if key not in self._files:
-            path = self.texture_files.get(name)
-            tex = None
-            try:
-                tex = self.effect.texture(name)
-            except KeyError:
-                pass
-            loc = tex.location if tex else None
-            if path is None and tex is not None and not tex.resource_name:
-                # `string function = "fill_fn"`: filled by running that HLSL function over
-                # the texels, as D3DX texture shaders did (fxc/analysis/procedural.py)
-                from fxc import api
-                made = api.procedural_texture(self.effect, name)
-                if made is not None:
-                    kind, faces = made
-                    img = Image(f"<{name}: procedural>", kind, [[f] for f in faces], "float")
-                    self._files[key] = upload(self.rt.ctx, name, img)
-                    return self._files[key]
-            if path is None:
-                if tex is None or not tex.resource_name:
-                    return None
-                wanted = tex.resource_name
-                # at the ResourceName annotation (what a missing-file error is about)
-                loc = tex.resource_location or tex.location
-                roots = [self.base_dir, *self.rt.search_paths]
-                path = resolve(wanted, self.base_dir, self.rt.search_paths)
-                if path is not None and not path_allowed(path, roots, self.rt.limits):
-                    # Never load a file the effect names outside its folder and the search
-                    # paths (README, "Untrusted effects"); an explicit --texture is the user's.
-                    raise error("E0604", f"texture '{name}': ResourceName '{wanted}' is outside "
-                                         f"the effect's folder and the search paths; allow its "
-                                         f"folder with --allow-path DIR, or use --allow-any-path",
-                                loc)
-            else:
-                wanted = path
-                path = path if os.path.exists(path) else None
-            self.rt.state.scratch()
-            self.rt.counters.textures_allocated += 1
-            self.rt.counters.texture_uploads += 1
-            self._files[key] = load_texture(self.rt.ctx, name, path, srgb=srgb,
-                                            fallback=self.rt.texture_fallback,
-                                            warnings=self.rt.warnings, loc=loc, wanted=wanted,
-                                            kind=tex.resource_type if tex else "")
-        return self._files[key]
 
 
 class _Active:

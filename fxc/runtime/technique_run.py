@@ -1,6 +1,6 @@
 """Running one technique: ``fx.technique(name)`` into an image or into the host's target.
 
-Input:  a loaded effect (render.LoadedEffect: its runtime, targets, values, programs) and one
+Input:  a loaded effect (loaded_effect.LoadedEffect: its runtime, targets, values, programs) and one
         of its techniques; per call a size or a host framebuffer/texture, the host's input
         (texture, array or a ``scene`` callback), a mesh, a Frame, the host's clock.
 Output: ``render``: float32 HxWx4, top row first (a readback); ``render_to``: the pixels in
@@ -29,7 +29,7 @@ from fxc.runtime.textures import GpuTexture
 from fxc.effect.model import Location, Technique
 
 if TYPE_CHECKING:
-    from fxc.runtime.render import LoadedEffect
+    from fxc.runtime.loaded_effect import LoadedEffect
 
 # A host's drawing of the scene at ScriptExternal: called with the bound target's framebuffer.
 Scene = Callable[[moderngl.Framebuffer], None]

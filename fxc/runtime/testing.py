@@ -5,8 +5,14 @@ Input:  Python descriptions of parameters, textures, samplers, techniques and GL
 Output: an ``Effect`` whose ``_compile`` returns the given ``Program`` objects (or raises the
         FxcError a pass is marked to fail with).
 
-The GLSL helpers reproduce what the compiler emits at the end of every vertex stage
-(``fxc_d3d_position``: half-pixel offset, y flip, depth [0, w] -> [-w, w]).
+Invariants:
+- The GLSL helpers reproduce what the compiler emits at the end of every vertex stage
+  (``fxc_d3d_position``: half-pixel offset, y flip, depth [0, w] -> [-w, w]).
+- Every ``Program`` built here targets "glsl330"; its samplers take units 0, 1, ... and its
+  attributes and outputs locations 0, 1, ... in the order given; ``half_pixel`` picks the
+  SM3 profiles (vs_3_0/ps_3_0) and the SM4 ones otherwise.
+- ``fake_effect``'s passes compile only to the programs given: a pass without one, or given a
+  string, raises E0501 (with that string as the message); nothing runs the compiler.
 """
 from __future__ import annotations
 

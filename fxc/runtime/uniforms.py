@@ -30,7 +30,7 @@ from fxc.runtime.semantics import ELAPSED_SEMANTICS, TIME_SEMANTICS
 from fxc.program import Program
 
 if TYPE_CHECKING:
-    from fxc.runtime.render import LoadedEffect
+    from fxc.runtime.loaded_effect import LoadedEffect
 
 
 @dataclass(slots=True)

@@ -69,7 +69,10 @@ def clip_origin(upper: bool) -> None:
 def origin_kw() -> dict:
     """``origin=`` where the measured tree's render_to has it (older trees: upper-left only)."""
     import inspect
-    from fxc.runtime.render import TechniqueRun
+    try:
+        from fxc.runtime.technique_run import TechniqueRun
+    except ImportError:                  # trees before session 6 kept it in render.py
+        from fxc.runtime.render import TechniqueRun  # type: ignore[no-redef]
     if "origin" in inspect.signature(TechniqueRun.render_to).parameters:
         return {"origin": ORIGIN}
     if ORIGIN != "upper-left":

@@ -76,18 +76,38 @@ _COPY_VS = """#version 330 core
 const vec2 P[4] = vec2[4](vec2(-1.0, -1.0), vec2(1.0, -1.0), vec2(-1.0, 1.0), vec2(1.0, 1.0));
 void main() { gl_Position = vec4(P[gl_VertexID], 0.0, 1.0); }
 """
-# Both images in the same row order: no flip (flip_y = 0); a bottom-up host image into a
-# top-down target (or back): flip_y = 1. H - y of a pixel centre is exact, so a flipped copy
-# samples the same texel positions as a straight one.
-_COPY_FS = """#version 330 core
+# The colour copy (``Runtime.blit``). Same size (every copy but a stretched ``input=``): a
+# texel fetch, exact and the cheapest; another size: bilinear at an interpolated coordinate
+# (the quad's corners), the pixel centres (i + 0.5) / W up to rounding. Not texture(src,
+# gl_FragCoord.xy / dst_size): on llvmpipe sampling at a coordinate computed per pixel made
+# the copy of the 1920x1080 input into bloom's ScnMap 2-3 ms a frame dearer than the
+# hand-written copy at an interpolated one (benches/README.md, 2026-12-17). flip_y = 1: rows
+# reversed (a bottom-up host image into a top-down target, or back).
+_BLIT_VS = """#version 330 core
+const vec2 P[4] = vec2[4](vec2(-1.0, -1.0), vec2(1.0, -1.0), vec2(-1.0, 1.0), vec2(1.0, 1.0));
+uniform float flip_y;
+out vec2 uv;
+void main() {
+    vec2 p = P[gl_VertexID];
+    uv = p * 0.5 + 0.5;
+    if (flip_y > 0.5) uv.y = 1.0 - uv.y;
+    gl_Position = vec4(p, 0.0, 1.0);
+}
+"""
+_STRETCH_FS = """#version 330 core
 uniform sampler2D src;
-uniform vec2 dst_size;
+in vec2 uv;
+layout(location = 0) out vec4 o;
+void main() { o = texture(src, uv); }
+"""
+_FETCH_FS = """#version 330 core
+uniform sampler2D src;
 uniform float flip_y;
 layout(location = 0) out vec4 o;
 void main() {
-    vec2 p = gl_FragCoord.xy;
-    if (flip_y > 0.5) p.y = dst_size.y - p.y;
-    o = texture(src, p / dst_size);
+    ivec2 p = ivec2(gl_FragCoord.xy);
+    if (flip_y > 0.5) p.y = textureSize(src, 0).y - 1 - p.y;
+    o = texelFetch(src, p, 0);
 }
 """
 
@@ -162,10 +182,11 @@ class Runtime:
         self._mesh_slots: dict[tuple, _MeshSlot] = {}
         self._mesh_serial = 0
         self._vaos: dict[tuple[int, int], moderngl.VertexArray] = {}
-        self._copy: moderngl.Program | None = None
-        self._empty_vao: moderngl.VertexArray | None = None
+        # The blit's programs and vertex arrays: "fetch" (same size) and "stretch".
+        self._copy: dict[str, moderngl.Program] = {}
+        self._blit_vaos: dict[str, moderngl.VertexArray] = {}
         self._zero_vbos: dict[int, moderngl.Buffer] = {}
-        self._copy_last: dict[str, Any] = {}
+        self._copy_last: dict[Any, Any] = {}
         self._copy_sampler = 0              # the blit's sampler object (made at first use)
         # flip_rows of depth: its program, vertex array, sampler and scratch depth textures.
         self._depth_copy: moderngl.Program | None = None
@@ -377,14 +398,19 @@ class Runtime:
         return self._zero_vbos[n]
 
     def blit(self, src: GpuTexture, dst_size: tuple[int, int], flip: bool = False) -> None:
-        """Draw ``src`` stretched over the bound framebuffer (bilinear), no state but colour;
-        ``flip``: rows reversed (a bottom-up image into a top-down target, or back)."""
+        """Draw ``src`` over the bound viewport, no state but colour: texel for texel where
+        ``dst_size`` (the viewport's size; every caller sets it at (0, 0)) is ``src``'s,
+        else stretched (bilinear); ``flip``: rows reversed (a bottom-up image into a
+        top-down target, or back)."""
         st = self.state
-        if self._copy is None:
+        kind = "fetch" if tuple(src.size) == tuple(dst_size) else "stretch"
+        prog = self._copy.get(kind)
+        if prog is None:
             st.note("vao")
             st.note("program")
-            self._copy = self.ctx.program(vertex_shader=_COPY_VS, fragment_shader=_COPY_FS)
-            self._empty_vao = self.ctx.vertex_array(self._copy, [])
+            prog = self._copy[kind] = self.ctx.program(
+                vertex_shader=_BLIT_VS, fragment_shader=_FETCH_FS if kind == "fetch" else _STRETCH_FS)
+            self._blit_vaos[kind] = self.ctx.vertex_array(prog, [])
             self.counters.programs_linked += 1
             self.counters.vertex_arrays_allocated += 1
         for cap in (gl.BLEND, gl.DEPTH_TEST, gl.STENCIL_TEST, gl.CULL_FACE):
@@ -398,15 +424,13 @@ class Runtime:
             self._copy_sampler = smp._glo  # type: ignore[attr-defined]  # noqa: SLF001
         st.bind_texture(0, gl.TEXTURE_2D, src.tex.glo)
         st.bind_sampler(0, self._copy_sampler)
-        for name, value in (("src", 0), ("dst_size", (float(dst_size[0]), float(dst_size[1]))),
-                            ("flip_y", 1.0 if flip else 0.0)):
-            if self._copy_last.get(name) != value:
+        for name, value in (("src", 0), ("flip_y", 1.0 if flip else 0.0)):
+            if self._copy_last.get((kind, name)) != value:
                 st.note("program")
-                plain_uniform(self._copy[name], name).value = value
-                self._copy_last[name] = value
+                plain_uniform(prog[name], name).value = value
+                self._copy_last[(kind, name)] = value
                 self.counters.uniform_uploads += 1
-        assert self._empty_vao is not None
-        self._empty_vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
+        self._blit_vaos[kind].render(moderngl.TRIANGLE_STRIP, vertices=4)
         st.forget_draw()
         self.counters.draws += 1
 

@@ -93,13 +93,17 @@ void main() {
     uv = p * 0.5 + 0.5 + half_texel;
     gl_Position = vec4(p + px, 0.0, 1.0);
 }"""
+# The copies are same-size texel fetches, as the runtime's blit does them (and as a GL
+# programmer would write an exact copy): uv lands on texel centres here, so uv * size is the
+# texel's index plus one half.
 COPY_FS = """#version 330
-uniform sampler2D src; in vec2 uv; out vec4 o; void main() { o = texture(src, uv); }"""
+uniform sampler2D src; in vec2 uv; out vec4 o;
+void main() { o = texelFetch(src, ivec2(uv * vec2(textureSize(src, 0))), 0); }"""
 # --origin lower-left: the host's scene is bottom-up, ScnMap top-down (the runtime turns it
 # over where ScriptExternal copies it, from the pixel position, as this does).
 COPY_FLIP_FS = """#version 330
 uniform sampler2D src; uniform vec2 size; out vec4 o;
-void main() { o = texture(src, vec2(gl_FragCoord.x, size.y - gl_FragCoord.y) / size); }"""
+void main() { o = texelFetch(src, ivec2(int(gl_FragCoord.x), int(size.y) - 1 - int(gl_FragCoord.y)), 0); }"""
 BRIGHT_FS = """#version 330
 uniform sampler2D scn; uniform float threshold; in vec2 uv; out vec4 o;
 void main() {

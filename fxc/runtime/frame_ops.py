@@ -165,5 +165,7 @@ def op_upload(ex: Execution, prog: GLProgram, viewport: tuple[int, int], source:
 
 
 def op_draw(ex: Execution, vao: moderngl.VertexArray) -> None:
+    st = ex.rt.state
+    st.before_draw()
     vao.render(moderngl.TRIANGLES)
-    ex.rt.state.forget_draw()
+    st.forget_draw()

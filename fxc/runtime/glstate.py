@@ -35,7 +35,12 @@ Invariants:
   the GL call with its arguments bound) and replayed by ``replay``: the same reads, GL calls
   and counts, in the same order, as ``set`` of each (tests/runtime/test_runtime_replay_work.py).
 - moderngl calls that bind behind the tracker's back (texture creation / ``build_mipmaps``,
-  ``vao.render``) are followed by ``forget(...)`` so the next request is issued for real.
+  ``vao.render``) are followed by ``forget(...)`` so the next request is issued for real;
+  a draw is preceded by ``before_draw`` so the host's program and vertex array are read
+  before moderngl binds the runtime's (a replayed frame uploads no uniform: its first draw
+  is the first thing that binds a program).
+- ``end()`` puts back the unit bindings of the unit active when it begins first and those of
+  the host's active unit last, so the units are visited with the fewest ``glActiveTexture``.
 """
 from __future__ import annotations
 
@@ -171,10 +176,17 @@ class GLState:
         """Put back every piece of state changed since ``begin`` (the host's values)."""
         # Units first (they need the active unit), the active unit last; the framebuffer
         # before the viewport has no dependency in GL, but keep a fixed, readable order.
-        order = tuple(self._order)
+        # The unit now active first (its bindings go back without a glActiveTexture), the
+        # host's active unit last (no glActiveTexture after it to put the host's back).
+        active = self._cur.get("active_texture", _UNKNOWN)
+        first = active - gl.TEXTURE0 if isinstance(active, int) else -1
+        host = self._saved.get("active_texture", _UNKNOWN)
+        last = host - gl.TEXTURE0 if isinstance(host, int) else -1
+        order = (*self._order, first, last)
         keys = _RESTORE_ORDER.get(order)
         if keys is None:
-            keys = _RESTORE_ORDER[order] = sorted(order, key=_restore_rank)
+            keys = _RESTORE_ORDER[order] = sorted(
+                self._order, key=lambda k: _restore_rank(k, first, last))
             if len(_RESTORE_ORDER) > 256:
                 _RESTORE_ORDER.pop(next(iter(_RESTORE_ORDER)))
         for k in keys:
@@ -231,6 +243,12 @@ class GLState:
 
     def forget_draw(self) -> None:
         """After ``vao.render``: moderngl bound its program and vertex array."""
+        self.note("program")
+        self.note("vao")
+
+    def before_draw(self) -> None:
+        """Before ``vao.render``: the host's program and vertex array are read now (first use
+        in the session), not after moderngl has bound the runtime's."""
         self.note("program")
         self.note("vao")
 
@@ -430,8 +448,13 @@ class _Unknown:
 _UNKNOWN = _Unknown()
 
 
-def _restore_rank(k: Any) -> tuple[int, str]:
-    return (0 if isinstance(k, tuple) and k[0] in ("tex", "smp") else 1, str(k))
+def _restore_rank(k: Any, first_unit: int = -1, last_unit: int = -1) -> tuple[int, str]:
+    """Unit keys first (they need the active unit): those of ``first_unit`` (the unit active
+    when ``end()`` begins), then the others, those of ``last_unit`` (the host's active unit)
+    last."""
+    if isinstance(k, tuple) and k[0] in ("tex", "smp"):
+        return (0 if k[1] == first_unit else 2 if k[1] == last_unit else 1, str(k))
+    return (3, str(k))
 
 
 # The order end() restores a session's keys in, by the order they were first touched (a

@@ -430,6 +430,7 @@ class Runtime:
                 plain_uniform(prog[name], name).value = value
                 self._copy_last[(kind, name)] = value
                 self.counters.uniform_uploads += 1
+        st.before_draw()        # the host's program and vertex array, read before ours bind
         self._blit_vaos[kind].render(moderngl.TRIANGLE_STRIP, vertices=4)
         st.forget_draw()
         self.counters.draws += 1
@@ -494,6 +495,7 @@ class Runtime:
             st.viewport(0, 0, *depth.size)
             st.bind_texture(0, gl.TEXTURE_2D, src.depth_glo)
             st.bind_sampler(0, self._depth_sampler)
+            st.before_draw()
             self._depth_vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
             st.forget_draw()
             self.counters.draws += 1

@@ -14,8 +14,10 @@ import moderngl
 import numpy as np
 import pytest
 
-from fxc.runtime import Runtime
-from fxc.runtime.glstate import DEPTH_FUNC, DRAW_FRAMEBUFFER_BINDING, _ints
+from fxc.runtime import Runtime, gl
+from fxc.runtime.gl import GL
+from fxc.runtime.glstate import (CURRENT_PROGRAM, DEPTH_FUNC, DRAW_FRAMEBUFFER_BINDING,
+                                 TEXTURE_BINDING, VERTEX_ARRAY_BINDING, _ints)
 
 ROOT = Path(__file__).parents[2]
 # The pieces of state a replayed phong frame (render_to(fbo, mesh=..., clear=...)) touches,
@@ -96,3 +98,50 @@ def test_restore_state_false_reads_and_restores_nothing(host, frames, origin):
         d = frame()
         assert (d.queries, d.gl_gets, d.restores) == (0, 0, int(origin == "lower-left"))
         assert d.draws == 1 and d.clears == 2
+
+
+@pytest.mark.parametrize("origin", ORIGINS)
+def test_a_host_program_and_vertex_array_are_put_back(host, origin):
+    """The host draws with its own program and vertex array between frames: a replayed frame
+    uploads no uniform, so its draw is the first thing that binds a program; the host's are
+    read before it (``GLState.before_draw``) and put back, and GL reports the host's
+    afterwards. (Before, they were read after moderngl had bound the runtime's, and the
+    'restore' left the runtime's program and vertex array bound.)"""
+    ctx = host
+    rt, fbo, color, frame = _phong(ctx, True, origin)
+    prog = ctx.program(vertex_shader="#version 330\nvoid main() { gl_Position = vec4(0.0); }",
+                       fragment_shader="#version 330\nout vec4 c; void main() { c = vec4(1.0); }")
+    vao = ctx.vertex_array(prog, [])
+    clip = origin == "lower-left"
+    for _ in range(2):
+        vao.render(moderngl.POINTS, vertices=1)        # the host's draw binds its own
+        d = frame()
+        assert (d.queries, d.gl_gets) == (TOUCHED[origin], GETS[origin])
+        assert (d.state_changes, d.restores) == (5 + clip, 7 + clip), d
+        assert _ints(CURRENT_PROGRAM)[0] == prog.glo
+        assert _ints(VERTEX_ARRAY_BINDING)[0] == vao.glo
+
+
+def test_bloom_puts_back_the_active_unit_first(host):
+    """bloom binds units 0 and 1 and ends with unit 1 active: ``end()`` puts back unit 1's
+    bindings before switching units (one glActiveTexture less a frame: 23 -> 22 state calls),
+    and the host finds its own textures on both units and its own active unit."""
+    ctx = host
+    rt = Runtime(ctx=ctx)
+    tech = rt.load(ROOT / "samples" / "bloom.fx").technique("Bloom")
+    scene = ctx.texture((32, 18), 4, np.full((18, 32, 4), 200, np.uint8).tobytes())
+    dest = ctx.texture((32, 18), 4)
+    mine = [ctx.texture((4, 4), 4) for _ in range(2)]
+    for _ in range(3):
+        for unit, t in enumerate(mine):
+            t.use(unit)                    # the host's textures on units 0 and 1
+        GL.glActiveTexture(gl.TEXTURE0 + 3)
+        before = rt.counters.snapshot()
+        tech.render_to(dest, input=scene)
+        d = rt.counters.since(before)
+        for unit, t in enumerate(mine):
+            GL.glActiveTexture(gl.TEXTURE0 + unit)
+            assert _ints(TEXTURE_BINDING[gl.TEXTURE_2D])[0] == t.glo
+        GL.glActiveTexture(gl.TEXTURE0 + 3)
+    assert d.script_commands == 0
+    assert (d.state_changes, d.restores) == (22, 11), d

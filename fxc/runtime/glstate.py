@@ -40,7 +40,9 @@ Invariants:
   before moderngl binds the runtime's (a replayed frame uploads no uniform: its first draw
   is the first thing that binds a program).
 - ``end()`` puts back the unit bindings of the unit active when it begins first and those of
-  the host's active unit last, so the units are visited with the fewest ``glActiveTexture``.
+  the host's active unit last, so the units are visited with the fewest ``glActiveTexture``;
+  with GL 4.5's ``glBindTextureUnit`` (``bind_unit``) a host's non-zero texture goes back
+  without visiting its unit at all.
 """
 from __future__ import annotations
 
@@ -125,7 +127,8 @@ _GET = {"glGetIntegerv": (None, ctypes.c_uint, ctypes.POINTER(ctypes.c_int)),
         "glBindSampler": (None, ctypes.c_uint, ctypes.c_uint),
         "glUseProgram": (None, ctypes.c_uint),
         "glBindVertexArray": (None, ctypes.c_uint),
-        "glClipControl": (None, ctypes.c_uint, ctypes.c_uint)}
+        "glClipControl": (None, ctypes.c_uint, ctypes.c_uint),
+        "glBindTextureUnit": (None, ctypes.c_uint, ctypes.c_uint)}
 gl._SIGS.update(_GET)   # resolved lazily by gl.GL like the others
 
 
@@ -161,6 +164,10 @@ class GLState:
     _order: list[Any] = field(default_factory=list)
     active: bool = False
     restore: bool = True          # read the host's state first and put it back at end()
+    # glBindTextureUnit is there (GL 4.5 / ARB_direct_state_access): end() puts a host's
+    # non-zero texture back on its unit without glActiveTexture (zero unbinds every target of
+    # the unit, so a zero goes back through the active unit as without it).
+    bind_unit: bool = False
     # A plan.Recorder while a frame plan is recorded: told every request and every piece of
     # state that becomes unknown (notes, forgets), so that it keeps the requests a replay needs.
     recorder: Any = None
@@ -189,11 +196,17 @@ class GLState:
                 self._order, key=lambda k: _restore_rank(k, first, last))
             if len(_RESTORE_ORDER) > 256:
                 _RESTORE_ORDER.pop(next(iter(_RESTORE_ORDER)))
+        bind_unit = self.bind_unit
         for k in keys:
             if k == "active_texture":
                 continue
-            if self._cur.get(k, _UNKNOWN) != self._saved[k]:
-                self._set_raw(k, self._saved[k])
+            v = self._saved[k]
+            if self._cur.get(k, _UNKNOWN) != v:
+                if bind_unit and v and isinstance(k, tuple) and k[0] == "tex":
+                    # v was read as this target's binding: it is a texture of that target.
+                    GL.glBindTextureUnit(k[1], v)
+                else:
+                    self._set_raw(k, v)
                 self.counters.restores += 1
         if "active_texture" in self._saved and \
                 self._cur.get("active_texture", _UNKNOWN) != self._saved["active_texture"]:

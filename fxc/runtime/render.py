@@ -160,6 +160,10 @@ class Runtime:
         # exactly (uniforms.BOTTOM_UP_CLIP); without it the vertex stage keeps y instead.
         self.clip_control = self.ctx.version_code >= 450 or \
             "GL_ARB_clip_control" in self.ctx.extensions
+        # glBindTextureUnit (GL 4.5, ARB_direct_state_access): the host's textures go back
+        # without switching the active unit (glstate.GLState.end).
+        self.state.bind_unit = self.ctx.version_code >= 450 or \
+            "GL_ARB_direct_state_access" in self.ctx.extensions
         self.samplers = SamplerCache(self.ctx, self.warnings, self.counters)
         # The runtime's frame buffers, input textures and their depth buffers (one per size).
         self.frame_targets = Targets(self.ctx, (0, 0), self.warnings, state=self.state,

@@ -16,8 +16,9 @@ import pytest
 
 from fxc.runtime import Runtime, gl
 from fxc.runtime.gl import GL
-from fxc.runtime.glstate import (CURRENT_PROGRAM, DEPTH_FUNC, DRAW_FRAMEBUFFER_BINDING,
-                                 TEXTURE_BINDING, VERTEX_ARRAY_BINDING, _ints)
+from fxc.runtime.glstate import (ACTIVE_TEXTURE, CURRENT_PROGRAM, DEPTH_FUNC,
+                                 DRAW_FRAMEBUFFER_BINDING, TEXTURE_BINDING,
+                                 VERTEX_ARRAY_BINDING, _ints)
 
 ROOT = Path(__file__).parents[2]
 # The pieces of state a replayed phong frame (render_to(fbo, mesh=..., clear=...)) touches,
@@ -122,26 +123,38 @@ def test_a_host_program_and_vertex_array_are_put_back(host, origin):
         assert _ints(VERTEX_ARRAY_BINDING)[0] == vao.glo
 
 
-def test_bloom_puts_back_the_active_unit_first(host):
-    """bloom binds units 0 and 1 and ends with unit 1 active: ``end()`` puts back unit 1's
-    bindings before switching units (one glActiveTexture less a frame: 23 -> 22 state calls),
-    and the host finds its own textures on both units and its own active unit."""
+@pytest.mark.parametrize("bind_unit", [True, False])
+def test_bloom_puts_back_the_host_units_with_few_unit_switches(host, bind_unit):
+    """bloom binds units 0 and 1 and ends with unit 1 active, the host had its own 2D
+    textures there (and a cube map on unit 0) and unit 3 active. ``end()`` puts back unit
+    1's bindings before switching units (one glActiveTexture less a frame: 23 -> 22 state
+    calls), and with GL 4.5's glBindTextureUnit (``GLState.bind_unit``) the host's textures go
+    back without visiting the units (22 -> 21; GL 3.3 contexts: the switches). The host finds
+    its own textures on both units, the cube map untouched and its own active unit."""
     ctx = host
     rt = Runtime(ctx=ctx)
+    rt.state.bind_unit = bind_unit and rt.state.bind_unit
     tech = rt.load(ROOT / "samples" / "bloom.fx").technique("Bloom")
     scene = ctx.texture((32, 18), 4, np.full((18, 32, 4), 200, np.uint8).tobytes())
     dest = ctx.texture((32, 18), 4)
     mine = [ctx.texture((4, 4), 4) for _ in range(2)]
+    cube = ctx.texture_cube((4, 4), 4)
     for _ in range(3):
+        cube.use(0)
         for unit, t in enumerate(mine):
             t.use(unit)                    # the host's textures on units 0 and 1
         GL.glActiveTexture(gl.TEXTURE0 + 3)
         before = rt.counters.snapshot()
         tech.render_to(dest, input=scene)
         d = rt.counters.since(before)
+        assert _ints(ACTIVE_TEXTURE)[0] == gl.TEXTURE0 + 3
         for unit, t in enumerate(mine):
             GL.glActiveTexture(gl.TEXTURE0 + unit)
             assert _ints(TEXTURE_BINDING[gl.TEXTURE_2D])[0] == t.glo
+        GL.glActiveTexture(gl.TEXTURE0)
+        assert _ints(TEXTURE_BINDING[0x8513])[0] == cube.glo           # GL_TEXTURE_CUBE_MAP
         GL.glActiveTexture(gl.TEXTURE0 + 3)
     assert d.script_commands == 0
-    assert (d.state_changes, d.restores) == (22, 11), d
+    assert (d.state_changes, d.restores) == (21 if rt.state.bind_unit else 22, 11), d
+    if bind_unit:
+        assert rt.state.bind_unit                       # llvmpipe and the GPUs here: GL 4.5

@@ -1,6 +1,7 @@
 """Run the ``fxc`` command in this process and capture what it says.
 
-Input:  the command's arguments, as a user types them after ``fxc``.
+Input:  the command's arguments, as a user types them after ``fxc`` (paths and numbers
+        are passed as their ``str``).
 Output: ``fxc(*args)``: (exit status, stdout, stderr); a usage error's SystemExit becomes its
         exit status, as the shell would see it.
 """
@@ -12,11 +13,11 @@ from contextlib import redirect_stderr, redirect_stdout
 from fxc.cli import main as fxc_main
 
 
-def fxc(*args: str) -> tuple[int, str, str]:
+def fxc(*args: object) -> tuple[int, str, str]:
     out, err = io.StringIO(), io.StringIO()
     with redirect_stdout(out), redirect_stderr(err):
         try:
-            rc = fxc_main(list(args))
+            rc = fxc_main([str(a) for a in args])
         except SystemExit as e:
             rc = int(e.code or 0)
     return rc, out.getvalue(), err.getvalue()

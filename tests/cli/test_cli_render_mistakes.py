@@ -6,15 +6,13 @@ TOML (never ignored, never at 1:1 when the place is known), diagnostics name fil
 """
 from __future__ import annotations
 
-import io
 import re
-from contextlib import redirect_stderr, redirect_stdout
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from fxc.cli import main
+from runcli import fxc as run
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -25,12 +23,6 @@ float4 PS() : COLOR { float3 c = float4(0.25, 0.5, 0.75, 1); return float4(c, 1)
 technique T { pass P { VertexShader = compile vs_2_0 VS(); PixelShader = compile ps_2_0 PS(); } }
 """
 
-
-def run(*argv: object) -> tuple[int, str, str]:
-    out, err = io.StringIO(), io.StringIO()
-    with redirect_stdout(out), redirect_stderr(err):
-        rc = main([str(a) for a in argv])
-    return rc, out.getvalue(), err.getvalue()
 
 
 @pytest.fixture

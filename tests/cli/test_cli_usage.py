@@ -6,10 +6,8 @@ rendering correctly when its process holds another GL context.
 """
 from __future__ import annotations
 
-import io
 import os
 import stat
-from contextlib import redirect_stderr, redirect_stdout
 from pathlib import Path
 
 import numpy as np
@@ -17,6 +15,7 @@ import pytest
 
 from fxc.cli import main as fxc_main
 from fxc.diagnostics import FxcError
+from runcli import fxc as run_cli
 
 ROOT = Path(__file__).resolve().parents[2]
 SAMPLES = ROOT / "samples"
@@ -29,12 +28,6 @@ float4 PS() : COLOR { return tint; }
 technique Main { pass p0 { VertexShader = compile vs_2_0 VS(); PixelShader = compile ps_2_0 PS(); } }
 """
 
-
-def run_cli(*argv: str) -> tuple[int, str, str]:
-    out, err = io.StringIO(), io.StringIO()
-    with redirect_stdout(out), redirect_stderr(err):
-        rc = fxc_main([str(a) for a in argv])
-    return rc, out.getvalue(), err.getvalue()
 
 
 @pytest.fixture

@@ -45,7 +45,7 @@ from typing import Any
 import moderngl
 
 from fxc.runtime.errors import Warnings
-from fxc.runtime.uniforms import BOTTOM_UP, TOP_DOWN
+from fxc.runtime.uniforms import BOTTOM_UP, TOP_DOWN, pixel_adjust_values
 from fxc.runtime.uniforms import pixel_adjust as _pixel_adjust_bytes
 from fxc.runtime.glstate import GLState
 from fxc.runtime.semantics import uniform_bytes
@@ -140,9 +140,8 @@ def pixel_adjust(program: Program, target_size: tuple[int, int],
     """``fxc_PixelAdjust`` for a target of ``target_size``: xy = (1/W, -1/H) for SM2/SM3
     (D3D9's half-pixel rule), (0, 0) for SM4+; zw = (0, 0) for an upper-left target, (1, H)
     for a lower-left one (module docstring)."""
-    w, h = target_size
-    xy = (1.0 / w, -1.0 / h) if program.half_pixel else (0.0, 0.0)
-    return xy + ((1.0, float(h)) if _bottom_up(origin) else (0.0, 0.0))
+    return pixel_adjust_values(program, target_size,
+                               BOTTOM_UP if _bottom_up(origin) else TOP_DOWN)
 
 
 def uniform_data(u: UniformInfo, value: Any, nbytes: int | None = None) -> bytes:

@@ -93,17 +93,23 @@ BOTTOM_UP_CLIP = 1  # row 0 is the bottom, drawn with glClipControl(GL_UPPER_LEF
 BOTTOM_UP = 2       # row 0 is the bottom, without clip control: the vertex stage keeps y
 
 
-def pixel_adjust(program: Program, size: tuple[int, int], nbytes: int = 8,
-                 orient: int = TOP_DOWN) -> bytes:
-    """The bytes of ``fxc_PixelAdjust`` for a target of ``size`` (program.py): xy = (1/W, -1/H)
-    for half-pixel (SM2/SM3) programs, (0, 0) otherwise; z = 1 where the vertex stage must not
+def pixel_adjust_values(program: Program, size: tuple[int, int],
+                        orient: int = TOP_DOWN) -> tuple[float, float, float, float]:
+    """``fxc_PixelAdjust`` for a target of ``size`` (program.py): xy = (1/W, -1/H) for
+    half-pixel (SM2/SM3) programs, (0, 0) otherwise; z = 1 where the vertex stage must not
     flip y (``BOTTOM_UP``), w = H where the target's GL row 0 is the image's bottom (a window,
-    a host framebuffer presented as GL presents: ``BOTTOM_UP*``), else 0; padded or cut to
-    ``nbytes`` (vec2 or vec4)."""
+    a host framebuffer presented as GL presents: ``BOTTOM_UP*``), else 0."""
     w, h = size
     v = (1.0 / w, -1.0 / h) if program.half_pixel else (0.0, 0.0)
-    zw = (1.0 if orient == BOTTOM_UP else 0.0, float(h) if orient != TOP_DOWN else 0.0)
-    return np.array(v + zw, np.float32).tobytes()[:nbytes].ljust(nbytes, b"\0")
+    return v + (1.0 if orient == BOTTOM_UP else 0.0, float(h) if orient != TOP_DOWN else 0.0)
+
+
+def pixel_adjust(program: Program, size: tuple[int, int], nbytes: int = 8,
+                 orient: int = TOP_DOWN) -> bytes:
+    """The bytes of ``fxc_PixelAdjust`` (``pixel_adjust_values``) as float32, padded or cut
+    to ``nbytes`` (vec2 or vec4)."""
+    v = pixel_adjust_values(program, size, orient)
+    return np.array(v, np.float32).tobytes()[:nbytes].ljust(nbytes, b"\0")
 
 
 def reads_time(fx: LoadedEffect, prog: GLProgram) -> bool:

@@ -1,11 +1,11 @@
 """Varying semantics: their canonical spelling and the flattening of an entry's inputs and
-outputs into one slot per semantic (the one place lowering and the interpreter read them from).
+outputs into one slot per semantic (the one place lowering, fxc.ir.interface, reads them from).
 
 Input:  a semantic as written (``TEXCOORD``, ``sv_target1``, ``Normal0``), or a type with its
         semantic (a parameter, a return value, a struct field).
 Output: ``canonical_semantic`` -> ``'TEXCOORD0'``, ``'COLOR1'``, ``'NORMAL0'``;
-        ``flatten`` / ``entry_inputs`` / ``entry_outputs`` -> ``IOSlot`` records in declaration
-        order: the canonical semantic, the slot's type, its path in the value and a readable name.
+        ``flatten`` -> ``IOSlot`` records in declaration order: the canonical semantic, the
+        slot's type, its path in the value and a readable name.
 
 Invariants (D3D's rules for shader signatures):
 - Semantics are case-insensitive and a missing index is 0; ``SV_Target``/``SV_Position``/
@@ -14,9 +14,9 @@ Invariants (D3D's rules for shader signatures):
   matrix takes one semantic per row and an array one per element, with consecutive indices
   (``float4x4 m : TEXCOORD1`` is TEXCOORD1..TEXCOORD4); an Nx1 matrix is one register (one
   slot of its own type) and a 1xN one register per column (N scalar slots).
-- A leaf without a semantic is a slot with ``semantic=None`` (lowering reports it as E0504;
-  the interpreter feeds it zeros). Each slot keeps the interpolation modifiers in force: the
-  parameter's, replaced by a struct field's own.
+- A leaf without a semantic is a slot with ``semantic=None`` (lowering reports it as
+  E0504). Each slot keeps the interpolation modifiers in force: the parameter's, replaced by
+  a struct field's own.
 - Paths: ``(param index | 'ret', field name | row or element index, ...)``.
 """
 from __future__ import annotations
@@ -26,7 +26,6 @@ from dataclasses import dataclass
 from typing import Any
 
 from fxc.sema import types as T
-from fxc.sema.check import FuncSym
 from fxc.sema.types import ArrayType, Numeric, StructType, Type
 
 _D3D10_NAMES = {"SV_TARGET": "COLOR", "SV_POSITION": "POSITION", "SV_DEPTH": "DEPTH"}
@@ -57,20 +56,6 @@ class IOSlot:
     interpolation: tuple[str, ...] = ()
 
 
-@dataclass(frozen=True, slots=True)
-class Varying:
-    """A slot that carries a value: numeric, with a semantic (what the interpreter feeds)."""
-    semantic: str
-    type: Numeric
-    path: tuple[Any, ...]
-    name: str
-
-
-def varyings(slots: list[IOSlot]) -> list[Varying]:
-    return [Varying(s.semantic, s.type, s.path, s.name) for s in slots
-            if s.semantic is not None and isinstance(s.type, Numeric)]
-
-
 def flatten(t: Type, sem: str | None, path: tuple[Any, ...], name: str,
             interpolation: tuple[str, ...] = ()) -> list[IOSlot]:
     """The slots of a value of type ``t`` declared with semantic ``sem``."""
@@ -99,29 +84,3 @@ def flatten(t: Type, sem: str | None, path: tuple[Any, ...], name: str,
             out += flatten(et, f"{base}{idx + r}", path + (r,), f"{name}[{r}]", interpolation)
         return out
     return [IOSlot(csem, t, path, name, interpolation)]
-
-
-def is_varying_input(p: Any) -> bool:
-    """An ``in``/``inout`` parameter that is not ``uniform`` (a varying input)."""
-    q = p.qualifiers
-    return "uniform" not in q and not ("out" in q and "inout" not in q)
-
-
-def entry_inputs(f: FuncSym) -> list[IOSlot]:
-    """The varying inputs of ``f`` (in and inout parameters), flattened."""
-    out: list[IOSlot] = []
-    for i, p in enumerate(f.params):
-        if is_varying_input(p):
-            out += flatten(p.type, p.semantic, (i,), p.name, tuple(p.qualifiers))
-    return out
-
-
-def entry_outputs(f: FuncSym) -> list[IOSlot]:
-    """The outputs of ``f`` (out and inout parameters, then the return value), flattened."""
-    out: list[IOSlot] = []
-    for i, p in enumerate(f.params):
-        if p.is_out and "uniform" not in p.qualifiers:
-            out += flatten(p.type, p.semantic, (i,), p.name, tuple(p.qualifiers))
-    if not isinstance(f.ret, T.VoidType):
-        out += flatten(f.ret, f.decl.semantic, ("ret",), "return")
-    return out

@@ -64,24 +64,23 @@ def write(result: JobResult, dest: Destination, target: str) -> Written:
                               files=names).encode("utf-8")
         old = outputs.read_bytes(mpath)
         # the same manifest lists the same files: nothing is stale, and nothing to parse
-        previous = names if old == man else outputs.listed_outputs(old)
+        unchanged = old == man
         for name, data in result.files.items():
             path = os.path.join(folder, name)
             w.paths.append(path)
             if outputs.write_if_changed(path, data):
                 w.changed.append(path)
         w.paths.append(mpath)
-        if old != man:
+        if not unchanged:
             outputs.write_atomic(mpath, man)
             w.changed.append(mpath)
+            w.removed = [os.path.join(folder, n) for n in outputs.remove_stale(
+                folder, outputs.listed_outputs(old), set(names))]
         else:
             # The manifest is the build's stamp for the folder: a Make rule targets it, and
             # Make (unlike Ninja) does not re-stat outputs, so it must look newer than the
             # inputs it was just checked against. Its bytes stay; the shader files' mtimes too.
             os.utime(mpath)
-        if previous is not names:
-            w.removed = [os.path.join(folder, n)
-                         for n in outputs.remove_stale(folder, previous, set(names))]
     if result.single is not None and (dest.file or dest.header):
         data = result.files[result.single]
         if dest.file:

@@ -34,7 +34,8 @@ class Compilation(Record):
     """Everything the compiler knows about one loaded effect (kept behind ``Effect._compile``).
     A plain record (fxc/record.py): a cache hit imports this module for ``read_source``."""
 
-    __slots__ = ("path", "diagnostics", "limits", "module", "checked", "effect", "programs")
+    __slots__ = ("path", "diagnostics", "limits", "module", "checked", "effect", "programs",
+                 "stages")
     path: str
     diagnostics: Diagnostics
     limits: Limits
@@ -42,6 +43,8 @@ class Compilation(Record):
     checked: Any                # check.CheckedModule
     effect: Effect | None
     programs: dict[tuple[str, str, str], Any]
+    # fxc.ir.lower's stages lowered so far (passes that share a shader lower it once)
+    stages: dict[Any, Any]
 
     def __init__(self, path: str, diagnostics: Diagnostics, limits: Limits = DEFAULT_LIMITS,
                  module: Any = None, checked: Any = None, effect: Effect | None = None,
@@ -53,6 +56,7 @@ class Compilation(Record):
         self.checked = checked
         self.effect = effect
         self.programs = {} if programs is None else programs
+        self.stages = {}
 
 
 def read_source(source: str | os.PathLike, path: str | None,

@@ -22,6 +22,10 @@ Invariants (each one is tested):
   built-ins (``IOVar.builtin``). A pixel input the pass's vertex stage does not write is
   ``missing`` (reads (0, 0, 0, 1); D3D9 leaves it undefined). Both stages of a pass get the
   pixel inputs' interpolation modes.
+- A shader is lowered once per compilation: passes that compile the same entry with the same
+  profile and no bound arguments (a vertex shader shared by every pass) share one ``StageIR``
+  and replay its diagnostics (``_lower_stage_once``); a shared ``StageIR`` is never mutated
+  (the interpolation modes above go on a copy).
 - Registers (``UniformInfo.registers``), SM1-3: the used uniforms of a stage are allocated in
   declaration order (then unbound uniform entry parameters), consecutive c# registers: scalars
   and vectors 1, a column_major RxC matrix C (one per column), row_major R (one per row), arrays
@@ -64,7 +68,7 @@ Invariants (each one is tested):
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from types import SimpleNamespace
 from typing import Any
 
@@ -130,6 +134,27 @@ def _lower_stage(comp: Any, effect: Any, entry: FuncSym, profile: str, bound: li
     return ir
 
 
+def _lower_stage_once(comp: Any, effect: Any, entry: FuncSym, profile: str, bound: list[Any],
+                      diags: Diagnostics, vs_outputs: set[str] | None) -> StageIR | None:
+    """``_lower_stage``, remembered in ``comp.stages``: a technique's passes mostly share
+    their vertex shader, and lowering (with the entry checks) was a fifth of a batch's lowering
+    done again. The result depends only on the key (the compilation's checked module and
+    effect model are fixed), and the diagnostics it made are replayed into each caller's
+    ``diags`` so every pass reports what it did before. Bound ``compile`` arguments are AST
+    expressions of the pass (their spans are the pass's): such a stage is lowered each time."""
+    memo: dict | None = getattr(comp, "stages", None)      # None: a generated module
+    if memo is None or bound:
+        return _lower_stage(comp, effect, entry, profile, bound, diags, vs_outputs)
+    key = (id(entry), profile, None if vs_outputs is None else frozenset(vs_outputs))
+    hit = memo.get(key)
+    if hit is None:
+        made = Diagnostics(source_map=diags.source_map)
+        hit = memo[key] = (_lower_stage(comp, effect, entry, profile, bound, made, vs_outputs),
+                           made, entry)       # entry: keeps id(entry) from being reused
+    diags.extend(hit[1])
+    return hit[0]
+
+
 def _checked(comp: Any, diags: Diagnostics) -> CheckedModule:
     cm: CheckedModule | None = comp.checked
     if cm is None:
@@ -185,8 +210,8 @@ def lower_pass_stages(comp: Any, technique: str, pass_name: str,
                 continue
             if _sm(ce.profile) >= 4:
                 out.half_pixel = False
-            ir = _lower_stage(comp, effect, entry, ce.profile, list(sb.args), diags,
-                              vs_outputs if stage == "fragment" else None)
+            ir = _lower_stage_once(comp, effect, entry, ce.profile, list(sb.args), diags,
+                                   vs_outputs if stage == "fragment" else None)
             if ir is None:
                 continue
         if stage == "vertex":
@@ -196,8 +221,14 @@ def lower_pass_stages(comp: Any, technique: str, pass_name: str,
         # D3D interpolates as the pixel shader's input declares; GLSL 330 wants both sides
         # to say the same, so the vertex outputs take the pixel inputs' qualifiers.
         ps_interp = {v.semantic: v.interpolation for v in stages[1].inputs}
-        for v in stages[0].outputs:
-            v.interpolation = ps_interp.get(v.semantic, v.interpolation)
+        vs = stages[0]
+        outs = [v if ps_interp.get(v.semantic, v.interpolation) == v.interpolation
+                else replace(v, interpolation=ps_interp[v.semantic]) for v in vs.outputs]
+        if any(a is not b for a, b in zip(outs, vs.outputs)):
+            # A copy: the vertex stage may be shared with other passes (_lower_stage_once)
+            stages[0] = replace(vs, outputs=outs)
+            if id(vs) in out.source_maps:
+                out.source_maps[id(stages[0])] = out.source_maps.pop(id(vs))
     if generated is not None:
         out.sampler_states = generated[0].sampler_states
     if diags.has_errors:

@@ -5,7 +5,9 @@ Output: an ``argparse.ArgumentParser`` (fxc/cli/__init__.py parses with it and d
 
 Invariants: imported only when argparse parses (the common ``fxc compile`` lines are read
 without it, fxc/cli/quick.py, so a cache hit imports neither argparse nor gettext nor
-locale); quick.py knows every option of compile's parser here with its default
+locale); compile's options, and the -D/-I/--diagnostics-format/--limit/--allow-path
+options every effect command takes, come from quick.py's one table (``Option``), so the two
+readers cannot disagree on a spelling, a destination or a default
 (tests/cli/test_quick_parse.py).
 """
 from __future__ import annotations
@@ -15,7 +17,7 @@ import os
 import sys
 
 from fxc import __version__
-from fxc.cli.quick import DIAGNOSTICS_FORMATS
+from fxc.cli.quick import COMMON_OPTIONS, COMPILE_OPTIONS, POLICY_OPTIONS, Option
 
 TYPE_CHECKING = False  # typing.TYPE_CHECKING without importing typing
 if TYPE_CHECKING:
@@ -40,28 +42,37 @@ EPILOG = """examples:
 """
 
 
+def add_option(p: argparse.ArgumentParser, o: Option) -> None:
+    """Add one option of fxc/cli/quick.py's table to ``p``, as argparse spells its kind."""
+    kw: dict[str, Any] = {"dest": o.dest, "help": o.help}
+    if o.kind == "flag":
+        kw["action"] = "store_true"
+    elif o.kind == "append":
+        kw.update(action="append", default=o.default)
+    else:
+        kw["default"] = o.default
+    if o.kind == "int":
+        kw["type"] = int
+    if o.check == "limit":
+        from fxc.cli.options import limit_item
+        kw["type"] = limit_item
+    if o.metavar is not None:
+        kw["metavar"] = o.metavar
+    if o.choices is not None:
+        kw["choices"] = list(o.choices)
+    p.add_argument(*o.spellings, **kw)
+
+
 def _common(p: argparse.ArgumentParser) -> None:
-    p.add_argument("-D", dest="defines", action="append", default=[], metavar="NAME[=VALUE]",
-                   help="define a preprocessor macro")
-    p.add_argument("-I", dest="include_dirs", action="append", default=[], metavar="DIR",
-                   help="add an include search directory")
-    p.add_argument("--diagnostics-format", choices=list(DIAGNOSTICS_FORMATS), default="caret",
-                   help="how to print errors and warnings (default: caret)")
+    for o in COMMON_OPTIONS:
+        add_option(p, o)
     _policy(p)
 
 
 def _policy(p: argparse.ArgumentParser) -> None:
     """Work limits and the path policy (fxc/limits.py, README "Untrusted effects")."""
-    from fxc.cli.options import limit_item
-    p.add_argument("--limit", dest="limits", action="append", default=[], type=limit_item,
-                   metavar="NAME=N", help="raise or lower a work limit, e.g. --limit "
-                   "script-passes=10000 (names: source-size, expansion-steps, expansion-tokens, "
-                   "nesting-depth, loop-trips, script-passes, script-commands, target-pixels, "
-                   "target-memory)")
-    p.add_argument("--allow-path", dest="allow_paths", action="append", default=[],
-                   metavar="DIR", help="also read includes and textures from DIR")
-    p.add_argument("--allow-any-path", action="store_true",
-                   help="read includes and textures from anywhere (trusted effects only)")
+    for o in POLICY_OPTIONS:
+        add_option(p, o)
 
 
 def _device(p: argparse.ArgumentParser) -> None:
@@ -149,34 +160,8 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
                        "and a manifest. fxc.exe spellings are accepted too: /T /E /Fo /Fh /Vn "
                        "/D /I /nologo /O0-3 (/Zi is ignored with a note).")
     p.add_argument("inputs", nargs="+", metavar="FILE_OR_DIR", help="effects or folders of them")
-    p.add_argument("-t", "--technique", action="append", default=[], help="technique to compile")
-    p.add_argument("--all", action="store_true", help="compile every technique")
-    p.add_argument("-T", "--target", default=None,
-                   help="glsl330|glsl450|essl300|spirv|wgsl|msl (default glsl330), or a "
-                        "profile (ps_3_0) with -E")
-    p.add_argument("-E", "--entry", help="compile a single function (needs a profile with -T)")
-    p.add_argument("--lang", help="with -E: the output language (default glsl330)")
-    p.add_argument("-o", "--output", default=None,
-                   help="output folder; with -E, the output file (default: print)")
-    p.add_argument("--Fo", help="fxc.exe's /Fo: with -E the output file (an existing folder "
-                   "is refused: -o DIR/ writes into a folder); without -E the same as -o")
-    p.add_argument("--Fh", help="with -E: write a C header with the output as a byte array")
-    p.add_argument("--Vn", "--vn", dest="Vn",
-                   help="variable name in the --Fh header (default g_<entry>; --vn as "
-                        "glslangValidator spells it)")
-    p.add_argument("-MD", action="store_true",
-                   help="write a Make/Ninja depfile (to -MF, else named after the output)")
-    p.add_argument("-MF", metavar="FILE", help="depfile path for -MD")
-    p.add_argument("--depfile", metavar="FILE", help="write a Make/Ninja depfile (= -MD -MF FILE)")
-    p.add_argument("-j", "--jobs", type=int, default=1, metavar="N",
-                   help="compile N inputs at once, each in a worker process")
-    p.add_argument("--isolate", action="store_true",
-                   help="compile each input in a worker process (a crash fails only that input)")
-    p.add_argument("-q", "--quiet", action="store_true",
-                   help="no output listing, progress bar or summary (diagnostics still shown)")
-    p.add_argument("--cache-dir", help="compile cache folder (default: $FXC_CACHE_DIR or the "
-                   "user cache folder)")
-    p.add_argument("--no-cache", action="store_true", help="do not read or write the cache")
+    for o in COMPILE_OPTIONS:
+        add_option(p, o)
     _common(p)
 
     p = add("cache", help="show or empty the compile cache")

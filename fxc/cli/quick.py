@@ -17,8 +17,10 @@ Invariants:
   value that starts with ``-`` or is missing, ``--``, ``-``, an empty argument, an ``-j``
   that is not a number, a ``--limit`` item or ``--diagnostics-format`` argparse would refuse,
   no input at all.
-- tests/cli/test_quick_parse.py checks the two agree on every line it tries, and that every
-  option of compile's argparse parser is known here (a new option is None until added).
+- One table of options, ``COMPILE_LINE`` (``Option``): parser.py builds compile's argparse
+  options from it, so a spelling, destination or default is written once.
+- tests/cli/test_quick_parse.py checks the two agree on every line it tries and on every
+  spelling of the table, and that argparse's compile parser has no option beside it.
 """
 from __future__ import annotations
 
@@ -46,46 +48,100 @@ class Args:
         raise AttributeError(name)
 
 
-# option spelling -> (dest, kind): 'flag' (store_true), 'value' (store), 'append', 'int'
-OPTIONS: dict[str, tuple[str, str]] = {
-    "-t": ("technique", "append"), "--technique": ("technique", "append"),
-    "--all": ("all", "flag"),
-    "-T": ("target", "value"), "--target": ("target", "value"),
-    "-E": ("entry", "value"), "--entry": ("entry", "value"),
-    "--lang": ("lang", "value"),
-    "-o": ("output", "value"), "--output": ("output", "value"), "--Fo": ("Fo", "value"),
-    "--Fh": ("Fh", "value"),
-    "--Vn": ("Vn", "value"), "--vn": ("Vn", "value"),
-    "-MD": ("MD", "flag"), "-MF": ("MF", "value"), "--depfile": ("depfile", "value"),
-    "-j": ("jobs", "int"), "--jobs": ("jobs", "int"),
-    "--isolate": ("isolate", "flag"),
-    "-q": ("quiet", "flag"), "--quiet": ("quiet", "flag"),
-    "--cache-dir": ("cache_dir", "value"),
-    "--no-cache": ("no_cache", "flag"),
-    "-D": ("defines", "append"), "-I": ("include_dirs", "append"),
-    "--diagnostics-format": ("diagnostics_format", "value"),
-    "--limit": ("limits", "append"),
-    "--allow-path": ("allow_paths", "append"),
-    "--allow-any-path": ("allow_any_path", "flag"),
-}
-# the --diagnostics-format choices; fxc/cli/parser.py gives argparse this tuple
+class Option:
+    """One option of ``fxc compile``: the one description both readers take. parser.py adds
+    it to argparse (``add_option``); parse_compile reads it here without argparse.
+
+    kind: 'flag' (store_true, default False), 'value' (store, one argument), 'append'
+    (repeatable, default []) or 'int' (store, an int). ``choices`` and ``check='limit'`` (a
+    ``--limit`` item, fxc/limits.py) say which values are taken; argparse refuses the others
+    (a usage error), and parse_compile leaves such a line to it."""
+
+    __slots__ = ("spellings", "dest", "kind", "default", "help", "metavar", "choices", "check")
+
+    def __init__(self, spellings: tuple[str, ...], dest: str, kind: str, help: str,
+                 default: Any = None, metavar: str | None = None,
+                 choices: tuple[str, ...] | None = None, check: str | None = None) -> None:
+        self.spellings, self.dest, self.kind, self.help = spellings, dest, kind, help
+        self.default = {"flag": False, "append": []}.get(kind, default)
+        self.metavar, self.choices, self.check = metavar, choices, check
+
+
+# the --diagnostics-format choices (fxc.diagnostics renders each)
 DIAGNOSTICS_FORMATS = ("caret", "msvc", "json")
+
+# compile's own options, in the order its --help lists them
+COMPILE_OPTIONS = (
+    Option(("-t", "--technique"), "technique", "append", "technique to compile"),
+    Option(("--all",), "all", "flag", "compile every technique"),
+    Option(("-T", "--target"), "target", "value",
+           "glsl330|glsl450|essl300|spirv|wgsl|msl (default glsl330), or a profile (ps_3_0) "
+           "with -E"),
+    Option(("-E", "--entry"), "entry", "value",
+           "compile a single function (needs a profile with -T)"),
+    Option(("--lang",), "lang", "value", "with -E: the output language (default glsl330)"),
+    Option(("-o", "--output"), "output", "value",
+           "output folder; with -E, the output file (default: print)"),
+    Option(("--Fo",), "Fo", "value",
+           "fxc.exe's /Fo: with -E the output file (an existing folder is refused: -o DIR/ "
+           "writes into a folder); without -E the same as -o"),
+    Option(("--Fh",), "Fh", "value",
+           "with -E: write a C header with the output as a byte array"),
+    Option(("--Vn", "--vn"), "Vn", "value",
+           "variable name in the --Fh header (default g_<entry>; --vn as glslangValidator "
+           "spells it)"),
+    Option(("-MD",), "MD", "flag",
+           "write a Make/Ninja depfile (to -MF, else named after the output)"),
+    Option(("-MF",), "MF", "value", "depfile path for -MD", metavar="FILE"),
+    Option(("--depfile",), "depfile", "value",
+           "write a Make/Ninja depfile (= -MD -MF FILE)", metavar="FILE"),
+    Option(("-j", "--jobs"), "jobs", "int",
+           "compile N inputs at once, each in a worker process", default=1, metavar="N"),
+    Option(("--isolate",), "isolate", "flag",
+           "compile each input in a worker process (a crash fails only that input)"),
+    Option(("-q", "--quiet"), "quiet", "flag",
+           "no output listing, progress bar or summary (diagnostics still shown)"),
+    Option(("--cache-dir",), "cache_dir", "value",
+           "compile cache folder (default: $FXC_CACHE_DIR or the user cache folder)"),
+    Option(("--no-cache",), "no_cache", "flag", "do not read or write the cache"),
+)
+# the preprocessor and diagnostics options of every command that reads effects
+COMMON_OPTIONS = (
+    Option(("-D",), "defines", "append", "define a preprocessor macro", metavar="NAME[=VALUE]"),
+    Option(("-I",), "include_dirs", "append", "add an include search directory", metavar="DIR"),
+    Option(("--diagnostics-format",), "diagnostics_format", "value",
+           "how to print errors and warnings (default: caret)", default="caret",
+           choices=DIAGNOSTICS_FORMATS),
+)
+# work limits and the path policy (fxc/limits.py, README "Untrusted effects")
+POLICY_OPTIONS = (
+    Option(("--limit",), "limits", "append",
+           "raise or lower a work limit, e.g. --limit script-passes=10000 (names: source-size, "
+           "expansion-steps, expansion-tokens, nesting-depth, loop-trips, script-passes, "
+           "script-commands, target-pixels, target-memory)", metavar="NAME=N", check="limit"),
+    Option(("--allow-path",), "allow_paths", "append", "also read includes and textures from DIR",
+           metavar="DIR"),
+    Option(("--allow-any-path",), "allow_any_path", "flag",
+           "read includes and textures from anywhere (trusted effects only)"),
+)
+# every option of ``fxc compile``: parser.py adds exactly these to its compile parser
+COMPILE_LINE = COMPILE_OPTIONS + COMMON_OPTIONS + POLICY_OPTIONS
+# option spelling -> its Option
+OPTIONS: dict[str, Option] = {s: o for o in COMPILE_LINE for s in o.spellings}
 
 
 def _defaults() -> dict[str, Any]:
     """What argparse sets before it reads a compile line (the top level's too)."""
-    return {"version": None, "cmake_dir": False, "command": "compile",
-            "technique": [], "all": False, "target": None, "entry": None, "lang": None,
-            "output": None, "Fo": None, "Fh": None, "Vn": None, "MD": False, "MF": None, "depfile": None,
-            "jobs": 1, "isolate": False, "quiet": False, "cache_dir": None, "no_cache": False,
-            "defines": [], "include_dirs": [], "diagnostics_format": "caret", "limits": [],
-            "allow_paths": [], "allow_any_path": False}
+    out: dict[str, Any] = {"version": None, "cmake_dir": False, "command": "compile"}
+    for o in COMPILE_LINE:
+        out[o.dest] = list(o.default) if isinstance(o.default, list) else o.default
+    return out
 
 
-def _valid(dest: str, value: str) -> bool:
-    if dest == "diagnostics_format":
-        return value in DIAGNOSTICS_FORMATS
-    if dest == "limits":
+def _valid(spec: Option, value: str) -> bool:
+    if spec.choices is not None:
+        return value in spec.choices
+    if spec.check == "limit":
         from fxc.limits import parse_limit
         try:
             parse_limit(value)
@@ -117,7 +173,7 @@ def parse_compile(argv: list[str]) -> Args | None:
         spec = OPTIONS.get(name if eq and name.startswith("--") else a)
         if spec is None:
             return None
-        dest, kind = spec
+        dest, kind = spec.dest, spec.kind
         if kind == "flag":
             if eq and name.startswith("--"):
                 return None          # argparse: "ignored explicit argument"
@@ -130,7 +186,7 @@ def parse_compile(argv: list[str]) -> Args | None:
                 return None          # argparse: "expected one argument" (or a negative number)
             value = argv[i]
             i += 1
-        if not _valid(dest, value):
+        if not _valid(spec, value):
             return None
         if kind == "append":
             out[dest] = [*out[dest], value]

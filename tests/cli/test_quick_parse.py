@@ -7,7 +7,7 @@ import argparse
 import pytest
 
 from fxc.cli import build_parser
-from fxc.cli.quick import OPTIONS, _defaults, parse_compile
+from fxc.cli.quick import COMPILE_LINE, OPTIONS, _defaults, parse_compile
 
 TAKEN = [
     ["x.fx"],
@@ -55,14 +55,51 @@ def test_any_other_line_is_left_to_argparse(argv, capsys):
     assert parse_compile(argv) is None
 
 
-def test_every_compile_option_is_known_with_its_default():
-    """A new option of compile's argparse parser fails here until quick.py knows it."""
+def _compile_parser() -> argparse.ArgumentParser:
     sub = next(a for a in build_parser("compile")._actions
                if isinstance(a, argparse._SubParsersAction))
-    parser = sub.choices["compile"]
-    spellings = {s for a in parser._actions for s in a.option_strings} - {"-h", "--help"}
-    assert spellings == set(OPTIONS)
-    for a in parser._actions:
-        if a.option_strings and a.dest != "help":
-            assert OPTIONS[a.option_strings[0]][0] == a.dest
+    parser: argparse.ArgumentParser = sub.choices["compile"]
+    return parser
+
+
+def test_compile_parser_is_made_from_the_one_table():
+    """argparse's compile options are quick.py's table: the same spellings (each action's, in
+    order), destination and default; nothing added beside it."""
+    actions = [a for a in _compile_parser()._actions if a.option_strings and a.dest != "help"]
+    assert [tuple(a.option_strings) for a in actions] == [o.spellings for o in COMPILE_LINE]
+    for a, o in zip(actions, COMPILE_LINE):
+        assert (a.dest, a.default) == (o.dest, o.default)
     assert vars(_argparse(["x.fx"])) == {**_defaults(), "inputs": ["x.fx"]}
+
+
+# a value each option takes (argparse would refuse any other for these two)
+VALUE = {"diagnostics_format": "json", "limits": "loop-trips=7", "jobs": "3"}
+
+
+def _lines(spelling: str) -> list[list[str]]:
+    o = OPTIONS[spelling]
+    if o.kind == "flag":
+        return [["x.fx", spelling], [spelling, "x.fx"]]
+    v = VALUE.get(o.dest, "v1")
+    out = [["x.fx", spelling, v], [spelling, v, "x.fx"], ["x.fx", spelling, v, spelling, v]]
+    if spelling.startswith("--"):
+        out.append(["x.fx", f"{spelling}={v}"])
+    return out
+
+
+@pytest.mark.parametrize("spelling", sorted(OPTIONS))
+def test_every_option_quick_takes_parses_as_argparse_does(spelling):
+    """Each spelling of the table, alone, before and after the input, twice, and attached by
+    '=': the same namespace from both readers, with the option's value where it belongs."""
+    o = OPTIONS[spelling]
+    for argv in _lines(spelling):
+        quick = parse_compile(argv)
+        assert quick is not None, argv
+        assert vars(quick) == vars(_argparse(argv)), argv
+        assert getattr(quick, o.dest) != o.default, argv
+    for choice in o.choices or ():
+        assert vars(parse_compile(["x.fx", spelling, choice])) == \
+            vars(_argparse(["x.fx", spelling, choice]))
+    if o.choices or o.check:        # a value argparse refuses: left to it (its usage error)
+        assert parse_compile(["x.fx", spelling, "bad"]) is None
+        assert _argparse(["x.fx", spelling, "bad"]) is None

@@ -20,12 +20,11 @@ Invariants:
 - Stale code drops out: a module that had to compile something in this process keeps only
   what it used (its classes are built when it is imported, so that is its current set);
   chunks of modules this process did not import are written back untouched.
-- A file is used only when it is whole and ours: a magic line naming the Python build, a
-  BLAKE2b-256 of the payload (CPython's own ``_blake2``: ``hashlib`` would load OpenSSL,
-  ~7 ms of every cold compile's start-up, where nothing else needs it), then the payload (the marshalled ``{module: chunk}``); a torn,
+- A file is used only when it is whole and ours: sealed (fxc/sealed.py) with a magic line
+  naming the Python build, then the payload (the marshalled ``{module: chunk}``); a torn,
   corrupt or foreign file is ignored (and replaced at the next save), never executed.
-- Writes are atomic (a temporary file renamed over the old one), best effort (a read-only
-  folder only costs the next process the compiles), and only when something was compiled.
+- Writes are atomic (fxc.sealed.write_atomic), best effort (a read-only folder only costs
+  the next process the compiles), and only when something was compiled.
 - Only ``dataclasses``'s own ``exec`` is redirected, and only in a process that installed it
   (the ``fxc`` command, not ``import fxc``). Without the file nothing changes but the time.
 
@@ -36,6 +35,8 @@ from __future__ import annotations
 import builtins
 import os
 import sys
+
+from fxc.sealed import seal, unseal, write_atomic
 
 TYPE_CHECKING = False  # typing.TYPE_CHECKING without importing typing (a cache hit)
 if TYPE_CHECKING:
@@ -83,14 +84,6 @@ def cache_path() -> str:
     return os.path.join(user_cache_dir(), f"dataclass-code-3-{tag}.marshal")
 
 
-def _digest(payload: bytes) -> bytes:
-    try:
-        from _blake2 import blake2b
-    except ImportError:
-        from hashlib import blake2b
-    return blake2b(payload, digest_size=32).digest()
-
-
 def _load() -> dict[str, bytes]:
     """The file's chunks by module; {} for a missing, torn, corrupt or foreign file."""
     try:
@@ -98,9 +91,8 @@ def _load() -> dict[str, bytes]:
             blob = f.read()
     except OSError:
         return {}
-    magic = _magic()
-    digest, payload = blob[len(magic):len(magic) + 32], blob[len(magic) + 32:]
-    if not blob.startswith(magic) or _digest(payload) != digest:
+    payload = unseal(_magic(), blob)
+    if payload is None:
         return {}
     return _str_keyed(payload, bytes)
 
@@ -240,18 +232,8 @@ def save() -> None:
     chunks = dict(_chunks)              # modules this process did not import: as they were
     chunks.update({m: marshal.dumps(d) for m, d in by_module.items() if d})
     payload = marshal.dumps(chunks)
-    path = cache_path()
-    tmp = f"{path}.{os.getpid()}.tmp"
     try:
-        os.makedirs(os.path.dirname(path), exist_ok=True)
-        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
-        try:
-            with os.fdopen(fd, "wb") as f:
-                f.write(_magic() + _digest(payload) + payload)
-            os.replace(tmp, path)
-        except BaseException:
-            os.unlink(tmp)
-            raise
+        write_atomic(cache_path(), seal(_magic(), payload))
     except OSError:
         return
     _new = 0

@@ -19,12 +19,13 @@ PKG = ROOT / "fxc"
 
 # What each layer may import, besides itself. The order is the pipeline's; "contracts" are the
 # plain-data modules every stage shares (and fxc.lazy, the on-first-use import every layer may
-# use).
+# use, and fxc.sealed, the checksummed-file layout of fxc's own cache files).
 CONTRACTS = {"fxc", "fxc.source", "fxc.diagnostics", "fxc.limits", "fxc.plain", "fxc.program",
-             "fxc.effect", "fxc.effect.model", "fxc.lazy"}
+             "fxc.effect", "fxc.effect.model", "fxc.lazy", "fxc.sealed"}
 LAYERS: dict[str, set[str]] = {
-    "fxc.front": {"fxc.source", "fxc.diagnostics", "fxc.limits", "fxc.lazy"},
-    "fxc.sema": {"fxc.source", "fxc.diagnostics", "fxc.limits", "fxc.lazy", "fxc.front"},
+    "fxc.front": {"fxc.source", "fxc.diagnostics", "fxc.limits", "fxc.lazy", "fxc.sealed"},
+    "fxc.sema": {"fxc.source", "fxc.diagnostics", "fxc.limits", "fxc.lazy", "fxc.sealed",
+                 "fxc.front"},
     "fxc.effect": CONTRACTS | {"fxc.front", "fxc.sema"},
     "fxc.ir": CONTRACTS | {"fxc.front", "fxc.sema", "fxc.effect"},
     "fxc.back": CONTRACTS | {"fxc.sema", "fxc.front.ast", "fxc.ir"},

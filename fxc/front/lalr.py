@@ -9,8 +9,9 @@ Invariants:
   ``_build_lock``). lark is imported only to build the table: a process that finds the
   cached table parses, and reports syntax errors, without importing lark at all.
 - The cache file is named by a hash of the grammar text, the lark version, the table format
-  and the Python version, holds that key and a SHA-256 of its payload, and is written
-  atomically (temporary file + rename); a stale, torn or corrupt file is rebuilt, never used.
+  and the Python version, holds that key, and is sealed and written atomically as
+  fxc/sealed.py does (the code cache's layout); a stale, torn or corrupt file is rebuilt,
+  never used.
 - No lark ``Tree`` is built: every stack value is a ``Token`` or a ``_V`` (value + offsets),
   so each node's span covers all of its tokens, filtered punctuation included.
 - ``_builder.ast`` is the ``_ToAst`` of the parse in progress (set by ``fxc.front.parse``).
@@ -24,6 +25,7 @@ from typing import TYPE_CHECKING, Any
 from fxc.front.ast_builder import _ToAst
 from fxc.front.lexer import _lex
 from fxc.front.tokens import Token, UnexpectedToken
+from fxc.sealed import digest, seal, unseal, write_atomic
 
 if TYPE_CHECKING:
     from lark import Lark
@@ -120,20 +122,10 @@ def _version_line(line: str) -> str | None:
     return rest[1:end] if end > 1 else None
 
 
-def _digest(data: bytes) -> bytes:
-    """The table file's checksum: BLAKE2b-256 from CPython's own ``_blake2`` (``hashlib``
-    loads OpenSSL, ~7 ms of a cold compile's start-up, for 200 kB)."""
-    try:
-        from _blake2 import blake2b
-    except ImportError:
-        from hashlib import blake2b
-    return blake2b(data, digest_size=32).digest()
-
-
 def _grammar_key(grammar: str) -> str:
     import sys
     text = f"{TABLE_FORMAT}/{lark_version()}/{sys.version}/{grammar}"
-    return _digest(text.encode("utf-8")).hex()[:32]
+    return digest(text.encode("utf-8")).hex()[:32]
 
 
 def _table_path(key: str) -> str:
@@ -144,7 +136,6 @@ def _table_path(key: str) -> str:
 def _save_table(parser: "Lark", table: "_Table", key: str) -> None:
     """Write the table (best effort: a read-only cache folder only costs the next process)."""
     import marshal
-    import tempfile
     from lark.parsers.lalr_analysis import Shift
     inner = parser.parser.parser.parser
     index: dict[Any, int] = {}
@@ -163,17 +154,8 @@ def _save_table(parser: "Lark", table: "_Table", key: str) -> None:
     payload = marshal.dumps({"key": key, "start": table.start, "end": table.end,
                              "rows": rows, "rules": rules, "words": table.words,
                              "punct": table.punct, "terms": table.terms})
-    path = _table_path(key)
     try:
-        os.makedirs(os.path.dirname(path), exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=os.path.dirname(path), prefix=".tmp-parser-")
-        try:
-            with os.fdopen(fd, "wb") as f:
-                f.write(_MAGIC + _digest(payload) + payload)
-            os.replace(tmp, path)
-        except BaseException:
-            os.unlink(tmp)
-            raise
+        write_atomic(_table_path(key), seal(_MAGIC, payload))
     except OSError:
         pass
 
@@ -215,8 +197,8 @@ def _load_table(key: str) -> "_Table | None":
     try:
         with open(_table_path(key), "rb") as f:
             blob = f.read()
-        digest, payload = blob[len(_MAGIC):len(_MAGIC) + 32], blob[len(_MAGIC) + 32:]
-        if not blob.startswith(_MAGIC) or _digest(payload) != digest:
+        payload = unseal(_MAGIC, blob)
+        if payload is None:
             return None      # torn, corrupt or not ours: rebuilt by get_parser()
         data = marshal.loads(payload)
         if data["key"] != key:

@@ -77,11 +77,8 @@ def clear_memo() -> None:
 
 def _memo_key(binary: str, args: list[str], inputs: dict[str, bytes | str],
               outputs: tuple[str, ...]) -> str:
-    try:
-        from _blake2 import blake2b        # not hashlib: it loads OpenSSL (~7 ms)
-    except ImportError:
-        from hashlib import blake2b
-    h = blake2b(digest_size=32)
+    from fxc.sealed import blake2b          # not hashlib: it loads OpenSSL (~7 ms)
+    h = blake2b()
     for part in (binary, *args, "\0", *outputs, "\0"):
         h.update(part.encode("utf-8", "surrogateescape") + b"\0")
     for name in sorted(inputs):

@@ -1,0 +1,76 @@
+"""Files fxc writes for itself and trusts only when whole: a magic line, a checksum, a payload.
+
+Input:  ``seal(magic, payload)`` (the bytes to write), ``unseal(magic, blob)`` (what was read),
+        ``write_atomic(path, data)``; ``blake2b()`` / ``digest(data)`` for other keys.
+Output: the sealed bytes ``magic + BLAKE2b-256(payload) + payload``; the payload back, or None
+        for a blob that is torn, corrupt or another format's (wrong magic); a file replaced in
+        one rename.
+Invariants:
+- One layout for every such file: the dataclass code cache (fxc/codecache.py) and the
+  parser's table (fxc/front/lalr.py) both seal with it, so a check written once cannot
+  drift between them.
+- BLAKE2b from CPython's own ``_blake2``: ``hashlib`` would load OpenSSL, about 7 ms of a cold
+  compile's start-up where nothing else needs it (``hashlib`` only where ``_blake2`` is
+  missing). The digest is 32 bytes.
+- Imports nothing of fxc and nothing heavy: fxc/codecache.py imports it before any dataclass
+  is declared, on a cache hit too.
+- ``write_atomic`` writes a temporary file beside the target (named by process and thread, so
+  concurrent writers never share one), then renames it over the target; on any failure the
+  temporary is removed and OSError propagates (the callers treat their writes as best effort).
+"""
+from __future__ import annotations
+
+import os
+
+TYPE_CHECKING = False  # typing.TYPE_CHECKING without importing typing (a cache hit)
+if TYPE_CHECKING:
+    from typing import Any
+
+DIGEST_SIZE = 32
+
+
+def blake2b(data: bytes = b"") -> Any:
+    """A BLAKE2b-256 hash object (``update``, ``digest``, ``hexdigest``)."""
+    try:
+        from _blake2 import blake2b as make
+    except ImportError:
+        from hashlib import blake2b as make
+    return make(data, digest_size=DIGEST_SIZE)
+
+
+def digest(data: bytes) -> bytes:
+    """BLAKE2b-256 of ``data`` (32 bytes)."""
+    out: bytes = blake2b(data).digest()
+    return out
+
+
+def seal(magic: bytes, payload: bytes) -> bytes:
+    """What to write: ``magic``, the payload's digest, the payload."""
+    return magic + digest(payload) + payload
+
+
+def unseal(magic: bytes, blob: bytes) -> bytes | None:
+    """The payload of a sealed ``blob``, or None unless it starts with ``magic`` and its
+    digest matches (a torn write, a flipped byte, another format's file)."""
+    start = len(magic) + DIGEST_SIZE
+    if not blob.startswith(magic) or len(blob) < start:
+        return None
+    payload = blob[start:]
+    return payload if digest(payload) == blob[len(magic):start] else None
+
+
+def write_atomic(path: str, data: bytes) -> None:
+    """Replace ``path`` by ``data`` in one rename (its folder is made if missing)."""
+    from _thread import get_ident
+    folder = os.path.dirname(path)
+    if folder:
+        os.makedirs(folder, exist_ok=True)
+    tmp = f"{path}.{os.getpid()}-{get_ident()}.tmp"
+    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise

@@ -1,0 +1,58 @@
+"""fxc/sealed.py: the one checksummed layout of fxc's own cache files. A sealed blob gives its
+payload back; a torn, flipped or foreign one gives None; the parser's table and the dataclass
+code cache are both written in it (one rule, no second copy to drift)."""
+from __future__ import annotations
+
+import hashlib
+import os
+
+from fxc import codecache
+from fxc import sealed as S
+from fxc.front import lalr as L
+
+
+def test_a_sealed_blob_gives_its_payload_back():
+    blob = S.seal(b"magic\n", b"payload")
+    # the layout: magic, BLAKE2b-256 of the payload (hashlib's, computed independently), payload
+    assert blob == b"magic\n" + hashlib.blake2b(b"payload", digest_size=32).digest() + b"payload"
+    assert S.unseal(b"magic\n", blob) == b"payload"
+    assert S.unseal(b"m\n", S.seal(b"m\n", b"")) == b""
+
+
+def test_a_torn_corrupt_or_foreign_blob_is_refused():
+    blob = S.seal(b"magic\n", b"some payload bytes")
+    flipped = bytearray(blob)
+    flipped[-3] ^= 0x01
+    digest_flipped = bytearray(blob)
+    digest_flipped[len(b"magic\n") + 5] ^= 0x80
+    for bad in (blob[:-1], blob[:10], b"", bytes(flipped), bytes(digest_flipped),
+                b"other\n" + blob[len(b"magic\n"):], blob + b"x"):
+        assert S.unseal(b"magic\n", bad) is None, bad
+
+
+def test_write_atomic_replaces_the_file_and_leaves_no_temporary(tmp_path):
+    path = tmp_path / "sub" / "f.bin"
+    S.write_atomic(str(path), b"one")
+    S.write_atomic(str(path), b"two")
+    assert path.read_bytes() == b"two"
+    assert os.listdir(path.parent) == ["f.bin"]
+
+
+def test_the_parser_table_and_the_code_cache_are_sealed_here(monkeypatch, tmp_path):
+    monkeypatch.setenv("FXC_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(L, "_table", None)
+    monkeypatch.setattr(L, "_parser", None)
+    L.get_table()
+    [table] = tmp_path.glob("parser-*.marshal")
+    assert S.unseal(L._MAGIC, table.read_bytes()) is not None
+    monkeypatch.setattr(codecache, "_new", 1)
+    monkeypatch.setattr(codecache, "_chunks", {"m": b"chunk"})
+    for name, empty in (("_cache", {}), ("_module_of", {}), ("_loaded", set()),
+                        ("_dirty", set()), ("_used", set())):
+        monkeypatch.setattr(codecache, name, empty)     # as a new process that compiled nothing
+    codecache.save()
+    blob = open(codecache.cache_path(), "rb").read()
+    assert S.unseal(codecache._magic(), blob) is not None
+    assert codecache._load() == {"m": b"chunk"}
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        [table.name, os.path.basename(codecache.cache_path())])      # no temporary left

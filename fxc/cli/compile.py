@@ -57,6 +57,15 @@ def _fail(code: str, message: str) -> FxcError:
     return FxcError(d)
 
 
+def no_effect_in(inputs: list[str]) -> Diagnostics:
+    """E0001 for inputs in which ``expand_inputs`` found no effect (a folder with no .fx
+    below it), rendered as every diagnostic is (``--diagnostics-format``); compile and check
+    both say it."""
+    d = Diagnostics()
+    d.error("E0001", f"no .fx effect in {', '.join(inputs)}")
+    return d
+
+
 def check_output_dir(out: str) -> None:
     """Raise E0507 unless folder ``out`` exists or can be created, and files can be made in it.
     Nothing is left behind: the probe is a temp file in the nearest existing ancestor."""
@@ -165,7 +174,7 @@ def run(args: Any) -> int:
     opts = _options(args)
     items = expand_inputs(args.inputs)
     if not items:
-        raise _fail("E0001", f"no .fx effect in {', '.join(args.inputs)}")
+        raise FxcError(no_effect_in(args.inputs))
     batch = len(items) > 1 or any(os.path.isdir(i) for i in args.inputs)
     single_product = bool(opts.entry) and not batch
     out = args.output

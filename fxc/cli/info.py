@@ -32,12 +32,12 @@ def run(args: Any) -> int:
         # `fxc check *.fx`, as glslangValidator and fxc's compile take many files: each is
         # checked and reported on its own; the status is 1 when any of them failed.
         # A folder is every .fx below it, as `fxc compile DIR` takes it.
-        from fxc.cli.compile import expand_inputs
+        from fxc.cli.compile import expand_inputs, no_effect_in
         rc = 0
         for item in args.files:
             found = [f for f, _ in expand_inputs([item])]
             if not found:
-                print(f"fxc: error[E0001]: no .fx effect in {item}", file=sys.stderr)
+                _report(no_effect_in([item]), args.diagnostics_format)
                 rc = 1
             for f in found:
                 args.file = f

@@ -2,7 +2,11 @@
 import json
 from pathlib import Path
 
+import pytest
+
 from fxc.cli import main
+from fxc.cli.quick import DIAGNOSTICS_FORMATS
+from fxc.diagnostics import Diagnostics
 
 FX = Path(__file__).parents[1] / "fx" / "effect"
 
@@ -177,3 +181,25 @@ def test_check_takes_a_folder_as_compile_does(capsys, tmp_path):
     (tmp_path / "empty").mkdir()
     rc, out, err = run(capsys, "check", str(tmp_path / "empty"))
     assert rc == 1 and f"error[E0001]: no .fx effect in {tmp_path / 'empty'}" in err
+
+
+@pytest.mark.parametrize("fmt", DIAGNOSTICS_FORMATS)
+def test_check_of_a_folder_without_effects_says_so_in_the_chosen_format(capsys, tmp_path, fmt):
+    """E0001 for an empty folder went through print() by hand: --diagnostics-format json and
+    msvc got the caret line. It is now rendered as compile renders it, in every format."""
+    (tmp_path / "empty").mkdir()
+    d = Diagnostics()
+    d.error("E0001", f"no .fx effect in {tmp_path / 'empty'}")
+    want = d.render(fmt) + "\n"
+    rc, out, err = run(capsys, "check", str(tmp_path / "empty"), "--diagnostics-format", fmt)
+    assert (rc, out, err) == (1, "", want)
+    rc, _, compile_err = run(capsys, "compile", str(tmp_path / "empty"),
+                             "--diagnostics-format", fmt)
+    assert (rc, compile_err) == (1, want)
+    if fmt == "json":
+        [item] = json.loads(err)
+        assert (item["severity"], item["code"], item["location"]) == ("error", "E0001", None)
+    elif fmt == "msvc":
+        assert err == f"fxc: error X0001: no .fx effect in {tmp_path / 'empty'}\n"
+    else:
+        assert err == f"fxc: error[E0001]: no .fx effect in {tmp_path / 'empty'}\n"

@@ -23,6 +23,10 @@ Invariants:
   (``ctx.default_texture_unit``) and the ``GL_ARRAY_BUFFER`` / ``GL_ELEMENT_ARRAY_BUFFER``
   bindings, which moderngl itself changes when it *creates* textures, buffers and vertex
   arrays (the first frame, a resize); moderngl hosts rebind those on every use anyway.
+- Not restorable: a program the host deleted while it was current (GL only flags it; the
+  runtime's first ``glUseProgram`` deletes it for good, and binding its name again is
+  GL_INVALID_VALUE, left pending). A host that deletes its current program binds another
+  before it draws anyway.
 - ``restore=False`` (``Runtime(ctx=..., restore_state=False)``): no ``glGet`` at all and no
   restore. Each session starts with every piece of state unknown, so the first request for it
   is issued for real; the host finds the state the last pass left (documented in the README:

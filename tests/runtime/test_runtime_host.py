@@ -306,20 +306,45 @@ def test_a_compile_only_host_renders_a_pass_with_the_helpers(host, tmp_path):
 def test_the_runtimes_own_context_is_left_as_found_too():
     """Runtime() (its own context, shared with the test helpers): after a render no sampler
     object stays bound and blending/viewport/framebuffer are what they were, so code that
-    shares the context (tests/execgl.py) sees no state of the runtime's."""
+    shares the context (tests/execgl.py) sees no state of the runtime's.
+
+    The state it starts from is the test's own, set here: the context is shared, and what
+    earlier tests left in it is no fixed start. tests/execgl.py and the accuracy probe
+    release their program while it is current, which GL only flags for deletion; the
+    runtime's first glUseProgram deletes it for good, so no restore can bind it again
+    (glUseProgram of a deleted name is GL_INVALID_VALUE), and this test failed when it ran
+    after them."""
     rt = Runtime()
     fx = rt.load(FX / "tint.fx")
     with rt.gl.active():
+        G.gl.clear_errors()
+        found = (G._QUERIES["viewport"](), G._QUERIES["blend_func"]())
+        prog, vao = host_triangle(rt.ctx)
+        G.GL.glUseProgram(prog.glo)
+        G.GL.glBlendFuncSeparate(moderngl.ONE, moderngl.ONE, moderngl.SRC_ALPHA, moderngl.ZERO)
+        G.GL.glViewport(1, 2, 3, 4)
+        G.GL.glEnable(G.gl.BLEND)
         before = {k: G._QUERIES[k]() for k in ("fbo", "viewport", "blend_func", "program")}
+        assert before["program"] == prog.glo and before["viewport"] == (1, 2, 3, 4)
         caps = {c: bool(G.GL.glIsEnabled(c)) for c in G.CAPS}
-    fx.technique().render(input=np.zeros((8, 8, 4), np.float32))
-    with rt.gl.active():
-        assert {k: G._QUERIES[k]() for k in before} == before
-        assert {c: bool(G.GL.glIsEnabled(c)) for c in G.CAPS} == caps
-        for unit in range(8):
-            G.GL.glActiveTexture(0x84C0 + unit)
-            assert gl_get(G.SAMPLER_BINDING)[0] == 0, unit
-        G.GL.glActiveTexture(0x84C0)
+    try:
+        fx.technique().render(input=np.zeros((8, 8, 4), np.float32))
+        with rt.gl.active():
+            assert {k: G._QUERIES[k]() for k in before} == before
+            assert {c: bool(G.GL.glIsEnabled(c)) for c in G.CAPS} == caps
+            for unit in range(8):
+                G.GL.glActiveTexture(0x84C0 + unit)
+                assert gl_get(G.SAMPLER_BINDING)[0] == 0, unit
+            G.GL.glActiveTexture(0x84C0)
+            assert G.GL.glGetError() == 0          # no error of the runtime's left behind
+    finally:
+        with rt.gl.active():
+            G.GL.glDisable(G.gl.BLEND)       # what the context's other users expect
+            G.GL.glViewport(*found[0])
+            G.GL.glBlendFuncSeparate(*found[1])
+            G.GL.glUseProgram(0)
+            vao.release()
+            prog.release()
 
 
 def test_steady_frames_reuse_semantic_values_and_a_changed_world_recomputes_them(host):

@@ -58,8 +58,9 @@ import numpy as np
 
 from fxc.runtime import gl
 from fxc.runtime.context import GLContext, host_context, shared_context
+from fxc.runtime.copies import CopyDraw
 from fxc.runtime.execution import RenderStats
-from fxc.runtime.uniforms import GLProgram, plain_uniform
+from fxc.runtime.uniforms import GLProgram
 from fxc.runtime.errors import Warnings, error
 from fxc.runtime.formats import FORMATS, FormatInfo
 from fxc.runtime.geometry import Mesh, get_mesh
@@ -71,58 +72,6 @@ from fxc.runtime.textures import GpuTexture, to_rgba, upload_array
 from fxc.effect.model import Effect
 from fxc.limits import DEFAULT as DEFAULT_LIMITS, Limits
 
-
-_COPY_VS = """#version 330 core
-const vec2 P[4] = vec2[4](vec2(-1.0, -1.0), vec2(1.0, -1.0), vec2(-1.0, 1.0), vec2(1.0, 1.0));
-void main() { gl_Position = vec4(P[gl_VertexID], 0.0, 1.0); }
-"""
-# The colour copy (``Runtime.blit``). Same size (every copy but a stretched ``input=``): a
-# texel fetch, exact and the cheapest; another size: bilinear at an interpolated coordinate
-# (the quad's corners), the pixel centres (i + 0.5) / W up to rounding. Not texture(src,
-# gl_FragCoord.xy / dst_size): on llvmpipe sampling at a coordinate computed per pixel made
-# the copy of the 1920x1080 input into bloom's ScnMap 2-3 ms a frame dearer than the
-# hand-written copy at an interpolated one (benches/README.md, 2026-12-17). flip_y = 1: rows
-# reversed (a bottom-up host image into a top-down target, or back).
-_BLIT_VS = """#version 330 core
-const vec2 P[4] = vec2[4](vec2(-1.0, -1.0), vec2(1.0, -1.0), vec2(-1.0, 1.0), vec2(1.0, 1.0));
-uniform float flip_y;
-out vec2 uv;
-void main() {
-    vec2 p = P[gl_VertexID];
-    uv = p * 0.5 + 0.5;
-    if (flip_y > 0.5) uv.y = 1.0 - uv.y;
-    gl_Position = vec4(p, 0.0, 1.0);
-}
-"""
-_STRETCH_FS = """#version 330 core
-uniform sampler2D src;
-in vec2 uv;
-layout(location = 0) out vec4 o;
-void main() { o = texture(src, uv); }
-"""
-_FETCH_FS = """#version 330 core
-uniform sampler2D src;
-uniform float flip_y;
-layout(location = 0) out vec4 o;
-void main() {
-    ivec2 p = ivec2(gl_FragCoord.xy);
-    if (flip_y > 0.5) p.y = textureSize(src, 0).y - 1 - p.y;
-    o = texelFetch(src, p, 0);
-}
-"""
-
-
-# A depth texture copied (flip_y = 1: rows reversed) into the bound framebuffer's depth buffer.
-_DEPTH_FS = """#version 330 core
-uniform sampler2D src;
-uniform vec2 dst_size;
-uniform float flip_y;
-void main() {
-    vec2 p = gl_FragCoord.xy;
-    if (flip_y > 0.5) p.y = dst_size.y - p.y;
-    gl_FragDepth = texture(src, p / dst_size).r;
-}
-"""
 
 # moderngl texture (components, dtype) -> the D3D format that describes it.
 _HOST_FORMATS = {(4, "f1"): "A8R8G8B8", (4, "f2"): "A16B16G16R16F", (4, "f4"): "A32B32G32R32F",
@@ -186,16 +135,10 @@ class Runtime:
         self._mesh_slots: dict[tuple, _MeshSlot] = {}
         self._mesh_serial = 0
         self._vaos: dict[tuple[int, int], moderngl.VertexArray] = {}
-        # The blit's programs and vertex arrays: "fetch" (same size) and "stretch".
-        self._copy: dict[str, moderngl.Program] = {}
-        self._blit_vaos: dict[str, moderngl.VertexArray] = {}
+        # The runtime's copy draws by (kind, flip) (copies.py), and flip_rows's scratch depth
+        # textures.
+        self._copies: dict[tuple[str, bool], CopyDraw] = {}
         self._zero_vbos: dict[int, moderngl.Buffer] = {}
-        self._copy_last: dict[Any, Any] = {}
-        self._copy_sampler = 0              # the blit's sampler object (made at first use)
-        # flip_rows of depth: its program, vertex array, sampler and scratch depth textures.
-        self._depth_copy: moderngl.Program | None = None
-        self._depth_vao: moderngl.VertexArray | None = None
-        self._depth_sampler = 0
         self._depth_scratch: dict[tuple, GpuTexture] = {}
         self._scene_effects: dict[tuple, LoadedEffect] = {}
         self._scene_clock: dict[str, float] = {}
@@ -405,39 +348,15 @@ class Runtime:
         """Draw ``src`` over the bound viewport, no state but colour: texel for texel where
         ``dst_size`` (the viewport's size; every caller sets it at (0, 0)) is ``src``'s,
         else stretched (bilinear); ``flip``: rows reversed (a bottom-up image into a
-        top-down target, or back)."""
-        st = self.state
+        top-down target, or back). copies.py."""
         kind = "fetch" if tuple(src.size) == tuple(dst_size) else "stretch"
-        prog = self._copy.get(kind)
-        if prog is None:
-            st.note("vao")
-            st.note("program")
-            prog = self._copy[kind] = self.ctx.program(
-                vertex_shader=_BLIT_VS, fragment_shader=_FETCH_FS if kind == "fetch" else _STRETCH_FS)
-            self._blit_vaos[kind] = self.ctx.vertex_array(prog, [])
-            self.counters.programs_linked += 1
-            self.counters.vertex_arrays_allocated += 1
-        for cap in (gl.BLEND, gl.DEPTH_TEST, gl.STENCIL_TEST, gl.CULL_FACE):
-            st.enable(cap, False)
-        st.set("polygon_mode", gl.FILL)
-        st.color_mask(0, 1, 1, 1, 1)
-        st.set("depth_mask", 0)
-        if self._copy_sampler == 0:
-            smp = self.samplers.get({"MinFilter": "LINEAR", "MagFilter": "LINEAR",
-                                     "AddressU": "CLAMP", "AddressV": "CLAMP"}, False)
-            self._copy_sampler = smp._glo  # type: ignore[attr-defined]  # noqa: SLF001
-        st.bind_texture(0, gl.TEXTURE_2D, src.tex.glo)
-        st.bind_sampler(0, self._copy_sampler)
-        for name, value in (("src", 0), ("flip_y", 1.0 if flip else 0.0)):
-            if self._copy_last.get((kind, name)) != value:
-                st.note("program")
-                plain_uniform(prog[name], name).value = value
-                self._copy_last[(kind, name)] = value
-                self.counters.uniform_uploads += 1
-        st.before_draw()        # the host's program and vertex array, read before ours bind
-        self._blit_vaos[kind].render(moderngl.TRIANGLE_STRIP, vertices=4)
-        st.forget_draw()
-        self.counters.draws += 1
+        self._copy(kind, flip).draw(self, src.tex.glo)
+
+    def _copy(self, kind: str, flip: bool) -> CopyDraw:
+        c = self._copies.get((kind, flip))
+        if c is None:
+            c = self._copies[(kind, flip)] = CopyDraw(kind, flip)
+        return c
 
     def flip_rows(self, targets: list[GpuTexture], depth: GpuTexture | None = None) -> None:
         """Reverse the rows of each colour target in place, through a scratch texture of its
@@ -462,47 +381,15 @@ class Runtime:
         """``depth``'s rows reversed: copied flipped into a scratch depth texture of its size
         and format, then back (gl_FragDepth from a texel fetch at the mirrored row: exact)."""
         st, ft = self.state, self.frame_targets
-        if self._depth_copy is None:
-            st.note("vao")
-            st.note("program")
-            self._depth_copy = self.ctx.program(vertex_shader=_COPY_VS, fragment_shader=_DEPTH_FS)
-            self._depth_vao = self.ctx.vertex_array(self._depth_copy, [])
-            self.counters.programs_linked += 1
-            self.counters.vertex_arrays_allocated += 1
-            smp = self.samplers.get({"MinFilter": "POINT", "MagFilter": "POINT",
-                                     "AddressU": "CLAMP", "AddressV": "CLAMP"}, False)
-            self._depth_sampler = smp._glo  # type: ignore[attr-defined]  # noqa: SLF001
         key = (depth.size, depth.fmt.name)
         scratch = self._depth_scratch.get(key)
         if scratch is None:
             scratch = self._depth_scratch[key] = make_depth_texture(
                 self.ctx, "<depth flip>", depth.size, depth.fmt, st)
-        # Every fragment writes its depth: the test passes always, blending and culling off.
-        st.enable(gl.DEPTH_TEST, True)
-        st.set("depth_func", 0x0207)                    # GL_ALWAYS
-        st.set("depth_mask", 1)
-        for cap in (gl.BLEND, gl.STENCIL_TEST, gl.CULL_FACE):
-            st.enable(cap, False)
-        st.set("polygon_mode", gl.FILL)
-        size = (float(depth.size[0]), float(depth.size[1]))
-        if self._copy_last.get("<depth dst_size>") != size:
-            st.note("program")
-            plain_uniform(self._depth_copy["dst_size"], "dst_size").value = size
-            self._copy_last["<depth dst_size>"] = size
-            self.counters.uniform_uploads += 1
-        assert self._depth_vao is not None
-        for src, dst, flip in ((depth, scratch, 1.0), (scratch, depth, 0.0)):
-            st.note("program")
-            plain_uniform(self._depth_copy["flip_y"], "flip_y").value = flip
-            self.counters.uniform_uploads += 1
+        for src, dst, flip in ((depth, scratch, True), (scratch, depth, False)):
             st.bind_framebuffer(ft.framebuffer((), dst))
             st.viewport(0, 0, *depth.size)
-            st.bind_texture(0, gl.TEXTURE_2D, src.depth_glo)
-            st.bind_sampler(0, self._depth_sampler)
-            st.before_draw()
-            self._depth_vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
-            st.forget_draw()
-            self.counters.draws += 1
+            self._copy("depth", flip).draw(self, src.depth_glo)
 
     # --- scenes --------------------------------------------------------------------------
     def render_scene(self, scene: Any, *, size: tuple[int, int] | None = None,

@@ -149,12 +149,12 @@ def test_clip_control_is_handed_back(host):
         t = rt.load(FX / "orient.fx").technique("NoCull")
         tex, fbo = _target(host)
         t.render_to(fbo, mesh=mesh(), clear=(0, 0, 0, 0))
-        assert G._QUERIES["clip_control"]() == (G.LOWER_LEFT, G.NEGATIVE_ONE_TO_ONE)
+        assert G._ITEMS["clip_control"].read() == (G.LOWER_LEFT, G.NEGATIVE_ONE_TO_ONE)
     t = Runtime(ctx=host).load(FX / "orient.fx").technique("NoCull")
     G.GL.glClipControl(G.UPPER_LEFT, 0x935F)      # the host's own (restore_state=True)
     try:
         t.render_to(fbo, mesh=mesh(), clear=(0, 0, 0, 0))
-        assert G._QUERIES["clip_control"]() == (G.UPPER_LEFT, 0x935F)
+        assert G._ITEMS["clip_control"].read() == (G.UPPER_LEFT, 0x935F)
     finally:
         G.GL.glClipControl(G.LOWER_LEFT, G.NEGATIVE_ONE_TO_ONE)
 
@@ -432,3 +432,12 @@ def test_a_scene_drawn_in_the_hosts_order_keeps_its_depth_under_its_colour(host,
     for _ in range(2):                              # recorded, then replayed
         tech.render_to(out, scene=scene, origin="upper-left", input_origin=input_origin)
         assert np.abs(read(out) - want).max() == 0
+    # Frame after frame the turn-over writes no uniform: whether a copy reverses rows is its
+    # program's (runtime/copies.py), so the flipped and the plain copy of each plane do not
+    # write flip_y over each other every frame (the old copies wrote it 4 times a frame).
+    before = rt.counters.snapshot()
+    tech.render_to(out, scene=scene, origin="upper-left", input_origin=input_origin)
+    done = rt.counters.since(before)
+    assert np.abs(read(out) - want).max() == 0
+    assert done.uniform_uploads == 0 and done.programs_linked == 0
+    assert done.draws == 2 + (4 if input_origin == "lower-left" else 0)   # Over, Out, copies

@@ -53,7 +53,7 @@ from __future__ import annotations
 import ctypes
 import functools
 from dataclasses import dataclass, field, fields
-from typing import Any, Callable
+from typing import Any, Callable, NamedTuple
 
 from fxc.runtime import gl
 from fxc.runtime.gl import GL
@@ -141,9 +141,6 @@ _FLOATS = (ctypes.c_float * 4)()
 _BOOLS = (ctypes.c_ubyte * 4)()
 _UNSIGNED = {STENCIL_VALUE_MASK, STENCIL_WRITEMASK, STENCIL_BACK_VALUE_MASK,
              STENCIL_BACK_WRITEMASK}
-# How many glGet calls reading each piece of state makes (the rest: one).
-_GETS = {"blend_func": 4, "blend_eq": 2, "stencil_front": 3, "stencil_back": 3,
-         "stencil_op_front": 3, "stencil_op_back": 3, "stencil_mask": 2, "clip_control": 2}
 
 
 def _ints(pname: int, n: int = 1) -> tuple[int, ...]:
@@ -314,35 +311,20 @@ class GLState:
         c = self.counters
         c.queries += 1
         if isinstance(key, tuple):
-            kind = key[0]
             c.gl_gets += 1
-            if kind == "cap":
-                return bool(GL.glIsEnabled(key[1]))
-            if kind == "mask":
-                GL.glGetBooleani_v(COLOR_WRITEMASK, key[1], _BOOLS)
-                return tuple(int(bool(x)) for x in _BOOLS)
-            if kind in ("tex", "smp"):
+            if key[0] in ("tex", "smp"):
+                # The unit's binding is read through the active unit (a request of its own).
                 self.set("active_texture", gl.TEXTURE0 + key[1])
-                if kind == "tex":
-                    return _ints(TEXTURE_BINDING[key[2]])[0]
-                return _ints(SAMPLER_BINDING)[0]
-        c.gl_gets += _GETS.get(key, 1)
-        return _QUERIES[key]()
+            return _reader(key)()
+        item = _ITEMS[key]
+        c.gl_gets += item.gets
+        return item.read()
 
     def _set_raw(self, key: Any, v: Any) -> None:
-        if isinstance(key, tuple):
-            kind = key[0]
-            if kind == "cap":
-                (GL.glEnable if v else GL.glDisable)(key[1])
-            elif kind == "mask":
-                GL.glColorMaski(key[1], *v)
-            elif kind == "tex":
-                self.set("active_texture", gl.TEXTURE0 + key[1])
-                GL.glBindTexture(key[2], v)
-            elif kind == "smp":
-                GL.glBindSampler(key[1], v)
-            return
-        _SETTERS[key](v)
+        if isinstance(key, tuple) and key[0] == "tex":
+            self.set("active_texture", gl.TEXTURE0 + key[1])   # glBindTexture binds on it
+        fn, args = _gl_call(key, v)
+        fn(*args)
 
     # --- replayed requests (plan.py) ----------------------------------------------------
     def compile(self, key: Any, value: Any) -> Request:
@@ -353,7 +335,9 @@ class GLState:
         if isinstance(key, tuple) and key[0] in ("tex", "smp"):
             # These switch the active unit on the way (a tracked request of its own).
             return (key, value, None, None, 0, count)
-        return (key, value, _getter(key), _putter(key, value), _gets(key), count)
+        fn, args = _gl_call(key, value)
+        gets = 1 if isinstance(key, tuple) else _ITEMS[key].gets
+        return (key, value, _reader(key), functools.partial(fn, *args), gets, count)
 
     def replay(self, requests: tuple[Request, ...]) -> None:
         """``set(key, value)`` for each compiled request, in order: the same reads of the
@@ -420,39 +404,6 @@ _BIND_COUNTERS = {"fbo": "framebuffer_binds", "read_fbo": "framebuffer_binds",
                   "tex": "texture_binds", "smp": "sampler_binds"}
 
 
-def _gets(key: Any) -> int:
-    return 1 if isinstance(key, tuple) else _GETS.get(key, 1)
-
-
-def _getter(key: Any) -> Callable[[], Any]:
-    """Reads the current value of ``key`` as ``GLState._query`` does (not the unit keys)."""
-    if isinstance(key, tuple) and key[0] == "cap":
-        cap = key[1]
-        return lambda: bool(GL.glIsEnabled(cap))
-    if isinstance(key, tuple) and key[0] == "mask":
-        index = key[1]
-
-        def mask() -> tuple[int, ...]:
-            b = _BOOLS
-            GL.glGetBooleani_v(COLOR_WRITEMASK, index, b)
-            return (int(bool(b[0])), int(bool(b[1])), int(bool(b[2])), int(bool(b[3])))
-        return mask
-    return _QUERIES[key]
-
-
-def _putter(key: Any, v: Any) -> Callable[[], None]:
-    """Issues ``v`` for ``key`` as ``GLState._set_raw`` does (not the unit keys): a GL entry
-    point with its arguments bound, no Python frame where GL takes the value as it is."""
-    if isinstance(key, tuple) and key[0] == "cap":
-        return functools.partial(GL.glEnable if v else GL.glDisable, key[1])
-    if isinstance(key, tuple) and key[0] == "mask":
-        return functools.partial(GL.glColorMaski, key[1], *v)
-    direct = _DIRECT.get(key)
-    if direct is not None:
-        return functools.partial(direct[0](), *direct[1](v))
-    return functools.partial(_SETTERS[key], v)
-
-
 # GL's default of state that moderngl has no API for (so hosts rely on the default).
 HOST_DEFAULTS: dict[str, Any] = {"clip_control": (LOWER_LEFT, NEGATIVE_ONE_TO_ONE)}
 
@@ -508,75 +459,100 @@ def _ints_of(*pnames: int) -> Callable[[], tuple[int, ...]]:
     return read
 
 
-_QUERIES: dict[str, Callable[[], Any]] = {
-    "depth_func": _int(DEPTH_FUNC),
-    "depth_mask": lambda: int(bool(_ints(DEPTH_WRITEMASK)[0])),
-    "blend_func": _ints_of(BLEND_SRC_RGB, BLEND_DST_RGB, BLEND_SRC_ALPHA, BLEND_DST_ALPHA),
-    "blend_eq": _ints_of(BLEND_EQUATION_RGB, BLEND_EQUATION_ALPHA),
-    "blend_color": lambda: _floats(BLEND_COLOR, 4),
-    "cull_face": _int(CULL_FACE_MODE),
-    "front_face": _int(FRONT_FACE),
-    "polygon_mode": lambda: _ints(POLYGON_MODE, 2)[0],
-    "stencil_front": _ints_of(STENCIL_FUNC, STENCIL_REF, STENCIL_VALUE_MASK),
-    "stencil_back": _ints_of(STENCIL_BACK_FUNC, STENCIL_BACK_REF, STENCIL_BACK_VALUE_MASK),
-    "stencil_op_front": _ints_of(STENCIL_FAIL, STENCIL_PASS_DEPTH_FAIL, STENCIL_PASS_DEPTH_PASS),
-    "stencil_op_back": _ints_of(STENCIL_BACK_FAIL, STENCIL_BACK_PASS_DEPTH_FAIL,
-                                STENCIL_BACK_PASS_DEPTH_PASS),
-    "stencil_mask": _ints_of(STENCIL_WRITEMASK, STENCIL_BACK_WRITEMASK),
-    "viewport": lambda: _ints(VIEWPORT, 4),
-    "fbo": _int(DRAW_FRAMEBUFFER_BINDING),
-    "read_fbo": _int(READ_FRAMEBUFFER_BINDING),
-    "pack_alignment": _int(gl.PACK_ALIGNMENT),
-    "active_texture": _int(ACTIVE_TEXTURE),
-    "program": _int(CURRENT_PROGRAM),
-    "vao": _int(VERTEX_ARRAY_BINDING),
-    "clip_control": _ints_of(CLIP_ORIGIN, CLIP_DEPTH_MODE),
+def _is_enabled(cap: int) -> bool:
+    return bool(GL.glIsEnabled(cap))
+
+
+def _color_mask(index: int) -> tuple[int, ...]:
+    b = _BOOLS
+    GL.glGetBooleani_v(COLOR_WRITEMASK, index, b)
+    return (int(bool(b[0])), int(bool(b[1])), int(bool(b[2])), int(bool(b[3])))
+
+
+def _unit_binding(pname: int) -> int:
+    """A binding of the active texture unit (the caller made the unit active)."""
+    GL.glGetIntegerv(pname, _INTS)
+    return _INTS[0]
+
+
+class _Item(NamedTuple):
+    """One piece of GL state that is not per-unit or per-index: how its current value is read
+    (``read``, making ``gets`` glGet calls) and the GL call that sets a value: ``entry`` (an
+    entry point's name in ``gl.GL``, looked up when a call is made or a request compiled, or a
+    function) called with ``prefix`` and then the value, its items where ``spread``."""
+    read: Callable[[], Any]
+    gets: int
+    entry: "str | Callable[..., None]"
+    prefix: tuple = ()
+    spread: bool = False
+
+
+# The one table of those pieces: what ``GLState`` reads (``_query``), sets (``_set_raw``) and
+# compiles for replay (``compile``) all come from here, so a replayed frame cannot set or read
+# a piece otherwise than an interpreted one.
+_ITEMS: dict[str, _Item] = {
+    "depth_func": _Item(_int(DEPTH_FUNC), 1, "glDepthFunc"),
+    "depth_mask": _Item(lambda: int(bool(_ints(DEPTH_WRITEMASK)[0])), 1, "glDepthMask"),
+    "blend_func": _Item(_ints_of(BLEND_SRC_RGB, BLEND_DST_RGB, BLEND_SRC_ALPHA, BLEND_DST_ALPHA),
+                        4, "glBlendFuncSeparate", spread=True),
+    "blend_eq": _Item(_ints_of(BLEND_EQUATION_RGB, BLEND_EQUATION_ALPHA), 2,
+                      "glBlendEquationSeparate", spread=True),
+    "blend_color": _Item(lambda: _floats(BLEND_COLOR, 4), 1, "glBlendColor", spread=True),
+    "cull_face": _Item(_int(CULL_FACE_MODE), 1, "glCullFace"),
+    "front_face": _Item(_int(FRONT_FACE), 1, "glFrontFace"),
+    "polygon_mode": _Item(lambda: _ints(POLYGON_MODE, 2)[0], 1, "glPolygonMode",
+                          (gl.FRONT_AND_BACK,)),
+    "stencil_front": _Item(_ints_of(STENCIL_FUNC, STENCIL_REF, STENCIL_VALUE_MASK), 3,
+                           "glStencilFuncSeparate", (gl.FRONT,), True),
+    "stencil_back": _Item(_ints_of(STENCIL_BACK_FUNC, STENCIL_BACK_REF, STENCIL_BACK_VALUE_MASK),
+                          3, "glStencilFuncSeparate", (gl.BACK,), True),
+    "stencil_op_front": _Item(_ints_of(STENCIL_FAIL, STENCIL_PASS_DEPTH_FAIL,
+                                       STENCIL_PASS_DEPTH_PASS), 3,
+                              "glStencilOpSeparate", (gl.FRONT,), True),
+    "stencil_op_back": _Item(_ints_of(STENCIL_BACK_FAIL, STENCIL_BACK_PASS_DEPTH_FAIL,
+                                      STENCIL_BACK_PASS_DEPTH_PASS), 3,
+                             "glStencilOpSeparate", (gl.BACK,), True),
+    "stencil_mask": _Item(_ints_of(STENCIL_WRITEMASK, STENCIL_BACK_WRITEMASK), 2, _stencil_mask),
+    "viewport": _Item(lambda: _ints(VIEWPORT, 4), 1, "glViewport", spread=True),
+    "fbo": _Item(_int(DRAW_FRAMEBUFFER_BINDING), 1, "glBindFramebuffer", (gl.DRAW_FRAMEBUFFER,)),
+    "read_fbo": _Item(_int(READ_FRAMEBUFFER_BINDING), 1, "glBindFramebuffer",
+                      (gl.READ_FRAMEBUFFER,)),
+    "pack_alignment": _Item(_int(gl.PACK_ALIGNMENT), 1, "glPixelStorei", (gl.PACK_ALIGNMENT,)),
+    "active_texture": _Item(_int(ACTIVE_TEXTURE), 1, "glActiveTexture"),
+    "program": _Item(_int(CURRENT_PROGRAM), 1, "glUseProgram"),
+    "vao": _Item(_int(VERTEX_ARRAY_BINDING), 1, "glBindVertexArray"),
+    "clip_control": _Item(_ints_of(CLIP_ORIGIN, CLIP_DEPTH_MODE), 2, "glClipControl",
+                          spread=True),
 }
 
-_SETTERS: dict[str, Callable[[Any], None]] = {
-    "depth_func": lambda v: GL.glDepthFunc(v),
-    "depth_mask": lambda v: GL.glDepthMask(v),
-    "blend_func": lambda v: GL.glBlendFuncSeparate(*v),
-    "blend_eq": lambda v: GL.glBlendEquationSeparate(*v),
-    "blend_color": lambda v: GL.glBlendColor(*v),
-    "cull_face": lambda v: GL.glCullFace(v),
-    "front_face": lambda v: GL.glFrontFace(v),
-    "polygon_mode": lambda v: GL.glPolygonMode(gl.FRONT_AND_BACK, v),
-    "stencil_front": lambda v: GL.glStencilFuncSeparate(gl.FRONT, *v),
-    "stencil_back": lambda v: GL.glStencilFuncSeparate(gl.BACK, *v),
-    "stencil_op_front": lambda v: GL.glStencilOpSeparate(gl.FRONT, *v),
-    "stencil_op_back": lambda v: GL.glStencilOpSeparate(gl.BACK, *v),
-    "stencil_mask": lambda v: _stencil_mask(v),
-    "viewport": lambda v: GL.glViewport(*v),
-    "fbo": lambda v: GL.glBindFramebuffer(gl.DRAW_FRAMEBUFFER, v),
-    "read_fbo": lambda v: GL.glBindFramebuffer(gl.READ_FRAMEBUFFER, v),
-    "pack_alignment": lambda v: GL.glPixelStorei(gl.PACK_ALIGNMENT, v),
-    "active_texture": lambda v: GL.glActiveTexture(v),
-    "program": lambda v: GL.glUseProgram(v),
-    "vao": lambda v: GL.glBindVertexArray(v),
-    "clip_control": lambda v: GL.glClipControl(*v),
-}
 
-# Setters whose GL call takes the value's items as its arguments: (entry point, arguments).
-_DIRECT: dict[str, tuple[Callable[[], Any], Callable[[Any], tuple]]] = {
-    "depth_func": (lambda: GL.glDepthFunc, lambda v: (v,)),
-    "depth_mask": (lambda: GL.glDepthMask, lambda v: (v,)),
-    "blend_func": (lambda: GL.glBlendFuncSeparate, tuple),
-    "blend_eq": (lambda: GL.glBlendEquationSeparate, tuple),
-    "blend_color": (lambda: GL.glBlendColor, tuple),
-    "cull_face": (lambda: GL.glCullFace, lambda v: (v,)),
-    "front_face": (lambda: GL.glFrontFace, lambda v: (v,)),
-    "polygon_mode": (lambda: GL.glPolygonMode, lambda v: (gl.FRONT_AND_BACK, v)),
-    "stencil_front": (lambda: GL.glStencilFuncSeparate, lambda v: (gl.FRONT, *v)),
-    "stencil_back": (lambda: GL.glStencilFuncSeparate, lambda v: (gl.BACK, *v)),
-    "stencil_op_front": (lambda: GL.glStencilOpSeparate, lambda v: (gl.FRONT, *v)),
-    "stencil_op_back": (lambda: GL.glStencilOpSeparate, lambda v: (gl.BACK, *v)),
-    "viewport": (lambda: GL.glViewport, tuple),
-    "fbo": (lambda: GL.glBindFramebuffer, lambda v: (gl.DRAW_FRAMEBUFFER, v)),
-    "read_fbo": (lambda: GL.glBindFramebuffer, lambda v: (gl.READ_FRAMEBUFFER, v)),
-    "pack_alignment": (lambda: GL.glPixelStorei, lambda v: (gl.PACK_ALIGNMENT, v)),
-    "active_texture": (lambda: GL.glActiveTexture, lambda v: (v,)),
-    "program": (lambda: GL.glUseProgram, lambda v: (v,)),
-    "vao": (lambda: GL.glBindVertexArray, lambda v: (v,)),
-    "clip_control": (lambda: GL.glClipControl, tuple),
-}
+def _reader(key: Any) -> Callable[[], Any]:
+    """What reads the current value of ``key`` (a unit key's: of the active unit)."""
+    if isinstance(key, str):
+        return _ITEMS[key].read
+    kind = key[0]
+    if kind == "cap":
+        return functools.partial(_is_enabled, key[1])
+    if kind == "mask":
+        return functools.partial(_color_mask, key[1])
+    if kind == "tex":
+        return functools.partial(_unit_binding, TEXTURE_BINDING[key[2]])
+    return functools.partial(_unit_binding, SAMPLER_BINDING)
+
+
+def _gl_call(key: Any, v: Any) -> tuple[Callable[..., None], tuple]:
+    """The GL call (entry point, arguments) that sets ``key`` to ``v`` (a ``tex`` key's on the
+    active unit, which the caller sets)."""
+    if isinstance(key, str):
+        item = _ITEMS[key]
+        entry = item.entry
+        fn = getattr(GL, entry) if isinstance(entry, str) else entry
+        return fn, ((*item.prefix, *v) if item.spread else (*item.prefix, v))
+    kind = key[0]
+    if kind == "cap":
+        return (GL.glEnable if v else GL.glDisable), (key[1],)
+    if kind == "mask":
+        return GL.glColorMaski, (key[1], *v)
+    if kind == "tex":
+        return GL.glBindTexture, (key[2], v)
+    return GL.glBindSampler, (key[1], v)

@@ -91,13 +91,13 @@ def test_host_draws_interleaved_with_effect_draws_keep_the_host_state(host):
     vao.render()
     GL_ACTIVE_TEXTURE, GL_TEXTURE0 = 0x84E0, 0x84C0
     G.GL.glActiveTexture(GL_TEXTURE0 + 3)
-    state = {k: G._QUERIES[k]() for k in G._QUERIES}
+    state = {k: it.read() for k, it in G._ITEMS.items()}
     caps = {c: bool(G.GL.glIsEnabled(c)) for c in G.CAPS}
 
     tech.render_to(out, input=scene_tex)
 
     assert _egl_current() == before_current          # the host's context is still current
-    assert {k: G._QUERIES[k]() for k in G._QUERIES} == state    # every piece, as it was
+    assert {k: it.read() for k, it in G._ITEMS.items()} == state    # every piece, as it was
     assert {c: bool(G.GL.glIsEnabled(c)) for c in G.CAPS} == caps
     for unit in range(4):                              # units the effect used: host's again
         G.GL.glActiveTexture(GL_TEXTURE0 + unit)
@@ -318,19 +318,19 @@ def test_the_runtimes_own_context_is_left_as_found_too():
     fx = rt.load(FX / "tint.fx")
     with rt.gl.active():
         G.gl.clear_errors()
-        found = (G._QUERIES["viewport"](), G._QUERIES["blend_func"]())
+        found = (G._ITEMS["viewport"].read(), G._ITEMS["blend_func"].read())
         prog, vao = host_triangle(rt.ctx)
         G.GL.glUseProgram(prog.glo)
         G.GL.glBlendFuncSeparate(moderngl.ONE, moderngl.ONE, moderngl.SRC_ALPHA, moderngl.ZERO)
         G.GL.glViewport(1, 2, 3, 4)
         G.GL.glEnable(G.gl.BLEND)
-        before = {k: G._QUERIES[k]() for k in ("fbo", "viewport", "blend_func", "program")}
+        before = {k: G._ITEMS[k].read() for k in ("fbo", "viewport", "blend_func", "program")}
         assert before["program"] == prog.glo and before["viewport"] == (1, 2, 3, 4)
         caps = {c: bool(G.GL.glIsEnabled(c)) for c in G.CAPS}
     try:
         fx.technique().render(input=np.zeros((8, 8, 4), np.float32))
         with rt.gl.active():
-            assert {k: G._QUERIES[k]() for k in before} == before
+            assert {k: G._ITEMS[k].read() for k in before} == before
             assert {c: bool(G.GL.glIsEnabled(c)) for c in G.CAPS} == caps
             for unit in range(8):
                 G.GL.glActiveTexture(0x84C0 + unit)

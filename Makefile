@@ -36,6 +36,8 @@ GLSLANG_LIB := $(VENV)/lib/fxc/libfxcglslang.so
 GLSLANG_WHOLE := libglslang.a libSPIRV.a libglslang-default-resource-limits.a
 GLSLANG_REST := libMachineIndependent.a libGenericCodeGen.a libOSDependent.a libOGLCompiler.a
 SPVTOOLS_LIBS := libSPIRV-Tools-opt.a libSPIRV-Tools.a
+# ... and one function of ours beside the C API (parse a shader in one call, as glslangValidator)
+GLSLANG_SHIM := fxc/back/tools/glslang_shim.cpp
 glslanglib: apt venv
 	@g=$$(dpkg -L glslang-dev 2>/dev/null | grep '/libglslang\.a$$' | head -n1); \
 	s=$$(dpkg -L spirv-tools 2>/dev/null | grep '/libSPIRV-Tools\.a$$' | head -n1); \
@@ -46,10 +48,11 @@ glslanglib: apt venv
 	for a in $(GLSLANG_WHOLE); do whole="$$whole $$G/$$a"; done; \
 	for a in $(GLSLANG_REST); do rest="$$rest $$G/$$a"; done; \
 	for a in $(SPVTOOLS_LIBS); do rest="$$rest $$S/$$a"; done; \
-	for a in $$whole $$rest; do [ "$$a" -nt "$$out" ] && stale=1; done; \
+	for a in $$whole $$rest $(GLSLANG_SHIM); do [ "$$a" -nt "$$out" ] && stale=1; done; \
 	if [ -n "$$stale" ]; then \
 	  echo "setup: linking $$out (glslang in process)"; mkdir -p "$$(dirname "$$out")"; \
-	  g++ -shared -s -Wl,-z,defs -o "$$out.tmp" -Wl,--whole-archive $$whole -Wl,--no-whole-archive \
+	  g++ -shared -s -O2 -fPIC -Wl,-z,defs -o "$$out.tmp" $(GLSLANG_SHIM) \
+	    -Wl,--whole-archive $$whole -Wl,--no-whole-archive \
 	    $$rest -lpthread && mv -f "$$out.tmp" "$$out"; \
 	fi
 

@@ -397,16 +397,40 @@ def test_a_gl_check_error_is_the_same_located_diagnostic(case, monkeypatch):
         assert text.splitlines()[0].startswith("effect.fx:34:")
 
 
+_PP_WARNS = ("#version 330 core\n#extension GL_fxc_nothing : warn\nout vec4 o;\n"
+             "void main() { o = vec4(1); }\n")
+
+
 @GL
-def test_what_the_preprocessor_says_is_said_by_a_glslangvalidator_process(monkeypatch):
-    # The C API preprocesses, then parses glslang's preprocessed text, which would say a
-    # preprocessor warning twice: such code goes to the process, whose words are reported.
-    code = ("#version 330 core\n#extension GL_fxc_nothing : warn\nout vec4 o;\n"
-            "void main() { o = vec4(1); }\n")
+def test_what_the_preprocessor_says_in_process_is_what_a_process_says(monkeypatch):
+    # The shim parses the source in one call, as glslangValidator does: a preprocessor
+    # warning is said once, in the same words, and no process runs.
+    s = StageSource("fragment", _PP_WARNS, "PS", "ps_2_0", line_map={2: (FX, 7)})
+    _subprocess(monkeypatch, False)
+    lib = glslang_lib.load()
+    assert lib is not None and lib._parse is not None      # make setup links the shim in
+
+    def run() -> list[tuple[str, str, str]]:
+        d = Diagnostics()
+        assert glslang.validate_stages([s], d, file=FX, warnings=True)
+        return [(x.code, str(x.origin), x.message) for x in d.items]
+
+    inproc, sub = _both(monkeypatch, run)
+    assert inproc == sub and [x[:2] for x in inproc] == [("W0703", "effect.fx:7:1")]
+
+
+@GL
+def test_without_the_shim_what_the_preprocessor_says_is_said_by_a_process(monkeypatch):
+    # A library linked before the shim: the C API preprocesses, then parses glslang's
+    # preprocessed text, which would say a preprocessor warning twice: such code goes to the
+    # process, whose words are reported.
+    code = _PP_WARNS
     s = StageSource("fragment", code, "PS", "ps_2_0", line_map={2: (FX, 7)})
     _subprocess(monkeypatch, False)
     lib = glslang_lib.load()
-    assert lib is not None and lib.check_gl({"fragment.frag": code}, link=False) is None
+    assert lib is not None
+    monkeypatch.setattr(lib, "_parse", None)
+    assert lib.check_gl({"fragment.frag": code}, link=False) is None
     before = process.LAUNCHES.get("glslangValidator", 0)
     d = Diagnostics()
     assert glslang.validate_stages([s], d, file=FX, warnings=True)

@@ -29,9 +29,13 @@ Invariants:
   disassembly is ``spvBinaryToText`` with friendly names and indentation in the universal
   1.2 environment, as glslang's ``SpirvToolsDisassemble`` prints it. So the modules and the
   texts are byte-identical to the subprocess's (tests/back/test_glslang_lib.py checks every
-  sample pass). One difference the C API imposes: it parses glslang's own preprocessed text
-  (``glslang_shader_parse`` compiles what ``glslang_shader_preprocess`` kept), which keeps
-  every line where it was, so the line numbers of messages are the same.
+  sample pass). Each shader is parsed from its source in one call, as glslangValidator does,
+  by ``fxc_glslang_shader_parse`` (fxc/back/tools/glslang_shim.cpp, linked into the library
+  by ``make setup``). A library without it (one linked before the shim) is driven through
+  the C API alone, which can only parse glslang's own preprocessed text
+  (``glslang_shader_parse`` compiles what ``glslang_shader_preprocess`` kept: twice the
+  per-shader set-up, and the preprocessor run twice); that text keeps every line where it
+  was, so the line numbers of messages are the same.
 - Loaded lazily, once per process (``load``); ``glslang_initialize_process`` is called once
   and never finalized. glslang keeps per-process state (the built-in symbol tables, made once
   per version/profile/stage: the cost a glslangValidator process pays every time), so calls
@@ -233,6 +237,12 @@ class Library:
             fn = getattr(self._dll, name)     # AttributeError: not our library
             fn.restype = restype
             fn.argtypes = argtypes
+        # The shim's one-call parse (see the module docstring), or None: the C API's two
+        parse = getattr(self._dll, "fxc_glslang_shader_parse", None)
+        if parse is not None:
+            parse.restype = ctypes.c_int
+            parse.argtypes = [_P, ctypes.POINTER(_Input)]
+        self._parse = parse
         if not self._dll.glslang_initialize_process():
             raise OSError("glslang_initialize_process failed")
         self._resource = self._dll.glslang_default_resource()
@@ -261,8 +271,11 @@ class Library:
                              self._resource)
                 shader = dll.glslang_shader_create(ctypes.byref(inp))
                 shaders.append((stage, shader, inp, text))   # text: kept alive with inp
-                ok = bool(dll.glslang_shader_preprocess(shader, ctypes.byref(inp))) and \
-                    bool(dll.glslang_shader_parse(shader, ctypes.byref(inp)))
+                if self._parse is not None:
+                    ok = bool(self._parse(shader, ctypes.byref(inp)))
+                else:
+                    ok = bool(dll.glslang_shader_preprocess(shader, ctypes.byref(inp))) and \
+                        bool(dll.glslang_shader_parse(shader, ctypes.byref(inp)))
                 failed = failed or not ok
                 dll.glslang_program_add_shader(program, shader)
                 out.append(name)
@@ -312,8 +325,10 @@ class Library:
         with ``-l`` every file goes into ONE program, which is linked; ``mapIO`` is only run
         for SPIR-V.
 
-        The C API parses glslang's own preprocessed text (see the module docstring), so the
-        preprocessor runs twice: anything it says would be said twice, and the second time
+        With the shim (``fxc_glslang_shader_parse``) each file is parsed from its source, as
+        the process does, and the answer is never None. Without it, the C API parses
+        glslang's own preprocessed text (see the module docstring), so the preprocessor runs
+        twice: anything it says would be said twice, and the second time
         about the preprocessed text. So where ``glslang_shader_preprocess`` fails or leaves
         any message, the answer is None (the process is the one to say it); otherwise the
         preprocessed text has the same lines and tokens (fxc's GLSL has no macros; its
@@ -335,11 +350,13 @@ class Library:
                              self._resource)
                 shader = dll.glslang_shader_create(ctypes.byref(inp))
                 shaders.append((shader, inp, text))     # text: kept alive with inp
-                if not dll.glslang_shader_preprocess(shader, ctypes.byref(inp)) or \
+                if self._parse is not None:
+                    failed = not self._parse(shader, ctypes.byref(inp)) or failed
+                elif not dll.glslang_shader_preprocess(shader, ctypes.byref(inp)) or \
                         dll.glslang_shader_get_info_log(shader) or \
                         dll.glslang_shader_get_info_debug_log(shader):
                     return None
-                if not dll.glslang_shader_parse(shader, ctypes.byref(inp)):
+                elif not dll.glslang_shader_parse(shader, ctypes.byref(inp)):
                     failed = True
                 if program is not None:
                     dll.glslang_program_add_shader(program, shader)

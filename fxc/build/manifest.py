@@ -2,8 +2,9 @@
 
 Input:  the compiled ``Program``s of one effect for one target, the effect model (pass render
         states, sampler states; None in ``-E`` mode) and the stage file names.
-Output: plain JSON data. ``programs(...)`` is path-free (so it can be cached); ``manifest(...)``
-        adds the header with the files written and the source path relative to the manifest.
+Output: plain JSON data. ``program_entry(...)`` is path-free (so it can be cached, as its
+        ``programs_text``); ``manifest_text(...)`` is the whole manifest.json: the header with
+        the files written and the source path relative to the manifest, then the programs.
 
 Invariants, per program, correct for its target:
 - ``attributes``/``outputs``: vertex inputs and fragment outputs with their locations.
@@ -129,16 +130,6 @@ def program_entry(program: "Program", effect: Any, files: dict[str, str]) -> dic
     return out
 
 
-def manifest(programs: list[dict[str, Any]], *, target: str, source: str, folder: str,
-             files: list[str]) -> dict[str, Any]:
-    """The whole manifest of ``folder``: ``source`` is made relative to it (with ``/``), so
-    the bytes do not depend on the current directory or on how the paths were typed."""
-    rel = os.path.relpath(os.path.abspath(source), os.path.abspath(folder))
-    return {"generator": "fxc", "version": __version__, "format": FORMAT,
-            "source": rel.replace(os.sep, "/"), "target": target,
-            "files": list(files), "programs": programs}
-
-
 def programs_text(programs: list[dict[str, Any]]) -> str:
     """``programs`` as the whole manifest's JSON spells them, under ``"programs": `` (one
     level in). Made by the compile that misses and kept in the cache entry, so that a hit
@@ -159,8 +150,10 @@ def _json_str(s: str) -> str:
 
 def manifest_text(programs_json: str, *, target: str, source: str, folder: str,
                   files: list[str]) -> str:
-    """``json.dumps(manifest(...), indent=2) + "\n"``, byte for byte, from the programs'
-    ``programs_text`` (tests/build/test_manifest.py compares the two)."""
+    """The manifest of ``folder`` as ``json.dumps(..., indent=2) + "\n"`` spells it, byte for
+    byte, from the programs' ``programs_text`` (tests/build/test_manifest.py compares the
+    two): ``source`` is made relative to ``folder`` (with ``/``), so the bytes do not depend
+    on the current directory or on how the paths were typed."""
     rel = os.path.relpath(os.path.abspath(source), os.path.abspath(folder)).replace(os.sep, "/")
     names = ("[\n" + ",\n".join(f"    {_json_str(n)}" for n in files) + "\n  ]") \
         if files else "[]"

@@ -79,14 +79,9 @@ def read_bytes(path: str) -> bytes | None:
         return None
 
 
-def previous_outputs(folder: str) -> list[str]:
-    """The file names the manifest in ``folder`` says fxc wrote there (none if it is absent,
-    unreadable or not fxc's)."""
-    return listed_outputs(read_bytes(os.path.join(folder, MANIFEST)))
-
-
 def listed_outputs(manifest: bytes | None) -> list[str]:
-    """``previous_outputs`` of a manifest's bytes (None: there was none)."""
+    """The file names a manifest's bytes say fxc wrote beside it (none if there was no
+    manifest (None), or it is unreadable or not fxc's)."""
     if manifest is None:
         return []
     import json       # here: a cache hit whose manifest is unchanged reads none

@@ -94,17 +94,27 @@ def test_unchanged_outputs_are_not_rewritten_and_stale_ones_are_removed(proj):
         "A.Renamed.vert.glsl", "A.Renamed.frag.glsl"]
 
 
-def test_stale_removal_touches_only_plain_names_the_manifest_lists(tmp_path):
-    (tmp_path / "keep").write_text("x")
-    (tmp_path / "old.glsl").write_text("x")
-    (tmp_path / "manifest.json").write_text(json.dumps(
-        {"generator": "fxc", "files": ["old.glsl", "../keep", "/etc/passwd", "new.glsl"]}))
-    prev = outputs.previous_outputs(str(tmp_path))
-    assert prev == ["old.glsl", "new.glsl"]
-    assert outputs.remove_stale(str(tmp_path), prev, {"new.glsl"}) == ["old.glsl"]
-    assert (tmp_path / "keep").exists()
-    (tmp_path / "manifest.json").write_text(json.dumps({"files": ["keep"]}))   # not ours
-    assert outputs.previous_outputs(str(tmp_path)) == []
+def test_stale_removal_touches_only_plain_names_the_manifest_lists(proj):
+    """A previous manifest that lists names outside the folder (or isn't fxc's) removes
+    nothing there: the compile's own path (writer.write) deletes only plain names it lists."""
+    out = proj / "out"
+    out.mkdir()
+    (proj / "keep").write_text("x")
+    (out / "old.glsl").write_text("x")
+    (out / "mine.glsl").write_text("x")
+    listed = ["old.glsl", "../keep", str(proj / "keep"), "A.P0.frag.glsl", "manifest.json"]
+    assert outputs.listed_outputs(json.dumps({"generator": "fxc", "files": listed}).encode()) \
+        == ["old.glsl", "A.P0.frag.glsl"]
+    (out / "manifest.json").write_text(json.dumps({"generator": "fxc", "files": listed}))
+    assert main(["compile", str(proj / "e.fx"), "--all", "-o", str(out), "-q"]) == 0
+    assert sorted(os.listdir(out)) == ["A.P0.frag.glsl", "A.P0.vert.glsl", "manifest.json",
+                                       "mine.glsl"]
+    assert (proj / "keep").exists()
+    (out / "manifest.json").write_text(json.dumps({"files": ["mine.glsl"]}))   # not ours
+    (out / "A.P0.frag.glsl").write_text("edited")
+    assert main(["compile", str(proj / "e.fx"), "--all", "-o", str(out), "-q"]) == 0
+    assert (out / "mine.glsl").exists()
+    assert outputs.listed_outputs(None) == [] and outputs.listed_outputs(b"\xff{") == []
 
 
 def test_output_is_byte_identical_whatever_the_cwd_or_path_spelling(proj, monkeypatch):

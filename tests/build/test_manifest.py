@@ -169,11 +169,21 @@ def test_the_runtime_host_helpers_read_the_compile_manifest(tmp_path):
     assert prog.half_pixel == direct.half_pixel
 
 
+def _manifest(programs, *, target, source, folder, files):
+    """The manifest as a dict, independently of fxc/build/manifest.py's text: the header,
+    ``source`` relative to the folder with '/', then the programs."""
+    from fxc import __version__
+    rel = os.path.relpath(os.path.abspath(source), os.path.abspath(folder))
+    return {"generator": "fxc", "version": __version__, "format": 2,
+            "source": rel.replace(os.sep, "/"), "target": target,
+            "files": list(files), "programs": programs}
+
+
 def test_the_manifest_text_is_json_dumps_of_the_manifest(tmp_path):
     """writer.py writes ``manifest_text`` (a cache hit keeps the programs' JSON text and imports
-    no json): byte for byte what json.dumps(manifest(...), indent=2) gives, for real programs
+    no json): byte for byte what json.dumps(manifest, indent=2) gives, for real programs
     and for names json has to escape."""
-    from fxc.build.manifest import manifest, manifest_text, programs_text
+    from fxc.build.manifest import manifest_text, programs_text
     src = tmp_path / "e.fx"
     src.write_text(FX)
     assert main(["compile", str(src), "--all", "-T", "spirv", "-o", str(tmp_path / "o"), "-q",
@@ -185,4 +195,4 @@ def test_the_manifest_text_is_json_dumps_of_the_manifest(tmp_path):
                               ("t\\ab.fx", ["\x01"])):
             kw = dict(target="spirv", source=source, folder=str(tmp_path / "o"), files=files)
             assert manifest_text(programs_text(programs), **kw) == \
-                json.dumps(manifest(programs, **kw), indent=2) + "\n"
+                json.dumps(_manifest(programs, **kw), indent=2) + "\n"

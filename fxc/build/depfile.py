@@ -10,7 +10,9 @@ Invariants:
   name with a newline cannot be written in Make syntax and is an error for the caller.
 - Dependencies are listed once each, in the order they were read (the effect first).
 - Every dependency also gets an empty rule of its own (GCC's ``-MP``), so deleting an include
-  makes the next build recompile instead of failing with "no rule to make target".
+  makes the next build recompile instead of failing with "no rule to make target". In a
+  depfile of several rules (a batch) they come once each, after every rule (Ninja's parser
+  takes no new dependency after them).
 """
 from __future__ import annotations
 
@@ -37,13 +39,28 @@ def escape(path: str) -> str:
 
 
 def depfile_text(targets: Iterable[str], deps: Iterable[str], *, phony: bool = True) -> str:
+    """One rule: ``targets: deps``, then (``phony``) an empty rule for each dependency."""
+    return depfile_rules([(targets, deps)], phony=phony)
+
+
+def depfile_rules(rules: Iterable[tuple[Iterable[str], Iterable[str]]], *,
+                  phony: bool = True) -> str:
+    """Several rules in one depfile (a batch: one per input), then the empty rules of every
+    dependency, once each, after all of them. Ninja reads several rules when their targets
+    are the build edge's outputs and takes their dependencies together; it refuses a new
+    dependency once an empty rule has named a target it already had as a dependency ("inputs
+    may not also have inputs"), so the empty rules go last, never between two rules."""
+    lines: list[str] = []
     seen: dict[str, None] = {}
-    for d in deps:
-        seen.setdefault(d, None)
-    tlist = [escape(t) for t in targets]
-    if not tlist:
+    for targets, deps in rules:
+        mine: dict[str, None] = dict.fromkeys(deps)
+        seen.update(mine)
+        tlist = [escape(t) for t in targets]
+        if not tlist:
+            raise ValueError("a depfile needs at least one target")
+        lines.append(" ".join(tlist) + ":" + "".join(f" \\\n  {escape(d)}" for d in mine))
+    if not lines:
         raise ValueError("a depfile needs at least one target")
-    lines = [" ".join(tlist) + ":" + "".join(f" \\\n  {escape(d)}" for d in seen)]
     if phony:
         lines += [f"{escape(d)}:" for d in seen]
     return "\n\n".join(lines) + "\n"

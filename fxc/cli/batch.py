@@ -124,9 +124,9 @@ def _summary(items: list[tuple[str, str]], results: list[JobResult],
 
 def _write_depfile(path: str, results: list[JobResult], dests: list[Destination],
                    written: dict[int, Written]) -> None:
-    from fxc.build.depfile import depfile_text
+    from fxc.build.depfile import depfile_rules
     from fxc.build.outputs import MANIFEST, write_if_changed
-    rules: list[str] = []
+    rules: list[tuple[list[str], list[str]]] = []
     for i, r in enumerate(results):
         d = dests[i] if dests else Destination()
         deps = list(r.deps)
@@ -135,20 +135,30 @@ def _write_depfile(path: str, results: list[JobResult], dests: list[Destination]
             # The folder's shader files are prerequisites of its manifest (the target) too:
             # deleting one makes the next build recompile it (Make and Ninja rebuild a target
             # whose depfile prerequisite is missing; it was "no work to do"). The manifest is
-            # written or touched after them, so they never look newer than it. Only for one
-            # input: a batch's rules have no empty rules (-MP) to keep Make from failing on a
-            # prerequisite that is gone.
-            w = written.get(i) if len(results) == 1 else None
+            # written or touched after them, so they never look newer than it. Their empty
+            # rules (depfile_rules, after every input's rule) keep Make from failing with "no
+            # rule to make target" once one is gone, in a batch as for one input.
+            w = written.get(i)
             deps += [p for p in (w.paths if w is not None else []) if p not in targets]
         else:
             targets = [t for t in (d.file, d.header) if t]
-        if not targets:
-            continue
-        rules.append(depfile_text(targets, deps, phony=len(results) == 1))
+        if targets:
+            rules.append((targets, deps))
     if not rules:
         return
-    try:
-        write_if_changed(path, "\n".join(rules))
+    if len(rules) > 1:
+        # Ninja takes the dependencies of a depfile's rules together for its one build edge
+        # (GNU Make too, for a grouped target `a b &:`): every manifest must look newer than
+        # every shader file of the batch, and an input's manifest was written before the
+        # next input's files. They are the stamps, so touch them all now, last.
+        for targets, _ in rules:
+            for t in targets:
+                try:
+                    os.utime(t)
+                except OSError:
+                    pass
+    try:      # ValueError: a path Make syntax cannot spell (a newline), from depfile_rules
+        write_if_changed(path, depfile_rules(rules))
     except (OSError, ValueError) as e:
         d2 = Diagnostics()
         d2.error("E0507", f"cannot write depfile '{path}': {getattr(e, 'strerror', None) or e}")

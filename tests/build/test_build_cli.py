@@ -374,12 +374,17 @@ def test_fxc_exe_command_lines_need_no_compile_command(proj, capsys):
 
 
 def test_a_batch_depfile_lists_only_what_each_compile_read(proj, monkeypatch):
-    # one rule per effect, without -MP empty rules: listing the shader files there would make
-    # Make fail ("no rule to make target") once one is deleted
+    # one rule per effect: what its compile read, then its folder's shader files (a deleted
+    # one reruns the batch: tests/build/test_batch_depfile.py); the -MP empty rules come once
+    # each, after every rule (Ninja refuses a new dependency after them)
     monkeypatch.chdir(proj)
     (proj / "f.fx").write_text(FX)
     assert main(["compile", "e.fx", "f.fx", "--all", "-o", "out", "--depfile", "b.d", "-q"]) == 0
     rules = [parse_depfile(r) for r in (proj / "b.d").read_text().split("\n\n")]
-    assert [t for t, _ in rules] == [[os.path.join("out", n, "manifest.json")] for n in "ef"]
-    for (_, deps), name in zip(rules, ("e.fx", "f.fx")):
-        assert deps[0] == name and all(d.endswith("light.fxh") for d in deps[1:]), deps
+    assert [t for t, _ in rules[:2]] == [[os.path.join("out", n, "manifest.json")] for n in "ef"]
+    for (_, deps), name in zip(rules, ("e", "f")):
+        shaders = [os.path.join("out", name, f"A.P0.{s}.glsl") for s in ("vert", "frag")]
+        assert deps[0] == name + ".fx" and deps[-2:] == shaders, deps
+        assert all(d.endswith("light.fxh") for d in deps[1:-2]), deps
+    listed = list(dict.fromkeys(d for _, deps in rules[:2] for d in deps))
+    assert rules[2:] == [([d + ":"], []) for d in listed]

@@ -4,7 +4,10 @@ Input:  ``argv`` (``fxc COMMAND ...``, or fxc.exe's ``/T ps_3_0 /E PS ...`` spel
 Output: the exit status of the command run: 0 success, 1 errors in the input (rendered
         diagnostics), 2 usage errors (argparse's message).
 Invariants: a command's module is imported only when that command runs, so ``fxc compile``
-        answering from its cache loads no other command.
+        answering from its cache loads no other command; a compile line of the process's own
+        ``sys.argv`` is first offered to a warm ``fxc server`` of this build
+        (fxc/cli/handover.py, before any module of the compiler is imported), and runs here
+        only when none takes it.
 
 Each command lives in the module of this package named for it (``info``, ``compile``,
 ``render``, ``numerics``, ``conformance``); options shared by several are in ``options``. Every command turns ``FxcError`` into rendered diagnostics and exit 1, and
@@ -25,9 +28,9 @@ if TYPE_CHECKING:
 
 # Before any module that declares a dataclass is imported (fxc.diagnostics is the first):
 # their generated methods then come compiled from the user cache folder (fxc/codecache.py).
+# fxc.diagnostics itself is imported in ``_main``: a compile handed over to a server
+# (fxc/cli/handover.py) imports nothing of the compiler.
 codecache.install()
-
-from fxc.diagnostics import FxcError  # noqa: E402
 
 
 def build_parser(only: str | None = None) -> argparse.ArgumentParser:
@@ -40,7 +43,7 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
 # Each command's module, imported only when that command runs (start-up stays fast).
 COMMAND_MODULES = {
     "check": "fxc.cli.info", "info": "fxc.cli.info",
-    "compile": "fxc.cli.compile", "cache": "fxc.cli.cache",
+    "compile": "fxc.cli.compile", "cache": "fxc.cli.cache", "server": "fxc.cli.server",
     "render": "fxc.cli.render", "demo": "fxc.cli.demo",
     "stability": "fxc.cli.numerics", "accuracy": "fxc.cli.numerics",
     "conformance": "fxc.cli.conformance", "tradeoff": "fxc.cli.tradeoff",
@@ -87,7 +90,23 @@ def _fxc_exe_first(arg: str) -> bool:
     return len(arg) > 1 and arg[0] in "/-" and not os.path.exists(arg)
 
 
+def is_compile(argv: list[str]) -> bool:
+    """Whether ``argv`` (after the program name) is a ``fxc compile`` line, as ``_main`` reads
+    it: the command, or fxc.exe's spelling of it."""
+    return bool(argv) and (argv[0] == "compile" or argv[0] not in COMMAND_MODULES and (
+        _fxc_exe_first(argv[0]) or os.path.isfile(argv[0])
+        and any(_fxc_exe_first(a) for a in argv[1:] if a not in ("-h", "--help"))))
+
+
 def main(argv: list[str] | None = None) -> int:
+    if argv is None and is_compile(sys.argv[1:]):
+        # The process's own command line (not a test's main([...])) goes to a warm server
+        # when one runs for this build (fxc/cli/handover.py: stdlib only, before anything
+        # of the compiler is imported); None: compile here, as without one.
+        from fxc.cli.handover import handover
+        code = handover(sys.argv)
+        if code is not None:
+            return code
     try:
         return _main(argv)
     except BrokenPipeError:  # `fxc --version | head -1`: argparse's own printing, before a
@@ -98,10 +117,9 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _main(argv: list[str] | None) -> int:
+    from fxc.diagnostics import FxcError
     argv = list(sys.argv[1:] if argv is None else argv)
-    if argv and argv[0] not in COMMAND_MODULES and (
-            _fxc_exe_first(argv[0]) or os.path.isfile(argv[0])
-            and any(_fxc_exe_first(a) for a in argv[1:] if a not in ("-h", "--help"))):
+    if argv and argv[0] not in COMMAND_MODULES and is_compile(argv):
         # fxc.exe has no commands: `fxc /T ps_3_0 /E main x.fx` (or `fxc x.fx /T ps_3_0 ...`)
         argv = ["compile", *argv]
     elif argv and argv[0] not in COMMAND_MODULES and not argv[0].startswith("-"):

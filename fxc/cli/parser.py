@@ -164,6 +164,17 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
         add_option(p, o)
     _common(p)
 
+    p = add("server", help="start, stop or show a warm compile server that fxc compile uses",
+            description="A warm compile server: `fxc compile` hands its command line over "
+            "to it (same output, same exit status) while one runs for this exact build and "
+            "environment; nothing uses it until it is started. Same user only.")
+    p.add_argument("action", choices=["start", "stop", "status"])
+    p.add_argument("--idle-timeout", type=float, default=900.0, metavar="SECONDS",
+                   help="start: exit after this long without a request (default 900)")
+    p.add_argument("--all", action="store_true",
+                   help="stop: every server of this user, not only this build's")
+    p.add_argument("-q", "--quiet", action="store_true", help="start, stop: print nothing")
+
     p = add("cache", help="show or empty the compile cache")
     p.add_argument("action", choices=["stats", "clean"])
     p.add_argument("--cache-dir", help="cache folder (default: $FXC_CACHE_DIR or the user "

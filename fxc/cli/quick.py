@@ -104,6 +104,8 @@ COMPILE_OPTIONS = (
     Option(("--cache-dir",), "cache_dir", "value",
            "compile cache folder (default: $FXC_CACHE_DIR or the user cache folder)"),
     Option(("--no-cache",), "no_cache", "flag", "do not read or write the cache"),
+    Option(("--no-server",), "no_server", "flag",
+           "compile in this process even when `fxc server` runs for this build"),
 )
 # the preprocessor and diagnostics options of every command that reads effects
 COMMON_OPTIONS = (

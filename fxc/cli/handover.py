@@ -1,0 +1,329 @@
+"""The client side of ``fxc server``: hand a ``fxc compile`` over to a warm compile server.
+
+Input:  the process's own ``sys.argv``, environment, current folder, umask and standard file
+        descriptors (``handover``, which ``fxc.cli.main`` calls first for a compile line).
+Output: the exit status the server's child returned for that command line, or None: no server
+        for this build runs (or it could not take the request), and the caller runs the
+        command in process, exactly as without a server.
+
+How it works (fxc/cli/zygote.py is the other side): the server is a process that imported
+the whole compiler and warmed glslang, listening on a Unix socket in a per-user 0700 folder.
+The client connects, sends its argv, environment and umask, and passes its stdin, stdout,
+stderr and an fd of its current folder (SCM_RIGHTS); the server forks a child from its warm
+state that takes all of them and runs the normal CLI ``main``, then sends back how it ended.
+So the bytes written, tty detection, colours and progress bars are those of an in-process run.
+
+Invariants:
+- Cheap and stdlib only: this module imports nothing of fxc and no module that imports
+  ``enum`` (``_socket`` and ``_signal``, not ``socket`` and ``signal``). Without the server
+  folder (no server ever started) the check is one ``stat``; with it, one ``listdir``, then
+  the key (a ``stat`` of each fxc source file) and one ``connect``.
+- A stale server cannot be used. The socket's name is a digest of ``key_parts()``: fxc's
+  source files (path, size, mtime of every file below the package, as an editable install
+  changes them under a running server), the Python executable, version and flags, the import
+  path (each folder's mtime: a ``pip install`` changes site-packages), the in-process glslang
+  library's stat, and every environment variable the compiler or Python reads at start-up
+  (``FXC_*`` but this module's own, ``PYTHON*``, the locale's). A server for other parts is
+  another socket, never this one; the server compares the full parts again.
+- Only the same user: the folder must be owned by this uid with no group/other bits, and the
+  peer's uid (SO_PEERCRED) must be ours, on both sides. Linux only (SO_PEERCRED, pidfds).
+- Any failure before the server acknowledged the request (no socket, a dead one, refused,
+  timeout, a closed std stream, an unknown reply) is None, silently: the command runs in
+  process. ``--no-server`` on the command line or ``FXC_NO_SERVER=1`` is None at once.
+- After the acknowledgement the request is the server's: SIGINT, SIGTERM and SIGHUP received
+  here are forwarded to the child (its Ctrl-C is this process's), a child that died of a
+  signal makes this process die of it, and a server that went away mid-request is an internal
+  error (exit 3), never a second run.
+- Never recursive: in a server's child ``SERVING`` is True and ``handover`` is None.
+"""
+from __future__ import annotations
+
+import marshal
+import os
+import sys
+
+TYPE_CHECKING = False  # typing.TYPE_CHECKING without importing typing
+if TYPE_CHECKING:
+    from typing import Any
+
+PROTOCOL = 1
+NO_SERVER_ENV = "FXC_NO_SERVER"
+DIR_ENV = "FXC_SERVER_DIR"
+# Variables of the server's own (where it is, whether to use it), not the compiler's: not
+# in the key, so FXC_NO_SERVER=0 or another FXC_SERVER_DIR do not make another build.
+OWN_ENV = (NO_SERVER_ENV, DIR_ENV)
+LOCALE_ENV = ("LANG", "LANGUAGE", "LC_ALL", "LC_CTYPE", "LC_MESSAGES")
+ACK_TIMEOUT_S = 10.0
+SERVING = False             # True in a server's child: never hand over from there
+_PACKAGE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+_MAX_MESSAGE = 64 << 20
+
+
+def server_dir() -> str:
+    """The folder of the user's servers: ``$FXC_SERVER_DIR``, else ``$XDG_RUNTIME_DIR/fxc``,
+    else ``server/`` in the user cache folder (fxc/codecache.py's rule, spelled here so this
+    module imports no fxc module)."""
+    env = os.environ.get(DIR_ENV)
+    if env:
+        return env
+    run = os.environ.get("XDG_RUNTIME_DIR")
+    if run and os.path.isabs(run):
+        return os.path.join(run, "fxc")
+    cache = os.environ.get("FXC_CACHE_DIR")
+    if not cache:
+        xdg = os.environ.get("XDG_CACHE_HOME")
+        cache = os.path.join(xdg if xdg and os.path.isabs(xdg) else os.path.expanduser("~/.cache"),
+                             "fxc")
+    return os.path.join(cache, "server")
+
+
+def private_dir(path: str) -> bool:
+    """Whether ``path`` is a folder of this user that no one else may enter."""
+    try:
+        st = os.stat(path)
+    except OSError:
+        return False
+    return (st.st_uid == os.getuid() and (st.st_mode & 0o077) == 0
+            and (st.st_mode & 0o170000) == 0o040000)
+
+
+def source_files() -> list[str]:
+    """Every file below the fxc package but compiled caches, as ``rel:size:mtime_ns``, in name
+    order."""
+    out: list[str] = []
+    _walk(_PACKAGE, "", out)
+    return out
+
+
+def _walk(folder: str, rel: str, out: list[str]) -> None:
+    try:
+        with os.scandir(folder) as it:
+            entries = sorted(it, key=lambda e: e.name)
+    except OSError:
+        return
+    for e in entries:
+        if e.is_dir(follow_symlinks=False):
+            if e.name != "__pycache__":
+                _walk(e.path, f"{rel}{e.name}/", out)
+        elif not e.name.endswith((".pyc", ".pyo")):
+            try:
+                st = e.stat()
+            except OSError:
+                continue
+            out.append(f"{rel}{e.name}:{st.st_size}:{st.st_mtime_ns}")
+
+
+def _stat_line(path: str) -> str:
+    try:
+        st = os.stat(path)
+    except OSError:
+        return f"{path}=none"
+    return f"{path}={st.st_size}:{st.st_mtime_ns}:{st.st_ino}"
+
+
+def _sha256(text: str) -> str:
+    # CPython's own SHA-256 (``hashlib`` loads OpenSSL, milliseconds of a client's start-up)
+    try:
+        if sys.version_info >= (3, 12):
+            from _sha2 import sha256
+        else:
+            from _sha256 import sha256
+    except ImportError:
+        from hashlib import sha256
+    return sha256(text.encode("utf-8", "surrogateescape")).hexdigest()
+
+
+def key_parts() -> dict[str, str]:
+    """What a server's warm state depends on, by name (``fxc server status`` says which part
+    differs). See the module docstring for why each is there."""
+    env = sorted((k, v) for k, v in os.environ.items()
+                 if (k.startswith("FXC_") and k not in OWN_ENV)
+                 or k.startswith("PYTHON") or k in LOCALE_ENV)
+    lib = os.environ.get("FXC_GLSLANG_LIB") or os.path.join(sys.prefix, "lib", "fxc",
+                                                            "libfxcglslang.so")
+    return {
+        "fxc sources": _sha256("\n".join(source_files())),
+        "fxc package": _PACKAGE,
+        "python": f"{sys.executable} {_stat_line(sys.executable)} {sys.version} "
+                  f"{sys.implementation.cache_tag} {sys.flags!r}",
+        # sys.path[0] is the script's folder (or the current one for -m): not the compiler's
+        "import path": "\n".join(_stat_line(p) for p in sys.path[1:]),
+        "glslang library": _stat_line(lib),
+        "environment": "\n".join(f"{k}={v}" for k, v in env),
+        "protocol": str(PROTOCOL),
+    }
+
+
+def digest(parts: dict[str, str]) -> str:
+    return _sha256("\0".join(f"{k}\0{v}" for k, v in sorted(parts.items())))[:24]
+
+
+def paths(folder: str, name: str) -> dict[str, str]:
+    """The files of the server named ``name`` (a digest) in ``folder``."""
+    base = os.path.join(folder, name)
+    return {"socket": base + ".sock", "lock": base + ".lock", "info": base + ".info",
+            "log": base + ".log"}
+
+
+# ---- messages: a 4-byte little-endian length, then ``marshal`` of plain data ----------------
+
+def encode(message: Any) -> bytes:
+    body = marshal.dumps(message)
+    return len(body).to_bytes(4, "little") + body
+
+
+def recv_exact(sock: Any, n: int) -> bytes:
+    """``n`` bytes from ``sock``; fewer only at EOF."""
+    chunks: list[bytes] = []
+    while n > 0:
+        b = sock.recv(min(n, 1 << 20))
+        if not b:
+            break
+        chunks.append(b)
+        n -= len(b)
+    return b"".join(chunks)
+
+
+def decode_rest(sock: Any, head: bytes) -> Any:
+    """The message whose first bytes ``head`` are (at least the length), read to its end;
+    None at EOF or for a malformed one."""
+    if len(head) < 4:
+        head += recv_exact(sock, 4 - len(head))
+        if len(head) < 4:
+            return None
+    n = int.from_bytes(head[:4], "little")
+    if n > _MAX_MESSAGE:
+        return None
+    body = head[4:]
+    if len(body) < n:
+        body += recv_exact(sock, n - len(body))
+    if len(body) != n:
+        return None
+    try:
+        return marshal.loads(body)
+    except (EOFError, ValueError, TypeError):
+        return None
+
+
+def recv_message(sock: Any) -> Any:
+    return decode_rest(sock, b"")
+
+
+def peer_uid(sock: Any) -> int:
+    """The uid of the process at the other end of a connected Unix socket."""
+    import _socket
+    cred = sock.getsockopt(_socket.SOL_SOCKET, _socket.SO_PEERCRED, 12)
+    return int.from_bytes(cred[4:8], sys.byteorder)
+
+
+def connect(socket_path: str, timeout: float) -> Any:
+    """A connected socket to ``socket_path`` whose peer is this user, or None."""
+    import _socket
+    s = _socket.socket(_socket.AF_UNIX, _socket.SOCK_STREAM)
+    try:
+        s.settimeout(timeout)
+        s.connect(socket_path)
+        if peer_uid(s) != os.getuid():
+            s.close()
+            return None
+    except OSError:
+        s.close()
+        return None
+    return s
+
+
+# ---- the client ----------------------------------------------------------------------------
+
+def wanted(argv: list[str]) -> bool:
+    """Whether this command line may go to a server at all (not ``--no-server``,
+    ``FXC_NO_SERVER``, nor a server's own child)."""
+    if SERVING or "--no-server" in argv:
+        return False
+    off = os.environ.get(NO_SERVER_ENV, "")
+    return off in ("", "0")
+
+
+def handover(argv: list[str]) -> int | None:
+    """Run ``argv`` (the whole ``sys.argv``) in this build's server; its exit status, or None
+    to run it here (see the module docstring)."""
+    if not wanted(argv[1:]):
+        return None
+    folder = server_dir()
+    try:
+        names = os.listdir(folder)
+    except OSError:
+        return None
+    if not any(n.endswith(".sock") for n in names) or not private_dir(folder):
+        return None
+    parts = key_parts()
+    name = digest(parts)
+    if name + ".sock" not in names:
+        return None
+    sock = connect(paths(folder, name)["socket"], ACK_TIMEOUT_S)
+    if sock is None:
+        return None
+    try:
+        return _request(sock, argv, parts)
+    finally:
+        sock.close()
+
+
+def _request(sock: Any, argv: list[str], parts: dict[str, str]) -> int | None:
+    import _socket
+    try:
+        cwd = os.open(".", os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))
+    except OSError:
+        return None
+    try:
+        mask = os.umask(0o022)
+        os.umask(mask)
+        data = encode({"op": "compile", "parts": parts, "argv": list(argv),
+                       "env": dict(os.environ), "umask": mask, "pid": os.getpid()})
+        fds = (0, 1, 2, cwd)
+        for fd in fds:
+            os.fstat(fd)        # a closed std stream: run here, where Python reports it
+        rights = b"".join(fd.to_bytes(4, sys.byteorder, signed=True) for fd in fds)
+        sent = sock.sendmsg([data], [(_socket.SOL_SOCKET, _socket.SCM_RIGHTS, rights)])
+        if sent < len(data):
+            sock.sendall(data[sent:])
+        ack = recv_message(sock)
+    except OSError:
+        return None
+    finally:
+        os.close(cwd)
+    if not isinstance(ack, dict) or not ack.get("ok"):
+        return None
+    return _wait(sock)
+
+
+def _wait(sock: Any) -> int:
+    """The child's end, forwarding signals to it meanwhile."""
+    import _signal
+    sock.settimeout(None)
+
+    def forward(signum: int, frame: Any) -> None:
+        try:
+            sock.send(bytes([signum]))
+        except OSError:
+            pass
+
+    forwarded = (_signal.SIGINT, _signal.SIGTERM, _signal.SIGHUP)
+    before = {s: _signal.signal(s, forward) for s in forwarded}
+    try:
+        end = recv_message(sock)
+    except OSError:
+        end = None
+    finally:
+        for s, h in before.items():
+            _signal.signal(s, h)
+    if isinstance(end, dict) and isinstance(end.get("signal"), int):
+        sig = end["signal"]
+        sys.stdout.flush()
+        _signal.signal(sig, _signal.SIG_DFL)
+        os.kill(os.getpid(), sig)
+        return 128 + sig
+    if isinstance(end, dict) and isinstance(end.get("exit"), int):
+        return int(end["exit"])
+    print("fxc: internal error: the compile server went away during the request "
+          "(`fxc server status`; FXC_NO_SERVER=1 compiles in this process)", file=sys.stderr)
+    return 3

@@ -1,0 +1,555 @@
+"""The compile server's process (``fxc server start``): a warm zygote that forks one child per
+``fxc compile`` a client hands over (fxc/cli/handover.py is the client).
+
+Input:  the server folder, the key parts of the build it serves (``handover.key_parts()``,
+        taken by ``fxc server start`` before the compiler was imported), the idle timeout, the
+        lock it holds, and a pipe to report readiness on.
+Output: a Unix socket ``<folder>/<digest>.sock``; per compile request a child process that ran
+        the normal CLI ``main`` with the client's argv, environment, umask, current folder and
+        standard file descriptors, and the way it ended sent back to the client; an ``.info``
+        file for ``fxc server status``; its own messages in ``<digest>.log``.
+
+Invariants:
+- Warm before it listens: the whole compile pipeline imported, glslang's built-in tables
+  built for every GLSL it checks or compiles (glsl450 = SPIR-V, glsl330, essl300), and a tiny
+  effect compiled to spirv and glsl330 (cold, cached and uncached) so that the lazy imports,
+  the parser's table and the dataclass code are in memory; then the per-process memos that a
+  compile fills (tool runs, walk lists) are emptied and the heap is frozen (``gc.freeze``)
+  so children neither copy it nor collect it.
+- One thread only, at every fork: the server is a ``selectors`` loop over the listening
+  socket, each client connection, each child's pidfd and a signal wake-up pipe; a request that
+  finds another thread running (or 64 children already running, or the server stopping) is
+  refused and the client compiles in process.
+- A child is the client's command, nothing of the server's: its own process group (the
+  server signals the group, so ``-j`` workers go too), killed by the kernel if the server dies
+  (PR_SET_PDEATHSIG), default signal handlers, no server descriptor open, the client's fds as
+  0/1/2 and new ``sys.std*`` objects over them made as Python makes them at start-up (the
+  server's encoding and errors: the key fixes the locale and PYTHONIOENCODING), ``SystemExit``
+  and uncaught exceptions ending it as they end a Python process, non-daemon threads joined
+  and ``atexit`` run before ``os._exit``.
+- A client that goes away (EOF) gets its child SIGINT (KeyboardInterrupt: fxc's atomic writes
+  remove their temp files, nothing is half-written), then SIGKILL to the group after
+  ``KILL_GRACE_S``. A signal byte from the client is sent to the group as that signal.
+- Requests come only from this uid (SO_PEERCRED) and only for this build: the full key parts
+  in the request must equal the server's.
+- It exits, removing its socket (only its own, by inode) and info file: on ``stop`` (after its
+  running children end), on SIGTERM, after ``idle_timeout`` seconds without a request, or
+  when its own key no longer holds (an fxc source file changed: checked every minute).
+"""
+from __future__ import annotations
+
+import gc
+import os
+import selectors
+import signal
+import socket
+import sys
+import threading
+import time
+from typing import Any
+
+from fxc.cli import handover
+
+MAX_CHILDREN = 64
+KILL_GRACE_S = 5.0
+SELF_CHECK_S = 60.0
+DEFAULT_IDLE_S = 900.0
+
+# What the server compiles to warm itself: a parameter, a texture sampled, two stages.
+WARM_EFFECT = """
+float4x4 wvp : WorldViewProjection;
+float4 tint = float4(1, 0.5, 0.25, 1);
+texture tex;
+sampler2D smp = sampler_state { Texture = <tex>; MinFilter = Linear; };
+struct VSOut { float4 pos : POSITION; float2 uv : TEXCOORD0; };
+VSOut vs(float4 p : POSITION, float2 uv : TEXCOORD0) {
+    VSOut o; o.pos = mul(p, wvp); o.uv = uv; return o;
+}
+float4 ps(VSOut i) : COLOR { return tex2D(smp, i.uv) * tint; }
+technique T { pass P { VertexShader = compile vs_3_0 vs(); PixelShader = compile ps_3_0 ps(); } }
+"""
+
+
+class _Child:
+    """One request being served: its child process and the client's connection."""
+
+    __slots__ = ("pid", "conn", "pidfd", "gone", "kill_at")
+
+    def __init__(self, pid: int, conn: socket.socket, pidfd: int) -> None:
+        self.pid = pid
+        self.conn = conn
+        self.pidfd = pidfd
+        self.gone = False               # the client left: no one to answer
+        self.kill_at: float | None = None
+
+
+class Server:
+    """The listening loop; ``run`` returns when the server should exit."""
+
+    def __init__(self, folder: str, parts: dict[str, str], idle_timeout: float,
+                 lock_fd: int) -> None:
+        self.folder = folder
+        self.parts = parts
+        self.name = handover.digest(parts)
+        self.files = handover.paths(folder, self.name)
+        self.idle_timeout = idle_timeout
+        self.lock_fd = lock_fd
+        self.started = time.time()
+        self.last = time.monotonic()
+        self.served = 0
+        self.refused = 0
+        self.cpu_s = 0.0                # CPU seconds of the children that ended
+        self.stopping = False
+        self.children: dict[int, _Child] = {}
+        self.sel = selectors.DefaultSelector()
+        self.listener: socket.socket | None = None
+        self.socket_ino = 0
+        self.wake_r, self.wake_w = os.pipe()
+        self._prctl: Any = None
+
+    # ---- start-up ---------------------------------------------------------------------
+
+    def warm(self, scratch: str) -> None:
+        """Import and run the compiler once (see the module docstring)."""
+        from fxc import cli, codecache
+        from fxc.back.targets import GLSL_SOURCE
+        from fxc.back.tools.glslang import warm_up
+        for glsl in sorted(set(GLSL_SOURCE.values())):
+            warm_up(glsl, background=False)
+        fx = os.path.join(scratch, "warm.fx")
+        with open(fx, "w", encoding="utf-8") as f:
+            f.write(WARM_EFFECT)
+        for target in ("spirv", "glsl330"):
+            out = os.path.join(scratch, target)
+            cache = ["--cache-dir", os.path.join(scratch, "cache")]
+            for extra in (cache, cache, ["--no-cache"]):
+                cli.main(["compile", fx, "--all", "-T", target, "-o", out, "-q", *extra])
+        cli.build_parser("compile")          # argparse, for the lines quick.py leaves to it
+        __import__("fxc.cli.batch")
+        __import__("fxc.build.batch")
+        from fxc.back.tools import process
+        from fxc.front import ast
+        process._MEMO.clear()
+        process.LAUNCHES.clear()
+        ast._FLAT.clear()
+        codecache.save()
+        for t in threading.enumerate():
+            if t is not threading.current_thread():
+                t.join()
+        if sys.platform.startswith("linux"):
+            import ctypes
+            self._prctl = ctypes.CDLL(None, use_errno=True).prctl
+        gc.collect()
+        gc.freeze()
+
+    def listen(self) -> None:
+        """Bind under a temporary name and rename into place, so a client never finds the
+        socket before it listens (a refused connect then always means a dead server)."""
+        tmp = os.path.join(self.folder, f".{self.name}.{os.getpid()}.sock")
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+        s.bind(tmp)
+        os.chmod(tmp, 0o600)
+        s.listen(128)
+        os.replace(tmp, self.files["socket"])
+        self.socket_ino = os.stat(self.files["socket"]).st_ino
+        s.setblocking(False)
+        self.listener = s
+        self.sel.register(s, selectors.EVENT_READ, ("listen", None))
+        os.set_blocking(self.wake_w, False)
+        signal.set_wakeup_fd(self.wake_w)
+        self.sel.register(self.wake_r, selectors.EVENT_READ, ("wake", None))
+        signal.signal(signal.SIGTERM, lambda *a: None)     # the wake-up byte tells
+        signal.signal(signal.SIGINT, lambda *a: None)
+        signal.signal(signal.SIGHUP, signal.SIG_IGN)
+
+    def info(self) -> dict[str, Any]:
+        return {"pid": os.getpid(), "started": self.started, "parts": self.parts,
+                "sources": handover.source_files(), "idle_timeout": self.idle_timeout,
+                "socket": self.files["socket"]}
+
+    # ---- the loop ---------------------------------------------------------------------
+
+    def run(self) -> str:
+        """Serve until a reason to exit; that reason, in words."""
+        next_check = time.monotonic() + SELF_CHECK_S
+        while True:
+            now = time.monotonic()
+            if self.stopping and not self.children:
+                return "stopped"
+            if not self.children and now - self.last >= self.idle_timeout:
+                return f"idle for {self.idle_timeout:g} s"
+            if now >= next_check:
+                next_check = now + SELF_CHECK_S
+                if not self.children and handover.digest(handover.key_parts()) != self.name:
+                    return "its build changed (an fxc source file, the import path or the library)"
+            waits = [self.idle_timeout - (now - self.last), next_check - now]
+            waits += [c.kill_at - now for c in self.children.values() if c.kill_at is not None]
+            for key, _ in self.sel.select(max(0.0, min(waits))):
+                kind, child = key.data
+                if kind == "listen":
+                    self._accept()
+                elif kind == "conn":
+                    self._client_event(child)
+                elif kind == "child":
+                    self._reap(child)
+                elif kind == "wake":
+                    self._wake()
+            now = time.monotonic()
+            for c in list(self.children.values()):
+                if c.kill_at is not None and now >= c.kill_at:
+                    self._signal(c, signal.SIGKILL)
+                    c.kill_at = None
+
+    def _wake(self) -> None:
+        try:
+            got = os.read(self.wake_r, 512)
+        except OSError:
+            return
+        if signal.SIGTERM in got or signal.SIGINT in got:
+            self._stop_listening()
+
+    def _stop_listening(self) -> None:
+        self.stopping = True
+        if self.listener is not None:
+            self.sel.unregister(self.listener)
+            self.listener.close()
+            self.listener = None
+            self.remove_socket()
+
+    def remove_socket(self) -> None:
+        path = self.files["socket"]
+        try:
+            if os.stat(path).st_ino == self.socket_ino:
+                os.unlink(path)
+        except OSError:
+            pass
+
+    def _accept(self) -> None:
+        assert self.listener is not None
+        try:
+            conn, _ = self.listener.accept()
+        except OSError:
+            return
+        conn.settimeout(2.0)
+        fds: list[int] = []
+        try:
+            if handover.peer_uid(conn) != os.getuid():
+                conn.close()
+                return
+            data, fds = _recv_with_fds(conn)
+            msg = handover.decode_rest(conn, data)
+            self._answer(conn, msg, fds)
+        except OSError:
+            conn.close()
+        finally:
+            for fd in fds:
+                _close(fd)
+
+    def _answer(self, conn: socket.socket, msg: Any, fds: list[int]) -> None:
+        op = msg.get("op") if isinstance(msg, dict) else None
+        if op == "status":
+            conn.sendall(handover.encode(self.status()))
+            conn.close()
+        elif op == "stop":
+            conn.sendall(handover.encode({"ok": True, "pid": os.getpid()}))
+            conn.close()
+            self._stop_listening()
+        elif op == "compile":
+            why = self._refusal(msg, fds)
+            if why is not None:
+                self.refused += 1
+                conn.sendall(handover.encode({"ok": False, "why": why}))
+                conn.close()
+                return
+            self._fork(conn, msg, fds)
+        else:
+            conn.close()
+
+    def _refusal(self, msg: dict[str, Any], fds: list[int]) -> str | None:
+        if msg.get("parts") != self.parts:
+            return "another build"
+        if len(fds) != 4 or not isinstance(msg.get("argv"), list) \
+                or not isinstance(msg.get("env"), dict) or not isinstance(msg.get("umask"), int):
+            return "malformed request"
+        if self.stopping:
+            return "stopping"
+        if len(self.children) >= MAX_CHILDREN:
+            return "busy"
+        if threading.active_count() != 1:
+            return "a thread is running"
+        return None
+
+    def status(self) -> dict[str, Any]:
+        return {"ok": True, "pid": os.getpid(), "started": self.started, "served": self.served,
+                "running": len(self.children), "refused": self.refused, "cpu_s": self.cpu_s,
+                "idle_timeout": self.idle_timeout, "name": self.name,
+                "socket": self.files["socket"], "stopping": self.stopping}
+
+    def _fork(self, conn: socket.socket, msg: dict[str, Any], fds: list[int]) -> None:
+        self.last = time.monotonic()
+        pid = os.fork()
+        if pid == 0:
+            code = 3
+            try:
+                code = self._child(conn, msg, fds)
+            except BaseException:
+                import traceback
+                traceback.print_exc()
+            finally:
+                os._exit(code)
+        try:
+            os.setpgid(pid, pid)          # as the child does: no window before it has
+        except OSError:
+            pass
+        pidfd = os.pidfd_open(pid)
+        child = _Child(pid, conn, pidfd)
+        self.children[pid] = child
+        self.served += 1
+        self.sel.register(pidfd, selectors.EVENT_READ, ("child", child))
+        try:
+            conn.sendall(handover.encode({"ok": True, "pid": pid}))
+            conn.setblocking(False)
+            self.sel.register(conn, selectors.EVENT_READ, ("conn", child))
+        except OSError:
+            self._client_left(child)
+
+    def _client_event(self, child: _Child) -> None:
+        try:
+            got = child.conn.recv(64)
+        except BlockingIOError:
+            return
+        except OSError:
+            got = b""
+        if not got:
+            self._client_left(child)
+            return
+        for sig in got:
+            if sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+                self._signal(child, sig)
+
+    def _client_left(self, child: _Child) -> None:
+        if child.gone:
+            return
+        child.gone = True
+        try:
+            self.sel.unregister(child.conn)
+        except (KeyError, ValueError):
+            pass
+        child.conn.close()
+        self._signal(child, signal.SIGINT)
+        child.kill_at = time.monotonic() + KILL_GRACE_S
+
+    def _signal(self, child: _Child, sig: int) -> None:
+        try:
+            os.killpg(child.pid, sig)
+        except OSError:
+            try:
+                os.kill(child.pid, sig)
+            except OSError:
+                pass
+
+    def _reap(self, child: _Child) -> None:
+        self.sel.unregister(child.pidfd)
+        os.close(child.pidfd)
+        _, status, usage = os.wait4(child.pid, 0)
+        self.cpu_s += usage.ru_utime + usage.ru_stime     # its waited-for children included
+        del self.children[child.pid]
+        self.last = time.monotonic()
+        if child.gone:
+            self._signal(child, signal.SIGKILL)     # workers it may have left behind
+            return
+        end = ({"signal": os.WTERMSIG(status)} if os.WIFSIGNALED(status)
+               else {"exit": os.waitstatus_to_exitcode(status)})
+        try:
+            self.sel.unregister(child.conn)
+            child.conn.setblocking(True)
+            child.conn.settimeout(5.0)
+            child.conn.sendall(handover.encode(end))
+        except (OSError, KeyError, ValueError):
+            pass
+        child.conn.close()
+
+    # ---- the child --------------------------------------------------------------------
+
+    def _child(self, conn: socket.socket, msg: dict[str, Any], fds: list[int]) -> int:
+        os.setpgid(0, 0)
+        if self._prctl is not None:
+            self._prctl(1, signal.SIGKILL)      # PR_SET_PDEATHSIG: the server died -> die
+        signal.set_wakeup_fd(-1)
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        for s in (signal.SIGTERM, signal.SIGHUP, signal.SIGCHLD):
+            signal.signal(s, signal.SIG_DFL)
+        self._close_server_state(conn)
+        for i in range(3):
+            os.dup2(fds[i], i)
+        os.fchdir(fds[3])
+        for fd in fds:
+            _close(fd)
+        fds.clear()                        # the parent's ``finally`` must not close 0..2
+        os.environ.clear()
+        os.environ.update({str(k): str(v) for k, v in msg["env"].items()})
+        os.umask(msg["umask"])
+        sys.argv = [str(a) for a in msg["argv"]]
+        _new_stdio()
+        handover.SERVING = True
+        from fxc import cli
+        return run_main(cli.main)
+
+    def _close_server_state(self, conn: socket.socket) -> None:
+        """In a child: close every descriptor of the server's (through their objects, so
+        none is closed twice later under a number reused meanwhile)."""
+        conn.close()
+        if self.listener is not None:
+            self.listener.close()
+        for c in self.children.values():
+            _close(c.pidfd)
+            if not c.gone:
+                c.conn.close()
+        self.sel.close()
+        for fd in (self.wake_r, self.wake_w, self.lock_fd):
+            _close(fd)
+
+
+def _recv_with_fds(conn: socket.socket) -> tuple[bytes, list[int]]:
+    """The first bytes of a request and the descriptors sent with them (all closed and none
+    returned when the ancillary data was cut short)."""
+    data, anc, flags, _ = conn.recvmsg(1 << 16, socket.CMSG_SPACE(8 * 4))
+    fds: list[int] = []
+    for level, kind, payload in anc:
+        if level == socket.SOL_SOCKET and kind == socket.SCM_RIGHTS:
+            usable = len(payload) - len(payload) % 4
+            fds += [int.from_bytes(payload[i:i + 4], sys.byteorder, signed=True)
+                    for i in range(0, usable, 4)]
+    if flags & socket.MSG_CTRUNC:
+        for fd in fds:
+            _close(fd)
+        return data, []
+    return data, fds
+
+
+def _close(fd: int) -> None:
+    try:
+        os.close(fd)
+    except OSError:
+        pass
+
+
+def _new_stdio() -> None:
+    """``sys.stdin``/``stdout``/``stderr`` over fds 0, 1, 2 as Python's start-up makes them
+    (Python/pylifecycle.c ``create_stdio``): buffered unless -u, line-buffered on a tty (stderr
+    always), newline "\\n", the encoding and errors the server's own streams got from the
+    same locale."""
+    import io
+    # -u / PYTHONUNBUFFERED (not in sys.flags): the server's own stdout was made write-through
+    unbuffered = bool(getattr(sys.__stdout__, "write_through", False))
+    made = []
+    for fd, mode, name, template in ((0, "r", "<stdin>", sys.__stdin__),
+                                     (1, "w", "<stdout>", sys.__stdout__),
+                                     (2, "w", "<stderr>", sys.__stderr__)):
+        encoding = getattr(template, "encoding", None) or "utf-8"
+        errors = getattr(template, "errors", None) or "strict"
+        raw_unbuffered = unbuffered and mode == "w"
+        buf: Any = io.open(fd, mode + "b", buffering=0 if raw_unbuffered else -1,
+                           closefd=False)
+        raw = buf if raw_unbuffered else buf.raw
+        try:
+            raw.name = name
+        except AttributeError:
+            pass
+        try:
+            tty = os.isatty(fd)
+        except OSError:
+            tty = False
+        line = not unbuffered and (tty or fd == 2)
+        made.append(io.TextIOWrapper(buf, encoding=encoding, errors=errors, newline="\n",
+                                     line_buffering=line, write_through=unbuffered))
+    sys.stdin, sys.stdout, sys.stderr = made
+    sys.__stdin__, sys.__stdout__, sys.__stderr__ = made   # type: ignore[misc]
+
+
+def exit_code(code: object) -> int:
+    """The exit status Python gives ``sys.exit(code)``."""
+    if code is None:
+        return 0
+    if isinstance(code, int):
+        return code
+    print(code, file=sys.stderr)
+    return 1
+
+
+def run_main(main: Any) -> int:
+    """Run ``main()`` and end the way a Python process running it ends."""
+    try:
+        code = exit_code(main())
+    except SystemExit as e:
+        code = exit_code(e.code)
+    except KeyboardInterrupt:
+        # CPython's uncaught KeyboardInterrupt: the traceback, then death by SIGINT
+        sys.excepthook(*sys.exc_info())
+        _finish(130)
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
+        os.kill(os.getpid(), signal.SIGINT)
+        return 130
+    except BaseException:
+        sys.excepthook(*sys.exc_info())
+        code = 1
+    return _finish(code)
+
+
+def _finish(code: int) -> int:
+    """Py_FinalizeEx's visible part: join non-daemon threads, run atexit, flush stdout (a
+    failed flush is exit 120, as CPython's) and stderr."""
+    shutdown = getattr(threading, "_shutdown", None)
+    if shutdown is not None:
+        try:
+            shutdown()
+        except BaseException:
+            pass
+    import atexit
+    atexit._run_exitfuncs()
+    try:
+        sys.stdout.flush()
+    except (OSError, ValueError):
+        code = 120
+    try:
+        sys.stderr.flush()
+    except (OSError, ValueError):
+        pass
+    return code
+
+
+def daemon(folder: str, parts: dict[str, str], idle_timeout: float, lock_fd: int,
+           ready_fd: int) -> int:
+    """The detached server process's body, after ``fxc server start`` forked it: warm up,
+    listen, write the info file, say ``ready PID`` on ``ready_fd``, serve, clean up."""
+    import marshal
+    import shutil
+    import tempfile
+    server = Server(folder, parts, idle_timeout, lock_fd)
+    scratch = tempfile.mkdtemp(prefix=".warm-", dir=folder)
+    try:
+        server.warm(scratch)
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+    server.listen()
+    info = server.files["info"]
+    with open(info + ".tmp", "wb") as f:
+        f.write(marshal.dumps(server.info()))
+    os.replace(info + ".tmp", info)
+    os.write(ready_fd, f"ready {os.getpid()}\n".encode())
+    os.close(ready_fd)
+    print(f"fxc server {os.getpid()}: listening on {server.files['socket']}", file=sys.stderr,
+          flush=True)
+    try:
+        why = server.run()
+    finally:
+        server.remove_socket()
+        try:
+            os.unlink(info)
+        except OSError:
+            pass
+    print(f"fxc server {os.getpid()}: exits ({why}); served {server.served}", file=sys.stderr,
+          flush=True)
+    return 0

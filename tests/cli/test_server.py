@@ -1,0 +1,376 @@
+"""``fxc server`` (fxc/cli/server.py, zygote.py) and the client's hand-over (handover.py).
+
+Every test runs real ``python -m fxc`` processes against a server in a temporary
+FXC_SERVER_DIR, started and stopped by the ``server`` fixture (killed on teardown if it did
+not stop). That a request went to the server is read from the server's own count of requests
+(``status``), never from timing; each comparison is against the same command with
+``--no-server``, whose count must not move. FIFOs stand in for slow compiles: an include that
+is a FIFO blocks the child in its read until the test writes the effect into it.
+"""
+from __future__ import annotations
+
+import marshal
+import os
+import pathlib
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+import pytest
+
+from fxc.cli import handover
+from fxc.cli.server import ask, held
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+SAMPLES = ROOT / "samples"
+WARNING_FX = '#warning "check this"\n' + (SAMPLES / "phong.fx").read_text()
+ERROR_FX = "float4 main() : COLOR {\n    return float4(1, 2, 3, ;\n}\n" \
+           "technique T { pass P { PixelShader = compile ps_3_0 main(); } }\n"
+
+
+class Server:
+    """A server folder and the environment its clients run with."""
+
+    def __init__(self, folder: pathlib.Path, env: dict[str, str],
+                 cwd: pathlib.Path = ROOT) -> None:
+        self.folder = folder
+        self.env = env
+        self.cwd = cwd      # python -m fxc imports the fxc of its current folder first
+
+    def fxc(self, *args: object, env: dict[str, str] | None = None, cwd: object = None,
+            stdin: object = subprocess.DEVNULL) -> subprocess.CompletedProcess[bytes]:
+        return subprocess.run([sys.executable, "-m", "fxc", *map(str, args)],
+                              env=env or self.env, cwd=cwd or self.cwd, stdin=stdin,
+                              capture_output=True, timeout=120)
+
+    def popen(self, *args: object, **kw: object) -> subprocess.Popen[bytes]:
+        return subprocess.Popen([sys.executable, "-m", "fxc", *map(str, args)], env=self.env,
+                                cwd=ROOT, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, **kw)  # type: ignore[call-overload]
+
+    def sockets(self) -> list[str]:
+        return sorted(str(self.folder / n) for n in os.listdir(self.folder)
+                      if n.endswith(".sock") and not n.startswith("."))
+
+    def status(self) -> dict[str, object]:
+        socks = self.sockets()
+        assert len(socks) == 1, socks
+        st = ask(socks[0], "status")
+        assert st is not None, "the server does not answer"
+        return st
+
+    def served(self) -> int:
+        return int(self.status()["served"])  # type: ignore[call-overload]
+
+    def pids(self) -> list[int]:
+        out = []
+        for n in os.listdir(self.folder):
+            if n.endswith(".info"):
+                info = marshal.loads((self.folder / n).read_bytes())
+                out.append(int(info["pid"]))
+        return out
+
+
+def _start(folder: pathlib.Path, env: dict[str, str], cwd: pathlib.Path = ROOT) -> Server:
+    srv = Server(folder, env, cwd)
+    r = srv.fxc("server", "start", "--idle-timeout", "300")
+    assert r.returncode == 0, r.stderr.decode()
+    assert b"started (pid" in r.stdout, r.stdout
+    return srv
+
+
+def _teardown(srv: Server) -> None:
+    pids = srv.pids()
+    srv.fxc("server", "stop", "--all")
+    for pid in pids:              # one that did not stop: killed, never left running
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except OSError:
+            pass
+
+
+@pytest.fixture
+def server():
+    # a short folder: a Unix socket's path is at most 107 bytes
+    folder = pathlib.Path(tempfile.mkdtemp(prefix="fxcs-", dir="/tmp"))
+    env = dict(os.environ, FXC_SERVER_DIR=str(folder / "srv"),
+               FXC_CACHE_DIR=str(folder / "cache"))
+    env.pop("FXC_NO_SERVER", None)
+    srv = _start(folder / "srv", env)
+    try:
+        yield srv
+    finally:
+        _teardown(srv)
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+def _tree(root: pathlib.Path) -> dict[str, bytes]:
+    return {str(p.relative_to(root)): p.read_bytes() for p in sorted(root.rglob("*"))
+            if p.is_file()}
+
+
+def _both(srv: Server, out: pathlib.Path, *args: object) -> tuple[tuple[int, bytes, bytes,
+                                                                          dict[str, bytes]], ...]:
+    """The command served, then in process (``--no-server``), each into a fresh ``out``: exit
+    status, stdout, stderr, files; and that only the first was served."""
+    runs = []
+    for extra in ((), ("--no-server",)):
+        shutil.rmtree(out, ignore_errors=True)
+        before = srv.served()
+        r = srv.fxc(*args, *extra)
+        assert srv.served() == before + (0 if extra else 1), (extra, r.stderr.decode())
+        runs.append((r.returncode, r.stdout, r.stderr, _tree(out) if out.exists() else {}))
+    return tuple(runs)
+
+
+@pytest.mark.parametrize("target", ["spirv", "glsl330"])
+def test_served_outputs_are_byte_identical(server, tmp_path, target):
+    out = tmp_path / "out"
+    served, here = _both(server, out, "compile", SAMPLES / "bloom.fx", "--all", "-T", target,
+                         "-o", out, "--no-cache")
+    assert served == here
+    assert served[0] == 0 and len(served[3]) >= 3 and "manifest.json" in served[3]
+
+
+def test_a_served_batch_is_byte_identical(server, tmp_path):
+    out = tmp_path / "out"
+    served, here = _both(server, out, "compile", SAMPLES / "phong.fx", SAMPLES / "blur.fx",
+                         SAMPLES / "squarewave.fx", "-T", "spirv", "-o", out, "--no-cache")
+    assert served == here
+    assert {k.split("/")[0] for k in served[3]} == {"phong", "blur", "squarewave"}
+
+
+def test_warnings_and_errors_are_the_same_bytes(server, tmp_path):
+    (tmp_path / "warn.fx").write_text(WARNING_FX)
+    (tmp_path / "bad.fx").write_text(ERROR_FX)
+    out = tmp_path / "out"
+    served, here = _both(server, out, "compile", tmp_path / "warn.fx", "--all", "-T", "glsl330",
+                         "-o", out, "--no-cache")
+    assert served == here
+    assert served[0] == 0 and b"warning[W0101]" in served[2]
+    served, here = _both(server, out, "compile", tmp_path / "bad.fx", "--all", "-o", out,
+                         "--no-cache")
+    assert served == here
+    assert served[0] == 1 and served[3] == {}
+    assert f"{tmp_path / 'bad.fx'}:2:".encode() in served[2] and b"error[" in served[2]
+    assert b"^" in served[2]                      # the caret under the location
+
+
+def test_usage_errors_and_the_cache_path_are_served_the_same(server, tmp_path):
+    out = tmp_path / "out"
+    served, here = _both(server, out, "compile", SAMPLES / "phong.fx", "-T", "nosuch")
+    assert served == here and served[0] != 0
+    served, here = _both(server, out, "compile", SAMPLES / "phong.fx", "--bogus-option")
+    assert served == here and served[0] == 2 and b"unrecognized arguments" in served[2]
+    # the cache (the fixture's FXC_CACHE_DIR): a miss, then hits, served and not
+    server.fxc("compile", SAMPLES / "phong.fx", "--all", "-T", "spirv", "-o", out, "--no-server")
+    served, here = _both(server, out, "compile", SAMPLES / "phong.fx", "--all", "-T", "spirv",
+                         "-o", out)
+    assert served == here and served[0] == 0
+
+
+def test_the_child_runs_in_the_clients_folder_with_its_umask(server, tmp_path):
+    shutil.copy(SAMPLES / "phong.fx", tmp_path / "p.fx")
+    env = dict(server.env)
+    before = server.served()
+    r = subprocess.run(f"umask 077 && exec {sys.executable} -m fxc compile p.fx --all -o rel",
+                       shell=True, cwd=tmp_path, env=env, capture_output=True, timeout=120)
+    assert r.returncode == 0, r.stderr.decode()
+    assert server.served() == before + 1
+    files = list((tmp_path / "rel").iterdir())
+    assert files and all(f.stat().st_mode & 0o777 == 0o600 for f in files)
+
+
+def test_another_build_is_not_served(server, tmp_path):
+    out = tmp_path / "out"
+    before = server.served()
+    env = dict(server.env, FXC_SOMETHING_ELSE="1")    # an FXC_* variable: another build
+    r = server.fxc("compile", SAMPLES / "phong.fx", "--all", "-o", out, env=env)
+    assert r.returncode == 0 and (out / "manifest.json").exists()
+    assert server.served() == before
+    st = server.fxc("server", "status", env=env)
+    assert st.returncode == 1 and b"none for this build" in st.stdout
+    assert b"FXC_SOMETHING_ELSE ('1' here, unset there)" in st.stdout, st.stdout
+    # its own variables are not the build's: FXC_NO_SERVER=0 is still served
+    r = server.fxc("compile", SAMPLES / "phong.fx", "--all", "-o", out,
+                   env=dict(server.env, FXC_NO_SERVER="0"))
+    assert r.returncode == 0 and server.served() == before + 1
+
+
+def test_an_edited_fxc_source_is_another_build(tmp_path):
+    """A copy of the package (PYTHONPATH) serves until one of its files is touched."""
+    folder = pathlib.Path(tempfile.mkdtemp(prefix="fxcs-", dir="/tmp"))
+    shutil.copytree(ROOT / "fxc", folder / "pkg" / "fxc",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    env = dict(os.environ, FXC_SERVER_DIR=str(folder / "srv"), PYTHONPATH=str(folder / "pkg"),
+               FXC_CACHE_DIR=str(folder / "cache"))
+    env.pop("FXC_NO_SERVER", None)
+    srv = _start(folder / "srv", env, cwd=folder)
+    try:
+        out = tmp_path / "out"
+        r = srv.fxc("compile", SAMPLES / "phong.fx", "--all", "-o", out)
+        assert r.returncode == 0 and srv.served() == 1
+        compile_py = folder / "pkg" / "fxc" / "cli" / "compile.py"
+        st = compile_py.stat()
+        os.utime(compile_py, ns=(st.st_atime_ns, st.st_mtime_ns + 1_000_000_000))
+        r = srv.fxc("compile", SAMPLES / "phong.fx", "--all", "-o", out)
+        assert r.returncode == 0 and srv.served() == 1       # compiled in process
+        s = srv.fxc("server", "status")
+        assert s.returncode == 1 and b"fxc sources changed: cli/compile.py" in s.stdout, s.stdout
+    finally:
+        _teardown(srv)
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+def test_no_server_and_fxc_no_server_bypass(server, tmp_path):
+    out = tmp_path / "out"
+    before = server.served()
+    r = server.fxc("compile", SAMPLES / "phong.fx", "--all", "-o", out, "--no-server")
+    assert r.returncode == 0 and (out / "manifest.json").exists()
+    r = server.fxc("compile", SAMPLES / "phong.fx", "--all", "-o", out,
+                   env=dict(server.env, FXC_NO_SERVER="1"))
+    assert r.returncode == 0
+    r = server.fxc("check", SAMPLES / "phong.fx")       # only compile is handed over
+    assert r.returncode == 0
+    assert server.served() == before
+    r = server.fxc("/T", "ps_3_0", "/E", "std_PS", SAMPLES / "squarewave.fx")  # fxc.exe's
+    assert r.returncode == 0 and server.served() == before + 1
+
+
+def test_start_twice_and_stop(server):
+    pid = server.status()["pid"]
+    r = server.fxc("server", "start")
+    assert r.returncode == 0 and f"already running for this build (pid {pid}".encode() in r.stdout
+    assert server.pids() == [pid]
+    s = server.fxc("server", "status")
+    assert s.returncode == 0 and f"running for this build, pid {pid}".encode() in s.stdout
+    lock = server.sockets()[0][:-len(".sock")] + ".lock"
+    r = server.fxc("server", "stop")
+    assert r.returncode == 0 and f"stopped (pid {pid})".encode() in r.stdout
+    assert not held(lock) and server.sockets() == [] and server.pids() == []
+    r = server.fxc("server", "stop")
+    assert r.returncode == 0 and b"none running" in r.stdout
+    s = server.fxc("server", "status")
+    assert s.returncode == 1 and b"none for this build" in s.stdout
+
+
+def test_a_dead_servers_socket_blocks_nothing(server, tmp_path):
+    pid = int(server.status()["pid"])  # type: ignore[call-overload]
+    sock = server.sockets()[0]
+    os.kill(pid, signal.SIGKILL)
+    deadline = time.monotonic() + 30
+    while held(sock[:-len(".sock")] + ".lock") and time.monotonic() < deadline:
+        time.sleep(0.02)
+    assert os.path.exists(sock)                         # left behind
+    out = tmp_path / "out"
+    r = server.fxc("compile", SAMPLES / "phong.fx", "--all", "-o", out)   # in process
+    assert r.returncode == 0 and (out / "manifest.json").exists(), r.stderr.decode()
+    s = server.fxc("server", "status")
+    assert s.returncode == 1 and b"removed a dead server's socket" in s.stdout
+    assert not os.path.exists(sock)
+    # a socket file nobody listens on (a server killed before it removed it): start replaces
+    import socket as socketlib
+    s2 = socketlib.socket(socketlib.AF_UNIX, socketlib.SOCK_STREAM)
+    s2.bind(sock)
+    s2.close()
+    r = server.fxc("compile", SAMPLES / "phong.fx", "--all", "-o", out)
+    assert r.returncode == 0
+    _start(server.folder, server.env)
+    assert server.served() == 0
+    r = server.fxc("compile", SAMPLES / "phong.fx", "--all", "-o", out)
+    assert r.returncode == 0 and server.served() == 1
+
+
+def _blocked_batch(tmp_path: pathlib.Path) -> tuple[pathlib.Path, pathlib.Path]:
+    """a.fx (phong) then b.fx, whose include is a FIFO: the compile blocks on b."""
+    shutil.copy(SAMPLES / "phong.fx", tmp_path / "a.fx")
+    os.mkfifo(tmp_path / "inc.fxh")
+    (tmp_path / "b.fx").write_text('#include "inc.fxh"\n')
+    return tmp_path / "inc.fxh", tmp_path / "out"
+
+
+def _wait_for(cond, what: str) -> None:
+    deadline = time.monotonic() + 60
+    while not cond():
+        assert time.monotonic() < deadline, what
+        time.sleep(0.02)
+
+
+def test_a_killed_client_leaves_no_partial_output(server, tmp_path):
+    fifo, out = _blocked_batch(tmp_path)
+    p = server.popen("compile", tmp_path / "a.fx", tmp_path / "b.fx", "-T", "spirv", "-o", out,
+                     "--no-cache")
+    _wait_for(lambda: (out / "a" / "manifest.json").exists(), "a.fx compiled")
+    assert server.status()["running"] == 1
+    p.kill()
+    p.wait()
+    _wait_for(lambda: server.status()["running"] == 0, "the child ended")
+    files = sorted(str(f.relative_to(out)) for f in out.rglob("*") if f.is_file())
+    assert files == ["a/Lighting.p0.frag.spv", "a/Lighting.p0.vert.spv", "a/manifest.json"]
+    assert not [f for f in tmp_path.rglob("*") if f.name.startswith(".fxc-")]   # no temp files
+    ref = tmp_path / "ref" / "a"         # as deep as out/a: the same relative paths
+    server.fxc("compile", tmp_path / "a.fx", "-T", "spirv", "-o", ref, "--no-cache",
+               "--no-server")
+    assert _tree(out / "a") == _tree(ref)               # whole files only
+    # no reader is left on the FIFO (the child and its group are gone)
+    with pytest.raises(OSError):
+        os.open(fifo, os.O_WRONLY | os.O_NONBLOCK)
+
+
+def test_ctrl_c_reaches_the_child(server, tmp_path):
+    fifo, out = _blocked_batch(tmp_path)
+    p = server.popen("compile", tmp_path / "a.fx", tmp_path / "b.fx", "-o", out, "--no-cache")
+    _wait_for(lambda: (out / "a" / "manifest.json").exists(), "a.fx compiled")
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=60)
+    q = subprocess.Popen([sys.executable, "-m", "fxc", "compile", tmp_path / "a.fx",
+                          tmp_path / "b.fx", "-o", tmp_path / "out2", "--no-cache",
+                          "--no-server"], env=server.env, cwd=ROOT, stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE)
+    _wait_for(lambda: (tmp_path / "out2" / "a" / "manifest.json").exists(), "in process")
+    q.send_signal(signal.SIGINT)
+    _, err2 = q.communicate(timeout=60)
+    assert p.returncode == q.returncode == 130
+    assert err == err2
+    assert server.status()["running"] == 0
+
+
+def test_concurrent_clients_are_concurrent_children(server, tmp_path):
+    fifo, out = _blocked_batch(tmp_path)
+    before = server.served()
+    slow = server.popen("compile", tmp_path / "a.fx", tmp_path / "b.fx", "-T", "glsl330", "-o",
+                        out, "--no-cache")
+    _wait_for(lambda: (out / "a" / "manifest.json").exists(), "a.fx compiled")
+    fast = [server.popen("compile", SAMPLES / f"{n}.fx", "--all", "-T", "spirv", "-o",
+                         tmp_path / n, "--no-cache")
+            for n in ("phong", "blur", "pom")]
+    for p in fast:                  # served while the first child still runs
+        _, err = p.communicate(timeout=120)
+        assert p.returncode == 0, err.decode()
+    st = server.status()
+    assert st["running"] == 1 and st["served"] == before + 4
+    fifo.write_text((SAMPLES / "squarewave.fx").read_text())
+    _, err = slow.communicate(timeout=120)
+    assert slow.returncode == 0, err.decode()
+    for n in ("phong", "blur", "pom"):
+        ref = tmp_path / f"ref-{n}"
+        server.fxc("compile", SAMPLES / f"{n}.fx", "--all", "-T", "spirv", "-o", ref,
+                   "--no-cache", "--no-server")
+        assert _tree(tmp_path / n) == _tree(ref)
+    assert (out / "b" / "manifest.json").exists()
+
+
+def test_the_key_names_what_it_depends_on(monkeypatch):
+    parts = handover.key_parts()
+    assert set(parts) == {"fxc sources", "fxc package", "python", "import path",
+                          "glslang library", "environment", "protocol"}
+    monkeypatch.setenv("FXC_GLSLANG_LIB", os.environ.get("FXC_GLSLANG_LIB", "") + "-other")
+    assert handover.digest(handover.key_parts()) != handover.digest(parts)
+    monkeypatch.undo()
+    monkeypatch.setenv("FXC_SERVER_DIR", "/elsewhere")       # where, not what: same build
+    monkeypatch.setenv("FXC_NO_SERVER", "0")
+    assert handover.key_parts() == parts
+    assert any(line.startswith("cli/handover.py:") for line in handover.source_files())

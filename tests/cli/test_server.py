@@ -295,7 +295,8 @@ def _blocked_batch(tmp_path: pathlib.Path) -> tuple[pathlib.Path, pathlib.Path]:
 def _wait_for(cond, what: str) -> None:
     deadline = time.monotonic() + 60
     while not cond():
-        assert time.monotonic() < deadline, what
+        if time.monotonic() > deadline:      # a hang guard, not a timing
+            pytest.fail(f"waited 60 s for: {what}")
         time.sleep(0.02)
 
 

@@ -208,7 +208,7 @@ class Execution:
             plans[key] = plans.pop(key)       # least recently used first (MAX_PLANS)
             plan.replay(self)
             return
-        rec = self.recorder = self.rt.state.recorder = Recorder()
+        rec = self.recorder = self.rt.state.recorder = Recorder(self.rt.state)
         try:
             self.run()
         finally:
@@ -216,7 +216,7 @@ class Execution:
         plans.pop(key, None)
         if len(plans) >= MAX_PLANS:
             del plans[next(iter(plans))]
-        plan = plans[key] = rec.finish(self.rt.state)
+        plan = plans[key] = rec.finish()
         plan.keep = (self.frame_color, self.frame_depth, self.input_tex)
         self.rt.counters.plans_recorded += 1
 

@@ -50,10 +50,11 @@ Invariants:
 """
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import functools
 from dataclasses import dataclass, field, fields
-from typing import Any, Callable, NamedTuple
+from typing import Any, Callable, Iterator, NamedTuple
 
 from fxc.runtime import gl
 from fxc.runtime.gl import GL
@@ -225,6 +226,16 @@ class GLState:
         self._saved.clear()
         self._order.clear()
         self.active = False
+
+    @contextlib.contextmanager
+    def unplanned(self) -> Iterator[None]:
+        """Requests of work done once, never replayed (an allocation's): kept out of a frame
+        plan being recorded, and unknown to it afterwards (plan.Recorder.unplanned)."""
+        if self.recorder is None:
+            yield
+            return
+        with self.recorder.unplanned():
+            yield
 
     def forget(self, *keys: Any) -> None:
         """moderngl changed these behind our back: the next request is issued for real."""

@@ -18,15 +18,18 @@ Invariants:
   frame is interpreted and recorded again. Parameters only uniforms read never invalidate a
   plan: uniform uploads are evaluated at replay (``Execution.upload``), skipped as a whole
   when nothing they depend on changed.
-- State requests go through ``GLState`` on replay as on the recorded frame (each run of them
-  compiled into one op by ``Recorder.finish``, ``GLState.replay``; set only where the
-  current value differs, the host's values saved for the restore); the recorder drops only the
-  requests that the frame's own earlier requests make no-ops whatever the host's state (the same
-  key asked for the same value with nothing in between that could change it).
+- State requests go through ``GLState`` on replay as on the recorded frame: the recorder
+  compiles each one as it is made (``GLState.compile``) and each run of them between other ops
+  is one op (``GLState.replay``; set only where the current value differs, the host's values
+  saved for the restore). The recorder drops only the requests that the frame's own earlier
+  requests make no-ops whatever the host's state (the same key asked for the same value with
+  nothing in between that could change it).
 - Work the GL state tracker cannot see (moderngl binding a program for a uniform write or a draw,
   a host scene callback, mipmap builds) runs inside ops that do it again on replay
   (``Recorder.opaque``); what it changes is unknown to the recorder afterwards, so the next
-  request for it is kept. Allocations (first frame only) are never replayed.
+  request for it is kept. Allocations (first frame only) are never replayed: the state
+  requests of their work (a new target's clear to zeros) are made inside
+  ``Recorder.unplanned``, left out of the plan and unknown to the recorder afterwards.
 - Counters a replay adds are the recorded frame's: draws, clears, masked clears; its stats
   (passes, draws, clears) too. ``script_commands`` stays 0 on a replayed frame.
 """
@@ -40,7 +43,7 @@ import numpy as np
 
 if TYPE_CHECKING:
     from fxc.runtime.execution import Execution
-    from fxc.runtime.glstate import GLState
+    from fxc.runtime.glstate import GLState, Request
 
 Op = tuple[Callable[..., None], tuple[Any, ...]]
 MAX_PLANS = 16              # plans kept per effect, least recently used dropped first
@@ -170,12 +173,16 @@ class FramePlan:
 @dataclass(slots=True)
 class Recorder:
     """Collects a FramePlan while a frame is interpreted (GLState.recorder, Execution.recorder)."""
+    state: "GLState"                   # compiles the requests (GLState.compile)
     ops: list[Op] = field(default_factory=list)
+    # The state requests made since the last other op, compiled: one op when another comes.
+    run: list["Request"] = field(default_factory=list)
     reads: list[tuple[str, Any]] = field(default_factory=list)
     written: set[str] = field(default_factory=set)
     # key -> the value the frame last asked for (UNKNOWN / absent: could be anything)
     known: dict[Any, Any] = field(default_factory=dict)
     opaque_depth: int = 0
+    unplanned_depth: int = 0
     draws: int = 0
     clears: int = 0
     masked_clears: int = 0
@@ -185,9 +192,12 @@ class Recorder:
     def request(self, key: Any, value: Any) -> None:
         """A state request (GLState.set); texture and sampler requests may switch the active
         unit on the way (GLState._set_raw / _query), so that is unknown afterwards."""
-        if self.opaque_depth == 0 and self.known.get(key, UNKNOWN) != value:
-            self.ops.append(_state_op(key, value))
-        self.known[key] = value
+        if self.unplanned_depth:
+            self.known[key] = UNKNOWN       # set now, never on replay
+        else:
+            if self.opaque_depth == 0 and self.known.get(key, UNKNOWN) != value:
+                self.run.append(self.state.compile(key, value))
+            self.known[key] = value
         if isinstance(key, tuple) and key[0] in ("tex", "smp"):
             self.known["active_texture"] = UNKNOWN
 
@@ -199,7 +209,13 @@ class Recorder:
 
     # --- from Execution --------------------------------------------------------------------
     def op(self, fn: Callable[..., None], *args: Any) -> None:
+        self._end_run()
         self.ops.append((fn, args))
+
+    def _end_run(self) -> None:
+        if self.run:
+            self.ops.append((_requests, (tuple(self.run),)))
+            self.run = []
 
     @contextlib.contextmanager
     def opaque(self) -> Iterator[None]:
@@ -210,82 +226,29 @@ class Recorder:
         finally:
             self.opaque_depth -= 1
 
+    @contextlib.contextmanager
+    def unplanned(self) -> Iterator[None]:
+        """Work of this frame only, never replayed (an allocation's): its state requests are
+        neither recorded nor known afterwards, so the next request of each is recorded."""
+        self.unplanned_depth += 1
+        try:
+            yield
+        finally:
+            self.unplanned_depth -= 1
+
     def read(self, name: str, value: Any) -> None:
         if name not in self.written:
             self.reads.append((name, value))
 
-    def finish(self, state: "GLState | None" = None) -> FramePlan:
-        """The plan; with ``state``, each run of state requests between other ops becomes
-        one op of requests compiled by ``state`` (GLState.compile: replayed without the
-        per-request dispatch; the same reads, calls and counts)."""
-        ops = self.ops if state is None else _compiled(self.ops, state)
-        return FramePlan(ops, self.reads, self.draws, self.clears, self.masked_clears,
+    def finish(self) -> FramePlan:
+        self._end_run()
+        return FramePlan(self.ops, self.reads, self.draws, self.clears, self.masked_clears,
                          self.passes)
 
 
-def _compiled(ops: list[Op], state: "GLState") -> list[Op]:
-    out: list[Op] = []
-    run: list[Any] = []
-    for fn, args in ops:
-        pair = _REQUEST_OF.get(fn)
-        if pair is not None:
-            run.append(state.compile(*pair(args)))
-            continue
-        if run:
-            out.append((_requests, (tuple(run),)))
-            run = []
-        out.append((fn, args))
-    if run:
-        out.append((_requests, (tuple(run),)))
-    return out
-
-
-# ---- ops: each is fn(ex, *args) ------------------------------------------------------------
-
-def _set(ex: "Execution", key: Any, value: Any) -> None:
-    ex.rt.state.set(key, value)
-
-
-def _fbo(ex: "Execution", glo: int) -> None:
-    ex.rt.state.bind_framebuffer(glo)
-
-
-def _read_fbo(ex: "Execution", glo: int) -> None:
-    ex.rt.state.bind_read_framebuffer(glo)
-
-
-def _tex(ex: "Execution", unit: int, target: int, glo: int) -> None:
-    ex.rt.state.bind_texture(unit, target, glo)
-
-
-def _smp(ex: "Execution", unit: int, glo: int) -> None:
-    ex.rt.state.bind_sampler(unit, glo)
-
-
 def _requests(ex: "Execution", requests: tuple) -> None:
+    """A run of compiled state requests (GLState.replay)."""
     ex.rt.state.replay(requests)
-
-
-# The state ops and the (key, value) request each one makes (compiled by Recorder.finish).
-_REQUEST_OF: dict[Callable[..., None], Callable[[tuple], tuple[Any, Any]]] = {
-    _set: lambda a: (a[0], a[1]),
-    _fbo: lambda a: ("fbo", a[0]),
-    _read_fbo: lambda a: ("read_fbo", a[0]),
-    _tex: lambda a: (("tex", a[0], a[1]), a[2]),
-    _smp: lambda a: (("smp", a[0]), a[1]),
-}
-
-
-def _state_op(key: Any, value: Any) -> Op:
-    if key == "fbo":
-        return (_fbo, (value,))
-    if key == "read_fbo":
-        return (_read_fbo, (value,))
-    if isinstance(key, tuple) and key[0] == "tex":
-        return (_tex, (key[1], key[2], value))
-    if isinstance(key, tuple) and key[0] == "smp":
-        return (_smp, (key[1], value))
-    return (_set, (key, value))
 
 
 def call(ex: "Execution", fn: Callable[..., None], *args: Any) -> None:

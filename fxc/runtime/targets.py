@@ -98,8 +98,9 @@ def _zero(glo: int, state: GLState) -> None:
     it before writing it)."""
     state.note("fbo")
     state.note("read_fbo")
-    state.color_mask(0, 1, 1, 1, 1)
-    state.enable(0x0C11, False)              # GL_SCISSOR_TEST: clears respect it
+    with state.unplanned():                  # a first frame's work: no frame plan replays it
+        state.color_mask(0, 1, 1, 1, 1)
+        state.enable(0x0C11, False)          # GL_SCISSOR_TEST: clears respect it
     fbo = gl.gen("Framebuffers")
     GL.glBindFramebuffer(gl.FRAMEBUFFER, fbo)
     GL.glFramebufferTexture2D(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.TEXTURE_2D, glo, 0)

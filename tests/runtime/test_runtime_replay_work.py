@@ -139,20 +139,20 @@ def test_a_replayed_frame_makes_the_gl_calls_of_an_interpreted_one(host, workloa
     try:
         rt = Runtime(ctx=host)
         frame, fx = _frames(host, rt)[workload]
-        for _ in range(3):
-            frame()
-        # Recorded again with everything allocated: the first frame's plan also holds the
-        # requests of its allocations' clears, which later frames never make.
-        fx.plans.clear()
-        frame()
+        frame()             # the first frame: allocates, and its plan is recorded
         replayed = [log.frame(frame) for _ in range(2)]
         rt.use_plans = False
         interpreted = [log.frame(frame) for _ in range(2)]
-        assert rt.counters.plans_recorded == 2
+        assert rt.counters.plans_recorded == 1
     finally:
         log.remove()
+    # The plan recorded while the first frame allocated holds none of its allocations' work
+    # (a new target's clear to zeros and the state requests it makes, plan.py), so it
+    # replays exactly a steady frame's calls: no more clears, no other state order.
     assert replayed[0] == replayed[1] == interpreted[0] == interpreted[1]
     names = [name for name, _ in replayed[0]]
     assert "glGetIntegerv" in names                       # the host's state is read
-    assert any(n.startswith("glClearBuffer") for n in names)
+    clears = sum(n.startswith("glClearBuffer") for n in names)
+    assert clears == fx.plans[next(iter(fx.plans))].clears + \
+        (2 if workload == "phong" else 0)                 # the script's, render_to(clear=)'s
     assert len(names) >= 20

@@ -29,9 +29,8 @@ from fxc.runtime import gl
 from fxc.runtime.errors import error
 from fxc.runtime.formats import lookup
 from fxc.runtime.frame_ops import (build_mips, op_clear_destination, op_color, op_depth,
-                                   op_draw, op_external, op_input_copy, op_input_refresh,
-                                   op_mark_mips, op_param, op_read_pass, op_texture_copy,
-                                   op_texture_refresh, op_upload)
+                                   op_draw, op_external, op_mark_mips, op_param, op_read_pass,
+                                   op_top_down, op_upload, open_for_clear)
 from fxc.runtime.geometry import Mesh
 from fxc.runtime.gl import GL
 from fxc.runtime.glstate import LOWER_LEFT, NEGATIVE_ONE_TO_ONE, SCISSOR_TEST, UPPER_LEFT
@@ -100,8 +99,9 @@ class Execution:
         # bottom (render_to's origin="lower-left"). The runtime's own targets are top-down.
         self.bottom_up = bottom_up
         self.input_bottom_up = input_bottom_up
-        self.input_copied = False         # this frame's top-down copy of a bottom-up input made
-        self.textures_copied: set[str] = set()    # and of bottom-up set_texture textures
+        # This frame's top-down copies made (frame_ops.op_top_down): of bottom-up
+        # set_texture textures by name, of a bottom-up input as None.
+        self.copied: set[str | None] = set()
         self.colors: list[GpuTexture | None] = [frame_color, None, None, None]
         self.depth: GpuTexture | None = frame_depth
         self.depth_is_default = True
@@ -229,13 +229,7 @@ class Execution:
         bound = self._bound_depth
         has_depth = bound is not None
         has_stencil = bound is not None and bool(bound.fmt.stencil)
-        st = self.rt.state
-        if has_depth:
-            st.set("depth_mask", 1)
-            if has_stencil:
-                st.set("stencil_mask", (0xFFFFFFFF, 0xFFFFFFFF))
-        st.enable(SCISSOR_TEST, False)
-        st.color_mask(0, 1, 1, 1, 1)
+        open_for_clear(self.rt.state, 1, has_depth, has_stencil)
         op_clear_destination(self, has_depth, has_stencil)
         if self.recorder is not None:
             self.recorder.op(op_clear_destination, has_depth, has_stencil)
@@ -612,6 +606,16 @@ class Execution:
                 glo = objects[mips] = self.rt.samplers.get(states, mips)._glo  # type: ignore[attr-defined]  # noqa: SLF001
             st.bind_sampler(unit, glo)
 
+    def _top_down(self, name: str | None) -> GpuTexture:
+        """frame_ops.op_top_down, done again by a replay of this frame's plan."""
+        rec = self.recorder
+        if rec is None:
+            return op_top_down(self, name)
+        with rec.opaque():
+            copy = op_top_down(self, name)
+        rec.op(op_top_down, name)
+        return copy
+
     def _texture_for(self, name: str | None, srgb: bool) -> GpuTexture:
         if name is not None:
             h = self.fx.host_texture(name)
@@ -620,13 +624,7 @@ class Execution:
                     return h
                 # set_texture(origin="lower-left"): the shaders read row 0 as the image's
                 # top, so they sample a top-down copy, made once a frame (one copy draw).
-                rec = self.recorder
-                if rec is None:
-                    return op_texture_copy(self, name)
-                with rec.opaque():
-                    copy = op_texture_copy(self, name)
-                rec.op(op_texture_refresh, name)
-                return copy
+                return self._top_down(name)
             if name in self.targets.color:
                 return self.targets.color[name]
             if name in self.targets.depth:
@@ -648,13 +646,7 @@ class Execution:
                     return self.input_tex
                 # Sampled by the effect's shaders, which read row 0 as the top: a top-down
                 # copy, made once a frame (one copy draw).
-                rec = self.recorder
-                if rec is None:
-                    return op_input_copy(self)
-                with rec.opaque():
-                    copy = op_input_copy(self)
-                rec.op(op_input_refresh)
-                return copy
+                return self._top_down(None)
         loc = None
         if name is not None:
             try:

@@ -24,7 +24,7 @@ import numpy as np
 
 from fxc.runtime import gl
 from fxc.runtime.gl import GL
-from fxc.runtime.glstate import SCISSOR_TEST, GLState
+from fxc.runtime.glstate import SCISSOR_TEST, Counters, GLState
 from fxc.runtime.semantics import frame_key
 from fxc.runtime.textures import GpuTexture
 from fxc.runtime.uniforms import GLProgram
@@ -39,6 +39,14 @@ def clear_all(color: tuple[float, ...], depth: float, stencil: int, n: int, st: 
     """Clear colour buffers 0..n-1 and the depth(-stencil) buffer of the bound framebuffer.
     ``has_stencil=False`` (the depth buffer has no stencil plane): the stencil write mask is
     neither read nor set, so the host's is not touched."""
+    open_for_clear(st, n, has_depth, has_stencil)
+    clear_planes(st.counters, color, depth, stencil, n, has_depth, has_stencil)
+
+
+def open_for_clear(st: GLState, n: int, has_depth: bool, has_stencil: bool) -> None:
+    """The state a whole-buffer clear needs (D3D's Clear ignores the write masks and the
+    scissor; GL's respects them): colour masks of buffers 0..n-1, the depth mask, the stencil
+    mask where there is a stencil plane, all open; the scissor test off."""
     if has_depth:
         st.set("depth_mask", 1)
         if has_stencil:
@@ -46,31 +54,30 @@ def clear_all(color: tuple[float, ...], depth: float, stencil: int, n: int, st: 
     st.enable(SCISSOR_TEST, False)
     for i in range(n):
         st.color_mask(i, 1, 1, 1, 1)
-        gl.clear_color(i, tuple(float(c) for c in color))  # type: ignore[arg-type]
-        st.counters.clears += 1
+
+
+def clear_planes(counters: Counters, color: tuple[float, ...], depth: float, stencil: int,
+                 n: int, has_depth: bool, has_stencil: bool) -> None:
+    """The clears themselves (``open_for_clear`` made them whole), counted."""
+    rgba = tuple(map(float, color))
+    for i in range(n):
+        gl.clear_color(i, rgba)  # type: ignore[arg-type]
+        counters.clears += 1
     if has_depth:
         if has_stencil:
-            GL.glClearBufferfi(0x84F9, 0, float(depth), int(stencil))  # GL_DEPTH_STENCIL
+            GL.glClearBufferfi(gl.DEPTH_STENCIL, 0, float(depth), int(stencil))
         else:
             gl.clear_depth(float(depth))
-        st.counters.clears += 1
+        counters.clears += 1
 
 
 # ---- frame plan ops (plan.py): fn(ex, *args) ----------------------------------------------
 
 def op_clear_destination(ex: Execution, has_depth: bool, has_stencil: bool) -> None:
-    """The clears of ``clear_destination`` (counted in ``rt.counters``, as the host's clear,
-    not in the run's stats)."""
+    """The clears of ``Execution.clear_destination`` (counted in ``rt.counters``, as the
+    host's clear, not in the run's stats)."""
     assert ex.first_clear is not None         # the plan key says whether there is a clear
-    c = ex.rt.counters
-    gl.clear_color(0, ex.first_clear)
-    c.clears += 1
-    if has_depth:
-        if has_stencil:
-            GL.glClearBufferfi(0x84F9, 0, 1.0, 0)     # GL_DEPTH_STENCIL
-        else:
-            gl.clear_depth(1.0)
-        c.clears += 1
+    clear_planes(ex.rt.counters, ex.first_clear, 1.0, 0, 1, has_depth, has_stencil)
 
 
 def op_color(ex: Execution, index: int, tex: GpuTexture | None) -> None:
@@ -99,42 +106,21 @@ def op_read_pass(ex: Execution, name: str) -> None:
     ex.capture.append((name, gl.read_rgba_f32(0, w, h)))
 
 
-def op_input_copy(ex: Execution) -> GpuTexture:
-    """The bottom-up input texture turned top-down into a kept surface (once per frame)."""
-    src = ex.input_tex
-    assert src is not None                   # the plan key says whether there is an input
-    ft = ex.rt.frame_targets
-    copy = ft.surface(("<input top-down>", id(ex.fx)), src.size, src.fmt)
-    if not ex.input_copied:
+def op_top_down(ex: Execution, name: str | None) -> GpuTexture:
+    """A bottom-up texture of the host's turned top-down into a kept surface of its size and
+    format (level 0: the copy has no mip chain), once per frame: the one bound to texture
+    ``name`` (``set_texture(..., origin="lower-left")``), or with None the input
+    (``render_to(input=...)``)."""
+    src = ex.input_tex if name is None else ex.fx.host_texture(name)
+    assert src is not None          # the plan key says whether there is an input, and its
+    ft = ex.rt.frame_targets        # textures_version which textures are bound
+    copy = ft.surface(("<top-down>", id(ex.fx), name), src.size, src.fmt)
+    if name not in ex.copied:
         ex.rt.state.bind_framebuffer(ft.framebuffer((copy,), None))
         ex.rt.state.viewport(0, 0, *src.size)
         ex.rt.blit(src, src.size, True)
-        ex.input_copied = True
+        ex.copied.add(name)
     return copy
-
-
-def op_input_refresh(ex: Execution) -> None:
-    op_input_copy(ex)
-
-
-def op_texture_copy(ex: Execution, name: str) -> GpuTexture:
-    """The bottom-up host texture bound to ``name`` (``set_texture(..., origin="lower-left")``)
-    turned top-down into a kept surface of its size and format, once per frame (level 0:
-    the copy has no mip chain)."""
-    src = ex.fx.host_texture(name)
-    assert src is not None                   # the plan key's textures_version says so
-    ft = ex.rt.frame_targets
-    copy = ft.surface(("<texture top-down>", id(ex.fx), name), src.size, src.fmt)
-    if name not in ex.textures_copied:
-        ex.rt.state.bind_framebuffer(ft.framebuffer((copy,), None))
-        ex.rt.state.viewport(0, 0, *src.size)
-        ex.rt.blit(src, src.size, True)
-        ex.textures_copied.add(name)
-    return copy
-
-
-def op_texture_refresh(ex: Execution, name: str) -> None:
-    op_texture_copy(ex, name)
 
 
 def op_mark_mips(ex: Execution, textures: tuple[GpuTexture, ...]) -> None:

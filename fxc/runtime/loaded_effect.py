@@ -66,7 +66,7 @@ class LoadedEffect:
         self._valid: dict[str, str | None] = {}
         self._host_textures: dict[str, GpuTexture] = {}
         # set_texture names whose host texture is bottom-up (origin="lower-left"): sampled
-        # through a top-down copy made once a frame (frame_ops.op_texture_copy).
+        # through a top-down copy made once a frame (frame_ops.op_top_down).
         self.bottom_up_textures: set[str] = set()
         self._targets: Targets | None = None
         self._t0 = _time.perf_counter()

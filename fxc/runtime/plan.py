@@ -45,7 +45,7 @@ if TYPE_CHECKING:
     from fxc.runtime.execution import Execution
     from fxc.runtime.glstate import GLState, Request
 
-Op = tuple[Callable[..., None], tuple[Any, ...]]
+Op = tuple[Callable[..., object], tuple[Any, ...]]    # fn(ex, *args); what it returns is unused
 MAX_PLANS = 16              # plans kept per effect, least recently used dropped first
 
 
@@ -208,7 +208,7 @@ class Recorder:
         self.known.clear()
 
     # --- from Execution --------------------------------------------------------------------
-    def op(self, fn: Callable[..., None], *args: Any) -> None:
+    def op(self, fn: Callable[..., object], *args: Any) -> None:
         self._end_run()
         self.ops.append((fn, args))
 

@@ -223,25 +223,30 @@ def read_rgba_f32(attachment: int, width: int, height: int) -> np.ndarray:
     return out
 
 
-def depth_stencil_bits(fbo: int) -> tuple[int, int, bool]:
-    """(depth bits, stencil bits, depth is float) of framebuffer ``fbo``, bound to
-    GL_READ_FRAMEBUFFER by the caller (the default framebuffer's GL_DEPTH/GL_STENCIL, an
-    object's depth and stencil attachments); (0, 0, False) where there is none. Six glGet
-    calls at most."""
-    depth_att, stencil_att = (0x1801, 0x1802) if fbo == 0 else (DEPTH_ATTACHMENT, 0x8D20)
+def depth_stencil_bits(fbo: int) -> tuple[int, int, bool, int]:
+    """(depth bits, stencil bits, depth is float, glGet calls made) of framebuffer ``fbo``,
+    bound to GL_READ_FRAMEBUFFER by the caller (the default framebuffer's GL_DEPTH/GL_STENCIL,
+    an object's depth and stencil attachments); (0, 0, False, 1) where there is no depth
+    buffer (its stencil then names no format). Only what tells the formats apart is read:
+    the component type only at 32 depth bits (every float depth format has 32), the stencil
+    size only where a stencil attachment is there. 1 call without depth, 3 to 5 with."""
+    depth_att, stencil_att = (DEPTH, STENCIL) if fbo == 0 else (DEPTH_ATTACHMENT, 0x8D20)
     out = ctypes.c_int(0)
+    calls = 0
 
     def get(att: int, pname: int) -> int:
+        nonlocal calls
+        calls += 1
         out.value = 0
         GL.glGetFramebufferAttachmentParameteriv(READ_FRAMEBUFFER, att, pname, ctypes.byref(out))
         return int(out.value)
     # OBJECT_TYPE NONE: no attachment, and every other query is an error (GL 3.3 9.2.3).
-    has_d = get(depth_att, 0x8CD0) != 0
-    has_s = get(stencil_att, 0x8CD0) != 0
-    bits = get(depth_att, 0x8216) if has_d else 0              # ..._DEPTH_SIZE
-    sbits = get(stencil_att, 0x8217) if has_s else 0           # ..._STENCIL_SIZE
-    is_float = has_d and get(depth_att, 0x8211) == FLOAT       # ..._COMPONENT_TYPE
-    return bits, sbits, is_float
+    if get(depth_att, 0x8CD0) == 0:
+        return 0, 0, False, calls
+    bits = get(depth_att, 0x8216)                              # ..._DEPTH_SIZE
+    is_float = bits == 32 and get(depth_att, 0x8211) == FLOAT  # ..._COMPONENT_TYPE
+    sbits = get(stencil_att, 0x8217) if get(stencil_att, 0x8CD0) != 0 else 0   # _STENCIL_SIZE
+    return bits, sbits, is_float, calls
 
 
 def pipeline_statistics(fn: Any) -> dict[str, int]:

@@ -208,8 +208,8 @@ class Runtime:
         Read once per framebuffer the runtime wraps (cached with it)."""
         st = self.state
         st.bind_read_framebuffer(glo)
-        st.counters.gl_gets += 5
-        depth, stencil, is_float = gl.depth_stencil_bits(glo)
+        depth, stencil, is_float, gets = gl.depth_stencil_bits(glo)
+        st.counters.gl_gets += gets
         if depth == 0:
             return None
         if is_float:

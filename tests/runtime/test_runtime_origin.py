@@ -162,7 +162,7 @@ def test_clip_control_is_handed_back(host):
 def _raw_framebuffer(ctx: moderngl.Context, depth_internal: int):
     """A framebuffer moderngl did not make (as a window's is, or a toolkit's): a float colour
     texture and a depth renderbuffer of ``depth_internal`` (GL_DEPTH_COMPONENT24,
-    GL_DEPTH24_STENCIL8), wrapped with ``detect_framebuffer``, which knows no attachments.
+    GL_DEPTH24_STENCIL8, ...; 0: none), wrapped with ``detect_framebuffer``, which knows no attachments.
     Returns (colour texture, framebuffer, delete function)."""
     tex = ctx.texture((W, H), 4, dtype="f4")
     fbo = gl.gen("Framebuffers")
@@ -170,10 +170,12 @@ def _raw_framebuffer(ctx: moderngl.Context, depth_internal: int):
     G = gl.GL
     G.glBindFramebuffer(gl.FRAMEBUFFER, fbo)
     G.glFramebufferTexture2D(gl.FRAMEBUFFER, 0x8CE0, 0x0DE1, tex.glo, 0)   # COLOR_ATTACHMENT0
-    G.glBindRenderbuffer(gl.RENDERBUFFER, rb)
-    G.glRenderbufferStorage(gl.RENDERBUFFER, depth_internal, W, H)
-    att = gl.DEPTH_STENCIL_ATTACHMENT if depth_internal == 0x88F0 else gl.DEPTH_ATTACHMENT
-    G.glFramebufferRenderbuffer(gl.FRAMEBUFFER, att, gl.RENDERBUFFER, rb)
+    if depth_internal:
+        G.glBindRenderbuffer(gl.RENDERBUFFER, rb)
+        G.glRenderbufferStorage(gl.RENDERBUFFER, depth_internal, W, H)
+        att = gl.DEPTH_STENCIL_ATTACHMENT if depth_internal in (0x88F0, 0x8CAD) \
+            else gl.DEPTH_ATTACHMENT
+        G.glFramebufferRenderbuffer(gl.FRAMEBUFFER, att, gl.RENDERBUFFER, rb)
     assert G.glCheckFramebufferStatus(gl.FRAMEBUFFER) == gl.FRAMEBUFFER_COMPLETE
     wrapped = ctx.detect_framebuffer(fbo)
     assert wrapped.depth_attachment is None         # moderngl does not know the depth buffer
@@ -182,6 +184,41 @@ def _raw_framebuffer(ctx: moderngl.Context, depth_internal: int):
         gl.delete("Framebuffers", fbo)
         gl.delete("Renderbuffers", rb)
     return tex, wrapped, delete
+
+
+# Internal format, the D3D format read back, the glGetFramebufferAttachmentParameteriv calls
+# that takes: the depth attachment's type, then its size, its component type only at 32 bits,
+# and the stencil attachment's type, then its size only where there is one.
+_DEPTH_CASES = [(0, None, 1), (0x81A6, "D24X8", 3), (0x88F0, "D24S8", 4),
+                (0x8CAC, "D32F_LOCKABLE", 4), (0x8CAD, "D24FS8", 5)]
+
+
+@pytest.mark.parametrize("internal,fmt,calls", _DEPTH_CASES)
+def test_a_host_depth_buffer_is_read_with_the_glgets_it_needs_and_counted(host, internal, fmt,
+                                                                         calls):
+    """Wrapping a host framebuffer reads its depth(-stencil) format from GL once, with the
+    calls that tell the formats apart (no fixed count: 1 without depth, 3 to 5 with), no GL
+    error, and ``counters.gl_gets`` counts exactly the calls made."""
+    ctx = host
+    tex, fbo, delete = _raw_framebuffer(ctx, internal)
+    made = []
+    real = gl.GL.glGetFramebufferAttachmentParameteriv
+    try:
+        rt = Runtime(ctx=ctx)
+        gl.clear_errors()
+        gl.GL.glGetFramebufferAttachmentParameteriv = lambda *a: (made.append(a), real(*a))[1]
+        with rt.active():
+            before = rt.counters.snapshot()
+            depth = rt.wrap_framebuffer(fbo)[1]
+            done = rt.counters.since(before)
+            assert gl.GL.glGetError() == 0
+            rt.wrap_framebuffer(fbo)                     # cached with the framebuffer
+        assert (depth.fmt.name if depth is not None else None) == fmt
+        assert len(made) == calls
+        assert done.gl_gets == calls + 1                 # and the host's read binding
+    finally:
+        gl.GL.glGetFramebufferAttachmentParameteriv = real
+        delete()
 
 
 @pytest.mark.parametrize("internal,fmt", [(0x81A6, "D24X8"), (0x88F0, "D24S8")])

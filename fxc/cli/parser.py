@@ -184,7 +184,9 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     p.add_argument("input", help="scene .toml or effect .fx")
     p.add_argument("-o", "--output", required=True, help="output image (.png, .exr, ...)")
     p.add_argument("--size", help="output size WxH (default: the scene's, or the input image's)")
-    p.add_argument("--technique", help="technique to run (default: the effect's Script, else the first)")
+    # -t as compile, stability, accuracy and tradeoff spell it
+    p.add_argument("-t", "--technique",
+                   help="technique to run (default: the effect's Script, else the first)")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                    help="set a parameter by name or semantic (repeatable), e.g. --set freq=5")
     p.add_argument("--input", dest="input_image",

@@ -7,6 +7,8 @@ Output: outputs written as each input finishes, the depfile, the exit status (1 
 Invariants:
 - Diagnostics (errors and warnings) always go to stderr, each input's as it finishes, with
   their locations; ``-q`` silences only the listing, the progress bar and the summary.
+- With ``-W`` an input that gave a warning has failed: none of its outputs is written (nor
+  the depfile) and the exit status is 1, whether it was compiled or came from the cache.
 - The progress bar is drawn only when stderr is a terminal; the summary table is printed for
   a batch (several inputs), on stderr, so stdout stays the list of outputs.
 - The depfile is written after the outputs (a build that sees it newer than the outputs
@@ -21,6 +23,7 @@ import sys
 from fxc.build import batch as B
 from fxc.build.job import JobOptions, JobResult
 from fxc.build.writer import Destination, Written, write
+from fxc.cli.options import counted
 from fxc.diagnostics import Diagnostics, FxcError
 
 TYPE_CHECKING = False  # typing.TYPE_CHECKING without importing typing (a cache hit)
@@ -55,7 +58,15 @@ def compile_and_write(items: list[tuple[str, str]], dests: list[Destination],
         progress.start()
         task = progress.add_task("", total=len(items))
 
+    werror = bool(getattr(args, "werror", False))
+
     def on_result(i: int, r: JobResult) -> None:
+        if r.ok and werror and r.warnings:
+            # -W (/WX): the input fails and nothing of it is written, as fxc.exe's /WX; a
+            # cache hit's warnings count here too (they are replayed with their count)
+            r.ok = False
+            r.diagnostics = (r.diagnostics.rstrip("\n") + "\n" if r.diagnostics else "") + \
+                f"{r.path}: {counted(r.warnings, 'warning')} treated as errors (-W)"
         if r.diagnostics:
             text = r.diagnostics.rstrip("\n")
             if progress is not None:

@@ -8,14 +8,16 @@ the one output file, never a folder, as fxc.exe; without ``-E`` the effect's fol
 ``/Fh out.h``
 -> ``--Fh`` (a C header with the output as a byte array; ``/Vn name`` names its variable),
 ``/D NAME[=V]`` -> ``-D``, ``/I DIR`` -> ``-I``; the value may be attached (``/Tps_3_0``,
-``/DFOO=1``) or the next argument. ``/nologo`` and ``/O0``-``/O3``/``/Od`` are accepted and
-change nothing (fxc's output does not depend on an optimisation level); ``/Zi`` is ignored
-with a note (no debug information is written). The same options with ``-`` (``-Fo``, ``-Zi``,
+``/DFOO=1``) or the next argument. ``/WX`` -> ``-W`` (warnings as errors: an input with
+warnings fails and writes nothing, as fxc.exe's). ``/nologo`` and ``/O0``-``/O3``/``/Od`` are
+accepted and change nothing (fxc's output does not depend on an optimisation level); ``/Zi``
+(no debug information is written) and ``/Gec`` (the D3D9 syntax is always accepted) are
+accepted with a note saying they change nothing. The same options with ``-`` (``-Fo``, ``-Zi``,
 ``-nologo``) are accepted too, as fxc.exe does; ``/?`` is ``-h``. A command line that starts
 with an option is ``fxc compile``'s (``fxc /T ps_3_0 /E main x.fx``: fxc/cli/__init__.py).
 
 Any other ``/Name`` (letters and digits only, no file of that name) is an fxc.exe option fxc
-does not take (``/Zpr``, ``/WX``, ``/Gec``): it is returned as unknown, for a usage error that
+does not take (``/Zpr``, ``/Fc``): it is returned as unknown, for a usage error that
 names it. Left as it was, argparse took it for an input and blamed the effect path instead
 ("unrecognized arguments: x.fx").
 
@@ -47,14 +49,18 @@ VALUED: dict[str, tuple[str, str]] = {
     "I": ("-I", r"^[^/].*$"),
 }
 _SHAPES: dict[str, re.Pattern[str]] = {}
-NOTED = {"Zi": "/Zi (debug information) is ignored: fxc writes no debug information"}
+NOTED = {"Zi": "/Zi (debug information) is ignored: fxc writes no debug information",
+         # a build line written for fxc.exe's D3D9 effects carries it; refusing it failed
+         # the build for an option that asks for what fxc always does
+         "Gec": "/Gec (backwards compatibility) changes nothing: fxc always accepts the D3D9 "
+                "syntax"}
+# options without a value that have a spelling of ours
+FLAGS = {"WX": "-W"}
 _ORDER = sorted(VALUED, key=len, reverse=True)     # Fo/Fh/Vn before a one-letter option
 # what to do instead, for the fxc.exe options users reach for most
 HINTS = {
     "zpr": "write '#pragma pack_matrix(row_major)' at the top of the effect",
     "zpc": "matrices are column_major by default ('#pragma pack_matrix(column_major)')",
-    "wx": "fxc has no warnings-as-errors switch",
-    "gec": "fxc always accepts the D3D9 syntax (backwards compatibility)",
 }
 
 
@@ -96,7 +102,7 @@ def unknown_message(unknown: list[str]) -> str:
         hint = HINTS.get(a[1:].lower())
         parts.append(f"'{a}'" + (f" ({hint})" if hint else ""))
     return ("unrecognized fxc.exe option " + ", ".join(parts) + "; fxc takes /T /E /Fo /Fh "
-            "/Vn /D /I /nologo /O0-/O3 /Od and ignores /Zi")
+            "/Vn /D /I /WX /nologo /O0-/O3 /Od, and /Gec and /Zi with a note")
 
 
 def _not_a_value(name: str, value: str) -> str | None:
@@ -133,6 +139,9 @@ def translate(args: list[str]) -> Translated:
             continue
         if body in NOTED:
             notes.append(NOTED[body])
+            continue
+        if body in FLAGS:
+            out.append(FLAGS[body])
             continue
         if a[0] == "-" and body in ("T", "E", "D", "I"):      # already ours
             out.append(a)

@@ -158,7 +158,7 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     p = add("compile", help="compile effects to GLSL, SPIR-V, WGSL, MSL (+ manifest)",
                        description="Compile effects (files, or folders of *.fx) to shader files "
                        "and a manifest. fxc.exe spellings are accepted too: /T /E /Fo /Fh /Vn "
-                       "/D /I /nologo /O0-3 (/Zi is ignored with a note).")
+                       "/D /I /WX /nologo /O0-3 (/Gec and /Zi are accepted with a note).")
     p.add_argument("inputs", nargs="+", metavar="FILE_OR_DIR", help="effects or folders of them")
     for o in COMPILE_OPTIONS:
         add_option(p, o)

@@ -106,6 +106,9 @@ COMPILE_OPTIONS = (
     Option(("--no-cache",), "no_cache", "flag", "do not read or write the cache"),
     Option(("--no-server",), "no_server", "flag",
            "compile in this process even when `fxc server` runs for this build"),
+    Option(("-W",), "werror", "flag",
+           "treat warnings as errors: an input with warnings fails and writes nothing "
+           "(fxc.exe's /WX; as fxc check -W)"),
 )
 # the preprocessor and diagnostics options of every command that reads effects
 COMMON_OPTIONS = (

@@ -45,3 +45,61 @@ def test_render_takes_dash_t_as_the_other_commands_do(proj: Path, flag: str) -> 
     img = _read_png(proj / "b.png")
     # the whole image is B's colour, exactly (8-bit, constant output)
     assert (img == np.array([0, 0, 255, 255], np.uint8)).all()
+
+
+# One W0401 (implicit truncation) in the pixel shader; otherwise a plain effect.
+WARN_FX = """float4 QuadVS(float4 p : POSITION) : POSITION { return p; }
+float4 PS() : COLOR { float3 c = float4(0.25, 0.5, 0.75, 1); return float4(c, 1); }
+technique T { pass P { VertexShader = compile vs_2_0 QuadVS(); PixelShader = compile ps_2_0 PS(); } }
+"""
+
+
+@pytest.fixture
+def warn(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    (tmp_path / "warn.fx").write_text(WARN_FX)
+    (tmp_path / "two.fx").write_text(TWO_FX)
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("FXC_CACHE_DIR", str(tmp_path / "cache"))
+    return tmp_path
+
+
+@pytest.mark.parametrize("spelling", [["-W"], ["/WX"], ["-WX"]])
+def test_warnings_as_errors_fail_the_input_and_write_nothing(warn: Path,
+                                                            spelling: list[str]) -> None:
+    # fxc.exe's /WX was "unrecognized fxc.exe option" (exit 2), and compile had no -W at all
+    # (only check did): a build that wants warnings to fail had no way to say so
+    rc, out, err = run("/T", "ps_2_0", "/E", "PS", *spelling, "/Fo", "ps.glsl", "warn.fx")
+    assert rc == 1, err
+    assert "warning[W0401]" in err and "warn.fx: 1 warning treated as errors (-W)" in err
+    assert not (warn / "ps.glsl").exists()
+    # a whole effect into a folder, with a depfile: neither is written
+    rc, out, err = run("compile", "warn.fx", *spelling, "-o", "build", "-MD")
+    assert rc == 1 and "treated as errors" in err
+    assert not (warn / "build" / "manifest.json").exists()
+    assert not (warn / "build" / "manifest.d").exists()
+    # without it the same lines succeed (the warning is printed, the output written)
+    rc, out, err = run("/T", "ps_2_0", "/E", "PS", "/Fo", "ps.glsl", "warn.fx")
+    assert rc == 0 and "warning[W0401]" in err and (warn / "ps.glsl").is_file()
+
+
+def test_warnings_as_errors_hold_on_a_cache_hit_and_in_a_batch(warn: Path) -> None:
+    # the compile without -W fills the cache; the -W line then answers from it and must
+    # still fail, from the warning count the hit replays
+    assert run("compile", "warn.fx", "-o", "first", "-q")[0] == 0
+    rc, out, err = run("compile", "warn.fx", "-W", "-o", "second", "-q")
+    assert rc == 1 and "1 warning treated as errors (-W)" in err
+    assert not (warn / "second" / "manifest.json").exists()
+    # a batch: the warning-free effect is written, the other fails the run and is named
+    rc, out, err = run("compile", "warn.fx", "two.fx", "-W", "-o", "batch")
+    assert rc == 1
+    assert (warn / "batch" / "two" / "manifest.json").is_file()
+    assert not (warn / "batch" / "warn").exists()
+    assert "1 failed: warn.fx" in err
+
+
+def test_gec_is_accepted_with_a_note(warn: Path) -> None:
+    # /Gec asks for the D3D9 syntax, which fxc always accepts; it was a usage error (exit 2)
+    rc, out, err = run("/T", "ps_2_0", "/E", "Red", "/Gec", "/Fo", "red.glsl", "two.fx")
+    assert rc == 0, err
+    assert "fxc: note: /Gec" in err
+    assert "// fxc: Red (ps_2_0), fragment stage" in (warn / "red.glsl").read_text()

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 from fxc.diagnostics import Severity
 from fxc.front.pp_expr import _Expr, _ExprError
-from fxc.front.pp_lexer import BAD, ID, NL, NUM, PUNCT, STR, VNL, Tok, _spell, lex
+from fxc.front.pp_lexer import BAD, ID, NL, NUM, PUNCT, STR, VNL, Tok, _spell, lex_file
 from fxc.front.pp_macros import _BUILTINS, Macro, MacroExpander, Stream
 from fxc.source import Origin
 
@@ -52,7 +52,7 @@ class DirectiveHandler(MacroExpander):
         if path not in self.includes:
             self.includes.append(path)
         self.include_stack.append(path)
-        toks = lex(text, path, self.diags)
+        toks = lex_file(text, path, self.diags)
         st = Stream(toks)
         conds: list[_Cond] = []
         at_bol = True

@@ -9,6 +9,9 @@ Invariants:
 - Line structure is kept: one NL per source newline, one VNL per newline inside a comment.
 - ``_needs_space(a, b)`` is True wherever writing ``a`` and ``b`` side by side could lex as
   something else, so a lexer of the output sees exactly these tokens.
+- A file's tokens are never changed once lexed (macro expansion and ``#line`` make new
+  ones), so ``lex_file`` shares one list per (name, text) within a process: a header every
+  effect of a batch includes is lexed once, and an edited file (other text) again.
 """
 from __future__ import annotations
 
@@ -102,6 +105,26 @@ def lex(text: str, file: str, diags: Diagnostics | None = None) -> list[Tok]:
             line += s.count("\n")
             line_start = p + s.rfind("\n") + 1
     return out
+
+
+# lex_file's lists by (file name, text); a few dozen files: the oldest goes first.
+_FILES: dict[tuple[str, str], list[Tok]] = {}
+_FILES_MAX = 64
+
+
+def lex_file(text: str, file: str, diags: Diagnostics) -> list[Tok]:
+    """``lex(text, file, diags)`` of a source file, remembered (see the module docstring); a
+    file whose lexing reported something is not remembered, so each run reports it."""
+    key = (file, text)
+    toks = _FILES.get(key)
+    if toks is None:
+        reported = len(diags.items)
+        toks = lex(text, file, diags)
+        if len(diags.items) == reported:
+            if len(_FILES) >= _FILES_MAX:
+                del _FILES[next(iter(_FILES))]
+            _FILES[key] = toks
+    return toks
 
 
 def _lex_one(text: str) -> Tok | None:

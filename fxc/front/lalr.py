@@ -387,6 +387,12 @@ def _run(table: _Table, text: str) -> list:
                 stack_v.append(tok)
                 break
             cb, size, origin = reduces[act[1]]
+            if cb is _first_child:
+                # `?unary: postfix` and the like (a third of all reductions: each primary
+                # expression climbs unary, cond, assign, expr): the value and its span stay,
+                # only the state under it changes.
+                stack_s[-1] = rows[stack_s[-2]][origin][1]
+                continue
             if size:
                 value = cb(stack_v[-size:])
                 del stack_s[-size:]

@@ -8,6 +8,10 @@ Invariants:
 - ``interface`` reads the binary itself (SPIR-V 1.0 spec, 2.3 "Physical Layout" and 3.x enums):
   a module is 5 header words, then instructions whose first word is ``count << 16 | opcode``.
   Only what the interface check needs is decoded: types, variables, Location/BuiltIn.
+- ``interface`` and ``reflect`` read the module's declarations only, the instructions before
+  its first OpFunction: the spec's logical layout (2.4) puts every name, decoration, type,
+  constant and global variable there, and the function bodies (most of a module) hold none
+  of what they read.
 - Built-ins (gl_Position, gl_PerVertex, gl_FragCoord) are not user varyings and are skipped.
 - Linking rule (Vulkan spec, "Shader Interfaces": location matching): every fragment input
   location must be written by a vertex output of the same type; extra vertex outputs are fine.
@@ -30,7 +34,7 @@ OP_ENTRY_POINT, OP_TYPE_BOOL, OP_TYPE_INT, OP_TYPE_FLOAT, OP_TYPE_VECTOR, OP_TYP
     15, 20, 21, 22, 23, 24)
 OP_TYPE_ARRAY, OP_TYPE_STRUCT, OP_TYPE_POINTER, OP_CONSTANT, OP_VARIABLE, OP_DECORATE = (
     28, 30, 32, 43, 59, 71)
-OP_MEMBER_DECORATE = 72
+OP_MEMBER_DECORATE, OP_FUNCTION = 72, 54
 DEC_BUILTIN, DEC_LOCATION = 11, 30
 SC_INPUT, SC_OUTPUT = 1, 3
 EXECUTION_MODELS = {0: "vertex", 4: "fragment", 5: "compute"}
@@ -82,7 +86,9 @@ def disassemble(spv: bytes, diags: Diagnostics, *, timeout: float = DEFAULT_TIME
     return run.outputs["out.spvasm"].decode("utf-8", "replace")
 
 
-def _instructions(spv: bytes) -> list[tuple[int, tuple[int, ...]]]:
+def _declarations(spv: bytes) -> list[tuple[int, tuple[int, ...]]]:
+    """(opcode, operands) of each instruction before the first OpFunction (see the module
+    docstring); ValueError where the words are not a SPIR-V module."""
     if len(spv) < 20 or len(spv) % 4:
         raise ValueError("not a SPIR-V module (length)")
     order = "<" if struct.unpack_from("<I", spv)[0] == MAGIC else ">"
@@ -95,6 +101,8 @@ def _instructions(spv: bytes) -> list[tuple[int, tuple[int, ...]]]:
         count, op = words[i] >> 16, words[i] & 0xFFFF
         if count == 0:
             raise ValueError(f"SPIR-V instruction with word count 0 at word {i}")
+        if op == OP_FUNCTION:
+            break
         out.append((op, words[i + 1:i + count]))
         i += count
     return out
@@ -110,7 +118,7 @@ def interface(spv: bytes) -> Interface:
     builtins: set[int] = set()
     builtin_structs: set[int] = set()
     stage = "unknown"
-    for op, a in _instructions(spv):
+    for op, a in _declarations(spv):
         if op == OP_ENTRY_POINT and stage == "unknown":
             stage = EXECUTION_MODELS.get(a[0], str(a[0]))
         elif op == OP_TYPE_BOOL:
@@ -222,7 +230,7 @@ def reflect(spv: bytes) -> list[Resource]:
     pointers: dict[int, int] = {}
     constants: dict[int, int] = {}
     variables: list[tuple[int, int, int]] = []          # (id, pointer type, storage class)
-    for op, a in _instructions(spv):
+    for op, a in _declarations(spv):
         if op == OP_NAME:
             names[a[0]] = _string(a[1:])
         elif op == OP_MEMBER_NAME:

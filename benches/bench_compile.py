@@ -14,8 +14,18 @@ process (start-up, imports and tool processes included, as in a build):
   process each: what a build would run to get the same modules from HLSL.
 - ``spirv / glslang``: the ratio of the medians (goal <= 0.5).
 
+- ``spirv (server warm)``: the spirv command again with ``fxc server start`` run first (in
+  a temporary FXC_SERVER_DIR; stopped at the end): the client process hands the command line
+  to the warm server, whose forked child compiles (fxc/cli/handover.py, zygote.py). Wall /
+  the client process's own CPU + the server child's CPU (its mean per run, from the server's
+  count, ``status``'s ``cpu_s``); each run is checked to have been served. ``server /
+  glslang``: wall over wall, and client + child CPU over glslang's CPU. Every other column
+  runs with FXC_NO_SERVER=1: the cold whole-process numbers, as before.
+
 Then one process compiles every sample cold (``fxc compile samples/ -T T -o DIR --no-cache``),
 timed whole, divided by the entry points it compiled (goal <= 3.2 ms per entry point).
+
+The batch is timed through the server too (``batch via the server``).
 
 Goals (issue 12): small effect to GLSL 330 well under 0.3 s; spirv/glslang <= 0.5; batch cold
 <= 3.2 ms per entry point; cache hit <= 80 ms. Each is printed with its measured value, with
@@ -88,6 +98,42 @@ def timed_ab(runs: list[tuple[list[str], dict[str, str], str | None]], repeats: 
     return [(statistics.median(w), statistics.median(c)) for w, c in zip(walls, cpus)]
 
 
+class Server:
+    """A compile server for the bench's environment, in a temporary folder."""
+
+    def __init__(self, env: dict[str, str], folder: str) -> None:
+        self.env = dict(env, FXC_SERVER_DIR=folder)
+        self.env.pop("FXC_NO_SERVER", None)
+        self.folder = folder
+        t = time.perf_counter()
+        subprocess.run([*FXC, "server", "start", "-q", "--idle-timeout", "900"], env=self.env,
+                       check=True)
+        self.start_ms = (time.perf_counter() - t) * 1000.0
+
+    def status(self) -> dict[str, object]:
+        from fxc.cli.server import ask
+        socks = [n for n in os.listdir(self.folder) if n.endswith(".sock")]
+        st = ask(os.path.join(self.folder, socks[0]), "status") if len(socks) == 1 else None
+        if st is None:
+            raise RuntimeError(f"the bench's server does not answer ({socks})")
+        return st
+
+    def timed(self, cmd: list[str], repeats: int) -> tuple[float, float, float]:
+        """(median wall ms, median client CPU ms, mean server-child CPU ms) of ``cmd``, every
+        run checked to have been served."""
+        before = self.status()
+        wall, cpu = timed(cmd, repeats, self.env)
+        after = self.status()
+        served = int(after["served"]) - int(before["served"])  # type: ignore[call-overload]
+        if served != repeats:
+            raise RuntimeError(f"{' '.join(cmd)}: {served} of {repeats} runs were served")
+        child = (float(after["cpu_s"]) - float(before["cpu_s"])) * 1000.0 / repeats  # type: ignore[arg-type]
+        return wall, cpu, child
+
+    def stop(self) -> None:
+        subprocess.run([*FXC, "server", "stop", "-q", "--all"], env=self.env, check=False)
+
+
 def glslang_entries(path: pathlib.Path) -> tuple[str, list[tuple[str, str]]]:
     from fxc.front import preprocess  # the bench may use the front end
     d = Diagnostics()
@@ -155,11 +201,16 @@ def main(argv: list[str] | None = None) -> int:
     if args.quick or os.environ.get("FXC_BENCH_QUICK"):
         paths, repeats = paths[:2], 1
     work = tempfile.mkdtemp(prefix="fxc-bench-")
-    env = dict(os.environ, FXC_CACHE_DIR=os.path.join(work, "cache"))
+    # FXC_NO_SERVER=1: the cold columns are whole processes even if a server of this
+    # environment runs (the server columns use the bench's own server)
+    env = dict(os.environ, FXC_CACHE_DIR=os.path.join(work, "cache"), FXC_NO_SERVER="1")
     env.pop("PYTHONDONTWRITEBYTECODE", None)
+    server: Server | None = None
     start = time.perf_counter()
     load_before = os.getloadavg()
     rows, ratios, hits, glsl_small = [], [], [], []
+    server_ratios: list[tuple[float, float]] = []
+    server_batch: list[tuple[str, tuple[float, float, float], int]] = []
     before: list[tuple[str, float, float, float]] = []     # effect, CPU ms glsl, spirv, hit
     base: tuple[list[str], dict[str, str], str] | None = None
     if args.baseline or args.baseline_env:
@@ -183,6 +234,7 @@ def main(argv: list[str] | None = None) -> int:
         # the parser table is built once (like any first run after an install), not timed
         warm = ["compile", str(paths[0]), "--all", "-o", os.path.join(work, "warm"), "-q"]
         subprocess.run([*FXC, *warm], env=env, check=True)
+        server = Server(env, os.path.join(work, "srv"))
         if base is not None:
             subprocess.run([*base[0], *warm[:-2], os.path.join(work, "base", "warm"), "-q"],
                            env=base[1], cwd=base[2], check=True)
@@ -192,6 +244,8 @@ def main(argv: list[str] | None = None) -> int:
                                out + "-glsl", "-q", "--no-cache"], repeats)
             spirv, b_spirv = ab(["compile", str(path), "--all", "-T", "spirv", "-o",
                                  out + "-spv", "-q", "--no-cache"], repeats)
+            warm_spirv = server.timed([*FXC, "compile", str(path), "--all", "-T", "spirv", "-o",
+                                       out + "-srv", "-q", "--no-cache"], repeats)
             fill = ["compile", str(path), "--all", "-T", "spirv", "-o", out + ".hit", "-q"]
             subprocess.run([*FXC, *fill], env=env, check=True)       # fill the cache
             if base is not None:
@@ -203,12 +257,16 @@ def main(argv: list[str] | None = None) -> int:
             ref = timed_all(cmds, repeats)
             eps = entry_points(pathlib.Path(out + "-spv"))
             ratios.append((spirv[0] / ref[0], spirv[1] / ref[1]))
+            server_ratios.append((warm_spirv[0] / ref[0],
+                                  (warm_spirv[1] + warm_spirv[2]) / ref[1]))
             hits.append(hit)
             glsl_small.append((eps, glsl, path.name))
             rows.append([path.name, str(eps), f"{glsl[0]:.0f} / {glsl[1]:.0f}",
                          f"{spirv[0]:.0f} / {spirv[1]:.0f}", f"{hit[0]:.0f} / {hit[1]:.0f}",
                          f"{ref[0]:.0f} / {ref[1]:.0f}",
-                         f"{spirv[0] / ref[0]:.2f} / {spirv[1] / ref[1]:.2f}"])
+                         f"{spirv[0] / ref[0]:.2f} / {spirv[1] / ref[1]:.2f}",
+                         f"{warm_spirv[0]:.0f} / {warm_spirv[1]:.0f} + {warm_spirv[2]:.0f}",
+                         f"{server_ratios[-1][0]:.2f} / {server_ratios[-1][1]:.2f}"])
         bare = timed([sys.executable, "-c", "pass"], repeats, env)
         no_site = timed([sys.executable, "-S", "-c", "pass"], repeats, env)
         batch = []
@@ -219,20 +277,40 @@ def main(argv: list[str] | None = None) -> int:
                            "--no-cache"], max(1, repeats // 2))
             n = entry_points(bout)
             batch.append((target, ms, n, b_ms))
+            sout = pathlib.Path(work) / f"batch-srv-{target}"
+            got = server.timed([*FXC, "compile", *files, "-T", target, "--all", "-o", str(sout),
+                                "-q", "--no-cache"], max(1, repeats // 2))
+            server_batch.append((target, got, entry_points(sout)))
+        server_start = server.start_ms
     finally:
+        if server is not None:
+            server.stop()
         shutil.rmtree(work, ignore_errors=True)
     load = os.getloadavg()
     print(f"## bench_compile: whole processes, wall / CPU ms (medians of {repeats} runs; "
           f"load average {load_before[0]:.1f} before, {load[0]:.1f} after (5 min: "
           f"{load[1]:.1f}) on {os.cpu_count()} cores)\n")
     print(table(["effect", "entry points", "fxc glsl330", "fxc spirv", "fxc spirv cache hit",
-                 "glslang HLSL->SPIR-V", "spirv / glslang"], rows))
+                 "glslang HLSL->SPIR-V", "spirv / glslang", "fxc spirv (server warm)",
+                 "server / glslang"], rows))
     print()
+    print("(server warm: wall / the client process's CPU + the server child's CPU; server / "
+          "glslang: wall, and client + child CPU over glslang's CPU)\n")
     for target, (wall, cpu), n, (_, b_cpu) in batch:
         print(f"- batch cold, one process, {len(paths)} effects -> {target}: {wall:.0f} / "
               f"{cpu:.0f} ms for {n} entry points = {wall / max(n, 1):.1f} / "
               f"{cpu / max(n, 1):.1f} ms per entry point (goal <= 3.2)"
               + (f"; baseline {b_cpu / max(n, 1):.1f} ms CPU per entry point" if base else ""))
+    for target, (wall, cpu, child), n in server_batch:
+        print(f"- batch via the server (warm), {len(paths)} effects -> {target}: {wall:.0f} ms "
+              f"wall, client {cpu:.0f} + child {child:.0f} ms CPU for {n} entry points = "
+              f"{wall / max(n, 1):.1f} ms wall, {(cpu + child) / max(n, 1):.1f} ms CPU per "
+              "entry point (goal <= 3.2)")
+    print(f"- spirv via the server / glslang: wall {min(r[0] for r in server_ratios):.2f} .. "
+          f"{max(r[0] for r in server_ratios):.2f}, CPU (client + child) "
+          f"{min(r[1] for r in server_ratios):.2f} .. {max(r[1] for r in server_ratios):.2f} "
+          f"(goal <= 0.5); `fxc server start` took {server_start:.0f} ms wall (not in any "
+          "column)")
     eps, (wall, cpu), name = min(glsl_small)
     print(f"- smallest effect ({name}, {eps} entry points) to glsl330: {wall:.0f} / {cpu:.0f} ms"
           " whole process (goal well under 300)")

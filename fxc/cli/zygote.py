@@ -125,8 +125,14 @@ class Server:
             for extra in (cache, cache, ["--no-cache"]):
                 cli.main(["compile", fx, "--all", "-T", target, "-o", out, "-q", *extra])
         cli.build_parser("compile")          # argparse, for the lines quick.py leaves to it
-        __import__("fxc.cli.batch")
-        __import__("fxc.build.batch")
+        # what a compile imports only on some paths: a batch, its summary table and (on a
+        # terminal) progress bar, an effect read with a BOM
+        for name in ("fxc.cli.batch", "fxc.build.batch", "rich.console", "rich.progress",
+                     "rich.table", "encodings.utf_8_sig"):
+            try:
+                __import__(name)
+            except ImportError:
+                pass
         from fxc.back.tools import process
         from fxc.front import ast
         process._MEMO.clear()

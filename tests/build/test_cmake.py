@@ -173,3 +173,54 @@ fxc_add_effects(TARGET shaders SOURCES fx/a/sky.fx fx/b/sky.fx DEFINES SCALE=1)
     err = " ".join(r.stderr.split())
     assert r.returncode != 0 and "fx/a/sky.fx and fx/b/sky.fx would both write" in err, err
     assert ".rule" not in err
+
+
+def test_fxc_add_effects_server_compiles_through_the_warm_server(tmp_path):
+    """SERVER: the build starts a server (in this test's FXC_SERVER_DIR) and every compile
+    command is served by it (the server's own count), with the bytes of a build without it."""
+    from fxc.cli.server import ask
+    src = tmp_path / "src"
+    (src / "fx" / "include").mkdir(parents=True)
+    (src / "fx" / "include" / "common.fxh").write_text(COMMON)
+    (src / "fx" / "a.fx").write_text(USES)
+    (src / "fx" / "b.fx").write_text(USES.replace("0.25", "0.75"))
+    lists = f"""cmake_minimum_required(VERSION 3.20)
+project(demo NONE)
+list(APPEND CMAKE_MODULE_PATH "{cmake_dir()}")
+include(FxcEffects)
+fxc_add_effects(TARGET shaders SOURCES fx/a.fx fx/b.fx TARGETS glsl330 spirv
+                OUTPUT_DIR ${{CMAKE_BINARY_DIR}}/shaders INCLUDE_DIRS fx/include
+                DEFINES SCALE=2 @SERVER@)
+"""
+    folder = Path(__import__("tempfile").mkdtemp(prefix="fxcs-", dir="/tmp"))
+    env = dict(os.environ, FXC_SERVER_DIR=str(folder))
+    env.pop("FXC_NO_SERVER", None)
+    trees = []
+    try:
+        for server in ("", "SERVER"):
+            (src / "CMakeLists.txt").write_text(lists.replace("@SERVER@", server))
+            build = tmp_path / f"build{server}"
+            r = subprocess.run([tool("cmake"), "-S", str(src), "-B", str(build), "-G", "Ninja",
+                                f"-DFXC_EXECUTABLE={fxc_executable()}"], capture_output=True,
+                               text=True, timeout=600, env=env)
+            assert r.returncode == 0, r.stdout + r.stderr
+            r = subprocess.run([tool("ninja"), "-C", str(build), "-v"], capture_output=True,
+                               text=True, timeout=600, env=env)
+            assert r.returncode == 0, r.stdout + r.stderr
+            assert len(compiled(r.stdout)) == 4
+            socks = [n for n in os.listdir(folder) if n.endswith(".sock")]
+            if server:
+                assert len(socks) == 1, socks
+                st = ask(str(folder / socks[0]), "status")
+                assert st is not None and st["served"] == 4, st
+            else:
+                assert socks == []          # nothing starts a server without SERVER
+            # the depfiles name the build folder itself
+            trees.append({str(p.relative_to(build)):
+                          p.read_bytes().replace(str(build).encode(), b"BUILD")
+                          for p in sorted((build / "shaders").rglob("*")) if p.is_file()})
+        assert trees[0] == trees[1] and len(trees[0]) == 16      # 4 x (2 stages, manifest, .d)
+    finally:
+        subprocess.run([sys.executable, "-m", "fxc", "server", "stop", "--all", "-q"], env=env,
+                       timeout=120)
+        shutil.rmtree(folder, ignore_errors=True)

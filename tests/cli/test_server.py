@@ -375,3 +375,50 @@ def test_the_key_names_what_it_depends_on(monkeypatch):
     monkeypatch.setenv("FXC_NO_SERVER", "0")
     assert handover.key_parts() == parts
     assert any(line.startswith("cli/handover.py:") for line in handover.source_files())
+
+
+def _on_a_tty(srv: Server, *args: object) -> bytes:
+    """What ``fxc ARGS`` writes to a 64-column terminal (stdout and stderr both on a pty)."""
+    import fcntl
+    import pty
+    import struct
+    import termios
+    master, slave = pty.openpty()
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 64, 0, 0))
+    env = dict(srv.env, TERM="xterm-256color", COLUMNS="", LINES="")
+    for k in ("NO_COLOR", "FORCE_COLOR", "COLUMNS", "LINES"):
+        env.pop(k, None)
+    p = subprocess.Popen([sys.executable, "-m", "fxc", *map(str, args)], env=env, cwd=ROOT,
+                         stdin=subprocess.DEVNULL, stdout=slave, stderr=slave)
+    os.close(slave)
+    chunks = []
+    while True:
+        try:
+            b = os.read(master, 65536)
+        except OSError:         # EIO: every writer closed the pty
+            break
+        if not b:
+            break
+        chunks.append(b)
+    os.close(master)
+    assert p.wait(timeout=120) == 0
+    return b"".join(chunks)
+
+
+def test_a_terminal_is_the_clients_terminal(server, tmp_path):
+    """On a tty the batch draws a progress bar and a coloured summary as wide as the terminal:
+    the child sees the client's terminal (its size too), not the server's /dev/null."""
+    runs = []
+    for extra in ((), ("--no-server",)):
+        before = server.served()
+        got = _on_a_tty(server, "compile", SAMPLES / "phong.fx", SAMPLES / "blur.fx", "-o",
+                        tmp_path / str(len(extra)), "--no-cache", *extra)  # both write all
+        assert server.served() == before + (0 if extra else 1)
+        runs.append(got)
+    for got in runs:
+        assert b"\x1b[" in got                               # colour: rich saw a terminal
+        table = got[got.index("┏".encode()):].decode()
+        assert max(len(line) for line in table.splitlines()
+                   if "\x1b" not in line) <= 64             # the terminal's width
+    # the progress bar's frames depend on time; the summary after it is the same bytes
+    assert runs[0][runs[0].index("┏".encode()):] == runs[1][runs[1].index("┏".encode()):]

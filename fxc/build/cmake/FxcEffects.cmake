@@ -11,7 +11,8 @@
 #                   INCLUDE_DIRS fx/include
 #                   DEFINES QUALITY=2 USE_FOG
 #                   [TECHNIQUES Main ...]        # default: every technique
-#                   [OPTIONS ...])               # more fxc compile arguments
+#                   [OPTIONS ...]                # more fxc compile arguments
+#                   [SERVER])                    # compile through a warm `fxc server`
 #
 # Each (effect, target) is one add_custom_command writing
 # OUTPUT_DIR/<target>/<effect name>/ (one file per pass and stage, and manifest.json, the
@@ -20,6 +21,15 @@
 # the Ninja generator re-stats custom command outputs, so unchanged shaders do not cascade.
 # The custom target TARGET (built by ALL) depends on every manifest; its property
 # FXC_MANIFESTS lists them, FXC_OUTPUT_DIR is OUTPUT_DIR.
+#
+# SERVER: the target first runs `fxc server start -q` (the custom target fxc_server, made once
+# per project), and its compile commands are ordered after it, so each `fxc compile` hands its
+# command line to that warm server instead of starting the compiler afresh (same outputs and
+# exit status; README "Compile server"). The server outlives the build until its idle timeout
+# (15 minutes) or `fxc server stop`. fxc_server is always out of date: with SERVER, ninja runs
+# that one step on every build (a few tens of milliseconds when the server already runs).
+# Without SERVER nothing starts a server, but a compile still uses one the user started
+# (`fxc server start && ninja`) for the same fxc and environment.
 #
 # fxc is found as FXC_EXECUTABLE (a cache variable; set it to use a particular fxc, e.g. a
 # virtual environment's). Depfiles need CMake 3.20 with the Makefile generators (any
@@ -31,7 +41,7 @@ if(NOT FXC_EXECUTABLE)
 endif()
 
 function(fxc_add_effects)
-  cmake_parse_arguments(PARSE_ARGV 0 FXC "" "TARGET;OUTPUT_DIR"
+  cmake_parse_arguments(PARSE_ARGV 0 FXC "SERVER" "TARGET;OUTPUT_DIR"
                         "SOURCES;TARGETS;INCLUDE_DIRS;DEFINES;TECHNIQUES;OPTIONS")
   if(NOT FXC_TARGET)
     message(FATAL_ERROR "fxc_add_effects: TARGET <name> is required")
@@ -98,6 +108,13 @@ function(fxc_add_effects)
     endforeach()
   endforeach()
   add_custom_target(${FXC_TARGET} ALL DEPENDS ${manifests})
+  if(FXC_SERVER)
+    if(NOT TARGET fxc_server)
+      add_custom_target(fxc_server COMMAND "${FXC_EXECUTABLE}" server start -q
+                        COMMENT "fxc server start" VERBATIM)
+    endif()
+    add_dependencies(${FXC_TARGET} fxc_server)
+  endif()
   set_property(TARGET ${FXC_TARGET} PROPERTY FXC_MANIFESTS "${manifests}")
   set_property(TARGET ${FXC_TARGET} PROPERTY FXC_OUTPUT_DIR "${out_root}")
 endfunction()

@@ -2,7 +2,8 @@
 
 Input:  a mesh name (sphere | torus | plane | cube | teapot | quad) or an .obj path.
 Output: ``Mesh``: per-semantic float32 vertex arrays (POSITION0 float4 w=1, NORMAL0, TANGENT0,
-        BINORMAL0, TEXCOORD0, COLOR0) and uint32 triangle indices.
+        BINORMAL0, TEXCOORD0, COLOR0) and uint32 triangle indices; ``gpu_arrays``: a mesh's
+        arrays as they are uploaded (a host's Mesh may hold any numeric dtype).
 
 Invariants:
 - Left-handed D3DX space; front faces are **clockwise as seen by the viewer** (D3D9 default,
@@ -19,6 +20,9 @@ Invariants:
   teapot tessellated from Newell's public-domain Bezier patches (teapot.py; spout +x, about
   1.9 x 0.95 x 1.2).
 - OBJ files (right-handed, CCW) are mirrored in z (v -> 1 - v) into D3D's frame.
+- A Mesh's attribute keys are semantics with their index (``POSITION`` is ``POSITION0``);
+  what is uploaded is float32 (N, 1..4) per attribute and uint32 indices each below N, or
+  E0615 says which array is not.
 """
 from __future__ import annotations
 
@@ -47,6 +51,19 @@ class Mesh:
     extra: dict = field(default_factory=dict)
     version: int = 0
 
+    def __post_init__(self) -> None:
+        # D3D's POSITION is POSITION0 (and semantics ignore case): a host's {"POSITION": ...}
+        # was a bare KeyError 'POSITION0' at the draw. The arrays themselves are kept as
+        # given (their identity is the content key; gpu_arrays converts them at upload).
+        named: dict[str, np.ndarray] = {}
+        for sem, arr in self.attributes.items():
+            key = sem.upper() if sem[-1:].isdigit() else sem.upper() + "0"
+            if key in named:
+                raise error("E0615", f"mesh '{self.name}': attributes '{sem}' and another "
+                                     f"both name {key}")
+            named[key] = arr
+        self.attributes = named
+
     def changed(self) -> None:
         """The arrays were written in place: the next draw uploads them again."""
         self.version = next(_VERSIONS)      # unique across meshes: never an older content's
@@ -57,11 +74,46 @@ class Mesh:
 
     @property
     def vertex_count(self) -> int:
-        return int(self.attributes["POSITION0"].shape[0])
+        return len(self.attributes["POSITION0"])     # an array's rows, or a host's list's
 
     @property
     def triangle_count(self) -> int:
-        return int(self.indices.shape[0])
+        return int(np.asarray(self.indices).size // 3)     # (M, 3) or flat
+
+
+def gpu_arrays(mesh: Mesh) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """What ``mesh``'s GPU buffers are made of: each attribute as contiguous float32 (N, k),
+    k = 1..4, and the indices as contiguous uint32 triangles; E0615 for arrays the draw
+    cannot use. numpy's default dtypes (float64, int64) were uploaded as their bytes, so a
+    host's ``np.array([[0, 1, 2]])`` drew garbage triangles without a word, and an index past
+    the last vertex read outside the buffer."""
+    where = f"mesh '{mesh.name}'"
+    if "POSITION0" not in mesh.attributes:
+        raise error("E0615", f"{where} has no POSITION0 attribute (attributes: "
+                             f"{', '.join(mesh.attributes) or 'none'})")
+    out: dict[str, np.ndarray] = {}
+    n = -1
+    for sem, arr in mesh.attributes.items():
+        a = np.asarray(arr)
+        if a.ndim == 1:
+            a = a.reshape(-1, 1)
+        if a.ndim != 2 or not 1 <= a.shape[1] <= 4 or a.dtype.kind not in "fiub":
+            raise error("E0615", f"{where}: {sem} must be an (N, 1..4) array of numbers, got "
+                                 f"shape {a.shape} of {a.dtype}")
+        if n < 0:
+            n = a.shape[0]
+        elif a.shape[0] != n:
+            raise error("E0615", f"{where}: {sem} has {a.shape[0]} vertices where "
+                                 f"{next(iter(mesh.attributes))} has {n}")
+        out[sem] = np.ascontiguousarray(a, dtype=np.float32)
+    idx = np.asarray(mesh.indices)
+    if idx.dtype.kind not in "iu" or idx.size % 3:
+        raise error("E0615", f"{where}: indices must be integer triangles ((M, 3) or 3*M "
+                             f"long), got shape {idx.shape} of {idx.dtype}")
+    if idx.size and (int(idx.min()) < 0 or int(idx.max()) >= n):
+        raise error("E0615", f"{where}: index {int(idx.max()) if idx.max() >= n else int(idx.min())}"
+                             f" is outside its {n} vertices")
+    return out, np.ascontiguousarray(idx.reshape(-1), dtype=np.uint32)
 
 
 # ---- helpers ----------------------------------------------------------------------------------

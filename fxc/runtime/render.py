@@ -63,7 +63,7 @@ from fxc.runtime.execution import RenderStats
 from fxc.runtime.uniforms import GLProgram
 from fxc.runtime.errors import Warnings, error
 from fxc.runtime.formats import FORMATS, FormatInfo
-from fxc.runtime.geometry import Mesh, get_mesh
+from fxc.runtime.geometry import Mesh, get_mesh, gpu_arrays
 from fxc.runtime.glstate import Counters, GLState
 from fxc.runtime.loaded_effect import LoadedEffect
 from fxc.runtime.states import SamplerCache
@@ -316,9 +316,10 @@ class Runtime:
             self.counters.vertex_arrays_allocated += 1
             bufs = slot.buffers
             if not bufs:
-                bufs.update({s: self.ctx.buffer(np.ascontiguousarray(a).tobytes())
-                             for s, a in mesh.attributes.items()})
-                bufs["__index__"] = self.ctx.buffer(np.ascontiguousarray(mesh.indices).tobytes())
+                arrays, indices = gpu_arrays(mesh)
+                bufs.update({s: self.ctx.buffer(a.tobytes()) for s, a in arrays.items()})
+                bufs["__index__"] = self.ctx.buffer(indices.tobytes())
+                slot.widths = {s: a.shape[1] for s, a in arrays.items()}
                 self.counters.buffers_allocated += len(bufs)
             content = []
             for a in prog.program.attributes:
@@ -333,7 +334,7 @@ class Runtime:
                     vbo = self._zero_vbo(mesh.vertex_count)
                     content.append((vbo, "4f", a.name))
                 else:
-                    content.append((bufs[sem], f"{arr.shape[1]}f", a.name))
+                    content.append((bufs[sem], f"{slot.widths[sem]}f", a.name))
             vao = self.ctx.vertex_array(prog.gl, content, bufs["__index__"], index_element_size=4)
             self._vaos[key] = vao
         return vao
@@ -449,10 +450,12 @@ MESH_SLOTS = 32      # meshes whose GPU buffers a runtime keeps (Runtime.mesh_sl
 
 
 class _MeshSlot:
-    """One mesh content's GPU buffers (semantic -> buffer, '__index__'), made at first draw."""
-    __slots__ = ("serial", "arrays", "buffers")
+    """One mesh content's GPU buffers (semantic -> buffer, '__index__') and each attribute's
+    component count, made at first draw."""
+    __slots__ = ("serial", "arrays", "buffers", "widths")
 
     def __init__(self, serial: int, arrays: tuple) -> None:
         self.serial = serial
         self.arrays = arrays
         self.buffers: dict[str, Any] = {}
+        self.widths: dict[str, int] = {}

@@ -160,6 +160,9 @@ class TechniqueRun:
         frame.time, frame.elapsed = self.fx.clock(time)
         if isinstance(mesh, str) or mesh is None:
             mesh = rt.mesh(mesh or ("quad" if self.fx.is_post else "sphere"))
+        elif not isinstance(mesh, Mesh):
+            raise error("E0615", f"mesh: expected a built-in mesh's name, an .obj path or a "
+                                 f"fxc.runtime.geometry.Mesh, got {type(mesh).__name__}")
         external = None
         if scene is not None:
             def external(ex: Execution, _loc: Location | None) -> None:

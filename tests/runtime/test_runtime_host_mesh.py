@@ -1,0 +1,107 @@
+"""A host's own ``Mesh``: the arrays a host program builds with numpy's defaults draw as given.
+
+Found by the session-8 new-user walk: ``Mesh(name, {"POSITION0": np.array(...)},
+np.array([[0, 1, 2]]))`` holds float64 positions and int64 indices (numpy's defaults), whose
+bytes were uploaded as float32 and uint32: the triangles came out as garbage without a
+word. ``{"POSITION": ...}`` (D3D's POSITION is POSITION0) was a bare KeyError, an index past
+the last vertex read outside the buffer, and ``mesh=[...]`` an AttributeError. Now the
+arrays are converted at upload and the rest is a located E0615.
+
+The image is checked against D3D9's rasterisation rule computed here: with the half-pixel
+convention pixel column i is covered by a rectangle whose right edge lies at screen x = X
+exactly when i < X (pixel centres at integers); the edge is put between centres so the
+answer does not depend on tie rules. Tolerance 0: the colour is a constant.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fxc.diagnostics import FxcError
+from fxc.runtime import Runtime
+from fxc.runtime.geometry import Mesh
+from hostgl import read
+
+FLAT = """float4 VS(float4 p : POSITION) : POSITION { return p; }
+float4 PS() : COLOR { return float4(0.25, 0.5, 0.75, 1); }
+technique T { pass P { VertexShader = compile vs_3_0 VS(); PixelShader = compile ps_3_0 PS(); } }
+"""
+W, H = 8, 4
+RIGHT = 0.1          # the rectangle's right edge in clip space: screen x = (0.1 + 1) / 2 * 8 = 4.4
+
+
+def _expected() -> np.ndarray:
+    want = np.zeros((H, W, 4), np.float32)
+    cols = np.arange(W) < (RIGHT + 1) / 2 * W          # D3D9: pixel i samples at x = i
+    want[:, cols] = (0.25, 0.5, 0.75, 1)
+    return want
+
+
+def _rect(float_dtype: type, index_dtype: type, key: str = "POSITION0") -> Mesh:
+    """The rectangle x in [-1, RIGHT], y in [-1, 1], as two triangles (front faces clockwise)."""
+    pos = np.array([[-1, -1, 0.5, 1], [-1, 1, 0.5, 1], [RIGHT, 1, 0.5, 1], [RIGHT, -1, 0.5, 1]],
+                   dtype=float_dtype)
+    return Mesh("rect", {key: pos}, np.array([[0, 1, 2], [0, 2, 3]], dtype=index_dtype))
+
+
+@pytest.fixture
+def draw(host, tmp_path: Path):
+    (tmp_path / "flat.fx").write_text(FLAT)
+    rt = Runtime(ctx=host)
+    tech = rt.load(tmp_path / "flat.fx").technique("T")
+    tex = host.texture((W, H), 4, dtype="f4")
+    fbo = host.framebuffer([tex])
+
+    def run(mesh: object) -> np.ndarray:
+        tech.render_to(fbo, mesh=mesh, clear=(0, 0, 0, 0), origin="upper-left")
+        return read(tex)
+    return run
+
+
+@pytest.mark.parametrize("float_dtype, index_dtype", [
+    (np.float32, np.uint32),          # what the built-in meshes hold
+    (np.float64, np.int64),           # numpy's defaults: garbage triangles before
+    (np.float16, np.int32),
+])
+def test_a_host_mesh_draws_whatever_numeric_dtypes_it_holds(draw, float_dtype, index_dtype):
+    assert np.array_equal(draw(_rect(float_dtype, index_dtype)), _expected())
+
+
+def test_an_attribute_named_without_its_index_is_index_0(draw):
+    # D3D's POSITION is POSITION0, and semantics ignore case: this was KeyError 'POSITION0'
+    assert np.array_equal(draw(_rect(np.float32, np.uint32, key="position")), _expected())
+    # flat indices (3*M long) are triangles too
+    m = _rect(np.float32, np.uint32)
+    m.indices = m.indices.reshape(-1)
+    assert np.array_equal(draw(m), _expected())
+
+
+@pytest.mark.parametrize("mesh, words", [
+    (Mesh("r", {"POSITION0": np.zeros((4, 4), np.float32)}, np.array([[0, 1, 4]])),
+     "index 4 is outside its 4 vertices"),
+    (Mesh("r", {"POSITION0": np.zeros((4, 4), np.float32)}, np.array([[0, -1, 2]])),
+     "index -1 is outside its 4 vertices"),
+    (Mesh("r", {"NORMAL0": np.zeros((4, 3), np.float32)}, np.array([[0, 1, 2]])),
+     "has no POSITION0 attribute (attributes: NORMAL0)"),
+    (Mesh("r", {"POSITION0": np.zeros((4, 5), np.float32)}, np.array([[0, 1, 2]])),
+     "POSITION0 must be an (N, 1..4) array of numbers, got shape (4, 5)"),
+    (Mesh("r", {"POSITION0": np.zeros((4, 4)), "NORMAL0": np.zeros((3, 3))},
+          np.array([[0, 1, 2]])), "NORMAL0 has 3 vertices where POSITION0 has 4"),
+    (Mesh("r", {"POSITION0": np.zeros((4, 4))}, np.array([0.0, 1.0, 2.0])),
+     "indices must be integer triangles"),
+    ([1, 2, 3], "expected a built-in mesh's name, an .obj path or a fxc.runtime.geometry.Mesh, "
+                "got list"),
+])
+def test_a_mesh_the_draw_cannot_use_is_e0615(draw, mesh, words):
+    with pytest.raises(FxcError) as e:
+        draw(mesh)
+    text = str(e.value)
+    assert "E0615" in text and words in text
+
+
+def test_two_keys_for_one_semantic_are_refused():
+    with pytest.raises(FxcError, match=r"E0615.*'POSITION' and another both name POSITION0"):
+        Mesh("r", {"POSITION0": np.zeros((3, 4)), "POSITION": np.zeros((3, 4))},
+             np.array([[0, 1, 2]]))

@@ -187,9 +187,9 @@ class GLState:
         # before the viewport has no dependency in GL, but keep a fixed, readable order.
         # The unit now active first (its bindings go back without a glActiveTexture), the
         # host's active unit last (no glActiveTexture after it to put the host's back).
-        active = self._cur.get("active_texture", _UNKNOWN)
+        active = self._cur.get("active_texture", UNKNOWN)
         first = active - gl.TEXTURE0 if isinstance(active, int) else -1
-        host = self._saved.get("active_texture", _UNKNOWN)
+        host = self._saved.get("active_texture", UNKNOWN)
         last = host - gl.TEXTURE0 if isinstance(host, int) else -1
         order = (*self._order, first, last)
         keys = _RESTORE_ORDER.get(order)
@@ -203,7 +203,7 @@ class GLState:
             if k == "active_texture":
                 continue
             v = self._saved[k]
-            if self._cur.get(k, _UNKNOWN) != v:
+            if self._cur.get(k, UNKNOWN) != v:
                 if bind_unit and v and isinstance(k, tuple) and k[0] == "tex":
                     # v was read as this target's binding: it is a texture of that target.
                     GL.glBindTextureUnit(k[1], v)
@@ -211,15 +211,15 @@ class GLState:
                     self._set_raw(k, v)
                 self.counters.restores += 1
         if "active_texture" in self._saved and \
-                self._cur.get("active_texture", _UNKNOWN) != self._saved["active_texture"]:
+                self._cur.get("active_texture", UNKNOWN) != self._saved["active_texture"]:
             GL.glActiveTexture(self._saved["active_texture"])
             self.counters.restores += 1
         if not self.restore:
             # State moderngl hosts never set (they cannot): handed back at GL's default even
             # without restore, or every later draw of the host would be mirrored.
             for k, v in HOST_DEFAULTS.items():
-                cur = self._cur.get(k, _UNKNOWN)
-                if cur is not _UNKNOWN and cur != v:
+                cur = self._cur.get(k, UNKNOWN)
+                if cur is not UNKNOWN and cur != v:
                     self._set_raw(k, v)
                     self.counters.restores += 1
         self._cur.clear()
@@ -243,7 +243,7 @@ class GLState:
             if self.recorder is not None:
                 self.recorder.forget(k)
             if k in self._cur:
-                self._cur[k] = _UNKNOWN
+                self._cur[k] = UNKNOWN
 
     def forget_all(self) -> None:
         """After a host callback (``scene=``): any state may have changed; the host's values
@@ -251,7 +251,7 @@ class GLState:
         if self.recorder is not None:
             self.recorder.forget_all()
         for k in self._cur:
-            self._cur[k] = _UNKNOWN
+            self._cur[k] = UNKNOWN
         for k in ("fbo", "read_fbo", "viewport", "program", "vao", "active_texture"):
             self.note(k)
 
@@ -259,11 +259,11 @@ class GLState:
         """Put ``key`` back to the host's value now (before a host callback draws), if this
         session changed it (restore=False: to GL's default, for the state hosts never set,
         ``HOST_DEFAULTS``)."""
-        cur = self._cur.get(key, _UNKNOWN)
+        cur = self._cur.get(key, UNKNOWN)
         if key in self._saved:
             if cur != self._saved[key]:
                 self.set(key, self._saved[key])
-        elif key in HOST_DEFAULTS and cur is not _UNKNOWN and cur != HOST_DEFAULTS[key]:
+        elif key in HOST_DEFAULTS and cur is not UNKNOWN and cur != HOST_DEFAULTS[key]:
             self.set(key, HOST_DEFAULTS[key])
 
     def forget_draw(self) -> None:
@@ -288,12 +288,12 @@ class GLState:
         if self.recorder is not None:
             self.recorder.forget(key)
         if not self.restore:
-            self._cur[key] = _UNKNOWN
+            self._cur[key] = UNKNOWN
             return
         if key not in self._saved:
             self._saved[key] = self._query(key)
             self._order.append(key)
-        self._cur[key] = _UNKNOWN
+        self._cur[key] = UNKNOWN
 
     def set(self, key: Any, value: Any) -> bool:
         rec = self.recorder
@@ -311,7 +311,7 @@ class GLState:
             self._saved[key] = v
             self._cur[key] = v
             self._order.append(key)
-        if self._cur.get(key, _UNKNOWN) == value:
+        if self._cur.get(key, UNKNOWN) == value:
             return False
         self._set_raw(key, value)
         self._cur[key] = value
@@ -369,7 +369,7 @@ class GLState:
                     c.gl_gets += gets
                     saved[key] = cur[key] = get()
                     self._order.append(key)
-                changed = cur.get(key, _UNKNOWN) != value
+                changed = cur.get(key, UNKNOWN) != value
                 if changed:
                     put()
                     cur[key] = value
@@ -424,7 +424,9 @@ class _Unknown:
         return "<unknown>"
 
 
-_UNKNOWN = _Unknown()
+# A value nobody knows (changed behind the tracker's back, or by work a frame plan does not
+# replay): equal to no value, so the next request for it is issued (and recorded, plan.py).
+UNKNOWN = _Unknown()
 
 
 def _restore_rank(k: Any, first_unit: int = -1, last_unit: int = -1) -> tuple[int, str]:

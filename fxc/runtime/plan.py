@@ -41,20 +41,14 @@ from typing import TYPE_CHECKING, Any, Callable, Iterator
 
 import numpy as np
 
+from fxc.runtime.glstate import UNKNOWN
+
 if TYPE_CHECKING:
     from fxc.runtime.execution import Execution
     from fxc.runtime.glstate import GLState, Request
 
 Op = tuple[Callable[..., object], tuple[Any, ...]]    # fn(ex, *args); what it returns is unused
 MAX_PLANS = 16              # plans kept per effect, least recently used dropped first
-
-
-class _Unknown:
-    def __repr__(self) -> str:
-        return "<unknown>"
-
-
-UNKNOWN = _Unknown()
 
 
 def same_value(a: Any, b: Any) -> bool:

@@ -134,10 +134,11 @@ class Server:
             except ImportError:
                 pass
         from fxc.back.tools import process
-        from fxc.front import ast
+        from fxc.front import ast, pp_lexer
         process._MEMO.clear()
         process.LAUNCHES.clear()
         ast._FLAT.clear()
+        pp_lexer._FILES.clear()
         codecache.save()
         for t in threading.enumerate():
             if t is not threading.current_thread():

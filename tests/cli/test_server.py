@@ -422,3 +422,61 @@ def test_a_terminal_is_the_clients_terminal(server, tmp_path):
                    if "\x1b" not in line) <= 64             # the terminal's width
     # the progress bar's frames depend on time; the summary after it is the same bytes
     assert runs[0][runs[0].index("┏".encode()):] == runs[1][runs[1].index("┏".encode()):]
+
+
+def test_stop_waits_for_running_compiles_and_serves_no_new_one(server, tmp_path):
+    fifo, out = _blocked_batch(tmp_path)
+    slow = server.popen("compile", tmp_path / "a.fx", tmp_path / "b.fx", "-o", out, "--no-cache")
+    _wait_for(lambda: (out / "a" / "manifest.json").exists(), "a.fx compiled")
+    sock = server.sockets()[0]
+    stop = server.popen("server", "stop")
+    _wait_for(lambda: not os.path.exists(sock), "the socket removed at once")
+    assert stop.poll() is None                          # it waits for the running compile
+    r = server.fxc("compile", SAMPLES / "phong.fx", "--all", "-o", tmp_path / "meanwhile")
+    assert r.returncode == 0                            # in process: nothing listens
+    fifo.write_text((SAMPLES / "squarewave.fx").read_text())
+    _, err = slow.communicate(timeout=120)
+    assert slow.returncode == 0, err.decode()
+    assert (out / "b" / "manifest.json").exists()
+    so, _ = stop.communicate(timeout=120)
+    assert stop.returncode == 0 and b"stopped (pid" in so
+    assert server.pids() == []
+
+
+def test_idle_timeout_and_sigterm_end_the_server(tmp_path):
+    folder = pathlib.Path(tempfile.mkdtemp(prefix="fxcs-", dir="/tmp"))
+    env = dict(os.environ, FXC_SERVER_DIR=str(folder))
+    env.pop("FXC_NO_SERVER", None)
+    srv = Server(folder, env)
+    try:
+        r = srv.fxc("server", "start", "--idle-timeout", "0.2")
+        assert r.returncode == 0, r.stderr.decode()
+        lock = str(next(folder.glob("*.lock")))       # kept after an exit: flock is the test
+        _wait_for(lambda: not srv.sockets(), "the idle server exits")
+        assert not held(lock) and srv.pids() == []
+        log = next(folder.glob("*.log")).read_text()
+        assert "exits (idle for 0.2 s)" in log
+        _start(folder, env)
+        pid = srv.pids()[0]
+        os.kill(pid, signal.SIGTERM)
+        _wait_for(lambda: not srv.sockets() and not held(lock), "SIGTERM: a clean exit")
+        assert srv.pids() == [] and "exits (stopped)" in next(folder.glob("*.log")).read_text()
+    finally:
+        _teardown(srv)
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+def test_a_folder_open_to_others_is_not_used(server, tmp_path):
+    before = server.served()
+    os.chmod(server.folder, 0o755)
+    try:
+        r = server.fxc("compile", SAMPLES / "phong.fx", "--all", "-o", tmp_path / "out")
+        assert r.returncode == 0 and server.served() == before     # in process
+        r = server.fxc("server", "start")
+        assert r.returncode == 1 and b"is not a folder of this user closed to others" in r.stderr
+        s = server.fxc("server", "status")
+        assert s.returncode == 1 and b"is open to other users" in s.stderr
+    finally:
+        os.chmod(server.folder, 0o700)
+    r = server.fxc("compile", SAMPLES / "phong.fx", "--all", "-o", tmp_path / "out")
+    assert r.returncode == 0 and server.served() == before + 1

@@ -170,6 +170,7 @@ class GLState:
     # non-zero texture back on its unit without glActiveTexture (zero unbinds every target of
     # the unit, so a zero goes back through the active unit as without it).
     bind_unit: bool = False
+    _calls: dict[Any, Callable[[], None]] = field(default_factory=dict)   # _set_raw's
     # A plan.Recorder while a frame plan is recorded: told every request and every piece of
     # state that becomes unknown (notes, forgets), so that it keeps the requests a replay needs.
     recorder: Any = None
@@ -334,8 +335,16 @@ class GLState:
     def _set_raw(self, key: Any, v: Any) -> None:
         if isinstance(key, tuple) and key[0] == "tex":
             self.set("active_texture", gl.TEXTURE0 + key[1])   # glBindTexture binds on it
-        fn, args = _gl_call(key, v)
-        fn(*args)
+        call = self._calls.get((key, v))
+        if call is None:
+            # The GL call with its arguments bound, kept: a frame sets and restores the same
+            # values frame after frame. Per session object, not per module: entry points are
+            # bound when made (a test's GL call log is installed before the runtime exists).
+            if len(self._calls) >= 1024:
+                self._calls.clear()
+            fn, args = _gl_call(key, v)
+            call = self._calls[(key, v)] = functools.partial(fn, *args)
+        call()
 
     # --- replayed requests (plan.py) ----------------------------------------------------
     def compile(self, key: Any, value: Any) -> Request:
@@ -543,14 +552,20 @@ def _reader(key: Any) -> Callable[[], Any]:
     """What reads the current value of ``key`` (a unit key's: of the active unit)."""
     if isinstance(key, str):
         return _ITEMS[key].read
-    kind = key[0]
-    if kind == "cap":
-        return functools.partial(_is_enabled, key[1])
-    if kind == "mask":
-        return functools.partial(_color_mask, key[1])
-    if kind == "tex":
-        return functools.partial(_unit_binding, TEXTURE_BINDING[key[2]])
-    return functools.partial(_unit_binding, SAMPLER_BINDING)
+    read = _READERS.get(key)
+    if read is None:
+        kind = key[0]
+        read = functools.partial(_is_enabled, key[1]) if kind == "cap" else \
+            functools.partial(_color_mask, key[1]) if kind == "mask" else \
+            functools.partial(_unit_binding, TEXTURE_BINDING[key[2]]) if kind == "tex" else \
+            functools.partial(_unit_binding, SAMPLER_BINDING)
+        _READERS[key] = read
+    return read
+
+
+# The readers of the per-cap, per-buffer and per-unit keys, made once (they look their GL
+# entry points up when called); a few dozen keys at most.
+_READERS: dict[Any, Callable[[], Any]] = {}
 
 
 def _gl_call(key: Any, v: Any) -> tuple[Callable[..., None], tuple]:

@@ -185,6 +185,7 @@ CODES: dict[str, str] = {
     "W0603": "script command accepted but not implemented",
     "W0604": "render or sampler state not supported: ignored",
     "W0605": "technique skipped",
+    "W0606": "geometry tests depth but the host framebuffer has no depth buffer",
     # external tools (fxc/back/tools/*.py, fxc/back/targets.py)
     "E0701": "external tool not found",
     "E0702": "external tool could not be run (timeout or OS error)",

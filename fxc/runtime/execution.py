@@ -458,6 +458,17 @@ class Execution:
                    world.tobytes() if world is not None else b"", slot, orient)
         n = sum(1 for c in self.colors if c is not None)
         bound = self._bound_depth
+        if bound is None and source and as_bool(self.state.values["ZEnable"]):
+            # Geometry that tests depth, into a host framebuffer without a depth buffer (the
+            # runtime attaches its own everywhere else): GL then passes every fragment, so
+            # the farthest triangle drawn last wins, a different image from D3D's, which had
+            # the device's depth buffer. Recorded frames only (a replay draws the same).
+            p = self.current
+            self.rt.warnings.warn(
+                "W0606", f"pass '{self.technique.name}/{p.name}' tests depth (ZEnable) but the "
+                         "host framebuffer it draws into has no depth buffer: drawn without "
+                         "the depth test (attach a depth buffer, or render_to its colour "
+                         "texture to use one of the runtime's)", p.location)
         self.state.apply(n, bound is not None, st, orient == BOTTOM_UP,
                          bound is not None and bound.fmt.stencil)
         vao = self.rt.vao(prog, item.mesh)

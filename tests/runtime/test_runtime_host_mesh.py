@@ -5,7 +5,9 @@ np.array([[0, 1, 2]]))`` holds float64 positions and int64 indices (numpy's defa
 bytes were uploaded as float32 and uint32: the triangles came out as garbage without a
 word. ``{"POSITION": ...}`` (D3D's POSITION is POSITION0) was a bare KeyError, an index past
 the last vertex read outside the buffer, and ``mesh=[...]`` an AttributeError. Now the
-arrays are converted at upload and the rest is a located E0615.
+arrays are converted at upload and the rest is a located E0615. And geometry that tests
+depth drawn into a host framebuffer without a depth buffer (a torus came out in stripes) now
+says so (W0606), where D3D had the device's depth buffer.
 
 The image is checked against D3D9's rasterisation rule computed here: with the half-pixel
 convention pixel column i is covered by a rectangle whose right edge lies at screen x = X
@@ -105,3 +107,47 @@ def test_two_keys_for_one_semantic_are_refused():
     with pytest.raises(FxcError, match=r"E0615.*'POSITION' and another both name POSITION0"):
         Mesh("r", {"POSITION0": np.zeros((3, 4)), "POSITION": np.zeros((3, 4))},
              np.array([[0, 1, 2]]))
+
+
+SHADED = """float4 VS(float4 p : POSITION, float4 c : COLOR0, out float4 oc : COLOR0) : POSITION
+{ oc = c; return p; }
+float4 PS(float4 c : COLOR0) : COLOR { return c; }
+technique T { pass P { VertexShader = compile vs_3_0 VS(); PixelShader = compile ps_3_0 PS();
+                       ZEnable = true; ZFunc = LessEqual; CullMode = None; } }
+"""
+
+
+def _near_then_far() -> Mesh:
+    """Two full-target rectangles, the near red one (z 0.2) drawn before the far blue one
+    (z 0.8): with D3D's depth test the red one is the image."""
+    quad = np.array([[-1, -1], [-1, 1], [1, 1], [1, -1]], np.float32)
+    pos = np.concatenate([np.c_[quad, np.full(4, z), np.ones(4)] for z in (0.2, 0.8)])
+    col = np.repeat(np.array([[1, 0, 0, 1], [0, 0, 1, 1]], np.float32), 4, axis=0)
+    return Mesh("two", {"POSITION0": pos, "COLOR0": col},
+                np.array([[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7]]))
+
+
+def test_geometry_into_a_host_framebuffer_without_depth_warns_w0606(host, tmp_path: Path):
+    (tmp_path / "shaded.fx").write_text(SHADED)
+    red = np.broadcast_to(np.array([1, 0, 0, 1], np.float32), (H, W, 4))
+    blue = np.broadcast_to(np.array([0, 0, 1, 1], np.float32), (H, W, 4))
+    mesh = _near_then_far()
+
+    def draw(make_dest):
+        rt = Runtime(ctx=host)
+        tech = rt.load(tmp_path / "shaded.fx").technique("T")
+        tex = host.texture((W, H), 4, dtype="f4")
+        tech.render_to(make_dest(tex), mesh=mesh, clear=(0, 0, 0, 0), origin="upper-left")
+        draw.text = rt.warnings.diagnostics.render("caret")    # as the README tells hosts
+        return read(tex), [d.code for d in rt.warnings.diagnostics.items]
+
+    # a depth buffer of the host's, or the runtime's (render_to a texture): D3D's image
+    img, codes = draw(lambda t: host.framebuffer([t], host.depth_renderbuffer((W, H))))
+    assert np.array_equal(img, red) and "W0606" not in codes
+    img, codes = draw(lambda t: t)
+    assert np.array_equal(img, red) and "W0606" not in codes
+    # none: GL passes every fragment, the far quad drawn last covers the near one; it used to
+    # be drawn so without a word (a torus came out in stripes of its back faces)
+    img, codes = draw(lambda t: host.framebuffer([t]))
+    assert np.array_equal(img, blue) and codes.count("W0606") == 1
+    assert "shaded.fx:4:15: warning[W0606]: pass 'T/P' tests depth" in draw.text

@@ -170,6 +170,7 @@ class Server:
         signal.signal(signal.SIGTERM, lambda *a: None)     # the wake-up byte tells
         signal.signal(signal.SIGINT, lambda *a: None)
         signal.signal(signal.SIGHUP, signal.SIG_IGN)
+        signal.signal(signal.SIGCHLD, lambda *a: None)     # for children without a pidfd
 
     def info(self) -> dict[str, Any]:
         return {"pid": os.getpid(), "started": self.started, "parts": self.parts,
@@ -214,6 +215,8 @@ class Server:
             got = os.read(self.wake_r, 512)
         except OSError:
             return
+        if signal.SIGCHLD in got:
+            self._reap_ended()
         if signal.SIGTERM in got or signal.SIGINT in got:
             self._stop_listening()
 
@@ -310,11 +313,17 @@ class Server:
             os.setpgid(pid, pid)          # as the child does: no window before it has
         except OSError:
             pass
-        pidfd = os.pidfd_open(pid)
+        try:
+            pidfd = os.pidfd_open(pid)
+        except (AttributeError, OSError):    # a kernel before 5.3: SIGCHLD wakes the loop
+            pidfd = -1
         child = _Child(pid, conn, pidfd)
         self.children[pid] = child
         self.served += 1
-        self.sel.register(pidfd, selectors.EVENT_READ, ("child", child))
+        if pidfd >= 0:
+            self.sel.register(pidfd, selectors.EVENT_READ, ("child", child))
+        else:
+            self._reap_ended()
         try:
             conn.sendall(handover.encode({"ok": True, "pid": pid}))
             conn.setblocking(False)
@@ -357,10 +366,22 @@ class Server:
             except OSError:
                 pass
 
-    def _reap(self, child: _Child) -> None:
-        self.sel.unregister(child.pidfd)
-        os.close(child.pidfd)
-        _, status, usage = os.wait4(child.pid, 0)
+    def _reap_ended(self) -> None:
+        """Reap the children without a pidfd that have ended (after a SIGCHLD)."""
+        for c in list(self.children.values()):
+            if c.pidfd < 0:
+                pid, status, usage = os.wait4(c.pid, os.WNOHANG)
+                if pid:
+                    self._reap(c, (status, usage))
+
+    def _reap(self, child: _Child, ended: tuple[int, Any] | None = None) -> None:
+        if child.pidfd >= 0:
+            self.sel.unregister(child.pidfd)
+            os.close(child.pidfd)
+        if ended is None:
+            _, status, usage = os.wait4(child.pid, 0)
+        else:
+            status, usage = ended
         self.cpu_s += usage.ru_utime + usage.ru_stime     # its waited-for children included
         del self.children[child.pid]
         self.last = time.monotonic()
@@ -411,7 +432,8 @@ class Server:
         if self.listener is not None:
             self.listener.close()
         for c in self.children.values():
-            _close(c.pidfd)
+            if c.pidfd >= 0:
+                _close(c.pidfd)
             if not c.gone:
                 c.conn.close()
         self.sel.close()

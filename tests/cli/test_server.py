@@ -135,10 +135,13 @@ def test_served_outputs_are_byte_identical(server, tmp_path, target):
     assert served[0] == 0 and len(served[3]) >= 3 and "manifest.json" in served[3]
 
 
-def test_a_served_batch_is_byte_identical(server, tmp_path):
+@pytest.mark.parametrize("jobs", ["1", "2"])
+def test_a_served_batch_is_byte_identical(server, tmp_path, jobs):
+    """One process, and -j 2 (the served child forks its own workers)."""
     out = tmp_path / "out"
     served, here = _both(server, out, "compile", SAMPLES / "phong.fx", SAMPLES / "blur.fx",
-                         SAMPLES / "squarewave.fx", "-T", "spirv", "-o", out, "--no-cache")
+                         SAMPLES / "squarewave.fx", "-T", "spirv", "-o", out, "--no-cache",
+                         "-j", jobs)
     assert served == here
     assert {k.split("/")[0] for k in served[3]} == {"phong", "blur", "squarewave"}
 
@@ -480,3 +483,27 @@ def test_a_folder_open_to_others_is_not_used(server, tmp_path):
         os.chmod(server.folder, 0o700)
     r = server.fxc("compile", SAMPLES / "phong.fx", "--all", "-o", tmp_path / "out")
     assert r.returncode == 0 and server.served() == before + 1
+
+
+def test_without_pidfds_sigchld_reaps_the_children(tmp_path):
+    """A kernel without pidfd_open (before 5.3): the server started with it removed still
+    answers each request with its child's exit status."""
+    folder = pathlib.Path(tempfile.mkdtemp(prefix="fxcs-", dir="/tmp"))
+    env = dict(os.environ, FXC_SERVER_DIR=str(folder))
+    env.pop("FXC_NO_SERVER", None)
+    srv = Server(folder, env)
+    try:
+        r = subprocess.run([sys.executable, "-c", "import os, sys; del os.pidfd_open; "
+                            "from fxc.cli import main; sys.exit(main(['server', 'start']))"],
+                           env=env, cwd=ROOT, capture_output=True, timeout=120)
+        assert r.returncode == 0 and b"started" in r.stdout, r.stderr.decode()
+        (tmp_path / "bad.fx").write_text(ERROR_FX)
+        out = tmp_path / "out"
+        served, here = _both(srv, out, "compile", SAMPLES / "phong.fx", "--all", "-o", out)
+        assert served == here and served[0] == 0
+        served, here = _both(srv, out, "compile", tmp_path / "bad.fx", "--all", "-o", out)
+        assert served == here and served[0] == 1
+        assert srv.status()["running"] == 0
+    finally:
+        _teardown(srv)
+        shutil.rmtree(folder, ignore_errors=True)

@@ -288,17 +288,16 @@ def _make_callback(rule: Any) -> Any:
 
     def callback(children: list) -> _V:
         vals: list = []
-        for i, (c, k) in enumerate(zip(children, keep)):
+        for c, k in zip(children, keep):
             if type(c) is _V:
-                if c.flat and i == 0:
-                    # Left-recursive `x*` helpers: grow the child's list in place instead of
-                    # copying it at every item (quadratic on long files).
-                    vals = c.value
-                    continue
-                if c.flat:
+                if not c.flat:
+                    vals.append(c.value)
+                elif vals or c is not children[0]:
                     vals.extend(c.value)
                 else:
-                    vals.append(c.value)
+                    # Left-recursive `x*` helpers: grow the first child's list in place
+                    # instead of copying it at every item (quadratic on long files).
+                    vals = c.value
             elif k:
                 vals.append(c)
         if children:

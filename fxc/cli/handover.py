@@ -16,15 +16,20 @@ So the bytes written, tty detection, colours and progress bars are those of an i
 Invariants:
 - Cheap and stdlib only: this module imports nothing of fxc and no module that imports
   ``enum`` (``_socket`` and ``_signal``, not ``socket`` and ``signal``). Without the server
-  folder (no server ever started) the check is one ``stat``; with it, one ``listdir``, then
-  the key (a ``stat`` of each fxc source file) and one ``connect``.
+  folder (no server ever started), or with no socket in it, the check is one ``listdir``;
+  with one, a ``stat`` of the folder, the key (a ``stat`` of each fxc source file) and one
+  ``connect``.
 - A stale server cannot be used. The socket's name is a digest of ``key_parts()``: fxc's
   source files (path, size, mtime of every file below the package, as an editable install
-  changes them under a running server), the Python executable, version and flags, the import
+  changes them under a running server), the Python executable, version, flags, ``-X``
+  options and ``-W`` filters, the import
   path (each folder's mtime: a ``pip install`` changes site-packages), the in-process glslang
   library's stat, and every environment variable the compiler or Python reads at start-up
   (``FXC_*`` but this module's own, ``PYTHON*``, the locale's). A server for other parts is
-  another socket, never this one; the server compares the full parts again.
+  another socket, never this one; the server compares the full parts again. Not in the key:
+  ``sys.path[0]`` (the script's folder, or the current folder for ``python -m fxc``, which
+  would make every folder another build), so a module in the current folder that shadows one
+  of the compiler's dependencies under ``python -m`` is the one difference left.
 - Only the same user: the folder must be owned by this uid with no group/other bits, and the
   peer's uid (SO_PEERCRED) must be ours, on both sides. Linux only (SO_PEERCRED, pidfds).
 - Any failure before the server acknowledged the request (no socket, a dead one, refused,
@@ -144,8 +149,10 @@ def key_parts() -> dict[str, str]:
     return {
         "fxc sources": _sha256("\n".join(source_files())),
         "fxc package": _PACKAGE,
+        # -X options (importtime, ...) and -W filters are the interpreter's too
         "python": f"{sys.executable} {_stat_line(sys.executable)} {sys.version} "
-                  f"{sys.implementation.cache_tag} {sys.flags!r}",
+                  f"{sys.implementation.cache_tag} {sys.flags!r} "
+                  f"{sorted(sys._xoptions.items())!r} {sys.warnoptions!r}",
         # sys.path[0] is the script's folder (or the current one for -m): not the compiler's
         "import path": "\n".join(_stat_line(p) for p in sys.path[1:]),
         "glslang library": _stat_line(lib),

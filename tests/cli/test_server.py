@@ -197,6 +197,13 @@ def test_another_build_is_not_served(server, tmp_path):
     st = server.fxc("server", "status", env=env)
     assert st.returncode == 1 and b"none for this build" in st.stdout
     assert b"FXC_SOMETHING_ELSE ('1' here, unset there)" in st.stdout, st.stdout
+    # an interpreter option is another build too (-X importtime prints the imports)
+    r = subprocess.run([sys.executable, "-X", "importtime", "-m", "fxc", "compile",
+                        SAMPLES / "phong.fx", "--all", "-o", out, "--no-cache"],
+                       env=server.env, cwd=ROOT,
+                       capture_output=True, timeout=120)
+    assert r.returncode == 0 and b"import time:" in r.stderr and b"fxc.sema" in r.stderr
+    assert server.served() == before
     # its own variables are not the build's: FXC_NO_SERVER=0 is still served
     r = server.fxc("compile", SAMPLES / "phong.fx", "--all", "-o", out,
                    env=dict(server.env, FXC_NO_SERVER="0"))

@@ -81,13 +81,19 @@ def _mesh(args: argparse.Namespace, rt: Any, is_post: bool) -> str:
 def _print_warnings(rt: Any, fmt: str) -> None:
     # The effects' own warnings first (tolerated legacy constructs, scripts naming what is
     # missing): a render that goes on past them must still say so, as fxc check does.
+    # Only warnings: the render succeeded, so an error here is a technique's that was not
+    # run (asm passes, a Script's fallback), which W0605 names; printed as an error it made
+    # a successful render look failed.
     from fxc.api import effect_diagnostics
+    from fxc.diagnostics import Diagnostics
     seen: set[int] = set()
     for fx in rt._scene_effects.values():
         diags = effect_diagnostics(fx.effect)
-        if id(diags) not in seen and diags.items:
+        shown = [d for d in diags.items if d.severity.value != "error"]
+        if id(diags) not in seen and shown:
             seen.add(id(diags))
-            print(diags.render(fmt), file=sys.stderr)
+            print(Diagnostics(source_map=diags.source_map, items=shown,
+                              files=diags.files).render(fmt), file=sys.stderr)
     if rt.warnings.diagnostics.items:
         print(rt.warnings.diagnostics.render(fmt), file=sys.stderr)
 

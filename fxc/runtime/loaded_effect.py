@@ -227,7 +227,15 @@ class LoadedEffect:
                     if prog.vertex is None or prog.fragment is None:
                         why = f"pass '{p.name}' has no vertex or pixel shader"
                 except FxcError as e:
-                    why = f"pass '{p.name}' does not compile ({e})"
+                    # the first error, on one line: the reason goes into W0605's message
+                    # (the whole rendered diagnostic, caret lines and all, went there)
+                    first = next((d for d in e.diagnostics.items if d.severity.value == "error"),
+                                 None)
+                    where = (f"{first.origin.file}:{first.origin.line}:{first.origin.col}: "
+                             if first is not None and first.origin else "")
+                    why = (f"pass '{p.name}' does not compile ({where}{first.code} "
+                           f"{first.message})" if first is not None
+                           else f"pass '{p.name}' does not compile ({e})")
                 except Exception as e:  # noqa: BLE001 - a compiler bug must not stop selection
                     why = f"pass '{p.name}' does not compile ({type(e).__name__}: {e})"
                 if why:

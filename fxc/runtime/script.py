@@ -87,7 +87,8 @@ def technique_candidates(value: str) -> list[str]:
 def choose_technique(effect: Effect, requested: str | None, valid: Any,
                      warnings: Warnings | None = None) -> Technique:
     """The technique to run: ``requested``; else the first valid of the STANDARDSGLOBAL
-    ``Technique=`` list; else the first technique whose passes all compile (``valid(t)``)."""
+    ``Technique=`` list; else the first technique whose passes all compile (``valid(t)``).
+    Each technique passed over is a W0605 naming why (when one is then chosen)."""
     if requested:
         try:
             return effect.technique(requested)
@@ -113,10 +114,19 @@ def choose_technique(effect: Effect, requested: str | None, valid: Any,
                 reasons.append(f"{name}: {why}")
                 if warnings is not None:
                     warnings.warn("W0605", f"technique '{name}' skipped: {why}", c.location)
+    skipped: list[tuple[Technique, str]] = []
     for t in effect.techniques:
         why = valid(t)
         if why is None:
+            # said as the Script's fallback says it: `fxc render` of an effect whose first
+            # technique is asm drew the second without a word of why
+            for s, reason in skipped:
+                if warnings is not None:
+                    warnings.warn("W0605", f"technique '{s.name}' skipped: {reason} "
+                                           f"(running '{t.name}', the first that can run)",
+                                  s.location)
             return t
+        skipped.append((t, why))
         reasons.append(f"{t.name}: {why}")
     raise error("E0612", f"no technique of {effect.path} can run"
                          + (": " + "; ".join(reasons) if reasons else " (it has none)"))

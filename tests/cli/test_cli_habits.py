@@ -2,7 +2,8 @@
 
 Each test pins what the session-8 new-user walk found: an option one command takes and its
 neighbour refused (``fxc render -t``), and fxc.exe options a build line carries
-(``/WX``, ``/Gec``) that were usage errors. Every test here fails on the code before it.
+(``/WX``, ``/Gec``) that were usage errors, and a render that ran another technique than the
+first without a word of why. Every test here fails on the code before it.
 """
 from __future__ import annotations
 
@@ -103,3 +104,28 @@ def test_gec_is_accepted_with_a_note(warn: Path) -> None:
     assert rc == 0, err
     assert "fxc: note: /Gec" in err
     assert "// fxc: Red (ps_2_0), fragment stage" in (warn / "red.glsl").read_text()
+
+
+# The first technique is asm (not runnable), the second HLSL: a render runs the second.
+ASM_FIRST_FX = """float4 QuadVS(float4 p : POSITION) : POSITION { return p; }
+float4 Blue() : COLOR { return float4(0, 0, 1, 1); }
+technique Old { pass P0 { PixelShader = asm { ps_1_1
+    mov r0, v0
+}; } }
+technique New { pass P { VertexShader = compile vs_2_0 QuadVS(); PixelShader = compile ps_2_0 Blue(); } }
+"""
+
+
+def test_a_technique_passed_over_is_named_and_a_good_render_prints_no_error(proj: Path) -> None:
+    # `fxc render` ran 'New' without saying why 'Old' was passed over (the Script's own
+    # fallback said so, the first-runnable choice did not), and printed Old's compile
+    # errors as error[E0501] lines beside "wrote ...", exit 0
+    (proj / "asm.fx").write_text(ASM_FIRST_FX)
+    rc, out, err = run("render", "asm.fx", "--mesh", "quad", "--size", "4x4", "-o", "a.png")
+    assert rc == 0, err
+    assert "technique New" in out
+    assert "error[" not in err
+    assert ("asm.fx:3:1: warning[W0605]: technique 'Old' skipped: pass 'P0' does not compile "
+            "(asm.fx:3:41: E0501 asm shaders are not supported) (running 'New', the first "
+            "that can run)") in err
+    assert (_read_png(proj / "a.png") == np.array([0, 0, 255, 255], np.uint8)).all()

@@ -34,7 +34,7 @@ import sys
 import time
 from typing import Any
 
-from fxc.cli.options import limits_of
+from fxc.cli.options import folded_table, limits_of
 from fxc.diagnostics import FxcError
 from fxc.runtime.errors import error
 
@@ -210,10 +210,10 @@ def run(args: argparse.Namespace) -> int:
         os.makedirs(args.output, exist_ok=True)
         trows = run_tradeoffs(args)
         if trows:
-            tt = Table(title=f"trade-offs: error against GPU time (median of "
-                             f"{args.tradeoff_reps} timer queries) -> {args.output}/tradeoff_*.png")
-            for col in ("trade-off", "variants", "reference", "Pareto front", "status"):
-                tt.add_column(col, overflow="fold")
+            tt = folded_table(f"trade-offs: error against GPU time (median of "
+                              f"{args.tradeoff_reps} timer queries) -> "
+                              f"{args.output}/tradeoff_*.png",
+                              ("trade-off", "variants", "reference", "Pareto front", "status"))
             for r in trows:
                 if r["status"] == "ok":
                     tt.add_row(r["label"], str(r["variants"]), r["reference"],

@@ -19,7 +19,7 @@ import sys
 from typing import Any
 
 from fxc.api import Compilation, build, compile_all, front_end
-from fxc.cli.options import counted, limits_of, parse_defines
+from fxc.cli.options import counted, folded_table, limits_of, parse_defines
 from fxc.diagnostics import Diagnostics, FxcError, Severity
 from fxc.effect.model import Annotation, Effect, ScriptCommand
 from fxc.limits import not_an_effect  # noqa: F401  (also fxc.cli.render's)
@@ -169,16 +169,14 @@ def _script(cmds: list[ScriptCommand] | None) -> str:
 
 def _tables(e: Effect) -> None:
     from rich.console import Console
-    from rich.table import Table
     con = Console(width=max(120, Console().width))
     con.print(f"[bold]{e.path}[/bold]  pack_matrix={e.pack_matrix}")
     sg = e.standards_global
     if sg is not None:
         con.print(f"STANDARDSGLOBAL {_fmt(sg.version)}: class={sg.script_class} "
                   f"order={sg.script_order} output={sg.script_output} script={_script(sg.script)}")
-    t = Table(title="Parameters")
-    for col in ("name", "type", "semantic", "annotations", "initial", "used by"):
-        t.add_column(col, overflow="fold")
+    t = folded_table("Parameters",
+                     ("name", "type", "semantic", "annotations", "initial", "used by"))
     for prm in e.parameters:
         ty = prm.type + (f"[{prm.array_size}]" if prm.array_size else "") + (
             " (row_major)" if prm.row_major else "")
@@ -186,9 +184,8 @@ def _tables(e: Effect) -> None:
                   "\n".join(prm.used_by))
     con.print(t)
     if e.textures:
-        t = Table(title="Textures")
-        for col in ("name", "type", "semantic", "resource", "size", "format", "used by"):
-            t.add_column(col, overflow="fold")
+        t = folded_table("Textures", ("name", "type", "semantic", "resource", "size", "format",
+                                      "used by"))
         for x in e.textures:
             size = (f"{x.dimensions[0]}x{x.dimensions[1]}" if x.dimensions else
                     f"ratio {_fmt(list(x.viewport_ratio))}" if x.viewport_ratio else "")
@@ -196,17 +193,13 @@ def _tables(e: Effect) -> None:
                       x.resource_name or "", size, x.format or "", "\n".join(x.used_by))
         con.print(t)
     if e.samplers:
-        t = Table(title="Samplers")
-        for col in ("name", "type", "texture", "states", "used by"):
-            t.add_column(col, overflow="fold")
+        t = folded_table("Samplers", ("name", "type", "texture", "states", "used by"))
         for s in e.samplers:
             t.add_row(s.name, s.type, s.texture or "",
                       "\n".join(f"{k}={_fmt(v)}" for k, v in s.states.items()),
                       "\n".join(s.used_by))
         con.print(t)
-    t = Table(title="Techniques")
-    for col in ("technique", "pass", "shaders", "states", "script"):
-        t.add_column(col, overflow="fold")
+    t = folded_table("Techniques", ("technique", "pass", "shaders", "states", "script"))
     for tech in e.techniques:
         head = tech.name + f" ({tech.kind}" + (f", group {tech.group}" if tech.group else "") + ")"
         t.add_row(head, "", "", "", _script(tech.script))
@@ -246,11 +239,8 @@ def _registers(e: Effect) -> None:
     """The D3D constant-register map, from the compiled passes' reflection (when the compiler
     can compile them; otherwise say why)."""
     from rich.console import Console
-    from rich.table import Table
     con = Console()
-    t = Table(title="Constant registers")
-    for col in ("pass", "stage", "parameter", "type", "registers"):
-        t.add_column(col, overflow="fold")
+    t = folded_table("Constant registers", ("pass", "stage", "parameter", "type", "registers"))
     for tech in e.techniques:
         for p in tech.passes:
             try:

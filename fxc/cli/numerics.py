@@ -29,7 +29,7 @@ import sys
 from typing import Any, Sequence
 
 from fxc.analysis import halfprec, iterations, numerics
-from fxc.cli.options import counted, parse_defines
+from fxc.cli.options import counted, folded_table, parse_defines
 from fxc.diagnostics import FxcError
 
 
@@ -103,8 +103,7 @@ def _sampled(n: int) -> list[int]:
 
 def _located_table(title: str, columns: tuple[str, ...]) -> Any:
     """A rich Table of source sites: the location column, then ``columns`` (folded)."""
-    from rich.table import Table
-    table = Table(title=title)
+    table = folded_table(title, ())
     table.add_column("location", no_wrap=True)
     for col in columns:
         table.add_column(col, overflow="fold")
@@ -231,13 +230,11 @@ def accuracy(args: Any) -> int:
     if args.json:
         print(json.dumps(rep.to_json(), indent=2))
         return 0
-    from rich.table import Table
     con = _console()
-    table = Table(title=f"accuracy of {rep.technique}/{rep.pass_name} ({rep.entry}) on "
-                        f"{rep.device}, {rep.size[0]}x{rep.size[1]} pixels, {rep.reps} draws")
-    for col in ("time (GPU/wall)", "max abs err", "max rel err", "max ulp (mean)",
-                "f32 interp ulp", "worst input"):
-        table.add_column(col, overflow="fold")
+    table = folded_table(f"accuracy of {rep.technique}/{rep.pass_name} ({rep.entry}) on "
+                         f"{rep.device}, {rep.size[0]}x{rep.size[1]} pixels, {rep.reps} draws",
+                         ("time (GPU/wall)", "max abs err", "max rel err", "max ulp (mean)",
+                          "f32 interp ulp", "worst input"))
     gpu_t = f"{rep.gpu_time_ms:.3f} ms" if rep.gpu_time_ms is not None else "n/a"
     w = rep.worst
     worst = ""
@@ -304,15 +301,13 @@ def rounds(args: Any) -> int:
                                                          by=args.rounds_of, **kw))
     if rep is None or args.json:
         return 1 if rep is None else 0
-    from rich.table import Table
     con = _console()
     what = "frames" if rep.by == "frames" else f"LoopByCount={rep.by}"
-    table = Table(title=f"{rep.path} technique {rep.technique} on {rep.device}, "
-                        f"{rep.size[0]}x{rep.size[1]}: final image against float64 per round "
-                        f"({what}): max abs / PSNR dB")
-    for col in ("round", "total (GPU vs ideal)", "target formats (emulated vs ideal)",
-                "float32 arithmetic (GPU vs emulated)", "worst pixel (total)"):
-        table.add_column(col, overflow="fold")
+    table = folded_table(f"{rep.path} technique {rep.technique} on {rep.device}, "
+                         f"{rep.size[0]}x{rep.size[1]}: final image against float64 per round "
+                         f"({what}): max abs / PSNR dB",
+                         ("round", "total (GPU vs ideal)", "target formats (emulated vs ideal)",
+                          "float32 arithmetic (GPU vs emulated)", "worst pixel (total)"))
     for r in rep.rounds:
         cells = [f"{_err(c)[0]} / {_err(c)[1]}" for c in (r.total, r.formats, r.arithmetic)]
         w = r.total.worst
@@ -333,11 +328,10 @@ def whole(args: Any) -> int:
         return 1 if rep is None else 0
     from rich.table import Table
     con = _console()
-    table = Table(title=f"{rep.path} technique {rep.technique} on {rep.device}, "
-                        f"{rep.size[0]}x{rep.size[1]}: final image against float64")
-    for col in ("error", "max abs", "PSNR dB", "pixels > threshold", "worst pixel (x, y): "
-                "GPU vs reference"):
-        table.add_column(col, overflow="fold")
+    table = folded_table(f"{rep.path} technique {rep.technique} on {rep.device}, "
+                         f"{rep.size[0]}x{rep.size[1]}: final image against float64",
+                         ("error", "max abs", "PSNR dB", "pixels > threshold",
+                          "worst pixel (x, y): GPU vs reference"))
     for label, c in (("total (GPU vs ideal targets)", rep.total),
                      ("target formats (emulated vs ideal)", rep.formats),
                      ("float32 arithmetic (GPU vs emulated)", rep.arithmetic)):

@@ -1,8 +1,9 @@
 """Option parsing shared by several commands (one place for each spelling).
 
 Input:  argparse values: ``-D NAME[=VALUE]`` items, ``--limit NAME=N`` items, the path policy
-        options.
-Output: a defines dict, a validated ``--limit`` item (argparse ``type=``), the ``Limits``;
+        options, ``NAME=VALUE`` items (``--set``, ``--texture``, ``--best``).
+Output: a defines dict, a validated ``--limit`` item (argparse ``type=``), the ``Limits``, a
+        ``NAME=VALUE`` dict; ``folded_table`` is the reports' rich table;
         ``counted`` spells a count in a message ("1 pass", "3 passes").
 Invariants: a bad ``--limit`` is a usage error (exit 2) before any work; ``-D NAME`` means
         NAME=1, as fxc.exe and the C preprocessor take it.
@@ -11,6 +12,10 @@ from __future__ import annotations
 
 TYPE_CHECKING = False  # typing.TYPE_CHECKING without importing typing (a cache hit)
 if TYPE_CHECKING:
+    from collections.abc import Callable, Iterable
+
+    from rich.table import Table
+
     from fxc.limits import Limits
 
 
@@ -19,6 +24,19 @@ def parse_defines(items: list[str]) -> dict[str, str]:
     for item in items:
         name, _, value = item.partition("=")
         out[name] = value if value else "1"
+    return out
+
+
+def name_values(items: list[str], bad: "Callable[[str], Exception]") -> dict[str, str]:
+    """``NAME=VALUE`` items (``--set``, ``--texture``, ``--best``) as a dict, name and value
+    stripped, a later NAME winning; ``bad(item)`` (the command's own error) is raised for an
+    item with no ``=`` or no name."""
+    out: dict[str, str] = {}
+    for it in items:
+        k, sep, v = it.partition("=")
+        if not sep or not k.strip():
+            raise bad(it)
+        out[k.strip()] = v.strip()
     return out
 
 
@@ -47,3 +65,13 @@ def counted(n: int, noun: str) -> str:
     if n == 1:
         return f"1 {noun}"
     return f"{n} {noun}" + ("es" if noun.endswith(("s", "sh", "ch", "x")) else "s")
+
+
+def folded_table(title: str, columns: "Iterable[str]") -> "Table":
+    """A rich table titled ``title`` with ``columns`` that fold long cells, as the commands'
+    reports lay theirs out (rich imported here: a compile never needs it)."""
+    from rich.table import Table
+    table = Table(title=title)
+    for col in columns:
+        table.add_column(col, overflow="fold")
+    return table

@@ -30,7 +30,7 @@ import os
 import sys
 from typing import Any
 
-from fxc.cli.options import counted, limits_of, parse_defines
+from fxc.cli.options import counted, limits_of, name_values, parse_defines
 from fxc.runtime.errors import error  # one located FxcError, as the runtime raises
 
 
@@ -54,13 +54,8 @@ def _size(text: str | None) -> tuple[int, int] | None:
 
 
 def _pairs(items: list[str], what: str) -> dict[str, str]:
-    out = {}
-    for it in items:
-        k, sep, v = it.partition("=")
-        if not sep or not k.strip():
-            raise error("E0614", f"{what} {it!r}: expected NAME=VALUE")
-        out[k.strip()] = v.strip()
-    return out
+    """``what``'s NAME=VALUE items (``--set``, ``--texture``); E0614 for a malformed one."""
+    return name_values(items, lambda it: error("E0614", f"{what} {it!r}: expected NAME=VALUE"))
 
 
 def _mesh(args: argparse.Namespace, rt: Any, is_post: bool) -> str:

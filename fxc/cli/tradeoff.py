@@ -19,18 +19,13 @@ import json
 from typing import Any
 
 from fxc.analysis.tradeoff import TradeoffReport, tradeoff
-from fxc.cli.options import limits_of, parse_defines
+from fxc.cli.options import limits_of, name_values, parse_defines
 
 
 def _pairs(items: list[str]) -> dict[str, str]:
+    """``--best`` NAME=VALUE items; E0575 (the variants' code) for a malformed one."""
     from fxc.analysis.variants import vary_error
-    out = {}
-    for it in items:
-        k, sep, v = it.partition("=")
-        if not sep or not k.strip():
-            raise vary_error(f"--best {it!r}: expected NAME=VALUE")
-        out[k.strip()] = v.strip()
-    return out
+    return name_values(items, lambda it: vary_error(f"--best {it!r}: expected NAME=VALUE"))
 
 
 def run(args: Any) -> int:

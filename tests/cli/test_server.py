@@ -65,13 +65,17 @@ class Server:
     def served(self) -> int:
         return int(self.status()["served"])  # type: ignore[call-overload]
 
-    def pids(self) -> list[int]:
+    def infos(self) -> list[tuple[str, int]]:
+        """(info file name, pid) of each server whose info file is there."""
         out = []
-        for n in os.listdir(self.folder):
+        for n in sorted(os.listdir(self.folder)) if self.folder.is_dir() else []:
             if n.endswith(".info"):
                 info = marshal.loads((self.folder / n).read_bytes())
-                out.append(int(info["pid"]))
+                out.append((n, int(info["pid"])))
         return out
+
+    def pids(self) -> list[int]:
+        return [pid for _, pid in self.infos()]
 
 
 def _start(folder: pathlib.Path, env: dict[str, str], cwd: pathlib.Path = ROOT) -> Server:
@@ -83,13 +87,17 @@ def _start(folder: pathlib.Path, env: dict[str, str], cwd: pathlib.Path = ROOT) 
 
 
 def _teardown(srv: Server) -> None:
-    pids = srv.pids()
+    if not srv.folder.is_dir():
+        return
+    live = [(pid, str(srv.folder / (n[:-len(".info")] + ".lock")))
+            for n, pid in srv.infos()]
     srv.fxc("server", "stop", "--all")
-    for pid in pids:              # one that did not stop: killed, never left running
-        try:
-            os.kill(pid, signal.SIGKILL)
-        except OSError:
-            pass
+    for pid, lock in live:        # one that did not stop (its lock still held): killed
+        if held(lock):
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except OSError:
+                pass
 
 
 @pytest.fixture
@@ -99,9 +107,9 @@ def server():
     env = dict(os.environ, FXC_SERVER_DIR=str(folder / "srv"),
                FXC_CACHE_DIR=str(folder / "cache"))
     env.pop("FXC_NO_SERVER", None)
-    srv = _start(folder / "srv", env)
-    try:
-        yield srv
+    srv = Server(folder / "srv", env)
+    try:                    # a failed start too leaves no folder behind
+        yield _start(folder / "srv", env)
     finally:
         _teardown(srv)
         shutil.rmtree(folder, ignore_errors=True)
@@ -213,13 +221,21 @@ def test_another_build_is_not_served(server, tmp_path):
 def test_an_edited_fxc_source_is_another_build(tmp_path):
     """A copy of the package (PYTHONPATH) serves until one of its files is touched."""
     folder = pathlib.Path(tempfile.mkdtemp(prefix="fxcs-", dir="/tmp"))
+    try:
+        _edited_source(folder, tmp_path)
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+def _edited_source(folder: pathlib.Path, tmp_path: pathlib.Path) -> None:
     shutil.copytree(ROOT / "fxc", folder / "pkg" / "fxc",
                     ignore=shutil.ignore_patterns("__pycache__"))
     env = dict(os.environ, FXC_SERVER_DIR=str(folder / "srv"), PYTHONPATH=str(folder / "pkg"),
                FXC_CACHE_DIR=str(folder / "cache"))
     env.pop("FXC_NO_SERVER", None)
-    srv = _start(folder / "srv", env, cwd=folder)
+    srv = Server(folder / "srv", env, folder)
     try:
+        _start(folder / "srv", env, cwd=folder)
         out = tmp_path / "out"
         r = srv.fxc("compile", SAMPLES / "phong.fx", "--all", "-o", out)
         assert r.returncode == 0 and srv.served() == 1

@@ -145,6 +145,21 @@ class LoadedEffect:
             raise error("E0604", f"set_texture('{name}'): a {type(value).__name__} is used as "
                                  "it lies; origin='lower-left' applies to 2D textures",
                         t.location)
+        want = (t.resource_type or "2D").upper()
+        got = ("CUBE" if isinstance(value, moderngl.TextureCube) else
+               "3D" if isinstance(value, moderngl.Texture3D) else
+               "2D" if isinstance(value, (moderngl.Texture, np.ndarray)) else None)
+        if got is not None and (got == "2D") != (want in ("1D", "2D")) or \
+                got in ("CUBE", "3D") and got != want:
+            # a 2D texture on a cube or volume sampler's unit samples as incomplete (black,
+            # or whatever the driver gives) without a word; a path is checked where it loads
+            what = {"CUBE": "a moderngl.TextureCube or a cube image path",
+                    "3D": "a moderngl.Texture3D or a volume DDS path"}.get(
+                        want, "a moderngl.Texture, an (H, W[, C]) array or an image path")
+            given = ("an array (one 2D image)" if isinstance(value, np.ndarray)
+                     else f"a moderngl.{type(value).__name__} ({got})")
+            raise error("E0604", f"set_texture('{name}'): the effect samples it as a {want} "
+                                 f"texture, but {given} was given; give {what}", t.location)
         for k in [k for k in self._files if k[0] == name]:
             del self._files[k]
         self.textures_version += 1

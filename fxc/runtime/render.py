@@ -222,7 +222,13 @@ class Runtime:
 
     def array_texture(self, key: object, array: np.ndarray) -> GpuTexture:
         """A host array (HxWxC, top row first) in a float texture kept per ``key``: written
-        in place when its size is unchanged (one upload, no allocation)."""
+        in place when its size is unchanged (one upload, no allocation). Another shape is
+        E0604 (it reached moderngl as "data size mismatch")."""
+        shape = np.shape(array)
+        if len(shape) not in (2, 3) or 0 in shape or (len(shape) == 3 and shape[2] > 4):
+            raise error("E0604", f"an image array is (H, W) or (H, W, 1..4), top row first; "
+                                 f"got shape {tuple(shape)} (a cube or volume texture: a "
+                                 "moderngl.TextureCube / Texture3D, or an image path)")
         a = np.ascontiguousarray(to_rgba(array), dtype=np.float32)
         size = (a.shape[1], a.shape[0])
         t = self._arrays.get(key)

@@ -228,8 +228,12 @@ def load_texture(ctx: moderngl.Context, name: str, path: str | None, *, srgb: bo
     if path is None or not os.path.exists(path):
         msg = f"texture '{name}': image file '{path or wanted}' not found"
         if not fallback:
-            raise error("E0604", msg + " (pass --texture NAME=FILE, or --missing-textures=checker)",
-                        loc)
+            # both users' spellings, with the texture's name: a host of the Python API was
+            # told of command-line options, and NAME left for the user to fill in
+            raise error("E0604", msg + f" (fxc render: --texture {name}=FILE or "
+                                       f"--missing-textures=checker; a host: "
+                                       f"fx.set_texture('{name}', ...) before rendering, or "
+                                       f"Runtime(texture_fallback=True))", loc)
         if warnings is not None:
             warnings.warn("W0601", msg + "; using a magenta/black checker", loc)
         return upload(ctx, name, Image("<checker>", "2D", [[checker()]], "uint8"))

@@ -151,3 +151,44 @@ def test_geometry_into_a_host_framebuffer_without_depth_warns_w0606(host, tmp_pa
     img, codes = draw(lambda t: host.framebuffer([t]))
     assert np.array_equal(img, blue) and codes.count("W0606") == 1
     assert "shaded.fx:4:15: warning[W0606]: pass 'T/P' tests depth" in draw.text
+
+
+CUBE_FX = """texture Env < string ResourceType = "CUBE"; >;
+samplerCUBE EnvS = sampler_state { Texture = <Env>; };
+texture Flat;
+sampler2D FlatS = sampler_state { Texture = <Flat>; };
+float4 VS(float4 p : POSITION) : POSITION { return p; }
+float4 PS() : COLOR { return texCUBE(EnvS, float3(1, 0, 0)) + tex2D(FlatS, float2(0.5, 0.5)); }
+technique T { pass P { VertexShader = compile vs_3_0 VS(); PixelShader = compile ps_3_0 PS(); } }
+"""
+
+
+def test_set_texture_of_the_wrong_dimension_is_e0604(host, tmp_path: Path):
+    # a 2D texture or array on the cube sampler's unit sampled as incomplete (black) without a
+    # word; a (6, H, W, 4) array reached moderngl as "data size mismatch 1536 != 384"
+    (tmp_path / "cube.fx").write_text(CUBE_FX)
+    rt = Runtime(ctx=host)
+    fx = rt.load(tmp_path / "cube.fx")
+    cases = [
+        ("Env", np.ones((4, 4, 4), np.float32), "the effect samples it as a CUBE texture, but "
+         "an array (one 2D image) was given; give a moderngl.TextureCube or a cube image path"),
+        ("Env", host.texture((4, 4), 4), "but a moderngl.Texture (2D) was given"),
+        ("Flat", host.texture_cube((4, 4), 4), "the effect samples it as a 2D texture, but a "
+         "moderngl.TextureCube (CUBE) was given"),
+        ("Flat", np.ones((6, 4, 4, 4), np.float32),
+         "an image array is (H, W) or (H, W, 1..4), top row first; got shape (6, 4, 4, 4)"),
+    ]
+    for name, value, words in cases:
+        with pytest.raises(FxcError) as e:
+            fx.set_texture(name, value)
+        assert "E0604" in str(e.value) and words in str(e.value), str(e.value)
+    # the right kinds are taken, and the draw samples them: the +X face's 64/255 plus the 2D
+    # texel 0.25, through the 8-bit frame buffer render() reads (127.75 -> 128)
+    face = np.full((4, 4, 4), 64, np.uint8).tobytes()
+    fx.set_texture("Env", host.texture_cube((4, 4), 4, face * 6))
+    assert "Env" not in fx.bottom_up_textures             # a cube map is used as it lies
+    fx.set_texture("Flat", np.full((2, 2, 4), 0.25, np.float32))
+    img = fx.technique("T").render(size=(2, 2), mesh="quad")
+    assert np.allclose(img, np.round((64 / 255 + 0.25) * 255) / 255, atol=1e-6)
+    with pytest.raises(FxcError, match=r"E0604.*got shape \(2, 2, 7\)"):
+        fx.technique("T").render(size=(2, 2), input=np.zeros((2, 2, 7)))

@@ -425,8 +425,10 @@ def test_set_texture_origin_errors(host):
         with pytest.raises(FxcError) as e:
             fx.set_texture("Overlay", value, **kw)
         assert "E0604" in str(e.value) and words in str(e.value), str(e.value)
-    fx.set_texture("Overlay", host.texture_cube((2, 2), 4))     # cube maps: as they lie
-    assert "Overlay" not in fx.bottom_up_textures
+    # a cube map on this 2D texture is refused (it sampled as incomplete); a cube texture's
+    # cube maps are used as they lie: tests/runtime/test_runtime_host_mesh.py
+    with pytest.raises(FxcError, match="samples it as a 2D texture"):
+        fx.set_texture("Overlay", host.texture_cube((2, 2), 4))
 
 
 # ---- scene= in a bottom-up frame: colour and depth turned over together ----------------------

@@ -95,6 +95,11 @@ def test_missing_file_error_or_checker_fallback():
     with pytest.raises(FxcError) as e:
         TX.load_texture(rt.ctx, "tex1", None, wanted="nope.png")
     assert "E0604" in str(e.value) and "nope.png" in str(e.value)
+    # the way out, for the command line and for a host, with the texture's own name (it
+    # said "--texture NAME=FILE" to a Python host)
+    assert ("(fxc render: --texture tex1=FILE or --missing-textures=checker; a host: "
+            "fx.set_texture('tex1', ...) before rendering, or Runtime(texture_fallback=True))"
+            in str(e.value))
     w = Warnings()
     with rt.active():           # raw calls on rt.ctx: see test_mip_chain_from_file
         t = TX.load_texture(rt.ctx, "tex1", None, fallback=True, warnings=w, wanted="nope.png")

@@ -331,7 +331,11 @@ def not_a_command(arg: str, commands: list[str]) -> str:
         if arg.lower().endswith(".toml"):
             return (f"'{arg}' is a scene file, not a command: render it with "
                     f"'fxc render {arg} -o out.png'")
-        return (f"'{arg}' is a file, not a command: 'fxc check {arg}' checks it, "
+        # "is a file" of a name that is no file sent the user looking for a typo in the
+        # command rather than in the path
+        what = ("is a file, not a command" if os.path.exists(arg)
+                else "is not a command (and there is no such file)")
+        return (f"'{arg}' {what}: 'fxc check {arg}' checks it, "
                 f"'fxc compile {arg} -o DIR' compiles it (fxc.exe's options, as "
                 f"'fxc /T ps_3_0 /E main {arg}', imply compile)")
     return (f"unknown command '{arg}'{suggest(arg, commands)} (commands: "

@@ -129,3 +129,12 @@ def test_a_technique_passed_over_is_named_and_a_good_render_prints_no_error(proj
             "(asm.fx:3:41: E0501 asm shaders are not supported) (running 'New', the first "
             "that can run)") in err
     assert (_read_png(proj / "a.png") == np.array([0, 0, 255, 255], np.uint8)).all()
+
+
+def test_an_effect_name_first_says_whether_the_file_is_there(proj: Path) -> None:
+    # `fxc nothere.fx` said "'nothere.fx' is a file, not a command" of a file that is not there
+    rc, out, err = run("nothere.fx")
+    assert rc == 2
+    assert "'nothere.fx' is not a command (and there is no such file): 'fxc check" in err
+    rc, out, err = run("two.fx")
+    assert rc == 2 and "'two.fx' is a file, not a command: 'fxc check two.fx' checks it" in err

@@ -191,22 +191,11 @@ class EffectCache(Record):
     def put(self, key: str, entry: Entry, direct: bool = False) -> None:
         """Store ``entry`` (best effort: a cache that cannot be written is no error)."""
         path = self._file(key, direct)
-        from fxc.build.outputs import make_temp
+        from fxc.sealed import write_atomic
         try:
-            folder = os.path.dirname(path)
-            os.makedirs(folder, exist_ok=True)
-            fd, tmp = make_temp(folder, ".tmp-", SUFFIX)
+            write_atomic(path, _encode(entry), prefix=".tmp-", suffix=SUFFIX)
         except OSError:
-            return
-        try:
-            with os.fdopen(fd, "wb") as f:
-                f.write(_encode(entry))
-            os.replace(tmp, path)
-        except OSError:
-            _unlink(tmp)
-        except BaseException:
-            _unlink(tmp)
-            raise
+            pass
 
     def _walk(self) -> Iterable[os.DirEntry]:
         try:

@@ -1,7 +1,7 @@
 """Files fxc writes for itself and trusts only when whole: a magic line, a checksum, a payload.
 
 Input:  ``seal(magic, payload)`` (the bytes to write), ``unseal(magic, blob)`` (what was read),
-        ``write_atomic(path, data)``; ``blake2b()`` / ``digest(data)`` for other keys.
+        ``write_atomic(path, data)`` (``make_temp``); ``blake2b()`` / ``digest(data)`` for other keys.
 Output: the sealed bytes ``magic + BLAKE2b-256(payload) + payload``; the payload back, or None
         for a blob that is torn, corrupt or another format's (wrong magic); a file replaced in
         one rename.
@@ -14,9 +14,11 @@ Invariants:
   missing). The digest is 32 bytes.
 - Imports nothing of fxc and nothing heavy: fxc/codecache.py imports it before any dataclass
   is declared, on a cache hit too.
-- ``write_atomic`` writes a temporary file beside the target (named by process and thread, so
-  concurrent writers never share one), then renames it over the target; on any failure the
-  temporary is removed and OSError propagates (the callers treat their writes as best effort).
+- ``write_atomic`` is fxc's one atomic write (these files, the compile cache's entries,
+  fxc/build/outputs.py's outputs): a temporary file beside the target, made with O_EXCL
+  (``make_temp``: no two writers, threads or processes, share one), renamed over the
+  target; on any failure the temporary is removed and the error propagates (the cache
+  writers treat theirs as best effort).
 """
 from __future__ import annotations
 
@@ -59,18 +61,36 @@ def unseal(magic: bytes, blob: bytes) -> bytes | None:
     return payload if digest(payload) == blob[len(magic):start] else None
 
 
-def write_atomic(path: str, data: bytes) -> None:
-    """Replace ``path`` by ``data`` in one rename (its folder is made if missing)."""
-    from _thread import get_ident
-    folder = os.path.dirname(path)
-    if folder:
-        os.makedirs(folder, exist_ok=True)
-    tmp = f"{path}.{os.getpid()}-{get_ident()}.tmp"
-    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
+def make_temp(folder: str, prefix: str, suffix: str) -> tuple[int, str]:
+    """``tempfile.mkstemp(dir=folder, prefix=prefix, suffix=suffix)``: a new file (mode 0600,
+    opened O_EXCL, so no two writers share one) named by the process id and a counter;
+    without tempfile, whose import (random, shutil with bz2 and lzma) a compile pays for."""
+    n = 0
+    while True:
+        tmp = os.path.join(folder, f"{prefix}{os.getpid()}-{n}{suffix}")
+        try:
+            return os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600), tmp
+        except FileExistsError:   # another thread's, or a killed process's with our pid
+            n += 1
+
+
+def write_atomic(path: str, data: bytes, *, mode: int | None = None, prefix: str = ".fxc-",
+                 suffix: str = ".tmp") -> None:
+    """Replace ``path`` by ``data`` in one rename: a new temporary file beside it
+    (``make_temp``), given ``mode`` when one is asked for (it is made 0600), then
+    ``os.replace``; the folder is made if missing."""
+    folder = os.path.dirname(os.path.abspath(path))
+    os.makedirs(folder, exist_ok=True)
+    fd, tmp = make_temp(folder, prefix, suffix)
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
+        if mode is not None:
+            os.chmod(tmp, mode)
         os.replace(tmp, path)
     except BaseException:
-        os.unlink(tmp)
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
         raise

@@ -56,3 +56,34 @@ def test_the_parser_table_and_the_code_cache_are_sealed_here(monkeypatch, tmp_pa
     assert codecache._load() == {"m": b"chunk"}
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
         [table.name, os.path.basename(codecache.cache_path())])      # no temporary left
+
+
+def test_write_atomic_is_the_one_atomic_write_of_outputs_and_the_cache(tmp_path, monkeypatch):
+    """fxc/build/outputs.py (a compiler output: 0666 less the umask) writes through it, as the
+    cache files do (0600); threads writing one file at once each get their own temporary."""
+    import stat
+    import threading
+
+    from fxc.build import outputs
+    old = os.umask(0o022)
+    try:
+        outputs.write_atomic(str(tmp_path / "o" / "x.glsl"), "text")
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE((tmp_path / "o" / "x.glsl").stat().st_mode) == 0o644
+    S.write_atomic(str(tmp_path / "c.bin"), b"x")
+    assert stat.S_IMODE((tmp_path / "c.bin").stat().st_mode) == 0o600
+    made: list[str] = []
+    real = S.make_temp
+    monkeypatch.setattr(S, "make_temp", lambda *a: made.append(a[1]) or real(*a))
+    blobs = [bytes([i]) * 4096 for i in range(8)]
+    threads = [threading.Thread(target=S.write_atomic, args=(str(tmp_path / "t.bin"), b))
+               for b in blobs]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert (tmp_path / "t.bin").read_bytes() in blobs
+    assert len(made) == 8
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["c.bin", "o", "t.bin"]
+    assert os.listdir(tmp_path / "o") == ["x.glsl"]

@@ -18,6 +18,8 @@ from __future__ import annotations
 
 import os
 
+from fxc.sealed import write_atomic as write_bytes_atomic
+
 MANIFEST = "manifest.json"
 
 
@@ -27,33 +29,11 @@ def _umask() -> int:
     return mask
 
 
-def make_temp(folder: str, prefix: str, suffix: str) -> tuple[int, str]:
-    """``tempfile.mkstemp(dir=folder, prefix=prefix, suffix=suffix)``: a new file (mode 0600,
-    opened O_EXCL, so no two writers share one) named by the process id and a counter;
-    without tempfile, whose import (random, shutil with bz2 and lzma) a compile pays for."""
-    n = 0
-    while True:
-        tmp = os.path.join(folder, f"{prefix}{os.getpid()}-{n}{suffix}")
-        try:
-            return os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600), tmp
-        except FileExistsError:   # another thread's, or a killed process's with our pid
-            n += 1
-
-
 def write_atomic(path: str, data: str | bytes) -> None:
-    """Write ``path`` through a temp file in its folder and ``os.replace``."""
-    folder = os.path.dirname(os.path.abspath(path))
-    os.makedirs(folder, exist_ok=True)
-    fd, tmp = make_temp(folder, ".fxc-", ".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data.encode("utf-8") if isinstance(data, str) else data)
-        os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    """Write ``path`` through a temp file in its folder and ``os.replace`` (fxc.sealed's one
+    atomic write), with a compiler output's mode."""
+    write_bytes_atomic(path, data.encode("utf-8") if isinstance(data, str) else data,
+                       mode=0o666 & ~_umask())
 
 
 def write_if_changed(path: str, data: str | bytes) -> bool:

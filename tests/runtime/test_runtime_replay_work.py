@@ -18,6 +18,7 @@ refactor does not fail them and a return to per-request dispatch does.
 """
 from __future__ import annotations
 
+import gc
 import sys
 from pathlib import Path
 from typing import Any, Callable
@@ -61,11 +62,16 @@ def python_calls(fn: Callable[[], Any]) -> int:
         nonlocal calls
         if event == "call":
             calls += 1
+    # A collection during the frame would run the finalizers of earlier tests' garbage
+    # (moderngl objects' __del__) inside the count: collect first, and none during it.
+    gc.collect()
+    gc.disable()
     sys.setprofile(profile)
     try:
         fn()
     finally:
         sys.setprofile(None)
+        gc.enable()
     return calls - 1          # the frame function itself
 
 

@@ -102,12 +102,17 @@ def _texture_files(args: Any, effect: Effect, diags: Diagnostics) -> None:
     """W0314 where a texture's ResourceName finds no file the runtime would load (it is
     looked up as the runtime does: the effect's folder, then each -I folder, letter case and
     Windows separators tolerated; outside those folders only with --allow-path): ``fxc render``
-    would stop there with E0604, so check says so, at the annotation."""
+    would stop there with E0604, so check says so, at the annotation. A texture no pass
+    samples is never loaded, so its file is not looked for."""
     base = os.path.dirname(os.path.abspath(args.file))
     search = list(args.include_dirs or ())
     limits = limits_of(args)
     for tex in effect.textures:
         if not tex.resource_name or tex.render_target or tex.depth_target:
+            continue
+        if not tex.used_by:
+            # no pass samples it, so no render loads it (the runtime loads what the executed
+            # technique reaches): "fxc render needs --texture" was untrue, and -W failed on it
             continue
         loc = tex.resource_location or tex.location
         where = Origin(loc.file, loc.line, loc.col) if loc is not None else None

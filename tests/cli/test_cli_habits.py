@@ -138,3 +138,32 @@ def test_an_effect_name_first_says_whether_the_file_is_there(proj: Path) -> None
     assert "'nothere.fx' is not a command (and there is no such file): 'fxc check" in err
     rc, out, err = run("two.fx")
     assert rc == 2 and "'two.fx' is a file, not a command: 'fxc check two.fx' checks it" in err
+
+
+UNUSED_TEX_FX = """texture Used < string ResourceName = "used.png"; >;
+texture Unused < string ResourceName = "default_color.dds"; >;
+sampler2D S = sampler_state { Texture = <Used>; };
+sampler2D U = sampler_state { Texture = <Unused>; };
+float4 QuadVS(float4 p : POSITION) : POSITION { return p; }
+float4 PS() : COLOR { return tex2D(S, float2(0.5, 0.5)); }
+technique T { pass P { VertexShader = compile vs_2_0 QuadVS(); PixelShader = compile ps_2_0 PS(); } }
+"""
+
+
+def test_check_looks_for_the_files_of_sampled_textures_only(proj: Path) -> None:
+    # W0314 said "fxc render needs --texture Unused=FILE" of a texture no pass samples: render
+    # never loads it (and check -W failed on it). NVIDIA's library effects declare such
+    # textures (a default_color.dds for a technique that does not sample it)
+    (proj / "tex.fx").write_text(UNUSED_TEX_FX)
+    rc, out, err = run("check", "tex.fx")
+    assert rc == 0
+    assert "texture 'Used': image file 'used.png' not found" in err and "Unused" not in err
+    assert "tex.fx: ok (1 technique, 1 pass, 1 warning)" in out
+    from PIL import Image
+    Image.new("RGBA", (1, 1), (0, 0, 255, 255)).save(proj / "used.png")
+    rc, out, err = run("check", "-W", "tex.fx")
+    assert rc == 0 and err == "" and "0 warnings" in out
+    # and render indeed needs no file for it
+    rc, out, err = run("render", "tex.fx", "--mesh", "quad", "--size", "2x2", "-o", "t.png")
+    assert rc == 0, err
+    assert (_read_png(proj / "t.png") == np.array([0, 0, 255, 255], np.uint8)).all()

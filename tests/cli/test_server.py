@@ -478,15 +478,17 @@ def test_idle_timeout_and_sigterm_end_the_server(tmp_path):
         r = srv.fxc("server", "start", "--idle-timeout", "0.2")
         assert r.returncode == 0, r.stderr.decode()
         lock = str(next(folder.glob("*.lock")))       # kept after an exit: flock is the test
-        _wait_for(lambda: not srv.sockets(), "the idle server exits")
-        assert not held(lock) and srv.pids() == []
+        # The socket goes first, the lock and the process a moment later: wait for all three
+        _wait_for(lambda: not srv.sockets() and not held(lock) and srv.pids() == [],
+                  "the idle server exits")
         log = next(folder.glob("*.log")).read_text()
         assert "exits (idle for 0.2 s)" in log
         _start(folder, env)
         pid = srv.pids()[0]
         os.kill(pid, signal.SIGTERM)
-        _wait_for(lambda: not srv.sockets() and not held(lock), "SIGTERM: a clean exit")
-        assert srv.pids() == [] and "exits (stopped)" in next(folder.glob("*.log")).read_text()
+        _wait_for(lambda: not srv.sockets() and not held(lock) and srv.pids() == [],
+                  "SIGTERM: a clean exit")
+        assert "exits (stopped)" in next(folder.glob("*.log")).read_text()
     finally:
         _teardown(srv)
         shutil.rmtree(folder, ignore_errors=True)

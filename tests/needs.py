@@ -7,6 +7,7 @@ missing tool there is a broken setup, never a reason to test less.
 from __future__ import annotations
 
 import os
+import shutil
 from typing import NoReturn
 
 import pytest
@@ -39,6 +40,15 @@ def tools(*names: str) -> None:
     if absent:
         missing(f"{', '.join(absent)} not found (make setup "
                 f"{'installs naga with cargo' if absent == ['naga'] else 'installs or builds it'})")
+
+
+def on_path(name: str) -> str:
+    """The path of a program on PATH that fxc does not locate itself (cmake, ninja, make),
+    or ``missing``."""
+    path = shutil.which(name)
+    if path is None:
+        missing(f"{name} not found on PATH (make setup installs it)")
+    return path
 
 
 def _found(name: str) -> bool:

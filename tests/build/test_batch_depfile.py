@@ -7,10 +7,10 @@ effect's manifest) and takes their dependencies together."""
 from __future__ import annotations
 
 import os
-import shutil
 import subprocess
 import sys
 
+import needs
 import pytest
 
 from fxc.build.depfile import depfile_rules
@@ -33,13 +33,6 @@ out/a/manifest.json out/b/manifest.json &: a.fx b.fx
 """
 
 
-def _tool(name: str) -> str:
-    path = shutil.which(name)
-    if path is None:
-        if os.environ.get("CI"):
-            pytest.fail(f"{name} is missing (make setup installs it)")
-        pytest.skip(f"{name} not installed")
-    return path
 
 
 FXC = os.path.join(os.path.dirname(sys.executable), "fxc")
@@ -47,15 +40,15 @@ FXC = os.path.join(os.path.dirname(sys.executable), "fxc")
 
 def _ninja(proj) -> int:
     """How many times the build ran fxc."""
-    r = subprocess.run([_tool("ninja"), "-v"], cwd=proj, capture_output=True, text=True,
+    r = subprocess.run([needs.on_path("ninja"), "-v"], cwd=proj, capture_output=True, text=True,
                        timeout=600)
     assert r.returncode == 0, r.stdout + r.stderr
     return r.stdout.count(f"{FXC} compile")
 
 
 def _make(proj) -> int:
-    r = subprocess.run([_tool("make"), f"FXC={FXC}"], cwd=proj, capture_output=True, text=True,
-                       timeout=600)
+    r = subprocess.run([needs.on_path("make"), f"FXC={FXC}"], cwd=proj, capture_output=True,
+                       text=True, timeout=600)
     assert r.returncode == 0, r.stdout + r.stderr
     return r.stdout.count(f"{FXC} compile")
 

@@ -10,7 +10,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
+import needs
 
 from fxc.build import cmake_dir
 
@@ -25,13 +25,6 @@ technique T { pass P { PixelShader = compile ps_2_0 PS(); } }
 """
 
 
-def tool(name: str) -> str:
-    path = shutil.which(name)
-    if path is None:
-        if os.environ.get("CI"):
-            pytest.fail(f"{name} is missing (make setup installs cmake and ninja-build)")
-        pytest.skip(f"{name} not installed")
-    return path
 
 
 def fxc_executable() -> str:
@@ -41,7 +34,7 @@ def fxc_executable() -> str:
 
 
 def ninja(build, *args: str) -> str:
-    r = subprocess.run([tool("ninja"), "-C", str(build), "-v", *args], capture_output=True,
+    r = subprocess.run([needs.on_path("ninja"), "-C", str(build), "-v", *args], capture_output=True,
                        text=True, timeout=600)
     assert r.returncode == 0, r.stdout + r.stderr
     return r.stdout
@@ -77,7 +70,7 @@ fxc_add_effects(TARGET shaders
                 DEFINES SCALE=2)
 """)
     build = tmp_path / "build"
-    r = subprocess.run([tool("cmake"), "-S", str(src), "-B", str(build), "-G", "Ninja",
+    r = subprocess.run([needs.on_path("cmake"), "-S", str(src), "-B", str(build), "-G", "Ninja",
                         f"-DFXC_EXECUTABLE={fxc_executable()}"], capture_output=True, text=True,
                        timeout=600)
     assert r.returncode == 0, r.stdout + r.stderr
@@ -125,7 +118,7 @@ def test_the_readme_cmake_lines_as_written(tmp_path):
     block had no project() line, so a copy needed a C compiler) and build its two effects;
     without fxc, configure stops naming FXC_EXECUTABLE (it used to fail later, 'include could
     not find requested file: FxcEffects', with the real cause nowhere)."""
-    cmake, ninja_exe = tool("cmake"), tool("ninja")
+    cmake, ninja_exe = needs.on_path("cmake"), needs.on_path("ninja")
     (tmp_path / "fx" / "include").mkdir(parents=True)
     (tmp_path / "fx" / "include" / "common.fxh").write_text(COMMON.replace("SCALE", "QUALITY"))
     for name in ("water", "sky"):
@@ -167,9 +160,9 @@ list(APPEND CMAKE_MODULE_PATH "{cmake_dir()}")
 include(FxcEffects)
 fxc_add_effects(TARGET shaders SOURCES fx/a/sky.fx fx/b/sky.fx DEFINES SCALE=1)
 """)
-    r = subprocess.run([tool("cmake"), "-S", str(tmp_path), "-B", str(tmp_path / "build"), "-G",
-                        "Ninja", f"-DFXC_EXECUTABLE={fxc_executable()}"], capture_output=True,
-                       text=True, timeout=600)
+    r = subprocess.run([needs.on_path("cmake"), "-S", str(tmp_path), "-B", str(tmp_path / "build"),
+                        "-G", "Ninja", f"-DFXC_EXECUTABLE={fxc_executable()}"],
+                       capture_output=True, text=True, timeout=600)
     err = " ".join(r.stderr.split())
     assert r.returncode != 0 and "fx/a/sky.fx and fx/b/sky.fx would both write" in err, err
     assert ".rule" not in err
@@ -200,12 +193,12 @@ fxc_add_effects(TARGET shaders SOURCES fx/a.fx fx/b.fx TARGETS glsl330 spirv
         for server in ("", "SERVER"):
             (src / "CMakeLists.txt").write_text(lists.replace("@SERVER@", server))
             build = tmp_path / f"build{server}"
-            r = subprocess.run([tool("cmake"), "-S", str(src), "-B", str(build), "-G", "Ninja",
-                                f"-DFXC_EXECUTABLE={fxc_executable()}"], capture_output=True,
-                               text=True, timeout=600, env=env)
+            r = subprocess.run([needs.on_path("cmake"), "-S", str(src), "-B", str(build), "-G",
+                                "Ninja", f"-DFXC_EXECUTABLE={fxc_executable()}"],
+                               capture_output=True, text=True, timeout=600, env=env)
             assert r.returncode == 0, r.stdout + r.stderr
-            r = subprocess.run([tool("ninja"), "-C", str(build), "-v"], capture_output=True,
-                               text=True, timeout=600, env=env)
+            r = subprocess.run([needs.on_path("ninja"), "-C", str(build), "-v"],
+                               capture_output=True, text=True, timeout=600, env=env)
             assert r.returncode == 0, r.stdout + r.stderr
             assert len(compiled(r.stdout)) == 4
             socks = [n for n in os.listdir(folder) if n.endswith(".sock")]

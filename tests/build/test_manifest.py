@@ -6,10 +6,9 @@ from __future__ import annotations
 import json
 import os
 import re
-import shutil
 import subprocess
 
-import pytest
+import needs
 
 from fxc.cli import main
 
@@ -35,13 +34,6 @@ technique Main { pass P0 { ZEnable = true; CullMode = CW; AlphaBlendEnable = fal
 """
 
 
-def need(tool: str) -> str:
-    path = shutil.which(tool)
-    if path is None:
-        if os.environ.get("CI"):
-            pytest.fail(f"{tool} is missing (make setup installs it)")
-        pytest.skip(f"{tool} not installed")
-    return path
 
 
 def compile_to(tmp_path, target: str) -> dict:
@@ -53,7 +45,7 @@ def compile_to(tmp_path, target: str) -> dict:
 
 
 def reflect(path) -> dict:
-    text = subprocess.run([need("spirv-cross"), str(path), "--reflect"], check=True,
+    text = subprocess.run([needs.on_path("spirv-cross"), str(path), "--reflect"], check=True,
                           capture_output=True, text=True).stdout
     return json.loads(text)
 

@@ -38,18 +38,13 @@ def escape(path: str) -> str:
     return "".join(out)
 
 
-def depfile_text(targets: Iterable[str], deps: Iterable[str], *, phony: bool = True) -> str:
-    """One rule: ``targets: deps``, then (``phony``) an empty rule for each dependency."""
-    return depfile_rules([(targets, deps)], phony=phony)
-
-
-def depfile_rules(rules: Iterable[tuple[Iterable[str], Iterable[str]]], *,
-                  phony: bool = True) -> str:
-    """Several rules in one depfile (a batch: one per input), then the empty rules of every
-    dependency, once each, after all of them. Ninja reads several rules when their targets
-    are the build edge's outputs and takes their dependencies together; it refuses a new
-    dependency once an empty rule has named a target it already had as a dependency ("inputs
-    may not also have inputs"), so the empty rules go last, never between two rules."""
+def depfile_rules(rules: Iterable[tuple[Iterable[str], Iterable[str]]]) -> str:
+    """The rules of one depfile (one per input: a single compile's has one), then the empty
+    rules of every dependency, once each, after all of them. Ninja reads several rules when
+    their targets are the build edge's outputs and takes their dependencies together; it
+    refuses a new dependency once an empty rule has named a target it already had as a
+    dependency ("inputs may not also have inputs"), so the empty rules go last, never between
+    two rules."""
     lines: list[str] = []
     seen: dict[str, None] = {}
     for targets, deps in rules:
@@ -61,6 +56,5 @@ def depfile_rules(rules: Iterable[tuple[Iterable[str], Iterable[str]]], *,
         lines.append(" ".join(tlist) + ":" + "".join(f" \\\n  {escape(d)}" for d in mine))
     if not lines:
         raise ValueError("a depfile needs at least one target")
-    if phony:
-        lines += [f"{escape(d)}:" for d in seen]
+    lines += [f"{escape(d)}:" for d in seen]
     return "\n\n".join(lines) + "\n"

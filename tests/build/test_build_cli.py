@@ -10,7 +10,7 @@ import pytest
 
 from fxc.build import batch as B
 from fxc.build import outputs
-from fxc.build.depfile import depfile_text, escape
+from fxc.build.depfile import depfile_rules, escape
 from fxc.cli import main
 
 INC = "float4 Tint;\nfloat4 shade() { return Tint; }\n"
@@ -66,7 +66,7 @@ def test_depfile_escaping_make_and_ninja_read():
     assert escape("dir\\ x") == "dir\\\\\\ x"         # a backslash before a space is doubled
     with pytest.raises(ValueError):
         escape("bad\nname")
-    text = depfile_text(["out/m.json"], ["e.fx", "i.fxh", "e.fx"])
+    text = depfile_rules([(["out/m.json"], ["e.fx", "i.fxh", "e.fx"])])
     assert text == "out/m.json: \\\n  e.fx \\\n  i.fxh\n\ne.fx:\n\ni.fxh:\n"
 
 

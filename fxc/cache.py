@@ -42,8 +42,8 @@ from fxc.record import Record
 # SHA-256 from CPython's own module where it has one (``_sha2`` from 3.12, ``_sha256``
 # before): ``hashlib`` loads OpenSSL's libcrypto, about 11 M instructions of a cache hit's
 # ~135 M (callgrind), to hash a few kilobytes (entries, the sources' stat lines). The same
-# digests; 6x slower per byte than OpenSSL, so the large files (the parser table, the
-# dataclass code) keep hashlib, which a miss imports anyway.
+# digests; 6x slower per byte than OpenSSL, which is why the large files (the parser table,
+# the dataclass code) are sealed with BLAKE2b from ``_blake2`` instead (fxc/sealed.py).
 try:
     if sys.version_info >= (3, 12):
         from _sha2 import sha256

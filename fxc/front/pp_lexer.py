@@ -122,7 +122,11 @@ def lex_file(text: str, file: str, diags: Diagnostics) -> list[Tok]:
         toks = lex(text, file, diags)
         if len(diags.items) == reported:
             if len(_FILES) >= _FILES_MAX:
-                del _FILES[next(iter(_FILES))]
+                # the oldest goes; forgiving: a host may compile from two threads at once
+                try:
+                    del _FILES[next(iter(_FILES))]
+                except (KeyError, RuntimeError, StopIteration):
+                    pass
             _FILES[key] = toks
     return toks
 

@@ -250,4 +250,4 @@ def call(ex: "Execution", fn: Callable[..., None], *args: Any) -> None:
     fn(*args)
 
 
-__all__ = ["FramePlan", "Recorder", "Values", "same_value", "call", "MAX_PLANS", "UNKNOWN"]
+__all__ = ["FramePlan", "Recorder", "Values", "same_value", "call", "MAX_PLANS"]

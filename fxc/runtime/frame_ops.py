@@ -74,10 +74,13 @@ def clear_planes(counters: Counters, color: tuple[float, ...], depth: float, ste
 # ---- frame plan ops (plan.py): fn(ex, *args) ----------------------------------------------
 
 def op_clear_destination(ex: Execution, has_depth: bool, has_stencil: bool) -> None:
-    """The clears of ``Execution.clear_destination`` (counted in ``rt.counters``, as the
-    host's clear, not in the run's stats)."""
+    """The clears of ``Execution.clear_destination``, counted in ``rt.counters`` and in the
+    run's stats (a host budgets its frame by them: they are this frame's GL work). Counted
+    here, not in the plan's totals, because this op runs both interpreted and replayed."""
     assert ex.first_clear is not None         # the plan key says whether there is a clear
+    before = ex.rt.counters.clears
     clear_planes(ex.rt.counters, ex.first_clear, 1.0, 0, 1, has_depth, has_stencil)
+    ex.stats.clears += ex.rt.counters.clears - before
 
 
 def op_color(ex: Execution, index: int, tex: GpuTexture | None) -> None:

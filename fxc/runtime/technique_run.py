@@ -143,6 +143,11 @@ class TechniqueRun:
             ex.run_timed(planned=True)
         else:
             ex.run_planned()
+        # The runtime's memory this frame used: the effect's targets of this size and, for a
+        # texture destination, the depth buffer the runtime gave it (a host framebuffer's
+        # own depth buffer is the host's, not counted).
+        self.stats.target_bytes = ex.targets.report()["total"] + \
+            (depth.nbytes if depth is not None and isinstance(dest, moderngl.Texture) else 0)
         return self.stats
 
     def _execution(self, size: tuple[int, int], color: GpuTexture, depth: GpuTexture | None,

@@ -293,3 +293,27 @@ def test_a_replayed_frame_calls_this_frames_scene_callback_into_the_same_target(
         assert d.plans_recorded == (1 if k == 0 else 0) and (d.script_commands == 0) == (k > 0)
         want = np.broadcast_to(np.float32(color), (8, 12, 4)) * GAIN + OFFSET
         assert np.abs(read(dest) - want).max() <= F32, k
+
+
+def test_render_to_stats_count_the_frames_clears_and_target_memory(host):
+    """render_to's RenderStats are what the frame did, interpreted or replayed: clear= adds
+    the destination's clears (colour, and depth where the destination has one) to the
+    script's, and target_bytes is the runtime memory the frame used (the effect's targets
+    and, for a texture destination, the runtime's depth buffer of its size)."""
+    ctx = host
+    rt = Runtime(ctx=ctx)
+    fx, tech, scene, scene_tex, out = tint_setup(ctx, rt)
+    plain = tech.render_to(out, input=scene_tex)
+    for _ in range(3):                                  # frame 1 records a plan, 2-3 replay it
+        c = rt.counters
+        before = c.snapshot()
+        stats = tech.render_to(out, input=scene_tex, clear=(0.0, 0.0, 0.0, 1.0))
+        # The texture destination gets the runtime's depth buffer: colour + depth cleared.
+        assert stats.clears == plain.clears + 2 == c.since(before).clears
+        assert stats.passes == plain.passes == 2
+        # ScnMap (16x16) and the quarter-size target, both A32B32G32R32F or smaller, plus
+        # the depth buffer: never zero, and the same as the report of what is allocated.
+        depth = rt.frame_targets.default_depth((16, 16))
+        assert stats.target_bytes == fx.targets((16, 16)).report()["total"] + depth.nbytes
+        assert stats.target_bytes > depth.nbytes > 0
+        assert np.abs(read(out) - (scene * GAIN + OFFSET)).max() <= F32

@@ -281,6 +281,13 @@ class Diagnostics(Record):
                 notes: tuple = ()) -> Diagnostic:
         return self.add(Severity.WARNING, code, message, where, notes)
 
+    def supersede(self, code: str, by: str) -> None:
+        """Remove the ``code`` diagnostics at a place where a ``by`` diagnostic is: a later
+        stage's stronger message of the same fact (compiling an asm pass: E0501 where the
+        load warned W0580) replaces the earlier one, one message per fact."""
+        at = {d.origin for d in self.items if d.code == by and d.origin is not None}
+        self.items = [d for d in self.items if not (d.code == code and d.origin in at)]
+
     def _resolve(self, where: Span | Origin | None) -> tuple[Origin | None, int | None]:
         if where is None:
             return None, None

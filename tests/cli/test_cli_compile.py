@@ -186,3 +186,24 @@ def test_a_profile_without_minus_e_is_an_unknown_target(tmp_path, capsys):
     assert main(["compile", str(src), "-T", "ps_3_0"]) == 1
     err = capsys.readouterr().err
     assert "error[E0707]: unknown target 'ps_3_0'" in err and "-E" in err
+
+
+ASM_FX = """float4 Blue() : COLOR { return float4(0, 0, 1, 1); }
+technique AsmShaders { pass P0 { PixelShader = asm { ps_1_1
+    mov r0, v0
+}; } }
+technique B { pass P { PixelShader = compile ps_2_0 Blue(); } }
+"""
+
+
+def test_compiling_an_asm_technique_says_so_once_per_stage(tmp_path, capsys):
+    # `fxc compile -t AsmShaders` printed W0580 (from loading) and E0501 (from compiling)
+    # at the same spot: the error, the one that decides the exit status, is the one kept.
+    src = tmp_path / "asm.fx"
+    src.write_text(ASM_FX)
+    assert main(["compile", str(src), "-t", "AsmShaders"]) == 1
+    err = capsys.readouterr().err
+    assert "W0580" not in err
+    assert err.count("error[E0501]") == 1
+    assert f"{src}:2:48: error[E0501]: asm shaders are not compiled by fxc (write the stage " \
+           "in HLSL)" in err

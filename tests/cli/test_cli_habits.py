@@ -126,7 +126,7 @@ def test_a_technique_passed_over_is_named_and_a_good_render_prints_no_error(proj
     assert "technique New" in out
     assert "error[" not in err
     assert ("asm.fx:3:1: warning[W0605]: technique 'Old' skipped: pass 'P0' does not compile "
-            "(asm.fx:3:41: E0501 asm shaders are not supported) (running 'New', the first "
+            "(asm.fx:3:41: E0501 asm shaders are not compiled by fxc (write the stage in HLSL)) (running 'New', the first "
             "that can run)") in err
     assert (_read_png(proj / "a.png") == np.array([0, 0, 255, 255], np.uint8)).all()
 

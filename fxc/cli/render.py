@@ -73,7 +73,24 @@ def _mesh(args: argparse.Namespace, rt: Any, is_post: bool) -> str:
     return name
 
 
-def _print_warnings(rt: Any, fmt: str) -> None:
+def _technique_spots(effect: Any, skip: str) -> set[tuple[str, int, int]]:
+    """Where the techniques other than ``skip`` say things (their headers, passes, states and
+    shaders), less any place ``skip`` shares: a warning there is about a technique that was
+    not rendered."""
+    def spots(t: Any) -> set[tuple[str, int, int]]:
+        locs = [t.location]
+        for p in t.passes:
+            locs += [p.location, *(s.location for s in p.states),
+                     *(r.location for r in p.shaders.values())]
+        return {(loc.file, loc.line, loc.col) for loc in locs if loc is not None}
+    others: set[tuple[str, int, int]] = set()
+    keep: set[tuple[str, int, int]] = set()
+    for t in effect.techniques:
+        (keep if t.name == skip else others).update(spots(t))
+    return others - keep
+
+
+def _print_warnings(rt: Any, fmt: str, technique: str | None = None) -> None:
     # The effects' own warnings first (tolerated legacy constructs, scripts naming what is
     # missing): a render that goes on past them must still say so, as fxc check does.
     # Only warnings: the render succeeded, so an error here is a technique's that was not
@@ -85,6 +102,12 @@ def _print_warnings(rt: Any, fmt: str) -> None:
     for fx in rt._scene_effects.values():
         diags = effect_diagnostics(fx.effect)
         shown = [d for d in diags.items if d.severity.value != "error"]
+        if technique is not None and any(t.name == technique for t in fx.effect.techniques):
+            # --technique: that technique's warnings and the effect-wide ones, not those of
+            # techniques that were not rendered (their asm passes, their states).
+            away = _technique_spots(fx.effect, technique)
+            shown = [d for d in shown if d.origin is None
+                     or (d.origin.file, d.origin.line, d.origin.col) not in away]
         if id(diags) not in seen and shown:
             seen.add(id(diags))
             print(Diagnostics(source_map=diags.source_map, items=shown,
@@ -178,5 +201,5 @@ def run(args: argparse.Namespace) -> int:
                   f"{counted(stats.passes, 'pass')}, {counted(stats.draws, 'draw')}, targets "
                   f"{stats.target_bytes / 1024:.0f} KiB, wall {stats.wall_ms:.1f} ms{gpu}; "
                   f"{rt.gl.renderer})")
-    _print_warnings(rt, fmt)
+    _print_warnings(rt, fmt, args.technique)
     return 0

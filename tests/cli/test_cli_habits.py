@@ -131,6 +131,22 @@ def test_a_technique_passed_over_is_named_and_a_good_render_prints_no_error(proj
     assert (_read_png(proj / "a.png") == np.array([0, 0, 255, 255], np.uint8)).all()
 
 
+def test_render_technique_prints_only_that_techniques_warnings(proj: Path) -> None:
+    # `fxc render --technique New` printed Old's W0580 (a technique it did not render);
+    # an effect-wide warning (here an unknown #pragma) is still printed.
+    (proj / "asm.fx").write_text(ASM_FIRST_FX + "#pragma no_such_pragma\n")
+    rc, out, err = run("render", "asm.fx", "--mesh", "quad", "--size", "4x4", "-o", "a.png")
+    assert rc == 0, err
+    assert "W0580" in err                      # no --technique: Old was considered, said why
+    rc, out, err = run("render", "asm.fx", "--technique", "New", "--mesh", "quad",
+                       "--size", "4x4", "-o", "a.png")
+    assert rc == 0, err
+    assert "technique New" in out
+    assert "W0580" not in err and "asm.fx:3:" not in err
+    assert "asm.fx:7:9: warning[W0102]" in err          # effect-wide: kept
+    assert (_read_png(proj / "a.png") == np.array([0, 0, 255, 255], np.uint8)).all()
+
+
 def test_an_effect_name_first_says_whether_the_file_is_there(proj: Path) -> None:
     # `fxc nothere.fx` said "'nothere.fx' is a file, not a command" of a file that is not there
     rc, out, err = run("nothere.fx")

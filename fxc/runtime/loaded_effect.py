@@ -108,7 +108,8 @@ class LoadedEffect:
         self._last_time = now
         return now, dt
 
-    def set_texture(self, name: str, value: Any, *, origin: str | None = None) -> None:
+    def set_texture(self, name: str, value: Any, *, origin: str | None = None,
+                    strict: bool = True) -> bool:
         """Bind an effect texture to a host ``moderngl.Texture``, a numpy array (HxWxC, top
         row first; uploaded now, written in place next time) or an image path (loaded on
         first use). Render targets are refused (E0604): the technique draws them
@@ -119,13 +120,19 @@ class LoadedEffect:
         images; the effect then samples a top-down copy of it, made once a frame (level 0).
         "upper-left": row 0 is the image's top (D3D's order), used as is, never copied.
         Cube and 3D textures are used as they lie ("upper-left" only); arrays and paths are
-        images, top row first (no ``origin``)."""
+        images, top row first (no ``origin``).
+
+        Returns True, as ``set`` does: the texture took the value. A name the effect does
+        not have is E0604, or with ``strict=False`` returns False (a host that binds the same
+        textures to several effects); a value it cannot take is always an error."""
         if origin is not None and origin not in ORIGINS:
             raise error("E0604", f"set_texture('{name}'): origin must be 'lower-left' or "
                                  f"'upper-left', got {origin!r}")
         try:
             t = self.effect.texture(name)
         except KeyError:
+            if not strict:
+                return False
             names = ", ".join(x.name for x in self.effect.textures) or "none"
             raise error("E0604", f"set_texture: no texture '{name}' in {self.effect.path} "
                                  f"(textures: {names})") from None
@@ -177,6 +184,7 @@ class LoadedEffect:
         else:
             raise error("E0604", f"set_texture('{name}'): expected a moderngl.Texture, a numpy "
                                  f"array or an image path, got {type(value).__name__}", t.location)
+        return True
 
     def host_texture(self, name: str) -> GpuTexture | None:
         return self._host_textures.get(name)
@@ -199,6 +207,10 @@ class LoadedEffect:
             or self.effect.by_semantic(key)
 
     def set(self, name_or_semantic: str, value: Any, *, strict: bool = True) -> bool:
+        """Give the parameters of that name (or semantic) ``value``, checked and converted
+        to their type. Returns True; a name the effect does not have is E0614, or with
+        ``strict=False`` returns False (a scene's values for several effects). The same
+        contract as ``set_texture``."""
         params = self.find(name_or_semantic)
         if not params:
             if strict:

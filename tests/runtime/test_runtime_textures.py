@@ -180,3 +180,25 @@ def test_texcube_sampling_matches_d3d_face_layout(cube_dds, direction, colour):
                         programs={("Main", "p"): prog})
     out = Runtime().load(eff).technique("Main").render(size=(2, 2))
     assert out[0, 0] == pytest.approx(np.array(colour) / 255, abs=0.006)
+
+
+def test_set_and_set_texture_share_one_contract():
+    """fx.set returned True, fx.set_texture None: both now return True when the effect took
+    the value; a name it lacks is an error (E0614 / E0604), or False with strict=False, and
+    nothing is bound then. A value a texture cannot take stays an error with strict=False."""
+    here = os.path.dirname(__file__)
+    rt = Runtime()
+    fx = rt.load(os.path.join(here, "..", "fx", "host", "tint.fx"))
+    img = np.full((2, 2, 4), 0.25, np.float32)
+    assert fx.set("Gain", [1.0, 1.0, 1.0, 1.0]) is True
+    assert fx.set_texture("Overlay", img) is True
+    assert fx.host_texture("Overlay") is not None
+    assert fx.set("NoSuchParam", 1.0, strict=False) is False
+    assert fx.set_texture("NoSuchTexture", img, strict=False) is False
+    assert fx.host_texture("NoSuchTexture") is None
+    with pytest.raises(FxcError) as e:
+        fx.set_texture("NoSuchTexture", img)
+    assert "E0604" in str(e.value) and "Overlay" in str(e.value)      # names the textures
+    with pytest.raises(FxcError) as e:
+        fx.set_texture("Overlay", 3.0, strict=False)
+    assert "E0604" in str(e.value)

@@ -10,7 +10,8 @@ How it works (fxc/cli/zygote.py is the other side): the server is a process that
 the whole compiler and warmed glslang, listening on a Unix socket in a per-user 0700 folder.
 The client connects, sends its argv, environment and umask, and passes its stdin, stdout,
 stderr and an fd of its current folder (SCM_RIGHTS); the server forks a child from its warm
-state that takes all of them and runs the normal CLI ``main``, then sends back how it ended.
+state and acknowledges; the client answers with one go byte; only then does the child take
+all of them and run the normal CLI ``main``; the server sends back how it ended.
 So the bytes written, tty detection, colours and progress bars are those of an in-process run.
 
 Invariants:
@@ -32,10 +33,12 @@ Invariants:
   of the compiler's dependencies under ``python -m`` is the one difference left.
 - Only the same user: the folder must be owned by this uid with no group/other bits, and the
   peer's uid (SO_PEERCRED) must be ours, on both sides. Linux only (SO_PEERCRED, pidfds).
-- Any failure before the server acknowledged the request (no socket, a dead one, refused,
-  timeout, a closed std stream, an unknown reply) is None, silently: the command runs in
-  process. ``--no-server`` on the command line or ``FXC_NO_SERVER=1`` is None at once.
-- After the acknowledgement the request is the server's: SIGINT, SIGTERM and SIGHUP received
+- Any failure before the client sent its go (no socket, a dead one, refused, no
+  acknowledgement within ``ACK_TIMEOUT_S``, a closed std stream, an unknown reply) is None,
+  silently: the command runs in process. The server's child waits for that go byte before
+  it runs anything and exits quietly at EOF instead, so a late acknowledgement never runs the
+  compile twice. ``--no-server`` on the command line or ``FXC_NO_SERVER=1`` is None at once.
+- After the go the request is the server's: SIGINT, SIGTERM and SIGHUP received
   here are forwarded to the child (its Ctrl-C is this process's), a child that died of a
   signal makes this process die of it, and a server that went away mid-request is an internal
   error (exit 3), never a second run.
@@ -51,7 +54,10 @@ TYPE_CHECKING = False  # typing.TYPE_CHECKING without importing typing
 if TYPE_CHECKING:
     from typing import Any
 
-PROTOCOL = 1
+PROTOCOL = 2
+# After the ack, the client's commitment (it compiles nothing itself): only then does the
+# child run. Not a signal number (the bytes after it are the signals forwarded).
+GO = b"g"
 NO_SERVER_ENV = "FXC_NO_SERVER"
 DIR_ENV = "FXC_SERVER_DIR"
 # Variables of the server's own (where it is, whether to use it), not the compiler's: not
@@ -299,6 +305,12 @@ def _request(sock: Any, argv: list[str], parts: dict[str, str]) -> int | None:
     finally:
         os.close(cwd)
     if not isinstance(ack, dict) or not ack.get("ok"):
+        return None
+    try:
+        # the commitment: a child the ack came too late for (this process timed out and
+        # compiles itself) sees EOF instead and exits without running anything
+        sock.sendall(GO)
+    except OSError:
         return None
     return _wait(sock)
 

@@ -20,9 +20,13 @@ Invariants:
   socket, each client connection, each child's pidfd and a signal wake-up pipe; a request that
   finds another thread running (or 64 children already running, or the server stopping) is
   refused and the client compiles in process.
+- A child runs nothing before its client's go byte (the server writes it to the child's go
+  pipe); at EOF on that pipe (the client gave up waiting for the ack and compiles itself,
+  or the server died) it exits quietly. The server counts a request served at the go.
 - A child is the client's command, nothing of the server's: its own process group (the
   server signals the group, so ``-j`` workers go too), killed by the kernel if the server dies
-  (PR_SET_PDEATHSIG), default signal handlers, no server descriptor open, the client's fds as
+  (PR_SET_PDEATHSIG), default signal handlers (INT, TERM, HUP and CHLD are blocked from
+  before the fork until the child's own are set), no server descriptor open, the client's fds as
   0/1/2 and new ``sys.std*`` objects over them made as Python makes them at start-up (the
   server's encoding and errors: the key fixes the locale and PYTHONIOENCODING), ``SystemExit``
   and uncaught exceptions ending it as they end a Python process, non-daemon threads joined
@@ -53,7 +57,11 @@ from fxc.cli import handover
 MAX_CHILDREN = 64
 KILL_GRACE_S = 5.0
 SELF_CHECK_S = 60.0
-DEFAULT_IDLE_S = 900.0
+# The signals a child takes over from the server: blocked across the fork, so that none
+# reaches the server's wake-up pipe or no-op handlers in the child before it set its own.
+FORK_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGCHLD)
+FORWARDED = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+ACK_DELAY_S = 0.0               # tests only: a server slower to acknowledge than the client waits
 
 # What the server compiles to warm itself: a parameter, a texture sampled, two stages.
 WARM_EFFECT = """
@@ -73,12 +81,13 @@ technique T { pass P { VertexShader = compile vs_3_0 vs(); PixelShader = compile
 class _Child:
     """One request being served: its child process and the client's connection."""
 
-    __slots__ = ("pid", "conn", "pidfd", "gone", "kill_at")
+    __slots__ = ("pid", "conn", "pidfd", "go_w", "gone", "kill_at")
 
-    def __init__(self, pid: int, conn: socket.socket, pidfd: int) -> None:
+    def __init__(self, pid: int, conn: socket.socket, pidfd: int, go_w: int) -> None:
         self.pid = pid
         self.conn = conn
         self.pidfd = pidfd
+        self.go_w = go_w                # the child's "go" pipe until the client's go byte
         self.gone = False               # the client left: no one to answer
         self.kill_at: float | None = None
 
@@ -299,16 +308,21 @@ class Server:
 
     def _fork(self, conn: socket.socket, msg: dict[str, Any], fds: list[int]) -> None:
         self.last = time.monotonic()
+        go_r, go_w = os.pipe()
+        mask = signal.pthread_sigmask(signal.SIG_BLOCK, FORK_SIGNALS)
         pid = os.fork()
         if pid == 0:
             code = 3
             try:
-                code = self._child(conn, msg, fds)
+                os.close(go_w)
+                code = self._child(conn, msg, fds, go_r, mask)
             except BaseException:
                 import traceback
                 traceback.print_exc()
             finally:
                 os._exit(code)
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+        os.close(go_r)
         try:
             os.setpgid(pid, pid)          # as the child does: no window before it has
         except OSError:
@@ -317,13 +331,14 @@ class Server:
             pidfd = os.pidfd_open(pid)
         except (AttributeError, OSError):    # a kernel before 5.3: SIGCHLD wakes the loop
             pidfd = -1
-        child = _Child(pid, conn, pidfd)
+        child = _Child(pid, conn, pidfd, go_w)
         self.children[pid] = child
-        self.served += 1
         if pidfd >= 0:
             self.sel.register(pidfd, selectors.EVENT_READ, ("child", child))
         else:
             self._reap_ended()
+        if ACK_DELAY_S:
+            time.sleep(ACK_DELAY_S)
         try:
             conn.sendall(handover.encode({"ok": True, "pid": pid}))
             conn.setblocking(False)
@@ -341,9 +356,27 @@ class Server:
         if not got:
             self._client_left(child)
             return
-        for sig in got:
-            if sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
-                self._signal(child, sig)
+        for byte in got:
+            if byte == handover.GO[0]:
+                self._go(child)
+            elif byte in FORWARDED:
+                self._signal(child, byte)
+
+    def _go(self, child: _Child) -> None:
+        """The client committed to this child (it will not compile in process): let it run."""
+        if child.go_w < 0:
+            return
+        try:
+            os.write(child.go_w, handover.GO)
+        except OSError:
+            pass
+        self._close_go(child)
+        self.served += 1
+
+    def _close_go(self, child: _Child) -> None:
+        if child.go_w >= 0:
+            _close(child.go_w)
+            child.go_w = -1
 
     def _client_left(self, child: _Child) -> None:
         if child.gone:
@@ -354,6 +387,7 @@ class Server:
         except (KeyError, ValueError):
             pass
         child.conn.close()
+        self._close_go(child)           # a child still waiting for its go exits quietly
         self._signal(child, signal.SIGINT)
         child.kill_at = time.monotonic() + KILL_GRACE_S
 
@@ -384,9 +418,15 @@ class Server:
             status, usage = ended
         self.cpu_s += usage.ru_utime + usage.ru_stime     # its waited-for children included
         del self.children[child.pid]
+        self._close_go(child)
         self.last = time.monotonic()
         if child.gone:
-            self._signal(child, signal.SIGKILL)     # workers it may have left behind
+            # workers it may have left behind: the group only (the pid itself is reaped and
+            # may be another process's by now; the group lives while a worker is in it)
+            try:
+                os.killpg(child.pid, signal.SIGKILL)
+            except OSError:
+                pass
             return
         end = ({"signal": os.WTERMSIG(status)} if os.WIFSIGNALED(status)
                else {"exit": os.waitstatus_to_exitcode(status)})
@@ -401,7 +441,11 @@ class Server:
 
     # ---- the child --------------------------------------------------------------------
 
-    def _child(self, conn: socket.socket, msg: dict[str, Any], fds: list[int]) -> int:
+    def _child(self, conn: socket.socket, msg: dict[str, Any], fds: list[int], go_r: int,
+               mask: Any) -> int:
+        """The forked child: its own state with FORK_SIGNALS still blocked, then wait for the
+        client's go (EOF: the client gave up and compiles itself, or the server died: exit
+        quietly, nothing run), then unblock and run the command."""
         os.setpgid(0, 0)
         if self._prctl is not None:
             self._prctl(1, signal.SIGKILL)      # PR_SET_PDEATHSIG: the server died -> die
@@ -410,12 +454,19 @@ class Server:
         for s in (signal.SIGTERM, signal.SIGHUP, signal.SIGCHLD):
             signal.signal(s, signal.SIG_DFL)
         self._close_server_state(conn)
+        try:
+            go = os.read(go_r, 1)
+        except OSError:
+            go = b""
+        _close(go_r)
+        if go != handover.GO:
+            return 0
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
         for i in range(3):
             os.dup2(fds[i], i)
         os.fchdir(fds[3])
-        for fd in fds:
+        for fd in fds:          # the received copies (above 2: the server's 0..2 are its own)
             _close(fd)
-        fds.clear()                        # the parent's ``finally`` must not close 0..2
         os.environ.clear()
         os.environ.update({str(k): str(v) for k, v in msg["env"].items()})
         os.umask(msg["umask"])
@@ -434,6 +485,8 @@ class Server:
         for c in self.children.values():
             if c.pidfd >= 0:
                 _close(c.pidfd)
+            if c.go_w >= 0:                 # else the other child never sees its EOF
+                _close(c.go_w)
             if not c.gone:
                 c.conn.close()
         self.sel.close()

@@ -532,3 +532,46 @@ def test_without_pidfds_sigchld_reaps_the_children(tmp_path):
     finally:
         _teardown(srv)
         shutil.rmtree(folder, ignore_errors=True)
+
+
+def test_a_late_acknowledgement_runs_the_compile_once(tmp_path):
+    """A server that acknowledges after the client stopped waiting (a loaded machine): the
+    client compiles in process and the child, never told to go, runs nothing: one output,
+    no second run killed half-way (no KeyboardInterrupt, no temp files), nothing served."""
+    folder = pathlib.Path(tempfile.mkdtemp(prefix="fxcs-", dir="/tmp"))
+    env = dict(os.environ, FXC_SERVER_DIR=str(folder), FXC_CACHE_DIR=str(folder / "cache"))
+    env.pop("FXC_NO_SERVER", None)
+    srv = Server(folder, env)
+    try:
+        r = subprocess.run([sys.executable, "-c", "import sys; from fxc.cli import zygote; "
+                            "zygote.ACK_DELAY_S = 3.0; from fxc.cli import main; "
+                            "sys.exit(main(['server', 'start']))"],
+                           env=env, cwd=ROOT, capture_output=True, timeout=120)
+        assert r.returncode == 0 and b"started" in r.stdout, r.stderr.decode()
+        (tmp_path / "warn.fx").write_text(WARNING_FX)
+        out = tmp_path / "out"
+        argv = ["fxc", "compile", str(tmp_path / "warn.fx"), "--all", "-T", "glsl330", "-o",
+                str(out), "--no-cache"]
+        r = subprocess.run([sys.executable, "-c", "import sys; from fxc.cli import handover; "
+                            "handover.ACK_TIMEOUT_S = 0.5; from fxc.cli import main; "
+                            f"sys.argv = {argv!r}; sys.exit(main())"],
+                           env=env, cwd=ROOT, capture_output=True, timeout=120)
+        assert r.returncode == 0, r.stderr.decode()
+        _wait_for(lambda: srv.status()["running"] == 0, "the unused child ended")
+        assert srv.status()["served"] == 0
+        assert r.stderr.count(b"warning[W0101]") == 1, r.stderr.decode()
+        assert b"Traceback" not in r.stderr and b"KeyboardInterrupt" not in r.stderr
+        assert not [f for f in tmp_path.rglob("*") if f.name.startswith(".fxc-")]
+        ref = tmp_path / "ref"
+        srv.fxc("compile", tmp_path / "warn.fx", "--all", "-T", "glsl330", "-o", ref,
+                "--no-cache", "--no-server")
+        assert _tree(out) == _tree(ref)
+        log = next(folder.glob("*.log")).read_text()
+        assert "Traceback" not in log, log
+        # the same server without the client's short patience: served
+        r = srv.fxc("compile", tmp_path / "warn.fx", "--all", "-T", "glsl330", "-o", out)
+        assert r.returncode == 0 and srv.served() == 1
+    finally:
+        _teardown(srv)
+        shutil.rmtree(folder, ignore_errors=True)
+

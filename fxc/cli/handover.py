@@ -291,7 +291,8 @@ def _request(sock: Any, argv: list[str], parts: dict[str, str]) -> int | None:
         mask = os.umask(0o022)
         os.umask(mask)
         data = encode({"op": "compile", "parts": parts, "argv": list(argv),
-                       "env": dict(os.environ), "umask": mask, "pid": os.getpid()})
+                       "env": dict(os.environ), "umask": mask, "pid": os.getpid(),
+                       "ignored": _ignored()})
         fds = (0, 1, 2, cwd)
         for fd in fds:
             os.fstat(fd)        # a closed std stream: run here, where Python reports it
@@ -315,6 +316,19 @@ def _request(sock: Any, argv: list[str], parts: dict[str, str]) -> int | None:
     return _wait(sock)
 
 
+def _forwarded() -> tuple[int, ...]:
+    import _signal
+    return (_signal.SIGINT, _signal.SIGTERM, _signal.SIGHUP)
+
+
+def _ignored() -> list[int]:
+    """The forwarded signals this process ignores (``nohup``: SIGHUP): the child ignores them
+    too, and they are not forwarded."""
+    import _signal
+    return [s for s in _forwarded() if _signal.getsignal(s) == _signal.SIG_IGN]
+
+
+
 def _wait(sock: Any) -> int:
     """The child's end, forwarding signals to it meanwhile."""
     import _signal
@@ -326,7 +340,8 @@ def _wait(sock: Any) -> int:
         except OSError:
             pass
 
-    forwarded = (_signal.SIGINT, _signal.SIGTERM, _signal.SIGHUP)
+    ignored = _ignored()
+    forwarded = [s for s in _forwarded() if s not in ignored]
     before = {s: _signal.signal(s, forward) for s in forwarded}
     try:
         end = recv_message(sock)

@@ -453,6 +453,9 @@ class Server:
         signal.signal(signal.SIGINT, signal.default_int_handler)
         for s in (signal.SIGTERM, signal.SIGHUP, signal.SIGCHLD):
             signal.signal(s, signal.SIG_DFL)
+        for s in msg.get("ignored", ()):        # what the client ignores (nohup: SIGHUP)
+            if s in FORWARDED:
+                signal.signal(s, signal.SIG_IGN)
         self._close_server_state(conn)
         try:
             go = os.read(go_r, 1)

@@ -534,6 +534,12 @@ def test_without_pidfds_sigchld_reaps_the_children(tmp_path):
         shutil.rmtree(folder, ignore_errors=True)
 
 
+def _children(server_pid: int) -> list[int]:
+    """The server's children (the requests' processes) by pid."""
+    path = f"/proc/{server_pid}/task/{server_pid}/children"
+    return [int(x) for x in pathlib.Path(path).read_text().split()]
+
+
 def test_a_late_acknowledgement_runs_the_compile_once(tmp_path):
     """A server that acknowledges after the client stopped waiting (a loaded machine): the
     client compiles in process and the child, never told to go, runs nothing: one output,
@@ -574,4 +580,26 @@ def test_a_late_acknowledgement_runs_the_compile_once(tmp_path):
     finally:
         _teardown(srv)
         shutil.rmtree(folder, ignore_errors=True)
+
+
+def test_a_signal_the_client_ignores_is_ignored_when_served(server, tmp_path):
+    """``nohup fxc compile ... &``: SIGHUP ignored in the client is ignored by its child too,
+    and not forwarded; the compile completes."""
+    fifo, out = _blocked_batch(tmp_path)
+    before = server.served()
+    p = server.popen("compile", tmp_path / "a.fx", tmp_path / "b.fx", "-T", "spirv", "-o", out,
+                     "--no-cache",
+                     preexec_fn=lambda: signal.signal(signal.SIGHUP, signal.SIG_IGN))
+    _wait_for(lambda: (out / "a" / "manifest.json").exists(), "a.fx compiled")
+    assert server.served() == before + 1
+    (child,) = _children(int(server.status()["pid"]))  # type: ignore[call-overload]
+    ignored = int(next(line for line in pathlib.Path(f"/proc/{child}/status").read_text()
+                       .splitlines() if line.startswith("SigIgn:")).split()[1], 16)
+    assert ignored & (1 << (signal.SIGHUP - 1))
+    p.send_signal(signal.SIGHUP)                # the client's hangup
+    os.killpg(child, signal.SIGHUP)             # and one straight at the child's group
+    fifo.write_text((SAMPLES / "squarewave.fx").read_text())
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 0, err.decode()
+    assert (out / "b" / "manifest.json").exists()
 

@@ -292,7 +292,7 @@ def _request(sock: Any, argv: list[str], parts: dict[str, str]) -> int | None:
         os.umask(mask)
         data = encode({"op": "compile", "parts": parts, "argv": list(argv),
                        "env": dict(os.environ), "umask": mask, "pid": os.getpid(),
-                       "ignored": _ignored()})
+                       "ignored": _ignored(), "stdio": _stdio()})
         fds = (0, 1, 2, cwd)
         for fd in fds:
             os.fstat(fd)        # a closed std stream: run here, where Python reports it
@@ -327,6 +327,12 @@ def _ignored() -> list[int]:
     import _signal
     return [s for s in _forwarded() if _signal.getsignal(s) == _signal.SIG_IGN]
 
+
+def _stdio() -> list[list[bool]]:
+    """``[write_through, line_buffering]`` of stdout and stderr (``python -u`` makes them
+    write-through, and says so nowhere else)."""
+    return [[bool(getattr(f, "write_through", False)), bool(getattr(f, "line_buffering", False))]
+            for f in (sys.stdout, sys.stderr)]
 
 
 def _wait(sock: Any) -> int:

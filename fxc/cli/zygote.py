@@ -474,7 +474,7 @@ class Server:
         os.environ.update({str(k): str(v) for k, v in msg["env"].items()})
         os.umask(msg["umask"])
         sys.argv = [str(a) for a in msg["argv"]]
-        _new_stdio()
+        _new_stdio(msg.get("stdio"))
         handover.SERVING = True
         from fxc import cli
         return run_main(cli.main)
@@ -521,33 +521,35 @@ def _close(fd: int) -> None:
         pass
 
 
-def _new_stdio() -> None:
+def _new_stdio(stdio: Any = None) -> None:
     """``sys.stdin``/``stdout``/``stderr`` over fds 0, 1, 2 as Python's start-up makes them
-    (Python/pylifecycle.c ``create_stdio``): buffered unless -u, line-buffered on a tty (stderr
-    always), newline "\\n", the encoding and errors the server's own streams got from the
-    same locale."""
+    (Python/pylifecycle.c ``create_stdio``), newline "\\n", the encoding and errors the server's
+    own streams got from the same locale. ``stdio`` is the client's ``[write_through,
+    line_buffering]`` of its stdout and stderr (``-u`` is in neither ``sys.flags`` nor the
+    environment): write-through is an unbuffered raw file, as -u makes it. Without it (or
+    for stdin): buffered, line-buffered on a tty (stderr always)."""
     import io
-    # -u / PYTHONUNBUFFERED (not in sys.flags): the server's own stdout was made write-through
-    unbuffered = bool(getattr(sys.__stdout__, "write_through", False))
     made = []
     for fd, mode, name, template in ((0, "r", "<stdin>", sys.__stdin__),
                                      (1, "w", "<stdout>", sys.__stdout__),
                                      (2, "w", "<stderr>", sys.__stderr__)):
         encoding = getattr(template, "encoding", None) or "utf-8"
         errors = getattr(template, "errors", None) or "strict"
-        raw_unbuffered = unbuffered and mode == "w"
-        buf: Any = io.open(fd, mode + "b", buffering=0 if raw_unbuffered else -1,
-                           closefd=False)
-        raw = buf if raw_unbuffered else buf.raw
-        try:
-            raw.name = name
-        except AttributeError:
-            pass
         try:
             tty = os.isatty(fd)
         except OSError:
             tty = False
-        line = not unbuffered and (tty or fd == 2)
+        unbuffered, line = False, tty or fd == 2
+        if fd and isinstance(stdio, (list, tuple)) and len(stdio) == 2:
+            given = stdio[fd - 1]
+            if isinstance(given, (list, tuple)) and len(given) == 2:
+                unbuffered, line = bool(given[0]), bool(given[1])
+        buf: Any = io.open(fd, mode + "b", buffering=0 if unbuffered else -1, closefd=False)
+        raw = buf if unbuffered else buf.raw
+        try:
+            raw.name = name
+        except AttributeError:
+            pass
         made.append(io.TextIOWrapper(buf, encoding=encoding, errors=errors, newline="\n",
                                      line_buffering=line, write_through=unbuffered))
     sys.stdin, sys.stdout, sys.stderr = made

@@ -107,6 +107,7 @@ def server():
     env = dict(os.environ, FXC_SERVER_DIR=str(folder / "srv"),
                FXC_CACHE_DIR=str(folder / "cache"))
     env.pop("FXC_NO_SERVER", None)
+    env.pop("PYTHONUNBUFFERED", None)    # buffered unless a test says -u (see the -u test)
     srv = Server(folder / "srv", env)
     try:                    # a failed start too leaves no folder behind
         yield _start(folder / "srv", env)
@@ -603,3 +604,25 @@ def test_a_signal_the_client_ignores_is_ignored_when_served(server, tmp_path):
     assert p.returncode == 0, err.decode()
     assert (out / "b" / "manifest.json").exists()
 
+
+def test_python_u_is_the_clients(server, tmp_path):
+    """``python -u`` (in neither sys.flags nor the environment) makes stdout write-through:
+    code on stdout and a warning on stderr interleave as written, served or not; without -u
+    stdout is buffered and the warning comes first, served or not."""
+    (tmp_path / "warn.fx").write_text(WARNING_FX)
+    merged = {}
+    for u in (["-u"], []):
+        for extra in ([], ["--no-server"]):
+            before = server.served()
+            r = subprocess.run([sys.executable, *u, "-m", "fxc", "compile",
+                                SAMPLES / "squarewave.fx", tmp_path / "warn.fx", "-T",
+                                "glsl330", "--all", "--no-cache", "-q", *extra],
+                               env=server.env, cwd=ROOT, stdin=subprocess.DEVNULL,
+                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=120)
+            assert r.returncode == 0, r.stdout.decode()
+            assert server.served() == before + (0 if extra else 1)
+            merged[(bool(u), bool(extra))] = r.stdout
+    assert merged[(True, False)] == merged[(True, True)]
+    assert merged[(False, False)] == merged[(False, True)]
+    assert merged[(True, True)].startswith(b"// ----")               # as written
+    assert merged[(False, True)].startswith(b"%s:1:2: warning" % bytes(tmp_path / "warn.fx"))

@@ -42,6 +42,19 @@ EPILOG = """examples:
 """
 
 
+def _seconds(text: str) -> float:
+    """A duration: a finite number of seconds above 0 (``nan``, ``inf``, 0 and negatives are
+    argparse's usage error, exit 2)."""
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number of seconds: {text!r}") from None
+    if not (0 < v < float("inf")):
+        raise argparse.ArgumentTypeError(f"must be a finite number of seconds above 0, "
+                                         f"not {text!r}")
+    return v
+
+
 def add_option(p: argparse.ArgumentParser, o: Option) -> None:
     """Add one option of fxc/cli/quick.py's table to ``p``, as argparse spells its kind."""
     kw: dict[str, Any] = {"dest": o.dest, "help": o.help}
@@ -169,7 +182,7 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
             "to it (same output, same exit status) while one runs for this exact build and "
             "environment; nothing uses it until it is started. Same user only.")
     p.add_argument("action", choices=["start", "stop", "status"])
-    p.add_argument("--idle-timeout", type=float, default=900.0, metavar="SECONDS",
+    p.add_argument("--idle-timeout", type=_seconds, default=900.0, metavar="SECONDS",
                    help="start: exit after this long without a request (default 900)")
     p.add_argument("--all", action="store_true",
                    help="stop: every server of this user, not only this build's")

@@ -626,3 +626,24 @@ def test_python_u_is_the_clients(server, tmp_path):
     assert merged[(False, False)] == merged[(False, True)]
     assert merged[(True, True)].startswith(b"// ----")               # as written
     assert merged[(False, True)].startswith(b"%s:1:2: warning" % bytes(tmp_path / "warn.fx"))
+
+
+def _bare(prefix: str = "fxcs-") -> tuple[pathlib.Path, Server]:
+    """A fresh server folder (not started) and its clients' environment."""
+    folder = pathlib.Path(tempfile.mkdtemp(prefix=prefix, dir="/tmp"))
+    env = dict(os.environ, FXC_SERVER_DIR=str(folder))
+    env.pop("FXC_NO_SERVER", None)
+    return folder, Server(folder, env)
+
+
+def test_idle_timeout_must_be_a_finite_number_above_zero():
+    folder, srv = _bare()
+    try:
+        for bad in ("nan", "inf", "-1", "0", "soon"):
+            r = srv.fxc("server", "start", "--idle-timeout", bad)
+            assert r.returncode == 2, (bad, r.stderr.decode())
+            assert b"--idle-timeout" in r.stderr and b"seconds" in r.stderr, r.stderr
+            assert srv.sockets() == [] and srv.pids() == []
+    finally:
+        _teardown(srv)
+        shutil.rmtree(folder, ignore_errors=True)

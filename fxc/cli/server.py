@@ -27,6 +27,8 @@ from __future__ import annotations
 import fcntl
 import marshal
 import os
+import select
+import signal
 import sys
 import time
 from typing import Any
@@ -35,6 +37,8 @@ from fxc.cli import handover
 
 START_TIMEOUT_S = 120.0         # warming up imports and compiles: seconds on a loaded machine
 STOP_TIMEOUT_S = 60.0
+PID_DIGITS = 7                  # the kernel's largest pid_max, 4194304: the longest a pid is
+SOCKET_PATH_MAX = 107           # sockaddr_un's sun_path, less its terminating NUL
 
 
 def _say(args: Any, text: str) -> None:
@@ -52,11 +56,16 @@ def run(args: Any) -> int:
         return _fail("the compile server needs Linux (SO_PEERCRED, pidfds); fxc compiles in "
                      "process here")
     folder = handover.server_dir()
-    if args.action == "start":
-        return start(args, folder)
-    if args.action == "stop":
-        return stop(args, folder)
-    return status(args, folder)
+    try:
+        if args.action == "start":
+            return start(args, folder)
+        if args.action == "stop":
+            return stop(args, folder)
+        return status(args, folder)
+    except OSError as e:        # a folder we may read but not write, a lock that is a folder
+        where = f" {e.filename}" if e.filename else ""
+        return _fail(f"cannot use the server folder {folder}:{where}: "
+                     f"{e.strerror or e}")
 
 
 def ensure_folder(folder: str) -> str | None:
@@ -86,9 +95,13 @@ def ask(socket_path: str, op: str, timeout: float = 10.0) -> dict[str, Any] | No
     return reply if isinstance(reply, dict) else None
 
 
-def _lock(path: str) -> int | None:
-    """An fd holding ``path``'s flock, or None when a live server holds it."""
-    fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o600)
+def _lock(path: str, create: bool = True) -> int | None:
+    """An fd holding ``path``'s flock, or None when a live server holds it. Without
+    ``create``, a missing lock file is -1: no server holds it (none ever ran under that name
+    or its files were removed), and none is made just to be tested."""
+    if not create and not os.path.exists(path):
+        return -1
+    fd = os.open(path, os.O_RDWR | (os.O_CREAT if create else 0), 0o600)
     try:
         fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
     except OSError:
@@ -99,19 +112,18 @@ def _lock(path: str) -> int | None:
 
 def held(lock_path: str) -> bool:
     """Whether a live server holds ``lock_path``."""
-    if not os.path.exists(lock_path):
-        return False
-    fd = _lock(lock_path)
+    fd = _lock(lock_path, create=False)
     if fd is None:
         return True
-    os.close(fd)
+    if fd >= 0:
+        os.close(fd)
     return False
 
 
 def remove_dead(files: dict[str, str]) -> bool:
     """Remove a dead server's socket and info file (its lock is free); whether there were
     any."""
-    fd = _lock(files["lock"])
+    fd = _lock(files["lock"], create=False)
     if fd is None:
         return False
     try:
@@ -122,7 +134,8 @@ def remove_dead(files: dict[str, str]) -> bool:
                 found = True
         return found
     finally:
-        os.close(fd)
+        if fd >= 0:
+            os.close(fd)
 
 
 def start(args: Any, folder: str) -> int:
@@ -131,9 +144,12 @@ def start(args: Any, folder: str) -> int:
         return _fail(why)
     parts = handover.key_parts()
     files = handover.paths(folder, handover.digest(parts))
-    if len(os.fsencode(files["socket"])) > 107:
-        return _fail(f"the socket path {files['socket']} is longer than a Unix socket's "
-                     "107 bytes: set FXC_SERVER_DIR to a shorter folder")
+    # the longest name bound: the server binds .<digest>.<pid>.sock, then renames it
+    longest = os.path.join(folder, f".{handover.digest(parts)}.{'9' * PID_DIGITS}.sock")
+    if len(os.fsencode(longest)) > SOCKET_PATH_MAX:
+        return _fail(f"the folder {folder} is too long for a Unix socket in it (at most "
+                     f"{SOCKET_PATH_MAX} bytes, {longest} is {len(os.fsencode(longest))}): set "
+                     "FXC_SERVER_DIR to a shorter folder")
     deadline = time.monotonic() + START_TIMEOUT_S
     while True:
         lock = _lock(files["lock"])
@@ -166,28 +182,43 @@ def start(args: Any, folder: str) -> int:
     os.close(w)
     os.close(lock)                          # the server has its own copy of the lock
     os.waitpid(pid, 0)
-    said = _read_all(r)
-    if said.startswith("ready "):
-        _say(args, f"started (pid {said.split()[1]}) for this build, idle timeout {idle:g} s; "
+    said = _read_until_ready(r, deadline)
+    words = dict(line.split(" ", 1) for line in said.splitlines() if " " in line)
+    if "ready" in words:
+        _say(args, f"started (pid {words['ready']}) for this build, idle timeout {idle:g} s; "
                    f"socket {files['socket']}")
         return 0
+    late = ""
+    if "pid" in words and words["pid"].isdigit():    # still warming up: it is not ours now
+        try:
+            os.kill(int(words["pid"]), signal.SIGKILL)
+            late = f" within {START_TIMEOUT_S:g} s (pid {words['pid']} killed)"
+        except OSError:
+            pass
     try:
         with open(files["log"], encoding="utf-8", errors="replace") as f:
             log = f.read()[-2000:]
     except OSError:
         log = ""
-    return _fail("the server did not start" + (f"; its log ({files['log']}):\n{log}" if log
-                                                 else ""))
+    return _fail(f"the server did not start{late}"
+                 + (f"; its log ({files['log']}):\n{log}" if log else ""))
 
 
-def _read_all(fd: int) -> str:
-    chunks = []
-    while True:
-        b = os.read(fd, 4096)
-        if not b:
-            break
-        chunks.append(b)
-    os.close(fd)
+def _read_until_ready(fd: int, deadline: float) -> str:
+    """What the server said on its ready pipe (``pid N``, then ``ready N``) until it said
+    ready, closed it (it failed) or ``deadline`` passed."""
+    chunks: list[bytes] = []
+    try:
+        while b"ready " not in b"".join(chunks):
+            left = deadline - time.monotonic()
+            if left <= 0 or not select.select([fd], [], [], left)[0]:
+                break
+            b = os.read(fd, 4096)
+            if not b:
+                break
+            chunks.append(b)
+    finally:
+        os.close(fd)
     return b"".join(chunks).decode(errors="replace")
 
 
@@ -210,6 +241,7 @@ def _daemon(folder: str, parts: dict[str, str], idle: float, lock: int, ready: i
         os.close(devnull)
         os.close(out)
         os.chdir("/")
+        os.write(ready, f"pid {os.getpid()}\n".encode())   # to be killed if it hangs
         from fxc.cli import zygote
         return zygote.daemon(folder, parts, idle, lock, ready)
     except BaseException:

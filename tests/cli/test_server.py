@@ -647,3 +647,89 @@ def test_idle_timeout_must_be_a_finite_number_above_zero():
     finally:
         _teardown(srv)
         shutil.rmtree(folder, ignore_errors=True)
+
+
+def _key_name(srv: Server) -> str:
+    """This build's server name as ``fxc server status`` says it."""
+    s = srv.fxc("server", "status")
+    line = s.stdout.decode()
+    return line[line.index(", key ") + len(", key "):].split(")")[0]
+
+
+def test_a_folder_too_long_for_the_bound_socket_is_a_message():
+    """``<digest>.sock`` fits in 107 bytes but ``.<digest>.<pid>.sock`` (bound first) does
+    not: a clear message, not a traceback in the server's log."""
+    base = pathlib.Path(tempfile.mkdtemp(prefix="fxcs-", dir="/tmp"))
+    folder = base / ("d" * (75 - len(str(base)) - 1))
+    assert len(str(folder)) == 75 and len(str(folder)) + 1 + 24 + len(".sock") <= 107
+    env = dict(os.environ, FXC_SERVER_DIR=str(folder))
+    env.pop("FXC_NO_SERVER", None)
+    srv = Server(folder, env)
+    try:
+        r = srv.fxc("server", "start")
+        assert r.returncode == 1, r.stderr.decode()
+        assert b"too long for a Unix socket" in r.stderr and b"FXC_SERVER_DIR" in r.stderr
+        assert b"Traceback" not in r.stderr, r.stderr.decode()
+        assert srv.pids() == []
+    finally:
+        _teardown(srv)
+        shutil.rmtree(base, ignore_errors=True)
+
+
+def test_an_unusable_lock_is_a_message_not_a_traceback():
+    """The build's lock path is a folder (as unwritable as it gets, for root too): start, stop
+    and status each say so."""
+    folder, srv = _bare()
+    try:
+        os.chmod(folder, 0o700)
+        (folder / (_key_name(srv) + ".lock")).mkdir()
+        for action in ("start", "stop", "status"):
+            r = srv.fxc("server", action)
+            assert r.returncode == 1, (action, r.stdout, r.stderr)
+            assert b"cannot use the server folder" in r.stderr, (action, r.stderr.decode())
+            assert b"Traceback" not in r.stderr, (action, r.stderr.decode())
+    finally:
+        _teardown(srv)
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+def test_a_stray_socket_and_info_get_no_lock_file():
+    """Files of a name without a lock (no server ever held one there): status and stop --all
+    remove them, without making a lock file just to test it."""
+    import socket as socketlib
+    folder, srv = _bare()
+    try:
+        os.chmod(folder, 0o700)
+        for action in (("status",), ("stop", "--all")):
+            s = socketlib.socket(socketlib.AF_UNIX, socketlib.SOCK_STREAM)
+            s.bind(str(folder / "stray.sock"))
+            s.close()
+            (folder / "stray.info").write_bytes(marshal.dumps({"pid": 1, "parts": {}}))
+            r = srv.fxc("server", *action)
+            assert b"Traceback" not in r.stderr, r.stderr.decode()
+            assert not (folder / "stray.lock").exists(), action
+            assert not (folder / "stray.sock").exists() and not (folder / "stray.info").exists()
+    finally:
+        _teardown(srv)
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+def test_a_start_that_never_gets_ready_gives_up_and_kills_it():
+    """A server stuck warming up (here: its warm-up sleeps) is killed when START_TIMEOUT_S
+    (here 3 s) runs out, and start says so, instead of waiting for ever."""
+    folder, srv = _bare()
+    try:
+        r = subprocess.run([sys.executable, "-c", "import sys, time; "
+                            "from fxc.cli import server, zygote; server.START_TIMEOUT_S = 3.0; "
+                            "zygote.Server.warm = lambda self, scratch: time.sleep(600); "
+                            "from fxc.cli import main; sys.exit(main(['server', 'start']))"],
+                           env=srv.env, cwd=ROOT, capture_output=True, timeout=120)
+        assert r.returncode == 1, r.stderr.decode()
+        assert b"did not start within 3 s (pid " in r.stderr and b"killed)" in r.stderr
+        locks = list(folder.glob("*.lock"))
+        assert len(locks) == 1
+        _wait_for(lambda: not held(str(locks[0])), "the stuck server is dead")
+        assert srv.sockets() == []
+    finally:
+        _teardown(srv)
+        shutil.rmtree(folder, ignore_errors=True)

@@ -18,8 +18,9 @@ Invariants:
 - Cheap and stdlib only: this module imports nothing of fxc and no module that imports
   ``enum`` (``_socket`` and ``_signal``, not ``socket`` and ``signal``). Without the server
   folder (no server ever started), or with no socket in it, the check is one ``listdir``;
-  with one, a ``stat`` of the folder, the key (a ``stat`` of each fxc source file) and one
-  ``connect``.
+  with one, a ``stat`` of the folder and the key (a ``stat`` of each fxc source file, the
+  interpreter, each import-path folder and the glslang library), then one ``connect`` only
+  when this build's socket is there.
 - A stale server cannot be used. The socket's name is a digest of ``key_parts()``: fxc's
   source files (path, size, mtime of every file below the package, as an editable install
   changes them under a running server), the Python executable, version, flags, ``-X``
@@ -150,8 +151,12 @@ def key_parts() -> dict[str, str]:
     env = sorted((k, v) for k, v in os.environ.items()
                  if (k.startswith("FXC_") and k not in OWN_ENV)
                  or k.startswith("PYTHON") or k in LOCALE_ENV)
-    lib = os.environ.get("FXC_GLSLANG_LIB") or os.path.join(sys.prefix, "lib", "fxc",
-                                                            "libfxcglslang.so")
+    # fxc.back.tools.locate.glslang_lib_candidates()'s rule, spelled here (this module
+    # imports no fxc module; tests/cli/test_server.py checks they agree): a set but empty
+    # variable is "no library", not the default one
+    lib = os.environ.get("FXC_GLSLANG_LIB")
+    if lib is None:
+        lib = os.path.join(sys.prefix, "lib", "fxc", "libfxcglslang.so")
     return {
         "fxc sources": _sha256("\n".join(source_files())),
         "fxc package": _PACKAGE,

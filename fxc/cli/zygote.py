@@ -37,8 +37,9 @@ Invariants:
 - Requests come only from this uid (SO_PEERCRED) and only for this build: the full key parts
   in the request must equal the server's.
 - It exits, removing its socket (only its own, by inode) and info file: on ``stop`` (after its
-  running children end), on SIGTERM, after ``idle_timeout`` seconds without a request, or
-  when its own key no longer holds (an fxc source file changed: checked every minute).
+  running children end), on SIGTERM or SIGINT, after ``idle_timeout`` seconds without a
+  request, or when its own key no longer holds (fxc's sources, the interpreter, the import
+  path or the glslang library changed: checked every minute while no child runs).
 """
 from __future__ import annotations
 

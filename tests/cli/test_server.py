@@ -733,3 +733,25 @@ def test_a_start_that_never_gets_ready_gives_up_and_kills_it():
     finally:
         _teardown(srv)
         shutil.rmtree(folder, ignore_errors=True)
+
+
+def test_the_key_follows_the_glslang_library_file(monkeypatch, tmp_path):
+    """The library's own file, not only the variable naming it: touching it is another
+    build; and the path stat-ed is the one fxc.back.tools.locate loads ("" included)."""
+    from fxc.back.tools import locate
+    lib = tmp_path / "libfxcglslang.so"
+    lib.write_bytes(b"one")
+    monkeypatch.setenv("FXC_GLSLANG_LIB", str(lib))
+    before = handover.key_parts()
+    st = lib.stat()
+    os.utime(lib, ns=(st.st_atime_ns, st.st_mtime_ns + 1_000_000_000))
+    after = handover.key_parts()
+    assert after["glslang library"] != before["glslang library"]
+    assert {k for k in before if before[k] != after[k]} == {"glslang library"}
+    for value in (str(lib), "", None):
+        if value is None:
+            monkeypatch.delenv("FXC_GLSLANG_LIB")
+        else:
+            monkeypatch.setenv("FXC_GLSLANG_LIB", value)
+        line = handover.key_parts()["glslang library"]
+        assert line.startswith(locate.glslang_lib_candidates()[0] + "="), (value, line)

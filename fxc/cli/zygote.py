@@ -465,7 +465,6 @@ class Server:
         _close(go_r)
         if go != handover.GO:
             return 0
-        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
         for i in range(3):
             os.dup2(fds[i], i)
         os.fchdir(fds[3])
@@ -478,7 +477,7 @@ class Server:
         _new_stdio(msg.get("stdio"))
         handover.SERVING = True
         from fxc import cli
-        return run_main(cli.main)
+        return run_main(cli.main, mask)    # unblocked there: a Ctrl-C is main's
 
     def _close_server_state(self, conn: socket.socket) -> None:
         """In a child: close every descriptor of the server's (through their objects, so
@@ -567,9 +566,13 @@ def exit_code(code: object) -> int:
     return 1
 
 
-def run_main(main: Any) -> int:
-    """Run ``main()`` and end the way a Python process running it ends."""
+def run_main(main: Any, mask: Any = None) -> int:
+    """Run ``main()`` and end the way a Python process running it ends. ``mask``: the signal
+    mask to restore first, inside the same handling (a SIGINT that came while the child's
+    signals were blocked is a KeyboardInterrupt of the command's, as at any later moment)."""
     try:
+        if mask is not None:
+            signal.pthread_sigmask(signal.SIG_SETMASK, mask)
         code = exit_code(main())
     except SystemExit as e:
         code = exit_code(e.code)

@@ -396,7 +396,10 @@ def test_the_key_names_what_it_depends_on(monkeypatch):
     assert set(parts) == {"fxc sources", "fxc package", "python", "import path",
                           "glslang library", "environment", "protocol"}
     monkeypatch.setenv("FXC_GLSLANG_LIB", os.environ.get("FXC_GLSLANG_LIB", "") + "-other")
-    assert handover.digest(handover.key_parts()) != handover.digest(parts)
+    other = handover.key_parts()
+    assert handover.digest(other) != handover.digest(parts)
+    # the library's own part, not only the environment's (the file: the test below)
+    assert other["glslang library"] != parts["glslang library"]
     monkeypatch.undo()
     monkeypatch.setenv("FXC_SERVER_DIR", "/elsewhere")       # where, not what: same build
     monkeypatch.setenv("FXC_NO_SERVER", "0")
@@ -755,3 +758,20 @@ def test_the_key_follows_the_glslang_library_file(monkeypatch, tmp_path):
             monkeypatch.setenv("FXC_GLSLANG_LIB", value)
         line = handover.key_parts()["glslang library"]
         assert line.startswith(locate.glslang_lib_candidates()[0] + "="), (value, line)
+
+
+def test_a_sigint_pending_at_the_go_is_the_commands_ctrl_c():
+    """A SIGINT that reached the child while its signals were still blocked (just after the
+    go) is delivered inside ``run_main``: CPython's KeyboardInterrupt ending (traceback, then
+    death by SIGINT), not a traceback of the child's set-up and exit 3."""
+    code = ("import os, signal, sys\n"
+            "from fxc.cli import zygote\n"
+            "mask = signal.pthread_sigmask(signal.SIG_BLOCK, zygote.FORK_SIGNALS)\n"
+            "os.kill(os.getpid(), signal.SIGINT)\n"
+            "def main():\n"
+            "    print('main ran', flush=True)\n"
+            "    return 0\n"
+            "os._exit(zygote.run_main(main, mask))\n")
+    r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, timeout=120)
+    assert r.returncode == -signal.SIGINT, (r.returncode, r.stderr.decode())
+    assert b"KeyboardInterrupt" in r.stderr and b"main ran" not in r.stdout

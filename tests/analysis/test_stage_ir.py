@@ -106,16 +106,19 @@ technique T { pass P { VertexShader = compile vs_3_0 VS(); PixelShader = compile
 """
 
 
-def _pass_both(plant: Callable[[StageIR], None] | None, monkeypatch) -> tuple[np.ndarray, np.ndarray]:
+def _pass_both(plant: Callable[[StageIR], None] | None, monkeypatch, source: str = PASS,
+               varying: str = "TEXCOORD0") -> tuple[np.ndarray, np.ndarray]:
+    """Pass T/P of ``source`` drawn by llvmpipe and run by the interpreter (vertex stage,
+    then the pixel stage on its ``varying``): the pixel's COLOR0 from each."""
     if plant is not None:
         _planted(monkeypatch, plant)
-    comp = api.front_end(PASS, path="t.fx")
+    comp = api.front_end(source, path="t.fx")
     prog = lower_pass(comp, "T", "P", "glsl330", Diagnostics(source_map=comp.diagnostics.source_map))
     gpu = run(prog, size=(1, 1))[0, 0]
     stages = dict(pass_stages(comp, "T", "P"))
     it = Interpreter(comp.checked, track=False)
     vs = it.run(stages["vertex"], {"POSITION0": [[0.0, 0.0, 0.5, 1.0]]}, 1)
-    ps = it.run(stages["pixel"], {"TEXCOORD0": vs.outputs["TEXCOORD0"]}, 1)
+    ps = it.run(stages["pixel"], {varying: vs.outputs[varying]}, 1)
     return gpu, ps.outputs["COLOR0"][0]
 
 
@@ -153,23 +156,16 @@ technique T { pass P { VertexShader = compile {VS} VS(); PixelShader = compile p
     ("vs_2_0", None, True), ("vs_3_0", None, False),     # D3D9 oD0 saturates, vs_3_0's o# not
     ("vs_2_0", False, False), ("vs_3_0", True, True)])   # and both readers follow the record
 def test_colour_output_saturation_is_the_irs_record(profile, planted, clamped, monkeypatch):
-    if planted is not None:
-        def plant(ir: StageIR) -> None:
-            for v in ir.outputs:
-                if v.semantic == "COLOR0" and ir.stage == "vertex":
-                    v.saturate = planted
-        _planted(monkeypatch, plant)
-    comp = api.front_end(COLOR_PASS.replace("{VS}", profile), path="t.fx")
-    prog = lower_pass(comp, "T", "P", "glsl330", Diagnostics(source_map=comp.diagnostics.source_map))
-    gpu = run(prog, size=(1, 1))[0, 0]
-    stages = dict(pass_stages(comp, "T", "P"))
-    it = Interpreter(comp.checked, track=False)
-    vs = it.run(stages["vertex"], {"POSITION0": [[0.0, 0.0, 0.5, 1.0]]}, 1)
-    ps = it.run(stages["pixel"], {"COLOR0": vs.outputs["COLOR0"]}, 1)
+    def plant(ir: StageIR) -> None:
+        for v in ir.outputs:
+            if v.semantic == "COLOR0" and ir.stage == "vertex":
+                v.saturate = planted
+    gpu, ref = _pass_both(None if planted is None else plant, monkeypatch,
+                          COLOR_PASS.replace("{VS}", profile), "COLOR0")
     c = np.array([2.5, -0.5, 0.25, 1.5])
     want = np.clip(c, 0, 1) if clamped else c
     np.testing.assert_array_equal(gpu, want)
-    np.testing.assert_array_equal(ps.outputs["COLOR0"][0], want)
+    np.testing.assert_array_equal(ref, want)
 
 
 def test_a_static_local_keeps_its_value_between_calls_in_both():

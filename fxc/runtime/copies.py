@@ -116,5 +116,4 @@ class CopyDraw:
         st.bind_sampler(0, self.sampler)
         st.before_draw()        # the host's program and vertex array, read before ours bind
         self.vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
-        st.forget_draw()
         rt.counters.draws += 1

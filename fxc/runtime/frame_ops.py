@@ -157,4 +157,3 @@ def op_draw(ex: Execution, vao: moderngl.VertexArray) -> None:
     st = ex.rt.state
     st.before_draw()
     vao.render(moderngl.TRIANGLES)
-    st.forget_draw()

@@ -267,14 +267,11 @@ class GLState:
         elif key in HOST_DEFAULTS and cur is not UNKNOWN and cur != HOST_DEFAULTS[key]:
             self.set(key, HOST_DEFAULTS[key])
 
-    def forget_draw(self) -> None:
-        """After ``vao.render``: moderngl bound its program and vertex array."""
-        self.note("program")
-        self.note("vao")
-
     def before_draw(self) -> None:
-        """Before ``vao.render``: the host's program and vertex array are read now (first use
-        in the session), not after moderngl has bound the runtime's."""
+        """Before ``vao.render``, which binds moderngl's program and vertex array behind the
+        tracker: the host's are read now (first use in the session), not after moderngl has
+        bound the runtime's, and both are unknown from here on (nothing between this and the
+        render goes through the tracker, so once before it is enough)."""
         self.note("program")
         self.note("vao")
 

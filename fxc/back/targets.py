@@ -31,9 +31,8 @@ file being 0; see fxc/back/tools/glslang.py).
 from __future__ import annotations
 
 import dataclasses
-from typing import Any
 
-from fxc.diagnostics import Diagnostics, FxcError
+from fxc.diagnostics import Diagnostics
 from fxc.program import BlockMemberInfo, Program, ResourceInfo, StageSource
 from fxc.back.tools import glslang, naga, spirv
 

@@ -57,7 +57,7 @@ def compile_sources(project: str, cfg: dict[str, Any], build_lib: str) -> list[s
     """Compile every source for every target into build_lib; returns the manifests written.
     Raises ``RuntimeError`` naming what failed."""
     from fxc.cli import main
-    from fxc.sema.symbols import suggest
+    from fxc.diagnostics import suggest
     for key in cfg:
         if key not in KEYS:     # 'include_dirs' was ignored: the includes then went missing
             raise RuntimeError(f"[tool.fxc] has no key '{key}' (keys: {', '.join(KEYS)})"

@@ -35,7 +35,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple, Protocol, TypeGuard
 
-from fxc.diagnostics import Diagnostics
+from fxc.diagnostics import Diagnostics, suggest
 from fxc.effect import states
 from fxc.effect.model import Effect, Location, Pass, ShaderRef
 from fxc.front import ast
@@ -43,7 +43,6 @@ from fxc.sema import consteval, preshader, reach
 from fxc.sema.check import CheckedModule, FuncSym
 from fxc.sema.consteval import NotConstant
 from fxc.sema.preshader import DERIVED
-from fxc.sema.symbols import suggest
 from fxc.sema.types import ObjectType
 from fxc.source import NO_SPAN, Span
 

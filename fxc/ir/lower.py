@@ -75,8 +75,7 @@ from typing import Any
 from fxc.sema import entry_restrictions
 from fxc.sema.semantics import canonical_semantic, split_semantic  # noqa: F401  (re-exported)
 from fxc.sema.check import CheckedModule, FuncSym
-from fxc.sema.symbols import suggest
-from fxc.diagnostics import CODES, Diagnostics, FxcError
+from fxc.diagnostics import CODES, Diagnostics, FxcError, suggest
 from fxc.limits import DEFAULT as DEFAULT_LIMITS
 # The pieces of lowering, one concern each; their names stay importable from here.
 from fxc.ir.stage import (EntryArg, IOVar, SamplerBinding, Spec, StageIR,  # noqa: F401

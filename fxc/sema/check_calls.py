@@ -18,7 +18,8 @@ from fxc.sema import methods as M
 from fxc.sema import overload as Overload
 from fxc.sema import types as T
 from fxc.sema.check_exprs import ExprChecker
-from fxc.sema.symbols import Convert, FuncSym, suggest
+from fxc.diagnostics import suggest
+from fxc.sema.symbols import Convert, FuncSym
 from fxc.sema.types import ERROR, ErrorType, Numeric, ObjectType, Type
 
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from typing import Any, Iterable
 
 from fxc.diagnostics import Diagnostics
-from fxc.diagnostics import suggest  # noqa: F401  (the one "did you mean" helper, re-exported)
+from fxc.diagnostics import suggest
 from fxc.front import ast
 from fxc.sema import types as T
 from fxc.sema.consteval import Const
@@ -209,8 +209,6 @@ def inherit(base: list[StructField], own: list[StructField]) -> list[StructField
             f = StructField(hidden, f.type, f.semantic, f.interpolation, f.row_major)
         out.append(f)
     return out + own
-
-
 
 
 def parse_matrix_swizzle(name: str, rows: int, cols: int) -> tuple[tuple[int, int], ...] | None:

@@ -407,7 +407,7 @@ class _Run:
         key = (name, srgb)
         if key in self.files:
             return self.files[key]
-        from fxc.runtime.textures import resolve
+        from fxc.limits import resolve_resource
         out: TexImage | None = None
         path = self.src.texture_files.get(name)
         try:
@@ -426,7 +426,7 @@ class _Run:
                 self.files[key] = out
                 return out
         if path is None and tex is not None and tex.resource_name:
-            path = resolve(tex.resource_name, self.src.base_dir, self.src.search_paths)
+            path = resolve_resource(tex.resource_name, self.src.base_dir, self.src.search_paths)
         if path is not None and os.path.exists(path):
             img = read_image(path, srgb=srgb, kind_hint=tex.resource_type if tex else "")
             if img.kind != "2D":

@@ -36,12 +36,12 @@ from fxc.runtime.semantics import Frame, SemanticCache, frame_key
 from fxc.runtime.states import fragment_wrapper, uses_stencil
 from fxc.runtime.targets import Targets
 from fxc.runtime.technique_run import ORIGINS, TechniqueRun
-from fxc.runtime.textures import GpuTexture, Image, load_texture, resolve, upload
+from fxc.runtime.textures import GpuTexture, Image, load_texture, upload
 from fxc.runtime.uniforms import GLProgram
 from fxc.runtime.values import coerce
 from fxc.diagnostics import FxcError
 from fxc.effect.model import Effect, Parameter, Pass, Technique
-from fxc.limits import path_allowed
+from fxc.limits import path_allowed, resolve_resource
 from fxc.program import Program
 
 if TYPE_CHECKING:
@@ -328,7 +328,7 @@ class LoadedEffect:
                 # at the ResourceName annotation (what a missing-file error is about)
                 loc = tex.resource_location or tex.location
                 roots = [self.base_dir, *self.rt.search_paths]
-                path = resolve(wanted, self.base_dir, self.rt.search_paths)
+                path = resolve_resource(wanted, self.base_dir, self.rt.search_paths)
                 if path is not None and not path_allowed(path, roots, self.rt.limits):
                     # Never load a file the effect names outside its folder and the search
                     # paths (README, "Untrusted effects"); an explicit --texture is the user's.

@@ -28,7 +28,6 @@ import OpenImageIO as oiio
 from fxc.runtime.errors import Warnings, error
 from fxc.runtime.formats import FormatInfo, lookup
 from fxc.effect.model import Location
-from fxc.limits import resolve_resource as resolve  # noqa: F401  (the runtime's name for it)
 
 
 @dataclass(slots=True)

@@ -307,7 +307,7 @@ def test_conformance_unknown_shader_model(tmp_path: Path) -> None:
 def test_resource_name_with_windows_separators_and_case(tmp_path: Path) -> None:
     """'Textures\\\\Checker.PNG' written on Windows names textures/checker.png here: every
     path component is matched ignoring case, not only the file name."""
-    from fxc.runtime.textures import resolve
+    from fxc.limits import resolve_resource as resolve
     (tmp_path / "textures").mkdir()
     (tmp_path / "textures" / "checker.png").write_bytes(b"x")
     got = resolve("Textures\\Checker.PNG", str(tmp_path))

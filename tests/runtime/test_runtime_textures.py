@@ -11,6 +11,7 @@ import pytest
 from fxc.diagnostics import FxcError
 from fxc.runtime import Runtime
 from fxc.runtime import textures as TX
+from fxc.limits import resolve_resource
 from fxc.runtime.errors import Warnings
 
 
@@ -112,11 +113,11 @@ def test_resolve_relative_then_search_paths(tmp_path):
     (tmp_path / "a").mkdir()
     (tmp_path / "b").mkdir()
     (tmp_path / "b" / "t.png").write_bytes(b"x")
-    assert TX.resolve("t.png", str(tmp_path / "a"), [str(tmp_path / "b")]) == str(tmp_path / "b" / "t.png")
-    assert TX.resolve("sub/t.png", str(tmp_path / "b")) is not None   # basename fallback
-    assert TX.resolve("none.png", str(tmp_path / "a")) is None
+    assert resolve_resource("t.png", str(tmp_path / "a"), [str(tmp_path / "b")]) == str(tmp_path / "b" / "t.png")
+    assert resolve_resource("sub/t.png", str(tmp_path / "b")) is not None   # basename fallback
+    assert resolve_resource("none.png", str(tmp_path / "a")) is None
     # Windows-authored effects: backslashes and letter case.
-    assert TX.resolve("b\\T.PNG", str(tmp_path)) == str(tmp_path / "b" / "t.png")
+    assert resolve_resource("b\\T.PNG", str(tmp_path)) == str(tmp_path / "b" / "t.png")
 
 
 def _write_dds_cube(path: str, faces: list[np.ndarray]) -> None:

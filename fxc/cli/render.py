@@ -133,8 +133,9 @@ def run(args: argparse.Namespace) -> int:
     from fxc.runtime.textures import check_output_path, read_image, write_image
 
     fmt = getattr(args, "diagnostics_format", "caret")
-    textures = {k: os.path.abspath(v) for k, v in _pairs(args.texture, "--texture").items()}
-    for k, v in _pairs(args.texture, "--texture").items():
+    given = _pairs(args.texture, "--texture")
+    textures = {k: os.path.abspath(v) for k, v in given.items()}
+    for k, v in given.items():
         if not os.path.isfile(textures[k]):
             # the user's own file: said as typed, not at the effect's ResourceName
             raise error("E0604", f"--texture {k}={v}: no such file")

@@ -231,7 +231,7 @@ def _report(terms: dict[str, tuple[str, str]], text: str, err: UnexpectedInput, 
             text[_prev_token_end(text, kw.start(1)) - 1:][:1] in (";", "{", "}"):
         # `Foo x;` at the start of a statement: Foo is no type we know.
         span = Span(kw.start(1), kw.end(1))
-        msg = f"unknown type name '{kw.group(1)}'" + suggest(kw.group(1), type_name_candidates())
+        msg = f"unknown type name '{kw.group(1)}'" + suggest(kw.group(1), type_name_candidates(_names.user_types))
     elif "RPAR" in expected and tok.type != "RPAR" and text.count("\n", prev, pos) > 0 and \
             _open_paren_note(text, pos, diags):
         # `float4 x = foo(a` + newline: the ')' is missing, not a ';' (blaming the ';' first
@@ -269,7 +269,7 @@ def _report(terms: dict[str, tuple[str, str]], text: str, err: UnexpectedInput, 
         if re.compile(r"\s*=").match(text, span.end):
             msg = f"missing type before '{tok.value}' (write e.g. 'string {tok.value} = ...')"
         else:
-            msg = f"unknown type name '{tok.value}'" + suggest(tok.value, type_name_candidates())
+            msg = f"unknown type name '{tok.value}'" + suggest(tok.value, type_name_candidates(_names.user_types))
     elif ctx == "init" and {"COMMA", "RBRACE"} <= expected:
         msg += " in initialiser list, expected ',' or '}'"
     elif ctx == "top" and "TECHNIQUE" in expected and "TYPENAME" in expected:

@@ -11,6 +11,7 @@ Invariants:
 from __future__ import annotations
 
 import re
+from collections.abc import Iterable
 
 # --------------------------------------------------------------------------------------------
 # Type names
@@ -43,12 +44,14 @@ _TYPEDEF = re.compile(r"\btypedef\b")
 _WORD = re.compile(r"[A-Za-z_]\w*")
 
 
-def type_name_candidates() -> list[str]:
+def type_name_candidates(user: Iterable[str]) -> list[str]:
     """The type names a misspelt one is compared with for a 'did you mean' hint: the numeric
-    types of the common bases in every size, the object types, the user's types."""
+    types of the common bases in every size, the object types, the user's types (``user``:
+    the parser's prescan of the text it parses, the checker's structs and typedefs of the
+    module it checks: the prescan is of whatever text was parsed last)."""
     sizes = ("", "2", "3", "4", "2x2", "3x3", "4x4", "3x4", "4x3")
     numeric = [f"{b}{n}" for b in ("float", "half", "int", "uint", "bool", "double") for n in sizes]
-    return numeric + sorted(_OBJECT_TYPES) + sorted(_CI_TYPES) + sorted(_names.user_types)
+    return numeric + sorted(_OBJECT_TYPES) + sorted(_CI_TYPES) + sorted(user)
 
 
 def is_builtin_type(name: str) -> bool:

@@ -65,8 +65,8 @@ class CallChecker(ExprChecker):
                 self.func.intrinsics_used.add(e.name)
             return r.result
         # a type's name too: flaot4(1, 1, 1, 1) is a misspelt constructor
-        names = list(self.cm.functions) + list(I.TABLE) + type_name_candidates() + \
-            list(self.cm.structs)
+        names = list(self.cm.functions) + list(I.TABLE) + \
+            type_name_candidates([*self.cm.structs, *self.cm.typedefs])
         self.d.error("E0401", f"undeclared function '{e.name}'{suggest(e.name, names)}", e.span)
         return ERROR
 

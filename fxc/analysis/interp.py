@@ -109,9 +109,10 @@ class Interpreter(Statements):
         # after every operation (D3D9's _pp, ESSL mediump at 16 bits); else they are ``self.f``
         self.h = np.float16 if half else self.f
         self.uniform_values = dict(uniforms or {})
-        # the default sampler takes each stage's sampler states as the stage is entered
-        self.own_sampler = sampler is None
-        self.sampler = sampler if sampler is not None else ImageSampler()
+        # the default sampler takes each stage's sampler states as the stage is entered (not
+        # a caller's, nor one put in its place: stability's and inputs' RandomTextures)
+        self._default_sampler = ImageSampler()
+        self.sampler = sampler if sampler is not None else self._default_sampler
         self.cap = iteration_cap
         self.profile = "ps_3_0"       # the running stage's (StageIR.profile)
         self.stage: StageIR | None = None
@@ -202,7 +203,7 @@ class Interpreter(Statements):
         self.reached = {id(f) for f in stage.functions}
         self.held = {id(g) for g in stage.uniforms + stage.param_uniforms + stage.statics}
         self.textures = {b.sampler: b.texture for b in stage.samplers if not b.pair}
-        if self.own_sampler and isinstance(self.sampler, ImageSampler):
+        if self.sampler is self._default_sampler:
             self.sampler.states = self.sampler_states(stage)
 
     def _arg_value(self, arg: EntryArg) -> Any:

@@ -143,9 +143,10 @@ def start(args: Any, folder: str) -> int:
     if why is not None:
         return _fail(why)
     parts = handover.key_parts()
-    files = handover.paths(folder, handover.digest(parts))
+    name = handover.digest(parts)
+    files = handover.paths(folder, name)
     # the longest name bound: the server binds .<digest>.<pid>.sock, then renames it
-    longest = os.path.join(folder, f".{handover.digest(parts)}.{'9' * PID_DIGITS}.sock")
+    longest = os.path.join(folder, f".{name}.{'9' * PID_DIGITS}.sock")
     if len(os.fsencode(longest)) > SOCKET_PATH_MAX:
         return _fail(f"the folder {folder} is too long for a Unix socket in it (at most "
                      f"{SOCKET_PATH_MAX} bytes, {longest} is {len(os.fsencode(longest))}): set "

@@ -25,7 +25,8 @@ Invariants:
   source files (path, size, mtime of every file below the package, as an editable install
   changes them under a running server), the Python executable, version, flags, ``-X``
   options and ``-W`` filters, the import
-  path (each folder's mtime: a ``pip install`` changes site-packages), the in-process glslang
+  path (each folder's mtime: a ``pip install`` changes site-packages; but an editable
+  install's source checkout, which holds the package), the in-process glslang
   library's stat, and every environment variable the compiler or Python reads at start-up
   (``FXC_*`` but this module's own, ``PYTHON*``, the locale's). A server for other parts is
   another socket, never this one; the server compares the full parts again. Not in the key:
@@ -133,6 +134,17 @@ def _stat_line(path: str) -> str:
     return f"{path}={st.st_size}:{st.st_mtime_ns}:{st.st_ino}"
 
 
+def _import_folder_line(path: str) -> str:
+    # An editable install puts the source checkout on the path, and whatever a build or a
+    # test run creates beside the package there (.mypy_cache, out/, build/) changes that
+    # folder's mtime without changing what is imported: the package itself is "fxc sources".
+    # A site-packages folder keeps its mtime: a pip install there is another build.
+    if (os.path.abspath(path) == os.path.dirname(_PACKAGE)
+            and os.path.basename(path) not in ("site-packages", "dist-packages")):
+        return f"{path}=holds the package"
+    return _stat_line(path)
+
+
 def _sha256(text: str) -> str:
     # CPython's own SHA-256 (``hashlib`` loads OpenSSL, milliseconds of a client's start-up)
     try:
@@ -165,7 +177,7 @@ def key_parts() -> dict[str, str]:
                   f"{sys.implementation.cache_tag} {sys.flags!r} "
                   f"{sorted(sys._xoptions.items())!r} {sys.warnoptions!r}",
         # sys.path[0] is the script's folder (or the current one for -m): not the compiler's
-        "import path": "\n".join(_stat_line(p) for p in sys.path[1:]),
+        "import path": "\n".join(_import_folder_line(p) for p in sys.path[1:]),
         "glslang library": _stat_line(lib),
         "environment": "\n".join(f"{k}={v}" for k, v in env),
         "protocol": str(PROTOCOL),

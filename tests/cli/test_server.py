@@ -775,3 +775,26 @@ def test_a_sigint_pending_at_the_go_is_the_commands_ctrl_c():
     r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, timeout=120)
     assert r.returncode == -signal.SIGINT, (r.returncode, r.stderr.decode())
     assert b"KeyboardInterrupt" in r.stderr and b"main ran" not in r.stdout
+
+
+def test_the_key_ignores_what_is_created_beside_an_editable_package(monkeypatch, tmp_path):
+    """An editable install puts the checkout holding fxc/ on sys.path; a test run or a build
+    creating .mypy_cache or out/ there is the same build (CI's fresh clone stopped being
+    served when mypy made .mypy_cache). Any other import folder, site-packages included
+    even when it holds the package, is still stat-ed: a pip install there is another build."""
+    checkout, other, site = tmp_path / "checkout", tmp_path / "other", tmp_path / "site-packages"
+    for folder in (checkout / "fxc", other, site / "fxc"):
+        folder.mkdir(parents=True)
+    monkeypatch.setattr(sys, "path", ["", str(site), str(checkout), str(other)])
+    # the checkout holds the package
+    monkeypatch.setattr(handover, "_PACKAGE", str(checkout / "fxc"))
+    before = handover.key_parts()["import path"]
+    (checkout / ".mypy_cache").mkdir()
+    assert handover.key_parts()["import path"] == before
+    (other / "shadow.py").write_text("")
+    assert handover.key_parts()["import path"] != before
+    # installed, not editable: the package's folder is site-packages and stays in the key
+    monkeypatch.setattr(handover, "_PACKAGE", str(site / "fxc"))
+    before = handover.key_parts()["import path"]
+    (site / "numpy-9.0.dist-info").mkdir()
+    assert handover.key_parts()["import path"] != before

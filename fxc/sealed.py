@@ -15,10 +15,10 @@ Invariants:
 - Imports nothing of fxc and nothing heavy: fxc/codecache.py imports it before any dataclass
   is declared, on a cache hit too.
 - ``write_atomic`` is fxc's one atomic write (these files, the compile cache's entries,
-  fxc/build/outputs.py's outputs): a temporary file beside the target, made with O_EXCL
-  (``make_temp``: no two writers, threads or processes, share one), renamed over the
-  target; on any failure the temporary is removed and the error propagates (the cache
-  writers treat theirs as best effort).
+  fxc/build/outputs.py's outputs, the compile server's info file): a temporary file beside
+  the target, made with O_EXCL (``make_temp``: no two writers, threads or processes, share
+  one), renamed over the target; on any failure the temporary is removed and the error
+  propagates (the cache writers treat theirs as best effort).
 """
 from __future__ import annotations
 

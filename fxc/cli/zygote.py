@@ -54,6 +54,7 @@ import time
 from typing import Any
 
 from fxc.cli import handover
+from fxc.sealed import write_atomic
 
 MAX_CHILDREN = 64
 KILL_GRACE_S = 5.0
@@ -626,9 +627,8 @@ def daemon(folder: str, parts: dict[str, str], idle_timeout: float, lock_fd: int
         shutil.rmtree(scratch, ignore_errors=True)
     server.listen()
     info = server.files["info"]
-    with open(info + ".tmp", "wb") as f:
-        f.write(marshal.dumps(server.info()))
-    os.replace(info + ".tmp", info)
+    # 0600 like the server's other files (socket, lock, log): the temporary is made so
+    write_atomic(info, marshal.dumps(server.info()))
     os.write(ready_fd, f"ready {os.getpid()}\n".encode())
     os.close(ready_fd)
     print(f"fxc server {os.getpid()}: listening on {server.files['socket']}", file=sys.stderr,

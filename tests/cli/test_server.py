@@ -272,6 +272,10 @@ def test_start_twice_and_stop(server):
     r = server.fxc("server", "start")
     assert r.returncode == 0 and f"already running for this build (pid {pid}".encode() in r.stdout
     assert server.pids() == [pid]
+    # the server's files are its user's alone, whatever the umask; no temporary is left
+    names = sorted(os.listdir(server.folder))
+    assert [n.rsplit(".", 1)[1] for n in names] == ["info", "lock", "log", "sock"], names
+    assert all((server.folder / n).stat().st_mode & 0o777 == 0o600 for n in names)
     s = server.fxc("server", "status")
     assert s.returncode == 0 and f"running for this build, pid {pid}".encode() in s.stdout
     lock = server.sockets()[0][:-len(".sock")] + ".lock"

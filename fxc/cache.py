@@ -38,19 +38,7 @@ import sys
 
 from fxc import __version__
 from fxc.record import Record
-
-# SHA-256 from CPython's own module where it has one (``_sha2`` from 3.12, ``_sha256``
-# before): ``hashlib`` loads OpenSSL's libcrypto, about 11 M instructions of a cache hit's
-# ~135 M (callgrind), to hash a few kilobytes (entries, the sources' stat lines). The same
-# digests; 6x slower per byte than OpenSSL, which is why the large files (the parser table,
-# the dataclass code) are sealed with BLAKE2b from ``_blake2`` instead (fxc/sealed.py).
-try:
-    if sys.version_info >= (3, 12):
-        from _sha2 import sha256
-    else:
-        from _sha256 import sha256
-except ImportError:
-    from hashlib import sha256  # type: ignore[assignment]
+from fxc.sealed import sha256  # CPython's own SHA-256, not OpenSSL's (a cache hit's cost)
 
 TYPE_CHECKING = False
 if TYPE_CHECKING:

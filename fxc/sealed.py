@@ -1,7 +1,8 @@
 """Files fxc writes for itself and trusts only when whole: a magic line, a checksum, a payload.
 
 Input:  ``seal(magic, payload)`` (the bytes to write), ``unseal(magic, blob)`` (what was read),
-        ``write_atomic(path, data)`` (``make_temp``); ``blake2b()`` / ``digest(data)`` for other keys.
+        ``write_atomic(path, data)`` (``make_temp``); ``blake2b()`` / ``digest(data)`` for
+        other keys, ``sha256()`` for the compile cache's and the compile server's.
 Output: the sealed bytes ``magic + BLAKE2b-256(payload) + payload``; the payload back, or None
         for a blob that is torn, corrupt or another format's (wrong magic); a file replaced in
         one rename.
@@ -23,6 +24,7 @@ Invariants:
 from __future__ import annotations
 
 import os
+import sys
 
 TYPE_CHECKING = False  # typing.TYPE_CHECKING without importing typing (a cache hit)
 if TYPE_CHECKING:
@@ -38,6 +40,23 @@ def blake2b(data: bytes = b"") -> Any:
     except ImportError:
         from hashlib import blake2b as make
     return make(data, digest_size=DIGEST_SIZE)
+
+
+def sha256(data: bytes = b"") -> Any:
+    """A SHA-256 hash object, from CPython's own module where it has one (``_sha2`` from
+    3.12, ``_sha256`` before): ``hashlib`` loads OpenSSL's libcrypto, about 11 M instructions
+    of a cache hit's ~135 M (callgrind), to hash a few kilobytes (the compile cache's entries
+    and keys, the compile server's key). The same digests; 6x slower per byte than OpenSSL,
+    which is why the large files (the parser table, the dataclass code) are sealed with
+    BLAKE2b instead."""
+    try:
+        if sys.version_info >= (3, 12):
+            from _sha2 import sha256 as make
+        else:
+            from _sha256 import sha256 as make
+    except ImportError:
+        from hashlib import sha256 as make
+    return make(data)
 
 
 def digest(data: bytes) -> bytes:

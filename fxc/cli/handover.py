@@ -15,12 +15,14 @@ all of them and run the normal CLI ``main``; the server sends back how it ended.
 So the bytes written, tty detection, colours and progress bars are those of an in-process run.
 
 Invariants:
-- Cheap and stdlib only: this module imports nothing of fxc and no module that imports
-  ``enum`` (``_socket`` and ``_signal``, not ``socket`` and ``signal``). Without the server
-  folder (no server ever started), or with no socket in it, the check is one ``listdir``;
-  with one, a ``stat`` of the folder and the key (a ``stat`` of each fxc source file, the
-  interpreter, each import-path folder and the glslang library), then one ``connect`` only
-  when this build's socket is there.
+- Cheap and stdlib only: of fxc this module imports only fxc.codecache (the user cache
+  folder) and fxc.sealed (SHA-256), stdlib-only modules that fxc/cli/__init__.py has
+  imported before this one can be (so they cost a hand-over nothing), and no module that
+  imports ``enum`` (``_socket`` and ``_signal``, not ``socket`` and ``signal``). Without
+  the server folder (no server ever started), or with no socket in it, the check is one
+  ``listdir``; with one, a ``stat`` of the folder and the key (a ``stat`` of each fxc source
+  file, the interpreter, each import-path folder and the glslang library), then one
+  ``connect`` only when this build's socket is there.
 - A stale server cannot be used. The socket's name is a digest of ``key_parts()``: fxc's
   source files (path, size, mtime of every file below the package, as an editable install
   changes them under a running server), the Python executable, version, flags, ``-X``
@@ -52,6 +54,9 @@ import marshal
 import os
 import sys
 
+from fxc.codecache import user_cache_dir
+from fxc.sealed import sha256
+
 TYPE_CHECKING = False  # typing.TYPE_CHECKING without importing typing
 if TYPE_CHECKING:
     from typing import Any
@@ -74,20 +79,14 @@ _MAX_MESSAGE = 64 << 20
 
 def server_dir() -> str:
     """The folder of the user's servers: ``$FXC_SERVER_DIR``, else ``$XDG_RUNTIME_DIR/fxc``,
-    else ``server/`` in the user cache folder (fxc/codecache.py's rule, spelled here so this
-    module imports no fxc module)."""
+    else ``server/`` in the user cache folder (``codecache.user_cache_dir``)."""
     env = os.environ.get(DIR_ENV)
     if env:
         return env
     run = os.environ.get("XDG_RUNTIME_DIR")
     if run and os.path.isabs(run):
         return os.path.join(run, "fxc")
-    cache = os.environ.get("FXC_CACHE_DIR")
-    if not cache:
-        xdg = os.environ.get("XDG_CACHE_HOME")
-        cache = os.path.join(xdg if xdg and os.path.isabs(xdg) else os.path.expanduser("~/.cache"),
-                             "fxc")
-    return os.path.join(cache, "server")
+    return os.path.join(user_cache_dir(), "server")
 
 
 def private_dir(path: str) -> bool:
@@ -146,15 +145,8 @@ def _import_folder_line(path: str) -> str:
 
 
 def _sha256(text: str) -> str:
-    # CPython's own SHA-256 (``hashlib`` loads OpenSSL, milliseconds of a client's start-up)
-    try:
-        if sys.version_info >= (3, 12):
-            from _sha2 import sha256
-        else:
-            from _sha256 import sha256
-    except ImportError:
-        from hashlib import sha256
-    return sha256(text.encode("utf-8", "surrogateescape")).hexdigest()
+    out: str = sha256(text.encode("utf-8", "surrogateescape")).hexdigest()
+    return out
 
 
 def key_parts() -> dict[str, str]:
@@ -163,9 +155,9 @@ def key_parts() -> dict[str, str]:
     env = sorted((k, v) for k, v in os.environ.items()
                  if (k.startswith("FXC_") and k not in OWN_ENV)
                  or k.startswith("PYTHON") or k in LOCALE_ENV)
-    # fxc.back.tools.locate.glslang_lib_candidates()'s rule, spelled here (this module
-    # imports no fxc module; tests/cli/test_server.py checks they agree): a set but empty
-    # variable is "no library", not the default one
+    # fxc.back.tools.locate.glslang_lib_candidates()'s rule, spelled here (a hand-over
+    # imports no module of the compiler; tests/cli/test_server.py checks they agree): a set
+    # but empty variable is "no library", not the default one
     lib = os.environ.get("FXC_GLSLANG_LIB")
     if lib is None:
         lib = os.path.join(sys.prefix, "lib", "fxc", "libfxcglslang.so")

@@ -149,9 +149,10 @@ def _sha256(text: str) -> str:
     return out
 
 
-def key_parts() -> dict[str, str]:
+def key_parts(sources: list[str] | None = None) -> dict[str, str]:
     """What a server's warm state depends on, by name (``fxc server status`` says which part
-    differs). See the module docstring for why each is there."""
+    differs); ``sources``: ``source_files()``, where the caller has it already. See the module
+    docstring for why each part is there."""
     env = sorted((k, v) for k, v in os.environ.items()
                  if (k.startswith("FXC_") and k not in OWN_ENV)
                  or k.startswith("PYTHON") or k in LOCALE_ENV)
@@ -162,7 +163,7 @@ def key_parts() -> dict[str, str]:
     if lib is None:
         lib = os.path.join(sys.prefix, "lib", "fxc", "libfxcglslang.so")
     return {
-        "fxc sources": _sha256("\n".join(source_files())),
+        "fxc sources": _sha256("\n".join(source_files() if sources is None else sources)),
         "fxc package": _PACKAGE,
         # -X options (importtime, ...) and -W filters are the interpreter's too
         "python": f"{sys.executable} {_stat_line(sys.executable)} {sys.version} "

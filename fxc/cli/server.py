@@ -127,15 +127,21 @@ def remove_dead(files: dict[str, str]) -> bool:
     if fd is None:
         return False
     try:
-        found = False
-        for k in ("socket", "info"):
-            if os.path.exists(files[k]):
-                os.unlink(files[k])
-                found = True
-        return found
+        return _unlink_dead(files)
     finally:
         if fd >= 0:
             os.close(fd)
+
+
+def _unlink_dead(files: dict[str, str]) -> bool:
+    """Remove the socket and info file of the server whose lock the caller holds (so it is
+    dead); whether there were any."""
+    found = False
+    for k in ("socket", "info"):
+        if os.path.exists(files[k]):
+            os.unlink(files[k])
+            found = True
+    return found
 
 
 def start(args: Any, folder: str) -> int:
@@ -163,9 +169,7 @@ def start(args: Any, folder: str) -> int:
         if time.monotonic() > deadline:     # another start still warming up, or stopping
             return _fail(f"a server holds {files['lock']} but does not answer")
         time.sleep(0.05)
-    for k in ("socket", "info"):            # a dead server's (we hold its lock now)
-        if os.path.exists(files[k]):
-            os.unlink(files[k])
+    _unlink_dead(files)                     # a dead server's (we hold its lock now)
     idle = float(args.idle_timeout)
     r, w = os.pipe()
     pid = os.fork()
@@ -330,7 +334,8 @@ def _shown(v: str | None) -> str:
 
 
 def status(args: Any, folder: str) -> int:
-    parts = handover.key_parts()
+    mine = handover.source_files()      # the package walked once: for the key, and the diff
+    parts = handover.key_parts(mine)
     name = handover.digest(parts)
     files = handover.paths(folder, name)
     if os.path.isdir(folder) and not handover.private_dir(folder):
@@ -353,7 +358,6 @@ def status(args: Any, folder: str) -> int:
             print(f"  removed a dead server's socket ({files['socket']})")
     if not os.path.isdir(folder):
         return code
-    mine = handover.source_files()
     for other, info in _infos(folder):
         if other == name:
             continue

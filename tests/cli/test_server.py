@@ -411,6 +411,21 @@ def test_the_key_names_what_it_depends_on(monkeypatch):
     assert any(line.startswith("cli/handover.py:") for line in handover.source_files())
 
 
+def test_status_walks_the_package_once(monkeypatch, tmp_path, capsys):
+    # the key and the comparison with another build's sources need the same walk (about
+    # 350 stats): once; a status with another server's info file beside this build's
+    from fxc.cli import server as command
+    folder = tmp_path / "srv"
+    folder.mkdir(mode=0o700)
+    (folder / "other.info").write_bytes(marshal.dumps({"pid": 1, "parts": {}, "sources": []}))
+    walks = []
+    real = handover.source_files
+    monkeypatch.setattr(handover, "source_files", lambda: walks.append(1) or real())
+    assert command.status(None, str(folder)) == 1
+    assert "none for this build" in capsys.readouterr().out
+    assert walks == [1]
+
+
 def _on_a_tty(srv: Server, *args: object) -> bytes:
     """What ``fxc ARGS`` writes to a 64-column terminal (stdout and stderr both on a pty)."""
     import fcntl

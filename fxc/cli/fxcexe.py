@@ -36,17 +36,19 @@ TYPE_CHECKING = False  # typing.TYPE_CHECKING without importing typing
 if TYPE_CHECKING:
     import re
 
-# option -> (our spelling, how an attached value must look to count as this option). The
-# patterns are compiled when an attached value is first tried (``_shape``): a command line in
-# our own spelling, a cache hit's, then imports no ``re``.
-VALUED: dict[str, tuple[str, str]] = {
-    "T": ("-T", r"^[A-Za-z]{2}_\d_\d(?:_level_\d_\d)?$|^[a-z0-9]+$"),
-    "E": ("-E", r"^[A-Za-z_]\w*$"),
-    "Fo": ("--Fo", r"^.+$"),
-    "Fh": ("--Fh", r"^.+$"),
-    "Vn": ("--Vn", r"^[A-Za-z_]\w*$"),
-    "D": ("-D", r"^[A-Za-z_]\w*(?:=.*)?$"),
-    "I": ("-I", r"^[^/].*$"),
+# option -> (our spelling, how an attached value must look to count as this option, what its
+# value is for the message when it is missing). The patterns are compiled when an attached
+# value is first tried (``_shape``): a command line in our own spelling, a cache hit's, then
+# imports no ``re``.
+VALUED: dict[str, tuple[str, str, str]] = {
+    "T": ("-T", r"^[A-Za-z]{2}_\d_\d(?:_level_\d_\d)?$|^[a-z0-9]+$",
+          "a profile or target (/T ps_3_0)"),
+    "E": ("-E", r"^[A-Za-z_]\w*$", "an entry point (/E main)"),
+    "Fo": ("--Fo", r"^.+$", "an output file (/Fo ps.bin)"),
+    "Fh": ("--Fh", r"^.+$", "a header file (/Fh ps.h)"),
+    "Vn": ("--Vn", r"^[A-Za-z_]\w*$", "a variable name (/Vn g_ps)"),
+    "D": ("-D", r"^[A-Za-z_]\w*(?:=.*)?$", "a macro (/D NAME=1)"),
+    "I": ("-I", r"^[^/].*$", "an include folder (/I include)"),
 }
 _SHAPES: dict[str, re.Pattern[str]] = {}
 NOTED = {"Zi": "/Zi (debug information) is ignored: fxc writes no debug information",
@@ -69,11 +71,6 @@ HINTS = {
 # their value). A plain tuple: typing.NamedTuple would import typing, which a cache hit does
 # not otherwise need.
 Translated = tuple[list[str], list[str], list[str], list[str]]
-# what each option's value is, for the message when it is missing
-_VALUE_OF = {"T": "a profile or target (/T ps_3_0)", "E": "an entry point (/E main)",
-             "Fo": "an output file (/Fo ps.bin)", "Fh": "a header file (/Fh ps.h)",
-             "Vn": "a variable name (/Vn g_ps)", "D": "a macro (/D NAME=1)",
-             "I": "an include folder (/I include)"}
 
 
 def _shape(name: str) -> re.Pattern[str]:
@@ -147,14 +144,14 @@ def translate(args: list[str]) -> Translated:
             out.append(a)
             continue
         for name in _ORDER:
-            ours = VALUED[name][0]
+            ours, _, what = VALUED[name]
             if body == name:
                 why = "it is the last argument" if i == len(args) else _not_a_value(name, args[i])
                 if why is None:
                     out += [ours, args[i]]
                     i += 1
                 else:                           # the next argument is read on its own
-                    missing.append(f"{a} needs {_VALUE_OF[name]}: {why}")
+                    missing.append(f"{a} needs {what}: {why}")
                 break
             if a[0] == "/" and body.startswith(name) and _shape(name).match(body[len(name):]):
                 out += [ours, body[len(name):]]

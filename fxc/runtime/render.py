@@ -67,7 +67,7 @@ from fxc.runtime.geometry import Mesh, get_mesh, gpu_arrays
 from fxc.runtime.glstate import Counters, GLState
 from fxc.runtime.loaded_effect import LoadedEffect
 from fxc.runtime.states import SamplerCache
-from fxc.runtime.targets import Targets, make_depth_texture
+from fxc.runtime.targets import Targets
 from fxc.runtime.textures import GpuTexture, to_rgba, upload_array
 from fxc.effect.model import Effect
 from fxc.limits import DEFAULT as DEFAULT_LIMITS, Limits
@@ -135,11 +135,9 @@ class Runtime:
         self._mesh_slots: dict[tuple, _MeshSlot] = {}
         self._mesh_serial = 0
         self._vaos: dict[tuple[int, int], moderngl.VertexArray] = {}
-        # The runtime's copy draws by (kind, flip) (copies.py), and flip_rows's scratch depth
-        # textures.
+        # The runtime's copy draws by (kind, flip) (copies.py).
         self._copies: dict[tuple[str, bool], CopyDraw] = {}
         self._zero_vbos: dict[int, moderngl.Buffer] = {}
-        self._depth_scratch: dict[tuple, GpuTexture] = {}
         self._scene_effects: dict[tuple, LoadedEffect] = {}
         self._scene_clock: dict[str, float] = {}
         # Edits applied to every Effect this runtime loads from a file, before any of its
@@ -386,13 +384,11 @@ class Runtime:
 
     def _flip_depth(self, depth: GpuTexture) -> None:
         """``depth``'s rows reversed: copied flipped into a scratch depth texture of its size
-        and format, then back (gl_FragDepth from a texel fetch at the mirrored row: exact)."""
+        and format, then back (gl_FragDepth from a texel fetch at the mirrored row: exact).
+        The scratch is a surface of ``frame_targets``, like the colour one: one per format,
+        released when another size needs it (it was kept for every size ever flipped)."""
         st, ft = self.state, self.frame_targets
-        key = (depth.size, depth.fmt.name)
-        scratch = self._depth_scratch.get(key)
-        if scratch is None:
-            scratch = self._depth_scratch[key] = make_depth_texture(
-                self.ctx, "<depth flip>", depth.size, depth.fmt, st)
+        scratch = ft.surface(("<depth flip>", depth.fmt.name), depth.size, depth.fmt)
         for src, dst, flip in ((depth, scratch, True), (scratch, depth, False)):
             st.bind_framebuffer(ft.framebuffer((), dst))
             st.viewport(0, 0, *depth.size)

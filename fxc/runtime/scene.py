@@ -523,8 +523,8 @@ class SceneRenderer:
         st.set("pack_alignment", 1)
         rt.counters.readbacks += 1
         out = gl.read_rgba_f32(0, *size)
-        stats.target_bytes = sum(t.report()["total"] for t in {id(u): u for u in used}.values()) \
-            + shared.report()["total"]
+        stats.target_bytes = sum(t.bytes_used() for t in {id(u): u for u in used}.values()) \
+            + shared.bytes_used()
         return out
 
     @staticmethod

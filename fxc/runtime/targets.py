@@ -3,7 +3,7 @@
 Input:  effect ``Texture`` entries used as targets (Dimensions, Width/Height, ViewportRatio,
         Format, MipLevels, depth formats), the output size.
 Output: ``GpuTexture`` colour targets (moderngl textures), raw GL depth(-stencil) textures and
-        renderbuffers, GL framebuffer objects binding them; ``report()`` of bytes used.
+        renderbuffers, GL framebuffer objects binding them; ``bytes_used()``.
 
 Invariants:
 - Sizes: ``Dimensions`` wins, else ``ViewportRatio`` of the output size rounded like FX Composer
@@ -27,13 +27,14 @@ Invariants:
   taken back when that size returns: a host alternating two sizes (two viewports) allocates
   nothing after the first frame of each, each size keeping its own contents; a third size
   releases the least recently used set. ``reserve`` counts the sets put aside.
-- ``surface(key, size, fmt)``: a named colour surface (the runtime's frame buffers) kept while
-  its size and format stay the same.
+- ``surface(key, size, fmt)``: a named colour or depth surface (the runtime's frame buffers,
+  its row-flip scratch textures) kept while its size and format stay the same, released when
+  they change.
 - Every allocation is counted in ``counters`` (glstate.py); GL binds go through ``state``.
 - Aliasing (opt-in: ``Runtime(alias_targets=True)`` or ``FXC_ALIAS_TARGETS=1``): colour targets
   of one technique run with the same size/format/levels and disjoint lifetimes share one
-  texture (``plan_aliases``); a target read before it is written is never shared. ``report``
-  counts shared storage once, so the saving is measured.
+  texture (``plan_aliases``); a target read before it is written is never shared.
+  ``bytes_used`` counts shared storage once, so the saving is measured.
 """
 from __future__ import annotations
 
@@ -160,6 +161,9 @@ class Targets:
     sizes_kept: int = 2                  # output sizes whose targets are kept (docstring)
     # output size -> (its colour, depth and default-depth targets), least recent first.
     _aside: dict[tuple[int, int], tuple[dict, dict, dict]] = field(default_factory=dict)
+    # bytes_used()'s sum, None once a target was made, released, put aside or taken back:
+    # every frame's stats read it, and it changes only on the frames that allocate
+    _bytes: int | None = None
 
     def depth_format(self, fmt: FormatInfo) -> FormatInfo:
         """The format a depth-stencil target of ``fmt`` is allocated with (module docstring)."""
@@ -177,6 +181,7 @@ class Targets:
         if output == self.output:
             return
         old, self.output = self.output, output
+        self._bytes = None
         keep_sizes = {t.size for n, t in [*self.color.items(), *self.depth.items()]
                       if n in self._sized}
         color = {n: t for n, t in self.color.items() if n not in self._sized}
@@ -212,13 +217,16 @@ class Targets:
             self._release([t])
             t = None
         if t is None:
-            t = make_color(self.ctx, str(key), size, fmt, state=self.state)
+            t = (make_depth_texture(self.ctx, str(key), size, fmt, self.state) if fmt.depth
+                 else make_color(self.ctx, str(key), size, fmt, state=self.state))
+            self._bytes = None
             self._surfaces[key] = t
         return t
 
     def _release(self, textures: list[GpuTexture]) -> None:
         """Release textures and every framebuffer that has one attached (ids may be reused)."""
         self.generation += 1
+        self._bytes = None
         gone = {id(t) for t in textures}
         for key in [k for k in self._fbos if gone & ({*k[0], k[1]} - {0})]:
             gl.delete("Framebuffers", self._fbos.pop(key)[0])
@@ -233,7 +241,7 @@ class Targets:
 
     def reserve(self, name: str, nbytes: int, loc: object = None) -> None:
         """Refuse (E0605) a new target that would take all targets past ``target-memory``."""
-        used = self.report()["total"] + self.aside_bytes()
+        used = self.bytes_used() + self.aside_bytes()
         if used + nbytes > self.limits.target_memory:
             raise error("E0605", f"render target '{name}' ({nbytes} bytes) would take the render "
                                  f"targets of this render to {used + nbytes} bytes, more than "
@@ -244,7 +252,7 @@ class Targets:
     def color_target(self, tex: Texture) -> GpuTexture:
         owner = self.aliases.get(tex.name)
         if owner is not None and owner in self.color and tex.name not in self.color:
-            self.color[tex.name] = self.color[owner]
+            self.color[tex.name] = self.color[owner]        # shared storage: no new bytes
         if tex.name not in self.color:
             fmt = lookup(tex.format, tex.location)
             if fmt.depth:
@@ -261,6 +269,7 @@ class Targets:
             nbytes = w * h * fmt.bytes_per_texel
             self.reserve(tex.name, nbytes * 4 // 3 if levels > 1 else nbytes, tex.location)
             self.color[tex.name] = make_color(self.ctx, tex.name, (w, h), fmt, levels, self.state)
+            self._bytes = None
             if tex.dimensions:
                 self._sized.add(tex.name)
         return self.color[tex.name]
@@ -277,6 +286,7 @@ class Targets:
             fmt = self.depth_format(fmt)
             self.depth[tex.name] = make_depth_texture(self.ctx, tex.name, size, fmt,
                                                       self.state)
+            self._bytes = None
             if tex.dimensions:
                 self._sized.add(tex.name)
         return self.depth[tex.name]
@@ -287,6 +297,7 @@ class Targets:
                                                            size,
                                                            self.depth_format(lookup(DEFAULT_DEPTH)),
                                                            self.state)
+            self._bytes = None
         return self._default_depth[size]
 
     def framebuffer(self, colors: tuple[GpuTexture | None, ...], depth: GpuTexture | None) -> int:
@@ -326,20 +337,18 @@ class Targets:
         self._fbos[key] = (fbo, (*colors, depth))
         return fbo
 
-    def report(self) -> dict[str, int]:
-        seen: set[int] = set()
-        out: dict[str, int] = {}
-        for k, v in self.color.items():
-            out[f"color:{k}"] = 0 if id(v) in seen else v.nbytes     # aliased: counted once
-            seen.add(id(v))
-        out.update({f"depth:{k}": v.nbytes for k, v in self.depth.items()})
-        out.update({f"depth:{v.name}": v.nbytes for v in self._default_depth.values()})
-        out.update({f"surface:{k}": v.nbytes for k, v in self._surfaces.items()})
-        out["total"] = sum(out.values())
-        return out
+    def bytes_used(self) -> int:
+        """Bytes of the targets held for the current output size (colour, depth, default
+        depth, surfaces), storage that aliases share counted once."""
+        if self._bytes is None:
+            held = {id(t): t for part in (self.color, self.depth, self._default_depth,
+                                          self._surfaces) for t in part.values()}
+            self._bytes = sum(t.nbytes for t in held.values())
+        return self._bytes
 
     def release(self) -> None:
         self.generation += 1
+        self._bytes = None
         for fbo, _ in self._fbos.values():
             gl.delete("Framebuffers", fbo)
         self._fbos.clear()

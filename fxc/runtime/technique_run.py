@@ -146,7 +146,7 @@ class TechniqueRun:
         # The runtime's memory this frame used: the effect's targets of this size and, for a
         # texture destination, the depth buffer the runtime gave it (a host framebuffer's
         # own depth buffer is the host's, not counted).
-        self.stats.target_bytes = ex.targets.report()["total"] + \
+        self.stats.target_bytes = ex.targets.bytes_used() + \
             (depth.nbytes if depth is not None and isinstance(dest, moderngl.Texture) else 0)
         return self.stats
 
@@ -223,5 +223,5 @@ class TechniqueRun:
         rt.state.set("pack_alignment", 1)
         rt.counters.readbacks += 1
         out = gl.read_rgba_f32(0, *size)
-        self.stats.target_bytes = ex.targets.report()["total"] + back.nbytes
+        self.stats.target_bytes = ex.targets.bytes_used() + back.nbytes
         return out

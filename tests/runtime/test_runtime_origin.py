@@ -480,3 +480,36 @@ def test_a_scene_drawn_in_the_hosts_order_keeps_its_depth_under_its_colour(host,
     assert np.abs(read(out) - want).max() == 0
     assert done.uniform_uploads == 0 and done.programs_linked == 0
     assert done.draws == 2 + (4 if input_origin == "lower-left" else 0)   # Over, Out, copies
+
+
+def test_the_depth_turn_over_scratch_is_released_at_another_size(host):
+    """The scratch depth texture a turn-over copies through is the runtime's frame surface of
+    its format (one, like the colour one), released when another output size needs it: a
+    host resizing its window does not keep one depth texture per size it ever had. The
+    pixels stay the two halves (numpy) at each size."""
+    ctx = host
+    rt = Runtime(ctx=ctx)
+    tech = rt.load(FX / "scenedepth.fx").technique()
+    prog = ctx.program(vertex_shader=_QUAD_VS, fragment_shader=_RED_FS)
+    quad = ctx.buffer(np.array([-1, 0, 1, 0, -1, 1, 1, 1], np.float32).tobytes())
+    vao = ctx.vertex_array(prog, [(quad, "2f", "p")])
+    prog["z"].value = -0.6
+
+    def scene(fbo: moderngl.Framebuffer) -> None:
+        ctx.enable(moderngl.DEPTH_TEST)
+        ctx.depth_func = "<"
+        vao.render(moderngl.TRIANGLE_STRIP)
+        ctx.disable(moderngl.DEPTH_TEST)
+
+    seen = []
+    for n in (8, 16, 8):
+        out = ctx.texture((n, n), 4, dtype="f4")
+        tech.render_to(out, scene=scene, origin="upper-left", input_origin="lower-left")
+        want = np.empty((n, n, 4), np.float32)
+        want[: n // 2] = (1.0, 0.0, 0.0, 1.0)
+        want[n // 2:] = (1.0, 1.0, 1.0, 1.0)
+        assert np.abs(read(out) - want).max() == 0, n
+        held = [t for t in rt.frame_targets._surfaces.values() if t.fmt.depth]
+        assert len(held) == 1 and held[0].size == (n, n) and not held[0].released, n
+        seen.append(held[0])
+    assert seen[0].released and seen[1].released and len({id(t) for t in seen}) == 3

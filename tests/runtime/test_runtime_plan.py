@@ -295,6 +295,23 @@ def test_a_replayed_frame_calls_this_frames_scene_callback_into_the_same_target(
         assert np.abs(read(dest) - want).max() <= F32, k
 
 
+def _tint_bytes(n: int) -> int:
+    """tint.fx's target memory at an n x n output: ScnMap (n x n, A32B32G32R32F: 16 bytes a
+    texel), Small (n/4 x n/4, A8R8G8B8: 4) and the runtime's D24S8 depth buffer (4)."""
+    return n * n * 16 + (n // 4) ** 2 * 4 + n * n * 4
+
+
+def test_target_bytes_follow_the_output_size(host):
+    """The memory a frame reports is what its size holds, after a resize, a size taken back
+    (its targets put aside, not released) and on replayed frames."""
+    ctx = host
+    rt = Runtime(ctx=ctx)
+    fx, tech, scene, scene_tex, _ = tint_setup(ctx, rt)
+    for n in (16, 16, 32, 32, 16, 8):
+        stats = tech.render_to(ctx.texture((n, n), 4, dtype="f4"), input=scene_tex)
+        assert stats.target_bytes == _tint_bytes(n), n
+
+
 def test_render_to_stats_count_the_frames_clears_and_target_memory(host):
     """render_to's RenderStats are what the frame did, interpreted or replayed: clear= adds
     the destination's clears (colour, and depth where the destination has one) to the
@@ -314,6 +331,6 @@ def test_render_to_stats_count_the_frames_clears_and_target_memory(host):
         # ScnMap (16x16) and the quarter-size target, both A32B32G32R32F or smaller, plus
         # the depth buffer: never zero, and the same as the report of what is allocated.
         depth = rt.frame_targets.default_depth((16, 16))
-        assert stats.target_bytes == fx.targets((16, 16)).report()["total"] + depth.nbytes
-        assert stats.target_bytes > depth.nbytes > 0
+        assert stats.target_bytes == _tint_bytes(16) == fx.targets((16, 16)).bytes_used() \
+            + depth.nbytes
         assert np.abs(read(out) - (scene * GAIN + OFFSET)).max() <= F32

@@ -40,6 +40,14 @@ from fxc.runtime.errors import error
 _VERSIONS = itertools.count(1)
 
 
+def semantic_key(semantic: str) -> str:
+    """The name a vertex semantic is looked up by: upper case, with its index (D3D's
+    POSITION is POSITION0; semantics ignore case). A mesh's attributes and a program's
+    inputs both go through it, so they match by one rule."""
+    key = semantic.upper()
+    return key if key[-1:].isdigit() else key + "0"
+
+
 @dataclass(slots=True)
 class Mesh:
     """A mesh's arrays. The runtime keeps one set of GPU buffers per content: the identity of
@@ -57,7 +65,7 @@ class Mesh:
         # given (their identity is the content key; gpu_arrays converts them at upload).
         named: dict[str, np.ndarray] = {}
         for sem, arr in self.attributes.items():
-            key = sem.upper() if sem[-1:].isdigit() else sem.upper() + "0"
+            key = semantic_key(sem)
             if key in named:
                 raise error("E0615", f"mesh '{self.name}': attributes '{sem}' and another "
                                      f"both name {key}")

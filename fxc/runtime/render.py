@@ -63,7 +63,7 @@ from fxc.runtime.execution import RenderStats
 from fxc.runtime.uniforms import GLProgram
 from fxc.runtime.errors import Warnings, error
 from fxc.runtime.formats import FORMATS, FormatInfo
-from fxc.runtime.geometry import Mesh, get_mesh, gpu_arrays
+from fxc.runtime.geometry import Mesh, get_mesh, gpu_arrays, semantic_key
 from fxc.runtime.glstate import Counters, GLState
 from fxc.runtime.loaded_effect import LoadedEffect
 from fxc.runtime.states import SamplerCache
@@ -329,8 +329,7 @@ class Runtime:
             for a in prog.program.attributes:
                 if prog.gl.get(a.name, None) is None:
                     continue  # optimised out by the GLSL compiler
-                sem = a.semantic.upper()
-                sem = sem if sem[-1].isdigit() else sem + "0"
+                sem = semantic_key(a.semantic)
                 arr = mesh.attributes.get(sem)
                 if arr is None:
                     self.warnings.warn("W0602", f"mesh '{mesh.name}' has no {sem} for vertex "

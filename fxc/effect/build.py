@@ -17,8 +17,9 @@ What becomes what (D3DX's rules, "Effect Format (Direct3D 9)" / "(Direct3D 10)")
   variable becomes ``Effect.standards_global``, not a parameter.
 - Textures: ``texture*``/``Texture*`` globals (``resource_type`` from the ResourceType
   annotation, else the texture type, else - for a plain ``texture`` - the type of the sampler
-  bound to it: samplerCUBE -> CUBE, sampler3D -> 3D); samplers: ``sampler*``/``SamplerState``
-  globals.
+  bound to it: samplerCUBE -> CUBE, sampler3D -> 3D; ``resource_name`` and its place from
+  the first ResourceName that names a file, else the first such ResourceFile); samplers:
+  ``sampler*``/``SamplerState`` globals.
   A D3D9 sampler (``sampler2D s = sampler_state {...}``) lists D3D9 sampler states; D3D10
   fields written there (``Filter = MIN_MAG_MIP_LINEAR``, as NVIDIA's FX Composer shaders do)
   become their D3D9 equivalents (Min/Mag/MipFilter). A ``SamplerState`` keeps D3D10 names.
@@ -321,14 +322,16 @@ class _Builder:
         tex = Texture(name=var.name, type=tname, semantic=var.semantic, annotations=anns,
                       location=self.loc(var.span))
         get = tex.annotation
-        res = get("ResourceName") or get("ResourceFile")
-        tex.resource_name = res if isinstance(res, str) else None
-        if tex.resource_name is not None:
-            # the annotation `get` read: ResourceName before ResourceFile
-            written = sorted((a for a in var.annotations
-                              if a.name.lower() in ("resourcename", "resourcefile")),
-                             key=lambda a: a.name.lower() != "resourcename")
-            tex.resource_location = self.loc(written[0].value.span) if written else None
+        # The file: the first ResourceName with a file name, else the first such ResourceFile;
+        # its value and its place from the same annotation (a ResourceName that names no
+        # file, "" or not a string, gave way to ResourceFile's value but kept its place).
+        named = [(written, a) for written, a in zip(var.annotations, anns)
+                 if a.name.lower() in ("resourcename", "resourcefile")
+                 and isinstance(a.value, str) and a.value]
+        if named:
+            written, a = min(named, key=lambda wa: wa[1].name.lower() != "resourcename")
+            tex.resource_name = a.value
+            tex.resource_location = self.loc(written.value.span)
         rtype = get("ResourceType")
         if isinstance(rtype, str) and rtype.strip():
             tex.resource_type = rtype.strip().upper()

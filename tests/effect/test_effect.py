@@ -159,6 +159,26 @@ def test_dx10_parameters_storage_and_majority(dx10):
     assert dx10.parameter("Time").semantic == "TIME"
 
 
+@pytest.mark.parametrize("anns, file", [
+    ('string ResourceName = "a.png"; string ResourceFile = "b.png";', "a.png"),
+    ('string ResourceFile = "b.png"; string ResourceName = "a.png";', "a.png"),
+    ('string ResourceName = "a.png"; string ResourceName = "c.png";', "a.png"),
+    # a ResourceName that names no file gives way to ResourceFile: value and place both
+    ('string ResourceName = ""; string ResourceFile = "b.png";', "b.png"),
+    ('int ResourceName = 3; string ResourceFile = "b.png";', "b.png"),
+    ('string ResourceName = "";', None),
+])
+def test_a_textures_file_and_where_it_is_written(anns, file):
+    e, d = build(f"texture T < {anns} >;\n")
+    tex = e.texture("T")
+    assert tex.resource_name == file, codes(d)
+    if file is None:
+        assert tex.resource_location is None
+    else:     # the column of the string literal that names the file (1-based)
+        col = 1 + len("texture T < ") + anns.index(f'"{file}"')
+        assert (tex.resource_location.line, tex.resource_location.col) == (1, col)
+
+
 def test_dx10_objects_and_shaders(dx10):
     assert [(t.name, t.type, t.resource_type) for t in dx10.textures] == [
         ("DiffuseTex", "Texture2D", "2D"), ("EnvTex", "TextureCube", "CUBE")]

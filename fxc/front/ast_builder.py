@@ -165,7 +165,7 @@ def _fold_binary(chain: list, paren: dict[int, Span]) -> Any:
         operands.append(A.Binary(span, ops.pop(), left, right))
 
     for i in range(1, len(chain), 2):
-        op = str(chain[i])
+        op = chain[i].value
         prec = _PRECEDENCE[op]
         while ops and _PRECEDENCE[ops[-1]] >= prec:
             reduce()
@@ -189,8 +189,7 @@ class _ToAst:
     # -- helpers -----------------------------------------------------------------------
     @staticmethod
     def _sp(meta: Any) -> Span:
-        if getattr(meta, "empty", True):
-            return Span(0, 0)
+        # ``meta`` is the reduction's value (fxc/front/reduce.py); an empty rule's is (0, 0).
         return Span(meta.start_pos, meta.end_pos)
 
     def _check_name(self, tok: Token) -> None:
@@ -211,7 +210,7 @@ class _ToAst:
     # -- types -------------------------------------------------------------------------
     def type(self, meta: Any, ch: list) -> A.TypeRef:
         name_tok = ch[0]
-        name = str(name_tok)
+        name = name_tok.value
         args: list = []
         for a in ch[1:]:
             if isinstance(a, Token):
@@ -237,7 +236,7 @@ class _ToAst:
         return A.TypeRef(span, name, tuple(args))
 
     def qualifier(self, meta: Any, ch: list) -> _Qual:
-        return _Qual(str(ch[0]))
+        return _Qual(ch[0].value)
 
     field_qual = param_qual = qualifier
 
@@ -253,7 +252,7 @@ class _ToAst:
         return _Dim(ch[0] if ch else None)
 
     def semantic(self, meta: Any, ch: list) -> _Sem:
-        return _Sem("semantic", str(ch[0]))
+        return _Sem("semantic", ch[0].value)
 
     def _inside_parens(self, meta: Any) -> str:
         raw = self.text[meta.start_pos:meta.end_pos]
@@ -265,8 +264,8 @@ class _ToAst:
     def packoffset(self, meta: Any, ch: list) -> _Sem:
         return _Sem("packoffset", self._inside_parens(meta))     # 'c1.y'
 
-    def reg_arg(self, meta: Any, ch: list) -> None:
-        return None
+    def reg_arg(self, meta: Any, ch: list) -> Any:
+        return None          # register() and packoffset() read their text from the source
 
     def annotations(self, meta: Any, ch: list) -> _Annos:
         return _Annos(tuple(a for group in ch for a in group))
@@ -284,7 +283,7 @@ class _ToAst:
                 j += 1
             # `int a[2] = {1,2}` keeps its array type (the dims are not kept apart)
             value = rest[j]
-            out.append(A.Annotation(self._sp(meta), type_, str(name), value))
+            out.append(A.Annotation(self._sp(meta), type_, name.value, value))
             i = j + 1
         return out
 
@@ -316,7 +315,7 @@ class _ToAst:
                 annos = c.items
             else:
                 init = c
-        return _Declarator(self._sp(meta), str(name), _tok_span(name), tuple(dims), sem, reg,
+        return _Declarator(self._sp(meta), name.value, _tok_span(name), tuple(dims), sem, reg,
                            pack, annos, init)
 
     def _variables(self, prefix: _Prefix, decls: list[_Declarator]) -> list[A.Variable]:
@@ -357,10 +356,10 @@ class _ToAst:
         fields: list[A.Field] = []
         for c in ch:
             if isinstance(c, Token) and not name:
-                name = str(c)
+                name = c.value
                 self._check_name(c)
             elif isinstance(c, Token):
-                base = str(c)
+                base = c.value
             else:
                 fields.extend(c)
         if not name:
@@ -397,7 +396,7 @@ class _ToAst:
         self._check_name(name)
         dims = tuple(c.size for c in ch[1:] if isinstance(c, _Dim))
         sem = next((c.text for c in ch[1:] if isinstance(c, _Sem)), None)
-        return (str(name), self._sp(meta), dims, sem)
+        return (name.value, self._sp(meta), dims, sem)
 
     def typedef(self, meta: Any, ch: list) -> A.Typedef:
         quals = [q.word for q in ch if isinstance(q, _Qual)]
@@ -405,19 +404,19 @@ class _ToAst:
         type_, name = rest[0], rest[1]
         self._check_name(name)
         dims = tuple(d.size for d in rest[2:] if isinstance(d, _Dim))
-        return A.Typedef(self._sp(meta), str(name), _with_mods(type_, quals), dims)
+        return A.Typedef(self._sp(meta), name.value, _with_mods(type_, quals), dims)
 
     def typedef_struct(self, meta: Any, ch: list) -> list:
         st: A.Struct = ch[0]
         name = ch[1]
         self._check_name(name)
         if st.name.startswith("__anon_struct_"):
-            return self._hoisted([dataclasses.replace(st, name=str(name), span=self._sp(meta))])
-        return self._hoisted([st, A.Typedef(self._sp(meta), str(name),
+            return self._hoisted([dataclasses.replace(st, name=name.value, span=self._sp(meta))])
+        return self._hoisted([st, A.Typedef(self._sp(meta), name.value,
                                             A.TypeRef(st.span, st.name))])
 
     def cbuffer(self, meta: Any, ch: list) -> list:
-        kind, name = str(ch[0]), ch[1]
+        kind, name = ch[0].value, ch[1]
         self._check_name(name)
         reg = None
         annos: tuple = ()
@@ -432,11 +431,11 @@ class _ToAst:
         # A struct defined with a member (`struct S {...} m;`) is declared before the buffer.
         structs = [m for m in members if isinstance(m, A.Struct)]
         members = [m for m in members if not isinstance(m, A.Struct)]
-        return [*structs, A.Buffer(self._sp(meta), kind, str(name), reg, tuple(members), annos)]
+        return [*structs, A.Buffer(self._sp(meta), kind, name.value, reg, tuple(members), annos)]
 
     # -- functions ---------------------------------------------------------------------
     def attribute(self, meta: Any, ch: list) -> A.Attribute:
-        return A.Attribute(self._sp(meta), str(ch[0]), tuple(ch[1:]))
+        return A.Attribute(self._sp(meta), ch[0].value, tuple(ch[1:]))
 
     def function(self, meta: Any, ch: list) -> A.Function:
         attrs = tuple(c for c in ch if isinstance(c, A.Attribute))
@@ -456,7 +455,7 @@ class _ToAst:
             elif isinstance(c, A.Block):
                 body = c
         storage, mods = _split_quals(prefix.quals)
-        return A.Function(self._sp(meta), str(name), _with_mods(prefix.type, mods), params, body,
+        return A.Function(self._sp(meta), name.value, _with_mods(prefix.type, mods), params, body,
                           sem, attrs, storage, _tok_span(name))
 
     def params(self, meta: Any, ch: list) -> _Args:
@@ -483,7 +482,7 @@ class _ToAst:
                 default = c
         storage = tuple(q for q in quals if q not in _TYPE_MODS)
         mods = [q for q in quals if q in _TYPE_MODS]
-        return A.Param(self._sp(meta), str(name or ""), _with_mods(type_, mods), storage,
+        return A.Param(self._sp(meta), (name.value if name is not None else ""), _with_mods(type_, mods), storage,
                        tuple(dims), sem, default,
                        name_span=_tok_span(name) if name is not None else None)
 
@@ -572,7 +571,7 @@ class _ToAst:
         return A.Comma(self._sp(meta), tuple(ch))
 
     def assign_op(self, meta: Any, ch: list) -> str:
-        return str(ch[0])
+        return ch[0].value
 
     def assign(self, meta: Any, ch: list) -> A.Assign:
         return A.Assign(self._sp(meta), ch[1], ch[0], ch[2])
@@ -614,11 +613,11 @@ class _ToAst:
         return A.Index(self._sp(meta), ch[0], ch[1])
 
     def member(self, meta: Any, ch: list) -> A.Member:
-        return A.Member(self._sp(meta), ch[0], str(ch[1]))
+        return A.Member(self._sp(meta), ch[0], ch[1].value)
 
     def method_call(self, meta: Any, ch: list) -> A.MethodCall:
         args: tuple = ch[2].items if len(ch) > 2 else ()
-        return A.MethodCall(self._sp(meta), ch[0], str(ch[1]), args)
+        return A.MethodCall(self._sp(meta), ch[0], ch[1].value, args)
 
     def args(self, meta: Any, ch: list) -> _Args:
         return _Args(tuple(ch))
@@ -643,10 +642,10 @@ class _ToAst:
         return A.StringLit(self._sp(meta), "".join(_unescape(t.value[1:-1]) for t in ch))
 
     def var(self, meta: Any, ch: list) -> A.Ident:
-        return A.Ident(self._sp(meta), str(ch[0]))
+        return A.Ident(self._sp(meta), ch[0].value)
 
     def call(self, meta: Any, ch: list) -> A.Call | A.CompileExpr:
-        name = str(ch[0])
+        name = ch[0].value
         args: tuple = ch[1].items if len(ch) > 1 else ()
         span = self._sp(meta)
         # D3D10 `CompileShader(vs_4_0, VS(args))` is the same thing as `compile vs_4_0 VS(args)`.
@@ -661,7 +660,7 @@ class _ToAst:
 
     def compile_expr(self, meta: Any, ch: list) -> A.CompileExpr:
         args: tuple = ch[2].items if len(ch) > 2 else ()
-        return A.CompileExpr(self._sp(meta), str(ch[0]), str(ch[1]), args)
+        return A.CompileExpr(self._sp(meta), ch[0].value, ch[1].value, args)
 
     def sampler_state(self, meta: Any, ch: list) -> A.StateBlock:
         return A.StateBlock(self._sp(meta), tuple(ch), "sampler_state")
@@ -674,13 +673,13 @@ class _ToAst:
 
     # -- techniques --------------------------------------------------------------------
     def technique(self, meta: Any, ch: list) -> A.Technique:
-        kind = str(ch[0])
+        kind = ch[0].value
         name = None
         annos: tuple = ()
         passes: list[A.Pass] = []
         for c in ch[1:]:
             if isinstance(c, Token):
-                name = str(c)
+                name = c.value
             elif isinstance(c, _Annos):
                 annos = c.items
             else:
@@ -695,7 +694,7 @@ class _ToAst:
                 annos = c.items
             else:
                 techs.append(c)
-        return A.FxGroup(self._sp(meta), str(ch[0]), annos, tuple(techs))
+        return A.FxGroup(self._sp(meta), ch[0].value, annos, tuple(techs))
 
     def pass_(self, meta: Any, ch: list) -> A.Pass:
         name = None
@@ -703,7 +702,7 @@ class _ToAst:
         states: list = []
         for c in ch:
             if isinstance(c, Token):
-                name = str(c)
+                name = c.value
             elif isinstance(c, _Annos):
                 annos = c.items
             else:
@@ -717,10 +716,10 @@ class _ToAst:
         index = None
         if len(ch) == 3:
             index = ch[1].value
-        return A.StateAssign(self._sp(meta), str(ch[0]), index, ch[-1])
+        return A.StateAssign(self._sp(meta), ch[0].value, index, ch[-1])
 
     def angle_ident(self, meta: Any, ch: list) -> A.Ident:
-        return A.Ident(self._sp(meta), str(ch[0]), angle=True)
+        return A.Ident(self._sp(meta), ch[0].value, angle=True)
 
     def asm_block(self, meta: Any, ch: list) -> A.AsmBlock:
         text = ch[0].value
@@ -733,9 +732,9 @@ class _ToAst:
         if not args:
             self.diags.error("E0207", f"'{name}' needs an argument (use NULL to unbind)",
                              _tok_span(name))
-            return A.StateAssign(span, str(name), None, A.Ident(_tok_span(name), "NULL"),
+            return A.StateAssign(span, name.value, None, A.Ident(_tok_span(name), "NULL"),
                                  call_form=True)
-        return A.StateAssign(span, str(name), None, args[0], tuple(args[1:]), call_form=True)
+        return A.StateAssign(span, name.value, None, args[0], tuple(args[1:]), call_form=True)
 
 
 

@@ -1,5 +1,6 @@
 """The LALR(1) driver: lark's parse table, built once (then loaded from a marshalled cache
-file) and run by our own loop that calls one ``_ToAst`` method per reduction.
+file) and run by our own loop that calls one reduction (fxc/front/reduce.py) per rule
+reduced.
 
 Input:  the grammar (fx.lark, shipped in the package) and the preprocessed text (``_run``).
 Output: the list of top-level AST items; a syntax error raises ``tokens.UnexpectedInput``
@@ -12,8 +13,9 @@ Invariants:
   and the Python version, holds that key, and is sealed and written atomically as
   fxc/sealed.py does (the code cache's layout); a stale, torn or corrupt file is rebuilt,
   never used.
-- No lark ``Tree`` is built: every stack value is a ``Token`` or a ``_V`` (value + offsets),
-  so each node's span covers all of its tokens, filtered punctuation included.
+- No lark ``Tree`` is built: every stack value is a ``Token`` or a ``_V`` (value + offsets,
+  fxc/front/reduce.py), so each node's span covers all of its tokens, filtered punctuation
+  included.
 - ``_builder.ast`` is the ``_ToAst`` of the parse in progress (set by ``fxc.front.parse``).
 """
 from __future__ import annotations
@@ -24,6 +26,8 @@ from typing import TYPE_CHECKING, Any
 
 from fxc.front.ast_builder import _ToAst
 from fxc.front.lexer import _lex
+from fxc.front.reduce import Spec, _first_child, reduction
+from fxc.front.reductions import WRITTEN
 from fxc.front.tokens import Token, UnexpectedToken
 from fxc.sealed import digest, seal, unseal, write_atomic
 
@@ -53,8 +57,8 @@ _table: "_Table | None" = None
 
 def get_parser() -> "Lark":
     """The process-wide lark LALR parser: lark compiles the grammar on first use (~1 s, then
-    its tables come from lark's on-disk cache, ~0.1 s); our callbacks go on it. Parsing needs
-    only ``get_table()``, which builds this once when no cached table fits."""
+    its tables come from lark's on-disk cache, ~0.1 s). Parsing needs only ``get_table()``,
+    which builds this once when no cached table fits; lark never parses (nor reduces)."""
     global _parser, _table
     with _build_lock:
         if _parser is None:
@@ -64,10 +68,9 @@ def get_parser() -> "Lark":
             grammar = grammar_text()
             parser = Lark(grammar, parser="lalr", lexer=_FxLexer,
                           maybe_placeholders=False, cache=True)
-            _install_callbacks(parser)
             if _table is None:
                 _table = _Table(parser)
-                _save_table(parser, _table, _grammar_key(grammar))
+                _save_table(_table, _grammar_key(grammar))
             _parser = parser
     return _parser
 
@@ -75,7 +78,7 @@ def get_parser() -> "Lark":
 # The driver's table, marshalled in the user cache folder: loading it takes a few ms, where
 # importing lark and building the Lark object (even from lark's own cache) takes ~0.15 s of
 # every process.
-TABLE_FORMAT = 3            # 3: BLAKE2b checksums (2: SHA-256), reduces by rule index
+TABLE_FORMAT = 4            # 4: rules as specs in lark's order; 3: BLAKE2b checksums
 _MAGIC = b"fxc-lalr\n"
 
 
@@ -133,26 +136,11 @@ def _table_path(key: str) -> str:
     return os.path.join(user_cache_dir(), f"parser-{key}.marshal")
 
 
-def _save_table(parser: "Lark", table: "_Table", key: str) -> None:
+def _save_table(table: "_Table", key: str) -> None:
     """Write the table (best effort: a read-only cache folder only costs the next process)."""
     import marshal
-    from lark.parsers.lalr_analysis import Shift
-    inner = parser.parser.parser.parser
-    index: dict[Any, int] = {}
-    rules: list[tuple] = []
-    for rule in inner.callbacks:
-        index[rule] = len(rules)
-        # str(): a grammar lark has just compiled (no lark cache yet) names rules and
-        # symbols with lark Tokens, which marshal refuses; plain strings load the same.
-        rules.append((str(rule.origin.name), None if rule.alias is None else str(rule.alias),
-                      bool(rule.options.keep_all_tokens), bool(rule.options.expand1),
-                      tuple((str(s.name), bool(s.is_term), bool(getattr(s, "filter_out", False)))
-                            for s in rule.expansion)))
-    rows = {state: {str(sym): (True, arg) if action is Shift else (False, index[arg])
-                    for sym, (action, arg) in acts.items()}
-            for state, acts in inner.parse_table.states.items()}
     payload = marshal.dumps({"key": key, "start": table.start, "end": table.end,
-                             "rows": rows, "rules": rules, "words": table.words,
+                             "rows": table.rows, "rules": table.specs, "words": table.words,
                              "punct": table.punct, "terms": table.terms})
     try:
         write_atomic(_table_path(key), seal(_MAGIC, payload))
@@ -160,36 +148,25 @@ def _save_table(parser: "Lark", table: "_Table", key: str) -> None:
         pass
 
 
-class _Sym:
-    __slots__ = ("name", "is_term", "filter_out")
-
-    def __init__(self, name: str, is_term: bool, filter_out: bool) -> None:
-        self.name, self.is_term, self.filter_out = name, is_term, filter_out
-
-
-class _RuleOptions:
-    __slots__ = ("keep_all_tokens", "expand1")
-
-    def __init__(self, keep_all_tokens: bool, expand1: bool) -> None:
-        self.keep_all_tokens, self.expand1 = keep_all_tokens, expand1
+def rule_specs(parser: "Lark") -> list[Spec]:
+    """The grammar's rules, in lark's order, as plain tuples (fxc/front/reduce.py's ``Spec``).
+    str(): a grammar lark has just compiled (no lark cache yet) names rules and symbols with
+    lark Tokens, which marshal refuses; plain strings load the same."""
+    inner = parser.parser.parser.parser          # ParsingFrontend -> LALR_Parser -> _Parser
+    return [(str(rule.origin.name), None if rule.alias is None else str(rule.alias),
+             bool(rule.options.keep_all_tokens), bool(rule.options.expand1),
+             tuple((str(s.name), bool(s.is_term), bool(getattr(s, "filter_out", False)))
+                   for s in rule.expansion))
+            for rule in inner.callbacks]
 
 
-class _Origin:
-    __slots__ = ("name",)
-
-    def __init__(self, name: str) -> None:
-        self.name = name
-
-
-class _Rule:
-    """What ``_make_callback`` reads of a lark Rule, rebuilt from the marshalled table."""
-    __slots__ = ("origin", "alias", "options", "expansion")
-
-    def __init__(self, spec: tuple) -> None:
-        origin, alias, keep_all, expand1, expansion = spec
-        self.origin, self.alias = _Origin(origin), alias
-        self.options = _RuleOptions(keep_all, expand1)
-        self.expansion = [_Sym(*s) for s in expansion]
+def _reductions(specs: list[Spec]) -> list[tuple[Any, int, str]]:
+    """Per rule index: (its reduction, how many children it takes, the rule's name)."""
+    out = []
+    for spec in specs:
+        fn = reduction(spec, WRITTEN)
+        out.append((_unwrap_start(fn) if spec[0] == "start" else fn, len(spec[4]), spec[0]))
+    return out
 
 
 def _load_table(key: str) -> "_Table | None":
@@ -203,17 +180,12 @@ def _load_table(key: str) -> "_Table | None":
         data = marshal.loads(payload)
         if data["key"] != key:
             return None      # another grammar's table under this name: stale
-        callbacks = []
-        for spec in data["rules"]:
-            rule = _Rule(spec)
-            cb = _make_callback(rule)
-            callbacks.append((_unwrap_start(cb) if spec[0] == "start" else cb,
-                              len(spec[4]), spec[0]))
+        specs = [(o, a, k, e, tuple(tuple(x) for x in exp)) for o, a, k, e, exp in data["rules"]]
         table = _Table.__new__(_Table)
         table.start, table.end = data["start"], data["end"]
         # The rows as marshalled (a reduce names its rule by index into ``reduces``): no
         # pass over the ~13,000 actions to put the callbacks in.
-        table.rows, table.reduces = data["rows"], callbacks
+        table.rows, table.specs, table.reduces = data["rows"], specs, _reductions(specs)
         table.words, table.punct, table.terms = data["words"], data["punct"], data["terms"]
         return table
     except (OSError, EOFError, ValueError, TypeError, KeyError, IndexError):
@@ -234,31 +206,12 @@ def get_table() -> "_Table":
     return _table
 
 # --------------------------------------------------------------------------------------------
-# Tree-less parsing: the LALR parser calls our builder on every reduction.
+# Tree-less parsing: the LALR loop calls a reduction (fxc/front/reduce.py) per rule reduced.
 #
 # lark would build a Tree per reduction (filtering punctuation, inlining `_rules` and
 # `?rules`, propagating positions) and a Transformer would walk it again; doing the same
-# work in one callback per rule is ~2x faster. Every value on the parser's stack is a Token
+# work in one function per rule is ~2x faster. Every value on the parser's stack is a Token
 # or a `_V` (a value with the offsets it covers), so spans include the filtered tokens.
-
-
-class _V:
-    __slots__ = ("value", "start", "end", "flat")
-
-    def __init__(self, value: Any, start: int, end: int, flat: bool = False) -> None:
-        self.value = value
-        self.start = start
-        self.end = end
-        self.flat = flat          # an inlined rule's children, spliced into the parent
-
-
-class _Meta:
-    __slots__ = ("start_pos", "end_pos", "empty")
-
-    def __init__(self, start: int, end: int) -> None:
-        self.start_pos = start
-        self.end_pos = end
-        self.empty = False
 
 
 class _Builder:
@@ -268,61 +221,15 @@ class _Builder:
 _builder = _Builder()
 
 
-def _make_callback(rule: Any) -> Any:
-    origin = rule.origin.name
-    name = rule.alias or origin
-    if name == "pass":
-        name = "pass_"
-    keep = tuple(rule.options.keep_all_tokens or not (sym.is_term and sym.filter_out)
-                 for sym in rule.expansion)
-    inline = origin.startswith("_") and not rule.alias
-    expand1 = bool(rule.options.expand1) and not rule.alias
-    if expand1 and len(rule.expansion) == 1 and not rule.expansion[0].is_term and \
-            not rule.expansion[0].name.startswith("_"):
-        # `?unary: postfix` and the like: the child's value (with its span) passes through.
-        return _first_child
-    method: Any = getattr(_ToAst, name, None)
-    if not inline and method is None:
-        def method(_self: Any, _meta: Any, _vals: list) -> Any:
-            raise RuntimeError(f"grammar rule '{name}' has no builder method")
-
-    def callback(children: list) -> _V:
-        vals: list = []
-        for c, k in zip(children, keep):
-            if type(c) is _V:
-                if not c.flat:
-                    vals.append(c.value)
-                elif vals or c is not children[0]:
-                    vals.extend(c.value)
-                else:
-                    # Left-recursive `x*` helpers: grow the first child's list in place
-                    # instead of copying it at every item (quadratic on long files).
-                    vals = c.value
-            elif k:
-                vals.append(c)
-        if children:
-            first, last = children[0], children[-1]
-            start = first.start if type(first) is _V else first.start_pos
-            end = last.end if type(last) is _V else last.end_pos
-        else:
-            start = end = 0
-        if inline:
-            return _V(vals, start, end, True)
-        if expand1 and len(vals) == 1:
-            return _V(vals[0], start, end)
-        return _V(method(_builder.ast, _Meta(start, end), vals), start, end)
-
-    return callback
-
-
 class _Table:
     """The LALR table in the shape the driver wants: per state, terminal/rule name ->
     (True, next state) for a shift or (False, rule index) for a reduce, ``reduces[index]``
-    being (callback, size, rule name) (the marshalled rows are used as they load); the
-    keyword and punctuation terminals by text, for the lexer; and each terminal's pattern
-    (kind 'str' or 're', text), for the syntax-error messages."""
+    being (reduction, size, rule name) and ``specs[index]`` the rule (the marshalled rows
+    are used as they load); the keyword and punctuation terminals by text, for the lexer;
+    and each terminal's pattern (kind 'str' or 're', text), for the syntax-error messages."""
 
     rows: dict
+    specs: list[Spec]
     reduces: list[tuple[Any, int, str]]
     start: int
     end: int
@@ -336,21 +243,12 @@ class _Table:
         pt = inner.parse_table
         self.start = pt.start_states["start"]
         self.end = pt.end_states["start"]
-        callbacks = inner.callbacks
-        self.rows = {}
-        self.reduces = []
-        index: dict[Any, int] = {}
-        for state, acts in pt.states.items():
-            row = {}
-            for sym, (action, arg) in acts.items():
-                if action is Shift:
-                    row[sym] = (True, arg)
-                    continue
-                if arg not in index:
-                    index[arg] = len(self.reduces)
-                    self.reduces.append((callbacks[arg], len(arg.expansion), arg.origin.name))
-                row[sym] = (False, index[arg])
-            self.rows[state] = row
+        index = {rule: i for i, rule in enumerate(inner.callbacks)}
+        self.specs = rule_specs(parser)
+        self.reduces = _reductions(self.specs)
+        self.rows = {state: {str(sym): (True, arg) if action is Shift else (False, index[arg])
+                             for sym, (action, arg) in acts.items()}
+                     for state, acts in pt.states.items()}
         lexer = parser.parser.lexer
         self.words = lexer.lexer.words if hasattr(lexer, "lexer") else lexer.words
         self.punct = lexer.lexer.punct if hasattr(lexer, "lexer") else lexer.punct
@@ -369,9 +267,10 @@ class _State:
 
 def _run(table: _Table, text: str) -> list:
     """The LALR(1) loop (lark's, without its per-token method calls): shift, or reduce
-    through our callbacks, until '$END' reduces to the start symbol."""
+    through the rules' reductions, until '$END' reduces to the start symbol."""
     rows = table.rows
     reduces = table.reduces
+    ast = _builder.ast
     stack_s: list = [table.start]
     stack_v: list = []
     tok = None
@@ -393,11 +292,11 @@ def _run(table: _Table, text: str) -> list:
                 stack_s[-1] = rows[stack_s[-2]][origin][1]
                 continue
             if size:
-                value = cb(stack_v[-size:])
+                value = cb(stack_v[-size:], ast)
                 del stack_s[-size:]
                 del stack_v[-size:]
             else:
-                value = cb([])
+                value = cb([], ast)
             stack_s.append(rows[stack_s[-1]][origin][1])
             stack_v.append(value)
     end_tok = Token("$END", "", len(text), len(text))
@@ -408,11 +307,11 @@ def _run(table: _Table, text: str) -> list:
             raise _unexpected(rows, stack_s, end_tok)
         cb, size, origin = reduces[act[1]]
         if size:
-            value = cb(stack_v[-size:])
+            value = cb(stack_v[-size:], ast)
             del stack_s[-size:]
             del stack_v[-size:]
         else:
-            value = cb([])
+            value = cb([], ast)
         stack_s.append(rows[stack_s[-1]][origin][1])
         stack_v.append(value)
         if stack_s[-1] == end:
@@ -425,24 +324,8 @@ def _unexpected(rows: dict, stack_s: list, tok: Token) -> UnexpectedToken:
     return UnexpectedToken(tok, expected, state=_State(rows, state))
 
 
-def _first_child(children: list) -> Any:
-    return children[0]
-
-
-def _install_callbacks(parser: "Lark") -> None:
-    inner = parser.parser.parser.parser          # ParsingFrontend -> LALR_Parser -> _Parser
-    start_cb = {}
-    for rule in list(inner.callbacks):
-        cb = _make_callback(rule)
-        if rule.origin.name == "start":
-            cb = _unwrap_start(cb)
-        start_cb[rule] = cb
-    inner.callbacks = start_cb
-
-
 def _unwrap_start(cb: Any) -> Any:
-    def start(children: list) -> list:
-        return cb(children).value
+    """The start rule's reduction gives the module's items themselves, not a ``_V``."""
+    def start(children: list, ast: _ToAst) -> list:
+        return cb(children, ast).value
     return start
-
-

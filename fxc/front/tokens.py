@@ -5,9 +5,12 @@ Output: ``Token`` (what the lexer yields and the AST builder reads) and the exce
         driver raises on a syntax error (``UnexpectedInput`` and its two kinds), which
         fxc/front/syntax_errors.py turns into located diagnostics.
 Invariants:
-- ``Token`` is a ``str`` (its text) with the fields of lark's ``Token`` that the builder and
-  the error reporting read: ``type``, ``value``, ``start_pos``, ``end_pos`` (offsets into the
-  preprocessed text). None reaches the AST: the builder turns them into plain ``str``.
+- ``Token`` has the fields of lark's ``Token`` that the builder and the error reporting read:
+  ``type``, ``value`` (the text), ``start_pos``, ``end_pos`` (offsets into the preprocessed
+  text); ``str(token)`` is its text. It is a slotted object, not a ``str`` subclass as lark's
+  is: the parser makes one per token, and a ``str`` subclass (a ``__dict__`` per token) cost
+  a third of the lexer's time. Compare ``token.value``, never the token, with a string.
+  None reaches the AST: the builder turns them into plain ``str``.
 - ``UnexpectedToken.state`` is the driver's state (its rows and the state number), so the
   expected terminals come from the parse table itself.
 """
@@ -16,21 +19,19 @@ from __future__ import annotations
 from typing import Any
 
 
-class Token(str):
-    """A terminal: the text as written, its terminal name and its offsets."""
+class Token:
+    """A terminal: its terminal name, the text as written and its offsets."""
 
-    type: str
-    value: str
-    start_pos: int
-    end_pos: int
+    __slots__ = ("type", "value", "start_pos", "end_pos")
 
-    def __new__(cls, type: str, value: str, start_pos: int, end_pos: int) -> "Token":
-        self = super().__new__(cls, value)
+    def __init__(self, type: str, value: str, start_pos: int, end_pos: int) -> None:
         self.type = type
         self.value = value
         self.start_pos = start_pos
         self.end_pos = end_pos
-        return self
+
+    def __str__(self) -> str:
+        return self.value
 
     def __repr__(self) -> str:
         return f"Token({self.type!r}, {self.value!r})"

@@ -47,10 +47,14 @@ def stages(program: Program) -> list[StageSource]:
 
 
 def finish(glsl: Program, target: str, diags: Diagnostics, *, file: str = "<input>",
-           files: list[str] | tuple[str, ...] = (), validate: bool = True) -> Program | None:
+           files: list[str] | tuple[str, ...] = (), validate: bool = True,
+           disassemble: bool = True) -> Program | None:
     """From the writer's GLSL ``Program`` (of ``GLSL_SOURCE[target]``) to ``target``.
 
-    Returns None (with diagnostics) when a tool refuses a stage.
+    ``disassemble=False``: a spirv stage's ``code`` is "" instead of the module's
+    disassembly, for a caller that only writes the modules (fxc/build/job.py): glslang's
+    disassembler was a sixth of a SPIR-V batch. Returns None (with diagnostics) when a tool
+    refuses a stage.
     """
     what = f"{glsl.technique}/{glsl.pass_name}"
     if target in ("glsl330", "essl300"):
@@ -62,7 +66,8 @@ def finish(glsl: Program, target: str, diags: Diagnostics, *, file: str = "<inpu
     # One glslang process per pass: compile, validate (SPIRV-Tools inside glslang) and, for
     # the spirv target, disassemble.
     modules = glslang.compile_spirv_checked(stages(glsl), diags, file=file, files=files,
-                                            disassemble=target == "spirv", what=what)
+                                            disassemble=disassemble and target == "spirv",
+                                            what=what)
     if modules is None:
         return None
     if len(modules) == 2 and not spirv.check_link(modules["vertex"][0], modules["fragment"][0],

@@ -22,6 +22,8 @@ Invariants:
   it was not asked for).
 - The result does not depend on the current directory or on how paths were typed: no path
   goes into the files or the programs' manifest (the writer adds the relative source path).
+- SPIR-V: the modules are the files; their disassembly is not made (``finish(...,
+  disassemble=False)``: nothing here writes it).
 """
 from __future__ import annotations
 
@@ -339,7 +341,8 @@ def _compile(path: str, opts: JobOptions, pp: Any) -> tuple[list[Program], Any, 
         profile = opts.profile or ""
         d = Diagnostics(source_map=sm)
         glsl = lower_entry(comp, opts.entry, profile, GLSL_SOURCE[target], d, default_vs=False)
-        prog = finish(glsl, target, d, file=comp.path, files=files, validate=validate)
+        prog = finish(glsl, target, d, file=comp.path, files=files, validate=validate,
+                      disassemble=False)
         if prog is None or d.has_errors:
             d.extend(warn)
             raise FxcError(d)
@@ -374,7 +377,8 @@ def _compile(path: str, opts: JobOptions, pp: Any) -> tuple[list[Program], Any, 
         glsl, d = job
         if glsl is None:
             return None
-        return finish(glsl, target, d, file=comp.path, files=files, validate=validate)
+        return finish(glsl, target, d, file=comp.path, files=files, validate=validate,
+                      disassemble=False)
 
     # Threads only where a tool step waits on a process (naga; glslangValidator without
     # glslang in process): the in-process glslang runs one call at a time under its lock,

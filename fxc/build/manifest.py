@@ -134,9 +134,11 @@ def programs_text(programs: list[dict[str, Any]]) -> str:
     """``programs`` as the whole manifest's JSON spells them, under ``"programs": `` (one
     level in). Made by the compile that misses and kept in the cache entry, so that a hit
     writes its manifest without json (``manifest_text``). JSON text has no raw newline
-    inside a value, so indenting every line break nests it exactly as json.dumps would."""
-    import json
-    return json.dumps(programs, indent=2).replace("\n", "\n  ")
+    inside a value, so indenting every line break nests it exactly as json.dumps would
+    (``json_text.dumps_indent2`` is ``json.dumps(..., indent=2)``, without its pure-Python
+    encoder)."""
+    from fxc.build.json_text import dumps_indent2      # here: json is not needed on a hit
+    return dumps_indent2(programs).replace("\n", "\n  ")
 
 
 def _json_str(s: str) -> str:

@@ -44,5 +44,26 @@ def test_declarations_give_what_the_whole_module_gives(monkeypatch):
     # a module is mostly function bodies: under half of its instructions are read
     assert sum(decoded) * 2 < sum(_count(m) for m in mods)
     monkeypatch.setattr(spirv, "OP_FUNCTION", -1)          # never met: every instruction
+    monkeypatch.setattr(spirv, "_DECLARED", {})            # (decoded again, not remembered)
     assert [(spirv.interface(m), spirv.reflect(m)) for m in mods] == got
     assert all(len(spirv._declarations(m)) == _count(m) for m in mods)
+
+
+@pytest.mark.tools("glslangValidator", "spirv-val", "spirv-dis")
+def test_a_module_is_decoded_once_for_the_link_check_and_the_reflection(monkeypatch):
+    mods = _modules()[:4]
+    calls: list[bytes] = []
+    decode = spirv._decode_declarations
+    monkeypatch.setattr(spirv, "_DECLARED", {})
+    monkeypatch.setattr(spirv, "_decode_declarations", lambda m: calls.append(m) or decode(m))
+    for m in mods:
+        assert spirv.check_link(mods[0], m, Diagnostics()) in (True, False)
+        spirv.reflect(m)
+        spirv.reflect(bytes(bytearray(m)))          # the same bytes in another object
+    assert sorted(calls) == sorted(set(mods))
+    # bounded: a long-running process keeps at most DECLARED_MAX modules
+    monkeypatch.setattr(spirv, "DECLARED_MAX", 2)
+    monkeypatch.setattr(spirv, "_DECLARED", {})
+    for m in mods:
+        spirv.interface(m)
+        assert len(spirv._DECLARED) <= 2

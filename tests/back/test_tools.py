@@ -165,6 +165,28 @@ def test_parse_messages_drops_summary_lines():
         ("ERROR", None, "Linking fragment stage: bad")]
 
 
+def test_parse_messages_of_a_run_that_said_nothing_is_empty():
+    # A successful SPIR-V run: the file names, then only disassembly (indented lines), which
+    # is no message (and would not continue one).
+    out = ("vertex.vert\nfragment.frag\n; SPIR-V\n; Version: 1.0\n"
+           "               OpCapability Shader\n")
+    assert glslang.parse_messages(out, ["vertex.vert", "fragment.frag"]) == []
+    # ... while one message among those lines is found
+    said = out.replace("fragment.frag\n", "fragment.frag\nWARNING: 0:3: 'x' : unused\n")
+    assert [(m.file, m.line) for m in glslang.parse_messages(
+        said, ["vertex.vert", "fragment.frag"])] == [("fragment.frag", 3)]
+
+
+@pytest.mark.parametrize("text", [
+    "", "\n", "no module\n", "; SPIR-V\n", "; SPIR-V", "log\n; SPIR-V\n; a\n  b\n; SPIR-V\n c",
+    "log\n; SPIR-V\n x\n\n\n; SPIR-V\n y\n\n", "; SPIR-V x\n\n; SPIR-V y\n\n\n",
+    "; SPIR-V\r\n a\r\n; SPIR-V\n\x0c b", "a; SPIR-V\n  ; SPIR-V\n; SPIR-Vz\n"])
+def test_split_disassembly_splits_as_line_by_line(text):
+    # the text-level split and the line-by-line one give the same module texts, wherever the
+    # line breaks and the ``; SPIR-V`` lines are
+    assert glslang._split_disassembly(text) == glslang._split_lines(text)
+
+
 # --- glslang accepts our shapes -------------------------------------------------------------
 
 @pytest.mark.tools("glslangValidator")
@@ -409,6 +431,22 @@ def test_derivative_control_is_compiled_as_440_with_its_extension(monkeypatch):
     assert 'OpSourceExtension "GL_ARB_derivative_control"' in dis
     assert "OpCapability DerivativeControl" in dis
     assert "OpDPdxCoarse" in dis and "OpDPdyFine" in dis
+
+
+@pytest.mark.parametrize("use,as_440", [
+    ("textureSamples(t)", False), ("imageSamples(i)", False), ("gl_CullDistance[0]", False),
+    ("gl_CullDistanceIn", False), ("gl_HelperInvocation", False),
+    ("memoryBarrierByRegion()", False), ("mySamples + gl_Position.x", True),
+    ("ddx_Fine + CoarseGrain", True), ("dFdxFine(x)", True), ("fwidthCoarse(x)", True)])
+def test_450_only_names_keep_the_code_450(use, as_440):
+    # a name GLSL 4.40 lacks keeps the code as written; other words that merely contain
+    # parts of such names (or of the derivative-control functions) do not
+    code = f"#version 450\nvoid main() {{ float x = {use}; }}\n"
+    got = glslang._as_440([StageSource("fragment", code, "main", "ps_3_0")])
+    assert (got is not None) == as_440
+    if got is not None:
+        ext = "#extension GL_ARB_derivative_control" in got[0].code
+        assert ext == ("dFdxFine" in use or "fwidthCoarse" in use)
 
 
 @pytest.mark.tools("glslangValidator", "spirv-val", "spirv-dis")

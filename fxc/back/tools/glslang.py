@@ -110,6 +110,11 @@ def parse_messages(output: str, names: Sequence[str] = ()) -> list[ToolMessage]:
     without a position, and may continue on indented lines.
     """
     found: list[ToolMessage] = []
+    if "ERROR: " not in output and "WARNING: " not in output:
+        # Every message starts so (``_MESSAGE``), and a continuation needs a message before
+        # it: nothing to find. The common case, and a SPIR-V run's output is mostly its
+        # disassembly, hundreds of lines no message is in.
+        return found
     current: str | None = names[0] if len(names) == 1 else None
     for raw in output.splitlines():
         line = raw.strip()
@@ -405,11 +410,16 @@ def _as_440(stages: Sequence[StageSource]) -> list[StageSource] | None:
     block has no ``gl_CullDistance`` member (4.50 declares it; nothing here writes it)."""
     out = []
     for st in stages:
-        if not st.code.startswith(_V450) or _ONLY_450.search(st.code):
+        code = st.code
+        # (each pattern needs one of these words: a substring test rules it out in C far
+        # faster than the pattern's search of every word boundary)
+        if not code.startswith(_V450) or (
+                ("Samples" in code or "gl_CullDistance" in code or "gl_HelperInvocation" in code
+                 or "ByRegion" in code) and _ONLY_450.search(code)):
             return None
         ext = ("#extension GL_ARB_derivative_control : require\n"
-               if _DERIV_CONTROL.search(st.code) else "")
-        out.append(dataclasses.replace(st, code="#version 440\n" + ext + st.code[len(_V450):]))
+               if ("Fine" in code or "Coarse" in code) and _DERIV_CONTROL.search(code) else "")
+        out.append(dataclasses.replace(st, code="#version 440\n" + ext + code[len(_V450):]))
     return out
 
 
@@ -424,8 +434,10 @@ def _run_spirv(stages: Sequence[StageSource], args: list[str], diags: Diagnostic
     report(parse_messages(run.text, list(inputs)), inputs, diags, target="spirv")
     # The validator's messages, whatever the exit status: glslangValidator 12 prints them and
     # still exits 0 (StandAlone.cpp only fails on compile or link errors).
-    val = [m.group(1) for ln in run.text.splitlines()
-           if (m := _SPIRV_VAL_ERROR.match(ln.strip())) and m.group(1) != _VAL_HEADER]
+    text = run.text
+    val = [m.group(1) for ln in text.splitlines()
+           if (m := _SPIRV_VAL_ERROR.match(ln.strip())) and m.group(1) != _VAL_HEADER] \
+        if "error: " in text else []       # (a validator line has it; most runs have none)
     if len(diags.errors) == n_errors:
         for msg in val:
             diags.error("E0704", f"spirv-val ({what}): {msg}",
@@ -440,8 +452,25 @@ def _run_spirv(stages: Sequence[StageSource], args: list[str], diags: Diagnostic
     return run.returncode == 0 and len(diags.errors) == n_errors, (run.stdout, run.outputs)
 
 
+# The line breaks str.splitlines() knows besides a newline (a disassembly has none of them).
+_OTHER_BREAKS = re.compile("[\r\v\f\x1c\x1d\x1e\x85\u2028\u2029]")
+
+
 def _split_disassembly(stdout: str) -> list[str]:
-    """The ``; SPIR-V`` modules glslang's --spirv-dis printed, one text per stage."""
+    """The ``; SPIR-V`` modules glslang's --spirv-dis printed, one text per stage: from each
+    line that starts ``; SPIR-V`` to the next, every line ended by a newline (what
+    ``_split_lines`` gives)."""
+    if _OTHER_BREAKS.search(stdout) is not None:
+        return _split_lines(stdout)
+    # Lines are what newlines separate: split the text itself, not its ~300 lines a stage.
+    out = [f"; SPIR-V{c}\n" for c in ("\n" + stdout).split("\n; SPIR-V")[1:]]
+    if out and stdout.endswith("\n"):
+        out[-1] = out[-1][:-1]           # the text's own last newline ended the last line
+    return out
+
+
+def _split_lines(stdout: str) -> list[str]:
+    """``_split_disassembly`` line by line."""
     parts: list[list[str]] = []
     for line in stdout.splitlines():
         if line.startswith("; SPIR-V"):

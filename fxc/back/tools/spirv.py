@@ -86,9 +86,25 @@ def disassemble(spv: bytes, diags: Diagnostics, *, timeout: float = DEFAULT_TIME
     return run.outputs["out.spvasm"].decode("utf-8", "replace")
 
 
-def _declarations(spv: bytes) -> list[tuple[int, tuple[int, ...]]]:
+# The last modules' declarations, by their bytes: ``check_link`` (``interface``) and
+# ``reflect`` each read every module of a pass. Bounded (emptied when full); bytes are their
+# own key, so a hit is the same module whatever object holds it.
+_DECLARED: dict[bytes, tuple[tuple[int, tuple[int, ...]], ...]] = {}
+DECLARED_MAX = 64
+
+
+def _declarations(spv: bytes) -> tuple[tuple[int, tuple[int, ...]], ...]:
     """(opcode, operands) of each instruction before the first OpFunction (see the module
     docstring); ValueError where the words are not a SPIR-V module."""
+    hit = _DECLARED.get(spv)
+    if hit is None:
+        if len(_DECLARED) >= DECLARED_MAX:
+            _DECLARED.clear()
+        hit = _DECLARED[spv] = tuple(_decode_declarations(spv))
+    return hit
+
+
+def _decode_declarations(spv: bytes) -> list[tuple[int, tuple[int, ...]]]:
     if len(spv) < 20 or len(spv) % 4:
         raise ValueError("not a SPIR-V module (length)")
     order = "<" if struct.unpack_from("<I", spv)[0] == MAGIC else ">"
@@ -326,5 +342,5 @@ def reflect(spv: bytes) -> list[Resource]:
 
 def _string(words: tuple[int, ...]) -> str:
     """A SPIR-V literal string: UTF-8, NUL-terminated, packed little-endian into words."""
-    raw = b"".join(struct.pack("<I", w) for w in words)
+    raw = struct.pack(f"<{len(words)}I", *words)
     return raw.split(b"\0", 1)[0].decode("utf-8", "replace")

@@ -98,6 +98,14 @@ def is_compile(argv: list[str]) -> bool:
         and any(_fxc_exe_first(a) for a in argv[1:] if a not in ("-h", "--help"))))
 
 
+def run() -> None:
+    """The ``fxc`` process: ``main()`` on its own command line, then the process ends the way
+    Python ends it, less the teardown of its modules (fxc/cli/ending.py): the console script
+    and ``python -m fxc`` come here."""
+    from fxc.cli.ending import exit_process
+    exit_process(main)
+
+
 def main(argv: list[str] | None = None) -> int:
     if argv is None and is_compile(sys.argv[1:]):
         # The process's own command line (not a test's main([...])) goes to a warm server
@@ -174,4 +182,4 @@ def _main(argv: list[str] | None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run()

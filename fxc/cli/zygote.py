@@ -54,6 +54,7 @@ import time
 from typing import Any
 
 from fxc.cli import handover
+from fxc.cli.ending import run_main
 from fxc.sealed import write_atomic
 
 MAX_CHILDREN = 64
@@ -555,61 +556,6 @@ def _new_stdio(stdio: Any = None) -> None:
                                      line_buffering=line, write_through=unbuffered))
     sys.stdin, sys.stdout, sys.stderr = made
     sys.__stdin__, sys.__stdout__, sys.__stderr__ = made   # type: ignore[misc]
-
-
-def exit_code(code: object) -> int:
-    """The exit status Python gives ``sys.exit(code)``."""
-    if code is None:
-        return 0
-    if isinstance(code, int):
-        return code
-    print(code, file=sys.stderr)
-    return 1
-
-
-def run_main(main: Any, mask: Any = None) -> int:
-    """Run ``main()`` and end the way a Python process running it ends. ``mask``: the signal
-    mask to restore first, inside the same handling (a SIGINT that came while the child's
-    signals were blocked is a KeyboardInterrupt of the command's, as at any later moment)."""
-    try:
-        if mask is not None:
-            signal.pthread_sigmask(signal.SIG_SETMASK, mask)
-        code = exit_code(main())
-    except SystemExit as e:
-        code = exit_code(e.code)
-    except KeyboardInterrupt:
-        # CPython's uncaught KeyboardInterrupt: the traceback, then death by SIGINT
-        sys.excepthook(*sys.exc_info())
-        _finish(130)
-        signal.signal(signal.SIGINT, signal.SIG_DFL)
-        os.kill(os.getpid(), signal.SIGINT)
-        return 130
-    except BaseException:
-        sys.excepthook(*sys.exc_info())
-        code = 1
-    return _finish(code)
-
-
-def _finish(code: int) -> int:
-    """Py_FinalizeEx's visible part: join non-daemon threads, run atexit, flush stdout (a
-    failed flush is exit 120, as CPython's) and stderr."""
-    shutdown = getattr(threading, "_shutdown", None)
-    if shutdown is not None:
-        try:
-            shutdown()
-        except BaseException:
-            pass
-    import atexit
-    atexit._run_exitfuncs()
-    try:
-        sys.stdout.flush()
-    except (OSError, ValueError):
-        code = 120
-    try:
-        sys.stderr.flush()
-    except (OSError, ValueError):
-        pass
-    return code
 
 
 def daemon(folder: str, parts: dict[str, str], idle_timeout: float, lock_fd: int,

@@ -784,13 +784,13 @@ def test_a_sigint_pending_at_the_go_is_the_commands_ctrl_c():
     go) is delivered inside ``run_main``: CPython's KeyboardInterrupt ending (traceback, then
     death by SIGINT), not a traceback of the child's set-up and exit 3."""
     code = ("import os, signal, sys\n"
-            "from fxc.cli import zygote\n"
+            "from fxc.cli import ending, zygote\n"
             "mask = signal.pthread_sigmask(signal.SIG_BLOCK, zygote.FORK_SIGNALS)\n"
             "os.kill(os.getpid(), signal.SIGINT)\n"
             "def main():\n"
             "    print('main ran', flush=True)\n"
             "    return 0\n"
-            "os._exit(zygote.run_main(main, mask))\n")
+            "os._exit(ending.run_main(main, mask))\n")
     r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, timeout=120)
     assert r.returncode == -signal.SIGINT, (r.returncode, r.stderr.decode())
     assert b"KeyboardInterrupt" in r.stderr and b"main ran" not in r.stdout

@@ -73,16 +73,13 @@ from types import SimpleNamespace
 from typing import Any
 
 from fxc.sema import entry_restrictions
-from fxc.sema.semantics import canonical_semantic, split_semantic  # noqa: F401  (re-exported)
 from fxc.sema.check import CheckedModule, FuncSym
 from fxc.diagnostics import CODES, Diagnostics, FxcError, suggest
 from fxc.limits import DEFAULT as DEFAULT_LIMITS
-# The pieces of lowering, one concern each; their names stay importable from here.
-from fxc.ir.stage import (EntryArg, IOVar, SamplerBinding, Spec, StageIR,  # noqa: F401
-                          _sm, _stage_of)
+# The pieces of lowering, one concern each (import their names from them, not from here).
+from fxc.ir.stage import IOVar, Spec, StageIR, _sm
 from fxc.ir.passes import _entry, model, report_binding, stage_entry
 from fxc.effect.binding import SHADER_PROFILES, StageBinding, find_binding
-from fxc.ir.registers import allocate_registers  # noqa: F401  (re-exported)
 from fxc.ir.builder import _StageBuilder
 from fxc.effect.fixed_function import plan as plan_fixed_function
 

@@ -10,7 +10,7 @@ Invariant: symbols compare by identity; the AST they point to is never mutated.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Iterable
+from typing import Any
 
 from fxc.diagnostics import Diagnostics
 from fxc.diagnostics import suggest

@@ -8,7 +8,8 @@ import pytest
 from fxc import api
 from fxc.diagnostics import Diagnostics, FxcError
 from fxc.back.glsl.program import lower_entry, lower_pass
-from fxc.ir.lower import allocate_registers, canonical_semantic
+from fxc.ir.registers import allocate_registers
+from fxc.sema.semantics import canonical_semantic
 
 from execgl import context, glslang_ok
 

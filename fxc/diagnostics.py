@@ -233,8 +233,16 @@ class Diagnostic(Frozen):
         }
 
 
+# A later stage's stronger message of the same fact, at the same place, replaces the earlier
+# one in any sink (one message per fact): compiling an asm pass says E0501 where loading the
+# effect warned W0580. code -> the code it replaces.
+SUPERSEDES: dict[str, str] = {"E0501": "W0580"}
+_SUPERSEDED = {old: new for new, old in SUPERSEDES.items()}
+
+
 class Diagnostics(Record):
-    """A sink: stages append, the CLI renders. ``source_map`` resolves spans lazily."""
+    """A sink: stages append, the CLI renders. ``source_map`` resolves spans lazily. One of
+    each diagnostic, and none that a diagnostic at its place supersedes (``SUPERSEDES``)."""
 
     __slots__ = ("source_map", "items", "files", "_seen")
     source_map: SourceMap | None
@@ -270,8 +278,22 @@ class Diagnostics(Record):
             self._seen.add(d)
         except TypeError:  # a note that is not hashable: keep it, unchecked
             pass
-        self.items.append(d)
+        if self._admit(d):
+            self.items.append(d)
         return d
+
+    def _admit(self, d: Diagnostic) -> bool:
+        """Whether ``d`` joins the items (SUPERSEDES): not when a diagnostic that replaces it
+        is at its place; one that ``d`` replaces there leaves."""
+        if d.origin is None:
+            return True
+        by = _SUPERSEDED.get(d.code)
+        if by is not None:
+            return not any(x.code == by and x.origin == d.origin for x in self.items)
+        old = SUPERSEDES.get(d.code)
+        if old is not None:
+            self.items[:] = [x for x in self.items if not (x.code == old and x.origin == d.origin)]
+        return True
 
     def error(self, code: str, message: str, where: Span | Origin | None = None,
               notes: tuple = ()) -> Diagnostic:
@@ -280,13 +302,6 @@ class Diagnostics(Record):
     def warning(self, code: str, message: str, where: Span | Origin | None = None,
                 notes: tuple = ()) -> Diagnostic:
         return self.add(Severity.WARNING, code, message, where, notes)
-
-    def supersede(self, code: str, by: str) -> None:
-        """Remove the ``code`` diagnostics at a place where a ``by`` diagnostic is: a later
-        stage's stronger message of the same fact (compiling an asm pass: E0501 where the
-        load warned W0580) replaces the earlier one, one message per fact."""
-        at = {d.origin for d in self.items if d.code == by and d.origin is not None}
-        self.items = [d for d in self.items if not (d.code == code and d.origin in at)]
 
     def _resolve(self, where: Span | Origin | None) -> tuple[Origin | None, int | None]:
         if where is None:
@@ -317,7 +332,8 @@ class Diagnostics(Record):
         for d in other.items:
             if d not in self._seen:
                 self._seen.add(d)
-                self.items.append(d)
+                if self._admit(d):
+                    self.items.append(d)
         self.files.update(other.files)
 
     # --- rendering -------------------------------------------------------------------------

@@ -360,3 +360,22 @@ def test_a_file_name_with_undecodable_bytes_is_printable():
     d.error("E0204", "bad", Origin(name, 1, 1))
     assert d.render().splitlines()[0] == "caf\\xe9.fx:1:1: error[E0204]: bad"
     assert d.render("msvc") == "caf\\xe9.fx(1,1): error X0204: bad"
+
+
+def test_a_later_stages_message_of_the_same_fact_replaces_the_earlier_one():
+    # Compiling an asm pass says E0501 where loading the effect warned W0580: one message per
+    # fact in every sink (compile, render, check), whichever comes first and however merged.
+    at, elsewhere = Origin("a.fx", 2, 48), Origin("a.fx", 9, 48)
+    load = sink()
+    load.warning("W0580", "asm shaders are not supported", at)
+    load.warning("W0580", "asm shaders are not supported", elsewhere)
+    compiled = sink()
+    compiled.error("E0501", "asm shaders are not compiled by fxc", at)
+    load.extend(compiled)
+    assert [(d.code, d.origin.line) for d in load.items] == [("W0580", 9), ("E0501", 2)]
+    load.warning("W0580", "asm shaders are not supported", at)        # after it: not added
+    assert [(d.code, d.origin.line) for d in load.items] == [("W0580", 9), ("E0501", 2)]
+    one = sink()
+    one.warning("W0580", "asm shaders are not supported", at)
+    one.error("E0501", "asm shaders are not compiled by fxc", at)
+    assert [d.code for d in one.items] == ["E0501"]

@@ -398,7 +398,6 @@ def _compile(path: str, opts: JobOptions, pp: Any) -> tuple[list[Program], Any, 
     for _, d in jobs:
         all_d.extend(d)
     all_d.extend(warn)
-    all_d.supersede("W0580", "E0501")      # the asm stage that was asked for: its error once
     if all_d.has_errors or any(p is None for p in done):
         if not all_d.has_errors:
             all_d.error("E0000", "a pass failed without a diagnostic")

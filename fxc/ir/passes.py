@@ -47,7 +47,7 @@ def report_binding(pb: PassBinding, diags: Diagnostics) -> dict[str, StageBindin
                     "(geometry, hull, domain and compute stages are not)", sa.span)
     for stage, sb in pb.stages.items():
         if isinstance(sb.shader, ast.AsmBlock):
-            # Replaces the load's W0580 at the same spot where both are shown (job.py).
+            # Replaces the load's W0580 at the same spot (diagnostics.SUPERSEDES).
             diags.error("E0501", "asm shaders are not compiled by fxc (write the stage in "
                         "HLSL)", sb.shader.span)
             continue

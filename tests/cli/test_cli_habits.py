@@ -137,7 +137,9 @@ def test_render_technique_prints_only_that_techniques_warnings(proj: Path) -> No
     (proj / "asm.fx").write_text(ASM_FIRST_FX + "#pragma no_such_pragma\n")
     rc, out, err = run("render", "asm.fx", "--mesh", "quad", "--size", "4x4", "-o", "a.png")
     assert rc == 0, err
-    assert "W0580" in err                      # no --technique: Old was considered, said why
+    # no --technique: Old was considered, and W0605 says why (its pass's E0501, which replaces
+    # the load's W0580 at that place: the fact once)
+    assert "warning[W0605]: technique 'Old' skipped" in err and "W0580" not in err
     rc, out, err = run("render", "asm.fx", "--technique", "New", "--mesh", "quad",
                        "--size", "4x4", "-o", "a.png")
     assert rc == 0, err

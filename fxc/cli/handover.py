@@ -20,18 +20,24 @@ Invariants:
   imported before this one can be (so they cost a hand-over nothing), and no module that
   imports ``enum`` (``_socket`` and ``_signal``, not ``socket`` and ``signal``). Without
   the server folder (no server ever started), or with no socket in it, the check is one
-  ``listdir``; with one, a ``stat`` of the folder and the key (a ``stat`` of each fxc source
-  file, the interpreter, each import-path folder and the glslang library), then one
-  ``connect`` only when this build's socket is there.
+  ``listdir``; with one, a ``stat`` of the folder and the key (a ``stat`` of the
+  interpreter, each import-path folder and the glslang library), then one ``connect`` only
+  when this build's socket is there.
 - A stale server cannot be used. The socket's name is a digest of ``key_parts()``: fxc's
-  source files (path, size, mtime of every file below the package, as an editable install
-  changes them under a running server), the Python executable, version, flags, ``-X``
+  source files, the Python executable, version, flags, ``-X``
   options and ``-W`` filters, the import
   path (each folder's mtime: a ``pip install`` changes site-packages; but an editable
   install's source checkout, which holds the package), the in-process glslang
   library's stat, and every environment variable the compiler or Python reads at start-up
   (``FXC_*`` but this module's own, ``PYTHON*``, the locale's). A server for other parts is
-  another socket, never this one; the server compares the full parts again. Not in the key:
+  another socket, never this one; the server compares the full parts again. fxc's sources
+  (every file below the package, as an editable install changes them under a running
+  server): a server on a local filesystem watches them (fxc/cli/watch.py: inotify) and
+  reads the watch before it answers any request, so an edit made before the client started
+  is always seen there (the server refuses, and stops); the client stats none of them. A
+  server that cannot watch them (a network filesystem, ``FXC_SERVER_WATCH=0``) has them in
+  its key instead (path, size and mtime of each) and its name starts with ``w``; the client
+  walks the package only when such a socket is in the folder. Not in the key:
   ``sys.path[0]`` (the script's folder, or the current folder for ``python -m fxc``, which
   would make every folder another build), so a module in the current folder that shadows one
   of the compiler's dependencies under ``python -m`` is the one difference left.
@@ -61,15 +67,18 @@ TYPE_CHECKING = False  # typing.TYPE_CHECKING without importing typing
 if TYPE_CHECKING:
     from typing import Any
 
-PROTOCOL = 2
+PROTOCOL = 3
 # After the ack, the client's commitment (it compiles nothing itself): only then does the
 # child run. Not a signal number (the bytes after it are the signals forwarded).
 GO = b"g"
 NO_SERVER_ENV = "FXC_NO_SERVER"
 DIR_ENV = "FXC_SERVER_DIR"
-# Variables of the server's own (where it is, whether to use it), not the compiler's: not
-# in the key, so FXC_NO_SERVER=0 or another FXC_SERVER_DIR do not make another build.
-OWN_ENV = (NO_SERVER_ENV, DIR_ENV)
+WATCH_ENV = "FXC_SERVER_WATCH"      # 0: the server lists its sources in its key (watch.py)
+# Variables of the server's own (where it is, whether to use it, how it knows its sources),
+# not the compiler's: not in the key, so FXC_NO_SERVER=0 or another FXC_SERVER_DIR do not
+# make another build.
+OWN_ENV = (NO_SERVER_ENV, DIR_ENV, WATCH_ENV)
+WATCHED = "watched by the server"   # the "fxc sources" part of one that watches them
 LOCALE_ENV = ("LANG", "LANGUAGE", "LC_ALL", "LC_CTYPE", "LC_MESSAGES")
 ACK_TIMEOUT_S = 10.0
 SERVING = False             # True in a server's child: never hand over from there
@@ -97,6 +106,11 @@ def private_dir(path: str) -> bool:
         return False
     return (st.st_uid == os.getuid() and (st.st_mode & 0o077) == 0
             and (st.st_mode & 0o170000) == 0o040000)
+
+
+def package() -> str:
+    """The folder of the fxc package this process imported."""
+    return _PACKAGE
 
 
 def source_files() -> list[str]:
@@ -151,8 +165,9 @@ def _sha256(text: str) -> str:
 
 def key_parts(sources: list[str] | None = None) -> dict[str, str]:
     """What a server's warm state depends on, by name (``fxc server status`` says which part
-    differs); ``sources``: ``source_files()``, where the caller has it already. See the module
-    docstring for why each part is there."""
+    differs). ``sources``: None for a server that watches fxc's sources (``WATCHED``), else
+    ``source_files()``, the key of one that does not. See the module docstring for why each
+    part is there."""
     env = sorted((k, v) for k, v in os.environ.items()
                  if (k.startswith("FXC_") and k not in OWN_ENV)
                  or k.startswith("PYTHON") or k in LOCALE_ENV)
@@ -163,7 +178,7 @@ def key_parts(sources: list[str] | None = None) -> dict[str, str]:
     if lib is None:
         lib = os.path.join(sys.prefix, "lib", "fxc", "libfxcglslang.so")
     return {
-        "fxc sources": _sha256("\n".join(source_files() if sources is None else sources)),
+        "fxc sources": WATCHED if sources is None else _sha256("\n".join(sources)),
         "fxc package": _PACKAGE,
         # -X options (importtime, ...) and -W filters are the interpreter's too
         "python": f"{sys.executable} {_stat_line(sys.executable)} {sys.version} "
@@ -178,7 +193,10 @@ def key_parts(sources: list[str] | None = None) -> dict[str, str]:
 
 
 def digest(parts: dict[str, str]) -> str:
-    return _sha256("\0".join(f"{k}\0{v}" for k, v in sorted(parts.items())))[:24]
+    """The server's name for ``parts``: a server whose key lists its sources (it does not
+    watch them) starts with ``w``, so a client walks the package only when one is there."""
+    d = _sha256("\0".join(f"{k}\0{v}" for k, v in sorted(parts.items())))
+    return d[:24] if parts.get("fxc sources") == WATCHED else "w" + d[:23]
 
 
 def paths(folder: str, name: str) -> dict[str, str]:
@@ -281,7 +299,12 @@ def handover(argv: list[str]) -> int | None:
     parts = key_parts()
     name = digest(parts)
     if name + ".sock" not in names:
-        return None
+        if not any(n.startswith("w") and n.endswith(".sock") for n in names):
+            return None
+        parts = key_parts(source_files())       # a server that does not watch its sources
+        name = digest(parts)
+        if name + ".sock" not in names:
+            return None
     sock = connect(paths(folder, name)["socket"], ACK_TIMEOUT_S)
     if sock is None:
         return None

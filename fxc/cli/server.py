@@ -34,6 +34,7 @@ import time
 from typing import Any
 
 from fxc.cli import handover
+from fxc.cli.watch import SourceWatch
 
 START_TIMEOUT_S = 120.0         # warming up imports and compiles: seconds on a loaded machine
 STOP_TIMEOUT_S = 60.0
@@ -148,9 +149,22 @@ def start(args: Any, folder: str) -> int:
     why = ensure_folder(folder)
     if why is not None:
         return _fail(why)
-    parts = handover.key_parts()
+    # The watch on fxc's sources is opened before the server imports anything of the
+    # compiler, so an edit made while it warms up is a change too (fxc/cli/watch.py); where
+    # none can be trusted, the key lists the sources instead.
+    watch = SourceWatch.open(handover.package())
+    parts = handover.key_parts(None if watch is not None else handover.source_files())
     name = handover.digest(parts)
     files = handover.paths(folder, name)
+    try:
+        return _start(args, folder, parts, name, files, watch)
+    finally:
+        if watch is not None:
+            watch.close()                   # the server has its own copy
+
+
+def _start(args: Any, folder: str, parts: dict[str, str], name: str, files: dict[str, str],
+           watch: SourceWatch | None) -> int:
     # the longest name bound: the server binds .<digest>.<pid>.sock, then renames it
     longest = os.path.join(folder, f".{name}.{'9' * PID_DIGITS}.sock")
     if len(os.fsencode(longest)) > SOCKET_PATH_MAX:
@@ -179,7 +193,7 @@ def start(args: Any, folder: str) -> int:
         try:
             os.setsid()
             if os.fork() == 0:
-                code = _daemon(folder, parts, idle, lock, w, files["log"])
+                code = _daemon(folder, parts, idle, lock, w, files["log"], watch)
             else:
                 code = 0
         finally:
@@ -228,12 +242,13 @@ def _read_until_ready(fd: int, deadline: float) -> str:
 
 
 def _daemon(folder: str, parts: dict[str, str], idle: float, lock: int, ready: int,
-            log: str) -> int:
+            log: str, watch: SourceWatch | None) -> int:
     """The server process: stdio to /dev/null and the log, then fxc/cli/zygote.py."""
     try:
+        keep = (lock, ready, watch.fileno() if watch is not None else -1)
         for name in os.listdir("/proc/self/fd"):     # a build's pipes, a jobserver: not ours
             fd = int(name)
-            if fd > 2 and fd not in (lock, ready):
+            if fd > 2 and fd not in keep:
                 try:
                     os.close(fd)
                 except OSError:
@@ -248,7 +263,7 @@ def _daemon(folder: str, parts: dict[str, str], idle: float, lock: int, ready: i
         os.chdir("/")
         os.write(ready, f"pid {os.getpid()}\n".encode())   # to be killed if it hangs
         from fxc.cli import zygote
-        return zygote.daemon(folder, parts, idle, lock, ready)
+        return zygote.daemon(folder, parts, idle, lock, ready, watch)
     except BaseException:
         import traceback
         traceback.print_exc()
@@ -267,7 +282,7 @@ def stop(args: Any, folder: str) -> int:
         names = sorted({n.split(".")[0] for n in os.listdir(folder)
                         if n.endswith((".sock", ".info")) and not n.startswith(".")})
     else:
-        names = [handover.digest(handover.key_parts())]
+        names = [handover.digest(p) for p in _my_parts(handover.source_files())]
     code = 0
     stopped = 0
     for name in names:
@@ -333,14 +348,40 @@ def _shown(v: str | None) -> str:
     return "unset" if v is None else repr(v)
 
 
+def _my_parts(sources: list[str]) -> tuple[dict[str, str], dict[str, str]]:
+    """This build's key as a server that watches its sources has it, and as one that lists
+    them (``sources``) has it (handover.key_parts)."""
+    return handover.key_parts(), handover.key_parts(sources)
+
+
+def _last_exit(log: str) -> str | None:
+    """Why the last server of a name exited, from its log (``exits (WHY); served N``)."""
+    try:
+        with open(log, encoding="utf-8", errors="replace") as f:
+            last = f.read()[-4000:].splitlines()[-1:]
+    except OSError:
+        return None
+    if last and ": exits (" in last[0]:
+        return last[0].split(": exits (", 1)[1].rsplit("); served", 1)[0]
+    return None
+
+
 def status(args: Any, folder: str) -> int:
     mine = handover.source_files()      # the package walked once: for the key, and the diff
-    parts = handover.key_parts(mine)
-    name = handover.digest(parts)
-    files = handover.paths(folder, name)
+    watched, listed = _my_parts(mine)
     if os.path.isdir(folder) and not handover.private_dir(folder):
         return _fail(f"{folder} is open to other users: no server may be used from there")
-    st = ask(files["socket"], "status") if os.path.isdir(folder) else None
+    st = None
+    for parts in (watched, listed):     # this build's: the watching server, else a listing one
+        name = handover.digest(parts)
+        files = handover.paths(folder, name)
+        st = ask(files["socket"], "status") if os.path.isdir(folder) else None
+        if st is not None:
+            break
+    if st is None:
+        parts = watched
+        name = handover.digest(parts)
+        files = handover.paths(folder, name)
     code = 1
     if st is not None:
         code = 0
@@ -356,10 +397,14 @@ def status(args: Any, folder: str) -> int:
         print(f"fxc server: none for this build (folder {folder}, key {name})")
         if os.path.isdir(folder) and remove_dead(files):
             print(f"  removed a dead server's socket ({files['socket']})")
+        why = _last_exit(files["log"]) if os.path.isdir(folder) else None
+        if why is not None:
+            print(f"  the last one exited: {why}")
     if not os.path.isdir(folder):
         return code
+    mine_names = {handover.digest(watched), handover.digest(listed)}
     for other, info in _infos(folder):
-        if other == name:
+        if other in mine_names:
             continue
         ofiles = handover.paths(folder, other)
         if not held(ofiles["lock"]):
@@ -367,7 +412,8 @@ def status(args: Any, folder: str) -> int:
                 print(f"  removed a dead server's socket ({ofiles['socket']})")
             continue
         theirs = info.get("parts", {})
-        diff = differences(parts, theirs if isinstance(theirs, dict) else {}, mine,
-                           list(info.get("sources", [])))
+        theirs = theirs if isinstance(theirs, dict) else {}
+        ours = watched if theirs.get("fxc sources") == handover.WATCHED else listed
+        diff = differences(ours, theirs, mine, list(info.get("sources", [])))
         print(f"  pid {info.get('pid')} serves another build: " + "; ".join(diff))
     return code

@@ -38,8 +38,13 @@ Invariants:
   in the request must equal the server's.
 - It exits, removing its socket (only its own, by inode) and info file: on ``stop`` (after its
   running children end), on SIGTERM or SIGINT, after ``idle_timeout`` seconds without a
-  request, or when its own key no longer holds (fxc's sources, the interpreter, the import
-  path or the glslang library changed: checked every minute while no child runs).
+  request, or when its own key no longer holds (the interpreter, the import path or the
+  glslang library changed, or fxc's sources where the key lists them: checked every minute
+  while no child runs).
+- Where it watches fxc's sources (fxc/cli/watch.py; its key then does not list them), the
+  watch is read before every answer, and at the first change it stops listening (the socket
+  goes at once) and refuses: a client started after an edit is never served. It exits once
+  its running children end, its log saying which file changed.
 """
 from __future__ import annotations
 
@@ -55,6 +60,7 @@ from typing import Any
 
 from fxc.cli import handover
 from fxc.cli.ending import run_main
+from fxc.cli.watch import SourceWatch
 from fxc.sealed import write_atomic
 
 MAX_CHILDREN = 64
@@ -99,9 +105,10 @@ class Server:
     """The listening loop; ``run`` returns when the server should exit."""
 
     def __init__(self, folder: str, parts: dict[str, str], idle_timeout: float,
-                 lock_fd: int) -> None:
+                 lock_fd: int, watch: SourceWatch | None = None) -> None:
         self.folder = folder
         self.parts = parts
+        self.watch = watch              # on fxc's sources, when the key does not list them
         self.name = handover.digest(parts)
         self.files = handover.paths(folder, self.name)
         self.idle_timeout = idle_timeout
@@ -112,6 +119,7 @@ class Server:
         self.refused = 0
         self.cpu_s = 0.0                # CPU seconds of the children that ended
         self.stopping = False
+        self.why_stopping = "stopped"
         self.children: dict[int, _Child] = {}
         self.sel = selectors.DefaultSelector()
         self.listener: socket.socket | None = None
@@ -179,6 +187,8 @@ class Server:
         os.set_blocking(self.wake_w, False)
         signal.set_wakeup_fd(self.wake_w)
         self.sel.register(self.wake_r, selectors.EVENT_READ, ("wake", None))
+        if self.watch is not None:
+            self.sel.register(self.watch.fileno(), selectors.EVENT_READ, ("watch", None))
         signal.signal(signal.SIGTERM, lambda *a: None)     # the wake-up byte tells
         signal.signal(signal.SIGINT, lambda *a: None)
         signal.signal(signal.SIGHUP, signal.SIG_IGN)
@@ -197,12 +207,12 @@ class Server:
         while True:
             now = time.monotonic()
             if self.stopping and not self.children:
-                return "stopped"
+                return self.why_stopping
             if not self.children and now - self.last >= self.idle_timeout:
                 return f"idle for {self.idle_timeout:g} s"
             if now >= next_check:
                 next_check = now + SELF_CHECK_S
-                if not self.children and handover.digest(handover.key_parts()) != self.name:
+                if not self.children and handover.digest(self.current_parts()) != self.name:
                     return "its build changed (an fxc source file, the import path or the library)"
             waits = [self.idle_timeout - (now - self.last), next_check - now]
             waits += [c.kill_at - now for c in self.children.values() if c.kill_at is not None]
@@ -216,6 +226,8 @@ class Server:
                     self._reap(child)
                 elif kind == "wake":
                     self._wake()
+                elif kind == "watch":
+                    self._sources_unchanged()
             now = time.monotonic()
             for c in list(self.children.values()):
                 if c.kill_at is not None and now >= c.kill_at:
@@ -232,7 +244,25 @@ class Server:
         if signal.SIGTERM in got or signal.SIGINT in got:
             self._stop_listening()
 
-    def _stop_listening(self) -> None:
+    def current_parts(self) -> dict[str, str]:
+        """The key parts of the build on disk now, as this server spells them (its sources
+        watched, or listed)."""
+        return handover.key_parts(None if self.watch is not None else handover.source_files())
+
+    def _sources_unchanged(self) -> bool:
+        """Whether no fxc source changed since the watch began; at the first change the
+        server stops listening (fxc/cli/watch.py: read before every answer, so a client
+        started after an edit is never served by this, now stale, server)."""
+        why = self.watch.changed() if self.watch is not None else None
+        if why is None:
+            return True
+        if not self.stopping:
+            self._stop_listening(f"fxc sources changed: {why}")
+        return False
+
+    def _stop_listening(self, why: str = "stopped") -> None:
+        if not self.stopping:
+            self.why_stopping = why
         self.stopping = True
         if self.listener is not None:
             self.sel.unregister(self.listener)
@@ -271,6 +301,7 @@ class Server:
 
     def _answer(self, conn: socket.socket, msg: Any, fds: list[int]) -> None:
         op = msg.get("op") if isinstance(msg, dict) else None
+        self._sources_unchanged()           # stops listening at an edit: refused below
         if op == "status":
             conn.sendall(handover.encode(self.status()))
             conn.close()
@@ -296,7 +327,7 @@ class Server:
                 or not isinstance(msg.get("env"), dict) or not isinstance(msg.get("umask"), int):
             return "malformed request"
         if self.stopping:
-            return "stopping"
+            return "stopping" if self.why_stopping == "stopped" else self.why_stopping
         if len(self.children) >= MAX_CHILDREN:
             return "busy"
         if threading.active_count() != 1:
@@ -495,6 +526,8 @@ class Server:
             if not c.gone:
                 c.conn.close()
         self.sel.close()
+        if self.watch is not None:
+            self.watch.close()
         for fd in (self.wake_r, self.wake_w, self.lock_fd):
             _close(fd)
 
@@ -559,13 +592,13 @@ def _new_stdio(stdio: Any = None) -> None:
 
 
 def daemon(folder: str, parts: dict[str, str], idle_timeout: float, lock_fd: int,
-           ready_fd: int) -> int:
+           ready_fd: int, watch: SourceWatch | None = None) -> int:
     """The detached server process's body, after ``fxc server start`` forked it: warm up,
     listen, write the info file, say ``ready PID`` on ``ready_fd``, serve, clean up."""
     import marshal
     import shutil
     import tempfile
-    server = Server(folder, parts, idle_timeout, lock_fd)
+    server = Server(folder, parts, idle_timeout, lock_fd, watch)
     scratch = tempfile.mkdtemp(prefix=".warm-", dir=folder)
     try:
         server.warm(scratch)

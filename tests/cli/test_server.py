@@ -219,24 +219,29 @@ def test_another_build_is_not_served(server, tmp_path):
     assert r.returncode == 0 and server.served() == before + 1
 
 
-def test_an_edited_fxc_source_is_another_build(tmp_path):
-    """A copy of the package (PYTHONPATH) serves until one of its files is touched."""
+@pytest.mark.parametrize("watch", ["1", "0"])
+def test_an_edited_fxc_source_is_another_build(tmp_path, watch):
+    """A copy of the package (PYTHONPATH) serves until one of its files is touched: the
+    server watching its sources refuses the next compile and stops; with FXC_SERVER_WATCH=0
+    the key lists them, so the touched file makes the client's key another build's."""
     folder = pathlib.Path(tempfile.mkdtemp(prefix="fxcs-", dir="/tmp"))
     try:
-        _edited_source(folder, tmp_path)
+        _edited_source(folder, tmp_path, watch)
     finally:
         shutil.rmtree(folder, ignore_errors=True)
 
 
-def _edited_source(folder: pathlib.Path, tmp_path: pathlib.Path) -> None:
+def _edited_source(folder: pathlib.Path, tmp_path: pathlib.Path, watch: str) -> None:
     shutil.copytree(ROOT / "fxc", folder / "pkg" / "fxc",
                     ignore=shutil.ignore_patterns("__pycache__"))
     env = dict(os.environ, FXC_SERVER_DIR=str(folder / "srv"), PYTHONPATH=str(folder / "pkg"),
-               FXC_CACHE_DIR=str(folder / "cache"))
+               FXC_CACHE_DIR=str(folder / "cache"), FXC_SERVER_WATCH=watch)
     env.pop("FXC_NO_SERVER", None)
     srv = Server(folder / "srv", env, folder)
     try:
         _start(folder / "srv", env, cwd=folder)
+        (sock,) = srv.sockets()
+        assert pathlib.Path(sock).name.startswith("w") == (watch == "0")
         out = tmp_path / "out"
         r = srv.fxc("compile", SAMPLES / "phong.fx", "--all", "-o", out)
         assert r.returncode == 0 and srv.served() == 1
@@ -244,9 +249,17 @@ def _edited_source(folder: pathlib.Path, tmp_path: pathlib.Path) -> None:
         st = compile_py.stat()
         os.utime(compile_py, ns=(st.st_atime_ns, st.st_mtime_ns + 1_000_000_000))
         r = srv.fxc("compile", SAMPLES / "phong.fx", "--all", "-o", out)
-        assert r.returncode == 0 and srv.served() == 1       # compiled in process
+        assert r.returncode == 0 and (out / "manifest.json").exists()     # compiled in process
         s = srv.fxc("server", "status")
         assert s.returncode == 1 and b"fxc sources changed: cli/compile.py" in s.stdout, s.stdout
+        if watch == "1":
+            # it stopped at the edit (socket gone), after serving the first compile only
+            assert srv.sockets() == []
+            log = pathlib.Path(sock).with_suffix(".log").read_text()
+            assert "exits (fxc sources changed: cli/compile.py); served 1" in log, log
+            assert b"the last one exited: fxc sources changed: cli/compile.py" in s.stdout
+        else:
+            assert srv.served() == 1 and b"serves another build" in s.stdout
     finally:
         _teardown(srv)
         shutil.rmtree(folder, ignore_errors=True)
@@ -409,6 +422,12 @@ def test_the_key_names_what_it_depends_on(monkeypatch):
     monkeypatch.setenv("FXC_NO_SERVER", "0")
     assert handover.key_parts() == parts
     assert any(line.startswith("cli/handover.py:") for line in handover.source_files())
+    # the sources: watched by the server (not walked by the client), else listed in the key
+    # of a server named apart (a client walks the package only when one is in the folder)
+    assert parts["fxc sources"] == handover.WATCHED
+    listed = handover.key_parts(handover.source_files())
+    assert listed["fxc sources"] != handover.WATCHED
+    assert handover.digest(listed).startswith("w") and not handover.digest(parts).startswith("w")
 
 
 def test_status_walks_the_package_once(monkeypatch, tmp_path, capsys):

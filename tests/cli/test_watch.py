@@ -10,6 +10,7 @@ import os
 import pathlib
 import shutil
 
+import needs
 import pytest
 
 from fxc.cli import watch
@@ -26,7 +27,7 @@ def package(tmp_path: pathlib.Path, monkeypatch: pytest.MonkeyPatch) -> pathlib.
     (pkg / "cli" / "compile.py").write_text("x = 1\n")
     (pkg / "front" / "fx.lark").write_text("start: x\n")
     if watch.filesystem_of(str(pkg)) not in watch.LOCAL_FS:
-        pytest.skip(f"{tmp_path} is not on a local filesystem")
+        needs.missing(f"{tmp_path} on a local filesystem (inotify)")
     return pkg
 
 

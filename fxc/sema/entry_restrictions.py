@@ -11,7 +11,10 @@ Output: located errors (codes E0451-E0454); ``check_entry`` returns, at SM 2/3, 
         it walks the same calls.)
 Invariants: only code the entry reaches is checked, and only at the profiles each rule names (a
         function no pass compiles is never reported); the folded values returned are the ones
-        D3D folds, exactly.
+        D3D folds, exactly. What one function's checks find depends on the function and the
+        shader model only (each body is propagated from the module's globals alone), so it is
+        found once per module and shader model (``CheckedModule.entry_checks``) and its
+        errors are reported again to every entry that reaches the function.
 
 Why here and not in the checker: an effect holds functions for several profiles, and D3D
 reports these problems only for the code a shader really compiles (a function no pass uses
@@ -49,6 +52,7 @@ from fxc.sema.check import CheckedModule, FuncSym, VarSym
 from fxc.sema.consteval import Const, Folder, LegacyFolder, convert_const, legacy_value
 from fxc.sema.types import Numeric, ObjectType
 from fxc.sema.reach import reachable
+from fxc.source import Span
 
 CODES = {
     "E0451": "integer division or remainder by a constant zero",
@@ -78,10 +82,32 @@ def check_entry(cm: CheckedModule, entry: FuncSym, profile: str,
         body = f.decl.body
         if body is None:
             continue
-        p = _Propagate(cm, diags, sm, written, f)
-        p.run(body)
-        values.update(p.values)
+        found = cm.entry_checks.get((id(f), sm))
+        if found is None:
+            p = _Propagate(cm, sm, written, f)
+            p.run(body)
+            found = cm.entry_checks[(id(f), sm)] = (p.values, tuple(p.errors))
+        values.update(found[0])
+        for code, message, span in found[1]:
+            diags.error(code, message, span)
     return values
+
+
+def _body_nodes(f: FuncSym) -> tuple[Any, ...]:
+    """The nodes of ``f``'s body in walk order: a slice of the walk of its whole declaration,
+    which ``ast.walk`` keeps for the function's later walks (lowering's), where a walk of the
+    body alone would be made anew each time. The walk is pre-order over the fields in
+    ``ast.cfg``'s order, and the body is the last child but the attributes: its nodes run
+    from the body itself to the first attribute."""
+    nodes = tuple(ast.walk(f.decl))
+    body = f.decl.body
+    start = next(i for i, n in enumerate(nodes) if n is body)
+    attrs = f.decl.attributes
+    if not attrs:
+        return nodes[start:]
+    first = attrs[0]
+    end = next(i for i in range(start, len(nodes)) if nodes[i] is first)
+    return nodes[start:end]
 
 
 # --------------------------------------------------------------------------------------------
@@ -98,7 +124,12 @@ def _root(e: object) -> ast.Ident | None:
 def _targets(cm: CheckedModule, node: object) -> Iterator[ast.Ident]:
     """Every variable reference under ``node`` that may be written: assignment targets,
     ++/--, and arguments passed to out/inout parameters."""
-    for n in ast.walk(node):
+    return _targets_in(cm, ast.walk(node))
+
+
+def _targets_in(cm: CheckedModule, nodes: Iterable[object]) -> Iterator[ast.Ident]:
+    """``_targets`` of the nodes of a walk."""
+    for n in nodes:
         target: object = None
         if isinstance(n, ast.Assign):
             target = n.target
@@ -133,7 +164,7 @@ def _written_statics(cm: CheckedModule) -> set[int]:
     for fs in cm.functions.values():
         for f in fs:
             if f.decl.body is not None:
-                out.update(id(cm.refs.get(id(r))) for r in _targets(cm, f.decl.body))
+                out.update(id(cm.refs.get(id(r))) for r in _targets_in(cm, _body_nodes(f)))
     cm.written_statics = out
     return out
 
@@ -165,16 +196,18 @@ def _folder(cm: CheckedModule, env: dict[int, Const], sm: float) -> Folder:
 
 
 class _Propagate:
-    def __init__(self, cm: CheckedModule, diags: Diagnostics, sm: float, written: set[int],
-                 f: FuncSym):
+    """The checks of one function body at one shader model: ``values`` (SM 2/3 folded
+    integers) and ``errors`` ((code, message, span), in the order found) once ``run``."""
+
+    def __init__(self, cm: CheckedModule, sm: float, written: set[int], f: FuncSym):
         self.cm = cm
-        self.d = diags
+        self.errors: list[tuple[str, str, Span]] = []
         self.sm = sm
         self.f = f
         self.env: dict[int, Const] = {}
         self.folder = _folder(cm, self.env, sm)
         self.values: dict[int, Const] = {}          # SM 2/3: folded integer expressions
-        self.used = _read_locals(cm, f.decl.body)
+        self.used = _read_locals(cm, _body_nodes(f))
         # Objects: whether a sampler or texture variable holds a real (uniform) resource:
         # True, False (a static never given one), absent (not known here).
         self.bound: dict[int, bool] = {}
@@ -191,6 +224,9 @@ class _Propagate:
                 if value is not None:
                     self.env[id(sym)] = legacy_value(value) if sm < 4 and \
                         sym.type.base in ("int", "uint") else value
+
+    def error(self, code: str, message: str, span: Span) -> None:
+        self.errors.append((code, message, span))
 
     # --- values ---------------------------------------------------------------------------
     def fold(self, e: ast.Expr) -> Const | None:
@@ -398,10 +434,10 @@ class _Propagate:
             return
         what = "division" if op == "/" else "remainder"
         if t.base in ("int", "uint", "bool") and self.sm < 6:
-            self.d.error("E0451", f"integer {what} by zero: the divisor is the constant "
+            self.error("E0451", f"integer {what} by zero: the divisor is the constant "
                          f"{_show(rc)}", right.span)
         elif t.is_float and self.sm < 4 and self.fold(left) is not None:
-            self.d.error("E0452", f"floating-point {what} by zero in a constant expression "
+            self.error("E0452", f"floating-point {what} by zero in a constant expression "
                          f"(refused before SM 4): the divisor is the constant {_show(rc)}",
                          right.span)
 
@@ -418,7 +454,7 @@ class _Propagate:
             return          # hex and octal literals read as unsigned (0xfffffffe is fine)
         c = self.fold(value)
         if c is not None and any(float(v) < 0 for v in c.values):
-            self.d.error("E0453", f"a uint cannot hold the negative constant {_show(c)} before "
+            self.error("E0453", f"a uint cannot hold the negative constant {_show(c)} before "
                          "SM 4 (integers are floats there)", value.span)
 
     def sample(self, e: ast.Call | ast.MethodCall, dead: bool) -> None:
@@ -435,11 +471,11 @@ class _Propagate:
             if not isinstance(t, ObjectType) or sym is None or self.binding(obj) is not False:
                 continue
             if t.is_sampler or t.is_sampler_state:
-                self.d.error("E0454", f"'{sym.name}' holds no sampler (a static sampler is "
+                self.error("E0454", f"'{sym.name}' holds no sampler (a static sampler is "
                              "never bound): a sampler used to sample must be a uniform",
                              obj.span)
             elif t.is_texture and is_texture and not dead:
-                self.d.error("E0454", f"'{sym.name}' holds no texture (a static texture is "
+                self.error("E0454", f"'{sym.name}' holds no texture (a static texture is "
                              "bound only by assigning it a uniform texture): its sample "
                              "cannot be used", obj.span)
 
@@ -456,12 +492,22 @@ def _index_parts(target: object) -> Iterator[ast.Expr]:
         target = target.object
 
 
-def _read_locals(cm: CheckedModule, body: object) -> set[int]:
-    """The variables ``body`` reads somewhere (an assignment's target alone is no read)."""
-    written = {id(r) for n in ast.walk(body) if isinstance(n, ast.Assign) and n.op == "="
-               and isinstance(n.target, ast.Ident) for r in (n.target,)}
-    return {id(cm.refs[id(n)]) for n in ast.walk(body)
-            if isinstance(n, ast.Ident) and id(n) not in written and id(n) in cm.refs}
+def _read_locals(cm: CheckedModule, nodes: Iterable[object]) -> set[int]:
+    """The variables a body (``nodes``: its walk) reads somewhere (an assignment's target
+    alone is no read). One pass: the walk is pre-order, so an assignment comes before its
+    target."""
+    refs = cm.refs
+    targets: set[int] = set()
+    out: set[int] = set()
+    for n in nodes:
+        if isinstance(n, ast.Ident):
+            if id(n) not in targets:
+                sym = refs.get(id(n))
+                if sym is not None:
+                    out.add(id(sym))
+        elif isinstance(n, ast.Assign) and n.op == "=" and isinstance(n.target, ast.Ident):
+            targets.add(id(n.target))
+    return out
 
 
 def _show(c: Const) -> str:

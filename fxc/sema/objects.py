@@ -58,9 +58,17 @@ def resolve(cm: CheckedModule, e: object, binding: dict[int, VarSym]) -> VarSym 
     return None
 
 
+def object_writes(cm: CheckedModule, f: FuncSym) -> tuple[tuple[VarSym, object], ...]:
+    """(object variable, value) for each declaration with an initialiser and each ``=`` in
+    ``f``'s declaration, in source order. The same for every stage, and asked for each copy of
+    ``f`` a stage makes: found once per module (``CheckedModule.object_writes``)."""
+    found = cm.object_writes.get(id(f))
+    if found is None:
+        found = cm.object_writes[id(f)] = tuple(_writes(cm, f.decl))
+    return found
+
+
 def _writes(cm: CheckedModule, root: object) -> Iterable[tuple[VarSym, object]]:
-    """(object variable, value) for each declaration with an initialiser and each ``=`` under
-    ``root``, in source order."""
     for n in ast.walk(root):
         if isinstance(n, ast.Variable) and n.init is not None:
             sym = cm.var_syms.get(id(n))
@@ -88,7 +96,7 @@ def static_aliases(cm: CheckedModule, functions: Iterable[FuncSym]) -> dict[int,
         if _is_static_object(g) and init is not None:
             _record(out, g, resolve(cm, init, {}))
     for f in functions:
-        for sym, value in _writes(cm, f.decl):
+        for sym, value in object_writes(cm, f):
             if _is_static_object(sym) or (sym.kind == "local" and "static" in sym.qualifiers):
                 _record(out, sym, resolve(cm, value, {}))
     return {k: v for k, v in out.items() if isinstance(v, VarSym)}
@@ -99,7 +107,7 @@ def local_aliases(cm: CheckedModule, f: FuncSym, binding: dict[int, VarSym]) -> 
     static aliases); a local copied from another local follows it (source order)."""
     out: dict[int, object] = {}
     known = dict(binding)
-    for sym, value in _writes(cm, f.decl):
+    for sym, value in object_writes(cm, f):
         if sym.kind != "local" or "static" in sym.qualifiers:
             continue
         _record(out, sym, resolve(cm, value, known))

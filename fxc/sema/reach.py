@@ -139,9 +139,12 @@ class ObjectCopies:
         self._copies: dict[Hashable, Copy] = {}
         self._edges: dict[Hashable, list[tuple[int, Hashable]]] = {}
         # Object copies (`Texture2D t = tex;`, a static texture assigned a uniform one) stand
-        # for the global they hold: bound like parameters.
-        self._statics = O.static_aliases(cm, [f for fs in cm.functions.values() for f in fs
-                                              if f.decl.body is not None])
+        # for the global they hold: bound like parameters. The same for every stage of the
+        # module (every defined function's writes), so found once.
+        if cm.static_aliases is None:
+            cm.static_aliases = O.static_aliases(cm, [f for fs in cm.functions.values()
+                                                      for f in fs if f.decl.body is not None])
+        self._statics = cm.static_aliases
         self._walk: Walk[tuple[FuncSym, dict[int, VarSym]]] = Walk(self._calls, self._key,
                                                                    callees_first=True)
 

@@ -145,9 +145,20 @@ class CheckedModule:
     components: dict[int, tuple[Convert, ...]] = field(default_factory=dict)
     op_types: dict[int, Numeric] = field(default_factory=dict)
     pack_row_major: bool = False
-    # The static variables some function body may write (ids of their symbols): the same for
-    # every entry point of the module, so made once by fxc.sema.entry_restrictions.
+    # Facts that are the same for every entry point of the module, made once by the stage
+    # that needs them the first time one asks (lowering asks once per stage, and a technique's
+    # stages share most functions). Keyed by id(FuncSym) where per function: the symbols
+    # live as long as this module, so an id is never reused while its entry is here.
+    # The static variables some function body may write (ids of their symbols):
+    # fxc.sema.entry_restrictions.
     written_statics: set[int] | None = None
+    # id(FuncSym), shader model -> what the entry checks of the function found there
+    # (fxc.sema.entry_restrictions: its folded values and errors, the same from every entry).
+    entry_checks: dict[tuple[int, float], Any] = field(default_factory=dict)
+    # Object variables given a global by some function (fxc.sema.objects.static_aliases of
+    # every defined function), and per function the object writes (objects.object_writes).
+    static_aliases: dict[int, VarSym] | None = None
+    object_writes: dict[int, tuple[tuple[VarSym, Any], ...]] = field(default_factory=dict)
 
     def type_of(self, expr: object) -> Type:
         return self.types.get(id(expr), ERROR)

@@ -23,7 +23,8 @@ Invariants (what later stages may rely on):
 from __future__ import annotations
 
 import re
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
+from operator import attrgetter
 from typing import Any
 
 from fxc.front.ast_nodes import *  # noqa: F401,F403  (every node class and Expr/Stmt/Decl)
@@ -62,25 +63,42 @@ def walk(node: object) -> Iterator[Any]:
 
 
 def _walk(node: object) -> Iterator[Any]:
+    # ``_append_children`` written out: this loop visits every node of every walk.
     stack = [node]
     pop = stack.pop
-    kids: list[object] = []
+    push = stack.append
+    getters = _CHILD_GET
     while stack:
         n = pop()
         yield n
-        _append_children(n, kids)
-        if kids:
+        try:
+            getter = getters[type(n)]
+        except KeyError:
+            getter = _child_getter(type(n))
+        if getter is None:
+            continue
+        kids: list[object] = []
+        for v in getter(n):
+            if isinstance(v, tuple):
+                if v:
+                    kids += [x for x in v if isinstance(x, Node)]
+            elif isinstance(v, Node):
+                kids.append(v)
+        if len(kids) == 1:
+            push(kids[0])
+        elif kids:
             kids.reverse()
-            stack.extend(kids)
-            kids.clear()
+            stack += kids
 
 
 # Per node class, the fields that can hold a child node: every field but the span and those
 # whose declared type (ast.cfg) is a plain value (str, int, tuple[str, ...], ...). The walks
 # above run over every tree several times per entry point, so they look a class up once
-# instead of reading every field of every node.
+# instead of reading every field of every node, and read its child fields with one
+# ``attrgetter`` call (a tuple of them; None for a class without child fields).
 _VALUE_TYPES = frozenset(("str", "int", "float", "bool", "None"))
 _CHILD_FIELDS: dict[type, tuple[str, ...]] = {}
+_CHILD_GET: dict[type, "Callable[[object], tuple[Any, ...]] | None"] = {}
 
 
 def _child_fields(cls: type) -> tuple[str, ...]:
@@ -98,14 +116,31 @@ def _child_fields(cls: type) -> tuple[str, ...]:
     return fields
 
 
-def _append_children(node: object, out: list[object]) -> None:
-    cls = type(node)
+def _child_getter(cls: type) -> "Callable[[object], tuple[Any, ...]] | None":
     fields = _CHILD_FIELDS.get(cls)
     if fields is None:
         fields = _child_fields(cls)
-    for name in fields:
-        v = getattr(node, name)
+    getter: Callable[[object], tuple[Any, ...]] | None = None
+    if len(fields) == 1:
+        one = attrgetter(fields[0])
+        getter = lambda node: (one(node),)                    # noqa: E731
+    elif fields:
+        getter = attrgetter(*fields)
+    _CHILD_GET[cls] = getter
+    return getter
+
+
+def _append_children(node: object, out: list[object]) -> None:
+    cls = type(node)
+    try:
+        getter = _CHILD_GET[cls]
+    except KeyError:
+        getter = _child_getter(cls)
+    if getter is None:
+        return
+    for v in getter(node):
         if isinstance(v, tuple):
-            out.extend(x for x in v if isinstance(x, Node))
+            if v:
+                out += [x for x in v if isinstance(x, Node)]
         elif isinstance(v, Node):
             out.append(v)

@@ -51,8 +51,17 @@ class Tok:
     def __init__(self, kind: str, text: str, file: str, line: int, col: int,
                  hs: frozenset[str] = _EMPTY, exp: Origin | None = None,
                  macro: str | None = None, ws: bool = False, made: bool = False) -> None:
-        self.kind, self.text, self.file, self.line, self.col = kind, text, file, line, col
-        self.hs, self.exp, self.macro, self.ws = hs, exp, macro, ws
+        # one store a field (a tuple assignment of five builds and unpacks a tuple): every
+        # token of every file is made here
+        self.kind = kind
+        self.text = text
+        self.file = file
+        self.line = line
+        self.col = col
+        self.hs = hs
+        self.exp = exp
+        self.macro = macro
+        self.ws = ws
         self.made = made  # spelled by # or ## (not as written in the source)
 
     def origin(self) -> Origin:
@@ -98,7 +107,7 @@ def lex(text: str, file: str, diags: Diagnostics | None = None) -> list[Tok]:
             if diags is not None:
                 diags.error("E0101", "unterminated /* comment", Origin(file, line, col))
             break
-        s = m.group(kind)  # type: ignore[arg-type]
+        s = m[kind]  # type: ignore[index]
         append(Tok(kind, s, file, line, col, _EMPTY, None, None, ws))  # type: ignore[arg-type]
         bol = False
         if kind == "str" and "\n" in s:  # a string continued with backslash-newline

@@ -394,7 +394,9 @@ def _compile(path: str, opts: JobOptions, pp: Any) -> tuple[list[Program], Any, 
         done = [tool_step(j) for j in jobs]
     # Diagnostics: the effect's own (warnings), then each pass's, in pass order, once each.
     all_d = Diagnostics(source_map=sm)
-    all_d.extend(comp.diagnostics)
+    # -t: what the techniques compiled reach, as fxc.exe says (fxc/effect/scope.py)
+    from fxc.effect.scope import for_techniques
+    all_d.extend(for_techniques(comp.diagnostics, comp.module, comp.checked, effect, names))
     for _, d in jobs:
         all_d.extend(d)
     all_d.extend(warn)

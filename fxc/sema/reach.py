@@ -27,7 +27,8 @@ Output:
   ``used_by`` lists (``fxc.effect.binding``): the entries, the functions they call, parameter
   defaults, compile arguments and the initialisers of every value global read (resolved
   calls and scopes when the checker ran; every overload of a called name and flattened
-  function scopes when it did not).
+  function scopes when it did not); ``used(...)``: those names and the functions that walk
+  reached (what ``fxc compile -t`` reports warnings in: fxc/effect/scope.py).
 Invariants: every order is stable (the checker's call order, the syntax order), so what is
         written from it is the same byte for byte on every run; ``callees`` is acyclic (the
         checker reports recursion, E0410) and ``Walk`` meets each key once, so every walk ends.
@@ -256,6 +257,13 @@ def used_globals(cm: CheckedModule, entries: Iterable[FuncSym],
     """The globals ``entries`` and ``exprs`` (compile arguments) read, resolved by the
     checker: through the functions they call, parameter defaults (checked in their function)
     and the initialiser of every value global read."""
+    return used(cm, entries, exprs)[0]
+
+
+def used(cm: CheckedModule, entries: Iterable[FuncSym],
+         exprs: Iterable[ast.Expr]) -> tuple[set[str], list[FuncSym]]:
+    """``used_globals`` and the functions that walk reached (those of the initialisers too),
+    in walk order."""
     found: set[str] = set()
 
     def reads(node: FuncSym | ast.Expr) -> Iterator[FuncSym | ast.Expr]:
@@ -275,7 +283,7 @@ def used_globals(cm: CheckedModule, entries: Iterable[FuncSym],
     walk: Walk[FuncSym | ast.Expr] = Walk(reads)
     for root in [*entries, *exprs]:
         walk.add(root)
-    return found
+    return found, [n for n in walk.order if isinstance(n, FuncSym)]
 
 
 def used_names(globals_: Mapping[str, ast.Variable], functions: Mapping[str, list[ast.Function]],

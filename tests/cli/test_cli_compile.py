@@ -207,3 +207,42 @@ def test_compiling_an_asm_technique_says_so_once_per_stage(tmp_path, capsys):
     assert err.count("error[E0501]") == 1
     assert f"{src}:2:48: error[E0501]: asm shaders are not compiled by fxc (write the stage " \
            "in HLSL)" in err
+
+
+SCOPED_FX = """#pragma no_such_pragma
+float4 Blue() : COLOR { return float4(0, 0, 1, 1); }
+float Helper(float4 v) { float x = v; return x; }
+float4 OnlyA() : COLOR { return Helper(float4(1, 2, 3, 4)); }
+float4 Shared() : COLOR { float y = float4(1, 1, 1, 1); return y; }
+float4 Nobody() : COLOR { float z = float4(2, 2, 2, 2); return z; }
+technique AsmShaders { pass P0 { PixelShader = asm { ps_1_1
+    mov r0, v0
+}; } }
+technique A { pass P { PixelShader = compile ps_2_0 OnlyA(); } }
+technique B { pass P { PixelShader = compile ps_2_0 Blue(); } }
+technique C { pass P { PixelShader = compile ps_2_0 Shared(); } }
+technique D { pass P { PixelShader = compile ps_2_0 Shared(); } }
+"""
+
+
+def test_compile_t_says_what_the_compiled_techniques_reach(tmp_path, capsys):
+    # `fxc compile -t B` printed the asm technique's W0580 and the W0401 of functions only
+    # techniques A and C call (fxc.exe compiles only what its entry points reach and says
+    # nothing of the rest). The effect's own warnings (the pragma) and those of code no
+    # technique calls stay; --all says everything.
+    src = tmp_path / "scoped.fx"
+    src.write_text(SCOPED_FX)
+    pragma, asm = f"{src}:1:9: warning[W0102]", f"{src}:7:48: warning[W0580]"
+    helper, shared = f"{src}:3:36: warning[W0401]", f"{src}:5:37: warning[W0401]"
+    nobody = f"{src}:6:37: warning[W0401]"
+    every = [pragma, helper, shared, nobody, asm]
+    for args, said in ((["--all"], every), (["-t", "B"], [pragma, nobody]),
+                       (["-t", "A"], [pragma, helper, nobody]),
+                       (["-t", "C"], [pragma, shared, nobody]),
+                       (["-t", "B", "-t", "D"], [pragma, shared, nobody])):
+        out = tmp_path / "-".join(args)
+        assert main(["compile", str(src), *args, "-o", str(out), "--no-cache"]) == 0
+        err = capsys.readouterr().err
+        lines = [line.split(": ", 2)[0] + ": " + line.split(": ", 2)[1]
+                 for line in err.splitlines() if "warning[" in line]
+        assert lines == said, (args, err)

@@ -226,6 +226,10 @@ def flat_const(t: Type, parts: list[Const]) -> Const | None:
 # The typed folder (the checker's)
 
 
+# What a fold that fails raises: the expression does not fold (None).
+_NOT_FOLDED = (R.DivisionByZero, ValueError, TypeError, IndexError, OverflowError)
+
+
 class Folder:
     """Folds checked expressions. ``type_of(e)``: the checker's type of ``e``; ``value_of(e)``:
     the folded value of a constant the ``Ident`` names; ``call_of(e)``: the ``(Intrinsic,
@@ -239,15 +243,32 @@ class Folder:
         self.value_of = value_of
         self.call_of = call_of
         self.cache = cache
+        # Whether an outer ``fold`` has numpy's warnings off already: the folds of the
+        # operands run inside it, and entering numpy's errstate again for each of them was
+        # a third of a fold.
+        self._silenced = False
 
     def fold(self, e: ast.Expr) -> Const | None:
-        if id(e) in self.cache:
-            return self.cache[id(e)]
-        try:
-            with _quiet():
+        c = self.cache.get(id(e))
+        if c is not None:
+            return c
+        # (The two arms repeat the try: a helper would be one more frame per nesting level,
+        # and how deep an expression may nest before E0422 must not change.)
+        if self._silenced or "numpy" not in sys.modules:
+            try:
                 c = self._fold(e)
-        except (R.DivisionByZero, ValueError, TypeError, IndexError, OverflowError):
-            c = None
+            except _NOT_FOLDED:
+                c = None
+        else:
+            self._silenced = True
+            try:
+                with np.errstate(all="ignore"):
+                    try:
+                        c = self._fold(e)
+                    except _NOT_FOLDED:
+                        c = None
+            finally:
+                self._silenced = False
         if c is not None:
             self.cache[id(e)] = c
         return c

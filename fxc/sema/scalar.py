@@ -18,6 +18,7 @@ Invariants:
 """
 from __future__ import annotations
 
+import functools
 import math
 import struct
 
@@ -113,6 +114,10 @@ def f32_str(x: float) -> str:
     return f"{sign}{mant}e{'+' if exp >= 0 else '-'}{abs(exp):02d}"
 
 
+# Pure in ``x``, and the same few values (1.0, 0.5, a pass's constants) come back in every
+# effect a process compiles; a miss tries up to 27 formattings. ``x`` > 0, so 0.0 and -0.0
+# (equal keys) never meet here.
+@functools.lru_cache(maxsize=4096)
 def _shortest(x: float) -> tuple[str, int]:
     """(significant digits without trailing zeros, decimal exponent of the first) of the
     shortest decimal that rounds back to float32 ``x`` > 0; of several of that length, the

@@ -533,32 +533,46 @@ def parse_swizzle(name: str, n: int) -> tuple[int, ...] | None:
 # --------------------------------------------------------------------------------------------
 # GLSL names
 
+_GLSL_BASE = {"half": "float", "float": "float", "double": "double", "int": "int",
+              "uint": "uint", "bool": "bool"}
+
+
 def glsl_base(base: str) -> str:
-    return {"half": "float", "float": "float", "double": "double", "int": "int", "uint": "uint",
-            "bool": "bool"}[base]
+    return _GLSL_BASE[base]
 
 
 _VEC_PREFIX = {"float": "vec", "double": "dvec", "int": "ivec", "uint": "uvec", "bool": "bvec"}
+# Numeric type -> its GLSL name: the writers ask for every declaration and conversion they
+# write. Bounded by the set of numeric types (6 bases by 4x4 shapes; ``minprec`` is no part
+# of a Numeric's equality, nor of its GLSL name).
+_GLSL_NAMES: dict[Numeric, str] = {}
 
 
 def glsl_name(t: Type) -> str:
     """GLSL 330 spelling of a numeric or void type (structs/objects are named by the writer)."""
+    if isinstance(t, Numeric):
+        name = _GLSL_NAMES.get(t)
+        if name is None:
+            name = _GLSL_NAMES[t] = _glsl_numeric_name(t)
+        return name
     if isinstance(t, VoidType):
         return "void"
-    if isinstance(t, Numeric):
-        b = glsl_base(t.base)
-        if t.is_scalar or (t.is_vector and t.cols == 1):
-            return b
-        if t.is_vector:
-            return f"{_VEC_PREFIX[b]}{t.cols}"
-        if not glsl_is_mat(t):
-            # A 1xN or Nx1 matrix (GLSL has no mat1xN) is a vector of its N components in
-            # row-major order: element (r, c) at index r * cols + c; 1x1 is a scalar.
-            return b if t.size == 1 else f"{_VEC_PREFIX[b]}{t.size}"
-        # Matrices: floatRxC -> matRxC (program.py); GLSL has float/double matrices only.
-        pre = "dmat" if b == "double" else "mat"
-        return f"{pre}{t.rows}" if t.rows == t.cols else f"{pre}{t.rows}x{t.cols}"
     raise TypeError(f"no GLSL name for {t}")
+
+
+def _glsl_numeric_name(t: Numeric) -> str:
+    b = _GLSL_BASE[t.base]
+    if t.is_scalar or (t.is_vector and t.cols == 1):
+        return b
+    if t.is_vector:
+        return f"{_VEC_PREFIX[b]}{t.cols}"
+    if not glsl_is_mat(t):
+        # A 1xN or Nx1 matrix (GLSL has no mat1xN) is a vector of its N components in
+        # row-major order: element (r, c) at index r * cols + c; 1x1 is a scalar.
+        return b if t.size == 1 else f"{_VEC_PREFIX[b]}{t.size}"
+    # Matrices: floatRxC -> matRxC (program.py); GLSL has float/double matrices only.
+    pre = "dmat" if b == "double" else "mat"
+    return f"{pre}{t.rows}" if t.rows == t.cols else f"{pre}{t.rows}x{t.cols}"
 
 
 def glsl_is_mat(t: Type) -> bool:

@@ -595,11 +595,18 @@ def _num(v: Any, e: object) -> Const:
     raise NotConstant(e, "not a number")
 
 
+_LITERALS = (ast.IntLit, ast.FloatLit, ast.BoolLit, ast.StringLit)
+
+
 class _Eval:
     def __init__(self, lookup: Lookup):
         self.lookup = lookup
 
     def eval(self, e: object) -> Any:
+        if isinstance(e, _LITERALS):
+            # No arithmetic, so no numpy warning to silence: most annotation and state values
+            # are one literal, and numpy's errstate costs more than reading one.
+            return self._eval(e)
         try:
             with _quiet():
                 return self._eval(e)

@@ -21,6 +21,7 @@ Invariants:
 """
 from __future__ import annotations
 
+import functools
 import re
 from dataclasses import dataclass, field
 from typing import Iterable, Union
@@ -207,6 +208,11 @@ _NUM_RE = re.compile(r"^(bool|int|uint|half|float|double|dword|min16float|min10f
                      r"min12int|min16uint)([1-4])?(?:x([1-4]))?$")
 
 
+# Pure in ``name`` and asked for every type reference the checker meets (the same few names
+# again and again, in every effect a process compiles); the types are immutable, so one
+# instance per name may be shared. Bounded: the names of a long process's structs and
+# typedefs (which miss) come and go.
+@functools.lru_cache(maxsize=1024)
 def parse_builtin(name: str) -> Type | None:
     """The built-in type called ``name`` (case-sensitive for numerics, as HLSL), or None."""
     if name == "void":

@@ -65,3 +65,17 @@ def gl_context() -> None:
         shared_context(None)
     except Exception as e:  # noqa: BLE001 - any failure to make a context is the reason
         missing(f"no OpenGL context: {e}")
+
+
+def local_folder() -> str:
+    """A folder for scratch files on a filesystem whose changes inotify sees
+    (fxc.cli.watch.LOCAL_FS): the temporary folder, else /dev/shm; a need where neither is
+    (a CI machine whose /tmp is a shared or network mount fails here, rather than in the
+    middle of a server test)."""
+    import tempfile
+
+    from fxc.cli import watch
+    for folder in (tempfile.gettempdir(), "/dev/shm"):
+        if os.path.isdir(folder) and watch.filesystem_of(folder) in watch.LOCAL_FS:
+            return folder
+    missing("a temporary folder on a local filesystem (inotify)")

@@ -19,6 +19,7 @@ import sys
 import tempfile
 import time
 
+import needs
 import pytest
 
 from fxc.cli import handover
@@ -224,7 +225,8 @@ def test_an_edited_fxc_source_is_another_build(tmp_path, watch):
     """A copy of the package (PYTHONPATH) serves until one of its files is touched: the
     server watching its sources refuses the next compile and stops; with FXC_SERVER_WATCH=0
     the key lists them, so the touched file makes the client's key another build's."""
-    folder = pathlib.Path(tempfile.mkdtemp(prefix="fxcs-", dir="/tmp"))
+    # on a filesystem the server can watch (/tmp: a short socket path too)
+    folder = pathlib.Path(tempfile.mkdtemp(prefix="fxcs-", dir=needs.local_folder()))
     try:
         _edited_source(folder, tmp_path, watch)
     finally:

@@ -9,6 +9,8 @@ from __future__ import annotations
 import os
 import pathlib
 import shutil
+import tempfile
+from typing import Iterator
 
 import needs
 import pytest
@@ -18,16 +20,24 @@ from fxc.cli.watch import SourceWatch
 
 
 @pytest.fixture
-def package(tmp_path: pathlib.Path, monkeypatch: pytest.MonkeyPatch) -> pathlib.Path:
+def package(monkeypatch: pytest.MonkeyPatch) -> Iterator[pathlib.Path]:
     monkeypatch.delenv("FXC_SERVER_WATCH", raising=False)
-    pkg = tmp_path / "fxc"
+    # pytest's tmp_path may be on a shared mount, where nothing is watched
+    top = pathlib.Path(tempfile.mkdtemp(prefix="fxcw-", dir=needs.local_folder()))
+    try:
+        yield _package(top)
+    finally:
+        shutil.rmtree(top, ignore_errors=True)
+
+
+def _package(top: pathlib.Path) -> pathlib.Path:
+    pkg = top / "fxc"
     (pkg / "cli" / "__pycache__").mkdir(parents=True)
     (pkg / "front").mkdir()
     (pkg / "__init__.py").write_text("")
     (pkg / "cli" / "compile.py").write_text("x = 1\n")
     (pkg / "front" / "fx.lark").write_text("start: x\n")
-    if watch.filesystem_of(str(pkg)) not in watch.LOCAL_FS:
-        needs.missing(f"{tmp_path} on a local filesystem (inotify)")
+    assert watch.filesystem_of(str(pkg)) in watch.LOCAL_FS
     return pkg
 
 

@@ -65,7 +65,17 @@ import hlsl_strip  # noqa: E402
 
 from fxc.diagnostics import Diagnostics  # noqa: E402
 
-FXC = [sys.executable, "-m", "fxc"]
+
+
+def fxc_command(python: str) -> list[str]:
+    """How a build runs fxc: the ``fxc`` console script beside the interpreter (what CMake's
+    module and a shell call; ``python -m fxc`` costs ~5 ms more, runpy's imports), else
+    ``python -m fxc``."""
+    script = os.path.join(os.path.dirname(python), "fxc")
+    return [script] if os.access(script, os.X_OK) else [python, "-m", "fxc"]
+
+
+FXC = fxc_command(sys.executable)
 
 
 def _cpu() -> float:
@@ -218,7 +228,7 @@ def main(argv: list[str] | None = None) -> int:
         py = args.baseline_python or (os.path.join(tree, ".venv", "bin", "python")
                                       if args.baseline else sys.executable)
         extra = dict(item.split("=", 1) for item in args.baseline_env)
-        base = ([py, "-m", "fxc"],
+        base = (fxc_command(py),
                 dict(env, FXC_CACHE_DIR=os.path.join(work, "cache-base"), **extra), tree)
 
     def ab(fxc_args: list[str], n: int) -> tuple[tuple[float, float], tuple[float, float]]:

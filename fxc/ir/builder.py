@@ -25,7 +25,7 @@ from fxc.sema.check import CheckedModule, FuncSym, VarSym
 from fxc.sema.methods import MethodSig
 from fxc.diagnostics import Diagnostics
 from fxc.limits import DEFAULT as DEFAULT_LIMITS, Limits
-from fxc.sema.types import ArrayType, ObjectType, Type
+from fxc.sema.types import ArrayType, ObjectType, StructType, Type
 from fxc.sema.preshader import DERIVED
 from fxc.sema import objects as O
 from fxc.ir.stage import SamplerBinding, Spec, StageIR, _sm, _stage_of
@@ -35,6 +35,14 @@ from fxc.ir.interface import InterfaceBuilder
 
 # A texture property (``t.Length``) reads the texture alone, like ``Load``.
 _PROPERTY = MethodSig((), T.VOID, needs_sampler=False)
+
+
+# The nodes that can write a uniform (``collect_written``), and those that name or sample a
+# sampler (``collect_samplers``: ``O.element`` is about an ``Index`` only).
+_WRITING = (ast.Assign, ast.Unary, ast.Postfix, ast.Call)
+_SAMPLING = (ast.Index, ast.Call)
+# The types ``T.add_struct_closure`` finds a struct in.
+_MAY_HOLD_STRUCTS = (StructType, ArrayType)
 
 
 def _object_elem(t: Type) -> ObjectType | None:
@@ -62,6 +70,7 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
         self.ir = StageIR(_stage_of(profile), profile, entry, cm)
         self.bound = bound
         self.vs_outputs = vs_outputs
+        self._by_function: dict[tuple[int, tuple[type, ...]], list[Any]] = {}
 
     def build(self) -> StageIR:
         self.reach()
@@ -107,12 +116,15 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
 
         def add(t: Type | None) -> None:
             T.add_struct_closure(t, wanted)
+        types = self.cm.types
         for f in self.ir.functions:
             add(f.ret)
             for p in f.params:
                 add(p.type)
             for n in ast.walk(f.decl):
-                add(self.cm.types.get(id(n)))
+                t = types.get(id(n))
+                if isinstance(t, _MAY_HOLD_STRUCTS):     # (most nodes' types are numeric)
+                    add(t)
                 if isinstance(n, ast.Variable):
                     s = self.cm.var_syms.get(id(n))
                     if s is not None:
@@ -137,10 +149,18 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
         """Compile arguments that are expressions of uniforms (D3DX preshaders)."""
         return [expr for expr, value in self.bound if value is DERIVED]
 
+    _stage_globals: list[VarSym] | None = None
+
     def _used_globals(self, functions: list[FuncSym] | None = None) -> list[VarSym]:
-        """The globals the stage declares (``fxc.sema.reach.stage_globals``)."""
-        return R.stage_globals(self.cm, self.ir.functions if functions is None else functions,
-                               self._bound_objects(), self._derived_args())
+        """The globals the stage declares (``fxc.sema.reach.stage_globals``); without
+        ``functions``, of the reached ones (found once: they are fixed after ``reach``)."""
+        if functions is not None:
+            return R.stage_globals(self.cm, functions, self._bound_objects(),
+                                   self._derived_args())
+        if self._stage_globals is None:
+            self._stage_globals = R.stage_globals(self.cm, self.ir.functions,
+                                                  self._bound_objects(), self._derived_args())
+        return self._stage_globals
 
     def collect_globals(self) -> None:
         # Static locals keep their value between calls: they live as globals, initialised once.
@@ -163,7 +183,7 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
         """Uniforms this stage writes: each gets a per-invocation copy (``StageIR.written``)."""
         uniforms = {id(g) for g in self.ir.uniforms}
         written: set[int] = set()
-        for n in self._nodes():
+        for n in self._nodes_of(_WRITING):
             targets: list[ast.Expr] = []
             if isinstance(n, ast.Assign):
                 targets.append(n.target)
@@ -186,7 +206,7 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
                     self.ir.written.append(sym)
 
     def collect_samplers(self) -> None:
-        nodes = self._nodes()
+        nodes = self._nodes_of(_SAMPLING)
         kinds: dict[int, str] = {}
         # id(sampler array) -> the elements the code names -> the kind each is sampled as
         elements: dict[int, dict[tuple[int, ...], str]] = {}
@@ -207,15 +227,15 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
         # Elements sampled through a copy or a parameter (sampler s = arr[1]; tex3D(s, ...)).
         owner = {id(v): k for k, v in self.cm.object_elements.items()}
         for sp in self.ir.specs:
-            for n in ast.walk(sp.func.decl):
-                sig = self.cm.sigs.get(id(n)) if isinstance(n, ast.Call) else None
+            for n in self._function_nodes(sp.func, (ast.Call,)):
+                sig = self.cm.sigs.get(id(n))
                 if sig is not None and getattr(sig, "sampler_kind", None) and n.args:
                     g = O.resolve(self.cm, n.args[0], sp.binding)
                     k = owner.get(id(g)) if g is not None else None
                     if k is not None:
                         elements.setdefault(k[0], {})[k[1]] = sig.sampler_kind
                 # f(s[0]) with f sampling its sampler parameter x as 3D: s[0] is 3D
-                fn = self.cm.calls.get(id(n)) if isinstance(n, ast.Call) else None
+                fn = self.cm.calls.get(id(n))
                 for a, p in zip(n.args, fn.params) if isinstance(fn, FuncSym) else ():
                     el = O.element(self.cm, a)
                     if el is not None and id(p) in kinds:
@@ -234,10 +254,20 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
                 self.ir.samplers.append(b)
         # SM4 texture objects: one combined sampler per (texture, sampler) pair used.
         for sp in self.ir.specs:
-            for n in ast.walk(sp.func.decl):
-                if isinstance(n, ast.MethodCall) or (isinstance(n, ast.Member) and isinstance(
-                        self.cm.types.get(id(n.object)), ObjectType)):
+            for n in self._function_nodes(sp.func, (ast.MethodCall, ast.Member)):
+                if isinstance(n, ast.MethodCall) or isinstance(
+                        self.cm.types.get(id(n.object)), ObjectType):
                     self._combine(n, sp.binding)
+
+    def _function_nodes(self, f: FuncSym, classes: tuple[type, ...]) -> list[Any]:
+        """The nodes of ``f`` that are instances of ``classes``, in walk order; once per
+        function and classes (a function's copies (``Spec``) share it)."""
+        key = (id(f), classes)          # f is reached: alive while this stage is built
+        got = self._by_function.get(key)
+        if got is None:
+            got = self._by_function[key] = [n for n in ast.walk(f.decl)
+                                             if isinstance(n, classes)]
+        return got
 
     def _sampler_array(self, g: VarSym, elem: ObjectType,
                        used: dict[tuple[int, ...], str]) -> None:

@@ -92,6 +92,11 @@ def _closed_trips(op: str, i: float, end: float, step: float) -> int | None:
 
 
 
+# The nodes ``profile_check`` looks at (every test in its loop is about one of these).
+_CHECKED = (ast.Discard, ast.Call, ast.For, ast.While, ast.DoWhile, ast.Binary, ast.Unary,
+            ast.Assign, ast.Member)
+
+
 class ProfileChecks:
     """The profile checks of ``_StageBuilder`` (its ``profile_check`` step)."""
     cm: CheckedModule
@@ -99,11 +104,29 @@ class ProfileChecks:
     ir: StageIR
     limits: Limits
 
+    # The reached functions' nodes, walked once per build (the functions are fixed once
+    # reached), and the subsets each step reads, by node classes (``_nodes_of``).
+    _walked: list[object] | None = None
+    _subsets: dict[tuple[type, ...], list[Any]] | None = None
+
     def _nodes(self) -> list[object]:
-        out: list[object] = []
-        for f in self.ir.functions:
-            out.extend(ast.walk(f.decl))
-        return out
+        """Every node of the reached functions, in walk order (after ``reach``)."""
+        if self._walked is None:
+            out: list[object] = []
+            for f in self.ir.functions:
+                out.extend(ast.walk(f.decl))
+            self._walked = out
+        return self._walked
+
+    def _nodes_of(self, classes: tuple[type, ...]) -> list[Any]:
+        """The nodes of ``_nodes()`` that are instances of ``classes``, in walk order: a step
+        that looks at a few kinds of node tests each node once, not once per kind."""
+        if self._subsets is None:
+            self._subsets = {}
+        got = self._subsets.get(classes)
+        if got is None:
+            got = self._subsets[classes] = [n for n in self._nodes() if isinstance(n, classes)]
+        return got
 
     def _dynamic(self, cond: ast.Expr) -> bool:
         """Whether a loop condition reads a uniform or a varying (cannot unroll)."""
@@ -148,7 +171,7 @@ class ProfileChecks:
             if what not in reported:
                 reported.add(what)
                 self.d.error("E0506", f"{what} is not supported by {self.ir.profile}", span)
-        for n in self._nodes():
+        for n in self._nodes_of(_CHECKED):
             if vs and (isinstance(n, ast.Discard) or isinstance(n, ast.Call) and n.name == "clip"
                        and isinstance(self.cm.calls.get(id(n)), I.Intrinsic)):
                 # Only pixels can be discarded (fxc.exe: X4532 / "discard ... pixel shader").

@@ -71,6 +71,12 @@ def _pack_sm4(t: Type, row_major: bool, offset: int) -> tuple[int, int]:
     return offset, offset
 
 
+# ``register(c3)``, ``packoffset(c1.y)`` and the SM1-3 ``register(b2)`` as the parser keeps them
+_C_REGISTER = re.compile(r"^\s*c(\d+)\s*$")
+_PACKOFFSET = re.compile(r"^\s*c(\d+)(?:\.([xyzw]))?\s*$")
+_REGISTER = re.compile(r"^\s*([cbi])(\d+)\s*$")
+
+
 def allocate_registers(syms: list[VarSym], profile: str,
                        used_elements: dict[int, int] | None = None,
                        value_bools: set[int] | None = None,
@@ -91,8 +97,10 @@ def allocate_registers(syms: list[VarSym], profile: str,
         used: list[tuple[int, int]] = []
         rest = []
         for sym in syms:
-            m = re.match(r"^\s*c(\d+)\s*$", getattr(sym.decl, "register", None) or "")
-            po = re.match(r"^\s*c(\d+)(?:\.([xyzw]))?\s*$", getattr(sym.decl, "packoffset", None) or "")
+            reg = getattr(sym.decl, "register", None)
+            pack = getattr(sym.decl, "packoffset", None)
+            m = _C_REGISTER.match(reg) if reg else None
+            po = _PACKOFFSET.match(pack) if pack else None
             if po:                          # packoffset(c1.y): that register and component
                 start = int(po.group(1)) * 4 + "xyzw".index(po.group(2) or "x")
                 end = _pack_sm4(sym.type, sym.row_major, start)[1] if start % 4 == 0 \
@@ -138,7 +146,7 @@ def allocate_registers(syms: list[VarSym], profile: str,
             t = ArrayType(t.elem, min(t.size, used_elements[id(s)]))
         n = (t.size if isinstance(t, ArrayType) else 1) if is_bool else _regs_sm3(t, s.row_major)
         reg = getattr(s.decl, "register", None)
-        m = re.match(r"^\s*([cbi])(\d+)\s*$", reg or "")
+        m = _REGISTER.match(reg) if reg else None
         if m and m.group(1) == rs:          # explicit ': register(c2)' is honoured first
             first = int(m.group(2))
             out[id(s)] = (rs, first, n, first * 4)
@@ -162,6 +170,8 @@ def _value_bools(ir: StageIR) -> set[int]:
     cm = ir.cm
     bools = {id(s) for s in ir.uniforms + ir.param_uniforms if isinstance(s.type, Numeric)
              and s.type.base == "bool" and s.type.size == 1}
+    if not bools:
+        return set()                    # (most stages: no code to walk)
     conds: set[int] = set()
     refs: list[ast.Ident] = []
     for f in ir.functions:
@@ -183,6 +193,8 @@ def _used_elements(ir: StageIR) -> dict[int, int]:
     """Uniform arrays the stage reads only as ``a[constant]``: id(sym) -> highest index + 1."""
     cm = ir.cm
     arrays = {id(s): s for s in ir.uniforms if isinstance(s.type, ArrayType)}
+    if not arrays:
+        return {}                       # (most stages: no code to walk)
     top: dict[int, int] = {}
     dynamic: set[int] = set()
     indexed: set[int] = set()

@@ -155,6 +155,18 @@ def _stage_of(profile: str) -> str:
     return p.split("_")[0]
 
 
+_SM: dict[str, int] = {}      # by profile string: asked for every uniform and stage written
+
+
 def _sm(profile: str) -> int:
-    m = re.match(r"^[a-z]+_(\d)", profile.lower())
-    return int(m.group(1)) if m else 3
+    """The shader model of ``vs_3_0``, ``ps_4_0_level_9_1``, ... (3 for what has none)."""
+    sm = _SM.get(profile)
+    if sm is None:
+        m = _SM_PATTERN.match(profile.lower())
+        sm = int(m.group(1)) if m else 3
+        if len(_SM) < 256:      # (a long-running process sees a few dozen profiles)
+            _SM[profile] = sm
+    return sm
+
+
+_SM_PATTERN = re.compile(r"^[a-z]+_(\d)")

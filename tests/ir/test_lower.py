@@ -527,3 +527,30 @@ def test_discard_and_clip_in_a_vertex_shader_are_errors():
         d = e.value.diagnostics.errors[0]
         assert d.code == "E0506" and "vertex shader" in d.message
         assert (d.origin.line, d.origin.col) == (1, 45)
+
+
+def test_a_stage_build_reads_each_kind_of_node_it_needs_in_walk_order():
+    # The builder's steps read subsets of the reached functions' nodes (fxc.ir.profile
+    # ``_nodes_of``): each is what a filtered walk gives, in the same order (the order decides
+    # which error is reported first, and the order of the written uniforms and samplers)
+    from fxc.front import ast
+    from fxc.ir.builder import _StageBuilder
+    comp = api.front_end(SUBSET_SRC, path="t.fx")
+    cm = comp.checked
+    b = _StageBuilder(cm, cm.entry("main"), "ps_3_0", Diagnostics(), [], None, {})
+    b.build()
+    walk = [n for f in b.ir.functions for n in ast.walk(f.decl)]
+    assert b._nodes() == walk
+    for classes in ((ast.Call,), (ast.Assign, ast.Unary, ast.Postfix, ast.Call), (ast.Index,)):
+        got = b._nodes_of(classes)
+        assert got == [n for n in walk if isinstance(n, classes)] and got
+        assert b._nodes_of(classes) is got             # one filtering per build
+
+
+SUBSET_SRC = """float4 C[4]; sampler2D S; static float G;
+float f(float x) { G += x; return x * 2; }
+float4 main(float2 uv : TEXCOORD0) : COLOR {
+    float a = f(uv.x); a++; a = -a;
+    return tex2D(S, uv) * C[1] + a + G;
+}
+"""

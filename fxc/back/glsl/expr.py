@@ -34,6 +34,16 @@ from fxc.sema.types import parse_swizzle
 from fxc.sema.types import ArrayType, Numeric, ObjectType, StructType, Type
 
 
+_ERROR = T.ERROR
+# The writer method of each expression node class, ``x_<class name>`` (looked up per node).
+_X_METHOD: dict[type, str] = {}
+
+
+def _x_method(cls: type) -> str:
+    name = _X_METHOD[cls] = "x_" + cls.__name__
+    return name
+
+
 _CMP_FN = {"<": "lessThan", ">": "greaterThan", "<=": "lessThanEqual", ">=": "greaterThanEqual",
            "==": "equal", "!=": "notEqual"}
 
@@ -48,7 +58,7 @@ class ExprWriter(WriterBase):
     """Expressions of one stage."""
 
     def ty(self, e: object) -> Type:
-        return self.cm.types.get(id(e), T.ERROR)
+        return self.types.get(id(e), _ERROR)
 
     def target(self, e: object) -> Type:
         """The type the checker converts ``e``'s value to where it is used."""
@@ -91,7 +101,7 @@ class ExprWriter(WriterBase):
         then the ordinary writer's text stands (``float4(p, 1)`` stays ``vec4(p, 1)``), so
         only the values the SM 2/3 rules change are written differently. A variable is
         replaced only where it converts to float (never an lvalue there)."""
-        c = getattr(self.ir, "folded", {}).get(id(e))
+        c = self.folds.get(id(e)) if self.folds else None
         if c is None or not isinstance(dst, Numeric) or dst.is_matrix:
             return None
         same = None if isinstance(e, ast.Ident) else self.literal(e)
@@ -120,8 +130,8 @@ class ExprWriter(WriterBase):
         return c if c is not None and isinstance(c.type, Numeric) else None
 
     def expr(self, e: ast.Expr) -> str:
-        t = self.ty(e)
-        if not isinstance(e, ast.Ident):
+        t = self.types.get(id(e), _ERROR)
+        if self.folds and not isinstance(e, ast.Ident):
             f = self.folded(e, t)
             if f is not None:
                 return f
@@ -131,7 +141,8 @@ class ExprWriter(WriterBase):
                 return const_code(c, t)
             except EmitError:
                 pass
-        m = getattr(self, "x_" + type(e).__name__, None)
+        cls = type(e)
+        m = getattr(self, _X_METHOD.get(cls) or _x_method(cls), None)
         if m is None:
             raise EmitError(f"cannot lower {type(e).__name__} here", getattr(e, "span", None))
         try:

@@ -119,9 +119,26 @@ memoryBarrier texture1D texture2D texture3D textureCube shadow1D shadow2D
 _OUR_PREFIXES = ("fxc_", "a_", "v_", "o_", "gl_")
 
 
+# Pure functions of one string or number that the writer calls for every identifier and
+# literal it writes (a batch of the samples: ~1,800 names, ~300 literals, mostly repeats):
+# their answers, kept per process. Bounded (emptied when full) for a long-running one.
+_SAFE: dict[str, str] = {}
+_FLOATS: dict[float, str] = {}
+MEMO_MAX = 4096
+
+
 def safe_name(name: str) -> str:
     """A GLSL identifier for an HLSL one: reserved words, built-in function names, ``gl_``
     and our own prefixes get ``_fx`` appended; ``__`` (reserved in GLSL) is broken up."""
+    out = _SAFE.get(name)
+    if out is None:
+        if len(_SAFE) >= MEMO_MAX:
+            _SAFE.clear()
+        out = _SAFE[name] = _safe_name(name)
+    return out
+
+
+def _safe_name(name: str) -> str:
     out = name
     while "__" in out:
         out = out.replace("__", "_x")
@@ -137,6 +154,18 @@ def safe_name(name: str) -> str:
 
 
 def float_lit(v: float) -> str:
+    """``v`` rounded to float32, as the shortest GLSL float literal that reads back as it."""
+    if not v or v != v:
+        return _float_lit(v)            # 0.0 == -0.0 and NaN != NaN: not dictionary keys
+    out = _FLOATS.get(v)
+    if out is None:
+        if len(_FLOATS) >= MEMO_MAX:
+            _FLOATS.clear()
+        out = _FLOATS[v] = _float_lit(v)
+    return out
+
+
+def _float_lit(v: float) -> str:
     f = S.f32(v)
     if f != f:
         return "uintBitsToFloat(0x7FC00000u)"
@@ -189,8 +218,14 @@ def _flat_array(t: ArrayType) -> tuple[Type, int]:
     return cur, n
 
 
+# A name, a number or a member access (``str.isalnum`` is what ``\w`` matches, with "_").
+_PLAIN_CODE = re.compile(r"[\w.]*")
+
+
 def _atomic(code: str) -> bool:
     """Whether ``code`` can take a postfix (.x, [i]) without parentheses."""
+    if _PLAIN_CODE.fullmatch(code):
+        return True
     depth = 0
     for i, ch in enumerate(code):
         if ch in "([":

@@ -73,6 +73,9 @@ class WriterBase:
         self.tmp_count = 0
         self.local_names: dict[int, str] = {}
         self.prototypes: list[str] = []
+        # read for every expression written: the checker's types, the SM 2/3 folds (often none)
+        self.types: dict[int, Type] = cm.types
+        self.folds: dict[int, Any] = getattr(ir, "folded", None) or {}
 
     # --- LowerCtx protocol for intrinsics ----------------------------------------------------
     @property

@@ -225,6 +225,14 @@ def effect_diagnostics(effect: Effect) -> Diagnostics:
     return effect._compilation.diagnostics  # type: ignore[attr-defined]
 
 
+def technique_diagnostics(effect: Effect, techniques: list[str]) -> Diagnostics:
+    """``effect_diagnostics`` less the warnings about what only the other techniques compile
+    (fxc/effect/scope.py: ``fxc compile -t``, ``fxc render --technique``)."""
+    from fxc.effect.scope import for_techniques
+    comp = effect._compilation
+    return for_techniques(comp.diagnostics, comp.module, comp.checked, effect, techniques)
+
+
 def procedural_texture(effect: Effect, name: str) -> tuple[str, list[Any]] | None:
     """The texels of texture ``name`` when its annotations name a fill function (a D3DX
     texture shader, ``string function = "fill_fn"``): (kind, faces) as

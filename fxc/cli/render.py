@@ -73,41 +73,24 @@ def _mesh(args: argparse.Namespace, rt: Any, is_post: bool) -> str:
     return name
 
 
-def _technique_spots(effect: Any, skip: str) -> set[tuple[str, int, int]]:
-    """Where the techniques other than ``skip`` say things (their headers, passes, states and
-    shaders), less any place ``skip`` shares: a warning there is about a technique that was
-    not rendered."""
-    def spots(t: Any) -> set[tuple[str, int, int]]:
-        locs = [t.location]
-        for p in t.passes:
-            locs += [p.location, *(s.location for s in p.states),
-                     *(r.location for r in p.shaders.values())]
-        return {(loc.file, loc.line, loc.col) for loc in locs if loc is not None}
-    others: set[tuple[str, int, int]] = set()
-    keep: set[tuple[str, int, int]] = set()
-    for t in effect.techniques:
-        (keep if t.name == skip else others).update(spots(t))
-    return others - keep
-
-
 def _print_warnings(rt: Any, fmt: str, technique: str | None = None) -> None:
     # The effects' own warnings first (tolerated legacy constructs, scripts naming what is
     # missing): a render that goes on past them must still say so, as fxc check does.
     # Only warnings: the render succeeded, so an error here is a technique's that was not
     # run (asm passes, a Script's fallback), which W0605 names; printed as an error it made
     # a successful render look failed.
-    from fxc.api import effect_diagnostics
+    from fxc.api import effect_diagnostics, technique_diagnostics
     from fxc.diagnostics import Diagnostics
     seen: set[int] = set()
     for fx in rt._scene_effects.values():
         diags = effect_diagnostics(fx.effect)
-        shown = [d for d in diags.items if d.severity.value != "error"]
+        said = diags
         if technique is not None and any(t.name == technique for t in fx.effect.techniques):
-            # --technique: that technique's warnings and the effect-wide ones, not those of
-            # techniques that were not rendered (their asm passes, their states).
-            away = _technique_spots(fx.effect, technique)
-            shown = [d for d in shown if d.origin is None
-                     or (d.origin.file, d.origin.line, d.origin.col) not in away]
+            # --technique: the warnings of what that technique reaches and the effect-wide
+            # ones, not those of techniques that were not rendered (their asm passes, their
+            # states, the functions only they call), as fxc compile -t
+            said = technique_diagnostics(fx.effect, [technique])
+        shown = [d for d in said.items if d.severity.value != "error"]
         if id(diags) not in seen and shown:
             seen.add(id(diags))
             print(Diagnostics(source_map=diags.source_map, items=shown,

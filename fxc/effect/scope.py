@@ -31,9 +31,10 @@ from fxc.sema.symbols import CheckedModule, FuncSym
 Range = tuple[str, tuple[int, int], tuple[int, int]]
 
 
-def for_techniques(diags: Diagnostics, module: ast.Module, checked: CheckedModule,
+def for_techniques(diags: Diagnostics, module: ast.Module, checked: CheckedModule | None,
                    effect: Effect, techniques: Iterable[str]) -> Diagnostics:
-    """``diags`` without the warnings about what only other techniques compile."""
+    """``diags`` without the warnings about what only other techniques compile (without the
+    checker, ``checked`` None: those in the other techniques' blocks only)."""
     chosen = set(techniques)
     if chosen >= {t.name for t in effect.techniques}:
         return diags
@@ -42,14 +43,14 @@ def for_techniques(diags: Diagnostics, module: ast.Module, checked: CheckedModul
     return Diagnostics(source_map=diags.source_map, items=kept, files=diags.files)
 
 
-def _ranges(module: ast.Module, checked: CheckedModule, effect: Effect,
+def _ranges(module: ast.Module, checked: CheckedModule | None, effect: Effect,
             chosen: set[str]) -> list[Range]:
     mine: set[int] = set()
     theirs: dict[int, FuncSym] = {}
     for t in effect.techniques:
         for p in t.passes:
             pb = p._binding
-            if pb is None:
+            if pb is None or checked is None:
                 continue
             entries = [f for f in map(checked.entry, pb.entries) if f is not None]
             for f in reach.used(checked, entries, pb.arg_exprs)[1]:

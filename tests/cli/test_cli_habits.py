@@ -147,6 +147,22 @@ def test_render_technique_prints_only_that_techniques_warnings(proj: Path) -> No
     assert "W0580" not in err and "asm.fx:3:" not in err
     assert "asm.fx:7:9: warning[W0102]" in err          # effect-wide: kept
     assert (_read_png(proj / "a.png") == np.array([0, 0, 255, 255], np.uint8)).all()
+    # a function only the technique not rendered calls: its warning is that technique's
+    # (fxc compile -t's rule, fxc/effect/scope.py), one New calls too is New's
+    (proj / "two.fx").write_text(
+        "float Gray(float4 c) { float g = c; return g; }\n"
+        "float Half(float4 c) { float h = c; return h * 0.5; }\n"
+        + ASM_FIRST_FX.replace("technique Old { pass P0 { PixelShader = asm { ps_1_1\n"
+                               "    mov r0, v0\n}; } }",
+                               "technique Old { pass P0 { PixelShader = compile ps_2_0 "
+                               "OldPS(); } }")
+        .replace("float4 Blue() : COLOR { return float4(0, 0, 1, 1); }",
+                 "float4 Blue() : COLOR { return float4(0, 0, Half(2), 1); }\n"
+                 "float4 OldPS() : COLOR { return Gray(1) + Half(1); }"))
+    rc, out, err = run("render", "two.fx", "--technique", "New", "--mesh", "quad",
+                       "--size", "4x4", "-o", "b.png")
+    assert rc == 0, err
+    assert "two.fx:1:" not in err and "two.fx:2:34: warning[W0401]" in err, err
 
 
 def test_an_effect_name_first_says_whether_the_file_is_there(proj: Path) -> None:

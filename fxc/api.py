@@ -35,7 +35,7 @@ class Compilation(Record):
     A plain record (fxc/record.py): a cache hit imports this module for ``read_source``."""
 
     __slots__ = ("path", "diagnostics", "limits", "module", "checked", "effect", "programs",
-                 "stages")
+                 "stages", "written")
     path: str
     diagnostics: Diagnostics
     limits: Limits
@@ -45,6 +45,8 @@ class Compilation(Record):
     programs: dict[tuple[str, str, str], Any]
     # fxc.ir.lower's stages lowered so far (passes that share a shader lower it once)
     stages: dict[Any, Any]
+    # fxc.back.glsl.program's stages written so far (... and write it once per target)
+    written: dict[Any, Any]
 
     def __init__(self, path: str, diagnostics: Diagnostics, limits: Limits = DEFAULT_LIMITS,
                  module: Any = None, checked: Any = None, effect: Effect | None = None,
@@ -57,6 +59,7 @@ class Compilation(Record):
         self.effect = effect
         self.programs = {} if programs is None else programs
         self.stages = {}
+        self.written = {}
 
 
 def read_source(source: str | os.PathLike, path: str | None,

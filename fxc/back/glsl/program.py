@@ -94,8 +94,8 @@ def write_program(comp: Any, technique: str, pass_name: str, target: str,
         try:
             wopts = replace(opts, probe_inputs=True) if probe and ir.stage == "fragment" else opts
             # a generated fixed-function stage has its own module (ir.cm) and source
-            code, line_map = G.write_stage(ir, names[id(ir)], ir.cm, wopts, (source_maps or {}).get(
-                id(ir), comp.module.source_map), block)
+            code, line_map = _write_stage_once(comp, ir, names[id(ir)], wopts, (
+                source_maps or {}).get(id(ir), comp.module.source_map), block)
         except G.EmitError as e:
             diags.error("E0501", str(e), e.span)
             continue
@@ -117,6 +117,31 @@ def write_program(comp: Any, technique: str, pass_name: str, target: str,
             prog.outputs = [OutputInfo(N.io_name(v, opts.version), v.semantic, str(v.type),
                                        N.io_location(v)) for v in ir.outputs]
     return prog, decls
+
+
+def _write_stage_once(comp: Any, ir: StageIR, names: N.StageNames, options: G.GlslOptions,
+                      source_map: Any, block: list[tuple[VarSym, str]]
+                      ) -> tuple[str, dict[int, tuple[str, int]]]:
+    """``G.write_stage``, remembered in ``comp.written``: the passes of a technique mostly
+    share their vertex shader (lowered once: fxc.ir.lower ``_lower_stage_once``), and each
+    pass wrote it again. The text is a function of what the key holds: the stage, the
+    options, the texture units of its samplers (numbered over the program: a pixel stage's
+    depend on its vertex stage) and, where the options declare one, the program's uniform
+    block; the namer's other names are a function of the stage. The entry holds every object
+    whose id is in its key (the stage, its source map, the block's uniforms), so no id is
+    reused while it is there; it lives as long as the compilation. Errors are not remembered
+    (they raise)."""
+    memo: dict[Any, Any] | None = getattr(comp, "written", None)   # None: not a Compilation
+    if memo is None:
+        return G.write_stage(ir, names, ir.cm, options, source_map, block)
+    members = tuple(block) if options.uniform_block else ()
+    key = (id(ir), id(source_map), options, tuple(names.units[id(b)] for b in ir.samplers),
+           tuple((id(s), n) for s, n in members))
+    hit = memo.get(key)
+    if hit is None:
+        code, line_map = G.write_stage(ir, names, ir.cm, options, source_map, block)
+        hit = memo[key] = (code, line_map, (ir, source_map, members))
+    return hit[0], dict(hit[1])
 
 
 # The generated default stages' interface, spelled by the namer like any other stage's.

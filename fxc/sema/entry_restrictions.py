@@ -211,7 +211,19 @@ class _Propagate:
         # Objects: whether a sampler or texture variable holds a real (uniform) resource:
         # True, False (a static never given one), absent (not known here).
         self.bound: dict[int, bool] = {}
-        for sym in cm.global_order:
+        # Every body starts from the module's globals alone: found once per shader model.
+        start = cm.entry_starts.get(sm)
+        if start is None:
+            self._start(written)
+            cm.entry_starts[sm] = (dict(self.env), dict(self.bound))
+        else:
+            self.env.update(start[0])       # (the folder reads this very dict)
+            self.bound.update(start[1])
+
+    def _start(self, written: set[int]) -> None:
+        """The values of the statics no function writes, and what the static objects hold."""
+        sm = self.sm
+        for sym in self.cm.global_order:
             if isinstance(sym.type, ObjectType) and _is_static(sym) and id(sym) not in written:
                 init = sym.decl.init if sym.decl is not None else None
                 b = self.binding(init) if init is not None else False

@@ -155,6 +155,9 @@ class CheckedModule:
     # id(FuncSym), shader model -> what the entry checks of the function found there
     # (fxc.sema.entry_restrictions: its folded values and errors, the same from every entry).
     entry_checks: dict[tuple[int, float], Any] = field(default_factory=dict)
+    # shader model -> the propagated values every body starts from (entry_restrictions)
+    entry_starts: dict[float, tuple[dict[int, Any], dict[int, bool]]] = \
+        field(default_factory=dict)
     # Object variables given a global by some function (fxc.sema.objects.static_aliases of
     # every defined function), and per function the object writes (objects.object_writes).
     static_aliases: dict[int, VarSym] | None = None

@@ -271,25 +271,31 @@ def _run(table: _Table, text: str) -> list:
     rows = table.rows
     reduces = table.reduces
     ast = _builder.ast
-    stack_s: list = [table.start]
+    first_child = _first_child
+    # ``state`` is always ``stack_s[-1]`` (the lexer reads the stack's top, the loop a local)
+    state = table.start
+    stack_s: list = [state]
     stack_v: list = []
+    push_s = stack_s.append
+    push_v = stack_v.append
     tok = None
     for tok in _lex(text, table.words, table.punct, rows, stack_s):
         kind = tok.type
         while True:
-            act = rows[stack_s[-1]].get(kind)
+            act = rows[state].get(kind)
             if act is None:
                 raise _unexpected(rows, stack_s, tok)
             if act[0]:
-                stack_s.append(act[1])
-                stack_v.append(tok)
+                state = act[1]
+                push_s(state)
+                push_v(tok)
                 break
             cb, size, origin = reduces[act[1]]
-            if cb is _first_child:
+            if cb is first_child:
                 # `?unary: postfix` and the like (a third of all reductions: each primary
                 # expression climbs unary, cond, assign, expr): the value and its span stay,
                 # only the state under it changes.
-                stack_s[-1] = rows[stack_s[-2]][origin][1]
+                state = stack_s[-1] = rows[stack_s[-2]][origin][1]
                 continue
             if size:
                 value = cb(stack_v[-size:], ast)
@@ -297,8 +303,9 @@ def _run(table: _Table, text: str) -> list:
                 del stack_v[-size:]
             else:
                 value = cb([], ast)
-            stack_s.append(rows[stack_s[-1]][origin][1])
-            stack_v.append(value)
+            state = rows[stack_s[-1]][origin][1]
+            push_s(state)
+            push_v(value)
     end_tok = Token("$END", "", len(text), len(text))
     end = table.end
     while True:

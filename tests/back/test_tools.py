@@ -97,6 +97,14 @@ def test_silent_tool_failure_is_reported(monkeypatch, tmp_path):
 
 # --- line mapping ---------------------------------------------------------------------------
 
+@pytest.mark.parametrize("code", ["", "a", "a\n", "#version 330 core\nx;\n\n", "a\r\nb\n",
+                                  "x // #line is not at the start\ny\n", "a\n\x0cb"])
+def test_line_table_of_code_without_directives_is_the_code_line_for_line(code):
+    text, table = glslang.line_table(code, {2: ("e.fx", "7")}, "main.fx")
+    assert text == "\n".join(code.splitlines()) + "\n"
+    assert table == {2: ("e.fx", 7)}
+
+
 def test_line_table_directives():
     code = ('#version 330\n#line 10\na\nb\n#line 40 1\nc\n#line 7 "inc/x.fxh"\nd\n')
     text, table = glslang.line_table(code, {}, "main.fx", ["main.fx", "lib.fxh"])

@@ -48,6 +48,8 @@ _NOISE = re.compile(r"^(\d+ compilation errors\.|'' : compilation terminated"
                     r"|Linking \w+ stage: Missing entry point)")
 _LINE_DIRECTIVE = re.compile(r'^\s*#\s*line\s+(\d+)(?:\s+(\d+|"[^"]*"))?\s*(?://.*)?$')
 _QUOTED = re.compile(r"^'([A-Za-z_]\w*)'")
+# What every ``_LINE_DIRECTIVE`` line holds: text without it has none.
+_ANY_LINE = re.compile(r"#\s*line")
 
 
 @dataclass(frozen=True, slots=True)
@@ -75,8 +77,14 @@ def line_table(code: str, line_map: dict[int, tuple[str, int]], default_file: st
     ``line_map`` wins where it has an entry; ``#line N S`` names file ``files[S]`` (the
     effect's main file ``default_file`` when S is absent or out of range).
     """
-    out_lines: list[str] = []
     table: dict[int, tuple[str, int]] = {}
+    if _ANY_LINE.search(code) is None and _OTHER_BREAKS.search(code) is None:
+        # No directive (the writer's code has none: its positions are in ``line_map``) and
+        # only newlines: the code is its own copy, line for line.
+        for n, where in line_map.items():
+            table[int(n)] = (where[0], int(where[1]))
+        return (code if code.endswith("\n") else code + "\n"), table
+    out_lines: list[str] = []
     current: tuple[str, int] | None = None   # (file, line) of the next physical line
     for n, text in enumerate(code.splitlines(), start=1):
         m = _LINE_DIRECTIVE.match(text)

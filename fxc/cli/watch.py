@@ -123,18 +123,21 @@ class SourceWatch:
     def changed(self) -> str | None:
         """The first change since the watch was opened, as ``rel/path`` below the package
         (or why a change must be assumed); None when there was none. Reads every event
-        queued, without blocking."""
-        while self.change is None:
+        queued, without blocking, after a change too: an event left unread keeps the fd
+        readable, and a server waiting on it for its last children would spin."""
+        while True:
             try:
                 data = os.read(self.fd, 1 << 16)
             except BlockingIOError:
                 break
             except OSError as e:
-                self.change = f"(the watch failed: {e.strerror})"
+                if self.change is None:
+                    self.change = f"(the watch failed: {e.strerror})"
                 break
             if not data:
                 break
-            self.change = self._first_change(data)
+            if self.change is None:
+                self.change = self._first_change(data)
         return self.change
 
     def _first_change(self, data: bytes) -> str | None:
@@ -151,7 +154,7 @@ class SourceWatch:
                 return folder or "(the package folder)"
             if name == "__pycache__" or name.endswith((".pyc", ".pyo")):
                 continue
-            return folder + name
+            return (folder + name) or "(the package folder)"    # e.g. the folder touched
         return None
 
     def close(self) -> None:

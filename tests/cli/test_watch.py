@@ -68,6 +68,32 @@ def test_a_change_below_the_package_is_seen_at_once(package, change, name):
         w.close()
 
 
+def test_events_after_the_change_are_read_too(package):
+    """A server that stopped at an edit waits on the watch's fd for its last children: the
+    events after the first change (an editor's close after its write, the rest of a
+    checkout) are read and dropped, so the fd is not left readable (a busy loop)."""
+    import select
+    w = _watch(package)
+    try:
+        (package / "cli" / "compile.py").write_text("x = 2\n")
+        assert w.changed() == "cli/compile.py"
+        (package / "front" / "fx.lark").write_text("start: y\n")
+        os.utime(package / "__init__.py")
+        assert w.changed() == "cli/compile.py"
+        assert select.select([w.fileno()], [], [], 0)[0] == []
+    finally:
+        w.close()
+
+
+def test_a_touch_of_the_package_folder_itself_is_named(package):
+    w = _watch(package)
+    try:
+        os.utime(package)
+        assert w.changed() == "(the package folder)"
+    finally:
+        w.close()
+
+
 def test_compiled_caches_are_not_changes(package):
     w = _watch(package)
     try:

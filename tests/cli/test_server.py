@@ -830,11 +830,21 @@ def test_the_key_ignores_what_is_created_beside_an_editable_package(monkeypatch,
     monkeypatch.setattr(handover, "_PACKAGE", str(checkout / "fxc"))
     before = handover.key_parts()["import path"]
     (checkout / ".mypy_cache").mkdir()
+    _later(checkout)
     assert handover.key_parts()["import path"] == before
     (other / "shadow.py").write_text("")
+    _later(other)
     assert handover.key_parts()["import path"] != before
     # installed, not editable: the package's folder is site-packages and stays in the key
     monkeypatch.setattr(handover, "_PACKAGE", str(site / "fxc"))
     before = handover.key_parts()["import path"]
     (site / "numpy-9.0.dist-info").mkdir()
+    _later(site)
     assert handover.key_parts()["import path"] != before
+
+
+def _later(folder: pathlib.Path) -> None:
+    # a kernel without fine-grained timestamps may leave a folder's mtime within the same
+    # tick after an entry is made in it: move it on by a second, as a later change would
+    st = folder.stat()
+    os.utime(folder, ns=(st.st_atime_ns, st.st_mtime_ns + 1_000_000_000))

@@ -27,7 +27,7 @@ from typing import TYPE_CHECKING, Any
 from fxc.front.ast_builder import _ToAst
 from fxc.front.lexer import _lex
 from fxc.front.reduce import Spec, _first_child, reduction
-from fxc.front.reductions import WRITTEN
+from fxc.front.reductions import GRAMMAR, WRITTEN
 from fxc.front.tokens import Token, UnexpectedToken
 from fxc.sealed import digest, seal, unseal, write_atomic
 
@@ -160,11 +160,20 @@ def rule_specs(parser: "Lark") -> list[Spec]:
             for rule in inner.callbacks]
 
 
+def grammar_digest(grammar: str) -> str:
+    """The grammar's own digest, which fxc/front/reductions.py records as ``GRAMMAR``."""
+    return digest(grammar.encode("utf-8")).hex()[:32]
+
+
 def _reductions(specs: list[Spec]) -> list[tuple[Any, int, str]]:
     """Per rule index: (its reduction, how many children it takes, the rule's name)."""
+    # A written-out reduction also depends on how the rules below it are shaped (inlined or
+    # not), which its rule's key does not say: for any grammar but the one reductions.py was
+    # generated from (fx.lark edited, not regenerated) every rule gets the generic one.
+    written = WRITTEN if GRAMMAR == grammar_digest(grammar_text()) else {}
     out = []
     for spec in specs:
-        fn = reduction(spec, WRITTEN)
+        fn = reduction(spec, written)
         out.append((_unwrap_start(fn) if spec[0] == "start" else fn, len(spec[4]), spec[0]))
     return out
 

@@ -18,9 +18,12 @@ Invariants:
   ``flat``); a ``?rule`` with one kept child passes it through; any other rule calls its
   ``_ToAst`` method (the alias, else the rule's name; ``pass`` is ``pass_``) with the
   ``_V`` it returns as the span (``start_pos``/``end_pos``) and the kept values.
-- The written-out functions and the generic one (``_generic``) do the same thing; the written-out one is found by the rule's ``spec_key``, and a rule it
-  does not know (a grammar edited without regenerating) gets the generic one, so parsing
-  stays right while tests/front/test_reductions.py fails until it is regenerated.
+- The written-out functions and the generic one (``_generic``) do the same thing; the
+  written-out one is found by the rule's ``spec_key``. A written-out function also depends
+  on the shape of the rules below it, so fxc/front/lalr.py passes the written-out table only
+  for the grammar it was generated from (``reductions.GRAMMAR``): a grammar edited without
+  regenerating gets the generic reductions throughout, so parsing stays right (only slower)
+  while tests/front/test_reductions.py fails until it is regenerated.
 """
 from __future__ import annotations
 

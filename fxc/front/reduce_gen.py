@@ -18,7 +18,7 @@ import pathlib
 from typing import Iterable
 
 from fxc.front.ast_builder import _ToAst
-from fxc.front.lalr import get_parser, rule_specs
+from fxc.front.lalr import get_parser, grammar_digest, grammar_text, rule_specs
 from fxc.front.reduce import Spec, is_inline, method_name, passes_child, spec_key
 
 OUT = pathlib.Path(__file__).resolve().parent / "reductions.py"
@@ -97,7 +97,7 @@ fxc.front.reduce_gen`` from the grammar: do not edit; run the generator after ed
 
 Input:  a rule's children from the LALR driver's value stack, and the ``_ToAst`` of the parse.
 Output: the rule's ``_V`` (fxc/front/reduce.py says what each reduction does); ``WRITTEN``, the
-        functions by each rule's ``spec_key``.
+        functions by each rule's ``spec_key``, for the grammar whose digest is ``GRAMMAR``.
 Invariants: each function does what reduce.py's generic reduction does for its rules.
 """
 # flake8: noqa
@@ -125,7 +125,10 @@ def generate(specs: list[Spec]) -> str:
         name = bodies.setdefault(body, f"r{len(bodies)}")
         table.append(f"    {spec_key(spec)!r}: {name},")
     lines = [f"def {name}(c: list, a: _T) -> _V: {body}" for body, name in bodies.items()]
-    return HEADER + "\n".join(lines) + "\n\n\nWRITTEN = {\n" + "\n".join(table) + "\n}\n"
+    # the grammar these functions are for (lalr uses them for that grammar only)
+    grammar = f"GRAMMAR = {grammar_digest(grammar_text())!r}\n"
+    return (HEADER + "\n".join(lines) + "\n\n\n" + grammar + "WRITTEN = {\n" + "\n".join(table)
+            + "\n}\n")
 
 
 def grammar_specs() -> list[Spec]:

@@ -4,7 +4,7 @@ fxc.front.reduce_gen`` from the grammar: do not edit; run the generator after ed
 
 Input:  a rule's children from the LALR driver's value stack, and the ``_ToAst`` of the parse.
 Output: the rule's ``_V`` (fxc/front/reduce.py says what each reduction does); ``WRITTEN``, the
-        functions by each rule's ``spec_key``.
+        functions by each rule's ``spec_key``, for the grammar whose digest is ``GRAMMAR``.
 Invariants: each function does what reduce.py's generic reduction does for its rules.
 """
 # flake8: noqa
@@ -280,6 +280,7 @@ def r262(c: list, a: _T) -> _V: c0, c1, c2 = c; vals = c0.value; vals.extend((*c
 def r263(c: list, a: _T) -> _V: c0, c1 = c; vals = c0.value; vals.append(c1); return _V(vals, c0.start_pos, c1.end_pos, True)
 
 
+GRAMMAR = '2bb16042152dbd45a56a796e09716177'
 WRITTEN = {
     "('start', None, False, False, (('__start_star_0', False, False),))": r0,
     "('start', None, False, False, ())": r1,

@@ -19,6 +19,16 @@ def test_the_checked_in_module_is_what_the_grammar_generates():
     assert got == want, "fxc/front/reductions.py is stale: run `python -m fxc.front.reduce_gen`"
 
 
+def test_another_grammar_gets_the_generic_reductions(monkeypatch):
+    """A written-out reduction splices its children by how the rules below it are shaped,
+    which its own key does not say: a grammar other than the generated one (fx.lark edited
+    without regenerating) gets no written-out function at all."""
+    specs = L.get_table().specs
+    assert any(fn in reductions.WRITTEN.values() for fn, _n, _o in L._reductions(specs))
+    monkeypatch.setattr(L, "GRAMMAR", "another grammar's")
+    assert not any(fn in reductions.WRITTEN.values() for fn, _n, _o in L._reductions(specs))
+
+
 def test_every_rule_but_the_pass_throughs_is_written_out():
     table = L.get_table()
     generic = [spec for spec, (fn, _n, _o) in zip(table.specs, table.reduces)

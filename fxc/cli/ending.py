@@ -19,6 +19,9 @@ Invariants:
   code (a non-int code is printed, exit 1); an uncaught ``KeyboardInterrupt`` prints its
   traceback and ends the process by SIGINT; any other uncaught exception prints its
   traceback and is exit 1.
+- Not kept: the flush of any other buffered file left open, which only a collected heap
+  would close. fxc writes its files with ``with`` blocks or fxc.sealed.write_atomic, so none
+  is open here; a new writer must close its file too.
 - A run someone is inspecting ends normally: ``python -i`` / ``PYTHONINSPECT`` (the prompt
   after the run) and ``-X dev`` (its warnings of resources left open come at teardown).
 - Stdlib only, and no module that imports ``enum`` (``_signal``, not ``signal``): a compile

@@ -21,7 +21,8 @@ Invariants:
   imports ``enum`` (``_socket`` and ``_signal``, not ``socket`` and ``signal``). Without
   the server folder (no server ever started), or with no socket in it, the check is one
   ``listdir``; with one, a ``stat`` of the folder and the key (a ``stat`` of the
-  interpreter, each import-path folder and the glslang library), then one ``connect`` only
+  interpreter, each import-path folder but an editable checkout's and the glslang library),
+  then one ``connect`` only
   when this build's socket is there.
 - A stale server cannot be used. The socket's name is a digest of ``key_parts()``: fxc's
   source files, the Python executable, version, flags, ``-X``

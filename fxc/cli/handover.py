@@ -22,12 +22,10 @@ Invariants:
   the server folder (no server ever started), or with no socket in it, the check is one
   ``listdir``; with one, a ``stat`` of the folder and the key (a ``stat`` of the
   interpreter, each import-path folder but an editable checkout's and the glslang library),
-  then one ``connect`` only
-  when this build's socket is there.
+  then one ``connect`` only when this build's socket is there.
 - A stale server cannot be used. The socket's name is a digest of ``key_parts()``: fxc's
-  source files, the Python executable, version, flags, ``-X``
-  options and ``-W`` filters, the import
-  path (each folder's mtime: a ``pip install`` changes site-packages; but an editable
+  source files, the Python executable, version, flags, ``-X`` options and ``-W`` filters,
+  the import path (each folder's mtime: a ``pip install`` changes site-packages; but an editable
   install's source checkout, which holds the package), the in-process glslang
   library's stat, and every environment variable the compiler or Python reads at start-up
   (``FXC_*`` but this module's own, ``PYTHON*``, the locale's). A server for other parts is

@@ -543,14 +543,7 @@ class _Builder:
 
     # --- techniques ------------------------------------------------------------------------
     def technique_items(self) -> list[tuple[ast.Technique, str | None]]:
-        """Every technique of the file in order, with its fxgroup's name (or None)."""
-        items: list[tuple[ast.Technique, str | None]] = []
-        for item in self.module.items:
-            if isinstance(item, ast.Technique):
-                items.append((item, None))
-            elif isinstance(item, ast.FxGroup):
-                items.extend((t, item.name) for t in item.techniques)
-        return items
+        return technique_items(self.module)
 
     def techniques(self) -> None:
         seen: dict[str, ast.Technique] = {}
@@ -728,6 +721,18 @@ class _Builder:
 
 _OBJECT_NAMES = {"blendstate": "BlendState", "depthstencilstate": "DepthStencilState",
                  "rasterizerstate": "RasterizerState"}
+
+
+def technique_items(module: ast.Module) -> list[tuple[ast.Technique, str | None]]:
+    """Every technique of the file in order, with its fxgroup's name (or None): the order of
+    the effect's techniques, one each."""
+    items: list[tuple[ast.Technique, str | None]] = []
+    for item in module.items:
+        if isinstance(item, ast.Technique):
+            items.append((item, None))
+        elif isinstance(item, ast.FxGroup):
+            items.extend((t, item.name) for t in item.techniques)
+    return items
 
 
 def _ann_span(var: ast.Variable, *names: str) -> Span:

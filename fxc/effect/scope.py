@@ -23,6 +23,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 from fxc.diagnostics import Diagnostic, Diagnostics, Severity
+from fxc.effect.build import technique_items
 from fxc.effect.model import Effect
 from fxc.front import ast
 from fxc.sema import reach
@@ -60,11 +61,8 @@ def _ranges(module: ast.Module, checked: CheckedModule | None, effect: Effect,
                     theirs[id(f)] = f
     sm = module.source_map
     spans = [f.decl.span for k, f in theirs.items() if k not in mine]
-    # the effect's techniques are the file's in order, fxgroups' included (effect.build)
-    blocks = [t for item in module.items
-              for t in (item.techniques if isinstance(item, ast.FxGroup) else (item,))
-              if isinstance(t, ast.Technique)]
-    spans += [block.span for block, t in zip(blocks, effect.techniques) if t.name not in chosen]
+    spans += [block.span for (block, _), t in zip(technique_items(module), effect.techniques)
+              if t.name not in chosen]
     out: list[Range] = []
     for span in spans:
         if sm is None or span.end <= span.start:

@@ -183,3 +183,21 @@ def test_sm3_integers_fold_as_floats_after_propagation():
     assert got["s"] == (-4294967296.0,)
     assert got["w"] == (3000000000.0,)
     assert _folded_at(src, "ps_4_0") == {}     # SM4 keeps the GPU's 32-bit integers
+
+
+def test_a_function_body_is_the_slice_of_its_declarations_walk():
+    """_body_nodes slices the function's kept walk (the body's nodes run from the body to
+    the first attribute); it must be what a walk of the body alone gives, attributes or
+    not, whatever fields ast.cfg gives a Function."""
+    from fxc.front import ast
+    from fxc.sema.entry_restrictions import _body_nodes
+    src = ("float g(float x) { return x * 2; }\n"
+           "[maxvertexcount(3)] float h(float x) { [unroll] for (int i = 0; i < 2; i++) x += i;"
+           " return x; }\n"
+           "float4 main(float4 c : COLOR) : COLOR { return g(c.x) + h(c.y); }\n")
+    comp = api.front_end(src, path="t.fx")
+    funcs = [f for fs in comp.checked.functions.values() for f in fs]
+    assert {f.decl.name for f in funcs} >= {"g", "h", "main"}
+    assert any(f.decl.attributes for f in funcs)
+    for f in funcs:
+        assert _body_nodes(f) == tuple(ast._walk(f.decl.body)), f.decl.name

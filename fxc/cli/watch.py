@@ -16,7 +16,8 @@ which it does for every request before it answers (fxc/cli/zygote.py): an edited
 never served. This holds for changes made through this kernel, so ``open`` watches only a
 package on a local filesystem (``LOCAL_FS``); on a network or FUSE filesystem (NFS, 9p,
 virtiofs, a container's shared folder) a change made elsewhere raises no event, and there,
-or with ``FXC_SERVER_WATCH=0``, or when inotify is out of watches, there is no watch.
+or with ``FXC_SERVER_WATCH=0``, or when inotify is out of watches, or where the package holds
+a symbolic link (its target's edits raise no event on the link), there is no watch.
 
 Invariants:
 - Every folder below the package is watched but ``__pycache__`` (compiled caches, as in the
@@ -107,14 +108,25 @@ class SourceWatch:
         if fd < 0:
             return None
         folders: dict[int, str] = {}
-        for folder, subs, _ in os.walk(package):
-            subs[:] = sorted(s for s in subs if s != "__pycache__")
+        pending = [(package, "")]
+        while pending:
+            folder, rel = pending.pop()
+            # the watch before the listing: a folder made between the two is an event
             wd = int(libc.inotify_add_watch(fd, os.fsencode(folder), _MASK))
-            if wd < 0:                  # out of watches (ENOSPC), a folder gone meanwhile
+            try:
+                if wd < 0:              # out of watches (ENOSPC), a folder gone meanwhile
+                    raise OSError
+                with os.scandir(folder) as it:
+                    entries = list(it)
+                # an edit of a link's target raises no event here (the key's stats follow it)
+                if any(e.is_symlink() for e in entries):
+                    raise OSError
+            except OSError:
                 os.close(fd)
                 return None
-            rel = os.path.relpath(folder, package)
-            folders[wd] = "" if rel == "." else rel + "/"
+            folders[wd] = rel
+            pending += [(e.path, f"{rel}{e.name}/") for e in entries
+                        if e.name != "__pycache__" and e.is_dir(follow_symlinks=False)]
         return cls(fd, package, folders)
 
     def fileno(self) -> int:

@@ -113,6 +113,22 @@ def test_no_watch_where_one_cannot_be_trusted(package, monkeypatch):
     monkeypatch.undo()
     monkeypatch.setenv("FXC_SERVER_WATCH", "0")
     assert SourceWatch.open(str(package)) is None
+    monkeypatch.undo()
+    # a link: its target's edits raise no event on it (the key's stat follows it)
+    (package / "cli" / "linked.py").symlink_to(package / "cli" / "compile.py")
+    assert SourceWatch.open(str(package)) is None
+
+
+def test_every_folder_is_watched(package):
+    (package / "front" / "deep" / "deeper").mkdir(parents=True)
+    w = _watch(package)
+    try:
+        assert sorted(w.folders.values()) == ["", "cli/", "front/", "front/deep/",
+                                              "front/deep/deeper/"]
+        (package / "front" / "deep" / "deeper" / "x.py").write_text("")
+        assert w.changed() == "front/deep/deeper/x.py"
+    finally:
+        w.close()
 
 
 def test_filesystem_of_takes_the_longest_mount_point():

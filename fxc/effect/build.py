@@ -724,8 +724,7 @@ _OBJECT_NAMES = {"blendstate": "BlendState", "depthstencilstate": "DepthStencilS
 
 
 def technique_items(module: ast.Module) -> list[tuple[ast.Technique, str | None]]:
-    """Every technique of the file in order, with its fxgroup's name (or None): the order of
-    the effect's techniques, one each."""
+    """The file's techniques with their fxgroup's name (or None): the effect's, in order."""
     items: list[tuple[ast.Technique, str | None]] = []
     for item in module.items:
         if isinstance(item, ast.Technique):

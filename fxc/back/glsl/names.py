@@ -8,6 +8,7 @@ GLSL (a reserved word or one of our own prefixes) is always renamed the same way
 """
 from __future__ import annotations
 
+import functools
 import re
 from dataclasses import dataclass
 from typing import Any
@@ -122,23 +123,13 @@ _OUR_PREFIXES = ("fxc_", "a_", "v_", "o_", "gl_")
 # Pure functions of one string or number that the writer calls for every identifier and
 # literal it writes (a batch of the samples: ~1,800 names, ~300 literals, mostly repeats):
 # their answers, kept per process. Bounded (emptied when full) for a long-running one.
-_SAFE: dict[str, str] = {}
-_FLOATS: dict[float, str] = {}
-MEMO_MAX = 4096
+MEMO_MAX = 4096     # names and literals remembered (a writer asks for the same ones often)
 
 
+@functools.lru_cache(maxsize=MEMO_MAX)
 def safe_name(name: str) -> str:
     """A GLSL identifier for an HLSL one: reserved words, built-in function names, ``gl_``
     and our own prefixes get ``_fx`` appended; ``__`` (reserved in GLSL) is broken up."""
-    out = _SAFE.get(name)
-    if out is None:
-        if len(_SAFE) >= MEMO_MAX:
-            _SAFE.clear()
-        out = _SAFE[name] = _safe_name(name)
-    return out
-
-
-def _safe_name(name: str) -> str:
     out = name
     while "__" in out:
         out = out.replace("__", "_x")
@@ -157,12 +148,7 @@ def float_lit(v: float) -> str:
     """``v`` rounded to float32, as the shortest GLSL float literal that reads back as it."""
     if not v or v != v:
         return _float_lit(v)            # 0.0 == -0.0 and NaN != NaN: not dictionary keys
-    out = _FLOATS.get(v)
-    if out is None:
-        if len(_FLOATS) >= MEMO_MAX:
-            _FLOATS.clear()
-        out = _FLOATS[v] = _float_lit(v)
-    return out
+    return _float_lit_memo(v)
 
 
 def _float_lit(v: float) -> str:
@@ -180,6 +166,9 @@ def _float_lit(v: float) -> str:
     if "." not in r:
         r += ".0"
     return r
+
+
+_float_lit_memo = functools.lru_cache(maxsize=MEMO_MAX)(_float_lit)
 
 
 def scalar_lit(base: str, v: Any) -> str:

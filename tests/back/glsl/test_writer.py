@@ -88,19 +88,19 @@ def test_float_and_int_literals():
     assert "int i = 3;" in code and "uint j = 4u;" in code and "1.0e+20" in code
 
 
-def test_remembered_literals_and_names_are_the_ones_computed(monkeypatch):
-    # float_lit and safe_name remember their answers (fxc.back.glsl.names): the signed zeros
-    # (equal as keys) and NaN (never equal) are not remembered, and a full memo starts over
+def test_remembered_literals_and_names_are_the_ones_computed():
+    # float_lit and safe_name remember their answers (fxc.back.glsl.names, bounded): the
+    # signed zeros (equal as keys) and NaN (never equal) are not remembered
     from fxc.back.glsl import names
-    monkeypatch.setattr(names, "MEMO_MAX", 3)
     for v in (0.0, -0.0, 0.0, float("nan"), -0.0):
         assert float_lit(v) == names._float_lit(v)
     assert float_lit(-0.0) == "-0.0" and float_lit(0.0) == "0.0"
     values = [0.1, 2.5, 1e-7, 3.0, -4.25, 0.1, 1e30, 2.5]
     assert [float_lit(v) for v in values] == [names._float_lit(v) for v in values]
     words = ["input", "a__b", "x", "gl_y", "input", "z", "a__b"]
-    assert [safe_name(w) for w in words] == [names._safe_name(w) for w in words]
-    assert len(names._FLOATS) <= 3 and len(names._SAFE) <= 3
+    assert [safe_name(w) for w in words] == [safe_name.__wrapped__(w) for w in words]
+    for memo in (names._float_lit_memo, safe_name):
+        assert memo.cache_info().maxsize == names.MEMO_MAX
 
 
 @pytest.mark.parametrize("name,want", [("input", "input_fx"), ("color", "color"),

@@ -26,7 +26,6 @@ Invariants: the records hold no behaviour and no target decision: no target spel
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -34,6 +33,7 @@ from fxc.front import ast
 from fxc.sema.check import CheckedModule, FuncSym, VarSym
 from fxc.sema.symbols import Convert
 from fxc.sema.consteval import Const
+from fxc.sema.entry_restrictions import shader_model
 from fxc.sema.types import StructType, Type
 
 
@@ -155,18 +155,7 @@ def _stage_of(profile: str) -> str:
     return p.split("_")[0]
 
 
-_SM: dict[str, int] = {}      # by profile string: asked for every uniform and stage written
-
-
 def _sm(profile: str) -> int:
-    """The shader model of ``vs_3_0``, ``ps_4_0_level_9_1``, ... (3 for what has none)."""
-    sm = _SM.get(profile)
-    if sm is None:
-        m = _SM_PATTERN.match(profile.lower())
-        sm = int(m.group(1)) if m else 3
-        if len(_SM) < 256:      # (a long-running process sees a few dozen profiles)
-            _SM[profile] = sm
-    return sm
-
-
-_SM_PATTERN = re.compile(r"^[a-z]+_(\d)")
+    """The shader model's major number of ``vs_3_0``, ``ps_4_0_level_9_1``, ... (3 for what
+    has none): the profile read by sema's one rule, ``shader_model``."""
+    return int(shader_model(profile))

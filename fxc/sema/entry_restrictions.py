@@ -41,6 +41,7 @@ values for names.
 """
 from __future__ import annotations
 
+import functools
 import re
 from typing import Any, Iterable, Iterator
 
@@ -63,6 +64,9 @@ CODES = {
 _ALL_CODES.update(CODES)
 
 
+# Asked for every entry checked and (fxc/ir/stage.py) every uniform and stage written; a
+# process sees a few dozen profiles.
+@functools.lru_cache(maxsize=256)
 def shader_model(profile: str) -> float:
     """``ps_2_0`` -> 2.0, ``vs_4_0_level_9_3`` -> 4.0, ``ps_2_a`` -> 2.0; 3.0 when unknown."""
     m = re.match(r"^[a-z]+_(\d)(?:_(\d))?", profile.lower())

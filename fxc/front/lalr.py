@@ -20,6 +20,7 @@ Invariants:
 """
 from __future__ import annotations
 
+import functools
 import os
 import threading
 from typing import TYPE_CHECKING, Any
@@ -38,9 +39,12 @@ if TYPE_CHECKING:
 GRAMMAR_FILE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "fx.lark")
 
 
+@functools.lru_cache(maxsize=1)
 def grammar_text() -> str:
     """fx.lark's text: read beside this module, or through importlib.resources where the
-    package is not plain files (a zip); importlib.resources costs ~5 ms of imports."""
+    package is not plain files (a zip); importlib.resources costs ~5 ms of imports. Read
+    once a process: the table's key, the table built and the reductions' grammar check
+    (``_reductions``) all ask for it, and the table is the process's for good anyway."""
     try:
         with open(GRAMMAR_FILE, encoding="utf-8") as f:
             return f.read()

@@ -6,9 +6,9 @@ FXC    := $(VENV)/bin/fxc
 APT_PKGS := python3-venv libegl1 libgl1 libgl1-mesa-dri glslang-tools glslang-dev g++ spirv-tools spirv-cross cmake ninja-build
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test fuzz setup apt venv naga glslanglib bench clean
+.PHONY: demo test fuzz setup apt venv naga glslanglib nativeclient bench clean
 
-setup: apt venv naga glslanglib
+setup: apt venv naga glslanglib nativeclient
 
 apt:
 	@missing=""; for p in $(APT_PKGS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
@@ -54,6 +54,25 @@ glslanglib: apt venv
 	  g++ -shared -s -O2 -fPIC -Wl,-z,defs -o "$$out.tmp" $(GLSLANG_SHIM) \
 	    -Wl,--whole-archive $$whole -Wl,--no-whole-archive \
 	    $$rest -lpthread && mv -f "$$out.tmp" "$$out"; \
+	fi
+
+# The native client (fxc/cli/native_client.c, built by fxc/cli/native.py): .venv/bin/fxc hands a
+# compile to a warm `fxc server` without starting Python (~20 ms CPU less per compile) and
+# runs pip's console script, kept at .venv/lib/fxc/client/fxc, for everything else. Built
+# again when .venv/bin/fxc is not one (pip rewrote it) or is older than what it is made from
+# (its sources, the interpreter, site-packages: the import path it embeds). Without a C
+# compiler the step warns and .venv/bin/fxc stays pip's script.
+NATIVE_INPUTS := fxc/cli/native_client.c fxc/cli/native.py fxc/cli/handover.py fxc/cli/__init__.py
+nativeclient: venv
+	@out=$(FXC); stale=""; \
+	[ "$$(head -c 4 "$$out" 2>/dev/null | od -An -c | tr -d ' ')" = "177ELF" ] || stale=1; \
+	[ -f $(VENV)/lib/fxc/client/fxc ] || stale=1; \
+	for f in $(NATIVE_INPUTS) $(PY) $(STAMP) $(VENV)/lib/python*/site-packages; do \
+	  [ "$$f" -nt "$$out" ] && stale=1; done; \
+	if [ -n "$$stale" ]; then \
+	  echo "setup: building $$out (the native client of fxc server)"; \
+	  $(PY) -m fxc.cli.native build $(VENV) \
+	    || echo "setup: warning: no native client: $$out stays the Python script (each served compile starts Python)"; \
 	fi
 
 # naga (WGSL/MSL) comes from cargo. Without a Rust toolchain the step warns instead of failing

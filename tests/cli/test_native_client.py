@@ -1,0 +1,304 @@
+"""The native client (fxc/cli/native_client.c, built by fxc/cli/native.py into .venv/bin/fxc).
+
+Real processes against a real server in a temporary FXC_SERVER_DIR, as tests/cli/test_server.py
+(whose helpers these are): that a request was served is the server's own count, never a
+timing. Each served run is compared with the Python client (``python -m fxc``) and with the
+same command in process (FXC_NO_SERVER=1): exit status, stdout, stderr and output files.
+The environment has no PYTHON* variable (the native client hands none such over: it runs
+Python for them) and a UTF-8 locale.
+"""
+from __future__ import annotations
+
+import marshal
+import os
+import pathlib
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+
+import needs
+import pytest
+from test_server import ROOT, SAMPLES, ERROR_FX, Server, _blocked_batch, _start, _teardown, \
+    _tree, _wait_for
+
+from fxc.cli import handover, native
+
+VENV = pathlib.Path(sys.prefix)
+NATIVE = VENV / "bin" / "fxc"
+SCRIPT = VENV / native.CLIENT_SCRIPT
+REFERENCE = ("import marshal, sys; from fxc.cli import handover as h; p = h.key_parts(); "
+             "sys.stdout.buffer.write(marshal.dumps((h.digest(p), p)))")
+
+
+def _built() -> None:
+    if not NATIVE.exists() or NATIVE.read_bytes()[:4] != native.ELF or not SCRIPT.exists():
+        needs.missing(f"the native client {NATIVE} is not built (make setup builds it: gcc)")
+
+
+def _clean(env: dict[str, str]) -> dict[str, str]:
+    out = {k: v for k, v in env.items()
+           if not k.startswith("PYTHON") and k not in handover.LOCALE_ENV
+           and k != handover.NO_SERVER_ENV}
+    out["LANG"] = "C.UTF-8"
+    return out
+
+
+def _python() -> str:
+    """The interpreter of the console script (what the native client embeds)."""
+    return native.shebang(SCRIPT.read_text(encoding="utf-8"))
+
+
+class Clients(Server):
+    """A server's folder and environment, and its commands run by either client."""
+
+    def run(self, client: str, *args: object, env: dict[str, str] | None = None,
+            cwd: object = None) -> subprocess.CompletedProcess[bytes]:
+        cmd = [str(NATIVE)] if client == "native" else [_python(), "-m", "fxc"]
+        return subprocess.run([*cmd, *map(str, args)], env=env or self.env,
+                              cwd=cwd or ROOT, stdin=subprocess.DEVNULL, capture_output=True,
+                              timeout=120)
+
+    def popen(self, *args: object, client: str = "native", **kw: object
+              ) -> subprocess.Popen[bytes]:
+        cmd = [str(NATIVE)] if client == "native" else [_python(), "-m", "fxc"]
+        return subprocess.Popen([*cmd, *map(str, args)], env=self.env, cwd=ROOT,
+                                stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, **kw)  # type: ignore[call-overload]
+
+
+@pytest.fixture
+def clients():
+    _built()
+    folder = pathlib.Path(tempfile.mkdtemp(prefix="fxcn-", dir="/tmp"))
+    env = _clean(dict(os.environ, FXC_SERVER_DIR=str(folder / "srv"),
+                      FXC_CACHE_DIR=str(folder / "cache")))
+    srv = Clients(folder / "srv", env)
+    try:
+        started = _start(folder / "srv", env)
+        assert started.sockets()
+        yield srv
+    finally:
+        _teardown(srv)
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+def _key(env: dict[str, str]) -> tuple[str, dict[str, str]]:
+    r = subprocess.run([str(NATIVE), "--native-client-key"], env=env, cwd="/",
+                       capture_output=True, timeout=60)
+    assert r.returncode == 0, r.stdout + r.stderr
+    name, _, parts = r.stdout.partition(b"\n")
+    return name.decode(), marshal.loads(parts)
+
+
+def _reference(env: dict[str, str]) -> tuple[str, dict[str, str]]:
+    """Python's own name and parts in ``env`` (handover.key_parts, the console script's
+    interpreter; in /, as sys.path[0] is not in the key)."""
+    r = subprocess.run([_python(), "-c", REFERENCE], env=env, cwd="/", capture_output=True,
+                       timeout=60)
+    assert r.returncode == 0, r.stderr.decode()
+    name, parts = marshal.loads(r.stdout)
+    return name, parts
+
+
+LIB = str(VENV / "lib" / "fxc" / "libfxcglslang.so")
+KEY_ENVS = {
+    "plain": {},
+    "fxc variables, sorted": {"FXC_ZETA": "1", "FXC_A": "x=y", "FXC_A_B": "", "FXC_É": "é ü"},
+    "the server's own variables are not in it": {"FXC_NO_SERVER": "0", "FXC_SERVER_DIR": "/x",
+                                                 "FXC_SERVER_WATCH": "0"},
+    "locale variables": {"LANG": None, "LC_ALL": "C.UTF-8", "LC_MESSAGES": "C.UTF-8",
+                         "LANGUAGE": "fr:en", "LC_CTYPE": "C.UTF-8"},
+    "no glslang library (empty)": {"FXC_GLSLANG_LIB": ""},
+    "a missing glslang library": {"FXC_GLSLANG_LIB": "/nonexistent/lib.so"},
+    "the glslang library named": {"FXC_GLSLANG_LIB": LIB},
+    "a cache folder": {"FXC_CACHE_DIR": "/tmp/elsewhere", "HOME": "/nonexistent"},
+}
+
+
+@pytest.mark.parametrize("case", sorted(KEY_ENVS))
+def test_the_native_key_is_pythons(case):
+    _built()
+    env = _clean(dict(os.environ))
+    for k, v in KEY_ENVS[case].items():
+        if v is None:
+            env.pop(k, None)
+        else:
+            env[k] = v
+    name, parts = _key(env)
+    want_name, want = _reference(env)
+    assert parts == want
+    assert name == want_name and len(name) == 24
+
+
+@pytest.mark.parametrize("extra, why", [
+    ({"PYTHONFOO": "1"}, "a PYTHON* variable is set"),
+    ({"LC_ALL": "C"}, "the C locale"),
+    ({"LC_ALL": "POSIX"}, "the C locale"),
+    ({"LANG": "xx_YY.UTF-8"}, "the C locale"),          # not installed: Python coerces too
+    ({"FXC_X": "\udcff"}, "an environment entry is not UTF-8"),
+])
+def test_what_only_python_can_tell_runs_python(extra, why):
+    _built()
+    r = subprocess.run([str(NATIVE), "--native-client-key"], env={**_clean(dict(os.environ)),
+                                                                  **extra},
+                       capture_output=True, timeout=60)
+    assert r.returncode == 1 and r.stdout.decode().startswith(f"fallback: {why}"), r.stdout
+
+
+def _three(srv: Clients, out: pathlib.Path, *args: object
+           ) -> list[tuple[int, bytes, bytes, dict[str, bytes]]]:
+    """The command by the native client (served), by the Python client (served) and in
+    process (FXC_NO_SERVER=1), each into a fresh ``out``."""
+    runs = []
+    for client, env, served in (("native", None, 1), ("python", None, 1),
+                                ("native", dict(srv.env, FXC_NO_SERVER="1"), 0)):
+        shutil.rmtree(out, ignore_errors=True)
+        before = srv.served()
+        r = srv.run(client, *args, env=env)
+        assert srv.served() == before + served, (client, env is None, r.stderr.decode())
+        runs.append((r.returncode, r.stdout, r.stderr, _tree(out) if out.exists() else {}))
+    return runs
+
+
+@pytest.mark.parametrize("target", ["spirv", "glsl330"])
+def test_served_by_the_native_client_is_byte_identical(clients, tmp_path, target):
+    out = tmp_path / "out"
+    native_run, python_run, here = _three(clients, out, "compile", SAMPLES / "phong.fx", "--all",
+                                          "-T", target, "-o", out, "--no-cache")
+    assert native_run == python_run == here
+    assert native_run[0] == 0 and "manifest.json" in native_run[3] and len(native_run[3]) == 3
+
+
+def test_an_error_and_a_usage_error_are_the_same_bytes(clients, tmp_path):
+    (tmp_path / "bad.fx").write_text(ERROR_FX)
+    out = tmp_path / "out"
+    runs = _three(clients, out, "compile", tmp_path / "bad.fx", "--all", "-o", out, "--no-cache")
+    assert runs[0] == runs[1] == runs[2]
+    assert runs[0][0] == 1 and runs[0][3] == {}
+    assert f"{tmp_path / 'bad.fx'}:2:".encode() in runs[0][2] and b"^" in runs[0][2]
+    runs = _three(clients, out, "compile", SAMPLES / "phong.fx", "--bogus-option")
+    assert runs[0] == runs[1] == runs[2]
+    assert runs[0][0] == 2 and b"unrecognized arguments" in runs[0][2]
+    # fxc.exe's spelling is a compile line too (fxc.cli.is_compile)
+    runs = _three(clients, out, "/T", "ps_3_0", "/E", "ps", "/Fo", out / "ps.glsl",
+                  tmp_path / "bad.fx")
+    assert runs[0] == runs[1] == runs[2] and runs[0][0] == 1
+
+
+def test_a_relative_path_and_the_umask_are_the_clients(clients, tmp_path):
+    shutil.copy(SAMPLES / "phong.fx", tmp_path / "p.fx")
+    before = clients.served()
+    r = subprocess.run(f"umask 077 && exec {NATIVE} compile p.fx --all -o rel", shell=True,
+                       cwd=tmp_path, env=clients.env, capture_output=True, timeout=120)
+    assert r.returncode == 0, r.stderr.decode()
+    assert clients.served() == before + 1
+    files = list((tmp_path / "rel").iterdir())
+    assert files and all(f.stat().st_mode & 0o777 == 0o600 for f in files)
+
+
+FALLBACKS = {
+    "not a compile line": (["check", SAMPLES / "phong.fx"], {}, 0),
+    "--no-server": (["compile", SAMPLES / "phong.fx", "--all", "-o", "{out}", "--no-server"],
+                    {}, 0),
+    "a PYTHON* variable (another build for Python too)":
+        (["compile", SAMPLES / "phong.fx", "--all", "-o", "{out}"], {"PYTHONFOO": "1"}, 0),
+    "no server folder": (["compile", SAMPLES / "phong.fx", "--all", "-o", "{out}"],
+                         {"FXC_SERVER_DIR": "{tmp}/none"}, 0),
+    # Python's client serves these: the native one leaves them to it
+    "an argument that is not UTF-8": (["compile", SAMPLES / "phong.fx", "--all", "-o", "{out}",
+                                       "-D", "X=\udcff"], {}, 1),
+    # another build for Python (LC_ALL is in the key): in process by both
+    "a C locale": (["compile", SAMPLES / "phong.fx", "--all", "-o", "{out}"], {"LC_ALL": "C"},
+                   0),
+}
+
+
+@pytest.mark.parametrize("case", sorted(FALLBACKS))
+def test_what_the_native_client_leaves_to_python_is_pythons(clients, tmp_path, case):
+    args, extra, served = FALLBACKS[case]
+    out = tmp_path / "out"
+    fill = {"out": str(out), "tmp": str(tmp_path)}
+    args = [str(a).format(**fill) for a in args]
+    env = dict(clients.env, **{k: v.format(**fill) for k, v in extra.items()})
+    runs = []
+    for client in ("native", "python"):
+        shutil.rmtree(out, ignore_errors=True)
+        before = clients.served()
+        r = clients.run(client, *args, env=env)
+        assert clients.served() == before + served, (client, r.stderr.decode())
+        runs.append((r.returncode, r.stdout, r.stderr, _tree(out) if out.exists() else {}))
+    assert runs[0] == runs[1]
+    assert runs[0][0] == 0, runs[0][2].decode()
+
+
+def test_a_server_that_lists_its_sources_is_pythons_to_find(tmp_path):
+    """A "w" server (FXC_SERVER_WATCH=0: no watch on fxc's sources) is not one the native
+    client names: it runs Python, whose client walks the package and is served."""
+    _built()
+    env = _clean(dict(os.environ, FXC_SERVER_DIR=str(tmp_path / "srv"), FXC_SERVER_WATCH="0",
+                      FXC_CACHE_DIR=str(tmp_path / "cache")))
+    srv = Clients(tmp_path / "srv", env)
+    try:
+        _start(tmp_path / "srv", env)
+        assert [os.path.basename(s)[0] for s in srv.sockets()] == ["w"]
+        before = srv.served()
+        r = srv.run("native", "compile", SAMPLES / "phong.fx", "--all", "-o", tmp_path / "o")
+        assert r.returncode == 0, r.stderr.decode()
+        assert srv.served() == before + 1
+    finally:
+        _teardown(srv)
+
+
+@pytest.mark.parametrize("client", ["native", "python"])
+def test_ctrl_c_and_sigterm_reach_the_child(clients, tmp_path, client):
+    """SIGINT: the child's KeyboardInterrupt, as in process; SIGTERM: the child dies of it,
+    and so does the client."""
+    fifo, out = _blocked_batch(tmp_path)
+    ends = {}
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        shutil.rmtree(out, ignore_errors=True)
+        p = clients.popen("compile", tmp_path / "a.fx", tmp_path / "b.fx", "-o", out,
+                          "--no-cache", client=client)
+        _wait_for(lambda: (out / "a" / "manifest.json").exists(), "a.fx compiled")
+        assert clients.status()["running"] == 1
+        p.send_signal(sig)
+        _, err = p.communicate(timeout=60)
+        _wait_for(lambda: clients.status()["running"] == 0, "the child ended")
+        ends[sig] = (p.returncode, err)
+    q = subprocess.Popen([_python(), "-m", "fxc", "compile", tmp_path / "a.fx",
+                          tmp_path / "b.fx", "-o", tmp_path / "out2", "--no-cache"],
+                         env=dict(clients.env, FXC_NO_SERVER="1"), cwd=ROOT,
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    _wait_for(lambda: (tmp_path / "out2" / "a" / "manifest.json").exists(), "in process")
+    q.send_signal(signal.SIGINT)
+    _, err2 = q.communicate(timeout=60)
+    assert ends[signal.SIGINT] == (q.returncode, err2) and q.returncode == 130
+    assert ends[signal.SIGTERM][0] == -signal.SIGTERM
+
+
+@pytest.mark.parametrize("client", ["native", "python"])
+def test_a_server_gone_after_the_go_is_exit_3(clients, tmp_path, client):
+    fifo, out = _blocked_batch(tmp_path)
+    p = clients.popen("compile", tmp_path / "a.fx", tmp_path / "b.fx", "-o", out, "--no-cache",
+                      client=client)
+    _wait_for(lambda: (out / "a" / "manifest.json").exists(), "a.fx compiled")
+    os.kill(int(clients.status()["pid"]), signal.SIGKILL)  # type: ignore[call-overload]
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 3
+    assert err.endswith(b"fxc: internal error: the compile server went away during the "
+                        b"request (`fxc server status`; FXC_NO_SERVER=1 compiles in this "
+                        b"process)\n")
+
+
+def test_the_client_script_is_pips_with_one_line():
+    pip = ("#!/v/bin/python\nimport sys\nfrom fxc.cli import run\nif __name__ == '__main__':\n"
+           "    sys.argv[0] = sys.argv[0].removesuffix('.exe')\n    sys.exit(run())\n")
+    script = native.client_script(pip)
+    assert script == pip.replace("'__main__':\n", "'__main__':\n" + native.DROP_LINE)
+    assert native.client_script(script) == script
+    assert native.shebang(script) == "/v/bin/python"
+    with pytest.raises(RuntimeError):
+        native.client_script("#!/v/bin/python\nprint(1)\n")
+    assert native.c_string('a"b\\c\n\u00e9?') == '"a\\"b\\\\c\\012\\303\\251\\?"'

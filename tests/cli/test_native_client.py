@@ -233,10 +233,11 @@ def test_what_the_native_client_leaves_to_python_is_pythons(clients, tmp_path, c
     assert runs[0][0] == 0, runs[0][2].decode()
 
 
-def test_a_server_that_lists_its_sources_is_pythons_to_find(tmp_path):
+def test_a_server_that_lists_its_sources_is_pythons_to_find():
     """A "w" server (FXC_SERVER_WATCH=0: no watch on fxc's sources) is not one the native
     client names: it runs Python, whose client walks the package and is served."""
     _built()
+    tmp_path = pathlib.Path(tempfile.mkdtemp(prefix="fxcn-", dir="/tmp"))  # a short folder
     env = _clean(dict(os.environ, FXC_SERVER_DIR=str(tmp_path / "srv"), FXC_SERVER_WATCH="0",
                       FXC_CACHE_DIR=str(tmp_path / "cache")))
     srv = Clients(tmp_path / "srv", env)
@@ -249,6 +250,7 @@ def test_a_server_that_lists_its_sources_is_pythons_to_find(tmp_path):
         assert srv.served() == before + 1
     finally:
         _teardown(srv)
+        shutil.rmtree(tmp_path, ignore_errors=True)
 
 
 @pytest.mark.parametrize("client", ["native", "python"])

@@ -239,6 +239,14 @@ class ProfileChecks:
     PS20_TEXTURE_SLOTS = 32
 
     def _texture_slots_check(self) -> None:
+        # Without a for loop every fetch counts once (only a loop multiplies), so the count
+        # is at most the number of texture calls in the reached code: at most 32, nothing
+        # to find, and the walk through the calls below is not made.
+        checked = self._nodes_of(_CHECKED)
+        if not any(type(n) is ast.For for n in checked) and sum(
+                1 for n in checked if type(n) is ast.Call and n.name.startswith("tex")
+                and not n.name.endswith(("lod", "grad"))) <= self.PS20_TEXTURE_SLOTS:
+            return
         fetches: dict[Any, int] = {}
         where: dict[Any, Any] = {}      # the fetch node of each key, to locate the error
 

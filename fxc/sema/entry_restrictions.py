@@ -88,30 +88,96 @@ def check_entry(cm: CheckedModule, entry: FuncSym, profile: str,
             continue
         found = cm.entry_checks.get((id(f), sm))
         if found is None:
-            p = _Propagate(cm, sm, written, f)
-            p.run(body)
-            found = cm.entry_checks[(id(f), sm)] = (p.values, tuple(p.errors))
+            found = cm.entry_checks[(id(f), sm)] = _check_function(cm, sm, written, f, body)
         values.update(found[0])
         for code, message, span in found[1]:
             diags.error(code, message, span)
     return values
 
 
-def _body_nodes(f: FuncSym) -> tuple[Any, ...]:
+def _check_function(cm: CheckedModule, sm: float, written: set[int], f: FuncSym,
+                    body: ast.Block) -> tuple[dict[int, Const], tuple[tuple[str, str, Span], ...]]:
+    """What the checks of ``f``'s ``body`` find at ``sm``: (folded values, errors)."""
+    start = _starts(cm, sm, written)
+    nodes = _body_nodes(cm, f)
+    if _inert(cm, sm, start[1], nodes):
+        return {}, ()
+    p = _Propagate(cm, sm)
+    p.begin(start, _read_locals(cm, nodes))
+    p.run(body)
+    return p.values, tuple(p.errors)
+
+
+def _starts(cm: CheckedModule, sm: float,
+            written: set[int]) -> tuple[dict[int, Const], dict[int, bool]]:
+    """The propagated values and object bindings every body starts from at ``sm`` (the
+    module's globals alone): found once per shader model."""
+    start = cm.entry_starts.get(sm)
+    if start is None:
+        p = _Propagate(cm, sm)
+        p._start(written)
+        start = cm.entry_starts[sm] = (dict(p.env), dict(p.bound))
+    return start
+
+
+def _inert(cm: CheckedModule, sm: float, bound: dict[int, bool], nodes: tuple[Any, ...]) -> bool:
+    """Whether propagating a body (``nodes``: its walk) cannot find anything, so it need not
+    run: what it reports or keeps needs one of these in the body, and none is there:
+    - a ``/`` or ``%`` (or ``/=`` ``%=``): E0451, E0452;
+    - at SM 2/3, an expression or variable of an integer type: the folded values kept
+      (``record``) and E0453 (a value converted to a uint variable or target);
+    - something that holds no resource (E0454): a static object declared without a value,
+      or a static of the module's globals bound to none (``bound``), where such values start.
+    (The node classes are final, generated from ast.cfg: ``type(n) is`` is ``isinstance``.)"""
+    if any(b is False for b in bound.values()):
+        return False
+    legacy = sm < 4
+    types = cm.types
+    var_syms = cm.var_syms
+    for n in nodes:
+        tn = type(n)
+        if tn is ast.Binary:
+            if n.op in ("/", "%"):
+                return False
+        elif tn is ast.Assign:
+            if n.op in ("/=", "%="):
+                return False
+        elif tn is ast.Variable:
+            s = var_syms.get(id(n))
+            if s is not None:
+                if isinstance(s.type, ObjectType) and _is_static(s):
+                    return False
+                if legacy and isinstance(s.type, Numeric) and s.type.base in ("int", "uint"):
+                    return False
+        if legacy:
+            t = types.get(id(n))
+            if isinstance(t, Numeric) and t.base in ("int", "uint"):
+                return False
+    return True
+
+
+def _body_nodes(cm: CheckedModule, f: FuncSym) -> tuple[Any, ...]:
     """The nodes of ``f``'s body in walk order: a slice of the walk of its whole declaration,
     which ``ast.walk`` keeps for the function's later walks (lowering's), where a walk of the
     body alone would be made anew each time. The walk is pre-order over the fields in
     ``ast.cfg``'s order, and the body is the last child but the attributes: its nodes run
-    from the body itself to the first attribute."""
+    from the body itself to the first attribute. Kept in ``cm.body_nodes`` (the statics'
+    writes and each shader model's checks read it)."""
+    got = cm.body_nodes.get(id(f))
+    if got is not None:
+        return got
     nodes = tuple(ast.walk(f.decl))
     body = f.decl.body
     start = next(i for i, n in enumerate(nodes) if n is body)
     attrs = f.decl.attributes
     if not attrs:
-        return nodes[start:]
-    first = attrs[0]
-    end = next(i for i in range(start, len(nodes)) if nodes[i] is first)
-    return nodes[start:end]
+        got = nodes[start:]
+    else:
+        first = attrs[0]
+        end = next(i for i in range(start, len(nodes)) if nodes[i] is first)
+        got = nodes[start:end]
+    cm.body_nodes[id(f)] = got
+    return got
 
 
 # --------------------------------------------------------------------------------------------
@@ -131,9 +197,18 @@ def _targets(cm: CheckedModule, node: object) -> Iterator[ast.Ident]:
     return _targets_in(cm, ast.walk(node))
 
 
+# The node classes that may write a variable (``_targets_in``), and those without child
+# nodes that ``_Propagate.expr`` meets (the classes are final: generated from ast.cfg).
+_WRITERS = frozenset((ast.Assign, ast.Postfix, ast.Unary, ast.Call, ast.MethodCall))
+_LEAVES = frozenset((ast.Ident, ast.IntLit, ast.FloatLit, ast.BoolLit, ast.StringLit))
+
+
 def _targets_in(cm: CheckedModule, nodes: Iterable[object]) -> Iterator[ast.Ident]:
     """``_targets`` of the nodes of a walk."""
+    writers = _WRITERS
     for n in nodes:
+        if type(n) not in writers:
+            continue
         target: object = None
         if isinstance(n, ast.Assign):
             target = n.target
@@ -168,7 +243,7 @@ def _written_statics(cm: CheckedModule) -> set[int]:
     for fs in cm.functions.values():
         for f in fs:
             if f.decl.body is not None:
-                out.update(id(cm.refs.get(id(r))) for r in _targets_in(cm, _body_nodes(f)))
+                out.update(id(cm.refs.get(id(r))) for r in _targets_in(cm, _body_nodes(cm, f)))
     cm.written_statics = out
     return out
 
@@ -203,26 +278,24 @@ class _Propagate:
     """The checks of one function body at one shader model: ``values`` (SM 2/3 folded
     integers) and ``errors`` ((code, message, span), in the order found) once ``run``."""
 
-    def __init__(self, cm: CheckedModule, sm: float, written: set[int], f: FuncSym):
+    def __init__(self, cm: CheckedModule, sm: float):
         self.cm = cm
         self.errors: list[tuple[str, str, Span]] = []
         self.sm = sm
-        self.f = f
         self.env: dict[int, Const] = {}
         self.folder = _folder(cm, self.env, sm)
         self.values: dict[int, Const] = {}          # SM 2/3: folded integer expressions
-        self.used = _read_locals(cm, _body_nodes(f))
+        self.used: set[int] = set()
         # Objects: whether a sampler or texture variable holds a real (uniform) resource:
         # True, False (a static never given one), absent (not known here).
         self.bound: dict[int, bool] = {}
-        # Every body starts from the module's globals alone: found once per shader model.
-        start = cm.entry_starts.get(sm)
-        if start is None:
-            self._start(written)
-            cm.entry_starts[sm] = (dict(self.env), dict(self.bound))
-        else:
-            self.env.update(start[0])       # (the folder reads this very dict)
-            self.bound.update(start[1])
+
+    def begin(self, start: tuple[dict[int, Const], dict[int, bool]], used: set[int]) -> None:
+        """Every body starts from the module's globals alone (``_starts``); ``used``: the
+        variables the body reads."""
+        self.env.update(start[0])       # (the folder reads this very dict)
+        self.bound.update(start[1])
+        self.used = used
 
     def _start(self, written: set[int]) -> None:
         """The values of the statics no function writes, and what the static objects hold."""
@@ -382,6 +455,10 @@ class _Propagate:
     def expr(self, e: object, dead: bool = False) -> None:
         """Visit ``e`` in evaluation order: check what it divides and samples, then apply what
         it writes to the propagated values."""
+        if type(e) in _LEAVES:      # (most nodes): nothing below, divided or sampled
+            if not dead and self.sm < 4:
+                self.record(e)
+            return
         if isinstance(e, ast.Assign):
             self.expr(e.value, dead)
             for part in _index_parts(e.target):

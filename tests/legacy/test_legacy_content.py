@@ -328,6 +328,28 @@ def test_ps20_texture_slots(taps: int, profile: str, ok: bool) -> None:
     assert d[0].origin is not None and "tex2D(s, uv + k" in src.splitlines()[d[0].origin.line - 1]
 
 
+@pytest.mark.parametrize("taps,ok", [(32, True), (33, False)])
+def test_ps20_texture_slots_without_a_loop(taps: int, ok: bool) -> None:
+    """No loop: each distinct fetch is one slot (written out, or in a helper called twice
+    with the same argument, which d3dcompiler merges); 33 are one too many at ps_2_0."""
+    import fxc
+    from fxc.diagnostics import FxcError
+    fetches = " + ".join(f"tex2D(s, uv + {k}.0 * 0.01)" for k in range(taps - 1))
+    src = ("texture t;\nsampler2D s = sampler_state { Texture = <t>; };\n"
+           "float4 last(float2 uv) { return tex2D(s, uv * 0.5); }\n"
+           "float4 main(float2 uv : TEXCOORD0) : COLOR\n"
+           f"{{ return last(uv) + last(uv) + {fetches}; }}\n"
+           "technique T { pass { PixelShader = compile ps_2_0 main(); } }\n")
+    effect = fxc.load(src, path="taps.fx")
+    if ok:
+        assert effect.compile("T", "p0").fragment is not None
+        return
+    with pytest.raises(FxcError) as e:
+        effect.compile("T", "p0")
+    d = [x for x in e.value.diagnostics.items if x.code == "E0506"]
+    assert d and "at least 33 texture instructions" in d[0].message
+
+
 def test_nvidia_style_ps20_blur_compiles() -> None:
     # NVIDIA post_blur-style ps_2_0 pass: 13 taps, unrolled by hand-written constant loop
     src = PS20_TAPS.replace("TAPS", "13").replace("PROFILE", "ps_2_0")

@@ -200,4 +200,55 @@ def test_a_function_body_is_the_slice_of_its_declarations_walk():
     assert {f.decl.name for f in funcs} >= {"g", "h", "main"}
     assert any(f.decl.attributes for f in funcs)
     for f in funcs:
-        assert _body_nodes(f) == tuple(ast._walk(f.decl.body)), f.decl.name
+        assert _body_nodes(comp.checked, f) == tuple(ast._walk(f.decl.body)), f.decl.name
+
+
+_BODIES = [
+    "float4 main(float4 c : COLOR) : COLOR { float a = c.x / 2; return c * a; }",
+    "float4 main() : COLOR { int x = 1; int y = 0; return x / y; }",
+    "float4 main() : COLOR { float4 v = 1; v %= 0; return v; }",
+    "float4 main() : COLOR { uint u = -1; return u; }",
+    "float4 main() : COLOR { uint u; u = -2; return u; }",
+    "static int k = 3; float4 main() : COLOR { return k * 2; }",
+    "sampler2D s; static sampler2D t; float4 main(float2 uv : TEXCOORD0) : COLOR "
+    "{ return tex2D(t, uv); }",
+    "sampler2D s; float4 main(float2 uv : TEXCOORD0) : COLOR { static sampler2D t; "
+    "return tex2D(t, uv); }",
+    "sampler2D s; float4 main(float2 uv : TEXCOORD0) : COLOR { sampler2D t = s; "
+    "return tex2D(t, uv); }",
+    "float4 main(float4 c : COLOR) : COLOR { for (int i = 0; i < 4; i++) c += i; return c; }",
+]
+
+
+@pytest.mark.parametrize("src", _BODIES)
+def test_a_body_skipped_as_inert_is_one_whose_propagation_finds_nothing(src):
+    """_inert lets check_entry skip a body's propagation: wherever it says so, running the
+    propagation anyway finds no error and keeps no folded value, at every shader model."""
+    from fxc.sema import entry_restrictions as ER
+    comp = api.front_end(src, path="t.fx")
+    cm = comp.checked
+    funcs = [f for fs in cm.functions.values() for f in fs if f.decl.body is not None]
+    written = ER._written_statics(cm)
+    for profile in ALL:
+        sm = shader_model(profile)
+        start = ER._starts(cm, sm, written)
+        for f in funcs:
+            nodes = ER._body_nodes(cm, f)
+            p = ER._Propagate(cm, sm)
+            p.begin(start, ER._read_locals(cm, nodes))
+            p.run(f.decl.body)
+            if ER._inert(cm, sm, start[1], nodes):
+                assert (p.values, p.errors) == ({}, []), (profile, f.name)
+            assert ER._check_function(cm, sm, written, f, f.decl.body) == (p.values,
+                                                                         tuple(p.errors))
+
+
+def test_a_float_only_body_is_inert_and_a_division_is_not():
+    from fxc.sema import entry_restrictions as ER
+    for src, inert in ((_BODIES[0].replace("/ 2", "* 2.0"), True), (_BODIES[0], False),
+                       (_BODIES[9], False)):
+        cm = api.front_end(src, path="t.fx").checked
+        f = cm.entry("main")
+        sm = 2.0
+        start = ER._starts(cm, sm, ER._written_statics(cm))
+        assert ER._inert(cm, sm, start[1], ER._body_nodes(cm, f)) is inert, src

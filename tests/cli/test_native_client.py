@@ -304,3 +304,43 @@ def test_the_client_script_is_pips_with_one_line():
     with pytest.raises(RuntimeError):
         native.client_script("#!/v/bin/python\nprint(1)\n")
     assert native.c_string('a"b\\c\n\u00e9?') == '"a\\"b\\\\c\\012\\303\\251\\?"'
+
+
+def _fake_venv(tmp_path: pathlib.Path) -> tuple[pathlib.Path, str]:
+    """A venv folder whose bin/fxc is pip's console script for this interpreter."""
+    venv = tmp_path / "venv"
+    (venv / "bin").mkdir(parents=True)
+    pip = (f"#!{_python()}\nimport sys\nfrom fxc.cli import run\nif __name__ == '__main__':\n"
+           "    sys.argv[0] = sys.argv[0].removesuffix('.exe')\n    sys.exit(run())\n")
+    (venv / "bin" / "fxc").write_text(pip)
+    (venv / "bin" / "fxc").chmod(0o755)
+    return venv, pip
+
+
+def test_without_a_compiler_pips_script_stays(tmp_path, monkeypatch):
+    venv, pip = _fake_venv(tmp_path)
+    monkeypatch.setenv("PATH", str(tmp_path / "nothing"))
+    monkeypatch.delenv("CC", raising=False)
+    assert native.main(["build", str(venv)]) == 1
+    assert (venv / "bin" / "fxc").read_text() == pip
+    assert not (venv / native.CLIENT_SCRIPT).exists()
+
+
+def test_the_build_installs_the_client_and_keeps_pips_script(tmp_path):
+    """The build (make setup's step) into a venv: the client in bin/, pip's script with its
+    one line beside it, which the client runs for what it does not hand over; built again
+    from its kept script, and after pip rewrote bin/fxc."""
+    _built()                # the suite's own venv has one: a compiler is there
+    venv, pip = _fake_venv(tmp_path)
+    bin_fxc, kept = venv / "bin" / "fxc", venv / native.CLIENT_SCRIPT
+    env = _clean(dict(os.environ))
+    want = subprocess.run([_python(), "-m", "fxc", "--version"], env=env, capture_output=True,
+                          timeout=60)
+    for rewrite in (False, False, True):
+        if rewrite:
+            bin_fxc.write_text(pip)             # pip install -e . again
+        assert native.main(["build", str(venv)]) == 0
+        assert bin_fxc.read_bytes()[:4] == native.ELF
+        assert kept.read_text() == native.client_script(pip)
+        r = subprocess.run([bin_fxc, "--version"], env=env, capture_output=True, timeout=60)
+        assert (r.returncode, r.stdout, r.stderr) == (0, want.stdout, want.stderr)

@@ -181,6 +181,41 @@ def test_validator_lines_are_glslangs(monkeypatch):
     assert got[1].startswith("error: ") and "ID" in got[1] and "bound" in got[1]
 
 
+@pytest.mark.tools("libfxcglslang", "spirv-val")
+def test_validator_names_ids_as_spirv_val_does_and_only_builds_names_for_a_message(
+        monkeypatch, tmp_path):
+    # _validate checks without SPIRV-Tools' friendly names first (a second parse of the
+    # module); a message is worded with them, as spirv-val's (and glslangValidator's) is.
+    import subprocess
+    lib = glslang_lib.load()
+    assert lib is not None
+    run = lib.compile_vulkan({"fragment.frag": (HERE / "vk.frag").read_text()},
+                             validate=True, disassemble=False)
+    words = run.outputs["frag.spv"]
+    arr = (ctypes.c_uint32 * (len(words) // 4)).from_buffer_copy(words)
+    calls: list[bool] = []
+    real = glslang_lib.Library._validate_once
+
+    def counted(self, words, *, friendly):  # type: ignore[no-untyped-def]
+        calls.append(friendly)
+        return real(self, words, friendly=friendly)
+    monkeypatch.setattr(glslang_lib.Library, "_validate_once", counted)
+    assert lib._validate(arr) == [] and calls == [False]        # valid: one pass, no names
+    load = next(i for i in range(5, len(arr)) if arr[i] == (4 << 16) | 61)   # 1st OpLoad
+    arr[load + 1] = arr[load + 3] + 2       # its result type: the sampler's type, not the image's
+    calls.clear()
+    got = lib._validate(arr)
+    assert calls == [False, True]
+    spv = tmp_path / "bad.spv"
+    spv.write_bytes(bytes(arr))
+    cli = subprocess.run(["spirv-val", "--target-env", "vulkan1.0", str(spv)],
+                         capture_output=True, text=True)
+    want = cli.stderr.split(": ", 2)[2].rstrip("\n")    # without "error: line N: "
+    assert cli.returncode != 0 and "[%DiffuseTexture]" in want
+    assert got == ["error: SPIRV-Tools Validation Errors", f"error: {want}\n"]
+    assert "[%DiffuseTexture]" not in (real(lib, arr, friendly=False) or "")
+
+
 @pytest.mark.tools("libfxcglslang")
 def test_invalid_spirv_in_process_is_e0704(monkeypatch):
     _subprocess(monkeypatch, False)

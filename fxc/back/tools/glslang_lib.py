@@ -243,6 +243,13 @@ class Library:
             parse.restype = ctypes.c_int
             parse.argtypes = [_P, ctypes.POINTER(_Input)]
         self._parse = parse
+        # SPIRV-Tools 2021+: validator messages without the friendly names (see _validate),
+        # or None (an older library: every validation builds them)
+        names = getattr(self._dll, "spvValidatorOptionsSetFriendlyNames", None)
+        if names is not None:
+            names.restype = None
+            names.argtypes = [_P, ctypes.c_bool]
+        self._friendly_names = names
         if not self._dll.glslang_initialize_process():
             raise OSError("glslang_initialize_process failed")
         self._resource = self._dll.glslang_default_resource()
@@ -403,18 +410,36 @@ class Library:
         """glslang's SpirvToolsValidate for GLSL input: the Vulkan 1.0 environment (what
         SPIR-V 1.0 for Vulkan 1.0 maps to), default validator options (no relaxed, scalar or
         pre-legalization layouts: those are for HLSL and GL_EXT_scalar_block_layout), its two
-        ``error:`` lines on failure."""
+        ``error:`` lines on failure.
+
+        The validator's default options name ids in its messages by their debug names (its
+        FriendlyNameMapper: a second parse of the whole module, about half of what a
+        validation costs). Names are only read to word a message, never to decide one, so the
+        module is validated without them first; only where that finds something is it
+        validated again with them, whose message is the one glslangValidator prints."""
+        if self._friendly_names is not None:
+            if self._validate_once(words, friendly=False) is None:
+                return []
+        error = self._validate_once(words, friendly=True)
+        if error is None:
+            return []
+        return ["error: SPIRV-Tools Validation Errors", f"error: {error}"]
+
+    def _validate_once(self, words: Any, *, friendly: bool) -> str | None:
+        """The validator's message on ``words`` (None: valid), ids named by their debug
+        names with ``friendly`` (SPIRV-Tools' default), by number without."""
         dll = self._dll
         ctx = dll.spvContextCreate(_SPV_ENV_VULKAN_1_0)
         opts = dll.spvValidatorOptionsCreate()
+        if not friendly and self._friendly_names is not None:
+            self._friendly_names(opts, False)
         diag = ctypes.POINTER(_SpvDiagnostic)()
         binary = _SpvBinary(ctypes.cast(words, ctypes.POINTER(ctypes.c_uint32)), len(words))
         try:
             dll.spvValidateWithOptions(ctx, opts, ctypes.byref(binary), ctypes.byref(diag))
             if not diag:
-                return []
-            error = (diag.contents.error or b"").decode("utf-8", "replace")
-            return ["error: SPIRV-Tools Validation Errors", f"error: {error}"]
+                return None
+            return (diag.contents.error or b"").decode("utf-8", "replace")
         finally:
             if diag:
                 dll.spvDiagnosticDestroy(diag)

@@ -111,7 +111,11 @@ class Preprocessed:
     structure kept where possible); ``source_map`` maps its offsets back to user files;
     ``pragmas`` are the ``#pragma`` directives the compiler acts on, as (name, rest-of-line,
     offset in ``text`` where they took effect), e.g. ('pack_matrix', 'row_major', 1234);
-    ``includes`` lists every file read, the main file first; ``work`` counts what it cost.
+    ``includes`` lists every file read, the main file first; ``work`` counts what it cost;
+    ``tokens`` are the tokens the preprocessor wrote, as (their offsets in ``text``, their
+    spellings), in order, with nothing but spaces and newlines between them, so the parser
+    reads them instead of lexing ``text`` again; None for text that did not come from the
+    preprocessor.
     """
 
     text: str
@@ -121,3 +125,4 @@ class Preprocessed:
     # The work done, by the preprocessor's own counters (macro invocations expanded, tokens
     # substitution produced, source bytes read): tests bound work by these, never by a clock.
     work: dict[str, int] = field(default_factory=dict)
+    tokens: tuple[list[int], list[str]] | None = None

@@ -26,7 +26,7 @@ import threading
 from typing import TYPE_CHECKING, Any
 
 from fxc.front.ast_builder import _ToAst
-from fxc.front.lexer import _lex
+from fxc.front.lexer import Tokens, _lex
 from fxc.front.reduce import Spec, _first_child, reduction
 from fxc.front.reductions import GRAMMAR, WRITTEN
 from fxc.front.tokens import Token, UnexpectedToken
@@ -278,9 +278,10 @@ class _State:
         self.position = position
 
 
-def _run(table: _Table, text: str) -> list:
+def _run(table: _Table, text: str, tokens: "Tokens | None" = None) -> list:
     """The LALR(1) loop (lark's, without its per-token method calls): shift, or reduce
-    through the rules' reductions, until '$END' reduces to the start symbol."""
+    through the rules' reductions, until '$END' reduces to the start symbol. ``tokens``:
+    the preprocessor's tokens of ``text``, which the lexer takes (fxc/front/lexer.py)."""
     rows = table.rows
     reduces = table.reduces
     ast = _builder.ast
@@ -292,7 +293,7 @@ def _run(table: _Table, text: str) -> list:
     push_s = stack_s.append
     push_v = stack_v.append
     tok = None
-    for tok in _lex(text, table.words, table.punct, rows, stack_s):
+    for tok in _lex(text, table.words, table.punct, rows, stack_s, tokens):
         kind = tok.type
         while True:
             act = rows[state].get(kind)

@@ -9,7 +9,8 @@ Invariants:
   Lexing and the LALR loop are ours, for speed: ``_lex`` is a single regex that asks the
   parser's current state which terminals it accepts (what lark's contextual lexer does), and
   ``_run`` drives the table, calling one ``_ToAst`` method per reduction. No lark ``Tree`` is
-  built and none escapes this module.
+  built and none escapes this module. Text from the preprocessor is not lexed again: the
+  lexer takes its tokens (``Preprocessed.tokens``), giving the same tokens as the text.
 - Every node's span is a pair of offsets into ``pp.text`` covering all of its tokens.
 - Type names are known before parsing: built-in types plus every ``struct``/``typedef`` name
   found by a pre-scan of the text (C's "lexer hack"), so ``(T)x`` parses as a cast.
@@ -31,7 +32,7 @@ import threading
 from fxc.front import ast as A
 from fxc.front.ast_builder import RESERVED, _ToAst
 from fxc.front.lalr import GRAMMAR_FILE, _Table, _builder, _run, get_parser, get_table
-from fxc.front.lexer import _MASTER
+from fxc.front.lexer import _MASTER, Tokens
 from fxc.front.nesting import too_deep
 from fxc.front.syntax_errors import (_Scan, _blank, _enclosing_item, _error_pos,
                                      _next_token_start, _report, _scan)
@@ -66,13 +67,13 @@ def parse(pp: Preprocessed, diags: Diagnostics, limits: Limits = DEFAULT_LIMITS)
                     f"({limit_hint('nesting_depth', limits)})", Span(pos, pos + 1))
         items: list = []
     else:
-        items = _parse_items(pp.text, diags)
+        items = _parse_items(pp.text, diags, pp.tokens)
     pragmas = tuple((name, rest, Span(off, off)) for name, rest, off in pp.pragmas)
     path = pp.includes[0] if pp.includes else next(iter(pp.source_map.files), "<input>")
     return A.Module(tuple(items), pp.source_map, pragmas, path)
 
 
-def _parse_items(text: str, diags: Diagnostics) -> list:
+def _parse_items(text: str, diags: Diagnostics, tokens: "Tokens | None" = None) -> list:
     """Parse, reporting each error and blanking its top-level declaration until the rest
     parses. An error at the first token after a blanked region is a knock-on error (the
     region ended too early, e.g. at a ';' inside an annotation) and is not reported.
@@ -83,13 +84,14 @@ def _parse_items(text: str, diags: Diagnostics) -> list:
     gc_was_enabled = gc.isenabled()
     gc.disable()
     try:
-        return _parse_items_locked(table, text, diags)
+        return _parse_items_locked(table, text, diags, tokens)
     finally:
         if gc_was_enabled:
             gc.enable()
 
 
-def _parse_items_locked(table: "_Table", text: str, diags: Diagnostics) -> list:
+def _parse_items_locked(table: "_Table", text: str, diags: Diagnostics,
+                        tokens: "Tokens | None") -> list:
     scan: _Scan | None = None
     work = text
     reported = 0
@@ -100,7 +102,9 @@ def _parse_items_locked(table: "_Table", text: str, diags: Diagnostics) -> list:
             attempt = Diagnostics(source_map=diags.source_map)
             _builder.ast = _ToAst(text, attempt)
             try:
-                items = _run(table, work)
+                # the preprocessor's tokens while the text is its own; a repaired or
+                # blanked text is lexed
+                items = _run(table, work, tokens if work is text else None)
             except UnexpectedInput as err:
                 if scan is None:
                     scan = _scan(text)

@@ -92,23 +92,49 @@ class DirectiveHandler(MacroExpander):
         Returns True when it stopped after a newline, i.e. at the start of a line."""
         toks, i, n = st.toks, st.i, len(st.toks)
         macros, emit, parts = self.macros, self.emit, self.parts
+        append, add_start, add_text = parts.append, self.starts.append, self.texts.append
+        prev = self.prev
+        pos = self.pos
         while i < n:
             t = toks[i]
             k = t.kind
             if k == NL or k == VNL:
-                parts.append("\n")
-                self.pos += 1
-                self.prev = None
+                append("\n")
+                pos += 1
+                prev = None
                 i += 1
                 if k == NL:
-                    st.i = i
+                    self.pos, self.prev, st.i = pos, prev, i
                     return True
                 continue
             if k == ID and (t.text in macros or t.text in _BUILTINS):
                 break
-            emit(t)
+            gap = -1
+            if (prev is not None and prev.exp is None and t.line == prev.line
+                    and t.file == prev.file and prev.macro is None and k != BAD
+                    and (prev.kind != STR or "\n" not in prev.text)):
+                gap = t.col - prev.col - len(prev.text)
+                if gap == 0 and prev.made:   # after __LINE__: emit asks _needs_space
+                    gap = -1
+            if gap >= 0:
+                # ``emit``'s own run, written here (a file's tokens one after another on a
+                # line: the commonest case by far): ``t`` is a file token as the lexer made
+                # it, after ``prev`` on its line, so it keeps its source spacing and the
+                # SourceMap run of ``prev`` already places it.
+                if gap:
+                    append(" " * gap)
+                    pos += gap
+                add_start(pos)
+                add_text(t.text)
+                append(t.text)
+                pos += len(t.text)
+                prev = t
+            else:
+                self.pos, self.prev = pos, prev
+                emit(t)
+                pos, prev = self.pos, self.prev
             i += 1
-        st.i = i
+        self.pos, self.prev, st.i = pos, prev, i
         return False
 
     def skip(self, st: Stream) -> None:

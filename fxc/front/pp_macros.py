@@ -15,7 +15,8 @@ Invariants:
 - Budgets on expansion steps, on produced tokens and on argument nesting turn runaway
   expansion into one E0116 at the invocation the user wrote, within seconds.
 - ``emit`` writes each token at its source column where it can and separates tokens wherever
-  joining them would lex differently; the ``SourceMap`` gets one entry per emitted run.
+  joining them would lex differently; the ``SourceMap`` gets one entry per emitted run, and
+  ``starts``/``texts`` one entry per token written (``Preprocessed.tokens``).
 """
 from __future__ import annotations
 
@@ -115,6 +116,9 @@ class MacroExpander:
         self.macros: dict[str, Macro] = {}
         self.sm = SourceMap()
         self.parts: list[str] = []
+        # the tokens written, by offset in the text and spelling (``Preprocessed.tokens``)
+        self.starts: list[int] = []
+        self.texts: list[str] = []
         self.pos = 0
         self.prev: Tok | None = None  # last token emitted on the current output line
         self.pragmas: list[tuple[str, str, int]] = []
@@ -177,6 +181,8 @@ class MacroExpander:
                     if gap:
                         parts.append(" " * gap)
                         self.pos += gap
+                    self.starts.append(self.pos)
+                    self.texts.append(t.text)
                     parts.append(t.text)
                     self.pos += len(t.text)
                     self.prev = t
@@ -185,6 +191,8 @@ class MacroExpander:
                 parts.append(" ")
                 self.pos += 1
         self.sm.add(self.pos, Origin(t.file, t.line, t.col, t.exp, t.macro))
+        self.starts.append(self.pos)
+        self.texts.append(t.text)
         parts.append(t.text)
         self.pos += len(t.text)
         self.prev = t

@@ -4,7 +4,8 @@ Input:  the text of the main effect file and its path, ``-D`` defines, ``-I`` fo
         ``Diagnostics`` sink and optionally a ``read_file(path) -> str`` callback (tests).
 Output: ``Preprocessed``: the expanded text (comments removed, macros expanded, includes
         inlined, one output line per source line where possible), a ``SourceMap`` with one
-        entry per emitted token, the ``#pragma pack_matrix`` directives and every file read.
+        entry per emitted token, the emitted tokens themselves (offsets and spellings, for
+        the parser), the ``#pragma pack_matrix`` directives and every file read.
 
 Invariants:
 - Every emitted token maps to the exact file/line/column where the user wrote it: tokens from a
@@ -83,4 +84,5 @@ def preprocess(text: str, path: str, *, defines: dict[str, str], include_dirs: l
     out = "".join(pp.parts)
     pp.sm.text = out
     return Preprocessed(out, pp.sm, pp.pragmas, pp.includes,
-                        {"steps": pp.steps, "tokens": pp.tokens, "source_bytes": pp.source_bytes})
+                        {"steps": pp.steps, "tokens": pp.tokens, "source_bytes": pp.source_bytes},
+                        (pp.starts, pp.texts))

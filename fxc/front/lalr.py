@@ -199,6 +199,7 @@ def _load_table(key: str) -> "_Table | None":
         # The rows as marshalled (a reduce names its rule by index into ``reduces``): no
         # pass over the ~13,000 actions to put the callbacks in.
         table.rows, table.specs, table.reduces = data["rows"], specs, _reductions(specs)
+        table.chains = {}
         table.words, table.punct, table.terms = data["words"], data["punct"], data["terms"]
         return table
     except (OSError, EOFError, ValueError, TypeError, KeyError, IndexError):
@@ -239,11 +240,13 @@ class _Table:
     (True, next state) for a shift or (False, rule index) for a reduce, ``reduces[index]``
     being (reduction, size, rule name) and ``specs[index]`` the rule (the marshalled rows
     are used as they load); the keyword and punctuation terminals by text, for the lexer;
-    and each terminal's pattern (kind 'str' or 're', text), for the syntax-error messages."""
+    and each terminal's pattern (kind 'str' or 're', text), for the syntax-error messages.
+    ``chains`` remembers where a run of pass-through reductions ends (``_chain``)."""
 
     rows: dict
     specs: list[Spec]
     reduces: list[tuple[Any, int, str]]
+    chains: dict[tuple[int, int, str], int]
     start: int
     end: int
     words: dict[str, str]
@@ -259,6 +262,7 @@ class _Table:
         index = {rule: i for i, rule in enumerate(inner.callbacks)}
         self.specs = rule_specs(parser)
         self.reduces = _reductions(self.specs)
+        self.chains = {}
         self.rows = {state: {str(sym): (True, arg) if action is Shift else (False, index[arg])
                              for sym, (action, arg) in acts.items()}
                      for state, acts in pt.states.items()}
@@ -286,6 +290,7 @@ def _run(table: _Table, text: str, tokens: "Tokens | None" = None) -> list:
     reduces = table.reduces
     ast = _builder.ast
     first_child = _first_child
+    chains = table.chains
     # ``state`` is always ``stack_s[-1]`` (the lexer reads the stack's top, the loop a local)
     state = table.start
     stack_s: list = [state]
@@ -306,10 +311,15 @@ def _run(table: _Table, text: str, tokens: "Tokens | None" = None) -> list:
                 break
             cb, size, origin = reduces[act[1]]
             if cb is first_child:
-                # `?unary: postfix` and the like (a third of all reductions: each primary
-                # expression climbs unary, cond, assign, expr): the value and its span stay,
-                # only the state under it changes.
-                state = stack_s[-1] = rows[stack_s[-2]][origin][1]
+                # `?unary: postfix` and the like (most reductions: each primary expression
+                # climbs a dozen of them, postfix, unary, the binary levels, cond, assign,
+                # expr): the value and its span stay, only the top state changes, so the
+                # whole run depends on the state under it, the top state and the token alone
+                key = (stack_s[-2], state, kind)
+                top = chains.get(key)
+                if top is None:
+                    top = chains[key] = _chain(rows, reduces, key)
+                state = stack_s[-1] = top
                 continue
             if size:
                 value = cb(stack_v[-size:], ast)
@@ -337,6 +347,23 @@ def _run(table: _Table, text: str, tokens: "Tokens | None" = None) -> list:
         stack_v.append(value)
         if stack_s[-1] == end:
             return stack_v[-1]
+
+
+def _chain(rows: dict, reduces: list[tuple[Any, int, str]], key: tuple[int, int, str]) -> int:
+    """The top state after every pass-through reduction (``_first_child``) that ``kind``
+    makes in ``top`` over ``below`` (``key``), one after another: the state where it shifts,
+    reduces another rule, or has no action (the syntax error is then reported there).
+    One entry per (state, state, terminal) the grammar reaches: bounded by the table."""
+    below, top, kind = key
+    below_row = rows[below]
+    while True:
+        act = rows[top].get(kind)
+        if act is None or act[0]:
+            return top
+        cb, _size, origin = reduces[act[1]]
+        if cb is not _first_child:
+            return top
+        top = below_row[origin][1]
 
 
 def _unexpected(rows: dict, stack_s: list, tok: Token) -> UnexpectedToken:

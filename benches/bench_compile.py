@@ -214,7 +214,10 @@ def main(argv: list[str] | None = None) -> int:
     # FXC_NO_SERVER=1: the cold columns are whole processes even if a server of this
     # environment runs (the server columns use the bench's own server)
     env = dict(os.environ, FXC_CACHE_DIR=os.path.join(work, "cache"), FXC_NO_SERVER="1")
-    env.pop("PYTHONDONTWRITEBYTECODE", None)
+    # no PYTHON* variable (a shell's PYTHONDONTWRITEBYTECODE recompiles every module; any
+    # one makes .venv/bin/fxc, the native client, leave a served compile to Python's client)
+    for name in [k for k in env if k.startswith("PYTHON")]:
+        del env[name]
     server: Server | None = None
     start = time.perf_counter()
     load_before = os.getloadavg()

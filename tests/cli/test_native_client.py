@@ -20,8 +20,8 @@ import tempfile
 
 import needs
 import pytest
-from test_server import ROOT, SAMPLES, ERROR_FX, Server, _blocked_batch, _start, _teardown, \
-    _tree, _wait_for
+from test_server import ROOT, SAMPLES, ERROR_FX, WARNING_FX, Server, _blocked_batch, _children, \
+    _start, _teardown, _tree, _wait_for
 
 from fxc.cli import handover, native
 
@@ -344,3 +344,78 @@ def test_the_build_installs_the_client_and_keeps_pips_script(tmp_path):
         assert kept.read_text() == native.client_script(pip)
         r = subprocess.run([bin_fxc, "--version"], env=env, capture_output=True, timeout=60)
         assert (r.returncode, r.stdout, r.stderr) == (0, want.stdout, want.stderr)
+
+
+def test_stdout_buffering_is_pythons(clients, tmp_path):
+    """The request's stdio (stdout buffered off a terminal, stderr line-buffered): code on
+    stdout and a warning on stderr, merged, come in the order an in-process run writes them."""
+    (tmp_path / "warn.fx").write_text(WARNING_FX)
+    merged = []
+    for env, served in ((clients.env, 1), (dict(clients.env, FXC_NO_SERVER="1"), 0)):
+        before = clients.served()
+        r = subprocess.run([str(NATIVE), "compile", SAMPLES / "squarewave.fx",
+                            tmp_path / "warn.fx", "-T", "glsl330", "--all", "--no-cache", "-q"],
+                           env=env, cwd=ROOT, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                           stderr=subprocess.STDOUT, timeout=120)
+        assert r.returncode == 0, r.stdout.decode()
+        assert clients.served() == before + served
+        merged.append(r.stdout)
+    assert merged[0] == merged[1]
+    assert merged[0].startswith(b"%s:1:2: warning" % bytes(tmp_path / "warn.fx"))
+
+
+def test_a_terminal_is_the_native_clients_terminal(clients, tmp_path):
+    """On a pty the served child draws rich's coloured summary as wide as that terminal."""
+    import fcntl
+    import pty
+    import struct
+    import termios
+    runs = []
+    for extra in ((), ("--no-server",)):
+        master, slave = pty.openpty()
+        fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 64, 0, 0))
+        env = dict(clients.env, TERM="xterm-256color")
+        for k in ("NO_COLOR", "FORCE_COLOR", "COLUMNS", "LINES"):
+            env.pop(k, None)
+        before = clients.served()
+        p = subprocess.Popen([str(NATIVE), "compile", SAMPLES / "phong.fx", SAMPLES / "blur.fx",
+                              "-o", tmp_path / str(len(extra)), "--no-cache", *extra], env=env,
+                             cwd=ROOT, stdin=subprocess.DEVNULL, stdout=slave, stderr=slave)
+        os.close(slave)
+        chunks = []
+        while True:
+            try:
+                b = os.read(master, 65536)
+            except OSError:         # EIO: every writer closed the pty
+                break
+            if not b:
+                break
+            chunks.append(b)
+        os.close(master)
+        assert p.wait(timeout=120) == 0
+        assert clients.served() == before + (0 if extra else 1)
+        got = b"".join(chunks)
+        assert b"\x1b[" in got
+        runs.append(got[got.index("┏".encode()):])
+    assert max(len(line) for line in runs[0].decode().splitlines() if "\x1b" not in line) <= 64
+    assert runs[0] == runs[1]
+
+
+def test_a_signal_the_native_client_ignores_is_ignored_when_served(clients, tmp_path):
+    """``nohup fxc compile ... &``: the request's "ignored" list; SIGHUP is not forwarded."""
+    fifo, out = _blocked_batch(tmp_path)
+    before = clients.served()
+    p = clients.popen("compile", tmp_path / "a.fx", tmp_path / "b.fx", "-T", "spirv", "-o", out,
+                      "--no-cache",
+                      preexec_fn=lambda: signal.signal(signal.SIGHUP, signal.SIG_IGN))
+    _wait_for(lambda: (out / "a" / "manifest.json").exists(), "a.fx compiled")
+    assert clients.served() == before + 1
+    (child,) = _children(int(clients.status()["pid"]))  # type: ignore[call-overload]
+    ignored = int(next(line for line in pathlib.Path(f"/proc/{child}/status").read_text()
+                       .splitlines() if line.startswith("SigIgn:")).split()[1], 16)
+    assert ignored & (1 << (signal.SIGHUP - 1))
+    p.send_signal(signal.SIGHUP)
+    fifo.write_text((SAMPLES / "squarewave.fx").read_text())
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 0, err.decode()
+    assert (out / "b" / "manifest.json").exists()

@@ -100,6 +100,9 @@ class PassBinding:
     entries: list[str] = field(default_factory=list)
     arg_exprs: list[ast.Expr] = field(default_factory=list)
     fixed_function: set[str] = field(default_factory=set)   # read by a generated stage
+    # The pass's fixed-function configuration (fxc.effect.fixed_function.plan of the built
+    # pass, made once by the builder; lowering generates its stages from it)
+    ff_plan: Any = field(default=None, repr=False, compare=False)
 
     @property
     def key(self) -> str:

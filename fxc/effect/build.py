@@ -583,7 +583,7 @@ class _Builder:
             else:
                 self.render_state(sa, out)
         # What the generated fixed-function pipeline does not do, located at its state
-        ff = fixed_function.plan(out)
+        ff = info.ff_plan = fixed_function.plan(out)
         if ff.vertex or ff.pixel:
             info.fixed_function = {st.parameter for st in out.states if st.parameter} | {
                 str(st.value) for st in out.states if st.name in ("Texture", "Sampler")}
@@ -765,13 +765,10 @@ def _plain(v: Any) -> Any:
     return v
 
 
-_ESCAPES = {"n": "\n", "t": "\t", "r": "\r", "\\": "\\", '"': '"', "'": "'", "0": "\0",
-            "a": "\a", "b": "\b", "f": "\f", "v": "\v", "?": "?"}
-
-
 def _decode_offsets(raw: str) -> list[int] | None:
     """For the source text of (possibly several adjacent) string literals, the offset of the
-    character each value character came from; None if the text is not plain literals."""
+    character each value character came from; None if the text is not plain literals. (A run
+    without escapes is one ``range``: scripts are long, and escapes are rare in them.)"""
     out: list[int] = []
     i, n = 0, len(raw)
     while i < n:
@@ -782,19 +779,21 @@ def _decode_offsets(raw: str) -> list[int] | None:
         if c != '"':
             return None
         i += 1
-        while i < n and raw[i] != '"':
-            if raw[i] == "\\" and i + 1 < n:
-                out.append(i)
-                if raw[i + 1] == "x":
-                    i += 2
-                    while i < n and raw[i] in "0123456789abcdefABCDEF":
-                        i += 1
-                else:
-                    i += 2
-                continue
-            out.append(i)
-            i += 1
-        if i >= n:
-            return None
-        i += 1
+        while True:
+            q = raw.find('"', i)
+            b = raw.find("\\", i, n if q < 0 else q)
+            if b < 0:
+                if q < 0:
+                    return None                  # no closing quote
+                out.extend(range(i, q))
+                i = q + 1
+                break
+            out.extend(range(i, b))
+            if b + 1 >= n:
+                return None                      # a backslash ends the text
+            out.append(b)
+            i = b + 2
+            if raw[b + 1] == "x":
+                while i < n and raw[i] in "0123456789abcdefABCDEF":
+                    i += 1
     return out

@@ -81,6 +81,8 @@ from fxc.ir.stage import IOVar, Spec, StageIR, _sm
 from fxc.ir.passes import _entry, model, report_binding, stage_entry
 from fxc.effect.binding import SHADER_PROFILES, StageBinding, find_binding
 from fxc.ir.builder import _StageBuilder
+from fxc.sema.preshader import DERIVED
+from fxc.front import ast
 from fxc.effect.fixed_function import plan as plan_fixed_function
 
 
@@ -137,18 +139,45 @@ def _lower_stage_once(comp: Any, effect: Any, entry: FuncSym, profile: str, boun
     done again. The result depends only on the key (the compilation's checked module and
     effect model are fixed), and the diagnostics it made are replayed into each caller's
     ``diags`` so every pass reports what it did before. Bound ``compile`` arguments are AST
-    expressions of the pass (their spans are the pass's): such a stage is lowered each time."""
+    expressions of the pass: the stage reads of them only their folded values and the names
+    of the globals they pass (``_bound_key``), so those are the key; a stage whose lowering
+    reported something (which may be located at the pass's own arguments) or whose
+    arguments are preshaders (lowered as expressions) is lowered each time."""
     memo: dict | None = getattr(comp, "stages", None)      # None: a generated module
-    if memo is None or bound:
+    args = _bound_key(bound) if memo is not None else None
+    if memo is None or args is None:
         return _lower_stage(comp, effect, entry, profile, bound, diags, vs_outputs)
-    key = (id(entry), profile, None if vs_outputs is None else frozenset(vs_outputs))
+    key = (id(entry), profile, None if vs_outputs is None else frozenset(vs_outputs), args)
     hit = memo.get(key)
     if hit is None:
         made = Diagnostics(source_map=diags.source_map)
-        hit = memo[key] = (_lower_stage(comp, effect, entry, profile, bound, made, vs_outputs),
-                           made, entry)       # entry: keeps id(entry) from being reused
+        ir = _lower_stage(comp, effect, entry, profile, bound, made, vs_outputs)
+        if bound and made.items:
+            diags.extend(made)
+            return ir
+        hit = memo[key] = (ir, made, entry)       # entry: keeps id(entry) from being reused
     diags.extend(hit[1])
     return hit[0]
+
+
+_PLAIN = (bool, int, float, str)
+
+
+def _bound_key(bound: list[Any]) -> tuple[Any, ...] | None:
+    """What lowering reads of bound ``compile`` arguments: per argument the global an
+    identifier names and the folded value, exactly (type and repr: 0.0 and -0.0, 1 and 1.0
+    differ); None where an argument is a preshader (``DERIVED``) or its value is not a
+    plain number, string or list of them."""
+    out = []
+    for expr, value in bound:
+        if value is DERIVED:
+            return None
+        if value is not None and not isinstance(value, _PLAIN) and not (
+                type(value) is list and all(isinstance(x, _PLAIN) for x in value)):
+            return None
+        out.append((expr.name if isinstance(expr, ast.Ident) else None,
+                    type(value).__name__, repr(value)))
+    return tuple(out)
 
 
 def _checked(comp: Any, diags: Diagnostics) -> CheckedModule:
@@ -241,7 +270,9 @@ def _fixed_function_plan(comp: Any, technique: str, pass_name: str) -> Any:
         mp = effect.technique(technique).pass_(pass_name)
     except KeyError:
         return None
-    ff = plan_fixed_function(mp)
+    # the builder's plan of the pass (the binding's, like its shaders), else made here
+    pb = mp._binding
+    ff = pb.ff_plan if pb is not None and pb.ff_plan is not None else plan_fixed_function(mp)
     return ff if ff.vertex or ff.pixel else None
 
 

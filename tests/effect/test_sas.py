@@ -156,3 +156,52 @@ def test_check_references_without_origins_still_uses_locations():
     cmds, d = parse("Pass=Nope;")
     sas.check_references(cmds, d, pass_names=["P"])
     assert codes(d) == ["W0645"] and (d.items[0].origin.line, d.items[0].origin.col) == (1, 1)
+
+
+def _offsets_one_char_at_a_time(raw: str) -> list[int] | None:
+    """The definition of ``build._decode_offsets``, one character at a time: each value
+    character's offset (an escape's at its backslash; ``\\x`` takes every hex digit after
+    it), literals separated by white space; None for anything else or an unclosed literal."""
+    out: list[int] = []
+    i, n = 0, len(raw)
+    while i < n:
+        if raw[i].isspace():
+            i += 1
+            continue
+        if raw[i] != '"':
+            return None
+        i += 1
+        while i < n and raw[i] != '"':
+            out.append(i)
+            if raw[i] == "\\" and i + 1 < n:
+                i += 2
+                if raw[i - 1] == "x":
+                    while i < n and raw[i] in "0123456789abcdefABCDEF":
+                        i += 1
+            else:
+                i += 1
+        if i >= n:
+            return None
+        i += 1
+    return out
+
+
+@pytest.mark.parametrize("raw", [
+    '"Pass=p0;"', '"a" "b"', '""', '"a\\"b"', '"\\x41z"', '"\\x4g" \t"q"', '"tab\\tend"',
+    '"unclosed', '"x" y', '"ends\\', '"a\\', '  "pad"  ', '"\\\\"', '"a""b"', "x",
+    '"RenderColorTarget0=;Clear=Color;Pass=p0;ScriptExternal=color;"'])
+def test_script_character_offsets(raw: str) -> None:
+    """Each character of a Script string is located at the character it was written as
+    (W0651-W0659 point into the string): the offsets of literals, escapes and their pieces."""
+    from fxc.effect.build import _decode_offsets
+    assert _decode_offsets(raw) == _offsets_one_char_at_a_time(raw)
+
+
+def test_script_character_offsets_of_random_literals() -> None:
+    import random
+    from fxc.effect.build import _decode_offsets
+    rng = random.Random(12)
+    alphabet = ['"', "\\", "x", "4", "f", "g", " ", "\t", "a", ";", "="]
+    for _ in range(3000):
+        raw = "".join(rng.choice(alphabet) for _ in range(rng.randrange(12)))
+        assert _decode_offsets(raw) == _offsets_one_char_at_a_time(raw), repr(raw)

@@ -12,8 +12,9 @@ import fxc.ir.lower as L
 
 # One vertex shader (with a loop long enough to warn, W0506) for two passes whose pixel
 # shaders read TEXCOORD0 flat in one and not at all in the other (where the vertex output
-# keeps its own mode); a third pass binds a
-# compile argument, which is lowered each time (its arguments are the pass's own AST).
+# keeps its own mode). Passes C-J bind compile arguments: a stage is lowered once per
+# distinct folded value (-0.0 is not 0.0) and global passed by name; a preshader argument
+# (an expression of uniforms, lowered as an expression of the pass) each time.
 SRC = """struct V { float4 p : POSITION; float4 a : TEXCOORD0; };
 float K;
 V VS(float4 p : POSITION) { V o; o.p = p; o.a = p;
@@ -28,6 +29,12 @@ technique T {
     pass B { VertexShader = compile vs_3_0 VS(); PixelShader = compile ps_3_0 PSsmooth(); }
     pass C { VertexShader = compile vs_3_0 VSk(2.0); PixelShader = compile ps_3_0 PSsmooth(); }
     pass D { VertexShader = compile vs_3_0 VSk(2.0); PixelShader = compile ps_3_0 PSflat(); }
+    pass E { VertexShader = compile vs_3_0 VSk(-0.0); PixelShader = compile ps_3_0 PSsmooth(); }
+    pass F { VertexShader = compile vs_3_0 VSk(0.0); PixelShader = compile ps_3_0 PSsmooth(); }
+    pass G { VertexShader = compile vs_3_0 VSk(K); PixelShader = compile ps_3_0 PSsmooth(); }
+    pass H { VertexShader = compile vs_3_0 VSk(K); PixelShader = compile ps_3_0 PSsmooth(); }
+    pass I { VertexShader = compile vs_3_0 VSk(K * 2); PixelShader = compile ps_3_0 PSsmooth(); }
+    pass J { VertexShader = compile vs_3_0 VSk(K * 2); PixelShader = compile ps_3_0 PSsmooth(); }
 }
 """
 
@@ -59,9 +66,20 @@ def _passes(order: str):
 def test_a_shared_vertex_shader_is_lowered_once(lowered):
     _passes("ABCD")
     assert lowered.count(("VS", "vs_3_0")) == 1
-    # bound arguments: lowered per pass; each pixel shader once
-    assert lowered.count(("VSk", "vs_3_0")) == 2
+    # the same bound value in C and D: once; each pixel shader once
+    assert lowered.count(("VSk", "vs_3_0")) == 1
     assert lowered.count(("PSflat", "ps_3_0")) == 1 and lowered.count(("PSsmooth", "ps_3_0")) == 1
+
+
+def test_bound_arguments_share_a_stage_only_where_their_values_and_globals_are_the_same(
+        lowered):
+    got = _passes("CDEFGHIJ")
+    # C = D (2.0), E (-0.0) and F (0.0) apart, G = H (the global K), I and J (K * 2) each
+    assert lowered.count(("VSk", "vs_3_0")) == 1 + 2 + 1 + 2
+    assert got["E"][0].vertex.code != got["F"][0].vertex.code
+    for name in "CDEFGHIJ":
+        alone = _passes(name)[name][0]
+        assert got[name][0].vertex.code == alone.vertex.code, name
 
 
 @pytest.mark.parametrize("order", ["AB", "BA"])

@@ -265,8 +265,8 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
         key = (id(f), classes)          # f is reached: alive while this stage is built
         got = self._by_function.get(key)
         if got is None:
-            got = self._by_function[key] = [n for n in ast.walk(f.decl)
-                                             if isinstance(n, classes)]
+            wanted = frozenset(classes)     # (final classes: membership is isinstance)
+            got = self._by_function[key] = [n for n in ast.walk(f.decl) if type(n) in wanted]
         return got
 
     def _sampler_array(self, g: VarSym, elem: ObjectType,

@@ -93,6 +93,7 @@ def _closed_trips(op: str, i: float, end: float, step: float) -> int | None:
 
 
 # The nodes ``profile_check`` looks at (every test in its loop is about one of these).
+_LOOPS = frozenset((ast.For, ast.While, ast.DoWhile))
 _CHECKED = (ast.Discard, ast.Call, ast.For, ast.While, ast.DoWhile, ast.Binary, ast.Unary,
             ast.Assign, ast.Member)
 
@@ -125,7 +126,8 @@ class ProfileChecks:
             self._subsets = {}
         got = self._subsets.get(classes)
         if got is None:
-            got = self._subsets[classes] = [n for n in self._nodes() if isinstance(n, classes)]
+            wanted = frozenset(classes)     # (final classes: membership is isinstance)
+            got = self._subsets[classes] = [n for n in self._nodes() if type(n) in wanted]
         return got
 
     def _dynamic(self, cond: ast.Expr) -> bool:
@@ -171,33 +173,35 @@ class ProfileChecks:
             if what not in reported:
                 reported.add(what)
                 self.d.error("E0506", f"{what} is not supported by {self.ir.profile}", span)
+        # (the node classes are final, generated from ast.cfg: ``type(n) is`` is ``isinstance``)
         for n in self._nodes_of(_CHECKED):
-            if vs and (isinstance(n, ast.Discard) or isinstance(n, ast.Call) and n.name == "clip"
+            tn = type(n)
+            if vs and (tn is ast.Discard or tn is ast.Call and n.name == "clip"
                        and isinstance(self.cm.calls.get(id(n)), I.Intrinsic)):
                 # Only pixels can be discarded (fxc.exe: X4532 / "discard ... pixel shader").
                 bad("'discard' / 'clip' in a vertex shader (only a pixel shader can discard)",
                     n.span)
-            if isinstance(n, ast.For):
+            if tn is ast.For:
                 self._trips_check(n, ps2)
-            if ps2 and isinstance(n, (ast.For, ast.While, ast.DoWhile)) and n.cond is not None \
+            if ps2 and tn in _LOOPS and n.cond is not None \
                     and self._dynamic(n.cond):
                 # ps_2_0 has no flow control: loops must unroll, so their bound must be
                 # a compile-time constant (X3511).
                 bad("a loop whose bound is not a compile-time constant (ps_2_0 cannot "
                     "unroll it)", n.span)
-            if sm < 4 and (isinstance(n, ast.Binary) and n.op in ("&", "|", "^", "<<", ">>")
-                           or isinstance(n, ast.Unary) and n.op == "~"
-                           or isinstance(n, ast.Assign) and n.op in ("&=", "|=", "^=", "<<=", ">>=")):
+            if sm < 4 and (tn is ast.Binary and n.op in ("&", "|", "^", "<<", ">>")
+                           or tn is ast.Unary and n.op == "~"
+                           or tn is ast.Assign and n.op in ("&=", "|=", "^=", "<<=", ">>=")):
                 # SM2/SM3 have no integer instructions (ints are floats): X3535.
                 bad(f"bitwise operator '{n.op}' (needs shader model 4)", n.span)
-            if sm < 4 and isinstance(n, ast.Member) and n.name == "Length" and isinstance(
+            if sm < 4 and tn is ast.Member and n.name == "Length" and isinstance(
                     self.cm.types.get(id(n.object)), ObjectType):
                 bad("the texture property '.Length' (needs shader model 4)", n.span)
-            if sm >= 4 and isinstance(n, ast.Assign) and self._base_changing_view(n.target):
+            if sm >= 4 and tn is ast.Assign and self._base_changing_view(n.target):
                 # `(int2)f = ...` on a float: a cast target views the same components, which
                 # SM4 allows only without a base change (SM2/3 ints are floats anyway).
                 bad("an assignment through a cast that changes the component type", n.span)
-            if not isinstance(n, ast.Call) or not isinstance(self.cm.calls.get(id(n)), I.Intrinsic):
+            if tn is not ast.Call or not isinstance(self.cm.calls.get(id(n)), I.Intrinsic):
                 continue
             name = n.name
             lod = name.endswith(("lod", "grad")) or (name.startswith("tex") and len(n.args) == 4)

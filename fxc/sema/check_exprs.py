@@ -12,7 +12,7 @@ E0417 whatever the condition (fxc.exe's X3020), a vector condition over them E04
 """
 from __future__ import annotations
 
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 from fxc.diagnostics import Diagnostics
 from fxc.front import ast
@@ -151,53 +151,44 @@ class ExprChecker:
         return t
 
     def _expr(self, e: ast.Expr) -> Type:
-        if isinstance(e, ast.IntLit):
-            if not -2**31 <= e.value < 2**32:
-                self.d.warning("W0402", f"integer literal {e.value} does not fit in 32 bits; "
-                               f"it is truncated to {wrap_int(e.value, False)}", e.span)
-            return T.UINT if "u" in e.suffix.lower() else INT
-        if isinstance(e, ast.FloatLit):
-            return T.HALF if e.suffix.lower() == "h" else (T.DOUBLE if e.suffix.lower() == "l" else FLOAT)
-        if isinstance(e, ast.BoolLit):
-            return BOOL
-        if isinstance(e, ast.StringLit):
-            return STRING
-        if isinstance(e, ast.Ident):
-            return self.ident(e)
-        if isinstance(e, ast.Unary):
-            return self.unary(e)
-        if isinstance(e, ast.Postfix):
-            ot = self.expr(e.operand)
-            self.lvalue(e.operand, "increment/decrement")
-            return ot
-        if isinstance(e, ast.Binary):
-            return self.binary(e)
-        if isinstance(e, ast.Assign):
-            return self.assign(e)
-        if isinstance(e, ast.Conditional):
-            return self.conditional(e)
-        if isinstance(e, ast.Comma):
-            last: Type = ERROR
-            for x in e.exprs:
-                last = self.expr(x, void_ok=True)
-            return last
-        if isinstance(e, ast.Call):
-            return self.call(e)
-        if isinstance(e, ast.MethodCall):
-            return self.method(e)
-        if isinstance(e, ast.Constructor):
-            return self.constructor(e)
-        if isinstance(e, ast.Cast):
-            return self.cast(e)
-        if isinstance(e, ast.Member):
-            return self.member(e)
-        if isinstance(e, ast.Index):
-            return self.index(e)
-        if isinstance(e, ast.InitList):
-            for x in e.items:
-                self.expr(x)
-            return ERROR
-        return ObjectType("effect_value")       # CompileExpr / StateBlock / AsmBlock
+        # One handler per node class (``_EXPR_HANDLERS``): an expression is looked up once
+        # instead of tested against each class in turn (the node classes are final).
+        name = _EXPR_HANDLERS.get(type(e))
+        if name is None:
+            return ObjectType("effect_value")       # CompileExpr / StateBlock / AsmBlock
+        handler: Callable[[Any], Type] = getattr(self, name)
+        return handler(e)
+
+    def int_lit(self, e: ast.IntLit) -> Type:
+        if not -2**31 <= e.value < 2**32:
+            self.d.warning("W0402", f"integer literal {e.value} does not fit in 32 bits; "
+                           f"it is truncated to {wrap_int(e.value, False)}", e.span)
+        return T.UINT if "u" in e.suffix.lower() else INT
+
+    def float_lit(self, e: ast.FloatLit) -> Type:
+        return T.HALF if e.suffix.lower() == "h" else (T.DOUBLE if e.suffix.lower() == "l" else FLOAT)
+
+    def bool_lit(self, e: ast.BoolLit) -> Type:
+        return BOOL
+
+    def string_lit(self, e: ast.StringLit) -> Type:
+        return STRING
+
+    def postfix(self, e: ast.Postfix) -> Type:
+        ot = self.expr(e.operand)
+        self.lvalue(e.operand, "increment/decrement")
+        return ot
+
+    def comma(self, e: ast.Comma) -> Type:
+        last: Type = ERROR
+        for x in e.exprs:
+            last = self.expr(x, void_ok=True)
+        return last
+
+    def init_list(self, e: ast.InitList) -> Type:
+        for x in e.items:
+            self.expr(x)
+        return ERROR
 
     def ident(self, e: ast.Ident) -> Type:
         sym = self.scope.lookup(e.name)
@@ -566,6 +557,17 @@ class ExprChecker:
 
 def _aggregate(t: Type) -> bool:
     return isinstance(t, (ArrayType, StructType))
+
+
+# ExprChecker._expr's handler (method name) of each expression class.
+_EXPR_HANDLERS: dict[type, str] = {
+    ast.IntLit: "int_lit", ast.FloatLit: "float_lit", ast.BoolLit: "bool_lit",
+    ast.StringLit: "string_lit", ast.Ident: "ident", ast.Unary: "unary",
+    ast.Postfix: "postfix", ast.Binary: "binary", ast.Assign: "assign",
+    ast.Conditional: "conditional", ast.Comma: "comma", ast.Call: "call",
+    ast.MethodCall: "method", ast.Constructor: "constructor", ast.Cast: "cast",
+    ast.Member: "member", ast.Index: "index", ast.InitList: "init_list",
+}
 
 
 def _literals_only(e: object) -> bool:

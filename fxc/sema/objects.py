@@ -69,12 +69,14 @@ def object_writes(cm: CheckedModule, f: FuncSym) -> tuple[tuple[VarSym, object],
 
 
 def _writes(cm: CheckedModule, root: object) -> Iterable[tuple[VarSym, object]]:
+    # (the node classes are final, generated from ast.cfg: ``type(n) is`` is ``isinstance``)
     for n in ast.walk(root):
-        if isinstance(n, ast.Variable) and n.init is not None:
+        tn = type(n)
+        if tn is ast.Variable and n.init is not None:
             sym = cm.var_syms.get(id(n))
             if sym is not None and _is_object(sym):
                 yield sym, n.init
-        elif isinstance(n, ast.Assign) and n.op == "=" and isinstance(n.target, ast.Ident):
+        elif tn is ast.Assign and n.op == "=" and type(n.target) is ast.Ident:
             sym = cm.refs.get(id(n.target))
             if sym is not None and _is_object(sym):
                 yield sym, n.value

@@ -75,7 +75,7 @@ class Numeric:
         return self.minprec or self.base
 
     def with_base(self, base: str) -> "Numeric":
-        return Numeric(base, self.rows, self.cols, self.shape)
+        return _numeric(base, self.rows, self.cols, self.shape)
 
     def __str__(self) -> str:
         b = self.spelled_base
@@ -187,12 +187,30 @@ DOUBLE = Numeric("double")
 STRING = ObjectType("string", spelled="string")
 
 
+# The Numeric types the helpers make, by their fields (no min-precision spelling): a type is
+# a frozen value, so one instance serves every use (the checker asks for float3, bool2 ...
+# thousands of times a batch, and a frozen dataclass is slow to build). Bounded: the valid
+# combinations are a few hundred.
+_NUMERICS: dict[tuple[str, int, int, str], Numeric] = {}
+_NUMERICS_MAX = 1024
+
+
+def _numeric(base: str, rows: int, cols: int, shape: str) -> Numeric:
+    key = (base, rows, cols, shape)
+    t = _NUMERICS.get(key)
+    if t is None:
+        t = Numeric(base, rows, cols, shape)
+        if len(_NUMERICS) < _NUMERICS_MAX:
+            _NUMERICS[key] = t
+    return t
+
+
 def vec(base: str, n: int) -> Numeric:
-    return Numeric(base, 1, n, "vector")
+    return _numeric(base, 1, n, "vector")
 
 
 def mat(base: str, r: int, c: int) -> Numeric:
-    return Numeric(base, r, c, "matrix")
+    return _numeric(base, r, c, "matrix")
 
 
 def numeric(base: str, rows: int, cols: int, like: Numeric | None = None) -> Numeric:
@@ -275,12 +293,15 @@ def base_cost(src: str, dst: str) -> int:
     return CONVERSION
 
 
+_EXACT = Conversion(EXACT)
+
+
 def conversion(src: Type, dst: Type) -> Conversion | None:
     """Whether ``src`` converts implicitly to ``dst`` (HLSL rules, as fxc.exe accepts them)."""
     if isinstance(src, ErrorType) or isinstance(dst, ErrorType):
-        return Conversion(EXACT)
+        return _EXACT
     if src == dst:
-        return Conversion(EXACT)
+        return _EXACT
     if isinstance(src, Numeric) and isinstance(dst, Numeric):
         bc = base_cost(src.base, dst.base)
         if src.shape == dst.shape and src.rows == dst.rows and src.cols == dst.cols:
@@ -345,7 +366,7 @@ def component_types(t: Type) -> list[Type]:
     numeric component's scalar type, each object one slot of its own type
     (``len(component_types(t)) == component_count(t)``)."""
     if isinstance(t, Numeric):
-        return [Numeric(t.base)] * t.size
+        return [_numeric(t.base, 1, 1, "scalar")] * t.size
     if isinstance(t, ArrayType):
         return component_types(t.elem) * t.size
     if isinstance(t, StructType):

@@ -289,3 +289,17 @@ def test_readers_convert_conditions_from_the_record():
             if isinstance(fn, pyast.FunctionDef) and fn.name in ("truth", "condition"):
                 text = pyast.unparse(fn)
                 assert "any(" not in text and "[:, 0]" not in text, (path.name, fn.name)
+
+
+def test_made_numeric_types_are_shared_values_and_keep_their_spelling():
+    """vec/mat/with_base hand out one instance per type (a frozen value), equal to a newly
+    made one; a min-precision type keeps its spelling (with_base drops it, as before)."""
+    from fxc.sema import types as T
+    a, b = T.vec("float", 3), T.vec("float", 3)
+    assert a is b and a == T.Numeric("float", 1, 3, "vector") and str(a) == "float3"
+    assert T.mat("half", 2, 3) is T.mat("half", 2, 3) and str(T.mat("half", 2, 3)) == "half2x3"
+    assert a.with_base("bool") is T.vec("bool", 3) and str(a.with_base("bool")) == "bool3"
+    low = T.parse_builtin("min16float2")
+    assert str(low) == "min16float2" and low.minprec == "min16float"
+    assert str(low.with_base("int")) == "int2" and low.with_base("int").minprec == ""
+    assert T.conversion(a, a) is T.conversion(T.INT, T.INT) and T.conversion(a, a).cost == 0

@@ -24,6 +24,8 @@ from fxc.front.pp_lexer import BAD, ID, NL, NUM, PUNCT, STR, VNL, Tok, _spell, l
 from fxc.front.pp_macros import _BUILTINS, Macro, MacroExpander, Stream
 from fxc.source import Origin
 
+# Never a token of a file: what ``plain`` takes for the token before a file's first.
+_START = Tok(NL, "", "<start>", 0, 0)
 _CONDS = frozenset(("if", "ifdef", "ifndef", "elif", "else", "endif"))
 # Pragmas D3D's fxc accepts that change nothing for us (Microsoft "#pragma Directive" docs).
 _QUIET_PRAGMAS = frozenset(("warning", "def", "once", "include_alias", "optimize", "pack_matrix",
@@ -95,6 +97,7 @@ class DirectiveHandler(MacroExpander):
         append, add_start, add_text = parts.append, self.starts.append, self.texts.append
         prev = self.prev
         pos = self.pos
+        last = toks[i - 1] if i else _START     # the file token before ``t``
         while i < n:
             t = toks[i]
             k = t.kind
@@ -102,6 +105,7 @@ class DirectiveHandler(MacroExpander):
                 append("\n")
                 pos += 1
                 prev = None
+                last = t
                 i += 1
                 if k == NL:
                     self.pos, self.prev, st.i = pos, prev, i
@@ -109,18 +113,13 @@ class DirectiveHandler(MacroExpander):
                 continue
             if k == ID and (t.text in macros or t.text in _BUILTINS):
                 break
-            gap = -1
-            if (prev is not None and prev.exp is None and t.line == prev.line
-                    and t.file == prev.file and prev.macro is None and k != BAD
+            if (prev is last and t.line == prev.line and k != BAD
                     and (prev.kind != STR or "\n" not in prev.text)):
-                gap = t.col - prev.col - len(prev.text)
-                if gap == 0 and prev.made:   # after __LINE__: emit asks _needs_space
-                    gap = -1
-            if gap >= 0:
                 # ``emit``'s own run, written here (a file's tokens one after another on a
-                # line: the commonest case by far): ``t`` is a file token as the lexer made
-                # it, after ``prev`` on its line, so it keeps its source spacing and the
-                # SourceMap run of ``prev`` already places it.
+                # line: the commonest case by far): ``prev`` is the file token before ``t``
+                # as the lexer made it, so ``t`` keeps its source spacing and the SourceMap
+                # run of ``prev`` already places it.
+                gap = t.col - prev.col - len(prev.text)
                 if gap:
                     append(" " * gap)
                     pos += gap
@@ -133,6 +132,7 @@ class DirectiveHandler(MacroExpander):
                 self.pos, self.prev = pos, prev
                 emit(t)
                 pos, prev = self.pos, self.prev
+            last = t
             i += 1
         self.pos, self.prev, st.i = pos, prev, i
         return False

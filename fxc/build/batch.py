@@ -92,13 +92,23 @@ YOUNG_THRESHOLD = 50_000
 
 
 def run(paths: list[str], opts: JobOptions, *, jobs: int = 1, isolate: bool = False,
-        on_result: Callable[[int, JobResult], None] | None = None) -> list[JobResult]:
+        on_result: Callable[[int, JobResult], None] | None = None,
+        process_ends: bool = False) -> list[JobResult]:
+    """Compile ``paths`` (see the module docstring). ``process_ends``: the caller's process
+    ends once it has used the results (the ``fxc`` command, fxc/cli/ending.py), so the cycle
+    collector is left off afterwards: the compiles leave tens of thousands of objects in
+    reference cycles (a batch of the samples: ~18,000, in ~125 cycles), and the collection
+    that the threshold put back would start at the next allocation only traverses and frees
+    them, ~13 ms of a ~230 ms batch, for a process about to end. Otherwise the caller's
+    threshold is put back (a host compiling in process keeps collecting as before)."""
     import gc
     before = gc.get_threshold()
     gc.set_threshold(max(YOUNG_THRESHOLD, before[0]), *before[1:])
     try:
         return _run(paths, opts, jobs=jobs, isolate=isolate, on_result=on_result)
     finally:
+        if process_ends:
+            gc.disable()
         gc.set_threshold(*before)
 
 

@@ -308,11 +308,12 @@ def _not_an_effect(path: str) -> Diagnostics | None:
 def _validate(target: str, diags: Diagnostics) -> bool:
     """False (after one W0701) when GLSL output cannot be validated for lack of glslang
     (glslang in process checks every GLSL target: fxc/back/tools/glslang_lib.py)."""
-    from fxc.back.tools.locate import find_tool, missing_message
-    if target not in GLSL_TARGETS or find_tool("glslangValidator") is not None:
+    if target not in GLSL_TARGETS:
         return True
+    # glslang in process first: where it is built, no search of PATH for the binary
     from fxc.back.tools.glslang import in_process
-    if in_process() is not None:
+    from fxc.back.tools.locate import find_tool, missing_message
+    if in_process() is not None or find_tool("glslangValidator") is not None:
         return True
     diags.warning("W0701", missing_message("glslangValidator") + "; the GLSL is written "
                   "without validation")

@@ -96,8 +96,10 @@ def compile_and_write(items: list[tuple[str, str]], dests: list[Destination],
             progress.update(task, advance=1, description=os.path.basename(r.path))
 
     try:
+        from fxc.cli.ending import process_ends
         results = B.run([p for p, _ in items], opts, jobs=max(1, int(args.jobs or 1)),
-                        isolate=bool(args.isolate), on_result=on_result)
+                        isolate=bool(args.isolate), on_result=on_result,
+                        process_ends=process_ends())
     finally:
         if progress is not None:
             progress.stop()

@@ -36,6 +36,18 @@ TYPE_CHECKING = False  # typing.TYPE_CHECKING without importing typing
 if TYPE_CHECKING:
     from typing import Any, Callable, NoReturn
 
+# The process whose command ``run_main`` runs (None: none does, e.g. a test calling main).
+_ENDING_PID: int | None = None
+
+
+def process_ends() -> bool:
+    """Whether this process ends when the command that runs now returns: ``run_main`` runs
+    it (the ``fxc`` process, a server's child), so what the command leaves to the cycle
+    collector can be left to the exit (fxc/build/batch.py ``process_ends``). By process id:
+    a process forked inside a command (the compile server, which warms up with a compile of
+    its own and then serves for hours) is not the one that ends."""
+    return _ENDING_PID is not None and _ENDING_PID == os.getpid()
+
 
 def exit_code(code: object) -> int:
     """The exit status Python gives ``sys.exit(code)``."""
@@ -53,6 +65,8 @@ def run_main(main: Callable[[], int | None], mask: Any = None) -> int:
     handling (a server's child: a SIGINT that came while its signals were blocked is a
     KeyboardInterrupt of the command's, as at any later moment)."""
     import _signal
+    global _ENDING_PID
+    _ENDING_PID = os.getpid()
     try:
         if mask is not None:
             _signal.pthread_sigmask(_signal.SIG_SETMASK, mask)

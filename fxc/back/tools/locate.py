@@ -51,8 +51,16 @@ GLSLANG_LIB_NAME = "libfxcglslang.so"
 GLSLANG_LIB = "libfxcglslang"     # its name where tools are listed (cache keys, test needs)
 
 
+_ENV_VARS: dict[str, str] = {}
+
+
 def env_var(name: str) -> str:
-    return "FXC_" + "".join(c if c.isalnum() else "_" for c in name).upper()
+    """``FXC_<NAME>``: the variable that names tool ``name``'s binary (a pure function of the
+    name, spelled once per name: every tool step asks)."""
+    var = _ENV_VARS.get(name)
+    if var is None:
+        var = _ENV_VARS[name] = "FXC_" + "".join(c if c.isalnum() else "_" for c in name).upper()
+    return var
 
 
 def find_tool(name: str) -> str | None:

@@ -99,8 +99,13 @@ def write_atomic(path: str, data: bytes, *, mode: int | None = None, prefix: str
     (``make_temp``), given ``mode`` when one is asked for (it is made 0600), then
     ``os.replace``; the folder is made if missing."""
     folder = os.path.dirname(os.path.abspath(path))
-    os.makedirs(folder, exist_ok=True)
-    fd, tmp = make_temp(folder, prefix, suffix)
+    try:
+        fd, tmp = make_temp(folder, prefix, suffix)
+    except FileNotFoundError:
+        # the folder is missing: made then, instead of looked at (a stat, a failed mkdir, a
+        # stat) before every file of a folder that is there
+        os.makedirs(folder, exist_ok=True)
+        fd, tmp = make_temp(folder, prefix, suffix)
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)

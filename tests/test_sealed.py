@@ -87,3 +87,24 @@ def test_write_atomic_is_the_one_atomic_write_of_outputs_and_the_cache(tmp_path,
     assert len(made) == 8
     assert sorted(p.name for p in tmp_path.iterdir()) == ["c.bin", "o", "t.bin"]
     assert os.listdir(tmp_path / "o") == ["x.glsl"]
+
+
+def test_write_atomic_makes_a_missing_folder_and_does_not_look_for_one_that_is_there(
+        tmp_path, monkeypatch):
+    made: list[str] = []
+    real = os.makedirs
+
+    def counted(name, *a, **k):  # type: ignore[no-untyped-def]
+        made.append(str(name))
+        return real(name, *a, **k)
+    monkeypatch.setattr(os, "makedirs", counted)
+    deep = tmp_path / "a" / "b" / "out.bin"
+    S.write_atomic(str(deep), b"one")
+    assert deep.read_bytes() == b"one" and made[0] == str(deep.parent)   # (and "a" within)
+    first = list(made)
+    S.write_atomic(str(deep), b"two")
+    S.write_atomic(str(deep.parent / "other.bin"), b"three", mode=0o640)
+    assert deep.read_bytes() == b"two" and (deep.parent / "other.bin").read_bytes() == b"three"
+    assert (deep.parent / "other.bin").stat().st_mode & 0o777 == 0o640
+    assert made == first                               # the folder was there: no look
+    assert sorted(os.listdir(deep.parent)) == ["other.bin", "out.bin"]    # no temporary left

@@ -503,8 +503,7 @@ class Server:
         os.fchdir(fds[3])
         for fd in fds:          # the received copies (above 2: the server's 0..2 are its own)
             _close(fd)
-        os.environ.clear()
-        os.environ.update({str(k): str(v) for k, v in msg["env"].items()})
+        _set_environ({str(k): str(v) for k, v in msg["env"].items()})
         os.umask(msg["umask"])
         sys.argv = [str(a) for a in msg["argv"]]
         _new_stdio(msg.get("stdio"))
@@ -554,6 +553,24 @@ def _close(fd: int) -> None:
         os.close(fd)
     except OSError:
         pass
+
+
+def _set_environ(env: dict[str, str]) -> None:
+    """Make ``os.environ`` (and the C environment under it) ``env``, in ``env``'s order, as
+    ``os.environ.clear(); os.environ.update(env)`` does, without its cost: ``clear`` (a
+    MutableMapping's: one ``popitem`` a variable, each listing every key) was most of a
+    served request's own Python work (~0.2 of ~0.3 ms for 36 variables). A client whose
+    variables are the server's, in the same order (one shell started both), gets only the
+    values that differ set: a set keeps a variable's place."""
+    environ = os.environ
+    if list(environ) == list(env):
+        for k, v in env.items():
+            if environ[k] != v:
+                environ[k] = v
+        return
+    for k in list(environ):
+        del environ[k]
+    environ.update(env)
 
 
 def _new_stdio(stdio: Any = None) -> None:

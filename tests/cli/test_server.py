@@ -432,6 +432,35 @@ def test_the_key_names_what_it_depends_on(monkeypatch):
     assert handover.digest(listed).startswith("w") and not handover.digest(parts).startswith("w")
 
 
+def test_a_childs_environment_is_the_clients_in_its_order():
+    """zygote._set_environ (a served child's environment) leaves os.environ and the C
+    environment a subprocess inherits as ``clear(); update(env)`` leaves them: the same
+    variables and values, in ``env``'s order, whether the order differs from the current one
+    (variables added, removed, reordered) or only values do."""
+    import random
+    from fxc.cli.zygote import _set_environ
+    saved = dict(os.environ)
+    rng = random.Random(12)
+    try:
+        for trial in range(40):
+            if trial % 2:       # the server's variables in its order, some values changed
+                env = {k: v + "x" if rng.random() < 0.3 else v for k, v in os.environ.items()}
+            else:
+                pool = list(saved.items()) + [(f"FXC_TEST_ENV_{i}", f"v{i}") for i in range(6)]
+                rng.shuffle(pool)
+                env = dict(pool[:rng.randint(1, len(pool))])
+            _set_environ(dict(env))
+            assert list(os.environ.items()) == list(env.items())
+            if trial % 10 < 2:
+                out = subprocess.run(["env", "-0"], capture_output=True, check=True).stdout
+                got = [tuple(x.decode().split("=", 1)) for x in out.split(b"\0")[:-1]]
+                # (a variable put there behind os.environ's back stays, as after clear())
+                assert [kv for kv in got if kv[0] in env] == list(env.items())
+    finally:
+        os.environ.clear()
+        os.environ.update(saved)
+
+
 def test_status_walks_the_package_once(monkeypatch, tmp_path, capsys):
     # the key and the comparison with another build's sources need the same walk (about
     # 350 stats): once; a status with another server's info file beside this build's

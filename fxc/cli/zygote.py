@@ -48,6 +48,7 @@ Invariants:
 """
 from __future__ import annotations
 
+import _signal
 import gc
 import os
 import selectors
@@ -70,6 +71,11 @@ SELF_CHECK_S = 60.0
 # reaches the server's wake-up pipe or no-op handlers in the child before it set its own.
 FORK_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGCHLD)
 FORWARDED = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+# the same as plain ints for a child's _signal calls (see Server._child)
+_FORWARDED = tuple(int(s) for s in FORWARDED)
+_SIGINT, _SIGKILL = int(signal.SIGINT), int(signal.SIGKILL)
+_DEFAULTED = (int(signal.SIGTERM), int(signal.SIGHUP), int(signal.SIGCHLD))
+_SIG_DFL, _SIG_IGN = int(signal.SIG_DFL), int(signal.SIG_IGN)
 ACK_DELAY_S = 0.0               # tests only: a server slower to acknowledge than the client waits
 
 # What the server compiles to warm itself: a parameter, a texture sampled, two stages.
@@ -126,6 +132,7 @@ class Server:
         self.socket_ino = 0
         self.wake_r, self.wake_w = os.pipe()
         self._prctl: Any = None
+        self.environ: list[tuple[str, str]] = []
 
     # ---- start-up ---------------------------------------------------------------------
 
@@ -193,6 +200,8 @@ class Server:
         signal.signal(signal.SIGINT, lambda *a: None)
         signal.signal(signal.SIGHUP, signal.SIG_IGN)
         signal.signal(signal.SIGCHLD, lambda *a: None)     # for children without a pidfd
+        # what a child compares its client's environment with (nothing here sets any now)
+        self.environ = list(os.environ.items())
 
     def info(self) -> dict[str, Any]:
         return {"pid": os.getpid(), "started": self.started, "parts": self.parts,
@@ -481,15 +490,17 @@ class Server:
         client's go (EOF: the client gave up and compiles itself, or the server died: exit
         quietly, nothing run), then unblock and run the command."""
         os.setpgid(0, 0)
+        # _signal and plain ints, not signal's wrappers: their enum conversions touch ~50
+        # pages of the server's heap, each a copy-on-write fault (~4 us) in every child
         if self._prctl is not None:
-            self._prctl(1, signal.SIGKILL)      # PR_SET_PDEATHSIG: the server died -> die
-        signal.set_wakeup_fd(-1)
-        signal.signal(signal.SIGINT, signal.default_int_handler)
-        for s in (signal.SIGTERM, signal.SIGHUP, signal.SIGCHLD):
-            signal.signal(s, signal.SIG_DFL)
+            self._prctl(1, _SIGKILL)            # PR_SET_PDEATHSIG: the server died -> die
+        _signal.set_wakeup_fd(-1)
+        _signal.signal(_SIGINT, _signal.default_int_handler)
+        for s in _DEFAULTED:
+            _signal.signal(s, _SIG_DFL)
         for s in msg.get("ignored", ()):        # what the client ignores (nohup: SIGHUP)
-            if s in FORWARDED:
-                signal.signal(s, signal.SIG_IGN)
+            if s in _FORWARDED:
+                _signal.signal(s, _SIG_IGN)
         self._close_server_state(conn)
         try:
             go = os.read(go_r, 1)
@@ -503,7 +514,8 @@ class Server:
         os.fchdir(fds[3])
         for fd in fds:          # the received copies (above 2: the server's 0..2 are its own)
             _close(fd)
-        _set_environ({str(k): str(v) for k, v in msg["env"].items()})
+        if list(msg["env"].items()) != self.environ:    # else it is the client's already
+            _set_environ({str(k): str(v) for k, v in msg["env"].items()})
         os.umask(msg["umask"])
         sys.argv = [str(a) for a in msg["argv"]]
         _new_stdio(msg.get("stdio"))

@@ -771,6 +771,15 @@ static int wait_end(int sock) {
 
 /* ---- main ------------------------------------------------------------------------------ */
 
+/* This environment's key parts and the server name they make (or a fallback, where Python's
+   start would differ from the build-time facts); the debug flag and a compile share it. */
+static void this_build(part parts[NPARTS], char name[25]) {
+    read_env();
+    check_python_env();
+    key_parts(parts);
+    digest(parts, name);
+}
+
 static int ends_with(const char *s, const char *tail) {
     size_t n = strlen(s), t = strlen(tail);
     return n >= t && !strcmp(s + n - t, tail);
@@ -781,12 +790,9 @@ int main(int argc, char **argv) {
     g_argv = argv;
     if (argc == 2 && !strcmp(argv[1], "--native-client-key")) {
         g_debug = 1;
-        read_env();
-        check_python_env();
         part parts[NPARTS];
-        key_parts(parts);
         char name[25];
-        digest(parts, name);
+        this_build(parts, name);
         buf m = {0};
         m_parts(&m, parts);
         printf("%s\n", name);
@@ -814,12 +820,9 @@ int main(int argc, char **argv) {
         || !S_ISDIR(st.st_mode))
         fallback("the server folder is not private");
 
-    read_env();
-    check_python_env();
     part parts[NPARTS];
-    key_parts(parts);
     char name[25];
-    digest(parts, name);
+    this_build(parts, name);
     char sock_name[32];
     snprintf(sock_name, sizeof sock_name, "%s.sock", name);
     int found = 0;

@@ -21,7 +21,7 @@ import tempfile
 import needs
 import pytest
 from test_server import ROOT, SAMPLES, ERROR_FX, WARNING_FX, Server, _blocked_batch, _children, \
-    _start, _teardown, _tree, _wait_for
+    _start, _teardown, _tree, _wait_for, run_on_a_tty
 
 from fxc.cli import handover, native
 
@@ -366,35 +366,16 @@ def test_stdout_buffering_is_pythons(clients, tmp_path):
 
 def test_a_terminal_is_the_native_clients_terminal(clients, tmp_path):
     """On a pty the served child draws rich's coloured summary as wide as that terminal."""
-    import fcntl
-    import pty
-    import struct
-    import termios
     runs = []
     for extra in ((), ("--no-server",)):
-        master, slave = pty.openpty()
-        fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 64, 0, 0))
         env = dict(clients.env, TERM="xterm-256color")
         for k in ("NO_COLOR", "FORCE_COLOR", "COLUMNS", "LINES"):
             env.pop(k, None)
         before = clients.served()
-        p = subprocess.Popen([str(NATIVE), "compile", SAMPLES / "phong.fx", SAMPLES / "blur.fx",
-                              "-o", tmp_path / str(len(extra)), "--no-cache", *extra], env=env,
-                             cwd=ROOT, stdin=subprocess.DEVNULL, stdout=slave, stderr=slave)
-        os.close(slave)
-        chunks = []
-        while True:
-            try:
-                b = os.read(master, 65536)
-            except OSError:         # EIO: every writer closed the pty
-                break
-            if not b:
-                break
-            chunks.append(b)
-        os.close(master)
-        assert p.wait(timeout=120) == 0
+        got = run_on_a_tty([str(NATIVE), "compile", str(SAMPLES / "phong.fx"),
+                            str(SAMPLES / "blur.fx"), "-o", str(tmp_path / str(len(extra))),
+                            "--no-cache", *extra], env)
         assert clients.served() == before + (0 if extra else 1)
-        got = b"".join(chunks)
         assert b"\x1b[" in got
         runs.append(got[got.index("┏".encode()):])
     assert max(len(line) for line in runs[0].decode().splitlines() if "\x1b" not in line) <= 64

@@ -478,17 +478,23 @@ def test_status_walks_the_package_once(monkeypatch, tmp_path, capsys):
 
 def _on_a_tty(srv: Server, *args: object) -> bytes:
     """What ``fxc ARGS`` writes to a 64-column terminal (stdout and stderr both on a pty)."""
+    env = dict(srv.env, TERM="xterm-256color", COLUMNS="", LINES="")
+    for k in ("NO_COLOR", "FORCE_COLOR", "COLUMNS", "LINES"):
+        env.pop(k, None)
+    return run_on_a_tty([sys.executable, "-m", "fxc", *map(str, args)], env)
+
+
+def run_on_a_tty(argv: list[str], env: dict[str, str]) -> bytes:
+    """What ``argv`` (run in the checkout) writes to a 40x64 terminal, stdout and stderr both
+    on one pty; it must exit 0."""
     import fcntl
     import pty
     import struct
     import termios
     master, slave = pty.openpty()
     fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 64, 0, 0))
-    env = dict(srv.env, TERM="xterm-256color", COLUMNS="", LINES="")
-    for k in ("NO_COLOR", "FORCE_COLOR", "COLUMNS", "LINES"):
-        env.pop(k, None)
-    p = subprocess.Popen([sys.executable, "-m", "fxc", *map(str, args)], env=env, cwd=ROOT,
-                         stdin=subprocess.DEVNULL, stdout=slave, stderr=slave)
+    p = subprocess.Popen(argv, env=env, cwd=ROOT, stdin=subprocess.DEVNULL, stdout=slave,
+                         stderr=slave)
     os.close(slave)
     chunks = []
     while True:

@@ -29,7 +29,10 @@ Invariants:
   this process die of s; {"exit": n} is the exit status; anything else is the internal error,
   exit 3. Nothing is ever compiled twice: after the go there is no fallback.
 - The exec of Python changes nothing of the process: environment, signal dispositions and
-  mask, descriptors (every descriptor opened here is close-on-exec). Its argv is
+  mask, descriptors (every descriptor opened here is close-on-exec). One exception: once a
+  request was sent to this build's server and it did not take it (no acknowledgement within
+  FXC_ACK_TIMEOUT_S, a refusal), Python runs with FXC_NO_SERVER=1, so the same server is not
+  asked and waited for a second time; the compile runs in process at once. Its argv is
   [python, FXC_SCRIPT, the path this program was run as (AT_EXECFN, the one the kernel gives a
   script), args...]; the script drops the first, so sys.argv is what the console script had.
 - `fxc --native-client-key` (debugging and the suite): prints the socket name and then the
@@ -330,6 +333,7 @@ static int is_int(const val *v) { return v && (v->kind == V_INT || v->kind == V_
 /* ---- the key (handover.key_parts / digest) --------------------------------------------- */
 
 static int g_debug;                 /* --native-client-key */
+static int g_tried;                 /* a request was sent to this build's server */
 static int g_argc;
 static char **g_argv;
 
@@ -338,6 +342,14 @@ static void fallback(const char *why) {
     if (g_debug) {
         printf("fallback: %s\n", why);
         exit(1);
+    }
+    /* the server this build's key names was asked and did not take the request (no ack in
+       time, a refusal): Python's client would ask it again and wait as long once more, so
+       the Python run is told to compile in process (FXC_NO_SERVER is the server's own
+       variable, in no key) */
+    if (g_tried && setenv(FXC_NO_SERVER_ENV, "1", 1) != 0) {
+        fprintf(stderr, "fxc: cannot set %s: %s\n", FXC_NO_SERVER_ENV, strerror(errno));
+        _exit(127);
     }
     char **args = calloc((size_t)g_argc + 3, sizeof *args);
     if (args) {
@@ -716,6 +728,7 @@ static void request(int sock, part parts[NPARTS]) {
     c->cmsg_len = CMSG_LEN(sizeof fds);
     memcpy(CMSG_DATA(c), fds, sizeof fds);
     ssize_t sent;
+    g_tried = 1;
     do sent = sendmsg(sock, &msg, MSG_NOSIGNAL); while (sent < 0 && errno == EINTR);
     close(cwd);
     if (sent < 0 || !send_all(sock, m.p + sent, m.n - (size_t)sent))

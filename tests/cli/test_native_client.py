@@ -400,3 +400,46 @@ def test_a_signal_the_native_client_ignores_is_ignored_when_served(clients, tmp_
     _, err = p.communicate(timeout=120)
     assert p.returncode == 0, err.decode()
     assert (out / "b" / "manifest.json").exists()
+
+
+def test_a_server_that_does_not_take_the_request_is_asked_once(tmp_path):
+    """A server of this build that does not take the request (here it refuses at once; a hung
+    one lets the acknowledgement time out): the Python run the native client falls back to
+    compiles in process without asking that server again (which, hung, would cost a second
+    ACK_TIMEOUT_S). The server is a stand-in that counts its connections."""
+    import socket
+    import threading
+    _built()
+    folder = pathlib.Path(tempfile.mkdtemp(prefix="fxcq-", dir="/tmp"))
+    try:
+        folder.chmod(0o700)
+        env = _clean(dict(os.environ, FXC_SERVER_DIR=str(folder),
+                          FXC_CACHE_DIR=str(tmp_path / "cache")))
+        name = _key(env)[0]
+        listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+        listener.bind(str(folder / f"{name}.sock"))
+        listener.listen(8)
+        asked: list[int] = []
+
+        def refuse() -> None:
+            while True:
+                try:
+                    conn, _ = listener.accept()
+                except OSError:
+                    return
+                with conn:
+                    asked.append(1)
+                    handover.recv_message(conn)
+                    conn.sendall(handover.encode({"ok": False, "why": "a test"}))
+
+        threading.Thread(target=refuse, daemon=True).start()
+        (tmp_path / "warn.fx").write_text(WARNING_FX)
+        r = subprocess.run([str(NATIVE), "compile", str(tmp_path / "warn.fx"), "--all", "-T",
+                            "glsl330", "-o", str(tmp_path / "out"), "--no-cache"], env=env,
+                           cwd=ROOT, stdin=subprocess.DEVNULL, capture_output=True, timeout=120)
+        listener.close()
+        assert r.returncode == 0, r.stderr.decode()
+        assert r.stderr.count(b"warning[W0101]") == 1
+        assert asked == [1]
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)

@@ -60,15 +60,21 @@ glslanglib: apt venv
 # compile to a warm `fxc server` without starting Python (~20 ms CPU less per compile) and
 # runs pip's console script, kept at .venv/lib/fxc/client/fxc, for everything else. Built
 # again when .venv/bin/fxc is not one (pip rewrote it) or is older than what it is made from
-# (its sources, the interpreter, site-packages: the import path it embeds). Without a C
-# compiler the step warns and .venv/bin/fxc stays pip's script.
-NATIVE_INPUTS := fxc/cli/native_client.c fxc/cli/native.py fxc/cli/handover.py fxc/cli/__init__.py
+# (its sources, the interpreter, site-packages: the import path it embeds), or when it says
+# the interpreter's stat is not the one it was built with (an upgrade in place installs the
+# interpreter with its package's older mtime). Without a C compiler the step warns and
+# .venv/bin/fxc stays pip's script. The import path is the build's: after editing a .pth file
+# in place (site-packages' mtime stays), run `make setup` again.
+NATIVE_INPUTS := fxc/cli/native_client.c fxc/cli/native.py fxc/cli/handover.py fxc/cli/__init__.py \
+  fxc/codecache.py
 nativeclient: venv
 	@out=$(FXC); stale=""; \
 	[ "$$(head -c 4 "$$out" 2>/dev/null | od -An -c | tr -d ' ')" = "177ELF" ] || stale=1; \
 	[ -f $(VENV)/lib/fxc/client/fxc ] || stale=1; \
 	for f in $(NATIVE_INPUTS) $(PY) $(STAMP) $(VENV)/lib/python*/site-packages; do \
 	  [ "$$f" -nt "$$out" ] && stale=1; done; \
+	[ -z "$$stale" ] && env -i LC_ALL=C.UTF-8 "$$out" --native-client-key 2>/dev/null \
+	  | grep -q '^fallback: the interpreter changed' && stale=1; \
 	if [ -n "$$stale" ]; then \
 	  echo "setup: building $$out (the native client of fxc server)"; \
 	  $(PY) -m fxc.cli.native build $(VENV) \

@@ -23,6 +23,8 @@ Invariants:
   of the interpreter the script's ``#!`` line names, with no PYTHON* variable (the client
   hands none such over) and a UTF-8 locale (the client hands no C locale over: Python's
   UTF-8 mode would change ``sys.flags``), in ``/`` (``sys.path[0]`` is not in the key).
+- The import path is the build's: a .pth file edited in place (site-packages' mtime stays)
+  changes Python's path but not the client's key, so run ``make setup`` after such an edit.
 - A venv whose import path depends on HOME (user site-packages enabled: a venv with system
   site packages) gets no native client: the client could not tell that path.
 - Written under temporary names and renamed into place, the script before the binary: at

@@ -49,6 +49,14 @@ def process_ends() -> bool:
     return _ENDING_PID is not None and _ENDING_PID == os.getpid()
 
 
+def outlives_its_command() -> None:
+    """This process is a daemon forked from a command's process (``fxc server start``): the
+    pid ``run_main`` recorded is its parent's, which ends, and a later process of the
+    daemon's that is given that pid again must not read ``process_ends()`` as True."""
+    global _ENDING_PID
+    _ENDING_PID = None
+
+
 def exit_code(code: object) -> int:
     """The exit status Python gives ``sys.exit(code)``."""
     if code is None:

@@ -60,7 +60,7 @@ import time
 from typing import Any
 
 from fxc.cli import handover
-from fxc.cli.ending import run_main
+from fxc.cli.ending import outlives_its_command, run_main
 from fxc.cli.watch import SourceWatch
 from fxc.sealed import write_atomic
 
@@ -627,6 +627,7 @@ def daemon(folder: str, parts: dict[str, str], idle_timeout: float, lock_fd: int
     import marshal
     import shutil
     import tempfile
+    outlives_its_command()
     server = Server(folder, parts, idle_timeout, lock_fd, watch)
     scratch = tempfile.mkdtemp(prefix=".warm-", dir=folder)
     try:

@@ -21,10 +21,10 @@ import re
 from typing import Any, Iterator
 
 from fxc.front.tokens import Token, UnexpectedCharacters
+from fxc.front.typenames import _names, is_builtin_type
 
 # The preprocessor's tokens: their offsets in its text and their spellings.
 Tokens = tuple[list[int], list[str]]
-from fxc.front.typenames import _names, is_builtin_type
 
 
 def _lex(text: str, words: dict[str, str], punct: dict[str, str], states: Any,

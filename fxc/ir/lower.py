@@ -23,9 +23,11 @@ Invariants (each one is tested):
   ``missing`` (reads (0, 0, 0, 1); D3D9 leaves it undefined). Both stages of a pass get the
   pixel inputs' interpolation modes.
 - A shader is lowered once per compilation: passes that compile the same entry with the same
-  profile and no bound arguments (a vertex shader shared by every pass) share one ``StageIR``
-  and replay its diagnostics (``_lower_stage_once``); a shared ``StageIR`` is never mutated
-  (the interpolation modes above go on a copy).
+  profile and no bound arguments (a vertex shader shared by every pass), or with bound
+  arguments that fold to the same values and name the same globals (``_bound_key``; a
+  lowering that reported anything is not shared), share one ``StageIR`` and replay its
+  diagnostics (``_lower_stage_once``); a shared ``StageIR`` is never mutated (the
+  interpolation modes above go on a copy).
 - Registers (``UniformInfo.registers``), SM1-3: the used uniforms of a stage are allocated in
   declaration order (then unbound uniform entry parameters), consecutive c# registers: scalars
   and vectors 1, a column_major RxC matrix C (one per column), row_major R (one per row), arrays

@@ -35,8 +35,10 @@ Invariants:
   asked and waited for a second time; the compile runs in process at once. Its argv is
   [python, FXC_SCRIPT, the path this program was run as (AT_EXECFN, the one the kernel gives a
   script), args...]; the script drops the first, so sys.argv is what the console script had.
-- `fxc --native-client-key` (debugging and the suite): prints the socket name and then the
-  key parts (marshal), or "fallback: WHY" and exit 1; nothing else is looked at.
+- `fxc --native-client-key` (debugging and the suite): prints the socket name, the server
+  folder (a line each) and then the key parts (marshal), or "fallback: WHY" and exit 1;
+  nothing else is looked at. The suite compares the name, the folder and the parts with
+  handover's. (A Python client takes the flag for a usage error.)
 */
 #define _GNU_SOURCE
 #include <dirent.h>
@@ -806,9 +808,10 @@ int main(int argc, char **argv) {
         part parts[NPARTS];
         char name[25];
         this_build(parts, name);
-        buf m = {0};
+        buf folder = {0}, m = {0};
+        server_dir(&folder);
         m_parts(&m, parts);
-        printf("%s\n", name);
+        printf("%s\n%s\n", name, folder.p);
         fwrite(m.p, 1, m.n, stdout);
         return 0;
     }

@@ -29,7 +29,7 @@ VENV = pathlib.Path(sys.prefix)
 NATIVE = VENV / "bin" / "fxc"
 SCRIPT = VENV / native.CLIENT_SCRIPT
 REFERENCE = ("import marshal, sys; from fxc.cli import handover as h; p = h.key_parts(); "
-             "sys.stdout.buffer.write(marshal.dumps((h.digest(p), p)))")
+             "sys.stdout.buffer.write(marshal.dumps((h.digest(p), h.server_dir(), p)))")
 
 
 def _built() -> None:
@@ -84,26 +84,30 @@ def clients():
         shutil.rmtree(folder, ignore_errors=True)
 
 
-def _key(env: dict[str, str]) -> tuple[str, dict[str, str]]:
+def _key(env: dict[str, str]) -> tuple[str, str, dict[str, str]]:
+    """The native client's server name, server folder and key parts in ``env``."""
     r = subprocess.run([str(NATIVE), "--native-client-key"], env=env, cwd="/",
                        capture_output=True, timeout=60)
     assert r.returncode == 0, r.stdout + r.stderr
-    name, _, parts = r.stdout.partition(b"\n")
-    return name.decode(), marshal.loads(parts)
+    name, _, rest = r.stdout.partition(b"\n")
+    folder, _, parts = rest.partition(b"\n")
+    return name.decode(), folder.decode(), marshal.loads(parts)
 
 
-def _reference(env: dict[str, str]) -> tuple[str, dict[str, str]]:
-    """Python's own name and parts in ``env`` (handover.key_parts, the console script's
+def _reference(env: dict[str, str]) -> tuple[str, str, dict[str, str]]:
+    """Python's own name, server folder and parts in ``env`` (handover, the console script's
     interpreter; in /, as sys.path[0] is not in the key)."""
     r = subprocess.run([_python(), "-c", REFERENCE], env=env, cwd="/", capture_output=True,
                        timeout=60)
     assert r.returncode == 0, r.stderr.decode()
-    name, parts = marshal.loads(r.stdout)
-    return name, parts
+    name, folder, parts = marshal.loads(r.stdout)
+    return name, folder, parts
 
 
 LIB = str(VENV / "lib" / "fxc" / "libfxcglslang.so")
-KEY_ENVS = {
+_NO_FOLDERS: dict[str, str | None] = {k: None for k in (
+    "FXC_SERVER_DIR", "XDG_RUNTIME_DIR", "FXC_CACHE_DIR", "XDG_CACHE_HOME")}
+KEY_ENVS: dict[str, dict[str, str | None]] = {
     "plain": {},
     "fxc variables, sorted": {"FXC_ZETA": "1", "FXC_A": "x=y", "FXC_A_B": "", "FXC_É": "é ü"},
     "the server's own variables are not in it": {"FXC_NO_SERVER": "0", "FXC_SERVER_DIR": "/x",
@@ -114,6 +118,15 @@ KEY_ENVS = {
     "a missing glslang library": {"FXC_GLSLANG_LIB": "/nonexistent/lib.so"},
     "the glslang library named": {"FXC_GLSLANG_LIB": LIB},
     "a cache folder": {"FXC_CACHE_DIR": "/tmp/elsewhere", "HOME": "/nonexistent"},
+    # where the servers live (handover.server_dir, codecache.user_cache_dir), spelled in C too
+    "the server folder named": {"FXC_SERVER_DIR": "/tmp/fxc-servers"},
+    "the runtime folder": {**_NO_FOLDERS, "XDG_RUNTIME_DIR": "/run/user/1000"},
+    "a relative runtime folder": {**_NO_FOLDERS, "XDG_RUNTIME_DIR": "run",
+                                  "XDG_CACHE_HOME": "/var/cache/u"},
+    "a relative cache home": {**_NO_FOLDERS, "XDG_CACHE_HOME": "cache", "HOME": "/home/u//"},
+    "the home folder /": {**_NO_FOLDERS, "HOME": "/"},
+    "an empty server folder variable": {**_NO_FOLDERS, "FXC_SERVER_DIR": "",
+                                        "FXC_CACHE_DIR": "/tmp/c/"},
 }
 
 
@@ -126,10 +139,11 @@ def test_the_native_key_is_pythons(case):
             env.pop(k, None)
         else:
             env[k] = v
-    name, parts = _key(env)
-    want_name, want = _reference(env)
+    name, folder, parts = _key(env)
+    want_name, want_folder, want = _reference(env)
     assert parts == want
     assert name == want_name and len(name) == 24
+    assert folder == want_folder
 
 
 @pytest.mark.parametrize("extra, why", [

@@ -191,18 +191,9 @@ STRING = ObjectType("string", spelled="string")
 # a frozen value, so one instance serves every use (the checker asks for float3, bool2 ...
 # thousands of times a batch, and a frozen dataclass is slow to build). Bounded: the valid
 # combinations are a few hundred.
-_NUMERICS: dict[tuple[str, int, int, str], Numeric] = {}
-_NUMERICS_MAX = 1024
-
-
+@functools.lru_cache(maxsize=1024)
 def _numeric(base: str, rows: int, cols: int, shape: str) -> Numeric:
-    key = (base, rows, cols, shape)
-    t = _NUMERICS.get(key)
-    if t is None:
-        t = Numeric(base, rows, cols, shape)
-        if len(_NUMERICS) < _NUMERICS_MAX:
-            _NUMERICS[key] = t
-    return t
+    return Numeric(base, rows, cols, shape)
 
 
 def vec(base: str, n: int) -> Numeric:
@@ -569,24 +560,21 @@ def glsl_base(base: str) -> str:
 
 
 _VEC_PREFIX = {"float": "vec", "double": "dvec", "int": "ivec", "uint": "uvec", "bool": "bvec"}
-# Numeric type -> its GLSL name: the writers ask for every declaration and conversion they
-# write. Bounded by the set of numeric types (6 bases by 4x4 shapes; ``minprec`` is no part
-# of a Numeric's equality, nor of its GLSL name).
-_GLSL_NAMES: dict[Numeric, str] = {}
 
 
 def glsl_name(t: Type) -> str:
     """GLSL 330 spelling of a numeric or void type (structs/objects are named by the writer)."""
     if isinstance(t, Numeric):
-        name = _GLSL_NAMES.get(t)
-        if name is None:
-            name = _GLSL_NAMES[t] = _glsl_numeric_name(t)
-        return name
+        return _glsl_numeric_name(t)
     if isinstance(t, VoidType):
         return "void"
     raise TypeError(f"no GLSL name for {t}")
 
 
+# Numeric type -> its GLSL name: the writers ask for every declaration and conversion they
+# write. Bounded by the set of numeric types (6 bases by 4x4 shapes; ``minprec`` is no part
+# of a Numeric's equality, nor of its GLSL name).
+@functools.lru_cache(maxsize=256)
 def _glsl_numeric_name(t: Numeric) -> str:
     b = _GLSL_BASE[t.base]
     if t.is_scalar or (t.is_vector and t.cols == 1):

@@ -63,6 +63,21 @@ CODES = {
 }
 _ALL_CODES.update(CODES)
 
+# What the checks of ``_Propagate`` look at, named once: the checks' gates read ``_DIVIDES``
+# and ``_INTEGERS``, and ``_inert`` reads them too, to let a body with none of it skip the
+# propagation. ``error`` refuses a code missing from ``_LOOKS_AT``, so a new check cannot
+# report anything (and so cannot be skipped unseen) until it is declared here and ``_inert``
+# looks for what it looks at.
+_DIVIDES = frozenset({"/", "%", "/=", "%="})   # a Binary's or an Assign's operator
+_INTEGERS = ("int", "uint")                    # the types D3D holds as floats at SM 2/3
+_LOOKS_AT = {
+    "E0451": "a division (_DIVIDES)",
+    "E0452": "a division (_DIVIDES)",
+    "E0453": "at SM 2/3, an expression or variable of an integer type (_INTEGERS)",
+    "E0454": "an object that holds no resource (binding is False)",
+    # (and ``record``'s folded values: at SM 2/3, an expression of an integer type)
+}
+
 
 # Asked for every entry checked and (fxc/ir/stage.py) every uniform and stage written; a
 # process sees a few dozen profiles.
@@ -122,12 +137,9 @@ def _starts(cm: CheckedModule, sm: float,
 
 def _inert(cm: CheckedModule, sm: float, bound: dict[int, bool], nodes: tuple[Any, ...]) -> bool:
     """Whether propagating a body (``nodes``: its walk) cannot find anything, so it need not
-    run: what it reports or keeps needs one of these in the body, and none is there:
-    - a ``/`` or ``%`` (or ``/=`` ``%=``): E0451, E0452;
-    - at SM 2/3, an expression or variable of an integer type: the folded values kept
-      (``record``) and E0453 (a value converted to a uint variable or target);
-    - something that holds no resource (E0454): a static object declared without a value,
-      or a static of the module's globals bound to none (``bound``), where such values start.
+    run: none of what the checks look at (``_LOOKS_AT``) is in the body. An object holds no
+    resource only where a static object is declared without a value, or where a static of
+    the module's globals is bound to none (``bound``), where such values start.
     (The node classes are final, generated from ast.cfg: ``type(n) is`` is ``isinstance``.)"""
     if any(b is False for b in bound.values()):
         return False
@@ -136,22 +148,19 @@ def _inert(cm: CheckedModule, sm: float, bound: dict[int, bool], nodes: tuple[An
     var_syms = cm.var_syms
     for n in nodes:
         tn = type(n)
-        if tn is ast.Binary:
-            if n.op in ("/", "%"):
-                return False
-        elif tn is ast.Assign:
-            if n.op in ("/=", "%="):
+        if tn is ast.Binary or tn is ast.Assign:
+            if n.op in _DIVIDES:
                 return False
         elif tn is ast.Variable:
             s = var_syms.get(id(n))
             if s is not None:
                 if isinstance(s.type, ObjectType) and _is_static(s):
                     return False
-                if legacy and isinstance(s.type, Numeric) and s.type.base in ("int", "uint"):
+                if legacy and isinstance(s.type, Numeric) and s.type.base in _INTEGERS:
                     return False
         if legacy:
             t = types.get(id(n))
-            if isinstance(t, Numeric) and t.base in ("int", "uint"):
+            if isinstance(t, Numeric) and t.base in _INTEGERS:
                 return False
     return True
 
@@ -315,6 +324,7 @@ class _Propagate:
                         sym.type.base in ("int", "uint") else value
 
     def error(self, code: str, message: str, span: Span) -> None:
+        assert code in _LOOKS_AT, f"{code}: say what its check looks at in _LOOKS_AT"
         self.errors.append((code, message, span))
 
     # --- values ---------------------------------------------------------------------------
@@ -464,7 +474,7 @@ class _Propagate:
             for part in _index_parts(e.target):
                 self.expr(part, dead)
             ttype = self.cm.types.get(id(e.target))
-            if e.op in ("/=", "%="):
+            if e.op in _DIVIDES:
                 self.division(e, e.target, e.value, ttype, e.op[0])
             target = _root(e.target)
             sym = self.cm.refs.get(id(target)) if target is not None else None
@@ -500,7 +510,7 @@ class _Propagate:
             self.expr(child, dead)
         if not dead:
             self.record(e)
-        if isinstance(e, ast.Binary) and e.op in ("/", "%"):
+        if isinstance(e, ast.Binary) and e.op in _DIVIDES:
             self.division(e, e.left, e.right, self.cm.types.get(id(e)), e.op)
         elif isinstance(e, (ast.Call, ast.MethodCall)):
             self.sample(e, dead)
@@ -514,7 +524,7 @@ class _Propagate:
         if self.sm >= 4 or isinstance(e, (ast.Call, ast.MethodCall, ast.Assign)):
             return
         t = self.cm.types.get(id(e))
-        if isinstance(t, Numeric) and t.base in ("int", "uint") and not t.is_matrix:
+        if isinstance(t, Numeric) and t.base in _INTEGERS and not t.is_matrix:
             c = self.fold(e)         # type: ignore[arg-type]
             if c is not None:
                 self.values[id(e)] = c

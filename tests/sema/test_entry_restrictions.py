@@ -252,3 +252,15 @@ def test_a_float_only_body_is_inert_and_a_division_is_not():
         sm = 2.0
         start = ER._starts(cm, sm, ER._written_statics(cm))
         assert ER._inert(cm, sm, start[1], ER._body_nodes(cm, f)) is inert, src
+
+
+def test_every_check_says_what_it_looks_at_or_cannot_report():
+    """_inert skips a body with none of what the checks look at (_LOOKS_AT): every code the
+    checks report is declared there, and a code that is not is refused where it is reported,
+    so a new check cannot be skipped unseen for an "inert" body."""
+    from fxc.sema import entry_restrictions as ER
+    assert set(ER._LOOKS_AT) == set(ER.CODES)
+    cm = api.front_end(_BODIES[0], path="t.fx").checked
+    p = ER._Propagate(cm, 2.0)
+    with pytest.raises(AssertionError, match="E0499"):
+        p.error("E0499", "a check nobody declared", cm.entry("main").decl.span)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import bisect
 from dataclasses import dataclass, field
+from typing import Any, Callable
 
 from fxc.codecache import user_cache_dir  # noqa: F401  (re-exported: where fxc caches)
 
@@ -61,11 +62,20 @@ class Span:
 
 # _FAST_INIT: Origin's and Span's own __init__ (dataclass keeps a class's own) store each
 # field with its slot's descriptor, which a frozen dataclass's generated __init__ reaches
-# through object.__setattr__ (a lookup of the descriptor by name each time): ~40 % less.
-# Equality, hashing, repr, replace() and pickling stay the dataclass's.
-_o_file, _o_line, _o_col, _o_exp, _o_macro = (
-    getattr(Origin, f).__set__ for f in ("file", "line", "col", "expanded_from", "macro"))
-_s_start, _s_end = (getattr(Span, f).__set__ for f in ("start", "end"))
+# through object.__setattr__ (a lookup of the descriptor by name each time): ~40 % less
+# (callgrind, a four-field record: 7,200 -> 4,500 instructions a construction).
+# Equality, hashing, repr, replace() and pickling stay the dataclass's. The hot frozen
+# records of the later stages (fxc.sema's Convert, Const, ...) do the same through
+# slot_setters; tests/test_written_inits.py checks every such __init__ against its fields.
+def slot_setters(cls: type) -> tuple[Callable[[Any, Any], None], ...]:
+    """The ``__set__`` of each field's slot descriptor of the slotted dataclass ``cls``, in
+    field order: ``setter(obj, value)`` stores a field of a frozen instance (in its own
+    ``__init__`` only; afterwards the fields stay frozen)."""
+    return tuple(getattr(cls, name).__set__ for name in getattr(cls, "__dataclass_fields__"))
+
+
+_o_file, _o_line, _o_col, _o_exp, _o_macro = slot_setters(Origin)
+_s_start, _s_end = slot_setters(Span)
 
 NO_SPAN = Span(0, 0)
 

@@ -34,6 +34,7 @@ from typing import Any
 
 from fxc.effect import states
 from fxc.effect.model import Pass, State
+from fxc.source import slot_setters
 
 
 @dataclass(frozen=True, slots=True)
@@ -41,6 +42,14 @@ class Value:
     """A fixed-function state's value: numbers, or the effect parameter they are read from."""
     numbers: tuple[float, ...] = ()
     parameter: str | None = None
+
+    def __init__(self, numbers: tuple[float, ...] = (), parameter: str | None = None) -> None:
+        # written out (fxc/source.py's _FAST_INIT): a plan makes one per state
+        _v_numbers(self, numbers)
+        _v_parameter(self, parameter)
+
+
+_v_numbers, _v_parameter = slot_setters(Value)
 
 
 @dataclass(slots=True)

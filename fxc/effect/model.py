@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Callable
 
 from fxc.plain import to_plain
+from fxc.source import slot_setters
 
 if TYPE_CHECKING:   # the binding refers to the checked module: not part of the plain data
     from fxc.effect.binding import PassBinding
@@ -40,8 +41,18 @@ class Location:
     line: int
     col: int
 
+    def __init__(self, file: str, line: int, col: int) -> None:
+        # written out (fxc/source.py's _FAST_INIT): one per parameter, state and
+        # annotation of an effect
+        _l_file(self, file)
+        _l_line(self, line)
+        _l_col(self, col)
+
     def __str__(self) -> str:
         return f"{self.file}:{self.line}:{self.col}"
+
+
+_l_file, _l_line, _l_col = slot_setters(Location)
 
 
 @dataclass(slots=True)

@@ -29,7 +29,7 @@ from typing import Callable, Iterable
 
 from fxc.diagnostics import Diagnostics
 from fxc.effect.model import Location, ScriptCommand, Texture
-from fxc.source import Origin
+from fxc.source import Origin, slot_setters
 
 OriginAt = Callable[[int], "Origin | None"]
 
@@ -52,6 +52,14 @@ class _Seg:
     """A piece of a SAS script and its offset in the script."""
     text: str
     start: int          # offset of text[0] in the script
+
+    def __init__(self, text: str, start: int) -> None:
+        # written out (fxc/source.py's _FAST_INIT): one per piece of every script
+        _seg_text(self, text)
+        _seg_start(self, start)
+
+
+_seg_text, _seg_start = slot_setters(_Seg)
 
 
 def _origin(origin_at: OriginAt | None, i: int) -> Origin | None:

@@ -45,6 +45,7 @@ from fxc.sema import scalar as S
 from fxc.sema import types as T
 from fxc.sema.rules import wrap_int
 from fxc.sema.types import BOOL, DOUBLE, FLOAT, INT, UINT, Numeric, Type
+from fxc.source import slot_setters
 
 if TYPE_CHECKING:
     import numpy as np
@@ -68,7 +69,12 @@ class Const:
     type: Type
     values: tuple[Any, ...]
 
+    def __init__(self, type: Type, values: tuple[Any, ...]) -> None:
+        _k_type(self, type)     # written out, as fxc/source.py's _FAST_INIT: one a fold
+        _k_values(self, values)
 
+
+_k_type, _k_values = slot_setters(Const)
 Lookup = Callable[[str], Any]
 
 

@@ -14,6 +14,7 @@ from typing import Callable, Sequence
 
 from fxc.sema import types as T
 from fxc.sema.types import FLOAT, Numeric, ObjectType, Type
+from fxc.source import slot_setters
 
 
 @dataclass(frozen=True, slots=True)
@@ -25,6 +26,18 @@ class Sig:
     outs: tuple[int, ...] = ()          # indices of out arguments (must be lvalues)
     truncates: bool = False             # an argument is implicitly truncated (warn)
     sampler_kind: str | None = None     # tex*: the dimension the sampler is used with
+
+    def __init__(self, params: tuple[Type, ...], result: Type, outs: tuple[int, ...] = (),
+                 truncates: bool = False, sampler_kind: str | None = None) -> None:
+        # written out (fxc/source.py's _FAST_INIT): one per intrinsic call resolved
+        _g_params(self, params)
+        _g_result(self, result)
+        _g_outs(self, outs)
+        _g_truncates(self, truncates)
+        _g_sampler_kind(self, sampler_kind)
+
+
+_g_params, _g_result, _g_outs, _g_truncates, _g_sampler_kind = slot_setters(Sig)
 
 
 Resolve = Callable[[Sequence[Type]], "Sig | str"]

@@ -27,6 +27,7 @@ from typing import Any
 
 from fxc.sema import types as T
 from fxc.sema.types import ArrayType, Numeric, StructType, Type
+from fxc.source import slot_setters
 
 _D3D10_NAMES = {"SV_TARGET": "COLOR", "SV_POSITION": "POSITION", "SV_DEPTH": "DEPTH"}
 
@@ -54,6 +55,18 @@ class IOSlot:
     path: tuple[Any, ...]     # (param index | 'ret', field names / row indices ...)
     name: str                 # readable: 'IN.normal', 'return', 'm[2]'
     interpolation: tuple[str, ...] = ()
+
+    def __init__(self, semantic: str | None, type: Type, path: tuple[Any, ...], name: str,
+                 interpolation: tuple[str, ...] = ()) -> None:
+        # written out (fxc/source.py's _FAST_INIT): one per varying of each entry
+        _i_semantic(self, semantic)
+        _i_type(self, type)
+        _i_path(self, path)
+        _i_name(self, name)
+        _i_interpolation(self, interpolation)
+
+
+_i_semantic, _i_type, _i_path, _i_name, _i_interpolation = slot_setters(IOSlot)
 
 
 def flatten(t: Type, sem: str | None, path: tuple[Any, ...], name: str,

@@ -18,6 +18,7 @@ from fxc.front import ast
 from fxc.sema import types as T
 from fxc.sema.consteval import Const
 from fxc.sema.types import ERROR, Numeric, ObjectType, StructField, StructType, Type
+from fxc.source import slot_setters
 
 
 @dataclass(eq=False, slots=True)
@@ -77,9 +78,19 @@ class Convert:
     kind: str
     span: Any = None
 
+    def __init__(self, src: Type, dst: Type, kind: str, span: Any = None) -> None:
+        # written out (fxc/source.py's _FAST_INIT): one per converted expression
+        _c_src(self, src)
+        _c_dst(self, dst)
+        _c_kind(self, kind)
+        _c_span(self, span)
+
     @property
     def changes(self) -> bool:
         return self.src != self.dst
+
+
+_c_src, _c_dst, _c_kind, _c_span = slot_setters(Convert)
 
 
 # Where the checker converts a value (the ``kind`` of a ``Convert``).

@@ -26,6 +26,8 @@ import re
 from dataclasses import dataclass, field
 from typing import Iterable, Union
 
+from fxc.source import slot_setters
+
 # Base ranks: the common type of a binary expression takes the higher rank (HLSL promotes
 # bool -> int -> uint -> half -> float -> double, as C does for the integer part).
 BASE_RANK = {"bool": 0, "int": 1, "uint": 2, "half": 3, "float": 4, "double": 5}
@@ -43,6 +45,16 @@ class Numeric:
     shape: str = "scalar"    # 'scalar' | 'vector' | 'matrix'
     # 'min16int' ... as written, '' for the others; not part of equality (see the docstring).
     minprec: str = field(default="", compare=False)
+
+    def __init__(self, base: str, rows: int = 1, cols: int = 1, shape: str = "scalar",
+                 minprec: str = "") -> None:
+        # written out (fxc/source.py's _FAST_INIT): the helpers share instances
+        # (_numeric), but the checker and the writers still make some
+        _n_base(self, base)
+        _n_rows(self, rows)
+        _n_cols(self, cols)
+        _n_shape(self, shape)
+        _n_minprec(self, minprec)
 
     @property
     def is_scalar(self) -> bool:
@@ -86,6 +98,9 @@ class Numeric:
         return f"{b}{self.rows}x{self.cols}"
 
 
+_n_base, _n_rows, _n_cols, _n_shape, _n_minprec = slot_setters(Numeric)
+
+
 @dataclass(frozen=True, slots=True)
 class ArrayType:
     """An array of ``elem``; size 0 when unsized."""
@@ -104,6 +119,18 @@ class StructField:
     semantic: str | None = None
     interpolation: tuple[str, ...] = ()
     row_major: bool | None = None        # written majority; None: the variable's (or pragma's)
+
+    def __init__(self, name: str, type: "Type", semantic: str | None = None,
+                 interpolation: tuple[str, ...] = (), row_major: bool | None = None) -> None:
+        # written out (fxc/source.py's _FAST_INIT): one per field of every struct declared
+        _f_name(self, name)
+        _f_type(self, type)
+        _f_semantic(self, semantic)
+        _f_interpolation(self, interpolation)
+        _f_row_major(self, row_major)
+
+
+_f_name, _f_type, _f_semantic, _f_interpolation, _f_row_major = slot_setters(StructField)
 
 
 @dataclass(frozen=True, slots=True)

@@ -56,7 +56,7 @@ glslanglib: apt venv
 	    $$rest -lpthread && mv -f "$$out.tmp" "$$out"; \
 	fi
 
-# The native client (fxc/cli/native_client.c, built by fxc/cli/native.py): .venv/bin/fxc hands a
+# The native client (fxc/cli/native_client/, built by fxc/cli/native.py): .venv/bin/fxc hands a
 # compile to a warm `fxc server` without starting Python (~20 ms CPU less per compile) and
 # runs pip's console script, kept at .venv/lib/fxc/client/fxc, for everything else. Built
 # again when .venv/bin/fxc is not one (pip rewrote it) or is older than what it is made from
@@ -64,9 +64,10 @@ glslanglib: apt venv
 # the interpreter's stat is not the one it was built with (an upgrade in place installs the
 # interpreter with its package's older mtime). Without a C compiler the step warns and
 # .venv/bin/fxc stays pip's script. The import path is the build's: after editing a .pth file
-# in place (site-packages' mtime stays), run `make setup` again.
-NATIVE_INPUTS := fxc/cli/native_client.c fxc/cli/native.py fxc/cli/handover.py fxc/cli/__init__.py \
-  fxc/codecache.py
+# in place (site-packages' mtime stays), run `make setup` again. Its sources are every file of
+# fxc/cli/native_client/, and the folder itself (a file added or removed changes its mtime).
+NATIVE_INPUTS := fxc/cli/native_client $(wildcard fxc/cli/native_client/*) fxc/cli/native.py \
+  fxc/cli/handover.py fxc/cli/__init__.py fxc/codecache.py
 nativeclient: venv
 	@out=$(FXC); stale=""; \
 	[ "$$(head -c 4 "$$out" 2>/dev/null | od -An -c | tr -d ' ')" = "177ELF" ] || stale=1; \

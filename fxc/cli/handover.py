@@ -52,7 +52,7 @@ Invariants:
   signal makes this process die of it, and a server that went away mid-request is an internal
   error (exit 3), never a second run.
 - Never recursive: in a server's child ``SERVING`` is True and ``handover`` is None.
-- Spelled twice: fxc/cli/native_client.c (what ``make setup`` builds as ``.venv/bin/fxc``)
+- Spelled twice: fxc/cli/native_client/client.c (what ``make setup`` builds as ``.venv/bin/fxc``)
   computes ``digest(key_parts())`` and speaks this protocol in C, and runs this module's
   Python for whatever it does not hand over; tests/cli/test_native_client.py checks that its
   key equals this one's and that its requests are served alike. A change to the key, the

@@ -1,4 +1,4 @@
-"""The build-time side of fxc's native client (fxc/cli/native_client.c): ``make setup`` runs
+"""The build-time side of fxc's native client (fxc/cli/native_client/): ``make setup`` runs
 ``python -m fxc.cli.native build VENV``.
 
 Input:  the venv (VENV/bin/fxc: pip's console script, or the native client built before and
@@ -14,7 +14,7 @@ What is computed here, once (``facts``), is what only the interpreter can tell: 
 key part but its stat line (sys.executable, version, cache tag, flags, -X options, -W
 filters), the import-path folders (``sys.path[1:]``, and which one holds the package), the
 package's folder, the glslang library's default path, the protocol, and the constants of
-fxc/cli/handover.py the client needs (fxc/cli/native_client.c's header says how it uses
+fxc/cli/handover.py the client needs (fxc/cli/native_client/client.c's header says how it uses
 them). The client computes the rest of the key at each run and must get exactly
 ``handover.digest(handover.key_parts())``: tests/cli/test_native_client.py compares them.
 
@@ -44,7 +44,10 @@ from typing import Any
 from fxc.cli import handover
 
 CLIENT_SCRIPT = os.path.join("lib", "fxc", "client", "fxc")     # below the venv
-SOURCE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "native_client.c")
+# The client's sources: every .c file of this folder is compiled (and its .h files are its
+# headers), so a file added there needs no list; the Makefile's rebuild rule and the package
+# data (pyproject.toml) take the folder's files the same way.
+SOURCE_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "native_client")
 ELF = b"\x7fELF"
 # The line the Python client script gets beside pip's, just inside its ``__main__`` block.
 DROP_LINE = ("    del sys.argv[0]  # fxc/cli/native.py: the native client passes the path it "
@@ -94,7 +97,7 @@ def _array(name: str, items: list[str]) -> str:
 
 
 def header(f: dict[str, Any], script: str) -> str:
-    """The C header native_client.c is compiled with."""
+    """The C header the client (native_client/client.c) is compiled with."""
     holds = [*(int(h) for h in f["holds"]), 0]     # beside FXC_IMPORT_PATH, NULL-ended
     lines = [
         "/* written by fxc/cli/native.py at build time: do not edit */",
@@ -157,6 +160,12 @@ def shebang(script: str) -> str:
     return first[2:].strip()
 
 
+def sources() -> list[str]:
+    """The client's C files (sorted: the same command line each build)."""
+    return sorted(os.path.join(SOURCE_DIR, n) for n in os.listdir(SOURCE_DIR)
+                  if n.endswith(".c"))
+
+
 def compiler() -> str | None:
     for cc in (os.environ.get("CC"), "gcc", "cc"):
         if cc and shutil.which(cc):
@@ -203,7 +212,8 @@ def build(venv: str) -> int:
         # static where libc.a is there: no dynamic loader, a quarter less CPU a run
         for link in (["-static"], []):
             r = subprocess.run([cc, "-std=gnu11", "-O2", "-s", "-Wall", "-Wextra", *link,
-                                "-I", tmp, "-o", exe, SOURCE], capture_output=True, text=True)
+                                "-I", tmp, "-o", exe, *sources()], capture_output=True,
+                               text=True)
             if r.returncode == 0:
                 break
         else:

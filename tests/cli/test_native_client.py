@@ -1,4 +1,4 @@
-"""The native client (fxc/cli/native_client.c, built by fxc/cli/native.py into .venv/bin/fxc).
+"""The native client (fxc/cli/native_client/, built by fxc/cli/native.py into .venv/bin/fxc).
 
 Real processes against a real server in a temporary FXC_SERVER_DIR, as tests/cli/test_server.py
 (whose helpers these are): that a request was served is the server's own count, never a
@@ -457,3 +457,19 @@ def test_a_server_that_does_not_take_the_request_is_asked_once(tmp_path):
         assert asked == [1]
     finally:
         shutil.rmtree(folder, ignore_errors=True)
+
+
+def test_every_file_of_the_client_is_built_and_shipped():
+    """The build compiles every .c file of fxc/cli/native_client/ and a wheel carries every
+    file there (pyproject's package data), so a wheel's ``python -m fxc.cli.native build``
+    finds them all."""
+    import fnmatch
+    import tomllib
+    files = sorted(os.listdir(native.SOURCE_DIR))
+    assert "client.c" in files and "marshal.h" in files
+    assert native.sources() == [os.path.join(native.SOURCE_DIR, f) for f in files
+                                if f.endswith(".c")]
+    data = tomllib.loads((ROOT / "pyproject.toml").read_text())
+    patterns = data["tool"]["setuptools"]["package-data"]["fxc.cli"]
+    for f in files:
+        assert any(fnmatch.fnmatch(f"native_client/{f}", p) for p in patterns), f

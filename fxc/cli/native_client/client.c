@@ -9,6 +9,10 @@ Output: for a compile line that fxc/cli/handover.py would hand over, the server'
         in every other case an exec of the Python console script (pip's, moved to
         FXC_SCRIPT by native.py), so that the behaviour is the Python client's, byte for byte.
 
+The files: client.c (this one: which lines, the key, the request), marshal.c (the messages'
+encoding), sha256.c (the key's digest), buf.c (the byte buffer they write into); native.py
+compiles every .c file of this folder.
+
 Why: a Python client costs 19-25 ms CPU (a bare interpreter's start) for a compile whose
 served child costs 30-50; this one costs well under a millisecond.
 
@@ -17,8 +21,8 @@ Invariants:
   here: the "python" part from the build-time facts and a stat of the interpreter now (a
   different stat line than at build time: exec Python), the import-path folders stat-ed
   now (but the checkout that holds the package), the glslang library (FXC_GLSLANG_LIB's rule),
-  the environment part (FXC_* but the server's own, the locale's), the protocol, sha256 here
-  (FIPS 180-4, below). tests/cli/test_native_client.py checks it equals Python's.
+  the environment part (FXC_* but the server's own, the locale's), the protocol, sha256
+  (sha256.c). tests/cli/test_native_client.py checks it equals Python's.
 - What only Python can tell is never guessed: any PYTHON* variable, a C/POSIX or non-UTF-8
   LC_CTYPE locale (Python's locale coercion and UTF-8 mode change its environment and flags),
   an argument or environment entry that is not UTF-8, HOME unset where the folder needs it:
@@ -58,279 +62,13 @@ Invariants:
 #include <sys/un.h>
 #include <unistd.h>
 
+#include "buf.h"
+#include "client.h"
 #include "fxc_native.h"      /* the build-time facts: fxc/cli/native.py writes it */
+#include "marshal.h"
+#include "sha256.h"
 
 extern char **environ;
-
-/* ---- a growing byte buffer ------------------------------------------------------------- */
-
-typedef struct { char *p; size_t n, cap; } buf;
-
-static void fallback(const char *why);
-
-static void put(buf *b, const void *s, size_t n) {
-    if (b->n + n + 1 > b->cap) {
-        size_t cap = b->cap ? b->cap : 256;
-        while (cap < b->n + n + 1) cap *= 2;
-        char *p = realloc(b->p, cap);
-        if (!p) fallback("out of memory");
-        b->p = p;
-        b->cap = cap;
-    }
-    memcpy(b->p + b->n, s, n);
-    b->n += n;
-    b->p[b->n] = 0;
-}
-
-static void puts_(buf *b, const char *s) { put(b, s, strlen(s)); }
-
-static void putll(buf *b, long long v) {
-    char t[32];
-    put(b, t, (size_t)snprintf(t, sizeof t, "%lld", v));
-}
-
-static void putull(buf *b, unsigned long long v) {
-    char t[32];
-    put(b, t, (size_t)snprintf(t, sizeof t, "%llu", v));
-}
-
-/* ---- SHA-256 (FIPS 180-4) ---------------------------------------------------------------- */
-
-static const uint32_t K256[64] = {
-    0x428a2f98, 0x71374491, 0xb5c0fbcf, 0xe9b5dba5, 0x3956c25b, 0x59f111f1, 0x923f82a4,
-    0xab1c5ed5, 0xd807aa98, 0x12835b01, 0x243185be, 0x550c7dc3, 0x72be5d74, 0x80deb1fe,
-    0x9bdc06a7, 0xc19bf174, 0xe49b69c1, 0xefbe4786, 0x0fc19dc6, 0x240ca1cc, 0x2de92c6f,
-    0x4a7484aa, 0x5cb0a9dc, 0x76f988da, 0x983e5152, 0xa831c66d, 0xb00327c8, 0xbf597fc7,
-    0xc6e00bf3, 0xd5a79147, 0x06ca6351, 0x14292967, 0x27b70a85, 0x2e1b2138, 0x4d2c6dfc,
-    0x53380d13, 0x650a7354, 0x766a0abb, 0x81c2c92e, 0x92722c85, 0xa2bfe8a1, 0xa81a664b,
-    0xc24b8b70, 0xc76c51a3, 0xd192e819, 0xd6990624, 0xf40e3585, 0x106aa070, 0x19a4c116,
-    0x1e376c08, 0x2748774c, 0x34b0bcb5, 0x391c0cb3, 0x4ed8aa4a, 0x5b9cca4f, 0x682e6ff3,
-    0x748f82ee, 0x78a5636f, 0x84c87814, 0x8cc70208, 0x90befffa, 0xa4506ceb, 0xbef9a3f7,
-    0xc67178f2};
-
-#define ROR(x, n) (((x) >> (n)) | ((x) << (32 - (n))))
-
-static void sha256_block(uint32_t h[8], const unsigned char *p) {
-    uint32_t w[64], a, b, c, d, e, f, g, k, t1, t2;
-    for (int i = 0; i < 16; i++)
-        w[i] = (uint32_t)p[4 * i] << 24 | (uint32_t)p[4 * i + 1] << 16 |
-               (uint32_t)p[4 * i + 2] << 8 | p[4 * i + 3];
-    for (int i = 16; i < 64; i++) {
-        uint32_t s0 = ROR(w[i - 15], 7) ^ ROR(w[i - 15], 18) ^ (w[i - 15] >> 3);
-        uint32_t s1 = ROR(w[i - 2], 17) ^ ROR(w[i - 2], 19) ^ (w[i - 2] >> 10);
-        w[i] = w[i - 16] + s0 + w[i - 7] + s1;
-    }
-    a = h[0]; b = h[1]; c = h[2]; d = h[3]; e = h[4]; f = h[5]; g = h[6]; k = h[7];
-    for (int i = 0; i < 64; i++) {
-        t1 = k + (ROR(e, 6) ^ ROR(e, 11) ^ ROR(e, 25)) + ((e & f) ^ (~e & g)) + K256[i] + w[i];
-        t2 = (ROR(a, 2) ^ ROR(a, 13) ^ ROR(a, 22)) + ((a & b) ^ (a & c) ^ (b & c));
-        k = g; g = f; f = e; e = d + t1; d = c; c = b; b = a; a = t1 + t2;
-    }
-    h[0] += a; h[1] += b; h[2] += c; h[3] += d; h[4] += e; h[5] += f; h[6] += g; h[7] += k;
-}
-
-/* The lowercase hex digest of data[0:n] into out[65]. */
-static void sha256_hex(const char *data, size_t n, char out[65]) {
-    uint32_t h[8] = {0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a, 0x510e527f, 0x9b05688c,
-                     0x1f83d9ab, 0x5be0cd19};
-    const unsigned char *p = (const unsigned char *)data;
-    size_t left = n;
-    for (; left >= 64; left -= 64, p += 64) sha256_block(h, p);
-    unsigned char last[128] = {0};
-    memcpy(last, p, left);
-    last[left] = 0x80;
-    size_t blocks = left + 9 > 64 ? 2 : 1;
-    unsigned long long bits = (unsigned long long)n * 8;
-    for (int i = 0; i < 8; i++) last[blocks * 64 - 1 - i] = (unsigned char)(bits >> (8 * i));
-    for (size_t i = 0; i < blocks; i++) sha256_block(h, last + 64 * i);
-    static const char hex[] = "0123456789abcdef";
-    for (int i = 0; i < 32; i++) {
-        unsigned char byte = (unsigned char)(h[i / 4] >> (24 - 8 * (i % 4)));
-        out[2 * i] = hex[byte >> 4];
-        out[2 * i + 1] = hex[byte & 15];
-    }
-    out[64] = 0;
-}
-
-/* ---- marshal (Python/marshal.c): what the request needs, what the server's replies use --- */
-
-static void m_int32(buf *b, int32_t v) {
-    unsigned char t[4] = {(unsigned char)v, (unsigned char)(v >> 8), (unsigned char)(v >> 16),
-                          (unsigned char)(v >> 24)};
-    put(b, t, 4);
-}
-
-static void m_str(buf *b, const char *s, size_t n) {    /* TYPE_UNICODE: any valid UTF-8 */
-    put(b, "u", 1);
-    m_int32(b, (int32_t)n);
-    put(b, s, n);
-}
-
-static void m_cstr(buf *b, const char *s) { m_str(b, s, strlen(s)); }
-
-static void m_int(buf *b, long v) { put(b, "i", 1); m_int32(b, (int32_t)v); }
-
-static void m_bool(buf *b, int v) { put(b, v ? "T" : "F", 1); }
-
-/* A decoded value of the server's messages: only what handover.py looks at is kept. */
-enum { V_NONE, V_BOOL, V_INT, V_STR, V_OTHER };
-typedef struct {
-    int kind;
-    long long i;                    /* V_BOOL, V_INT */
-    const unsigned char *s;         /* V_STR: UTF-8 bytes, in the message */
-    uint32_t n;                     /* V_STR: length; V_OTHER: nonzero when truthy */
-} val;
-
-#define MAX_ITEMS 32
-typedef struct {
-    const unsigned char *p, *end;
-    val refs[256];
-    int nrefs;
-    int depth;
-    int nitems;                     /* the top-level dict's items */
-    val keys[MAX_ITEMS], vals[MAX_ITEMS];
-} reader;
-
-static int r_u32(reader *r, uint32_t *out) {
-    if (r->end - r->p < 4) return 0;
-    *out = (uint32_t)r->p[0] | (uint32_t)r->p[1] << 8 | (uint32_t)r->p[2] << 16 |
-           (uint32_t)r->p[3] << 24;
-    r->p += 4;
-    return 1;
-}
-
-/* One object; 0 for what marshal would not load or this reader does not know. */
-static int r_object(reader *r, val *out) {
-    if (r->p >= r->end || ++r->depth > 64) return 0;
-    int code = *r->p++;
-    int flag = code & 0x80;
-    code &= 0x7f;
-    int slot = -1;
-    if (flag) {                 /* FLAG_REF: the index is taken before any item is read */
-        if (r->nrefs >= (int)(sizeof r->refs / sizeof r->refs[0])) return 0;
-        slot = r->nrefs++;
-        r->refs[slot] = (val){V_OTHER, 0, NULL, 1};
-    }
-    val v = {V_OTHER, 0, NULL, 1};
-    uint32_t n;
-    switch (code) {
-    case 'N': v.kind = V_NONE; break;
-    case 'F': v.kind = V_BOOL; v.i = 0; break;
-    case 'T': v.kind = V_BOOL; v.i = 1; break;
-    case 'i':
-        if (!r_u32(r, &n)) return 0;
-        v.kind = V_INT; v.i = (int32_t)n;
-        break;
-    case 'l': {                 /* TYPE_LONG: a signed count of 15-bit digits */
-        if (!r_u32(r, &n)) return 0;
-        int32_t count = (int32_t)n;
-        uint32_t digits = count < 0 ? (uint32_t)-(int64_t)count : (uint32_t)count;
-        if (digits > 4 || r->end - r->p < 2 * (long)digits) return 0;
-        long long x = 0;
-        for (uint32_t k = 0; k < digits; k++) {
-            unsigned d = r->p[2 * k] | r->p[2 * k + 1] << 8;
-            if (d > 0x7fff) return 0;
-            x |= (long long)d << (15 * k);
-        }
-        r->p += 2 * digits;
-        v.kind = V_INT; v.i = count < 0 ? -x : x;
-        break;
-    }
-    case 'z': case 'Z':         /* short ASCII, interned or not */
-        if (r->p >= r->end) return 0;
-        n = *r->p++;
-        goto str;
-    case 'a': case 'A': case 'u': case 't':
-        if (!r_u32(r, &n)) return 0;
-    str:
-        if ((uint32_t)(r->end - r->p) < n) return 0;
-        v.kind = V_STR; v.s = r->p; v.n = n;
-        r->p += n;
-        break;
-    case 's':                   /* bytes */
-        if (!r_u32(r, &n) || (uint32_t)(r->end - r->p) < n) return 0;
-        r->p += n;
-        v.n = n != 0;
-        break;
-    case 'g':                   /* a binary float: truthy unless zero */
-        if (r->end - r->p < 8) return 0;
-        { double d; memcpy(&d, r->p, 8); v.n = d != 0.0; }
-        r->p += 8;
-        break;
-    case '(': case '[': case '<': case '>': case ')': {
-        if (code == ')') {
-            if (r->p >= r->end) return 0;
-            n = *r->p++;
-        } else if (!r_u32(r, &n)) return 0;
-        if (n > (uint32_t)(r->end - r->p)) return 0;    /* each item is a byte at least */
-        for (uint32_t k = 0; k < n; k++) {
-            val item;
-            if (!r_object(r, &item)) return 0;
-        }
-        v.n = n != 0;
-        break;
-    }
-    case '{': {
-        int top = r->depth == 1;
-        uint32_t count = 0;
-        for (;;) {
-            if (r->p >= r->end) return 0;
-            if (*r->p == '0') { r->p++; break; }     /* TYPE_NULL ends it */
-            val k, x;
-            if (!r_object(r, &k) || !r_object(r, &x)) return 0;
-            if (top) {
-                if (r->nitems >= MAX_ITEMS) return 0;
-                r->keys[r->nitems] = k;
-                r->vals[r->nitems++] = x;
-            }
-            count++;
-        }
-        v.n = count != 0;
-        break;
-    }
-    case 'r': {
-        if (!r_u32(r, &n) || n >= (uint32_t)r->nrefs) return 0;
-        v = r->refs[n];
-        break;
-    }
-    default:
-        return 0;
-    }
-    if (slot >= 0) r->refs[slot] = v;
-    *out = v;
-    r->depth--;
-    return 1;
-}
-
-/* The top-level dict of a message body into r (its items); 0 when it is not one. */
-static int r_message(reader *r, const unsigned char *body, size_t n) {
-    memset(r, 0, sizeof *r);
-    r->p = body;
-    r->end = body + n;
-    if (n == 0 || (body[0] & 0x7f) != '{') return 0;
-    val v;
-    return r_object(r, &v);
-}
-
-/* The last value of `key` in the message (a dict keeps the last of equal keys), or NULL. */
-static const val *r_get(const reader *r, const char *key) {
-    size_t n = strlen(key);
-    for (int k = r->nitems - 1; k >= 0; k--)
-        if (r->keys[k].kind == V_STR && r->keys[k].n == n && !memcmp(r->keys[k].s, key, n))
-            return &r->vals[k];
-    return NULL;
-}
-
-static int truthy(const val *v) {
-    if (!v) return 0;
-    switch (v->kind) {
-    case V_NONE: return 0;
-    case V_BOOL: case V_INT: return v->i != 0;
-    default: return v->n != 0;
-    }
-}
-
-static int is_int(const val *v) { return v && (v->kind == V_INT || v->kind == V_BOOL); }
 
 /* ---- the key (handover.key_parts / digest) --------------------------------------------- */
 
@@ -340,7 +78,7 @@ static int g_argc;
 static char **g_argv;
 
 /* Exec the Python console script (see the header); never returns. */
-static void fallback(const char *why) {
+void fallback(const char *why) {
     if (g_debug) {
         printf("fallback: %s\n", why);
         exit(1);

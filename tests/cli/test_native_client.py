@@ -1,7 +1,7 @@
 """The native client (fxc/cli/native_client/, built by fxc/cli/native.py into .venv/bin/fxc).
 
 Real processes against a real server in a temporary FXC_SERVER_DIR, as tests/cli/test_server.py
-(whose helpers these are): that a request was served is the server's own count, never a
+(tests/serving.py's helpers): that a request was served is the server's own count, never a
 timing. Each served run is compared with the Python client (``python -m fxc``) and with the
 same command in process (FXC_NO_SERVER=1): exit status, stdout, stderr and output files.
 The environment has no PYTHON* variable (the native client hands none such over: it runs
@@ -20,8 +20,8 @@ import tempfile
 
 import needs
 import pytest
-from test_server import ROOT, SAMPLES, ERROR_FX, WARNING_FX, Server, _blocked_batch, _children, \
-    _start, _teardown, _tree, _wait_for, run_on_a_tty
+from serving import ROOT, SAMPLES, ERROR_FX, WARNING_FX, Server, blocked_batch, children_of, \
+    start_server, stop_servers, files_of, wait_for, run_on_a_tty
 
 from fxc.cli import handover, native
 
@@ -76,11 +76,11 @@ def clients():
                       FXC_CACHE_DIR=str(folder / "cache")))
     srv = Clients(folder / "srv", env)
     try:
-        started = _start(folder / "srv", env)
+        started = start_server(folder / "srv", env)
         assert started.sockets()
         yield srv
     finally:
-        _teardown(srv)
+        stop_servers(srv)
         shutil.rmtree(folder, ignore_errors=True)
 
 
@@ -172,7 +172,7 @@ def _three(srv: Clients, out: pathlib.Path, *args: object
         before = srv.served()
         r = srv.run(client, *args, env=env)
         assert srv.served() == before + served, (client, env is None, r.stderr.decode())
-        runs.append((r.returncode, r.stdout, r.stderr, _tree(out) if out.exists() else {}))
+        runs.append((r.returncode, r.stdout, r.stderr, files_of(out) if out.exists() else {}))
     return runs
 
 
@@ -242,7 +242,7 @@ def test_what_the_native_client_leaves_to_python_is_pythons(clients, tmp_path, c
         before = clients.served()
         r = clients.run(client, *args, env=env)
         assert clients.served() == before + served, (client, r.stderr.decode())
-        runs.append((r.returncode, r.stdout, r.stderr, _tree(out) if out.exists() else {}))
+        runs.append((r.returncode, r.stdout, r.stderr, files_of(out) if out.exists() else {}))
     assert runs[0] == runs[1]
     assert runs[0][0] == 0, runs[0][2].decode()
 
@@ -256,14 +256,14 @@ def test_a_server_that_lists_its_sources_is_pythons_to_find():
                       FXC_CACHE_DIR=str(tmp_path / "cache")))
     srv = Clients(tmp_path / "srv", env)
     try:
-        _start(tmp_path / "srv", env)
+        start_server(tmp_path / "srv", env)
         assert [os.path.basename(s)[0] for s in srv.sockets()] == ["w"]
         before = srv.served()
         r = srv.run("native", "compile", SAMPLES / "phong.fx", "--all", "-o", tmp_path / "o")
         assert r.returncode == 0, r.stderr.decode()
         assert srv.served() == before + 1
     finally:
-        _teardown(srv)
+        stop_servers(srv)
         shutil.rmtree(tmp_path, ignore_errors=True)
 
 
@@ -271,23 +271,23 @@ def test_a_server_that_lists_its_sources_is_pythons_to_find():
 def test_ctrl_c_and_sigterm_reach_the_child(clients, tmp_path, client):
     """SIGINT: the child's KeyboardInterrupt, as in process; SIGTERM: the child dies of it,
     and so does the client."""
-    fifo, out = _blocked_batch(tmp_path)
+    fifo, out = blocked_batch(tmp_path)
     ends = {}
     for sig in (signal.SIGINT, signal.SIGTERM):
         shutil.rmtree(out, ignore_errors=True)
         p = clients.popen("compile", tmp_path / "a.fx", tmp_path / "b.fx", "-o", out,
                           "--no-cache", client=client)
-        _wait_for(lambda: (out / "a" / "manifest.json").exists(), "a.fx compiled")
+        wait_for(lambda: (out / "a" / "manifest.json").exists(), "a.fx compiled")
         assert clients.status()["running"] == 1
         p.send_signal(sig)
         _, err = p.communicate(timeout=60)
-        _wait_for(lambda: clients.status()["running"] == 0, "the child ended")
+        wait_for(lambda: clients.status()["running"] == 0, "the child ended")
         ends[sig] = (p.returncode, err)
     q = subprocess.Popen([_python(), "-m", "fxc", "compile", tmp_path / "a.fx",
                           tmp_path / "b.fx", "-o", tmp_path / "out2", "--no-cache"],
                          env=dict(clients.env, FXC_NO_SERVER="1"), cwd=ROOT,
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    _wait_for(lambda: (tmp_path / "out2" / "a" / "manifest.json").exists(), "in process")
+    wait_for(lambda: (tmp_path / "out2" / "a" / "manifest.json").exists(), "in process")
     q.send_signal(signal.SIGINT)
     _, err2 = q.communicate(timeout=60)
     assert ends[signal.SIGINT] == (q.returncode, err2) and q.returncode == 130
@@ -296,10 +296,10 @@ def test_ctrl_c_and_sigterm_reach_the_child(clients, tmp_path, client):
 
 @pytest.mark.parametrize("client", ["native", "python"])
 def test_a_server_gone_after_the_go_is_exit_3(clients, tmp_path, client):
-    fifo, out = _blocked_batch(tmp_path)
+    fifo, out = blocked_batch(tmp_path)
     p = clients.popen("compile", tmp_path / "a.fx", tmp_path / "b.fx", "-o", out, "--no-cache",
                       client=client)
-    _wait_for(lambda: (out / "a" / "manifest.json").exists(), "a.fx compiled")
+    wait_for(lambda: (out / "a" / "manifest.json").exists(), "a.fx compiled")
     os.kill(int(clients.status()["pid"]), signal.SIGKILL)  # type: ignore[call-overload]
     _, err = p.communicate(timeout=60)
     assert p.returncode == 3
@@ -398,14 +398,14 @@ def test_a_terminal_is_the_native_clients_terminal(clients, tmp_path):
 
 def test_a_signal_the_native_client_ignores_is_ignored_when_served(clients, tmp_path):
     """``nohup fxc compile ... &``: the request's "ignored" list; SIGHUP is not forwarded."""
-    fifo, out = _blocked_batch(tmp_path)
+    fifo, out = blocked_batch(tmp_path)
     before = clients.served()
     p = clients.popen("compile", tmp_path / "a.fx", tmp_path / "b.fx", "-T", "spirv", "-o", out,
                       "--no-cache",
                       preexec_fn=lambda: signal.signal(signal.SIGHUP, signal.SIG_IGN))
-    _wait_for(lambda: (out / "a" / "manifest.json").exists(), "a.fx compiled")
+    wait_for(lambda: (out / "a" / "manifest.json").exists(), "a.fx compiled")
     assert clients.served() == before + 1
-    (child,) = _children(int(clients.status()["pid"]))  # type: ignore[call-overload]
+    (child,) = children_of(int(clients.status()["pid"]))  # type: ignore[call-overload]
     ignored = int(next(line for line in pathlib.Path(f"/proc/{child}/status").read_text()
                        .splitlines() if line.startswith("SigIgn:")).split()[1], 16)
     assert ignored & (1 << (signal.SIGHUP - 1))

@@ -396,12 +396,14 @@ def test_a_terminal_is_the_native_clients_terminal(clients, tmp_path):
     assert runs[0] == runs[1]
 
 
-def test_a_signal_the_native_client_ignores_is_ignored_when_served(clients, tmp_path):
-    """``nohup fxc compile ... &``: the request's "ignored" list; SIGHUP is not forwarded."""
+@pytest.mark.parametrize("client", ["native", "python"])
+def test_a_signal_the_client_ignores_is_ignored_when_served(clients, tmp_path, client):
+    """``nohup fxc compile ... &``: SIGHUP ignored in the client (the request's "ignored"
+    list) is ignored by its child too, and not forwarded; the compile completes."""
     fifo, out = blocked_batch(tmp_path)
     before = clients.served()
     p = clients.popen("compile", tmp_path / "a.fx", tmp_path / "b.fx", "-T", "spirv", "-o", out,
-                      "--no-cache",
+                      "--no-cache", client=client,
                       preexec_fn=lambda: signal.signal(signal.SIGHUP, signal.SIG_IGN))
     wait_for(lambda: (out / "a" / "manifest.json").exists(), "a.fx compiled")
     assert clients.served() == before + 1
@@ -409,7 +411,8 @@ def test_a_signal_the_native_client_ignores_is_ignored_when_served(clients, tmp_
     ignored = int(next(line for line in pathlib.Path(f"/proc/{child}/status").read_text()
                        .splitlines() if line.startswith("SigIgn:")).split()[1], 16)
     assert ignored & (1 << (signal.SIGHUP - 1))
-    p.send_signal(signal.SIGHUP)
+    p.send_signal(signal.SIGHUP)                # the client's hangup
+    os.killpg(child, signal.SIGHUP)             # and one straight at the child's group
     fifo.write_text((SAMPLES / "squarewave.fx").read_text())
     _, err = p.communicate(timeout=120)
     assert p.returncode == 0, err.decode()

@@ -1,5 +1,6 @@
 """A served request's signals and ends: a killed client, Ctrl-C, concurrent requests, an
-acknowledgement that comes too late, a signal the client ignores, a SIGINT pending at the go.
+acknowledgement that comes too late, a SIGINT pending at the go (a signal the client ignores:
+tests/cli/test_native_client.py, for both clients).
 
 Real processes against a server in a temporary FXC_SERVER_DIR; FIFOs stand in for slow
 compiles (tests/serving.py).
@@ -16,7 +17,7 @@ import tempfile
 
 import pytest
 from serving import ROOT, SAMPLES, WARNING_FX, Server, stop_servers, files_of, blocked_batch, \
-    wait_for, children_of
+    wait_for
 
 
 def test_a_killed_client_leaves_no_partial_output(server, tmp_path):
@@ -123,28 +124,6 @@ def test_a_late_acknowledgement_runs_the_compile_once(tmp_path):
     finally:
         stop_servers(srv)
         shutil.rmtree(folder, ignore_errors=True)
-
-
-def test_a_signal_the_client_ignores_is_ignored_when_served(server, tmp_path):
-    """``nohup fxc compile ... &``: SIGHUP ignored in the client is ignored by its child too,
-    and not forwarded; the compile completes."""
-    fifo, out = blocked_batch(tmp_path)
-    before = server.served()
-    p = server.popen("compile", tmp_path / "a.fx", tmp_path / "b.fx", "-T", "spirv", "-o", out,
-                     "--no-cache",
-                     preexec_fn=lambda: signal.signal(signal.SIGHUP, signal.SIG_IGN))
-    wait_for(lambda: (out / "a" / "manifest.json").exists(), "a.fx compiled")
-    assert server.served() == before + 1
-    (child,) = children_of(int(server.status()["pid"]))  # type: ignore[call-overload]
-    ignored = int(next(line for line in pathlib.Path(f"/proc/{child}/status").read_text()
-                       .splitlines() if line.startswith("SigIgn:")).split()[1], 16)
-    assert ignored & (1 << (signal.SIGHUP - 1))
-    p.send_signal(signal.SIGHUP)                # the client's hangup
-    os.killpg(child, signal.SIGHUP)             # and one straight at the child's group
-    fifo.write_text((SAMPLES / "squarewave.fx").read_text())
-    _, err = p.communicate(timeout=120)
-    assert p.returncode == 0, err.decode()
-    assert (out / "b" / "manifest.json").exists()
 
 
 def test_a_sigint_pending_at_the_go_is_the_commands_ctrl_c():

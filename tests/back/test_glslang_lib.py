@@ -166,14 +166,20 @@ def test_the_quoted_identifier_gets_its_column_in_process(monkeypatch):
 
 # --- the validator: invalid SPIR-V is E0704 on both roads ------------------------------------
 
-@pytest.mark.tools("libfxcglslang")
-def test_validator_lines_are_glslangs(monkeypatch):
+def _vk_frag() -> tuple[glslang_lib.Library, ctypes.Array[ctypes.c_uint32]]:
+    """The library, and tests/fx/tools/vk.frag compiled by it: SPIR-V words to validate (and
+    to break in place)."""
     lib = glslang_lib.load()
     assert lib is not None
     run = lib.compile_vulkan({"fragment.frag": (HERE / "vk.frag").read_text()},
                              validate=True, disassemble=False)
     words = run.outputs["frag.spv"]
-    arr = (ctypes.c_uint32 * (len(words) // 4)).from_buffer_copy(words)
+    return lib, (ctypes.c_uint32 * (len(words) // 4)).from_buffer_copy(words)
+
+
+@pytest.mark.tools("libfxcglslang")
+def test_validator_lines_are_glslangs(monkeypatch):
+    lib, arr = _vk_frag()
     assert lib._validate(arr) == []
     arr[3] = 5                                       # id bound 5: far too small
     got = lib._validate(arr)
@@ -187,12 +193,7 @@ def test_validator_names_ids_as_spirv_val_does_and_only_builds_names_for_a_messa
     # _validate checks without SPIRV-Tools' friendly names first (a second parse of the
     # module); a message is worded with them, as spirv-val's (and glslangValidator's) is.
     import subprocess
-    lib = glslang_lib.load()
-    assert lib is not None
-    run = lib.compile_vulkan({"fragment.frag": (HERE / "vk.frag").read_text()},
-                             validate=True, disassemble=False)
-    words = run.outputs["frag.spv"]
-    arr = (ctypes.c_uint32 * (len(words) // 4)).from_buffer_copy(words)
+    lib, arr = _vk_frag()
     calls: list[bool] = []
     real = glslang_lib.Library._validate_once
 

@@ -28,6 +28,7 @@ import pytest
 
 import OpenImageIO as oiio
 
+from fxc.diagnostics import Diagnostic
 from runcli import fxc
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -310,44 +311,46 @@ technique T { pass { PixelShader = compile PROFILE main(); } }
 """
 
 
-@pytest.mark.parametrize("taps,profile,ok", [(30, "ps_2_0", True), (31, "ps_2_0", False),
-                                             (31, "ps_2_b", True), (64, "ps_3_0", True)])
-def test_ps20_texture_slots(taps: int, profile: str, ok: bool) -> None:
+def _texture_slots(src: str, ok: bool) -> Diagnostic | None:
+    """Compile the pass T/p0 of ``src``: where ``ok`` it compiles (None is returned); else it
+    fails with E0506 (too many texture instructions), whose first diagnostic is returned."""
     import fxc
     from fxc.diagnostics import FxcError
-    src = PS20_TAPS.replace("TAPS", str(taps)).replace("PROFILE", profile)
     effect = fxc.load(src, path="taps.fx")
     if ok:
         assert effect.compile("T", "p0").fragment is not None
-        return
+        return None
     with pytest.raises(FxcError) as e:
         effect.compile("T", "p0")
     d = [x for x in e.value.diagnostics.items if x.code == "E0506"]
-    assert d and "33 texture instructions" in d[0].message
-    # located at the fetch the 31-trip loop repeats (in tap())
-    assert d[0].origin is not None and "tex2D(s, uv + k" in src.splitlines()[d[0].origin.line - 1]
+    assert d
+    return d[0]
+
+
+@pytest.mark.parametrize("taps,profile,ok", [(30, "ps_2_0", True), (31, "ps_2_0", False),
+                                             (31, "ps_2_b", True), (64, "ps_3_0", True)])
+def test_ps20_texture_slots(taps: int, profile: str, ok: bool) -> None:
+    src = PS20_TAPS.replace("TAPS", str(taps)).replace("PROFILE", profile)
+    d = _texture_slots(src, ok)
+    if d is not None:
+        assert "33 texture instructions" in d.message
+        # located at the fetch the 31-trip loop repeats (in tap())
+        assert d.origin is not None and "tex2D(s, uv + k" in src.splitlines()[d.origin.line - 1]
 
 
 @pytest.mark.parametrize("taps,ok", [(32, True), (33, False)])
 def test_ps20_texture_slots_without_a_loop(taps: int, ok: bool) -> None:
     """No loop: each distinct fetch is one slot (written out, or in a helper called twice
     with the same argument, which d3dcompiler merges); 33 are one too many at ps_2_0."""
-    import fxc
-    from fxc.diagnostics import FxcError
     fetches = " + ".join(f"tex2D(s, uv + {k}.0 * 0.01)" for k in range(taps - 1))
     src = ("texture t;\nsampler2D s = sampler_state { Texture = <t>; };\n"
            "float4 last(float2 uv) { return tex2D(s, uv * 0.5); }\n"
            "float4 main(float2 uv : TEXCOORD0) : COLOR\n"
            f"{{ return last(uv) + last(uv) + {fetches}; }}\n"
            "technique T { pass { PixelShader = compile ps_2_0 main(); } }\n")
-    effect = fxc.load(src, path="taps.fx")
-    if ok:
-        assert effect.compile("T", "p0").fragment is not None
-        return
-    with pytest.raises(FxcError) as e:
-        effect.compile("T", "p0")
-    d = [x for x in e.value.diagnostics.items if x.code == "E0506"]
-    assert d and "at least 33 texture instructions" in d[0].message
+    d = _texture_slots(src, ok)
+    if d is not None:
+        assert "at least 33 texture instructions" in d.message
 
 
 def test_nvidia_style_ps20_blur_compiles() -> None:

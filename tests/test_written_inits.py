@@ -97,3 +97,31 @@ def test_defaults_are_stored_when_left_out():
     half = Numeric("half", minprec="min16float")
     assert half == Numeric("half") and hash(half) == hash(Numeric("half"))
     assert str(half) == "min16float"
+
+
+def test_numeric_equality_is_the_generated_one():
+    """Numeric's own __eq__ (identity first) answers as a generated one would, over every
+    pair of a set of types: shared and separately made instances, minprec spellings, another
+    type, a non-type."""
+    from fxc.sema import types as T
+
+    @dataclasses.dataclass(frozen=True, slots=True)
+    class Generated:
+        base: str
+        rows: int = 1
+        cols: int = 1
+        shape: str = "scalar"
+        minprec: str = dataclasses.field(default="", compare=False)
+
+    kinds = [("float", 1, 1, "scalar", ""), ("half", 1, 1, "scalar", "min16float"),
+             ("half", 1, 1, "scalar", ""), ("float", 1, 3, "vector", ""),
+             ("int", 1, 3, "vector", ""), ("float", 3, 1, "matrix", ""),
+             ("float", 1, 3, "matrix", ""), ("float", 4, 4, "matrix", "")]
+    ours = [T.Numeric(*k) for k in kinds] + [T.vec("float", 3), T.FLOAT, T.HALF]
+    ref = [Generated(*k) for k in kinds] + [Generated("float", 1, 3, "vector"),
+                                            Generated("float"), Generated("half")]
+    for a, ra in zip(ours, ref):
+        for b, rb in zip(ours, ref):
+            assert (a == b) is (ra == rb) and (a != b) is (ra != rb), (a, b)
+            assert (hash(a) == hash(b)) is (hash(ra) == hash(rb))
+        assert a.__eq__(T.ArrayType(a, 2)) is NotImplemented and a != "float"

@@ -56,6 +56,18 @@ class Numeric:
         _n_shape(self, shape)
         _n_minprec(self, minprec)
 
+    def __eq__(self, other: object) -> bool:
+        # the generated __eq__ (a tuple of the compared fields each side) with a test of
+        # identity first: types are mostly shared instances, and the writers and conversion
+        # rules compare them all the time. The same answers (a tuple compares its items by
+        # identity first too); hashing stays the generated one.
+        if self is other:
+            return True
+        if type(other) is not Numeric:      # as the generated one's class test: no subclass
+            return NotImplemented
+        return (self.base == other.base and self.rows == other.rows
+                and self.cols == other.cols and self.shape == other.shape)
+
     @property
     def is_scalar(self) -> bool:
         return self.shape == "scalar"

@@ -80,35 +80,45 @@ def unseal(magic: bytes, blob: bytes) -> bytes | None:
     return payload if digest(payload) == blob[len(magic):start] else None
 
 
-def make_temp(folder: str, prefix: str, suffix: str) -> tuple[int, str]:
+def make_temp(folder: str, prefix: str, suffix: str, create_mode: int = 0o600
+              ) -> tuple[int, str]:
     """``tempfile.mkstemp(dir=folder, prefix=prefix, suffix=suffix)``: a new file (mode 0600,
     opened O_EXCL, so no two writers share one) named by the process id and a counter;
-    without tempfile, whose import (random, shutil with bz2 and lzma) a compile pays for."""
+    without tempfile, whose import (random, shutil with bz2 and lzma) a compile pays for.
+    ``create_mode``: the mode asked of open(2) instead of 0600 (the kernel takes the umask
+    off it, as for any file a program creates)."""
     n = 0
     while True:
         tmp = os.path.join(folder, f"{prefix}{os.getpid()}-{n}{suffix}")
         try:
-            return os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600), tmp
+            return os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, create_mode), tmp
         except FileExistsError:   # another thread's, or a killed process's with our pid
             n += 1
 
 
 def write_atomic(path: str, data: bytes, *, mode: int | None = None, prefix: str = ".fxc-",
-                 suffix: str = ".tmp") -> None:
+                 suffix: str = ".tmp", create_mode: int = 0o600) -> None:
     """Replace ``path`` by ``data`` in one rename: a new temporary file beside it
-    (``make_temp``), given ``mode`` when one is asked for (it is made 0600), then
-    ``os.replace``; the folder is made if missing."""
+    (``make_temp``, created with ``create_mode`` less the umask: 0600 unless asked), given
+    ``mode`` when one is asked for, then ``os.replace``; the folder is made if missing.
+    The data goes out by ``os.write`` on the descriptor (no file object: a compile's
+    outputs are a few small files each, where the object's making was a tenth of a
+    write)."""
     folder = os.path.dirname(os.path.abspath(path))
     try:
-        fd, tmp = make_temp(folder, prefix, suffix)
+        fd, tmp = make_temp(folder, prefix, suffix, create_mode)
     except FileNotFoundError:
         # the folder is missing: made then, instead of looked at (a stat, a failed mkdir, a
         # stat) before every file of a folder that is there
         os.makedirs(folder, exist_ok=True)
-        fd, tmp = make_temp(folder, prefix, suffix)
+        fd, tmp = make_temp(folder, prefix, suffix, create_mode)
     try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
+        try:
+            view = memoryview(data)
+            while view:                 # a regular file takes it all at once; a short
+                view = view[os.write(fd, view):]    # write (a signal, a full disk) goes on
+        finally:
+            os.close(fd)
         if mode is not None:
             os.chmod(tmp, mode)
         os.replace(tmp, path)

@@ -46,13 +46,19 @@ def _encode(v: Any, nl: str) -> str:
         for k, x in v.items():
             if type(k) is not str:
                 raise _NotPlain
-            items.append(f"{_str(k)}: {_encode(x, inner)}")
+            # the usual values (str, None, int) spelled here: a manifest's leaves are most
+            # of its values, and a call each was most of the encoding
+            tx = type(x)
+            items.append(f"{_str(k)}: " + (_str(x) if tx is str else "null" if x is None
+                                            else int.__repr__(x) if tx is int
+                                            else _encode(x, inner)))
         return "{" + inner + ("," + inner).join(items) + nl + "}"
     if t is list or t is tuple:
         if not v:
             return "[]"
         inner = nl + "  "
-        return "[" + inner + ("," + inner).join([_encode(x, inner) for x in v]) + nl + "]"
+        return "[" + inner + ("," + inner).join([
+            _str(x) if type(x) is str else _encode(x, inner) for x in v]) + nl + "]"
     if v is None:
         return "null"
     if v is True:

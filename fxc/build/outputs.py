@@ -9,7 +9,9 @@ Invariants:
   reader (or a build killed half way) sees the old file or the new one, never part of one.
 - A file whose bytes are already the new bytes is not rewritten (its mtime stays), so an edit
   that does not change an output does not cascade through the build.
-- Written files get mode 0666 less the umask, as any compiler's output (``mkstemp`` makes 0600).
+- Written files get mode 0666 less the umask, as any compiler's output: the temp file is
+  created with 0666 and the kernel takes the umask off (no umask read, no chmod: three
+  system calls a file fewer than making it 0600 and changing its mode).
 - Stale outputs: only names the previous manifest lists, that are plain file names inside the
   folder (no separator, no ``..``), and that the new compile does not write, are removed; a
   file fxc never wrote is never touched.
@@ -23,17 +25,11 @@ from fxc.sealed import write_atomic as write_bytes_atomic
 MANIFEST = "manifest.json"
 
 
-def _umask() -> int:
-    mask = os.umask(0o022)   # reading the umask means setting it; put it straight back
-    os.umask(mask)
-    return mask
-
-
 def write_atomic(path: str, data: str | bytes) -> None:
     """Write ``path`` through a temp file in its folder and ``os.replace`` (fxc.sealed's one
-    atomic write), with a compiler output's mode."""
+    atomic write), with a compiler output's mode (0666 less the umask, applied by open(2))."""
     write_bytes_atomic(path, data.encode("utf-8") if isinstance(data, str) else data,
-                       mode=0o666 & ~_umask())
+                       create_mode=0o666)
 
 
 def write_if_changed(path: str, data: str | bytes) -> bool:

@@ -46,10 +46,11 @@ Invariants:
 from __future__ import annotations
 
 import ctypes
+import os
 import threading
 from typing import Any
 
-from fxc.back.tools.locate import (GLSLANG_LIB_NAME, find_glslang_lib,
+from fxc.back.tools.locate import (GLSLANG_LIB_ENV, GLSLANG_LIB_NAME, find_glslang_lib,
                                    glslang_lib_candidates)
 from fxc.back.tools.process import ToolRun
 
@@ -156,11 +157,21 @@ _SIGNATURES: dict[str, tuple[Any, list[Any]]] = {
 _LOCK = threading.Lock()
 _LOADED: dict[str, "Library | None"] = {}
 _WHY: dict[str, str] = {}
+# The library loaded for each value of $FXC_GLSLANG_LIB (None: unset, the default
+# candidate), so that asking again does not look for the file again: every tool step asks
+# (a compile two or three times a pass), and the look (the candidates, a stat, abspath) was
+# ~15 us of each ask. A library once loaded is in memory: its file is not needed again. A
+# relative path is looked for again each time (the current folder may have changed).
+_BY_VARIABLE: dict[str | None, "Library"] = {}
 
 
 def load() -> "Library | None":
     """The library ``locate.find_glslang_lib`` finds, loaded once (None when there is none or it
     does not load: ``why_not`` tells why)."""
+    variable = os.environ.get(GLSLANG_LIB_ENV)
+    lib = _BY_VARIABLE.get(variable)
+    if lib is not None:
+        return lib
     path = find_glslang_lib()
     if path is None:
         return None
@@ -172,7 +183,10 @@ def load() -> "Library | None":
                 except (OSError, AttributeError) as e:
                     _LOADED[path] = None
                     _WHY[path] = f"{path} does not load: {e}"
-    return _LOADED[path]
+    got = _LOADED[path]
+    if got is not None and (variable is None or os.path.isabs(variable)):
+        _BY_VARIABLE[variable] = got
+    return got
 
 
 # The smallest shaders that make glslang build the built-in symbol tables the Vulkan GLSL of

@@ -81,24 +81,14 @@ def test_concurrent_writers_of_one_key_leave_a_whole_entry(tmp_path):
 def _killed_while_writing(root: str) -> None:
     import faulthandler
     faulthandler.disable()
-    real_write = os.fdopen
+    real_write = os.write
 
-    class Half:
-        def __init__(self, f):
-            self.f = f
+    def half(fd, data):
+        # the entry's temp file gets half of its bytes, then the writer is killed
+        real_write(fd, bytes(data[: len(data) // 2]))
+        os.kill(os.getpid(), signal.SIGKILL)
 
-        def __enter__(self):
-            return self
-
-        def __exit__(self, *a):
-            return False
-
-        def write(self, data):
-            self.f.write(data[: len(data) // 2])
-            self.f.flush()
-            os.kill(os.getpid(), signal.SIGKILL)
-
-    os.fdopen = lambda fd, mode="r": Half(real_write(fd, mode))   # type: ignore
+    os.write = half   # type: ignore[assignment]   (fxc.sealed.write_atomic writes by os.write)
     EffectCache(pathlib.Path(root)).put(C.make_key("k"), entry())
 
 

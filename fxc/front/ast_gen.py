@@ -135,7 +135,13 @@ from typing import TYPE_CHECKING, Any, ClassVar, Union
 if TYPE_CHECKING:
     from fxc.source import SourceMap, Span
 
-_set = object.__setattr__
+
+# The slot descriptors' setters of ``cls``'s fields in order: each generated ``__init__``
+# stores its fields through them (assignment itself is refused by ``Node.__setattr__``).
+def _setters(cls: type) -> tuple[Any, ...]:
+    return tuple(getattr(cls, name).__set__ for name in cls.__slots__)
+
+
 # dataclasses.fields() keeps the records whose kind is the module's (private) _FIELD marker;
 # fetched once here, and tests/front/test_ast_gen.py checks that fields()/replace() still work.
 _KIND = getattr(_dc, "_FIELD")
@@ -226,7 +232,18 @@ def _class(n: NodeSpec) -> list[str]:
     else:
         out += ["    def __init__(", "            self,"]
         out += [f"            {p}," for p in params] + ["    ) -> None:"]
-    out += [f"        _set(self, {f.name!r}, {f.name})" for f in n.fields]
+    # Each field is stored through its own slot's descriptor (``_<Class>_<field>``, bound
+    # after the class below): ``object.__setattr__(self, name, v)``, the frozen dataclass's
+    # way, looks the descriptor up by name on every store, ~a third of making a node.
+    out += [f"        _{n.name}_{f.name}(self, {f.name})" for f in n.fields]
+    setters = [f"_{n.name}_{f.name}" for f in n.fields]
+    out += ["", ""]
+    if len(setters) == 1:
+        out += [f"{setters[0]} = {n.name}.{n.fields[0].name}.__set__"]
+    else:
+        line = f"{', '.join(setters)} = _setters({n.name})"
+        out += [line] if len(line) <= 100 else \
+            _wrap(f"({', '.join(setters)}) = _setters({n.name})", 1)
     return out
 
 

@@ -14,7 +14,13 @@ from typing import TYPE_CHECKING, Any, ClassVar, Union
 if TYPE_CHECKING:
     from fxc.source import SourceMap, Span
 
-_set = object.__setattr__
+
+# The slot descriptors' setters of ``cls``'s fields in order: each generated ``__init__``
+# stores its fields through them (assignment itself is refused by ``Node.__setattr__``).
+def _setters(cls: type) -> tuple[Any, ...]:
+    return tuple(getattr(cls, name).__set__ for name in cls.__slots__)
+
+
 # dataclasses.fields() keeps the records whose kind is the module's (private) _FIELD marker;
 # fetched once here, and tests/front/test_ast_gen.py checks that fields()/replace() still work.
 _KIND = getattr(_dc, "_FIELD")
@@ -88,10 +94,13 @@ class TypeRef(Node):
             args: tuple[TypeRef | int, ...] = (),
             modifiers: tuple[str, ...] = (),
     ) -> None:
-        _set(self, 'span', span)
-        _set(self, 'name', name)
-        _set(self, 'args', args)
-        _set(self, 'modifiers', modifiers)
+        _TypeRef_span(self, span)
+        _TypeRef_name(self, name)
+        _TypeRef_args(self, args)
+        _TypeRef_modifiers(self, modifiers)
+
+
+_TypeRef_span, _TypeRef_name, _TypeRef_args, _TypeRef_modifiers = _setters(TypeRef)
 
 
 # --------------------------------------------------------------------------------------------
@@ -107,9 +116,12 @@ class IntLit(Node):
     suffix: str                             # '', 'u', 'l'
 
     def __init__(self, span: Span, value: int, suffix: str = "") -> None:
-        _set(self, 'span', span)
-        _set(self, 'value', value)
-        _set(self, 'suffix', suffix)
+        _IntLit_span(self, span)
+        _IntLit_value(self, value)
+        _IntLit_suffix(self, suffix)
+
+
+_IntLit_span, _IntLit_value, _IntLit_suffix = _setters(IntLit)
 
 
 class FloatLit(Node):
@@ -122,10 +134,13 @@ class FloatLit(Node):
     suffix: str                             # '', 'f', 'h', 'l'
 
     def __init__(self, span: Span, value: float, text: str, suffix: str = "") -> None:
-        _set(self, 'span', span)
-        _set(self, 'value', value)
-        _set(self, 'text', text)
-        _set(self, 'suffix', suffix)
+        _FloatLit_span(self, span)
+        _FloatLit_value(self, value)
+        _FloatLit_text(self, text)
+        _FloatLit_suffix(self, suffix)
+
+
+_FloatLit_span, _FloatLit_value, _FloatLit_text, _FloatLit_suffix = _setters(FloatLit)
 
 
 class BoolLit(Node):
@@ -136,8 +151,11 @@ class BoolLit(Node):
     value: bool
 
     def __init__(self, span: Span, value: bool) -> None:
-        _set(self, 'span', span)
-        _set(self, 'value', value)
+        _BoolLit_span(self, span)
+        _BoolLit_value(self, value)
+
+
+_BoolLit_span, _BoolLit_value = _setters(BoolLit)
 
 
 class StringLit(Node):
@@ -148,8 +166,11 @@ class StringLit(Node):
     value: str                              # without quotes, escapes resolved, adjacent literals joined
 
     def __init__(self, span: Span, value: str) -> None:
-        _set(self, 'span', span)
-        _set(self, 'value', value)
+        _StringLit_span(self, span)
+        _StringLit_value(self, value)
+
+
+_StringLit_span, _StringLit_value = _setters(StringLit)
 
 
 class Ident(Node):
@@ -161,9 +182,12 @@ class Ident(Node):
     angle: bool                             # written as <name> in a state assignment
 
     def __init__(self, span: Span, name: str, angle: bool = False) -> None:
-        _set(self, 'span', span)
-        _set(self, 'name', name)
-        _set(self, 'angle', angle)
+        _Ident_span(self, span)
+        _Ident_name(self, name)
+        _Ident_angle(self, angle)
+
+
+_Ident_span, _Ident_name, _Ident_angle = _setters(Ident)
 
 
 class Unary(Node):
@@ -175,9 +199,12 @@ class Unary(Node):
     operand: Expr
 
     def __init__(self, span: Span, op: str, operand: Expr) -> None:
-        _set(self, 'span', span)
-        _set(self, 'op', op)
-        _set(self, 'operand', operand)
+        _Unary_span(self, span)
+        _Unary_op(self, op)
+        _Unary_operand(self, operand)
+
+
+_Unary_span, _Unary_op, _Unary_operand = _setters(Unary)
 
 
 class Postfix(Node):
@@ -189,9 +216,12 @@ class Postfix(Node):
     operand: Expr
 
     def __init__(self, span: Span, op: str, operand: Expr) -> None:
-        _set(self, 'span', span)
-        _set(self, 'op', op)
-        _set(self, 'operand', operand)
+        _Postfix_span(self, span)
+        _Postfix_op(self, op)
+        _Postfix_operand(self, operand)
+
+
+_Postfix_span, _Postfix_op, _Postfix_operand = _setters(Postfix)
 
 
 class Binary(Node):
@@ -204,10 +234,13 @@ class Binary(Node):
     right: Expr
 
     def __init__(self, span: Span, op: str, left: Expr, right: Expr) -> None:
-        _set(self, 'span', span)
-        _set(self, 'op', op)
-        _set(self, 'left', left)
-        _set(self, 'right', right)
+        _Binary_span(self, span)
+        _Binary_op(self, op)
+        _Binary_left(self, left)
+        _Binary_right(self, right)
+
+
+_Binary_span, _Binary_op, _Binary_left, _Binary_right = _setters(Binary)
 
 
 class Assign(Node):
@@ -220,10 +253,13 @@ class Assign(Node):
     value: Expr
 
     def __init__(self, span: Span, op: str, target: Expr, value: Expr) -> None:
-        _set(self, 'span', span)
-        _set(self, 'op', op)
-        _set(self, 'target', target)
-        _set(self, 'value', value)
+        _Assign_span(self, span)
+        _Assign_op(self, op)
+        _Assign_target(self, target)
+        _Assign_value(self, value)
+
+
+_Assign_span, _Assign_op, _Assign_target, _Assign_value = _setters(Assign)
 
 
 class Conditional(Node):
@@ -236,10 +272,13 @@ class Conditional(Node):
     else_: Expr
 
     def __init__(self, span: Span, cond: Expr, then: Expr, else_: Expr) -> None:
-        _set(self, 'span', span)
-        _set(self, 'cond', cond)
-        _set(self, 'then', then)
-        _set(self, 'else_', else_)
+        _Conditional_span(self, span)
+        _Conditional_cond(self, cond)
+        _Conditional_then(self, then)
+        _Conditional_else_(self, else_)
+
+
+_Conditional_span, _Conditional_cond, _Conditional_then, _Conditional_else_ = _setters(Conditional)
 
 
 class Comma(Node):
@@ -250,8 +289,11 @@ class Comma(Node):
     exprs: tuple[Expr, ...]
 
     def __init__(self, span: Span, exprs: tuple[Expr, ...]) -> None:
-        _set(self, 'span', span)
-        _set(self, 'exprs', exprs)
+        _Comma_span(self, span)
+        _Comma_exprs(self, exprs)
+
+
+_Comma_span, _Comma_exprs = _setters(Comma)
 
 
 class Call(Node):
@@ -264,9 +306,12 @@ class Call(Node):
     args: tuple[Expr, ...]
 
     def __init__(self, span: Span, name: str, args: tuple[Expr, ...]) -> None:
-        _set(self, 'span', span)
-        _set(self, 'name', name)
-        _set(self, 'args', args)
+        _Call_span(self, span)
+        _Call_name(self, name)
+        _Call_args(self, args)
+
+
+_Call_span, _Call_name, _Call_args = _setters(Call)
 
 
 class MethodCall(Node):
@@ -280,10 +325,13 @@ class MethodCall(Node):
     args: tuple[Expr, ...]
 
     def __init__(self, span: Span, object: Expr, method: str, args: tuple[Expr, ...]) -> None:
-        _set(self, 'span', span)
-        _set(self, 'object', object)
-        _set(self, 'method', method)
-        _set(self, 'args', args)
+        _MethodCall_span(self, span)
+        _MethodCall_object(self, object)
+        _MethodCall_method(self, method)
+        _MethodCall_args(self, args)
+
+
+_MethodCall_span, _MethodCall_object, _MethodCall_method, _MethodCall_args = _setters(MethodCall)
 
 
 class Constructor(Node):
@@ -296,9 +344,12 @@ class Constructor(Node):
     args: tuple[Expr, ...]
 
     def __init__(self, span: Span, type: TypeRef, args: tuple[Expr, ...]) -> None:
-        _set(self, 'span', span)
-        _set(self, 'type', type)
-        _set(self, 'args', args)
+        _Constructor_span(self, span)
+        _Constructor_type(self, type)
+        _Constructor_args(self, args)
+
+
+_Constructor_span, _Constructor_type, _Constructor_args = _setters(Constructor)
 
 
 class Cast(Node):
@@ -318,10 +369,13 @@ class Cast(Node):
             array_dims: tuple[Expr | None, ...],
             operand: Expr,
     ) -> None:
-        _set(self, 'span', span)
-        _set(self, 'type', type)
-        _set(self, 'array_dims', array_dims)
-        _set(self, 'operand', operand)
+        _Cast_span(self, span)
+        _Cast_type(self, type)
+        _Cast_array_dims(self, array_dims)
+        _Cast_operand(self, operand)
+
+
+_Cast_span, _Cast_type, _Cast_array_dims, _Cast_operand = _setters(Cast)
 
 
 class Member(Node):
@@ -334,9 +388,12 @@ class Member(Node):
     name: str
 
     def __init__(self, span: Span, object: Expr, name: str) -> None:
-        _set(self, 'span', span)
-        _set(self, 'object', object)
-        _set(self, 'name', name)
+        _Member_span(self, span)
+        _Member_object(self, object)
+        _Member_name(self, name)
+
+
+_Member_span, _Member_object, _Member_name = _setters(Member)
 
 
 class Index(Node):
@@ -348,9 +405,12 @@ class Index(Node):
     index: Expr
 
     def __init__(self, span: Span, object: Expr, index: Expr) -> None:
-        _set(self, 'span', span)
-        _set(self, 'object', object)
-        _set(self, 'index', index)
+        _Index_span(self, span)
+        _Index_object(self, object)
+        _Index_index(self, index)
+
+
+_Index_span, _Index_object, _Index_index = _setters(Index)
 
 
 class InitList(Node):
@@ -362,8 +422,11 @@ class InitList(Node):
     items: tuple[Expr, ...]
 
     def __init__(self, span: Span, items: tuple[Expr, ...]) -> None:
-        _set(self, 'span', span)
-        _set(self, 'items', items)
+        _InitList_span(self, span)
+        _InitList_items(self, items)
+
+
+_InitList_span, _InitList_items = _setters(InitList)
 
 
 class CompileExpr(Node):
@@ -377,10 +440,14 @@ class CompileExpr(Node):
     args: tuple[Expr, ...]
 
     def __init__(self, span: Span, profile: str, entry: str, args: tuple[Expr, ...]) -> None:
-        _set(self, 'span', span)
-        _set(self, 'profile', profile)
-        _set(self, 'entry', entry)
-        _set(self, 'args', args)
+        _CompileExpr_span(self, span)
+        _CompileExpr_profile(self, profile)
+        _CompileExpr_entry(self, entry)
+        _CompileExpr_args(self, args)
+
+
+(_CompileExpr_span, _CompileExpr_profile, _CompileExpr_entry,
+ _CompileExpr_args) = _setters(CompileExpr)
 
 
 class AsmBlock(Node):
@@ -392,8 +459,11 @@ class AsmBlock(Node):
     text: str
 
     def __init__(self, span: Span, text: str) -> None:
-        _set(self, 'span', span)
-        _set(self, 'text', text)
+        _AsmBlock_span(self, span)
+        _AsmBlock_text(self, text)
+
+
+_AsmBlock_span, _AsmBlock_text = _setters(AsmBlock)
 
 
 class StateBlock(Node):
@@ -413,9 +483,12 @@ class StateBlock(Node):
             states: tuple[StateAssign, ...],
             keyword: str = "sampler_state",
     ) -> None:
-        _set(self, 'span', span)
-        _set(self, 'states', states)
-        _set(self, 'keyword', keyword)
+        _StateBlock_span(self, span)
+        _StateBlock_states(self, states)
+        _StateBlock_keyword(self, keyword)
+
+
+_StateBlock_span, _StateBlock_states, _StateBlock_keyword = _setters(StateBlock)
 
 
 Expr = Union[IntLit, FloatLit, BoolLit, StringLit, Ident, Unary, Postfix, Binary, Assign,
@@ -438,10 +511,13 @@ class Annotation(Node):
     value: Expr                             # literal, InitList for arrays, Ident for enum-like values
 
     def __init__(self, span: Span, type: TypeRef, name: str, value: Expr) -> None:
-        _set(self, 'span', span)
-        _set(self, 'type', type)
-        _set(self, 'name', name)
-        _set(self, 'value', value)
+        _Annotation_span(self, span)
+        _Annotation_type(self, type)
+        _Annotation_name(self, name)
+        _Annotation_value(self, value)
+
+
+_Annotation_span, _Annotation_type, _Annotation_name, _Annotation_value = _setters(Annotation)
 
 
 class StateAssign(Node):
@@ -468,12 +544,16 @@ class StateAssign(Node):
             extra: tuple[Expr, ...] = (),
             call_form: bool = False,
     ) -> None:
-        _set(self, 'span', span)
-        _set(self, 'name', name)
-        _set(self, 'index', index)
-        _set(self, 'value', value)
-        _set(self, 'extra', extra)
-        _set(self, 'call_form', call_form)
+        _StateAssign_span(self, span)
+        _StateAssign_name(self, name)
+        _StateAssign_index(self, index)
+        _StateAssign_value(self, value)
+        _StateAssign_extra(self, extra)
+        _StateAssign_call_form(self, call_form)
+
+
+(_StateAssign_span, _StateAssign_name, _StateAssign_index, _StateAssign_value, _StateAssign_extra,
+ _StateAssign_call_form) = _setters(StateAssign)
 
 
 class Attribute(Node):
@@ -486,9 +566,12 @@ class Attribute(Node):
     args: tuple[Expr, ...]
 
     def __init__(self, span: Span, name: str, args: tuple[Expr, ...] = ()) -> None:
-        _set(self, 'span', span)
-        _set(self, 'name', name)
-        _set(self, 'args', args)
+        _Attribute_span(self, span)
+        _Attribute_name(self, name)
+        _Attribute_args(self, args)
+
+
+_Attribute_span, _Attribute_name, _Attribute_args = _setters(Attribute)
 
 
 # --------------------------------------------------------------------------------------------
@@ -503,8 +586,11 @@ class Block(Node):
     stmts: tuple[Stmt, ...]
 
     def __init__(self, span: Span, stmts: tuple[Stmt, ...]) -> None:
-        _set(self, 'span', span)
-        _set(self, 'stmts', stmts)
+        _Block_span(self, span)
+        _Block_stmts(self, stmts)
+
+
+_Block_span, _Block_stmts = _setters(Block)
 
 
 class DeclStmt(Node):
@@ -515,8 +601,11 @@ class DeclStmt(Node):
     vars: tuple[Variable, ...]
 
     def __init__(self, span: Span, vars: tuple[Variable, ...]) -> None:
-        _set(self, 'span', span)
-        _set(self, 'vars', vars)
+        _DeclStmt_span(self, span)
+        _DeclStmt_vars(self, vars)
+
+
+_DeclStmt_span, _DeclStmt_vars = _setters(DeclStmt)
 
 
 class ExprStmt(Node):
@@ -527,8 +616,11 @@ class ExprStmt(Node):
     expr: Expr
 
     def __init__(self, span: Span, expr: Expr) -> None:
-        _set(self, 'span', span)
-        _set(self, 'expr', expr)
+        _ExprStmt_span(self, span)
+        _ExprStmt_expr(self, expr)
+
+
+_ExprStmt_span, _ExprStmt_expr = _setters(ExprStmt)
 
 
 class If(Node):
@@ -549,11 +641,14 @@ class If(Node):
             else_: Stmt | None,
             attributes: tuple[Attribute, ...] = (),
     ) -> None:
-        _set(self, 'span', span)
-        _set(self, 'cond', cond)
-        _set(self, 'then', then)
-        _set(self, 'else_', else_)
-        _set(self, 'attributes', attributes)
+        _If_span(self, span)
+        _If_cond(self, cond)
+        _If_then(self, then)
+        _If_else_(self, else_)
+        _If_attributes(self, attributes)
+
+
+_If_span, _If_cond, _If_then, _If_else_, _If_attributes = _setters(If)
 
 
 class For(Node):
@@ -576,12 +671,15 @@ class For(Node):
             body: Stmt,
             attributes: tuple[Attribute, ...] = (),
     ) -> None:
-        _set(self, 'span', span)
-        _set(self, 'init', init)
-        _set(self, 'cond', cond)
-        _set(self, 'step', step)
-        _set(self, 'body', body)
-        _set(self, 'attributes', attributes)
+        _For_span(self, span)
+        _For_init(self, init)
+        _For_cond(self, cond)
+        _For_step(self, step)
+        _For_body(self, body)
+        _For_attributes(self, attributes)
+
+
+_For_span, _For_init, _For_cond, _For_step, _For_body, _For_attributes = _setters(For)
 
 
 class While(Node):
@@ -600,10 +698,13 @@ class While(Node):
             body: Stmt,
             attributes: tuple[Attribute, ...] = (),
     ) -> None:
-        _set(self, 'span', span)
-        _set(self, 'cond', cond)
-        _set(self, 'body', body)
-        _set(self, 'attributes', attributes)
+        _While_span(self, span)
+        _While_cond(self, cond)
+        _While_body(self, body)
+        _While_attributes(self, attributes)
+
+
+_While_span, _While_cond, _While_body, _While_attributes = _setters(While)
 
 
 class DoWhile(Node):
@@ -622,10 +723,13 @@ class DoWhile(Node):
             cond: Expr,
             attributes: tuple[Attribute, ...] = (),
     ) -> None:
-        _set(self, 'span', span)
-        _set(self, 'body', body)
-        _set(self, 'cond', cond)
-        _set(self, 'attributes', attributes)
+        _DoWhile_span(self, span)
+        _DoWhile_body(self, body)
+        _DoWhile_cond(self, cond)
+        _DoWhile_attributes(self, attributes)
+
+
+_DoWhile_span, _DoWhile_body, _DoWhile_cond, _DoWhile_attributes = _setters(DoWhile)
 
 
 class Case(Node):
@@ -637,9 +741,12 @@ class Case(Node):
     body: tuple[Stmt, ...]
 
     def __init__(self, span: Span, values: tuple[Expr | None, ...], body: tuple[Stmt, ...]) -> None:
-        _set(self, 'span', span)
-        _set(self, 'values', values)
-        _set(self, 'body', body)
+        _Case_span(self, span)
+        _Case_values(self, values)
+        _Case_body(self, body)
+
+
+_Case_span, _Case_values, _Case_body = _setters(Case)
 
 
 class Switch(Node):
@@ -658,10 +765,13 @@ class Switch(Node):
             cases: tuple[Case, ...],
             attributes: tuple[Attribute, ...] = (),
     ) -> None:
-        _set(self, 'span', span)
-        _set(self, 'expr', expr)
-        _set(self, 'cases', cases)
-        _set(self, 'attributes', attributes)
+        _Switch_span(self, span)
+        _Switch_expr(self, expr)
+        _Switch_cases(self, cases)
+        _Switch_attributes(self, attributes)
+
+
+_Switch_span, _Switch_expr, _Switch_cases, _Switch_attributes = _setters(Switch)
 
 
 class Return(Node):
@@ -672,8 +782,11 @@ class Return(Node):
     value: Expr | None
 
     def __init__(self, span: Span, value: Expr | None) -> None:
-        _set(self, 'span', span)
-        _set(self, 'value', value)
+        _Return_span(self, span)
+        _Return_value(self, value)
+
+
+_Return_span, _Return_value = _setters(Return)
 
 
 class Break(Node):
@@ -683,7 +796,10 @@ class Break(Node):
     span: Span
 
     def __init__(self, span: Span) -> None:
-        _set(self, 'span', span)
+        _Break_span(self, span)
+
+
+_Break_span = Break.span.__set__
 
 
 class Continue(Node):
@@ -693,7 +809,10 @@ class Continue(Node):
     span: Span
 
     def __init__(self, span: Span) -> None:
-        _set(self, 'span', span)
+        _Continue_span(self, span)
+
+
+_Continue_span = Continue.span.__set__
 
 
 class Discard(Node):
@@ -703,7 +822,10 @@ class Discard(Node):
     span: Span
 
     def __init__(self, span: Span) -> None:
-        _set(self, 'span', span)
+        _Discard_span(self, span)
+
+
+_Discard_span = Discard.span.__set__
 
 
 class Empty(Node):
@@ -713,7 +835,10 @@ class Empty(Node):
     span: Span
 
     def __init__(self, span: Span) -> None:
-        _set(self, 'span', span)
+        _Empty_span(self, span)
+
+
+_Empty_span = Empty.span.__set__
 
 
 Stmt = Union[Block, DeclStmt, ExprStmt, If, For, While, DoWhile, Switch, Return, Break, Continue,
@@ -766,18 +891,23 @@ class Variable(Node):
             interpolation: tuple[str, ...] = (),
             name_span: Span | None = None,
     ) -> None:
-        _set(self, 'span', span)
-        _set(self, 'name', name)
-        _set(self, 'type', type)
-        _set(self, 'array_dims', array_dims)
-        _set(self, 'storage', storage)
-        _set(self, 'semantic', semantic)
-        _set(self, 'register', register)
-        _set(self, 'packoffset', packoffset)
-        _set(self, 'annotations', annotations)
-        _set(self, 'init', init)
-        _set(self, 'interpolation', interpolation)
-        _set(self, 'name_span', name_span)
+        _Variable_span(self, span)
+        _Variable_name(self, name)
+        _Variable_type(self, type)
+        _Variable_array_dims(self, array_dims)
+        _Variable_storage(self, storage)
+        _Variable_semantic(self, semantic)
+        _Variable_register(self, register)
+        _Variable_packoffset(self, packoffset)
+        _Variable_annotations(self, annotations)
+        _Variable_init(self, init)
+        _Variable_interpolation(self, interpolation)
+        _Variable_name_span(self, name_span)
+
+
+(_Variable_span, _Variable_name, _Variable_type, _Variable_array_dims, _Variable_storage,
+ _Variable_semantic, _Variable_register, _Variable_packoffset, _Variable_annotations,
+ _Variable_init, _Variable_interpolation, _Variable_name_span) = _setters(Variable)
 
 
 class Field(Node):
@@ -800,12 +930,16 @@ class Field(Node):
             semantic: str | None = None,
             interpolation: tuple[str, ...] = (),
     ) -> None:
-        _set(self, 'span', span)
-        _set(self, 'name', name)
-        _set(self, 'type', type)
-        _set(self, 'array_dims', array_dims)
-        _set(self, 'semantic', semantic)
-        _set(self, 'interpolation', interpolation)
+        _Field_span(self, span)
+        _Field_name(self, name)
+        _Field_type(self, type)
+        _Field_array_dims(self, array_dims)
+        _Field_semantic(self, semantic)
+        _Field_interpolation(self, interpolation)
+
+
+(_Field_span, _Field_name, _Field_type, _Field_array_dims, _Field_semantic,
+ _Field_interpolation) = _setters(Field)
 
 
 class Struct(Node):
@@ -824,10 +958,13 @@ class Struct(Node):
             fields: tuple[Field, ...],
             base: str | None = None,
     ) -> None:
-        _set(self, 'span', span)
-        _set(self, 'name', name)
-        _set(self, 'fields', fields)
-        _set(self, 'base', base)
+        _Struct_span(self, span)
+        _Struct_name(self, name)
+        _Struct_fields(self, fields)
+        _Struct_base(self, base)
+
+
+_Struct_span, _Struct_name, _Struct_fields, _Struct_base = _setters(Struct)
 
 
 class Typedef(Node):
@@ -846,10 +983,13 @@ class Typedef(Node):
             type: TypeRef,
             array_dims: tuple[Expr | None, ...] = (),
     ) -> None:
-        _set(self, 'span', span)
-        _set(self, 'name', name)
-        _set(self, 'type', type)
-        _set(self, 'array_dims', array_dims)
+        _Typedef_span(self, span)
+        _Typedef_name(self, name)
+        _Typedef_type(self, type)
+        _Typedef_array_dims(self, array_dims)
+
+
+_Typedef_span, _Typedef_name, _Typedef_type, _Typedef_array_dims = _setters(Typedef)
 
 
 class Param(Node):
@@ -879,14 +1019,18 @@ class Param(Node):
             default: Expr | None = None,
             name_span: Span | None = None,
     ) -> None:
-        _set(self, 'span', span)
-        _set(self, 'name', name)
-        _set(self, 'type', type)
-        _set(self, 'qualifiers', qualifiers)
-        _set(self, 'array_dims', array_dims)
-        _set(self, 'semantic', semantic)
-        _set(self, 'default', default)
-        _set(self, 'name_span', name_span)
+        _Param_span(self, span)
+        _Param_name(self, name)
+        _Param_type(self, type)
+        _Param_qualifiers(self, qualifiers)
+        _Param_array_dims(self, array_dims)
+        _Param_semantic(self, semantic)
+        _Param_default(self, default)
+        _Param_name_span(self, name_span)
+
+
+(_Param_span, _Param_name, _Param_type, _Param_qualifiers, _Param_array_dims, _Param_semantic,
+ _Param_default, _Param_name_span) = _setters(Param)
 
 
 class Function(Node):
@@ -918,15 +1062,20 @@ class Function(Node):
             storage: tuple[str, ...] = (),
             name_span: Span | None = None,
     ) -> None:
-        _set(self, 'span', span)
-        _set(self, 'name', name)
-        _set(self, 'return_type', return_type)
-        _set(self, 'params', params)
-        _set(self, 'body', body)
-        _set(self, 'semantic', semantic)
-        _set(self, 'attributes', attributes)
-        _set(self, 'storage', storage)
-        _set(self, 'name_span', name_span)
+        _Function_span(self, span)
+        _Function_name(self, name)
+        _Function_return_type(self, return_type)
+        _Function_params(self, params)
+        _Function_body(self, body)
+        _Function_semantic(self, semantic)
+        _Function_attributes(self, attributes)
+        _Function_storage(self, storage)
+        _Function_name_span(self, name_span)
+
+
+(_Function_span, _Function_name, _Function_return_type, _Function_params, _Function_body,
+ _Function_semantic, _Function_attributes, _Function_storage,
+ _Function_name_span) = _setters(Function)
 
 
 class Pass(Node):
@@ -945,10 +1094,13 @@ class Pass(Node):
             annotations: tuple[Annotation, ...],
             states: tuple[StateAssign, ...],
     ) -> None:
-        _set(self, 'span', span)
-        _set(self, 'name', name)
-        _set(self, 'annotations', annotations)
-        _set(self, 'states', states)
+        _Pass_span(self, span)
+        _Pass_name(self, name)
+        _Pass_annotations(self, annotations)
+        _Pass_states(self, states)
+
+
+_Pass_span, _Pass_name, _Pass_annotations, _Pass_states = _setters(Pass)
 
 
 class Technique(Node):
@@ -969,11 +1121,15 @@ class Technique(Node):
             annotations: tuple[Annotation, ...],
             passes: tuple[Pass, ...],
     ) -> None:
-        _set(self, 'span', span)
-        _set(self, 'name', name)
-        _set(self, 'kind', kind)
-        _set(self, 'annotations', annotations)
-        _set(self, 'passes', passes)
+        _Technique_span(self, span)
+        _Technique_name(self, name)
+        _Technique_kind(self, kind)
+        _Technique_annotations(self, annotations)
+        _Technique_passes(self, passes)
+
+
+(_Technique_span, _Technique_name, _Technique_kind, _Technique_annotations,
+ _Technique_passes) = _setters(Technique)
 
 
 class FxGroup(Node):
@@ -992,10 +1148,13 @@ class FxGroup(Node):
             annotations: tuple[Annotation, ...],
             techniques: tuple[Technique, ...],
     ) -> None:
-        _set(self, 'span', span)
-        _set(self, 'name', name)
-        _set(self, 'annotations', annotations)
-        _set(self, 'techniques', techniques)
+        _FxGroup_span(self, span)
+        _FxGroup_name(self, name)
+        _FxGroup_annotations(self, annotations)
+        _FxGroup_techniques(self, techniques)
+
+
+_FxGroup_span, _FxGroup_name, _FxGroup_annotations, _FxGroup_techniques = _setters(FxGroup)
 
 
 class Buffer(Node):
@@ -1019,12 +1178,16 @@ class Buffer(Node):
             members: tuple[Variable, ...],
             annotations: tuple[Annotation, ...] = (),
     ) -> None:
-        _set(self, 'span', span)
-        _set(self, 'kind', kind)
-        _set(self, 'name', name)
-        _set(self, 'register', register)
-        _set(self, 'members', members)
-        _set(self, 'annotations', annotations)
+        _Buffer_span(self, span)
+        _Buffer_kind(self, kind)
+        _Buffer_name(self, name)
+        _Buffer_register(self, register)
+        _Buffer_members(self, members)
+        _Buffer_annotations(self, annotations)
+
+
+(_Buffer_span, _Buffer_kind, _Buffer_name, _Buffer_register, _Buffer_members,
+ _Buffer_annotations) = _setters(Buffer)
 
 
 Decl = Union[Variable, Struct, Typedef, Function, Technique, FxGroup, Buffer]
@@ -1051,10 +1214,13 @@ class Module(Node):
             pragmas: tuple[tuple[str, str, Span], ...] = (),
             path: str = "<input>",
     ) -> None:
-        _set(self, 'items', items)
-        _set(self, 'source_map', source_map)
-        _set(self, 'pragmas', pragmas)
-        _set(self, 'path', path)
+        _Module_items(self, items)
+        _Module_source_map(self, source_map)
+        _Module_pragmas(self, pragmas)
+        _Module_path(self, path)
+
+
+_Module_items, _Module_source_map, _Module_pragmas, _Module_path = _setters(Module)
 
 
 __all__ = ['Node', 'TypeRef', 'IntLit', 'FloatLit', 'BoolLit', 'StringLit', 'Ident', 'Unary',

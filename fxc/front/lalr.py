@@ -321,6 +321,12 @@ def _run(table: _Table, text: str, tokens: "Tokens | None" = None) -> list:
                     top = chains[key] = _chain(rows, reduces, key)
                 state = stack_s[-1] = top
                 continue
+            if size == 1:
+                # half the reductions: the value and the state replace the top ones in
+                # place (two slice deletions and two appends cost ~3 % of the parse)
+                stack_v[-1] = cb([stack_v[-1]], ast)
+                state = stack_s[-1] = rows[stack_s[-2]][origin][1]
+                continue
             if size:
                 value = cb(stack_v[-size:], ast)
                 del stack_s[-size:]

@@ -139,7 +139,7 @@ if TYPE_CHECKING:
 # The slot descriptors' setters of ``cls``'s fields in order: each generated ``__init__``
 # stores its fields through them (assignment itself is refused by ``Node.__setattr__``).
 def _setters(cls: type) -> tuple[Any, ...]:
-    return tuple(getattr(cls, name).__set__ for name in cls.__slots__)
+    return tuple(getattr(cls, name).__set__ for name in vars(cls)["__slots__"])
 
 
 # dataclasses.fields() keeps the records whose kind is the module's (private) _FIELD marker;
@@ -238,12 +238,9 @@ def _class(n: NodeSpec) -> list[str]:
     out += [f"        _{n.name}_{f.name}(self, {f.name})" for f in n.fields]
     setters = [f"_{n.name}_{f.name}" for f in n.fields]
     out += ["", ""]
-    if len(setters) == 1:
-        out += [f"{setters[0]} = {n.name}.{n.fields[0].name}.__set__"]
-    else:
-        line = f"{', '.join(setters)} = _setters({n.name})"
-        out += [line] if len(line) <= 100 else \
-            _wrap(f"({', '.join(setters)}) = _setters({n.name})", 1)
+    line = f"{', '.join(setters)}{',' if len(setters) == 1 else ''} = _setters({n.name})"
+    out += [line] if len(line) <= 100 else \
+        _wrap(f"({', '.join(setters)}) = _setters({n.name})", 1)
     return out
 
 

@@ -18,7 +18,7 @@ if TYPE_CHECKING:
 # The slot descriptors' setters of ``cls``'s fields in order: each generated ``__init__``
 # stores its fields through them (assignment itself is refused by ``Node.__setattr__``).
 def _setters(cls: type) -> tuple[Any, ...]:
-    return tuple(getattr(cls, name).__set__ for name in cls.__slots__)
+    return tuple(getattr(cls, name).__set__ for name in vars(cls)["__slots__"])
 
 
 # dataclasses.fields() keeps the records whose kind is the module's (private) _FIELD marker;
@@ -799,7 +799,7 @@ class Break(Node):
         _Break_span(self, span)
 
 
-_Break_span = Break.span.__set__
+_Break_span, = _setters(Break)
 
 
 class Continue(Node):
@@ -812,7 +812,7 @@ class Continue(Node):
         _Continue_span(self, span)
 
 
-_Continue_span = Continue.span.__set__
+_Continue_span, = _setters(Continue)
 
 
 class Discard(Node):
@@ -825,7 +825,7 @@ class Discard(Node):
         _Discard_span(self, span)
 
 
-_Discard_span = Discard.span.__set__
+_Discard_span, = _setters(Discard)
 
 
 class Empty(Node):
@@ -838,7 +838,7 @@ class Empty(Node):
         _Empty_span(self, span)
 
 
-_Empty_span = Empty.span.__set__
+_Empty_span, = _setters(Empty)
 
 
 Stmt = Union[Block, DeclStmt, ExprStmt, If, For, While, DoWhile, Switch, Return, Break, Continue,

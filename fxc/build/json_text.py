@@ -25,48 +25,75 @@ class _NotPlain(Exception):
     """Something json spells in a way this module does not (see the module docstring)."""
 
 
-def dumps_indent2(value: Any) -> str:
-    """``json.dumps(value, indent=2)``."""
+def dumps_indent2(value: Any, depth: int = 0) -> str:
+    """``json.dumps(value, indent=2)``; ``depth``: as nested that many levels in (every line
+    after the first indented by 2 * ``depth`` more spaces, which is the same text, JSON having
+    no raw newline inside a value, as replacing each newline by a newline and the spaces)."""
+    nl = "\n" + "  " * depth
+    out: list[str] = []
     try:
-        return _encode(value, "\n")
+        _encode(value, nl, out)
     except (_NotPlain, RecursionError):
-        return json.dumps(value, indent=2)
+        return json.dumps(value, indent=2).replace("\n", nl)
+    return "".join(out)
 
 
-def _encode(v: Any, nl: str) -> str:
-    """``v`` at the indentation ``nl`` (a newline and the spaces of ``v``'s own line)."""
+def _encode(v: Any, nl: str, out: list[str]) -> None:
+    """Append the pieces of ``v`` at the indentation ``nl`` (a newline and the spaces of
+    ``v``'s own line) to ``out``: one join at the end, where a string per nested value,
+    joined into its parent's, copied every byte once per level of nesting (most of the
+    encoding's instructions)."""
     t = type(v)
     if t is str:
-        return _str(v)
-    if t is dict:
+        out.append(_str(v))
+    elif t is dict:
         if not v:
-            return "{}"
+            out.append("{}")
+            return
         inner = nl + "  "
-        items = []
+        sep, between = "{" + inner, "," + inner
         for k, x in v.items():
             if type(k) is not str:
                 raise _NotPlain
+            out.append(sep)
+            sep = between
+            out.append(_str(k))
+            out.append(": ")
             # the usual values (str, None, int) spelled here: a manifest's leaves are most
-            # of its values, and a call each was most of the encoding
+            # of its values, and a call each was a good part of the encoding
             tx = type(x)
-            items.append(f"{_str(k)}: " + (_str(x) if tx is str else "null" if x is None
-                                            else int.__repr__(x) if tx is int
-                                            else _encode(x, inner)))
-        return "{" + inner + ("," + inner).join(items) + nl + "}"
-    if t is list or t is tuple:
+            if tx is str:
+                out.append(_str(x))
+            elif x is None:
+                out.append("null")
+            elif tx is int:
+                out.append(int.__repr__(x))
+            else:
+                _encode(x, inner, out)
+        out.append(nl + "}")
+    elif t is list or t is tuple:
         if not v:
-            return "[]"
+            out.append("[]")
+            return
         inner = nl + "  "
-        return "[" + inner + ("," + inner).join([
-            _str(x) if type(x) is str else _encode(x, inner) for x in v]) + nl + "]"
-    if v is None:
-        return "null"
-    if v is True:
-        return "true"
-    if v is False:
-        return "false"
-    if t is int:
-        return int.__repr__(v)
-    if t is float and v == v and v != _INF and v != -_INF:
-        return float.__repr__(v)
-    raise _NotPlain
+        sep, between = "[" + inner, "," + inner
+        for x in v:
+            out.append(sep)
+            sep = between
+            if type(x) is str:
+                out.append(_str(x))
+            else:
+                _encode(x, inner, out)
+        out.append(nl + "]")
+    elif v is None:
+        out.append("null")
+    elif v is True:
+        out.append("true")
+    elif v is False:
+        out.append("false")
+    elif t is int:
+        out.append(int.__repr__(v))
+    elif t is float and v == v and v != _INF and v != -_INF:
+        out.append(float.__repr__(v))
+    else:
+        raise _NotPlain

@@ -136,9 +136,9 @@ def programs_text(programs: list[dict[str, Any]]) -> str:
     writes its manifest without json (``manifest_text``). JSON text has no raw newline
     inside a value, so indenting every line break nests it exactly as json.dumps would
     (``json_text.dumps_indent2`` is ``json.dumps(..., indent=2)``, without its pure-Python
-    encoder)."""
+    encoder; ``depth=1`` indents as it goes)."""
     from fxc.build.json_text import dumps_indent2      # here: json is not needed on a hit
-    return dumps_indent2(programs).replace("\n", "\n  ")
+    return dumps_indent2(programs, depth=1)
 
 
 def _json_str(s: str) -> str:

@@ -25,6 +25,16 @@ def test_plain_data_is_spelled_as_json_spells_it(value):
     assert dumps_indent2(value) == json.dumps(value, indent=2)
 
 
+@settings(max_examples=200, deadline=None)
+@given(_PLAIN, st.integers(min_value=1, max_value=3))
+def test_nested_depth_levels_in_is_json_with_every_line_break_indented(value, depth):
+    # what the manifest's programs_text asks for (depth 1); NaN's fallback to json too
+    want = json.dumps(value, indent=2).replace("\n", "\n" + "  " * depth)
+    assert dumps_indent2(value, depth) == want
+    assert dumps_indent2([value, math.nan], depth) == json.dumps(
+        [value, math.nan], indent=2).replace("\n", "\n" + "  " * depth)
+
+
 def test_what_json_spells_its_own_way_is_json_s():
     class Number(int):
         def __repr__(self) -> str:

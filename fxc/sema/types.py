@@ -576,6 +576,10 @@ def common_type(a: Numeric, b: Numeric) -> tuple[Numeric | None, bool]:
 SWIZZLE_SETS = ("xyzw", "rgba")
 
 
+# Memoised: the checker, the constant folder and the writers each parse every swizzle they
+# meet (~15,000 instructions a parse of generators, ~1,000 a hit); a few distinct names serve
+# a whole batch, and the bound keeps a hostile file's many names from growing it.
+@functools.lru_cache(maxsize=1024)
 def parse_swizzle(name: str, n: int) -> tuple[int, ...] | None:
     """Component indices of a vector swizzle on a vector of ``n`` (xyzw or rgba, not mixed)."""
     if not 1 <= len(name) <= 4:

@@ -312,8 +312,11 @@ class Binder:
     # --- reach and used_by -------------------------------------------------------------------
     def used_by(self) -> None:
         users: dict[str, list[str]] = {}
+        # what each entry and compile argument reaches, found once for all the passes
+        # (``reach.used_globals``' memo; the roots live as long as the checked module)
+        memo: dict[int, set[str]] = {}
         for pb in self.bindings:
-            pb.reached = self.reached(pb)
+            pb.reached = self.reached(pb, memo)
             for g in sorted(pb.reached):
                 users.setdefault(g, []).append(pb.key)
         effect = self.b.effect
@@ -324,7 +327,7 @@ class Binder:
         for t in effect.textures:
             t.used_by = users.get(t.name, [])
 
-    def reached(self, pb: PassBinding) -> set[str]:
+    def reached(self, pb: PassBinding, memo: dict[int, set[str]] | None = None) -> set[str]:
         """Globals reached from a pass's entry points and compile arguments
         (``fxc.sema.reach``: resolved when the checker ran, by name when it did not), what
         its fixed-function stages read, and the texture of every sampler reached."""
@@ -332,7 +335,7 @@ class Binder:
         if isinstance(b.checked, CheckedModule):
             cm = b.checked
             entries = [f for f in map(cm.entry, pb.entries) if f is not None]
-            found = reach.used_globals(cm, entries, pb.arg_exprs)
+            found = reach.used_globals(cm, entries, pb.arg_exprs, memo)
         else:
             found = reach.used_names(b.globals, b.functions,
                                      lambda var: b.kind_of(var) == "value", pb.entries,

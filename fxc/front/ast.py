@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Callable, Iterator
+from itertools import compress
 from operator import attrgetter
 from typing import Any
 
@@ -46,20 +47,93 @@ def children(node: object) -> tuple[object, ...]:
 # The tree is immutable, so the list is the walk; the entry holds its node, so the id cannot
 # be reused while the entry is there. Bounded (emptied when full): a long-running process
 # (the runtime, the conformance runner) keeps at most this many functions alive.
-_FLAT: dict[int, tuple[object, tuple[Any, ...]]] = {}
+_FLAT: dict[int, tuple[object, "Nodes"]] = {}
 FLAT_MAX = 2048
 
 
-def walk(node: object) -> Iterator[Any]:
-    """Pre-order iteration over ``node`` and all its descendants."""
+class Nodes:
+    """The nodes of one walk: ``all`` (in walk order) and ``of(classes)``, those of the given
+    node classes in walk order. Each step of checking and lowering looks at a few kinds of
+    node (calls, variables, assignments ...); asking the walk of a function for them means
+    its nodes are not visited again, in Python, by every step of every stage that reaches
+    it. The classes are final (generated from ast.cfg), so ``type(n) in classes`` is
+    ``isinstance``. A subset is picked in C (``compress`` over the nodes' classes, listed
+    once) and kept."""
+    __slots__ = ("all", "_kinds", "_of")
+
+    def __init__(self, nodes: tuple[Any, ...]) -> None:
+        self.all = nodes
+        self._kinds: list[type] | None = None           # type(n) of each node, in order
+        self._of: dict[tuple[type, ...], tuple[Any, ...]] = {}
+
+    def of(self, classes: tuple[type, ...]) -> tuple[Any, ...]:
+        got = self._of.get(classes)
+        if got is None:
+            kinds = self._kinds
+            if kinds is None:
+                kinds = self._kinds = list(map(type, self.all))
+            got = self._of[classes] = tuple(compress(self.all, map(
+                frozenset(classes).__contains__, kinds)))
+        return got
+
+
+def nodes(node: object) -> Nodes:
+    """``walk(node)`` as a ``Nodes``; a function's is kept with its walk (``_FLAT``)."""
     if type(node) is Function:
         hit = _FLAT.get(id(node))
         if hit is None or hit[0] is not node:
             if len(_FLAT) >= FLAT_MAX:
                 _FLAT.clear()
-            hit = _FLAT[id(node)] = (node, tuple(_walk(node)))
-        return iter(hit[1])
+            hit = _FLAT[id(node)] = (node, Nodes(tuple(_flatten(node))))
+        return hit[1]
+    return Nodes(tuple(_walk(node)))
+
+
+def walk(node: object) -> Iterator[Any]:
+    """Pre-order iteration over ``node`` and all its descendants."""
+    if type(node) is Function:
+        return iter(nodes(node).all)
     return _walk(node)
+
+
+# How deep ``_flatten`` recurses before it hands a subtree to ``_walk`` (whose stack is a
+# list): a tree as deep as a long ``a + b + ... + z`` chain must not meet Python's recursion
+# limit here.
+_FLAT_DEPTH = 100
+
+
+def _flatten(node: object) -> list[Any]:
+    """``list(_walk(node))``, made by recursion: a function's tree is flattened once per
+    compile (``nodes``), and a call per node costs less than the generator's stack work
+    (a sixth fewer instructions over the samples' functions). Below ``_FLAT_DEPTH`` a
+    subtree's nodes come from ``_walk``: the same pre-order."""
+    out: list[Any] = []
+    append = out.append
+    getters = _CHILD_GET
+
+    def visit(n: object, depth: int) -> None:
+        append(n)
+        try:
+            getter = getters[type(n)]
+        except KeyError:
+            getter = _child_getter(type(n))
+        if getter is None:
+            return
+        for v in getter(n):
+            if isinstance(v, tuple):
+                for x in v:
+                    if isinstance(x, Node):
+                        if depth < _FLAT_DEPTH:
+                            visit(x, depth + 1)
+                        else:
+                            out.extend(_walk(x))
+            elif isinstance(v, Node):
+                if depth < _FLAT_DEPTH:
+                    visit(v, depth + 1)
+                else:
+                    out.extend(_walk(v))
+    visit(node, 0)
+    return out
 
 
 def _walk(node: object) -> Iterator[Any]:

@@ -41,6 +41,7 @@ _PROPERTY = MethodSig((), T.VOID, needs_sampler=False)
 # sampler (``collect_samplers``: ``O.element`` is about an ``Index`` only).
 _WRITING = (ast.Assign, ast.Unary, ast.Postfix, ast.Call)
 _SAMPLING = (ast.Index, ast.Call)
+_VARIABLE = (ast.Variable,)
 # The types ``T.add_struct_closure`` finds a struct in.
 _MAY_HOLD_STRUCTS = (StructType, ArrayType)
 
@@ -70,7 +71,6 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
         self.ir = StageIR(_stage_of(profile), profile, entry, cm)
         self.bound = bound
         self.vs_outputs = vs_outputs
-        self._by_function: dict[tuple[int, tuple[type, ...]], list[Any]] = {}
 
     def build(self) -> StageIR:
         self.reach()
@@ -97,14 +97,21 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
         # the functions those initialisers call are reached too (until nothing new is found,
         # since such a function may read further statics).
         walked: set[int] = set()
+        functions = copies.functions()
         while True:
-            todo = [g for g in self._used_globals(copies.functions()) if id(g) not in walked]
+            used = self._used_globals(functions)
+            todo = [g for g in used if id(g) not in walked]
             walked.update(id(g) for g in todo)
             for g in R.static_init_calls(self.cm, todo):
                 copies.add(g)
-            if not todo:
+            now = copies.functions()            # (the walk only appends)
+            if len(now) == len(functions):
+                # No function was added, so the globals are those just found (asking again
+                # would find nothing new): they are the stage's (``_used_globals()``).
+                self._stage_globals = used
                 break
-        self.ir.functions = copies.functions()
+            functions = now
+        self.ir.functions = functions
         order = copies.order
         specs = {id(c): Spec(c.func, c.binding) for c in order}
         for c in order:
@@ -117,18 +124,23 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
         def add(t: Type | None) -> None:
             T.add_struct_closure(t, wanted)
         types = self.cm.types
+        var_syms = self.cm.var_syms
         for f in self.ir.functions:
             add(f.ret)
             for p in f.params:
                 add(p.type)
-            for n in ast.walk(f.decl):
-                t = types.get(id(n))
+            nodes = ast.nodes(f.decl)
+            # The types of the function's nodes, each distinct one once (by identity: most
+            # are the shared numeric types), gathered in C: ``wanted`` is a set, so the
+            # order they are met in does not matter.
+            typed = list(map(types.get, map(id, nodes.all)))
+            for t in dict(zip(map(id, typed), typed)).values():
                 if isinstance(t, _MAY_HOLD_STRUCTS):     # (most nodes' types are numeric)
                     add(t)
-                if isinstance(n, ast.Variable):
-                    s = self.cm.var_syms.get(id(n))
-                    if s is not None:
-                        add(s.type)
+            for n in nodes.of(_VARIABLE):
+                s = var_syms.get(id(n))
+                if s is not None:
+                    add(s.type)
         for g in self._used_globals():
             add(g.type)
         self.ir.structs = [st for n, st in self.cm.structs.items() if n in wanted]
@@ -165,8 +177,8 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
     def collect_globals(self) -> None:
         # Static locals keep their value between calls: they live as globals, initialised once.
         for f in self.ir.functions:
-            for n in ast.walk(f.decl):
-                if isinstance(n, ast.Variable) and "static" in n.storage:
+            for n in ast.nodes(f.decl).of(_VARIABLE):
+                if "static" in n.storage:
                     sym = self.cm.var_syms.get(id(n))
                     if sym is not None and not isinstance(sym.type, ObjectType):
                         self.ir.statics.append(sym)
@@ -259,15 +271,10 @@ class _StageBuilder(ProfileChecks, InterfaceBuilder):
                         self.cm.types.get(id(n.object)), ObjectType):
                     self._combine(n, sp.binding)
 
-    def _function_nodes(self, f: FuncSym, classes: tuple[type, ...]) -> list[Any]:
-        """The nodes of ``f`` that are instances of ``classes``, in walk order; once per
-        function and classes (a function's copies (``Spec``) share it)."""
-        key = (id(f), classes)          # f is reached: alive while this stage is built
-        got = self._by_function.get(key)
-        if got is None:
-            wanted = frozenset(classes)     # (final classes: membership is isinstance)
-            got = self._by_function[key] = [n for n in ast.walk(f.decl) if type(n) in wanted]
-        return got
+    def _function_nodes(self, f: FuncSym, classes: tuple[type, ...]) -> tuple[Any, ...]:
+        """The nodes of ``f`` that are instances of ``classes``, in walk order (kept with its
+        walk: a function's copies (``Spec``) and other stages share them)."""
+        return ast.nodes(f.decl).of(classes)
 
     def _sampler_array(self, g: VarSym, elem: ObjectType,
                        used: dict[tuple[int, ...], str]) -> None:

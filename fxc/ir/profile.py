@@ -14,6 +14,7 @@ Invariants: nothing here changes the IR; the texture-instruction count is a lowe
 from __future__ import annotations
 
 import math
+from itertools import chain
 from typing import Any
 
 from fxc.front import ast
@@ -105,29 +106,21 @@ class ProfileChecks:
     ir: StageIR
     limits: Limits
 
-    # The reached functions' nodes, walked once per build (the functions are fixed once
-    # reached), and the subsets each step reads, by node classes (``_nodes_of``).
-    _walked: list[object] | None = None
+    # The subsets of the reached functions' nodes each step reads, by node classes
+    # (``_nodes_of``), found once per build (the functions are fixed once reached).
     _subsets: dict[tuple[type, ...], list[Any]] | None = None
 
-    def _nodes(self) -> list[object]:
-        """Every node of the reached functions, in walk order (after ``reach``)."""
-        if self._walked is None:
-            out: list[object] = []
-            for f in self.ir.functions:
-                out.extend(ast.walk(f.decl))
-            self._walked = out
-        return self._walked
-
     def _nodes_of(self, classes: tuple[type, ...]) -> list[Any]:
-        """The nodes of ``_nodes()`` that are instances of ``classes``, in walk order: a step
-        that looks at a few kinds of node tests each node once, not once per kind."""
+        """The nodes of the reached functions (after ``reach``) that are instances of
+        ``classes``, in walk order, function after function: each function's are kept with
+        its walk (``ast.Nodes.of``), so a step that looks at a few kinds of node does not
+        visit every node, and other stages reaching the function share them."""
         if self._subsets is None:
             self._subsets = {}
         got = self._subsets.get(classes)
         if got is None:
-            wanted = frozenset(classes)     # (final classes: membership is isinstance)
-            got = self._subsets[classes] = [n for n in self._nodes() if type(n) in wanted]
+            got = self._subsets[classes] = list(chain.from_iterable(
+                [ast.nodes(f.decl).of(classes) for f in self.ir.functions]))
         return got
 
     def _dynamic(self, cond: ast.Expr) -> bool:

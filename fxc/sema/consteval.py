@@ -44,6 +44,7 @@ from fxc.sema import rules as R
 from fxc.sema import scalar as S
 from fxc.sema import types as T
 from fxc.sema.rules import wrap_int
+from fxc.sema.scalar import f32_plain
 from fxc.sema.types import BOOL, DOUBLE, FLOAT, INT, UINT, Numeric, Type
 from fxc.source import slot_setters
 
@@ -582,15 +583,6 @@ def _py(x: Any, base: str) -> Any:
     if base == "double":
         return float(x)
     return f32_plain(float(x))
-
-
-def f32_plain(x: float) -> float:
-    """A float32 value as the shortest decimal that reads back as it (0.1, not 0.100000001)."""
-    f = S.f32(x)
-    if not math.isfinite(f):
-        return f
-    s = float(S.f32_str(f))
-    return s if S.f32(s) == f else f
 
 
 def _num(v: Any, e: object) -> Const:

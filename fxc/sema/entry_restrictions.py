@@ -135,18 +135,20 @@ def _starts(cm: CheckedModule, sm: float,
     return start
 
 
-def _inert(cm: CheckedModule, sm: float, bound: dict[int, bool], nodes: tuple[Any, ...]) -> bool:
+def _inert(cm: CheckedModule, sm: float, bound: dict[int, bool], nodes: ast.Nodes) -> bool:
     """Whether propagating a body (``nodes``: its walk) cannot find anything, so it need not
     run: none of what the checks look at (``_LOOKS_AT``) is in the body. An object holds no
     resource only where a static object is declared without a value, or where a static of
     the module's globals is bound to none (``bound``), where such values start.
-    (The node classes are final, generated from ast.cfg: ``type(n) is`` is ``isinstance``.)"""
+    (The node classes are final, generated from ast.cfg: ``type(n) is`` is ``isinstance``.
+    One loop over every node, which stops at the first that may find something: most bodies
+    at SM 2/3 have an integer early, and asking ``nodes.of`` for each test costs more.)"""
     if any(b is False for b in bound.values()):
         return False
     legacy = sm < 4
     types = cm.types
     var_syms = cm.var_syms
-    for n in nodes:
+    for n in nodes.all:
         tn = type(n)
         if tn is ast.Binary or tn is ast.Assign:
             if n.op in _DIVIDES:
@@ -165,26 +167,30 @@ def _inert(cm: CheckedModule, sm: float, bound: dict[int, bool], nodes: tuple[An
     return True
 
 
-def _body_nodes(cm: CheckedModule, f: FuncSym) -> tuple[Any, ...]:
+_ASSIGN = (ast.Assign,)
+_IDENT = (ast.Ident,)
+
+
+def _body_nodes(cm: CheckedModule, f: FuncSym) -> ast.Nodes:
     """The nodes of ``f``'s body in walk order: a slice of the walk of its whole declaration,
     which ``ast.walk`` keeps for the function's later walks (lowering's), where a walk of the
     body alone would be made anew each time. The walk is pre-order over the fields in
     ``ast.cfg``'s order, and the body is the last child but the attributes: its nodes run
     from the body itself to the first attribute. Kept in ``cm.body_nodes`` (the statics'
-    writes and each shader model's checks read it)."""
+    writes and each shader model's checks read it, by node classes)."""
     got = cm.body_nodes.get(id(f))
     if got is not None:
         return got
-    nodes = tuple(ast.walk(f.decl))
+    nodes = ast.nodes(f.decl).all
     body = f.decl.body
     start = next(i for i, n in enumerate(nodes) if n is body)
     attrs = f.decl.attributes
     if not attrs:
-        got = nodes[start:]
+        got = ast.Nodes(nodes[start:])
     else:
         first = attrs[0]
         end = next(i for i in range(start, len(nodes)) if nodes[i] is first)
-        got = nodes[start:end]
+        got = ast.Nodes(nodes[start:end])
     cm.body_nodes[id(f)] = got
     return got
 
@@ -208,7 +214,8 @@ def _targets(cm: CheckedModule, node: object) -> Iterator[ast.Ident]:
 
 # The node classes that may write a variable (``_targets_in``), and those without child
 # nodes that ``_Propagate.expr`` meets (the classes are final: generated from ast.cfg).
-_WRITERS = frozenset((ast.Assign, ast.Postfix, ast.Unary, ast.Call, ast.MethodCall))
+_WRITER_CLASSES = (ast.Assign, ast.Postfix, ast.Unary, ast.Call, ast.MethodCall)
+_WRITERS = frozenset(_WRITER_CLASSES)
 _LEAVES = frozenset((ast.Ident, ast.IntLit, ast.FloatLit, ast.BoolLit, ast.StringLit))
 
 
@@ -252,7 +259,8 @@ def _written_statics(cm: CheckedModule) -> set[int]:
     for fs in cm.functions.values():
         for f in fs:
             if f.decl.body is not None:
-                out.update(id(cm.refs.get(id(r))) for r in _targets_in(cm, _body_nodes(cm, f)))
+                out.update(id(cm.refs.get(id(r))) for r in _targets_in(
+                    cm, _body_nodes(cm, f).of(_WRITER_CLASSES)))
     cm.written_statics = out
     return out
 
@@ -595,21 +603,20 @@ def _index_parts(target: object) -> Iterator[ast.Expr]:
         target = target.object
 
 
-def _read_locals(cm: CheckedModule, nodes: Iterable[object]) -> set[int]:
+def _read_locals(cm: CheckedModule, nodes: ast.Nodes) -> set[int]:
     """The variables a body (``nodes``: its walk) reads somewhere (an assignment's target
-    alone is no read). One pass: the walk is pre-order, so an assignment comes before its
-    target."""
+    alone is no read). An identifier is a target only of the assignment it is the target
+    of, so the targets are found first, from the assignments alone, then the identifiers
+    read (``ast.Nodes.of``: neither visits the body's other nodes)."""
     refs = cm.refs
-    targets: set[int] = set()
+    targets = {id(n.target) for n in nodes.of(_ASSIGN)
+               if n.op == "=" and isinstance(n.target, ast.Ident)}
     out: set[int] = set()
-    for n in nodes:
-        if isinstance(n, ast.Ident):
-            if id(n) not in targets:
-                sym = refs.get(id(n))
-                if sym is not None:
-                    out.add(id(sym))
-        elif isinstance(n, ast.Assign) and n.op == "=" and isinstance(n.target, ast.Ident):
-            targets.add(id(n.target))
+    for n in nodes.of(_IDENT):
+        if id(n) not in targets:
+            sym = refs.get(id(n))
+            if sym is not None:
+                out.add(id(sym))
     return out
 
 

@@ -68,9 +68,13 @@ def object_writes(cm: CheckedModule, f: FuncSym) -> tuple[tuple[VarSym, object],
     return found
 
 
+_WRITES = (ast.Variable, ast.Assign)
+
+
 def _writes(cm: CheckedModule, root: object) -> Iterable[tuple[VarSym, object]]:
-    # (the node classes are final, generated from ast.cfg: ``type(n) is`` is ``isinstance``)
-    for n in ast.walk(root):
+    # (the node classes are final, generated from ast.cfg: ``type(n) is`` is ``isinstance``;
+    # a function's variables and assignments are kept with its walk: ``ast.Nodes``)
+    for n in ast.nodes(root).of(_WRITES):
         tn = type(n)
         if tn is ast.Variable and n.init is not None:
             sym = cm.var_syms.get(id(n))

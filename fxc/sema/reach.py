@@ -109,11 +109,16 @@ def reachable(entry: FuncSym) -> Reach:
 def call_sites(cm: CheckedModule, node: object) -> Iterator[tuple[ast.Call, FuncSym]]:
     """The calls of user functions in ``node`` (a function's whole declaration: parameter
     defaults and body; or an expression), resolved by the checker, in syntax order."""
-    for n in ast.walk(node):
-        if isinstance(n, ast.Call):
-            f = cm.calls.get(id(n))
-            if isinstance(f, FuncSym):
-                yield n, f
+    # (a function's calls are kept with its walk: ``ast.Nodes``)
+    calls = ast.nodes(node).of(_CALL) if type(node) is ast.Function else \
+        [n for n in ast.walk(node) if isinstance(n, ast.Call)]
+    for n in calls:
+        f = cm.calls.get(id(n))
+        if isinstance(f, FuncSym):
+            yield n, f
+
+
+_CALL = (ast.Call,)
 
 
 @dataclass(eq=False, slots=True)
@@ -253,11 +258,25 @@ def _is_value(t: object) -> bool:
 
 
 def used_globals(cm: CheckedModule, entries: Iterable[FuncSym],
-                 exprs: Iterable[ast.Expr]) -> set[str]:
+                 exprs: Iterable[ast.Expr], memo: dict[int, set[str]] | None = None) -> set[str]:
     """The globals ``entries`` and ``exprs`` (compile arguments) read, resolved by the
     checker: through the functions they call, parameter defaults (checked in their function)
-    and the initialiser of every value global read."""
-    return used(cm, entries, exprs)[0]
+    and the initialiser of every value global read.
+
+    ``memo`` (id(root) -> its names; the caller keeps the roots alive while it holds it):
+    the names found from each root alone, kept, and their union returned. The walk from
+    several roots reaches what each reaches, so this is the same set; the passes of an
+    effect mostly share their vertex shader, which is then walked once, not once a pass."""
+    if memo is None:
+        return used(cm, entries, exprs)[0]
+    out: set[str] = set()
+    for root in [*entries, *exprs]:
+        got = memo.get(id(root))
+        if got is None:
+            got = memo[id(root)] = used(cm, [root], [])[0] if isinstance(root, FuncSym) \
+                else used(cm, [], [root])[0]
+        out |= got
+    return out
 
 
 def used(cm: CheckedModule, entries: Iterable[FuncSym],

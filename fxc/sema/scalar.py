@@ -3,7 +3,8 @@
 Input:  a Python ``bool``/``int``/``float`` holding a value of an HLSL base (``bool``, ``int``,
         ``uint``, ``half``, ``float``, ``double``), and the base to convert it to.
 Output: the Python value ``rules.convert(numpy.array(v, dtype(src)), dst).item()`` gives, and
-        ``str(numpy.float32(x))`` as text (``f32_str``).
+        ``str(numpy.float32(x))`` as text (``f32_str``), and the float32 value of a float as
+        the shortest decimal that reads back as it (``f32_plain``: ``0.1``, kept per value).
 
 Why: most constants a compile folds are literals, ``{ }`` lists and constructors of them, and
 numpy's import costs more than the rest of a small compile's front end. These functions
@@ -136,3 +137,24 @@ def _shortest(x: float) -> tuple[str, int]:
                 # a neighbour of 99..9 may have n + 1 digits (100..0): the exponent moves up
                 return text.rstrip("0") or "0", exp + len(text) - n
     raise ValueError(f"{x!r} is not a float32 value")
+
+
+def f32_plain(x: float) -> float:
+    """A float32 value as the shortest decimal that reads back as it (0.1, not 0.100000001)."""
+    if x == 0 or x != x:
+        return _f32_plain(x)     # 0.0 and -0.0 are equal keys, and NaN is no key: not kept
+    return _f32_plain_kept(x)
+
+
+def _f32_plain(x: float) -> float:
+    f = f32(x)
+    if not math.isfinite(f):
+        return f
+    s = float(f32_str(f))
+    return s if f32(s) == f else f
+
+
+# Pure in ``x``: every float component of every initial value, annotation and state value
+# the effect model folds (fxc.sema.consteval.evaluate) comes here, and the same few (0.0,
+# 1.0, 0.5 ...) come back in every effect a process builds.
+_f32_plain_kept = functools.lru_cache(maxsize=4096)(_f32_plain)

@@ -167,7 +167,7 @@ class CheckedModule:
     # (fxc.sema.entry_restrictions: its folded values and errors, the same from every entry).
     entry_checks: dict[tuple[int, float], Any] = field(default_factory=dict)
     # id(FuncSym) -> the nodes of its body in walk order (entry_restrictions._body_nodes)
-    body_nodes: dict[int, tuple[Any, ...]] = field(default_factory=dict)
+    body_nodes: dict[int, ast.Nodes] = field(default_factory=dict)
     # shader model -> the propagated values every body starts from (entry_restrictions)
     entry_starts: dict[float, tuple[dict[int, Any], dict[int, bool]]] = \
         field(default_factory=dict)

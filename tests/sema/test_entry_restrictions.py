@@ -200,7 +200,7 @@ def test_a_function_body_is_the_slice_of_its_declarations_walk():
     assert {f.decl.name for f in funcs} >= {"g", "h", "main"}
     assert any(f.decl.attributes for f in funcs)
     for f in funcs:
-        assert _body_nodes(comp.checked, f) == tuple(ast._walk(f.decl.body)), f.decl.name
+        assert _body_nodes(comp.checked, f).all == tuple(ast._walk(f.decl.body)), f.decl.name
 
 
 _BODIES = [

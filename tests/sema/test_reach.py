@@ -249,3 +249,36 @@ def test_a_local_copy_of_an_object_binds_as_its_global():
     # a local copy of a global stands for it (fxc.sema.objects)
     assert not d.errors
     assert copies(ir)[0] == ("look", ["texA", "samp"])
+
+
+SHARED = """
+float a; float b; float c; float k = 2; static float s = a * k;
+float g(float x) { return x * b + s; }
+float4 VS(float4 p : POSITION) : POSITION { return p * g(1); }
+float4 PS1() : COLOR { return a; }
+float4 PS2(uniform float m) : COLOR { return c * m; }
+technique T {
+    pass P1 { VertexShader = compile vs_3_0 VS(); PixelShader = compile ps_3_0 PS1(); }
+    pass P2 { VertexShader = compile vs_3_0 VS(); PixelShader = compile ps_3_0 PS2(k); }
+}
+"""
+
+
+def test_used_globals_kept_per_root_is_the_walk_from_all_roots():
+    """``used_by`` keeps what each entry and compile argument reaches (``memo``) for all the
+    passes: each pass's set is the one walk from all its roots gives, and a root shared by
+    two passes is walked once."""
+    comp = api.front_end(SHARED, path="t.fx")
+    cm = comp.checked
+    vs, ps1, ps2 = cm.entry("VS"), cm.entry("PS1"), cm.entry("PS2")
+    arg = next(n for n in fxc.front.ast.walk(comp.module) if isinstance(n, fxc.front.ast.CompileExpr)
+               and n.entry == "PS2").args[0]
+    memo: dict[int, set[str]] = {}
+    for entries, exprs in (([vs, ps1], []), ([vs, ps2], [arg]), ([ps2], [])):
+        assert reach.used_globals(cm, entries, exprs, memo) == \
+            reach.used_globals(cm, entries, exprs), [f.name for f in entries]
+    assert reach.used_globals(cm, [vs, ps1], []) == {"a", "b", "k", "s"}
+    assert reach.used_globals(cm, [vs, ps2], [arg]) == {"a", "b", "c", "k", "s"}
+    assert set(memo) == {id(vs), id(ps1), id(ps2), id(arg)}
+    assert used_by(SHARED) == {"a": ["T/P1", "T/P2"], "b": ["T/P1", "T/P2"], "c": ["T/P2"],
+                               "k": ["T/P1", "T/P2"]}

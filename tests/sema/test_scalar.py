@@ -134,3 +134,16 @@ def test_f32_str_form(v: float, text: str) -> None:
     # positional for 1e-4 <= |x| < 1e6, else scientific: str(numpy.float32) in numpy 2, which
     # wrote the GLSL goldens before the folder stopped importing numpy
     assert S.f32_str(float(np.float32(v))) == text
+
+
+def test_f32_plain_kept_per_value_is_the_plain_rule():
+    """``f32_plain`` keeps its answers per value: the kept answer is the computed one, and
+    0.0/-0.0 (equal keys) and NaN (no key) are never answered from the memo."""
+    import math
+    values = [0.1, 1.0, 0.5, 1 / 3, 3.4028235677973366e38, 1e39, -1e39, 1e-45, 123456.789]
+    for v in values + values:
+        assert repr(S.f32_plain(v)) == repr(S._f32_plain(v))
+    for z in (0.0, -0.0, 0.0, -0.0):
+        assert math.copysign(1.0, S.f32_plain(z)) == math.copysign(1.0, z)
+    assert math.isnan(S.f32_plain(math.nan))
+    assert S.f32_plain(0.1) == 0.1 and S.f32_plain(1 / 3) == 0.33333334

@@ -190,6 +190,8 @@ class _ToAst:
     @staticmethod
     def _sp(meta: Any) -> Span:
         # ``meta`` is the reduction's value (fxc/front/reduce.py); an empty rule's is (0, 0).
+        # Most builders write ``Span(meta.start_pos, meta.end_pos)`` out instead: one call
+        # fewer a node (~5,000 a batch of the samples); this is for the long lines.
         return Span(meta.start_pos, meta.end_pos)
 
     def _check_name(self, tok: Token) -> None:
@@ -217,7 +219,7 @@ class _ToAst:
                 args.append(_int_value(a.value)[0])
             else:
                 args.append(a)
-        span = self._sp(meta)
+        span = Span(meta.start_pos, meta.end_pos)
         if name in ("vector", "matrix") and args and len(args) != (2 if name == "vector" else 3):
             # Before SM 6 the template arguments are all given or none (bare vector is
             # float4, bare matrix float4x4): vector<float> and matrix<float, 4> are errors.
@@ -244,8 +246,8 @@ class _ToAst:
         t = ch[-1]
         if isinstance(t, A.Struct):
             return _Prefix(tuple(q.word for q in ch[:-1]), A.TypeRef(t.span, t.name),
-                           self._sp(meta), t)
-        return _Prefix(tuple(q.word for q in ch[:-1]), t, self._sp(meta))
+                           Span(meta.start_pos, meta.end_pos), t)
+        return _Prefix(tuple(q.word for q in ch[:-1]), t, Span(meta.start_pos, meta.end_pos))
 
     # -- declarators -------------------------------------------------------------------
     def array_dim(self, meta: Any, ch: list) -> _Dim:
@@ -283,7 +285,7 @@ class _ToAst:
                 j += 1
             # `int a[2] = {1,2}` keeps its array type (the dims are not kept apart)
             value = rest[j]
-            out.append(A.Annotation(self._sp(meta), type_, name.value, value))
+            out.append(A.Annotation(Span(meta.start_pos, meta.end_pos), type_, name.value, value))
             i = j + 1
         return out
 
@@ -344,10 +346,10 @@ class _ToAst:
         return A.DeclStmt(self._sp(meta), tuple(self._variables(prefix, ch[1:])))
 
     def local_decl(self, meta: Any, ch: list) -> A.DeclStmt:
-        return dataclasses.replace(ch[0], span=self._sp(meta))
+        return dataclasses.replace(ch[0], span=Span(meta.start_pos, meta.end_pos))
 
     def init_list(self, meta: Any, ch: list) -> A.InitList:
-        return A.InitList(self._sp(meta), tuple(ch))
+        return A.InitList(Span(meta.start_pos, meta.end_pos), tuple(ch))
 
     # -- structs, typedefs, buffers ----------------------------------------------------
     def struct_def(self, meta: Any, ch: list) -> A.Struct:
@@ -364,7 +366,7 @@ class _ToAst:
                 fields.extend(c)
         if not name:
             name = f"__anon_struct_{meta.start_pos}"
-        return A.Struct(self._sp(meta), name, tuple(fields), base)
+        return A.Struct(Span(meta.start_pos, meta.end_pos), name, tuple(fields), base)
 
     def struct_decl(self, meta: Any, ch: list) -> list:
         return self._hoisted([ch[0]])
@@ -387,7 +389,7 @@ class _ToAst:
         type_ = _with_mods(rest[0], mods)
         out = []
         for name, decl_span, dims, sem in rest[1:]:
-            out.append(A.Field(Span(self._sp(meta).start, decl_span.end), name, type_, dims,
+            out.append(A.Field(Span(meta.start_pos, decl_span.end), name, type_, dims,
                                sem, interp))
         return out
 
@@ -396,7 +398,7 @@ class _ToAst:
         self._check_name(name)
         dims = tuple(c.size for c in ch[1:] if isinstance(c, _Dim))
         sem = next((c.text for c in ch[1:] if isinstance(c, _Sem)), None)
-        return (name.value, self._sp(meta), dims, sem)
+        return (name.value, Span(meta.start_pos, meta.end_pos), dims, sem)
 
     def typedef(self, meta: Any, ch: list) -> A.Typedef:
         quals = [q.word for q in ch if isinstance(q, _Qual)]
@@ -412,7 +414,7 @@ class _ToAst:
         self._check_name(name)
         if st.name.startswith("__anon_struct_"):
             return self._hoisted([dataclasses.replace(st, name=name.value, span=self._sp(meta))])
-        return self._hoisted([st, A.Typedef(self._sp(meta), name.value,
+        return self._hoisted([st, A.Typedef(Span(meta.start_pos, meta.end_pos), name.value,
                                             A.TypeRef(st.span, st.name))])
 
     def cbuffer(self, meta: Any, ch: list) -> list:
@@ -435,7 +437,7 @@ class _ToAst:
 
     # -- functions ---------------------------------------------------------------------
     def attribute(self, meta: Any, ch: list) -> A.Attribute:
-        return A.Attribute(self._sp(meta), ch[0].value, tuple(ch[1:]))
+        return A.Attribute(Span(meta.start_pos, meta.end_pos), ch[0].value, tuple(ch[1:]))
 
     def function(self, meta: Any, ch: list) -> A.Function:
         attrs = tuple(c for c in ch if isinstance(c, A.Attribute))
@@ -488,13 +490,13 @@ class _ToAst:
 
     # -- statements --------------------------------------------------------------------
     def block(self, meta: Any, ch: list) -> A.Block:
-        return A.Block(self._sp(meta), tuple(ch))
+        return A.Block(Span(meta.start_pos, meta.end_pos), tuple(ch))
 
     def expr_stmt(self, meta: Any, ch: list) -> A.ExprStmt:
-        return A.ExprStmt(self._sp(meta), ch[0])
+        return A.ExprStmt(Span(meta.start_pos, meta.end_pos), ch[0])
 
     def empty_stmt(self, meta: Any, ch: list) -> A.Empty:
-        return A.Empty(self._sp(meta))
+        return A.Empty(Span(meta.start_pos, meta.end_pos))
 
     @staticmethod
     def _attrs(ch: list) -> tuple[tuple[A.Attribute, ...], list]:
@@ -517,13 +519,13 @@ class _ToAst:
                     step = c.value
             else:
                 init = c
-        return A.For(self._sp(meta), init, cond, step, body, attrs)
+        return A.For(Span(meta.start_pos, meta.end_pos), init, cond, step, body, attrs)
 
     def for_init_decl(self, meta: Any, ch: list) -> A.DeclStmt:
         return ch[0]
 
     def for_init_expr(self, meta: Any, ch: list) -> A.ExprStmt:
-        return A.ExprStmt(self._sp(meta), ch[0])
+        return A.ExprStmt(Span(meta.start_pos, meta.end_pos), ch[0])
 
     def for_cond(self, meta: Any, ch: list) -> _Wrap:
         return _Wrap("cond", ch[0])
@@ -533,20 +535,20 @@ class _ToAst:
 
     def while_stmt(self, meta: Any, ch: list) -> A.While:
         attrs, rest = self._attrs(ch)
-        return A.While(self._sp(meta), rest[0], rest[1], attrs)
+        return A.While(Span(meta.start_pos, meta.end_pos), rest[0], rest[1], attrs)
 
     def do_stmt(self, meta: Any, ch: list) -> A.DoWhile:
         attrs, rest = self._attrs(ch)
-        return A.DoWhile(self._sp(meta), rest[0], rest[1], attrs)
+        return A.DoWhile(Span(meta.start_pos, meta.end_pos), rest[0], rest[1], attrs)
 
     def switch_stmt(self, meta: Any, ch: list) -> A.Switch:
         attrs, rest = self._attrs(ch)
-        return A.Switch(self._sp(meta), rest[0], tuple(rest[1:]), attrs)
+        return A.Switch(Span(meta.start_pos, meta.end_pos), rest[0], tuple(rest[1:]), attrs)
 
     def case_clause(self, meta: Any, ch: list) -> A.Case:
         labels = tuple(c.value for c in ch if isinstance(c, _Wrap))
         body = tuple(c for c in ch if not isinstance(c, _Wrap))
-        return A.Case(self._sp(meta), labels, body)
+        return A.Case(Span(meta.start_pos, meta.end_pos), labels, body)
 
     def case_label(self, meta: Any, ch: list) -> _Wrap:
         return _Wrap("label", ch[0])
@@ -555,26 +557,26 @@ class _ToAst:
         return _Wrap("label", None)
 
     def return_stmt(self, meta: Any, ch: list) -> A.Return:
-        return A.Return(self._sp(meta), ch[0] if ch else None)
+        return A.Return(Span(meta.start_pos, meta.end_pos), ch[0] if ch else None)
 
     def break_stmt(self, meta: Any, ch: list) -> A.Break:
-        return A.Break(self._sp(meta))
+        return A.Break(Span(meta.start_pos, meta.end_pos))
 
     def continue_stmt(self, meta: Any, ch: list) -> A.Continue:
-        return A.Continue(self._sp(meta))
+        return A.Continue(Span(meta.start_pos, meta.end_pos))
 
     def discard_stmt(self, meta: Any, ch: list) -> A.Discard:
-        return A.Discard(self._sp(meta))
+        return A.Discard(Span(meta.start_pos, meta.end_pos))
 
     # -- expressions -------------------------------------------------------------------
     def comma(self, meta: Any, ch: list) -> A.Comma:
-        return A.Comma(self._sp(meta), tuple(ch))
+        return A.Comma(Span(meta.start_pos, meta.end_pos), tuple(ch))
 
     def assign_op(self, meta: Any, ch: list) -> str:
         return ch[0].value
 
     def assign(self, meta: Any, ch: list) -> A.Assign:
-        return A.Assign(self._sp(meta), ch[1], ch[0], ch[2])
+        return A.Assign(Span(meta.start_pos, meta.end_pos), ch[1], ch[0], ch[2])
 
     def conditional(self, meta: Any, ch: list) -> A.Conditional:
         return A.Conditional(self._sp(meta), _fold_binary(ch[:-2], self.paren), ch[-2], ch[-1])
@@ -584,16 +586,16 @@ class _ToAst:
 
     def paren_expr(self, meta: Any, ch: list) -> Any:
         # `(e)` is `e` in the AST; remember the parentheses for the span of `(a + b) * c`.
-        self.paren[id(ch[0])] = self._sp(meta)
+        self.paren[id(ch[0])] = Span(meta.start_pos, meta.end_pos)
         return ch[0]
 
     def cast(self, meta: Any, ch: list) -> A.Cast:
         dims = tuple(d.size for d in ch[1:-1] if isinstance(d, _Dim))
-        return A.Cast(self._sp(meta), ch[0], dims, ch[-1])
+        return A.Cast(Span(meta.start_pos, meta.end_pos), ch[0], dims, ch[-1])
 
     def _unary(op: str):  # type: ignore[misc]
         def method(self: "_ToAst", meta: Any, ch: list) -> A.Unary:
-            return A.Unary(self._sp(meta), op, ch[0])
+            return A.Unary(Span(meta.start_pos, meta.end_pos), op, ch[0])
         return method
 
     pre_inc = _unary("++")
@@ -604,50 +606,50 @@ class _ToAst:
     bitnot = _unary("~")
 
     def post_inc(self, meta: Any, ch: list) -> A.Postfix:
-        return A.Postfix(self._sp(meta), "++", ch[0])
+        return A.Postfix(Span(meta.start_pos, meta.end_pos), "++", ch[0])
 
     def post_dec(self, meta: Any, ch: list) -> A.Postfix:
-        return A.Postfix(self._sp(meta), "--", ch[0])
+        return A.Postfix(Span(meta.start_pos, meta.end_pos), "--", ch[0])
 
     def index(self, meta: Any, ch: list) -> A.Index:
-        return A.Index(self._sp(meta), ch[0], ch[1])
+        return A.Index(Span(meta.start_pos, meta.end_pos), ch[0], ch[1])
 
     def member(self, meta: Any, ch: list) -> A.Member:
-        return A.Member(self._sp(meta), ch[0], ch[1].value)
+        return A.Member(Span(meta.start_pos, meta.end_pos), ch[0], ch[1].value)
 
     def method_call(self, meta: Any, ch: list) -> A.MethodCall:
         args: tuple = ch[2].items if len(ch) > 2 else ()
-        return A.MethodCall(self._sp(meta), ch[0], ch[1].value, args)
+        return A.MethodCall(Span(meta.start_pos, meta.end_pos), ch[0], ch[1].value, args)
 
     def args(self, meta: Any, ch: list) -> _Args:
         return _Args(tuple(ch))
 
     def int_lit(self, meta: Any, ch: list) -> A.IntLit:
         value, suffix = _int_value(ch[0].value)
-        return A.IntLit(self._sp(meta), value, suffix)
+        return A.IntLit(Span(meta.start_pos, meta.end_pos), value, suffix)
 
     def float_lit(self, meta: Any, ch: list) -> A.FloatLit:
         text = ch[0].value
         body = text.rstrip("fFhHlL")
         suffix = text[len(body):].lower()
-        return A.FloatLit(self._sp(meta), float(body), text, suffix)
+        return A.FloatLit(Span(meta.start_pos, meta.end_pos), float(body), text, suffix)
 
     def true_lit(self, meta: Any, ch: list) -> A.BoolLit:
-        return A.BoolLit(self._sp(meta), True)
+        return A.BoolLit(Span(meta.start_pos, meta.end_pos), True)
 
     def false_lit(self, meta: Any, ch: list) -> A.BoolLit:
-        return A.BoolLit(self._sp(meta), False)
+        return A.BoolLit(Span(meta.start_pos, meta.end_pos), False)
 
     def string_lit(self, meta: Any, ch: list) -> A.StringLit:
         return A.StringLit(self._sp(meta), "".join(_unescape(t.value[1:-1]) for t in ch))
 
     def var(self, meta: Any, ch: list) -> A.Ident:
-        return A.Ident(self._sp(meta), ch[0].value)
+        return A.Ident(Span(meta.start_pos, meta.end_pos), ch[0].value)
 
     def call(self, meta: Any, ch: list) -> A.Call | A.CompileExpr:
         name = ch[0].value
         args: tuple = ch[1].items if len(ch) > 1 else ()
-        span = self._sp(meta)
+        span = Span(meta.start_pos, meta.end_pos)
         # D3D10 `CompileShader(vs_4_0, VS(args))` is the same thing as `compile vs_4_0 VS(args)`.
         if (name == "CompileShader" and len(args) == 2 and isinstance(args[0], A.Ident)
                 and isinstance(args[1], A.Call)):
@@ -656,20 +658,20 @@ class _ToAst:
 
     def constructor(self, meta: Any, ch: list) -> A.Constructor:
         args: tuple = ch[1].items if len(ch) > 1 else ()
-        return A.Constructor(self._sp(meta), ch[0], args)
+        return A.Constructor(Span(meta.start_pos, meta.end_pos), ch[0], args)
 
     def compile_expr(self, meta: Any, ch: list) -> A.CompileExpr:
         args: tuple = ch[2].items if len(ch) > 2 else ()
-        return A.CompileExpr(self._sp(meta), ch[0].value, ch[1].value, args)
+        return A.CompileExpr(Span(meta.start_pos, meta.end_pos), ch[0].value, ch[1].value, args)
 
     def sampler_state(self, meta: Any, ch: list) -> A.StateBlock:
-        return A.StateBlock(self._sp(meta), tuple(ch), "sampler_state")
+        return A.StateBlock(Span(meta.start_pos, meta.end_pos), tuple(ch), "sampler_state")
 
     def stateblock_state(self, meta: Any, ch: list) -> A.StateBlock:
-        return A.StateBlock(self._sp(meta), tuple(ch), "stateblock_state")
+        return A.StateBlock(Span(meta.start_pos, meta.end_pos), tuple(ch), "stateblock_state")
 
     def state_body(self, meta: Any, ch: list) -> A.StateBlock:
-        return A.StateBlock(self._sp(meta), tuple(ch), "")
+        return A.StateBlock(Span(meta.start_pos, meta.end_pos), tuple(ch), "")
 
     # -- techniques --------------------------------------------------------------------
     def technique(self, meta: Any, ch: list) -> A.Technique:
@@ -684,7 +686,7 @@ class _ToAst:
                 annos = c.items
             else:
                 passes.append(c)
-        return A.Technique(self._sp(meta), name, kind, annos, tuple(passes))
+        return A.Technique(Span(meta.start_pos, meta.end_pos), name, kind, annos, tuple(passes))
 
     def fxgroup(self, meta: Any, ch: list) -> A.FxGroup:
         annos: tuple = ()
@@ -694,7 +696,7 @@ class _ToAst:
                 annos = c.items
             else:
                 techs.append(c)
-        return A.FxGroup(self._sp(meta), ch[0].value, annos, tuple(techs))
+        return A.FxGroup(Span(meta.start_pos, meta.end_pos), ch[0].value, annos, tuple(techs))
 
     def pass_(self, meta: Any, ch: list) -> A.Pass:
         name = None
@@ -707,7 +709,7 @@ class _ToAst:
                 annos = c.items
             else:
                 states.append(c)
-        return A.Pass(self._sp(meta), name, annos, tuple(states))
+        return A.Pass(Span(meta.start_pos, meta.end_pos), name, annos, tuple(states))
 
     def state_index(self, meta: Any, ch: list) -> _Wrap:
         return _Wrap("index", _int_value(ch[0].value)[0])
@@ -716,19 +718,19 @@ class _ToAst:
         index = None
         if len(ch) == 3:
             index = ch[1].value
-        return A.StateAssign(self._sp(meta), ch[0].value, index, ch[-1])
+        return A.StateAssign(Span(meta.start_pos, meta.end_pos), ch[0].value, index, ch[-1])
 
     def angle_ident(self, meta: Any, ch: list) -> A.Ident:
-        return A.Ident(self._sp(meta), ch[0].value, angle=True)
+        return A.Ident(Span(meta.start_pos, meta.end_pos), ch[0].value, angle=True)
 
     def asm_block(self, meta: Any, ch: list) -> A.AsmBlock:
         text = ch[0].value
-        return A.AsmBlock(self._sp(meta), text[text.index("{") + 1:-1])
+        return A.AsmBlock(Span(meta.start_pos, meta.end_pos), text[text.index("{") + 1:-1])
 
     def state_call(self, meta: Any, ch: list) -> A.StateAssign:
         name = ch[0]
         args: tuple = ch[1].items if len(ch) > 1 else ()
-        span = self._sp(meta)
+        span = Span(meta.start_pos, meta.end_pos)
         if not args:
             self.diags.error("E0207", f"'{name}' needs an argument (use NULL to unbind)",
                              _tok_span(name))

@@ -327,6 +327,13 @@ def _run(table: _Table, text: str, tokens: "Tokens | None" = None) -> list:
                 stack_v[-1] = cb([stack_v[-1]], ast)
                 state = stack_s[-1] = rows[stack_s[-2]][origin][1]
                 continue
+            if size == 2:
+                # a quarter of them: as above, one pop each instead of a slice deletion
+                c1 = stack_v.pop()
+                stack_v[-1] = cb([stack_v[-1], c1], ast)
+                stack_s.pop()
+                state = stack_s[-1] = rows[stack_s[-2]][origin][1]
+                continue
             if size:
                 value = cb(stack_v[-size:], ast)
                 del stack_s[-size:]

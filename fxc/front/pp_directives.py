@@ -95,6 +95,7 @@ class DirectiveHandler(MacroExpander):
         toks, i, n = st.toks, st.i, len(st.toks)
         macros, emit, parts = self.macros, self.emit, self.parts
         append, add_start, add_text = parts.append, self.starts.append, self.texts.append
+        sm_add = self.sm.add
         prev = self.prev
         pos = self.pos
         last = toks[i - 1] if i else _START     # the file token before ``t``
@@ -123,6 +124,19 @@ class DirectiveHandler(MacroExpander):
                 if gap:
                     append(" " * gap)
                     pos += gap
+                add_start(pos)
+                add_text(t.text)
+                append(t.text)
+                pos += len(t.text)
+                prev = t
+            elif prev is None and k != BAD and t.exp is None:
+                # ``emit``'s start of a line, written here too (once a line): a file token
+                # (``exp`` None) keeps its indentation, and the SourceMap a run from it
+                col = t.col
+                if 1 < col <= 80:
+                    append(" " * (col - 1))
+                    pos += col - 1
+                sm_add(pos, Origin(t.file, t.line, col, t.exp, t.macro))
                 add_start(pos)
                 add_text(t.text)
                 append(t.text)

@@ -13,7 +13,7 @@ Invariants:
 from __future__ import annotations
 
 import bisect
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import Any, Callable
 
 from fxc.codecache import user_cache_dir  # noqa: F401  (re-exported: where fxc caches)
@@ -70,8 +70,8 @@ class Span:
 def slot_setters(cls: type) -> tuple[Callable[[Any, Any], None], ...]:
     """The ``__set__`` of each field's slot descriptor of the slotted dataclass ``cls``, in
     field order: ``setter(obj, value)`` stores a field of a frozen instance (in its own
-    ``__init__`` only; afterwards the fields stay frozen)."""
-    return tuple(getattr(cls, name).__set__ for name in getattr(cls, "__dataclass_fields__"))
+    ``__init__`` only; afterwards the fields stay frozen). ``fields()``: not a ClassVar's."""
+    return tuple(getattr(cls, f.name).__set__ for f in fields(cls))
 
 
 _o_file, _o_line, _o_col, _o_exp, _o_macro = slot_setters(Origin)

@@ -14,10 +14,12 @@ import importlib
 import inspect
 import pickle
 import pkgutil
+from typing import ClassVar
 
 import pytest
 
 import fxc
+from fxc.source import slot_setters
 
 PACKAGES = ("fxc.sema", "fxc.effect", "fxc.ir")
 HOT = {"fxc.source.Span", "fxc.source.Origin", "fxc.sema.symbols.Convert",
@@ -125,3 +127,24 @@ def test_numeric_equality_is_the_generated_one():
             assert (a == b) is (ra == rb) and (a != b) is (ra != rb), (a, b)
             assert (hash(a) == hash(b)) is (hash(ra) == hash(rb))
         assert a.__eq__(T.ArrayType(a, 2)) is NotImplemented and a != "float"
+
+
+def test_slot_setters_are_the_fields_in_order_and_skip_class_variables():
+    # (ClassVar is imported at the top: dataclasses reads a string annotation's ClassVar in
+    # the module's namespace)
+
+    @dataclasses.dataclass(frozen=True, slots=True)
+    class Pair:
+        LIMIT: ClassVar[int] = 3
+        a: int
+        b: str = "k"
+
+        def __init__(self, a: int, b: str = "k") -> None:
+            set_b(self, b)
+            set_a(self, a)
+
+    set_a, set_b = slot_setters(Pair)
+    p = Pair(1, "x")
+    assert (p.a, p.b) == (1, "x") and Pair.LIMIT == 3
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        p.a = 2

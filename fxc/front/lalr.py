@@ -334,6 +334,15 @@ def _run(table: _Table, text: str, tokens: "Tokens | None" = None) -> list:
                 stack_s.pop()
                 state = stack_s[-1] = rows[stack_s[-2]][origin][1]
                 continue
+            if size == 3:
+                # a sixth of them, the same way
+                c2 = stack_v.pop()
+                c1 = stack_v.pop()
+                stack_v[-1] = cb([stack_v[-1], c1, c2], ast)
+                stack_s.pop()
+                stack_s.pop()
+                state = stack_s[-1] = rows[stack_s[-2]][origin][1]
+                continue
             if size:
                 value = cb(stack_v[-size:], ast)
                 del stack_s[-size:]

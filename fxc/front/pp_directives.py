@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from fxc.diagnostics import Severity
 from fxc.front.pp_expr import _Expr, _ExprError
 from fxc.front.pp_lexer import BAD, ID, NL, NUM, PUNCT, STR, VNL, Tok, _spell, lex_file
-from fxc.front.pp_macros import _BUILTINS, Macro, MacroExpander, Stream
+from fxc.front.pp_macros import _BUILTINS, INDENT_KEPT, Macro, MacroExpander, Stream
 from fxc.source import Origin
 
 # Never a token of a file: what ``plain`` takes for the token before a file's first.
@@ -133,7 +133,7 @@ class DirectiveHandler(MacroExpander):
                 # ``emit``'s start of a line, written here too (once a line): a file token
                 # (``exp`` None) keeps its indentation, and the SourceMap a run from it
                 col = t.col
-                if 1 < col <= 80:
+                if 1 < col <= INDENT_KEPT:
                     append(" " * (col - 1))
                     pos += col - 1
                 sm_add(pos, Origin(t.file, t.line, col, t.exp, t.macro))

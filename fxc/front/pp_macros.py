@@ -101,6 +101,12 @@ class Stream:
         return False
 
 
+# A line's first token keeps its indentation when it starts at a column up to this one (so
+# the expanded text's columns match the user's); deeper indents start at column 1 (no line of
+# thousands of spaces in the text a cache key and the parser read). ``emit`` applies it, and
+# pp_directives.plain, which writes a line's first file token itself.
+INDENT_KEPT = 80
+
 class MacroExpander:
     """The preprocessor's state, its output and macro expansion (see the module docstring)."""
 
@@ -165,7 +171,7 @@ class MacroExpander:
                 while root.expanded_from is not None:
                     root = root.expanded_from
                 col = root.col
-            if 1 < col <= 80:
+            if 1 < col <= INDENT_KEPT:
                 parts.append(" " * (col - 1))
                 self.pos += col - 1
         else:

@@ -623,3 +623,19 @@ def test_conditional_errors_all_point_at_the_directive_name():
     _, diags = run("  #  endif\n#if 1\n#else\n  # else\n#endif\n  #  ifdef X\n")
     assert [(d.code, d.origin.line, d.origin.col) for d in diags.errors] == [
         ("E0105", 1, 6), ("E0107", 4, 5), ("E0106", 6, 6)]
+
+
+@pytest.mark.parametrize("indent", [77, 78, 79, 80, 81])
+def test_a_lines_indentation_is_kept_up_to_column_80(indent):
+    """A line's first token keeps its indentation in the expanded text when it starts at
+    column 80 or before (pp_macros.INDENT_KEPT), whether it is the file's own token
+    (pp_directives.plain writes it) or a macro's (pp_macros emit, by the invocation's
+    column); deeper, the line starts at column 1. Its origin is its column either way."""
+    pad = " " * indent
+    kept = pad if indent + 1 <= 80 else ""
+    res, diags = run(f"#define M w\nfloat a;\n{pad}float x;\n{pad}M y;\n")
+    assert not diags.items
+    lines = res.text.split("\n")
+    assert lines[2] == f"{kept}float x;" and lines[3] == f"{kept}w y;"
+    assert where(origin(res, "x")) == ("main.fx", 3, indent + 7)
+    assert where(origin(res, "y")) == ("main.fx", 4, indent + 3)

@@ -277,6 +277,33 @@ def test_a_library_that_does_not_load_falls_back_to_the_process(monkeypatch, tmp
 
 
 @pytest.mark.tools("libfxcglslang")
+def test_the_library_follows_the_variable_from_ask_to_ask(monkeypatch, tmp_path):
+    """load() remembers its answer per value of $FXC_GLSLANG_LIB (glslang_lib._BY_VARIABLE),
+    but each ask still follows the variable: "none" after a load turns it off, another path
+    is that path's answer, and a relative path is looked for again from the current folder."""
+    monkeypatch.delenv(locate.GLSLANG_LIB_ENV, raising=False)
+    default, default_path = glslang_lib.load(), locate.find_glslang_lib()
+    assert default is not None and default_path is not None
+    monkeypatch.setenv(locate.GLSLANG_LIB_ENV, "none")
+    assert glslang_lib.load() is None
+    bad = tmp_path / "bad.so"
+    bad.write_bytes(b"not an ELF file")
+    monkeypatch.setenv(locate.GLSLANG_LIB_ENV, str(bad))
+    assert glslang_lib.load() is None
+    here, elsewhere = tmp_path / "here", tmp_path / "elsewhere"
+    here.mkdir()
+    elsewhere.mkdir()
+    (here / "rel.so").symlink_to(default_path)
+    monkeypatch.setenv(locate.GLSLANG_LIB_ENV, "rel.so")
+    monkeypatch.chdir(here)
+    assert glslang_lib.load() is not None
+    monkeypatch.chdir(elsewhere)                   # no rel.so here: not the remembered one
+    assert glslang_lib.load() is None
+    monkeypatch.delenv(locate.GLSLANG_LIB_ENV)
+    assert glslang_lib.load() is default
+
+
+@pytest.mark.tools("libfxcglslang")
 def test_a_named_glslangvalidator_is_the_one_that_runs(monkeypatch, tmp_path):
     monkeypatch.delenv(locate.GLSLANG_LIB_ENV, raising=False)
     assert glslang.in_process() is not None

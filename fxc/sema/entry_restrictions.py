@@ -66,8 +66,9 @@ _ALL_CODES.update(CODES)
 # What the checks of ``_Propagate`` look at, named once: the checks' gates read ``_DIVIDES``
 # and ``_INTEGERS``, and ``_inert`` reads them too, to let a body with none of it skip the
 # propagation. ``error`` refuses a code missing from ``_LOOKS_AT``, so a new check cannot
-# report anything (and so cannot be skipped unseen) until it is declared here and ``_inert``
-# looks for what it looks at.
+# report anything until it is declared here; that it is then also looked for by ``_inert``
+# is not enforced by the code: tests/sema/test_entry_restrictions.py runs the full
+# propagation on the bodies ``_inert`` skips, over the corpus, and must find nothing.
 _DIVIDES = frozenset({"/", "%", "/=", "%="})   # a Binary's or an Assign's operator
 _INTEGERS = ("int", "uint")                    # the types D3D holds as floats at SM 2/3
 _LOOKS_AT = {
@@ -173,7 +174,7 @@ _IDENT = (ast.Ident,)
 
 def _body_nodes(cm: CheckedModule, f: FuncSym) -> ast.Nodes:
     """The nodes of ``f``'s body in walk order: a slice of the walk of its whole declaration,
-    which ``ast.walk`` keeps for the function's later walks (lowering's), where a walk of the
+    which ``ast.nodes`` keeps for the function's later walks (lowering's), where a walk of the
     body alone would be made anew each time. The walk is pre-order over the fields in
     ``ast.cfg``'s order, and the body is the last child but the attributes: its nodes run
     from the body itself to the first attribute. Kept in ``cm.body_nodes`` (the statics'

@@ -5,6 +5,8 @@ on both sides of the rule's boundary, through lowering as ``fxc compile -E main 
 and the nearest legal form must still compile. Written from the HLSL rules."""
 from __future__ import annotations
 
+import pathlib
+
 import pytest
 
 from fxc import api
@@ -220,15 +222,15 @@ _BODIES = [
 ]
 
 
-@pytest.mark.parametrize("src", _BODIES)
-def test_a_body_skipped_as_inert_is_one_whose_propagation_finds_nothing(src):
-    """_inert lets check_entry skip a body's propagation: wherever it says so, running the
-    propagation anyway finds no error and keeps no folded value, at every shader model."""
+def _inert_bodies_find_nothing(comp) -> int:
+    """Runs the propagation on every body of ``comp`` at every shader model; where _inert
+    says a body may skip it, the propagation must find no error and keep no folded value, and
+    the check's answer is the propagation's. Returns how many bodies _inert skipped."""
     from fxc.sema import entry_restrictions as ER
-    comp = api.front_end(src, path="t.fx")
     cm = comp.checked
     funcs = [f for fs in cm.functions.values() for f in fs if f.decl.body is not None]
     written = ER._written_statics(cm)
+    skipped = 0
     for profile in ALL:
         sm = shader_model(profile)
         start = ER._starts(cm, sm, written)
@@ -238,9 +240,38 @@ def test_a_body_skipped_as_inert_is_one_whose_propagation_finds_nothing(src):
             p.begin(start, ER._read_locals(cm, nodes))
             p.run(f.decl.body)
             if ER._inert(cm, sm, start[1], nodes):
+                skipped += 1
                 assert (p.values, p.errors) == ({}, []), (profile, f.name)
             assert ER._check_function(cm, sm, written, f, f.decl.body) == (p.values,
                                                                          tuple(p.errors))
+    return skipped
+
+
+@pytest.mark.parametrize("src", _BODIES)
+def test_a_body_skipped_as_inert_is_one_whose_propagation_finds_nothing(src):
+    """_inert lets check_entry skip a body's propagation: wherever it says so, running the
+    propagation anyway finds no error and keeps no folded value, at every shader model."""
+    _inert_bodies_find_nothing(api.front_end(src, path="t.fx"))
+
+
+_ROOT = pathlib.Path(__file__).parents[2]
+_CORPUS = sorted([*_ROOT.glob("samples/*.fx"), *_ROOT.glob("tests/fx/*.fx"),
+                  *_ROOT.glob("tests/fx/legacy/*.fx")])
+
+
+def test_inert_bodies_of_the_corpus_find_nothing():
+    """The same over every effect of samples/, tests/fx and tests/fx/legacy: what keeps a new
+    check of _Propagate (or a new trigger of an existing one) from being skipped unseen for a
+    body _inert calls inert, since _inert looks for each trigger in its own code."""
+    skipped = checked = 0
+    for path in _CORPUS:
+        try:
+            comp = api.front_end(path)
+        except FxcError:        # an effect the corpus keeps for its errors
+            continue
+        checked += 1
+        skipped += _inert_bodies_find_nothing(comp)
+    assert checked >= 20 and skipped >= 100, (checked, skipped)
 
 
 def test_a_float_only_body_is_inert_and_a_division_is_not():
@@ -256,8 +287,8 @@ def test_a_float_only_body_is_inert_and_a_division_is_not():
 
 def test_every_check_says_what_it_looks_at_or_cannot_report():
     """_inert skips a body with none of what the checks look at (_LOOKS_AT): every code the
-    checks report is declared there, and a code that is not is refused where it is reported,
-    so a new check cannot be skipped unseen for an "inert" body."""
+    checks report is declared there, and a code that is not is refused where it is reported
+    (that _inert then looks for it is the corpus test's to catch)."""
     from fxc.sema import entry_restrictions as ER
     assert set(ER._LOOKS_AT) == set(ER.CODES)
     cm = api.front_end(_BODIES[0], path="t.fx").checked

@@ -114,7 +114,7 @@ def write_atomic(path: str, data: bytes, *, mode: int | None = None, prefix: str
         fd, tmp = make_temp(folder, prefix, suffix, create_mode)
     try:
         try:
-            view = memoryview(data)
+            view = memoryview(data).cast("B")     # os.write answers in bytes
             while view:                 # a regular file takes it all at once; a short
                 view = view[os.write(fd, view):]    # write (a signal, a full disk) goes on
         finally:

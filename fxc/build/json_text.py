@@ -3,11 +3,14 @@
 Input:  plain data: dicts with str keys, lists and tuples, str, int, float, bool, None (what
         the manifest's programs are, fxc/build/manifest.py).
 Output: ``dumps_indent2(value)``: exactly the text ``json.dumps(value, indent=2)`` gives
-        (ASCII only, ``,`` between items, ``": "`` after keys, ``[]`` / ``{}`` when empty).
+        (ASCII only, ``,`` between items, ``": "`` after keys, ``[]`` / ``{}`` when empty);
+        ``dumps_indent2(value, depth=N)``: that text as it reads nested N levels in (every line
+        break followed by 2*N more spaces), for a caller that splices it into a document.
 Why:    with ``indent`` json encodes in Python, one generator per nested list and dict (its
         C encoder only runs without ``indent``): the manifests of a batch of the samples cost
-        about as much as writing all their files. Here one recursive function joins strings,
-        and every string goes through json's own ``encode_basestring_ascii`` (C).
+        about as much as writing all their files. Here one recursive function appends the pieces
+        to one list, joined once at the end (a string per nested value, joined into its
+        parent's, copied every byte once per level), and every string goes through json's own ``encode_basestring_ascii`` (C).
 Invariants: the text is json's in every case: anything this does not spell itself (a key
         that is not a str, NaN or infinity, a subclass of a plain type, a cycle) is handed to
         ``json.dumps(value, indent=2)`` whole (tests/build/test_json_text.py compares the two).

@@ -9,9 +9,10 @@ Invariants:
   reader (or a build killed half way) sees the old file or the new one, never part of one.
 - A file whose bytes are already the new bytes is not rewritten (its mtime stays), so an edit
   that does not change an output does not cascade through the build.
-- Written files get mode 0666 less the umask, as any compiler's output: the temp file is
-  created with 0666 and the kernel takes the umask off (no umask read, no chmod: three
-  system calls a file fewer than making it 0600 and changing its mode).
+- Written files get the mode open(2) gives a new file asked for 0666, as any compiler's
+  output: 0666 less the umask, or what the folder's default ACL says where it has one (no
+  umask read, no chmod: three system calls a file fewer than making it 0600 and changing its
+  mode; before session 11 a default ACL was overridden by the umask's mode).
 - Stale outputs: only names the previous manifest lists, that are plain file names inside the
   folder (no separator, no ``..``), and that the new compile does not write, are removed; a
   file fxc never wrote is never touched.

@@ -462,7 +462,7 @@ def test_a_server_that_does_not_take_the_request_is_asked_once(tmp_path):
         shutil.rmtree(folder, ignore_errors=True)
 
 
-def test_every_file_of_the_client_is_built_and_shipped():
+def test_every_file_of_the_client_is_built_and_in_the_package_data():
     """The build compiles every .c file of fxc/cli/native_client/ and a wheel carries every
     file there (pyproject's package data), so a wheel's ``python -m fxc.cli.native build``
     finds them all."""

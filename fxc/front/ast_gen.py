@@ -132,14 +132,13 @@ import dataclasses as _dc
 from operator import attrgetter as _key
 from typing import TYPE_CHECKING, Any, ClassVar, Union
 
+# Each generated ``__init__`` stores its fields through their slots' setters
+# (``slot_setters``: Span's and Origin's way; assignment itself is refused by
+# ``Node.__setattr__``), bound after each class once its field records are made.
+from fxc.source import slot_setters
+
 if TYPE_CHECKING:
     from fxc.source import SourceMap, Span
-
-
-# The slot descriptors' setters of ``cls``'s fields in order: each generated ``__init__``
-# stores its fields through them (assignment itself is refused by ``Node.__setattr__``).
-def _setters(cls: type) -> tuple[Any, ...]:
-    return tuple(getattr(cls, name).__set__ for name in vars(cls)["__slots__"])
 
 
 # dataclasses.fields() keeps the records whose kind is the module's (private) _FIELD marker;
@@ -238,9 +237,9 @@ def _class(n: NodeSpec) -> list[str]:
     out += [f"        _{n.name}_{f.name}(self, {f.name})" for f in n.fields]
     setters = [f"_{n.name}_{f.name}" for f in n.fields]
     out += ["", ""]
-    line = f"{', '.join(setters)}{',' if len(setters) == 1 else ''} = _setters({n.name})"
+    line = f"{', '.join(setters)}{',' if len(setters) == 1 else ''} = slot_setters({n.name})"
     out += [line] if len(line) <= 100 else \
-        _wrap(f"({', '.join(setters)}) = _setters({n.name})", 1)
+        _wrap(f"({', '.join(setters)}) = slot_setters({n.name})", 1)
     return out
 
 

@@ -11,14 +11,13 @@ import dataclasses as _dc
 from operator import attrgetter as _key
 from typing import TYPE_CHECKING, Any, ClassVar, Union
 
+# Each generated ``__init__`` stores its fields through their slots' setters
+# (``slot_setters``: Span's and Origin's way; assignment itself is refused by
+# ``Node.__setattr__``), bound after each class once its field records are made.
+from fxc.source import slot_setters
+
 if TYPE_CHECKING:
     from fxc.source import SourceMap, Span
-
-
-# The slot descriptors' setters of ``cls``'s fields in order: each generated ``__init__``
-# stores its fields through them (assignment itself is refused by ``Node.__setattr__``).
-def _setters(cls: type) -> tuple[Any, ...]:
-    return tuple(getattr(cls, name).__set__ for name in vars(cls)["__slots__"])
 
 
 # dataclasses.fields() keeps the records whose kind is the module's (private) _FIELD marker;
@@ -100,7 +99,7 @@ class TypeRef(Node):
         _TypeRef_modifiers(self, modifiers)
 
 
-_TypeRef_span, _TypeRef_name, _TypeRef_args, _TypeRef_modifiers = _setters(TypeRef)
+_TypeRef_span, _TypeRef_name, _TypeRef_args, _TypeRef_modifiers = slot_setters(TypeRef)
 
 
 # --------------------------------------------------------------------------------------------
@@ -121,7 +120,7 @@ class IntLit(Node):
         _IntLit_suffix(self, suffix)
 
 
-_IntLit_span, _IntLit_value, _IntLit_suffix = _setters(IntLit)
+_IntLit_span, _IntLit_value, _IntLit_suffix = slot_setters(IntLit)
 
 
 class FloatLit(Node):
@@ -140,7 +139,7 @@ class FloatLit(Node):
         _FloatLit_suffix(self, suffix)
 
 
-_FloatLit_span, _FloatLit_value, _FloatLit_text, _FloatLit_suffix = _setters(FloatLit)
+_FloatLit_span, _FloatLit_value, _FloatLit_text, _FloatLit_suffix = slot_setters(FloatLit)
 
 
 class BoolLit(Node):
@@ -155,7 +154,7 @@ class BoolLit(Node):
         _BoolLit_value(self, value)
 
 
-_BoolLit_span, _BoolLit_value = _setters(BoolLit)
+_BoolLit_span, _BoolLit_value = slot_setters(BoolLit)
 
 
 class StringLit(Node):
@@ -170,7 +169,7 @@ class StringLit(Node):
         _StringLit_value(self, value)
 
 
-_StringLit_span, _StringLit_value = _setters(StringLit)
+_StringLit_span, _StringLit_value = slot_setters(StringLit)
 
 
 class Ident(Node):
@@ -187,7 +186,7 @@ class Ident(Node):
         _Ident_angle(self, angle)
 
 
-_Ident_span, _Ident_name, _Ident_angle = _setters(Ident)
+_Ident_span, _Ident_name, _Ident_angle = slot_setters(Ident)
 
 
 class Unary(Node):
@@ -204,7 +203,7 @@ class Unary(Node):
         _Unary_operand(self, operand)
 
 
-_Unary_span, _Unary_op, _Unary_operand = _setters(Unary)
+_Unary_span, _Unary_op, _Unary_operand = slot_setters(Unary)
 
 
 class Postfix(Node):
@@ -221,7 +220,7 @@ class Postfix(Node):
         _Postfix_operand(self, operand)
 
 
-_Postfix_span, _Postfix_op, _Postfix_operand = _setters(Postfix)
+_Postfix_span, _Postfix_op, _Postfix_operand = slot_setters(Postfix)
 
 
 class Binary(Node):
@@ -240,7 +239,7 @@ class Binary(Node):
         _Binary_right(self, right)
 
 
-_Binary_span, _Binary_op, _Binary_left, _Binary_right = _setters(Binary)
+_Binary_span, _Binary_op, _Binary_left, _Binary_right = slot_setters(Binary)
 
 
 class Assign(Node):
@@ -259,7 +258,7 @@ class Assign(Node):
         _Assign_value(self, value)
 
 
-_Assign_span, _Assign_op, _Assign_target, _Assign_value = _setters(Assign)
+_Assign_span, _Assign_op, _Assign_target, _Assign_value = slot_setters(Assign)
 
 
 class Conditional(Node):
@@ -278,7 +277,8 @@ class Conditional(Node):
         _Conditional_else_(self, else_)
 
 
-_Conditional_span, _Conditional_cond, _Conditional_then, _Conditional_else_ = _setters(Conditional)
+(_Conditional_span, _Conditional_cond, _Conditional_then,
+ _Conditional_else_) = slot_setters(Conditional)
 
 
 class Comma(Node):
@@ -293,7 +293,7 @@ class Comma(Node):
         _Comma_exprs(self, exprs)
 
 
-_Comma_span, _Comma_exprs = _setters(Comma)
+_Comma_span, _Comma_exprs = slot_setters(Comma)
 
 
 class Call(Node):
@@ -311,7 +311,7 @@ class Call(Node):
         _Call_args(self, args)
 
 
-_Call_span, _Call_name, _Call_args = _setters(Call)
+_Call_span, _Call_name, _Call_args = slot_setters(Call)
 
 
 class MethodCall(Node):
@@ -331,7 +331,8 @@ class MethodCall(Node):
         _MethodCall_args(self, args)
 
 
-_MethodCall_span, _MethodCall_object, _MethodCall_method, _MethodCall_args = _setters(MethodCall)
+(_MethodCall_span, _MethodCall_object, _MethodCall_method,
+ _MethodCall_args) = slot_setters(MethodCall)
 
 
 class Constructor(Node):
@@ -349,7 +350,7 @@ class Constructor(Node):
         _Constructor_args(self, args)
 
 
-_Constructor_span, _Constructor_type, _Constructor_args = _setters(Constructor)
+_Constructor_span, _Constructor_type, _Constructor_args = slot_setters(Constructor)
 
 
 class Cast(Node):
@@ -375,7 +376,7 @@ class Cast(Node):
         _Cast_operand(self, operand)
 
 
-_Cast_span, _Cast_type, _Cast_array_dims, _Cast_operand = _setters(Cast)
+_Cast_span, _Cast_type, _Cast_array_dims, _Cast_operand = slot_setters(Cast)
 
 
 class Member(Node):
@@ -393,7 +394,7 @@ class Member(Node):
         _Member_name(self, name)
 
 
-_Member_span, _Member_object, _Member_name = _setters(Member)
+_Member_span, _Member_object, _Member_name = slot_setters(Member)
 
 
 class Index(Node):
@@ -410,7 +411,7 @@ class Index(Node):
         _Index_index(self, index)
 
 
-_Index_span, _Index_object, _Index_index = _setters(Index)
+_Index_span, _Index_object, _Index_index = slot_setters(Index)
 
 
 class InitList(Node):
@@ -426,7 +427,7 @@ class InitList(Node):
         _InitList_items(self, items)
 
 
-_InitList_span, _InitList_items = _setters(InitList)
+_InitList_span, _InitList_items = slot_setters(InitList)
 
 
 class CompileExpr(Node):
@@ -447,7 +448,7 @@ class CompileExpr(Node):
 
 
 (_CompileExpr_span, _CompileExpr_profile, _CompileExpr_entry,
- _CompileExpr_args) = _setters(CompileExpr)
+ _CompileExpr_args) = slot_setters(CompileExpr)
 
 
 class AsmBlock(Node):
@@ -463,7 +464,7 @@ class AsmBlock(Node):
         _AsmBlock_text(self, text)
 
 
-_AsmBlock_span, _AsmBlock_text = _setters(AsmBlock)
+_AsmBlock_span, _AsmBlock_text = slot_setters(AsmBlock)
 
 
 class StateBlock(Node):
@@ -488,7 +489,7 @@ class StateBlock(Node):
         _StateBlock_keyword(self, keyword)
 
 
-_StateBlock_span, _StateBlock_states, _StateBlock_keyword = _setters(StateBlock)
+_StateBlock_span, _StateBlock_states, _StateBlock_keyword = slot_setters(StateBlock)
 
 
 Expr = Union[IntLit, FloatLit, BoolLit, StringLit, Ident, Unary, Postfix, Binary, Assign,
@@ -517,7 +518,7 @@ class Annotation(Node):
         _Annotation_value(self, value)
 
 
-_Annotation_span, _Annotation_type, _Annotation_name, _Annotation_value = _setters(Annotation)
+_Annotation_span, _Annotation_type, _Annotation_name, _Annotation_value = slot_setters(Annotation)
 
 
 class StateAssign(Node):
@@ -553,7 +554,7 @@ class StateAssign(Node):
 
 
 (_StateAssign_span, _StateAssign_name, _StateAssign_index, _StateAssign_value, _StateAssign_extra,
- _StateAssign_call_form) = _setters(StateAssign)
+ _StateAssign_call_form) = slot_setters(StateAssign)
 
 
 class Attribute(Node):
@@ -571,7 +572,7 @@ class Attribute(Node):
         _Attribute_args(self, args)
 
 
-_Attribute_span, _Attribute_name, _Attribute_args = _setters(Attribute)
+_Attribute_span, _Attribute_name, _Attribute_args = slot_setters(Attribute)
 
 
 # --------------------------------------------------------------------------------------------
@@ -590,7 +591,7 @@ class Block(Node):
         _Block_stmts(self, stmts)
 
 
-_Block_span, _Block_stmts = _setters(Block)
+_Block_span, _Block_stmts = slot_setters(Block)
 
 
 class DeclStmt(Node):
@@ -605,7 +606,7 @@ class DeclStmt(Node):
         _DeclStmt_vars(self, vars)
 
 
-_DeclStmt_span, _DeclStmt_vars = _setters(DeclStmt)
+_DeclStmt_span, _DeclStmt_vars = slot_setters(DeclStmt)
 
 
 class ExprStmt(Node):
@@ -620,7 +621,7 @@ class ExprStmt(Node):
         _ExprStmt_expr(self, expr)
 
 
-_ExprStmt_span, _ExprStmt_expr = _setters(ExprStmt)
+_ExprStmt_span, _ExprStmt_expr = slot_setters(ExprStmt)
 
 
 class If(Node):
@@ -648,7 +649,7 @@ class If(Node):
         _If_attributes(self, attributes)
 
 
-_If_span, _If_cond, _If_then, _If_else_, _If_attributes = _setters(If)
+_If_span, _If_cond, _If_then, _If_else_, _If_attributes = slot_setters(If)
 
 
 class For(Node):
@@ -679,7 +680,7 @@ class For(Node):
         _For_attributes(self, attributes)
 
 
-_For_span, _For_init, _For_cond, _For_step, _For_body, _For_attributes = _setters(For)
+_For_span, _For_init, _For_cond, _For_step, _For_body, _For_attributes = slot_setters(For)
 
 
 class While(Node):
@@ -704,7 +705,7 @@ class While(Node):
         _While_attributes(self, attributes)
 
 
-_While_span, _While_cond, _While_body, _While_attributes = _setters(While)
+_While_span, _While_cond, _While_body, _While_attributes = slot_setters(While)
 
 
 class DoWhile(Node):
@@ -729,7 +730,7 @@ class DoWhile(Node):
         _DoWhile_attributes(self, attributes)
 
 
-_DoWhile_span, _DoWhile_body, _DoWhile_cond, _DoWhile_attributes = _setters(DoWhile)
+_DoWhile_span, _DoWhile_body, _DoWhile_cond, _DoWhile_attributes = slot_setters(DoWhile)
 
 
 class Case(Node):
@@ -746,7 +747,7 @@ class Case(Node):
         _Case_body(self, body)
 
 
-_Case_span, _Case_values, _Case_body = _setters(Case)
+_Case_span, _Case_values, _Case_body = slot_setters(Case)
 
 
 class Switch(Node):
@@ -771,7 +772,7 @@ class Switch(Node):
         _Switch_attributes(self, attributes)
 
 
-_Switch_span, _Switch_expr, _Switch_cases, _Switch_attributes = _setters(Switch)
+_Switch_span, _Switch_expr, _Switch_cases, _Switch_attributes = slot_setters(Switch)
 
 
 class Return(Node):
@@ -786,7 +787,7 @@ class Return(Node):
         _Return_value(self, value)
 
 
-_Return_span, _Return_value = _setters(Return)
+_Return_span, _Return_value = slot_setters(Return)
 
 
 class Break(Node):
@@ -799,7 +800,7 @@ class Break(Node):
         _Break_span(self, span)
 
 
-_Break_span, = _setters(Break)
+_Break_span, = slot_setters(Break)
 
 
 class Continue(Node):
@@ -812,7 +813,7 @@ class Continue(Node):
         _Continue_span(self, span)
 
 
-_Continue_span, = _setters(Continue)
+_Continue_span, = slot_setters(Continue)
 
 
 class Discard(Node):
@@ -825,7 +826,7 @@ class Discard(Node):
         _Discard_span(self, span)
 
 
-_Discard_span, = _setters(Discard)
+_Discard_span, = slot_setters(Discard)
 
 
 class Empty(Node):
@@ -838,7 +839,7 @@ class Empty(Node):
         _Empty_span(self, span)
 
 
-_Empty_span, = _setters(Empty)
+_Empty_span, = slot_setters(Empty)
 
 
 Stmt = Union[Block, DeclStmt, ExprStmt, If, For, While, DoWhile, Switch, Return, Break, Continue,
@@ -907,7 +908,7 @@ class Variable(Node):
 
 (_Variable_span, _Variable_name, _Variable_type, _Variable_array_dims, _Variable_storage,
  _Variable_semantic, _Variable_register, _Variable_packoffset, _Variable_annotations,
- _Variable_init, _Variable_interpolation, _Variable_name_span) = _setters(Variable)
+ _Variable_init, _Variable_interpolation, _Variable_name_span) = slot_setters(Variable)
 
 
 class Field(Node):
@@ -939,7 +940,7 @@ class Field(Node):
 
 
 (_Field_span, _Field_name, _Field_type, _Field_array_dims, _Field_semantic,
- _Field_interpolation) = _setters(Field)
+ _Field_interpolation) = slot_setters(Field)
 
 
 class Struct(Node):
@@ -964,7 +965,7 @@ class Struct(Node):
         _Struct_base(self, base)
 
 
-_Struct_span, _Struct_name, _Struct_fields, _Struct_base = _setters(Struct)
+_Struct_span, _Struct_name, _Struct_fields, _Struct_base = slot_setters(Struct)
 
 
 class Typedef(Node):
@@ -989,7 +990,7 @@ class Typedef(Node):
         _Typedef_array_dims(self, array_dims)
 
 
-_Typedef_span, _Typedef_name, _Typedef_type, _Typedef_array_dims = _setters(Typedef)
+_Typedef_span, _Typedef_name, _Typedef_type, _Typedef_array_dims = slot_setters(Typedef)
 
 
 class Param(Node):
@@ -1030,7 +1031,7 @@ class Param(Node):
 
 
 (_Param_span, _Param_name, _Param_type, _Param_qualifiers, _Param_array_dims, _Param_semantic,
- _Param_default, _Param_name_span) = _setters(Param)
+ _Param_default, _Param_name_span) = slot_setters(Param)
 
 
 class Function(Node):
@@ -1075,7 +1076,7 @@ class Function(Node):
 
 (_Function_span, _Function_name, _Function_return_type, _Function_params, _Function_body,
  _Function_semantic, _Function_attributes, _Function_storage,
- _Function_name_span) = _setters(Function)
+ _Function_name_span) = slot_setters(Function)
 
 
 class Pass(Node):
@@ -1100,7 +1101,7 @@ class Pass(Node):
         _Pass_states(self, states)
 
 
-_Pass_span, _Pass_name, _Pass_annotations, _Pass_states = _setters(Pass)
+_Pass_span, _Pass_name, _Pass_annotations, _Pass_states = slot_setters(Pass)
 
 
 class Technique(Node):
@@ -1129,7 +1130,7 @@ class Technique(Node):
 
 
 (_Technique_span, _Technique_name, _Technique_kind, _Technique_annotations,
- _Technique_passes) = _setters(Technique)
+ _Technique_passes) = slot_setters(Technique)
 
 
 class FxGroup(Node):
@@ -1154,7 +1155,7 @@ class FxGroup(Node):
         _FxGroup_techniques(self, techniques)
 
 
-_FxGroup_span, _FxGroup_name, _FxGroup_annotations, _FxGroup_techniques = _setters(FxGroup)
+_FxGroup_span, _FxGroup_name, _FxGroup_annotations, _FxGroup_techniques = slot_setters(FxGroup)
 
 
 class Buffer(Node):
@@ -1187,7 +1188,7 @@ class Buffer(Node):
 
 
 (_Buffer_span, _Buffer_kind, _Buffer_name, _Buffer_register, _Buffer_members,
- _Buffer_annotations) = _setters(Buffer)
+ _Buffer_annotations) = slot_setters(Buffer)
 
 
 Decl = Union[Variable, Struct, Typedef, Function, Technique, FxGroup, Buffer]
@@ -1220,7 +1221,7 @@ class Module(Node):
         _Module_path(self, path)
 
 
-_Module_items, _Module_source_map, _Module_pragmas, _Module_path = _setters(Module)
+_Module_items, _Module_source_map, _Module_pragmas, _Module_path = slot_setters(Module)
 
 
 __all__ = ['Node', 'TypeRef', 'IntLit', 'FloatLit', 'BoolLit', 'StringLit', 'Ident', 'Unary',

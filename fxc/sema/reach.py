@@ -109,10 +109,8 @@ def reachable(entry: FuncSym) -> Reach:
 def call_sites(cm: CheckedModule, node: object) -> Iterator[tuple[ast.Call, FuncSym]]:
     """The calls of user functions in ``node`` (a function's whole declaration: parameter
     defaults and body; or an expression), resolved by the checker, in syntax order."""
-    # (a function's calls are kept with its walk: ``ast.Nodes``)
-    calls = ast.nodes(node).of(_CALL) if type(node) is ast.Function else \
-        [n for n in ast.walk(node) if isinstance(n, ast.Call)]
-    for n in calls:
+    # (a function's calls are kept with its walk: ``ast.nodes``)
+    for n in ast.nodes(node).of(_CALL):
         f = cm.calls.get(id(n))
         if isinstance(f, FuncSym):
             yield n, f

@@ -330,7 +330,7 @@ class _Propagate:
                     value = Const(sym.type, tuple([0] * sym.type.size))
                 if value is not None:
                     self.env[id(sym)] = legacy_value(value) if sm < 4 and \
-                        sym.type.base in ("int", "uint") else value
+                        sym.type.base in _INTEGERS else value
 
     def error(self, code: str, message: str, span: Span) -> None:
         assert code in _LOOKS_AT, f"{code}: say what its check looks at in _LOOKS_AT"
@@ -345,7 +345,7 @@ class _Propagate:
         if sym is None:
             return
         if value is not None and isinstance(sym.type, Numeric):
-            if isinstance(self.folder, LegacyFolder) and sym.type.base in ("int", "uint"):
+            if isinstance(self.folder, LegacyFolder) and sym.type.base in _INTEGERS:
                 value = self.folder.to_int(value, sym.type)
             else:
                 value = convert_const(value, sym.type)

@@ -25,12 +25,19 @@ An option whose value is left out (``/T /E main x.fx``, ``/E main /T x.fx``, a l
 a usage error that names it as typed and what its value is; the next option or the input is
 never taken for the value.
 
+The value of one of our own options (``-o /out``, ``-I /include``, ``--cache-dir /cache``) is
+passed on as it is, never read as an fxc.exe option (``/out`` has the shape of one, and a
+container's top-level folder that is not made yet does not exist), unless it is exactly an
+fxc.exe option's name (``-T /E main``: ``-T`` was left without its value, argparse says so).
+
 Invariants: an argument that names an existing file or folder is always a path (``/Data/x.fx``
 is not ``/D ata/x.fx``); only the exact option names above are rewritten.
 """
 from __future__ import annotations
 
 import os
+
+from fxc.cli.quick import OPTIONS
 
 TYPE_CHECKING = False  # typing.TYPE_CHECKING without importing typing
 if TYPE_CHECKING:
@@ -102,6 +109,16 @@ def unknown_message(unknown: list[str]) -> str:
             "/Vn /D /I /WX /nologo /O0-/O3 /Od, and /Gec and /Zi with a note")
 
 
+def _an_option(arg: str) -> bool:
+    """Whether ``arg`` is an option as it stands: ours (``-x``), or an fxc.exe option's exact
+    name (``/E``, ``/nologo``; not ``/out``, nor an attached value's ``/Tps_3_0``)."""
+    if arg[:1] == "-":
+        return True
+    body = arg[1:]
+    return arg[:1] == "/" and (body in VALUED or body in FLAGS or body in NOTED or body == "?"
+                               or _quiet(body))
+
+
 def _not_a_value(name: str, value: str) -> str | None:
     """Why ``value``, the argument after a detached ``/name``, is not its value (the value
     was left out and the next option or the input was taken for it), else None: without
@@ -125,6 +142,12 @@ def translate(args: list[str]) -> Translated:
     while i < len(args):
         a = args[i]
         i += 1
+        spec = OPTIONS.get(a)
+        if spec is not None and spec.kind != "flag" and i < len(args) and args[i] \
+                and not _an_option(args[i]):
+            out += [a, args[i]]             # our option and its value, as typed
+            i += 1
+            continue
         if len(a) < 2 or a[0] not in "/-" or a.startswith("--") or os.path.exists(a):
             out.append(a)
             continue

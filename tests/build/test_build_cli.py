@@ -195,6 +195,27 @@ def test_a_path_that_looks_like_an_option_stays_a_path(tmp_path, monkeypatch):
                                                                "-MD"]
 
 
+def test_the_value_of_our_own_option_is_never_read_as_an_fxc_exe_option(proj, monkeypatch,
+                                                                        capsys):
+    """``-o /out`` (a container's top-level folder, not made yet) was "unrecognized fxc.exe
+    option '/out'": the value was translated on its own, as if it stood alone."""
+    from fxc.cli.fxcexe import translate
+    line = ["-o", "/out", "-I", "/include", "--cache-dir", "/cache", "-MF", "/deps",
+            "--allow-path", "/assets", "x.fx"]
+    assert translate(line) == (line, [], [], [])
+    # an fxc.exe option after ours is still that option: ours is then left without its value
+    assert translate(["-o", "/E", "PS", "x.fx"])[0] == ["-o", "-E", "PS", "x.fx"]
+    monkeypatch.chdir(proj)
+    top = "/" + proj.name + "-not-made"      # one component, like /out: no such folder
+    assert not os.path.exists(top)
+    assert main(["compile", "e.fx", "--all", "-I", top, "-o", "out", "-q"]) == 0
+    assert (proj / "out" / "manifest.json").is_file()
+    with pytest.raises(SystemExit) as exit_:
+        main(["compile", "-T", "/E", "PS", "e.fx"])
+    assert exit_.value.code == 2
+    assert "argument -T/--target: expected one argument" in capsys.readouterr().err
+
+
 def test_entry_works_with_every_target(proj):
     for lang, head in (("glsl450", b"#version 450"), ("essl300", b"#version 300 es"),
                        ("spirv", b"\x03\x02\x23\x07"), ("wgsl", b""), ("msl", b"")):

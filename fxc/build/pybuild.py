@@ -17,8 +17,9 @@ Input:  the ``[tool.fxc]`` table of the project's pyproject.toml::
 
 Output: after setuptools' ``build_py``, ``<build_lib>/<output>/<target>/<effect name>/`` holds
         each effect's shader files and manifest.json (``fxc compile --all -T target -o ...``);
-        setuptools packs build_lib, so they are in the wheel (and in an editable install's
-        build folder).
+        setuptools packs build_lib, so they are in the wheel. Not in an editable install
+        (``pip install -e``): setuptools builds that into a folder it then drops, and
+        links only what ``build_py`` lists (checked with setuptools 84, lenient and strict).
 
 Invariants:
 - Installed fxc registers ``finalize`` under ``setuptools.finalize_distribution_options``:
@@ -27,7 +28,15 @@ Invariants:
 - A key ``[tool.fxc]`` does not have (``include_dirs`` for ``include-dirs``) is an error.
 - A failed compile fails the build (``SetupError`` with fxc's diagnostics printed above it);
   a glob that matches no file is an error too (a typo must not ship a wheel without shaders).
+- Two sources of one file name (``a/glow.fx``, ``b/glow.fx``) are an error: outputs are named
+  by the file name, so the second compile replaced the first's (CMake's module refuses them
+  too); a file that two patterns match is compiled once.
 - The compile cache is used as for any ``fxc compile``.
+- Nothing stale ships: pip builds in the project and setuptools keeps ``build_lib`` between
+  builds, so the effect folders under ``<output>/`` that an earlier build wrote and this one
+  does not (an effect renamed or removed, a target dropped) are removed: the files their
+  fxc manifest lists, the manifest, then the folders left empty. Anything else there (a
+  folder without fxc's manifest, a file the manifest does not list) is left alone.
 """
 from __future__ import annotations
 
@@ -73,11 +82,18 @@ def compile_sources(project: str, cfg: dict[str, Any], build_lib: str) -> list[s
                        glob.glob(os.path.join(project, pattern), recursive=True))
         if not found:
             raise RuntimeError(f"[tool.fxc] sources: '{pattern}' matches no file")
-        sources += found
+        sources += [f for f in found if f not in sources]    # two patterns, one file: once
     output = cfg.get("output")
     if not isinstance(output, str) or not output or os.path.isabs(output) or ".." in output:
         raise RuntimeError("[tool.fxc] output must be a relative folder inside the package, "
                            "e.g. 'mypkg/compiled'")
+    by_name: dict[str, str] = {}
+    for src in sources:
+        name = os.path.splitext(os.path.basename(src))[0]
+        first = by_name.setdefault(name, src)
+        if first != src:    # outputs are named by the file name: the second replaced the first
+            raise RuntimeError(f"[tool.fxc] sources: {first} and {src} would both write "
+                               f"{output}/<target>/{name}: rename one")
     common: list[str] = []
     for d in _strings(cfg, "include-dirs"):
         common += ["-I", os.path.normpath(os.path.join(project, d))]
@@ -94,7 +110,46 @@ def compile_sources(project: str, cfg: dict[str, Any], build_lib: str) -> list[s
                 raise RuntimeError(f"fxc could not compile {os.path.relpath(src, project)} "
                                    f"for {target} (diagnostics above)")
             manifests.append(os.path.join(out, "manifest.json"))
+    remove_stale_effects(os.path.join(build_lib, output),
+                         {os.path.dirname(m) for m in manifests})
     return manifests
+
+
+def remove_stale_effects(root: str, kept: set[str]) -> list[str]:
+    """Remove the fxc effect folders ``root/<target>/<effect>/`` not in ``kept`` (see the
+    module's invariants); returns the folders removed from."""
+    from fxc.build import outputs
+    removed: list[str] = []
+    for target in sorted(_folders(root)):
+        tdir = os.path.join(root, target)
+        for name in sorted(_folders(tdir)):
+            folder = os.path.join(tdir, name)
+            if folder in kept:
+                continue
+            mpath = os.path.join(folder, outputs.MANIFEST)
+            listed = outputs.listed_outputs(outputs.read_bytes(mpath))
+            if not listed:                       # not fxc's folder
+                continue
+            outputs.remove_stale(folder, listed, set())
+            os.unlink(mpath)
+            removed.append(folder)
+            _rmdir_if_empty(folder)
+        _rmdir_if_empty(tdir)
+    return removed
+
+
+def _folders(path: str) -> list[str]:
+    try:
+        return [e.name for e in os.scandir(path) if e.is_dir(follow_symlinks=False)]
+    except OSError:
+        return []
+
+
+def _rmdir_if_empty(path: str) -> None:
+    try:
+        os.rmdir(path)
+    except OSError:                              # not empty (or gone): kept
+        pass
 
 
 def _strings(cfg: dict[str, Any], key: str) -> list[str]:

@@ -88,3 +88,69 @@ def test_a_misspelt_key_is_an_error(tmp_path, monkeypatch):
                                            r"\(keys: .*\); did you mean 'include-dirs'\?"):
         compile_sources(str(proj), cfg, str(tmp_path / "lib"))
     assert not (tmp_path / "lib").exists()
+
+
+def test_an_effect_renamed_or_a_target_dropped_leaves_no_stale_shaders_in_the_wheel(tmp_path):
+    """pip builds in the project, and setuptools keeps build/lib between builds: the shaders
+    of an effect renamed since (glow.fx -> shine.fx), and of a target no longer listed, were
+    packed into the next wheel beside the new ones."""
+    proj = make_project(tmp_path)
+    assert pip_wheel(proj, tmp_path / "dist1").returncode == 0
+    (proj / "demo" / "shaders" / "glow.fx").rename(proj / "demo" / "shaders" / "shine.fx")
+    (proj / "pyproject.toml").write_text(PYPROJECT.replace('["glsl330", "spirv"]',
+                                                           '["glsl330"]'))
+    r = pip_wheel(proj, tmp_path / "dist2")
+    assert r.returncode == 0, r.stdout + r.stderr
+    [whl] = list((tmp_path / "dist2").glob("*.whl"))
+    with zipfile.ZipFile(whl) as z:
+        compiled = sorted(n for n in z.namelist() if n.startswith("demo/compiled/"))
+    assert compiled == [f"demo/compiled/glsl330/shine/{n}" for n in
+                        ("Main.P.frag.glsl", "Main.P.vert.glsl", "manifest.json")], compiled
+
+
+def test_only_fxc_outputs_are_removed_as_stale(tmp_path, monkeypatch):
+    """What the build folder holds beside fxc's effect folders (a file of the package's own, a
+    folder without fxc's manifest) stays; an effect folder this build wrote is kept whole."""
+    from fxc.build.pybuild import compile_sources
+    proj = make_project(tmp_path)
+    monkeypatch.chdir(proj)
+    lib = tmp_path / "lib"
+    cfg = {"sources": ["demo/shaders/*.fx"], "output": "demo/compiled",
+           "include-dirs": ["demo/shaders/include"], "defines": ["SCALE=2"]}
+    compile_sources(str(proj), cfg, str(lib))
+    own = lib / "demo" / "compiled" / "glsl330" / "notes"
+    own.mkdir()
+    (own / "manifest.json").write_text('{"files": ["x.txt"]}')   # not fxc's: no generator
+    (own / "x.txt").write_text("mine\n")
+    (lib / "demo" / "compiled" / "README.txt").write_text("mine\n")
+    old = lib / "demo" / "compiled" / "glsl330" / "old"
+    old.mkdir()
+    (old / "Main.P.frag.glsl").write_text("stale")
+    (old / "extra.txt").write_text("not listed: kept")
+    (old / "manifest.json").write_text('{"generator": "fxc", "files": ["Main.P.frag.glsl"]}')
+    compile_sources(str(proj), cfg, str(lib))
+    assert (own / "x.txt").read_text() == "mine\n" and (own / "manifest.json").is_file()
+    assert (lib / "demo" / "compiled" / "README.txt").is_file()
+    assert sorted(p.name for p in old.iterdir()) == ["extra.txt"]
+    glow = lib / "demo" / "compiled" / "glsl330" / "glow"
+    assert sorted(p.name for p in glow.iterdir()) == ["Main.P.frag.glsl", "Main.P.vert.glsl",
+                                                      "manifest.json"]
+
+
+def test_two_sources_of_one_name_are_an_error(tmp_path, monkeypatch):
+    """Outputs are named by the effect's file name: shaders/a/glow.fx and shaders/b/glow.fx
+    wrote one folder, the second compile silently replacing the first's shaders."""
+    import pytest
+    from fxc.build.pybuild import compile_sources
+    proj = make_project(tmp_path)
+    for sub in ("a", "b"):
+        (proj / "demo" / "shaders" / sub).mkdir()
+        (proj / "demo" / "shaders" / sub / "glow.fx").write_text(FX)
+    monkeypatch.chdir(proj)
+    cfg = {"sources": ["demo/shaders/**/*.fx"], "output": "demo/compiled",
+           "include-dirs": ["demo/shaders/include"], "defines": ["SCALE=2"]}
+    with pytest.raises(RuntimeError, match=r"\[tool.fxc\] sources: demo/shaders/a/glow.fx and "
+                                           r"demo/shaders/b/glow.fx would both write "
+                                           r"demo/compiled/<target>/glow"):
+        compile_sources(str(proj), cfg, str(tmp_path / "lib"))
+    assert not (tmp_path / "lib").exists()

@@ -16,6 +16,8 @@ Invariants:
 - Stale outputs: only names the previous manifest lists, that are plain file names inside the
   folder (no separator, no ``..``), and that the new compile does not write, are removed; a
   file fxc never wrote is never touched.
+- An output is never a file the compile read (``check_not_read``): ``-o e.fx`` on ``e.fx``,
+  or a header or depfile named as an include, fails instead of replacing the source.
 """
 from __future__ import annotations
 
@@ -45,6 +47,26 @@ def write_if_changed(path: str, data: str | bytes) -> bool:
         pass
     write_atomic(path, raw)
     return True
+
+
+class OutputIsInput(OSError):
+    """An output path names a file the compile read (``filename`` is the path as given)."""
+
+
+def check_not_read(path: str, read: list[str]) -> None:
+    """Raise ``OutputIsInput`` when ``path`` is one of the files ``read`` (the effect and its
+    includes: a job's ``deps``), however either is spelled or linked (the same inode)."""
+    try:
+        st = os.stat(path)
+    except OSError:                  # not there yet: no source of ours
+        return
+    for dep in read:
+        try:
+            if os.path.samestat(st, os.stat(dep)):
+                raise OutputIsInput(0, "it is a file this compile read (the effect or an "
+                                       "include); not overwritten", path)
+        except FileNotFoundError:
+            pass
 
 
 def read_bytes(path: str) -> bytes | None:

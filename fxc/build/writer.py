@@ -11,7 +11,7 @@ Invariants:
   folder). Written through ``outputs.write_if_changed``: atomic, untouched when unchanged,
   except that an unchanged manifest gets a new mtime (it is the folder's build stamp).
 - File (``-o FILE`` / ``/Fo``): only for a compile with one product (an ``-E`` entry point);
-  no manifest. Header (``/Fh``): that product as a C array (``outputs.c_header``).
+  no manifest; never a file the compile read (``outputs.OutputIsInput``, before any write). Header (``/Fh``): that product as a C array (``outputs.c_header``).
 """
 from __future__ import annotations
 
@@ -82,6 +82,9 @@ def write(result: JobResult, dest: Destination, target: str) -> Written:
             # inputs it was just checked against. Its bytes stay; the shader files' mtimes too.
             os.utime(mpath)
     if result.single is not None and (dest.file or dest.header):
+        for one in (dest.file, dest.header):     # both checked before either is written
+            if one:
+                outputs.check_not_read(one, result.deps)
         data = result.files[result.single]
         if dest.file:
             w.paths.append(dest.file)

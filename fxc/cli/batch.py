@@ -21,6 +21,7 @@ import os
 import sys
 
 from fxc.build import batch as B
+from fxc.build.outputs import OutputIsInput
 from fxc.build.job import JobOptions, JobResult
 from fxc.build.writer import Destination, Written, write
 from fxc.cli.options import counted
@@ -81,7 +82,8 @@ def compile_and_write(items: list[tuple[str, str]], dests: list[Destination],
                 try:
                     written[i] = write(r, d, opts.target)
                 except OSError as e:   # checked up front, but the disk can still fill or vanish
-                    where = d.folder or d.file or d.header
+                    where = e.filename if isinstance(e, OutputIsInput) else \
+                        d.folder or d.file or d.header
                     msg = (f"{r.path}: error[E0507]: cannot write '{where}': "
                            f"{e.strerror or e}")
                     r.ok, r.errors = False, r.errors + 1
@@ -138,7 +140,7 @@ def _summary(items: list[tuple[str, str]], results: list[JobResult],
 def _write_depfile(path: str, results: list[JobResult], dests: list[Destination],
                    written: dict[int, Written]) -> None:
     from fxc.build.depfile import depfile_rules
-    from fxc.build.outputs import MANIFEST, write_if_changed
+    from fxc.build.outputs import MANIFEST, check_not_read, write_if_changed
     rules: list[tuple[list[str], list[str]]] = []
     for i, r in enumerate(results):
         d = dests[i] if dests else Destination()
@@ -159,6 +161,12 @@ def _write_depfile(path: str, results: list[JobResult], dests: list[Destination]
             rules.append((targets, deps))
     if not rules:
         return
+    try:
+        check_not_read(path, [dep for r in results for dep in r.deps])
+    except OutputIsInput as e:
+        d1 = Diagnostics()
+        d1.error("E0507", f"cannot write depfile '{path}': {e.strerror}")
+        raise FxcError(d1) from None
     if len(rules) > 1:
         # Ninja takes the dependencies of a depfile's rules together for its one build edge
         # (GNU Make too, for a grouped target `a b &:`): every manifest must look newer than

@@ -139,6 +139,30 @@ def test_minus_o_file_for_one_product(proj):
     assert sorted(os.listdir(proj / "d")) == ["PS.frag.glsl", "manifest.json"]
 
 
+@pytest.mark.parametrize("cached", [False, True])
+@pytest.mark.parametrize("option", ["-o", "--Fh", "-MF"])
+def test_an_output_never_overwrites_a_file_the_compile_read(proj, monkeypatch, capsys,
+                                                            option, cached):
+    """``fxc compile e.fx -E PS -T ps_3_0 -o e.fx`` replaced the effect with its own GLSL
+    (gcc: "input file is the same as output file"); an include (-o lib/light.fxh), a header
+    and a depfile too. The input fails (exit 1, E0507 naming the path) and the file stays."""
+    monkeypatch.chdir(proj)
+    cache = ["--cache-dir", str(proj / "cache")] if cached else ["--no-cache"]
+    if cached:
+        assert main(["compile", "e.fx", "-E", "PS", "-T", "ps_3_0", "-o", "ps.glsl", "-q",
+                     *cache]) == 0
+    for victim in ("e.fx", os.path.join(".", "lib", "..", "lib", "light.fxh")):
+        before = {p: (proj / p).read_bytes() for p in ("e.fx", "lib/light.fxh")}
+        extra = ["-MD", "-o", "ps.glsl"] if option == "-MF" else []
+        code = main(["compile", "e.fx", "-E", "PS", "-T", "ps_3_0", option, victim, "-q",
+                     *extra, *cache])
+        err = capsys.readouterr().err
+        assert code == 1, err
+        assert f"error[E0507]: cannot write {'depfile ' if option == '-MF' else ''}" \
+               f"'{victim}': it is a file this compile read" in err
+        assert {p: (proj / p).read_bytes() for p in before} == before
+
+
 def test_one_file_options_on_many_products_are_refused(proj, capsys):
     assert main(["compile", str(proj / "e.fx"), "--all", "--Fh", str(proj / "x.h")]) == 1
     assert "error[E0509]" in capsys.readouterr().err

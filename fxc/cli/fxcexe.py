@@ -122,11 +122,14 @@ def _an_option(arg: str) -> bool:
 def _not_a_value(name: str, value: str) -> str | None:
     """Why ``value``, the argument after a detached ``/name``, is not its value (the value
     was left out and the next option or the input was taken for it), else None: without
-    this ``/T /E main x.fx`` read '/E' as the target and blamed it, and ``/E main /T x.fx``
-    took the effect for the profile and then said the input was missing."""
+    this ``/T /E main x.fx`` read '/E' as the target and blamed it, ``/E main /T x.fx``
+    took the effect for the profile and then said the input was missing, and ``/Fo x.fx``
+    took the effect for the output file (with a second input, it was overwritten)."""
     if os.path.exists(value):
         if name in ("T", "E", "Vn") and not _shape(name).match(value):
             return f"'{value}' is a file"
+        if name in ("Fo", "Fh") and value.lower().endswith(".fx") and os.path.isfile(value):
+            return f"'{value}' is an effect"     # the output never replaces a source
         return None
     if value == "/?" or (len(value) > 1 and value[0] == "-") or _option_shape(value):
         return f"'{value}' is the next option"

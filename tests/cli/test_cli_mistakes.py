@@ -116,6 +116,12 @@ def test_check_takes_several_files(fx: Path, tmp_path: Path,
      "/E needs an entry point (/E main): '/Fo' is the next option"),
     (["/T", "ps_3_0", "/E", "main", "{fx}", "/Fo"],
      "/Fo needs an output file (/Fo ps.bin): it is the last argument"),
+    # the output file left out: /Fo took the effect, then "arguments are required:
+    # FILE_OR_DIR" named neither (and with a second input, the effect was overwritten)
+    (["/T", "ps_3_0", "/E", "main", "/Fo", "{fx}"],
+     "/Fo needs an output file (/Fo ps.bin): '{fx}' is an effect"),
+    (["/T", "ps_3_0", "/E", "main", "/Fh", "{fx}"],
+     "/Fh needs a header file (/Fh ps.h): '{fx}' is an effect"),
 ])
 def test_an_fxc_exe_option_without_its_value_is_named(fx: Path, capsys: pytest.CaptureFixture[str],
                                                        argv: list[str], message: str) -> None:

@@ -102,8 +102,19 @@ def _probe(folder: str) -> None:
 
 def expand_inputs(inputs: list[str]) -> list[tuple[str, str]]:
     """(effect path, output sub-folder name) for each input; a folder gives every ``*.fx``
-    below it (sorted), named by its path relative to that folder."""
+    below it (sorted), named by its path relative to that folder. One effect named twice for
+    one sub-folder (``fx/ fx/a.fx``, ``a.fx ./a.fx``) is kept once, where it came first: it
+    was E0508, two inputs writing one folder."""
     out: list[tuple[str, str]] = []
+    seen: set[tuple[str, str]] = set()
+
+    def add(path: str, sub: str) -> None:
+        if len(inputs) > 1:             # one input names each effect once: no realpath
+            key = (os.path.realpath(path), sub)
+            if key in seen:
+                return
+            seen.add(key)
+        out.append((path, sub))
     for item in inputs:
         if os.path.isdir(item):
             found = []
@@ -113,9 +124,9 @@ def expand_inputs(inputs: list[str]) -> list[tuple[str, str]]:
                           if f.lower().endswith(".fx")]
             for f in found:
                 rel = os.path.relpath(f, item)
-                out.append((f, os.path.splitext(rel)[0].replace(os.sep, "/")))
+                add(f, os.path.splitext(rel)[0].replace(os.sep, "/"))
         else:
-            out.append((item, os.path.splitext(os.path.basename(item))[0]))
+            add(item, os.path.splitext(os.path.basename(item))[0])
     return out
 
 

@@ -290,6 +290,17 @@ def test_two_inputs_writing_one_folder_is_refused(proj, capsys):
     assert "error[E0508]" in capsys.readouterr().err and not (proj / "o" / "e").exists()
 
 
+def test_one_effect_named_twice_is_compiled_once(proj, monkeypatch, capsys):
+    """A folder and a file in it (``fxc compile fx/ fx/e.fx``), or one file spelled twice, was
+    E0508 "'e.fx' and 'e.fx' would both write 'o/e': compile them separately"."""
+    monkeypatch.chdir(proj)
+    assert main(["compile", ".", "e.fx", "./e.fx", "--all", "-o", "o"]) == 0, \
+        capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "fxc compile: 1 of 1 effects compiled" in err, err
+    assert (proj / "o" / "e" / "manifest.json").is_file()
+
+
 def test_parallel_batch_survives_a_worker_killed_by_a_signal(proj, monkeypatch, capsys):
     """-j 2: the worker compiling crash.fx dies of SIGSEGV; that input is reported as such and
     every other input is compiled."""

@@ -32,6 +32,9 @@ Invariants:
   by the file name, so the second compile replaced the first's (CMake's module refuses them
   too); a file that two patterns match is compiled once.
 - The compile cache is used as for any ``fxc compile``.
+- The sdist carries every file the compile reads (``read_files``: the sources and the includes
+  the preprocessor reaches from them, not the rest of an include folder), through
+  ``build_py.get_source_files``, so a wheel built from the sdist compiles them too.
 - Nothing stale ships: pip builds in the project and setuptools keeps ``build_lib`` between
   builds, so the effect folders under ``<output>/`` that an earlier build wrote and this one
   does not (an effect renamed or removed, a target dropped) are removed: the files their
@@ -62,10 +65,9 @@ def read_config(project: str) -> dict[str, Any] | None:
 KEYS = ("sources", "targets", "output", "include-dirs", "defines", "techniques")
 
 
-def compile_sources(project: str, cfg: dict[str, Any], build_lib: str) -> list[str]:
-    """Compile every source for every target into build_lib; returns the manifests written.
-    Raises ``RuntimeError`` naming what failed."""
-    from fxc.cli import main
+def _project_sources(project: str, cfg: dict[str, Any]) -> tuple[str, list[str], str]:
+    """(the project as paths are spelled from it, the sources, the output folder), the table
+    checked; raises ``RuntimeError`` naming what is wrong."""
     from fxc.diagnostics import suggest
     for key in cfg:
         if key not in KEYS:     # 'include_dirs' was ignored: the includes then went missing
@@ -94,9 +96,42 @@ def compile_sources(project: str, cfg: dict[str, Any], build_lib: str) -> list[s
         if first != src:    # outputs are named by the file name: the second replaced the first
             raise RuntimeError(f"[tool.fxc] sources: {first} and {src} would both write "
                                f"{output}/<target>/{name}: rename one")
+    return project, sources, output
+
+
+def _include_dirs(project: str, cfg: dict[str, Any]) -> list[str]:
+    return [os.path.normpath(os.path.join(project, d)) for d in _strings(cfg, "include-dirs")]
+
+
+def read_files(project: str, cfg: dict[str, Any]) -> list[str]:
+    """Every file the compile reads, relative to the project: each source and every include
+    it reaches with the table's include folders and defines (the preprocessor's own list).
+    The sdist carries them, so a wheel built from it (``python -m build``, pip installing
+    an sdist) finds its sources. Raises ``RuntimeError`` as ``compile_sources``."""
+    from fxc.cli.options import parse_defines
+    from fxc.diagnostics import Diagnostics
+    from fxc.front import preprocess
+    project, sources, _ = _project_sources(project, cfg)
+    defines = parse_defines(_strings(cfg, "defines"))
+    files: dict[str, None] = {}
+    for src in sources:
+        with open(src, encoding="utf-8", errors="replace") as f:
+            text = f.read()
+        pp = preprocess.preprocess(text, src, defines=defines,
+                                   include_dirs=_include_dirs(project, cfg), diags=Diagnostics())
+        for path in pp.includes or [src]:  # an include that is missing: the build says so
+            files[os.path.relpath(path, project)] = None
+    return list(files)
+
+
+def compile_sources(project: str, cfg: dict[str, Any], build_lib: str) -> list[str]:
+    """Compile every source for every target into build_lib; returns the manifests written.
+    Raises ``RuntimeError`` naming what failed."""
+    from fxc.cli import main
+    project, sources, output = _project_sources(project, cfg)
     common: list[str] = []
-    for d in _strings(cfg, "include-dirs"):
-        common += ["-I", os.path.normpath(os.path.join(project, d))]
+    for d in _include_dirs(project, cfg):
+        common += ["-I", d]
     for d in _strings(cfg, "defines"):
         common += ["-D", d]
     techniques = _strings(cfg, "techniques")
@@ -178,6 +213,13 @@ def finalize(dist: Any) -> None:
             try:
                 for m in compile_sources(project, cfg, self.build_lib):
                     self.announce(f"fxc: wrote {os.path.dirname(m)}", level=2)
+            except RuntimeError as e:
+                raise SetupError(str(e)) from None
+
+        def get_source_files(self) -> list[str]:
+            """What sdist packs: the package's files, and every file the compile reads."""
+            try:
+                return [*super().get_source_files(), *read_files(project, cfg)]
             except RuntimeError as e:
                 raise SetupError(str(e)) from None
 

@@ -154,3 +154,29 @@ def test_two_sources_of_one_name_are_an_error(tmp_path, monkeypatch):
                                            r"demo/compiled/<target>/glow"):
         compile_sources(str(proj), cfg, str(tmp_path / "lib"))
     assert not (tmp_path / "lib").exists()
+
+
+def test_the_sdist_carries_the_effects_and_a_wheel_builds_from_it(tmp_path):
+    """``python -m build`` (and pip installing an sdist) builds the wheel from the sdist, which
+    held no .fx file: the build then failed, "sources: 'demo/shaders/*.fx' matches no file".
+    The sdist lists every file the compile reads: the sources and each include they reach
+    (not other files of the include folder)."""
+    import tarfile
+    proj = make_project(tmp_path)
+    (proj / "demo" / "shaders" / "include" / "unused.fxh").write_text("float4 Unused;\n")
+    r = subprocess.run([sys.executable, "-c", "import setuptools.build_meta as b; "
+                        "print(b.build_sdist('sdist'))"], capture_output=True, text=True,
+                       timeout=600, cwd=proj)
+    assert r.returncode == 0, r.stdout + r.stderr
+    [sdist] = list((proj / "sdist").glob("*.tar.gz"))
+    with tarfile.open(sdist) as t:
+        names = {n.split("/", 1)[1] for n in t.getnames() if "/" in n}
+    assert {"demo/shaders/glow.fx", "demo/shaders/include/tint.fxh"} <= names, sorted(names)
+    assert "demo/shaders/include/unused.fxh" not in names
+    r = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-build-isolation",
+                        "--no-index", "--no-deps", "-q", "-w", str(tmp_path / "dist"),
+                        str(sdist)], capture_output=True, text=True, timeout=600, cwd=tmp_path)
+    assert r.returncode == 0, r.stdout + r.stderr
+    [whl] = list((tmp_path / "dist").glob("*.whl"))
+    with zipfile.ZipFile(whl) as z:
+        assert "demo/compiled/spirv/glow/manifest.json" in z.namelist()

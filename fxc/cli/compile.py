@@ -21,10 +21,10 @@ Invariants:
   ``check_output_dir`` leaves nothing behind (its probe file is removed).
 
 Errors found before any work (exit 1): input that is plainly not an effect (E0001, per input),
-an output folder that cannot be created or written (E0507), two inputs that would write the
-same output folder (E0508), a target that does not exist (E0707), ``-E`` without a profile
-(E0505), options that need one product on a compile with several (E0509; ``-o x.spv``, a
-file name, for a compile that writes a folder, too).
+an output folder that cannot be created or written, or an output path that is empty (E0507),
+two inputs that would write the same output folder (E0508), a target that does not exist
+(E0707), ``-E`` without a profile (E0505), options that need one product on a compile with
+several (E0509; ``-o x.spv``, a file name, for a compile that writes a folder, too).
 """
 from __future__ import annotations
 
@@ -32,6 +32,7 @@ import itertools
 import os
 import sys
 
+from fxc.cli.quick import OPTIONS
 from fxc.diagnostics import CODES, Diagnostics, FxcError
 
 TYPE_CHECKING = False  # typing.TYPE_CHECKING without importing typing (a cache hit)
@@ -182,6 +183,12 @@ def run(args: Any) -> int:
     from fxc.build.writer import Destination
     for note in getattr(args, "fxc_exe_notes", []):
         print(f"fxc: note: {note}", file=sys.stderr)
+    for spelling in ("-o", "--Fo", "--Fh", "-MF", "--depfile"):
+        if getattr(args, OPTIONS[spelling].dest, None) == "":
+            # `-o $(OUT)` with OUT unset: '' was the current folder (its files written and
+            # its stale ones removed there), an empty depfile path none, silently
+            raise _fail("E0507", f"{spelling} '' names no file (an empty argument: a build "
+                                 "variable left unset?)")
     opts = _options(args)
     items = expand_inputs(args.inputs)
     if not items:

@@ -163,6 +163,21 @@ def test_an_output_never_overwrites_a_file_the_compile_read(proj, monkeypatch, c
         assert {p: (proj / p).read_bytes() for p in before} == before
 
 
+@pytest.mark.parametrize("option", ["-o", "--Fo", "--Fh", "-MF", "--depfile"])
+def test_an_empty_output_path_is_refused(proj, monkeypatch, capsys, option):
+    """``-o $(OUT)`` with OUT unset: ``-o ''`` wrote the shaders and a manifest into the
+    current folder (and removed there what an earlier manifest listed); ``--depfile ''``
+    wrote no depfile and said nothing."""
+    monkeypatch.chdir(proj)
+    before = sorted(os.listdir(proj))
+    single = ["-E", "PS", "-T", "ps_3_0"] if option in ("--Fo", "--Fh") else ["--all"]
+    extra = ["-MD", "-o", "out"] if option == "-MF" else \
+        ["-o", "out"] if option == "--depfile" else []
+    assert main(["compile", "e.fx", *single, option, "", *extra, "-q"]) == 1
+    assert f"error[E0507]: {option} '' names no file" in capsys.readouterr().err
+    assert sorted(os.listdir(proj)) == before
+
+
 def test_one_file_options_on_many_products_are_refused(proj, capsys):
     assert main(["compile", str(proj / "e.fx"), "--all", "--Fh", str(proj / "x.h")]) == 1
     assert "error[E0509]" in capsys.readouterr().err

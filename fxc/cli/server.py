@@ -392,7 +392,10 @@ def status(args: Any, folder: str) -> int:
         print(f"  key:      {name}")
         print(f"  up:       {up:.1f} s (idle timeout {float(st['idle_timeout']):g} s)")
         print(f"  requests: {st['served']} served, {st['running']} running, "
-              f"{st['refused']} refused; children's CPU {float(st.get('cpu_s', 0)):.3f} s")
+              f"{st['refused']} refused; children's CPU {float(st.get('cpu_s', 0)):.3f} s "
+              f"({float(st.get('cpu_ahead_s', 0)):.3f} s of it in spares, before a request)")
+        print(f"  spare:    {st.get('spare', 'off')} ({st.get('from_spare', 0)} requests "
+              "served by a spare)")
     else:
         print(f"fxc server: none for this build (folder {folder}, key {name})")
         if os.path.isdir(folder) and remove_dead(files):

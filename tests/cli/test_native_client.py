@@ -407,7 +407,9 @@ def test_a_signal_the_client_ignores_is_ignored_when_served(clients, tmp_path, c
                       preexec_fn=lambda: signal.signal(signal.SIGHUP, signal.SIG_IGN))
     wait_for(lambda: (out / "a" / "manifest.json").exists(), "a.fx compiled")
     assert clients.served() == before + 1
-    (child,) = children_of(int(clients.status()["pid"]))  # type: ignore[call-overload]
+    st = clients.status()
+    # the request's child, not the spare forked at its go (fxc/cli/zygote.py)
+    (child,) = set(children_of(int(st["pid"]))) - {st["spare_pid"]}  # type: ignore[call-overload]
     ignored = int(next(line for line in pathlib.Path(f"/proc/{child}/status").read_text()
                        .splitlines() if line.startswith("SigIgn:")).split()[1], 16)
     assert ignored & (1 << (signal.SIGHUP - 1))

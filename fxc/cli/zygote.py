@@ -20,18 +20,9 @@ Invariants:
   socket, each client connection, each child's pidfd and a signal wake-up pipe; a request that
   finds another thread running (or 64 children already running, or the server stopping) is
   refused and the client compiles in process.
-- A spare child is usually ready before a request comes: after start-up and after each go,
-  the server forks one child ahead of any request, which writes the pages a compile writes
-  first (found once at start-up by a probe child that compiles the tiny effect:
-  fxc/cli/prefault.py) and then waits. So it takes the copy-on-write faults of a compile's
-  first writes to the server's heap (~2,000 pages, ~7 ms on the samples' machine) before a
-  request waits for them. The next request is handed to the spare (its message and
-  descriptors over the spare's socket) and runs there as in a child forked for it. Still one
-  request per process: a spare serves one request and ends; it ran nothing of the
-  compiler's before it. A request that finds no ready spare gets a child forked for it, as
-  before. ``FXC_SERVER_SPARE=0`` at start turns spares off; a spare that ends before its
-  request turns them off for the server's life (logged). The CPU spares spend before their
-  requests is counted apart (``status``'s ``cpu_ahead_s``).
+- A request is usually handed to a spare child forked ahead of it, which has already copied
+  the pages a compile writes first (fxc/cli/spare.py); else a child is forked for it. Either
+  way one process per request.
 - A child runs nothing before its client's go byte (the server writes it to the child's go
   pipe); at EOF on that pipe (the client gave up waiting for the ack and compiles itself,
   or the server died) it exits quietly. The server counts a request served at the go.
@@ -61,7 +52,6 @@ Invariants:
 from __future__ import annotations
 
 import _signal
-import array
 import gc
 import os
 import selectors
@@ -70,10 +60,12 @@ import socket
 import sys
 import threading
 import time
-from typing import Any
+from typing import Any, Callable
 
 from fxc.cli import handover
 from fxc.cli.ending import outlives_its_command, run_main
+from fxc.cli.fdpass import recv_with_fds
+from fxc.cli.spare import Spares
 from fxc.cli.watch import SourceWatch
 from fxc.sealed import write_atomic
 
@@ -90,8 +82,6 @@ _SIGINT, _SIGKILL = int(signal.SIGINT), int(signal.SIGKILL)
 _DEFAULTED = (int(signal.SIGTERM), int(signal.SIGHUP), int(signal.SIGCHLD))
 _SIG_DFL, _SIG_IGN = int(signal.SIG_DFL), int(signal.SIG_IGN)
 ACK_DELAY_S = 0.0               # tests only: a server slower to acknowledge than the client waits
-SPARE_ENV = "FXC_SERVER_SPARE"  # "0" at ``fxc server start``: no spare children
-READY = b"r"                    # a spare's first byte on its socket: warmed, waiting
 
 # What the server compiles to warm itself: a parameter, a texture sampled, two stages.
 WARM_EFFECT = """
@@ -108,7 +98,7 @@ technique T { pass P { VertexShader = compile vs_3_0 vs(); PixelShader = compile
 """
 
 
-# The targets the server compiles its warm-up effect to (and a spare again).
+# The targets the server compiles its warm-up effect to (and the spares' probe again).
 WARM_TARGETS = ("spirv", "glsl330")
 
 
@@ -139,21 +129,6 @@ class _Child:
         self.ahead = ahead              # (CPU s, minor faults) as a spare, before the request
 
 
-class _Spare:
-    """A child forked ahead of any request (see the module docstring): warming up until it
-    writes READY on ``ctl`` with ``ahead``, the CPU seconds and minor page faults it took,
-    then waiting."""
-
-    __slots__ = ("pid", "pidfd", "ctl", "ready", "ahead")
-
-    def __init__(self, pid: int, pidfd: int, ctl: socket.socket) -> None:
-        self.pid = pid
-        self.pidfd = pidfd
-        self.ctl = ctl
-        self.ready = False
-        self.ahead = (0.0, 0)
-
-
 class Server:
     """The listening loop; ``run`` returns when the server should exit."""
 
@@ -174,10 +149,7 @@ class Server:
         self.cpu_ahead_s = 0.0          # ... the part of it spares spent before a request
         self.faults = 0                 # the minor page faults of the children that ended
         self.faults_ahead = 0           # ... the part of them spares took before a request
-        self.spares = os.environ.get(SPARE_ENV, "1") != "0"
-        self.spare: _Spare | None = None
-        self.from_spare = 0             # requests served by a spare
-        self.written: list[tuple[int, int]] = []    # the pages a compile writes (warm)
+        self.spares = Spares(self)
         self.stopping = False
         self.why_stopping = "stopped"
         self.children: dict[int, _Child] = {}
@@ -192,7 +164,7 @@ class Server:
 
     def warm(self, scratch: str) -> None:
         """Import and run the compiler once (see the module docstring); then find the pages
-        a compile writes (``find_written``)."""
+        a compile writes first, for the spares (fxc/cli/spare.py)."""
         from fxc import cli, codecache
         from fxc.back.targets import GLSL_SOURCE
         from fxc.back.tools.glslang import warm_up
@@ -225,53 +197,7 @@ class Server:
             self._prctl = ctypes.CDLL(None, use_errno=True).prctl
         gc.collect()
         gc.freeze()
-        if self.spares:
-            self.written = self.find_written(fx, os.path.join(scratch, "probe"))
-            self.spares = bool(self.written)
-
-    def find_written(self, fx: str, out: str) -> list[tuple[int, int]]:
-        """The runs of pages a compile writes in a child of this (warm, frozen) server: a
-        probe child compiles ``fx`` to each warm-up target, uncached, into ``out``, and says
-        which of the server's pages it wrote (fxc/cli/prefault.py). Empty where that cannot
-        be known (no /proc, the probe failed)."""
-        import marshal
-        from fxc.cli import prefault
-        r, w = os.pipe()
-        pid = os.fork()
-        if pid == 0:
-            code = 3
-            try:
-                os.close(r)
-                from fxc import cli
-                handover.SERVING = True     # never handed to a server
-                ranges = prefault.private_writable()
-                for target in WARM_TARGETS:
-                    cli.main(["compile", fx, "--all", "-T", target, "-o",
-                              os.path.join(out, target), "-q", "--no-cache"])
-                data = marshal.dumps(prefault.written(ranges))
-                while data:
-                    data = data[os.write(w, data):]
-                code = 0
-            except BaseException:
-                import traceback
-                traceback.print_exc()
-            finally:
-                os._exit(code)
-        os.close(w)
-        chunks = []
-        while True:
-            chunk = os.read(r, 1 << 16)
-            if not chunk:
-                break
-            chunks.append(chunk)
-        os.close(r)
-        _, status = os.waitpid(pid, 0)
-        if status != 0:
-            return []
-        try:
-            return [(int(a), int(n)) for a, n in marshal.loads(b"".join(chunks))]
-        except (EOFError, ValueError, TypeError):
-            return []
+        self.spares.find_written(fx, os.path.join(scratch, "probe"), WARM_TARGETS)
 
     def listen(self) -> None:
         """Bind under a temporary name and rename into place, so a client never finds the
@@ -335,9 +261,9 @@ class Server:
                 elif kind == "watch":
                     self._sources_unchanged()
                 elif kind == "spare":
-                    self._spare_said(child)
+                    self.spares.said(child)
                 elif kind == "spare-end":
-                    self._spare_ended(child)
+                    self.spares.ended(child)
             now = time.monotonic()
             for c in list(self.children.values()):
                 if c.kill_at is not None and now >= c.kill_at:
@@ -374,7 +300,7 @@ class Server:
         if not self.stopping:
             self.why_stopping = why
         self.stopping = True
-        self.drop_spare()
+        self.spares.drop()
         if self.listener is not None:
             self.sel.unregister(self.listener)
             self.listener.close()
@@ -401,7 +327,7 @@ class Server:
             if handover.peer_uid(conn) != os.getuid():
                 conn.close()
                 return
-            data, fds = _recv_with_fds(conn)
+            data, fds = recv_with_fds(conn)
             msg = handover.decode_rest(conn, data)
             self._answer(conn, msg, fds)
         except OSError:
@@ -439,28 +365,27 @@ class Server:
             return "malformed request"
         if self.stopping:
             return "stopping" if self.why_stopping == "stopped" else self.why_stopping
-        if len(self.children) >= MAX_CHILDREN:
+        if self.full():
             return "busy"
         if threading.active_count() != 1:
             return "a thread is running"
         return None
 
+    def full(self) -> bool:
+        return len(self.children) >= MAX_CHILDREN
+
     def status(self) -> dict[str, Any]:
         return {"ok": True, "pid": os.getpid(), "started": self.started, "served": self.served,
                 "running": len(self.children), "refused": self.refused, "cpu_s": self.cpu_s,
                 "cpu_ahead_s": self.cpu_ahead_s, "faults": self.faults,
-                "faults_ahead": self.faults_ahead, "from_spare": self.from_spare,
-                "spare": ("off" if not self.spares else "none" if self.spare is None else
-                          "ready" if self.spare.ready else "warming"),
-                "spare_pid": self.spare.pid if self.spare is not None else 0,
+                "faults_ahead": self.faults_ahead, **self.spares.status(),
                 "idle_timeout": self.idle_timeout, "name": self.name,
                 "socket": self.files["socket"], "stopping": self.stopping}
 
     def _fork(self, conn: socket.socket, msg: dict[str, Any], fds: list[int]) -> None:
         self.last = time.monotonic()
-        spare = self._hand_to_spare(msg, fds)
+        spare = self.spares.take(msg, fds)
         if spare is not None:
-            self.from_spare += 1
             child = _Child(spare.pid, conn, spare.pidfd, spare.ctl.detach(), spare.ahead)
         else:
             child = self._fork_child(conn, msg, fds)
@@ -482,23 +407,33 @@ class Server:
     def _fork_child(self, conn: socket.socket, msg: dict[str, Any], fds: list[int]) -> _Child:
         """A child forked for this request (no spare was ready)."""
         go_r, go_w = os.pipe()
+
+        def body(mask: Any) -> int:
+            os.close(go_w)
+            return self._child(conn, msg, fds, go_r, mask)
+        pid, pidfd = self.fork_with(body)
+        os.close(go_r)
+        return _Child(pid, conn, pidfd, go_w)
+
+    def fork_with(self, body: Callable[[Any], int]) -> tuple[int, int]:
+        """Fork a child that runs ``body(mask)`` with FORK_SIGNALS blocked (``mask``: the mask
+        from before) and exits with its status (3 and the traceback in the server's log if
+        it raises); (pid, pidfd) of the child, its group its own."""
         mask = signal.pthread_sigmask(signal.SIG_BLOCK, FORK_SIGNALS)
         pid = os.fork()
         if pid == 0:
             code = 3
             try:
-                os.close(go_w)
-                code = self._child(conn, msg, fds, go_r, mask)
+                code = body(mask)
             except BaseException:
                 import traceback
                 traceback.print_exc()
             finally:
                 os._exit(code)
         signal.pthread_sigmask(signal.SIG_SETMASK, mask)
-        os.close(go_r)
-        return _Child(pid, conn, self._own_group(pid), go_w)
+        return pid, self.own_group(pid)
 
-    def _own_group(self, pid: int) -> int:
+    def own_group(self, pid: int) -> int:
         """A new child's group made its own (as the child does: no window before it has);
         its pidfd, or -1 on a kernel before 5.3 (then SIGCHLD wakes the loop)."""
         try:
@@ -510,129 +445,7 @@ class Server:
         except (AttributeError, OSError):
             return -1
 
-    # ---- the spare --------------------------------------------------------------------
-
-    def fork_spare(self) -> None:
-        """Fork a spare child (see the module docstring) unless one is there, spares are off,
-        the server is stopping or full, or a thread runs (no fork then)."""
-        if not self.spares or self.spare is not None or self.stopping \
-                or len(self.children) >= MAX_CHILDREN or threading.active_count() != 1:
-            return
-        ctl, theirs = socket.socketpair()
-        mask = signal.pthread_sigmask(signal.SIG_BLOCK, FORK_SIGNALS)
-        pid = os.fork()
-        if pid == 0:
-            code = 3
-            try:
-                ctl.close()
-                code = self._spare_child(theirs, mask)
-            except BaseException:
-                import traceback
-                traceback.print_exc()
-            finally:
-                os._exit(code)
-        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
-        theirs.close()
-        pidfd = self._own_group(pid)
-        spare = _Spare(pid, pidfd, ctl)
-        self.spare = spare
-        if pidfd < 0:       # no pidfd to tell its end apart from a request's: no spares
-            self._log("no pidfd (a kernel before 5.3): spare children off")
-            self.spares = False
-            self.drop_spare()
-            return
-        ctl.setblocking(False)
-        self.sel.register(ctl, selectors.EVENT_READ, ("spare", spare))
-        self.sel.register(pidfd, selectors.EVENT_READ, ("spare-end", spare))
-
-    def _hand_to_spare(self, msg: dict[str, Any], fds: list[int]) -> _Spare | None:
-        """The ready spare, given this request (the message and the client's descriptors
-        over its socket); None when there is none or the handing failed (the spare is
-        dropped: a child is forked for the request instead)."""
-        spare = self.spare
-        if spare is None or not spare.ready:
-            return None
-        self.spare = None
-        self.sel.unregister(spare.ctl)
-        self.sel.unregister(spare.pidfd)
-        body = handover.encode(msg)
-        try:
-            spare.ctl.setblocking(True)
-            spare.ctl.settimeout(2.0)
-            sent = spare.ctl.sendmsg([body], [(socket.SOL_SOCKET, socket.SCM_RIGHTS,
-                                              array.array("i", fds[:4]))])
-            spare.ctl.sendall(body[sent:])
-        except OSError as e:
-            self._log(f"spare child {spare.pid} did not take a request ({e}): dropped")
-            self._end_spare(spare, kill=True)
-            return None
-        return spare
-
-    def _spare_said(self, spare: _Spare) -> None:
-        """The spare's socket is readable: READY and its CPU so far, or EOF (it ended: its
-        pidfd tells how)."""
-        try:
-            got = spare.ctl.recv(64)
-        except BlockingIOError:
-            return
-        except OSError:
-            got = b""
-        if got.startswith(READY):
-            spare.ready = True
-            try:
-                cpu, faults = got[len(READY):].decode().split()
-                spare.ahead = (float(cpu), int(faults))
-            except ValueError:
-                pass
-        else:
-            self.sel.unregister(spare.ctl)
-
-    def _spare_ended(self, spare: _Spare) -> None:
-        """A spare ended of itself before any request (its warm-up failed, or someone killed
-        it): reaped, and spares are off for the server's life (no loop of failing forks)."""
-        if self.spare is spare:
-            self.spare = None
-        status = self._end_spare(spare, kill=False)
-        self.spares = False
-        self._log(f"spare child {spare.pid} ended before a request (wait status {status}): "
-                  "spare children off, a child is forked for each request")
-
-    def drop_spare(self) -> None:
-        """Kill and reap the spare, if any (the server stops or exits)."""
-        spare = self.spare
-        if spare is not None:
-            self.spare = None
-            self._end_spare(spare, kill=True)
-
-    def _end_spare(self, spare: _Spare, *, kill: bool) -> int | None:
-        """Reap a spare that will take no request (after SIGKILL to its group with ``kill``;
-        it has no child of its own to wait for), its CPU all counted ahead; its wait
-        status."""
-        if kill:
-            try:
-                os.killpg(spare.pid, signal.SIGKILL)
-            except OSError:
-                pass
-        for f in (spare.ctl, spare.pidfd):
-            try:
-                self.sel.unregister(f)
-            except (KeyError, ValueError):
-                pass
-        spare.ctl.close()
-        if spare.pidfd >= 0:
-            _close(spare.pidfd)
-        try:
-            _, status, usage = os.wait4(spare.pid, 0)
-        except ChildProcessError:
-            return None
-        cpu = usage.ru_utime + usage.ru_stime
-        self.cpu_s += cpu
-        self.cpu_ahead_s += cpu
-        self.faults += usage.ru_minflt
-        self.faults_ahead += usage.ru_minflt
-        return status
-
-    def _log(self, line: str) -> None:
+    def log(self, line: str) -> None:
         print(f"fxc server {os.getpid()}: {line}", file=sys.stderr, flush=True)
 
     def _client_event(self, child: _Child) -> None:
@@ -661,7 +474,7 @@ class Server:
             pass
         self._close_go(child)
         self.served += 1
-        self.fork_spare()       # for the next request (while this one runs)
+        self.spares.fork()      # for the next request (while this one runs)
 
     def _close_go(self, child: _Child) -> None:
         if child.go_w >= 0:
@@ -706,10 +519,7 @@ class Server:
             _, status, usage = os.wait4(child.pid, 0)
         else:
             status, usage = ended
-        self.cpu_s += usage.ru_utime + usage.ru_stime     # its waited-for children included
-        self.cpu_ahead_s += child.ahead[0]
-        self.faults += usage.ru_minflt
-        self.faults_ahead += child.ahead[1]
+        self.count(usage, child.ahead)
         del self.children[child.pid]
         self._close_go(child)
         self.last = time.monotonic()
@@ -732,6 +542,14 @@ class Server:
             pass
         child.conn.close()
 
+    def count(self, usage: Any, ahead: tuple[float, int]) -> None:
+        """An ended child's CPU and minor faults (``wait4``'s; its waited-for children
+        included), and what of them it spent as a spare before its request (``ahead``)."""
+        self.cpu_s += usage.ru_utime + usage.ru_stime
+        self.cpu_ahead_s += ahead[0]
+        self.faults += usage.ru_minflt
+        self.faults_ahead += ahead[1]
+
     # ---- the child --------------------------------------------------------------------
 
     def _child(self, conn: socket.socket, msg: dict[str, Any], fds: list[int], go_r: int,
@@ -739,8 +557,8 @@ class Server:
         """The child forked for a request: its own state with FORK_SIGNALS still blocked,
         then wait for the client's go (EOF: the client gave up and compiles itself, or the
         server died: exit quietly, nothing run), then unblock and run the command."""
-        self._become_child(conn)
-        _ignore_as_client(msg)
+        self.become_child(conn)
+        self.ignore_as_client(msg)
         try:
             go = os.read(go_r, 1)
         except OSError:
@@ -748,37 +566,9 @@ class Server:
         _close(go_r)
         if go != handover.GO:
             return 0
-        return self._run_request(msg, fds, mask)
+        return self.run_request(msg, fds, mask)
 
-    def _spare_child(self, ctl: socket.socket, mask: Any) -> int:
-        """A spare: its own state as a request's child makes it, the pages a compile writes
-        written (``find_written``), READY and its CPU so far on ``ctl``; then the request (message and descriptors) and the go
-        from there, each EOF meaning: exit quietly (the server dropped it, or the client
-        gave up), as a request's child does."""
-        from fxc.cli import prefault
-        self._become_child(None)
-        prefault.write_ahead(self.written)
-        import resource
-        used = resource.getrusage(resource.RUSAGE_SELF)
-        ctl.sendall(READY + f"{used.ru_utime + used.ru_stime:.6f} {used.ru_minflt}".encode())
-        msg, fds, rest = _read_request(ctl)
-        if not isinstance(msg, dict) or len(fds) != 4:
-            for fd in fds:
-                _close(fd)
-            return 0
-        _ignore_as_client(msg)
-        try:
-            go = rest[:1] or ctl.recv(1)
-        except OSError:
-            go = b""
-        ctl.close()
-        if go != handover.GO:
-            for fd in fds:
-                _close(fd)
-            return 0
-        return self._run_request(msg, fds, mask)
-
-    def _become_child(self, conn: socket.socket | None) -> None:
+    def become_child(self, conn: socket.socket | None) -> None:
         """A child's own state, before any request runs: its own group, killed with the
         server, default signal dispositions (still blocked), none of the server's
         descriptors."""
@@ -793,7 +583,14 @@ class Server:
             _signal.signal(s, _SIG_DFL)
         self._close_server_state(conn)
 
-    def _run_request(self, msg: dict[str, Any], fds: list[int], mask: Any) -> int:
+    @staticmethod
+    def ignore_as_client(msg: dict[str, Any]) -> None:
+        """Ignore what the client ignores (nohup: SIGHUP)."""
+        for s in msg.get("ignored", ()):
+            if s in _FORWARDED:
+                _signal.signal(s, _SIG_IGN)
+
+    def run_request(self, msg: dict[str, Any], fds: list[int], mask: Any) -> int:
         """The client's command, with its descriptors, folder, environment, umask, argv and
         stdio; the exit status."""
         for i in range(3):
@@ -815,10 +612,7 @@ class Server:
         none is closed twice later under a number reused meanwhile)."""
         if conn is not None:
             conn.close()
-        if self.spare is not None:          # a spare still warming when this one forked
-            self.spare.ctl.close()
-            if self.spare.pidfd >= 0:
-                _close(self.spare.pidfd)
+        self.spares.close_in_child()        # a spare still warming when this one forked
         if self.listener is not None:
             self.listener.close()
         for c in self.children.values():
@@ -833,40 +627,6 @@ class Server:
             self.watch.close()
         for fd in (self.wake_r, self.wake_w, self.lock_fd):
             _close(fd)
-
-
-def _ignore_as_client(msg: dict[str, Any]) -> None:
-    """Ignore what the client ignores (nohup: SIGHUP)."""
-    for s in msg.get("ignored", ()):
-        if s in _FORWARDED:
-            _signal.signal(s, _SIG_IGN)
-
-
-def _read_request(ctl: socket.socket) -> tuple[Any, list[int], bytes]:
-    """A spare's request from the server: the message (None at EOF or malformed), the
-    descriptors sent with it, and what came after it (the go byte, when it came at once)."""
-    data, fds = _recv_with_fds(ctl)
-    if len(data) < 4:
-        data += handover.recv_exact(ctl, 4 - len(data))
-    end = 4 + int.from_bytes(data[:4], "little") if len(data) >= 4 else 0
-    return handover.decode_rest(ctl, data[:end]), fds, data[end:]
-
-
-def _recv_with_fds(conn: socket.socket) -> tuple[bytes, list[int]]:
-    """The first bytes of a request and the descriptors sent with them (all closed and none
-    returned when the ancillary data was cut short)."""
-    data, anc, flags, _ = conn.recvmsg(1 << 16, socket.CMSG_SPACE(8 * 4))
-    fds: list[int] = []
-    for level, kind, payload in anc:
-        if level == socket.SOL_SOCKET and kind == socket.SCM_RIGHTS:
-            usable = len(payload) - len(payload) % 4
-            fds += [int.from_bytes(payload[i:i + 4], sys.byteorder, signed=True)
-                    for i in range(0, usable, 4)]
-    if flags & socket.MSG_CTRUNC:
-        for fd in fds:
-            _close(fd)
-        return data, []
-    return data, fds
 
 
 def _close(fd: int) -> None:
@@ -952,10 +712,10 @@ def daemon(folder: str, parts: dict[str, str], idle_timeout: float, lock_fd: int
     print(f"fxc server {os.getpid()}: listening on {server.files['socket']}", file=sys.stderr,
           flush=True)
     try:
-        server.fork_spare()
+        server.spares.fork()
         why = server.run()
     finally:
-        server.drop_spare()
+        server.spares.drop()
         server.remove_socket()
         try:
             os.unlink(info)

@@ -1,0 +1,43 @@
+"""Descriptors passed with a message over a Unix socket (SCM_RIGHTS): how a client hands its
+stdin/stdout/stderr and folder to the compile server (fxc/cli/zygote.py), and the server hands
+them on to a spare child (fxc/cli/spare.py)."""
+from __future__ import annotations
+
+import array
+import socket
+import sys
+
+# Descriptors a message has room for: more than any sends, so that an extra one is seen (and
+# the message refused by its reader), not cut off.
+_ROOM = 8
+
+
+def send_with_fds(sock: socket.socket, data: bytes, fds: list[int]) -> None:
+    """``data`` with ``fds`` (sent with its first bytes), all of it."""
+    sent = sock.sendmsg([data], [(socket.SOL_SOCKET, socket.SCM_RIGHTS, array.array("i", fds))])
+    sock.sendall(data[sent:])
+
+
+def recv_with_fds(conn: socket.socket) -> tuple[bytes, list[int]]:
+    """The first bytes of a message and the descriptors sent with them (all closed and none
+    returned when the ancillary data was cut short)."""
+    data, anc, flags, _ = conn.recvmsg(1 << 16, socket.CMSG_SPACE(4 * _ROOM))
+    fds: list[int] = []
+    for level, kind, payload in anc:
+        if level == socket.SOL_SOCKET and kind == socket.SCM_RIGHTS:
+            usable = len(payload) - len(payload) % 4
+            fds += [int.from_bytes(payload[i:i + 4], sys.byteorder, signed=True)
+                    for i in range(0, usable, 4)]
+    if flags & socket.MSG_CTRUNC:
+        for fd in fds:
+            _close(fd)
+        return data, []
+    return data, fds
+
+
+def _close(fd: int) -> None:
+    import os
+    try:
+        os.close(fd)
+    except OSError:
+        pass

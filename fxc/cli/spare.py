@@ -1,0 +1,275 @@
+"""The compile server's spare child (fxc/cli/zygote.py): one child forked ahead of any request,
+that has already copied the pages a compile writes first, to which the next request is handed.
+
+Input:  the server (its selector, its children, its counts, and how a child becomes the
+        client's command: ``Server.become_child``, ``Server.run_request``); at start-up the
+        warm-up effect, which a probe child compiles (``find_written``).
+Output: ``Spares``: the server's side (fork one, hand it a request, its events, drop it);
+        ``serve`` is the spare's own side.
+
+Why: a child forked from the server shares the server's memory copy-on-write, and a
+compile's first write to each of ~2,000 of its pages (reference counts, the interpreter's
+inline caches, the allocator's lists) copies that page: ~7 ms of the smallest sample's ~15
+ms request on the samples' machine. A spare takes those copies (fxc/cli/prefault.py) before
+a request waits for them. It moves the CPU ahead of the request; it does not save it.
+
+Invariants:
+- Still one request per process: a spare serves one request and ends. Before its request
+  it runs nothing of the compiler: it is a fork of the server with some pages copied, its
+  state as a request's child makes it (its own group, killed with the server, the server's
+  descriptors closed, signals blocked), waiting on its socket.
+- The server forks a spare after start-up and at each go (so one warms while a request
+  runs); a request finds it ready (READY came) or gets a child forked for it, as without
+  spares: a request never waits for a spare.
+- A request is handed over the spare's socket: the request's message, the client's four
+  descriptors with it (SCM_RIGHTS), later the go byte; EOF at any point before the go means
+  exit quietly, as a request's own child does at EOF on its go pipe.
+- Off with ``FXC_SERVER_SPARE=0`` at ``fxc server start``, where the probe finds nothing (no
+  /proc), on a kernel without pidfds, and for the server's life once a spare ends before its
+  request (logged: no loop of failing forks).
+- What a spare spent before its request, CPU and minor page faults, is counted apart
+  (``status``'s ``cpu_ahead_s`` and ``faults_ahead``), so a request's own cost stays
+  readable.
+"""
+from __future__ import annotations
+
+import os
+import selectors
+import signal
+import socket
+import threading
+
+from fxc.cli import handover
+from fxc.cli.fdpass import recv_with_fds, send_with_fds
+
+TYPE_CHECKING = False
+if TYPE_CHECKING:
+    from typing import Any
+
+    from fxc.cli.zygote import Server
+
+SPARE_ENV = "FXC_SERVER_SPARE"  # "0" at ``fxc server start``: no spare children
+READY = b"r"                    # a spare's first byte on its socket, then its CPU and faults
+
+
+class Spare:
+    """One spare: warming up until READY came on ``ctl`` with ``ahead``, the CPU seconds and
+    minor page faults it took, then waiting for a request."""
+
+    __slots__ = ("pid", "pidfd", "ctl", "ready", "ahead")
+
+    def __init__(self, pid: int, pidfd: int, ctl: socket.socket) -> None:
+        self.pid = pid
+        self.pidfd = pidfd
+        self.ctl = ctl
+        self.ready = False
+        self.ahead = (0.0, 0)
+
+
+class Spares:
+    """The server's side: at most one spare at a time."""
+
+    def __init__(self, server: "Server") -> None:
+        self.server = server
+        self.on = os.environ.get(SPARE_ENV, "1") != "0"
+        self.spare: Spare | None = None
+        self.served = 0                 # requests a spare served
+        self.written: list[tuple[int, int]] = []    # the pages a compile writes first
+
+    def find_written(self, fx: str, out: str, targets: tuple[str, ...]) -> None:
+        """Which of the (warm, frozen) server's pages a compile writes: a probe child
+        compiles ``fx`` to each of ``targets``, uncached, into ``out``, and sends the runs of
+        pages it wrote (fxc/cli/prefault.py). None found (no /proc, the probe failed):
+        spares off."""
+        if not self.on:
+            return
+        import marshal
+        from fxc.cli import prefault
+        r, w = os.pipe()
+        pid = os.fork()
+        if pid == 0:
+            code = 3
+            try:
+                os.close(r)
+                from fxc import cli
+                handover.SERVING = True     # never handed to a server
+                ranges = prefault.private_writable()
+                for target in targets:
+                    cli.main(["compile", fx, "--all", "-T", target, "-o",
+                              os.path.join(out, target), "-q", "--no-cache"])
+                data = marshal.dumps(prefault.written(ranges))
+                while data:
+                    data = data[os.write(w, data):]
+                code = 0
+            except BaseException:
+                import traceback
+                traceback.print_exc()
+            finally:
+                os._exit(code)
+        os.close(w)
+        chunks = []
+        while chunk := os.read(r, 1 << 16):
+            chunks.append(chunk)
+        os.close(r)
+        _, status = os.waitpid(pid, 0)
+        try:
+            runs = marshal.loads(b"".join(chunks)) if status == 0 else []
+            self.written = [(int(a), int(n)) for a, n in runs]
+        except (EOFError, ValueError, TypeError):
+            self.written = []
+        self.on = bool(self.written)
+
+    def status(self) -> dict[str, Any]:
+        spare = self.spare
+        return {"from_spare": self.served, "spare_pid": spare.pid if spare else 0,
+                "spare": ("off" if not self.on else "none" if spare is None else
+                          "ready" if spare.ready else "warming")}
+
+    def fork(self) -> None:
+        """Fork a spare unless one is there, spares are off, the server is stopping or full,
+        or a thread runs (no fork then)."""
+        srv = self.server
+        if not self.on or self.spare is not None or srv.stopping or srv.full() \
+                or threading.active_count() != 1:
+            return
+        ctl, theirs = socket.socketpair()
+
+        def body(mask: Any) -> int:
+            ctl.close()
+            return serve(srv, self.written, theirs, mask)
+        pid, pidfd = srv.fork_with(body)
+        theirs.close()
+        self.spare = spare = Spare(pid, pidfd, ctl)
+        if pidfd < 0:       # no pidfd to tell its end apart from a request's: no spares
+            srv.log("no pidfd (a kernel before 5.3): spare children off")
+            self.on = False
+            self.drop()
+            return
+        ctl.setblocking(False)
+        srv.sel.register(ctl, selectors.EVENT_READ, ("spare", spare))
+        srv.sel.register(pidfd, selectors.EVENT_READ, ("spare-end", spare))
+
+    def take(self, msg: dict[str, Any], fds: list[int]) -> Spare | None:
+        """The ready spare, handed this request (the message and the client's descriptors
+        over its socket); None when none is ready or the handing failed (that spare is
+        dropped, and the request gets a child of its own)."""
+        spare = self.spare
+        if spare is None or not spare.ready:
+            return None
+        self.spare = None
+        self.server.sel.unregister(spare.ctl)
+        self.server.sel.unregister(spare.pidfd)
+        body = handover.encode(msg)
+        try:
+            spare.ctl.setblocking(True)
+            spare.ctl.settimeout(2.0)
+            send_with_fds(spare.ctl, body, fds[:4])
+        except OSError as e:
+            self.server.log(f"spare child {spare.pid} did not take a request ({e}): dropped")
+            self._end(spare, kill=True)
+            return None
+        self.served += 1
+        return spare
+
+    def said(self, spare: Spare) -> None:
+        """The spare's socket is readable: READY with its CPU and faults, or EOF (it ended:
+        its pidfd tells how)."""
+        try:
+            got = spare.ctl.recv(64)
+        except BlockingIOError:
+            return
+        except OSError:
+            got = b""
+        if got.startswith(READY):
+            spare.ready = True
+            try:
+                cpu, faults = got[len(READY):].decode().split()
+                spare.ahead = (float(cpu), int(faults))
+            except ValueError:
+                pass
+        else:
+            self.server.sel.unregister(spare.ctl)
+
+    def ended(self, spare: Spare) -> None:
+        """A spare ended of itself before any request (it failed, or someone killed it):
+        reaped, and spares are off for the server's life."""
+        if self.spare is spare:
+            self.spare = None
+        status = self._end(spare, kill=False)
+        self.on = False
+        self.server.log(f"spare child {spare.pid} ended before a request (wait status "
+                        f"{status}): spare children off, a child is forked for each request")
+
+    def drop(self) -> None:
+        """Kill and reap the spare, if any (the server stops or exits)."""
+        spare = self.spare
+        if spare is not None:
+            self.spare = None
+            self._end(spare, kill=True)
+
+    def close_in_child(self) -> None:
+        """In a child forked while a spare exists: its copies of the spare's descriptors."""
+        if self.spare is not None:
+            self.spare.ctl.close()
+            if self.spare.pidfd >= 0:
+                os.close(self.spare.pidfd)
+
+    def _end(self, spare: Spare, *, kill: bool) -> int | None:
+        """Reap a spare that takes no request (after SIGKILL to its group with ``kill``; it
+        has no child of its own to wait for), all its CPU and faults counted ahead; its wait
+        status."""
+        if kill:
+            try:
+                os.killpg(spare.pid, signal.SIGKILL)
+            except OSError:
+                pass
+        for f in (spare.ctl, spare.pidfd):
+            try:
+                self.server.sel.unregister(f)
+            except (KeyError, ValueError):
+                pass
+        spare.ctl.close()
+        if spare.pidfd >= 0:
+            os.close(spare.pidfd)
+        try:
+            _, status, usage = os.wait4(spare.pid, 0)
+        except ChildProcessError:
+            return None
+        self.server.count(usage, (usage.ru_utime + usage.ru_stime, usage.ru_minflt))
+        return status
+
+
+def serve(server: "Server", written: list[tuple[int, int]], ctl: socket.socket,
+          mask: Any) -> int:
+    """The spare's side: its state as a request's child makes it, the pages a compile writes
+    first copied, READY and what that cost on ``ctl``; then the request (message and
+    descriptors) and the go from there, each EOF meaning exit quietly (the server dropped it,
+    or the client gave up), as a request's own child does. The exit status."""
+    import resource
+    from fxc.cli import prefault
+    server.become_child(None)
+    prefault.write_ahead(written)
+    used = resource.getrusage(resource.RUSAGE_SELF)
+    ctl.sendall(READY + f"{used.ru_utime + used.ru_stime:.6f} {used.ru_minflt}".encode())
+    msg, fds, rest = _read_request(ctl)
+    try:
+        go = (rest[:1] or ctl.recv(1)) if isinstance(msg, dict) and len(fds) == 4 else b""
+    except OSError:
+        go = b""
+    ctl.close()
+    if go != handover.GO:
+        for fd in fds:
+            os.close(fd)
+        return 0
+    server.ignore_as_client(msg)
+    return server.run_request(msg, fds, mask)
+
+
+def _read_request(ctl: socket.socket) -> tuple[Any, list[int], bytes]:
+    """The request from the server: the message (None at EOF or malformed), the descriptors
+    sent with it, and what came after it (the go byte, when it came at once)."""
+    data, fds = recv_with_fds(ctl)
+    if len(data) < 4:
+        data += handover.recv_exact(ctl, 4 - len(data))
+    end = 4 + int.from_bytes(data[:4], "little") if len(data) >= 4 else 0
+    return handover.decode_rest(ctl, data[:end]), fds, data[end:]

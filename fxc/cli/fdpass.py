@@ -1,6 +1,13 @@
 """Descriptors passed with a message over a Unix socket (SCM_RIGHTS): how a client hands its
 stdin/stdout/stderr and folder to the compile server (fxc/cli/zygote.py), and the server hands
-them on to a spare child (fxc/cli/spare.py)."""
+them on to a spare child (fxc/cli/spare.py).
+
+Input:  a connected Unix socket; bytes and descriptors to send.
+Output: the bytes sent whole with the descriptors; received, the first bytes and the
+        descriptors that came with them.
+Invariants: received descriptors are either all returned or, where the ancillary data was
+        cut short, all closed (a reader never holds part of a set it cannot tell is part).
+"""
 from __future__ import annotations
 
 import array

@@ -13,7 +13,8 @@ Invariants:
   a batch (several inputs), on stderr, so stdout stays the list of outputs.
 - The depfile is written after the outputs (a build that sees it newer than the outputs
   would otherwise run again), only when every input succeeded; its target is each input's
-  manifest (``-o DIR``) or output file, its dependencies every file the compile read.
+  manifest (``-o DIR``) or output file, its dependencies every file the compile read. With
+  one depfile per input (``-MD`` in a batch), each is written when its own input succeeded.
 """
 from __future__ import annotations
 
@@ -43,7 +44,9 @@ def _print_code(result: JobResult) -> None:
 
 def compile_and_write(items: list[tuple[str, str]], dests: list[Destination],
                       opts: JobOptions, args: Any, *, batch: bool,
-                      depfile: str | None) -> int:
+                      depfile: str | None, depfiles: list[str] | None = None) -> int:
+    """``depfile``: one for every input (written when all succeeded); ``depfiles``: one per
+    input instead (``-MD`` in a batch), each written when its input succeeded."""
     quiet = bool(args.quiet)
     written: dict[int, Written] = {}
     failures: list[int] = []
@@ -109,6 +112,10 @@ def compile_and_write(items: list[tuple[str, str]], dests: list[Destination],
         _summary(items, results, written)
     if depfile and not failures:
         _write_depfile(depfile, results, dests, written)
+    for i, path in enumerate(depfiles or []):
+        if i not in failures:
+            w = written.get(i)
+            _write_depfile(path, [results[i]], [dests[i]], {} if w is None else {0: w})
     return 1 if failures else 0
 
 

@@ -11,7 +11,9 @@ One input: ``-o DIR`` gets ``<tech>.<pass>.<vert|frag>.<ext>`` + ``manifest.json
 fxc.exe's ``/Fo`` is always the file: an existing folder is an error, E0509).
 Without ``-o`` the code is printed. Several inputs (or a folder): each effect goes to
 ``DIR/<its path below the folder named, without .fx>/``; a progress bar on a terminal, a
-summary table at the end (stderr), every failure with its location.
+summary table at the end (stderr), every failure with its location. A batch's depfile: one
+with a rule per effect (``-MF``/``--depfile FILE``), or with ``-MD`` alone one per effect,
+``DIR/<effect>/manifest.d`` with that effect's rule.
 
 Invariants:
 - The output paths depend on the inputs and options alone: a folder's effects in sorted order,
@@ -235,6 +237,11 @@ def run(args: Any) -> int:
             check_output_dir(os.path.dirname(args.Fh) or ".")
         dests = [Destination(file=out if as_file else None, header=args.Fh,
                              variable=args.Vn) for _ in items]
-    depfile = _depfile_path(args, dests[0]) if dests else None
     from fxc.cli.batch import compile_and_write
+    if batch and args.MD and not (args.depfile or args.MF) and dests:
+        # -MD alone names each effect's depfile after its own output, as gcc's -MD does per
+        # object: one depfile named after the first effect's folder held every rule
+        return compile_and_write(items, dests, opts, args, batch=batch, depfile=None,
+                                 depfiles=[_depfile_path(args, d) or "" for d in dests])
+    depfile = _depfile_path(args, dests[0]) if dests else None
     return compile_and_write(items, dests, opts, args, batch=batch, depfile=depfile)

@@ -61,6 +61,25 @@ def test_depfile_lists_the_effect_and_every_include(proj, monkeypatch):
         deps[:2] + [o.replace("out", "o3", 1) for o in outs]
 
 
+def test_minus_md_in_a_batch_writes_each_effect_its_own_depfile(proj, monkeypatch):
+    """``fxc compile a.fx b.fx -o out -MD`` wrote one depfile, named after the first effect's
+    folder (out/a/manifest.d), holding every effect's rule: b's dependencies sat in a's
+    depfile, and out/b/manifest.d, where -MD names it for b alone, was missing."""
+    monkeypatch.chdir(proj)
+    (proj / "f.fx").write_text(FX.replace('#include "lib/light.fxh"\n',
+                                          "float4 shade() { return 1; }\n"))
+    assert main(["compile", "e.fx", "f.fx", "--all", "-o", "out", "-MD", "-q"]) == 0
+    for name, reads in (("e", ["e.fx", os.path.join(".", "lib", "light.fxh")]),
+                        ("f", ["f.fx"])):
+        text = (proj / "out" / name / "manifest.d").read_text()
+        targets, deps = parse_depfile(text)
+        assert targets == [os.path.join("out", name, "manifest.json")]
+        assert text.count("manifest.json:") == 1, text
+        files = json.loads((proj / "out" / name / "manifest.json").read_text())["files"]
+        assert [os.path.normpath(d) for d in deps] == \
+            [os.path.normpath(r) for r in reads] + [os.path.join("out", name, f) for f in files]
+
+
 def test_depfile_escaping_make_and_ninja_read():
     assert escape("a b#c$d") == "a\\ b\\#c$$d"
     assert escape("dir\\ x") == "dir\\\\\\ x"         # a backslash before a space is doubled

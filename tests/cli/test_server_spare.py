@@ -48,9 +48,11 @@ def _request_faults(srv: Server, out: pathlib.Path, *args: object) -> tuple[int,
     r = srv.fxc("compile", *args, "-o", out, "-q", "--no-cache")
     assert r.returncode == 0, r.stderr.decode()
     after = srv.status()
-    assert after["served"] == before["served"] + 1
-    ahead = int(after["faults_ahead"]) - int(before["faults_ahead"])  # type: ignore[call-overload]
-    return int(after["faults"]) - int(before["faults"]) - ahead, ahead  # type: ignore[call-overload]
+
+    def grew(key: str) -> int:
+        return int(after[key]) - int(before[key])  # type: ignore[call-overload]
+    assert grew("served") == 1
+    return grew("faults") - grew("faults_ahead"), grew("faults_ahead")
 
 
 def test_a_request_served_by_the_spare_takes_its_faults_ahead(servers, tmp_path):
@@ -75,48 +77,49 @@ def test_a_request_served_by_the_spare_takes_its_faults_ahead(servers, tmp_path)
     assert files_of(tmp_path / "local") == files_of(tmp_path / "on")
 
 
-def test_each_request_is_a_process_of_its_own(server, tmp_path):
+def test_each_request_is_a_process_of_its_own(spare_server, tmp_path):
     """A spare serves one request and ends: the next is another process (the server's
     acknowledgement names each request's pid; the spare forked at a go is a new one)."""
     pids = set()
     for i in range(3):
-        _ready(server)
-        spare = server.status()["spare_pid"]
-        r = server.fxc("compile", SAMPLES / "phong.fx", "--all", "-o", tmp_path / str(i),
-                       "-q", "--no-cache")
+        _ready(spare_server)
+        spare = spare_server.status()["spare_pid"]
+        r = spare_server.fxc("compile", SAMPLES / "phong.fx", "--all", "-o",
+                             tmp_path / str(i), "-q", "--no-cache")
         assert r.returncode == 0, r.stderr.decode()
         pids.add(spare)
         wait_for(lambda: not os.path.exists(f"/proc/{spare}"), "the spare's request ended")
-    assert len(pids) == 3 and server.status()["from_spare"] == 3
+    assert len(pids) == 3 and spare_server.status()["from_spare"] == 3
     assert files_of(tmp_path / "0") == files_of(tmp_path / "2")
 
 
-def test_a_spare_that_dies_turns_spares_off(server, tmp_path):
-    _ready(server)
-    spare = int(server.status()["spare_pid"])  # type: ignore[call-overload]
+def test_a_spare_that_dies_turns_spares_off(spare_server, tmp_path):
+    _ready(spare_server)
+    spare = int(spare_server.status()["spare_pid"])  # type: ignore[call-overload]
     os.kill(spare, signal.SIGKILL)
-    wait_for(lambda: server.status()["spare"] == "off", "spares off")
+    wait_for(lambda: spare_server.status()["spare"] == "off", "spares off")
     assert not os.path.exists(f"/proc/{spare}")         # reaped, not a zombie
-    r = server.fxc("compile", SAMPLES / "phong.fx", "--all", "-o", tmp_path / "out", "-q",
-                   "--no-cache")
+    r = spare_server.fxc("compile", SAMPLES / "phong.fx", "--all", "-o", tmp_path / "out",
+                         "-q", "--no-cache")
     assert r.returncode == 0, r.stderr.decode()
-    st = server.status()
+    st = spare_server.status()
     assert st["served"] == 1 and st["from_spare"] == 0 and st["spare"] == "off"
-    log = next(server.folder.glob("*.log")).read_text()
+    log = next(spare_server.folder.glob("*.log")).read_text()
     assert f"spare child {spare} ended before a request" in log
 
 
-def test_no_spare_outlives_its_server(server):
-    _ready(server)
-    spare = int(server.status()["spare_pid"])  # type: ignore[call-overload]
-    r = server.fxc("server", "stop")
+def test_no_spare_outlives_its_server(spare_server):
+    _ready(spare_server)
+    spare = int(spare_server.status()["spare_pid"])  # type: ignore[call-overload]
+    r = spare_server.fxc("server", "stop")
     assert r.returncode == 0, r.stderr.decode()
-    wait_for(lambda: not server.sockets() and server.pids() == [], "the server exited")
+    wait_for(lambda: not spare_server.sockets() and spare_server.pids() == [],
+             "the server exited")
     assert not os.path.exists(f"/proc/{spare}")
 
 
-def test_status_tells_the_spare(server):
-    _ready(server)
-    r = server.fxc("server", "status")
+def test_status_tells_the_spare(spare_server):
+    _ready(spare_server)
+    r = spare_server.fxc("server", "status")
     assert r.returncode == 0
     assert b"spare:    ready (0 requests served by a spare)" in r.stdout, r.stdout.decode()

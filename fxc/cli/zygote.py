@@ -83,18 +83,54 @@ _DEFAULTED = (int(signal.SIGTERM), int(signal.SIGHUP), int(signal.SIGCHLD))
 _SIG_DFL, _SIG_IGN = int(signal.SIG_DFL), int(signal.SIG_IGN)
 ACK_DELAY_S = 0.0               # tests only: a server slower to acknowledge than the client waits
 
-# What the server compiles to warm itself: a parameter, a texture sampled, two stages.
-WARM_EFFECT = """
+# What the server compiles to warm itself, and its spares' probe (fxc/cli/spare.py) again: what
+# most effects have (annotated parameters, a struct in and out, a texture sampled with and
+# without a level, a loop, a branch, intrinsics, two passes with render states), so that the
+# code and the pages a request's compile first runs and writes are mostly the warm-up's.
+WARM_EFFECT = """float Script : STANDARDSGLOBAL < string ScriptClass = "object"; string Script = "Technique=T;"; > = 0.8;
 float4x4 wvp : WorldViewProjection;
+float4x4 world : World < string UIWidget = "None"; >;
+float3 lightDir < string UIName = "Light"; > = {0.5, -1.0, 0.25};
 float4 tint = float4(1, 0.5, 0.25, 1);
+float shininess < string UIWidget = "slider"; float UIMin = 1; float UIMax = 64; > = 16;
 texture tex;
-sampler2D smp = sampler_state { Texture = <tex>; MinFilter = Linear; };
-struct VSOut { float4 pos : POSITION; float2 uv : TEXCOORD0; };
-VSOut vs(float4 p : POSITION, float2 uv : TEXCOORD0) {
-    VSOut o; o.pos = mul(p, wvp); o.uv = uv; return o;
+sampler2D smp = sampler_state {
+    Texture = <tex>; MinFilter = Linear; MagFilter = Linear; MipFilter = Linear;
+    AddressU = Wrap; AddressV = Clamp;
+};
+struct VSIn { float4 pos : POSITION; float3 normal : NORMAL; float2 uv : TEXCOORD0; };
+struct VSOut { float4 pos : POSITION; float2 uv : TEXCOORD0; float3 n : TEXCOORD1; };
+VSOut vs(VSIn i) {
+    VSOut o;
+    o.pos = mul(i.pos, wvp);
+    o.uv = i.uv;
+    o.n = normalize(mul(i.normal, (float3x3)world));
+    return o;
 }
-float4 ps(VSOut i) : COLOR { return tex2D(smp, i.uv) * tint; }
-technique T { pass P { VertexShader = compile vs_3_0 vs(); PixelShader = compile ps_3_0 ps(); } }
+float4 ps(VSOut i) : COLOR {
+    float3 n = normalize(i.n);
+    float d = saturate(dot(n, -normalize(lightDir)));
+    float s = pow(max(d, 0.001), shininess);
+    float3 c = 0;
+    for (int k = 0; k < 4; k++) {
+        float2 off = float2(k, -k) * 0.01;
+        c += tex2Dlod(smp, float4(i.uv + off, 0, 0)).rgb;
+    }
+    c = lerp(c / 4, tint.rgb, 0.5) * d + s;
+    if (c.r > 1)
+        c = c / c.r;
+    return float4(c, tint.a) * tex2D(smp, i.uv);
+}
+technique T {
+    pass P {
+        VertexShader = compile vs_3_0 vs(); PixelShader = compile ps_3_0 ps();
+        ZEnable = true; CullMode = CCW;
+    }
+    pass Q {
+        AlphaBlendEnable = true; SrcBlend = SrcAlpha; DestBlend = InvSrcAlpha;
+        VertexShader = compile vs_3_0 vs(); PixelShader = compile ps_3_0 ps();
+    }
+}
 """
 
 

@@ -10,7 +10,8 @@ Invariants:
 - With ``-W`` an input that gave a warning has failed: none of its outputs is written (nor
   the depfile) and the exit status is 1, whether it was compiled or came from the cache.
 - The progress bar is drawn only when stderr is a terminal; the summary table is printed for
-  a batch (several inputs), on stderr, so stdout stays the list of outputs.
+  a batch (several inputs), on stderr: stdout holds only what one input's compile lists
+  (the files it wrote, or its code without ``-o``); a batch prints nothing there.
 - The depfile is written after the outputs (a build that sees it newer than the outputs
   would otherwise run again), only when every input succeeded; its target is each input's
   manifest (``-o DIR``) or output file, its dependencies every file the compile read. With

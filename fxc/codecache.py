@@ -27,6 +27,9 @@ Invariants:
   the next process the compiles), and only when something was compiled.
 - Only ``dataclasses``'s own ``exec`` is redirected, and only in a process that installed it
   (the ``fxc`` command, not ``import fxc``). Without the file nothing changes but the time.
+- In that process ``dataclasses``'s own ``inspect`` is imported when it first reads it
+  (``_LaterInspect``), not with ``dataclasses``: the same module then, so the same
+  behaviour; other modules' ``import inspect`` is untouched.
 
 Also here: ``user_cache_dir`` (re-exported by fxc.source), needed before any other fxc module.
 """
@@ -155,6 +158,23 @@ def _patch(dataclasses: Any) -> None:
     setattr(dataclasses, "exec", _exec)
 
 
+class _LaterInspect(type(sys)):  # type: ignore[misc]
+    """``dataclasses``'s own ``inspect``: the real module, imported at the first attribute
+    read. ``dataclasses`` (3.11) reads it only to invent a docstring for a class without one
+    (``inspect.signature``), which no class on fxc's compile path lacks
+    (tests/test_dataclass_startup.py); importing it at once took ``ast``, ``dis``,
+    ``tokenize``, ``linecache``... with it, ~30 M instructions of a cold compile's ~300 M
+    of imports (callgrind)."""
+
+    def __getattr__(self, attr: str) -> Any:
+        # Only for names not (yet) in this module's namespace: after the import, all are.
+        __import__("inspect")
+        real = sys.modules["inspect"]
+        self.__dict__.update({k: v for k, v in vars(real).items()
+                              if k not in ("__name__", "__spec__", "__loader__")})
+        return getattr(real, attr)
+
+
 class _Loader:
     """``dataclasses``'s own loader, patching the module once it has run (then put back)."""
 
@@ -165,9 +185,16 @@ class _Loader:
         return self.loader.create_module(spec)
 
     def exec_module(self, module: Any) -> None:
+        # Its ``import inspect`` binds a _LaterInspect, which is in sys.modules only while
+        # ``dataclasses`` runs: any other importer of ``inspect`` gets the real module.
+        later = None
+        if "inspect" not in sys.modules:
+            later = sys.modules["inspect"] = _LaterInspect("inspect")
         try:
             self.loader.exec_module(module)
         finally:
+            if later is not None and sys.modules.get("inspect") is later:
+                del sys.modules["inspect"]
             module.__loader__ = self.loader
             if getattr(module, "__spec__", None) is not None:
                 module.__spec__.loader = self.loader

@@ -173,3 +173,38 @@ def test_a_second_fxc_process_compiles_no_dataclass_method(tmp_path):
 def _path_in(folder: object) -> str:
     tag = sys.implementation.cache_tag or "python"
     return os.path.join(str(folder), f"dataclass-code-3-{tag}.marshal")
+
+
+# A class without a docstring (dataclasses invents one with inspect.signature), declared in a
+# fresh process with and without the cache installed.
+_DOCLESS = """\
+import json, sys
+if sys.argv[1] == "installed":
+    from fxc import codecache
+    codecache.install()
+import dataclasses
+before = "inspect" in sys.modules
+@dataclasses.dataclass
+class P:
+    x: int
+    y: str = "a"
+import inspect
+print(json.dumps({"before": before, "doc": P.__doc__,
+                  "same": dataclasses.inspect.signature is inspect.signature,
+                  "real": type(sys.modules["inspect"]).__name__}))
+"""
+
+
+def test_dataclasses_imports_inspect_only_when_it_reads_it():
+    def run(mode: str) -> dict[str, object]:
+        r = subprocess.run([sys.executable, "-c", _DOCLESS, mode], capture_output=True,
+                           text=True, timeout=60, env=dict(os.environ, FXC_CACHE_DIR=os.devnull))
+        assert r.returncode == 0, r.stderr
+        out: dict[str, object] = json.loads(r.stdout)
+        return out
+
+    installed, plain = run("installed"), run("plain")
+    assert installed["before"] is False and plain["before"] is True
+    # the invented docstring is the same, and ``import inspect`` elsewhere is the real module
+    assert installed["doc"] == plain["doc"] == "P(x: int, y: str = 'a')"
+    assert installed["same"] is True and installed["real"] == "module"

@@ -85,9 +85,10 @@ NOT_WITH_A_TABLE = {"lark", "importlib.resources", "pickle", "logging", "fxc.fro
 # Not needed by a cold compile with glslang in process either: hashlib (OpenSSL; the parser
 # table, the dataclass code cache and the tool memo hash with CPython's _blake2), a thread
 # pool (concurrent.futures, with logging: glslang in process runs one call at a time),
-# importlib.util (lark's version is found by the path finder).
+# importlib.util (lark's version is found by the path finder), inspect with ast, dis and
+# tokenize (dataclasses's inspect is imported when read, fxc/codecache.py).
 NOT_IN_A_COLD_COMPILE = {"hashlib", "_hashlib", "concurrent.futures", "logging", "queue",
-                         "importlib.util"}
+                         "importlib.util", "inspect", "ast", "dis", "tokenize"}
 
 
 @pytest.mark.tools("glslangValidator")

@@ -43,6 +43,7 @@ from fxc.sealed import seal, unseal, write_atomic
 
 TYPE_CHECKING = False  # typing.TYPE_CHECKING without importing typing (a cache hit)
 if TYPE_CHECKING:
+    import re
     from typing import Any
 
 _chunks: dict[str, bytes] = {}     # module -> its marshalled {source: code}, not yet loaded
@@ -54,6 +55,7 @@ _used: set[str] = set()
 _new = 0                           # compiled since the last save
 compiled = 0                       # compiled in this process (what the tests count)
 _installed = False
+_file_read = False
 
 
 def user_cache_dir() -> str:
@@ -97,18 +99,22 @@ def _load() -> dict[str, bytes]:
     payload = unseal(_magic(), blob)
     if payload is None:
         return {}
-    return _str_keyed(payload, bytes)
+    return _str_keyed(payload, (bytes,))
+
+
+_CODE = type((lambda: None).__code__)   # types.CodeType, without importing types
 
 
 def _chunk(blob: bytes) -> dict[str, Any]:
-    """One module's {source: code}; {} if it does not unmarshal to that (the file's SHA-256
-    was right, so only a file written by another fxc could do this)."""
-    return _str_keyed(blob, type(_chunk.__code__))
+    """One module's {source: code} and {regex key: program} (``regex``); {} if it does not
+    unmarshal to that (the file's checksum was right, so only a file written by another fxc
+    could do this)."""
+    return _str_keyed(blob, (_CODE, tuple))
 
 
-def _str_keyed(blob: bytes, value_type: type) -> dict[str, Any]:
-    """The marshalled dict in ``blob``, its str keys with values of exactly ``value_type``;
-    {} if ``blob`` is not a marshalled dict."""
+def _str_keyed(blob: bytes, value_types: tuple[type, ...]) -> dict[str, Any]:
+    """The marshalled dict in ``blob``, its str keys with values of exactly one of
+    ``value_types``; {} if ``blob`` is not a marshalled dict."""
     import marshal
     try:
         data = marshal.loads(blob)
@@ -116,7 +122,7 @@ def _str_keyed(blob: bytes, value_type: type) -> dict[str, Any]:
         return {}
     if not isinstance(data, dict):
         return {}
-    return {k: v for k, v in data.items() if isinstance(k, str) and type(v) is value_type}
+    return {k: v for k, v in data.items() if isinstance(k, str) and type(v) in value_types}
 
 
 def _load_module(module: str) -> None:
@@ -140,7 +146,7 @@ def _exec(source: Any, globals: Any = None, locals: Any = None) -> None:
     if module not in _loaded:
         _load_module(module)
     code = _cache.get(source)
-    if code is None:
+    if type(code) is not _CODE:       # (a regex key never reaches here: see _REGEX)
         code = compile(source, "<string>", "exec", dont_inherit=True)
         _cache[source] = code
         _dirty.add(module)
@@ -151,11 +157,97 @@ def _exec(source: Any, globals: Any = None, locals: Any = None) -> None:
     return builtins.exec(code, globals, locals)
 
 
+def _read_file() -> None:
+    """The file's chunks, read once per process: when the first class is about to be built
+    or the first pattern compiled (a cache hit, which does neither, never reads it)."""
+    global _file_read
+    if not _file_read:
+        _file_read = True
+        _chunks.update(_load())
+
+
 def _patch(dataclasses: Any) -> None:
-    """Point ``dataclasses``'s ``exec`` at ``_exec``; the file is read now, when the first
-    class is about to be built (a cache hit, which builds none, never reads it)."""
-    _chunks.update(_load())
+    """Point ``dataclasses``'s ``exec`` at ``_exec``."""
+    _read_file()
     setattr(dataclasses, "exec", _exec)
+
+
+# A regex entry's key in the cache: never the start of a ``dataclasses`` source text.
+_REGEX = "\0regex "
+# Flags whose compiled program ``regex`` keeps: those that only shape it (not DEBUG, which
+# prints, nor the deprecated TEMPLATE).
+_PROGRAM_FLAGS = 2 | 4 | 8 | 16 | 32 | 64 | 256     # re.I L M S U X A, without importing re
+programs = 0                       # regex programs compiled in this process (the tests count)
+
+
+def regex(pattern: str, flags: int = 0) -> re.Pattern[str]:
+    """``re.compile(pattern, flags)``, for the patterns fxc's modules compile as they are
+    imported: in the ``fxc`` command (``install``) its program comes from the cache file
+    when it is there. ``re`` parses and compiles a pattern in Python, and the compile path's
+    ~30 patterns were ~27 M instructions of a cold compile's imports (callgrind); the cached
+    program is handed to ``_sre.compile``, the C constructor that ``re`` itself ends with.
+
+    The same pattern object: a program is kept only if the one rebuilt from it compares
+    equal to ``re.compile``'s (pattern, flags, code) with the same groups; ``_sre`` checks a
+    program it is given (a bad one raises, and is compiled anew). Kept by the module that
+    calls this (its chunk, as its dataclasses' code). Without ``install``, for other
+    flags or for bytes this is ``re.compile``. fxc's own patterns warn about nothing, which
+    a program from the cache would not repeat."""
+    global _new, programs
+    import re
+    if not _installed or type(pattern) is not str or int(flags) & ~_PROGRAM_FLAGS:
+        return re.compile(pattern, flags)
+    flags = int(flags)
+    module = sys._getframe(1).f_globals.get("__name__", "")
+    _read_file()
+    if module not in _loaded:
+        _load_module(module)
+    key = f"{_REGEX}{flags} {pattern}"
+    program = _cache.get(key)
+    compiled = None
+    if type(program) is tuple:
+        import _sre
+        try:
+            compiled = _sre.compile(pattern, *program)
+        except (TypeError, ValueError, RuntimeError, OverflowError):
+            compiled = None
+    if compiled is None:
+        compiled = re.compile(pattern, flags)
+        program = _program(pattern, flags, compiled)
+        if program is None:
+            return compiled
+        _cache[key] = program
+        _dirty.add(module)
+        _new += 1
+        programs += 1
+    _module_of.setdefault(key, module)
+    _used.add(key)
+    return compiled
+
+
+def _program(pattern: str, flags: int, compiled: re.Pattern[str]) -> tuple[Any, ...] | None:
+    """What ``re``'s compiler hands ``_sre.compile`` for ``pattern`` after the pattern itself
+    (re/_compiler.py's ``compile``), or None unless it rebuilds ``compiled`` exactly (another
+    Python whose ``re`` works otherwise)."""
+    try:
+        import _sre
+        from re import _compiler, _parser     # type: ignore[attr-defined]
+        parsed = _parser.parse(pattern, flags)
+        code = _compiler._code(parsed, flags)
+        groupindex = {str(name): int(i) for name, i in parsed.state.groupdict.items()}
+        indexgroup: list[str | None] = [None] * parsed.state.groups
+        for name, i in groupindex.items():
+            indexgroup[i] = name
+        # plain ints: the opcodes are an int subclass, which marshal does not write
+        program = (int(flags | parsed.state.flags), [int(c) for c in code],
+                   int(parsed.state.groups - 1), groupindex, tuple(indexgroup))
+        again = _sre.compile(pattern, *program)
+    except Exception:       # noqa: BLE001 (internals of another Python: just not kept)
+        return None
+    if again != compiled or again.groups != compiled.groups \
+            or dict(again.groupindex) != dict(compiled.groupindex):
+        return None
+    return program
 
 
 class _LaterInspect(type(sys)):  # type: ignore[misc]

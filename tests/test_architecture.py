@@ -19,13 +19,15 @@ PKG = ROOT / "fxc"
 
 # What each layer may import, besides itself. The order is the pipeline's; "contracts" are the
 # plain-data modules every stage shares (and fxc.lazy, the on-first-use import every layer may
-# use, and fxc.sealed, the checksummed-file layout of fxc's own cache files).
+# use, fxc.sealed, the checksummed-file layout of fxc's own cache files, and fxc.codecache,
+# whose ``regex`` keeps the modules' compiled patterns).
 CONTRACTS = {"fxc", "fxc.source", "fxc.diagnostics", "fxc.limits", "fxc.plain", "fxc.program",
-             "fxc.effect", "fxc.effect.model", "fxc.lazy", "fxc.sealed"}
+             "fxc.effect", "fxc.effect.model", "fxc.lazy", "fxc.sealed", "fxc.codecache"}
 LAYERS: dict[str, set[str]] = {
-    "fxc.front": {"fxc.source", "fxc.diagnostics", "fxc.limits", "fxc.lazy", "fxc.sealed"},
+    "fxc.front": {"fxc.source", "fxc.diagnostics", "fxc.limits", "fxc.lazy", "fxc.sealed",
+                  "fxc.codecache"},
     "fxc.sema": {"fxc.source", "fxc.diagnostics", "fxc.limits", "fxc.lazy", "fxc.sealed",
-                 "fxc.front"},
+                 "fxc.codecache", "fxc.front"},
     "fxc.effect": CONTRACTS | {"fxc.front", "fxc.sema"},
     "fxc.ir": CONTRACTS | {"fxc.front", "fxc.sema", "fxc.effect"},
     "fxc.back": CONTRACTS | {"fxc.sema", "fxc.front.ast", "fxc.ir"},

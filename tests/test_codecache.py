@@ -5,7 +5,9 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import marshal
 import os
+import re
 import subprocess
 import sys
 import types
@@ -146,8 +148,8 @@ _PROBE = ("import json, sys\n"
           "from fxc import codecache\n"
           "from fxc.cli import main\n"
           "rc = main(sys.argv[1:])\n"
-          "print(json.dumps({'rc': rc, 'compiled': codecache.compiled,"
-          " 'used': len(codecache._used)}))\n")
+          "print(json.dumps({'rc': rc, 'compiled': codecache.compiled, 'used': len(["
+          "k for k in codecache._used if not k.startswith(codecache._REGEX)])}))\n")
 
 
 def test_a_second_fxc_process_compiles_no_dataclass_method(tmp_path):
@@ -208,3 +210,88 @@ def test_dataclasses_imports_inspect_only_when_it_reads_it():
     # the invented docstring is the same, and ``import inspect`` elsewhere is the real module
     assert installed["doc"] == plain["doc"] == "P(x: int, y: str = 'a')"
     assert installed["same"] is True and installed["real"] == "module"
+
+
+def _same_pattern(got: re.Pattern[str], want: re.Pattern[str]) -> bool:
+    """Equal as ``re`` compares patterns (pattern, flags, program), with the same groups."""
+    return got == want and got.groups == want.groups and \
+        dict(got.groupindex) == dict(want.groupindex)
+
+
+_PATTERNS = ((r"[ \t]*(?P<word>[A-Za-z_]\w*)|(?P<num>\d+)", 0), (r"asm\s*\{[^}]*\}", re.I),
+             (r"//[^\n]*|/\*.*?\*/", re.S), (r"(?x) a  b # c", 0))
+
+
+def _regexes_in(monkeypatch, module: str) -> list[re.Pattern[str]]:
+    """Each of _PATTERNS through ``regex``, called from the top of a module named ``module``."""
+    mod = types.ModuleType(module)
+    monkeypatch.setitem(sys.modules, module, mod)
+    mod.__dict__.update(regex=C.regex, PATTERNS=_PATTERNS)
+    exec("got = [regex(p, f) for p, f in PATTERNS]", mod.__dict__)
+    return list(mod.got)
+
+
+def test_regex_programs_from_the_cache_are_the_patterns_re_compiles(cache, monkeypatch):
+    monkeypatch.setattr(C, "_installed", True)
+    monkeypatch.setattr(C, "_file_read", True)
+    monkeypatch.setattr(C, "programs", 0)
+    want = [re.compile(p, f) for p, f in _PATTERNS]
+    first = _regexes_in(monkeypatch, "fxc_t_re")
+    assert C.programs == len(_PATTERNS)
+    C.save()
+    assert set(C._load()) == {"fxc_t_re"}             # its chunk, by the calling module
+    _new_process(monkeypatch, C._load())               # a new process: all from the file
+    again = _regexes_in(monkeypatch, "fxc_t_re")
+    assert C.programs == len(_PATTERNS) and C._new == 0   # none compiled again
+    for got, ref in zip(first + again, want + want):
+        assert _same_pattern(got, ref), got
+    assert again[0].match("  fx").group("word") == "fx"
+    # A program that is not ``re``'s (an edited file, another Python): compiled anew.
+    chunk = C._chunk(C._load()["fxc_t_re"])
+    key = next(k for k in chunk if k.endswith(" " + _PATTERNS[1][0]))
+    flags, code, *rest = chunk[key]
+    for bad in ((flags, [99999] + code, *rest), (flags, code), ("x",)):
+        _new_process(monkeypatch, {"fxc_t_re": marshal.dumps({**chunk, key: bad})})
+        assert _same_pattern(_regexes_in(monkeypatch, "fxc_t_re")[1], want[1])
+    # Not installed (``import fxc`` in a host process), DEBUG, or bytes: re.compile itself.
+    monkeypatch.setattr(C, "_installed", False)
+    _new_process(monkeypatch, {})
+    assert _same_pattern(_regexes_in(monkeypatch, "fxc_t_re")[0], want[0]) and not C._cache
+    monkeypatch.setattr(C, "_installed", True)
+    assert C.regex(rb"\d+") == re.compile(rb"\d+") and not C._cache  # type: ignore[arg-type]
+
+
+# The compile path's modules imported by a process that installed the cache: every
+# module-level pattern of fxc's, against re.compile of its text and flags.
+_MODULE_PATTERNS = """\
+import json, re, sys
+from fxc import codecache
+codecache.install()
+import fxc.cli.batch, fxc.api, fxc.front.parse, fxc.sema.check, fxc.back.glsl.program
+import fxc.effect.build, fxc.back.targets, fxc.build.writer, fxc.build.job, fxc.front.syntax_errors
+seen = wrong = 0
+for name, mod in sorted(sys.modules.items()):
+    if name.startswith("fxc.") and getattr(mod, "regex", None) is codecache.regex:
+        for value in vars(mod).values():
+            if isinstance(value, re.Pattern):
+                seen += 1
+                want = re.compile(value.pattern, value.flags)
+                wrong += not (value == want and value.groups == want.groups
+                              and value.groupindex == want.groupindex)
+codecache.save()
+print(json.dumps({"seen": seen, "wrong": wrong, "programs": codecache.programs}))
+"""
+
+
+def test_the_compile_paths_patterns_from_the_cache_are_re_s(tmp_path):
+    def run() -> dict[str, int]:
+        r = subprocess.run([sys.executable, "-c", _MODULE_PATTERNS], capture_output=True,
+                           text=True, timeout=120, env=dict(os.environ, FXC_CACHE_DIR=str(tmp_path)))
+        assert r.returncode == 0, r.stderr
+        out: dict[str, int] = json.loads(r.stdout)
+        return out
+
+    first, second = run(), run()
+    assert first["seen"] >= 30 and first["programs"] == first["seen"]
+    assert second["seen"] == first["seen"] and second["programs"] == 0   # all from the file
+    assert first["wrong"] == second["wrong"] == 0

@@ -27,6 +27,7 @@ import re
 from dataclasses import dataclass
 from typing import Callable, Iterable
 
+from fxc.codecache import regex
 from fxc.diagnostics import Diagnostics
 from fxc.effect.model import Location, ScriptCommand, Texture
 from fxc.source import Origin, slot_setters
@@ -44,7 +45,7 @@ ALIASES: dict[str, str] = {"clearcolor": "ClearSetColor", "cleardepth": "ClearSe
 LOOP_OPENERS = ("LoopByCount", "LoopUntilNull", "LoopByType")
 CLEAR_VALUES = {"color": "Color", "depth": "Depth", "stencil": "Stencil"}
 DRAW_VALUES = {"geometry": "Geometry", "scene": "Scene", "buffer": "Buffer"}
-_INDEXED = re.compile(r"^(rendercolortarget|color)([0-3])$", re.I)
+_INDEXED = regex(r"^(rendercolortarget|color)([0-3])$", re.I)
 
 
 @dataclass(frozen=True, slots=True)

@@ -20,6 +20,7 @@ from __future__ import annotations
 import re
 from typing import Any, Iterator
 
+from fxc.codecache import regex
 from fxc.front.tokens import Token, UnexpectedCharacters
 from fxc.front.typenames import _names, is_builtin_type
 
@@ -158,7 +159,7 @@ def _bad_char(text: str, pos: int) -> UnexpectedCharacters:
 
 # One alternative per token class, most specific first (FLOAT before INT, as in the grammar),
 # each after the whitespace before it (one match a token, not two).
-_MASTER = re.compile(r"""[ \t\r\n\f\v]*(?:
+_MASTER = regex(r"""[ \t\r\n\f\v]*(?:
   (?P<COMMENT>//[^\n]*|/\*.*?\*/)
 | (?P<FLOAT>(?:\d+\.\d*|\.\d+)(?:[eE][+-]?\d+)?[fFhHlL]?(?![A-Za-z_0-9])
           |\d+[eE][+-]?\d+[fFhHlL]?(?![A-Za-z_0-9]))
@@ -169,9 +170,9 @@ _MASTER = re.compile(r"""[ \t\r\n\f\v]*(?:
        |[-+*/%<>=!~&|^?:;,.(){}\[\]])
 | (?P<DIRECTIVE>\#[^\n]*)
 )""", re.S | re.X)
-_WS = re.compile(r"[ \t\r\n\f\v]*")
-_ODD_DIGIT = re.compile(r"(?![0-9])\d")
-_ASM = re.compile(r"asm\s*\{[^}]*\}", re.I)
+_WS = regex(r"[ \t\r\n\f\v]*")
+_ODD_DIGIT = regex(r"(?![0-9])\d")
+_ASM = regex(r"asm\s*\{[^}]*\}", re.I)
 # D3DX read the effect framework's own words in any case (`Technique`, `Pass`, `Compile`,
 # `Sampler_State`); the HLSL keywords proper stay case-sensitive.
 _FX_KEYWORDS = frozenset(("technique", "technique10", "technique11", "pass", "compile",

@@ -22,7 +22,9 @@ from __future__ import annotations
 
 import re
 
-_TOKEN = re.compile(r"""
+from fxc.codecache import regex
+
+_TOKEN = regex(r"""
   [ \t\r\n\f\v]+
 | //[^\n]*
 | /\*.*?(?:\*/|\Z)

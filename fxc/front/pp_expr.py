@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import re
 
+from fxc.codecache import regex
 from fxc.front.pp_lexer import CHR, ID, NUM, PUNCT, Tok
 
 
@@ -23,7 +24,7 @@ class _ExprError(Exception):
         self.code, self.msg, self.tok = code, msg, tok
 
 
-_INT_RE = re.compile(r"(0[xX][0-9a-fA-F]+|0[0-7]*|[1-9][0-9]*)([uUlL]*)$")
+_INT_RE = regex(r"(0[xX][0-9a-fA-F]+|0[0-7]*|[1-9][0-9]*)([uUlL]*)$")
 
 
 class _Expr:

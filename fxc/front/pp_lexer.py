@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import re
 
+from fxc.codecache import regex
 from fxc.diagnostics import Diagnostics
 from fxc.source import Origin
 
@@ -27,7 +28,7 @@ ID, NUM, STR, CHR, PUNCT, OTHER, NL, VNL, BAD = (
 _PUNCT = (r">>=|<<=|\.\.\.|->|\+\+|--|<<|>>|<=|>=|==|!=|&&|\|\||\+=|-=|\*=|/=|%=|&=|\^=|\|=|"
           r"##|::|[-+*/%&|^~!=<>?:;,.(){}\[\]#]")
 # Each match is the whitespace and comments before a token (group 1), then the token.
-_TOKEN_RE = re.compile(
+_TOKEN_RE = regex(
     r"((?:[ \t\f\v\r\ufeff]|\\\r?\n|//[^\n]*|/\*.*?\*/)*)(?:"
     r"(?P<nl>\n)"
     r"|(?P<id>[A-Za-z_][A-Za-z0-9_]*)"

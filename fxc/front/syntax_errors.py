@@ -16,6 +16,7 @@ import re
 from dataclasses import dataclass
 from typing import Any
 
+from fxc.codecache import regex
 from fxc.diagnostics import Diagnostics, suggest
 from fxc.front.ast_builder import RESERVED
 from fxc.front.tokens import Token, UnexpectedCharacters, UnexpectedInput, UnexpectedToken
@@ -85,8 +86,8 @@ class _Scan:
     unclosed: list[int]                 # offsets of '{' never closed
 
 
-_SCAN_TOKEN = re.compile(r'"(?:\\.|[^"\\\n])*"|//[^\n]*|/\*.*?\*/|[{};()]', re.S)
-_AFTER_BRACE = re.compile(r"\s*([;,])")
+_SCAN_TOKEN = regex(r'"(?:\\.|[^"\\\n])*"|//[^\n]*|/\*.*?\*/|[{};()]', re.S)
+_AFTER_BRACE = regex(r"\s*([;,])")
 
 
 def _scan(text: str) -> _Scan:
@@ -177,7 +178,7 @@ def _expected_terminals(err: UnexpectedInput) -> set[str]:
         return set(getattr(err, "expected", ()) or ())
 
 
-_PREV_WORD = re.compile(r"\b([A-Za-z_]\w*)\s*$")
+_PREV_WORD = regex(r"\b([A-Za-z_]\w*)\s*$")
 _KEYWORD_HINT = {
     "else": " without a matching 'if'",
     "case": " outside a switch", "default": " outside a switch",
@@ -185,8 +186,8 @@ _KEYWORD_HINT = {
     "technique11": " (is a '}' missing before it?)", "struct": " (is a '}' missing before it?)",
     "pass": " outside a technique",
 }
-_COMPILE_HEAD = re.compile(r"\bcompile\s+(\w+)\s*$")
-_CAST_HEAD = re.compile(r"\(\s*([A-Za-z_]\w*)\s*$")
+_COMPILE_HEAD = regex(r"\bcompile\s+(\w+)\s*$")
+_CAST_HEAD = regex(r"\(\s*([A-Za-z_]\w*)\s*$")
 
 
 def _after_cast_type(text: str, pos: int) -> bool:

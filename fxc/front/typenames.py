@@ -13,13 +13,15 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable
 
+from fxc.codecache import regex
+
 # --------------------------------------------------------------------------------------------
 # Type names
 
 _SCALARS = ("bool", "int", "uint", "dword", "half", "float", "double", "min16float",
             "min10float", "min16int", "min12int", "min16uint", "int64_t", "uint64_t",
             "float16_t", "int16_t", "uint16_t")
-_NUMERIC_TYPE = re.compile(r"(?:%s)(?:[1-4](?:x[1-4])?)?\Z" % "|".join(_SCALARS))
+_NUMERIC_TYPE = regex(r"(?:%s)(?:[1-4](?:x[1-4])?)?\Z" % "|".join(_SCALARS))
 
 # HLSL object and effect types (case as written in D3D10+ code).
 _OBJECT_TYPES = frozenset("""
@@ -42,9 +44,9 @@ samplercube vertexshader pixelshader stateblock
 # Searched as literals, their word boundaries tested on the match (``_word_at``): a pattern
 # that starts with ``\b`` makes Python's re try every offset of the text (1.8 ms for the
 # samples' 48 KB, where the literal's fast search takes 0.03 ms).
-_STRUCT_NAME = re.compile(r"struct\s+([A-Za-z_]\w*)")
-_TYPEDEF = re.compile(r"typedef")
-_WORD = re.compile(r"[A-Za-z_]\w*")
+_STRUCT_NAME = regex(r"struct\s+([A-Za-z_]\w*)")
+_TYPEDEF = regex(r"typedef")
+_WORD = regex(r"[A-Za-z_]\w*")
 
 
 def type_name_candidates(user: Iterable[str]) -> list[str]:
@@ -64,7 +66,7 @@ def is_builtin_type(name: str) -> bool:
 
 # Strings as an unrolled loop ("[^"\\]*(\\.[^"\\]*)*"): an alternation inside a repetition
 # makes Python's re keep one backtracking frame per character (a 1 MB string took 360 MB).
-_COMMENT_OR_STRING = re.compile(r'//[^\n]*|/\*.*?\*/|"[^"\\\n]*(?:\\.[^"\\\n]*)*"', re.S)
+_COMMENT_OR_STRING = regex(r'//[^\n]*|/\*.*?\*/|"[^"\\\n]*(?:\\.[^"\\\n]*)*"', re.S)
 
 
 def prescan_type_names(text: str) -> frozenset[str]:

@@ -39,16 +39,16 @@ The formulas are the Direct3D 9 fixed-function pipeline's ("Mathematics of Light
 """
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass, field
 from typing import Any
 
+from fxc.codecache import regex
 from fxc.effect.fixed_function import FixedFunction, Stage, Value
 from fxc.effect.model import Effect
 
 VS_ENTRY = "fxc_ff_VS"
 PS_ENTRY = "fxc_ff_PS"
-_NUMERIC = re.compile(r"^(float|half|double|int|uint|bool|min16float)([1-4])?(?:x([1-4]))?$")
+_NUMERIC = regex(r"^(float|half|double|int|uint|bool|min16float)([1-4])?(?:x([1-4]))?$")
 
 
 @dataclass(slots=True)

@@ -17,9 +17,9 @@ Invariants: SM1-3 (d3dcompiler's order): explicit ``register(cN)``/``(bN)`` firs
 
 from __future__ import annotations
 
-import re
 from typing import Any
 
+from fxc.codecache import regex
 from fxc.front import ast
 from fxc.sema import types as T
 from fxc.sema.check import VarSym
@@ -72,9 +72,9 @@ def _pack_sm4(t: Type, row_major: bool, offset: int) -> tuple[int, int]:
 
 
 # ``register(c3)``, ``packoffset(c1.y)`` and the SM1-3 ``register(b2)`` as the parser keeps them
-_C_REGISTER = re.compile(r"^\s*c(\d+)\s*$")
-_PACKOFFSET = re.compile(r"^\s*c(\d+)(?:\.([xyzw]))?\s*$")
-_REGISTER = re.compile(r"^\s*([cbi])(\d+)\s*$")
+_C_REGISTER = regex(r"^\s*c(\d+)\s*$")
+_PACKOFFSET = regex(r"^\s*c(\d+)(?:\.([xyzw]))?\s*$")
+_REGISTER = regex(r"^\s*([cbi])(\d+)\s*$")
 
 
 def allocate_registers(syms: list[VarSym], profile: str,

@@ -32,11 +32,11 @@ from __future__ import annotations
 
 import contextlib
 import math
-import re
 import sys
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Callable
 
+from fxc.codecache import regex
 from fxc.front import ast
 from fxc.lazy import lazy
 from fxc.sema import intrinsics as I
@@ -732,8 +732,8 @@ class _Eval:
 # --------------------------------------------------------------------------------------------
 # HLSL type shapes, and values in the Effect's form
 
-_SHAPE = re.compile(r"^(bool|int|uint|dword|half|float|double|min16float|min10float|min16int|"
-                    r"min12int|min16uint)(?:([1-4])(?:x([1-4]))?)?$")
+_SHAPE = regex(r"^(bool|int|uint|dword|half|float|double|min16float|min10float|min16int|"
+               r"min12int|min16uint)(?:([1-4])(?:x([1-4]))?)?$")
 
 
 def type_shape(name: str) -> tuple[str, int, int] | None:

@@ -22,10 +22,10 @@ Invariants:
 from __future__ import annotations
 
 import functools
-import re
 from dataclasses import dataclass, field
 from typing import Iterable, Union
 
+from fxc.codecache import regex
 from fxc.source import slot_setters
 
 # Base ranks: the common type of a binary expression takes the higher rank (HLSL promotes
@@ -252,8 +252,8 @@ def numeric(base: str, rows: int, cols: int, like: Numeric | None = None) -> Num
     return mat(base, rows, cols)
 
 
-_NUM_RE = re.compile(r"^(bool|int|uint|half|float|double|dword|min16float|min10float|min16int|"
-                     r"min12int|min16uint)([1-4])?(?:x([1-4]))?$")
+_NUM_RE = regex(r"^(bool|int|uint|half|float|double|dword|min16float|min10float|min16int|"
+                r"min12int|min16uint)([1-4])?(?:x([1-4]))?$")
 
 
 # Pure in ``name`` and asked for every type reference the checker meets (the same few names

@@ -13,6 +13,7 @@ import re
 from dataclasses import dataclass
 from typing import Any
 
+from fxc.codecache import regex
 from fxc.sema import scalar as S
 from fxc.sema import types as T
 from fxc.sema.consteval import Const
@@ -208,7 +209,7 @@ def _flat_array(t: ArrayType) -> tuple[Type, int]:
 
 
 # A name, a number or a member access (``str.isalnum`` is what ``\w`` matches, with "_").
-_PLAIN_CODE = re.compile(r"[\w.]*")
+_PLAIN_CODE = regex(r"[\w.]*")
 
 
 def _atomic(code: str) -> bool:

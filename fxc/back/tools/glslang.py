@@ -29,6 +29,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from fxc.codecache import regex
 from fxc.diagnostics import Diagnostics
 from fxc.program import StageSource
 from fxc.source import Origin
@@ -43,13 +44,13 @@ TOOL = "glslangValidator"
 
 # `ERROR: 0:12: 'foo' : undeclared identifier` (without -V) or `ERROR: fragment.frag:12: ...`
 # (with -V); linker messages have no position: `ERROR: Linking fragment stage: ...`.
-_MESSAGE = re.compile(r"^(ERROR|WARNING): (?:(\S*?):(\d+): )?(.*?)\s*$")
-_NOISE = re.compile(r"^(\d+ compilation errors\.|'' : compilation terminated"
-                    r"|Linking \w+ stage: Missing entry point)")
-_LINE_DIRECTIVE = re.compile(r'^\s*#\s*line\s+(\d+)(?:\s+(\d+|"[^"]*"))?\s*(?://.*)?$')
-_QUOTED = re.compile(r"^'([A-Za-z_]\w*)'")
+_MESSAGE = regex(r"^(ERROR|WARNING): (?:(\S*?):(\d+): )?(.*?)\s*$")
+_NOISE = regex(r"^(\d+ compilation errors\.|'' : compilation terminated"
+               r"|Linking \w+ stage: Missing entry point)")
+_LINE_DIRECTIVE = regex(r'^\s*#\s*line\s+(\d+)(?:\s+(\d+|"[^"]*"))?\s*(?://.*)?$')
+_QUOTED = regex(r"^'([A-Za-z_]\w*)'")
 # What every ``_LINE_DIRECTIVE`` line holds: text without it has none.
-_ANY_LINE = re.compile(r"#\s*line")
+_ANY_LINE = regex(r"#\s*line")
 
 
 @dataclass(frozen=True, slots=True)
@@ -344,7 +345,7 @@ def compile_hlsl(source: str, entry: str, stage: str, diags: Diagnostics, *,
     return run.outputs["out.spv"]
 
 
-_SPIRV_VAL_ERROR = re.compile(r"^error: (.*)$")
+_SPIRV_VAL_ERROR = regex(r"^error: (.*)$")
 _VAL_HEADER = "SPIRV-Tools Validation Errors"     # glslang's line before the validator's own
 
 
@@ -395,12 +396,12 @@ def compile_spirv_checked(stages: Sequence[StageSource], diags: Diagnostics, *,
 
 # What GLSL 4.50 has that 4.40 lacks (GLSL 4.50 spec, "changes from 4.40"): with one of these
 # names in the code, 4.40 is not tried.
-_ONLY_450 = re.compile(r"\b(?:textureSamples|imageSamples|gl_CullDistance\w*|gl_HelperInvocation"
-                       r"|memoryBarrierByRegion)\b")
+_ONLY_450 = regex(r"\b(?:textureSamples|imageSamples|gl_CullDistance\w*|gl_HelperInvocation"
+                  r"|memoryBarrierByRegion)\b")
 # The derivative-control functions (fxc's ddx/ddy/fwidth, fxc.sema.intrinsic_glsl) are 4.50's
 # and GL_ARB_derivative_control's: 4.40 has them with the extension (the module says
 # OpSourceExtension "GL_ARB_derivative_control"; the instructions and capability are the same).
-_DERIV_CONTROL = re.compile(r"\b(?:dFd[xy](?:Fine|Coarse)|fwidth(?:Fine|Coarse))\b")
+_DERIV_CONTROL = regex(r"\b(?:dFd[xy](?:Fine|Coarse)|fwidth(?:Fine|Coarse))\b")
 _V450 = "#version 450\n"
 
 
@@ -461,7 +462,7 @@ def _run_spirv(stages: Sequence[StageSource], args: list[str], diags: Diagnostic
 
 
 # The line breaks str.splitlines() knows besides a newline (a disassembly has none of them).
-_OTHER_BREAKS = re.compile("[\r\v\f\x1c\x1d\x1e\x85\u2028\u2029]")
+_OTHER_BREAKS = regex("[\r\v\f\x1c\x1d\x1e\x85\u2028\u2029]")
 
 
 def _split_disassembly(stdout: str) -> list[str]:

@@ -62,11 +62,12 @@ SHADER_PROFILES: dict[str, tuple[str, ...]] = {
 _ALL_PROFILES = {p for ps in SHADER_PROFILES.values() for p in ps}
 
 
-class BoundArg(NamedTuple):
-    """One ``compile`` argument: the expression and its value (None: the global it names;
-    ``DERIVED``: a preshader computed from the current uniforms; else the folded constant)."""
-    expr: ast.Expr
-    value: Any
+# The functional form, whose field types are objects: the class form's annotations are strings
+# here (``from __future__ import annotations``), each a typing.ForwardRef (tests/cli/test_startup.py
+# says why not).
+BoundArg = NamedTuple("BoundArg", [("expr", ast.Expr), ("value", Any)])
+BoundArg.__doc__ = """One ``compile`` argument: the expression and its value (None: the global it
+names; ``DERIVED``: a preshader computed from the current uniforms; else the folded constant)."""
 
 
 @dataclass(slots=True)

@@ -32,7 +32,8 @@ from fxc.diagnostics import Diagnostics
 from fxc.effect.model import Location, ScriptCommand, Texture
 from fxc.source import Origin, slot_setters
 
-OriginAt = Callable[[int], "Origin | None"]
+# Origin unquoted (a string here is a typing.ForwardRef: tests/cli/test_startup.py says why not)
+OriginAt = Callable[[int], Origin | None]
 
 # Every DXSAS 0.86 script command, lower-case -> canonical spelling.
 COMMANDS: dict[str, str] = {c.lower(): c for c in (

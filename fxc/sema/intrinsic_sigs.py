@@ -40,7 +40,8 @@ class Sig:
 _g_params, _g_result, _g_outs, _g_truncates, _g_sampler_kind = slot_setters(Sig)
 
 
-Resolve = Callable[[Sequence[Type]], "Sig | str"]
+# Sig unquoted (a string here is a typing.ForwardRef: tests/cli/test_startup.py says why not)
+Resolve = Callable[[Sequence[Type]], Sig | str]
 
 
 def _shape(ts: Sequence[Type]) -> tuple[Numeric | None, bool]:

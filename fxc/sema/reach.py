@@ -89,9 +89,10 @@ class Walk(Generic[N]):
         return True
 
 
-class Reach(NamedTuple):
-    functions: list[FuncSym]
-    globals: list[VarSym]
+# The functional form, whose field types are objects: the class form's annotations are strings
+# here (``from __future__ import annotations``), each a typing.ForwardRef (tests/cli/test_startup.py
+# says why not).
+Reach = NamedTuple("Reach", [("functions", list[FuncSym]), ("globals", list[VarSym])])
 
 
 def reachable(entry: FuncSym) -> Reach:

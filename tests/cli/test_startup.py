@@ -214,3 +214,35 @@ def test_a_command_builds_only_its_own_parser_with_the_same_options(command, mon
     assert list(one) == [command]                        # the work: one parser, not all
     assert sorted(full) == sorted(COMMAND_MODULES) and len(full) >= 9
     assert one[command].format_help() == full[command].format_help()
+
+
+# Counts the process's calls of the compile() builtin, then runs the command.
+_COMPILES = ("import builtins, json, sys\n"
+             "calls = []\n"
+             "real = builtins.compile\n"
+             "def counting(source, *args, **kwargs):\n"
+             "    calls.append(str(source)[:80])\n"
+             "    return real(source, *args, **kwargs)\n"
+             "builtins.compile = counting\n"
+             "from fxc.cli import main\n"
+             "rc = main(sys.argv[1:])\n"
+             "print(json.dumps({'rc': rc, 'calls': calls}))\n")
+
+
+@pytest.mark.tools("glslangValidator")
+@pytest.mark.parametrize("target", ["glsl330", "spirv"])
+def test_a_cold_compile_compiles_no_python(tmp_path, env, target):
+    """With the code cache filled (the first run), a cold compile calls compile() nowhere: a
+    process's first compile() builds the types of CPython's ast module, ~9 M instructions of a
+    cold compile's ~450 M (callgrind). typing calls it for every string it makes a ForwardRef
+    of: write a type alias's forward reference unquoted (``Callable[[int], Origin | None]``,
+    with ``Origin`` defined above it) and a NamedTuple in the functional form, whose field
+    types are objects, since the class form's annotations are strings under ``from
+    __future__ import annotations``."""
+    args = ["compile", BLOOM, "--all", "-T", target, "-o", str(tmp_path / "o"), "-q", "--no-cache"]
+    for _ in range(2):
+        r = subprocess.run([sys.executable, "-c", _COMPILES, *args], env=env,
+                           capture_output=True, text=True, timeout=300)
+        out = json.loads(r.stdout.strip().splitlines()[-1])
+        assert out["rc"] == 0, r.stderr
+    assert out["calls"] == []

@@ -53,9 +53,11 @@ def _first_child(children: list, ast: _ToAst) -> Any:
     return children[0]
 
 
-def spec_key(spec: Spec) -> str:
-    """The rule's name in fxc/front/reductions.py's table."""
-    return repr(tuple(spec))
+def spec_key(spec: Spec) -> Spec:
+    """The rule's key in fxc/front/reductions.py's table: the spec itself, a tuple of strings,
+    None and bools, hashed as it is (its repr, the key before, was ~7 M instructions of the
+    parser table's load: one per rule of ~640, in every process)."""
+    return tuple(spec)  # type: ignore[return-value]
 
 
 def method_name(spec: Spec) -> str:
@@ -73,7 +75,7 @@ def passes_child(spec: Spec) -> bool:
         and not expansion[0][0].startswith("_")
 
 
-def reduction(spec: Spec, written: Mapping[str, Reduction] | None = None) -> Reduction:
+def reduction(spec: Spec, written: Mapping[Spec, Reduction] | None = None) -> Reduction:
     """The function for ``spec``: the written-out one where ``written`` has it, else the
     generic one."""
     if passes_child(spec):

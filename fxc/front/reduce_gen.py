@@ -97,7 +97,8 @@ fxc.front.reduce_gen`` from the grammar: do not edit; run the generator after ed
 
 Input:  a rule's children from the LALR driver's value stack, and the ``_ToAst`` of the parse.
 Output: the rule's ``_V`` (fxc/front/reduce.py says what each reduction does); ``WRITTEN``, the
-        functions by each rule's ``spec_key``, for the grammar whose digest is ``GRAMMAR``.
+        functions by each rule's ``spec_key`` (the rule itself), for the grammar whose digest is
+        ``GRAMMAR``.
 Invariants: each function does what reduce.py's generic reduction does for its rules.
 """
 # flake8: noqa

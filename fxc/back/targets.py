@@ -34,7 +34,7 @@ import dataclasses
 
 from fxc.diagnostics import Diagnostics
 from fxc.program import BlockMemberInfo, Program, ResourceInfo, StageSource
-from fxc.back.tools import glslang, naga, spirv
+from fxc.back.tools import glslang
 
 TARGETS = ("glsl330", "glsl450", "essl300", "spirv", "wgsl", "msl")
 # The GLSL each target starts from.
@@ -63,6 +63,8 @@ def finish(glsl: Program, target: str, diags: Diagnostics, *, file: str = "<inpu
         return dataclasses.replace(glsl, target=target) if ok else None
     if target == "glsl450" and not validate:
         return dataclasses.replace(glsl, target=target)
+    # SPIR-V's tools, imported by the first program that needs them (not a GLSL target's)
+    from fxc.back.tools import naga, spirv
     # One glslang process per pass: compile, validate (SPIRV-Tools inside glslang) and, for
     # the spirv target, disassemble.
     modules = glslang.compile_spirv_checked(stages(glsl), diags, file=file, files=files,
@@ -92,6 +94,7 @@ def finish(glsl: Program, target: str, diags: Diagnostics, *, file: str = "<inpu
 
 def _resources(modules: dict[str, tuple[bytes, str]]) -> list[ResourceInfo]:
     """The program's descriptor bindings: each stage's, merged by (set, binding)."""
+    from fxc.back.tools import spirv
     merged: dict[tuple[int, int], ResourceInfo] = {}
     for stage, (spv, _) in modules.items():
         for r in spirv.reflect(spv):

@@ -34,13 +34,15 @@ from fxc.front.ast_builder import RESERVED, _ToAst
 from fxc.front.lalr import GRAMMAR_FILE, _Table, _builder, _run, get_parser, get_table
 from fxc.front.lexer import _MASTER, Tokens
 from fxc.front.nesting import too_deep
-from fxc.front.syntax_errors import (_Scan, _blank, _enclosing_item, _error_pos,
-                                     _next_token_start, _report, _scan)
 from fxc.front.tokens import UnexpectedInput
 from fxc.front.typenames import _names, is_builtin_type, prescan_type_names
 from fxc.diagnostics import Diagnostics
 from fxc.limits import DEFAULT as DEFAULT_LIMITS, Limits, limit_hint
 from fxc.source import Preprocessed, Span
+
+TYPE_CHECKING = False  # typing.TYPE_CHECKING, without importing typing for it
+if TYPE_CHECKING:
+    from fxc.front.syntax_errors import _Scan
 
 # Public names of the parser, importable from here as before the split.
 __all__ = ["GRAMMAR_FILE", "MAX_ERRORS", "RESERVED", "get_parser", "get_table",
@@ -106,6 +108,9 @@ def _parse_items_locked(table: "_Table", text: str, diags: Diagnostics,
                 # blanked text is lexed
                 items = _run(table, work, tokens if work is text else None)
             except UnexpectedInput as err:
+                # imported by the first syntax error: a text that parses never needs it
+                from fxc.front.syntax_errors import (_blank, _enclosing_item, _error_pos,
+                                                     _next_token_start, _report, _scan)
                 if scan is None:
                     scan = _scan(text)
                 pos = _error_pos(err, len(work))

@@ -89,6 +89,10 @@ NOT_WITH_A_TABLE = {"lark", "importlib.resources", "pickle", "logging", "fxc.fro
 # tokenize (dataclasses's inspect is imported when read, fxc/codecache.py).
 NOT_IN_A_COLD_COMPILE = {"hashlib", "_hashlib", "concurrent.futures", "logging", "queue",
                          "importlib.util", "inspect", "ast", "dis", "tokenize"}
+# Not needed by a GLSL compile of an effect that parses: SPIR-V's tools (fxc/back/targets.py
+# imports them for the SPIR-V targets) and the syntax errors' reporting (fxc/front/parse.py,
+# at the first error).
+NOT_IN_A_GLSL_COMPILE = {"fxc.back.tools.spirv", "fxc.back.tools.naga", "fxc.front.syntax_errors"}
 
 
 @pytest.mark.tools("glslangValidator")
@@ -101,6 +105,7 @@ def test_a_compile_with_the_parser_table_cached_imports_no_lark(tmp_path, env):
     assert "fxc.front.lalr" in again and "fxc.sema.check" in again
     assert _loaded(again, NOT_WITH_A_TABLE) == []
     assert _loaded(again, NOT_IN_A_COLD_COMPILE) == []
+    assert _loaded(again, NOT_IN_A_GLSL_COMPILE) == []
     # The whole count (216 modules at the last measurement, 264 with lark; `python -c pass`
     # has ~30): a new eager import on this path shows up here by number.
     assert len(again) <= MAX_MODULES_COMPILE, len(again)

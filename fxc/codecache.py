@@ -78,15 +78,15 @@ def user_cache_dir() -> str:
 
 def _magic() -> bytes:
     # Code objects are only valid for the interpreter build that marshalled them; -2: the
-    # payload is chunked by module; -3: BLAKE2b checksum.
-    return f"fxc-dataclass-code-3 {sys.implementation.cache_tag} {sys.version}\n".encode()
+    # payload is chunked by module; -3: BLAKE2b checksum; -4: regex programs, CRC-32 check.
+    return f"fxc-dataclass-code-4 {sys.implementation.cache_tag} {sys.version}\n".encode()
 
 
 def cache_path() -> str:
     # The format in the name too: fxc trees of other formats sharing the cache folder each
     # keep their own file instead of replacing each other's at every save.
     tag = sys.implementation.cache_tag or "python"
-    return os.path.join(user_cache_dir(), f"dataclass-code-3-{tag}.marshal")
+    return os.path.join(user_cache_dir(), f"dataclass-code-4-{tag}.marshal")
 
 
 def _load() -> dict[str, bytes]:

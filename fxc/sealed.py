@@ -3,14 +3,21 @@
 Input:  ``seal(magic, payload)`` (the bytes to write), ``unseal(magic, blob)`` (what was read),
         ``write_atomic(path, data)`` (``make_temp``); ``blake2b()`` / ``digest(data)`` for
         other keys, ``sha256()`` for the compile cache's and the compile server's.
-Output: the sealed bytes ``magic + BLAKE2b-256(payload) + payload``; the payload back, or None
+Output: the sealed bytes ``magic + CRC-32(payload) + payload``; the payload back, or None
         for a blob that is torn, corrupt or another format's (wrong magic); a file replaced in
         one rename.
 Invariants:
 - One layout for every such file: the dataclass code cache (fxc/codecache.py) and the
   parser's table (fxc/front/lalr.py) both seal with it, so a check written once cannot
   drift between them.
-- BLAKE2b from CPython's own ``_blake2``: ``hashlib`` would load OpenSSL, about 7 ms of a cold
+- The check is a CRC-32 (``binascii``'s, zlib's where CPython has it; 4 bytes, big-endian):
+  a seal tells a torn or corrupted file (a crash mid-write, a flipped bit) from a whole one,
+  which a CRC finds (every error burst up to 32 bits, all but 2**-32 of the rest); no
+  digest without a key would stop someone who can write the user's cache folder. It costs
+  ~4 instructions a byte where BLAKE2b-256 (the check before) took ~14: the two files,
+  ~600 KB, were ~8.5 M instructions of a cold compile (callgrind).
+- BLAKE2b (``digest``, ``blake2b``) is for keys, where a collision would be a wrong answer:
+  CPython's own ``_blake2``, as ``hashlib`` would load OpenSSL, about 7 ms of a cold
   compile's start-up where nothing else needs it (``hashlib`` only where ``_blake2`` is
   missing). The digest is 32 bytes.
 - Imports nothing of fxc and nothing heavy: fxc/codecache.py imports it before any dataclass
@@ -65,19 +72,28 @@ def digest(data: bytes) -> bytes:
     return out
 
 
+CHECK_SIZE = 4
+
+
+def _check(payload: bytes) -> bytes:
+    """The payload's CRC-32 as a seal writes it."""
+    from binascii import crc32
+    return crc32(payload).to_bytes(CHECK_SIZE, "big")
+
+
 def seal(magic: bytes, payload: bytes) -> bytes:
-    """What to write: ``magic``, the payload's digest, the payload."""
-    return magic + digest(payload) + payload
+    """What to write: ``magic``, the payload's check, the payload."""
+    return magic + _check(payload) + payload
 
 
 def unseal(magic: bytes, blob: bytes) -> bytes | None:
     """The payload of a sealed ``blob``, or None unless it starts with ``magic`` and its
-    digest matches (a torn write, a flipped byte, another format's file)."""
-    start = len(magic) + DIGEST_SIZE
+    check matches (a torn write, a flipped byte, another format's file)."""
+    start = len(magic) + CHECK_SIZE
     if not blob.startswith(magic) or len(blob) < start:
         return None
     payload = blob[start:]
-    return payload if digest(payload) == blob[len(magic):start] else None
+    return payload if _check(payload) == blob[len(magic):start] else None
 
 
 def make_temp(folder: str, prefix: str, suffix: str, create_mode: int = 0o600

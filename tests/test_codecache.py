@@ -174,7 +174,7 @@ def test_a_second_fxc_process_compiles_no_dataclass_method(tmp_path):
 
 def _path_in(folder: object) -> str:
     tag = sys.implementation.cache_tag or "python"
-    return os.path.join(str(folder), f"dataclass-code-3-{tag}.marshal")
+    return os.path.join(str(folder), f"dataclass-code-4-{tag}.marshal")
 
 
 # A class without a docstring (dataclasses invents one with inspect.signature), declared in a

@@ -3,8 +3,8 @@ payload back; a torn, flipped or foreign one gives None; the parser's table and 
 code cache are both written in it (one rule, no second copy to drift)."""
 from __future__ import annotations
 
-import hashlib
 import os
+import zlib
 
 from fxc import codecache
 from fxc import sealed as S
@@ -13,8 +13,8 @@ from fxc.front import lalr as L
 
 def test_a_sealed_blob_gives_its_payload_back():
     blob = S.seal(b"magic\n", b"payload")
-    # the layout: magic, BLAKE2b-256 of the payload (hashlib's, computed independently), payload
-    assert blob == b"magic\n" + hashlib.blake2b(b"payload", digest_size=32).digest() + b"payload"
+    # the layout: magic, CRC-32 of the payload (zlib's, computed independently), payload
+    assert blob == b"magic\n" + zlib.crc32(b"payload").to_bytes(4, "big") + b"payload"
     assert S.unseal(b"magic\n", blob) == b"payload"
     assert S.unseal(b"m\n", S.seal(b"m\n", b"")) == b""
 
@@ -23,9 +23,9 @@ def test_a_torn_corrupt_or_foreign_blob_is_refused():
     blob = S.seal(b"magic\n", b"some payload bytes")
     flipped = bytearray(blob)
     flipped[-3] ^= 0x01
-    digest_flipped = bytearray(blob)
-    digest_flipped[len(b"magic\n") + 5] ^= 0x80
-    for bad in (blob[:-1], blob[:10], b"", bytes(flipped), bytes(digest_flipped),
+    check_flipped = bytearray(blob)
+    check_flipped[len(b"magic\n") + 2] ^= 0x80
+    for bad in (blob[:-1], blob[:10], b"", bytes(flipped), bytes(check_flipped),
                 b"other\n" + blob[len(b"magic\n"):], blob + b"x"):
         assert S.unseal(b"magic\n", bad) is None, bad
 

@@ -82,7 +82,7 @@ def get_parser() -> "Lark":
 # The driver's table, marshalled in the user cache folder: loading it takes a few ms, where
 # importing lark and building the Lark object (even from lark's own cache) takes ~0.15 s of
 # every process.
-TABLE_FORMAT = 4            # 4: rules as specs in lark's order; 3: BLAKE2b checksums
+TABLE_FORMAT = 5            # 5: CRC-32 check; 4: rules as specs in lark's order; 3: BLAKE2b
 _MAGIC = b"fxc-lalr\n"
 
 

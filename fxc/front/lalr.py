@@ -263,8 +263,15 @@ class _Table:
         self.specs = rule_specs(parser)
         self.reduces = _reductions(self.specs)
         self.chains = {}
-        self.rows = {state: {str(sym): (True, arg) if action is Shift else (False, index[arg])
-                             for sym, (action, arg) in acts.items()}
+        # One tuple per distinct action (~1,200 of ~13,000 entries), which marshal then writes
+        # once and refers to: the saved table loads without making the other ~12,000.
+        shared: dict[tuple[bool, int], tuple[bool, int]] = {}
+
+        def act(action: Any, arg: Any) -> tuple[bool, int]:
+            a = (True, arg) if action is Shift else (False, index[arg])
+            return shared.setdefault(a, a)
+
+        self.rows = {state: {str(sym): act(action, arg) for sym, (action, arg) in acts.items()}
                      for state, acts in pt.states.items()}
         lexer = parser.parser.lexer
         self.words = lexer.lexer.words if hasattr(lexer, "lexer") else lexer.words

@@ -34,10 +34,16 @@ def test_loaded_table_parses_like_the_built_one_without_lark(monkeypatch, tmp_pa
     built = module_of(SAMPLE)                     # builds with Lark, saves the table
     files = list(tmp_path.glob("parser-*.marshal"))
     assert len(files) == 1
+    built_rows = L.get_table().rows
     fresh(monkeypatch, tmp_path)
     loaded = module_of(SAMPLE)
     assert L._parser is None                      # no Lark object was needed
     assert loaded.items == built.items
+    # the same actions, each distinct one a single object (written once, then referred to)
+    rows = L.get_table().rows
+    assert rows == built_rows
+    actions = [a for row in rows.values() for a in row.values()]
+    assert len({id(a) for a in actions}) == len(set(actions)) < len(actions) // 5
     # a syntax error gets its expected-token message from the table alone
     d = Diagnostics()
     pp = preprocess.preprocess("technique T { pass P { } } technique\n", "e.fx", defines={},

@@ -193,7 +193,9 @@ def _load_table(key: str) -> "_Table | None":
         data = marshal.loads(payload)
         if data["key"] != key:
             return None      # another grammar's table under this name: stale
-        specs = [(o, a, k, e, tuple(tuple(x) for x in exp)) for o, a, k, e, exp in data["rules"]]
+        # the rules as saved: marshal gives tuples back as tuples, and the key says this
+        # format wrote them (no copy of ~640 nested tuples)
+        specs = data["rules"]
         table = _Table.__new__(_Table)
         table.start, table.end = data["start"], data["end"]
         # The rows as marshalled (a reduce names its rule by index into ``reduces``): no

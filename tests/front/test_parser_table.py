@@ -34,14 +34,15 @@ def test_loaded_table_parses_like_the_built_one_without_lark(monkeypatch, tmp_pa
     built = module_of(SAMPLE)                     # builds with Lark, saves the table
     files = list(tmp_path.glob("parser-*.marshal"))
     assert len(files) == 1
-    built_rows = L.get_table().rows
+    built_rows, built_specs = L.get_table().rows, L.get_table().specs
     fresh(monkeypatch, tmp_path)
     loaded = module_of(SAMPLE)
     assert L._parser is None                      # no Lark object was needed
     assert loaded.items == built.items
     # the same actions, each distinct one a single object (written once, then referred to)
     rows = L.get_table().rows
-    assert rows == built_rows
+    assert rows == built_rows and L.get_table().specs == built_specs
+    assert all(type(s) is tuple and type(s[4]) is tuple for s in L.get_table().specs)
     actions = [a for row in rows.values() for a in row.values()]
     assert len({id(a) for a in actions}) == len(set(actions)) < len(actions) // 5
     # a syntax error gets its expected-token message from the table alone

@@ -1,22 +1,27 @@
-"""A compiled-code cache for the methods ``dataclasses`` generates, for the ``fxc`` command.
+"""A compiled-code cache for the ``fxc`` command: the methods ``dataclasses`` generates, and the
+programs of the regular expressions fxc's modules compile as they are imported (``regex``).
 
 Input:  ``install()`` (fxc/cli/__init__.py calls it before importing any module that declares a
         dataclass; it takes effect when ``dataclasses`` is imported, so a cache hit, which
-        needs none, imports no ``dataclasses`` and reads no file) and ``save()`` (at the end
-        of a command).
+        needs none, imports no ``dataclasses`` and reads no file), ``regex(pattern, flags)``
+        (a module's ``re.compile`` of its own fixed patterns) and ``save()`` (at the end of a
+        command).
 Output: ``dataclasses`` builds each class's ``__init__``, ``__repr__``, ``__eq__``, ... by
         ``exec`` of generated source, and compiling that source was a quarter of a small
         compile's instructions (callgrind: 860 M -> 642 M for samples/squarewave.fx to
         glsl330, ~190 classes). Installed, that ``exec`` runs a code object compiled once and
-        kept in ``user_cache_dir()/dataclass-code-<python>.marshal``.
+        kept in ``user_cache_dir()/dataclass-code-<format>-<python>.marshal``, and ``regex``
+        hands a kept program to ``_sre.compile`` (see ``regex`` for why and how it is the
+        same pattern).
 Invariants:
 - The same behaviour: a code object is looked up by the exact source text ``dataclasses``
   generated and compiled the way its ``exec`` compiles it (filename ``<string>``, no inherited
   ``__future__`` flags); the class gets the same methods, bound to the same globals.
 - Loaded by module, when needed: the file holds one marshalled chunk per module that declares
-  dataclasses (``dataclasses`` runs its ``exec`` with the module's globals, so ``__name__``
-  names it), and a chunk is unmarshalled only when that module builds its first class. A cache
-  hit, which imports a few modules, pays for those, not for the whole compiler's ~200 classes.
+  dataclasses or compiles patterns (``dataclasses`` runs its ``exec`` with the module's
+  globals, so ``__name__`` names it; ``regex`` reads its caller's), and a chunk is
+  unmarshalled only when that module builds its first class or pattern. A cache hit, which
+  imports a few modules, pays for those, not for the whole compiler's ~200 classes.
 - Stale code drops out: a module that had to compile something in this process keeps only
   what it used (its classes are built when it is imported, so that is its current set);
   chunks of modules this process did not import are written back untouched.

@@ -216,9 +216,9 @@ class Server:
                 cli.main(["compile", fx, "--all", "-T", target, "-o", out, "-q", *extra])
         cli.build_parser("compile")          # argparse, for the lines quick.py leaves to it
         # what a compile imports only on some paths: a batch, its summary table and (on a
-        # terminal) progress bar, an effect read with a BOM
+        # terminal) progress bar, an effect read with a BOM, the report of a syntax error
         for name in ("fxc.cli.batch", "fxc.build.batch", "rich.console", "rich.progress",
-                     "rich.table", "encodings.utf_8_sig"):
+                     "rich.table", "encodings.utf_8_sig", "fxc.front.syntax_errors"):
             try:
                 __import__(name)
             except ImportError:

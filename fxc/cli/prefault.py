@@ -4,8 +4,9 @@ ahead in each spare child (fxc/cli/zygote.py), so a request's compile finds them
 Input:  this process's memory maps (``/proc/self/maps``) and page map (``/proc/self/pagemap``).
 Output: ``private_writable``: the ranges of the private writable mappings; ``written``: the
         runs of pages in given ranges that this process has written since it was forked
-        (present and mapped by it alone); ``write_ahead``: those runs written now, each page
-        copied as a write would copy it, no byte changed.
+        (present and mapped by it alone), to be asked in a child (``from_child``);
+        ``write_ahead``: those runs written now, each page copied as a write would copy it,
+        no byte changed.
 
 Why: a child forked from the server shares the server's pages copy-on-write, and a compile's
 first write to each of them (reference counts of code and objects, the interpreter's inline
@@ -28,6 +29,10 @@ from __future__ import annotations
 
 import os
 import struct
+
+TYPE_CHECKING = False
+if TYPE_CHECKING:
+    from typing import Any, Callable
 
 PAGE = os.sysconf("SC_PAGE_SIZE") if hasattr(os, "sysconf") else 4096
 MADV_POPULATE_WRITE = 23        # linux/mman.h, since 5.14
@@ -80,6 +85,39 @@ def written(ranges: list[tuple[int, int]]) -> list[tuple[int, int]]:
             if first >= 0:
                 runs.append((start + first * PAGE, (len(entries) - first) * PAGE))
     return runs
+
+
+def from_child(body: Callable[[], Any]) -> Any:
+    """``body()``'s result (plain data: marshal), computed in a forked child, so that what it
+    writes (the pages ``written`` finds) is the child's alone; None when the child failed
+    (its traceback on stderr)."""
+    import marshal
+    r, w = os.pipe()
+    pid = os.fork()
+    if pid == 0:
+        code = 3
+        try:
+            os.close(r)
+            data = marshal.dumps(body())
+            while data:
+                data = data[os.write(w, data):]
+            code = 0
+        except BaseException:
+            import traceback
+            traceback.print_exc()
+        finally:
+            os._exit(code)
+    os.close(w)
+    chunks = []
+    while chunk := os.read(r, 1 << 16):
+        chunks.append(chunk)
+    os.close(r)
+    if os.waitpid(pid, 0)[1] != 0:
+        return None
+    try:
+        return marshal.loads(b"".join(chunks))
+    except (EOFError, ValueError, TypeError):
+        return None
 
 
 def write_ahead(runs: list[tuple[int, int]]) -> int:

@@ -83,39 +83,20 @@ class Spares:
         spares off."""
         if not self.on:
             return
-        import marshal
         from fxc.cli import prefault
-        r, w = os.pipe()
-        pid = os.fork()
-        if pid == 0:
-            code = 3
-            try:
-                os.close(r)
-                from fxc import cli
-                handover.SERVING = True     # never handed to a server
-                ranges = prefault.private_writable()
-                for target in targets:
-                    cli.main(["compile", fx, "--all", "-T", target, "-o",
-                              os.path.join(out, target), "-q", "--no-cache"])
-                data = marshal.dumps(prefault.written(ranges))
-                while data:
-                    data = data[os.write(w, data):]
-                code = 0
-            except BaseException:
-                import traceback
-                traceback.print_exc()
-            finally:
-                os._exit(code)
-        os.close(w)
-        chunks = []
-        while chunk := os.read(r, 1 << 16):
-            chunks.append(chunk)
-        os.close(r)
-        _, status = os.waitpid(pid, 0)
+
+        def probe() -> list[tuple[int, int]]:
+            from fxc import cli
+            handover.SERVING = True     # never handed to a server
+            ranges = prefault.private_writable()
+            for target in targets:
+                cli.main(["compile", fx, "--all", "-T", target, "-o",
+                          os.path.join(out, target), "-q", "--no-cache"])
+            return prefault.written(ranges)
+        runs = prefault.from_child(probe)
         try:
-            runs = marshal.loads(b"".join(chunks)) if status == 0 else []
-            self.written = [(int(a), int(n)) for a, n in runs]
-        except (EOFError, ValueError, TypeError):
+            self.written = [(int(a), int(n)) for a, n in runs] if isinstance(runs, list) else []
+        except (TypeError, ValueError):
             self.written = []
         self.on = bool(self.written)
 

@@ -3,9 +3,7 @@ found, and written ahead in another child they become that child's copies, bytes
 the pages nobody wrote left shared."""
 from __future__ import annotations
 
-import marshal
 import mmap
-import os
 
 from fxc.cli import prefault
 
@@ -13,26 +11,9 @@ PAGES = 32
 
 
 def _in_child(body) -> object:
-    """``body()``'s marshal-able result, computed in a forked child."""
-    r, w = os.pipe()
-    pid = os.fork()
-    if pid == 0:
-        code = 1
-        try:
-            os.close(r)
-            data = marshal.dumps(body())
-            while data:
-                data = data[os.write(w, data):]
-            code = 0
-        finally:
-            os._exit(code)
-    os.close(w)
-    chunks = []
-    while chunk := os.read(r, 1 << 16):
-        chunks.append(chunk)
-    os.close(r)
-    assert os.waitpid(pid, 0)[1] == 0
-    return marshal.loads(b"".join(chunks))
+    got = prefault.from_child(body)
+    assert got is not None, "the child failed"
+    return got
 
 
 def _pages_in(runs, base: int) -> set[int]:

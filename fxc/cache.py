@@ -4,7 +4,7 @@ Input:  a key made by ``make_key`` from everything a compile's result depends on
         preprocessed text (so every include's content is in it, and nothing that only moved
         or was spelled differently), the defines, the target and options, the compiler's
         fingerprint and the external tools' fingerprints (path, size, mtime of glslang,
-        spirv-tools, naga: a tool upgrade invalidates what it made).
+        spirv-tools, naga, spirv-cross: a tool upgrade invalidates what it made).
 Output: ``Entry``: the output files (name -> bytes) and the path-free manifest of the
         programs, exactly what a cold compile with that key writes.
 

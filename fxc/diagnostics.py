@@ -191,7 +191,7 @@ CODES: dict[str, str] = {
     "E0702": "external tool could not be run (timeout or OS error)",
     "E0703": "glslang rejected the emitted GLSL (back-end error)",
     "E0704": "spirv-val rejected the SPIR-V (back-end error)",
-    "E0705": "naga rejected the SPIR-V (back-end error)",
+    "E0705": "naga or spirv-cross rejected the SPIR-V (back-end error)",
     "E0706": "vertex outputs do not match fragment inputs (back-end error)",
     "E0707": "unknown compile target",
     "W0703": "glslang warning on the emitted GLSL",

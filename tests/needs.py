@@ -17,12 +17,12 @@ from fxc.back.tools.locate import GLSLANG_LIB, find_tool
 CI = os.environ.get("CI", "") not in ("", "0", "false")
 
 # The tools each compile target runs (glslang validates every target; SPIR-V adds spirv-tools,
-# WGSL/MSL add naga on top of the SPIR-V).
+# WGSL adds naga on top of the SPIR-V, MSL spirv-cross).
 TARGET_TOOLS = {"glsl330": ("glslangValidator",), "glsl450": ("glslangValidator",),
                 "essl300": ("glslangValidator",),
                 "spirv": ("glslangValidator", "spirv-val", "spirv-dis"),
                 "wgsl": ("glslangValidator", "spirv-val", "spirv-dis", "naga"),
-                "msl": ("glslangValidator", "spirv-val", "spirv-dis", "naga")}
+                "msl": ("glslangValidator", "spirv-val", "spirv-dis", "spirv-cross")}
 
 
 def missing(what: str) -> NoReturn:

@@ -23,7 +23,10 @@ How each target is made (the GLSL writer, fxc/back/glsl/writer.py, is reached th
   vertex-outputs/fragment-inputs location check; ``StageSource.binary`` holds the module and
   ``code`` its disassembly. ``Program.resources`` is read back from the modules (set, binding,
   block layout), for glsl450 (when validated), spirv, wgsl and msl alike.
-- ``wgsl`` / ``msl``: ``naga`` of that SPIR-V, one module per stage (entry point ``main``).
+- ``wgsl``: ``naga`` of that SPIR-V, one module per stage (entry point ``main``).
+- ``msl``: ``spirv-cross --msl`` of that SPIR-V, one source per stage, its resources' Metal
+  indices the SPIR-V bindings (fxc/back/tools/spirv_cross.py); ``StageSource.function`` is
+  the Metal function's name (``main0``).
 Every tool error is mapped back to the .fx line through ``StageSource.line_map`` or the code's
 ``#line`` directives (``#line N S``: S indexes ``SourceMap.files`` in insertion order, the main
 file being 0; see fxc/back/tools/glslang.py).
@@ -64,7 +67,7 @@ def finish(glsl: Program, target: str, diags: Diagnostics, *, file: str = "<inpu
     if target == "glsl450" and not validate:
         return dataclasses.replace(glsl, target=target)
     # SPIR-V's tools, imported by the first program that needs them (not a GLSL target's)
-    from fxc.back.tools import naga, spirv
+    from fxc.back.tools import naga, spirv, spirv_cross
     # One glslang process per pass: compile, validate (SPIRV-Tools inside glslang) and, for
     # the spirv target, disassemble.
     modules = glslang.compile_spirv_checked(stages(glsl), diags, file=file, files=files,
@@ -82,12 +85,19 @@ def finish(glsl: Program, target: str, diags: Diagnostics, *, file: str = "<inpu
     for s in stages(glsl):
         spv, text = modules[s.stage]
         binary: bytes | None = spv
-        if target != "spirv":
+        function = ""
+        if target == "msl":
+            msl = spirv_cross.to_msl(spv, diags, what=f"{what} {s.stage}")
+            if msl is None:
+                return None
+            text, binary, function = msl.text, None, msl.function
+        elif target != "spirv":
             translated = naga.translate(spv, target, diags, what=f"{what} {s.stage}")
             if translated is None:
                 return None
             text, binary = translated, None
-        out[s.stage] = StageSource(s.stage, text, s.entry, s.profile, {}, binary)
+        out[s.stage] = StageSource(s.stage, text, s.entry, s.profile, {}, binary,
+                                   function=function)
     return dataclasses.replace(glsl, target=target, vertex=out.get("vertex"),
                                fragment=out.get("fragment"), resources=resources)
 

@@ -11,9 +11,9 @@ text and the include lookups an earlier compile recorded, re-checked; a hit need
 preprocessor); then preprocess once (its text is the cache key's main part) -> cache lookup ->
 on a miss: parse, check, build the effect, lower every pass (Python, one after the other),
 then run the external tools of all passes (at once, in threads, where each waits on its own
-glslangValidator/naga process; one after the other with glslang in process), then store the
-result when the compile had no error (its warnings with it), and the direct record when a hit
-could replay it exactly (with the warnings as printed: a hit prints them again,
+glslangValidator/naga/spirv-cross process; one after the other with glslang in process), then
+store the result when the compile had no error (its warnings with it), and the direct record
+when a hit could replay it exactly (with the warnings as printed: a hit prints them again,
 byte-identical, without the front end).
 
 Invariants:
@@ -54,7 +54,7 @@ TOOLS = {"glsl330": ("glslangValidator", "libfxcglslang"),
          "essl300": ("glslangValidator", "libfxcglslang"),
          "spirv": ("glslangValidator", "libfxcglslang"),
          "wgsl": ("glslangValidator", "libfxcglslang", "naga"),
-         "msl": ("glslangValidator", "libfxcglslang", "naga")}
+         "msl": ("glslangValidator", "libfxcglslang", "spirv-cross")}
 
 
 def is_profile(target: str) -> bool:
@@ -381,9 +381,9 @@ def _compile(path: str, opts: JobOptions, pp: Any) -> tuple[list[Program], Any, 
         return finish(glsl, target, d, file=comp.path, files=files, validate=validate,
                       disassemble=False)
 
-    # Threads only where a tool step waits on a process (naga; glslangValidator without
-    # glslang in process): the in-process glslang runs one call at a time under its lock,
-    # so a pool there would only add its start-up (concurrent.futures imports logging).
+    # Threads only where a tool step waits on a process (naga, spirv-cross; glslangValidator
+    # without glslang in process): the in-process glslang runs one call at a time under its
+    # lock, so a pool there would only add its start-up (concurrent.futures imports logging).
     from fxc.back.tools.glslang import in_process
     processes = target in ("wgsl", "msl") or (validate and in_process() is None)
     workers = min(len(jobs), os.cpu_count() or 1, 8) if processes else 1

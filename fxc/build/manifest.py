@@ -16,9 +16,12 @@ Invariants, per program, correct for its target:
   std140 byte ``offset`` and ``size``), ``textures`` and ``samplers`` with separate set/binding
   (Vulkan and WebGPU bind them separately), all read back from the SPIR-V modules
   (``Program.resources``), found by the names the GLSL writer declared
-  (``program.separate_halves``, which its namer spells them with). naga's MSL declares
-  those resources without explicit Metal indices (``[[user(fakeN)]]``): the set/binding are
-  the SPIR-V ones and ``note`` says so.
+  (``program.separate_halves``, which its namer spells them with). For msl those bindings
+  are the Metal argument indices (spirv-cross's ``--msl-decoration-binding``: the uniform
+  block ``[[buffer(b)]]``, a texture ``[[texture(b)]]``, a sampler ``[[sampler(b)]]``, each
+  kind in its own Metal index space; the set is not used), attribute locations are
+  ``[[attribute(n)]]``, each stage has the Metal ``function`` to ask for (the stage's
+  ``entry`` is the HLSL function), and ``note`` says so.
 - ``render_states``: the pass's states as written (canonical D3D names); each sampler carries
   its effect sampler's ``states`` (filters, address modes, ...).
 """
@@ -42,7 +45,10 @@ def _stage(program: "Program", stage: str, files: dict[str, str]) -> dict[str, A
     st = program.vertex if stage == "vertex" else program.fragment
     if st is None:
         return None
-    return {"file": files.get(stage), "entry": st.entry, "profile": st.profile}
+    out = {"file": files.get(stage), "entry": st.entry, "profile": st.profile}
+    if program.target == "msl":
+        out["function"] = st.function
+    return out
 
 
 def _find(resources: "list[ResourceInfo]", name: str, kind: str) -> "ResourceInfo | None":
@@ -119,9 +125,11 @@ def program_entry(program: "Program", effect: Any, files: dict[str, str]) -> dic
                 "binding": smp.binding if smp else None,
                 "states": sampler_states.get(s.sampler, {})})
         if target == "msl":
-            out["note"] = ("naga's MSL has no explicit [[buffer/texture/sampler]] indices "
-                           "(resources are [[user(fakeN)]]); set/binding are the SPIR-V "
-                           "module's")
+            out["note"] = ("each binding is the resource's Metal argument index in its own "
+                           "index space ([[buffer(n)]] for the uniform block, [[texture(n)]], "
+                           "[[sampler(n)]]); set is not used; attribute locations are "
+                           "[[attribute(n)]]; each stage's function is the Metal function to ask "
+                           "for (its entry is the HLSL one)")
     else:
         out["samplers"] = [{"name": s.name, "sampler": s.sampler, "texture": s.texture,
                             "dim": s.kind, "shadow": s.shadow, "unit": s.unit,

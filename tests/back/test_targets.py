@@ -9,6 +9,7 @@ from __future__ import annotations
 import functools
 import json
 import pathlib
+import re
 
 import needs
 import pytest
@@ -22,7 +23,8 @@ from fxc.back.tools import naga, spirv
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 HERE = pathlib.Path(__file__).parents[1] / "fx" / "tools"
 # Each test names the tools it runs (@pytest.mark.tools, tests/conftest.py): a missing naga
-# skips (or, under CI=1, fails) the WGSL/MSL tests only, never the GLSL or SPIR-V ones.
+# skips (or, under CI=1, fails) the WGSL tests only, a missing spirv-cross the MSL ones, never
+# the GLSL or SPIR-V ones.
 
 
 def program(vert: str, frag: str, target: str = "glsl450") -> Program:
@@ -48,10 +50,10 @@ def test_spirv_target():
     assert json.loads(json.dumps(p.to_json()))["fragment"]["binary"].startswith("AwIjBw")
 
 
-@pytest.mark.tools("glslangValidator", "spirv-val", "spirv-dis", "naga")
 @pytest.mark.parametrize("target,marks", [("wgsl", ("@vertex", "@fragment")),
                                           ("msl", ("vertex ", "fragment "))])
-def test_naga_targets(target, marks):
+def test_wgsl_and_msl_targets(target, marks):
+    needs.tools(*needs.TARGET_TOOLS[target])
     d = Diagnostics()
     p = targets.finish(program("vk.vert", "vk.frag"), target, d)
     assert p is not None, d.render()
@@ -59,6 +61,10 @@ def test_naga_targets(target, marks):
     assert p.vertex.binary is None and not d.items
     ext = "wgsl" if target == "wgsl" else "metal"
     assert sorted(targets.stage_files(p, "T.P")) == [f"T.P.frag.{ext}", f"T.P.vert.{ext}"]
+    # the Metal function a pipeline asks for (the HLSL entry stays the entry)
+    want = ("main0", "main0") if target == "msl" else ("", "")
+    assert (p.vertex.function, p.fragment.function) == want
+    assert (p.vertex.entry, p.fragment.entry) == ("VS", "PS")
 
 
 @pytest.mark.tools("glslangValidator")
@@ -161,6 +167,10 @@ def test_every_sample_pass_compiles_for_every_target(sample, technique, pass_nam
     if target == "wgsl":     # naga's own WGSL front end must take what its writer wrote
         for st in (p.vertex, p.fragment):
             assert naga.validate_wgsl(st.code, d, what=f"{sample} {st.stage}"), d.render()
+    if target == "msl":      # every resource has a Metal index; the function is the one declared
+        for st in (p.vertex, p.fragment):
+            assert "[[user(fake" not in st.code
+            assert re.search(rf"^{st.stage} \S+ {st.function}\(", st.code, re.M), st.stage
     if target == "spirv":
         assert spirv.interface(p.vertex.binary).stage == "vertex"
         assert spirv.interface(p.fragment.binary).stage == "fragment"

@@ -7,13 +7,14 @@ from __future__ import annotations
 
 import os
 import pathlib
+import re
 import stat
 
 import pytest
 
 from fxc.diagnostics import Diagnostics
 from fxc.program import StageSource
-from fxc.back.tools import glslang, locate, naga, spirv
+from fxc.back.tools import glslang, locate, naga, spirv, spirv_cross
 
 HERE = pathlib.Path(__file__).parents[1] / "fx" / "tools"
 FX = "effect.fx"
@@ -21,7 +22,7 @@ FX = "effect.fx"
 FX_TEXT = "\n" * 33 + "    return foo * 2;\n"
 
 # Each test names the tools it runs (@pytest.mark.tools, tests/conftest.py): naga gates only
-# the WGSL/MSL tests, spirv-tools only the SPIR-V ones.
+# the WGSL tests, spirv-cross the MSL ones, spirv-tools the SPIR-V ones.
 
 
 def stage(name: str, kind: str | None = None) -> StageSource:
@@ -55,6 +56,10 @@ def test_missing_tool_gives_install_hint(monkeypatch, tmp_path):
     assert locate.require_tool("naga", d) is None
     assert [x.code for x in d.items] == ["E0701"]
     assert "cargo install naga-cli" in d.items[0].message
+    d = Diagnostics()
+    assert spirv_cross.to_msl(b"\x03\x02\x23\x07", d) is None
+    assert [x.code for x in d.items] == ["E0701"]
+    assert "apt-get install spirv-cross" in d.items[0].message
     d = Diagnostics()
     assert glslang.validate(stage("gl330.frag"), d) is False
     assert d.items[0].code == "E0701" and "install glslang-tools" in d.items[0].message
@@ -265,7 +270,7 @@ def test_interface_rejects_garbage():
 # --- naga -----------------------------------------------------------------------------------
 
 @pytest.mark.tools("glslangValidator", "spirv-val", "spirv-dis", "naga")
-def test_naga_writes_wgsl_and_msl():
+def test_naga_writes_wgsl():
     d = Diagnostics()
     fs = glslang.compile_spirv(stage("vk.frag"), d)
     vs = glslang.compile_spirv(stage("vk.vert"), d)
@@ -275,9 +280,53 @@ def test_naga_writes_wgsl_and_msl():
     assert "@fragment" in wgsl and "textureSample(DiffuseTexture, DiffuseSampler" in wgsl
     vwgsl = naga.translate(vs, "wgsl", d)
     assert vwgsl is not None and "@vertex" in vwgsl and "@builtin(position)" in vwgsl
-    msl = naga.translate(fs, "msl", d)
-    assert msl is not None and "fragment" in msl and "metal::texture2d<float" in msl
     assert not d.items
+
+
+# --- spirv-cross ----------------------------------------------------------------------------
+
+@pytest.mark.tools("glslangValidator", "spirv-val", "spirv-dis", "spirv-cross")
+def test_spirv_cross_writes_msl_with_the_spirv_bindings():
+    d = Diagnostics()
+    fs = glslang.compile_spirv(stage("vk.frag"), d)
+    vs = glslang.compile_spirv(stage("vk.vert"), d)
+    assert fs and vs
+    frag = spirv_cross.to_msl(fs, d)
+    vert = spirv_cross.to_msl(vs, d)
+    assert frag is not None and vert is not None, d.render()
+    assert not d.items
+    # vk.frag: the block at binding 0, the texture at 1, the sampler at 2 (each in its own
+    # Metal index space); vk.vert: its inputs at locations 0 and 1
+    assert re.search(r"^fragment \S+ main0\(.*constant fxc_Globals& \w+ \[\[buffer\(0\)\]\], "
+                     r"texture2d<float> DiffuseTexture \[\[texture\(1\)\]\], "
+                     r"sampler DiffuseSampler \[\[sampler\(2\)\]\]", frag.text, re.M)
+    assert "in_POSITION0 [[attribute(0)]]" in vert.text
+    assert "in_TEXCOORD0 [[attribute(1)]]" in vert.text
+    assert frag.function == vert.function == "main0"
+    assert re.search(r"^vertex \S+ main0\(", vert.text, re.M)
+    # y flipped at the end of the vertex function, as naga's SPIR-V front end did; z untouched
+    body = vert.text[vert.text.index("vertex "):]
+    assert "gl_Position.y = -(out.gl_Position.y);" in body and "gl_Position.z" not in body
+    assert "[[user(fake" not in frag.text + vert.text
+
+
+def test_metal_entry_function_read_from_the_declaration():
+    text = ("vertex2fragment std_VS(thread const app2vertex& IN)\n{\n}\n"
+            "vertex main0_out main0(main0_in in [[stage_in]])\n{\n}\n")
+    assert spirv_cross.entry_function(text) == "main0"
+    assert spirv_cross.entry_function("fragment void frag_main(float4 p [[position]])") == \
+        "frag_main"
+    assert spirv_cross.entry_function("vertex2fragment f(int a)\n") is None
+
+
+@pytest.mark.tools("spirv-cross")
+def test_spirv_cross_refusal_reported():
+    d = Diagnostics()
+    bad = b"\x03\x02\x23\x07" + b"\0" * 16          # a header and nothing else
+    assert spirv_cross.to_msl(bad, d, what="Main/P0 fragment") is None
+    assert [x.code for x in d.items] == ["E0705"]
+    assert d.items[0].message.startswith("spirv-cross (Main/P0 fragment -> msl): ")
+    assert "back-end error" in d.items[0].notes[0][0]
 
 
 @pytest.mark.tools("glslangValidator", "spirv-val", "spirv-dis", "naga")

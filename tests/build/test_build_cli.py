@@ -279,7 +279,8 @@ def test_entry_works_with_every_target(proj):
                        ("spirv", b"\x03\x02\x23\x07"), ("wgsl", b""), ("msl", b"")):
         if lang in ("wgsl", "msl"):
             from fxc.back.tools.locate import find_tool
-            if find_tool("naga") is None and not os.environ.get("CI"):
+            tool = "naga" if lang == "wgsl" else "spirv-cross"
+            if find_tool(tool) is None and not os.environ.get("CI"):
                 continue
         out = proj / f"ps.{lang}"
         assert main(["compile", str(proj / "e.fx"), "-E", "PS", "-T", "ps_3_0", "--lang", lang,

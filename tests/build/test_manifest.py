@@ -122,6 +122,62 @@ def test_glsl330_manifest_matches_the_glsl_declarations(tmp_path):
         assert re.search(rf"layout\(location = {a['location']}\) in \w+ {a['name']};", vert)
 
 
+# A Metal stage function as spirv-cross writes it: one line, `vertex|fragment RET NAME(ARGS)`.
+METAL_FUNCTION = re.compile(r"^(vertex|fragment) \S+ (\w+)\((.*)\)$", re.M)
+METAL_INDEX = re.compile(r"\[\[(buffer|texture|sampler|attribute|color)\((\d+)\)\]\]")
+
+
+def test_msl_manifest_gives_the_metal_argument_indices(tmp_path):
+    """What an engine binds on Metal, read back from the Metal text: every argument index is
+    the manifest's binding of that resource, every vertex input's [[attribute(n)]] its
+    attribute location, and each stage's function is the one the file declares."""
+    needs.tools(*needs.TARGET_TOOLS["msl"])
+    root = os.path.join(os.path.dirname(__file__), "..", "..", "samples")
+    effects = [os.path.join(root, "texturing.fx"), os.path.join(root, "multitexture.fx")]
+    (tmp_path / "e.fx").write_text(FX)
+    effects.append(str(tmp_path / "e.fx"))
+    checked = 0
+    for n, fx in enumerate(effects):
+        out = tmp_path / f"out{n}"
+        assert main(["compile", fx, "--all", "-T", "msl", "-o", str(out), "-q"]) == 0
+        m = json.loads((out / "manifest.json").read_text())
+        for prog in m["programs"]:
+            block = prog["uniform_block"]
+            textures = {t["name"]: t for t in prog["textures"]}
+            samplers = {s["name"]: s for s in prog["samplers"]}
+            # Metal has no descriptor sets: a binding alone names a resource only in one set
+            assert {r["set"] for r in [block, *textures.values(), *samplers.values()]} == {0}
+            bound: dict[str, set[str]] = {"texture": set(), "sampler": set()}
+            for stage, st in prog["stages"].items():
+                code = (out / st["file"]).read_text()
+                assert "[[user(fake" not in code
+                [(kind, function, args)] = METAL_FUNCTION.findall(code)
+                assert (kind, function) == (stage, st["function"]) and st["entry"] != function
+                found = METAL_INDEX.findall(args)
+                assert ("buffer", str(block["binding"])) in found
+                assert re.search(rf"constant {block['name']}& \w+ "
+                                 rf"\[\[buffer\({block['binding']}\)\]\]", args)
+                for space, name, index in re.findall(
+                        r"(texture|sampler)\w*(?:<\w+>)? (\w+) \[\[\1\((\d+)\)\]\]", args):
+                    table = textures if space == "texture" else samplers
+                    assert int(index) == table[name]["binding"], (fx, name)
+                    bound[space].add(name)
+                # every index in the arguments is one of those (nothing bound elsewhere)
+                assert len(found) == 1 + len(re.findall(r"\[\[(?:texture|sampler)\(", args))
+                if stage == "vertex":
+                    inputs = re.search(r"struct main0_in\n\{\n(.*?)\n\};", code, re.S)
+                    got = dict(re.findall(r" (\w+) \[\[attribute\((\d+)\)\]\];",
+                                          inputs.group(1)))
+                    assert got == {a["name"]: str(a["location"]) for a in prog["attributes"]}
+                else:
+                    got = dict(re.findall(r" (\w+) \[\[color\((\d+)\)\]\];", code))
+                    assert got == {o["name"]: str(o["location"]) for o in prog["outputs"]}
+                checked += 1
+            assert bound == {"texture": set(textures), "sampler": set(samplers)}, fx
+            assert "[[buffer(n)]]" in prog["note"]
+    assert checked == 2 * (2 + 1 + 1)       # texturing: 2 passes; multitexture, FX: one each
+
+
 def test_spirv_reader_agrees_on_every_sample(tmp_path):
     """fxc's own reflection (fxc/back/tools/spirv.py) against spirv-cross on real effects."""
     from fxc.back.tools.spirv import reflect as own

@@ -92,7 +92,8 @@ NOT_IN_A_COLD_COMPILE = {"hashlib", "_hashlib", "concurrent.futures", "logging",
 # Not needed by a GLSL compile of an effect that parses: SPIR-V's tools (fxc/back/targets.py
 # imports them for the SPIR-V targets) and the syntax errors' reporting (fxc/front/parse.py,
 # at the first error).
-NOT_IN_A_GLSL_COMPILE = {"fxc.back.tools.spirv", "fxc.back.tools.naga", "fxc.front.syntax_errors"}
+NOT_IN_A_GLSL_COMPILE = {"fxc.back.tools.spirv", "fxc.back.tools.naga",
+                         "fxc.back.tools.spirv_cross", "fxc.front.syntax_errors"}
 
 
 @pytest.mark.tools("glslangValidator")

@@ -13,8 +13,8 @@ Inputs, as hypothesis strategies (so failures shrink to a small reproducer):
 
 Targets (``run_all``), each a stage of the pipeline: the front end (preprocess, parse, check),
 the effect model, lowering with the GLSL writer for glsl330/glsl450/essl300 (every pass), the
-external back ends (SPIR-V, WGSL, MSL through glslang, spirv-tools and naga; long runs only),
-and the SAS script interpreter (every technique, on a host that records and counts).
+external back ends (SPIR-V, WGSL, MSL through glslang, spirv-tools, naga and spirv-cross; long
+runs only), and the SAS script interpreter (every technique, on a host that records and counts).
 
 A defect is any other exception, a diagnostic with a code missing from the table, or a
 diagnostic that cannot be rendered. ``Stats`` counts inputs and defects per target.
@@ -380,7 +380,7 @@ def as_text(data: bytes) -> str:
 
 def tools_present() -> bool:
     from fxc.back.tools.locate import find_tool
-    return all(find_tool(t) for t in ("glslangValidator", "spirv-val", "naga"))
+    return all(find_tool(t) for t in ("glslangValidator", "spirv-val", "naga", "spirv-cross"))
 
 
 LONG = os.environ.get("FXC_FUZZ_LONG") == "1"

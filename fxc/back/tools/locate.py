@@ -1,4 +1,5 @@
-"""Finding the external tools fxc drives: glslangValidator, spirv-val, spirv-dis, naga.
+"""Finding the external tools fxc drives: glslangValidator, spirv-val, spirv-dis, naga,
+spirv-cross.
 
 Input:  a tool name from ``TOOLS``.
 Output: ``find_tool`` gives the absolute path of the binary or None; ``require_tool`` adds an
@@ -43,6 +44,8 @@ TOOLS: dict[str, ToolInfo] = {
     "spirv-dis": ToolInfo(
         "spirv-dis", "install spirv-tools (apt-get install spirv-tools, or `make setup`)"),
     "naga": ToolInfo("naga", "install naga-cli (cargo install naga-cli, or `make setup`)"),
+    "spirv-cross": ToolInfo(
+        "spirv-cross", "install spirv-cross (apt-get install spirv-cross, or `make setup`)"),
 }
 
 EXTRA_DIRS = ("~/.cargo/bin", "/usr/local/bin")

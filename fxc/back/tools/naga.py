@@ -1,4 +1,5 @@
-"""naga: SPIR-V -> WGSL / MSL (naga-cli, `naga in.spv out.wgsl`).
+"""naga: SPIR-V -> WGSL (naga-cli, `naga in.spv out.wgsl`); MSL is spirv-cross's
+(fxc/back/tools/spirv_cross.py: naga-cli cannot give Metal argument indices).
 
 Input:  a SPIR-V binary (from ``glslang.compile_spirv``, already through spirv-val).
 Output: the translated source text, or None with an E0705 diagnostic carrying naga's message.
@@ -9,7 +10,6 @@ Invariants:
   that reason) are back-end errors: an fxc bug or an unsupported feature, never user errors.
 - naga's messages point into SPIR-V, not GLSL, so they carry no .fx position; the note says
   which pass and stage.
-- MSL uses naga's default Metal language version unless ``metal_version`` names one.
 """
 from __future__ import annotations
 
@@ -17,22 +17,18 @@ from fxc.diagnostics import Diagnostics
 from fxc.back.tools.locate import require_tool
 from fxc.back.tools.process import DEFAULT_TIMEOUT_S, run_tool
 
-EXTENSIONS = {"wgsl": "wgsl", "msl": "metal", "glsl": "glsl", "hlsl": "hlsl"}
+EXTENSIONS = {"wgsl": "wgsl", "glsl": "glsl", "hlsl": "hlsl"}
 
 
 def translate(spv: bytes, language: str, diags: Diagnostics, *, what: str = "module",
-              metal_version: str | None = None,
               timeout: float = DEFAULT_TIMEOUT_S) -> str | None:
-    """SPIR-V -> ``language`` ('wgsl' or 'msl') text via naga."""
+    """SPIR-V -> ``language`` (fxc uses 'wgsl') text via naga."""
     binary = require_tool("naga", diags)
     if binary is None:
         return None
     out = f"out.{EXTENSIONS[language]}"
-    args = ["--input-kind", "spv"]
-    if language == "msl" and metal_version:
-        args += ["--metal-version", metal_version]
-    run = run_tool(binary, [*args, "in.spv", out], diags, inputs={"in.spv": spv},
-                   outputs=(out,), timeout=timeout)
+    run = run_tool(binary, ["--input-kind", "spv", "in.spv", out], diags,
+                   inputs={"in.spv": spv}, outputs=(out,), timeout=timeout)
     if run is None:
         return None
     if run.returncode != 0 or out not in run.outputs:

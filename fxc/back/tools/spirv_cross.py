@@ -1,0 +1,80 @@
+"""spirv-cross: SPIR-V -> MSL (`spirv-cross in.spv --msl ... --output out.metal`).
+
+Input:  a SPIR-V binary (from ``glslang.compile_spirv``, already through spirv-val).
+Output: ``Msl`` (the Metal source and the name of its entry function), or None with an E0705
+        diagnostic carrying spirv-cross's message.
+
+Invariants:
+- ``--msl-decoration-binding``: each resource's SPIR-V binding is its Metal argument index,
+  in Metal's own index space for its kind: the uniform block (binding 0) is ``[[buffer(0)]]``,
+  a texture at binding 1 ``[[texture(1)]]``, a sampler at binding 2 ``[[sampler(2)]]``; the
+  descriptor set is dropped (fxc puts everything in set 0). Vertex inputs are
+  ``[[attribute(location)]]``. So the manifest's bindings and locations are the Metal indices,
+  with no binding map to pass (naga-cli, which made MSL before, has no option for one: its
+  resources were ``[[user(fakeN)]]``, which a Metal engine cannot bind).
+- ``--flip-vert-y``: the vertex position's y is negated at the end of the vertex function, as
+  naga's SPIR-V front end did (its adjust_coordinate_space), so the Metal code means what it
+  meant; z is left as the SPIR-V writes it (no ``--fixup-clipspace``: naga did not touch it).
+- ``--msl-version 20000``: MSL 2.0 (macOS 10.13, iOS 11).
+- The entry point ``main`` is renamed by spirv-cross (``main`` is reserved in Metal; it
+  writes ``main0``): ``function`` is read from the ``vertex``/``fragment`` declaration it
+  wrote, so it is the name in the file whatever spirv-cross's version calls it.
+- spirv-cross's messages point into SPIR-V, not GLSL, so they carry no .fx position; the
+  message says which pass and stage.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from fxc.diagnostics import Diagnostics
+from fxc.back.tools.locate import require_tool
+from fxc.back.tools.process import DEFAULT_TIMEOUT_S, run_tool
+
+MSL_VERSION = "20000"
+ARGS = ("--msl", "--msl-decoration-binding", "--flip-vert-y", "--msl-version", MSL_VERSION)
+NOTE = ("back-end error: spirv-cross refused the SPIR-V fxc made; this is an fxc bug or a "
+        "feature fxc does not support", None)
+
+
+@dataclass(frozen=True, slots=True)
+class Msl:
+    """One stage's Metal source and the name of the function a pipeline asks Metal for."""
+    text: str
+    function: str
+
+
+def to_msl(spv: bytes, diags: Diagnostics, *, what: str = "module",
+           timeout: float = DEFAULT_TIMEOUT_S) -> Msl | None:
+    """SPIR-V -> MSL via spirv-cross (see the module docstring for the options)."""
+    binary = require_tool("spirv-cross", diags)
+    if binary is None:
+        return None
+    out = "out.metal"
+    run = run_tool(binary, ["in.spv", *ARGS, "--output", out], diags,
+                   inputs={"in.spv": spv}, outputs=(out,), timeout=timeout)
+    if run is None:
+        return None
+    if run.returncode != 0 or out not in run.outputs:
+        message = " ".join(ln.strip() for ln in run.text.splitlines() if ln.strip())
+        diags.error("E0705", f"spirv-cross ({what} -> msl): "
+                    f"{message or f'exit {run.returncode}'}", notes=(NOTE,))
+        return None
+    text = run.outputs[out].decode("utf-8")
+    function = entry_function(text)
+    if function is None:
+        diags.error("E0705", f"spirv-cross ({what} -> msl): no vertex or fragment function "
+                    f"in its output", notes=(NOTE,))
+        return None
+    return Msl(text, function)
+
+
+def entry_function(text: str) -> str | None:
+    """The name of the stage function in Metal source: the line that starts with ``vertex``
+    or ``fragment``, its return type, then the name and ``(``, as spirv-cross writes it
+    (last, after the functions it calls: read from the end)."""
+    for line in reversed(text.splitlines()):
+        head, paren, _ = line.partition("(")
+        words = head.split()
+        if paren and len(words) >= 3 and words[0] in ("vertex", "fragment"):
+            return words[-1]
+    return None

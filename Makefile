@@ -82,16 +82,17 @@ nativeclient: venv
 	    || echo "setup: warning: no native client: $$out stays the Python script (each served compile starts Python)"; \
 	fi
 
-# naga (WGSL/MSL) comes from cargo. Without a Rust toolchain the step warns instead of failing
-# `make demo`/`make test`: only the WGSL/MSL back ends need naga, and their tests skip.
+# naga (WGSL) comes from cargo. Without a Rust toolchain the step warns instead of failing
+# `make demo`/`make test`: only the WGSL back end needs naga, and its tests skip (MSL is
+# spirv-cross's, an apt package).
 naga:
 	@export PATH="$$HOME/.cargo/bin:$$PATH"; \
 	if ! command -v naga >/dev/null 2>&1; then \
 	  if command -v cargo >/dev/null 2>&1; then \
 	    echo "setup: cargo install naga-cli"; \
-	    cargo install naga-cli --locked -q || echo "setup: warning: cargo install naga-cli failed: WGSL/MSL targets unavailable"; \
+	    cargo install naga-cli --locked -q || echo "setup: warning: cargo install naga-cli failed: WGSL target unavailable"; \
 	  else \
-	    echo "setup: warning: no cargo (Rust) found: naga not installed, WGSL/MSL targets unavailable (install Rust, then 'make naga')"; \
+	    echo "setup: warning: no cargo (Rust) found: naga not installed, WGSL target unavailable (install Rust, then 'make naga')"; \
 	  fi; \
 	fi
 

@@ -142,7 +142,7 @@ def _load_module(module: str) -> None:
 
 def _exec(source: Any, globals: Any = None, locals: Any = None) -> None:
     """``exec`` as ``dataclasses`` calls it, with the compile looked up first."""
-    global _new, compiled
+    global compiled
     if type(source) is not str:
         return builtins.exec(source, globals, locals)
     module = globals.get("__name__", "") if type(globals) is dict else ""
@@ -153,13 +153,25 @@ def _exec(source: Any, globals: Any = None, locals: Any = None) -> None:
     code = _cache.get(source)
     if type(code) is not _CODE:       # (a regex key never reaches here: see _REGEX)
         code = compile(source, "<string>", "exec", dont_inherit=True)
-        _cache[source] = code
-        _dirty.add(module)
-        _new += 1
+        _keep(source, code, module)
         compiled += 1
-    _module_of.setdefault(source, module)
-    _used.add(source)
+    _used_by(source, module)
     return builtins.exec(code, globals, locals)
+
+
+def _keep(key: str, value: Any, module: str) -> None:
+    """A new entry of ``module``'s chunk (written out by ``save``)."""
+    global _new
+    _cache[key] = value
+    _dirty.add(module)
+    _new += 1
+
+
+def _used_by(key: str, module: str) -> None:
+    """``key`` was read by ``module`` in this process: of a module that made something new,
+    ``save`` keeps only such keys (the others are older versions)."""
+    _module_of.setdefault(key, module)
+    _used.add(key)
 
 
 def _read_file() -> None:
@@ -198,7 +210,7 @@ def regex(pattern: str, flags: int = 0) -> re.Pattern[str]:
     calls this (its chunk, as its dataclasses' code). Without ``install``, for other
     flags or for bytes this is ``re.compile``. fxc's own patterns warn about nothing, which
     a program from the cache would not repeat."""
-    global _new, programs
+    global programs
     import re
     if not _installed or type(pattern) is not str or int(flags) & ~_PROGRAM_FLAGS:
         return re.compile(pattern, flags)
@@ -221,12 +233,9 @@ def regex(pattern: str, flags: int = 0) -> re.Pattern[str]:
         program = _program(pattern, flags, compiled)
         if program is None:
             return compiled
-        _cache[key] = program
-        _dirty.add(module)
-        _new += 1
+        _keep(key, program, module)
         programs += 1
-    _module_of.setdefault(key, module)
-    _used.add(key)
+    _used_by(key, module)
     return compiled
 
 

@@ -269,12 +269,18 @@ def test_interface_rejects_garbage():
 
 # --- naga -----------------------------------------------------------------------------------
 
-@pytest.mark.tools("glslangValidator", "spirv-val", "spirv-dis", "naga")
-def test_naga_writes_wgsl():
-    d = Diagnostics()
+def _vk_modules(d: Diagnostics) -> tuple[bytes, bytes]:
+    """The SPIR-V of vk.frag and vk.vert (a block, a texture and a sampler; two inputs)."""
     fs = glslang.compile_spirv(stage("vk.frag"), d)
     vs = glslang.compile_spirv(stage("vk.vert"), d)
     assert fs and vs
+    return fs, vs
+
+
+@pytest.mark.tools("glslangValidator", "spirv-val", "spirv-dis", "naga")
+def test_naga_writes_wgsl():
+    d = Diagnostics()
+    fs, vs = _vk_modules(d)
     wgsl = naga.translate(fs, "wgsl", d)
     assert wgsl is not None, d.render()
     assert "@fragment" in wgsl and "textureSample(DiffuseTexture, DiffuseSampler" in wgsl
@@ -288,9 +294,7 @@ def test_naga_writes_wgsl():
 @pytest.mark.tools("glslangValidator", "spirv-val", "spirv-dis", "spirv-cross")
 def test_spirv_cross_writes_msl_with_the_spirv_bindings():
     d = Diagnostics()
-    fs = glslang.compile_spirv(stage("vk.frag"), d)
-    vs = glslang.compile_spirv(stage("vk.vert"), d)
-    assert fs and vs
+    fs, vs = _vk_modules(d)
     frag = spirv_cross.to_msl(fs, d)
     vert = spirv_cross.to_msl(vs, d)
     assert frag is not None and vert is not None, d.render()

@@ -6,7 +6,10 @@ Output: outputs written as each input finishes, the depfile, the exit status (1 
 
 Invariants:
 - Diagnostics (errors and warnings) always go to stderr, each input's as it finishes, with
-  their locations; ``-q`` silences only the listing, the progress bar and the summary.
+  their locations; ``-q`` silences only the listing, the progress bar and the summary. With
+  ``--diagnostics-format json`` they, and the command's own errors about an input (E0510 of
+  ``-W``, E0507 of a failed write), come at the end as ONE array, and no summary table:
+  stderr is one JSON document.
 - With ``-W`` an input that gave a warning has failed: none of its outputs is written (nor
   the depfile) and the exit status is 1, whether it was compiled or came from the cache.
 - The progress bar is drawn only when stderr is a terminal; the summary table is printed for
@@ -26,7 +29,7 @@ from fxc.build import batch as B
 from fxc.build.outputs import OutputIsInput
 from fxc.build.job import JobOptions, JobResult
 from fxc.build.writer import Destination, Written, write
-from fxc.cli.options import counted
+from fxc.cli.options import counted, werror_failure
 from fxc.diagnostics import Diagnostics, FxcError
 
 TYPE_CHECKING = False  # typing.TYPE_CHECKING without importing typing (a cache hit)
@@ -64,20 +67,40 @@ def compile_and_write(items: list[tuple[str, str]], dests: list[Destination],
         task = progress.add_task("", total=len(items))
 
     werror = bool(getattr(args, "werror", False))
+    # --diagnostics-format json: the diagnostics of every input, and the command's own errors
+    # about one, in one array printed at the end (and no summary table): stderr is one JSON
+    # document, as a tool reading it expects, where it was an array per input and plain lines
+    collected: list[Any] | None = [] if opts.diagnostics_format == "json" else None
+
+    def show(text: str) -> None:
+        """One input's diagnostics, as the job rendered them, or a line of the command's."""
+        if progress is not None:
+            progress.console.print(text, markup=False, highlight=False)
+        else:
+            print(text, file=sys.stderr)
+
+    def failed(r: JobResult, code: str, line: str) -> None:
+        """``r`` fails by an error of the command's about it (``line``, the input's path
+        first; its source is not at fault, so it has no place of its own)."""
+        r.ok = False
+        r.errors += 1
+        if collected is not None:
+            collected.append({"severity": "error", "code": code, "message": line,
+                              "location": None, "notes": []})
+        else:
+            show(line)
 
     def on_result(i: int, r: JobResult) -> None:
+        if r.diagnostics.strip():
+            if collected is not None:
+                import json
+                collected.extend(json.loads(r.diagnostics))
+            else:
+                show(r.diagnostics.rstrip("\n"))
         if r.ok and werror and r.warnings:
             # -W (/WX): the input fails and nothing of it is written, as fxc.exe's /WX; a
             # cache hit's warnings count here too (they are replayed with their count)
-            r.ok = False
-            r.diagnostics = (r.diagnostics.rstrip("\n") + "\n" if r.diagnostics else "") + \
-                f"{r.path}: {counted(r.warnings, 'warning')} treated as errors (-W)"
-        if r.diagnostics:
-            text = r.diagnostics.rstrip("\n")
-            if progress is not None:
-                progress.console.print(text, markup=False, highlight=False)
-            else:
-                print(text, file=sys.stderr)
+            failed(r, "E0510", werror_failure(r.path, r.warnings))
         if r.ok:
             d = dests[i] if dests else Destination()
             if d.folder is None and d.file is None and d.header is None:
@@ -88,11 +111,8 @@ def compile_and_write(items: list[tuple[str, str]], dests: list[Destination],
                 except OSError as e:   # checked up front, but the disk can still fill or vanish
                     where = e.filename if isinstance(e, OutputIsInput) else \
                         d.folder or d.file or d.header
-                    msg = (f"{r.path}: error[E0507]: cannot write '{where}': "
-                           f"{e.strerror or e}")
-                    r.ok, r.errors = False, r.errors + 1
-                    r.diagnostics += msg
-                    print(msg, file=sys.stderr)
+                    failed(r, "E0507", f"{r.path}: error[E0507]: cannot write '{where}': "
+                                       f"{e.strerror or e}")
                 if i in written and not quiet and not batch:
                     for p in written[i].paths:
                         print(p)
@@ -109,7 +129,10 @@ def compile_and_write(items: list[tuple[str, str]], dests: list[Destination],
     finally:
         if progress is not None:
             progress.stop()
-    if batch and not quiet:
+    if collected is not None:
+        import json
+        print(json.dumps(collected, indent=2), file=sys.stderr)
+    elif batch and not quiet:
         _summary(items, results, written)
     if depfile and not failures:
         _write_depfile(depfile, results, dests, written)

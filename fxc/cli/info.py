@@ -19,7 +19,7 @@ import sys
 from typing import Any
 
 from fxc.api import Compilation, build, compile_all, front_end
-from fxc.cli.options import counted, folded_table, limits_of, parse_defines
+from fxc.cli.options import counted, folded_table, limits_of, parse_defines, werror_failure
 from fxc.diagnostics import Diagnostics, FxcError, Severity
 from fxc.effect.model import Annotation, Effect, ScriptCommand
 from fxc.limits import not_an_effect  # noqa: F401  (also fxc.cli.render's)
@@ -84,13 +84,17 @@ def check(args: Any) -> int:
                                    f"block (compile one function with -E NAME -T ps_3_0)",
                           Origin(args.file, 1, 1))
     fmt = args.diagnostics_format
-    _report(diags, fmt, always=True)
-    if effect is None or diags.has_errors:
-        return 1
     nwarn = _warnings(diags)
-    if getattr(args, "werror", False) and nwarn:
-        print(f"{args.file}: {counted(nwarn, 'warning')} treated as errors (-W)",
-              file=sys.stderr)
+    werror = bool(getattr(args, "werror", False)) and nwarn > 0 and effect is not None \
+        and not diags.has_errors
+    if werror and fmt == "json":        # one JSON document on stderr (as fxc compile's)
+        diags.error("E0510", werror_failure(args.file, nwarn))
+    _report(diags, fmt, always=True)
+    if werror:
+        if fmt != "json":
+            print(werror_failure(args.file, nwarn), file=sys.stderr)
+        return 1
+    if effect is None or diags.has_errors:
         return 1
     npasses = sum(len(t.passes) for t in effect.techniques)
     print(f"{args.file}: ok ({counted(len(effect.techniques), 'technique')}, "

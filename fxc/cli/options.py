@@ -4,11 +4,16 @@ Input:  argparse values: ``-D NAME[=VALUE]`` items, ``--limit NAME=N`` items, th
         options, ``NAME=VALUE`` items (``--set``, ``--texture``, ``--best``).
 Output: a defines dict, a validated ``--limit`` item (argparse ``type=``), the ``Limits``, a
         ``NAME=VALUE`` dict; ``folded_table`` is the reports' rich table;
-        ``counted`` spells a count in a message ("1 pass", "3 passes").
+        ``counted`` spells a count in a message ("1 pass", "3 passes"); ``werror_failure``
+        -W's line about an input.
 Invariants: a bad ``--limit`` is a usage error (exit 2) before any work; ``-D NAME`` means
         NAME=1, as fxc.exe and the C preprocessor take it.
 """
 from __future__ import annotations
+
+from fxc.diagnostics import CODES
+
+CODES.update({"E0510": "warnings treated as errors (-W, fxc.exe's /WX)"})
 
 TYPE_CHECKING = False  # typing.TYPE_CHECKING without importing typing (a cache hit)
 if TYPE_CHECKING:
@@ -58,6 +63,12 @@ def limits_of(args: object) -> "Limits":
     return DEFAULT.with_options(getattr(args, "limits", None) or (),
                                 getattr(args, "allow_paths", None) or (),
                                 bool(getattr(args, "allow_any_path", False)))
+
+
+def werror_failure(path: str, warnings: int) -> str:
+    """What ``-W`` (fxc.exe's /WX) says of an input that gave warnings (E0510), ``fxc
+    compile``'s and ``fxc check``'s alike: the path first, as a line of the command's."""
+    return f"{path}: {counted(warnings, 'warning')} treated as errors (-W)"
 
 
 def counted(n: int, noun: str) -> str:

@@ -98,6 +98,32 @@ def test_warnings_as_errors_hold_on_a_cache_hit_and_in_a_batch(warn: Path) -> No
     assert "1 failed: warn.fx" in err
 
 
+def test_json_diagnostics_are_one_document_with_w_and_in_a_batch(warn: Path) -> None:
+    """--diagnostics-format json: stderr parses as ONE array, the -W failure (E0510) in it as
+    an error of the command's; it was an array per input, then plain lines (the -W line, the
+    summary table) after them."""
+    import json
+    rc, out, err = run("compile", "warn.fx", "two.fx", "-W", "-o", "batch",
+                       "--diagnostics-format", "json")
+    assert rc == 1
+    items = json.loads(err)                         # the whole of stderr
+    assert [d["code"] for d in items] == ["W0401", "E0510"]
+    assert items[1] == {"severity": "error", "code": "E0510", "location": None, "notes": [],
+                        "message": "warn.fx: 1 warning treated as errors (-W)"}
+    assert items[0]["location"]["file"].endswith("warn.fx")
+    assert (warn / "batch" / "two" / "manifest.json").is_file()
+    assert not (warn / "batch" / "warn").exists()
+    # one input, and fxc check, the same
+    rc, out, err = run("compile", "warn.fx", "-W", "-o", "one", "--diagnostics-format", "json")
+    assert rc == 1 and [d["code"] for d in json.loads(err)] == ["W0401", "E0510"]
+    rc, out, err = run("check", "warn.fx", "-W", "--diagnostics-format", "json")
+    assert rc == 1 and [d["code"] for d in json.loads(err)] == ["W0401", "E0510"]
+    # without -W: the warnings only, still one document, the outputs written
+    rc, out, err = run("compile", "warn.fx", "two.fx", "-o", "ok", "--diagnostics-format",
+                       "json")
+    assert rc == 0 and [d["code"] for d in json.loads(err)] == ["W0401"]
+
+
 def test_gec_is_accepted_with_a_note(warn: Path) -> None:
     # /Gec asks for the D3D9 syntax, which fxc always accepts; it was a usage error (exit 2)
     rc, out, err = run("/T", "ps_2_0", "/E", "Red", "/Gec", "/Fo", "red.glsl", "two.fx")

@@ -24,8 +24,8 @@ Invariants:
 
 Errors found before any work (exit 1): input that is plainly not an effect (E0001, per input),
 an output folder that cannot be created or written, or an output path that is empty (E0507),
-two inputs that would write the same output folder (E0508), a target that does not exist
-(E0707), ``-E`` without a profile (E0505), options that need one product on a compile with
+two inputs that would write the same output folder (E0508), ``-j`` below 1 (E0511), a target
+that does not exist (E0707), ``-E`` without a profile (E0505), options that need one product on a compile with
 several (E0509; ``-o x.spv``, a file name, for a compile that writes a folder, too).
 """
 from __future__ import annotations
@@ -45,6 +45,7 @@ CODES.update({
     "E0507": "output folder cannot be created or written",
     "E0508": "two inputs would write the same output folder",
     "E0509": "an option needs a compile with one output file",
+    "E0511": "-j N needs N >= 1",
 })
 
 
@@ -191,6 +192,10 @@ def run(args: Any) -> int:
             # its stale ones removed there), an empty depfile path none, silently
             raise _fail("E0507", f"{spelling} '' names no file (an empty argument: a build "
                                  "variable left unset?)")
+    if args.jobs is not None and args.jobs < 1:
+        # was taken as -j 1 in silence; make's -j 0 is refused too, ninja's means "no limit"
+        raise _fail("E0511", f"-j {args.jobs}: -j N compiles N inputs at once, N >= 1 (-j 1: "
+                             "one after the other, in this process)")
     opts = _options(args)
     items = expand_inputs(args.inputs)
     if not items:

@@ -81,6 +81,16 @@ def test_entry_without_a_profile_asks_for_one(fx: Path,
     assert "glsl330" not in err
 
 
+@pytest.mark.parametrize("jobs", ["0", "-1"])
+def test_jobs_below_one_are_refused(fx: Path, tmp_path: Path, jobs: str,
+                                    capsys: pytest.CaptureFixture[str]) -> None:
+    """`-j 0` and `-j -1` were taken as -j 1 in silence (a build's `-j $(N)` with N unset)."""
+    assert main(["compile", str(fx), "-j", jobs, "-o", str(tmp_path / "out")]) == 1
+    err = capsys.readouterr().err
+    assert f"error[E0511]: -j {jobs}: -j N compiles N inputs at once, N >= 1" in err, err
+    assert not (tmp_path / "out").exists()            # refused before any work
+
+
 def test_glslang_validator_spellings_say_what_fxc_calls_them(
         fx: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """`fxc -V -S frag -e main -o x.spv e.fx` (glslangValidator's habit) got only

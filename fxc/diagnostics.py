@@ -268,6 +268,17 @@ class Diagnostics(Record):
         while o is not None and o.expanded_from is not None and len(chain) < 32:
             chain.append((f"in expansion of macro '{o.macro}'", o.expanded_from))
             o = o.expanded_from
+        # Then, for a line in an included file, one note per #include that brought it in,
+        # innermost first (gcc's "In file included from"), so the chain ends in the effect.
+        # (A site a note already points at, as an include cycle's entry, is not repeated.)
+        sites = self.source_map.included_from if self.source_map is not None else None
+        if sites and o is not None:
+            named = {where for _, where in notes}
+            site = sites.get(o.file)
+            while site is not None and len(chain) < 64:
+                if site not in named:
+                    chain.append(("included from here", site))
+                site = sites.get(site.file)
         notes = tuple(notes) + tuple(chain)
         d = Diagnostic(severity, code, message, origin, end_col, tuple(notes))
         # The same message at the same place once: a macro argument used twice (or a name used

@@ -87,10 +87,13 @@ class SourceMap:
     ``add(offset, origin)`` records that the expanded text from ``offset`` on (until the next
     recorded offset) was written at ``origin``; offsets are added in increasing order. Within a
     run, the column advances with the offset, so a token need only be recorded once.
+    ``included_from``: each included file's first ``#include`` (the file name's origin), for
+    the "included from here" notes of a diagnostic in it (fxc/diagnostics.py).
     """
 
     text: str = ""
     files: dict[str, str] = field(default_factory=dict)
+    included_from: dict[str, Origin] = field(default_factory=dict)
     _offsets: list[int] = field(default_factory=list)
     _origins: list[Origin] = field(default_factory=list)
 

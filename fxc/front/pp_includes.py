@@ -108,6 +108,7 @@ class IncludeHandler(DirectiveHandler):
         if self.prev is not None:
             self.newline()
         self.include_sites.append(args[0].origin())
+        self.sm.included_from.setdefault(path, args[0].origin())
         try:
             self.run_file(text, path)
         finally:

@@ -121,6 +121,8 @@ class MacroExpander:
         self.read_file = read_file
         self.macros: dict[str, Macro] = {}
         self.sm = SourceMap()
+        if diags.source_map is None:        # its include sites serve the preprocessor's own
+            diags.source_map = self.sm      # diagnostics too (api.front_end sets the same)
         self.parts: list[str] = []
         # the tokens written, by offset in the text and spelling (``Preprocessed.tokens``)
         self.starts: list[int] = []

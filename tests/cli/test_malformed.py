@@ -99,7 +99,8 @@ CASES = [
     # 'INC\Broken_Lib.FXH' names inc/broken_lib.fxh (Windows content): found by ignoring case,
     # so the error is the one inside it, under the name on disk.
     Case("pp_include_wrong_case", "E0404", 3, 12, ("intrinsic 'dot'",),
-         file="inc/broken_lib.fxh"),
+         file="inc/broken_lib.fxh",
+         notes=(("included from here", "pp_include_wrong_case.fx", 2, 10),)),
     # --- syntax -----------------------------------------------------------------------------
     # A missing ';' is blamed just after the token it should follow.
     Case("syn_missing_semicolon_global", "E0202", 1, 28, ("expected ';' after declaration",)),
@@ -188,9 +189,12 @@ CASES = [
     Case("ty_void_variable", "E0425", 3, 10, ("'nothing'", "void variables not allowed"),
          width=7),
     # --- errors from included files and macro bodies ----------------------------------------
-    Case("inc_error_in_include", "E0404", 3, 12, ("intrinsic 'dot'",), file="inc/broken_lib.fxh"),
+    # each with the #include that brought it in (gcc's "In file included from")
+    Case("inc_error_in_include", "E0404", 3, 12, ("intrinsic 'dot'",), file="inc/broken_lib.fxh",
+         notes=(("included from here", "inc_error_in_include.fx", 2, 10),)),
     Case("inc_syntax_error_in_include", "E0202", 2, 17, ("expected ';' after statement",),
-         file="inc/syntax_lib.fxh"),
+         file="inc/syntax_lib.fxh",
+         notes=(("included from here", "inc_syntax_error_in_include.fx", 1, 10),)),
     Case("macro_error_in_expansion", "E0401", 1, 28, ("'Gain'",), width=4,
          notes=(("in expansion of macro 'BRIGHTEN'", "macro_error_in_expansion.fx", 4, 12),)),
     Case("macro_state_in_expansion", "E0302", 1, 58, ("'Maybe'", "AlphaBlendEnable"), width=5,

@@ -78,10 +78,11 @@ GO = b"g"
 NO_SERVER_ENV = "FXC_NO_SERVER"
 DIR_ENV = "FXC_SERVER_DIR"
 WATCH_ENV = "FXC_SERVER_WATCH"      # 0: the server lists its sources in its key (watch.py)
-# Variables of the server's own (where it is, whether to use it, how it knows its sources),
-# not the compiler's: not in the key, so FXC_NO_SERVER=0 or another FXC_SERVER_DIR do not
-# make another build.
-OWN_ENV = (NO_SERVER_ENV, DIR_ENV, WATCH_ENV)
+SPARE_ENV = "FXC_SERVER_SPARE"      # 0 at ``fxc server start``: no spare children (spare.py)
+# Variables of the server's own (where it is, whether to use it, how it knows its sources,
+# whether it keeps a spare child), not the compiler's: not in the key, so FXC_NO_SERVER=0 or
+# another FXC_SERVER_DIR do not make another build.
+OWN_ENV = (NO_SERVER_ENV, DIR_ENV, WATCH_ENV, SPARE_ENV)
 WATCHED = "watched by the server"   # the "fxc sources" part of one that watches them
 LOCALE_ENV = ("LANG", "LANGUAGE", "LC_ALL", "LC_CTYPE", "LC_MESSAGES")
 ACK_TIMEOUT_S = 10.0

@@ -384,6 +384,7 @@ def status(args: Any, folder: str) -> int:
         files = handover.paths(folder, name)
     code = 1
     if st is not None:
+        from fxc.cli.options import counted
         code = 0
         up = time.time() - float(st.get("started", time.time()))
         print(f"fxc server: running for this build, pid {st['pid']}"
@@ -393,9 +394,10 @@ def status(args: Any, folder: str) -> int:
         print(f"  up:       {up:.1f} s (idle timeout {float(st['idle_timeout']):g} s)")
         print(f"  requests: {st['served']} served, {st['running']} running, "
               f"{st['refused']} refused; children's CPU {float(st.get('cpu_s', 0)):.3f} s "
-              f"({float(st.get('cpu_ahead_s', 0)):.3f} s of it in spares, before a request)")
-        print(f"  spare:    {st.get('spare', 'off')} ({st.get('from_spare', 0)} requests "
-              "served by a spare)")
+              f"and {int(st.get('faults', 0))} page faults ({float(st.get('cpu_ahead_s', 0)):.3f}"
+              f" s and {int(st.get('faults_ahead', 0))} of them in spares, before a request)")
+        print(f"  spare:    {st.get('spare', 'off')} "
+              f"({counted(int(st.get('from_spare', 0)), 'request')} served by a spare)")
     else:
         print(f"fxc server: none for this build (folder {folder}, key {name})")
         if os.path.isdir(folder) and remove_dead(files):

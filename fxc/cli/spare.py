@@ -48,7 +48,6 @@ if TYPE_CHECKING:
 
     from fxc.cli.zygote import Server
 
-SPARE_ENV = "FXC_SERVER_SPARE"  # "0" at ``fxc server start``: no spare children
 READY = b"r"                    # a spare's first byte on its socket, then its CPU and faults
 
 
@@ -56,7 +55,7 @@ class Spare:
     """One spare: warming up until READY came on ``ctl`` with ``ahead``, the CPU seconds and
     minor page faults it took, then waiting for a request."""
 
-    __slots__ = ("pid", "pidfd", "ctl", "ready", "ahead")
+    __slots__ = ("pid", "pidfd", "ctl", "ready", "ahead", "ended")
 
     def __init__(self, pid: int, pidfd: int, ctl: socket.socket) -> None:
         self.pid = pid
@@ -64,6 +63,7 @@ class Spare:
         self.ctl = ctl
         self.ready = False
         self.ahead = (0.0, 0)
+        self.ended = False              # reaped (or handed over): ``Spares._end`` is done
 
 
 class Spares:
@@ -71,7 +71,7 @@ class Spares:
 
     def __init__(self, server: "Server") -> None:
         self.server = server
-        self.on = os.environ.get(SPARE_ENV, "1") != "0"
+        self.on = os.environ.get(handover.SPARE_ENV, "1") != "0"
         self.spare: Spare | None = None
         self.served = 0                 # requests a spare served
         self.written: list[tuple[int, int]] = []    # the pages a compile writes first
@@ -113,17 +113,26 @@ class Spares:
         if not self.on or self.spare is not None or srv.stopping or srv.full() \
                 or threading.active_count() != 1:
             return
-        ctl, theirs = socket.socketpair()
+        try:
+            ctl, theirs = socket.socketpair()
+        except OSError as e:
+            self._off(f"no socket for a spare child ({e})")
+            return
 
         def body(mask: Any) -> int:
             ctl.close()
             return serve(srv, self.written, theirs, mask)
-        pid, pidfd = srv.fork_with(body)
+        try:
+            pid, pidfd = srv.fork_with(body)
+        except OSError as e:
+            ctl.close()
+            theirs.close()
+            self._off(f"no fork for a spare child ({e})")
+            return
         theirs.close()
         self.spare = spare = Spare(pid, pidfd, ctl)
         if pidfd < 0:       # no pidfd to tell its end apart from a request's: no spares
-            srv.log("no pidfd (a kernel before 5.3): spare children off")
-            self.on = False
+            self._off("no pidfd (a kernel before 5.3)")
             self.drop()
             return
         ctl.setblocking(False)
@@ -138,8 +147,7 @@ class Spares:
         if spare is None or not spare.ready:
             return None
         self.spare = None
-        self.server.sel.unregister(spare.ctl)
-        self.server.sel.unregister(spare.pidfd)
+        self._unwatch(spare)
         body = handover.encode(msg)
         try:
             spare.ctl.setblocking(True)
@@ -150,6 +158,7 @@ class Spares:
             self._end(spare, kill=True)
             return None
         self.served += 1
+        spare.ended = True              # a request's child now: reaped as one (zygote._reap)
         return spare
 
     def said(self, spare: Spare) -> None:
@@ -169,17 +178,18 @@ class Spares:
             except ValueError:
                 pass
         else:
-            self.server.sel.unregister(spare.ctl)
+            spare.ready = False
+            self._unwatch(spare, pidfd=False)
 
     def ended(self, spare: Spare) -> None:
         """A spare ended of itself before any request (it failed, or someone killed it):
         reaped, and spares are off for the server's life."""
         if self.spare is spare:
             self.spare = None
+        if spare.ended:
+            return
         status = self._end(spare, kill=False)
-        self.on = False
-        self.server.log(f"spare child {spare.pid} ended before a request (wait status "
-                        f"{status}): spare children off, a child is forked for each request")
+        self._off(f"spare child {spare.pid} ended before a request (wait status {status})")
 
     def drop(self) -> None:
         """Kill and reap the spare, if any (the server stops or exits)."""
@@ -187,6 +197,19 @@ class Spares:
         if spare is not None:
             self.spare = None
             self._end(spare, kill=True)
+
+    def _unwatch(self, spare: Spare, *, pidfd: bool = True) -> None:
+        """The spare's socket (and pidfd) out of the server's selector, if still there."""
+        for f in (spare.ctl, spare.pidfd) if pidfd else (spare.ctl,):
+            try:
+                self.server.sel.unregister(f)
+            except (KeyError, ValueError):
+                pass
+
+    def _off(self, why: str) -> None:
+        """Spares off for the server's life (no loop of failing forks), and why, logged."""
+        self.on = False
+        self.server.log(f"{why}: spare children off, a child is forked for each request")
 
     def close_in_child(self) -> None:
         """In a child forked while a spare exists: its copies of the spare's descriptors."""
@@ -199,19 +222,19 @@ class Spares:
         """Reap a spare that takes no request (after SIGKILL to its group with ``kill``; it
         has no child of its own to wait for), all its CPU and faults counted ahead; its wait
         status."""
+        if spare.ended:
+            return None
+        spare.ended = True
         if kill:
             try:
                 os.killpg(spare.pid, signal.SIGKILL)
             except OSError:
                 pass
-        for f in (spare.ctl, spare.pidfd):
-            try:
-                self.server.sel.unregister(f)
-            except (KeyError, ValueError):
-                pass
+        self._unwatch(spare)
         spare.ctl.close()
         if spare.pidfd >= 0:
             os.close(spare.pidfd)
+            spare.pidfd = -1
         try:
             _, status, usage = os.wait4(spare.pid, 0)
         except ChildProcessError:
@@ -233,15 +256,18 @@ def serve(server: "Server", written: list[tuple[int, int]], ctl: socket.socket,
     used = resource.getrusage(resource.RUSAGE_SELF)
     ctl.sendall(READY + f"{used.ru_utime + used.ru_stime:.6f} {used.ru_minflt}".encode())
     msg, fds, rest = _read_request(ctl)
+    whole = isinstance(msg, dict) and len(fds) == 4
     try:
-        go = (rest[:1] or ctl.recv(1)) if isinstance(msg, dict) and len(fds) == 4 else b""
+        go = (rest[:1] or ctl.recv(1)) if whole else b""
     except OSError:
         go = b""
     ctl.close()
     if go != handover.GO:
         for fd in fds:
             os.close(fd)
-        return 0
+        # nothing came (the server dropped this spare) or the client gave up: quietly, as a
+        # request's own child; a request cut short is the server's fault: not a success
+        return 0 if whole or (msg is None and not fds and not rest) else 3
     server.ignore_as_client(msg)
     return server.run_request(msg, fds, mask)
 

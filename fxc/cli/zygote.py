@@ -24,12 +24,14 @@ Invariants:
   the pages a compile writes first (fxc/cli/spare.py); else a child is forked for it. Either
   way one process per request.
 - A child runs nothing before its client's go byte (the server writes it to the child's go
-  pipe); at EOF on that pipe (the client gave up waiting for the ack and compiles itself,
-  or the server died) it exits quietly. The server counts a request served at the go.
+  pipe, or a spare's socket); at EOF there (the client gave up waiting for the ack and
+  compiles itself, or the server died) it exits quietly. The server counts a request served
+  at the go.
 - A child is the client's command, nothing of the server's: its own process group (the
   server signals the group, so ``-j`` workers go too), killed by the kernel if the server dies
   (PR_SET_PDEATHSIG), default signal handlers (INT, TERM, HUP and CHLD are blocked from
-  before the fork until the child's own are set), no server descriptor open, the client's fds as
+  before the fork until the command runs: a spare keeps them blocked while it waits), no
+  server descriptor open, the client's fds as
   0/1/2 and new ``sys.std*`` objects over them made as Python makes them at start-up (the
   server's encoding and errors: the key fixes the locale and PYTHONIOENCODING), ``SystemExit``
   and uncaught exceptions ending it as they end a Python process, non-daemon threads joined
@@ -87,7 +89,8 @@ ACK_DELAY_S = 0.0               # tests only: a server slower to acknowledge tha
 # most effects have (annotated parameters, a struct in and out, a texture sampled with and
 # without a level, a loop, a branch, intrinsics, two passes with render states), so that the
 # code and the pages a request's compile first runs and writes are mostly the warm-up's.
-WARM_EFFECT = """float Script : STANDARDSGLOBAL < string ScriptClass = "object"; string Script = "Technique=T;"; > = 0.8;
+WARM_EFFECT = """float Script : STANDARDSGLOBAL <
+    string ScriptClass = "object"; string Script = "Technique=T;"; > = 0.8;
 float4x4 wvp : WorldViewProjection;
 float4x4 world : World < string UIWidget = "None"; >;
 float3 lightDir < string UIName = "Light"; > = {0.5, -1.0, 0.25};
@@ -285,6 +288,9 @@ class Server:
             waits = [self.idle_timeout - (now - self.last), next_check - now]
             waits += [c.kill_at - now for c in self.children.values() if c.kill_at is not None]
             for key, _ in self.sel.select(max(0.0, min(waits))):
+                if self.sel.get_map().get(key.fd) is not key:
+                    continue    # unregistered by an earlier event of this batch (its number
+                    #             perhaps another's since): a spare dropped, a child reaped
                 kind, child = key.data
                 if kind == "listen":
                     self._accept()
@@ -447,8 +453,13 @@ class Server:
         def body(mask: Any) -> int:
             os.close(go_w)
             return self._child(conn, msg, fds, go_r, mask)
-        pid, pidfd = self.fork_with(body)
-        os.close(go_r)
+        try:
+            pid, pidfd = self.fork_with(body)
+        except OSError:                     # the request is refused (_accept): no pipe kept
+            os.close(go_w)
+            raise
+        finally:
+            os.close(go_r)
         return _Child(pid, conn, pidfd, go_w)
 
     def fork_with(self, body: Callable[[Any], int]) -> tuple[int, int]:
@@ -456,7 +467,11 @@ class Server:
         from before) and exits with its status (3 and the traceback in the server's log if
         it raises); (pid, pidfd) of the child, its group its own."""
         mask = signal.pthread_sigmask(signal.SIG_BLOCK, FORK_SIGNALS)
-        pid = os.fork()
+        try:
+            pid = os.fork()
+        except BaseException:               # EAGAIN, ENOMEM: the server's signals come back
+            signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+            raise
         if pid == 0:
             code = 3
             try:

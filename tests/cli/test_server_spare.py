@@ -77,6 +77,18 @@ def test_a_request_served_by_the_spare_takes_its_faults_ahead(servers, tmp_path)
     assert files_of(tmp_path / "local") == files_of(tmp_path / "on")
 
 
+def test_spares_off_is_the_servers_own_setting_not_the_builds(servers, tmp_path):
+    """FXC_SERVER_SPARE=0 at `fxc server start` does not make the server another build's:
+    a client without it is served (it was "serves another build: environment")."""
+    _, off = servers
+    env = {k: v for k, v in off.env.items() if k != "FXC_SERVER_SPARE"}
+    before = off.served()
+    r = off.fxc("compile", SAMPLES / "phong.fx", "--all", "-o", tmp_path / "out", "-q",
+                "--no-cache", env=env)
+    assert r.returncode == 0, r.stderr.decode()
+    assert off.served() == before + 1
+
+
 def test_each_request_is_a_process_of_its_own(spare_server, tmp_path):
     """A spare serves one request and ends: the next is another process (the server's
     acknowledgement names each request's pid; the spare forked at a go is a new one)."""
@@ -106,6 +118,25 @@ def test_a_spare_that_dies_turns_spares_off(spare_server, tmp_path):
     assert st["served"] == 1 and st["from_spare"] == 0 and st["spare"] == "off"
     log = next(spare_server.folder.glob("*.log")).read_text()
     assert f"spare child {spare} ended before a request" in log
+
+
+def test_a_request_racing_its_spares_death_is_served(spare_server, tmp_path):
+    """The ready spare killed just as a request comes: whichever the server sees first (the
+    spare's end, or the request, whose hand-over then fails), the request is served by a
+    child forked for it and the server lives on (it died of an event left from the spare in
+    the same select batch, found by review)."""
+    for i in range(3):
+        _ready(spare_server)
+        os.kill(int(spare_server.status()["spare_pid"]), signal.SIGKILL)  # type: ignore[call-overload]
+        r = spare_server.fxc("compile", SAMPLES / "phong.fx", "--all", "-o", tmp_path / str(i),
+                             "-q", "--no-cache")
+        assert r.returncode == 0, r.stderr.decode()
+        if spare_server.status()["spare"] == "off":
+            break               # the spare's end was seen: spares off, as that test says
+    st = spare_server.status()
+    assert st["served"] >= 1 and st["from_spare"] == 0
+    log = next(spare_server.folder.glob("*.log")).read_text()
+    assert "Traceback" not in log, log
 
 
 def test_no_spare_outlives_its_server(spare_server):

@@ -1,5 +1,5 @@
 """The pages a compile writes in a process forked from the compile server: found once, written
-ahead in each spare child (fxc/cli/zygote.py), so a request's compile finds them copied.
+ahead in each spare child (fxc/cli/spare.py), so a request's compile finds them copied.
 
 Input:  this process's memory maps (``/proc/self/maps``) and page map (``/proc/self/pagemap``).
 Output: ``private_writable``: the ranges of the private writable mappings; ``written``: the
@@ -13,14 +13,16 @@ first write to each of them (reference counts of code and objects, the interpret
 caches, the allocator's free lists: ~2,000 pages for the smallest sample) is a page fault
 that copies it, ~3.5 us each on the samples' machine: ~7 ms of a 15 ms request. A spare
 child takes those faults before any request waits for them. The pages are found by a probe
-(a child that compiles the server's warm-up effect, ``zygote.Server.find_written``), not by
+(a child that compiles the server's warm-up effect, ``spare.Spares.find_written``), not by
 compiling again in every spare: that would cost a whole compile per request where writing
 the pages costs only their copies.
 
 Invariants:
-- Nothing is changed that a process could see: a page is copied (MADV_POPULATE_WRITE,
-  Linux 5.14, "as if manually writing to each page"), or, where the kernel lacks it, one
-  byte of it read and written back by this single-threaded process.
+- Nothing is changed that a process could see: the kernel copies a page
+  (MADV_POPULATE_WRITE, Linux 5.14, "as if manually writing to each page"); no byte is read
+  or written from here (a byte written back could be one of the live frames under the call,
+  on the stack). On a kernel without it nothing is written ahead: the request takes its
+  faults, as without a spare.
 - A run that is no longer mapped (the server's heap moved since the probe) is skipped; the
   request then takes those faults itself, as without a spare.
 - Linux only (``/proc``); elsewhere ``private_writable`` is empty and so is everything else.
@@ -121,7 +123,8 @@ def from_child(body: Callable[[], Any]) -> Any:
 
 
 def write_ahead(runs: list[tuple[int, int]]) -> int:
-    """Write (copy) the pages of ``runs`` in this process; the number of runs written."""
+    """Have the kernel copy the pages of ``runs`` into this process; the number of runs
+    copied (0 on a kernel without MADV_POPULATE_WRITE)."""
     import ctypes
     libc = ctypes.CDLL(None, use_errno=True)
     madvise = libc.madvise
@@ -132,13 +135,10 @@ def write_ahead(runs: list[tuple[int, int]]) -> int:
     for address, length in runs:
         if not _inside(address, length, starts, mapped):
             continue                # the heap moved since the probe: not this page's now
-        if madvise(address, length, MADV_POPULATE_WRITE) != 0:
-            if ctypes.get_errno() != 22:        # EINVAL: a kernel before 5.14
-                continue
-            for page in range(address, address + length, PAGE):
-                byte = ctypes.c_char.from_address(page)
-                byte.value = byte.value
-        done += 1
+        if madvise(address, length, MADV_POPULATE_WRITE) == 0:
+            done += 1
+        elif ctypes.get_errno() == 22:          # EINVAL: a kernel before 5.14
+            break
     return done
 
 

@@ -94,7 +94,12 @@ def compile_and_write(items: list[tuple[str, str]], dests: list[Destination],
         if r.diagnostics.strip():
             if collected is not None:
                 import json
-                collected.extend(json.loads(r.diagnostics))
+                try:
+                    collected.extend(json.loads(r.diagnostics))
+                except ValueError:      # fxc.build.batch's E0000 of a compile that broke
+                    collected.append({"severity": "error", "code": "E0000",
+                                      "message": r.diagnostics.strip(), "location": None,
+                                      "notes": []})
             else:
                 show(r.diagnostics.rstrip("\n"))
         if r.ok and werror and r.warnings:

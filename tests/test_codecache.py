@@ -286,7 +286,8 @@ print(json.dumps({"seen": seen, "wrong": wrong, "programs": codecache.programs})
 def test_the_compile_paths_patterns_from_the_cache_are_re_s(tmp_path):
     def run() -> dict[str, int]:
         r = subprocess.run([sys.executable, "-c", _MODULE_PATTERNS], capture_output=True,
-                           text=True, timeout=120, env=dict(os.environ, FXC_CACHE_DIR=str(tmp_path)))
+                           text=True, timeout=120,
+                           env=dict(os.environ, FXC_CACHE_DIR=str(tmp_path)))
         assert r.returncode == 0, r.stderr
         out: dict[str, int] = json.loads(r.stdout)
         return out

@@ -11,7 +11,8 @@ Invariants:
   folder). Written through ``outputs.write_if_changed``: atomic, untouched when unchanged,
   except that an unchanged manifest gets a new mtime (it is the folder's build stamp).
 - File (``-o FILE`` / ``/Fo``): only for a compile with one product (an ``-E`` entry point);
-  no manifest; never a file the compile read (``outputs.OutputIsInput``, before any write). Header (``/Fh``): that product as a C array (``outputs.c_header``).
+  no manifest; never a file the compile read (``outputs.OutputIsInput``, before any
+  write). Header (``/Fh``): that product as a C array (``outputs.c_header``).
 """
 from __future__ import annotations
 

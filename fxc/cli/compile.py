@@ -25,8 +25,9 @@ Invariants:
 Errors found before any work (exit 1): input that is plainly not an effect (E0001, per input),
 an output folder that cannot be created or written, or an output path that is empty (E0507),
 two inputs that would write the same output folder (E0508), ``-j`` below 1 (E0511), a target
-that does not exist (E0707), ``-E`` without a profile (E0505), options that need one product on a compile with
-several (E0509; ``-o x.spv``, a file name, for a compile that writes a folder, too).
+that does not exist (E0707), ``-E`` without a profile (E0505), options that need one product
+on a compile with several (E0509; ``-o x.spv``, a file name, for a compile that writes a
+folder, too).
 """
 from __future__ import annotations
 

@@ -124,6 +124,26 @@ def test_json_diagnostics_are_one_document_with_w_and_in_a_batch(warn: Path) -> 
     assert rc == 0 and [d["code"] for d in json.loads(err)] == ["W0401"]
 
 
+def test_json_diagnostics_hold_an_input_whose_compile_broke(warn: Path, monkeypatch) -> None:
+    """One input's internal error (E0000, which fxc.build.batch writes as a plain line) is an
+    entry of the one JSON array, and the batch goes on; it ended it with a JSONDecodeError."""
+    import json
+    from fxc.build import batch
+    real = batch.compile_effect
+
+    def broken(path, opts):
+        if path.endswith("warn.fx"):
+            raise RuntimeError("planted")
+        return real(path, opts)
+    monkeypatch.setattr(batch, "compile_effect", broken)
+    rc, out, err = run("compile", "warn.fx", "two.fx", "-o", "b", "--no-cache",
+                       "--diagnostics-format", "json")
+    assert rc == 1
+    (item,) = json.loads(err)
+    assert item["code"] == "E0000" and "RuntimeError: planted" in item["message"]
+    assert (warn / "b" / "two" / "manifest.json").is_file()
+
+
 def test_gec_is_accepted_with_a_note(warn: Path) -> None:
     # /Gec asks for the D3D9 syntax, which fxc always accepts; it was a usage error (exit 2)
     rc, out, err = run("/T", "ps_2_0", "/E", "Red", "/Gec", "/Fo", "red.glsl", "two.fx")

@@ -65,6 +65,11 @@ def _edited_source(folder: pathlib.Path, tmp_path: pathlib.Path, watch: str) -> 
                FXC_CACHE_DIR=str(folder / "cache"), FXC_SERVER_WATCH=watch)
     env.pop("FXC_NO_SERVER", None)
     srv = Server(folder / "srv", env, folder)
+    # `python -m fxc` puts its current folder (here `folder`) on the import path, whose mtime
+    # is in the key: the cache folder made inside it after the server took its key (by the
+    # start command's code cache at its exit) made the client's key another build's, now
+    # and then (seen twice in session 12). Made first, the folder stays as the key saw it.
+    (folder / "cache").mkdir()
     try:
         start_server(folder / "srv", env, cwd=folder)
         (sock,) = srv.sockets()

@@ -76,7 +76,10 @@ def _edited_source(folder: pathlib.Path, tmp_path: pathlib.Path, watch: str) -> 
         assert pathlib.Path(sock).name.startswith("w") == (watch == "0")
         out = tmp_path / "out"
         r = srv.fxc("compile", SAMPLES / "phong.fx", "--all", "-o", out)
-        assert r.returncode == 0 and srv.served() == 1
+        assert r.returncode == 0, r.stderr.decode()
+        # not served: the status says what the client's key differs in, or why it refused
+        assert srv.served() == 1, (srv.fxc("server", "status").stdout.decode(),
+                                   next(srv.folder.glob("*.log")).read_text())
         compile_py = folder / "pkg" / "fxc" / "cli" / "compile.py"
         st = compile_py.stat()
         os.utime(compile_py, ns=(st.st_atime_ns, st.st_mtime_ns + 1_000_000_000))

@@ -156,9 +156,14 @@ def _import_folder_line(path: str) -> str:
     # An editable install puts the source checkout on the path, and whatever a build or a
     # test run creates beside the package there (.mypy_cache, out/, build/) changes that
     # folder's mtime without changing what is imported: the package itself is "fxc sources".
-    # A site-packages folder keeps its mtime: a pip install there is another build.
-    if (os.path.abspath(path) == os.path.dirname(_PACKAGE)
-            and os.path.basename(path) not in ("site-packages", "dist-packages")):
+    # So does a checkout holding another fxc, one an earlier entry shadows (PYTHONPATH naming
+    # a copy, as tests/cli/test_server_builds.py does): a fresh clone's first test run made
+    # .mypy_cache and .hypothesis there while that test's server ran, and its client was
+    # another build ("import path"). A site-packages folder keeps its mtime: a pip install
+    # there is another build.
+    if os.path.basename(path) not in ("site-packages", "dist-packages") and (
+            os.path.abspath(path) == os.path.dirname(_PACKAGE)
+            or os.path.isfile(os.path.join(path, "fxc", "__init__.py"))):
         return f"{path}=holds the package"
     return _stat_line(path)
 

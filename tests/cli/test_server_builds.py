@@ -177,6 +177,19 @@ def test_the_key_ignores_what_is_created_beside_an_editable_package(monkeypatch,
     (other / "shadow.py").write_text("")
     _later(other)
     assert handover.key_parts()["import path"] != before
+    # a checkout holding another fxc, which an earlier entry shadows (a copy on PYTHONPATH):
+    # what a test run creates in it (.hypothesis) is the same build too
+    copy = tmp_path / "copy"
+    (copy / "fxc").mkdir(parents=True)
+    (checkout / "fxc" / "__init__.py").write_text("")
+    monkeypatch.setattr(sys, "path", ["", str(copy), str(checkout)])
+    monkeypatch.setattr(handover, "_PACKAGE", str(copy / "fxc"))
+    before = handover.key_parts()["import path"]
+    (checkout / ".hypothesis").mkdir()
+    _later(checkout)
+    assert handover.key_parts()["import path"] == before
+    monkeypatch.setattr(sys, "path", ["", str(site), str(checkout), str(other)])
+    monkeypatch.setattr(handover, "_PACKAGE", str(checkout / "fxc"))
     # installed, not editable: the package's folder is site-packages and stays in the key
     monkeypatch.setattr(handover, "_PACKAGE", str(site / "fxc"))
     before = handover.key_parts()["import path"]

@@ -12,6 +12,7 @@ from fxc.build import batch as B
 from fxc.build import outputs
 from fxc.build.depfile import depfile_rules, escape
 from fxc.cli import main
+from runcli import break_compiles
 
 INC = "float4 Tint;\nfloat4 shade() { return Tint; }\n"
 FX = """#include "lib/light.fxh"
@@ -361,15 +362,7 @@ def test_parallel_batch_survives_a_worker_killed_by_a_signal(proj, monkeypatch, 
 
 def test_an_internal_error_fails_one_input_not_the_batch(proj, monkeypatch, capsys):
     (proj / "f.fx").write_text(FX)
-    import fxc.build.job as J
-    real = J.compile_effect
-
-    def broken(path, opts):
-        if path.endswith("f.fx"):
-            raise RuntimeError("boom")
-        return real(path, opts)
-
-    monkeypatch.setattr(B, "compile_effect", broken)
+    break_compiles(monkeypatch, "f.fx", "boom")
     assert main(["compile", str(proj / "f.fx"), str(proj / "e.fx"), "-o", str(proj / "o")]) == 1
     err = capsys.readouterr().err
     assert "f.fx: error[E0000]: internal compiler error: RuntimeError: boom" in err

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from runcli import fxc as run
+from runcli import break_compiles, fxc as run
 
 # Two techniques drawing two constant colours: which one ran is read off the image.
 TWO_FX = """float4 QuadVS(float4 p : POSITION) : POSITION { return p; }
@@ -128,14 +128,7 @@ def test_json_diagnostics_hold_an_input_whose_compile_broke(warn: Path, monkeypa
     """One input's internal error (E0000, which fxc.build.batch writes as a plain line) is an
     entry of the one JSON array, and the batch goes on; it ended it with a JSONDecodeError."""
     import json
-    from fxc.build import batch
-    real = batch.compile_effect
-
-    def broken(path, opts):
-        if path.endswith("warn.fx"):
-            raise RuntimeError("planted")
-        return real(path, opts)
-    monkeypatch.setattr(batch, "compile_effect", broken)
+    break_compiles(monkeypatch, "warn.fx", "planted")
     rc, out, err = run("compile", "warn.fx", "two.fx", "-o", "b", "--no-cache",
                        "--diagnostics-format", "json")
     assert rc == 1

@@ -11,6 +11,7 @@ Invariants: received descriptors are either all returned or, where the ancillary
 from __future__ import annotations
 
 import array
+import os
 import socket
 import sys
 
@@ -37,13 +38,13 @@ def recv_with_fds(conn: socket.socket) -> tuple[bytes, list[int]]:
                     for i in range(0, usable, 4)]
     if flags & socket.MSG_CTRUNC:
         for fd in fds:
-            _close(fd)
+            close_quietly(fd)
         return data, []
     return data, fds
 
 
-def _close(fd: int) -> None:
-    import os
+def close_quietly(fd: int) -> None:
+    """Close ``fd``; one already closed (or never open) is no error."""
     try:
         os.close(fd)
     except OSError:

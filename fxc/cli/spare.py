@@ -40,7 +40,7 @@ import socket
 import threading
 
 from fxc.cli import handover
-from fxc.cli.fdpass import recv_with_fds, send_with_fds
+from fxc.cli.fdpass import close_quietly, recv_with_fds, send_with_fds
 
 TYPE_CHECKING = False
 if TYPE_CHECKING:
@@ -216,7 +216,7 @@ class Spares:
         if self.spare is not None:
             self.spare.ctl.close()
             if self.spare.pidfd >= 0:
-                os.close(self.spare.pidfd)
+                close_quietly(self.spare.pidfd)
 
     def _end(self, spare: Spare, *, kill: bool) -> int | None:
         """Reap a spare that takes no request (after SIGKILL to its group with ``kill``; it
@@ -264,7 +264,7 @@ def serve(server: "Server", written: list[tuple[int, int]], ctl: socket.socket,
     ctl.close()
     if go != handover.GO:
         for fd in fds:
-            os.close(fd)
+            close_quietly(fd)
         # nothing came (the server dropped this spare) or the client gave up: quietly, as a
         # request's own child; a request cut short is the server's fault: not a success
         return 0 if whole or (msg is None and not fds and not rest) else 3

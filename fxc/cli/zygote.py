@@ -31,11 +31,10 @@ Invariants:
   server signals the group, so ``-j`` workers go too), killed by the kernel if the server dies
   (PR_SET_PDEATHSIG), default signal handlers (INT, TERM, HUP and CHLD are blocked from
   before the fork until the command runs: a spare keeps them blocked while it waits), no
-  server descriptor open, the client's fds as
-  0/1/2 and new ``sys.std*`` objects over them made as Python makes them at start-up (the
-  server's encoding and errors: the key fixes the locale and PYTHONIOENCODING), ``SystemExit``
-  and uncaught exceptions ending it as they end a Python process, non-daemon threads joined
-  and ``atexit`` run before ``os._exit``.
+  server descriptor open, the client's fds as 0/1/2 and new ``sys.std*`` objects over them
+  made as Python makes them at start-up (the server's encoding and errors: the key fixes the
+  locale and PYTHONIOENCODING), ``SystemExit`` and uncaught exceptions ending it as they end
+  a Python process, non-daemon threads joined and ``atexit`` run before ``os._exit``.
 - A client that goes away (EOF) gets its child SIGINT (KeyboardInterrupt: fxc's atomic writes
   remove their temp files, nothing is half-written), then SIGKILL to the group after
   ``KILL_GRACE_S``. A signal byte from the client is sent to the group as that signal.
@@ -66,7 +65,7 @@ from typing import Any, Callable
 
 from fxc.cli import handover
 from fxc.cli.ending import outlives_its_command, run_main
-from fxc.cli.fdpass import recv_with_fds
+from fxc.cli.fdpass import close_quietly, recv_with_fds
 from fxc.cli.spare import Spares
 from fxc.cli.watch import SourceWatch
 from fxc.sealed import write_atomic
@@ -376,7 +375,7 @@ class Server:
             conn.close()
         finally:
             for fd in fds:
-                _close(fd)
+                close_quietly(fd)
 
     def _answer(self, conn: socket.socket, msg: Any, fds: list[int]) -> None:
         op = msg.get("op") if isinstance(msg, dict) else None
@@ -529,7 +528,7 @@ class Server:
 
     def _close_go(self, child: _Child) -> None:
         if child.go_w >= 0:
-            _close(child.go_w)
+            close_quietly(child.go_w)
             child.go_w = -1
 
     def _client_left(self, child: _Child) -> None:
@@ -614,7 +613,7 @@ class Server:
             go = os.read(go_r, 1)
         except OSError:
             go = b""
-        _close(go_r)
+        close_quietly(go_r)
         if go != handover.GO:
             return 0
         return self.run_request(msg, fds, mask)
@@ -648,7 +647,7 @@ class Server:
             os.dup2(fds[i], i)
         os.fchdir(fds[3])
         for fd in fds:          # the received copies (above 2: the server's 0..2 are its own)
-            _close(fd)
+            close_quietly(fd)
         if list(msg["env"].items()) != self.environ:    # else it is the client's already
             _set_environ({str(k): str(v) for k, v in msg["env"].items()})
         os.umask(msg["umask"])
@@ -668,23 +667,16 @@ class Server:
             self.listener.close()
         for c in self.children.values():
             if c.pidfd >= 0:
-                _close(c.pidfd)
+                close_quietly(c.pidfd)
             if c.go_w >= 0:                 # else the other child never sees its EOF
-                _close(c.go_w)
+                close_quietly(c.go_w)
             if not c.gone:
                 c.conn.close()
         self.sel.close()
         if self.watch is not None:
             self.watch.close()
         for fd in (self.wake_r, self.wake_w, self.lock_fd):
-            _close(fd)
-
-
-def _close(fd: int) -> None:
-    try:
-        os.close(fd)
-    except OSError:
-        pass
+            close_quietly(fd)
 
 
 def _set_environ(env: dict[str, str]) -> None:

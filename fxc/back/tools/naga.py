@@ -32,8 +32,7 @@ def translate(spv: bytes, language: str, diags: Diagnostics, *, what: str = "mod
     if run is None:
         return None
     if run.returncode != 0 or out not in run.outputs:
-        message = " ".join(ln.strip() for ln in run.text.splitlines() if ln.strip())
-        diags.error("E0705", f"naga ({what} -> {language}): {message or f'exit {run.returncode}'}",
+        diags.error("E0705", f"naga ({what} -> {language}): {run.said}",
                     notes=((f"back-end error: naga refused the SPIR-V fxc made; this is an fxc "
                             f"bug or a feature fxc does not support", None),))
         return None
@@ -51,8 +50,7 @@ def validate_wgsl(text: str, diags: Diagnostics, *, what: str = "module",
     if run is None:
         return False
     if run.returncode != 0:
-        message = " ".join(ln.strip() for ln in run.text.splitlines() if ln.strip())
-        diags.error("E0705", f"naga (WGSL of {what}): {message or f'exit {run.returncode}'}",
+        diags.error("E0705", f"naga (WGSL of {what}): {run.said}",
                     notes=(("back-end error: the WGSL naga wrote does not validate", None),))
         return False
     return True

@@ -46,6 +46,13 @@ class ToolRun:
         """stdout then stderr (tools disagree on which one carries their messages)."""
         return self.stdout + ("\n" if self.stdout and self.stderr else "") + self.stderr
 
+    @property
+    def said(self) -> str:
+        """Its messages on one line (blank lines dropped), or its exit status where it said
+        nothing: what a diagnostic about a refusing tool quotes."""
+        message = " ".join(ln.strip() for ln in self.text.splitlines() if ln.strip())
+        return message or f"exit {self.returncode}"
+
 
 def run_tool(binary: str, args: list[str], diags: Diagnostics, *,
              inputs: dict[str, bytes | str] | None = None, outputs: tuple[str, ...] = (),

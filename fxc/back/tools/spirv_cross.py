@@ -55,9 +55,7 @@ def to_msl(spv: bytes, diags: Diagnostics, *, what: str = "module",
     if run is None:
         return None
     if run.returncode != 0 or out not in run.outputs:
-        message = " ".join(ln.strip() for ln in run.text.splitlines() if ln.strip())
-        diags.error("E0705", f"spirv-cross ({what} -> msl): "
-                    f"{message or f'exit {run.returncode}'}", notes=(NOTE,))
+        diags.error("E0705", f"spirv-cross ({what} -> msl): {run.said}", notes=(NOTE,))
         return None
     text = run.outputs[out].decode("utf-8")
     function = entry_function(text)

@@ -30,7 +30,7 @@ from fxc.build.outputs import OutputIsInput
 from fxc.build.job import JobOptions, JobResult
 from fxc.build.writer import Destination, Written, write
 from fxc.cli.options import counted, werror_failure
-from fxc.diagnostics import Diagnostics, FxcError
+from fxc.diagnostics import Diagnostic, Diagnostics, FxcError, Severity
 
 TYPE_CHECKING = False  # typing.TYPE_CHECKING without importing typing (a cache hit)
 if TYPE_CHECKING:
@@ -79,14 +79,18 @@ def compile_and_write(items: list[tuple[str, str]], dests: list[Destination],
         else:
             print(text, file=sys.stderr)
 
+    def command_error(code: str, line: str) -> dict[str, Any]:
+        """An error of the command's about an input (``line``, the input's path first; its
+        source is not at fault, so it has no place of its own), as the json format writes
+        every diagnostic (``Diagnostic.to_json``)."""
+        return Diagnostic(Severity.ERROR, code, line).to_json()
+
     def failed(r: JobResult, code: str, line: str) -> None:
-        """``r`` fails by an error of the command's about it (``line``, the input's path
-        first; its source is not at fault, so it has no place of its own)."""
+        """``r`` fails by an error of the command's about it (``command_error``)."""
         r.ok = False
         r.errors += 1
         if collected is not None:
-            collected.append({"severity": "error", "code": code, "message": line,
-                              "location": None, "notes": []})
+            collected.append(command_error(code, line))
         else:
             show(line)
 
@@ -97,9 +101,7 @@ def compile_and_write(items: list[tuple[str, str]], dests: list[Destination],
                 try:
                     collected.extend(json.loads(r.diagnostics))
                 except ValueError:      # fxc.build.batch's E0000 of a compile that broke
-                    collected.append({"severity": "error", "code": "E0000",
-                                      "message": r.diagnostics.strip(), "location": None,
-                                      "notes": []})
+                    collected.append(command_error("E0000", r.diagnostics.strip()))
             else:
                 show(r.diagnostics.rstrip("\n"))
         if r.ok and werror and r.warnings:

@@ -19,6 +19,7 @@ from __future__ import annotations
 import os
 
 from fxc.diagnostics import Diagnostics, FxcError
+from fxc import reads
 from fxc.limits import DEFAULT as DEFAULT_LIMITS, Limits, limit_hint, looks_like_effect
 from fxc.record import Record
 
@@ -75,6 +76,7 @@ def read_source(source: str | os.PathLike, path: str | None,
     try:
         with open(p, encoding="utf-8", errors="surrogateescape") as f:
             text = f.read(limits.source_size + 1)
+        reads.note(p)
     except OSError as e:
         d.error("E0001", f"cannot read '{p}': {e.strerror}")
         raise FxcError(d) from None

@@ -19,13 +19,15 @@ PKG = ROOT / "fxc"
 
 # What each layer may import, besides itself. The order is the pipeline's; "contracts" are the
 # plain-data modules every stage shares (and fxc.lazy, the on-first-use import every layer may
-# use, fxc.sealed, the checksummed-file layout of fxc's own cache files, and fxc.codecache,
-# whose ``regex`` keeps the modules' compiled patterns).
+# use, fxc.sealed, the checksummed-file layout of fxc's own cache files, fxc.codecache,
+# whose ``regex`` keeps the modules' compiled patterns, and fxc.reads, where each loader of a
+# user's file notes it for a depfile).
 CONTRACTS = {"fxc", "fxc.source", "fxc.diagnostics", "fxc.limits", "fxc.plain", "fxc.program",
-             "fxc.effect", "fxc.effect.model", "fxc.lazy", "fxc.sealed", "fxc.codecache"}
+             "fxc.effect", "fxc.effect.model", "fxc.lazy", "fxc.sealed", "fxc.codecache",
+             "fxc.reads"}
 LAYERS: dict[str, set[str]] = {
     "fxc.front": {"fxc.source", "fxc.diagnostics", "fxc.limits", "fxc.lazy", "fxc.sealed",
-                  "fxc.codecache"},
+                  "fxc.codecache", "fxc.reads"},
     "fxc.sema": {"fxc.source", "fxc.diagnostics", "fxc.limits", "fxc.lazy", "fxc.sealed",
                  "fxc.codecache", "fxc.front"},
     "fxc.effect": CONTRACTS | {"fxc.front", "fxc.sema"},

@@ -58,3 +58,19 @@ def depfile_rules(rules: Iterable[tuple[Iterable[str], Iterable[str]]]) -> str:
         raise ValueError("a depfile needs at least one target")
     lines += [f"{escape(d)}:" for d in seen]
     return "\n\n".join(lines) + "\n"
+
+
+def write_depfile(path: str, rules: list[tuple[list[str], list[str]]], read: list[str]) -> None:
+    """Write the depfile of ``rules`` to ``path``, only where its text changed, never over one
+    of the files the command ``read``; an ``FxcError`` (E0507) where it cannot be written
+    (``fxc compile`` and ``fxc render`` say it the same way)."""
+    from fxc.build.outputs import check_not_read, write_if_changed
+    from fxc.diagnostics import Diagnostics, FxcError
+    try:
+        check_not_read(path, read)
+        # ValueError: a path Make syntax cannot spell (a newline), from depfile_rules
+        write_if_changed(path, depfile_rules(rules))
+    except (OSError, ValueError) as e:
+        d = Diagnostics()
+        d.error("E0507", f"cannot write depfile '{path}': {getattr(e, 'strerror', None) or e}")
+        raise FxcError(d) from None

@@ -63,8 +63,8 @@ def check_not_read(path: str, read: list[str]) -> None:
     for dep in read:
         try:
             if os.path.samestat(st, os.stat(dep)):
-                raise OutputIsInput(0, "it is a file this compile read (the effect or an "
-                                       "include); not overwritten", path)
+                raise OutputIsInput(0, "it is a file this command read (the effect, an "
+                                       "include, a texture); not overwritten", path)
         except FileNotFoundError:
             pass
 

@@ -30,7 +30,7 @@ from fxc.build.outputs import OutputIsInput
 from fxc.build.job import JobOptions, JobResult
 from fxc.build.writer import Destination, Written, write
 from fxc.cli.options import counted, werror_failure
-from fxc.diagnostics import Diagnostic, Diagnostics, FxcError, Severity
+from fxc.diagnostics import Diagnostic, Severity
 
 TYPE_CHECKING = False  # typing.TYPE_CHECKING without importing typing (a cache hit)
 if TYPE_CHECKING:
@@ -177,8 +177,8 @@ def _summary(items: list[tuple[str, str]], results: list[JobResult],
 
 def _write_depfile(path: str, results: list[JobResult], dests: list[Destination],
                    written: dict[int, Written]) -> None:
-    from fxc.build.depfile import depfile_rules
-    from fxc.build.outputs import MANIFEST, check_not_read, write_if_changed
+    from fxc.build.depfile import write_depfile
+    from fxc.build.outputs import MANIFEST
     rules: list[tuple[list[str], list[str]]] = []
     for i, r in enumerate(results):
         d = dests[i] if dests else Destination()
@@ -199,12 +199,6 @@ def _write_depfile(path: str, results: list[JobResult], dests: list[Destination]
             rules.append((targets, deps))
     if not rules:
         return
-    try:
-        check_not_read(path, [dep for r in results for dep in r.deps])
-    except OutputIsInput as e:
-        d1 = Diagnostics()
-        d1.error("E0507", f"cannot write depfile '{path}': {e.strerror}")
-        raise FxcError(d1) from None
     if len(rules) > 1:
         # Ninja takes the dependencies of a depfile's rules together for its one build edge
         # (GNU Make too, for a grouped target `a b &:`): every manifest must look newer than
@@ -216,9 +210,4 @@ def _write_depfile(path: str, results: list[JobResult], dests: list[Destination]
                     os.utime(t)
                 except OSError:
                     pass
-    try:      # ValueError: a path Make syntax cannot spell (a newline), from depfile_rules
-        write_if_changed(path, depfile_rules(rules))
-    except (OSError, ValueError) as e:
-        d2 = Diagnostics()
-        d2.error("E0507", f"cannot write depfile '{path}': {getattr(e, 'strerror', None) or e}")
-        raise FxcError(d2) from None
+    write_depfile(path, rules, [dep for r in results for dep in r.deps])

@@ -17,7 +17,8 @@ import os
 import sys
 
 from fxc import __version__
-from fxc.cli.quick import COMMON_OPTIONS, COMPILE_OPTIONS, POLICY_OPTIONS, Option
+from fxc.cli.quick import (COMMON_OPTIONS, COMPILE_OPTIONS, DEPFILE_OPTIONS, POLICY_OPTIONS,
+                           Option)
 
 TYPE_CHECKING = False  # typing.TYPE_CHECKING without importing typing
 if TYPE_CHECKING:
@@ -213,6 +214,8 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     p.add_argument("--missing-textures", choices=["error", "checker"], default=None,
                    help="a texture file that cannot be found: an error (default, or "
                         "FXC_TEXTURE_FALLBACK=1 for checker) or a magenta/black checker")
+    for o in DEPFILE_OPTIONS:    # the depfile names every file the render read
+        add_option(p, o)
     _device(p)
     _common(p)
 

@@ -70,6 +70,15 @@ class Option:
 # the --diagnostics-format choices (fxc.diagnostics renders each)
 DIAGNOSTICS_FORMATS = ("caret", "msvc", "json")
 
+# the depfile options of the commands that write one (compile; render, whose depfile names
+# every file the render read: fxc/reads.py)
+DEPFILE_OPTIONS = (
+    Option(("-MD",), "MD", "flag",
+           "write a Make/Ninja depfile (to -MF, else named after the output)"),
+    Option(("-MF",), "MF", "value", "depfile path for -MD", metavar="FILE"),
+    Option(("--depfile",), "depfile", "value",
+           "write a Make/Ninja depfile (= -MD -MF FILE)", metavar="FILE"),
+)
 # compile's own options, in the order its --help lists them
 COMPILE_OPTIONS = (
     Option(("-t", "--technique"), "technique", "append", "technique to compile"),
@@ -90,11 +99,7 @@ COMPILE_OPTIONS = (
     Option(("--Vn", "--vn"), "Vn", "value",
            "variable name in the --Fh header (default g_<entry>; --vn as glslangValidator "
            "spells it)"),
-    Option(("-MD",), "MD", "flag",
-           "write a Make/Ninja depfile (to -MF, else named after the output)"),
-    Option(("-MF",), "MF", "value", "depfile path for -MD", metavar="FILE"),
-    Option(("--depfile",), "depfile", "value",
-           "write a Make/Ninja depfile (= -MD -MF FILE)", metavar="FILE"),
+    *DEPFILE_OPTIONS,
     Option(("-j", "--jobs"), "jobs", "int",
            "compile N inputs at once, each in a worker process", default=1, metavar="N"),
     Option(("--isolate",), "isolate", "flag",

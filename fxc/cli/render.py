@@ -3,7 +3,10 @@
 Input:  argparse namespaces built by fxc/cli.py.
 Output: image files (PNG 8-bit, EXR float; written atomically, top row first), a one-line
         summary per image on stdout, warnings/errors as diagnostics on stderr; exit status
-        0 (ok), 1 (errors; ``demo``: any sample failed, the others are still rendered).
+        0 (ok), 1 (errors; ``demo``: any sample failed, the others are still rendered); with
+        ``-MD``/``-MF``/``--depfile`` a Make/Ninja depfile after the images (their rule: every
+        file the render read, fxc/reads.py), so a build re-renders when a texture, an include
+        or the scene changes.
 Invariants: an image is written atomically and top row first, or not at all; a texture file that
         cannot be found is an error unless the checker fallback is asked for (below).
 
@@ -110,7 +113,32 @@ def _variant_path(out: str, variant: str) -> str:
     return f"{stem}_{variant}{ext or '.png'}"
 
 
+def _depfile_path(args: argparse.Namespace) -> str | None:
+    """``--depfile F`` or ``-MF F``; ``-MD`` alone: the output's name with ``.d``
+    (``out/phong.png`` -> ``out/phong.d``), as gcc names an object's."""
+    if args.depfile or args.MF:
+        return str(args.depfile or args.MF)
+    return os.path.splitext(args.output)[0] + ".d" if args.MD else None
+
+
 def run(args: argparse.Namespace) -> int:
+    """Render, then write the depfile (when asked): every image written is a target, every
+    file the render read (the scene, its effects and their includes, textures, meshes, the
+    input image; fxc/reads.py) a dependency."""
+    from fxc import reads
+    depfile = _depfile_path(args)
+    written: list[str] = []
+    with reads.recorded() as rec:
+        status = _render(args, written)
+    if depfile is not None and written:
+        from fxc.build.depfile import write_depfile
+        deps = [p for p in rec.files if p not in written]   # -o over --input: no cycle
+        write_depfile(depfile, [(written, deps)], rec.files)
+    return status
+
+
+def _render(args: argparse.Namespace, written: list[str]) -> int:
+    """The render itself; each image's path goes into ``written`` once it is written."""
     from fxc.runtime.render import RenderStats, Runtime
     from fxc.runtime.scene import default_scene, load_scene
     from fxc.runtime.textures import check_output_path, read_image, write_image
@@ -180,6 +208,7 @@ def run(args: argparse.Namespace) -> int:
                                   textures=textures, stats=stats, format=_frame_format(out))
             target = out if frames == 1 else _variant_path(out, f"{i:04d}")
             write_image(target, img)
+            written.append(target)
             gpu = f", GPU {stats.gpu_ms:.2f} ms" if stats.gpu_ms is not None else ""
             print(f"wrote {target} ({img.shape[1]}x{img.shape[0]}, technique {stats.technique}, "
                   f"{counted(stats.passes, 'pass')}, {counted(stats.draws, 'draw')}, targets "

@@ -19,6 +19,7 @@ from __future__ import annotations
 import os
 import re
 
+from fxc import reads
 from fxc.front.pp_directives import DirectiveHandler
 from fxc.front.pp_lexer import ID, STR, Tok
 from fxc.limits import limit_hint, looks_like_effect, path_allowed
@@ -161,6 +162,7 @@ class IncludeHandler(DirectiveHandler):
                 return self.read_file(path)
             with open(path, "rb") as f:
                 data = f.read()
+            reads.note(path)
         except (OSError, KeyError, ValueError):  # ValueError: a NUL byte in the path
             return None
         try:

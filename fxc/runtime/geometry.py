@@ -34,6 +34,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from fxc import reads
 from fxc.runtime.errors import error
 
 
@@ -280,6 +281,7 @@ def load_obj(path: str) -> Mesh:
     try:
         with open(path, encoding="utf-8", errors="replace") as f:
             lines = f.read().splitlines()
+        reads.note(path)
     except OSError as e:
         raise error("E0615", f"cannot read mesh '{path}': {e.strerror}") from None
     for lineno, line in enumerate(lines, 1):

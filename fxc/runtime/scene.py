@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from fxc import reads
 from fxc.diagnostics import FxcError, suggest
 from fxc.runtime.errors import error
 from fxc.runtime.semantics import Frame, Light, look_at_lh, perspective_fov_lh, world_matrix
@@ -294,6 +295,7 @@ def load_scene(path: str | os.PathLike) -> Scene:
     try:
         with open(p, "rb") as f:
             data = tomllib.load(f)
+        reads.note(p)
     except OSError as e:
         raise error("E0613", f"cannot read scene '{p}': {e.strerror}") from None
     except tomllib.TOMLDecodeError as e:

@@ -25,6 +25,7 @@ import moderngl
 import numpy as np
 import OpenImageIO as oiio
 
+from fxc import reads
 from fxc.runtime.errors import Warnings, error
 from fxc.runtime.formats import FormatInfo, lookup
 from fxc.effect.model import Location
@@ -153,6 +154,7 @@ def read_image(path: str, srgb: bool = False, kind_hint: str = "") -> Image:
                 faces.append(levels)
     finally:
         inp.close()
+    reads.note(path)
     if not faces:
         raise error("E0604", f"cannot read image '{path}': no pixels")
     kind = "3D" if faces[0][0].ndim == 4 else "2D"

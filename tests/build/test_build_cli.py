@@ -179,7 +179,7 @@ def test_an_output_never_overwrites_a_file_the_compile_read(proj, monkeypatch, c
         err = capsys.readouterr().err
         assert code == 1, err
         assert f"error[E0507]: cannot write {'depfile ' if option == '-MF' else ''}" \
-               f"'{victim}': it is a file this compile read" in err
+               f"'{victim}': it is a file this command read" in err
         assert {p: (proj / p).read_bytes() for p in before} == before
 
 

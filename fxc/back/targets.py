@@ -24,9 +24,10 @@ How each target is made (the GLSL writer, fxc/back/glsl/writer.py, is reached th
   ``code`` its disassembly. ``Program.resources`` is read back from the modules (set, binding,
   block layout), for glsl450 (when validated), spirv, wgsl and msl alike.
 - ``wgsl``: ``naga`` of that SPIR-V, one module per stage (entry point ``main``).
-- ``msl``: ``spirv-cross --msl`` of that SPIR-V, one source per stage, its resources' Metal
-  indices the SPIR-V bindings (fxc/back/tools/spirv_cross.py); ``StageSource.function`` is
-  the Metal function's name (``main0``).
+- ``msl``: ``spirv-cross --msl`` of that SPIR-V, one source per stage, its bindings first
+  renumbered to Metal indices, each Metal index space from 0 (fxc/back/tools/spirv_cross.py
+  ``metal_indices``; ``Program.resources`` carries those indices); ``StageSource.function``
+  is the Metal function's name (``main0``).
 Every tool error is mapped back to the .fx line through ``StageSource.line_map`` or the code's
 ``#line`` directives (``#line N S``: S indexes ``SourceMap.files`` in insertion order, the main
 file being 0; see fxc/back/tools/glslang.py).
@@ -81,13 +82,23 @@ def finish(glsl: Program, target: str, diags: Diagnostics, *, file: str = "<inpu
     resources = _resources(modules)
     if target == "glsl450":
         return dataclasses.replace(glsl, target=target, resources=resources)
+    metal: dict[tuple[int, int], int] = {}
+    if target == "msl":
+        over = spirv_cross.too_many(resources)
+        if over:
+            diags.error("E0705", f"{what}: Metal cannot bind this pass's resources: {over}")
+            return None
+        metal = spirv_cross.metal_indices(resources)
+        resources = [dataclasses.replace(r, set=0, binding=metal[(r.set, r.binding)])
+                     if (r.set, r.binding) in metal else r for r in resources]
     out: dict[str, StageSource] = {}
     for s in stages(glsl):
         spv, text = modules[s.stage]
         binary: bytes | None = spv
         function = ""
         if target == "msl":
-            msl = spirv_cross.to_msl(spv, diags, what=f"{what} {s.stage}")
+            msl = spirv_cross.to_msl(spirv.rebind(spv, metal), diags,
+                                     what=f"{what} {s.stage}")
             if msl is None:
                 return None
             text, binary, function = msl.text, None, msl.function

@@ -17,9 +17,9 @@ Invariants, per program, correct for its target:
   (Vulkan and WebGPU bind them separately), all read back from the SPIR-V modules
   (``Program.resources``), found by the names the GLSL writer declared
   (``program.separate_halves``, which its namer spells them with). For msl those bindings
-  are the Metal argument indices (spirv-cross's ``--msl-decoration-binding``: the uniform
-  block ``[[buffer(b)]]``, a texture ``[[texture(b)]]``, a sampler ``[[sampler(b)]]``, each
-  kind in its own Metal index space; the set is not used), attribute locations are
+  are the Metal argument indices (fxc/back/tools/spirv_cross.py: the uniform block
+  ``[[buffer(b)]]``, a texture ``[[texture(b)]]``, a sampler ``[[sampler(b)]]``, each kind in
+  its own Metal index space counted from 0; the set is not used), attribute locations are
   ``[[attribute(n)]]``, each stage has the Metal ``function`` to ask for (the stage's
   ``entry`` is the HLSL function), and ``note`` says so.
 - ``render_states``: the pass's states as written (canonical D3D names); each sampler carries

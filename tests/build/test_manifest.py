@@ -136,6 +136,8 @@ def test_msl_manifest_gives_the_metal_argument_indices(tmp_path):
     effects = [os.path.join(root, "texturing.fx"), os.path.join(root, "multitexture.fx")]
     (tmp_path / "e.fx").write_text(FX)
     effects.append(str(tmp_path / "e.fx"))
+    (tmp_path / "s.fx").write_text(SIXTEEN)
+    effects.append(str(tmp_path / "s.fx"))
     checked = 0
     for n, fx in enumerate(effects):
         out = tmp_path / f"out{n}"
@@ -175,7 +177,34 @@ def test_msl_manifest_gives_the_metal_argument_indices(tmp_path):
                 checked += 1
             assert bound == {"texture": set(textures), "sampler": set(samplers)}, fx
             assert "[[buffer(n)]]" in prog["note"]
-    assert checked == 2 * (2 + 1 + 1)       # texturing: 2 passes; multitexture, FX: one each
+    assert checked == 2 * (2 + 1 + 1 + 1)   # texturing: 2 passes; the others one each
+
+
+# ps_3_0's 16 samplers, each sampled: the most a D3D9 pixel shader binds, and what Metal's 16
+# sampler slots hold (the SPIR-V's bindings, 1 + 2u and 2 + 2u, reach 32)
+SIXTEEN = "".join(f"texture T{u}; sampler2D S{u} = sampler_state {{ Texture = <T{u}>; }};\n"
+                  for u in range(16)) + """float4 Tint;
+float4 PS(float2 uv : TEXCOORD0) : COLOR
+{ return Tint * (""" + " + ".join(f"tex2D(S{u}, uv)" for u in range(16)) + """); }
+float4 VS(float4 p : POSITION, inout float2 uv : TEXCOORD0) : POSITION { return p; }
+technique T { pass P { VertexShader = compile vs_3_0 VS(); PixelShader = compile ps_3_0 PS(); } }
+"""
+
+
+def test_msl_binds_sixteen_samplers_in_metals_sixteen_slots(tmp_path):
+    needs.tools(*needs.TARGET_TOOLS["msl"])
+    (tmp_path / "s.fx").write_text(SIXTEEN)
+    assert main(["compile", str(tmp_path / "s.fx"), "--all", "-T", "msl", "-o",
+                 str(tmp_path / "out"), "-q"]) == 0
+    [prog] = json.loads((tmp_path / "out" / "manifest.json").read_text())["programs"]
+    code = (tmp_path / "out" / prog["stages"]["fragment"]["file"]).read_text()
+    for space in ("texture", "sampler"):
+        indices = sorted(int(n) for n in re.findall(rf"\[\[{space}\((\d+)\)\]\]", code))
+        assert indices == list(range(16)), space
+    assert sorted(t["binding"] for t in prog["textures"]) == list(range(16))
+    assert sorted(s["binding"] for s in prog["samplers"]) == list(range(16))
+    assert prog["uniform_block"]["binding"] == 0
+    assert re.search(r"\[\[buffer\(0\)\]\]", code)
 
 
 def test_spirv_reader_agrees_on_every_sample(tmp_path):

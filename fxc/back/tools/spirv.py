@@ -344,3 +344,31 @@ def _string(words: tuple[int, ...]) -> str:
     """A SPIR-V literal string: UTF-8, NUL-terminated, packed little-endian into words."""
     raw = struct.pack(f"<{len(words)}I", *words)
     return raw.split(b"\0", 1)[0].decode("utf-8", "replace")
+
+
+def rebind(spv: bytes, bindings: dict[tuple[int, int], int]) -> bytes:
+    """``spv`` with the Binding decoration of each resource at (set, binding) in ``bindings``
+    replaced by its value there; every other word is kept (the module stays valid: a binding
+    number is a plain literal, no other instruction refers to it). For spirv-cross's
+    ``--msl-decoration-binding``, which takes a binding as the Metal index
+    (fxc/back/tools/spirv_cross.py ``metal_indices``)."""
+    order = "<" if struct.unpack_from("<I", spv)[0] == MAGIC else ">"
+    words = list(struct.unpack(f"{order}{len(spv) // 4}I", spv))
+    sets: dict[int, int] = {}
+    at: dict[int, int] = {}               # variable id -> index of its Binding literal
+    i = 5
+    while i < len(words):
+        count, op = words[i] >> 16, words[i] & 0xFFFF
+        if op == OP_FUNCTION or count == 0:
+            break
+        if op == OP_DECORATE and count >= 4:
+            if words[i + 2] == DEC_BINDING:
+                at[words[i + 1]] = i + 3
+            elif words[i + 2] == DEC_DESCRIPTOR_SET:
+                sets[words[i + 1]] = words[i + 3]
+        i += count
+    for vid, j in at.items():
+        new = bindings.get((sets.get(vid, 0), words[j]))
+        if new is not None:
+            words[j] = new
+    return struct.pack(f"{order}{len(words)}I", *words)

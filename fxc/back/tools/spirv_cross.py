@@ -6,12 +6,16 @@ Output: ``Msl`` (the Metal source and the name of its entry function), or None w
 
 Invariants:
 - ``--msl-decoration-binding``: each resource's SPIR-V binding is its Metal argument index,
-  in Metal's own index space for its kind: the uniform block (binding 0) is ``[[buffer(0)]]``,
-  a texture at binding 1 ``[[texture(1)]]``, a sampler at binding 2 ``[[sampler(2)]]``; the
-  descriptor set is dropped (fxc puts everything in set 0). Vertex inputs are
-  ``[[attribute(location)]]``. So the manifest's bindings and locations are the Metal indices,
+  in Metal's own index space for its kind. The module spirv-cross reads is the SPIR-V with
+  its bindings renumbered (``metal_indices``, through spirv.rebind): each index space from 0,
+  so the uniform block is ``[[buffer(0)]]``, the textures ``[[texture(0..)]]``, the samplers
+  ``[[sampler(0..)]]`` in binding order; the descriptor set is dropped (fxc puts everything
+  in set 0). Vertex inputs are ``[[attribute(location)]]``. The program's resources (the
+  manifest's bindings) are renumbered the same way, so the manifest gives the Metal indices,
   with no binding map to pass (naga-cli, which made MSL before, has no option for one: its
   resources were ``[[user(fakeN)]]``, which a Metal engine cannot bind).
+- A pass with more resources of a kind than Metal's argument table holds (``METAL_SLOTS``)
+  is an E0705 error naming them, never Metal source with an index Metal does not have.
 - ``--flip-vert-y``: the vertex position's y is negated at the end of the vertex function, as
   naga's SPIR-V front end did (its adjust_coordinate_space), so the Metal code means what it
   meant; z is left as the SPIR-V writes it (no ``--fixup-clipspace``: naga did not touch it).
@@ -30,6 +34,10 @@ from fxc.diagnostics import Diagnostics
 from fxc.back.tools.locate import require_tool
 from fxc.back.tools.process import DEFAULT_TIMEOUT_S, run_tool
 
+TYPE_CHECKING = False
+if TYPE_CHECKING:
+    from fxc.program import ResourceInfo
+
 MSL_VERSION = "20000"
 ARGS = ("--msl", "--msl-decoration-binding", "--flip-vert-y", "--msl-version", MSL_VERSION)
 NOTE = ("back-end error: spirv-cross refused the SPIR-V fxc made; this is an fxc bug or a "
@@ -41,6 +49,45 @@ class Msl:
     """One stage's Metal source and the name of the function a pipeline asks Metal for."""
     text: str
     function: str
+
+
+# Metal's argument table sizes per stage function (Metal Feature Set Tables: 31 buffers, 128
+# textures, 16 samplers on every GPU family fxc's MSL 2.0 runs on)
+METAL_SLOTS = {"buffer": 31, "texture": 128, "sampler": 16}
+# the Metal index spaces each kind of resource takes an index in
+_SPACES = {"uniform_block": ("buffer",), "texture": ("texture",), "sampler": ("sampler",),
+           "combined": ("texture", "sampler")}
+
+
+def metal_indices(resources: "list[ResourceInfo]") -> dict[tuple[int, int], int]:
+    """(set, binding) -> the resource's Metal index: the resources of each Metal index space
+    numbered from 0 in binding order (a combined image-sampler takes the same index in the
+    texture and the sampler space, as spirv-cross binds it), so a pass with its 16 D3D9
+    samplers fits Metal's 16 sampler slots. The SPIR-V's own bindings (block 0, then each
+    texture and sampler pair) interleave: as Metal indices, only 7 textures fit."""
+    nxt = {"buffer": 0, "texture": 0, "sampler": 0}
+    out: dict[tuple[int, int], int] = {}
+    for r in sorted(resources, key=lambda r: (r.set, r.binding)):
+        spaces = _SPACES.get(r.kind, ())
+        if not spaces:
+            continue
+        index = max(nxt[s] for s in spaces)
+        for s in spaces:
+            nxt[s] = index + 1
+        out[(r.set, r.binding)] = index
+    return out
+
+
+def too_many(resources: "list[ResourceInfo]") -> str | None:
+    """What does not fit Metal's argument tables (``METAL_SLOTS``) once numbered by
+    ``metal_indices``, in words; None when everything fits."""
+    used = {"buffer": 0, "texture": 0, "sampler": 0}
+    for r in resources:
+        for s in _SPACES.get(r.kind, ()):
+            used[s] += 1
+    over = [f"{used[s]} {s}s (Metal has {n} slots)" for s, n in METAL_SLOTS.items()
+            if used[s] > n]
+    return ", ".join(over) or None
 
 
 def to_msl(spv: bytes, diags: Diagnostics, *, what: str = "module",

@@ -69,12 +69,15 @@ class JobOptions(Record):
     """What to compile and how (plain records, fxc/record.py: a cache hit imports this module
     and no ``dataclasses``)."""
 
-    __slots__ = ("target", "techniques", "all", "entry", "profile", "defines", "include_dirs",
-                 "diagnostics_format", "cache", "cache_dir", "limits")
+    __slots__ = ("target", "techniques", "all", "entry", "default_entry", "profile", "defines",
+                 "include_dirs", "diagnostics_format", "cache", "cache_dir", "limits")
     target: str
     techniques: list[str]
     all: bool
     entry: str | None
+    # ``entry`` is fxc.exe's default, main (-T PROFILE without -E): only a missing main's
+    # message says so, so it is not in the cache key (a result with an error is never stored)
+    default_entry: bool
     profile: str | None                    # with ``entry``: vs_3_0, ps_2_0, ...
     defines: dict[str, str]
     include_dirs: list[str]
@@ -87,7 +90,8 @@ class JobOptions(Record):
     limits: Limits
 
     def __init__(self, target: str = "glsl330", techniques: list[str] | None = None,
-                 all: bool = False, entry: str | None = None, profile: str | None = None,
+                 all: bool = False, entry: str | None = None, default_entry: bool = False,
+                 profile: str | None = None,
                  defines: dict[str, str] | None = None, include_dirs: list[str] | None = None,
                  diagnostics_format: str = "caret", cache: bool = True,
                  cache_dir: str | None = None, limits: Limits = DEFAULT_LIMITS) -> None:
@@ -95,6 +99,7 @@ class JobOptions(Record):
         self.techniques = [] if techniques is None else techniques
         self.all = all
         self.entry = entry
+        self.default_entry = default_entry
         self.profile = profile
         self.defines = {} if defines is None else defines
         self.include_dirs = [] if include_dirs is None else include_dirs
@@ -341,7 +346,8 @@ def _compile(path: str, opts: JobOptions, pp: Any) -> tuple[list[Program], Any, 
         from fxc.back.glsl.program import lower_entry
         profile = opts.profile or ""
         d = Diagnostics(source_map=sm)
-        glsl = lower_entry(comp, opts.entry, profile, GLSL_SOURCE[target], d, default_vs=False)
+        glsl = lower_entry(comp, opts.entry, profile, GLSL_SOURCE[target], d, default_vs=False,
+                           default_entry=opts.default_entry)
         prog = finish(glsl, target, d, file=comp.path, files=files, validate=validate,
                       disassemble=False)
         if prog is None or d.has_errors:

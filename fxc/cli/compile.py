@@ -1,7 +1,8 @@
 """``fxc compile``: effects (files or folders of them) to shader files, a manifest, a depfile.
 
 Input:  parsed arguments (fxc/cli/__init__.py; fxc.exe spellings already rewritten by
-        fxc/cli/fxcexe.py): inputs, ``-t``/``--all`` or ``-E ENTRY -T PROFILE [--lang T]``,
+        fxc/cli/fxcexe.py): inputs, ``-t``/``--all`` or ``-E ENTRY -T PROFILE [--lang T]``
+        (``-T PROFILE`` alone: ``-E main``, fxc.exe's default),
         ``-T TARGET``, ``-o DIR|FILE``, ``--Fh``/``--Vn``, ``-MD``/``-MF``/``--depfile``,
         ``-j N``/``--isolate``, ``-q``, ``--cache-dir``/``--no-cache``.
 Output: files (fxc/build/writer.py), the exit status: 0, or 1 when any input failed.
@@ -139,7 +140,14 @@ def _options(args: Any) -> Any:
     from fxc.build.job import TARGETS, JobOptions, is_profile
     from fxc.cli.options import limits_of, parse_defines
     target, profile = args.target or "glsl330", None
-    if args.entry:
+    entry, default_entry = args.entry, False
+    if not entry and not args.technique and not args.all and target not in TARGETS \
+            and not target.startswith("fx_") and is_profile(target):
+        # fxc.exe's /E: "If no entry point is given, main is considered to be the shader
+        # entry name" (learn.microsoft.com, windows/win32/direct3dtools/
+        # dx-graphics-tools-fxc-syntax); with -t or --all the effect's techniques are asked
+        entry, default_entry = "main", True
+    if entry:
         if args.target is None:
             raise _fail("E0505", f"-E {args.entry} needs its shader profile: add -T ps_3_0 "
                                  "(or vs_3_0, ps_2_0, vs_4_0, ...), as fxc.exe's /T")
@@ -159,7 +167,7 @@ def _options(args: Any) -> Any:
         raise _fail("E0707", f"unknown target '{target}' (expected one of {', '.join(TARGETS)}"
                              "; a profile like ps_3_0 goes with -E)")
     return JobOptions(target=target, techniques=list(args.technique), all=args.all,
-                      entry=args.entry, profile=profile,
+                      entry=entry, default_entry=default_entry, profile=profile,
                       defines=parse_defines(getattr(args, "defines", [])),
                       include_dirs=list(getattr(args, "include_dirs", [])),
                       diagnostics_format=getattr(args, "diagnostics_format", "caret"),

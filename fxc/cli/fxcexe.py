@@ -3,10 +3,11 @@
 Input:  the arguments after ``compile``.
 Output: the same arguments in our spelling, and the notes to print (options ignored).
 
-``/T ps_3_0`` -> ``-T``, ``/E main`` -> ``-E``, ``/Fo out`` -> ``--Fo`` (with ``-E`` always
-the one output file, never a folder, as fxc.exe; without ``-E`` the effect's folder, as ``-o``),
-``/Fh out.h``
--> ``--Fh`` (a C header with the output as a byte array; ``/Vn name`` names its variable),
+``/T ps_3_0`` -> ``-T`` (without ``/E`` the entry point is ``main``, as fxc.exe's: that
+default is fxc/cli/compile.py's, for ``-T ps_3_0`` too), ``/E main`` -> ``-E``, ``/Fo out``
+-> ``--Fo`` (with ``-E`` always the one output file, never a folder, as fxc.exe; without
+``-E`` the effect's folder, as ``-o``), ``/Fh out.h`` -> ``--Fh`` (a C header with the
+output as a byte array; ``/Vn name`` names its variable),
 ``/D NAME[=V]`` -> ``-D``, ``/I DIR`` -> ``-I``; the value may be attached (``/Tps_3_0``,
 ``/DFOO=1``) or the next argument. ``/WX`` -> ``-W`` (warnings as errors: an input with
 warnings fails and writes nothing, as fxc.exe's). ``/nologo`` and ``/O0``-``/O3``/``/Od`` are

@@ -325,19 +325,29 @@ def _check_entry_profile(profile: str, diags: Diagnostics) -> None:
     raise FxcError(diags)
 
 
-def lower_entry_stage(comp: Any, entry: str, profile: str, diags: Diagnostics) -> StageIR:
-    """The stage IR of one function compiled like ``fxc.exe -E entry -T profile``; raises
+def lower_entry_stage(comp: Any, entry: str, profile: str, diags: Diagnostics, *,
+                      default_entry: bool = False) -> StageIR:
+    """The stage IR of one function compiled like ``fxc.exe -E entry -T profile`` (with
+    ``default_entry``, ``entry`` is main, fxc.exe's when -E is not given); raises
     ``FxcError`` after any error."""
     _check_entry_profile(profile, diags)
     cm = _checked(comp, diags)
     f = cm.entry(entry)
     if f is None:
+        have = [n for n, fs in cm.functions.items() if any(x.decl.body is not None for x in fs)]
+        path = getattr(comp, "path", "the effect")
+        if default_entry:
+            # nothing on the command line names main: the effect lacks what fxc.exe's default
+            # asks of it, so the error is the effect's, at its top
+            from fxc.source import Origin
+            diags.error("E0503", f"no function '{entry}', the entry point when /E is not given "
+                                 "(as fxc.exe's): name one with /E (functions: "
+                                 f"{', '.join(have) or 'none'})", Origin(path, 1, 1))
+            raise FxcError(diags)
         # -E names a function from the command line: no caret to show, so the message says
         # which file was searched and what it does define (the nearest name first).
-        have = [n for n, fs in cm.functions.items() if any(x.decl.body is not None for x in fs)]
         hint = suggest(entry, have)
-        diags.error("E0503", f"shader entry point '{entry}' is not defined in "
-                             f"{getattr(comp, 'path', 'the effect')} (functions: "
+        diags.error("E0503", f"shader entry point '{entry}' is not defined in {path} (functions: "
                              f"{', '.join(have) or 'none'}){hint}")
         raise FxcError(diags)
     ir = _lower_stage(comp, model(comp), f, profile, [], diags, None)

@@ -219,6 +219,42 @@ def test_fxc_exe_spellings(proj, argv):
     assert out.read_text().startswith("#version 330 core") and "PS()" in out.read_text()
 
 
+MAIN_FX = "float4 main(float2 uv : TEXCOORD0) : COLOR { return float4(uv, 0, 1); }\n"
+
+
+def test_fxc_exe_profile_without_entry_compiles_main(proj, capsys):
+    """fxc.exe: "/E <name>: If no entry point is given, main is considered to be the shader
+    entry name" (learn.microsoft.com, dx-graphics-tools-fxc-syntax). `fxc /T ps_3_0 x.fx` was
+    E0707 "unknown target 'ps_3_0' ... a profile like ps_3_0 goes with -E"."""
+    fx = proj / "m.fx"
+    fx.write_text(MAIN_FX)
+    named, implied = proj / "named.glsl", proj / "implied.glsl"
+    assert main(["compile", "/T", "ps_3_0", "/E", "main", "/Fo", str(named), str(fx)]) == 0
+    assert main(["compile", "/T", "ps_3_0", "/Fo", str(implied), str(fx)]) == 0
+    assert implied.read_bytes() == named.read_bytes()
+    assert "// fxc: main (ps_3_0), fragment stage" in implied.read_text()
+    capsys.readouterr()
+    assert main(["/Tps_3_0", str(fx)]) == 0                    # no command, code printed
+    assert "// fxc: main (ps_3_0), fragment stage" in capsys.readouterr().out
+    spv = proj / "ps.spv"
+    assert main(["compile", "-T", "ps_3_0", "--lang", "spirv", "-o", str(spv), "-q",
+                 str(fx)]) == 0
+    assert spv.read_bytes()[:4] == b"\x03\x02\x23\x07"
+
+
+def test_fxc_exe_profile_without_entry_on_an_effect_without_main(proj, capsys):
+    """The implied main is missing: located at the effect (file:line:col, caret), saying
+    why main and what the effect defines; nothing written."""
+    out = proj / "ps.glsl"
+    fx = proj / "e.fx"
+    assert main(["compile", "/T", "ps_3_0", "/Fo", str(out), str(fx)]) == 1
+    err = capsys.readouterr().err
+    assert f"{fx}:1:1: error[E0503]: no function 'main', the entry point when /E is not " \
+        "given (as fxc.exe's): name one with /E (functions: shade, VS, PS)\n" in err, err
+    assert ' 1 | #include "lib/light.fxh"\n   | ^\n' in err, err
+    assert "Traceback" not in err and not out.exists()
+
+
 def test_fxc_exe_defines_includes_header_and_zi_note(proj, capsys):
     (proj / "inc2").mkdir()
     (proj / "inc2" / "c.fxh").write_text("float4 C() { return VALUE; }\n")

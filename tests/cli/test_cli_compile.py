@@ -180,12 +180,15 @@ def test_entry_mode_is_validated_too_and_skips_cleanly_without_glslang(tmp_path,
     assert "error[E0703]" in err and "internal error" not in err, err
 
 
-def test_a_profile_without_minus_e_is_an_unknown_target(tmp_path, capsys):
+def test_a_profile_for_the_techniques_is_an_unknown_target(tmp_path, capsys):
+    """-T ps_3_0 alone compiles main (fxc.exe's default: tests/build/test_build_cli.py); with
+    --all or -t the effect's techniques are asked for, and a profile is no target."""
     src = tmp_path / "e.fx"
     src.write_text(FX)
-    assert main(["compile", str(src), "-T", "ps_3_0"]) == 1
-    err = capsys.readouterr().err
-    assert "error[E0707]: unknown target 'ps_3_0'" in err and "-E" in err
+    for asked in (["--all"], ["-t", "T"]):
+        assert main(["compile", str(src), "-T", "ps_3_0", *asked]) == 1
+        err = capsys.readouterr().err
+        assert "error[E0707]: unknown target 'ps_3_0'" in err and "-E" in err
 
 
 ASM_FX = """float4 Blue() : COLOR { return float4(0, 0, 1, 1); }

@@ -248,13 +248,14 @@ def lower_pass(comp: Any, technique: str, pass_name: str, target: str,
 
 
 def lower_entry(comp: Any, entry: str, profile: str, target: str, diags: Diagnostics,
-                default_vs: bool = True) -> Program:
+                default_vs: bool = True, default_entry: bool = False) -> Program:
     """Compile one function like ``fxc.exe -E entry -T profile``. For a pixel entry with
     ``default_vs`` a pass-through vertex shader is added: attribute POSITION0 (vec4) goes to
     gl_Position through fxc_d3d_position; every TEXCOORDn the pixel shader reads gets the D3D
     texture coordinate of the position ((x+1)/2, (1-y)/2, 0, 1), so (0,0) is the top-left of a
-    full-screen triangle, and COLORn gets (0, 0, 0, 1)."""
-    ir = L.lower_entry_stage(comp, entry, profile, diags)
+    full-screen triangle, and COLORn gets (0, 0, 0, 1). ``default_entry``: ``entry`` is
+    fxc.exe's default, main (no -E; ``lower_entry_stage``'s message when it is missing)."""
+    ir = L.lower_entry_stage(comp, entry, profile, diags, default_entry=default_entry)
     prog, block = write_program(comp, "", entry, target, [ir], diags, _sm(profile) < 4)
     if diags.has_errors:
         raise FxcError(diags)

@@ -150,29 +150,80 @@ def compile_and_write(items: list[tuple[str, str]], dests: list[Destination],
     return 1 if failures else 0
 
 
+class PathCell:
+    """An effect's path in the summary, as wide as its column lets it be: whole when it fits,
+    else cut at the left at a folder (``…/shaders/water.fx``), so the row stays one line and
+    ends in the whole file name (the last line of the summary names failed inputs in full).
+    A rich renderable: the table gives it its column's width."""
+
+    def __init__(self, path: str) -> None:
+        self.path = path
+        self.parts = path.replace(os.sep, "/").split("/")
+
+    def shown(self, width: int) -> str:
+        if len(self.path) <= width:
+            return self.path
+        for i in range(1, len(self.parts)):
+            tail = "…/" + "/".join(self.parts[i:])
+            if len(tail) <= width:
+                return tail
+        return "…" + self.parts[-1]   # narrower than the name: rich folds this one
+
+    def __rich_measure__(self, console: Any, options: Any) -> Any:
+        from rich.measure import Measurement
+        # the narrowest that keeps the file name whole, so the table narrows the other
+        # columns first
+        return Measurement(min(len(self.path), len(self.parts[-1]) + 2), len(self.path))
+
+    def __rich_console__(self, console: Any, options: Any) -> Any:
+        from rich.text import Text
+        yield Text(self.shown(options.max_width), overflow="fold")
+
+
 def _summary(items: list[tuple[str, str]], results: list[JobResult],
              written: dict[int, Written]) -> None:
     from rich.console import Console
+    from rich.measure import Measurement
+    console = Console(stderr=True, width=None if sys.stderr.isatty() else _log_width(),
+                      highlight=False)
+    table = _table(items, results, written, padding=(0, 1))
+    if Measurement.get(console, console.options, table).minimum >= console.width:
+        # too narrow for every file name whole beside the counts (80 columns and a 23-letter
+        # name): the cells lose their padding (14 columns) before a name folds
+        table = _table(items, results, written, padding=0)
+    console.print(table)
+    failed = sum(1 for r in results if not r.ok)
+    names = [items[i][0] for i, r in enumerate(results) if not r.ok]
+    print(f"fxc compile: {len(results) - failed} of {len(results)} effects compiled"
+          + (f", {failed} failed: {', '.join(names)}" if failed else ""), file=sys.stderr)
+
+
+def _table(items: list[tuple[str, str]], results: list[JobResult],
+           written: dict[int, Written], padding: Any) -> Any:
     from rich.table import Table
-    table = Table(title="fxc compile", title_justify="left")
-    for col in ("effect", "result", "entry points", "files written", "unchanged", "warnings",
-                "errors"):
-        # the effect's path wraps rather than ending in '…': a failed row must say which
-        table.add_column(col, justify="left" if col in ("effect", "result") else "right",
-                         overflow="fold" if col == "effect" else "ellipsis")
+    table = Table(title="fxc compile", title_justify="left", padding=padding)
+    table.add_column("effect")
+    table.add_column("result", max_width=len("compiled"))
+    for col in ("entry points", "files written", "unchanged", "warnings", "errors"):
+        # a count's column is as wide as its header's longest word ('entry' over 'points'):
+        # at its whole width a header took the width the effect's path needs (80 columns
+        # folded a path mid-name)
+        table.add_column(col, justify="right", max_width=max(len(w) for w in col.split()))
     for i, r in enumerate(results):
         w = written.get(i)
         state = ("[red]FAILED[/red]" if not r.ok else "cached" if r.cached else "compiled")
         n_changed = len(w.changed) if w else 0
         n_same = (len(w.paths) - n_changed) if w else 0
-        table.add_row(items[i][0], state, str(r.entry_points), str(n_changed), str(n_same),
-                      str(r.warnings), str(r.errors))
-    failed = sum(1 for r in results if not r.ok)
-    Console(stderr=True, width=120 if not sys.stderr.isatty() else None,
-            highlight=False).print(table)
-    names = [items[i][0] for i, r in enumerate(results) if not r.ok]
-    print(f"fxc compile: {len(results) - failed} of {len(results)} effects compiled"
-          + (f", {failed} failed: {', '.join(names)}" if failed else ""), file=sys.stderr)
+        table.add_row(PathCell(items[i][0]), state, str(r.entry_points), str(n_changed),
+                      str(n_same), str(r.warnings), str(r.errors))
+    return table
+
+
+def _log_width() -> int:
+    """The summary's width when stderr is no terminal (a log): $COLUMNS where the build sets
+    it, as rich takes it on a terminal, else 120."""
+    columns = os.environ.get("COLUMNS", "")
+    return int(columns) if columns.isdigit() and int(columns) > 0 else 120
 
 
 def _write_depfile(path: str, results: list[JobResult], dests: list[Destination],

@@ -344,7 +344,7 @@ def test_batch_of_files_and_folders_with_failures(proj, capsys):
     # the summary names the failed input in full (the table's column cut it to 'bad…')
     assert f"3 of 4 effects compiled, 1 failed: {proj / 'more' / 'bad.fx'}\n" in cap.err
     row = [x for x in cap.err.splitlines() if "FAILED" in x]
-    assert len(row) == 1 and "…" not in row[0]
+    assert len(row) == 1 and "/more/bad.fx " in row[0]        # its row ends in the name
     assert sorted(os.listdir(out)) == ["e", "one", "sub"]
     assert os.listdir(out / "sub") == ["two"]
     assert (out / "sub" / "two" / "manifest.json").exists()
@@ -352,6 +352,30 @@ def test_batch_of_files_and_folders_with_failures(proj, capsys):
     assert main(["compile", str(proj / "e.fx"), str(proj / "more" / "one.fx"), "-o", str(out),
                  "-q"]) == 0
     assert capsys.readouterr().err == ""                            # -q: silence
+
+
+def test_the_summary_keeps_paths_whole_on_an_80_column_terminal(proj, monkeypatch, capsys):
+    """The effect column folded a long path mid-name over several lines ('water_surfa' /
+    'ce.fx'): a path too long for its column is cut at the left, at a folder, so each row is
+    one line ending in the whole file name; the last line names the failed input in full."""
+    deep = proj / "a_rather_long_folder_of_shaders" / "with_another_level_of_nesting"
+    deep.mkdir(parents=True)
+    (deep / "water_surface_effect.fx").write_text(FX.replace('#include "lib/light.fxh"',
+                                                             "float4 Tint;\nfloat4 shade() "
+                                                             "{ return Tint; }"))
+    (deep / "broken_sky_effect.fx").write_text("float4 PS() : COLOR { return nope; }\n")
+    monkeypatch.setenv("COLUMNS", "80")             # a log's width, as on a terminal
+    assert main(["compile", str(deep / "water_surface_effect.fx"),
+                 str(deep / "broken_sky_effect.fx"), "-o", str(proj / "out")]) == 1
+    err = capsys.readouterr().err
+    table = err[err.index("┏"):err.index("┘") + 1].splitlines()
+    assert max(len(line) for line in table) <= 80, table
+    rows = table[table.index(next(x for x in table if x.startswith("┡"))) + 1:-1]
+    assert len(rows) == 2, table                    # one line per effect
+    assert "/water_surface_effect.fx " in rows[0] and "FAILED" in rows[1], rows
+    cell = rows[1].split("│")[1].strip()
+    assert cell.startswith("…/") and cell.endswith("/broken_sky_effect.fx"), rows
+    assert f"1 failed: {deep / 'broken_sky_effect.fx'}\n" in err
 
 
 def test_two_inputs_writing_one_folder_is_refused(proj, capsys):

@@ -10,6 +10,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 import needs
 
 from fxc.build import cmake_dir
@@ -217,3 +219,92 @@ fxc_add_effects(TARGET shaders SOURCES fx/a.fx fx/b.fx TARGETS glsl330 spirv
         subprocess.run([sys.executable, "-m", "fxc", "server", "stop", "--all", "-q"], env=env,
                        timeout=120)
         shutil.rmtree(folder, ignore_errors=True)
+
+
+def _project(src: Path, targets: str, sources: str = "fx/a.fx fx/b.fx") -> None:
+    if not (src / "fx").exists():                  # a second call changes only the lists
+        (src / "fx" / "include").mkdir(parents=True)
+        (src / "fx" / "include" / "common.fxh").write_text(COMMON)
+        (src / "fx" / "a.fx").write_text(USES)
+        (src / "fx" / "b.fx").write_text(USES.replace("0.25", "0.75"))
+    (src / "CMakeLists.txt").write_text(f"""cmake_minimum_required(VERSION 3.20)
+project(demo NONE)
+list(APPEND CMAKE_MODULE_PATH "{cmake_dir()}")
+include(FxcEffects)
+fxc_add_effects(TARGET shaders SOURCES {sources} TARGETS {targets}
+                OUTPUT_DIR ${{CMAKE_BINARY_DIR}}/shaders INCLUDE_DIRS fx/include
+                DEFINES SCALE=2)
+""")
+
+
+def _configure(src: Path, build: Path, fxc: str) -> None:
+    r = subprocess.run([needs.on_path("cmake"), "-S", str(src), "-B", str(build), "-G", "Ninja",
+                        f"-DFXC_EXECUTABLE={fxc}"], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stdout + r.stderr
+
+
+CONSOLE_SCRIPT = """#!{python}
+import sys
+from fxc.cli import run
+if __name__ == '__main__':
+    sys.exit(run())
+"""
+
+
+@pytest.mark.parametrize("kind", ["console script", "native client"])
+def test_a_reinstalled_fxc_reruns_every_compile(tmp_path, kind):
+    """The compile commands depend on the fxc executable: a reinstall or upgrade rewrites it
+    (pip writes its console script again; `make setup` then builds the native client again),
+    and ninja reruns every compile (cheap: the cache and unchanged bytes), where it said "no
+    work to do" with the old fxc's outputs. Both kinds of .venv/bin/fxc, copied."""
+    exe = tmp_path / "bin" / "fxc"
+    exe.parent.mkdir()
+    if kind == "native client":
+        if open(fxc_executable(), "rb").read(4) != b"\x7fELF":
+            needs.missing("the native client (.venv/bin/fxc built by make setup)")
+        shutil.copy2(fxc_executable(), exe)
+    else:
+        exe.write_text(CONSOLE_SCRIPT.format(python=sys.executable))
+        exe.chmod(0o755)
+    old = exe.stat().st_mtime_ns - 100 * 10**9        # installed a while ago
+    os.utime(exe, ns=(old, old))
+    src, build = tmp_path / "src", tmp_path / "build"
+    _project(src, "glsl330 spirv")
+    _configure(src, build, str(exe))
+    everything = {(f, t) for f in ("a.fx", "b.fx") for t in ("glsl330", "spirv")}
+    assert compiled(ninja(build)) == everything
+    assert "no work to do" in ninja(build)
+    frag = build / "shaders" / "spirv" / "a" / "T.P.frag.spv"
+    before = frag.stat().st_mtime_ns
+    os.utime(exe)                                        # reinstalled now
+    assert compiled(ninja(build)) == everything
+    assert frag.stat().st_mtime_ns == before             # same bytes: not rewritten
+    assert "no work to do" in ninja(build)
+
+
+def test_a_target_dropped_from_targets_leaves_no_outputs(tmp_path):
+    """TARGETS glsl330 spirv -> glsl330 left shaders/spirv/ with every effect's shaders, its
+    manifest and its depfile: the next configure removes what fxc's manifests say it wrote
+    there (and the depfiles the module named), never another file, and a folder only when
+    that emptied it. An effect dropped from SOURCES goes the same way."""
+    src, build = tmp_path / "src", tmp_path / "build"
+    _project(src, "glsl330 spirv")
+    _configure(src, build, fxc_executable())
+    ninja(build)
+    shaders = build / "shaders"
+    mine = shaders / "spirv" / "a" / "notes.txt"              # the user's file
+    mine.write_text("mine")
+    written = {p.relative_to(shaders).as_posix() for p in shaders.rglob("*") if p.is_file()}
+    assert {"spirv/a/T.P.frag.spv", "spirv/a.d", "spirv/b/manifest.json"} <= written
+    _project(src, "glsl330")
+    assert compiled(ninja(build)) == set()                # ninja runs cmake again itself
+    left = {p.relative_to(shaders).as_posix() for p in shaders.rglob("*")}
+    assert {x for x in left if x.startswith("spirv")} == {"spirv", "spirv/a",
+                                                          "spirv/a/notes.txt"}, left
+    assert {x for x in written if x.startswith("glsl330")} <= left
+    assert "no work to do" in ninja(build)
+    _project(src, "glsl330", sources="fx/a.fx")
+    ninja(build)
+    left = {p.relative_to(shaders).as_posix() for p in shaders.rglob("*")}
+    assert not {x for x in left if x.startswith("glsl330/b")}, left
+    assert (shaders / "glsl330" / "a" / "T.P.frag.glsl").exists() and mine.exists()

@@ -31,6 +31,20 @@
 # Without SERVER nothing starts a server, but a compile still uses one the user started
 # (`fxc server start && ninja`) for the same fxc and environment.
 #
+# Every compile command depends on the fxc executable itself (FXC_EXECUTABLE, pip's console
+# script or the native client `make setup` builds): reinstalling or upgrading fxc rewrites
+# it, so the next build compiles everything again (cheap where the outputs did not change:
+# fxc's cache, and files rewritten only when their bytes change). An edit to the sources of
+# an editable install does not touch it: `ninja` does not see it (the cache does).
+#
+# Dropped outputs: each configure remembers the folders this call writes (a cache variable
+# per TARGET); one the previous configure had and this one does not (a target dropped from
+# TARGETS, an effect from SOURCES, another OUTPUT_DIR) loses what fxc wrote there, the files
+# its manifest.json lists (fxc/build/outputs.py listed_outputs: only a manifest whose
+# generator is fxc, only plain file names), the manifest and the depfile this module named,
+# then the folder and the target's folder if that emptied them (CMake 3.19 or later: its
+# string(JSON) reads the manifest). A file fxc did not write stays, and with it its folder.
+#
 # fxc is found as FXC_EXECUTABLE (a cache variable; set it to use a particular fxc, e.g. a
 # virtual environment's). Depfiles need CMake 3.20 with the Makefile generators (any
 # supported version with Ninja); CMP0116 NEW (cmake_minimum_required(VERSION 3.20)) makes
@@ -39,6 +53,47 @@
 if(NOT FXC_EXECUTABLE)
   find_program(FXC_EXECUTABLE fxc DOC "the fxc effect compiler")
 endif()
+
+# What fxc_add_effects wrote into DIR when it is no longer one of its outputs (the header
+# says which files: this mirrors fxc/build/outputs.py listed_outputs and remove_stale).
+function(_fxc_remove_outputs dir)
+  if(CMAKE_VERSION VERSION_LESS 3.19)
+    return()                          # string(JSON) reads the manifest
+  endif()
+  set(manifest "${dir}/manifest.json")
+  if(EXISTS "${manifest}" AND NOT IS_DIRECTORY "${manifest}")
+    file(READ "${manifest}" text)
+    string(JSON generator ERROR_VARIABLE err GET "${text}" generator)
+    if(NOT err AND generator STREQUAL "fxc")
+      string(JSON n ERROR_VARIABLE err LENGTH "${text}" files)
+      if(NOT err AND n GREATER 0)
+        math(EXPR last "${n} - 1")
+        foreach(i RANGE ${last})
+          string(JSON name ERROR_VARIABLE err GET "${text}" files ${i})
+          if(err OR name STREQUAL "" OR name STREQUAL "." OR name STREQUAL ".."
+             OR name STREQUAL "manifest.json" OR name MATCHES "[/\\;]")
+            continue()
+          endif()
+          set(path "${dir}/${name}")
+          if(EXISTS "${path}" AND NOT IS_DIRECTORY "${path}" AND NOT IS_SYMLINK "${path}")
+            file(REMOVE "${path}")
+          endif()
+        endforeach()
+      endif()
+      if(NOT err)
+        file(REMOVE "${manifest}")
+      endif()
+    endif()
+  endif()
+  file(REMOVE "${dir}.d")
+  foreach(folder IN ITEMS "${dir}" "${dir}/..")
+    get_filename_component(folder "${folder}" ABSOLUTE)
+    file(GLOB left LIST_DIRECTORIES true "${folder}/*" "${folder}/.*")
+    if(IS_DIRECTORY "${folder}" AND NOT left)
+      file(REMOVE_RECURSE "${folder}")     # empty: nothing of anyone's in it
+    endif()
+  endforeach()
+endfunction()
 
 function(fxc_add_effects)
   cmake_parse_arguments(PARSE_ARGV 0 FXC "SERVER" "TARGET;OUTPUT_DIR"
@@ -52,6 +107,11 @@ function(fxc_add_effects)
   if(NOT FXC_EXECUTABLE)
     message(FATAL_ERROR "fxc_add_effects: fxc not found; install it (pip install fxc) or set "
                         "FXC_EXECUTABLE")
+  endif()
+  # the file itself, for DEPENDS (FXC_EXECUTABLE may be a name on PATH)
+  get_filename_component(fxc_program "${FXC_EXECUTABLE}" PROGRAM)
+  if(NOT EXISTS "${fxc_program}" OR IS_DIRECTORY "${fxc_program}")
+    message(FATAL_ERROR "fxc_add_effects: FXC_EXECUTABLE '${FXC_EXECUTABLE}' is not a file")
   endif()
   if(NOT FXC_TARGETS)
     set(FXC_TARGETS glsl330)
@@ -79,6 +139,7 @@ function(fxc_add_effects)
   endif()
 
   set(manifests "")
+  set(dirs "")
   set(seen_names "")
   foreach(src IN LISTS FXC_SOURCES)
     get_filename_component(abs_src "${src}" ABSOLUTE BASE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
@@ -100,13 +161,22 @@ function(fxc_add_effects)
         OUTPUT "${manifest}"
         COMMAND "${FXC_EXECUTABLE}" compile "${abs_src}" -T "${lang}" -o "${dir}"
                 --depfile "${dir}.d" -q ${common} ${FXC_OPTIONS}
-        DEPENDS "${abs_src}"
+        DEPENDS "${abs_src}" "${fxc_program}"
         DEPFILE "${dir}.d"
         COMMENT "fxc ${lang} ${src}"
         VERBATIM)
       list(APPEND manifests "${manifest}")
+      list(APPEND dirs "${dir}")
     endforeach()
   endforeach()
+  set(remembered "FXC_EFFECTS_OUTPUT_DIRS_${FXC_TARGET}")
+  foreach(old IN LISTS ${remembered})
+    list(FIND dirs "${old}" at)     # not IN_LIST: that needs policy CMP0057 of the caller
+    if(at EQUAL -1)
+      _fxc_remove_outputs("${old}")
+    endif()
+  endforeach()
+  set(${remembered} "${dirs}" CACHE INTERNAL "the folders fxc_add_effects(${FXC_TARGET}) writes")
   add_custom_target(${FXC_TARGET} ALL DEPENDS ${manifests})
   if(FXC_SERVER)
     if(NOT TARGET fxc_server)

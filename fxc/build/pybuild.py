@@ -17,17 +17,27 @@ Input:  the ``[tool.fxc]`` table of the project's pyproject.toml::
 
 Output: after setuptools' ``build_py``, ``<build_lib>/<output>/<target>/<effect name>/`` holds
         each effect's shader files and manifest.json (``fxc compile --all -T target -o ...``);
-        setuptools packs build_lib, so they are in the wheel. Not in an editable install
-        (``pip install -e``): setuptools builds that into a folder it then drops, and
-        links only what ``build_py`` lists (checked with setuptools 84, lenient and strict).
+        setuptools packs build_lib, so they are in the wheel. An editable install (``pip
+        install -e``, PEP 660) compiles them in place instead, into ``<output>`` in the
+        project's source tree (below the package's own folder where ``package-dir`` moves
+        it), as setuptools' contract for build steps asks (setuptools/command/build.py
+        ``SubCommand``: files that sit beside the modules are made "in place", and
+        ``get_output_mapping`` maps their build_lib names to them): a lenient install
+        imports the package from the source tree, a strict one links each mapped file
+        (setuptools 84, both modes). There build_lib is a folder setuptools drops, which is
+        why an editable install used to get no shaders. Run the install again after editing
+        an effect (as for an extension module); the compiled folder is the user's to
+        ignore in version control.
 
 Invariants:
 - Installed fxc registers ``finalize`` under ``setuptools.finalize_distribution_options``:
   every setuptools build in an environment with fxc calls it, and it does nothing for a
   project without ``[tool.fxc]``.
 - A key ``[tool.fxc]`` does not have (``include_dirs`` for ``include-dirs``) is an error.
-- A failed compile fails the build (``SetupError`` with fxc's diagnostics printed above it);
-  a glob that matches no file is an error too (a typo must not ship a wheel without shaders).
+- A failed compile fails the build (``SetupError`` with fxc's diagnostics printed above it;
+  in an editable install ``SystemExit``, as setup() ends on an error: setuptools runs a
+  customised build_py there inside ``except Exception`` and only warns); a glob that
+  matches no file is an error too (a typo must not ship a wheel without shaders).
 - Two sources of one file name (``a/glow.fx``, ``b/glow.fx``) are an error: outputs are named
   by the file name, so the second compile replaced the first's (CMake's module refuses them
   too); a file that two patterns match is compiled once.
@@ -124,11 +134,14 @@ def read_files(project: str, cfg: dict[str, Any]) -> list[str]:
     return list(files)
 
 
-def compile_sources(project: str, cfg: dict[str, Any], build_lib: str) -> list[str]:
-    """Compile every source for every target into build_lib; returns the manifests written.
-    Raises ``RuntimeError`` naming what failed."""
+def compile_sources(project: str, cfg: dict[str, Any], build_lib: str,
+                    output_dir: str | None = None) -> list[str]:
+    """Compile every source for every target into ``output_dir`` (default: the table's
+    ``output`` below build_lib); returns the manifests written. Raises ``RuntimeError``
+    naming what failed."""
     from fxc.cli import main
     project, sources, output = _project_sources(project, cfg)
+    root = os.path.join(build_lib, output) if output_dir is None else output_dir
     common: list[str] = []
     for d in _include_dirs(project, cfg):
         common += ["-I", d]
@@ -140,14 +153,41 @@ def compile_sources(project: str, cfg: dict[str, Any], build_lib: str) -> list[s
     for target in _strings(cfg, "targets") or ["glsl330"]:
         for src in sources:
             name = os.path.splitext(os.path.basename(src))[0]
-            out = os.path.join(build_lib, output, target, name)
+            out = os.path.join(root, target, name)
             if main(["compile", src, "-T", target, "-o", out, "-q", *common]) != 0:
                 raise RuntimeError(f"fxc could not compile {os.path.relpath(src, project)} "
                                    f"for {target} (diagnostics above)")
             manifests.append(os.path.join(out, "manifest.json"))
-    remove_stale_effects(os.path.join(build_lib, output),
-                         {os.path.dirname(m) for m in manifests})
+    remove_stale_effects(root, {os.path.dirname(m) for m in manifests})
     return manifests
+
+
+def written_files(project: str, cfg: dict[str, Any], output_dir: str) -> dict[str, str]:
+    """``<target>/<effect>/<file>`` -> its path, for every file a compile of the table wrote
+    into ``output_dir`` (each effect's manifest and the files it lists; none for an effect
+    not compiled there yet)."""
+    from fxc.build import outputs
+    _, sources, _ = _project_sources(project, cfg)
+    found: dict[str, str] = {}
+    for target in _strings(cfg, "targets") or ["glsl330"]:
+        for src in sources:
+            rel = f"{target}/{os.path.splitext(os.path.basename(src))[0]}"
+            mpath = os.path.join(output_dir, rel, outputs.MANIFEST)
+            listed = outputs.listed_outputs(outputs.read_bytes(mpath))
+            for name in [*listed, outputs.MANIFEST] if listed else []:
+                found[f"{rel}/{name}"] = os.path.join(output_dir, rel, name)
+    return found
+
+
+def in_place(package_dir: Any, packages: list[str], output: str) -> str:
+    """Where ``output`` (a folder below build_lib: ``mypkg/compiled``) is in the source tree:
+    below the folder of the deepest package that holds it (``package_dir`` is build_py's
+    ``get_package_dir``), else below the root package's folder."""
+    parts = output.replace(os.sep, "/").split("/")
+    for n in range(len(parts), 0, -1):
+        if ".".join(parts[:n]) in packages:
+            return os.path.join(package_dir(".".join(parts[:n])), *parts[n:])
+    return os.path.join(package_dir(""), *parts)
 
 
 def remove_stale_effects(root: str, kept: set[str]) -> list[str]:
@@ -211,10 +251,40 @@ def finalize(dist: Any) -> None:
         def run(self) -> None:
             super().run()
             try:
-                for m in compile_sources(project, cfg, self.build_lib):
+                for m in compile_sources(project, cfg, self.build_lib, self._effects_dir()):
                     self.announce(f"fxc: wrote {os.path.dirname(m)}", level=2)
             except RuntimeError as e:
+                if getattr(self, "editable_mode", False):
+                    # editable_wheel runs a customised build_py inside `except Exception`
+                    # and installs anyway; setup() itself ends an error this way
+                    raise SystemExit(f"error: {e}") from None
                 raise SetupError(str(e)) from None
+
+        def _effects_dir(self) -> str | None:
+            """Where the shaders go: build_lib (None), or in an editable install the
+            source tree (the module docstring)."""
+            if not getattr(self, "editable_mode", False):
+                return None
+            _, _, output = _project_sources(project, cfg)
+            return os.path.join(project, in_place(self.get_package_dir,
+                                                  list(self.packages or []), output))
+
+        def get_output_mapping(self) -> dict[str, str]:
+            """build_py's, and in an editable install each compiled file's build_lib path
+            -> its place in the source tree, so a strict install links it."""
+            mapping: dict[str, str] = super().get_output_mapping()
+            where = self._effects_dir()
+            if where is None:
+                return mapping
+            try:
+                _, _, output = _project_sources(project, cfg)
+                files = written_files(project, cfg, where)
+            except RuntimeError as e:
+                raise SetupError(str(e)) from None
+            for rel, path in files.items():
+                mapping[os.path.join(self.build_lib, output, rel)] = \
+                    os.path.relpath(path, project)
+            return dict(sorted(mapping.items()))
 
         def get_source_files(self) -> list[str]:
             """What sdist packs: the package's files, and every file the compile reads."""

@@ -8,6 +8,8 @@ import subprocess
 import sys
 import zipfile
 
+import pytest
+
 PYPROJECT = """[build-system]
 requires = ["setuptools>=70.1", "fxc"]
 build-backend = "setuptools.build_meta"
@@ -180,3 +182,66 @@ def test_the_sdist_carries_the_effects_and_a_wheel_builds_from_it(tmp_path):
     [whl] = list((tmp_path / "dist").glob("*.whl"))
     with zipfile.ZipFile(whl) as z:
         assert "demo/compiled/spirv/glow/manifest.json" in z.namelist()
+
+
+def pip_install_editable(project, prefix, *extra: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "pip", "install", "--no-build-isolation",
+                           "--no-index", "--no-deps", "-q", "--prefix", str(prefix), *extra,
+                           "-e", str(project)], capture_output=True, text=True, timeout=600,
+                          cwd=project)
+
+
+_READ_BACK = """import importlib.resources, site, sys
+site.addsitedir(sys.argv[1])              # the prefix's site-packages, its .pth files too
+import demo
+c = importlib.resources.files("demo") / "compiled"
+print((c / "spirv" / "glow" / "Main.P.frag.spv").read_bytes()[:4].hex())
+print((c / "glsl330" / "glow" / "manifest.json").read_text())
+"""
+
+
+@pytest.mark.parametrize("mode", ["lenient", "strict"])
+def test_an_editable_install_gets_the_compiled_shaders(tmp_path, mode):
+    """`pip install -e` ran no compile (setuptools builds an editable wheel into a folder it
+    drops, and lists only what build_py maps): the package had no shaders. As setuptools'
+    contract for build steps asks (setuptools/command/build.py SubCommand: files that sit
+    beside the modules are made in place in editable mode, and get_output_mapping names
+    them), they are compiled into the project's package folder: the lenient install imports
+    the package from there, the strict one links each file."""
+    import sysconfig
+    proj = make_project(tmp_path)
+    prefix = tmp_path / "prefix"
+    extra = ["--config-settings", "editable_mode=strict"] if mode == "strict" else []
+    r = pip_install_editable(proj, prefix, *extra)
+    assert r.returncode == 0, r.stdout + r.stderr
+    site_dir = sysconfig.get_path("purelib", vars={"base": str(prefix),
+                                                   "platbase": str(prefix)})
+    r = subprocess.run([sys.executable, "-c", _READ_BACK, site_dir], capture_output=True,
+                       text=True, timeout=300, cwd=tmp_path)
+    assert r.returncode == 0, r.stdout + r.stderr
+    head, manifest = r.stdout.split("\n", 1)
+    assert head == "03022307"
+    assert json.loads(manifest)["programs"][0]["technique"] == "Main"
+    assert (proj / "demo" / "compiled" / "glsl330" / "glow" / "Main.P.frag.glsl").is_file()
+
+
+def test_a_broken_effect_fails_an_editable_install(tmp_path):
+    """setuptools runs a customised build_py of an editable install inside `except Exception`
+    and turns its failure into a warning: a broken effect installed 'successfully'."""
+    proj = make_project(tmp_path, FX.replace("Tint * SCALE", "Tint * nope"))
+    r = pip_install_editable(proj, tmp_path / "prefix")
+    assert r.returncode != 0
+    assert "demo/shaders/glow.fx:2:" in r.stdout + r.stderr
+    assert "could not compile demo/shaders/glow.fx for glsl330" in r.stdout + r.stderr
+
+
+def test_in_place_follows_the_package_dir():
+    """In an editable install the shaders go where the package's own files are: a src layout
+    or a package-dir entry moves ``output`` with its package."""
+    from fxc.build.pybuild import in_place
+    src_layout = {"": "src", "demo": "src/demo", "demo.sub": "src/demo/sub"}.__getitem__
+    assert in_place(src_layout, ["demo", "demo.sub"], "demo/compiled") == "src/demo/compiled"
+    assert in_place(src_layout, ["demo", "demo.sub"], "demo/sub/gl") == "src/demo/sub/gl"
+    assert in_place(src_layout, ["demo"], "shaders") == "src/shaders"      # no package
+    moved = {"": "", "demo": "lib/demo"}.__getitem__
+    assert in_place(moved, ["demo"], "demo/compiled") == "lib/demo/compiled"

@@ -21,7 +21,9 @@ Invariants:
   each at ``DIR/<its path below the folder, without .fx>/``; no two inputs share one (E0508).
 - Every error below is raised before any effect is compiled or any output written (the
   per-input E0001 before that input's compile, in its job: fxc/build/job.py);
-  ``check_output_dir`` leaves nothing behind (its probe file is removed).
+  ``check_output_dir`` leaves nothing behind and never touches an output folder that exists
+  (its mtime stays: it can be a Meson target's output); what access(2) cannot tell of one (a
+  folder of /proc) fails at its write instead, E0507 for that input.
 
 Errors found before any work (exit 1): input that is plainly not an effect (E0001, per input),
 an output folder that cannot be created or written, or an output path that is empty (E0507),
@@ -32,6 +34,7 @@ folder, too).
 """
 from __future__ import annotations
 
+import errno
 import itertools
 import os
 import sys
@@ -74,7 +77,8 @@ def no_effect_in(inputs: list[str]) -> Diagnostics:
 
 def check_output_dir(out: str) -> None:
     """Raise E0507 unless folder ``out`` exists or can be created, and files can be made in it.
-    Nothing is left behind: the probe is a temp file in the nearest existing ancestor."""
+    A folder that is there is asked (``_writable``), never changed; else a probe file is made
+    and removed in the nearest existing ancestor, which making the folder changes anyway."""
     path = os.path.abspath(out)
     if os.path.exists(path) and not os.path.isdir(path):
         raise _fail("E0507", f"output folder '{out}' is a file, not a folder")
@@ -85,11 +89,28 @@ def check_output_dir(out: str) -> None:
         raise _fail("E0507", f"cannot create output folder '{out}': '{probe}' is a file, "
                              "not a folder")
     try:
-        _probe(probe)
+        if probe == path:
+            _writable(path)
+        else:
+            _probe(probe)
     except OSError as e:
         what = "write to output folder" if probe == path else "create output folder"
         raise _fail("E0507", f"cannot {what} '{out}': {e.strerror or e} (in '{probe}')") \
             from None
+
+
+def _writable(folder: str) -> None:
+    """OSError unless files can be made in ``folder`` as far as access(2) tells (write and
+    search, the effective ids, ACLs included; EROFS for a read-only filesystem), nothing made:
+    a probe file made and removed changed the folder's mtime at every compile, and a folder is
+    a build's output where Meson declares one (its rule restats it, so everything depending
+    on the folder ran again after a compile that changed no file). What access(2) cannot
+    tell (a folder of /proc) fails at the write, E0507 for that input."""
+    if os.statvfs(folder).f_flag & os.ST_RDONLY:
+        raise OSError(errno.EROFS, os.strerror(errno.EROFS), folder)
+    if not os.access(folder, os.W_OK | os.X_OK,
+                     effective_ids=os.access in os.supports_effective_ids):
+        raise OSError(errno.EACCES, os.strerror(errno.EACCES), folder)
 
 
 def _probe(folder: str) -> None:

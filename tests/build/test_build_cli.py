@@ -114,6 +114,26 @@ def test_unchanged_outputs_are_not_rewritten_and_stale_ones_are_removed(proj):
         "A.Renamed.vert.glsl", "A.Renamed.frag.glsl"]
 
 
+@pytest.mark.parametrize("cached", [False, True])
+def test_a_compile_that_changes_no_file_leaves_its_folders_mtime(proj, cached):
+    """The folder is a Meson custom_target's output (README, "In a build"), restatted: the
+    output-folder check made and removed a probe file in it at every compile, so the folder
+    was new after each one and everything depending on it ran again. -o FILE's folder too."""
+    cache = ["--cache-dir", str(proj / "cache")] if cached else ["--no-cache"]
+    out = proj / "out"
+    argv = [["compile", str(proj / "e.fx"), "--all", "-o", str(out), "-q", *cache],
+            ["compile", str(proj / "e.fx"), "-E", "PS", "-T", "ps_3_0", "-o",
+             str(proj / "one" / "ps.glsl"), "-q", *cache]]
+    (proj / "one").mkdir()
+    for args in argv:
+        assert main(args) == 0
+    for folder in (out, proj / "one"):
+        os.utime(folder, ns=(1_000_000_000, 1_000_000_000))
+    for args in argv:
+        assert main(args) == 0
+    assert out.stat().st_mtime_ns == (proj / "one").stat().st_mtime_ns == 1_000_000_000
+
+
 def test_stale_removal_touches_only_plain_names_the_manifest_lists(proj):
     """A previous manifest that lists names outside the folder (or isn't fxc's) removes
     nothing there: the compile's own path (writer.write) deletes only plain names it lists."""

@@ -3,7 +3,7 @@
 VENV   := .venv
 PY     := $(VENV)/bin/python
 FXC    := $(VENV)/bin/fxc
-APT_PKGS := python3-venv libegl1 libgl1 libgl1-mesa-dri glslang-tools glslang-dev g++ spirv-tools spirv-cross cmake ninja-build
+APT_PKGS := python3-venv libegl1 libgl1 libgl1-mesa-dri glslang-tools glslang-dev g++ spirv-tools spirv-cross cmake ninja-build meson
 STAMP  := $(VENV)/.installed
 
 .PHONY: demo test fuzz setup apt venv naga glslanglib nativeclient bench clean

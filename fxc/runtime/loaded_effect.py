@@ -54,7 +54,10 @@ class LoadedEffect:
     def __init__(self, rt: Runtime, effect: Effect, texture_files: dict[str, str]) -> None:
         self.rt = rt
         self.effect = effect
-        self.base_dir = os.path.dirname(os.path.abspath(effect.path)) if effect.path else "."
+        # Spelled from the effect's path as given (relative stays relative): the files found
+        # from it are opened, and named in diagnostics and depfiles (fxc render -MD), as the
+        # effect and its includes are, not as absolute paths beside them.
+        self.base_dir = (os.path.dirname(effect.path) or os.curdir) if effect.path else "."
         self.values = Values()             # versioned: uploads skip when nothing changed
         # Frame plans of this effect's techniques (plan.py), by Execution.plan_key.
         self.plans: dict[tuple, FramePlan] = {}

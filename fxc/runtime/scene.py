@@ -95,7 +95,9 @@ class Scene:
 
     @property
     def base_dir(self) -> str:
-        return os.path.dirname(os.path.abspath(self.path))
+        """The scene's folder, spelled from its path as typed (as ``rel`` spells the files
+        it names): a mesh found from it is opened, and named in a depfile, that way."""
+        return os.path.dirname(self.path) or os.curdir
 
     @property
     def name(self) -> str:

@@ -145,3 +145,46 @@ def test_make_re_renders_when_what_the_render_read_changes(tmp_path, edited):
     _age_all_but(proj, proj / edited)
     assert _make(proj)
     assert not _make(proj)
+
+
+NINJA = """rule render
+  command = {fxc} render $in -o $out -MD -MF $out.d
+  depfile = $out.d
+  deps = gcc
+build e.png: render ../src/scene.toml
+"""
+
+
+def _ninja(build) -> str:
+    r = subprocess.run([needs.on_path("ninja"), "-v"], cwd=build, capture_output=True,
+                       text=True, timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
+    return r.stdout
+
+
+def test_ninja_from_a_build_folder_re_renders_when_what_the_render_read_changes(tmp_path):
+    """Real Ninja in build/, the sources in src/ (deps = gcc: Ninja keeps the depfile's paths
+    in .ninja_deps and deletes the file). Every path is spelled from the command line's
+    ../src/scene.toml, relative to Ninja's folder: the mesh and the texture were absolute (the
+    scene's and the effect's folders were made absolute to find them)."""
+    needs.gl_context()
+    (tmp_path / "src").mkdir()
+    src = _project(tmp_path / "src")
+    build = tmp_path / "build"
+    build.mkdir()
+    fxc = os.path.join(os.path.dirname(sys.executable), "fxc")
+    (build / "build.ninja").write_text(NINJA.format(fxc=fxc))
+    assert " render ../src/scene.toml -o e.png" in _ninja(build)
+    assert (build / "e.png").is_file() and not (build / "e.png.d").exists()
+    r = subprocess.run([needs.on_path("ninja"), "-t", "deps", "e.png"], cwd=build,
+                       capture_output=True, text=True, timeout=60)
+    assert r.stdout.split()[r.stdout.split().index("(VALID)") + 1:] == [
+        "../src/scene.toml", "../src/fx/e.fx", "../src/fx/tint.fxh", "../src/tri.obj",
+        "../src/fx/pattern.png"], r.stdout
+    assert "no work to do" in _ninja(build)
+    os.utime(src / "unrelated.png")
+    assert "no work to do" in _ninja(build)
+    for edited in ("fx/pattern.png", "fx/tint.fxh", "tri.obj", "scene.toml"):
+        os.utime(src / edited)
+        assert " render " in _ninja(build), edited
+        assert "no work to do" in _ninja(build), edited

@@ -18,8 +18,9 @@ Invariants:
   it runs nothing of the compiler: it is a fork of the server with some pages copied, its
   state as a request's child makes it (its own group, killed with the server, the server's
   descriptors closed, signals blocked), waiting on its socket.
-- The server forks a spare after start-up and at each go (so one warms while a request
-  runs); a request finds it ready (READY came) or gets a child forked for it, as without
+- The server forks a spare after start-up, at each go (so one warms while a request runs)
+  and when a child ends (a spare taken by a request whose client gave up before its go is
+  replaced); a request finds it ready (READY came) or gets a child forked for it, as without
   spares: a request never waits for a spare.
 - A request is handed over the spare's socket: the request's message, the client's four
   descriptors with it (SCM_RIGHTS), later the go byte; EOF at any point before the go means
@@ -73,7 +74,6 @@ class Spares:
         self.server = server
         self.on = os.environ.get(handover.SPARE_ENV, "1") != "0"
         self.spare: Spare | None = None
-        self.served = 0                 # requests a spare served
         self.written: list[tuple[int, int]] = []    # the pages a compile writes first
 
     def find_written(self, fx: str, out: str, targets: tuple[str, ...]) -> None:
@@ -102,7 +102,7 @@ class Spares:
 
     def status(self) -> dict[str, Any]:
         spare = self.spare
-        return {"from_spare": self.served, "spare_pid": spare.pid if spare else 0,
+        return {"spare_pid": spare.pid if spare else 0,
                 "spare": ("off" if not self.on else "none" if spare is None else
                           "ready" if spare.ready else "warming")}
 
@@ -157,7 +157,6 @@ class Spares:
             self.server.log(f"spare child {spare.pid} did not take a request ({e}): dropped")
             self._end(spare, kill=True)
             return None
-        self.served += 1
         spare.ended = True              # a request's child now: reaped as one (zygote._reap)
         return spare
 

@@ -26,7 +26,8 @@ Invariants:
 - A child runs nothing before its client's go byte (the server writes it to the child's go
   pipe, or a spare's socket); at EOF there (the client gave up waiting for the ack and
   compiles itself, or the server died) it exits quietly. The server counts a request served
-  at the go.
+  at the go, and served by a spare at the same moment (``status``: a request whose client
+  gave up is neither).
 - A child is the client's command, nothing of the server's: its own process group (the
   server signals the group, so ``-j`` workers go too), killed by the kernel if the server dies
   (PR_SET_PDEATHSIG), default signal handlers (INT, TERM, HUP and CHLD are blocked from
@@ -154,17 +155,18 @@ def _forget_compiles() -> None:
 class _Child:
     """One request being served: its child process and the client's connection."""
 
-    __slots__ = ("pid", "conn", "pidfd", "go_w", "gone", "kill_at", "ahead")
+    __slots__ = ("pid", "conn", "pidfd", "go_w", "gone", "kill_at", "ahead", "spared")
 
     def __init__(self, pid: int, conn: socket.socket, pidfd: int, go_w: int,
-                 ahead: tuple[float, int] = (0.0, 0)) -> None:
+                 ahead: tuple[float, int] | None = None) -> None:
         self.pid = pid
         self.conn = conn
         self.pidfd = pidfd
         self.go_w = go_w                # where the client's go is passed on, until it is
         self.gone = False               # the client left: no one to answer
         self.kill_at: float | None = None
-        self.ahead = ahead              # (CPU s, minor faults) as a spare, before the request
+        self.spared = ahead is not None     # a spare took the request (spare.py)
+        self.ahead = ahead or (0.0, 0)  # (CPU s, minor faults) as a spare, before the request
 
 
 class Server:
@@ -181,7 +183,8 @@ class Server:
         self.lock_fd = lock_fd
         self.started = time.time()
         self.last = time.monotonic()
-        self.served = 0
+        self.served = 0                 # requests that went (the client's go), ...
+        self.from_spare = 0             # ... of them the ones a spare took: counted together
         self.refused = 0
         self.cpu_s = 0.0                # CPU seconds of the children that ended
         self.cpu_ahead_s = 0.0          # ... the part of it spares spent before a request
@@ -419,7 +422,8 @@ class Server:
         return {"ok": True, "pid": os.getpid(), "started": self.started, "served": self.served,
                 "running": len(self.children), "refused": self.refused, "cpu_s": self.cpu_s,
                 "cpu_ahead_s": self.cpu_ahead_s, "faults": self.faults,
-                "faults_ahead": self.faults_ahead, **self.spares.status(),
+                "faults_ahead": self.faults_ahead, "from_spare": self.from_spare,
+                **self.spares.status(),
                 "idle_timeout": self.idle_timeout, "name": self.name,
                 "socket": self.files["socket"], "stopping": self.stopping}
 
@@ -524,6 +528,7 @@ class Server:
             pass
         self._close_go(child)
         self.served += 1
+        self.from_spare += child.spared
         self.spares.fork()      # for the next request (while this one runs)
 
     def _close_go(self, child: _Child) -> None:
@@ -573,6 +578,7 @@ class Server:
         del self.children[child.pid]
         self._close_go(child)
         self.last = time.monotonic()
+        self.spares.fork()      # one taken by a request that never went (no go) is replaced
         if child.gone:
             # workers it may have left behind: the group only (the pid itself is reaped and
             # may be another process's by now; the group lives while a worker is in it)

@@ -84,20 +84,30 @@ def test_concurrent_clients_are_concurrent_children(server, tmp_path):
     assert (out / "b" / "manifest.json").exists()
 
 
-def test_a_late_acknowledgement_runs_the_compile_once(tmp_path):
+@pytest.mark.parametrize("spare", ["spare", "forked"])
+def test_a_late_acknowledgement_runs_the_compile_once(tmp_path, spare):
     """A server that acknowledges after the client stopped waiting (a loaded machine): the
     client compiles in process and the child, never told to go, runs nothing: one output,
-    no second run killed half-way (no KeyboardInterrupt, no temp files), nothing served."""
+    no second run killed half-way (no KeyboardInterrupt, no temp files), nothing served, by
+    a spare neither (``from_spare`` was counted at the hand-over, ``served`` at the go); the
+    spare it took is replaced, and serves the next request."""
     folder = pathlib.Path(tempfile.mkdtemp(prefix="fxcs-", dir="/tmp"))
-    env = dict(os.environ, FXC_SERVER_DIR=str(folder), FXC_CACHE_DIR=str(folder / "cache"))
+    env = dict(os.environ, FXC_SERVER_DIR=str(folder), FXC_CACHE_DIR=str(folder / "cache"),
+               FXC_SERVER_SPARE="1" if spare == "spare" else "0")
     env.pop("FXC_NO_SERVER", None)
     srv = Server(folder, env)
+    spares = spare == "spare"
+
+    def ready() -> None:
+        if spares:
+            wait_for(lambda: srv.status()["spare"] == "ready", "the spare is ready")
     try:
         r = subprocess.run([sys.executable, "-c", "import sys; from fxc.cli import zygote; "
                             "zygote.ACK_DELAY_S = 3.0; from fxc.cli import main; "
                             "sys.exit(main(['server', 'start']))"],
                            env=env, cwd=ROOT, capture_output=True, timeout=120)
         assert r.returncode == 0 and b"started" in r.stdout, r.stderr.decode()
+        ready()
         (tmp_path / "warn.fx").write_text(WARNING_FX)
         out = tmp_path / "out"
         argv = ["fxc", "compile", str(tmp_path / "warn.fx"), "--all", "-T", "glsl330", "-o",
@@ -108,7 +118,8 @@ def test_a_late_acknowledgement_runs_the_compile_once(tmp_path):
                            env=env, cwd=ROOT, capture_output=True, timeout=120)
         assert r.returncode == 0, r.stderr.decode()
         wait_for(lambda: srv.status()["running"] == 0, "the unused child ended")
-        assert srv.status()["served"] == 0
+        st = srv.status()
+        assert (st["served"], st["from_spare"]) == (0, 0), st
         assert r.stderr.count(b"warning[W0101]") == 1, r.stderr.decode()
         assert b"Traceback" not in r.stderr and b"KeyboardInterrupt" not in r.stderr
         assert not [f for f in tmp_path.rglob("*") if f.name.startswith(".fxc-")]
@@ -118,9 +129,11 @@ def test_a_late_acknowledgement_runs_the_compile_once(tmp_path):
         assert files_of(out) == files_of(ref)
         log = next(folder.glob("*.log")).read_text()
         assert "Traceback" not in log, log
-        # the same server without the client's short patience: served
+        # the same server without the client's short patience: served (by a new spare)
+        ready()
         r = srv.fxc("compile", tmp_path / "warn.fx", "--all", "-T", "glsl330", "-o", out)
-        assert r.returncode == 0 and srv.served() == 1
+        st = srv.status()
+        assert r.returncode == 0 and (st["served"], st["from_spare"]) == (1, int(spares)), st
     finally:
         stop_servers(srv)
         shutil.rmtree(folder, ignore_errors=True)

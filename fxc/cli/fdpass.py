@@ -3,8 +3,8 @@ stdin/stdout/stderr and folder to the compile server (fxc/cli/zygote.py), and th
 them on to a spare child (fxc/cli/spare.py).
 
 Input:  a connected Unix socket; bytes and descriptors to send.
-Output: the bytes sent whole with the descriptors; received, the first bytes and the
-        descriptors that came with them.
+Output: sent, the bytes one send took with the descriptors; received, the first bytes and
+        the descriptors that came with them.
 Invariants: received descriptors are either all returned or, where the ancillary data was
         cut short, all closed (a reader never holds part of a set it cannot tell is part).
 """
@@ -20,10 +20,10 @@ import sys
 _ROOM = 8
 
 
-def send_with_fds(sock: socket.socket, data: bytes, fds: list[int]) -> None:
-    """``data`` with ``fds`` (sent with its first bytes), all of it."""
-    sent = sock.sendmsg([data], [(socket.SOL_SOCKET, socket.SCM_RIGHTS, array.array("i", fds))])
-    sock.sendall(data[sent:])
+def send_once(sock: socket.socket, data: bytes, fds: list[int]) -> int:
+    """``data`` with ``fds`` in one send; how many bytes went (on a non-blocking socket, what
+    its buffer took at once: the descriptors went with the first of them)."""
+    return sock.sendmsg([data], [(socket.SOL_SOCKET, socket.SCM_RIGHTS, array.array("i", fds))])
 
 
 def recv_with_fds(conn: socket.socket) -> tuple[bytes, list[int]]:

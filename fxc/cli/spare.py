@@ -25,6 +25,11 @@ Invariants:
 - A request is handed over the spare's socket: the request's message, the client's four
   descriptors with it (SCM_RIGHTS), later the go byte; EOF at any point before the go means
   exit quietly, as a request's own child does at EOF on its go pipe.
+- The server never waits for a spare (its loop is every client's): the request goes in one
+  send on the non-blocking socket, and a spare that does not take it whole at once (it does
+  not read: stopped; the request is larger than the socket holds) is killed and the request
+  gets a child forked for it; a killed spare is reaped when its pidfd (or, without one, a
+  SIGCHLD) says it ended, never by a wait.
 - Off with ``FXC_SERVER_SPARE=0`` at ``fxc server start``, where the probe finds nothing (no
   /proc), on a kernel without pidfds, and for the server's life once a spare ends before its
   request (logged: no loop of failing forks).
@@ -35,13 +40,15 @@ Invariants:
 from __future__ import annotations
 
 import os
+import select
 import selectors
 import signal
 import socket
 import threading
+import time
 
 from fxc.cli import handover
-from fxc.cli.fdpass import close_quietly, recv_with_fds, send_with_fds
+from fxc.cli.fdpass import close_quietly, recv_with_fds, send_once
 
 TYPE_CHECKING = False
 if TYPE_CHECKING:
@@ -50,6 +57,7 @@ if TYPE_CHECKING:
     from fxc.cli.zygote import Server
 
 READY = b"r"                    # a spare's first byte on its socket, then its CPU and faults
+REAP_AT_EXIT_S = 5.0            # how long an exiting server waits for its killed spares
 
 
 class Spare:
@@ -64,7 +72,7 @@ class Spare:
         self.ctl = ctl
         self.ready = False
         self.ahead = (0.0, 0)
-        self.ended = False              # reaped (or handed over): ``Spares._end`` is done
+        self.ended = False              # reaped, or handed a request: the spares' part is done
 
 
 class Spares:
@@ -74,6 +82,7 @@ class Spares:
         self.server = server
         self.on = os.environ.get(handover.SPARE_ENV, "1") != "0"
         self.spare: Spare | None = None
+        self.dying: list[Spare] = []    # killed, not yet reaped (``_kill``)
         self.written: list[tuple[int, int]] = []    # the pages a compile writes first
 
     def find_written(self, fx: str, out: str, targets: tuple[str, ...]) -> None:
@@ -140,23 +149,27 @@ class Spares:
         srv.sel.register(pidfd, selectors.EVENT_READ, ("spare-end", spare))
 
     def take(self, msg: dict[str, Any], fds: list[int]) -> Spare | None:
-        """The ready spare, handed this request (the message and the client's descriptors
-        over its socket); None when none is ready or the handing failed (that spare is
-        dropped, and the request gets a child of its own)."""
+        """The ready spare, handed this request (the message and ``fds``, the client's
+        descriptors, in one send); None when none is ready or it did not take the request
+        whole at once (that spare is dropped, and the request gets a child of its own)."""
         spare = self.spare
         if spare is None or not spare.ready:
             return None
         self.spare = None
-        self._unwatch(spare)
         body = handover.encode(msg)
+        # One send, on the non-blocking socket: it cannot wait, where a blocking one waited
+        # (in the server's one loop, every client with it) for a spare that does not read (a
+        # stopped one) to take a request larger than its socket holds (a long batch)
         try:
-            spare.ctl.setblocking(True)
-            spare.ctl.settimeout(2.0)
-            send_with_fds(spare.ctl, body, fds[:4])
+            sent = send_once(spare.ctl, body, fds)
+            why = f"{sent} of {len(body)} bytes at once"
         except OSError as e:
-            self.server.log(f"spare child {spare.pid} did not take a request ({e}): dropped")
-            self._end(spare, kill=True)
+            sent, why = -1, str(e)
+        if sent != len(body):
+            self.server.log(f"spare child {spare.pid} did not take a request ({why}): dropped")
+            self._kill(spare)
             return None
+        self._unwatch(spare)
         spare.ended = True              # a request's child now: reaped as one (zygote._reap)
         return spare
 
@@ -181,21 +194,47 @@ class Spares:
             self._unwatch(spare, pidfd=False)
 
     def ended(self, spare: Spare) -> None:
-        """A spare ended of itself before any request (it failed, or someone killed it):
-        reaped, and spares are off for the server's life."""
+        """A spare's pidfd is readable: one the server killed is reaped; one that ended of
+        itself before any request (it failed, or someone killed it) too, and spares are off
+        for the server's life."""
         if self.spare is spare:
             self.spare = None
         if spare.ended:
             return
-        status = self._end(spare, kill=False)
+        if spare in self.dying:
+            self._reap(spare, told=True)
+            return
+        self._close_ctl(spare)
+        status = self._reap(spare, told=True)
         self._off(f"spare child {spare.pid} ended before a request (wait status {status})")
 
     def drop(self) -> None:
-        """Kill and reap the spare, if any (the server stops or exits)."""
+        """Kill the spare, if any (the server stops or exits): reaped when it ended."""
         spare = self.spare
         if spare is not None:
             self.spare = None
-            self._end(spare, kill=True)
+            self._kill(spare)
+
+    def reap_ended(self) -> None:
+        """Reap the killed spares that have ended (after a SIGCHLD: one without a pidfd)."""
+        for spare in list(self.dying):
+            self._reap(spare)
+
+    def finish(self, within: float = REAP_AT_EXIT_S) -> None:
+        """The server exits: kill the spare, and reap every killed one, waiting ``within``
+        seconds at most for them all (no zombie is left to an init that may not reap)."""
+        self.drop()
+        deadline = time.monotonic() + within
+        while self.dying:
+            self.reap_ended()
+            left = deadline - time.monotonic()
+            if not self.dying or left <= 0:
+                return
+            fds = [s.pidfd for s in self.dying if s.pidfd >= 0]
+            if fds:
+                select.select(fds, [], [], left)
+            else:
+                time.sleep(min(left, 0.01))
 
     def _unwatch(self, spare: Spare, *, pidfd: bool = True) -> None:
         """The spare's socket (and pidfd) out of the server's selector, if still there."""
@@ -211,35 +250,65 @@ class Spares:
         self.server.log(f"{why}: spare children off, a child is forked for each request")
 
     def close_in_child(self) -> None:
-        """In a child forked while a spare exists: its copies of the spare's descriptors."""
+        """In a child forked while a spare exists: its copies of the spare's descriptors (of
+        the one waiting, and of those killed and not yet reaped)."""
         if self.spare is not None:
             self.spare.ctl.close()
-            if self.spare.pidfd >= 0:
-                close_quietly(self.spare.pidfd)
+        for spare in (self.spare, *self.dying):
+            if spare is not None and spare.pidfd >= 0:
+                close_quietly(spare.pidfd)
 
-    def _end(self, spare: Spare, *, kill: bool) -> int | None:
-        """Reap a spare that takes no request (after SIGKILL to its group with ``kill``; it
-        has no child of its own to wait for), all its CPU and faults counted ahead; its wait
-        status."""
-        if spare.ended:
+    def _close_ctl(self, spare: Spare) -> None:
+        self._unwatch(spare, pidfd=False)
+        spare.ctl.close()
+
+    def _kill(self, spare: Spare) -> None:
+        """SIGKILL to a spare's group (it has no child of its own to wait for), then reaped
+        when it ended: its pidfd stays watched, and with none a SIGCHLD tells
+        (``reap_ended``). No wait here: a process the kill does not end at once would hold
+        the server's loop."""
+        if spare.ended or spare in self.dying:
+            return
+        try:
+            os.killpg(spare.pid, signal.SIGKILL)
+        except OSError:
+            pass
+        self._close_ctl(spare)
+        self.dying.append(spare)
+        self._reap(spare)               # it may have ended already
+
+    def _reap(self, spare: Spare, *, told: bool = False) -> int | None:
+        """Reap a spare that takes no request if it ended (WNOHANG), all its CPU and faults
+        counted ahead; its wait status, or None while it runs (it is then among the dying).
+        ``told``: its pidfd said it ended; one that still cannot be reaped (a tracer holds
+        it) is left to SIGCHLD (``reap_ended``), not to that pidfd, which the loop would find
+        readable again and again."""
+        try:
+            pid, status, usage = os.wait4(spare.pid, os.WNOHANG)
+        except ChildProcessError:       # not ours to wait for (never, in the server)
+            pid, status, usage = spare.pid, None, None
+        if not pid:
+            if spare not in self.dying:
+                self.dying.append(spare)
+            if told:
+                self._close_pidfd(spare)
             return None
         spare.ended = True
-        if kill:
-            try:
-                os.killpg(spare.pid, signal.SIGKILL)
-            except OSError:
-                pass
-        self._unwatch(spare)
-        spare.ctl.close()
-        if spare.pidfd >= 0:
-            os.close(spare.pidfd)
-            spare.pidfd = -1
-        try:
-            _, status, usage = os.wait4(spare.pid, 0)
-        except ChildProcessError:
-            return None
-        self.server.count(usage, (usage.ru_utime + usage.ru_stime, usage.ru_minflt))
+        if spare in self.dying:
+            self.dying.remove(spare)
+        self._close_pidfd(spare)
+        if usage is not None:
+            self.server.count(usage, (usage.ru_utime + usage.ru_stime, usage.ru_minflt))
         return status
+
+    def _close_pidfd(self, spare: Spare) -> None:
+        if spare.pidfd >= 0:
+            try:
+                self.server.sel.unregister(spare.pidfd)
+            except (KeyError, ValueError):
+                pass
+            close_quietly(spare.pidfd)
+            spare.pidfd = -1
 
 
 def serve(server: "Server", written: list[tuple[int, int]], ctl: socket.socket,

@@ -20,6 +20,9 @@ Invariants:
   socket, each client connection, each child's pidfd and a signal wake-up pipe; a request that
   finds another thread running (or 64 children already running, or the server stopping) is
   refused and the client compiles in process.
+- The loop never waits for another process (it is every client's): a child or spare is
+  reaped (WNOHANG) once its pidfd, or a SIGCHLD, says it ended; a request goes to a spare in
+  one non-blocking send (fxc/cli/spare.py).
 - A request is usually handed to a spare child forked ahead of it, which has already copied
   the pages a compile writes first (fxc/cli/spare.py); else a child is forked for it. Either
   way one process per request.
@@ -290,29 +293,33 @@ class Server:
             waits = [self.idle_timeout - (now - self.last), next_check - now]
             waits += [c.kill_at - now for c in self.children.values() if c.kill_at is not None]
             for key, _ in self.sel.select(max(0.0, min(waits))):
-                if self.sel.get_map().get(key.fd) is not key:
-                    continue    # unregistered by an earlier event of this batch (its number
-                    #             perhaps another's since): a spare dropped, a child reaped
-                kind, child = key.data
-                if kind == "listen":
-                    self._accept()
-                elif kind == "conn":
-                    self._client_event(child)
-                elif kind == "child":
-                    self._reap(child)
-                elif kind == "wake":
-                    self._wake()
-                elif kind == "watch":
-                    self._sources_unchanged()
-                elif kind == "spare":
-                    self.spares.said(child)
-                elif kind == "spare-end":
-                    self.spares.ended(child)
+                self.handle(key)
             now = time.monotonic()
             for c in list(self.children.values()):
                 if c.kill_at is not None and now >= c.kill_at:
                     self._signal(c, signal.SIGKILL)
                     c.kill_at = None
+
+    def handle(self, key: selectors.SelectorKey) -> None:
+        """One event of the loop's selector."""
+        if self.sel.get_map().get(key.fd) is not key:
+            return      # unregistered by an earlier event of this batch (its number perhaps
+            #             another's since): a spare dropped, a child reaped
+        kind, child = key.data
+        if kind == "listen":
+            self._accept()
+        elif kind == "conn":
+            self._client_event(child)
+        elif kind == "child":
+            self._reap(child)
+        elif kind == "wake":
+            self._wake()
+        elif kind == "watch":
+            self._sources_unchanged()
+        elif kind == "spare":
+            self.spares.said(child)
+        elif kind == "spare-end":
+            self.spares.ended(child)
 
     def _wake(self) -> None:
         try:
@@ -559,22 +566,30 @@ class Server:
                 pass
 
     def _reap_ended(self) -> None:
-        """Reap the children without a pidfd that have ended (after a SIGCHLD)."""
+        """Reap the children without a pidfd that have ended (after a SIGCHLD), and the
+        spares killed without one."""
         for c in list(self.children.values()):
             if c.pidfd < 0:
-                pid, status, usage = os.wait4(c.pid, os.WNOHANG)
-                if pid:
-                    self._reap(c, (status, usage))
+                self._reap(c)
+        self.spares.reap_ended()
 
-    def _reap(self, child: _Child, ended: tuple[int, Any] | None = None) -> None:
+    def _reap(self, child: _Child) -> None:
+        """Reap a request's child if it ended (WNOHANG: the loop never waits for a process)
+        and send its client how. One whose pidfd said it ended but that cannot be reaped
+        yet (a tracer holds it) is left to SIGCHLD (``_reap_ended``), not to that pidfd,
+        which the loop would find readable again and again."""
+        try:
+            pid, status, usage = os.wait4(child.pid, os.WNOHANG)
+        except ChildProcessError:       # not ours to wait for (never, in the server)
+            pid, status, usage = child.pid, None, None
         if child.pidfd >= 0:
             self.sel.unregister(child.pidfd)
             os.close(child.pidfd)
-        if ended is None:
-            _, status, usage = os.wait4(child.pid, 0)
-        else:
-            status, usage = ended
-        self.count(usage, child.ahead)
+            child.pidfd = -1
+        if not pid:
+            return
+        if usage is not None:
+            self.count(usage, child.ahead)
         del self.children[child.pid]
         self._close_go(child)
         self.last = time.monotonic()
@@ -586,6 +601,9 @@ class Server:
                 os.killpg(child.pid, signal.SIGKILL)
             except OSError:
                 pass
+            return
+        if status is None:
+            child.conn.close()          # how it ended is unknown: the client says so
             return
         end = ({"signal": os.WTERMSIG(status)} if os.WIFSIGNALED(status)
                else {"exit": os.waitstatus_to_exitcode(status)})
@@ -764,7 +782,7 @@ def daemon(folder: str, parts: dict[str, str], idle_timeout: float, lock_fd: int
         server.spares.fork()
         why = server.run()
     finally:
-        server.spares.drop()
+        server.spares.finish()
         server.remove_socket()
         try:
             os.unlink(info)

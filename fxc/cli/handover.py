@@ -49,8 +49,13 @@ Invariants:
   compile twice. ``--no-server`` on the command line or ``FXC_NO_SERVER=1`` is None at once.
 - After the go the request is the server's: SIGINT, SIGTERM and SIGHUP received
   here are forwarded to the child (its Ctrl-C is this process's), a child that died of a
-  signal makes this process die of it, and a server that went away mid-request is an internal
-  error (exit 3), never a second run.
+  signal makes this process die of it. A server that goes away (killed, crashed) before the
+  child said it began (``BEGAN``, the child's message before it runs anything) took the
+  request with it unrun: nothing of it was printed or written, so it is None (compiled here,
+  as a build wants), or, where a signal came meanwhile, that signal acted on here (a Ctrl-C
+  is this process's then). Once the child began, a server that goes away is an internal
+  error (exit 3), never a second run: the child may have printed diagnostics to this
+  process's own stdout and stderr, which a second run would repeat.
 - Never recursive: in a server's child ``SERVING`` is True and ``handover`` is None.
 - Spelled twice: fxc/cli/native_client/client.c (what ``make setup`` builds as ``.venv/bin/fxc``)
   computes ``digest(key_parts())`` and speaks this protocol in C, and runs this module's
@@ -71,10 +76,14 @@ TYPE_CHECKING = False  # typing.TYPE_CHECKING without importing typing
 if TYPE_CHECKING:
     from typing import Any
 
-PROTOCOL = 3
+PROTOCOL = 4
 # After the ack, the client's commitment (it compiles nothing itself): only then does the
 # child run. Not a signal number (the bytes after it are the signals forwarded).
 GO = b"g"
+# The key of the child's one message, ``{BEGAN: True}`` on the client's own connection after
+# the go and before it runs anything: a server that goes away before it came cannot have
+# printed anything of the request (_wait).
+BEGAN = "began"
 NO_SERVER_ENV = "FXC_NO_SERVER"
 DIR_ENV = "FXC_SERVER_DIR"
 WATCH_ENV = "FXC_SERVER_WATCH"      # 0: the server lists its sources in its key (watch.py)
@@ -378,12 +387,15 @@ def _stdio() -> list[list[bool]]:
             for f in (sys.stdout, sys.stderr)]
 
 
-def _wait(sock: Any) -> int:
-    """The child's end, forwarding signals to it meanwhile."""
+def _wait(sock: Any) -> int | None:
+    """The child's end, forwarding signals to it meanwhile; None when the server went away
+    before the child began (the module docstring)."""
     import _signal
     sock.settimeout(None)
+    came: list[int] = []
 
     def forward(signum: int, frame: Any) -> None:
+        came.append(signum)
         try:
             sock.send(bytes([signum]))
         except OSError:
@@ -392,13 +404,21 @@ def _wait(sock: Any) -> int:
     ignored = _ignored()
     forwarded = [s for s in _forwarded() if s not in ignored]
     before = {s: _signal.signal(s, forward) for s in forwarded}
+    began = False
     try:
         end = recv_message(sock)
+        if isinstance(end, dict) and end.get(BEGAN):
+            began = True
+            end = recv_message(sock)
     except OSError:
         end = None
     finally:
         for s, h in before.items():
             _signal.signal(s, h)
+    if end is None and not began:
+        for sig in came[:1]:            # a Ctrl-C meant for the request: this process's now
+            os.kill(os.getpid(), sig)
+        return None
     if isinstance(end, dict) and isinstance(end.get("signal"), int):
         sig = end["signal"]
         sys.stdout.flush()

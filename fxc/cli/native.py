@@ -74,6 +74,7 @@ def facts() -> dict[str, Any]:
             "protocol": parts["protocol"], "watched": handover.WATCHED,
             "own_env": list(handover.OWN_ENV), "locale_env": list(handover.LOCALE_ENV),
             "no_server_env": handover.NO_SERVER_ENV, "go": handover.GO.decode(),
+            "began": handover.BEGAN,
             "ack_timeout": int(handover.ACK_TIMEOUT_S), "max_message": handover._MAX_MESSAGE,
             "commands": sorted(COMMAND_MODULES), "user_site": bool(site.ENABLE_USER_SITE)}
 
@@ -111,6 +112,7 @@ def header(f: dict[str, Any], script: str) -> str:
         f"#define FXC_WATCHED {c_string(f['watched'])}",
         f"#define FXC_NO_SERVER_ENV {c_string(f['no_server_env'])}",
         f"#define FXC_GO {c_string(f['go'])}",
+        f"#define FXC_BEGAN {c_string(f['began'])}",
         f"#define FXC_ACK_TIMEOUT_S {int(f['ack_timeout'])}",
         f"#define FXC_MAX_MESSAGE {int(f['max_message'])}u",
         _array("FXC_IMPORT_PATH", f["import_path"]),

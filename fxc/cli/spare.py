@@ -23,7 +23,7 @@ Invariants:
   replaced); a request finds it ready (READY came) or gets a child forked for it, as without
   spares: a request never waits for a spare.
 - A request is handed over the spare's socket: the request's message, the client's four
-  descriptors with it (SCM_RIGHTS), later the go byte; EOF at any point before the go means
+  descriptors and its connection with it (SCM_RIGHTS), later the go byte; EOF at any point before the go means
   exit quietly, as a request's own child does at EOF on its go pipe.
 - The server never waits for a spare (its loop is every client's): the request goes in one
   send on the non-blocking socket, and a spare that does not take it whole at once (it does
@@ -319,12 +319,12 @@ def serve(server: "Server", written: list[tuple[int, int]], ctl: socket.socket,
     or the client gave up), as a request's own child does. The exit status."""
     import resource
     from fxc.cli import prefault
-    server.become_child(None)
+    server.become_child()
     prefault.write_ahead(written)
     used = resource.getrusage(resource.RUSAGE_SELF)
     ctl.sendall(READY + f"{used.ru_utime + used.ru_stime:.6f} {used.ru_minflt}".encode())
     msg, fds, rest = _read_request(ctl)
-    whole = isinstance(msg, dict) and len(fds) == 4
+    whole = isinstance(msg, dict) and len(fds) == 5     # the client's four, its connection
     try:
         go = (rest[:1] or ctl.recv(1)) if whole else b""
     except OSError:

@@ -28,7 +28,11 @@ Invariants:
   way one process per request.
 - A child runs nothing before its client's go byte (the server writes it to the child's go
   pipe, or a spare's socket); at EOF there (the client gave up waiting for the ack and
-  compiles itself, or the server died) it exits quietly. The server counts a request served
+  compiles itself, or the server died) it exits quietly. After the go, before anything else,
+  it sends ``{handover.BEGAN: True}`` on the client's own connection (kept for this, or
+  handed to a spare with the request, and closed before the command runs): a client whose
+  server went away before that message came knows nothing of its request ran, and
+  compiles it itself (fxc/cli/handover.py). The server counts a request served
   at the go, and served by a spare at the same moment (``status``: a request whose client
   gave up is neither).
 - A child is the client's command, nothing of the server's: its own process group (the
@@ -59,6 +63,7 @@ from __future__ import annotations
 import _signal
 import gc
 import os
+import select
 import selectors
 import signal
 import socket
@@ -87,6 +92,7 @@ _SIGINT, _SIGKILL = int(signal.SIGINT), int(signal.SIGKILL)
 _DEFAULTED = (int(signal.SIGTERM), int(signal.SIGHUP), int(signal.SIGCHLD))
 _SIG_DFL, _SIG_IGN = int(signal.SIG_DFL), int(signal.SIG_IGN)
 ACK_DELAY_S = 0.0               # tests only: a server slower to acknowledge than the client waits
+_BEGAN = handover.encode({handover.BEGAN: True})
 
 # What the server compiles to warm itself, and its spares' probe (fxc/cli/spare.py) again: what
 # most effects have (annotated parameters, a struct in and out, a texture sampled with and
@@ -436,7 +442,8 @@ class Server:
 
     def _fork(self, conn: socket.socket, msg: dict[str, Any], fds: list[int]) -> None:
         self.last = time.monotonic()
-        spare = self.spares.take(msg, fds)
+        # the spare gets the client's connection too: to say there that the request began
+        spare = self.spares.take(msg, [*fds[:4], conn.fileno()])
         if spare is not None:
             child = _Child(spare.pid, conn, spare.pidfd, spare.ctl.detach(), spare.ahead)
         else:
@@ -628,10 +635,11 @@ class Server:
 
     def _child(self, conn: socket.socket, msg: dict[str, Any], fds: list[int], go_r: int,
                mask: Any) -> int:
-        """The child forked for a request: its own state with FORK_SIGNALS still blocked,
-        then wait for the client's go (EOF: the client gave up and compiles itself, or the
-        server died: exit quietly, nothing run), then unblock and run the command."""
-        self.become_child(conn)
+        """The child forked for a request: its own state with FORK_SIGNALS still blocked (the
+        client's connection kept, to say there that the request began), then wait for the
+        client's go (EOF: the client gave up and compiles itself, or the server died: exit
+        quietly, nothing run), then unblock and run the command."""
+        self.become_child()
         self.ignore_as_client(msg)
         try:
             go = os.read(go_r, 1)
@@ -640,12 +648,12 @@ class Server:
         close_quietly(go_r)
         if go != handover.GO:
             return 0
-        return self.run_request(msg, fds, mask)
+        return self.run_request(msg, [*fds[:4], conn.detach()], mask)
 
-    def become_child(self, conn: socket.socket | None) -> None:
+    def become_child(self) -> None:
         """A child's own state, before any request runs: its own group, killed with the
         server, default signal dispositions (still blocked), none of the server's
-        descriptors."""
+        descriptors (but a forked child's own client connection, see ``_child``)."""
         os.setpgid(0, 0)
         # _signal and plain ints, not signal's wrappers: their enum conversions touch ~50
         # pages of the server's heap, each a copy-on-write fault (~4 us) in every child
@@ -655,7 +663,7 @@ class Server:
         _signal.signal(_SIGINT, _signal.default_int_handler)
         for s in _DEFAULTED:
             _signal.signal(s, _SIG_DFL)
-        self._close_server_state(conn)
+        self._close_server_state()
 
     @staticmethod
     def ignore_as_client(msg: dict[str, Any]) -> None:
@@ -665,13 +673,18 @@ class Server:
                 _signal.signal(s, _SIG_IGN)
 
     def run_request(self, msg: dict[str, Any], fds: list[int], mask: Any) -> int:
-        """The client's command, with its descriptors, folder, environment, umask, argv and
-        stdio; the exit status."""
-        for i in range(3):
-            os.dup2(fds[i], i)
-        os.fchdir(fds[3])
+        """The client's command, with its descriptors (``fds``: stdin, stdout, stderr, its
+        folder, then its connection, where the child says it began), folder, environment,
+        umask, argv and stdio; the exit status (0, nothing run, where the client is gone)."""
+        began = _began(fds[4])
+        if began:
+            for i in range(3):
+                os.dup2(fds[i], i)
+            os.fchdir(fds[3])
         for fd in fds:          # the received copies (above 2: the server's 0..2 are its own)
             close_quietly(fd)
+        if not began:
+            return 0
         if list(msg["env"].items()) != self.environ:    # else it is the client's already
             _set_environ({str(k): str(v) for k, v in msg["env"].items()})
         os.umask(msg["umask"])
@@ -681,11 +694,10 @@ class Server:
         from fxc import cli
         return run_main(cli.main, mask)    # unblocked there: a Ctrl-C is main's
 
-    def _close_server_state(self, conn: socket.socket | None) -> None:
+    def _close_server_state(self) -> None:
         """In a child: close every descriptor of the server's (through their objects, so
-        none is closed twice later under a number reused meanwhile)."""
-        if conn is not None:
-            conn.close()
+        none is closed twice later under a number reused meanwhile); the connection of the
+        request it was forked for is not among them (not yet a child's)."""
         self.spares.close_in_child()        # a spare still warming when this one forked
         if self.listener is not None:
             self.listener.close()
@@ -701,6 +713,23 @@ class Server:
             self.watch.close()
         for fd in (self.wake_r, self.wake_w, self.lock_fd):
             close_quietly(fd)
+
+
+def _began(conn: int) -> bool:
+    """Tell the client, on its connection, that its request runs now (``handover.BEGAN``,
+    before anything of it is printed: a server that went away before the client read this
+    cannot have printed anything of the request); False when the client is gone. The
+    connection is non-blocking (the server's loop shares it): a full one is waited for
+    here, in the child."""
+    data = _BEGAN
+    while data:
+        try:
+            data = data[os.write(conn, data):]
+        except BlockingIOError:
+            select.select([], [conn], [])
+        except OSError:
+            return False
+    return True
 
 
 def _set_environ(env: dict[str, str]) -> None:

@@ -24,6 +24,7 @@ from serving import ROOT, SAMPLES, ERROR_FX, WARNING_FX, Server, blocked_batch, 
     start_server, stop_servers, files_of, wait_for, run_on_a_tty
 
 from fxc.cli import handover, native
+from fxc.cli.server import held
 
 VENV = pathlib.Path(sys.prefix)
 NATIVE = VENV / "bin" / "fxc"
@@ -306,6 +307,97 @@ def test_a_server_gone_after_the_go_is_exit_3(clients, tmp_path, client):
     assert err.endswith(b"fxc: internal error: the compile server went away during the "
                         b"request (`fxc server status`; FXC_NO_SERVER=1 compiles in this "
                         b"process)\n")
+
+
+def _patched_server(spare: bool, patch: str) -> Clients:
+    """A started server in a fresh folder whose zygote.Server is patched by ``patch`` (code
+    run before it starts); spares on or off, the spare ready."""
+    folder = pathlib.Path(tempfile.mkdtemp(prefix="fxcn-", dir="/tmp"))
+    env = _clean(dict(os.environ, FXC_SERVER_DIR=str(folder / "srv"),
+                      FXC_CACHE_DIR=str(folder / "cache"), FXC_SERVER_SPARE=str(int(spare))))
+    srv = Clients(folder / "srv", env)
+    r = subprocess.run([_python(), "-c", "import os, signal, sys; from fxc.cli import zygote; "
+                        f"{patch}; from fxc.cli import main; "
+                        "sys.exit(main(['server', 'start']))"],
+                       env=env, cwd=ROOT, capture_output=True, timeout=120)
+    assert r.returncode == 0 and b"started" in r.stdout, r.stderr.decode()
+    if spare:
+        wait_for(lambda: srv.status()["spare"] == "ready", "the spare is ready")
+    return srv
+
+
+def _lock_of(srv: Clients) -> str:
+    return srv.sockets()[0][:-len(".sock")] + ".lock"
+
+
+def _has_signal(pid: int, field: str, sig: int) -> bool:
+    """Whether ``sig`` is in the /proc status mask ``field`` (SigCgt, ShdPnd, ...) of ``pid``."""
+    for line in pathlib.Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith(field + ":"):
+            return bool(int(line.split()[1], 16) & (1 << (sig - 1)))
+    return False
+
+
+@pytest.mark.parametrize("spare", ["spare", "forked"])
+@pytest.mark.parametrize("client", ["native", "python"])
+def test_a_server_gone_before_the_child_began_is_compiled_here(tmp_path, client, spare):
+    """The server killed after the client's go but before the request's child began (here it
+    dies as the go comes): nothing can have been printed (the child tells the client it
+    begins, on the client's own connection, before it runs anything), so the client compiles
+    in process: one run's diagnostics and files, exit 0. It was exit 3 (the internal error)
+    for a build that could simply have gone on."""
+    _built()
+    srv = _patched_server(spare == "spare",
+                          "zygote.Server._go = lambda self, child: "
+                          "os.kill(os.getpid(), signal.SIGKILL)")
+    try:
+        lock = _lock_of(srv)
+        (tmp_path / "warn.fx").write_text(WARNING_FX)
+        out = tmp_path / "out"
+        r = srv.run(client, "compile", tmp_path / "warn.fx", "--all", "-T", "glsl330", "-o",
+                    out, "--no-cache")
+        wait_for(lambda: not held(lock), "the server died")     # the go came
+        files = files_of(out)
+        shutil.rmtree(out)
+        here = srv.run(client, "compile", tmp_path / "warn.fx", "--all", "-T", "glsl330", "-o",
+                       out, "--no-cache", env=dict(srv.env, FXC_NO_SERVER="1"))
+        assert (r.returncode, r.stdout, r.stderr) == (0, here.stdout, here.stderr), \
+            r.stderr.decode()
+        assert r.stderr.count(b"warning[W0101]") == 1
+        assert files == files_of(out) and files
+    finally:
+        stop_servers(srv)
+        shutil.rmtree(srv.folder.parent, ignore_errors=True)
+
+
+@pytest.mark.parametrize("client", ["native", "python"])
+def test_a_ctrl_c_before_the_child_began_is_the_clients_own(tmp_path, client):
+    """A Ctrl-C forwarded while the child has not begun (it waits for its go, which this
+    server never passes on), then the server killed: the client compiles nothing in process
+    but ends as an interrupted fxc does (SIGINT), since the Ctrl-C was never the child's."""
+    _built()
+    srv = _patched_server(False, "zygote.Server._go = lambda self, child: "
+                                 "setattr(self, 'served', self.served + 1)")
+    try:
+        out = tmp_path / "out"
+        p = srv.popen("compile", SAMPLES / "phong.fx", "--all", "-o", out, "--no-cache",
+                      client=client)
+        wait_for(lambda: srv.served() == 1, "the go came")
+        # the client forwards from here (it catches SIGTERM only then, SIGINT with it)
+        wait_for(lambda: _has_signal(p.pid, "SigCgt", signal.SIGTERM), "the client forwards")
+        pid = int(srv.status()["pid"])  # type: ignore[call-overload]
+        (child,) = children_of(pid)
+        p.send_signal(signal.SIGINT)
+        # the forwarded SIGINT waits in the child, blocked there until its command runs
+        wait_for(lambda: _has_signal(child, "ShdPnd", signal.SIGINT)
+                 or _has_signal(child, "SigPnd", signal.SIGINT), "the Ctrl-C reached the child")
+        os.kill(pid, signal.SIGKILL)
+        _, err = p.communicate(timeout=120)
+        assert p.returncode == -signal.SIGINT, err.decode()
+        assert not out.exists() and b"internal error" not in err
+    finally:
+        stop_servers(srv)
+        shutil.rmtree(srv.folder.parent, ignore_errors=True)
 
 
 def test_the_client_script_is_pips_with_one_line():

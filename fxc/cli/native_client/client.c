@@ -30,8 +30,11 @@ Invariants:
   name, a failed connect or send, a refusal, a malformed or late acknowledgement).
 - After the go byte the request is the server's, as in handover._wait: SIGINT, SIGTERM and
   SIGHUP (but those this process ignores) are forwarded as one byte each; {"signal": s} makes
-  this process die of s; {"exit": n} is the exit status; anything else is the internal error,
-  exit 3. Nothing is ever compiled twice: after the go there is no fallback.
+  this process die of s; {"exit": n} is the exit status. A server that went away before the
+  child's {FXC_BEGAN: true} (its message before it runs anything) ran nothing of the request:
+  Python compiles it (the fallback), or a signal forwarded meanwhile acts here. Anything
+  else (the server gone after the child began, a malformed message) is the internal error,
+  exit 3. Nothing is ever compiled twice: once the child began there is no fallback.
 - The exec of Python changes nothing of the process: environment, signal dispositions and
   mask, descriptors (every descriptor opened here is close-on-exec). One exception: once a
   request was sent to this build's server and it did not take it (no acknowledgement within
@@ -395,8 +398,11 @@ static int ignored(int sig) {
            && sa.sa_handler == SIG_IGN;
 }
 
+static volatile sig_atomic_t g_came;     /* the first signal forwarded (handover._wait) */
+
 static void forward(int sig) {
     int saved = errno;
+    if (!g_came) g_came = sig;
     unsigned char byte = (unsigned char)sig;
     (void)!send(g_sock, &byte, 1, MSG_NOSIGNAL | MSG_DONTWAIT);
     errno = saved;
@@ -502,11 +508,23 @@ static int wait_end(int sock) {
         if (!ignored(FORWARDED[i])) set[i] = sigaction(FORWARDED[i], &fw, &before[i]) == 0;
     unsigned char *body = NULL;
     size_t n = 0;
-    int got = recv_message(sock, &body, &n);
+    static reader rd;               /* no allocation to fail once the go is sent */
+    reader *r = &rd;
+    int got = recv_message(sock, &body, &n), began = 0;
+    if (got && r_message(r, body, n) && truthy(r_get(r, FXC_BEGAN))) {
+        began = 1;
+        free(body);
+        got = recv_message(sock, &body, &n);
+    }
     for (int i = 0; i < 3; i++)
         if (set[i]) sigaction(FORWARDED[i], &before[i], NULL);
-    reader *r = malloc(sizeof *r);
-    if (got && r && r_message(r, body, n)) {
+    if (!got && !began) {
+        /* the server went away with the request unrun: a Ctrl-C meant for it is this
+           process's now (its disposition is back); else Python compiles it */
+        if (g_came) raise(g_came);
+        fallback("the server went away before the request began");
+    }
+    if (got && r_message(r, body, n)) {
         const val *sig = r_get(r, "signal"), *code = r_get(r, "exit");
         if (is_int(sig) && sig->i > 0 && sig->i < NSIG) {
             int s = (int)sig->i;

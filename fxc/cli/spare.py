@@ -23,8 +23,8 @@ Invariants:
   replaced); a request finds it ready (READY came) or gets a child forked for it, as without
   spares: a request never waits for a spare.
 - A request is handed over the spare's socket: the request's message, the client's four
-  descriptors and its connection with it (SCM_RIGHTS), later the go byte; EOF at any point before the go means
-  exit quietly, as a request's own child does at EOF on its go pipe.
+  descriptors and its connection with it (SCM_RIGHTS), later the go byte; EOF at any point
+  before the go means exit quietly, as a request's own child does at EOF on its go pipe.
 - The server never waits for a spare (its loop is every client's): the request goes in one
   send on the non-blocking socket, and a spare that does not take it whole at once (it does
   not read: stopped; the request is larger than the socket holds) is killed and the request

@@ -32,9 +32,9 @@ Invariants:
   it sends ``{handover.BEGAN: True}`` on the client's own connection (kept for this, or
   handed to a spare with the request, and closed before the command runs): a client whose
   server went away before that message came knows nothing of its request ran, and
-  compiles it itself (fxc/cli/handover.py). The server counts a request served
-  at the go, and served by a spare at the same moment (``status``: a request whose client
-  gave up is neither).
+  compiles it itself (fxc/cli/handover.py). The server counts a request served at the go,
+  and served by a spare at the same moment (``status``: a request whose client gave up is
+  neither).
 - A child is the client's command, nothing of the server's: its own process group (the
   server signals the group, so ``-j`` workers go too), killed by the kernel if the server dies
   (PR_SET_PDEATHSIG), default signal handlers (INT, TERM, HUP and CHLD are blocked from
@@ -595,12 +595,20 @@ class Server:
             child.pidfd = -1
         if not pid:
             return
+        try:
+            self._ended(child, status, usage)
+        finally:
+            # a spare taken by a request that never went (no go) is replaced; only now: a
+            # new spare could have the pid (and so the group) the kill in _ended names
+            self.spares.fork()
+
+    def _ended(self, child: _Child, status: int | None, usage: Any) -> None:
+        """A reaped child: counted, and how it ended sent to its client."""
         if usage is not None:
             self.count(usage, child.ahead)
         del self.children[child.pid]
         self._close_go(child)
         self.last = time.monotonic()
-        self.spares.fork()      # one taken by a request that never went (no go) is replaced
         if child.gone:
             # workers it may have left behind: the group only (the pid itself is reaped and
             # may be another process's by now; the group lives while a worker is in it)
@@ -609,18 +617,19 @@ class Server:
             except OSError:
                 pass
             return
-        if status is None:
-            child.conn.close()          # how it ended is unknown: the client says so
-            return
-        end = ({"signal": os.WTERMSIG(status)} if os.WIFSIGNALED(status)
-               else {"exit": os.waitstatus_to_exitcode(status)})
         try:
             self.sel.unregister(child.conn)
-            child.conn.setblocking(True)
-            child.conn.settimeout(5.0)
-            child.conn.sendall(handover.encode(end))
-        except (OSError, KeyError, ValueError):
+        except (KeyError, ValueError):
             pass
+        if status is not None:      # else unknown (not ours to wait for): the client says so
+            end = ({"signal": os.WTERMSIG(status)} if os.WIFSIGNALED(status)
+                   else {"exit": os.waitstatus_to_exitcode(status)})
+            try:
+                child.conn.setblocking(True)
+                child.conn.settimeout(5.0)
+                child.conn.sendall(handover.encode(end))
+            except OSError:
+                pass
         child.conn.close()
 
     def count(self, usage: Any, ahead: tuple[float, int]) -> None:

@@ -41,8 +41,9 @@ Invariants:
   before the fork until the command runs: a spare keeps them blocked while it waits), no
   server descriptor open, the client's fds as 0/1/2 and new ``sys.std*`` objects over them
   made as Python makes them at start-up (the server's encoding and errors: the key fixes the
-  locale and PYTHONIOENCODING), ``SystemExit`` and uncaught exceptions ending it as they end
-  a Python process, non-daemon threads joined and ``atexit`` run before ``os._exit``.
+  locale and PYTHONIOENCODING; fxc/cli/takeover.py), ``SystemExit`` and uncaught exceptions
+  ending it as they end a Python process, non-daemon threads joined and ``atexit`` run
+  before ``os._exit``.
 - A client that goes away (EOF) gets its child SIGINT (KeyboardInterrupt: fxc's atomic writes
   remove their temp files, nothing is half-written), then SIGKILL to the group after
   ``KILL_GRACE_S``. A signal byte from the client is sent to the group as that signal.
@@ -63,7 +64,6 @@ from __future__ import annotations
 import _signal
 import gc
 import os
-import select
 import selectors
 import signal
 import socket
@@ -72,7 +72,7 @@ import threading
 import time
 from typing import Any, Callable
 
-from fxc.cli import handover
+from fxc.cli import handover, takeover
 from fxc.cli.ending import outlives_its_command, run_main
 from fxc.cli.fdpass import close_quietly, recv_with_fds
 from fxc.cli.spare import Spares
@@ -92,7 +92,6 @@ _SIGINT, _SIGKILL = int(signal.SIGINT), int(signal.SIGKILL)
 _DEFAULTED = (int(signal.SIGTERM), int(signal.SIGHUP), int(signal.SIGCHLD))
 _SIG_DFL, _SIG_IGN = int(signal.SIG_DFL), int(signal.SIG_IGN)
 ACK_DELAY_S = 0.0               # tests only: a server slower to acknowledge than the client waits
-_BEGAN = handover.encode({handover.BEGAN: True})
 
 # What the server compiles to warm itself, and its spares' probe (fxc/cli/spare.py) again: what
 # most effects have (annotated parameters, a struct in and out, a texture sampled with and
@@ -685,7 +684,7 @@ class Server:
         """The client's command, with its descriptors (``fds``: stdin, stdout, stderr, its
         folder, then its connection, where the child says it began), folder, environment,
         umask, argv and stdio; the exit status (0, nothing run, where the client is gone)."""
-        began = _began(fds[4])
+        began = takeover.began(fds[4])
         if began:
             for i in range(3):
                 os.dup2(fds[i], i)
@@ -695,10 +694,10 @@ class Server:
         if not began:
             return 0
         if list(msg["env"].items()) != self.environ:    # else it is the client's already
-            _set_environ({str(k): str(v) for k, v in msg["env"].items()})
+            takeover.set_environ({str(k): str(v) for k, v in msg["env"].items()})
         os.umask(msg["umask"])
         sys.argv = [str(a) for a in msg["argv"]]
-        _new_stdio(msg.get("stdio"))
+        takeover.new_stdio(msg.get("stdio"))
         handover.SERVING = True
         from fxc import cli
         return run_main(cli.main, mask)    # unblocked there: a Ctrl-C is main's
@@ -722,76 +721,6 @@ class Server:
             self.watch.close()
         for fd in (self.wake_r, self.wake_w, self.lock_fd):
             close_quietly(fd)
-
-
-def _began(conn: int) -> bool:
-    """Tell the client, on its connection, that its request runs now (``handover.BEGAN``,
-    before anything of it is printed: a server that went away before the client read this
-    cannot have printed anything of the request); False when the client is gone. The
-    connection is non-blocking (the server's loop shares it): a full one is waited for
-    here, in the child."""
-    data = _BEGAN
-    while data:
-        try:
-            data = data[os.write(conn, data):]
-        except BlockingIOError:
-            select.select([], [conn], [])
-        except OSError:
-            return False
-    return True
-
-
-def _set_environ(env: dict[str, str]) -> None:
-    """Make ``os.environ`` (and the C environment under it) ``env``, in ``env``'s order, as
-    ``os.environ.clear(); os.environ.update(env)`` does, without its cost: ``clear`` (a
-    MutableMapping's: one ``popitem`` a variable, each listing every key) was most of a
-    served request's own Python work (~0.2 of ~0.3 ms for 36 variables). A client whose
-    variables are the server's, in the same order (one shell started both), gets only the
-    values that differ set: a set keeps a variable's place."""
-    environ = os.environ
-    if list(environ) == list(env):
-        for k, v in env.items():
-            if environ[k] != v:
-                environ[k] = v
-        return
-    for k in list(environ):
-        del environ[k]
-    environ.update(env)
-
-
-def _new_stdio(stdio: Any = None) -> None:
-    """``sys.stdin``/``stdout``/``stderr`` over fds 0, 1, 2 as Python's start-up makes them
-    (Python/pylifecycle.c ``create_stdio``), newline "\\n", the encoding and errors the server's
-    own streams got from the same locale. ``stdio`` is the client's ``[write_through,
-    line_buffering]`` of its stdout and stderr (``-u`` is in neither ``sys.flags`` nor the
-    environment): write-through is an unbuffered raw file, as -u makes it. Without it (or
-    for stdin): buffered, line-buffered on a tty (stderr always)."""
-    import io
-    made = []
-    for fd, mode, name, template in ((0, "r", "<stdin>", sys.__stdin__),
-                                     (1, "w", "<stdout>", sys.__stdout__),
-                                     (2, "w", "<stderr>", sys.__stderr__)):
-        encoding = getattr(template, "encoding", None) or "utf-8"
-        errors = getattr(template, "errors", None) or "strict"
-        try:
-            tty = os.isatty(fd)
-        except OSError:
-            tty = False
-        unbuffered, line = False, tty or fd == 2
-        if fd and isinstance(stdio, (list, tuple)) and len(stdio) == 2:
-            given = stdio[fd - 1]
-            if isinstance(given, (list, tuple)) and len(given) == 2:
-                unbuffered, line = bool(given[0]), bool(given[1])
-        buf: Any = io.open(fd, mode + "b", buffering=0 if unbuffered else -1, closefd=False)
-        raw = buf if unbuffered else buf.raw
-        try:
-            raw.name = name
-        except AttributeError:
-            pass
-        made.append(io.TextIOWrapper(buf, encoding=encoding, errors=errors, newline="\n",
-                                     line_buffering=line, write_through=unbuffered))
-    sys.stdin, sys.stdout, sys.stderr = made
-    sys.__stdin__, sys.__stdout__, sys.__stderr__ = made   # type: ignore[misc]
 
 
 def daemon(folder: str, parts: dict[str, str], idle_timeout: float, lock_fd: int,

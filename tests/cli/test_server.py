@@ -79,12 +79,12 @@ def test_the_child_runs_in_the_clients_folder_with_its_umask(server, tmp_path):
 
 
 def test_a_childs_environment_is_the_clients_in_its_order():
-    """zygote._set_environ (a served child's environment) leaves os.environ and the C
+    """takeover.set_environ (a served child's environment) leaves os.environ and the C
     environment a subprocess inherits as ``clear(); update(env)`` leaves them: the same
     variables and values, in ``env``'s order, whether the order differs from the current one
     (variables added, removed, reordered) or only values do."""
     import random
-    from fxc.cli.zygote import _set_environ
+    from fxc.cli.takeover import set_environ
     saved = dict(os.environ)
     rng = random.Random(12)
     try:
@@ -95,7 +95,7 @@ def test_a_childs_environment_is_the_clients_in_its_order():
                 pool = list(saved.items()) + [(f"FXC_TEST_ENV_{i}", f"v{i}") for i in range(6)]
                 rng.shuffle(pool)
                 env = dict(pool[:rng.randint(1, len(pool))])
-            _set_environ(dict(env))
+            set_environ(dict(env))
             assert list(os.environ.items()) == list(env.items())
             if trial % 10 < 2:
                 out = subprocess.run(["env", "-0"], capture_output=True, check=True).stdout

@@ -18,6 +18,7 @@ import tempfile
 import threading
 from typing import Any
 
+import needs
 import pytest
 from serving import SAMPLES, Server as Served, children_of, files_of, start_server, stop_servers, \
     wait_for
@@ -176,7 +177,7 @@ def test_a_stopped_spare_is_dropped_and_its_request_served(spare_server, tmp_pat
     os.kill(spare, signal.SIGSTOP)
     big = _more_than_a_socket_holds()
     if big > os.sysconf("SC_ARG_MAX") // 2:
-        pytest.skip(f"an environment of {big} bytes cannot be passed to a process here")
+        needs.missing(f"an environment of {big} bytes cannot be passed to a process here")
     env = dict(spare_server.env, **{f"BIG{i}": "x" * 100_000 for i in range(big // 100_000 + 1)})
     r = spare_server.fxc("compile", SAMPLES / "phong.fx", "--all", "-o", tmp_path / "big",
                          "-q", "--no-cache", env=env)

@@ -14,15 +14,16 @@ Invariants:
   built for every GLSL it checks or compiles (glsl450 = SPIR-V, glsl330, essl300), and a tiny
   effect compiled to spirv and glsl330 (cold, cached and uncached) so that the lazy imports,
   the parser's table and the dataclass code are in memory; then the per-process memos that a
-  compile fills (tool runs, walk lists) are emptied and the heap is frozen (``gc.freeze``)
-  so children neither copy it nor collect it.
+  compile fills (tool runs, walk lists) are emptied (fxc/cli/warmup.py) and the heap is
+  frozen (``gc.freeze``) so children neither copy it nor collect it.
 - One thread only, at every fork: the server is a ``selectors`` loop over the listening
   socket, each client connection, each child's pidfd and a signal wake-up pipe; a request that
   finds another thread running (or 64 children already running, or the server stopping) is
   refused and the client compiles in process.
-- The loop never waits for another process (it is every client's): a child or spare is
-  reaped (WNOHANG) once its pidfd, or a SIGCHLD, says it ended; a request goes to a spare in
-  one non-blocking send (fxc/cli/spare.py).
+- The loop never waits for another process (it is every client's): a request is read as
+  its bytes come (a client slow to send it, or stopped half-way, is dropped after
+  ``REQUEST_TIMEOUT_S``), a child or spare is reaped (WNOHANG) once its pidfd, or a SIGCHLD,
+  says it ended, and a request goes to a spare in one non-blocking send (fxc/cli/spare.py).
 - A request is usually handed to a spare child forked ahead of it, which has already copied
   the pages a compile writes first (fxc/cli/spare.py); else a child is forked for it. Either
   way one process per request.
@@ -72,7 +73,7 @@ import threading
 import time
 from typing import Any, Callable
 
-from fxc.cli import handover, takeover
+from fxc.cli import handover, takeover, warmup
 from fxc.cli.ending import outlives_its_command, run_main
 from fxc.cli.fdpass import close_quietly, recv_with_fds
 from fxc.cli.spare import Spares
@@ -81,6 +82,9 @@ from fxc.sealed import write_atomic
 
 MAX_CHILDREN = 64
 KILL_GRACE_S = 5.0
+# A client that connected and sent no whole request within this is dropped: it waits as long
+# for the acknowledgement, then compiles itself.
+REQUEST_TIMEOUT_S = handover.ACK_TIMEOUT_S
 SELF_CHECK_S = 60.0
 # The signals a child takes over from the server: blocked across the fork, so that none
 # reaches the server's wake-up pipe or no-op handlers in the child before it set its own.
@@ -92,73 +96,6 @@ _SIGINT, _SIGKILL = int(signal.SIGINT), int(signal.SIGKILL)
 _DEFAULTED = (int(signal.SIGTERM), int(signal.SIGHUP), int(signal.SIGCHLD))
 _SIG_DFL, _SIG_IGN = int(signal.SIG_DFL), int(signal.SIG_IGN)
 ACK_DELAY_S = 0.0               # tests only: a server slower to acknowledge than the client waits
-
-# What the server compiles to warm itself, and its spares' probe (fxc/cli/spare.py) again: what
-# most effects have (annotated parameters, a struct in and out, a texture sampled with and
-# without a level, a loop, a branch, intrinsics, two passes with render states), so that the
-# code and the pages a request's compile first runs and writes are mostly the warm-up's.
-WARM_EFFECT = """float Script : STANDARDSGLOBAL <
-    string ScriptClass = "object"; string Script = "Technique=T;"; > = 0.8;
-float4x4 wvp : WorldViewProjection;
-float4x4 world : World < string UIWidget = "None"; >;
-float3 lightDir < string UIName = "Light"; > = {0.5, -1.0, 0.25};
-float4 tint = float4(1, 0.5, 0.25, 1);
-float shininess < string UIWidget = "slider"; float UIMin = 1; float UIMax = 64; > = 16;
-texture tex;
-sampler2D smp = sampler_state {
-    Texture = <tex>; MinFilter = Linear; MagFilter = Linear; MipFilter = Linear;
-    AddressU = Wrap; AddressV = Clamp;
-};
-struct VSIn { float4 pos : POSITION; float3 normal : NORMAL; float2 uv : TEXCOORD0; };
-struct VSOut { float4 pos : POSITION; float2 uv : TEXCOORD0; float3 n : TEXCOORD1; };
-VSOut vs(VSIn i) {
-    VSOut o;
-    o.pos = mul(i.pos, wvp);
-    o.uv = i.uv;
-    o.n = normalize(mul(i.normal, (float3x3)world));
-    return o;
-}
-float4 ps(VSOut i) : COLOR {
-    float3 n = normalize(i.n);
-    float d = saturate(dot(n, -normalize(lightDir)));
-    float s = pow(max(d, 0.001), shininess);
-    float3 c = 0;
-    for (int k = 0; k < 4; k++) {
-        float2 off = float2(k, -k) * 0.01;
-        c += tex2Dlod(smp, float4(i.uv + off, 0, 0)).rgb;
-    }
-    c = lerp(c / 4, tint.rgb, 0.5) * d + s;
-    if (c.r > 1)
-        c = c / c.r;
-    return float4(c, tint.a) * tex2D(smp, i.uv);
-}
-technique T {
-    pass P {
-        VertexShader = compile vs_3_0 vs(); PixelShader = compile ps_3_0 ps();
-        ZEnable = true; CullMode = CCW;
-    }
-    pass Q {
-        AlphaBlendEnable = true; SrcBlend = SrcAlpha; DestBlend = InvSrcAlpha;
-        VertexShader = compile vs_3_0 vs(); PixelShader = compile ps_3_0 ps();
-    }
-}
-"""
-
-
-# The targets the server compiles its warm-up effect to (and the spares' probe again).
-WARM_TARGETS = ("spirv", "glsl330")
-
-
-def _forget_compiles() -> None:
-    """Empty the per-process memos a compile fills (tool runs, walk lists, files read), so a
-    request finds none of the warm-up's."""
-    from fxc.back.tools import process
-    from fxc.front import ast, pp_lexer
-    process._MEMO.clear()
-    process.LAUNCHES.clear()
-    ast._FLAT.clear()
-    pp_lexer._FILES.clear()
-
 
 class _Child:
     """One request being served: its child process and the client's connection."""
@@ -175,6 +112,18 @@ class _Child:
         self.kill_at: float | None = None
         self.spared = ahead is not None     # a spare took the request (spare.py)
         self.ahead = ahead or (0.0, 0)  # (CPU s, minor faults) as a spare, before the request
+
+
+class _Incoming:
+    """A connection whose request is still coming: its bytes and descriptors so far."""
+
+    __slots__ = ("conn", "data", "fds", "until")
+
+    def __init__(self, conn: socket.socket, until: float) -> None:
+        self.conn = conn
+        self.data = bytearray()         # grown in place: a long request comes in many reads
+        self.fds: list[int] = []
+        self.until = until              # when a client that sent no whole request is dropped
 
 
 class Server:
@@ -202,6 +151,7 @@ class Server:
         self.stopping = False
         self.why_stopping = "stopped"
         self.children: dict[int, _Child] = {}
+        self.incoming: set[_Incoming] = set()   # connections whose request is still coming
         self.sel = selectors.DefaultSelector()
         self.listener: socket.socket | None = None
         self.socket_ino = 0
@@ -212,41 +162,15 @@ class Server:
     # ---- start-up ---------------------------------------------------------------------
 
     def warm(self, scratch: str) -> None:
-        """Import and run the compiler once (see the module docstring); then find the pages
-        a compile writes first, for the spares (fxc/cli/spare.py)."""
-        from fxc import cli, codecache
-        from fxc.back.targets import GLSL_SOURCE
-        from fxc.back.tools.glslang import warm_up
-        for glsl in sorted(set(GLSL_SOURCE.values())):
-            warm_up(glsl, background=False)
-        fx = os.path.join(scratch, "warm.fx")
-        with open(fx, "w", encoding="utf-8") as f:
-            f.write(WARM_EFFECT)
-        for target in WARM_TARGETS:
-            out = os.path.join(scratch, target)
-            cache = ["--cache-dir", os.path.join(scratch, "cache")]
-            for extra in (cache, cache, ["--no-cache"]):
-                cli.main(["compile", fx, "--all", "-T", target, "-o", out, "-q", *extra])
-        cli.build_parser("compile")          # argparse, for the lines quick.py leaves to it
-        # what a compile imports only on some paths: a batch, its summary table and (on a
-        # terminal) progress bar, an effect read with a BOM, the report of a syntax error
-        for name in ("fxc.cli.batch", "fxc.build.batch", "rich.console", "rich.progress",
-                     "rich.table", "encodings.utf_8_sig", "fxc.front.syntax_errors"):
-            try:
-                __import__(name)
-            except ImportError:
-                pass
-        _forget_compiles()
-        codecache.save()
-        for t in threading.enumerate():
-            if t is not threading.current_thread():
-                t.join()
+        """Import and run the compiler once (see the module docstring, fxc/cli/warmup.py);
+        then find the pages a compile writes first, for the spares (fxc/cli/spare.py)."""
+        fx = warmup.warm(scratch)
         if sys.platform.startswith("linux"):
             import ctypes
             self._prctl = ctypes.CDLL(None, use_errno=True).prctl
         gc.collect()
         gc.freeze()
-        self.spares.find_written(fx, os.path.join(scratch, "probe"), WARM_TARGETS)
+        self.spares.find_written(fx, os.path.join(scratch, "probe"), warmup.WARM_TARGETS)
 
     def listen(self) -> None:
         """Bind under a temporary name and rename into place, so a client never finds the
@@ -297,6 +221,7 @@ class Server:
                     return "its build changed (an fxc source file, the import path or the library)"
             waits = [self.idle_timeout - (now - self.last), next_check - now]
             waits += [c.kill_at - now for c in self.children.values() if c.kill_at is not None]
+            waits += [c.until - now for c in self.incoming]
             for key, _ in self.sel.select(max(0.0, min(waits))):
                 self.handle(key)
             now = time.monotonic()
@@ -304,6 +229,8 @@ class Server:
                 if c.kill_at is not None and now >= c.kill_at:
                     self._signal(c, signal.SIGKILL)
                     c.kill_at = None
+            for coming in [c for c in self.incoming if now >= c.until]:
+                self._drop_incoming(coming)
 
     def handle(self, key: selectors.SelectorKey) -> None:
         """One event of the loop's selector."""
@@ -313,6 +240,8 @@ class Server:
         kind, child = key.data
         if kind == "listen":
             self._accept()
+        elif kind == "incoming":
+            self._request_data(child)
         elif kind == "conn":
             self._client_event(child)
         elif kind == "child":
@@ -377,19 +306,58 @@ class Server:
             conn, _ = self.listener.accept()
         except OSError:
             return
-        conn.settimeout(2.0)
-        fds: list[int] = []
         try:
-            if handover.peer_uid(conn) != os.getuid():
-                conn.close()
-                return
-            data, fds = recv_with_fds(conn)
-            msg = handover.decode_rest(conn, data)
-            self._answer(conn, msg, fds)
+            mine = handover.peer_uid(conn) == os.getuid()
         except OSError:
+            mine = False
+        if not mine:
             conn.close()
+            return
+        conn.setblocking(False)
+        coming = _Incoming(conn, time.monotonic() + REQUEST_TIMEOUT_S)
+        self.incoming.add(coming)
+        self.sel.register(conn, selectors.EVENT_READ, ("incoming", coming))
+        self._request_data(coming)          # most requests are all there at once
+
+    def _request_data(self, coming: _Incoming) -> None:
+        """A request's connection is readable: its bytes (and descriptors) so far; once the
+        message is whole (or the client went away, or sent a malformed length), answered.
+        Read as it comes: a client slow to send its request (or stopped half-way) holds up
+        no other."""
+        try:
+            data, fds = recv_with_fds(coming.conn)
+        except BlockingIOError:
+            return
+        except OSError:
+            data, fds = b"", []
+        coming.fds += fds
+        coming.data += data
+        head = bytes(coming.data[:4])
+        size = int.from_bytes(head, "little") if len(head) == 4 else 0
+        whole = len(head) == 4 and len(coming.data) >= 4 + size
+        if data and not whole and size <= handover._MAX_MESSAGE:
+            return                          # more to come
+        self._drop_incoming(coming, close=False)
+        try:
+            msg = handover.decode_rest(coming.conn, bytes(coming.data)) if whole else None
+            self._answer(coming.conn, msg, coming.fds)
+        except OSError:
+            coming.conn.close()
         finally:
-            for fd in fds:
+            for fd in coming.fds:
+                close_quietly(fd)
+
+    def _drop_incoming(self, coming: _Incoming, *, close: bool = True) -> None:
+        """A request's connection no longer read (and, with ``close``, closed: its client
+        sent no whole request within REQUEST_TIMEOUT_S)."""
+        self.incoming.discard(coming)
+        try:
+            self.sel.unregister(coming.conn)
+        except (KeyError, ValueError):
+            pass
+        if close:
+            coming.conn.close()
+            for fd in coming.fds:
                 close_quietly(fd)
 
     def _answer(self, conn: socket.socket, msg: Any, fds: list[int]) -> None:
@@ -707,6 +675,10 @@ class Server:
         none is closed twice later under a number reused meanwhile); the connection of the
         request it was forked for is not among them (not yet a child's)."""
         self.spares.close_in_child()        # a spare still warming when this one forked
+        for coming in self.incoming:        # requests still coming: their clients' EOF
+            coming.conn.close()
+            for fd in coming.fds:
+                close_quietly(fd)
         if self.listener is not None:
             self.listener.close()
         for c in self.children.values():

@@ -84,6 +84,30 @@ def test_concurrent_clients_are_concurrent_children(server, tmp_path):
     assert (out / "b" / "manifest.json").exists()
 
 
+def test_a_client_slow_to_send_its_request_holds_up_no_other(server):
+    """A client that connected and sent part of its request (stopped, or slow): the server
+    answers other clients meanwhile and reads the rest when it comes. It read each request
+    whole at its connect, waiting up to 2 s for each read: every other client waited with it
+    (and a client that sent a byte a second held the server for ever)."""
+    import socket
+    from fxc.cli import handover
+    slow = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    try:
+        slow.connect(server.sockets()[0])
+        body = handover.encode({"op": "status"})
+        slow.sendall(body[:3])                  # not even the whole length
+        st = server.status()                    # another client, answered meanwhile
+        slow.setblocking(False)
+        with pytest.raises(BlockingIOError):    # still open: the rest is awaited
+            slow.recv(1)
+        slow.settimeout(60)
+        slow.sendall(body[3:])
+        reply = handover.recv_message(slow)
+        assert isinstance(reply, dict) and reply["pid"] == st["pid"], reply
+    finally:
+        slow.close()
+
+
 @pytest.mark.parametrize("spare", ["spare", "forked"])
 def test_a_late_acknowledgement_runs_the_compile_once(tmp_path, spare):
     """A server that acknowledges after the client stopped waiting (a loaded machine): the

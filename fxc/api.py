@@ -96,12 +96,13 @@ def read_source(source: str | os.PathLike, path: str | None,
 def front_end(source: str | os.PathLike, *, defines: dict[str, str] | None = None,
               include_dirs: list[str] | tuple[str, ...] = (), path: str | None = None,
               check: bool = True, preprocessed: Any = None,
-              limits: Limits = DEFAULT_LIMITS) -> Compilation:
+              limits: Limits = DEFAULT_LIMITS, pack_matrix: str | None = None) -> Compilation:
     """Preprocess, parse and (optionally) type-check; raises FxcError on errors.
 
     ``preprocessed``: the ``Preprocessed`` result of this very source with these options,
     already made by the caller (``fxc compile`` preprocesses once to make its cache key);
-    it must have had no errors. ``limits``: work bounds and the path policy (fxc/limits.py)."""
+    it must have had no errors. ``limits``: work bounds and the path policy (fxc/limits.py).
+    ``pack_matrix``: the default matrix packing (``preprocess.preprocess``'s)."""
     from fxc.front import parse, preprocess
     text, path = read_source(source, path, limits)
     diags = Diagnostics()
@@ -109,7 +110,8 @@ def front_end(source: str | os.PathLike, *, defines: dict[str, str] | None = Non
         pp = preprocessed
     else:
         pp = preprocess.preprocess(text, path, defines=defines or {},
-                                   include_dirs=list(include_dirs), diags=diags, limits=limits)
+                                   include_dirs=list(include_dirs), diags=diags, limits=limits,
+                                   pack_matrix=pack_matrix)
     diags.source_map = pp.source_map
     if diags.has_errors:
         raise FxcError(diags)

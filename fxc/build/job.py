@@ -70,7 +70,8 @@ class JobOptions(Record):
     and no ``dataclasses``)."""
 
     __slots__ = ("target", "techniques", "all", "entry", "default_entry", "profile", "defines",
-                 "include_dirs", "diagnostics_format", "cache", "cache_dir", "limits")
+                 "include_dirs", "pack_matrix", "diagnostics_format", "cache", "cache_dir",
+                 "limits")
     target: str
     techniques: list[str]
     all: bool
@@ -81,6 +82,7 @@ class JobOptions(Record):
     profile: str | None                    # with ``entry``: vs_3_0, ps_2_0, ...
     defines: dict[str, str]
     include_dirs: list[str]
+    pack_matrix: str | None                # /Zpr, /Zpc: 'row_major' | 'column_major'
     diagnostics_format: str
     cache: bool
     cache_dir: str | None
@@ -93,7 +95,7 @@ class JobOptions(Record):
                  all: bool = False, entry: str | None = None, default_entry: bool = False,
                  profile: str | None = None,
                  defines: dict[str, str] | None = None, include_dirs: list[str] | None = None,
-                 diagnostics_format: str = "caret", cache: bool = True,
+                 pack_matrix: str | None = None, diagnostics_format: str = "caret", cache: bool = True,
                  cache_dir: str | None = None, limits: Limits = DEFAULT_LIMITS) -> None:
         self.target = target
         self.techniques = [] if techniques is None else techniques
@@ -103,6 +105,7 @@ class JobOptions(Record):
         self.profile = profile
         self.defines = {} if defines is None else defines
         self.include_dirs = [] if include_dirs is None else include_dirs
+        self.pack_matrix = pack_matrix
         self.diagnostics_format = diagnostics_format
         self.cache = cache
         self.cache_dir = cache_dir
@@ -186,7 +189,7 @@ def compile_effect(path: str, opts: JobOptions) -> JobResult:
         cache = EffectCache(opts.cache_dir) if opts.cache_dir else EffectCache.default()
         parts = [compiler_fingerprint(), tool_fingerprint(TOOLS[opts.target]), opts.target,
                  repr(sorted(opts.defines.items())), repr(opts.techniques), str(opts.all),
-                 str(opts.entry), str(opts.profile), repr(opts.limits)]
+                 str(opts.entry), str(opts.profile), repr(opts.limits), str(opts.pack_matrix)]
         # Direct mode (fxc/build/direct.py): the main file's text and the include lookups
         # recorded by an earlier miss, re-checked, name the result without preprocessing.
         dkey = direct.direct_key(make_key, path, text,
@@ -211,7 +214,8 @@ def compile_effect(path: str, opts: JobOptions) -> JobResult:
                                          opts.limits)
     pp = preprocess.preprocess(text, path, defines=opts.defines,
                                include_dirs=list(opts.include_dirs), diags=pdiags,
-                               limits=opts.limits, handler=recorder)
+                               limits=opts.limits, handler=recorder,
+                               pack_matrix=opts.pack_matrix)
     result.deps = list(dict.fromkeys(pp.includes or [path]))
     if pdiags.has_errors:
         pdiags.source_map = pp.source_map
@@ -336,7 +340,7 @@ def _compile(path: str, opts: JobOptions, pp: Any) -> tuple[list[Program], Any, 
         from fxc.back.tools.glslang import warm_up
         warm_up(GLSL_SOURCE[opts.target])
     comp = api.front_end(path, defines=opts.defines, include_dirs=opts.include_dirs,
-                         preprocessed=pp, limits=opts.limits)
+                         preprocessed=pp, limits=opts.limits, pack_matrix=opts.pack_matrix)
     sm = comp.diagnostics.source_map
     files = list(sm.files) if sm is not None else []
     target = opts.target

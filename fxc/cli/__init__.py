@@ -127,6 +127,14 @@ def main(argv: list[str] | None = None) -> int:
 def _main(argv: list[str] | None) -> int:
     from fxc.diagnostics import FxcError
     argv = list(sys.argv[1:] if argv is None else argv)
+    if any(a[:1] == "@" for a in argv):
+        # response files (fxc.exe's @FILE, gcc's, the long command lines of MSBuild and
+        # CMake): read before the command line is, for every command
+        from fxc.cli.fxcexe import response_files
+        try:
+            argv = response_files(argv)
+        except ValueError as e:
+            build_parser(None).error(str(e))
     if argv and argv[0] not in COMMAND_MODULES and is_compile(argv):
         # fxc.exe has no commands: `fxc /T ps_3_0 /E main x.fx` (or `fxc x.fx /T ps_3_0 ...`)
         argv = ["compile", *argv]

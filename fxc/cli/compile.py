@@ -191,6 +191,7 @@ def _options(args: Any) -> Any:
                       entry=entry, default_entry=default_entry, profile=profile,
                       defines=parse_defines(getattr(args, "defines", [])),
                       include_dirs=list(getattr(args, "include_dirs", [])),
+                      pack_matrix=args.pack_matrix,
                       diagnostics_format=getattr(args, "diagnostics_format", "caret"),
                       cache=not args.no_cache, cache_dir=args.cache_dir,
                       limits=limits_of(args))

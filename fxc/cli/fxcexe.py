@@ -10,15 +10,19 @@ default is fxc/cli/compile.py's, for ``-T ps_3_0`` too), ``/E main`` -> ``-E``, 
 output as a byte array; ``/Vn name`` names its variable),
 ``/D NAME[=V]`` -> ``-D``, ``/I DIR`` -> ``-I``; the value may be attached (``/Tps_3_0``,
 ``/DFOO=1``) or the next argument. ``/WX`` -> ``-W`` (warnings as errors: an input with
-warnings fails and writes nothing, as fxc.exe's). ``/nologo`` and ``/O0``-``/O3``/``/Od`` are
-accepted and change nothing (fxc's output does not depend on an optimisation level); ``/Zi``
-(no debug information is written) and ``/Gec`` (the D3D9 syntax is always accepted) are
-accepted with a note saying they change nothing. The same options with ``-`` (``-Fo``, ``-Zi``,
-``-nologo``) are accepted too, as fxc.exe does; ``/?`` is ``-h``. A command line that starts
-with an option is ``fxc compile``'s (``fxc /T ps_3_0 /E main x.fx``: fxc/cli/__init__.py).
+warnings fails and writes nothing, as fxc.exe's). ``/Zpr`` and ``/Zpc`` -> ``--pack-matrix
+row_major|column_major`` (the default matrix packing, as a ``#pragma pack_matrix`` on the
+effect's first line). ``/nologo`` and ``/O0``-``/O3``/``/Od`` are accepted and change nothing
+(fxc's output does not depend on an optimisation level); the options of ``NOTED`` (``/Zi``,
+``/Vd``, ``/Gpp``, ...) are accepted with a note saying what fxc does instead. The same
+options with ``-`` (``-Fo``, ``-Zi``, ``-nologo``) are accepted too, as fxc.exe does; ``/?``
+is ``-h``. A command line that starts with an option is ``fxc compile``'s (``fxc /T ps_3_0
+/E main x.fx``: fxc/cli/__init__.py). ``@FILE`` (a response file, as fxc.exe's and gcc's)
+is replaced by the arguments its lines hold, before anything else reads the command line
+(``response_files``).
 
 Any other ``/Name`` (letters and digits only, no file of that name) is an fxc.exe option fxc
-does not take (``/Zpr``, ``/Fc``): it is returned as unknown, for a usage error that
+does not take (``/P``, ``/Fc``): it is returned as unknown, for a usage error that
 names it. Left as it was, argparse took it for an input and blamed the effect path instead
 ("unrecognized arguments: x.fx").
 
@@ -59,18 +63,40 @@ VALUED: dict[str, tuple[str, str, str]] = {
     "I": ("-I", r"^[^/].*$", "an include folder (/I include)"),
 }
 _SHAPES: dict[str, re.Pattern[str]] = {}
+# fxc.exe options fxc takes and cannot honour or need not: each is said in a note, so a build
+# line written for fxc.exe runs and its log says what the option did not do (refusing one
+# failed the build for an option that asks for a listing, a strictness or a code-generation
+# choice fxc's GLSL and SPIR-V leave to the driver)
 NOTED = {"Zi": "/Zi (debug information) is ignored: fxc writes no debug information",
-         # a build line written for fxc.exe's D3D9 effects carries it; refusing it failed
-         # the build for an option that asks for what fxc always does
          "Gec": "/Gec (backwards compatibility) changes nothing: fxc always accepts the D3D9 "
-                "syntax"}
-# options without a value that have a spelling of ours
-FLAGS = {"WX": "-W"}
+                "syntax",
+         "Vd": "/Vd (no validation) is ignored: fxc always validates what it writes "
+               "(glslang; spirv-val for SPIR-V)",
+         "Ges": "/Ges (strict mode) is ignored: fxc accepts the deprecated syntax and warns",
+         "Gis": "/Gis (IEEE strictness) is ignored: the driver compiles fxc's GLSL or SPIR-V "
+                "by its own rules",
+         "Gpp": "/Gpp (partial precision) is ignored: fxc computes at the precision the "
+                "effect declares",
+         "Gfa": "/Gfa (avoid flow control) is ignored: the driver chooses how to run branches",
+         "Gfp": "/Gfp (prefer flow control) is ignored: the driver chooses how to run branches",
+         "Op": "/Op (no preshaders) changes nothing: fxc makes no preshaders",
+         "Gdp": "/Gdp (no effect performance mode) changes nothing",
+         "Cc": "/Cc (colour-coded listing) is ignored: fxc writes no assembly listing",
+         "Vi": "/Vi (include details) is ignored: -MD writes the includes a compile read",
+         "Qstrip_reflect": "/Qstrip_reflect changes nothing: fxc's shaders carry no D3D "
+                           "reflection (the manifest is beside them)",
+         "Qstrip_debug": "/Qstrip_debug changes nothing: fxc writes no debug information"}
+# options without a value that have a spelling of ours (the arguments they become)
+FLAGS = {"WX": ("-W",),
+         # the default matrix packing, as fxc.exe's: a '#pragma pack_matrix' in the effect
+         # still changes it from where it stands
+         "Zpr": ("--pack-matrix", "row_major"), "Zpc": ("--pack-matrix", "column_major")}
 _ORDER = sorted(VALUED, key=len, reverse=True)     # Fo/Fh/Vn before a one-letter option
 # what to do instead, for the fxc.exe options users reach for most
 HINTS = {
-    "zpr": "write '#pragma pack_matrix(row_major)' at the top of the effect",
-    "zpc": "matrices are column_major by default ('#pragma pack_matrix(column_major)')",
+    "p": "fxc does not write preprocessed text; fxc check reports the preprocessor's errors",
+    "fc": "fxc writes no assembly listing; 'spirv-dis X.spv' disassembles a SPIR-V stage",
+    "fx": "fxc writes no assembly listing; 'spirv-dis X.spv' disassembles a SPIR-V stage",
 }
 
 
@@ -107,7 +133,8 @@ def unknown_message(unknown: list[str]) -> str:
         hint = HINTS.get(a[1:].lower())
         parts.append(f"'{a}'" + (f" ({hint})" if hint else ""))
     return ("unrecognized fxc.exe option " + ", ".join(parts) + "; fxc takes /T /E /Fo /Fh "
-            "/Vn /D /I /WX /nologo /O0-/O3 /Od, and /Gec and /Zi with a note")
+            "/Vn /D /I /WX /Zpr /Zpc /nologo /O0-/O3 /Od, and with a note "
+            + " ".join("/" + n for n in NOTED))
 
 
 def _an_option(arg: str) -> bool:
@@ -165,7 +192,7 @@ def translate(args: list[str]) -> Translated:
             notes.append(NOTED[body])
             continue
         if body in FLAGS:
-            out.append(FLAGS[body])
+            out += FLAGS[body]
             continue
         if a[0] == "-" and body in ("T", "E", "D", "I"):      # already ours
             out.append(a)
@@ -192,3 +219,44 @@ def translate(args: list[str]) -> Translated:
             else:
                 out.append(a)
     return out, notes, unknown, missing
+
+
+# how deep response files may name response files (gcc has no bound; a cycle is said as one)
+RESPONSE_DEPTH = 8
+
+
+def response_files(args: list[str]) -> list[str]:
+    """``args`` with each ``@FILE`` replaced by the arguments of its lines (each line split as
+    a POSIX shell does: fxc.exe's one option per line, and gcc's, CMake's and MSBuild's
+    quoted words, read alike); ``@FILE`` inside one is read too. Raises ``ValueError`` with
+    the message of a usage error: a file that cannot be read, a line whose quotes do not
+    close (FILE:LINE), a file that names itself."""
+    return _expand(args, ())
+
+
+def _expand(args: list[str], within: tuple[str, ...]) -> list[str]:
+    out: list[str] = []
+    for a in args:
+        if len(a) < 2 or a[0] != "@":
+            out.append(a)
+            continue
+        path = a[1:]
+        real = os.path.realpath(path)
+        if real in within or len(within) >= RESPONSE_DEPTH:
+            raise ValueError(f"response file '{path}' names itself (through "
+                             f"{' -> '.join(within) or path})" if real in within else
+                             f"response files nested deeper than {RESPONSE_DEPTH} at '{path}'")
+        try:
+            with open(path, encoding="utf-8", errors="surrogateescape") as f:
+                lines = f.read().splitlines()
+        except OSError as e:
+            raise ValueError(f"cannot read response file '{path}': {e.strerror}") from None
+        import shlex
+        words: list[str] = []
+        for n, line in enumerate(lines, 1):
+            try:
+                words += shlex.split(line)
+            except ValueError as e:
+                raise ValueError(f"{path}:{n}: {e} (response file)") from None
+        out += _expand(words, (*within, real))
+    return out

@@ -111,6 +111,10 @@ COMPILE_OPTIONS = (
     Option(("--no-cache",), "no_cache", "flag", "do not read or write the cache"),
     Option(("--no-server",), "no_server", "flag",
            "compile in this process even when `fxc server` runs for this build"),
+    Option(("--pack-matrix",), "pack_matrix", "value",
+           "the matrix packing from each effect's first line, as a '#pragma pack_matrix' "
+           "there (fxc.exe's /Zpr row_major, /Zpc column_major; the effect's own pragmas "
+           "still change it)", choices=("row_major", "column_major")),
     Option(("-W",), "werror", "flag",
            "treat warnings as errors: an input with warnings fails and writes nothing "
            "(fxc.exe's /WX; as fxc check -W)"),

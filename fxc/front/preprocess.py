@@ -62,14 +62,19 @@ class Preprocessor(IncludeHandler):
 def preprocess(text: str, path: str, *, defines: dict[str, str], include_dirs: list[str],
                diags: Diagnostics, read_file: Callable[[str], str] | None = None,
                limits: Limits = DEFAULT_LIMITS,
-               handler: "Preprocessor | None" = None) -> Preprocessed:
+               handler: "Preprocessor | None" = None,
+               pack_matrix: str | None = None) -> Preprocessed:
     """Preprocess the effect ``text`` read from ``path`` (see the module docstring).
 
     ``handler``: an unused ``Preprocessor`` (subclass) made with these same arguments, for a
     caller that wants more of the run than ``Preprocessed`` (the compile cache's direct mode
-    records the include lookups: fxc/build/pp_record.py)."""
+    records the include lookups: fxc/build/pp_record.py). ``pack_matrix`` ('row_major' or
+    'column_major', fxc.exe's /Zpr and /Zpc): the packing in force from the first line, as a
+    ``#pragma pack_matrix`` there would be (a pragma in the effect still changes it)."""
     pp = handler if handler is not None else \
         Preprocessor(defines, include_dirs, diags, read_file, limits)
+    if pack_matrix is not None:
+        pp.pragmas.append(("pack_matrix", pack_matrix, 0))
     # Includes may come from the effect's own folder (and below), besides the -I folders.
     pp.roots.insert(0, os.path.dirname(path) if path and not path.startswith("<") else "")
     # A UTF-8 byte-order mark is not a character of line 1 (editors do not count it), so

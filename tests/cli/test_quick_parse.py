@@ -72,8 +72,9 @@ def test_compile_parser_is_made_from_the_one_table():
     assert vars(_argparse(["x.fx"])) == {**_defaults(), "inputs": ["x.fx"]}
 
 
-# a value each option takes (argparse would refuse any other for these two)
-VALUE = {"diagnostics_format": "json", "limits": "loop-trips=7", "jobs": "3"}
+# a value each option takes (argparse would refuse any other for these)
+VALUE = {"diagnostics_format": "json", "limits": "loop-trips=7", "jobs": "3",
+         "pack_matrix": "row_major"}
 
 
 def _lines(spelling: str) -> list[list[str]]:

@@ -1,0 +1,89 @@
+"""fxc.exe options a build line written for fxc.exe carries: /Zpr and /Zpc set the default
+matrix packing (the D3D register map in the manifest follows it, as fxc.exe's), the options
+fxc cannot honour are taken with a note, and @FILE response files are read as fxc.exe and
+gcc read them."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from fxc.cli.fxcexe import NOTED
+from runcli import fxc as run
+
+# float4x3: 3 registers column_major, 4 row_major, so the constants after it move too
+FX = """float4x3 M;
+float4 K;
+float4 VS(float4 p : POSITION) : POSITION { return float4(mul(p, M), 1) + K; }
+float4 PS() : COLOR { return K; }
+technique T { pass P { VertexShader = compile vs_3_0 VS(); PixelShader = compile ps_3_0 PS(); } }
+"""
+
+
+@pytest.fixture
+def proj(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("FXC_CACHE_DIR", str(tmp_path / "cache"))
+    (tmp_path / "e.fx").write_text(FX)
+    (tmp_path / "pragma.fx").write_text("#pragma pack_matrix(row_major)\n" + FX)
+    return tmp_path
+
+
+def _registers(folder: Path) -> dict[str, list[int]]:
+    [prog] = json.loads((folder / "manifest.json").read_text())["programs"]
+    return {u["parameter"]: u["d3d"]["registers"] for u in prog["uniforms"]}
+
+
+def test_zpr_is_a_pack_matrix_pragma_on_the_first_line(proj: Path) -> None:
+    assert run("compile", "e.fx", "--all", "-o", "col")[0] == 0
+    assert run("compile", "pragma.fx", "--all", "-o", "prag")[0] == 0
+    # /Zpr after a column_major compile of the same text: the cache must not answer it
+    assert run("compile", "e.fx", "--all", "-o", "zpr", "/Zpr")[0] == 0
+    assert run("compile", "e.fx", "--all", "-o", "zpc", "/Zpc")[0] == 0
+    assert run("compile", "e.fx", "--all", "-o", "ours", "--pack-matrix", "row_major")[0] == 0
+    assert _registers(proj / "zpr") == _registers(proj / "prag") == _registers(proj / "ours")
+    assert _registers(proj / "zpr") != _registers(proj / "col") == _registers(proj / "zpc")
+    assert _registers(proj / "col")["M"][1] == 3 and _registers(proj / "zpr")["M"][1] == 4
+
+
+def test_the_effects_own_pragma_still_changes_the_packing(proj: Path) -> None:
+    (proj / "back.fx").write_text("#pragma pack_matrix(column_major)\n" + FX)
+    assert run("compile", "back.fx", "--all", "-o", "back", "/Zpr")[0] == 0
+    assert run("compile", "e.fx", "--all", "-o", "col")[0] == 0
+    assert _registers(proj / "back") == _registers(proj / "col")
+
+
+@pytest.mark.parametrize("option", sorted(NOTED))
+def test_each_option_fxc_cannot_honour_is_taken_with_a_note(proj: Path, option: str) -> None:
+    rc, _, err = run("/T", "ps_3_0", "/E", "PS", f"/{option}", "/Fo", "noted.glsl", "e.fx")
+    assert rc == 0, err
+    assert f"fxc: note: /{option} " in err
+    assert run("/T", "ps_3_0", "/E", "PS", "/Fo", "plain.glsl", "e.fx")[0] == 0
+    assert (proj / "noted.glsl").read_bytes() == (proj / "plain.glsl").read_bytes()
+
+
+def test_a_response_file_holds_options_one_a_line_or_quoted_words(proj: Path) -> None:
+    (proj / "my include").mkdir()
+    (proj / "my include" / "k.fxh").write_text("float4 Extra;\n")
+    (proj / "inc.fx").write_text('#include "k.fxh"\n' + FX)
+    (proj / "fxc.rsp").write_text("/T ps_3_0\n/E PS\n/Zpr\n@more.rsp\n")
+    (proj / "more.rsp").write_text('/I "my include" /Fo rsp.glsl\n')
+    rc, _, err = run("@fxc.rsp", "inc.fx")
+    assert rc == 0, err
+    assert run("/T", "ps_3_0", "/E", "PS", "/Zpr", "/I", "my include", "/Fo", "direct.glsl",
+               "inc.fx")[0] == 0
+    assert (proj / "rsp.glsl").read_bytes() == (proj / "direct.glsl").read_bytes()
+
+
+@pytest.mark.parametrize("files, said", [
+    ({}, "cannot read response file 'a.rsp': No such file or directory"),
+    ({"a.rsp": "/T ps_3_0\n/E 'PS\n"}, "a.rsp:2: No closing quotation (response file)"),
+    ({"a.rsp": "@b.rsp\n", "b.rsp": "@a.rsp\n"}, "response file 'a.rsp' names itself"),
+])
+def test_a_bad_response_file_is_a_usage_error_that_names_it(proj: Path, files, said) -> None:
+    for name, text in files.items():
+        (proj / name).write_text(text)
+    rc, _, err = run("@a.rsp", "e.fx")
+    assert rc == 2
+    assert said in err and "Traceback" not in err

@@ -231,6 +231,8 @@ def run(args: Any) -> int:
     items = expand_inputs(args.inputs)
     if not items:
         raise FxcError(no_effect_in(args.inputs))
+    if args.preprocess is not None:
+        return _preprocess_only(args, opts, items)
     batch = len(items) > 1 or any(os.path.isdir(i) for i in args.inputs)
     single_product = bool(opts.entry) and not batch
     out = args.output
@@ -281,3 +283,38 @@ def run(args: Any) -> int:
                                  depfiles=[_depfile_path(args, d) or "" for d in dests])
     depfile = _depfile_path(args, dests[0]) if dests else None
     return compile_and_write(items, dests, opts, args, batch=batch, depfile=depfile)
+
+
+def _preprocess_only(args: Any, opts: Any, items: list[tuple[str, str]]) -> int:
+    """``--preprocess FILE`` (fxc.exe's ``/P``, which "must be used alone"): the one effect as
+    the preprocessor made it (``preprocess.line_marked``: ``#line`` markers, the packing
+    pragmas) written to FILE, atomically and only when it changed; nothing is compiled.
+    Exit 1 on a preprocessor error (nothing written), its diagnostics printed as a
+    compile's."""
+    if len(items) != 1 or args.output or getattr(args, "Fo", None) or args.Fh or args.MD \
+            or args.MF or args.depfile:
+        raise _fail("E0509", "--preprocess (/P) writes one effect's preprocessed text and "
+                             "nothing else: give one effect, without -o, /Fo, /Fh or a "
+                             "depfile")
+    if args.preprocess == "":
+        raise _fail("E0507", "--preprocess '' names no file (an empty argument: a build "
+                             "variable left unset?)")
+    from fxc import api
+    from fxc.build.outputs import check_not_read, write_if_changed
+    from fxc.front.preprocess import line_marked, preprocess
+    path = items[0][0]
+    text, _ = api.read_source(path, None, opts.limits)
+    diags = Diagnostics()
+    pp = preprocess(text, path, defines=opts.defines, include_dirs=list(opts.include_dirs),
+                    diags=diags, limits=opts.limits, pack_matrix=opts.pack_matrix)
+    diags.source_map = pp.source_map
+    if diags.items:
+        print(diags.render(opts.diagnostics_format), file=sys.stderr)
+    if diags.has_errors:
+        return 1
+    try:
+        check_not_read(args.preprocess, pp.includes or [path])
+        write_if_changed(args.preprocess, line_marked(pp))
+    except OSError as e:
+        raise _fail("E0507", f"cannot write '{args.preprocess}': {e.strerror}") from None
+    return 0

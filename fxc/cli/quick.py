@@ -111,6 +111,9 @@ COMPILE_OPTIONS = (
     Option(("--no-cache",), "no_cache", "flag", "do not read or write the cache"),
     Option(("--no-server",), "no_server", "flag",
            "compile in this process even when `fxc server` runs for this build"),
+    Option(("--preprocess",), "preprocess", "value",
+           "write the effect as the preprocessor made it, with #line markers, to FILE and "
+           "compile nothing (fxc.exe's /P)", metavar="FILE"),
     Option(("--pack-matrix",), "pack_matrix", "value",
            "the matrix packing from each effect's first line, as a '#pragma pack_matrix' "
            "there (fxc.exe's /Zpr row_major, /Zpc column_major; the effect's own pragmas "

@@ -91,3 +91,41 @@ def preprocess(text: str, path: str, *, defines: dict[str, str], include_dirs: l
     return Preprocessed(out, pp.sm, pp.pragmas, pp.includes,
                         {"steps": pp.steps, "tokens": pp.tokens, "source_bytes": pp.source_bytes},
                         (pp.starts, pp.texts))
+
+
+def line_marked(pp: Preprocessed) -> str:
+    """The expanded text as a file again (fxc.exe's and cl's ``/P``): a ``#line N "file"``
+    before each line that is not the line after the one before it in the same file (an
+    include's first line, the includer's next one), text made by a macro placed at its
+    invocation, and each ``#pragma pack_matrix`` the compile acts on written back where it
+    took effect (the expanded text leaves directives out; without it the file would compile
+    with another packing)."""
+    sm = pp.source_map
+    pragmas = sorted((off, f"#pragma {name}({inner})") for name, inner, off in pp.pragmas
+                     if name == "pack_matrix")
+    def marker(file: str, line: int) -> str:
+        name = file.replace("\\", "\\\\").replace('"', '\\"')
+        return f'#line {line} "{name}"'
+
+    main = pp.includes[0] if pp.includes else "<input>"
+    out: list[str] = [marker(main, 1)]
+    # the (file, line) the next line of the output continues
+    expect: tuple[str, int] | None = (main, 1)
+    offset = 0
+    for line in pp.text.split("\n"):
+        while pragmas and pragmas[0][0] <= offset + len(line):
+            out.append(pragmas.pop(0)[1])
+            expect = None                        # the pragma took a line of the output
+        body = len(line) - len(line.lstrip())
+        if body < len(line):
+            o = sm.origin(offset + body)
+            while o.expanded_from is not None:
+                o = o.expanded_from
+            if expect != (o.file, o.line):
+                out.append(marker(o.file, o.line))
+            expect = (o.file, o.line + 1)
+        elif expect is not None:
+            expect = (expect[0], expect[1] + 1)
+        out.append(line)
+        offset += len(line) + 1
+    return "\n".join(out)

@@ -87,3 +87,48 @@ def test_a_bad_response_file_is_a_usage_error_that_names_it(proj: Path, files, s
     rc, _, err = run("@a.rsp", "e.fx")
     assert rc == 2
     assert said in err and "Traceback" not in err
+
+
+PP_FX = """#define SQ(x) ((x)*(x))
+#include "pp.fxh"
+float4x3 M;
+float4 PS(float2 uv : TEXCOORD0) : COLOR
+{
+    float3 c = SQ(Tint);
+    return float4(mul(float4(c, 1), M), 1) + Extra;
+}
+technique T { pass P { PixelShader = compile ps_3_0 PS(); } }
+"""
+
+
+def test_p_writes_the_effect_as_preprocessed_with_line_markers(proj: Path) -> None:
+    """/P's file compiles as the effect does: the include and macros expanded, each line
+    placed where it was written (a warning in it names the effect's own line), the packing
+    of /Zpr written into it."""
+    (proj / "pp.fx").write_text(PP_FX)
+    (proj / "pp.fxh").write_text("float4 Tint;\n\nfloat4 Extra;\n")
+    rc, _, err = run("/P", "out.i", "/Zpr", "pp.fx")
+    assert rc == 0, err
+    text = (proj / "out.i").read_text()
+    assert text.splitlines()[:2] == ['#line 1 "pp.fx"', "#pragma pack_matrix(row_major)"]
+    assert '#line 1 "pp.fxh"' in text and "((Tint)*(Tint))" in text and "#include" not in text
+    (proj / "again.fx").write_text(text)
+    rc, _, err_i = run("compile", "again.fx", "--all", "-o", "from_i", "--no-cache")
+    rc2, _, err_fx = run("compile", "pp.fx", "--all", "-o", "from_fx", "/Zpr", "--no-cache")
+    assert rc == rc2 == 0, err_i + err_fx
+    # the truncation warning of line 6, said at pp.fx:6 from both
+    assert "pp.fx:6:" in err_i and "pp.fx:6:" in err_fx
+    assert _registers(proj / "from_i") == _registers(proj / "from_fx")
+
+
+def test_p_writes_nothing_on_an_error_and_never_over_a_file_it_read(proj: Path) -> None:
+    (proj / "bad.fx").write_text('#include "missing.fxh"\n')
+    rc, _, err = run("/P", "bad.i", "bad.fx")
+    assert rc == 1 and "bad.fx:1:" in err and not (proj / "bad.i").exists()
+    (proj / "inc.fx").write_text('#include "k.fxh"\n' + FX)
+    (proj / "k.fxh").write_text("float4 Extra;\n")
+    rc, _, err = run("/P", "k.fxh", "inc.fx")
+    assert rc == 1 and "E0507" in err
+    assert (proj / "k.fxh").read_text() == "float4 Extra;\n"
+    rc, _, err = run("/P", "x.i", "inc.fx", "-o", "out")
+    assert rc == 1 and "E0509" in err and not (proj / "x.i").exists()

@@ -54,10 +54,10 @@ class LoadedEffect:
     def __init__(self, rt: Runtime, effect: Effect, texture_files: dict[str, str]) -> None:
         self.rt = rt
         self.effect = effect
-        # Spelled from the effect's path as given (relative stays relative): the files found
-        # from it are opened, and named in diagnostics and depfiles (fxc render -MD), as the
-        # effect and its includes are, not as absolute paths beside them.
-        self.base_dir = (os.path.dirname(effect.path) or os.curdir) if effect.path else "."
+        # Absolute: a host program may change its current folder between loading an effect
+        # and the first use of a texture (fxc render's depfile spells the paths it names
+        # relative to the current folder itself, fxc/cli/render.py)
+        self.base_dir = os.path.dirname(os.path.abspath(effect.path)) if effect.path else "."
         self.values = Values()             # versioned: uploads skip when nothing changed
         # Frame plans of this effect's techniques (plan.py), by Execution.plan_key.
         self.plans: dict[tuple, FramePlan] = {}

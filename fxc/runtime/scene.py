@@ -95,9 +95,9 @@ class Scene:
 
     @property
     def base_dir(self) -> str:
-        """The scene's folder, spelled from its path as typed (as ``rel`` spells the files
-        it names): a mesh found from it is opened, and named in a depfile, that way."""
-        return os.path.dirname(self.path) or os.curdir
+        """The scene's folder, absolute (the folder the scene's meshes are found from, whatever
+        the current folder is when they are first drawn)."""
+        return os.path.dirname(os.path.abspath(self.path))
 
     @property
     def name(self) -> str:

@@ -203,3 +203,26 @@ def test_set_and_set_texture_share_one_contract():
     with pytest.raises(FxcError) as e:
         fx.set_texture("Overlay", 3.0, strict=False)
     assert "E0604" in str(e.value)
+
+
+def test_a_host_that_changes_its_folder_after_loading_still_finds_the_textures(
+        tmp_path, monkeypatch):
+    """An effect loaded by a relative path reads its ResourceName textures at the first
+    render; a host that changed its current folder in between still gets them (the effect's
+    folder is kept absolute: fxc render's depfile spells paths relative on its own)."""
+    (tmp_path / "fx").mkdir()
+    (tmp_path / "elsewhere").mkdir()
+    _oiio_write(str(tmp_path / "fx" / "red.png"), np.full((2, 2, 4), (255, 0, 0, 255), np.uint8))
+    (tmp_path / "fx" / "e.fx").write_text("""
+float Script : STANDARDSGLOBAL < string ScriptClass = "scene"; string ScriptOrder = "postprocess";
+    string Script = "Technique=Main;"; > = 0.8;
+texture Tex < string ResourceName = "red.png"; >;
+sampler2D S = sampler_state { Texture = <Tex>; };
+float4 PS(float2 uv : TEXCOORD0) : COLOR { return tex2D(S, uv); }
+technique Main { pass P { PixelShader = compile ps_2_0 PS(); } }
+""")
+    monkeypatch.chdir(tmp_path)
+    fx = Runtime().load(os.path.join("fx", "e.fx"))
+    monkeypatch.chdir(tmp_path / "elsewhere")
+    out = fx.technique("Main").render(size=(2, 2))
+    assert out[0, 0] == pytest.approx((1, 0, 0, 1), abs=1 / 255)

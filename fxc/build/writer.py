@@ -13,6 +13,8 @@ Invariants:
 - File (``-o FILE`` / ``/Fo``): only for a compile with one product (an ``-E`` entry point);
   no manifest; never a file the compile read (``outputs.OutputIsInput``, before any
   write). Header (``/Fh``): that product as a C array (``outputs.c_header``).
+- Listing (``--listing``/``/Fc``): every output file's code, SPIR-V disassembled, in one
+  file (``listing``), beside any of the others or alone.
 """
 from __future__ import annotations
 
@@ -27,18 +29,25 @@ from fxc.record import Record
 class Destination(Record):
     """Where one result goes (plain records, fxc/record.py: no ``dataclasses`` on a hit)."""
 
-    __slots__ = ("folder", "file", "header", "variable")
+    __slots__ = ("folder", "file", "header", "variable", "listing")
     folder: str | None               # -o DIR
     file: str | None                 # -o FILE / /Fo FILE
     header: str | None               # /Fh FILE
     variable: str | None             # /Vn NAME (default g_<entry>)
+    listing: str | None              # --listing FILE / /Fc FILE
 
     def __init__(self, folder: str | None = None, file: str | None = None,
-                 header: str | None = None, variable: str | None = None) -> None:
+                 header: str | None = None, variable: str | None = None,
+                 listing: str | None = None) -> None:
         self.folder = folder
         self.file = file
         self.header = header
         self.variable = variable
+        self.listing = listing
+
+    def writes(self) -> bool:
+        """Whether the result goes to a file (else its code is printed)."""
+        return any(d is not None for d in (self.folder, self.file, self.header, self.listing))
 
 
 class Written(Record):
@@ -99,4 +108,30 @@ def write(result: JobResult, dest: Destination, target: str) -> Written:
             w.paths.append(dest.header)
             if outputs.write_if_changed(dest.header, text):
                 w.changed.append(dest.header)
+    if dest.listing:
+        outputs.check_not_read(dest.listing, result.deps)
+        w.paths.append(dest.listing)
+        if outputs.write_if_changed(dest.listing, listing(result)):
+            w.changed.append(dest.listing)
     return w
+
+
+def listing(result: JobResult) -> str:
+    """fxc.exe's ``/Fc`` for fxc's outputs: each file of ``result`` under a ``// NAME`` line,
+    its code as written (GLSL, WGSL, MSL) or, for a SPIR-V module, its disassembly
+    (``spirv-dis``: the listing is read by people, so it is made only when asked for, never
+    kept in the cache). ``OSError`` where spirv-dis cannot disassemble one."""
+    from fxc.back.tools.spirv import disassemble
+    from fxc.diagnostics import Diagnostics
+    parts: list[str] = []
+    for name, data in result.files.items():
+        if name.endswith(".spv"):
+            d = Diagnostics()
+            text = disassemble(data, d)
+            if text is None:
+                said = "; ".join(i.message for i in d.items) or "no output"
+                raise OSError(0, f"spirv-dis could not disassemble {name}: {said}")
+        else:
+            text = data.decode("utf-8", "replace")
+        parts.append(f"// {name}\n{text.rstrip()}\n")
+    return "\n".join(parts)

@@ -110,14 +110,14 @@ def compile_and_write(items: list[tuple[str, str]], dests: list[Destination],
             failed(r, "E0510", werror_failure(r.path, r.warnings))
         if r.ok:
             d = dests[i] if dests else Destination()
-            if d.folder is None and d.file is None and d.header is None:
+            if not d.writes():
                 _print_code(r)
             else:
                 try:
                     written[i] = write(r, d, opts.target)
                 except OSError as e:   # checked up front, but the disk can still fill or vanish
                     where = e.filename if isinstance(e, OutputIsInput) else \
-                        d.folder or d.file or d.header
+                        d.folder or d.file or d.header or d.listing
                     failed(r, "E0507", f"{r.path}: error[E0507]: cannot write '{where}': "
                                        f"{e.strerror or e}")
                 if i in written and not quiet and not batch:

@@ -217,7 +217,7 @@ def run(args: Any) -> int:
     from fxc.build.writer import Destination
     for note in getattr(args, "fxc_exe_notes", []):
         print(f"fxc: note: {note}", file=sys.stderr)
-    for spelling in ("-o", "--Fo", "--Fh", "-MF", "--depfile"):
+    for spelling in ("-o", "--Fo", "--Fh", "-MF", "--depfile", "--listing", "--preprocess"):
         if getattr(args, OPTIONS[spelling].dest, None) == "":
             # `-o $(OUT)` with OUT unset: '' was the current folder (its files written and
             # its stale ones removed there), an empty depfile path none, silently
@@ -253,6 +253,9 @@ def run(args: Any) -> int:
         raise _fail("E0509", f"-o '{out}' names a file, but this compile writes one file per "
                              "pass and stage and a manifest into a folder: give -o a folder, "
                              "or compile one function with -E ENTRY -T PROFILE -o FILE")
+    if args.listing and batch:
+        raise _fail("E0509", "--listing (/Fc) is the listing of one effect's compile: compile "
+                             "the effects of a batch one at a time to list them")
     if (args.Fh or (out and as_file)) and not single_product:
         raise _fail("E0509", "--Fh (/Fh) and -o FILE (/Fo) need one product: one input "
                              "compiled with -E ENTRY")
@@ -266,15 +269,15 @@ def run(args: Any) -> int:
                     raise _fail("E0508", f"'{path}' and '{seen[sub]}' would both write "
                                          f"'{os.path.join(out, sub)}': compile them separately")
                 seen[sub] = path
-        dests = [Destination(folder=os.path.join(out, sub) if batch else out)
-                 for _, sub in items]
+        dests = [Destination(folder=os.path.join(out, sub) if batch else out,
+                             listing=args.listing) for _, sub in items]
     else:
         if as_file:
             check_output_dir(os.path.dirname(out) or ".")
         if args.Fh:
             check_output_dir(os.path.dirname(args.Fh) or ".")
         dests = [Destination(file=out if as_file else None, header=args.Fh,
-                             variable=args.Vn) for _ in items]
+                             variable=args.Vn, listing=args.listing) for _ in items]
     from fxc.cli.batch import compile_and_write
     if batch and args.MD and not (args.depfile or args.MF) and dests:
         # -MD alone names each effect's depfile after its own output, as gcc's -MD does per
@@ -292,13 +295,10 @@ def _preprocess_only(args: Any, opts: Any, items: list[tuple[str, str]]) -> int:
     Exit 1 on a preprocessor error (nothing written), its diagnostics printed as a
     compile's."""
     if len(items) != 1 or args.output or getattr(args, "Fo", None) or args.Fh or args.MD \
-            or args.MF or args.depfile:
+            or args.MF or args.depfile or args.listing:
         raise _fail("E0509", "--preprocess (/P) writes one effect's preprocessed text and "
                              "nothing else: give one effect, without -o, /Fo, /Fh or a "
                              "depfile")
-    if args.preprocess == "":
-        raise _fail("E0507", "--preprocess '' names no file (an empty argument: a build "
-                             "variable left unset?)")
     from fxc import api
     from fxc.build.outputs import check_not_read, write_if_changed
     from fxc.front.preprocess import line_marked, preprocess

@@ -10,7 +10,8 @@ default is fxc/cli/compile.py's, for ``-T ps_3_0`` too), ``/E main`` -> ``-E``, 
 output as a byte array; ``/Vn name`` names its variable),
 ``/D NAME[=V]`` -> ``-D``, ``/I DIR`` -> ``-I``; the value may be attached (``/Tps_3_0``,
 ``/DFOO=1``) or the next argument. ``/WX`` -> ``-W`` (warnings as errors: an input with
-warnings fails and writes nothing, as fxc.exe's). ``/P x.i`` -> ``--preprocess`` (the preprocessed effect, nothing compiled). ``/Zpr`` and
+warnings fails and writes nothing, as fxc.exe's). ``/P x.i`` -> ``--preprocess`` (the preprocessed effect, nothing compiled). ``/Fc x.asm`` ->
+``--listing`` (each stage's code or SPIR-V disassembly in one file, beside the outputs). ``/Zpr`` and
 ``/Zpc`` -> ``--pack-matrix
 row_major|column_major`` (the default matrix packing, as a ``#pragma pack_matrix`` on the
 effect's first line). ``/nologo`` and ``/O0``-``/O3``/``/Od`` are accepted and change nothing
@@ -23,7 +24,7 @@ is replaced by the arguments its lines hold, before anything else reads the comm
 (``response_files``).
 
 Any other ``/Name`` (letters and digits only, no file of that name) is an fxc.exe option fxc
-does not take (``/Fc``, ``/Fx``): it is returned as unknown, for a usage error that
+does not take (``/Fx``, ``/Fe``): it is returned as unknown, for a usage error that
 names it. Left as it was, argparse took it for an input and blamed the effect path instead
 ("unrecognized arguments: x.fx").
 
@@ -61,6 +62,7 @@ VALUED: dict[str, tuple[str, str, str]] = {
     "Fh": ("--Fh", r"^.+$", "a header file (/Fh ps.h)"),
     "Vn": ("--Vn", r"^[A-Za-z_]\w*$", "a variable name (/Vn g_ps)"),
     "P": ("--preprocess", r"^.+$", "the file to write the preprocessed effect to (/P x.i)"),
+    "Fc": ("--listing", r"^.+$", "a listing file (/Fc ps.asm)"),
     "D": ("-D", r"^[A-Za-z_]\w*(?:=.*)?$", "a macro (/D NAME=1)"),
     "I": ("-I", r"^[^/].*$", "an include folder (/I include)"),
 }
@@ -96,8 +98,7 @@ FLAGS = {"WX": ("-W",),
 _ORDER = sorted(VALUED, key=len, reverse=True)     # Fo/Fh/Vn before a one-letter option
 # what to do instead, for the fxc.exe options users reach for most
 HINTS = {
-    "fc": "fxc writes no assembly listing; 'spirv-dis X.spv' disassembles a SPIR-V stage",
-    "fx": "fxc writes no assembly listing; 'spirv-dis X.spv' disassembles a SPIR-V stage",
+    "fx": "fxc writes no hex listing; /Fc writes the listing (the SPIR-V disassembly)",
 }
 
 
@@ -134,7 +135,7 @@ def unknown_message(unknown: list[str]) -> str:
         hint = HINTS.get(a[1:].lower())
         parts.append(f"'{a}'" + (f" ({hint})" if hint else ""))
     return ("unrecognized fxc.exe option " + ", ".join(parts) + "; fxc takes /T /E /Fo /Fh "
-            "/Vn /D /I /P /WX /Zpr /Zpc /nologo /O0-/O3 /Od, and with a note "
+            "/Vn /Fc /D /I /P /WX /Zpr /Zpc /nologo /O0-/O3 /Od, and with a note "
             + " ".join("/" + n for n in NOTED))
 
 

@@ -111,6 +111,10 @@ COMPILE_OPTIONS = (
     Option(("--no-cache",), "no_cache", "flag", "do not read or write the cache"),
     Option(("--no-server",), "no_server", "flag",
            "compile in this process even when `fxc server` runs for this build"),
+    Option(("--listing",), "listing", "value",
+           "also write a listing of what the compile made to FILE: each stage's code (GLSL, "
+           "WGSL, MSL) or its SPIR-V disassembly, under the name of its file (fxc.exe's /Fc)",
+           metavar="FILE"),
     Option(("--preprocess",), "preprocess", "value",
            "write the effect as the preprocessor made it, with #line markers, to FILE and "
            "compile nothing (fxc.exe's /P)", metavar="FILE"),

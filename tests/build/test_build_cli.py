@@ -482,12 +482,12 @@ def test_fx_profile_without_entry_says_how_to_compile_an_effect(proj, capsys):
 
 
 def test_an_fxc_exe_option_fxc_does_not_take_is_named(proj, capsys):
-    """/Fc used to be taken for an input, and argparse blamed the effect path instead."""
+    """/Fx used to be taken for an input, and argparse blamed the effect path instead."""
     with pytest.raises(SystemExit) as exit_:
-        main(["compile", "/Fc", "/Qfoo", "/T", "ps_3_0", "/E", "PS", str(proj / "e.fx")])
+        main(["compile", "/Fx", "/Qfoo", "/T", "ps_3_0", "/E", "PS", str(proj / "e.fx")])
     assert exit_.value.code == 2
     err = capsys.readouterr().err
-    assert "unrecognized fxc.exe option '/Fc' (fxc writes no assembly listing; " in err
+    assert "unrecognized fxc.exe option '/Fx' (fxc writes no hex listing; /Fc " in err
     assert "'/Qfoo'" in err and "e.fx" not in err
     from fxc.cli.fxcexe import translate
     # a path is never an option: it has a '.' or a second '/', or it exists

@@ -132,3 +132,35 @@ def test_p_writes_nothing_on_an_error_and_never_over_a_file_it_read(proj: Path) 
     assert (proj / "k.fxh").read_text() == "float4 Extra;\n"
     rc, _, err = run("/P", "x.i", "inc.fx", "-o", "out")
     assert rc == 1 and "E0509" in err and not (proj / "x.i").exists()
+
+
+def test_fc_lists_each_stage_as_code_or_spirv_disassembly(proj: Path) -> None:
+    """/Fc (--listing): beside /Fo, the stage's code under its file's name; a SPIR-V module
+    as spirv-dis writes it."""
+    import subprocess
+
+    from tests import needs
+    needs.tools(*needs.TARGET_TOOLS["spirv"])
+    rc, _, err = run("/T", "ps_3_0", "/E", "PS", "--lang", "spirv", "/Fo", "ps.spv",
+                     "/Fc", "ps.asm", "e.fx")
+    assert rc == 0, err
+    dis = subprocess.run([needs.on_path("spirv-dis"), "ps.spv"], capture_output=True,
+                         text=True, check=True).stdout
+    listing = (proj / "ps.asm").read_text()
+    assert listing.splitlines()[0].startswith("// ") and listing.splitlines()[0].endswith(".spv")
+    assert listing.split("\n", 1)[1].rstrip() == dis.rstrip()
+    # a whole effect into a folder: every file, in the manifest's order
+    assert run("compile", "e.fx", "--all", "-o", "out", "--listing", "all.txt")[0] == 0
+    files = json.loads((proj / "out" / "manifest.json").read_text())["files"]
+    text = (proj / "all.txt").read_text()
+    assert [line[3:] for line in text.splitlines() if line.startswith("// T.")] == files
+    for f in files:
+        assert (proj / "out" / f).read_text().rstrip() in text
+
+
+def test_a_listing_is_one_compiles_and_never_over_a_file_it_read(proj: Path) -> None:
+    (proj / "f.fx").write_text(FX)
+    rc, _, err = run("compile", "e.fx", "f.fx", "-o", "out", "--listing", "l.txt")
+    assert rc == 1 and "E0509" in err and not (proj / "l.txt").exists()
+    rc, _, err = run("compile", "e.fx", "--all", "-o", "out", "--listing", "e.fx")
+    assert rc == 1 and "E0507" in err and (proj / "e.fx").read_text() == FX

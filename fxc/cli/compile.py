@@ -30,7 +30,8 @@ an output folder that cannot be created or written, or an output path that is em
 two inputs that would write the same output folder (E0508), ``-j`` below 1 (E0511), a target
 that does not exist (E0707), ``-E`` without a profile (E0505), options that need one product
 on a compile with several (E0509; ``-o x.spv``, a file name, for a compile that writes a
-folder, too).
+folder, too), a one-file output named for another language than the one written (E0512:
+``/Fo ps.spv`` without ``--lang spirv``).
 """
 from __future__ import annotations
 
@@ -51,6 +52,7 @@ CODES.update({
     "E0508": "two inputs would write the same output folder",
     "E0509": "an option needs a compile with one output file",
     "E0511": "-j N needs N >= 1",
+    "E0512": "the output file's name is of another language than the one written",
 })
 
 
@@ -58,6 +60,13 @@ CODES.update({
 # whole effect's outputs they are a mistake (a folder 'x.spv/' holding .spv files).
 SHADER_FILE_EXTS = frozenset((".spv", ".glsl", ".vert", ".frag", ".hlsl", ".h", ".bin",
                               ".cso", ".fxo", ".o", ".metal", ".msl", ".wgsl"))
+# The language a single output file's name says, as glslangValidator, naga and spirv-cross
+# users name them (x.frag.spv is SPIR-V): the one written is --lang's (glsl330 by default),
+# whatever the name, so `/Fo ps.spv` without --lang spirv wrote GLSL text into ps.spv and
+# exited 0. A name of no language (.bin, .cso, none) takes whatever is written.
+_GLSL = ("glsl330", "glsl450", "essl300")
+LANGUAGE_OF_NAME = {".spv": ("spirv",), ".wgsl": ("wgsl",), ".metal": ("msl",),
+                    ".msl": ("msl",), ".glsl": _GLSL, ".vert": _GLSL, ".frag": _GLSL}
 
 
 def _fail(code: str, message: str) -> FxcError:
@@ -248,6 +257,8 @@ def run(args: Any) -> int:
         out = fo
     as_file = single_product and out is not None and not os.path.isdir(out) \
         and not out.endswith(("/", os.sep))
+    if as_file:
+        _check_named_language("/Fo" if fo is not None else "-o", out, opts.target)
     if out is not None and not single_product and not os.path.isdir(out) \
             and os.path.splitext(out)[1].lower() in SHADER_FILE_EXTS:
         raise _fail("E0509", f"-o '{out}' names a file, but this compile writes one file per "
@@ -286,6 +297,16 @@ def run(args: Any) -> int:
                                  depfiles=[_depfile_path(args, d) or "" for d in dests])
     depfile = _depfile_path(args, dests[0]) if dests else None
     return compile_and_write(items, dests, opts, args, batch=batch, depfile=depfile)
+
+
+def _check_named_language(spelling: str, path: str, target: str) -> None:
+    """E0512 where ``path``'s name says a language other than ``target``, the one written."""
+    named = LANGUAGE_OF_NAME.get(os.path.splitext(path)[1].lower())
+    if named is not None and target not in named:
+        raise _fail("E0512", f"{spelling} '{path}' is named as {named[0]} output, but this "
+                             f"compile writes {target} (--lang; glsl330 when not given): give --lang "
+                             f"{named[0]}, or "
+                             "name the file for what is written")
 
 
 def _preprocess_only(args: Any, opts: Any, items: list[tuple[str, str]]) -> int:

@@ -134,9 +134,15 @@ def unknown_message(unknown: list[str]) -> str:
     for a in unknown:
         hint = HINTS.get(a[1:].lower())
         parts.append(f"'{a}'" + (f" ({hint})" if hint else ""))
-    return ("unrecognized fxc.exe option " + ", ".join(parts) + "; fxc takes /T /E /Fo /Fh "
-            "/Vn /Fc /D /I /P /WX /Zpr /Zpc /nologo /O0-/O3 /Od, and with a note "
-            + " ".join("/" + n for n in NOTED))
+    return "unrecognized fxc.exe option " + ", ".join(parts) + "; fxc takes " + taken()
+
+
+def taken() -> str:
+    """The fxc.exe options fxc takes, as the compile command's help and the unknown-option
+    error list them (the help listed fewer: /P, /Zpr, @FILE and most noted ones taken but
+    not named)."""
+    return ("/T /E /Fo /Fh /Vn /Fc /D /I /P /WX /Zpr /Zpc /nologo /O0-/O3 /Od, @FILE response "
+            "files, and with a note " + " ".join("/" + n for n in NOTED))
 
 
 def _an_option(arg: str) -> bool:

@@ -17,6 +17,7 @@ import os
 import sys
 
 from fxc import __version__
+from fxc.cli.fxcexe import taken
 from fxc.cli.quick import (COMMON_OPTIONS, COMPILE_OPTIONS, DEPFILE_OPTIONS, POLICY_OPTIONS,
                            Option)
 
@@ -171,8 +172,7 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
 
     p = add("compile", help="compile effects to GLSL, SPIR-V, WGSL, MSL (+ manifest)",
                        description="Compile effects (files, or folders of *.fx) to shader files "
-                       "and a manifest. fxc.exe spellings are accepted too: /T /E /Fo /Fh /Vn "
-                       "/D /I /WX /nologo /O0-3 (/Gec and /Zi are accepted with a note).")
+                       "and a manifest. fxc.exe spellings are accepted too: " + taken() + ".")
     p.add_argument("inputs", nargs="+", metavar="FILE_OR_DIR", help="effects or folders of them")
     for o in COMPILE_OPTIONS:
         add_option(p, o)

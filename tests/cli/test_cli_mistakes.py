@@ -193,3 +193,51 @@ def test_a_reader_that_leaves_early_is_no_traceback(argv: list[str]) -> None:
     err = p.stderr.read().decode()
     p.wait(timeout=60)
     assert "Traceback" not in err and "BrokenPipe" not in err, err
+
+
+@pytest.mark.parametrize("argv, says", [
+    (["/Fo", "{d}/ps.spv"], "--lang spirv"),                      # GLSL text into ps.spv
+    (["-o", "{d}/ps.wgsl"], "--lang wgsl"),
+    (["-o", "{d}/ps.metal"], "--lang msl"),
+    (["--lang", "spirv", "-o", "{d}/ps.glsl"], "--lang glsl330"),  # SPIR-V bytes into ps.glsl
+    (["--lang", "msl", "/Fo", "{d}/ps.frag.spv"], "--lang spirv"),
+])
+def test_an_output_file_named_for_another_language_is_refused(
+        fx: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: list[str],
+        says: str) -> None:
+    """`fxc /T ps_3_0 /E main /Fo ps.spv x.fx` wrote GLSL text into ps.spv and exited 0 (the
+    output language is --lang's, glsl330 by default, whatever the file is called): the build
+    succeeded and the Vulkan loader refused the file at run time. The name's language and the
+    one written must agree, and the error says which --lang the name asks for."""
+    d = tmp_path / "out"
+    d.mkdir()
+    rc = main(["/T", "ps_3_0", "/E", "main", *[a.format(d=d) for a in argv], str(fx)])
+    err = capsys.readouterr().err
+    assert rc == 1 and "error[E0512]" in err and says in err, err
+    assert list(d.iterdir()) == []
+
+
+@pytest.mark.parametrize("argv", [
+    ["/Fo", "{d}/ps.spv", "--lang", "spirv"], ["-o", "{d}/ps.frag", "--lang", "essl300"],
+    ["-o", "{d}/ps.glsl"], ["/Fo", "{d}/ps.bin"], ["/Fo", "{d}/ps.cso", "--lang", "spirv"],
+    ["-o", "{d}/ps.frag.wgsl", "--lang", "wgsl"], ["-o", "{d}/ps"],
+])
+def test_an_output_file_named_for_its_language_or_for_none_is_written(
+        fx: Path, tmp_path: Path, argv: list[str]) -> None:
+    d = tmp_path / "out"
+    d.mkdir()
+    assert main(["/T", "ps_3_0", "/E", "main", *[a.format(d=d) for a in argv], str(fx)]) == 0
+    assert len(list(d.iterdir())) == 1
+
+
+def test_the_compile_help_names_every_fxc_exe_option_it_takes(
+        capsys: pytest.CaptureFixture[str]) -> None:
+    """`fxc compile --help` listed '/T /E /Fo /Fh /Vn /D /I /WX /nologo /O0-3 (/Gec and /Zi
+    with a note)': /P, /Zpr, /Zpc, @FILE and twelve of the noted options were taken but not
+    named, so a user reading the help rewrote a working fxc.exe line."""
+    from fxc.cli.fxcexe import NOTED
+    with pytest.raises(SystemExit):
+        main(["compile", "--help"])
+    help_text = " ".join(capsys.readouterr().out.split())
+    for option in ["/P", "/Fc", "/Zpr", "/Zpc", "/WX", "@FILE", *("/" + n for n in NOTED)]:
+        assert option in help_text, option

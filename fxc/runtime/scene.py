@@ -396,6 +396,20 @@ class SceneRenderer:
                                                             self.scene.include_dirs])
         return self._effects[key]
 
+    def _check_textures(self, textures: dict[str, str], what: str) -> None:
+        """E0604 at the scene's line for an image file the scene names that is not there:
+        the texture loader's error points at the effect's texture declaration, which does not
+        hold the path. With the checker fallback the runtime draws the checker (W0601)."""
+        if self.rt.texture_fallback:
+            return
+        for name, file in textures.items():
+            path = self.scene.rel(file)
+            if not os.path.exists(path):
+                raise error("E0604", f"{what}.textures.{name}: image file '{path}' not found "
+                                     "(texture paths are relative to the scene file; "
+                                     "--missing-textures=checker draws a checker instead)",
+                            _key_loc(self.scene.path, f"{what}.textures.{name}"))
+
     def input_array(self, override: np.ndarray | None) -> np.ndarray | None:
         if override is not None:
             return override
@@ -463,6 +477,7 @@ class SceneRenderer:
                     used_loose.add(k)
 
         def prepare(path: str, params: dict, defines: dict, texs: dict, what: str) -> Any:
+            self._check_textures({k: v for k, v in texs.items() if k not in textures}, what)
             fx = self.effect(path, defines, {**texs, **textures}, what)
             for k, v in params.items():
                 try:

@@ -62,6 +62,34 @@ def test_render_names_the_effect_as_typed(proj: Path) -> None:
 
 # --- scene files ---------------------------------------------------------------------------
 
+TEX_FX = """float4x4 WVP : WorldViewProjection;
+texture tex1 < string ResourceName = "stripes.png"; >;
+sampler2D s1 = sampler_state { Texture = <tex1>; };
+float4 VS(float4 p : POSITION, inout float2 uv : TEXCOORD0) : POSITION { return mul(p, WVP); }
+float4 PS(float2 uv : TEXCOORD0) : COLOR { return tex2D(s1, uv); }
+technique T { pass P { VertexShader = compile vs_2_0 VS(); PixelShader = compile ps_2_0 PS(); } }
+"""
+
+
+def test_a_missing_texture_the_scene_names_is_located_in_the_scene(proj: Path) -> None:
+    """`[objects.textures] tex1 = "textures/nothere.png"` said "tex.fx:2:1: error[E0604]:
+    texture 'tex1': image file 'fx/textures/nothere.png' not found (fxc render: --texture
+    tex1=FILE ...)", pointing at the effect's texture declaration, where that path is not
+    written: the error is the scene's line, as a missing effect's is."""
+    (proj / "fx" / "tex.fx").write_text(TEX_FX)
+    scene(proj, '[[objects]]\nmesh = "sphere"\neffect = "tex.fx"\n[objects.params]\n'
+                'WVP = 1.0\n[objects.textures]\ntex1 = "textures/nothere.png"\n')
+    rc, _, err = run("render", "fx/s.toml", "-o", "x.png", "--size", "8x8")
+    assert rc == 1 and "Traceback" not in err and not (proj / "x.png").exists()
+    assert "fx/s.toml:7:1: error[E0604]: objects[0].textures.tex1: image file " \
+           "'fx/textures/nothere.png' not found" in err, err
+    assert "tex.fx:2" not in err
+    # --missing-textures=checker still draws the checker in its place
+    rc, _, err = run("render", "fx/s.toml", "-o", "x.png", "--size", "8x8",
+                     "--missing-textures=checker")
+    assert rc == 0 and "W0601" in err and (proj / "x.png").exists(), err
+
+
 def test_a_missing_effect_is_located_in_the_scene(proj: Path) -> None:
     """A scene naming an effect that is not there said "fxc: error[E0001]: cannot read
     '/abs/path/nothere.fx'", with no place in the TOML."""

@@ -84,8 +84,8 @@ COMPILE_OPTIONS = (
     Option(("-t", "--technique"), "technique", "append", "technique to compile"),
     Option(("--all",), "all", "flag", "compile every technique"),
     Option(("-T", "--target"), "target", "value",
-           "glsl330|glsl450|essl300|spirv|wgsl|msl (default glsl330), or a profile (ps_3_0) "
-           "with -E"),
+           "glsl330|glsl450|essl300|spirv|wgsl|msl (default glsl330; glsl450: Vulkan GLSL, "
+           "for glslangValidator -V, not an OpenGL driver), or a profile (ps_3_0) with -E"),
     Option(("-E", "--entry"), "entry", "value",
            "compile a single function (needs a profile with -T)"),
     Option(("--lang",), "lang", "value", "with -E: the output language (default glsl330)"),

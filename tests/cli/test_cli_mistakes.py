@@ -241,3 +241,16 @@ def test_the_compile_help_names_every_fxc_exe_option_it_takes(
     help_text = " ".join(capsys.readouterr().out.split())
     for option in ["/P", "/Fc", "/Zpr", "/Zpc", "/WX", "@FILE", *("/" + n for n in NOTED)]:
         assert option in help_text, option
+
+
+def test_the_compile_help_says_glsl450_is_vulkan_glsl(capsys: pytest.CaptureFixture[str]) -> None:
+    """`-T glsl450` reads as OpenGL 4.5's GLSL, but it is Vulkan's (separate texture2D and
+    sampler, set/binding layouts: fxc/back/targets.py): an OpenGL 4.5 compiler refuses it
+    ("syntax error, unexpected IDENTIFIER" at `uniform texture2D`), and neither the help nor
+    the README said so."""
+    with pytest.raises(SystemExit):
+        main(["compile", "--help"])
+    help_text = " ".join(capsys.readouterr().out.split())
+    assert "glsl450: Vulkan GLSL" in help_text, help_text
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    assert "`glsl450` (Vulkan-flavoured GLSL 4.50" in " ".join(readme.split())

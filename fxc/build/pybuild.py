@@ -34,6 +34,10 @@ Invariants:
   every setuptools build in an environment with fxc calls it, and it does nothing for a
   project without ``[tool.fxc]``.
 - A key ``[tool.fxc]`` does not have (``include_dirs`` for ``include-dirs``) is an error.
+- ``sources`` and ``include-dirs`` are the project's paths, ``output`` the folder in the wheel:
+  in a src layout ``output = "src/mypkg/compiled"`` (the project's folder of a package that
+  ``package-dir`` moves) is an error giving ``"mypkg/compiled"``; it shipped the shaders in
+  a top-level ``src/`` folder of the wheel, outside the package (``misplaced_output``).
 - A failed compile fails the build (``SetupError`` with fxc's diagnostics printed above it;
   in an editable install ``SystemExit``, as setup() ends on an error: setuptools runs a
   customised build_py there inside ``except Exception`` and only warns); a glob that
@@ -190,6 +194,25 @@ def in_place(package_dir: Any, packages: list[str], output: str) -> str:
     return os.path.join(package_dir(""), *parts)
 
 
+def misplaced_output(package_dir: Any, packages: list[str], output: str
+                     ) -> tuple[str, str] | None:
+    """(the package, ``output`` spelled as the folder in the wheel) where ``output``, read as
+    a folder of the project, is (or is below) the folder of a package that ``package-dir``
+    moves (a src layout: ``src/demo/compiled`` for ``demo/compiled``); else None. Such an
+    output put the shaders at ``src/demo/compiled/`` in the wheel, beside the package: the
+    sources and include folders are the project's paths, but ``output`` is the wheel's."""
+    path = os.path.normpath(output).replace(os.sep, "/")
+    best: tuple[str, str] | None = None
+    for pkg in packages:
+        folder = os.path.normpath(package_dir(pkg)).replace(os.sep, "/")
+        in_wheel = pkg.replace(".", "/")
+        if folder == in_wheel or not (path == folder or path.startswith(folder + "/")):
+            continue
+        if best is None or len(pkg) > len(best[0]):          # the deepest package holds it
+            best = (pkg, in_wheel + path[len(folder):])
+    return best
+
+
 def remove_stale_effects(root: str, kept: set[str]) -> list[str]:
     """Remove the fxc effect folders ``root/<target>/<effect>/`` not in ``kept`` (see the
     module's invariants); returns the folders removed from."""
@@ -251,6 +274,7 @@ def finalize(dist: Any) -> None:
         def run(self) -> None:
             super().run()
             try:
+                self._check_output()
                 for m in compile_sources(project, cfg, self.build_lib, self._effects_dir()):
                     self.announce(f"fxc: wrote {os.path.dirname(m)}", level=2)
             except RuntimeError as e:
@@ -259,6 +283,16 @@ def finalize(dist: Any) -> None:
                     # and installs anyway; setup() itself ends an error this way
                     raise SystemExit(f"error: {e}") from None
                 raise SetupError(str(e)) from None
+
+        def _check_output(self) -> None:
+            _, _, output = _project_sources(project, cfg)
+            found = misplaced_output(self.get_package_dir, list(self.packages or []), output)
+            if found is not None:
+                pkg, in_wheel = found
+                raise RuntimeError(
+                    f"[tool.fxc] output '{output}' is the project's folder of package "
+                    f"'{pkg}', but output names the folder in the wheel: write output = "
+                    f"\"{in_wheel}\" (sources and include-dirs stay the project's paths)")
 
         def _effects_dir(self) -> str | None:
             """Where the shaders go: build_lib (None), or in an editable install the

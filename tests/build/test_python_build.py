@@ -245,3 +245,52 @@ def test_in_place_follows_the_package_dir():
     assert in_place(src_layout, ["demo"], "shaders") == "src/shaders"      # no package
     moved = {"": "", "demo": "lib/demo"}.__getitem__
     assert in_place(moved, ["demo"], "demo/compiled") == "lib/demo/compiled"
+
+
+def make_src_layout(tmp_path, output: str):
+    """make_project's package in a src layout (src/demo, [tool.setuptools] package-dir)."""
+    proj = make_project(tmp_path)
+    (proj / "src").mkdir()
+    (proj / "demo").rename(proj / "src" / "demo")
+    (proj / "pyproject.toml").write_text(
+        PYPROJECT.replace('packages = ["demo"]', 'packages = ["demo"]\npackage-dir = {"" = "src"}')
+        .replace('"demo/shaders', '"src/demo/shaders')
+        .replace('output = "demo/compiled"', f'output = "{output}"'))
+    return proj
+
+
+def test_a_src_layout_output_spelled_from_the_project_is_an_error(tmp_path):
+    """With sources = ["src/demo/shaders/*.fx"] (project paths) a src layout user wrote
+    output = "src/demo/compiled" (a project path too) and got a wheel with the shaders at
+    src/demo/compiled/..., a top-level 'src' folder in site-packages, none in the package:
+    output is the folder in the wheel, and the error gives that spelling."""
+    proj = make_src_layout(tmp_path, "src/demo/compiled")
+    r = pip_wheel(proj, tmp_path / "dist")
+    assert r.returncode != 0, r.stdout + r.stderr
+    assert "[tool.fxc] output 'src/demo/compiled' is the project's folder of package 'demo'" \
+           in r.stdout + r.stderr, r.stdout + r.stderr
+    assert "output = \"demo/compiled\"" in r.stdout + r.stderr
+    assert not list((tmp_path / "dist").glob("*.whl"))
+    # spelled as the folder in the wheel, it builds, the shaders in the package
+    (proj / "pyproject.toml").write_text((proj / "pyproject.toml").read_text()
+                                         .replace('"src/demo/compiled"', '"demo/compiled"'))
+    r = pip_wheel(proj, tmp_path / "dist")
+    assert r.returncode == 0, r.stdout + r.stderr
+    [whl] = list((tmp_path / "dist").glob("*.whl"))
+    with zipfile.ZipFile(whl) as z:
+        names = z.namelist()
+    assert "demo/compiled/spirv/glow/manifest.json" in names
+    assert not [n for n in names if n.startswith("src/")], names
+
+
+def test_misplaced_output_names_the_wheel_folder():
+    from fxc.build.pybuild import misplaced_output
+    src_layout = {"": "src", "demo": "src/demo", "demo.sub": "src/demo/sub"}.__getitem__
+    pkgs = ["demo", "demo.sub"]
+    assert misplaced_output(src_layout, pkgs, "src/demo/compiled") == ("demo", "demo/compiled")
+    assert misplaced_output(src_layout, pkgs, "src/demo/sub/gl") == ("demo.sub", "demo/sub/gl")
+    assert misplaced_output(src_layout, pkgs, "src/demo") == ("demo", "demo")
+    assert misplaced_output(src_layout, pkgs, "demo/compiled") is None
+    assert misplaced_output(src_layout, pkgs, "src/demox/compiled") is None
+    flat = {"": "", "demo": "demo"}.__getitem__
+    assert misplaced_output(flat, ["demo"], "demo/compiled") is None

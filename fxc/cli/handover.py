@@ -49,9 +49,9 @@ Invariants:
   compile twice. ``--no-server`` on the command line or ``FXC_NO_SERVER=1`` is None at once.
 - After the go the request is the server's: SIGINT, SIGTERM and SIGHUP received
   here are forwarded to the child (its Ctrl-C is this process's), a child that died of a
-  signal makes this process die of it. A server that goes away (killed, crashed) before the
-  child said it began (``BEGAN``, the child's message before it runs anything) took the
-  request with it unrun: nothing of it was printed or written, so it is None (compiled here,
+  signal makes this process die of it. A server that goes away (killed, crashed), or a child
+  that ends, before the child said it began (``BEGAN``, its message before it runs
+  anything) left the request unrun: nothing of it was printed or written, so it is None (compiled here,
   as a build wants), or, where a signal came meanwhile, that signal acted on here (a Ctrl-C
   is this process's then). Once the child began, a server that goes away is an internal
   error (exit 3), never a second run: the child may have printed diagnostics to this
@@ -415,8 +415,12 @@ def _wait(sock: Any) -> int | None:
     finally:
         for s, h in before.items():
             _signal.signal(s, h)
-    if end is None and not began:
-        for sig in came[:1]:            # a Ctrl-C meant for the request: this process's now
+    if not began:
+        # Nothing of the request ran: the server went away, or the child ended (killed: the
+        # OOM killer, a stray kill -9; or it could not take the client's descriptors) before
+        # it began, whatever end the server reports for it. A Ctrl-C meant for the request
+        # is this process's now; else it is compiled here.
+        for sig in came[:1]:
             os.kill(os.getpid(), sig)
         return None
     if isinstance(end, dict) and isinstance(end.get("signal"), int):

@@ -370,6 +370,34 @@ def test_a_server_gone_before_the_child_began_is_compiled_here(tmp_path, client,
         shutil.rmtree(srv.folder.parent, ignore_errors=True)
 
 
+@pytest.mark.parametrize("spare", ["spare", "forked"])
+@pytest.mark.parametrize("client", ["native", "python"])
+def test_a_child_killed_before_it_began_is_compiled_here(tmp_path, client, spare):
+    """The request's child killed (the OOM killer, a stray kill -9) after the client's go but
+    before it began: the server reports the child's end (SIGKILL), but nothing of the
+    request ran, so the client compiles in process, as when the server went away. It died
+    of SIGKILL, failing a build for a compile that never ran."""
+    _built()
+    srv = _patched_server(spare == "spare",
+                          "zygote.Server._go = lambda self, child: "
+                          "os.killpg(child.pid, signal.SIGKILL)")
+    try:
+        out = tmp_path / "out"
+        r = srv.run(client, "compile", SAMPLES / "phong.fx", "--all", "-T", "glsl330", "-o",
+                    out, "--no-cache")
+        files = files_of(out)
+        shutil.rmtree(out)
+        here = srv.run(client, "compile", SAMPLES / "phong.fx", "--all", "-T", "glsl330",
+                       "-o", out, "--no-cache", env=dict(srv.env, FXC_NO_SERVER="1"))
+        assert (r.returncode, r.stdout, r.stderr) == (0, here.stdout, here.stderr), \
+            r.stderr.decode()
+        assert files == files_of(out) and files
+        assert srv.status()["pid"]                      # the server itself lives on
+    finally:
+        stop_servers(srv)
+        shutil.rmtree(srv.folder.parent, ignore_errors=True)
+
+
 @pytest.mark.parametrize("client", ["native", "python"])
 def test_a_ctrl_c_before_the_child_began_is_the_clients_own(tmp_path, client):
     """A Ctrl-C forwarded while the child has not begun (it waits for its go, which this

@@ -30,8 +30,9 @@ Invariants:
   name, a failed connect or send, a refusal, a malformed or late acknowledgement).
 - After the go byte the request is the server's, as in handover._wait: SIGINT, SIGTERM and
   SIGHUP (but those this process ignores) are forwarded as one byte each; {"signal": s} makes
-  this process die of s; {"exit": n} is the exit status. A server that went away before the
-  child's {FXC_BEGAN: true} (its message before it runs anything) ran nothing of the request:
+  this process die of s; {"exit": n} is the exit status. A server that went away, or a child
+  that ended, before the child's {FXC_BEGAN: true} (its message before it runs anything)
+  ran nothing of the request:
   Python compiles it (the fallback), or a signal forwarded meanwhile acts here. Anything
   else (the server gone after the child began, a malformed message) is the internal error,
   exit 3. Nothing is ever compiled twice: once the child began there is no fallback.
@@ -518,9 +519,10 @@ static int wait_end(int sock) {
     }
     for (int i = 0; i < 3; i++)
         if (set[i]) sigaction(FORWARDED[i], &before[i], NULL);
-    if (!got && !began) {
-        /* the server went away with the request unrun: a Ctrl-C meant for it is this
-           process's now (its disposition is back); else Python compiles it */
+    if (!began) {
+        /* nothing of the request ran (the server went away, or the child ended before it
+           began, whatever end the server says): a Ctrl-C meant for it is this process's now
+           (its disposition is back); else Python compiles it (handover._wait) */
         if (g_came) raise(g_came);
         fallback("the server went away before the request began");
     }

@@ -194,6 +194,7 @@ CODES: dict[str, str] = {
     "E0705": "naga or spirv-cross rejected the SPIR-V (back-end error)",
     "E0706": "vertex outputs do not match fragment inputs (back-end error)",
     "E0707": "unknown compile target",
+    "E0708": "the pass binds more resources than the target's tables hold",
     "W0703": "glslang warning on the emitted GLSL",
 }
 

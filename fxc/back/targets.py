@@ -86,7 +86,8 @@ def finish(glsl: Program, target: str, diags: Diagnostics, *, file: str = "<inpu
     if target == "msl":
         over = spirv_cross.too_many(resources)
         if over:
-            diags.error("E0705", f"{what}: Metal cannot bind this pass's resources: {over}")
+            diags.error("E0708", f"{what}: Metal cannot bind this pass's resources: {over} "
+                                 "(msl)")
             return None
         metal = spirv_cross.metal_indices(resources)
         resources = [dataclasses.replace(r, set=0, binding=metal[(r.set, r.binding)])

@@ -19,7 +19,8 @@ Invariants, per program, correct for its target:
   (``program.separate_halves``, which its namer spells them with). For msl those bindings
   are the Metal argument indices (fxc/back/tools/spirv_cross.py: the uniform block
   ``[[buffer(b)]]``, a texture ``[[texture(b)]]``, a sampler ``[[sampler(b)]]``, each kind in
-  its own Metal index space counted from 0; the set is not used), attribute locations are
+  its own Metal index space of each stage function, counted from 0, and each texture and
+  sampler lists the ``stages`` that bind it; the set is not used), attribute locations are
   ``[[attribute(n)]]``, each stage has the Metal ``function`` to ask for (the stage's
   ``entry`` is the HLSL function), and ``note`` says so.
 - ``render_states``: the pass's states as written (canonical D3D names); each sampler carries
@@ -124,12 +125,19 @@ def program_entry(program: "Program", effect: Any, files: dict[str, str]) -> dic
                 "shadow": s.shadow, "set": smp.set if smp else None,
                 "binding": smp.binding if smp else None,
                 "states": sampler_states.get(s.sampler, {})})
+            if target == "msl":
+                # Metal's indices are per stage function (a vertex-only and a fragment-only
+                # texture may share one): which functions bind each
+                out["textures"][-1]["stages"] = list(tex.stages) if tex else []
+                out["samplers"][-1]["stages"] = list(smp.stages) if smp else []
         if target == "msl":
             out["note"] = ("each binding is the resource's Metal argument index in its own "
                            "index space ([[buffer(n)]] for the uniform block, [[texture(n)]], "
-                           "[[sampler(n)]]); set is not used; attribute locations are "
-                           "[[attribute(n)]]; each stage's function is the Metal function to ask "
-                           "for (its entry is the HLSL one)")
+                           "[[sampler(n)]]) of each stage function that lists it in its stages "
+                           "(a vertex-only and a fragment-only resource may share an index); "
+                           "set is not used; attribute locations are [[attribute(n)]]; each "
+                           "stage's function is the Metal function to ask for (its entry is the "
+                           "HLSL one)")
     else:
         out["samplers"] = [{"name": s.name, "sampler": s.sampler, "texture": s.texture,
                             "dim": s.kind, "shadow": s.shadow, "unit": s.unit,

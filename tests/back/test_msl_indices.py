@@ -11,8 +11,8 @@ from fxc.program import ResourceInfo
 from tests import needs
 
 
-def _res(kind, binding, set_=0):
-    return ResourceInfo(f"r{binding}", kind, set_, binding)
+def _res(kind, binding, stages=("vertex", "fragment"), set_=0):
+    return ResourceInfo(f"r{binding}", kind, set_, binding, stages=list(stages))
 
 
 def test_each_metal_index_space_counts_from_zero_in_binding_order():
@@ -22,11 +22,30 @@ def test_each_metal_index_space_counts_from_zero_in_binding_order():
                                              (0, 4): 1, (0, 5): 2, (0, 6): 3}
 
 
-def test_a_pass_metal_cannot_bind_is_named():
-    rs = [_res("texture", 1 + 2 * u) for u in range(17)] + \
-         [_res("sampler", 2 + 2 * u) for u in range(17)]
-    assert spirv_cross.too_many(rs) == "17 samplers (Metal has 16 slots)"
-    assert spirv_cross.too_many(rs[:16] + rs[17:33]) is None
+def test_each_stage_function_has_its_own_slots():
+    """Metal's tables are per function: what both stages use comes first, then each stage's
+    own from there, so a vertex-only and a fragment-only texture share an index."""
+    rs = [_res("uniform_block", 0), _res("texture", 1, ["vertex"]),
+          _res("sampler", 2, ["vertex"]), _res("texture", 3, ["fragment"]),
+          _res("sampler", 4, ["fragment"]), _res("texture", 5), _res("sampler", 6)]
+    assert spirv_cross.metal_indices(rs) == {(0, 0): 0, (0, 5): 0, (0, 6): 0, (0, 1): 1,
+                                             (0, 2): 1, (0, 3): 1, (0, 4): 1}
+
+
+def test_a_pass_metal_cannot_bind_is_named_by_stage():
+    frag = [_res("texture", 1 + 2 * u, ["fragment"]) for u in range(16)] + \
+           [_res("sampler", 2 + 2 * u, ["fragment"]) for u in range(16)]
+    vert = [_res("texture", 40, ["vertex"]), _res("sampler", 41, ["vertex"])]
+    # ps_3_0's 16 samplers and a vertex shader's own: each function holds its own
+    assert spirv_cross.too_many(frag + vert) is None
+    shared = [_res("texture", 40), _res("sampler", 41)]      # both stages read this one
+    assert spirv_cross.too_many(frag + shared) == \
+        "the fragment function needs 17 sampler slots (Metal has 16)"
+    # a combined image-sampler after separate textures: the index it gets is what counts
+    combined = [_res("texture", 1)] + [_res("combined", 2 + u) for u in range(16)]
+    assert spirv_cross.too_many(combined) == \
+        "the vertex function needs 17 sampler slots (Metal has 16); " \
+        "the fragment function needs 17 sampler slots (Metal has 16)"
 
 
 def test_rebind_changes_only_the_bindings(tmp_path):
@@ -48,3 +67,24 @@ def test_rebind_changes_only_the_bindings(tmp_path):
     assert len(spirv.rebind(spv, mapping)) == len(spv)
     assert spirv.rebind(spv, {}) == spv
     assert spirv.validate(spirv.rebind(spv, mapping), Diagnostics())
+
+
+def test_a_pass_with_more_samplers_than_a_metal_function_holds_is_e0708(tmp_path, capsys):
+    """17 samplers read by the pixel shader (fxc takes them; Metal's fragment function has 16
+    sampler slots): E0708 naming the pass and the stage, and nothing written; the same
+    effect still compiles to SPIR-V."""
+    needs.tools(*needs.TARGET_TOOLS["msl"])
+    from fxc.cli import main
+    fx = tmp_path / "s17.fx"
+    fx.write_text("".join(f"texture T{u}; sampler2D S{u} = sampler_state {{ Texture = <T{u}>; }};\n"
+                          for u in range(17))
+                  + "float4 PS(float2 uv : TEXCOORD0) : COLOR { return "
+                  + " + ".join(f"tex2D(S{u}, uv)" for u in range(17)) + "; }\n"
+                  "technique T { pass P { PixelShader = compile ps_3_0 PS(); } }\n")
+    assert main(["compile", str(fx), "--all", "-T", "msl", "-o", str(tmp_path / "m"), "-q"]) == 1
+    err = capsys.readouterr().err
+    assert "error[E0708]: T/P: Metal cannot bind this pass's resources: the fragment function " \
+           "needs 17 sampler slots (Metal has 16)" in err
+    assert not (tmp_path / "m" / "manifest.json").exists()
+    assert main(["compile", str(fx), "--all", "-T", "spirv", "-o", str(tmp_path / "s"),
+                 "-q"]) == 0

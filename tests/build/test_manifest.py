@@ -186,7 +186,9 @@ SIXTEEN = "".join(f"texture T{u}; sampler2D S{u} = sampler_state {{ Texture = <T
                   for u in range(16)) + """float4 Tint;
 float4 PS(float2 uv : TEXCOORD0) : COLOR
 { return Tint * (""" + " + ".join(f"tex2D(S{u}, uv)" for u in range(16)) + """); }
-float4 VS(float4 p : POSITION, inout float2 uv : TEXCOORD0) : POSITION { return p; }
+texture TV; sampler2D SV = sampler_state { Texture = <TV>; };
+float4 VS(float4 p : POSITION, inout float2 uv : TEXCOORD0) : POSITION
+{ return p + tex2Dlod(SV, float4(uv, 0, 0)); }
 technique T { pass P { VertexShader = compile vs_3_0 VS(); PixelShader = compile ps_3_0 PS(); } }
 """
 
@@ -197,12 +199,16 @@ def test_msl_binds_sixteen_samplers_in_metals_sixteen_slots(tmp_path):
     assert main(["compile", str(tmp_path / "s.fx"), "--all", "-T", "msl", "-o",
                  str(tmp_path / "out"), "-q"]) == 0
     [prog] = json.loads((tmp_path / "out" / "manifest.json").read_text())["programs"]
+    # and the vertex shader's own sampler: Metal's tables are per function, so it is index 0
+    # of the vertex function's, beside the fragment function's 0..15
+    for stage, want in (("fragment", list(range(16))), ("vertex", [0])):
+        code = (tmp_path / "out" / prog["stages"][stage]["file"]).read_text()
+        for space in ("texture", "sampler"):
+            indices = sorted(int(n) for n in re.findall(rf"\[\[{space}\((\d+)\)\]\]", code))
+            assert indices == want, (stage, space)
+            listed = sorted(r["binding"] for r in prog[space + "s"] if stage in r["stages"])
+            assert listed == want, (stage, space)
     code = (tmp_path / "out" / prog["stages"]["fragment"]["file"]).read_text()
-    for space in ("texture", "sampler"):
-        indices = sorted(int(n) for n in re.findall(rf"\[\[{space}\((\d+)\)\]\]", code))
-        assert indices == list(range(16)), space
-    assert sorted(t["binding"] for t in prog["textures"]) == list(range(16))
-    assert sorted(s["binding"] for s in prog["samplers"]) == list(range(16))
     assert prog["uniform_block"]["binding"] == 0
     assert re.search(r"\[\[buffer\(0\)\]\]", code)
 

@@ -7,15 +7,16 @@ Output: ``Msl`` (the Metal source and the name of its entry function), or None w
 Invariants:
 - ``--msl-decoration-binding``: each resource's SPIR-V binding is its Metal argument index,
   in Metal's own index space for its kind. The module spirv-cross reads is the SPIR-V with
-  its bindings renumbered (``metal_indices``, through spirv.rebind): each index space from 0,
-  so the uniform block is ``[[buffer(0)]]``, the textures ``[[texture(0..)]]``, the samplers
-  ``[[sampler(0..)]]`` in binding order; the descriptor set is dropped (fxc puts everything
+  its bindings renumbered (``metal_indices``, through spirv.rebind): each index space of each
+  stage function from 0, so the uniform block is ``[[buffer(0)]]``, the textures
+  ``[[texture(0..)]]``, the samplers ``[[sampler(0..)]]`` in binding order; the descriptor set is dropped (fxc puts everything
   in set 0). Vertex inputs are ``[[attribute(location)]]``. The program's resources (the
   manifest's bindings) are renumbered the same way, so the manifest gives the Metal indices,
   with no binding map to pass (naga-cli, which made MSL before, has no option for one: its
   resources were ``[[user(fakeN)]]``, which a Metal engine cannot bind).
-- A pass with more resources of a kind than Metal's argument table holds (``METAL_SLOTS``)
-  is an E0705 error naming them, never Metal source with an index Metal does not have.
+- A pass with more resources of a kind than a Metal function's argument table holds
+  (``METAL_SLOTS``) is an E0708 error naming the stage and the slots, never Metal source with
+  an index Metal does not have.
 - ``--flip-vert-y``: the vertex position's y is negated at the end of the vertex function, as
   naga's SPIR-V front end did (its adjust_coordinate_space), so the Metal code means what it
   meant; z is left as the SPIR-V writes it (no ``--fixup-clipspace``: naga did not touch it).
@@ -60,34 +61,49 @@ _SPACES = {"uniform_block": ("buffer",), "texture": ("texture",), "sampler": ("s
 
 
 def metal_indices(resources: "list[ResourceInfo]") -> dict[tuple[int, int], int]:
-    """(set, binding) -> the resource's Metal index: the resources of each Metal index space
-    numbered from 0 in binding order (a combined image-sampler takes the same index in the
-    texture and the sampler space, as spirv-cross binds it), so a pass with its 16 D3D9
-    samplers fits Metal's 16 sampler slots. The SPIR-V's own bindings (block 0, then each
-    texture and sampler pair) interleave: as Metal indices, only 7 textures fit."""
-    nxt = {"buffer": 0, "texture": 0, "sampler": 0}
+    """(set, binding) -> the resource's Metal index. Metal's argument tables are per stage
+    function, so each stage's indices count from 0 in every index space: the resources both
+    stages use first (in binding order), then each stage's own from where those end (a
+    texture only the vertex function reads and one only the fragment function reads may
+    share an index), so a resource has one index (the manifest's one binding) and a pass
+    with ps_3_0's 16 samplers and vs_3_0's 4 fits Metal's 16 sampler slots a function. A
+    combined image-sampler takes one index free in both the texture and the sampler space,
+    as spirv-cross binds it. The SPIR-V's own bindings (block 0, then a texture and sampler
+    pair each) interleave: as Metal indices, only 7 textures fit."""
+    order = sorted(resources, key=lambda r: (r.set, r.binding))
     out: dict[tuple[int, int], int] = {}
-    for r in sorted(resources, key=lambda r: (r.set, r.binding)):
-        spaces = _SPACES.get(r.kind, ())
-        if not spaces:
-            continue
-        index = max(nxt[s] for s in spaces)
-        for s in spaces:
-            nxt[s] = index + 1
-        out[(r.set, r.binding)] = index
+
+    def place(rs: "list[ResourceInfo]", nxt: dict[str, int]) -> None:
+        for r in rs:
+            spaces = _SPACES.get(r.kind, ())
+            if spaces:
+                index = max(nxt[s] for s in spaces)
+                for s in spaces:
+                    nxt[s] = index + 1
+                out[(r.set, r.binding)] = index
+
+    shared = {"buffer": 0, "texture": 0, "sampler": 0}
+    # a resource with no stages listed (spirv.reflect's of one module) counts as both's
+    place([r for r in order if len(set(getattr(r, "stages", ()))) != 1], shared)
+    for stage in ("vertex", "fragment"):
+        place([r for r in order if set(getattr(r, "stages", ())) == {stage}], dict(shared))
     return out
 
 
 def too_many(resources: "list[ResourceInfo]") -> str | None:
-    """What does not fit Metal's argument tables (``METAL_SLOTS``) once numbered by
-    ``metal_indices``, in words; None when everything fits."""
-    used = {"buffer": 0, "texture": 0, "sampler": 0}
-    for r in resources:
-        for s in _SPACES.get(r.kind, ()):
-            used[s] += 1
-    over = [f"{used[s]} {s}s (Metal has {n} slots)" for s, n in METAL_SLOTS.items()
-            if used[s] > n]
-    return ", ".join(over) or None
+    """What does not fit a Metal function's argument tables (``METAL_SLOTS``) once numbered
+    by ``metal_indices``, in words (the stage and the slots it needs); None when all fits."""
+    index = metal_indices(resources)
+    over: list[str] = []
+    for stage in ("vertex", "fragment"):
+        need = {"buffer": 0, "texture": 0, "sampler": 0}
+        for r in resources:
+            if stage in r.stages or not r.stages:
+                for s in _SPACES.get(r.kind, ()):
+                    need[s] = max(need[s], index[(r.set, r.binding)] + 1)
+        over += [f"the {stage} function needs {need[s]} {s} slots (Metal has {n})"
+                 for s, n in METAL_SLOTS.items() if need[s] > n]
+    return "; ".join(over) or None
 
 
 def to_msl(spv: bytes, diags: Diagnostics, *, what: str = "module",

@@ -64,6 +64,8 @@ class Written(Record):
 
 def write(result: JobResult, dest: Destination, target: str) -> Written:
     w = Written([], [], [])
+    if dest.listing:                 # before anything is written: all or nothing
+        outputs.check_not_read(dest.listing, result.deps)
     if dest.folder is not None:
         folder = dest.folder
         names = list(result.files)
@@ -109,7 +111,6 @@ def write(result: JobResult, dest: Destination, target: str) -> Written:
             if outputs.write_if_changed(dest.header, text):
                 w.changed.append(dest.header)
     if dest.listing:
-        outputs.check_not_read(dest.listing, result.deps)
         w.paths.append(dest.listing)
         if outputs.write_if_changed(dest.listing, listing(result)):
             w.changed.append(dest.listing)

@@ -257,6 +257,8 @@ def run(args: Any) -> int:
         out = fo
     as_file = single_product and out is not None and not os.path.isdir(out) \
         and not out.endswith(("/", os.sep))
+    if args.listing:
+        _check_listing(args.listing, None if as_file else out, out if as_file else None, args)
     if as_file:
         _check_named_language("/Fo" if fo is not None else "-o", out, opts.target)
     if out is not None and not single_product and not os.path.isdir(out) \
@@ -307,6 +309,18 @@ def _check_named_language(spelling: str, path: str, target: str) -> None:
                              f"compile writes {target} (--lang; glsl330 when not given): give --lang "
                              f"{named[0]}, or "
                              "name the file for what is written")
+
+
+def _check_listing(listing: str, folder: str | None, file: str | None, args: Any) -> None:
+    """E0509 for a listing that would be one of the compile's own outputs: a file in the -o
+    folder (the manifest, a shader file, or a name a later compile's may take), the output
+    file, the header or the depfile (each would overwrite the other)."""
+    here = os.path.abspath(listing)
+    if folder is not None and os.path.dirname(here) == os.path.abspath(folder):
+        raise _fail("E0509", f"--listing '{listing}' is in the output folder '{folder}', whose "
+                             "files are the compile's: write it beside the folder")
+    if any(os.path.abspath(p) == here for p in (file, args.Fh, args.MF, args.depfile) if p):
+        raise _fail("E0509", f"--listing '{listing}' names another output of this compile")
 
 
 def _preprocess_only(args: Any, opts: Any, items: list[tuple[str, str]]) -> int:

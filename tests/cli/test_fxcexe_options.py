@@ -164,3 +164,23 @@ def test_a_listing_is_one_compiles_and_never_over_a_file_it_read(proj: Path) -> 
     assert rc == 1 and "E0509" in err and not (proj / "l.txt").exists()
     rc, _, err = run("compile", "e.fx", "--all", "-o", "out", "--listing", "e.fx")
     assert rc == 1 and "E0507" in err and (proj / "e.fx").read_text() == FX
+
+
+@pytest.mark.parametrize("line", [
+    ["compile", "e.fx", "--all", "-o", "out", "--listing", "out/manifest.json"],
+    ["compile", "e.fx", "--all", "-o", "out", "--listing", "out/T.P.frag.glsl"],
+    ["/T", "ps_3_0", "/E", "PS", "/Fo", "ps.glsl", "/Fc", "ps.glsl", "e.fx"],
+    ["compile", "e.fx", "--all", "-o", "out", "--depfile", "d.d", "--listing", "d.d"],
+])
+def test_a_listing_never_takes_the_place_of_another_output(proj: Path, line) -> None:
+    """--listing out/manifest.json replaced the manifest with the listing (the next compile
+    could not tell its stale files), exit 0; one over a shader file replaced the shader."""
+    rc, _, err = run(*line)
+    assert rc == 1 and "E0509" in err, err
+    assert not (proj / "out").exists() and not (proj / "ps.glsl").exists()
+
+
+def test_a_listing_over_a_file_read_is_refused_before_anything_is_written(proj: Path) -> None:
+    rc, _, err = run("compile", "e.fx", "--all", "-o", "out", "--listing", "e.fx")
+    assert rc == 1 and "E0507" in err
+    assert not (proj / "out" / "manifest.json").exists()       # the outputs were written first

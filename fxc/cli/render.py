@@ -132,26 +132,9 @@ def run(args: argparse.Namespace) -> int:
         status = _render(args, written)
     if depfile is not None and written:
         from fxc.build.depfile import write_depfile
-        deps = [p for p in dict.fromkeys(map(_spelled, rec.files))
-                if p not in written]                        # -o over --input: no cycle
+        deps = [p for p in rec.files if p not in written]   # -o over --input: no cycle
         write_depfile(depfile, [(written, deps)], rec.files)
     return status
-
-
-def _spelled(path: str) -> str:
-    """A depfile's name for ``path``: relative to the current folder, as the command line's
-    paths and the files found from them are (Ninja in ``build/`` running ``fxc render
-    ../src/scene.toml``: ``../src/tri.obj``), where the runtime opened it by an absolute path
-    (it keeps folders absolute, so a host's change of folder does not lose its textures);
-    absolute where no relative path names the same file (another filesystem root, a
-    symbolic link on the way)."""
-    if not os.path.isabs(path):
-        return path
-    try:
-        rel = os.path.relpath(path)
-    except ValueError:
-        return path
-    return rel if os.path.realpath(rel) == os.path.realpath(path) else path
 
 
 def _render(args: argparse.Namespace, written: list[str]) -> int:

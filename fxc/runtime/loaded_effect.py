@@ -54,10 +54,8 @@ class LoadedEffect:
     def __init__(self, rt: Runtime, effect: Effect, texture_files: dict[str, str]) -> None:
         self.rt = rt
         self.effect = effect
-        # Absolute: a host program may change its current folder between loading an effect
-        # and the first use of a texture (fxc render's depfile spells the paths it names
-        # relative to the current folder itself, fxc/cli/render.py)
-        self.base_dir = os.path.dirname(os.path.abspath(effect.path)) if effect.path else "."
+        self._dir = (os.path.dirname(effect.path) or os.curdir) if effect.path else "."
+        self._cwd = _cwd()
         self.values = Values()             # versioned: uploads skip when nothing changed
         # Frame plans of this effect's techniques (plan.py), by Execution.plan_key.
         self.plans: dict[tuple, FramePlan] = {}
@@ -76,6 +74,17 @@ class LoadedEffect:
         self._last_time: float | None = None
 
     # --- per-effect state kept from frame to frame -------------------------------------------
+    @property
+    def base_dir(self) -> str:
+        """The effect's folder, the one its ResourceName textures are found from: spelled
+        from its path as given while the current folder is the one it was loaded in (the
+        files found from it are opened, and named in diagnostics and fxc render's depfile,
+        as the effect and its includes are), else that folder made absolute from the one it
+        was loaded in (a host that changed its current folder since keeps its textures)."""
+        if os.path.isabs(self._dir) or _cwd() == self._cwd:
+            return self._dir
+        return os.path.join(self._cwd, self._dir)
+
     def targets(self, size: tuple[int, int]) -> Targets:
         """The effect's render targets for an output of ``size``: allocated once, contents kept
         between frames; a new size reallocates only the viewport-dependent ones."""
@@ -350,3 +359,11 @@ class LoadedEffect:
                                             warnings=self.rt.warnings, loc=loc, wanted=wanted,
                                             kind=tex.resource_type if tex else "")
         return self._files[key]
+
+
+def _cwd() -> str:
+    """The current folder; "" where it is gone (removed under the process)."""
+    try:
+        return os.getcwd()
+    except OSError:
+        return ""

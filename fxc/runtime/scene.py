@@ -95,9 +95,10 @@ class Scene:
 
     @property
     def base_dir(self) -> str:
-        """The scene's folder, absolute (the folder the scene's meshes are found from, whatever
-        the current folder is when they are first drawn)."""
-        return os.path.dirname(os.path.abspath(self.path))
+        """The scene's folder, spelled from its path as typed, as ``rel`` spells the files it
+        names: a mesh found from it is opened, and named in a depfile (fxc render -MD), as
+        the command line spelled the scene."""
+        return os.path.dirname(self.path) or os.curdir
 
     @property
     def name(self) -> str:

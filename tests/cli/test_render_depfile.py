@@ -182,9 +182,10 @@ def test_ninja_from_a_build_folder_re_renders_when_what_the_render_read_changes(
         "../src/scene.toml", "../src/fx/e.fx", "../src/fx/tint.fxh", "../src/tri.obj",
         "../src/fx/pattern.png"], r.stdout
     assert "no work to do" in _ninja(build)
-    os.utime(src / "unrelated.png")
+    _age_all_but(tmp_path, src / "unrelated.png")
     assert "no work to do" in _ninja(build)
     for edited in ("fx/pattern.png", "fx/tint.fxh", "tri.obj", "scene.toml"):
-        os.utime(src / edited)
+        # the rest aged (a touch "now" can share the image's clock tick), not slept for
+        _age_all_but(tmp_path, src / edited)
         assert " render " in _ninja(build), edited
         assert "no work to do" in _ninja(build), edited

@@ -60,6 +60,16 @@ READY = b"r"                    # a spare's first byte on its socket, then its C
 REAP_AT_EXIT_S = 5.0            # how long an exiting server waits for its killed spares
 
 
+def wait_ended(pid: int) -> "tuple[int | None, Any] | None":
+    """The wait status and resource usage of child ``pid`` if it ended (reaped: WNOHANG, the
+    server's loop never waits for a process), else None; (None, None) for a pid that is not
+    a child to wait for (never, in the server: its status is unknown)."""
+    try:
+        got, status, usage = os.wait4(pid, os.WNOHANG)
+    except ChildProcessError:
+        return None, None
+    return (status, usage) if got else None
+
 class Spare:
     """One spare: warming up until READY came on ``ctl`` with ``ahead``, the CPU seconds and
     minor page faults it took, then waiting for a request."""
@@ -283,16 +293,14 @@ class Spares:
         ``told``: its pidfd said it ended; one that still cannot be reaped (a tracer holds
         it) is left to SIGCHLD (``reap_ended``), not to that pidfd, which the loop would find
         readable again and again."""
-        try:
-            pid, status, usage = os.wait4(spare.pid, os.WNOHANG)
-        except ChildProcessError:       # not ours to wait for (never, in the server)
-            pid, status, usage = spare.pid, None, None
-        if not pid:
+        ended = wait_ended(spare.pid)
+        if ended is None:
             if spare not in self.dying:
                 self.dying.append(spare)
             if told:
                 self._close_pidfd(spare)
             return None
+        status, usage = ended
         spare.ended = True
         if spare in self.dying:
             self.dying.remove(spare)

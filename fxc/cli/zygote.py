@@ -76,7 +76,7 @@ from typing import Any, Callable
 from fxc.cli import handover, takeover, warmup
 from fxc.cli.ending import outlives_its_command, run_main
 from fxc.cli.fdpass import close_quietly, recv_with_fds
-from fxc.cli.spare import Spares
+from fxc.cli.spare import Spares, wait_ended
 from fxc.cli.watch import SourceWatch
 from fxc.sealed import write_atomic
 
@@ -552,18 +552,15 @@ class Server:
         and send its client how. One whose pidfd said it ended but that cannot be reaped
         yet (a tracer holds it) is left to SIGCHLD (``_reap_ended``), not to that pidfd,
         which the loop would find readable again and again."""
-        try:
-            pid, status, usage = os.wait4(child.pid, os.WNOHANG)
-        except ChildProcessError:       # not ours to wait for (never, in the server)
-            pid, status, usage = child.pid, None, None
+        ended = wait_ended(child.pid)
         if child.pidfd >= 0:
             self.sel.unregister(child.pidfd)
             os.close(child.pidfd)
             child.pidfd = -1
-        if not pid:
+        if ended is None:
             return
         try:
-            self._ended(child, status, usage)
+            self._ended(child, *ended)
         finally:
             # a spare taken by a request that never went (no go) is replaced; only now: a
             # new spare could have the pid (and so the group) the kill in _ended names

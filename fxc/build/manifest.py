@@ -25,6 +25,10 @@ Invariants, per program, correct for its target:
   ``entry`` is the HLSL function), and ``note`` says so.
 - ``render_states``: the pass's states as written (canonical D3D names); each sampler carries
   its effect sampler's ``states`` (filters, address modes, ...).
+- ``parameters`` (a whole effect's compile; not with ``-E``): each effect parameter the
+  program's uniforms come from, by name, with its type, semantic, initial value, majority
+  and annotations (what a host of a target without uniform initializers must set, and how
+  a tool shows it): the same values as ``fxc info --json``.
 """
 from __future__ import annotations
 
@@ -66,6 +70,27 @@ def _parameter_of(program: "Program", member: str) -> str | None:
     return None
 
 
+def _parameters(program: "Program", effect: Any) -> dict[str, Any]:
+    """What a host needs of each effect parameter the program's uniforms come from, which the
+    shader files do not hold (only glsl330's GLSL carries initial values): its HLSL type,
+    semantic, initial value (fxc/effect/model.py ``Parameter.initial``: numbers flat, a
+    matrix row by row as written), majority and annotations, by parameter name."""
+    from fxc.plain import to_plain
+    out: dict[str, Any] = {}
+    for u in program.uniforms:
+        name = (u.parameter or "").split(".")[0].split("[")[0]
+        if not name or name in out:
+            continue
+        try:
+            p = effect.parameter(name)
+        except KeyError:
+            continue
+        out[name] = {"type": p.type, "semantic": p.semantic, "initial": to_plain(p.initial),
+                     "row_major": p.row_major,
+                     "annotations": {a.name: to_plain(a.value) for a in p.annotations}}
+    return out
+
+
 def program_entry(program: "Program", effect: Any, files: dict[str, str]) -> dict[str, Any]:
     """One program's manifest entry (see the module docstring)."""
     from fxc.plain import to_plain      # here: a cache hit writes manifests without it
@@ -99,6 +124,8 @@ def program_entry(program: "Program", effect: Any, files: dict[str, str]) -> dic
                      for u in program.uniforms],
         "render_states": states,
     }
+    if effect is not None:
+        out["parameters"] = _parameters(program, effect)
     if target in BLOCK_TARGETS:
         blocks = [r for r in program.resources if r.kind == "uniform_block"]
         out["uniform_block"] = None if not blocks else {

@@ -279,3 +279,30 @@ def test_the_manifest_text_is_json_dumps_of_the_manifest(tmp_path):
             kw = dict(target="spirv", source=source, folder=str(tmp_path / "o"), files=files)
             assert manifest_text(programs_text(programs), **kw) == \
                 json.dumps(_manifest(programs, **kw), indent=2) + "\n"
+
+
+def test_each_program_gives_its_parameters_initial_values_semantics_and_annotations(tmp_path):
+    """A host of a target whose shaders hold no initial values (uniform blocks: spirv, ...)
+    reads them from the manifest: each parameter a program's uniforms come from, as
+    `fxc info --json` gives it (uvScale's 1.0 was nowhere in a spirv compile's outputs)."""
+    import contextlib
+    import io
+    fx = os.path.join(os.path.dirname(__file__), "..", "..", "samples", "texturing.fx")
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        assert main(["info", fx, "--json"]) == 0
+    info = {p["name"]: p for p in json.loads(out.getvalue())["parameters"]}
+    for target in ("spirv", "glsl330"):
+        dest = tmp_path / target
+        assert main(["compile", fx, "--all", "-T", target, "-o", str(dest), "-q"]) == 0
+        for prog in json.loads((dest / "manifest.json").read_text())["programs"]:
+            used = {u["parameter"] for u in prog["uniforms"] if u["parameter"]}
+            assert set(prog["parameters"]) == used and used
+            for name, p in prog["parameters"].items():
+                want = info[name]
+                assert (p["type"], p["semantic"], p["initial"], p["row_major"]) == \
+                    (want["type"], want["semantic"], want["initial"], want["row_major"])
+                assert p["annotations"] == {a["name"]: a["value"]
+                                            for a in want["annotations"]}
+            assert prog["parameters"]["uvScale"]["initial"] == 1.0
+            assert prog["parameters"]["matWVP"]["semantic"] == "WorldViewProjection"

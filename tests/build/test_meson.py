@@ -96,10 +96,10 @@ ONE_FILE = """project('game', meson_version: '>=1.0')
 fxc = find_program('fxc')
 custom_target(input: 'fx/water.fx', output: 'water.ps.spv', depfile: 'water.ps.spv.d',
 command: [fxc, 'compile', '@INPUT@', '-T', 'ps_3_0', '-E', 'PS', '--lang', 'spirv', '-o',
-'@OUTPUT@', '-MD', '-MF', '@DEPFILE@'], build_by_default: true)
+'@OUTPUT@', '-MD', '-MF', '@DEPFILE@', '-q'], build_by_default: true)
 custom_target(input: 'fx/water.fx', output: 'water_ps.h', depfile: 'water_ps.h.d',
 command: [fxc, 'compile', '@INPUT@', '-T', 'ps_3_0', '-E', 'PS', '--lang', 'spirv', '--Fh',
-'@OUTPUT@', '-MD', '-MF', '@DEPFILE@'], build_by_default: true)
+'@OUTPUT@', '-MD', '-MF', '@DEPFILE@', '-q'], build_by_default: true)
 """
 
 

@@ -30,6 +30,13 @@ Invariants:
   and the include lookups to re-check) are files of the same format beside the entries,
   ``<k>.fxcd``; ``stats`` counts them apart, ``clean`` removes them too.
 - A cache hit pays for little: no pathlib (``path`` makes one only when asked), no tempfile.
+- Bounded: ``$FXC_CACHE_MAX_SIZE`` (``500M``, ``2G``, bytes; ``0``: no bound; default
+  ``DEFAULT_MAX_SIZE``). A hit marks its file used (its mtime), and a write, at most once an
+  hour a cache (the ``.trimmed`` stamp), trims it: the least recently used entries and
+  records are removed until the cache holds 90 % of the bound, and temp files an hour old
+  (writers that died) with them. Every fxc upgrade starts new entries (the fingerprint), so
+  without this the old ones stayed for ever. Several builds may trim at once: each removal
+  is one unlink, and a reader that loses its entry to one has a miss (it recompiles).
 """
 from __future__ import annotations
 
@@ -52,6 +59,31 @@ SUFFIX = ".fxcc"
 DIRECT_SUFFIX = ".fxcd"
 _PACKAGE = os.path.dirname(os.path.abspath(__file__))
 _FINGERPRINT: str | None = None
+MAX_SIZE_ENV = "FXC_CACHE_MAX_SIZE"
+DEFAULT_MAX_SIZE = 1 << 30          # 1 GiB: ~100,000 entries of a typical effect
+TRIM_EVERY_S = 3600.0               # how often a cache is trimmed (by one of its writers)
+TRIMMED = ".trimmed"                # the stamp of the last trim, in the cache's root
+_UNITS = {"": 1, "K": 1 << 10, "M": 1 << 20, "G": 1 << 30, "T": 1 << 40}
+
+
+def max_size() -> tuple[int, str | None]:
+    """The cache's bound in bytes (0: none) from ``$FXC_CACHE_MAX_SIZE``, and why a value
+    was not taken (None when it was, or none was given): a compile never fails for it, the
+    default is used and ``fxc cache stats`` says so."""
+    text = os.environ.get(MAX_SIZE_ENV, "").strip()
+    if not text:
+        return DEFAULT_MAX_SIZE, None
+    number, unit = text.rstrip("BbiI"), ""
+    if number and number[-1].upper() in _UNITS and not number[-1].isdigit():
+        number, unit = number[:-1], number[-1].upper()
+    try:
+        value = float(number)
+    except ValueError:
+        value = -1.0
+    if not 0 <= value < float("inf"):                  # negative, NaN, infinite
+        return DEFAULT_MAX_SIZE, (f"{MAX_SIZE_ENV}={text!r} is not a size (500M, 2G, bytes; "
+                                  f"0: no bound)")
+    return int(value * _UNITS[unit]), None
 
 
 def compiler_fingerprint() -> str:
@@ -124,12 +156,14 @@ class Entry(Record):
 
 
 class CacheStats(Record):
-    __slots__ = ("root", "entries", "bytes", "temp_files", "direct")
+    __slots__ = ("root", "entries", "bytes", "temp_files", "direct", "limit", "limit_note")
     root: str
     entries: int
     bytes: int
     temp_files: int                # left by writers killed before their rename
     direct: int                    # direct-mode records (their bytes are in ``bytes``)
+    limit: int                     # the bound (``max_size``; 0: none)
+    limit_note: str | None         # why $FXC_CACHE_MAX_SIZE was not taken
 
     def __init__(self, root: str, entries: int = 0, bytes: int = 0, temp_files: int = 0,
                  direct: int = 0) -> None:
@@ -138,6 +172,7 @@ class CacheStats(Record):
         self.bytes = bytes
         self.temp_files = temp_files
         self.direct = direct
+        self.limit, self.limit_note = max_size()
 
 
 class EffectCache(Record):
@@ -161,7 +196,8 @@ class EffectCache(Record):
                             key + (DIRECT_SUFFIX if direct else SUFFIX))
 
     def get(self, key: str, direct: bool = False) -> Entry | None:
-        """The entry (a direct-mode record with ``direct``) of ``key``, None on a miss."""
+        """The entry (a direct-mode record with ``direct``) of ``key``, None on a miss; a
+        hit's file is marked used (its mtime: what ``trim`` keeps longest)."""
         path = self._file(key, direct)
         try:
             with open(path, "rb") as f:
@@ -174,6 +210,11 @@ class EffectCache(Record):
                 os.unlink(path)
             except OSError:
                 pass
+        else:
+            try:
+                os.utime(path)
+            except OSError:
+                pass
         return entry
 
     def put(self, key: str, entry: Entry, direct: bool = False) -> None:
@@ -183,7 +224,59 @@ class EffectCache(Record):
         try:
             write_atomic(path, _encode(entry), prefix=".tmp-", suffix=SUFFIX)
         except OSError:
+            return
+        self._trim_now_and_then()
+
+    def _trim_now_and_then(self) -> None:
+        """``trim`` when the last was ``TRIM_EVERY_S`` ago (or never), the stamp renewed
+        first, so the other builds writing meanwhile do not trim too."""
+        limit, _ = max_size()
+        if not limit:
+            return
+        import time
+        stamp = os.path.join(os.fspath(self.root), TRIMMED)
+        try:
+            if time.time() - os.stat(stamp).st_mtime < TRIM_EVERY_S:
+                return
+        except OSError:
             pass
+        try:
+            with open(stamp, "ab"):
+                pass
+            os.utime(stamp)
+        except OSError:
+            return
+        self.trim(limit)
+
+    def trim(self, limit: int) -> int:
+        """Remove the least recently used entries and records until the cache holds at most
+        90 % of ``limit`` bytes (none when it holds ``limit`` or less), and temp files an
+        hour old; returns how many files were removed."""
+        import time
+        files: list[tuple[float, int, str]] = []
+        removed = 0
+        old = time.time() - TRIM_EVERY_S
+        for e in self._walk():
+            try:
+                st = e.stat(follow_symlinks=False)
+            except OSError:
+                continue
+            if e.name.startswith(".tmp-"):
+                if st.st_mtime < old and _unlink(e.path):
+                    removed += 1
+            elif e.name.endswith((SUFFIX, DIRECT_SUFFIX)):
+                files.append((st.st_mtime, st.st_size, e.path))
+        total = sum(size for _, size, _ in files)
+        if total <= limit:
+            return removed
+        files.sort()
+        for _, size, path in files:
+            if total <= limit * 0.9:
+                break
+            if _unlink(path):
+                removed += 1
+            total -= size
+        return removed
 
     def _walk(self) -> Iterable[os.DirEntry]:
         try:
@@ -219,6 +312,7 @@ class EffectCache(Record):
             if e.name.endswith((SUFFIX, DIRECT_SUFFIX)) or e.name.startswith(".tmp-"):
                 if _unlink(e.path):
                     removed += 1
+        _unlink(os.path.join(os.fspath(self.root), TRIMMED))
         for d in list(os.scandir(self.root)) if os.path.isdir(self.root) else []:
             if d.is_dir(follow_symlinks=False) and len(d.name) == 2:
                 try:

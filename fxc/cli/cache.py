@@ -24,6 +24,9 @@ def run(args: Any) -> int:
     print(f"direct mode:  {st.direct} record{'s' if st.direct != 1 else ''} (which entry a "
           "compile of unchanged files names, without preprocessing)")
     print(f"size:         {st.bytes} bytes ({st.bytes / 1e6:.1f} MB)")
+    bound = f"{st.limit} bytes ({st.limit / 1e6:.1f} MB)" if st.limit else "none"
+    print(f"limit:        {bound} ($FXC_CACHE_MAX_SIZE; the least recently used entries go "
+          "first)" + (f"; {st.limit_note}, so the default" if st.limit_note else ""))
     print(f"temp files:   {st.temp_files} (left by interrupted writers; 'fxc cache clean' "
           "removes them)")
     return 0

@@ -202,3 +202,67 @@ def test_warnings_are_replayed_from_the_cache_at_the_current_paths(proj, capsys,
     assert "./e.fx:5:2: warning[W0101]" in hit and str(proj) not in hit
     assert main(["compile", "./e.fx", "-T", "spirv", "-o", "out", "-q", "--no-cache"]) == 0
     assert capsys.readouterr().err == hit
+
+
+def _keys(c: EffectCache) -> set[str]:
+    return {e.name.split(".")[0] for e in c._walk() if e.name.endswith(C.SUFFIX)}
+
+
+def test_a_full_cache_loses_its_least_recently_used_entries(tmp_path, monkeypatch):
+    """Past $FXC_CACHE_MAX_SIZE a write trims the cache to 90 % of it, the entries used
+    longest ago first (a hit marks its entry used); without a bound every fxc upgrade's
+    entries stayed for ever."""
+    c = EffectCache(tmp_path)
+    keys = [C.make_key(str(i)) for i in range(10)]
+    size = len(C._encode(entry()))
+    monkeypatch.setenv(C.MAX_SIZE_ENV, str(10 * size))       # all 10 fit: nothing goes
+    for i, k in enumerate(keys):
+        c.put(k, entry())
+        os.utime(c._file(k), (1000 + i, 1000 + i))           # written in this order
+        (tmp_path / C.TRIMMED).unlink(missing_ok=True)       # let every write trim
+    assert _keys(c) == set(keys)
+    assert c.get(keys[0]) is not None                        # the oldest, used again now
+    monkeypatch.setenv(C.MAX_SIZE_ENV, str(6 * size))
+    extra = C.make_key("extra")
+    c.put(extra, entry())
+    # 11 entries over 6: trimmed to 90 % (5 entries), the least recently used going first
+    assert _keys(c) == {keys[0], keys[8], keys[9], extra, keys[7]}
+    assert c.stats().bytes <= 0.9 * 6 * size
+
+
+def test_a_cache_is_trimmed_at_most_once_an_hour_and_never_without_a_bound(tmp_path,
+                                                                            monkeypatch):
+    c = EffectCache(tmp_path)
+    size = len(C._encode(entry()))
+    monkeypatch.setenv(C.MAX_SIZE_ENV, str(2 * size))
+    for i in range(4):
+        c.put(C.make_key(f"a{i}"), entry())
+    # the first write trimmed (nothing to remove then) and stamped: no trim within the hour
+    assert len(_keys(c)) == 4
+    old = (tmp_path / C.TRIMMED).stat().st_mtime - C.TRIM_EVERY_S - 1
+    os.utime(tmp_path / C.TRIMMED, (old, old))
+    c.put(C.make_key("c"), entry())
+    assert len(_keys(c)) == 1                # 5 entries over 2: 90 % of 2 holds one
+    monkeypatch.setenv(C.MAX_SIZE_ENV, "0")  # no bound
+    (tmp_path / C.TRIMMED).unlink()
+    for i in range(4):
+        c.put(C.make_key(f"d{i}"), entry())
+    assert len(_keys(c)) == 5
+
+
+@pytest.mark.parametrize("text, limit", [("500M", 500 << 20), ("2GiB", 2 << 30), ("1024", 1024),
+                                         ("1.5G", 3 << 29), ("0", 0)])
+def test_the_bound_is_read_in_the_usual_units(monkeypatch, text, limit):
+    monkeypatch.setenv(C.MAX_SIZE_ENV, text)
+    assert C.max_size() == (limit, None)
+
+
+@pytest.mark.parametrize("text", ["abc", "-3", "inf", "nan", "G"])
+def test_a_bound_that_is_not_a_size_is_the_default_and_stats_say_so(tmp_path, monkeypatch,
+                                                                    capsys, text):
+    monkeypatch.setenv(C.MAX_SIZE_ENV, text)
+    assert C.max_size()[0] == C.DEFAULT_MAX_SIZE
+    assert main(["cache", "stats", "--cache-dir", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert f"limit:        {C.DEFAULT_MAX_SIZE} bytes" in out
+    assert f"{C.MAX_SIZE_ENV}={text!r} is not a size" in out

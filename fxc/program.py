@@ -151,8 +151,9 @@ class StageSource:
     # Lowered for the accuracy probe (fxc.analysis.accuracy): each varying the fragment code
     # reads from a texture instead.
     probes: list[ProbeInfo] = field(default_factory=list)
-    # Target 'msl': the Metal function of ``code`` a pipeline names (spirv-cross renames the
-    # SPIR-V's ``main``); "" for targets whose API takes the stage's code whole.
+    # The function of ``code`` a pipeline names: msl's Metal function (spirv-cross renames
+    # the SPIR-V's ``main``), spirv's and wgsl's entry point (Vulkan's pName, WebGPU's
+    # entryPoint); "" for the GLSL targets, whose API takes the stage's code whole.
     function: str = ""
 
 

@@ -27,7 +27,8 @@ How each target is made (the GLSL writer, fxc/back/glsl/writer.py, is reached th
 - ``msl``: ``spirv-cross --msl`` of that SPIR-V, one source per stage, its bindings first
   renumbered to Metal indices, each Metal index space from 0 (fxc/back/tools/spirv_cross.py
   ``metal_indices``; ``Program.resources`` carries those indices); ``StageSource.function``
-  is the Metal function's name (``main0``).
+  is the Metal function's name (``main0``), for spirv and wgsl the module's entry point
+  (``main``: Vulkan's ``pName``, WebGPU's ``entryPoint``), read from the module.
 Every tool error is mapped back to the .fx line through ``StageSource.line_map`` or the code's
 ``#line`` directives (``#line N S``: S indexes ``SourceMap.files`` in insertion order, the main
 file being 0; see fxc/back/tools/glslang.py).
@@ -107,7 +108,9 @@ def finish(glsl: Program, target: str, diags: Diagnostics, *, file: str = "<inpu
             translated = naga.translate(spv, target, diags, what=f"{what} {s.stage}")
             if translated is None:
                 return None
-            text, binary = translated, None
+            text, binary, function = translated, None, naga.entry_function(translated)
+        else:
+            function = spirv.entry_point_name(spv)
         out[s.stage] = StageSource(s.stage, text, s.entry, s.profile, {}, binary,
                                    function=function)
     return dataclasses.replace(glsl, target=target, vertex=out.get("vertex"),

@@ -23,6 +23,8 @@ Invariants, per program, correct for its target:
   sampler lists the ``stages`` that bind it; the set is not used), attribute locations are
   ``[[attribute(n)]]``, each stage has the Metal ``function`` to ask for (the stage's
   ``entry`` is the HLSL function), and ``note`` says so.
+- spirv / wgsl / msl: each stage's ``function``, the module's entry point (``main``;
+  msl's ``main0``) a pipeline names (the stage's ``entry`` is the HLSL function).
 - ``render_states``: the pass's states as written (canonical D3D names); each sampler carries
   its effect sampler's ``states`` (filters, address modes, ...).
 - ``parameters`` (a whole effect's compile; not with ``-E``): each effect parameter the
@@ -51,7 +53,7 @@ def _stage(program: "Program", stage: str, files: dict[str, str]) -> dict[str, A
     if st is None:
         return None
     out = {"file": files.get(stage), "entry": st.entry, "profile": st.profile}
-    if program.target == "msl":
+    if program.target in ("spirv", "wgsl", "msl"):
         out["function"] = st.function
     return out
 

@@ -306,3 +306,24 @@ def test_each_program_gives_its_parameters_initial_values_semantics_and_annotati
                                             for a in want["annotations"]}
             assert prog["parameters"]["uvScale"]["initial"] == 1.0
             assert prog["parameters"]["matWVP"]["semantic"] == "WorldViewProjection"
+
+
+def test_spirv_and_wgsl_stages_name_the_entry_point_a_pipeline_asks_for(tmp_path):
+    """Vulkan's pName and WebGPU's entryPoint: each stage's `function` is the module's own
+    entry point (read back here from spirv-dis and from the WGSL text), never the HLSL
+    `entry` (std_VS named no entry point of the module)."""
+    needs.tools(*needs.TARGET_TOOLS["wgsl"])
+    fx = os.path.join(os.path.dirname(__file__), "..", "..", "samples", "bloom.fx")
+    for target in ("spirv", "wgsl"):
+        out = tmp_path / target
+        assert main(["compile", fx, "--all", "-T", target, "-o", str(out), "-q"]) == 0
+        for prog in json.loads((out / "manifest.json").read_text())["programs"]:
+            for stage, st in prog["stages"].items():
+                path = out / st["file"]
+                if target == "spirv":
+                    dis = subprocess.run([needs.on_path("spirv-dis"), str(path)],
+                                         capture_output=True, text=True, check=True).stdout
+                    [name] = re.findall(r'OpEntryPoint \w+ %\w+ "(\w+)"', dis)
+                else:
+                    [name] = re.findall(rf"@{stage}\s+fn\s+(\w+)\s*\(", path.read_text())
+                assert st["function"] == name and name != st["entry"], (target, st)

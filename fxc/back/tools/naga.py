@@ -54,3 +54,12 @@ def validate_wgsl(text: str, diags: Diagnostics, *, what: str = "module",
                     notes=(("back-end error: the WGSL naga wrote does not validate", None),))
         return False
     return True
+
+
+def entry_function(text: str) -> str:
+    """The entry point of a WGSL module as naga writes it (``@vertex`` or ``@fragment``, then
+    ``fn NAME(``, maybe on the next line): what WebGPU's ``entryPoint`` takes; "" where there
+    is none."""
+    import re
+    m = re.search(r"@(?:vertex|fragment)\s+fn\s+(\w+)\s*\(", text)
+    return m.group(1) if m else ""

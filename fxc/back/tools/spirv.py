@@ -372,3 +372,12 @@ def rebind(spv: bytes, bindings: dict[tuple[int, int], int]) -> bytes:
         if new is not None:
             words[j] = new
     return struct.pack(f"{order}{len(words)}I", *words)
+
+
+def entry_point_name(spv: bytes) -> str:
+    """The name of the module's (first) entry point, what Vulkan's ``pName`` takes ("" where
+    it has none): OpEntryPoint's literal after the execution model and the function id."""
+    for op, a in _declarations(spv):
+        if op == OP_ENTRY_POINT and len(a) > 2:
+            return _string(a[2:])
+    return ""

@@ -62,7 +62,7 @@ def test_wgsl_and_msl_targets(target, marks):
     ext = "wgsl" if target == "wgsl" else "metal"
     assert sorted(targets.stage_files(p, "T.P")) == [f"T.P.frag.{ext}", f"T.P.vert.{ext}"]
     # the Metal function a pipeline asks for (the HLSL entry stays the entry)
-    want = ("main0", "main0") if target == "msl" else ("", "")
+    want = ("main0", "main0") if target == "msl" else ("main", "main")   # the modules' own
     assert (p.vertex.function, p.fragment.function) == want
     assert (p.vertex.entry, p.fragment.entry) == ("VS", "PS")
 

@@ -4,7 +4,7 @@ Input:  a stage being built (``fxc.ir.builder._StageBuilder`` mixes ``ProfileChe
         ``StageIR`` (reached functions, entry arguments), the checked module, the ``Limits``.
 Output: diagnostics only: E0506 (bitwise operators below SM4, tex*lod/tex*grad/ddx/ddy/VPOS/
         VFACE in ps_2_0, ddx_fine/ddy_fine/ddx_coarse/ddy_coarse below SM5, texture fetches in vertex shaders below vs_3_0, more than 32 texture
-        instructions in ps_2_0, a loop ps_2_0 must unroll past ``loop-trips``) and W0506 (a
+        instructions in ps_2_0, more samplers than the profile's sampler registers, a loop ps_2_0 must unroll past ``loop-trips``) and W0506 (a
         loop past ``loop-trips`` elsewhere). ``_trip_count`` / ``_closed_trips``: the
         iteration count of a ``for`` loop with literal bounds, in closed form.
 Invariants: nothing here changes the IR; the texture-instruction count is a lower bound, so
@@ -216,6 +216,35 @@ class ProfileChecks:
                     bad(f"input semantic {v.semantic[:-1]} (needs ps_3_0)", self.ir.entry.decl.span)
         if self.ir.stage == "fragment" and (prof == "ps_2_0" or sm < 2):
             self._texture_slots_check()
+        self._sampler_registers_check(sm, vs)
+
+    def _sampler_registers_check(self, sm: float, vs: bool) -> None:
+        """A stage samples through at most as many sampler registers as its profile has:
+        SM2/3 pixel shaders s0-s15, vs_3_0 s0-s3 (D3DVERTEXTEXTURESAMPLER0-3), SM4+ 16 sampler
+        states and 128 textures (d3dcompiler: X4509 "maximum sampler register index
+        exceeded"). Each sampler (or array element) the stage samples takes one; the error
+        is at the first one past the limit."""
+        if sm >= 4:
+            limits = (("sampler states", 16, lambda b: b.sampler or None),
+                      ("textures", 128, lambda b: b.texture if b.pair else b.sampler or None))
+        else:
+            limits = (("samplers", 4 if vs else 16, lambda b: b.sampler or None),)
+        for what, limit, key in limits:
+            seen: dict[str, Any] = {}
+            for b in self.ir.samplers:
+                k = key(b)
+                if k is not None and k not in seen:
+                    seen[k] = b
+            if len(seen) > limit:
+                first = list(seen.values())[limit]
+                # its declaration: the sampler's symbol, or (a texture object's pair) the
+                # global the key names
+                sym = first.symbol or self.cm.globals.get(key(first).partition("[")[0])
+                span = sym.decl.span if sym is not None and getattr(sym, "decl", None) \
+                    is not None else self.ir.entry.decl.span
+                self.d.error("E0506", f"{len(seen)} {what} sampled by the {self.ir.stage} "
+                             f"shader; {self.ir.profile} has {limit} (the first past them: "
+                             f"'{key(first)}')", span)
 
     def _base_changing_view(self, e: ast.Expr) -> bool:
         while isinstance(e, ast.Member):

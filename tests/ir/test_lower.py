@@ -554,3 +554,34 @@ float4 main(float2 uv : TEXCOORD0) : COLOR {
     return tex2D(S, uv) * C[1] + a + G;
 }
 """
+
+
+@pytest.mark.parametrize("profile, n, limit, what", [
+    ("ps_2_0", 17, 16, "samplers"), ("ps_3_0", 17, 16, "samplers"), ("vs_3_0", 5, 4, "samplers"),
+    ("ps_4_0", 17, 16, "sampler states")])
+def test_more_samplers_than_the_profile_has_registers_are_an_error(profile, n, limit, what):
+    """d3dcompiler's X4509 (maximum sampler register index exceeded): 16 sampler registers a
+    pixel shader, 4 a vs_3_0, 16 sampler states at SM4; one past them is an error at the
+    first sampler past the limit, and the limit itself compiles."""
+    vs = profile.startswith("vs")
+    fetch = "tex2Dlod(S{u}, float4(uv, 0, 0))" if vs else "tex2D(S{u}, uv)"
+    if profile == "ps_4_0":
+        decl = "Texture2D T{u}; SamplerState S{u};\n"
+        fetch = "T{u}.Sample(S{u}, uv)"
+    else:
+        decl = "sampler2D S{u};\n"
+
+    def src(k):
+        return ("".join(decl.format(u=u) for u in range(k))
+                + f"float4 main(float2 uv : TEXCOORD0) : {'POSITION' if vs else 'COLOR'} "
+                "{ return " + " + ".join(fetch.format(u=u) for u in range(k)) + "; }\n")
+    comp = api.front_end(src(n), path="t.fx")
+    with pytest.raises(FxcError) as e:
+        lower_entry(comp, "main", profile, "glsl330",
+                    Diagnostics(source_map=comp.diagnostics.source_map))
+    (d,) = e.value.diagnostics.errors
+    assert d.code == "E0506" and f"{n} {what} sampled" in d.message and f"has {limit}" in d.message
+    assert d.origin.line == limit + 1                  # the declaration of the first past it
+    ok = api.front_end(src(limit), path="t.fx")
+    assert lower_entry(ok, "main", profile, "glsl330",
+                       Diagnostics(source_map=ok.diagnostics.source_map)) is not None

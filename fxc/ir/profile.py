@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 from itertools import chain
-from typing import Any
+from typing import Any, Callable
 
 from fxc.front import ast
 from fxc.sema import intrinsics as I
@@ -224,16 +224,17 @@ class ProfileChecks:
         states and 128 textures (d3dcompiler: X4509 "maximum sampler register index
         exceeded"). Each sampler (or array element) the stage samples takes one; the error
         is at the first one past the limit."""
+        limits: list[tuple[str, int, Callable[[Any], str]]]
         if sm >= 4:
-            limits = (("sampler states", 16, lambda b: b.sampler or None),
-                      ("textures", 128, lambda b: b.texture if b.pair else b.sampler or None))
+            limits = [("sampler states", 16, lambda b: b.sampler),
+                      ("textures", 128, lambda b: (b.texture or "") if b.pair else b.sampler)]
         else:
-            limits = (("samplers", 4 if vs else 16, lambda b: b.sampler or None),)
+            limits = [("samplers", 4 if vs else 16, lambda b: b.sampler)]
         for what, limit, key in limits:
             seen: dict[str, Any] = {}
             for b in self.ir.samplers:
                 k = key(b)
-                if k is not None and k not in seen:
+                if k and k not in seen:       # "": a texture method with no sampler state
                     seen[k] = b
             if len(seen) > limit:
                 first = list(seen.values())[limit]

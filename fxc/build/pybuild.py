@@ -14,6 +14,7 @@ Input:  the ``[tool.fxc]`` table of the project's pyproject.toml::
             include-dirs = ["mypkg/shaders/include"]
             defines = ["QUALITY=2"]
             techniques = []                      # default: every technique
+            options = ["-W", "/Zpr"]             # more of fxc compile's options
 
 Output: after setuptools' ``build_py``, ``<build_lib>/<output>/<target>/<effect name>/`` holds
         each effect's shader files and manifest.json (``fxc compile --all -T target -o ...``);
@@ -76,7 +77,13 @@ def read_config(project: str) -> dict[str, Any] | None:
     return cfg if isinstance(cfg, dict) else None
 
 
-KEYS = ("sources", "targets", "output", "include-dirs", "defines", "techniques")
+KEYS = ("sources", "targets", "output", "include-dirs", "defines", "techniques", "options")
+# fxc compile's options that say what is written where: the table's other keys do, and a
+# wheel's layout is <output>/<target>/<effect>/ (an `options` entry naming one is an error)
+LAYOUT_OPTIONS = frozenset(("-o", "--output", "--Fo", "/Fo", "-Fo", "--Fh", "/Fh", "-Fh",
+                            "-E", "--entry", "/E", "-T", "--target", "/T", "-t", "--technique",
+                            "--all", "--lang", "-MD", "-MF", "--depfile", "--listing", "/Fc",
+                            "--preprocess", "/P", "-j", "--jobs", "-q", "--quiet"))
 
 
 def _project_sources(project: str, cfg: dict[str, Any]) -> tuple[str, list[str], str]:
@@ -153,6 +160,7 @@ def compile_sources(project: str, cfg: dict[str, Any], build_lib: str,
         common += ["-D", d]
     techniques = _strings(cfg, "techniques")
     common += [x for t in techniques for x in ("-t", t)] if techniques else ["--all"]
+    common += _options(cfg)
     manifests: list[str] = []
     for target in _strings(cfg, "targets") or ["glsl330"]:
         for src in sources:
@@ -248,6 +256,21 @@ def _rmdir_if_empty(path: str) -> None:
         os.rmdir(path)
     except OSError:                              # not empty (or gone): kept
         pass
+
+
+def _options(cfg: dict[str, Any]) -> list[str]:
+    """The table's ``options``: more of ``fxc compile``'s (``-W``, ``/Zpr``, ``--limit ...``),
+    each a word (``["--pack-matrix", "row_major"]``); one that says what is written where
+    (``LAYOUT_OPTIONS``, an attached value's spelling too) is an error, since the table's
+    other keys say that."""
+    options = _strings(cfg, "options")
+    for o in options:
+        head = o.split("=", 1)[0]
+        if head in LAYOUT_OPTIONS or (o[:1] == "/" and o[:3] in ("/Fo", "/Fh", "/Fc")) or \
+                (o[:2] in ("/T", "/E", "/P") and len(o) > 2 and o[2:3].isalnum()):
+            raise RuntimeError(f"[tool.fxc] options: '{o}' says what is written where, which "
+                               "the table's sources, targets, output and techniques say")
+    return options
 
 
 def _strings(cfg: dict[str, Any], key: str) -> list[str]:

@@ -294,3 +294,37 @@ def test_misplaced_output_names_the_wheel_folder():
     assert misplaced_output(src_layout, pkgs, "src/demox/compiled") is None
     flat = {"": "", "demo": "demo"}.__getitem__
     assert misplaced_output(flat, ["demo"], "demo/compiled") is None
+
+
+def test_options_pass_more_of_fxc_compiles_options(tmp_path, monkeypatch):
+    """[tool.fxc] options: -W makes a warning fail the build (it was not sayable: no key), /Zpr
+    packs matrices row_major (a float4x3 takes 4 registers); an option that says what is
+    written where is refused, naming it."""
+    import json
+
+    import pytest
+    from fxc.build.pybuild import compile_sources
+    proj = make_project(tmp_path)
+    monkeypatch.chdir(proj)
+    cfg = {"sources": ["demo/shaders/*.fx"], "output": "demo/compiled",
+           "include-dirs": ["demo/shaders/include"], "defines": ["SCALE=2"]}
+    (proj / "demo" / "shaders" / "m.fx").write_text(
+        "float4x3 M;\nfloat4 PS(float4 p : TEXCOORD0) : COLOR { return float4(mul(p, M), 1); }\n"
+        "technique Main { pass P { PixelShader = compile ps_3_0 PS(); } }\n")
+
+    def registers(lib):
+        [prog] = json.loads((lib / "demo" / "compiled" / "glsl330" / "m" / "manifest.json")
+                            .read_text())["programs"]
+        return {u["parameter"]: u["d3d"]["registers"] for u in prog["uniforms"]}["M"]
+    compile_sources(str(proj), cfg, str(tmp_path / "col"))
+    compile_sources(str(proj), {**cfg, "options": ["/Zpr"]}, str(tmp_path / "row"))
+    assert registers(tmp_path / "col")[1] == 3 and registers(tmp_path / "row")[1] == 4
+    (proj / "demo" / "shaders" / "w.fx").write_text(
+        "float4 PS() : COLOR { float3 c = float4(1, 1, 1, 1); return float4(c, 1); }\n"
+        "technique Main { pass P { PixelShader = compile ps_3_0 PS(); } }\n")
+    compile_sources(str(proj), cfg, str(tmp_path / "warn"))        # a warning: built
+    with pytest.raises(RuntimeError, match="fxc could not compile demo/shaders/w.fx"):
+        compile_sources(str(proj), {**cfg, "options": ["-W"]}, str(tmp_path / "werror"))
+    for bad in (["-o", "x"], ["/Fodir"], ["--all"], ["-T", "spirv"], ["--target=spirv"]):
+        with pytest.raises(RuntimeError, match=r"\[tool.fxc\] options: .* says what is written"):
+            compile_sources(str(proj), {**cfg, "options": bad}, str(tmp_path / "bad"))

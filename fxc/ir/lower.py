@@ -97,6 +97,7 @@ CODES.update({
     "E0505": "bad compile arguments",
     "E0506": "not supported by the shader profile",
     "W0506": "loop runs more iterations than the loop-trips limit",
+    "W0507": "more samplers than the profile's sampler registers",
     "E0515": "a function the shader calls is declared but never defined",
 })
 

@@ -4,8 +4,9 @@ Input:  a stage being built (``fxc.ir.builder._StageBuilder`` mixes ``ProfileChe
         ``StageIR`` (reached functions, entry arguments), the checked module, the ``Limits``.
 Output: diagnostics only: E0506 (bitwise operators below SM4, tex*lod/tex*grad/ddx/ddy/VPOS/
         VFACE in ps_2_0, ddx_fine/ddy_fine/ddx_coarse/ddy_coarse below SM5, texture fetches in vertex shaders below vs_3_0, more than 32 texture
-        instructions in ps_2_0, more samplers than the profile's sampler registers, a loop ps_2_0 must unroll past ``loop-trips``) and W0506 (a
-        loop past ``loop-trips`` elsewhere). ``_trip_count`` / ``_closed_trips``: the
+        instructions in ps_2_0, a loop ps_2_0 must unroll past ``loop-trips``) and W0506 (a
+        loop past ``loop-trips`` elsewhere), W0507 (more samplers than the profile's sampler
+        registers). ``_trip_count`` / ``_closed_trips``: the
         iteration count of a ``for`` loop with literal bounds, in closed form.
 Invariants: nothing here changes the IR; the texture-instruction count is a lower bound, so
         nothing D3D accepts is rejected.
@@ -219,17 +220,22 @@ class ProfileChecks:
         self._sampler_registers_check(sm, vs)
 
     def _sampler_registers_check(self, sm: float, vs: bool) -> None:
-        """A stage samples through at most as many sampler registers as its profile has:
-        SM2/3 pixel shaders s0-s15, vs_3_0 s0-s3 (D3DVERTEXTEXTURESAMPLER0-3), SM4+ 16 sampler
-        states and 128 textures (d3dcompiler: X4509 "maximum sampler register index
-        exceeded"). Each sampler (or array element) the stage samples takes one; the error
-        is at the first one past the limit."""
+        """A stage that samples through more samplers than its profile has registers (SM2/3
+        pixel shaders s0-s15, vs_3_0 s0-s3: D3DVERTEXTEXTURESAMPLER0-3; SM4+ 16 sampler
+        states and 128 textures) gets W0507 at the first sampler past them. d3dcompiler
+        refuses that (X4509) only for samplers that survive its optimisation: an uber-shader
+        whose extra sampler sits in a branch a compile argument or a static const turns off
+        compiles there, and fxc counts the samplers of every branch it reaches, so this is a
+        warning, not an error (a target with its own limit, Metal's, refuses it: E0708). At
+        SM2/3 a texture object sampled with a SamplerState takes one combined sampler per
+        (texture, state) pair, as D3D9 binds them."""
         limits: list[tuple[str, int, Callable[[Any], str]]]
         if sm >= 4:
             limits = [("sampler states", 16, lambda b: b.sampler),
                       ("textures", 128, lambda b: (b.texture or "") if b.pair else b.sampler)]
         else:
-            limits = [("samplers", 4 if vs else 16, lambda b: b.sampler)]
+            limits = [("samplers", 4 if vs else 16,
+                       lambda b: f"{b.texture}, {b.sampler}" if b.pair else b.sampler)]
         for what, limit, key in limits:
             seen: dict[str, Any] = {}
             for b in self.ir.samplers:
@@ -239,13 +245,15 @@ class ProfileChecks:
             if len(seen) > limit:
                 first = list(seen.values())[limit]
                 # its declaration: the sampler's symbol, or (a texture object's pair) the
-                # global the key names
-                sym = first.symbol or self.cm.globals.get(key(first).partition("[")[0])
+                # global its sampler state or texture is
+                sym = first.symbol or self.cm.globals.get(first.sampler.partition("[")[0]) \
+                    or self.cm.globals.get((first.texture or "").partition("[")[0])
                 span = sym.decl.span if sym is not None and getattr(sym, "decl", None) \
                     is not None else self.ir.entry.decl.span
-                self.d.error("E0506", f"{len(seen)} {what} sampled by the {self.ir.stage} "
-                             f"shader; {self.ir.profile} has {limit} (the first past them: "
-                             f"'{key(first)}')", span)
+                self.d.warning("W0507", f"{len(seen)} {what} sampled by the {self.ir.stage} "
+                               f"shader; {self.ir.profile} has {limit} (the first past them: "
+                               f"'{key(first)}'): d3dcompiler refuses this unless the extra "
+                               "ones are in code its optimisation removes", span)
 
     def _base_changing_view(self, e: ast.Expr) -> bool:
         while isinstance(e, ast.Member):

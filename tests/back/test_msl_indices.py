@@ -69,34 +69,25 @@ def test_rebind_changes_only_the_bindings(tmp_path):
     assert spirv.validate(spirv.rebind(spv, mapping), Diagnostics())
 
 
-def test_a_pass_with_more_samplers_than_a_metal_function_holds_is_e0708(tmp_path, capsys,
-                                                                       monkeypatch):
-    """D3D's own limits (16 samplers a pixel shader, 4 a vs_3_0: fxc/ir/profile.py) are
-    Metal's a function, so only a smaller table than Metal's reaches this: 9 samplers with 8
-    sampler slots is E0708 naming the pass and the stage, and nothing written; the same
-    effect still compiles to SPIR-V. 17 in one pixel shader are D3D's error, E0506."""
+def test_a_pass_with_more_samplers_than_a_metal_function_holds_is_e0708(tmp_path, capsys):
+    """17 samplers read by one pixel shader (d3dcompiler refuses them unless its optimisation
+    removes some: fxc warns, W0507, and SPIR-V is made): Metal's fragment function has 16
+    sampler slots, so msl is E0708 naming the pass and the stage, and nothing is written."""
     needs.tools(*needs.TARGET_TOOLS["msl"])
     from fxc.cli import main
-
-    def effect(n):
-        return ("".join(f"texture T{u}; sampler2D S{u} = sampler_state {{ Texture = <T{u}>; }};\n"
-                        for u in range(n))
-                + "float4 PS(float2 uv : TEXCOORD0) : COLOR { return "
-                + " + ".join(f"tex2D(S{u}, uv)" for u in range(n)) + "; }\n"
-                "technique T { pass P { PixelShader = compile ps_3_0 PS(); } }\n")
-    fx = tmp_path / "s.fx"
-    fx.write_text(effect(9))
-    monkeypatch.setitem(spirv_cross.METAL_SLOTS, "sampler", 8)
+    fx = tmp_path / "s17.fx"
+    fx.write_text("".join(f"texture T{u}; sampler2D S{u} = sampler_state {{ Texture = <T{u}>; }};\n"
+                          for u in range(17))
+                  + "float4 PS(float2 uv : TEXCOORD0) : COLOR { return "
+                  + " + ".join(f"tex2D(S{u}, uv)" for u in range(17)) + "; }\n"
+                  "technique T { pass P { PixelShader = compile ps_3_0 PS(); } }\n")
     assert main(["compile", str(fx), "--all", "-T", "msl", "-o", str(tmp_path / "m"), "-q",
                  "--no-cache"]) == 1
     err = capsys.readouterr().err
     assert "error[E0708]: T/P: Metal cannot bind this pass's resources: the fragment function " \
-           "needs 9 sampler slots (Metal has 8)" in err
+           "needs 17 sampler slots (Metal has 16)" in err
     assert not (tmp_path / "m" / "manifest.json").exists()
     assert main(["compile", str(fx), "--all", "-T", "spirv", "-o", str(tmp_path / "s"),
                  "-q", "--no-cache"]) == 0
-    fx.write_text(effect(17))
-    assert main(["compile", str(fx), "--all", "-T", "spirv", "-o", str(tmp_path / "x"),
-                 "-q", "--no-cache"]) == 1
-    assert "error[E0506]: 17 samplers sampled by the fragment shader; ps_3_0 has 16 " \
-           "(the first past them: 'S16')" in capsys.readouterr().err
+    assert "warning[W0507]: 17 samplers sampled by the fragment shader; ps_3_0 has 16" in \
+        capsys.readouterr().err

@@ -559,10 +559,12 @@ float4 main(float2 uv : TEXCOORD0) : COLOR {
 @pytest.mark.parametrize("profile, n, limit, what", [
     ("ps_2_0", 17, 16, "samplers"), ("ps_3_0", 17, 16, "samplers"), ("vs_3_0", 5, 4, "samplers"),
     ("ps_4_0", 17, 16, "sampler states")])
-def test_more_samplers_than_the_profile_has_registers_are_an_error(profile, n, limit, what):
+def test_more_samplers_than_the_profile_has_registers_are_a_warning(profile, n, limit, what):
     """d3dcompiler's X4509 (maximum sampler register index exceeded): 16 sampler registers a
-    pixel shader, 4 a vs_3_0, 16 sampler states at SM4; one past them is an error at the
-    first sampler past the limit, and the limit itself compiles."""
+    pixel shader, 4 a vs_3_0, 16 sampler states at SM4. It refuses only samplers its
+    optimisation keeps (an uber-shader's extra sampler in a branch a compile argument turns
+    off compiles), and fxc counts every branch's: W0507 at the first sampler past the limit,
+    the stage still compiled; none at the limit."""
     vs = profile.startswith("vs")
     fetch = "tex2Dlod(S{u}, float4(uv, 0, 0))" if vs else "tex2D(S{u}, uv)"
     if profile == "ps_4_0":
@@ -575,13 +577,25 @@ def test_more_samplers_than_the_profile_has_registers_are_an_error(profile, n, l
         return ("".join(decl.format(u=u) for u in range(k))
                 + f"float4 main(float2 uv : TEXCOORD0) : {'POSITION' if vs else 'COLOR'} "
                 "{ return " + " + ".join(fetch.format(u=u) for u in range(k)) + "; }\n")
-    comp = api.front_end(src(n), path="t.fx")
-    with pytest.raises(FxcError) as e:
-        lower_entry(comp, "main", profile, "glsl330",
-                    Diagnostics(source_map=comp.diagnostics.source_map))
-    (d,) = e.value.diagnostics.errors
-    assert d.code == "E0506" and f"{n} {what} sampled" in d.message and f"has {limit}" in d.message
-    assert d.origin.line == limit + 1                  # the declaration of the first past it
-    ok = api.front_end(src(limit), path="t.fx")
-    assert lower_entry(ok, "main", profile, "glsl330",
-                       Diagnostics(source_map=ok.diagnostics.source_map)) is not None
+    for k, warned in ((n, True), (limit, False)):
+        comp = api.front_end(src(k), path="t.fx")
+        d = Diagnostics(source_map=comp.diagnostics.source_map)
+        assert lower_entry(comp, "main", profile, "glsl330", d) is not None
+        said = [x for x in d.items if x.code == "W0507"]
+        assert bool(said) == warned and not d.errors
+        if warned:
+            assert f"{n} {what} sampled" in said[0].message and f"has {limit}" in said[0].message
+            assert said[0].origin.line == limit + 1     # the declaration of the first past it
+
+
+def test_texture_objects_take_a_sampler_a_texture_and_state_pair_at_sm3():
+    """D3D9 binds a texture object sampled with a SamplerState as one combined sampler per
+    (texture, state) pair: 17 textures through one state are 17 samplers at ps_3_0."""
+    src = ("SamplerState S;\n" + "".join(f"Texture2D T{u};\n" for u in range(17))
+           + "float4 main(float2 uv : TEXCOORD0) : COLOR { return "
+           + " + ".join(f"T{u}.Sample(S, uv)" for u in range(17)) + "; }\n")
+    comp = api.front_end(src, path="t.fx")
+    d = Diagnostics(source_map=comp.diagnostics.source_map)
+    assert lower_entry(comp, "main", "ps_3_0", "glsl330", d) is not None
+    [w] = [x for x in d.items if x.code == "W0507"]
+    assert "17 samplers sampled" in w.message and "'T16, S'" in w.message

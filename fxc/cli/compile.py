@@ -319,7 +319,10 @@ def _check_listing(listing: str, folder: str | None, file: str | None, args: Any
     if folder is not None and os.path.dirname(here) == os.path.abspath(folder):
         raise _fail("E0509", f"--listing '{listing}' is in the output folder '{folder}', whose "
                              "files are the compile's: write it beside the folder")
-    if any(os.path.abspath(p) == here for p in (file, args.Fh, args.MF, args.depfile) if p):
+    # -MD alone names the depfile after the output (_depfile_path)
+    implicit = [os.path.splitext(p)[0] + ".d" for p in (file, args.Fh) if p and args.MD]
+    if any(os.path.abspath(p) == here
+           for p in (file, args.Fh, args.MF, args.depfile, *implicit) if p):
         raise _fail("E0509", f"--listing '{listing}' names another output of this compile")
 
 

@@ -30,6 +30,7 @@ import moderngl
 import numpy as np
 
 from fxc.runtime.errors import error
+from fxc.runtime.folders import LoadedFolder
 from fxc.runtime.plan import FramePlan, Values
 from fxc.runtime.script import choose_technique
 from fxc.runtime.semantics import Frame, SemanticCache, frame_key
@@ -54,8 +55,7 @@ class LoadedEffect:
     def __init__(self, rt: Runtime, effect: Effect, texture_files: dict[str, str]) -> None:
         self.rt = rt
         self.effect = effect
-        self._dir = (os.path.dirname(effect.path) or os.curdir) if effect.path else "."
-        self._cwd = _cwd()
+        self._dir = LoadedFolder(os.path.dirname(effect.path) if effect.path else ".")
         self.values = Values()             # versioned: uploads skip when nothing changed
         # Frame plans of this effect's techniques (plan.py), by Execution.plan_key.
         self.plans: dict[tuple, FramePlan] = {}
@@ -76,14 +76,9 @@ class LoadedEffect:
     # --- per-effect state kept from frame to frame -------------------------------------------
     @property
     def base_dir(self) -> str:
-        """The effect's folder, the one its ResourceName textures are found from: spelled
-        from its path as given while the current folder is the one it was loaded in (the
-        files found from it are opened, and named in diagnostics and fxc render's depfile,
-        as the effect and its includes are), else that folder made absolute from the one it
-        was loaded in (a host that changed its current folder since keeps its textures)."""
-        if os.path.isabs(self._dir) or _cwd() == self._cwd:
-            return self._dir
-        return os.path.join(self._cwd, self._dir)
+        """The effect's folder, the one its ResourceName textures are found from (as given
+        while the current folder is the one it was loaded in: fxc/runtime/folders.py)."""
+        return self._dir.path
 
     def targets(self, size: tuple[int, int]) -> Targets:
         """The effect's render targets for an output of ``size``: allocated once, contents kept
@@ -359,11 +354,3 @@ class LoadedEffect:
                                             warnings=self.rt.warnings, loc=loc, wanted=wanted,
                                             kind=tex.resource_type if tex else "")
         return self._files[key]
-
-
-def _cwd() -> str:
-    """The current folder; "" where it is gone (removed under the process)."""
-    try:
-        return os.getcwd()
-    except OSError:
-        return ""

@@ -32,6 +32,7 @@ import numpy as np
 from fxc import reads
 from fxc.diagnostics import FxcError, suggest
 from fxc.runtime.errors import error
+from fxc.runtime.folders import LoadedFolder
 from fxc.runtime.semantics import Frame, Light, look_at_lh, perspective_fov_lh, world_matrix
 from fxc.effect.model import Location
 
@@ -92,13 +93,17 @@ class Scene:
     variants: list[Variant] = field(default_factory=list)
     size_from_input: bool = False          # bare post effects: --size defaults to the input's
     include_dirs: list[str] = field(default_factory=list)   # -I folders for every effect
+    # the scene's folder (fxc/runtime/folders.py: as given while the current folder is the
+    # one it was loaded in)
+    folder: LoadedFolder = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        self.folder = LoadedFolder(os.path.dirname(self.path))
 
     @property
     def base_dir(self) -> str:
-        """The scene's folder, spelled from its path as typed, as ``rel`` spells the files it
-        names: a mesh found from it is opened, and named in a depfile (fxc render -MD), as
-        the command line spelled the scene."""
-        return os.path.dirname(self.path) or os.curdir
+        """The scene's folder, the one its meshes are found from."""
+        return self.folder.path
 
     @property
     def name(self) -> str:
@@ -107,8 +112,7 @@ class Scene:
     def rel(self, p: str) -> str:
         """``p`` (written in the scene) as a path from here, spelled from the scene's path as
         typed: diagnostics then name files as the user typed them (as check and compile do)."""
-        return p if os.path.isabs(p) else os.path.normpath(
-            os.path.join(os.path.dirname(self.path), p))
+        return p if os.path.isabs(p) else os.path.normpath(os.path.join(self.base_dir, p))
 
     def frame(self, size: tuple[int, int], time_s: float = 0.0) -> Frame:
         c = self.camera

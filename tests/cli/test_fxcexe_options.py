@@ -171,6 +171,8 @@ def test_a_listing_is_one_compiles_and_never_over_a_file_it_read(proj: Path) -> 
     ["compile", "e.fx", "--all", "-o", "out", "--listing", "out/T.P.frag.glsl"],
     ["/T", "ps_3_0", "/E", "PS", "/Fo", "ps.glsl", "/Fc", "ps.glsl", "e.fx"],
     ["compile", "e.fx", "--all", "-o", "out", "--depfile", "d.d", "--listing", "d.d"],
+    ["/T", "ps_3_0", "/E", "PS", "/Fo", "ps.glsl", "-MD", "/Fc", "ps.d", "e.fx"],
+    ["/T", "ps_3_0", "/E", "PS", "/Fh", "ps.h", "-MD", "/Fc", "ps.d", "e.fx"],
 ])
 def test_a_listing_never_takes_the_place_of_another_output(proj: Path, line) -> None:
     """--listing out/manifest.json replaced the manifest with the listing (the next compile
@@ -178,6 +180,7 @@ def test_a_listing_never_takes_the_place_of_another_output(proj: Path, line) -> 
     rc, _, err = run(*line)
     assert rc == 1 and "E0509" in err, err
     assert not (proj / "out").exists() and not (proj / "ps.glsl").exists()
+    assert not (proj / "ps.d").exists() and not (proj / "ps.h").exists()
 
 
 def test_a_listing_over_a_file_read_is_refused_before_anything_is_written(proj: Path) -> None:

@@ -226,3 +226,31 @@ technique Main { pass P { PixelShader = compile ps_2_0 PS(); } }
     monkeypatch.chdir(tmp_path / "elsewhere")
     out = fx.technique("Main").render(size=(2, 2))
     assert out[0, 0] == pytest.approx((1, 0, 0, 1), abs=1 / 255)
+
+
+def test_a_host_that_changes_its_folder_after_loading_a_scene_still_finds_its_files(
+        tmp_path, monkeypatch):
+    """A scene loaded by a relative path finds its mesh and its textures at the first render,
+    after the host changed its current folder (fxc/runtime/folders.py)."""
+    (tmp_path / "s").mkdir()
+    (tmp_path / "elsewhere").mkdir()
+    _oiio_write(str(tmp_path / "s" / "red.png"), np.full((2, 2, 4), (255, 0, 0, 255), np.uint8))
+    (tmp_path / "s" / "tri.obj").write_text(
+        "v -1 -1 0.5\nv 3 -1 0.5\nv -1 3 0.5\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n")
+    (tmp_path / "s" / "e.fx").write_text("""
+texture Tex;
+sampler2D S = sampler_state { Texture = <Tex>; };
+float4 VS(float4 p : POSITION, inout float2 uv : TEXCOORD0) : POSITION
+{ return float4(p.xy, 0.5, 1); }
+float4 PS(float2 uv : TEXCOORD0) : COLOR { return tex2D(S, uv); }
+technique T { pass P { CullMode = None; VertexShader = compile vs_2_0 VS();
+                       PixelShader = compile ps_2_0 PS(); } }
+""")
+    (tmp_path / "s" / "a.toml").write_text('[output]\nsize = [4, 4]\n[[objects]]\nmesh = "tri.obj"\n'
+                                           'effect = "e.fx"\n[objects.textures]\nTex = "red.png"\n')
+    from fxc.runtime.scene import load_scene
+    monkeypatch.chdir(tmp_path)
+    scene = load_scene(os.path.join("s", "a.toml"))
+    monkeypatch.chdir(tmp_path / "elsewhere")
+    out = Runtime().render_scene(scene, size=(4, 4))
+    assert out[0, 0] == pytest.approx((1, 0, 0, 1), abs=1 / 255)

@@ -80,7 +80,8 @@ def max_size() -> tuple[int, str | None]:
         value = float(number)
     except ValueError:
         value = -1.0
-    if not 0 <= value < float("inf"):                  # negative, NaN, infinite
+    if not (value == 0 or 1 <= value * _UNITS[unit] < float("inf")):
+        # negative, NaN, infinite, or under a byte (0.5 would round to 0: no bound)
         return DEFAULT_MAX_SIZE, (f"{MAX_SIZE_ENV}={text!r} is not a size (500M, 2G, bytes; "
                                   f"0: no bound)")
     return int(value * _UNITS[unit]), None
@@ -225,9 +226,9 @@ class EffectCache(Record):
             write_atomic(path, _encode(entry), prefix=".tmp-", suffix=SUFFIX)
         except OSError:
             return
-        self._trim_now_and_then()
+        self._trim_now_and_then(path)
 
-    def _trim_now_and_then(self) -> None:
+    def _trim_now_and_then(self, written: str) -> None:
         """``trim`` when the last was ``TRIM_EVERY_S`` ago (or never), the stamp renewed
         first, so the other builds writing meanwhile do not trim too."""
         limit, _ = max_size()
@@ -236,7 +237,9 @@ class EffectCache(Record):
         import time
         stamp = os.path.join(os.fspath(self.root), TRIMMED)
         try:
-            if time.time() - os.stat(stamp).st_mtime < TRIM_EVERY_S:
+            # a stamp from the future (a cache copied from a machine whose clock is ahead)
+            # is as old as one from the past
+            if abs(time.time() - os.stat(stamp).st_mtime) < TRIM_EVERY_S:
                 return
         except OSError:
             pass
@@ -246,12 +249,13 @@ class EffectCache(Record):
             os.utime(stamp)
         except OSError:
             return
-        self.trim(limit)
+        self.trim(limit, keep=written)
 
-    def trim(self, limit: int) -> int:
+    def trim(self, limit: int, keep: str | None = None) -> int:
         """Remove the least recently used entries and records until the cache holds at most
         90 % of ``limit`` bytes (none when it holds ``limit`` or less), and temp files an
-        hour old; returns how many files were removed."""
+        hour old; returns how many files were removed. ``keep`` (the entry just written) is
+        never removed: with a coarse mtime it could tie with the oldest."""
         import time
         files: list[tuple[float, int, str]] = []
         removed = 0
@@ -273,6 +277,8 @@ class EffectCache(Record):
         for _, size, path in files:
             if total <= limit * 0.9:
                 break
+            if path == keep:
+                continue
             if _unlink(path):
                 removed += 1
             total -= size

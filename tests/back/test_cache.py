@@ -241,8 +241,20 @@ def test_a_cache_is_trimmed_at_most_once_an_hour_and_never_without_a_bound(tmp_p
     assert len(_keys(c)) == 4
     old = (tmp_path / C.TRIMMED).stat().st_mtime - C.TRIM_EVERY_S - 1
     os.utime(tmp_path / C.TRIMMED, (old, old))
-    c.put(C.make_key("c"), entry())
-    assert len(_keys(c)) == 1                # 5 entries over 2: 90 % of 2 holds one
+    newest = C.make_key("c")
+    for k in _keys(c):                       # every older entry used "now", as the new one
+        os.utime(c._file(k), (old, old))
+    c.put(newest, entry())
+    os.utime(c._file(newest), (old, old))    # (a coarse clock: the same mtime as theirs)
+    assert _keys(c) == {newest}              # 5 entries over 2: 90 % of 2 holds one, the new
+    for i in range(3):                       # the stamp is fresh again: no trim
+        c.put(C.make_key(f"e{i}"), entry())
+    assert len(_keys(c)) == 4
+    # a stamp from the future (a clock that was ahead) is stale too
+    future = (tmp_path / C.TRIMMED).stat().st_mtime + 2 * C.TRIM_EVERY_S
+    os.utime(tmp_path / C.TRIMMED, (future, future))
+    c.put(C.make_key("f"), entry())
+    assert _keys(c) == {C.make_key("f")}
     monkeypatch.setenv(C.MAX_SIZE_ENV, "0")  # no bound
     (tmp_path / C.TRIMMED).unlink()
     for i in range(4):
@@ -257,7 +269,7 @@ def test_the_bound_is_read_in_the_usual_units(monkeypatch, text, limit):
     assert C.max_size() == (limit, None)
 
 
-@pytest.mark.parametrize("text", ["abc", "-3", "inf", "nan", "G"])
+@pytest.mark.parametrize("text", ["abc", "-3", "inf", "nan", "G", "0.5"])
 def test_a_bound_that_is_not_a_size_is_the_default_and_stats_say_so(tmp_path, monkeypatch,
                                                                     capsys, text):
     monkeypatch.setenv(C.MAX_SIZE_ENV, text)

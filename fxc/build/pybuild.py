@@ -78,12 +78,11 @@ def read_config(project: str) -> dict[str, Any] | None:
 
 
 KEYS = ("sources", "targets", "output", "include-dirs", "defines", "techniques", "options")
-# fxc compile's options that say what is written where: the table's other keys do, and a
-# wheel's layout is <output>/<target>/<effect>/ (an `options` entry naming one is an error)
-LAYOUT_OPTIONS = frozenset(("-o", "--output", "--Fo", "/Fo", "-Fo", "--Fh", "/Fh", "-Fh",
-                            "-E", "--entry", "/E", "-T", "--target", "/T", "-t", "--technique",
-                            "--all", "--lang", "-MD", "-MF", "--depfile", "--listing", "/Fc",
-                            "--preprocess", "/P", "-j", "--jobs", "-q", "--quiet"))
+# what fxc compile's options that say what is written where set (the table's other keys
+# say that, and a wheel's layout is <output>/<target>/<effect>/): an `options` entry that
+# sets one is an error
+LAYOUT_DESTS = ("output", "Fo", "Fh", "entry", "target", "technique", "all", "lang", "MD",
+                "MF", "depfile", "listing", "preprocess", "jobs", "quiet")
 
 
 def _project_sources(project: str, cfg: dict[str, Any]) -> tuple[str, list[str], str]:
@@ -260,16 +259,39 @@ def _rmdir_if_empty(path: str) -> None:
 
 def _options(cfg: dict[str, Any]) -> list[str]:
     """The table's ``options``: more of ``fxc compile``'s (``-W``, ``/Zpr``, ``--limit ...``),
-    each a word (``["--pack-matrix", "row_major"]``); one that says what is written where
-    (``LAYOUT_OPTIONS``, an attached value's spelling too) is an error, since the table's
-    other keys say that."""
+    each a word (``["--pack-matrix", "row_major"]``). They are read as ``fxc compile`` reads
+    them (response files, fxc.exe spellings, attached values and shortened names: the
+    compile parser itself), and one that sets what is written where (``LAYOUT_DESTS``), an
+    input, or a word the parser does not take is an error naming them."""
     options = _strings(cfg, "options")
-    for o in options:
-        head = o.split("=", 1)[0]
-        if head in LAYOUT_OPTIONS or (o[:1] == "/" and o[:3] in ("/Fo", "/Fh", "/Fc")) or \
-                (o[:2] in ("/T", "/E", "/P") and len(o) > 2 and o[2:3].isalnum()):
-            raise RuntimeError(f"[tool.fxc] options: '{o}' says what is written where, which "
-                               "the table's sources, targets, output and techniques say")
+    if not options:
+        return []
+    import contextlib
+    import io
+    from fxc.cli.fxcexe import response_files, translate, unknown_message
+    from fxc.cli.parser import build_parser, command_parser
+    try:
+        words, _, unknown, missing = translate(response_files(options))
+    except ValueError as e:
+        raise RuntimeError(f"[tool.fxc] options: {e}") from None
+    if unknown or missing:
+        raise RuntimeError("[tool.fxc] options: "
+                           + "; ".join(missing + ([unknown_message(unknown)] if unknown else [])))
+    parser = command_parser(build_parser("compile"), "compile")
+    said = io.StringIO()
+    try:
+        with contextlib.redirect_stderr(said):
+            base, _ = parser.parse_known_args(["x.fx"])
+            got, extra = parser.parse_known_args(["x.fx", *words])
+    except SystemExit:
+        why = (said.getvalue().strip().splitlines() or ["not fxc compile's options"])[-1]
+        raise RuntimeError(f"[tool.fxc] options: {why}") from None
+    layout = [d for d in LAYOUT_DESTS if getattr(got, d, None) != getattr(base, d, None)]
+    if extra or got.inputs != ["x.fx"] or layout:
+        what = ", ".join([*extra, *(i for i in got.inputs if i != "x.fx"), *layout])
+        raise RuntimeError(f"[tool.fxc] options {options}: {what}: not an option a package's "
+                           "compiles take (what is written where is the table's sources, "
+                           "targets, output and techniques)")
     return options
 
 

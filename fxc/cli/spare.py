@@ -70,6 +70,7 @@ def wait_ended(pid: int) -> "tuple[int | None, Any] | None":
         return None, None
     return (status, usage) if got else None
 
+
 class Spare:
     """One spare: warming up until READY came on ``ctl`` with ``ahead``, the CPU seconds and
     minor page faults it took, then waiting for a request."""

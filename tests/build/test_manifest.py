@@ -326,4 +326,5 @@ def test_spirv_and_wgsl_stages_name_the_entry_point_a_pipeline_asks_for(tmp_path
                     [name] = re.findall(r'OpEntryPoint \w+ %\w+ "(\w+)"', dis)
                 else:
                     [name] = re.findall(rf"@{stage}\s+fn\s+(\w+)\s*\(", path.read_text())
-                assert st["function"] == name and name != st["entry"], (target, st)
+                # README: the modules' entry point is main (msl's main0)
+                assert st["function"] == name == "main" != st["entry"], (target, st)

@@ -325,6 +325,14 @@ def test_options_pass_more_of_fxc_compiles_options(tmp_path, monkeypatch):
     compile_sources(str(proj), cfg, str(tmp_path / "warn"))        # a warning: built
     with pytest.raises(RuntimeError, match="fxc could not compile demo/shaders/w.fx"):
         compile_sources(str(proj), {**cfg, "options": ["-W"]}, str(tmp_path / "werror"))
-    for bad in (["-o", "x"], ["/Fodir"], ["--all"], ["-T", "spirv"], ["--target=spirv"]):
-        with pytest.raises(RuntimeError, match=r"\[tool.fxc\] options: .* says what is written"):
+    (proj / "o.rsp").write_text("-o elsewhere\n")
+    for bad in (["-o", "x"], ["/Fodir"], ["--all"], ["-T", "spirv"], ["--target=spirv"],
+                ["-Tspirv"], ["-oDIR"], ["--out=x"], ["--lis=x"], ["-j4"], ["@o.rsp"],
+                ["other.fx"], ["--", "other.fx"], ["--no-such"]):
+        with pytest.raises(RuntimeError, match=r"\[tool.fxc\] options"):
             compile_sources(str(proj), {**cfg, "options": bad}, str(tmp_path / "bad"))
+    assert not (tmp_path / "bad").exists() and not (proj / "elsewhere").exists()
+    # a value that looks like an fxc.exe option is a value
+    (proj / "Fonts").mkdir()
+    compile_sources(str(proj), {**cfg, "options": ["--allow-path", str(proj / "Fonts")]},
+                    str(tmp_path / "ok"))

@@ -524,7 +524,7 @@ static int wait_end(int sock) {
            began, whatever end the server says): a Ctrl-C meant for it is this process's now
            (its disposition is back); else Python compiles it (handover._wait) */
         if (g_came) raise(g_came);
-        fallback("the server went away before the request began");
+        fallback("the request ended before it began (the server or its child went away)");
     }
     if (got && r_message(r, body, n)) {
         const val *sig = r_get(r, "signal"), *code = r_get(r, "exit");

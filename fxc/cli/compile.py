@@ -206,7 +206,9 @@ def _options(args: Any) -> Any:
                       limits=limits_of(args))
 
 
-def _depfile_path(args: Any, dest: Any) -> str | None:
+def depfile_path(args: Any, dest: Any) -> str | None:
+    """The depfile ``args`` ask for (``--depfile F``, ``-MF F``; ``-MD`` alone: named after
+    ``dest``'s output, as gcc's -MD names an object's), None for none; ``fxc render``'s too."""
     if args.depfile:
         return str(args.depfile)
     if args.MF:
@@ -296,8 +298,8 @@ def run(args: Any) -> int:
         # -MD alone names each effect's depfile after its own output, as gcc's -MD does per
         # object: one depfile named after the first effect's folder held every rule
         return compile_and_write(items, dests, opts, args, batch=batch, depfile=None,
-                                 depfiles=[_depfile_path(args, d) or "" for d in dests])
-    depfile = _depfile_path(args, dests[0]) if dests else None
+                                 depfiles=[depfile_path(args, d) or "" for d in dests])
+    depfile = depfile_path(args, dests[0]) if dests else None
     return compile_and_write(items, dests, opts, args, batch=batch, depfile=depfile)
 
 
@@ -319,10 +321,9 @@ def _check_listing(listing: str, folder: str | None, file: str | None, args: Any
     if folder is not None and os.path.dirname(here) == os.path.abspath(folder):
         raise _fail("E0509", f"--listing '{listing}' is in the output folder '{folder}', whose "
                              "files are the compile's: write it beside the folder")
-    # -MD alone names the depfile after the output (_depfile_path)
-    implicit = [os.path.splitext(p)[0] + ".d" for p in (file, args.Fh) if p and args.MD]
-    if any(os.path.abspath(p) == here
-           for p in (file, args.Fh, args.MF, args.depfile, *implicit) if p):
+    from fxc.build.writer import Destination
+    depfile = depfile_path(args, Destination(folder=folder, file=file, header=args.Fh))
+    if any(os.path.abspath(p) == here for p in (file, args.Fh, depfile) if p):
         raise _fail("E0509", f"--listing '{listing}' names another output of this compile")
 
 

@@ -113,20 +113,14 @@ def _variant_path(out: str, variant: str) -> str:
     return f"{stem}_{variant}{ext or '.png'}"
 
 
-def _depfile_path(args: argparse.Namespace) -> str | None:
-    """``--depfile F`` or ``-MF F``; ``-MD`` alone: the output's name with ``.d``
-    (``out/phong.png`` -> ``out/phong.d``), as gcc names an object's."""
-    if args.depfile or args.MF:
-        return str(args.depfile or args.MF)
-    return os.path.splitext(args.output)[0] + ".d" if args.MD else None
-
-
 def run(args: argparse.Namespace) -> int:
     """Render, then write the depfile (when asked): every image written is a target, every
     file the render read (the scene, its effects and their includes, textures, meshes, the
     input image; fxc/reads.py) a dependency."""
     from fxc import reads
-    depfile = _depfile_path(args)
+    from fxc.build.writer import Destination
+    from fxc.cli.compile import depfile_path
+    depfile = depfile_path(args, Destination(file=args.output))    # -MD: out/a.png -> out/a.d
     written: list[str] = []
     with reads.recorded() as rec:
         status = _render(args, written)

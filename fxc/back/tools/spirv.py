@@ -104,10 +104,15 @@ def _declarations(spv: bytes) -> tuple[tuple[int, tuple[int, ...]], ...]:
     return hit
 
 
+def _order(spv: bytes) -> str:
+    """The module's byte order, as ``struct`` spells it (the magic number tells)."""
+    return "<" if struct.unpack_from("<I", spv)[0] == MAGIC else ">"
+
+
 def _decode_declarations(spv: bytes) -> list[tuple[int, tuple[int, ...]]]:
     if len(spv) < 20 or len(spv) % 4:
         raise ValueError("not a SPIR-V module (length)")
-    order = "<" if struct.unpack_from("<I", spv)[0] == MAGIC else ">"
+    order = _order(spv)
     words = struct.unpack(f"{order}{len(spv) // 4}I", spv)
     if words[0] != MAGIC:
         raise ValueError("not a SPIR-V module (magic number)")
@@ -352,21 +357,18 @@ def rebind(spv: bytes, bindings: dict[tuple[int, int], int]) -> bytes:
     number is a plain literal, no other instruction refers to it). For spirv-cross's
     ``--msl-decoration-binding``, which takes a binding as the Metal index
     (fxc/back/tools/spirv_cross.py ``metal_indices``)."""
-    order = "<" if struct.unpack_from("<I", spv)[0] == MAGIC else ">"
+    order = _order(spv)
     words = list(struct.unpack(f"{order}{len(spv) // 4}I", spv))
     sets: dict[int, int] = {}
     at: dict[int, int] = {}               # variable id -> index of its Binding literal
-    i = 5
-    while i < len(words):
-        count, op = words[i] >> 16, words[i] & 0xFFFF
-        if op == OP_FUNCTION or count == 0:
-            break
-        if op == OP_DECORATE and count >= 4:
-            if words[i + 2] == DEC_BINDING:
-                at[words[i + 1]] = i + 3
-            elif words[i + 2] == DEC_DESCRIPTOR_SET:
-                sets[words[i + 1]] = words[i + 3]
-        i += count
+    i = 5                                 # each declaration's first word: they are in order
+    for op, a in _declarations(spv):
+        if op == OP_DECORATE and len(a) >= 3:
+            if a[1] == DEC_BINDING:
+                at[a[0]] = i + 3
+            elif a[1] == DEC_DESCRIPTOR_SET:
+                sets[a[0]] = a[2]
+        i += 1 + len(a)
     for vid, j in at.items():
         new = bindings.get((sets.get(vid, 0), words[j]))
         if new is not None:

@@ -34,7 +34,10 @@ Invariants:
 - Installed fxc registers ``finalize`` under ``setuptools.finalize_distribution_options``:
   every setuptools build in an environment with fxc calls it, and it does nothing for a
   project without ``[tool.fxc]``.
-- A key ``[tool.fxc]`` does not have (``include_dirs`` for ``include-dirs``) is an error.
+- A key ``[tool.fxc]`` does not have (``include_dirs`` for ``include-dirs``) is an error, and
+  so is a ``targets`` entry that is not one of fxc's targets (``"spriv"``), naming the
+  choices, before anything is compiled (it failed only at that target's compile, after
+  the others had run).
 - ``sources`` and ``include-dirs`` are the project's paths, ``output`` the folder in the wheel:
   in a src layout ``output = "src/mypkg/compiled"`` (the project's folder of a package that
   ``package-dir`` moves) is an error giving ``"mypkg/compiled"``; it shipped the shaders in
@@ -93,6 +96,7 @@ def _project_sources(project: str, cfg: dict[str, Any]) -> tuple[str, list[str],
         if key not in KEYS:     # 'include_dirs' was ignored: the includes then went missing
             raise RuntimeError(f"[tool.fxc] has no key '{key}' (keys: {', '.join(KEYS)})"
                                + suggest(key, KEYS))
+    _targets(cfg)
     if os.path.abspath(project) == os.getcwd():
         # pip and setuptools run the build in the project: paths from it, so diagnostics
         # read 'mypkg/shaders/x.fx:3:5' as the project spells them (outputs do not depend
@@ -117,6 +121,19 @@ def _project_sources(project: str, cfg: dict[str, Any]) -> tuple[str, list[str],
             raise RuntimeError(f"[tool.fxc] sources: {first} and {src} would both write "
                                f"{output}/<target>/{name}: rename one")
     return project, sources, output
+
+
+def _targets(cfg: dict[str, Any]) -> list[str]:
+    """The table's ``targets`` (default glsl330), each one of fxc's targets (a profile such as
+    ``ps_3_0`` is not: a package's compiles are whole effects, never ``-E``)."""
+    from fxc.back.targets import TARGETS
+    from fxc.diagnostics import suggest
+    targets = _strings(cfg, "targets") or ["glsl330"]
+    for t in targets:
+        if t not in TARGETS:
+            raise RuntimeError(f"[tool.fxc] targets: '{t}' is not a target (targets: "
+                               f"{', '.join(TARGETS)})" + suggest(t, TARGETS))
+    return targets
 
 
 def _include_dirs(project: str, cfg: dict[str, Any]) -> list[str]:
@@ -161,7 +178,7 @@ def compile_sources(project: str, cfg: dict[str, Any], build_lib: str,
     common += [x for t in techniques for x in ("-t", t)] if techniques else ["--all"]
     common += _options(cfg)
     manifests: list[str] = []
-    for target in _strings(cfg, "targets") or ["glsl330"]:
+    for target in _targets(cfg):
         for src in sources:
             name = os.path.splitext(os.path.basename(src))[0]
             out = os.path.join(root, target, name)
@@ -180,7 +197,7 @@ def written_files(project: str, cfg: dict[str, Any], output_dir: str) -> dict[st
     from fxc.build import outputs
     _, sources, _ = _project_sources(project, cfg)
     found: dict[str, str] = {}
-    for target in _strings(cfg, "targets") or ["glsl330"]:
+    for target in _targets(cfg):
         for src in sources:
             rel = f"{target}/{os.path.splitext(os.path.basename(src))[0]}"
             mpath = os.path.join(output_dir, rel, outputs.MANIFEST)

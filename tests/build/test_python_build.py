@@ -92,6 +92,30 @@ def test_a_misspelt_key_is_an_error(tmp_path, monkeypatch):
     assert not (tmp_path / "lib").exists()
 
 
+def test_an_unknown_target_is_an_error_at_config_read(tmp_path, monkeypatch):
+    """`targets = ["glsl330", "spriv"]` was caught only at spriv's compile, after glsl330's
+    had run, and said "could not compile ... for spriv": the table's key and its choices
+    were nowhere. Now the table is refused before any compile, the build (pip wheel) too."""
+    from fxc.build.pybuild import compile_sources
+    proj = make_project(tmp_path)
+    monkeypatch.chdir(proj)
+    cfg = {"sources": ["demo/shaders/*.fx"], "output": "demo/compiled",
+           "targets": ["glsl330", "spriv"], "include-dirs": ["demo/shaders/include"],
+           "defines": ["SCALE=2"]}
+    with pytest.raises(RuntimeError, match=r"\[tool.fxc\] targets: 'spriv' is not a target "
+                                           r"\(targets: glsl330, glsl450, essl300, spirv, wgsl, "
+                                           r"msl\); did you mean 'spirv'\?"):
+        compile_sources(str(proj), cfg, str(tmp_path / "lib"))
+    assert not (tmp_path / "lib").exists()               # nothing was compiled
+    (proj / "pyproject.toml").write_text(PYPROJECT.replace('"spirv"]', '"ps_3_0"]'))
+    r = pip_wheel(proj, tmp_path / "dist")
+    assert r.returncode != 0
+    assert "[tool.fxc] targets: 'ps_3_0' is not a target (targets: glsl330," in r.stderr, \
+        r.stdout + r.stderr
+    assert "could not compile" not in r.stdout + r.stderr
+    assert not list((tmp_path / "dist").glob("*.whl"))
+
+
 def test_an_effect_renamed_or_a_target_dropped_leaves_no_stale_shaders_in_the_wheel(tmp_path):
     """pip builds in the project, and setuptools keeps build/lib between builds: the shaders
     of an effect renamed since (glow.fx -> shine.fx), and of a target no longer listed, were

@@ -125,7 +125,6 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _main(argv: list[str] | None) -> int:
-    from fxc.diagnostics import FxcError
     argv = list(sys.argv[1:] if argv is None else argv)
     if any(a[:1] == "@" for a in argv):
         # response files (fxc.exe's @FILE, gcc's, the long command lines of MSBuild and
@@ -170,11 +169,21 @@ def _main(argv: list[str] | None) -> int:
         from fxc.build import cmake_dir
         print(cmake_dir())
         return 0
+    if getattr(args, "Fe", None):
+        # fxc.exe's /Fe: what the command says, kept and written to that file as well
+        from fxc.cli.said import run_keeping
+        return run_keeping(args, _run)
+    return _run(args)
+
+
+def _run(args: Any) -> int:
+    """The command of ``args``, its ``FxcError`` and any other exception said (see above)."""
+    from fxc.diagnostics import FxcError
     try:
         return int(_command_module(args.command).run(args) or 0)
     except FxcError as e:
-        fmt = getattr(args, "diagnostics_format", "caret")
-        print(e.diagnostics.render(fmt), file=sys.stderr)
+        from fxc.cli.said import say
+        say(args, e.diagnostics.render(getattr(args, "diagnostics_format", "caret")))
         return 1
     except KeyboardInterrupt:
         return 130
@@ -184,8 +193,9 @@ def _main(argv: list[str] | None) -> int:
     except Exception as e:  # an internal error: say so, never a bare traceback
         if os.environ.get("FXC_DEBUG"):
             raise
-        print(f"fxc: internal error: {type(e).__name__}: {e} (set FXC_DEBUG=1 for a traceback)",
-              file=sys.stderr)
+        from fxc.cli.said import say
+        say(args, f"fxc: internal error: {type(e).__name__}: {e} (set FXC_DEBUG=1 for a "
+                  "traceback)")
         return 3
 
 

@@ -78,6 +78,9 @@ def compile_and_write(items: list[tuple[str, str]], dests: list[Destination],
             progress.console.print(text, markup=False, highlight=False)
         else:
             print(text, file=sys.stderr)
+        if getattr(args, "said", None) is not None:       # --Fe (fxc.exe's /Fe)
+            from fxc.cli.said import keep
+            keep(args, text)
 
     def command_error(code: str, line: str) -> dict[str, Any]:
         """An error of the command's about an input (``line``, the input's path first; its
@@ -138,7 +141,8 @@ def compile_and_write(items: list[tuple[str, str]], dests: list[Destination],
             progress.stop()
     if collected is not None:
         import json
-        print(json.dumps(collected, indent=2), file=sys.stderr)
+        from fxc.cli.said import say
+        say(args, json.dumps(collected, indent=2))
     elif batch and not quiet:
         _summary(items, results, written)
     if depfile and not failures:

@@ -227,13 +227,17 @@ def depfile_path(args: Any, dest: Any) -> str | None:
 def run(args: Any) -> int:
     from fxc.build.writer import Destination
     for note in getattr(args, "fxc_exe_notes", []):
-        print(f"fxc: note: {note}", file=sys.stderr)
-    for spelling in ("-o", "--Fo", "--Fh", "-MF", "--depfile", "--listing", "--preprocess"):
+        from fxc.cli.said import say
+        say(args, f"fxc: note: {note}")
+    for spelling in ("-o", "--Fo", "--Fh", "--Fe", "-MF", "--depfile", "--listing",
+                     "--preprocess"):
         if getattr(args, OPTIONS[spelling].dest, None) == "":
             # `-o $(OUT)` with OUT unset: '' was the current folder (its files written and
             # its stale ones removed there), an empty depfile path none, silently
             raise _fail("E0507", f"{spelling} '' names no file (an empty argument: a build "
                                  "variable left unset?)")
+    if getattr(args, "Fe", None):
+        _check_error_file(args)
     if args.jobs is not None and args.jobs < 1:
         # was taken as -j 1 in silence; make's -j 0 is refused too, ninja's means "no limit"
         raise _fail("E0511", f"-j {args.jobs}: -j N compiles N inputs at once, N >= 1 (-j 1: "
@@ -327,6 +331,32 @@ def _check_listing(listing: str, folder: str | None, file: str | None, args: Any
         raise _fail("E0509", f"--listing '{listing}' names another output of this compile")
 
 
+def _check_error_file(args: Any) -> None:
+    """``--Fe FILE`` (/Fe) that names a file the command reads (an input: E0507) or another
+    file it writes (the output, header, depfile, listing, preprocessed text, a file of the
+    output folder: E0509) is refused before anything runs, and FILE is then not written
+    (``args.said = None``): the errors would have replaced that file."""
+    here = os.path.abspath(args.Fe)
+    why = None
+    from fxc.build.outputs import OutputIsInput, check_not_read
+    try:
+        check_not_read(args.Fe, [i for i in args.inputs if os.path.isfile(i)])
+    except OutputIsInput as e:
+        why = ("E0507", f"cannot write --Fe '{args.Fe}': {e.strerror}")
+    out = args.output or getattr(args, "Fo", None)
+    others = [out, args.Fh, args.MF, args.depfile, args.listing, args.preprocess]
+    if args.MD:             # the depfile -MD names after the output (any of its namings)
+        others += [os.path.splitext(p)[0] + ".d" for p in (out, args.Fh) if p]
+        others += [os.path.join(out, "manifest.d")] if out else []
+    if why is None and (any(os.path.abspath(p) == here for p in others if p) or (
+            out and os.path.dirname(here) == os.path.abspath(out))):
+        why = ("E0509", f"--Fe '{args.Fe}' names another output of this compile: give the "
+                        "warnings and errors a file of their own")
+    if why is not None:
+        args.said = None
+        raise _fail(*why)
+
+
 def _preprocess_only(args: Any, opts: Any, items: list[tuple[str, str]]) -> int:
     """``--preprocess FILE`` (fxc.exe's ``/P``, which "must be used alone"): the one effect as
     the preprocessor made it (``preprocess.line_marked``: ``#line`` markers, the packing
@@ -348,7 +378,8 @@ def _preprocess_only(args: Any, opts: Any, items: list[tuple[str, str]]) -> int:
                     diags=diags, limits=opts.limits, pack_matrix=opts.pack_matrix)
     diags.source_map = pp.source_map
     if diags.items:
-        print(diags.render(opts.diagnostics_format), file=sys.stderr)
+        from fxc.cli.said import say
+        say(args, diags.render(opts.diagnostics_format))
     if diags.has_errors:
         return 1
     try:

@@ -7,7 +7,8 @@ Output: the same arguments in our spelling, and the notes to print (options igno
 default is fxc/cli/compile.py's, for ``-T ps_3_0`` too), ``/E main`` -> ``-E``, ``/Fo out``
 -> ``--Fo`` (with ``-E`` always the one output file, never a folder, as fxc.exe; without
 ``-E`` the effect's folder, as ``-o``), ``/Fh out.h`` -> ``--Fh`` (a C header with the
-output as a byte array; ``/Vn name`` names its variable),
+output as a byte array; ``/Vn name`` names its variable), ``/Fe log`` -> ``--Fe`` (the
+warnings and errors the compile prints on stderr, written to that file too: fxc/cli/said.py),
 ``/D NAME[=V]`` -> ``-D``, ``/I DIR`` -> ``-I``; the value may be attached (``/Tps_3_0``,
 ``/DFOO=1``) or the next argument. ``/WX`` -> ``-W`` (warnings as errors: an input with
 warnings fails and writes nothing, as fxc.exe's). ``/P x.i`` -> ``--preprocess`` (the preprocessed effect, nothing compiled). ``/Fc x.asm`` ->
@@ -24,7 +25,7 @@ is replaced by the arguments its lines hold, before anything else reads the comm
 (``response_files``).
 
 Any other ``/Name`` (letters and digits only, no file of that name) is an fxc.exe option fxc
-does not take (``/Fx``, ``/Fe``): it is returned as unknown, for a usage error that
+does not take (``/Fx``, ``/Fd``): it is returned as unknown, for a usage error that
 names it. Left as it was, argparse took it for an input and blamed the effect path instead
 ("unrecognized arguments: x.fx").
 
@@ -60,6 +61,7 @@ VALUED: dict[str, tuple[str, str, str]] = {
     "E": ("-E", r"^[A-Za-z_]\w*$", "an entry point (/E main)"),
     "Fo": ("--Fo", r"^.+$", "an output file (/Fo ps.bin)"),
     "Fh": ("--Fh", r"^.+$", "a header file (/Fh ps.h)"),
+    "Fe": ("--Fe", r"^.+$", "a file for the warnings and errors (/Fe ps.log)"),
     "Vn": ("--Vn", r"^[A-Za-z_]\w*$", "a variable name (/Vn g_ps)"),
     "P": ("--preprocess", r"^.+$", "the file to write the preprocessed effect to (/P x.i)"),
     "Fc": ("--listing", r"^.+$", "a listing file (/Fc ps.asm)"),
@@ -95,7 +97,7 @@ FLAGS = {"WX": ("-W",),
          # the default matrix packing, as fxc.exe's: a '#pragma pack_matrix' in the effect
          # still changes it from where it stands
          "Zpr": ("--pack-matrix", "row_major"), "Zpc": ("--pack-matrix", "column_major")}
-_ORDER = sorted(VALUED, key=len, reverse=True)     # Fo/Fh/Vn before a one-letter option
+_ORDER = sorted(VALUED, key=len, reverse=True)     # Fo/Fh/Fe/Vn before a one-letter option
 # what to do instead, for the fxc.exe options users reach for most
 HINTS = {
     "fx": "fxc writes no hex listing; /Fc writes the listing (the SPIR-V disassembly)",
@@ -141,7 +143,7 @@ def taken() -> str:
     """The fxc.exe options fxc takes, as the compile command's help and the unknown-option
     error list them (the help listed fewer: /P, /Zpr, @FILE and most noted ones taken but
     not named)."""
-    return ("/T /E /Fo /Fh /Vn /Fc /D /I /P /WX /Zpr /Zpc /nologo /O0-/O3 /Od, @FILE response "
+    return ("/T /E /Fo /Fh /Fe /Vn /Fc /D /I /P /WX /Zpr /Zpc /nologo /O0-/O3 /Od, @FILE response "
             "files, and with a note " + " ".join("/" + n for n in NOTED))
 
 
@@ -164,7 +166,8 @@ def _not_a_value(name: str, value: str) -> str | None:
     if os.path.exists(value):
         if name in ("T", "E", "Vn") and not _shape(name).match(value):
             return f"'{value}' is a file"
-        if name in ("Fo", "Fh") and value.lower().endswith(".fx") and os.path.isfile(value):
+        if name in ("Fo", "Fh", "Fe") and value.lower().endswith(".fx") \
+                and os.path.isfile(value):
             return f"'{value}' is an effect"     # the output never replaces a source
         return None
     if value == "/?" or (len(value) > 1 and value[0] == "-") or _option_shape(value):
@@ -218,7 +221,7 @@ def translate(args: list[str]) -> Translated:
             if a[0] == "/" and body.startswith(name) and _shape(name).match(body[len(name):]):
                 out += [ours, body[len(name):]]
                 break
-            if body.startswith(name) and name in ("Fo", "Fh", "Vn") and a[0] == "-":
+            if body.startswith(name) and name in ("Fo", "Fh", "Fe", "Vn") and a[0] == "-":
                 out += [ours, body[len(name):]]
                 break
         else:

@@ -96,6 +96,9 @@ COMPILE_OPTIONS = (
            "writes into a folder); without -E the same as -o"),
     Option(("--Fh",), "Fh", "value",
            "with -E: write a C header with the output as a byte array"),
+    Option(("--Fe",), "Fe", "value",
+           "also write the warnings and errors the compile prints to FILE (fxc.exe's /Fe; "
+           "empty when there are none)", metavar="FILE"),
     Option(("--Vn", "--vn"), "Vn", "value",
            "variable name in the --Fh header (default g_<entry>; --vn as glslangValidator "
            "spells it)"),

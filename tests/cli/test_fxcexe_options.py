@@ -187,3 +187,55 @@ def test_a_listing_over_a_file_read_is_refused_before_anything_is_written(proj: 
     rc, _, err = run("compile", "e.fx", "--all", "-o", "out", "--listing", "e.fx")
     assert rc == 1 and "E0507" in err
     assert not (proj / "out" / "manifest.json").exists()       # the outputs were written first
+
+
+WARNS = """float4 PS() : COLOR { float3 c = float4(1, 1, 1, 1); return float4(c, 1); }
+technique T { pass P { PixelShader = compile ps_3_0 PS(); } }
+"""
+
+
+def test_fe_writes_the_warnings_and_errors_to_a_file_besides_stderr(proj: Path) -> None:
+    """fxc.exe's /Fe FILE ("output warnings and errors to the given file") was refused as an
+    unrecognized option, failing build lines written for fxc.exe. The file holds what stderr
+    says of the compile, in its order: each warning and error with its location, from the
+    cache as from a compile, the command's own errors, a note; empty for a clean compile (an
+    earlier run's errors do not linger); stdout's listing and a batch's summary are not in it."""
+    (proj / "w.fx").write_text(WARNS)
+    rc, out, err = run("/T", "ps_3_0", "/E", "PS", "/Fo", "ps.glsl", "/Fe", "ps.log", "/Zi",
+                       "w.fx")
+    assert rc == 0, err
+    log = (proj / "ps.log").read_text()
+    assert log == err and "w.fx:1:34: warning[W0401]" in log and "/Zi" in log, (log, err)
+    assert "ps.glsl" in out and "ps.glsl" not in log
+    rc, _, err2 = run("/T", "ps_3_0", "/E", "PS", "/Fo", "ps.glsl", "/Feps.log", "/Zi", "w.fx")
+    assert rc == 0 and err2 == err and (proj / "ps.log").read_text() == log     # a cache hit
+    for line, said in [(["/E", "nope"], "error[E0503]: shader entry point 'nope'"),
+                       (["/E", "PS", "--lang", "nolang"], "error[E0707]")]:
+        rc, _, err = run("/T", "ps_3_0", *line, "/Fo", "ps.glsl", "-Fe", "ps.log", "e.fx")
+        assert rc == 1 and said in err and (proj / "ps.log").read_text() == err, err
+    rc, _, err = run("compile", "e.fx", "-T", "ps_3_0", "-E", "PS", "-o", "ps.glsl",
+                     "--Fe", "ps.log", "--diagnostics-format", "msvc")
+    assert rc == 0 and err == "" and (proj / "ps.log").read_bytes() == b""
+    # a batch: every input's diagnostics, not the summary table
+    rc, _, err = run("compile", "w.fx", "e.fx", "--all", "-o", "out", "--Fe", "all.log")
+    log = (proj / "all.log").read_text()
+    assert rc == 0 and "warning[W0401]" in log and "effects compiled" in err, err
+    assert "effects compiled" not in log and log.strip() in err
+
+
+@pytest.mark.parametrize("line, code", [
+    (["/T", "ps_3_0", "/E", "PS", "/Fo", "ps.glsl", "--Fe", "e.fx", "e.fx"], "E0507"),
+    (["/T", "ps_3_0", "/E", "PS", "/Fo", "ps.glsl", "/Feps.glsl", "e.fx"], "E0509"),
+    (["/T", "ps_3_0", "/E", "PS", "/Fh", "ps.h", "-MD", "/Fe", "ps.d", "e.fx"], "E0509"),
+    (["compile", "e.fx", "--all", "-o", "out", "--Fe", "out/manifest.json"], "E0509"),
+    (["/T", "ps_3_0", "/E", "nope", "/Fo", "ps.glsl", "/Fc", "l.txt", "/Fe", "l.txt", "e.fx"],
+     "E0509"),
+])
+def test_fe_never_takes_the_place_of_an_input_or_another_output(proj: Path, line, code) -> None:
+    """--Fe naming the effect would have replaced it with its errors; naming another output,
+    the output with them. Refused first (the error on stderr only), nothing written."""
+    rc, _, err = run(*line)
+    assert rc == 1 and code in err, err
+    assert (proj / "e.fx").read_text() == FX
+    assert not (proj / "out").exists() and not (proj / "ps.glsl").exists()
+    assert not (proj / "ps.h").exists() and not (proj / "l.txt").exists()

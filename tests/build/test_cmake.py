@@ -308,3 +308,64 @@ def test_a_target_dropped_from_targets_leaves_no_outputs(tmp_path):
     left = {p.relative_to(shaders).as_posix() for p in shaders.rglob("*")}
     assert not {x for x in left if x.startswith("glsl330/b")}, left
     assert (shaders / "glsl330" / "a" / "T.P.frag.glsl").exists() and mine.exists()
+
+
+def _lists(src: Path, calls: str, subdir: str = "") -> None:
+    (src / "CMakeLists.txt").write_text(f"""cmake_minimum_required(VERSION 3.20)
+project(demo NONE)
+list(APPEND CMAKE_MODULE_PATH "{cmake_dir()}")
+include(FxcEffects)
+{calls}
+{subdir}
+""")
+
+
+def _files(root: Path) -> set[str]:
+    return {p.relative_to(root).as_posix() for p in root.rglob("*") if p.is_file()}
+
+
+def test_a_removed_or_renamed_fxc_add_effects_call_leaves_no_outputs(tmp_path):
+    """Outputs were removed for a target or source dropped from one call (its own record,
+    a cache variable per TARGET), but a whole call removed, or its TARGET renamed (the
+    default OUTPUT_DIR follows it), had no next call to compare: its shaders, manifests and
+    depfiles stayed. The record is now the build's, every call's, compared at the end of
+    the configure: exactly what fxc's manifests list goes (and the depfiles), a file of the
+    user's stays, in any directory; and the record of the module before (one cache variable
+    per TARGET) is read once."""
+    src, build = tmp_path / "src", tmp_path / "build"
+    _project(src, "glsl330")                            # the effects and includes
+    (src / "sub").mkdir()
+    (src / "sub" / "CMakeLists.txt").write_text(
+        "fxc_add_effects(TARGET subfx SOURCES ../fx/b.fx TARGETS glsl330 "
+        "INCLUDE_DIRS ../fx/include DEFINES SCALE=2)\n")
+    common = "SOURCES fx/a.fx TARGETS glsl330 INCLUDE_DIRS fx/include DEFINES SCALE=2"
+    _lists(src, f"fxc_add_effects(TARGET first {common})\n"
+                f"fxc_add_effects(TARGET second SOURCES fx/b.fx TARGETS spirv "
+                f"INCLUDE_DIRS fx/include DEFINES SCALE=2)", "add_subdirectory(sub)")
+    _configure(src, build, fxc_executable())
+    assert compiled(ninja(build)) == {("a.fx", "glsl330"), ("b.fx", "spirv"),
+                                      ("b.fx", "glsl330")}
+    second = build / "second"
+    assert {"spirv/b/manifest.json", "spirv/b/T.P.frag.spv", "spirv/b.d"} <= _files(second)
+    (second / "spirv" / "b" / "notes.txt").write_text("mine")
+    sub = build / "sub" / "subfx"
+    assert "glsl330/b/manifest.json" in _files(sub)
+    first = _files(build / "first")
+    # the second call removed, the first's TARGET renamed, the subdirectory dropped
+    _lists(src, f"fxc_add_effects(TARGET renamed {common})")
+    assert compiled(ninja(build)) == {("a.fx", "glsl330")}     # ninja reran cmake itself
+    assert _files(second) == {"spirv/b/notes.txt"}
+    assert not (build / "first").exists() or _files(build / "first") == set()
+    assert _files(build / "renamed") == first
+    assert not sub.exists() or _files(sub) == set()
+    assert "no work to do" in ninja(build)
+    # the record of the module before: FXC_EFFECTS_OUTPUT_DIRS_<TARGET>, read and dropped
+    old = build / "old" / "glsl330" / "a"
+    old.mkdir(parents=True)
+    (old / "T.P.frag.glsl").write_text("stale")
+    (old / "manifest.json").write_text('{"generator": "fxc", "files": ["T.P.frag.glsl"]}')
+    r = subprocess.run([needs.on_path("cmake"), f"-DFXC_EFFECTS_OUTPUT_DIRS_old:INTERNAL={old}",
+                        str(build)], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert not old.exists() and _files(build / "renamed") == first
+    assert "FXC_EFFECTS_OUTPUT_DIRS_old" not in (build / "CMakeCache.txt").read_text()

@@ -37,13 +37,21 @@
 # fxc's cache, and files rewritten only when their bytes change). An edit to the sources of
 # an editable install does not touch it: `ninja` does not see it (the cache does).
 #
-# Dropped outputs: each configure remembers the folders this call writes (a cache variable
-# per TARGET); one the previous configure had and this one does not (a target dropped from
-# TARGETS, an effect from SOURCES, another OUTPUT_DIR) loses what fxc wrote there, the files
-# its manifest.json lists (fxc/build/outputs.py listed_outputs: only a manifest whose
-# generator is fxc, only plain file names), the manifest and the depfile this module named,
-# then the folder and the target's folder if that emptied them (CMake 3.19 or later: its
-# string(JSON) reads the manifest). A file fxc did not write stays, and with it its folder.
+# Dropped outputs: each configure records the folders every fxc_add_effects() call of the
+# build writes (a global property, gathered as the calls run, in any directory), and at the
+# end of the top-level CMakeLists.txt (cmake_language(DEFER), scheduled when this module is
+# first included) compares them with the previous configure's record (the cache variable
+# FXC_EFFECTS_OUTPUT_DIRS, then replaced). A folder the previous configure had and this one
+# does not (a target dropped from TARGETS, an effect from SOURCES, another OUTPUT_DIR, a
+# TARGET renamed with the default OUTPUT_DIR, a whole fxc_add_effects() call removed, or the
+# add_subdirectory() that made it) loses what fxc wrote there: the files its manifest.json
+# lists (fxc/build/outputs.py listed_outputs: only a manifest whose generator is fxc, only
+# plain file names), the manifest and the depfile this module named, then the folder and
+# the target's folder if that emptied them. A file fxc did not write stays, and with it its
+# folder. Needs CMake 3.19 (cmake_language(DEFER); string(JSON) reads the manifest): older
+# ones remove nothing. A configure that stops on an error keeps the previous record. A
+# project that drops include(FxcEffects) with its last call runs none of this: the outputs
+# of those calls stay.
 #
 # fxc is found as FXC_EXECUTABLE (a cache variable; set it to use a particular fxc, e.g. a
 # virtual environment's). Depfiles need CMake 3.20 with the Makefile generators (any
@@ -54,12 +62,19 @@ if(NOT FXC_EXECUTABLE)
   find_program(FXC_EXECUTABLE fxc DOC "the fxc effect compiler")
 endif()
 
+# Once per configure, however often and wherever the module is included: the comparison of
+# this configure's folders with the previous one's, after every call (the header says why).
+get_property(_fxc_deferred GLOBAL PROPERTY _FXC_EFFECTS_DEFERRED)
+if(NOT _fxc_deferred AND NOT CMAKE_VERSION VERSION_LESS 3.19)
+  set_property(GLOBAL PROPERTY _FXC_EFFECTS_DEFERRED TRUE)
+  set_property(GLOBAL PROPERTY FXC_EFFECTS_OUTPUT_DIRS "")
+  cmake_language(DEFER DIRECTORY "${CMAKE_SOURCE_DIR}" CALL _fxc_remove_dropped_outputs)
+endif()
+unset(_fxc_deferred)
+
 # What fxc_add_effects wrote into DIR when it is no longer one of its outputs (the header
 # says which files: this mirrors fxc/build/outputs.py listed_outputs and remove_stale).
 function(_fxc_remove_outputs dir)
-  if(CMAKE_VERSION VERSION_LESS 3.19)
-    return()                          # string(JSON) reads the manifest
-  endif()
   set(manifest "${dir}/manifest.json")
   if(EXISTS "${manifest}" AND NOT IS_DIRECTORY "${manifest}")
     file(READ "${manifest}" text)
@@ -93,6 +108,30 @@ function(_fxc_remove_outputs dir)
       file(REMOVE_RECURSE "${folder}")     # empty: nothing of anyone's in it
     endif()
   endforeach()
+endfunction()
+
+# At the end of the configure: what the previous one's calls wrote and no call of this one
+# writes is removed, then this configure's folders are the record.
+function(_fxc_remove_dropped_outputs)
+  get_property(dirs GLOBAL PROPERTY FXC_EFFECTS_OUTPUT_DIRS)
+  set(previous "$CACHE{FXC_EFFECTS_OUTPUT_DIRS}")
+  # the module before this record kept one cache variable per TARGET: read once, then gone
+  get_cmake_property(cached CACHE_VARIABLES)
+  foreach(var IN LISTS cached)
+    if(var MATCHES "^FXC_EFFECTS_OUTPUT_DIRS_")
+      list(APPEND previous $CACHE{${var}})
+      unset(${var} CACHE)
+    endif()
+  endforeach()
+  list(REMOVE_DUPLICATES previous)
+  foreach(old IN LISTS previous)
+    list(FIND dirs "${old}" at)     # not IN_LIST: that needs policy CMP0057 of the caller
+    if(at EQUAL -1)
+      _fxc_remove_outputs("${old}")
+    endif()
+  endforeach()
+  set(FXC_EFFECTS_OUTPUT_DIRS "${dirs}" CACHE INTERNAL
+      "the folders the fxc_add_effects() calls of this build write")
 endfunction()
 
 function(fxc_add_effects)
@@ -169,14 +208,7 @@ function(fxc_add_effects)
       list(APPEND dirs "${dir}")
     endforeach()
   endforeach()
-  set(remembered "FXC_EFFECTS_OUTPUT_DIRS_${FXC_TARGET}")
-  foreach(old IN LISTS ${remembered})
-    list(FIND dirs "${old}" at)     # not IN_LIST: that needs policy CMP0057 of the caller
-    if(at EQUAL -1)
-      _fxc_remove_outputs("${old}")
-    endif()
-  endforeach()
-  set(${remembered} "${dirs}" CACHE INTERNAL "the folders fxc_add_effects(${FXC_TARGET}) writes")
+  set_property(GLOBAL APPEND PROPERTY FXC_EFFECTS_OUTPUT_DIRS ${dirs})   # the header says why
   add_custom_target(${FXC_TARGET} ALL DEPENDS ${manifests})
   if(FXC_SERVER)
     if(NOT TARGET fxc_server)

@@ -102,9 +102,11 @@ class OutputInfo:
 
 @dataclass(slots=True)
 class BlockMemberInfo:
-    """A member of the emitted uniform block: its GLSL type, std140 byte offset and size."""
+    """A member of the emitted uniform block: its type, std140 byte offset and size."""
     name: str                  # member name in the block (the emitted uniform's name)
-    type: str                  # GLSL spelling: 'mat4', 'vec3', 'float[4]', 'struct Light'
+    type: str                  # the target's: GLSL's ('mat4', 'vec3', 'float[4]', 'struct
+                               # Light') for glsl450 and spirv, the code's for wgsl
+                               # ('mat4x4<f32>') and msl ('float4x4', 'packed_float3')
     offset: int                # std140 byte offset, as the compiled module decorates it
     size: int                  # bytes it occupies
 

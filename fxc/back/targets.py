@@ -29,6 +29,9 @@ How each target is made (the GLSL writer, fxc/back/glsl/writer.py, is reached th
   ``metal_indices``; ``Program.resources`` carries those indices); ``StageSource.function``
   is the Metal function's name (``main0``), for spirv and wgsl the module's entry point
   (``main``: Vulkan's ``pName``, WebGPU's ``entryPoint``), read from the module.
+- A uniform block member's ``type`` is GLSL's spelling for glsl450 and spirv (the reflection
+  of the SPIR-V, as glslang's GLSL names it), and for wgsl and msl the type the code
+  declares, read back from it (``_declared_members``: ``mat4x4<f32>``, ``float4x4``).
 Every tool error is mapped back to the .fx line through ``StageSource.line_map`` or the code's
 ``#line`` directives (``#line N S``: S indexes ``SourceMap.files`` in insertion order, the main
 file being 0; see fxc/back/tools/glslang.py).
@@ -113,8 +116,44 @@ def finish(glsl: Program, target: str, diags: Diagnostics, *, file: str = "<inpu
             function = spirv.entry_point_name(spv)
         out[s.stage] = StageSource(s.stage, text, s.entry, s.profile, {}, binary,
                                    function=function)
+    if target in ("wgsl", "msl"):
+        declared = _declared_members(resources, out, target, diags, what)
+        if declared is None:
+            return None
+        resources = declared
     return dataclasses.replace(glsl, target=target, vertex=out.get("vertex"),
                                fragment=out.get("fragment"), resources=resources)
+
+
+def _declared_members(resources: list[ResourceInfo], out: dict[str, StageSource],
+                      target: str, diags: Diagnostics, what: str) -> list[ResourceInfo] | None:
+    """``resources`` with each uniform block member's type as the WGSL or MSL declares it
+    (``vec4<f32>``, ``float4x4``, ``packed_float3``), where the SPIR-V reflection spells it
+    in GLSL (``vec4``): read from the first stage whose code declares the block's struct
+    with as many members, in order (naga renames members). None (E0705) where neither does:
+    the code is not what fxc reads it as, an fxc bug."""
+    from fxc.back.tools import naga, spirv_cross
+    found = list(resources)
+    for i, r in enumerate(resources):
+        if r.kind != "uniform_block":
+            continue
+        for st in (out.get("vertex"), out.get("fragment")):
+            if st is None:
+                continue
+            types = naga.block_member_types(st.code) if target == "wgsl" else \
+                spirv_cross.block_member_types(st.code, r.binding)
+            if types is not None and len(types) == len(r.members):
+                found[i] = dataclasses.replace(r, members=[
+                    dataclasses.replace(m, type=t) for m, t in zip(r.members, types)])
+                break
+        else:
+            diags.error("E0705", f"{what}: the uniform block {r.block or r.name!r} of "
+                                 f"{len(r.members)} members is not declared so in the {target} "
+                                 "code", notes=(("back-end error: fxc could not read the "
+                                                 "block's member types back from the code; "
+                                                 "this is an fxc bug", None),))
+            return None
+    return found
 
 
 def _resources(modules: dict[str, tuple[bytes, str]]) -> list[ResourceInfo]:

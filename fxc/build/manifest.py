@@ -13,7 +13,9 @@ Invariants, per program, correct for its target:
 - glsl330 / essl300: loose uniforms (no block); ``samplers`` have a texture ``unit``: the host
   sets each sampler uniform to its unit (``glUniform1i``), as fxc's runtime does.
 - glsl450 / spirv / wgsl / msl: ``uniform_block`` (name, set, binding, size and each member's
-  std140 byte ``offset`` and ``size``), ``textures`` and ``samplers`` with separate set/binding
+  std140 byte ``offset`` and ``size``, and its ``type`` in the target's spelling: GLSL's for
+  glsl450 and spirv, as the WGSL or MSL code declares it for wgsl and msl: ``mat4x4<f32>``,
+  ``float4x4``, ``packed_float3``), ``textures`` and ``samplers`` with separate set/binding
   (Vulkan and WebGPU bind them separately), all read back from the SPIR-V modules
   (``Program.resources``), found by the names the GLSL writer declared
   (``program.separate_halves``, which its namer spells them with). For msl those bindings

@@ -328,3 +328,62 @@ def test_spirv_and_wgsl_stages_name_the_entry_point_a_pipeline_asks_for(tmp_path
                     [name] = re.findall(rf"@{stage}\s+fn\s+(\w+)\s*\(", path.read_text())
                 # README: the modules' entry point is main (msl's main0)
                 assert st["function"] == name == "main" != st["entry"], (target, st)
+
+
+TYPES = """struct Light { float3 pos; float range; float4 color; };
+float s; float3 v3; float4 v4; float3x3 m33; float4x3 m43; float3x4 m34; float4x4 m44;
+int i1; int3 i3; bool b1; float arr[4]; float4x4 marr[2]; Light light; Light lights[2];
+float4 VS(float4 p : POSITION) : POSITION { return mul(p, m44) * light.range + v4; }
+float4 PS() : COLOR {
+    float r = s + v3.y + m33[1][1] + m43[2][2] + m34[2][3] + i1 + i3.z + (b1 ? 1 : 0)
+              + arr[1] + marr[1][2][2] + lights[1].color.w;
+    return r;
+}
+technique T { pass P { VertexShader = compile vs_3_0 VS(); PixelShader = compile ps_3_0 PS(); } }
+"""
+
+
+def _wgsl_block_types(code: str) -> list[str]:
+    """The member types of the struct of the WGSL's `var<uniform>`, one member a line."""
+    struct = re.search(r"var<uniform> \w+: (\w+);", code).group(1)
+    body = code.split(f"struct {struct} {{\n", 1)[1].split("\n}", 1)[0]
+    return [line.strip().rstrip(",").split(": ", 1)[1] for line in body.splitlines()]
+
+
+def _msl_block_types(code: str) -> list[str]:
+    """The member types of the struct of the Metal function's [[buffer(0)]], one a line
+    (`TYPE NAME;`, `TYPE NAME[N];`), spirv-cross's `char _mN_pad[K]` padding left out."""
+    struct = re.search(r"constant (\w+)& \w+ \[\[buffer\(0\)\]\]", code).group(1)
+    body = code.split(f"struct {struct}\n{{\n", 1)[1].split("\n};", 1)[0]
+    out = []
+    for line in body.splitlines():
+        type_, name = line.strip().rstrip(";").rsplit(" ", 1)
+        if type_ != "char":
+            out.append(type_ + (name[name.index("["):] if "[" in name else ""))
+    return out
+
+
+def test_wgsl_and_msl_manifests_name_block_members_with_the_codes_types(tmp_path):
+    """The uniform block's member types were GLSL's for wgsl and msl too (mat4, vec3, float[4]),
+    which neither language has: a host writing the block's struct from the manifest got
+    names its shader language does not know. Each is now the type the target's code
+    declares, read back from the code here: WGSL's vec4<f32>, mat4x4<f32>, array<f32, 4>,
+    MSL's float4x4, packed_float3 and the float4[4] spirv-cross lays a std140 float[4] out
+    as; glsl450 and spirv keep GLSL's (spirv's reflection, glsl450's own language)."""
+    needs.tools(*needs.TARGET_TOOLS["wgsl"], *needs.TARGET_TOOLS["msl"])
+    (tmp_path / "t.fx").write_text(TYPES)
+    glsl = []
+    for target, suffix, read in (("wgsl", "wgsl", _wgsl_block_types),
+                                 ("msl", "metal", _msl_block_types), ("glsl450", "", None)):
+        out = tmp_path / target
+        assert main(["compile", str(tmp_path / "t.fx"), "--all", "-T", target, "-o", str(out),
+                     "-q"]) == 0
+        [prog] = json.loads((out / "manifest.json").read_text())["programs"]
+        types = [m["type"] for m in prog["uniform_block"]["members"]]
+        if read is None:
+            glsl = types
+            continue
+        for stage in ("vert", "frag"):
+            assert types == read((out / f"T.P.{stage}.{suffix}").read_text()), (target, stage)
+        assert not set(types) & {"mat4", "vec3", "vec4", "float[4]", "mat4[2]"}, types
+    assert "mat4" in glsl and "float[4]" in glsl

@@ -10,6 +10,9 @@ Invariants:
   that reason) are back-end errors: an fxc bug or an unsupported feature, never user errors.
 - naga's messages point into SPIR-V, not GLSL, so they carry no .fx position; the note says
   which pass and stage.
+- ``block_member_types``: the uniform block's member types as the WGSL it wrote declares
+  them (``mat4x4<f32>``, ``array<vec4<f32>, 4>``), in the block's order (naga renames
+  members, ``v2`` -> ``v2_``, so never by name), for the manifest.
 """
 from __future__ import annotations
 
@@ -63,3 +66,37 @@ def entry_function(text: str) -> str:
     import re
     m = re.search(r"@(?:vertex|fragment)\s+fn\s+(\w+)\s*\(", text)
     return m.group(1) if m else ""
+
+
+def block_member_types(text: str) -> list[str] | None:
+    """The member types of the struct of the module's uniform block (``var<uniform> v:
+    T;``), in order, as naga writes them (``name: type,``, maybe after ``@align(..)``
+    attributes; a type's own commas are inside ``<>``); None where the module has no
+    uniform block or its struct is not found."""
+    import re
+    var = re.search(r"var<uniform>\s*\w+\s*:\s*(\w+)\s*;", text)
+    if var is None:
+        return None
+    body = re.search(r"\bstruct\s+" + re.escape(var.group(1)) + r"\s*\{(.*?)\n\}", text, re.S)
+    if body is None:
+        return None
+    members, depth, start = [], 0, 0
+    text_ = body.group(1)
+    for i, c in enumerate(text_ + ","):
+        if c == "<":
+            depth += 1
+        elif c == ">":
+            depth -= 1
+        elif c == "," and depth == 0:
+            members.append(text_[start:i])
+            start = i + 1
+    types = []
+    for m in members:
+        m = re.sub(r"@\w+(\([^)]*\))?", "", m).strip()
+        if not m:
+            continue                    # the trailing comma
+        name, colon, type_ = m.partition(":")
+        if not colon or not type_.strip():
+            return None
+        types.append(" ".join(type_.split()))
+    return types

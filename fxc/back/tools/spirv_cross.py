@@ -26,6 +26,10 @@ Invariants:
   wrote, so it is the name in the file whatever spirv-cross's version calls it.
 - spirv-cross's messages point into SPIR-V, not GLSL, so they carry no .fx position; the
   message says which pass and stage.
+- ``block_member_types``: the uniform block's member types as the Metal source declares
+  them (``float4x4``, ``packed_float3``, ``float4[4]`` for a std140 ``float[4]``, whose
+  elements are 16 bytes apart), in the block's order, spirv-cross's padding members
+  (``char _m11_pad[12]``) left out, for the manifest.
 """
 from __future__ import annotations
 
@@ -139,3 +143,32 @@ def entry_function(text: str) -> str | None:
         if paren and len(words) >= 3 and words[0] in ("vertex", "fragment"):
             return words[-1]
     return None
+
+
+def block_member_types(text: str, index: int) -> list[str] | None:
+    """The member types of the struct of the uniform block at ``[[buffer(index)]]`` (the
+    entry function's ``constant T& v [[buffer(index)]]``), in order, as spirv-cross writes
+    them (``TYPE NAME;``, an array ``TYPE NAME[N];`` as ``TYPE[N]``), without the padding
+    members it adds (``char _mN_pad[K]``, ``char _m0_final_padding[K]``: HLSL has no
+    ``char``); None where the function binds no such buffer or its struct is not found."""
+    import re
+    arg = re.search(r"constant\s+(\w+)\s*&\s*\w+\s*\[\[buffer\(" + str(index) + r"\)\]\]",
+                    text)
+    if arg is None:
+        return None
+    body = re.search(r"\bstruct\s+" + re.escape(arg.group(1)) + r"\s*\{(.*?)\n\};", text,
+                     re.S)
+    if body is None:
+        return None
+    types = []
+    for line in body.group(1).split(";"):
+        line = " ".join(line.split())
+        if not line:
+            continue
+        m = re.fullmatch(r"(.+?)\s+(\w+)((?:\s*\[\s*\d+\s*\])*)", line)
+        if m is None:
+            return None
+        if m.group(1) == "char" and m.group(2).startswith("_m"):
+            continue                    # spirv-cross's padding
+        types.append(m.group(1) + re.sub(r"\s+", "", m.group(3)))
+    return types

@@ -12,9 +12,7 @@ Invariants:
   except that an unchanged manifest gets a new mtime (it is the folder's build stamp).
 - File (``-o FILE`` / ``/Fo``): only for a compile with one product (an ``-E`` entry point);
   no manifest; never a file the compile read (``outputs.OutputIsInput``, before any
-  write). Header (``/Fh``): that product as a C array (``outputs.c_header``), named by
-  ``/Vn``, else ``header_variable``: after the header's file name, so two headers of one
-  build never define one name in a translation unit that includes both.
+  write). Header (``/Fh``): that product as a C array (``outputs.c_header``).
 - Listing (``--listing``/``/Fc``): every output file's code, SPIR-V disassembled, in one
   file (``listing``), beside any of the others or alone.
 """
@@ -28,16 +26,6 @@ from fxc.build.job import JobResult
 from fxc.record import Record
 
 
-def header_variable(header: str) -> str:
-    """The array a ``/Fh`` header defines without ``/Vn``: ``g_`` and the header's file name
-    without its extension (``shaders/water_ps.h``: ``g_water_ps``; ``outputs.c_header``
-    makes it a C identifier). fxc.exe's ``g_<entry>`` was the default: two headers of one
-    build then defined one name (an entry point compiled for glsl330 and spirv, fxc.exe's
-    default entry ``main`` of a vertex and a pixel shader, the ``PS`` of every effect), so
-    a C file that included both did not compile; the build names its outputs apart."""
-    return "g_" + os.path.splitext(os.path.basename(header))[0]
-
-
 class Destination(Record):
     """Where one result goes (plain records, fxc/record.py: no ``dataclasses`` on a hit)."""
 
@@ -45,7 +33,7 @@ class Destination(Record):
     folder: str | None               # -o DIR
     file: str | None                 # -o FILE / /Fo FILE
     header: str | None               # /Fh FILE
-    variable: str | None             # /Vn NAME (default: header_variable)
+    variable: str | None             # /Vn NAME (default g_<entry>)
     listing: str | None              # --listing FILE / /Fc FILE
 
     def __init__(self, folder: str | None = None, file: str | None = None,
@@ -115,7 +103,9 @@ def write(result: JobResult, dest: Destination, target: str) -> Written:
             if outputs.write_if_changed(dest.file, data):
                 w.changed.append(dest.file)
         if dest.header:
-            var = dest.variable or header_variable(dest.header)
+            entry = result.programs[0]["stages"]
+            stage = next(iter(entry.values())) if entry else {"entry": "shader"}
+            var = dest.variable or f"g_{stage['entry']}"
             text = outputs.c_header(data, var, source=os.path.basename(result.path))
             w.paths.append(dest.header)
             if outputs.write_if_changed(dest.header, text):

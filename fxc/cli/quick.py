@@ -100,8 +100,8 @@ COMPILE_OPTIONS = (
            "also write the warnings and errors the compile prints to FILE (fxc.exe's /Fe; "
            "empty when there are none)", metavar="FILE"),
     Option(("--Vn", "--vn"), "Vn", "value",
-           "variable name in the --Fh header (default g_ and the header's file name: "
-           "ps_spv.h: g_ps_spv; --vn as glslangValidator spells it)"),
+           "variable name in the --Fh header (default g_<entry>; --vn as glslangValidator "
+           "spells it)"),
     *DEPFILE_OPTIONS,
     Option(("-j", "--jobs"), "jobs", "int",
            "compile N inputs at once, each in a worker process", default=1, metavar="N"),

@@ -291,11 +291,11 @@ def test_fxc_exe_defines_includes_header_and_zi_note(proj, capsys):
     spv = b"".join(w.to_bytes(4, "little") for w in words)
     from fxc.back.tools.spirv import interface
     assert interface(spv).stage == "fragment"
-    # default variable name g_ and the header's name, text output as NUL-terminated bytes
+    # default variable name g_<entry> (fxc.exe's), text output as NUL-terminated bytes
     assert main(["compile", "/T", "ps_3_0", "/E", "PS", "/DVALUE=1", "/DSCALE=1",
                  "/I", str(proj / "inc2"), "/Fh", str(header), str(proj / "d.fx")]) == 0
     text = header.read_text()
-    assert "const unsigned char g_ps[] = {" in text
+    assert "const unsigned char g_PS[] = {" in text
     body = bytes(int(b, 16) for b in
                  text.split("{", 1)[1].split("}", 1)[0].replace(",", " ").split())
     assert body.endswith(b"\0") and body[:-1].decode().startswith("#version 330 core")
@@ -520,11 +520,11 @@ def test_glslang_spelling_of_the_header_variable(proj):
 
 
 def test_two_headers_of_one_build_include_in_one_c_file(proj, tmp_path):
-    """Each header's array was named g_<entry> (fxc.exe's default): the PS of one effect as
-    GLSL and as SPIR-V, or fxc.exe's default entry main of a vertex and a pixel shader,
-    defined one name twice, and a C file that included both headers did not compile
-    ('conflicting types for g_PS'). The default is named after the header; /Vn still names
-    it. Compiled with the system's C compiler, the arrays read back as the outputs."""
+    """A build's headers are compiled into one program: each array is fxc.exe's g_<entry>
+    unless /Vn names it, so headers whose entry points differ include side by side, and /Vn
+    parts the ones that share an entry point (PS as GLSL and as SPIR-V, fxc.exe's default
+    entry main of a vertex and a pixel shader), as with fxc.exe. Compiled with the system's
+    C compiler (-Wall -Werror), the arrays and their _size read back as the outputs."""
     import subprocess
 
     import needs
@@ -532,14 +532,14 @@ def test_two_headers_of_one_build_include_in_one_c_file(proj, tmp_path):
                                "{ return p + K; }\n")
     (proj / "n.fx").write_text("float4 K;\nfloat4 main() : COLOR { return K; }\n")
     lines = {"ps_glsl.h": ["e.fx", "/T", "ps_3_0", "/E", "PS"],
-             "ps_spv.h": ["e.fx", "/T", "ps_3_0", "/E", "PS", "--lang", "spirv"],
-             "vs_main.h": ["m.fx", "/T", "vs_3_0"], "ps_main.h": ["n.fx", "/T", "ps_3_0"],
-             "fx/ps.h": ["e.fx", "/T", "ps_3_0", "/E", "PS", "/Vn", "g_PS"]}
-    (proj / "fx").mkdir()
+             "ps_spv.h": ["e.fx", "/T", "ps_3_0", "/E", "PS", "--lang", "spirv",
+                          "/Vn", "g_ps_spv"],
+             "vs_main.h": ["m.fx", "/T", "vs_3_0", "/Vn", "g_vs_main"],
+             "ps_main.h": ["n.fx", "/T", "ps_3_0"]}
     for header, line in lines.items():
         assert main([*line[1:], "/Fh", str(proj / header), "/Fo", str(proj / (header + ".out")),
                      str(proj / line[0]), "-q"]) == 0, header
-    names = ["g_ps_glsl", "g_ps_spv", "g_vs_main", "g_ps_main", "g_PS"]
+    names = ["g_PS", "g_ps_spv", "g_vs_main", "g_main"]
     (proj / "use.c").write_text(
         "#include <stdio.h>\n#include <string.h>\n"
         + "".join(f'#include "{h}"\n' for h in lines)
@@ -556,7 +556,7 @@ def test_two_headers_of_one_build_include_in_one_c_file(proj, tmp_path):
     assert r.returncode == 0, r.stderr
     got = subprocess.run([str(tmp_path / "use")], capture_output=True, timeout=60,
                          check=True).stdout.split(b"\n--\n")
-    assert got[:5] == [(proj / (h + ".out")).read_bytes() for h in lines]
+    assert got[:4] == [(proj / (h + ".out")).read_bytes() for h in lines]
 
 
 def test_fxc_exe_command_lines_need_no_compile_command(proj, capsys):

@@ -118,7 +118,7 @@ def test_one_entry_point_as_one_file(tmp_path):
     assert ninja(build).count("compile ../fx/water.fx -T ps_3_0 -E PS") == 2
     out = build / "water.ps.spv"
     assert out.read_bytes()[:4] == b"\x03\x02\x23\x07"
-    assert "const uint32_t g_water_ps[] = {" in (build / "water_ps.h").read_text()
+    assert "const uint32_t g_PS[] = {" in (build / "water_ps.h").read_text()
     assert "no work to do" in ninja(build)
     before = out.stat().st_mtime_ns
     os.utime(common)

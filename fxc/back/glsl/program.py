@@ -50,10 +50,10 @@ from fxc.ir.stage import IOVar, StageIR, _sm
 def write_program(comp: Any, technique: str, pass_name: str, target: str,
                   stages: list[StageIR], diags: Diagnostics, half_pixel: bool,
                   probe: bool = False, source_maps: dict[int, Any] | None = None
-                  ) -> tuple[Program, list[str]]:
-    """The ``Program`` of ``stages`` (vertex first) for ``target``, and the declarations of
-    its uniform block's members (what a generated default stage declares too, GLSL 450); a
-    stage the writer refuses is reported (E0501) and left out."""
+                  ) -> tuple[Program, G.SharedBlock]:
+    """The ``Program`` of ``stages`` (vertex first) for ``target``, and its uniform block as
+    a generated default stage declares it too (GLSL 450); a stage the writer refuses is
+    reported (E0501) and left out."""
     cm: CheckedModule = comp.checked
     opts = G.options_for(target)
     prog = Program(technique, pass_name, target, half_pixel=half_pixel)
@@ -89,7 +89,6 @@ def write_program(comp: Any, technique: str, pass_name: str, target: str,
         for s in ir.uniforms + ir.param_uniforms:
             union.setdefault(names[id(ir)].uniform(s), s)
     block = [(s, n) for n, s in union.items()]
-    decls = [G.declaration(s.type, n) for s, n in block]
     for ir in stages:
         try:
             wopts = replace(opts, probe_inputs=True) if probe and ir.stage == "fragment" else opts
@@ -116,7 +115,7 @@ def write_program(comp: Any, technique: str, pass_name: str, target: str,
             prog.fragment = src
             prog.outputs = [OutputInfo(N.io_name(v, opts.version), v.semantic, str(v.type),
                                        N.io_location(v)) for v in ir.outputs]
-    return prog, decls
+    return prog, G.SharedBlock(block, cm)
 
 
 def _write_stage_once(comp: Any, ir: StageIR, names: N.StageNames, options: G.GlslOptions,

@@ -224,6 +224,32 @@ def _with_block_structs(structs: list[StructType], types: list[Type],
     return [st for n, st in cm.structs.items() if n in want]
 
 
+def struct_lines(structs: Sequence[StructType]) -> list[str]:
+    """The GLSL definitions of ``structs`` (fields GLSL can hold, fxc/back/glsl/flatten.py)."""
+    out: list[str] = []
+    for st in structs:
+        out.append(f"struct {N.struct_name(st.name)}")
+        out.append("{")
+        kept = F.glsl_fields(st)
+        out += [f"    {declaration(fld.type, N.field_name(fld.name))};" for fld in kept]
+        if not kept:
+            out.append("    int fxc_none;")        # objects only: GLSL has no empty struct
+        out.append("};")
+    return out
+
+
+class SharedBlock:
+    """The program's uniform block as a generated stage (the default vertex shader) declares
+    it, GLSL 450: every stage of a program declares the same members, so the generated one
+    needs the structs they name as well (a struct uniform of a lone pixel shader)."""
+
+    __slots__ = ("structs", "members")
+
+    def __init__(self, block: list[tuple[VarSym, str]], cm: CheckedModule) -> None:
+        self.structs = struct_lines(_with_block_structs([], [s.type for s, _ in block], cm))
+        self.members = [declaration(s.type, n) for s, n in block]
+
+
 def write_stage(ir: "StageIR", names: N.StageNames, cm: CheckedModule, options: GlslOptions,
                 source_map: Any = None, block: list[tuple[VarSym, str]] | None = None
                 ) -> tuple[str, dict[int, tuple[str, int]]]:
@@ -244,15 +270,7 @@ def write_stage(ir: "StageIR", names: N.StageNames, cm: CheckedModule, options: 
     structs = list(ir.structs)
     if options.uniform_block and block:
         structs = _with_block_structs(structs, [s.type for s, _ in block], cm)
-    for st in structs:
-        head.append(f"struct {N.struct_name(st.name)}")
-        head.append("{")
-        kept = F.glsl_fields(st)
-        for fld in kept:
-            head.append(f"    {w.decl(fld.type, N.field_name(fld.name))};")
-        if not kept:
-            head.append("    int fxc_none;")       # objects only: GLSL has no empty struct
-        head.append("};")
+    head += struct_lines(structs)
     uniforms = [(s, w.names.uniform(s)) for s in ir.uniforms + ir.param_uniforms]
     pa = ["vec4 fxc_PixelAdjust"] if ir.stage == "vertex" or options.uniform_block \
         or PIXEL_ADJUST_USED in w.helpers else []
@@ -341,8 +359,8 @@ def write_stage(ir: "StageIR", names: N.StageNames, cm: CheckedModule, options: 
 
 
 def default_vertex_shader(ps_inputs: Sequence[Any], options: GlslOptions, position: Any,
-                          attributes: dict[str, Any] | None = None, block: Sequence[str] = ()
-                          ) -> str:
+                          attributes: dict[str, Any] | None = None,
+                          block: SharedBlock | None = None) -> str:
     """The pass-through vertex shader paired with a lone pixel shader: ``position`` (the
     POSITION0 attribute) goes to gl_Position. ``attributes`` (a pass with ``VertexShader =
     NULL``: D3D9's fixed-function vertex stage with identity transforms): semantic -> the
@@ -354,7 +372,9 @@ def default_vertex_shader(ps_inputs: Sequence[Any], options: GlslOptions, positi
     pos = N.io_name(position, options.version)
     out = [options.header, "// fxc: default vertex shader", decl(position, "in")]
     out += [decl(a, "in") for a in (attributes or {}).values()]
-    members = "".join(f"{m}; " for m in block)
+    if block is not None and options.uniform_block:
+        out += block.structs
+    members = "".join(f"{m}; " for m in (block.members if block is not None else ()))
     out.append(f"layout(std140, binding = 0) uniform fxc_Globals {{ {members}vec4 fxc_PixelAdjust; }};"
                if options.uniform_block else "uniform vec4 fxc_PixelAdjust;")
     body = []

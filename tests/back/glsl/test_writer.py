@@ -137,6 +137,32 @@ def test_glsl450_uses_uniform_block_and_separate_samplers():
     assert "layout(location = 0) in vec4 v_TEXCOORD0;" in code
 
 
+def test_a_lone_pixel_shaders_struct_uniform_is_declared_in_the_default_vertex_shader():
+    """GLSL 450 puts a program's uniforms in one block both stages declare alike, so the
+    default vertex shader of a lone pixel shader declares a struct uniform's member too: it
+    named struct L without defining it, and glslang refused the pass for glsl450 and spirv
+    (E0703), so for wgsl and msl as well. The pair, each stage validated by glslangValidator,
+    declares the same struct and the same block."""
+    src = """struct Inner { float2 a; }; struct L { float3 p; float r; Inner i[2]; };
+    L light; float4 k;
+    float4 main() : COLOR { return float4(light.p + light.i[1].a.x, light.r) * k; }"""
+    comp = api.front_end(src, path="t.fx")
+    prog = lower_entry(comp, "main", "ps_3_0", "glsl450", Diagnostics())
+    heads = []
+    for stage, code in (("vert", prog.vertex.code), ("frag", prog.fragment.code)):
+        r = subprocess.run(["glslangValidator", "-V", "-o", "/dev/null", "--stdin", "-S", stage],
+                           input=code, text=True, capture_output=True)
+        assert r.returncode == 0, r.stdout + code
+        start = code.index("struct Inner")
+        end = code.index("};", code.index("uniform fxc_Globals")) + 2
+        heads.append(" ".join(code[start:end].split()))
+    assert heads[0] == heads[1]
+    assert heads[0].startswith("struct Inner { vec2 a; }; struct L { vec3 p; float r; "
+                               "Inner i[2]; };")
+    assert heads[0].endswith("{ L light; vec4 k; vec4 fxc_PixelAdjust; };")
+    assert "// fxc: default vertex shader" in prog.vertex.code
+
+
 def test_essl300_has_no_uniform_initialisers():
     code = frag("float4 k = {1, 2, 3, 4}; float4 main() : COLOR { return k; }", target="essl300")
     assert "uniform vec4 k;" in code

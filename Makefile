@@ -30,14 +30,26 @@ venv: $(STAMP)
 # glslang in process (fxc/back/tools/glslang_lib.py): one shared library linked from the PIC
 # static archives of glslang-dev (glslang's C API) and spirv-tools (validator, disassembler),
 # so SPIR-V needs no glslangValidator process per pass. Built into the venv (ignored by git),
-# and again only when missing or older than an archive it comes from (an apt upgrade).
-# Debian's libshaderc.so.1 cannot stand in: it does not load (undefined glslang symbols).
+# and again only when missing or older than an archive it comes from (an apt upgrade) or the
+# shim or the export list. Debian's libshaderc.so.1 cannot stand in: it does not load
+# (undefined glslang symbols).
 GLSLANG_LIB := $(VENV)/lib/fxc/libfxcglslang.so
-GLSLANG_WHOLE := libglslang.a libSPIRV.a libglslang-default-resource-limits.a
-GLSLANG_REST := libMachineIndependent.a libGenericCodeGen.a libOSDependent.a libOGLCompiler.a
+# Linked whole: the archives of the C APIs that only ctypes calls (glslang's glslang_* and its
+# default resource limits). The rest, libSPIRV.a included, only for the objects something
+# uses: libSPIRV.a whole also linked glslang's own disassembler tables (doc.cpp: 65,536
+# InstructionParameters built at load, 7.4 MB of bss), ~4.5 ms of every dlopen, for a
+# disassembler fxc never calls (SPIRV-Tools' spvBinaryToText prints its disassembly).
+# libSPIRV.a's C API (glslang_program_SPIRV_*) is one object, pulled by naming one of its
+# functions (GLSLANG_SPIRV_API).
+GLSLANG_WHOLE := libglslang.a libglslang-default-resource-limits.a
+GLSLANG_REST := libSPIRV.a libMachineIndependent.a libGenericCodeGen.a libOSDependent.a \
+  libOGLCompiler.a
+GLSLANG_SPIRV_API := glslang_program_SPIRV_generate_with_options
 SPVTOOLS_LIBS := libSPIRV-Tools-opt.a libSPIRV-Tools.a
 # ... and one function of ours beside the C API (parse a shader in one call, as glslangValidator)
 GLSLANG_SHIM := fxc/back/tools/glslang_shim.cpp
+# What the library exports (a version script: the C APIs; all else is bound at link time)
+GLSLANG_EXPORTS := fxc/back/tools/glslang_exports.map
 glslanglib: apt venv
 	@g=$$(dpkg -L glslang-dev 2>/dev/null | grep '/libglslang\.a$$' | head -n1); \
 	s=$$(dpkg -L spirv-tools 2>/dev/null | grep '/libSPIRV-Tools\.a$$' | head -n1); \
@@ -48,12 +60,13 @@ glslanglib: apt venv
 	for a in $(GLSLANG_WHOLE); do whole="$$whole $$G/$$a"; done; \
 	for a in $(GLSLANG_REST); do rest="$$rest $$G/$$a"; done; \
 	for a in $(SPVTOOLS_LIBS); do rest="$$rest $$S/$$a"; done; \
-	for a in $$whole $$rest $(GLSLANG_SHIM); do [ "$$a" -nt "$$out" ] && stale=1; done; \
+	for a in $$whole $$rest $(GLSLANG_SHIM) $(GLSLANG_EXPORTS); do [ "$$a" -nt "$$out" ] && stale=1; done; \
 	if [ -n "$$stale" ]; then \
 	  echo "setup: linking $$out (glslang in process)"; mkdir -p "$$(dirname "$$out")"; \
-	  g++ -shared -s -O2 -fPIC -Wl,-z,defs -o "$$out.tmp" $(GLSLANG_SHIM) \
+	  g++ -shared -s -O2 -fPIC -Wl,-z,defs -Wl,--version-script=$(GLSLANG_EXPORTS) \
+	    -Wl,--undefined=$(GLSLANG_SPIRV_API) -o "$$out.tmp" $(GLSLANG_SHIM) \
 	    -Wl,--whole-archive $$whole -Wl,--no-whole-archive \
-	    $$rest -lpthread && mv -f "$$out.tmp" "$$out"; \
+	    -Wl,--start-group $$rest -Wl,--end-group -lpthread && mv -f "$$out.tmp" "$$out"; \
 	fi
 
 # The native client (fxc/cli/native_client/, built by fxc/cli/native.py): .venv/bin/fxc hands a

@@ -277,6 +277,37 @@ def test_a_library_that_does_not_load_falls_back_to_the_process(monkeypatch, tmp
 
 
 @pytest.mark.tools("libfxcglslang")
+def test_the_library_exports_its_c_apis_and_links_nothing_it_does_not_call():
+    """What makes the library cheap to load (Makefile's glslanglib): it exports the C APIs
+    (fxc/back/tools/glslang_exports.map), every function glslang_lib calls among them, and
+    none of glslang's and SPIRV-Tools' C++ functions (~3,200 of them, each looked up by the
+    dynamic loader when they were exported); and it does not carry glslang's own disassembler
+    tables (doc.cpp, 7.4 MB of bss built at every load), which linking libSPIRV.a whole did."""
+    import shutil
+    import subprocess
+
+    import needs
+    nm, size = shutil.which("nm"), shutil.which("size")
+    if nm is None or size is None:
+        needs.missing("nm and size (binutils, which make setup's g++ brings) not found")
+    path = locate.find_glslang_lib()
+    assert path is not None
+    out = subprocess.run([nm, "-D", "--defined-only", path], capture_output=True, text=True,
+                         check=True).stdout
+    exported = {line.split()[-1] for line in out.splitlines() if line.split()[1:2] == ["T"]}
+    wanted = set(glslang_lib._SIGNATURES) | {"fxc_glslang_shader_parse",
+                                             "spvValidatorOptionsSetFriendlyNames"}
+    assert wanted <= exported
+    assert all(n.startswith(("glslang_", "spv", "fxc_")) for n in exported), \
+        sorted(n for n in exported if not n.startswith(("glslang_", "spv", "fxc_")))[:5]
+    sections = subprocess.run([size, "-A", path], capture_output=True, text=True,
+                              check=True).stdout
+    bss = next(int(line.split()[1]) for line in sections.splitlines()
+               if line.startswith(".bss"))
+    assert bss < 1 << 20, bss
+
+
+@pytest.mark.tools("libfxcglslang")
 def test_the_library_follows_the_variable_from_ask_to_ask(monkeypatch, tmp_path):
     """load() remembers its answer per value of $FXC_GLSLANG_LIB (glslang_lib._BY_VARIABLE),
     but each ask still follows the variable: "none" after a load turns it off, another path

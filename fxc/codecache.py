@@ -19,15 +19,17 @@ Invariants:
   ``__future__`` flags); the class gets the same methods, bound to the same globals.
 - Loaded by module, when needed: the file holds one marshalled chunk per module that declares
   dataclasses or compiles patterns (``dataclasses`` runs its ``exec`` with the module's
-  globals, so ``__name__`` names it; ``regex`` reads its caller's), and a chunk is
-  unmarshalled only when that module builds its first class or pattern. A cache hit, which
-  imports a few modules, pays for those, not for the whole compiler's ~200 classes.
+  globals, so ``__name__`` names it; ``regex`` reads its caller's), and a chunk is read,
+  checked and unmarshalled only when that module builds its first class or pattern
+  (fxc.sealed's parts: the file stays open for it). A compile, which imports a third of
+  the modules that have chunks (~0.4 of ~1.1 MB), reads those only.
 - Stale code drops out: a module that had to compile something in this process keeps only
   what it used (its classes are built when it is imported, so that is its current set);
   chunks of modules this process did not import are written back untouched.
-- A file is used only when it is whole and ours: sealed (fxc/sealed.py) with a magic line
-  naming the Python build, then the payload (the marshalled ``{module: chunk}``); a torn,
-  corrupt or foreign file is ignored (and replaced at the next save), never executed.
+- A chunk is used only when it is whole and ours: sealed parts (fxc/sealed.py) under a
+  magic line naming the Python build, one part a module (its marshalled ``{source: code}``),
+  each with its own check; a foreign file or a torn or corrupt index is ignored, a torn or
+  corrupt chunk is compiled anew (and the file replaced at the next save), never executed.
 - Writes are atomic (fxc.sealed.write_atomic), best effort (a read-only folder only costs
   the next process the compiles), and only when something was compiled.
 - Only ``dataclasses``'s own ``exec`` is redirected, and only in a process that installed it
@@ -44,14 +46,15 @@ import builtins
 import os
 import sys
 
-from fxc.sealed import seal, unseal, write_atomic
+from fxc.sealed import Parts, open_parts, seal_parts, write_atomic
 
 TYPE_CHECKING = False  # typing.TYPE_CHECKING without importing typing (a cache hit)
 if TYPE_CHECKING:
     import re
     from typing import Any
 
-_chunks: dict[str, bytes] = {}     # module -> its marshalled {source: code}, not yet loaded
+_chunks: dict[str, bytes] = {}     # module -> its marshalled {source: code} handed in (tests)
+_file: Parts | None = None         # the cache file, open: chunks read from it when used
 _cache: dict[str, Any] = {}        # source text -> code object (loaded, then compiled ones)
 _module_of: dict[str, str] = {}    # source text -> the module whose class it built
 _loaded: set[str] = set()          # modules whose chunk was looked at
@@ -83,28 +86,33 @@ def user_cache_dir() -> str:
 
 def _magic() -> bytes:
     # Code objects are only valid for the interpreter build that marshalled them; -2: the
-    # payload is chunked by module; -3: BLAKE2b checksum; -4: regex programs, CRC-32 check.
-    return f"fxc-dataclass-code-4 {sys.implementation.cache_tag} {sys.version}\n".encode()
+    # payload is chunked by module; -3: BLAKE2b checksum; -4: regex programs, CRC-32 check;
+    # -5: sealed parts, each chunk checked when it is read.
+    return f"fxc-dataclass-code-5 {sys.implementation.cache_tag} {sys.version}\n".encode()
 
 
 def cache_path() -> str:
     # The format in the name too: fxc trees of other formats sharing the cache folder each
     # keep their own file instead of replacing each other's at every save.
     tag = sys.implementation.cache_tag or "python"
-    return os.path.join(user_cache_dir(), f"dataclass-code-4-{tag}.marshal")
+    return os.path.join(user_cache_dir(), f"dataclass-code-5-{tag}.marshal")
+
+
+def _open() -> Parts | None:
+    """The cache file, open for its chunks (None: missing, foreign, or its index damaged)."""
+    return open_parts(cache_path(), _magic())
 
 
 def _load() -> dict[str, bytes]:
-    """The file's chunks by module; {} for a missing, torn, corrupt or foreign file."""
+    """Every whole chunk of the file by module; {} for a missing or foreign file (what a
+    process that read them all would have: the tests look at the file through this)."""
+    parts = _open()
+    if parts is None:
+        return {}
     try:
-        with open(cache_path(), "rb") as f:
-            blob = f.read()
-    except OSError:
-        return {}
-    payload = unseal(_magic(), blob)
-    if payload is None:
-        return {}
-    return _str_keyed(payload, (bytes,))
+        return {m: blob for m in parts.names() if (blob := parts.get(m)) is not None}
+    finally:
+        parts.close()
 
 
 _CODE = type((lambda: None).__code__)   # types.CodeType, without importing types
@@ -133,6 +141,8 @@ def _str_keyed(blob: bytes, value_types: tuple[type, ...]) -> dict[str, Any]:
 def _load_module(module: str) -> None:
     _loaded.add(module)
     blob = _chunks.pop(module, None)
+    if blob is None and _file is not None:
+        blob = _file.get(module)
     if blob is None:
         return
     for source, code in _chunk(blob).items():
@@ -175,12 +185,12 @@ def _used_by(key: str, module: str) -> None:
 
 
 def _read_file() -> None:
-    """The file's chunks, read once per process: when the first class is about to be built
-    or the first pattern compiled (a cache hit, which does neither, never reads it)."""
-    global _file_read
+    """The file opened, once per process: when the first class is about to be built or the
+    first pattern compiled (a cache hit, which does neither, never opens it)."""
+    global _file_read, _file
     if not _file_read:
         _file_read = True
-        _chunks.update(_load())
+        _file = _open()
 
 
 def _patch(dataclasses: Any) -> None:
@@ -363,10 +373,15 @@ def save() -> None:
             continue                    # an older version of a class this process rebuilt
         by_module.setdefault(module, {})[source] = code
     chunks = dict(_chunks)              # modules this process did not import: as they were
+    if _file is not None:
+        for m in _file.names():
+            if m not in _loaded and m not in chunks:
+                blob = _file.get(m)
+                if blob is not None:
+                    chunks[m] = blob
     chunks.update({m: marshal.dumps(d) for m, d in by_module.items() if d})
-    payload = marshal.dumps(chunks)
     try:
-        write_atomic(cache_path(), seal(_magic(), payload))
+        write_atomic(cache_path(), seal_parts(_magic(), chunks))
     except OSError:
         return
     _new = 0

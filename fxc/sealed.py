@@ -1,15 +1,23 @@
 """Files fxc writes for itself and trusts only when whole: a magic line, a checksum, a payload.
 
 Input:  ``seal(magic, payload)`` (the bytes to write), ``unseal(magic, blob)`` (what was read),
-        ``write_atomic(path, data)`` (``make_temp``); ``blake2b()`` / ``digest(data)`` for
-        other keys, ``sha256()`` for the compile cache's and the compile server's.
+        ``seal_parts(magic, parts)`` / ``open_parts(path, magic)`` (a file of named parts, each
+        read and checked only when asked for), ``write_atomic(path, data)`` (``make_temp``);
+        ``blake2b()`` / ``digest(data)`` for other keys, ``sha256()`` for the compile cache's
+        and the compile server's.
 Output: the sealed bytes ``magic + CRC-32(payload) + payload``; the payload back, or None
-        for a blob that is torn, corrupt or another format's (wrong magic); a file replaced in
-        one rename.
+        for a blob that is torn, corrupt or another format's (wrong magic); ``Parts``, whose
+        ``get(name)`` is a part or None where that part is torn or corrupt; a file replaced
+        in one rename.
 Invariants:
-- One layout for every such file: the dataclass code cache (fxc/codecache.py) and the
-  parser's table (fxc/front/lalr.py) both seal with it, so a check written once cannot
-  drift between them.
+- One check for every such file, written here once: the parser's table (fxc/front/lalr.py)
+  is one sealed payload; the dataclass code cache (fxc/codecache.py) is sealed parts, a
+  sealed index (each part's offset, length and check) then the parts, because a process
+  needs only the parts of the modules it imports (~40 % of the file's bytes for a compile):
+  reading, checking and copying the whole ~1 MB file was 2 to 6 ms of every cold compile
+  (page faults for three copies of it), the parts it uses ~0.3 ms. A part is used only when
+  its own check holds: a torn file gives the parts before the tear, a flipped bit loses the
+  part it is in, and nothing damaged is ever returned.
 - The check is a CRC-32 (``binascii``'s, zlib's where CPython has it; 4 bytes, big-endian):
   a seal tells a torn or corrupted file (a crash mid-write, a flipped bit) from a whole one,
   which a CRC finds (every error burst up to 32 bits, all but 2**-32 of the rest); no
@@ -94,6 +102,108 @@ def unseal(magic: bytes, blob: bytes) -> bytes | None:
         return None
     payload = blob[start:]
     return payload if _check(payload) == blob[len(magic):start] else None
+
+
+# Sealed parts: magic, the check of (index length + index), the index length (4 bytes,
+# big-endian), the index (marshal: name -> (offset after the index, length, check)), the parts.
+_LENGTH = 4
+_HEAD_READ = 1 << 16        # what open_parts reads first: the index of a few hundred parts
+
+
+def seal_parts(magic: bytes, parts: dict[str, bytes]) -> bytes:
+    """What to write for ``parts`` (name -> bytes), read back one at a time by ``open_parts``."""
+    import marshal
+    index: dict[str, tuple[int, int, bytes]] = {}
+    offset = 0
+    for name, data in parts.items():
+        index[name] = (offset, len(data), _check(data))
+        offset += len(data)
+    head = marshal.dumps(index)
+    return seal(magic, len(head).to_bytes(_LENGTH, "big") + head) + b"".join(parts.values())
+
+
+class Parts:
+    """A file ``seal_parts`` wrote, held open: its parts' names, and each part read (``pread``)
+    and checked when asked for. The open file is the one that was opened, even after another
+    process replaces the path (``write_atomic``): every part comes from the same file."""
+
+    def __init__(self, fd: int, base: int, index: dict[str, tuple[int, int, bytes]],
+                 whole: bytes | None) -> None:
+        self._fd = fd
+        self._base = base           # where the first part starts
+        self._index = index
+        self._whole = whole         # the file's bytes, where there is no os.pread
+
+    def names(self) -> list[str]:
+        return list(self._index)
+
+    def get(self, name: str) -> bytes | None:
+        """The part ``name``, or None when there is none or it is not whole (torn, corrupt)."""
+        entry = self._index.get(name)
+        if entry is None:
+            return None
+        offset, length, check = entry
+        data = _read_at(self._fd, self._whole, self._base + offset, length)
+        if data is None or len(data) != length or _check(data) != check:
+            return None
+        return data
+
+    def close(self) -> None:
+        if self._fd >= 0:
+            os.close(self._fd)
+            self._fd = -1
+
+    def __del__(self) -> None:
+        try:
+            self.close()
+        except (OSError, TypeError):     # TypeError: os already torn down at the exit
+            pass
+
+
+def _read_at(fd: int, whole: bytes | None, offset: int, length: int) -> bytes | None:
+    if whole is not None:
+        return whole[offset:offset + length]
+    try:
+        return os.pread(fd, length, offset)
+    except OSError:
+        return None
+
+
+def open_parts(path: str, magic: bytes) -> Parts | None:
+    """The sealed parts at ``path``, or None for a missing file or one whose index is torn,
+    corrupt or another format's."""
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_BINARY", 0))
+    except OSError:
+        return None
+    try:
+        whole = None
+        if hasattr(os, "pread"):
+            head = os.pread(fd, _HEAD_READ, 0)
+        else:                       # (Windows) the whole file, once
+            with os.fdopen(os.dup(fd), "rb") as f:
+                head = whole = f.read()
+        at = len(magic) + CHECK_SIZE
+        if not head.startswith(magic) or len(head) < at + _LENGTH:
+            raise ValueError
+        size = int.from_bytes(head[at:at + _LENGTH], "big")
+        end = at + _LENGTH + size
+        if len(head) < end and whole is None:
+            head = os.pread(fd, end, 0)
+        payload = unseal(magic, head[:end])
+        if payload is None:
+            raise ValueError
+        import marshal
+        index = marshal.loads(payload[_LENGTH:])
+        if not isinstance(index, dict) or not all(
+                isinstance(k, str) and type(v) is tuple and len(v) == 3
+                and type(v[0]) is int and type(v[1]) is int and type(v[2]) is bytes
+                for k, v in index.items()):
+            raise ValueError
+    except (OSError, ValueError, EOFError, TypeError):
+        os.close(fd)
+        return None
+    return Parts(fd, end, index, whole)
 
 
 def make_temp(folder: str, prefix: str, suffix: str, create_mode: int = 0o600

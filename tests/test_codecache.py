@@ -29,6 +29,7 @@ def cache(monkeypatch, tmp_path):
 def _new_process(monkeypatch, chunks) -> None:
     """The module's state as a new process that installed ``chunks`` (the file's) has it."""
     monkeypatch.setattr(C, "_chunks", dict(chunks))
+    monkeypatch.setattr(C, "_file", None)
     for name, empty in (("_cache", {}), ("_module_of", {}), ("_loaded", set()),
                         ("_dirty", set()), ("_used", set())):
         monkeypatch.setattr(C, name, empty)
@@ -132,6 +133,47 @@ def test_chunks_load_by_module_and_stale_code_drops_out(cache, monkeypatch):
     assert C.compiled == before and C._loaded == {"fxc_t_a"}
 
 
+def test_a_process_reads_only_the_chunks_of_its_modules(cache, monkeypatch):
+    """The file is opened, not read: a chunk is read (and checked) when its module builds a
+    class; a save writes the chunks it did not read back as they were, read then."""
+    _declare_in(monkeypatch, "fxc_t_a", "    x: int\n")
+    _declare_in(monkeypatch, "fxc_t_b", "    y: float\n")
+    C.save()
+    first = C._load()
+    _new_process(monkeypatch, {})
+    monkeypatch.setattr(C, "_file_read", False)
+    C._read_file()
+    assert C._file is not None
+    read: list[str] = []
+    get = C._file.get
+    monkeypatch.setattr(C._file, "get", lambda m: read.append(m) or get(m))
+    before = C.compiled
+    _declare_in(monkeypatch, "fxc_t_a", "    x: int\n")
+    assert read == ["fxc_t_a"] and C.compiled == before        # from the file, b not read
+    _declare_in(monkeypatch, "fxc_t_a", "    x: int\n    z: str = 'k'\n")  # a new class
+    C.save()
+    assert C._load()["fxc_t_b"] == first["fxc_t_b"]             # written back untouched
+    # A chunk whose bytes are damaged is compiled anew, the others still come from the file.
+    path = C.cache_path()
+    parts = C._open()
+    assert parts is not None
+    offset, length, _check = parts._index["fxc_t_b"]
+    at = parts._base + offset + length // 2                     # inside b's chunk
+    parts.close()
+    whole = bytearray(open(path, "rb").read())
+    whole[at] ^= 0x01
+    open(path, "wb").write(bytes(whole))
+    assert set(C._load()) == {"fxc_t_a"}
+    _new_process(monkeypatch, {})
+    monkeypatch.setattr(C, "_file_read", False)
+    C._read_file()
+    before = C.compiled
+    _declare_in(monkeypatch, "fxc_t_a", "    x: int\n    z: str = 'k'\n")
+    assert C.compiled == before
+    assert repr(_declare_in(monkeypatch, "fxc_t_b", "    y: float\n")(1.5)) == "Q(y=1.5)"
+    assert C.compiled > before
+
+
 def test_save_is_atomic_and_best_effort(cache, monkeypatch):
     _declare()
     monkeypatch.setenv("FXC_CACHE_DIR", str(cache / "file"))
@@ -174,7 +216,7 @@ def test_a_second_fxc_process_compiles_no_dataclass_method(tmp_path):
 
 def _path_in(folder: object) -> str:
     tag = sys.implementation.cache_tag or "python"
-    return os.path.join(str(folder), f"dataclass-code-4-{tag}.marshal")
+    return os.path.join(str(folder), f"dataclass-code-5-{tag}.marshal")
 
 
 # A class without a docstring (dataclasses invents one with inspect.signature), declared in a

@@ -30,6 +30,38 @@ def test_a_torn_corrupt_or_foreign_blob_is_refused():
         assert S.unseal(b"magic\n", bad) is None, bad
 
 
+def test_sealed_parts_give_each_whole_part_and_never_a_damaged_one(tmp_path):
+    path = tmp_path / "p.bin"
+    blob = S.seal_parts(b"magic\n", {"a": b"first part", "b": b"", "c": b"third" * 100})
+    path.write_bytes(blob)
+    parts = S.open_parts(str(path), b"magic\n")
+    assert parts is not None and parts.names() == ["a", "b", "c"]
+    assert [parts.get(n) for n in ("a", "b", "c", "d")] == [b"first part", b"", b"third" * 100,
+                                                           None]
+    parts.close()
+    flipped = bytearray(blob)
+    flipped[-3] ^= 0x01                                  # inside c
+    for bad, whole in ((blob[:-10], {"a", "b"}), (bytes(flipped), {"a", "b"}),
+                       (blob + b"x", {"a", "b", "c"})):
+        path.write_bytes(bad)
+        parts = S.open_parts(str(path), b"magic\n")
+        assert parts is not None
+        assert {n for n in parts.names() if parts.get(n) is not None} == whole, bad[-12:]
+        parts.close()
+    head = bytearray(blob)
+    head[len(b"magic\n") + 6] ^= 0x01                    # inside the index
+    for bad in (bytes(head), blob[:12], b"", b"other\n" + blob[len(b"magic\n"):]):
+        path.write_bytes(bad)
+        assert S.open_parts(str(path), b"magic\n") is None
+    assert S.open_parts(str(tmp_path / "missing"), b"magic\n") is None
+    # the file that was opened is the one read, whatever replaces the path meanwhile
+    path.write_bytes(blob)
+    parts = S.open_parts(str(path), b"magic\n")
+    S.write_atomic(str(path), S.seal_parts(b"magic\n", {"a": b"other"}))
+    assert parts is not None and parts.get("a") == b"first part"
+    parts.close()
+
+
 def test_write_atomic_replaces_the_file_and_leaves_no_temporary(tmp_path):
     path = tmp_path / "sub" / "f.bin"
     S.write_atomic(str(path), b"one")
@@ -47,12 +79,14 @@ def test_the_parser_table_and_the_code_cache_are_sealed_here(monkeypatch, tmp_pa
     assert S.unseal(L._MAGIC, table.read_bytes()) is not None
     monkeypatch.setattr(codecache, "_new", 1)
     monkeypatch.setattr(codecache, "_chunks", {"m": b"chunk"})
+    monkeypatch.setattr(codecache, "_file", None)
     for name, empty in (("_cache", {}), ("_module_of", {}), ("_loaded", set()),
                         ("_dirty", set()), ("_used", set())):
         monkeypatch.setattr(codecache, name, empty)     # as a new process that compiled nothing
     codecache.save()
-    blob = open(codecache.cache_path(), "rb").read()
-    assert S.unseal(codecache._magic(), blob) is not None
+    parts = S.open_parts(codecache.cache_path(), codecache._magic())
+    assert parts is not None and parts.names() == ["m"] and parts.get("m") == b"chunk"
+    parts.close()
     assert codecache._load() == {"m": b"chunk"}
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
         [table.name, os.path.basename(codecache.cache_path())])      # no temporary left

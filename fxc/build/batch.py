@@ -88,6 +88,13 @@ def _died(path: str, exitcode: int | None) -> JobResult:
 # ~30-60 ms of a 450 ms batch of the samples traversing survivors (about 100 collections);
 # this many keeps a few (tests/build/test_batch_gc.py counts them). The old threshold is put
 # back when the batch ends (a host process compiling in process keeps its own).
+# In a process that ends after the batch, what the first compile leaves alive is then frozen
+# (``gc.freeze``, as the compile server does before it forks, fxc/cli/zygote.py): the
+# compiler it imported (~35,000 objects: modules, functions, classes, tables, caches) and the
+# first effect's few hundred cycles. They were the young generation's first 35,000 of 50,000,
+# so a batch of the samples ran one ~10 ms collection that traversed them; the later compiles
+# (~3,000 objects each) now reach the threshold once in ~16 effects, and no collection
+# traverses the compiler again.
 YOUNG_THRESHOLD = 50_000
 
 
@@ -105,7 +112,8 @@ def run(paths: list[str], opts: JobOptions, *, jobs: int = 1, isolate: bool = Fa
     before = gc.get_threshold()
     gc.set_threshold(max(YOUNG_THRESHOLD, before[0]), *before[1:])
     try:
-        return _run(paths, opts, jobs=jobs, isolate=isolate, on_result=on_result)
+        return _run(paths, opts, jobs=jobs, isolate=isolate, on_result=on_result,
+                    process_ends=process_ends)
     finally:
         if process_ends:
             gc.disable()
@@ -113,7 +121,8 @@ def run(paths: list[str], opts: JobOptions, *, jobs: int = 1, isolate: bool = Fa
 
 
 def _run(paths: list[str], opts: JobOptions, *, jobs: int, isolate: bool,
-         on_result: Callable[[int, JobResult], None] | None) -> list[JobResult]:
+         on_result: Callable[[int, JobResult], None] | None,
+         process_ends: bool = False) -> list[JobResult]:
     results: list[JobResult | None] = [None] * len(paths)
 
     def done(i: int, r: JobResult) -> None:
@@ -124,6 +133,9 @@ def _run(paths: list[str], opts: JobOptions, *, jobs: int, isolate: bool,
     if jobs <= 1 and not isolate:
         for i, p in enumerate(paths):
             done(i, compile_one(p, opts))
+            if i == 0 and process_ends and len(paths) > 1:
+                import gc
+                gc.freeze()             # the imported compiler: see YOUNG_THRESHOLD
         return [r for r in results if r is not None]
     import multiprocessing        # only here: its import costs more than a cache hit
     import pickle

@@ -119,3 +119,44 @@ def test_a_forked_process_is_not_the_one_that_ends():
     r = subprocess.run([sys.executable, "-c", _FORK_PROBE], capture_output=True, text=True,
                        timeout=60)
     assert json.loads(r.stdout.strip().splitlines()[-1]) == [0, [False, True, 0]], r.stderr
+
+
+# The batch of the samples in a process that ends (run_main) and called as a function: the
+# objects frozen after the first compile (the compiler it imported) and the collections
+# during the rest of the batch.
+_FREEZE_PROBE = """
+import gc, json, sys
+from fxc.build import batch
+from fxc.cli import ending, main
+n, frozen = [0], []
+gc.callbacks.append(lambda phase, info: phase == "stop" and n.__setitem__(0, n[0] + 1))
+real = batch.compile_one
+def spy(path, opts):
+    r = real(path, opts)
+    frozen.append((gc.get_freeze_count(), n[0]))
+    return r
+batch.compile_one = spy
+args = sys.argv[2:]
+rc = ending.run_main(lambda: main(args)) if sys.argv[1] == "ends" else main(args)
+print(json.dumps({"rc": rc, "frozen": frozen}))
+"""
+
+
+@pytest.mark.tools("glslangValidator")
+@pytest.mark.parametrize("how", ["ends", "called"])
+def test_a_process_that_ends_freezes_the_compiler_after_the_first_compile(tmp_path, how):
+    env = dict(os.environ, FXC_CACHE_DIR=str(tmp_path / "cache"))
+    args = ["compile", str(ROOT / "samples"), "--all", "-T", "glsl330", "-o",
+            str(tmp_path / "o"), "-q", "--no-cache"]
+    r = subprocess.run([sys.executable, "-c", _FREEZE_PROBE, how, *args], env=env,
+                       capture_output=True, text=True, timeout=300)
+    out = json.loads(r.stdout.strip().splitlines()[-1])
+    assert out["rc"] == 0, r.stderr
+    (first, _), (second, after_first), *rest = out["frozen"]
+    if how == "ends":
+        assert first == 0 and second > 20_000        # frozen once the first compile is done
+        assert all(f == second for f, _ in rest)     # once: later garbage stays collectable
+        # the ten later samples (~3,000 objects each) do not reach the young threshold
+        assert rest[-1][1] == after_first, out
+    else:
+        assert all(f == 0 for f, _ in out["frozen"])   # a host's objects are its own

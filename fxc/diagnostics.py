@@ -191,7 +191,8 @@ CODES: dict[str, str] = {
     "E0702": "external tool could not be run (timeout or OS error)",
     "E0703": "glslang rejected the emitted GLSL (back-end error)",
     "E0704": "spirv-val rejected the SPIR-V (back-end error)",
-    "E0705": "naga or spirv-cross rejected the SPIR-V (back-end error)",
+    "E0705": "naga or spirv-cross rejected the SPIR-V, naga's WGSL does not validate, or WGSL "
+             "cannot lay out the uniform block as std140 does (back-end error)",
     "E0706": "vertex outputs do not match fragment inputs (back-end error)",
     "E0707": "unknown compile target",
     "E0708": "the pass binds more resources than the target's tables hold",

@@ -23,7 +23,10 @@ How each target is made (the GLSL writer, fxc/back/glsl/writer.py, is reached th
   vertex-outputs/fragment-inputs location check; ``StageSource.binary`` holds the module and
   ``code`` its disassembly. ``Program.resources`` is read back from the modules (set, binding,
   block layout), for glsl450 (when validated), spirv, wgsl and msl alike.
-- ``wgsl``: ``naga`` of that SPIR-V, one module per stage (entry point ``main``).
+- ``wgsl``: ``naga`` of that SPIR-V, one module per stage (entry point ``main``), after a check
+  that WGSL lays out the uniform block's types as its std140 decorations say
+  (``spirv.wgsl_layout``: naga writes no strides), then validated by naga's own WGSL front
+  end, both stages in one naga process (``naga.validate_modules``); either failing is E0705.
 - ``msl``: ``spirv-cross --msl`` of that SPIR-V, one source per stage, its bindings first
   renumbered to Metal indices, each Metal index space from 0 (fxc/back/tools/spirv_cross.py
   ``metal_indices``; ``Program.resources`` carries those indices); ``StageSource.function``
@@ -84,6 +87,16 @@ def finish(glsl: Program, target: str, diags: Diagnostics, *, file: str = "<inpu
                                                   diags, what=what):
         return None
     resources = _resources(modules)
+    if target == "wgsl":
+        for spv, _ in modules.values():
+            off = spirv.wgsl_layout(spv)
+            if off is not None:
+                diags.error("E0705", f"{what}: WGSL cannot declare this pass's uniform block "
+                                     f"as std140 lays it out ({off}) (wgsl)",
+                            notes=(("back-end error: no WGSL type has this layout; the "
+                                    "WGSL would read other bytes than the manifest's offsets "
+                                    "say", None),))
+                return None
     if target == "glsl450":
         return dataclasses.replace(glsl, target=target, resources=resources)
     metal: dict[tuple[int, int], int] = {}
@@ -116,6 +129,9 @@ def finish(glsl: Program, target: str, diags: Diagnostics, *, file: str = "<inpu
             function = spirv.entry_point_name(spv)
         out[s.stage] = StageSource(s.stage, text, s.entry, s.profile, {}, binary,
                                    function=function)
+    if target == "wgsl" and not naga.validate_modules(
+            {st.stage: st.code for st in out.values()}, diags, what=what):
+        return None
     if target in ("wgsl", "msl"):
         declared = _declared_members(resources, out, target, diags, what)
         if declared is None:

@@ -10,6 +10,10 @@ Invariants:
   that reason) are back-end errors: an fxc bug or an unsupported feature, never user errors.
 - naga's messages point into SPIR-V, not GLSL, so they carry no .fx position; the note says
   which pass and stage.
+- ``validate_modules``: the WGSL naga wrote is parsed and validated again by naga's WGSL
+  front end (what a WebGPU implementation does) before it is handed out: naga's SPIR-V front
+  end keeps layouts its WGSL writer cannot say (std140 strides), so a translation can
+  succeed and its WGSL still be refused. One process for a pass's stages.
 - ``block_member_types``: the uniform block's member types as the WGSL it wrote declares
   them (``mat4x4<f32>``, ``array<vec4<f32>, 4>``), in the block's order (naga renames
   members, ``v2`` -> ``v2_``, so never by name), for the manifest.
@@ -45,18 +49,35 @@ def translate(spv: bytes, language: str, diags: Diagnostics, *, what: str = "mod
 def validate_wgsl(text: str, diags: Diagnostics, *, what: str = "module",
                   timeout: float = DEFAULT_TIMEOUT_S) -> bool:
     """Parse and validate WGSL with naga's own front end (a round-trip check of ``translate``)."""
+    return validate_modules({"module": text}, diags, what=what, timeout=timeout)
+
+
+def validate_modules(modules: dict[str, str], diags: Diagnostics, *, what: str = "pass",
+                     timeout: float = DEFAULT_TIMEOUT_S) -> bool:
+    """Parse and validate WGSL modules (name -> text: a pass's stages) with naga's own front
+    end, all in one naga process (``--bulk-validate``: a process is most of what a check
+    costs). False with E0705 where one does not validate: naga's SPIR-V front end keeps what
+    its WGSL writer cannot say (a std140 array stride), so the WGSL it wrote may be refused by
+    any WebGPU implementation while the translation succeeded."""
     binary = require_tool("naga", diags)
     if binary is None:
         return False
-    run = run_tool(binary, ["--input-kind", "wgsl", "in.wgsl"], diags,
-                   inputs={"in.wgsl": text}, timeout=timeout)
+    inputs: dict[str, bytes | str] = {f"{name}.wgsl": text for name, text in modules.items()}
+    run = run_tool(binary, ["--bulk-validate", *inputs], diags, inputs=inputs,
+                   timeout=timeout)
     if run is None:
         return False
     if run.returncode != 0:
-        diags.error("E0705", f"naga (WGSL of {what}): {run.said}",
-                    notes=(("back-end error: the WGSL naga wrote does not validate", None),))
+        said = _ANSI.sub("", run.said)
+        diags.error("E0705", f"naga (WGSL of {what}): {said}",
+                    notes=(("back-end error: the WGSL naga wrote does not validate; this is "
+                            "an fxc bug or a feature fxc does not support", None),))
         return False
     return True
+
+
+# naga colours its messages where it takes the environment for a terminal's
+_ANSI = __import__("re").compile(r"\x1b\[[0-9;]*m")
 
 
 def entry_function(text: str) -> str:

@@ -2,13 +2,15 @@
 
 Input:  SPIR-V binaries made by ``glslang.compile_spirv``.
 Output: ``validate`` -> bool (E0704 on failure), ``disassemble`` -> text, ``interface`` ->
-        the stage's user inputs/outputs by location, ``check_link`` -> bool (E0706 on mismatch).
+        the stage's user inputs/outputs by location, ``check_link`` -> bool (E0706 on mismatch),
+        ``reflect`` -> the bound resources, ``wgsl_layout`` -> where a uniform block's std140
+        decorations differ from WGSL's layout of its types (None: nowhere).
 
 Invariants:
 - ``interface`` reads the binary itself (SPIR-V 1.0 spec, 2.3 "Physical Layout" and 3.x enums):
   a module is 5 header words, then instructions whose first word is ``count << 16 | opcode``.
   Only what the interface check needs is decoded: types, variables, Location/BuiltIn.
-- ``interface`` and ``reflect`` read the module's declarations only, the instructions before
+- ``interface``, ``reflect`` and ``wgsl_layout`` read the module's declarations only, the instructions before
   its first OpFunction: the spec's logical layout (2.4) puts every name, decoration, type,
   constant and global variable there, and the function bodies (most of a module) hold none
   of what they read.
@@ -236,6 +238,47 @@ class Resource:
     members: tuple[BlockMember, ...] = ()
 
 
+class _Tables:
+    """What ``reflect`` and ``wgsl_layout`` read of a module's declarations (a plain class:
+    a dataclass costs every compile's start-up, tests/test_dataclass_startup.py)."""
+    __slots__ = ("names", "member_names", "dec", "member_dec", "types", "pointers",
+                 "constants", "variables")
+
+    def __init__(self) -> None:
+        self.names: dict[int, str] = {}
+        self.member_names: dict[tuple[int, int], str] = {}
+        self.dec: dict[int, dict[int, int]] = {}
+        self.member_dec: dict[tuple[int, int], dict[int, int]] = {}
+        self.types: dict[int, tuple] = {}
+        self.pointers: dict[int, int] = {}
+        self.constants: dict[int, int] = {}
+        self.variables: list[tuple[int, int, int]] = []    # (id, pointer type, storage class)
+
+
+def _tables(spv: bytes) -> _Tables:
+    t = _Tables()
+    for op, a in _declarations(spv):
+        if op == OP_NAME:
+            t.names[a[0]] = _string(a[1:])
+        elif op == OP_MEMBER_NAME:
+            t.member_names[(a[0], a[1])] = _string(a[2:])
+        elif op == OP_DECORATE and len(a) >= 2:
+            t.dec.setdefault(a[0], {})[a[1]] = a[2] if len(a) > 2 else 1
+        elif op == OP_MEMBER_DECORATE and len(a) >= 3:
+            t.member_dec.setdefault((a[0], a[1]), {})[a[2]] = a[3] if len(a) > 3 else 1
+        elif op in (OP_TYPE_BOOL, OP_TYPE_INT, OP_TYPE_FLOAT, OP_TYPE_VECTOR, OP_TYPE_MATRIX,
+                    OP_TYPE_ARRAY, OP_TYPE_STRUCT, OP_TYPE_IMAGE, OP_TYPE_SAMPLER,
+                    OP_TYPE_SAMPLED_IMAGE):
+            t.types[a[0]] = (op, *a[1:])
+        elif op == OP_TYPE_POINTER:
+            t.pointers[a[0]] = a[2]
+        elif op == OP_CONSTANT and len(a) >= 3:
+            t.constants[a[1]] = a[2]
+        elif op == OP_VARIABLE:
+            t.variables.append((a[1], a[0], a[2]))
+    return t
+
+
 def reflect(spv: bytes) -> list[Resource]:
     """The descriptor-bound resources of a module, in binding order.
 
@@ -243,33 +286,11 @@ def reflect(spv: bytes) -> list[Resource]:
     ``spirv-cross --reflect`` reports as ``block_size``); a member's size comes from its type
     and the ArrayStride/MatrixStride decorations, never from std140 rules recomputed here.
     """
-    names: dict[int, str] = {}
-    member_names: dict[tuple[int, int], str] = {}
-    dec: dict[int, dict[int, int]] = {}
-    member_dec: dict[tuple[int, int], dict[int, int]] = {}
-    types: dict[int, tuple] = {}
-    pointers: dict[int, int] = {}
-    constants: dict[int, int] = {}
-    variables: list[tuple[int, int, int]] = []          # (id, pointer type, storage class)
-    for op, a in _declarations(spv):
-        if op == OP_NAME:
-            names[a[0]] = _string(a[1:])
-        elif op == OP_MEMBER_NAME:
-            member_names[(a[0], a[1])] = _string(a[2:])
-        elif op == OP_DECORATE and len(a) >= 2:
-            dec.setdefault(a[0], {})[a[1]] = a[2] if len(a) > 2 else 1
-        elif op == OP_MEMBER_DECORATE and len(a) >= 3:
-            member_dec.setdefault((a[0], a[1]), {})[a[2]] = a[3] if len(a) > 3 else 1
-        elif op in (OP_TYPE_BOOL, OP_TYPE_INT, OP_TYPE_FLOAT, OP_TYPE_VECTOR, OP_TYPE_MATRIX,
-                    OP_TYPE_ARRAY, OP_TYPE_STRUCT, OP_TYPE_IMAGE, OP_TYPE_SAMPLER,
-                    OP_TYPE_SAMPLED_IMAGE):
-            types[a[0]] = (op, *a[1:])
-        elif op == OP_TYPE_POINTER:
-            pointers[a[0]] = a[2]
-        elif op == OP_CONSTANT and len(a) >= 3:
-            constants[a[1]] = a[2]
-        elif op == OP_VARIABLE:
-            variables.append((a[1], a[0], a[2]))
+    tables = _tables(spv)
+    names, member_names, dec, member_dec = (tables.names, tables.member_names, tables.dec,
+                                            tables.member_dec)
+    types, pointers, constants, variables = (tables.types, tables.pointers, tables.constants,
+                                             tables.variables)
 
     def spell(tid: int) -> str:
         t = types.get(tid, (0,))
@@ -343,6 +364,92 @@ def reflect(spv: bytes) -> list[Resource]:
             out.append(Resource(name, "combined", dset, binding,
                                 dim=_IMAGE_DIMS.get(img[2], str(img[2]))))
     return sorted(out, key=lambda r: (r.set, r.binding, r.name))
+
+
+def wgsl_layout(spv: bytes) -> str | None:
+    """Where a uniform block of the module is laid out (its Offset, ArrayStride and
+    MatrixStride decorations: std140) otherwise than WGSL lays out the same types (naga
+    writes WGSL types, which have no strides: ``array<f32, 4>`` has stride 4 where std140's is
+    16), in words (``w: array stride 16, WGSL's 4``); None where every offset and stride
+    agrees, so an upload of the block's std140 bytes is read where the WGSL reads it. WGSL
+    rules (WGSL spec, "Alignment and Size"): a vector of 2 is 8-aligned, of 3 or 4
+    16-aligned; a matrix is an array of its columns; an array's stride is its element's size
+    rounded up to its alignment; a struct's alignment is its largest member's, its size
+    rounded up to that."""
+    tb = _tables(spv)
+    memo: dict[int, tuple[int, int]] = {}
+
+    def layout(tid: int, where: str) -> tuple[int, int]:
+        """WGSL (size, alignment) of type ``tid``; raises _Mismatch where a decoration of
+        what it holds differs from WGSL's."""
+        if tid in memo:
+            return memo[tid]
+        t = tb.types.get(tid, (0,))
+        if t[0] in (OP_TYPE_FLOAT, OP_TYPE_INT):
+            out = (t[1] // 8, t[1] // 8)
+        elif t[0] == OP_TYPE_BOOL:
+            out = (4, 4)
+        elif t[0] == OP_TYPE_VECTOR:
+            scalar = layout(t[1], where)[0]
+            out = (scalar * t[2], scalar * (2 if t[2] == 2 else 4))
+        elif t[0] == OP_TYPE_MATRIX:
+            col = layout(t[1], where)
+            stride = _round_up(*col)
+            out = (stride * t[2], col[1])
+        elif t[0] == OP_TYPE_ARRAY:
+            size, align = layout(t[1], f"{where}[]")
+            stride = _round_up(size, align)
+            declared = tb.dec.get(tid, {}).get(DEC_ARRAY_STRIDE, stride)
+            if declared != stride:
+                raise _Mismatch(f"{where}: array stride {declared}, WGSL's {stride}")
+            out = (stride * tb.constants.get(t[2], 0), align)
+        elif t[0] == OP_TYPE_STRUCT:
+            end, align = 0, 4
+            for i, m in enumerate(t[1:]):
+                name = f"{where}.{tb.member_names.get((tid, i), i)}" if where else \
+                    tb.member_names.get((tid, i), str(i))
+                md = tb.member_dec.get((tid, i), {})
+                size, a = layout(m, name)
+                off = _round_up(end, a)
+                if md.get(DEC_OFFSET, off) != off:
+                    raise _Mismatch(f"{name}: offset {md[DEC_OFFSET]}, WGSL's {off}")
+                column = _matrix_column(tb, m)
+                if column is not None and DEC_MATRIX_STRIDE in md:
+                    stride = _round_up(*layout(column, name))
+                    if md[DEC_MATRIX_STRIDE] != stride:
+                        raise _Mismatch(f"{name}: matrix column stride "
+                                        f"{md[DEC_MATRIX_STRIDE]}, WGSL's {stride}")
+                end, align = off + size, max(align, a)
+            out = (_round_up(end, align), align)
+        else:
+            out = (0, 1)
+        memo[tid] = out
+        return out
+
+    for _, ptr, sc in tb.variables:
+        tid = tb.pointers.get(ptr, -1)
+        if sc == SC_UNIFORM and tb.types.get(tid, (0,))[0] == OP_TYPE_STRUCT:
+            try:
+                layout(tid, "")
+            except _Mismatch as e:
+                return str(e)
+    return None
+
+
+class _Mismatch(Exception):
+    pass
+
+
+def _matrix_column(tb: _Tables, tid: int) -> int | None:
+    """The column type of a matrix or of the matrix an array (of arrays) holds."""
+    t = tb.types.get(tid, (0,))
+    while t[0] == OP_TYPE_ARRAY:
+        t = tb.types.get(t[1], (0,))
+    return t[1] if t[0] == OP_TYPE_MATRIX else None
+
+
+def _round_up(n: int, a: int) -> int:
+    return (n + a - 1) // a * a
 
 
 def _string(words: tuple[int, ...]) -> str:

@@ -5,9 +5,10 @@ Input:  an already emitted GLSL ``Program`` (of ``GLSL_SOURCE[target]``) and a t
         and calls ``finish`` (the back end does not reach back into the facade).
 Output: a ``Program`` for the target: per-stage code plus the reflection of the GLSL program it
         came from; ``finish`` gives None (with the tool's error in ``diags``) when a stage fails.
-Invariants: every target past GLSL starts from the glsl450 program (``GLSL_SOURCE``); every tool
-        error is located at an .fx line; the back end never calls back into the facade
-        (tests/test_architecture.py).
+Invariants: every target past GLSL starts from the glsl450 program (``GLSL_SOURCE``; wgsl's
+        declares the uniform block members WGSL has no type for padded, of the same std140
+        bytes: fxc/back/glsl/padded.py); every tool error is located at an .fx line; the back
+        end never calls back into the facade (tests/test_architecture.py).
 
 How each target is made (the GLSL writer, fxc/back/glsl/writer.py, is reached through
 ``fxc.api.compile_pass(comp, technique, pass, glsl_target)``):
@@ -50,7 +51,7 @@ from fxc.back.tools import glslang
 TARGETS = ("glsl330", "glsl450", "essl300", "spirv", "wgsl", "msl")
 # The GLSL each target starts from.
 GLSL_SOURCE = {"glsl330": "glsl330", "essl300": "essl300", "glsl450": "glsl450",
-               "spirv": "glsl450", "wgsl": "glsl450", "msl": "glsl450"}
+               "spirv": "glsl450", "wgsl": "wgsl", "msl": "glsl450"}
 
 
 def stages(program: Program) -> list[StageSource]:
@@ -93,7 +94,8 @@ def finish(glsl: Program, target: str, diags: Diagnostics, *, file: str = "<inpu
             if off is not None:
                 diags.error("E0705", f"{what}: WGSL cannot declare this pass's uniform block "
                                      f"as std140 lays it out ({off}) (wgsl)",
-                            notes=(("back-end error: no WGSL type has this layout; the "
+                            notes=(("back-end error: no WGSL type has this layout and fxc "
+                                    "does not pad this case (fxc/back/glsl/padded.py); the "
                                     "WGSL would read other bytes than the manifest's offsets "
                                     "say", None),))
                 return None

@@ -21,6 +21,7 @@ from fxc.back.glsl import flatten as F
 from fxc.back.glsl import lvalue as L
 from fxc.back.glsl import matrix as M
 from fxc.back.glsl import namer as N
+from fxc.back.glsl import padded as P
 from fxc.back import intdiv
 from fxc.back.glsl.names import (_flat_array, const_code, EmitError, float_lit, paren,
                                  scalar_lit)
@@ -166,7 +167,43 @@ class ExprWriter(WriterBase):
         sym = self.cm.refs.get(id(e))
         if sym is None:
             raise EmitError(f"unresolved identifier '{e.name}'", e.span)
+        if self.padded:
+            p = self.padded_place(e)
+            if p is not None:
+                return P.value(self, *p)
         return self.var_name(sym, e)
+
+    def padded_place(self, e: ast.Expr) -> tuple[str, Type, bool] | None:
+        """Where ``e`` is (part of) a uniform the block declares padded (the wgsl target,
+        fxc/back/glsl/padded.py): the code of its storage, its HLSL type and whether it is an
+        array's element (``w[i]`` is the slot ``w[i]``, read as ``w[i].x``); None elsewhere,
+        and for what is read through a copy of the whole (an array of arrays, an index D3D
+        evaluates before its object)."""
+        if isinstance(e, ast.Ident):
+            sym = self.cm.refs.get(id(e))
+            if sym is None:
+                return None
+            sym = self.binding.get(id(sym), sym)
+            if sym.kind != "global" or id(sym) not in self.padded \
+                    or id(sym) in self.names.written:
+                return None           # an entry's uniform parameter is a parameter inside it
+            return self.names.uniform(sym), sym.type, False
+        if isinstance(e, ast.Member):
+            ot = self.ty(e.object)
+            f = ot.field(e.name) if isinstance(ot, StructType) else None
+            p = self.padded_place(e.object) if f is not None else None
+            if p is None or f is None:
+                return None
+            return f"{p[0]}.{N.field_name(e.name)}", f.type, False
+        if isinstance(e, ast.Index):
+            ot = self.ty(e.object)
+            if not isinstance(ot, ArrayType) or not P.one_slot(ot) or self._index_first(e):
+                return None
+            p = self.padded_place(e.object)
+            if p is None:
+                return None
+            return f"{p[0]}[{self.index_code(e.index)}]", ot.elem, True
+        return None
 
     def var_name(self, sym: VarSym, e: Any = None) -> str:
         sym = self.binding.get(id(sym), sym)     # an object copy: the global it holds
@@ -441,6 +478,10 @@ class ExprWriter(WriterBase):
         ot = self.ty(e.object)
         if isinstance(ot, ObjectType) and e.name == "Length":
             return TM.lower_length(ot, self.combined_sampler(e.object, None, False))
+        if self.padded and isinstance(ot, StructType):
+            p = self.padded_place(e)
+            if p is not None:
+                return P.value(self, *p)
         obj = self.expr(e.object)
         if isinstance(ot, StructType):
             return f"{paren(obj)}.{N.field_name(e.name)}"
@@ -479,6 +520,10 @@ class ExprWriter(WriterBase):
             return f"{paren(base)}[{lin}]"
         if isinstance(ot, Numeric) and ot.size == 1 and not ot.is_matrix:
             return self.expr(e.object)          # float1 is a GLSL float: v[0] is v
+        if self.padded and isinstance(ot, ArrayType):
+            p = self.padded_place(e)
+            if p is not None:
+                return P.value(self, *p)
         if self._index_first(e):
             # D3D evaluates the index before the object (`f()[f().x]` calls the index's f
             # first); GLSL evaluates `a[i]` object first but a call's arguments left to right,

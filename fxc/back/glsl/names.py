@@ -30,6 +30,9 @@ class GlslOptions:
     # texture ``fxc_probe_<SEM>`` at its own pixel (texelFetch at gl_FragCoord) instead of
     # interpolating it, so the shader runs on exactly the inputs the reference is given.
     probe_inputs: bool = False
+    # The wgsl target's GLSL 450: block members WGSL cannot declare as std140 lays them out
+    # are declared padded, of the same bytes (fxc/back/glsl/padded.py).
+    padded_block: bool = False
 
     @property
     def uniform_block(self) -> bool:
@@ -56,14 +59,17 @@ def with_default_float_precision(code: str, precision: str) -> str:
 GLSL330 = GlslOptions()
 GLSL450 = GlslOptions(450, separate_samplers=True)
 ESSL300 = GlslOptions(300, es=True)
+GLSL450_WGSL = GlslOptions(450, separate_samplers=True, padded_block=True)
 
 
 def options_for(target: str) -> GlslOptions:
-    """The writer options a target needs (glsl330, glsl450 / spirv / wgsl / msl, essl300)."""
+    """The writer options a target needs (glsl330, glsl450 / spirv / msl, wgsl, essl300)."""
     if target == "glsl330":
         return GLSL330
     if target == "essl300":
         return ESSL300
+    if target == "wgsl":
+        return GLSL450_WGSL
     return GLSL450
 
 

@@ -115,7 +115,7 @@ def write_program(comp: Any, technique: str, pass_name: str, target: str,
             prog.fragment = src
             prog.outputs = [OutputInfo(N.io_name(v, opts.version), v.semantic, str(v.type),
                                        N.io_location(v)) for v in ir.outputs]
-    return prog, G.SharedBlock(block, cm)
+    return prog, G.SharedBlock(block, cm, opts)
 
 
 def _write_stage_once(comp: Any, ir: StageIR, names: N.StageNames, options: G.GlslOptions,

@@ -270,3 +270,6 @@ class WriterBase:
     # --- the function being written (set by StmtWriter.function, read by calls) ---------
     spec: Any = None
     binding: dict[int, Any] = {}
+    # id of each uniform the block declares padded (GlslOptions.padded_block, the wgsl
+    # target: fxc/back/glsl/padded.py); its reads go through ``ExprWriter.padded_place``.
+    padded: "set[int] | frozenset[int]" = frozenset()

@@ -37,6 +37,7 @@ from typing import TYPE_CHECKING, Any, Sequence
 from fxc.back.glsl import flatten as F
 from fxc.back.glsl import matrix as M
 from fxc.back.glsl import namer as N
+from fxc.back.glsl import padded as P
 # The dialect options, names and literals live in fxc.back.glsl.names; they are re-exported here, the
 # writer's public entry (fxc.ir.lower and the tests import them from fxc.back.glsl.writer).
 from fxc.back.glsl.names import (const_code, EmitError, ESSL300, float_lit, GLSL330, GLSL450,
@@ -137,7 +138,7 @@ def _write_main(w: StageWriter, ir: "StageIR") -> None:
                    "ivec2(gl_FragCoord.xy), 0));")
     for s in ir.uniforms:
         if id(s) in w.names.written:     # the per-invocation copy of a parameter the shader writes
-            w.line(f"{w.names.written[id(s)]} = {w.names.uniform(s)};")
+            w.line(f"{w.names.written[id(s)]} = {_uniform_value(w, s)};")
     for s in ir.statics:
         init = getattr(s.decl, "init", None)
         if init is not None and _static_literal(s) is None:
@@ -206,13 +207,21 @@ def _arg_code(w: StageWriter, ir: "StageIR", arg: Any) -> str:
     """A bound entry argument: the uniform, the global a compile argument names (converted
     to the parameter's type), or the folded constant."""
     if arg.kind == "uniform":
-        return w.names.uniform(arg.param)
+        return _uniform_value(w, arg.param)
     if arg.source is not None:
-        code = w.names.symbols[id(arg.source)]
+        code = _uniform_value(w, arg.source) if id(arg.source) in w.padded else \
+            w.names.symbols[id(arg.source)]
         if isinstance(arg.param.type, ObjectType) or arg.conv is None:
             return code
         return w.convert(code, arg.conv.src, arg.conv.dst)    # the checker's 'compile' record
     return const_code(arg.value, arg.param.type) if arg.value is not None else "0"
+
+
+def _uniform_value(w: StageWriter, s: VarSym) -> str:
+    """The value of uniform ``s`` as a whole (read from its padded storage where the block
+    declares it so, fxc/back/glsl/padded.py)."""
+    name = w.names.uniform(s)
+    return P.value(w, name, s.type) if id(s) in w.padded else name
 
 
 def _with_block_structs(structs: list[StructType], types: list[Type],
@@ -245,9 +254,14 @@ class SharedBlock:
 
     __slots__ = ("structs", "members")
 
-    def __init__(self, block: list[tuple[VarSym, str]], cm: CheckedModule) -> None:
-        self.structs = struct_lines(_with_block_structs([], [s.type for s, _ in block], cm))
-        self.members = [declaration(s.type, n) for s, n in block]
+    def __init__(self, block: list[tuple[VarSym, str]], cm: CheckedModule,
+                 options: GlslOptions = GLSL450) -> None:
+        types = [s.type for s, _ in block]
+        self.structs = struct_lines(_with_block_structs([], types, cm))
+        if options.padded_block:
+            self.structs += P.struct_lines(types)
+        declare = P.declaration if options.padded_block else declaration
+        self.members = [declare(s.type, n) for s, n in block]
 
 
 def write_stage(ir: "StageIR", names: N.StageNames, cm: CheckedModule, options: GlslOptions,
@@ -257,6 +271,11 @@ def write_stage(ir: "StageIR", names: N.StageNames, cm: CheckedModule, options: 
     ``block``: the (uniform, name) members of the program's uniform block, the same for every
     stage (GLSL 450); None: the stage's own uniforms."""
     w = StageWriter(ir, names, cm, options, source_map)
+    uniforms = [(s, w.names.uniform(s)) for s in ir.uniforms + ir.param_uniforms]
+    # One block for the program (GLSL 450): both stages must declare identical members.
+    both = block if block is not None else uniforms
+    if options.padded_block:
+        w.padded = {id(s) for s, _ in both if P.needs(s.type)}
     for sp in ir.specs:
         w.function(sp)
     w.spec = None
@@ -271,13 +290,13 @@ def write_stage(ir: "StageIR", names: N.StageNames, cm: CheckedModule, options: 
     if options.uniform_block and block:
         structs = _with_block_structs(structs, [s.type for s, _ in block], cm)
     head += struct_lines(structs)
-    uniforms = [(s, w.names.uniform(s)) for s in ir.uniforms + ir.param_uniforms]
+    if options.padded_block:
+        head += P.struct_lines([s.type for s, _ in both])
     pa = ["vec4 fxc_PixelAdjust"] if ir.stage == "vertex" or options.uniform_block \
         or PIXEL_ADJUST_USED in w.helpers else []
     if options.uniform_block:
-        # One block for the program: both stages must declare identical members.
-        both = block if block is not None else uniforms
-        members = [w.decl(s.type, n) for s, n in both] + pa
+        declare = P.declaration if options.padded_block else w.decl
+        members = [declare(s.type, n) for s, n in both] + pa
         if members:
             head.append("layout(std140, binding = 0) uniform fxc_Globals")
             head.append("{")

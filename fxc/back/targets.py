@@ -176,6 +176,7 @@ def _declared_members(resources: list[ResourceInfo], out: dict[str, StageSource]
 
 def _resources(modules: dict[str, tuple[bytes, str]]) -> list[ResourceInfo]:
     """The program's descriptor bindings: each stage's, merged by (set, binding)."""
+    from fxc.back import layout
     from fxc.back.tools import spirv
     merged: dict[tuple[int, int], ResourceInfo] = {}
     for stage, (spv, _) in modules.items():
@@ -184,7 +185,8 @@ def _resources(modules: dict[str, tuple[bytes, str]]) -> list[ResourceInfo]:
             if key not in merged:
                 merged[key] = ResourceInfo(
                     r.name, r.kind, r.set, r.binding, r.dim, r.block, r.size,
-                    [BlockMemberInfo(m.name, m.type, m.offset, m.size) for m in r.members])
+                    [BlockMemberInfo(m.name, m.type, m.offset, m.size) for m in r.members
+                     if not layout.is_padding(m.name)])
             merged[key].stages.append(stage)
     return [merged[k] for k in sorted(merged)]
 

@@ -61,6 +61,14 @@ EFFECTS = {
                     "off[2]; return o; }\nfloat4 PS(float2 uv : TEXCOORD0) : COLOR "
                     "{ return float4(uv, off[1]); }\ntechnique T { pass P { VertexShader = "
                     "compile vs_3_0 VS(); PixelShader = compile ps_3_0 PS(); } }",
+    "struct_after_float": "float a;\nstruct S1 { float x; };\nS1 s;\nstruct S4 { float x, y, z, w; "
+                          "};\nfloat t;\nS4 f;\nfloat4 PS() : COLOR { return float4(a, s.x, t, f.w); }",
+    "struct_in_struct_after_float": "struct S4 { float x, y, z, w; };\nstruct O { float t; S4 f; "
+                                    "float2 u; };\nO o;\nfloat4 PS() : COLOR "
+                                    "{ return float4(o.t, o.f.y, o.u); }",
+    "struct_array_after_float": "struct Fog { float start; float end; };\nfloat3 c;\nfloat time;\n"
+                                "Fog fog[2];\nfloat4 PS() : COLOR { Fog g = fog[1]; return "
+                                "float4(c.x, time, fog[0].end, g.start); }",
     "cbuffer": "cbuffer C { float w[4]; float2 o[3]; float2x2 m; };\nfloat4 PS(float4 p : "
                "SV_Position) : SV_Target { return float4(w[1], o[2], m[1][0]); }\n"
                "technique10 T { pass P { SetPixelShader(CompileShader(ps_4_0, PS())); } }",
@@ -164,16 +172,17 @@ def test_unpadded_cases_are_the_glsl450_code(tmp_path):
 
 @pytest.mark.tools("glslangValidator", "spirv-val", "spirv-dis", "naga")
 def test_uncovered_layout_is_e0705_naming_the_member(tmp_path):
-    """A padded struct after a member of fewer than 16 bytes: std140 starts it at 16, WGSL
-    at 4; no padding type says that, so the compile refuses it rather than write WGSL that
-    reads other bytes."""
-    comp = _load(tmp_path, "struct L { float a; float b; };\nfloat x;\nL l;\nfloat4 PS() : "
-                           f"COLOR {{ return float4(l.a, l.b, x, 1); }}\n{PS}")
+    """What no padding says (an array of doubles: std140's stride 16, WGSL's 8; fxc pads
+    float, int, uint and bool only) is refused rather than written as WGSL that reads other
+    bytes."""
+    comp = _load(tmp_path, "float x;\ndouble d[2];\nfloat4 PS() : SV_Target { return "
+                           "float4(x, (float)d[1], 0, 1); }\ntechnique10 T { pass P { "
+                           "SetPixelShader(CompileShader(ps_5_0, PS())); } }\n")
     d = Diagnostics()
     with pytest.raises(FxcError):
         api.emit_target(comp, "T", "P", "wgsl", d)
     assert [e.code for e in d.errors] == ["E0705"]
-    assert "l: offset 16, WGSL's 4" in d.errors[0].message
+    assert "d: array stride 16, WGSL's 8" in d.errors[0].message
 
 
 @pytest.mark.tools("glslangValidator", "spirv-val", "spirv-dis", "naga")
@@ -280,6 +289,25 @@ def test_struct_values(tmp_path):
                              (48, [5.0, 6.0]), (64, [7.0, 8.0]), (80, [9.0])],
                        "i": [(0, [1])]})
     assert got.tolist() == [2.0, 7.0, 7.0, 9.0]
+
+
+@pytest.mark.tools("glslangValidator", "spirv-val", "spirv-dis", "naga")
+def test_struct_after_a_smaller_member_values(tmp_path):
+    """std140 starts a struct at 16, WGSL at the struct's own alignment: the gap floats in
+    between (fxc_gapN) keep every member where std140 has it, at the top and in a struct."""
+    needs.gl_context()
+    comp = _load(tmp_path, "float a;\nstruct S1 { float x; };\nS1 s;\nstruct S4 { float x, y, z, "
+                           "w; };\nfloat t;\nS4 f;\nstruct O { float t; S4 f; float2 u; };\nO o;\n"
+                           "float4 PS() : COLOR { S4 g = f; return float4(a + s.x, t + g.w, o.t + "
+                           f"o.f.y, o.u.y); }}\n{PS}")
+    (block,) = [r for r in _emit(comp, "wgsl").resources if r.kind == "uniform_block"]
+    # the manifest: std140 offsets (as glsl450's), no gap member
+    assert [(m.name, m.offset) for m in block.members] == [
+        ("a", 0), ("s", 16), ("t", 32), ("f", 48), ("o", 64), ("fxc_PixelAdjust", 112)]
+    got = _draw(comp, {"a": [(0, [1.0])], "s": [(0, [2.0])], "t": [(0, [4.0])],
+                       "f": [(0, [0.0, 0.0, 0.0, 8.0])],
+                       "o": [(0, [16.0]), (16, [0.0, 32.0]), (32, [0.0, 64.0])]})
+    assert got.tolist() == [3.0, 12.0, 48.0, 64.0]
 
 
 @pytest.mark.tools("naga")

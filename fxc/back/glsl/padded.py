@@ -4,7 +4,8 @@ the std140 members WGSL has no spelling for, declared with types of the same byt
 Input:  the HLSL type of a uniform block member (a uniform); a writer (helper registration)
         and the GLSL code of a member's storage, to read a value back.
 Output: ``needs(t)`` (whether ``t`` is declared otherwise); ``declaration(t, name)``, the
-        block member as declared; ``struct_lines(types)``, the padded structs those need;
+        member as declared; ``block_members(members)``, the block's declarations, gap floats
+        among them; ``struct_lines(types)``, the padded structs those need;
         ``value(w, code, t)``, the HLSL value of storage ``code``; ``one_slot(t)``, whether
         an index into a padded array reads one slot (a read of ``w[i]`` is ``w[i].x``,
         never a copy of the whole array: fxc/back/glsl/expr.py ``padded_place``).
@@ -24,16 +25,24 @@ Invariants:
 - a struct holding either, or whose WGSL size would be less than std140's (std140 rounds a
   struct up to 16 bytes), is a struct ``fxc_pad_<name>`` of such fields, with float fields
   ``fxc_pad<n>`` after the last one up to std140's size, read back through a helper;
+- a struct or array member after a member of fewer than 16 bytes (``float t; S4 f;``):
+  std140 starts it at a multiple of 16, WGSL at its own alignment (4 for a struct of
+  floats), so float members ``fxc_gapN`` fill the hole first, in the block and in a padded
+  struct (which a struct holding such a member is): they lie in bytes std140 skips, so no
+  std140 offset moves, and WGSL then places the member where std140 does;
 - every byte offset stays std140's, so the manifest's offsets and what an engine uploads do
-  not change; only the code reads them otherwise. A block that needs none of this is
-  written exactly as for glsl450. What this does not reach (a padded struct after a member
-  of fewer than 16 bytes: std140 starts it at 16, WGSL sooner) is E0705 from the layout
-  check before naga (fxc/back/tools/spirv.py ``wgsl_layout``), never a wrong layout unsaid.
+  not change (the manifest leaves the gap and pad floats out: fxc/back/layout.py
+  ``is_padding``); only the code reads them otherwise. A block that needs none of this is
+  written exactly as for glsl450. What this does not reach (doubles: an array of them has
+  std140's stride 16, WGSL's 8) is E0705 from the layout check before naga
+  (fxc/back/tools/spirv.py ``wgsl_layout``), never a wrong layout unsaid.
+- the layouts are fxc/back/layout.py's, the rules the layout check uses too.
 """
 from __future__ import annotations
 
 from typing import TYPE_CHECKING, Sequence
 
+from fxc.back import layout as L
 from fxc.back.glsl import flatten as F
 from fxc.back.glsl import namer as N
 from fxc.back.glsl.names import _flat_array
@@ -72,7 +81,9 @@ def needs(t: Type, in_array: bool = False) -> bool:
     if isinstance(t, ArrayType):
         return needs(_flat_array(t)[0], True)
     if isinstance(t, StructType):
-        return any(needs(f.type) for f in F.glsl_fields(t)) or _pad_floats(t) > 0
+        fields = F.glsl_fields(t)
+        return any(needs(f.type) for f in fields) or _pad_floats(t) > 0 \
+            or any(_gaps([f.type for f in fields])[0])
     return False
 
 
@@ -104,67 +115,89 @@ def declaration(t: Type, name: str) -> str:
     return f"{_type_name(t)} {name}"
 
 
-# --- layouts: std140's and WGSL's (size, alignment) of the declared storage ------------------
+# --- layouts: std140's and WGSL's of the declared storage (fxc/back/layout.py's rules) -------
 
-def _std140(t: Type, in_array: bool = False) -> tuple[int, int]:
+def _layout(t: Type | None, rules: str, in_array: bool = False) -> L.Layout:
+    """(size, alignment) of ``t``'s storage as declared (None: a gap or pad float); std140's
+    of a padded type is the unpadded type's (the padding fills bytes std140 skips)."""
+    if t is None:
+        return L.vector(1)
     if isinstance(t, ArrayType):
         leaf, n = _flat_array(t)
-        size, align = _std140(leaf, True)
-        stride = _up(_up(size, align), 16)
-        return stride * n, 16
+        return L.array(_layout(leaf, rules, True), n, rules)[:2]
     if isinstance(t, Numeric):
-        if T.glsl_is_mat(t):
-            return 16 * t.rows, 16                      # t.rows GLSL columns, 16 bytes each
-        if in_array and _slot(t) is not None:
-            return 16, 16
-        n = T.line_view(t).size
-        return 4 * n, {1: 4, 2: 8, 3: 16, 4: 16}[n]
+        scalar = 8 if t.base == "double" else 4
+        if T.glsl_is_mat(t):                    # t.rows GLSL columns of t.cols components
+            column = L.vector(4 if needs(t) else t.cols, scalar)
+            return L.array(column, t.rows, rules)[:2]
+        if in_array and needs(t, True):     # a 1- or 2-component element: a 4-slot
+            return L.vector(4, scalar)
+        return L.vector(T.line_view(t).size, scalar)
     assert isinstance(t, StructType)
-    end, align = _fields_end(t, _std140)
-    return _up(end, 16), 16
+    if rules == L.STD140:
+        return L.struct((_layout(f.type, rules) for f in F.glsl_fields(t)), rules)[:2]
+    return L.struct((_layout(ft, rules) for ft, _ in _fields(t)), rules)[:2]
 
 
-def _wgsl(t: Type, in_array: bool = False) -> tuple[int, int]:
-    if isinstance(t, ArrayType):
-        leaf, n = _flat_array(t)
-        size, align = _wgsl(leaf, True)
-        return _up(size, align) * n, align
-    if isinstance(t, Numeric):
-        if T.glsl_is_mat(t):
-            col = 16 if _two_row(t) or t.cols > 2 else 8
-            return col * t.rows, col
-        if in_array and _slot(t) is not None:
-            return 16, 16
-        n = T.line_view(t).size
-        return 4 * n, {1: 4, 2: 8, 3: 16, 4: 16}[n]
-    assert isinstance(t, StructType)
-    end, align = _fields_end(t, _wgsl)
-    pad = 4 * _pad_floats(t)
-    return _up(end + pad, align), align
+def _gaps(types: Sequence[Type]) -> tuple[list[int], int]:
+    """The gap floats before each member of a block or struct of ``types``, so that WGSL
+    places each where std140 does, and where the last one ends in WGSL. std140 starts a
+    struct or an array at a multiple of 16; WGSL at the struct's, the element's own
+    alignment (``float t; S4 f;``, S4 of four floats: std140 puts f at 16, WGSL at 4): the
+    floats fill bytes std140 skips, so no std140 offset moves. A member WGSL would place
+    after std140 (none that fxc declares) gets no gap: the layout check refuses it."""
+    offsets = L.struct([_layout(t, L.STD140) for t in types], L.STD140)[2]
+    gaps, end = [], 0
+    for t, off in zip(types, offsets):
+        size, align = _layout(t, L.WGSL)
+        at = L.up(end, align)
+        gaps.append((off - end) // 4 if at < off else 0)
+        end = (off if at < off else at) + size
+    return gaps, end
 
 
-def _fields_end(t: StructType, layout) -> tuple[int, int]:  # type: ignore[no-untyped-def]
-    end, align = 0, 4
-    for f in F.glsl_fields(t):
-        size, a = layout(f.type)
-        end = _up(end, a) + size
-        align = max(align, a)
-    return end, align
+def _fields(t: StructType) -> list[tuple[Type | None, str]]:
+    """The fields of ``t`` as its padded struct declares them: (HLSL type, GLSL name), the
+    gap and pad floats with type None."""
+    fields = F.glsl_fields(t)
+    gaps, _ = _gaps([f.type for f in fields])
+    out = _with_gaps([(f.type, N.field_name(f.name)) for f in fields], gaps)
+    return out + [(None, f"{L.PAD}{i}") for i in range(_pad_floats(t))]
+
+
+def _with_gaps(members: Sequence[tuple[Type, str]],
+               gaps: Sequence[int]) -> list[tuple[Type | None, str]]:
+    out: list[tuple[Type | None, str]] = []
+    n = 0
+    for (t, name), gap in zip(members, gaps):
+        out += [(None, f"{L.GAP}{n + i}") for i in range(gap)]
+        out.append((t, name))
+        n += gap
+    return out
 
 
 def _pad_floats(t: StructType) -> int:
     """The float fields a padded struct ends with, so that its WGSL size is std140's."""
-    end, align = _fields_end(t, _wgsl)
-    std = _up(_fields_end(t, _std140)[0], 16)
-    gap = std - _up(end, align)
+    fields = F.glsl_fields(t)
+    _, end = _gaps([f.type for f in fields])
+    align = max((_layout(f.type, L.WGSL)[1] for f in fields), default=4)
+    gap = _layout(t, L.STD140)[0] - L.up(end, max(align, 4))
     return gap // 4 if gap > 0 else 0
 
 
-def _up(n: int, a: int) -> int:
-    return (n + a - 1) // a * a
-
-
 # --- declarations ----------------------------------------------------------------------------
+
+def block_members(members: Sequence[tuple[Type, str]]) -> list[str]:
+    """The declarations of a uniform block's members (HLSL type, GLSL name), each padded
+    where ``needs`` says, with gap floats ``fxc_gapN`` where WGSL would place one before
+    std140 does (``_gaps``; the manifest leaves them out: fxc/back/targets.py)."""
+    gaps, _ = _gaps([t for t, _ in members])
+    return [_declare(t, name) for t, name in _with_gaps(members, gaps)]
+
+
+def _declare(t: Type | None, name: str) -> str:
+    return f"float {name}" if t is None else declaration(t, name)
+
 
 def struct_lines(types: Sequence[Type]) -> list[str]:
     """The padded structs the block members of ``types`` need, each after those it holds."""
@@ -184,8 +217,7 @@ def struct_lines(types: Sequence[Type]) -> list[str]:
     for st in done:
         out.append(f"struct {_type_name(st)}")
         out.append("{")
-        out += [f"    {declaration(f.type, N.field_name(f.name))};" for f in F.glsl_fields(st)]
-        out += [f"    float fxc_pad{i};" for i in range(_pad_floats(st))]
+        out += [f"    {_declare(ft, name)};" for ft, name in _fields(st)]
         out.append("};")
     return out
 

@@ -260,8 +260,8 @@ class SharedBlock:
         self.structs = struct_lines(_with_block_structs([], types, cm))
         if options.padded_block:
             self.structs += P.struct_lines(types)
-        declare = P.declaration if options.padded_block else declaration
-        self.members = [declare(s.type, n) for s, n in block]
+        self.members = P.block_members([(s.type, n) for s, n in block]) \
+            if options.padded_block else [declaration(s.type, n) for s, n in block]
 
 
 def write_stage(ir: "StageIR", names: N.StageNames, cm: CheckedModule, options: GlslOptions,
@@ -295,8 +295,9 @@ def write_stage(ir: "StageIR", names: N.StageNames, cm: CheckedModule, options: 
     pa = ["vec4 fxc_PixelAdjust"] if ir.stage == "vertex" or options.uniform_block \
         or PIXEL_ADJUST_USED in w.helpers else []
     if options.uniform_block:
-        declare = P.declaration if options.padded_block else w.decl
-        members = [declare(s.type, n) for s, n in both] + pa
+        members = P.block_members([(s.type, n) for s, n in both]) if options.padded_block \
+            else [w.decl(s.type, n) for s, n in both]
+        members += pa
         if members:
             head.append("layout(std140, binding = 0) uniform fxc_Globals")
             head.append("{")

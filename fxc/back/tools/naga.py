@@ -92,9 +92,11 @@ def entry_function(text: str) -> str:
 def block_member_types(text: str) -> list[str] | None:
     """The member types of the struct of the module's uniform block (``var<uniform> v:
     T;``), in order, as naga writes them (``name: type,``, maybe after ``@align(..)``
-    attributes; a type's own commas are inside ``<>``); None where the module has no
+    attributes; a type's own commas are inside ``<>``), the gap members the wgsl target
+    declares (``fxc_gap0_``: fxc/back/layout.py) left out; None where the module has no
     uniform block or its struct is not found."""
     import re
+    from fxc.back import layout
     var = re.search(r"var<uniform>\s*\w+\s*:\s*(\w+)\s*;", text)
     if var is None:
         return None
@@ -119,5 +121,7 @@ def block_member_types(text: str) -> list[str] | None:
         name, colon, type_ = m.partition(":")
         if not colon or not type_.strip():
             return None
+        if layout.is_padding(name.strip()):
+            continue
         types.append(" ".join(type_.split()))
     return types

@@ -23,6 +23,7 @@ from __future__ import annotations
 import struct
 from dataclasses import dataclass
 
+from fxc.back import layout
 from fxc.diagnostics import Diagnostics
 from fxc.back.tools.locate import require_tool
 from fxc.back.tools.process import DEFAULT_TIMEOUT_S, run_tool
@@ -333,9 +334,11 @@ def reflect(spv: bytes) -> list[Resource]:
 
     def struct_size(sid: int) -> int:
         fields = types[sid][1:]
-        if not fields:
+        last = len(fields) - 1          # the wgsl target's trailing pads are not the struct's
+        while last >= 0 and layout.is_padding(member_names.get((sid, last), "")):
+            last -= 1
+        if last < 0:
             return 0
-        last = len(fields) - 1
         off = member_dec.get((sid, last), {}).get(DEC_OFFSET, 0)
         return off + size(fields[last], (sid, last))
 

@@ -310,6 +310,23 @@ def test_struct_after_a_smaller_member_values(tmp_path):
     assert got.tolist() == [3.0, 12.0, 48.0, 64.0]
 
 
+@pytest.mark.tools("glslangValidator", "spirv-val", "spirv-dis", "naga")
+def test_array_of_arrays_reads_one_slot(tmp_path):
+    """``g[i][j]`` of a padded array of arrays (stored flat, a slot an element) reads the
+    slot ``g[i*3 + j]``, never a copy of the whole array; a whole use still copies."""
+    needs.gl_context()
+    comp = _load(tmp_path, "float g[2][3];\nint i;\nstruct L { float a; float b; };\nL ls[2][2];\n"
+                           "float first(float r[2][3]) { return r[0][0]; }\nfloat4 PS() : COLOR "
+                           "{ return float4(g[1][2], g[i][1], ls[1][i].b, first(g)); }\n" + PS)
+    code = api.compile_pass(comp, "T", "P", "wgsl").fragment.code
+    assert "g[1 * 3 + 2].x" in code and "g[i * 3 + 1].x" in code and "ls[1 * 2 + i].b" in code
+    assert code.count("fxc_unpad") == 2            # the helper and first(g)'s whole copy
+    # g: slots of 16 bytes; ls: elements of 16 bytes (a at 0, b at 4)
+    got = _draw(comp, {"g": _std140_array([[1.0], [2.0], [3.0], [4.0], [5.0], [6.0]]),
+                       "i": [(0, [1])], "ls": [(16 * k + 4, [10.0 + k]) for k in range(4)]})
+    assert got.tolist() == [6.0, 5.0, 13.0, 1.0]
+
+
 @pytest.mark.tools("naga")
 def test_a_pass_validates_in_one_naga_process_naming_the_stage():
     """``naga.validate_modules``: both stages in one process (what a check costs is mostly

@@ -176,8 +176,9 @@ class ExprWriter(WriterBase):
     def padded_place(self, e: ast.Expr) -> tuple[str, Type, bool] | None:
         """Where ``e`` is (part of) a uniform the block declares padded (the wgsl target,
         fxc/back/glsl/padded.py): the code of its storage, its HLSL type and whether it is an
-        array's element (``w[i]`` is the slot ``w[i]``, read as ``w[i].x``); None elsewhere,
-        and for what is read through a copy of the whole (an array of arrays, an index D3D
+        array's element (``w[i]`` is the slot ``w[i]``, read as ``w[i].x``; ``g[i][j]`` of an
+        array of arrays the slot ``g[i*3 + j]``); None elsewhere, and for what is read
+        through a copy of the whole (a whole array of arrays, an index D3D
         evaluates before its object)."""
         if isinstance(e, ast.Ident):
             sym = self.cm.refs.get(id(e))
@@ -197,6 +198,17 @@ class ExprWriter(WriterBase):
             return f"{p[0]}.{N.field_name(e.name)}", f.type, False
         if isinstance(e, ast.Index):
             ot = self.ty(e.object)
+            if isinstance(ot, ArrayType) and (isinstance(ot.elem, ArrayType)
+                                              or _is_nested_index(self, e)):
+                # an array of arrays is stored flat: the slot g[i*3 + j], the indices in the
+                # order the unpadded code evaluates them (``flat_index``)
+                if isinstance(self.ty(e), ArrayType):
+                    return None                 # a row: refused as a value by x_Index
+                root, lin = self._flat_parts(e)
+                p = self.padded_place(root)
+                if p is None or not isinstance(p[1], ArrayType):
+                    return None
+                return f"{p[0]}[{lin}]", _flat_array(p[1])[0], True
             if not isinstance(ot, ArrayType) or not P.one_slot(ot) or self._index_first(e):
                 return None
             p = self.padded_place(e.object)
@@ -516,6 +528,10 @@ class ExprWriter(WriterBase):
             if isinstance(self.ty(e), ArrayType):
                 raise EmitError("a row of a multi-dimensional array cannot be used as a value "
                                 "(index it fully)", e.span)
+            if self.padded:
+                p = self.padded_place(e)
+                if p is not None:
+                    return P.value(self, *p)
             base, lin = self.flat_index(e)
             return f"{paren(base)}[{lin}]"
         if isinstance(ot, Numeric) and ot.size == 1 and not ot.is_matrix:
@@ -567,15 +583,20 @@ class ExprWriter(WriterBase):
 
     def flat_index(self, e: ast.Index) -> tuple[str, str]:
         """(flat array code, linear index) of ``a[i][j]...`` on a flattened array of arrays."""
+        root, lin = self._flat_parts(e)
+        return self.expr(root), lin
+
+    def _flat_parts(self, e: ast.Index) -> tuple[ast.Expr, str]:
+        """(the flattened array's expression, linear index code) of ``a[i][j]...``."""
         ot = self.ty(e.object)
         assert isinstance(ot, ArrayType)
         stride = _flat_array(ot.elem)[1] if isinstance(ot.elem, ArrayType) else 1
         idx = self.index_code(e.index)
         term = f"{paren(idx)} * {stride}" if stride != 1 else paren(idx)
         if isinstance(e.object, ast.Index) and isinstance(self.ty(e.object.object), ArrayType):
-            base, lin = self.flat_index(e.object)
-            return base, f"{lin} + {term}"
-        return self.expr(e.object), term
+            root, lin = self._flat_parts(e.object)
+            return root, f"{lin} + {term}"
+        return e.object, term
 
     def x_StringLit(self, e: ast.StringLit) -> str:
         raise EmitError("strings cannot be used in shader code", e.span)

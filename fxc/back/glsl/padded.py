@@ -8,7 +8,8 @@ Output: ``needs(t)`` (whether ``t`` is declared otherwise); ``declaration(t, nam
         among them; ``struct_lines(types)``, the padded structs those need;
         ``value(w, code, t)``, the HLSL value of storage ``code``; ``one_slot(t)``, whether
         an index into a padded array reads one slot (a read of ``w[i]`` is ``w[i].x``,
-        never a copy of the whole array: fxc/back/glsl/expr.py ``padded_place``).
+        of ``g[i][j]`` in an array of arrays ``g[i*3 + j].x``, never a copy of the whole
+        array: fxc/back/glsl/expr.py ``padded_place``).
 
 Invariants:
 - Why: the block is std140 (fxc/back/glsl/writer.py): an array's stride is a multiple of 16,
@@ -255,5 +256,6 @@ def _helper(w: "WriterBase", t: Type, ret: str, param: str, body: str) -> str:
 
 def one_slot(t: ArrayType) -> bool:
     """Whether ``t`` is a padded array whose index reads one slot: not an array of arrays
-    (stored flat, ``m[i*N + j]``: read whole through ``value``)."""
+    (stored flat: its full index ``m[i][j]`` reads the slot ``m[i*N + j]``, which
+    fxc/back/glsl/expr.py ``padded_place`` finds by the flat index)."""
     return not isinstance(t.elem, ArrayType) and needs(t)

@@ -114,7 +114,7 @@ class JobOptions(Record):
 
 class JobResult(Record):
     __slots__ = ("path", "ok", "files", "programs", "deps", "diagnostics", "errors", "warnings",
-                 "cached", "entry_points", "single", "programs_json")
+                 "cached", "entry_points", "single", "programs_json", "resources")
     path: str
     ok: bool
     files: dict[str, bytes]
@@ -128,12 +128,16 @@ class JobResult(Record):
     cached: bool
     entry_points: int
     single: str | None                     # the one product of an ``-E`` compile
+    # the textures' ResourceName files, as the effect spells them: not read by the compile,
+    # but the user's files all the same (``--Fe`` never overwrites one: fxc/cli/compile.py)
+    resources: list[str]
 
     def __init__(self, path: str, ok: bool = False, files: dict[str, bytes] | None = None,
                  programs: list[dict[str, Any]] | None = None, deps: list[str] | None = None,
                  diagnostics: str = "", errors: int = 0, warnings: int = 0,
                  cached: bool = False, entry_points: int = 0,
-                 single: str | None = None, programs_json: str | None = None) -> None:
+                 single: str | None = None, programs_json: str | None = None,
+                 resources: list[str] | None = None) -> None:
         self.path = path
         self.ok = ok
         self.files = {} if files is None else files
@@ -146,6 +150,7 @@ class JobResult(Record):
         self.entry_points = entry_points
         self.single = single
         self.programs_json = programs_json
+        self.resources = [] if resources is None else resources
 
 
 def _safe(name: str) -> str:
@@ -255,6 +260,7 @@ def compile_effect(path: str, opts: JobOptions) -> JobResult:
         cache.put(key, Entry(result.files, {
             "programs": result.programs, "programs_json": result.programs_json,
             "entry_points": result.entry_points, "single": result.single,
+            "resources": result.resources,
             "warnings": pack_diagnostics(diags.items, result.deps)}))
         remember()
     return result
@@ -269,6 +275,7 @@ def _from_entry(result: JobResult, hit: Any) -> JobResult:
     result.programs_json = text if isinstance(text, str) else None
     result.entry_points = int(hit.meta.get("entry_points", 0))
     result.single = hit.meta.get("single")
+    result.resources = [str(r) for r in hit.meta.get("resources", [])]
     return result
 
 
@@ -437,6 +444,8 @@ def _fill(result: JobResult, programs: list[Program], effect: Any, opts: JobOpti
             entries.add((st.stage, st.entry))
         result.programs.append(program_entry(prog, effect, names))
     result.programs_json = programs_text(result.programs)
+    result.resources = [t.resource_name for t in getattr(effect, "textures", ())
+                        if t.resource_name]
     result.entry_points = len(entries)
     if opts.entry and len(result.files) == 1:
         result.single = next(iter(result.files))

@@ -139,6 +139,15 @@ def compile_and_write(items: list[tuple[str, str]], dests: list[Destination],
     finally:
         if progress is not None:
             progress.stop()
+    from fxc.cli.said import error_file_refused
+    refused = error_file_refused(args, results, [
+        p for w in written.values() for p in w.paths] + [p for p in [depfile, *(depfiles or [])]
+                                                         if p])
+    if refused is not None:             # --Fe names a file read or written: FILE is not
+        if collected is not None:       # written, and the command fails
+            collected += [d.to_json() for d in refused.items]
+        else:
+            print(refused.render(opts.diagnostics_format), file=sys.stderr)
     if collected is not None:
         import json
         from fxc.cli.said import say
@@ -151,7 +160,7 @@ def compile_and_write(items: list[tuple[str, str]], dests: list[Destination],
         if i not in failures:
             w = written.get(i)
             _write_depfile(path, [results[i]], [dests[i]], {} if w is None else {0: w})
-    return 1 if failures else 0
+    return 1 if failures or refused is not None else 0
 
 
 class PathCell:

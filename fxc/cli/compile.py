@@ -226,6 +226,9 @@ def depfile_path(args: Any, dest: Any) -> str | None:
 
 def run(args: Any) -> int:
     from fxc.build.writer import Destination
+    items = expand_inputs(args.inputs)
+    if getattr(args, "Fe", None):
+        _check_error_file(args, items)      # first: FILE is kept and written only after it
     for note in getattr(args, "fxc_exe_notes", []):
         from fxc.cli.said import say
         say(args, f"fxc: note: {note}")
@@ -236,14 +239,11 @@ def run(args: Any) -> int:
             # its stale ones removed there), an empty depfile path none, silently
             raise _fail("E0507", f"{spelling} '' names no file (an empty argument: a build "
                                  "variable left unset?)")
-    if getattr(args, "Fe", None):
-        _check_error_file(args)
     if args.jobs is not None and args.jobs < 1:
         # was taken as -j 1 in silence; make's -j 0 is refused too, ninja's means "no limit"
         raise _fail("E0511", f"-j {args.jobs}: -j N compiles N inputs at once, N >= 1 (-j 1: "
                              "one after the other, in this process)")
     opts = _options(args)
-    items = expand_inputs(args.inputs)
     if not items:
         raise FxcError(no_effect_in(args.inputs))
     if args.preprocess is not None:
@@ -331,30 +331,40 @@ def _check_listing(listing: str, folder: str | None, file: str | None, args: Any
         raise _fail("E0509", f"--listing '{listing}' names another output of this compile")
 
 
-def _check_error_file(args: Any) -> None:
-    """``--Fe FILE`` (/Fe) that names a file the command reads (an input: E0507) or another
-    file it writes (the output, header, depfile, listing, preprocessed text, a file of the
-    output folder: E0509) is refused before anything runs, and FILE is then not written
-    (``args.said = None``): the errors would have replaced that file."""
+def _check_error_file(args: Any, items: list[tuple[str, str]]) -> None:
+    """``--Fe FILE`` (/Fe) that is a folder or names a file the command reads (an input, an
+    effect of a folder named: E0507) or another file it writes (the output, header, depfile,
+    listing, preprocessed text, a file of an output folder, a batch's effect's among them:
+    E0509) is refused before anything runs, and FILE is then not written. Passed, what the
+    command says from here on is kept for FILE (``args.said``, fxc/cli/said.py); what it
+    reads and writes while it runs is checked again when it ends (said.py
+    ``error_file_refused``)."""
     here = os.path.abspath(args.Fe)
     why = None
+    if os.path.isdir(args.Fe) or args.Fe.endswith(("/", os.sep)):
+        why = ("E0507", f"--Fe '{args.Fe}' is a folder: give the warnings and errors a file")
     from fxc.build.outputs import OutputIsInput, check_not_read
     try:
-        check_not_read(args.Fe, [i for i in args.inputs if os.path.isfile(i)])
+        check_not_read(args.Fe, [i for i in args.inputs if os.path.isfile(i)]
+                       + [path for path, _ in items])
     except OutputIsInput as e:
-        why = ("E0507", f"cannot write --Fe '{args.Fe}': {e.strerror}")
+        why = why or ("E0507", f"cannot write --Fe '{args.Fe}': {e.strerror}")
     out = args.output or getattr(args, "Fo", None)
     others = [out, args.Fh, args.MF, args.depfile, args.listing, args.preprocess]
     if args.MD:             # the depfile -MD names after the output (any of its namings)
         others += [os.path.splitext(p)[0] + ".d" for p in (out, args.Fh) if p]
         others += [os.path.join(out, "manifest.d")] if out else []
-    if why is None and (any(os.path.abspath(p) == here for p in others if p) or (
-            out and os.path.dirname(here) == os.path.abspath(out))):
+    # the output folder, and in a batch (several inputs, a folder) each effect's below it
+    folders = {os.path.abspath(out)} if out else set()
+    if out and (len(items) > 1 or any(os.path.isdir(i) for i in args.inputs)):
+        folders |= {os.path.abspath(os.path.join(out, sub)) for _, sub in items}
+    if why is None and (any(os.path.abspath(p) == here for p in others if p)
+                        or os.path.dirname(here) in folders):
         why = ("E0509", f"--Fe '{args.Fe}' names another output of this compile: give the "
                         "warnings and errors a file of their own")
     if why is not None:
-        args.said = None
         raise _fail(*why)
+    args.said = []
 
 
 def _preprocess_only(args: Any, opts: Any, items: list[tuple[str, str]]) -> int:
@@ -377,6 +387,11 @@ def _preprocess_only(args: Any, opts: Any, items: list[tuple[str, str]]) -> int:
     pp = preprocess(text, path, defines=opts.defines, include_dirs=list(opts.include_dirs),
                     diags=diags, limits=opts.limits, pack_matrix=opts.pack_matrix)
     diags.source_map = pp.source_map
+    from fxc.build.job import JobResult
+    from fxc.cli.said import error_file_refused
+    refused = error_file_refused(args, [JobResult(path, deps=pp.includes or [path])], [])
+    if refused is not None:             # --Fe names an include: not written
+        diags.items += refused.items
     if diags.items:
         from fxc.cli.said import say
         say(args, diags.render(opts.diagnostics_format))

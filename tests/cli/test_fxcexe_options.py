@@ -230,6 +230,14 @@ def test_fe_writes_the_warnings_and_errors_to_a_file_besides_stderr(proj: Path) 
     (["compile", "e.fx", "--all", "-o", "out", "--Fe", "out/manifest.json"], "E0509"),
     (["/T", "ps_3_0", "/E", "nope", "/Fo", "ps.glsl", "/Fc", "l.txt", "/Fe", "l.txt", "e.fx"],
      "E0509"),
+    # a file of a batch's effect's folder (its manifest) was replaced, exit 0
+    (["compile", "e.fx", "pragma.fx", "--all", "-o", "out", "--Fe", "out/e/manifest.json"],
+     "E0509"),
+    # a folder: the compile ran, then "cannot write '.': Device or resource busy"
+    (["compile", "e.fx", "--all", "-o", "out", "--Fe", "."], "E0507"),
+    (["compile", "e.fx", "--all", "-o", "out", "--Fe", "sub/"], "E0507"),
+    # an effect found in a folder named
+    (["compile", ".", "-o", "out", "--Fe", "e.fx"], "E0507"),
 ])
 def test_fe_never_takes_the_place_of_an_input_or_another_output(proj: Path, line, code) -> None:
     """--Fe naming the effect would have replaced it with its errors; naming another output,
@@ -239,3 +247,52 @@ def test_fe_never_takes_the_place_of_an_input_or_another_output(proj: Path, line
     assert (proj / "e.fx").read_text() == FX
     assert not (proj / "out").exists() and not (proj / "ps.glsl").exists()
     assert not (proj / "ps.h").exists() and not (proj / "l.txt").exists()
+
+
+INCLUDING = '#include "common.fxh"\n' + WARNS
+TEXTURED = """texture T1 < string ResourceName = "tex.ppm"; >;
+sampler S = sampler_state { Texture = <T1>; };
+float4 PS(float2 uv : TEXCOORD0) : COLOR { float3 c = tex2D(S, uv); return float4(c, 1); }
+technique T { pass P { PixelShader = compile ps_3_0 PS(); } }
+"""
+
+
+@pytest.mark.parametrize("line, kept", [
+    (["compile", "main.fx", "--all", "-o", "o", "--Fe", "common.fxh"], "common.fxh"),
+    (["/T", "ps_3_0", "/E", "PS", "/Fo", "ps.o", "/Fe", "common.fxh", "main.fx"], "common.fxh"),
+    (["compile", "tex.fx", "--all", "-o", "o", "--Fe", "tex.ppm"], "tex.ppm"),
+    (["compile", "main.fx", "--preprocess", "main.i", "--Fe", "common.fxh"], "common.fxh"),
+])
+def test_fe_never_overwrites_an_include_or_a_texture_the_effect_names(proj: Path, line,
+                                                                        kept) -> None:
+    """An include or a ResourceName texture is known once the effect is read: --Fe naming one
+    had the warnings written over it (exit 0). It is refused when the command ends (E0507,
+    exit 1), FILE not written, from a compile as from the cache."""
+    (proj / "common.fxh").write_text("float4 K;\n")
+    (proj / "main.fx").write_text(INCLUDING)
+    (proj / "tex.ppm").write_text("P3\n1 1\n255\n0 0 0\n")
+    (proj / "tex.fx").write_text(TEXTURED)
+    before = (proj / kept).read_bytes()
+    for _ in ("compiled", "cached"):
+        rc, _, err = run(*line)
+        assert rc == 1 and f"error[E0507]: cannot write --Fe '{kept}'" in err, err
+        assert (proj / kept).read_bytes() == before
+
+
+def test_fe_is_written_only_once_its_checks_passed(proj: Path) -> None:
+    """An error raised before --Fe's checks (an empty -o) was written into FILE, which was
+    the input: its text replaced by the error. FILE is kept only from its checks on."""
+    (proj / "victim.fx").write_text(WARNS)
+    rc, _, err = run("compile", "victim.fx", "-o", "", "--Fe", "victim.fx")
+    assert rc == 1 and "E0507" in err and (proj / "victim.fx").read_text() == WARNS, err
+    rc, _, err = run("compile", "victim.fx", "-o", "", "--Fe", "v.log")    # FILE is clear
+    assert rc == 1 and (proj / "v.log").read_text() == err and "-o '' names no file" in err
+
+
+def test_a_usage_error_leaves_fe_as_it_was(proj: Path) -> None:
+    """A command line that cannot be read (exit 2) runs nothing and writes no FILE, an
+    earlier run's errors in it included: what that line would read is unknown, so FILE
+    cannot be checked against it (said.py), and truncating it could empty an input."""
+    (proj / "ps.log").write_text("an earlier run's errors\n")
+    rc, _, err = run("compile", "e.fx", "--all", "-o", "out", "--Fe", "ps.log", "--no-such")
+    assert rc == 2 and (proj / "ps.log").read_text() == "an earlier run's errors\n", err

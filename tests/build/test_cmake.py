@@ -329,7 +329,8 @@ def test_a_removed_or_renamed_fxc_add_effects_call_leaves_no_outputs(tmp_path):
     a cache variable per TARGET), but a whole call removed, or its TARGET renamed (the
     default OUTPUT_DIR follows it), had no next call to compare: its shaders, manifests and
     depfiles stayed. The record is now the build's, every call's, compared at the end of
-    the configure: exactly what fxc's manifests list goes (and the depfiles), a file of the
+    the configure: exactly what fxc's manifests list goes (and the depfiles), then the
+    folders that emptied, the OUTPUT_DIR too (build/first/ was left empty), a file of the
     user's stays, in any directory; and the record of the module before (one cache variable
     per TARGET) is read once."""
     src, build = tmp_path / "src", tmp_path / "build"
@@ -355,9 +356,9 @@ def test_a_removed_or_renamed_fxc_add_effects_call_leaves_no_outputs(tmp_path):
     _lists(src, f"fxc_add_effects(TARGET renamed {common})")
     assert compiled(ninja(build)) == {("a.fx", "glsl330")}     # ninja reran cmake itself
     assert _files(second) == {"spirv/b/notes.txt"}
-    assert not (build / "first").exists() or _files(build / "first") == set()
+    assert not (build / "first").exists()       # the emptied OUTPUT_DIR too, not only its files
     assert _files(build / "renamed") == first
-    assert not sub.exists() or _files(sub) == set()
+    assert not sub.exists() and (build / "sub").is_dir()   # CMake's folder of sub/ stays
     assert "no work to do" in ninja(build)
     # the record of the module before: FXC_EFFECTS_OUTPUT_DIRS_<TARGET>, read and dropped
     old = build / "old" / "glsl330" / "a"
@@ -367,5 +368,5 @@ def test_a_removed_or_renamed_fxc_add_effects_call_leaves_no_outputs(tmp_path):
     r = subprocess.run([needs.on_path("cmake"), f"-DFXC_EFFECTS_OUTPUT_DIRS_old:INTERNAL={old}",
                         str(build)], capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stdout + r.stderr
-    assert not old.exists() and _files(build / "renamed") == first
+    assert not (build / "old").exists() and _files(build / "renamed") == first
     assert "FXC_EFFECTS_OUTPUT_DIRS_old" not in (build / "CMakeCache.txt").read_text()

@@ -46,9 +46,10 @@
 # TARGET renamed with the default OUTPUT_DIR, a whole fxc_add_effects() call removed, or the
 # add_subdirectory() that made it) loses what fxc wrote there: the files its manifest.json
 # lists (fxc/build/outputs.py listed_outputs: only a manifest whose generator is fxc, only
-# plain file names), the manifest and the depfile this module named, then the folder and
-# the target's folder if that emptied them. A file fxc did not write stays, and with it its
-# folder. Needs CMake 3.19 (cmake_language(DEFER); string(JSON) reads the manifest): older
+# plain file names), the manifest and the depfile this module named, then the folder, the
+# target's folder and the OUTPUT_DIR above them (the record's OUTPUT_DIR/<target>/<effect>;
+# the default OUTPUT_DIR, build/<TARGET>, is fxc's own) if that emptied them, each only when
+# empty. A file fxc did not write stays, and with it its folders. Needs CMake 3.19 (cmake_language(DEFER); string(JSON) reads the manifest): older
 # ones remove nothing. A configure that stops on an error keeps the previous record. A
 # project that drops include(FxcEffects) with its last call runs none of this: the outputs
 # of those calls stay.
@@ -101,7 +102,7 @@ function(_fxc_remove_outputs dir)
     endif()
   endif()
   file(REMOVE "${dir}.d")
-  foreach(folder IN ITEMS "${dir}" "${dir}/..")
+  foreach(folder IN ITEMS "${dir}" "${dir}/.." "${dir}/../..")
     get_filename_component(folder "${folder}" ABSOLUTE)
     file(GLOB left LIST_DIRECTORIES true "${folder}/*" "${folder}/.*")
     if(IS_DIRECTORY "${folder}" AND NOT left)

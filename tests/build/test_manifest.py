@@ -367,8 +367,9 @@ def test_wgsl_and_msl_manifests_name_block_members_with_the_codes_types(tmp_path
     """The uniform block's member types were GLSL's for wgsl and msl too (mat4, vec3, float[4]),
     which neither language has: a host writing the block's struct from the manifest got
     names its shader language does not know. Each is now the type the target's code
-    declares, read back from the code here: WGSL's vec4<f32>, mat4x4<f32>, array<f32, 4>,
-    MSL's float4x4, packed_float3 and the float4[4] spirv-cross lays a std140 float[4] out
+    declares, read back from the code here: WGSL's vec4<f32>, mat4x4<f32>, and for float[4]
+    array<vec4<f32>, 4> (std140's stride 16, which WGSL's array<f32, 4> has not:
+    fxc/back/glsl/padded.py), MSL's float4x4, packed_float3 and the float4[4] spirv-cross lays a std140 float[4] out
     as; glsl450 and spirv keep GLSL's (spirv's reflection, glsl450's own language)."""
     needs.tools(*needs.TARGET_TOOLS["wgsl"], *needs.TARGET_TOOLS["msl"])
     (tmp_path / "t.fx").write_text(TYPES)
@@ -386,4 +387,6 @@ def test_wgsl_and_msl_manifests_name_block_members_with_the_codes_types(tmp_path
         for stage in ("vert", "frag"):
             assert types == read((out / f"T.P.{stage}.{suffix}").read_text()), (target, stage)
         assert not set(types) & {"mat4", "vec3", "vec4", "float[4]", "mat4[2]"}, types
+        if target == "wgsl":
+            assert "array<vec4<f32>, 4>" in types and "array<f32, 4>" not in types, types
     assert "mat4" in glsl and "float[4]" in glsl

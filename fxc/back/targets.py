@@ -49,6 +49,18 @@ from fxc.program import BlockMemberInfo, Program, ResourceInfo, StageSource
 from fxc.back.tools import glslang
 
 TARGETS = ("glsl330", "glsl450", "essl300", "spirv", "wgsl", "msl")
+
+
+def not_a_target(where: str, name: str) -> str | None:
+    """The one error for a build's target list naming what is not a target (``spriv``,
+    ``ps_3_0``), with the choices and a did-you-mean: pybuild's ``[tool.fxc] targets`` and
+    CMake's ``fxc_add_effects(TARGETS)`` (which asks ``fxc --targets NAME...``); None for a
+    target."""
+    if name in TARGETS:
+        return None
+    from fxc.diagnostics import suggest
+    return f"{where}: '{name}' is not a target (targets: {', '.join(TARGETS)})" \
+        + suggest(name, TARGETS)
 # The GLSL each target starts from.
 GLSL_SOURCE = {"glsl330": "glsl330", "essl300": "essl300", "glsl450": "glsl450",
                "spirv": "glsl450", "wgsl": "wgsl", "msl": "glsl450"}

@@ -126,13 +126,12 @@ def _project_sources(project: str, cfg: dict[str, Any]) -> tuple[str, list[str],
 def _targets(cfg: dict[str, Any]) -> list[str]:
     """The table's ``targets`` (default glsl330), each one of fxc's targets (a profile such as
     ``ps_3_0`` is not: a package's compiles are whole effects, never ``-E``)."""
-    from fxc.back.targets import TARGETS
-    from fxc.diagnostics import suggest
+    from fxc.back.targets import not_a_target
     targets = _strings(cfg, "targets") or ["glsl330"]
     for t in targets:
-        if t not in TARGETS:
-            raise RuntimeError(f"[tool.fxc] targets: '{t}' is not a target (targets: "
-                               f"{', '.join(TARGETS)})" + suggest(t, TARGETS))
+        why = not_a_target("[tool.fxc] targets", t)
+        if why:
+            raise RuntimeError(why)
     return targets
 
 

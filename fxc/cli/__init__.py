@@ -161,7 +161,7 @@ def _main(argv: list[str] | None) -> int:
             # then printed the top-level usage line: the command's own says what it does take.
             command_parser(ap, args.command).error("unrecognized arguments: " + " ".join(extra)
                                                    + glslang_hint(extra))
-        if args.command is None and not args.cmake_dir:
+        if args.command is None and not args.cmake_dir and args.targets is None:
             ap.print_help()
             return 2
     args.fxc_exe_notes = notes
@@ -169,11 +169,27 @@ def _main(argv: list[str] | None) -> int:
         from fxc.build import cmake_dir
         print(cmake_dir())
         return 0
+    if getattr(args, "targets", None) is not None:
+        return _targets(args.targets)
     if getattr(args, "Fe", None):
         # fxc.exe's /Fe: what the command says, kept and written to that file as well
         from fxc.cli.said import run_keeping
         return run_keeping(args, _run)
     return _run(args)
+
+
+def _targets(names: list[str]) -> int:
+    """``fxc --targets [NAME...]``: the targets, one a line; with names, each that is not a
+    target said on stderr (``not_a_target``: the wording pybuild's config read gives), exit 1.
+    FxcEffects.cmake asks at configure time, so its list is fxc's own."""
+    from fxc.back.targets import TARGETS, not_a_target
+    if not names:
+        print("\n".join(TARGETS))
+        return 0
+    said = [w for w in (not_a_target("TARGETS", n) for n in names) if w]
+    for w in said:
+        print(w, file=sys.stderr)
+    return 1 if said else 0
 
 
 def _run(args: Any) -> int:

@@ -152,6 +152,9 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
                     help="show fxc's version and which glslang makes SPIR-V, and exit")
     ap.add_argument("--cmake-dir", action="store_true",
                     help="print the folder of the CMake module (FxcEffects.cmake) and exit")
+    ap.add_argument("--targets", nargs="*", metavar="NAME", default=None,
+                    help="print the compile targets (-T), one a line, and exit; with NAMEs, "
+                         "exit 1 naming each that is not a target (FxcEffects.cmake asks)")
     sub = ap.add_subparsers(dest="command", metavar="COMMAND")
 
     def add(name: str, **kwargs: Any) -> Any:

@@ -156,7 +156,8 @@ OPTIONS: dict[str, Option] = {s: o for o in COMPILE_LINE for s in o.spellings}
 
 def _defaults() -> dict[str, Any]:
     """What argparse sets before it reads a compile line (the top level's too)."""
-    out: dict[str, Any] = {"version": None, "cmake_dir": False, "command": "compile"}
+    out: dict[str, Any] = {"version": None, "cmake_dir": False, "targets": None,
+                           "command": "compile"}
     for o in COMPILE_LINE:
         out[o.dest] = list(o.default) if isinstance(o.default, list) else o.default
     return out

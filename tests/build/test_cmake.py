@@ -370,3 +370,22 @@ def test_a_removed_or_renamed_fxc_add_effects_call_leaves_no_outputs(tmp_path):
     assert r.returncode == 0, r.stdout + r.stderr
     assert not (build / "old").exists() and _files(build / "renamed") == first
     assert "FXC_EFFECTS_OUTPUT_DIRS_old" not in (build / "CMakeCache.txt").read_text()
+
+
+def test_an_unknown_target_is_refused_at_configure_time(tmp_path):
+    """`TARGETS glsl330 spriv` configured, then failed only at ninja time (E0707, after
+    glsl330's compiles ran). The configure now stops, naming the call, the name and fxc's own
+    targets (FxcEffects.cmake asks `fxc --targets`, so the list is not copied into it), in
+    the wording of pybuild's config read; nothing is generated."""
+    from fxc.back.targets import TARGETS
+    src, build = tmp_path / "src", tmp_path / "build"
+    _project(src, "glsl330 spriv")
+    r = subprocess.run([needs.on_path("cmake"), "-S", str(src), "-B", str(build), "-G", "Ninja",
+                        f"-DFXC_EXECUTABLE={fxc_executable()}"], capture_output=True, text=True,
+                       timeout=600)
+    said = " ".join(r.stderr.split())
+    assert r.returncode != 0 and not (build / "build.ninja").exists(), r.stdout + r.stderr
+    assert (f"fxc_add_effects(shaders): TARGETS: 'spriv' is not a target (targets: "
+            f"{', '.join(TARGETS)}); did you mean 'spirv'?") in said, r.stderr
+    _project(src, "glsl330 spirv")                  # the names fxc takes configure
+    _configure(src, build, fxc_executable())

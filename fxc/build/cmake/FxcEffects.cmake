@@ -153,6 +153,28 @@ function(fxc_add_effects)
   if(NOT EXISTS "${fxc_program}" OR IS_DIRECTORY "${fxc_program}")
     message(FATAL_ERROR "fxc_add_effects: FXC_EXECUTABLE '${FXC_EXECUTABLE}' is not a file")
   endif()
+  # Each of TARGETS is one of fxc's targets, refused here at configure time (it failed only
+  # at ninja time, E0707, after the other compiles ran): fxc itself says which are not, with
+  # the choices (`fxc --targets NAME...`: its own list, not a copy of it in this file, and
+  # the wording of pybuild's [tool.fxc] targets); names confirmed are not asked again in one
+  # configure, so a build asks once.
+  get_property(known GLOBAL PROPERTY _FXC_KNOWN_TARGETS)
+  set(ask "")
+  foreach(lang IN LISTS FXC_TARGETS)
+    list(FIND known "${lang}" at)
+    if(at EQUAL -1)
+      list(APPEND ask "${lang}")
+    endif()
+  endforeach()
+  if(ask)
+    execute_process(COMMAND "${FXC_EXECUTABLE}" --targets ${ask}
+                    RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err
+                    ERROR_STRIP_TRAILING_WHITESPACE)
+    if(NOT rc EQUAL 0)
+      message(FATAL_ERROR "fxc_add_effects(${FXC_TARGET}): ${err}")
+    endif()
+    set_property(GLOBAL APPEND PROPERTY _FXC_KNOWN_TARGETS ${ask})
+  endif()
   if(NOT FXC_TARGETS)
     set(FXC_TARGETS glsl330)
   endif()

@@ -161,6 +161,26 @@ def test_wgsl_of_padded_members_validates_with_the_std140_layout(tmp_path, name)
         assert "array<f32" not in declared and "mat2x2" not in declared, declared
 
 
+def test_the_two_rule_sets():
+    """fxc/back/layout.py, which the padded declarations and the check before naga share:
+    std140 rounds an array element's and a struct's alignment up to 16, WGSL does not."""
+    from fxc.back import layout as L
+    f, vec2, vec3 = L.vector(1), L.vector(2), L.vector(3)
+    assert (f, vec2, vec3, L.vector(2, 8)) == ((4, 4), (8, 8), (12, 16), (16, 16))
+    assert L.array(f, 4, L.STD140) == (64, 16, 16) and L.array(f, 4, L.WGSL) == (16, 4, 4)
+    assert L.array(vec2, 2, L.STD140) == (32, 16, 16)      # mat2's columns, std140
+    assert L.array(vec2, 2, L.WGSL) == (16, 8, 8)          # mat2x2<f32>
+    assert L.array(vec3, 3, L.WGSL) == L.array(vec3, 3, L.STD140) == (48, 16, 16)
+    s4 = L.struct([f] * 4, L.WGSL)
+    assert s4 == (16, 4, [0, 4, 8, 12]) and L.struct([f] * 4, L.STD140)[:2] == (16, 16)
+    # float t; S4 f;: std140 puts f at 16, WGSL at 4 (what padded.py's gap floats fill)
+    assert L.struct([f, (16, 16)], L.STD140)[2] == [0, 16]
+    assert L.struct([f, s4[:2]], L.WGSL)[2] == [0, 4]
+    assert L.struct([f, f, f, f, s4[:2]], L.WGSL)[2][4] == 16
+    assert L.is_padding("fxc_gap0") and L.is_padding("fxc_pad12_") and \
+        not L.is_padding("fxc_gap0_fx") and not L.is_padding("gap0")
+
+
 @pytest.mark.tools("glslangValidator", "spirv-val", "spirv-dis", "naga")
 def test_unpadded_cases_are_the_glsl450_code(tmp_path):
     """A block WGSL declares as it is: the wgsl target's GLSL is the glsl450 target's."""

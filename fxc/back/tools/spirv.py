@@ -374,56 +374,49 @@ def wgsl_layout(spv: bytes) -> str | None:
     MatrixStride decorations: std140) otherwise than WGSL lays out the same types (naga
     writes WGSL types, which have no strides: ``array<f32, 4>`` has stride 4 where std140's is
     16), in words (``w: array stride 16, WGSL's 4``); None where every offset and stride
-    agrees, so an upload of the block's std140 bytes is read where the WGSL reads it. WGSL
-    rules (WGSL spec, "Alignment and Size"): a vector of 2 is 8-aligned, of 3 or 4
-    16-aligned; a matrix is an array of its columns; an array's stride is its element's size
-    rounded up to its alignment; a struct's alignment is its largest member's, its size
-    rounded up to that."""
+    agrees, so an upload of the block's std140 bytes is read where the WGSL reads it. WGSL's
+    rules are fxc/back/layout.py's (``WGSL``), those the wgsl target's padded declarations
+    follow (fxc/back/glsl/padded.py)."""
     tb = _tables(spv)
     memo: dict[int, tuple[int, int]] = {}
 
-    def layout(tid: int, where: str) -> tuple[int, int]:
+    def layout_of(tid: int, where: str) -> tuple[int, int]:
         """WGSL (size, alignment) of type ``tid``; raises _Mismatch where a decoration of
         what it holds differs from WGSL's."""
         if tid in memo:
             return memo[tid]
         t = tb.types.get(tid, (0,))
         if t[0] in (OP_TYPE_FLOAT, OP_TYPE_INT):
-            out = (t[1] // 8, t[1] // 8)
+            out = layout.vector(1, t[1] // 8)
         elif t[0] == OP_TYPE_BOOL:
-            out = (4, 4)
+            out = layout.vector(1)
         elif t[0] == OP_TYPE_VECTOR:
-            scalar = layout(t[1], where)[0]
-            out = (scalar * t[2], scalar * (2 if t[2] == 2 else 4))
+            out = layout.vector(t[2], layout_of(t[1], where)[0])
         elif t[0] == OP_TYPE_MATRIX:
-            col = layout(t[1], where)
-            stride = _round_up(*col)
-            out = (stride * t[2], col[1])
+            out = layout.array(layout_of(t[1], where), t[2], layout.WGSL)[:2]
         elif t[0] == OP_TYPE_ARRAY:
-            size, align = layout(t[1], f"{where}[]")
-            stride = _round_up(size, align)
+            size, align, stride = layout.array(layout_of(t[1], f"{where}[]"),
+                                               tb.constants.get(t[2], 0), layout.WGSL)
             declared = tb.dec.get(tid, {}).get(DEC_ARRAY_STRIDE, stride)
             if declared != stride:
                 raise _Mismatch(f"{where}: array stride {declared}, WGSL's {stride}")
-            out = (stride * tb.constants.get(t[2], 0), align)
+            out = (size, align)
         elif t[0] == OP_TYPE_STRUCT:
-            end, align = 0, 4
-            for i, m in enumerate(t[1:]):
-                name = f"{where}.{tb.member_names.get((tid, i), i)}" if where else \
-                    tb.member_names.get((tid, i), str(i))
+            names = [f"{where}.{tb.member_names.get((tid, i), i)}" if where else
+                     tb.member_names.get((tid, i), str(i)) for i in range(len(t) - 1)]
+            members = [layout_of(m, name) for m, name in zip(t[1:], names)]
+            size, align, offsets = layout.struct(members, layout.WGSL)
+            for i, (m, name, off) in enumerate(zip(t[1:], names, offsets)):
                 md = tb.member_dec.get((tid, i), {})
-                size, a = layout(m, name)
-                off = _round_up(end, a)
                 if md.get(DEC_OFFSET, off) != off:
                     raise _Mismatch(f"{name}: offset {md[DEC_OFFSET]}, WGSL's {off}")
                 column = _matrix_column(tb, m)
                 if column is not None and DEC_MATRIX_STRIDE in md:
-                    stride = _round_up(*layout(column, name))
+                    stride = layout.array(layout_of(column, name), 1, layout.WGSL)[2]
                     if md[DEC_MATRIX_STRIDE] != stride:
                         raise _Mismatch(f"{name}: matrix column stride "
                                         f"{md[DEC_MATRIX_STRIDE]}, WGSL's {stride}")
-                end, align = off + size, max(align, a)
-            out = (_round_up(end, align), align)
+            out = (size, align)
         else:
             out = (0, 1)
         memo[tid] = out
@@ -433,7 +426,7 @@ def wgsl_layout(spv: bytes) -> str | None:
         tid = tb.pointers.get(ptr, -1)
         if sc == SC_UNIFORM and tb.types.get(tid, (0,))[0] == OP_TYPE_STRUCT:
             try:
-                layout(tid, "")
+                layout_of(tid, "")
             except _Mismatch as e:
                 return str(e)
     return None
@@ -449,10 +442,6 @@ def _matrix_column(tb: _Tables, tid: int) -> int | None:
     while t[0] == OP_TYPE_ARRAY:
         t = tb.types.get(t[1], (0,))
     return t[1] if t[0] == OP_TYPE_MATRIX else None
-
-
-def _round_up(n: int, a: int) -> int:
-    return (n + a - 1) // a * a
 
 
 def _string(words: tuple[int, ...]) -> str:

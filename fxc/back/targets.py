@@ -43,10 +43,14 @@ file being 0; see fxc/back/tools/glslang.py).
 from __future__ import annotations
 
 import dataclasses
+from typing import TYPE_CHECKING
 
 from fxc.diagnostics import Diagnostics
 from fxc.program import BlockMemberInfo, Program, ResourceInfo, StageSource
 from fxc.back.tools import glslang
+
+if TYPE_CHECKING:
+    from fxc.source import Origin
 
 TARGETS = ("glsl330", "glsl450", "essl300", "spirv", "wgsl", "msl")
 
@@ -104,12 +108,7 @@ def finish(glsl: Program, target: str, diags: Diagnostics, *, file: str = "<inpu
         for spv, _ in modules.values():
             off = spirv.wgsl_layout(spv)
             if off is not None:
-                diags.error("E0705", f"{what}: WGSL cannot declare this pass's uniform block "
-                                     f"as std140 lays it out ({off}) (wgsl)",
-                            notes=(("back-end error: no WGSL type has this layout and fxc "
-                                    "does not pad this case (fxc/back/glsl/padded.py); the "
-                                    "WGSL would read other bytes than the manifest's offsets "
-                                    "say", None),))
+                _wgsl_layout_error(glsl, off, diags, what)
                 return None
     if target == "glsl450":
         return dataclasses.replace(glsl, target=target, resources=resources)
@@ -153,6 +152,52 @@ def finish(glsl: Program, target: str, diags: Diagnostics, *, file: str = "<inpu
         resources = declared
     return dataclasses.replace(glsl, target=target, vertex=out.get("vertex"),
                                fragment=out.get("fragment"), resources=resources)
+
+
+# What to change in the .fx, by the kind of layout difference spirv.wgsl_layout found.
+_WGSL_LAYOUT_FIX = {
+    "array stride": "declare the array named there with an element WGSL also strides 16 "
+                    "bytes apart (double2 or double4 for a double; a float, int, uint or bool "
+                    "type, which fxc pads)",
+    "offset": "move the member named there so that the one before it ends at a multiple of "
+              "16 bytes (first in its block or struct, or after a float4)",
+    "matrix column stride": "declare the matrix named there as a float matrix, which fxc "
+                            "pads",
+}
+
+
+def _wgsl_layout_error(glsl: Program, off: str, diags: Diagnostics, what: str) -> None:
+    """E0705 for a uniform WGSL cannot lay out as std140 does (``off``, spirv.wgsl_layout's
+    words: ``d: array stride 16, WGSL's 8``), at the uniform's .fx line where the block
+    member's line maps to one (the writer maps them for wgsl)."""
+    import re
+    member = re.split(r"[.\[:]", off, maxsplit=1)[0]
+    kind = next((k for k in _WGSL_LAYOUT_FIX if f": {k} " in off), "offset")
+    origin = None
+    declared = re.compile(rf"\s+\S+ {re.escape(member)}(\[\d+\])?;")
+    for st in stages(glsl):
+        for n, line in enumerate(st.code.splitlines(), 1):
+            if n in st.line_map and declared.fullmatch(line):
+                origin = _column(st.line_map[n], member, diags)
+                break
+        if origin is not None:
+            break
+    diags.error("E0705", f"{what}: uniform '{member}': WGSL cannot read it where std140 puts "
+                         f"it ({off}) (wgsl)", origin,
+                notes=((f"WGSL has no type with this layout; {_WGSL_LAYOUT_FIX[kind]}", None),))
+
+
+def _column(where: tuple[str, int], name: str, diags: Diagnostics) -> Origin:
+    """The .fx position of ``name`` on the mapped line (column 1 where it is not there)."""
+    import re
+    from fxc.source import Origin       # here: a GLSL target's compile needs none of this
+    file, line = where
+    source = diags.files.get(file) or (diags.source_map.files.get(file)
+                                       if diags.source_map is not None else None)
+    lines = source.splitlines() if source else []
+    hit = re.search(rf"\b{re.escape(name)}\b", lines[line - 1]) if 0 < line <= len(lines) \
+        else None
+    return Origin(file, line, hit.start() + 1 if hit else 1)
 
 
 def _declared_members(resources: list[ResourceInfo], out: dict[str, StageSource],

@@ -190,19 +190,34 @@ def test_unpadded_cases_are_the_glsl450_code(tmp_path):
     assert (a.vertex.code, a.fragment.code) == (b.vertex.code, b.fragment.code)
 
 
+SM5 = "\ntechnique10 T { pass P { SetPixelShader(CompileShader(ps_5_0, PS())); } }\n"
+
+
 @pytest.mark.tools("glslangValidator", "spirv-val", "spirv-dis", "naga")
-def test_uncovered_layout_is_e0705_naming_the_member(tmp_path):
-    """What no padding says (an array of doubles: std140's stride 16, WGSL's 8; fxc pads
-    float, int, uint and bool only) is refused rather than written as WGSL that reads other
-    bytes."""
-    comp = _load(tmp_path, "float x;\ndouble d[2];\nfloat4 PS() : SV_Target { return "
-                           "float4(x, (float)d[1], 0, 1); }\ntechnique10 T { pass P { "
-                           "SetPixelShader(CompileShader(ps_5_0, PS())); } }\n")
-    d = Diagnostics()
+@pytest.mark.parametrize("source, line, col, words, fix", [
+    # an array of doubles: std140's stride 16, WGSL's 8 (fxc pads float, int, uint, bool)
+    ("float x;\ndouble d[2];\nfloat4 PS() : SV_Target { return float4(x, (float)d[1], 0, 1); }",
+     2, 8, "uniform 'd': WGSL cannot read it where std140 puts it (d: array stride 16, WGSL's 8)",
+     "double2 or double4"),
+    # a struct of a double after a float, in a struct of doubles (not padded)
+    ("struct E { double x; };\nstruct D { float q; E e; };\nD dd;\nfloat4 PS() : SV_Target "
+     "{ return float4(dd.q, (float)dd.e.x, 0, 1); }",
+     3, 3, "uniform 'dd': WGSL cannot read it where std140 puts it (dd.e: offset 16, WGSL's 8)",
+     "move the member named there"),
+])
+def test_uncovered_layout_is_e0705_at_the_uniform(tmp_path, source, line, col, words, fix):
+    """What no padding says is refused rather than written as WGSL that reads other bytes,
+    at the uniform's .fx line, saying what to change there (no fxc file named)."""
+    comp = _load(tmp_path, source + SM5)
+    d = Diagnostics(source_map=comp.diagnostics.source_map)
     with pytest.raises(FxcError):
         api.emit_target(comp, "T", "P", "wgsl", d)
-    assert [e.code for e in d.errors] == ["E0705"]
-    assert "d: array stride 16, WGSL's 8" in d.errors[0].message
+    (e,) = d.errors
+    assert e.code == "E0705" and words in e.message
+    assert (e.origin.line, e.origin.col) == (line, col)
+    assert e.origin.file.endswith("t.fx")
+    rendered = d.render()
+    assert fix in rendered and "fxc/" not in rendered and "padded.py" not in rendered
 
 
 @pytest.mark.tools("glslangValidator", "spirv-val", "spirv-dis", "naga")

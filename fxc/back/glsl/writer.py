@@ -294,6 +294,8 @@ def write_stage(ir: "StageIR", names: N.StageNames, cm: CheckedModule, options: 
         head += P.struct_lines([s.type for s, _ in both])
     pa = ["vec4 fxc_PixelAdjust"] if ir.stage == "vertex" or options.uniform_block \
         or PIXEL_ADJUST_USED in w.helpers else []
+    members: list[str] = []
+    block_at = 0
     if options.uniform_block:
         members = P.block_members([(s.type, n) for s, n in both]) if options.padded_block \
             else [w.decl(s.type, n) for s, n in both]
@@ -301,6 +303,7 @@ def write_stage(ir: "StageIR", names: N.StageNames, cm: CheckedModule, options: 
         if members:
             head.append("layout(std140, binding = 0) uniform fxc_Globals")
             head.append("{")
+            block_at = len(head)
             head += [f"    {m};" for m in members]
             head.append("};")
     else:
@@ -375,7 +378,26 @@ def write_stage(ir: "StageIR", names: N.StageNames, cm: CheckedModule, options: 
     offset = sum(h.count("\n") + 1 for h in head)
     lines = head + w.body
     line_map = {offset + i + 1: loc for i, loc in w.body_map.items()}
+    if options.padded_block and members:
+        # each member at its uniform's .fx line: the wgsl target's layout error names a member
+        # (fxc/back/targets.py), found wrong only after glslang
+        first = sum(h.count("\n") + 1 for h in head[:block_at]) + 1
+        line_map.update(_member_lines(w, both, members, first))
     return "\n".join(lines) + "\n", line_map
+
+
+def _member_lines(w: StageWriter, block: list[tuple[VarSym, str]], members: list[str],
+                  first: int) -> dict[int, tuple[str, int]]:
+    """{output line: (file, line)} of the block member declarations ``members`` (from output
+    line ``first``) that are uniforms declared in the source (gap and pad floats are not)."""
+    where = {}
+    for s, n in block:
+        span = getattr(s.decl, "span", None)
+        if span is not None and w.sm is not None:
+            o = w.sm.origin(span.start)
+            where[n] = (o.file, o.line)
+    names = [m.rsplit(" ", 1)[1].split("[", 1)[0] for m in members]
+    return {first + i: where[n] for i, n in enumerate(names) if n in where}
 
 
 def default_vertex_shader(ps_inputs: Sequence[Any], options: GlslOptions, position: Any,

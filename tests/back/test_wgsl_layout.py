@@ -66,7 +66,7 @@ EFFECTS = {
     "struct_in_struct_after_float": "struct S4 { float x, y, z, w; };\nstruct O { float t; S4 f; "
                                     "float2 u; };\nO o;\nfloat4 PS() : COLOR "
                                     "{ return float4(o.t, o.f.y, o.u); }",
-    "struct_array_after_float": "struct Fog { float start; float end; };\nfloat3 c;\nfloat time;\n"
+    "struct_array_after_float": "struct Fog { float start; float end; };\nfloat2 c;\nfloat time;\n"
                                 "Fog fog[2];\nfloat4 PS() : COLOR { Fog g = fog[1]; return "
                                 "float4(c.x, time, fog[0].end, g.start); }",
     "cbuffer": "cbuffer C { float w[4]; float2 o[3]; float2x2 m; };\nfloat4 PS(float4 p : "

@@ -48,7 +48,8 @@ GLSLANG_SPIRV_API := glslang_program_SPIRV_generate_with_options
 SPVTOOLS_LIBS := libSPIRV-Tools-opt.a libSPIRV-Tools.a
 # ... and one function of ours beside the C API (parse a shader in one call, as glslangValidator)
 GLSLANG_SHIM := fxc/back/tools/glslang_shim.cpp
-# What the library exports (a version script: the C APIs; all else is bound at link time)
+# What the library exports (a version script: the C APIs; all else is bound at link time).
+# The library is linked again when any of its inputs, or this Makefile (its link line), is newer.
 GLSLANG_EXPORTS := fxc/back/tools/glslang_exports.map
 glslanglib: apt venv
 	@g=$$(dpkg -L glslang-dev 2>/dev/null | grep '/libglslang\.a$$' | head -n1); \
@@ -60,7 +61,7 @@ glslanglib: apt venv
 	for a in $(GLSLANG_WHOLE); do whole="$$whole $$G/$$a"; done; \
 	for a in $(GLSLANG_REST); do rest="$$rest $$G/$$a"; done; \
 	for a in $(SPVTOOLS_LIBS); do rest="$$rest $$S/$$a"; done; \
-	for a in $$whole $$rest $(GLSLANG_SHIM) $(GLSLANG_EXPORTS); do [ "$$a" -nt "$$out" ] && stale=1; done; \
+	for a in $$whole $$rest $(GLSLANG_SHIM) $(GLSLANG_EXPORTS) Makefile; do [ "$$a" -nt "$$out" ] && stale=1; done; \
 	if [ -n "$$stale" ]; then \
 	  echo "setup: linking $$out (glslang in process)"; mkdir -p "$$(dirname "$$out")"; \
 	  g++ -shared -s -O2 -fPIC -Wl,-z,defs -Wl,--version-script=$(GLSLANG_EXPORTS) \

@@ -125,7 +125,8 @@ def seal_parts(magic: bytes, parts: dict[str, bytes]) -> bytes:
 class Parts:
     """A file ``seal_parts`` wrote, held open: its parts' names, and each part read (``pread``)
     and checked when asked for. The open file is the one that was opened, even after another
-    process replaces the path (``write_atomic``): every part comes from the same file."""
+    process replaces the path (``write_atomic``): every part comes from the same file. Where
+    there is no ``os.pread`` (Windows) the file was read whole and closed (``fd`` -1)."""
 
     def __init__(self, fd: int, base: int, index: dict[str, tuple[int, int, bytes]],
                  whole: bytes | None) -> None:
@@ -180,14 +181,21 @@ def open_parts(path: str, magic: bytes) -> Parts | None:
         whole = None
         if hasattr(os, "pread"):
             head = os.pread(fd, _HEAD_READ, 0)
-        else:                       # (Windows) the whole file, once
-            with os.fdopen(os.dup(fd), "rb") as f:
+        else:
+            # (Windows) the whole file, once, and no descriptor kept: an open file there
+            # cannot be replaced, so no process could save the cache while one held it
+            f, fd = os.fdopen(fd, "rb"), -1
+            with f:
                 head = whole = f.read()
         at = len(magic) + CHECK_SIZE
         if not head.startswith(magic) or len(head) < at + _LENGTH:
             raise ValueError
         size = int.from_bytes(head[at:at + _LENGTH], "big")
         end = at + _LENGTH + size
+        # the length is not yet checked: a damaged one must not ask for more than the file
+        # holds (a read of 4 GiB is a MemoryError before it is a short read)
+        if whole is None and end > os.fstat(fd).st_size:
+            raise ValueError
         if len(head) < end and whole is None:
             head = os.pread(fd, end, 0)
         payload = unseal(magic, head[:end])
@@ -200,8 +208,9 @@ def open_parts(path: str, magic: bytes) -> Parts | None:
                 and type(v[0]) is int and type(v[1]) is int and type(v[2]) is bytes
                 for k, v in index.items()):
             raise ValueError
-    except (OSError, ValueError, EOFError, TypeError):
-        os.close(fd)
+    except (OSError, ValueError, EOFError, TypeError, MemoryError):
+        if fd >= 0:
+            os.close(fd)
         return None
     return Parts(fd, end, index, whole)
 

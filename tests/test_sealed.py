@@ -62,6 +62,41 @@ def test_sealed_parts_give_each_whole_part_and_never_a_damaged_one(tmp_path):
     parts.close()
 
 
+def test_a_damaged_index_length_reads_nothing_beyond_the_file(tmp_path, monkeypatch):
+    """The index length is read before its check: a flipped high bit asked os.pread for up
+    to 4 GiB, a MemoryError (uncaught) at the first import of dataclasses of every fxc
+    command while the file stayed. A length the file cannot hold is a damaged file."""
+    path = tmp_path / "p.bin"
+    blob = bytearray(S.seal_parts(b"magic\n", {"a": b"first part"}))
+    at = len(b"magic\n") + S.CHECK_SIZE
+    blob[at:at + 4] = (0xFFFFFF00).to_bytes(4, "big")
+    path.write_bytes(bytes(blob))
+    asked = []
+    real = os.pread
+    monkeypatch.setattr(os, "pread", lambda fd, n, off: asked.append(n) or real(fd, n, off))
+    assert S.open_parts(str(path), b"magic\n") is None
+    assert asked and max(asked) <= S._HEAD_READ            # the first read only, no 4 GiB one
+
+
+def test_without_pread_the_file_is_read_whole_and_not_kept_open(tmp_path, monkeypatch):
+    """(Windows has no os.pread) The parts come from the bytes read once, and no descriptor
+    stays open: there an open file cannot be replaced, so a process holding the cache open
+    kept every other from saving it."""
+    path = tmp_path / "p.bin"
+    path.write_bytes(S.seal_parts(b"magic\n", {"a": b"first part", "c": b"third"}))
+    monkeypatch.delattr(os, "pread")
+    closed = []
+    real_close = os.close
+    monkeypatch.setattr(os, "close", lambda fd: closed.append(fd) or real_close(fd))
+    parts = S.open_parts(str(path), b"magic\n")
+    assert parts is not None and parts.get("c") == b"third" and parts.get("a") == b"first part"
+    assert parts._fd == -1
+    S.write_atomic(str(path), S.seal_parts(b"magic\n", {"a": b"other"}))
+    assert parts.get("a") == b"first part"             # the bytes read, not the new file
+    parts.close()
+    assert -1 not in closed
+
+
 def test_write_atomic_replaces_the_file_and_leaves_no_temporary(tmp_path):
     path = tmp_path / "sub" / "f.bin"
     S.write_atomic(str(path), b"one")

@@ -106,8 +106,10 @@ def run(paths: list[str], opts: JobOptions, *, jobs: int = 1, isolate: bool = Fa
     collector is left off afterwards: the compiles leave tens of thousands of objects in
     reference cycles (a batch of the samples: ~18,000, in ~125 cycles), and the collection
     that the threshold put back would start at the next allocation only traverses and frees
-    them, ~13 ms of a ~230 ms batch, for a process about to end. Otherwise the caller's
-    threshold is put back (a host compiling in process keeps collecting as before)."""
+    them, ~13 ms of a ~230 ms batch, for a process about to end; and what the first compile
+    left alive (the compiler it imported) is frozen after it (``gc.freeze``, see
+    YOUNG_THRESHOLD). Otherwise the caller's threshold is put back and nothing is frozen (a
+    host compiling in process keeps collecting as before)."""
     import gc
     before = gc.get_threshold()
     gc.set_threshold(max(YOUNG_THRESHOLD, before[0]), *before[1:])

@@ -146,8 +146,12 @@ print(json.dumps({"rc": rc, "frozen": frozen}))
 @pytest.mark.parametrize("how", ["ends", "called"])
 def test_a_process_that_ends_freezes_the_compiler_after_the_first_compile(tmp_path, how):
     env = dict(os.environ, FXC_CACHE_DIR=str(tmp_path / "cache"))
-    args = ["compile", str(ROOT / "samples"), "--all", "-T", "glsl330", "-o",
-            str(tmp_path / "o"), "-q", "--no-cache"]
+    # named inputs, not the samples folder: a folder that grows past the young threshold's
+    # worth of garbage would fail the last assertion without any regression
+    inputs = [str(ROOT / "samples" / f) for f in ("bloom.fx", "blur.fx", "cartoon.fx",
+                                                   "phong.fx", "pom.fx")]
+    args = ["compile", *inputs, "--all", "-T", "glsl330", "-o", str(tmp_path / "o"), "-q",
+            "--no-cache"]
     r = subprocess.run([sys.executable, "-c", _FREEZE_PROBE, how, *args], env=env,
                        capture_output=True, text=True, timeout=300)
     out = json.loads(r.stdout.strip().splitlines()[-1])
@@ -156,7 +160,7 @@ def test_a_process_that_ends_freezes_the_compiler_after_the_first_compile(tmp_pa
     if how == "ends":
         assert first == 0 and second > 20_000        # frozen once the first compile is done
         assert all(f == second for f, _ in rest)     # once: later garbage stays collectable
-        # the ten later samples (~3,000 objects each) do not reach the young threshold
+        # the four later effects (~3,000 objects each) do not reach the young threshold
         assert rest[-1][1] == after_first, out
     else:
         assert all(f == 0 for f, _ in out["frozen"])   # a host's objects are its own

@@ -26,10 +26,15 @@ def cache(monkeypatch, tmp_path):
     yield tmp_path
 
 
-def _new_process(monkeypatch, chunks) -> None:
-    """The module's state as a new process that installed ``chunks`` (the file's) has it."""
-    monkeypatch.setattr(C, "_chunks", dict(chunks))
+def _new_process(monkeypatch, chunks=None) -> None:
+    """The module's state as a new process has it: ``chunks`` None, one that opens the cache
+    file and reads the chunks of what it imports from it (``_read_file``, as a real process);
+    else one that was handed ``chunks`` (module -> marshalled chunk) instead of a file."""
+    monkeypatch.setattr(C, "_chunks", dict(chunks or {}))
     monkeypatch.setattr(C, "_file", None)
+    if chunks is None:
+        monkeypatch.setattr(C, "_file_read", False)
+        C._read_file()                  # what install's _patch does before the first class
     for name, empty in (("_cache", {}), ("_module_of", {}), ("_loaded", set()),
                         ("_dirty", set()), ("_used", set())):
         monkeypatch.setattr(C, name, empty)
@@ -77,7 +82,7 @@ def test_classes_from_the_cache_behave_and_compile_as_without_it(cache, monkeypa
     assert C._new > 0 and C._used
     C.save()
     assert C._new == 0 and C.cache_path().startswith(str(cache))
-    _new_process(monkeypatch, C._load())              # a new process: all from the file
+    _new_process(monkeypatch)              # a new process: all from the file
     assert _entries() > 0
     cached = _declare()
     assert C._new == 0                                 # nothing compiled again
@@ -115,9 +120,10 @@ def test_chunks_load_by_module_and_stale_code_drops_out(cache, monkeypatch):
     first = C._load()
     assert {"fxc_t_a", "fxc_t_b"} <= set(first)
     # A new process imports only module a, whose class changed: b's chunk stays unread.
-    _new_process(monkeypatch, first)
+    _new_process(monkeypatch)
     Q = _declare_in(monkeypatch, "fxc_t_a", "    x: int\n    z: str = 'k'\n")
-    assert "fxc_t_b" not in C._loaded and "fxc_t_b" in C._chunks
+    assert "fxc_t_b" not in C._loaded and C._file is not None
+    assert "fxc_t_b" in C._file.names()
     assert C._new > 0 and repr(Q(1)) == "Q(x=1, z='k')"
     C.save()
     second = C._load()
@@ -126,7 +132,7 @@ def test_chunks_load_by_module_and_stale_code_drops_out(cache, monkeypatch):
     assert a and all("z" in src for src in a if "__init__" in src)  # the old __init__ is gone
     assert len(a) == len([s for s in C._used if C._module_of[s] == "fxc_t_a"])
     # A third process: module a's class comes from its chunk, nothing compiled.
-    _new_process(monkeypatch, second)
+    _new_process(monkeypatch)
     before = C.compiled
     assert repr(_declare_in(monkeypatch, "fxc_t_a", "    x: int\n    z: str = 'k'\n")(2)) == \
         "Q(x=2, z='k')"
@@ -282,7 +288,7 @@ def test_regex_programs_from_the_cache_are_the_patterns_re_compiles(cache, monke
     assert C.programs == len(_PATTERNS)
     C.save()
     assert set(C._load()) == {"fxc_t_re"}             # its chunk, by the calling module
-    _new_process(monkeypatch, C._load())               # a new process: all from the file
+    _new_process(monkeypatch)               # a new process: all from the file
     again = _regexes_in(monkeypatch, "fxc_t_re")
     assert C.programs == len(_PATTERNS) and C._new == 0   # none compiled again
     for got, ref in zip(first + again, want + want):

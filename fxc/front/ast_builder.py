@@ -56,6 +56,7 @@ class _Sem:
     """A ``: SEMANTIC``, ``: register(...)`` or ``: packoffset(...)`` suffix of a declarator."""
     kind: str        # 'semantic', 'register', 'packoffset'
     text: str
+    span: Span | None = None     # a semantic's name (where a bad semantic is reported)
 
 
 @dataclass(frozen=True, slots=True)
@@ -254,7 +255,7 @@ class _ToAst:
         return _Dim(ch[0] if ch else None)
 
     def semantic(self, meta: Any, ch: list) -> _Sem:
-        return _Sem("semantic", ch[0].value)
+        return _Sem("semantic", ch[0].value, _tok_span(ch[0]))
 
     def _inside_parens(self, meta: Any) -> str:
         raw = self.text[meta.start_pos:meta.end_pos]
@@ -390,14 +391,14 @@ class _ToAst:
         out = []
         for name, decl_span, dims, sem in rest[1:]:
             out.append(A.Field(Span(meta.start_pos, decl_span.end), name, type_, dims,
-                               sem, interp))
+                               sem and sem.text, interp, sem and sem.span))
         return out
 
     def field_declarator(self, meta: Any, ch: list) -> tuple:
         name = ch[0]
         self._check_name(name)
         dims = tuple(c.size for c in ch[1:] if isinstance(c, _Dim))
-        sem = next((c.text for c in ch[1:] if isinstance(c, _Sem)), None)
+        sem = next((c for c in ch[1:] if isinstance(c, _Sem)), None)
         return (name.value, Span(meta.start_pos, meta.end_pos), dims, sem)
 
     def typedef(self, meta: Any, ch: list) -> A.Typedef:
@@ -447,18 +448,18 @@ class _ToAst:
         name: Token = rest[1]
         self._check_name(name)
         params: tuple = ()
-        sem = None
+        sem = sem_span = None
         body = None
         for c in rest[2:]:
             if isinstance(c, _Args):
                 params = c.items
             elif isinstance(c, _Sem):
-                sem = c.text
+                sem, sem_span = c.text, c.span
             elif isinstance(c, A.Block):
                 body = c
         storage, mods = _split_quals(prefix.quals)
         return A.Function(self._sp(meta), name.value, _with_mods(prefix.type, mods), params, body,
-                          sem, attrs, storage, _tok_span(name))
+                          sem, attrs, storage, _tok_span(name), sem_span)
 
     def params(self, meta: Any, ch: list) -> _Args:
         if len(ch) == 1 and not ch[0].name and ch[0].type.name == "void":
@@ -473,20 +474,21 @@ class _ToAst:
         if name is not None:
             self._check_name(name)
         dims: list = []
-        sem = None
+        sem = sem_span = None
         default = None
         for c in rest[2 if name is not None else 1:]:
             if isinstance(c, _Dim):
                 dims.append(c.size)
             elif isinstance(c, _Sem):
-                sem = c.text
+                sem, sem_span = c.text, c.span
             else:
                 default = c
         storage = tuple(q for q in quals if q not in _TYPE_MODS)
         mods = [q for q in quals if q in _TYPE_MODS]
         return A.Param(self._sp(meta), (name.value if name is not None else ""), _with_mods(type_, mods), storage,
                        tuple(dims), sem, default,
-                       name_span=_tok_span(name) if name is not None else None)
+                       name_span=_tok_span(name) if name is not None else None,
+                       semantic_span=sem_span)
 
     # -- statements --------------------------------------------------------------------
     def block(self, meta: Any, ch: list) -> A.Block:

@@ -912,15 +912,18 @@ class Variable(Node):
 
 
 class Field(Node):
-    __slots__ = ('span', 'name', 'type', 'array_dims', 'semantic', 'interpolation')
-    __match_args__ = ('span', 'name', 'type', 'array_dims', 'semantic', 'interpolation')
+    __slots__ = ('span', 'name', 'type', 'array_dims', 'semantic', 'interpolation', 'semantic_span')
+    __match_args__ = ('span', 'name', 'type', 'array_dims', 'semantic', 'interpolation',
+                      'semantic_span')
     _cmp = _key('span', 'name', 'type', 'array_dims', 'semantic', 'interpolation')
+    _uncompared = ('semantic_span',)
     span: Span
     name: str
     type: TypeRef
     array_dims: tuple[Expr | None, ...]
     semantic: str | None
     interpolation: tuple[str, ...]          # 'linear', 'centroid', 'nointerpolation', ...
+    semantic_span: Span | None              # the semantic's name only
 
     def __init__(
             self,
@@ -930,6 +933,7 @@ class Field(Node):
             array_dims: tuple[Expr | None, ...] = (),
             semantic: str | None = None,
             interpolation: tuple[str, ...] = (),
+            semantic_span: Span | None = None,
     ) -> None:
         _Field_span(self, span)
         _Field_name(self, name)
@@ -937,10 +941,11 @@ class Field(Node):
         _Field_array_dims(self, array_dims)
         _Field_semantic(self, semantic)
         _Field_interpolation(self, interpolation)
+        _Field_semantic_span(self, semantic_span)
 
 
-(_Field_span, _Field_name, _Field_type, _Field_array_dims, _Field_semantic,
- _Field_interpolation) = slot_setters(Field)
+(_Field_span, _Field_name, _Field_type, _Field_array_dims, _Field_semantic, _Field_interpolation,
+ _Field_semantic_span) = slot_setters(Field)
 
 
 class Struct(Node):
@@ -995,11 +1000,11 @@ _Typedef_span, _Typedef_name, _Typedef_type, _Typedef_array_dims = slot_setters(
 
 class Param(Node):
     __slots__ = ('span', 'name', 'type', 'qualifiers', 'array_dims', 'semantic', 'default',
-                 'name_span')
+                 'name_span', 'semantic_span')
     __match_args__ = ('span', 'name', 'type', 'qualifiers', 'array_dims', 'semantic', 'default',
-                      'name_span')
+                      'name_span', 'semantic_span')
     _cmp = _key('span', 'name', 'type', 'qualifiers', 'array_dims', 'semantic', 'default')
-    _uncompared = ('name_span',)
+    _uncompared = ('name_span', 'semantic_span')
     span: Span
     name: str
     type: TypeRef
@@ -1008,6 +1013,7 @@ class Param(Node):
     semantic: str | None
     default: Expr | None
     name_span: Span | None                  # the declared name only
+    semantic_span: Span | None              # the semantic's name only
 
     def __init__(
             self,
@@ -1019,6 +1025,7 @@ class Param(Node):
             semantic: str | None = None,
             default: Expr | None = None,
             name_span: Span | None = None,
+            semantic_span: Span | None = None,
     ) -> None:
         _Param_span(self, span)
         _Param_name(self, name)
@@ -1028,19 +1035,21 @@ class Param(Node):
         _Param_semantic(self, semantic)
         _Param_default(self, default)
         _Param_name_span(self, name_span)
+        _Param_semantic_span(self, semantic_span)
 
 
 (_Param_span, _Param_name, _Param_type, _Param_qualifiers, _Param_array_dims, _Param_semantic,
- _Param_default, _Param_name_span) = slot_setters(Param)
+ _Param_default, _Param_name_span, _Param_semantic_span) = slot_setters(Param)
 
 
 class Function(Node):
     __slots__ = ('span', 'name', 'return_type', 'params', 'body', 'semantic', 'attributes',
-                 'storage', 'name_span')
+                 'storage', 'name_span', 'semantic_span')
     __match_args__ = ('span', 'name', 'return_type', 'params', 'body', 'semantic', 'attributes',
-                      'storage', 'name_span')
+                      'storage', 'name_span', 'semantic_span')
     _cmp = _key('span', 'name', 'return_type', 'params', 'body', 'semantic', 'attributes',
                 'storage', 'name_span')
+    _uncompared = ('semantic_span',)
     span: Span
     name: str
     return_type: TypeRef
@@ -1050,6 +1059,7 @@ class Function(Node):
     attributes: tuple[Attribute, ...]
     storage: tuple[str, ...]                # 'inline', 'static', 'precise'
     name_span: Span | None
+    semantic_span: Span | None              # the return semantic's name only
 
     def __init__(
             self,
@@ -1062,6 +1072,7 @@ class Function(Node):
             attributes: tuple[Attribute, ...] = (),
             storage: tuple[str, ...] = (),
             name_span: Span | None = None,
+            semantic_span: Span | None = None,
     ) -> None:
         _Function_span(self, span)
         _Function_name(self, name)
@@ -1072,11 +1083,12 @@ class Function(Node):
         _Function_attributes(self, attributes)
         _Function_storage(self, storage)
         _Function_name_span(self, name_span)
+        _Function_semantic_span(self, semantic_span)
 
 
 (_Function_span, _Function_name, _Function_return_type, _Function_params, _Function_body,
- _Function_semantic, _Function_attributes, _Function_storage,
- _Function_name_span) = slot_setters(Function)
+ _Function_semantic, _Function_attributes, _Function_storage, _Function_name_span,
+ _Function_semantic_span) = slot_setters(Function)
 
 
 class Pass(Node):

@@ -154,15 +154,17 @@ class InterfaceBuilder:
             direction = "inout" if "inout" in p.qualifiers else ("out" if "out" in p.qualifiers
                                                                  else "in")
             self.ir.args.append(EntryArg(direction, p))
+            sem_span = getattr(p.decl, "semantic_span", None)
             if direction in ("in", "inout"):
-                self.io(p.type, p.semantic, (i,), "in", p.decl.span, p.qualifiers)
+                self.io(p.type, p.semantic, (i,), "in", p.decl.span, p.qualifiers, sem_span)
             if direction in ("out", "inout"):
-                self.io(p.type, p.semantic, (i,), "out", p.decl.span, p.qualifiers)
+                self.io(p.type, p.semantic, (i,), "out", p.decl.span, p.qualifiers, sem_span)
         if bound:
             self.d.error("E0505", f"'{entry.name}' has fewer uniform parameters than the compile "
                          "arguments given", entry.decl.span)
         if not isinstance(entry.ret, T.VoidType):
-            self.io(entry.ret, entry.decl.semantic, ("ret",), "out", entry.decl.span)
+            self.io(entry.ret, entry.decl.semantic, ("ret",), "out", entry.decl.span, (),
+                    getattr(entry.decl, "semantic_span", None))
         if stage == "vertex" and not any(o.builtin == "position" for o in self.ir.outputs):
             self.d.error("E0504", f"vertex shader '{entry.name}' does not write POSITION",
                          entry.decl.name_span or entry.decl.span)
@@ -181,15 +183,17 @@ class InterfaceBuilder:
             return None
 
     def io(self, t: Type, sem: str | None, path: tuple[Any, ...], direction: str,
-           span: Any, interp: tuple[str, ...] = ()) -> None:
-        for slot in S.flatten(t, sem, path, "", interp):
+           span: Any, interp: tuple[str, ...] = (), sem_span: Any = None) -> None:
+        """The slots of one parameter or return value (declared at ``span``, its semantic
+        written at ``sem_span``): an error about a slot's semantic is at the semantic."""
+        for slot in S.flatten(t, sem, path, "", interp, sem_span):
             if slot.semantic is None:
                 self.d.error("E0504", f"entry '{self.ir.entry.name}': a "
                              f"{'parameter' if path[0] != 'ret' else 'return value'} "
                              "has no semantic", span)
                 continue
             self.interp = _interpolation(slot.interpolation)
-            self.io_one(slot.type, slot.semantic, slot.path, direction, span)
+            self.io_one(slot.type, slot.semantic, slot.path, direction, slot.span or span)
 
     interp: str = ""
 
@@ -200,23 +204,28 @@ class InterfaceBuilder:
         if stage == "vertex" and direction == "in":
             if base in ("SV_VERTEXID", "SV_INSTANCEID"):
                 g = "vertex_id" if base == "SV_VERTEXID" else "instance_id"
-                self.ir.inputs.append(interface_var("in", sem, "builtin", t, path, g))
+                self.ir.inputs.append(interface_var("in", sem, "builtin", t, path, g,
+                                                    span=span))
                 return
             loc = len([x for x in self.ir.inputs if x.kind == "attribute"])
-            self.ir.inputs.append(interface_var("in", sem, "attribute", t, path, location=loc))
+            self.ir.inputs.append(interface_var("in", sem, "attribute", t, path, location=loc,
+                                                span=span))
             return
         if stage == "vertex":
             if base == "POSITION" and idx == 0:
-                self.ir.outputs.append(interface_var("out", sem, "builtin", t, path, "position"))
+                self.ir.outputs.append(interface_var("out", sem, "builtin", t, path, "position",
+                                                     span=span))
                 return
             if base == "PSIZE":
-                self.ir.outputs.append(interface_var("out", sem, "builtin", t, path, "point_size"))
+                self.ir.outputs.append(interface_var("out", sem, "builtin", t, path,
+                                                     "point_size", span=span))
                 return
             # vs_1_x / vs_2_x colour outputs are D3D9's oD0/oD1: clamped to [0, 1] as written
             # (vs_3_0's o# registers are not)
             clamp = base == "COLOR" and _sm(self.ir.profile) in (1, 2)
             self.ir.outputs.append(interface_var("out", sem, "varying", t, path, flat=flat,
-                                                 interpolation=self.interp, saturate=clamp))
+                                                 interpolation=self.interp, saturate=clamp,
+                                                 span=span))
             return
         if direction == "in":
             builtin = {"VPOS": "vpos", "VFACE": "vface", "SV_ISFRONTFACE": "front_facing",
@@ -224,16 +233,19 @@ class InterfaceBuilder:
             if base == "POSITION" and idx == 0:
                 builtin = "frag_position"
             if builtin is not None:
-                self.ir.inputs.append(interface_var("in", sem, "builtin", t, path, builtin))
+                self.ir.inputs.append(interface_var("in", sem, "builtin", t, path, builtin,
+                                                    span=span))
                 return
             missing = self.vs_outputs is not None and sem not in self.vs_outputs
             self.ir.inputs.append(interface_var("in", sem, "varying", t, path, flat=flat,
-                                        missing=missing, interpolation=self.interp))
+                                        missing=missing, interpolation=self.interp, span=span))
             return
         if base == "COLOR":
-            self.ir.outputs.append(interface_var("out", sem, "target", t, path, location=idx))
+            self.ir.outputs.append(interface_var("out", sem, "target", t, path, location=idx,
+                                                 span=span))
             return
         if base == "DEPTH":
-            self.ir.outputs.append(interface_var("out", sem, "builtin", t, path, "depth"))
+            self.ir.outputs.append(interface_var("out", sem, "builtin", t, path, "depth",
+                                                 span=span))
             return
         self.d.error("E0504", f"unsupported pixel shader output semantic '{sem}'", span)

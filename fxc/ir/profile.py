@@ -214,7 +214,8 @@ class ProfileChecks:
         if ps2:
             for v in self.ir.inputs:
                 if v.semantic.startswith(("VPOS", "VFACE")):
-                    bad(f"input semantic {v.semantic[:-1]} (needs ps_3_0)", self.ir.entry.decl.span)
+                    bad(f"input semantic {v.semantic[:-1]} (needs ps_3_0)",
+                        v.span or self.ir.entry.decl.span)
         if self.ir.stage == "fragment" and (prof == "ps_2_0" or sm < 2):
             self._texture_slots_check()
         self._sampler_registers_check(sm, vs)

@@ -63,6 +63,9 @@ class IOVar:
     # An output register that saturates to [0, 1] as it is written: vs_1_x / vs_2_x COLORn
     # (D3D9's oD0/oD1 colour registers); decided by ``fxc.ir.interface`` only.
     saturate: bool = False
+    # Where its semantic is written (a Span; None where not known): a diagnostic about the
+    # semantic (a profile's, a missing vertex output) is reported there.
+    span: Any = field(default=None, compare=False, repr=False)
 
 
 @dataclass(slots=True)

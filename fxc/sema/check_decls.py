@@ -92,7 +92,8 @@ class DeclChecker(StmtChecker):
             ft = self.with_dims(ft, f.array_dims)
             ft = self.not_void(ft, "struct members", f.name, f.span)
             rm = None if maj is None else maj == "row_major"
-            fields.append(StructField(f.name, ft, f.semantic, f.interpolation, rm))
+            fields.append(StructField(f.name, ft, f.semantic, f.interpolation, rm,
+                                      f.semantic_span))
         self.cm.structs[s.name] = StructType(s.name, tuple(inherit(inherited, fields)))
 
     def global_var(self, v: ast.Variable, buffer: str | None = None) -> None:

@@ -55,45 +55,49 @@ class IOSlot:
     path: tuple[Any, ...]     # (param index | 'ret', field names / row indices ...)
     name: str                 # readable: 'IN.normal', 'return', 'm[2]'
     interpolation: tuple[str, ...] = ()
+    span: Any = None          # where the semantic is written (None: not known)
 
     def __init__(self, semantic: str | None, type: Type, path: tuple[Any, ...], name: str,
-                 interpolation: tuple[str, ...] = ()) -> None:
+                 interpolation: tuple[str, ...] = (), span: Any = None) -> None:
         # written out (fxc/source.py's _FAST_INIT): one per varying of each entry
         _i_semantic(self, semantic)
         _i_type(self, type)
         _i_path(self, path)
         _i_name(self, name)
         _i_interpolation(self, interpolation)
+        _i_span(self, span)
 
 
-_i_semantic, _i_type, _i_path, _i_name, _i_interpolation = slot_setters(IOSlot)
+_i_semantic, _i_type, _i_path, _i_name, _i_interpolation, _i_span = slot_setters(IOSlot)
 
 
 def flatten(t: Type, sem: str | None, path: tuple[Any, ...], name: str,
-            interpolation: tuple[str, ...] = ()) -> list[IOSlot]:
-    """The slots of a value of type ``t`` declared with semantic ``sem``."""
+            interpolation: tuple[str, ...] = (), span: Any = None) -> list[IOSlot]:
+    """The slots of a value of type ``t`` declared with semantic ``sem``, written at ``span``
+    (a struct field's own semantic at the field's)."""
     if isinstance(t, StructType):
         out: list[IOSlot] = []
         for f in t.fields:
             out += flatten(f.type, f.semantic, path + (f.name,), f"{name}.{f.name}",
-                           tuple(f.interpolation))
+                           tuple(f.interpolation), f.semantic_span)
         return out
     if sem is None:
         return [IOSlot(None, t, path, name, interpolation)]
     csem = canonical_semantic(sem)
     if isinstance(t, Numeric) and t.is_matrix and t.cols == 1:
         # An Nx1 (column_major: one register of N components) is one vector varying.
-        return [IOSlot(csem, t, path, name, interpolation)]
+        return [IOSlot(csem, t, path, name, interpolation, span)]
     if isinstance(t, Numeric) and t.is_matrix and t.rows == 1:
         base, idx = split_semantic(csem)       # 1xN: a register per column
         return [IOSlot(f"{base}{idx + c}", Numeric(t.base), path + (c,), f"{name}[{c}]",
-                       interpolation) for c in range(t.cols)]
+                       interpolation, span) for c in range(t.cols)]
     if isinstance(t, Numeric) and t.is_matrix or isinstance(t, ArrayType):
         base, idx = split_semantic(csem)
         n = t.rows if isinstance(t, Numeric) else t.size
         et = T.vec(t.base, t.cols) if isinstance(t, Numeric) else t.elem
         out = []
         for r in range(n):
-            out += flatten(et, f"{base}{idx + r}", path + (r,), f"{name}[{r}]", interpolation)
+            out += flatten(et, f"{base}{idx + r}", path + (r,), f"{name}[{r}]", interpolation,
+                           span)
         return out
-    return [IOSlot(csem, t, path, name, interpolation)]
+    return [IOSlot(csem, t, path, name, interpolation, span)]

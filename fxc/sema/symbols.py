@@ -233,7 +233,8 @@ def inherit(base: list[StructField], own: list[StructField]) -> list[StructField
             while hidden in names:
                 hidden += "_"
             names.add(hidden)
-            f = StructField(hidden, f.type, f.semantic, f.interpolation, f.row_major)
+            f = StructField(hidden, f.type, f.semantic, f.interpolation, f.row_major,
+                                f.semantic_span)
         out.append(f)
     return out + own
 

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass, field
-from typing import Iterable, Union
+from typing import Any, Iterable, Union
 
 from fxc.codecache import regex
 from fxc.source import slot_setters
@@ -131,18 +131,23 @@ class StructField:
     semantic: str | None = None
     interpolation: tuple[str, ...] = ()
     row_major: bool | None = None        # written majority; None: the variable's (or pragma's)
+    # where the semantic is written (a Span; an interface error about it is reported there)
+    semantic_span: Any = field(default=None, compare=False, repr=False)
 
     def __init__(self, name: str, type: "Type", semantic: str | None = None,
-                 interpolation: tuple[str, ...] = (), row_major: bool | None = None) -> None:
+                 interpolation: tuple[str, ...] = (), row_major: bool | None = None,
+                 semantic_span: Any = None) -> None:
         # written out (fxc/source.py's _FAST_INIT): one per field of every struct declared
         _f_name(self, name)
         _f_type(self, type)
         _f_semantic(self, semantic)
         _f_interpolation(self, interpolation)
         _f_row_major(self, row_major)
+        _f_semantic_span(self, semantic_span)
 
 
-_f_name, _f_type, _f_semantic, _f_interpolation, _f_row_major = slot_setters(StructField)
+(_f_name, _f_type, _f_semantic, _f_interpolation, _f_row_major,
+ _f_semantic_span) = slot_setters(StructField)
 
 
 @dataclass(frozen=True, slots=True)

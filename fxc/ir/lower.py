@@ -98,6 +98,7 @@ CODES.update({
     "E0506": "not supported by the shader profile",
     "W0506": "loop runs more iterations than the loop-trips limit",
     "W0507": "more samplers than the profile's sampler registers",
+    "W0508": "pixel shader input that no vertex shader output of the pass writes",
     "E0515": "a function the shader calls is declared but never defined",
 })
 
@@ -206,6 +207,7 @@ def lower_pass_stages(comp: Any, technique: str, pass_name: str,
     out = LoweredPass(technique, pass_name)
     stages = out.stages
     vs_outputs: set[str] | None = None
+    own_vs: StageIR | None = None       # the pass's HLSL vertex shader (not a generated one)
     generated: Any = None
     for stage in ("vertex", "fragment"):
         if ff is not None and (ff.vertex if stage == "vertex" else ff.pixel):
@@ -242,9 +244,13 @@ def lower_pass_stages(comp: Any, technique: str, pass_name: str,
                                    vs_outputs if stage == "fragment" else None)
             if ir is None:
                 continue
+            if stage == "vertex":
+                own_vs = ir
         if stage == "vertex":
             vs_outputs = {o.semantic for o in ir.outputs}
         stages.append(ir)
+    if own_vs is not None and len(stages) == 2:
+        _unwritten_inputs(own_vs, stages[1], f"{technique}/{pass_name}", diags)
     if len(stages) == 2:
         # D3D interpolates as the pixel shader's input declares; GLSL 330 wants both sides
         # to say the same, so the vertex outputs take the pixel inputs' qualifiers.
@@ -262,6 +268,21 @@ def lower_pass_stages(comp: Any, technique: str, pass_name: str,
     if diags.has_errors:
         raise FxcError(diags)
     return out
+
+
+def _unwritten_inputs(vs: StageIR, ps: StageIR, where: str, diags: Diagnostics) -> None:
+    """W0508 at each pixel input's semantic that the pass's own vertex shader does not write
+    (a misspelt semantic on either side, most often): it reads (0, 0, 0, 1). A generated
+    vertex stage (no VertexShader, or NULL) writes every TEXCOORDn the pixel shader reads, so
+    it is never asked."""
+    writes = ", ".join(o.semantic for o in vs.outputs)
+    for v in ps.inputs:
+        if v.missing:
+            diags.warning("W0508", f"pass {where}: no vertex shader output of the pass writes "
+                          f"{v.semantic}, which pixel shader '{ps.entry.name}' reads: it reads "
+                          f"(0, 0, 0, 1), as in D3D9 "
+                          f"(vertex shader '{vs.entry.name}' writes {writes})",
+                          v.span or ps.entry.decl.span)
 
 
 def _fixed_function_plan(comp: Any, technique: str, pass_name: str) -> Any:

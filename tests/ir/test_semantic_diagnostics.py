@@ -1,5 +1,5 @@
 """Diagnostics about a stage's semantics: where they point (the semantic as written, not the
-function)."""
+function) and W0508, a pixel input the pass's own vertex shader does not write."""
 from __future__ import annotations
 
 import pytest
@@ -44,3 +44,46 @@ def test_a_profile_error_about_an_input_semantic_is_at_the_semantic(tmp_path):
                             "ps_2_0")
     assert rc != 0
     assert "t.fx:1:24: error[E0506]: input semantic VPOS (needs ps_3_0)" in text, text
+
+
+# --- W0508 ------------------------------------------------------------------------------------
+
+EFFECT = """
+struct VO { float4 pos : POSITION; float2 uv : %s; };
+VO VS(float4 p : POSITION, float2 uv : TEXCOORD0) { VO o; o.pos = p; o.uv = uv; return o; }
+float4 PS(float2 uv : %s) : COLOR0 { return uv.xyxy; }
+technique T { pass P {
+    %s
+    PixelShader = compile ps_2_0 PS();
+} }
+"""
+VS = "VertexShader = compile vs_2_0 VS();"
+
+
+def test_a_pixel_input_no_vertex_output_writes_is_w0508_at_its_semantic(tmp_path):
+    rc, text = check(tmp_path, EFFECT % ("TEXCORD0", "TEXCOORD0", VS))
+    assert rc == 0, text
+    assert ("t.fx:4:23: warning[W0508]: pass T/P: no vertex shader output of the pass writes "
+            "TEXCOORD0, which pixel shader 'PS' reads: it reads (0, 0, 0, 1), as in D3D9 "
+            "(vertex shader 'VS' writes POSITION0, TEXCORD0)") in text, text
+    assert " 4 | float4 PS(float2 uv : TEXCOORD0)" in text
+    rc, text = check(tmp_path, EFFECT % ("TEXCORD0", "TEXCOORD0", VS), "-W")
+    assert rc != 0 and "W0508" in text
+
+
+def test_a_pixel_input_at_an_index_nothing_writes_is_w0508(tmp_path):
+    rc, text = check(tmp_path, EFFECT % ("TEXCOORD0", "TEXCOORD3", VS))
+    assert "warning[W0508]: pass T/P: no vertex shader output of the pass writes TEXCOORD3" \
+        in text, text
+
+
+@pytest.mark.parametrize("vs", ["", "VertexShader = NULL;"])
+def test_no_w0508_where_the_default_vertex_stage_feeds_the_pixel_shader(tmp_path, vs):
+    """Without a vertex shader of the pass the generated one writes every TEXCOORDn read."""
+    rc, text = check(tmp_path, EFFECT % ("TEXCORD0", "TEXCOORD3", vs))
+    assert rc == 0 and "W0508" not in text, text
+
+
+def test_no_w0508_where_the_semantics_match(tmp_path):
+    rc, text = check(tmp_path, EFFECT % ("TEXCOORD0", "texcoord", VS), "-W")
+    assert rc == 0 and "0 warnings" in text, text

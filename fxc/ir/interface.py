@@ -240,6 +240,12 @@ class InterfaceBuilder:
             self.ir.inputs.append(interface_var("in", sem, "varying", t, path, flat=flat,
                                         missing=missing, interpolation=self.interp, span=span))
             return
+        if base == "COLOR" and idx > 3 and _sm(self.ir.profile) < 4:
+            # D3D9's pixel shaders have four colour outputs, oC0-oC3 (fxc.exe refuses an
+            # output it has no register for)
+            self.d.error("E0504", f"invalid {self.ir.profile} output semantic '{sem}': a "
+                         "shader model 2 or 3 pixel shader has COLOR0-COLOR3 (oC0-oC3)", span)
+            return
         if base == "COLOR":
             self.ir.outputs.append(interface_var("out", sem, "target", t, path, location=idx,
                                                  span=span))

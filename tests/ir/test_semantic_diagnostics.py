@@ -46,6 +46,28 @@ def test_a_profile_error_about_an_input_semantic_is_at_the_semantic(tmp_path):
     assert "t.fx:1:24: error[E0506]: input semantic VPOS (needs ps_3_0)" in text, text
 
 
+# --- what a profile has ---------------------------------------------------------------------
+
+@pytest.mark.parametrize("profile", ["ps_2_0", "ps_3_0"])
+def test_a_colour_output_past_oc3_is_refused_below_shader_model_4(tmp_path, profile):
+    """D3D9 pixel shaders have four colour output registers, oC0-oC3."""
+    rc, text = one_function(tmp_path, "float4 main(float4 c : COLOR0) : COLOR4 { return c; }",
+                            profile)
+    assert rc != 0
+    assert f"t.fx:1:34: error[E0504]: invalid {profile} output semantic 'COLOR4': a shader " \
+        "model 2 or 3 pixel shader has COLOR0-COLOR3 (oC0-oC3)" in text, text
+
+
+@pytest.mark.parametrize("src,profile", [
+    ("struct O { float4 a : COLOR0; float4 b : COLOR3; };\n"
+     "O main(float4 c : COLOR0) { O o; o.a = c; o.b = c; return o; }", "ps_3_0"),
+    ("float4 main(float4 c : COLOR0) : SV_Target4 { return c; }", "ps_4_0"),
+])
+def test_colour_outputs_the_profile_has_compile(tmp_path, src, profile):
+    rc, text = one_function(tmp_path, src, profile)
+    assert rc == 0, text
+
+
 # --- W0508 ------------------------------------------------------------------------------------
 
 EFFECT = """

@@ -58,11 +58,11 @@ from fxc.front import ast
 from fxc.sema import consteval
 from fxc.effect import fixed_function, sas, states
 from fxc.effect.binding import Binder, is_null
+from fxc.effect.members import struct_members
 from fxc.sema.consteval import NotConstant
 from fxc.diagnostics import CODES, Diagnostics
 from fxc.effect.model import (Annotation, Effect, Location, Parameter, Pass, Sampler,
-                              ScriptCommand, StandardsGlobal, State, Technique,
-                              Texture)
+                              ScriptCommand, StandardsGlobal, State, Technique, Texture)
 from fxc.source import Origin, Span
 
 TEXTURE_TYPES = {"texture", "texture1d", "texture2d", "texture3d", "texturecube",
@@ -277,7 +277,8 @@ class _Builder:
             name=var.name, type=tname, semantic=var.semantic,
             annotations=self.annotations(var.annotations), initial=initial,
             array_size=size, row_major=self.row_major(var, tname, mods),
-            storage=list(var.storage), location=self.loc(var.span))
+            storage=list(var.storage), location=self.loc(var.span),
+            _members=struct_members(tname, self.structs, self.resolve_type, self.lookup_value))
 
     def row_major(self, var: ast.Variable, tname: str, mods: tuple[str, ...]) -> bool:
         written = {m.lower() for m in mods} | {s.lower() for s in var.storage}

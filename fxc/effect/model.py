@@ -64,6 +64,16 @@ class Annotation:
 
 
 @dataclass(slots=True)
+class Member:
+    """One member of a struct parameter's type, in declaration order (a base struct's first):
+    what the host API checks a struct value against (runtime/values.py)."""
+    name: str
+    type: str                  # as resolved through typedefs: 'float3', 'float4x4', 'Light'
+    array_size: int = 0        # 0 = not an array
+    members: tuple["Member", ...] | None = None    # the members of a struct type, else None
+
+
+@dataclass(slots=True)
 class Parameter:
     """A uniform the application can set (a non-static, non-object global).
 
@@ -80,6 +90,9 @@ class Parameter:
     storage: list[str] = field(default_factory=list)
     used_by: list[str] = field(default_factory=list)   # 'Technique/Pass' names whose programs use it
     location: Location | None = None
+    # A struct type's members (None: not a struct); private, so not in the manifest or
+    # ``fxc info --json`` (fxc/plain.py), whose bytes it would change.
+    _members: tuple[Member, ...] | None = None
 
     def annotation(self, name: str, default: Value = None) -> Value:
         return _annotation(self.annotations, name, default)

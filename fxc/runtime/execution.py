@@ -36,6 +36,7 @@ from fxc.runtime.gl import GL
 from fxc.runtime.glstate import LOWER_LEFT, NEGATIVE_ONE_TO_ONE, SCISSOR_TEST, UPPER_LEFT
 from fxc.runtime.plan import MAX_PLANS, FramePlan, Recorder, call
 from fxc.runtime.script import Interpreter
+from fxc.runtime.values import member_slice
 from fxc.runtime.semantics import Frame, clear_value, frame_key, type_shape, uniform_bytes
 from fxc.runtime.semantics import frame_key as _frame_key   # __init__'s argument hides it
 from fxc.runtime.states import RenderState, as_bool, sampler_states
@@ -552,6 +553,12 @@ class Execution:
         if not isinstance(v, list):
             return None
         _, r, c = type_shape(u.type)
+        # Where the member lies by the struct's type (values.member_slice), which counts the
+        # members a pass does not read too; the running count of the members the program
+        # lists (start) only where the effect model has no members for it.
+        where = member_slice(p, u.parameter)
+        if where is not None:
+            start = where[0]
         part = v[start:start + r * c * max(1, u.array_size)]
         return part if len(part) > 1 or u.array_size else (part[0] if part else None)
 

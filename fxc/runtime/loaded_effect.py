@@ -23,6 +23,7 @@ Invariants:
 from __future__ import annotations
 
 import os
+import re
 import time as _time
 from typing import TYPE_CHECKING, Any
 
@@ -39,7 +40,7 @@ from fxc.runtime.targets import Targets
 from fxc.runtime.technique_run import ORIGINS, TechniqueRun
 from fxc.runtime.textures import GpuTexture, Image, load_texture, upload
 from fxc.runtime.uniforms import GLProgram
-from fxc.runtime.values import coerce
+from fxc.runtime.values import coerce, set_part
 from fxc.diagnostics import FxcError
 from fxc.effect.model import Effect, Parameter, Pass, Technique
 from fxc.limits import path_allowed, resolve_resource
@@ -219,6 +220,8 @@ class LoadedEffect:
         ``strict=False`` returns False (a scene's values for several effects). The same
         contract as ``set_texture``."""
         params = self.find(name_or_semantic)
+        if not params and self._set_part(name_or_semantic, value):
+            return True
         if not params:
             if strict:
                 names = ", ".join(p.name for p in self.effect.parameters) or "none"
@@ -227,6 +230,23 @@ class LoadedEffect:
             return False
         for p in params:
             self.values[p.name] = coerce(value, p)
+        return True
+
+    def _set_part(self, name: str, value: Any) -> bool:
+        """Set one element or member of an array or struct parameter by the uniform name the
+        manifest lists (``lights[0].position``, ``weights[3]``, ``L.dir``); False if ``name``
+        is no such part."""
+        m = re.match(r"^\s*(\w+)\s*([\[.].*)$", name)
+        if m is None:
+            return False
+        try:
+            p = self.effect.parameter(m.group(1))
+        except KeyError:
+            return False
+        whole = set_part(p, m.group(2).replace(" ", ""), value, self.value_of(p, None))
+        if whole is None:
+            return False
+        self.values[p.name] = whole
         return True
 
     def get(self, name: str) -> Any:

@@ -107,6 +107,8 @@ CODES: dict[str, str] = {
     "W0104": "#pragma message",
     "W0105": "extra tokens at end of a directive (ignored)",
     "W0106": "include file found by its base name only",
+    "W0107": "malformed #pragma warning ignored",
+    "W0108": "#pragma warning names a number fxc has no warning for (ignored)",
     # syntax (fxc/front/fx.lark, fxc/front/parse.py)
     "E0201": "unexpected character or unterminated string literal",
     "E0202": "expected ';'",
@@ -263,6 +265,12 @@ class Diagnostics(Record):
     def add(self, severity: Severity, code: str, message: str,
             where: Span | Origin | None = None, notes: tuple = ()) -> Diagnostic:
         origin, end_col = self._resolve(where)
+        if severity is Severity.WARNING and self.source_map is not None \
+                and self.source_map.warning_rules:
+            shown = self._pragma(code, where, severity)
+            if shown is None:
+                return Diagnostic(Severity.WARNING, code, message, origin, end_col)
+            severity = shown
         # One note per macro invocation the text came through, innermost first (as gcc does),
         # so the chain ends at the line the user wrote.
         o = origin
@@ -294,6 +302,22 @@ class Diagnostics(Record):
         if self._admit(d):
             self.items.append(d)
         return d
+
+    def _pragma(self, code: str, where: Span | Origin | None,
+                severity: Severity) -> Severity | None:
+        """The severity ``#pragma warning`` gives a warning at ``where`` (None: not shown)."""
+        from fxc.source import Origin
+        from fxc.warning_pragma import action_at
+        rules = self.source_map.warning_rules if self.source_map is not None else []
+        offset = None if where is None or isinstance(where, Origin) else where.start
+        action = action_at(rules, code, offset)
+        if action == "disable":
+            return None
+        if action == "error":
+            return Severity.ERROR
+        if action == "once" and any(d.code == code for d in self.items):
+            return None
+        return severity
 
     def _admit(self, d: Diagnostic) -> bool:
         """Whether ``d`` joins the items (SUPERSEDES): not when a diagnostic that replaces it

@@ -94,6 +94,9 @@ class SourceMap:
     text: str = ""
     files: dict[str, str] = field(default_factory=dict)
     included_from: dict[str, Origin] = field(default_factory=dict)
+    # #pragma warning's rules, (offset in the text, (action, codes)), in text order: every
+    # sink of the compile reads them here (fxc/warning_pragma.py, Diagnostics.add).
+    warning_rules: list = field(default_factory=list)
     _offsets: list[int] = field(default_factory=list)
     _origins: list[Origin] = field(default_factory=list)
 

@@ -27,7 +27,7 @@ CONTRACTS = {"fxc", "fxc.source", "fxc.diagnostics", "fxc.limits", "fxc.plain", 
              "fxc.reads"}
 LAYERS: dict[str, set[str]] = {
     "fxc.front": {"fxc.source", "fxc.diagnostics", "fxc.limits", "fxc.lazy", "fxc.sealed",
-                  "fxc.codecache", "fxc.reads"},
+                  "fxc.codecache", "fxc.reads", "fxc.warning_pragma"},
     "fxc.sema": {"fxc.source", "fxc.diagnostics", "fxc.limits", "fxc.lazy", "fxc.sealed",
                  "fxc.codecache", "fxc.front"},
     "fxc.effect": CONTRACTS | {"fxc.front", "fxc.sema"},

@@ -28,7 +28,7 @@ from fxc.source import Origin
 _START = Tok(NL, "", "<start>", 0, 0)
 _CONDS = frozenset(("if", "ifdef", "ifndef", "elif", "else", "endif"))
 # Pragmas D3D's fxc accepts that change nothing for us (Microsoft "#pragma Directive" docs).
-_QUIET_PRAGMAS = frozenset(("warning", "def", "once", "include_alias", "optimize", "pack_matrix",
+_QUIET_PRAGMAS = frozenset(("def", "once", "include_alias", "optimize", "pack_matrix",
                             "message", "comment", "region", "endregion", "ruledisable"))
 
 
@@ -400,11 +400,31 @@ class DirectiveHandler(MacroExpander):
                                  "(column_major)", args[0].origin())
                 return
             self.pragmas.append(("pack_matrix", inner, self.pos))
+        elif p == "warning":
+            self.warning_pragma(rest, args[0])
         elif p == "message":
             self.diags.add(Severity.NOTE, "W0104", "#pragma message: " + rest.strip("() "),
                            name.origin())
         elif p not in _QUIET_PRAGMAS:
             self.diags.warning("W0102", f"unknown #pragma '{p}' ignored", args[0].origin())
+
+    def warning_pragma(self, rest: str, at: Tok) -> None:
+        """``#pragma warning(disable: 3206)``: its rules hold from here on, for every sink
+        that resolves spans through this source map (fxc/warning_pragma.py)."""
+        from fxc.diagnostics import CODES
+        from fxc.warning_pragma import parse
+        rules, unmapped, bad = parse(rest, CODES)
+        if bad is not None:
+            self.diags.warning("W0107", f"malformed #pragma warning ignored: {bad}", at.origin())
+            return
+        for n in unmapped:
+            if n not in self.unmapped_warnings:
+                self.unmapped_warnings.add(n)
+                self.diags.add(Severity.NOTE, "W0108", f"#pragma warning: fxc has no warning "
+                               f"known to match fxc.exe's {n}; ignored", at.origin())
+        if rules:
+            self.pragmas.append(("warning", rest.strip(), self.pos))
+            self.sm.warning_rules.extend((self.pos, r) for r in rules)
 
     def line_directive(self, st: Stream, hash_tok: Tok, args: list[Tok]) -> None:
         if not args or args[0].kind != NUM or not args[0].text.isdigit() or (

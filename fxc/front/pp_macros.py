@@ -132,6 +132,7 @@ class MacroExpander:
         self.pragmas: list[tuple[str, str, int]] = []
         self.includes: list[str] = []
         self.once: set[str] = set()
+        self.unmapped_warnings: set[str] = set()   # #pragma warning numbers noted once
         self.include_stack: list[str] = []
         self.include_sites: list[Origin] = []  # the #include that opened include_stack[i + 1]
         self.steps = 0

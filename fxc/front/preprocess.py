@@ -97,12 +97,13 @@ def line_marked(pp: Preprocessed) -> str:
     """The expanded text as a file again (fxc.exe's and cl's ``/P``): a ``#line N "file"``
     before each line that is not the line after the one before it in the same file (an
     include's first line, the includer's next one), text made by a macro placed at its
-    invocation, and each ``#pragma pack_matrix`` the compile acts on written back where it
-    took effect (the expanded text leaves directives out; without it the file would compile
-    with another packing)."""
+    invocation, and each ``#pragma pack_matrix`` and ``#pragma warning`` the compile acts on
+    written back where it took effect (the expanded text leaves directives out; without them
+    the file would compile with another packing, or warn where the effect does not)."""
     sm = pp.source_map
-    pragmas = sorted((off, f"#pragma {name}({inner})") for name, inner, off in pp.pragmas
-                     if name == "pack_matrix")
+    pragmas = sorted((off, f"#pragma {name}({inner})" if name == "pack_matrix"
+                      else f"#pragma warning{inner}") for name, inner, off in pp.pragmas
+                     if name in ("pack_matrix", "warning"))
     def marker(file: str, line: int) -> str:
         name = file.replace("\\", "\\\\").replace('"', '\\"')
         return f'#line {line} "{name}"'

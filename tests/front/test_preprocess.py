@@ -366,10 +366,12 @@ def test_pragmas():
                                                    ("pack_matrix", "column_major")]
     assert res.pragmas[0][2] == 0
     assert res.pragmas[1][2] == res.text.index(";") + 2  # after "m;\n"
-    assert [(d.severity, d.code) for d in diags.items] == [(Severity.NOTE, "W0104"),
+    # fxc.exe's 3205 (conversion to a smaller type) is no fxc warning: a note, no rule
+    assert [(d.severity, d.code) for d in diags.items] == [(Severity.NOTE, "W0108"),
+                                                          (Severity.NOTE, "W0104"),
                                                           (Severity.WARNING, "W0102")]
-    assert "hello" in diags.items[0].message
-    assert (diags.items[1].origin.line, diags.items[1].origin.col) == (7, 9)
+    assert "hello" in diags.items[1].message
+    assert (diags.items[2].origin.line, diags.items[2].origin.col) == (7, 9)
 
 
 def test_error_and_warning_directives():

@@ -53,6 +53,13 @@ Invariants:
 - The sdist carries every file the compile reads (``read_files``: the sources and the includes
   the preprocessor reaches from them, not the rest of an include folder), through
   ``build_py.get_source_files``, so a wheel built from the sdist compiles them too.
+- The wheel ships the files the compile reads too, as package data of the package whose
+  folder holds each (``build_py.package_data``), so the installed manifests' ``source``
+  (rewritten from the build tree's path to the installed one, ``wheel_path``:
+  ``../../../shaders/water.fx``) names a file that is there; they are taken out of what
+  include_package_data reads from SOURCES.txt, which warned "Package 'mypkg.shaders' is
+  absent from the `packages` configuration" for every folder of them. A file of no package
+  is not shipped; its manifests' ``source`` is its project path from the wheel's root.
 - Nothing stale ships: pip builds in the project and setuptools keeps ``build_lib`` between
   builds, so the effect folders under ``<output>/`` that an earlier build wrote and this one
   does not (an effect renamed or removed, a target dropped) are removed: the files their
@@ -63,6 +70,7 @@ from __future__ import annotations
 
 import glob
 import os
+import posixpath
 import tomllib
 from typing import Any
 
@@ -161,10 +169,13 @@ def read_files(project: str, cfg: dict[str, Any]) -> list[str]:
 
 
 def compile_sources(project: str, cfg: dict[str, Any], build_lib: str,
-                    output_dir: str | None = None) -> list[str]:
+                    output_dir: str | None = None, package_dir: Any = None,
+                    packages: list[str] | None = None) -> list[str]:
     """Compile every source for every target into ``output_dir`` (default: the table's
     ``output`` below build_lib); returns the manifests written. Raises ``RuntimeError``
-    naming what failed."""
+    naming what failed. For a wheel (no ``output_dir``) with ``package_dir`` (build_py's
+    ``get_package_dir``), each manifest's ``source`` is the source's path as installed
+    (``wheel_path``), relative to the manifest as installed, not to the build tree."""
     from fxc.cli import main
     project, sources, output = _project_sources(project, cfg)
     root = os.path.join(build_lib, output) if output_dir is None else output_dir
@@ -185,6 +196,11 @@ def compile_sources(project: str, cfg: dict[str, Any], build_lib: str,
                 raise RuntimeError(f"fxc could not compile {os.path.relpath(src, project)} "
                                    f"for {target} (diagnostics above)")
             manifests.append(os.path.join(out, "manifest.json"))
+            if output_dir is None and package_dir is not None:
+                installed = wheel_path(package_dir, packages or [],
+                                       os.path.relpath(src, project))
+                _set_source(manifests[-1], posixpath.relpath(
+                    installed, posixpath.join(output.replace(os.sep, "/"), target, name)))
     remove_stale_effects(root, {os.path.dirname(m) for m in manifests})
     return manifests
 
@@ -204,6 +220,40 @@ def written_files(project: str, cfg: dict[str, Any], output_dir: str) -> dict[st
             for name in [*listed, outputs.MANIFEST] if listed else []:
                 found[f"{rel}/{name}"] = os.path.join(output_dir, rel, name)
     return found
+
+
+def wheel_path(package_dir: Any, packages: list[str], path: str) -> str:
+    """A project file's path in the wheel (``/``-separated): below the deepest package whose
+    folder (``package_dir``: build_py's ``get_package_dir``) holds it, at the package's place
+    (``src/mypkg/shaders/a.fx`` -> ``mypkg/shaders/a.fx``); a file of no package keeps its
+    project path."""
+    path = os.path.normpath(path).replace(os.sep, "/")
+    best: tuple[str, str] | None = None
+    for pkg in packages:
+        folder = os.path.normpath(package_dir(pkg)).replace(os.sep, "/")
+        if folder == ".":
+            rest = path
+        elif path.startswith(folder + "/"):
+            rest = path[len(folder) + 1:]
+        else:
+            continue
+        if best is None or len(pkg) > len(best[0]):
+            best = (pkg, posixpath.join(pkg.replace(".", "/"), rest))
+    return best[1] if best is not None else path
+
+
+def _set_source(manifest: str, source: str) -> None:
+    """Rewrite a manifest's ``"source"`` (the line fxc/build/manifest.py writes) to
+    ``source``; the rest of its bytes stay."""
+    import re
+    from fxc.build.manifest import _json_str
+    with open(manifest, encoding="utf-8") as f:
+        text = f.read()
+    new = re.sub(r'^  "source": .*,$', lambda _: f'  "source": {_json_str(source)},', text,
+                 count=1, flags=re.M)
+    if new != text:
+        with open(manifest, "w", encoding="utf-8", newline="") as f:
+            f.write(new)
 
 
 def in_place(package_dir: Any, packages: list[str], output: str) -> str:
@@ -336,7 +386,8 @@ def finalize(dist: Any) -> None:
             super().run()
             try:
                 self._check_output()
-                for m in compile_sources(project, cfg, self.build_lib, self._effects_dir()):
+                for m in compile_sources(project, cfg, self.build_lib, self._effects_dir(),
+                                         self.get_package_dir, list(self.packages or [])):
                     self.announce(f"fxc: wrote {os.path.dirname(m)}", level=2)
             except RuntimeError as e:
                 if getattr(self, "editable_mode", False):
@@ -344,6 +395,38 @@ def finalize(dist: Any) -> None:
                     # and installs anyway; setup() itself ends an error this way
                     raise SystemExit(f"error: {e}") from None
                 raise SetupError(str(e)) from None
+
+        def finalize_options(self) -> None:
+            """The files the compile reads ship as package data of the package holding them
+            (``shaders/water.fx`` of mypkg), listed here: include_package_data would also
+            pick them from SOURCES.txt, but warns "Package 'mypkg.shaders' is absent from the
+            `packages` configuration" for each folder of them (_filter_build_files)."""
+            super().finalize_options()
+            self.package_data: dict[str, list[str]] = dict(self.package_data or {})
+            for pkg, rel in self._fxc_data():
+                self.package_data[pkg] = [*self.package_data.get(pkg, []), rel]
+
+        def _fxc_data(self) -> list[tuple[str, str]]:
+            found = []
+            for f in self._fxc_read():
+                installed = wheel_path(self.get_package_dir, list(self.packages or []), f)
+                for pkg in sorted(self.packages or [], key=len, reverse=True):
+                    top = pkg.replace(".", "/") + "/"
+                    if installed.startswith(top):
+                        found.append((pkg, installed[len(top):]))
+                        break
+            return found
+
+        def _filter_build_files(self, files: Any, egg_info: Any) -> Any:
+            mine = {os.path.normpath(f) for f in self._fxc_read()}
+            return [f for f in super()._filter_build_files(files, egg_info)
+                    if os.path.normpath(f) not in mine]
+
+        def _fxc_read(self) -> list[str]:
+            try:
+                return read_files(project, cfg)
+            except RuntimeError:
+                return []                                  # run() reports it
 
         def _check_output(self) -> None:
             _, _, output = _project_sources(project, cfg)

@@ -4,6 +4,7 @@ shaders in its wheel."""
 from __future__ import annotations
 
 import json
+import posixpath
 import subprocess
 import sys
 import zipfile
@@ -34,10 +35,38 @@ technique Main { pass P { PixelShader = compile ps_2_0 PS(); } }
 """
 
 
-def pip_wheel(project, out) -> subprocess.CompletedProcess:
+def pip_wheel(project, out, quiet: str = "-q") -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-build-isolation",
-                           "--no-index", "--no-deps", "-q", "-w", str(out), str(project)],
+                           "--no-index", "--no-deps", quiet, "-w", str(out), str(project)],
                           capture_output=True, text=True, timeout=600, cwd=project)
+
+
+def sources_in_wheel(z: zipfile.ZipFile, manifest: str) -> str:
+    """Where a manifest's ``source`` points, as a name in the wheel (.. resolved)."""
+    source = json.loads(z.read(manifest))["source"]
+    return posixpath.normpath(posixpath.join(posixpath.dirname(manifest), source))
+
+
+def test_the_wheel_ships_the_sources_its_manifests_name_without_a_warning(tmp_path):
+    """A new-user trial: the wheel's manifests had "source":
+    "../../../../../../demo/shaders/glow.fx", relative to the build tree (above site-packages
+    once installed), and the build printed setuptools' "Package 'demo.shaders' is absent from
+    the `packages` configuration" for the .fx files it shipped. The sources ship as package
+    data, listed (the runtime can load them, the manifest names them), and the manifest's
+    source is the shipped file's path relative to the manifest."""
+    proj = make_project(tmp_path)
+    r = pip_wheel(proj, tmp_path / "dist", quiet="-v")
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "absent from the `packages`" not in r.stdout + r.stderr, r.stdout + r.stderr
+    assert "would be ignored" not in r.stdout + r.stderr
+    [whl] = list((tmp_path / "dist").glob("*.whl"))
+    with zipfile.ZipFile(whl) as z:
+        names = set(z.namelist())
+        assert {"demo/shaders/glow.fx", "demo/shaders/include/tint.fxh"} <= names
+        for target in ("glsl330", "spirv"):
+            m = f"demo/compiled/{target}/glow/manifest.json"
+            assert json.loads(z.read(m))["source"] == "../../../shaders/glow.fx"
+            assert sources_in_wheel(z, m) == "demo/shaders/glow.fx"
 
 
 def make_project(tmp_path, fx: str = FX):
@@ -303,6 +332,8 @@ def test_a_src_layout_output_spelled_from_the_project_is_an_error(tmp_path):
     [whl] = list((tmp_path / "dist").glob("*.whl"))
     with zipfile.ZipFile(whl) as z:
         names = z.namelist()
+        source = sources_in_wheel(z, "demo/compiled/spirv/glow/manifest.json")
+    assert source == "demo/shaders/glow.fx" and source in names    # src/demo/shaders/glow.fx
     assert "demo/compiled/spirv/glow/manifest.json" in names
     assert not [n for n in names if n.startswith("src/")], names
 

@@ -202,32 +202,45 @@ def _column(where: tuple[str, int], name: str, diags: Diagnostics) -> Origin:
 
 def _declared_members(resources: list[ResourceInfo], out: dict[str, StageSource],
                       target: str, diags: Diagnostics, what: str) -> list[ResourceInfo] | None:
-    """``resources`` with each uniform block member's type as the WGSL or MSL declares it
-    (``vec4<f32>``, ``float4x4``, ``packed_float3``), where the SPIR-V reflection spells it
-    in GLSL (``vec4``): read from the first stage whose code declares the block's struct
-    with as many members, in order (naga renames members). None (E0705) where neither does:
-    the code is not what fxc reads it as, an fxc bug."""
+    """``resources`` as the WGSL or MSL code declares them: each uniform block member's type
+    as that code spells it (``vec4<f32>``, ``float4x4``, ``packed_float3``), where the SPIR-V
+    reflection spells it in GLSL (``vec4``), read from the first stage whose code declares
+    the block's struct with as many members, in order (naga renames members); the block's
+    ``stages`` only those whose code declares it, and no block where none does. spirv-cross
+    leaves out a buffer the Metal function never reads (a pixel shader whose block holds only
+    ``fxc_PixelAdjust``, which the vertex stage reads), so the manifest names no buffer a
+    function does not bind. None (E0705) where a stage's code declares the block but not as
+    fxc reads it: an fxc bug."""
     from fxc.back.tools import naga, spirv_cross
-    found = list(resources)
-    for i, r in enumerate(resources):
+    found: list[ResourceInfo] = []
+    for r in resources:
         if r.kind != "uniform_block":
+            found.append(r)
             continue
+        read: dict[str, list[str]] = {}
         for st in (out.get("vertex"), out.get("fragment")):
             if st is None:
                 continue
-            types = naga.block_member_types(st.code) if target == "wgsl" else \
-                spirv_cross.block_member_types(st.code, r.binding)
-            if types is not None and len(types) == len(r.members):
-                found[i] = dataclasses.replace(r, members=[
-                    dataclasses.replace(m, type=t) for m, t in zip(r.members, types)])
-                break
-        else:
+            try:
+                types = naga.block_member_types(st.code) if target == "wgsl" else \
+                    spirv_cross.block_member_types(st.code, r.binding)
+            except ValueError:
+                types = []              # declared, unreadable: E0705 below
+            if types is not None:
+                read[st.stage] = types
+        if not read:
+            continue                    # no stage's code declares it: the program has none
+        types = next((t for t in read.values() if len(t) == len(r.members)), None)
+        if types is None:
             diags.error("E0705", f"{what}: the uniform block {r.block or r.name!r} of "
                                  f"{len(r.members)} members is not declared so in the {target} "
                                  "code", notes=(("back-end error: fxc could not read the "
                                                  "block's member types back from the code; "
                                                  "this is an fxc bug", None),))
             return None
+        found.append(dataclasses.replace(
+            r, members=[dataclasses.replace(m, type=t) for m, t in zip(r.members, types)],
+            stages=[s for s in r.stages if s in read] if r.stages else r.stages))
     return found
 
 

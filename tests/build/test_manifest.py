@@ -390,3 +390,50 @@ def test_wgsl_and_msl_manifests_name_block_members_with_the_codes_types(tmp_path
         if target == "wgsl":
             assert "array<vec4<f32>, 4>" in types and "array<f32, 4>" not in types, types
     assert "mat4" in glsl and "float[4]" in glsl
+
+
+# Pixel shaders whose uniform block the code never reads (it holds only fxc_PixelAdjust,
+# which the vertex stage reads): none, only a sampler; and a pass whose vertex stage does.
+NO_UNIFORMS = "float4 PS() : COLOR { return 1; }\n"
+ONLY_SAMPLER = "sampler2D S;\nfloat4 PS(float2 uv : TEXCOORD0) : COLOR { return tex2D(S, uv); }\n"
+PS_ONLY = "technique T { pass P { PixelShader = compile ps_3_0 PS(); } }\n"
+BOTH = ("float4 VS(float4 p : POSITION) : POSITION { return p; }\n"
+        "technique T { pass P { VertexShader = compile vs_3_0 VS(); "
+        "PixelShader = compile ps_3_0 PS(); } }\n")
+
+
+def _binds_block(code: str, target: str) -> bool:
+    if target == "wgsl":
+        return re.search(r"var<uniform> \w+: \w+;", code) is not None
+    return re.search(r"constant \w+& \w+ \[\[buffer\(0\)\]\]", code) is not None
+
+
+def test_a_block_the_code_does_not_bind_compiles_and_the_manifest_says_so(tmp_path):
+    """A pixel shader with no uniforms was E0705 ("this is an fxc bug") for msl: its block
+    holds only fxc_PixelAdjust, which it never reads, so spirv-cross binds no buffer and
+    the member types could not be read back. It compiles (one entry, --all) for wgsl and
+    msl; the manifest's block lists only the stages whose code declares it (msl: the
+    vertex function; naga keeps the unread block in the WGSL)."""
+    needs.tools(*needs.TARGET_TOOLS["wgsl"], *needs.TARGET_TOOLS["msl"])
+    for target, suffix in (("wgsl", "wgsl"), ("msl", "metal")):
+        for i, (body, tech) in enumerate(((NO_UNIFORMS, PS_ONLY), (ONLY_SAMPLER, PS_ONLY),
+                                          (NO_UNIFORMS, BOTH), (ONLY_SAMPLER, BOTH))):
+            fx = tmp_path / f"e{i}.fx"
+            fx.write_text(body + tech)
+            for profile in ("ps_3_0", "ps_4_0"):
+                one = tmp_path / f"{target}{i}{profile}.{suffix}"
+                assert main(["/T", profile, "/E", "PS", "--lang", target, "-o", str(one),
+                             str(fx)]) == 0, (target, i, profile)
+                assert _binds_block(one.read_text(), target) is (target == "wgsl")
+            out = tmp_path / f"{target}{i}"
+            assert main(["compile", str(fx), "--all", "-T", target, "-o", str(out),
+                         "-q"]) == 0, (target, i)
+            [prog] = json.loads((out / "manifest.json").read_text())["programs"]
+            binding = [s for s, f in (("vertex", "vert"), ("fragment", "frag"))
+                       if (out / f"T.P.{f}.{suffix}").exists()
+                       and _binds_block((out / f"T.P.{f}.{suffix}").read_text(), target)]
+            block = prog["uniform_block"]
+            assert (block["stages"] if block else []) == binding, (target, i, block)
+            # (a pass with no vertex shader gets fxc's default one, which reads it too)
+            assert binding == (["vertex"] if target == "msl" else ["vertex", "fragment"]), \
+                (target, i)

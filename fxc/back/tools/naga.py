@@ -93,8 +93,8 @@ def block_member_types(text: str) -> list[str] | None:
     """The member types of the struct of the module's uniform block (``var<uniform> v:
     T;``), in order, as naga writes them (``name: type,``, maybe after ``@align(..)``
     attributes; a type's own commas are inside ``<>``), the gap members the wgsl target
-    declares (``fxc_gap0_``: fxc/back/layout.py) left out; None where the module has no
-    uniform block or its struct is not found."""
+    declares (``fxc_gap0_``: fxc/back/layout.py) left out; None where the module declares
+    no uniform block, ValueError where it does but fxc cannot read its struct."""
     import re
     from fxc.back import layout
     var = re.search(r"var<uniform>\s*\w+\s*:\s*(\w+)\s*;", text)
@@ -102,7 +102,7 @@ def block_member_types(text: str) -> list[str] | None:
         return None
     body = re.search(r"\bstruct\s+" + re.escape(var.group(1)) + r"\s*\{(.*?)\n\}", text, re.S)
     if body is None:
-        return None
+        raise ValueError(f"no struct {var.group(1)}")
     members, depth, start = [], 0, 0
     text_ = body.group(1)
     for i, c in enumerate(text_ + ","):
@@ -120,7 +120,7 @@ def block_member_types(text: str) -> list[str] | None:
             continue                    # the trailing comma
         name, colon, type_ = m.partition(":")
         if not colon or not type_.strip():
-            return None
+            raise ValueError(f"member {m!r}")
         if layout.is_padding(name.strip()):
             continue
         types.append(" ".join(type_.split()))

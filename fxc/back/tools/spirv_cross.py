@@ -150,7 +150,9 @@ def block_member_types(text: str, index: int) -> list[str] | None:
     entry function's ``constant T& v [[buffer(index)]]``), in order, as spirv-cross writes
     them (``TYPE NAME;``, an array ``TYPE NAME[N];`` as ``TYPE[N]``), without the padding
     members it adds (``char _mN_pad[K]``, ``char _m0_final_padding[K]``: HLSL has no
-    ``char``); None where the function binds no such buffer or its struct is not found."""
+    ``char``); None where the function binds no such buffer (spirv-cross leaves out a
+    buffer the function never reads), ValueError where it does but fxc cannot read its
+    struct."""
     import re
     arg = re.search(r"constant\s+(\w+)\s*&\s*\w+\s*\[\[buffer\(" + str(index) + r"\)\]\]",
                     text)
@@ -159,7 +161,7 @@ def block_member_types(text: str, index: int) -> list[str] | None:
     body = re.search(r"\bstruct\s+" + re.escape(arg.group(1)) + r"\s*\{(.*?)\n\};", text,
                      re.S)
     if body is None:
-        return None
+        raise ValueError(f"no struct {arg.group(1)}")
     types = []
     for line in body.group(1).split(";"):
         line = " ".join(line.split())
@@ -167,7 +169,7 @@ def block_member_types(text: str, index: int) -> list[str] | None:
             continue
         m = re.fullmatch(r"(.+?)\s+(\w+)((?:\s*\[\s*\d+\s*\])*)", line)
         if m is None:
-            return None
+            raise ValueError(f"member {line!r}")
         if m.group(1) == "char" and m.group(2).startswith("_m"):
             continue                    # spirv-cross's padding
         types.append(m.group(1) + re.sub(r"\s+", "", m.group(3)))

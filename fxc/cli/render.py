@@ -178,8 +178,10 @@ def _render(args: argparse.Namespace, written: list[str]) -> int:
                 obj.defines = dict(defines)
             for post in scene.post:
                 post.defines = dict(defines)
-    # Relative -I folders are the command line's (the current directory), not the scene's.
-    scene.include_dirs = [os.path.abspath(d) for d in args.include_dirs]
+    # Relative -I folders are the command line's (the current directory), not the scene's;
+    # kept as typed, so the depfile names an include once, as compile's does (they were made
+    # absolute, and the effect loaded above named it relative: twice).
+    scene.include_dirs = list(args.include_dirs)
     if inp is not None and not scene.post and not scene.input_image:
         # An object effect draws its meshes: the image would be dropped without a word.
         raise error("E0604", f"--input: {path} has no post-process effect to read an input image "

@@ -92,7 +92,9 @@ class Scene:
     input_image: str | None = None
     variants: list[Variant] = field(default_factory=list)
     size_from_input: bool = False          # bare post effects: --size defaults to the input's
-    include_dirs: list[str] = field(default_factory=list)   # -I folders for every effect
+    # -I folders for every effect, as the command line spells them (from the current
+    # directory, not the scene's folder): an include is then named as `fxc compile` names it
+    include_dirs: list[str] = field(default_factory=list)
     # the scene's folder (fxc/runtime/folders.py: as given while the current folder is the
     # one it was loaded in)
     folder: LoadedFolder = field(init=False, repr=False, compare=False)
@@ -397,8 +399,7 @@ class SceneRenderer:
             tex = {k: self.scene.rel(v) for k, v in textures.items()}
             self._effects[key] = self.rt.load(self.scene.rel(path), defines=defines or None,
                                               textures=tex,
-                                              include_dirs=[self.scene.rel(d) for d in
-                                                            self.scene.include_dirs])
+                                              include_dirs=list(self.scene.include_dirs))
         return self._effects[key]
 
     def _check_textures(self, textures: dict[str, str], what: str) -> None:

@@ -81,6 +81,30 @@ def test_the_depfile_names_every_file_the_render_read_in_order(tmp_path):
         assert re.search(rf"^{re.escape(d)}:$", text, re.M)
 
 
+def test_an_include_found_through_minus_i_is_named_once_as_compile_names_it(tmp_path):
+    """`fxc render e.fx -I inc -MD` named the include twice, `inc/tint.fxh` (the effect's
+    first load, from the -I folder as typed) and its absolute path (the scene's, which made
+    the -I folders absolute): Make saw one file as two. It is named once, as the command line
+    spells it, as `fxc compile -MD` names it; a scene's effects find it the same way."""
+    needs.gl_context()
+    (tmp_path / "inc").mkdir()
+    (tmp_path / "inc" / "tint.fxh").write_text("float4 Tint = float4(1, 1, 1, 1);\n")
+    (tmp_path / "e.fx").write_text(FX.replace('string ResourceName = "pattern.png"; ', ""))
+    (tmp_path / "tri.obj").write_text(OBJ)
+    (tmp_path / "scene.toml").write_text(SCENE.replace("fx/e.fx", "e.fx"))
+    rc, _, err = _fxc("compile", "e.fx", "-I", "inc", "-T", "glsl330", "-o", "c", "-MD",
+                      cwd=tmp_path)
+    assert rc == 0, err
+    [compiled] = _rules((tmp_path / "c" / "manifest.d").read_text()).values()
+    assert compiled[:2] == ["e.fx", "inc/tint.fxh"]
+    for src, extra in (("e.fx", ["--mesh", "tri.obj"]), ("scene.toml", [])):
+        rc, _, err = _fxc("render", src, "-I", "inc", *extra, "-o", "r.png", "-MD",
+                          cwd=tmp_path)
+        assert rc == 0, err
+        deps = _rules((tmp_path / "r.d").read_text())[("r.png",)]
+        assert [d for d in deps if d.endswith(".fxh")] == ["inc/tint.fxh"], (src, deps)
+
+
 def test_every_frame_is_a_target_and_the_input_image_a_dependency(tmp_path):
     needs.gl_context()
     fx = tmp_path / "post.fx"

@@ -63,10 +63,13 @@ def run(args: Any) -> int:
         if args.action == "stop":
             return stop(args, folder)
         return status(args, folder)
+    except BrokenPipeError:
+        # `fxc server status | head -1`: stdout's reader left, which says nothing of the
+        # folder; raised on to fxc.cli._run, which ends quietly, as every command does
+        raise
     except OSError as e:        # a folder we may read but not write, a lock that is a folder
-        where = f" {e.filename}" if e.filename else ""
-        return _fail(f"cannot use the server folder {folder}:{where}: "
-                     f"{e.strerror or e}")
+        where = f" {e.filename}:" if e.filename else ""
+        return _fail(f"cannot use the server folder {folder}:{where} {e.strerror or e}")
 
 
 def ensure_folder(folder: str) -> str | None:

@@ -251,3 +251,34 @@ def test_a_start_that_never_gets_ready_gives_up_and_kills_it():
     finally:
         stop_servers(srv)
         shutil.rmtree(folder, ignore_errors=True)
+
+
+def test_a_closed_stdout_ends_status_quietly_and_blames_no_folder(capsys, monkeypatch):
+    """`fxc server status | head -1` said "cannot use the server folder F:: Broken pipe":
+    the server command took stdout's closed pipe for the folder's error (and, with no file
+    named, wrote '::'). It ends quietly, exit 0, as every other command does; a folder error
+    naming no file says the folder once."""
+    folder, srv = bare_folder()
+    try:
+        # unbuffered: the first print writes inside the command (a status with several
+        # servers' lines overflows the buffer the same way), and fails
+        p = subprocess.Popen([sys.executable, "-u", "-m", "fxc", "server", "status"],
+                             env=srv.env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        assert p.stdout is not None and p.stderr is not None
+        p.stdout.close()                # before it writes
+        err = p.stderr.read().decode()
+        assert p.wait(timeout=120) == 0, err
+        assert err == ""
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
+    import errno
+    import types
+    from fxc.cli import server
+
+    def refused(args, folder):
+        raise PermissionError(errno.EACCES, "Permission denied")
+    monkeypatch.setattr(server, "status", refused)
+    assert server.run(types.SimpleNamespace(action="status")) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("fxc server: cannot use the server folder ") and "::" not in err
+    assert err.rstrip().endswith(": Permission denied"), err

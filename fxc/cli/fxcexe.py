@@ -239,7 +239,8 @@ RESPONSE_DEPTH = 8
 def response_files(args: list[str]) -> list[str]:
     """``args`` with each ``@FILE`` replaced by the arguments of its lines (each line split as
     a POSIX shell does: fxc.exe's one option per line, and gcc's, CMake's and MSBuild's
-    quoted words, read alike); ``@FILE`` inside one is read too. Raises ``ValueError`` with
+    quoted words, read alike; UTF-8, or UTF-16 with a BOM: ``_response_text``); ``@FILE``
+    inside one is read too. Raises ``ValueError`` with
     the message of a usage error: a file that cannot be read, a line whose quotes do not
     close (FILE:LINE), a file that names itself."""
     return _expand(args, ())
@@ -258,8 +259,8 @@ def _expand(args: list[str], within: tuple[str, ...]) -> list[str]:
                              f"{' -> '.join(within) or path})" if real in within else
                              f"response files nested deeper than {RESPONSE_DEPTH} at '{path}'")
         try:
-            with open(path, encoding="utf-8", errors="surrogateescape") as f:
-                lines = f.read().splitlines()
+            with open(path, "rb") as f:
+                lines = _response_text(path, f.read()).splitlines()
         except OSError as e:
             raise ValueError(f"cannot read response file '{path}': {e.strerror}") from None
         import shlex
@@ -271,3 +272,25 @@ def _expand(args: list[str], within: tuple[str, ...]) -> list[str]:
                 raise ValueError(f"{path}:{n}: {e} (response file)") from None
         out += _expand(words, (*within, real))
     return out
+
+
+def _response_text(path: str, data: bytes) -> str:
+    """A response file's text: UTF-16 (LE or BE) or UTF-8 after a byte-order mark, else
+    UTF-8 (bytes that are not, as surrogate escapes: a path is bytes on POSIX). Read, not
+    refused as a UTF-16 effect is: MSVC's cl and link read UTF-16 response files with a BOM,
+    and Windows build tools write them so (fxc.exe itself refuses a UTF-16 effect, which
+    fxc does too); the BOM says which it is, so nothing is guessed. UTF-16 without one (NUL
+    bytes) is a usage error, never words of its bytes."""
+    import codecs
+    if data[:2] in (codecs.BOM_UTF16_LE, codecs.BOM_UTF16_BE):
+        try:
+            return data.decode("utf-16")
+        except UnicodeDecodeError as e:
+            raise ValueError(f"response file '{path}': not UTF-16 past its byte-order mark "
+                             f"(byte {e.start})") from None
+    if data[:3] == codecs.BOM_UTF8:
+        data = data[3:]
+    if b"\0" in data:
+        raise ValueError(f"response file '{path}' is not text (UTF-16 without a byte-order "
+                         "mark, or binary): write it as UTF-8, or UTF-16 with a BOM")
+    return data.decode("utf-8", errors="surrogateescape")

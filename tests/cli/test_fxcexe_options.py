@@ -76,14 +76,36 @@ def test_a_response_file_holds_options_one_a_line_or_quoted_words(proj: Path) ->
     assert (proj / "rsp.glsl").read_bytes() == (proj / "direct.glsl").read_bytes()
 
 
+@pytest.mark.parametrize("encoding, bom", [("utf-16-le", b"\xff\xfe"),
+                                           ("utf-16-be", b"\xfe\xff"),
+                                           ("utf-8", b"\xef\xbb\xbf")])
+def test_a_response_file_with_a_byte_order_mark_is_read_in_its_encoding(proj: Path, encoding,
+                                                                        bom) -> None:
+    """A UTF-16 response file (as Windows build tools write them, and MSVC's cl reads) was
+    read as UTF-8: "unknown command '\\udcff\\udcfe/T'". Its byte-order mark says the
+    encoding (UTF-16 LE, BE; UTF-8's mark, which was the first word's start, too), CRLF
+    lines as Windows writes them; the compile is the one of the same options typed."""
+    text = "/T ps_3_0\r\n/E PS\r\n/Fo rsp.glsl\r\n"
+    (proj / "w.rsp").write_bytes(bom + text.encode(encoding))
+    rc, _, err = run("@w.rsp", "e.fx")
+    assert rc == 0, err
+    assert run("/T", "ps_3_0", "/E", "PS", "/Fo", "direct.glsl", "e.fx")[0] == 0
+    assert (proj / "rsp.glsl").read_bytes() == (proj / "direct.glsl").read_bytes()
+
+
 @pytest.mark.parametrize("files, said", [
     ({}, "cannot read response file 'a.rsp': No such file or directory"),
     ({"a.rsp": "/T ps_3_0\n/E 'PS\n"}, "a.rsp:2: No closing quotation (response file)"),
     ({"a.rsp": "@b.rsp\n", "b.rsp": "@a.rsp\n"}, "response file 'a.rsp' names itself"),
+    ({"a.rsp": "/T ps_3_0\n".encode("utf-16-le")}, "response file 'a.rsp' is not text (UTF-16 "
+                                                     "without a byte-order mark, or binary)"),
 ])
 def test_a_bad_response_file_is_a_usage_error_that_names_it(proj: Path, files, said) -> None:
     for name, text in files.items():
-        (proj / name).write_text(text)
+        if isinstance(text, bytes):
+            (proj / name).write_bytes(text)
+        else:
+            (proj / name).write_text(text)
     rc, _, err = run("@a.rsp", "e.fx")
     assert rc == 2
     assert said in err and "Traceback" not in err

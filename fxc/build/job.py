@@ -372,8 +372,13 @@ def _compile(path: str, opts: JobOptions, pp: Any) -> tuple[list[Program], Any, 
         raise FxcError(comp.diagnostics)
     have = [t.name for t in effect.techniques]
     if not have:
-        raise FxcError(_error("E0502", f"'{path}' has no technique to compile (an effect needs "
-                              "a 'technique Name { pass P { ... } }' block)"))
+        # the effect's own lack, so at its top (as E0503's missing main and check's W0315):
+        # a JSON diagnostic then has a location, a caret format line its file:1:1
+        from fxc.source import Origin
+        d = Diagnostics(source_map=sm)
+        d.error("E0502", f"'{path}' has no technique to compile (an effect needs a "
+                         "'technique Name { pass P { ... } }' block)", Origin(path, 1, 1))
+        raise FxcError(d)
     names = have if opts.all or not opts.techniques else list(opts.techniques)
     for tname in names:
         if tname not in have:

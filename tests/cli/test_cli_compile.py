@@ -109,6 +109,23 @@ def test_effect_without_techniques_says_so(tmp_path, capsys):
     assert "no technique to compile" in capsys.readouterr().err
 
 
+def test_an_effect_without_techniques_is_located_at_its_top(tmp_path, capsys):
+    """E0502 (no technique) had `location: null` in --diagnostics-format json, where the
+    effect's other whole-file errors (E0503's missing main) are at 1:1: a tool reading the
+    JSON could not tell which file of a batch it was. It is at the file's 1:1 in both
+    formats, one input or a folder's."""
+    (tmp_path / "batch").mkdir()
+    lib = tmp_path / "batch" / "lib.fx"
+    lib.write_text("float4 PS() : COLOR { return 1; }\n")
+    assert main(["compile", str(tmp_path / "batch"), "-T", "glsl330", "-o",
+                 str(tmp_path / "out"), "--diagnostics-format", "json"]) == 1
+    [d] = json.loads(capsys.readouterr().err)
+    assert d["code"] == "E0502"
+    assert d["location"] == {"file": str(lib), "line": 1, "column": 1}
+    assert main(["compile", str(lib), "-T", "glsl330", "-o", str(tmp_path / "o2")]) == 1
+    assert capsys.readouterr().err.startswith(f"{lib}:1:1: error[E0502]: ")
+
+
 def test_unknown_technique_lists_the_ones_that_exist(tmp_path, capsys):
     src = tmp_path / "e.fx"
     src.write_text(FX)

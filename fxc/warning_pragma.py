@@ -15,9 +15,10 @@ Invariants:
   on: 'default' here). HLSL has no ``push``/``pop`` (the same page: "does not support the push
   and pop functionality"): they are a malformed pragma, warned about, not silently taken.
 - A number is fxc.exe's (``3206``, written ``X3206`` in its messages) mapped through ``FXC_EXE``
-  to fxc's code, or fxc's own warning code (``W0401``). ``FXC_EXE`` holds only numbers whose
-  meaning is known to be the fxc warning's; any other is named in a note (once per number),
-  never dropped without a word.
+  to fxc's code, or fxc's own warning code (``W0401``, taken by its form: one fxc has no
+  warning of is never matched). ``FXC_EXE`` holds only numbers whose meaning is known to be
+  the fxc warning's; any other is named in a note (once per number, a note: it does not
+  fail ``-W``), never dropped without a word.
 - A rule applies from the pragma's place in the expanded text on (a warning at an earlier
   line is reported as before), as fxc.exe reads the file top to bottom; the last rule naming
   a code wins. A warning given with no offset (an ``Origin``: a later stage's) gets the
@@ -72,7 +73,11 @@ def parse(inner: str, codes: dict[str, str]) -> tuple[list[Rule], list[str], str
 
 
 def _code(n: str, codes: dict[str, str]) -> str | None:
-    if re.fullmatch(r"W\d{4}", n.upper()) and n.upper() in codes:
+    # fxc's own code by its form, not by the table: the modules that add their warnings to
+    # ``codes`` (fxc/sema, fxc/ir) are imported after the preprocessor in a new process, so
+    # a lookup made the pragma's meaning (and the cache entry it recorded) depend on what
+    # the process had imported before (a warm server's, a batch's second effect's)
+    if re.fullmatch(r"W\d{4}", n.upper()):
         return n.upper()
     m = re.fullmatch(r"[Xx]?(\d+)", n)
     return FXC_EXE.get(int(m.group(1))) if m else None

@@ -158,11 +158,18 @@ def _safe(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]", "_", name) or "_"
 
 
+def _warnings(items: list[Any]) -> int:
+    """How many of ``items`` are warnings (what -W fails on): a note (W0108, a pragma's
+    number fxc has no warning for) is said, but is not a warning of the effect."""
+    from fxc.diagnostics import Severity
+    return sum(1 for d in items if d.severity is Severity.WARNING)
+
+
 def _fail(result: JobResult, diags: Diagnostics, fmt: str) -> JobResult:
     result.ok = False
     result.diagnostics = diags.render(fmt)
     result.errors = len(diags.errors)
-    result.warnings = len(diags.items) - len(diags.errors)
+    result.warnings = _warnings(diags.items)
     return result
 
 
@@ -242,7 +249,7 @@ def compile_effect(path: str, opts: JobOptions) -> JobResult:
             if warnings:
                 replay = Diagnostics(source_map=pp.source_map, items=warnings)
                 result.diagnostics = replay.render(fmt)
-                result.warnings = len(warnings)
+                result.warnings = _warnings(warnings)
             remember()
             return result
     diags = Diagnostics()
@@ -254,7 +261,7 @@ def compile_effect(path: str, opts: JobOptions) -> JobResult:
     result.ok = True
     if diags.items:
         result.diagnostics = diags.render(fmt)
-        result.warnings = len(diags.items)
+        result.warnings = _warnings(diags.items)
     if cache is not None:
         from fxc.cache import Entry
         cache.put(key, Entry(result.files, {

@@ -78,3 +78,27 @@ def test_p_writes_the_pragma_back_so_its_output_warns_as_the_effect_does(tmp_pat
     assert "#pragma warning( disable : 3206 )" in text, text
     (tmp_path / "again.fx").write_text(text)
     assert [(x.code, x.origin.line) for x in diags(text).items] == [("W0401", 1)]
+
+
+def test_fxcs_own_code_and_an_unmapped_number_in_a_new_process(tmp_path):
+    """In a new ``fxc`` process the preprocessor runs before fxc/sema and fxc/ir have added
+    their warnings to the code table: ``disable: W0401`` was then taken for an unknown number
+    (a W0108 note, W0401 shown, -W failed), and a process that had imported them (a server's
+    child, a batch's second effect) recorded the other result in the cache. And the note of
+    an unmapped number (``disable: 3571``, common in legacy effects) counted as a warning, so
+    -W failed an effect that warns of nothing. Whole processes, as a build runs them."""
+    import os
+    import subprocess
+    import sys
+    (tmp_path / "own.fx").write_text("#pragma warning(disable: W0401)\n" + TRUNC
+                                     + "float4 main() : COLOR { return f(1).xyxy; }\n")
+    (tmp_path / "unmapped.fx").write_text("#pragma warning(disable: 3571)\n"
+                                          "float4 main() : COLOR { return 1; }\n")
+    env = dict(os.environ, FXC_NO_SERVER="1", FXC_CACHE_DIR=str(tmp_path / "cache"))
+    for name, note in (("own", False), ("unmapped", True)):
+        for attempt in ("compiled", "from the cache"):
+            r = subprocess.run([sys.executable, "-m", "fxc", "compile", "-W", f"{name}.fx",
+                                "/T", "ps_3_0", "-o", f"{name}.glsl"], cwd=tmp_path, env=env,
+                               capture_output=True, text=True, timeout=120)
+            assert r.returncode == 0, (name, attempt, r.stderr)
+            assert "W0401" not in r.stderr and ("W0108" in r.stderr) == note, r.stderr

@@ -277,10 +277,15 @@ def _unwritten_inputs(vs: StageIR, ps: StageIR, where: str, diags: Diagnostics) 
     it is never asked."""
     writes = ", ".join(o.semantic for o in vs.outputs)
     for v in ps.inputs:
-        if v.missing:
+        # An SV_ value (SV_PrimitiveID, SV_Coverage, ...) comes from the pipeline, not from a
+        # vertex shader output. "declares": the input may be one the shader never reads
+        # (nothing here knows which are read).
+        if v.missing and not v.semantic.startswith("SV_"):
+            as_d3d9 = ", as D3D9 does for a texture coordinate" \
+                if v.semantic.startswith("TEXCOORD") else ""
             diags.warning("W0508", f"pass {where}: no vertex shader output of the pass writes "
-                          f"{v.semantic}, which pixel shader '{ps.entry.name}' reads: it reads "
-                          f"(0, 0, 0, 1), as in D3D9 "
+                          f"{v.semantic}, which pixel shader '{ps.entry.name}' declares: fxc "
+                          f"feeds it (0, 0, 0, 1){as_d3d9} "
                           f"(vertex shader '{vs.entry.name}' writes {writes})",
                           v.span or ps.entry.decl.span)
 

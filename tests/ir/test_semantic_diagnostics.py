@@ -86,7 +86,8 @@ def test_a_pixel_input_no_vertex_output_writes_is_w0508_at_its_semantic(tmp_path
     rc, text = check(tmp_path, EFFECT % ("TEXCORD0", "TEXCOORD0", VS))
     assert rc == 0, text
     assert ("t.fx:4:23: warning[W0508]: pass T/P: no vertex shader output of the pass writes "
-            "TEXCOORD0, which pixel shader 'PS' reads: it reads (0, 0, 0, 1), as in D3D9 "
+            "TEXCOORD0, which pixel shader 'PS' declares: fxc feeds it (0, 0, 0, 1), as D3D9 "
+            "does for a texture coordinate "
             "(vertex shader 'VS' writes POSITION0, TEXCORD0)") in text, text
     assert " 4 | float4 PS(float2 uv : TEXCOORD0)" in text
     rc, text = check(tmp_path, EFFECT % ("TEXCORD0", "TEXCOORD0", VS), "-W")
@@ -109,3 +110,20 @@ def test_no_w0508_where_the_default_vertex_stage_feeds_the_pixel_shader(tmp_path
 def test_no_w0508_where_the_semantics_match(tmp_path):
     rc, text = check(tmp_path, EFFECT % ("TEXCOORD0", "texcoord", VS), "-W")
     assert rc == 0 and "0 warnings" in text, text
+
+
+def test_a_system_value_input_is_no_vertex_outputs_business(tmp_path):
+    """SV_PrimitiveID, SV_Coverage (SM4+) come from the pipeline, not from a vertex shader
+    output: W0508 named them ("no vertex shader output writes SV_PRIMITIVEID0 ... as in
+    D3D9"). A COLOR input nothing writes is still W0508, without D3D9's texture-coordinate
+    default (D3D9 leaves a colour undefined)."""
+    src = """float4 VS(float4 p : POSITION) : SV_Position { return p; }
+float4 PS(float4 p : SV_Position, uint id : SV_PrimitiveID, float4 c : COLOR1) : SV_Target
+{ return c + id; }
+technique10 T { pass P { SetVertexShader(CompileShader(vs_4_0, VS()));
+                         SetPixelShader(CompileShader(ps_4_0, PS())); } }
+"""
+    rc, text = check(tmp_path, src)
+    assert text.count("warning[W0508]") == 1 and "writes SV_PRIMITIVEID" not in text, text
+    assert "writes COLOR1, which pixel shader 'PS' declares: fxc feeds it (0, 0, 0, 1) " \
+        "(vertex shader 'VS'" in text, text

@@ -390,7 +390,8 @@ class SceneRenderer:
         the scene names it, for the error when the file is missing."""
         key = (os.path.abspath(self.scene.rel(path)), tuple(sorted(defines.items())),
                tuple(sorted(textures.items())), self.scene.base_dir,
-               tuple(self.scene.include_dirs))
+               # absolute in the key: a relative -I is the current folder's, which may change
+               tuple(os.path.abspath(d) for d in self.scene.include_dirs))
         if key not in self._effects:
             if what is not None and not os.path.isfile(self.scene.rel(path)):
                 raise error("E0613", f"{what}.effect: cannot read '{self.scene.rel(path)}' "

@@ -229,7 +229,7 @@ class LoadedEffect:
                                      f"{self.effect.path} (parameters: {names})")
             return False
         for p in params:
-            self.values[p.name] = coerce(value, p)
+            self.values[p.name] = coerce(value, p, self.value_of(p, None))
         return True
 
     def _set_part(self, name: str, value: Any) -> bool:

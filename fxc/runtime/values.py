@@ -16,9 +16,12 @@ Invariants (what each HLSL type takes; one rule, applied at every depth):
 - a scalar or vector: 1 value for all components, its own count, 3 for a float4 (w = 1) or 4
   for a float3 (D3DX's SetVector);
 - an RxC matrix: R*C numbers (row by row, as written in HLSL), R rows of C, a 4x4 (its
-  top-left RxC block, as a matrix semantic gives it) or 1 number for all;
+  top-left RxC block, as a matrix semantic or D3DX's SetMatrix gives it; 16 numbers flat are
+  a 4x4 row by row) or 1 number for all;
 - an array of N: N*K numbers (K: the numbers of one element), or N elements, each taken as
-  its element type takes it (never fewer or more: a scalar does not fill an array);
+  its element type takes it; or its first M < N elements so (M*K numbers, M elements), the
+  rest kept (D3DX's Set*Array with a Count below the length); never more than N, nor a part
+  of an element, and a scalar does not fill an array;
 - a struct: a dict of all its members, each taken as its type takes it, or its numbers in
   member order, flat.
 """
@@ -35,14 +38,16 @@ from fxc.effect.model import Member, Parameter
 from fxc.runtime.errors import error
 
 
-def coerce(value: Any, p: Parameter) -> Any:
+def coerce(value: Any, p: Parameter, current: Any = None) -> Any:
+    """``current``: the parameter's value now (host's or initial; None for zeros), whose
+    elements past the first K stay where an array is given only K (D3DX's Set*Array Count)."""
     node = type_of(p)
     if isinstance(value, str) and p.type != "string":
         parsed = _parse(value, p.name, p.type)
         if isinstance(parsed, bool):
             return parsed
         try:
-            return coerce(parsed, p)
+            return coerce(parsed, p, current)
         except FxcError:
             raise _refuse(p.name, node, value) from None    # what the user wrote
     if isinstance(node, _Leaf) and node.rows == 1:
@@ -56,14 +61,14 @@ def coerce(value: Any, p: Parameter) -> Any:
         return value
     if isinstance(node, _Leaf):                # a matrix: as given, shaped at upload
         flat = _flat(value, node, p.name)
-        if _count(value) == 1:                 # one number for all (HLSL's promotion)
-            return flat
+        if np.ndim(value) < 2 and _count(value) != node.rows * node.cols:
+            return flat                        # 1 for all (HLSL's promotion), a flat 4x4
         if isinstance(value, np.ndarray):
             v = value.astype(np.float64)
             v.flags.writeable = False
             return v
         return value
-    return _flat(value, node, p.name)
+    return _flat(value, node, p.name, _current(current, node))
 
 
 def set_part(p: Parameter, path: str, value: Any, current: Any) -> list[float] | None:
@@ -76,14 +81,16 @@ def set_part(p: Parameter, path: str, value: Any, current: Any) -> list[float] |
     if hit is None:
         return None
     offset, part = hit
+    whole = _current(current, node)
+    keep = whole[offset:offset + _size(part)]
     if isinstance(value, str):
         try:
-            flat = _flat(_parse(value, p.name + path, _describe(part)), part, p.name + path)
+            flat = _flat(_parse(value, p.name + path, _describe(part)), part, p.name + path,
+                         keep)
         except FxcError:
             raise _refuse(p.name + path, part, value) from None
     else:
-        flat = _flat(value, part, p.name + path)
-    whole = _current(current, node)
+        flat = _flat(value, part, p.name + path, keep)
     whole[offset:offset + len(flat)] = flat
     return whole
 
@@ -178,8 +185,9 @@ def _expects(node: _Node) -> str:
     if isinstance(node, _Array):
         e = node.element
         if isinstance(e, _Leaf) and e.rows * e.cols == 1:
-            return f"{n} numbers"
-        return f"{n} numbers or {node.n} values of {_describe(e)}"
+            return f"{n} numbers (or the first K, in a list)"
+        return (f"{n} numbers or {node.n} values of {_describe(e)} (or the first K: "
+                f"K*{_size(e)} numbers or K values)")
     names = ", ".join(f"{k} ({_describe(m)})" for k, m in node.members)
     return f"a dict of {names}, or {n} numbers in member order"
 
@@ -240,8 +248,10 @@ def _numbers(value: Any) -> np.ndarray | None:
     return a
 
 
-def _flat(value: Any, node: _Node, name: str) -> list[float]:
-    """The value's numbers for ``node``, in member order; E0614 where it does not fit."""
+def _flat(value: Any, node: _Node, name: str, keep: list[float] | None = None) -> list[float]:
+    """The value's numbers for ``node``, in member order; E0614 where it does not fit.
+    ``keep``: the node's numbers now (None: zeros), for the elements past the first K of an
+    array given K."""
     if isinstance(node, _Leaf):
         a = _numbers(value)
         if a is None:
@@ -254,6 +264,8 @@ def _flat(value: Any, node: _Node, name: str) -> list[float]:
                 return [float(a.reshape(-1)[0])] * (r * c)
             if a.ndim == 2 and a.shape in ((r, c), (4, 4)):
                 return [float(x) for x in a[:r, :c].reshape(-1)]
+            if a.ndim == 1 and a.size == 16:   # a 4x4 row by row (16 != R*C but for a 4x4)
+                return [float(x) for x in a.reshape(4, 4)[:r, :c].reshape(-1)]
             if a.size == r * c and a.ndim <= 2 and (a.ndim < 2 or a.shape == (r, c)):
                 return [float(x) for x in a.reshape(-1)]
             raise _refuse(name, node, value)
@@ -278,18 +290,40 @@ def _flat(value: Any, node: _Node, name: str) -> list[float]:
             raise error("E0614", f"parameter '{name}' ({_describe(node)}): expected "
                                  f"{_expects(node)}; {why}")
         members: list[float] = []
+        at = 0
         for k, m in node.members:
-            members += _flat(value[k], m, f"{name}.{k}")
+            n = _size(m)
+            members += _flat(value[k], m, f"{name}.{k}", keep[at:at + n] if keep else None)
+            at += n
         return members
     a = _numbers(value)
-    if a is not None and a.dtype != object and a.size == _size(node):
-        return [float(x) for x in a.reshape(-1)]
-    if isinstance(node, _Array) and isinstance(value, (list, tuple, np.ndarray)) \
-            and len(value) == node.n and not (a is not None and a.ndim == 1):
-        elements: list[float] = []
-        for i, e in enumerate(value):
-            elements += _flat(e, node.element, f"{name}[{i}]")
-        return elements
+    nums = a if a is not None and a.dtype != object else None
+    total = _size(node)
+    if not isinstance(node, _Array):
+        if nums is not None and nums.size == total:
+            return [float(x) for x in nums.reshape(-1)]
+        raise _refuse(name, node, value)
+    # An array takes its first K elements (D3DX's SetFloatArray/SetMatrixArray Count below
+    # the length: skinning uploads the bones in use), the rest kept: K elements each as its
+    # element takes it (tried first: three 4x4s for a float4x3[4] are 3 elements, not 48
+    # numbers), or K*per numbers flat.
+    per = _size(node.element)
+    rest = (list(keep) if keep is not None and len(keep) == total else [0.0] * total)
+    flat_fits = nums is not None and (nums.size == total or (
+        nums.ndim >= 1 and 0 < nums.size < total and nums.size % per == 0))
+    if isinstance(value, (list, tuple, np.ndarray)) and 0 < len(value) <= node.n \
+            and not (nums is not None and nums.ndim <= 1):
+        try:
+            elements: list[float] = []
+            for i, e in enumerate(value):
+                elements += _flat(e, node.element, f"{name}[{i}]",
+                                  rest[i * per:(i + 1) * per])
+            return elements + rest[len(elements):]
+        except FxcError:
+            if not flat_fits:
+                raise
+    if flat_fits and nums is not None:
+        return [float(x) for x in nums.reshape(-1)] + rest[nums.size:]
     raise _refuse(name, node, value)
 
 

@@ -215,13 +215,22 @@ def depfile_path(args: Any, dest: Any) -> str | None:
         return str(args.MF)
     if not args.MD:
         return None
+    named = md_depfile(dest)
+    if named is None:
+        raise _fail("E0509", "-MD needs -o (the depfile is named after the output)")
+    return named
+
+
+def md_depfile(dest: Any) -> str | None:
+    """The depfile ``-MD`` alone names after ``dest``'s output (gcc's rule: ``x.glsl`` ->
+    ``x.d``, a folder's ``manifest.d``, else after the header); None where it has none."""
     if dest.file:
         return os.path.splitext(dest.file)[0] + ".d"
     if dest.folder:
         return os.path.join(dest.folder, "manifest.d")
     if dest.header:
         return os.path.splitext(dest.header)[0] + ".d"
-    raise _fail("E0509", "-MD needs -o (the depfile is named after the output)")
+    return None
 
 
 def run(args: Any) -> int:
@@ -351,9 +360,12 @@ def _check_error_file(args: Any, items: list[tuple[str, str]]) -> None:
         why = why or ("E0507", f"cannot write --Fe '{args.Fe}': {e.strerror}")
     out = args.output or getattr(args, "Fo", None)
     others = [out, args.Fh, args.MF, args.depfile, args.listing, args.preprocess]
-    if args.MD:             # the depfile -MD names after the output (any of its namings)
-        others += [os.path.splitext(p)[0] + ".d" for p in (out, args.Fh) if p]
-        others += [os.path.join(out, "manifest.d")] if out else []
+    if args.MD:
+        # the depfile -MD names after the output, as either it turns out to be (a file or a
+        # folder: not known yet), or after the header
+        from fxc.build.writer import Destination
+        others += [md_depfile(Destination(file=out)), md_depfile(Destination(folder=out)),
+                   md_depfile(Destination(header=args.Fh))]
     # the output folder, and in a batch (several inputs, a folder) each effect's below it
     folders = {os.path.abspath(out)} if out else set()
     if out and (len(items) > 1 or any(os.path.isdir(i) for i in args.inputs)):
